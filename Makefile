@@ -1,0 +1,194 @@
+# libtrav - top-level Makefile (GNU make).
+#
+#   make            build build/libtrav.a, build/libtrav.so.* and bin/trav
+#   make test       every test: cmocka unit tests, CLI tests, install test, pytest
+#   make asan       unit tests under AddressSanitizer + UBSan (build-asan/)
+#   make bench      benchmarks (prints one line per benchmark)
+#   make demo       the main job on the built-in default terrain -> out/demo/
+#   make install    PREFIX=/usr/local DESTDIR=
+#   make deps       Debian packages (apt) and the Python venv (.venv/)
+#
+# Toggles: OPENMP=1 WITH_BULLET=1 WITH_OSMESA=1 DEBUG=0 SANITIZER=
+# `make`, `make test` and `make demo` run `make deps` first (NODEPS=1 skips).
+
+MAJOR := 0
+MINOR := 1
+PATCH := 0
+VERSION := $(MAJOR).$(MINOR).$(PATCH)
+
+PREFIX ?= /usr/local
+DESTDIR ?=
+OPENMP ?= 1
+WITH_BULLET ?= 1
+WITH_OSMESA ?= 1
+DEBUG ?= 0
+SANITIZER ?=
+BUILD ?= build
+NODEPS ?= 0
+
+CC ?= cc
+CXX ?= c++
+PKG_CONFIG ?= pkg-config
+
+ifeq ($(DEBUG),1)
+OPT ?= -O0 -g3
+else
+OPT ?= -O2 -g
+endif
+
+WARN := -Wall -Wextra
+CPPFLAGS_ALL := -Iinclude -Ilib -DTRAV_BUILD $(CPPFLAGS)
+CFLAGS_ALL := -std=c11 -D_POSIX_C_SOURCE=200809L $(OPT) $(WARN) -fPIC -fvisibility=hidden $(CFLAGS)
+CXXFLAGS_ALL := -std=c++17 $(OPT) $(WARN) -fPIC -fvisibility=hidden $(CXXFLAGS)
+LDLIBS_ALL := -lz -lm
+
+ifeq ($(OPENMP),1)
+CFLAGS_ALL += -fopenmp
+CXXFLAGS_ALL += -fopenmp
+LDFLAGS_OMP := -fopenmp
+endif
+
+ifneq ($(SANITIZER),)
+SANFLAGS := -fsanitize=$(SANITIZER) -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+CFLAGS_ALL += $(SANFLAGS)
+CXXFLAGS_ALL += $(SANFLAGS)
+LDFLAGS_SAN := $(SANFLAGS)
+endif
+
+# Bullet (simulation) and OSMesa (3D renders) are optional parts of the core.
+LIB_C := $(sort $(wildcard lib/*.c))
+LIB_CXX := $(sort $(wildcard lib/*.cpp))
+ifeq ($(WITH_BULLET),1)
+CPPFLAGS_ALL += -DTRAV_WITH_BULLET $(shell $(PKG_CONFIG) --cflags bullet 2>/dev/null) -I/usr/include/eigen3
+LDLIBS_ALL += $(shell $(PKG_CONFIG) --libs bullet 2>/dev/null)
+LIB_C := $(filter-out lib/sim_none.c,$(LIB_C))
+else
+LIB_CXX := $(filter-out lib/sim%.cpp,$(LIB_CXX))
+endif
+ifeq ($(WITH_OSMESA),1)
+CPPFLAGS_ALL += -DTRAV_WITH_OSMESA
+LDLIBS_ALL += $(shell $(PKG_CONFIG) --libs osmesa 2>/dev/null || echo -lOSMesa)
+LIB_C := $(filter-out lib/render3d_none.c,$(LIB_C))
+else
+LIB_C := $(filter-out lib/render3d.c,$(LIB_C))
+endif
+LD := $(if $(LIB_CXX),$(CXX),$(CC))
+
+LIB_OBJ := $(LIB_C:%.c=$(BUILD)/obj/%.o) $(LIB_CXX:%.cpp=$(BUILD)/obj/%.o)
+TOOL_SRC := $(sort $(wildcard tools/*.c))
+TOOL_OBJ := $(TOOL_SRC:%.c=$(BUILD)/obj/%.o)
+TEST_SRC := $(sort $(wildcard tests/test_*.c))
+TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+BENCH_SRC := $(sort $(wildcard bench/bench_*.c))
+BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
+
+GDAL_CFLAGS := $(shell $(PKG_CONFIG) --cflags gdal 2>/dev/null)
+GDAL_LIBS := $(shell $(PKG_CONFIG) --libs gdal 2>/dev/null || echo -lgdal)
+CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null || echo -lcmocka)
+
+STATIC := $(BUILD)/libtrav.a
+SHARED := $(BUILD)/libtrav.so.$(VERSION)
+SONAME := libtrav.so.$(MAJOR)
+TRAV := bin/trav
+PY := .venv/bin/python
+
+.PHONY: all lib tools tests benches test unit asan bench demo install uninstall deps clean \
+        python-lib train
+all: deps-maybe lib tools
+
+deps-maybe:
+ifeq ($(NODEPS),0)
+	@./scripts/deps.sh
+endif
+deps:
+	@./scripts/deps.sh
+
+lib: $(STATIC) $(SHARED) $(BUILD)/libtrav.so $(BUILD)/$(SONAME)
+tools: $(TRAV)
+tests: $(TEST_BIN)
+benches: $(BENCH_BIN)
+
+$(BUILD)/obj/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_ALL) $(CFLAGS_ALL) -MMD -MP -c $< -o $@
+
+$(BUILD)/obj/%.o: %.cpp
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS_ALL) $(CXXFLAGS_ALL) -MMD -MP -c $< -o $@
+
+$(BUILD)/obj/tools/%.o: tools/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_ALL) $(GDAL_CFLAGS) $(CFLAGS_ALL) -MMD -MP -c $< -o $@
+
+$(STATIC): $(LIB_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+
+$(SHARED): $(LIB_OBJ)
+	$(LD) -shared -Wl,-soname,$(SONAME) $(LDFLAGS_OMP) $(LDFLAGS_SAN) $(LDFLAGS) -o $@ $^ $(LDLIBS_ALL)
+
+$(BUILD)/$(SONAME) $(BUILD)/libtrav.so: $(SHARED)
+	ln -sf $(notdir $(SHARED)) $@
+
+$(TRAV): $(TOOL_OBJ) $(STATIC)
+	@mkdir -p bin
+	$(LD) $(LDFLAGS_OMP) $(LDFLAGS_SAN) $(LDFLAGS) -o $@ $(TOOL_OBJ) $(STATIC) $(GDAL_LIBS) $(LDLIBS_ALL)
+
+$(BUILD)/tests/%: tests/%.c $(STATIC)
+	@mkdir -p $(dir $@)
+	$(LD) $(CPPFLAGS_ALL) $(if $(filter $(LD),$(CXX)),-x c -std=c11 $(OPT) $(WARN),$(CFLAGS_ALL)) \
+	    $(LDFLAGS_OMP) $(LDFLAGS_SAN) -MMD -MP -o $@ $< -x none $(STATIC) $(CMOCKA_LIBS) $(LDLIBS_ALL)
+
+$(BUILD)/bench/%: bench/%.c $(STATIC)
+	@mkdir -p $(dir $@)
+	$(LD) $(CPPFLAGS_ALL) $(if $(filter $(LD),$(CXX)),-x c -std=c11 $(OPT) $(WARN) -fopenmp,$(CFLAGS_ALL)) \
+	    $(LDFLAGS_OMP) -o $@ $< -x none $(STATIC) $(LDLIBS_ALL)
+
+# The Python package finds build/libtrav.so by itself; `make python-lib`
+# also copies it into python/libtrav/ for a pip install.
+python-lib: lib
+	cp -L $(BUILD)/libtrav.so python/libtrav/libtrav.so
+
+# Every test; the summary line at the end counts suites.
+test: deps-maybe lib tools tests
+	@./tests/run_all.sh
+
+# Unit tests only (no CLI, install or Python tests).
+unit: lib tests
+	@./tests/run_all.sh --unit-only
+
+asan:
+	$(MAKE) NODEPS=1 BUILD=build-asan SANITIZER=address,undefined OPT="-O1 -g" lib tests
+	@ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 BUILD=build-asan ./tests/run_all.sh --unit-only
+
+bench: deps-maybe lib tools benches
+	@./bench/run_all.sh
+
+demo: all
+	@./scripts/demo.sh
+
+train: all
+	@./scripts/train.sh
+
+install: lib tools
+	install -d $(DESTDIR)$(PREFIX)/include/trav $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
+	install -m 644 include/trav.h $(DESTDIR)$(PREFIX)/include/
+	install -m 644 include/trav/*.h $(DESTDIR)$(PREFIX)/include/trav/
+	install -m 644 $(STATIC) $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(SHARED) $(DESTDIR)$(PREFIX)/lib/
+	ln -sf $(notdir $(SHARED)) $(DESTDIR)$(PREFIX)/lib/$(SONAME)
+	ln -sf $(notdir $(SHARED)) $(DESTDIR)$(PREFIX)/lib/libtrav.so
+	install -m 755 $(TRAV) $(DESTDIR)$(PREFIX)/bin/
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(VERSION)|g' \
+	    -e 's|@PRIVATE_LIBS@|$(strip $(LDFLAGS_OMP) $(LDLIBS_ALL))|g' \
+	    -e 's|@REQUIRES_PRIVATE@|zlib$(if $(filter 1,$(WITH_BULLET)), bullet)$(if $(filter 1,$(WITH_OSMESA)), osmesa)|g' \
+	    libtrav.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/libtrav.pc
+
+uninstall:
+	rm -rf $(DESTDIR)$(PREFIX)/include/trav $(DESTDIR)$(PREFIX)/include/trav.h
+	rm -f $(DESTDIR)$(PREFIX)/lib/libtrav.* $(DESTDIR)$(PREFIX)/lib/pkgconfig/libtrav.pc $(DESTDIR)$(PREFIX)/bin/trav
+
+clean:
+	rm -rf build build-asan bin python/libtrav/libtrav.so
+
+-include $(shell find $(BUILD) build-asan -name '*.d' 2>/dev/null)

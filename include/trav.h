@@ -1,0 +1,39 @@
+/*
+ * trav.h - libtrav umbrella header.
+ *
+ * libtrav predicts how well a heavy forestry vehicle (an 8-wheel bogie
+ * forwarder) can drive over rough terrain and plans routes with it, after
+ * Wallin et al., "Learning multiobjective rough terrain traversability".
+ *
+ * Modules (each header documents its own conventions and thread safety):
+ *   trav/common.h    status codes, version, logging, trav_pose
+ *   trav/error.h     trav_error: the message that goes with a failed call
+ *   trav/hmap.h      heightmaps (grid convention, bilinear height/gradient)
+ *   trav/patch.h     the 64x32 heading-aligned local heightmap (model input)
+ *   trav/measures.h  locomotion L, energy E, acceleration A over 1 s windows
+ *   trav/terrain.h   procedural and synthetic terrains, resampling
+ *   trav/image.h     PNG output: colour maps, colour bars, hillshade
+ *
+ * Minimal use:
+ *   #include <trav.h>
+ *   trav_error err;
+ *   trav_hmap *hm;
+ *   trav_grid g = { 501, 501, 0.1, 0.0, 50.0 };
+ *   if (trav_hmap_create(&g, NULL, &hm, &err)) { puts(err.msg); return 1; }
+ *   float patch[TRAV_PATCH_SIZE];
+ *   trav_pose p = { 25.0, 25.0, 0.0 };
+ *   trav_patch_sample(hm, &p, patch);
+ *   trav_hmap_destroy(hm);
+ */
+#ifndef TRAV_H
+#define TRAV_H
+
+#include "trav/common.h"
+#include "trav/error.h"
+#include "trav/hmap.h"
+#include "trav/patch.h"
+#include "trav/measures.h"
+#include "trav/terrain.h"
+#include "trav/image.h"
+
+#endif

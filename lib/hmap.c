@@ -1,0 +1,201 @@
+/* Heightmaps: storage, validation, bilinear lookup and gradient. */
+#include "trav/hmap.h"
+#include "hmap_internal.h"
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zlib.h>
+
+trav_status trav_grid_check(const trav_grid *g, trav_error *err)
+{
+    if (!g)
+        return trav_error_set(err, TRAV_E_INVALID, "grid descriptor is NULL");
+    if (g->nx < 2 || g->ny < 2)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "grid is %lld x %lld nodes; at least 2 x 2 are needed",
+                              (long long)g->nx, (long long)g->ny);
+    if (g->nx > TRAV_GRID_MAX_DIM || g->ny > TRAV_GRID_MAX_DIM)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "grid is %lld x %lld nodes; at most %lld per side",
+                              (long long)g->nx, (long long)g->ny,
+                              (long long)TRAV_GRID_MAX_DIM);
+    if (g->nx * g->ny > TRAV_GRID_MAX_CELLS)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "grid has %lld nodes; at most %lld are supported",
+                              (long long)(g->nx * g->ny), (long long)TRAV_GRID_MAX_CELLS);
+    if (!isfinite(g->cell_m) || g->cell_m < TRAV_GRID_MIN_CELL_M ||
+        g->cell_m > TRAV_GRID_MAX_CELL_M)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "cell size %g m is outside [%g, %g] m", g->cell_m,
+                              TRAV_GRID_MIN_CELL_M, TRAV_GRID_MAX_CELL_M);
+    if (!isfinite(g->x0_m) || !isfinite(g->y0_m))
+        return trav_error_set(err, TRAV_E_INVALID, "grid origin is not finite");
+    return TRAV_OK;
+}
+
+trav_status trav_hmap_create(const trav_grid *g, const float *heights,
+                             trav_hmap **out, trav_error *err)
+{
+    if (!out)
+        return trav_error_set(err, TRAV_E_INVALID, "output pointer is NULL");
+    *out = NULL;
+    trav_status st = trav_grid_check(g, err);
+    if (st != TRAV_OK)
+        return st;
+    size_t n = (size_t)g->nx * (size_t)g->ny;
+    if (heights) {
+        for (size_t k = 0; k < n; k++) {
+            if (!isfinite(heights[k]))
+                return trav_error_set(err, TRAV_E_NONFINITE,
+                                      "height at row %lld, col %lld is %s",
+                                      (long long)(k / (size_t)g->nx),
+                                      (long long)(k % (size_t)g->nx),
+                                      isnan(heights[k]) ? "NaN" : "infinite");
+        }
+    }
+    trav_hmap *hm = calloc(1, sizeof *hm);
+    if (!hm)
+        return trav_error_set(err, TRAV_E_NOMEM, "out of memory for heightmap");
+    hm->z = heights ? malloc(n * sizeof(float)) : calloc(n, sizeof(float));
+    if (!hm->z) {
+        free(hm);
+        return trav_error_set(err, TRAV_E_NOMEM,
+                              "out of memory for %lld x %lld heightmap",
+                              (long long)g->nx, (long long)g->ny);
+    }
+    if (heights)
+        memcpy(hm->z, heights, n * sizeof(float));
+    hm->g = *g;
+    *out = hm;
+    return TRAV_OK;
+}
+
+trav_status trav_hmap_clone(const trav_hmap *src, trav_hmap **out, trav_error *err)
+{
+    if (!src)
+        return trav_error_set(err, TRAV_E_INVALID, "source heightmap is NULL");
+    return trav_hmap_create(&src->g, src->z, out, err);
+}
+
+void trav_hmap_destroy(trav_hmap *hm)
+{
+    if (!hm)
+        return;
+    free(hm->z);
+    free(hm);
+}
+
+const trav_grid *trav_hmap_grid(const trav_hmap *hm) { return &hm->g; }
+const float *trav_hmap_data(const trav_hmap *hm) { return hm->z; }
+float *trav_hmap_data_mut(trav_hmap *hm) { return hm->z; }
+
+void trav_hmap_extent(const trav_hmap *hm, double *xmin, double *xmax, double *ymin,
+                      double *ymax)
+{
+    const trav_grid *g = &hm->g;
+    if (xmin) *xmin = g->x0_m;
+    if (xmax) *xmax = g->x0_m + (double)(g->nx - 1) * g->cell_m;
+    if (ymin) *ymin = g->y0_m - (double)(g->ny - 1) * g->cell_m;
+    if (ymax) *ymax = g->y0_m;
+}
+
+int trav_hmap_contains(const trav_hmap *hm, double x, double y)
+{
+    double u, v;
+    return trav__hmap_uv(hm, x, y, &u, &v);
+}
+
+trav_status trav_hmap_height(const trav_hmap *hm, double x, double y, double *z)
+{
+    double u, v;
+    if (!hm || !z)
+        return TRAV_E_INVALID;
+    if (!trav__hmap_uv(hm, x, y, &u, &v))
+        return TRAV_E_RANGE;
+    *z = trav__hmap_bilinear_uv(hm, u, v);
+    return TRAV_OK;
+}
+
+trav_status trav_hmap_gradient(const trav_hmap *hm, double x, double y, double *dzdx,
+                               double *dzdy)
+{
+    double u, v;
+    if (!hm || !dzdx || !dzdy)
+        return TRAV_E_INVALID;
+    if (!trav__hmap_uv(hm, x, y, &u, &v))
+        return TRAV_E_RANGE;
+    const trav_grid *g = &hm->g;
+    int64_t i = (int64_t)u, j = (int64_t)v;
+    if (i > g->nx - 2) i = g->nx - 2;
+    if (j > g->ny - 2) j = g->ny - 2;
+    double fu = u - (double)i, fv = v - (double)j;
+    const float *r0 = hm->z + j * g->nx + i;
+    const float *r1 = r0 + g->nx;
+    double h00 = r0[0], h10 = r0[1], h01 = r1[0], h11 = r1[1];
+    double dzdu = (1.0 - fv) * (h10 - h00) + fv * (h11 - h01);
+    double dzdv = (1.0 - fu) * (h01 - h00) + fu * (h11 - h10);
+    *dzdx = dzdu / g->cell_m;
+    *dzdy = -dzdv / g->cell_m; /* rows run southward */
+    return TRAV_OK;
+}
+
+void trav_hmap_minmax(const trav_hmap *hm, float *zmin, float *zmax)
+{
+    size_t n = (size_t)hm->g.nx * (size_t)hm->g.ny;
+    float lo = hm->z[0], hi = hm->z[0];
+    for (size_t k = 1; k < n; k++) {
+        float h = hm->z[k];
+        lo = h < lo ? h : lo;
+        hi = h > hi ? h : hi;
+    }
+    if (zmin) *zmin = lo;
+    if (zmax) *zmax = hi;
+}
+
+uint32_t trav_hmap_crc32(const trav_hmap *hm)
+{
+    /* The library targets little-endian hosts (checked in hmap_internal.h),
+     * so the in-memory floats are the little-endian bytes. */
+    size_t n = (size_t)hm->g.nx * (size_t)hm->g.ny * sizeof(float);
+    const unsigned char *p = (const unsigned char *)hm->z;
+    uLong crc = crc32(0L, Z_NULL, 0);
+    while (n > 0) {
+        uInt chunk = n > (1u << 30) ? (1u << 30) : (uInt)n;
+        crc = crc32(crc, p, chunk);
+        p += chunk;
+        n -= chunk;
+    }
+    return (uint32_t)crc;
+}
+
+trav_status trav_hmap_sample_grid(const trav_hmap *hm, double spacing_m, trav_grid *out,
+                                  trav_error *err)
+{
+    if (!hm || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL heightmap or output grid");
+    double xmin, xmax, ymin, ymax;
+    trav_hmap_extent(hm, &xmin, &xmax, &ymin, &ymax);
+    double w = xmax - xmin, h = ymax - ymin;
+    if (!isfinite(spacing_m) || spacing_m <= 0.0)
+        return trav_error_set(err, TRAV_E_INVALID, "spacing %g m must be positive", spacing_m);
+    /* A relative tolerance keeps 50 m / 0.5 m at 100 points despite rounding. */
+    double fx = w / spacing_m, fy = h / spacing_m;
+    int64_t nx = (int64_t)floor(fx + 1e-9 * (fx > 1 ? fx : 1));
+    int64_t ny = (int64_t)floor(fy + 1e-9 * (fy > 1 ? fy : 1));
+    if (nx < 1 || ny < 1)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "spacing %g m is larger than the terrain (%g x %g m)",
+                              spacing_m, w, h);
+    if (nx > TRAV_GRID_MAX_DIM || ny > TRAV_GRID_MAX_DIM || nx * ny > TRAV_GRID_MAX_CELLS)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "spacing %g m gives %lld x %lld points, too many",
+                              spacing_m, (long long)nx, (long long)ny);
+    out->nx = nx;
+    out->ny = ny;
+    out->cell_m = spacing_m;
+    out->x0_m = xmin + 0.5 * spacing_m;
+    out->y0_m = ymax - 0.5 * spacing_m;
+    return TRAV_OK;
+}

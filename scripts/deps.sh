@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Install what libtrav needs, only when it is missing:
+#   - Debian packages (apt-get; as root, or through sudo),
+#   - Python packages into .venv/ (numpy, pytest), from python/requirements.txt.
+# The training environment (.venv-train, with PyTorch) is separate: scripts/train.sh.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PKGS=(build-essential pkg-config zlib1g-dev libbullet-dev libeigen3-dev libcmocka-dev
+      libosmesa6-dev libgdal-dev python3 python3-venv python3-pip)
+
+missing=()
+for p in "${PKGS[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+        missing+=("$p")
+    fi
+done
+if ((${#missing[@]})); then
+    if ! command -v apt-get >/dev/null; then
+        echo "deps: missing packages ${missing[*]} and no apt-get; install them by hand" >&2
+        exit 1
+    fi
+    SUDO=""
+    if [ "$(id -u)" != 0 ]; then
+        if command -v sudo >/dev/null; then SUDO="sudo"; else
+            echo "deps: need root (or sudo) to install: ${missing[*]}" >&2; exit 1
+        fi
+    fi
+    echo "deps: installing Debian packages: ${missing[*]}" >&2
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi
+
+# Python virtual environment for the ctypes package and its tests.
+REQ=python/requirements.txt
+STAMP=.venv/.libtrav-stamp
+if [ ! -x .venv/bin/python ] || [ ! -f "$STAMP" ] || [ "$REQ" -nt "$STAMP" ]; then
+    PYTHON=${PYTHON:-python3}
+    echo "deps: preparing .venv ($($PYTHON --version 2>&1))" >&2
+    [ -x .venv/bin/python ] || $PYTHON -m venv .venv
+    .venv/bin/python -m pip install -q --disable-pip-version-check -r "$REQ" >&2
+    touch "$STAMP"
+fi

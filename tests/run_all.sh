@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Run every test suite and print one summary line: "N passed, N failed".
+#   tests/run_all.sh              unit (cmocka), CLI, install and Python tests
+#   tests/run_all.sh --unit-only  cmocka unit tests only (used by make asan)
+# BUILD selects the build directory (default build).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${BUILD:-build}
+UNIT_ONLY=0
+[ "${1:-}" = "--unit-only" ] && UNIT_ONLY=1
+
+pass=0; fail=0; failed=()
+run() { # name command...
+    local name=$1; shift
+    echo "=== $name"
+    if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); failed+=("$name"); fi
+}
+
+for t in "$BUILD"/tests/test_*; do
+    [ -x "$t" ] || continue
+    run "unit:$(basename "$t")" "$t"
+done
+
+if [ "$UNIT_ONLY" = 0 ]; then
+    for t in tests/cli/test_*.sh; do
+        [ -f "$t" ] || continue
+        run "cli:$(basename "$t")" bash "$t"
+    done
+    if [ -x .venv/bin/python ]; then
+        run "python:pytest" env TRAV_LIBRARY="$PWD/$BUILD/libtrav.so" .venv/bin/python -m pytest -q python/tests
+    else
+        echo "no .venv: run make deps" >&2; fail=$((fail + 1)); failed+=("python:venv")
+    fi
+fi
+
+echo
+if ((fail)); then echo "failed suites: ${failed[*]}"; fi
+echo "suites: $pass passed, $fail failed"
+((fail == 0))
