@@ -180,7 +180,7 @@ install: lib tools
 	ln -sf $(notdir $(SHARED)) $(DESTDIR)$(PREFIX)/lib/libtrav.so
 	install -m 755 $(TRAV) $(DESTDIR)$(PREFIX)/bin/
 	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(VERSION)|g' \
-	    -e 's|@PRIVATE_LIBS@|$(strip $(LDFLAGS_OMP) $(LDLIBS_ALL))|g' \
+	    -e 's|@PRIVATE_LIBS@|$(strip $(if $(filter 1,$(OPENMP)),-lgomp) $(if $(LIB_CXX),-lstdc++) -lm)|g' \
 	    -e 's|@REQUIRES_PRIVATE@|zlib$(if $(filter 1,$(WITH_BULLET)), bullet)$(if $(filter 1,$(WITH_OSMESA)), osmesa)|g' \
 	    libtrav.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/libtrav.pc
 

@@ -4,6 +4,7 @@
 #include "internal.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 void trav_patch_offset(int r, int c, double *s_fwd_m, double *t_left_m)
@@ -73,37 +74,56 @@ static void fill_nan(float *out)
 }
 
 /* Hot loop: all points are known to be inside, so only clamp (for points
- * exactly on the last row/column) and interpolate. */
+ * exactly on the last row/column) and interpolate.  Coordinates are taken
+ * relative to the cell holding the pose, so single precision is exact enough
+ * (a patch spans at most a few hundred cells) on grids of any size. */
 static void sample_frame(const trav_hmap *hm, const frame *f, float *out)
 {
     const trav_grid *g = &hm->g;
-    const int64_t nx = g->nx;
     const double umax = (double)(g->nx - 1), vmax = (double)(g->ny - 1);
-    const int64_t imax = g->nx - 2, jmax = g->ny - 2;
-    const float *z = hm->z;
-    const double ds = TRAV_PATCH_SPACING_M;
-
     double uc = f->uc < 0 ? 0 : (f->uc > umax ? umax : f->uc);
     double vc = f->vc < 0 ? 0 : (f->vc > vmax ? vmax : f->vc);
-    float zc = (float)trav__hmap_bilinear_uv(hm, uc, vc);
+    const float zc = (float)trav__hmap_bilinear_uv(hm, uc, vc);
+
+    /* Base cell: the lowest corner of the patch's bounding box, so every
+     * relative coordinate is >= 0 and truncation is floor. */
+    double umin = f->uc, vmin = f->vc;
+    {
+        double s, t;
+        trav_patch_offset(0, 0, &s, &t);
+        const double cs[4][2] = {{s, t}, {s, -t}, {-s, t}, {-s, -t}};
+        for (int k = 0; k < 4; k++) {
+            double u = f->uc + cs[k][0] * f->fu + cs[k][1] * f->lu;
+            double v = f->vc + cs[k][0] * f->fv + cs[k][1] * f->lv;
+            umin = u < umin ? u : umin;
+            vmin = v < vmin ? v : vmin;
+        }
+    }
+    const int64_t ib = umin > 0 ? (int64_t)umin : 0, jb = vmin > 0 ? (int64_t)vmin : 0;
+    const float *zb = hm->z + jb * g->nx + ib;
+    const ptrdiff_t nx = (ptrdiff_t)g->nx;
+    const float uhi = (float)(umax - (double)ib), vhi = (float)(vmax - (double)jb);
+    const int32_t ihi = (int32_t)(g->nx - 2 - ib), jhi = (int32_t)(g->ny - 2 - jb);
+    const float ucr = (float)(f->uc - (double)ib), vcr = (float)(f->vc - (double)jb);
+    const double ds = TRAV_PATCH_SPACING_M;
+    const float du = (float)(-ds * f->lu), dv = (float)(-ds * f->lv);
 
     double s0, t0;
     trav_patch_offset(0, 0, &s0, &t0);
     for (int r = 0; r < TRAV_PATCH_ROWS; r++) {
         double s = s0 - r * ds;
-        double ur = f->uc + s * f->fu + t0 * f->lu;
-        double vr = f->vc + s * f->fv + t0 * f->lv;
-        double du = -ds * f->lu, dv = -ds * f->lv;
+        float ur = ucr + (float)(s * f->fu + t0 * f->lu);
+        float vr = vcr + (float)(s * f->fv + t0 * f->lv);
         float *row = out + r * TRAV_PATCH_COLS;
         for (int c = 0; c < TRAV_PATCH_COLS; c++) {
-            double u = ur + c * du, v = vr + c * dv;
-            u = u < 0 ? 0 : (u > umax ? umax : u);
-            v = v < 0 ? 0 : (v > vmax ? vmax : v);
-            int64_t i = (int64_t)u, j = (int64_t)v;
-            i = i > imax ? imax : i;
-            j = j > jmax ? jmax : j;
-            float fu = (float)(u - (double)i), fv = (float)(v - (double)j);
-            const float *p0 = z + j * nx + i;
+            float u = ur + (float)c * du, v = vr + (float)c * dv;
+            u = u < 0.0f ? 0.0f : (u > uhi ? uhi : u);
+            v = v < 0.0f ? 0.0f : (v > vhi ? vhi : v);
+            int32_t i = (int32_t)u, j = (int32_t)v;
+            i = i > ihi ? ihi : i;
+            j = j > jhi ? jhi : j;
+            float fu = u - (float)i, fv = v - (float)j;
+            const float *p0 = zb + (ptrdiff_t)j * nx + i;
             const float *p1 = p0 + nx;
             float top = p0[0] + fu * (p0[1] - p0[0]);
             float bot = p1[0] + fu * (p1[1] - p1[0]);
