@@ -1,0 +1,274 @@
+/* trav plan: optimal paths on the maps of `trav sweep` (see trav/plan.h). */
+#include "cli.h"
+#include "raster.h"
+
+#include <trav/plan.h>
+
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <ogr_srs_api.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: trav plan --maps MAPS.tif --from X,Y --to X,Y [options] -o PATH.geojson\n"
+            "\n"
+            "Optimal path between two points on the L, E, A maps of `trav sweep` (8 headings).\n"
+            "Coordinates are in the maps' coordinate system (metres).\n"
+            "\n"
+            "options:\n"
+            "  --cost paper|locomotion|weighted  per-point cost (default paper: E~/L~ + A)\n"
+            "  --w-time W --w-energy W --w-wear W weights of the weighted cost (default 1 each):\n"
+            "                                    c = w_time/L~ + w_energy E~ + w_wear A\n"
+            "  --speed V        which speed's maps to use when MAPS has several (default: the first)\n"
+            "  --astar          A* with an admissible heuristic (same cost, fewer expansions)\n"
+            "  --turn-radius R  heading-aware planner respecting a turning radius of R metres\n"
+            "                   (7.5 for the forwarder in vehicles/forwarder.ini)\n"
+            "  --compare        also plan the locomotion-only path and print the paper's Table 3\n"
+            "                   comparison (max cost, min locomotion, energy and time vs c_loc)\n"
+            "  --clip C         lower clip of L and E (default 0.1)\n"
+            "  -o, --output F   GeoJSON output (FeatureCollection; one LineString per path)\n"
+            "  -h, --help       this text\n");
+}
+
+typedef struct {
+    raster_georef geo;
+    int nbands;
+    float *bands;
+    char **names;
+    float *L, *E, *A; /* [8][ny][nx] each, gathered */
+    double speed;
+} maps_file;
+
+/* Parse "L h=45deg v=1.30" style band descriptions. */
+static int parse_desc(const char *d, char *measure, double *heading_deg, double *speed)
+{
+    if (!d || !*d) return 0;
+    while (*d == ' ') d++;
+    if (*d != 'L' && *d != 'E' && *d != 'A') return 0;
+    *measure = *d;
+    const char *h = strstr(d, "h="), *v = strstr(d, "v=");
+    if (!h || !v) return 0;
+    char *end;
+    *heading_deg = strtod(h + 2, &end);
+    if (end == h + 2) return 0;
+    *speed = strtod(v + 2, &end);
+    if (end == v + 2) return 0;
+    return 1;
+}
+
+static int load_maps(const char *path, double want_speed, maps_file *m)
+{
+    trav_error err;
+    memset(m, 0, sizeof *m);
+    if (raster_read_all(path, &m->geo, &m->nbands, &m->bands, &m->names, &err) != TRAV_OK)
+        return cli_error("%s", err.msg);
+    size_t np = (size_t)m->geo.grid.nx * (size_t)m->geo.grid.ny;
+    int idx[3][8];
+    for (int a = 0; a < 3; a++)
+        for (int k = 0; k < 8; k++) idx[a][k] = -1;
+    double chosen = NAN;
+    for (int b = 0; b < m->nbands; b++) {
+        char meas;
+        double hd, v;
+        if (!parse_desc(m->names[b], &meas, &hd, &v)) continue;
+        if (isnan(chosen)) {
+            if (isnan(want_speed) || fabs(v - want_speed) < 1e-3) chosen = v;
+            else continue;
+        }
+        if (fabs(v - chosen) > 1e-3) continue;
+        double kk = hd / 45.0;
+        int k = (int)floor(kk + 0.5);
+        if (fabs(kk - k) > 1e-3) continue;
+        k = ((k % 8) + 8) % 8;
+        int a = meas == 'L' ? 0 : (meas == 'E' ? 1 : 2);
+        idx[a][k] = b;
+    }
+    if (isnan(chosen))
+        return cli_error("%s: no bands described as 'L|E|A h=<deg> v=<speed>'%s; is it a map "
+                         "from `trav sweep`?", path, isnan(want_speed) ? "" : " at the requested speed");
+    for (int a = 0; a < 3; a++)
+        for (int k = 0; k < 8; k++)
+            if (idx[a][k] < 0)
+                return cli_error("%s: the %c map for heading %d deg at %.2f m/s is missing; the "
+                                 "planner needs L, E and A for the 8 headings 0, 45, ..., 315",
+                                 path, "LEA"[a], k * 45, chosen);
+    float **dst[3] = {&m->L, &m->E, &m->A};
+    for (int a = 0; a < 3; a++) {
+        *dst[a] = malloc(8 * np * sizeof(float));
+        if (!*dst[a]) return cli_error("out of memory for the maps");
+        for (int k = 0; k < 8; k++)
+            memcpy(*dst[a] + k * np, m->bands + (size_t)idx[a][k] * np, np * sizeof(float));
+    }
+    m->speed = chosen;
+    return CLI_OK;
+}
+
+static void free_maps(maps_file *m)
+{
+    for (int b = 0; b < m->nbands; b++) free(m->names ? m->names[b] : NULL);
+    free(m->names);
+    free(m->bands);
+    free(m->L); free(m->E); free(m->A);
+}
+
+static const char *cost_name(trav_cost_kind k)
+{
+    return k == TRAV_COST_PAPER ? "paper" : (k == TRAV_COST_LOCOMOTION ? "locomotion" : "weighted");
+}
+
+static void write_feature(FILE *f, const trav_path *path, const trav_plan_params *p, int last)
+{
+    const trav_path_stats *s = trav_path_get_stats(path);
+    const trav_path_point *pt = trav_path_points(path);
+    size_t n = trav_path_size(path);
+    fprintf(f, "    {\"type\": \"Feature\",\n     \"geometry\": {\"type\": \"LineString\", \"coordinates\": [");
+    for (size_t q = 0; q < n; q++)
+        fprintf(f, "%s[%.3f, %.3f]", q ? ", " : "", pt[q].x_m, pt[q].y_m);
+    if (n == 1) fprintf(f, ", [%.3f, %.3f]", pt[0].x_m, pt[0].y_m);
+    fprintf(f, "]},\n     \"properties\": {\"cost\": \"%s\", \"planner\": \"%s\"", cost_name(p->cost),
+            p->turn_radius_m > 0 ? "heading-aware" : (p->astar ? "astar" : "dijkstra"));
+    if (p->turn_radius_m > 0) fprintf(f, ", \"turn_radius_m\": %g", p->turn_radius_m);
+    if (p->cost == TRAV_COST_WEIGHTED)
+        fprintf(f, ", \"w_time\": %g, \"w_energy\": %g, \"w_wear\": %g", p->w_time, p->w_energy, p->w_wear);
+    fprintf(f, ",\n       \"total_cost\": %.6g, \"max_cost\": %.6g, \"min_L\": %.6g, \"length_m\": %.6g, "
+               "\"energy_J\": %.6g, \"time_s\": %.6g, \"turns\": %lld, \"expanded\": %lld",
+            s->total_cost, s->max_cost, s->min_L, s->length_m, s->energy_j, s->time_s,
+            (long long)s->n_turns, (long long)s->expanded);
+    const char *keys[6] = {"L", "E", "A", "cost", "cum_cost", "heading_deg"};
+    for (int k = 0; k < 6; k++) {
+        fprintf(f, ",\n       \"%s\": [", keys[k]);
+        for (size_t q = 0; q < n; q++) {
+            double v = k == 0 ? pt[q].L : k == 1 ? pt[q].E : k == 2 ? pt[q].A
+                     : k == 3 ? pt[q].cost : k == 4 ? pt[q].cum_cost : pt[q].heading * 45.0;
+            fprintf(f, "%s%.5g", q ? ", " : "", v);
+        }
+        fprintf(f, "]");
+    }
+    fprintf(f, "}}%s\n", last ? "" : ",");
+}
+
+static int write_geojson(const char *out, const char *crs_wkt, trav_path **paths,
+                         trav_plan_params *params, int n)
+{
+    char tmp[4096];
+    if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", out, (long)getpid()) >= (int)sizeof tmp)
+        return cli_error("output path too long");
+    FILE *f = fopen(tmp, "w");
+    if (!f) return cli_error("cannot write %s: %s", out, strerror(errno));
+    fprintf(f, "{\"type\": \"FeatureCollection\",\n");
+    /* RFC 7946 has no crs member; QGIS and GDAL still honour this one, and
+     * the coordinates are in the maps' (projected) system. */
+    if (crs_wkt && *crs_wkt) {
+        OGRSpatialReferenceH srs = OSRNewSpatialReference(crs_wkt);
+        if (srs && OSRAutoIdentifyEPSG(srs) == OGRERR_NONE && OSRGetAuthorityCode(srs, NULL))
+            fprintf(f, " \"crs\": {\"type\": \"name\", \"properties\": {\"name\": \"EPSG:%s\"}},\n",
+                    OSRGetAuthorityCode(srs, NULL));
+        if (srs) OSRDestroySpatialReference(srs);
+    }
+    fprintf(f, " \"features\": [\n");
+    for (int k = 0; k < n; k++) write_feature(f, paths[k], &params[k], k == n - 1);
+    fprintf(f, " ]}\n");
+    int bad = ferror(f);
+    if (fclose(f) != 0 || bad) {
+        unlink(tmp);
+        return cli_error("cannot write %s: %s", out, strerror(errno));
+    }
+    if (rename(tmp, out) != 0) {
+        unlink(tmp);
+        return cli_error("cannot write %s: %s", out, strerror(errno));
+    }
+    return CLI_OK;
+}
+
+int cmd_plan(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"maps", required_argument, 0, 'm'},   {"from", required_argument, 0, 'f'},
+        {"to", required_argument, 0, 't'},     {"cost", required_argument, 0, 'c'},
+        {"w-time", required_argument, 0, 1},   {"w-energy", required_argument, 0, 2},
+        {"w-wear", required_argument, 0, 3},   {"speed", required_argument, 0, 's'},
+        {"astar", no_argument, 0, 4},          {"turn-radius", required_argument, 0, 'r'},
+        {"compare", no_argument, 0, 5},        {"clip", required_argument, 0, 6},
+        {"output", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'},
+        {0, 0, 0, 0}};
+    const char *maps_path = NULL, *out = NULL;
+    double fx = NAN, fy = NAN, tx = NAN, ty = NAN, speed = NAN;
+    int have_from = 0, have_to = 0, compare = 0;
+    trav_plan_params p = trav_plan_params_default();
+    int c;
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, ":m:f:t:c:s:r:o:h", opts, NULL)) != -1) {
+        switch (c) {
+        case 'm': maps_path = optarg; break;
+        case 'f': if (cli_parse_xy("--from", optarg, &fx, &fy)) return CLI_USAGE; have_from = 1; break;
+        case 't': if (cli_parse_xy("--to", optarg, &tx, &ty)) return CLI_USAGE; have_to = 1; break;
+        case 'c':
+            if (!strcmp(optarg, "paper")) p.cost = TRAV_COST_PAPER;
+            else if (!strcmp(optarg, "locomotion")) p.cost = TRAV_COST_LOCOMOTION;
+            else if (!strcmp(optarg, "weighted")) p.cost = TRAV_COST_WEIGHTED;
+            else return cli_usage_error("plan", "unknown cost '%s' (paper, locomotion, weighted)", optarg);
+            break;
+        case 1: if (cli_parse_double("--w-time", optarg, 0, 1e6, &p.w_time)) return CLI_USAGE; break;
+        case 2: if (cli_parse_double("--w-energy", optarg, 0, 1e6, &p.w_energy)) return CLI_USAGE; break;
+        case 3: if (cli_parse_double("--w-wear", optarg, 0, 1e6, &p.w_wear)) return CLI_USAGE; break;
+        case 's': if (cli_parse_double("--speed", optarg, 1e-3, 100, &speed)) return CLI_USAGE; break;
+        case 4: p.astar = 1; break;
+        case 'r': if (cli_parse_double("--turn-radius", optarg, 0, 1000, &p.turn_radius_m)) return CLI_USAGE; break;
+        case 5: compare = 1; break;
+        case 6: if (cli_parse_double("--clip", optarg, 1e-6, 0.999, &p.clip_min)) return CLI_USAGE; break;
+        case 'o': out = optarg; break;
+        case 'h': usage(stdout); return CLI_OK;
+        case ':': return cli_usage_error("plan", "option %s needs a value", argv[optind - 1]);
+        default: return cli_usage_error("plan", "unknown option %s", argv[optind - 1]);
+        }
+    }
+    if (optind < argc) return cli_usage_error("plan", "unexpected argument '%s'", argv[optind]);
+    if (!maps_path) return cli_usage_error("plan", "--maps is required");
+    if (!have_from || !have_to) return cli_usage_error("plan", "--from and --to are required");
+    if (!out) return cli_usage_error("plan", "-o PATH.geojson is required");
+
+    maps_file m;
+    int rc = load_maps(maps_path, speed, &m);
+    if (rc != CLI_OK) { free_maps(&m); return rc; }
+    trav_plan_maps pm = {m.geo.grid, m.L, m.E, m.A, m.speed};
+    trav_path *paths[2] = {NULL, NULL};
+    trav_plan_params params[2] = {p, p};
+    int n = compare ? 2 : 1;
+    params[1].cost = TRAV_COST_LOCOMOTION;
+    trav_error err;
+    for (int k = 0; k < n; k++) {
+        double t0 = cli_now();
+        if (trav_plan(&pm, &params[k], fx, fy, tx, ty, &paths[k], &err) != TRAV_OK) {
+            cli_error("%s", err.msg);
+            trav_path_destroy(paths[0]);
+            free_maps(&m);
+            return CLI_FAIL;
+        }
+        const trav_path_stats *s = trav_path_get_stats(paths[k]);
+        fprintf(stderr, "trav plan: %s cost: %zu points, %.1f m, cost %.3f, max cost %.3f, min L %.3f, "
+                        "energy %.3g MJ, time %.0f s, %lld turns (%.3f s)\n",
+                cost_name(params[k].cost), trav_path_size(paths[k]), s->length_m, s->total_cost,
+                s->max_cost, s->min_L, s->energy_j / 1e6, s->time_s, (long long)s->n_turns,
+                cli_now() - t0);
+    }
+    if (compare) {
+        const trav_path_stats *a = trav_path_get_stats(paths[0]), *b = trav_path_get_stats(paths[1]);
+        printf("%-26s %12s %12s\n", "", cost_name(params[0].cost), "locomotion");
+        printf("%-26s %12.2f %12.2f\n", "max cost", a->max_cost, b->max_cost);
+        printf("%-26s %12.2f %12.2f\n", "min locomotion", a->min_L, b->min_L);
+        printf("%-26s %11.0f%% %11.0f%%\n", "energy c.f. c_loc", 100 * a->energy_j / b->energy_j, 100.0);
+        printf("%-26s %11.0f%% %11.0f%%\n", "time c.f. c_loc", 100 * a->time_s / b->time_s, 100.0);
+    }
+    rc = write_geojson(out, m.geo.crs_wkt, paths, params, n);
+    if (rc == CLI_OK) fprintf(stderr, "trav plan: wrote %s\n", out);
+    for (int k = 0; k < n; k++) trav_path_destroy(paths[k]);
+    free_maps(&m);
+    return rc;
+}
