@@ -44,4 +44,8 @@ int raster_write(const char *path, const raster_georef *geo, int nbands,
  * (0 + cell/2 ... ) -- i.e. the grid as given. */
 void raster_georef_local(raster_georef *geo, const trav_grid *g);
 
+/* A one-line description of a CRS for humans: its name and authority code,
+ * e.g. "SWEREF99 TM (EPSG:3006)", or "none" for "". */
+void raster_crs_describe(const char *crs_wkt, char *buf, size_t n);
+
 #endif

@@ -1,0 +1,451 @@
+/* GDAL raster I/O for the tools (see raster.h).  GDAL's own error printing is
+ * silenced; its last message goes into the trav_error instead. */
+#include "raster.h"
+
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <cpl_string.h>
+#include <gdal.h>
+#include <ogr_srs_api.h>
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+/* Rasters larger than this are refused before anything is allocated. */
+#define RASTER_MAX_VALUES ((int64_t)1 << 31)
+
+static void gdal_begin(void)
+{
+    static int registered;
+    if (!registered) {
+        GDALAllRegister();
+        registered = 1;
+    }
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    CPLErrorReset();
+}
+
+static void gdal_end(void) { CPLPopErrorHandler(); }
+
+static const char *gdal_msg(void)
+{
+    const char *m = CPLGetLastErrorMsg();
+    return m && *m ? m : "unknown GDAL error";
+}
+
+/* Open for reading, with a plain message for the common file-system errors. */
+static int open_ds(const char *path, GDALDatasetH *ds, trav_error *err)
+{
+    *ds = NULL;
+    if (!path || !*path)
+        return trav_error_set(err, TRAV_E_INVALID, "no input file name given");
+    if (strncmp(path, "/vsi", 4) != 0) {
+        struct stat sb;
+        if (stat(path, &sb) != 0)
+            return trav_error_set(err, errno == ENOENT ? TRAV_E_NOTFOUND : TRAV_E_IO,
+                                  "%s: %s", path, strerror(errno));
+        if (S_ISDIR(sb.st_mode))
+            return trav_error_set(err, TRAV_E_IO, "%s: is a directory", path);
+        if (sb.st_size == 0)
+            return trav_error_set(err, TRAV_E_FORMAT, "%s: empty file", path);
+    }
+    *ds = GDALOpenEx(path, GDAL_OF_RASTER | GDAL_OF_READONLY, NULL, NULL, NULL);
+    if (!*ds)
+        return trav_error_set(err, TRAV_E_FORMAT, "%s: not a raster GDAL can read (%s)", path,
+                              CPLGetLastErrorMsg()[0] ? CPLGetLastErrorMsg()
+                                                      : "format not recognised");
+    return TRAV_OK;
+}
+
+static int georef_from_ds(GDALDatasetH ds, const char *path, raster_georef *geo,
+                          trav_error *err)
+{
+    memset(geo, 0, sizeof *geo);
+    int64_t nx = GDALGetRasterXSize(ds), ny = GDALGetRasterYSize(ds);
+    double gt[6];
+    if (GDALGetGeoTransform(ds, gt) != CE_None)
+        return trav_error_set(err, TRAV_E_FORMAT,
+                              "%s: no georeference (geotransform); a terrain needs its cell "
+                              "size and origin",
+                              path);
+    for (int k = 0; k < 6; k++)
+        if (!isfinite(gt[k]))
+            return trav_error_set(err, TRAV_E_FORMAT, "%s: geotransform is not finite", path);
+    if (gt[2] != 0.0 || gt[4] != 0.0)
+        return trav_error_set(err, TRAV_E_FORMAT,
+                              "%s: rotated or sheared raster (geotransform terms %g, %g); "
+                              "warp it north-up first (gdalwarp)",
+                              path, gt[2], gt[4]);
+    if (!(gt[1] > 0.0) || !(gt[5] < 0.0))
+        return trav_error_set(err, TRAV_E_FORMAT,
+                              "%s: raster is not north-up (pixel size %g x %g); "
+                              "warp it first (gdalwarp)",
+                              path, gt[1], gt[5]);
+    if (fabs(gt[1] + gt[5]) > 1e-9 * gt[1])
+        return trav_error_set(err, TRAV_E_FORMAT,
+                              "%s: pixels are not square (%g x %g m); resample it first "
+                              "(gdalwarp -tr)",
+                              path, gt[1], -gt[5]);
+    geo->grid.nx = nx;
+    geo->grid.ny = ny;
+    geo->grid.cell_m = gt[1];
+    geo->grid.x0_m = gt[0] + 0.5 * gt[1];
+    geo->grid.y0_m = gt[3] - 0.5 * gt[1];
+    trav_error e2;
+    if (trav_grid_check(&geo->grid, &e2) != TRAV_OK)
+        return trav_error_set(err, TRAV_E_FORMAT, "%s: %s", path, e2.msg);
+    const char *wkt = GDALGetProjectionRef(ds);
+    if (wkt && *wkt) {
+        if (strlen(wkt) < sizeof geo->crs_wkt) {
+            strcpy(geo->crs_wkt, wkt);
+        } else {
+            /* Long WKT: keep the authority code if there is one. */
+            OGRSpatialReferenceH srs = OSRNewSpatialReference(wkt);
+            const char *name = srs ? OSRGetAuthorityName(srs, NULL) : NULL;
+            const char *code = srs ? OSRGetAuthorityCode(srs, NULL) : NULL;
+            if (name && code)
+                snprintf(geo->crs_wkt, sizeof geo->crs_wkt, "%s:%s", name, code);
+            if (srs)
+                OSRDestroySpatialReference(srs);
+            if (!geo->crs_wkt[0])
+                return trav_error_set(err, TRAV_E_FORMAT,
+                                      "%s: CRS definition too long (%zu characters) and without "
+                                      "an authority code",
+                                      path, strlen(wkt));
+        }
+    }
+    return TRAV_OK;
+}
+
+/* Count NaN/inf and nodata cells; fill err naming the first. */
+static int check_cells(const char *path, const raster_georef *geo, int band, const float *z,
+                       int has_nd, double nd, trav_error *err)
+{
+    size_t n = (size_t)geo->grid.nx * (size_t)geo->grid.ny, bad = 0, first = 0;
+    float ndf = (float)nd;
+    int nd_is_nan = has_nd && isnan(nd);
+    for (size_t k = 0; k < n; k++) {
+        float v = z[k];
+        if (!isfinite(v) || (has_nd && !nd_is_nan && v == ndf)) {
+            if (!bad++)
+                first = k;
+        }
+    }
+    if (!bad)
+        return TRAV_OK;
+    size_t row = first / (size_t)geo->grid.nx, col = first % (size_t)geo->grid.nx;
+    float v = z[first];
+    return trav_error_set(err, TRAV_E_NONFINITE,
+                          "%s: band %d has %zu nodata/NaN cell%s (first at row %zu, col %zu, "
+                          "x %.3f, y %.3f: %s); fill them first, e.g. with gdal_fillnodata.py",
+                          path, band, bad, bad == 1 ? "" : "s", row, col,
+                          geo->grid.x0_m + (double)col * geo->grid.cell_m,
+                          geo->grid.y0_m - (double)row * geo->grid.cell_m,
+                          isnan(v) ? "NaN" : isinf(v) ? "infinite" : "nodata");
+}
+
+int raster_read(const char *path, int band, trav_hmap **out, raster_georef *geo,
+                trav_error *err)
+{
+    if (!out)
+        return trav_error_set(err, TRAV_E_INVALID, "output pointer is NULL");
+    *out = NULL;
+    raster_georef local;
+    if (!geo)
+        geo = &local;
+    gdal_begin();
+    GDALDatasetH ds;
+    int st = open_ds(path, &ds, err);
+    if (st) {
+        gdal_end();
+        return st;
+    }
+    trav_hmap *hm = NULL;
+    int nb = GDALGetRasterCount(ds);
+    if ((st = georef_from_ds(ds, path, geo, err)))
+        goto done;
+    if (band < 1 || band > nb) {
+        st = trav_error_set(err, TRAV_E_INVALID, "%s: band %d does not exist (the file has %d)",
+                            path, band, nb);
+        goto done;
+    }
+    if (geo->grid.nx * geo->grid.ny > RASTER_MAX_VALUES) {
+        st = trav_error_set(err, TRAV_E_INVALID, "%s: %lld x %lld raster is too large", path,
+                            (long long)geo->grid.nx, (long long)geo->grid.ny);
+        goto done;
+    }
+    GDALRasterBandH b = GDALGetRasterBand(ds, band);
+    if (GDALDataTypeIsComplex(GDALGetRasterDataType(b))) {
+        st = trav_error_set(err, TRAV_E_FORMAT, "%s: band %d is complex-valued", path, band);
+        goto done;
+    }
+    trav_error e2;
+    if (trav_hmap_create(&geo->grid, NULL, &hm, &e2) != TRAV_OK) {
+        st = trav_error_set(err, e2.status, "%s: %s", path, e2.msg);
+        goto done;
+    }
+    float *z = trav_hmap_data_mut(hm);
+    CPLErrorReset();
+    if (GDALRasterIO(b, GF_Read, 0, 0, (int)geo->grid.nx, (int)geo->grid.ny, z,
+                     (int)geo->grid.nx, (int)geo->grid.ny, GDT_Float32, 0, 0) != CE_None) {
+        st = trav_error_set(err, TRAV_E_FORMAT, "%s: cannot read band %d (%s)", path, band,
+                            gdal_msg());
+        goto done;
+    }
+    int has_nd = 0;
+    double nd = GDALGetRasterNoDataValue(b, &has_nd);
+    st = check_cells(path, geo, band, z, has_nd, nd, err);
+done:
+    GDALClose(ds);
+    gdal_end();
+    if (st) {
+        trav_hmap_destroy(hm);
+        return st;
+    }
+    *out = hm;
+    return TRAV_OK;
+}
+
+int raster_read_all(const char *path, raster_georef *geo, int *nbands, float **bands,
+                    char ***names, trav_error *err)
+{
+    if (!geo || !nbands || !bands)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL output argument");
+    *nbands = 0;
+    *bands = NULL;
+    if (names)
+        *names = NULL;
+    gdal_begin();
+    GDALDatasetH ds;
+    int st = open_ds(path, &ds, err);
+    if (st) {
+        gdal_end();
+        return st;
+    }
+    float *data = NULL;
+    char **nm = NULL;
+    int nb = GDALGetRasterCount(ds);
+    if ((st = georef_from_ds(ds, path, geo, err)))
+        goto done;
+    if (nb < 1) {
+        st = trav_error_set(err, TRAV_E_FORMAT, "%s: no raster bands", path);
+        goto done;
+    }
+    size_t n = (size_t)geo->grid.nx * (size_t)geo->grid.ny;
+    if ((int64_t)n * nb > RASTER_MAX_VALUES) {
+        st = trav_error_set(err, TRAV_E_INVALID, "%s: %d bands of %lld x %lld are too large",
+                            path, nb, (long long)geo->grid.nx, (long long)geo->grid.ny);
+        goto done;
+    }
+    data = malloc(n * (size_t)nb * sizeof *data);
+    nm = names ? calloc((size_t)nb, sizeof *nm) : NULL;
+    if (!data || (names && !nm)) {
+        st = trav_error_set(err, TRAV_E_NOMEM, "%s: out of memory for %d bands", path, nb);
+        goto done;
+    }
+    for (int k = 0; k < nb; k++) {
+        GDALRasterBandH b = GDALGetRasterBand(ds, k + 1);
+        float *z = data + (size_t)k * n;
+        CPLErrorReset();
+        if (GDALDataTypeIsComplex(GDALGetRasterDataType(b)) ||
+            GDALRasterIO(b, GF_Read, 0, 0, (int)geo->grid.nx, (int)geo->grid.ny, z,
+                         (int)geo->grid.nx, (int)geo->grid.ny, GDT_Float32, 0, 0) != CE_None) {
+            st = trav_error_set(err, TRAV_E_FORMAT, "%s: cannot read band %d (%s)", path, k + 1,
+                                gdal_msg());
+            goto done;
+        }
+        int has_nd = 0;
+        double nd = GDALGetRasterNoDataValue(b, &has_nd);
+        if (has_nd && !isnan(nd)) {
+            float ndf = (float)nd;
+            for (size_t i = 0; i < n; i++)
+                if (z[i] == ndf)
+                    z[i] = NAN;
+        }
+        if (nm) {
+            const char *d = GDALGetDescription((GDALMajorObjectH)b);
+            nm[k] = strdup(d ? d : "");
+            if (!nm[k]) {
+                st = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+                goto done;
+            }
+        }
+    }
+done:
+    GDALClose(ds);
+    gdal_end();
+    if (st) {
+        free(data);
+        if (nm) {
+            for (int k = 0; k < nb; k++)
+                free(nm[k]);
+            free(nm);
+        }
+        return st;
+    }
+    *nbands = nb;
+    *bands = data;
+    if (names)
+        *names = nm;
+    return TRAV_OK;
+}
+
+int raster_write(const char *path, const raster_georef *geo, int nbands, const float *data,
+                 const char *const *descriptions, int has_nodata, float nodata,
+                 trav_error *err)
+{
+    if (!path || !*path)
+        return trav_error_set(err, TRAV_E_INVALID, "no output file name given");
+    if (!geo || !data || nbands < 1)
+        return trav_error_set(err, TRAV_E_INVALID, "%s: nothing to write", path);
+    trav_error e2;
+    if (trav_grid_check(&geo->grid, &e2) != TRAV_OK)
+        return trav_error_set(err, TRAV_E_INVALID, "%s: %s", path, e2.msg);
+    const trav_grid *g = &geo->grid;
+    if (g->nx > INT32_MAX || g->ny > INT32_MAX)
+        return trav_error_set(err, TRAV_E_INVALID, "%s: raster too large for GDAL", path);
+    size_t n = (size_t)g->nx * (size_t)g->ny;
+
+    /* Temporary file next to the target, so the rename is atomic. */
+    size_t plen = strlen(path);
+    char *tmp = malloc(plen + 16);
+    if (!tmp)
+        return trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+    snprintf(tmp, plen + 16, "%s.tmp.XXXXXX", path);
+    int fd = mkstemp(tmp);
+    if (fd < 0) {
+        int e = errno;
+        free(tmp);
+        return trav_error_set(err, TRAV_E_IO, "%s: cannot create a file there: %s", path,
+                              strerror(e));
+    }
+    /* mkstemp makes the file 0600; give it the usual permissions */
+    mode_t um = umask(0);
+    umask(um);
+    fchmod(fd, 0666 & ~um);
+    close(fd);
+
+    gdal_begin();
+    int st = TRAV_OK;
+    float *buf = NULL;
+    OGRSpatialReferenceH srs = NULL;
+    GDALDatasetH ds = NULL;
+    GDALDriverH drv = GDALGetDriverByName("GTiff");
+    if (!drv) {
+        st = trav_error_set(err, TRAV_E_UNSUPPORTED, "%s: GDAL has no GTiff driver", path);
+        goto done;
+    }
+    char **opt = NULL;
+    opt = CSLSetNameValue(opt, "TILED", "YES");
+    opt = CSLSetNameValue(opt, "BLOCKXSIZE", "256");
+    opt = CSLSetNameValue(opt, "BLOCKYSIZE", "256");
+    opt = CSLSetNameValue(opt, "COMPRESS", "DEFLATE");
+    opt = CSLSetNameValue(opt, "PREDICTOR", "3"); /* floating-point predictor */
+    opt = CSLSetNameValue(opt, "BIGTIFF", "IF_SAFER");
+    opt = CSLSetNameValue(opt, "NUM_THREADS", "ALL_CPUS");
+    if (nbands > 1)
+        opt = CSLSetNameValue(opt, "INTERLEAVE", "BAND");
+    ds = GDALCreate(drv, tmp, (int)g->nx, (int)g->ny, nbands, GDT_Float32, opt);
+    CSLDestroy(opt);
+    if (!ds) {
+        st = trav_error_set(err, TRAV_E_IO, "%s: cannot create GeoTIFF (%s)", path, gdal_msg());
+        goto done;
+    }
+    double gt[6] = {g->x0_m - 0.5 * g->cell_m, g->cell_m, 0.0,
+                    g->y0_m + 0.5 * g->cell_m, 0.0, -g->cell_m};
+    GDALSetGeoTransform(ds, gt);
+    if (geo->crs_wkt[0]) {
+        srs = OSRNewSpatialReference(NULL);
+        if (!srs || OSRSetFromUserInput(srs, geo->crs_wkt) != OGRERR_NONE ||
+            GDALSetSpatialRef(ds, srs) != CE_None) {
+            st = trav_error_set(err, TRAV_E_FORMAT, "%s: cannot set the CRS (%s)", path,
+                                gdal_msg());
+            goto done;
+        }
+    }
+    for (int k = 0; k < nbands; k++) {
+        GDALRasterBandH b = GDALGetRasterBand(ds, k + 1);
+        const float *z = data + (size_t)k * n;
+        if (descriptions && descriptions[k])
+            GDALSetDescription((GDALMajorObjectH)b, descriptions[k]);
+        if (has_nodata) {
+            GDALSetRasterNoDataValue(b, (double)nodata);
+            size_t i = 0;
+            while (i < n && !isnan(z[i]))
+                i++;
+            if (i < n) { /* some NaN: write a copy with nodata in their place */
+                if (!buf && !(buf = malloc(n * sizeof *buf))) {
+                    st = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+                    goto done;
+                }
+                for (i = 0; i < n; i++)
+                    buf[i] = isnan(z[i]) ? nodata : z[i];
+                z = buf;
+            }
+        }
+        if (GDALRasterIO(b, GF_Write, 0, 0, (int)g->nx, (int)g->ny, (void *)z, (int)g->nx,
+                         (int)g->ny, GDT_Float32, 0, 0) != CE_None) {
+            st = trav_error_set(err, TRAV_E_IO, "%s: write failed (%s)", path, gdal_msg());
+            goto done;
+        }
+    }
+    CPLErrorReset();
+    GDALClose(ds);
+    ds = NULL;
+    if (CPLGetLastErrorType() >= CE_Failure) {
+        st = trav_error_set(err, TRAV_E_IO, "%s: write failed (%s)", path, gdal_msg());
+        goto done;
+    }
+    if (rename(tmp, path) != 0)
+        st = trav_error_set(err, TRAV_E_IO, "%s: cannot rename the temporary file: %s", path,
+                            strerror(errno));
+done:
+    if (ds)
+        GDALClose(ds);
+    if (srs)
+        OSRDestroySpatialReference(srs);
+    gdal_end();
+    if (st)
+        unlink(tmp);
+    free(tmp);
+    free(buf);
+    return st;
+}
+
+void raster_georef_local(raster_georef *geo, const trav_grid *g)
+{
+    memset(geo, 0, sizeof *geo);
+    geo->grid = *g;
+}
+
+void raster_crs_describe(const char *crs_wkt, char *buf, size_t n)
+{
+    if (!n)
+        return;
+    if (!crs_wkt || !*crs_wkt) {
+        snprintf(buf, n, "none");
+        return;
+    }
+    gdal_begin();
+    OGRSpatialReferenceH srs = OSRNewSpatialReference(NULL);
+    if (srs && OSRSetFromUserInput(srs, crs_wkt) == OGRERR_NONE) {
+        const char *name = OSRGetName(srs);
+        int geog = OSRIsGeographic(srs);
+        const char *an = OSRGetAuthorityName(srs, geog ? "GEOGCS" : NULL);
+        const char *ac = OSRGetAuthorityCode(srs, geog ? "GEOGCS" : NULL);
+        if (an && ac)
+            snprintf(buf, n, "%s (%s:%s)", name ? name : "unnamed", an, ac);
+        else
+            snprintf(buf, n, "%s", name ? name : "unnamed");
+    } else {
+        snprintf(buf, n, "unparsed: %.60s", crs_wkt);
+    }
+    if (srs)
+        OSRDestroySpatialReference(srs);
+    gdal_end();
+}
