@@ -1,0 +1,66 @@
+"""libtrav: Python bindings (ctypes) for the libtrav C library.
+
+libtrav predicts how well an 8-wheel bogie forestry forwarder can drive over
+rough terrain.  This package wraps the parts Python needs: heightmaps from
+numpy arrays, batch sampling of the model's 64 x 32 heading-aligned patches
+(the very function the C sweeps use, so training and inference agree), and
+the locomotion / energy / acceleration measures.
+
+    import numpy as np, libtrav
+    with libtrav.HeightMap(z, cell=0.05) as hm:          # z: (ny, nx), row 0 = north
+        patches, valid = libtrav.sample_patches(hm, poses)   # poses: (n, 3) x, y, heading
+
+The shared library is found through $TRAV_LIBRARY, the package directory,
+the source checkout's build/ or the system path (see libtrav._lib).  Errors
+raise TravError subclasses carrying the library's message.  Docs:
+docs/python.md.
+"""
+
+from . import _lib
+from .errors import (STATUS_NAMES, TravBufSizeError, TravCancelledError,
+                     TravChecksumError, TravError, TravFormatError, TravInternalError,
+                     TravInvalidError, TravIOError, TravNoMemError, TravNonFiniteError,
+                     TravNotFoundError, TravRangeError, TravShapeError,
+                     TravUnreachableError, TravUnsupportedError, TravVersionError)
+from .hmap import (PATCH_COLS, PATCH_HALF_DIAG_M, PATCH_LENGTH_M, PATCH_ROWS,
+                   PATCH_SIZE, PATCH_SPACING_M, PATCH_WIDTH_M, Grid, HeightMap,
+                   patch_offsets, sample_patches)
+from .measures import (MeasureParams, Meter, acceleration, energy, locomotion,
+                       measure_window, travelled)
+from .dataset import read_dataset, write_dataset
+
+#: version of the loaded C library (trav_version())
+__version__ = _lib.trav_version().decode("ascii")
+
+#: path of the loaded libtrav.so
+library_path = _lib.path
+
+
+def strerror(code: int) -> str:
+    """The library's short text for a status code (trav_strerror)."""
+    return _lib.status_text(code)
+
+
+def status_name(code: int) -> str:
+    """The symbolic name of a status code, e.g. "TRAV_E_RANGE"."""
+    return _lib.trav_status_name(int(code)).decode("ascii")
+
+
+__all__ = [
+    "__version__", "library_path", "strerror", "status_name",
+    # heightmaps and patches
+    "Grid", "HeightMap", "sample_patches", "patch_offsets",
+    "PATCH_ROWS", "PATCH_COLS", "PATCH_SIZE", "PATCH_LENGTH_M", "PATCH_WIDTH_M",
+    "PATCH_SPACING_M", "PATCH_HALF_DIAG_M",
+    # measures
+    "MeasureParams", "Meter", "locomotion", "energy", "acceleration", "travelled",
+    "measure_window",
+    # datasets (pure numpy, libtrav.dataset)
+    "read_dataset", "write_dataset",
+    # errors
+    "STATUS_NAMES", "TravError", "TravInvalidError", "TravNoMemError", "TravRangeError",
+    "TravNonFiniteError", "TravBufSizeError", "TravIOError", "TravFormatError",
+    "TravVersionError", "TravChecksumError", "TravShapeError", "TravUnsupportedError",
+    "TravInternalError", "TravNotFoundError", "TravUnreachableError",
+    "TravCancelledError",
+]

@@ -1,0 +1,259 @@
+"""Loading libtrav.so and declaring the C prototypes (internal).
+
+Search order (the first that exists is loaded; a file that exists but fails
+to load is an error, never silently skipped):
+
+  1. the path in the environment variable ``TRAV_LIBRARY``;
+  2. ``libtrav.so`` in this package's directory (``make python-lib`` copies it
+     there, and ``pip install ./python`` then ships it as package data);
+  3. ``build/libtrav.so`` of the source checkout this package sits in
+     (``<repo>/python/libtrav/`` -> ``<repo>/build/libtrav.so``);
+  4. the system library path (``ctypes.util.find_library("trav")``, e.g.
+     after ``make install PREFIX=/usr/local`` and ``ldconfig``).
+
+Every C function the package calls is declared below with its argtypes and
+restype.  A function missing from the loaded library (an older build) is
+replaced by a stub that raises TravUnsupportedError when called, so the rest
+of the package keeps working.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import os
+from ctypes import (POINTER, Structure, c_char, c_char_p, c_double, c_float, c_int,
+                    c_int64, c_size_t, c_uint8, c_uint32, c_void_p)
+
+from .errors import TravUnsupportedError, make_error
+
+# ---------------------------------------------------------------------------
+# Structures (must match include/trav/*.h field for field)
+
+TRAV_ERRMSG_MAX = 512
+
+
+class TravErrorStruct(Structure):
+    """trav_error (trav/error.h)."""
+    _fields_ = [("status", c_int), ("msg", c_char * TRAV_ERRMSG_MAX)]
+
+
+class GridStruct(Structure):
+    """trav_grid (trav/hmap.h)."""
+    _fields_ = [("nx", c_int64), ("ny", c_int64), ("cell_m", c_double),
+                ("x0_m", c_double), ("y0_m", c_double)]
+
+
+class PoseStruct(Structure):
+    """trav_pose (trav/common.h): three doubles, so an (n, 3) float64 array is
+    an array of poses."""
+    _fields_ = [("x_m", c_double), ("y_m", c_double), ("heading_rad", c_double)]
+
+
+class MeasureParamsStruct(Structure):
+    """trav_measure_params (trav/measures.h)."""
+    _fields_ = [("tau_s", c_double), ("obs_rate_hz", c_double), ("sigma", c_double),
+                ("e0_j_per_m", c_double), ("a0_mps2", c_double),
+                ("motor_efficiency", c_double), ("stuck_ratio", c_double),
+                ("stuck_count", c_int), ("dir_min_speed_mps", c_double)]
+
+
+class WindowStruct(Structure):
+    """trav_window (trav/measures.h)."""
+    _fields_ = [("target_speed_mps", c_double), ("p0", c_double * 2),
+                ("p1", c_double * 2), ("v0", c_double * 2), ("heading0_rad", c_double),
+                ("work_j", c_double), ("a_peak_mps2", c_double)]
+
+
+class MeasuresStruct(Structure):
+    """trav_measures (trav/measures.h)."""
+    _fields_ = [("L", c_double), ("E", c_double), ("A", c_double),
+                ("d_m", c_double), ("d_tau_m", c_double)]
+
+
+class MeterObsStruct(Structure):
+    """trav_meter_obs (trav/measures.h)."""
+    _fields_ = [("t_s", c_double), ("x_m", c_double), ("y_m", c_double),
+                ("vx_mps", c_double), ("vy_mps", c_double), ("heading_rad", c_double)]
+
+
+class MeterRecordStruct(Structure):
+    """trav_meter_record (trav/measures.h)."""
+    _fields_ = [("t_s", c_double), ("x_m", c_double), ("y_m", c_double),
+                ("heading_rad", c_double), ("target_speed_mps", c_double),
+                ("m", MeasuresStruct), ("work_j", c_double), ("a_peak_mps2", c_double),
+                ("stuck", c_int)]
+
+
+# Opaque handles are passed as void pointers.
+HMAP_P = c_void_p
+METER_P = c_void_p
+
+c_double_p = POINTER(c_double)
+c_float_p = POINTER(c_float)
+c_uint8_p = POINTER(c_uint8)
+c_size_t_p = POINTER(c_size_t)
+c_int_p = POINTER(c_int)
+ERR_P = POINTER(TravErrorStruct)
+
+# name: (restype, argtypes)
+_PROTOTYPES = {
+    # common.h / error.h
+    "trav_strerror": (c_char_p, [c_int]),
+    "trav_status_name": (c_char_p, [c_int]),
+    "trav_version": (c_char_p, []),
+    "trav_error_clear": (None, [ERR_P]),
+    # hmap.h
+    "trav_grid_check": (c_int, [POINTER(GridStruct), ERR_P]),
+    "trav_hmap_create": (c_int, [POINTER(GridStruct), c_float_p, POINTER(HMAP_P), ERR_P]),
+    "trav_hmap_clone": (c_int, [HMAP_P, POINTER(HMAP_P), ERR_P]),
+    "trav_hmap_destroy": (None, [HMAP_P]),
+    "trav_hmap_grid": (POINTER(GridStruct), [HMAP_P]),
+    "trav_hmap_data": (c_float_p, [HMAP_P]),
+    "trav_hmap_extent": (None, [HMAP_P, c_double_p, c_double_p, c_double_p, c_double_p]),
+    "trav_hmap_contains": (c_int, [HMAP_P, c_double, c_double]),
+    "trav_hmap_height": (c_int, [HMAP_P, c_double, c_double, c_double_p]),
+    "trav_hmap_gradient": (c_int, [HMAP_P, c_double, c_double, c_double_p, c_double_p]),
+    "trav_hmap_sample_grid": (c_int, [HMAP_P, c_double, POINTER(GridStruct), ERR_P]),
+    "trav_hmap_minmax": (None, [HMAP_P, c_float_p, c_float_p]),
+    "trav_hmap_crc32": (c_uint32, [HMAP_P]),
+    # patch.h
+    "trav_patch_offset": (None, [c_int, c_int, c_double_p, c_double_p]),
+    "trav_patch_valid": (c_int, [HMAP_P, POINTER(PoseStruct)]),
+    "trav_patch_sample": (c_int, [HMAP_P, POINTER(PoseStruct), c_float_p]),
+    "trav_patch_sample_batch": (c_int, [HMAP_P, c_void_p, c_size_t, c_float_p, c_uint8_p,
+                                        c_size_t_p, c_int, ERR_P]),
+    # measures.h
+    "trav_measure_params_default": (MeasureParamsStruct, []),
+    "trav_measure_params_check": (c_int, [POINTER(MeasureParamsStruct), ERR_P]),
+    "trav_measure_L": (c_int, [c_double, c_double, c_double, c_double_p]),
+    "trav_measure_E": (c_int, [c_double, c_double, c_double, c_double, c_double_p]),
+    "trav_measure_A": (c_int, [c_double, c_double, c_double_p]),
+    "trav_measure_travelled": (c_int, [c_double_p, c_double_p, c_double_p, c_double,
+                                       c_double, c_double_p]),
+    "trav_measures_window": (c_int, [POINTER(MeasureParamsStruct), POINTER(WindowStruct),
+                                     POINTER(MeasuresStruct), ERR_P]),
+    "trav_meter_create": (c_int, [POINTER(MeasureParamsStruct), c_double, POINTER(METER_P),
+                                  ERR_P]),
+    "trav_meter_destroy": (None, [METER_P]),
+    "trav_meter_reset": (c_int, [METER_P, c_double]),
+    "trav_meter_step": (c_int, [METER_P, c_double, c_double, c_double]),
+    "trav_meter_observe": (c_int, [METER_P, POINTER(MeterObsStruct),
+                                   POINTER(MeterRecordStruct), c_int_p]),
+    "trav_meter_slow_count": (c_int, [METER_P]),
+}
+
+# Sanity checks of the layouts the wrapper relies on.
+assert ctypes.sizeof(PoseStruct) == 3 * 8
+assert ctypes.sizeof(GridStruct) == 40
+
+
+# ---------------------------------------------------------------------------
+# Loading
+
+_PKG_DIR = os.path.dirname(os.path.abspath(__file__))
+
+
+def candidate_paths() -> list:
+    """The places searched, in order, as (description, path or None)."""
+    env = os.environ.get("TRAV_LIBRARY")
+    repo_build = os.path.normpath(os.path.join(_PKG_DIR, "..", "..", "build", "libtrav.so"))
+    return [
+        ("$TRAV_LIBRARY", env if env else None),
+        ("package directory", os.path.join(_PKG_DIR, "libtrav.so")),
+        ("source checkout", repo_build),
+        ("system library path", ctypes.util.find_library("trav")),
+    ]
+
+
+def _load():
+    tried = []
+    for what, path in candidate_paths():
+        if not path:
+            tried.append(f"  {what}: " + ("not set" if what.startswith("$") else "not found"))
+            continue
+        # find_library returns a bare soname ("libtrav.so.0") that dlopen
+        # resolves itself; the other candidates are paths that must exist.
+        is_soname = what == "system library path" and os.sep not in path
+        if not is_soname and not os.path.exists(path):
+            if what.startswith("$"):
+                raise ImportError(f"libtrav: TRAV_LIBRARY={path} does not exist")
+            tried.append(f"  {what}: {path} (no such file)")
+            continue
+        try:
+            return ctypes.CDLL(path), path
+        except OSError as e:
+            raise ImportError(f"libtrav: cannot load {path} ({what}): {e}") from e
+    raise ImportError(
+        "libtrav: cannot find libtrav.so. Build it with `make lib` (and `make python-lib` "
+        "to copy it into the package) or point TRAV_LIBRARY at it. Looked in:\n"
+        + "\n".join(tried))
+
+
+lib, path = _load()
+
+missing = []
+
+
+def _unsupported_stub(name):
+    def stub(*args, **kwargs):
+        raise TravUnsupportedError(
+            -11, f"{name} is not in {path} (an older or partial build of libtrav)")
+    stub.__name__ = name
+    return stub
+
+
+def _declare():
+    g = globals()
+    for name, (restype, argtypes) in _PROTOTYPES.items():
+        try:
+            fn = getattr(lib, name)
+        except AttributeError:
+            missing.append(name)
+            g[name] = _unsupported_stub(name)
+            continue
+        fn.restype = restype
+        fn.argtypes = argtypes
+        g[name] = fn
+
+
+_declare()
+
+
+def has(name: str) -> bool:
+    """True when the loaded library exports the C function `name`."""
+    return name in _PROTOTYPES and name not in missing
+
+
+# ---------------------------------------------------------------------------
+# Helpers
+
+
+def status_text(code: int) -> str:
+    """trav_strerror() of a code, as str."""
+    return trav_strerror(int(code)).decode("utf-8", "replace")  # noqa: F821
+
+
+def check(status: int, err: TravErrorStruct | None = None, context: str = "") -> None:
+    """Raise the exception for a non-OK status.
+
+    The message is the trav_error text when the call filled one, otherwise
+    `context` (what the wrapper knows: the call and its arguments) followed by
+    the generic text of the code."""
+    if status == 0:
+        return
+    msg = ""
+    if err is not None and err.status == status and err.msg:
+        msg = err.msg.decode("utf-8", "replace")
+    if not msg:
+        msg = status_text(status)
+        if context:
+            msg = f"{context}: {msg}"
+    raise make_error(status, msg)
+
+
+def new_error() -> TravErrorStruct:
+    """A cleared trav_error for one call."""
+    e = TravErrorStruct()
+    e.status = 0
+    return e
