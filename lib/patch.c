@@ -155,6 +155,9 @@ trav_status trav_patch_sample_batch(const trav_hmap *hm, const trav_pose *poses,
 {
     if (!hm || (n > 0 && (!poses || !out)))
         return trav_error_set(err, TRAV_E_INVALID, "NULL heightmap, poses or output");
+    if (n_threads < 0 || n_threads > TRAV_MAX_THREADS)
+        return trav_error_set(err, TRAV_E_INVALID, "n_threads %d must be in 0..%d", n_threads,
+                              TRAV_MAX_THREADS);
     long long bad = 0;
     long long first_bad = -1;
     const long long nn = (long long)n;

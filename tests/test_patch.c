@@ -155,6 +155,9 @@ static void test_batch(void **state)
     assert_non_null(strstr(err.msg, "leave the terrain"));
     assert_int_equal(trav_patch_sample_batch(hm, poses, 0, NULL, NULL, NULL, 0, &err), TRAV_OK);
     assert_int_equal(trav_patch_sample_batch(NULL, poses, n, a, NULL, NULL, 0, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_patch_sample_batch(hm, poses, n, a, va, NULL, -1, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_patch_sample_batch(hm, poses, n, a, va, NULL, 100000, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "n_threads"));
     free(poses); free(a); free(b); free(va); free(vb);
     trav_hmap_destroy(hm);
 }

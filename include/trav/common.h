@@ -80,6 +80,9 @@ typedef void (*trav_log_fn)(trav_log_level level, const char *msg, void *ud);
  * Not thread-safe with respect to concurrent logging: set it once at start-up. */
 TRAV_API void trav_set_log_fn(trav_log_fn fn, void *ud);
 
+/* Largest n_threads any call accepts (0 = the OpenMP default). */
+#define TRAV_MAX_THREADS 1024
+
 /* Progress callback used by long operations (sweeps, simulations).
  * done/total are in the operation's own units (documented per call).
  * Return non-zero to cancel; the operation then returns TRAV_E_CANCELLED. */
