@@ -12,7 +12,10 @@
  *   trav/patch.h     the 64x32 heading-aligned local heightmap (model input)
  *   trav/measures.h  locomotion L, energy E, acceleration A over 1 s windows
  *   trav/terrain.h   procedural and synthetic terrains, resampling
- *   trav/image.h     PNG output: colour maps, colour bars, hillshade
+ *   trav/image.h     PNG output: colour maps, colour bars, hillshade, layouts
+ *   trav/dataset.h   simulation datasets (.trd)
+ *   trav/plan.h      Dijkstra / A* / heading-aware planning on maps
+ *   trav/render3d.h  OSMesa off-screen 3D renders
  *
  * Minimal use:
  *   #include <trav.h>
@@ -35,5 +38,8 @@
 #include "trav/measures.h"
 #include "trav/terrain.h"
 #include "trav/image.h"
+#include "trav/dataset.h"
+#include "trav/plan.h"
+#include "trav/render3d.h"
 
 #endif

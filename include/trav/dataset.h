@@ -160,6 +160,11 @@ TRAV_API trav_status trav_dataset_writer_set_chunk(trav_dataset_writer *w,
                                                    uint32_t chunk_records, int level,
                                                    trav_error *err);
 
+/* Threads used to compress when one append covers several chunks (bulk
+ * writes); 0 = the OpenMP default (OMP_NUM_THREADS), 1 = none.  The file is
+ * byte-identical for any thread count. */
+TRAV_API void trav_dataset_writer_set_threads(trav_dataset_writer *w, int n_threads);
+
 /* Buffer n records (copied); a full chunk is compressed and written (without
  * fsync) every chunk_records.  Records with a non-finite double field are
  * refused (TRAV_E_NONFINITE naming the record and field; none of the n is
@@ -258,6 +263,10 @@ TRAV_API trav_status trav_dataset_reader_damage(const trav_dataset_reader *r, ui
 TRAV_API trav_status trav_dataset_reader_read(trav_dataset_reader *r, uint64_t first,
                                               size_t n, trav_dataset_record *out,
                                               trav_error *err);
+
+/* Threads used to inflate when one read covers several chunks; 0 = the
+ * OpenMP default, 1 = none.  Results do not depend on it. */
+TRAV_API void trav_dataset_reader_set_threads(trav_dataset_reader *r, int n_threads);
 
 /* The header text exactly as stored (owned by the reader). */
 TRAV_API const char *trav_dataset_reader_header(const trav_dataset_reader *r);

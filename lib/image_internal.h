@@ -1,0 +1,46 @@
+/* Internals of the image module (lib/image*.c).  Not installed. */
+#ifndef TRAV_IMAGE_INTERNAL_H
+#define TRAV_IMAGE_INTERNAL_H
+
+#include "trav/image.h"
+
+struct trav_image {
+    int w, h;
+    uint8_t *px; /* w * h * 4 bytes, RGBA, top row first */
+};
+
+/* A clip rectangle [x0, x1) x [y0, y1) in pixels. */
+typedef struct trav__clip {
+    int x0, y0, x1, y1;
+} trav__clip;
+
+/* The whole image as a clip rectangle. */
+trav__clip trav__clip_image(const trav_image *img);
+
+/* Composite colour c onto pixel (x, y) with coverage cov in [0, 1]
+ * (no bounds check). */
+void trav__blend_px(trav_image *img, int x, int y, trav_rgba c, double cov);
+
+/* Polyline with round joins and caps, each pixel blended once, clipped. */
+trav_status trav__polyline(trav_image *img, const double *xy, size_t n, double width_px,
+                           trav_rgba c, trav__clip clip);
+
+/* Filled disc clipped to clip. */
+void trav__disc(trav_image *img, double cx, double cy, double r, trav_rgba c, trav__clip clip);
+
+/* Filled triangle clipped to clip. */
+void trav__triangle(trav_image *img, const double p[6], trav_rgba c, trav__clip clip);
+
+/* Arrow clipped to clip. */
+void trav__arrow(trav_image *img, double x0, double y0, double x1, double y1, double width_px,
+                 double head_px, trav_rgba c, trav__clip clip);
+
+/* trav_colorscale_resolve over several arrays at once (shared colour bars). */
+trav_status trav__colorscale_resolve_multi(trav_colorscale *cs, const float *const *vals,
+                                          const size_t *ns, int k_arrays, trav_error *err);
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+#endif

@@ -1,0 +1,705 @@
+/* Rasters to images, colour bars with ticks, map and panel layouts. */
+#include "image_internal.h"
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ------------------------------------------------------------------------
+ * Rasters
+ * ------------------------------------------------------------------------ */
+
+int trav_image_scaled_size(int64_t n, double scale)
+{
+    if (n < 1 || !(scale > 0) || !isfinite(scale))
+        return 0;
+    double s = floor((double)n * scale + 0.5);
+    if (s < 1)
+        s = 1;
+    if (s > TRAV_IMAGE_MAX_DIM)
+        return TRAV_IMAGE_MAX_DIM + 1; /* refused by the callers */
+    return (int)s;
+}
+
+/* Source cell range [lo[p], hi[p]) for each of the m output pixels along an
+ * axis of n cells: the nearest cell when magnifying, the covered box when
+ * shrinking. */
+static void axis_map(int64_t n, int m, int64_t *lo, int64_t *hi)
+{
+    for (int p = 0; p < m; p++) {
+        if (m >= n) {
+            int64_t i = (int64_t)floor((p + 0.5) * (double)n / m);
+            lo[p] = i < n ? i : n - 1;
+            hi[p] = lo[p] + 1;
+        } else {
+            int64_t a = (int64_t)floor((double)p * n / m);
+            int64_t b = (int64_t)floor((double)(p + 1) * n / m);
+            if (b > n)
+                b = n;
+            if (b <= a)
+                b = a + 1;
+            lo[p] = a;
+            hi[p] = b;
+        }
+    }
+}
+
+/* Colour values into an existing w x h image (already sized). */
+static trav_status colour_raster(const float *values, int64_t nx, int64_t ny,
+                                 const trav_colorscale *cs, trav_image *img, trav_error *err)
+{
+    int w = img->w, h = img->h;
+    int64_t *xl = malloc(sizeof(int64_t) * 2 * ((size_t)w + h));
+    if (!xl)
+        return trav_error_set(err, TRAV_E_NOMEM, "raster image: out of memory");
+    int64_t *xh = xl + w, *yl = xh + w, *yh = yl + h;
+    axis_map(nx, w, xl, xh);
+    axis_map(ny, h, yl, yh);
+    for (int q = 0; q < h; q++)
+        for (int p = 0; p < w; p++) {
+            double v;
+            if (xh[p] - xl[p] == 1 && yh[q] - yl[q] == 1) {
+                v = values[yl[q] * nx + xl[p]];
+            } else {
+                double s = 0;
+                int64_t cnt = 0;
+                for (int64_t j = yl[q]; j < yh[q]; j++)
+                    for (int64_t i = xl[p]; i < xh[p]; i++) {
+                        double x = values[j * nx + i];
+                        if (isfinite(x)) {
+                            s += x;
+                            cnt++;
+                        }
+                    }
+                v = cnt ? s / (double)cnt : NAN;
+            }
+            trav_rgba c = isfinite(v) ? trav_colorscale_color(cs, v) : cs->nodata;
+            uint8_t *d = img->px + 4 * ((size_t)q * w + p);
+            d[0] = c.r;
+            d[1] = c.g;
+            d[2] = c.b;
+            d[3] = c.a;
+        }
+    free(xl);
+    return TRAV_OK;
+}
+
+static trav_status check_raster(const float *values, int64_t nx, int64_t ny, double scale,
+                                int *w, int *h, trav_error *err)
+{
+    if (!values)
+        return trav_error_set(err, TRAV_E_INVALID, "raster image: NULL values");
+    if (nx < 1 || ny < 1 || nx > TRAV_GRID_MAX_DIM || ny > TRAV_GRID_MAX_DIM ||
+        nx * ny > TRAV_GRID_MAX_CELLS)
+        return trav_error_set(err, TRAV_E_INVALID, "raster image: bad size %lld x %lld",
+                              (long long)nx, (long long)ny);
+    if (!(scale > 0) || !isfinite(scale))
+        return trav_error_set(err, TRAV_E_INVALID, "raster image: scale %g must be > 0", scale);
+    *w = trav_image_scaled_size(nx, scale);
+    *h = trav_image_scaled_size(ny, scale);
+    if (*w > TRAV_IMAGE_MAX_DIM || *h > TRAV_IMAGE_MAX_DIM)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "raster image: %lld x %lld cells at scale %g exceed %d pixels",
+                              (long long)nx, (long long)ny, scale, TRAV_IMAGE_MAX_DIM);
+    return TRAV_OK;
+}
+
+trav_status trav_image_from_raster(const float *values, int64_t nx, int64_t ny,
+                                   const trav_colorscale *cs_in, double scale, trav_image **out,
+                                   trav_error *err)
+{
+    if (!out || !cs_in)
+        return trav_error_set(err, TRAV_E_INVALID, "raster image: NULL argument");
+    *out = NULL;
+    int w = 0, h = 0;
+    trav_status st = check_raster(values, nx, ny, scale, &w, &h, err);
+    if (st)
+        return st;
+    trav_colorscale cs = *cs_in;
+    if ((st = trav_colorscale_resolve(&cs, values, (size_t)(nx * ny), err)))
+        return st;
+    trav_image *img;
+    if ((st = trav_image_create(w, h, cs.nodata, &img, err)))
+        return st;
+    if ((st = colour_raster(values, nx, ny, &cs, img, err))) {
+        trav_image_destroy(img);
+        return st;
+    }
+    *out = img;
+    return TRAV_OK;
+}
+
+/* ------------------------------------------------------------------------
+ * Views
+ * ------------------------------------------------------------------------ */
+
+void trav_map_view_to_px(const trav_map_view *v, double x_m, double y_m, double *px, double *py)
+{
+    *px = v->px + (x_m - v->x_left_m) / v->m_per_px;
+    *py = v->py + (v->y_top_m - y_m) / v->m_per_px;
+}
+
+trav_status trav_map_pixel_grid(const trav_grid *g, double scale, trav_grid *out,
+                                trav_error *err)
+{
+    if (!g || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "pixel grid: NULL argument");
+    if (g->nx < 1 || g->ny < 1 || !(g->cell_m > 0) || !isfinite(g->cell_m))
+        return trav_error_set(err, TRAV_E_INVALID, "pixel grid: bad map grid");
+    int w = trav_image_scaled_size(g->nx, scale), h = trav_image_scaled_size(g->ny, scale);
+    if (w < 1 || h < 1 || w > TRAV_IMAGE_MAX_DIM || h > TRAV_IMAGE_MAX_DIM)
+        return trav_error_set(err, TRAV_E_INVALID, "pixel grid: bad scale %g", scale);
+    double mpp = g->cell_m * (double)g->nx / w;
+    out->nx = w;
+    out->ny = h;
+    out->cell_m = mpp;
+    out->x0_m = g->x0_m - 0.5 * g->cell_m + 0.5 * mpp;
+    out->y0_m = g->y0_m + 0.5 * g->cell_m - 0.5 * mpp;
+    return TRAV_OK;
+}
+
+static trav__clip view_clip(const trav_map_view *v)
+{
+    trav__clip c = {v->px, v->py, v->px + v->pw, v->py + v->ph};
+    return c;
+}
+
+trav_status trav_image_draw_path(trav_image *img, const trav_map_view *v, const double *xy_m,
+                                 size_t n, double width_px, trav_rgba c)
+{
+    if (!img || !v || !xy_m || !(v->m_per_px > 0))
+        return TRAV_E_INVALID;
+    if (n == 0)
+        return TRAV_OK;
+    double *xy = malloc(2 * n * sizeof *xy);
+    if (!xy)
+        return TRAV_E_NOMEM;
+    for (size_t k = 0; k < n; k++)
+        trav_map_view_to_px(v, xy_m[2 * k], xy_m[2 * k + 1], &xy[2 * k], &xy[2 * k + 1]);
+    trav_status st = trav__polyline(img, xy, n, width_px, c, view_clip(v));
+    free(xy);
+    return st;
+}
+
+void trav_image_draw_marker(trav_image *img, const trav_map_view *v, double x_m, double y_m,
+                            double radius_px, trav_rgba fill)
+{
+    if (!img || !v || !(v->m_per_px > 0))
+        return;
+    double px, py;
+    trav_map_view_to_px(v, x_m, y_m, &px, &py);
+    trav_rgba ring = {20, 20, 20, 255};
+    trav__clip clip = view_clip(v);
+    double ow = fmax(1.0, radius_px * 0.25);
+    trav__disc(img, px, py, radius_px + ow, ring, clip);
+    trav__disc(img, px, py, radius_px, fill, clip);
+}
+
+/* ------------------------------------------------------------------------
+ * Defaults
+ * ------------------------------------------------------------------------ */
+
+trav_map_desc trav_map_desc_default(void)
+{
+    trav_map_desc m;
+    memset(&m, 0, sizeof m);
+    m.shade_mode = TRAV_BLEND_MULTIPLY;
+    m.shade_strength = 0.5;
+    m.heading_rad = NAN;
+    return m;
+}
+
+trav_layout_params trav_layout_params_default(void)
+{
+    trav_layout_params p;
+    memset(&p, 0, sizeof p);
+    p.colorbar = 1;
+    p.n_ticks = 6;
+    p.background = (trav_rgba){255, 255, 255, 255};
+    p.foreground = (trav_rgba){0, 0, 0, 255};
+    p.arrow = (trav_rgba){0, 70, 255, 255};
+    return p;
+}
+
+double trav_layout_scale(const trav_layout_params *lp, int64_t nx, int64_t ny, int n_maps)
+{
+    if (lp && lp->scale > 0)
+        return lp->scale;
+    double lng = (double)(nx > ny ? nx : ny);
+    if (!(lng >= 1))
+        return 1.0;
+    double lo = n_maps > 1 ? 200 : 400, hi = n_maps > 1 ? 600 : 1600;
+    if (lng < lo)
+        return ceil(lo / lng);
+    if (lng > hi)
+        return hi / lng;
+    return 1.0;
+}
+
+/* ------------------------------------------------------------------------
+ * Ticks
+ * ------------------------------------------------------------------------ */
+
+static double nice_step(double raw)
+{
+    double mag = pow(10.0, floor(log10(raw)));
+    double f = raw / mag;
+    double s = f <= 1.0 + 1e-9 ? 1 : f <= 2.0 + 1e-9 ? 2 : f <= 5.0 + 1e-9 ? 5 : 10;
+    return s * mag;
+}
+
+static int linear_ticks(double lo, double hi, int n_target, double *ticks, int cap)
+{
+    if (n_target < 2)
+        n_target = 2;
+    double step = nice_step((hi - lo) / (n_target - 1));
+    double eps = step * 1e-6;
+    int n = 0;
+    for (double k = ceil((lo - eps) / step); n < cap; k += 1.0) {
+        double v = k * step;
+        if (v > hi + eps)
+            break;
+        if (fabs(v) < eps)
+            v = 0.0;
+        ticks[n++] = v;
+    }
+    return n;
+}
+
+int trav_colorscale_ticks(const trav_colorscale *cs, int n_target, double *ticks, int cap)
+{
+    if (!cs || !ticks || cap < 1 || !(cs->vmin < cs->vmax))
+        return 0;
+    if (n_target < 2)
+        n_target = 2;
+    if (!cs->log_scale)
+        return linear_ticks(cs->vmin, cs->vmax, n_target, ticks, cap);
+    double l0 = log10(cs->vmin), l1 = log10(cs->vmax);
+    double eps = 1e-9;
+    int d0 = (int)ceil(l0 - eps), d1 = (int)floor(l1 + eps);
+    int ndec = d1 - d0 + 1;
+    int n = 0;
+    if (ndec >= 3 || (ndec >= 2 && n_target <= 3)) {
+        int every = (ndec + n_target - 1) / n_target;
+        if (every < 1)
+            every = 1;
+        for (int d = d0; d <= d1 && n < cap; d += every)
+            ticks[n++] = pow(10.0, d);
+        return n;
+    }
+    /* Few decades: 1, 2, 5 per decade. */
+    static const double mult[3] = {1, 2, 5};
+    for (int d = (int)floor(l0) ; d <= d1 + 1 && n < cap; d++)
+        for (int m = 0; m < 3 && n < cap; m++) {
+            double v = mult[m] * pow(10.0, d);
+            if (v >= cs->vmin * (1 - eps) && v <= cs->vmax * (1 + eps))
+                ticks[n++] = v;
+        }
+    if (n >= 2)
+        return n;
+    return linear_ticks(cs->vmin, cs->vmax, n_target, ticks, cap);
+}
+
+void trav_format_tick(double v, double step, char *buf, size_t cap)
+{
+    if (!buf || cap == 0)
+        return;
+    double a = fabs(v);
+    if (a <= fabs(step) * 1e-6) {
+        snprintf(buf, cap, "0");
+        return;
+    }
+    if (a >= 1e5 || a < 1e-4) {
+        snprintf(buf, cap, "%.3g", v);
+        return;
+    }
+    step = fabs(step);
+    int dec = 0;
+    if (step > 0 && step < 1) {
+        dec = (int)ceil(-log10(step) - 1e-9);
+        /* e.g. step 0.25: one more digit than 0.2 would need */
+        double scaled = step * pow(10.0, dec);
+        if (fabs(scaled - floor(scaled + 0.5)) > 1e-6)
+            dec++;
+    }
+    if (dec > 8)
+        dec = 8;
+    snprintf(buf, cap, "%.*f", dec, v);
+    if (!strncmp(buf, "-0", 2) && strspn(buf + 1, "0.") == strlen(buf + 1))
+        memmove(buf, buf + 1, strlen(buf));
+}
+
+/* ------------------------------------------------------------------------
+ * Colour bar
+ * ------------------------------------------------------------------------ */
+
+#define MAX_TICKS 64
+
+typedef struct cbar_geom {
+    int bar_w;    /* the coloured strip */
+    int tick_len;
+    int gap;      /* tick to label */
+    int label_w;  /* widest tick label */
+    int fs;
+    int n;
+    double ticks[MAX_TICKS];
+    char labels[MAX_TICKS][32];
+} cbar_geom;
+
+static void cbar_prepare(const trav_colorscale *cs, const trav_layout_params *lp, int fs,
+                         int bar_w, cbar_geom *g)
+{
+    g->fs = fs;
+    g->bar_w = bar_w;
+    g->tick_len = 3 * fs;
+    g->gap = 2 * fs;
+    g->n = trav_colorscale_ticks(cs, lp->n_ticks, g->ticks, MAX_TICKS);
+    g->label_w = 0;
+    for (int k = 0; k < g->n; k++) {
+        double step;
+        if (cs->log_scale)
+            step = g->ticks[k];
+        else
+            step = g->n > 1 ? g->ticks[1] - g->ticks[0] : g->ticks[0];
+        trav_format_tick(g->ticks[k], step, g->labels[k], sizeof g->labels[k]);
+        int w;
+        trav_text_size(g->labels[k], fs, &w, NULL);
+        if (w > g->label_w)
+            g->label_w = w;
+    }
+}
+
+static int cbar_width(const cbar_geom *g)
+{
+    return g->bar_w + g->tick_len + g->gap + g->label_w;
+}
+
+/* Draw the bar with its top-left corner at (x, y), bar_h tall. */
+static void cbar_draw(trav_image *img, int x, int y, int bar_h, const trav_colorscale *cs,
+                      const trav_layout_params *lp, const cbar_geom *g)
+{
+    for (int r = 0; r < bar_h; r++) {
+        double t = 1.0 - (r + 0.5) / bar_h;
+        trav_rgba c = trav_colormap_lookup(cs->cmap, t);
+        trav_image_fill_rect(img, x, y + r, g->bar_w, 1, c);
+    }
+    trav_rgba fg = lp->foreground;
+    /* frame */
+    trav_image_fill_rect(img, x - 1, y - 1, g->bar_w + 2, 1, fg);
+    trav_image_fill_rect(img, x - 1, y + bar_h, g->bar_w + 2, 1, fg);
+    trav_image_fill_rect(img, x - 1, y - 1, 1, bar_h + 2, fg);
+    trav_image_fill_rect(img, x + g->bar_w, y - 1, 1, bar_h + 2, fg);
+    int th = TRAV_FONT_H * g->fs;
+    int tw = g->fs > 1 ? g->fs / 2 + 1 : 1; /* tick thickness */
+    for (int k = 0; k < g->n; k++) {
+        double t = trav_colorscale_norm(cs, g->ticks[k]);
+        if (isnan(t))
+            continue;
+        int ty = y + (int)lrint((1.0 - t) * bar_h);
+        if (ty > y + bar_h - 1)
+            ty = y + bar_h - 1;
+        trav_image_fill_rect(img, x + g->bar_w, ty - tw / 2, g->tick_len + 1, tw, fg);
+        trav_image_draw_text(img, x + g->bar_w + 1 + g->tick_len + g->gap, ty - th / 2,
+                             g->labels[k], g->fs, fg);
+    }
+}
+
+trav_status trav_image_render_colorbar(const trav_colorscale *cs, int bar_w, int bar_h,
+                                       const trav_layout_params *lp_in, trav_image **out,
+                                       trav_error *err)
+{
+    if (!cs || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "colour bar: NULL argument");
+    *out = NULL;
+    if (!(cs->vmin < cs->vmax) || !isfinite(cs->vmin) || !isfinite(cs->vmax) ||
+        (cs->log_scale && !(cs->vmin > 0)))
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "colour bar: the scale is not resolved ([%g, %g])", cs->vmin,
+                              cs->vmax);
+    if (bar_w < 1 || bar_h < 2 || bar_w > TRAV_IMAGE_MAX_DIM / 2 || bar_h > TRAV_IMAGE_MAX_DIM / 2)
+        return trav_error_set(err, TRAV_E_INVALID, "colour bar: bad size %d x %d", bar_w, bar_h);
+    trav_layout_params lp = lp_in ? *lp_in : trav_layout_params_default();
+    int fs = lp.font_scale > 0 ? lp.font_scale : (bar_h >= 300 ? 2 : 1);
+    cbar_geom g;
+    cbar_prepare(cs, &lp, fs, bar_w, &g);
+    int m = 4 * fs;
+    int top = m, lw = 0, lh = 0;
+    if (lp.colorbar_label && *lp.colorbar_label) {
+        trav_text_size(lp.colorbar_label, fs, &lw, &lh);
+        top += lh + m;
+    }
+    int w = m + (cbar_width(&g) > lw ? cbar_width(&g) : lw) + m + 1;
+    int h = top + bar_h + m;
+    trav_status st = trav_image_create(w, h, lp.background, out, err);
+    if (st)
+        return st;
+    if (lw)
+        trav_image_draw_text(*out, m, m, lp.colorbar_label, fs, lp.foreground);
+    cbar_draw(*out, m, top, bar_h, cs, &lp, &g);
+    return TRAV_OK;
+}
+
+/* ------------------------------------------------------------------------
+ * Map and panel layouts
+ * ------------------------------------------------------------------------ */
+
+static void frame(trav_image *img, int x, int y, int w, int h, trav_rgba c)
+{
+    trav_image_fill_rect(img, x - 1, y - 1, w + 2, 1, c);
+    trav_image_fill_rect(img, x - 1, y + h, w + 2, 1, c);
+    trav_image_fill_rect(img, x - 1, y, 1, h, c);
+    trav_image_fill_rect(img, x + w, y, 1, h, c);
+}
+
+/* A heading arrow in the top-left corner of a map area, with a white halo
+ * so it reads on any colour. */
+static void heading_arrow(trav_image *img, const trav_map_view *v, double heading,
+                          trav_rgba c)
+{
+    double side = fmin(v->pw, v->ph);
+    double len = fmin(fmax(0.14 * side, 14.0), 64.0);
+    double cx = v->px + 0.12 * side + 0.5 * len, cy = v->py + 0.12 * side + 0.5 * len;
+    if (0.12 * side + len > side)
+        cx = v->px + 0.5 * v->pw, cy = v->py + 0.5 * v->ph;
+    double ux = cos(heading), uy = -sin(heading); /* image y points south */
+    double x0 = cx - 0.5 * len * ux, y0 = cy - 0.5 * len * uy;
+    double x1 = cx + 0.5 * len * ux, y1 = cy + 0.5 * len * uy;
+    double wd = fmax(2.0, len / 9.0), head = len * 0.45;
+    trav__clip clip = view_clip(v);
+    trav_rgba halo = {255, 255, 255, 220};
+    trav__arrow(img, x0 - ux * 1.5, y0 - uy * 1.5, x1 + ux * 2.0, y1 + uy * 2.0, wd + 3.0,
+                head + 3.0, halo, clip);
+    trav__arrow(img, x0, y0, x1, y1, wd, head, c, clip);
+}
+
+/* The coloured, shaded map of one desc at pw x ph pixels. */
+static trav_status map_image(const trav_map_desc *m, const trav_colorscale *cs, int pw, int ph,
+                             trav_image **out, trav_error *err)
+{
+    trav_status st = trav_image_create(pw, ph, cs->nodata, out, err);
+    if (st)
+        return st;
+    if ((st = colour_raster(m->values, m->grid.nx, m->grid.ny, cs, *out, err)))
+        goto fail;
+    if (m->shade &&
+        (st = trav_image_shade(*out, m->shade, (size_t)pw * ph, m->shade_mode, m->shade_strength,
+                               err)))
+        goto fail;
+    return TRAV_OK;
+fail:
+    trav_image_destroy(*out);
+    *out = NULL;
+    return st;
+}
+
+static trav_status check_desc(const trav_map_desc *m, int k, trav_error *err)
+{
+    if (!m->values)
+        return trav_error_set(err, TRAV_E_INVALID, "map %d: NULL values", k);
+    const trav_grid *g = &m->grid;
+    if (g->nx < 1 || g->ny < 1 || g->nx > TRAV_GRID_MAX_DIM || g->ny > TRAV_GRID_MAX_DIM ||
+        g->nx * g->ny > TRAV_GRID_MAX_CELLS)
+        return trav_error_set(err, TRAV_E_INVALID, "map %d: bad size %lld x %lld", k,
+                              (long long)g->nx, (long long)g->ny);
+    if (!(g->cell_m > 0) || !isfinite(g->cell_m) || !isfinite(g->x0_m) || !isfinite(g->y0_m))
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "map %d: the grid needs a positive cell size and a finite origin",
+                              k);
+    if (!(m->shade_strength >= 0 && m->shade_strength <= 1))
+        return trav_error_set(err, TRAV_E_INVALID, "map %d: shade strength %g outside [0, 1]", k,
+                              m->shade_strength);
+    return TRAV_OK;
+}
+
+/* Layout shared by render_map (n = 1) and render_panel. */
+static trav_status render_grid(const trav_map_desc *maps, int n, trav_colorscale *cs,
+                               const trav_layout_params *lp_in, trav_image **out,
+                               trav_map_view *views, int panel, trav_error *err)
+{
+    if (!maps || !cs || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "render: NULL argument");
+    *out = NULL;
+    if (n < 1 || n > 1024)
+        return trav_error_set(err, TRAV_E_INVALID, "render: %d maps (1 .. 1024)", n);
+    trav_layout_params lp = lp_in ? *lp_in : trav_layout_params_default();
+    if (lp.n_ticks < 2)
+        lp.n_ticks = 6;
+    trav_status st;
+    for (int k = 0; k < n; k++) {
+        if ((st = check_desc(&maps[k], k, err)))
+            return st;
+        if (maps[k].grid.nx != maps[0].grid.nx || maps[k].grid.ny != maps[0].grid.ny)
+            return trav_error_set(err, TRAV_E_SHAPE,
+                                  "panel: map %d is %lld x %lld, map 0 is %lld x %lld", k,
+                                  (long long)maps[k].grid.nx, (long long)maps[k].grid.ny,
+                                  (long long)maps[0].grid.nx, (long long)maps[0].grid.ny);
+    }
+    int64_t nx = maps[0].grid.nx, ny = maps[0].grid.ny;
+    if (!(lp.scale >= 0) || !isfinite(lp.scale))
+        return trav_error_set(err, TRAV_E_INVALID, "render: scale %g must be >= 0", lp.scale);
+    double scale = trav_layout_scale(&lp, nx, ny, n);
+    int pw = trav_image_scaled_size(nx, scale), ph = trav_image_scaled_size(ny, scale);
+    if (pw > TRAV_IMAGE_MAX_DIM || ph > TRAV_IMAGE_MAX_DIM)
+        return trav_error_set(err, TRAV_E_INVALID, "render: %lld x %lld cells at scale %g are too large",
+                              (long long)nx, (long long)ny, scale);
+
+    /* Shared colour scale over every map. */
+    {
+        const float **vals = malloc(sizeof *vals * n);
+        size_t *ns = malloc(sizeof *ns * n);
+        if (!vals || !ns) {
+            free(vals);
+            free(ns);
+            return trav_error_set(err, TRAV_E_NOMEM, "render: out of memory");
+        }
+        for (int k = 0; k < n; k++) {
+            vals[k] = maps[k].values;
+            ns[k] = (size_t)(nx * ny);
+        }
+        st = trav__colorscale_resolve_multi(cs, vals, ns, n, err);
+        free(vals);
+        free(ns);
+        if (st)
+            return st;
+    }
+
+    /* Default: floor(sqrt n) rows, as many columns as needed (8 -> 4 x 2). */
+    int cols = 1;
+    if (panel) {
+        int rows0 = (int)floor(sqrt((double)n));
+        cols = lp.cols > 0 ? lp.cols : (n + rows0 - 1) / rows0;
+    }
+    if (cols > n)
+        cols = n;
+    int rows = (n + cols - 1) / cols;
+    int side = pw > ph ? pw : ph;
+    int fs = lp.font_scale > 0 ? lp.font_scale : (side >= 300 ? 2 : 1);
+    if (fs > 16)
+        fs = 16;
+    int m = 6 * fs;           /* outer margin */
+    int gapx = 5 * fs;        /* between panels */
+    int ts = panel ? fs + 1 : fs + 1; /* main title scale */
+
+    /* Header: title, label. */
+    int title_h = 0, title_w = 0, label_h = 0, label_w = 0;
+    if (lp.title && *lp.title)
+        trav_text_size(lp.title, ts, &title_w, &title_h);
+    if (lp.label && *lp.label)
+        trav_text_size(lp.label, fs, &label_w, &label_h);
+    int cbl_w = 0, cbl_h = 0;
+    if (lp.colorbar && lp.colorbar_label && *lp.colorbar_label)
+        trav_text_size(lp.colorbar_label, fs, &cbl_w, &cbl_h);
+    int header = m;
+    if (title_h)
+        header += title_h + m / 2;
+    if (label_h)
+        header += label_h + m / 2;
+    /* The colour bar label sits above the top tick label (half a text line
+     * above the bar). */
+    int cbl_room = cbl_h ? cbl_h + (TRAV_FONT_H * fs) / 2 + m / 2 : 0;
+    if (header < m + cbl_room)
+        header = m + cbl_room;
+    header += m / 2;
+
+    /* Panel titles. */
+    int ptitle_h = 0;
+    if (panel)
+        for (int k = 0; k < n; k++)
+            if (maps[k].title && *maps[k].title) {
+                trav_text_size(maps[k].title, fs, NULL, &ptitle_h);
+                ptitle_h += fs * 3;
+                break;
+            }
+    int cell_w = pw, cell_h = ptitle_h + ph;
+    int grid_w = cols * cell_w + (cols - 1) * gapx;
+    int grid_h = rows * cell_h + (rows - 1) * gapx;
+
+    cbar_geom g;
+    int cb_w = 0;
+    if (lp.colorbar) {
+        cbar_prepare(cs, &lp, fs, 7 * fs + 4, &g);
+        cb_w = 3 * m + cbar_width(&g);
+        if (cbl_w > cb_w - 2 * m)
+            cb_w = cbl_w + 2 * m;
+    }
+    int content_w = m + grid_w + cb_w + m;
+    int w = content_w;
+    if (title_w + 2 * m > w)
+        w = title_w + 2 * m;
+    if (label_w + 2 * m > w)
+        w = label_w + 2 * m;
+    int h = header + grid_h + m + (fs * TRAV_FONT_H) / 2;
+    if ((double)w > TRAV_IMAGE_MAX_DIM || (double)h > TRAV_IMAGE_MAX_DIM)
+        return trav_error_set(err, TRAV_E_INVALID, "render: layout of %d x %d pixels is too large",
+                              w, h);
+    trav_image *img;
+    if ((st = trav_image_create(w, h, lp.background, &img, err)))
+        return st;
+
+    int y = m;
+    if (title_h) {
+        trav_image_draw_text(img, m, y, lp.title, ts, lp.foreground);
+        y += title_h + m / 2;
+    }
+    if (label_h)
+        trav_image_draw_text(img, m, y, lp.label, fs, lp.foreground);
+
+    int gx = m, gy = header;
+    for (int k = 0; k < n; k++) {
+        int r = k / cols, c = k % cols;
+        int cx = gx + c * (cell_w + gapx), cy = gy + r * (cell_h + gapx);
+        if (panel && maps[k].title && *maps[k].title) {
+            int tw;
+            trav_text_size(maps[k].title, fs, &tw, NULL);
+            int tx = cx + (pw - tw) / 2;
+            if (tx < cx)
+                tx = cx;
+            trav_image_draw_text(img, tx, cy, maps[k].title, fs, lp.foreground);
+        }
+        trav_map_view v;
+        v.px = cx;
+        v.py = cy + ptitle_h;
+        v.pw = pw;
+        v.ph = ph;
+        v.m_per_px = maps[k].grid.cell_m * (double)nx / pw;
+        v.x_left_m = maps[k].grid.x0_m - 0.5 * maps[k].grid.cell_m;
+        v.y_top_m = maps[k].grid.y0_m + 0.5 * maps[k].grid.cell_m;
+        trav_image *mi;
+        if ((st = map_image(&maps[k], cs, pw, ph, &mi, err))) {
+            trav_image_destroy(img);
+            return st;
+        }
+        trav_image_blit(img, mi, v.px, v.py);
+        trav_image_destroy(mi);
+        frame(img, v.px, v.py, pw, ph, lp.foreground);
+        if (!isnan(maps[k].heading_rad) && isfinite(maps[k].heading_rad))
+            heading_arrow(img, &v, maps[k].heading_rad, lp.arrow);
+        if (views)
+            views[k] = v;
+    }
+    if (lp.colorbar) {
+        int bx = gx + grid_w + 2 * m, by = gy + (panel ? ptitle_h : 0);
+        int bh = grid_h - (panel ? ptitle_h : 0);
+        if (cbl_h)
+            trav_image_draw_text(img, bx, by - cbl_room, lp.colorbar_label, fs, lp.foreground);
+        cbar_draw(img, bx, by, bh, cs, &lp, &g);
+    }
+    *out = img;
+    return TRAV_OK;
+}
+
+trav_status trav_image_render_map(const trav_map_desc *map, trav_colorscale *cs,
+                                  const trav_layout_params *lp, trav_image **out,
+                                  trav_map_view *view, trav_error *err)
+{
+    return render_grid(map, 1, cs, lp, out, view, 0, err);
+}
+
+trav_status trav_image_render_panel(const trav_map_desc *maps, int n, trav_colorscale *cs,
+                                    const trav_layout_params *lp, trav_image **out,
+                                    trav_map_view *views, trav_error *err)
+{
+    return render_grid(maps, n, cs, lp, out, views, 1, err);
+}

@@ -1,0 +1,646 @@
+/* trav dataset: inspect, export and (for tests) synthesise .trd datasets. */
+#include "cli.h"
+
+#include <trav/dataset.h>
+
+#include <errno.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define BATCH 65536
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: trav dataset <subcommand> [options]\n"
+            "\n"
+            "subcommands:\n"
+            "  info D.trd [--json] [--strict] [--bins N]\n"
+            "      header metadata, chunks (valid, damaged, truncated), record, spawn and\n"
+            "      end-reason counts, and the distributions of speed, L, E, A (min, quartiles,\n"
+            "      mean, max, text histograms). --json prints the same as one JSON object.\n"
+            "  export D.trd -o OUT.csv [--columns x,y,L,...] [--strict]\n"
+            "      all recovered records as CSV (a header row with the column names; '-o -'\n"
+            "      writes to stdout). Numbers are printed so that they read back exactly.\n"
+            "  meta D.trd [KEY]\n"
+            "      without KEY the header lines as stored (key=escaped value); with KEY the\n"
+            "      unescaped value alone, e.g. 'trav dataset meta D.trd vehicle > v.ini'.\n"
+            "  selftest-write D.trd N [--seed S] [--append] [--chunk C] [--set KEY=VALUE]...\n"
+            "      (for tests) N synthetic records with a fixed pseudo-random pattern.\n"
+            "\n"
+            "A damaged dataset (truncated, or with corrupt chunks) is read up to what is\n"
+            "intact, with a warning naming what was dropped; --strict makes that an error.\n"
+            "Columns: x y heading speed L E A d_tau work a_peak t sim_time vehicle_id spawn_id\n"
+            "end_reason flags (see docs/dataset.md).\n"
+            "exit status: 0 ok, 1 bad or unreadable dataset, 2 usage error\n");
+}
+
+static int open_reader(const char *path, int strict, trav_dataset_reader **r)
+{
+    trav_error err;
+    trav_error_clear(&err);
+    if (trav_dataset_reader_open(path, strict ? TRAV_DATASET_STRICT : 0, r, &err) != TRAV_OK)
+        return cli_error("%s", err.msg);
+    trav_dataset_info info;
+    trav_dataset_reader_info(*r, &info);
+    if (info.n_damage)
+        cli_warn("%s: damaged dataset: %s; recovered %" PRIu64 " records, %" PRIu64
+                 " known lost", path, trav_dataset_reader_damage_text(*r), info.n_records,
+                 info.records_lost);
+    return CLI_OK;
+}
+
+static double field_value(const trav_dataset_record *rec, int k)
+{
+    if (k < 12)
+        return (&rec->x_m)[k];
+    return (double)(&rec->vehicle_id)[k - 12];
+}
+
+/* ---- info ----------------------------------------------------------------- */
+
+typedef struct col_stats {
+    double min, q1, median, mean, q3, max;
+} col_stats;
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static int cmp_i64(const void *a, const void *b)
+{
+    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* numpy's default (linear) quantile of sorted v[0..n-1] */
+static double quantile(const double *v, size_t n, double q)
+{
+    double pos = q * (double)(n - 1);
+    size_t lo = (size_t)floor(pos);
+    size_t hi = lo + 1 < n ? lo + 1 : lo;
+    double f = pos - (double)lo;
+    return v[lo] + f * (v[hi] - v[lo]);
+}
+
+static col_stats stats_of(double *v, size_t n)
+{
+    col_stats s = {0, 0, 0, 0, 0, 0};
+    if (!n)
+        return s;
+    double sum = 0;
+    for (size_t i = 0; i < n; i++)
+        sum += v[i];
+    qsort(v, n, sizeof *v, cmp_double);
+    s.min = v[0];
+    s.max = v[n - 1];
+    s.mean = sum / (double)n;
+    s.q1 = quantile(v, n, 0.25);
+    s.median = quantile(v, n, 0.5);
+    s.q3 = quantile(v, n, 0.75);
+    return s;
+}
+
+static void json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        if (*p == '"' || *p == '\\')
+            fprintf(f, "\\%c", *p);
+        else if (*p == '\n')
+            fputs("\\n", f);
+        else if (*p == '\t')
+            fputs("\\t", f);
+        else if (*p < 0x20 || *p == 0x7f)
+            fprintf(f, "\\u%04x", *p);
+        else
+            fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
+/* Short one-line form of a (possibly long, multi-line) metadata value. */
+static void print_short(const char *v)
+{
+    size_t len = strlen(v), lines = 1;
+    for (const char *p = v; *p; p++)
+        lines += *p == '\n';
+    if (len <= 60 && lines == 1) {
+        printf("%s\n", v);
+        return;
+    }
+    size_t k = 0;
+    while (k < len && k < 48 && v[k] != '\n')
+        k++;
+    printf("%.*s... (%zu bytes, %zu lines)\n", (int)k, v, len, lines);
+}
+
+static void histogram(const char *name, const double *sorted, size_t n, double lo, double hi,
+                      int bins)
+{
+    if (!n)
+        return;
+    size_t *cnt = calloc((size_t)bins, sizeof *cnt);
+    if (!cnt)
+        return;
+    double w = (hi - lo) / bins;
+    for (size_t i = 0; i < n; i++) {
+        int b = w > 0 ? (int)floor((sorted[i] - lo) / w) : 0;
+        if (b < 0) b = 0;
+        if (b >= bins) b = bins - 1;
+        cnt[b]++;
+    }
+    size_t mx = 1;
+    for (int b = 0; b < bins; b++)
+        if (cnt[b] > mx) mx = cnt[b];
+    printf("%s:\n", name);
+    for (int b = 0; b < bins; b++) {
+        int bar = (int)((40.0 * (double)cnt[b]) / (double)mx + 0.5);
+        printf("  [%8.4g, %8.4g%c %-40.*s %10zu  %5.1f%%\n", lo + b * w, lo + (b + 1) * w,
+               b == bins - 1 ? ']' : ')', bar,
+               "########################################", cnt[b], 100.0 * (double)cnt[b] / (double)n);
+    }
+    free(cnt);
+}
+
+static int dataset_info(int argc, char **argv)
+{
+    static const struct option opts[] = {{"json", no_argument, 0, 'j'},
+                                         {"strict", no_argument, 0, 's'},
+                                         {"bins", required_argument, 0, 'b'},
+                                         {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
+    int json = 0, strict = 0, c;
+    long bins = 10;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+        switch (c) {
+        case 'j': json = 1; break;
+        case 's': strict = 1; break;
+        case 'b':
+            if (cli_parse_int("--bins", optarg, 1, 200, &bins)) return CLI_USAGE;
+            break;
+        case 'h': usage(stdout); return CLI_OK;
+        default: return cli_usage_error("dataset", "unknown option");
+        }
+    }
+    if (optind != argc - 1)
+        return cli_usage_error("dataset", "info takes one dataset file");
+    const char *path = argv[optind];
+    trav_dataset_reader *r;
+    int rc = open_reader(path, strict, &r);
+    if (rc != CLI_OK)
+        return rc;
+    trav_dataset_info info;
+    trav_dataset_reader_info(r, &info);
+    size_t n = (size_t)info.n_records;
+    enum { NC = 4 };
+    static const int cols[NC] = {3, 4, 5, 6}; /* speed, L, E, A */
+    double *v[NC] = {0};
+    int64_t *spawn = malloc((n ? n : 1) * 2 * sizeof *spawn); /* pairs (spawn_id, end_reason) */
+    int64_t *veh = malloc((n ? n : 1) * sizeof *veh);
+    trav_dataset_record *buf = malloc(BATCH * sizeof *buf);
+    int ok = spawn && veh && buf;
+    for (int k = 0; k < NC; k++)
+        ok = ok && (v[k] = malloc((n ? n : 1) * sizeof(double)));
+    if (!ok) {
+        rc = cli_error("%s: out of memory for %zu records", path, n);
+        goto done;
+    }
+    uint64_t rec_by_reason[TRAV_END_COUNT + 1] = {0};
+    double t_min = INFINITY, t_max = -INFINITY;
+    for (size_t i = 0; i < n; i += BATCH) {
+        size_t m = n - i < BATCH ? n - i : BATCH;
+        trav_error err;
+        if (trav_dataset_reader_read(r, i, m, buf, &err) != TRAV_OK) {
+            rc = cli_error("%s", err.msg);
+            goto done;
+        }
+        for (size_t j = 0; j < m; j++) {
+            for (int k = 0; k < NC; k++)
+                v[k][i + j] = field_value(&buf[j], cols[k]);
+            spawn[2 * (i + j)] = buf[j].spawn_id;
+            spawn[2 * (i + j) + 1] = buf[j].end_reason;
+            veh[i + j] = buf[j].vehicle_id;
+            int64_t e = buf[j].end_reason;
+            rec_by_reason[(e >= 0 && e < TRAV_END_COUNT) ? e : TRAV_END_COUNT]++;
+            if (buf[j].sim_time_s < t_min) t_min = buf[j].sim_time_s;
+            if (buf[j].sim_time_s > t_max) t_max = buf[j].sim_time_s;
+        }
+    }
+    /* spawns: distinct spawn ids; a spawn's end reason is that of its records
+     * (they share it; the largest wins if a file disagrees) */
+    qsort(spawn, n, 2 * sizeof *spawn, cmp_i64);
+    uint64_t n_spawns = 0, spawn_by_reason[TRAV_END_COUNT + 1] = {0};
+    for (size_t i = 0; i < n;) {
+        size_t j = i;
+        int64_t e = spawn[2 * i + 1];
+        while (j < n && spawn[2 * j] == spawn[2 * i]) {
+            if (spawn[2 * j + 1] > e) e = spawn[2 * j + 1];
+            j++;
+        }
+        n_spawns++;
+        spawn_by_reason[(e >= 0 && e < TRAV_END_COUNT) ? e : TRAV_END_COUNT]++;
+        i = j;
+    }
+    qsort(veh, n, sizeof *veh, cmp_i64);
+    uint64_t n_veh = 0;
+    for (size_t i = 0; i < n; i++)
+        n_veh += i == 0 || veh[i] != veh[i - 1];
+    col_stats st[NC];
+    for (int k = 0; k < NC; k++)
+        st[k] = stats_of(v[k], n);
+
+    size_t nmeta = trav_dataset_reader_meta_count(r);
+    if (json) {
+        printf("{\n  \"file\": ");
+        json_str(stdout, path);
+        printf(",\n  \"version\": %u,\n  \"file_bytes\": %" PRIu64 ",\n  \"header\": {",
+               info.version, info.file_bytes);
+        for (size_t i = 0; i < nmeta; i++) {
+            const char *key, *val;
+            trav_dataset_reader_meta_at(r, i, &key, &val);
+            printf("%s\n    ", i ? "," : "");
+            json_str(stdout, key);
+            printf(": ");
+            json_str(stdout, val);
+        }
+        printf("\n  },\n  \"chunks\": %" PRIu64 ",\n  \"damaged_chunks\": %" PRIu64
+               ",\n  \"truncated\": %s,\n  \"records_lost\": %" PRIu64
+               ",\n  \"bytes_dropped\": %" PRIu64 ",\n  \"damage\": ",
+               info.n_chunks, info.n_bad_chunks, info.truncated ? "true" : "false",
+               info.records_lost, info.bytes_dropped);
+        json_str(stdout, trav_dataset_reader_damage_text(r));
+        printf(",\n  \"records\": %" PRIu64 ",\n  \"spawns\": %" PRIu64 ",\n  \"vehicles\": %" PRIu64
+               ",\n  \"end_reasons\": {",
+               info.n_records, n_spawns, n_veh);
+        for (int e = 0; e <= TRAV_END_COUNT; e++)
+            printf("%s\n    \"%s\": {\"spawns\": %" PRIu64 ", \"records\": %" PRIu64 "}",
+                   e ? "," : "", e < TRAV_END_COUNT ? trav_dataset_end_reason_name(e) : "unknown",
+                   spawn_by_reason[e], rec_by_reason[e]);
+        printf("\n  },\n  \"columns\": {");
+        for (int k = 0; k < NC; k++) {
+            printf("%s\n    \"%s\": ", k ? "," : "", trav_dataset_field_name(cols[k]));
+            if (n)
+                printf("{\"min\": %.17g, \"q1\": %.17g, \"median\": %.17g, \"mean\": %.17g, "
+                       "\"q3\": %.17g, \"max\": %.17g}", st[k].min, st[k].q1, st[k].median,
+                       st[k].mean, st[k].q3, st[k].max);
+            else
+                printf("null");
+        }
+        printf("\n  }\n}\n");
+        goto done;
+    }
+    printf("file        %s (%.1f MB, format version %u)\n", path, (double)info.file_bytes / 1e6,
+           info.version);
+    printf("header      %zu entries\n", nmeta);
+    for (size_t i = 0; i < nmeta; i++) {
+        const char *key, *val;
+        trav_dataset_reader_meta_at(r, i, &key, &val);
+        printf("  %-22s ", key);
+        print_short(val);
+    }
+    printf("chunks      %" PRIu64 " valid, %" PRIu64 " damaged, truncated: %s\n", info.n_chunks,
+           info.n_bad_chunks, info.truncated ? "yes" : "no");
+    if (info.n_damage)
+        printf("damage      %s\n            %" PRIu64 " records and %" PRIu64
+               " bytes dropped\n", trav_dataset_reader_damage_text(r), info.records_lost,
+               info.bytes_dropped);
+    printf("records     %" PRIu64 " recovered", info.n_records);
+    if (info.n_records)
+        printf(" (%.1f bytes each on disk, %.2fx compression)",
+               (double)info.compressed_bytes / (double)info.n_records,
+               (double)info.n_records * TRAV_DATASET_RECORD_BYTES / (double)info.compressed_bytes);
+    printf("\n");
+    if (!n)
+        goto done;
+    printf("spawns      %" PRIu64 " (vehicles: %" PRIu64 ", sim time %.2f .. %.2f s)\n", n_spawns,
+           n_veh, t_min, t_max);
+    printf("end reasons %10s %12s\n", "spawns", "records");
+    for (int e = 0; e <= TRAV_END_COUNT; e++) {
+        if (e == TRAV_END_COUNT && !spawn_by_reason[e])
+            continue;
+        printf("  %-9s %10" PRIu64 " %12" PRIu64 "\n",
+               e < TRAV_END_COUNT ? trav_dataset_end_reason_name(e) : "unknown",
+               spawn_by_reason[e], rec_by_reason[e]);
+    }
+    printf("\n%-8s %10s %10s %10s %10s %10s %10s\n", "column", "min", "q1", "median", "mean", "q3",
+           "max");
+    for (int k = 0; k < NC; k++)
+        printf("%-8s %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g\n", trav_dataset_field_name(cols[k]),
+               st[k].min, st[k].q1, st[k].median, st[k].mean, st[k].q3, st[k].max);
+    printf("\n");
+    for (int k = 0; k < NC; k++) {
+        double lo = k == 0 ? st[k].min : 0.0, hi = k == 0 ? st[k].max : 1.0;
+        if (k > 0 && (st[k].min < 0 || st[k].max > 1)) { /* measures outside [0, 1]: show all */
+            lo = fmin(lo, st[k].min);
+            hi = fmax(hi, st[k].max);
+        }
+        histogram(trav_dataset_field_name(cols[k]), v[k], n, lo, hi, (int)bins);
+    }
+done:
+    for (int k = 0; k < NC; k++)
+        free(v[k]);
+    free(spawn);
+    free(veh);
+    free(buf);
+    trav_dataset_reader_close(r);
+    return rc;
+}
+
+/* ---- export --------------------------------------------------------------- */
+
+/* A %g form that reads back to the same double: 15 significant digits when
+ * they suffice (short, e.g. 0.1), else 17 (always exact). */
+static int fmt_double(char *out, size_t cap, double x)
+{
+    int k = snprintf(out, cap, "%.15g", x);
+    if (strtod(out, NULL) == x)
+        return k;
+    return snprintf(out, cap, "%.17g", x);
+}
+
+static int parse_columns(const char *spec, int *cols, int *ncols)
+{
+    *ncols = 0;
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s", spec);
+    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        int found = -1;
+        for (int k = 0; k < TRAV_DATASET_N_FIELDS; k++)
+            if (!strcmp(tok, trav_dataset_field_name(k)))
+                found = k;
+        if (found < 0) {
+            cli_error("--columns: unknown column '%s' (columns: x y heading speed L E A d_tau "
+                      "work a_peak t sim_time vehicle_id spawn_id end_reason flags)", tok);
+            return -1;
+        }
+        if (*ncols == TRAV_DATASET_N_FIELDS) {
+            cli_error("--columns: too many columns");
+            return -1;
+        }
+        cols[(*ncols)++] = found;
+    }
+    if (!*ncols) {
+        cli_error("--columns: no column given");
+        return -1;
+    }
+    return 0;
+}
+
+static int dataset_export(int argc, char **argv)
+{
+    static const struct option opts[] = {{"output", required_argument, 0, 'o'},
+                                         {"columns", required_argument, 0, 'c'},
+                                         {"strict", no_argument, 0, 's'},
+                                         {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
+    const char *out = NULL, *colspec = NULL;
+    int strict = 0, c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "o:c:h", opts, NULL)) != -1) {
+        switch (c) {
+        case 'o': out = optarg; break;
+        case 'c': colspec = optarg; break;
+        case 's': strict = 1; break;
+        case 'h': usage(stdout); return CLI_OK;
+        default: return cli_usage_error("dataset", "unknown option");
+        }
+    }
+    if (optind != argc - 1)
+        return cli_usage_error("dataset", "export takes one dataset file");
+    if (!out)
+        return cli_usage_error("dataset", "export needs -o OUT.csv (or -o - for stdout)");
+    int cols[TRAV_DATASET_N_FIELDS], ncols = TRAV_DATASET_N_FIELDS;
+    for (int k = 0; k < ncols; k++)
+        cols[k] = k;
+    if (colspec && parse_columns(colspec, cols, &ncols))
+        return CLI_USAGE;
+    const char *path = argv[optind];
+    trav_dataset_reader *r;
+    int rc = open_reader(path, strict, &r);
+    if (rc != CLI_OK)
+        return rc;
+    int to_stdout = !strcmp(out, "-");
+    char tmp[4096];
+    FILE *f = stdout;
+    if (!to_stdout) {
+        snprintf(tmp, sizeof tmp, "%s.tmp.%ld", out, (long)getpid());
+        if (!(f = fopen(tmp, "w"))) {
+            rc = cli_error("%s: cannot create: %s", out, strerror(errno));
+            trav_dataset_reader_close(r);
+            return rc;
+        }
+    }
+    static char iobuf[1 << 16];
+    setvbuf(f, iobuf, _IOFBF, sizeof iobuf);
+    for (int k = 0; k < ncols; k++)
+        fprintf(f, "%s%s", k ? "," : "", trav_dataset_field_name(cols[k]));
+    fputc('\n', f);
+    trav_dataset_record *buf = malloc(BATCH * sizeof *buf);
+    uint64_t n = trav_dataset_reader_count(r);
+    if (!buf)
+        rc = cli_error("out of memory");
+    char num[64];
+    for (uint64_t i = 0; rc == CLI_OK && i < n; i += BATCH) {
+        size_t m = (size_t)(n - i < BATCH ? n - i : BATCH);
+        trav_error err;
+        if (trav_dataset_reader_read(r, i, m, buf, &err) != TRAV_OK) {
+            rc = cli_error("%s", err.msg);
+            break;
+        }
+        for (size_t j = 0; j < m; j++) {
+            for (int k = 0; k < ncols; k++) {
+                if (k)
+                    fputc(',', f);
+                int fk = cols[k];
+                if (fk < 12) {
+                    fmt_double(num, sizeof num, (&buf[j].x_m)[fk]);
+                    fputs(num, f);
+                } else
+                    fprintf(f, "%" PRId64, (&buf[j].vehicle_id)[fk - 12]);
+            }
+            fputc('\n', f);
+        }
+    }
+    free(buf);
+    trav_dataset_reader_close(r);
+    if (fflush(f) != 0 || ferror(f)) {
+        if (rc == CLI_OK)
+            rc = cli_error("%s: write failed: %s", out, strerror(errno));
+    }
+    if (!to_stdout) {
+        if (fclose(f) != 0 && rc == CLI_OK)
+            rc = cli_error("%s: write failed: %s", out, strerror(errno));
+        if (rc == CLI_OK && rename(tmp, out) != 0)
+            rc = cli_error("%s: cannot rename %s: %s", out, tmp, strerror(errno));
+        if (rc != CLI_OK)
+            remove(tmp);
+    }
+    return rc;
+}
+
+/* ---- meta ----------------------------------------------------------------- */
+
+static int dataset_meta(int argc, char **argv)
+{
+    static const struct option opts[] = {{"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
+    int c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+        if (c == 'h') {
+            usage(stdout);
+            return CLI_OK;
+        }
+        return cli_usage_error("dataset", "unknown option");
+    }
+    if (optind != argc - 1 && optind != argc - 2)
+        return cli_usage_error("dataset", "meta takes a dataset file and optionally a key");
+    trav_dataset_reader *r;
+    int rc = open_reader(argv[optind], 0, &r);
+    if (rc != CLI_OK)
+        return rc;
+    if (optind == argc - 1) {
+        fputs(trav_dataset_reader_header(r), stdout);
+    } else {
+        const char *v = trav_dataset_reader_meta(r, argv[optind + 1]);
+        if (!v)
+            rc = cli_error("%s: no header key '%s'", argv[optind], argv[optind + 1]);
+        else
+            fputs(v, stdout);
+    }
+    trav_dataset_reader_close(r);
+    return rc;
+}
+
+/* ---- selftest-write ------------------------------------------------------- */
+
+static uint64_t rng_next(uint64_t *s)
+{
+    *s ^= *s << 13;
+    *s ^= *s >> 7;
+    *s ^= *s << 17;
+    return *s;
+}
+
+static int dataset_selftest_write(int argc, char **argv)
+{
+    static const struct option opts[] = {{"seed", required_argument, 0, 'S'},
+                                         {"append", no_argument, 0, 'a'},
+                                         {"chunk", required_argument, 0, 'c'},
+                                         {"set", required_argument, 0, 'k'},
+                                         {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
+    long seed = 1, chunk = TRAV_DATASET_CHUNK_RECORDS, count;
+    int append = 0, c;
+    char header[8192];
+    size_t hl = 0;
+    header[0] = '\0';
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+        switch (c) {
+        case 'S':
+            if (cli_parse_int("--seed", optarg, 0, 1L << 40, &seed)) return CLI_USAGE;
+            break;
+        case 'a': append = 1; break;
+        case 'c':
+            if (cli_parse_int("--chunk", optarg, 1, TRAV_DATASET_MAX_CHUNK_RECORDS, &chunk))
+                return CLI_USAGE;
+            break;
+        case 'k': {
+            int k = snprintf(header + hl, sizeof header - hl, "%s\n", optarg);
+            if (k < 0 || (size_t)k >= sizeof header - hl)
+                return cli_usage_error("dataset", "--set: header too long");
+            hl += (size_t)k;
+            break;
+        }
+        case 'h': usage(stdout); return CLI_OK;
+        default: return cli_usage_error("dataset", "unknown option");
+        }
+    }
+    if (optind != argc - 2)
+        return cli_usage_error("dataset", "selftest-write takes a file and a record count");
+    if (cli_parse_int("N", argv[optind + 1], 0, 100000000, &count))
+        return CLI_USAGE;
+    snprintf(header + hl, sizeof header - hl, "generator=selftest\nseed=%ld\n", seed);
+    const char *path = argv[optind];
+    trav_error err;
+    trav_dataset_writer *w;
+    if (trav_dataset_writer_open(path, header, append, &w, &err) != TRAV_OK)
+        return cli_error("%s", err.msg);
+    if (trav_dataset_writer_set_chunk(w, (uint32_t)chunk, -1, &err) != TRAV_OK) {
+        trav_dataset_writer_close(w, NULL);
+        return cli_error("%s", err.msg);
+    }
+    /* Records continue the pattern after those already in the file, so an
+     * interrupted-and-resumed file equals an uninterrupted one. */
+    uint64_t first = trav_dataset_writer_resumed(w);
+    trav_dataset_record *buf = malloc(BATCH * sizeof *buf);
+    int rc = buf ? CLI_OK : cli_error("out of memory");
+    for (uint64_t i = 0; rc == CLI_OK && i < (uint64_t)count; i += BATCH) {
+        size_t m = (size_t)((uint64_t)count - i < BATCH ? (uint64_t)count - i : BATCH);
+        for (size_t j = 0; j < m; j++) {
+            uint64_t g = first + i + j, s = (g + 1) * 0x9E3779B97F4A7C15ull ^ (uint64_t)seed;
+            double u[8];
+            for (int k = 0; k < 8; k++)
+                u[k] = (double)(rng_next(&s) >> 11) / 9007199254740992.0;
+            trav_dataset_record *rec = &buf[j];
+            int64_t veh = (int64_t)(g % 20), step = (int64_t)(g / 20);
+            rec->x_m = 2.0 + 46.0 * u[0];
+            rec->y_m = 2.0 + 46.0 * u[1];
+            rec->heading_rad = 6.283185307179586 * u[2] - 3.141592653589793;
+            rec->speed_mps = 0.07 + 2.62 * u[3];
+            rec->L = u[4];
+            rec->E = u[5] * u[5];
+            rec->A = u[6] * 0.5;
+            rec->d_tau_m = rec->L * rec->speed_mps;
+            rec->work_j = 4e4 * rec->E;
+            rec->a_peak_mps2 = 10.0 * rec->A;
+            rec->t_s = 0.05 * (double)(step % 100);
+            rec->sim_time_s = 0.05 * (double)step;
+            rec->vehicle_id = veh;
+            rec->spawn_id = (step / 100) * 20 + veh;
+            rec->end_reason = (int64_t)((step / 100 + veh) % TRAV_END_COUNT);
+            rec->flags = 0;
+        }
+        if (trav_dataset_writer_append(w, buf, m, &err) != TRAV_OK)
+            rc = cli_error("%s", err.msg);
+    }
+    free(buf);
+    uint64_t total = trav_dataset_writer_count(w);
+    if (trav_dataset_writer_close(w, &err) != TRAV_OK && rc == CLI_OK)
+        rc = cli_error("%s", err.msg);
+    if (rc == CLI_OK)
+        fprintf(stderr, "trav dataset: %s: %" PRIu64 " records (%" PRIu64 " resumed)\n", path,
+                total, first);
+    return rc;
+}
+
+int cmd_dataset(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return CLI_USAGE;
+    }
+    const char *sub = argv[1];
+    if (!strcmp(sub, "-h") || !strcmp(sub, "--help") || !strcmp(sub, "help")) {
+        usage(stdout);
+        return CLI_OK;
+    }
+    if (!strcmp(sub, "info"))
+        return dataset_info(argc - 1, argv + 1);
+    if (!strcmp(sub, "export"))
+        return dataset_export(argc - 1, argv + 1);
+    if (!strcmp(sub, "meta"))
+        return dataset_meta(argc - 1, argv + 1);
+    if (!strcmp(sub, "selftest-write"))
+        return dataset_selftest_write(argc - 1, argv + 1);
+    return cli_usage_error("dataset", "unknown subcommand '%s'", sub);
+}
