@@ -16,6 +16,8 @@
  *   trav/dataset.h   simulation datasets (.trd)
  *   trav/plan.h      Dijkstra / A* / heading-aware planning on maps
  *   trav/render3d.h  OSMesa off-screen 3D renders
+ *   trav/vehicle.h   the vehicle description (vehicles/forwarder.ini)
+ *   trav/sim.h       the Bullet forwarder simulation: collect, truth, drive
  *
  * Minimal use:
  *   #include <trav.h>
@@ -41,5 +43,7 @@
 #include "trav/dataset.h"
 #include "trav/plan.h"
 #include "trav/render3d.h"
+#include "trav/vehicle.h"
+#include "trav/sim.h"
 
 #endif

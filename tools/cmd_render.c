@@ -2,6 +2,8 @@
 #include "cli.h"
 #include "raster.h"
 
+#include <trav/render3d.h>
+
 #include <ctype.h>
 #include <getopt.h>
 #include <math.h>
@@ -29,6 +31,12 @@ static void usage(FILE *f)
         "      whose description starts with PREFIX (e.g. 'L ' for the 8 locomotion\n"
         "      maps of a sweep); --cost computes the paper's cost (E~/L~ + A) u per\n"
         "      heading from a sweep's L, E, A bands ('X h=<deg>deg v=<speed>').\n"
+        "  3d DEM [--values MAPS --band N | --band-name NAME] [--path FILE] -o OUT.png\n"
+        "      an OSMesa off-screen 3D render of the terrain, lit, coloured by a band\n"
+        "      of MAPS (e.g. a sweep's 'L h=0deg v=1.30') or by height, with paths\n"
+        "      draped on it, a title and a colour bar.  --view-azimuth 200 (where the\n"
+        "      viewer stands, compass degrees), --view-elevation 35, --z-scale 1,\n"
+        "      --width 1200 --height 900, --heading DEG draws a driving-direction arrow.\n"
         "\n"
         "options (map and panel):\n"
         "  --cmap NAME       viridis, trav (red=poor..green=good, for L), trav_r (for E,\n"
@@ -67,12 +75,16 @@ typedef struct opts {
     int cost, log_scale, no_colorbar, has_start, has_goal, shade_mode;
     double vmin, vmax, scale, heading_deg, strength, azimuth, altitude, zf;
     double start[2], goal[2];
+    const char *values;             /* 3d */
+    double view_az, view_el, z_scale;
+    long width, height;
 } opts;
 
 enum {
     O_BAND = 256, O_BAND_NAME, O_CMAP, O_MIN, O_MAX, O_LOG, O_TITLE, O_LABEL, O_UNITS,
     O_NOCB, O_HILL, O_STRENGTH, O_MODE, O_AZ, O_ALT, O_ZF, O_SCALE, O_FONT, O_HEADING,
-    O_HEADINGS, O_PATH, O_START, O_GOAL, O_THREADS, O_BANDS, O_SELECT, O_COLS, O_COST
+    O_HEADINGS, O_PATH, O_START, O_GOAL, O_THREADS, O_BANDS, O_SELECT, O_COLS, O_COST,
+    O_VALUES, O_VIEW_AZ, O_VIEW_EL, O_ZSCALE, O_WIDTH, O_HEIGHT
 };
 
 static const struct option long_opts[] = {
@@ -90,6 +102,9 @@ static const struct option long_opts[] = {
     {"goal", required_argument, 0, O_GOAL},         {"threads", required_argument, 0, O_THREADS},
     {"bands", required_argument, 0, O_BANDS},       {"select", required_argument, 0, O_SELECT},
     {"cols", required_argument, 0, O_COLS},         {"cost", no_argument, 0, O_COST},
+    {"values", required_argument, 0, O_VALUES},     {"view-azimuth", required_argument, 0, O_VIEW_AZ},
+    {"view-elevation", required_argument, 0, O_VIEW_EL}, {"z-scale", required_argument, 0, O_ZSCALE},
+    {"width", required_argument, 0, O_WIDTH},       {"height", required_argument, 0, O_HEIGHT},
     {"output", required_argument, 0, 'o'},          {"help", no_argument, 0, 'h'},
     {0, 0, 0, 0}};
 
@@ -100,6 +115,14 @@ static int allowed(const char *sub, int c)
         c == O_THREADS || c == O_TITLE || c == O_FONT)
         return 1;
     if (!strcmp(sub, "hillshade"))
+        return 0;
+    if (!strcmp(sub, "3d"))
+        return c == O_VALUES || c == O_VIEW_AZ || c == O_VIEW_EL || c == O_ZSCALE ||
+               c == O_WIDTH || c == O_HEIGHT || c == O_BAND || c == O_BAND_NAME ||
+               c == O_PATH || c == O_HEADING || c == O_CMAP || c == O_MIN || c == O_MAX ||
+               c == O_LOG || c == O_LABEL || c == O_UNITS || c == O_NOCB;
+    if (c == O_VALUES || c == O_VIEW_AZ || c == O_VIEW_EL || c == O_ZSCALE || c == O_WIDTH ||
+        c == O_HEIGHT)
         return 0;
     switch (c) {
     case O_BAND: case O_BAND_NAME: case O_HEADING: case O_PATH: case O_START: case O_GOAL:
@@ -121,6 +144,11 @@ static int parse_opts(const char *sub, int argc, char **argv, opts *o)
     o->altitude = 45;
     o->zf = 1;
     o->shade_mode = TRAV_BLEND_MULTIPLY;
+    o->view_az = 200;
+    o->view_el = 35;
+    o->z_scale = 1;
+    o->width = 1200;
+    o->height = 900;
     char cmd[32];
     snprintf(cmd, sizeof cmd, "render %s", sub);
     optind = 1;
@@ -138,6 +166,25 @@ static int parse_opts(const char *sub, int argc, char **argv, opts *o)
                     name = q->name;
             return cli_usage_error(cmd, "option '--%s' does not apply to 'render %s'", name,
                                    sub);
+        }
+        switch (c) {
+        case O_VALUES: o->values = optarg; continue;
+        case O_VIEW_AZ:
+            if (cli_parse_double("--view-azimuth", optarg, -360, 360, &o->view_az)) return CLI_USAGE;
+            continue;
+        case O_VIEW_EL:
+            if (cli_parse_double("--view-elevation", optarg, 1, 90, &o->view_el)) return CLI_USAGE;
+            continue;
+        case O_ZSCALE:
+            if (cli_parse_double("--z-scale", optarg, 0.01, 100, &o->z_scale)) return CLI_USAGE;
+            continue;
+        case O_WIDTH:
+            if (cli_parse_int("--width", optarg, 64, 8192, &o->width)) return CLI_USAGE;
+            continue;
+        case O_HEIGHT:
+            if (cli_parse_int("--height", optarg, 64, 8192, &o->height)) return CLI_USAGE;
+            continue;
+        default: break;
         }
         switch (c) {
         case 'h': usage(stdout); return -1;
@@ -839,6 +886,132 @@ done:
     return rc;
 }
 
+/* 3D render of the terrain, coloured by a band of --values or by height. */
+static int render_3d(const opts *o)
+{
+    trav_error err;
+    raster_georef geo, vgeo;
+    trav_hmap *hm = NULL;
+    if (raster_read(o->input, 1, &hm, &geo, &err))
+        return cli_error("%s", err.msg);
+    int rc = CLI_FAIL, nb = 0;
+    float *bands = NULL;
+    char **names = NULL;
+    trav_image *scene = NULL, *bar = NULL, *img = NULL;
+    path paths[64];
+    int np = 0;
+    memset(paths, 0, sizeof paths);
+    trav_render3d_params p = trav_render3d_params_default();
+    p.width_px = (int)o->width;
+    p.height_px = (int)o->height;
+    p.azimuth_deg = o->view_az;
+    p.elevation_deg = o->view_el;
+    p.z_scale = o->z_scale;
+    if (!isnan(o->heading_deg))
+        p.arrow_heading_rad = o->heading_deg * M_PI / 180.0;
+    const float *values = NULL;
+    const char *desc = "height";
+    if (o->values) {
+        if (raster_read_all(o->values, &vgeo, &nb, &bands, &names, &err)) {
+            cli_error("%s", err.msg);
+            goto done;
+        }
+        int b = o->band ? (int)o->band : 1;
+        if (o->band_name) {
+            b = 0;
+            for (int k = 0; k < nb && !b; k++)
+                if (!strcmp(names[k], o->band_name)) b = k + 1;
+            for (int k = 0; k < nb && !b; k++)
+                if (!strncmp(names[k], o->band_name, strlen(o->band_name))) b = k + 1;
+            if (!b) {
+                cli_error("%s: no band named '%s' (%d bands)", o->values, o->band_name, nb);
+                goto done;
+            }
+        }
+        if (b > nb) {
+            cli_error("%s: band %d out of range (the file has %d band%s)", o->values, b, nb,
+                      nb == 1 ? "" : "s");
+            goto done;
+        }
+        values = bands + (size_t)(b - 1) * vgeo.grid.nx * vgeo.grid.ny;
+        desc = names[b - 1][0] ? names[b - 1] : "values";
+        int range01;
+        style_from_name(desc, &p.scale, &range01);
+        apply_opts_scale(o, &p.scale, range01);
+        if (trav_colorscale_resolve(&p.scale, values, (size_t)vgeo.grid.nx * vgeo.grid.ny, &err)) {
+            cli_error("%s", err.msg);
+            goto done;
+        }
+    }
+    for (int k = 0; k < o->n_paths; k++)
+        if (load_paths(o->paths[k], paths, &np, 64))
+            goto done;
+    static const trav_rgba colours[4] = {
+        {0, 90, 255, 255}, {255, 0, 200, 255}, {0, 200, 255, 255}, {20, 20, 20, 255}};
+    trav_render3d_path rp[64];
+    for (int k = 0; k < np; k++)
+        rp[k] = (trav_render3d_path){paths[k].xy, paths[k].n, colours[k % 4]};
+    double t0 = cli_now();
+    if (trav_render3d(hm, values, values ? &vgeo.grid : NULL, &p, rp, (size_t)np, &scene, &err)) {
+        cli_error("%s: %s", o->input, err.msg);
+        goto done;
+    }
+    /* Title above, colour bar on the right (when coloured by values). */
+    trav_layout_params lp = trav_layout_params_default();
+    lp.colorbar_label = o->units;
+    int font = o->font > 0 ? (int)o->font : (p.height_px >= 600 ? 3 : 2);
+    char title[512];
+    if (o->title)
+        snprintf(title, sizeof title, "%s", o->title);
+    else
+        snprintf(title, sizeof title, "%s: %s", base_name(o->values ? o->values : o->input), desc);
+    int tw, th;
+    trav_text_size(title, font, &tw, &th);
+    int bar_w = 0, bar_h = 0;
+    if (values && !o->no_colorbar) {
+        lp.font_scale = font > 1 ? font - 1 : 1;
+        if (trav_image_render_colorbar(&p.scale, 24 * font / 2, p.height_px * 2 / 3, &lp, &bar, &err)) {
+            cli_error("%s", err.msg);
+            goto done;
+        }
+        bar_w = trav_image_width(bar);
+        bar_h = trav_image_height(bar);
+    }
+    int pad = 4 * font, lh = 0;
+    if (o->label) {
+        int lw;
+        trav_text_size(o->label, font > 1 ? font - 1 : 1, &lw, &lh);
+        lh += pad / 2;
+    }
+    int W = p.width_px + (bar_w ? bar_w + 2 * pad : 0), H = p.height_px + th + lh + 2 * pad;
+    if (trav_image_create(W, H, (trav_rgba){255, 255, 255, 255}, &img, &err)) {
+        cli_error("%s", err.msg);
+        goto done;
+    }
+    trav_image_draw_text(img, pad, pad, title, font, (trav_rgba){20, 20, 20, 255});
+    if (o->label)
+        trav_image_draw_text(img, pad, pad + th + pad / 2, o->label, font > 1 ? font - 1 : 1,
+                             (trav_rgba){60, 60, 60, 255});
+    trav_image_blit(img, scene, 0, th + lh + 2 * pad);
+    if (bar)
+        trav_image_blit(img, bar, p.width_px + pad, th + lh + 2 * pad + (p.height_px - bar_h) / 2);
+    rc = write_png(img, o->output);
+    if (rc == CLI_OK)
+        fprintf(stderr, "trav render 3d: %s (%d x %d) in %.2f s\n", o->output, W, H, cli_now() - t0);
+done:
+    for (int k = 0; k < np; k++)
+        free(paths[k].xy);
+    trav_image_destroy(scene);
+    trav_image_destroy(bar);
+    trav_image_destroy(img);
+    for (int k = 0; k < nb; k++)
+        free(names[k]);
+    free(names);
+    free(bands);
+    trav_hmap_destroy(hm);
+    return rc;
+}
+
 int cmd_render(int argc, char **argv)
 {
     if (argc < 2) {
@@ -850,8 +1023,8 @@ int cmd_render(int argc, char **argv)
         usage(stdout);
         return CLI_OK;
     }
-    if (strcmp(sub, "map") && strcmp(sub, "hillshade") && strcmp(sub, "panel"))
-        return cli_usage_error("render", "unknown subcommand '%s' (map, hillshade, panel)", sub);
+    if (strcmp(sub, "map") && strcmp(sub, "hillshade") && strcmp(sub, "panel") && strcmp(sub, "3d"))
+        return cli_usage_error("render", "unknown subcommand '%s' (map, hillshade, panel, 3d)", sub);
     opts o;
     int rc = parse_opts(sub, argc - 1, argv + 1, &o);
     if (rc < 0)
@@ -862,5 +1035,7 @@ int cmd_render(int argc, char **argv)
         return render_map(&o);
     if (!strcmp(sub, "hillshade"))
         return render_hillshade(&o);
+    if (!strcmp(sub, "3d"))
+        return render_3d(&o);
     return render_panel(&o);
 }

@@ -1,0 +1,250 @@
+/*
+ * trav/sim.h - the forwarder simulation (Bullet) and what is built on it:
+ * dataset collection, ground-truth maps and path driving.
+ *
+ * Model (docs/vehicle.md has the details and the differences from the
+ * paper's AGX model): a front and a rear frame joined by a waist joint that
+ * lets them roll relative to each other (and yaw, driven by a steering
+ * actuator); four bogies on transverse hinges; eight wheel bodies on hinge
+ * motors that hold w = v/r with |M| <= motor.torque_max_nm.  Bullet integrates
+ * the bodies and solves joints and contacts (sequential impulse); the contacts
+ * themselves are computed from the trav_hmap's bilinear surface -- the same
+ * surface the patch sampler sees -- never by Bullet's narrowphase: each tyre
+ * casts a fan of radial rays over its contact arc in several slices across its
+ * width (a cylinder: a step pushes on the front of the tyre), and contact
+ * spheres on the frames' and bogies' undersides let the chassis hang up.
+ * Tyre contacts are compliant (radial stiffness and damping from the vehicle
+ * file, solved implicitly), friction is Coulomb (stick as a velocity
+ * constraint, slip at mu N).  A virtual accelerometer on the rear frame
+ * gives |a| (kinematic, gravity excluded) at every step.
+ *
+ * Each trav_sim is one vehicle in its own Bullet world (vehicles never
+ * collide, and a world per vehicle makes every vehicle's trajectory
+ * independent of how many others run and on which thread).  Coordinates on the
+ * C side are map coordinates (doubles); the Bullet side works in a local frame
+ * re-centred at every spawn, so georeferenced terrains keep full precision.
+ *
+ * Example (one vehicle, 10 s at 1.3 m/s):
+ *   trav_sim *s;
+ *   trav_sim_params sp = trav_sim_params_default();
+ *   trav_sim_create(hm, &vehicle, &sp, &s, &err);
+ *   trav_pose p = { 25, 25, 0 };
+ *   trav_sim_spawn(s, &p, &err);
+ *   trav_sim_relax(s, &relaxed, &err);      // drop and settle
+ *   trav_sim_set_speed(s, 1.3);
+ *   trav_sim_step(s, 600, &err);
+ *   trav_sim_state st; trav_sim_get_state(s, &st);
+ *   trav_sim_destroy(s);
+ *
+ * Thread safety: one thread per trav_sim; different trav_sim may run
+ * concurrently on the same (read-only) heightmap.  The collect/truth/drive
+ * functions parallelise internally with OpenMP (n_threads, 0 = default) and
+ * give bit-identical results for any thread count.
+ */
+#ifndef TRAV_SIM_H
+#define TRAV_SIM_H
+
+#include "common.h"
+#include "error.h"
+#include "hmap.h"
+#include "measures.h"
+#include "dataset.h"
+#include "vehicle.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct trav_sim_params {
+    double dt_s;              /* integration step, 1/60 s (the paper's rate) */
+    int substeps;             /* Bullet steps per dt_s (1); > 1 for stiffer setups */
+    int solver_iterations;    /* sequential-impulse iterations per step (50) */
+    double gravity_mps2;      /* 9.81 */
+    double drop_clearance_m;  /* lowest tyre point above the terrain at spawn (0.05) */
+    double relax_max_s;       /* give up stabilising after this (6 s) -> unstable */
+    double relax_speed_mps;   /* settled: every body slower than this ... (0.03) */
+    double relax_hold_s;      /* ... for this long (0.5 s) */
+    double overturn_tilt_rad; /* a frame tilted more than this (60 deg) is overturned */
+    double max_speed_mps;     /* a body faster than this (30 m/s) means an explosion */
+} trav_sim_params;
+
+TRAV_API trav_sim_params trav_sim_params_default(void);
+TRAV_API trav_status trav_sim_params_check(const trav_sim_params *p, trav_error *err);
+
+typedef struct trav_sim trav_sim;
+
+/* Build one vehicle in its own world on `hm`.  The heightmap is BORROWED and
+ * must outlive the sim (it is read at every step); the vehicle is copied.
+ * Errors: TRAV_E_INVALID (bad vehicle or params, or a terrain smaller than the
+ * vehicle), TRAV_E_NOMEM, TRAV_E_UNSUPPORTED (built without Bullet). */
+TRAV_API trav_status trav_sim_create(const trav_hmap *hm, const trav_vehicle *v,
+                                     const trav_sim_params *p, trav_sim **out,
+                                     trav_error *err);
+TRAV_API void trav_sim_destroy(trav_sim *s);
+
+/* Place the vehicle at rest, straight (waist angle 0), with its articulation
+ * joint above (pose.x, pose.y) and heading pose.heading, high enough that its
+ * lowest tyre point clears the terrain by drop_clearance_m.  Motors hold
+ * speed 0, steering 0, anchor off, time and work counters reset.
+ * TRAV_E_RANGE when any tyre or contact sphere would be off the terrain. */
+TRAV_API trav_status trav_sim_spawn(trav_sim *s, const trav_pose *pose, trav_error *err);
+
+/* Anchor (truth maps): while on, the rear frame may only move vertically and
+ * keeps its yaw (roll and pitch free).  Turning it off releases the vehicle. */
+TRAV_API trav_status trav_sim_set_anchor(trav_sim *s, int on, trav_error *err);
+
+/* Drop and settle: step until every body is slower than relax_speed_mps for
+ * relax_hold_s (*settled = 1) or relax_max_s elapsed (*settled = 0).
+ * Simulation time advances; work/accel counters are reset at the end. */
+TRAV_API trav_status trav_sim_relax(trav_sim *s, int *settled, trav_error *err);
+
+/* Target speed v (m/s, any sign) for every wheel motor: w = v / r. */
+TRAV_API trav_status trav_sim_set_speed(trav_sim *s, double v_mps);
+
+/* Target waist (articulation) angle, rad, + = front frame turned left;
+ * clamped to the vehicle's limit.  The actuator moves at most
+ * motor.steer_rate_max_deg_s with at most motor.steer_torque_max_nm. */
+TRAV_API trav_status trav_sim_set_steer(trav_sim *s, double angle_rad);
+
+/* Give every body the velocity of rigid motion at v_mps along the current
+ * heading and every wheel the matching spin (release at target speed). */
+TRAV_API trav_status trav_sim_kick(trav_sim *s, double v_mps);
+
+/* Advance n steps of dt_s.  TRAV_E_NONFINITE if the state became non-finite
+ * (the sim must then be respawned). */
+TRAV_API trav_status trav_sim_step(trav_sim *s, int n, trav_error *err);
+
+/* Everything observable, in map coordinates. */
+typedef struct trav_sim_state {
+    double t_s;                 /* time since the spawn */
+    trav_pose pose;             /* articulation joint x, y; heading = bisector
+                                   of the two frames' headings */
+    double z_m;                 /* joint height */
+    double vel_mps[3];          /* joint velocity */
+    double front_heading_rad, rear_heading_rad;
+    double roll_rad, pitch_rad; /* of the rear frame */
+    double tilt_rad;            /* larger tilt of the two frames from upright */
+    double waist_roll_rad;      /* front relative to rear */
+    double waist_yaw_rad;       /* articulation angle */
+    double power_w;             /* sum_i w_i M_i over the last step */
+    double work_j;              /* its integral since spawn/relax */
+    double accel_mps2;          /* |a| of the accelerometer over the last step */
+    double wheel_omega_rad_s[TRAV_VEHICLE_WHEELS]; /* spin relative to the bogie */
+    double wheel_torque_nm[TRAV_VEHICLE_WHEELS];   /* motor torque */
+    double wheel_load_n[TRAV_VEHICLE_WHEELS];      /* normal contact force */
+    double chassis_load_n;      /* normal force on the contact spheres */
+    double max_body_speed_mps;  /* fastest body */
+    int n_contacts;             /* active contact points */
+    int off_terrain;            /* 1 when a tyre or sphere left the terrain */
+    int overturned;             /* tilt > overturn_tilt_rad */
+} trav_sim_state;
+
+TRAV_API void trav_sim_get_state(const trav_sim *s, trav_sim_state *out);
+
+/* Wheel order: 0..3 front frame (front-left-front, front-left-rear,
+ * front-right-front, front-right-rear), 4..7 the same on the rear frame. */
+
+/* ---- collection (the paper's procedure) ---- */
+
+typedef struct trav_collect_params {
+    int n_vehicles;           /* 20 */
+    double duration_s;        /* simulated time per vehicle, 500 */
+    uint64_t seed;            /* master seed; vehicle slot k draws from its own stream */
+    double speed_min_mps, speed_max_mps; /* U[0.07, 2.69] */
+    double max_spawn_s;       /* end a spawn after this long (TIMEOUT); 0 = never */
+    double margin_m;          /* spawn/boundary margin: poses stay this far inside
+                                 the terrain (TRAV_PATCH_HALF_DIAG_M + 0.2) */
+    int64_t spawn_id_base;    /* added to every spawn id (resumed runs) */
+    int n_threads;            /* 0 = OpenMP default */
+    trav_sim_params sim;
+    trav_measure_params measure;
+} trav_collect_params;
+
+TRAV_API trav_collect_params trav_collect_params_default(void);
+
+/* Records of finished spawns, in a deterministic order (by time block, then
+ * vehicle slot).  Return non-zero to stop (TRAV_E_CANCELLED). */
+typedef int (*trav_record_fn)(const trav_dataset_record *recs, size_t n, void *ud);
+
+typedef struct trav_collect_stats {
+    uint64_t records, spawns;
+    uint64_t end_counts[8];   /* spawns per trav_end_reason */
+    double sim_time_s;        /* vehicle-seconds simulated (relaxation included) */
+} trav_collect_stats;
+
+/* Run the collection.  progress (may be NULL) gets done/total in simulated
+ * seconds per vehicle; on_records is called from the calling thread.
+ * Respawns at random poses on unstable/boundary/stuck/overturn/timeout;
+ * records of a spawn carry its end reason (NONE for spawns cut by the end of
+ * the run).  stats may be NULL. */
+TRAV_API trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *v,
+                                      const trav_collect_params *p, trav_record_fn on_records,
+                                      void *ud, trav_progress_fn progress, void *pud,
+                                      trav_collect_stats *stats, trav_error *err);
+
+/* ---- ground-truth maps ---- */
+
+typedef struct trav_truth_params {
+    double heading_rad;       /* driving direction */
+    double speed_mps;         /* target speed (> 0) */
+    double spacing_m;         /* grid of trav_hmap_sample_grid() */
+    int n_threads;
+    trav_sim_params sim;
+    trav_measure_params measure;
+} trav_truth_params;
+
+TRAV_API trav_truth_params trav_truth_params_default(void);
+
+/* Size query: the grid the maps will have (trav_hmap_sample_grid). */
+TRAV_API trav_status trav_sim_truth_grid(const trav_hmap *hm, const trav_truth_params *p,
+                                         trav_grid *out, trav_error *err);
+
+/* For every grid point: anchored drop and relax at the heading, release at
+ * the target speed, one observation window; L, E, A (each grid nx*ny floats,
+ * row-major like the grid; any may be NULL) get the measures, NaN where the
+ * vehicle does not fit on the terrain or could not stabilise.  n_cells is the
+ * buffers' length (TRAV_E_BUFSIZE if smaller than nx*ny).  progress: done/total
+ * in grid points. */
+TRAV_API trav_status trav_sim_truth(const trav_hmap *hm, const trav_vehicle *v,
+                                    const trav_truth_params *p, float *L, float *E, float *A,
+                                    size_t n_cells, trav_progress_fn progress, void *pud,
+                                    trav_error *err);
+
+/* ---- path driving ---- */
+
+typedef struct trav_drive_params {
+    double speed_mps;         /* target speed (> 0) */
+    double lookahead_m;       /* pure-pursuit look-ahead (6 m) */
+    double log_rate_hz;       /* rows per second (= measure obs rate, 20) */
+    double max_time_s;        /* give up after (0 = 3 x path length / speed + 30) */
+    double goal_tol_m;        /* done within this of the last point (1.5 m) */
+    trav_sim_params sim;
+    trav_measure_params measure;
+} trav_drive_params;
+
+TRAV_API trav_drive_params trav_drive_params_default(void);
+
+typedef struct trav_drive_row {
+    double t_s;
+    double x_m, y_m, z_m, heading_rad;
+    double speed_mps;         /* actual speed of the joint */
+    double waist_yaw_rad;
+    double s_m;               /* arc length of the nearest path point */
+    double L, E, A;           /* of the window that started at t_s (NaN for the last second) */
+    double power_w;
+} trav_drive_row;
+
+/* Drive along the polyline xy[2*n] (map coordinates, n >= 2) from its first
+ * point, heading towards the second, with pure pursuit on the waist angle.
+ * Rows go to on_row in time order; *reached = 1 when the goal was reached.
+ * Errors: TRAV_E_RANGE when the path leaves the terrain. */
+typedef int (*trav_drive_row_fn)(const trav_drive_row *row, void *ud);
+TRAV_API trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *v,
+                                    const trav_drive_params *p, const double *xy, size_t n,
+                                    trav_drive_row_fn on_row, void *ud, int *reached,
+                                    trav_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* TRAV_SIM_H */

@@ -1,0 +1,1034 @@
+/* The forwarder on Bullet: bodies, joints, motors, heightmap contacts.
+ *
+ * Why the contacts are hand-made: Bullet's narrowphase against a fine
+ * btHeightfieldTerrainShape tests every triangle under a shape (9.7 ms per
+ * step for one frame-sized box on a 0.05 m grid).  Instead every body has an
+ * empty collision shape whose broadphase mask is 0 (so Bullet never finds a
+ * pair), and before each step we fill btPersistentManifolds ourselves from
+ * the heightmap's bilinear surface; the island manager hands them to the
+ * sequential-impulse solver exactly like narrowphase contacts.  That keeps
+ * Bullet's stick/slip friction (velocity constraint clamped to mu N), its
+ * implicit spring-damper contacts (BT_CONTACT_FLAG_CONTACT_STIFFNESS_DAMPING:
+ * erp/cfm from k and c) and its joint solver, while contact detection costs a
+ * few hundred bilinear look-ups per vehicle and step.  Warm starting is done
+ * with our own per-slot impulse cache, since manifolds are rebuilt each step. */
+#include "trav/sim.h"
+#include "trav/patch.h"
+#include "hmap_internal.h"
+#include "internal.h"
+#include "sim_internal.h"
+
+#include <btBulletDynamicsCommon.h>
+#include <LinearMath/btQuickprof.h>
+
+#include <cmath>
+#include <cstring>
+#include <cstdlib>
+#include <mutex>
+#include <new>
+#include <vector>
+
+namespace {
+
+const double PI = 3.14159265358979323846;
+
+void noop_enter(const char *) {}
+void noop_leave() {}
+std::once_flag g_prof_once;
+
+/* Box inertia (diagonal) of extents e about its centre. */
+btVector3 box_inertia(double m, const double e[3])
+{
+    return btVector3((btScalar)(m / 12.0 * (e[1] * e[1] + e[2] * e[2])),
+                     (btScalar)(m / 12.0 * (e[0] * e[0] + e[2] * e[2])),
+                     (btScalar)(m / 12.0 * (e[0] * e[0] + e[1] * e[1])));
+}
+
+struct Slot {
+    float imp, lat1, lat2;
+    btVector3 d1, d2;
+    int active;
+};
+
+/* A contact point added this step: where it lives, for read-back. */
+struct Added {
+    btPersistentManifold *m;
+    int idx;
+    int slot;
+    int wheel; /* 0..7, or -1 for chassis */
+};
+
+struct BodyContacts {
+    btRigidBody *body;
+    std::vector<btPersistentManifold *> mf;
+    int used; /* manifolds filled this step */
+};
+
+} // namespace
+
+struct trav_sim {
+    const trav_hmap *hm = nullptr;
+    trav_vehicle v;
+    trav_sim_params p;
+    double ox = 0, oy = 0, oz = 0; /* local origin in map coordinates */
+    double heading0 = 0;
+
+    btDefaultCollisionConfiguration *cfg = nullptr;
+    btCollisionDispatcher *disp = nullptr;
+    btBroadphaseInterface *bp = nullptr;
+    btSequentialImpulseConstraintSolver *solver = nullptr;
+    btDiscreteDynamicsWorld *world = nullptr;
+    btEmptyShape *shape = nullptr;
+    btRigidBody *ground = nullptr;
+    btRigidBody *front = nullptr, *rear = nullptr, *bogie[4] = {}, *wheel[8] = {};
+    btHingeConstraint *bogie_hinge[4] = {}, *wheel_hinge[8] = {};
+    btJointFeedback wheel_fb[8];
+    btGeneric6DofSpring2Constraint *waist = nullptr, *anchor = nullptr;
+    std::vector<btRigidBody *> bodies;
+    std::vector<btTypedConstraint *> joints;
+
+    /* body-local data */
+    btVector3 rear_com_v;   /* rear body COM in the vehicle frame (load included) */
+    btVector3 front_com_v;
+    btVector3 bogie_pos_v[4], wheel_pos_v[8];
+    btVector3 accel_local;  /* accelerometer point in the rear body's frame */
+
+    /* contacts */
+    BodyContacts wheel_bc[8], front_bc, rear_bc, bogie_bc[4];
+    std::vector<Slot> slots;
+    std::vector<Added> added;
+    int n_slots_wheel = 0; /* per wheel */
+    int off_terrain = 0;
+
+    /* control */
+    double target_v = 0;
+    int steering = 0;
+    double steer_target = 0;
+
+    /* observables */
+    double t = 0, work = 0, power = 0, accel = 0;
+    btVector3 acc_prev_vel;
+    int acc_valid = 0;
+    double wheel_omega[8] = {}, wheel_torque[8] = {}, wheel_load[8] = {};
+    double chassis_load = 0;
+    int n_contacts = 0;
+    double sub_dt = 1.0 / 60;
+};
+
+/* ---------------------------------------------------------------------------- */
+
+static inline bool height_at(const trav_sim *s, double xl, double yl, double *z)
+{
+    double u, v;
+    if (!trav__hmap_uv(s->hm, xl + s->ox, yl + s->oy, &u, &v)) return false;
+    *z = trav__hmap_bilinear_uv(s->hm, u, v) - s->oz;
+    return true;
+}
+
+static btRigidBody *make_body(trav_sim *s, double mass, const btVector3 &inertia)
+{
+    btRigidBody::btRigidBodyConstructionInfo ci((btScalar)mass, nullptr, s->shape, inertia);
+    ci.m_linearDamping = 0;
+    ci.m_angularDamping = 0;
+    ci.m_friction = 0;
+    ci.m_restitution = 0;
+    btRigidBody *b = new btRigidBody(ci);
+    b->setActivationState(DISABLE_DEACTIVATION);
+    /* group 1, mask 0: never a broadphase pair */
+    s->world->addRigidBody(b, 1, 0);
+    s->bodies.push_back(b);
+    return b;
+}
+
+static void add_manifolds(trav_sim *s, BodyContacts &bc, btRigidBody *b, int max_points)
+{
+    bc.body = b;
+    bc.used = 0;
+    int n = (max_points + 3) / 4;
+    for (int k = 0; k < n; k++) {
+        btPersistentManifold *m = s->disp->getNewManifold(b, s->ground);
+        bc.mf.push_back(m);
+    }
+}
+
+/* Vehicle-frame layout. Wheel order: front frame FL-front, FL-rear, FR-front,
+ * FR-rear, then the rear frame the same. Bogies: FL, FR, RL, RR. */
+static void layout(trav_sim *s)
+{
+    const trav_vehicle &v = s->v;
+    double hw = v.track_m / 2;
+    double bx[4] = {v.front_bogie_x_m, v.front_bogie_x_m, v.rear_bogie_x_m, v.rear_bogie_x_m};
+    double by[4] = {hw, -hw, hw, -hw};
+    for (int b = 0; b < 4; b++) {
+        s->bogie_pos_v[b] = btVector3((btScalar)bx[b], (btScalar)by[b], (btScalar)v.bogie_pivot_z_m);
+        for (int k = 0; k < 2; k++) {
+            double dx = k == 0 ? v.bogie_spacing_m / 2 : -v.bogie_spacing_m / 2;
+            s->wheel_pos_v[b * 2 + k] =
+                btVector3((btScalar)(bx[b] + dx), (btScalar)by[b], (btScalar)v.wheel_radius_m);
+        }
+    }
+    s->front_com_v = btVector3((btScalar)v.front_com_m[0], (btScalar)v.front_com_m[1],
+                               (btScalar)v.front_com_m[2]);
+    double m = v.rear_mass_kg + v.load_mass_kg;
+    double c[3];
+    for (int k = 0; k < 3; k++)
+        c[k] = (v.rear_mass_kg * v.rear_com_m[k] + v.load_mass_kg * v.load_com_m[k]) / m;
+    s->rear_com_v = btVector3((btScalar)c[0], (btScalar)c[1], (btScalar)c[2]);
+    s->accel_local = btVector3((btScalar)(v.rear_com_m[0] + v.accel_offset_m[0] - c[0]),
+                               (btScalar)(v.rear_com_m[1] + v.accel_offset_m[1] - c[1]),
+                               (btScalar)(v.rear_com_m[2] + v.accel_offset_m[2] - c[2]));
+}
+
+static void build(trav_sim *s)
+{
+    std::call_once(g_prof_once, [] {
+        /* Bullet's profiler is global and costs ~10% per step: off. */
+        btSetCustomEnterProfileZoneFunc(noop_enter);
+        btSetCustomLeaveProfileZoneFunc(noop_leave);
+    });
+    s->cfg = new btDefaultCollisionConfiguration();
+    s->disp = new btCollisionDispatcher(s->cfg);
+    s->bp = new btDbvtBroadphase();
+    s->solver = new btSequentialImpulseConstraintSolver();
+    s->world = new btDiscreteDynamicsWorld(s->disp, s->bp, s->solver, s->cfg);
+    s->world->setGravity(btVector3(0, 0, (btScalar)-s->p.gravity_mps2));
+    s->world->setForceUpdateAllAabbs(false);
+    btContactSolverInfo &si = s->world->getSolverInfo();
+    si.m_numIterations = s->p.solver_iterations;
+    si.m_splitImpulse = 0; /* compliant contacts need the position error in the velocity rhs */
+    si.m_solverMode = SOLVER_USE_WARMSTARTING | SOLVER_SIMD | SOLVER_USE_2_FRICTION_DIRECTIONS |
+                      SOLVER_DISABLE_VELOCITY_DEPENDENT_FRICTION_DIRECTION;
+    si.m_warmstartingFactor = 1.0f;
+    si.m_minimumSolverBatchSize = 1;
+    si.m_erp = 0.2f;
+    si.m_erp2 = 0.2f;
+    s->shape = new btEmptyShape();
+    s->sub_dt = s->p.dt_s / s->p.substeps;
+
+    /* static ground: only the solver's fixed body for our manifolds */
+    btRigidBody::btRigidBodyConstructionInfo gci(0, nullptr, s->shape);
+    s->ground = new btRigidBody(gci);
+    s->world->addRigidBody(s->ground, 1, 0);
+
+    const trav_vehicle &v = s->v;
+    layout(s);
+    s->front = make_body(s, v.front_mass_kg, box_inertia(v.front_mass_kg, v.front_box_m));
+    {
+        /* rear frame + load: parallel-axis inertia about the joint COM
+         * (products of inertia neglected) */
+        double m1 = v.rear_mass_kg, m2 = v.load_mass_kg, m = m1 + m2;
+        btVector3 i1 = box_inertia(m1, v.rear_box_m);
+        btVector3 I = i1;
+        if (m2 > 0) {
+            btVector3 i2 = box_inertia(m2, v.load_box_m);
+            double d1[3], d2[3];
+            for (int k = 0; k < 3; k++) {
+                d1[k] = v.rear_com_m[k] - s->rear_com_v[k];
+                d2[k] = v.load_com_m[k] - s->rear_com_v[k];
+            }
+            for (int a = 0; a < 3; a++) {
+                int b = (a + 1) % 3, c = (a + 2) % 3;
+                I[a] = (btScalar)(i1[a] + i2[a] + m1 * (d1[b] * d1[b] + d1[c] * d1[c]) +
+                                  m2 * (d2[b] * d2[b] + d2[c] * d2[c]));
+            }
+        }
+        (void)m;
+        s->rear = make_body(s, m1 + m2, I);
+    }
+    for (int b = 0; b < 4; b++)
+        s->bogie[b] = make_body(s, v.bogie_mass_kg, box_inertia(v.bogie_mass_kg, v.bogie_box_m));
+    {
+        double r = v.wheel_radius_m, w = v.tyre_width_m, m = v.wheel_mass_kg;
+        double it = m * (3 * r * r + w * w) / 12.0;
+        btVector3 I((btScalar)it, (btScalar)v.wheel_spin_inertia_kgm2, (btScalar)it);
+        for (int k = 0; k < 8; k++) s->wheel[k] = make_body(s, m, I);
+    }
+
+    /* joints (frames in body coordinates are built from vehicle-frame points;
+     * all bodies share the vehicle frame's orientation at rest) */
+    btVector3 waist_v(0, 0, (btScalar)v.waist_z_m);
+    {
+        btTransform fa, fb;
+        fa.setIdentity();
+        fb.setIdentity();
+        fa.setOrigin(waist_v - s->rear_com_v);
+        fb.setOrigin(waist_v - s->front_com_v);
+        s->waist = new btGeneric6DofSpring2Constraint(*s->rear, *s->front, fa, fb, RO_XYZ);
+        for (int k = 0; k < 3; k++) s->waist->setLimit(k, 0, 0);
+        double rl = v.waist_roll_limit_rad;
+        s->waist->setLimit(3, (btScalar)-rl, (btScalar)rl);
+        s->waist->setLimit(4, 0, 0);
+        s->waist->setLimit(5, 0, 0);
+        s->world->addConstraint(s->waist, true);
+        s->joints.push_back(s->waist);
+    }
+    btVector3 yaxis(0, 1, 0);
+    for (int b = 0; b < 4; b++) {
+        btRigidBody *frame = b < 2 ? s->front : s->rear;
+        btVector3 fcom = b < 2 ? s->front_com_v : s->rear_com_v;
+        btHingeConstraint *h = new btHingeConstraint(*frame, *s->bogie[b], s->bogie_pos_v[b] - fcom,
+                                                     btVector3(0, 0, 0), yaxis, yaxis, false);
+        double lim = v.bogie_pitch_limit_rad;
+        h->setLimit((btScalar)-lim, (btScalar)lim, 0.9f, 0.3f, 1.0f);
+        s->world->addConstraint(h, true);
+        s->bogie_hinge[b] = h;
+        s->joints.push_back(h);
+        for (int k = 0; k < 2; k++) {
+            int w = b * 2 + k;
+            btHingeConstraint *hw = new btHingeConstraint(
+                *s->bogie[b], *s->wheel[w], s->wheel_pos_v[w] - s->bogie_pos_v[b],
+                btVector3(0, 0, 0), yaxis, yaxis, false);
+            hw->enableAngularMotor(true, 0, (btScalar)(v.motor_torque_max_nm * s->sub_dt));
+            s->wheel_fb[w] = btJointFeedback();
+            hw->setJointFeedback(&s->wheel_fb[w]);
+            s->world->addConstraint(hw, true);
+            s->wheel_hinge[w] = hw;
+            s->joints.push_back(hw);
+        }
+    }
+
+    /* contact manifolds and slots */
+    int per_wheel = v.tyre_slices * 3;
+    s->n_slots_wheel = per_wheel;
+    for (int w = 0; w < 8; w++) add_manifolds(s, s->wheel_bc[w], s->wheel[w], per_wheel);
+    add_manifolds(s, s->front_bc, s->front, v.n_front_spheres);
+    add_manifolds(s, s->rear_bc, s->rear, v.n_rear_spheres);
+    for (int b = 0; b < 4; b++) add_manifolds(s, s->bogie_bc[b], s->bogie[b], v.n_bogie_spheres);
+    int n_slots = 8 * per_wheel + v.n_front_spheres + v.n_rear_spheres + 4 * v.n_bogie_spheres;
+    s->slots.assign((size_t)n_slots, Slot());
+    for (auto &sl : s->slots) sl.active = 0;
+    s->added.reserve((size_t)n_slots);
+}
+
+static void teardown(trav_sim *s)
+{
+    if (s->world) {
+        if (s->anchor) {
+            s->world->removeConstraint(s->anchor);
+            delete s->anchor;
+            s->anchor = nullptr;
+        }
+        for (auto *j : s->joints) {
+            s->world->removeConstraint(j);
+            delete j;
+        }
+        for (auto *b : s->bodies) {
+            s->world->removeRigidBody(b);
+            delete b;
+        }
+        if (s->ground) {
+            s->world->removeRigidBody(s->ground);
+            delete s->ground;
+        }
+    }
+    delete s->world;
+    delete s->solver;
+    delete s->bp;
+    delete s->disp; /* frees the manifolds */
+    delete s->cfg;
+    delete s->shape;
+}
+
+/* ---------------------------------------------------------------------------- */
+/* contacts */
+
+static btManifoldPoint *push_point(trav_sim *s, BodyContacts &bc, int slot, int wheel,
+                                   const btVector3 &pA, const btVector3 &n, double depth,
+                                   double mu, double k, double c)
+{
+    if (bc.used >= (int)bc.mf.size() * 4) return nullptr; /* cannot happen: sized for the max */
+    btPersistentManifold *m = bc.mf[(size_t)(bc.used / 4)];
+    bc.used++;
+    btVector3 pB = pA + n * (btScalar)depth;
+    const btTransform &ta = bc.body->getWorldTransform();
+    btManifoldPoint pt(ta.invXform(pA), pB, n, (btScalar)-depth);
+    pt.m_positionWorldOnA = pA;
+    pt.m_positionWorldOnB = pB;
+    pt.m_combinedFriction = (btScalar)mu;
+    pt.m_combinedRestitution = 0;
+    pt.m_contactPointFlags = BT_CONTACT_FLAG_CONTACT_STIFFNESS_DAMPING;
+    pt.m_combinedContactStiffness1 = (btScalar)k;
+    pt.m_combinedContactDamping1 = (btScalar)c;
+    Slot &sl = s->slots[(size_t)slot];
+    if (sl.active) {
+        btVector3 d1, d2;
+        btPlaneSpace1(n, d1, d2);
+        btVector3 f = sl.d1 * sl.lat1 + sl.d2 * sl.lat2;
+        pt.m_appliedImpulse = sl.imp;
+        pt.m_appliedImpulseLateral1 = f.dot(d1);
+        pt.m_appliedImpulseLateral2 = f.dot(d2);
+    }
+    int idx = m->addManifoldPoint(pt);
+    Added a = {m, idx, slot, wheel};
+    s->added.push_back(a);
+    return &m->getContactPoint(idx);
+}
+
+static void wheel_contacts(trav_sim *s, int w)
+{
+    const trav_vehicle &v = s->v;
+    BodyContacts &bc = s->wheel_bc[w];
+    const btTransform &T = s->wheel[w]->getWorldTransform();
+    btVector3 c = T.getOrigin();
+    btVector3 a = T.getBasis().getColumn(1);
+    btVector3 d = btVector3(0, 0, -1) + a * a.z();
+    if (d.length2() < 1e-4f) d = -T.getBasis().getColumn(2);
+    d.normalize();
+    btVector3 f = a.cross(d);
+    const double r = v.wheel_radius_m, hwid = v.tyre_width_m / 2;
+    const int S = v.tyre_slices, R = v.tyre_rays;
+    const double arc = v.tyre_arc_rad;
+    const double k = v.tyre_stiffness_n_per_m / S, cd = v.tyre_damping_ns_per_m / S;
+    for (int sl = 0; sl < S; sl++) {
+        double off = -hwid + 2.0 * hwid * sl / (S - 1);
+        btVector3 cs = c + a * (btScalar)off;
+        double cx = cs.x(), cy = cs.y(), cz = cs.z();
+        double h0;
+        if (!height_at(s, cx, cy, &h0)) {
+            s->off_terrain = 1;
+            continue;
+        }
+        double g0 = cz - h0;
+        if (g0 > r) continue; /* the whole slice is above the terrain */
+        double sec_depth[3] = {0, 0, 0};
+        btVector3 sec_dir[3] = {btVector3(0, 0, 0), btVector3(0, 0, 0), btVector3(0, 0, 0)};
+        for (int j = 0; j < R; j++) {
+            double th = -arc + 2.0 * arc * j / (R - 1);
+            btVector3 u = d * (btScalar)cos(th) + f * (btScalar)sin(th);
+            double ux = u.x(), uy = u.y(), uz = u.z();
+            double h1;
+            if (!height_at(s, cx + r * ux, cy + r * uy, &h1)) {
+                s->off_terrain = 1;
+                continue;
+            }
+            double g1 = cz + r * uz - h1;
+            if (g1 >= 0) continue;
+            double tstar;
+            if (g0 <= 0) {
+                tstar = 0;
+            } else {
+                /* regula falsi on g(t) = z(t) - h(t), g(0) > 0 > g(r) */
+                double ta = 0, tb = r, ga = g0, gb = g1;
+                for (int it = 0; it < 4; it++) {
+                    double tm = ta + (tb - ta) * ga / (ga - gb);
+                    double hm;
+                    if (!height_at(s, cx + tm * ux, cy + tm * uy, &hm)) break;
+                    double gm = cz + tm * uz - hm;
+                    if (gm > 0) {
+                        ta = tm;
+                        ga = gm;
+                    } else {
+                        tb = tm;
+                        gb = gm;
+                    }
+                }
+                tstar = ta + (tb - ta) * ga / (ga - gb);
+            }
+            double depth = r - tstar;
+            int sec = th < -arc / 3 ? 0 : (th > arc / 3 ? 2 : 1);
+            if (depth > sec_depth[sec]) sec_depth[sec] = depth;
+            sec_dir[sec] += u * (btScalar)depth;
+        }
+        for (int sec = 0; sec < 3; sec++) {
+            if (sec_depth[sec] <= 0) continue;
+            btVector3 u = sec_dir[sec];
+            if (u.length2() < 1e-12f) continue;
+            u.normalize();
+            btVector3 pA = cs + u * (btScalar)r;
+            int slot = w * s->n_slots_wheel + sl * 3 + sec;
+            push_point(s, bc, slot, w, pA, -u, sec_depth[sec], v.tyre_friction, k, cd);
+        }
+    }
+}
+
+static void sphere_contacts(trav_sim *s, BodyContacts &bc, const trav_vehicle_sphere *sp, int n,
+                            const btVector3 &origin_v, int mirror, int slot0)
+{
+    const trav_vehicle &v = s->v;
+    const btTransform &T = bc.body->getWorldTransform();
+    for (int i = 0; i < n; i++) {
+        btVector3 lp((btScalar)sp[i].x_m, (btScalar)(mirror ? -sp[i].y_m : sp[i].y_m),
+                     (btScalar)sp[i].z_m);
+        btVector3 c = T * (lp - origin_v);
+        double r = sp[i].r_m;
+        double h;
+        if (!height_at(s, c.x(), c.y(), &h)) {
+            s->off_terrain = 1;
+            continue;
+        }
+        double gap = c.z() - h;
+        if (gap > r * 1.5 + 0.05) continue;
+        /* local plane from central differences over the sphere's footprint */
+        double e = r * 0.5 > 0.05 ? r * 0.5 : 0.05, hx0, hx1, hy0, hy1;
+        if (!height_at(s, c.x() - e, c.y(), &hx0) || !height_at(s, c.x() + e, c.y(), &hx1) ||
+            !height_at(s, c.x(), c.y() - e, &hy0) || !height_at(s, c.x(), c.y() + e, &hy1)) {
+            s->off_terrain = 1;
+            continue;
+        }
+        btVector3 nn((btScalar)(-(hx1 - hx0) / (2 * e)), (btScalar)(-(hy1 - hy0) / (2 * e)), 1);
+        nn.normalize();
+        double dist = gap * nn.z();
+        double depth = r - dist;
+        if (depth <= 0) continue;
+        btVector3 pA = c - nn * (btScalar)r;
+        push_point(s, bc, slot0 + i, -1, pA, nn, depth, v.chassis_friction,
+                   v.chassis_stiffness_n_per_m, v.chassis_damping_ns_per_m);
+    }
+}
+
+static void reset_bc(BodyContacts &bc)
+{
+    for (auto *m : bc.mf) m->clearManifold();
+    bc.used = 0;
+}
+
+static void build_contacts(trav_sim *s)
+{
+    s->added.clear();
+    s->off_terrain = 0;
+    for (int w = 0; w < 8; w++) reset_bc(s->wheel_bc[w]);
+    reset_bc(s->front_bc);
+    reset_bc(s->rear_bc);
+    for (int b = 0; b < 4; b++) reset_bc(s->bogie_bc[b]);
+    for (int w = 0; w < 8; w++) wheel_contacts(s, w);
+    const trav_vehicle &v = s->v;
+    int slot = 8 * s->n_slots_wheel;
+    sphere_contacts(s, s->front_bc, v.front_spheres, v.n_front_spheres, s->front_com_v, 0, slot);
+    slot += v.n_front_spheres;
+    sphere_contacts(s, s->rear_bc, v.rear_spheres, v.n_rear_spheres, s->rear_com_v, 0, slot);
+    slot += v.n_rear_spheres;
+    for (int b = 0; b < 4; b++) {
+        /* bogie spheres are given from the pivot of a left bogie */
+        sphere_contacts(s, s->bogie_bc[b], v.bogie_spheres, v.n_bogie_spheres, btVector3(0, 0, 0),
+                        (b & 1), slot);
+        slot += v.n_bogie_spheres;
+    }
+    for (auto &sl : s->slots) sl.active = 0;
+}
+
+/* After the solve: loads, warm-start cache. */
+static void read_contacts(trav_sim *s)
+{
+    double inv = 1.0 / s->sub_dt;
+    for (int w = 0; w < 8; w++) s->wheel_load[w] = 0;
+    s->chassis_load = 0;
+    for (const Added &a : s->added) {
+        btManifoldPoint &pt = a.m->getContactPoint(a.idx);
+        Slot &sl = s->slots[(size_t)a.slot];
+        sl.active = 1;
+        sl.imp = pt.m_appliedImpulse;
+        sl.lat1 = pt.m_appliedImpulseLateral1;
+        sl.lat2 = pt.m_appliedImpulseLateral2;
+        sl.d1 = pt.m_lateralFrictionDir1;
+        sl.d2 = pt.m_lateralFrictionDir2;
+        double fn = pt.m_appliedImpulse * inv;
+        if (a.wheel >= 0)
+            s->wheel_load[a.wheel] += fn;
+        else
+            s->chassis_load += fn;
+    }
+    s->n_contacts = (int)s->added.size();
+}
+
+/* ---------------------------------------------------------------------------- */
+
+static void set_motor_targets(trav_sim *s)
+{
+    /* The hinge motor row drives (wA - wB) . axis to the target; the wheel is
+     * body B, so a forward spin w = v/r about +y needs target -w. */
+    double w = s->target_v / s->v.wheel_radius_m;
+    btScalar imp = (btScalar)(s->v.motor_torque_max_nm * s->sub_dt);
+    for (int k = 0; k < 8; k++) s->wheel_hinge[k]->enableAngularMotor(true, (btScalar)-w, imp);
+}
+
+static void substep(trav_sim *s)
+{
+    build_contacts(s);
+    s->world->stepSimulation((btScalar)s->sub_dt, 0, (btScalar)s->sub_dt);
+    read_contacts(s);
+    /* motor power: torque on the wheel about its axle x spin relative to the bogie */
+    double P = 0;
+    for (int k = 0; k < 8; k++) {
+        btVector3 ax = s->wheel[k]->getWorldTransform().getBasis().getColumn(1);
+        double wr = (s->wheel[k]->getAngularVelocity() - s->bogie[k / 2]->getAngularVelocity()).dot(ax);
+        double M = s->wheel_fb[k].m_appliedTorqueBodyB.dot(ax);
+        s->wheel_omega[k] = wr;
+        s->wheel_torque[k] = M;
+        P += wr * M;
+    }
+    s->power = P;
+    s->work += P * s->sub_dt;
+    /* accelerometer: finite difference of the point's velocity */
+    const btTransform &T = s->rear->getWorldTransform();
+    btVector3 rel = T.getBasis() * s->accel_local;
+    btVector3 vp = s->rear->getVelocityInLocalPoint(rel);
+    if (s->acc_valid)
+        s->accel = (vp - s->acc_prev_vel).length() / s->sub_dt;
+    else
+        s->accel = 0;
+    s->acc_prev_vel = vp;
+    s->acc_valid = 1;
+    s->t += s->sub_dt;
+}
+
+static bool state_finite(const trav_sim *s)
+{
+    for (auto *b : s->bodies) {
+        const btVector3 &p = b->getWorldTransform().getOrigin();
+        const btVector3 &v = b->getLinearVelocity();
+        const btVector3 &w = b->getAngularVelocity();
+        if (!std::isfinite(p.x() + p.y() + p.z() + v.x() + v.y() + v.z() + w.x() + w.y() + w.z()))
+            return false;
+    }
+    return true;
+}
+
+static double body_yaw(const btRigidBody *b)
+{
+    btVector3 x = b->getWorldTransform().getBasis().getColumn(0);
+    return atan2((double)x.y(), (double)x.x());
+}
+
+static double wrap(double a)
+{
+    while (a > PI) a -= 2 * PI;
+    while (a < -PI) a += 2 * PI;
+    return a;
+}
+
+/* ---------------------------------------------------------------------------- */
+/* spawn */
+
+/* Bodies' transforms for the vehicle frame at (0, 0, z0) local with yaw h. */
+static void place(trav_sim *s, double z0, double h)
+{
+    btQuaternion q(btVector3(0, 0, 1), (btScalar)h);
+    btTransform V(q, btVector3(0, 0, (btScalar)z0));
+    auto put = [&](btRigidBody *b, const btVector3 &pv) {
+        btTransform t = V * btTransform(btQuaternion::getIdentity(), pv);
+        b->setWorldTransform(t);
+        b->setCenterOfMassTransform(t);
+        b->setInterpolationWorldTransform(t);
+        b->setLinearVelocity(btVector3(0, 0, 0));
+        b->setAngularVelocity(btVector3(0, 0, 0));
+        b->setInterpolationLinearVelocity(btVector3(0, 0, 0));
+        b->setInterpolationAngularVelocity(btVector3(0, 0, 0));
+        b->clearForces();
+    };
+    put(s->front, s->front_com_v);
+    put(s->rear, s->rear_com_v);
+    for (int b = 0; b < 4; b++) put(s->bogie[b], s->bogie_pos_v[b]);
+    for (int w = 0; w < 8; w++) put(s->wheel[w], s->wheel_pos_v[w]);
+}
+
+/* Lowest vehicle-frame z0 at which nothing touches the terrain; false when
+ * the footprint leaves the terrain. */
+static bool clearance_z0(trav_sim *s, double h, double *z0)
+{
+    const trav_vehicle &v = s->v;
+    double ch = cos(h), sh = sin(h);
+    auto tx = [&](double x, double y, double *X, double *Y) {
+        *X = ch * x - sh * y;
+        *Y = sh * x + ch * y;
+    };
+    double need = -1e30;
+    double r = v.wheel_radius_m;
+    for (int w = 0; w < 8; w++) {
+        for (int a = -4; a <= 4; a++)
+            for (int b = -2; b <= 2; b++) {
+                double dx = r * a / 4.0 * 0.999, dy = v.tyre_width_m / 2 * b / 2.0;
+                double X, Y, z;
+                tx(s->wheel_pos_v[w].x() + dx, s->wheel_pos_v[w].y() + dy, &X, &Y);
+                if (!height_at(s, X, Y, &z)) return false;
+                double lift = r - sqrt(r * r - dx * dx); /* rim height above the bottom */
+                double n = z - lift;
+                if (n > need) need = n;
+            }
+    }
+    auto spheres = [&](const trav_vehicle_sphere *sp, int n, bool bogie) -> bool {
+        for (int i = 0; i < n; i++) {
+            for (int side = 0; side < (bogie ? 4 : 1); side++) {
+                double x = sp[i].x_m, y = sp[i].y_m, zc = sp[i].z_m;
+                if (bogie) {
+                    x += s->bogie_pos_v[side].x();
+                    y = (side & 1 ? -y : y) + s->bogie_pos_v[side].y();
+                    zc += s->bogie_pos_v[side].z();
+                }
+                double X, Y, z;
+                tx(x, y, &X, &Y);
+                if (!height_at(s, X, Y, &z)) return false;
+                double n2 = z - (zc - sp[i].r_m);
+                if (n2 > need) need = n2;
+            }
+        }
+        return true;
+    };
+    if (!spheres(v.front_spheres, v.n_front_spheres, false)) return false;
+    if (!spheres(v.rear_spheres, v.n_rear_spheres, false)) return false;
+    if (!spheres(v.bogie_spheres, v.n_bogie_spheres, true)) return false;
+    *z0 = need;
+    return true;
+}
+
+static void remove_anchor(trav_sim *s)
+{
+    if (s->anchor) {
+        s->world->removeConstraint(s->anchor);
+        delete s->anchor;
+        s->anchor = nullptr;
+    }
+}
+
+static void set_steer_mode(trav_sim *s, int on)
+{
+    if (on == s->steering) return;
+    s->steering = on;
+    if (on) {
+        double yl = s->v.waist_yaw_limit_rad;
+        s->waist->setLimit(5, (btScalar)-yl, (btScalar)yl);
+        s->waist->enableMotor(5, true);
+        s->waist->setServo(5, true);
+        s->waist->setTargetVelocity(5, (btScalar)s->v.steer_rate_max_rad_s);
+        s->waist->setMaxMotorForce(5, (btScalar)s->v.steer_torque_max_nm);
+        s->waist->setServoTarget(5, 0);
+    } else {
+        s->waist->enableMotor(5, false);
+        s->waist->setLimit(5, 0, 0);
+    }
+}
+
+/* ---------------------------------------------------------------------------- */
+/* C API */
+
+#define TRY_BEGIN try {
+#define TRY_END                                                                                 \
+    }                                                                                           \
+    catch (const std::bad_alloc &) {                                                            \
+        return (trav_status)trav_error_set(err, TRAV_E_NOMEM, "sim: out of memory");            \
+    }                                                                                           \
+    catch (...) {                                                                               \
+        return (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "sim: internal error (C++ "    \
+                                                                 "exception)");                 \
+    }
+
+extern "C" {
+
+trav_sim_params trav_sim_params_default(void)
+{
+    trav_sim_params p;
+    p.dt_s = 1.0 / 60.0;
+    p.substeps = 1;
+    p.solver_iterations = 50;
+    p.gravity_mps2 = 9.81;
+    p.drop_clearance_m = 0.05;
+    p.relax_max_s = 6.0;
+    p.relax_speed_mps = 0.03;
+    p.relax_hold_s = 0.5;
+    p.overturn_tilt_rad = 60.0 * PI / 180.0;
+    p.max_speed_mps = 30.0;
+    return p;
+}
+
+trav_status trav_sim_params_check(const trav_sim_params *p, trav_error *err)
+{
+    if (!p) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "sim params: NULL");
+#define CHK(c, ...)                                                                             \
+    if (!(c)) return (trav_status)trav_error_set(err, TRAV_E_INVALID, __VA_ARGS__)
+    CHK(std::isfinite(p->dt_s) && p->dt_s >= 1e-4 && p->dt_s <= 0.05,
+        "sim: dt_s = %g is outside [1e-4, 0.05]", p->dt_s);
+    CHK(p->substeps >= 1 && p->substeps <= 64, "sim: substeps = %d is outside [1, 64]",
+        p->substeps);
+    CHK(p->solver_iterations >= 1 && p->solver_iterations <= 1000,
+        "sim: solver_iterations = %d is outside [1, 1000]", p->solver_iterations);
+    CHK(std::isfinite(p->gravity_mps2) && p->gravity_mps2 >= 0 && p->gravity_mps2 <= 100,
+        "sim: gravity = %g is outside [0, 100]", p->gravity_mps2);
+    CHK(std::isfinite(p->drop_clearance_m) && p->drop_clearance_m >= 0 &&
+            p->drop_clearance_m <= 10,
+        "sim: drop clearance %g is outside [0, 10] m", p->drop_clearance_m);
+    CHK(std::isfinite(p->relax_max_s) && p->relax_max_s > 0 && p->relax_max_s <= 600,
+        "sim: relax_max_s = %g is outside (0, 600]", p->relax_max_s);
+    CHK(std::isfinite(p->relax_speed_mps) && p->relax_speed_mps > 0,
+        "sim: relax_speed_mps must be > 0");
+    CHK(std::isfinite(p->relax_hold_s) && p->relax_hold_s >= 0 && p->relax_hold_s < p->relax_max_s,
+        "sim: relax_hold_s must be in [0, relax_max_s)");
+    CHK(std::isfinite(p->overturn_tilt_rad) && p->overturn_tilt_rad > 0 &&
+            p->overturn_tilt_rad <= PI,
+        "sim: overturn tilt must be in (0, pi]");
+    CHK(std::isfinite(p->max_speed_mps) && p->max_speed_mps > 0, "sim: max_speed_mps must be > 0");
+#undef CHK
+    return TRAV_OK;
+}
+
+trav_status trav_sim_create(const trav_hmap *hm, const trav_vehicle *v, const trav_sim_params *p,
+                            trav_sim **out, trav_error *err)
+{
+    if (!out) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "sim: NULL out");
+    *out = nullptr;
+    if (!hm || !v) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "sim: NULL argument");
+    trav_status st;
+    if ((st = trav_vehicle_check(v, err)) != TRAV_OK) return st;
+    trav_sim_params pp = p ? *p : trav_sim_params_default();
+    if ((st = trav_sim_params_check(&pp, err)) != TRAV_OK) return st;
+    double xmin, xmax, ymin, ymax;
+    trav_hmap_extent(hm, &xmin, &xmax, &ymin, &ymax);
+    double need = v->length_m > v->track_m + v->tyre_width_m ? v->length_m
+                                                              : v->track_m + v->tyre_width_m;
+    if (xmax - xmin < need || ymax - ymin < need)
+        return (trav_status)trav_error_set(
+            err, TRAV_E_INVALID, "sim: the terrain (%.2f x %.2f m) is smaller than the vehicle "
+                                 "(%.2f m)", xmax - xmin, ymax - ymin, need);
+    trav_sim *s = nullptr;
+    TRY_BEGIN
+    s = new trav_sim();
+    s->hm = hm;
+    s->v = *v;
+    s->p = pp;
+    build(s);
+    set_motor_targets(s);
+    *out = s;
+    return TRAV_OK;
+    }
+    catch (const std::bad_alloc &) {
+        if (s) {
+            teardown(s);
+            delete s;
+        }
+        return (trav_status)trav_error_set(err, TRAV_E_NOMEM, "sim: out of memory");
+    }
+    catch (...) {
+        if (s) {
+            teardown(s);
+            delete s;
+        }
+        return (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "sim: internal error");
+    }
+}
+
+void trav_sim_destroy(trav_sim *s)
+{
+    if (!s) return;
+    try {
+        teardown(s);
+        delete s;
+    } catch (...) {
+    }
+}
+
+trav_status trav_sim_spawn(trav_sim *s, const trav_pose *pose, trav_error *err)
+{
+    if (!s || !pose) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "sim: NULL argument");
+    if (!std::isfinite(pose->x_m) || !std::isfinite(pose->y_m) || !std::isfinite(pose->heading_rad))
+        return (trav_status)trav_error_set(err, TRAV_E_NONFINITE, "sim: non-finite spawn pose");
+    TRY_BEGIN
+    double z;
+    if (trav_hmap_height(s->hm, pose->x_m, pose->y_m, &z) != TRAV_OK)
+        return (trav_status)trav_error_set(err, TRAV_E_RANGE,
+                                           "sim: spawn pose (%.2f, %.2f) is off the terrain",
+                                           pose->x_m, pose->y_m);
+    double old[3] = {s->ox, s->oy, s->oz};
+    s->ox = pose->x_m;
+    s->oy = pose->y_m;
+    s->oz = z;
+    double z0;
+    if (!clearance_z0(s, pose->heading_rad, &z0)) {
+        s->ox = old[0];
+        s->oy = old[1];
+        s->oz = old[2];
+        return (trav_status)trav_error_set(
+            err, TRAV_E_RANGE, "sim: the vehicle at (%.2f, %.2f, %.1f deg) does not fit on the "
+                               "terrain", pose->x_m, pose->y_m, pose->heading_rad * 180 / PI);
+    }
+    remove_anchor(s);
+    set_steer_mode(s, 0);
+    s->heading0 = pose->heading_rad;
+    place(s, z0 + s->p.drop_clearance_m, pose->heading_rad);
+    s->target_v = 0;
+    set_motor_targets(s);
+    for (auto &sl : s->slots) sl.active = 0;
+    s->t = 0;
+    s->work = 0;
+    s->power = 0;
+    s->accel = 0;
+    s->acc_valid = 0;
+    s->n_contacts = 0;
+    s->off_terrain = 0;
+    for (int k = 0; k < 8; k++) s->wheel_omega[k] = s->wheel_torque[k] = s->wheel_load[k] = 0;
+    s->chassis_load = 0;
+    return TRAV_OK;
+    TRY_END
+}
+
+trav_status trav_sim_set_anchor(trav_sim *s, int on, trav_error *err)
+{
+    if (!s) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "sim: NULL");
+    TRY_BEGIN
+    remove_anchor(s);
+    if (on) {
+        /* single-body constructor: the body is B, A is the fixed world body;
+         * frame A = world pose (rear frame's position, yaw only), frame B the
+         * same frame expressed in the rear body's coordinates */
+        btQuaternion q(btVector3(0, 0, 1), (btScalar)body_yaw(s->rear));
+        btTransform fw(q, s->rear->getWorldTransform().getOrigin());
+        btTransform fb = s->rear->getWorldTransform().inverse() * fw;
+        s->anchor = new btGeneric6DofSpring2Constraint(*s->rear, fb, RO_XYZ);
+        s->anchor->setFrames(fw, fb);
+        s->anchor->setLimit(0, 0, 0);
+        s->anchor->setLimit(1, 0, 0);
+        s->anchor->setLimit(2, 1, -1); /* free vertical */
+        s->anchor->setLimit(3, 1, -1); /* free roll */
+        s->anchor->setLimit(4, 1, -1); /* free pitch */
+        s->anchor->setLimit(5, 0, 0);  /* fixed yaw */
+        s->world->addConstraint(s->anchor, true);
+    }
+    return TRAV_OK;
+    TRY_END
+}
+
+trav_status trav_sim_relax(trav_sim *s, int *settled, trav_error *err)
+{
+    if (!s) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "sim: NULL");
+    TRY_BEGIN
+    int n_max = (int)ceil(s->p.relax_max_s / s->p.dt_s);
+    int n_hold = (int)ceil(s->p.relax_hold_s / s->p.dt_s);
+    int calm = 0, ok = 0;
+    for (int i = 0; i < n_max; i++) {
+        trav_status st = trav_sim_step(s, 1, err);
+        if (st != TRAV_OK) return st;
+        trav_sim_state x;
+        trav_sim_get_state(s, &x);
+        if (x.max_body_speed_mps < s->p.relax_speed_mps && x.n_contacts > 0)
+            calm++;
+        else
+            calm = 0;
+        if (calm >= n_hold && i >= 10) {
+            ok = 1;
+            break;
+        }
+    }
+    s->work = 0;
+    if (settled) *settled = ok;
+    return TRAV_OK;
+    TRY_END
+}
+
+trav_status trav_sim_set_speed(trav_sim *s, double v_mps)
+{
+    if (!s || !std::isfinite(v_mps) || fabs(v_mps) > 100) return TRAV_E_INVALID;
+    s->target_v = v_mps;
+    set_motor_targets(s);
+    return TRAV_OK;
+}
+
+trav_status trav_sim_set_steer(trav_sim *s, double angle_rad)
+{
+    if (!s || !std::isfinite(angle_rad)) return TRAV_E_INVALID;
+    double yl = s->v.waist_yaw_limit_rad;
+    if (angle_rad > yl) angle_rad = yl;
+    if (angle_rad < -yl) angle_rad = -yl;
+    set_steer_mode(s, 1);
+    s->steer_target = angle_rad;
+    /* the 6-dof joint measures the rear frame (A) relative to the front (B) */
+    s->waist->setServoTarget(5, (btScalar)-angle_rad);
+    return TRAV_OK;
+}
+
+trav_status trav_sim_kick(trav_sim *s, double v_mps)
+{
+    if (!s || !std::isfinite(v_mps)) return TRAV_E_INVALID;
+    double h = body_yaw(s->rear);
+    btVector3 vel((btScalar)(v_mps * cos(h)), (btScalar)(v_mps * sin(h)), 0);
+    for (auto *b : s->bodies) {
+        b->setLinearVelocity(vel);
+        b->setAngularVelocity(btVector3(0, 0, 0));
+    }
+    double w = v_mps / s->v.wheel_radius_m;
+    for (int k = 0; k < 8; k++) {
+        btVector3 ax = s->wheel[k]->getWorldTransform().getBasis().getColumn(1);
+        s->wheel[k]->setAngularVelocity(ax * (btScalar)w);
+    }
+    const btTransform &T = s->rear->getWorldTransform();
+    s->acc_prev_vel = s->rear->getVelocityInLocalPoint(T.getBasis() * s->accel_local);
+    s->acc_valid = 1;
+    return TRAV_OK;
+}
+
+trav_status trav_sim_step(trav_sim *s, int n, trav_error *err)
+{
+    if (!s || n < 0) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "sim: bad step");
+    TRY_BEGIN
+    for (int i = 0; i < n; i++) {
+        double P = 0, amax = 0;
+        for (int k = 0; k < s->p.substeps; k++) {
+            substep(s);
+            P += s->power;
+            if (s->accel > amax) amax = s->accel;
+        }
+        s->power = P / s->p.substeps;
+        s->accel = amax;
+        if (!state_finite(s))
+            return (trav_status)trav_error_set(err, TRAV_E_NONFINITE,
+                                               "sim: the state became non-finite at t = %.3f s",
+                                               s->t);
+    }
+    return TRAV_OK;
+    TRY_END
+}
+
+void trav_sim_get_state(const trav_sim *s, trav_sim_state *o)
+{
+    memset(o, 0, sizeof *o);
+    if (!s) return;
+    o->t_s = s->t;
+    btVector3 waist_v(0, 0, (btScalar)s->v.waist_z_m);
+    const btTransform &T = s->rear->getWorldTransform();
+    btVector3 rel = T.getBasis() * (waist_v - s->rear_com_v);
+    btVector3 j = T.getOrigin() + rel;
+    btVector3 jv = s->rear->getVelocityInLocalPoint(rel);
+    double hf = body_yaw(s->front), hr = body_yaw(s->rear);
+    o->front_heading_rad = hf;
+    o->rear_heading_rad = hr;
+    o->pose.x_m = j.x() + s->ox;
+    o->pose.y_m = j.y() + s->oy;
+    o->pose.heading_rad = wrap(hr + 0.5 * wrap(hf - hr));
+    o->z_m = j.z() + s->oz;
+    o->vel_mps[0] = jv.x();
+    o->vel_mps[1] = jv.y();
+    o->vel_mps[2] = jv.z();
+    btScalar yaw, pitch, roll;
+    T.getBasis().getEulerZYX(yaw, pitch, roll);
+    o->roll_rad = roll;
+    o->pitch_rad = pitch;
+    double tf = acos(fmin(1.0, (double)s->front->getWorldTransform().getBasis().getColumn(2).z()));
+    double tr = acos(fmin(1.0, (double)T.getBasis().getColumn(2).z()));
+    o->tilt_rad = tf > tr ? tf : tr;
+    /* relative rotation rear -> front */
+    btMatrix3x3 Rrel = T.getBasis().transpose() * s->front->getWorldTransform().getBasis();
+    btScalar ry, rp, rr;
+    Rrel.getEulerZYX(ry, rp, rr);
+    o->waist_roll_rad = rr;
+    o->waist_yaw_rad = ry;
+    o->power_w = s->power;
+    o->work_j = s->work;
+    o->accel_mps2 = s->accel;
+    double vmax = 0;
+    for (auto *b : s->bodies) {
+        double sp = b->getLinearVelocity().length();
+        if (sp > vmax) vmax = sp;
+    }
+    o->max_body_speed_mps = vmax;
+    for (int k = 0; k < 8; k++) {
+        o->wheel_omega_rad_s[k] = s->wheel_omega[k];
+        o->wheel_torque_nm[k] = s->wheel_torque[k];
+        o->wheel_load_n[k] = s->wheel_load[k];
+    }
+    o->chassis_load_n = s->chassis_load;
+    o->n_contacts = s->n_contacts;
+    o->off_terrain = s->off_terrain;
+    o->overturned = o->tilt_rad > s->p.overturn_tilt_rad;
+}
+
+} /* extern "C" */
+
+/* internal accessors for sim_run.cpp */
+const trav_sim_params *trav__sim_params(const trav_sim *s) { return &s->p; }
+const trav_vehicle *trav__sim_vehicle(const trav_sim *s) { return &s->v; }

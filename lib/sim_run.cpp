@@ -1,0 +1,675 @@
+/* What is built on one simulated vehicle: the paper's data collection,
+ * ground-truth maps and path driving.  Every vehicle lives in its own world,
+ * so each trajectory depends only on its own seed stream; OpenMP spreads the
+ * vehicles (or grid points) over threads with a static partition and results
+ * are merged in a fixed order, hence bit-identical for any thread count. */
+#include "trav/sim.h"
+#include "trav/patch.h"
+#include "internal.h"
+#include "sim_internal.h"
+
+#include <cmath>
+#include <cstring>
+#include <new>
+#include <vector>
+
+namespace {
+
+const double PI = 3.14159265358979323846;
+
+/* splitmix64 -> xoshiro256** (per vehicle stream) */
+uint64_t splitmix(uint64_t *x)
+{
+    uint64_t z = (*x += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+struct Rng {
+    uint64_t s[4];
+    void seed(uint64_t master, uint64_t stream)
+    {
+        uint64_t x = master ^ (0xD1B54A32D192ED03ull * (stream + 1));
+        for (int k = 0; k < 4; k++) s[k] = splitmix(&x);
+    }
+    static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+    uint64_t next()
+    {
+        uint64_t r = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
+        s[2] ^= s[0];
+        s[3] ^= s[1];
+        s[1] ^= s[2];
+        s[0] ^= s[3];
+        s[2] ^= t;
+        s[3] = rotl(s[3], 45);
+        return r;
+    }
+    double uniform() { return (double)(next() >> 11) * (1.0 / 9007199254740992.0); }
+};
+
+int steps_per_obs(const trav_sim_params &sp, const trav_measure_params &mp, trav_error *err)
+{
+    double n = 1.0 / (sp.dt_s * mp.obs_rate_hz);
+    int k = (int)llround(n);
+    if (k < 1 || fabs(n - k) > 1e-6) {
+        trav_error_set(err, TRAV_E_INVALID,
+                       "sim: the observation period 1/%g s is not a whole number of steps of "
+                       "%g s", mp.obs_rate_hz, sp.dt_s);
+        return 0;
+    }
+    return k;
+}
+
+trav_meter_obs make_obs(const trav_sim_state &st)
+{
+    trav_meter_obs o;
+    o.t_s = st.t_s;
+    o.x_m = st.pose.x_m;
+    o.y_m = st.pose.y_m;
+    o.vx_mps = st.vel_mps[0];
+    o.vy_mps = st.vel_mps[1];
+    o.heading_rad = st.pose.heading_rad;
+    return o;
+}
+
+/* Inside the margin: the pose's patch is on the terrain with room to spare. */
+bool inside(const trav_hmap *hm, double x, double y, double margin)
+{
+    double xmin, xmax, ymin, ymax;
+    trav_hmap_extent(hm, &xmin, &xmax, &ymin, &ymax);
+    return x >= xmin + margin && x <= xmax - margin && y >= ymin + margin && y <= ymax - margin;
+}
+
+enum Phase { SPAWN, RELAX, DRIVE };
+
+struct Slot {
+    trav_sim *sim = nullptr;
+    trav_meter *meter = nullptr;
+    Rng rng;
+    Phase phase = SPAWN;
+    double speed = 0;
+    double t_used = 0;      /* simulated seconds of this slot */
+    double t_release = 0;   /* slot time at the release */
+    double t_release_sim = 0; /* the sim's own clock at the release */
+    int64_t spawn_id = 0;
+    int64_t n_spawns = 0;   /* of this slot */
+    int relax_steps = 0, calm = 0, step_in_drive = 0;
+    std::vector<trav_dataset_record> recs; /* [0, done) finished spawns; [done, n) current */
+    size_t n = 0, done = 0;
+    uint64_t end_counts[8] = {};
+    uint64_t spawns_total = 0;
+    int status = TRAV_OK;
+    trav_error err;
+};
+
+void end_spawn(Slot &v, trav_end_reason why)
+{
+    for (size_t k = v.done; k < v.n; k++) v.recs[k].end_reason = why;
+    v.done = v.n;
+    v.end_counts[why]++;
+    v.spawns_total++;
+    v.phase = SPAWN;
+}
+
+/* Advance one slot by n_steps steps (or until its time is up). */
+void run_slot(Slot &v, int slot, const trav_hmap *hm, const trav_collect_params &p, int spo,
+              int n_steps, double t_end)
+{
+    const trav_sim_params &sp = p.sim;
+    const double dt = sp.dt_s;
+    int relax_max = (int)ceil(sp.relax_max_s / dt), hold = (int)ceil(sp.relax_hold_s / dt);
+    double xmin, xmax, ymin, ymax;
+    trav_hmap_extent(hm, &xmin, &xmax, &ymin, &ymax);
+    for (int i = 0; i < n_steps && v.t_used < t_end - 1e-9 && v.status == TRAV_OK; i++) {
+        if (v.phase == SPAWN) {
+            /* random pose inside the margin; retry poses the vehicle does not fit */
+            int ok = 0;
+            for (int tries = 0; tries < 100 && !ok; tries++) {
+                trav_pose pose;
+                pose.x_m = xmin + p.margin_m + v.rng.uniform() * (xmax - xmin - 2 * p.margin_m);
+                pose.y_m = ymin + p.margin_m + v.rng.uniform() * (ymax - ymin - 2 * p.margin_m);
+                pose.heading_rad = v.rng.uniform() * 2 * PI - PI;
+                ok = trav_sim_spawn(v.sim, &pose, nullptr) == TRAV_OK;
+            }
+            if (!ok) {
+                v.status = trav_error_set(&v.err, TRAV_E_RANGE,
+                                          "collect: no spawn pose fits on the terrain");
+                return;
+            }
+            v.speed = p.speed_min_mps + v.rng.uniform() * (p.speed_max_mps - p.speed_min_mps);
+            v.spawn_id = p.spawn_id_base + v.n_spawns * p.n_vehicles + slot;
+            v.n_spawns++;
+            v.phase = RELAX;
+            v.relax_steps = 0;
+            v.calm = 0;
+        }
+        int st = trav_sim_step(v.sim, 1, nullptr);
+        v.t_used += dt;
+        trav_sim_state s;
+        trav_sim_get_state(v.sim, &s);
+        if (st != TRAV_OK || s.max_body_speed_mps > sp.max_speed_mps) {
+            end_spawn(v, TRAV_END_UNSTABLE);
+            continue;
+        }
+        if (v.phase == RELAX) {
+            v.relax_steps++;
+            if (s.max_body_speed_mps < sp.relax_speed_mps && s.n_contacts > 0)
+                v.calm++;
+            else
+                v.calm = 0;
+            if (s.overturned) {
+                end_spawn(v, TRAV_END_OVERTURN);
+            } else if (v.calm >= hold && v.relax_steps > 10) {
+                v.phase = DRIVE;
+                v.step_in_drive = 0;
+                v.t_release = v.t_used;
+                trav_meter_reset(v.meter, v.speed);
+                trav_sim_set_speed(v.sim, v.speed);
+                v.t_release_sim = s.t_s;
+                trav_meter_obs o0 = make_obs(s);
+                trav_meter_record r0;
+                int ready0 = 0;
+                trav_meter_observe(v.meter, &o0, &r0, &ready0);
+            } else if (v.relax_steps >= relax_max) {
+                end_spawn(v, TRAV_END_UNSTABLE);
+            }
+            continue;
+        }
+        /* DRIVE */
+        trav_meter_step(v.meter, dt, s.power_w, s.accel_mps2);
+        v.step_in_drive++;
+        if (v.step_in_drive % spo) continue;
+        if (s.overturned) {
+            end_spawn(v, TRAV_END_OVERTURN);
+            continue;
+        }
+        if (s.off_terrain || !inside(hm, s.pose.x_m, s.pose.y_m, p.margin_m)) {
+            end_spawn(v, TRAV_END_BOUNDARY);
+            continue;
+        }
+        trav_meter_obs o = make_obs(s);
+        trav_meter_record r;
+        int ready = 0;
+        if (trav_meter_observe(v.meter, &o, &r, &ready) != TRAV_OK) {
+            end_spawn(v, TRAV_END_UNSTABLE);
+            continue;
+        }
+        if (ready && v.n < v.recs.size()) {
+            trav_dataset_record &d = v.recs[v.n++];
+            memset(&d, 0, sizeof d);
+            d.x_m = r.x_m;
+            d.y_m = r.y_m;
+            d.heading_rad = r.heading_rad;
+            d.speed_mps = r.target_speed_mps;
+            d.L = r.m.L;
+            d.E = r.m.E;
+            d.A = r.m.A;
+            d.d_tau_m = r.m.d_tau_m;
+            d.work_j = r.work_j;
+            d.a_peak_mps2 = r.a_peak_mps2;
+            d.t_s = r.t_s - v.t_release_sim;                 /* since the release */
+            d.sim_time_s = v.t_used - (s.t_s - r.t_s);       /* this slot's world time */
+            d.vehicle_id = slot;
+            d.spawn_id = v.spawn_id;
+            d.end_reason = TRAV_END_NONE;
+            if (r.stuck) {
+                end_spawn(v, TRAV_END_STUCK);
+                continue;
+            }
+        }
+        if (p.max_spawn_s > 0 && v.t_used - v.t_release >= p.max_spawn_s) end_spawn(v, TRAV_END_TIMEOUT);
+    }
+}
+
+} // namespace
+
+#define TRY_BEGIN try {
+#define TRY_END                                                                                 \
+    }                                                                                           \
+    catch (const std::bad_alloc &) {                                                            \
+        return (trav_status)trav_error_set(err, TRAV_E_NOMEM, "sim: out of memory");            \
+    }                                                                                           \
+    catch (...) {                                                                               \
+        return (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "sim: internal error");        \
+    }
+
+extern "C" {
+
+trav_collect_params trav_collect_params_default(void)
+{
+    trav_collect_params p;
+    memset(&p, 0, sizeof p);
+    p.n_vehicles = 20;
+    p.duration_s = 500;
+    p.seed = 1;
+    p.speed_min_mps = 0.07;
+    p.speed_max_mps = 2.69;
+    p.max_spawn_s = 0;
+    p.margin_m = TRAV_PATCH_HALF_DIAG_M + 0.2;
+    p.spawn_id_base = 0;
+    p.n_threads = 0;
+    p.sim = trav_sim_params_default();
+    p.measure = trav_measure_params_default();
+    return p;
+}
+
+trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
+                             const trav_collect_params *p, trav_record_fn on_records, void *ud,
+                             trav_progress_fn progress, void *pud, trav_collect_stats *stats,
+                             trav_error *err)
+{
+    if (!hm || !veh || !p || !on_records)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "collect: NULL argument");
+    if (p->n_vehicles < 1 || p->n_vehicles > 100000)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "collect: n_vehicles = %d is outside [1, 100000]",
+                                           p->n_vehicles);
+    if (!(std::isfinite(p->duration_s) && p->duration_s > 0 && p->duration_s <= 1e7))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "collect: duration %g s is outside (0, 1e7]",
+                                           p->duration_s);
+    if (!(std::isfinite(p->speed_min_mps) && std::isfinite(p->speed_max_mps) &&
+          p->speed_min_mps > 0 && p->speed_max_mps >= p->speed_min_mps &&
+          p->speed_max_mps <= 20))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "collect: speed range [%g, %g] is not within (0, 20]",
+                                           p->speed_min_mps, p->speed_max_mps);
+    if (!(std::isfinite(p->max_spawn_s) && p->max_spawn_s >= 0) ||
+        !(std::isfinite(p->margin_m) && p->margin_m >= 0))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "collect: bad max_spawn_s/margin");
+    trav_status st;
+    if ((st = trav_measure_params_check(&p->measure, err)) != TRAV_OK) return st;
+    if ((st = trav_sim_params_check(&p->sim, err)) != TRAV_OK) return st;
+    int spo = steps_per_obs(p->sim, p->measure, err);
+    if (!spo) return TRAV_E_INVALID;
+    double xmin, xmax, ymin, ymax;
+    trav_hmap_extent(hm, &xmin, &xmax, &ymin, &ymax);
+    if (xmax - xmin <= 2 * p->margin_m + 0.1 || ymax - ymin <= 2 * p->margin_m + 0.1)
+        return (trav_status)trav_error_set(
+            err, TRAV_E_INVALID,
+            "collect: the terrain (%.1f x %.1f m) is too small: poses must stay %.1f m inside",
+            xmax - xmin, ymax - ymin, p->margin_m);
+    TRY_BEGIN
+    const int nv = p->n_vehicles;
+    std::vector<Slot> slots((size_t)nv);
+    size_t cap = (size_t)ceil(p->duration_s * p->measure.obs_rate_hz) + 64;
+    st = TRAV_OK;
+    for (int k = 0; k < nv && st == TRAV_OK; k++) {
+        Slot &v = slots[(size_t)k];
+        v.rng.seed(p->seed, (uint64_t)k);
+        v.recs.resize(cap);
+        trav_error_clear(&v.err);
+        st = trav_sim_create(hm, veh, &p->sim, &v.sim, err);
+        if (st == TRAV_OK) st = trav_meter_create(&p->measure, 1.0, &v.meter, err);
+    }
+    trav_collect_stats S;
+    memset(&S, 0, sizeof S);
+    const int block = (int)llround(1.0 / p->sim.dt_s); /* ~1 s of simulated time per block */
+    double t_done = 0;
+    int nt = trav__threads(p->n_threads);
+    if (nt > nv) nt = nv;
+    while (st == TRAV_OK && t_done < p->duration_s - 1e-9) {
+        double t_end = p->duration_s;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) num_threads(nt)
+#endif
+        for (int k = 0; k < nv; k++) {
+            try {
+                run_slot(slots[(size_t)k], k, hm, *p, spo, block, t_end);
+            } catch (...) {
+                slots[(size_t)k].status = TRAV_E_INTERNAL;
+            }
+        }
+        t_done = slots[0].t_used;
+        bool last = t_done >= p->duration_s - 1e-9;
+        for (int k = 0; k < nv && st == TRAV_OK; k++) {
+            Slot &v = slots[(size_t)k];
+            if (v.status != TRAV_OK) {
+                st = (trav_status)trav_error_set(err, v.status, "%s",
+                                                 v.err.msg[0] ? v.err.msg
+                                                              : "collect: vehicle failed");
+                break;
+            }
+            if (last) v.done = v.n; /* spawns cut by the end: end_reason NONE */
+            if (v.done) {
+                if (on_records(v.recs.data(), v.done, ud)) {
+                    st = (trav_status)trav_error_set(err, TRAV_E_CANCELLED, "collect: cancelled");
+                    break;
+                }
+                S.records += v.done;
+                memmove(v.recs.data(), v.recs.data() + v.done,
+                        (v.n - v.done) * sizeof(trav_dataset_record));
+                v.n -= v.done;
+                v.done = 0;
+            }
+        }
+        if (st == TRAV_OK && progress && progress(t_done, p->duration_s, pud))
+            st = (trav_status)trav_error_set(err, TRAV_E_CANCELLED, "collect: cancelled");
+    }
+    for (auto &v : slots) {
+        S.spawns += v.spawns_total + (v.phase != SPAWN ? 1 : 0);
+        for (int r = 0; r < 8; r++) S.end_counts[r] += v.end_counts[r];
+        if (v.phase != SPAWN) S.end_counts[TRAV_END_NONE]++;
+        S.sim_time_s += v.t_used;
+        trav_meter_destroy(v.meter);
+        trav_sim_destroy(v.sim);
+    }
+    if (stats) *stats = S;
+    return st;
+    TRY_END
+}
+
+/* ---- truth ---- */
+
+trav_truth_params trav_truth_params_default(void)
+{
+    trav_truth_params p;
+    memset(&p, 0, sizeof p);
+    p.heading_rad = 0;
+    p.speed_mps = 1.3;
+    p.spacing_m = 1.0;
+    p.n_threads = 0;
+    p.sim = trav_sim_params_default();
+    p.sim.relax_max_s = 3.0;
+    p.measure = trav_measure_params_default();
+    return p;
+}
+
+trav_status trav_sim_truth_grid(const trav_hmap *hm, const trav_truth_params *p, trav_grid *out,
+                                trav_error *err)
+{
+    if (!hm || !p || !out) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "truth: NULL");
+    return trav_hmap_sample_grid(hm, p->spacing_m, out, err);
+}
+
+trav_status trav_sim_truth(const trav_hmap *hm, const trav_vehicle *veh, const trav_truth_params *p,
+                           float *L, float *E, float *A, size_t n_cells, trav_progress_fn progress,
+                           void *pud, trav_error *err)
+{
+    if (!hm || !veh || !p) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "truth: NULL");
+    if (!(std::isfinite(p->speed_mps) && p->speed_mps > 0 && p->speed_mps <= 20))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "truth: speed %g m/s is outside (0, 20]", p->speed_mps);
+    if (!std::isfinite(p->heading_rad))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "truth: non-finite heading");
+    trav_grid g;
+    trav_status st = trav_sim_truth_grid(hm, p, &g, err);
+    if (st != TRAV_OK) return st;
+    size_t n = (size_t)(g.nx * g.ny);
+    if (n_cells < n)
+        return (trav_status)trav_error_set(err, TRAV_E_BUFSIZE,
+                                           "truth: buffers of %zu cells, the grid has %zu",
+                                           n_cells, n);
+    if ((st = trav_measure_params_check(&p->measure, err)) != TRAV_OK) return st;
+    int spo = steps_per_obs(p->sim, p->measure, err);
+    if (!spo) return TRAV_E_INVALID;
+    int win = (int)llround(p->measure.tau_s * p->measure.obs_rate_hz);
+    TRY_BEGIN
+    int nt = trav__threads(p->n_threads);
+    if ((size_t)nt > n) nt = (int)n;
+    std::vector<trav_sim *> sims((size_t)nt, nullptr);
+    std::vector<trav_meter *> meters((size_t)nt, nullptr);
+    for (int t = 0; t < nt && st == TRAV_OK; t++) {
+        st = trav_sim_create(hm, veh, &p->sim, &sims[(size_t)t], err);
+        if (st == TRAV_OK) st = trav_meter_create(&p->measure, p->speed_mps, &meters[(size_t)t], err);
+    }
+    /* rows in batches so progress can be reported and cancelled */
+    int64_t rows_per_batch = g.ny < 4 ? g.ny : 4;
+    for (int64_t j0 = 0; j0 < g.ny && st == TRAV_OK; j0 += rows_per_batch) {
+        int64_t j1 = j0 + rows_per_batch < g.ny ? j0 + rows_per_batch : g.ny;
+        int64_t c0 = j0 * g.nx, c1 = j1 * g.nx;
+        int fail = 0;
+#ifdef _OPENMP
+#pragma omp parallel num_threads(nt)
+#endif
+        {
+#ifdef _OPENMP
+            int t = omp_get_thread_num();
+#else
+            int t = 0;
+#endif
+            trav_sim *sim = sims[(size_t)t];
+            trav_meter *m = meters[(size_t)t];
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+            for (int64_t c = c0; c < c1; c++) {
+                float l = NAN, e = NAN, a = NAN;
+                try {
+                    int64_t i = c % g.nx, j = c / g.nx;
+                    trav_pose pose = {g.x0_m + (double)i * g.cell_m, g.y0_m - (double)j * g.cell_m,
+                                      p->heading_rad};
+                    int settled = 0;
+                    if (trav_patch_valid(hm, &pose) && trav_sim_spawn(sim, &pose, nullptr) == TRAV_OK &&
+                        trav_sim_set_anchor(sim, 1, nullptr) == TRAV_OK &&
+                        trav_sim_relax(sim, &settled, nullptr) == TRAV_OK) {
+                        trav_sim_set_anchor(sim, 0, nullptr);
+                        trav_sim_set_speed(sim, p->speed_mps);
+                        trav_sim_kick(sim, p->speed_mps);
+                        trav_meter_reset(m, p->speed_mps);
+                        trav_sim_state s;
+                        trav_sim_get_state(sim, &s);
+                        trav_meter_obs o = make_obs(s);
+                        trav_meter_record r0;
+                        int ready0 = 0;
+                        trav_meter_observe(m, &o, &r0, &ready0);
+                        int ok = 1;
+                        for (int k = 0; k < win && ok; k++) {
+                            for (int q = 0; q < spo && ok; q++) {
+                                if (trav_sim_step(sim, 1, nullptr) != TRAV_OK) ok = 0;
+                                trav_sim_get_state(sim, &s);
+                                trav_meter_step(m, p->sim.dt_s, s.power_w, s.accel_mps2);
+                            }
+                            if (!ok || s.off_terrain) {
+                                ok = 0;
+                                break;
+                            }
+                            o = make_obs(s);
+                            trav_meter_record r;
+                            int ready = 0;
+                            trav_meter_observe(m, &o, &r, &ready);
+                            if (ready) {
+                                l = (float)r.m.L;
+                                e = (float)r.m.E;
+                                a = (float)r.m.A;
+                            }
+                        }
+                        if (!ok) l = e = a = NAN;
+                    }
+                } catch (...) {
+#ifdef _OPENMP
+#pragma omp atomic write
+#endif
+                    fail = 1;
+                }
+                if (L) L[c] = l;
+                if (E) E[c] = e;
+                if (A) A[c] = a;
+            }
+        }
+        if (fail) st = (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "truth: internal error");
+        if (st == TRAV_OK && progress && progress((double)c1, (double)n, pud))
+            st = (trav_status)trav_error_set(err, TRAV_E_CANCELLED, "truth: cancelled");
+    }
+    for (int t = 0; t < nt; t++) {
+        trav_sim_destroy(sims[(size_t)t]);
+        trav_meter_destroy(meters[(size_t)t]);
+    }
+    return st;
+    TRY_END
+}
+
+/* ---- drive ---- */
+
+trav_drive_params trav_drive_params_default(void)
+{
+    trav_drive_params p;
+    memset(&p, 0, sizeof p);
+    p.speed_mps = 0.675;
+    p.lookahead_m = 6.0;
+    p.log_rate_hz = 20;
+    p.max_time_s = 0;
+    p.goal_tol_m = 1.5;
+    p.sim = trav_sim_params_default();
+    p.measure = trav_measure_params_default();
+    return p;
+}
+
+trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const trav_drive_params *p,
+                           const double *xy, size_t n, trav_drive_row_fn on_row, void *ud,
+                           int *reached, trav_error *err)
+{
+    if (reached) *reached = 0;
+    if (!hm || !veh || !p || !xy || !on_row)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: NULL argument");
+    if (n < 2) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: the path needs >= 2 points");
+    if (!(std::isfinite(p->speed_mps) && p->speed_mps > 0 && p->speed_mps <= 20))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: speed %g is outside (0, 20]",
+                                           p->speed_mps);
+    if (!(std::isfinite(p->lookahead_m) && p->lookahead_m > 0.5 && p->lookahead_m < 100))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: look-ahead must be in (0.5, 100) m");
+    if (!(std::isfinite(p->goal_tol_m) && p->goal_tol_m > 0) || !(std::isfinite(p->max_time_s) && p->max_time_s >= 0))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: bad goal tolerance or time limit");
+    trav_status st;
+    if ((st = trav_measure_params_check(&p->measure, err)) != TRAV_OK) return st;
+    if (fabs(p->log_rate_hz - p->measure.obs_rate_hz) > 1e-9)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "drive: log rate must equal the observation rate (%g Hz)",
+                                           p->measure.obs_rate_hz);
+    int spo = steps_per_obs(p->sim, p->measure, err);
+    if (!spo) return TRAV_E_INVALID;
+    /* arc lengths; drop repeated points */
+    std::vector<double> px, py, ps;
+    for (size_t k = 0; k < n; k++) {
+        double x = xy[2 * k], y = xy[2 * k + 1];
+        if (!std::isfinite(x) || !std::isfinite(y))
+            return (trav_status)trav_error_set(err, TRAV_E_NONFINITE, "drive: point %zu is not finite", k + 1);
+        if (!trav_hmap_contains(hm, x, y))
+            return (trav_status)trav_error_set(err, TRAV_E_RANGE,
+                                               "drive: point %zu (%.2f, %.2f) is off the terrain", k + 1, x, y);
+        if (!px.empty() && hypot(x - px.back(), y - py.back()) < 1e-6) continue;
+        ps.push_back(px.empty() ? 0 : ps.back() + hypot(x - px.back(), y - py.back()));
+        px.push_back(x);
+        py.push_back(y);
+    }
+    if (px.size() < 2) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: the path has zero length");
+    double total = ps.back();
+    double tmax = p->max_time_s > 0 ? p->max_time_s : 3.0 * total / p->speed_mps + 30.0;
+    auto point_at = [&](double s, double *x, double *y) {
+        if (s <= 0) { *x = px[0]; *y = py[0]; return; }
+        if (s >= total) { *x = px.back(); *y = py.back(); return; }
+        size_t k = 1;
+        while (k < ps.size() - 1 && ps[k] < s) k++;
+        double f = (s - ps[k - 1]) / (ps[k] - ps[k - 1]);
+        *x = px[k - 1] + f * (px[k] - px[k - 1]);
+        *y = py[k - 1] + f * (py[k] - py[k - 1]);
+    };
+    /* nearest arc length, searched forward from the last one (no jumping back) */
+    auto project = [&](double x, double y, double s_prev) {
+        double best = s_prev, bd = 1e300;
+        for (size_t k = 1; k < ps.size(); k++) {
+            if (ps[k] < s_prev - 1e-9) continue;
+            double ax = px[k - 1], ay = py[k - 1], bx = px[k] - ax, by = py[k] - ay;
+            double L2 = bx * bx + by * by;
+            double f = ((x - ax) * bx + (y - ay) * by) / L2;
+            if (f < 0) f = 0;
+            if (f > 1) f = 1;
+            double s = ps[k - 1] + f * (ps[k] - ps[k - 1]);
+            if (s < s_prev) continue;
+            double d = hypot(ax + f * bx - x, ay + f * by - y);
+            if (d < bd) { bd = d; best = s; }
+            if (ps[k - 1] > s_prev + 3 * p->lookahead_m) break;
+        }
+        return best;
+    };
+    TRY_BEGIN
+    trav_sim *sim = nullptr;
+    trav_meter *m = nullptr;
+    st = trav_sim_create(hm, veh, &p->sim, &sim, err);
+    if (st == TRAV_OK) st = trav_meter_create(&p->measure, p->speed_mps, &m, err);
+    trav_pose pose = {px[0], py[0], atan2(py[1] - py[0], px[1] - px[0])};
+    int settled = 0;
+    if (st == TRAV_OK) st = trav_sim_spawn(sim, &pose, err);
+    if (st == TRAV_OK) st = trav_sim_relax(sim, &settled, err);
+    std::vector<trav_drive_row> queue;
+    size_t qhead = 0;
+    double t0 = 0;
+    if (st == TRAV_OK) {
+        trav_sim_state s;
+        trav_sim_get_state(sim, &s);
+        t0 = s.t_s;
+        trav_sim_set_speed(sim, p->speed_mps);
+        trav_sim_set_steer(sim, 0);
+        const trav_vehicle &v = *veh;
+        double base = v.front_bogie_x_m - v.rear_bogie_x_m;
+        double s_cur = 0;
+        int stop = 0, step = 0;
+        while (!stop) {
+            trav_sim_get_state(sim, &s);
+            if (step % spo == 0) {
+                s_cur = project(s.pose.x_m, s.pose.y_m, s_cur);
+                trav_drive_row row;
+                row.t_s = s.t_s - t0;
+                row.x_m = s.pose.x_m;
+                row.y_m = s.pose.y_m;
+                row.z_m = s.z_m;
+                row.heading_rad = s.pose.heading_rad;
+                row.speed_mps = hypot(s.vel_mps[0], s.vel_mps[1]);
+                row.waist_yaw_rad = s.waist_yaw_rad;
+                row.s_m = s_cur;
+                row.L = row.E = row.A = NAN;
+                row.power_w = s.power_w;
+                queue.push_back(row);
+                trav_meter_obs o = make_obs(s);
+                trav_meter_record r;
+                int ready = 0;
+                trav_meter_observe(m, &o, &r, &ready);
+                if (ready && qhead < queue.size()) {
+                    trav_drive_row &q = queue[qhead++];
+                    q.L = r.m.L;
+                    q.E = r.m.E;
+                    q.A = r.m.A;
+                    if (on_row(&q, ud)) {
+                        st = (trav_status)trav_error_set(err, TRAV_E_CANCELLED, "drive: cancelled");
+                        break;
+                    }
+                    if (r.stuck) stop = 1;
+                }
+                /* pure pursuit: the look-ahead point seen from the joint, steering
+                 * the articulation to the curvature of the arc through it */
+                double lx, ly;
+                point_at(s_cur + p->lookahead_m, &lx, &ly);
+                double alpha = atan2(ly - s.pose.y_m, lx - s.pose.x_m) - s.front_heading_rad;
+                while (alpha > PI) alpha -= 2 * PI;
+                while (alpha < -PI) alpha += 2 * PI;
+                double ld = hypot(lx - s.pose.x_m, ly - s.pose.y_m);
+                double kappa = ld > 1e-3 ? 2 * sin(alpha) / ld : 0;
+                trav_sim_set_steer(sim, atan(kappa * base));
+                double gx = px.back(), gy = py.back();
+                if (hypot(gx - s.pose.x_m, gy - s.pose.y_m) < p->goal_tol_m && s_cur > total - 2 * p->goal_tol_m) {
+                    if (reached) *reached = 1;
+                    stop = 1;
+                }
+                if (s.t_s - t0 > tmax || s.overturned || s.off_terrain ||
+                    !trav_hmap_contains(hm, s.pose.x_m, s.pose.y_m))
+                    stop = 1;
+            }
+            if (stop) break;
+            if ((st = trav_sim_step(sim, 1, err)) != TRAV_OK) break;
+            trav_sim_get_state(sim, &s);
+            trav_meter_step(m, p->sim.dt_s, s.power_w, s.accel_mps2);
+            step++;
+        }
+        /* rows whose window did not complete */
+        for (; st == TRAV_OK && qhead < queue.size(); qhead++)
+            if (on_row(&queue[qhead], ud))
+                st = (trav_status)trav_error_set(err, TRAV_E_CANCELLED, "drive: cancelled");
+    }
+    trav_meter_destroy(m);
+    trav_sim_destroy(sim);
+    return st;
+    TRY_END
+}
+
+} /* extern "C" */

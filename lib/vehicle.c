@@ -1,0 +1,551 @@
+/* The vehicle description: defaults, INI parser, validation, canonical text.
+ * The key table below is the single source of truth for the file format, the
+ * canonical writer and the range checks. */
+#include "trav/vehicle.h"
+#include "internal.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zlib.h>
+
+#define DEG (3.14159265358979323846 / 180.0)
+
+typedef enum { K_DBL, K_DEG, K_INT, K_VEC3, K_STR, K_SPHERES } key_type;
+
+typedef struct {
+    const char *key;   /* "section.name" or "name" */
+    key_type type;
+    size_t off;        /* offset of the value in trav_vehicle */
+    size_t off_n;      /* K_SPHERES: offset of the count */
+    double lo, hi;     /* accepted range (K_DEG: in degrees) */
+    const char *doc;   /* unit / meaning, for the canonical text */
+} key_def;
+
+#define OFF(f) offsetof(trav_vehicle, f)
+#define BIG 1e9
+
+static const key_def KEYS[] = {
+    {"name", K_STR, OFF(name), 0, 0, 0, "free text"},
+    {"geometry.length_m", K_DBL, OFF(length_m), 0, 0.5, 100, "overall length"},
+    {"geometry.waist_z_m", K_DBL, OFF(waist_z_m), 0, 0.05, 10, "articulation joint height"},
+    {"geometry.track_m", K_DBL, OFF(track_m), 0, 0.2, 20, "left-right wheel centre distance"},
+    {"geometry.front_bogie_x_m", K_DBL, OFF(front_bogie_x_m), 0, 0.05, 50, "front bogie pivot x"},
+    {"geometry.rear_bogie_x_m", K_DBL, OFF(rear_bogie_x_m), 0, -50, -0.05, "rear bogie pivot x"},
+    {"geometry.bogie_spacing_m", K_DBL, OFF(bogie_spacing_m), 0, 0.1, 10, "axle distance in a bogie"},
+    {"geometry.bogie_pivot_z_m", K_DBL, OFF(bogie_pivot_z_m), 0, 0.05, 10, "bogie pivot height"},
+    {"geometry.bogie_pitch_limit_deg", K_DEG, OFF(bogie_pitch_limit_rad), 0, 1, 89, "+- bogie swing"},
+    {"geometry.waist_roll_limit_deg", K_DEG, OFF(waist_roll_limit_rad), 0, 0, 89, "+- frame roll (0 = locked)"},
+    {"geometry.waist_yaw_limit_deg", K_DEG, OFF(waist_yaw_limit_rad), 0, 0, 80, "+- articulation angle"},
+    {"front_frame.mass_kg", K_DBL, OFF(front_mass_kg), 0, 1, BIG, "front frame mass"},
+    {"front_frame.com_m", K_VEC3, OFF(front_com_m), 0, -100, 100, "centre of mass x, y, z"},
+    {"front_frame.box_m", K_VEC3, OFF(front_box_m), 0, 0.01, 100, "inertia box extents"},
+    {"rear_frame.mass_kg", K_DBL, OFF(rear_mass_kg), 0, 1, BIG, "rear frame mass"},
+    {"rear_frame.com_m", K_VEC3, OFF(rear_com_m), 0, -100, 100, "centre of mass x, y, z"},
+    {"rear_frame.box_m", K_VEC3, OFF(rear_box_m), 0, 0.01, 100, "inertia box extents"},
+    {"load.mass_kg", K_DBL, OFF(load_mass_kg), 0, 0, BIG, "load on the rear frame (0 = unloaded)"},
+    {"load.com_m", K_VEC3, OFF(load_com_m), 0, -100, 100, "load centre of mass"},
+    {"load.box_m", K_VEC3, OFF(load_box_m), 0, 0.01, 100, "load inertia box"},
+    {"bogie.mass_kg", K_DBL, OFF(bogie_mass_kg), 0, 1, BIG, "one bogie beam"},
+    {"bogie.box_m", K_VEC3, OFF(bogie_box_m), 0, 0.01, 100, "inertia box, centred on the pivot"},
+    {"wheel.radius_m", K_DBL, OFF(wheel_radius_m), 0, 0.05, 5, "tyre radius r"},
+    {"wheel.width_m", K_DBL, OFF(tyre_width_m), 0, 0.02, 5, "tyre width"},
+    {"wheel.mass_kg", K_DBL, OFF(wheel_mass_kg), 0, 1, BIG, "wheel + tyre"},
+    {"wheel.spin_inertia_kgm2", K_DBL, OFF(wheel_spin_inertia_kgm2), 0, 0.01, BIG, "about the axle"},
+    {"wheel.friction", K_DBL, OFF(tyre_friction), 0, 0, 5, "Coulomb coefficient"},
+    {"wheel.stiffness_n_per_m", K_DBL, OFF(tyre_stiffness_n_per_m), 0, 1e3, 1e10, "radial, per tyre"},
+    {"wheel.damping_ns_per_m", K_DBL, OFF(tyre_damping_ns_per_m), 0, 0, 1e9, "radial, per tyre"},
+    {"wheel.slices", K_INT, OFF(tyre_slices), 0, 2, 16, "contact slices across the width"},
+    {"wheel.rays", K_INT, OFF(tyre_rays), 0, 5, 128, "rays per slice"},
+    {"wheel.arc_deg", K_DEG, OFF(tyre_arc_rad), 0, 45, 180, "half angle of the contact arc"},
+    {"motor.torque_max_nm", K_DBL, OFF(motor_torque_max_nm), 0, 0, 1e8, "+- per wheel"},
+    {"motor.steer_torque_max_nm", K_DBL, OFF(steer_torque_max_nm), 0, 0, 1e9, "waist actuator"},
+    {"motor.steer_rate_max_deg_s", K_DEG, OFF(steer_rate_max_rad_s), 0, 0.1, 360, "waist actuator"},
+    {"chassis.friction", K_DBL, OFF(chassis_friction), 0, 0, 5, "Coulomb coefficient"},
+    {"chassis.stiffness_n_per_m", K_DBL, OFF(chassis_stiffness_n_per_m), 0, 1e3, 1e11, "per sphere"},
+    {"chassis.damping_ns_per_m", K_DBL, OFF(chassis_damping_ns_per_m), 0, 0, 1e10, "per sphere"},
+    {"chassis.front_spheres", K_SPHERES, OFF(front_spheres), OFF(n_front_spheres), -100, 100,
+     "x, y, z, r; ... (vehicle frame)"},
+    {"chassis.rear_spheres", K_SPHERES, OFF(rear_spheres), OFF(n_rear_spheres), -100, 100,
+     "x, y, z, r; ... (vehicle frame)"},
+    {"chassis.bogie_spheres", K_SPHERES, OFF(bogie_spheres), OFF(n_bogie_spheres), -100, 100,
+     "x, y, z, r; ... (from a left bogie's pivot)"},
+    {"accelerometer.offset_m", K_VEC3, OFF(accel_offset_m), 0, -100, 100,
+     "from the rear frame's centre of mass"},
+};
+#define N_KEYS (sizeof KEYS / sizeof KEYS[0])
+
+static void set3(double *d, double a, double b, double c)
+{
+    d[0] = a;
+    d[1] = b;
+    d[2] = c;
+}
+
+static void add_sphere(trav_vehicle_sphere *s, int *n, double x, double y, double z, double r)
+{
+    s[*n].x_m = x;
+    s[*n].y_m = y;
+    s[*n].z_m = z;
+    s[*n].r_m = r;
+    (*n)++;
+}
+
+void trav_vehicle_default(trav_vehicle *v)
+{
+    memset(v, 0, sizeof *v);
+    snprintf(v->name, sizeof v->name, "forwarder-8w");
+    v->length_m = 9.3;
+    v->waist_z_m = 1.0;
+    v->track_m = 2.7;
+    v->front_bogie_x_m = 1.8;
+    v->rear_bogie_x_m = -3.0;
+    v->bogie_spacing_m = 1.5;
+    v->bogie_pivot_z_m = 0.675;
+    v->bogie_pitch_limit_rad = 30 * DEG;
+    v->waist_roll_limit_rad = 20 * DEG;
+    v->waist_yaw_limit_rad = 42 * DEG;
+    v->front_mass_kg = 7000;
+    set3(v->front_com_m, 1.6, 0.0, 1.5);
+    set3(v->front_box_m, 3.6, 2.4, 1.6);
+    v->rear_mass_kg = 5350;
+    set3(v->rear_com_m, -2.6, 0.0, 1.4);
+    set3(v->rear_box_m, 5.0, 2.6, 1.2);
+    v->load_mass_kg = 0;
+    set3(v->load_com_m, -3.2, 0.0, 2.2);
+    set3(v->load_box_m, 4.5, 2.5, 1.5);
+    v->bogie_mass_kg = 550;
+    set3(v->bogie_box_m, 2.0, 0.3, 0.5);
+    v->wheel_radius_m = 0.675;
+    v->tyre_width_m = 0.6;
+    v->wheel_mass_kg = 300;
+    v->wheel_spin_inertia_kgm2 = 95;
+    v->tyre_friction = 0.6;
+    v->tyre_stiffness_n_per_m = 5e5;
+    v->tyre_damping_ns_per_m = 2e4;
+    v->tyre_slices = 3;
+    v->tyre_rays = 25;
+    v->tyre_arc_rad = 120 * DEG;
+    v->motor_torque_max_nm = 40e3;
+    v->steer_torque_max_nm = 300e3;
+    v->steer_rate_max_rad_s = 20 * DEG;
+    v->chassis_friction = 0.5;
+    v->chassis_stiffness_n_per_m = 2e6;
+    v->chassis_damping_ns_per_m = 5e4;
+    /* Frame undersides 0.6 m above the ground (ground clearance), three rows
+     * across, plus the bumpers at both ends. */
+    static const double fx[] = {0.4, 1.8, 3.2}, rx[] = {-0.5, -1.8, -3.1, -4.4};
+    static const double ys[] = {0.8, 0.0, -0.8}, yb[] = {0.88, 0.0, -0.88};
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++)
+            add_sphere(v->front_spheres, &v->n_front_spheres, fx[a], ys[b], 0.85, 0.25);
+    for (int b = 0; b < 3; b++)
+        add_sphere(v->front_spheres, &v->n_front_spheres, 3.6, yb[b], 1.0, 0.3);
+    for (int a = 0; a < 4; a++)
+        for (int b = 0; b < 3; b++)
+            add_sphere(v->rear_spheres, &v->n_rear_spheres, rx[a], ys[b], 0.85, 0.25);
+    for (int b = 0; b < 3; b++)
+        add_sphere(v->rear_spheres, &v->n_rear_spheres, -5.1, yb[b], 1.1, 0.3);
+    add_sphere(v->bogie_spheres, &v->n_bogie_spheres, -0.35, 0.0, -0.05, 0.18);
+    add_sphere(v->bogie_spheres, &v->n_bogie_spheres, 0.0, 0.0, -0.05, 0.18);
+    add_sphere(v->bogie_spheres, &v->n_bogie_spheres, 0.35, 0.0, -0.05, 0.18);
+    set3(v->accel_offset_m, -0.5, 0.0, 1.5);
+}
+
+double trav_vehicle_mass(const trav_vehicle *v)
+{
+    return v->front_mass_kg + v->rear_mass_kg + v->load_mass_kg + 4 * v->bogie_mass_kg +
+           8 * v->wheel_mass_kg;
+}
+
+/* ---- parsing ---- */
+
+static char *trim(char *s)
+{
+    while (*s && isspace((unsigned char)*s)) s++;
+    char *e = s + strlen(s);
+    while (e > s && isspace((unsigned char)e[-1])) *--e = 0;
+    return s;
+}
+
+/* Parse one finite number from [s, end-of-token); returns the pointer after it
+ * or NULL. */
+static const char *parse_num(const char *s, double *out)
+{
+    while (*s && isspace((unsigned char)*s)) s++;
+    if (!*s) return NULL;
+    char *end;
+    errno = 0;
+    double d = strtod(s, &end);
+    if (end == s || errno == ERANGE || !isfinite(d)) return NULL;
+    *out = d;
+    while (*end && isspace((unsigned char)*end)) end++;
+    return end;
+}
+
+/* Parse n comma-separated numbers that make up the whole string. */
+static int parse_list(const char *s, double *out, int n)
+{
+    for (int k = 0; k < n; k++) {
+        s = parse_num(s, &out[k]);
+        if (!s) return -1;
+        if (k < n - 1) {
+            if (*s != ',') return -1;
+            s++;
+        }
+    }
+    return *s ? -1 : 0;
+}
+
+static int set_value(const key_def *kd, trav_vehicle *v, char *val, const char *src, int line,
+                     trav_error *err)
+{
+    char *base = (char *)v + kd->off;
+    switch (kd->type) {
+    case K_STR:
+        if (strlen(val) >= TRAV_VEHICLE_NAME_MAX)
+            return trav_error_set(err, TRAV_E_FORMAT, "%s:%d: %s: value longer than %d characters",
+                                  src, line, kd->key, TRAV_VEHICLE_NAME_MAX - 1);
+        memcpy(base, val, strlen(val) + 1);
+        return TRAV_OK;
+    case K_DBL:
+    case K_DEG: {
+        double d;
+        if (parse_list(val, &d, 1))
+            return trav_error_set(err, TRAV_E_FORMAT, "%s:%d: %s: '%s' is not a finite number",
+                                  src, line, kd->key, val);
+        if (d < kd->lo || d > kd->hi)
+            return trav_error_set(err, TRAV_E_INVALID, "%s:%d: %s = %g is outside [%g, %g]", src,
+                                  line, kd->key, d, kd->lo, kd->hi);
+        *(double *)base = kd->type == K_DEG ? d * DEG : d;
+        return TRAV_OK;
+    }
+    case K_INT: {
+        double d;
+        if (parse_list(val, &d, 1) || d != floor(d))
+            return trav_error_set(err, TRAV_E_FORMAT, "%s:%d: %s: '%s' is not an integer", src,
+                                  line, kd->key, val);
+        if (d < kd->lo || d > kd->hi)
+            return trav_error_set(err, TRAV_E_INVALID, "%s:%d: %s = %g is outside [%g, %g]", src,
+                                  line, kd->key, d, kd->lo, kd->hi);
+        *(int *)base = (int)d;
+        return TRAV_OK;
+    }
+    case K_VEC3: {
+        double d[3];
+        if (parse_list(val, d, 3))
+            return trav_error_set(err, TRAV_E_FORMAT,
+                                  "%s:%d: %s: '%s' is not three comma-separated numbers", src,
+                                  line, kd->key, val);
+        for (int k = 0; k < 3; k++)
+            if (d[k] < kd->lo || d[k] > kd->hi)
+                return trav_error_set(err, TRAV_E_INVALID,
+                                      "%s:%d: %s: component %d = %g is outside [%g, %g]", src,
+                                      line, kd->key, k + 1, d[k], kd->lo, kd->hi);
+        memcpy(base, d, sizeof d);
+        return TRAV_OK;
+    }
+    case K_SPHERES: {
+        trav_vehicle_sphere *sp = (trav_vehicle_sphere *)base;
+        int *n = (int *)((char *)v + kd->off_n);
+        int count = 0;
+        char *save = NULL;
+        if (!strcmp(val, "none")) {
+            *n = 0;
+            return TRAV_OK;
+        }
+        for (char *tok = strtok_r(val, ";", &save); tok; tok = strtok_r(NULL, ";", &save)) {
+            char *t = trim(tok);
+            if (!*t) continue;
+            if (count >= TRAV_VEHICLE_MAX_SPHERES)
+                return trav_error_set(err, TRAV_E_INVALID, "%s:%d: %s: more than %d spheres", src,
+                                      line, kd->key, TRAV_VEHICLE_MAX_SPHERES);
+            double d[4];
+            if (parse_list(t, d, 4))
+                return trav_error_set(err, TRAV_E_FORMAT,
+                                      "%s:%d: %s: sphere %d '%s' is not 'x, y, z, r'", src, line,
+                                      kd->key, count + 1, t);
+            if (!(d[3] > 0.0 && d[3] < 10.0))
+                return trav_error_set(err, TRAV_E_INVALID,
+                                      "%s:%d: %s: sphere %d radius %g is not in (0, 10)", src,
+                                      line, kd->key, count + 1, d[3]);
+            for (int k = 0; k < 3; k++)
+                if (fabs(d[k]) > 100)
+                    return trav_error_set(err, TRAV_E_INVALID,
+                                          "%s:%d: %s: sphere %d is more than 100 m away", src,
+                                          line, kd->key, count + 1);
+            sp[count].x_m = d[0];
+            sp[count].y_m = d[1];
+            sp[count].z_m = d[2];
+            sp[count].r_m = d[3];
+            count++;
+        }
+        *n = count;
+        return TRAV_OK;
+    }
+    }
+    return trav_error_set(err, TRAV_E_INTERNAL, "bad key type");
+}
+
+trav_status trav_vehicle_parse(const char *text, const char *source, trav_vehicle *out,
+                               trav_error *err)
+{
+    if (!text || !out) return trav_error_set(err, TRAV_E_INVALID, "vehicle: NULL argument");
+    const char *src = source ? source : "<string>";
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    char section[64] = "";
+    const char *p = text;
+    int line = 0;
+    size_t lbuf_n = 4096;
+    char *lbuf = malloc(lbuf_n);
+    if (!lbuf) return trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+    int st = TRAV_OK;
+    while (*p && st == TRAV_OK) {
+        line++;
+        const char *e = strchr(p, '\n');
+        size_t len = e ? (size_t)(e - p) : strlen(p);
+        if (len + 1 > lbuf_n) {
+            st = trav_error_set(err, TRAV_E_FORMAT, "%s:%d: line longer than %zu characters", src,
+                                line, lbuf_n - 1);
+            break;
+        }
+        memcpy(lbuf, p, len);
+        lbuf[len] = 0;
+        p = e ? e + 1 : p + len;
+        char *hash = strchr(lbuf, '#');
+        if (hash) *hash = 0;
+        char *s = trim(lbuf);
+        if (!*s || *s == ';') continue;
+        if (*s == '[') {
+            char *close = strchr(s, ']');
+            if (!close || trim(close + 1)[0]) {
+                st = trav_error_set(err, TRAV_E_FORMAT, "%s:%d: malformed section header '%s'",
+                                    src, line, s);
+                break;
+            }
+            *close = 0;
+            char *name = trim(s + 1);
+            if (!*name || strlen(name) >= sizeof section) {
+                st = trav_error_set(err, TRAV_E_FORMAT, "%s:%d: bad section name", src, line);
+                break;
+            }
+            snprintf(section, sizeof section, "%s", name);
+            continue;
+        }
+        char *eq = strchr(s, '=');
+        if (!eq) {
+            st = trav_error_set(err, TRAV_E_FORMAT, "%s:%d: expected 'key = value', got '%s'", src,
+                                line, s);
+            break;
+        }
+        *eq = 0;
+        char *key = trim(s), *val = trim(eq + 1);
+        char full[160];
+        if (section[0] && !strchr(key, '.'))
+            snprintf(full, sizeof full, "%s.%s", section, key);
+        else
+            snprintf(full, sizeof full, "%s", key);
+        const key_def *kd = NULL;
+        for (size_t k = 0; k < N_KEYS; k++)
+            if (!strcmp(KEYS[k].key, full)) kd = &KEYS[k];
+        if (!kd) {
+            st = trav_error_set(err, TRAV_E_FORMAT, "%s:%d: unknown key '%s'", src, line, full);
+            break;
+        }
+        if (!*val) {
+            st = trav_error_set(err, TRAV_E_FORMAT, "%s:%d: missing value for '%s'", src, line,
+                                full);
+            break;
+        }
+        st = set_value(kd, &v, val, src, line, err);
+    }
+    free(lbuf);
+    if (st != TRAV_OK) return st;
+    trav_error e2;
+    if ((st = trav_vehicle_check(&v, &e2)) != TRAV_OK)
+        return trav_error_set(err, st, "%s: %s", src, e2.msg);
+    *out = v;
+    return TRAV_OK;
+}
+
+trav_status trav_vehicle_load(const char *path, trav_vehicle *out, trav_error *err)
+{
+    if (!path || !out) return trav_error_set(err, TRAV_E_INVALID, "vehicle: NULL argument");
+    FILE *f = fopen(path, "rb");
+    if (!f) return trav_error_set(err, TRAV_E_IO, "%s: cannot open: %s", path, strerror(errno));
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap + 1);
+    if (!buf) {
+        fclose(f);
+        return trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+    }
+    size_t got;
+    while ((got = fread(buf + n, 1, cap - n, f)) > 0) {
+        n += got;
+        if (n == cap) {
+            fclose(f);
+            free(buf);
+            return trav_error_set(err, TRAV_E_FORMAT, "%s: larger than %zu bytes", path, cap);
+        }
+    }
+    int rd_err = ferror(f);
+    fclose(f);
+    if (rd_err) {
+        free(buf);
+        return trav_error_set(err, TRAV_E_IO, "%s: read error", path);
+    }
+    buf[n] = 0;
+    if (memchr(buf, 0, n)) {
+        free(buf);
+        return trav_error_set(err, TRAV_E_FORMAT, "%s: not a text file (NUL byte)", path);
+    }
+    trav_status st = trav_vehicle_parse(buf, path, out, err);
+    free(buf);
+    return st;
+}
+
+/* ---- validation ---- */
+
+trav_status trav_vehicle_check(const trav_vehicle *v, trav_error *err)
+{
+    if (!v) return trav_error_set(err, TRAV_E_INVALID, "vehicle: NULL");
+    for (size_t k = 0; k < N_KEYS; k++) {
+        const key_def *kd = &KEYS[k];
+        const char *base = (const char *)v + kd->off;
+        if (kd->type == K_DBL || kd->type == K_DEG) {
+            double d = *(const double *)base;
+            if (kd->type == K_DEG) d /= DEG;
+            if (!isfinite(d) || d < kd->lo - 1e-9 || d > kd->hi + 1e-9)
+                return trav_error_set(err, TRAV_E_INVALID, "%s = %g is outside [%g, %g]", kd->key,
+                                      d, kd->lo, kd->hi);
+        } else if (kd->type == K_INT) {
+            int d = *(const int *)base;
+            if (d < kd->lo || d > kd->hi)
+                return trav_error_set(err, TRAV_E_INVALID, "%s = %d is outside [%g, %g]", kd->key,
+                                      d, kd->lo, kd->hi);
+        } else if (kd->type == K_VEC3) {
+            const double *d = (const double *)base;
+            for (int c = 0; c < 3; c++)
+                if (!isfinite(d[c]) || d[c] < kd->lo || d[c] > kd->hi)
+                    return trav_error_set(err, TRAV_E_INVALID,
+                                          "%s: component %d = %g is outside [%g, %g]", kd->key,
+                                          c + 1, d[c], kd->lo, kd->hi);
+        } else if (kd->type == K_SPHERES) {
+            int n = *(const int *)((const char *)v + kd->off_n);
+            if (n < 0 || n > TRAV_VEHICLE_MAX_SPHERES)
+                return trav_error_set(err, TRAV_E_INVALID, "%s: bad sphere count %d", kd->key, n);
+            const trav_vehicle_sphere *s = (const trav_vehicle_sphere *)base;
+            for (int i = 0; i < n; i++)
+                if (!(isfinite(s[i].x_m) && isfinite(s[i].y_m) && isfinite(s[i].z_m) &&
+                      s[i].r_m > 0 && s[i].r_m < 10))
+                    return trav_error_set(err, TRAV_E_INVALID, "%s: sphere %d is invalid",
+                                          kd->key, i + 1);
+        } else if (kd->type == K_STR) {
+            if (!memchr(base, 0, TRAV_VEHICLE_NAME_MAX))
+                return trav_error_set(err, TRAV_E_INVALID, "name is not terminated");
+            for (const char *c = base; *c; c++)
+                if ((unsigned char)*c < 0x20)
+                    return trav_error_set(err, TRAV_E_INVALID, "name has control characters");
+        }
+    }
+    /* Consistency. */
+    if (v->bogie_spacing_m < 2.0 * v->wheel_radius_m + 0.02)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "wheel.radius_m = %g: the two wheels of a bogie (spacing %g m) "
+                              "overlap",
+                              v->wheel_radius_m, v->bogie_spacing_m);
+    if (v->track_m < v->tyre_width_m + 0.05)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "geometry.track_m = %g is narrower than the tyres (%g m)", v->track_m,
+                              v->tyre_width_m);
+    double gap = (v->front_bogie_x_m - v->bogie_spacing_m / 2) -
+                 (v->rear_bogie_x_m + v->bogie_spacing_m / 2);
+    if (gap < 2.0 * v->wheel_radius_m + 0.02)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "front and rear bogie wheels overlap (inner axles %g m apart)", gap);
+    if (v->waist_z_m > v->length_m)
+        return trav_error_set(err, TRAV_E_INVALID, "geometry.waist_z_m is above the vehicle");
+    return TRAV_OK;
+}
+
+/* ---- canonical text ---- */
+
+typedef struct {
+    char *buf;
+    size_t len, cap;
+} sbuf;
+
+static void sb_printf(sbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void sb_printf(sbuf *b, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    size_t room = b->cap > b->len ? b->cap - b->len : 0;
+    int n = vsnprintf(b->buf ? b->buf + b->len : NULL, b->buf ? room : 0, fmt, ap);
+    va_end(ap);
+    if (n > 0) b->len += (size_t)n;
+}
+
+trav_status trav_vehicle_to_ini(const trav_vehicle *v, char *buf, size_t buflen, size_t *needed)
+{
+    if (!v) return TRAV_E_INVALID;
+    sbuf b = {buf, 0, buf ? buflen : 0};
+    char cur[64] = "";
+    sb_printf(&b, "# libtrav vehicle description (canonical form)\n");
+    for (size_t k = 0; k < N_KEYS; k++) {
+        const key_def *kd = &KEYS[k];
+        const char *dot = strchr(kd->key, '.');
+        const char *name = kd->key;
+        if (dot) {
+            size_t sl = (size_t)(dot - kd->key);
+            if (strncmp(cur, kd->key, sl) || cur[sl]) {
+                memcpy(cur, kd->key, sl);
+                cur[sl] = 0;
+                sb_printf(&b, "\n[%s]\n", cur);
+            }
+            name = dot + 1;
+        }
+        const char *base = (const char *)v + kd->off;
+        switch (kd->type) {
+        case K_STR: sb_printf(&b, "%s = %s\n", name, base); break;
+        case K_DBL: sb_printf(&b, "%s = %.17g\n", name, *(const double *)base); break;
+        case K_DEG: sb_printf(&b, "%s = %.17g\n", name, *(const double *)base / DEG); break;
+        case K_INT: sb_printf(&b, "%s = %d\n", name, *(const int *)base); break;
+        case K_VEC3: {
+            const double *d = (const double *)base;
+            sb_printf(&b, "%s = %.17g, %.17g, %.17g\n", name, d[0], d[1], d[2]);
+            break;
+        }
+        case K_SPHERES: {
+            int n = *(const int *)((const char *)v + kd->off_n);
+            const trav_vehicle_sphere *s = (const trav_vehicle_sphere *)base;
+            sb_printf(&b, "%s =%s", name, n ? "" : " none");
+            for (int i = 0; i < n; i++)
+                sb_printf(&b, "%s %.17g, %.17g, %.17g, %.17g", i ? ";" : "", s[i].x_m, s[i].y_m,
+                          s[i].z_m, s[i].r_m);
+            sb_printf(&b, "\n");
+            break;
+        }
+        }
+    }
+    if (needed) *needed = b.len;
+    if (!buf || buflen <= b.len) return TRAV_E_BUFSIZE;
+    return TRAV_OK;
+}
+
+uint32_t trav_vehicle_crc32(const trav_vehicle *v)
+{
+    size_t n = 0;
+    trav_vehicle_to_ini(v, NULL, 0, &n);
+    char *buf = malloc(n + 1);
+    if (!buf) return 0;
+    trav_vehicle_to_ini(v, buf, n + 1, NULL);
+    uint32_t c = (uint32_t)crc32(0L, (const Bytef *)buf, (uInt)n);
+    free(buf);
+    return c;
+}

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# trav render 3d: renders a terrain by height and by a map band, with a path;
+# bad input gets a message and the right exit code.
+set -uo pipefail
+T=./bin/trav
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+check() { # description, expected exit code, command...
+    local what=$1 want=$2; shift 2
+    "$@" >"$tmp/out" 2>"$tmp/err"
+    local rc=$?
+    if [ "$rc" = "$want" ]; then echo "ok   $what"; else
+        echo "FAIL $what (exit $rc, wanted $want)"; cat "$tmp/err"; fail=1; fi
+}
+png_size() { python3 - "$1" <<'PY'
+import struct, sys
+b = open(sys.argv[1], 'rb').read(24)
+assert b[:8] == b'\x89PNG\r\n\x1a\n', 'not a PNG'
+print(*struct.unpack('>II', b[16:24]))
+PY
+}
+$T terrain synthetic hill --size 30 --cell 0.1 -o "$tmp/hill.tif" >/dev/null 2>&1 || { echo "FAIL make terrain"; exit 1; }
+check "3d by height" 0 $T render 3d "$tmp/hill.tif" --width 320 --height 240 -o "$tmp/h.png"
+[ "$(png_size "$tmp/h.png")" = "$(png_size "$tmp/h.png")" ] && echo "ok   PNG readable"
+# a values raster: the terrain itself as a single band (any georeferenced raster works)
+echo "1,1" > "$tmp/p.csv"; echo "28,20" >> "$tmp/p.csv"
+check "3d by values with a path and arrow" 0 $T render 3d "$tmp/hill.tif" --values "$tmp/hill.tif" \
+    --path "$tmp/p.csv" --heading 45 --width 320 --height 240 --title "hill" -o "$tmp/v.png"
+w=$(png_size "$tmp/v.png" | cut -d' ' -f1)
+[ "$w" -gt 320 ] && echo "ok   colour bar widens the picture" || { echo "FAIL colour bar ($w)"; fail=1; }
+check "missing DEM" 1 $T render 3d "$tmp/none.tif" -o "$tmp/x.png"
+grep -q "none.tif" "$tmp/err" || { echo "FAIL message names the file"; fail=1; }
+check "band out of range" 1 $T render 3d "$tmp/hill.tif" --values "$tmp/hill.tif" --band 5 -o "$tmp/x.png"
+check "bad elevation" 2 $T render 3d "$tmp/hill.tif" --view-elevation 100 -o "$tmp/x.png"
+check "option of another subcommand" 2 $T render 3d "$tmp/hill.tif" --cols 3 -o "$tmp/x.png"
+check "unwritable output" 1 $T render 3d "$tmp/hill.tif" --width 100 --height 100 -o /nonexistent/dir/x.png
+[ ! -e "$tmp/x.png" ] && echo "ok   no output from failed runs" || { echo "FAIL left output"; fail=1; }
+if [ $fail = 0 ]; then echo "test_render3d_cli: all passed"; fi
+exit $fail

@@ -1,0 +1,492 @@
+/* Physical tests of the forwarder simulation (issue 3). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <trav.h>
+#include <trav/sim.h>
+#include <trav/terrain.h>
+#include <trav/vehicle.h>
+
+#define DEG (3.14159265358979323846 / 180.0)
+
+static trav_hmap *synth(trav_synth_kind k, double size, double cell, double param)
+{
+    trav_synth_params p = trav_synth_params_default(k);
+    p.size_m = size;
+    p.cell_m = cell;
+    if (k == TRAV_SYNTH_INCLINE) p.incline_deg = param;
+    trav_hmap *hm = NULL;
+    trav_error err;
+    int st = trav_terrain_synthetic(k, &p, &hm, &err);
+    if (st) fprintf(stderr, "%s\n", err.msg);
+    assert_int_equal(st, TRAV_OK);
+    return hm;
+}
+
+typedef struct {
+    trav_hmap *hm;
+    trav_sim *s;
+    trav_vehicle v;
+    trav_sim_params sp;
+} fixture;
+
+static void make(fixture *f, trav_hmap *hm, trav_pose pose)
+{
+    trav_error err;
+    f->hm = hm;
+    trav_vehicle_default(&f->v);
+    f->sp = trav_sim_params_default();
+    assert_int_equal(trav_sim_create(hm, &f->v, &f->sp, &f->s, &err), TRAV_OK);
+    int st = trav_sim_spawn(f->s, &pose, &err);
+    if (st) fprintf(stderr, "%s\n", err.msg);
+    assert_int_equal(st, TRAV_OK);
+    int settled = 0;
+    assert_int_equal(trav_sim_relax(f->s, &settled, &err), TRAV_OK);
+    assert_true(settled);
+}
+
+static void unmake(fixture *f)
+{
+    trav_sim_destroy(f->s);
+    trav_hmap_destroy(f->hm);
+}
+
+typedef struct {
+    int n, stuck;
+    double Lmin, Lmean, Emax, Emean, Amax;
+    double x_end;
+} drive_result;
+
+/* Drive straight at v for up to t_max s (or until x > x_stop or stuck),
+ * skipping the first t_skip s of records in the statistics. */
+static drive_result drive(fixture *f, double v, double t_max, double t_skip, double x_stop)
+{
+    trav_error err;
+    trav_measure_params mp = trav_measure_params_default();
+    trav_meter *m;
+    assert_int_equal(trav_meter_create(&mp, v, &m, &err), TRAV_OK);
+    trav_sim_set_speed(f->s, v);
+    drive_result r = {0, 0, 1, 0, 0, 0, 0, 0};
+    trav_sim_state st;
+    trav_sim_get_state(f->s, &st);
+    double t0 = st.t_s;
+    int steps = (int)(t_max / f->sp.dt_s);
+    for (int i = 0; i <= steps; i++) {
+        if (i) {
+            assert_int_equal(trav_sim_step(f->s, 1, &err), TRAV_OK);
+            trav_sim_get_state(f->s, &st);
+            assert_true(st.max_body_speed_mps < 15.0);
+            assert_int_equal(trav_meter_step(m, f->sp.dt_s, st.power_w, st.accel_mps2), TRAV_OK);
+        }
+        if (i % 3) continue;
+        trav_meter_obs o = {st.t_s, st.pose.x_m, st.pose.y_m, st.vel_mps[0], st.vel_mps[1],
+                            st.pose.heading_rad};
+        trav_meter_record rec;
+        int ready = 0;
+        assert_int_equal(trav_meter_observe(m, &o, &rec, &ready), TRAV_OK);
+        if (ready) {
+            if (rec.stuck) r.stuck = 1;
+            if (rec.t_s - t0 >= t_skip) {
+                r.n++;
+                if (rec.m.L < r.Lmin) r.Lmin = rec.m.L;
+                if (rec.m.E > r.Emax) r.Emax = rec.m.E;
+                if (rec.m.A > r.Amax) r.Amax = rec.m.A;
+                r.Lmean += rec.m.L;
+                r.Emean += rec.m.E;
+            }
+        }
+        if (r.stuck || st.pose.x_m > x_stop) break;
+    }
+    if (r.n) {
+        r.Lmean /= r.n;
+        r.Emean /= r.n;
+    }
+    r.x_end = st.pose.x_m;
+    trav_meter_destroy(m);
+    return r;
+}
+
+/* Wheel loads add up to the weight within 1%; a parked vehicle does not creep. */
+static void test_flat_loads_parked(void **state)
+{
+    (void)state;
+    fixture f;
+    make(&f, synth(TRAV_SYNTH_FLAT, 30, 0.05, 0), (trav_pose){15, 15, 0.7});
+    trav_error err;
+    assert_int_equal(trav_sim_step(f.s, 120, &err), TRAV_OK);
+    trav_sim_state a, b;
+    trav_sim_get_state(f.s, &a);
+    double sum = 0;
+    for (int k = 0; k < 8; k++) {
+        assert_true(a.wheel_load_n[k] > 0);
+        sum += a.wheel_load_n[k];
+    }
+    double W = trav_vehicle_mass(&f.v) * f.sp.gravity_mps2;
+    assert_true(fabs(sum - W) < 0.01 * W);
+    assert_true(a.chassis_load_n < 1e-6 * W);
+    /* left/right symmetric */
+    assert_true(fabs(a.wheel_load_n[0] - a.wheel_load_n[2]) < 0.02 * a.wheel_load_n[0]);
+    assert_int_equal(trav_sim_step(f.s, 600, &err), TRAV_OK); /* 10 s parked */
+    trav_sim_get_state(f.s, &b);
+    double creep = hypot(b.pose.x_m - a.pose.x_m, b.pose.y_m - a.pose.y_m);
+    assert_true(creep < 0.002);
+    assert_true(fabs(b.pose.heading_rad - a.pose.heading_rad) < 1e-3);
+    assert_true(b.max_body_speed_mps < 1e-3);
+    unmake(&f);
+}
+
+/* Flat ground at 1.3 m/s: L > 0.95 and E ~ 0 in steady state. */
+static void test_flat_drive(void **state)
+{
+    (void)state;
+    fixture f;
+    make(&f, synth(TRAV_SYNTH_FLAT, 40, 0.05, 0), (trav_pose){10, 20, 0});
+    drive_result r = drive(&f, 1.3, 12, 3, 1e9);
+    assert_true(r.n > 100);
+    assert_false(r.stuck);
+    assert_true(r.Lmin > 0.95);
+    assert_true(r.Emax < 0.01);
+    assert_true(r.Amax < 0.05);
+    unmake(&f);
+}
+
+/* 15 deg incline: motor work per metre (along the slope) vs m g sin(theta). */
+static void test_incline_work(void **state)
+{
+    (void)state;
+    fixture f;
+    make(&f, synth(TRAV_SYNTH_INCLINE, 40, 0.05, 15), (trav_pose){10, 20, 0});
+    trav_error err;
+    trav_sim_set_speed(f.s, 1.0);
+    assert_int_equal(trav_sim_step(f.s, 180, &err), TRAV_OK); /* reach steady speed */
+    trav_sim_state a, b;
+    trav_sim_get_state(f.s, &a);
+    assert_int_equal(trav_sim_step(f.s, 600, &err), TRAV_OK);
+    trav_sim_get_state(f.s, &b);
+    double dx = b.pose.x_m - a.pose.x_m, dy = b.pose.y_m - a.pose.y_m, dz = b.z_m - a.z_m;
+    double dist = sqrt(dx * dx + dy * dy + dz * dz);
+    double per_m = (b.work_j - a.work_j) / dist;
+    double expect = trav_vehicle_mass(&f.v) * f.sp.gravity_mps2 * sin(15 * DEG);
+    assert_true(dist > 8.0);
+    assert_true(fabs(per_m - expect) < 0.10 * expect);
+    unmake(&f);
+}
+
+/* A slope steeper than the friction allows (mu = 0.6 -> 31 deg) is not climbed. */
+static void test_too_steep(void **state)
+{
+    (void)state;
+    trav_hmap *hm = synth(TRAV_SYNTH_INCLINE, 60, 0.1, 36);
+    trav_error err;
+    fixture f;
+    f.hm = hm;
+    trav_vehicle_default(&f.v);
+    f.sp = trav_sim_params_default();
+    assert_int_equal(trav_sim_create(hm, &f.v, &f.sp, &f.s, &err), TRAV_OK);
+    trav_pose pose = {30, 30, 0};
+    assert_int_equal(trav_sim_spawn(f.s, &pose, &err), TRAV_OK);
+    int settled = 1;
+    assert_int_equal(trav_sim_relax(f.s, &settled, &err), TRAV_OK);
+    drive_result r = drive(&f, 1.0, 15, 0, 1e9);
+    assert_true(r.stuck);
+    assert_true(r.x_end < 30.0 + 1.0);
+    unmake(&f);
+}
+
+/* A 1 m step head-on stops the vehicle. */
+static void test_step(void **state)
+{
+    (void)state;
+    fixture f;
+    make(&f, synth(TRAV_SYNTH_STEP, 50, 0.05, 0), (trav_pose){15, 25, 0});
+    drive_result r = drive(&f, 1.0, 30, 0, 40);
+    assert_true(r.stuck);
+    assert_true(r.x_end < 25.0);
+    assert_true(r.Lmin < 0.1);
+    unmake(&f);
+}
+
+/* The paper's Gaussian hill is traversable head-on at moderate speed. */
+static void test_hill(void **state)
+{
+    (void)state;
+    fixture f;
+    make(&f, synth(TRAV_SYNTH_HILL, 50, 0.05, 0), (trav_pose){8, 25, 0});
+    drive_result r = drive(&f, 1.0, 45, 0, 40);
+    assert_false(r.stuck);
+    assert_true(r.x_end > 40);
+    assert_true(r.Lmin > 0.8);
+    unmake(&f);
+}
+
+/* The circular ditch is not traversable head-on. */
+static void test_ditch(void **state)
+{
+    (void)state;
+    fixture f;
+    make(&f, synth(TRAV_SYNTH_DITCH, 50, 0.05, 0), (trav_pose){8, 25, 0});
+    drive_result r = drive(&f, 1.0, 45, 0, 40);
+    assert_true(r.stuck);
+    assert_true(r.x_end < 25.0);
+    unmake(&f);
+}
+
+/* A long random drive on the roughest procedural terrain stays physical. */
+static void test_rough(void **state)
+{
+    (void)state;
+    trav_terrain_params tp = trav_terrain_params_default();
+    tp.seed = 3;
+    tp.size_m = 40;
+    tp.cell_m = 0.1;
+    tp.difficulty = 1.0;
+    trav_hmap *hm;
+    trav_error err;
+    assert_int_equal(trav_terrain_procedural(&tp, &hm, &err), TRAV_OK);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_sim_params sp = trav_sim_params_default();
+    trav_sim *s;
+    assert_int_equal(trav_sim_create(hm, &v, &sp, &s, &err), TRAV_OK);
+    uint64_t x = 12345;
+    double total = 0;
+    for (int spawn = 0; spawn < 6; spawn++) {
+        x = x * 6364136223846793005ull + 1442695040888963407ull;
+        trav_pose p = {8 + (double)(x >> 40) / (1 << 24) * 24, 8 + (double)(x & 0xffffff) / (1 << 24) * 24,
+                       (double)((x >> 20) & 0xfff) / 4096.0 * 6.28};
+        if (trav_sim_spawn(s, &p, &err) != TRAV_OK) continue;
+        int settled;
+        assert_int_equal(trav_sim_relax(s, &settled, &err), TRAV_OK);
+        trav_sim_set_speed(s, 2.69);
+        trav_meter *m;
+        trav_measure_params mp = trav_measure_params_default();
+        assert_int_equal(trav_meter_create(&mp, 2.69, &m, &err), TRAV_OK);
+        for (int i = 0; i < 60 * 15; i++) {
+            assert_int_equal(trav_sim_step(s, 1, &err), TRAV_OK);
+            trav_sim_state st;
+            trav_sim_get_state(s, &st);
+            total += sp.dt_s;
+            assert_true(isfinite(st.pose.x_m) && isfinite(st.z_m) && isfinite(st.power_w));
+            assert_true(st.max_body_speed_mps < 15.0);
+            assert_true(fabs(st.power_w) < 8 * 40e3 * 10.0); /* |P| <= 8 M_max w with w < 10 rad/s */
+            assert_true(st.accel_mps2 < 2000.0);
+            trav_meter_step(m, sp.dt_s, st.power_w, st.accel_mps2);
+            if (i % 3 == 0) {
+                trav_meter_obs o = {st.t_s, st.pose.x_m, st.pose.y_m, st.vel_mps[0], st.vel_mps[1],
+                                    st.pose.heading_rad};
+                trav_meter_record r;
+                int ready;
+                trav_meter_observe(m, &o, &r, &ready);
+                if (ready) {
+                    assert_true(r.m.L >= 0 && r.m.L <= 1);
+                    assert_true(r.m.E >= 0 && r.m.E <= 1);
+                    assert_true(r.m.A >= 0 && r.m.A <= 1);
+                }
+            }
+            if (st.off_terrain || st.overturned) break;
+        }
+        trav_meter_destroy(m);
+    }
+    assert_true(total > 30);
+    trav_sim_destroy(s);
+    trav_hmap_destroy(hm);
+}
+
+/* Collection: records in range, deterministic for 1 and 2 threads. */
+typedef struct {
+    trav_dataset_record *r;
+    size_t n, cap;
+} recbuf;
+
+static int collect_cb(const trav_dataset_record *recs, size_t n, void *ud)
+{
+    recbuf *b = ud;
+    if (b->n + n > b->cap) {
+        b->cap = (b->n + n) * 2;
+        b->r = realloc(b->r, b->cap * sizeof *b->r);
+    }
+    memcpy(b->r + b->n, recs, n * sizeof *recs);
+    b->n += n;
+    return 0;
+}
+
+static void test_collect_deterministic(void **state)
+{
+    (void)state;
+    trav_terrain_params tp = trav_terrain_params_default();
+    tp.seed = 5;
+    tp.size_m = 30;
+    tp.cell_m = 0.1;
+    tp.difficulty = 0.5;
+    trav_hmap *hm;
+    trav_error err;
+    assert_int_equal(trav_terrain_procedural(&tp, &hm, &err), TRAV_OK);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_collect_params cp = trav_collect_params_default();
+    cp.n_vehicles = 3;
+    cp.duration_s = 12;
+    cp.seed = 99;
+    recbuf a = {0}, b = {0};
+    trav_collect_stats sa, sb;
+    cp.n_threads = 1;
+    assert_int_equal(trav_sim_collect(hm, &v, &cp, collect_cb, &a, NULL, NULL, &sa, &err), TRAV_OK);
+    cp.n_threads = 2;
+    assert_int_equal(trav_sim_collect(hm, &v, &cp, collect_cb, &b, NULL, NULL, &sb, &err), TRAV_OK);
+    assert_true(a.n > 20);
+    assert_int_equal(a.n, b.n);
+    assert_memory_equal(a.r, b.r, a.n * sizeof *a.r);
+    for (size_t k = 0; k < a.n; k++) {
+        const trav_dataset_record *r = &a.r[k];
+        assert_true(r->L >= 0 && r->L <= 1 && r->E >= 0 && r->E <= 1 && r->A >= 0 && r->A <= 1);
+        assert_true(r->speed_mps >= 0.07 && r->speed_mps <= 2.69);
+        assert_true(r->vehicle_id >= 0 && r->vehicle_id < 3);
+        assert_true(r->end_reason >= 0 && r->end_reason <= 5);
+        assert_true(trav_hmap_contains(hm, r->x_m, r->y_m));
+        trav_pose p = {r->x_m, r->y_m, r->heading_rad};
+        assert_true(trav_patch_valid(hm, &p));
+    }
+    assert_int_equal(sa.records, a.n);
+    free(a.r);
+    free(b.r);
+    trav_hmap_destroy(hm);
+}
+
+/* Truth maps on flat ground: aligned to the sample grid, L ~ 1. */
+static void test_truth_flat(void **state)
+{
+    (void)state;
+    trav_hmap *hm = synth(TRAV_SYNTH_FLAT, 16, 0.1, 0);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_truth_params tp = trav_truth_params_default();
+    tp.spacing_m = 4.0;
+    tp.speed_mps = 1.3;
+    tp.heading_rad = 0.3;
+    trav_grid g;
+    trav_error err;
+    assert_int_equal(trav_sim_truth_grid(hm, &tp, &g, &err), TRAV_OK);
+    assert_int_equal(g.nx, 4);
+    float L[16], E[16], A[16];
+    assert_int_equal(trav_sim_truth(hm, &v, &tp, L, E, A, 16, NULL, NULL, &err), TRAV_OK);
+    int valid = 0;
+    for (int k = 0; k < 16; k++) {
+        if (isnan(L[k])) continue;
+        valid++;
+        assert_true(L[k] > 0.95);
+        assert_true(E[k] < 0.05);
+        assert_true(A[k] < 0.1);
+    }
+    assert_true(valid >= 1);
+    assert_int_equal(trav_sim_truth(hm, &v, &tp, L, E, A, 3, NULL, NULL, &err), TRAV_E_BUFSIZE);
+    trav_hmap_destroy(hm);
+}
+
+/* Path mode: an L-shaped path is followed with articulated steering. */
+typedef struct {
+    int n;
+    double x, y, max_dev;
+} drive_log;
+
+static int row_cb(const trav_drive_row *r, void *ud)
+{
+    drive_log *d = ud;
+    d->n++;
+    d->x = r->x_m;
+    d->y = r->y_m;
+    return 0;
+}
+
+static void test_drive_path(void **state)
+{
+    (void)state;
+    trav_hmap *hm = synth(TRAV_SYNTH_FLAT, 50, 0.1, 0);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_drive_params dp = trav_drive_params_default();
+    dp.speed_mps = 1.5;
+    double xy[] = {10, 10, 25, 10, 25, 35};
+    drive_log d = {0, 0, 0, 0};
+    int reached = 0;
+    trav_error err;
+    int st = trav_sim_drive(hm, &v, &dp, xy, 3, row_cb, &d, &reached, &err);
+    if (st) fprintf(stderr, "%s\n", err.msg);
+    assert_int_equal(st, TRAV_OK);
+    assert_true(reached);
+    assert_true(d.n > 100);
+    assert_true(hypot(d.x - 25, d.y - 35) < 2.0);
+    trav_hmap_destroy(hm);
+}
+
+/* Bad input. */
+static void test_bad_input(void **state)
+{
+    (void)state;
+    trav_hmap *small = synth(TRAV_SYNTH_FLAT, 5, 0.1, 0);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_sim *s = NULL;
+    trav_error err;
+    assert_int_equal(trav_sim_create(small, &v, NULL, &s, &err), TRAV_E_INVALID);
+    assert_null(s);
+    assert_non_null(strstr(err.msg, "smaller than the vehicle"));
+    trav_hmap_destroy(small);
+
+    trav_hmap *hm = synth(TRAV_SYNTH_FLAT, 20, 0.1, 0);
+    v.front_mass_kg = -5;
+    assert_int_equal(trav_sim_create(hm, &v, NULL, &s, &err), TRAV_E_INVALID);
+    trav_vehicle_default(&v);
+    trav_sim_params sp = trav_sim_params_default();
+    sp.dt_s = NAN;
+    assert_int_equal(trav_sim_create(hm, &v, &sp, &s, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_sim_create(hm, &v, NULL, &s, &err), TRAV_OK);
+    trav_pose p = {NAN, 1, 0};
+    assert_int_equal(trav_sim_spawn(s, &p, &err), TRAV_E_NONFINITE);
+    p = (trav_pose){1.0, 1.0, 0}; /* the vehicle hangs over the edge */
+    assert_int_equal(trav_sim_spawn(s, &p, &err), TRAV_E_RANGE);
+    p = (trav_pose){50, 50, 0};
+    assert_int_equal(trav_sim_spawn(s, &p, &err), TRAV_E_RANGE);
+    trav_sim_destroy(s);
+    trav_sim_destroy(NULL);
+    trav_collect_params cp = trav_collect_params_default();
+    cp.n_vehicles = 1;
+    cp.duration_s = 1;
+    recbuf b = {0};
+    /* 20 m terrain: no pose keeps the patch 5.7 m inside with room */
+    cp.margin_m = 9.99;
+    assert_int_equal(trav_sim_collect(hm, &v, &cp, collect_cb, &b, NULL, NULL, NULL, &err),
+                     TRAV_E_INVALID);
+    cp = trav_collect_params_default();
+    cp.speed_min_mps = -1;
+    assert_int_equal(trav_sim_collect(hm, &v, &cp, collect_cb, &b, NULL, NULL, NULL, &err),
+                     TRAV_E_INVALID);
+    free(b.r);
+    trav_hmap_destroy(hm);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_flat_loads_parked),
+        cmocka_unit_test(test_flat_drive),
+        cmocka_unit_test(test_incline_work),
+        cmocka_unit_test(test_too_steep),
+        cmocka_unit_test(test_step),
+        cmocka_unit_test(test_hill),
+        cmocka_unit_test(test_ditch),
+        cmocka_unit_test(test_rough),
+        cmocka_unit_test(test_collect_deterministic),
+        cmocka_unit_test(test_truth_flat),
+        cmocka_unit_test(test_drive_path),
+        cmocka_unit_test(test_bad_input),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,670 @@
+/* trav sim collect | truth | drive: the forwarder simulation. */
+#include "cli.h"
+#include "raster.h"
+
+#include <trav/dataset.h>
+#include <trav/sim.h>
+#include <trav/vehicle.h>
+
+#include <ctype.h>
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define PI 3.14159265358979323846
+
+static volatile sig_atomic_t g_interrupted = 0;
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_interrupted = 1;
+}
+
+static void install_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+static void usage_top(FILE *f)
+{
+    fprintf(f,
+            "usage: trav sim <collect|truth|drive> [options]   (trav sim <sub> --help)\n"
+            "  collect  the paper's data collection: random spawns, straight driving -> .trd\n"
+            "  truth    ground-truth L, E, A maps on the sweep grid -> 3-band GeoTIFF\n"
+            "  drive    follow a polyline (CSV x,y or GeoJSON LineString), log pose and L, E, A\n");
+}
+
+static int load_common(const char *terrain, const char *vehicle_path, trav_hmap **hm,
+                       raster_georef *geo, trav_vehicle *v)
+{
+    trav_error err;
+    if (!terrain) return cli_error("--terrain is required");
+    if (vehicle_path) {
+        if (trav_vehicle_load(vehicle_path, v, &err)) return cli_error("%s", err.msg);
+    } else {
+        trav_vehicle_default(v);
+    }
+    if (raster_read(terrain, 1, hm, geo, &err)) return cli_error("%s", err.msg);
+    return CLI_OK;
+}
+
+/* ---- collect ---- */
+
+typedef struct {
+    trav_dataset_writer *w;
+    trav_error err;
+    int failed;
+    uint64_t records;
+    double t0, last_print;
+    int quiet;
+    int n_vehicles;
+} collect_ctx;
+
+static int on_records(const trav_dataset_record *recs, size_t n, void *ud)
+{
+    collect_ctx *c = ud;
+    if (trav_dataset_writer_append(c->w, recs, n, &c->err)) {
+        c->failed = 1;
+        return 1;
+    }
+    c->records += n;
+    return 0;
+}
+
+static int on_progress(double done, double total, void *ud)
+{
+    collect_ctx *c = ud;
+    double now = cli_now();
+    if (!c->quiet && (now - c->last_print > 2.0 || done >= total)) {
+        double el = now - c->t0;
+        double rate = el > 0 ? done * c->n_vehicles / el : 0;
+        double eta = done > 0 && total > done ? el * (total - done) / done : 0;
+        fprintf(stderr,
+                "trav sim: %6.0f / %.0f s simulated, %llu records, %.0f vehicle-s/s, ETA %.0f s\n",
+                done, total, (unsigned long long)c->records, rate, eta);
+        c->last_print = now;
+    }
+    return g_interrupted ? 1 : 0;
+}
+
+static char *build_header(const char *terrain, const trav_hmap *hm, const char *vpath,
+                          const trav_vehicle *v, const trav_collect_params *cp)
+{
+    size_t n = 0;
+    trav_vehicle_to_ini(v, NULL, 0, &n);
+    char *ini = malloc(n + 1);
+    if (!ini) return NULL;
+    trav_vehicle_to_ini(v, ini, n + 1, NULL);
+    size_t en = trav_dataset_escape(ini, NULL, 0);
+    char *esc = malloc(en + 1);
+    char *tesc = malloc(strlen(terrain) * 4 + 1);
+    if (!esc || !tesc) {
+        free(ini);
+        free(esc);
+        free(tesc);
+        return NULL;
+    }
+    trav_dataset_escape(ini, esc, en + 1);
+    trav_dataset_escape(terrain, tesc, strlen(terrain) * 4 + 1);
+    const trav_grid *g = trav_hmap_grid(hm);
+    size_t cap = en + strlen(tesc) + 4096;
+    char *h = malloc(cap);
+    if (h)
+        snprintf(h, cap,
+                 "generator=trav sim collect\n"
+                 "terrain=%s\n"
+                 "terrain_crc32=%08x\n"
+                 "terrain_grid=%lld,%lld,%.17g,%.17g,%.17g\n"
+                 "vehicle=%s\n"
+                 "vehicle_name=%s\n"
+                 "vehicle_crc32=%08x\n"
+                 "vehicle_ini=%s\n"
+                 "seed=%llu\n"
+                 "n_vehicles=%d\n"
+                 "duration_s=%.17g\n"
+                 "speed_min_mps=%.17g\n"
+                 "speed_max_mps=%.17g\n"
+                 "max_spawn_s=%.17g\n"
+                 "dt_s=%.17g\n"
+                 "solver_iterations=%d\n"
+                 "obs_rate_hz=%.17g\n"
+                 "tau_s=%.17g\n",
+                 tesc, trav_hmap_crc32(hm), (long long)g->nx, (long long)g->ny, g->cell_m,
+                 g->x0_m, g->y0_m, vpath ? vpath : "(built-in)", v->name, trav_vehicle_crc32(v),
+                 esc, (unsigned long long)cp->seed, cp->n_vehicles, cp->duration_s,
+                 cp->speed_min_mps, cp->speed_max_mps, cp->max_spawn_s, cp->sim.dt_s,
+                 cp->sim.solver_iterations, cp->measure.obs_rate_hz, cp->measure.tau_s);
+    free(ini);
+    free(esc);
+    free(tesc);
+    return h;
+}
+
+/* What an interrupted run already did: max spawn id and simulated time. */
+static int scan_existing(const char *path, int64_t *max_spawn, double *t_done, uint64_t *count)
+{
+    *max_spawn = -1;
+    *t_done = 0;
+    *count = 0;
+    if (access(path, F_OK) != 0) return CLI_OK;
+    trav_dataset_reader *r;
+    trav_error err;
+    if (trav_dataset_reader_open(path, 0, &r, &err)) return cli_error("%s", err.msg);
+    uint64_t n = trav_dataset_reader_count(r);
+    trav_dataset_record buf[1024];
+    for (uint64_t i = 0; i < n; i += 1024) {
+        size_t k = n - i < 1024 ? (size_t)(n - i) : 1024;
+        if (trav_dataset_reader_read(r, i, k, buf, &err)) {
+            trav_dataset_reader_close(r);
+            return cli_error("%s", err.msg);
+        }
+        for (size_t q = 0; q < k; q++) {
+            if (buf[q].spawn_id > *max_spawn) *max_spawn = buf[q].spawn_id;
+            if (buf[q].sim_time_s > *t_done) *t_done = buf[q].sim_time_s;
+        }
+    }
+    *count = n;
+    trav_dataset_reader_close(r);
+    return CLI_OK;
+}
+
+static int sim_collect(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"terrain", required_argument, 0, 't'}, {"vehicle", required_argument, 0, 'V'},
+        {"vehicles", required_argument, 0, 'n'}, {"duration", required_argument, 0, 'd'},
+        {"seed", required_argument, 0, 's'},     {"output", required_argument, 0, 'o'},
+        {"threads", required_argument, 0, 'j'},  {"speed-min", required_argument, 0, 1},
+        {"speed-max", required_argument, 0, 2},  {"max-spawn", required_argument, 0, 3},
+        {"resume", no_argument, 0, 'r'},         {"quiet", no_argument, 0, 'q'},
+        {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
+    const char *terrain = NULL, *vpath = NULL, *out = NULL;
+    trav_collect_params cp = trav_collect_params_default();
+    int resume = 0, quiet = 0, c;
+    long lv;
+    double d;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "t:V:n:d:s:o:j:rqh", opts, NULL)) != -1) {
+        switch (c) {
+        case 't': terrain = optarg; break;
+        case 'V': vpath = optarg; break;
+        case 'n':
+            if (cli_parse_int("--vehicles", optarg, 1, 10000, &lv)) return CLI_USAGE;
+            cp.n_vehicles = (int)lv;
+            break;
+        case 'd':
+            if (cli_parse_double("--duration", optarg, 0.05, 1e7, &cp.duration_s)) return CLI_USAGE;
+            break;
+        case 's': {
+            char *e;
+            errno = 0;
+            unsigned long long s = strtoull(optarg, &e, 10);
+            if (!*optarg || *e || errno || optarg[0] == '-')
+                return cli_usage_error("sim collect", "--seed: '%s' is not a non-negative integer",
+                                       optarg);
+            cp.seed = s;
+            break;
+        }
+        case 'o': out = optarg; break;
+        case 'j':
+            if (cli_parse_int("--threads", optarg, 0, 1024, &lv)) return CLI_USAGE;
+            cp.n_threads = (int)lv;
+            break;
+        case 1:
+            if (cli_parse_double("--speed-min", optarg, 0.001, 20, &d)) return CLI_USAGE;
+            cp.speed_min_mps = d;
+            break;
+        case 2:
+            if (cli_parse_double("--speed-max", optarg, 0.001, 20, &d)) return CLI_USAGE;
+            cp.speed_max_mps = d;
+            break;
+        case 3:
+            if (cli_parse_double("--max-spawn", optarg, 0, 1e7, &d)) return CLI_USAGE;
+            cp.max_spawn_s = d;
+            break;
+        case 'r': resume = 1; break;
+        case 'q': quiet = 1; break;
+        case 'h':
+            printf("usage: trav sim collect --terrain T.tif -o D.trd [options]\n"
+                   "  -t, --terrain T      heightmap (any GDAL raster)\n"
+                   "  -o, --output D.trd   dataset (chunked, zlib, CRC per chunk)\n"
+                   "  -V, --vehicle F.ini  vehicle description (default: built-in forwarder)\n"
+                   "  -n, --vehicles N     vehicles on the terrain (20)\n"
+                   "  -d, --duration S     simulated seconds per vehicle (500)\n"
+                   "  -s, --seed S         master seed (1)\n"
+                   "      --speed-min V    target speeds U[min, max] (0.07, 2.69 m/s)\n"
+                   "      --speed-max V\n"
+                   "      --max-spawn S    end a spawn after S s (0 = never)\n"
+                   "  -j, --threads N      threads (0 = all cores); results do not depend on it\n"
+                   "  -r, --resume         continue an interrupted run of the same command\n"
+                   "  -q, --quiet          no progress on stderr\n"
+                   "Ctrl-C stops cleanly: the file keeps every record written so far.\n");
+            return CLI_OK;
+        default: return cli_usage_error("sim collect", "bad option");
+        }
+    }
+    if (optind < argc) return cli_usage_error("sim collect", "unexpected argument '%s'", argv[optind]);
+    if (!out) return cli_usage_error("sim collect", "-o/--output is required");
+    if (!terrain) return cli_usage_error("sim collect", "--terrain is required");
+    if (cp.speed_min_mps > cp.speed_max_mps)
+        return cli_usage_error("sim collect", "--speed-min is larger than --speed-max");
+    trav_hmap *hm = NULL;
+    raster_georef geo;
+    trav_vehicle v;
+    int rc = load_common(terrain, vpath, &hm, &geo, &v);
+    if (rc) return rc;
+    char *header = build_header(terrain, hm, vpath, &v, &cp);
+    if (!header) {
+        trav_hmap_destroy(hm);
+        return cli_error("out of memory");
+    }
+    int64_t max_spawn = -1;
+    double t_done = 0;
+    uint64_t existing = 0;
+    if (resume && (rc = scan_existing(out, &max_spawn, &t_done, &existing))) {
+        free(header);
+        trav_hmap_destroy(hm);
+        return rc;
+    }
+    trav_error err;
+    collect_ctx ctx;
+    memset(&ctx, 0, sizeof ctx);
+    if (trav_dataset_writer_open(out, header, resume, &ctx.w, &err)) {
+        free(header);
+        trav_hmap_destroy(hm);
+        return cli_error("%s", err.msg);
+    }
+    free(header);
+    if (resume && existing) {
+        /* continue where the interrupted run stopped: fresh spawns with new ids
+         * and a seed stream of their own, for the remaining time */
+        cp.spawn_id_base = max_spawn + 1;
+        cp.seed = cp.seed ^ (0x9E3779B97F4A7C15ull * (existing + 1));
+        cp.duration_s -= t_done;
+        if (!quiet)
+            fprintf(stderr, "trav sim: resuming after %llu records (%.0f s simulated)\n",
+                    (unsigned long long)existing, t_done);
+    }
+    trav_collect_stats st;
+    memset(&st, 0, sizeof st);
+    int status = TRAV_OK;
+    if (cp.duration_s > 0.05) {
+        install_signals();
+        ctx.t0 = cli_now();
+        ctx.quiet = quiet;
+        ctx.n_vehicles = cp.n_vehicles;
+        status = trav_sim_collect(hm, &v, &cp, on_records, &ctx, on_progress, &ctx, &st, &err);
+    } else if (!quiet) {
+        fprintf(stderr, "trav sim: %s is already complete\n", out);
+    }
+    trav_error cerr;
+    int cst = trav_dataset_writer_close(ctx.w, &cerr);
+    trav_hmap_destroy(hm);
+    if (ctx.failed) return cli_error("%s", ctx.err.msg);
+    if (cst) return cli_error("%s", cerr.msg);
+    if (status == TRAV_E_CANCELLED && g_interrupted) {
+        fprintf(stderr, "trav sim: interrupted; %s holds %llu records (continue with --resume)\n",
+                out, (unsigned long long)(existing + ctx.records));
+        return CLI_FAIL;
+    }
+    if (status) return cli_error("%s", err.msg);
+    if (!quiet)
+        fprintf(stderr,
+                "trav sim: %llu records, %llu spawns (unstable %llu, boundary %llu, stuck %llu, "
+                "overturn %llu, timeout %llu, running %llu), %.0f vehicle-s in %.1f s -> %s\n",
+                (unsigned long long)st.records, (unsigned long long)st.spawns,
+                (unsigned long long)st.end_counts[1], (unsigned long long)st.end_counts[2],
+                (unsigned long long)st.end_counts[3], (unsigned long long)st.end_counts[4],
+                (unsigned long long)st.end_counts[5], (unsigned long long)st.end_counts[0],
+                st.sim_time_s, cli_now() - ctx.t0, out);
+    return CLI_OK;
+}
+
+/* ---- truth ---- */
+
+typedef struct {
+    double t0, last;
+    int quiet;
+} truth_ctx;
+
+static int truth_progress(double done, double total, void *ud)
+{
+    truth_ctx *c = ud;
+    double now = cli_now();
+    if (!c->quiet && (now - c->last > 2.0 || done >= total)) {
+        double el = now - c->t0;
+        fprintf(stderr, "trav sim truth: %.0f / %.0f points, ETA %.0f s\n", done, total,
+                done > 0 ? el * (total - done) / done : 0);
+        c->last = now;
+    }
+    return g_interrupted ? 1 : 0;
+}
+
+static int sim_truth(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"terrain", required_argument, 0, 't'}, {"vehicle", required_argument, 0, 'V'},
+        {"heading", required_argument, 0, 'H'}, {"speed", required_argument, 0, 'v'},
+        {"spacing", required_argument, 0, 'S'}, {"output", required_argument, 0, 'o'},
+        {"threads", required_argument, 0, 'j'}, {"quiet", no_argument, 0, 'q'},
+        {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
+    const char *terrain = NULL, *vpath = NULL, *out = NULL;
+    trav_truth_params tp = trav_truth_params_default();
+    double hdeg = 0;
+    int quiet = 0, c;
+    long lv;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "t:V:H:v:S:o:j:qh", opts, NULL)) != -1) {
+        switch (c) {
+        case 't': terrain = optarg; break;
+        case 'V': vpath = optarg; break;
+        case 'H':
+            if (cli_parse_double("--heading", optarg, -3600, 3600, &hdeg)) return CLI_USAGE;
+            break;
+        case 'v':
+            if (cli_parse_double("--speed", optarg, 0.01, 20, &tp.speed_mps)) return CLI_USAGE;
+            break;
+        case 'S':
+            if (cli_parse_double("--spacing", optarg, 0.01, 1e5, &tp.spacing_m)) return CLI_USAGE;
+            break;
+        case 'o': out = optarg; break;
+        case 'j':
+            if (cli_parse_int("--threads", optarg, 0, 1024, &lv)) return CLI_USAGE;
+            tp.n_threads = (int)lv;
+            break;
+        case 'q': quiet = 1; break;
+        case 'h':
+            printf("usage: trav sim truth --terrain T.tif -o TRUTH.tif [options]\n"
+                   "  -H, --heading DEG   driving direction, degrees (0 = east, CCW) (0)\n"
+                   "  -v, --speed V       target speed, m/s (1.3)\n"
+                   "  -S, --spacing S     grid spacing, m; the same grid as trav sweep (1)\n"
+                   "  -V, --vehicle F     vehicle description (built-in forwarder)\n"
+                   "  -j, --threads N     threads (0 = all); results do not depend on it\n"
+                   "  -q, --quiet\n"
+                   "Each grid point: anchored drop (vertical only, fixed yaw), relax, release at\n"
+                   "the speed, one 1 s window.  Bands L, E, A; NaN where the vehicle does not fit.\n");
+            return CLI_OK;
+        default: return cli_usage_error("sim truth", "bad option");
+        }
+    }
+    if (optind < argc) return cli_usage_error("sim truth", "unexpected argument '%s'", argv[optind]);
+    if (!out) return cli_usage_error("sim truth", "-o/--output is required");
+    if (!terrain) return cli_usage_error("sim truth", "--terrain is required");
+    tp.heading_rad = hdeg * PI / 180.0;
+    trav_hmap *hm = NULL;
+    raster_georef geo;
+    trav_vehicle v;
+    int rc = load_common(terrain, vpath, &hm, &geo, &v);
+    if (rc) return rc;
+    trav_error err;
+    trav_grid g;
+    if (trav_sim_truth_grid(hm, &tp, &g, &err)) {
+        trav_hmap_destroy(hm);
+        return cli_error("%s", err.msg);
+    }
+    size_t n = (size_t)(g.nx * g.ny);
+    float *bands = malloc(3 * n * sizeof(float));
+    if (!bands) {
+        trav_hmap_destroy(hm);
+        return cli_error("out of memory (%zu grid points)", n);
+    }
+    truth_ctx tc = {cli_now(), 0, quiet};
+    install_signals();
+    int st = trav_sim_truth(hm, &v, &tp, bands, bands + n, bands + 2 * n, n, truth_progress, &tc,
+                            &err);
+    trav_hmap_destroy(hm);
+    if (st) {
+        free(bands);
+        return cli_error("%s", err.msg);
+    }
+    raster_georef og = geo;
+    og.grid = g;
+    static const char *const names[3] = {"L", "E", "A"};
+    st = raster_write(out, &og, 3, bands, names, 1, NAN, &err);
+    free(bands);
+    if (st) return cli_error("%s", err.msg);
+    if (!quiet)
+        fprintf(stderr, "trav sim truth: %lld x %lld points in %.1f s -> %s\n", (long long)g.nx,
+                (long long)g.ny, cli_now() - tc.t0, out);
+    return CLI_OK;
+}
+
+/* ---- drive ---- */
+
+/* Polyline from CSV ("x,y" per line; '#' comments and a non-numeric header
+ * line are skipped) or GeoJSON (the first LineString's coordinates). */
+static int read_path(const char *path, double **xy, size_t *n)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return cli_error("%s: cannot open: %s", path, strerror(errno));
+    size_t cap = 1 << 16, len = 0;
+    char *buf = malloc(cap + 1);
+    size_t got;
+    while (buf && (got = fread(buf + len, 1, cap - len, f)) > 0) {
+        len += got;
+        if (len == cap) {
+            char *nb = cap < ((size_t)1 << 28) ? realloc(buf, cap * 2 + 1) : NULL;
+            if (!nb) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = nb;
+            cap *= 2;
+        }
+    }
+    fclose(f);
+    if (!buf) return cli_error("%s: too large or out of memory", path);
+    buf[len] = 0;
+    size_t pcap = 256, pn = 0;
+    double *pts = malloc(pcap * 2 * sizeof(double));
+    if (!pts) {
+        free(buf);
+        return cli_error("out of memory");
+    }
+    const char *s = buf;
+    while (*s && isspace((unsigned char)*s)) s++;
+    int geojson = *s == '{';
+    int rc = CLI_OK;
+    if (geojson) {
+        const char *c = strstr(buf, "\"coordinates\"");
+        if (!c || !strstr(buf, "LineString")) {
+            rc = cli_error("%s: no LineString coordinates found", path);
+        } else {
+            c = strchr(c, '[');
+            if (c) c++; /* outer [ */
+            while (c && rc == CLI_OK) {
+                while (*c && isspace((unsigned char)*c)) c++;
+                if (*c == ',') { c++; continue; }
+                if (*c == ']') break;
+                if (*c != '[') { rc = cli_error("%s: malformed coordinates", path); break; }
+                c++;
+                char *e;
+                double x = strtod(c, &e);
+                if (e == c) { rc = cli_error("%s: malformed coordinate", path); break; }
+                c = e;
+                while (*c && (isspace((unsigned char)*c) || *c == ',')) c++;
+                double y = strtod(c, &e);
+                if (e == c) { rc = cli_error("%s: malformed coordinate", path); break; }
+                c = strchr(e, ']');
+                if (!c) { rc = cli_error("%s: malformed coordinates", path); break; }
+                c++;
+                if (pn == pcap) {
+                    pcap *= 2;
+                    double *np = realloc(pts, pcap * 2 * sizeof(double));
+                    if (!np) { rc = cli_error("out of memory"); break; }
+                    pts = np;
+                }
+                pts[2 * pn] = x;
+                pts[2 * pn + 1] = y;
+                pn++;
+            }
+        }
+    } else {
+        int line = 0;
+        char *save = NULL;
+        for (char *l = strtok_r(buf, "\n", &save); l && rc == CLI_OK; l = strtok_r(NULL, "\n", &save)) {
+            line++;
+            char *h = strchr(l, '#');
+            if (h) *h = 0;
+            while (*l && isspace((unsigned char)*l)) l++;
+            if (!*l || *l == '\r') continue;
+            char *e;
+            double x = strtod(l, &e);
+            if (e == l) {
+                if (pn == 0 && line == 1) continue; /* header line */
+                rc = cli_error("%s:%d: expected 'x,y'", path, line);
+                break;
+            }
+            char *q = e;
+            while (*q && (isspace((unsigned char)*q) || *q == ',' || *q == ';')) q++;
+            double y = strtod(q, &e);
+            if (e == q) { rc = cli_error("%s:%d: expected 'x,y'", path, line); break; }
+            if (!isfinite(x) || !isfinite(y)) { rc = cli_error("%s:%d: non-finite coordinate", path, line); break; }
+            if (pn == pcap) {
+                pcap *= 2;
+                double *np = realloc(pts, pcap * 2 * sizeof(double));
+                if (!np) { rc = cli_error("out of memory"); break; }
+                pts = np;
+            }
+            pts[2 * pn] = x;
+            pts[2 * pn + 1] = y;
+            pn++;
+        }
+    }
+    free(buf);
+    if (rc == CLI_OK && pn < 2) rc = cli_error("%s: the path needs at least 2 points", path);
+    if (rc) {
+        free(pts);
+        return rc;
+    }
+    *xy = pts;
+    *n = pn;
+    return CLI_OK;
+}
+
+static int drive_row(const trav_drive_row *r, void *ud)
+{
+    FILE *f = ud;
+    fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.5f,%.4f,%.5f,%.3f,%.5f,%.5f,%.5f,%.1f\n", r->t_s, r->x_m,
+            r->y_m, r->z_m, r->heading_rad, r->speed_mps, r->waist_yaw_rad, r->s_m, r->L, r->E,
+            r->A, r->power_w);
+    return g_interrupted ? 1 : 0;
+}
+
+static int sim_drive(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"terrain", required_argument, 0, 't'}, {"vehicle", required_argument, 0, 'V'},
+        {"path", required_argument, 0, 'p'},    {"speed", required_argument, 0, 'v'},
+        {"lookahead", required_argument, 0, 'l'}, {"output", required_argument, 0, 'o'},
+        {"max-time", required_argument, 0, 'T'}, {"quiet", no_argument, 0, 'q'},
+        {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
+    const char *terrain = NULL, *vpath = NULL, *out = NULL, *ppath = NULL;
+    trav_drive_params dp = trav_drive_params_default();
+    int quiet = 0, c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "t:V:p:v:l:o:T:qh", opts, NULL)) != -1) {
+        switch (c) {
+        case 't': terrain = optarg; break;
+        case 'V': vpath = optarg; break;
+        case 'p': ppath = optarg; break;
+        case 'v':
+            if (cli_parse_double("--speed", optarg, 0.01, 20, &dp.speed_mps)) return CLI_USAGE;
+            break;
+        case 'l':
+            if (cli_parse_double("--lookahead", optarg, 0.6, 99, &dp.lookahead_m)) return CLI_USAGE;
+            break;
+        case 'T':
+            if (cli_parse_double("--max-time", optarg, 0, 1e6, &dp.max_time_s)) return CLI_USAGE;
+            break;
+        case 'o': out = optarg; break;
+        case 'q': quiet = 1; break;
+        case 'h':
+            printf("usage: trav sim drive --terrain T.tif --path P.csv|P.geojson [-o LOG.csv]\n"
+                   "  -p, --path P        polyline: CSV 'x,y' lines or a GeoJSON LineString\n"
+                   "  -v, --speed V       target speed, m/s (0.675)\n"
+                   "  -l, --lookahead M   pure-pursuit look-ahead, m (6)\n"
+                   "  -T, --max-time S    give up after S s (0 = 3 x length / speed + 30)\n"
+                   "  -V, --vehicle F     vehicle description (built-in forwarder)\n"
+                   "  -o, --output F      CSV log (default stdout): t,x,y,z,heading,speed,\n"
+                   "                      waist,s,L,E,A,power at 20 Hz\n");
+            return CLI_OK;
+        default: return cli_usage_error("sim drive", "bad option");
+        }
+    }
+    if (optind < argc) return cli_usage_error("sim drive", "unexpected argument '%s'", argv[optind]);
+    if (!ppath) return cli_usage_error("sim drive", "--path is required");
+    if (!terrain) return cli_usage_error("sim drive", "--terrain is required");
+    double *xy = NULL;
+    size_t n = 0;
+    int rc = read_path(ppath, &xy, &n);
+    if (rc) return rc;
+    trav_hmap *hm = NULL;
+    raster_georef geo;
+    trav_vehicle v;
+    if ((rc = load_common(terrain, vpath, &hm, &geo, &v))) {
+        free(xy);
+        return rc;
+    }
+    char tmp[4096];
+    FILE *f = stdout;
+    if (out) {
+        snprintf(tmp, sizeof tmp, "%s.tmp.%ld", out, (long)getpid());
+        f = fopen(tmp, "w");
+        if (!f) {
+            free(xy);
+            trav_hmap_destroy(hm);
+            return cli_error("%s: cannot write: %s", out, strerror(errno));
+        }
+    }
+    fprintf(f, "t,x,y,z,heading,speed,waist,s,L,E,A,power\n");
+    install_signals();
+    trav_error err;
+    int reached = 0;
+    int st = trav_sim_drive(hm, &v, &dp, xy, n, drive_row, f, &reached, &err);
+    free(xy);
+    trav_hmap_destroy(hm);
+    int werr = ferror(f);
+    if (out) {
+        werr |= fclose(f) != 0;
+        if (st || werr) {
+            remove(tmp);
+        } else if (rename(tmp, out) != 0) {
+            remove(tmp);
+            return cli_error("%s: cannot rename: %s", out, strerror(errno));
+        }
+    } else {
+        fflush(stdout);
+    }
+    if (st) return cli_error("%s", err.msg);
+    if (werr) return cli_error("%s: write error", out ? out : "stdout");
+    if (!quiet) fprintf(stderr, "trav sim drive: %s\n", reached ? "reached the end of the path" : "did not reach the end of the path");
+    return CLI_OK;
+}
+
+int cmd_sim(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage_top(stderr);
+        return CLI_USAGE;
+    }
+    const char *sub = argv[1];
+    if (!strcmp(sub, "-h") || !strcmp(sub, "--help")) {
+        usage_top(stdout);
+        return CLI_OK;
+    }
+    if (!strcmp(sub, "collect")) return sim_collect(argc - 1, argv + 1);
+    if (!strcmp(sub, "truth")) return sim_truth(argc - 1, argv + 1);
+    if (!strcmp(sub, "drive")) return sim_drive(argc - 1, argv + 1);
+    return cli_usage_error("sim", "unknown subcommand '%s'", sub);
+}
