@@ -18,6 +18,8 @@
  *   trav/render3d.h  OSMesa off-screen 3D renders
  *   trav/vehicle.h   the vehicle description (vehicles/forwarder.ini)
  *   trav/sim.h       the Bullet forwarder simulation: collect, truth, drive
+ *   trav/cnn.h       the network: TRVW weights, the C forward pass
+ *   trav/sweep.h     traversability maps: the network swept over a terrain
  *
  * Minimal use:
  *   #include <trav.h>
@@ -45,5 +47,7 @@
 #include "trav/render3d.h"
 #include "trav/vehicle.h"
 #include "trav/sim.h"
+#include "trav/cnn.h"
+#include "trav/sweep.h"
 
 #endif

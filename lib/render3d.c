@@ -26,7 +26,7 @@ trav_render3d_params trav_render3d_params_default(void)
     p.height_low = (trav_rgba){70, 110, 60, 255};
     p.height_high = (trav_rgba){225, 215, 190, 255};
     p.path_width_px = 4.0;
-    p.path_lift_m = 0.3;
+    p.path_lift_m = 0.5;
     p.arrow_heading_rad = NAN;
     return p;
 }
@@ -89,8 +89,11 @@ static trav_status check_params(const trav_render3d_params *p, trav_error *err)
     if (p->max_side_vertices < 2 || p->max_side_vertices > 4096)
         return trav_error_set(err, TRAV_E_INVALID, "mesh size %d must be within 2..4096",
                               p->max_side_vertices);
-    if (!isfinite(p->path_width_px) || p->path_width_px <= 0 || !isfinite(p->path_lift_m))
-        return trav_error_set(err, TRAV_E_INVALID, "path width/lift must be finite and positive");
+    if (!isfinite(p->path_width_px) || p->path_width_px <= 0 || p->path_width_px > 1000 ||
+        !isfinite(p->path_lift_m) || fabs(p->path_lift_m) > 1e4)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "path width %g px must be in (0, 1000], lift %g m in [-1e4, 1e4]",
+                              p->path_width_px, p->path_lift_m);
     return TRAV_OK;
 }
 
@@ -107,7 +110,10 @@ trav_status trav_render3d(const trav_hmap *terrain, const float *values,
     if (st != TRAV_OK)
         return st;
     if (values && (!values_grid || values_grid->nx < 1 || values_grid->ny < 1 ||
-                   !(values_grid->cell_m > 0)))
+                   values_grid->nx > TRAV_GRID_MAX_DIM || values_grid->ny > TRAV_GRID_MAX_DIM ||
+                   values_grid->nx * values_grid->ny > TRAV_GRID_MAX_CELLS ||
+                   !(values_grid->cell_m > 0) || !isfinite(values_grid->cell_m) ||
+                   !isfinite(values_grid->x0_m) || !isfinite(values_grid->y0_m)))
         return trav_error_set(err, TRAV_E_INVALID, "values given without a valid grid");
     for (size_t k = 0; k < n_paths; k++)
         if (paths[k].n && !paths[k].xy)
@@ -264,7 +270,11 @@ trav_status trav_render3d(const trav_hmap *terrain, const float *values,
     glVertexPointer(3, GL_FLOAT, 0, vtx);
     glNormalPointer(GL_FLOAT, 0, nrm);
     glColorPointer(4, GL_UNSIGNED_BYTE, 0, col);
+    /* Push the surface back in depth so draped paths are never hidden in it. */
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(2.0f, 8.0f);
     glDrawElements(GL_TRIANGLES, (GLsizei)q, GL_UNSIGNED_INT, idx);
+    glDisable(GL_POLYGON_OFFSET_FILL);
     glDisableClientState(GL_COLOR_ARRAY);
     glDisableClientState(GL_NORMAL_ARRAY);
     glDisableClientState(GL_VERTEX_ARRAY);
@@ -281,9 +291,9 @@ trav_status trav_render3d(const trav_hmap *terrain, const float *values,
             double x0 = pa->xy[2 * s], y0 = pa->xy[2 * s + 1];
             double x1 = pa->n > 1 ? pa->xy[2 * s + 2] : x0, y1 = pa->n > 1 ? pa->xy[2 * s + 3] : y0;
             double len = hypot(x1 - x0, y1 - y0);
-            int nsub = (int)ceil(len / g->cell_m);
-            if (nsub < 1) nsub = 1;
-            if (nsub > 10000) nsub = 10000;
+            /* in double first: NaN/inf/huge lengths must not reach the int conversion */
+            double fsub = ceil(len / g->cell_m);
+            int nsub = !(fsub >= 1) ? 1 : fsub > 10000 ? 10000 : (int)fsub;
             for (int t = 0; t <= nsub; t++) {
                 if (t == nsub && s + 2 < pa->n) break; /* next segment starts here */
                 double x = x0 + (x1 - x0) * t / nsub, y = y0 + (y1 - y0) * t / nsub;

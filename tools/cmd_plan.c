@@ -56,9 +56,9 @@ static int parse_desc(const char *d, char *measure, double *heading_deg, double 
     if (!h || !v) return 0;
     char *end;
     *heading_deg = strtod(h + 2, &end);
-    if (end == h + 2) return 0;
+    if (end == h + 2 || !isfinite(*heading_deg) || fabs(*heading_deg) > 36000) return 0;
     *speed = strtod(v + 2, &end);
-    if (end == v + 2) return 0;
+    if (end == v + 2 || !isfinite(*speed) || !(*speed > 0)) return 0;
     return 1;
 }
 
@@ -233,6 +233,8 @@ int cmd_plan(int argc, char **argv)
     if (!maps_path) return cli_usage_error("plan", "--maps is required");
     if (!have_from || !have_to) return cli_usage_error("plan", "--from and --to are required");
     if (!out) return cli_usage_error("plan", "-o PATH.geojson is required");
+    if (p.cost == TRAV_COST_WEIGHTED && p.w_time + p.w_energy + p.w_wear <= 0)
+        return cli_usage_error("plan", "--w-time, --w-energy and --w-wear are all 0");
 
     maps_file m;
     int rc = load_maps(maps_path, speed, &m);
@@ -259,12 +261,30 @@ int cmd_plan(int argc, char **argv)
                 cli_now() - t0);
     }
     if (compare) {
-        const trav_path_stats *a = trav_path_get_stats(paths[0]), *b = trav_path_get_stats(paths[1]);
-        printf("%-26s %12s %12s\n", "", cost_name(params[0].cost), "locomotion");
-        printf("%-26s %12.2f %12.2f\n", "max cost", a->max_cost, b->max_cost);
-        printf("%-26s %12.2f %12.2f\n", "min locomotion", a->min_L, b->min_L);
-        printf("%-26s %11.0f%% %11.0f%%\n", "energy c.f. c_loc", 100 * a->energy_j / b->energy_j, 100.0);
-        printf("%-26s %11.0f%% %11.0f%%\n", "time c.f. c_loc", 100 * a->time_s / b->time_s, 100.0);
+        /* The paper's Table 3: both paths judged by the chosen cost. */
+        const trav_path_stats *a = trav_path_get_stats(paths[0]);
+        trav_path_stats b;
+        if (trav_path_evaluate(&pm, &params[0], paths[1], &b, &err) != TRAV_OK) {
+            cli_error("%s", err.msg);
+            for (int k = 0; k < n; k++) trav_path_destroy(paths[k]);
+            free_maps(&m);
+            return CLI_FAIL;
+        }
+        printf("%-26s %12s %12s\n", "path planned with", cost_name(params[0].cost), "locomotion");
+        printf("%-26s %12.2f %12.2f\n", "max cost", a->max_cost, b.max_cost);
+        printf("%-26s %12.2f %12.2f\n", "min locomotion", a->min_L, b.min_L);
+        /* a path of one point (start = goal) has no energy or time to compare */
+        if (b.energy_j > 0)
+            printf("%-26s %11.0f%% %11.0f%%\n", "energy c.f. c_loc", 100 * a->energy_j / b.energy_j, 100.0);
+        else
+            printf("%-26s %12s %12s\n", "energy c.f. c_loc", "n/a", "n/a");
+        if (b.time_s > 0)
+            printf("%-26s %11.0f%% %11.0f%%\n", "time c.f. c_loc", 100 * a->time_s / b.time_s, 100.0);
+        else
+            printf("%-26s %12s %12s\n", "time c.f. c_loc", "n/a", "n/a");
+        printf("%-26s %12.1f %12.1f\n", "length (m)", a->length_m, b.length_m);
+        printf("(max cost: the %s cost c along each path; energy sum E E0 l, time sum l / (v L~))\n",
+               cost_name(params[0].cost));
     }
     rc = write_geojson(out, m.geo.crs_wkt, paths, params, n);
     if (rc == CLI_OK) fprintf(stderr, "trav plan: wrote %s\n", out);

@@ -39,7 +39,7 @@ typedef struct trav_render3d_params {
     trav_rgba background;      /* white */
     trav_rgba height_low, height_high; /* colours by height when no values are given */
     double path_width_px;      /* 4 */
-    double path_lift_m;        /* paths drawn this high above the surface, 0.3 */
+    double path_lift_m;        /* paths drawn this high above the surface, 0.5 */
     double arrow_heading_rad;  /* NaN = no arrow; else a driving-direction arrow */
 } trav_render3d_params;
 

@@ -1,0 +1,151 @@
+/* Sweep benchmarks (the issue's reference case): 100 x 100 points x 8
+ * headings at 1.3 m/s over a 50 x 50 m region of a 0.1 m terrain, patch
+ * sampling included.
+ *   sweep_100x100x8       the 50 x 50 m region inside a 62 x 62 m terrain, so
+ *                         all 80,000 patches are evaluated (the paper's count)
+ *   sweep_100x100x8_edge  a 50 x 50 m terrain: poses whose patch leaves it are
+ *                         NaN and skipped (what `trav sweep` does on a 50 m DEM)
+ *   sample_80000          trav_patch_sample_batch alone for the same poses
+ *   cnn_80000             trav_cnn_predict alone for the same patches
+ * Each line: name n threads ns_per_op items_per_s (op = one pose x heading).
+ *   build/bench/bench_sweep [weights.trvw] [threads]
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+#include "trav/cnn.h"
+#include "trav/hmap.h"
+#include "trav/patch.h"
+#include "trav/sweep.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static trav_hmap *terrain(double size_m, double cell_m)
+{
+    int64_t n = (int64_t)llround(size_m / cell_m) + 1;
+    trav_grid g = {n, n, cell_m, 0.0, size_m};
+    float *z = malloc((size_t)n * n * sizeof(float));
+    for (int64_t j = 0; j < n; j++)
+        for (int64_t i = 0; i < n; i++) {
+            double x = i * cell_m, y = size_m - j * cell_m;
+            z[j * n + i] = (float)(1.5 * sin(0.21 * x) * cos(0.17 * y) + 0.3 * sin(1.3 * x + 0.7 * y) +
+                                   0.05 * x);
+        }
+    trav_hmap *hm = NULL;
+    trav_error err;
+    if (trav_hmap_create(&g, z, &hm, &err) != TRAV_OK)
+        fprintf(stderr, "bench_sweep: %s\n", err.msg);
+    free(z);
+    return hm;
+}
+
+int main(int argc, char **argv)
+{
+    const char *path = argc > 1 ? argv[1] : "tests/data/cnn/golden.trvw";
+    int threads = argc > 2 ? atoi(argv[2]) : 0;
+#ifdef _OPENMP
+    if (threads <= 0)
+        threads = omp_get_max_threads();
+#else
+    threads = 1;
+#endif
+    trav_error err;
+    trav_cnn *cnn;
+    if (trav_cnn_load(path, &cnn, &err) != TRAV_OK) {
+        fprintf(stderr, "bench_sweep: %s\n", err.msg);
+        return 1;
+    }
+    trav_hmap *big = terrain(62.0, 0.1), *small = terrain(50.0, 0.1);
+    if (!big || !small)
+        return 1;
+    trav_sweep_params sp = trav_sweep_params_default();
+    sp.n_threads = threads;
+    trav_grid pts;
+    if (trav_sweep_region(big, 6.0, 56.0, 6.0, 56.0, 0.5, &pts, &err) != TRAV_OK) {
+        fprintf(stderr, "bench_sweep: %s\n", err.msg);
+        return 1;
+    }
+    size_t n = trav_sweep_out_size(&pts, &sp);
+    float *out = malloc(n * sizeof(float));
+    size_t nposes = (size_t)pts.nx * pts.ny * sp.n_headings;
+    const int reps = 3;
+    for (int variant = 0; variant < 2; variant++) {
+        trav_hmap *hm = variant == 0 ? big : small;
+        trav_grid g = pts;
+        if (variant == 1)
+            trav_hmap_sample_grid(small, 0.5, &g, &err);
+        double best = 1e30;
+        trav_sweep_stats st;
+        for (int r = 0; r < reps; r++) {
+            double t0 = now();
+            if (trav_sweep_run(cnn, hm, &g, &sp, out, n, &st, &err) != TRAV_OK) {
+                fprintf(stderr, "bench_sweep: %s\n", err.msg);
+                return 1;
+            }
+            double dt = now() - t0;
+            if (dt < best)
+                best = dt;
+        }
+        printf("%s %zu %d %.1f %.0f\n", variant ? "sweep_100x100x8_edge" : "sweep_100x100x8",
+               nposes, threads, best / nposes * 1e9, nposes / best);
+        fprintf(stderr, "bench_sweep: %s: %.3f s for %zu poses (%zu evaluated), kernel %s\n",
+                variant ? "50 m terrain" : "62 m terrain", best, nposes,
+                st.n_poses - st.n_invalid, trav_cnn_kernel_name());
+    }
+    /* The two parts alone. */
+    trav_pose *poses = malloc(nposes * sizeof *poses);
+    size_t k = 0;
+    for (int h = 0; h < 8; h++)
+        for (int64_t j = 0; j < pts.ny; j++)
+            for (int64_t i = 0; i < pts.nx; i++)
+                poses[k++] = (trav_pose){pts.x0_m + i * pts.cell_m, pts.y0_m - j * pts.cell_m,
+                                         h * M_PI / 4};
+    float *patches = malloc(nposes * TRAV_PATCH_SIZE * sizeof(float));
+    float *speeds = malloc(nposes * sizeof(float));
+    float *res = malloc(nposes * 3 * sizeof(float));
+    for (size_t i = 0; i < nposes; i++)
+        speeds[i] = 1.3f;
+    double best = 1e30;
+    for (int r = 0; r < reps; r++) {
+        double t0 = now();
+        trav_patch_sample_batch(big, poses, nposes, patches, NULL, NULL, threads, &err);
+        double dt = now() - t0;
+        if (dt < best)
+            best = dt;
+    }
+    printf("sample_80000 %zu %d %.1f %.0f\n", nposes, threads, best / nposes * 1e9, nposes / best);
+    best = 1e30;
+    for (int r = 0; r < reps; r++) {
+        double t0 = now();
+        trav_cnn_predict(cnn, patches, speeds, nposes, res, threads, NULL, &err);
+        double dt = now() - t0;
+        if (dt < best)
+            best = dt;
+    }
+    printf("cnn_80000 %zu %d %.1f %.0f\n", nposes, threads, best / nposes * 1e9, nposes / best);
+    free(poses);
+    free(patches);
+    free(speeds);
+    free(res);
+    free(out);
+    trav_hmap_destroy(big);
+    trav_hmap_destroy(small);
+    trav_cnn_destroy(cnn);
+    return 0;
+}

@@ -1,0 +1,117 @@
+/*
+ * trav/sweep.h - traversability maps: the network swept over a terrain.
+ *
+ * After the paper's "Traversability maps" section: for every point of a grid,
+ * every heading and every target speed, the patch at that pose
+ * (trav_patch_sample) goes through the network (trav_cnn), giving maps of
+ * L, E and A.
+ *
+ * Points: a trav_grid of sample points, usually trav_hmap_sample_grid(hm,
+ * spacing) -- the same grid `trav sim truth` uses, so predicted and simulated
+ * rasters align cell for cell -- or trav_sweep_region() for part of the
+ * terrain.  Every point must lie on the terrain (TRAV_E_RANGE otherwise);
+ * a point whose 10 x 5 m patch leaves the terrain at some heading gets NaN
+ * there (trav_patch_valid), never an extrapolated value.
+ *
+ * Headings: radians, 0 = east (+x), counter-clockwise (towards north);
+ * by default n_headings = 8 evenly spaced: k * 2 pi / n (0, 45, ..., 315 deg).
+ *
+ * Output layout: one float array, [speed][heading][measure][row][col], i.e.
+ *   out[(((s * n_headings + h) * 3 + m) * ny + j) * nx + i]
+ * with m = 0 L, 1 E, 2 A, j = grid row (north first), i = column (west
+ * first): each (speed, heading, measure) is a north-up raster on `points`.
+ * Values are clamped to [0, 1] (the measures' range; the raw regression may
+ * overshoot slightly) unless params.clamp = 0.
+ *
+ * Speeds outside the network's trained range are evaluated anyway
+ * (extrapolation) and counted in stats->n_speed_outside for the caller to
+ * warn about.
+ *
+ * Performance: parallel with OpenMP over tasks (one heading x one tile of
+ * tile_points consecutive points), static round-robin partition; each thread
+ * owns a network workspace and a 64-patch buffer, so memory is bounded
+ * (about 1.5 MB per thread) whatever the grid size; the speed-independent
+ * part of the network runs once per patch for all speeds.  Results are
+ * bit-identical for any thread count and tile size.
+ *
+ * Thread safety: reentrant; the model and terrain are only read.
+ *
+ * Example (8 headings at 1.3 m/s on a 1 m grid):
+ *   trav_grid pts;
+ *   trav_hmap_sample_grid(hm, 1.0, &pts, &err);
+ *   trav_sweep_params sp = trav_sweep_params_default();
+ *   size_t n = trav_sweep_out_size(&pts, &sp);
+ *   float *maps = malloc(n * sizeof *maps);
+ *   if (trav_sweep_run(cnn, hm, &pts, &sp, maps, n, NULL, &err)) ... err.msg ...
+ */
+#ifndef TRAV_SWEEP_H
+#define TRAV_SWEEP_H
+
+#include "cnn.h"
+#include "common.h"
+#include "error.h"
+#include "hmap.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define TRAV_SWEEP_MAX_HEADINGS 360
+#define TRAV_SWEEP_MAX_SPEEDS 64
+
+typedef struct trav_sweep_params {
+    int n_headings;              /* 8 */
+    const double *headings_rad;  /* NULL: k * 2 pi / n_headings; else n_headings values */
+    size_t n_speeds;             /* 1 */
+    const double *speeds_mps;    /* NULL: 1.3 m/s (the paper's maps); else n_speeds values > 0 */
+    int clamp;                   /* 1: clamp outputs to [0, 1] */
+    size_t tile_points;          /* points per task, 0 = 1024 */
+    int n_threads;               /* 0 = OpenMP default */
+    trav_progress_fn progress;   /* NULL or called with (done, total) tasks, from one
+                                    thread; non-zero return cancels */
+    void *progress_ud;
+} trav_sweep_params;
+
+typedef struct trav_sweep_stats {
+    size_t n_points;        /* grid points */
+    size_t n_poses;         /* points x headings */
+    size_t n_invalid;       /* poses whose patch leaves the terrain (NaN) */
+    size_t n_speed_outside; /* requested speeds outside the trained range */
+    double seconds;         /* wall time */
+} trav_sweep_stats;
+
+TRAV_API trav_sweep_params trav_sweep_params_default(void);
+
+/* Heading k of the params (radians). */
+TRAV_API double trav_sweep_heading(const trav_sweep_params *p, int k);
+
+/* Speed s of the params (m/s). */
+TRAV_API double trav_sweep_speed(const trav_sweep_params *p, size_t s);
+
+/* Floats the output needs: n_speeds * n_headings * 3 * nx * ny
+ * (0 for invalid params or a grid too large to address). */
+TRAV_API size_t trav_sweep_out_size(const trav_grid *points, const trav_sweep_params *p);
+
+/* Grid of points for the region [xmin, xmax] x [ymin, ymax] (metres) at
+ * spacing_m: pixel centres as trav_hmap_sample_grid lays them, nx =
+ * floor((xmax - xmin) / spacing), x0 = xmin + spacing / 2, y0 = ymax -
+ * spacing / 2.  TRAV_E_RANGE when the region is not inside the terrain,
+ * TRAV_E_INVALID when it is empty or spacing is not positive. */
+TRAV_API trav_status trav_sweep_region(const trav_hmap *hm, double xmin_m, double xmax_m,
+                                       double ymin_m, double ymax_m, double spacing_m,
+                                       trav_grid *out, trav_error *err);
+
+/* Run the sweep into out[out_len] (layout above).  Errors: TRAV_E_INVALID
+ * (bad params, NULL), TRAV_E_BUFSIZE (out_len < trav_sweep_out_size),
+ * TRAV_E_RANGE (a point outside the terrain), TRAV_E_NOMEM,
+ * TRAV_E_CANCELLED (the progress callback asked; out is then partial).
+ * stats may be NULL. */
+TRAV_API trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm,
+                                    const trav_grid *points, const trav_sweep_params *p,
+                                    float *out, size_t out_len, trav_sweep_stats *stats,
+                                    trav_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* TRAV_SWEEP_H */

@@ -1,0 +1,401 @@
+/* The network's public API: loading, metadata, workspaces, the batched
+ * forward pass (kernels in lib/cnn_kernels.c, format in lib/weights.c). */
+#include "cnn_internal.h"
+#include "internal.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+void trav__cnn_free(trav_cnn *cnn);
+const trav__cnn_kernels *trav__cnn_best_kernels(void);
+
+static const trav__cnn_kernels *kernels_by_name(const char *name)
+{
+    if (!strcmp(name, "c"))
+        return &trav__cnn_kern_c;
+#ifdef TRAV__CNN_X86
+    __builtin_cpu_init();
+    if (!strcmp(name, "avx2") && __builtin_cpu_supports("avx2") &&
+        __builtin_cpu_supports("fma"))
+        return &trav__cnn_kern_avx2;
+    if (!strcmp(name, "avx512") && __builtin_cpu_supports("avx512f"))
+        return &trav__cnn_kern_avx512;
+#endif
+    return NULL;
+}
+
+/* The fastest variant this CPU runs; TRAV_CNN_KERNEL=avx512|avx2|c selects
+ * another (for benchmarks and debugging; ignored when unsupported). */
+const trav__cnn_kernels *trav__cnn_best_kernels(void)
+{
+    const char *env = getenv("TRAV_CNN_KERNEL");
+    if (env && *env) {
+        const trav__cnn_kernels *k = kernels_by_name(env);
+        if (k)
+            return k;
+    }
+    const trav__cnn_kernels *k;
+    if ((k = kernels_by_name("avx512")) || (k = kernels_by_name("avx2")))
+        return k;
+    return &trav__cnn_kern_c;
+}
+
+const char *trav_cnn_kernel_name(void) { return trav__cnn_best_kernels()->name; }
+
+trav_status trav__cnn_set_kernel(trav_cnn *cnn, const char *name)
+{
+    const trav__cnn_kernels *k = cnn && name ? kernels_by_name(name) : NULL;
+    if (!k)
+        return TRAV_E_UNSUPPORTED;
+    cnn->kern = k;
+    return TRAV_OK;
+}
+
+trav_status trav_cnn_load_memory(const void *buf, size_t len, trav_cnn **out, trav_error *err)
+{
+    return trav__cnn_parse(buf, len, "weights", out, err);
+}
+
+trav_status trav_cnn_load(const char *path, trav_cnn **out, trav_error *err)
+{
+    if (!out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL output pointer");
+    *out = NULL;
+    if (!path)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL path");
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return trav_error_set(err, TRAV_E_IO, "%s: cannot open: %s", path, strerror(errno));
+    struct stat sb;
+    long size = -1;
+    if (fstat(fileno(f), &sb) == 0 && S_ISREG(sb.st_mode) && fseek(f, 0, SEEK_END) == 0)
+        size = ftell(f);
+    if (size < 0 || fseek(f, 0, SEEK_SET) != 0) {
+        fclose(f);
+        return trav_error_set(err, TRAV_E_IO, "%s: cannot read (not a regular file?)", path);
+    }
+    if ((unsigned long)size > TRAV_CNN_MAX_FILE_BYTES) {
+        fclose(f);
+        return trav_error_set(err, TRAV_E_FORMAT,
+                              "%s: %ld bytes, larger than any weights file (%zu)", path, size,
+                              TRAV_CNN_MAX_FILE_BYTES);
+    }
+    unsigned char *buf = malloc(size > 0 ? (size_t)size : 1);
+    if (!buf) {
+        fclose(f);
+        return trav_error_set(err, TRAV_E_NOMEM, "%s: out of memory", path);
+    }
+    size_t got = fread(buf, 1, (size_t)size, f);
+    int rerr = ferror(f);
+    fclose(f);
+    if (rerr || got != (size_t)size) {
+        free(buf);
+        return trav_error_set(err, TRAV_E_IO, "%s: read error", path);
+    }
+    trav_status st = trav__cnn_parse(buf, (size_t)size, path, out, err);
+    free(buf);
+    return st;
+}
+
+void trav_cnn_destroy(trav_cnn *cnn) { trav__cnn_free(cnn); }
+
+void trav_cnn_get_info(const trav_cnn *cnn, trav_cnn_info *out)
+{
+    if (cnn && out)
+        *out = cnn->info;
+}
+
+static const trav__kv *kv_find(const trav_cnn *cnn, const char *key)
+{
+    if (!cnn || !key)
+        return NULL;
+    for (size_t i = 0; i < cnn->n_kv; i++)
+        if (!strcmp(cnn->kv[i].key, key))
+            return &cnn->kv[i];
+    return NULL;
+}
+
+trav_status trav_cnn_meta_str(const trav_cnn *cnn, const char *key, const char **out)
+{
+    const trav__kv *k = kv_find(cnn, key);
+    if (!k || !out)
+        return TRAV_E_NOTFOUND;
+    if (k->type != TRAV__KV_STR)
+        return TRAV_E_SHAPE;
+    *out = k->s;
+    return TRAV_OK;
+}
+
+trav_status trav_cnn_meta_f64(const trav_cnn *cnn, const char *key, double *out)
+{
+    const trav__kv *k = kv_find(cnn, key);
+    if (!k || !out)
+        return TRAV_E_NOTFOUND;
+    if (k->type != TRAV__KV_F64 && k->type != TRAV__KV_I64)
+        return TRAV_E_SHAPE;
+    *out = k->f;
+    return TRAV_OK;
+}
+
+size_t trav_cnn_meta_count(const trav_cnn *cnn) { return cnn ? cnn->n_kv : 0; }
+
+const char *trav_cnn_meta_key(const trav_cnn *cnn, size_t i)
+{
+    return cnn && i < cnn->n_kv ? cnn->kv[i].key : NULL;
+}
+
+double trav_cnn_speed_norm(const trav_cnn *cnn, double speed_mps)
+{
+    return (speed_mps - cnn->speed_mean) / cnn->speed_std;
+}
+
+/* ---- workspaces ---- */
+
+#define WS_FLOATS                                                                     \
+    (TRAV__IN0_SIZE + TRAV__A1_SIZE + TRAV__A2_SIZE +                                 \
+     TRAV__GROUPS * TRAV__LANES * (TRAV_CNN_FEATURES + TRAV__HIN + 2 * TRAV_CNN_HEAD_FC + \
+                                   TRAV__FC_R))
+
+trav_status trav_cnn_ws_create(const trav_cnn *cnn, trav_cnn_ws **out, trav_error *err)
+{
+    if (!cnn || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL model or output pointer");
+    *out = NULL;
+    trav_cnn_ws *ws = calloc(1, sizeof *ws);
+    size_t bytes = (size_t)WS_FLOATS * sizeof(float);
+    bytes = (bytes + 63) / 64 * 64;
+    float *mem = ws ? aligned_alloc(64, bytes) : NULL;
+    if (!mem) {
+        free(ws);
+        return trav_error_set(err, TRAV_E_NOMEM, "out of memory for the network workspace");
+    }
+    /* Zero once: the padded borders of the activations are never written. */
+    memset(mem, 0, bytes);
+    ws->cnn = cnn;
+    ws->mem = mem;
+    float *p = mem;
+    ws->in0 = p, p += TRAV__IN0_SIZE;
+    ws->a1 = p, p += TRAV__A1_SIZE;
+    ws->a2 = p, p += TRAV__A2_SIZE;
+    const size_t G = (size_t)TRAV__GROUPS * TRAV__LANES;
+    ws->feat = p, p += G * TRAV_CNN_FEATURES;
+    ws->h = p, p += G * TRAV__HIN;
+    ws->t1 = p, p += G * TRAV_CNN_HEAD_FC;
+    ws->t2 = p, p += G * TRAV_CNN_HEAD_FC;
+    ws->o = p;
+    *out = ws;
+    return TRAV_OK;
+}
+
+void trav_cnn_ws_destroy(trav_cnn_ws *ws)
+{
+    if (!ws)
+        return;
+    free(ws->mem);
+    free(ws);
+}
+
+/* ---- the forward pass ---- */
+
+void trav__cnn_block_trunk(const trav_cnn *cnn, trav_cnn_ws *ws, const float *patches, int nb)
+{
+    const trav__cnn_kernels *k = cnn->kern;
+    const int ng = (nb + TRAV__LANES - 1) / TRAV__LANES;
+    const int Wp = TRAV__W0 + 2;
+    for (int g = 0; g < ng; g++) {
+        int nl = nb - g * TRAV__LANES;
+        if (nl > TRAV__LANES)
+            nl = TRAV__LANES;
+        float *in0 = ws->in0;
+        /* Transpose the patches into the lane layout (interior of the zero
+         * border); unused lanes get zeros. */
+        for (int l = 0; l < TRAV__LANES; l++) {
+            const float *src = patches + (size_t)(g * TRAV__LANES + l) * TRAV_CNN_IN_ROWS *
+                                             TRAV_CNN_IN_COLS;
+            for (int r = 0; r < TRAV__H0; r++) {
+                float *dst = in0 + ((size_t)(r + 1) * Wp + 1) * TRAV__LANES + l;
+                if (l < nl)
+                    for (int c = 0; c < TRAV__W0; c++)
+                        dst[c * TRAV__LANES] = src[r * TRAV__W0 + c];
+                else
+                    for (int c = 0; c < TRAV__W0; c++)
+                        dst[c * TRAV__LANES] = 0.0f;
+            }
+        }
+        k->conv1(in0, cnn->conv_w[0], cnn->conv_b[0], ws->a1);
+        k->conv2(ws->a1, cnn->conv_w[1], cnn->conv_b[1], ws->a2);
+        k->conv3(ws->a2, cnn->conv_w[2], cnn->conv_b[2],
+                 ws->feat + (size_t)g * TRAV_CNN_FEATURES * TRAV__LANES);
+    }
+    k->fc(ws->feat, ng, &cnn->fc, ws->h, TRAV__HIN, 1);
+}
+
+void trav__cnn_block_heads(const trav_cnn *cnn, trav_cnn_ws *ws, const float *speed_n, int nb,
+                           float *out, size_t out_stride)
+{
+    const trav__cnn_kernels *k = cnn->kern;
+    const int ng = (nb + TRAV__LANES - 1) / TRAV__LANES;
+    for (int g = 0; g < ng; g++) {
+        float *row = ws->h + ((size_t)g * TRAV__HIN + TRAV_CNN_FC) * TRAV__LANES;
+        for (int l = 0; l < TRAV__LANES; l++) {
+            int i = g * TRAV__LANES + l;
+            row[l] = i < nb ? speed_n[i] : 0.0f;
+        }
+    }
+    for (int h = 0; h < 3; h++) {
+        k->fc(ws->h, ng, &cnn->head[h][0], ws->t1, TRAV_CNN_HEAD_FC, 1);
+        k->fc(ws->t1, ng, &cnn->head[h][1], ws->t2, TRAV_CNN_HEAD_FC, 1);
+        k->fc(ws->t2, ng, &cnn->head[h][2], ws->o, TRAV__FC_R, 0);
+        for (int i = 0; i < nb; i++) {
+            int g = i / TRAV__LANES, l = i % TRAV__LANES;
+            out[(size_t)i * out_stride + h] = ws->o[(size_t)g * TRAV__FC_R * TRAV__LANES + l];
+        }
+    }
+}
+
+static int patch_finite(const float *p)
+{
+    /* Branch-free over the patch: x - x is NaN exactly for NaN and inf. */
+    float acc = 0.0f;
+    for (int k = 0; k < TRAV_CNN_IN_ROWS * TRAV_CNN_IN_COLS; k++)
+        acc += p[k] - p[k];
+    return acc == 0.0f;
+}
+
+/* Evaluate items [i0, i1) with one workspace; counts into *st; returns the
+ * index of the first non-finite item or (size_t)-1. */
+static size_t run_range(const trav_cnn *cnn, trav_cnn_ws *ws, const float *patches,
+                        const float *speeds, size_t i0, size_t i1, float *out,
+                        trav_cnn_stats *st)
+{
+    const size_t P = (size_t)TRAV_CNN_IN_ROWS * TRAV_CNN_IN_COLS;
+    size_t first_bad = (size_t)-1;
+    float sn[TRAV_CNN_BLOCK];
+    unsigned char bad[TRAV_CNN_BLOCK];
+    for (size_t b0 = i0; b0 < i1; b0 += TRAV_CNN_BLOCK) {
+        int nb = (int)(i1 - b0 < TRAV_CNN_BLOCK ? i1 - b0 : TRAV_CNN_BLOCK);
+        for (int i = 0; i < nb; i++) {
+            double v = speeds[b0 + i];
+            bad[i] = !isfinite(v) || !patch_finite(patches + (b0 + i) * P);
+            if (bad[i]) {
+                st->n_nonfinite++;
+                if (first_bad == (size_t)-1)
+                    first_bad = b0 + i;
+                v = cnn->speed_mean;
+            } else if (v < cnn->speed_min || v > cnn->speed_max) {
+                st->n_speed_outside++;
+            }
+            sn[i] = (float)trav_cnn_speed_norm(cnn, v);
+        }
+        /* A non-finite patch only poisons its own lane: lanes never mix. */
+        trav__cnn_block_trunk(cnn, ws, patches + b0 * P, nb);
+        trav__cnn_block_heads(cnn, ws, sn, nb, out + b0 * 3, 3);
+        for (int i = 0; i < nb; i++)
+            if (bad[i])
+                out[(b0 + i) * 3] = out[(b0 + i) * 3 + 1] = out[(b0 + i) * 3 + 2] = NAN;
+        st->n_items += (size_t)nb;
+    }
+    return first_bad;
+}
+
+static trav_status bad_item(const float *patches, const float *speeds, size_t i,
+                            trav_error *err)
+{
+    if (!isfinite(speeds[i]))
+        return trav_error_set(err, TRAV_E_NONFINITE, "speed of item %zu is not finite", i);
+    const float *p = patches + i * (size_t)TRAV_CNN_IN_ROWS * TRAV_CNN_IN_COLS;
+    for (int k = 0; k < TRAV_CNN_IN_ROWS * TRAV_CNN_IN_COLS; k++)
+        if (!isfinite(p[k]))
+            return trav_error_set(err, TRAV_E_NONFINITE,
+                                  "patch %zu: height at row %d, col %d is not finite", i,
+                                  k / TRAV_CNN_IN_COLS, k % TRAV_CNN_IN_COLS);
+    return trav_error_set(err, TRAV_E_NONFINITE, "item %zu is not finite", i);
+}
+
+trav_status trav_cnn_run(const trav_cnn *cnn, trav_cnn_ws *ws, const float *patches,
+                         const float *speeds_mps, size_t n, float *out, trav_cnn_stats *stats,
+                         trav_error *err)
+{
+    if (!cnn || !ws)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL model or workspace");
+    if (ws->cnn != cnn)
+        return trav_error_set(err, TRAV_E_INVALID, "workspace was created for another model");
+    if (n > 0 && (!patches || !speeds_mps || !out))
+        return trav_error_set(err, TRAV_E_INVALID, "NULL patches, speeds or output");
+    trav_cnn_stats st = {0, 0, 0};
+    size_t first_bad = run_range(cnn, ws, patches, speeds_mps, 0, n, out, &st);
+    if (stats)
+        *stats = st;
+    if (first_bad != (size_t)-1)
+        return bad_item(patches, speeds_mps, first_bad, err);
+    return TRAV_OK;
+}
+
+trav_status trav_cnn_predict(const trav_cnn *cnn, const float *patches, const float *speeds_mps,
+                             size_t n, float *out, int n_threads, trav_cnn_stats *stats,
+                             trav_error *err)
+{
+    if (!cnn)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL model");
+    if (n > 0 && (!patches || !speeds_mps || !out))
+        return trav_error_set(err, TRAV_E_INVALID, "NULL patches, speeds or output");
+    const size_t nblocks = (n + TRAV_CNN_BLOCK - 1) / TRAV_CNN_BLOCK;
+    int nt = trav__threads(n_threads);
+    if ((size_t)nt > nblocks)
+        nt = nblocks > 0 ? (int)nblocks : 1;
+    trav_cnn_ws **ws = calloc((size_t)nt, sizeof *ws);
+    trav_cnn_stats *st = calloc((size_t)nt, sizeof *st);
+    size_t *bad = malloc((size_t)nt * sizeof *bad);
+    trav_status rc = TRAV_OK;
+    if (!ws || !st || !bad)
+        rc = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+    for (int t = 0; rc == TRAV_OK && t < nt; t++) {
+        rc = trav_cnn_ws_create(cnn, &ws[t], err);
+        bad[t] = (size_t)-1;
+    }
+    if (rc == TRAV_OK) {
+        /* Static contiguous partition of whole blocks: deterministic, and
+         * each item's result does not depend on it anyway. */
+        const long long nbl = (long long)nblocks;
+        (void)nbl;
+#ifdef _OPENMP
+#pragma omp parallel num_threads(nt)
+#endif
+        {
+            int t = 0, T = 1;
+#ifdef _OPENMP
+            t = omp_get_thread_num();
+            T = omp_get_num_threads();
+#endif
+            size_t b0 = nblocks * (size_t)t / (size_t)T, b1 = nblocks * (size_t)(t + 1) / (size_t)T;
+            size_t i0 = b0 * TRAV_CNN_BLOCK, i1 = b1 * TRAV_CNN_BLOCK;
+            if (i1 > n)
+                i1 = n;
+            if (i0 < i1)
+                bad[t] = run_range(cnn, ws[t], patches, speeds_mps, i0, i1, out, &st[t]);
+        }
+        trav_cnn_stats tot = {0, 0, 0};
+        size_t first_bad = (size_t)-1;
+        for (int t = 0; t < nt; t++) {
+            tot.n_items += st[t].n_items;
+            tot.n_speed_outside += st[t].n_speed_outside;
+            tot.n_nonfinite += st[t].n_nonfinite;
+            if (bad[t] < first_bad)
+                first_bad = bad[t];
+        }
+        if (stats)
+            *stats = tot;
+        if (first_bad != (size_t)-1)
+            rc = bad_item(patches, speeds_mps, first_bad, err);
+    }
+    for (int t = 0; ws && t < nt; t++)
+        trav_cnn_ws_destroy(ws[t]);
+    free(ws);
+    free(st);
+    free(bad);
+    return rc;
+}

@@ -1,0 +1,115 @@
+/* Internals of the network module: the loaded model, workspaces, kernels.
+ * Shared by lib/cnn.c, lib/cnn_kernels.c, lib/weights.c and lib/sweep.c. */
+#ifndef TRAV_CNN_INTERNAL_H
+#define TRAV_CNN_INTERNAL_H
+
+#include "trav/cnn.h"
+
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+#error "libtrav assumes a little-endian host (file formats are little-endian)"
+#endif
+
+/* Activation layout.  The forward pass runs 16 patches side by side: every
+ * activation is stored [channel][row][col][lane] with 16 lanes, so each
+ * multiply-add is a broadcast weight times 16 patches.  This vectorises every
+ * layer the same way (any spatial size, padding by loop bounds), and each
+ * lane sees exactly the same sequence of operations, whatever lane it is in. */
+#define TRAV__LANES 16
+#define TRAV__GROUPS (TRAV_CNN_BLOCK / TRAV__LANES) /* lane groups per block */
+#define TRAV__FC_R 8 /* output rows interleaved in the packed FC weights */
+
+/* Padded activation sizes (floats) for one lane group. */
+#define TRAV__H0 TRAV_CNN_IN_ROWS
+#define TRAV__W0 TRAV_CNN_IN_COLS
+#define TRAV__NF TRAV_CNN_CONV_FILTERS
+#define TRAV__IN0_SIZE ((TRAV__H0 + 2) * (TRAV__W0 + 2) * TRAV__LANES)
+#define TRAV__A1_SIZE (TRAV__NF * (TRAV__H0 / 2 + 2) * (TRAV__W0 / 2 + 2) * TRAV__LANES)
+#define TRAV__A2_SIZE (TRAV__NF * (TRAV__H0 / 4 + 2) * (TRAV__W0 / 4 + 2) * TRAV__LANES)
+#define TRAV__HIN (TRAV_CNN_FC + 1) /* FC output + the speed */
+
+/* A fully connected layer with weights packed for the kernel:
+ * wp[((jb * K) + k) * R + r] = W[jb * R + r][k], rows past J zero. */
+typedef struct trav__fc {
+    int K, J, Jp;   /* inputs, outputs, outputs padded to a multiple of R */
+    float *wp;      /* Jp * K */
+    float *b;       /* Jp */
+} trav__fc;
+
+/* Kernels: one table per instruction set (lib/cnn_kernels.c). */
+typedef struct trav__cnn_kernels {
+    const char *name;
+    /* conv 3x3 pad 1 + bias + ReLU + max pool 2x2 of one lane group.
+     * in: [cin][H+2][W+2][16] (zero border), out: [10][H/2+2p][W/2+2p][16]
+     * with p = out_pad (its border is left untouched). */
+    void (*conv1)(const float *in, const float *w, const float *b, float *out);
+    void (*conv2)(const float *in, const float *w, const float *b, float *out);
+    void (*conv3)(const float *in, const float *w, const float *b, float *out);
+    /* y[g][j][16] = act(b[j] + sum_k W[j][k] x[g][k][16]) for ng groups,
+     * x group stride K*16, y group stride ystride*16; rows j < Jp written. */
+    void (*fc)(const float *x, int ng, const trav__fc *fc, float *y, int ystride,
+               int relu);
+} trav__cnn_kernels;
+
+extern const trav__cnn_kernels trav__cnn_kern_c;
+#if defined(__GNUC__) && !defined(__clang__) && (defined(__x86_64__) || defined(__i386__))
+#define TRAV__CNN_X86 1
+extern const trav__cnn_kernels trav__cnn_kern_avx2;
+extern const trav__cnn_kernels trav__cnn_kern_avx512;
+#endif
+
+/* Typed metadata of the file. */
+typedef enum { TRAV__KV_I64 = 1, TRAV__KV_F64 = 2, TRAV__KV_STR = 3, TRAV__KV_F64A = 4 } trav__kv_type;
+typedef struct trav__kv {
+    char *key;
+    int type;
+    int64_t i;
+    double f;
+    char *s;          /* TRAV__KV_STR */
+    double *fa;       /* TRAV__KV_F64A */
+    size_t n;         /* array length */
+} trav__kv;
+
+struct trav_cnn {
+    float conv_w[3][TRAV__NF * TRAV__NF * 9];
+    float conv_b[3][TRAV__NF];
+    trav__fc fc;          /* 320 -> 256 */
+    trav__fc head[3][3];  /* [L,E,A][fc1, fc2, out] */
+    double speed_mean, speed_std, speed_min, speed_max;
+    trav_cnn_info info;
+    trav__kv *kv;
+    size_t n_kv;
+    size_t n_params;
+    float *mem;           /* one allocation for all packed weights */
+    const trav__cnn_kernels *kern;
+};
+
+struct trav_cnn_ws {
+    const trav_cnn *cnn;
+    float *in0, *a1, *a2;      /* one lane group */
+    float *feat;               /* [GROUPS][320][16] */
+    float *h;                  /* [GROUPS][257][16] trunk output + speed */
+    float *t1, *t2;            /* [GROUPS][256][16] */
+    float *o;                  /* [GROUPS][R][16] */
+    float *mem;
+};
+
+/* Parse and verify a TRVW image; on success *out is a complete model
+ * (kernels chosen).  `name` is used in messages. */
+trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *name,
+                            trav_cnn **out, trav_error *err);
+
+/* Block-level forward pass used by trav_cnn_run and the sweep: first the
+ * speed-independent trunk of nb <= TRAV_CNN_BLOCK patches (finite, checked
+ * by the caller), then the heads for normalised speeds speed_n[nb], writing
+ * out[i * out_stride + m] for m = 0..2.  The heads may run several times on
+ * one trunk (a sweep over speeds). */
+void trav__cnn_block_trunk(const trav_cnn *cnn, trav_cnn_ws *ws, const float *patches,
+                           int nb);
+void trav__cnn_block_heads(const trav_cnn *cnn, trav_cnn_ws *ws, const float *speed_n,
+                           int nb, float *out, size_t out_stride);
+
+/* Tests: force a kernel table ("avx512", "avx2", "c"); TRAV_E_UNSUPPORTED when
+ * this CPU or build lacks it. */
+trav_status trav__cnn_set_kernel(trav_cnn *cnn, const char *name);
+
+#endif

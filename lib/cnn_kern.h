@@ -1,0 +1,174 @@
+/* Forward-pass kernels, written once for every instruction set.
+ *
+ * Included by lib/cnn_kernels.c once per variant, with these defined:
+ *   KV(name)        the variant's symbol suffix, e.g. name##_avx512
+ *   VEC             vector type of VL floats
+ *   VL              floats per vector (16, 8 or 1)
+ *   VLOAD(p) VSTORE(p, v) VSET1(x) VZERO()
+ *   VFMA(a, b, c)   a * b + c with ONE rounding (fused)
+ *   VADD(a, b) VMAX(a, b)   VMAX(a, b) = a > b ? a : b, lane-wise
+ *   CONV_CP         output channels per conv pass (divides 10)
+ *   FC_CV           vectors per FC register block
+ *
+ * Every lane executes the same operations in the same order in every
+ * variant -- conv: acc = 0, then fma over (c, ky, kx); max over the 2x2
+ * window as max(max(p00, p01), max(p10, p11)); + bias; ReLU -- fc: acc =
+ * bias, then fma over k in order; ReLU -- so the variants agree bit for bit.
+ * (Adding the bias after the max equals PyTorch's order conv+bias, ReLU,
+ * pool exactly: rounding x + b is monotonic in x.) */
+
+#define KL TRAV__LANES
+
+static inline __attribute__((always_inline)) void
+KV(conv_impl)(const float *restrict in, const float *restrict w,
+              const float *restrict bias, float *restrict out, const int cin,
+              const int H, const int W, const int opad)
+{
+    const int Wp = W + 2, Hp = H + 2;
+    const int Ho = H / 2, Wo = W / 2;
+    const int Hop = Ho + 2 * opad, Wop = Wo + 2 * opad;
+    for (int s = 0; s < KL / VL; s++) {
+        for (int py = 0; py < Ho; py++) {
+            for (int px = 0; px < Wo; px++) {
+                for (int cb = 0; cb < TRAV__NF / CONV_CP; cb++) {
+                    VEC acc[4][CONV_CP];
+#pragma GCC unroll 16
+                    for (int p = 0; p < 4; p++)
+#pragma GCC unroll 16
+                        for (int q = 0; q < CONV_CP; q++)
+                            acc[p][q] = VZERO();
+                    for (int c = 0; c < cin; c++) {
+                        const float *ib =
+                            in + ((size_t)(c * Hp + 2 * py) * Wp + 2 * px) * KL + s * VL;
+                        const float *wb = w + ((size_t)(cb * CONV_CP) * cin + c) * 9;
+#pragma GCC unroll 3
+                        for (int ky = 0; ky < 3; ky++) {
+#pragma GCC unroll 3
+                            for (int kx = 0; kx < 3; kx++) {
+                                VEC wv[CONV_CP];
+#pragma GCC unroll 16
+                                for (int q = 0; q < CONV_CP; q++)
+                                    wv[q] = VSET1(wb[(size_t)q * cin * 9 + ky * 3 + kx]);
+#pragma GCC unroll 4
+                                for (int p = 0; p < 4; p++) {
+                                    const int dy = p >> 1, dx = p & 1;
+                                    VEC v = VLOAD(ib + ((dy + ky) * Wp + dx + kx) * KL);
+#pragma GCC unroll 16
+                                    for (int q = 0; q < CONV_CP; q++)
+                                        acc[p][q] = VFMA(wv[q], v, acc[p][q]);
+                                }
+                            }
+                        }
+                    }
+#pragma GCC unroll 16
+                    for (int q = 0; q < CONV_CP; q++) {
+                        const int o = cb * CONV_CP + q;
+                        VEC m = VMAX(VMAX(acc[0][q], acc[1][q]), VMAX(acc[2][q], acc[3][q]));
+                        m = VADD(m, VSET1(bias[o]));
+                        m = VMAX(m, VZERO());
+                        VSTORE(out + ((size_t)(o * Hop + py + opad) * Wop + px + opad) * KL +
+                                   s * VL,
+                               m);
+                    }
+                }
+            }
+        }
+    }
+}
+
+static void KV(conv1)(const float *in, const float *w, const float *b, float *out)
+{
+    KV(conv_impl)(in, w, b, out, 1, TRAV__H0, TRAV__W0, 1);
+}
+static void KV(conv2)(const float *in, const float *w, const float *b, float *out)
+{
+    KV(conv_impl)(in, w, b, out, TRAV__NF, TRAV__H0 / 2, TRAV__W0 / 2, 1);
+}
+static void KV(conv3)(const float *in, const float *w, const float *b, float *out)
+{
+    KV(conv_impl)(in, w, b, out, TRAV__NF, TRAV__H0 / 4, TRAV__W0 / 4, 0);
+}
+
+/* FC over nv vectors (nv <= FC_CV, constant after inlining) starting at
+ * vector index v0 of the block; vector v lives in group v / (KL/VL), sub-vector
+ * v % (KL/VL). */
+static inline __attribute__((always_inline)) void
+KV(fc_impl)(const float *restrict x, const int v0, const int nv, const trav__fc *fc,
+            float *restrict y, const int ystride, const int relu)
+{
+    const int K = fc->K;
+    const float *restrict wp = fc->wp;
+    const float *restrict bias = fc->b;
+    const float *xb[FC_CV];
+    float *yb[FC_CV];
+#pragma GCC unroll 16
+    for (int u = 0; u < FC_CV; u++) {
+        int v = v0 + (u < nv ? u : 0);
+        int g = v / (KL / VL), sv = v % (KL / VL);
+        xb[u] = x + (size_t)g * K * KL + sv * VL;
+        yb[u] = y + (size_t)g * ystride * KL + sv * VL;
+    }
+    for (int jb = 0; jb < fc->Jp / TRAV__FC_R; jb++) {
+        VEC acc[FC_CV][TRAV__FC_R];
+#pragma GCC unroll 16
+        for (int u = 0; u < FC_CV; u++)
+#pragma GCC unroll 8
+            for (int r = 0; r < TRAV__FC_R; r++)
+                if (u < nv)
+                    acc[u][r] = VSET1(bias[jb * TRAV__FC_R + r]);
+        const float *wk = wp + (size_t)jb * K * TRAV__FC_R;
+        for (int k = 0; k < K; k++) {
+            VEC wv[TRAV__FC_R];
+#pragma GCC unroll 8
+            for (int r = 0; r < TRAV__FC_R; r++)
+                wv[r] = VSET1(wk[k * TRAV__FC_R + r]);
+#pragma GCC unroll 16
+            for (int u = 0; u < FC_CV; u++) {
+                if (u < nv) {
+                    VEC xv = VLOAD(xb[u] + (size_t)k * KL);
+#pragma GCC unroll 8
+                    for (int r = 0; r < TRAV__FC_R; r++)
+                        acc[u][r] = VFMA(wv[r], xv, acc[u][r]);
+                }
+            }
+        }
+#pragma GCC unroll 16
+        for (int u = 0; u < FC_CV; u++) {
+            if (u < nv) {
+#pragma GCC unroll 8
+                for (int r = 0; r < TRAV__FC_R; r++) {
+                    VEC a = acc[u][r];
+                    if (relu)
+                        a = VMAX(a, VZERO());
+                    VSTORE(yb[u] + (size_t)(jb * TRAV__FC_R + r) * KL, a);
+                }
+            }
+        }
+    }
+}
+
+static void KV(fc)(const float *x, int ng, const trav__fc *fc, float *y, int ystride,
+                   int relu)
+{
+    const int nvec = ng * (KL / VL);
+    int v = 0;
+    for (; v + FC_CV <= nvec; v += FC_CV) {
+        if (relu)
+            KV(fc_impl)(x, v, FC_CV, fc, y, ystride, 1);
+        else
+            KV(fc_impl)(x, v, FC_CV, fc, y, ystride, 0);
+    }
+    /* Remainder (small batches): one vector at a time. */
+    for (; v < nvec; v++) {
+        if (relu)
+            KV(fc_impl)(x, v, 1, fc, y, ystride, 1);
+        else
+            KV(fc_impl)(x, v, 1, fc, y, ystride, 0);
+    }
+}
+
+const trav__cnn_kernels KV(trav__cnn_kern) = {
+    KV_NAME, KV(conv1), KV(conv2), KV(conv3), KV(fc),
+};
+
+#undef KL

@@ -1,0 +1,108 @@
+/* The forward-pass kernels for each instruction set, from one template
+ * (lib/cnn_kern.h).  The SIMD variants are compiled with GCC target pragmas,
+ * so the library needs no -march flag and runs on any x86-64: lib/cnn.c picks
+ * the best variant the CPU supports at load time.  All variants use fused
+ * multiply-adds (the portable one through fmaf()), which keeps their results
+ * bit-identical. */
+#include "cnn_internal.h"
+
+#include <math.h>
+
+/* ---- Portable C: one float per "vector", fmaf() for the fused multiply-add.
+ * (Slow where fmaf is emulated in software; used on non-x86 hosts and as the
+ * reference in tests.) */
+#define KV(name) name##_c
+#define KV_NAME "c"
+#define VEC float
+#define VL 1
+#define VLOAD(p) (*(p))
+#define VSTORE(p, v) (*(p) = (v))
+#define VSET1(x) (x)
+#define VZERO() 0.0f
+#define VFMA(a, b, c) fmaf((a), (b), (c))
+#define VADD(a, b) ((a) + (b))
+#define VMAX(a, b) ((a) > (b) ? (a) : (b))
+#define CONV_CP 10
+#define FC_CV 4
+#include "cnn_kern.h"
+#undef KV
+#undef KV_NAME
+#undef VEC
+#undef VL
+#undef VLOAD
+#undef VSTORE
+#undef VSET1
+#undef VZERO
+#undef VFMA
+#undef VADD
+#undef VMAX
+#undef CONV_CP
+#undef FC_CV
+
+#ifdef TRAV__CNN_X86
+#include <immintrin.h>
+
+/* ---- AVX2 + FMA (8 floats, 16 ymm registers). */
+#pragma GCC push_options
+#pragma GCC target("avx2,fma")
+#define KV(name) name##_avx2
+#define KV_NAME "avx2"
+#define VEC __m256
+#define VL 8
+#define VLOAD(p) _mm256_load_ps(p)
+#define VSTORE(p, v) _mm256_store_ps((p), (v))
+#define VSET1(x) _mm256_set1_ps(x)
+#define VZERO() _mm256_setzero_ps()
+#define VFMA(a, b, c) _mm256_fmadd_ps((a), (b), (c))
+#define VADD(a, b) _mm256_add_ps((a), (b))
+#define VMAX(a, b) _mm256_max_ps((a), (b))
+#define CONV_CP 2
+#define FC_CV 1
+#include "cnn_kern.h"
+#undef KV
+#undef KV_NAME
+#undef VEC
+#undef VL
+#undef VLOAD
+#undef VSTORE
+#undef VSET1
+#undef VZERO
+#undef VFMA
+#undef VADD
+#undef VMAX
+#undef CONV_CP
+#undef FC_CV
+#pragma GCC pop_options
+
+/* ---- AVX-512 (16 floats: one vector per lane group, 32 zmm registers). */
+#pragma GCC push_options
+#pragma GCC target("avx512f,fma")
+#define KV(name) name##_avx512
+#define KV_NAME "avx512"
+#define VEC __m512
+#define VL 16
+#define VLOAD(p) _mm512_load_ps(p)
+#define VSTORE(p, v) _mm512_store_ps((p), (v))
+#define VSET1(x) _mm512_set1_ps(x)
+#define VZERO() _mm512_setzero_ps()
+#define VFMA(a, b, c) _mm512_fmadd_ps((a), (b), (c))
+#define VADD(a, b) _mm512_add_ps((a), (b))
+#define VMAX(a, b) _mm512_max_ps((a), (b))
+#define CONV_CP 5
+#define FC_CV 2
+#include "cnn_kern.h"
+#undef KV
+#undef KV_NAME
+#undef VEC
+#undef VL
+#undef VLOAD
+#undef VSTORE
+#undef VSET1
+#undef VZERO
+#undef VFMA
+#undef VADD
+#undef VMAX
+#undef CONV_CP
+#undef FC_CV
+#pragma GCC pop_options
+#endif

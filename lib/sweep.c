@@ -1,0 +1,315 @@
+/* Traversability maps: the network swept over a grid of points x headings x
+ * speeds (see trav/sweep.h). */
+#include "trav/sweep.h"
+#include "cnn_internal.h"
+#include "internal.h"
+#include "trav/patch.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+#define DEFAULT_SPEED_MPS 1.3
+#define DEFAULT_TILE 1024
+
+trav_sweep_params trav_sweep_params_default(void)
+{
+    trav_sweep_params p;
+    memset(&p, 0, sizeof p);
+    p.n_headings = 8;
+    p.n_speeds = 1;
+    p.clamp = 1;
+    return p;
+}
+
+double trav_sweep_heading(const trav_sweep_params *p, int k)
+{
+    if (p->headings_rad)
+        return p->headings_rad[k];
+    return 2.0 * M_PI * (double)k / (double)p->n_headings;
+}
+
+double trav_sweep_speed(const trav_sweep_params *p, size_t s)
+{
+    return p->speeds_mps ? p->speeds_mps[s] : DEFAULT_SPEED_MPS;
+}
+
+static int params_ok(const trav_sweep_params *p)
+{
+    return p && p->n_headings >= 1 && p->n_headings <= TRAV_SWEEP_MAX_HEADINGS &&
+           p->n_speeds >= 1 && p->n_speeds <= TRAV_SWEEP_MAX_SPEEDS;
+}
+
+size_t trav_sweep_out_size(const trav_grid *g, const trav_sweep_params *p)
+{
+    if (!g || !params_ok(p) || g->nx < 1 || g->ny < 1)
+        return 0;
+    double n = (double)g->nx * (double)g->ny * 3.0 * p->n_headings * (double)p->n_speeds;
+    if (n > (double)(SIZE_MAX / sizeof(float)) / 2)
+        return 0;
+    return (size_t)g->nx * (size_t)g->ny * 3u * (size_t)p->n_headings * p->n_speeds;
+}
+
+trav_status trav_sweep_region(const trav_hmap *hm, double xmin, double xmax, double ymin,
+                              double ymax, double spacing, trav_grid *out, trav_error *err)
+{
+    if (!hm || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL terrain or output grid");
+    if (!isfinite(xmin) || !isfinite(xmax) || !isfinite(ymin) || !isfinite(ymax) ||
+        !isfinite(spacing))
+        return trav_error_set(err, TRAV_E_NONFINITE, "region or spacing is not finite");
+    if (!(spacing > 0))
+        return trav_error_set(err, TRAV_E_INVALID, "spacing %g m must be > 0", spacing);
+    double nxf = floor((xmax - xmin) / spacing), nyf = floor((ymax - ymin) / spacing);
+    if (!(nxf >= 1) || !(nyf >= 1))
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "region [%g, %g] x [%g, %g] holds no point at spacing %g m", xmin,
+                              xmax, ymin, ymax, spacing);
+    if (nxf * nyf > 1e10)
+        return trav_error_set(err, TRAV_E_INVALID, "region holds %.3g points: too many",
+                              nxf * nyf);
+    double exmin, exmax, eymin, eymax;
+    trav_hmap_extent(hm, &exmin, &exmax, &eymin, &eymax);
+    const double tol = 1e-9 * (exmax - exmin + eymax - eymin + 1.0);
+    if (xmin < exmin - tol || xmax > exmax + tol || ymin < eymin - tol || ymax > eymax + tol)
+        return trav_error_set(err, TRAV_E_RANGE,
+                              "region [%g, %g] x [%g, %g] is not inside the terrain "
+                              "[%g, %g] x [%g, %g]",
+                              xmin, xmax, ymin, ymax, exmin, exmax, eymin, eymax);
+    out->nx = (int64_t)nxf;
+    out->ny = (int64_t)nyf;
+    out->cell_m = spacing;
+    out->x0_m = xmin + 0.5 * spacing;
+    out->y0_m = ymax - 0.5 * spacing;
+    return TRAV_OK;
+}
+
+/* Per-thread scratch. */
+typedef struct {
+    trav_cnn_ws *ws;
+    float *patches;            /* TRAV_CNN_BLOCK patches */
+    trav_pose poses[TRAV_CNN_BLOCK];
+    size_t idx[TRAV_CNN_BLOCK];  /* point index of each pending pose */
+    float res[TRAV_CNN_BLOCK * 3];
+    float sn[TRAV_CNN_BLOCK];
+    size_t n_invalid;
+    int failed;                /* sampling failed unexpectedly */
+} sweep_thread;
+
+typedef struct {
+    const trav_cnn *cnn;
+    const trav_hmap *hm;
+    const trav_grid *g;
+    const trav_sweep_params *p;
+    float *out;
+    size_t npts;
+    float *speed_n;            /* normalised speeds */
+} sweep_job;
+
+static inline float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
+
+static void flush(const sweep_job *J, sweep_thread *T, int h, int np)
+{
+    if (np == 0)
+        return;
+    if (trav_patch_sample_batch(J->hm, T->poses, (size_t)np, T->patches, NULL, NULL, 1, NULL) !=
+        TRAV_OK) {
+        T->failed = 1; /* cannot happen: every pose was checked valid */
+        return;
+    }
+    trav__cnn_block_trunk(J->cnn, T->ws, T->patches, np);
+    const size_t plane = J->npts;
+    for (size_t s = 0; s < J->p->n_speeds; s++) {
+        for (int i = 0; i < np; i++)
+            T->sn[i] = J->speed_n[s];
+        trav__cnn_block_heads(J->cnn, T->ws, T->sn, np, T->res, 3);
+        float *base = J->out + ((s * (size_t)J->p->n_headings + (size_t)h) * 3) * plane;
+        for (int i = 0; i < np; i++)
+            for (int m = 0; m < 3; m++) {
+                float v = T->res[i * 3 + m];
+                base[(size_t)m * plane + T->idx[i]] = J->p->clamp ? clamp01(v) : v;
+            }
+    }
+}
+
+static void run_task(const sweep_job *J, sweep_thread *T, int h, size_t p0, size_t p1)
+{
+    const trav_grid *g = J->g;
+    const double hd = trav_sweep_heading(J->p, h);
+    const size_t plane = J->npts;
+    int np = 0;
+    for (size_t k = p0; k < p1; k++) {
+        size_t i = k % (size_t)g->nx, j = k / (size_t)g->nx;
+        trav_pose pose = {g->x0_m + (double)i * g->cell_m, g->y0_m - (double)j * g->cell_m, hd};
+        if (trav_patch_valid(J->hm, &pose)) {
+            T->poses[np] = pose;
+            T->idx[np] = k;
+            if (++np == TRAV_CNN_BLOCK) {
+                flush(J, T, h, np);
+                np = 0;
+            }
+        } else {
+            T->n_invalid++;
+            for (size_t s = 0; s < J->p->n_speeds; s++) {
+                float *base = J->out + ((s * (size_t)J->p->n_headings + (size_t)h) * 3) * plane;
+                for (int m = 0; m < 3; m++)
+                    base[(size_t)m * plane + k] = NAN;
+            }
+        }
+    }
+    flush(J, T, h, np);
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_grid *g,
+                           const trav_sweep_params *p, float *out, size_t out_len,
+                           trav_sweep_stats *stats, trav_error *err)
+{
+    double t_start = now_s();
+    if (!cnn || !hm || !g || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL model, terrain, grid or output");
+    trav_sweep_params def = trav_sweep_params_default();
+    if (!p)
+        p = &def;
+    if (!params_ok(p))
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "bad sweep parameters: %d headings (1..%d), %zu speeds (1..%d)",
+                              p->n_headings, TRAV_SWEEP_MAX_HEADINGS, p->n_speeds,
+                              TRAV_SWEEP_MAX_SPEEDS);
+    for (int h = 0; h < p->n_headings; h++)
+        if (!isfinite(trav_sweep_heading(p, h)))
+            return trav_error_set(err, TRAV_E_NONFINITE, "heading %d is not finite", h);
+    size_t n_outside = 0;
+    for (size_t s = 0; s < p->n_speeds; s++) {
+        double v = trav_sweep_speed(p, s);
+        if (!isfinite(v) || !(v > 0))
+            return trav_error_set(err, TRAV_E_INVALID, "speed %zu = %g m/s must be > 0", s, v);
+        if (v < cnn->speed_min || v > cnn->speed_max)
+            n_outside++;
+    }
+    if (g->nx < 1 || g->ny < 1 || !(g->cell_m > 0) || !isfinite(g->x0_m) || !isfinite(g->y0_m))
+        return trav_error_set(err, TRAV_E_INVALID, "bad point grid (%lld x %lld, cell %g m)",
+                              (long long)g->nx, (long long)g->ny, g->cell_m);
+    size_t need = trav_sweep_out_size(g, p);
+    if (need == 0)
+        return trav_error_set(err, TRAV_E_INVALID, "sweep output too large to address");
+    if (out_len < need)
+        return trav_error_set(err, TRAV_E_BUFSIZE, "output holds %zu floats, the sweep needs %zu",
+                              out_len, need);
+    /* Every point on the terrain (the grid is convex: test its corners). */
+    const double xs[2] = {g->x0_m, g->x0_m + (double)(g->nx - 1) * g->cell_m};
+    const double ys[2] = {g->y0_m, g->y0_m - (double)(g->ny - 1) * g->cell_m};
+    for (int a = 0; a < 2; a++)
+        for (int b = 0; b < 2; b++)
+            if (!trav_hmap_contains(hm, xs[a], ys[b])) {
+                double exmin, exmax, eymin, eymax;
+                trav_hmap_extent(hm, &exmin, &exmax, &eymin, &eymax);
+                return trav_error_set(err, TRAV_E_RANGE,
+                                      "sweep point (%g, %g) is outside the terrain "
+                                      "[%g, %g] x [%g, %g]",
+                                      xs[a], ys[b], exmin, exmax, eymin, eymax);
+            }
+
+    const size_t npts = (size_t)g->nx * (size_t)g->ny;
+    const size_t tile = p->tile_points ? p->tile_points : DEFAULT_TILE;
+    const size_t ntiles = (npts + tile - 1) / tile;
+    const long long ntasks = (long long)ntiles * p->n_headings;
+    int nt = trav__threads(p->n_threads);
+    if ((long long)nt > ntasks)
+        nt = (int)ntasks;
+
+    float speed_n[TRAV_SWEEP_MAX_SPEEDS];
+    for (size_t s = 0; s < p->n_speeds; s++)
+        speed_n[s] = (float)trav_cnn_speed_norm(cnn, trav_sweep_speed(p, s));
+    sweep_job J = {cnn, hm, g, p, out, npts, speed_n};
+
+    sweep_thread *th = calloc((size_t)nt, sizeof *th);
+    trav_status rc = th ? TRAV_OK : trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+    for (int t = 0; rc == TRAV_OK && t < nt; t++) {
+        rc = trav_cnn_ws_create(cnn, &th[t].ws, err);
+        if (rc == TRAV_OK) {
+            th[t].patches = aligned_alloc(64, (size_t)TRAV_CNN_BLOCK * TRAV_PATCH_SIZE * sizeof(float));
+            if (!th[t].patches)
+                rc = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+        }
+    }
+    int cancel = 0;
+    long long done = 0;
+    if (rc == TRAV_OK) {
+#ifdef _OPENMP
+#pragma omp parallel num_threads(nt)
+#endif
+        {
+            int t = 0;
+#ifdef _OPENMP
+            t = omp_get_thread_num();
+#endif
+            sweep_thread *T = &th[t];
+#ifdef _OPENMP
+#pragma omp for schedule(static, 1)
+#endif
+            for (long long task = 0; task < ntasks; task++) {
+                int c;
+#ifdef _OPENMP
+#pragma omp atomic read
+#endif
+                c = cancel;
+                if (c)
+                    continue;
+                /* Heading-major: consecutive tasks share a heading. */
+                int h = (int)(task / (long long)ntiles);
+                size_t tl = (size_t)(task % (long long)ntiles);
+                size_t p0 = tl * tile, p1 = p0 + tile < npts ? p0 + tile : npts;
+                run_task(&J, T, h, p0, p1);
+                long long d;
+#ifdef _OPENMP
+#pragma omp atomic capture
+#endif
+                d = ++done;
+                if (t == 0 && p->progress && p->progress((double)d, (double)ntasks, p->progress_ud)) {
+#ifdef _OPENMP
+#pragma omp atomic write
+#endif
+                    cancel = 1;
+                }
+            }
+        }
+        size_t n_invalid = 0;
+        int failed = 0;
+        for (int t = 0; t < nt; t++) {
+            n_invalid += th[t].n_invalid;
+            failed |= th[t].failed;
+        }
+        if (failed)
+            rc = trav_error_set(err, TRAV_E_INTERNAL, "patch sampling failed in the sweep");
+        else if (cancel)
+            rc = trav_error_set(err, TRAV_E_CANCELLED, "sweep cancelled after %lld of %lld tasks",
+                                done, ntasks);
+        else if (p->progress)
+            (void)p->progress((double)ntasks, (double)ntasks, p->progress_ud); /* 100 % */
+        if (stats) {
+            stats->n_points = npts;
+            stats->n_poses = npts * (size_t)p->n_headings;
+            stats->n_invalid = n_invalid;
+            stats->n_speed_outside = n_outside;
+            stats->seconds = now_s() - t_start;
+        }
+    }
+    for (int t = 0; th && t < nt; t++) {
+        trav_cnn_ws_destroy(th[t].ws);
+        free(th[t].patches);
+    }
+    free(th);
+    return rc;
+}

@@ -1,0 +1,107 @@
+"""The traversability network in PyTorch (the paper's architecture; see
+docs/model.md).  The C forward pass (lib/cnn*.c) computes the same function
+from the exported TRVW file (libtrav.weights).
+
+    net = TravNet(speed_mean=1.38, speed_std=0.756)
+    y = net(patches, speeds_mps)        # patches (n, 64, 32), speeds (n,) -> (n, 3)
+    export(net, "w.trvw", meta={...})   # TRVW file for trav_cnn_load / trav sweep
+
+Decisions the paper leaves open (docs/model.md): 'same' padding (1) in the
+3x3 convolutions; the speed is normalised inside the model as
+(v - speed_mean) / speed_std with constants stored in the weights file and
+appended after the 256-unit layer (index 256 of the head input); PyTorch's
+default initialisation (Kaiming-uniform weights, uniform biases in
++-1/sqrt(fan_in)); dropout 0.1 before each of the two head layers, active
+only in training.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from . import weights as W
+
+HEADS = W.HEADS
+
+
+class Head(nn.Module):
+    """[dropout, fc 256, ReLU] x 2, then fc 1 (linear)."""
+
+    def __init__(self, n_in: int = 257, n_hidden: int = 256, dropout: float = 0.1):
+        super().__init__()
+        self.drop1 = nn.Dropout(dropout)
+        self.fc1 = nn.Linear(n_in, n_hidden)
+        self.drop2 = nn.Dropout(dropout)
+        self.fc2 = nn.Linear(n_hidden, n_hidden)
+        self.out = nn.Linear(n_hidden, 1)
+
+    def forward(self, x):
+        x = torch.relu(self.fc1(self.drop1(x)))
+        x = torch.relu(self.fc2(self.drop2(x)))
+        return self.out(x)
+
+
+class TravNet(nn.Module):
+    """Input: patches (n, 64, 32) or (n, 1, 64, 32) float32 metres (trav/patch.h
+    layout) and target speeds (n,) in m/s.  Output: (n, 3) = L, E, A (raw)."""
+
+    def __init__(self, speed_mean: float = 1.38, speed_std: float = 0.756,
+                 speed_min: float = 0.07, speed_max: float = 2.69, dropout: float = 0.1):
+        super().__init__()
+        self.conv1 = nn.Conv2d(1, 10, 3, padding=1)
+        self.conv2 = nn.Conv2d(10, 10, 3, padding=1)
+        self.conv3 = nn.Conv2d(10, 10, 3, padding=1)
+        self.pool = nn.MaxPool2d(2, 2)
+        self.fc = nn.Linear(320, 256)
+        self.L = Head(257, 256, dropout)
+        self.E = Head(257, 256, dropout)
+        self.A = Head(257, 256, dropout)
+        self.register_buffer("speed_mean", torch.tensor(float(speed_mean), dtype=torch.float32))
+        self.register_buffer("speed_std", torch.tensor(float(speed_std), dtype=torch.float32))
+        self.speed_range = (float(speed_min), float(speed_max))
+
+    def trunk(self, patches):
+        x = patches.reshape(-1, 1, 64, 32)
+        x = self.pool(torch.relu(self.conv1(x)))
+        x = self.pool(torch.relu(self.conv2(x)))
+        x = self.pool(torch.relu(self.conv3(x)))
+        return torch.relu(self.fc(x.flatten(1)))
+
+    def forward(self, patches, speeds_mps):
+        f = self.trunk(patches)
+        vn = (speeds_mps.reshape(-1, 1).to(f.dtype) - self.speed_mean) / self.speed_std
+        h = torch.cat([f, vn], dim=1)
+        return torch.cat([self.L(h), self.E(h), self.A(h)], dim=1)
+
+    # -- conversion to and from the TRVW tensors ---------------------------
+    def tensors(self) -> dict:
+        """The TRVW tensors (float32 numpy) of this model."""
+        names = W.tensor_shapes()
+        sd = self.state_dict()
+        return {k: sd[k].detach().cpu().float().numpy() for k in names}
+
+    def load_tensors(self, tensors: dict) -> "TravNet":
+        sd = {k: torch.from_numpy(v.copy()) for k, v in tensors.items()}
+        sd["speed_mean"] = self.speed_mean.clone()
+        sd["speed_std"] = self.speed_std.clone()
+        self.load_state_dict(sd)
+        return self
+
+    def speed_meta(self) -> dict:
+        return {"speed.mean_mps": float(self.speed_mean), "speed.std_mps": float(self.speed_std),
+                "speed.min_mps": self.speed_range[0], "speed.max_mps": self.speed_range[1]}
+
+
+def export(net: TravNet, path: str, meta: dict | None = None) -> None:
+    """Write the model to a TRVW file (through libtrav.weights, the one writer)."""
+    W.write_weights(path, net.tensors(), {**net.speed_meta(), **(meta or {})})
+
+
+def load(path: str) -> TravNet:
+    """A TravNet from a TRVW file (eval mode)."""
+    meta, tensors = W.read_weights(path)
+    net = TravNet(meta["speed.mean_mps"], meta["speed.std_mps"], meta["speed.min_mps"],
+                  meta["speed.max_mps"])
+    net.load_tensors(tensors)
+    return net.eval()

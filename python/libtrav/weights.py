@@ -1,0 +1,396 @@
+"""TRVW weights files: the one writer, a verifying reader and a numpy
+reference forward pass (numpy only; no PyTorch needed).
+
+The format is specified byte by byte in docs/weights.md; the C loader is
+lib/weights.c.  In short (little-endian throughout):
+
+    fixed header (40 bytes)
+        "TRVW", u32 version, u32 header_bytes, u32 n_kv, u32 n_tensors,
+        u64 data_offset, u64 data_bytes, u32 data_crc32
+    n_kv metadata entries
+        u32 key_len, key, u32 type (1 i64, 2 f64, 3 str, 4 f64 array), value
+    n_tensors table entries
+        u32 name_len, name, u32 dtype (0 = float32), u32 ndim, u64 dims[ndim],
+        u64 offset (from data_offset, multiple of 32), u32 crc32
+    u32 header_crc32 (zlib CRC-32 of every byte before it)
+    zero padding to data_offset (a multiple of 32)
+    payload: the tensors, float32 little-endian, each at its aligned offset
+
+    from libtrav import weights
+    weights.write_weights("w.trvw", tensors, meta)      # tensors: name -> array
+    meta, tensors = weights.read_weights("w.trvw")
+    out = weights.forward(tensors, meta, patches, speeds)  # (n, 3): L, E, A
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import struct
+import sys
+import tempfile
+import zlib
+
+import numpy as np
+
+MAGIC = b"TRVW"
+VERSION = 1
+FIXED_HEADER = 40
+ALIGN = 32
+ARCH = "trav-cnn-1"
+HEADS = ("L", "E", "A")
+
+KV_I64, KV_F64, KV_STR, KV_F64A = 1, 2, 3, 4
+DTYPE_F32 = 0
+
+#: architecture keys every file carries (checked by the C loader)
+ARCH_META = {
+    "arch": ARCH,
+    "arch.input_rows": 64,
+    "arch.input_cols": 32,
+    "arch.conv_layers": 3,
+    "arch.conv_filters": 10,
+    "arch.conv_kernel": 3,
+    "arch.conv_padding": 1,
+    "arch.pool": 2,
+    "arch.fc": 256,
+    "arch.head_fc": 256,
+    "arch.head_layers": 2,
+    "arch.heads": "L,E,A",
+    "input.layout": ("patch 64x32 row-major float32: row 0 = front, col 0 = left "
+                     "(trav/patch.h), heights minus the height at the pose; "
+                     "speed appended after fc as (v - speed.mean_mps) / speed.std_mps"),
+}
+
+
+def tensor_shapes() -> dict:
+    """Names and shapes of the network's tensors (PyTorch state_dict layout:
+    conv weight [out, in, ky, kx], linear weight [out, in])."""
+    s = {}
+    for i in range(3):
+        s[f"conv{i + 1}.weight"] = (10, 1 if i == 0 else 10, 3, 3)
+        s[f"conv{i + 1}.bias"] = (10,)
+    s["fc.weight"] = (256, 320)
+    s["fc.bias"] = (256,)
+    for h in HEADS:
+        s[f"{h}.fc1.weight"] = (256, 257)
+        s[f"{h}.fc1.bias"] = (256,)
+        s[f"{h}.fc2.weight"] = (256, 256)
+        s[f"{h}.fc2.bias"] = (256,)
+        s[f"{h}.out.weight"] = (1, 256)
+        s[f"{h}.out.bias"] = (1,)
+    return s
+
+
+class WeightsError(Exception):
+    """A weights file that cannot be used; .kind is 'format', 'version',
+    'checksum', 'shape' or 'invalid' (the C loader's TRAV_E_* of the same name)."""
+
+    def __init__(self, kind: str, msg: str):
+        super().__init__(msg)
+        self.kind = kind
+
+
+# ---------------------------------------------------------------------------
+# writing
+
+def _name(s: str) -> bytes:
+    b = s.encode("utf-8")
+    if not 1 <= len(b) <= 256:
+        raise ValueError(f"name {s!r}: length must be 1..256 bytes")
+    return struct.pack("<I", len(b)) + b
+
+
+def _kv(key: str, value) -> bytes:
+    out = _name(key)
+    if isinstance(value, (bool, np.bool_)):
+        value = int(value)
+    if isinstance(value, (int, np.integer)):
+        return out + struct.pack("<Iq", KV_I64, int(value))
+    if isinstance(value, (float, np.floating)):
+        return out + struct.pack("<Id", KV_F64, float(value))
+    if isinstance(value, str):
+        b = value.encode("utf-8")
+        if b"\0" in b:
+            raise ValueError(f"metadata {key!r}: NUL byte in string")
+        return out + struct.pack("<II", KV_STR, len(b)) + b
+    arr = np.asarray(value, dtype="<f8").ravel()
+    return out + struct.pack("<II", KV_F64A, arr.size) + arr.tobytes()
+
+
+def _align(n: int) -> int:
+    return (n + ALIGN - 1) // ALIGN * ALIGN
+
+
+def encode_weights(tensors: dict, meta: dict | None = None, *, check_arch: bool = True) -> bytes:
+    """The bytes of a TRVW file.  `meta` is merged over ARCH_META (so a test
+    can write another architecture); values: int -> i64, float -> f64,
+    str -> string, sequence of numbers -> f64 array.  With check_arch the
+    tensors must be exactly tensor_shapes() (and finite)."""
+    meta = {**ARCH_META, **(meta or {})}
+    arrays = {k: np.ascontiguousarray(v, dtype="<f4") for k, v in tensors.items()}
+    if check_arch:
+        want = tensor_shapes()
+        if set(arrays) != set(want):
+            missing = sorted(set(want) - set(arrays))
+            extra = sorted(set(arrays) - set(want))
+            raise ValueError(f"tensors do not match the architecture: missing {missing}, "
+                             f"unexpected {extra}")
+        for k, a in arrays.items():
+            if a.shape != want[k]:
+                raise ValueError(f"tensor {k}: shape {a.shape}, expected {want[k]}")
+            if not np.all(np.isfinite(a)):
+                raise ValueError(f"tensor {k}: non-finite values")
+        for k in ("speed.mean_mps", "speed.std_mps", "speed.min_mps", "speed.max_mps"):
+            if k not in meta:
+                raise ValueError(f"metadata {k!r} missing")
+        order = list(want)  # canonical order
+    else:
+        order = list(arrays)
+
+    payload = bytearray()
+    table = []
+    for name in order:
+        a = arrays[name]
+        off = _align(len(payload))
+        payload += b"\0" * (off - len(payload))
+        raw = a.tobytes()
+        table.append((name, a.shape, off, zlib.crc32(raw)))
+        payload += raw
+    kv = b"".join(_kv(k, v) for k, v in meta.items())
+    tab = b""
+    for name, shape, off, crc in table:
+        tab += _name(name) + struct.pack("<II", DTYPE_F32, len(shape))
+        tab += struct.pack(f"<{len(shape)}Q", *shape) + struct.pack("<QI", off, crc)
+    header_bytes = FIXED_HEADER + len(kv) + len(tab) + 4
+    data_offset = _align(header_bytes)
+    fixed = MAGIC + struct.pack("<IIIIQQI", VERSION, header_bytes, len(meta), len(table),
+                                data_offset, len(payload), zlib.crc32(bytes(payload)))
+    head = fixed + kv + tab
+    head += struct.pack("<I", zlib.crc32(head))
+    return head + b"\0" * (data_offset - header_bytes) + bytes(payload)
+
+
+def write_weights(path: str, tensors: dict, meta: dict | None = None, *,
+                  check_arch: bool = True) -> None:
+    """Write a TRVW file atomically (temporary name in the same folder, then
+    rename), so a failed export never leaves a half-written file."""
+    data = encode_weights(tensors, meta, check_arch=check_arch)
+    d = os.path.dirname(os.path.abspath(path))
+    os.makedirs(d, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".trvw-", suffix=".tmp", dir=d)
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+# ---------------------------------------------------------------------------
+# reading (the same checks as lib/weights.c)
+
+def decode_weights(buf: bytes, name: str = "weights", *, check_arch: bool = True):
+    """Parse and verify a TRVW image: returns (meta, tensors)."""
+    def fail(kind, msg):
+        raise WeightsError(kind, f"{name}: {msg}")
+
+    n = len(buf)
+    if n < 4 or buf[:4] != MAGIC:
+        fail("format", "not a TRVW weights file (bad magic)")
+    if n < FIXED_HEADER + 4:
+        fail("format", f"truncated header ({n} bytes)")
+    version, hb, n_kv, n_t, doff, dlen, dcrc = struct.unpack_from("<IIIIQQI", buf, 4)
+    if version != VERSION:
+        fail("version", f"TRVW format version {version}, this reader reads version {VERSION}")
+    if hb < FIXED_HEADER + 4:
+        fail("format", f"header size {hb} too small")
+    if hb > n:
+        fail("format", f"truncated: {n} bytes, the header alone needs {hb}")
+    if doff % ALIGN or doff < hb:
+        fail("format", f"bad data offset {doff}")
+    if doff + dlen > n:
+        fail("format", f"truncated: {n} bytes, the header says {doff + dlen}")
+    if doff + dlen != n:
+        fail("format", f"{n - doff - dlen} trailing bytes after the payload")
+    if zlib.crc32(buf[:hb - 4]) != struct.unpack_from("<I", buf, hb - 4)[0]:
+        fail("checksum", "CRC mismatch in the header and tensor table")
+    pos = FIXED_HEADER
+    end = hb - 4
+
+    def take(k):
+        nonlocal pos
+        if end - pos < k:
+            fail("format", f"truncated table at byte {pos}")
+        b = buf[pos:pos + k]
+        pos += k
+        return b
+
+    def rname():
+        (ln,) = struct.unpack("<I", take(4))
+        if not 1 <= ln <= 256:
+            fail("format", f"bad name length {ln} at byte {pos}")
+        return take(ln).decode("utf-8")
+
+    meta = {}
+    for _ in range(n_kv):
+        key = rname()
+        (typ,) = struct.unpack("<I", take(4))
+        if typ == KV_I64:
+            (v,) = struct.unpack("<q", take(8))
+        elif typ == KV_F64:
+            (v,) = struct.unpack("<d", take(8))
+        elif typ == KV_STR:
+            (ln,) = struct.unpack("<I", take(4))
+            v = take(ln).decode("utf-8")
+        elif typ == KV_F64A:
+            (ln,) = struct.unpack("<I", take(4))
+            v = np.frombuffer(take(8 * ln), "<f8").tolist()
+        else:
+            fail("format", f"metadata {key!r}: unknown value type {typ}")
+        if key in meta:
+            fail("format", f"duplicate metadata key {key!r}")
+        meta[key] = v
+    tensors = {}
+    data = buf[doff:doff + dlen]
+    for _ in range(n_t):
+        tname = rname()
+        dtype, ndim = struct.unpack("<II", take(8))
+        if dtype != DTYPE_F32:
+            fail("format", f"tensor {tname}: unsupported dtype {dtype}")
+        if not 1 <= ndim <= 4:
+            fail("format", f"tensor {tname}: ndim {ndim} outside 1..4")
+        dims = struct.unpack(f"<{ndim}Q", take(8 * ndim))
+        off, crc = struct.unpack("<QI", take(12))
+        count = int(np.prod(dims, dtype=np.float64))
+        if off % ALIGN or off + 4 * count > dlen or min(dims) == 0:
+            fail("format", f"tensor {tname}: bad offset or size")
+        raw = data[off:off + 4 * count]
+        if zlib.crc32(raw) != crc:
+            fail("checksum", f"CRC mismatch in tensor {tname}")
+        if tname in tensors:
+            fail("format", f"duplicate tensor {tname!r}")
+        tensors[tname] = np.frombuffer(raw, "<f4").reshape(dims).astype(np.float32)
+    if pos != end:
+        fail("format", f"{end - pos} unexplained bytes after the tensor table")
+    if zlib.crc32(data) != dcrc:
+        fail("checksum", "CRC mismatch in the payload (between tensors)")
+    if check_arch:
+        if meta.get("arch") != ARCH:
+            fail("shape", f"architecture {meta.get('arch')!r}, this reader runs {ARCH!r}")
+        for k, v in ARCH_META.items():
+            if k.startswith("arch.") and meta.get(k) != v:
+                fail("shape", f"{k} = {meta.get(k)!r}, the network has {v!r}")
+        for k, shape in tensor_shapes().items():
+            if k not in tensors:
+                fail("format", f"missing tensor {k}")
+            if tensors[k].shape != shape:
+                fail("shape", f"tensor {k} has shape {tensors[k].shape}, needs {shape}")
+            if not np.all(np.isfinite(tensors[k])):
+                fail("format", f"tensor {k}: non-finite values")
+        extra = set(tensors) - set(tensor_shapes())
+        if extra:
+            fail("shape", f"unexpected tensor {sorted(extra)[0]} (another architecture?)")
+        sp = [meta.get(k) for k in ("speed.mean_mps", "speed.std_mps",
+                                    "speed.min_mps", "speed.max_mps")]
+        if any(not isinstance(v, (int, float)) for v in sp):
+            fail("format", "speed normalisation keys missing")
+        if not sp[1] > 0 or not sp[2] <= sp[3]:
+            fail("invalid", "bad speed normalisation")
+    return meta, tensors
+
+
+def read_weights(path: str, *, check_arch: bool = True):
+    """Read and verify a TRVW file: (meta dict, tensors dict of float32 arrays)."""
+    with open(path, "rb") as f:
+        buf = f.read()
+    return decode_weights(buf, path, check_arch=check_arch)
+
+
+# ---------------------------------------------------------------------------
+# numpy reference forward pass (float32, written from the architecture, not
+# from the C code)
+
+def _conv_relu_pool(x, w, b):
+    """x: (n, cin, H, W); 3x3 'same' conv + bias, ReLU, 2x2 max pool."""
+    n, cin, H, W = x.shape
+    xp = np.pad(x, ((0, 0), (0, 0), (1, 1), (1, 1)))
+    y = np.zeros((n, w.shape[0], H, W), np.float32)
+    for ky in range(3):
+        for kx in range(3):
+            y += np.einsum("nchw,oc->nohw", xp[:, :, ky:ky + H, kx:kx + W],
+                           w[:, :, ky, kx], dtype=np.float32)
+    y += b[None, :, None, None]
+    y = np.maximum(y, 0)
+    return y.reshape(n, -1, H // 2, 2, W // 2, 2).max(axis=(3, 5))
+
+
+def forward(tensors: dict, meta: dict, patches, speeds_mps) -> np.ndarray:
+    """Network outputs (n, 3) = L, E, A (raw, not clamped) for patches
+    (n, 64, 32) or (n, 2048) and speeds (n,) in m/s."""
+    t = {k: np.asarray(v, np.float32) for k, v in tensors.items()}
+    x = np.asarray(patches, np.float32).reshape(-1, 1, 64, 32)
+    v = np.asarray(speeds_mps, np.float64).reshape(-1)
+    vn = ((v - meta["speed.mean_mps"]) / meta["speed.std_mps"]).astype(np.float32)
+    for i in range(3):
+        x = _conv_relu_pool(x, t[f"conv{i + 1}.weight"], t[f"conv{i + 1}.bias"])
+    f = x.reshape(len(x), -1)
+    f = np.maximum(f @ t["fc.weight"].T + t["fc.bias"], 0)
+    f = np.concatenate([f, vn[:, None]], axis=1)
+    out = []
+    for h in HEADS:
+        z = np.maximum(f @ t[f"{h}.fc1.weight"].T + t[f"{h}.fc1.bias"], 0)
+        z = np.maximum(z @ t[f"{h}.fc2.weight"].T + t[f"{h}.fc2.bias"], 0)
+        out.append(z @ t[f"{h}.out.weight"].T + t[f"{h}.out.bias"])
+    return np.concatenate(out, axis=1).astype(np.float32)
+
+
+def random_tensors(seed: int = 0, scale: float = 1.0) -> dict:
+    """A model with PyTorch's default initialisation (uniform in
+    +-1/sqrt(fan_in), weights and biases), for tests and golden vectors."""
+    rng = np.random.default_rng(seed)
+    out = {}
+    for k, shape in tensor_shapes().items():
+        wshape = shape if k.endswith(".weight") else tensor_shapes()[k[:-5] + ".weight"]
+        fan_in = int(np.prod(wshape[1:]))
+        lim = scale / np.sqrt(fan_in)
+        out[k] = rng.uniform(-lim, lim, shape).astype(np.float32)
+    return out
+
+
+def default_speed_meta(vmin: float = 0.07, vmax: float = 2.69) -> dict:
+    """Speed normalisation for a uniform speed range (the paper's): mean =
+    midpoint, std = the uniform distribution's standard deviation."""
+    return {"speed.mean_mps": 0.5 * (vmin + vmax),
+            "speed.std_mps": (vmax - vmin) / np.sqrt(12.0),
+            "speed.min_mps": float(vmin), "speed.max_mps": float(vmax)}
+
+
+# ---------------------------------------------------------------------------
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m libtrav.weights",
+                                 description="Inspect a TRVW weights file.")
+    ap.add_argument("file")
+    a = ap.parse_args(argv)
+    try:
+        meta, tensors = read_weights(a.file)
+    except (OSError, WeightsError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    for k, v in meta.items():
+        print(f"{k} = {v}")
+    n = sum(t.size for t in tensors.values())
+    print(f"# {len(tensors)} tensors, {n} parameters")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

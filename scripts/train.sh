@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Train the traversability network and export it to weights/ (`make train`).
+#
+#   scripts/train.sh [--setup-only] [-- TRAIN_ARGS...]
+#
+# Creates .venv-train (PyTorch, numpy, tqdm from python/requirements-train.txt)
+# when it is missing or older than the requirements, then runs
+#   python -m libtrav.train $TRAIN_ARGS
+# With no arguments it trains on every dataset under data/ (datasets written by
+# `trav sim dataset`) and exports weights/trav-default.trvw.
+# Environment: PYTHON (interpreter used to create the venv, default python3),
+# TRAV_TRAIN_ARGS (default training arguments when none are given).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+SETUP_ONLY=0
+ARGS=()
+while (($#)); do
+    case "$1" in
+        --setup-only) SETUP_ONLY=1; shift ;;
+        -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        --) shift; ARGS+=("$@"); break ;;
+        *) ARGS+=("$1"); shift ;;
+    esac
+done
+
+REQ=python/requirements-train.txt
+VENV=.venv-train
+STAMP=$VENV/.libtrav-stamp
+if [ ! -x $VENV/bin/python ] || [ ! -f "$STAMP" ] || [ "$REQ" -nt "$STAMP" ]; then
+    PYTHON=${PYTHON:-python3}
+    echo "train: preparing $VENV ($($PYTHON --version 2>&1)); PyTorch is a large download" >&2
+    [ -x $VENV/bin/python ] || $PYTHON -m venv $VENV
+    $VENV/bin/python -m pip install -q --disable-pip-version-check -r "$REQ" >&2
+    touch "$STAMP"
+fi
+((SETUP_ONLY)) && { echo "train: $VENV ready" >&2; exit 0; }
+
+if [ ! -e build/libtrav.so ]; then
+    echo "train: build/libtrav.so missing; run 'make lib' first" >&2
+    exit 1
+fi
+
+if ((${#ARGS[@]} == 0)); then
+    shopt -s nullglob
+    sets=(data/*.trd data/*/*.trd)
+    if ((${#sets[@]} == 0)); then
+        echo "train: no datasets under data/ (make them with 'trav sim dataset'), or pass arguments:" >&2
+        echo "       scripts/train.sh -- --data SET... --out weights/NAME.trvw" >&2
+        exit 1
+    fi
+    # shellcheck disable=SC2206
+    ARGS=(--data "${sets[@]}" --out weights/trav-default.trvw ${TRAV_TRAIN_ARGS:-})
+fi
+PYTHONPATH=python${PYTHONPATH:+:$PYTHONPATH} exec $VENV/bin/python -m libtrav.train "${ARGS[@]}"

@@ -1,0 +1,240 @@
+/* Tests of the sweep: agreement with per-pose sampling + trav_cnn_run, NaN
+ * where the patch leaves the terrain, thread/tile invariance, region and
+ * parameter errors, progress and cancellation. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+#include "trav/cnn.h"
+#include "trav/hmap.h"
+#include "trav/patch.h"
+#include "trav/sweep.h"
+
+typedef struct {
+    trav_cnn *cnn;
+    trav_hmap *hm;
+} fixture;
+
+static int setup(void **state)
+{
+    fixture *fx = calloc(1, sizeof *fx);
+    trav_error err;
+    if (trav_cnn_load("tests/data/cnn/golden.trvw", &fx->cnn, &err) != TRAV_OK) {
+        fprintf(stderr, "%s\n", err.msg);
+        return -1;
+    }
+    /* 24 x 20 m at 0.2 m, origin off zero, smooth hills and a ramp. */
+    trav_grid g = {121, 101, 0.2, 500.0, 2020.0};
+    float *z = malloc((size_t)g.nx * g.ny * sizeof(float));
+    for (int j = 0; j < g.ny; j++)
+        for (int i = 0; i < g.nx; i++)
+            z[j * g.nx + i] = (float)(0.8 * sin(0.11 * i + 0.05 * j) + 0.4 * cos(0.07 * j) +
+                                      0.01 * i);
+    if (trav_hmap_create(&g, z, &fx->hm, &err) != TRAV_OK)
+        return -1;
+    free(z);
+    *state = fx;
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    fixture *fx = *state;
+    trav_cnn_destroy(fx->cnn);
+    trav_hmap_destroy(fx->hm);
+    free(fx);
+    return 0;
+}
+
+static void test_matches_run(void **state)
+{
+    fixture *fx = *state;
+    trav_error err;
+    trav_grid pts;
+    assert_int_equal(trav_hmap_sample_grid(fx->hm, 1.5, &pts, &err), TRAV_OK);
+    double speeds[2] = {0.5, 2.0};
+    trav_sweep_params sp = trav_sweep_params_default();
+    sp.n_headings = 5;
+    sp.speeds_mps = speeds;
+    sp.n_speeds = 2;
+    sp.clamp = 0;
+    size_t n = trav_sweep_out_size(&pts, &sp);
+    assert_int_equal(n, (size_t)pts.nx * pts.ny * 3 * 5 * 2);
+    float *out = malloc(n * sizeof(float));
+    trav_sweep_stats st;
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, out, n, &st, &err), TRAV_OK);
+    assert_int_equal(st.n_points, (size_t)pts.nx * pts.ny);
+    assert_true(st.n_invalid > 0 && st.n_invalid < st.n_poses);
+    trav_cnn_ws *ws;
+    assert_int_equal(trav_cnn_ws_create(fx->cnn, &ws, &err), TRAV_OK);
+    float patch[TRAV_PATCH_SIZE];
+    size_t plane = (size_t)pts.nx * pts.ny, n_invalid = 0;
+    for (size_t s = 0; s < 2; s++)
+        for (int h = 0; h < 5; h++)
+            for (int64_t j = 0; j < pts.ny; j++)
+                for (int64_t i = 0; i < pts.nx; i++) {
+                    trav_pose pose = {pts.x0_m + i * pts.cell_m, pts.y0_m - j * pts.cell_m,
+                                      2 * M_PI * h / 5};
+                    size_t k = (size_t)(j * pts.nx + i);
+                    const float *o = out + ((s * 5 + h) * 3) * plane + k;
+                    if (trav_patch_sample(fx->hm, &pose, patch) != TRAV_OK) {
+                        n_invalid += s == 0;
+                        for (int m = 0; m < 3; m++)
+                            assert_true(isnan(o[m * plane]));
+                        continue;
+                    }
+                    float v = (float)speeds[s], r[3];
+                    assert_int_equal(trav_cnn_run(fx->cnn, ws, patch, &v, 1, r, NULL, &err),
+                                     TRAV_OK);
+                    for (int m = 0; m < 3; m++)
+                        assert_true(o[m * plane] == r[m]); /* bit for bit */
+                }
+    assert_int_equal(n_invalid, st.n_invalid);
+    trav_cnn_ws_destroy(ws);
+    free(out);
+}
+
+static void test_invariance_and_clamp(void **state)
+{
+    fixture *fx = *state;
+    trav_error err;
+    trav_grid pts;
+    assert_int_equal(trav_hmap_sample_grid(fx->hm, 0.7, &pts, &err), TRAV_OK);
+    trav_sweep_params sp = trav_sweep_params_default();
+    size_t n = trav_sweep_out_size(&pts, &sp);
+    float *a = malloc(n * sizeof(float)), *b = malloc(n * sizeof(float));
+    sp.n_threads = 1;
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, a, n, NULL, &err), TRAV_OK);
+    const size_t tiles[3] = {1, 77, 100000};
+    for (int t = 0; t < 3; t++) {
+        sp.n_threads = 1 + t % 2 + (t == 2);
+        sp.tile_points = tiles[t];
+        memset(b, 0, n * sizeof(float));
+        assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, b, n, NULL, &err), TRAV_OK);
+        assert_memory_equal(a, b, n * sizeof(float));
+    }
+    size_t nan = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (isnan(a[k]))
+            nan++;
+        else
+            assert_true(a[k] >= 0.0f && a[k] <= 1.0f);
+    }
+    assert_true(nan > 0 && nan < n);
+    free(a);
+    free(b);
+}
+
+static int count_cb(double done, double total, void *ud)
+{
+    int *c = ud;
+    assert_true(done <= total && done > 0);
+    c[0]++;
+    return c[1] && c[0] >= c[1];
+}
+
+static void test_progress_cancel(void **state)
+{
+    fixture *fx = *state;
+    trav_error err;
+    trav_grid pts;
+    assert_int_equal(trav_hmap_sample_grid(fx->hm, 1.0, &pts, &err), TRAV_OK);
+    trav_sweep_params sp = trav_sweep_params_default();
+    sp.tile_points = 16;
+    size_t n = trav_sweep_out_size(&pts, &sp);
+    float *a = malloc(n * sizeof(float));
+    int c[2] = {0, 0};
+    sp.progress = count_cb;
+    sp.progress_ud = c;
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, a, n, NULL, &err), TRAV_OK);
+    assert_true(c[0] >= 1);
+    c[0] = 0;
+    c[1] = 2; /* cancel at the second call */
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, a, n, NULL, &err),
+                     TRAV_E_CANCELLED);
+    assert_non_null(strstr(err.msg, "cancelled"));
+    free(a);
+}
+
+static void test_errors(void **state)
+{
+    fixture *fx = *state;
+    trav_error err;
+    trav_grid pts;
+    trav_sweep_params sp = trav_sweep_params_default();
+    /* Regions. */
+    assert_int_equal(trav_sweep_region(fx->hm, 505, 515, 2005, 2015, 0.5, &pts, &err), TRAV_OK);
+    assert_int_equal(pts.nx, 20);
+    assert_int_equal(pts.ny, 20);
+    assert_true(fabs(pts.x0_m - 505.25) < 1e-12 && fabs(pts.y0_m - 2014.75) < 1e-12);
+    assert_int_equal(trav_sweep_region(fx->hm, 0, 10, 0, 10, 0.5, &pts, &err), TRAV_E_RANGE);
+    assert_non_null(strstr(err.msg, "not inside the terrain"));
+    assert_int_equal(trav_sweep_region(fx->hm, 505, 515, 2005, 2015, 0, &pts, &err),
+                     TRAV_E_INVALID);
+    assert_int_equal(trav_sweep_region(fx->hm, 505, 505.1, 2005, 2015, 0.5, &pts, &err),
+                     TRAV_E_INVALID);
+    assert_int_equal(trav_sweep_region(fx->hm, NAN, 515, 2005, 2015, 0.5, &pts, &err),
+                     TRAV_E_NONFINITE);
+    /* A grid with points off the terrain. */
+    trav_grid off = {10, 10, 1.0, 0.0, 0.0};
+    float buf[2 * 3 * 8 * 100];
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &off, &sp, buf, 2400, NULL, &err),
+                     TRAV_E_RANGE);
+    assert_non_null(strstr(err.msg, "outside the terrain"));
+    /* Parameters. */
+    assert_int_equal(trav_sweep_region(fx->hm, 505, 515, 2005, 2015, 1.0, &pts, &err), TRAV_OK);
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, buf, 10, NULL, &err),
+                     TRAV_E_BUFSIZE);
+    sp.n_headings = 0;
+    assert_int_equal(trav_sweep_out_size(&pts, &sp), 0);
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, buf, 2400, NULL, &err),
+                     TRAV_E_INVALID);
+    sp = trav_sweep_params_default();
+    double bad_speed = -1.0;
+    sp.speeds_mps = &bad_speed;
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, buf, 2400, NULL, &err),
+                     TRAV_E_INVALID);
+    double h = NAN;
+    sp = trav_sweep_params_default();
+    sp.n_headings = 1;
+    sp.headings_rad = &h;
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, buf, 2400, NULL, &err),
+                     TRAV_E_NONFINITE);
+    assert_int_equal(trav_sweep_run(NULL, fx->hm, &pts, &sp, buf, 2400, NULL, &err),
+                     TRAV_E_INVALID);
+    /* Speeds outside the trained range: evaluated and counted. */
+    double fast[2] = {1.0, 5.0};
+    sp = trav_sweep_params_default();
+    sp.speeds_mps = fast;
+    sp.n_speeds = 2;
+    trav_sweep_stats st;
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, buf, 4800, &st, &err), TRAV_OK);
+    assert_int_equal(st.n_speed_outside, 1);
+    /* Defaults: 8 headings k * 45 deg. */
+    sp = trav_sweep_params_default();
+    assert_int_equal(sp.n_headings, 8);
+    assert_true(fabs(trav_sweep_heading(&sp, 2) - M_PI / 2) < 1e-15);
+    assert_true(trav_sweep_speed(&sp, 0) == 1.3);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_matches_run),
+        cmocka_unit_test(test_invariance_and_clamp),
+        cmocka_unit_test(test_progress_cancel),
+        cmocka_unit_test(test_errors),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
