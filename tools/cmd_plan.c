@@ -131,7 +131,7 @@ static void write_feature(FILE *f, const trav_path *path, const trav_plan_params
     for (size_t q = 0; q < n; q++)
         fprintf(f, "%s[%.3f, %.3f]", q ? ", " : "", pt[q].x_m, pt[q].y_m);
     if (n == 1) fprintf(f, ", [%.3f, %.3f]", pt[0].x_m, pt[0].y_m);
-    fprintf(f, "]},\n     \"properties\": {\"cost\": \"%s\", \"planner\": \"%s\"", cost_name(p->cost),
+    fprintf(f, "]},\n     \"properties\": {\"cost_kind\": \"%s\", \"planner\": \"%s\"", cost_name(p->cost),
             p->turn_radius_m > 0 ? "heading-aware" : (p->astar ? "astar" : "dijkstra"));
     if (p->turn_radius_m > 0) fprintf(f, ", \"turn_radius_m\": %g", p->turn_radius_m);
     if (p->cost == TRAV_COST_WEIGHTED)
@@ -140,7 +140,7 @@ static void write_feature(FILE *f, const trav_path *path, const trav_plan_params
                "\"energy_J\": %.6g, \"time_s\": %.6g, \"turns\": %lld, \"expanded\": %lld",
             s->total_cost, s->max_cost, s->min_L, s->length_m, s->energy_j, s->time_s,
             (long long)s->n_turns, (long long)s->expanded);
-    const char *keys[6] = {"L", "E", "A", "cost", "cum_cost", "heading_deg"};
+    const char *keys[6] = {"L", "E", "A", "step_cost", "cum_cost", "heading_deg"};
     for (int k = 0; k < 6; k++) {
         fprintf(f, ",\n       \"%s\": [", keys[k]);
         for (size_t q = 0; q < n; q++) {

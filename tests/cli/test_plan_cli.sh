@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# trav plan: paths on sweep maps (GeoJSON, Table 3 comparison, A*, turning
+# radius) and its failures.
+set -uo pipefail
+T=./bin/trav
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+check() { # description, expected exit code, command...
+    local what=$1 want=$2; shift 2
+    "$@" >"$tmp/out" 2>"$tmp/err"
+    local rc=$?
+    if [ "$rc" = "$want" ]; then echo "ok   $what"; else
+        echo "FAIL $what (exit $rc, wanted $want)"; cat "$tmp/err"; fail=1; fi
+}
+W=tests/data/cnn/golden.trvw
+$T terrain synthetic hill --size 40 --cell 0.2 -o "$tmp/t.tif" >/dev/null 2>&1 || { echo "FAIL terrain"; exit 1; }
+$T sweep --terrain "$tmp/t.tif" --weights "$W" --spacing 1 --quiet -o "$tmp/maps.tif" 2>/dev/null \
+    || { echo "FAIL sweep"; exit 1; }
+check "plan paper cost" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 -o "$tmp/p.geojson"
+python3 - "$tmp/p.geojson" <<'PY' && echo "ok   GeoJSON LineString with per-step properties" || { echo "FAIL geojson"; exit 1; }
+import json, sys
+d = json.load(open(sys.argv[1]))
+f = d["features"][0]
+assert f["geometry"]["type"] == "LineString"
+c = f["geometry"]["coordinates"]
+n = len(c)
+assert n >= 27, n                       # at least the diagonal's 27 points
+assert abs(c[0][0] - 7) <= 0.5 and abs(c[0][1] - 7) <= 0.5 and abs(c[-1][0] - 33) <= 0.5 and abs(c[-1][1] - 33) <= 0.5
+p = f["properties"]
+for k in ("L", "E", "A", "step_cost", "cum_cost", "heading_deg"):
+    assert len(p[k]) == n, k
+assert p["cost_kind"] == "paper" and abs(p["cum_cost"][-1] - p["total_cost"]) < 1e-3 * p["total_cost"]
+assert all(0 <= v <= 1 for v in p["L"])
+PY
+[ -z "$(ls "$tmp" | grep '\.tmp')" ] && echo "ok   no temporary files left" || { echo "FAIL temp left"; fail=1; }
+check "compare prints Table 3" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --compare -o "$tmp/c.geojson"
+grep -q "energy c.f. c_loc" "$tmp/out" && grep -q "time c.f. c_loc" "$tmp/out" && echo "ok   table rows" \
+    || { echo "FAIL table"; cat "$tmp/out"; fail=1; }
+python3 -c "import json,sys; d=json.load(open('$tmp/c.geojson')); assert len(d['features'])==2; assert d['features'][1]['properties']['cost_kind']=='locomotion'" \
+    && echo "ok   both paths in the file" || { echo "FAIL two features"; fail=1; }
+check "A*" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --astar -o "$tmp/a.geojson"
+python3 - "$tmp/p.geojson" "$tmp/a.geojson" <<'PY' && echo "ok   A* cost equals Dijkstra cost" || { echo "FAIL A* cost"; fail=1; }
+import json, sys
+d, a = (json.load(open(f))["features"][0]["properties"] for f in sys.argv[1:3])
+assert abs(d["total_cost"] - a["total_cost"]) <= 1e-6 * d["total_cost"], (d["total_cost"], a["total_cost"])
+assert a["expanded"] <= d["expanded"]
+PY
+check "heading-aware" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --turn-radius 5 -o "$tmp/h.geojson"
+check "weighted cost" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --cost weighted --w-time 1 --w-energy 0 --w-wear 5 -o "$tmp/w.geojson"
+check "start outside the maps" 1 $T plan --maps "$tmp/maps.tif" --from -50,7 --to 33,33 -o "$tmp/x.geojson"
+grep -q "start" "$tmp/err" || { echo "FAIL message"; fail=1; }
+check "start on nodata (edge)" 1 $T plan --maps "$tmp/maps.tif" --from 0.5,0.5 --to 33,33 -o "$tmp/x.geojson"
+grep -q "without map data" "$tmp/err" || { echo "FAIL nodata message"; cat "$tmp/err"; fail=1; }
+check "not a sweep" 1 $T plan --maps "$tmp/t.tif" --from 7,7 --to 33,33 -o "$tmp/x.geojson"
+grep -q "trav sweep" "$tmp/err" || { echo "FAIL not-a-sweep message"; fail=1; }
+check "missing maps" 1 $T plan --maps "$tmp/none.tif" --from 7,7 --to 33,33 -o "$tmp/x.geojson"
+check "unknown cost" 2 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --cost fastest -o "$tmp/x.geojson"
+check "missing --to" 2 $T plan --maps "$tmp/maps.tif" --from 7,7 -o "$tmp/x.geojson"
+check "bad --from" 2 $T plan --maps "$tmp/maps.tif" --from 7 --to 33,33 -o "$tmp/x.geojson"
+check "NaN --w-time" 2 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --cost weighted --w-time nan -o "$tmp/x.geojson"
+check "unknown flag" 2 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --fast -o "$tmp/x.geojson"
+check "unwritable output" 1 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 -o /nonexistent/x.geojson
+[ ! -e "$tmp/x.geojson" ] && echo "ok   failed runs leave no output" || { echo "FAIL output left"; fail=1; }
+if [ $fail = 0 ]; then echo "test_plan_cli: all passed"; fi
+exit $fail
