@@ -159,7 +159,7 @@ unit: lib tests
 
 asan:
 	$(MAKE) NODEPS=1 BUILD=build-asan SANITIZER=address,undefined OPT="-O1 -g" lib tests
-	@ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 BUILD=build-asan ./tests/run_all.sh --unit-only
+	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 BUILD=build-asan ./tests/run_all.sh --unit-only
 
 bench: deps-maybe lib tools benches
 	@./bench/run_all.sh

@@ -1042,7 +1042,8 @@ trav_status trav_dataset_reader_read(trav_dataset_reader *r, uint64_t first, siz
 void trav_dataset_reader_set_threads(trav_dataset_reader *r, int n_threads)
 {
     if (r)
-        r->n_threads = n_threads > 0 ? n_threads : 0;
+        r->n_threads = n_threads > 0 ? (n_threads > TRAV_MAX_THREADS ? TRAV_MAX_THREADS : n_threads)
+                                     : 0;
 }
 
 /* ---- writer ------------------------------------------------------------- */
@@ -1424,7 +1425,8 @@ trav_status trav_dataset_writer_append(trav_dataset_writer *w, const trav_datase
 void trav_dataset_writer_set_threads(trav_dataset_writer *w, int n_threads)
 {
     if (w)
-        w->n_threads = n_threads > 0 ? n_threads : 0;
+        w->n_threads = n_threads > 0 ? (n_threads > TRAV_MAX_THREADS ? TRAV_MAX_THREADS : n_threads)
+                                     : 0;
 }
 
 trav_status trav_dataset_writer_flush(trav_dataset_writer *w, trav_error *err)

@@ -182,16 +182,19 @@ trav_status trav_hmap_sample_grid(const trav_hmap *hm, double spacing_m, trav_gr
         return trav_error_set(err, TRAV_E_INVALID, "spacing %g m must be positive", spacing_m);
     /* A relative tolerance keeps 50 m / 0.5 m at 100 points despite rounding. */
     double fx = w / spacing_m, fy = h / spacing_m;
-    int64_t nx = (int64_t)floor(fx + 1e-9 * (fx > 1 ? fx : 1));
-    int64_t ny = (int64_t)floor(fy + 1e-9 * (fy > 1 ? fy : 1));
-    if (nx < 1 || ny < 1)
+    fx = floor(fx + 1e-9 * (fx > 1 ? fx : 1));
+    fy = floor(fy + 1e-9 * (fy > 1 ? fy : 1));
+    if (fx < 1 || fy < 1)
         return trav_error_set(err, TRAV_E_INVALID,
                               "spacing %g m is larger than the terrain (%g x %g m)",
                               spacing_m, w, h);
-    if (nx > TRAV_GRID_MAX_DIM || ny > TRAV_GRID_MAX_DIM || nx * ny > TRAV_GRID_MAX_CELLS)
+    /* in doubles first: a tiny spacing gives counts no int64 holds */
+    if (!(fx <= (double)TRAV_GRID_MAX_DIM && fy <= (double)TRAV_GRID_MAX_DIM &&
+          fx * fy <= (double)TRAV_GRID_MAX_CELLS))
         return trav_error_set(err, TRAV_E_INVALID,
-                              "spacing %g m gives %lld x %lld points, too many",
-                              spacing_m, (long long)nx, (long long)ny);
+                              "spacing %g m gives %.3g x %.3g points, too many", spacing_m, fx,
+                              fy);
+    int64_t nx = (int64_t)fx, ny = (int64_t)fy;
     out->nx = nx;
     out->ny = ny;
     out->cell_m = spacing_m;

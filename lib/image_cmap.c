@@ -2,6 +2,7 @@
 #include "image_internal.h"
 #include "internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 #include <strings.h>
@@ -209,8 +210,14 @@ trav_status trav__colorscale_resolve_multi(trav_colorscale *cs, const float *con
             lo = -0.5;
             hi = 0.5;
         } else {
-            lo -= 0.5;
-            hi += 0.5;
+            /* relative for huge values, where v - 0.5 == v */
+            double h = fmax(0.5, 1e-6 * fabs(lo));
+            lo -= h;
+            hi += h;
+            if (!(lo < hi && isfinite(hi - lo))) {
+                lo = -0.5 * DBL_MAX;
+                hi = 0.5 * DBL_MAX;
+            }
         }
     }
     cs->vmin = lo;

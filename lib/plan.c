@@ -8,6 +8,8 @@
 
 #define SQRT2 1.41421356237309504880
 #define MAX_STATES ((int64_t)1 << 28)
+#define TRAV__PLAN_MAX_WEIGHT 1e12
+#define MAX_RUN 1000 /* straight steps the heading-aware planner can count */
 
 /* Direction k (k * 45 deg, counter-clockwise from east) as a grid step.
  * Rows run southward, so north is dj = -1. */
@@ -73,13 +75,17 @@ static trav_status check_inputs(const trav_plan_maps *m, const trav_plan_params 
     if (!isfinite(p->clip_min) || p->clip_min <= 0 || p->clip_min >= 1)
         return trav_error_set(err, TRAV_E_INVALID, "clip minimum %g must be in (0, 1)",
                               p->clip_min);
+    /* Costs are stored as float: c <= w_time / clip_min + w_energy + w_wear must
+     * stay far below FLT_MAX, hence the upper bound on the weights. */
     if (p->cost == TRAV_COST_WEIGHTED &&
-        (!(p->w_time >= 0) || !(p->w_energy >= 0) || !(p->w_wear >= 0) ||
-         !isfinite(p->w_time + p->w_energy + p->w_wear) ||
+        (!(p->w_time >= 0 && p->w_time <= TRAV__PLAN_MAX_WEIGHT) ||
+         !(p->w_energy >= 0 && p->w_energy <= TRAV__PLAN_MAX_WEIGHT) ||
+         !(p->w_wear >= 0 && p->w_wear <= TRAV__PLAN_MAX_WEIGHT) ||
          p->w_time + p->w_energy + p->w_wear <= 0))
         return trav_error_set(err, TRAV_E_INVALID,
-                              "weights (time %g, energy %g, wear %g) must be >= 0 and not all 0",
-                              p->w_time, p->w_energy, p->w_wear);
+                              "weights (time %g, energy %g, wear %g) must be in [0, %g] and "
+                              "not all 0",
+                              p->w_time, p->w_energy, p->w_wear, TRAV__PLAN_MAX_WEIGHT);
     if (!isfinite(p->turn_radius_m) || p->turn_radius_m < 0)
         return trav_error_set(err, TRAV_E_INVALID, "turn radius %g m must be >= 0",
                               p->turn_radius_m);
@@ -293,12 +299,14 @@ trav_status trav_plan(const trav_plan_maps *m, const trav_plan_params *p, double
     s.heading_aware = p->turn_radius_m > 0;
     int nmin = 0;
     if (s.heading_aware) {
-        nmin = (int)ceil(2.0 * p->turn_radius_m * tan(0.39269908169872415) / gr->cell_m - 1e-9);
-        if (nmin < 1) nmin = 1;
-        if (nmin > 1000)
+        /* in double first: a huge radius must not reach the int conversion */
+        double runs = ceil(2.0 * p->turn_radius_m * tan(0.39269908169872415) / gr->cell_m - 1e-9);
+        if (!(runs <= MAX_RUN))
             return trav_error_set(err, TRAV_E_INVALID,
-                                  "turn radius %g m needs %d straight steps at %g m spacing; "
-                                  "use coarser maps", p->turn_radius_m, nmin, gr->cell_m);
+                                  "turn radius %g m needs %.3g straight steps at %g m spacing "
+                                  "(at most %d); use coarser maps or a smaller radius",
+                                  p->turn_radius_m, runs, gr->cell_m, MAX_RUN);
+        nmin = runs < 1 ? 1 : (int)runs;
         s.nrun = nmin + 1;
     } else {
         s.nrun = 1;
@@ -423,6 +431,17 @@ trav_status trav_path_evaluate(const trav_plan_maps *m, const trav_plan_params *
     if (!path || !out || path->n == 0)
         return trav_error_set(err, TRAV_E_INVALID, "empty path");
     const int64_t nx = m->grid.nx, np = m->grid.nx * m->grid.ny;
+    /* the path may come from other maps: every point must index these */
+    for (size_t q = 0; q < path->n; q++) {
+        const trav_path_point *pt = &path->pts[q];
+        if (pt->i < 0 || pt->j < 0 || pt->i >= m->grid.nx || pt->j >= m->grid.ny ||
+            pt->heading < 0 || pt->heading >= TRAV_PLAN_HEADINGS)
+            return trav_error_set(err, TRAV_E_SHAPE,
+                                  "path point %zu (grid point %lld, %lld) is outside the %lld x "
+                                  "%lld maps; was the path planned on other maps?",
+                                  q, (long long)pt->i, (long long)pt->j, (long long)m->grid.nx,
+                                  (long long)m->grid.ny);
+    }
     trav_path_stats s;
     memset(&s, 0, sizeof s);
     s.min_L = INFINITY;

@@ -19,6 +19,11 @@
 #define MAX_DENSITY_PER_HA 2000.0 /* 0.2 per square metre */
 #define GAUSS_CUT 8.0             /* Gaussians end at exp(-8) = 3.4e-4 of the peak */
 #define BAND_ROWS 32
+/* Lattice coordinates of the noise stay below 2^40 (exact floor, no overflow
+ * converting them to integers, no 0 * inf). */
+#define MAX_LATTICE 1099511627776.0
+/* All feature instances of a terrain together (about 120 bytes each). */
+#define MAX_FEATURES 10000000.0
 
 /* Stream numbers: fixed forever (changing one changes every terrain). */
 enum { STREAM_RELIEF = 1, STREAM_ROUGH, STREAM_BUMPS, STREAM_PITS, STREAM_STEPS,
@@ -114,7 +119,8 @@ trav_status trav__terrain_grid(double size_m, double cell_m, trav_grid *g, trav_
     return trav_grid_check(g, err);
 }
 
-static trav_status check_noise(const char *name, const trav_terrain_noise *n, trav_error *err)
+static trav_status check_noise(const char *name, const trav_terrain_noise *n, double size_m,
+                               trav_error *err)
 {
     if (!n->enable)
         return TRAV_OK;
@@ -135,6 +141,15 @@ static trav_status check_noise(const char *name, const trav_terrain_noise *n, tr
         return trav_error_set(err, TRAV_E_INVALID,
                               "%s amplitudes %g, %g m must be in [0, 1e4]", name,
                               n->amplitude_d0_m, n->amplitude_d1_m);
+    /* the finest octave's lattice coordinate at the far edge of the terrain */
+    double extent = size_m / n->wavelength_m;
+    for (int k = 1; k < n->octaves; k++)
+        extent *= n->lacunarity;
+    if (!(extent <= MAX_LATTICE))
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "%s.wavelength_m %g is too small for a %g m terrain with %d "
+                              "octaves at lacunarity %g (finer than the noise can resolve)",
+                              name, n->wavelength_m, size_m, n->octaves, n->lacunarity);
     return TRAV_OK;
 }
 
@@ -186,14 +201,29 @@ trav_status trav_terrain_params_check(const trav_terrain_params *p, trav_error *
     trav_grid g;
     trav_status st = trav__terrain_grid(p->size_m, p->cell_m, &g, err);
     if (st) return st;
-    if ((st = check_noise("relief", &p->relief, err))) return st;
-    if ((st = check_noise("rough", &p->rough, err))) return st;
+    if ((st = check_noise("relief", &p->relief, p->size_m, err))) return st;
+    if ((st = check_noise("rough", &p->rough, p->size_m, err))) return st;
     if ((st = check_feature("bumps", &p->bumps, err))) return st;
     if ((st = check_feature("pits", &p->pits, err))) return st;
     if ((st = check_feature("steps", &p->steps, err))) return st;
     if ((st = check_feature("barriers", &p->barriers, err))) return st;
     if ((st = check_feature("boulders", &p->boulders, err))) return st;
-    return check_feature("ditches", &p->ditches, err);
+    if ((st = check_feature("ditches", &p->ditches, err))) return st;
+    /* the instance count is density x area: bound it before drawing any */
+    const trav_terrain_feature *fs[6] = {&p->bumps, &p->pits, &p->steps,
+                                         &p->barriers, &p->boulders, &p->ditches};
+    double d = trav_terrain_difficulty(p);
+    double area_ha = (double)(g.nx - 1) * g.cell_m * (double)(g.ny - 1) * g.cell_m / 1e4;
+    double total = 0.0;
+    for (int k = 0; k < 6; k++)
+        if (fs[k]->enable)
+            total += trav__lerp(fs[k]->density_d0_per_ha, fs[k]->density_d1_per_ha, d) * area_ha;
+    if (total > MAX_FEATURES)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "%.3g features on %.3g ha at difficulty %g exceed the limit of "
+                              "%.0f; lower the densities or the terrain size",
+                              total, area_ha, d, MAX_FEATURES);
+    return TRAV_OK;
 }
 
 /* A uniformly distributed unit vector by rejection from the square (no

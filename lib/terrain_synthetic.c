@@ -68,16 +68,18 @@ static trav_status check(trav_synth_kind kind, const trav_synth_params *p, trav_
         if (!(fabs(p->height_m) <= 1e4))
             return trav_error_set(err, TRAV_E_INVALID, "hill height %g m is outside [-1e4, 1e4]",
                                   p->height_m);
-        if (!(p->width_m > 0.0 && p->width_m <= 1e6))
-            return trav_error_set(err, TRAV_E_INVALID, "hill width %g m must be positive",
+        /* a minimum, not just > 0: 1 / (2 sigma^2) must stay finite (0 * inf = NaN) */
+        if (!(p->width_m >= 1e-6 && p->width_m <= 1e6))
+            return trav_error_set(err, TRAV_E_INVALID, "hill width %g m is outside [1e-6, 1e6]",
                                   p->width_m);
         break;
     case TRAV_SYNTH_DITCH:
         if (!(fabs(p->depth_m) <= 1e4))
             return trav_error_set(err, TRAV_E_INVALID, "ditch depth %g m is outside [-1e4, 1e4]",
                                   p->depth_m);
-        if (!(p->width_m > 0.0 && p->width_m <= 1e6))
-            return trav_error_set(err, TRAV_E_INVALID, "ditch width %g m must be positive",
+        /* a minimum, not just > 0: 1 / (2 sigma^2) must stay finite (0 * inf = NaN) */
+        if (!(p->width_m >= 1e-6 && p->width_m <= 1e6))
+            return trav_error_set(err, TRAV_E_INVALID, "ditch width %g m is outside [1e-6, 1e6]",
                                   p->width_m);
         if (!(p->radius_m >= 0.0 && p->radius_m <= 1e6))
             return trav_error_set(err, TRAV_E_INVALID, "ditch radius %g m must be >= 0",

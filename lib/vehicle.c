@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <zlib.h>
 
 #define DEG (3.14159265358979323846 / 180.0)
@@ -378,6 +379,11 @@ trav_status trav_vehicle_load(const char *path, trav_vehicle *out, trav_error *e
     if (!path || !out) return trav_error_set(err, TRAV_E_INVALID, "vehicle: NULL argument");
     FILE *f = fopen(path, "rb");
     if (!f) return trav_error_set(err, TRAV_E_IO, "%s: cannot open: %s", path, strerror(errno));
+    struct stat sb;
+    if (fstat(fileno(f), &sb) == 0 && S_ISDIR(sb.st_mode)) {
+        fclose(f);
+        return trav_error_set(err, TRAV_E_IO, "%s: is a directory, not a vehicle file", path);
+    }
     size_t cap = 1 << 16, n = 0;
     char *buf = malloc(cap + 1);
     if (!buf) {

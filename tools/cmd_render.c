@@ -5,6 +5,7 @@
 #include <trav/render3d.h>
 
 #include <ctype.h>
+#include <errno.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdio.h>
@@ -451,22 +452,28 @@ static char *slurp(const char *fn, size_t *len)
     return b;
 }
 
-/* Parse every "coordinates" array into paths (each one a path). */
+/* Parse every "coordinates" array into paths (each one a path).  Inside an
+ * array only numbers, brackets, commas and white space are accepted; every
+ * position needs 2 (or 3, with an altitude) finite numbers.  -1 on junk. */
 static int parse_geojson(const char *s, path *paths, int *np, int cap)
 {
     const char *p = s;
-    while ((p = strstr(p, "\"coordinates\"")) && *np < cap) {
+    while ((p = strstr(p, "\"coordinates\""))) {
+        if (*np >= cap)
+            return -2;
         p = strchr(p, '[');
         if (!p)
             return -1;
         path *cur = &paths[(*np)++];
         int depth = 0, k = 0;
-        double pt[2];
+        double pt[2] = {0, 0};
         for (; *p; p++) {
             if (*p == '[') {
                 depth++;
                 k = 0;
             } else if (*p == ']') {
+                if (k > 3 || (k > 0 && k < 2))
+                    return -1; /* a position of 1 or more than 3 numbers */
                 if (k >= 2 && path_push(cur, pt[0], pt[1]))
                     return -1;
                 k = -100; /* pushed */
@@ -475,12 +482,14 @@ static int parse_geojson(const char *s, path *paths, int *np, int cap)
             } else if (*p == '-' || *p == '+' || *p == '.' || isdigit((unsigned char)*p)) {
                 char *end;
                 double v = strtod(p, &end);
-                if (end == p)
+                if (end == p || !isfinite(v) || k < 0)
                     return -1;
-                if (k >= 0 && k < 2)
+                if (k < 2)
                     pt[k] = v;
                 k++;
                 p = end - 1;
+            } else if (*p != ',' && !isspace((unsigned char)*p)) {
+                return -1; /* nan, null, a string, ... */
             }
         }
         if (depth != 0)
@@ -489,17 +498,45 @@ static int parse_geojson(const char *s, path *paths, int *np, int cap)
     return 0;
 }
 
-static int parse_text_path(char *s, path *p)
+/* Text: "x,y" (or x y, x;y) per line; blank lines, '#' comments and a
+ * non-numeric first line (a CSV header) are skipped.  Anything else is an
+ * error naming the line in *bad_line. */
+static int parse_text_path(char *s, path *p, int *bad_line)
 {
-    for (char *line = strtok(s, "\n"); line; line = strtok(NULL, "\n")) {
-        for (char *c = line; *c; c++)
-            if (*c == ',' || *c == ';' || *c == '\t')
+    int line = 0, numeric = 0;
+    for (char *l = s, *next; l; l = next) {
+        next = strchr(l, '\n');
+        if (next)
+            *next++ = '\0';
+        line++;
+        char *h = strchr(l, '#');
+        if (h)
+            *h = '\0';
+        for (char *c = l; *c; c++)
+            if (*c == ',' || *c == ';' || *c == '\t' || *c == '\r')
                 *c = ' ';
-        double x, y;
-        if (sscanf(line, "%lf %lf", &x, &y) == 2 && isfinite(x) && isfinite(y)) {
-            if (path_push(p, x, y))
-                return -1;
+        char *q = l;
+        while (*q == ' ')
+            q++;
+        if (!*q)
+            continue;
+        char *e1, *e2;
+        double x = strtod(q, &e1);
+        double y = e1 != q ? strtod(e1, &e2) : 0;
+        if (e1 == q || e2 == e1) {
+            if (!numeric && p->n == 0 && line == 1)
+                continue; /* header line */
+            *bad_line = line;
+            return -1;
         }
+        /* further numeric columns are allowed (x,y,z), junk is not */
+        if (e2[strspn(e2, "0123456789+-.eE ")] != '\0' || !isfinite(x) || !isfinite(y)) {
+            *bad_line = line;
+            return -1;
+        }
+        numeric = 1;
+        if (path_push(p, x, y))
+            return -1;
     }
     return 0;
 }
@@ -507,22 +544,29 @@ static int parse_text_path(char *s, path *p)
 static int load_paths(const char *fn, path *paths, int *np, int cap)
 {
     size_t len;
+    errno = 0;
     char *s = slurp(fn, &len);
     if (!s)
-        return cli_error("%s: cannot read the path file", fn);
-    int before = *np, rc;
+        return cli_error("%s: cannot read the path file: %s", fn,
+                         errno ? strerror(errno) : "out of memory");
+    int before = *np, rc, bad_line = 0;
     if (strstr(s, "\"coordinates\"")) {
         rc = parse_geojson(s, paths, np, cap);
     } else {
         if (*np >= cap) {
             free(s);
-            return cli_error("too many paths");
+            return cli_error("too many paths (at most %d)", cap);
         }
-        rc = parse_text_path(s, &paths[(*np)++]);
+        rc = parse_text_path(s, &paths[(*np)++], &bad_line);
     }
     free(s);
+    if (rc == -2)
+        return cli_error("%s: too many paths (at most %d)", fn, cap);
+    if (rc && bad_line)
+        return cli_error("%s:%d: expected 'x,y' with two finite numbers", fn, bad_line);
     if (rc)
-        return cli_error("%s: malformed path file", fn);
+        return cli_error("%s: malformed path file (GeoJSON coordinates must be arrays of "
+                         "finite numbers)", fn);
     size_t pts = 0;
     for (int k = before; k < *np; k++)
         pts += paths[k].n;

@@ -309,6 +309,11 @@ static int sim_collect(int argc, char **argv)
     trav_error cerr;
     int cst = trav_dataset_writer_close(ctx.w, &cerr);
     trav_hmap_destroy(hm);
+    /* A new file that got no record because the run failed (bad parameters,
+     * terrain too small, ...) is only a header: do not leave it behind. */
+    if ((status || ctx.failed) && !(status == TRAV_E_CANCELLED && g_interrupted) &&
+        !(resume && existing) && ctx.records == 0)
+        unlink(out);
     if (ctx.failed) return cli_error("%s", ctx.err.msg);
     if (cst) return cli_error("%s", cerr.msg);
     if (status == TRAV_E_CANCELLED && g_interrupted) {
@@ -410,6 +415,13 @@ static int sim_truth(int argc, char **argv)
     if (trav_sim_truth_grid(hm, &tp, &g, &err)) {
         trav_hmap_destroy(hm);
         return cli_error("%s", err.msg);
+    }
+    if (g.nx < 2 || g.ny < 2) {
+        trav_hmap_destroy(hm);
+        return cli_usage_error("sim truth",
+                               "--spacing %g m gives a grid of %lld x %lld points on this terrain; "
+                               "a map needs at least 2 x 2",
+                               tp.spacing_m, (long long)g.nx, (long long)g.ny);
     }
     size_t n = (size_t)(g.nx * g.ny);
     float *bands = malloc(3 * n * sizeof(float));
@@ -529,6 +541,11 @@ static int read_path(const char *path, double **xy, size_t *n)
             while (*q && (isspace((unsigned char)*q) || *q == ',' || *q == ';')) q++;
             double y = strtod(q, &e);
             if (e == q) { rc = cli_error("%s:%d: expected 'x,y'", path, line); break; }
+            /* further numeric columns are allowed, junk is not */
+            if (e[strspn(e, "0123456789+-.eE,; \t\r")] != '\0') {
+                rc = cli_error("%s:%d: unexpected text after 'x,y': '%.40s'", path, line, e);
+                break;
+            }
             if (!isfinite(x) || !isfinite(y)) { rc = cli_error("%s:%d: non-finite coordinate", path, line); break; }
             if (pn == pcap) {
                 pcap *= 2;

@@ -105,7 +105,9 @@ static int parse_u64(const char *flag, const char *s, uint64_t *out)
         fprintf(stderr, "trav: error: %s expects a non-negative integer, got '%s'\n", flag, s);
         return -1;
     }
-    unsigned long long v = strtoull(s, &end, 0);
+    /* decimal, or hex with 0x; base 0 would read "010" as octal 8 */
+    int hex = s[0] == '0' && (s[1] == 'x' || s[1] == 'X');
+    unsigned long long v = strtoull(s, &end, hex ? 16 : 10);
     if (end == s || *end || errno == ERANGE) {
         fprintf(stderr, "trav: error: %s expects a non-negative integer, got '%s'\n", flag, s);
         return -1;

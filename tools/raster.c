@@ -122,6 +122,11 @@ static int georef_from_ds(GDALDatasetH ds, const char *path, raster_georef *geo,
     return TRAV_OK;
 }
 
+/* Heights beyond this are refused: no terrain is 10,000 km high, and such
+ * values (e.g. a float64 raster's 1e39 that GDAL clamps to FLT_MAX) overflow
+ * the float arithmetic downstream to inf/NaN. */
+#define RASTER_MAX_ABS_HEIGHT 1e7
+
 /* Count NaN/inf and nodata cells; fill err naming the first. */
 static int check_cells(const char *path, const raster_georef *geo, int band, const float *z,
                        int has_nd, double nd, trav_error *err)
@@ -136,8 +141,17 @@ static int check_cells(const char *path, const raster_georef *geo, int band, con
                 first = k;
         }
     }
-    if (!bad)
+    if (!bad) {
+        for (size_t k = 0; k < n; k++)
+            if (fabsf(z[k]) > RASTER_MAX_ABS_HEIGHT) {
+                size_t row = k / (size_t)geo->grid.nx, col = k % (size_t)geo->grid.nx;
+                return trav_error_set(err, TRAV_E_RANGE,
+                                      "%s: band %d: height %g at row %zu, col %zu is beyond "
+                                      "+-%g m; is it a heightmap in metres?",
+                                      path, band, (double)z[k], row, col, RASTER_MAX_ABS_HEIGHT);
+            }
         return TRAV_OK;
+    }
     size_t row = first / (size_t)geo->grid.nx, col = first % (size_t)geo->grid.nx;
     float v = z[first];
     return trav_error_set(err, TRAV_E_NONFINITE,

@@ -67,7 +67,7 @@ typedef enum trav_cost_kind {
 
 typedef struct trav_plan_params {
     trav_cost_kind cost;
-    double w_time, w_energy, w_wear; /* TRAV_COST_WEIGHTED weights (>= 0, not all 0) */
+    double w_time, w_energy, w_wear; /* TRAV_COST_WEIGHTED weights (in [0, 1e12], not all 0) */
     double clip_min;                 /* lower clip of L and E, 0.1 */
     double e0_j_per_m;               /* for the energy statistic, 700e3 */
     int astar;                       /* 1 = A* with the admissible heuristic */
@@ -113,7 +113,8 @@ TRAV_API const trav_path_point *trav_path_points(const trav_path *path);
 TRAV_API const trav_path_stats *trav_path_get_stats(const trav_path *path);
 
 /* Evaluate an arbitrary path (e.g. planned with another cost) under the
- * maps and params: fills the statistics as trav_plan would. */
+ * maps and params: fills the statistics as trav_plan would.  TRAV_E_SHAPE
+ * when a point of the path lies outside these maps' grid. */
 TRAV_API trav_status trav_path_evaluate(const trav_plan_maps *maps, const trav_plan_params *p,
                                         const trav_path *path, trav_path_stats *out,
                                         trav_error *err);

@@ -177,7 +177,7 @@ typedef struct trav_synth_params {
     double offset_y_m;  /*   (size/2, size/2); default 0, 0 */
     double height_m;    /* hill peak 2.5, step height 1.0 (may be negative) */
     double depth_m;     /* ditch depth 1.0 (positive = below the ground) */
-    double width_m;     /* full width at half maximum: hill 12, ditch 2.3 */
+    double width_m;     /* full width at half maximum: hill 12, ditch 2.3; [1e-6, 1e6] */
     double radius_m;    /* ring radius of the ditch, 5 */
     double smooth_m;    /* step transition width, 0.5 (0 = a sharp step) */
     double incline_deg; /* incline slope, 10, in (-85, 85) */

@@ -64,3 +64,5 @@ __all__ = [
     "TravInternalError", "TravNotFoundError", "TravUnreachableError",
     "TravCancelledError",
 ]
+
+from .network import Network  # noqa: E402  (needs the loaded library)

@@ -319,7 +319,13 @@ def read_dataset(path, strict: bool = False, columns=None) -> Dataset:
     at = 0
     for (pos, n, plen, raw_crc, _first) in chunks:
         try:
-            raw = zlib.decompress(memoryview(buf)[pos + CHUNK_HEAD:pos + CHUNK_HEAD + plen])
+            # bounded: a crafted payload (its CRC is only over the compressed
+            # bytes) could otherwise inflate ~1000x into gigabytes
+            d = zlib.decompressobj()
+            raw = d.decompress(memoryview(buf)[pos + CHUNK_HEAD:pos + CHUNK_HEAD + plen],
+                               n * RECORD_BYTES + 1)
+            if not d.eof or d.unused_data:
+                raise zlib.error("the stream is longer than the chunk's records or incomplete")
         except zlib.error as e:
             raise TravChecksumError(-9, f"{path}: chunk at byte {pos} does not inflate to {n} "
                                     f"records ({e})") from None

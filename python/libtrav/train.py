@@ -120,10 +120,22 @@ class TerrainSet:
 class Batches:
     """Minibatches over several TerrainSets: patches sampled per batch."""
 
-    def __init__(self, sets, batch: int, mirror: bool = False):
+    def __init__(self, sets, batch: int, mirror: bool = False, balance: float = 0.0):
         self.sets = sets
         self.batch = batch
         self.mirror = mirror
+        self.weights = None
+        if balance > 0 and sets:
+            # Locomotion-balanced sampling: a record in an L bin (10 bins over
+            # [0, 1]) with count c_b is drawn with weight min(c_max / c_b, balance)
+            # relative to the most common bin, so rare (poor-traversability)
+            # records are seen up to `balance` times as often.
+            L = np.concatenate([s.y[:, 0] for s in sets])
+            b = np.clip((L * 10).astype(int), 0, 9)
+            c = np.bincount(b, minlength=10).astype(float)
+            w_bin = np.where(c > 0, np.minimum(c.max() / np.maximum(c, 1), balance), 0.0)
+            w = w_bin[b]
+            self.weights = w / w.sum()
         self.owner = np.concatenate([np.full(len(s), k, np.int32) for k, s in enumerate(sets)]) \
             if sets else np.zeros(0, np.int32)
         self.local = np.concatenate([np.arange(len(s)) for s in sets]) if sets else np.zeros(0, int)
@@ -132,7 +144,12 @@ class Batches:
 
     def iterate(self, rng: np.random.Generator | None, threads: int):
         import libtrav
-        order = rng.permutation(self.n) if rng is not None else np.arange(self.n)
+        if rng is None:
+            order = np.arange(self.n)
+        elif self.weights is not None:
+            order = rng.choice(self.n, size=self.n, replace=True, p=self.weights)
+        else:
+            order = rng.permutation(self.n)
         for a in range(0, self.n, self.batch):
             idx = order[a:a + self.batch]
             nb = len(idx)
@@ -224,7 +241,7 @@ def train(a) -> int:
     if not val_sets:
         print("train: warning: a single terrain: validating on the training data", file=sys.stderr)
         val_sets = train_sets
-    tr = Batches(train_sets, a.batch, mirror=a.mirror)
+    tr = Batches(train_sets, a.batch, mirror=a.mirror, balance=a.balance)
     va = Batches(val_sets, a.batch)
     speeds = np.concatenate([s.v for s in train_sets])
     vmin, vmax = float(speeds.min()), float(speeds.max())
@@ -316,7 +333,8 @@ def train(a) -> int:
         "train.n_train": int(tr.n),
         "train.n_val": int(va.n),
         "train.hyper": f"lr={a.lr} batch={a.batch} dropout={a.dropout} "
-                       f"weight_decay={a.weight_decay} mirror={int(a.mirror)}",
+                       f"weight_decay={a.weight_decay} mirror={int(a.mirror)} "
+                       f"balance={a.balance} max_records={a.max_records}",
         "exporter": "libtrav.train",
     }
     M.export(net, a.out, meta)
@@ -404,6 +422,9 @@ def main(argv=None) -> int:
     ap.add_argument("--weight-decay", type=float, default=0.0)
     ap.add_argument("--mirror", action="store_true",
                     help="left-right mirror augmentation (each patch with probability 0.5)")
+    ap.add_argument("--balance", type=float, default=0.0, metavar="F",
+                    help="locomotion-balanced sampling: records of rare L bins drawn up to F "
+                         "times as often (0 = off; the datasets are dominated by L ~ 1)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=0, help="torch and sampling threads (0 = default)")
     ap.add_argument("--max-records", type=int, default=0, help="subsample each dataset (0 = all)")
