@@ -16,4 +16,13 @@ for b in bench/*.sh; do
     echo "## $(basename "$b")"
     bash "$b" || status=1
 done
+# The PyTorch peer of the sweep benchmark (issue: >= 2x faster than the best
+# PyTorch configuration in the same run), when the training venv exists.
+if [ -x .venv-train/bin/python ] && .venv-train/bin/python -c "import torch" 2>/dev/null; then
+    echo "## torch_sweep.py"
+    TRAV_LIBRARY="$PWD/build/libtrav.so" PYTHONPATH=python .venv-train/bin/python bench/torch_sweep.py \
+        ${TORCH_BENCH_ARGS:-} || status=1
+else
+    echo "## torch_sweep.py skipped (no .venv-train with PyTorch; scripts/train.sh --setup-only makes it)"
+fi
 exit $status

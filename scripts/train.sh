@@ -6,8 +6,10 @@
 # Creates .venv-train (PyTorch, numpy, tqdm from python/requirements-train.txt)
 # when it is missing or older than the requirements, then runs
 #   python -m libtrav.train $TRAIN_ARGS
-# With no arguments it trains on every dataset under data/ (datasets written by
-# `trav sim dataset`) and exports weights/trav-default.trvw.
+# With no arguments it trains on data/procedural/*.trd (made by
+# scripts/gen_data.sh when missing), exports weights/trav-default.trvw and
+# evaluates it (training, validation and, on data/real/*.trd, generalization
+# error) into weights/trav-default.report.json.
 # Environment: PYTHON (interpreter used to create the venv, default python3),
 # TRAV_TRAIN_ARGS (default training arguments when none are given).
 set -euo pipefail
@@ -42,14 +44,26 @@ if [ ! -e build/libtrav.so ]; then
 fi
 
 if ((${#ARGS[@]} == 0)); then
+    # The default run (make train): the datasets of scripts/gen_data.sh (made
+    # first when missing), 30/10 terrain split, then the generalization error
+    # on the real laser-scanned patches, written next to the weights.
     shopt -s nullglob
-    sets=(data/*.trd data/*/*.trd)
+    sets=(data/procedural/*.trd)
     if ((${#sets[@]} == 0)); then
-        echo "train: no datasets under data/ (make them with 'trav sim dataset'), or pass arguments:" >&2
-        echo "       scripts/train.sh -- --data SET... --out weights/NAME.trvw" >&2
-        exit 1
+        echo "train: no datasets under data/procedural: generating them (scripts/gen_data.sh)" >&2
+        ./scripts/gen_data.sh data
+        sets=(data/procedural/*.trd)
     fi
+    OUTW=${OUTW:-weights/trav-default.trvw}
     # shellcheck disable=SC2206
-    ARGS=(--data "${sets[@]}" --out weights/trav-default.trvw ${TRAV_TRAIN_ARGS:-})
+    ARGS=(--data "${sets[@]}" --out "$OUTW" --epochs 12 --max-records 12000 --balance 20 --mirror
+          --seed 1 --threads 2
+          --dataset-note "libtrav sim collect: ${#sets[@]} procedural terrains (scripts/gen_data.sh), subsampled to 12000 records per terrain"
+          ${TRAV_TRAIN_ARGS:-})
+    PYTHONPATH=python${PYTHONPATH:+:$PYTHONPATH} $VENV/bin/python -m libtrav.train "${ARGS[@]}"
+    real=(data/real/*.trd)
+    PYTHONPATH=python${PYTHONPATH:+:$PYTHONPATH} exec $VENV/bin/python -m libtrav.evaluate \
+        --weights "$OUTW" --split-from-weights "${sets[@]}" \
+        ${real[0]:+--group "generalization=data/real/*.trd"} --json "${OUTW%.trvw}.report.json"
 fi
 PYTHONPATH=python${PYTHONPATH:+:$PYTHONPATH} exec $VENV/bin/python -m libtrav.train "${ARGS[@]}"
