@@ -585,6 +585,32 @@ static int write_png(trav_image *img, const char *out)
     return CLI_OK;
 }
 
+/* The band --band or --band-name picks (1-based), 0 after printing an error.
+ * A name matches exactly first, then as a prefix. */
+static int select_band(const opts *o, const char *file, char **names, int nb)
+{
+    int b = o->band ? (int)o->band : 1;
+    if (o->band_name) {
+        b = 0;
+        for (int k = 0; k < nb && !b; k++)
+            if (!strcmp(names[k], o->band_name))
+                b = k + 1;
+        for (int k = 0; k < nb && !b; k++)
+            if (!strncmp(names[k], o->band_name, strlen(o->band_name)))
+                b = k + 1;
+        if (!b) {
+            cli_error("%s: no band named '%s' (%d bands)", file, o->band_name, nb);
+            return 0;
+        }
+    }
+    if (b > nb) {
+        cli_error("%s: band %d out of range (the file has %d band%s)", file, b, nb,
+                  nb == 1 ? "" : "s");
+        return 0;
+    }
+    return b;
+}
+
 static int render_map(const opts *o)
 {
     trav_error err;
@@ -600,25 +626,9 @@ static int render_map(const opts *o)
     path paths[64];
     int np = 0;
     memset(paths, 0, sizeof paths);
-    int b = o->band ? (int)o->band : 1;
-    if (o->band_name) {
-        b = 0;
-        for (int k = 0; k < nb && !b; k++)
-            if (!strcmp(names[k], o->band_name))
-                b = k + 1;
-        for (int k = 0; k < nb && !b; k++) /* then a unique prefix */
-            if (!strncmp(names[k], o->band_name, strlen(o->band_name)))
-                b = k + 1;
-        if (!b) {
-            cli_error("%s: no band named '%s' (%d bands)", o->input, o->band_name, nb);
-            goto done;
-        }
-    }
-    if (b > nb) {
-        cli_error("%s: band %d out of range (the file has %d band%s)", o->input, b, nb,
-                  nb == 1 ? "" : "s");
+    int b = select_band(o, o->input, names, nb);
+    if (!b)
         goto done;
-    }
     const char *desc = names[b - 1];
     trav_colorscale cs = trav_colorscale_default();
     int range01;
@@ -960,23 +970,9 @@ static int render_3d(const opts *o)
             cli_error("%s", err.msg);
             goto done;
         }
-        int b = o->band ? (int)o->band : 1;
-        if (o->band_name) {
-            b = 0;
-            for (int k = 0; k < nb && !b; k++)
-                if (!strcmp(names[k], o->band_name)) b = k + 1;
-            for (int k = 0; k < nb && !b; k++)
-                if (!strncmp(names[k], o->band_name, strlen(o->band_name))) b = k + 1;
-            if (!b) {
-                cli_error("%s: no band named '%s' (%d bands)", o->values, o->band_name, nb);
-                goto done;
-            }
-        }
-        if (b > nb) {
-            cli_error("%s: band %d out of range (the file has %d band%s)", o->values, b, nb,
-                      nb == 1 ? "" : "s");
+        int b = select_band(o, o->values, names, nb);
+        if (!b)
             goto done;
-        }
         values = bands + (size_t)(b - 1) * vgeo.grid.nx * vgeo.grid.ny;
         desc = names[b - 1][0] ? names[b - 1] : "values";
         int range01;
