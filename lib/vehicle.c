@@ -555,3 +555,15 @@ uint32_t trav_vehicle_crc32(const trav_vehicle *v)
     free(buf);
     return c;
 }
+
+trav_status trav_vehicle_turn_radius(const trav_vehicle *v, double *radius_m)
+{
+    if (!v || !radius_m)
+        return TRAV_E_INVALID;
+    double a = v->front_bogie_x_m, b = -v->rear_bogie_x_m, g = v->waist_yaw_limit_rad;
+    if (!(a > 0) || !(b > 0) || !(g > 1e-6) || !(g < 1.5707963267948966) || !isfinite(a + b + g))
+        return TRAV_E_INVALID;
+    double rf = (a * cos(g) + b) / sin(g);
+    *radius_m = sqrt(rf * rf + a * a);
+    return TRAV_OK;
+}

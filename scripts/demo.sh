@@ -12,7 +12,7 @@ TERRAIN=${TERRAIN:-tests/data/real/hawaii_w05.tif}
 WEIGHTS=${WEIGHTS:-weights/trav-default.trvw}
 SPEED=${SPEED:-1.3}
 SPACING=${SPACING:-0.5}
-TURN_RADIUS=${TURN_RADIUS:-7.5}
+VEHICLE=${VEHICLE:-vehicles/forwarder.ini}
 OUT=${OUT:-out/demo}
 T=./bin/trav
 mkdir -p "$OUT"
@@ -41,7 +41,7 @@ step "plan, paper cost (path_paper)" sh -c "$T plan --maps '$OUT/maps.tif' --fro
 step "plan, locomotion (path_locomotion)" $T plan --maps "$OUT/maps.tif" --from "$FROM" --to "$TO" \
     --cost locomotion -o "$OUT/path_locomotion.geojson"
 step "plan, turning radius (path_heading)" $T plan --maps "$OUT/maps.tif" --from "$FROM" --to "$TO" \
-    --cost paper --turn-radius "$TURN_RADIUS" -o "$OUT/path_heading_aware.geojson"
+    --cost paper --vehicle "$VEHICLE" -o "$OUT/path_heading_aware.geojson"
 step "cost panel, 8 headings" $T render panel "$OUT/maps.tif" --cost --hillshade "$TERRAIN" \
     --title "cost (E~/L~ + A) u, $SPEED m/s" -o "$OUT/cost_panel.png"
 step "locomotion panel, 8 headings" $T render panel "$OUT/maps.tif" --select "L " \

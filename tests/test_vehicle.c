@@ -109,9 +109,32 @@ static void test_partial_override(void **state)
     assert_true(fabs(v.wheel_radius_m - 0.675) < 1e-12);
 }
 
+static void test_turn_radius(void **state)
+{
+    (void)state;
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    /* a = 2, b = 2, lock 60 deg: r_front = (2 cos 60 + 2) / sin 60 = 3.4641,
+     * joint radius sqrt(12 + 4) = 4 */
+    v.front_bogie_x_m = 2.0;
+    v.rear_bogie_x_m = -2.0;
+    v.waist_yaw_limit_rad = 60.0 * 3.14159265358979323846 / 180.0;
+    double r;
+    assert_int_equal(trav_vehicle_turn_radius(&v, &r), TRAV_OK);
+    assert_float_equal(r, 4.0, 1e-9);
+    /* the shipped forwarder: a = 1.8, b = 3.0, 42 deg -> 6.728 m */
+    trav_vehicle_default(&v);
+    assert_int_equal(trav_vehicle_turn_radius(&v, &r), TRAV_OK);
+    assert_float_equal(r, 6.7277, 1e-3);
+    v.waist_yaw_limit_rad = 0.0;
+    assert_int_equal(trav_vehicle_turn_radius(&v, &r), TRAV_E_INVALID);
+    assert_int_equal(trav_vehicle_turn_radius(NULL, &r), TRAV_E_INVALID);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_turn_radius),
         cmocka_unit_test(test_default_paper_numbers), cmocka_unit_test(test_shipped_ini),
         cmocka_unit_test(test_roundtrip),             cmocka_unit_test(test_errors),
         cmocka_unit_test(test_partial_override),

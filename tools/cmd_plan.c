@@ -28,7 +28,8 @@ static void usage(FILE *f)
             "  --speed V        which speed's maps to use when MAPS has several (default: the first)\n"
             "  --astar          A* with an admissible heuristic (same cost, fewer expansions)\n"
             "  --turn-radius R  heading-aware planner respecting a turning radius of R metres\n"
-            "                   (7.5 for the forwarder in vehicles/forwarder.ini)\n"
+            "  --vehicle F.ini  heading-aware planner with the turning radius of this vehicle\n"
+            "                   description (6.7 m for vehicles/forwarder.ini)\n"
             "  --compare        also plan the locomotion-only path and print the paper's Table 3\n"
             "                   comparison (max cost, min locomotion, energy and time vs c_loc)\n"
             "  --clip C         lower clip of L and E (default 0.1)\n"
@@ -195,6 +196,7 @@ int cmd_plan(int argc, char **argv)
         {"w-wear", required_argument, 0, 3},   {"speed", required_argument, 0, 's'},
         {"astar", no_argument, 0, 4},          {"turn-radius", required_argument, 0, 'r'},
         {"compare", no_argument, 0, 5},        {"clip", required_argument, 0, 6},
+        {"vehicle", required_argument, 0, 'V'},
         {"output", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0}};
     const char *maps_path = NULL, *out = NULL;
@@ -204,7 +206,7 @@ int cmd_plan(int argc, char **argv)
     int c;
     optind = 1;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, ":m:f:t:c:s:r:o:h", opts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, ":m:f:t:c:s:r:o:hV:", opts, NULL)) != -1) {
         switch (c) {
         case 'm': maps_path = optarg; break;
         case 'f': if (cli_parse_xy("--from", optarg, &fx, &fy)) return CLI_USAGE; have_from = 1; break;
@@ -223,6 +225,16 @@ int cmd_plan(int argc, char **argv)
         case 'r': if (cli_parse_double("--turn-radius", optarg, 0, 1000, &p.turn_radius_m)) return CLI_USAGE; break;
         case 5: compare = 1; break;
         case 6: if (cli_parse_double("--clip", optarg, 1e-6, 0.999, &p.clip_min)) return CLI_USAGE; break;
+        case 'V': {
+            trav_vehicle veh;
+            trav_error verr;
+            if (trav_vehicle_load(optarg, &veh, &verr) != TRAV_OK)
+                return cli_error("%s", verr.msg);
+            if (trav_vehicle_turn_radius(&veh, &p.turn_radius_m) != TRAV_OK)
+                return cli_error("%s: the vehicle cannot turn (no articulation angle)", optarg);
+            fprintf(stderr, "trav plan: %s turns with a radius of %.2f m\n", optarg, p.turn_radius_m);
+            break;
+        }
         case 'o': out = optarg; break;
         case 'h': usage(stdout); return CLI_OK;
         case ':': return cli_usage_error("plan", "option %s needs a value", argv[optind - 1]);

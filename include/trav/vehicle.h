@@ -135,6 +135,16 @@ TRAV_API trav_status trav_vehicle_check(const trav_vehicle *v, trav_error *err);
 /* Total mass: frames + load + 4 bogies + 8 wheels (kg). */
 TRAV_API double trav_vehicle_mass(const trav_vehicle *v);
 
+/* Turning radius of the articulation joint's path at full steering lock
+ * (waist_yaw_limit), from the articulated-steering kinematics with each
+ * frame's bogie pivots as its axle: the instantaneous centre lies on both
+ * axle lines, r_front = (a cos g + b) / sin g with a = front_bogie_x,
+ * b = -rear_bogie_x, g the lock angle, and the joint runs on
+ * sqrt(r_front^2 + a^2).  TRAV_E_INVALID when the lock angle is 0 (the
+ * vehicle cannot turn) or the geometry is not that of an articulated
+ * vehicle.  The planner's heading-aware mode uses it (trav plan --vehicle). */
+TRAV_API trav_status trav_vehicle_turn_radius(const trav_vehicle *v, double *radius_m);
+
 /* Canonical INI text of the description (every key, sections, full
  * precision), NUL-terminated, into buf[buflen]; *needed (if non-NULL)
  * receives the length without the NUL.  TRAV_E_BUFSIZE when buflen <=

@@ -47,6 +47,9 @@ assert abs(d["total_cost"] - a["total_cost"]) <= 1e-6 * d["total_cost"], (d["tot
 assert a["expanded"] <= d["expanded"]
 PY
 check "heading-aware" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --turn-radius 5 -o "$tmp/h.geojson"
+check "heading-aware from the vehicle file" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --vehicle vehicles/forwarder.ini -o "$tmp/hv.geojson"
+grep -q "6.73 m" "$tmp/err" && echo "ok   turning radius from the vehicle" || { echo "FAIL radius"; fail=1; }
+check "bad vehicle file" 1 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --vehicle "$tmp/none.ini" -o "$tmp/x.geojson"
 check "weighted cost" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --cost weighted --w-time 1 --w-energy 0 --w-wear 5 -o "$tmp/w.geojson"
 check "start outside the maps" 1 $T plan --maps "$tmp/maps.tif" --from -50,7 --to 33,33 -o "$tmp/x.geojson"
 grep -q "start" "$tmp/err" || { echo "FAIL message"; fail=1; }
