@@ -56,7 +56,7 @@ if ((${#ARGS[@]} == 0)); then
     fi
     OUTW=${OUTW:-weights/trav-default.trvw}
     # shellcheck disable=SC2206
-    ARGS=(--data "${sets[@]}" --out "$OUTW" --epochs 12 --max-records 12000 --balance 20 --mirror
+    ARGS=(--data "${sets[@]}" --out "$OUTW" --epochs 10 --max-records 12000 --balance 20 --select balanced --mirror
           --seed 1 --threads 2
           --dataset-note "libtrav sim collect: ${#sets[@]} procedural terrains (scripts/gen_data.sh), subsampled to 12000 records per terrain"
           ${TRAV_TRAIN_ARGS:-})

@@ -36,6 +36,7 @@ CLI_CMD(sim);
 CLI_CMD(dataset);
 CLI_CMD(sweep);
 CLI_CMD(plan);
+CLI_CMD(compare);
 #undef CLI_CMD
 
 #endif

@@ -440,7 +440,15 @@ static int sim_truth(int argc, char **argv)
     }
     raster_georef og = geo;
     og.grid = g;
-    static const char *const names[3] = {"L", "E", "A"};
+    /* The same band descriptions as `trav sweep`, so plan, render and compare
+     * treat simulated and predicted maps alike. */
+    char desc[3][64];
+    const char *names[3];
+    for (int m = 0; m < 3; m++) {
+        snprintf(desc[m], sizeof desc[m], "%c h=%gdeg v=%.2f", "LEA"[m], round(hdeg * 1e6) / 1e6,
+                 tp.speed_mps);
+        names[m] = desc[m];
+    }
     st = raster_write(out, &og, 3, bands, names, 1, NAN, &err);
     free(bands);
     if (st) return cli_error("%s", err.msg);

@@ -17,6 +17,7 @@ static const command commands[] = {
     {"dataset", cmd_dataset, "inspect simulation datasets (.trd)"},
     {"sweep", cmd_sweep, "traversability maps: run the network over a terrain"},
     {"plan", cmd_plan, "optimal paths on traversability maps"},
+    {"compare", cmd_compare, "predicted maps against ground truth: errors per measure"},
     {"render", cmd_render, "pictures: 2D map PNGs with colour bars, hillshades, 3D renders"},
 };
 #define N_COMMANDS (sizeof commands / sizeof commands[0])

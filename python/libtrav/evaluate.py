@@ -4,6 +4,10 @@
         --group generalization=data/real/*.trd [--split-from-weights data/procedural/*.trd] \
         [--json report.json]
 
+The L-balanced columns average the error over 10 bins of the true L, so
+poor and good traversability count equally (the simulated data are ~90%
+L > 0.9, where predicting "good" everywhere already scores well).
+
 For every dataset, the patches are sampled from its terrain with the
 library's sampler and run through the C forward pass (libtrav.Network, the
 one `trav sweep` uses); the error of a measure is its mean absolute error
@@ -40,10 +44,12 @@ def _sets_of(meta_dataset: str):
 
 
 def evaluate_set(net, ts, raw=False, batch=8192, threads=0):
-    """MAE of L, E, A over one TerrainSet, and the record count."""
+    """MAE of L, E, A over one TerrainSet, the record count, and the summed
+    absolute errors and counts per L bin (10 bins of the target L)."""
     import libtrav
     n = len(ts)
     err = np.zeros(3)
+    berr, bn = np.zeros((10, 3)), np.zeros(10)
     buf = np.empty((batch, 64, 32), np.float32)
     for a in range(0, n, batch):
         b = min(a + batch, n)
@@ -52,8 +58,12 @@ def evaluate_set(net, ts, raw=False, batch=8192, threads=0):
         out = net.predict(p, ts.v[a:b], threads=threads)
         if not raw:
             out = np.clip(out, 0.0, 1.0)
-        err += np.abs(out - ts.y[a:b]).sum(0)
-    return err / max(n, 1), n
+        e = np.abs(out - ts.y[a:b])
+        err += e.sum(0)
+        k = np.clip((ts.y[a:b, 0] * 10).astype(int), 0, 9)
+        np.add.at(berr, k, e)
+        bn += np.bincount(k, minlength=10)
+    return err / max(n, 1), n, berr, bn
 
 
 def main(argv=None) -> int:
@@ -96,21 +106,29 @@ def main(argv=None) -> int:
         ap.error("nothing to evaluate (give --group or --split-from-weights)")
 
     report = {"weights": a.weights, "dataset": net.info["dataset"], "groups": {}}
-    print(f"{'':16s} {'records':>9s} {'loss %':>7s} {'L %':>6s} {'E %':>6s} {'A %':>6s}")
+    print(f"{'':16s} {'records':>9s} {'loss %':>7s} {'L %':>6s} {'E %':>6s} {'A %':>6s}"
+          f"   L-balanced: {'loss %':>6s} {'L %':>6s} {'E %':>6s} {'A %':>6s}")
     for name, files in groups.items():
         tot, ntot, per = np.zeros(3), 0, {}
+        btot, bcnt = np.zeros((10, 3)), np.zeros(10)
         for f in files:
             ts = TerrainSet(f, a.terrain_dir, a.max_records)
-            mae, n = evaluate_set(net, ts, a.raw, threads=a.threads)
+            mae, n, berr, bn = evaluate_set(net, ts, a.raw, threads=a.threads)
             per[os.path.basename(f)] = {"n": n, "mae": mae.tolist()}
             tot += mae * n
             ntot += n
+            btot += berr
+            bcnt += bn
             ts.hm.close()
         mae = tot / max(ntot, 1)
+        occ = bcnt > 0
+        bal = (btot[occ] / bcnt[occ, None]).mean(0) if occ.any() else np.full(3, np.nan)
         report["groups"][name] = {"n": ntot, "mae": mae.tolist(), "loss": float(mae.mean()),
-                                  "datasets": per}
+                                  "mae_balanced": bal.tolist(), "loss_balanced": float(bal.mean()),
+                                  "L_bin_counts": bcnt.astype(int).tolist(), "datasets": per}
         print(f"{name:16s} {ntot:9d} {100 * mae.mean():7.1f} {100 * mae[0]:6.1f} "
-              f"{100 * mae[1]:6.1f} {100 * mae[2]:6.1f}")
+              f"{100 * mae[1]:6.1f} {100 * mae[2]:6.1f}   {'':11s} {100 * bal.mean():6.1f} "
+              f"{100 * bal[0]:6.1f} {100 * bal[1]:6.1f} {100 * bal[2]:6.1f}")
     if a.json:
         with open(a.json + ".tmp", "w") as fh:
             json.dump(report, fh, indent=1)

@@ -187,18 +187,30 @@ def _git_commit() -> str:
     return "unknown"
 
 
-def evaluate(net, batches: Batches, threads: int):
-    """Mean absolute error per measure (3,) over all records."""
+def evaluate(net, batches: Batches, threads: int, balanced: bool = False):
+    """Mean absolute error per measure (3,) over all records; with
+    balanced=True also the L-balanced MAE: the mean over the occupied L bins
+    (10 bins of the target L) of each bin's MAE, which weighs poor and good
+    traversability equally however skewed the data."""
     import torch
     net.eval()
     tot = np.zeros(3)
     n = 0
+    btot, bn = np.zeros((10, 3)), np.zeros(10)
     with torch.no_grad():
         for P, V, Y in batches.iterate(None, threads):
             out = net(torch.from_numpy(P), torch.from_numpy(V))
-            tot += torch.abs(out - torch.from_numpy(Y)).sum(0).double().numpy()
+            err = torch.abs(out - torch.from_numpy(Y)).double().numpy()
+            tot += err.sum(0)
             n += len(V)
-    return tot / max(n, 1)
+            b = np.clip((Y[:, 0] * 10).astype(int), 0, 9)
+            np.add.at(btot, b, err)
+            bn += np.bincount(b, minlength=10)
+    mae = tot / max(n, 1)
+    if not balanced:
+        return mae
+    occ = bn > 0
+    return mae, (btot[occ] / bn[occ, None]).mean(0)
 
 
 def split_sets(sets, val_fraction: float, seed: int):
@@ -285,15 +297,18 @@ def train(a) -> int:
             tot += torch.abs(out.detach() - y).sum(0).double().numpy()
             n += len(V)
         train_mae = tot / max(n, 1)
-        val_mae = evaluate(net, va, threads)
+        val_mae, val_bal = evaluate(net, va, threads, balanced=True)
         val_loss = float(val_mae.mean())
+        sel_loss = float(val_bal.mean()) if a.select == "balanced" else val_loss
         row = {"epoch": epoch + 1, "train_loss": float(train_mae.mean()),
                "train_L": train_mae[0], "train_E": train_mae[1], "train_A": train_mae[2],
                "val_loss": val_loss, "val_L": val_mae[0], "val_E": val_mae[1],
-               "val_A": val_mae[2], "seconds": time.time() - te}
+               "val_A": val_mae[2], "val_bal_loss": float(val_bal.mean()),
+               "val_bal_L": val_bal[0], "val_bal_E": val_bal[1], "val_bal_A": val_bal[2],
+               "seconds": time.time() - te}
         history.append(row)
-        if val_loss < best[0]:
-            best = (val_loss, epoch + 1, val_mae.tolist(), train_mae.tolist())
+        if sel_loss < best[0]:
+            best = (sel_loss, epoch + 1, val_mae.tolist(), train_mae.tolist(), val_bal.tolist())
             torch.save({"model": net.state_dict(), "epoch": epoch, "val_mae": val_mae.tolist(),
                         "train_mae": train_mae.tolist()}, best_p + ".tmp")
             os.replace(best_p + ".tmp", best_p)
@@ -324,8 +339,10 @@ def train(a) -> int:
                          f"train: {names}; validation: {vnames}",
         "train.git_commit": _git_commit(),
         "train.date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-        "train.val_loss": float(best[0]),
+        "train.val_loss": float(np.mean(best[2])),
         "train.val_mae": [float(x) for x in best[2]],
+        "train.val_mae_balanced": [float(x) for x in (best[4] if len(best) > 4 else best[2])],
+        "train.select": a.select,
         "train.train_mae": [float(x) for x in best[3]],
         "train.best_epoch": int(best[1]),
         "train.epochs": int(a.epochs),
@@ -338,7 +355,8 @@ def train(a) -> int:
         "exporter": "libtrav.train",
     }
     M.export(net, a.out, meta)
-    print(f"train: best epoch {best[1]} (validation MAE {best[0]:.4f}: L {best[2][0]:.4f} "
+    print(f"train: best epoch {best[1]} by {a.select} validation loss {best[0]:.4f} "
+          f"(validation MAE {np.mean(best[2]):.4f}: L {best[2][0]:.4f} "
           f"E {best[2][1]:.4f} A {best[2][2]:.4f}) -> {a.out}", file=sys.stderr)
     return 0
 
@@ -425,6 +443,9 @@ def main(argv=None) -> int:
     ap.add_argument("--balance", type=float, default=0.0, metavar="F",
                     help="locomotion-balanced sampling: records of rare L bins drawn up to F "
                          "times as often (0 = off; the datasets are dominated by L ~ 1)")
+    ap.add_argument("--select", choices=("natural", "balanced"), default="natural",
+                    help="validation loss that picks the exported epoch: the plain MAE over the "
+                         "records, or the L-balanced MAE (mean over L bins of each bin's MAE)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=0, help="torch and sampling threads (0 = default)")
     ap.add_argument("--max-records", type=int, default=0, help="subsample each dataset (0 = all)")

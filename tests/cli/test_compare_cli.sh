@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# trav compare: simulated ground truth against predicted maps on the same grid.
+set -uo pipefail
+T=./bin/trav
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+check() { # description, expected exit code, command...
+    local what=$1 want=$2; shift 2
+    "$@" >"$tmp/out" 2>"$tmp/err"
+    local rc=$?
+    if [ "$rc" = "$want" ]; then echo "ok   $what"; else
+        echo "FAIL $what (exit $rc, wanted $want)"; cat "$tmp/err"; fail=1; fi
+}
+$T terrain synthetic flat --size 30 --cell 0.1 -o "$tmp/flat.tif" >/dev/null 2>&1 || { echo "FAIL terrain"; exit 1; }
+check "truth on flat ground" 0 $T sim truth --terrain "$tmp/flat.tif" --heading 0 --speed 1.3 --spacing 5 -q -o "$tmp/truth.tif"
+check "sweep on the same grid" 0 $T sweep --terrain "$tmp/flat.tif" --weights tests/data/cnn/golden.trvw \
+    --heading-deg 0,90 --speed 1.3 --spacing 5 --quiet -o "$tmp/maps.tif"
+check "compare" 0 $T compare "$tmp/truth.tif" "$tmp/maps.tif" --diff "$tmp/diff.tif"
+grep -q "^L h=0deg v=1.30 *16 " "$tmp/out" && echo "ok   16 valid cells of heading 0 paired" \
+    || { echo "FAIL pairing"; cat "$tmp/out"; fail=1; }
+grep -q "mean absolute error over 3 bands" "$tmp/out" && echo "ok   3 measures compared" || { echo "FAIL summary"; fail=1; }
+check "diff raster is a 3-band map" 0 $T terrain info "$tmp/diff.tif" --band 3
+check "json" 0 $T compare "$tmp/truth.tif" "$tmp/maps.tif" --json
+python3 -c "import json,sys; d=json.load(open('$tmp/out')); assert len(d['bands'])==3 and d['bands'][0]['cells']==16" \
+    && echo "ok   JSON parses" || { echo "FAIL json"; fail=1; }
+check "self comparison is exact" 0 $T compare "$tmp/maps.tif" "$tmp/maps.tif"
+grep -q "(0.0%)" "$tmp/out" && echo "ok   zero error against itself" || { echo "FAIL self"; fail=1; }
+$T sweep --terrain "$tmp/flat.tif" --weights tests/data/cnn/golden.trvw --headings 8 --spacing 3 --quiet -o "$tmp/other.tif" 2>/dev/null
+check "different grids refused" 1 $T compare "$tmp/truth.tif" "$tmp/other.tif"
+grep -q "same grid" "$tmp/err" || { echo "FAIL grid message"; fail=1; }
+check "no matching bands" 1 $T compare "$tmp/truth.tif" "$tmp/flat.tif"
+check "missing file" 1 $T compare "$tmp/truth.tif" "$tmp/none.tif"
+check "one file only" 2 $T compare "$tmp/truth.tif"
+check "unknown flag" 2 $T compare "$tmp/truth.tif" "$tmp/maps.tif" --fast
+check "unwritable diff" 1 $T compare "$tmp/truth.tif" "$tmp/maps.tif" --diff /nonexistent/d.tif
+if [ $fail = 0 ]; then echo "test_compare_cli: all passed"; fi
+exit $fail
