@@ -153,13 +153,25 @@ int cmd_compare(int argc, char **argv)
         double va = cnt ? saa / cnt - (sa / cnt) * (sa / cnt) : NAN, vp = cnt ? spp / cnt - (sp / cnt) * (sp / cnt) : NAN;
         double r = (va > 0 && vp > 0) ? cov / sqrt(va * vp) : NAN;
         sum_mae += mae;
-        if (json)
-            printf("  {\"band\": \"%s\", \"cells\": %zu, \"mae\": %.6g, \"rmse\": %.6g, \"bias\": %.6g, "
-                   "\"r\": %.6g}%s\n", t.names[pairs[k][0]], cnt, mae, rmse, bias, r, k + 1 < np ? "," : "");
+        if (json) {
+            /* JSON has no NaN: undefined statistics are null */
+            char js[4][32];
+            const double vals[4] = {mae, rmse, bias, r};
+            for (int q = 0; q < 4; q++) {
+                if (isfinite(vals[q])) snprintf(js[q], sizeof js[q], "%.6g", vals[q]);
+                else snprintf(js[q], sizeof js[q], "null");
+            }
+            printf("  {\"band\": \"%s\", \"cells\": %zu, \"mae\": %s, \"rmse\": %s, \"bias\": %s, "
+                   "\"r\": %s}%s\n", t.names[pairs[k][0]], cnt, js[0], js[1], js[2], js[3],
+                   k + 1 < np ? "," : "");
+        }
         else
             printf("%-20s %8zu %8.4f %8.4f %+8.4f %7.3f\n", t.names[pairs[k][0]], cnt, mae, rmse, bias, r);
     }
-    if (json) printf("], \"mean_mae\": %.6g}\n", sum_mae / np);
+    if (json) {
+        if (isfinite(sum_mae)) printf("], \"mean_mae\": %.6g}\n", sum_mae / np);
+        else printf("], \"mean_mae\": null}\n");
+    }
     else printf("mean absolute error over %d band%s: %.4f (%.1f%%)\n", np, np == 1 ? "" : "s",
                 sum_mae / np, 100 * sum_mae / np);
     if (diff) {

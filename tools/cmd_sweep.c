@@ -1,15 +1,21 @@
 /* trav sweep: traversability maps -- the network over a terrain. */
 #include "cli.h"
 #include "raster.h"
+#include "sweep_tiles.h"
 
 #include <trav/cnn.h>
 #include <trav/sweep.h>
 
+#include <errno.h>
+#include <fcntl.h>
 #include <getopt.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #define CMD "sweep"
@@ -19,7 +25,9 @@ static const char usage_text[] =
     "usage: trav sweep --terrain DEM.tif [--weights W.trvw] [--speed 1.3[,V2...]]\n"
     "                  [--headings 8 | --heading-deg A[,B...]] [--spacing 1.0]\n"
     "                  [--region XMIN,XMAX,YMIN,YMAX] [--threads N] [--raw] [--quiet]\n"
+    "                  [--tile-size N] [--max-memory-mb 2048] [--part I/N] [--verbose]\n"
     "                  -o MAPS.tif\n"
+    "       trav sweep merge [--quiet] -o MAPS.tif PART_0.tif PART_1.tif ...\n"
     "       trav sweep --info --weights W.trvw\n"
     "\n"
     "Runs the traversability network at every point of a grid, for every heading\n"
@@ -42,14 +50,30 @@ static const char usage_text[] =
     "  --threads N         OpenMP threads (0 = all)\n"
     "  --raw               do not clamp outputs to [0, 1]\n"
     "  --quiet             no progress or summary on stderr\n"
+    "  --verbose           per-tile details and the peak memory on stderr\n"
     "  -o MAPS.tif         output\n"
     "  --info              print what the weights file records and exit\n"
     "\n"
+    "Rasters larger than memory (see docs/sweeps.md):\n"
+    "  --tile-size N       points per tile side (default: the whole grid when it\n"
+    "                      fits --max-memory-mb, else the largest multiple of 256\n"
+    "                      that does); each tile reads only its DEM window plus a\n"
+    "                      5.6 m halo.  The maps are bit-identical to an untiled\n"
+    "                      sweep (a warning says when the spacing or georeference\n"
+    "                      cannot guarantee it).  Multiples of 256 keep the\n"
+    "                      output's blocks aligned.\n"
+    "  --max-memory-mb M   memory budget for the automatic tile size (2048)\n"
+    "  --part I/N          compute only the tiles with index % N == I (row-major,\n"
+    "                      from 0) into a partial MAPS.tif (the other tiles empty);\n"
+    "                      `trav sweep merge` joins the N parts.  Give every part\n"
+    "                      the same options (and --tile-size).\n"
+    "\n"
     "Bands, in order: for each speed, for each heading: L, E, A; descriptions such\n"
     "as \"L h=45deg v=1.30\".  Cells whose 10 x 5 m patch leaves the terrain are\n"
-    "nodata (NaN).\n"
+    "nodata (NaN).  Outputs are written to a temporary name and renamed when\n"
+    "complete; Ctrl-C (SIGINT/SIGTERM) stops cleanly and leaves no output.\n"
     "\n"
-    "Exit status: 0 ok, 1 failure (bad input file, ...), 2 bad command line.\n";
+    "Exit status: 0 ok, 1 failure (bad input file, interrupted, ...), 2 bad command line.\n";
 
 static int parse_list(const char *flag, const char *s, double lo, double hi, double *out,
                       int max, int *n)
@@ -71,6 +95,35 @@ static int parse_list(const char *flag, const char *s, double lo, double hi, dou
     return 0;
 }
 
+/* SIGINT / SIGTERM: stop at the next task, remove the temporary output. */
+static volatile sig_atomic_t g_stop;
+
+static void on_signal(int sig) { g_stop = sig; }
+
+static void signals_install(struct sigaction old[2])
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND; /* a second Ctrl-C kills at once */
+    g_stop = 0;
+    sigaction(SIGINT, &sa, &old[0]);
+    sigaction(SIGTERM, &sa, &old[1]);
+}
+
+static void signals_restore(const struct sigaction old[2])
+{
+    sigaction(SIGINT, &old[0], NULL);
+    sigaction(SIGTERM, &old[1], NULL);
+}
+
+static int interrupted_error(void)
+{
+    return cli_error("interrupted by %s: no output written",
+                     g_stop == SIGTERM ? "SIGTERM" : "SIGINT");
+}
+
 typedef struct {
     int tty;
     int last;
@@ -80,14 +133,14 @@ static int progress_cb(double done, double total, void *ud)
 {
     progress_state *ps = ud;
     int pct = total > 0 ? (int)(100.0 * done / total) : 100;
-    if (ps->tty && pct != ps->last) {
+    if (ps && ps->tty && pct != ps->last) {
         fprintf(stderr, "\rtrav sweep: %3d%%", pct);
         if (pct == 100)
             fputc('\n', stderr);
         fflush(stderr);
         ps->last = pct;
     }
-    return 0;
+    return g_stop != 0;
 }
 
 static int print_info(const char *path, const trav_cnn *cnn)
@@ -119,10 +172,670 @@ static int print_info(const char *path, const trav_cnn *cnn)
     return CLI_OK;
 }
 
+
+/* ---- raw dump (--dump-raw, for bit-exact comparisons) --------------------
+ * The output as float32, band-major [band][row][col], native (little-endian)
+ * order, NaN where the maps are nodata: exactly the floats the sweep
+ * computed.  Written in place at its full size (sparse), renamed at the end. */
+typedef struct {
+    int fd;
+    char *path, *tmp;
+    int64_t nx, ny;
+    int nbands;
+} raw_out;
+
+static int raw_open(raw_out *r, const char *path, int64_t nx, int64_t ny, int nbands)
+{
+    memset(r, 0, sizeof *r);
+    r->fd = -1;
+    size_t n = strlen(path) + 16;
+    r->path = strdup(path);
+    r->tmp = malloc(n);
+    if (!r->path || !r->tmp)
+        return cli_error("out of memory");
+    snprintf(r->tmp, n, "%s.tmp.XXXXXX", path);
+    r->fd = mkstemp(r->tmp);
+    if (r->fd < 0)
+        return cli_error("%s: cannot create a file there: %s", path, strerror(errno));
+    r->nx = nx;
+    r->ny = ny;
+    r->nbands = nbands;
+    if (ftruncate(r->fd, (off_t)(nx * ny * nbands * (int64_t)sizeof(float))) != 0)
+        return cli_error("%s: %s", path, strerror(errno));
+    return CLI_OK;
+}
+
+/* One band's window buf[ny * nx] at (i0, j0). */
+static int raw_write(raw_out *r, int band, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
+                     const float *buf)
+{
+    for (int64_t j = 0; j < ny; j++) {
+        off_t off = (off_t)((((int64_t)band * r->ny + j0 + j) * r->nx + i0) * (int64_t)sizeof(float));
+        size_t len = (size_t)nx * sizeof(float);
+        const char *p = (const char *)(buf + j * nx);
+        while (len > 0) {
+            ssize_t w = pwrite(r->fd, p, len, off);
+            if (w < 0 && errno == EINTR)
+                continue;
+            if (w <= 0)
+                return cli_error("%s: write failed: %s", r->path, strerror(errno));
+            p += w;
+            off += w;
+            len -= (size_t)w;
+        }
+    }
+    return CLI_OK;
+}
+
+static int raw_finish(raw_out *r, int ok)
+{
+    int rc = CLI_OK;
+    if (r->fd >= 0) {
+        if (close(r->fd) != 0 && ok)
+            rc = cli_error("%s: %s", r->path, strerror(errno));
+        r->fd = -1;
+        if (ok && rc == CLI_OK) {
+            mode_t um = umask(0);
+            umask(um);
+            chmod(r->tmp, 0666 & ~um);
+            if (rename(r->tmp, r->path) != 0)
+                rc = cli_error("%s: cannot rename the temporary file: %s", r->path,
+                               strerror(errno));
+        }
+        if (!ok || rc != CLI_OK)
+            unlink(r->tmp);
+    }
+    free(r->path);
+    free(r->tmp);
+    r->path = r->tmp = NULL;
+    return rc;
+}
+
+/* ---- memory ---------------------------------------------------------------- */
+
+#define MB (1024.0 * 1024.0)
+/* Network workspaces and patch buffers: about 1.5 MB per thread (sweep.h);
+ * a fixed allowance for 16 threads keeps the automatic tile size the same on
+ * every machine, so that the parts of a cluster job agree. */
+#define WS_ALLOWANCE (16 * 2.0e6)
+
+static double peak_rss_mb(void)
+{
+    struct rusage ru;
+    if (getrusage(RUSAGE_SELF, &ru) != 0)
+        return 0;
+    return (double)ru.ru_maxrss / 1024.0; /* Linux: kilobytes */
+}
+
+static double cache_bytes_for(double budget)
+{
+    double c = budget / 8;
+    return c < 32 * MB ? 32 * MB : (c > 512 * MB ? 512 * MB : c);
+}
+
+/* GeoTIFF block side for tiles of T points: aligned with the tiles when
+ * possible, so that every block is written once, whole. */
+static int block_for_tile(int64_t T)
+{
+    if (T % 256 == 0)
+        return 256;
+    if (T % 16 == 0 && T <= 1024)
+        return (int)T;
+    return 256;
+}
+
+/* ---- the sweep's setup ------------------------------------------------------ */
+
+typedef struct {
+    const char *terrain, *outp, *dump_raw;
+    long band;
+    int nspeeds;
+    const double *speeds;
+    int quiet, verbose;
+    long tile;          /* 0 = automatic */
+    double budget;      /* bytes */
+    long part_i, part_n; /* part_n = 0: no --part */
+} sweep_cfg;
+
+static const char meas_names[3] = {'L', 'E', 'A'};
+
+static char **make_descs(const trav_sweep_params *sp, const double *speeds, size_t nbands)
+{
+    char **desc = calloc(nbands, sizeof *desc);
+    if (!desc)
+        return NULL;
+    for (size_t b = 0; b < nbands; b++) {
+        size_t s = b / (3 * (size_t)sp->n_headings), h = (b / 3) % (size_t)sp->n_headings;
+        double deg = trav_sweep_heading(sp, (int)h) * (180.0 / 3.14159265358979323846);
+        desc[b] = malloc(64);
+        if (!desc[b]) {
+            for (size_t k = 0; k < b; k++)
+                free(desc[k]);
+            free(desc);
+            return NULL;
+        }
+        snprintf(desc[b], 64, "%c h=%gdeg v=%.2f", meas_names[b % 3], round(deg * 1e6) / 1e6,
+                 speeds[s]);
+    }
+    return desc;
+}
+
+static void print_summary(const sweep_cfg *c, const trav_grid *pts, const trav_sweep_params *sp,
+                          double seconds, size_t n_eval, size_t n_invalid, const char *extra)
+{
+    if (c->quiet)
+        return;
+    fprintf(stderr,
+            "trav sweep: %lld x %lld points x %d headings x %d speeds in %.2f s "
+            "(%zu poses evaluated, %zu nodata: patch leaves the terrain) -> %s%s\n",
+            (long long)pts->nx, (long long)pts->ny, sp->n_headings, c->nspeeds, seconds, n_eval,
+            n_invalid, c->outp, extra ? extra : "");
+}
+
+/* The whole terrain in memory, one sweep, one write (the untiled sweep). */
+static int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
+                      const raster_georef *geo, const trav_grid *pts_replica,
+                      const double region[4], int have_region, double spacing,
+                      trav_sweep_params *sp, char **desc, size_t nbands)
+{
+    trav_error err;
+    trav_hmap *hm = NULL;
+    float *maps = NULL;
+    int rc = CLI_FAIL;
+    if (raster_src_read_hmap(src, (int)c->band, 0, 0, geo->grid.nx, geo->grid.ny, &hm, &err) !=
+        TRAV_OK) {
+        cli_error("%s", err.msg);
+        goto done;
+    }
+    trav_grid pts;
+    trav_status st = have_region ? trav_sweep_region(hm, region[0], region[1], region[2],
+                                                     region[3], spacing, &pts, &err)
+                                 : trav_hmap_sample_grid(hm, spacing, &pts, &err);
+    if (st != TRAV_OK) {
+        cli_error("%s: %s", c->terrain, err.msg);
+        goto done;
+    }
+    if (memcmp(&pts, pts_replica, sizeof pts) != 0) { /* sweep_tiles.c drifted from lib/ */
+        cli_error("internal: the tiled point grid (%lld x %lld at %.17g, %.17g) differs from "
+                  "the library's (%lld x %lld at %.17g, %.17g)",
+                  (long long)pts_replica->nx, (long long)pts_replica->ny, pts_replica->x0_m,
+                  pts_replica->y0_m, (long long)pts.nx, (long long)pts.ny, pts.x0_m, pts.y0_m);
+        goto done;
+    }
+    size_t n = trav_sweep_out_size(&pts, sp);
+    if (n == 0 || n > ((size_t)16 << 30) / sizeof(float)) {
+        cli_error("%s: %lld x %lld points x %d headings x %d speeds is too large for one raster "
+                  "in memory (use --tile-size, --spacing or --region)",
+                  c->terrain, (long long)pts.nx, (long long)pts.ny, sp->n_headings, c->nspeeds);
+        goto done;
+    }
+    if (!(maps = malloc(n * sizeof(float)))) {
+        cli_error("out of memory for %zu map values (use --tile-size)", n);
+        goto done;
+    }
+    progress_state ps = {isatty(2) && !c->quiet, -1};
+    sp->progress = progress_cb;
+    sp->progress_ud = &ps;
+    trav_sweep_stats stats;
+    if (trav_sweep_run(cnn, hm, &pts, sp, maps, n, &stats, &err) != TRAV_OK) {
+        if (g_stop)
+            interrupted_error();
+        else
+            cli_error("%s", err.msg);
+        goto done;
+    }
+    raster_georef og = *geo;
+    og.grid = pts;
+    if (raster_write(c->outp, &og, (int)nbands, maps, (const char *const *)desc, 1, NAN, &err) !=
+        TRAV_OK) {
+        cli_error("%s", err.msg);
+        goto done;
+    }
+    if (c->dump_raw) {
+        raw_out r;
+        int ok = raw_open(&r, c->dump_raw, pts.nx, pts.ny, (int)nbands) == CLI_OK;
+        size_t plane = (size_t)pts.nx * (size_t)pts.ny;
+        for (size_t b = 0; ok && b < nbands; b++)
+            ok = raw_write(&r, (int)b, 0, 0, pts.nx, pts.ny, maps + b * plane) == CLI_OK;
+        if (raw_finish(&r, ok) != CLI_OK || !ok)
+            goto done;
+    }
+    print_summary(c, &pts, sp, stats.seconds, stats.n_poses - stats.n_invalid, stats.n_invalid,
+                  NULL);
+    if (c->verbose && !c->quiet)
+        fprintf(stderr, "trav sweep: untiled (whole terrain in memory), peak memory %.0f MB\n",
+                peak_rss_mb());
+    rc = CLI_OK;
+done:
+    free(maps);
+    trav_hmap_destroy(hm);
+    return rc;
+}
+
+static void fmt_eta(double s, char *buf, size_t n)
+{
+    if (!(s >= 0) || s > 1e8)
+        snprintf(buf, n, "?");
+    else if (s >= 3600)
+        snprintf(buf, n, "%dh%02dm", (int)(s / 3600), (int)fmod(s / 60, 60));
+    else
+        snprintf(buf, n, "%dm%02ds", (int)(s / 60), (int)fmod(s, 60));
+}
+
+/* Tiles: each reads its DEM window (+ halo), is swept, and written. */
+static int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
+                     const raster_georef *geo, const trav_grid *pts, int64_t T,
+                     trav_sweep_params *sp, char **desc, size_t nbands)
+{
+    trav_error err;
+    sweep_tiling tl;
+    if (sweep_tiling_init(&tl, &geo->grid, pts, T, &err) != TRAV_OK)
+        return cli_error("%s", err.msg);
+    const int64_t ntiles = sweep_tiling_count(&tl);
+    const long N = c->part_n ? c->part_n : 1, I = c->part_n ? c->part_i : 0;
+    const double cache = cache_bytes_for(c->budget);
+    raster_set_cache_max((int64_t)cache);
+    const double est = sweep_tile_bytes(&geo->grid, pts, T, (int)nbands, 1, cache) +
+                       WS_ALLOWANCE - 2.0e6;
+    if (est > c->budget)
+        cli_warn("tiles of %lld points need about %.0f MB, more than --max-memory-mb %.0f",
+                 (long long)T, est / MB, c->budget / MB);
+    int64_t n_pos = sweep_tiling_inexact_positions(&tl);
+    if (n_pos)
+        cli_warn("spacing %g m: %lld of %lld tile columns/rows cannot lay their points exactly "
+                 "where the untiled sweep does (x0 + i * spacing in doubles), so those tiles may "
+                 "differ from an untiled sweep in the last bits; dyadic spacings (0.25, 0.5, 1, "
+                 "2 m, ...) are exact (see docs/sweeps.md)",
+                 pts->cell_m, (long long)n_pos, (long long)(tl.ntx + tl.nty));
+    if (c->part_n && I >= ntiles)
+        cli_warn("part %ld/%ld has no tiles (the grid has %lld tiles of %lld points): its output "
+                 "is empty",
+                 I, N, (long long)ntiles, (long long)T);
+
+    /* What this process computes. */
+    double pts_total = 0;
+    int64_t my_tiles = 0;
+    for (int64_t k = I; k < ntiles; k += N) {
+        int64_t tx = k % tl.ntx, ty = k / tl.ntx;
+        int64_t a = pts->nx - tx * T < T ? pts->nx - tx * T : T;
+        int64_t b = pts->ny - ty * T < T ? pts->ny - ty * T : T;
+        pts_total += (double)a * (double)b;
+        my_tiles++;
+    }
+
+    raster_georef og = *geo;
+    og.grid = *pts;
+    char m_part[64], m_tile[64], m_tiles[64], m_grid[160];
+    snprintf(m_part, sizeof m_part, "PART=%ld/%ld", I, N);
+    snprintf(m_tile, sizeof m_tile, "TILE_SIZE=%lld", (long long)T);
+    snprintf(m_tiles, sizeof m_tiles, "TILES=%lldx%lld", (long long)tl.ntx, (long long)tl.nty);
+    snprintf(m_grid, sizeof m_grid, "POINTS=%lldx%lld", (long long)pts->nx, (long long)pts->ny);
+    const char *meta[] = {m_part, m_tile, m_tiles, m_grid, NULL};
+    raster_dst_opts o = {block_for_tile(T), c->part_n != 0, c->part_n ? meta : NULL,
+                         "TRAV_SWEEP"};
+    raster_dst *dst = NULL;
+    float *buf = NULL;
+    raw_out raw;
+    int raw_open_ok = 0, rc = CLI_FAIL;
+    memset(&raw, 0, sizeof raw);
+    raw.fd = -1;
+    if (raster_dst_create(c->outp, &og, (int)nbands, (const char *const *)desc, 1, NAN, &o, &dst,
+                          &err) != TRAV_OK)
+        return cli_error("%s", err.msg);
+    if (c->dump_raw) {
+        if (raw_open(&raw, c->dump_raw, pts->nx, pts->ny, (int)nbands) != CLI_OK)
+            goto done;
+        raw_open_ok = 1;
+    }
+    const int64_t tx_max = T < pts->nx ? T : pts->nx, ty_max = T < pts->ny ? T : pts->ny;
+    const size_t buf_len = (size_t)tx_max * (size_t)ty_max * nbands;
+    if (!(buf = malloc(buf_len * sizeof *buf))) {
+        cli_error("out of memory for a tile of %lld x %lld points x %zu bands (use a smaller "
+                  "--tile-size)",
+                  (long long)tx_max, (long long)ty_max, nbands);
+        goto done;
+    }
+    sp->progress = progress_cb;
+    sp->progress_ud = NULL; /* no percentage inside a tile; the stop flag only */
+    const int tty = isatty(2);
+    const double t0 = cli_now();
+    double last_print = t0, pts_done = 0, sweep_s = 0, io_s = 0;
+    size_t n_eval = 0, n_invalid = 0;
+    int64_t n_inexact = 0, done_tiles = 0;
+    double max_window = 0;
+    if (c->verbose && !c->quiet)
+        fprintf(stderr,
+                "trav sweep: %lld x %lld points in %lld x %lld tiles of %lld (%lld for part "
+                "%ld/%ld), halo %lld cells (%.2f m), memory estimate %.0f MB\n",
+                (long long)pts->nx, (long long)pts->ny, (long long)tl.ntx, (long long)tl.nty,
+                (long long)T, (long long)my_tiles, I, N, (long long)tl.halo_cells,
+                (double)tl.halo_cells * geo->grid.cell_m, est / MB);
+    for (int64_t k = I; k < ntiles; k += N) {
+        if (g_stop) {
+            interrupted_error();
+            goto done;
+        }
+        sweep_tile t;
+        if (sweep_tile_plan(&tl, k, &t, &err) != TRAV_OK) {
+            cli_error("%s", err.msg);
+            goto done;
+        }
+        double ta = cli_now();
+        trav_hmap *hm = NULL;
+        if (raster_src_read_hmap(src, (int)c->band, t.wi0, t.wj0, t.wnx, t.wny, &hm, &err) !=
+            TRAV_OK) {
+            cli_error("tile %lld: %s", (long long)k, err.msg);
+            goto done;
+        }
+        double tb = cli_now();
+        size_t n = trav_sweep_out_size(&t.pts, sp);
+        trav_sweep_stats stats;
+        trav_status st = n && n <= buf_len
+                             ? trav_sweep_run(cnn, hm, &t.pts, sp, buf, buf_len, &stats, &err)
+                             : trav_error_set(&err, TRAV_E_INTERNAL, "tile buffer too small");
+        trav_hmap_destroy(hm);
+        if (st != TRAV_OK) {
+            if (g_stop)
+                interrupted_error();
+            else
+                cli_error("tile %lld: %s", (long long)k, err.msg);
+            goto done;
+        }
+        double tc = cli_now();
+        const size_t plane = (size_t)t.pnx * (size_t)t.pny;
+        for (size_t b = 0; b < nbands; b++) {
+            if (raster_dst_write(dst, (int)b + 1, t.pi0, t.pj0, t.pnx, t.pny, buf + b * plane,
+                                 &err) != TRAV_OK) {
+                cli_error("%s", err.msg);
+                goto done;
+            }
+            if (raw_open_ok &&
+                raw_write(&raw, (int)b, t.pi0, t.pj0, t.pnx, t.pny, buf + b * plane) != CLI_OK)
+                goto done;
+        }
+        double td = cli_now();
+        sweep_s += tc - tb;
+        io_s += (tb - ta) + (td - tc);
+        n_eval += stats.n_poses - stats.n_invalid;
+        n_invalid += stats.n_invalid;
+        n_inexact += !t.exact;
+        double wb = 4.0 * (double)t.wnx * (double)t.wny;
+        max_window = wb > max_window ? wb : max_window;
+        pts_done += (double)plane;
+        done_tiles++;
+        if (c->quiet)
+            continue;
+        double now = cli_now(), rate = pts_done / (now - t0 > 1e-9 ? now - t0 : 1e-9);
+        char eta[32];
+        fmt_eta((pts_total - pts_done) / rate, eta, sizeof eta);
+        if (c->verbose)
+            fprintf(stderr,
+                    "trav sweep: tile %lld/%lld #%lld (points %lld..%lld x %lld..%lld, DEM window "
+                    "%lld x %lld at %lld,%lld%s): read %.2f s, sweep %.2f s, write %.2f s; "
+                    "%.0f points/s, ETA %s\n",
+                    (long long)done_tiles, (long long)my_tiles, (long long)k, (long long)t.pi0,
+                    (long long)(t.pi0 + t.pnx - 1), (long long)t.pj0,
+                    (long long)(t.pj0 + t.pny - 1), (long long)t.wnx, (long long)t.wny,
+                    (long long)t.wi0, (long long)t.wj0, t.exact ? "" : ", inexact", tb - ta,
+                    tc - tb, td - tc, rate, eta);
+        else if (tty || now - last_print >= 10.0 || done_tiles == my_tiles) {
+            fprintf(stderr, "%strav sweep: tile %lld/%lld (%3.0f%%), %.0f points/s, ETA %s%s",
+                    tty ? "\r" : "", (long long)done_tiles, (long long)my_tiles,
+                    100.0 * pts_done / (pts_total > 0 ? pts_total : 1), rate, eta,
+                    tty ? (done_tiles == my_tiles ? "   \n" : "   ") : "\n");
+            fflush(stderr);
+            last_print = now;
+        }
+    }
+    double tf = cli_now();
+    if (raster_dst_finish(dst, &err) != TRAV_OK) {
+        dst = NULL;
+        cli_error("%s", err.msg);
+        goto done;
+    }
+    dst = NULL;
+    io_s += cli_now() - tf;
+    if (raw_open_ok) {
+        raw_open_ok = 0;
+        if (raw_finish(&raw, 1) != CLI_OK)
+            goto done;
+    }
+    if (n_inexact)
+        cli_warn("%lld tile(s) could not reproduce the untiled sweep's grid coordinates exactly "
+                 "(georeference not exactly representable); their values may differ from an "
+                 "untiled sweep in the last bits (see docs/sweeps.md)",
+                 (long long)n_inexact);
+    char extra[160];
+    if (c->part_n)
+        snprintf(extra, sizeof extra, " (part %ld/%ld: %lld of %lld tiles of %lld points)", I, N,
+                 (long long)my_tiles, (long long)ntiles, (long long)T);
+    else
+        snprintf(extra, sizeof extra, " (%lld tiles of %lld points)", (long long)ntiles,
+                 (long long)T);
+    print_summary(c, pts, sp, cli_now() - t0, n_eval, n_invalid, extra);
+    if (c->verbose && !c->quiet)
+        fprintf(stderr,
+                "trav sweep: sweep %.2f s, DEM reads + writes %.2f s; largest DEM window "
+                "%.1f MB, output tile %.1f MB, GDAL cache cap %.0f MB; peak memory %.0f MB\n",
+                sweep_s, io_s, max_window / MB, 4.0 * (double)buf_len / MB, cache / MB,
+                peak_rss_mb());
+    rc = CLI_OK;
+done:
+    raster_dst_abort(dst);
+    if (raw_open_ok)
+        raw_finish(&raw, 0);
+    else if (raw.path)
+        raw_finish(&raw, 0);
+    free(buf);
+    return rc;
+}
+
+/* ---- trav sweep merge ------------------------------------------------------- */
+
+static const char merge_usage[] =
+    "usage: trav sweep merge [--quiet] -o MAPS.tif PART_0.tif PART_1.tif ...\n"
+    "\n"
+    "Joins the N partial maps written by `trav sweep --part I/N` (any order, all\n"
+    "N of them) into one GeoTIFF, identical to a sweep in one process.  The parts\n"
+    "must come from the same sweep (grid, bands, tile size are checked).\n"
+    "\n"
+    "Exit status: 0 ok, 1 failure (missing or mismatched part, ...), 2 bad command line.\n";
+
+static int same_geo(const raster_georef *a, const raster_georef *b)
+{
+    return a->grid.nx == b->grid.nx && a->grid.ny == b->grid.ny &&
+           a->grid.cell_m == b->grid.cell_m && a->grid.x0_m == b->grid.x0_m &&
+           a->grid.y0_m == b->grid.y0_m && strcmp(a->crs_wkt, b->crs_wkt) == 0;
+}
+
+static int sweep_merge(int argc, char **argv)
+{
+    static const struct option lopts[] = {
+        {"output", required_argument, NULL, 'o'}, {"quiet", no_argument, NULL, 'q'},
+        {"dump-raw", required_argument, NULL, 'r'}, {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0},
+    };
+    const char *outp = NULL, *dump = NULL;
+    int quiet = 0, c;
+    optind = 0;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, ":o:h", lopts, NULL)) != -1) {
+        switch (c) {
+        case 'o': outp = optarg; break;
+        case 'q': quiet = 1; break;
+        case 'r': dump = optarg; break;
+        case 'h': fputs(merge_usage, stdout); return CLI_OK;
+        case ':': return cli_usage_error(CMD " merge", "option '%s' needs a value", argv[optind - 1]);
+        default: return cli_usage_error(CMD " merge", "unknown option '%s'", argv[optind - 1]);
+        }
+    }
+    if (!outp)
+        return cli_usage_error(CMD " merge", "-o MAPS.tif is required");
+    int nparts = argc - optind;
+    if (nparts < 1)
+        return cli_usage_error(CMD " merge", "no part files given");
+    if (nparts > 1000000)
+        return cli_usage_error(CMD " merge", "too many part files");
+    char **files = argv + optind;
+    raster_src **src = calloc((size_t)nparts, sizeof *src);
+    raster_src **owner = calloc((size_t)nparts, sizeof *owner);
+    float *buf = NULL;
+    raster_dst *dst = NULL;
+    raw_out raw;
+    memset(&raw, 0, sizeof raw);
+    raw.fd = -1;
+    int rc = CLI_FAIL, raw_ok = 0;
+    raster_georef g0;
+    long N = 0, T = 0;
+    int nb = 0;
+    trav_error err;
+    if (!src || !owner) {
+        cli_error("out of memory");
+        goto done;
+    }
+    for (int k = 0; k < nparts; k++) {
+        raster_georef g;
+        if (raster_src_open(files[k], &src[k], &g, &err) != TRAV_OK) {
+            cli_error("%s", err.msg);
+            goto done;
+        }
+        const char *mp = raster_src_meta(src[k], "PART", "TRAV_SWEEP");
+        const char *mt = raster_src_meta(src[k], "TILE_SIZE", "TRAV_SWEEP");
+        long pi, pn, t;
+        trav_error e2;
+        if (!mp || !mt || sweep_parse_part(mp, &pi, &pn, &e2) != 0 ||
+            cli_parse_int("TILE_SIZE", mt, 1, SWEEP_TILE_MAX, &t) != 0) {
+            cli_error("%s: not a partial map of `trav sweep --part` (no TRAV_SWEEP PART / "
+                      "TILE_SIZE metadata)",
+                      files[k]);
+            goto done;
+        }
+        if (k == 0) {
+            g0 = g;
+            N = pn;
+            T = t;
+            nb = raster_src_nbands(src[0]);
+            if (N != nparts) {
+                cli_error("%s is part %ld of %ld, but %d part file%s given: all %ld are needed",
+                          files[k], pi, pn, nparts, nparts == 1 ? " is" : "s are", pn);
+                goto done;
+            }
+        } else if (pn != N || t != T || !same_geo(&g, &g0) || raster_src_nbands(src[k]) != nb) {
+            cli_error("%s does not belong to the same sweep as %s (parts %ld vs %ld, tile size "
+                      "%ld vs %ld, %d vs %d bands, or another grid/CRS)",
+                      files[k], files[0], pn, N, t, T, raster_src_nbands(src[k]), nb);
+            goto done;
+        } else {
+            for (int b = 1; b <= nb; b++)
+                if (strcmp(raster_src_band_desc(src[k], b), raster_src_band_desc(src[0], b))) {
+                    cli_error("%s: band %d is '%s', in %s it is '%s': not the same sweep",
+                              files[k], b, raster_src_band_desc(src[k], b), files[0],
+                              raster_src_band_desc(src[0], b));
+                    goto done;
+                }
+        }
+        if (owner[pi]) {
+            cli_error("%s: part %ld/%ld given twice", files[k], pi, pn);
+            goto done;
+        }
+        owner[pi] = src[k];
+    }
+    sweep_tiling tl;
+    if (sweep_tiling_init(&tl, &g0.grid, &g0.grid, T, &err) != TRAV_OK) {
+        cli_error("%s", err.msg);
+        goto done;
+    }
+    const char **desc = calloc((size_t)nb, sizeof *desc);
+    if (!desc) {
+        cli_error("out of memory");
+        goto done;
+    }
+    for (int b = 0; b < nb; b++)
+        desc[b] = raster_src_band_desc(src[0], b + 1);
+    raster_set_cache_max((int64_t)(256 * MB));
+    raster_dst_opts o = {block_for_tile(T), 0, NULL, NULL};
+    int st = raster_dst_create(outp, &g0, nb, desc, 1, NAN, &o, &dst, &err);
+    free(desc);
+    if (st != TRAV_OK) {
+        cli_error("%s", err.msg);
+        goto done;
+    }
+    if (dump) {
+        if (raw_open(&raw, dump, g0.grid.nx, g0.grid.ny, nb) != CLI_OK)
+            goto done;
+        raw_ok = 1;
+    }
+    int64_t tx = T < g0.grid.nx ? T : g0.grid.nx, ty = T < g0.grid.ny ? T : g0.grid.ny;
+    if (!(buf = malloc((size_t)tx * (size_t)ty * sizeof *buf))) {
+        cli_error("out of memory");
+        goto done;
+    }
+    struct sigaction old[2];
+    signals_install(old);
+    const int64_t ntiles = sweep_tiling_count(&tl);
+    double t0 = cli_now();
+    for (int64_t k = 0; k < ntiles; k++) {
+        if (g_stop) {
+            signals_restore(old);
+            interrupted_error();
+            goto done;
+        }
+        int64_t i0 = (k % tl.ntx) * T, j0 = (k / tl.ntx) * T;
+        int64_t nx = g0.grid.nx - i0 < T ? g0.grid.nx - i0 : T;
+        int64_t ny = g0.grid.ny - j0 < T ? g0.grid.ny - j0 : T;
+        raster_src *s = owner[k % N];
+        for (int b = 1; b <= nb; b++) {
+            if (raster_src_read(s, b, i0, j0, nx, ny, buf, &err) != TRAV_OK ||
+                raster_dst_write(dst, b, i0, j0, nx, ny, buf, &err) != TRAV_OK) {
+                signals_restore(old);
+                cli_error("%s", err.msg);
+                goto done;
+            }
+            if (raw_ok && raw_write(&raw, b - 1, i0, j0, nx, ny, buf) != CLI_OK) {
+                signals_restore(old);
+                goto done;
+            }
+        }
+    }
+    signals_restore(old);
+    st = raster_dst_finish(dst, &err);
+    dst = NULL;
+    if (st != TRAV_OK) {
+        cli_error("%s", err.msg);
+        goto done;
+    }
+    if (raw_ok) {
+        raw_ok = 0;
+        if (raw_finish(&raw, 1) != CLI_OK)
+            goto done;
+    }
+    if (!quiet)
+        fprintf(stderr, "trav sweep merge: %d parts, %lld tiles of %ld points, %lld x %lld x %d "
+                "bands in %.2f s -> %s\n",
+                nparts, (long long)ntiles, T, (long long)g0.grid.nx, (long long)g0.grid.ny, nb,
+                cli_now() - t0, outp);
+    rc = CLI_OK;
+done:
+    raster_dst_abort(dst);
+    if (raw_ok || raw.path)
+        raw_finish(&raw, 0);
+    for (int k = 0; src && k < nparts; k++)
+        raster_src_close(src[k]);
+    free(src);
+    free(owner);
+    free(buf);
+    return rc;
+}
+
+/* ---- trav sweep ---------------------------------------------------------------- */
+
 int cmd_sweep(int argc, char **argv)
 {
+    if (argc >= 2 && strcmp(argv[1], "merge") == 0)
+        return sweep_merge(argc - 1, argv + 1);
     enum { O_TERRAIN = 256, O_BAND, O_WEIGHTS, O_SPEED, O_HEADINGS, O_HEADING_DEG, O_SPACING,
-           O_REGION, O_THREADS, O_RAW, O_QUIET, O_INFO, O_HELP };
+           O_REGION, O_THREADS, O_RAW, O_QUIET, O_INFO, O_HELP, O_TILE, O_MAXMEM, O_PART,
+           O_VERBOSE, O_DUMP };
     static const struct option lopts[] = {
         {"terrain", required_argument, NULL, O_TERRAIN},
         {"band", required_argument, NULL, O_BAND},
@@ -135,21 +848,27 @@ int cmd_sweep(int argc, char **argv)
         {"threads", required_argument, NULL, O_THREADS},
         {"raw", no_argument, NULL, O_RAW},
         {"quiet", no_argument, NULL, O_QUIET},
+        {"verbose", no_argument, NULL, O_VERBOSE},
         {"info", no_argument, NULL, O_INFO},
         {"help", no_argument, NULL, O_HELP},
+        {"tile-size", required_argument, NULL, O_TILE},
+        {"max-memory-mb", required_argument, NULL, O_MAXMEM},
+        {"part", required_argument, NULL, O_PART},
+        {"dump-raw", required_argument, NULL, O_DUMP}, /* testing aid (docs/sweeps.md) */
         {"output", required_argument, NULL, 'o'},
         {NULL, 0, NULL, 0},
     };
-    const char *terrain = NULL, *weights = NULL, *outp = NULL;
-    long band = 1, nhead = 8, threads = 0;
+    const char *terrain = NULL, *weights = NULL, *outp = NULL, *dump = NULL;
+    long band = 1, nhead = 8, threads = 0, tile = 0, maxmem = 2048, part_i = 0, part_n = 0;
     double speeds[TRAV_SWEEP_MAX_SPEEDS] = {1.3}, headings_deg[TRAV_SWEEP_MAX_HEADINGS];
-    int nspeeds = 1, nhdeg = 0, raw = 0, quiet = 0, info = 0, have_region = 0;
+    int nspeeds = 1, nhdeg = 0, raw = 0, quiet = 0, verbose = 0, info = 0, have_region = 0;
     double spacing = 1.0, region[4];
     optind = 0;
     opterr = 0;
     int c;
     while ((c = getopt_long(argc, argv, ":o:h", lopts, NULL)) != -1) {
         int n;
+        trav_error perr;
         switch (c) {
         case O_TERRAIN: terrain = optarg; break;
         case O_BAND:
@@ -183,8 +902,23 @@ int cmd_sweep(int argc, char **argv)
         case O_THREADS:
             if (cli_parse_int("--threads", optarg, 0, 1024, &threads)) return CLI_USAGE;
             break;
+        case O_TILE:
+            if (cli_parse_int("--tile-size", optarg, 1, SWEEP_TILE_MAX, &tile))
+                return cli_usage_error(CMD, "--tile-size is points per tile side, 1..%d",
+                                       SWEEP_TILE_MAX);
+            break;
+        case O_MAXMEM:
+            if (cli_parse_int("--max-memory-mb", optarg, 64, 1L << 24, &maxmem))
+                return CLI_USAGE;
+            break;
+        case O_PART:
+            if (sweep_parse_part(optarg, &part_i, &part_n, &perr))
+                return cli_usage_error(CMD, "%s", perr.msg);
+            break;
+        case O_DUMP: dump = optarg; break;
         case O_RAW: raw = 1; break;
         case O_QUIET: quiet = 1; break;
+        case O_VERBOSE: verbose = 1; break;
         case O_INFO: info = 1; break;
         case 'o': outp = optarg; break;
         case 'h':
@@ -211,23 +945,31 @@ int cmd_sweep(int argc, char **argv)
         return cli_usage_error(CMD, "--terrain DEM.tif is required");
     if (!outp)
         return cli_usage_error(CMD, "-o MAPS.tif is required");
+    if (dump && strcmp(dump, outp) == 0)
+        return cli_usage_error(CMD, "--dump-raw and -o name the same file");
 
     if (trav_cnn_load(weights, &cnn, &err) != TRAV_OK)
         return cli_error("%s", err.msg);
-    trav_hmap *hm = NULL;
+    raster_src *src = NULL;
     raster_georef geo;
-    float *maps = NULL;
     char **desc = NULL;
     int rc = CLI_FAIL;
     size_t nbands = 0;
-    if (raster_read(terrain, (int)band, &hm, &geo, &err) != TRAV_OK) {
+    struct sigaction old_sig[2];
+    signals_install(old_sig);
+    if (raster_src_open(terrain, &src, &geo, &err) != TRAV_OK) {
         cli_error("%s", err.msg);
         goto done;
     }
+    if (band > raster_src_nbands(src)) {
+        cli_error("%s: band %ld does not exist (the file has %d)", terrain, band,
+                  raster_src_nbands(src));
+        goto done;
+    }
     trav_grid pts;
-    trav_status st = have_region ? trav_sweep_region(hm, region[0], region[1], region[2],
-                                                     region[3], spacing, &pts, &err)
-                                 : trav_hmap_sample_grid(hm, spacing, &pts, &err);
+    trav_status st = have_region ? sweep_tiles_region(&geo.grid, region[0], region[1], region[2],
+                                                      region[3], spacing, &pts, &err)
+                                 : sweep_tiles_sample_grid(&geo.grid, spacing, &pts, &err);
     if (st != TRAV_OK) {
         cli_error("%s: %s", terrain, err.msg);
         goto done;
@@ -244,21 +986,9 @@ int cmd_sweep(int argc, char **argv)
     sp.n_speeds = (size_t)nspeeds;
     sp.clamp = !raw;
     sp.n_threads = (int)threads;
-    progress_state ps = {isatty(2) && !quiet, -1};
-    sp.progress = progress_cb;
-    sp.progress_ud = &ps;
-    size_t n = trav_sweep_out_size(&pts, &sp);
-    if (n == 0 || n > ((size_t)16 << 30) / sizeof(float)) {
-        cli_error("%s: %lld x %lld points x %d headings x %d speeds is too large for one raster "
-                  "(use --spacing or --region)",
-                  terrain, (long long)pts.nx, (long long)pts.ny, sp.n_headings, nspeeds);
-        goto done;
-    }
-    maps = malloc(n * sizeof(float));
     nbands = (size_t)nspeeds * sp.n_headings * 3;
-    desc = calloc(nbands, sizeof *desc);
-    if (!maps || !desc) {
-        cli_error("out of memory for %zu map values", n);
+    if (!(desc = make_descs(&sp, speeds, nbands))) {
+        cli_error("out of memory");
         goto done;
     }
     trav_cnn_info in;
@@ -268,43 +998,57 @@ int cmd_sweep(int argc, char **argv)
             cli_warn("speed %.2f m/s is outside the range the network was trained on "
                      "(%.2f .. %.2f m/s): its predictions there are extrapolations",
                      speeds[s], in.speed_min_mps, in.speed_max_mps);
-    trav_sweep_stats stats;
-    if (trav_sweep_run(cnn, hm, &pts, &sp, maps, n, &stats, &err) != TRAV_OK) {
-        cli_error("%s", err.msg);
-        goto done;
-    }
-    static const char meas[3] = {'L', 'E', 'A'};
-    for (size_t b = 0; b < nbands; b++) {
-        size_t s = b / (3 * (size_t)sp.n_headings), h = (b / 3) % (size_t)sp.n_headings;
-        double deg = trav_sweep_heading(&sp, (int)h) * (180.0 / 3.14159265358979323846);
-        desc[b] = malloc(64);
-        if (!desc[b]) {
-            cli_error("out of memory");
-            goto done;
+
+    sweep_cfg cfg = {terrain, outp, dump, band, nspeeds, speeds, quiet, verbose, tile,
+                     (double)maxmem * MB, part_i, part_n};
+    /* Tile size: given, or the whole grid when it fits the budget, or the
+     * largest multiple of 256 (then 128, 64, 32, 16) that does. */
+    int64_t T = tile;
+    /* Untiled: the DEM (and its blocks in GDAL's cache while it is read),
+     * the maps (and one band's copy in the writer), the workspaces. */
+    const double cache = cache_bytes_for(cfg.budget);
+    const double dem_bytes = 4.0 * (double)geo.grid.nx * (double)geo.grid.ny;
+    const double whole = dem_bytes + (dem_bytes < cache ? dem_bytes : cache) +
+                         4.0 * (double)pts.nx * (double)pts.ny * (double)(nbands + 1) +
+                         WS_ALLOWANCE;
+    raster_set_cache_max((int64_t)cache);
+    int single = 0;
+    if (T == 0) {
+        int64_t side = pts.nx > pts.ny ? pts.nx : pts.ny;
+        if (!part_n && whole <= cfg.budget) {
+            single = 1;
+        } else {
+            int64_t best = 0;
+            int64_t top = (side + 255) / 256 * 256;
+            for (int64_t t = top; t >= 16 && !best; t = t > 256 ? t - 256 : t / 2) {
+                if (part_n && (t - 1 + pts.nx) / t * ((t - 1 + pts.ny) / t) < part_n && t > 256)
+                    continue; /* prefer at least one tile per part */
+                if (sweep_tile_bytes(&geo.grid, &pts, t, (int)nbands, 1, cache) + WS_ALLOWANCE -
+                        2.0e6 <= cfg.budget)
+                    best = t;
+            }
+            if (!best) {
+                cli_error("--max-memory-mb %ld is too small even for tiles of 16 points (the "
+                          "DEM window and %zu bands); raise it",
+                          maxmem, nbands);
+                goto done;
+            }
+            T = best;
         }
-        snprintf(desc[b], 64, "%c h=%gdeg v=%.2f", meas[b % 3], round(deg * 1e6) / 1e6,
-                 speeds[s]);
+    } else if (!part_n && T >= pts.nx && T >= pts.ny && whole <= cfg.budget) {
+        single = 1; /* one tile holding the whole terrain: the untiled sweep */
     }
-    raster_georef og = geo;
-    og.grid = pts;
-    if (raster_write(outp, &og, (int)nbands, maps, (const char *const *)desc, 1, NAN, &err) !=
-        TRAV_OK) {
-        cli_error("%s", err.msg);
-        goto done;
-    }
-    if (!quiet)
-        fprintf(stderr,
-                "trav sweep: %lld x %lld points x %d headings x %d speeds in %.2f s "
-                "(%zu poses evaluated, %zu nodata: patch leaves the terrain) -> %s\n",
-                (long long)pts.nx, (long long)pts.ny, sp.n_headings, nspeeds, stats.seconds,
-                stats.n_poses - stats.n_invalid, stats.n_invalid, outp);
-    rc = CLI_OK;
+    if (single)
+        rc = run_single(&cfg, cnn, src, &geo, &pts, region, have_region, spacing, &sp, desc,
+                        nbands);
+    else
+        rc = run_tiled(&cfg, cnn, src, &geo, &pts, T, &sp, desc, nbands);
 done:
+    signals_restore(old_sig);
     for (size_t b = 0; desc && b < nbands; b++)
         free(desc[b]);
     free(desc);
-    free(maps);
-    trav_hmap_destroy(hm);
+    raster_src_close(src);
     trav_cnn_destroy(cnn);
     return rc;
 }

@@ -62,8 +62,11 @@ static int open_ds(const char *path, GDALDatasetH *ds, trav_error *err)
     return TRAV_OK;
 }
 
-static int georef_from_ds(GDALDatasetH ds, const char *path, raster_georef *geo,
-                          trav_error *err)
+/* windowed: the raster is only read in windows, so its size is not limited
+ * by what one heightmap may hold (trav_grid_check), only by GDAL's int sizes
+ * and the cell size range. */
+static int georef_from_ds_ex(GDALDatasetH ds, const char *path, raster_georef *geo,
+                             int windowed, trav_error *err)
 {
     memset(geo, 0, sizeof *geo);
     int64_t nx = GDALGetRasterXSize(ds), ny = GDALGetRasterYSize(ds);
@@ -97,7 +100,13 @@ static int georef_from_ds(GDALDatasetH ds, const char *path, raster_georef *geo,
     geo->grid.x0_m = gt[0] + 0.5 * gt[1];
     geo->grid.y0_m = gt[3] - 0.5 * gt[1];
     trav_error e2;
-    if (trav_grid_check(&geo->grid, &e2) != TRAV_OK)
+    if (windowed) {
+        trav_grid g = geo->grid; /* check cell and origin on a small grid of the same cells */
+        g.nx = nx < 2 ? nx : 2;
+        g.ny = ny < 2 ? ny : 2;
+        if (trav_grid_check(&g, &e2) != TRAV_OK)
+            return trav_error_set(err, TRAV_E_FORMAT, "%s: %s", path, e2.msg);
+    } else if (trav_grid_check(&geo->grid, &e2) != TRAV_OK)
         return trav_error_set(err, TRAV_E_FORMAT, "%s: %s", path, e2.msg);
     const char *wkt = GDALGetProjectionRef(ds);
     if (wkt && *wkt) {
@@ -122,16 +131,25 @@ static int georef_from_ds(GDALDatasetH ds, const char *path, raster_georef *geo,
     return TRAV_OK;
 }
 
+static int georef_from_ds(GDALDatasetH ds, const char *path, raster_georef *geo,
+                          trav_error *err)
+{
+    return georef_from_ds_ex(ds, path, geo, 0, err);
+}
+
 /* Heights beyond this are refused: no terrain is 10,000 km high, and such
  * values (e.g. a float64 raster's 1e39 that GDAL clamps to FLT_MAX) overflow
  * the float arithmetic downstream to inf/NaN. */
 #define RASTER_MAX_ABS_HEIGHT 1e7
 
-/* Count NaN/inf and nodata cells; fill err naming the first. */
-static int check_cells(const char *path, const raster_georef *geo, int band, const float *z,
-                       int has_nd, double nd, trav_error *err)
+/* Count NaN/inf and nodata cells of a window (columns from i0, rows from j0
+ * of the full raster geo); fill err naming the first by its full-raster row
+ * and column. */
+static int check_cells_win(const char *path, const trav_grid *full, int band, const float *z,
+                           int64_t i0, int64_t j0, int64_t wnx, int64_t wny, int has_nd,
+                           double nd, trav_error *err)
 {
-    size_t n = (size_t)geo->grid.nx * (size_t)geo->grid.ny, bad = 0, first = 0;
+    size_t n = (size_t)wnx * (size_t)wny, bad = 0, first = 0;
     float ndf = (float)nd;
     int nd_is_nan = has_nd && isnan(nd);
     for (size_t k = 0; k < n; k++) {
@@ -144,7 +162,7 @@ static int check_cells(const char *path, const raster_georef *geo, int band, con
     if (!bad) {
         for (size_t k = 0; k < n; k++)
             if (fabsf(z[k]) > RASTER_MAX_ABS_HEIGHT) {
-                size_t row = k / (size_t)geo->grid.nx, col = k % (size_t)geo->grid.nx;
+                size_t row = k / (size_t)wnx + (size_t)j0, col = k % (size_t)wnx + (size_t)i0;
                 return trav_error_set(err, TRAV_E_RANGE,
                                       "%s: band %d: height %g at row %zu, col %zu is beyond "
                                       "+-%g m; is it a heightmap in metres?",
@@ -152,15 +170,24 @@ static int check_cells(const char *path, const raster_georef *geo, int band, con
             }
         return TRAV_OK;
     }
-    size_t row = first / (size_t)geo->grid.nx, col = first % (size_t)geo->grid.nx;
+    size_t row = first / (size_t)wnx + (size_t)j0, col = first % (size_t)wnx + (size_t)i0;
     float v = z[first];
     return trav_error_set(err, TRAV_E_NONFINITE,
-                          "%s: band %d has %zu nodata/NaN cell%s (first at row %zu, col %zu, "
+                          "%s: band %d has %zu nodata/NaN cell%s%s (first at row %zu, col %zu, "
                           "x %.3f, y %.3f: %s); fill them first, e.g. with gdal_fillnodata.py",
-                          path, band, bad, bad == 1 ? "" : "s", row, col,
-                          geo->grid.x0_m + (double)col * geo->grid.cell_m,
-                          geo->grid.y0_m - (double)row * geo->grid.cell_m,
+                          path, band, bad, bad == 1 ? "" : "s",
+                          (wnx == full->nx && wny == full->ny) ? "" : " in the window read",
+                          row, col, full->x0_m + (double)col * full->cell_m,
+                          full->y0_m - (double)row * full->cell_m,
                           isnan(v) ? "NaN" : isinf(v) ? "infinite" : "nodata");
+}
+
+/* Count NaN/inf and nodata cells; fill err naming the first. */
+static int check_cells(const char *path, const raster_georef *geo, int band, const float *z,
+                       int has_nd, double nd, trav_error *err)
+{
+    return check_cells_win(path, &geo->grid, band, z, 0, 0, geo->grid.nx, geo->grid.ny, has_nd,
+                           nd, err);
 }
 
 int raster_read(const char *path, int band, trav_hmap **out, raster_georef *geo,
@@ -462,4 +489,380 @@ void raster_crs_describe(const char *crs_wkt, char *buf, size_t n)
     if (srs)
         OSRDestroySpatialReference(srs);
     gdal_end();
+}
+
+/* ---- Windowed I/O ------------------------------------------------------- */
+
+struct raster_src {
+    GDALDatasetH ds;
+    char *path;
+    raster_georef geo;
+    int nbands;
+};
+
+int raster_src_open(const char *path, raster_src **out, raster_georef *geo, trav_error *err)
+{
+    if (!out)
+        return trav_error_set(err, TRAV_E_INVALID, "output pointer is NULL");
+    *out = NULL;
+    gdal_begin();
+    raster_src *s = calloc(1, sizeof *s);
+    int st = s ? open_ds(path, &s->ds, err) : trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+    if (st == TRAV_OK)
+        st = georef_from_ds_ex(s->ds, path, &s->geo, 1, err);
+    if (st == TRAV_OK && !(s->path = strdup(path)))
+        st = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+    if (st == TRAV_OK) {
+        s->nbands = GDALGetRasterCount(s->ds);
+        if (s->nbands < 1)
+            st = trav_error_set(err, TRAV_E_FORMAT, "%s: no raster bands", path);
+    }
+    gdal_end();
+    if (st) {
+        raster_src_close(s);
+        return st;
+    }
+    if (geo)
+        *geo = s->geo;
+    *out = s;
+    return TRAV_OK;
+}
+
+void raster_src_close(raster_src *s)
+{
+    if (!s)
+        return;
+    if (s->ds) {
+        gdal_begin();
+        GDALClose(s->ds);
+        gdal_end();
+    }
+    free(s->path);
+    free(s);
+}
+
+int raster_src_nbands(const raster_src *s) { return s ? s->nbands : 0; }
+
+const char *raster_src_band_desc(const raster_src *s, int band)
+{
+    if (!s || band < 1 || band > s->nbands)
+        return "";
+    const char *d = GDALGetDescription((GDALMajorObjectH)GDALGetRasterBand(s->ds, band));
+    return d ? d : "";
+}
+
+const char *raster_src_meta(const raster_src *s, const char *key, const char *domain)
+{
+    if (!s || !key)
+        return NULL;
+    return GDALGetMetadataItem((GDALMajorObjectH)s->ds, key, domain);
+}
+
+static int window_ok(const char *path, const trav_grid *g, int64_t i0, int64_t j0, int64_t nx,
+                     int64_t ny, trav_error *err)
+{
+    if (i0 < 0 || j0 < 0 || nx < 1 || ny < 1 || i0 + nx > g->nx || j0 + ny > g->ny ||
+        nx > INT32_MAX || ny > INT32_MAX || (double)nx * (double)ny > (double)RASTER_MAX_VALUES)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "%s: window of %lld x %lld pixels at column %lld, row %lld does not "
+                              "fit the %lld x %lld raster",
+                              path, (long long)nx, (long long)ny, (long long)i0, (long long)j0,
+                              (long long)g->nx, (long long)g->ny);
+    return TRAV_OK;
+}
+
+static int read_window(raster_src *s, int band, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
+                       float *buf, int *has_nd, double *nd, trav_error *err)
+{
+    if (band < 1 || band > s->nbands)
+        return trav_error_set(err, TRAV_E_INVALID, "%s: band %d does not exist (the file has %d)",
+                              s->path, band, s->nbands);
+    int st = window_ok(s->path, &s->geo.grid, i0, j0, nx, ny, err);
+    if (st)
+        return st;
+    gdal_begin();
+    GDALRasterBandH b = GDALGetRasterBand(s->ds, band);
+    if (GDALDataTypeIsComplex(GDALGetRasterDataType(b))) {
+        st = trav_error_set(err, TRAV_E_FORMAT, "%s: band %d is complex-valued", s->path, band);
+    } else if (GDALRasterIO(b, GF_Read, (int)i0, (int)j0, (int)nx, (int)ny, buf, (int)nx,
+                            (int)ny, GDT_Float32, 0, 0) != CE_None) {
+        st = trav_error_set(err, TRAV_E_IO,
+                            "%s: cannot read band %d, columns %lld..%lld, rows %lld..%lld (%s)",
+                            s->path, band, (long long)i0, (long long)(i0 + nx - 1),
+                            (long long)j0, (long long)(j0 + ny - 1), gdal_msg());
+    } else {
+        *nd = GDALGetRasterNoDataValue(b, has_nd);
+    }
+    gdal_end();
+    return st;
+}
+
+int raster_src_read_hmap(raster_src *s, int band, int64_t i0, int64_t j0, int64_t nx,
+                         int64_t ny, trav_hmap **out, trav_error *err)
+{
+    if (!s || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL raster or output");
+    *out = NULL;
+    int st = window_ok(s->path, &s->geo.grid, i0, j0, nx, ny, err);
+    if (st)
+        return st;
+    const trav_grid *fg = &s->geo.grid;
+    trav_grid g = {nx, ny, fg->cell_m, fg->x0_m + (double)i0 * fg->cell_m,
+                   fg->y0_m - (double)j0 * fg->cell_m};
+    trav_hmap *hm = NULL;
+    trav_error e2;
+    if (trav_hmap_create(&g, NULL, &hm, &e2) != TRAV_OK)
+        return trav_error_set(err, e2.status, "%s: window %lld x %lld: %s", s->path,
+                              (long long)nx, (long long)ny, e2.msg);
+    float *z = trav_hmap_data_mut(hm);
+    int has_nd = 0;
+    double nd = 0;
+    st = read_window(s, band, i0, j0, nx, ny, z, &has_nd, &nd, err);
+    if (st == TRAV_OK)
+        st = check_cells_win(s->path, fg, band, z, i0, j0, nx, ny, has_nd, nd, err);
+    if (st) {
+        trav_hmap_destroy(hm);
+        return st;
+    }
+    *out = hm;
+    return TRAV_OK;
+}
+
+int raster_src_read(raster_src *s, int band, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
+                    float *buf, trav_error *err)
+{
+    if (!s || !buf)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL raster or buffer");
+    int has_nd = 0;
+    double nd = 0;
+    int st = read_window(s, band, i0, j0, nx, ny, buf, &has_nd, &nd, err);
+    if (st == TRAV_OK && has_nd && !isnan(nd)) {
+        float ndf = (float)nd;
+        size_t n = (size_t)nx * (size_t)ny;
+        for (size_t k = 0; k < n; k++)
+            if (buf[k] == ndf)
+                buf[k] = NAN;
+    }
+    return st;
+}
+
+struct raster_dst {
+    GDALDatasetH ds;
+    char *path, *tmp;
+    int nbands;
+    trav_grid grid;
+    int has_nodata;
+    float nodata;
+    float *buf;
+    size_t buf_len;
+};
+
+int raster_dst_create(const char *path, const raster_georef *geo, int nbands,
+                      const char *const *descriptions, int has_nodata, float nodata,
+                      const raster_dst_opts *opts, raster_dst **out, trav_error *err)
+{
+    if (!out)
+        return trav_error_set(err, TRAV_E_INVALID, "output pointer is NULL");
+    *out = NULL;
+    if (!path || !*path)
+        return trav_error_set(err, TRAV_E_INVALID, "no output file name given");
+    if (!geo || nbands < 1 || nbands > 65535)
+        return trav_error_set(err, TRAV_E_INVALID, "%s: nothing to write", path);
+    const trav_grid *g = &geo->grid;
+    /* a map may be a single row or column of points (trav_grid_check wants 2) */
+    if (!(g->nx >= 1 && g->ny >= 1 && g->cell_m > 0 && isfinite(g->cell_m) &&
+          isfinite(g->x0_m) && isfinite(g->y0_m)))
+        return trav_error_set(err, TRAV_E_INVALID, "%s: bad raster grid (%lld x %lld, cell %g)",
+                              path, (long long)g->nx, (long long)g->ny, g->cell_m);
+    if (g->nx > INT32_MAX || g->ny > INT32_MAX)
+        return trav_error_set(err, TRAV_E_INVALID, "%s: raster too large for GDAL", path);
+    int block = opts && opts->block ? opts->block : 256;
+    if (block < 16 || block % 16 || block > 8192)
+        return trav_error_set(err, TRAV_E_INVALID, "%s: block size %d is not a multiple of 16 in "
+                              "16..8192", path, block);
+
+    raster_dst *d = calloc(1, sizeof *d);
+    size_t plen = strlen(path);
+    if (d) {
+        d->path = strdup(path);
+        d->tmp = malloc(plen + 16);
+    }
+    if (!d || !d->path || !d->tmp) {
+        if (d) {
+            free(d->path);
+            free(d->tmp);
+            free(d);
+        }
+        return trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+    }
+    d->nbands = nbands;
+    d->grid = *g;
+    d->has_nodata = has_nodata;
+    d->nodata = nodata;
+    snprintf(d->tmp, plen + 16, "%s.tmp.XXXXXX", path);
+    int fd = mkstemp(d->tmp);
+    if (fd < 0) {
+        int e = errno;
+        free(d->path);
+        free(d->tmp);
+        free(d);
+        return trav_error_set(err, TRAV_E_IO, "%s: cannot create a file there: %s", path,
+                              strerror(e));
+    }
+    mode_t um = umask(0);
+    umask(um);
+    fchmod(fd, 0666 & ~um);
+    close(fd);
+
+    gdal_begin();
+    int st = TRAV_OK;
+    OGRSpatialReferenceH srs = NULL;
+    GDALDriverH drv = GDALGetDriverByName("GTiff");
+    if (!drv) {
+        st = trav_error_set(err, TRAV_E_UNSUPPORTED, "%s: GDAL has no GTiff driver", path);
+        goto done;
+    }
+    char bs[16];
+    snprintf(bs, sizeof bs, "%d", block);
+    char **opt = NULL;
+    opt = CSLSetNameValue(opt, "TILED", "YES");
+    opt = CSLSetNameValue(opt, "BLOCKXSIZE", bs);
+    opt = CSLSetNameValue(opt, "BLOCKYSIZE", bs);
+    opt = CSLSetNameValue(opt, "COMPRESS", "DEFLATE");
+    opt = CSLSetNameValue(opt, "PREDICTOR", "3");
+    opt = CSLSetNameValue(opt, "BIGTIFF", "IF_SAFER");
+    opt = CSLSetNameValue(opt, "NUM_THREADS", "ALL_CPUS");
+    if (opts && opts->sparse)
+        opt = CSLSetNameValue(opt, "SPARSE_OK", "TRUE");
+    if (nbands > 1)
+        opt = CSLSetNameValue(opt, "INTERLEAVE", "BAND");
+    d->ds = GDALCreate(drv, d->tmp, (int)g->nx, (int)g->ny, nbands, GDT_Float32, opt);
+    CSLDestroy(opt);
+    if (!d->ds) {
+        st = trav_error_set(err, TRAV_E_IO, "%s: cannot create GeoTIFF (%s)", path, gdal_msg());
+        goto done;
+    }
+    double gt[6] = {g->x0_m - 0.5 * g->cell_m, g->cell_m, 0.0,
+                    g->y0_m + 0.5 * g->cell_m, 0.0, -g->cell_m};
+    GDALSetGeoTransform(d->ds, gt);
+    if (geo->crs_wkt[0]) {
+        srs = OSRNewSpatialReference(NULL);
+        if (!srs || OSRSetFromUserInput(srs, geo->crs_wkt) != OGRERR_NONE ||
+            GDALSetSpatialRef(d->ds, srs) != CE_None) {
+            st = trav_error_set(err, TRAV_E_FORMAT, "%s: cannot set the CRS (%s)", path,
+                                gdal_msg());
+            goto done;
+        }
+    }
+    for (int k = 0; k < nbands; k++) {
+        GDALRasterBandH b = GDALGetRasterBand(d->ds, k + 1);
+        if (descriptions && descriptions[k])
+            GDALSetDescription((GDALMajorObjectH)b, descriptions[k]);
+        if (has_nodata)
+            GDALSetRasterNoDataValue(b, (double)nodata);
+    }
+    for (size_t k = 0; opts && opts->meta && opts->meta[k]; k++) {
+        const char *kv = opts->meta[k], *eq = strchr(kv, '=');
+        char key[128];
+        if (!eq || (size_t)(eq - kv) >= sizeof key)
+            continue;
+        memcpy(key, kv, (size_t)(eq - kv));
+        key[eq - kv] = 0;
+        GDALSetMetadataItem((GDALMajorObjectH)d->ds, key, eq + 1, opts->meta_domain);
+    }
+done:
+    if (srs)
+        OSRDestroySpatialReference(srs);
+    gdal_end();
+    if (st) {
+        raster_dst_abort(d);
+        return st;
+    }
+    *out = d;
+    return TRAV_OK;
+}
+
+int raster_dst_write(raster_dst *d, int band, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
+                     const float *buf, trav_error *err)
+{
+    if (!d || !buf)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL raster or buffer");
+    if (band < 1 || band > d->nbands)
+        return trav_error_set(err, TRAV_E_INVALID, "%s: band %d does not exist", d->path, band);
+    int st = window_ok(d->path, &d->grid, i0, j0, nx, ny, err);
+    if (st)
+        return st;
+    size_t n = (size_t)nx * (size_t)ny;
+    const float *z = buf;
+    if (d->has_nodata && !isnan(d->nodata)) {
+        size_t i = 0;
+        while (i < n && !isnan(buf[i]))
+            i++;
+        if (i < n) {
+            if (d->buf_len < n) {
+                free(d->buf);
+                d->buf_len = 0;
+                if (!(d->buf = malloc(n * sizeof *d->buf)))
+                    return trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+                d->buf_len = n;
+            }
+            for (i = 0; i < n; i++)
+                d->buf[i] = isnan(buf[i]) ? d->nodata : buf[i];
+            z = d->buf;
+        }
+    }
+    gdal_begin();
+    if (GDALRasterIO(GDALGetRasterBand(d->ds, band), GF_Write, (int)i0, (int)j0, (int)nx, (int)ny,
+                     (void *)z, (int)nx, (int)ny, GDT_Float32, 0, 0) != CE_None)
+        st = trav_error_set(err, TRAV_E_IO, "%s: write failed (%s)", d->path, gdal_msg());
+    gdal_end();
+    return st;
+}
+
+int raster_dst_finish(raster_dst *d, trav_error *err)
+{
+    if (!d)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL raster");
+    gdal_begin();
+    CPLErrorReset();
+    GDALClose(d->ds);
+    d->ds = NULL;
+    int st = TRAV_OK;
+    if (CPLGetLastErrorType() >= CE_Failure)
+        st = trav_error_set(err, TRAV_E_IO, "%s: write failed (%s)", d->path, gdal_msg());
+    gdal_end();
+    if (st == TRAV_OK && rename(d->tmp, d->path) != 0)
+        st = trav_error_set(err, TRAV_E_IO, "%s: cannot rename the temporary file: %s", d->path,
+                            strerror(errno));
+    if (st)
+        unlink(d->tmp);
+    free(d->path);
+    free(d->tmp);
+    free(d->buf);
+    free(d);
+    return st;
+}
+
+void raster_dst_abort(raster_dst *d)
+{
+    if (!d)
+        return;
+    if (d->ds) {
+        gdal_begin();
+        GDALClose(d->ds);
+        gdal_end();
+    }
+    unlink(d->tmp);
+    free(d->path);
+    free(d->tmp);
+    free(d->buf);
+    free(d);
+}
+
+const char *raster_dst_tmpname(const raster_dst *d) { return d ? d->tmp : NULL; }
+
+void raster_set_cache_max(int64_t bytes)
+{
+    if (bytes > 0)
+        GDALSetCacheMax64((GIntBig)bytes);
 }

@@ -48,4 +48,65 @@ void raster_georef_local(raster_georef *geo, const trav_grid *g);
  * e.g. "SWEREF99 TM (EPSG:3006)", or "none" for "". */
 void raster_crs_describe(const char *crs_wkt, char *buf, size_t n);
 
+/* ---- Windowed I/O (rasters larger than memory) ----------------------------
+ *
+ * A raster_src is a raster opened once for reading windows of any band; a
+ * raster_dst is a float32 GeoTIFF created empty at its full size (under a
+ * temporary name next to the target) whose bands are written window by
+ * window, then finished (closed and renamed) or aborted (closed and
+ * removed).  Windows are in pixels: columns [i0, i0 + nx), rows [j0, j0 + ny)
+ * of the full raster, row 0 = north. */
+
+typedef struct raster_src raster_src;
+typedef struct raster_dst raster_dst;
+
+/* Open `path` for windowed reads; *geo receives the full raster's
+ * georeference (the same checks as raster_read: north-up, square pixels). */
+int raster_src_open(const char *path, raster_src **out, raster_georef *geo, trav_error *err);
+void raster_src_close(raster_src *src); /* NULL: no-op */
+int raster_src_nbands(const raster_src *src);
+/* Band description ("" if none), valid until close. */
+const char *raster_src_band_desc(const raster_src *src, int band);
+/* Metadata item KEY of domain (NULL = default); NULL when absent. */
+const char *raster_src_meta(const raster_src *src, const char *key, const char *domain);
+
+/* Read a window of band `band` (1-based) into a new heightmap whose grid is
+ * that window of the raster: x0 = geo.x0 + i0 * cell, y0 = geo.y0 - j0 *
+ * cell.  Nodata/NaN cells and absurd heights are refused as by raster_read,
+ * the message naming the cell's row and column in the full raster. */
+int raster_src_read_hmap(raster_src *src, int band, int64_t i0, int64_t j0, int64_t nx,
+                         int64_t ny, trav_hmap **out, trav_error *err);
+
+/* Read a window of band `band` into buf[ny * nx] (row-major); nodata cells
+ * become NaN. */
+int raster_src_read(raster_src *src, int band, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
+                    float *buf, trav_error *err);
+
+typedef struct raster_dst_opts {
+    int block;   /* GeoTIFF tile side in pixels, a multiple of 16 (0 = 256) */
+    int sparse;  /* 1: blocks never written take no space and read as nodata */
+    const char *const *meta; /* NULL or "KEY=VALUE" strings, NULL-terminated,
+                                stored in metadata domain `meta_domain` */
+    const char *meta_domain; /* NULL = default domain */
+} raster_dst_opts;
+
+/* Create `path` (really a temporary next to it) with geo->grid's size,
+ * nbands float32 bands, descriptions (NULL or nbands strings), nodata. */
+int raster_dst_create(const char *path, const raster_georef *geo, int nbands,
+                      const char *const *descriptions, int has_nodata, float nodata,
+                      const raster_dst_opts *opts, raster_dst **out, trav_error *err);
+/* Write buf[ny * nx] (row-major) into the window of band `band` (1-based);
+ * NaN cells become the nodata value. */
+int raster_dst_write(raster_dst *dst, int band, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
+                     const float *buf, trav_error *err);
+/* Flush, close and rename to the final name; dst is freed in any case. */
+int raster_dst_finish(raster_dst *dst, trav_error *err);
+/* Close and remove the temporary file; NULL: no-op. */
+void raster_dst_abort(raster_dst *dst);
+/* The temporary file name (for signal handlers: unlink it). */
+const char *raster_dst_tmpname(const raster_dst *dst);
+
+/* Cap GDAL's block cache (bytes) -- bounded memory for windowed I/O. */
+void raster_set_cache_max(int64_t bytes);
+
 #endif

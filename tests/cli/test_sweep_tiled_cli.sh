@@ -1,0 +1,122 @@
+#!/usr/bin/env bash
+# CLI tests of tiled / split `trav sweep` (--tile-size, --part, merge): the
+# maps must be bit-identical to the untiled sweep's, compared as raw float32
+# (--dump-raw) and, where gdal_translate exists, as decoded GeoTIFF pixels.
+set -uo pipefail
+cd "$(dirname "$0")/../.."
+T=./bin/trav
+W=tests/data/cnn/golden.trvw
+H=tests/data/real/hawaii_w05.tif
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fails=0
+fail() { echo "FAIL $*"; fails=$((fails + 1)); }
+check() { # description, then a command that must succeed
+    local what=$1; shift
+    if "$@" >"$tmp/out" 2>"$tmp/err"; then echo "ok   $what"; else
+        echo "FAIL $what"; sed 's/^/     /' "$tmp/err" | head -5; fails=$((fails + 1)); fi
+}
+expect() { # description, expected exit code, stderr pattern, command...
+    local what=$1 code=$2 pat=$3; shift 3
+    "$@" >"$tmp/out" 2>"$tmp/err"; local rc=$?
+    if [ "$rc" = "$code" ] && grep -q -- "$pat" "$tmp/err" "$tmp/out"; then echo "ok   $what"; else
+        echo "FAIL $what (exit $rc, want $code; pattern '$pat')"; sed 's/^/     /' "$tmp/err" | head -5
+        fails=$((fails + 1)); fi
+}
+same() { # description, file a, file b
+    if cmp -s "$2" "$3"; then echo "ok   $1"; else fail "$1 ($(cmp -l "$2" "$3" 2>/dev/null | wc -l) bytes differ)"; fi
+}
+have_gt=0
+command -v gdal_translate >/dev/null && have_gt=1
+pixels() { gdal_translate -q -of ENVI "$1" "$2" 2>/dev/null; } # decoded float32 pixels
+
+# A terrain larger than one tile: 120 m at 0.1 m (1201 x 1201 nodes), spacing 1 -> 120 x 120 points.
+check "make terrain" $T terrain procedural --seed 3 --size 120 --cell 0.1 -o "$tmp/p.tif"
+S=(--weights $W --spacing 1 --headings 2 --threads 2)
+check "untiled" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --dump-raw "$tmp/a.raw" -o "$tmp/a.tif"
+check "tiled 25" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --tile-size 25 --verbose \
+    --dump-raw "$tmp/b.raw" -o "$tmp/b.tif"
+grep -q "(25 tiles of 25 points)" "$tmp/err" || fail "tiled summary line"
+grep -q "peak memory" "$tmp/err" || fail "verbose peak memory"
+grep -q "inexact\|could not reproduce" "$tmp/err" && fail "tiles flagged inexact"
+same "tiled 25 == untiled (raw floats)" "$tmp/a.raw" "$tmp/b.raw"
+[ "$(stat -c %s "$tmp/a.raw")" = $((120 * 120 * 6 * 4)) ] || fail "raw dump size"
+if ((have_gt)); then
+    pixels "$tmp/a.tif" "$tmp/a.px" && pixels "$tmp/b.tif" "$tmp/b.px"
+    same "tiled 25 == untiled (GeoTIFF pixels)" "$tmp/a.px" "$tmp/b.px"
+    gdalinfo "$tmp/b.tif" >"$tmp/info" 2>/dev/null
+    grep -q "Size is 120, 120" "$tmp/info" && grep -q "Description = L h=0deg v=1.30" "$tmp/info" &&
+        grep -q "Description = A h=180deg v=1.30" "$tmp/info" && grep -q "NoData Value=nan" "$tmp/info" ||
+        fail "tiled GeoTIFF size / descriptions / nodata"
+fi
+check "tiled 7, 1 thread" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --threads 1 --tile-size 7 --quiet \
+    --dump-raw "$tmp/c.raw" -o "$tmp/c.tif"
+same "tiled 7 == untiled" "$tmp/a.raw" "$tmp/c.raw"
+check "automatic tiles (64 MB budget)" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --speed 0.8,1.3 \
+    --headings 8 --max-memory-mb 64 --spacing 4 --quiet --dump-raw "$tmp/d.raw" -o "$tmp/d.tif"
+
+# A region, on a real DEM with a CRS (UTM, 0.25 m cells).
+R=(--weights $W --spacing 0.5 --headings 3 --region 202310,202345.3,2184600.2,2184640)
+check "hawaii region untiled" $T sweep --terrain $H "${R[@]}" --quiet --dump-raw "$tmp/h1.raw" -o "$tmp/h1.tif"
+check "hawaii region tiled 16" $T sweep --terrain $H "${R[@]}" --quiet --tile-size 16 \
+    --dump-raw "$tmp/h2.raw" -o "$tmp/h2.tif"
+same "hawaii tiled == untiled" "$tmp/h1.raw" "$tmp/h2.raw"
+if ((have_gt)); then
+    gdalinfo "$tmp/h2.tif" 2>/dev/null | grep -q "UTM zone 5N" || fail "tiled output lost the CRS"
+fi
+
+# Cluster split: 3 parts, merged in any order == untiled.
+for i in 0 1 2; do
+    check "part $i/3" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --tile-size 25 --part $i/3 \
+        --quiet -o "$tmp/part$i.tif"
+done
+check "merge" $T sweep merge -o "$tmp/m.tif" --dump-raw "$tmp/m.raw" \
+    "$tmp/part2.tif" "$tmp/part0.tif" "$tmp/part1.tif"
+same "merged parts == untiled" "$tmp/a.raw" "$tmp/m.raw"
+if ((have_gt)); then
+    pixels "$tmp/m.tif" "$tmp/m.px" && same "merged GeoTIFF pixels == untiled" "$tmp/a.px" "$tmp/m.px"
+fi
+check "merge --help" $T sweep merge --help
+expect "merge: a part missing" 1 "all 3 are needed" $T sweep merge -o "$tmp/x.tif" "$tmp/part0.tif" "$tmp/part1.tif"
+expect "merge: a part twice" 1 "given twice" $T sweep merge -o "$tmp/x.tif" "$tmp/part0.tif" "$tmp/part0.tif" "$tmp/part2.tif"
+expect "merge: not a part" 1 "not a partial map" $T sweep merge -o "$tmp/x.tif" "$tmp/part0.tif" "$tmp/a.tif" "$tmp/part2.tif"
+check "part 1/3 with tile 30" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --tile-size 30 --part 1/3 --quiet -o "$tmp/q1.tif"
+expect "merge: another tile size" 1 "same sweep" $T sweep merge -o "$tmp/x.tif" "$tmp/part0.tif" "$tmp/q1.tif" "$tmp/part2.tif"
+expect "merge: no -o" 2 "required" $T sweep merge "$tmp/part0.tif"
+expect "merge: no parts" 2 "no part files" $T sweep merge -o "$tmp/x.tif"
+expect "merge: missing file" 1 "nonexistent" $T sweep merge -o "$tmp/x.tif" "$tmp/nonexistent.tif"
+
+# Bad input.
+expect "tile size 0" 2 "tile-size" $T sweep --terrain "$tmp/p.tif" --weights $W --tile-size 0 -o "$tmp/x.tif"
+expect "tile size absurd" 2 "tile-size" $T sweep --terrain "$tmp/p.tif" --weights $W --tile-size 1e12 -o "$tmp/x.tif"
+expect "tile size junk" 2 "tile-size" $T sweep --terrain "$tmp/p.tif" --weights $W --tile-size 12x -o "$tmp/x.tif"
+expect "part 3/2" 2 "0 <= I < N" $T sweep --terrain "$tmp/p.tif" --weights $W --part 3/2 -o "$tmp/x.tif"
+expect "part 1" 2 "expected I/N" $T sweep --terrain "$tmp/p.tif" --weights $W --part 1 -o "$tmp/x.tif"
+expect "part -1/2" 2 "expected I/N" $T sweep --terrain "$tmp/p.tif" --weights $W --part -1/2 -o "$tmp/x.tif"
+expect "part 0/0" 2 "0 <= I < N" $T sweep --terrain "$tmp/p.tif" --weights $W --part 0/0 -o "$tmp/x.tif"
+# 64 speeds x 360 headings x 3 = 69120 bands: even a 16 x 16 tile is 70 MB.
+expect "memory budget too small" 1 "too small" $T sweep --terrain "$tmp/p.tif" --weights $W \
+    --speed "$(seq -s, 0.5 0.02 1.76)" --headings 360 --max-memory-mb 64 -o "$tmp/x.tif"
+expect "memory budget junk" 2 "max-memory-mb" $T sweep --terrain "$tmp/p.tif" --weights $W --max-memory-mb lots -o "$tmp/x.tif"
+expect "dump-raw = output" 2 "same file" $T sweep --terrain "$tmp/p.tif" --weights $W --dump-raw "$tmp/x.tif" -o "$tmp/x.tif"
+# A DEM whose far part is unreadable: truncate the GeoTIFF (blocks missing) -> a window read error.
+head -c 2000000 "$tmp/p.tif" >"$tmp/trunc.tif"
+expect "DEM window read error" 1 "cannot read band\|nodata" $T sweep --terrain "$tmp/trunc.tif" "${S[@]}" \
+    --tile-size 25 -o "$tmp/x.tif"
+[ ! -e "$tmp/x.tif" ] || fail "a failed run left an output"
+ls "$tmp"/x.tif.tmp.* >/dev/null 2>&1 && fail "a failed run left a temporary file"
+
+# Ctrl-C: no output under the final name, no temporary left behind.
+$T sweep --terrain "$tmp/p.tif" --weights $W --spacing 0.5 --headings 8 --tile-size 40 --quiet \
+    -o "$tmp/int.tif" --dump-raw "$tmp/int.raw" 2>"$tmp/err" &
+pid=$!
+sleep 1
+kill -INT $pid
+wait $pid
+rc=$?
+if [ "$rc" = 1 ] && grep -q "interrupted" "$tmp/err" && [ ! -e "$tmp/int.tif" ] && [ ! -e "$tmp/int.raw" ] &&
+    ! ls "$tmp"/int.*.tmp.* >/dev/null 2>&1; then echo "ok   SIGINT leaves no output"; else
+    fail "SIGINT (exit $rc, $(ls "$tmp" | grep int | tr '\n' ' '))"; fi
+
+echo "test_sweep_tiled_cli: $fails failure(s)"
+((fails == 0))
