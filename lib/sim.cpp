@@ -58,6 +58,508 @@ struct Added {
     int wheel; /* 0..7, or -1 for chassis */
 };
 
+/* ---- the sequential-impulse iterations ----
+ *
+ * Bullet 3.24 as packaged by Debian is built without BT_USE_SSE: every
+ * constraint row goes through the scalar reference row solver behind two
+ * indirections, on 248-byte solver bodies and 160-byte rows (~130
+ * instructions a row); 50 iterations over the ~136 joint and contact rows of
+ * a forwarder were 78% of a step.  FastSolver overrides
+ * solveGroupCacheFriendlyIterations(): it packs the rows and the bodies'
+ * velocity deltas into small aligned arrays, runs Bullet's projected
+ * Gauss-Seidel sweeps (joints, contact normals, then friction clamped to mu
+ * times the current normal impulse; same residual and early-exit test) with
+ * a row update that performs the reference's float operations in the
+ * reference's order, only with packed products, and writes impulses and
+ * deltas back.  With set_exact(true) and warm joints and interleaving off
+ * (the -DTRAV_SIM_BULLET_SOLVER build) the results are bit-identical to
+ * Bullet's own solver.  The default adds three things that change the
+ * iterates, not the constraints: joint rows start from last step's impulses
+ * (Bullet restarts them from zero, so the joint chain never converged in 50
+ * iterations; warm, 30 converge further), rows are interleaved so that
+ * neighbours touch different bodies (the CPU overlaps them), and the fixed
+ * ground's zero terms are skipped.  A configuration it does not handle
+ * (split impulse, randomised order, interleaved friction, rolling friction,
+ * constraints with an obsolete-style solve, non-unit linear/angular factors)
+ * goes to Bullet's code. */
+/* 4-float vectors: SSE2 on x86-64, plain floats elsewhere (the same
+ * per-lane operations in the same order, so the same results). */
+#if defined(__SSE2__) && !defined(TRAV_SIM_NO_SSE)
+#include <emmintrin.h>
+typedef __m128 v4;
+static inline v4 v4_load(const float *p) { return _mm_loadu_ps(p); }
+static inline void v4_store(float *p, v4 a) { _mm_storeu_ps(p, a); }
+static inline v4 v4_add(v4 a, v4 b) { return _mm_add_ps(a, b); }
+static inline v4 v4_mul(v4 a, v4 b) { return _mm_mul_ps(a, b); }
+static inline v4 v4_set1(float x) { return _mm_set1_ps(x); }
+static inline v4 v4_zero() { return _mm_setzero_ps(); }
+/* per lane a > b ? a : b */
+static inline v4 v4_max(v4 a, v4 b) { return _mm_max_ps(a, b); }
+/* w lane cleared */
+static inline v4 v4_xyz(v4 a)
+{
+    return _mm_and_ps(a, _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1)));
+}
+/* dot3 of four products in btVector3::dot's order ((x + y) + z); returns
+ * dot(p0) + dot(p1) and dot(p2) + dot(p3) */
+static inline void v4_dots(v4 p0, v4 p1, v4 p2, v4 p3, float *s01, float *s23)
+{
+    _MM_TRANSPOSE4_PS(p0, p1, p2, p3);
+    v4 d = _mm_add_ps(_mm_add_ps(p0, p1), p2);
+    v4 dh = _mm_movehl_ps(d, d);
+    *s01 = _mm_cvtss_f32(_mm_add_ss(d, _mm_shuffle_ps(d, d, 1)));
+    *s23 = _mm_cvtss_f32(_mm_add_ss(dh, _mm_shuffle_ps(dh, dh, 1)));
+}
+/* dot(p0) + dot(p1), the same order */
+static inline float v4_dots2(v4 p0, v4 p1)
+{
+    v4 t = _mm_unpacklo_ps(p0, p1); /* x0 x1 y0 y1 */
+    v4 u = _mm_unpackhi_ps(p0, p1); /* z0 z1 .. .. */
+    v4 d = _mm_add_ps(_mm_add_ps(t, _mm_movehl_ps(t, t)), u);
+    return _mm_cvtss_f32(_mm_add_ss(d, _mm_shuffle_ps(d, d, 1)));
+}
+#else
+struct alignas(16) v4 {
+    float f[4];
+};
+static inline v4 v4_load(const float *p) { return v4{{p[0], p[1], p[2], p[3]}}; }
+static inline void v4_store(float *p, v4 a) { memcpy(p, a.f, sizeof a.f); }
+static inline v4 v4_add(v4 a, v4 b)
+{
+    return v4{{a.f[0] + b.f[0], a.f[1] + b.f[1], a.f[2] + b.f[2], a.f[3] + b.f[3]}};
+}
+static inline v4 v4_mul(v4 a, v4 b)
+{
+    return v4{{a.f[0] * b.f[0], a.f[1] * b.f[1], a.f[2] * b.f[2], a.f[3] * b.f[3]}};
+}
+static inline v4 v4_set1(float x) { return v4{{x, x, x, x}}; }
+static inline v4 v4_zero() { return v4{{0, 0, 0, 0}}; }
+static inline v4 v4_max(v4 a, v4 b)
+{
+    v4 r;
+    for (int k = 0; k < 4; k++) r.f[k] = a.f[k] > b.f[k] ? a.f[k] : b.f[k];
+    return r;
+}
+static inline v4 v4_xyz(v4 a)
+{
+    a.f[3] = 0;
+    return a;
+}
+static inline void v4_dots(v4 p0, v4 p1, v4 p2, v4 p3, float *s01, float *s23)
+{
+    *s01 = (p0.f[0] + p0.f[1] + p0.f[2]) + (p1.f[0] + p1.f[1] + p1.f[2]);
+    *s23 = (p2.f[0] + p2.f[1] + p2.f[2]) + (p3.f[0] + p3.f[1] + p3.f[2]);
+}
+static inline float v4_dots2(v4 p0, v4 p1)
+{
+    return (p0.f[0] + p0.f[1] + p0.f[2]) + (p1.f[0] + p1.f[1] + p1.f[2]);
+}
+#endif
+
+struct alignas(16) PBody {
+    v4 dv, dw; /* delta linear / angular velocity, w lane kept */
+};
+
+struct alignas(16) PRow {
+    v4 n1, r1, n2, r2;         /* jacobian: normal and relpos x normal of A and B */
+    v4 lin1, ang1, lin2, ang2; /* n1 * invMassA (w = 0), angular components (w = 0) */
+    float rhs, cfm, jac, lo, hi, imp, fric;
+    double inv_jac;            /* 1. / jac, as the reference computes it per row */
+    int a, b;                  /* packed body indices */
+    int apply_a, apply_b;      /* the body has an original (dynamic) body */
+    int normal;                /* friction rows: packed index of their contact row */
+    int iters;                 /* joints: m_overrideNumSolverIterations */
+    int static_b;              /* B is the fixed body (zero deltas): its terms are +-0 */
+    btSolverConstraint *src;
+};
+
+static inline v4 ldu(const btVector3 &v) { return v4_load(v.m_floats); }
+
+/* One row; returns Bullet's residual, delta impulse / jacobian diagonal inverse. */
+template <bool LOWER_ONLY>
+static inline btScalar solve_row(PBody *bodies, PRow &c)
+{
+    PBody &A = bodies[c.a], &B = bodies[c.b];
+    btScalar di = c.rhs - c.imp * c.cfm;
+    if (c.static_b) {
+        /* the fixed body's term is a signed zero: dropping it changes at
+         * most the sign of a zero impulse (only done off the verification
+         * build, see set_exact) */
+        di -= v4_dots2(v4_mul(c.n1, A.dv), v4_mul(c.r1, A.dw)) * c.jac;
+    } else {
+        float dv1, dv2;
+        v4_dots(v4_mul(c.n1, A.dv), v4_mul(c.r1, A.dw), v4_mul(c.n2, B.dv), v4_mul(c.r2, B.dw),
+                &dv1, &dv2);
+        di -= dv1 * c.jac;
+        di -= dv2 * c.jac;
+    }
+    const btScalar sum = c.imp + di;
+    if (sum < c.lo) {
+        di = c.lo - c.imp;
+        c.imp = c.lo;
+    } else if (!LOWER_ONLY && sum > c.hi) {
+        di = c.hi - c.imp;
+        c.imp = c.hi;
+    } else {
+        c.imp = sum;
+    }
+    /* x, y, z as btSolverBody::internalApplyImpulse with unit factors
+     * (a product by 1 is exact); lin/ang have w = 0, so w stays put */
+    const v4 imp = v4_set1(di);
+    if (c.apply_a) {
+        A.dv = v4_add(A.dv, v4_mul(c.lin1, imp));
+        A.dw = v4_add(A.dw, v4_mul(c.ang1, imp));
+    }
+    if (c.apply_b) {
+        B.dv = v4_add(B.dv, v4_mul(c.lin2, imp));
+        B.dw = v4_add(B.dw, v4_mul(c.ang2, imp));
+    }
+    return (btScalar)(di * c.inv_jac);
+}
+
+class FastSolver : public btSequentialImpulseConstraintSolver {
+    btAlignedObjectArray<PBody> pb_;
+    btAlignedObjectArray<PRow> pr_;
+    btAlignedObjectArray<int> contact_pos_;
+
+    /* joint warm starting: last step's impulses per constraint */
+    enum { WS_MAX_ROWS = 16, WS_MAX_JOINTS = 32 };
+    struct WarmJoint {
+        const void *c;
+        int n;
+        float imp[WS_MAX_ROWS];
+    };
+    WarmJoint ws_[WS_MAX_JOINTS];
+    int n_ws_ = 0;
+    bool warm_joints_ = false;
+
+    WarmJoint *ws_find(const void *c)
+    {
+        for (int k = 0; k < n_ws_; k++)
+            if (ws_[k].c == c) return &ws_[k];
+        return nullptr;
+    }
+
+    /* Start the joint rows [0, nj) from last step's impulses (clamped to
+     * this step's limits), applied to the bodies in row order. */
+    void warm_start_joints(PRow *J, int nj, PBody *B)
+    {
+        for (int j = 0; j < nj;) {
+            const void *c = J[j].src->m_originalContactPoint;
+            int e = j;
+            while (e < nj && J[e].src->m_originalContactPoint == c) e++;
+            WarmJoint *w = ws_find(c);
+            if (w && w->n == e - j) {
+                for (int k = j; k < e; k++) {
+                    PRow &r = J[k];
+                    float x = w->imp[k - j];
+                    if (x < r.lo) x = r.lo;
+                    if (x > r.hi) x = r.hi;
+                    if (!(x == x)) x = 0; /* NaN */
+                    r.imp = x;
+                    const v4 imp = v4_set1(x);
+                    if (r.apply_a) {
+                        B[r.a].dv = v4_add(B[r.a].dv, v4_mul(r.lin1, imp));
+                        B[r.a].dw = v4_add(B[r.a].dw, v4_mul(r.ang1, imp));
+                    }
+                    if (r.apply_b) {
+                        B[r.b].dv = v4_add(B[r.b].dv, v4_mul(r.lin2, imp));
+                        B[r.b].dw = v4_add(B[r.b].dw, v4_mul(r.ang2, imp));
+                    }
+                }
+            }
+            j = e;
+        }
+    }
+
+    /* after the write-back: impulses per joint, in Bullet's row order */
+    void save_joints()
+    {
+        n_ws_ = 0;
+        const int nj = m_tmpSolverNonContactConstraintPool.size();
+        auto row = [&](int j) -> const btSolverConstraint & {
+            return m_tmpSolverNonContactConstraintPool[m_orderNonContactConstraintPool[j]];
+        };
+        for (int j = 0; j < nj;) {
+            const void *c = row(j).m_originalContactPoint;
+            int e = j;
+            while (e < nj && row(e).m_originalContactPoint == c) e++;
+            if (e - j <= WS_MAX_ROWS && n_ws_ < WS_MAX_JOINTS) {
+                WarmJoint &w = ws_[n_ws_++];
+                w.c = c;
+                w.n = e - j;
+                for (int k = j; k < e; k++) w.imp[k - j] = row(k).m_appliedImpulse;
+            }
+            j = e;
+        }
+    }
+
+    /* Row order for throughput: consecutive rows of one joint (or of one
+     * body's contacts) act on the same bodies, so each row waits for the
+     * previous row's velocity update (~40 cycles of latency).  interleave()
+     * reorders the rows [0, n) of R round robin over their groups (runs of
+     * rows on the same body pair), the groups sequenced greedily so that
+     * neighbours share no dynamic body: the sweep then has independent
+     * neighbours that the CPU overlaps.  Same rows, same projected
+     * Gauss-Seidel, another (fixed, deterministic) order. */
+    std::vector<int> g_start_, g_size_, g_seq_;
+    std::vector<char> g_used_;
+
+    static bool share(const PRow &x, const PRow &y)
+    {
+        return (x.apply_a && ((y.apply_a && x.a == y.a) || (y.apply_b && x.a == y.b))) ||
+               (x.apply_b && ((y.apply_a && x.b == y.a) || (y.apply_b && x.b == y.b)));
+    }
+
+    void interleave(const PRow *R, int n, PRow *out, int *inv)
+    {
+        g_start_.clear();
+        g_size_.clear();
+        for (int j = 0; j < n; j++) {
+            bool same = j > 0 && R[j].a == R[j - 1].a && R[j].b == R[j - 1].b &&
+                        R[j].src->m_originalContactPoint == R[j - 1].src->m_originalContactPoint;
+            if (!same) {
+                g_start_.push_back(j);
+                g_size_.push_back(0);
+            }
+            g_size_.back()++;
+        }
+        const int G = (int)g_start_.size();
+        g_used_.assign((size_t)G, 0);
+        g_seq_.clear();
+        int last = -1, maxsz = 0;
+        for (int k = 0; k < G; k++) {
+            int pick = -1;
+            for (int g = 0; g < G && pick < 0; g++)
+                if (!g_used_[(size_t)g] &&
+                    (last < 0 || !share(R[g_start_[(size_t)g]], R[g_start_[(size_t)last]])))
+                    pick = g;
+            for (int g = 0; g < G && pick < 0; g++)
+                if (!g_used_[(size_t)g]) pick = g;
+            g_used_[(size_t)pick] = 1;
+            g_seq_.push_back(pick);
+            last = pick;
+            if (g_size_[(size_t)pick] > maxsz) maxsz = g_size_[(size_t)pick];
+        }
+        int m = 0;
+        for (int r = 0; r < maxsz; r++)
+            for (int g : g_seq_)
+                if (r < g_size_[(size_t)g]) {
+                    int src = g_start_[(size_t)g] + r;
+                    out[m] = R[src];
+                    if (inv) inv[src] = m;
+                    m++;
+                }
+    }
+
+    btAlignedObjectArray<PRow> po_;
+    btAlignedObjectArray<int> inv_c_;
+    bool interleave_ = false;
+    bool exact_ = true;
+
+  public:
+    /* Joint warm starting and the interleaved row order change the iterates
+     * (not the constraints): both off reproduce Bullet's own solver bit for
+     * bit. */
+    void set_warm_joints(bool on)
+    {
+        warm_joints_ = on;
+        n_ws_ = 0;
+    }
+    void set_interleave(bool on) { interleave_ = on; }
+    /* exact: every float operation of Bullet's row update, even those on
+     * the fixed body's zero velocities */
+    void set_exact(bool on) { exact_ = on; }
+    void forget() { n_ws_ = 0; }
+    /* scratch for up to n rows and nb bodies, allocated once per world */
+    void reserve(int n, int nb)
+    {
+        pb_.reserve(nb);
+        pr_.reserve(n);
+        po_.reserve(n);
+        contact_pos_.reserve(n);
+        inv_c_.reserve(n);
+        g_start_.reserve((size_t)n);
+        g_size_.reserve((size_t)n);
+        g_seq_.reserve((size_t)n);
+        g_used_.reserve((size_t)n);
+    }
+
+  private:
+    static bool unit(const btVector3 &v) { return v.x() == 1 && v.y() == 1 && v.z() == 1; }
+
+    void pack(PRow &r, btSolverConstraint &c)
+    {
+        r.n1 = ldu(c.m_contactNormal1);
+        r.r1 = ldu(c.m_relpos1CrossNormal);
+        r.n2 = ldu(c.m_contactNormal2);
+        r.r2 = ldu(c.m_relpos2CrossNormal);
+        const btSolverBody &A = m_tmpSolverBodyPool[c.m_solverBodyIdA];
+        const btSolverBody &B = m_tmpSolverBodyPool[c.m_solverBodyIdB];
+        /* the reference's first products, n * invMass, exactly */
+        r.lin1 = v4_xyz(v4_mul(r.n1, ldu(A.internalGetInvMass())));
+        r.lin2 = v4_xyz(v4_mul(r.n2, ldu(B.internalGetInvMass())));
+        r.ang1 = v4_xyz(ldu(c.m_angularComponentA));
+        r.ang2 = v4_xyz(ldu(c.m_angularComponentB));
+        r.rhs = c.m_rhs;
+        r.cfm = c.m_cfm;
+        r.jac = c.m_jacDiagABInv;
+        r.lo = c.m_lowerLimit;
+        r.hi = c.m_upperLimit;
+        r.imp = c.m_appliedImpulse;
+        r.fric = c.m_friction;
+        r.inv_jac = 1. / c.m_jacDiagABInv;
+        r.a = c.m_solverBodyIdA;
+        r.b = c.m_solverBodyIdB;
+        r.apply_a = A.m_originalBody != nullptr;
+        r.apply_b = B.m_originalBody != nullptr;
+        r.normal = -1;
+        r.iters = c.m_overrideNumSolverIterations;
+        r.static_b = 0;
+        if (!exact_ && !r.apply_b) {
+            const btVector3 &dv = B.m_deltaLinearVelocity, &dw = B.m_deltaAngularVelocity;
+            r.static_b = dv.x() == 0 && dv.y() == 0 && dv.z() == 0 && dw.x() == 0 && dw.y() == 0 &&
+                         dw.z() == 0;
+        }
+        r.src = &c;
+    }
+
+    bool supported(btTypedConstraint **constraints, int numConstraints,
+                   const btContactSolverInfo &info)
+    {
+        const int other =
+            SOLVER_RANDMIZE_ORDER | SOLVER_INTERLEAVE_CONTACT_AND_FRICTION_CONSTRAINTS;
+        const int rows =
+            m_tmpSolverNonContactConstraintPool.size() + m_tmpSolverContactConstraintPool.size();
+        if (info.m_splitImpulse || (info.m_solverMode & other) ||
+            m_tmpSolverContactRollingFrictionConstraintPool.size() ||
+            m_tmpSolverBodyPool.size() == 0 || rows == 0)
+            return false;
+        for (int j = 0; j < numConstraints; j++) {
+            int type = constraints[j]->getConstraintType();
+            /* these solve through their rows only (no solveConstraintObsolete) */
+            if (type != HINGE_CONSTRAINT_TYPE && type != D6_SPRING_2_CONSTRAINT_TYPE) return false;
+        }
+        for (int i = 0; i < m_tmpSolverBodyPool.size(); i++) {
+            const btSolverBody &b = m_tmpSolverBodyPool[i];
+            if (b.m_originalBody && (!unit(b.m_linearFactor) || !unit(b.m_angularFactor)))
+                return false;
+        }
+        return true;
+    }
+
+  protected:
+    btScalar solveGroupCacheFriendlyIterations(btCollisionObject **bodies, int numBodies,
+                                               btPersistentManifold **manifolds, int numManifolds,
+                                               btTypedConstraint **constraints, int numConstraints,
+                                               const btContactSolverInfo &info,
+                                               btIDebugDraw *dd) override
+    {
+        if (!supported(constraints, numConstraints, info))
+            return btSequentialImpulseConstraintSolver::solveGroupCacheFriendlyIterations(
+                bodies, numBodies, manifolds, numManifolds, constraints, numConstraints, info, dd);
+        const int nb = m_tmpSolverBodyPool.size();
+        const int nj = m_tmpSolverNonContactConstraintPool.size();
+        const int nc = m_tmpSolverContactConstraintPool.size();
+        const int nf = m_tmpSolverContactFrictionConstraintPool.size();
+        pb_.resizeNoInitialize(nb);
+        pr_.resizeNoInitialize(nj + nc + nf);
+        contact_pos_.resizeNoInitialize(nc);
+        for (int i = 0; i < nb; i++) {
+            pb_[i].dv = ldu(m_tmpSolverBodyPool[i].internalGetDeltaLinearVelocity());
+            pb_[i].dw = ldu(m_tmpSolverBodyPool[i].internalGetDeltaAngularVelocity());
+        }
+        PRow *J = &pr_[0], *C = J + nj, *F = C + nc;
+        for (int j = 0; j < nj; j++)
+            pack(J[j], m_tmpSolverNonContactConstraintPool[m_orderNonContactConstraintPool[j]]);
+        for (int j = 0; j < nc; j++) {
+            int k = m_orderTmpConstraintPool[j];
+            pack(C[j], m_tmpSolverContactConstraintPool[k]);
+            contact_pos_[k] = j;
+        }
+        for (int j = 0; j < nf; j++) {
+            btSolverConstraint &c =
+                m_tmpSolverContactFrictionConstraintPool[m_orderFrictionConstraintPool[j]];
+            pack(F[j], c);
+            F[j].normal = contact_pos_[c.m_frictionIndex];
+        }
+        PBody *B = &pb_[0];
+        if (warm_joints_) warm_start_joints(J, nj, B);
+        if (interleave_) {
+            po_.resizeNoInitialize(nj + nc + nf);
+            inv_c_.resizeNoInitialize(nc);
+            PRow *O = &po_[0];
+            interleave(J, nj, O, nullptr);
+            interleave(C, nc, O + nj, nc ? &inv_c_[0] : nullptr);
+            interleave(F, nf, O + nj + nc, nullptr);
+            J = O;
+            C = O + nj;
+            F = O + nj + nc;
+            for (int j = 0; j < nf; j++) F[j].normal = inv_c_[F[j].normal];
+        }
+        const int maxIterations = m_maxOverrideNumSolverIterations > info.m_numIterations
+                                      ? m_maxOverrideNumSolverIterations
+                                      : info.m_numIterations;
+        for (int iteration = 0; iteration < maxIterations; iteration++) {
+            btScalar lsr = 0.f;
+            for (int j = 0; j < nj; j++) {
+                if (iteration < J[j].iters) {
+                    btScalar r = solve_row<false>(B, J[j]);
+                    lsr = btMax(lsr, r * r);
+                }
+            }
+            if (iteration < info.m_numIterations) {
+                for (int j = 0; j < nc; j++) {
+                    btScalar r = solve_row<true>(B, C[j]);
+                    lsr = btMax(lsr, r * r);
+                }
+                for (int j = 0; j < nf; j++) {
+                    PRow &f = F[j];
+                    btScalar total = C[f.normal].imp;
+                    if (total > btScalar(0)) {
+                        f.lo = -(f.fric * total);
+                        f.hi = f.fric * total;
+                        btScalar r = solve_row<false>(B, f);
+                        lsr = btMax(lsr, r * r);
+                    }
+                }
+            }
+            m_leastSquaresResidual = lsr;
+            if (lsr <= info.m_leastSquaresResidualThreshold || iteration >= maxIterations - 1) {
+                m_analyticsData.m_numSolverCalls++;
+                m_analyticsData.m_numIterationsUsed = iteration + 1;
+                m_analyticsData.m_islandId = numBodies > 0 ? bodies[0]->getCompanionId() : -2;
+                m_analyticsData.m_numBodies = numBodies;
+                m_analyticsData.m_numContactManifolds = numManifolds;
+                m_analyticsData.m_remainingLeastSquaresResidual = lsr;
+                break;
+            }
+        }
+        /* write back: impulses, friction limits, velocity deltas */
+        for (int j = 0; j < nj + nc + nf; j++) {
+            PRow &r = J[j];
+            r.src->m_appliedImpulse = r.imp;
+            r.src->m_lowerLimit = r.lo;
+            r.src->m_upperLimit = r.hi;
+        }
+        if (warm_joints_) save_joints();
+        for (int i = 0; i < nb; i++) {
+            v4_store(m_tmpSolverBodyPool[i].internalGetDeltaLinearVelocity().m_floats, pb_[i].dv);
+            v4_store(m_tmpSolverBodyPool[i].internalGetDeltaAngularVelocity().m_floats, pb_[i].dw);
+        }
+        return 0.f;
+    }
+};
+
+/* The world without collision detection: every body has broadphase mask 0,
+ * so Bullet's AABB update, pair search and pair dispatch find nothing; the
+ * contacts are the manifolds build_contacts() fills before each step. */
+class ContactlessWorld : public btDiscreteDynamicsWorld {
+  public:
+    using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+    void performDiscreteCollisionDetection() override {}
+};
+
 struct BodyContacts {
     btRigidBody *body;
     std::vector<btPersistentManifold *> mf;
@@ -76,7 +578,7 @@ struct trav_sim {
     btDefaultCollisionConfiguration *cfg = nullptr;
     btCollisionDispatcher *disp = nullptr;
     btBroadphaseInterface *bp = nullptr;
-    btSequentialImpulseConstraintSolver *solver = nullptr;
+    FastSolver *solver = nullptr;
     btDiscreteDynamicsWorld *world = nullptr;
     btEmptyShape *shape = nullptr;
     btRigidBody *ground = nullptr;
@@ -97,6 +599,13 @@ struct trav_sim {
     BodyContacts wheel_bc[8], front_bc, rear_bc, bogie_bc[4];
     std::vector<Slot> slots;
     std::vector<Added> added;
+    /* tyre rays: angle cos/sin (as the contact code rounds them), sector, scratch directions */
+    std::vector<btScalar> ray_cos, ray_sin;
+    std::vector<int> ray_sec;
+    std::vector<btVector3> ray_dir;
+    /* terrain maxima per block of MB x MB cells (see build_maxmap) */
+    std::vector<float> bmax;
+    int64_t bnx = 0, bny = 0;
     int n_slots_wheel = 0; /* per wheel */
     int off_terrain = 0;
 
@@ -123,6 +632,83 @@ static inline bool height_at(const trav_sim *s, double xl, double yl, double *z)
     if (!trav__hmap_uv(s->hm, xl + s->ox, yl + s->oy, &u, &v)) return false;
     *z = trav__hmap_bilinear_uv(s->hm, u, v) - s->oz;
     return true;
+}
+
+/* Conservative terrain maxima: block (bi, bj) holds the highest node of the
+ * cells [MB bi, MB bi + MB) x [MB bj, MB bj + MB) (their corner nodes
+ * included), so any bilinear height inside those cells is <= it; +inf where a
+ * node is not finite.  The contact code uses them to skip rays and spheres
+ * that cannot reach the ground: the skipped tests are exactly those that
+ * would have found a gap, so contacts are unchanged. */
+static const int64_t MB = 8;
+
+static void build_maxmap(trav_sim *s)
+{
+    const trav_grid &g = s->hm->g;
+    const int64_t nx = g.nx, ncx = g.nx - 1, ncy = g.ny - 1; /* nodes, cells */
+    s->bnx = (ncx + MB - 1) / MB;
+    s->bny = (ncy + MB - 1) / MB;
+    s->bmax.assign((size_t)(s->bnx * s->bny), INFINITY);
+    std::vector<float> col((size_t)nx), nfc((size_t)nx);
+    for (int64_t bj = 0; bj < s->bny; bj++) {
+        /* node rows of cell rows [MB bj, MB bj + MB): column maxima, and a
+         * column sum of v * 0 that turns NaN at a NaN or infinite node */
+        int64_t j0 = bj * MB, j1 = j0 + MB < ncy ? j0 + MB : ncy;
+        const float *z = s->hm->z;
+        for (int64_t i = 0; i < nx; i++) {
+            col[(size_t)i] = z[j0 * nx + i];
+            nfc[(size_t)i] = 0;
+        }
+        for (int64_t j = j0; j <= j1; j++) {
+            const float *row = z + j * nx;
+            float *c = col.data(), *f = nfc.data();
+            int64_t i = 0;
+            const v4 zero = v4_zero();
+            for (; i + 4 <= nx; i += 4) {
+                v4 v = v4_load(row + i);
+                v4_store(f + i, v4_add(v4_load(f + i), v4_mul(v, zero)));
+                v4_store(c + i, v4_max(v, v4_load(c + i)));
+            }
+            for (; i < nx; i++) {
+                float v = row[i];
+                f[i] += v * 0.0f;
+                c[i] = v > c[i] ? v : c[i];
+            }
+        }
+        for (int64_t bi = 0; bi < s->bnx; bi++) {
+            int64_t i0 = bi * MB, i1 = i0 + MB < ncx ? i0 + MB : ncx;
+            float m = col[(size_t)i0];
+            bool finite = true;
+            for (int64_t i = i0; i <= i1; i++) {
+                m = col[(size_t)i] > m ? col[(size_t)i] : m;
+                finite = finite && nfc[(size_t)i] == 0;
+            }
+            s->bmax[(size_t)(bj * s->bnx + bi)] = finite ? m : INFINITY; /* +inf: never skip */
+        }
+    }
+}
+
+/* Upper bound of the local height over the local box [x0, x1] x [y0, y1];
+ * +inf when the box is not entirely on the terrain (then nothing is skipped
+ * and the exact tests report the boundary). */
+static double local_max(const trav_sim *s, double x0, double x1, double y0, double y1)
+{
+    const trav_grid &g = s->hm->g;
+    double inv = 1.0 / g.cell_m;
+    double u0 = (x0 + s->ox - g.x0_m) * inv, u1 = (x1 + s->ox - g.x0_m) * inv;
+    double v0 = (g.y0_m - (y1 + s->oy)) * inv, v1 = (g.y0_m - (y0 + s->oy)) * inv;
+    if (!(u0 >= 0 && v0 >= 0 && u1 <= (double)(g.nx - 1) && v1 <= (double)(g.ny - 1)))
+        return INFINITY;
+    int64_t c0 = (int64_t)u0, c1 = (int64_t)u1, r0 = (int64_t)v0, r1 = (int64_t)v1;
+    if (c1 > g.nx - 2) c1 = g.nx - 2;
+    if (r1 > g.ny - 2) r1 = g.ny - 2;
+    float m = -INFINITY;
+    for (int64_t bj = r0 / MB; bj <= r1 / MB; bj++)
+        for (int64_t bi = c0 / MB; bi <= c1 / MB; bi++) {
+            float b = s->bmax[(size_t)(bj * s->bnx + bi)];
+            if (b > m) m = b;
+        }
+    return (double)m - s->oz + 1e-6; /* margin over the bilinear rounding */
 }
 
 static btRigidBody *make_body(trav_sim *s, double mass, const btVector3 &inertia)
@@ -189,8 +775,19 @@ static void build(trav_sim *s)
     s->cfg = new btDefaultCollisionConfiguration();
     s->disp = new btCollisionDispatcher(s->cfg);
     s->bp = new btDbvtBroadphase();
-    s->solver = new btSequentialImpulseConstraintSolver();
-    s->world = new btDiscreteDynamicsWorld(s->disp, s->bp, s->solver, s->cfg);
+    s->solver = new FastSolver();
+#ifdef TRAV_SIM_BULLET_SOLVER
+    /* verification build (-DTRAV_SIM_BULLET_SOLVER): Bullet's own
+     * iterations bit for bit, 50 by default, as before the speed work */
+    s->solver->set_warm_joints(false);
+    s->solver->set_interleave(false);
+    s->solver->set_exact(true);
+#else
+    s->solver->set_warm_joints(true);
+    s->solver->set_interleave(true);
+    s->solver->set_exact(false);
+#endif
+    s->world = new ContactlessWorld(s->disp, s->bp, s->solver, s->cfg);
     s->world->setGravity(btVector3(0, 0, (btScalar)-s->p.gravity_mps2));
     s->world->setForceUpdateAllAabbs(false);
     btContactSolverInfo &si = s->world->getSolverInfo();
@@ -298,6 +895,23 @@ static void build(trav_sim *s)
     s->slots.assign((size_t)n_slots, Slot());
     for (auto &sl : s->slots) sl.active = 0;
     s->added.reserve((size_t)n_slots);
+    /* solver rows: 7 per joint at most, a normal and 2 friction rows per slot */
+    s->solver->reserve(7 * (int)s->joints.size() + 8 + 3 * n_slots, (int)s->bodies.size() + 2);
+    build_maxmap(s);
+    {
+        const int R = v.tyre_rays;
+        const double arc = v.tyre_arc_rad;
+        s->ray_cos.resize((size_t)R);
+        s->ray_sin.resize((size_t)R);
+        s->ray_sec.resize((size_t)R);
+        s->ray_dir.resize((size_t)R);
+        for (int j = 0; j < R; j++) {
+            double th = -arc + 2.0 * arc * j / (R - 1);
+            s->ray_cos[(size_t)j] = (btScalar)cos(th);
+            s->ray_sin[(size_t)j] = (btScalar)sin(th);
+            s->ray_sec[(size_t)j] = th < -arc / 3 ? 0 : (th > arc / 3 ? 2 : 1);
+        }
+    }
 }
 
 static void teardown(trav_sim *s)
@@ -377,8 +991,13 @@ static void wheel_contacts(trav_sim *s, int w)
     btVector3 f = a.cross(d);
     const double r = v.wheel_radius_m, hwid = v.tyre_width_m / 2;
     const int S = v.tyre_slices, R = v.tyre_rays;
-    const double arc = v.tyre_arc_rad;
     const double k = v.tyre_stiffness_n_per_m / S, cd = v.tyre_damping_ns_per_m / S;
+    /* the ray directions in the wheel's plane, shared by all slices */
+    btVector3 *U = s->ray_dir.data();
+    for (int j = 0; j < R; j++) U[j] = d * s->ray_cos[(size_t)j] + f * s->ray_sin[(size_t)j];
+    /* every point a ray tests lies within r + hwid of the centre */
+    const double reach = r + hwid + 1e-3;
+    const double zmax = local_max(s, c.x() - reach, c.x() + reach, c.y() - reach, c.y() + reach);
     for (int sl = 0; sl < S; sl++) {
         double off = -hwid + 2.0 * hwid * sl / (S - 1);
         btVector3 cs = c + a * (btScalar)off;
@@ -393,9 +1012,9 @@ static void wheel_contacts(trav_sim *s, int w)
         double sec_depth[3] = {0, 0, 0};
         btVector3 sec_dir[3] = {btVector3(0, 0, 0), btVector3(0, 0, 0), btVector3(0, 0, 0)};
         for (int j = 0; j < R; j++) {
-            double th = -arc + 2.0 * arc * j / (R - 1);
-            btVector3 u = d * (btScalar)cos(th) + f * (btScalar)sin(th);
+            const btVector3 &u = U[j];
             double ux = u.x(), uy = u.y(), uz = u.z();
+            if (cz + r * uz > zmax) continue; /* the ray ends above any terrain here */
             double h1;
             if (!height_at(s, cx + r * ux, cy + r * uy, &h1)) {
                 s->off_terrain = 1;
@@ -425,7 +1044,7 @@ static void wheel_contacts(trav_sim *s, int w)
                 tstar = ta + (tb - ta) * ga / (ga - gb);
             }
             double depth = r - tstar;
-            int sec = th < -arc / 3 ? 0 : (th > arc / 3 ? 2 : 1);
+            int sec = s->ray_sec[(size_t)j];
             if (depth > sec_depth[sec]) sec_depth[sec] = depth;
             sec_dir[sec] += u * (btScalar)depth;
         }
@@ -452,6 +1071,8 @@ static void sphere_contacts(trav_sim *s, BodyContacts &bc, const trav_vehicle_sp
         btVector3 c = T * (lp - origin_v);
         double r = sp[i].r_m;
         double h;
+        if (c.z() - (r * 1.5 + 0.05) > local_max(s, c.x(), c.x(), c.y(), c.y()))
+            continue; /* far above any terrain here */
         if (!height_at(s, c.x(), c.y(), &h)) {
             s->off_terrain = 1;
             continue;
@@ -718,7 +1339,11 @@ trav_sim_params trav_sim_params_default(void)
     trav_sim_params p;
     p.dt_s = 1.0 / 60.0;
     p.substeps = 1;
+#ifdef TRAV_SIM_BULLET_SOLVER
     p.solver_iterations = 50;
+#else
+    p.solver_iterations = 30; /* with warm-started joints: see build() */
+#endif
     p.gravity_mps2 = 9.81;
     p.drop_clearance_m = 0.05;
     p.relax_max_s = 6.0;
@@ -842,6 +1467,7 @@ trav_status trav_sim_spawn(trav_sim *s, const trav_pose *pose, trav_error *err)
     set_steer_mode(s, 0);
     s->heading0 = pose->heading_rad;
     place(s, z0 + s->p.drop_clearance_m, pose->heading_rad);
+    s->solver->forget();
     s->target_v = 0;
     set_motor_targets(s);
     for (auto &sl : s->slots) sl.active = 0;
@@ -863,6 +1489,7 @@ trav_status trav_sim_set_anchor(trav_sim *s, int on, trav_error *err)
     if (!s) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "sim: NULL");
     TRY_BEGIN
     remove_anchor(s);
+    s->solver->forget();
     if (on) {
         /* single-body constructor: the body is B, A is the fixed world body;
          * frame A = world pose (rear frame's position, yaw only), frame B the

@@ -58,7 +58,7 @@ extern "C" {
 typedef struct trav_sim_params {
     double dt_s;              /* integration step, 1/60 s (the paper's rate) */
     int substeps;             /* Bullet steps per dt_s (1); > 1 for stiffer setups */
-    int solver_iterations;    /* sequential-impulse iterations per step (50) */
+    int solver_iterations;    /* sequential-impulse iterations per step (30) */
     double gravity_mps2;      /* 9.81 */
     double drop_clearance_m;  /* lowest tyre point above the terrain at spawn (0.05) */
     double relax_max_s;       /* give up stabilising after this (6 s) -> unstable */

@@ -1,0 +1,113 @@
+/* The forwarder's solver after the speed work (lib/sim.cpp FastSolver):
+ * warm-started joints keep a parked vehicle still and its wheel loads
+ * symmetric, and no solver state leaks from one spawn into the next. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <trav.h>
+#include <trav/sim.h>
+#include <trav/terrain.h>
+#include <trav/vehicle.h>
+
+static trav_hmap *flat(double size)
+{
+    trav_synth_params p = trav_synth_params_default(TRAV_SYNTH_FLAT);
+    p.size_m = size;
+    p.cell_m = 0.05;
+    trav_hmap *hm = NULL;
+    trav_error err;
+    assert_int_equal(trav_terrain_synthetic(TRAV_SYNTH_FLAT, &p, &hm, &err), TRAV_OK);
+    return hm;
+}
+
+/* Parked on flat ground: practically no creep, left/right loads equal. */
+static void test_parked_converged(void **state)
+{
+    (void)state;
+    trav_hmap *hm = flat(30);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_sim *s;
+    trav_error err;
+    assert_int_equal(trav_sim_create(hm, &v, NULL, &s, &err), TRAV_OK);
+    trav_pose pose = {15, 15, 0.7};
+    assert_int_equal(trav_sim_spawn(s, &pose, &err), TRAV_OK);
+    int settled = 0;
+    assert_int_equal(trav_sim_relax(s, &settled, &err), TRAV_OK);
+    assert_true(settled);
+    assert_int_equal(trav_sim_step(s, 120, &err), TRAV_OK);
+    trav_sim_state a, b;
+    trav_sim_get_state(s, &a);
+    assert_int_equal(trav_sim_step(s, 600, &err), TRAV_OK);
+    trav_sim_get_state(s, &b);
+    double creep = hypot(b.pose.x_m - a.pose.x_m, b.pose.y_m - a.pose.y_m);
+    printf("parked: creep %.2e m in 10 s, left/right load asymmetry %.2e\n", creep,
+           fabs(b.wheel_load_n[0] - b.wheel_load_n[2]) / b.wheel_load_n[0]);
+    assert_true(creep < 5e-5); /* Bullet's own solver at 50 iterations: 6e-4 */
+    for (int w = 0; w < 2; w++) /* wheel w of the left bogies vs the right ones */
+        for (int f = 0; f < 2; f++) {
+            int l = f * 4 + w, r = f * 4 + 2 + w;
+            assert_true(fabs(b.wheel_load_n[l] - b.wheel_load_n[r]) < 1e-3 * b.wheel_load_n[l]);
+        }
+    trav_sim_destroy(s);
+    trav_hmap_destroy(hm);
+}
+
+static void run(trav_sim *s, const trav_pose *pose, trav_sim_state *out)
+{
+    trav_error err;
+    assert_int_equal(trav_sim_spawn(s, pose, &err), TRAV_OK);
+    int settled = 0;
+    assert_int_equal(trav_sim_relax(s, &settled, &err), TRAV_OK);
+    trav_sim_set_speed(s, 1.5);
+    assert_int_equal(trav_sim_step(s, 90, &err), TRAV_OK);
+    trav_sim_get_state(s, out);
+}
+
+/* A respawned vehicle behaves exactly like a fresh one (warm-start caches
+ * are dropped at every spawn). */
+static void test_respawn_is_fresh(void **state)
+{
+    (void)state;
+    trav_terrain_params tp = trav_terrain_params_default();
+    tp.seed = 11;
+    tp.size_m = 30;
+    tp.cell_m = 0.1;
+    tp.difficulty = 0.7;
+    trav_hmap *hm;
+    trav_error err;
+    assert_int_equal(trav_terrain_procedural(&tp, &hm, &err), TRAV_OK);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_sim *s1, *s2;
+    assert_int_equal(trav_sim_create(hm, &v, NULL, &s1, &err), TRAV_OK);
+    assert_int_equal(trav_sim_create(hm, &v, NULL, &s2, &err), TRAV_OK);
+    trav_pose p1 = {12, 14, 0.4}, p2 = {17, 15, 2.0};
+    trav_sim_state a, b, c;
+    run(s1, &p1, &a); /* s1 has history ... */
+    run(s1, &p2, &b); /* ... when it drives p2 */
+    run(s2, &p2, &c); /* fresh */
+    (void)a;
+    assert_memory_equal(&b.pose, &c.pose, sizeof b.pose);
+    assert_true(b.z_m == c.z_m && b.work_j == c.work_j);
+    assert_memory_equal(b.wheel_load_n, c.wheel_load_n, sizeof b.wheel_load_n);
+    trav_sim_destroy(s1);
+    trav_sim_destroy(s2);
+    trav_hmap_destroy(hm);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_parked_converged),
+        cmocka_unit_test(test_respawn_is_fresh),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
