@@ -5,6 +5,8 @@
 #   make asan       unit tests under AddressSanitizer + UBSan (build-asan/)
 #   make bench      benchmarks (prints one line per benchmark)
 #   make demo       the main job on the built-in default terrain -> out/demo/
+#   make train      simulate the datasets if missing, train and evaluate the network
+#   make results    regenerate the paper's Results that exist so far -> out/results/
 #   make install    PREFIX=/usr/local DESTDIR=
 #   make deps       Debian packages (apt) and the Python venv (.venv/)
 #
@@ -93,7 +95,7 @@ TRAV := bin/trav
 PY := .venv/bin/python
 
 .PHONY: all lib tools tests benches test unit asan bench demo install uninstall deps clean \
-        python-lib train
+        python-lib train results
 all: deps-maybe lib tools
 
 deps-maybe:
@@ -169,6 +171,10 @@ demo: all
 
 train: all
 	@./scripts/train.sh
+
+# Regenerate what exists of the paper's Results (docs/results.md).
+results: all
+	@./scripts/results.sh
 
 install: lib tools
 	install -d $(DESTDIR)$(PREFIX)/include/trav $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# make results: regenerate the paper's Results on our own simulator and data
+# (what exists so far; see docs/results.md):
+#   Table 1  training / validation / generalization error of the shipped model
+#   Fig. 9   ground truth (simulation) vs prediction on a validation terrain
+#   Table 3  planned paths: paper cost vs locomotion-only (from make demo)
+# Needs the datasets of scripts/gen_data.sh (data/) and .venv-train (scripts/train.sh --setup-only).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+WEIGHTS=${WEIGHTS:-weights/trav-default.trvw}
+OUT=${OUT:-out/results}
+VAL_TERRAIN=${VAL_TERRAIN:-proc_40}
+T=./bin/trav
+mkdir -p "$OUT"
+if [ ! -d data/procedural ] || [ ! -x .venv-train/bin/python ]; then
+    echo "results: needs data/ (scripts/gen_data.sh) and .venv-train (scripts/train.sh --setup-only)" >&2
+    exit 1
+fi
+echo "== Table 1: model performance ($WEIGHTS)"
+PYTHONPATH=python .venv-train/bin/python -m libtrav.evaluate --weights "$WEIGHTS" \
+    --split-from-weights data/procedural/*.trd --group "generalization=data/real/*.trd" \
+    --json "$OUT/table1.json" | tee "$OUT/table1.txt"
+
+echo "== Ground truth vs model on $VAL_TERRAIN (heading 0, 1.3 m/s, 1 m spacing)"
+tt="data/terrains/$VAL_TERRAIN.tif"
+[ -f "$OUT/${VAL_TERRAIN}_truth.tif" ] || \
+    $T sim truth --terrain "$tt" --heading 0 --speed 1.3 --spacing 1 -q -o "$OUT/${VAL_TERRAIN}_truth.tif"
+$T sweep --terrain "$tt" --weights "$WEIGHTS" --heading-deg 0 --speed 1.3 --spacing 1 --quiet \
+    -o "$OUT/${VAL_TERRAIN}_pred.tif"
+$T compare "$OUT/${VAL_TERRAIN}_truth.tif" "$OUT/${VAL_TERRAIN}_pred.tif" \
+    --diff "$OUT/${VAL_TERRAIN}_diff.tif" | tee "$OUT/truth_vs_model.txt"
+for m in 1 2 3; do
+    n=$(echo L E A | cut -d' ' -f$m)
+    $T render map "$OUT/${VAL_TERRAIN}_truth.tif" --band $m --hillshade "$tt" --heading 0 \
+        --title "$n simulated" -o "$OUT/${VAL_TERRAIN}_truth_$n.png"
+    $T render map "$OUT/${VAL_TERRAIN}_pred.tif" --band $m --hillshade "$tt" --heading 0 \
+        --title "$n predicted" -o "$OUT/${VAL_TERRAIN}_pred_$n.png"
+done
+$T render map "$OUT/${VAL_TERRAIN}_diff.tif" --band 1 --cmap diverging --min -1 --max 1 \
+    --hillshade "$tt" --title "L predicted - simulated" -o "$OUT/${VAL_TERRAIN}_diff_L.png"
+
+echo "== Table 3: paths (make demo)"
+WEIGHTS="$WEIGHTS" ./scripts/demo.sh > "$OUT/demo.log"
+cp out/demo/table3.txt "$OUT/table3.txt"
+cat "$OUT/table3.txt"
+echo "results in $OUT/"
