@@ -8,7 +8,7 @@
 # into out/demo/.  Override: TERRAIN=DEM.tif WEIGHTS=W.trvw SPEED=1.3 SPACING=0.5 OUT=dir
 set -euo pipefail
 cd "$(dirname "$0")/.."
-TERRAIN=${TERRAIN:-tests/data/real/hawaii_w05.tif}
+TERRAIN=${TERRAIN:-tests/data/real/hawaii_w01.tif}
 WEIGHTS=${WEIGHTS:-weights/trav-default.trvw}
 SPEED=${SPEED:-1.3}
 SPACING=${SPACING:-0.5}

@@ -40,7 +40,7 @@ $T render map "$OUT/${VAL_TERRAIN}_diff.tif" --band 1 --cmap diverging --min -1 
     --hillshade "$tt" --title "L predicted - simulated" -o "$OUT/${VAL_TERRAIN}_diff_L.png"
 
 echo "== Table 3: paths (make demo)"
-WEIGHTS="$WEIGHTS" ./scripts/demo.sh > "$OUT/demo.log"
-cp out/demo/table3.txt "$OUT/table3.txt"
+WEIGHTS="$WEIGHTS" OUT="$OUT/demo" ./scripts/demo.sh > "$OUT/demo.log"
+cp "$OUT/demo/table3.txt" "$OUT/table3.txt"
 cat "$OUT/table3.txt"
 echo "results in $OUT/"
