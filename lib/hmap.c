@@ -170,13 +170,13 @@ uint32_t trav_hmap_crc32(const trav_hmap *hm)
     return (uint32_t)crc;
 }
 
-trav_status trav_hmap_sample_grid(const trav_hmap *hm, double spacing_m, trav_grid *out,
+trav_status trav_grid_sample_grid(const trav_grid *g, double spacing_m, trav_grid *out,
                                   trav_error *err)
 {
-    if (!hm || !out)
-        return trav_error_set(err, TRAV_E_INVALID, "NULL heightmap or output grid");
-    double xmin, xmax, ymin, ymax;
-    trav_hmap_extent(hm, &xmin, &xmax, &ymin, &ymax);
+    if (!g || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL grid or output grid");
+    double xmin = g->x0_m, xmax = g->x0_m + (double)(g->nx - 1) * g->cell_m;
+    double ymin = g->y0_m - (double)(g->ny - 1) * g->cell_m, ymax = g->y0_m;
     double w = xmax - xmin, h = ymax - ymin;
     if (!isfinite(spacing_m) || spacing_m <= 0.0)
         return trav_error_set(err, TRAV_E_INVALID, "spacing %g m must be positive", spacing_m);
@@ -194,11 +194,18 @@ trav_status trav_hmap_sample_grid(const trav_hmap *hm, double spacing_m, trav_gr
         return trav_error_set(err, TRAV_E_INVALID,
                               "spacing %g m gives %.3g x %.3g points, too many", spacing_m, fx,
                               fy);
-    int64_t nx = (int64_t)fx, ny = (int64_t)fy;
-    out->nx = nx;
-    out->ny = ny;
+    out->nx = (int64_t)fx;
+    out->ny = (int64_t)fy;
     out->cell_m = spacing_m;
     out->x0_m = xmin + 0.5 * spacing_m;
     out->y0_m = ymax - 0.5 * spacing_m;
     return TRAV_OK;
+}
+
+trav_status trav_hmap_sample_grid(const trav_hmap *hm, double spacing_m, trav_grid *out,
+                                  trav_error *err)
+{
+    if (!hm)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL heightmap or output grid");
+    return trav_grid_sample_grid(&hm->g, spacing_m, out, err);
 }

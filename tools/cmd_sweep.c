@@ -967,9 +967,9 @@ int cmd_sweep(int argc, char **argv)
         goto done;
     }
     trav_grid pts;
-    trav_status st = have_region ? sweep_tiles_region(&geo.grid, region[0], region[1], region[2],
+    trav_status st = have_region ? trav_grid_region(&geo.grid, region[0], region[1], region[2],
                                                       region[3], spacing, &pts, &err)
-                                 : sweep_tiles_sample_grid(&geo.grid, spacing, &pts, &err);
+                                 : trav_grid_sample_grid(&geo.grid, spacing, &pts, &err);
     if (st != TRAV_OK) {
         cli_error("%s: %s", terrain, err.msg);
         goto done;

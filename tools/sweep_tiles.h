@@ -33,14 +33,8 @@
 #define SWEEP_TILE_SEARCH 64      /* extra cells tried for an exact window origin */
 #define SWEEP_TILE_MAX (1 << 22)  /* points per tile side (TRAV_GRID_MAX_DIM) */
 
-/* The grid trav_hmap_sample_grid(hm, spacing) gives for a heightmap on
- * `terrain` (the same arithmetic, without needing the heights). */
-int sweep_tiles_sample_grid(const trav_grid *terrain, double spacing_m, trav_grid *out,
-                            trav_error *err);
-
-/* The grid trav_sweep_region(hm, ...) gives (same arithmetic and checks). */
-int sweep_tiles_region(const trav_grid *terrain, double xmin, double xmax, double ymin,
-                       double ymax, double spacing_m, trav_grid *out, trav_error *err);
+/* The full output grid comes from trav_grid_sample_grid / trav_grid_region
+ * (the library's own arithmetic, from the DEM's grid descriptor alone). */
 
 typedef struct sweep_tiling {
     trav_grid terrain;  /* the full DEM's node grid */

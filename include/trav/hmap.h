@@ -106,6 +106,11 @@ TRAV_API trav_status trav_hmap_gradient(const trav_hmap *hm, double x, double y,
 TRAV_API trav_status trav_hmap_sample_grid(const trav_hmap *hm, double spacing_m,
                                            trav_grid *out, trav_error *err);
 
+/* The same from a terrain's grid descriptor alone (no heights needed: tiled
+ * sweeps lay the points of a raster they never load whole). */
+TRAV_API trav_status trav_grid_sample_grid(const trav_grid *terrain, double spacing_m,
+                                           trav_grid *out, trav_error *err);
+
 /* Minimum and maximum height. */
 TRAV_API void trav_hmap_minmax(const trav_hmap *hm, float *zmin, float *zmax);
 

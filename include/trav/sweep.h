@@ -101,6 +101,11 @@ TRAV_API trav_status trav_sweep_region(const trav_hmap *hm, double xmin_m, doubl
                                        double ymin_m, double ymax_m, double spacing_m,
                                        trav_grid *out, trav_error *err);
 
+/* The same from the terrain's grid descriptor alone (tiled sweeps). */
+TRAV_API trav_status trav_grid_region(const trav_grid *terrain, double xmin_m, double xmax_m,
+                                      double ymin_m, double ymax_m, double spacing_m,
+                                      trav_grid *out, trav_error *err);
+
 /* Run the sweep into out[out_len] (layout above).  Errors: TRAV_E_INVALID
  * (bad params, NULL), TRAV_E_BUFSIZE (out_len < trav_sweep_out_size),
  * TRAV_E_RANGE (a point outside the terrain), TRAV_E_NOMEM,
