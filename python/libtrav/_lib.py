@@ -257,3 +257,40 @@ def new_error() -> TravErrorStruct:
     e = TravErrorStruct()
     e.status = 0
     return e
+
+
+class Owned:
+    """Lifetime of an object that owns one C handle in ``self._h``:
+    close() (idempotent), ``closed``, the context manager and a __del__ that
+    never frees twice.  Subclasses set ``_destroy_fn`` to the name of the C
+    destroy function and may define ``_handle()`` (the live handle, or raise)."""
+
+    _h = None
+    _destroy_fn = ""
+
+    def _destroy(self, h) -> None:
+        globals()[self._destroy_fn](h)
+
+    def close(self) -> None:
+        """Free the C object now.  Idempotent."""
+        h, self._h = self._h, None
+        if h:
+            self._destroy(h)
+
+    @property
+    def closed(self) -> bool:
+        return not self._h
+
+    def __enter__(self):
+        if hasattr(self, "_handle"):
+            self._handle()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown: the library may already be gone
+            pass

@@ -77,7 +77,7 @@ def _number(value, what: str) -> float:
     return v
 
 
-class HeightMap:
+class HeightMap(_lib.Owned):
     """A terrain heightmap owned by libtrav (a ``trav_hmap``).
 
     ``HeightMap(heights, cell, x0=0.0, y0=None)``: `heights` is any
@@ -200,30 +200,9 @@ class HeightMap:
                    "HeightMap.copy")
         return HeightMap._from_handle(h, self.crs)
 
-    # ---- lifetime ---------------------------------------------------------
+    # ---- lifetime: close(), closed, with, __del__ from _lib.Owned ----------
 
-    def close(self) -> None:
-        """Free the C heightmap now.  Idempotent."""
-        h, self._h = getattr(self, "_h", None), None
-        if h:
-            _lib.trav_hmap_destroy(h)
-
-    @property
-    def closed(self) -> bool:
-        return not self._h
-
-    def __enter__(self) -> "HeightMap":
-        self._handle()
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:  # interpreter shutdown: _lib may already be gone
-            pass
+    _destroy_fn = "trav_hmap_destroy"
 
     def __reduce__(self):
         g = self.grid

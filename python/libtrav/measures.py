@@ -169,7 +169,7 @@ def measure_window(target_speed, p0, p1, v0, heading0, work, a_peak,
     return _measures_dict(out)
 
 
-class Meter:
+class Meter(_lib.Owned):
     """A trav_meter: the ring buffer of observations of one vehicle that emits
     one record per observation once its window (tau) has elapsed.
 
@@ -185,14 +185,14 @@ class Meter:
     """
 
     def __init__(self, target_speed: float, params: MeasureParams | None = None):
-        self._m = None
+        self._h = None
         self.params = dataclasses.replace(params) if params else MeasureParams()
         h = _lib.METER_P()
         err = _lib.new_error()
         st = _lib.trav_meter_create(byref(self.params._struct()), float(target_speed),
                                     byref(h), byref(err))
         _lib.check(st, err, f"Meter(target_speed={target_speed!r})")
-        self._m = h
+        self._h = h
         self.target_speed = float(target_speed)
         self._obs = _lib.MeterObsStruct()
         self._rec = _lib.MeterRecordStruct()
@@ -200,32 +200,11 @@ class Meter:
         self._last_t = None
 
     def _handle(self):
-        if not self._m:
+        if not self._h:
             raise TravInvalidError(-1, "Meter is closed")
-        return self._m
+        return self._h
 
-    def close(self) -> None:
-        """Free the C meter now.  Idempotent."""
-        h, self._m = getattr(self, "_m", None), None
-        if h:
-            _lib.trav_meter_destroy(h)
-
-    @property
-    def closed(self) -> bool:
-        return not self._m
-
-    def __enter__(self) -> "Meter":
-        self._handle()
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
+    _destroy_fn = "trav_meter_destroy"  # close(), closed, with, __del__: _lib.Owned
 
     def __repr__(self) -> str:
         return f"Meter(target_speed={self.target_speed:g}, {'closed' if self.closed else 'open'})"

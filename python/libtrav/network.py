@@ -54,7 +54,7 @@ def _s(b):
     return b.decode("utf-8", "replace") if b else ""
 
 
-class Network:
+class Network(_lib.Owned):
     """A loaded TRVW weights file (trav_cnn_load); close() or use `with`."""
 
     def __init__(self, path: str):
@@ -105,22 +105,8 @@ class Network:
         self.last_speed_outside = st.n_speed_outside
         return out
 
-    def close(self):
-        if self._h is not None:
-            _fn["trav_cnn_destroy"](self._h)
-            self._h = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
+    def _destroy(self, h) -> None:  # close(), with, __del__: _lib.Owned
+        _fn["trav_cnn_destroy"](h)
 
 
 assert PATCH_SIZE == PATCH_ROWS * PATCH_COLS

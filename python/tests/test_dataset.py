@@ -44,7 +44,8 @@ def random_columns(rng, n):
 
 
 def chunk_offsets(path):
-    b = open(path, "rb").read()
+    with open(path, "rb") as f:
+        b = f.read()
     off = 12 + struct.unpack_from("<I", b, 8)[0] + 4
     out = []
     while off < len(b):
@@ -54,9 +55,11 @@ def chunk_offsets(path):
 
 
 def flip(path, offset, mask=0x10):
-    b = bytearray(open(path, "rb").read())
+    with open(path, "rb") as f:
+        b = bytearray(f.read())
     b[offset] ^= mask
-    open(path, "wb").write(b)
+    with open(path, "wb") as f:
+        f.write(b)
 
 
 def test_escape_roundtrip():
