@@ -22,6 +22,7 @@
 #include <LinearMath/btQuickprof.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <cstdlib>
 #include <mutex>
@@ -603,6 +604,7 @@ struct trav_sim {
     std::vector<btScalar> ray_cos, ray_sin;
     std::vector<int> ray_sec;
     std::vector<btVector3> ray_dir;
+    std::vector<double> ray_depth;
     /* terrain maxima per block of MB x MB cells (see build_maxmap) */
     std::vector<float> bmax;
     int64_t bnx = 0, bny = 0;
@@ -619,6 +621,7 @@ struct trav_sim {
     btVector3 acc_prev_vel;
     int acc_valid = 0;
     double wheel_omega[8] = {}, wheel_torque[8] = {}, wheel_load[8] = {};
+    double motor_err[8] = {}; /* drive reference angle - actual (rad), see set_motor_targets */
     double chassis_load = 0;
     int n_contacts = 0;
     double sub_dt = 1.0 / 60;
@@ -905,6 +908,7 @@ static void build(trav_sim *s)
         s->ray_sin.resize((size_t)R);
         s->ray_sec.resize((size_t)R);
         s->ray_dir.resize((size_t)R);
+        s->ray_depth.resize((size_t)R);
         for (int j = 0; j < R; j++) {
             double th = -arc + 2.0 * arc * j / (R - 1);
             s->ray_cos[(size_t)j] = (btScalar)cos(th);
@@ -978,6 +982,30 @@ static btManifoldPoint *push_point(trav_sim *s, BodyContacts &bc, int slot, int 
     return &m->getContactPoint(idx);
 }
 
+/* Distance t in [0, r] along the ray (ux, uy, uz) from (cx, cy, cz) where it
+ * meets the surface, given the gaps g0 = g(0) and g1 = g(r) < 0 (regula
+ * falsi, 4 iterations; 0 when the start is already below the surface). */
+static double ray_hit(const trav_sim *s, double cx, double cy, double cz, double ux, double uy,
+                      double uz, double g0, double g1, double r)
+{
+    if (g0 <= 0) return 0;
+    double ta = 0, tb = r, ga = g0, gb = g1;
+    for (int it = 0; it < 4; it++) {
+        double tm = ta + (tb - ta) * ga / (ga - gb);
+        double hm;
+        if (!height_at(s, cx + tm * ux, cy + tm * uy, &hm)) break;
+        double gm = cz + tm * uz - hm;
+        if (gm > 0) {
+            ta = tm;
+            ga = gm;
+        } else {
+            tb = tm;
+            gb = gm;
+        }
+    }
+    return ta + (tb - ta) * ga / (ga - gb);
+}
+
 static void wheel_contacts(trav_sim *s, int w)
 {
     const trav_vehicle &v = s->v;
@@ -998,6 +1026,7 @@ static void wheel_contacts(trav_sim *s, int w)
     /* every point a ray tests lies within r + hwid of the centre */
     const double reach = r + hwid + 1e-3;
     const double zmax = local_max(s, c.x() - reach, c.x() + reach, c.y() - reach, c.y() + reach);
+    unsigned arc_used = 0;
     for (int sl = 0; sl < S; sl++) {
         double off = -hwid + 2.0 * hwid * sl / (S - 1);
         btVector3 cs = c + a * (btScalar)off;
@@ -1008,10 +1037,16 @@ static void wheel_contacts(trav_sim *s, int w)
             continue;
         }
         double g0 = cz - h0;
-        if (g0 > r) continue; /* the whole slice is above the terrain */
-        double sec_depth[3] = {0, 0, 0};
-        btVector3 sec_dir[3] = {btVector3(0, 0, 0), btVector3(0, 0, 0), btVector3(0, 0, 0)};
+        /* No early out on the vertical gap g0: on a slope theta the tyre
+         * touches the plane while g0 = (r - depth) / cos(theta) > r (from
+         * 20 deg at 4 cm deflection), so testing g0 > r dropped loaded tyres
+         * for single steps and let the vehicle slide.  The rays' own test
+         * against the block maxima (zmax) is the conservative one. */
+        if (cz - r > zmax) continue;
+        /* depth of every ray (0: no penetration) */
+        double *D = s->ray_depth.data();
         for (int j = 0; j < R; j++) {
+            D[j] = 0;
             const btVector3 &u = U[j];
             double ux = u.x(), uy = u.y(), uz = u.z();
             if (cz + r * uz > zmax) continue; /* the ray ends above any terrain here */
@@ -1022,40 +1057,46 @@ static void wheel_contacts(trav_sim *s, int w)
             }
             double g1 = cz + r * uz - h1;
             if (g1 >= 0) continue;
-            double tstar;
-            if (g0 <= 0) {
-                tstar = 0;
-            } else {
-                /* regula falsi on g(t) = z(t) - h(t), g(0) > 0 > g(r) */
-                double ta = 0, tb = r, ga = g0, gb = g1;
-                for (int it = 0; it < 4; it++) {
-                    double tm = ta + (tb - ta) * ga / (ga - gb);
-                    double hm;
-                    if (!height_at(s, cx + tm * ux, cy + tm * uy, &hm)) break;
-                    double gm = cz + tm * uz - hm;
-                    if (gm > 0) {
-                        ta = tm;
-                        ga = gm;
-                    } else {
-                        tb = tm;
-                        gb = gm;
-                    }
-                }
-                tstar = ta + (tb - ta) * ga / (ga - gb);
-            }
-            double depth = r - tstar;
-            int sec = s->ray_sec[(size_t)j];
-            if (depth > sec_depth[sec]) sec_depth[sec] = depth;
-            sec_dir[sec] += u * (btScalar)depth;
+            D[j] = r - ray_hit(s, cx, cy, cz, ux, uy, uz, g0, g1, r);
         }
-        for (int sec = 0; sec < 3; sec++) {
-            if (sec_depth[sec] <= 0) continue;
-            btVector3 u = sec_dir[sec];
-            if (u.length2() < 1e-12f) continue;
-            u.normalize();
+        /* One contact per contiguous penetrated arc (a plane gives one arc
+         * centred on its normal, a step two: the tread and the face).  The
+         * normal is the arc's depth-weighted mean ray (radial, as for a
+         * cylinder) and the depth is re-measured along it, so on a plane
+         * the contact is the exact closest point whatever the slope. */
+        int n_arc = 0;
+        for (int j = 0; j < R && n_arc < 3;) {
+            if (D[j] <= 0) {
+                j++;
+                continue;
+            }
+            btVector3 m(0, 0, 0);
+            double dmax = 0;
+            int j0 = j;
+            for (; j < R && D[j] > 0; j++) {
+                m += U[j] * (btScalar)D[j];
+                if (D[j] > dmax) dmax = D[j];
+            }
+            if (m.length2() < 1e-12f) continue;
+            btVector3 u = m.normalized();
+            double depth = dmax;
+            double hm;
+            if (height_at(s, cx + r * u.x(), cy + r * u.y(), &hm)) {
+                double g1 = cz + r * u.z() - hm;
+                if (g1 < 0) {
+                    double dd = r - ray_hit(s, cx, cy, cz, u.x(), u.y(), u.z(), g0, g1, r);
+                    if (dd > depth * 0.5) depth = dd;
+                }
+            }
+            /* warm-start slot: the sector (rear, bottom, front) of the arc's
+             * middle ray, or the next free one */
+            int sec = s->ray_sec[(size_t)((j0 + j - 1) / 2)];
+            int base = w * s->n_slots_wheel + sl * 3;
+            for (int k = 0; k < 3 && (arc_used & (1 << (sl * 3 + sec))); k++) sec = (sec + 1) % 3;
+            arc_used |= 1 << (sl * 3 + sec);
             btVector3 pA = cs + u * (btScalar)r;
-            int slot = w * s->n_slots_wheel + sl * 3 + sec;
-            push_point(s, bc, slot, w, pA, -u, sec_depth[sec], v.tyre_friction, k, cd);
+            push_point(s, bc, base + sec, w, pA, -u, depth, v.tyre_friction, k, cd);
+            n_arc++;
         }
     }
 }
@@ -1153,17 +1194,33 @@ static void read_contacts(trav_sim *s)
 
 /* ---------------------------------------------------------------------------- */
 
+/* Wheel drives as hydrostatic motors: each wheel's spin relative to its
+ * bogie follows a reference angle that advances at w = v / r (the pump's
+ * flow), so a braked wheel (v = 0) holds its angle instead of creeping, and a
+ * driven one makes up the rotation it lost to solver drift.  Bullet's motor
+ * row is a velocity constraint; its target is w plus a share of the angle
+ * error per step, e = reference - actual, kept within +-MOTOR_ERR_MAX rad
+ * (anti-windup: when the torque limit is reached the reference does not run
+ * away, so a stuck wheel does not overspeed by more than MOTOR_GAIN *
+ * MOTOR_ERR_MAX / dt once it frees). */
+static const double MOTOR_GAIN = 0.1;     /* share of the error removed per step */
+static const double MOTOR_ERR_MAX = 0.01; /* rad: 7 mm at the tread */
+
 static void set_motor_targets(trav_sim *s)
 {
     /* The hinge motor row drives (wA - wB) . axis to the target; the wheel is
-     * body B, so a forward spin w = v/r about +y needs target -w. */
+     * body B, so a forward spin w about +y needs target -w. */
     double w = s->target_v / s->v.wheel_radius_m;
     btScalar imp = (btScalar)(s->v.motor_torque_max_nm * s->sub_dt);
-    for (int k = 0; k < 8; k++) s->wheel_hinge[k]->enableAngularMotor(true, (btScalar)-w, imp);
+    for (int k = 0; k < 8; k++) {
+        double cmd = w + MOTOR_GAIN * s->motor_err[k] / s->sub_dt;
+        s->wheel_hinge[k]->enableAngularMotor(true, (btScalar)-cmd, imp);
+    }
 }
 
 static void substep(trav_sim *s)
 {
+    set_motor_targets(s);
     build_contacts(s);
     s->world->stepSimulation((btScalar)s->sub_dt, 0, (btScalar)s->sub_dt);
     read_contacts(s);
@@ -1175,6 +1232,8 @@ static void substep(trav_sim *s)
         double M = s->wheel_fb[k].m_appliedTorqueBodyB.dot(ax);
         s->wheel_omega[k] = wr;
         s->wheel_torque[k] = M;
+        double e = s->motor_err[k] + (s->target_v / s->v.wheel_radius_m - wr) * s->sub_dt;
+        s->motor_err[k] = e > MOTOR_ERR_MAX ? MOTOR_ERR_MAX : (e < -MOTOR_ERR_MAX ? -MOTOR_ERR_MAX : e);
         P += wr * M;
     }
     s->power = P;
@@ -1220,11 +1279,57 @@ static double wrap(double a)
 /* ---------------------------------------------------------------------------- */
 /* spawn */
 
-/* Bodies' transforms for the vehicle frame at (0, 0, z0) local with yaw h. */
-static void place(trav_sim *s, double z0, double h)
+/* The vehicle frame's orientation for heading h on the terrain's local plane:
+ * x along h projected on the plane, z the plane's normal.  The plane is the
+ * least-squares fit of the heights under the wheels' footprint (a 5 x 3 grid
+ * per bogie pair of wheels), so a vehicle spawned on a slope starts on it
+ * instead of level above it.  Identity-yaw basis where the footprint leaves
+ * the terrain (the caller then reports that the vehicle does not fit). */
+static btMatrix3x3 terrain_basis(trav_sim *s, double h)
 {
-    btQuaternion q(btVector3(0, 0, 1), (btScalar)h);
-    btTransform V(q, btVector3(0, 0, (btScalar)z0));
+    double ch = cos(h), sh = sin(h);
+    double S[3][3] = {{0}}, b[3] = {0};
+    for (int w = 0; w < 8; w++)
+        for (int a = -2; a <= 2; a++)
+            for (int c = -1; c <= 1; c++) {
+                double x = s->wheel_pos_v[w].x() + 0.3 * a, y = s->wheel_pos_v[w].y() + 0.3 * c;
+                double X = ch * x - sh * y, Y = sh * x + ch * y, z;
+                if (!height_at(s, X, Y, &z)) continue;
+                double row[3] = {1, X, Y};
+                for (int i = 0; i < 3; i++) {
+                    for (int j = 0; j < 3; j++) S[i][j] += row[i] * row[j];
+                    b[i] += row[i] * z;
+                }
+            }
+    /* solve S [z0 gx gy] = b (Cramer; S is symmetric positive definite for a
+     * footprint that spans an area) */
+    auto det3 = [](double M[3][3]) {
+        return M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
+               M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+               M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
+    };
+    double D = det3(S), g[2] = {0, 0};
+    if (fabs(D) > 1e-9) {
+        for (int k = 1; k <= 2; k++) {
+            double M[3][3];
+            for (int i = 0; i < 3; i++)
+                for (int j = 0; j < 3; j++) M[i][j] = j == k ? b[i] : S[i][j];
+            g[k - 1] = det3(M) / D;
+        }
+    }
+    btVector3 n((btScalar)-g[0], (btScalar)-g[1], 1);
+    n.normalize();
+    btVector3 f0((btScalar)ch, (btScalar)sh, 0);
+    btVector3 f = f0 - n * f0.dot(n);
+    f.normalize();
+    btVector3 l = n.cross(f);
+    return btMatrix3x3(f.x(), l.x(), n.x(), f.y(), l.y(), n.y(), f.z(), l.z(), n.z());
+}
+
+/* Bodies' transforms for the vehicle frame at (0, 0, z0) local with basis R. */
+static void place(trav_sim *s, double z0, const btMatrix3x3 &R)
+{
+    btTransform V(R, btVector3(0, 0, (btScalar)z0));
     auto put = [&](btRigidBody *b, const btVector3 &pv) {
         btTransform t = V * btTransform(btQuaternion::getIdentity(), pv);
         b->setWorldTransform(t);
@@ -1244,13 +1349,16 @@ static void place(trav_sim *s, double z0, double h)
 
 /* Lowest vehicle-frame z0 at which nothing touches the terrain; false when
  * the footprint leaves the terrain. */
-static bool clearance_z0(trav_sim *s, double h, double *z0)
+static bool clearance_z0(trav_sim *s, const btMatrix3x3 &R, double *z0)
 {
     const trav_vehicle &v = s->v;
-    double ch = cos(h), sh = sin(h);
-    auto tx = [&](double x, double y, double *X, double *Y) {
-        *X = ch * x - sh * y;
-        *Y = sh * x + ch * y;
+    /* vehicle-frame point (x, y, z) -> local map (X, Y) and its height above
+     * the vehicle origin (the origin's z is what we solve for) */
+    auto tx = [&](double x, double y, double z, double *X, double *Y, double *Z) {
+        btVector3 p = R * btVector3((btScalar)x, (btScalar)y, (btScalar)z);
+        *X = p.x();
+        *Y = p.y();
+        *Z = p.z();
     };
     double need = -1e30;
     double r = v.wheel_radius_m;
@@ -1258,11 +1366,12 @@ static bool clearance_z0(trav_sim *s, double h, double *z0)
         for (int a = -4; a <= 4; a++)
             for (int b = -2; b <= 2; b++) {
                 double dx = r * a / 4.0 * 0.999, dy = v.tyre_width_m / 2 * b / 2.0;
-                double X, Y, z;
-                tx(s->wheel_pos_v[w].x() + dx, s->wheel_pos_v[w].y() + dy, &X, &Y);
-                if (!height_at(s, X, Y, &z)) return false;
+                double X, Y, Z, z;
                 double lift = r - sqrt(r * r - dx * dx); /* rim height above the bottom */
-                double n = z - lift;
+                tx(s->wheel_pos_v[w].x() + dx, s->wheel_pos_v[w].y() + dy,
+                   s->wheel_pos_v[w].z() - r + lift, &X, &Y, &Z);
+                if (!height_at(s, X, Y, &z)) return false;
+                double n = z - Z;
                 if (n > need) need = n;
             }
     }
@@ -1275,10 +1384,10 @@ static bool clearance_z0(trav_sim *s, double h, double *z0)
                     y = (side & 1 ? -y : y) + s->bogie_pos_v[side].y();
                     zc += s->bogie_pos_v[side].z();
                 }
-                double X, Y, z;
-                tx(x, y, &X, &Y);
+                double X, Y, Z, z;
+                tx(x, y, zc - sp[i].r_m, &X, &Y, &Z);
                 if (!height_at(s, X, Y, &z)) return false;
-                double n2 = z - (zc - sp[i].r_m);
+                double n2 = z - Z;
                 if (n2 > need) need = n2;
             }
         }
@@ -1455,7 +1564,8 @@ trav_status trav_sim_spawn(trav_sim *s, const trav_pose *pose, trav_error *err)
     s->oy = pose->y_m;
     s->oz = z;
     double z0;
-    if (!clearance_z0(s, pose->heading_rad, &z0)) {
+    btMatrix3x3 R = terrain_basis(s, pose->heading_rad);
+    if (!clearance_z0(s, R, &z0)) {
         s->ox = old[0];
         s->oy = old[1];
         s->oz = old[2];
@@ -1466,7 +1576,7 @@ trav_status trav_sim_spawn(trav_sim *s, const trav_pose *pose, trav_error *err)
     remove_anchor(s);
     set_steer_mode(s, 0);
     s->heading0 = pose->heading_rad;
-    place(s, z0 + s->p.drop_clearance_m, pose->heading_rad);
+    place(s, z0 + s->p.drop_clearance_m, R);
     s->solver->forget();
     s->target_v = 0;
     set_motor_targets(s);
@@ -1478,7 +1588,8 @@ trav_status trav_sim_spawn(trav_sim *s, const trav_pose *pose, trav_error *err)
     s->acc_valid = 0;
     s->n_contacts = 0;
     s->off_terrain = 0;
-    for (int k = 0; k < 8; k++) s->wheel_omega[k] = s->wheel_torque[k] = s->wheel_load[k] = 0;
+    for (int k = 0; k < 8; k++)
+        s->wheel_omega[k] = s->wheel_torque[k] = s->wheel_load[k] = s->motor_err[k] = 0;
     s->chassis_load = 0;
     return TRAV_OK;
     TRY_END
