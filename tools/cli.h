@@ -37,6 +37,8 @@ CLI_CMD(dataset);
 CLI_CMD(sweep);
 CLI_CMD(plan);
 CLI_CMD(compare);
+/* trav sim validate (tools/cmd_sim_validate.c) */
+int cmd_sim_validate(int argc, char **argv);
 #undef CLI_CMD
 
 #endif
