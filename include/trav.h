@@ -49,5 +49,6 @@
 #include "trav/sim.h"
 #include "trav/cnn.h"
 #include "trav/sweep.h"
+#include "trav/validate.h"
 
 #endif

@@ -1026,7 +1026,7 @@ static void wheel_contacts(trav_sim *s, int w)
     /* every point a ray tests lies within r + hwid of the centre */
     const double reach = r + hwid + 1e-3;
     const double zmax = local_max(s, c.x() - reach, c.x() + reach, c.y() - reach, c.y() + reach);
-    unsigned arc_used = 0;
+    uint64_t arc_used = 0; /* slots taken: bit 3 slice + sector (slices <= 16) */
     for (int sl = 0; sl < S; sl++) {
         double off = -hwid + 2.0 * hwid * sl / (S - 1);
         btVector3 cs = c + a * (btScalar)off;
@@ -1092,8 +1092,8 @@ static void wheel_contacts(trav_sim *s, int w)
              * middle ray, or the next free one */
             int sec = s->ray_sec[(size_t)((j0 + j - 1) / 2)];
             int base = w * s->n_slots_wheel + sl * 3;
-            for (int k = 0; k < 3 && (arc_used & (1 << (sl * 3 + sec))); k++) sec = (sec + 1) % 3;
-            arc_used |= 1 << (sl * 3 + sec);
+            for (int k = 0; k < 3 && (arc_used & ((uint64_t)1 << (sl * 3 + sec))); k++) sec = (sec + 1) % 3;
+            arc_used |= (uint64_t)1 << (sl * 3 + sec);
             btVector3 pA = cs + u * (btScalar)r;
             push_point(s, bc, base + sec, w, pA, -u, depth, v.tyre_friction, k, cd);
             n_arc++;

@@ -29,6 +29,21 @@ const char *trav_status_name(int status)
 
 const char *trav_version(void) { return TRAV_VERSION_STRING; }
 
+int trav_has_feature(const char *name)
+{
+    if (!name) return 0;
+#ifdef TRAV_WITH_BULLET
+    if (!strcmp(name, "bullet")) return 1;
+#endif
+#ifdef TRAV_WITH_OSMESA
+    if (!strcmp(name, "osmesa")) return 1;
+#endif
+#ifdef _OPENMP
+    if (!strcmp(name, "openmp")) return 1;
+#endif
+    return 0;
+}
+
 static trav_log_fn g_log_fn;
 static void *g_log_ud;
 

@@ -125,7 +125,7 @@ void trav_vehicle_default(trav_vehicle *v)
     v->tyre_width_m = 0.6;
     v->wheel_mass_kg = 300;
     v->wheel_spin_inertia_kgm2 = 95;
-    v->tyre_friction = 0.6;
+    v->tyre_friction = 0.5; /* net traction of forest soil, docs/vehicle.md */
     v->tyre_stiffness_n_per_m = 5e5;
     v->tyre_damping_ns_per_m = 2e4;
     v->tyre_slices = 3;
@@ -145,7 +145,7 @@ void trav_vehicle_default(trav_vehicle *v)
         for (int b = 0; b < 3; b++)
             add_sphere(v->front_spheres, &v->n_front_spheres, fx[a], ys[b], 0.85, 0.25);
     for (int b = 0; b < 3; b++)
-        add_sphere(v->front_spheres, &v->n_front_spheres, 3.6, yb[b], 1.0, 0.3);
+        add_sphere(v->front_spheres, &v->n_front_spheres, 3.6, yb[b], 1.2, 0.3);
     for (int a = 0; a < 4; a++)
         for (int b = 0; b < 3; b++)
             add_sphere(v->rear_spheres, &v->n_rear_spheres, rx[a], ys[b], 0.85, 0.25);

@@ -87,8 +87,9 @@ static drive_result drive(fixture *f, double v, double t_max, double t_skip, dou
             assert_int_equal(trav_meter_step(m, f->sp.dt_s, st.power_w, st.accel_mps2), TRAV_OK);
         }
         if (i % 3) continue;
+        /* 3-D: sim.h's pitch is + nose down, the meter's + nose up */
         trav_meter_obs o = {st.t_s, st.pose.x_m, st.pose.y_m, st.vel_mps[0], st.vel_mps[1],
-                            st.pose.heading_rad};
+                            st.pose.heading_rad, st.z_m, st.vel_mps[2], -st.pitch_rad};
         trav_meter_record rec;
         int ready = 0;
         assert_int_equal(trav_meter_observe(m, &o, &rec, &ready), TRAV_OK);
@@ -180,24 +181,39 @@ static void test_incline_work(void **state)
     unmake(&f);
 }
 
-/* A slope steeper than the friction allows (mu = 0.6 -> 31 deg) is not climbed. */
-static void test_too_steep(void **state)
+/* Coulomb's law on a plane steeper than atan(mu): the braked vehicle (wheels
+ * held by their drives) slides down with a = g (sin theta - mu cos theta). */
+static void test_coulomb_slide(void **state)
 {
     (void)state;
-    trav_hmap *hm = synth(TRAV_SYNTH_INCLINE, 60, 0.1, 36);
+    const double th = 36 * DEG;
+    trav_hmap *hm = synth(TRAV_SYNTH_INCLINE, 80, 0.1, 36);
     trav_error err;
     fixture f;
     f.hm = hm;
     trav_vehicle_default(&f.v);
     f.sp = trav_sim_params_default();
     assert_int_equal(trav_sim_create(hm, &f.v, &f.sp, &f.s, &err), TRAV_OK);
-    trav_pose pose = {30, 30, 0};
+    trav_pose pose = {55, 40, 0};
     assert_int_equal(trav_sim_spawn(f.s, &pose, &err), TRAV_OK);
-    int settled = 1;
+    assert_int_equal(trav_sim_set_anchor(f.s, 1, &err), TRAV_OK);
+    int settled = 0;
     assert_int_equal(trav_sim_relax(f.s, &settled, &err), TRAV_OK);
-    drive_result r = drive(&f, 1.0, 15, 0, 1e9);
-    assert_true(r.stuck);
-    assert_true(r.x_end < 30.0 + 1.0);
+    assert_int_equal(trav_sim_set_anchor(f.s, 0, &err), TRAV_OK);
+    trav_sim_set_speed(f.s, 0);
+    assert_int_equal(trav_sim_step(f.s, 60, &err), TRAV_OK);
+    trav_sim_state a, b;
+    trav_sim_get_state(f.s, &a);
+    assert_int_equal(trav_sim_step(f.s, 120, &err), TRAV_OK);
+    trav_sim_get_state(f.s, &b);
+    double va = sqrt(a.vel_mps[0] * a.vel_mps[0] + a.vel_mps[2] * a.vel_mps[2]);
+    double vb = sqrt(b.vel_mps[0] * b.vel_mps[0] + b.vel_mps[2] * b.vel_mps[2]);
+    double acc = (vb - va) / (b.t_s - a.t_s);
+    double expect = f.sp.gravity_mps2 * (sin(th) - f.v.tyre_friction * cos(th));
+    fprintf(stderr, "  slide on 36 deg, mu %.2f: a = %.3f m/s^2, Coulomb %.3f\n", f.v.tyre_friction,
+            acc, expect);
+    assert_true(b.vel_mps[0] < -0.5); /* downhill */
+    assert_true(fabs(acc - expect) < 0.05 * expect);
     unmake(&f);
 }
 
@@ -281,7 +297,7 @@ static void test_rough(void **state)
             trav_meter_step(m, sp.dt_s, st.power_w, st.accel_mps2);
             if (i % 3 == 0) {
                 trav_meter_obs o = {st.t_s, st.pose.x_m, st.pose.y_m, st.vel_mps[0], st.vel_mps[1],
-                                    st.pose.heading_rad};
+                                    st.pose.heading_rad, st.z_m, st.vel_mps[2], -st.pitch_rad};
                 trav_meter_record r;
                 int ready;
                 trav_meter_observe(m, &o, &r, &ready);
@@ -478,7 +494,7 @@ int main(void)
         cmocka_unit_test(test_flat_loads_parked),
         cmocka_unit_test(test_flat_drive),
         cmocka_unit_test(test_incline_work),
-        cmocka_unit_test(test_too_steep),
+        cmocka_unit_test(test_coulomb_slide),
         cmocka_unit_test(test_step),
         cmocka_unit_test(test_hill),
         cmocka_unit_test(test_ditch),

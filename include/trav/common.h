@@ -66,6 +66,12 @@ TRAV_API const char *trav_status_name(int status);
 /* Version of the library actually linked (may differ from the header's). */
 TRAV_API const char *trav_version(void);
 
+/* What this libtrav was built with: 1 when `name` is one of its features,
+ * 0 otherwise.  Names: "bullet" (simulation: trav_sim_*), "osmesa" (3-D
+ * renders), "openmp" (parallel sweeps and data generation).  Like sqlite's
+ * compile options: tests and tools skip what the build left out. */
+TRAV_API int trav_has_feature(const char *name);
+
 /* Log levels for the optional log callback. */
 typedef enum trav_log_level {
     TRAV_LOG_DEBUG = 0,

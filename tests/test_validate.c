@@ -1,0 +1,162 @@
+/* The key cases of the physics validation suite (trav/validate.h,
+ * docs/validation.md), checked against physical law and the paper. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <trav.h>
+#include <trav/validate.h>
+#include <trav/vehicle.h>
+
+static trav_validate_row run(const char *only, int mirror)
+{
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_validate_params p = trav_validate_params_default();
+    p.only = only;
+    p.mirror = mirror;
+    trav_validate_row rows[4];
+    size_t n = 0;
+    trav_error err;
+    int st = trav_sim_validate(&v, &p, rows, 4, &n, NULL, NULL, &err);
+    if (st) fprintf(stderr, "%s\n", err.msg);
+    assert_int_equal(st, TRAV_OK);
+    assert_int_equal(n, 1);
+    fprintf(stderr, "  %-24s %s  L_mean %.3f  E_max %.3f  work %.3f  creep %.4f m  slip %.2f m\n",
+            rows[0].name, trav_verdict_name(rows[0].verdict), rows[0].L_mean, rows[0].E_max,
+            rows[0].work_ratio, rows[0].creep_m, rows[0].sideslip_m);
+    return rows[0];
+}
+
+static int skip_without_bullet(void)
+{
+    if (!trav_has_feature("bullet")) {
+        fprintf(stderr, "  skipped: built without Bullet\n");
+        return 1;
+    }
+    return 0;
+}
+
+/* Braked on a plane below atan(mu): holds (creep < 2 cm in 8 s). */
+static void test_hold_below_atan_mu(void **state)
+{
+    (void)state;
+    if (skip_without_bullet()) skip();
+    trav_validate_row r = run("hold 20 deg", 0);
+    assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
+    assert_true(r.creep_m < 0.02);
+    assert_true(r.min_wheel_load_n > 0); /* every wheel loaded on the static slope */
+}
+
+/* ... and above it slides (Coulomb). */
+static void test_slide_above_atan_mu(void **state)
+{
+    (void)state;
+    if (skip_without_bullet()) skip();
+    trav_validate_row r = run("hold 33 deg", 0);
+    assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
+    assert_true(r.creep_m > 0.5);
+}
+
+/* Climbing without slip costs m g sin(theta) per metre, at the target speed. */
+static void test_climb_work(void **state)
+{
+    (void)state;
+    if (skip_without_bullet()) skip();
+    trav_validate_row r = run("climb 20 deg", 0);
+    assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
+    assert_true(r.work_ratio > 0.97 && r.work_ratio < 1.10);
+    assert_true(r.L_mean >= 0.95);
+}
+
+/* Flat ground: no rolling resistance in the model, so E ~ 0 and L ~ 1. */
+static void test_flat(void **state)
+{
+    (void)state;
+    if (skip_without_bullet()) skip();
+    trav_validate_row r = run("flat 2.5", 0);
+    assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
+}
+
+/* Driving down 20 deg with the drives braking: L >= 0.9, no energy spent. */
+static void test_downhill(void **state)
+{
+    (void)state;
+    if (skip_without_bullet()) skip();
+    trav_validate_row r = run("down 20 deg", 0);
+    assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
+    assert_true(r.E_max < 0.01);
+}
+
+/* From flat ground over the 25 deg ramp and its crest. */
+static void test_ramp_over_the_top(void **state)
+{
+    (void)state;
+    if (skip_without_bullet()) skip();
+    trav_validate_row r = run("ramp 25", 0);
+    assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
+}
+
+/* The paper's verdicts: the ring ditch is not traversable head-on, it is at 45 deg. */
+static void test_ditch_verdicts(void **state)
+{
+    (void)state;
+    if (skip_without_bullet()) skip();
+    assert_int_equal(run("ditch head-on", 0).verdict, TRAV_VERDICT_PASS);
+    assert_int_equal(run("ditch at 45", 0).verdict, TRAV_VERDICT_PASS);
+    assert_int_equal(run("hill head-on", 0).verdict, TRAV_VERDICT_PASS);
+    assert_int_equal(run("step 1.0 m", 0).verdict, TRAV_VERDICT_PASS); /* head-on: stuck */
+}
+
+/* Mirrored terrain and heading give the mirrored result. */
+static void test_mirror(void **state)
+{
+    (void)state;
+    if (skip_without_bullet()) skip();
+    trav_validate_row a = run("cross 15", 0), b = run("cross 15", 1);
+    assert_true(fabs(a.L_mean - b.L_mean) < 0.01);
+    assert_true(fabs(a.A_max - b.A_max) < 0.01);
+    assert_true(fabs(a.sideslip_m - b.sideslip_m) < 0.05); /* sideslip is reported un-mirrored */
+    assert_true(fabs(a.distance_m - b.distance_m) < 0.05);
+}
+
+static void test_bad_params(void **state)
+{
+    (void)state;
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_validate_params p = trav_validate_params_default();
+    trav_validate_row rows[2];
+    size_t n = 99;
+    trav_error err;
+    p.only = "no such scenario";
+    int st = trav_sim_validate(&v, &p, rows, 2, &n, NULL, NULL, &err);
+    assert_int_equal(st, TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "no scenario"));
+    p = trav_validate_params_default();
+    assert_int_equal(trav_sim_validate(&v, &p, rows, 2, &n, NULL, NULL, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "do not fit"));
+    p.hold_s = NAN;
+    assert_int_equal(trav_sim_validate(&v, &p, rows, 2, &n, NULL, NULL, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_sim_validate(NULL, &p, rows, 2, &n, NULL, NULL, &err), TRAV_E_INVALID);
+    assert_true(trav_validate_count() >= 30);
+    assert_string_equal(trav_verdict_name(TRAV_VERDICT_FAIL), "FAIL");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_hold_below_atan_mu), cmocka_unit_test(test_slide_above_atan_mu),
+        cmocka_unit_test(test_climb_work),         cmocka_unit_test(test_flat),
+        cmocka_unit_test(test_downhill),           cmocka_unit_test(test_ramp_over_the_top),
+        cmocka_unit_test(test_ditch_verdicts),     cmocka_unit_test(test_mirror),
+        cmocka_unit_test(test_bad_params),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
