@@ -8,8 +8,6 @@
 #define NO_BULLET(err) \
     trav_error_set(err, TRAV_E_UNSUPPORTED, "the simulation needs Bullet: rebuild with WITH_BULLET=1")
 
-trav_sim_params trav_sim_params_default(void) { trav_sim_params p; memset(&p, 0, sizeof p); return p; }
-trav_status trav_sim_params_check(const trav_sim_params *p, trav_error *err) { (void)p; return NO_BULLET(err); }
 trav_status trav_sim_create(const trav_hmap *hm, const trav_vehicle *v, const trav_sim_params *p,
                             trav_sim **out, trav_error *err)
 {

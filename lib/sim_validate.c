@@ -338,10 +338,9 @@ static trav_status run_one(const scenario *sc, const trav_vehicle *v, const trav
                 o.vx_mps = x.vel_mps[0];
                 o.vy_mps = x.vel_mps[1];
                 o.heading_rad = x.pose.heading_rad;
-#ifdef TRAV_METER_OBS_3D
                 o.z_m = x.z_m;
                 o.vz_mps = x.vel_mps[2];
-#endif
+                o.pitch_rad = -x.pitch_rad; /* Euler pitch is + nose down */
                 trav_meter_record rec;
                 int ready = 0;
                 st = trav_meter_observe(m, &o, &rec, &ready);
