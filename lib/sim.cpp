@@ -275,6 +275,7 @@ static void teardown(trav_sim *s)
     }
     delete s->world;
     delete s->solver;
+    delete s->reference;
     delete s->bp;
     delete s->disp; /* frees the manifolds */
     delete s->cfg;
@@ -805,6 +806,32 @@ void trav_sim_get_state(const trav_sim *s, trav_sim_state *o)
 }
 
 } /* extern "C" */
+
+trav_status trav__sim_select_solver(trav_sim *s, int mode)
+{
+    if (!s || mode < 0 || mode > 2) return TRAV_E_INVALID;
+    try {
+        if (!s->reference) s->reference = new btSequentialImpulseConstraintSolver();
+    } catch (...) {
+        return TRAV_E_NOMEM;
+    }
+    s->solver->forget();
+    s->solver->set_warm_joints(mode == 0);
+    s->solver->set_interleave(mode == 0);
+    s->solver->set_exact(mode != 0);
+#ifdef TRAV_SIM_BULLET_SOLVER
+    if (mode == 0) {
+        s->solver->set_warm_joints(false);
+        s->solver->set_interleave(false);
+        s->solver->set_exact(true);
+    }
+#endif
+    if (mode == 2)
+        s->world->setConstraintSolver(s->reference);
+    else
+        s->world->setConstraintSolver(s->solver);
+    return TRAV_OK;
+}
 
 /* internal accessors for sim_run.cpp */
 const trav_sim_params *trav__sim_params(const trav_sim *s) { return &s->p; }

@@ -2,6 +2,7 @@
  * Parameter defaults are zeroed; nothing can run without the engine anyway. */
 #include "trav/sim.h"
 #include "internal.h"
+#include "sim_internal.h"
 
 #include <string.h>
 
@@ -53,3 +54,4 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *v, const tra
     (void)hm; (void)v; (void)p; (void)xy; (void)n; (void)on_row; (void)ud; (void)reached;
     return NO_BULLET(err);
 }
+trav_status trav__sim_select_solver(trav_sim *s, int mode) { (void)s; (void)mode; return TRAV_E_UNSUPPORTED; }

@@ -73,6 +73,7 @@ struct trav_sim {
     btCollisionDispatcher *disp = nullptr;
     btBroadphaseInterface *bp = nullptr;
     TravSolver *solver = nullptr;
+    btSequentialImpulseConstraintSolver *reference = nullptr; /* Bullet's own, when selected */
     btDiscreteDynamicsWorld *world = nullptr;
     btEmptyShape *shape = nullptr;
     btRigidBody *ground = nullptr;

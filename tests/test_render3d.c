@@ -135,6 +135,10 @@ static void test_render_bad_params(void **state)
 
 int main(void)
 {
+    if (!trav_has_feature("osmesa")) {
+        printf("test_render3d: skipped, libtrav was built without OSMesa\n");
+        return 0;
+    }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_render_values_and_path),
         cmocka_unit_test(test_render_height_colours_lit),

@@ -490,6 +490,10 @@ static void test_bad_input(void **state)
 
 int main(void)
 {
+    if (!trav_has_feature("bullet")) {
+        printf("test_sim: skipped, libtrav was built without Bullet\n");
+        return 0;
+    }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_flat_loads_parked),
         cmocka_unit_test(test_flat_drive),

@@ -103,11 +103,61 @@ static void test_respawn_is_fresh(void **state)
     trav_hmap_destroy(hm);
 }
 
+/* The packed solver in its exact mode reproduces Bullet's own solver bit
+ * for bit: the same trajectory, wheel loads and work over 4 s of driving
+ * across rough terrain (contacts, friction, joints, motors). */
+trav_status trav__sim_select_solver(trav_sim *s, int mode);
+
+static void test_exact_mode_is_bullet(void **state)
+{
+    (void)state;
+    trav_terrain_params tp = trav_terrain_params_default();
+    tp.seed = 5;
+    tp.size_m = 30;
+    tp.cell_m = 0.1;
+    tp.difficulty = 0.8;
+    trav_hmap *hm;
+    trav_error err;
+    assert_int_equal(trav_terrain_procedural(&tp, &hm, &err), TRAV_OK);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_sim_params sp = trav_sim_params_default();
+    sp.solver_iterations = 50;
+    trav_sim *s[2];
+    trav_sim_state st[2];
+    for (int k = 0; k < 2; k++) {
+        assert_int_equal(trav_sim_create(hm, &v, &sp, &s[k], &err), TRAV_OK);
+        assert_int_equal(trav__sim_select_solver(s[k], k == 0 ? 1 : 2), TRAV_OK);
+        trav_pose p = {15, 15, 0.3};
+        assert_int_equal(trav_sim_spawn(s[k], &p, &err), TRAV_OK);
+        assert_int_equal(trav_sim_step(s[k], 30, &err), TRAV_OK);
+        trav_sim_set_speed(s[k], 1.5);
+        assert_int_equal(trav_sim_step(s[k], 240, &err), TRAV_OK);
+        trav_sim_get_state(s[k], &st[k]);
+    }
+    fprintf(stderr, "  exact mode x %.9f, Bullet x %.9f (moved %.2f m)\n", st[0].pose.x_m,
+            st[1].pose.x_m, hypot(st[0].pose.x_m - 15, st[0].pose.y_m - 15));
+    assert_true(hypot(st[0].pose.x_m - 15, st[0].pose.y_m - 15) > 2.0);
+    assert_memory_equal(&st[0].pose, &st[1].pose, sizeof st[0].pose);
+    assert_memory_equal(st[0].vel_mps, st[1].vel_mps, sizeof st[0].vel_mps);
+    assert_memory_equal(st[0].wheel_load_n, st[1].wheel_load_n, sizeof st[0].wheel_load_n);
+    assert_true(st[0].work_j == st[1].work_j && st[0].z_m == st[1].z_m);
+    /* the packed solver as shipped differs (another Gauss-Seidel order) */
+    trav_sim_destroy(s[0]);
+    trav_sim_destroy(s[1]);
+    trav_hmap_destroy(hm);
+}
+
 int main(void)
 {
+    if (!trav_has_feature("bullet")) {
+        printf("test_sim_solver: skipped, libtrav was built without Bullet\n");
+        return 0;
+    }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_parked_converged),
         cmocka_unit_test(test_respawn_is_fresh),
+        cmocka_unit_test(test_exact_mode_is_bullet),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
