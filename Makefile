@@ -11,22 +11,50 @@
 #   make deps       Debian packages (apt) and the Python venv (.venv/)
 #
 # Toggles: OPENMP=1 WITH_BULLET=1 WITH_OSMESA=1 DEBUG=0 SANITIZER=
-# `make`, `make test` and `make demo` run `make deps` first (NODEPS=1 skips).
+# Every goal but clean, uninstall and deps runs scripts/deps.sh first and then
+# the real build in a second make (NODEPS=1 skips the first step).
 
 MAJOR := 0
 MINOR := 1
 PATCH := 0
 VERSION := $(MAJOR).$(MINOR).$(PATCH)
 
+NODEPS ?= 0
+WITH_BULLET ?= 1
+WITH_OSMESA ?= 1
+
+# First step.  The build below reads the installed packages when make parses
+# this file ($(shell pkg-config ...) for Bullet, OSMesa, GDAL, cmocka), so on a
+# machine without them the packages must be installed before that parse: this
+# make only runs scripts/deps.sh, with the toggles (it leaves out Bullet and
+# Eigen for WITH_BULLET=0, OSMesa for WITH_OSMESA=0), and then runs the goals
+# in a second make with NODEPS=1.  Variables given on the command line reach
+# it through MAKEFLAGS, and so does -j.
+NODEPS_GOALS := clean uninstall deps
+DEPS_FIRST :=
+ifeq ($(NODEPS),0)
+ifneq ($(filter-out $(NODEPS_GOALS),$(or $(MAKECMDGOALS),all)),)
+DEPS_FIRST := 1
+endif
+endif
+
+ifeq ($(DEPS_FIRST),1)
+
+.PHONY: deps-then-make $(or $(MAKECMDGOALS),all)
+$(or $(MAKECMDGOALS),all): deps-then-make
+	@:
+deps-then-make:
+	@WITH_BULLET=$(WITH_BULLET) WITH_OSMESA=$(WITH_OSMESA) ./scripts/deps.sh
+	@$(MAKE) --no-print-directory NODEPS=1 $(MAKECMDGOALS)
+
+else
+
 PREFIX ?= /usr/local
 DESTDIR ?=
 OPENMP ?= 1
-WITH_BULLET ?= 1
-WITH_OSMESA ?= 1
 DEBUG ?= 0
 SANITIZER ?=
 BUILD ?= build
-NODEPS ?= 0
 
 CC ?= cc
 CXX ?= c++
@@ -96,14 +124,10 @@ PY := .venv/bin/python
 
 .PHONY: all lib tools tests benches test unit asan bench demo install uninstall deps clean \
         python-lib train results
-all: deps-maybe lib tools
+all: lib tools
 
-deps-maybe:
-ifeq ($(NODEPS),0)
-	@./scripts/deps.sh
-endif
 deps:
-	@./scripts/deps.sh
+	@WITH_BULLET=$(WITH_BULLET) WITH_OSMESA=$(WITH_OSMESA) ./scripts/deps.sh
 
 lib: $(STATIC) $(SHARED) $(BUILD)/libtrav.so $(BUILD)/$(SONAME)
 tools: $(TRAV)
@@ -152,7 +176,7 @@ python-lib: lib
 	cp -L $(BUILD)/libtrav.so python/libtrav/libtrav.so
 
 # Every test; the summary line at the end counts suites.
-test: deps-maybe lib tools tests
+test: lib tools tests
 	@./tests/run_all.sh
 
 # Unit tests only (no CLI, install or Python tests).
@@ -163,7 +187,7 @@ asan:
 	$(MAKE) NODEPS=1 BUILD=build-asan SANITIZER=address,undefined OPT="-O1 -g" lib tests
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 BUILD=build-asan ./tests/run_all.sh --unit-only
 
-bench: deps-maybe lib tools benches
+bench: lib tools benches
 	@./bench/run_all.sh
 
 demo: all
@@ -198,3 +222,5 @@ clean:
 	rm -rf build build-asan bin python/libtrav/libtrav.so
 
 -include $(shell find $(BUILD) build-asan -name '*.d' 2>/dev/null)
+
+endif

@@ -3,11 +3,17 @@
 #   - Debian packages (apt-get; as root, or through sudo),
 #   - Python packages into .venv/ (numpy, pytest), from python/requirements.txt.
 # The training environment (.venv-train, with PyTorch) is separate: scripts/train.sh.
+# The build toggles come as environment variables (the Makefile passes them):
+# WITH_BULLET=0 leaves out Bullet and Eigen, WITH_OSMESA=0 leaves out OSMesa.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+WITH_BULLET=${WITH_BULLET:-1}
+WITH_OSMESA=${WITH_OSMESA:-1}
 
-PKGS=(build-essential pkg-config zlib1g-dev libbullet-dev libeigen3-dev libcmocka-dev
-      libosmesa6-dev libgdal-dev python3 python3-venv python3-pip)
+PKGS=(build-essential pkg-config zlib1g-dev libcmocka-dev libgdal-dev
+      python3 python3-venv python3-pip)
+if [ "$WITH_BULLET" = 1 ]; then PKGS+=(libbullet-dev libeigen3-dev); fi
+if [ "$WITH_OSMESA" = 1 ]; then PKGS+=(libosmesa6-dev); fi
 
 missing=()
 for p in "${PKGS[@]}"; do
@@ -27,8 +33,12 @@ if ((${#missing[@]})); then
         fi
     fi
     echo "deps: installing Debian packages: ${missing[*]}" >&2
-    $SUDO apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+    # Wait for another apt or dpkg run (unattended upgrades, a second checkout)
+    # instead of failing on its lock.
+    LOCK=(-o DPkg::Lock::Timeout=600)
+    $SUDO apt-get "${LOCK[@]}" update -qq
+    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get "${LOCK[@]}" install -y -qq --no-install-recommends \
+        "${missing[@]}" >&2
 fi
 
 # Python virtual environment for the ctypes package and its tests.
