@@ -110,26 +110,40 @@ trav_status trav_measure_A(double a_peak_mps2, double a0_mps2, double *A)
     return TRAV_OK;
 }
 
+trav_status trav_measure_travelled_3d(const double p0[3], const double p1[3], const double v0[3],
+                                      double heading0_rad, double pitch0_rad,
+                                      double dir_min_speed_mps, double *d_tau_m)
+{
+    if (!p0 || !p1 || !v0 || !d_tau_m || !isfinite(dir_min_speed_mps) || dir_min_speed_mps < 0.0)
+        return TRAV_E_INVALID;
+    for (int k = 0; k < 3; k++)
+        if (!isfinite(p0[k]) || !isfinite(p1[k]) || !isfinite(v0[k]))
+            return TRAV_E_NONFINITE;
+    if (!isfinite(heading0_rad) || !isfinite(pitch0_rad))
+        return TRAV_E_NONFINITE;
+    /* the vehicle's forward axis: heading h, elevation e */
+    double ce = cos(pitch0_rad);
+    double h[3] = {ce * cos(heading0_rad), ce * sin(heading0_rad), sin(pitch0_rad)};
+    double speed = sqrt(v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2]);
+    double t[3] = {h[0], h[1], h[2]};
+    /* The paper's t = v/|v|, unless the vehicle is (nearly) at rest or rolling
+     * backwards; then the heading is the only meaningful direction. */
+    if (speed >= dir_min_speed_mps && speed > 0.0 &&
+        v0[0] * h[0] + v0[1] * h[1] + v0[2] * h[2] >= 0.0)
+        for (int k = 0; k < 3; k++)
+            t[k] = v0[k] / speed;
+    *d_tau_m = (p1[0] - p0[0]) * t[0] + (p1[1] - p0[1]) * t[1] + (p1[2] - p0[2]) * t[2];
+    return TRAV_OK;
+}
+
 trav_status trav_measure_travelled(const double p0[2], const double p1[2], const double v0[2],
                                    double heading0_rad, double dir_min_speed_mps,
                                    double *d_tau_m)
 {
-    if (!p0 || !p1 || !v0 || !d_tau_m || !isfinite(dir_min_speed_mps) || dir_min_speed_mps < 0.0)
+    if (!p0 || !p1 || !v0)
         return TRAV_E_INVALID;
-    if (!isfinite(p0[0]) || !isfinite(p0[1]) || !isfinite(p1[0]) || !isfinite(p1[1]) ||
-        !isfinite(v0[0]) || !isfinite(v0[1]) || !isfinite(heading0_rad))
-        return TRAV_E_NONFINITE;
-    double hx = cos(heading0_rad), hy = sin(heading0_rad);
-    double speed = hypot(v0[0], v0[1]);
-    double tx = hx, ty = hy;
-    /* The paper's t = v/|v|, unless the vehicle is (nearly) at rest or rolling
-     * backwards; then the heading is the only meaningful direction. */
-    if (speed >= dir_min_speed_mps && speed > 0.0 && v0[0] * hx + v0[1] * hy >= 0.0) {
-        tx = v0[0] / speed;
-        ty = v0[1] / speed;
-    }
-    *d_tau_m = (p1[0] - p0[0]) * tx + (p1[1] - p0[1]) * ty;
-    return TRAV_OK;
+    double a[3] = {p0[0], p0[1], 0.0}, b[3] = {p1[0], p1[1], 0.0}, v[3] = {v0[0], v0[1], 0.0};
+    return trav_measure_travelled_3d(a, b, v, heading0_rad, 0.0, dir_min_speed_mps, d_tau_m);
 }
 
 trav_status trav_measures_window(const trav_measure_params *p, const trav_window *w,
@@ -145,10 +159,10 @@ trav_status trav_measures_window(const trav_measure_params *p, const trav_window
                               "target speed %g m/s must be positive (L is undefined at 0)",
                               w->target_speed_mps);
     double d = w->target_speed_mps * p->tau_s, d_tau;
-    st = trav_measure_travelled(w->p0, w->p1, w->v0, w->heading0_rad, p->dir_min_speed_mps,
-                                &d_tau);
+    st = trav_measure_travelled_3d(w->p0, w->p1, w->v0, w->heading0_rad, w->pitch0_rad,
+                                   p->dir_min_speed_mps, &d_tau);
     if (st != TRAV_OK)
-        return trav_error_set(err, st, "window positions, velocity or heading not finite");
+        return trav_error_set(err, st, "window positions, velocity, heading or pitch not finite");
     if ((st = trav_measure_L(d, d_tau, p->sigma, &out->L)) != TRAV_OK ||
         (st = trav_measure_E(w->work_j, d_tau, p->e0_j_per_m, p->motor_efficiency, &out->E)) != TRAV_OK)
         return trav_error_set(err, st, "window work %g J or distance %g m invalid", w->work_j, d_tau);
@@ -249,7 +263,8 @@ trav_status trav_meter_observe(trav_meter *m, const trav_meter_obs *obs,
         return TRAV_E_INVALID;
     *ready = 0;
     if (!isfinite(obs->t_s) || !isfinite(obs->x_m) || !isfinite(obs->y_m) ||
-        !isfinite(obs->vx_mps) || !isfinite(obs->vy_mps) || !isfinite(obs->heading_rad))
+        !isfinite(obs->vx_mps) || !isfinite(obs->vy_mps) || !isfinite(obs->heading_rad) ||
+        !isfinite(obs->z_m) || !isfinite(obs->vz_mps) || !isfinite(obs->pitch_rad))
         return TRAV_E_NONFINITE;
     const int slots = m->nwin + 1;
     if (m->count > 0) {
@@ -278,11 +293,15 @@ trav_status trav_meter_observe(trav_meter *m, const trav_meter_obs *obs,
     w.target_speed_mps = m->speed;
     w.p0[0] = s0->o.x_m;
     w.p0[1] = s0->o.y_m;
+    w.p0[2] = s0->o.z_m;
     w.p1[0] = obs->x_m;
     w.p1[1] = obs->y_m;
+    w.p1[2] = obs->z_m;
     w.v0[0] = s0->o.vx_mps;
     w.v0[1] = s0->o.vy_mps;
+    w.v0[2] = s0->o.vz_mps;
     w.heading0_rad = s0->o.heading_rad;
+    w.pitch0_rad = s0->o.pitch_rad;
     w.work_j = m->work_j - s0->work_j;
     w.a_peak_mps2 = peak;
     trav_status st = trav_measures_window(&m->p, &w, &rec->m, NULL);

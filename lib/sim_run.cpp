@@ -70,6 +70,12 @@ trav_meter_obs make_obs(const trav_sim_state &st)
     o.vx_mps = st.vel_mps[0];
     o.vy_mps = st.vel_mps[1];
     o.heading_rad = st.pose.heading_rad;
+    /* d_tau is 3-D (trav/measures.h).  trav_sim_state's pitch is Bullet's ZYX
+     * Euler pitch of the rear frame, + = nose down; the meter's is the
+     * elevation of the forward axis, + = nose up. */
+    o.z_m = st.z_m;
+    o.vz_mps = st.vel_mps[2];
+    o.pitch_rad = -st.pitch_rad;
     return o;
 }
 

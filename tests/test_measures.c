@@ -118,6 +118,120 @@ static void test_travelled_direction(void **state)
     assert_int_equal(trav_measure_travelled(p0, p1, vn, 0.0, 0.02, &d), TRAV_E_NONFINITE);
 }
 
+/* A straight climb up a 30 deg plane at the target speed: d_tau is the
+ * distance along the ground, v tau, so L = 1 (the horizontal distance,
+ * v tau cos 30, would give L = 0.92), and E is work per metre along the
+ * ground. */
+static void test_travelled_incline(void **state)
+{
+    (void)state;
+    const double v = 1.3, tau = 1.0, th = 30.0 * PI / 180.0, h = 0.7;
+    const double u[3] = {cos(th) * cos(h), cos(th) * sin(h), sin(th)}; /* up the slope */
+    double p0[3] = {12, -3, 4}, p1[3], v0[3], d;
+    for (int k = 0; k < 3; k++) {
+        p1[k] = p0[k] + v * tau * u[k];
+        v0[k] = v * u[k];
+    }
+    assert_int_equal(trav_measure_travelled_3d(p0, p1, v0, h, th, 0.02, &d), TRAV_OK);
+    assert_float_equal(d, v * tau, 1e-12);
+    /* pitch is only the fallback: a wrong pitch does not matter while moving */
+    assert_int_equal(trav_measure_travelled_3d(p0, p1, v0, h, 0.0, 0.02, &d), TRAV_OK);
+    assert_float_equal(d, v * tau, 1e-12);
+    /* the planar function sees only the horizontal part */
+    assert_int_equal(trav_measure_travelled(p0, p1, v0, h, 0.02, &d), TRAV_OK);
+    assert_float_equal(d, v * tau * cos(th), 1e-12);
+    double L;
+    assert_int_equal(trav_measure_L(v * tau, v * tau * cos(th), 1.0 / 3.0, &L), TRAV_OK);
+    assert_float_equal(L, exp(-4.5 * (1 - cos(th)) * (1 - cos(th))), 1e-12); /* 0.9224 */
+    assert_true(L < 0.93);
+
+    /* the window: L = 1, E = W / (d_tau E0) with W the lift m g dz */
+    const double mass = 20000, g = 9.81;
+    trav_measure_params p = trav_measure_params_default();
+    trav_window w;
+    memset(&w, 0, sizeof w);
+    w.target_speed_mps = v;
+    memcpy(w.p0, p0, sizeof p0);
+    memcpy(w.p1, p1, sizeof p1);
+    memcpy(w.v0, v0, sizeof v0);
+    w.heading0_rad = h;
+    w.pitch0_rad = th;
+    w.work_j = mass * g * (p1[2] - p0[2]);
+    w.a_peak_mps2 = 0.0;
+    trav_measures m;
+    assert_int_equal(trav_measures_window(&p, &w, &m, NULL), TRAV_OK);
+    assert_float_equal(m.d_tau_m, v * tau, 1e-12);
+    assert_float_equal(m.L, 1.0, 1e-15);
+    assert_float_equal(m.E, w.work_j / (v * tau * 700e3), 1e-12);
+    assert_float_equal(m.E, mass * g * sin(th) / 700e3, 1e-12); /* 0.1401 */
+
+    /* from rest (|v| < 0.02): the forward axis (heading and pitch) gives the
+     * direction, so the start of a climb is measured along the slope too */
+    double vr[3] = {0.01 * u[0], 0.01 * u[1], 0.01 * u[2]};
+    assert_int_equal(trav_measure_travelled_3d(p0, p1, vr, h, th, 0.02, &d), TRAV_OK);
+    assert_float_equal(d, v * tau, 1e-12);
+    /* ... level pitch: the horizontal heading, the old planar answer */
+    assert_int_equal(trav_measure_travelled_3d(p0, p1, vr, h, 0.0, 0.02, &d), TRAV_OK);
+    assert_float_equal(d, v * tau * cos(th), 1e-12);
+    /* rolling back down the slope against the heading: negative, along it */
+    double pb[3], vb[3];
+    for (int k = 0; k < 3; k++) {
+        pb[k] = p0[k] - 0.4 * u[k];
+        vb[k] = -0.5 * u[k];
+    }
+    assert_int_equal(trav_measure_travelled_3d(p0, pb, vb, h, th, 0.02, &d), TRAV_OK);
+    assert_float_equal(d, -0.4, 1e-12);
+    /* sliding down backwards seen with a level heading: only the horizontal part */
+    assert_int_equal(trav_measure_travelled_3d(p0, pb, vb, h, 0.0, 0.02, &d), TRAV_OK);
+    assert_float_equal(d, -0.4 * cos(th), 1e-12);
+    /* bad input */
+    double vn[3] = {0, 0, NAN};
+    assert_int_equal(trav_measure_travelled_3d(p0, p1, vn, h, th, 0.02, &d), TRAV_E_NONFINITE);
+    assert_int_equal(trav_measure_travelled_3d(p0, p1, v0, h, NAN, 0.02, &d), TRAV_E_NONFINITE);
+    assert_int_equal(trav_measure_travelled_3d(p0, p1, v0, h, th, -1, &d), TRAV_E_INVALID);
+    assert_int_equal(trav_measure_travelled_3d(NULL, p1, v0, h, th, 0.02, &d), TRAV_E_INVALID);
+}
+
+/* The meter on the 30 deg climb: starts from rest (pitch fallback), then
+ * constant speed along the slope; every window L = 1 and E per metre along
+ * the ground. */
+static void test_meter_incline(void **state)
+{
+    (void)state;
+    const double v = 0.9, th = 30.0 * PI / 180.0, h = -2.0, dt = 1.0 / 60.0;
+    const double u[3] = {cos(th) * cos(h), cos(th) * sin(h), sin(th)};
+    const double P = 20000 * 9.81 * v * sin(th); /* lifting power at speed v */
+    trav_meter *m;
+    assert_int_equal(trav_meter_create(NULL, v, &m, NULL), TRAV_OK);
+    int records = 0;
+    for (int k = 0; k <= 3 * 40; k++) {
+        double t = k * dt, s = v * t;
+        if (k > 0) assert_int_equal(trav_meter_step(m, dt, P, 0.5), TRAV_OK);
+        if (k % 3) continue;
+        /* at t = 0 the velocity is 0: the heading and pitch give t(t) */
+        double vk = k == 0 ? 0.0 : v;
+        trav_meter_obs o = {.t_s = t, .x_m = 3 + s * u[0], .y_m = 4 + s * u[1],
+                            .vx_mps = vk * u[0], .vy_mps = vk * u[1], .heading_rad = h,
+                            .z_m = 1 + s * u[2], .vz_mps = vk * u[2], .pitch_rad = th};
+        trav_meter_record rec;
+        int ready;
+        assert_int_equal(trav_meter_observe(m, &o, &rec, &ready), TRAV_OK);
+        if (!ready) continue;
+        records++;
+        assert_float_equal(rec.m.d_tau_m, v, 1e-9);
+        assert_float_equal(rec.m.L, 1.0, 1e-12);
+        assert_float_equal(rec.m.E, P / (v * 700e3), 1e-9);
+        assert_false(rec.stuck);
+    }
+    assert_int_equal(records, 21);
+    /* a non-finite z is refused like x */
+    trav_meter_obs bad = {.t_s = 100, .z_m = NAN};
+    trav_meter_record rec;
+    int ready;
+    assert_int_equal(trav_meter_observe(m, &bad, &rec, &ready), TRAV_E_NONFINITE);
+    trav_meter_destroy(m);
+}
+
 static void test_window(void **state)
 {
     (void)state;
@@ -159,7 +273,7 @@ static void test_meter_constant_speed(void **state)
             assert_int_equal(trav_meter_step(m, dt, P, a), TRAV_OK);
         }
         if (k % 3 == 0) {
-            trav_meter_obs o = {t, 5 + v * t * cos(h), 7 + v * t * sin(h), v * cos(h), v * sin(h), h};
+            trav_meter_obs o = {t, 5 + v * t * cos(h), 7 + v * t * sin(h), v * cos(h), v * sin(h), h, 0, 0, 0};
             trav_meter_record rec;
             int ready;
             assert_int_equal(trav_meter_observe(m, &o, &rec, &ready), TRAV_OK);
@@ -194,7 +308,7 @@ static void test_meter_stuck_rule(void **state)
     for (int k = 0; k < 40; k++) {
         double t = k / 20.0;
         /* moves at 0.1 m/s: d_tau = 0.1 < 0.2 d -> slow every record */
-        trav_meter_obs o = {t, 0.1 * t, 0, 0.1, 0, 0};
+        trav_meter_obs o = {t, 0.1 * t, 0, 0.1, 0, 0, 0, 0, 0};
         trav_meter_record rec;
         int ready;
         assert_int_equal(trav_meter_step(m, 0.05, 1000.0, 0.0), TRAV_OK);
@@ -210,7 +324,7 @@ static void test_meter_stuck_rule(void **state)
     /* reset forgets everything */
     assert_int_equal(trav_meter_reset(m, 2.0), TRAV_OK);
     assert_int_equal(trav_meter_slow_count(m), 0);
-    trav_meter_obs o = {0.0, 0, 0, 0, 0, 0};
+    trav_meter_obs o = {0.0, 0, 0, 0, 0, 0, 0, 0, 0};
     trav_meter_record rec;
     int ready;
     assert_int_equal(trav_meter_observe(m, &o, &rec, &ready), TRAV_OK);
@@ -241,7 +355,7 @@ static void test_meter_slow_streak_breaks(void **state)
         double t = k / 20.0;
         double x = k < 24 ? 0.0 : 0.5 + (k - 23) / 20.0;
         double v = k < 24 ? 0.0 : 1.0;
-        trav_meter_obs o = {t, x, 0, v, 0, 0};
+        trav_meter_obs o = {t, x, 0, v, 0, 0, 0, 0, 0};
         trav_meter_record rec;
         int ready;
         assert_int_equal(trav_meter_observe(m, &o, &rec, &ready), TRAV_OK);
@@ -265,6 +379,8 @@ int main(void)
         cmocka_unit_test(test_energy),
         cmocka_unit_test(test_acceleration),
         cmocka_unit_test(test_travelled_direction),
+        cmocka_unit_test(test_travelled_incline),
+        cmocka_unit_test(test_meter_incline),
         cmocka_unit_test(test_window),
         cmocka_unit_test(test_meter_constant_speed),
         cmocka_unit_test(test_meter_stuck_rule),

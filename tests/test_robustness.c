@@ -166,7 +166,7 @@ static void test_measure_params_nonfinite(void **state)
     assert_int_equal(trav_meter_create(NULL, 1.0, &m, &err), TRAV_OK);
     assert_int_equal(trav_meter_step(m, NAN, 1, 1), TRAV_E_INVALID);
     assert_int_equal(trav_meter_step(m, 0.01, INFINITY, 1), TRAV_E_NONFINITE);
-    trav_meter_obs o = {0, 0, 0, 0, 0, NAN};
+    trav_meter_obs o = {0, 0, 0, 0, 0, NAN, 0, 0, 0};
     trav_meter_record rec;
     int ready;
     assert_int_equal(trav_meter_observe(m, &o, &rec, &ready), TRAV_E_NONFINITE);

@@ -5,7 +5,10 @@
  * of length tau (1 s) starting at time t and a target speed v:
  *
  *   nominal distance    d     = v tau
- *   travelled distance  d_tau = [x(t + tau) - x(t)] . t(t)
+ *   travelled distance  d_tau = [x(t + tau) - x(t)] . t(t), in 3-D: x is the
+ *                               articulation joint's position (x, y, z) and
+ *                               t(t) = v(t)/|v(t)| its 3-D unit velocity, so
+ *                               a climb counts its length along the ground
  *   locomotion          L     = exp(-((d - d_tau)/d)^2 / (2 sigma^2)),  sigma = 1/3
  *   energy              E     = c W / (d_tau E0), clipped to [0, 1],     E0 = 700 kJ/m
  *                               with W = integral of sum_i w_i M_i over the window;
@@ -15,11 +18,15 @@
  *   stuck               d_tau < 0.2 d for 5 consecutive observations
  *
  * Decisions where the paper is silent (see docs/measures.md):
- *   - direction t(t): v/|v| at the window start, as in the paper, but the
- *     vehicle's heading when |v| < dir_min_speed_mps (0.02 m/s; a vehicle
+ *   - direction t(t): v/|v| (3-D) at the window start, as in the paper, but
+ *     the vehicle's heading when |v| < dir_min_speed_mps (0.02 m/s; a vehicle
  *     starting from rest has no meaningful velocity direction) or when the
  *     velocity points backwards (v . heading < 0: rolling back must not count
- *     as progress);
+ *     as progress).  The heading is the 3-D unit vector of heading angle h
+ *     and pitch (elevation) e: (cos e cos h, cos e sin h, sin e), i.e. the
+ *     vehicle's forward axis, so a vehicle starting from rest on a slope
+ *     measures along the slope too; e = 0 (callers that give no pitch) is
+ *     the horizontal heading;
  *   - d <= 0 (zero or negative target speed) is an error (TRAV_E_INVALID);
  *   - d_tau == 0: E = 1 if W > 0 (infinite energy per metre), else E = 0;
  *     0 < d_tau: E = clip(c W / (d_tau E0)), so braking (W < 0) gives E = 0;
@@ -72,19 +79,32 @@ TRAV_API trav_status trav_measure_E(double work_j, double d_tau_m, double e0_j_p
 /* A from the peak acceleration magnitude (>= 0) and A0. */
 TRAV_API trav_status trav_measure_A(double a_peak_mps2, double a0_mps2, double *A);
 
-/* Travelled distance along the start direction (rule above).
- * p0, p1: positions at window start and end; v0: velocity at the start;
- * heading0_rad: vehicle heading at the start. */
+/* Travelled distance along the start direction (rule above), in 3-D.
+ * p0, p1: positions (x, y, z) at window start and end; v0: velocity
+ * (vx, vy, vz) at the start; heading0_rad, pitch0_rad: the vehicle's heading
+ * and pitch (elevation of its forward axis, + = nose up) at the start, used
+ * when |v0| < dir_min_speed_mps or v0 points backwards.
+ * TRAV_E_INVALID for NULL or a negative/NaN dir_min_speed_mps,
+ * TRAV_E_NONFINITE for a non-finite input. */
+TRAV_API trav_status trav_measure_travelled_3d(const double p0[3], const double p1[3],
+                                               const double v0[3], double heading0_rad,
+                                               double pitch0_rad, double dir_min_speed_mps,
+                                               double *d_tau_m);
+
+/* The same for planar motion: 2-vectors (x, y), z = vz = pitch = 0. */
 TRAV_API trav_status trav_measure_travelled(const double p0[2], const double p1[2],
                                             const double v0[2], double heading0_rad,
                                             double dir_min_speed_mps, double *d_tau_m);
 
-/* One window, everything known: the pure function the meter uses. */
+/* One window, everything known: the pure function the meter uses.
+ * 3-D positions and velocity; leave z components and pitch 0 for planar
+ * motion. */
 typedef struct trav_window {
     double target_speed_mps;  /* v > 0 */
-    double p0[2], p1[2];      /* position at start and end (m) */
-    double v0[2];             /* velocity at the start (m/s) */
+    double p0[3], p1[3];      /* position (x, y, z) at start and end (m) */
+    double v0[3];             /* velocity at the start (m/s) */
     double heading0_rad;      /* heading at the start */
+    double pitch0_rad;        /* pitch at the start (+ = nose up; 0 = level) */
     double work_j;            /* motor work over the window */
     double a_peak_mps2;       /* peak |a| over the window */
 } trav_window;
@@ -114,11 +134,19 @@ TRAV_API trav_status trav_measures_window(const trav_measure_params *p,
  */
 typedef struct trav_meter trav_meter;
 
+/* Defined since trav_meter_obs has z_m, vz_mps and pitch_rad (3-D d_tau). */
+#define TRAV_METER_OBS_3D 1
+
 typedef struct trav_meter_obs {
     double t_s;               /* simulation time, strictly increasing */
     double x_m, y_m;          /* position of the reference point (articulation joint) */
     double vx_mps, vy_mps;    /* its velocity */
     double heading_rad;       /* vehicle heading */
+    /* The vertical part (at the end, so that an initializer of the six
+     * fields above still means planar motion: z = vz = pitch = 0). */
+    double z_m;               /* height of the reference point */
+    double vz_mps;            /* its vertical velocity */
+    double pitch_rad;         /* elevation of the vehicle's forward axis, + = nose up */
 } trav_meter_obs;
 
 typedef struct trav_meter_record {

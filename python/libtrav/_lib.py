@@ -60,9 +60,9 @@ class MeasureParamsStruct(Structure):
 
 class WindowStruct(Structure):
     """trav_window (trav/measures.h)."""
-    _fields_ = [("target_speed_mps", c_double), ("p0", c_double * 2),
-                ("p1", c_double * 2), ("v0", c_double * 2), ("heading0_rad", c_double),
-                ("work_j", c_double), ("a_peak_mps2", c_double)]
+    _fields_ = [("target_speed_mps", c_double), ("p0", c_double * 3),
+                ("p1", c_double * 3), ("v0", c_double * 3), ("heading0_rad", c_double),
+                ("pitch0_rad", c_double), ("work_j", c_double), ("a_peak_mps2", c_double)]
 
 
 class MeasuresStruct(Structure):
@@ -74,7 +74,8 @@ class MeasuresStruct(Structure):
 class MeterObsStruct(Structure):
     """trav_meter_obs (trav/measures.h)."""
     _fields_ = [("t_s", c_double), ("x_m", c_double), ("y_m", c_double),
-                ("vx_mps", c_double), ("vy_mps", c_double), ("heading_rad", c_double)]
+                ("vx_mps", c_double), ("vy_mps", c_double), ("heading_rad", c_double),
+                ("z_m", c_double), ("vz_mps", c_double), ("pitch_rad", c_double)]
 
 
 class MeterRecordStruct(Structure):
@@ -131,6 +132,8 @@ _PROTOTYPES = {
     "trav_measure_A": (c_int, [c_double, c_double, c_double_p]),
     "trav_measure_travelled": (c_int, [c_double_p, c_double_p, c_double_p, c_double,
                                        c_double, c_double_p]),
+    "trav_measure_travelled_3d": (c_int, [c_double_p, c_double_p, c_double_p, c_double,
+                                          c_double, c_double, c_double_p]),
     "trav_measures_window": (c_int, [POINTER(MeasureParamsStruct), POINTER(WindowStruct),
                                      POINTER(MeasuresStruct), ERR_P]),
     "trav_meter_create": (c_int, [POINTER(MeasureParamsStruct), c_double, POINTER(METER_P),

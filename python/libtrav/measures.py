@@ -126,20 +126,32 @@ def acceleration(a_peak, a0: float = _DEFAULTS["a0_mps2"]):
     return _vectorised(_lib.trav_measure_A, "acceleration", a_peak, a0)
 
 
-def _vec2(v, what):
-    a = np.asarray(v, dtype=np.float64).ravel()
-    if a.shape != (2,):
-        raise TravInvalidError(-1, f"{what} must be a 2-vector [x, y], got {np.shape(v)}")
-    return (c_double * 2)(float(a[0]), float(a[1]))
+def _vecs(**named):
+    """The named vectors as ctypes 3-vectors: all 2-vectors [x, y] (planar,
+    z = 0) or all 3-vectors [x, y, z]."""
+    arrs = {k: np.asarray(v, dtype=np.float64).ravel() for k, v in named.items()}
+    shapes = {a.shape for a in arrs.values()}
+    if shapes not in ({(2,)}, {(3,)}):
+        got = ", ".join(f"{k} {np.shape(v)}" for k, v in named.items())
+        raise TravInvalidError(-1, f"{', '.join(named)} must all be 2-vectors [x, y] or all "
+                               f"3-vectors [x, y, z], got {got}")
+    return {k: (c_double * 3)(*(float(x) for x in a), *([0.0] if a.size == 2 else []))
+            for k, a in arrs.items()}
 
 
-def travelled(p0, p1, v0, heading0, min_speed: float = _DEFAULTS["dir_min_speed_mps"]):
+def travelled(p0, p1, v0, heading0, min_speed: float = _DEFAULTS["dir_min_speed_mps"],
+              pitch0: float = 0.0):
     """Travelled distance d_tau = (p1 - p0) . t along the start direction t:
-    v0/|v0|, or the heading when |v0| < min_speed or v0 points backwards."""
+    v0/|v0|, or the vehicle's forward axis (heading0, pitch0 in rad, pitch
+    + = nose up) when |v0| < min_speed or v0 points backwards.  p0, p1, v0 are
+    all 2-vectors (planar motion) or all 3-vectors [x, y, z] (d_tau in 3-D,
+    along the ground on a slope)."""
+    v = _vecs(p0=p0, p1=p1, v0=v0)
     out = c_double()
-    st = _lib.trav_measure_travelled(_vec2(p0, "p0"), _vec2(p1, "p1"), _vec2(v0, "v0"),
-                                     float(heading0), float(min_speed), byref(out))
-    _lib.check(st, None, f"travelled(p0={p0!r}, p1={p1!r}, v0={v0!r}, heading0={heading0!r})")
+    st = _lib.trav_measure_travelled_3d(v["p0"], v["p1"], v["v0"], float(heading0),
+                                        float(pitch0), float(min_speed), byref(out))
+    _lib.check(st, None, f"travelled(p0={p0!r}, p1={p1!r}, v0={v0!r}, heading0={heading0!r}, "
+               f"pitch0={pitch0!r})")
     return out.value
 
 
@@ -148,18 +160,21 @@ def _measures_dict(m) -> dict:
 
 
 def measure_window(target_speed, p0, p1, v0, heading0, work, a_peak,
-                   params: MeasureParams | None = None) -> dict:
+                   params: MeasureParams | None = None, pitch0: float = 0.0) -> dict:
     """All three measures of one window (trav_measures_window).
 
     target_speed (m/s, > 0), p0/p1 the positions at the window's start and
-    end, v0 the velocity at the start, heading0 (rad), work the motor work
-    over the window (J), a_peak the peak |a| (m/s^2).  Returns
+    end, v0 the velocity at the start (all 2-vectors, or all 3-vectors for
+    3-D motion), heading0 and pitch0 (rad, pitch + = nose up), work the motor
+    work over the window (J), a_peak the peak |a| (m/s^2).  Returns
     {"L", "E", "A", "d_m", "d_tau_m"}."""
     p = (params or MeasureParams())._struct()
     w = _lib.WindowStruct()
     w.target_speed_mps = float(target_speed)
-    w.p0, w.p1, w.v0 = _vec2(p0, "p0"), _vec2(p1, "p1"), _vec2(v0, "v0")
+    v = _vecs(p0=p0, p1=p1, v0=v0)
+    w.p0, w.p1, w.v0 = v["p0"], v["p1"], v["v0"]
     w.heading0_rad = float(heading0)
+    w.pitch0_rad = float(pitch0)
     w.work_j = float(work)
     w.a_peak_mps2 = float(a_peak)
     out = _lib.MeasuresStruct()
@@ -232,12 +247,15 @@ class Meter(_lib.Owned):
                              + (why or _lib.status_text(st)))
 
     def observe(self, t: float, x: float, y: float, vx: float, vy: float,
-                heading: float) -> dict | None:
+                heading: float, z: float = 0.0, vz: float = 0.0,
+                pitch: float = 0.0) -> dict | None:
         """Add an observation (time strictly increasing); returns the record of
-        the window that it completes, or None."""
+        the window that it completes, or None.  z, vz and pitch (+ = nose up)
+        make d_tau 3-D; left 0 the motion is planar."""
         o = self._obs
         o.t_s, o.x_m, o.y_m = float(t), float(x), float(y)
         o.vx_mps, o.vy_mps, o.heading_rad = float(vx), float(vy), float(heading)
+        o.z_m, o.vz_mps, o.pitch_rad = float(z), float(vz), float(pitch)
         st = _lib.trav_meter_observe(self._handle(), byref(o), byref(self._rec),
                                      byref(self._ready))
         if st != 0:
