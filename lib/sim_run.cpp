@@ -519,6 +519,10 @@ trav_drive_params trav_drive_params_default(void)
     p.goal_tol_m = 1.5;
     p.sim = trav_sim_params_default();
     p.measure = trav_measure_params_default();
+    p.hold_s = 0;
+    p.ramp_s = 0;
+    p.steer = TRAV_STEER_PURSUIT;
+    p.keep_going = 0;
     return p;
 }
 
@@ -530,13 +534,21 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const t
     if (!hm || !veh || !p || !xy || !on_row)
         return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: NULL argument");
     if (n < 2) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: the path needs >= 2 points");
-    if (!(std::isfinite(p->speed_mps) && p->speed_mps > 0 && p->speed_mps <= 20))
-        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: speed %g is outside (0, 20]",
+    if (!(std::isfinite(p->speed_mps) && p->speed_mps >= 0 && p->speed_mps <= 20))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: speed %g is outside [0, 20]",
                                            p->speed_mps);
     if (!(std::isfinite(p->lookahead_m) && p->lookahead_m > 0.5 && p->lookahead_m < 100))
         return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: look-ahead must be in (0.5, 100) m");
     if (!(std::isfinite(p->goal_tol_m) && p->goal_tol_m > 0) || !(std::isfinite(p->max_time_s) && p->max_time_s >= 0))
         return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: bad goal tolerance or time limit");
+    if (!(std::isfinite(p->hold_s) && p->hold_s >= 0 && p->hold_s <= 1e6) ||
+        !(std::isfinite(p->ramp_s) && p->ramp_s >= 0 && p->ramp_s <= 1e6))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "drive: hold %g s and ramp %g s must be in [0, 1e6]",
+                                           p->hold_s, p->ramp_s);
+    if (p->steer != TRAV_STEER_PURSUIT && p->steer != TRAV_STEER_FIXED)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: unknown steer mode %d",
+                                           p->steer);
     trav_status st;
     if ((st = trav_measure_params_check(&p->measure, err)) != TRAV_OK) return st;
     if (fabs(p->log_rate_hz - p->measure.obs_rate_hz) > 1e-9)
@@ -561,7 +573,20 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const t
     }
     if (px.size() < 2) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: the path has zero length");
     double total = ps.back();
-    double tmax = p->max_time_s > 0 ? p->max_time_s : 3.0 * total / p->speed_mps + 30.0;
+    const double v = p->speed_mps, hold = p->hold_s, ramp = p->ramp_s;
+    double tmax = p->max_time_s > 0 ? p->max_time_s
+                                    : hold + ramp + 30.0 + (v > 0 ? 3.0 * total / v : 0.0);
+    /* the target speed at time t since the start, and its integral from 0 */
+    auto target = [&](double t) {
+        if (t < hold || v == 0) return 0.0;
+        if (t < hold + ramp) return v * (t - hold) / ramp;
+        return v;
+    };
+    auto target_dist = [&](double t) {
+        if (t <= hold || v == 0) return 0.0;
+        if (t < hold + ramp) return 0.5 * v * (t - hold) * (t - hold) / ramp;
+        return 0.5 * v * ramp + v * (t - hold - ramp);
+    };
     auto point_at = [&](double s, double *x, double *y) {
         if (s <= 0) { *x = px[0]; *y = py[0]; return; }
         if (s >= total) { *x = px.back(); *y = py.back(); return; }
@@ -571,7 +596,9 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const t
         *x = px[k - 1] + f * (px[k] - px[k - 1]);
         *y = py[k - 1] + f * (py[k] - py[k - 1]);
     };
-    /* nearest arc length, searched forward from the last one (no jumping back) */
+    /* nearest arc length, searched forward from the last one (no jumping back:
+     * a point behind s_prev on its segment counts as s_prev, so a vehicle that
+     * stands or rolls back a little does not skip to the next segment) */
     auto project = [&](double x, double y, double s_prev) {
         double best = s_prev, bd = 1e300;
         for (size_t k = 1; k < ps.size(); k++) {
@@ -582,22 +609,33 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const t
             if (f < 0) f = 0;
             if (f > 1) f = 1;
             double s = ps[k - 1] + f * (ps[k] - ps[k - 1]);
-            if (s < s_prev) continue;
-            double d = hypot(ax + f * bx - x, ay + f * by - y);
+            double qx = ax + f * bx, qy = ay + f * by;
+            if (s < s_prev) {
+                s = s_prev;
+                point_at(s_prev, &qx, &qy);
+            }
+            double d = hypot(qx - x, qy - y);
             if (d < bd) { bd = d; best = s; }
             if (ps[k - 1] > s_prev + 3 * p->lookahead_m) break;
         }
         return best;
     };
+    const trav_measure_params &mp = p->measure;
     TRY_BEGIN
     trav_sim *sim = nullptr;
     trav_meter *m = nullptr;
     st = trav_sim_create(hm, veh, &p->sim, &sim, err);
-    if (st == TRAV_OK) st = trav_meter_create(&p->measure, p->speed_mps, &m, err);
+    /* the meter gives d_tau, work and A; L, E and the stuck rule are computed
+     * here from the target profile (its own speed is only a placeholder) */
+    if (st == TRAV_OK) st = trav_meter_create(&mp, v > 0 ? v : 1.0, &m, err);
     trav_pose pose = {px[0], py[0], atan2(py[1] - py[0], px[1] - px[0])};
     int settled = 0;
     if (st == TRAV_OK) st = trav_sim_spawn(sim, &pose, err);
+    /* anchored relaxation (as the truth maps): the vehicle settles in place,
+     * also on a slope, then the anchor lets go with the wheels braked */
+    if (st == TRAV_OK) st = trav_sim_set_anchor(sim, 1, err);
     if (st == TRAV_OK) st = trav_sim_relax(sim, &settled, err);
+    if (st == TRAV_OK) st = trav_sim_set_anchor(sim, 0, err);
     std::vector<trav_drive_row> queue;
     size_t qhead = 0;
     double t0 = 0;
@@ -605,27 +643,33 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const t
         trav_sim_state s;
         trav_sim_get_state(sim, &s);
         t0 = s.t_s;
-        trav_sim_set_speed(sim, p->speed_mps);
+        double cur_target = target(0.0);
+        trav_sim_set_speed(sim, cur_target);
         trav_sim_set_steer(sim, 0);
-        const trav_vehicle &v = *veh;
-        double base = v.front_bogie_x_m - v.rear_bogie_x_m;
+        const trav_vehicle &vv = *veh;
+        double base = vv.front_bogie_x_m - vv.rear_bogie_x_m;
         double s_cur = 0;
-        int stop = 0, step = 0;
+        int stop = 0, step = 0, slow = 0;
         while (!stop) {
             trav_sim_get_state(sim, &s);
+            double t = s.t_s - t0;
             if (step % spo == 0) {
                 s_cur = project(s.pose.x_m, s.pose.y_m, s_cur);
                 trav_drive_row row;
-                row.t_s = s.t_s - t0;
+                memset(&row, 0, sizeof row);
+                row.t_s = t;
                 row.x_m = s.pose.x_m;
                 row.y_m = s.pose.y_m;
                 row.z_m = s.z_m;
                 row.heading_rad = s.pose.heading_rad;
-                row.speed_mps = hypot(s.vel_mps[0], s.vel_mps[1]);
+                row.speed_mps = sqrt(s.vel_mps[0] * s.vel_mps[0] + s.vel_mps[1] * s.vel_mps[1] +
+                                     s.vel_mps[2] * s.vel_mps[2]);
                 row.waist_yaw_rad = s.waist_yaw_rad;
                 row.s_m = s_cur;
                 row.L = row.E = row.A = NAN;
                 row.power_w = s.power_w;
+                row.target_speed_mps = target(t);
+                row.stuck = 0;
                 queue.push_back(row);
                 trav_meter_obs o = make_obs(s);
                 trav_meter_record r;
@@ -633,35 +677,49 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const t
                 trav_meter_observe(m, &o, &r, &ready);
                 if (ready && qhead < queue.size()) {
                     trav_drive_row &q = queue[qhead++];
-                    q.L = r.m.L;
-                    q.E = r.m.E;
+                    /* nominal distance: what the target profile asked for */
+                    double d = target_dist(q.t_s + mp.tau_s) - target_dist(q.t_s);
+                    double dt = r.m.d_tau_m;
+                    if (d > 1e-9 && trav_measure_L(d, dt, mp.sigma, &q.L) == TRAV_OK &&
+                        trav_measure_E(r.work_j, dt, mp.e0_j_per_m, mp.motor_efficiency, &q.E) ==
+                            TRAV_OK) {
+                        slow = dt < mp.stuck_ratio * d ? slow + 1 : 0;
+                    } else {
+                        q.L = q.E = NAN; /* no distance asked for: undefined */
+                        slow = 0;
+                    }
                     q.A = r.m.A;
+                    q.stuck = slow >= mp.stuck_count;
                     if (on_row(&q, ud)) {
                         st = (trav_status)trav_error_set(err, TRAV_E_CANCELLED, "drive: cancelled");
                         break;
                     }
-                    if (r.stuck) stop = 1;
+                    if (q.stuck && !p->keep_going) stop = 1;
                 }
-                /* pure pursuit: the look-ahead point seen from the joint, steering
-                 * the articulation to the curvature of the arc through it */
-                double lx, ly;
-                point_at(s_cur + p->lookahead_m, &lx, &ly);
-                double alpha = atan2(ly - s.pose.y_m, lx - s.pose.x_m) - s.front_heading_rad;
-                while (alpha > PI) alpha -= 2 * PI;
-                while (alpha < -PI) alpha += 2 * PI;
-                double ld = hypot(lx - s.pose.x_m, ly - s.pose.y_m);
-                double kappa = ld > 1e-3 ? 2 * sin(alpha) / ld : 0;
-                trav_sim_set_steer(sim, atan(kappa * base));
+                if (p->steer == TRAV_STEER_PURSUIT) {
+                    /* pure pursuit: the look-ahead point seen from the joint, steering
+                     * the articulation to the curvature of the arc through it */
+                    double lx, ly;
+                    point_at(s_cur + p->lookahead_m, &lx, &ly);
+                    double alpha = atan2(ly - s.pose.y_m, lx - s.pose.x_m) - s.front_heading_rad;
+                    while (alpha > PI) alpha -= 2 * PI;
+                    while (alpha < -PI) alpha += 2 * PI;
+                    double ld = hypot(lx - s.pose.x_m, ly - s.pose.y_m);
+                    double kappa = ld > 1e-3 ? 2 * sin(alpha) / ld : 0;
+                    trav_sim_set_steer(sim, atan(kappa * base));
+                } /* fixed: the waist stays at its target 0 */
                 double gx = px.back(), gy = py.back();
                 if (hypot(gx - s.pose.x_m, gy - s.pose.y_m) < p->goal_tol_m && s_cur > total - 2 * p->goal_tol_m) {
                     if (reached) *reached = 1;
                     stop = 1;
                 }
-                if (s.t_s - t0 > tmax || s.overturned || s.off_terrain ||
+                if (t > tmax - 1e-9 || s.overturned || s.off_terrain ||
                     !trav_hmap_contains(hm, s.pose.x_m, s.pose.y_m))
                     stop = 1;
             }
             if (stop) break;
+            double tv = target(t);
+            if (tv != cur_target) trav_sim_set_speed(sim, cur_target = tv);
             if ((st = trav_sim_step(sim, 1, err)) != TRAV_OK) break;
             trav_sim_get_state(sim, &s);
             trav_meter_step(m, p->sim.dt_s, s.power_w, s.accel_mps2);

@@ -580,20 +580,23 @@ static int read_path(const char *path, double **xy, size_t *n)
 static int drive_row(const trav_drive_row *r, void *ud)
 {
     FILE *f = ud;
-    fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.5f,%.4f,%.5f,%.3f,%.5f,%.5f,%.5f,%.1f\n", r->t_s, r->x_m,
+    fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.5f,%.4f,%.5f,%.3f,%.5f,%.5f,%.5f,%.1f,%d\n", r->t_s, r->x_m,
             r->y_m, r->z_m, r->heading_rad, r->speed_mps, r->waist_yaw_rad, r->s_m, r->L, r->E,
-            r->A, r->power_w);
+            r->A, r->power_w, r->stuck);
     return g_interrupted ? 1 : 0;
 }
 
 static int sim_drive(int argc, char **argv)
 {
     static const struct option opts[] = {
-        {"terrain", required_argument, 0, 't'}, {"vehicle", required_argument, 0, 'V'},
-        {"path", required_argument, 0, 'p'},    {"speed", required_argument, 0, 'v'},
+        {"terrain", required_argument, 0, 't'},   {"vehicle", required_argument, 0, 'V'},
+        {"path", required_argument, 0, 'p'},      {"speed", required_argument, 0, 'v'},
         {"lookahead", required_argument, 0, 'l'}, {"output", required_argument, 0, 'o'},
-        {"max-time", required_argument, 0, 'T'}, {"quiet", no_argument, 0, 'q'},
-        {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
+        {"max-time", required_argument, 0, 'T'},  {"time", required_argument, 0, 1},
+        {"hold", required_argument, 0, 2},        {"ramp", required_argument, 0, 3},
+        {"steer", required_argument, 0, 4},       {"keep-going", no_argument, 0, 5},
+        {"quiet", no_argument, 0, 'q'},           {"help", no_argument, 0, 'h'},
+        {0, 0, 0, 0}};
     const char *terrain = NULL, *vpath = NULL, *out = NULL, *ppath = NULL;
     trav_drive_params dp = trav_drive_params_default();
     int quiet = 0, c;
@@ -604,7 +607,7 @@ static int sim_drive(int argc, char **argv)
         case 'V': vpath = optarg; break;
         case 'p': ppath = optarg; break;
         case 'v':
-            if (cli_parse_double("--speed", optarg, 0.01, 20, &dp.speed_mps)) return CLI_USAGE;
+            if (cli_parse_double("--speed", optarg, 0, 20, &dp.speed_mps)) return CLI_USAGE;
             break;
         case 'l':
             if (cli_parse_double("--lookahead", optarg, 0.6, 99, &dp.lookahead_m)) return CLI_USAGE;
@@ -612,17 +615,55 @@ static int sim_drive(int argc, char **argv)
         case 'T':
             if (cli_parse_double("--max-time", optarg, 0, 1e6, &dp.max_time_s)) return CLI_USAGE;
             break;
+        case 1:
+            if (cli_parse_double("--time", optarg, 0.05, 1e6, &dp.max_time_s)) return CLI_USAGE;
+            break;
+        case 2:
+            if (cli_parse_double("--hold", optarg, 0, 1e6, &dp.hold_s)) return CLI_USAGE;
+            break;
+        case 3:
+            if (cli_parse_double("--ramp", optarg, 0, 1e6, &dp.ramp_s)) return CLI_USAGE;
+            break;
+        case 4:
+            if (!strcmp(optarg, "fixed"))
+                dp.steer = TRAV_STEER_FIXED;
+            else if (!strcmp(optarg, "pursuit"))
+                dp.steer = TRAV_STEER_PURSUIT;
+            else
+                return cli_usage_error("sim drive", "--steer: '%s' is not 'fixed' or 'pursuit'",
+                                       optarg);
+            break;
+        case 5: dp.keep_going = 1; break;
         case 'o': out = optarg; break;
         case 'q': quiet = 1; break;
         case 'h':
             printf("usage: trav sim drive --terrain T.tif --path P.csv|P.geojson [-o LOG.csv]\n"
                    "  -p, --path P        polyline: CSV 'x,y' lines or a GeoJSON LineString\n"
-                   "  -v, --speed V       target speed, m/s (0.675)\n"
+                   "  -v, --speed V       target speed, m/s, 0..20 (0.675); 0 = a braked hold\n"
+                   "      --hold S        braked (target 0, wheels held) for S s first (0)\n"
+                   "      --ramp S        then ramp the target linearly from 0 to V over S s\n"
+                   "                      (0 = a step)\n"
+                   "      --steer MODE    pursuit: pure pursuit along the path on the waist angle\n"
+                   "                      (default); fixed: waist held at 0, straight along the\n"
+                   "                      initial heading (the path's first segment)\n"
                    "  -l, --lookahead M   pure-pursuit look-ahead, m (6)\n"
-                   "  -T, --max-time S    give up after S s (0 = 3 x length / speed + 30)\n"
+                   "      --keep-going    do not stop when the stuck rule fires (d_tau < 0.2 d for\n"
+                   "                      5 windows); it is only logged in the stuck column\n"
+                   "  -T, --max-time S    stop after S s (0 = hold + ramp + 30 + 3 x length / V;\n"
+                   "      --time S        hold + 30 at --speed 0); --time is the same, S > 0\n"
                    "  -V, --vehicle F     vehicle description (built-in forwarder)\n"
                    "  -o, --output F      CSV log (default stdout): t,x,y,z,heading,speed,\n"
-                   "                      waist,s,L,E,A,power at 20 Hz\n");
+                   "                      waist,s,L,E,A,power,stuck at 20 Hz\n"
+                   "The vehicle is spawned at the first point heading along the first segment,\n"
+                   "on the terrain's local plane, and relaxed anchored (x, y, yaw held) so it can\n"
+                   "start on a slope; t = 0 is the release.  Each row's L, E, A are those of the\n"
+                   "window [t, t + 1 s]; speed is |v| of the joint in 3-D; the nominal distance d\n"
+                   "of a window is the integral of the target over it (v tau at a constant\n"
+                   "target).  L and E are nan where d = 0 (the hold, --speed 0: no distance was\n"
+                   "asked for) and in the last second; A is measured in every complete window.\n"
+                   "stuck is 1 on the row that completes the stuck rule.  The run ends at the\n"
+                   "path's end, the time limit, the terrain's edge, an overturn, or (without\n"
+                   "--keep-going) the first stuck row.\n");
             return CLI_OK;
         default: return cli_usage_error("sim drive", "bad option");
         }
@@ -652,7 +693,7 @@ static int sim_drive(int argc, char **argv)
             return cli_error("%s: cannot write: %s", out, strerror(errno));
         }
     }
-    fprintf(f, "t,x,y,z,heading,speed,waist,s,L,E,A,power\n");
+    fprintf(f, "t,x,y,z,heading,speed,waist,s,L,E,A,power,stuck\n");
     install_signals();
     trav_error err;
     int reached = 0;

@@ -212,32 +212,65 @@ TRAV_API trav_status trav_sim_truth(const trav_hmap *hm, const trav_vehicle *v,
 
 /* ---- path driving ---- */
 
+typedef enum trav_drive_steer {
+    TRAV_STEER_PURSUIT = 0,   /* pure pursuit on the waist angle along the path */
+    TRAV_STEER_FIXED = 1      /* waist held at 0: straight along the initial heading
+                                 (the path's first segment) */
+} trav_drive_steer;
+
+/* The protocol (times from the end of the relaxation, t = 0 in the log):
+ *   spawn at the path's first point heading along its first segment, on the
+ *   terrain's local plane; relax ANCHORED (x, y and yaw held, roll, pitch and
+ *   height free, as the truth maps), then release the anchor;
+ *   [0, hold_s)                    braked: target speed 0, wheels held;
+ *   [hold_s, hold_s + ramp_s)      target speed ramped linearly from 0 to speed_mps;
+ *   then                           speed_mps;
+ *   until the goal is reached, max_time_s, the terrain boundary, an overturn,
+ *   or (keep_going = 0) the stuck rule. */
 typedef struct trav_drive_params {
-    double speed_mps;         /* target speed (> 0) */
+    double speed_mps;         /* target speed (>= 0; 0 = a braked hold for max_time_s) */
     double lookahead_m;       /* pure-pursuit look-ahead (6 m) */
     double log_rate_hz;       /* rows per second (= measure obs rate, 20) */
-    double max_time_s;        /* give up after (0 = 3 x path length / speed + 30) */
+    double max_time_s;        /* give up after (0 = hold_s + ramp_s + 30
+                                 + 3 x path length / speed when speed > 0) */
     double goal_tol_m;        /* done within this of the last point (1.5 m) */
     trav_sim_params sim;
     trav_measure_params measure;
+    double hold_s;            /* braked at the start for this long (0) */
+    double ramp_s;            /* target ramped from 0 over this long (0 = a step) */
+    int steer;                /* trav_drive_steer (TRAV_STEER_PURSUIT) */
+    int keep_going;           /* 1: the stuck rule is only logged (row.stuck);
+                                 0: the run stops at the first stuck row */
 } trav_drive_params;
 
 TRAV_API trav_drive_params trav_drive_params_default(void);
 
+/* One row per observation (log_rate_hz).  The measures of a row are those of
+ * the window [t_s, t_s + tau], with the nominal distance d = the integral of
+ * the target speed over the window (v tau at a constant target; smaller in
+ * the ramp).  L and E are NaN where d = 0 (windows that start in the hold and
+ * end before the ramp or step starts, and every window at speed 0: no
+ * distance was asked for, docs/measures.md) and in the last second (window
+ * incomplete); A is measured in every complete window. */
 typedef struct trav_drive_row {
     double t_s;
     double x_m, y_m, z_m, heading_rad;
-    double speed_mps;         /* actual speed of the joint */
+    double speed_mps;         /* actual speed of the joint, |v| in 3-D */
     double waist_yaw_rad;
     double s_m;               /* arc length of the nearest path point */
-    double L, E, A;           /* of the window that started at t_s (NaN for the last second) */
+    double L, E, A;           /* of the window that started at t_s (NaN: see above) */
     double power_w;
+    double target_speed_mps;  /* the target at t_s */
+    int stuck;                /* 1: this window completes the stuck rule (d_tau < 0.2 d,
+                                 d > 0, for 5 consecutive rows); 0 also for the last second */
 } trav_drive_row;
 
 /* Drive along the polyline xy[2*n] (map coordinates, n >= 2) from its first
- * point, heading towards the second, with pure pursuit on the waist angle.
+ * point, heading towards the second, with the protocol above.
  * Rows go to on_row in time order; *reached = 1 when the goal was reached.
- * Errors: TRAV_E_RANGE when the path leaves the terrain. */
+ * Errors: TRAV_E_RANGE when the path leaves the terrain, TRAV_E_INVALID for
+ * bad parameters (speed outside [0, 20], negative hold or ramp, unknown
+ * steer mode, ...). */
 typedef int (*trav_drive_row_fn)(const trav_drive_row *row, void *ud);
 TRAV_API trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *v,
                                     const trav_drive_params *p, const double *xy, size_t n,

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # trav sim collect | truth | drive: outputs, resume, bad input.
 set -u
-T=./bin/trav
+T=${TRAV:-./bin/trav}
 D=$(mktemp -d)
 trap 'rm -rf "$D"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
@@ -31,10 +31,45 @@ test -s "$D/truth.tif" || fail "truth output missing"
 # drive: CSV path
 printf 'x,y\n6,6\n18,6\n18,18\n' >"$D/path.csv"
 $T sim drive -t "$D/flat.tif" -p "$D/path.csv" -v 1.5 -q -o "$D/log.csv" || fail "drive"
-head -1 "$D/log.csv" | grep -q "^t,x,y,z,heading,speed,waist,s,L,E,A,power" || fail "drive log header"
+head -1 "$D/log.csv" | grep -q "^t,x,y,z,heading,speed,waist,s,L,E,A,power,stuck$" || fail "drive log header"
 test "$(wc -l <"$D/log.csv")" -gt 50 || fail "drive log too short"
 printf '{"type":"LineString","coordinates":[[6,12],[18,12]]}' >"$D/path.geojson"
 $T sim drive -t "$D/flat.tif" -p "$D/path.geojson" -v 1.0 -q -o "$D/log2.csv" || fail "drive geojson"
+# --speed 0: a braked hold for --time s; L, E undefined (nan), A measured
+$T sim drive -t "$D/flat.tif" -p "$D/path.csv" -v 0 --time 3 -q -o "$D/hold.csv" || fail "drive --speed 0"
+test "$(wc -l <"$D/hold.csv")" -eq 62 || fail "drive --speed 0 --time 3: $(wc -l <"$D/hold.csv") lines, expected 1 + 61"
+awk -F, 'NR > 1 && ($9 != "nan" || $10 != "nan") { exit 1 }' "$D/hold.csv" || fail "L/E not nan at speed 0"
+awk -F, 'NR > 1 && NR < 40 && $11 == "nan" { exit 1 }' "$D/hold.csv" || fail "A not measured at speed 0"
+awk -F, 'NR > 1 && $6 > 0.02 { exit 1 }' "$D/hold.csv" || fail "the braked vehicle moves"
+# --hold, --ramp, --steer fixed: still for 1 s, then straight along the first
+# segment (the path turns at x = 18, the vehicle does not); L, E nan only for
+# windows that end before the ramp starts
+$T sim drive -t "$D/flat.tif" -p "$D/path.csv" -v 1.0 --hold 1 --ramp 2 --steer fixed --time 8 -q \
+    -o "$D/ramp.csv" || fail "drive --hold --ramp --steer fixed"
+awk -F, 'NR > 1 && $1 < 0.95 && $6 > 0.02 { exit 1 }' "$D/ramp.csv" || fail "moves during --hold"
+awk -F, 'NR > 1 && $1 < 0.0001 + 0.0 && $9 != "nan" { exit 1 }
+         NR > 1 && $1 > 0.5 && $1 < 6.5 && $9 == "nan" { exit 1 }' "$D/ramp.csv" || fail "L nan pattern with --hold"
+awk -F, 'NR > 1 && ($7 > 0.01 || $7 < -0.01 || $3 > 6.3 || $3 < 5.7) { exit 1 }' "$D/ramp.csv" \
+    || fail "--steer fixed turned"
+awk -F, 'NR > 1 && $1 > 1.0 && $1 < 3.0 && $6 > 1.0 * ($1 - 1.0) / 2.0 + 0.15 { exit 1 }' "$D/ramp.csv" \
+    || fail "speed runs ahead of the --ramp target"
+tail -1 "$D/ramp.csv" | awk -F, '{ exit !($1 > 7.9 && $2 > 8.5) }' || fail "--time 8 / distance: $(tail -1 "$D/ramp.csv")"
+# --keep-going: a 1 m step stops the vehicle; the stuck column says so, the run goes on
+$T terrain synthetic step --height 1 --size 30 --cell 0.1 -o "$D/step.tif" >/dev/null 2>&1 || fail "step terrain"
+printf 'x,y\n7,15\n26,15\n' >"$D/step.csv"
+$T sim drive -t "$D/step.tif" -p "$D/step.csv" -v 1.0 -q -o "$D/stop.csv" || fail "drive into a step"
+test "$(awk -F, '$13 == 1' "$D/stop.csv" | wc -l)" -eq 1 || fail "the run does not stop at the first stuck row"
+$T sim drive -t "$D/step.tif" -p "$D/step.csv" -v 1.0 --keep-going --time 25 -q -o "$D/keep.csv" || fail "--keep-going"
+test "$(awk -F, '$13 == 1' "$D/keep.csv" | wc -l)" -gt 5 || fail "--keep-going: stuck not logged"
+tail -1 "$D/keep.csv" | awk -F, '{ exit !($1 > 24.9) }' || fail "--keep-going stopped early"
+# bad protocol values: exit 2 with a message
+for bad in "--speed -1" "--speed 21" "--hold -1" "--hold x" "--ramp nan" "--ramp -2" "--steer bogus" \
+           "--time 0" "--time -3"; do
+    out=$($T sim drive -t "$D/flat.tif" -p "$D/path.csv" $bad -q -o "$D/x.csv" 2>&1); rc=$?
+    test $rc -eq 2 || fail "drive $bad: exit $rc"
+    echo "$out" | grep -q -- "${bad%% *}" || fail "drive $bad: message '$out'"
+done
+$T sim drive --help | grep -q -- "--keep-going" || fail "drive --help lacks --keep-going"
 
 # bad input: clear errors, non-zero exit, no crash
 printf '[wheel]\nradius_m = 0.7\ncolour = red\n' >"$D/bad.ini"
