@@ -95,11 +95,14 @@ struct Slot {
     Rng rng;
     Phase phase = SPAWN;
     double speed = 0;
-    double t_used = 0;      /* simulated seconds of this slot */
+    double t_used = 0;      /* simulated seconds of this slot (from t_start) */
+    double t_start = 0;     /* where this call started it (resumed runs) */
     double t_release = 0;   /* slot time at the release */
     double t_release_sim = 0; /* the sim's own clock at the release */
     int64_t spawn_id = 0;
     int64_t n_spawns = 0;   /* of this slot */
+    int64_t skip = 0;       /* records still to drop (resumed runs) */
+    int skipping = 0;       /* this spawn dropped some */
     int relax_steps = 0, calm = 0, step_in_drive = 0;
     std::vector<trav_dataset_record> recs; /* [0, done) finished spawns; [done, n) current */
     size_t n = 0, done = 0;
@@ -111,11 +114,33 @@ struct Slot {
 
 void end_spawn(Slot &v, trav_end_reason why)
 {
+    if (v.skipping) v.skip = v.skipping = 0; /* skipping stays inside its spawn */
     for (size_t k = v.done; k < v.n; k++) v.recs[k].end_reason = why;
     v.done = v.n;
     v.end_counts[why]++;
     v.spawns_total++;
     v.phase = SPAWN;
+}
+
+/* The next spawn of a slot from its random stream: a pose inside the margin
+ * (poses the vehicle does not fit are drawn again) and a speed.  The vehicle
+ * is placed there; false when no pose fits.  Depends only on the stream, the
+ * terrain and the vehicle, so resuming replays it without any physics. */
+bool draw_spawn(Slot &v, const trav_hmap *hm, const trav_collect_params &p)
+{
+    double xmin, xmax, ymin, ymax;
+    trav_hmap_extent(hm, &xmin, &xmax, &ymin, &ymax);
+    int ok = 0;
+    for (int tries = 0; tries < 100 && !ok; tries++) {
+        trav_pose pose;
+        pose.x_m = xmin + p.margin_m + v.rng.uniform() * (xmax - xmin - 2 * p.margin_m);
+        pose.y_m = ymin + p.margin_m + v.rng.uniform() * (ymax - ymin - 2 * p.margin_m);
+        pose.heading_rad = v.rng.uniform() * 2 * PI - PI;
+        ok = trav_sim_spawn(v.sim, &pose, nullptr) == TRAV_OK;
+    }
+    if (!ok) return false;
+    v.speed = p.speed_min_mps + v.rng.uniform() * (p.speed_max_mps - p.speed_min_mps);
+    return true;
 }
 
 /* Advance one slot by n_steps steps (or until its time is up). */
@@ -125,25 +150,13 @@ void run_slot(Slot &v, int slot, const trav_hmap *hm, const trav_collect_params 
     const trav_sim_params &sp = p.sim;
     const double dt = sp.dt_s;
     int relax_max = (int)ceil(sp.relax_max_s / dt), hold = (int)ceil(sp.relax_hold_s / dt);
-    double xmin, xmax, ymin, ymax;
-    trav_hmap_extent(hm, &xmin, &xmax, &ymin, &ymax);
     for (int i = 0; i < n_steps && v.t_used < t_end - 1e-9 && v.status == TRAV_OK; i++) {
         if (v.phase == SPAWN) {
-            /* random pose inside the margin; retry poses the vehicle does not fit */
-            int ok = 0;
-            for (int tries = 0; tries < 100 && !ok; tries++) {
-                trav_pose pose;
-                pose.x_m = xmin + p.margin_m + v.rng.uniform() * (xmax - xmin - 2 * p.margin_m);
-                pose.y_m = ymin + p.margin_m + v.rng.uniform() * (ymax - ymin - 2 * p.margin_m);
-                pose.heading_rad = v.rng.uniform() * 2 * PI - PI;
-                ok = trav_sim_spawn(v.sim, &pose, nullptr) == TRAV_OK;
-            }
-            if (!ok) {
+            if (!draw_spawn(v, hm, p)) {
                 v.status = trav_error_set(&v.err, TRAV_E_RANGE,
                                           "collect: no spawn pose fits on the terrain");
                 return;
             }
-            v.speed = p.speed_min_mps + v.rng.uniform() * (p.speed_max_mps - p.speed_min_mps);
             v.spawn_id = p.spawn_id_base + v.n_spawns * p.n_vehicles + slot;
             v.n_spawns++;
             v.phase = RELAX;
@@ -201,7 +214,14 @@ void run_slot(Slot &v, int slot, const trav_hmap *hm, const trav_collect_params 
             end_spawn(v, TRAV_END_UNSTABLE);
             continue;
         }
-        if (ready && v.n < v.recs.size()) {
+        if (ready && v.skip > 0) {
+            v.skip--; /* already stored by the interrupted run */
+            v.skipping = 1;
+            if (r.stuck) {
+                end_spawn(v, TRAV_END_STUCK);
+                continue;
+            }
+        } else if (ready && v.n < v.recs.size()) {
             trav_dataset_record &d = v.recs[v.n++];
             memset(&d, 0, sizeof d);
             d.x_m = r.x_m;
@@ -284,6 +304,17 @@ trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
     if (!(std::isfinite(p->max_spawn_s) && p->max_spawn_s >= 0) ||
         !(std::isfinite(p->margin_m) && p->margin_m >= 0))
         return (trav_status)trav_error_set(err, TRAV_E_INVALID, "collect: bad max_spawn_s/margin");
+    if (p->resume)
+        for (int k = 0; k < p->n_vehicles; k++) {
+            const trav_collect_resume &r = p->resume[k];
+            if (!(std::isfinite(r.t_s) && r.t_s >= 0 && r.t_s <= p->duration_s) ||
+                r.n_spawns < 0 || r.n_spawns > 100000000 || r.skip_records < 0)
+                return (trav_status)trav_error_set(
+                    err, TRAV_E_INVALID,
+                    "collect: resume point of vehicle %d (t = %g s, %lld spawns, %lld records "
+                    "to skip) is outside [0, %g] s or negative",
+                    k, r.t_s, (long long)r.n_spawns, (long long)r.skip_records, p->duration_s);
+        }
     trav_status st;
     if ((st = trav_measure_params_check(&p->measure, err)) != TRAV_OK) return st;
     if ((st = trav_sim_params_check(&p->sim, err)) != TRAV_OK) return st;
@@ -308,14 +339,38 @@ trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
         trav_error_clear(&v.err);
         st = trav_sim_create(hm, veh, &p->sim, &v.sim, err);
         if (st == TRAV_OK) st = trav_meter_create(&p->measure, 1.0, &v.meter, err);
+        if (st == TRAV_OK && p->resume) {
+            /* go on where the interrupted run was: the stream replayed over
+             * the slot's first n_spawns spawns */
+            const trav_collect_resume &r = p->resume[k];
+            v.t_start = v.t_used = r.t_s;
+            v.skip = r.skip_records;
+            for (int64_t i = 0; i < r.n_spawns && st == TRAV_OK; i++)
+                if (!draw_spawn(v, hm, *p))
+                    st = (trav_status)trav_error_set(err, TRAV_E_RANGE,
+                                                     "collect: no spawn pose fits on the terrain");
+            v.n_spawns = r.n_spawns;
+        }
     }
     trav_collect_stats S;
     memset(&S, 0, sizeof S);
     const int block = (int)llround(1.0 / p->sim.dt_s); /* ~1 s of simulated time per block */
-    double t_done = 0;
+    /* slots that start later (resumed runs) finish earlier and idle */
+    auto all_done = [&]() {
+        for (const Slot &v : slots)
+            if (v.t_used < p->duration_s - 1e-9) return false;
+        return true;
+    };
+    auto mean_time = [&]() {
+        double sum = 0;
+        for (const Slot &v : slots) sum += v.t_used;
+        return sum / nv;
+    };
+    double t_done = mean_time();
     int nt = trav__threads(p->n_threads);
     if (nt > nv) nt = nv;
-    while (st == TRAV_OK && t_done < p->duration_s - 1e-9) {
+    bool last = all_done();
+    while (st == TRAV_OK && !last) {
         double t_end = p->duration_s;
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(nt)
@@ -327,8 +382,8 @@ trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
                 slots[(size_t)k].status = TRAV_E_INTERNAL;
             }
         }
-        t_done = slots[0].t_used;
-        bool last = t_done >= p->duration_s - 1e-9;
+        t_done = mean_time();
+        last = all_done();
         for (int k = 0; k < nv && st == TRAV_OK; k++) {
             Slot &v = slots[(size_t)k];
             if (v.status != TRAV_OK) {
@@ -357,7 +412,7 @@ trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
         S.spawns += v.spawns_total + (v.phase != SPAWN ? 1 : 0);
         for (int r = 0; r < 8; r++) S.end_counts[r] += v.end_counts[r];
         if (v.phase != SPAWN) S.end_counts[TRAV_END_NONE]++;
-        S.sim_time_s += v.t_used;
+        S.sim_time_s += v.t_used - v.t_start;
         trav_meter_destroy(v.meter);
         trav_sim_destroy(v.sim);
     }

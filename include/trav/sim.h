@@ -154,11 +154,29 @@ typedef struct trav_collect_params {
     double max_spawn_s;       /* end a spawn after this long (TIMEOUT); 0 = never */
     double margin_m;          /* spawn/boundary margin: poses stay this far inside
                                  the terrain (TRAV_PATCH_HALF_DIAG_M + 0.2) */
-    int64_t spawn_id_base;    /* added to every spawn id (resumed runs) */
+    int64_t spawn_id_base;    /* added to every spawn id (0) */
     int n_threads;            /* 0 = OpenMP default */
     trav_sim_params sim;
     trav_measure_params measure;
+    /* Resumed runs (trav sim collect --resume): n_vehicles entries, where
+     * each slot goes on; NULL = a fresh run.  Borrowed for the call. */
+    const struct trav_collect_resume *resume;
 } trav_collect_params;
+
+/* Where a vehicle slot of an interrupted run goes on.  A slot's spawns are
+ * drawn from its own random stream (pose, heading, speed) and a spawn's
+ * trajectory depends only on its pose and speed, so a slot that goes on at
+ * the end of its spawn n_spawns - 1 (slot time t_s) with the stream replayed
+ * over its first n_spawns spawns (poses only, no physics) makes the spawns,
+ * spawn ids and records an uninterrupted run makes. */
+typedef struct trav_collect_resume {
+    double t_s;               /* slot time where it goes on, in [0, duration_s]
+                                 (duration_s: the slot is done) */
+    int64_t n_spawns;         /* spawns it had started before t_s (>= 0) */
+    int64_t skip_records;     /* its first records from t_s on are already stored
+                                 (a spawn whose records were partly written): they
+                                 are simulated but not handed to on_records */
+} trav_collect_resume;
 
 TRAV_API trav_collect_params trav_collect_params_default(void);
 
@@ -169,11 +187,19 @@ typedef int (*trav_record_fn)(const trav_dataset_record *recs, size_t n, void *u
 typedef struct trav_collect_stats {
     uint64_t records, spawns;
     uint64_t end_counts[8];   /* spawns per trav_end_reason */
-    double sim_time_s;        /* vehicle-seconds simulated (relaxation included) */
+    double sim_time_s;        /* vehicle-seconds simulated by this call (relaxation included) */
 } trav_collect_stats;
 
 /* Run the collection.  progress (may be NULL) gets done/total in simulated
- * seconds per vehicle; on_records is called from the calling thread.
+ * seconds per vehicle (done: the mean over the slots of their time, resumed
+ * starts included); on_records is called from the calling thread.  A
+ * record's sim_time_s is its slot's simulated time at the window start: it
+ * increases along a slot's records, over spawns and resumed runs.  Records
+ * are handed over when their spawn has ended, each spawn's records together,
+ * so a stream cut anywhere holds whole spawns except possibly its last one;
+ * TRAV_END_NONE records (spawns cut by the end) come in the final batch.
+ * The spawn ids of slot k are spawn_id_base + i * n_vehicles + k for its
+ * i-th spawn.
  * Respawns at random poses on unstable/boundary/stuck/overturn/timeout;
  * records of a spawn carry its end reason (NONE for spawns cut by the end of
  * the run).  stats may be NULL. */

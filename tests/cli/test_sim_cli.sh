@@ -24,6 +24,68 @@ $T sim collect -t "$D/flat.tif" -n 2 -d 6 -s 5 -q --resume -o "$D/a.trd" || fail
 # resume with a different header is refused
 $T sim collect -t "$D/flat.tif" -n 3 -d 6 -s 5 -q --resume -o "$D/a.trd" 2>/dev/null && fail "resume with other params accepted"
 
+# resume after SIGKILL at random-ish times: each vehicle goes on after its last
+# whole spawn in the file with the spawns the uninterrupted run made (its random
+# stream replayed), so the final count is the uninterrupted run's within one
+# spawn per vehicle (in fact the same records when the physics replays exactly;
+# the old resume added a new batch of the remaining time at every resume,
+# +40 % each), sim_time keeps increasing per vehicle, and a resume of a
+# complete file adds nothing
+$T terrain procedural --seed 3 --size 30 --cell 0.1 -o "$D/proc.tif" >/dev/null 2>&1 || fail "procedural terrain"
+COL=(sim collect -t "$D/proc.tif" -n 2 -d 100 -s 7 -j 2 -q --checkpoint 5)
+$T "${COL[@]}" -o "$D/u.trd" || fail "uninterrupted collect"
+count() {
+    local n
+    n=$($T dataset info "$1" --json 2>/dev/null | tr ',' '\n' | grep -m1 '"records"' | tr -dc 0-9)
+    echo "${n:-0}"
+}
+records() { # sorted records without sim_time (the order and sim_time's last bits may differ)
+    $T dataset export "$1" --columns x,y,heading,speed,L,E,A,d_tau,work,a_peak,t,vehicle_id,spawn_id,end_reason \
+        -o - 2>/dev/null | sort
+}
+nu=$(count "$D/u.trd")
+test "${nu:-0}" -gt 500 || fail "uninterrupted run has only ${nu:-0} records"
+$T dataset export "$D/u.trd" --columns spawn_id -o "$D/u_spawns.csv" 2>/dev/null || fail "export spawns"
+tol=$((2 * $(awk 'NR > 1 { n[$1]++ } END { m = 0; for (k in n) if (n[k] > m) m = n[k]; print m }' "$D/u_spawns.csv")))
+kills=0
+for k in 1 2 3 4; do
+    c0=$(count "$D/r.trd")
+    $T "${COL[@]}" --resume -o "$D/r.trd" 2>/dev/null &
+    pid=$!
+    # kill once the run has stored records of its own (whatever the
+    # machine's speed), a random-ish while later
+    for i in $(seq 400); do
+        test "$(count "$D/r.trd")" -gt "${c0:-0}" && break
+        kill -0 $pid 2>/dev/null || break
+        sleep 0.05
+    done
+    sleep "0.$((RANDOM % 4))$((RANDOM % 10))"
+    kill -KILL $pid 2>/dev/null && kills=$((kills + 1))
+    wait $pid 2>/dev/null
+    echo "  killed run $k: $(count "$D/r.trd") records"
+done
+$T "${COL[@]}" --resume -o "$D/r.trd" 2>"$D/resume.err" || fail "final resume: $(cat "$D/resume.err")"
+nr=$(count "$D/r.trd")
+same=differ; cmp -s <(records "$D/u.trd") <(records "$D/r.trd") && same=identical
+echo "  uninterrupted $nu records, after $kills kills and resumes $nr ($same records; tolerance $tol)"
+test $((nr - nu)) -le $tol -a $((nu - nr)) -le $tol || fail "resumed run has $nr records, uninterrupted $nu"
+$T dataset export "$D/r.trd" --columns vehicle_id,sim_time,spawn_id -o "$D/r.csv" 2>/dev/null || fail "export"
+awk -F, 'NR > 1 { if ($2 > 100 || (($1) in last && $2 <= last[$1])) bad = 1; last[$1] = $2 }
+         END { exit bad }' "$D/r.csv" || fail "sim_time does not increase per vehicle over resumes"
+test "$(awk -F, 'NR > 1 && $3 != prev { print $3; prev = $3 }' "$D/r.csv" | sort | uniq -d | wc -l)" -eq 0 \
+    || fail "a spawn's records are not together or spawn ids repeat"
+$T "${COL[@]}" --resume -o "$D/r.trd" 2>/dev/null || fail "resume of a complete file"
+test "$(count "$D/r.trd")" = "$nr" || fail "resume of a complete file added records"
+# a torn tail is cut off with a warning, and what it held is simulated again
+cp "$D/u.trd" "$D/t.trd"
+truncate -s -200 "$D/t.trd"
+$T sim collect -t "$D/proc.tif" -n 2 -d 100 -s 7 -j 1 --checkpoint 5 --resume -o "$D/t.trd" 2>"$D/torn.err" \
+    || fail "resume of a torn file"
+grep -q "warning: .*torn tail" "$D/torn.err" || fail "no torn-tail warning: $(cat "$D/torn.err")"
+nt=$(count "$D/t.trd")
+test $((nt - nu)) -le $tol -a $((nu - nt)) -le $tol || fail "torn resume: $nt records, uninterrupted $nu"
+$T sim collect -t "$D/proc.tif" -n 2 -d 150 -s 7 -q --checkpoint -1 -o "$D/x.trd" 2>/dev/null; test $? -eq 2 || fail "bad --checkpoint exit code"
+
 # truth: 3-band raster on the sweep grid
 $T sim truth -t "$D/flat.tif" --heading 30 --speed 1.3 --spacing 6 -q -o "$D/truth.tif" || fail "truth"
 test -s "$D/truth.tif" || fail "truth output missing"
