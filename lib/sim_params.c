@@ -20,7 +20,7 @@ trav_sim_params trav_sim_params_default(void)
 #endif
     p.gravity_mps2 = 9.81;
     p.drop_clearance_m = 0.05;
-    p.relax_max_s = 6.0;
+    p.relax_max_s = 4.0;
     p.relax_speed_mps = 0.03;
     p.relax_hold_s = 0.5;
     p.overturn_tilt_rad = 60.0 * SIM_PI / 180.0;

@@ -44,9 +44,14 @@ typedef struct feat {
 
 double trav_terrain_auto_difficulty(uint64_t seed)
 {
-    /* frac(seed * phi) = frac(seed * (phi - 1)); 2^64 (phi - 1) = 0x9E37...15 */
+    /* u = frac(seed * phi) = frac(seed * (phi - 1)); 2^64 (phi - 1) = 0x9E37...15,
+     * spread evenly over [0, 1) for seeds 1..N; the training schedule maps it
+     * to [0.5, 1), denser toward the hard end: 0.5 + 0.5 (u + sqrt u) / 2
+     * (close to u^0.7, but only the exactly rounded sqrt, for bit-identical
+     * terrains everywhere; docs/terrains.md) */
     uint64_t f = seed * 0x9E3779B97F4A7C15ull;
-    return (double)(f >> 11) * 0x1.0p-53;
+    double u = (double)(f >> 11) * 0x1.0p-53;
+    return 0.5 + 0.25 * (u + sqrt(u));
 }
 
 double trav_terrain_difficulty(const trav_terrain_params *p)
@@ -73,14 +78,16 @@ trav_terrain_params trav_terrain_params_default(void)
     p.cell_m = 0.05;
     p.difficulty = TRAV_TERRAIN_DIFFICULTY_AUTO;
     p.n_threads = 0;
-    p.relief = (trav_terrain_noise){1, 2, 40.0, 0.5, 2.0, 0.8, 3.5};
-    p.rough = (trav_terrain_noise){1, 5, 6.0, 0.5, 2.0, 0.10, 0.35};
-    p.bumps = feature(40, 160, 0.25, 1.2, 1.0, 4.0, 1.0, 1.0, 0.0);
-    p.pits = feature(20, 120, 0.20, 1.2, 1.0, 4.0, 1.0, 1.0, 0.0);
-    p.steps = feature(0, 24, 0.15, 1.0, 3.0, 12.0, 4.0, 15.0, 0.15);
-    p.barriers = feature(0, 40, 0.10, 0.8, 0.3, 1.0, 3.0, 12.0, 0.15);
-    p.boulders = feature(0, 80, 0.20, 1.5, 0.4, 1.5, 1.0, 1.0, 0.0);
-    p.ditches = feature(0, 16, 0.20, 1.5, 1.0, 3.0, 8.0, 30.0, 0.0);
+    /* calibrated for an even mix of good and poor traversability in the
+     * collected data (docs/terrains.md, "Calibration") */
+    p.relief = (trav_terrain_noise){1, 2, 40.0, 0.5, 2.0, 0.8, 6.0};
+    p.rough = (trav_terrain_noise){1, 5, 6.0, 0.5, 2.0, 0.10, 0.50};
+    p.bumps = feature(40, 800, 0.25, 1.56, 1.0, 4.0, 1.0, 1.0, 0.0);
+    p.pits = feature(20, 600, 0.20, 1.56, 1.0, 4.0, 1.0, 1.0, 0.0);
+    p.steps = feature(0, 48, 0.15, 1.3, 3.0, 12.0, 4.0, 15.0, 0.5);
+    p.barriers = feature(0, 80, 0.10, 1.04, 0.3, 1.0, 3.0, 12.0, 0.5);
+    p.boulders = feature(0, 400, 0.20, 1.95, 0.4, 1.5, 1.0, 1.0, 0.0);
+    p.ditches = feature(0, 32, 0.20, 1.95, 1.0, 3.0, 8.0, 30.0, 0.0);
     return p;
 }
 

@@ -13,8 +13,8 @@
 
 /* Golden CRC-32s of the heights (see trav_hmap_crc32).  They change only
  * when the generator changes on purpose; then update docs/terrains.md too. */
-#define GOLDEN_SEED1_SMALL 0x1f780cf7u /* seed 1, 10 m at 0.1 m, auto difficulty */
-#define GOLDEN_SEED1_FULL 0xbcb9343fu  /* seed 1, defaults: 1001 x 1001 */
+#define GOLDEN_SEED1_SMALL 0x2d455726u /* seed 1, 10 m at 0.1 m, auto difficulty */
+#define GOLDEN_SEED1_FULL 0x191bc29bu  /* seed 1, defaults: 1001 x 1001 */
 
 static trav_hmap *procedural(uint64_t seed, double size, double cell, double d, int threads)
 {
@@ -56,12 +56,17 @@ static void test_auto_difficulty_spread(void **state)
     int bins[10] = {0};
     for (uint64_t s = 1; s <= 40; s++) {
         double d = trav_terrain_auto_difficulty(s);
-        assert_true(d >= 0.0 && d < 1.0);
-        bins[(int)(d * 10.0)]++;
+        assert_true(d >= 0.5 && d < 1.0);
+        /* the schedule's inverse: t = (d - 0.5) / 0.5 = (u + sqrt u) / 2,
+         * sqrt u = (sqrt(1 + 8 t) - 1) / 2; u is the low-discrepancy
+         * sequence frac(s phi), even over [0, 1) */
+        double t = (d - 0.5) / 0.5, w = (sqrt(1 + 8 * t) - 1) / 2, u = w * w;
+        bins[(int)(u * 10.0)]++;
     }
     for (int b = 0; b < 10; b++) /* 40 seeds over 10 bins: 4 each, give or take 1 */
         assert_in_range(bins[b], 3, 5);
-    assert_float_equal(trav_terrain_auto_difficulty(1), 0.6180339887498949, 1e-15);
+    assert_float_equal(trav_terrain_auto_difficulty(1),
+                       0.5 + 0.25 * (0.6180339887498949 + sqrt(0.6180339887498949)), 1e-15);
     trav_terrain_params p = trav_terrain_params_default();
     assert_true(p.difficulty == TRAV_TERRAIN_DIFFICULTY_AUTO);
     p.seed = 7;

@@ -9,10 +9,12 @@
  * between "mostly drivable for a 17 t, 9.3 m forwarder with 0.675 m wheels"
  * (difficulty 0: slopes below ~10 deg, bumps below 0.3 m, no steps, boulders
  * or ditches) and "many obstacles it cannot cross" (difficulty 1: steps up to
- * 1 m, boulders up to 1.5 m, ditches up to 1.5 m deep, local slopes over
- * 30 deg).  By default the difficulty is derived from the seed as a
- * low-discrepancy sequence, frac(seed * golden ratio), so the terrains of
- * seeds 1..40 spread evenly over the whole range (trav_terrain_difficulty).
+ * 1.3 m, boulders up to 2 m, ditches up to 2 m deep, dense bumps, pits and
+ * boulders, local slopes over 30 deg).  By default the difficulty is derived
+ * from the seed by the training schedule, 0.5 + 0.5 (u + sqrt u) / 2 of the
+ * low-discrepancy sequence u = frac(seed * golden ratio), so the terrains of
+ * seeds 1..40 spread over [0.5, 1), calibrated so that the collected data mix
+ * good and poor traversability evenly (docs/terrains.md).
  *
  * For a fixed seed, the layout does not depend on the difficulty: a higher
  * difficulty keeps every feature of a lower one (same place, same shape,
@@ -133,9 +135,12 @@ typedef struct trav_terrain_params {
 /* The defaults documented above and in docs/terrains.md. */
 TRAV_API trav_terrain_params trav_terrain_params_default(void);
 
-/* The difficulty a seed gets in auto mode: frac(seed * (1 + sqrt 5) / 2),
+/* The difficulty a seed gets in auto mode (the training schedule):
+ * 0.5 + 0.5 (u + sqrt u) / 2 (about 0.5 + 0.5 u^0.7) with
+ * u = frac(seed * (1 + sqrt 5) / 2),
  * computed in 64-bit fixed point (seed * 0x9E3779B97F4A7C15 mod 2^64, top
- * 53 bits), so seeds 1..N are spread evenly over [0, 1). */
+ * 53 bits), so u of seeds 1..N is spread evenly over [0, 1) and the
+ * difficulty over [0.5, 1). */
 TRAV_API double trav_terrain_auto_difficulty(uint64_t seed);
 
 /* The difficulty p will be generated with (p->difficulty or the auto value);

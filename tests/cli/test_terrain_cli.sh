@@ -23,7 +23,7 @@ info() { "$TRAV" terrain info "$1" >"$T/info" 2>"$T/info.err"; }
 near() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= t) }'; }
 
 # --- procedural ---------------------------------------------------------
-GOLDEN=bcb9343f # seed 1, defaults (also in tests/test_terrain.c)
+GOLDEN=191bc29b # seed 1, defaults (also in tests/test_terrain.c)
 start=$(date +%s.%N)
 expect 0 "procedural --seed 1" "$TRAV" terrain procedural --seed 1 -o "$T/p1.tif"
 end=$(date +%s.%N)
