@@ -23,7 +23,11 @@ static void usage(FILE *f)
             "  info D.trd [--json] [--strict] [--bins N]\n"
             "      header metadata, chunks (valid, damaged, truncated), record, spawn and\n"
             "      end-reason counts, and the distributions of speed, L, E, A (min, quartiles,\n"
-            "      mean, max, text histograms). --json prints the same as one JSON object.\n"
+            "      mean, max, text histograms), and the difficulty mix: the share of\n"
+            "      records with L < 0.5 (target 30-60 %%) and of each tenth of L (>= 3 %%).\n"
+            "      --json prints the same as one JSON object.\n"
+            "  mix D1.trd [D2.trd ...] [--json]\n"
+            "      the difficulty mix pooled over several datasets (e.g. a training set).\n"
             "  export D.trd -o OUT.csv [--columns x,y,L,...] [--strict]\n"
             "      all recovered records as CSV (a header row with the column names; '-o -'\n"
             "      writes to stdout). Numbers are printed so that they read back exactly.\n"
@@ -170,6 +174,57 @@ static void histogram(const char *name, const double *sorted, size_t n, double l
     free(cnt);
 }
 
+/* The difficulty mix of a set of L values: share below 0.5 and of each tenth
+ * of [0, 1] (issue 10's targets: 30-60 % below 0.5, >= 3 % in every tenth). */
+typedef struct {
+    uint64_t n, low, tenth[10];
+} l_mix;
+
+static void mix_add(l_mix *m, double L)
+{
+    if (!(L == L)) return; /* NaN */
+    int b = (int)(L * 10.0);
+    if (b < 0) b = 0;
+    if (b > 9) b = 9;
+    m->tenth[b]++;
+    m->low += L < 0.5;
+    m->n++;
+}
+
+static double mix_min_tenth(const l_mix *m)
+{
+    double lo = 1.0;
+    for (int b = 0; b < 10; b++)
+        if (m->n && (double)m->tenth[b] / (double)m->n < lo) lo = (double)m->tenth[b] / (double)m->n;
+    return m->n ? lo : 0.0;
+}
+
+static int mix_ok(const l_mix *m)
+{
+    double low = m->n ? (double)m->low / (double)m->n : 0;
+    return m->n && low >= 0.30 && low <= 0.60 && mix_min_tenth(m) >= 0.03;
+}
+
+static void mix_print(const l_mix *m)
+{
+    double low = m->n ? (double)m->low / (double)m->n : 0;
+    printf("mix         L < 0.5: %.1f %% of %" PRIu64 " records (target 30-60 %%); smallest tenth of L: "
+           "%.1f %% (target >= 3 %%): %s\n            tenths of L, %%:",
+           100 * low, m->n, 100 * mix_min_tenth(m), mix_ok(m) ? "meets the targets" : "MISSES the targets");
+    for (int b = 0; b < 10; b++) printf(" %.1f", m->n ? 100.0 * (double)m->tenth[b] / (double)m->n : 0.0);
+    printf("\n");
+}
+
+static void mix_json(const l_mix *m)
+{
+    printf("{\"records\": %" PRIu64 ", \"share_L_below_0.5\": %.6g, \"min_tenth_share\": %.6g, "
+           "\"meets_targets\": %s, \"tenths\": [",
+           m->n, m->n ? (double)m->low / (double)m->n : 0.0, mix_min_tenth(m), mix_ok(m) ? "true" : "false");
+    for (int b = 0; b < 10; b++)
+        printf("%s%.6g", b ? ", " : "", m->n ? (double)m->tenth[b] / (double)m->n : 0.0);
+    printf("]}");
+}
+
 static int dataset_info(int argc, char **argv)
 {
     static const struct option opts[] = {{"json", no_argument, 0, 'j'},
@@ -258,6 +313,8 @@ static int dataset_info(int argc, char **argv)
     for (int k = 0; k < NC; k++)
         st[k] = stats_of(v[k], n);
 
+    l_mix mix = {0, 0, {0}};
+    for (size_t i = 0; i < n; i++) mix_add(&mix, v[1][i]);
     size_t nmeta = trav_dataset_reader_meta_count(r);
     if (json) {
         printf("{\n  \"file\": ");
@@ -295,7 +352,9 @@ static int dataset_info(int argc, char **argv)
             else
                 printf("null");
         }
-        printf("\n  }\n}\n");
+        printf("\n  },\n  \"mix\": ");
+        mix_json(&mix);
+        printf("\n}\n");
         goto done;
     }
     printf("file        %s (%.1f MB, format version %u)\n", path, (double)info.file_bytes / 1e6,
@@ -345,6 +404,8 @@ static int dataset_info(int argc, char **argv)
         }
         histogram(trav_dataset_field_name(cols[k]), v[k], n, lo, hi, (int)bins);
     }
+    printf("\n");
+    mix_print(&mix);
 done:
     for (int k = 0; k < NC; k++)
         free(v[k]);
@@ -623,6 +684,62 @@ static int dataset_selftest_write(int argc, char **argv)
     return rc;
 }
 
+/* trav dataset mix D1.trd D2.trd ...: the difficulty mix pooled over files */
+static int dataset_mix(int argc, char **argv)
+{
+    static const struct option opts[] = {{"json", no_argument, 0, 'j'},
+                                         {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
+    int json = 0, c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+        switch (c) {
+        case 'j': json = 1; break;
+        case 'h': usage(stdout); return CLI_OK;
+        default: return cli_usage_error("dataset", "unknown option");
+        }
+    }
+    if (optind >= argc) return cli_usage_error("dataset", "mix takes one or more dataset files");
+    l_mix all = {0, 0, {0}};
+    trav_dataset_record *buf = malloc(BATCH * sizeof *buf);
+    if (!buf) return cli_error("out of memory");
+    int rc = CLI_OK;
+    for (int a = optind; a < argc && rc == CLI_OK; a++) {
+        trav_dataset_reader *r;
+        rc = open_reader(argv[a], 0, &r);
+        if (rc != CLI_OK) break;
+        trav_dataset_info info;
+        trav_dataset_reader_info(r, &info);
+        l_mix one = {0, 0, {0}};
+        for (uint64_t i = 0; i < info.n_records && rc == CLI_OK; i += BATCH) {
+            size_t m = info.n_records - i < BATCH ? (size_t)(info.n_records - i) : BATCH;
+            trav_error err;
+            if (trav_dataset_reader_read(r, i, m, buf, &err) != TRAV_OK) {
+                rc = cli_error("%s", err.msg);
+                break;
+            }
+            for (size_t j = 0; j < m; j++) {
+                mix_add(&one, buf[j].L);
+                mix_add(&all, buf[j].L);
+            }
+        }
+        trav_dataset_reader_close(r);
+        if (rc == CLI_OK && !json)
+            printf("%-40s %9" PRIu64 " records, L < 0.5: %5.1f %%\n", argv[a], one.n,
+                   one.n ? 100.0 * (double)one.low / (double)one.n : 0.0);
+    }
+    free(buf);
+    if (rc != CLI_OK) return rc;
+    if (json) {
+        mix_json(&all);
+        printf("\n");
+    } else {
+        printf("pooled over %d files:\n", argc - optind);
+        mix_print(&all);
+    }
+    return CLI_OK;
+}
+
 int cmd_dataset(int argc, char **argv)
 {
     if (argc < 2) {
@@ -634,6 +751,7 @@ int cmd_dataset(int argc, char **argv)
         usage(stdout);
         return CLI_OK;
     }
+    if (!strcmp(sub, "mix")) return dataset_mix(argc - 1, argv + 1);
     if (!strcmp(sub, "info"))
         return dataset_info(argc - 1, argv + 1);
     if (!strcmp(sub, "export"))

@@ -112,5 +112,19 @@ expect "append: refuses non-dataset" 1 "wrong magic" $TRAV dataset selftest-writ
 [ "$(cat "$T/csv.trd")" = "x,y,L" ] && pass "append: non-dataset untouched" || fail "append: non-dataset untouched"
 expect "write: unwritable" 1 "cannot create" $TRAV dataset selftest-write /nonexistent-dir/d.trd 10
 
+# the difficulty mix: per file in info, pooled by mix; shares add up to 100 %
+expect "info: mix line" 0 "mix +L < 0.5: [0-9.]+ % of 15000 records" $TRAV dataset info "$T/full.trd"
+expect "mix: pooled" 0 "pooled over 2 files" $TRAV dataset mix "$T/full.trd" "$T/resume.trd"
+expect "mix: no files" 2 "one or more dataset files" $TRAV dataset mix
+expect "mix: missing file" 1 "cannot open|No such file" $TRAV dataset mix "$T/full.trd" "$T/nonexistent.trd"
+if $TRAV dataset mix --json "$T/full.trd" | python3 -c "
+import sys, json
+m = json.load(sys.stdin)
+assert m['records'] == 15000, m
+assert abs(sum(m['tenths']) - 1) < 1e-4, m
+low = sum(m['tenths'][:5])
+assert abs(low - m['share_L_below_0.5']) < 1e-4, m
+"; then pass "mix: json consistent"; else fail "mix: json consistent"; fi
+
 if ((fails)); then echo "test_dataset_cli: $fails failed" >&2; exit 1; fi
 echo "test_dataset_cli: all passed"
