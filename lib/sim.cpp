@@ -417,9 +417,19 @@ static btMatrix3x3 terrain_basis(trav_sim *s, double h)
 }
 
 /* Bodies' transforms for the vehicle frame at (0, 0, z0) local with basis R. */
+/* Horizontal offset of the vehicle-frame origin (on the ground below the
+ * waist) that keeps the articulation joint above the spawn point when the
+ * frame is tilted by R. */
+static btVector3 joint_shift(const trav_sim *s, const btMatrix3x3 &R)
+{
+    btVector3 j = R * btVector3(0, 0, (btScalar)s->v.waist_z_m);
+    return btVector3(-j.x(), -j.y(), 0);
+}
+
 static void place(trav_sim *s, double z0, const btMatrix3x3 &R)
 {
-    btTransform V(R, btVector3(0, 0, (btScalar)z0));
+    btVector3 sh = joint_shift(s, R);
+    btTransform V(R, btVector3(sh.x(), sh.y(), (btScalar)z0));
     auto put = [&](btRigidBody *b, const btVector3 &pv) {
         btTransform t = V * btTransform(btQuaternion::getIdentity(), pv);
         b->setWorldTransform(t);
@@ -444,8 +454,9 @@ static bool clearance_z0(trav_sim *s, const btMatrix3x3 &R, double *z0)
     const trav_vehicle &v = s->v;
     /* vehicle-frame point (x, y, z) -> local map (X, Y) and its height above
      * the vehicle origin (the origin's z is what we solve for) */
+    const btVector3 sh = joint_shift(s, R);
     auto tx = [&](double x, double y, double z, double *X, double *Y, double *Z) {
-        btVector3 p = R * btVector3((btScalar)x, (btScalar)y, (btScalar)z);
+        btVector3 p = R * btVector3((btScalar)x, (btScalar)y, (btScalar)z) + sh;
         *X = p.x();
         *Y = p.y();
         *Z = p.z();
@@ -713,8 +724,10 @@ trav_status trav_sim_set_steer(trav_sim *s, double angle_rad)
 trav_status trav_sim_kick(trav_sim *s, double v_mps)
 {
     if (!s || !std::isfinite(v_mps)) return TRAV_E_INVALID;
-    double h = body_yaw(s->rear);
-    btVector3 vel((btScalar)(v_mps * cos(h)), (btScalar)(v_mps * sin(h)), 0);
+    /* along the rear frame's forward axis, so on a slope the release is
+     * along the ground (the 3-D d_tau measures it so) */
+    btVector3 fwd = s->rear->getWorldTransform().getBasis().getColumn(0);
+    btVector3 vel = fwd * (btScalar)v_mps;
     for (auto *b : s->bodies) {
         b->setLinearVelocity(vel);
         b->setAngularVelocity(btVector3(0, 0, 0));

@@ -25,15 +25,14 @@ trav_status trav_sim_set_steer(trav_sim *s, double a) { (void)s; (void)a; return
 trav_status trav_sim_kick(trav_sim *s, double v) { (void)s; (void)v; return TRAV_E_UNSUPPORTED; }
 trav_status trav_sim_step(trav_sim *s, int n, trav_error *err) { (void)s; (void)n; return NO_BULLET(err); }
 void trav_sim_get_state(const trav_sim *s, trav_sim_state *out) { (void)s; if (out) memset(out, 0, sizeof *out); }
-trav_collect_params trav_collect_params_default(void) { trav_collect_params p; memset(&p, 0, sizeof p); return p; }
 trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *v, const trav_collect_params *p,
                              trav_record_fn on_records, void *ud, trav_progress_fn progress, void *pud,
                              trav_collect_stats *stats, trav_error *err)
 {
-    (void)hm; (void)v; (void)p; (void)on_records; (void)ud; (void)progress; (void)pud; (void)stats;
-    return NO_BULLET(err);
+    (void)hm; (void)v; (void)on_records; (void)ud; (void)progress; (void)pud; (void)stats;
+    trav_status st = trav_collect_params_check(p, err); /* bad parameters first, as with Bullet */
+    return st ? st : NO_BULLET(err);
 }
-trav_truth_params trav_truth_params_default(void) { trav_truth_params p; memset(&p, 0, sizeof p); return p; }
 trav_status trav_sim_truth_grid(const trav_hmap *hm, const trav_truth_params *p, trav_grid *out, trav_error *err)
 {
     (void)hm; (void)p; (void)out;
@@ -43,15 +42,16 @@ trav_status trav_sim_truth(const trav_hmap *hm, const trav_vehicle *v, const tra
                            float *E, float *A, size_t n_cells, trav_progress_fn progress, void *pud,
                            trav_error *err)
 {
-    (void)hm; (void)v; (void)p; (void)L; (void)E; (void)A; (void)n_cells; (void)progress; (void)pud;
-    return NO_BULLET(err);
+    (void)hm; (void)v; (void)L; (void)E; (void)A; (void)n_cells; (void)progress; (void)pud;
+    trav_status st = trav_truth_params_check(p, err);
+    return st ? st : NO_BULLET(err);
 }
-trav_drive_params trav_drive_params_default(void) { trav_drive_params p; memset(&p, 0, sizeof p); return p; }
 trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *v, const trav_drive_params *p,
                            const double *xy, size_t n, trav_drive_row_fn on_row, void *ud, int *reached,
                            trav_error *err)
 {
-    (void)hm; (void)v; (void)p; (void)xy; (void)n; (void)on_row; (void)ud; (void)reached;
-    return NO_BULLET(err);
+    (void)hm; (void)v; (void)xy; (void)n; (void)on_row; (void)ud; (void)reached;
+    trav_status st = trav_drive_params_check(p, err);
+    return st ? st : NO_BULLET(err);
 }
 trav_status trav__sim_select_solver(trav_sim *s, int mode) { (void)s; (void)mode; return TRAV_E_UNSUPPORTED; }

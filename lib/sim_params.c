@@ -2,9 +2,12 @@
  * a build without the simulator still gives the real defaults and validates
  * parameters (trav_has_feature("bullet") tells whether it can run them). */
 #include "trav/sim.h"
+#include "trav/patch.h"
+#include "trav/measures.h"
 #include "internal.h"
 
 #include <math.h>
+#include <string.h>
 
 #define SIM_PI 3.14159265358979323846
 
@@ -55,5 +58,139 @@ trav_status trav_sim_params_check(const trav_sim_params *p, trav_error *err)
         "sim: overturn tilt must be in (0, pi]");
     CHK(isfinite(p->max_speed_mps) && p->max_speed_mps > 0, "sim: max_speed_mps must be > 0");
 #undef CHK
+    return TRAV_OK;
+}
+
+/* ---- collection, truth maps, path driving ---- */
+
+trav_collect_params trav_collect_params_default(void)
+{
+    trav_collect_params p;
+    memset(&p, 0, sizeof p);
+    p.n_vehicles = 20;
+    p.duration_s = 500;
+    p.seed = 1;
+    p.speed_min_mps = 0.07;
+    p.speed_max_mps = 2.69;
+    p.max_spawn_s = 0;
+    p.margin_m = TRAV_PATCH_HALF_DIAG_M + 0.2;
+    p.spawn_id_base = 0;
+    p.n_threads = 0;
+    p.sim = trav_sim_params_default();
+    p.measure = trav_measure_params_default();
+    return p;
+}
+
+trav_status trav_collect_params_check(const trav_collect_params *p, trav_error *err)
+{
+    if (!p) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "collect: NULL params");
+    if (p->n_vehicles < 1 || p->n_vehicles > 100000)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "collect: n_vehicles = %d is outside [1, 100000]",
+                                           p->n_vehicles);
+    if (!(isfinite(p->duration_s) && p->duration_s > 0 && p->duration_s <= 1e7))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "collect: duration %g s is outside (0, 1e7]",
+                                           p->duration_s);
+    if (!(isfinite(p->speed_min_mps) && isfinite(p->speed_max_mps) &&
+          p->speed_min_mps > 0 && p->speed_max_mps >= p->speed_min_mps &&
+          p->speed_max_mps <= 20))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "collect: speed range [%g, %g] is not within (0, 20]",
+                                           p->speed_min_mps, p->speed_max_mps);
+    if (!(isfinite(p->max_spawn_s) && p->max_spawn_s >= 0) ||
+        !(isfinite(p->margin_m) && p->margin_m >= 0))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "collect: bad max_spawn_s/margin");
+    if (p->resume)
+        for (int k = 0; k < p->n_vehicles; k++) {
+            const trav_collect_resume r = p->resume[k];
+            if (!(isfinite(r.t_s) && r.t_s >= 0 && r.t_s <= p->duration_s) ||
+                r.n_spawns < 0 || r.n_spawns > 100000000 || r.skip_records < 0)
+                return (trav_status)trav_error_set(
+                    err, TRAV_E_INVALID,
+                    "collect: resume point of vehicle %d (t = %g s, %lld spawns, %lld records "
+                    "to skip) is outside [0, %g] s or negative",
+                    k, r.t_s, (long long)r.n_spawns, (long long)r.skip_records, p->duration_s);
+        }
+    trav_status st;
+    if ((st = trav_measure_params_check(&p->measure, err)) != TRAV_OK) return st;
+    if ((st = trav_sim_params_check(&p->sim, err)) != TRAV_OK) return st;
+    return TRAV_OK;
+}
+
+trav_truth_params trav_truth_params_default(void)
+{
+    trav_truth_params p;
+    memset(&p, 0, sizeof p);
+    p.heading_rad = 0;
+    p.speed_mps = 1.3;
+    p.spacing_m = 1.0;
+    p.n_threads = 0;
+    p.sim = trav_sim_params_default();
+    p.sim.relax_max_s = 3.0;
+    p.measure = trav_measure_params_default();
+    return p;
+}
+
+trav_status trav_truth_params_check(const trav_truth_params *p, trav_error *err)
+{
+    if (!p) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "truth: NULL params");
+    if (!(isfinite(p->speed_mps) && p->speed_mps > 0 && p->speed_mps <= 20))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "truth: speed %g m/s is outside (0, 20]", p->speed_mps);
+    if (!isfinite(p->heading_rad))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "truth: non-finite heading");
+    if (!(isfinite(p->spacing_m) && p->spacing_m > 0))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "truth: spacing %g m must be > 0",
+                                           p->spacing_m);
+    trav_status st;
+    if ((st = trav_sim_params_check(&p->sim, err)) != TRAV_OK) return st;
+    if ((st = trav_measure_params_check(&p->measure, err)) != TRAV_OK) return st;
+    return TRAV_OK;
+}
+
+trav_drive_params trav_drive_params_default(void)
+{
+    trav_drive_params p;
+    memset(&p, 0, sizeof p);
+    p.speed_mps = 0.675;
+    p.lookahead_m = 6.0;
+    p.log_rate_hz = 20;
+    p.max_time_s = 0;
+    p.goal_tol_m = 1.5;
+    p.sim = trav_sim_params_default();
+    p.measure = trav_measure_params_default();
+    p.hold_s = 0;
+    p.ramp_s = 0;
+    p.steer = TRAV_STEER_PURSUIT;
+    p.keep_going = 0;
+    return p;
+}
+
+trav_status trav_drive_params_check(const trav_drive_params *p, trav_error *err)
+{
+    if (!p) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: NULL params");
+    if (!(isfinite(p->speed_mps) && p->speed_mps >= 0 && p->speed_mps <= 20))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: speed %g is outside [0, 20]",
+                                           p->speed_mps);
+    if (!(isfinite(p->lookahead_m) && p->lookahead_m > 0.5 && p->lookahead_m < 100))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: look-ahead must be in (0.5, 100) m");
+    if (!(isfinite(p->goal_tol_m) && p->goal_tol_m > 0) || !(isfinite(p->max_time_s) && p->max_time_s >= 0))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: bad goal tolerance or time limit");
+    if (!(isfinite(p->hold_s) && p->hold_s >= 0 && p->hold_s <= 1e6) ||
+        !(isfinite(p->ramp_s) && p->ramp_s >= 0 && p->ramp_s <= 1e6))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "drive: hold %g s and ramp %g s must be in [0, 1e6]",
+                                           p->hold_s, p->ramp_s);
+    if (p->steer != TRAV_STEER_PURSUIT && p->steer != TRAV_STEER_FIXED)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: unknown steer mode %d",
+                                           p->steer);
+    trav_status st;
+    if ((st = trav_measure_params_check(&p->measure, err)) != TRAV_OK) return st;
+    if (fabs(p->log_rate_hz - p->measure.obs_rate_hz) > 1e-9)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "drive: log rate must equal the observation rate (%g Hz)",
+                                           p->measure.obs_rate_hz);
+    if ((st = trav_sim_params_check(&p->sim, err)) != TRAV_OK) return st;
     return TRAV_OK;
 }

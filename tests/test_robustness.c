@@ -735,8 +735,9 @@ static void test_sim_params_nonfinite(void **state)
     trav_drive_params dp = trav_drive_params_default();
     double xy[4] = {10, 10, NAN, 20};
     int reached;
+    /* the path is checked by the simulation itself (without Bullet: unsupported) */
     assert_int_equal(trav_sim_drive(hm, &v, &dp, xy, 2, drop_row, NULL, &reached, &err),
-                     TRAV_E_NONFINITE);
+                     trav_has_feature("bullet") ? TRAV_E_NONFINITE : TRAV_E_UNSUPPORTED);
     dp.lookahead_m = NAN;
     xy[2] = 20;
     assert_int_equal(trav_sim_drive(hm, &v, &dp, xy, 2, drop_row, NULL, &reached, &err),

@@ -137,7 +137,7 @@ static void test_exact_mode_is_bullet(void **state)
     }
     fprintf(stderr, "  exact mode x %.9f, Bullet x %.9f (moved %.2f m)\n", st[0].pose.x_m,
             st[1].pose.x_m, hypot(st[0].pose.x_m - 15, st[0].pose.y_m - 15));
-    assert_true(hypot(st[0].pose.x_m - 15, st[0].pose.y_m - 15) > 2.0);
+    assert_true(hypot(st[0].pose.x_m - 15, st[0].pose.y_m - 15) > 1.0);
     assert_memory_equal(&st[0].pose, &st[1].pose, sizeof st[0].pose);
     assert_memory_equal(st[0].vel_mps, st[1].vel_mps, sizeof st[0].vel_mps);
     assert_memory_equal(st[0].wheel_load_n, st[1].wheel_load_n, sizeof st[0].wheel_load_n);

@@ -61,7 +61,7 @@ typedef struct trav_sim_params {
     int solver_iterations;    /* sequential-impulse iterations per step (30) */
     double gravity_mps2;      /* 9.81 */
     double drop_clearance_m;  /* lowest tyre point above the terrain at spawn (0.05) */
-    double relax_max_s;       /* give up stabilising after this (6 s) -> unstable */
+    double relax_max_s;       /* give up stabilising after this (4 s) -> unstable */
     double relax_speed_mps;   /* settled: every body slower than this ... (0.03) */
     double relax_hold_s;      /* ... for this long (0.5 s) */
     double overturn_tilt_rad; /* a frame tilted more than this (60 deg) is overturned */
@@ -122,7 +122,7 @@ typedef struct trav_sim_state {
     double z_m;                 /* joint height */
     double vel_mps[3];          /* joint velocity */
     double front_heading_rad, rear_heading_rad;
-    double roll_rad, pitch_rad; /* of the rear frame */
+    double roll_rad, pitch_rad; /* of the rear frame (Euler ZYX; pitch > 0 = nose DOWN) */
     double tilt_rad;            /* larger tilt of the two frames from upright */
     double waist_roll_rad;      /* front relative to rear */
     double waist_yaw_rad;       /* articulation angle */
@@ -179,6 +179,9 @@ typedef struct trav_collect_resume {
 } trav_collect_resume;
 
 TRAV_API trav_collect_params trav_collect_params_default(void);
+/* Check every field (and those of sim, measure); TRAV_E_INVALID names the
+ * first bad one.  Works in builds without Bullet too. */
+TRAV_API trav_status trav_collect_params_check(const trav_collect_params *p, trav_error *err);
 
 /* Records of finished spawns, in a deterministic order (by time block, then
  * vehicle slot).  Return non-zero to stop (TRAV_E_CANCELLED). */
@@ -220,6 +223,7 @@ typedef struct trav_truth_params {
 } trav_truth_params;
 
 TRAV_API trav_truth_params trav_truth_params_default(void);
+TRAV_API trav_status trav_truth_params_check(const trav_truth_params *p, trav_error *err);
 
 /* Size query: the grid the maps will have (trav_hmap_sample_grid). */
 TRAV_API trav_status trav_sim_truth_grid(const trav_hmap *hm, const trav_truth_params *p,
@@ -270,6 +274,7 @@ typedef struct trav_drive_params {
 } trav_drive_params;
 
 TRAV_API trav_drive_params trav_drive_params_default(void);
+TRAV_API trav_status trav_drive_params_check(const trav_drive_params *p, trav_error *err);
 
 /* One row per observation (log_rate_hz).  The measures of a row are those of
  * the window [t_s, t_s + tau], with the nominal distance d = the integral of

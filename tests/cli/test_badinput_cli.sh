@@ -208,7 +208,7 @@ for v in nan inf -inf 1e999 -5 0 1e300 12abc ""; do
     expect 2 "" -- $T render 3d "$D/hill.tif" --z-scale "$v" -o "$D/x.png"
     expect 2 "" -- $T sim collect -t "$D/flat.tif" -d "$v" -o "$D/x.trd"
     expect 2 "" -- $T sim truth -t "$D/flat.tif" --spacing "$v" -o "$D/x.tif"
-    expect 2 "" -- $T sim drive -t "$D/flat.tif" -p "$D/p.csv" --speed "$v"
+    [ "$v" = 0 ] || expect 2 "" -- $T sim drive -t "$D/flat.tif" -p "$D/p.csv" --speed "$v" # 0 = braked hold
     expect 2 "" -- $T dataset info "$D/d.trd" --bins "$v"
     expect 2 "" -- $T plan --maps "$D/maps.vrt" --from 1,1 --to 5,5 --clip "$v" -o "$D/x.geojson"
 done
