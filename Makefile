@@ -5,6 +5,7 @@
 #   make asan       unit tests under AddressSanitizer + UBSan (build-asan/)
 #   make bench      benchmarks (prints one line per benchmark)
 #   make demo       the main job on the built-in default terrain -> out/demo/
+#   make dataset    simulate the datasets at the paper's scale -> data/ (resumable; DURATION=500)
 #   make train      simulate the datasets if missing, train and evaluate the network
 #   make results    regenerate the paper's Results that exist so far -> out/results/
 #   make install    PREFIX=/usr/local DESTDIR=
@@ -123,7 +124,7 @@ TRAV := bin/trav
 PY := .venv/bin/python
 
 .PHONY: all lib tools tests benches test unit asan bench demo install uninstall deps clean \
-        python-lib train results
+        python-lib train results dataset
 all: lib tools
 
 deps:
@@ -192,6 +193,12 @@ bench: lib tools benches
 
 demo: all
 	@./scripts/demo.sh
+
+# 40 procedural terrains x 20 vehicles x DURATION s and the real patches of
+# ../shared/terrains/real x 10 vehicles (scripts/gen_data.sh, docs/dataset.md).
+DURATION ?= 500
+dataset: all
+	@DURATION=$(DURATION) ./scripts/gen_data.sh data
 
 train: all
 	@./scripts/train.sh
