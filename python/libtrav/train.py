@@ -173,6 +173,15 @@ class Batches:
 
 # ---------------------------------------------------------------------------
 
+def _sha256(path: str) -> str:
+    import hashlib
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for blk in iter(lambda: f.read(1 << 20), b""):
+            h.update(blk)
+    return h.hexdigest()
+
+
 def _git_commit() -> str:
     try:
         out = subprocess.run(["git", "-C", REPO, "rev-parse", "--short=12", "HEAD"],
@@ -352,6 +361,9 @@ def train(a) -> int:
         "train.hyper": f"lr={a.lr} batch={a.batch} dropout={a.dropout} "
                        f"weight_decay={a.weight_decay} mirror={int(a.mirror)} "
                        f"balance={a.balance} max_records={a.max_records}",
+        "train.datasets_sha256": ",".join(
+            f"{os.path.basename(s.path)}:{_sha256(s.path)[:16]}" for s in train_sets + val_sets),
+        "train.command": " ".join(["python -m libtrav.train"] + sys.argv[1:])[:4000],
         "exporter": "libtrav.train",
     }
     M.export(net, a.out, meta)
