@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import ctypes
 import json
+import math
 import os
 from ctypes import byref, c_double, c_float, c_size_t
 from typing import NamedTuple
@@ -25,7 +26,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _lib
-from .errors import TravInvalidError, TravRangeError
+from .errors import TravInvalidError, TravNonFiniteError, TravRangeError
 
 __all__ = [
     "Grid",
@@ -52,12 +53,61 @@ PATCH_HALF_DIAG_M = 5.4854
 
 
 class Grid(NamedTuple):
-    """A grid descriptor (trav_grid): nodes, spacing and the north-west node."""
+    """A grid descriptor (trav_grid): nodes, spacing and the north-west node.
+
+    The nodes are the pixel centres of a north-up raster of square
+    ``cell_m`` pixels: node ``(i, j)`` (column i from the west, row j from
+    the north) is at ``x = x0_m + i cell_m``, ``y = y0_m - j cell_m``.
+    :attr:`transform` / :attr:`affine` give that raster's georeference
+    (pixel corners, as GDAL and rasterio use them) and
+    :meth:`from_transform` goes back."""
     nx: int
     ny: int
     cell_m: float
     x0_m: float
     y0_m: float
+
+    @property
+    def shape(self) -> tuple:
+        """(ny, nx): the shape of an array on this grid (row 0 = north)."""
+        return (self.ny, self.nx)
+
+    @property
+    def transform(self) -> tuple:
+        """GDAL geotransform of the raster whose pixel centres are the nodes:
+        ``(west_edge, cell, 0.0, north_edge, 0.0, -cell)`` with
+        ``west_edge = x0 - cell/2``, ``north_edge = y0 + cell/2`` -- what
+        `trav` writes into its GeoTIFFs.  ``affine.Affine.from_gdal(*t)``
+        makes a rasterio transform of it."""
+        c = self.cell_m
+        return (self.x0_m - 0.5 * c, c, 0.0, self.y0_m + 0.5 * c, 0.0, -c)
+
+    @property
+    def affine(self) -> tuple:
+        """The same georeference as the six coefficients ``(a, b, c, d, e, f)``
+        of an ``affine.Affine`` (rasterio's ``dataset.transform``):
+        ``(cell, 0, west_edge, 0, -cell, north_edge)``; ``Affine(*g.affine)``."""
+        t = self.transform
+        return (t[1], t[2], t[0], t[4], t[5], t[3])
+
+    def coords(self) -> tuple:
+        """``(x, y)``: the nodes' x of every column (nx,) and y of every row (ny,),
+        float64, computed as the library does (``x0 + i * cell``, ``y0 - j * cell``)."""
+        x = self.x0_m + np.arange(self.nx, dtype=np.float64) * self.cell_m
+        y = self.y0_m - np.arange(self.ny, dtype=np.float64) * self.cell_m
+        return x, y
+
+    @classmethod
+    def from_transform(cls, transform, shape) -> "Grid":
+        """The node grid of a raster of `shape` (ny, nx) georeferenced by
+        `transform` (a GDAL geotransform 6-tuple, or an ``affine.Affine``):
+        nodes at the pixel centres.  Rotated or sheared transforms, rasters
+        that are not north-up and non-square pixels raise TravInvalidError."""
+        if len(tuple(shape)) != 2:
+            raise TravInvalidError(-1, f"shape must be (ny, nx), got {tuple(shape)!r}")
+        ny, nx = (int(v) for v in shape)
+        cell, x0, y0 = _nodes_from_transform(transform)
+        return cls(nx, ny, cell, x0, y0)
 
 
 def _grid_struct(g: Grid) -> _lib.GridStruct:
@@ -67,6 +117,68 @@ def _grid_struct(g: Grid) -> _lib.GridStruct:
 
 def _grid_tuple(s: _lib.GridStruct) -> Grid:
     return Grid(int(s.nx), int(s.ny), float(s.cell_m), float(s.x0_m), float(s.y0_m))
+
+
+def _transform_coeffs(t):
+    """(a, b, c, d, e, f) -- x = a col + b row + c, y = d col + e row + f --
+    of a GDAL geotransform 6-sequence or an affine.Affine-like object."""
+    if all(hasattr(t, k) for k in "abcdef") and not isinstance(t, (str, bytes)):
+        try:
+            co = tuple(float(getattr(t, k)) for k in "abcdef")
+        except (TypeError, ValueError) as e:
+            raise TravInvalidError(-1, f"transform {t!r}: coefficients a..f are not numbers") \
+                from e
+        return co
+    try:
+        v = tuple(float(x) for x in t)
+    except (TypeError, ValueError) as e:
+        raise TravInvalidError(
+            -1, f"transform must be a GDAL geotransform (c, a, b, f, d, e) of 6 numbers "
+            f"or an affine.Affine, not {t!r}") from e
+    if len(v) == 9:  # the 3 x 3 matrix of an Affine given as a plain sequence
+        if v[6:] != (0.0, 0.0, 1.0):
+            raise TravInvalidError(-1, f"transform {v!r}: not an affine matrix "
+                                   "(last row must be 0, 0, 1)")
+        return v[:6]
+    if len(v) != 6:
+        raise TravInvalidError(
+            -1, f"transform must have 6 terms (a GDAL geotransform), got {len(v)}: {v!r}")
+    if v[1] == 0.0 and v[3] == 0.0 and v[0] > 0.0 and v[4] < 0.0:
+        raise TravInvalidError(
+            -1, f"transform {v!r} has pixel width 0 read as a GDAL geotransform (c, a, b, f, "
+            "d, e); it looks like affine.Affine coefficients (a, b, c, d, e, f): pass the "
+            "Affine object itself, or Affine.to_gdal()")
+    c, a, b, f, d, e = v
+    return (a, b, c, d, e, f)
+
+
+def _nodes_from_transform(t) -> tuple:
+    """(cell, x0, y0) of the nodes (pixel centres) of a north-up raster with
+    square pixels, as the C raster reader computes them (tools/raster.c):
+    x0 = c + a/2, y0 = f - a/2."""
+    a, b, c, d, e, f = _transform_coeffs(t)
+    if not all(math.isfinite(v) for v in (a, b, c, d, e, f)):
+        raise TravNonFiniteError(-4, f"transform has a non-finite term: affine coefficients "
+                                 f"(a, b, c, d, e, f) = {(a, b, c, d, e, f)}")
+    if b != 0.0 or d != 0.0:
+        raise TravInvalidError(
+            -1, f"rotated or sheared transform (rotation/shear terms b={b:g}, d={d:g}); "
+            "libtrav needs a north-up raster: warp it first (gdalwarp)")
+    if not a > 0.0:
+        raise TravInvalidError(-1, f"transform pixel width a={a:g} must be > 0 (columns "
+                               "must run west to east)")
+    if e > 0.0:
+        raise TravInvalidError(
+            -1, f"transform pixel height e={e:g} > 0: row 0 is the SOUTH edge (south-up "
+            "raster); libtrav's row 0 is north: flip the rows (z[::-1]) and give the "
+            "north-up transform")
+    if not e < 0.0:
+        raise TravInvalidError(-1, f"transform pixel height e={e:g} must be < 0")
+    if abs(a + e) > 1e-9 * a:
+        raise TravInvalidError(
+            -1, f"pixels are not square ({a:g} x {-e:g} m); libtrav needs one cell size: "
+            "resample first (gdalwarp -tr)")
+    return a, c + 0.5 * a, f - 0.5 * a
 
 
 def _number(value, what: str) -> float:
@@ -192,6 +304,84 @@ class HeightMap(_lib.Owned):
                                 f"{meta['file']} is {list(got)}")
         return hm
 
+    @classmethod
+    def from_transform(cls, heights, transform, *, crs: str | None = None) -> "HeightMap":
+        """A HeightMap from a north-up raster array and its georeference.
+
+        `heights`: (ny, nx), row 0 = north (as GDAL and rasterio read it).
+        `transform`: a GDAL geotransform ``(c, a, b, f, d, e)`` (6 numbers,
+        ``dataset.GetGeoTransform()``) or an ``affine.Affine`` (rasterio's
+        ``dataset.transform``).  Both give the CORNER of pixel (0, 0); the
+        library's nodes are the pixel CENTRES, so the heights are placed at
+        ``x0 = c + cell/2``, ``y0 = f - cell/2`` (as `trav` reads a GeoTIFF):
+        ``hm.height(*centre of pixel (row, col)) == heights[row, col]``.
+
+        Refused (TravInvalidError, with the reason): rotated or sheared
+        transforms (b or d != 0), south-up rasters (e > 0), non-square pixels
+        (|a| != |e|), and anything that is not a transform; the heights are
+        checked as by the constructor (NaN: TravNonFiniteError)."""
+        z = np.asarray(heights)
+        if z.ndim != 2:
+            raise TravInvalidError(
+                -1, f"heights must be a 2-D (ny, nx) array, got shape {z.shape}")
+        cell, x0, y0 = _nodes_from_transform(transform)
+        return cls(z, cell, x0, y0, crs=crs)
+
+    @classmethod
+    def from_rasterio(cls, dataset, band: int = 1) -> "HeightMap":
+        """A HeightMap from a rasterio dataset (``rasterio.open(path)``) or a
+        path, which is then opened with rasterio (imported only here:
+        rasterio is optional).
+
+        Reads `band` (1-based), takes ``dataset.transform`` through
+        :meth:`from_transform` (pixel corners -> centres) and keeps
+        ``dataset.crs`` as :attr:`crs` (a string such as ``"EPSG:32605"``).
+        Nodata cells are refused like NaN, naming the first one
+        (TravNonFiniteError): fill them first (``gdal_fillnodata.py``)."""
+        if isinstance(dataset, (str, bytes, os.PathLike)):
+            try:
+                import rasterio
+            except ImportError as e:
+                raise _unsupported("HeightMap.from_rasterio(path) needs the rasterio package "
+                                   "(pip install rasterio)") from e
+            path = os.fspath(dataset)
+            try:
+                ds = rasterio.open(path)
+            except Exception as e:  # rasterio.errors.RasterioIOError and friends
+                raise _io_error(f"{path}: cannot open with rasterio: {e}") from e
+            with ds:
+                return cls.from_rasterio(ds, band)
+        name = getattr(dataset, "name", "dataset")
+        count = getattr(dataset, "count", None)
+        band = int(band)
+        if band < 1 or (count is not None and band > count):
+            raise TravInvalidError(-1, f"{name}: band {band} does not exist "
+                                   f"(the dataset has {count})")
+        z = np.asarray(dataset.read(band))
+        if z.ndim != 2:
+            raise TravInvalidError(-1, f"{name}: band {band} read as shape {z.shape}, not 2-D")
+        nodata = None
+        vals = getattr(dataset, "nodatavals", None)
+        if vals is not None and len(vals) >= band:
+            nodata = vals[band - 1]
+        elif getattr(dataset, "nodata", None) is not None:
+            nodata = dataset.nodata
+        if nodata is not None:
+            bad = np.isnan(z) if np.isnan(nodata) else (z == nodata)
+            if bad.any():
+                j, i = np.argwhere(bad)[0]
+                raise TravNonFiniteError(
+                    -4, f"{name}: band {band} has {int(bad.sum())} nodata cells ({nodata:g}), "
+                    f"the first at row {j}, col {i}; fill them first (gdal_fillnodata.py)")
+        crs = getattr(dataset, "crs", None)
+        if crs is not None:
+            crs = crs.to_string() if hasattr(crs, "to_string") else str(crs)
+            crs = crs or None
+        try:
+            return cls.from_transform(z, dataset.transform, crs=crs)
+        except TravInvalidError as e:
+            raise type(e)(e.code, f"{name}: {e.message}") from None
+
     def copy(self) -> "HeightMap":
         """An independent copy (trav_hmap_clone)."""
         err = _lib.new_error()
@@ -222,7 +412,7 @@ class HeightMap(_lib.Owned):
         g = self._grid
         state = "closed" if self.closed else f"z in [{self._minmax[0]:g}, {self._minmax[1]:g}] m"
         return (f"HeightMap({g.ny} x {g.nx} nodes, cell={g.cell_m:g} m, "
-                f"x0={g.x0_m:g}, y0={g.y0_m:g}, {state})")
+                f"x0={g.x0_m:.10g}, y0={g.y0_m:.10g}, {state})")
 
     # ---- properties -------------------------------------------------------
 
@@ -236,6 +426,13 @@ class HeightMap(_lib.Owned):
     def shape(self) -> tuple:
         """(ny, nx), the shape of :attr:`heights`."""
         return (self.grid.ny, self.grid.nx)
+
+    @property
+    def transform(self) -> tuple:
+        """GDAL geotransform ``(west_edge, cell, 0, north_edge, 0, -cell)`` of the
+        raster whose pixel centres are the nodes (what `trav` would write for
+        this terrain); :meth:`from_transform` of it gives back the same grid."""
+        return self.grid.transform
 
     @property
     def cell(self) -> float:
@@ -362,6 +559,11 @@ def _rebuild(heights, cell, x0, y0, crs):
 def _io_error(msg):
     from .errors import TravIOError
     return TravIOError(-6, msg)
+
+
+def _unsupported(msg):
+    from .errors import TravUnsupportedError
+    return TravUnsupportedError(-11, msg)
 
 
 def _format_error(msg):

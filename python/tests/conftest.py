@@ -109,3 +109,101 @@ def ref_patches(z, cell, x0, y0, poses):
         valid[k] = ok
         out[k] = zz - ref_bilinear(z, cell, x0, y0, x, y) if ok else np.nan
     return out, valid
+
+
+# ---- the trav command-line tool and the files it reads and writes ----------
+
+def trav_path():
+    """The `trav` binary the CLI comparisons run: $TRAV, else <repo>/bin/trav."""
+    return os.environ.get("TRAV", os.path.join(REPO, "bin", "trav"))
+
+
+@pytest.fixture
+def trav():
+    """A function running `trav ARGS...` (checked), skipping when the tool is not built."""
+    import subprocess
+    exe = trav_path()
+    if not os.access(exe, os.X_OK):
+        pytest.skip(f"{exe} not built (make tools, or set TRAV)")
+
+    def run(*args, check=True):
+        p = subprocess.run([exe, *map(str, args)], capture_output=True, text=True)
+        if check and p.returncode != 0:
+            raise AssertionError(f"trav {' '.join(map(str, args))}: exit {p.returncode}\n"
+                                 f"{p.stderr}")
+        return p
+    return run
+
+
+def write_asc(path, z, west, north, cell):
+    """Write z (row 0 = north) as an ESRI ASCII grid whose pixel (0, 0) has its
+    north-west CORNER at (west, north): the heights are written as the exact
+    decimal of their float32 values, so GDAL (and `trav`) read the same floats."""
+    z = np.asarray(z, np.float32)
+    ny, nx = z.shape
+    south = north - ny * cell
+    assert south + ny * cell == north, "pick values whose corner arithmetic is exact"
+    with open(path, "w") as f:
+        f.write(f"ncols {nx}\nnrows {ny}\nxllcorner {west!r}\nyllcorner {south!r}\n"
+                f"cellsize {cell!r}\n")
+        for row in z.astype(np.float64):
+            f.write(" ".join("%.17g" % v for v in row) + "\n")
+
+
+def read_tiff_tags(path):
+    """{tag: value} of the first IFD of a (Big)TIFF, enough for the georeference
+    and GDAL's metadata: numeric tags as tuples, ASCII tags as str.  A reader
+    of its own, so the tests need no GDAL in Python."""
+    import struct
+    with open(path, "rb") as f:
+        data = f.read()
+    bo = {b"II": "<", b"MM": ">"}[data[:2]]
+    magic = struct.unpack(bo + "H", data[2:4])[0]
+    big = magic == 43
+    if big:
+        off = struct.unpack(bo + "Q", data[8:16])[0]
+        n = struct.unpack(bo + "Q", data[off:off + 8])[0]
+        pos, esize, inline = off + 8, 20, 8
+    else:
+        off = struct.unpack(bo + "I", data[4:8])[0]
+        n = struct.unpack(bo + "H", data[off:off + 2])[0]
+        pos, esize, inline = off + 2, 12, 4
+    sizes = {1: ("B", 1), 2: ("s", 1), 3: ("H", 2), 4: ("I", 4), 11: ("f", 4), 12: ("d", 8),
+             16: ("Q", 8)}
+    tags = {}
+    for k in range(n):
+        e = data[pos + k * esize: pos + (k + 1) * esize]
+        tag, typ = struct.unpack(bo + "HH", e[:4])
+        if big:
+            cnt = struct.unpack(bo + "Q", e[4:12])[0]
+            val = e[12:20]
+        else:
+            cnt = struct.unpack(bo + "I", e[4:8])[0]
+            val = e[8:12]
+        if typ not in sizes:
+            continue
+        ch, sz = sizes[typ]
+        nbytes = cnt * sz
+        if nbytes > inline:
+            o = struct.unpack(bo + ("Q" if big else "I"), val[:8 if big else 4])[0]
+            raw = data[o:o + nbytes]
+        else:
+            raw = val[:nbytes]
+        if typ == 2:
+            tags[tag] = raw.rstrip(b"\0").decode("utf-8", "replace")
+        else:
+            tags[tag] = struct.unpack(bo + ch * cnt, raw)
+    return tags
+
+
+def read_geotiff_georef(path):
+    """(GDAL geotransform, [band descriptions]) of a north-up GeoTIFF written by GDAL."""
+    import re
+    t = read_tiff_tags(path)
+    sx, sy, _ = t[33550]                 # ModelPixelScale
+    i, j, _, x, y, _ = t[33922][:6]      # ModelTiepoint (pixel-is-area)
+    gt = (x - i * sx, sx, 0.0, y + j * sy, 0.0, -sy)
+    items = re.findall(r'<Item name="DESCRIPTION" sample="(\d+)" role="description">(.*?)</Item>',
+                       t.get(42112, ""))
+    desc = [d for _, d in sorted(items, key=lambda s: int(s[0]))]
+    return gt, desc
