@@ -3,12 +3,15 @@
 libtrav predicts how well an 8-wheel bogie forestry forwarder can drive over
 rough terrain.  This package wraps the parts Python needs: heightmaps from
 numpy arrays, batch sampling of the model's 64 x 32 heading-aligned patches
-(the very function the C sweeps use, so training and inference agree), and
-the locomotion / energy / acceleration measures.
+(the very function the C sweeps use, so training and inference agree), the
+locomotion / energy / acceleration measures, the network, traversability
+maps (the C sweep) and optimal paths on them (the C planner).
 
     import numpy as np, libtrav
     with libtrav.HeightMap(z, cell=0.05) as hm:          # z: (ny, nx), row 0 = north
         patches, valid = libtrav.sample_patches(hm, poses)   # poses: (n, 3) x, y, heading
+        maps = libtrav.sweep(hm, "weights/trav-default.trvw", speeds=1.3, spacing=1.0)
+    path = libtrav.plan(maps, start=(7, 7), goal=(33, 33), cost="paper")
 
 The shared library is found through $TRAV_LIBRARY, the package directory,
 the source checkout's build/ or the system path (see libtrav._lib).  Errors
@@ -55,6 +58,9 @@ __all__ = [
     # measures
     "MeasureParams", "Meter", "locomotion", "energy", "acceleration", "travelled",
     "measure_window",
+    # network, sweeps and planning
+    "Network", "sweep", "SweepResult", "SpeedOutsideWarning", "band_description",
+    "plan", "Path", "vehicle_turn_radius",
     # datasets (pure numpy, libtrav.dataset)
     "read_dataset", "write_dataset",
     # errors
@@ -66,3 +72,5 @@ __all__ = [
 ]
 
 from .network import Network  # noqa: E402  (needs the loaded library)
+from .sweep import SpeedOutsideWarning, SweepResult, band_description, sweep  # noqa: E402
+from .plan import Path, plan, vehicle_turn_radius  # noqa: E402

@@ -86,9 +86,60 @@ class MeterRecordStruct(Structure):
                 ("stuck", c_int)]
 
 
+PROGRESS_FN = ctypes.CFUNCTYPE(c_int, c_double, c_double, c_void_p)
+
+
+class SweepParamsStruct(Structure):
+    """trav_sweep_params (trav/sweep.h)."""
+    _fields_ = [("n_headings", c_int), ("headings_rad", POINTER(c_double)),
+                ("n_speeds", c_size_t), ("speeds_mps", POINTER(c_double)),
+                ("clamp", c_int), ("tile_points", c_size_t), ("n_threads", c_int),
+                ("progress", PROGRESS_FN), ("progress_ud", c_void_p)]
+
+
+class SweepStatsStruct(Structure):
+    """trav_sweep_stats (trav/sweep.h)."""
+    _fields_ = [("n_points", c_size_t), ("n_poses", c_size_t), ("n_invalid", c_size_t),
+                ("n_speed_outside", c_size_t), ("seconds", c_double)]
+
+
+class PlanMapsStruct(Structure):
+    """trav_plan_maps (trav/plan.h)."""
+    _fields_ = [("grid", GridStruct), ("L", POINTER(c_float)), ("E", POINTER(c_float)),
+                ("A", POINTER(c_float)), ("speed_mps", c_double)]
+
+
+class PlanParamsStruct(Structure):
+    """trav_plan_params (trav/plan.h); cost is the enum trav_cost_kind (an int)."""
+    _fields_ = [("cost", c_int), ("w_time", c_double), ("w_energy", c_double),
+                ("w_wear", c_double), ("clip_min", c_double), ("e0_j_per_m", c_double),
+                ("astar", c_int), ("turn_radius_m", c_double), ("start_heading", c_int)]
+
+
+class PathPointStruct(Structure):
+    """trav_path_point (trav/plan.h)."""
+    _fields_ = [("i", c_int64), ("j", c_int64), ("x_m", c_double), ("y_m", c_double),
+                ("heading", c_int), ("L", c_float), ("E", c_float), ("A", c_float),
+                ("cost", c_double), ("cum_cost", c_double)]
+
+
+class PathStatsStruct(Structure):
+    """trav_path_stats (trav/plan.h)."""
+    _fields_ = [("total_cost", c_double), ("max_cost", c_double), ("min_L", c_double),
+                ("length_m", c_double), ("energy_j", c_double), ("time_s", c_double),
+                ("n_turns", c_int64), ("expanded", c_int64)]
+
+
+#: bytes reserved for a trav_vehicle (trav/vehicle.h; 2808 bytes in 0.1, a
+#: plain struct the wrapper only passes from trav_vehicle_load to
+#: trav_vehicle_turn_radius, so it need not mirror the fields)
+VEHICLE_BYTES = 65536
+
 # Opaque handles are passed as void pointers.
 HMAP_P = c_void_p
 METER_P = c_void_p
+CNN_P = c_void_p
+PATH_P = c_void_p
 
 c_double_p = POINTER(c_double)
 c_float_p = POINTER(c_float)
@@ -116,6 +167,8 @@ _PROTOTYPES = {
     "trav_hmap_height": (c_int, [HMAP_P, c_double, c_double, c_double_p]),
     "trav_hmap_gradient": (c_int, [HMAP_P, c_double, c_double, c_double_p, c_double_p]),
     "trav_hmap_sample_grid": (c_int, [HMAP_P, c_double, POINTER(GridStruct), ERR_P]),
+    "trav_grid_sample_grid": (c_int, [POINTER(GridStruct), c_double, POINTER(GridStruct),
+                                      ERR_P]),
     "trav_hmap_minmax": (None, [HMAP_P, c_float_p, c_float_p]),
     "trav_hmap_crc32": (c_uint32, [HMAP_P]),
     # patch.h
@@ -144,11 +197,41 @@ _PROTOTYPES = {
     "trav_meter_observe": (c_int, [METER_P, POINTER(MeterObsStruct),
                                    POINTER(MeterRecordStruct), c_int_p]),
     "trav_meter_slow_count": (c_int, [METER_P]),
+    # sweep.h
+    "trav_sweep_params_default": (SweepParamsStruct, []),
+    "trav_sweep_heading": (c_double, [POINTER(SweepParamsStruct), c_int]),
+    "trav_sweep_out_size": (c_size_t, [POINTER(GridStruct), POINTER(SweepParamsStruct)]),
+    "trav_sweep_region": (c_int, [HMAP_P, c_double, c_double, c_double, c_double, c_double,
+                                  POINTER(GridStruct), ERR_P]),
+    "trav_grid_region": (c_int, [POINTER(GridStruct), c_double, c_double, c_double, c_double,
+                                 c_double, POINTER(GridStruct), ERR_P]),
+    "trav_sweep_run": (c_int, [CNN_P, HMAP_P, POINTER(GridStruct),
+                               POINTER(SweepParamsStruct), c_float_p, c_size_t,
+                               POINTER(SweepStatsStruct), ERR_P]),
+    # plan.h
+    "trav_plan_params_default": (PlanParamsStruct, []),
+    "trav_plan": (c_int, [POINTER(PlanMapsStruct), POINTER(PlanParamsStruct), c_double,
+                          c_double, c_double, c_double, POINTER(PATH_P), ERR_P]),
+    "trav_path_destroy": (None, [PATH_P]),
+    "trav_path_size": (c_size_t, [PATH_P]),
+    "trav_path_points": (POINTER(PathPointStruct), [PATH_P]),
+    "trav_path_get_stats": (POINTER(PathStatsStruct), [PATH_P]),
+    "trav_path_evaluate": (c_int, [POINTER(PlanMapsStruct), POINTER(PlanParamsStruct),
+                                   PATH_P, POINTER(PathStatsStruct), ERR_P]),
+    # vehicle.h (the turning radius for the heading-aware planner)
+    "trav_vehicle_load": (c_int, [c_char_p, c_void_p, ERR_P]),
+    "trav_vehicle_turn_radius": (c_int, [c_void_p, c_double_p]),
 }
 
 # Sanity checks of the layouts the wrapper relies on.
 assert ctypes.sizeof(PoseStruct) == 3 * 8
 assert ctypes.sizeof(GridStruct) == 40
+assert ctypes.sizeof(SweepParamsStruct) == 72
+assert ctypes.sizeof(SweepStatsStruct) == 40
+assert ctypes.sizeof(PlanMapsStruct) == 72
+assert ctypes.sizeof(PlanParamsStruct) == 72
+assert ctypes.sizeof(PathPointStruct) == 64
+assert ctypes.sizeof(PathStatsStruct) == 64
 
 
 # ---------------------------------------------------------------------------

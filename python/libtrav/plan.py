@@ -1,0 +1,330 @@
+"""Optimal paths on traversability maps from Python: the C planner (trav/plan.h).
+
+    r = libtrav.sweep(hm, net, speeds=1.3, headings=8, spacing=1.0)
+    path = libtrav.plan(r, start=(7, 7), goal=(33, 33), cost="paper")
+    path.xy, path.cost, path.L           # (n, 2) map coordinates, total cost, L per step
+
+One call of trav_plan, the function `trav plan` runs, on the same maps: the
+same path, cost and statistics as the CLI on the GeoTIFF `trav sweep` wrote.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+from collections.abc import Mapping
+from ctypes import byref, c_double
+
+import numpy as np
+
+from . import _lib
+from .errors import TravInvalidError, TravShapeError
+from .hmap import Grid, _grid_struct, _number
+from .sweep import SweepResult
+
+__all__ = ["plan", "Path", "COSTS", "PLAN_HEADINGS", "vehicle_turn_radius"]
+
+#: cost names -> trav_cost_kind
+COSTS = {"paper": 0, "locomotion": 1, "weighted": 2}
+_COST_NAMES = {v: k for k, v in COSTS.items()}
+#: the planner's headings: k * 45 deg, k = 0 (east) .. 7 (south-east), counter-clockwise
+PLAN_HEADINGS = 8
+
+
+def vehicle_turn_radius(path) -> float:
+    """Turning radius (m) of the articulation joint for the vehicle
+    description `path` (an .ini such as vehicles/forwarder.ini; 6.73 m for
+    it): trav_vehicle_load + trav_vehicle_turn_radius, as `trav plan
+    --vehicle` computes it."""
+    path = os.fsdecode(path)
+    buf = ctypes.create_string_buffer(_lib.VEHICLE_BYTES)
+    err = _lib.new_error()
+    _lib.check(_lib.trav_vehicle_load(path.encode(), buf, byref(err)), err,
+               f"loading the vehicle {path}")
+    r = c_double()
+    st = _lib.trav_vehicle_turn_radius(buf, byref(r))
+    if st != 0:
+        _lib.check(st, None, f"{path}: the vehicle cannot turn (no articulation angle)")
+    return float(r.value)
+
+
+class _Maps:
+    """trav_plan_maps and the arrays it points into (kept alive here)."""
+
+    def __init__(self, maps, speed=None):
+        if isinstance(maps, SweepResult):
+            s = maps.speed_index(speed)
+            order = []
+            for k in range(PLAN_HEADINGS):
+                try:
+                    order.append(maps.heading_index(45.0 * k))
+                except TravInvalidError:
+                    raise TravInvalidError(
+                        -1, f"plan: the maps for heading {45 * k} deg are missing (the sweep "
+                        f"has {', '.join('%g' % h for h in maps.headings_deg)} deg); the "
+                        "planner needs L, E and A for the 8 headings 0, 45, ..., 315: sweep "
+                        "with headings=8") from None
+            arrays = [maps.L[s, order], maps.E[s, order], maps.A[s, order]]
+            grid = maps.grid
+            v = float(maps.speeds[s])
+        elif isinstance(maps, Mapping):
+            missing = [k for k in ("L", "E", "A") if k not in maps]
+            if missing:
+                raise TravInvalidError(-1, f"plan: maps lacks {', '.join(missing)} (a mapping "
+                                       "needs L, E, A of shape (8, ny, nx) and grid or "
+                                       "transform)")
+            arrays = [maps["L"], maps["E"], maps["A"]]
+            shp = np.shape(arrays[0])
+            if len(shp) != 3:
+                raise TravShapeError(-10, f"plan: maps L has shape {shp}; expected (8, ny, nx)")
+            if "grid" in maps:
+                g = maps["grid"]
+                try:
+                    grid = Grid(*g)
+                except TypeError as e:
+                    raise TravInvalidError(-1, f"plan: grid must be a Grid (nx, ny, cell_m, "
+                                           f"x0_m, y0_m), not {g!r}") from e
+            elif "transform" in maps:
+                grid = Grid.from_transform(maps["transform"], shp[1:])
+            else:
+                raise TravInvalidError(-1, "plan: maps needs a 'grid' or a 'transform' "
+                                       "(GDAL geotransform of the maps' pixel corners)")
+            v = _number(speed if speed is not None else maps.get("speed", 1.3), "speed")
+        else:
+            raise TravInvalidError(-1, f"plan: maps must be a SweepResult or a mapping with L, "
+                                   f"E, A, not {type(maps).__name__}")
+        want = (PLAN_HEADINGS, grid.ny, grid.nx)
+        out = []
+        for name, a in zip("LEA", arrays):
+            a = np.asarray(a)
+            if a.shape != want:
+                raise TravShapeError(-10, f"plan: the {name} maps have shape {a.shape}; "
+                                     f"expected {want} (8 headings k * 45 deg, ny, nx)")
+            out.append(np.ascontiguousarray(a, dtype=np.float32))
+        self.L, self.E, self.A = out
+        self.grid = grid
+        self.speed = v
+        fp = _lib.c_float_p
+        self.struct = _lib.PlanMapsStruct(_grid_struct(grid), self.L.ctypes.data_as(fp),
+                                          self.E.ctypes.data_as(fp), self.A.ctypes.data_as(fp),
+                                          v)
+
+
+def _weights(weights):
+    if weights is None:
+        return None
+    if isinstance(weights, Mapping):
+        keys = {"time": "time", "energy": "energy", "wear": "wear",
+                "w_time": "time", "w_energy": "energy", "w_wear": "wear"}
+        bad = [k for k in weights if k not in keys]
+        if bad:
+            raise TravInvalidError(-1, f"plan: unknown weight {bad[0]!r} (time, energy, wear)")
+        w = {"time": 1.0, "energy": 1.0, "wear": 1.0}
+        for k, val in weights.items():
+            w[keys[k]] = _number(val, f"weight {k}")
+        return w["time"], w["energy"], w["wear"]
+    try:
+        t = tuple(weights)
+    except TypeError:
+        t = ()
+    if len(t) != 3:
+        raise TravInvalidError(-1, f"plan: weights must be (w_time, w_energy, w_wear) or a dict "
+                               f"with keys time, energy, wear, not {weights!r}")
+    return tuple(_number(x, "weight") for x in t)
+
+
+def _params(cost, weights, clip, astar, turn_radius, start_heading):
+    p = _lib.trav_plan_params_default()
+    if not isinstance(cost, str) or cost not in COSTS:
+        raise TravInvalidError(-1, f"plan: unknown cost {cost!r} (paper, locomotion, weighted)")
+    p.cost = COSTS[cost]
+    w = _weights(weights)
+    if w is not None:
+        if cost != "weighted":
+            raise TravInvalidError(-1, f"plan: weights are only used with cost='weighted', "
+                                   f"not cost={cost!r}")
+        p.w_time, p.w_energy, p.w_wear = w
+    p.clip_min = _number(clip, "clip")
+    p.astar = 1 if astar else 0
+    p.turn_radius_m = _number(turn_radius, "turn_radius") if turn_radius is not None else 0.0
+    if start_heading is not None:
+        k = int(start_heading)
+        if k != start_heading or not 0 <= k < PLAN_HEADINGS:
+            raise TravInvalidError(-1, f"plan: start_heading must be a heading index 0..7 "
+                                   f"(k * 45 deg), not {start_heading!r}")
+        p.start_heading = k
+    return p
+
+
+def _xy(v, what):
+    try:
+        x, y = (float(c) for c in v)
+    except (TypeError, ValueError) as e:
+        raise TravInvalidError(-1, f"plan: {what} must be (x, y) in map metres, not {v!r}") from e
+    return x, y
+
+
+def _stats(s) -> dict:
+    return {"total_cost": float(s.total_cost), "max_cost": float(s.max_cost),
+            "min_L": float(s.min_L), "length_m": float(s.length_m),
+            "energy_J": float(s.energy_j), "time_s": float(s.time_s),
+            "turns": int(s.n_turns), "expanded": int(s.expanded)}
+
+
+class Path(_lib.Owned):
+    """A planned path (a trav_path, copied into numpy arrays).
+
+    Attributes (n = number of points, start and goal included):
+        xy:        (n, 2) float64, map coordinates of the sweep points visited
+        ij:        (n, 2) int64, their (column, row) in the maps (row 0 = north)
+        heading:   (n,) int, heading index k (k * 45 deg) of the move reaching
+                   each point (the start: of the first move)
+        heading_deg, heading_rad: the same as angles
+        L, E, A:   (n,) float32, the maps' values at each point for that heading
+        step_cost: (n,) float64, the per-point cost c_k there
+        cum_cost:  (n,) float64, accumulated path cost
+        cost:      total cost (= cum_cost[-1])
+        stats:     dict total_cost, max_cost, min_L, length_m, energy_J, time_s,
+                   turns, expanded (the properties `trav plan` writes)
+        cost_kind, planner ("dijkstra", "astar", "heading-aware"), turn_radius_m,
+        weights (w_time, w_energy, w_wear) for the weighted cost, speed_mps
+    """
+
+    _destroy_fn = "trav_path_destroy"
+
+    def __init__(self, handle, params, speed):
+        self._h = handle
+        n = int(_lib.trav_path_size(handle))
+        pts = _lib.trav_path_points(handle)
+        dt = np.dtype({"names": ["i", "j", "x", "y", "heading", "L", "E", "A", "cost",
+                                 "cum_cost"],
+                       "formats": ["<i8", "<i8", "<f8", "<f8", "<i4", "<f4", "<f4", "<f4",
+                                   "<f8", "<f8"],
+                       "offsets": [getattr(_lib.PathPointStruct, f).offset for f in
+                                   ("i", "j", "x_m", "y_m", "heading", "L", "E", "A",
+                                    "cost", "cum_cost")],
+                       "itemsize": ctypes.sizeof(_lib.PathPointStruct)})
+        if n:
+            raw = ctypes.string_at(pts, n * ctypes.sizeof(_lib.PathPointStruct))
+            rec = np.frombuffer(raw, dtype=dt).copy()
+        else:
+            rec = np.zeros(0, dt)
+        self.ij = np.column_stack([rec["i"], rec["j"]]).astype(np.int64)
+        self.xy = np.column_stack([rec["x"], rec["y"]]).astype(np.float64)
+        self.heading = rec["heading"].astype(np.int64)
+        self.L = rec["L"].copy()
+        self.E = rec["E"].copy()
+        self.A = rec["A"].copy()
+        self.step_cost = rec["cost"].copy()
+        self.cum_cost = rec["cum_cost"].copy()
+        self.stats = _stats(_lib.trav_path_get_stats(handle).contents)
+        self.cost = self.stats["total_cost"]
+        self.cost_kind = _COST_NAMES[int(params.cost)]
+        self.turn_radius_m = float(params.turn_radius_m)
+        self.planner = ("heading-aware" if params.turn_radius_m > 0
+                        else ("astar" if params.astar else "dijkstra"))
+        self.weights = ((params.w_time, params.w_energy, params.w_wear)
+                        if self.cost_kind == "weighted" else None)
+        self.speed_mps = float(speed)
+
+    def __len__(self) -> int:
+        return len(self.xy)
+
+    @property
+    def heading_deg(self) -> np.ndarray:
+        return self.heading * 45.0
+
+    @property
+    def heading_rad(self) -> np.ndarray:
+        return self.heading * (np.pi / 4)
+
+    def evaluate(self, maps, cost: str = "paper", weights=None, *, speed=None,
+                 clip: float = 0.1) -> dict:
+        """This path's statistics under other maps or another cost
+        (trav_path_evaluate), e.g. the locomotion path judged by the paper's
+        cost, as ``trav plan --compare`` prints it.  TravShapeError when a
+        point lies outside these maps' grid."""
+        if self.closed:
+            raise TravInvalidError(-1, "Path is closed")
+        m = _Maps(maps, speed)
+        p = _params(cost, weights, clip, False, None, None)
+        out = _lib.PathStatsStruct()
+        err = _lib.new_error()
+        _lib.check(_lib.trav_path_evaluate(byref(m.struct), byref(p), self._h, byref(out),
+                                           byref(err)), err, "Path.evaluate")
+        return _stats(out)
+
+    def to_geojson(self) -> dict:
+        """A GeoJSON Feature (LineString) with the properties `trav plan` writes
+        (cost_kind, planner, total_cost, ..., and the per-point lists L, E, A,
+        step_cost, cum_cost, heading_deg), in full precision."""
+        coords = self.xy.tolist()
+        if len(coords) == 1:
+            coords = coords * 2
+        props = {"cost_kind": self.cost_kind, "planner": self.planner}
+        if self.turn_radius_m > 0:
+            props["turn_radius_m"] = self.turn_radius_m
+        if self.weights is not None:
+            props.update(w_time=self.weights[0], w_energy=self.weights[1],
+                         w_wear=self.weights[2])
+        props.update(self.stats)
+        props.update(L=self.L.astype(float).tolist(), E=self.E.astype(float).tolist(),
+                     A=self.A.astype(float).tolist(), step_cost=self.step_cost.tolist(),
+                     cum_cost=self.cum_cost.tolist(), heading_deg=self.heading_deg.tolist())
+        return {"type": "Feature", "geometry": {"type": "LineString", "coordinates": coords},
+                "properties": props}
+
+    def __repr__(self) -> str:
+        s = self.stats
+        return (f"Path({len(self)} points, {self.cost_kind} cost {s['total_cost']:.6g}, "
+                f"{s['length_m']:.1f} m, {s['turns']} turns, {self.planner})")
+
+
+def plan(maps, start, goal, cost: str = "paper", weights=None, vehicle=None, *,
+         speed=None, astar: bool = False, turn_radius=None, clip: float = 0.1,
+         start_heading=None) -> Path:
+    """The optimal path from `start` to `goal` on traversability maps, through
+    the C planner (trav_plan): the path `trav plan` finds on the same maps.
+
+    maps:     a SweepResult with the 8 headings 0, 45, ..., 315 deg (sweep(...,
+              headings=8)); or a mapping with "L", "E", "A" arrays (8, ny, nx)
+              (heading k * 45 deg first), "grid" (a Grid of the points) or
+              "transform" (GDAL geotransform / affine.Affine of the maps'
+              pixel corners), and optionally "speed" (m/s, default 1.3)
+    start, goal: (x, y) in map metres, snapped to the nearest sweep point
+    cost:     "paper" (E~/L~ + A), "locomotion" (1/L~) or "weighted"
+              (w_time/L~ + w_energy E~ + w_wear A); see docs/planning.md
+    weights:  for cost="weighted": (w_time, w_energy, w_wear) or a dict with
+              keys time, energy, wear (missing ones 1); each in [0, 1e12], not
+              all 0
+    vehicle:  path of a vehicle description (.ini): plan heading-aware with its
+              turning radius (the CLI's --vehicle; 6.73 m for
+              vehicles/forwarder.ini)
+    speed:    which speed's maps of a multi-speed SweepResult (default: the
+              first), or the maps' speed of a mapping (for the time statistic)
+    astar:    A* (the same optimal cost, fewer expansions)
+    turn_radius: heading-aware planner with this radius in metres (--turn-radius)
+    clip:     lower clip of L and E (0.1, the paper)
+    start_heading: heading-aware only: fix the start heading index k (k * 45 deg)
+
+    Returns a Path.  Errors: TravRangeError (start or goal outside the maps),
+    TravNonFiniteError (on a point without map data), TravUnreachableError,
+    TravInvalidError (unknown cost, bad weights, maps without the 8 headings),
+    TravShapeError (maps of the wrong shape).
+    """
+    x0, y0 = _xy(start, "start")
+    x1, y1 = _xy(goal, "goal")
+    if vehicle is not None:
+        if turn_radius is not None:
+            raise TravInvalidError(-1, "plan: give vehicle or turn_radius, not both")
+        if not isinstance(vehicle, (str, bytes, os.PathLike)):
+            raise TravInvalidError(-1, f"plan: vehicle must be the path of a vehicle .ini "
+                                   f"(for a radius use turn_radius=), not {vehicle!r}")
+        turn_radius = vehicle_turn_radius(vehicle)
+    p = _params(cost, weights, clip, astar, turn_radius, start_heading)
+    m = _Maps(maps, speed)
+    h = _lib.PATH_P()
+    err = _lib.new_error()
+    _lib.check(_lib.trav_plan(byref(m.struct), byref(p), x0, y0, x1, y1, byref(h), byref(err)),
+               err, "plan")
+    return Path(h, p, m.speed)
