@@ -379,6 +379,11 @@ static trav_status run_one(const scenario *sc, const trav_vehicle *v, const trav
         double t_drive = x.t_s - s0.t_s;
         double nominal = sc->speed * (t_drive - t_ramp / 2);
         row->progress = nominal > 0 ? ground / nominal : NAN;
+        if (sc->terrain == T_RAMP) {
+            /* energy is never below the potential energy gained: W / (m g dh) */
+            double dh = x.z_m - s0.z_m;
+            if (dh > 0.5) row->work_ratio = (x.work_j - s0.work_j) / (W * dh);
+        }
         if (sc->terrain == T_INCLINE && sc->rise_deg == 0 && !isnan(w_a)) {
             double ddx = p_b[0] - p_a[0], ddy = p_b[1] - p_a[1], ddz = p_b[2] - p_a[2];
             double d3 = sqrt(ddx * ddx + ddy * ddy + ddz * ddz);
@@ -433,8 +438,9 @@ static trav_status run_one(const scenario *sc, const trav_vehicle *v, const trav
         row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
         break;
     case X_OVERTOP:
-        snprintf(ex, exn, "over the crest, not stuck, L_mean >= 0.9");
-        ok = !row->stuck && reached_goal(sc, x_end_rel) && row->L_mean >= 0.9;
+        snprintf(ex, exn, "over the crest, not stuck, L_mean >= 0.9, work >= m g dh");
+        ok = !row->stuck && reached_goal(sc, x_end_rel) && row->L_mean >= 0.9 &&
+             row->work_ratio >= 1.0;
         row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
         break;
     case X_DOWN:

@@ -60,7 +60,8 @@ typedef struct trav_validate_row {
     double progress;      /* distance along the ground in the initial heading / nominal
                            * (v x (drive time - ramp / 2)) */
     double distance_m;    /* horizontal distance along the initial heading */
-    double work_ratio;    /* climbs: motor work per metre / (m g sin theta); NaN otherwise */
+    double work_ratio;    /* climbs: motor work per metre / (m g sin theta); ramp: total motor
+                           * work / (m g dh), never below 1; NaN otherwise */
     double creep_m;       /* braked: 3-D displacement over the hold after settling */
     double sideslip_m;    /* displacement across the initial heading (signed, + = left) */
     double max_tilt_deg;  /* largest frame tilt from upright */
