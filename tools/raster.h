@@ -109,4 +109,79 @@ const char *raster_dst_tmpname(const raster_dst *dst);
 /* Cap GDAL's block cache (bytes) -- bounded memory for windowed I/O. */
 void raster_set_cache_max(int64_t bytes);
 
+/* ---- DEMs: the input checks of every command that reads a terrain ---------
+ *
+ * (docs/inputs.md.)  raster_dem_open() opens a DEM for windowed reads and
+ * checks what its metadata tells:
+ *   refused (TRAV_E_FORMAT, a message with a hint):
+ *     a geographic CRS (degrees; "reproject, e.g. gdalwarp -t_srs EPSG:326zz"),
+ *     a projected CRS whose unit is not the metre, heights in feet,
+ *     8-bit data and bands of an RGB / palette image (an orthophoto),
+ *     several bands when no band was chosen;
+ *   warned (info->warn[]):
+ *     integer heights (quantised: steps of the scale factor, 1 m without one;
+ *     not for steps <= 1 cm), no CRS (the outputs will carry none), a cell
+ *     coarser than RASTER_DEM_COARSE_M.
+ * raster_dem_read() then checks the heights it reads (scale and offset
+ * applied): nodata/NaN cells are refused or, with RASTER_NODATA_MASK,
+ * returned as a hole mask (and filled with a finite height in the heightmap);
+ * heights outside [RASTER_DEM_MIN_M, RASTER_DEM_MAX_M] and steps of more
+ * than RASTER_DEM_MAX_STEP_M between neighbouring cells are refused naming
+ * the first offending pixel (row, column and map coordinates). */
+
+#define RASTER_DEM_MIN_M -500.0
+#define RASTER_DEM_MAX_M 9000.0
+#define RASTER_DEM_MAX_STEP_M 100.0
+#define RASTER_DEM_COARSE_M 1.0     /* warn above: the network's patch spacing is 0.156 m */
+#define RASTER_DEM_QUANT_OK_M 0.01  /* integer heights in steps up to this: no warning */
+#define RASTER_DEM_MAX_WARN 6
+
+enum { RASTER_NODATA_REFUSE = 0, RASTER_NODATA_MASK = 1 };
+
+typedef struct raster_dem_opts {
+    int band;               /* 1-based; 0 = not chosen: band 1, several bands refused */
+    int nodata;             /* RASTER_NODATA_REFUSE or RASTER_NODATA_MASK */
+    const char *band_hint;  /* how this command chooses a band ("--band N"); NULL: none */
+    const char *nodata_hint;/* appended to the nodata refusal ("or give --nodata mask") */
+} raster_dem_opts;
+
+typedef struct raster_dem_info {
+    int band;                /* the band read */
+    int nbands;
+    char type[32];           /* GDAL data type name, e.g. "Float32" */
+    double scale, offset;    /* applied to the stored values */
+    double step_m;           /* quantisation step of integer heights, 0 for floats */
+    int has_nodata;
+    double nodata;           /* the stored nodata value */
+    char crs[256];           /* raster_crs_describe() */
+    int nwarn;
+    char warn[RASTER_DEM_MAX_WARN][640];
+} raster_dem_info;
+
+/* Open and check a DEM (above); *geo is its georeference, *info what was
+ * found and the warnings to print (the caller prints them: cli_warn). */
+int raster_dem_open(const char *path, const raster_dem_opts *opts, raster_src **out,
+                    raster_georef *geo, raster_dem_info *info, trav_error *err);
+
+/* Read a window of the DEM's band (raster_src_read_hmap's grid) with the
+ * value checks above.  holes: NULL with RASTER_NODATA_REFUSE; else *holes
+ * receives NULL when the window has no hole, or a malloc'd mask of wnx * wny
+ * bytes (1 = hole, free() it), and *n_holes their count (may be NULL). */
+int raster_dem_read(raster_src *src, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
+                    trav_hmap **out, uint8_t **holes, size_t *n_holes, trav_error *err);
+
+/* The whole DEM as one heightmap (raster_dem_open + raster_dem_read + close):
+ * the terrain loader of the commands that need it in memory (trav sim). */
+int raster_read_dem(const char *path, const raster_dem_opts *opts, trav_hmap **out,
+                    raster_georef *geo, raster_dem_info *info, trav_error *err);
+
+/* A fingerprint of the DEM's band as the sweep reads it: its grid, CRS, data
+ * type, nodata, scale and a 17 x 17 lattice of its values (CRC-32).  Two
+ * files of the same terrain (copies, other compression) agree; another
+ * terrain on the same grid practically never does. */
+int raster_dem_fingerprint(raster_src *src, uint32_t *crc, trav_error *err);
+
+/* 1 when the two CRS are the same (both none, or equivalent definitions). */
+int raster_crs_same(const char *wkt_a, const char *wkt_b);
+
 #endif
