@@ -7,7 +7,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 int cli_error(const char *fmt, ...)
 {
@@ -96,4 +98,384 @@ double cli_now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ---- data files: weights and vehicles ----------------------------------- */
+
+#ifndef TRAV_SHARE_DIR
+#define TRAV_SHARE_DIR "/usr/local/share/libtrav"
+#endif
+
+const char *cli_share_dir(void) { return TRAV_SHARE_DIR; }
+
+static int is_file(const char *p)
+{
+    struct stat sb;
+    return p && *p && stat(p, &sb) == 0 && S_ISREG(sb.st_mode);
+}
+
+/* The directory above the executable's (PREFIX for PREFIX/bin/trav, the
+ * source tree for bin/trav); "" when unknown. */
+static void exe_prefix(char *buf, size_t n)
+{
+    char exe[4096];
+    buf[0] = 0;
+    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (len <= 0)
+        return;
+    exe[len] = 0;
+    for (int up = 0; up < 2; up++) {
+        char *sl = strrchr(exe, '/');
+        if (!sl)
+            return;
+        *sl = 0;
+    }
+    snprintf(buf, n, "%s", exe[0] ? exe : "/");
+}
+
+typedef struct {
+    char list[8192];
+    size_t used;
+} searched;
+
+static void searched_add(searched *s, const char *fmt, const char *a)
+{
+    if (s->used >= sizeof s->list)
+        return;
+    int w = snprintf(s->list + s->used, sizeof s->list - s->used, "%s", s->used ? "\n    " : "    ");
+    if (w > 0)
+        s->used += (size_t)w;
+    if (s->used >= sizeof s->list)
+        return;
+    w = snprintf(s->list + s->used, sizeof s->list - s->used, fmt, a);
+    if (w > 0)
+        s->used += (size_t)w;
+}
+
+/* subdir/name(ext) in ./, PREFIX/share/libtrav, PREFIX (a source tree) and
+ * the compiled-in share directory. */
+static int search_data(const char *subdir, const char *name, const char *ext, searched *sr,
+                       char *out, size_t n)
+{
+    char pre[4096], dirs[4][4400];
+    exe_prefix(pre, sizeof pre);
+    int nd = 0;
+    snprintf(dirs[nd++], sizeof dirs[0], "./%s", subdir);
+    if (pre[0]) {
+        snprintf(dirs[nd++], sizeof dirs[0], "%s/share/libtrav/%s", pre, subdir);
+        snprintf(dirs[nd++], sizeof dirs[0], "%s/%s", pre, subdir);
+    }
+    snprintf(dirs[nd++], sizeof dirs[0], "%s/%s", TRAV_SHARE_DIR, subdir);
+    size_t ln = strlen(name), le = strlen(ext);
+    int has_ext = ln >= le && strcmp(name + ln - le, ext) == 0;
+    for (int d = 0; d < nd; d++) {
+        /* NAME.ext, then NAME as it is */
+        for (int e = has_ext ? 1 : 0; e < 2; e++) {
+            char p[8192];
+            if (snprintf(p, sizeof p, "%s/%s%s", dirs[d], name, e == 0 ? ext : "") >=
+                (int)sizeof p)
+                continue;
+            if (is_file(p) && strlen(p) < n) {
+                strcpy(out, p);
+                return 1;
+            }
+            if (e == 0 || has_ext)
+                searched_add(sr, "%s", p);
+        }
+    }
+    return 0;
+}
+
+static int bare_name(const char *s) { return s && *s && !strchr(s, '/'); }
+
+int cli_find_weights(const char *given, char *out, size_t n)
+{
+    searched sr = {{0}, 0};
+    if (given) {
+        if (!bare_name(given) || is_file(given)) {
+            snprintf(out, n, "%s", given);
+            return 0;
+        }
+        searched_add(&sr, "%s (--weights: no such file)", given);
+        if (search_data("weights", given, ".trvw", &sr, out, n))
+            return 0;
+        return cli_error("cannot find the network weights '%s'; searched:\n%s\n"
+                         "(give --weights PATH/TO/W.trvw)",
+                         given, sr.list);
+    }
+    const char *env = getenv("TRAV_WEIGHTS");
+    if (env && *env) {
+        snprintf(out, n, "%s", env);
+        return 0;
+    }
+    searched_add(&sr, "%s", "--weights: not given");
+    searched_add(&sr, "%s", "$TRAV_WEIGHTS: not set");
+    if (search_data("weights", "trav-default", ".trvw", &sr, out, n))
+        return 0;
+    return cli_error("cannot find the network weights (trav-default.trvw); searched:\n%s\n"
+                     "(give --weights W.trvw, set TRAV_WEIGHTS, or `make install` them)",
+                     sr.list);
+}
+
+int cli_find_vehicle(const char *given, char *out, size_t n)
+{
+    searched sr = {{0}, 0};
+    if (!given || !*given)
+        return cli_error("no vehicle description given");
+    if (!bare_name(given) || is_file(given)) {
+        snprintf(out, n, "%s", given);
+        return 0;
+    }
+    searched_add(&sr, "%s (no such file)", given);
+    if (search_data("vehicles", given, ".ini", &sr, out, n))
+        return 0;
+    return cli_error("cannot find the vehicle description '%s'; searched:\n%s\n"
+                     "(give a path, e.g. --vehicle vehicles/forwarder.ini)",
+                     given, sr.list);
+}
+
+/* ---- GeoJSON: the first LineString ---------------------------------------- */
+
+typedef struct {
+    const char *p;
+    const char *ls_coords; /* the first LineString's coordinates value */
+    char types[160];       /* geometry types seen, for the message */
+    int depth;
+    int bad;
+} json_walk;
+
+static void jw_ws(json_walk *w)
+{
+    while (*w->p == ' ' || *w->p == '\t' || *w->p == '\n' || *w->p == '\r')
+        w->p++;
+}
+
+/* A string: *s, *len receive its raw contents. */
+static int jw_string(json_walk *w, const char **s, size_t *len)
+{
+    if (*w->p != '"')
+        return -1;
+    const char *a = ++w->p;
+    while (*w->p && *w->p != '"') {
+        if (*w->p == '\\' && w->p[1])
+            w->p++;
+        w->p++;
+    }
+    if (*w->p != '"')
+        return -1;
+    if (s)
+        *s = a;
+    if (len)
+        *len = (size_t)(w->p - a);
+    w->p++;
+    return 0;
+}
+
+static int jw_value(json_walk *w);
+
+static int jw_object(json_walk *w)
+{
+    const char *type = NULL, *coords = NULL;
+    size_t tlen = 0;
+    w->p++; /* { */
+    jw_ws(w);
+    if (*w->p == '}') {
+        w->p++;
+        return 0;
+    }
+    for (;;) {
+        const char *k;
+        size_t kl;
+        jw_ws(w);
+        if (jw_string(w, &k, &kl))
+            return -1;
+        jw_ws(w);
+        if (*w->p++ != ':')
+            return -1;
+        jw_ws(w);
+        if (kl == 4 && !memcmp(k, "type", 4) && *w->p == '"') {
+            if (jw_string(w, &type, &tlen))
+                return -1;
+        } else {
+            if (kl == 11 && !memcmp(k, "coordinates", 11))
+                coords = w->p;
+            if (jw_value(w))
+                return -1;
+        }
+        jw_ws(w);
+        if (*w->p == ',') {
+            w->p++;
+            continue;
+        }
+        if (*w->p == '}') {
+            w->p++;
+            break;
+        }
+        return -1;
+    }
+    if (type && coords && !w->ls_coords) {
+        if (tlen == 10 && !memcmp(type, "LineString", 10)) {
+            w->ls_coords = coords;
+        } else {
+            size_t u = strlen(w->types);
+            if (u + tlen + 3 < sizeof w->types && !strstr(w->types, type))
+                snprintf(w->types + u, sizeof w->types - u, "%s%.*s", u ? ", " : "", (int)tlen,
+                         type);
+        }
+    }
+    return 0;
+}
+
+static int jw_value(json_walk *w)
+{
+    if (++w->depth > 200)
+        return -1;
+    int rc = 0;
+    jw_ws(w);
+    char c = *w->p;
+    if (c == '{') {
+        rc = jw_object(w);
+    } else if (c == '[') {
+        w->p++;
+        jw_ws(w);
+        if (*w->p == ']') {
+            w->p++;
+        } else {
+            for (;;) {
+                if (jw_value(w)) {
+                    rc = -1;
+                    break;
+                }
+                jw_ws(w);
+                if (*w->p == ',') {
+                    w->p++;
+                    continue;
+                }
+                if (*w->p == ']') {
+                    w->p++;
+                    break;
+                }
+                rc = -1;
+                break;
+            }
+        }
+    } else if (c == '"') {
+        rc = jw_string(w, NULL, NULL);
+    } else if (c == '-' || (c >= '0' && c <= '9')) {
+        char *e;
+        strtod(w->p, &e);
+        if (e == w->p)
+            rc = -1;
+        w->p = e;
+    } else if (!strncmp(w->p, "true", 4)) {
+        w->p += 4;
+    } else if (!strncmp(w->p, "false", 5)) {
+        w->p += 5;
+    } else if (!strncmp(w->p, "null", 4)) {
+        w->p += 4;
+    } else {
+        rc = -1;
+    }
+    w->depth--;
+    return rc;
+}
+
+int cli_geojson_linestring(const char *text, double **xy, size_t *n, char *why, size_t why_n)
+{
+    *xy = NULL;
+    *n = 0;
+    json_walk w;
+    memset(&w, 0, sizeof w);
+    w.p = text;
+    if (jw_value(&w) != 0) {
+        snprintf(why, why_n, "not valid JSON (near byte %ld)", (long)(w.p - text));
+        return -1;
+    }
+    jw_ws(&w);
+    if (*w.p) {
+        snprintf(why, why_n, "not valid JSON (text after the end, byte %ld)", (long)(w.p - text));
+        return -1;
+    }
+    if (!w.ls_coords) {
+        if (w.types[0])
+            snprintf(why, why_n, "no LineString geometry (found %s)", w.types);
+        else
+            snprintf(why, why_n, "no LineString geometry");
+        return -1;
+    }
+    const char *p = w.ls_coords;
+    size_t cap = 64, cnt = 0;
+    double *pts = malloc(cap * 2 * sizeof *pts);
+    if (!pts) {
+        snprintf(why, why_n, "out of memory");
+        return -1;
+    }
+#define SKIPWS() while (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r') p++
+    SKIPWS();
+    if (*p++ != '[')
+        goto malformed;
+    SKIPWS();
+    if (*p == ']')
+        goto done;
+    for (;;) {
+        SKIPWS();
+        if (*p++ != '[')
+            goto malformed;
+        double v[3];
+        int k = 0;
+        for (;;) {
+            SKIPWS();
+            if (!(*p == '-' || (*p >= '0' && *p <= '9')))
+                goto malformed;
+            char *e;
+            double x = strtod(p, &e);
+            if (e == p || !isfinite(x) || k >= 3)
+                goto malformed;
+            v[k++] = x;
+            p = e;
+            SKIPWS();
+            if (*p == ',') {
+                p++;
+                continue;
+            }
+            if (*p == ']') {
+                p++;
+                break;
+            }
+            goto malformed;
+        }
+        if (k < 2)
+            goto malformed;
+        if (cnt == cap) {
+            double *np = realloc(pts, cap * 4 * sizeof *pts);
+            if (!np) {
+                free(pts);
+                snprintf(why, why_n, "out of memory");
+                return -1;
+            }
+            pts = np;
+            cap *= 2;
+        }
+        pts[2 * cnt] = v[0];
+        pts[2 * cnt + 1] = v[1];
+        cnt++;
+        SKIPWS();
+        if (*p == ',') {
+            p++;
+            continue;
+        }
+        if (*p == ']')
+            break;
+        goto malformed;
+    }
+#undef SKIPWS
+done:
+    *xy = pts;
+    *n = cnt;
+    return 0;
+malformed:
+    free(pts);
+    snprintf(why, why_n, "malformed LineString coordinates (each position needs 2 or 3 finite "
+                         "numbers)");
+    return -1;
 }

@@ -2,6 +2,7 @@
 #ifndef TRAV_TOOLS_CLI_H
 #define TRAV_TOOLS_CLI_H
 
+#include <stddef.h>
 #include <trav.h>
 
 /* Exit codes of every subcommand. */
@@ -23,6 +24,31 @@ int cli_parse_double(const char *flag, const char *s, double lo, double hi, doub
 int cli_parse_int(const char *flag, const char *s, long lo, long hi, long *out);
 /* Parse "X,Y". */
 int cli_parse_xy(const char *flag, const char *s, double *x, double *y);
+
+/* Data files shipped with libtrav (docs/inputs.md): the network weights and
+ * the vehicle descriptions, installed under PREFIX/share/libtrav/ by `make
+ * install` (weights/NAME.trvw, vehicles/NAME.ini).
+ *
+ * cli_find_weights: `given` (--weights) when not NULL: a path is used as
+ * it is; a bare NAME that is no file is searched as weights/NAME(.trvw).
+ * Else $TRAV_WEIGHTS when set, else weights/trav-default.trvw searched in
+ * ./, next to the executable (BIN/../share/libtrav/, then BIN/../ for a
+ * source tree) and in the compiled-in TRAV_SHARE_DIR.
+ * cli_find_vehicle: a path as it is; a bare NAME that is no file is searched
+ * as vehicles/NAME(.ini) in the same places.
+ * Both write the file to use into out[n] and return 0, or print an error
+ * listing every place searched and return CLI_FAIL. */
+int cli_find_weights(const char *given, char *out, size_t n);
+int cli_find_vehicle(const char *given, char *out, size_t n);
+/* The compiled-in share directory (TRAV_SHARE_DIR, PREFIX/share/libtrav). */
+const char *cli_share_dir(void);
+
+/* The first LineString of a GeoJSON text (a geometry, a Feature or a
+ * FeatureCollection; MultiPoint, Polygon, ... features are skipped): *xy
+ * receives 2 * *n malloc'd doubles (x, y; a third coordinate is dropped).
+ * 0 on success; -1 with why[] filled (no LineString, naming the geometry
+ * types found; malformed coordinates; out of memory). */
+int cli_geojson_linestring(const char *text, double **xy, size_t *n, char *why, size_t why_n);
 
 /* Wall-clock seconds (monotonic). */
 double cli_now(void);
