@@ -99,12 +99,27 @@ int cmd_compare(int argc, char **argv)
         goto done;
     }
     if (!same_grid(&t.geo.grid, &p.geo.grid)) {
-        cli_error("%s (%lld x %lld, %g m at %.3f, %.3f) and %s (%lld x %lld, %g m at %.3f, %.3f) are "
-                  "not on the same grid: make both with the same --spacing on the same terrain",
+        char ct[256];
+        raster_crs_describe(t.geo.crs_wkt, ct, sizeof ct);
+        cli_error("%s (%lld x %lld points, %g m, first point at %.3f, %.3f) and %s (%lld x %lld "
+                  "points, %g m, first point at %.3f, %.3f) are not on the same grid (CRS: %s): "
+                  "make both with the same --spacing (and --region / --tap) on the same terrain",
                   tp, (long long)t.geo.grid.nx, (long long)t.geo.grid.ny, t.geo.grid.cell_m,
                   t.geo.grid.x0_m, t.geo.grid.y0_m, pp, (long long)p.geo.grid.nx,
-                  (long long)p.geo.grid.ny, p.geo.grid.cell_m, p.geo.grid.x0_m, p.geo.grid.y0_m);
+                  (long long)p.geo.grid.ny, p.geo.grid.cell_m, p.geo.grid.x0_m, p.geo.grid.y0_m,
+                  ct);
         goto done;
+    }
+    if (!raster_crs_same(t.geo.crs_wkt, p.geo.crs_wkt)) {
+        char ct[256], cp[256];
+        raster_crs_describe(t.geo.crs_wkt, ct, sizeof ct);
+        raster_crs_describe(p.geo.crs_wkt, cp, sizeof cp);
+        if (t.geo.crs_wkt[0] && p.geo.crs_wkt[0]) {
+            cli_error("%s (CRS %s) and %s (CRS %s) are in different coordinate systems: make both "
+                      "from the same terrain", tp, ct, pp, cp);
+            goto done;
+        }
+        cli_warn("%s has CRS %s, %s has %s: compared on the grid alone", tp, ct, pp, cp);
     }
     size_t n = (size_t)t.geo.grid.nx * (size_t)t.geo.grid.ny;
     int pairs[1024][2], np = 0;

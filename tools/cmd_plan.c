@@ -19,7 +19,9 @@ static void usage(FILE *f)
             "usage: trav plan --maps MAPS.tif --from X,Y --to X,Y [options] -o PATH.geojson\n"
             "\n"
             "Optimal path between two points on the L, E, A maps of `trav sweep` (8 headings).\n"
-            "Coordinates are in the maps' coordinate system (metres).\n"
+            "Coordinates are in the maps' coordinate system (metres); --from and --to must\n"
+            "lie on points with map data (an error names the maps' extent and the nearest\n"
+            "such point).\n"
             "\n"
             "options:\n"
             "  --cost paper|locomotion|weighted  per-point cost (default paper: E~/L~ + A)\n"
@@ -29,7 +31,9 @@ static void usage(FILE *f)
             "  --astar          A* with an admissible heuristic (same cost, fewer expansions)\n"
             "  --turn-radius R  heading-aware planner respecting a turning radius of R metres\n"
             "  --vehicle F.ini  heading-aware planner with the turning radius of this vehicle\n"
-            "                   description (6.7 m for vehicles/forwarder.ini)\n"
+            "                   description (6.7 m for vehicles/forwarder.ini); a bare NAME\n"
+            "                   is found as vehicles/NAME.ini in ./, BIN/../share/libtrav/\n"
+            "                   and the installed share directory\n"
             "  --compare        also plan the locomotion-only path and print the paper's Table 3\n"
             "                   comparison (max cost, min locomotion, energy and time vs c_loc)\n"
             "  --clip C         lower clip of L and E (default 0.1)\n"
@@ -116,6 +120,71 @@ static void free_maps(maps_file *m)
     free(m->names);
     free(m->bands);
     free(m->L); free(m->E); free(m->A);
+}
+
+/* A point with map data: L, E and A finite for at least one heading. */
+static int point_ok(const maps_file *m, size_t q)
+{
+    size_t np = (size_t)m->geo.grid.nx * (size_t)m->geo.grid.ny;
+    for (int k = 0; k < 8; k++)
+        if (isfinite(m->L[k * np + q]) && isfinite(m->E[k * np + q]) && isfinite(m->A[k * np + q]))
+            return 1;
+    return 0;
+}
+
+static void maps_extent(const maps_file *m, char *buf, size_t n)
+{
+    const trav_grid *g = &m->geo.grid;
+    char crs[256];
+    raster_crs_describe(m->geo.crs_wkt, crs, sizeof crs);
+    snprintf(buf, n, "the maps cover [%.3f, %.3f] x [%.3f, %.3f] (pixel edges; CRS: %s)",
+             g->x0_m - 0.5 * g->cell_m, g->x0_m + ((double)g->nx - 0.5) * g->cell_m,
+             g->y0_m - ((double)g->ny - 0.5) * g->cell_m, g->y0_m + 0.5 * g->cell_m, crs);
+}
+
+/* --from / --to: inside the maps and on a point with map data, as the
+ * planner snaps it (the nearest point); else an error naming the maps'
+ * extent and the nearest point with data. */
+static int check_endpoint(const char *what, const char *path, const maps_file *m, double x,
+                          double y)
+{
+    const trav_grid *g = &m->geo.grid;
+    double u = (x - g->x0_m) / g->cell_m, v = (g->y0_m - y) / g->cell_m;
+    int inside = u > -0.5 && v > -0.5 && u < (double)g->nx - 0.5 && v < (double)g->ny - 0.5;
+    if (inside) {
+        int64_t i = (int64_t)floor(u + 0.5), j = (int64_t)floor(v + 0.5);
+        i = i >= g->nx ? g->nx - 1 : i;
+        j = j >= g->ny ? g->ny - 1 : j;
+        if (point_ok(m, (size_t)(j * g->nx + i)))
+            return CLI_OK;
+    }
+    double best = INFINITY, bx = 0, by = 0;
+    for (int64_t j = 0; j < g->ny; j++)
+        for (int64_t i = 0; i < g->nx; i++) {
+            if (!point_ok(m, (size_t)(j * g->nx + i)))
+                continue;
+            double px = g->x0_m + (double)i * g->cell_m, py = g->y0_m - (double)j * g->cell_m;
+            double d = hypot(px - x, py - y);
+            if (d < best) {
+                best = d;
+                bx = px;
+                by = py;
+            }
+        }
+    char ext[512], near[160];
+    maps_extent(m, ext, sizeof ext);
+    if (isfinite(best))
+        snprintf(near, sizeof near, "the nearest point with map data is (%.3f, %.3f), %.1f m away",
+                 bx, by, best);
+    else
+        snprintf(near, sizeof near, "the maps hold no data at all");
+    if (!inside)
+        return cli_error("%s: %s (%.3f, %.3f) is outside the maps: %s; %s", path, what, x, y, ext,
+                         near);
+    return cli_error("%s: %s (%.3f, %.3f) lies on a point without map data (nodata: the "
+                     "vehicle's 10 x 5 m patch leaves the terrain there, or touches a DEM hole, "
+                     "for every heading); %s; %s",
+                     path, what, x, y, near, ext);
 }
 
 static const char *cost_name(trav_cost_kind k)
@@ -228,7 +297,10 @@ int cmd_plan(int argc, char **argv)
         case 'V': {
             trav_vehicle veh;
             trav_error verr;
-            if (trav_vehicle_load(optarg, &veh, &verr) != TRAV_OK)
+            char vp[4096]; /* a path, or a bare NAME found as vehicles/NAME.ini */
+            if (cli_find_vehicle(optarg, vp, sizeof vp) != 0)
+                return CLI_FAIL;
+            if (trav_vehicle_load(vp, &veh, &verr) != TRAV_OK)
                 return cli_error("%s", verr.msg);
             if (trav_vehicle_turn_radius(&veh, &p.turn_radius_m) != TRAV_OK)
                 return cli_error("%s: the vehicle cannot turn (no articulation angle)", optarg);
@@ -251,6 +323,11 @@ int cmd_plan(int argc, char **argv)
     maps_file m;
     int rc = load_maps(maps_path, speed, &m);
     if (rc != CLI_OK) { free_maps(&m); return rc; }
+    if (check_endpoint("start --from", maps_path, &m, fx, fy) != CLI_OK ||
+        check_endpoint("goal --to", maps_path, &m, tx, ty) != CLI_OK) {
+        free_maps(&m);
+        return CLI_FAIL;
+    }
     trav_plan_maps pm = {m.geo.grid, m.L, m.E, m.A, m.speed};
     trav_path *paths[2] = {NULL, NULL};
     trav_plan_params params[2] = {p, p};
@@ -260,7 +337,17 @@ int cmd_plan(int argc, char **argv)
     for (int k = 0; k < n; k++) {
         double t0 = cli_now();
         if (trav_plan(&pm, &params[k], fx, fy, tx, ty, &paths[k], &err) != TRAV_OK) {
-            cli_error("%s", err.msg);
+            if (err.status == TRAV_E_UNREACHABLE) {
+                char ext[512];
+                maps_extent(&m, ext, sizeof ext);
+                cli_error("%s: no path from (%.3f, %.3f) to (%.3f, %.3f)%s: the points with map "
+                          "data do not connect them (nodata, where the patch leaves the terrain "
+                          "or touches a DEM hole, blocks the way); %s",
+                          maps_path, fx, fy, tx, ty,
+                          params[k].turn_radius_m > 0 ? " within the turning radius" : "", ext);
+            } else {
+                cli_error("%s", err.msg);
+            }
             trav_path_destroy(paths[0]);
             free_maps(&m);
             return CLI_FAIL;

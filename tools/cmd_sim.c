@@ -49,11 +49,17 @@ static int load_common(const char *terrain, const char *vehicle_path, trav_hmap 
     trav_error err;
     if (!terrain) return cli_error("--terrain is required");
     if (vehicle_path) {
-        if (trav_vehicle_load(vehicle_path, v, &err)) return cli_error("%s", err.msg);
+        char vp[4096]; /* a path, or a bare NAME found as vehicles/NAME.ini (cli.h) */
+        if (cli_find_vehicle(vehicle_path, vp, sizeof vp)) return CLI_FAIL;
+        if (trav_vehicle_load(vp, v, &err)) return cli_error("%s", err.msg);
     } else {
         trav_vehicle_default(v);
     }
-    if (raster_read(terrain, 1, hm, geo, &err)) return cli_error("%s", err.msg);
+    /* the DEM checks of every terrain reader (raster.h, docs/inputs.md) */
+    raster_dem_opts dopt = {0, RASTER_NODATA_REFUSE, NULL, NULL};
+    raster_dem_info dinfo;
+    if (raster_read_dem(terrain, &dopt, hm, geo, &dinfo, &err)) return cli_error("%s", err.msg);
+    for (int k = 0; k < dinfo.nwarn; k++) cli_warn("%s", dinfo.warn[k]);
     return CLI_OK;
 }
 

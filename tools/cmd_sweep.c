@@ -17,27 +17,35 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #define CMD "sweep"
-#define DEFAULT_WEIGHTS "weights/trav-default.trvw"
 
 static const char usage_text[] =
     "usage: trav sweep --terrain DEM.tif [--weights W.trvw] [--speed 1.3[,V2...]]\n"
     "                  [--headings 8 | --heading-deg A[,B...]] [--spacing 1.0]\n"
-    "                  [--region XMIN,XMAX,YMIN,YMAX] [--threads N] [--raw] [--quiet]\n"
-    "                  [--tile-size N] [--max-memory-mb 2048] [--part I/N] [--verbose]\n"
-    "                  -o MAPS.tif\n"
+    "                  [--region XMIN,XMAX,YMIN,YMAX | --region-edges ...] [--tap]\n"
+    "                  [--band N] [--nodata refuse|mask] [--threads N] [--raw]\n"
+    "                  [--tile-size N] [--max-memory-mb 2048] [--part I/N]\n"
+    "                  [-q | --quiet] [--verbose] -o MAPS.tif\n"
     "       trav sweep merge [--quiet] -o MAPS.tif PART_0.tif PART_1.tif ...\n"
-    "       trav sweep --info --weights W.trvw\n"
+    "       trav sweep --info [--weights W.trvw]\n"
     "\n"
     "Runs the traversability network at every point of a grid, for every heading\n"
     "and speed, and writes the L, E, A maps as one multi-band float32 GeoTIFF on\n"
     "the terrain's georeference (pixel = sample point).\n"
     "\n"
-    "  --terrain DEM.tif   heightmap (any GDAL raster, north-up, no nodata)\n"
-    "  --band N            band of the DEM (1)\n"
-    "  --weights W.trvw    network weights (default $TRAV_WEIGHTS, else\n"
-    "                      " DEFAULT_WEIGHTS ")\n"
+    "  --terrain DEM.tif   heightmap: any GDAL raster, north-up, heights in metres\n"
+    "                      in a projected CRS in metres (checks: docs/inputs.md)\n"
+    "  --band N            band of the DEM (a DEM with several bands needs it)\n"
+    "  --nodata refuse     (default) nodata/NaN cells in the DEM are an error\n"
+    "  --nodata mask       holes are allowed: every point whose 10 x 5 m patch\n"
+    "                      touches a hole is nodata (NaN) in the maps (for that\n"
+    "                      heading), the rest is computed as usual\n"
+    "  --weights W.trvw    network weights: a file, or a NAME in the weights\n"
+    "                      directories; default $TRAV_WEIGHTS, else\n"
+    "                      trav-default.trvw from ./weights/, BIN/../share/libtrav/\n"
+    "                      weights/, @SHARE@/weights/\n"
     "  --speed V[,V...]    target speeds in m/s (1.3); outside the trained range\n"
     "                      the network extrapolates and a warning is printed\n"
     "  --headings N        N headings k * 360/N deg (8: 0, 45, ..., 315)\n"
@@ -46,10 +54,16 @@ static const char usage_text[] =
     "  --spacing S         point spacing in metres (1.0): the pixel centres of an\n"
     "                      S-metre raster over the terrain, the grid `trav sim truth`\n"
     "                      uses, so maps and ground truth align\n"
-    "  --region X0,X1,Y0,Y1  only this part of the terrain (map coordinates, m)\n"
+    "  --region X0,X1,Y0,Y1  only this part of the terrain, in map coordinates (m),\n"
+    "                      inside the DEM's pixel centres (`trav terrain info`'s\n"
+    "                      extent_m); the maps' pixel edges start at X0 and Y1\n"
+    "  --region-edges X0,X1,Y0,Y1  the same in pixel-edge bounds, as gdalinfo and\n"
+    "                      rasterio report them (clipped to the pixel centres)\n"
+    "  --tap               align the maps' pixel edges to multiples of the spacing\n"
+    "                      (like gdalwarp -tap; the grid shrinks to fit inside)\n"
     "  --threads N         OpenMP threads (0 = all)\n"
     "  --raw               do not clamp outputs to [0, 1]\n"
-    "  --quiet             no progress or summary on stderr\n"
+    "  -q, --quiet         no progress or summary on stderr (warnings still)\n"
     "  --verbose           per-tile details and the peak memory on stderr\n"
     "  -o MAPS.tif         output\n"
     "  --info              print what the weights file records and exit\n"
@@ -66,15 +80,36 @@ static const char usage_text[] =
     "  --part I/N          compute only the tiles with index % N == I (row-major,\n"
     "                      from 0) into a partial MAPS.tif (the other tiles empty);\n"
     "                      `trav sweep merge` joins the N parts.  Give every part\n"
-    "                      the same options (and --tile-size).\n"
+    "                      the same options (and --tile-size); merge checks the\n"
+    "                      terrain's and the options' fingerprints.\n"
     "\n"
     "Bands, in order: for each speed, for each heading: L, E, A; descriptions such\n"
-    "as \"L h=45deg v=1.30\".  Cells whose 10 x 5 m patch leaves the terrain are\n"
-    "nodata (NaN).  Outputs are written to a temporary name and renamed when\n"
-    "complete; Ctrl-C (SIGINT/SIGTERM) stops cleanly and leaves no output.\n"
+    "as \"L h=45deg v=1.30\".  Cells whose 10 x 5 m patch leaves the terrain (or,\n"
+    "with --nodata mask, touches a hole) are nodata (NaN).  Outputs are written\n"
+    "to a temporary name and renamed when complete; Ctrl-C (SIGINT/SIGTERM) stops\n"
+    "cleanly and leaves no output.\n"
+    "\n"
+    "Refused DEMs (exit 1): a geographic CRS (degrees), 8-bit or RGB images,\n"
+    "several bands without --band, heights outside [-500, 9000] m or steps of\n"
+    "more than 100 m between neighbours (unmarked nodata such as -9999).\n"
+    "Warnings: integer heights, no CRS, a cell coarser than 1 m.\n"
     "\n"
     "Exit status: 0 ok, 1 failure (bad input file, interrupted, ...), 2 bad command line.\n";
 
+/* The help text, with the compiled-in share directory in place of @SHARE@. */
+static void print_usage(void)
+{
+    const char *at = strstr(usage_text, "@SHARE@");
+    if (!at) {
+        fputs(usage_text, stdout);
+        return;
+    }
+    fwrite(usage_text, 1, (size_t)(at - usage_text), stdout);
+    fputs(cli_share_dir(), stdout);
+    fputs(at + 7, stdout);
+}
+
+/* "A,B,C": every element a number (an empty one, as in "1,,2", is an error). */
 static int parse_list(const char *flag, const char *s, double lo, double hi, double *out,
                       int max, int *n)
 {
@@ -83,15 +118,46 @@ static int parse_list(const char *flag, const char *s, double lo, double hi, dou
         return cli_usage_error(CMD, "%s: list too long", flag), -1;
     strcpy(buf, s);
     *n = 0;
-    for (char *save = NULL, *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+    char *t = buf;
+    for (;;) {
+        char *comma = strchr(t, ',');
+        if (comma)
+            *comma = 0;
+        if (!*t)
+            return cli_usage_error(CMD, "%s '%s': empty element (%s)", flag, s,
+                                   *n == 0 && !comma ? "no value" : "two commas, or a comma at "
+                                                                    "an end"),
+                   -1;
         if (*n >= max)
             return cli_usage_error(CMD, "%s: at most %d values", flag, max), -1;
         if (cli_parse_double(flag, t, lo, hi, &out[*n]) != 0)
             return -1;
         (*n)++;
+        if (!comma)
+            break;
+        t = comma + 1;
     }
-    if (*n == 0)
-        return cli_usage_error(CMD, "%s: empty list", flag), -1;
+    return 0;
+}
+
+/* Repeated speeds or headings would make bands with the same description. */
+static int check_unique(const char *flag, const double *v, int n, int angles)
+{
+    for (int a = 0; a < n; a++)
+        for (int b = a + 1; b < n; b++) {
+            int same;
+            if (angles) {
+                double d = fmod(fabs(v[a] - v[b]), 360.0);
+                same = fmin(d, 360.0 - d) < 1e-6;
+            } else {
+                same = llround(v[a] * 100.0) == llround(v[b] * 100.0); /* "v=%.2f" */
+            }
+            if (same)
+                return cli_usage_error(CMD, "%s: %g and %g are the same %s (values %d and %d): "
+                                       "the maps would have two bands of the same name",
+                                       flag, v[a], v[b],
+                                       angles ? "heading" : "speed to 0.01 m/s", a + 1, b + 1);
+        }
     return 0;
 }
 
@@ -295,6 +361,8 @@ typedef struct {
     long tile;          /* 0 = automatic */
     double budget;      /* bytes */
     long part_i, part_n; /* part_n = 0: no --part */
+    int nodata_mask;     /* --nodata mask */
+    const char *meta_terrain, *meta_tfp, *meta_options, *meta_ofp; /* parts' fingerprints */
 } sweep_cfg;
 
 static const char meas_names[3] = {'L', 'E', 'A'};
@@ -321,15 +389,168 @@ static char **make_descs(const trav_sweep_params *sp, const double *speeds, size
 }
 
 static void print_summary(const sweep_cfg *c, const trav_grid *pts, const trav_sweep_params *sp,
-                          double seconds, size_t n_eval, size_t n_invalid, const char *extra)
+                          double seconds, size_t n_eval, size_t n_invalid, size_t n_masked,
+                          const char *extra)
 {
     if (c->quiet)
         return;
+    char masked[96] = "";
+    if (c->nodata_mask)
+        snprintf(masked, sizeof masked, ", %zu masked: patch touches a DEM hole", n_masked);
     fprintf(stderr,
             "trav sweep: %lld x %lld points x %d headings x %d speeds in %.2f s "
-            "(%zu poses evaluated, %zu nodata: patch leaves the terrain) -> %s%s\n",
+            "(%zu poses evaluated, %zu nodata: patch leaves the terrain%s) -> %s%s\n",
             (long long)pts->nx, (long long)pts->ny, sp->n_headings, c->nspeeds, seconds, n_eval,
-            n_invalid, c->outp, extra ? extra : "");
+            n_invalid, masked, c->outp, extra ? extra : "");
+}
+
+/* ---- --nodata mask ----------------------------------------------------------
+ * The DEM's holes were filled with a finite height (raster_dem_read); here
+ * every pose whose patch depends on a hole node becomes NaN in all bands of
+ * its heading.  "Depends" is decided by the library itself: the patch of an
+ * indicator heightmap (1 at holes, 0 elsewhere) sampled with the same
+ * function and the same arithmetic as the network's input is non-zero
+ * exactly where a hole node has a non-zero bilinear weight; the pose's own
+ * cell (the height the patch is taken relative to) is checked directly.  So
+ * the masks of a tiled sweep are the untiled sweep's, like the maps.  A block
+ * count of the holes skips the points that no hole is near. */
+#define MASK_BLOCK 16
+#define MASK_CHUNK 512 /* poses sampled at once; >= TRAV_SWEEP_MAX_HEADINGS */
+
+typedef struct {
+    const trav_hmap *ind;
+    const trav_sweep_params *sp;
+    size_t plane;
+    float *out;
+    trav_pose poses[MASK_CHUNK];
+    size_t where[MASK_CHUNK]; /* point index */
+    int head[MASK_CHUNK];
+    uint8_t valid[MASK_CHUNK];
+    float *buf;
+    int nq;
+    size_t masked;
+} mask_ctx;
+
+static void mask_pose(mask_ctx *m, size_t q, int h)
+{
+    const size_t nh = (size_t)m->sp->n_headings;
+    for (size_t s = 0; s < m->sp->n_speeds; s++) {
+        float *o = m->out + ((s * nh + (size_t)h) * 3) * m->plane + q;
+        m->masked += s == 0 && !isnan(o[0]);
+        o[0] = o[m->plane] = o[2 * m->plane] = NAN;
+    }
+}
+
+static int mask_flush(mask_ctx *m, trav_error *err)
+{
+    if (m->nq == 0)
+        return TRAV_OK;
+    int st = trav_patch_sample_batch(m->ind, m->poses, (size_t)m->nq, m->buf, m->valid, NULL,
+                                     m->sp->n_threads, err);
+    if (st != TRAV_OK)
+        return st;
+    for (int q = 0; q < m->nq; q++) {
+        if (!m->valid[q])
+            continue; /* the patch leaves the terrain: nodata already */
+        const float *pt = m->buf + (size_t)q * TRAV_PATCH_SIZE;
+        int touch = 0;
+        for (int k = 0; k < TRAV_PATCH_SIZE && !touch; k++)
+            touch = pt[k] != 0.0f;
+        if (touch)
+            mask_pose(m, m->where[q], m->head[q]);
+    }
+    m->nq = 0;
+    return TRAV_OK;
+}
+
+static int mask_holes(const trav_hmap *hm, const uint8_t *holes, const trav_grid *pts,
+                      const trav_sweep_params *sp, float *out, size_t *n_masked, trav_error *err)
+{
+    const trav_grid *g = trav_hmap_grid(hm);
+    const int64_t nx = g->nx, ny = g->ny;
+    const int64_t bnx = (nx + MASK_BLOCK - 1) / MASK_BLOCK, bny = (ny + MASK_BLOCK - 1) / MASK_BLOCK;
+    trav_hmap *ind = NULL;
+    uint32_t *bc = calloc((size_t)bnx * (size_t)bny, sizeof *bc);
+    mask_ctx *m = calloc(1, sizeof *m);
+    float *buf = malloc((size_t)MASK_CHUNK * TRAV_PATCH_SIZE * sizeof *buf);
+    int st = TRAV_OK;
+    if (!bc || !m || !buf) {
+        st = trav_error_set(err, TRAV_E_NOMEM, "out of memory for the hole mask");
+        goto done;
+    }
+    if ((st = trav_hmap_create(g, NULL, &ind, err)) != TRAV_OK)
+        goto done;
+    float *iz = trav_hmap_data_mut(ind);
+    for (int64_t j = 0; j < ny; j++)
+        for (int64_t i = 0; i < nx; i++) {
+            size_t k = (size_t)(j * nx + i);
+            iz[k] = holes[k] ? 1.0f : 0.0f;
+            if (holes[k])
+                bc[(size_t)((j / MASK_BLOCK) * bnx + i / MASK_BLOCK)]++;
+        }
+    m->ind = ind;
+    m->sp = sp;
+    m->plane = (size_t)pts->nx * (size_t)pts->ny;
+    m->out = out;
+    m->buf = buf;
+    const int nh = sp->n_headings;
+    const double inv = 1.0 / g->cell_m;
+    /* the nodes a patch can read lie within its half diagonal plus a cell,
+     * in rows and in columns, of the pose */
+    const int64_t R = (int64_t)ceil(TRAV_PATCH_HALF_DIAG_M * inv) + 2;
+    for (int64_t pj = 0; pj < pts->ny; pj++)
+        for (int64_t pi = 0; pi < pts->nx; pi++) {
+            const double x = pts->x0_m + (double)pi * pts->cell_m;
+            const double y = pts->y0_m - (double)pj * pts->cell_m;
+            const double u = (x - g->x0_m) * inv, v = (g->y0_m - y) * inv;
+            int64_t i0 = (int64_t)floor(u) - R, i1 = (int64_t)floor(u) + R;
+            int64_t j0 = (int64_t)floor(v) - R, j1 = (int64_t)floor(v) + R;
+            i0 = i0 < 0 ? 0 : i0;
+            j0 = j0 < 0 ? 0 : j0;
+            i1 = i1 > nx - 1 ? nx - 1 : i1;
+            j1 = j1 > ny - 1 ? ny - 1 : j1;
+            int near = 0;
+            for (int64_t bj = j0 / MASK_BLOCK; !near && bj <= j1 / MASK_BLOCK; bj++)
+                for (int64_t bi = i0 / MASK_BLOCK; !near && bi <= i1 / MASK_BLOCK; bi++)
+                    near = bc[(size_t)(bj * bnx + bi)] != 0;
+            if (!near)
+                continue;
+            const size_t q = (size_t)pj * (size_t)pts->nx + (size_t)pi;
+            /* the pose's own cell: the height the patch is relative to */
+            double uc = u < 0 ? 0 : (u > (double)(nx - 1) ? (double)(nx - 1) : u);
+            double vc = v < 0 ? 0 : (v > (double)(ny - 1) ? (double)(ny - 1) : v);
+            int64_t ci = (int64_t)floor(uc), cj = (int64_t)floor(vc);
+            int centre = 0;
+            for (int64_t dj = 0; dj < 2; dj++)
+                for (int64_t di = 0; di < 2; di++) {
+                    int64_t a = ci + di > nx - 1 ? nx - 1 : ci + di;
+                    int64_t b = cj + dj > ny - 1 ? ny - 1 : cj + dj;
+                    centre |= holes[(size_t)(b * nx + a)];
+                }
+            if (centre) {
+                for (int h = 0; h < nh; h++)
+                    mask_pose(m, q, h);
+                continue;
+            }
+            if (m->nq + nh > MASK_CHUNK && (st = mask_flush(m, err)) != TRAV_OK)
+                goto done;
+            for (int h = 0; h < nh; h++) {
+                m->poses[m->nq] = (trav_pose){x, y, trav_sweep_heading(sp, h)};
+                m->where[m->nq] = q;
+                m->head[m->nq] = h;
+                m->nq++;
+            }
+        }
+    if ((st = mask_flush(m, err)) != TRAV_OK)
+        goto done;
+    if (n_masked)
+        *n_masked += m->masked;
+done:
+    trav_hmap_destroy(ind);
+    free(bc);
+    free(m);
+    free(buf);
+    return st;
 }
 
 /* The whole terrain in memory, one sweep, one write (the untiled sweep). */
@@ -341,9 +562,11 @@ static int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     trav_error err;
     trav_hmap *hm = NULL;
     float *maps = NULL;
+    uint8_t *holes = NULL;
+    size_t n_masked = 0;
     int rc = CLI_FAIL;
-    if (raster_src_read_hmap(src, (int)c->band, 0, 0, geo->grid.nx, geo->grid.ny, &hm, &err) !=
-        TRAV_OK) {
+    if (raster_dem_read(src, 0, 0, geo->grid.nx, geo->grid.ny, &hm,
+                        c->nodata_mask ? &holes : NULL, NULL, &err) != TRAV_OK) {
         cli_error("%s", err.msg);
         goto done;
     }
@@ -384,6 +607,10 @@ static int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
             cli_error("%s", err.msg);
         goto done;
     }
+    if (holes && mask_holes(hm, holes, &pts, sp, maps, &n_masked, &err) != TRAV_OK) {
+        cli_error("%s", err.msg);
+        goto done;
+    }
     raster_georef og = *geo;
     og.grid = pts;
     if (raster_write(c->outp, &og, (int)nbands, maps, (const char *const *)desc, 1, NAN, &err) !=
@@ -401,13 +628,14 @@ static int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
             goto done;
     }
     print_summary(c, &pts, sp, stats.seconds, stats.n_poses - stats.n_invalid, stats.n_invalid,
-                  NULL);
+                  n_masked, NULL);
     if (c->verbose && !c->quiet)
         fprintf(stderr, "trav sweep: untiled (whole terrain in memory), peak memory %.0f MB\n",
                 peak_rss_mb());
     rc = CLI_OK;
 done:
     free(maps);
+    free(holes);
     trav_hmap_destroy(hm);
     return rc;
 }
@@ -465,12 +693,17 @@ static int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
 
     raster_georef og = *geo;
     og.grid = *pts;
-    char m_part[64], m_tile[64], m_tiles[64], m_grid[160];
+    char m_part[64], m_tile[64], m_tiles[64], m_grid[160], m_terr[1100], m_tfp[64],
+        m_opt[2200], m_ofp[64];
     snprintf(m_part, sizeof m_part, "PART=%ld/%ld", I, N);
     snprintf(m_tile, sizeof m_tile, "TILE_SIZE=%lld", (long long)T);
     snprintf(m_tiles, sizeof m_tiles, "TILES=%lldx%lld", (long long)tl.ntx, (long long)tl.nty);
     snprintf(m_grid, sizeof m_grid, "POINTS=%lldx%lld", (long long)pts->nx, (long long)pts->ny);
-    const char *meta[] = {m_part, m_tile, m_tiles, m_grid, NULL};
+    snprintf(m_terr, sizeof m_terr, "TERRAIN=%.1000s", c->meta_terrain ? c->meta_terrain : "");
+    snprintf(m_tfp, sizeof m_tfp, "TERRAIN_FINGERPRINT=%s", c->meta_tfp ? c->meta_tfp : "");
+    snprintf(m_opt, sizeof m_opt, "OPTIONS=%.2100s", c->meta_options ? c->meta_options : "");
+    snprintf(m_ofp, sizeof m_ofp, "OPTIONS_FINGERPRINT=%s", c->meta_ofp ? c->meta_ofp : "");
+    const char *meta[] = {m_part, m_tile, m_tiles, m_grid, m_terr, m_tfp, m_opt, m_ofp, NULL};
     raster_dst_opts o = {block_for_tile(T), c->part_n != 0, c->part_n ? meta : NULL,
                          "TRAV_SWEEP"};
     raster_dst *dst = NULL;
@@ -500,7 +733,7 @@ static int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     const int tty = isatty(2);
     const double t0 = cli_now();
     double last_print = t0, pts_done = 0, sweep_s = 0, io_s = 0;
-    size_t n_eval = 0, n_invalid = 0;
+    size_t n_eval = 0, n_invalid = 0, n_masked = 0;
     int64_t n_inexact = 0, done_tiles = 0;
     double max_window = 0;
     if (c->verbose && !c->quiet)
@@ -522,8 +755,9 @@ static int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         }
         double ta = cli_now();
         trav_hmap *hm = NULL;
-        if (raster_src_read_hmap(src, (int)c->band, t.wi0, t.wj0, t.wnx, t.wny, &hm, &err) !=
-            TRAV_OK) {
+        uint8_t *holes = NULL;
+        if (raster_dem_read(src, t.wi0, t.wj0, t.wnx, t.wny, &hm, c->nodata_mask ? &holes : NULL,
+                            NULL, &err) != TRAV_OK) {
             cli_error("tile %lld: %s", (long long)k, err.msg);
             goto done;
         }
@@ -533,6 +767,9 @@ static int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         trav_status st = n && n <= buf_len
                              ? trav_sweep_run(cnn, hm, &t.pts, sp, buf, buf_len, &stats, &err)
                              : trav_error_set(&err, TRAV_E_INTERNAL, "tile buffer too small");
+        if (st == TRAV_OK && holes)
+            st = mask_holes(hm, holes, &t.pts, sp, buf, &n_masked, &err);
+        free(holes);
         trav_hmap_destroy(hm);
         if (st != TRAV_OK) {
             if (g_stop)
@@ -612,7 +849,7 @@ static int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     else
         snprintf(extra, sizeof extra, " (%lld tiles of %lld points)", (long long)ntiles,
                  (long long)T);
-    print_summary(c, pts, sp, cli_now() - t0, n_eval, n_invalid, extra);
+    print_summary(c, pts, sp, cli_now() - t0, n_eval, n_invalid, n_masked, extra);
     if (c->verbose && !c->quiet)
         fprintf(stderr,
                 "trav sweep: sweep %.2f s, DEM reads + writes %.2f s; largest DEM window "
@@ -659,7 +896,7 @@ static int sweep_merge(int argc, char **argv)
     int quiet = 0, c;
     optind = 0;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, ":o:h", lopts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, ":o:qh", lopts, NULL)) != -1) {
         switch (c) {
         case 'o': outp = optarg; break;
         case 'q': quiet = 1; break;
@@ -687,7 +924,8 @@ static int sweep_merge(int argc, char **argv)
     int rc = CLI_FAIL, raw_ok = 0;
     raster_georef g0;
     long N = 0, T = 0;
-    int nb = 0;
+    int nb = 0, unchecked = 0;
+    const char *tf0 = "", *of0 = "", *tn0 = "?", *on0 = "?";
     trav_error err;
     if (!src || !owner) {
         cli_error("out of memory");
@@ -734,12 +972,42 @@ static int sweep_merge(int argc, char **argv)
                     goto done;
                 }
         }
+        {
+            const char *tf = raster_src_meta(src[k], "TERRAIN_FINGERPRINT", "TRAV_SWEEP");
+            const char *of = raster_src_meta(src[k], "OPTIONS_FINGERPRINT", "TRAV_SWEEP");
+            const char *tn = raster_src_meta(src[k], "TERRAIN", "TRAV_SWEEP");
+            const char *on = raster_src_meta(src[k], "OPTIONS", "TRAV_SWEEP");
+            tf = tf ? tf : "";
+            of = of ? of : "";
+            if (k == 0) {
+                tf0 = tf;
+                of0 = of;
+                tn0 = tn ? tn : "?";
+                on0 = on ? on : "?";
+            } else if (strcmp(tf, tf0) != 0) {
+                cli_error("%s was computed on another terrain than %s: terrain fingerprint %s "
+                          "(%s) vs %s (%s); all parts must sweep the same DEM (and band)",
+                          files[k], files[0], *tf ? tf : "none", tn ? tn : "?",
+                          *tf0 ? tf0 : "none", tn0);
+                goto done;
+            } else if (strcmp(of, of0) != 0) {
+                cli_error("%s was computed with other options than %s: '%s' vs '%s'; give every "
+                          "part the same options",
+                          files[k], files[0], on ? on : "?", on0);
+                goto done;
+            }
+            if (!*tf || !*of)
+                unchecked = 1;
+        }
         if (owner[pi]) {
             cli_error("%s: part %ld/%ld given twice", files[k], pi, pn);
             goto done;
         }
         owner[pi] = src[k];
     }
+    if (unchecked)
+        cli_warn("the parts carry no terrain or options fingerprint (written by an older trav): "
+                 "merge cannot check that they come from the same terrain and options");
     sweep_tiling tl;
     if (sweep_tiling_init(&tl, &g0.grid, &g0.grid, T, &err) != TRAV_OK) {
         cli_error("%s", err.msg);
@@ -829,22 +1097,114 @@ done:
 
 /* ---- trav sweep ---------------------------------------------------------------- */
 
+/* The output grid: the whole terrain's, or the region's (node or pixel-edge
+ * bounds), aligned to multiples of the spacing with --tap.  *use_region says
+ * whether it is a region (the library's trav_grid_region) and region[] its
+ * final bounds.  Errors print the coordinates in full with the CRS. */
+static int sweep_points(const char *terrain, const raster_georef *geo, int have_region,
+                        int edges, int tap, double region[4], int *use_region, double s,
+                        trav_grid *pts)
+{
+    const trav_grid *g = &geo->grid;
+    const double c = g->cell_m;
+    const double n0 = g->x0_m, n1 = g->x0_m + (double)(g->nx - 1) * c;
+    const double m0 = g->y0_m - (double)(g->ny - 1) * c, m1 = g->y0_m;
+    const double e0 = n0 - 0.5 * c, e1 = n1 + 0.5 * c, f0 = m0 - 0.5 * c, f1 = m1 + 0.5 * c;
+    const double tol = 1e-9 * (n1 - n0 + m1 - m0 + 1.0);
+    char crs[256], ext[400];
+    raster_crs_describe(geo->crs_wkt, crs, sizeof crs);
+    snprintf(ext, sizeof ext,
+             "its pixel centres cover [%.3f, %.3f] x [%.3f, %.3f], its pixel edges [%.3f, %.3f] "
+             "x [%.3f, %.3f] (CRS: %s)",
+             n0, n1, m0, m1, e0, e1, f0, f1, crs);
+    double r[4] = {n0, n1, m0, m1};
+    *use_region = 0;
+    if (have_region) {
+        memcpy(r, region, sizeof r);
+        if (edges) {
+            if (r[0] < e0 - tol || r[1] > e1 + tol || r[2] < f0 - tol || r[3] > f1 + tol)
+                return cli_error("%s: --region-edges [%.3f, %.3f] x [%.3f, %.3f] is not inside "
+                                 "the raster: %s",
+                                 terrain, r[0], r[1], r[2], r[3], ext);
+            /* the half cell between an edge and the first centre has no surface */
+            r[0] = r[0] < n0 ? n0 : r[0];
+            r[1] = r[1] > n1 ? n1 : r[1];
+            r[2] = r[2] < m0 ? m0 : r[2];
+            r[3] = r[3] > m1 ? m1 : r[3];
+        } else if (r[0] < n0 - tol || r[1] > n1 + tol || r[2] < m0 - tol || r[3] > m1 + tol) {
+            int in_edges = r[0] >= e0 - tol && r[1] <= e1 + tol && r[2] >= f0 - tol &&
+                           r[3] <= f1 + tol;
+            return cli_error("%s: --region [%.3f, %.3f] x [%.3f, %.3f] is not inside the "
+                             "terrain: %s; --region takes pixel-centre bounds%s",
+                             terrain, r[0], r[1], r[2], r[3], ext,
+                             in_edges ? "; these lie within the pixel edges, as gdalinfo and "
+                                        "rasterio report them: give them with --region-edges"
+                                      : "");
+        }
+        *use_region = 1;
+    }
+    if (tap) {
+        const double eps = 1e-9;
+        r[0] = ceil(r[0] / s - eps) * s;
+        r[1] = floor(r[1] / s + eps) * s;
+        r[2] = ceil(r[2] / s - eps) * s;
+        r[3] = floor(r[3] / s + eps) * s;
+        *use_region = 1;
+    }
+    if (*use_region) {
+        if (!(floor((r[1] - r[0]) / s) >= 1) || !(floor((r[3] - r[2]) / s) >= 1))
+            return cli_error("%s: %s[%.3f, %.3f] x [%.3f, %.3f] holds no whole pixel of %g m%s; "
+                             "%s",
+                             terrain, tap ? "the aligned region " : "the region ", r[0], r[1],
+                             r[2], r[3], s, tap ? " at multiples of the spacing" : "", ext);
+        trav_error err;
+        if (trav_grid_region(g, r[0], r[1], r[2], r[3], s, pts, &err) != TRAV_OK)
+            return cli_error("%s: %s", terrain, err.msg);
+        memcpy(region, r, sizeof r);
+        return CLI_OK;
+    }
+    trav_error err;
+    if (trav_grid_sample_grid(g, s, pts, &err) != TRAV_OK)
+        return cli_error("%s: %s", terrain, err.msg);
+    return CLI_OK;
+}
+
+/* CRC-32 of a file's bytes. */
+static int file_crc32(const char *path, uint32_t *out)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return -1;
+    unsigned char buf[65536];
+    uLong crc = crc32(0L, Z_NULL, 0);
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+        crc = crc32(crc, buf, (uInt)n);
+    int bad = ferror(f);
+    fclose(f);
+    *out = (uint32_t)crc;
+    return bad ? -1 : 0;
+}
+
 int cmd_sweep(int argc, char **argv)
 {
     if (argc >= 2 && strcmp(argv[1], "merge") == 0)
         return sweep_merge(argc - 1, argv + 1);
     enum { O_TERRAIN = 256, O_BAND, O_WEIGHTS, O_SPEED, O_HEADINGS, O_HEADING_DEG, O_SPACING,
            O_REGION, O_THREADS, O_RAW, O_QUIET, O_INFO, O_HELP, O_TILE, O_MAXMEM, O_PART,
-           O_VERBOSE, O_DUMP };
+           O_VERBOSE, O_DUMP, O_NODATA, O_REGION_EDGES, O_TAP };
     static const struct option lopts[] = {
         {"terrain", required_argument, NULL, O_TERRAIN},
         {"band", required_argument, NULL, O_BAND},
+        {"nodata", required_argument, NULL, O_NODATA},
         {"weights", required_argument, NULL, O_WEIGHTS},
         {"speed", required_argument, NULL, O_SPEED},
         {"headings", required_argument, NULL, O_HEADINGS},
         {"heading-deg", required_argument, NULL, O_HEADING_DEG},
         {"spacing", required_argument, NULL, O_SPACING},
         {"region", required_argument, NULL, O_REGION},
+        {"region-edges", required_argument, NULL, O_REGION_EDGES},
+        {"tap", no_argument, NULL, O_TAP},
         {"threads", required_argument, NULL, O_THREADS},
         {"raw", no_argument, NULL, O_RAW},
         {"quiet", no_argument, NULL, O_QUIET},
@@ -859,14 +1219,15 @@ int cmd_sweep(int argc, char **argv)
         {NULL, 0, NULL, 0},
     };
     const char *terrain = NULL, *weights = NULL, *outp = NULL, *dump = NULL;
-    long band = 1, nhead = 8, threads = 0, tile = 0, maxmem = 2048, part_i = 0, part_n = 0;
+    long band = 0, nhead = 8, threads = 0, tile = 0, maxmem = 2048, part_i = 0, part_n = 0;
     double speeds[TRAV_SWEEP_MAX_SPEEDS] = {1.3}, headings_deg[TRAV_SWEEP_MAX_HEADINGS];
     int nspeeds = 1, nhdeg = 0, raw = 0, quiet = 0, verbose = 0, info = 0, have_region = 0;
+    int region_edges = 0, tap = 0, nodata = RASTER_NODATA_REFUSE;
     double spacing = 1.0, region[4];
     optind = 0;
     opterr = 0;
     int c;
-    while ((c = getopt_long(argc, argv, ":o:h", lopts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, ":o:qh", lopts, NULL)) != -1) {
         int n;
         trav_error perr;
         switch (c) {
@@ -874,10 +1235,21 @@ int cmd_sweep(int argc, char **argv)
         case O_BAND:
             if (cli_parse_int("--band", optarg, 1, 65535, &band)) return CLI_USAGE;
             break;
+        case O_NODATA:
+            if (strcmp(optarg, "refuse") == 0)
+                nodata = RASTER_NODATA_REFUSE;
+            else if (strcmp(optarg, "mask") == 0)
+                nodata = RASTER_NODATA_MASK;
+            else
+                return cli_usage_error(CMD, "--nodata '%s': give refuse (the default: holes "
+                                       "in the DEM are an error) or mask (patches touching "
+                                       "a hole are nodata)", optarg);
+            break;
         case O_WEIGHTS: weights = optarg; break;
         case O_SPEED:
             if (parse_list("--speed", optarg, 1e-3, 100.0, speeds, TRAV_SWEEP_MAX_SPEEDS,
-                           &nspeeds))
+                           &nspeeds) ||
+                check_unique("--speed", speeds, nspeeds, 0))
                 return CLI_USAGE;
             break;
         case O_HEADINGS:
@@ -887,18 +1259,30 @@ int cmd_sweep(int argc, char **argv)
             break;
         case O_HEADING_DEG:
             if (parse_list("--heading-deg", optarg, -3600.0, 3600.0, headings_deg,
-                           TRAV_SWEEP_MAX_HEADINGS, &nhdeg))
+                           TRAV_SWEEP_MAX_HEADINGS, &nhdeg) ||
+                check_unique("--heading-deg", headings_deg, nhdeg, 1))
                 return CLI_USAGE;
             break;
         case O_SPACING:
             if (cli_parse_double("--spacing", optarg, 1e-3, 1e5, &spacing)) return CLI_USAGE;
             break;
         case O_REGION:
-            if (parse_list("--region", optarg, -1e12, 1e12, region, 4, &n)) return CLI_USAGE;
+        case O_REGION_EDGES: {
+            const char *flag = c == O_REGION ? "--region" : "--region-edges";
+            if (have_region && region_edges != (c == O_REGION_EDGES))
+                return cli_usage_error(CMD, "give either --region or --region-edges");
+            if (parse_list(flag, optarg, -1e12, 1e12, region, 4, &n)) return CLI_USAGE;
             if (n != 4)
-                return cli_usage_error(CMD, "--region needs XMIN,XMAX,YMIN,YMAX");
+                return cli_usage_error(CMD, "%s needs XMIN,XMAX,YMIN,YMAX (4 numbers, got %d)",
+                                       flag, n);
+            if (!(region[0] < region[1]) || !(region[2] < region[3]))
+                return cli_usage_error(CMD, "%s %s: XMIN must be below XMAX and YMIN below "
+                                       "YMAX", flag, optarg);
             have_region = 1;
+            region_edges = c == O_REGION_EDGES;
             break;
+        }
+        case O_TAP: tap = 1; break;
         case O_THREADS:
             if (cli_parse_int("--threads", optarg, 0, 1024, &threads)) return CLI_USAGE;
             break;
@@ -917,38 +1301,41 @@ int cmd_sweep(int argc, char **argv)
             break;
         case O_DUMP: dump = optarg; break;
         case O_RAW: raw = 1; break;
+        case 'q':
         case O_QUIET: quiet = 1; break;
         case O_VERBOSE: verbose = 1; break;
         case O_INFO: info = 1; break;
         case 'o': outp = optarg; break;
         case 'h':
-        case O_HELP: fputs(usage_text, stdout); return CLI_OK;
+        case O_HELP: print_usage(); return CLI_OK;
         case ':': return cli_usage_error(CMD, "option '%s' needs a value", argv[optind - 1]);
         default: return cli_usage_error(CMD, "unknown option '%s'", argv[optind - 1]);
         }
     }
     if (optind < argc)
         return cli_usage_error(CMD, "unexpected argument '%s'", argv[optind]);
-    if (!weights)
-        weights = getenv("TRAV_WEIGHTS") && *getenv("TRAV_WEIGHTS") ? getenv("TRAV_WEIGHTS")
-                                                                    : DEFAULT_WEIGHTS;
+    char wpath[4096];
     trav_error err;
     trav_cnn *cnn = NULL;
+    if (!info) {
+        if (!terrain)
+            return cli_usage_error(CMD, "--terrain DEM.tif is required");
+        if (!outp)
+            return cli_usage_error(CMD, "-o MAPS.tif is required");
+        if (dump && strcmp(dump, outp) == 0)
+            return cli_usage_error(CMD, "--dump-raw and -o name the same file");
+    }
+    if (cli_find_weights(weights, wpath, sizeof wpath) != 0)
+        return CLI_FAIL;
     if (info) {
-        if (trav_cnn_load(weights, &cnn, &err) != TRAV_OK)
+        if (trav_cnn_load(wpath, &cnn, &err) != TRAV_OK)
             return cli_error("%s", err.msg);
-        int rc = print_info(weights, cnn);
+        int rc = print_info(wpath, cnn);
         trav_cnn_destroy(cnn);
         return rc;
     }
-    if (!terrain)
-        return cli_usage_error(CMD, "--terrain DEM.tif is required");
-    if (!outp)
-        return cli_usage_error(CMD, "-o MAPS.tif is required");
-    if (dump && strcmp(dump, outp) == 0)
-        return cli_usage_error(CMD, "--dump-raw and -o name the same file");
 
-    if (trav_cnn_load(weights, &cnn, &err) != TRAV_OK)
+    if (trav_cnn_load(wpath, &cnn, &err) != TRAV_OK)
         return cli_error("%s", err.msg);
     raster_src *src = NULL;
     raster_georef geo;
@@ -957,23 +1344,24 @@ int cmd_sweep(int argc, char **argv)
     size_t nbands = 0;
     struct sigaction old_sig[2];
     signals_install(old_sig);
-    if (raster_src_open(terrain, &src, &geo, &err) != TRAV_OK) {
+    raster_dem_opts dopt = {(int)band, nodata, "--band N",
+                            nodata == RASTER_NODATA_REFUSE
+                                ? "or give --nodata mask to leave the points whose patch touches "
+                                  "them out of the maps"
+                                : NULL};
+    raster_dem_info dinfo;
+    if (raster_dem_open(terrain, &dopt, &src, &geo, &dinfo, &err) != TRAV_OK) {
         cli_error("%s", err.msg);
         goto done;
     }
-    if (band > raster_src_nbands(src)) {
-        cli_error("%s: band %ld does not exist (the file has %d)", terrain, band,
-                  raster_src_nbands(src));
-        goto done;
-    }
+    for (int k = 0; k < dinfo.nwarn; k++)
+        cli_warn("%s", dinfo.warn[k]);
+    band = dinfo.band;
     trav_grid pts;
-    trav_status st = have_region ? trav_grid_region(&geo.grid, region[0], region[1], region[2],
-                                                      region[3], spacing, &pts, &err)
-                                 : trav_grid_sample_grid(&geo.grid, spacing, &pts, &err);
-    if (st != TRAV_OK) {
-        cli_error("%s: %s", terrain, err.msg);
+    int use_region = 0;
+    if (sweep_points(terrain, &geo, have_region, region_edges, tap, region, &use_region, spacing,
+                     &pts) != CLI_OK)
         goto done;
-    }
     double head_rad[TRAV_SWEEP_MAX_HEADINGS];
     trav_sweep_params sp = trav_sweep_params_default();
     sp.n_headings = nhdeg ? nhdeg : (int)nhead;
@@ -999,8 +1387,40 @@ int cmd_sweep(int argc, char **argv)
                      "(%.2f .. %.2f m/s): its predictions there are extrapolations",
                      speeds[s], in.speed_min_mps, in.speed_max_mps);
 
+    /* A part records what it was computed from, for `trav sweep merge`. */
+    char tfp[16] = "", ofp[16] = "", opts_s[2048] = "";
+    const char *tname = strrchr(terrain, '/') ? strrchr(terrain, '/') + 1 : terrain;
+    if (part_n) {
+        uint32_t tcrc = 0, wcrc = 0;
+        if (raster_dem_fingerprint(src, &tcrc, &err) != TRAV_OK) {
+            cli_error("%s", err.msg);
+            goto done;
+        }
+        if (file_crc32(wpath, &wcrc) != 0) {
+            cli_error("%s: cannot read: %s", wpath, strerror(errno));
+            goto done;
+        }
+        snprintf(tfp, sizeof tfp, "%08x", tcrc);
+        size_t u = (size_t)snprintf(opts_s, sizeof opts_s,
+                                    "weights=%08x band=%ld nodata=%s raw=%d spacing=%.17g speeds=",
+                                    wcrc, band, nodata == RASTER_NODATA_MASK ? "mask" : "refuse",
+                                    raw, spacing);
+        for (int k = 0; k < nspeeds && u < sizeof opts_s; k++)
+            u += (size_t)snprintf(opts_s + u, sizeof opts_s - u, "%s%.17g", k ? "," : "",
+                                  speeds[k]);
+        if (u < sizeof opts_s)
+            u += (size_t)snprintf(opts_s + u, sizeof opts_s - u, " headings=");
+        for (int k = 0; k < sp.n_headings && u < sizeof opts_s; k++)
+            u += (size_t)snprintf(opts_s + u, sizeof opts_s - u, "%s%.17g", k ? "," : "",
+                                  trav_sweep_heading(&sp, k));
+        snprintf(ofp, sizeof ofp, "%08x",
+                 (uint32_t)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)opts_s,
+                                 (uInt)strlen(opts_s)));
+    }
+
     sweep_cfg cfg = {terrain, outp, dump, band, nspeeds, speeds, quiet, verbose, tile,
-                     (double)maxmem * MB, part_i, part_n};
+                     (double)maxmem * MB, part_i, part_n, nodata == RASTER_NODATA_MASK,
+                     tname, tfp, opts_s, ofp};
     /* Tile size: given, or the whole grid when it fits the budget, or the
      * largest multiple of 256 (then 128, 64, 32, 16) that does. */
     int64_t T = tile;
@@ -1039,7 +1459,7 @@ int cmd_sweep(int argc, char **argv)
         single = 1; /* one tile holding the whole terrain: the untiled sweep */
     }
     if (single)
-        rc = run_single(&cfg, cnn, src, &geo, &pts, region, have_region, spacing, &sp, desc,
+        rc = run_single(&cfg, cnn, src, &geo, &pts, region, use_region, spacing, &sp, desc,
                         nbands);
     else
         rc = run_tiled(&cfg, cnn, src, &geo, &pts, T, &sp, desc, nbands);

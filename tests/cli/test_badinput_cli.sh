@@ -261,6 +261,33 @@ expect 1 "small" -- $T sim collect -t "$D/small.tif" -d 1 -q -o "$D/x.trd"
 nothing_at "$D/x.trd"
 ls "$D" | grep -q '\.tmp\.' && fail "temporary files left: $(ls "$D" | grep '\.tmp\.')"
 
+# ---- trav sweep: command line and DEMs (see also test_sweep_cli, test_raster_cli) ----
+W=tests/data/cnn/golden.trvw
+expect 2 "bogus" -- $T sweep --bogus-flag
+expect 2 "bogus" -- $T sweep merge --bogus-flag
+expect 1 "not a partial map" -- $T sweep merge -q -o "$D/x.tif" "$D/hill.tif"
+for v in 1,,2 ,1 1, "" nan 1,nan -1 1,1; do
+    expect 2 "" -- $T sweep --terrain "$D/flat.tif" --weights $W --speed "$v" -q -o "$D/x.tif"
+done
+for v in 0,,90 0,360 nan 1e999; do
+    expect 2 "" -- $T sweep --terrain "$D/flat.tif" --weights $W --heading-deg "$v" -q -o "$D/x.tif"
+done
+for v in 1,2,3 1,2,3,4,5 2,1,3,4 1,2,4,3 1,,2,3 nan,1,2,3; do
+    expect 2 "" -- $T sweep --terrain "$D/flat.tif" --weights $W --region "$v" -q -o "$D/x.tif"
+    expect 2 "" -- $T sweep --terrain "$D/flat.tif" --weights $W --region-edges "$v" -q -o "$D/x.tif"
+done
+expect 2 "--nodata" -- $T sweep --terrain "$D/flat.tif" --weights $W --nodata 0 -q -o "$D/x.tif"
+expect 1 "NaN" -- $T sweep --terrain "$D/nan.asc" --weights $W -q -o "$D/x.tif"
+expect 1 "--nodata mask" -- $T sweep --terrain "$D/nodata.asc" --weights $W -q -o "$D/x.tif"
+expect 1 "plausible range" -- $T sweep --terrain "$D/huge.asc" --weights $W -q -o "$D/x.tif"
+expect 1 "plausible range" -- $T sim truth -t "$D/huge.asc" --spacing 4 -q -o "$D/x.tif"
+expect 1 "$D/trunc.tif" -- $T sweep --terrain "$D/trunc.tif" --weights $W -q -o "$D/x.tif"
+expect 1 "cannot find the network weights 'nosuch'" -- $T sweep --terrain "$D/flat.tif" --weights nosuch -q -o "$D/x.tif"
+expect 1 "cannot find the vehicle description 'nosuch'" -- $T sim truth -t "$D/flat.tif" -V nosuch -q -o "$D/x.tif"
+expect 1 "cannot find the vehicle description 'nosuch'" -- $T plan --maps "$D/maps.vrt" --from 6,6 --to 12,12 -V nosuch -o "$D/x.geojson"
+expect 0 "" -- $T sweep --terrain "$D/flat.tif" --weights $W --spacing 4 --headings 2 -q -o "$D/okq.tif"
+nothing_at "$D/x."
+
 if [ "$nfail" -ne 0 ]; then
     echo "test_badinput_cli: $nfail failure(s)"
     exit 1

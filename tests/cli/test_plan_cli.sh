@@ -65,5 +65,41 @@ check "NaN --w-time" 2 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --co
 check "unknown flag" 2 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --fast -o "$tmp/x.geojson"
 check "unwritable output" 1 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 -o /nonexistent/x.geojson
 [ ! -e "$tmp/x.geojson" ] && echo "ok   failed runs leave no output" || { echo "FAIL output left"; fail=1; }
+# --- messages a GIS user can act on: the maps' extent, the nearest point with data ----
+check "start on nodata: the nearest point with data" 1 $T plan --maps "$tmp/maps.tif" --from 0.5,0.5 --to 33,33 -o "$tmp/x.geojson"
+grep -q "start --from (0.500, 0.500) lies on a point without map data" "$tmp/err" \
+    && grep -q "the nearest point with map data is (2.500, 5.500), 5.4 m away" "$tmp/err" \
+    && grep -q "the maps cover \[0.000, 40.000\] x \[0.000, 40.000\] (pixel edges; CRS: none)" "$tmp/err" \
+    && echo "ok   nodata start: nearest valid point and extent" || { echo "FAIL nodata message"; cat "$tmp/err"; fail=1; }
+check "goal outside: extent and nearest point" 1 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 20,100 -o "$tmp/x.geojson"
+grep -q "goal --to (20.000, 100.000) is outside the maps: the maps cover \[0.000, 40.000\] x \[0.000, 40.000\]" "$tmp/err" \
+    && grep -q "nearest point with map data is (19.500, 37.500), 62.5 m away" "$tmp/err" \
+    && echo "ok   outside goal: extent and nearest valid point" || { echo "FAIL outside message"; cat "$tmp/err"; fail=1; }
+# a DEM with a row of holes across: no way from south to north
+python3 - "$tmp" <<'PY'
+import math, sys
+n = 201  # 40 m at 0.2 m
+with open(sys.argv[1] + "/wall.asc", "w") as f:
+    f.write("ncols %d\nnrows %d\nxllcorner 300000\nyllcorner 7000000\ncellsize 0.2\nNODATA_value -1\n" % (n, n))
+    for j in range(n):
+        f.write(" ".join("-1" if j == 100 else "%.4f" % (0.2 * math.sin(i * 0.1)) for i in range(n)) + "\n")
+PY
+$T sweep --terrain "$tmp/wall.asc" --weights "$W" --spacing 1 --nodata mask --quiet -o "$tmp/wall.tif" 2>/dev/null \
+    || { echo "FAIL sweep wall"; fail=1; }
+check "unreachable goal" 1 $T plan --maps "$tmp/wall.tif" --from 300020,7000010 --to 300020,7000030 -o "$tmp/x.geojson"
+grep -q "no path from (300020.000, 7000010.000) to (300020.000, 7000030.000): the points with map data do not connect them" "$tmp/err" \
+    && grep -q "the maps cover \[300000.100, 300040.100\] x \[7000000.100, 7000040.100\]" "$tmp/err" \
+    && echo "ok   unreachable: coordinates in full and the extent" || { echo "FAIL unreachable message"; cat "$tmp/err"; fail=1; }
+# --vehicle NAME: vehicles/NAME.ini in ./, next to the executable, in the share directory
+check "--vehicle forwarder (a bare name)" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --vehicle forwarder -o "$tmp/hn.geojson"
+grep -q "6.73 m" "$tmp/err" && echo "ok   bare vehicle name found" || { echo "FAIL bare vehicle"; fail=1; }
+R=$PWD
+(cd "$tmp" && "$R/bin/trav" plan --maps maps.tif --from 7,7 --to 33,7 --vehicle forwarder -o hn2.geojson) >"$tmp/out" 2>"$tmp/err" \
+    && echo "ok   bare vehicle name from another directory" || { echo "FAIL vehicle from elsewhere"; cat "$tmp/err"; fail=1; }
+check "--vehicle NAME not found" 1 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --vehicle harvester -o "$tmp/x.geojson"
+grep -q "cannot find the vehicle description 'harvester'" "$tmp/err" && grep -q "./vehicles/harvester.ini" "$tmp/err" \
+    && echo "ok   vehicle search listed" || { echo "FAIL vehicle search message"; cat "$tmp/err"; fail=1; }
+[ ! -e "$tmp/x.geojson" ] && echo "ok   failed runs leave no output" || { echo "FAIL output left"; fail=1; }
+
 if [ $fail = 0 ]; then echo "test_plan_cli: all passed"; fi
 exit $fail

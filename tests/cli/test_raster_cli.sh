@@ -119,5 +119,127 @@ expect 1 "band that does not exist" "$TRAV" terrain info --band 2 "$T/p.tif"
 err_has "band 2"
 [ -z "$(cat "$T/err" | grep -v '^trav')" ] && ok "GDAL prints nothing of its own" || bad "stray GDAL output: $(cat "$T/err")"
 
+# --- DEM input checks (tools/raster.c raster_dem_*, docs/inputs.md) -------------
+# Test DEMs as GDAL VRTs over raw little-endian values (no gdal-bin needed):
+# int16 heights, an RGB orthophoto, 8-bit data, -9999 holes without a nodata
+# tag, a spike, heights in feet, CRS in degrees or feet, no CRS, a coarse cell,
+# several bands.  Every command that reads a terrain applies the same checks:
+# trav sweep, trav sim collect / truth / drive.
+W=tests/data/cnn/golden.trvw
+sweep() { "$TRAV" sweep --weights "$W" --spacing 1 --headings 2 -q "$@"; }
+python3 - "$T" <<'PY'
+import struct, math, sys, os
+d = sys.argv[1]
+FMT = {"Float32": ("f", 4), "Int16": ("h", 2), "UInt16": ("H", 2), "Byte": ("B", 1)}
+def dem(name, nx, ny, cell, fn, dtype="Float32", bands=1, srs="EPSG:32633", nodata=None,
+        scale=None, unit=None, interp=None, x0=500000.0, ytop=6400000.0, descs=None):
+    code, size = FMT[dtype]
+    with open(os.path.join(d, name + ".raw"), "wb") as f:
+        for b in range(bands):
+            for j in range(ny):
+                f.write(struct.pack("<%d%s" % (nx, code), *[fn(i, j, b) for i in range(nx)]))
+    with open(os.path.join(d, name), "w") as f:
+        f.write('<VRTDataset rasterXSize="%d" rasterYSize="%d">\n' % (nx, ny))
+        if srs:
+            f.write("<SRS>%s</SRS>\n" % srs)
+        f.write("<GeoTransform>%r, %r, 0, %r, 0, %r</GeoTransform>\n" % (x0, cell, ytop, -cell))
+        for b in range(bands):
+            f.write('<VRTRasterBand dataType="%s" band="%d" subClass="VRTRawRasterBand">' % (dtype, b + 1))
+            if descs: f.write("<Description>%s</Description>" % descs[b])
+            if nodata is not None: f.write("<NoDataValue>%r</NoDataValue>" % nodata)
+            if scale is not None: f.write("<Scale>%r</Scale>" % scale)
+            if unit: f.write("<UnitType>%s</UnitType>" % unit)
+            if interp: f.write("<ColorInterp>%s</ColorInterp>" % interp[b])
+            f.write('<SourceFilename relativeToVRT="1">%s.raw</SourceFilename>'
+                    "<ImageOffset>%d</ImageOffset><PixelOffset>%d</PixelOffset>"
+                    "<LineOffset>%d</LineOffset><ByteOrder>LSB</ByteOrder></VRTRasterBand>\n"
+                    % (name, b * nx * ny * size, size, nx * size))
+        f.write("</VRTDataset>\n")
+N = 121  # 12 m at 0.1 m
+smooth = lambda i, j, b=0: 100.0 + 0.4 * math.sin(i * 0.05) + 0.3 * math.cos(j * 0.04)
+dem("ok.vrt", N, N, 0.1, smooth)
+dem("int16.vrt", N, N, 0.1, lambda i, j, b: int(round(smooth(i, j))), "Int16")
+dem("int16cm.vrt", N, N, 0.1, lambda i, j, b: int(round(smooth(i, j) * 100)), "Int16", scale=0.01)
+dem("rgb.vrt", N, N, 0.1, lambda i, j, b: (i * 3 + j + 40 * b) % 256, "Byte", bands=3, interp=["Red", "Green", "Blue"])
+dem("byte.vrt", N, N, 0.1, lambda i, j, b: 100 + (i // 20), "Byte")
+dem("hole9999.vrt", N, N, 0.1, lambda i, j, b: -9999.0 if (i, j) == (40, 30) else smooth(i, j))
+dem("holes.vrt", N, N, 0.1, lambda i, j, b: -9999.0 if 58 <= i <= 61 and 60 <= j <= 62 else smooth(i, j), nodata=-9999)
+dem("spike.vrt", N, N, 0.1, lambda i, j, b: smooth(i, j) + (150.0 if (i, j) == (70, 50) else 0.0))
+dem("high.vrt", N, N, 0.1, lambda i, j, b: smooth(i, j) + 9500.0)
+dem("geo.vrt", N, N, 1e-6, smooth, srs="EPSG:4326", x0=15.2, ytop=58.4)
+dem("feet.vrt", N, N, 0.1, smooth, unit="ft")
+dem("ftcrs.vrt", N, N, 0.3, smooth, srs="EPSG:2263", x0=980000.0, ytop=200000.0)
+dem("local.vrt", N, N, 0.1, smooth, srs=None)
+dem("coarse.vrt", 15, 15, 2.0, lambda i, j, b: 100.0 + 0.1 * i)
+dem("bands2.vrt", N, N, 0.1, lambda i, j, b: smooth(i, j) + 10 * b, bands=2, descs=["dtm", "dsm"])
+PY
+expect 0 "a float32 DEM in UTM" sweep --terrain "$T/ok.vrt" -o "$T/m.tif"
+[ ! -s "$T/err" ] && ok "no warning for a good DEM" || bad "unexpected warning: $(cat "$T/err")"
+expect 0 "int16 heights: warned" sweep --terrain "$T/int16.vrt" -o "$T/m.tif"
+err_has "warning: .*Int16 integers without a scale, quantised in steps of 1 m"
+expect 0 "int16 heights in cm (scale 0.01): no warning" sweep --terrain "$T/int16cm.vrt" -o "$T/m2.tif"
+[ ! -s "$T/err" ] && ok "no warning for centimetre steps" || bad "unexpected warning: $(cat "$T/err")"
+expect 0 "the same DEM in float32" sweep --terrain "$T/ok.vrt" -o "$T/m1.tif"
+"$TRAV" compare "$T/m1.tif" "$T/m2.tif" >"$T/cmp" 2>&1
+grep -q "(0.0%)" "$T/cmp" && ok "the scale is applied (cm integers give the float32 maps)" \
+    || bad "scaled heights: $(tail -1 "$T/cmp")"
+expect 1 "RGB orthophoto refused" sweep --terrain "$T/rgb.vrt" -o "$T/x.tif"
+err_has "is an image, not a DEM: 3 bands of Byte, band 1 is Red"
+err_has "orthophoto"
+expect 1 "RGB refused with --band too" sweep --terrain "$T/rgb.vrt" --band 2 -o "$T/x.tif"
+err_has "not a DEM"
+expect 1 "8-bit heights refused" sweep --terrain "$T/byte.vrt" -o "$T/x.tif"
+err_has "band 1 holds 8-bit values (Byte)"
+expect 1 "-9999 without a nodata tag refused" sweep --terrain "$T/hole9999.vrt" -o "$T/x.tif"
+err_has "height -9999 m at row 30, col 40 (x 500004.050, y 6399996.950) is outside the plausible range \[-500, 9000\] m"
+err_has "gdal_edit.py -a_nodata -9999"
+expect 1 "... also with --nodata mask (untagged values are no holes)" sweep --terrain "$T/hole9999.vrt" --nodata mask -o "$T/x.tif"
+err_has "plausible range"
+expect 1 "heights above 9000 m refused" sweep --terrain "$T/high.vrt" -o "$T/x.tif"
+err_has "height 9600.3 m at row 0, col 0"
+expect 1 "a 150 m spike refused" sweep --terrain "$T/spike.vrt" -o "$T/x.tif"
+err_has "the height jumps by 149.99 m between row 49, col 70 (x 500007.050, y 6399995.050, 99.75 m) and row 50, col 70"
+expect 1 "tagged nodata refused by default" sweep --terrain "$T/holes.vrt" -o "$T/x.tif"
+err_has "12 nodata/NaN cells (first at row 60, col 58, x 500005.850, y 6399993.950: nodata)"
+err_has "or give --nodata mask"
+expect 0 "tagged nodata with --nodata mask" sweep --terrain "$T/holes.vrt" --nodata mask -o "$T/okmask.tif"
+expect 1 "EPSG:4326 refused" sweep --terrain "$T/geo.vrt" -o "$T/x.tif"
+err_has "the CRS WGS 84 (EPSG:4326) is geographic"
+err_has "gdalwarp -t_srs EPSG:32633 "
+err_has "UTM zone 33N"
+expect 1 "heights in feet refused" sweep --terrain "$T/feet.vrt" -o "$T/x.tif"
+err_has "band 1 holds heights in ft: trav needs metres"
+expect 1 "a CRS in US feet refused" sweep --terrain "$T/ftcrs.vrt" -o "$T/x.tif"
+err_has "(EPSG:2263) measures in US survey foot"
+expect 0 "no CRS: warned" sweep --terrain "$T/local.vrt" -o "$T/oklocal.tif"
+err_has "warning: .*local.vrt has no CRS: .*the outputs will carry no CRS"
+expect 0 "a 2 m cell: warned" sweep --terrain "$T/coarse.vrt" --spacing 2 -o "$T/okcoarse.tif"
+err_has "warning: .*the cell of 2 m is much coarser than the 0.156 m spacing"
+err_has "0.25 m or finer"
+expect 1 "two bands without --band refused" sweep --terrain "$T/bands2.vrt" -o "$T/x.tif"
+err_has "has 2 bands (1 'dtm', 2 'dsm'): say which one holds the heights with --band N"
+expect 0 "two bands with --band 2" sweep --terrain "$T/bands2.vrt" --band 2 -o "$T/okb2.tif"
+expect 1 "a band that does not exist" sweep --terrain "$T/bands2.vrt" --band 3 -o "$T/x.tif"
+err_has "band 3 does not exist (the file has 2)"
+# the simulation reads terrains through the same checks
+expect 1 "sim truth refuses EPSG:4326" "$TRAV" sim truth -t "$T/geo.vrt" --spacing 4 -q -o "$T/x.tif"
+err_has "is geographic"
+expect 1 "sim collect refuses an orthophoto" "$TRAV" sim collect -t "$T/rgb.vrt" -d 1 -q -o "$T/x.trd"
+err_has "not a DEM"
+expect 1 "sim collect refuses several bands (no --band there)" "$TRAV" sim collect -t "$T/bands2.vrt" -d 1 -q -o "$T/x.trd"
+err_has "extract it first, e.g. gdal_translate -b N"
+expect 1 "sim truth refuses -9999 without a tag" "$TRAV" sim truth -t "$T/hole9999.vrt" --spacing 4 -q -o "$T/x.tif"
+err_has "plausible range"
+printf 'x,y\n6,6\n8,6\n' >"$T/p.csv"
+expect 1 "sim drive refuses a spike" "$TRAV" sim drive -t "$T/spike.vrt" -p "$T/p.csv" -q -o "$T/x.csv"
+err_has "jumps by"
+expect 1 "sim truth refuses holes (no mask there)" "$TRAV" sim truth -t "$T/holes.vrt" --spacing 4 -q -o "$T/x.tif"
+err_has "nodata/NaN cells"
+if "$TRAV" sim truth --help >/dev/null 2>&1; then
+    expect 0 "sim truth warns about int16 heights" "$TRAV" sim truth -t "$T/int16.vrt" --spacing 6 -q -o "$T/t16.tif"
+    err_has "quantised in steps of 1 m"
+fi
+ls "$T"/x.* >/dev/null 2>&1 && bad "refused inputs left outputs: $(ls "$T"/x.*)" || ok "refused inputs leave no output"
+
 if ((fails)); then echo "$fails check(s) failed"; exit 1; fi
 echo "all raster CLI checks passed"

@@ -75,5 +75,144 @@ expect "spacing larger than terrain" 1 "spacing" \
     $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 50 -o "$tmp/x.tif"
 [ ! -e "$tmp/x.tif" ] || { echo "FAIL a failed run left an output"; fails=$((fails + 1)); }
 
+# --- command line: -q, lists, repeated speeds and headings -----------------------
+check "-q is --quiet" $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 2 --headings 2 -q -o "$tmp/q.tif"
+grep -q "trav sweep:" "$tmp/err" && { echo "FAIL -q printed a summary"; fails=$((fails + 1)); }
+for v in 1,,2 ,1 1, ,; do
+    expect "--speed '$v' refused" 2 "empty element" $T sweep --terrain "$tmp/t.tif" --weights $W --speed "$v" -o "$tmp/x.tif"
+done
+expect "--heading-deg 0,,90 refused" 2 "empty element" $T sweep --terrain "$tmp/t.tif" --weights $W --heading-deg 0,,90 -o "$tmp/x.tif"
+expect "--region 1,,2,3 refused" 2 "empty element" $T sweep --terrain "$tmp/t.tif" --weights $W --region 1,,2,3 -o "$tmp/x.tif"
+expect "repeated speed refused" 2 "1.3 and 1.3 are the same speed" $T sweep --terrain "$tmp/t.tif" --weights $W --speed 1.3,0.8,1.3 -o "$tmp/x.tif"
+expect "speeds equal to 0.01 m/s refused" 2 "same speed to 0.01 m/s" $T sweep --terrain "$tmp/t.tif" --weights $W --speed 1.301,1.304 -o "$tmp/x.tif"
+expect "repeated heading refused" 2 "0 and 360 are the same heading" $T sweep --terrain "$tmp/t.tif" --weights $W --heading-deg 0,90,360 -o "$tmp/x.tif"
+expect "--nodata other" 2 "give refuse" $T sweep --terrain "$tmp/t.tif" --weights $W --nodata fill -o "$tmp/x.tif"
+expect "--region with 3 numbers" 2 "4 numbers, got 3" $T sweep --terrain "$tmp/t.tif" --weights $W --region 1,2,3 -o "$tmp/x.tif"
+expect "--region XMIN > XMAX" 2 "XMIN must be below XMAX" $T sweep --terrain "$tmp/t.tif" --weights $W --region 9,2,3,9 -o "$tmp/x.tif"
+expect "--region and --region-edges" 2 "either --region or --region-edges" $T sweep --terrain "$tmp/t.tif" --weights $W --region 6,14,6,14 --region-edges 6,14,6,14 -o "$tmp/x.tif"
+[ ! -e "$tmp/x.tif" ] || { echo "FAIL a refused command line left an output"; fails=$((fails + 1)); }
+
+# --- DEMs in UTM with holes (ESRI ASCII grids with a .prj) ------------------------
+python3 - "$tmp" <<'PY'
+import math, sys
+d = sys.argv[1]
+prj = ('PROJCS["WGS 84 / UTM zone %dN",GEOGCS["WGS 84",DATUM["WGS_1984",SPHEROID["WGS 84",6378137,298.257223563]],'
+       'PRIMEM["Greenwich",0],UNIT["degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],'
+       'PARAMETER["latitude_of_origin",0],PARAMETER["central_meridian",%d],PARAMETER["scale_factor",0.9996],'
+       'PARAMETER["false_easting",500000],PARAMETER["false_northing",0],UNIT["metre",1]]')
+n = 161  # 16 m at 0.1 m, lower-left corner (500000, 6400000)
+def z(i, j, k):
+    return 100.0 + 0.4 * math.sin(i * 0.05 + k) + 0.3 * math.cos(j * 0.04)
+def hole(i, j):
+    return 70 <= i <= 73 and 80 <= j <= 82 or (i, j) == (20, 140)
+def asc(name, k=0, holes=False, zone=33):
+    with open(d + "/" + name + ".asc", "w") as f:
+        f.write("ncols %d\nnrows %d\nxllcorner 500000\nyllcorner 6400000\ncellsize 0.1\n" % (n, n))
+        f.write("NODATA_value -9999\n")
+        for j in range(n):
+            f.write(" ".join("-9999" if holes and hole(i, j) else "%.5f" % z(i, j, k) for i in range(n)) + "\n")
+    with open(d + "/" + name + ".prj", "w") as f:
+        f.write(prj % (zone, 6 * zone - 183))
+asc("full")
+asc("holes", holes=True)
+asc("other", k=1)
+asc("zone34", zone=34)
+PY
+U=(--weights $W --headings 4 --spacing 0.5)
+expect "holes refused by default" 1 "or give --nodata mask" $T sweep --terrain "$tmp/holes.asc" "${U[@]}" -o "$tmp/x.tif"
+check "--nodata mask" $T sweep --terrain "$tmp/holes.asc" "${U[@]}" --nodata mask --dump-raw "$tmp/mask.raw" -o "$tmp/mask.tif"
+grep -q "masked: patch touches a DEM hole" "$tmp/err" || { echo "FAIL mask summary"; cat "$tmp/err"; fails=$((fails + 1)); }
+check "the same DEM without holes" $T sweep --terrain "$tmp/full.asc" "${U[@]}" -q --dump-raw "$tmp/full.raw" -o "$tmp/full.tif"
+check "--nodata mask, tiled" $T sweep --terrain "$tmp/holes.asc" "${U[@]}" --nodata mask --tile-size 9 -q --dump-raw "$tmp/maskt.raw" -o "$tmp/maskt.tif"
+cmp -s "$tmp/mask.raw" "$tmp/maskt.raw" && echo "ok   masked maps: tiled = untiled, bit for bit" \
+    || { echo "FAIL masked maps differ tiled vs untiled"; fails=$((fails + 1)); }
+python3 - "$tmp" <<'PY' && echo "ok   masked points: NaN near the holes, the unmasked ones equal the hole-free sweep" \
+    || { echo "FAIL mask contents"; fails=$((fails + 1)); }
+import array, math, sys
+d = sys.argv[1]
+a, b = array.array("f"), array.array("f")
+a.frombytes(open(d + "/mask.raw", "rb").read())
+b.frombytes(open(d + "/full.raw", "rb").read())
+nx = ny = 32                       # 16 m at 0.5 m
+assert len(a) == len(b) == 12 * nx * ny
+masked = 0
+for band in range(12):
+    for j in range(ny):
+        for i in range(nx):
+            k = (band * ny + j) * nx + i
+            x, y = 0.25 + 0.5 * i, 16.05 - 0.25 - 0.5 * j   # from the west / south edges of the nodes
+            dist = math.hypot(x - 7.2, y - (16.1 - 8.15))  # the big hole, cols 70-73, rows 80-82
+            if math.isnan(a[k]):
+                if not math.isnan(b[k]):
+                    masked += 1
+                    assert dist < 6.0 or math.hypot(x - 2.05, y - 2.05) < 6.0, (band, i, j, dist)
+            else:
+                assert a[k] == b[k], (band, i, j, a[k], b[k])
+            if dist < 0.5 and not math.isnan(b[k]):
+                assert math.isnan(a[k]), ("not masked on the hole", band, i, j)
+assert masked > 0
+PY
+
+# --- --region, --region-edges, --tap: full coordinates with the CRS -----------------
+expect "pixel-edge bounds given as --region: refused with a hint" 1 "give them with --region-edges" \
+    $T sweep --terrain "$tmp/full.asc" "${U[@]}" --region 500000,500016.1,6400000,6400016.1 -o "$tmp/x.tif"
+grep -q "region \[500000.000, 500016.100\] x \[6400000.000, 6400016.100\] is not inside the terrain: its pixel centres cover \[500000.050, 500016.050\] x \[6400000.050, 6400016.050\], its pixel edges \[500000.000, 500016.100\] x \[6400000.000, 6400016.100\] (CRS: WGS 84 / UTM zone 33N" "$tmp/err" \
+    && echo "ok   region message: coordinates in full, the CRS named" || { echo "FAIL region message"; cat "$tmp/err"; fails=$((fails + 1)); }
+check "--region-edges with gdalinfo's bounds" $T sweep --terrain "$tmp/full.asc" "${U[@]}" \
+    --region-edges 500000,500016.1,6400000,6400016.1 --dump-raw "$tmp/edges.raw" -o "$tmp/edges.tif"
+cmp -s "$tmp/edges.raw" "$tmp/full.raw" && echo "ok   --region-edges of the whole raster = the whole terrain" \
+    || { echo "FAIL --region-edges grid"; fails=$((fails + 1)); }
+expect "--region-edges outside the raster" 1 "is not inside the raster" \
+    $T sweep --terrain "$tmp/full.asc" "${U[@]}" --region-edges 499999,500016,6400000,6400016 -o "$tmp/x.tif"
+check "--tap" $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 1 --tap -o "$tmp/tap.tif"
+grep -q "15 x 15 points x 8 headings" "$tmp/err" || { echo "FAIL --tap grid"; cat "$tmp/err"; fails=$((fails + 1)); }
+expect "--tap: the maps' pixel edges on whole metres" 1 "the maps cover \[500001.000, 500016.000\] x \[6400001.000, 6400016.000\] (pixel edges; CRS: WGS 84 / UTM zone 33N" \
+    $T plan --maps "$tmp/tap.tif" --from 0,0 --to 500008,6400008 -o "$tmp/x.geojson"
+check "--tap with a region" $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 2 --headings 2 --tap --region 500000.3,500011.9,6400000.3,6400011.9 -o "$tmp/tapr.tif"
+grep -q "4 x 4 points" "$tmp/err" || { echo "FAIL --tap region grid"; cat "$tmp/err"; fails=$((fails + 1)); }
+expect "--tap leaving no whole pixel" 1 "holds no whole pixel of 2 m at multiples of the spacing" \
+    $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 2 --tap --region 500000.3,500001.9,6400000.3,6400011.9 -o "$tmp/x.tif"
+
+# --- compare: the CRS of both maps -------------------------------------------------
+check "maps in UTM zone 34N" $T sweep --terrain "$tmp/zone34.asc" "${U[@]}" -q -o "$tmp/z34.tif"
+expect "compare refuses maps in other CRS" 1 "are in different coordinate systems" $T compare "$tmp/full.tif" "$tmp/z34.tif"
+grep -q "UTM zone 33N" "$tmp/err" && grep -q "UTM zone 34N" "$tmp/err" || { echo "FAIL compare CRS names"; fails=$((fails + 1)); }
+cp "$tmp/full.asc" "$tmp/nocrs.asc"
+check "maps without a CRS" $T sweep --terrain "$tmp/nocrs.asc" "${U[@]}" -q -o "$tmp/nocrs.tif"
+expect "compare warns when one map has no CRS" 0 "compared on the grid alone" $T compare "$tmp/full.tif" "$tmp/nocrs.tif"
+
+# --- parts: terrain and options fingerprints -------------------------------------------
+P=(--weights $W --headings 2 --spacing 1 --tile-size 8 -q)
+check "part 0/2" $T sweep --terrain "$tmp/full.asc" "${P[@]}" --part 0/2 -o "$tmp/p0.tif"
+check "part 1/2" $T sweep --terrain "$tmp/full.asc" "${P[@]}" --part 1/2 -o "$tmp/p1.tif"
+check "part 1/2 of another terrain on the same grid" $T sweep --terrain "$tmp/other.asc" "${P[@]}" --part 1/2 -o "$tmp/p1o.tif"
+check "part 1/2 with other options" $T sweep --terrain "$tmp/full.asc" "${P[@]}" --raw --part 1/2 -o "$tmp/p1r.tif"
+cp "$tmp/full.asc" "$tmp/copy.asc"; cp "$tmp/full.prj" "$tmp/copy.prj"
+check "part 1/2 from a copy of the terrain" $T sweep --terrain "$tmp/copy.asc" "${P[@]}" --part 1/2 -o "$tmp/p1c.tif"
+check "merge" $T sweep merge -q -o "$tmp/merged.tif" "$tmp/p0.tif" "$tmp/p1.tif"
+check "merge with a part from a copy of the terrain" $T sweep merge -q -o "$tmp/merged2.tif" "$tmp/p0.tif" "$tmp/p1c.tif"
+expect "merge refuses a part of another terrain" 1 "was computed on another terrain than" \
+    $T sweep merge -o "$tmp/x.tif" "$tmp/p0.tif" "$tmp/p1o.tif"
+grep -q "other.asc" "$tmp/err" || { echo "FAIL merge names the terrain"; fails=$((fails + 1)); }
+expect "merge refuses a part with other options" 1 "was computed with other options than" \
+    $T sweep merge -o "$tmp/x.tif" "$tmp/p0.tif" "$tmp/p1r.tif"
+grep -q "raw=1" "$tmp/err" || { echo "FAIL merge shows the options"; fails=$((fails + 1)); }
+[ ! -e "$tmp/x.tif" ] || { echo "FAIL a refused merge left an output"; fails=$((fails + 1)); }
+
+# --- where the weights are found ----------------------------------------------------------
+R=$PWD
+mkdir -p "$tmp/elsewhere"
+(cd "$tmp/elsewhere" && env -u TRAV_WEIGHTS "$R/bin/trav" sweep --info) >"$tmp/out" 2>"$tmp/err" \
+    && grep -q "^file  *$R/weights/trav-default.trvw" "$tmp/out" \
+    && echo "ok   from another directory: the source tree's weights next to bin/" \
+    || { echo "FAIL weights next to the executable"; cat "$tmp/out" "$tmp/err"; fails=$((fails + 1)); }
+check "--weights NAME: weights/NAME.trvw" env -u TRAV_WEIGHTS $T sweep --info --weights trav-default
+grep -q "^file  *./weights/trav-default.trvw" "$tmp/out" || { echo "FAIL bare weights name"; cat "$tmp/out"; fails=$((fails + 1)); }
+expect "--weights NAME not found: the places searched" 1 "cannot find the network weights 'no-such-net'" \
+    $T sweep --terrain "$tmp/t.tif" --weights no-such-net -o "$tmp/x.tif"
+grep -q "./weights/no-such-net.trvw" "$tmp/err" && grep -q "share/libtrav/weights/no-such-net.trvw" "$tmp/err" \
+    || { echo "FAIL search list"; cat "$tmp/err"; fails=$((fails + 1)); }
+expect "TRAV_WEIGHTS is used" 1 "$tmp/env.trvw" env TRAV_WEIGHTS="$tmp/env.trvw" $T sweep --terrain "$tmp/t.tif" -o "$tmp/x.tif"
+
 echo "test_sweep_cli: $fails failure(s)"
 ((fails == 0))
