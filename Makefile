@@ -216,6 +216,9 @@ install: lib tools
 	ln -sf $(notdir $(SHARED)) $(DESTDIR)$(PREFIX)/lib/$(SONAME)
 	ln -sf $(notdir $(SHARED)) $(DESTDIR)$(PREFIX)/lib/libtrav.so
 	install -m 755 $(TRAV) $(DESTDIR)$(PREFIX)/bin/
+	install -d $(DESTDIR)$(PREFIX)/share/libtrav/weights $(DESTDIR)$(PREFIX)/share/libtrav/vehicles
+	install -m 644 weights/*.trvw $(DESTDIR)$(PREFIX)/share/libtrav/weights/
+	install -m 644 vehicles/*.ini $(DESTDIR)$(PREFIX)/share/libtrav/vehicles/
 	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(VERSION)|g' \
 	    -e 's|@PRIVATE_LIBS@|$(strip $(if $(filter 1,$(OPENMP)),-lgomp) $(if $(LIB_CXX),-lstdc++) -lm)|g' \
 	    -e 's|@REQUIRES_PRIVATE@|zlib$(if $(filter 1,$(WITH_BULLET)), bullet)$(if $(filter 1,$(WITH_OSMESA)), osmesa)|g' \
@@ -224,6 +227,7 @@ install: lib tools
 uninstall:
 	rm -rf $(DESTDIR)$(PREFIX)/include/trav $(DESTDIR)$(PREFIX)/include/trav.h
 	rm -f $(DESTDIR)$(PREFIX)/lib/libtrav.* $(DESTDIR)$(PREFIX)/lib/pkgconfig/libtrav.pc $(DESTDIR)$(PREFIX)/bin/trav
+	rm -rf $(DESTDIR)$(PREFIX)/share/libtrav
 
 clean:
 	rm -rf build build-asan bin python/libtrav/libtrav.so
