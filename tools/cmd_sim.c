@@ -654,38 +654,16 @@ static int read_path(const char *path, double **xy, size_t *n)
     int geojson = *s == '{';
     int rc = CLI_OK;
     if (geojson) {
-        const char *c = strstr(buf, "\"coordinates\"");
-        if (!c || !strstr(buf, "LineString")) {
-            rc = cli_error("%s: no LineString coordinates found", path);
+        /* the first LineString (a MultiPoint or Polygon feature before it is skipped) */
+        double *gxy = NULL;
+        size_t gn = 0;
+        char why[256];
+        if (cli_geojson_linestring(buf, &gxy, &gn, why, sizeof why) != 0) {
+            rc = cli_error("%s: %s", path, why);
         } else {
-            c = strchr(c, '[');
-            if (c) c++; /* outer [ */
-            while (c && rc == CLI_OK) {
-                while (*c && isspace((unsigned char)*c)) c++;
-                if (*c == ',') { c++; continue; }
-                if (*c == ']') break;
-                if (*c != '[') { rc = cli_error("%s: malformed coordinates", path); break; }
-                c++;
-                char *e;
-                double x = strtod(c, &e);
-                if (e == c) { rc = cli_error("%s: malformed coordinate", path); break; }
-                c = e;
-                while (*c && (isspace((unsigned char)*c) || *c == ',')) c++;
-                double y = strtod(c, &e);
-                if (e == c) { rc = cli_error("%s: malformed coordinate", path); break; }
-                c = strchr(e, ']');
-                if (!c) { rc = cli_error("%s: malformed coordinates", path); break; }
-                c++;
-                if (pn == pcap) {
-                    pcap *= 2;
-                    double *np = realloc(pts, pcap * 2 * sizeof(double));
-                    if (!np) { rc = cli_error("out of memory"); break; }
-                    pts = np;
-                }
-                pts[2 * pn] = x;
-                pts[2 * pn + 1] = y;
-                pn++;
-            }
+            free(pts);
+            pts = gxy;
+            pn = gn;
         }
     } else {
         int line = 0;

@@ -97,6 +97,13 @@ head -1 "$D/log.csv" | grep -q "^t,x,y,z,heading,speed,waist,s,L,E,A,power,stuck
 test "$(wc -l <"$D/log.csv")" -gt 50 || fail "drive log too short"
 printf '{"type":"LineString","coordinates":[[6,12],[18,12]]}' >"$D/path.geojson"
 $T sim drive -t "$D/flat.tif" -p "$D/path.geojson" -v 1.0 -q -o "$D/log2.csv" || fail "drive geojson"
+# a FeatureCollection whose first feature is a MultiPoint: the LineString is driven
+printf '{"type":"FeatureCollection","features":[{"type":"Feature","properties":{},"geometry":{"type":"MultiPoint","coordinates":[[1,1],[2,2]]}},{"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[6,12],[18,12]]}}]}' >"$D/fc.geojson"
+$T sim drive -t "$D/flat.tif" -p "$D/fc.geojson" -v 1.0 -q -o "$D/log3.csv" || fail "drive geojson collection"
+awk -F, 'NR == 2 { if ($2 < 5 || $2 > 7 || $3 < 11 || $3 > 13) exit 1 }' "$D/log3.csv" || fail "drive geojson collection: starts at the LineString"
+printf '{"type":"MultiPoint","coordinates":[[1,1],[2,2]]}' >"$D/mp.geojson"
+out=$($T sim drive -t "$D/flat.tif" -p "$D/mp.geojson" -v 1.0 -q -o "$D/log4.csv" 2>&1); rc=$?
+[ $rc = 1 ] && grep -q "no LineString" <<<"$out" || fail "drive geojson without LineString: exit $rc: $out"
 # --speed 0: a braked hold for --time s; L, E undefined (nan), A measured
 $T sim drive -t "$D/flat.tif" -p "$D/path.csv" -v 0 --time 3 -q -o "$D/hold.csv" || fail "drive --speed 0"
 test "$(wc -l <"$D/hold.csv")" -eq 62 || fail "drive --speed 0 --time 3: $(wc -l <"$D/hold.csv") lines, expected 1 + 61"
