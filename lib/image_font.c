@@ -1,4 +1,6 @@
-/* A built-in 5x7 bitmap font (ASCII 32..126) and text drawing.
+/* A built-in 5x7 bitmap font (ASCII 32..126 and a few symbols a map needs:
+ * the degree sign, superscript 2 and 3, micro, plus-minus, times, minus) and
+ * UTF-8 text drawing.
  *
  * The glyphs were drawn for libtrav: each row is 5 bits, bit 4 the leftmost
  * pixel, row 0 the top.  Lower-case letters with descenders (g, j, p, q, y)
@@ -6,6 +8,7 @@
 #include "image_internal.h"
 #include "internal.h"
 
+#include <stdio.h>
 #include <string.h>
 
 static const uint8_t font5x7[95][TRAV_FONT_H] = {
@@ -106,11 +109,61 @@ static const uint8_t font5x7[95][TRAV_FONT_H] = {
     {0x00, 0x00, 0x08, 0x15, 0x02, 0x00, 0x00}, /* '~' */
 };
 
+/* Symbols beyond ASCII, by Unicode code point. */
+static const struct {
+    uint32_t cp;
+    uint8_t rows[TRAV_FONT_H];
+} font_extra[] = {
+    {0x00B0, {0x0c, 0x12, 0x12, 0x0c, 0x00, 0x00, 0x00}}, /* degree sign: a ring, top left */
+    {0x00B2, {0x18, 0x04, 0x08, 0x1c, 0x00, 0x00, 0x00}}, /* superscript two */
+    {0x00B3, {0x1c, 0x08, 0x04, 0x18, 0x00, 0x00, 0x00}}, /* superscript three */
+    {0x00B5, {0x00, 0x00, 0x11, 0x11, 0x13, 0x1d, 0x10}}, /* micro sign */
+    {0x00B1, {0x04, 0x04, 0x1f, 0x04, 0x04, 0x00, 0x1f}}, /* plus-minus */
+    {0x00D7, {0x00, 0x11, 0x0a, 0x04, 0x0a, 0x11, 0x00}}, /* multiplication sign */
+    {0x2212, {0x00, 0x00, 0x00, 0x1f, 0x00, 0x00, 0x00}}, /* minus sign */
+};
+#define N_EXTRA (sizeof font_extra / sizeof font_extra[0])
+
 int trav_font_glyph(int ch, uint8_t rows[TRAV_FONT_H])
 {
-    int ok = ch >= 32 && ch <= 126;
-    memcpy(rows, font5x7[(ok ? ch : '?') - 32], TRAV_FONT_H);
-    return ok;
+    if (ch >= 32 && ch <= 126) {
+        memcpy(rows, font5x7[ch - 32], TRAV_FONT_H);
+        return 1;
+    }
+    for (size_t k = 0; k < N_EXTRA; k++)
+        if ((int)font_extra[k].cp == ch) {
+            memcpy(rows, font_extra[k].rows, TRAV_FONT_H);
+            return 1;
+        }
+    memcpy(rows, font5x7['?' - 32], TRAV_FONT_H);
+    return 0;
+}
+
+uint32_t trav__utf8_next(const char **text)
+{
+    const unsigned char *s = (const unsigned char *)*text;
+    uint32_t c = s[0];
+    if (c < 0x80) {
+        *text += c ? 1 : 0;
+        return c;
+    }
+    int n = (c >= 0xC2 && c <= 0xDF) ? 1 : (c >= 0xE0 && c <= 0xEF) ? 2 : (c >= 0xF0 && c <= 0xF4) ? 3 : 0;
+    uint32_t cp = n == 1 ? c & 0x1F : n == 2 ? c & 0x0F : c & 0x07;
+    int k = 1;
+    for (; k <= n; k++) {
+        if ((s[k] & 0xC0) != 0x80)
+            break;
+        cp = cp << 6 | (s[k] & 0x3F);
+    }
+    if (n && k > n && !(n == 2 && cp < 0x800) && !(n == 3 && (cp < 0x10000 || cp > 0x10FFFF)) &&
+        !(cp >= 0xD800 && cp <= 0xDFFF)) {
+        *text += n + 1;
+        return cp;
+    }
+    /* Not UTF-8: one byte, read as Latin-1 (so a lone 0xB0 is still a
+     * degree sign); C1 controls become '?'. */
+    *text += 1;
+    return c >= 0xA0 ? c : '?';
 }
 
 void trav_text_size(const char *text, int scale, int *w, int *h)
@@ -118,8 +171,10 @@ void trav_text_size(const char *text, int scale, int *w, int *h)
     int maxw = 0, cur = 0, lines = 1;
     if (scale < 1)
         scale = 1;
-    for (const char *p = text ? text : ""; *p; p++) {
-        if (*p == '\n') {
+    const char *p = text ? text : "";
+    while (*p) {
+        uint32_t c = trav__utf8_next(&p);
+        if (c == '\n') {
             lines++;
             cur = 0;
             continue;
@@ -135,26 +190,99 @@ void trav_text_size(const char *text, int scale, int *w, int *h)
         *h = (lines * TRAV_FONT_LINE - 1) * scale;
 }
 
-void trav_image_draw_text(trav_image *img, int x, int y, const char *text, int scale,
-                          trav_rgba c)
+/* Draw text upright (up = 0) or turned a quarter counter-clockwise (up = 1,
+ * read bottom to top, the first line on the left), its ink box's top-left
+ * corner at (x, y). */
+static void draw_text(trav_image *img, int x, int y, const char *text, int scale, trav_rgba c,
+                      int up)
 {
     if (!img || !text)
         return;
     if (scale < 1)
         scale = 1;
-    int cx = x, cy = y;
-    for (const unsigned char *p = (const unsigned char *)text; *p; p++) {
-        if (*p == '\n') {
-            cx = x;
+    int tw = 0;
+    if (up)
+        trav_text_size(text, scale, &tw, NULL);
+    int cx = 0, cy = 0;
+    const char *p = text;
+    while (*p) {
+        uint32_t ch = trav__utf8_next(&p);
+        if (ch == '\n') {
+            cx = 0;
             cy += TRAV_FONT_LINE * scale;
             continue;
         }
         uint8_t rows[TRAV_FONT_H];
-        trav_font_glyph(*p, rows);
+        trav_font_glyph((int)ch, rows);
         for (int r = 0; r < TRAV_FONT_H; r++)
-            for (int col = 0; col < TRAV_FONT_W; col++)
-                if (rows[r] & (1u << (TRAV_FONT_W - 1 - col)))
-                    trav_image_fill_rect(img, cx + col * scale, cy + r * scale, scale, scale, c);
+            for (int col = 0; col < TRAV_FONT_W; col++) {
+                if (!(rows[r] & (1u << (TRAV_FONT_W - 1 - col))))
+                    continue;
+                int ux = cx + col * scale, uy = cy + r * scale;
+                if (up)
+                    trav_image_fill_rect(img, x + uy, y + tw - ux - scale, scale, scale, c);
+                else
+                    trav_image_fill_rect(img, x + ux, y + uy, scale, scale, c);
+            }
         cx += TRAV_FONT_ADVANCE * scale;
     }
+}
+
+void trav_image_draw_text(trav_image *img, int x, int y, const char *text, int scale,
+                          trav_rgba c)
+{
+    draw_text(img, x, y, text, scale, c, 0);
+}
+
+void trav__draw_text_up(trav_image *img, int x, int y, const char *text, int scale, trav_rgba c)
+{
+    draw_text(img, x, y, text, scale, c, 1);
+}
+
+/* A number's last character before "deg" (optionally after one space). */
+static int is_num_end(char c) { return c >= '0' && c <= '9'; }
+
+static int is_alpha(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
+
+size_t trav_text_degrees(const char *in, char *out, size_t cap)
+{
+    size_t n = 0, wr = 0;
+    int full = !out || cap == 0;
+    const char *p = in ? in : "";
+    while (*p) {
+        const char *tok = p, *q = p;
+        size_t len = 1;
+        if (p > in && is_num_end(p[-1]) && *q == ' ')
+            q++;
+        if (p > in && is_num_end(p[-1]) && !strncmp(q, "deg", 3) && !is_alpha(q[3])) {
+            tok = "\xc2\xb0"; /* U+00B0 in UTF-8 */
+            len = 2;
+            p = q + 3;
+        } else {
+            p++;
+        }
+        if (!full && wr + len < cap) {
+            memcpy(out + wr, tok, len);
+            wr += len;
+        } else {
+            full = 1;
+        }
+        n += len;
+    }
+    if (out && cap > 0) {
+        if (full && wr > 0) {
+            /* Never end on part of a UTF-8 sequence. */
+            size_t i = wr;
+            while (i > 0 && ((unsigned char)out[i - 1] & 0xC0) == 0x80)
+                i--;
+            if (i > 0 && (unsigned char)out[i - 1] >= 0xC0) {
+                unsigned char lead = (unsigned char)out[i - 1];
+                size_t need = lead >= 0xF0 ? 4 : lead >= 0xE0 ? 3 : 2;
+                if (i - 1 + need != wr)
+                    wr = i - 1;
+            }
+        }
+        out[wr] = '\0';
+    }
+    return n;
 }

@@ -39,6 +39,17 @@ void trav__arrow(trav_image *img, double x0, double y0, double x1, double y1, do
 trav_status trav__colorscale_resolve_multi(trav_colorscale *cs, const float *const *vals,
                                           const size_t *ns, int k_arrays, trav_error *err);
 
+/* The next code point of UTF-8 text, advancing *text (not past the NUL: 0
+ * at the end).  A byte that does not start a valid sequence counts as one
+ * Latin-1 character (0xA0..0xFF) or '?'. */
+uint32_t trav__utf8_next(const char **text);
+
+/* Text turned a quarter counter-clockwise (read bottom to top, the first
+ * line on the left),
+ * its ink box (trav_text_size's h wide, w tall) with the top-left corner
+ * at (x, y). */
+void trav__draw_text_up(trav_image *img, int x, int y, const char *text, int scale, trav_rgba c);
+
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif

@@ -220,6 +220,8 @@ trav_layout_params trav_layout_params_default(void)
     p.background = (trav_rgba){255, 255, 255, 255};
     p.foreground = (trav_rgba){0, 0, 0, 255};
     p.arrow = (trav_rgba){0, 70, 255, 255};
+    p.scale_bar = 1;
+    p.north_arrow = 1;
     return p;
 }
 
@@ -376,6 +378,105 @@ static int cbar_width(const cbar_geom *g)
     return g->bar_w + g->tick_len + g->gap + g->label_w;
 }
 
+enum { CAPTION_NONE = 0, CAPTION_ABOVE = 1, CAPTION_ALONG = 2 };
+
+/* Characters (code points) in s[0 .. n). */
+static size_t utf8_len(const char *s, size_t n)
+{
+    size_t c = 0;
+    for (size_t k = 0; k < n; k++)
+        c += ((unsigned char)s[k] & 0xC0) != 0x80;
+    return c;
+}
+
+/* Greedy word wrap of text into out[cap] at max_chars characters a line
+ * (words longer than that get a line of their own). */
+static void wrap_words(const char *text, size_t max_chars, char *out, size_t cap)
+{
+    size_t n = 0, line = 0;
+    int force = 0;
+    out[0] = '\0';
+    for (const char *p = text; *p;) {
+        if (*p == ' ' || *p == '\n') {
+            force |= *p == '\n';
+            p++;
+            continue;
+        }
+        size_t wl = strcspn(p, " \n"), wc = utf8_len(p, wl);
+        if (n + wl + 2 > cap)
+            break;
+        if (n > 0 && !force && line + 1 + wc <= max_chars) {
+            out[n++] = ' ';
+            line += 1 + wc;
+        } else {
+            if (n > 0)
+                out[n++] = '\n';
+            line = wc;
+        }
+        force = 0;
+        memcpy(out + n, p, wl);
+        n += wl;
+        out[n] = '\0';
+        p += wl;
+    }
+}
+
+/* Lines of text wrapped at max_chars. */
+static int count_lines(const char *s)
+{
+    int n = 1;
+    for (; *s; s++)
+        n += *s == '\n';
+    return n;
+}
+
+/* wrap_words with the narrowest width that still needs no more lines than
+ * max_chars does (balanced lines: "E (normalised," / "E0 = 700 kJ/m)").
+ * Returns the number of lines. */
+static int wrap_balanced(const char *text, size_t max_chars, char *out, size_t cap)
+{
+    if (max_chars < 1)
+        max_chars = 1;
+    wrap_words(text, max_chars, out, cap);
+    int lines = count_lines(out);
+    for (size_t t = 1; t < max_chars; t++) {
+        wrap_words(text, t, out, cap);
+        if (count_lines(out) <= lines)
+            return lines;
+    }
+    wrap_words(text, max_chars, out, cap);
+    return lines;
+}
+
+/* Where a colour bar caption goes: above the bar when it is no wider than
+ * `room`; else along the bar (turned, right of the tick labels), wrapped at
+ * spaces into at most 2 balanced lines no longer than the bar; else above,
+ * wrapped to `room` (at least 12 characters; a long word widens the
+ * column).  *shown: the text to draw (text itself or buf[cap]); *w, *h: its
+ * upright size. */
+static int caption_mode(const char *text, int fs, int room, int bar_h, char *buf, size_t cap,
+                        const char **shown, int *w, int *h)
+{
+    *w = *h = 0;
+    *shown = text;
+    if (!text || !*text)
+        return CAPTION_NONE;
+    trav_text_size(text, fs, w, h);
+    if (*w <= room)
+        return CAPTION_ABOVE;
+    int adv = TRAV_FONT_ADVANCE * fs;
+    *shown = buf;
+    if (wrap_balanced(text, (size_t)((bar_h + fs) / adv), buf, cap) <= 2) {
+        trav_text_size(buf, fs, w, h);
+        if (*w <= bar_h)
+            return CAPTION_ALONG;
+    }
+    int room_chars = (room + fs) / adv;
+    wrap_balanced(text, (size_t)(room_chars > 12 ? room_chars : 12), buf, cap);
+    trav_text_size(buf, fs, w, h);
+    return CAPTION_ABOVE;
+}
+
 /* Draw the bar with its top-left corner at (x, y), bar_h tall. */
 static void cbar_draw(trav_image *img, int x, int y, int bar_h, const trav_colorscale *cs,
                       const trav_layout_params *lp, const cbar_geom *g)
@@ -426,17 +527,27 @@ trav_status trav_image_render_colorbar(const trav_colorscale *cs, int bar_w, int
     cbar_prepare(cs, &lp, fs, bar_w, &g);
     int m = 4 * fs;
     int top = m, lw = 0, lh = 0;
-    if (lp.colorbar_label && *lp.colorbar_label) {
-        trav_text_size(lp.colorbar_label, fs, &lw, &lh);
+    char capbuf[512];
+    const char *cap;
+    int mode = caption_mode(lp.colorbar_label, fs, cbar_width(&g) + m, bar_h, capbuf,
+                            sizeof capbuf, &cap, &lw, &lh);
+    if (mode == CAPTION_ABOVE)
         top += lh + m;
-    }
-    int w = m + (cbar_width(&g) > lw ? cbar_width(&g) : lw) + m + 1;
+    int col = cbar_width(&g);
+    if (mode == CAPTION_ABOVE && lw > col)
+        col = lw;
+    if (mode == CAPTION_ALONG)
+        col += m + lh;
+    int w = m + col + m + 1;
     int h = top + bar_h + m;
     trav_status st = trav_image_create(w, h, lp.background, out, err);
     if (st)
         return st;
-    if (lw)
-        trav_image_draw_text(*out, m, m, lp.colorbar_label, fs, lp.foreground);
+    if (mode == CAPTION_ABOVE)
+        trav_image_draw_text(*out, m, m, cap, fs, lp.foreground);
+    else if (mode == CAPTION_ALONG)
+        trav__draw_text_up(*out, m + cbar_width(&g) + m, top + (bar_h - lw) / 2, cap, fs,
+                           lp.foreground);
     cbar_draw(*out, m, top, bar_h, cs, &lp, &g);
     return TRAV_OK;
 }
@@ -513,6 +624,180 @@ static trav_status check_desc(const trav_map_desc *m, int k, trav_error *err)
     return TRAV_OK;
 }
 
+/* ------------------------------------------------------------------------
+ * Scale bar, north arrow, legend
+ * ------------------------------------------------------------------------ */
+
+double trav_scale_bar_length(double width_m, double fraction)
+{
+    if (!(width_m > 0) || !isfinite(width_m))
+        return 0;
+    if (!(fraction > 0 && fraction <= 1))
+        fraction = 0.2;
+    double target = width_m * fraction;
+    int k = (int)floor(log10(target));
+    static const double f[4] = {1, 2, 5, 10};
+    double best = 0, bd = INFINITY;
+    for (int q = 0; q < 4; q++) {
+        /* a division by an exact power of ten keeps 0.5, 0.02, ... exact */
+        double c = k >= 0 ? f[q] * pow(10.0, k) : f[q] / pow(10.0, -k);
+        double d = fabs(log(c / target));
+        if (d < bd) {
+            bd = d;
+            best = c;
+        }
+    }
+    return best;
+}
+
+void trav_format_length(double length_m, char *buf, size_t cap)
+{
+    if (!buf || cap == 0)
+        return;
+    if (length_m >= 1000)
+        snprintf(buf, cap, "%g km", length_m / 1000);
+    else
+        snprintf(buf, cap, "%g m", length_m);
+}
+
+/* Scale bar: a bar of alternating dark and light segments, "0" under its
+ * left end and the length under its right end.  Its size with the labels
+ * (the right label may reach past the bar); 0 if it would be under 4 px. */
+static int scale_bar_size(double len_m, double mpp, int fs, int *w, int *h)
+{
+    long lpx = lrint(len_m / mpp);
+    if (lpx < 4)
+        return 0;
+    char lab[32];
+    trav_format_length(len_m, lab, sizeof lab);
+    int lw;
+    trav_text_size(lab, fs, &lw, NULL);
+    *w = (int)lpx + (lw + 1) / 2;
+    *h = (2 * fs + 2) + 2 * fs + TRAV_FONT_H * fs;
+    return 1;
+}
+
+static void draw_scale_bar(trav_image *img, int x, int y, double len_m, double mpp, int fs,
+                           trav_rgba fg, trav_rgba bg)
+{
+    int lpx = (int)lrint(len_m / mpp), bh = 2 * fs + 2;
+    int nseg = lpx >= 24 * fs ? 4 : 2;
+    trav_image_fill_rect(img, x - 1, y - 1, lpx + 2, bh + 2, fg);
+    for (int k = 0; k < nseg; k++) {
+        int a = (int)lrint((double)k * lpx / nseg), b = (int)lrint((double)(k + 1) * lpx / nseg);
+        trav_image_fill_rect(img, x + a, y, b - a, bh, k % 2 ? bg : fg);
+    }
+    /* Ticks down from the ends. */
+    trav_image_fill_rect(img, x - 1, y + bh, 1, fs, fg);
+    trav_image_fill_rect(img, x + lpx, y + bh, 1, fs, fg);
+    char lab[32];
+    trav_format_length(len_m, lab, sizeof lab);
+    int lw, zw;
+    trav_text_size(lab, fs, &lw, NULL);
+    trav_text_size("0", fs, &zw, NULL);
+    int ty = y + bh + 2 * fs;
+    trav_image_draw_text(img, x - zw / 2, ty, "0", fs, fg);
+    trav_image_draw_text(img, x + lpx - lw / 2, ty, lab, fs, fg);
+}
+
+/* North arrow: "N" over an arrowhead split in a filled and an outlined
+ * half, pointing up. */
+static void north_arrow_size(int fs, int *w, int *h)
+{
+    int len = 9 * fs + 5, aw = (int)lrint(0.6 * len), nw;
+    trav_text_size("N", fs, &nw, NULL);
+    *w = aw > nw ? aw : nw;
+    *h = TRAV_FONT_H * fs + fs + len;
+}
+
+static void draw_north_arrow(trav_image *img, int x, int y, int fs, trav_rgba fg, trav_rgba bg)
+{
+    int w, h, nw;
+    north_arrow_size(fs, &w, &h);
+    trav_text_size("N", fs, &nw, NULL);
+    double len = 9 * fs + 5, aw = 0.6 * len, xc = x + 0.5 * w;
+    trav_image_draw_text(img, x + (w - nw) / 2, y, "N", fs, fg);
+    double tip = y + TRAV_FONT_H * fs + fs, base = tip + len, notch = base - 0.3 * len;
+    trav__clip clip = trav__clip_image(img);
+    double left[6] = {xc, tip, xc - 0.5 * aw, base, xc, notch};
+    double right[6] = {xc, tip, xc, notch, xc + 0.5 * aw, base};
+    trav__triangle(img, right, bg, clip);
+    trav__triangle(img, left, fg, clip);
+    double edge[8] = {xc, tip, xc + 0.5 * aw, base, xc, notch, xc, tip};
+    (void)trav__polyline(img, edge, 4, fs > 1 ? 1.5 : 1.0, fg, clip);
+}
+
+/* Lay out (img NULL) or draw a legend; returns the entries shown. */
+static int legend_pass(trav_image *img, int x, int y, const trav_legend_entry *e, int n, int fs,
+                       int max_w, trav_rgba fg, int *w_out, int *h_out)
+{
+    if (fs < 1)
+        fs = 1;
+    int text_h = TRAV_FONT_H * fs, row_h = text_h + 2 * fs, pitch = row_h + 2 * fs;
+    int sw = 10 * fs + 8, gap = 2 * fs + 2, sep = 8 * fs + 4;
+    int cx = 0, cy = 0, maxw = 0, shown = 0, in_row = 0;
+    for (int k = 0; e && k < n; k++) {
+        if (!e[k].label || !*e[k].label)
+            continue;
+        int tw;
+        trav_text_size(e[k].label, fs, &tw, NULL);
+        int ew = sw + gap + tw;
+        if (in_row && max_w > 0 && cx + sep + ew > max_w) {
+            cx = 0;
+            cy += pitch;
+            in_row = 0;
+        } else if (in_row) {
+            cx += sep;
+        }
+        if (img) {
+            int ex = x + cx, ey = y + cy;
+            double yc = ey + 0.5 * row_h;
+            trav__clip clip = trav__clip_image(img);
+            if (e[k].kind == TRAV_LEGEND_MARKER) {
+                double r = e[k].width_px > 0 ? e[k].width_px : 0.35 * text_h + 1;
+                double ow = fmax(1.0, r * 0.25);
+                if (r + ow > 0.5 * row_h)
+                    r = 0.5 * row_h - ow;
+                double mx = ex + 0.5 * sw;
+                trav__disc(img, mx, yc, r + ow, (trav_rgba){20, 20, 20, 255}, clip);
+                trav__disc(img, mx, yc, r, e[k].color, clip);
+            } else {
+                double lw = e[k].width_px > 0 ? e[k].width_px : (fs + 1 > 2 ? fs + 1 : 2);
+                if (lw + 2 > row_h)
+                    lw = row_h - 2;
+                double xy[4] = {ex + 0.5 * lw + 1, yc, ex + sw - 0.5 * lw - 1, yc};
+                (void)trav__polyline(img, xy, 2, lw + 2, (trav_rgba){150, 150, 150, 255}, clip);
+                (void)trav__polyline(img, xy, 2, lw, e[k].color, clip);
+            }
+            trav_image_draw_text(img, ex + sw + gap, ey + fs, e[k].label, fs, fg);
+        }
+        cx += ew;
+        if (cx > maxw)
+            maxw = cx;
+        shown++;
+        in_row++;
+    }
+    if (w_out)
+        *w_out = maxw;
+    if (h_out)
+        *h_out = shown ? cy + row_h : 0;
+    return shown;
+}
+
+int trav_legend_size(const trav_legend_entry *entries, int n, int font_scale, int max_w, int *w,
+                     int *h)
+{
+    return legend_pass(NULL, 0, 0, entries, n, font_scale, max_w, (trav_rgba){0, 0, 0, 255}, w, h);
+}
+
+int trav_image_draw_legend(trav_image *img, int x, int y, const trav_legend_entry *entries, int n,
+                           int font_scale, int max_w, trav_rgba fg)
+{
+    if (!img)
+        return 0;
+    return legend_pass(img, x, y, entries, n, font_scale, max_w, fg, NULL, NULL);
+}
+
 /* Layout shared by render_map (n = 1) and render_panel. */
 static trav_status render_grid(const trav_map_desc *maps, int n, trav_colorscale *cs,
                                const trav_layout_params *lp_in, trav_image **out,
@@ -580,28 +865,7 @@ static trav_status render_grid(const trav_map_desc *maps, int n, trav_colorscale
         fs = 16;
     int m = 6 * fs;           /* outer margin */
     int gapx = 5 * fs;        /* between panels */
-    int ts = panel ? fs + 1 : fs + 1; /* main title scale */
-
-    /* Header: title, label. */
-    int title_h = 0, title_w = 0, label_h = 0, label_w = 0;
-    if (lp.title && *lp.title)
-        trav_text_size(lp.title, ts, &title_w, &title_h);
-    if (lp.label && *lp.label)
-        trav_text_size(lp.label, fs, &label_w, &label_h);
-    int cbl_w = 0, cbl_h = 0;
-    if (lp.colorbar && lp.colorbar_label && *lp.colorbar_label)
-        trav_text_size(lp.colorbar_label, fs, &cbl_w, &cbl_h);
-    int header = m;
-    if (title_h)
-        header += title_h + m / 2;
-    if (label_h)
-        header += label_h + m / 2;
-    /* The colour bar label sits above the top tick label (half a text line
-     * above the bar). */
-    int cbl_room = cbl_h ? cbl_h + (TRAV_FONT_H * fs) / 2 + m / 2 : 0;
-    if (header < m + cbl_room)
-        header = m + cbl_room;
-    header += m / 2;
+    int ts = fs + 1;          /* main title scale */
 
     /* Panel titles. */
     int ptitle_h = 0;
@@ -615,22 +879,86 @@ static trav_status render_grid(const trav_map_desc *maps, int n, trav_colorscale
     int cell_w = pw, cell_h = ptitle_h + ph;
     int grid_w = cols * cell_w + (cols - 1) * gapx;
     int grid_h = rows * cell_h + (rows - 1) * gapx;
+    int bar_h = grid_h - (panel ? ptitle_h : 0);
 
+    /* Colour bar and its caption. */
     cbar_geom g;
-    int cb_w = 0;
+    int cb_w = 0, cbl_w = 0, cbl_h = 0, cbl_mode = CAPTION_NONE;
+    char cbl_buf[512];
+    const char *cbl = NULL;
     if (lp.colorbar) {
         cbar_prepare(cs, &lp, fs, 7 * fs + 4, &g);
+        cbl_mode = caption_mode(lp.colorbar_label, fs, cbar_width(&g) + m, bar_h, cbl_buf,
+                                sizeof cbl_buf, &cbl, &cbl_w, &cbl_h);
         cb_w = 3 * m + cbar_width(&g);
-        if (cbl_w > cb_w - 2 * m)
+        if (cbl_mode == CAPTION_ALONG)
+            cb_w += m + cbl_h;
+        if (cbl_mode == CAPTION_ABOVE && cbl_w > cb_w - 2 * m)
             cb_w = cbl_w + 2 * m;
     }
+
+    /* Header: title, label. */
+    int title_h = 0, title_w = 0, label_h = 0, label_w = 0;
+    if (lp.title && *lp.title)
+        trav_text_size(lp.title, ts, &title_w, &title_h);
+    if (lp.label && *lp.label)
+        trav_text_size(lp.label, fs, &label_w, &label_h);
+    int header = m;
+    if (title_h)
+        header += title_h + m / 2;
+    if (label_h)
+        header += label_h + m / 2;
+    /* A caption above the bar sits above the top tick label (half a text
+     * line above the bar), beside the title, or under it when the title or
+     * label reaches over the colour bar. */
+    int cbl_room = cbl_mode == CAPTION_ABOVE ? cbl_h + (TRAV_FONT_H * fs) / 2 + m / 2 : 0;
+    int bar_x = m + grid_w + 2 * m;
+    if (cbl_room && (m + title_w > bar_x - m || m + label_w > bar_x - m))
+        header += cbl_room;
+    else if (header < m + cbl_room)
+        header = m + cbl_room;
+    header += m / 2;
+
+    /* Footer: the scale bar under the (first) map's left edge, the north
+     * arrow under the right edge, then the legend. */
+    double mpp = maps[0].grid.cell_m * (double)nx / pw;
+    double sb_len = lp.scale_bar ? trav_scale_bar_length(pw * mpp, 0.2) : 0;
+    int sb_w = 0, sb_h = 0, na_w = 0, na_h = 0, lg_w = 0, lg_h = 0;
+    if (sb_len > 0 && !scale_bar_size(sb_len, mpp, fs, &sb_w, &sb_h))
+        sb_len = 0;
+    if (lp.north_arrow)
+        north_arrow_size(fs, &na_w, &na_h);
+    int foot_gap = 4 * fs;
+    int na_x = grid_w - na_w; /* relative to the grid's left edge */
+    if (sb_w && na_w && sb_w + foot_gap > na_x)
+        na_x = sb_w + foot_gap;
+    if (na_x < 0)
+        na_x = 0;
+    int foot_w = na_w ? na_x + na_w : sb_w;
+    int foot_h = sb_h > na_h ? sb_h : na_h;
+    int lg_max = grid_w + cb_w;
+    int n_lg = lp.legend && lp.n_legend > 0
+                   ? trav_legend_size(lp.legend, lp.n_legend, fs, lg_max, &lg_w, &lg_h)
+                   : 0;
+
     int content_w = m + grid_w + cb_w + m;
     int w = content_w;
     if (title_w + 2 * m > w)
         w = title_w + 2 * m;
     if (label_w + 2 * m > w)
         w = label_w + 2 * m;
+    if (m + foot_w + m > w)
+        w = m + foot_w + m;
+    if (m + lg_w + m > w)
+        w = m + lg_w + m;
     int h = header + grid_h + m + (fs * TRAV_FONT_H) / 2;
+    int foot_y = header + grid_h + foot_gap, lg_y = foot_y;
+    if (foot_h)
+        lg_y += foot_h + 2 * foot_gap;
+    if (n_lg && lg_y + lg_h + m > h)
+        h = lg_y + lg_h + m;
+    else if (foot_h && foot_y + foot_h + m > h)
+        h = foot_y + foot_h + m;
     if ((double)w > TRAV_IMAGE_MAX_DIM || (double)h > TRAV_IMAGE_MAX_DIM)
         return trav_error_set(err, TRAV_E_INVALID, "render: layout of %d x %d pixels is too large",
                               w, h);
@@ -681,11 +1009,20 @@ static trav_status render_grid(const trav_map_desc *maps, int n, trav_colorscale
     }
     if (lp.colorbar) {
         int bx = gx + grid_w + 2 * m, by = gy + (panel ? ptitle_h : 0);
-        int bh = grid_h - (panel ? ptitle_h : 0);
-        if (cbl_h)
-            trav_image_draw_text(img, bx, by - cbl_room, lp.colorbar_label, fs, lp.foreground);
-        cbar_draw(img, bx, by, bh, cs, &lp, &g);
+        if (cbl_mode == CAPTION_ABOVE)
+            trav_image_draw_text(img, bx, by - cbl_room, cbl, fs, lp.foreground);
+        else if (cbl_mode == CAPTION_ALONG)
+            trav__draw_text_up(img, bx + cbar_width(&g) + m, by + (bar_h - cbl_w) / 2, cbl, fs,
+                               lp.foreground);
+        cbar_draw(img, bx, by, bar_h, cs, &lp, &g);
     }
+    if (sb_len > 0)
+        draw_scale_bar(img, gx, foot_y + (foot_h - sb_h), sb_len, mpp, fs, lp.foreground,
+                       lp.background);
+    if (na_w)
+        draw_north_arrow(img, gx + na_x, foot_y, fs, lp.foreground, lp.background);
+    if (n_lg)
+        trav_image_draw_legend(img, gx, lg_y, lp.legend, lp.n_legend, fs, lg_max, lp.foreground);
     *out = img;
     return TRAV_OK;
 }

@@ -826,6 +826,179 @@ static void test_font(void **state)
     trav_image_destroy(img);
 }
 
+/* Dark pixels (r < 128) in a rectangle. */
+static int count_dark(const trav_image *img, int x0, int y0, int x1, int y1)
+{
+    int n = 0;
+    for (int y = y0; y < y1; y++)
+        for (int x = x0; x < x1; x++)
+            n += trav_image_get(img, x, y).r < 128;
+    return n;
+}
+
+/* Pixels of exactly colour c in a rectangle. */
+static int count_colour(const trav_image *img, int x0, int y0, int x1, int y1, trav_rgba c)
+{
+    int n = 0;
+    for (int y = y0; y < y1; y++)
+        for (int x = x0; x < x1; x++) {
+            trav_rgba p = trav_image_get(img, x, y);
+            n += p.r == c.r && p.g == c.g && p.b == c.b;
+        }
+    return n;
+}
+
+static void test_font_degree_utf8(void **state)
+{
+    (void)state;
+    uint8_t deg[TRAV_FONT_H], q[TRAV_FONT_H], o[TRAV_FONT_H];
+    assert_int_equal(trav_font_glyph(TRAV_FONT_DEGREE, deg), 1);
+    trav_font_glyph('?', q);
+    trav_font_glyph('o', o);
+    int ink = 0;
+    for (int r = 0; r < TRAV_FONT_H; r++) {
+        assert_true(deg[r] < 32);
+        ink += deg[r] != 0;
+    }
+    assert_true(ink >= 3);
+    assert_int_equal(deg[TRAV_FONT_H - 1], 0); /* raised: a superscript ring */
+    assert_memory_not_equal(deg, q, TRAV_FONT_H);
+    assert_memory_not_equal(deg, o, TRAV_FONT_H);
+    /* The other symbols. */
+    const int extra[] = {0x00B2, 0x00B3, 0x00B5, 0x00B1, 0x00D7, 0x2212};
+    for (size_t k = 0; k < sizeof extra / sizeof extra[0]; k++) {
+        uint8_t rows[TRAV_FONT_H];
+        assert_int_equal(trav_font_glyph(extra[k], rows), 1);
+        assert_memory_not_equal(rows, q, TRAV_FONT_H);
+    }
+    assert_int_equal(trav_font_glyph(0x20AC, q), 0); /* euro: not in the font */
+
+    /* UTF-8: one glyph per character. */
+    int w, h;
+    trav_text_size("45\xc2\xb0", 1, &w, &h);
+    assert_int_equal(w, 3 * 6 - 1);
+    trav_text_size("A0 = 100 m/s\xc2\xb2", 1, &w, &h);
+    assert_int_equal(w, 13 * 6 - 1);
+    trav_text_size("\xe2\x88\x92" "5", 1, &w, &h); /* U+2212 minus, 3 bytes */
+    assert_int_equal(w, 2 * 6 - 1);
+    trav_text_size("x\xff", 1, &w, &h); /* invalid UTF-8: one character per byte */
+    assert_int_equal(w, 2 * 6 - 1);
+
+    /* The degree sign renders non-empty pixels, the same in UTF-8 and as a
+     * lone Latin-1 byte, and not as '?'. */
+    trav_image *a, *b, *c;
+    assert_int_equal(trav_image_create(20, 12, WHITE, &a, NULL), TRAV_OK);
+    assert_int_equal(trav_image_create(20, 12, WHITE, &b, NULL), TRAV_OK);
+    assert_int_equal(trav_image_create(20, 12, WHITE, &c, NULL), TRAV_OK);
+    trav_image_draw_text(a, 1, 1, "\xc2\xb0", 1, BLACK);
+    trav_image_draw_text(b, 1, 1, "\xb0", 1, BLACK);
+    trav_image_draw_text(c, 1, 1, "?", 1, BLACK);
+    int dark = count_dark(a, 0, 0, 20, 12);
+    assert_true(dark >= 6);
+    assert_memory_equal(trav_image_pixels(a), trav_image_pixels(b), 20 * 12 * 4);
+    assert_memory_not_equal(trav_image_pixels(a), trav_image_pixels(c), 20 * 12 * 4);
+    /* All of it in the upper half of the cell, right at the text's start. */
+    assert_int_equal(count_dark(a, 0, 5, 20, 12), 0);
+    assert_true(count_dark(a, 1, 1, 3, 5) > 0);
+    trav_image_destroy(a);
+    trav_image_destroy(b);
+    trav_image_destroy(c);
+}
+
+static void test_text_degrees(void **state)
+{
+    (void)state;
+    char buf[64];
+    assert_int_equal(trav_text_degrees("L h=45deg v=1.30", buf, sizeof buf), 15);
+    assert_string_equal(buf, "L h=45\xc2\xb0 v=1.30");
+    trav_text_degrees("heading 90 deg, -22.5deg", buf, sizeof buf);
+    assert_string_equal(buf, "heading 90\xc2\xb0, -22.5\xc2\xb0");
+    trav_text_degrees("degrees deg 5degrees 7deg_x", buf, sizeof buf);
+    assert_string_equal(buf, "degrees deg 5degrees 7deg_x"); /* not after a digit, or a word */
+    trav_text_degrees("h=0deg", buf, sizeof buf);
+    assert_string_equal(buf, "h=0\xc2\xb0");
+    /* Truncation: NUL-terminated, never half a degree sign. */
+    assert_int_equal(trav_text_degrees("h=45deg", buf, 6), 6);
+    assert_string_equal(buf, "h=45");
+    assert_int_equal(trav_text_degrees("h=45deg", buf, 7), 6);
+    assert_string_equal(buf, "h=45\xc2\xb0");
+    assert_int_equal(trav_text_degrees("abc", NULL, 0), 3);
+    assert_int_equal(trav_text_degrees(NULL, buf, sizeof buf), 0);
+    assert_string_equal(buf, "");
+}
+
+static void test_scale_bar_length(void **state)
+{
+    (void)state;
+    /* Round (1, 2 or 5 x 10^k) and about a fifth of the width, over many
+     * magnitudes. */
+    for (double wm = 0.37; wm < 2e5; wm *= 1.13) {
+        double l = trav_scale_bar_length(wm, 0.2);
+        assert_true(l > 0);
+        double mag = pow(10.0, floor(log10(l) + 1e-9));
+        double f = l / mag;
+        assert_true(fabs(f - 1) < 1e-9 || fabs(f - 2) < 1e-9 || fabs(f - 5) < 1e-9);
+        double frac = l / wm;
+        assert_true(frac >= 0.2 / 1.59 && frac <= 0.2 * 1.59);
+    }
+    assert_true(trav_scale_bar_length(50, 0.2) == 10);
+    assert_true(trav_scale_bar_length(100, 0.2) == 20);
+    assert_true(trav_scale_bar_length(40, 0.2) == 10);   /* 8: 10 is nearer than 5 */
+    assert_true(trav_scale_bar_length(25, 0.2) == 5);
+    assert_true(trav_scale_bar_length(2.5, 0.2) == 0.5); /* exact, not 0.5000001 */
+    assert_true(trav_scale_bar_length(50, 0) == 10);     /* default fraction */
+    assert_true(trav_scale_bar_length(1000, 0.5) == 500);
+    assert_true(trav_scale_bar_length(0, 0.2) == 0);
+    assert_true(trav_scale_bar_length(-5, 0.2) == 0);
+    assert_true(trav_scale_bar_length(NAN, 0.2) == 0);
+    assert_true(trav_scale_bar_length(INFINITY, 0.2) == 0);
+    char buf[32];
+    trav_format_length(10, buf, sizeof buf);
+    assert_string_equal(buf, "10 m");
+    trav_format_length(0.5, buf, sizeof buf);
+    assert_string_equal(buf, "0.5 m");
+    trav_format_length(2000, buf, sizeof buf);
+    assert_string_equal(buf, "2 km");
+}
+
+static void test_legend(void **state)
+{
+    (void)state;
+    const trav_rgba blue = {0, 90, 255, 255}, cyan = {0, 200, 255, 255},
+                    green = {40, 220, 40, 255};
+    trav_legend_entry e[4] = {
+        {"paper cost", blue, TRAV_LEGEND_LINE, 3},
+        {NULL, BLACK, TRAV_LEGEND_LINE, 0}, /* left out */
+        {"locomotion cost", cyan, TRAV_LEGEND_LINE, 0},
+        {"start", green, TRAV_LEGEND_MARKER, 0},
+    };
+    int w1, h1, w2, h2;
+    assert_int_equal(trav_legend_size(e, 4, 1, 0, &w1, &h1), 3);
+    assert_true(w1 > 0 && h1 >= TRAV_FONT_H);
+    /* Wrapped to a narrow width: more rows, narrower. */
+    assert_int_equal(trav_legend_size(e, 4, 1, 120, &w2, &h2), 3);
+    assert_true(h2 >= 3 * h1 && w2 <= 120 && w2 < w1);
+    /* Scale 2 is about twice the size. */
+    int w3, h3;
+    trav_legend_size(e, 4, 2, 0, &w3, &h3);
+    assert_true(w3 > 3 * w1 / 2 && h3 > 3 * h1 / 2);
+    assert_int_equal(trav_legend_size(e, 0, 1, 0, &w2, &h2), 0);
+    assert_int_equal(h2, 0);
+    assert_int_equal(trav_legend_size(NULL, 3, 1, 0, &w2, &h2), 0);
+
+    trav_image *img;
+    assert_int_equal(trav_image_create(w1 + 10, h1 + 10, WHITE, &img, NULL), TRAV_OK);
+    assert_int_equal(trav_image_draw_legend(img, 5, 5, e, 4, 1, 0, BLACK), 3);
+    assert_true(count_colour(img, 0, 0, w1 + 10, h1 + 10, blue) > 5);
+    assert_true(count_colour(img, 0, 0, w1 + 10, h1 + 10, cyan) > 5);
+    assert_true(count_colour(img, 0, 0, w1 + 10, h1 + 10, green) > 5);
+    assert_true(count_dark(img, 0, 0, w1 + 10, h1 + 10) > 50); /* labels */
+    /* Nothing outside its box. */
+    assert_int_equal(count_dark(img, 0, 0, w1 + 10, 4), 0);
+    assert_int_equal(count_dark(img, 0, h1 + 6, w1 + 10, h1 + 10), 0);
+    trav_image_destroy(img);
+}
+
 static void test_drawing(void **state)
 {
     (void)state;
@@ -974,6 +1147,86 @@ static void test_render_map(void **state)
     trav_image_destroy(img);
     free(shade);
 
+    /* Scale bar and north arrow under the map; the legend under them. */
+    m.shade = NULL;
+    lp.scale = 4;
+    lp.colorbar = 1;
+    lp.title = "L";
+    lp.colorbar_label = NULL;
+    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    int h_foot = trav_image_height(img);
+    int below = view.py + view.ph + 2;
+    /* 50 m wide map: a 10 m bar = 40 px from the map's left edge. */
+    assert_true(count_dark(img, view.px, below, view.px + 40, h_foot) > 40);
+    assert_int_equal(count_dark(img, view.px + 60, below, view.px + view.pw - 30, h_foot), 0);
+    /* The north arrow: ink under the map's right edge. */
+    assert_true(count_dark(img, view.px + view.pw - 20, below, view.px + view.pw + 1, h_foot) > 20);
+    trav_image_destroy(img);
+    lp.scale_bar = 0;
+    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    assert_int_equal(count_dark(img, view.px, view.py + view.ph + 2, view.px + 40,
+                                trav_image_height(img)), 0);
+    trav_image_destroy(img);
+    lp.north_arrow = 0;
+    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    int h_plain = trav_image_height(img);
+    assert_true(h_plain < h_foot);
+    assert_int_equal(count_dark(img, 0, view.py + view.ph + 2, view.px + view.pw + 1, h_plain), 0);
+    trav_image_destroy(img);
+    lp.scale_bar = lp.north_arrow = 1;
+    trav_legend_entry le[2] = {{"paper cost", {0, 90, 255, 255}, TRAV_LEGEND_LINE, 0},
+                               {"goal", {230, 30, 30, 255}, TRAV_LEGEND_MARKER, 0}};
+    lp.legend = le;
+    lp.n_legend = 2;
+    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    assert_true(trav_image_height(img) > h_foot);
+    assert_true(count_colour(img, 0, h_foot - 8, trav_image_width(img), trav_image_height(img),
+                             le[0].color) > 5);
+    assert_true(count_colour(img, 0, h_foot - 8, trav_image_width(img), trav_image_height(img),
+                             le[1].color) > 5);
+    trav_image_destroy(img);
+    lp.legend = NULL;
+    lp.n_legend = 0;
+
+    /* A caption too wide for the bar runs along it (turned), so the picture
+     * widens by a text line, not by the caption's length. */
+    lp.colorbar_label = "L";
+    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    int w_short = trav_image_width(img), h_short = trav_image_height(img);
+    trav_image_destroy(img);
+    const char *cap = "cost (per step)";
+    int cw, ch;
+    trav_text_size(cap, 1, &cw, &ch); /* font scale 1 for a 200 x 160 px map */
+    assert_true(cw < view.ph);
+    lp.colorbar_label = cap;
+    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    int w_long = trav_image_width(img);
+    assert_true(w_long > w_short && w_long <= w_short + 2 * ch);
+    /* Its ink: a column right of the tick labels, centred on the bar. */
+    int cx0 = w_long - 2 * 6 - ch - 1; /* caption, then the margins of the bar column and picture */
+    assert_true(count_dark(img, cx0, view.py + (view.ph - cw) / 2,
+                           w_long, view.py + (view.ph + cw) / 2) > 50);
+    assert_int_equal(count_dark(img, cx0, view.py, w_long, view.py + (view.ph - cw) / 2 - 1), 0);
+    trav_image_destroy(img);
+    /* Longer than the bar: along it in two balanced lines. */
+    cap = "E (normalised, E0 = 700 kJ/m)";
+    trav_text_size(cap, 1, &cw, &ch);
+    assert_true(cw > view.ph);
+    lp.colorbar_label = cap;
+    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    assert_true(trav_image_width(img) > w_long && trav_image_width(img) <= w_short + 4 * ch);
+    assert_int_equal(trav_image_height(img), h_short);
+    trav_image_destroy(img);
+    /* Longer still: above the bar, wrapped at spaces into lines. */
+    cap = "A (normalised, A0 = 100 m/s\xc2\xb2: the peak acceleration over the next second)";
+    trav_text_size(cap, 1, &cw, &ch);
+    lp.colorbar_label = cap;
+    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    assert_true(trav_image_width(img) < w_short + cw / 4);
+    assert_true(trav_image_height(img) > h_short + 3 * ch); /* several lines above the bar */
+    trav_image_destroy(img);
+    lp.colorbar_label = NULL;
+
     /* Bad input. */
     m = trav_map_desc_default();
     assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_E_INVALID);
@@ -1038,6 +1291,14 @@ static void test_render_panel(void **state)
             blue += c.b > 200 && c.r < 60;
         }
     assert_true(blue > 20);
+    /* One scale bar for the figure, under the first panel (30 m wide: 5 m
+     * = 25 px); nothing under the other panels but the north arrow at the
+     * grid's right edge. */
+    int hh = trav_image_height(img), below = views[4].py + views[4].ph + 2;
+    assert_true(count_dark(img, views[4].px, below, views[4].px + 25, hh) > 25);
+    for (int k = 5; k < 7; k++)
+        assert_int_equal(count_dark(img, views[k].px, below, views[k].px + views[k].pw, hh), 0);
+    assert_true(count_dark(img, views[7].px + 100, below, views[7].px + 151, hh) > 20);
     trav_image_destroy(img);
     /* Mismatched shapes. */
     m[3].grid.nx = 29;
@@ -1097,6 +1358,10 @@ int main(void)
         cmocka_unit_test(test_hillshade_grid_and_threads),
         cmocka_unit_test(test_shade_blend),
         cmocka_unit_test(test_font),
+        cmocka_unit_test(test_font_degree_utf8),
+        cmocka_unit_test(test_text_degrees),
+        cmocka_unit_test(test_scale_bar_length),
+        cmocka_unit_test(test_legend),
         cmocka_unit_test(test_drawing),
         cmocka_unit_test(test_render_map),
         cmocka_unit_test(test_render_panel),

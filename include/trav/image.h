@@ -19,12 +19,16 @@
  *   hillshade         trav_hillshade(): Horn-gradient hillshade in [0, 1];
  *                     trav_image_shade() blends it under a coloured map
  *   layout            trav_image_render_map(): title, label line, the map, a
- *                     vertical colour bar with ticks and numeric labels;
+ *                     vertical colour bar with ticks, numeric labels and a
+ *                     caption (units), a scale bar and a north arrow under
+ *                     the map, a legend (paths, markers);
  *                     trav_image_render_panel(): rows x cols maps with a
- *                     shared colour bar, per-panel titles and heading arrows
+ *                     shared colour bar, per-panel titles and heading arrows,
+ *                     one scale bar and north arrow for the figure
  *   drawing           lines, polylines, filled circles, arrows, text (a
- *                     built-in 5x7 ASCII font), in pixels or in map
- *                     coordinates through a trav_map_view
+ *                     built-in 5x7 font: ASCII and the degree sign etc.,
+ *                     UTF-8), in pixels or in map coordinates through a
+ *                     trav_map_view
  *
  * Colours are straight (non-premultiplied) sRGB bytes.  Drawing composites
  * with "source over" alpha blending and anti-aliased edges.
@@ -257,27 +261,41 @@ TRAV_API void trav_image_draw_arrow(trav_image *img, double x0, double y0, doubl
                                     double width_px, double head_px, trav_rgba c);
 
 /* ------------------------------------------------------------------------
- * Text: a built-in 5x7 font, ASCII 32..126 (other bytes draw as '?').  A
- * glyph cell is 6 x 8 font pixels (one column and one row of spacing); at
- * scale k each font pixel is k x k image pixels.  '\n' starts a new line.
+ * Text: UTF-8, drawn in a built-in 5x7 font with ASCII 32..126 and the
+ * symbols TRAV_FONT_DEGREE (U+00B0), U+00B2 and U+00B3 (superscript 2, 3),
+ * U+00B5 (micro), U+00B1 (plus-minus), U+00D7 (times) and U+2212 (minus);
+ * other characters draw as '?'.  A byte that is not valid UTF-8 is read as
+ * Latin-1 (a lone 0xB0 is a degree sign too).  A glyph cell is 6 x 8 font
+ * pixels (one column and one row of spacing); at scale k each font pixel is
+ * k x k image pixels.  '\n' starts a new line.
  * ------------------------------------------------------------------------ */
 
 #define TRAV_FONT_W 5
 #define TRAV_FONT_H 7
 #define TRAV_FONT_ADVANCE 6
 #define TRAV_FONT_LINE 8
+#define TRAV_FONT_DEGREE 0x00B0 /* the degree sign's code point ("\xc2\xb0" in UTF-8) */
 
-/* Bitmap of character ch: bit (4 - col) of row[r] is the pixel at (col, r),
- * r = 0 the top row.  Returns 0 for characters outside 32..126 (the rows are
- * then the '?' glyph). */
+/* Bitmap of the character with Unicode code point ch: bit (4 - col) of
+ * row[r] is the pixel at (col, r), r = 0 the top row.  Returns 0 for
+ * characters the font does not have (the rows are then the '?' glyph). */
 TRAV_API int trav_font_glyph(int ch, uint8_t rows[TRAV_FONT_H]);
 
-/* Size in image pixels of text at scale (the widest line, the lines). */
+/* Size in image pixels of text at scale (the widest line, the lines); one
+ * glyph per character (code point). */
 TRAV_API void trav_text_size(const char *text, int scale, int *w, int *h);
 
 /* Draw text with its top-left corner at (x, y). scale >= 1. */
 TRAV_API void trav_image_draw_text(trav_image *img, int x, int y, const char *text, int scale,
                                    trav_rgba c);
+
+/* Copy text to out[cap] with angles in degrees written with the degree
+ * sign: "deg" right after a digit, or after a digit and one space, and not
+ * followed by a letter, becomes U+00B0 ("L h=45deg v=1.30" -> "L h=45\xc2\xb0
+ * v=1.30", "90 deg" -> "90\xc2\xb0"; "degrees" and "deg" after a letter stay).
+ * Like snprintf: always NUL-terminated (when cap > 0, and never in the middle
+ * of a UTF-8 character), returns the length the whole result needs. */
+TRAV_API size_t trav_text_degrees(const char *in, char *out, size_t cap);
 
 /* ------------------------------------------------------------------------
  * Map layouts
@@ -312,6 +330,41 @@ TRAV_API trav_status trav_image_draw_path(trav_image *img, const trav_map_view *
 TRAV_API void trav_image_draw_marker(trav_image *img, const trav_map_view *v, double x_m,
                                      double y_m, double radius_px, trav_rgba fill);
 
+/* A legend entry: a swatch and a label. */
+typedef enum trav_legend_kind {
+    TRAV_LEGEND_LINE = 0,  /* a short line (paths), over a grey halo */
+    TRAV_LEGEND_MARKER = 1 /* a disc with a dark ring (trav_image_draw_marker) */
+} trav_legend_kind;
+
+typedef struct trav_legend_entry {
+    const char *label;     /* UTF-8; entries with a NULL or empty label are left out */
+    trav_rgba color;
+    trav_legend_kind kind;
+    double width_px;       /* line width (LINE) or disc radius (MARKER); 0 = automatic */
+} trav_legend_entry;
+
+/* Size of a legend of n entries at font scale font_scale (>= 1): entries in
+ * reading order, left to right, a new row when the next would pass max_w
+ * pixels (max_w <= 0: one row).  Returns the number of entries shown. */
+TRAV_API int trav_legend_size(const trav_legend_entry *entries, int n, int font_scale, int max_w,
+                              int *w, int *h);
+
+/* Draw that legend with its top-left corner at (x, y), text and rings in
+ * colour fg.  Returns the number of entries drawn. */
+TRAV_API int trav_image_draw_legend(trav_image *img, int x, int y,
+                                    const trav_legend_entry *entries, int n, int font_scale,
+                                    int max_w, trav_rgba fg);
+
+/* The scale bar's length for a map width_m metres wide: the round length
+ * (1, 2 or 5 x 10^k m) nearest, on a log scale, to fraction * width_m
+ * (fraction <= 0 or > 1: 0.2, "about a fifth of the map"), so it lies
+ * between 0.63 and 1.58 times that.  0 for a width that is not positive
+ * and finite. */
+TRAV_API double trav_scale_bar_length(double width_m, double fraction);
+
+/* The scale bar's label for a length in metres: "500 m", "0.5 m", "2 km". */
+TRAV_API void trav_format_length(double length_m, char *buf, size_t cap);
+
 /* One map to lay out. */
 typedef struct trav_map_desc {
     const float *values;  /* grid.nx * grid.ny, row-major, row 0 = north */
@@ -330,7 +383,10 @@ TRAV_API trav_map_desc trav_map_desc_default(void);
 typedef struct trav_layout_params {
     const char *title;          /* first line, above the map(s); NULL = none */
     const char *label;          /* a second, smaller line; NULL = none */
-    const char *colorbar_label; /* above the colour bar, e.g. "L" or "m"; NULL = none */
+    const char *colorbar_label; /* the colour bar's caption (units), e.g. "m" or
+                                   "L (0-1)"; NULL = none.  Above the bar when it
+                                   fits the bar's width, else along the bar, to its
+                                   right, read bottom to top */
     int colorbar;               /* 1 (default) draws the colour bar */
     double scale;               /* output pixels per cell; 0 (default) = automatic:
                                    integer zoom to at least 400 px on the long side
@@ -341,6 +397,14 @@ typedef struct trav_layout_params {
     trav_rgba background;       /* default white */
     trav_rgba foreground;       /* text, ticks, frames; default black */
     trav_rgba arrow;            /* heading arrows; default blue (0, 70, 255) */
+    int scale_bar;              /* 1 (default): a scale bar under the (first) map's
+                                   left edge, trav_scale_bar_length(map width, 0.2)
+                                   long (grid units are metres); once per figure */
+    int north_arrow;            /* 1 (default): a north arrow under the right edge
+                                   (maps are drawn north up: row 0 = north) */
+    const trav_legend_entry *legend; /* n_legend entries under the map(s), e.g. the
+                                   paths drawn afterwards; NULL = none */
+    int n_legend;
 } trav_layout_params;
 
 TRAV_API trav_layout_params trav_layout_params_default(void);
@@ -351,7 +415,8 @@ TRAV_API double trav_layout_scale(const trav_layout_params *lp, int64_t nx, int6
                                   int n_maps);
 
 /* Render one map: [title] [label] above, the map, and a colour bar with
- * ticks and labels to the right.  cs is resolved from the map's values (the
+ * ticks and labels to the right; under the map the scale bar (left), the
+ * north arrow (right) and the legend.  cs is resolved from the map's values (the
  * range actually used is written back to *cs when it was automatic).  view
  * (nullable) receives the map's placement for drawing paths.  The caller
  * destroys *out.  TRAV_E_INVALID for bad sizes, a shade without values etc. */
