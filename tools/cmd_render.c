@@ -47,8 +47,13 @@ static void usage(FILE *f)
         "  --log             logarithmic colour scale (positive values)\n"
         "  --title T         title line (default: file name and band description)\n"
         "  --label T         a second line under the title\n"
-        "  --units T         text above the colour bar\n"
+        "  --units T         the colour bar's caption (default from the band name:\n"
+        "                    L (0-1), E/A normalised with E0/A0, cost (per step),\n"
+        "                    height (m); --units '' for none)\n"
         "  --no-colorbar     leave the colour bar out\n"
+        "  --no-scale-bar    (map, panel, titled hillshade) no scale bar under the map\n"
+        "  --no-north        (map, panel, titled hillshade) no north arrow (maps are\n"
+        "                    drawn north up)\n"
         "  --hillshade DEM   shade the map with the relief of DEM (any grid; sampled\n"
         "                    at the output pixels) --shade-strength 0.5\n"
         "                    --shade-mode multiply|overlay\n"
@@ -59,7 +64,12 @@ static void usage(FILE *f)
         "  --headings LIST   (panel) auto (from 'h=<deg>deg' in descriptions, the\n"
         "                    default), none, or degrees per panel '0,45,...'\n"
         "  --path FILE       (map) overlay a path: GeoJSON (every \"coordinates\" array)\n"
-        "                    or text with x,y per line; repeatable\n"
+        "                    or text with x,y per line; repeatable (up to 8 files).\n"
+        "                    With several paths a legend names them: the feature's\n"
+        "                    \"name\" property, else its cost (\"cost_kind\", as trav plan\n"
+        "                    writes it, with the turning radius of a heading-aware\n"
+        "                    path), else the file name\n"
+        "  --no-legend       (map) no legend\n"
         "  --start X,Y --goal X,Y   (map) start and goal markers\n"
         "  --threads N       threads for the hillshade (0 = default)\n"
         "  -o, --output OUT.png\n");
@@ -74,6 +84,7 @@ typedef struct opts {
     int n_paths;
     long band, cols, font, threads;
     int cost, log_scale, no_colorbar, has_start, has_goal, shade_mode;
+    int no_scale_bar, no_north, no_legend;
     double vmin, vmax, scale, heading_deg, strength, azimuth, altitude, zf;
     double start[2], goal[2];
     const char *values;             /* 3d */
@@ -85,7 +96,7 @@ enum {
     O_BAND = 256, O_BAND_NAME, O_CMAP, O_MIN, O_MAX, O_LOG, O_TITLE, O_LABEL, O_UNITS,
     O_NOCB, O_HILL, O_STRENGTH, O_MODE, O_AZ, O_ALT, O_ZF, O_SCALE, O_FONT, O_HEADING,
     O_HEADINGS, O_PATH, O_START, O_GOAL, O_THREADS, O_BANDS, O_SELECT, O_COLS, O_COST,
-    O_VALUES, O_VIEW_AZ, O_VIEW_EL, O_ZSCALE, O_WIDTH, O_HEIGHT
+    O_VALUES, O_VIEW_AZ, O_VIEW_EL, O_ZSCALE, O_WIDTH, O_HEIGHT, O_NOSB, O_NONORTH, O_NOLEGEND
 };
 
 static const struct option long_opts[] = {
@@ -106,6 +117,8 @@ static const struct option long_opts[] = {
     {"values", required_argument, 0, O_VALUES},     {"view-azimuth", required_argument, 0, O_VIEW_AZ},
     {"view-elevation", required_argument, 0, O_VIEW_EL}, {"z-scale", required_argument, 0, O_ZSCALE},
     {"width", required_argument, 0, O_WIDTH},       {"height", required_argument, 0, O_HEIGHT},
+    {"no-scale-bar", no_argument, 0, O_NOSB},       {"no-north", no_argument, 0, O_NONORTH},
+    {"no-legend", no_argument, 0, O_NOLEGEND},
     {"output", required_argument, 0, 'o'},          {"help", no_argument, 0, 'h'},
     {0, 0, 0, 0}};
 
@@ -116,7 +129,7 @@ static int allowed(const char *sub, int c)
         c == O_THREADS || c == O_TITLE || c == O_FONT)
         return 1;
     if (!strcmp(sub, "hillshade"))
-        return 0;
+        return c == O_NOSB || c == O_NONORTH;
     if (!strcmp(sub, "3d"))
         return c == O_VALUES || c == O_VIEW_AZ || c == O_VIEW_EL || c == O_ZSCALE ||
                c == O_WIDTH || c == O_HEIGHT || c == O_BAND || c == O_BAND_NAME ||
@@ -127,6 +140,7 @@ static int allowed(const char *sub, int c)
         return 0;
     switch (c) {
     case O_BAND: case O_BAND_NAME: case O_HEADING: case O_PATH: case O_START: case O_GOAL:
+    case O_NOLEGEND:
         return !strcmp(sub, "map");
     case O_BANDS: case O_SELECT: case O_COLS: case O_COST: case O_HEADINGS:
         return !strcmp(sub, "panel");
@@ -206,6 +220,9 @@ static int parse_opts(const char *sub, int argc, char **argv, opts *o)
         case O_LABEL: o->label = optarg; break;
         case O_UNITS: o->units = optarg; break;
         case O_NOCB: o->no_colorbar = 1; break;
+        case O_NOSB: o->no_scale_bar = 1; break;
+        case O_NONORTH: o->no_north = 1; break;
+        case O_NOLEGEND: o->no_legend = 1; break;
         case O_HILL: o->dem = optarg; break;
         case O_STRENGTH:
             if (cli_parse_double("--shade-strength", optarg, 0, 1, &o->strength)) return CLI_USAGE;
@@ -330,6 +347,42 @@ static void style_from_name(const char *d, trav_colorscale *cs, int *range01)
     }
 }
 
+/* The colour bar caption for a band description, from its measure letter
+ * (the first word): L, E and A are dimensionless in [0, 1] (E and A
+ * normalised by the constants of trav/measures.h), cost is the planner's
+ * cost of a grid step, heights are metres.  NULL when unknown. */
+static const char *units_from_name(const char *d)
+{
+    char first[32] = "";
+    if (!d || sscanf(d, "%31s", first) != 1)
+        return NULL;
+    if (!strcmp(first, "L"))
+        return "L (0-1)";
+    if (!strcmp(first, "E"))
+        return "E (normalised, E0 = 700 kJ/m)";
+    if (!strcmp(first, "A"))
+        return "A (normalised, A0 = 100 m/s\xc2\xb2)";
+    if (!strncmp(first, "cost", 4))
+        return "cost (per step)";
+    if (!strncmp(first, "height", 6) || !strncmp(first, "elevation", 9))
+        return "height (m)";
+    return NULL;
+}
+
+/* The first word of a description (its measure), for comparing bands. */
+static int same_measure(const char *a, const char *b)
+{
+    size_t la = strcspn(a, " "), lb = strcspn(b, " ");
+    return la == lb && !strncmp(a, b, la);
+}
+
+/* Text from a band description with "45deg" written "45\u00b0". */
+static const char *with_degrees(const char *in, char *buf, size_t cap)
+{
+    trav_text_degrees(in, buf, cap);
+    return buf;
+}
+
 static void apply_opts_scale(const opts *o, trav_colorscale *cs, int range01)
 {
     if (o->cmap)
@@ -405,6 +458,10 @@ static int make_shade(const opts *o, const trav_grid *g, double scale, float **o
 typedef struct path {
     double *xy;
     size_t n, cap;
+    char name[128];   /* for the legend: from the GeoJSON properties, else "" */
+    char file[64];    /* the file's name (no directory) */
+    char stem[64];    /* the same without its extension */
+    int file_idx;     /* which --path option */
 } path;
 
 static int path_push(path *p, double x, double y)
@@ -541,6 +598,274 @@ static int parse_text_path(char *s, path *p, int *bad_line)
     return 0;
 }
 
+/* --- Just enough JSON to name a feature: values are skipped string-aware,
+ * an object's members are walked at its own level. --------------------- */
+
+static const char *json_ws(const char *p) { return p + strspn(p, " \t\r\n"); }
+
+/* The end of the JSON value at p, or NULL when it is cut off. */
+static const char *json_skip(const char *p)
+{
+    p = json_ws(p);
+    if (*p == '"') {
+        for (p++; *p && *p != '"'; p++)
+            if (*p == '\\' && p[1])
+                p++;
+        return *p ? p + 1 : NULL;
+    }
+    if (*p == '{' || *p == '[') {
+        int depth = 0;
+        for (; *p; p++) {
+            if (*p == '"') {
+                const char *q = json_skip(p);
+                if (!q)
+                    return NULL;
+                p = q - 1;
+            } else if (*p == '{' || *p == '[') {
+                depth++;
+            } else if ((*p == '}' || *p == ']') && --depth == 0) {
+                return p + 1;
+            }
+        }
+        return NULL;
+    }
+    const char *q = p + strcspn(p, ",}] \t\r\n");
+    return q > p ? q : NULL;
+}
+
+/* The value of member `key` of the object at obj ('{'), or NULL. */
+static const char *json_member(const char *obj, const char *key)
+{
+    obj = json_ws(obj);
+    if (*obj != '{')
+        return NULL;
+    size_t kl = strlen(key);
+    const char *p = json_ws(obj + 1);
+    while (*p == '"') {
+        const char *k0 = p + 1, *ke = json_skip(p);
+        if (!ke)
+            return NULL;
+        int match = (size_t)(ke - 1 - k0) == kl && !strncmp(k0, key, kl);
+        p = json_ws(ke);
+        if (*p != ':')
+            return NULL;
+        p = json_ws(p + 1);
+        if (match)
+            return p;
+        if (!(p = json_skip(p)))
+            return NULL;
+        p = json_ws(p);
+        if (*p != ',')
+            return NULL;
+        p = json_ws(p + 1);
+    }
+    return NULL;
+}
+
+static void utf8_put(char *buf, size_t cap, size_t *n, unsigned long cp)
+{
+    char t[4];
+    size_t k = 0;
+    if (cp < 0x80) {
+        t[k++] = (char)cp;
+    } else if (cp < 0x800) {
+        t[k++] = (char)(0xC0 | cp >> 6);
+        t[k++] = (char)(0x80 | (cp & 0x3F));
+    } else if (cp < 0x10000) {
+        t[k++] = (char)(0xE0 | cp >> 12);
+        t[k++] = (char)(0x80 | ((cp >> 6) & 0x3F));
+        t[k++] = (char)(0x80 | (cp & 0x3F));
+    } else {
+        t[k++] = (char)(0xF0 | cp >> 18);
+        t[k++] = (char)(0x80 | ((cp >> 12) & 0x3F));
+        t[k++] = (char)(0x80 | ((cp >> 6) & 0x3F));
+        t[k++] = (char)(0x80 | (cp & 0x3F));
+    }
+    if (*n + k < cap) {
+        memcpy(buf + *n, t, k);
+        *n += k;
+    }
+}
+
+/* Four hex digits at p, or -1. */
+static long hex4(const char *p)
+{
+    long v = 0;
+    for (int k = 0; k < 4; k++) {
+        char c = p[k];
+        int d = c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10
+              : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+        if (d < 0)
+            return -1;
+        v = v * 16 + d;
+    }
+    return v;
+}
+
+/* A JSON string value into buf (escapes decoded, control characters as
+ * spaces); 0 when v is not a string. */
+static int json_string(const char *v, char *buf, size_t cap)
+{
+    size_t n = 0;
+    buf[0] = '\0';
+    if (!v || *v != '"' || cap < 2)
+        return 0;
+    for (const char *p = v + 1; *p && *p != '"'; p++) {
+        if (*p == '\\' && p[1]) {
+            p++;
+            if (*p == 'u') {
+                long c = hex4(p + 1);
+                if (c < 0) {
+                    buf[0] = '\0';
+                    return 0;
+                }
+                p += 4;
+                if (c >= 0xD800 && c <= 0xDBFF && p[1] == '\\' && p[2] == 'u') {
+                    long lo = hex4(p + 3);
+                    if (lo >= 0xDC00 && lo <= 0xDFFF) {
+                        c = 0x10000 + ((c - 0xD800) << 10) + (lo - 0xDC00);
+                        p += 6;
+                    }
+                }
+                if (c >= 0xD800 && c <= 0xDFFF)
+                    c = '?';
+                if (c < 0x20)
+                    c = ' ';
+                utf8_put(buf, cap, &n, (unsigned long)c);
+            } else {
+                char c = strchr("ntrbf", *p) ? ' ' : *p; /* \" \\ \/ as themselves */
+                if (n + 1 < cap)
+                    buf[n++] = c;
+            }
+        } else if (n + 1 < cap) {
+            buf[n++] = (unsigned char)*p < 0x20 ? ' ' : *p; /* raw UTF-8 bytes pass */
+        }
+    }
+    buf[n] = '\0';
+    return 1;
+}
+
+/* A path's name from a GeoJSON feature's properties: "name"; else the cost
+ * trav plan planned it with ("cost_kind", or a string "cost"), and for a
+ * heading-aware path its turning radius.  "" when there is none. */
+static void feature_name(const char *feat, char *buf, size_t cap)
+{
+    buf[0] = '\0';
+    const char *props = json_member(feat, "properties"), *v;
+    if (!props || *props != '{')
+        return;
+    if ((v = json_member(props, "name")) && json_string(v, buf, cap) && *buf)
+        return;
+    char kind[64] = "", planner[64] = "";
+    if (!((v = json_member(props, "cost_kind")) && json_string(v, kind, sizeof kind) && *kind) &&
+        !((v = json_member(props, "cost")) && json_string(v, kind, sizeof kind) && *kind))
+        return;
+    if ((v = json_member(props, "planner")))
+        json_string(v, planner, sizeof planner);
+    double r = (v = json_member(props, "turn_radius_m")) ? strtod(v, NULL) : NAN;
+    if (!strcmp(planner, "heading-aware") && isfinite(r) && r > 0)
+        snprintf(buf, cap, "%s cost, turning radius %g m", kind,
+                 r >= 10 ? round(r) : round(r * 10) / 10);
+    else if (!strcmp(planner, "heading-aware"))
+        snprintf(buf, cap, "%s cost, heading-aware", kind);
+    else
+        snprintf(buf, cap, "%s cost", kind);
+}
+
+/* Occurrences of "coordinates" in [a, b). */
+static int count_coords(const char *a, const char *b)
+{
+    int n = 0;
+    for (const char *p = a; (p = strstr(p, "\"coordinates\"")) && p < b; p++)
+        n++;
+    return n;
+}
+
+/* Name paths[first ..] (in parse_geojson's order) by their features. */
+static void geojson_names(const char *s, path *paths, int first, int np)
+{
+    const char *top = json_ws(s), *f = json_member(top, "features");
+    int k = first;
+    if (f && *f == '[') {
+        const char *p = json_ws(f + 1);
+        while (*p == '{' && k < np) {
+            const char *e = json_skip(p);
+            if (!e)
+                return;
+            int c = count_coords(p, e);
+            char name[128];
+            feature_name(p, name, sizeof name);
+            for (int q = 0; q < c && k < np; q++, k++)
+                snprintf(paths[k].name, sizeof paths[k].name, "%s", name);
+            p = json_ws(e);
+            if (*p != ',')
+                break;
+            p = json_ws(p + 1);
+        }
+    } else if (*top == '{' && count_coords(top, top + strlen(top)) == np - first) {
+        /* A single Feature (or bare geometry: no properties, no name). */
+        char name[128];
+        feature_name(top, name, sizeof name);
+        for (; k < np; k++)
+            snprintf(paths[k].name, sizeof paths[k].name, "%s", name);
+    }
+}
+
+/* Legend names: a path without one gets its file's stem (numbered when the
+ * file has several such paths).  Equal names are told apart by the file:
+ * file-named ones take the whole file name ("path.csv", "path.geojson"),
+ * property-named ones the stem in brackets; a number when still equal. */
+static void finish_names(path *paths, int np)
+{
+    int from_file[64] = {0}, idx[64] = {0}, total[64] = {0};
+    if (np > 64)
+        np = 64;
+    for (int k = 0; k < np; k++)
+        from_file[k] = !paths[k].name[0];
+    for (int k = 0; k < np; k++)
+        for (int q = 0; q < np; q++)
+            if (from_file[k] && from_file[q] && paths[q].file_idx == paths[k].file_idx) {
+                total[k]++;
+                idx[k] += q < k;
+            }
+    for (int pass = 0; pass < 3; pass++) {
+        int dup[64] = {0}, ord[64] = {0};
+        for (int k = 0; k < np; k++)
+            for (int q = 0; q < np; q++)
+                if (q != k && !strcmp(paths[q].name, paths[k].name)) {
+                    dup[k] = 1;
+                    ord[k] += q < k;
+                }
+        for (int k = 0; k < np; k++) {
+            char t[200];
+            if (pass == 0 && from_file[k]) {
+                snprintf(t, sizeof t, "%s", paths[k].stem);
+            } else if (pass == 0 || !dup[k]) {
+                continue;
+            } else if (pass == 1 && from_file[k]) {
+                snprintf(t, sizeof t, "%s", paths[k].file);
+            } else if (pass == 1) {
+                snprintf(t, sizeof t, "%s (%s)", paths[k].name, paths[k].stem);
+            } else {
+                snprintf(t, sizeof t, "%s #%d", paths[k].name, ord[k] + 1);
+            }
+            if (from_file[k] && pass < 2 && total[k] > 1) {
+                size_t l = strlen(t);
+                snprintf(t + l, sizeof t - l, " %d", idx[k] + 1);
+            }
+            snprintf(paths[k].name, sizeof paths[k].name, "%.127s", t);
+        }
+    }
+}
+
+static void file_stem(const char *fn, char *buf, size_t cap)
+{
+    snprintf(buf, cap, "%s", base_name(fn));
+    char *dot = strrchr(buf, '.');
+    if (dot && dot != buf)
+        *dot = '\0';
+}
+
 static int load_paths(const char *fn, path *paths, int *np, int cap)
 {
     size_t len;
@@ -552,6 +877,8 @@ static int load_paths(const char *fn, path *paths, int *np, int cap)
     int before = *np, rc, bad_line = 0;
     if (strstr(s, "\"coordinates\"")) {
         rc = parse_geojson(s, paths, np, cap);
+        if (rc == 0)
+            geojson_names(s, paths, before, *np);
     } else {
         if (*np >= cap) {
             free(s);
@@ -568,8 +895,12 @@ static int load_paths(const char *fn, path *paths, int *np, int cap)
         return cli_error("%s: malformed path file (GeoJSON coordinates must be arrays of "
                          "finite numbers)", fn);
     size_t pts = 0;
-    for (int k = before; k < *np; k++)
+    for (int k = before; k < *np; k++) {
         pts += paths[k].n;
+        snprintf(paths[k].file, sizeof paths[k].file, "%s", base_name(fn));
+        file_stem(fn, paths[k].stem, sizeof paths[k].stem);
+        paths[k].file_idx = before == 0 ? 0 : paths[before - 1].file_idx + 1;
+    }
     if (pts == 0)
         return cli_error("%s: no points (expected GeoJSON coordinates or x,y lines)", fn);
     return CLI_OK;
@@ -644,7 +975,9 @@ static int render_map(const opts *o)
     lp.scale = o->scale;
     lp.font_scale = (int)o->font;
     lp.colorbar = !o->no_colorbar;
-    char title[512];
+    lp.scale_bar = !o->no_scale_bar;
+    lp.north_arrow = !o->no_north;
+    char title[512], title_deg[600];
     if (o->title)
         lp.title = o->title;
     else {
@@ -654,10 +987,10 @@ static int render_map(const opts *o)
             snprintf(title, sizeof title, "%s, band %d", base_name(o->input), b);
         else
             snprintf(title, sizeof title, "%s", base_name(o->input));
-        lp.title = title;
+        lp.title = with_degrees(title, title_deg, sizeof title_deg);
     }
     lp.label = o->label;
-    lp.colorbar_label = o->units;
+    lp.colorbar_label = o->units ? o->units : units_from_name(desc);
     double scale = trav_layout_scale(&lp, geo.grid.nx, geo.grid.ny, 1);
     lp.scale = scale;
     if (o->dem) {
@@ -670,14 +1003,36 @@ static int render_map(const opts *o)
     for (int k = 0; k < o->n_paths; k++)
         if (load_paths(o->paths[k], paths, &np, 64))
             goto done;
+    finish_names(paths, np);
+    /* Blue, cyan, magenta, near-black, each over a white halo. */
+    static const trav_rgba path_colours[4] = {
+        {0, 90, 255, 255}, {0, 200, 255, 255}, {255, 0, 200, 255}, {25, 25, 25, 255}};
+    const trav_rgba start_colour = {40, 220, 40, 255}, goal_colour = {230, 30, 30, 255};
+    /* The path width from the map's size in pixels (as the view will have). */
+    int mpw = trav_image_scaled_size(geo.grid.nx, scale), mph = trav_image_scaled_size(geo.grid.ny, scale);
+    double wpx = fmax(2.0, fmin(mpw, mph) / 150.0);
+    /* A legend when there are several paths. */
+    trav_legend_entry legend[66];
+    int n_drawn = 0, nl = 0;
+    for (int k = 0; k < np; k++)
+        n_drawn += paths[k].n > 0;
+    if (n_drawn >= 2 && !o->no_legend) {
+        for (int k = 0; k < np; k++)
+            if (paths[k].n > 0)
+                legend[nl++] = (trav_legend_entry){paths[k].name, path_colours[k % 4],
+                                                   TRAV_LEGEND_LINE, wpx};
+        if (o->has_start)
+            legend[nl++] = (trav_legend_entry){"start", start_colour, TRAV_LEGEND_MARKER, 0};
+        if (o->has_goal)
+            legend[nl++] = (trav_legend_entry){"goal", goal_colour, TRAV_LEGEND_MARKER, 0};
+        lp.legend = legend;
+        lp.n_legend = nl;
+    }
     trav_map_view view;
     if (trav_image_render_map(&m, &cs, &lp, &img, &view, &err)) {
         cli_error("%s: %s", o->input, err.msg);
         goto done;
     }
-    static const trav_rgba path_colours[4] = {
-        {0, 90, 255, 255}, {0, 200, 255, 255}, {255, 0, 200, 255}, {255, 255, 255, 255}};
-    double wpx = fmax(2.0, fmin(view.pw, view.ph) / 150.0);
     for (int k = 0; k < np; k++) {
         trav_rgba halo = {255, 255, 255, 200};
         if (paths[k].n == 0)
@@ -686,12 +1041,16 @@ static int render_map(const opts *o)
         trav_image_draw_path(img, &view, paths[k].xy, paths[k].n, wpx, path_colours[k % 4]);
     }
     if (o->has_start)
-        trav_image_draw_marker(img, &view, o->start[0], o->start[1], 2 * wpx + 2,
-                               (trav_rgba){40, 220, 40, 255});
+        trav_image_draw_marker(img, &view, o->start[0], o->start[1], 2 * wpx + 2, start_colour);
     if (o->has_goal)
-        trav_image_draw_marker(img, &view, o->goal[0], o->goal[1], 2 * wpx + 2,
-                               (trav_rgba){230, 30, 30, 255});
+        trav_image_draw_marker(img, &view, o->goal[0], o->goal[1], 2 * wpx + 2, goal_colour);
     rc = write_png(img, o->output);
+    if (rc == CLI_OK && nl) {
+        fprintf(stderr, "trav render map: %s: legend:", o->output);
+        for (int k = 0; k < nl; k++)
+            fprintf(stderr, "%s \"%s\"", k ? "," : "", legend[k].label);
+        fprintf(stderr, "\n");
+    }
 done:
     for (int k = 0; k < np; k++)
         free(paths[k].xy);
@@ -747,6 +1106,8 @@ static int render_hillshade(const opts *o)
         trav_layout_params lp = trav_layout_params_default();
         lp.scale = 1;
         lp.colorbar = 0;
+        lp.scale_bar = !o->no_scale_bar;
+        lp.north_arrow = !o->no_north;
         lp.title = o->title;
         lp.font_scale = (int)o->font;
         st = trav_image_render_map(&m, &cs, &lp, &img, NULL, &err);
@@ -789,7 +1150,7 @@ static int render_panel(const opts *o)
     size_t cells = (size_t)(geo.grid.nx * geo.grid.ny);
     int sel[256], n = 0;
     float *costs = NULL, *shade = NULL;
-    char (*ctitle)[96] = NULL;
+    char (*ctitle)[96] = NULL, (*ptitle)[128] = NULL;
     trav_image *img = NULL;
     trav_map_desc *m = NULL;
     if (o->bands) {
@@ -897,6 +1258,8 @@ static int render_panel(const opts *o)
     lp.scale = o->scale;
     lp.font_scale = (int)o->font;
     lp.colorbar = !o->no_colorbar;
+    lp.scale_bar = !o->no_scale_bar;
+    lp.north_arrow = !o->no_north;
     lp.cols = (int)o->cols;
     char title[512];
     if (o->title)
@@ -907,15 +1270,25 @@ static int render_panel(const opts *o)
         lp.title = title;
     }
     lp.label = o->label;
-    lp.colorbar_label = o->units;
+    /* Units on the shared colour bar when every panel shows one measure. */
+    int one_measure = 1;
+    for (int k = 1; k < n && !o->cost; k++)
+        one_measure &= same_measure(names[sel[k]], names[sel[0]]);
+    lp.colorbar_label = o->units ? o->units
+                        : one_measure ? units_from_name(o->cost ? "cost" : names[sel[0]]) : NULL;
     lp.scale = trav_layout_scale(&lp, geo.grid.nx, geo.grid.ny, n);
+    ptitle = malloc(sizeof *ptitle * (size_t)n);
+    if (!ptitle) {
+        cli_error("out of memory");
+        goto done;
+    }
     if (o->dem && make_shade(o, &geo.grid, lp.scale, &shade))
         goto done;
     for (int k = 0; k < n; k++) {
         m[k] = trav_map_desc_default();
         m[k].values = o->cost ? costs + (size_t)k * cells : bands + (size_t)sel[k] * cells;
         m[k].grid = geo.grid;
-        m[k].title = o->cost ? ctitle[k] : names[sel[k]];
+        m[k].title = with_degrees(o->cost ? ctitle[k] : names[sel[k]], ptitle[k], sizeof ptitle[k]);
         m[k].shade = shade;
         m[k].shade_mode = (trav_blend)o->shade_mode;
         m[k].shade_strength = o->strength;
@@ -932,6 +1305,7 @@ done:
     free(m);
     free(costs);
     free(ctitle);
+    free(ptitle);
     free(shade);
     for (int k = 0; k < nb; k++)
         free(names[k]);
@@ -998,13 +1372,16 @@ static int render_3d(const opts *o)
     }
     /* Title above, colour bar on the right (when coloured by values). */
     trav_layout_params lp = trav_layout_params_default();
-    lp.colorbar_label = o->units;
+    lp.colorbar_label = o->units ? o->units : values ? units_from_name(desc) : NULL;
     int font = o->font > 0 ? (int)o->font : (p.height_px >= 600 ? 3 : 2);
     char title[512];
     if (o->title)
         snprintf(title, sizeof title, "%s", o->title);
-    else
-        snprintf(title, sizeof title, "%s: %s", base_name(o->values ? o->values : o->input), desc);
+    else {
+        char raw[512];
+        snprintf(raw, sizeof raw, "%s: %s", base_name(o->values ? o->values : o->input), desc);
+        with_degrees(raw, title, sizeof title);
+    }
     int tw, th;
     trav_text_size(title, font, &tw, &th);
     int bar_w = 0, bar_h = 0;

@@ -111,6 +111,89 @@ expect 0 "map with two paths and markers" \
     $TRAV render map "$T/maps.vrt" --path "$T/path.csv" --path "$T/path.geojson" \
     --start 5,5 --goal 35,35 -o "$T/paths.png"
 check_png "$T/paths.png" "map with paths"
+# The legend names the paths: GeoJSON "name", else trav plan's cost_kind (and
+# the turning radius of a heading-aware path), else the file's stem.
+grep -qF 'legend: "path.csv", "path.geojson", "start", "goal"' "$T/err" \
+    && ok "legend: file names (equal stems)" || bad "legend names: $(cat "$T/err")"
+cat > "$T/plan.geojson" <<'EOF'
+{"type": "FeatureCollection",
+ "crs": {"type": "name", "properties": {"name": "EPSG:32628"}},
+ "features": [
+  {"type": "Feature", "geometry": {"type": "LineString", "coordinates": [[5, 5], [35, 35]]},
+   "properties": {"cost_kind": "paper", "planner": "dijkstra", "L": [1, 0.5]}},
+  {"type": "Feature", "properties": {"cost_kind": "locomotion", "planner": "astar"},
+   "geometry": {"type": "LineString", "coordinates": [[5, 6], [34, 35]]}}]}
+EOF
+cat > "$T/turn.geojson" <<'EOF'
+{"type": "Feature", "properties": {"cost_kind": "paper", "planner": "heading-aware", "turn_radius_m": 6.72779},
+ "geometry": {"type": "LineString", "coordinates": [[6, 5], [35, 34]]}}
+EOF
+cat > "$T/named.geojson" <<'EOF'
+{"type": "FeatureCollection", "features": [{"type": "Feature",
+ "properties": {"name": "ridge route, 45\u00b0 \"east\""},
+ "geometry": {"type": "LineString", "coordinates": [[5, 30], [30, 5]]}}]}
+EOF
+expect 0 "map with paths from trav plan (legend)" \
+    $TRAV render map "$T/maps.vrt" --path "$T/plan.geojson" --path "$T/turn.geojson" \
+    --path "$T/named.geojson" --start 5,5 --goal 35,35 -o "$T/legend.png"
+check_png "$T/legend.png" "map with a legend"
+want='legend: "paper cost", "locomotion cost", "paper cost, turning radius 6.7 m", "ridge route, 45° "east"", "start", "goal"'
+grep -qF "$want" "$T/err" && ok "legend: cost names, turning radius, GeoJSON name, markers" \
+    || bad "legend names: $(cat "$T/err")"
+expect 0 "the same with --no-legend" \
+    $TRAV render map "$T/maps.vrt" --path "$T/plan.geojson" --path "$T/turn.geojson" \
+    --path "$T/named.geojson" --start 5,5 --goal 35,35 --no-legend -o "$T/nolegend.png"
+h1=$(png_size "$T/legend.png" | cut -d' ' -f2); h0=$(png_size "$T/nolegend.png" | cut -d' ' -f2)
+[ "$h1" -gt "$h0" ] && ok "the legend adds rows under the map ($h0 -> $h1 px)" \
+    || bad "legend: $h1 px tall, without it $h0"
+grep -q legend "$T/err" && bad "--no-legend still reports a legend" || ok "--no-legend: none"
+# plan.geojson holds two features: two paths, so a legend.
+expect 0 "one file of two features" $TRAV render map "$T/maps.vrt" --path "$T/plan.geojson" -o "$T/x1.png"
+grep -q 'legend: "paper cost", "locomotion cost"$' "$T/err" && ok "two features of one file: a legend" \
+    || bad "two features: $(cat "$T/err")"
+expect 0 "a single path" $TRAV render map "$T/maps.vrt" --path "$T/turn.geojson" -o "$T/x1.png"
+grep -q legend "$T/err" && bad "a legend for one path" || ok "no legend for one path"
+# Equal names get the file's stem.
+cp "$T/turn.geojson" "$T/turn2.geojson"
+expect 0 "two paths of the same cost" \
+    $TRAV render map "$T/maps.vrt" --path "$T/turn.geojson" --path "$T/turn2.geojson" -o "$T/x1.png"
+grep -qF '"paper cost, turning radius 6.7 m (turn)", "paper cost, turning radius 6.7 m (turn2)"' "$T/err" \
+    && ok "equal names told apart by the file" || bad "equal names: $(cat "$T/err")"
+rm -f "$T/x1.png"
+
+# Scale bar and north arrow (on by default) take a strip under the map.
+expect 0 "map --no-scale-bar --no-north" \
+    $TRAV render map "$T/maps.vrt" --no-scale-bar --no-north -o "$T/bare.png"
+hb=$(png_size "$T/bare.png" | cut -d' ' -f2); hd=$(png_size "$T/L.png" | cut -d' ' -f2)
+[ "$hd" -gt "$hb" ] && ok "scale bar and north arrow under the map ($hb -> $hd px)" \
+    || bad "scale bar strip: $hd px tall, without $hb"
+expect 0 "map --no-scale-bar" $TRAV render map "$T/maps.vrt" --no-scale-bar -o "$T/nosb.png"
+expect 0 "map --no-north" $TRAV render map "$T/maps.vrt" --no-north -o "$T/non.png"
+check_png "$T/nosb.png" "map without scale bar"
+check_png "$T/non.png" "map without north arrow"
+for f in nosb non; do
+    h=$(png_size "$T/$f.png" | cut -d' ' -f2)
+    [ "$h" -le "$hd" ] && [ "$h" -gt "$hb" ] && ok "$f: $h px tall, between $hb and $hd" \
+        || bad "$f: $h px tall, want $hb < h <= $hd"
+done
+cmp -s "$T/nosb.png" "$T/L.png" && bad "--no-scale-bar changed nothing" || ok "--no-scale-bar changes the picture"
+cmp -s "$T/non.png" "$T/L.png" && bad "--no-north changed nothing" || ok "--no-north changes the picture"
+expect 0 "titled hillshade --no-scale-bar --no-north" \
+    $TRAV render hillshade "$T/hill.tif" --title "hill" --no-scale-bar --no-north -o "$T/hs4.png"
+h4=$(png_size "$T/hs4.png" | cut -d' ' -f2); h3=$(png_size "$T/hs3.png" | cut -d' ' -f2)
+[ "$h3" -gt "$h4" ] && ok "titled hillshade has a scale bar by default" || bad "hillshade: $h3 vs $h4 px"
+
+# Units on the colour bar from the measure letter; --units '' for none.
+expect 0 "E map without a caption" \
+    $TRAV render map "$T/maps.vrt" --band-name "E h=90deg v=1.30" --heading 90 --units "" -o "$T/E0.png"
+we=$(png_size "$T/E.png" | cut -d' ' -f1); w0=$(png_size "$T/E0.png" | cut -d' ' -f1)
+[ "$we" -gt "$w0" ] && ok "E map: units along the colour bar ($w0 -> $we px wide)" \
+    || bad "E units: $we px wide, without $w0"
+expect 0 "map --units m (short: above the bar)" $TRAV render map "$T/maps.vrt" --units m -o "$T/Lm.png"
+wm=$(png_size "$T/Lm.png" | cut -d' ' -f1); wl=$(png_size "$T/L.png" | cut -d' ' -f1)
+[ "$wl" -gt "$wm" ] && ok "L map: 'L (0-1)' along the bar is wider than 'm' above it" \
+    || bad "L units: $wl px wide, with 'm' $wm"
+
 expect 1 "missing path file" $TRAV render map "$T/maps.vrt" --path "$T/nope.csv" -o "$T/x.png"
 printf 'nothing here\n' > "$T/empty.csv"
 expect 1 "path file without points" $TRAV render map "$T/maps.vrt" --path "$T/empty.csv" -o "$T/x.png"
@@ -125,6 +208,22 @@ check_png "$T/cost.png" "cost panel"
 expect 0 "panel --bands 1,9,17 --headings 0,0,0 --cmap viridis" \
     $TRAV render panel "$T/maps.vrt" --bands 1,9,17 --headings 0,0,0 --cmap viridis -o "$T/p3.png"
 check_png "$T/p3.png" "3-band panel"
+expect 0 "panel --cost --no-scale-bar --no-north" \
+    $TRAV render panel "$T/maps.vrt" --cost --hillshade "$T/hill.tif" --no-scale-bar --no-north -o "$T/cost0.png"
+hc=$(png_size "$T/cost.png" | cut -d' ' -f2); hc0=$(png_size "$T/cost0.png" | cut -d' ' -f2)
+[ "$hc" -gt "$hc0" ] && ok "panel: one scale bar strip under the grid ($hc0 -> $hc px)" \
+    || bad "panel scale bar: $hc vs $hc0 px"
+expect 0 "panel --cost --units ''" \
+    $TRAV render panel "$T/maps.vrt" --cost --hillshade "$T/hill.tif" --units "" -o "$T/cost1.png"
+wc=$(png_size "$T/cost.png" | cut -d' ' -f1); wc1=$(png_size "$T/cost1.png" | cut -d' ' -f1)
+[ "$wc" -gt "$wc1" ] && ok "panel: 'cost (per step)' on the shared colour bar" \
+    || bad "panel units: $wc vs $wc1 px"
+expect 0 "panel of mixed measures" \
+    $TRAV render panel "$T/maps.vrt" --bands 1,9 --units "" -o "$T/mix0.png"
+expect 0 "panel of mixed measures, default caption" \
+    $TRAV render panel "$T/maps.vrt" --bands 1,9 -o "$T/mix.png"
+cmp -s "$T/mix.png" "$T/mix0.png" && ok "mixed measures: no units on the shared bar" \
+    || bad "mixed measures got a caption"
 expect 1 "panel --bands out of range" $TRAV render panel "$T/maps.vrt" --bands 1,99 -o "$T/x.png"
 grep -q "out of range" "$T/err" && ok "message says out of range" || bad "no range message"
 expect 2 "panel --headings count mismatch" \
@@ -163,6 +262,9 @@ expect 2 "--band and --band-name" $TRAV render map "$T/hill.tif" --band 1 --band
 expect 2 "--bands on map" $TRAV render map "$T/hill.tif" --bands 1 -o "$T/x.png"
 expect 2 "--cmap on hillshade" $TRAV render hillshade "$T/hill.tif" --cmap gray -o "$T/x.png"
 expect 2 "--shade-mode bogus" $TRAV render map "$T/hill.tif" --shade-mode screen -o "$T/x.png"
+expect 2 "--no-legend on panel" $TRAV render panel "$T/hill.tif" --no-legend -o "$T/x.png"
+expect 2 "--no-legend on hillshade" $TRAV render hillshade "$T/hill.tif" --no-legend -o "$T/x.png"
+expect 2 "--no-north on 3d" $TRAV render 3d "$T/hill.tif" --no-north -o "$T/x.png"
 expect 2 "--band with no value" $TRAV render map "$T/hill.tif" -o "$T/x.png" --band
 expect 0 "--help" $TRAV render --help
 grep -q "usage: trav render" "$T/out" && ok "--help on stdout" || bad "no usage on stdout"
