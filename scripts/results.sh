@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # make results: regenerate the paper's Results on our own simulator and data
 # (what exists so far; see docs/results.md):
-#   Table 1  training / validation / generalization error of the shipped model
+#   Table 1  training / validation / generalization error of the shipped model (the paper's
+#            Table 2 layout: scripts/table2.py updates weights/README.md and docs/results.md)
 #   Fig. 9   ground truth (simulation) vs prediction on a validation terrain
 #   Table 3  planned paths: paper cost vs locomotion-only (from make demo)
 # Needs the datasets of scripts/gen_data.sh (data/) and .venv-train (scripts/train.sh --setup-only).
@@ -20,6 +21,13 @@ echo "== Table 1: model performance ($WEIGHTS)"
 PYTHONPATH=python .venv-train/bin/python -m libtrav.evaluate --weights "$WEIGHTS" \
     --split-from-weights data/procedural/*.trd --group "generalization=data/real/*.trd" \
     --json "$OUT/table1.json" | tee "$OUT/table1.txt"
+# the paper's Table 2 layout, written into weights/README.md and docs/results.md
+# (between their <!-- table2:begin/end --> markers) when WEIGHTS is the shipped model
+if [ "$WEIGHTS" = weights/trav-default.trvw ]; then
+    python3 scripts/table2.py "$OUT/table1.json" --update weights/README.md docs/results.md > "$OUT/table2.md"
+else
+    python3 scripts/table2.py "$OUT/table1.json" > "$OUT/table2.md"
+fi
 
 echo "== Ground truth vs model on $VAL_TERRAIN (heading 0, 1.3 m/s, 1 m spacing)"
 tt="data/terrains/$VAL_TERRAIN.tif"
