@@ -343,6 +343,14 @@ int raster_write(const char *path, const raster_georef *geo, int nbands, const f
                  const char *const *descriptions, int has_nodata, float nodata,
                  trav_error *err)
 {
+    return raster_write_ex(path, geo, nbands, data, descriptions, has_nodata, nodata, NULL, err);
+}
+
+/* The whole raster in one go: raster_dst_create, one window per band, finish. */
+int raster_write_ex(const char *path, const raster_georef *geo, int nbands, const float *data,
+                    const char *const *descriptions, int has_nodata, float nodata,
+                    const raster_dst_opts *opts, trav_error *err)
+{
     if (!path || !*path)
         return trav_error_set(err, TRAV_E_INVALID, "no output file name given");
     if (!geo || !data || nbands < 1)
@@ -353,112 +361,23 @@ int raster_write(const char *path, const raster_georef *geo, int nbands, const f
     const trav_grid *g = &geo->grid;
     if (g->nx > INT32_MAX || g->ny > INT32_MAX)
         return trav_error_set(err, TRAV_E_INVALID, "%s: raster too large for GDAL", path);
-    size_t n = (size_t)g->nx * (size_t)g->ny;
-
-    /* Temporary file next to the target, so the rename is atomic. */
-    size_t plen = strlen(path);
-    char *tmp = malloc(plen + 16);
-    if (!tmp)
-        return trav_error_set(err, TRAV_E_NOMEM, "out of memory");
-    snprintf(tmp, plen + 16, "%s.tmp.XXXXXX", path);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        int e = errno;
-        free(tmp);
-        return trav_error_set(err, TRAV_E_IO, "%s: cannot create a file there: %s", path,
-                              strerror(e));
-    }
-    /* mkstemp makes the file 0600; give it the usual permissions */
-    mode_t um = umask(0);
-    umask(um);
-    fchmod(fd, 0666 & ~um);
-    close(fd);
-
-    gdal_begin();
-    int st = TRAV_OK;
-    float *buf = NULL;
-    OGRSpatialReferenceH srs = NULL;
-    GDALDatasetH ds = NULL;
-    GDALDriverH drv = GDALGetDriverByName("GTiff");
-    if (!drv) {
-        st = trav_error_set(err, TRAV_E_UNSUPPORTED, "%s: GDAL has no GTiff driver", path);
-        goto done;
-    }
-    char **opt = NULL;
-    opt = CSLSetNameValue(opt, "TILED", "YES");
-    opt = CSLSetNameValue(opt, "BLOCKXSIZE", "256");
-    opt = CSLSetNameValue(opt, "BLOCKYSIZE", "256");
-    opt = CSLSetNameValue(opt, "COMPRESS", "DEFLATE");
-    opt = CSLSetNameValue(opt, "PREDICTOR", "3"); /* floating-point predictor */
-    opt = CSLSetNameValue(opt, "BIGTIFF", "IF_SAFER");
-    opt = CSLSetNameValue(opt, "NUM_THREADS", "ALL_CPUS");
-    if (nbands > 1)
-        opt = CSLSetNameValue(opt, "INTERLEAVE", "BAND");
-    ds = GDALCreate(drv, tmp, (int)g->nx, (int)g->ny, nbands, GDT_Float32, opt);
-    CSLDestroy(opt);
-    if (!ds) {
-        st = trav_error_set(err, TRAV_E_IO, "%s: cannot create GeoTIFF (%s)", path, gdal_msg());
-        goto done;
-    }
-    double gt[6] = {g->x0_m - 0.5 * g->cell_m, g->cell_m, 0.0,
-                    g->y0_m + 0.5 * g->cell_m, 0.0, -g->cell_m};
-    GDALSetGeoTransform(ds, gt);
-    if (geo->crs_wkt[0]) {
-        srs = OSRNewSpatialReference(NULL);
-        if (!srs || OSRSetFromUserInput(srs, geo->crs_wkt) != OGRERR_NONE ||
-            GDALSetSpatialRef(ds, srs) != CE_None) {
-            st = trav_error_set(err, TRAV_E_FORMAT, "%s: cannot set the CRS (%s)", path,
-                                gdal_msg());
-            goto done;
-        }
-    }
-    for (int k = 0; k < nbands; k++) {
-        GDALRasterBandH b = GDALGetRasterBand(ds, k + 1);
-        const float *z = data + (size_t)k * n;
-        if (descriptions && descriptions[k])
-            GDALSetDescription((GDALMajorObjectH)b, descriptions[k]);
-        if (has_nodata) {
-            GDALSetRasterNoDataValue(b, (double)nodata);
-            size_t i = 0;
-            while (i < n && !isnan(z[i]))
-                i++;
-            if (i < n) { /* some NaN: write a copy with nodata in their place */
-                if (!buf && !(buf = malloc(n * sizeof *buf))) {
-                    st = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
-                    goto done;
-                }
-                for (i = 0; i < n; i++)
-                    buf[i] = isnan(z[i]) ? nodata : z[i];
-                z = buf;
-            }
-        }
-        if (GDALRasterIO(b, GF_Write, 0, 0, (int)g->nx, (int)g->ny, (void *)z, (int)g->nx,
-                         (int)g->ny, GDT_Float32, 0, 0) != CE_None) {
-            st = trav_error_set(err, TRAV_E_IO, "%s: write failed (%s)", path, gdal_msg());
-            goto done;
-        }
-    }
-    CPLErrorReset();
-    GDALClose(ds);
-    ds = NULL;
-    if (CPLGetLastErrorType() >= CE_Failure) {
-        st = trav_error_set(err, TRAV_E_IO, "%s: write failed (%s)", path, gdal_msg());
-        goto done;
-    }
-    if (rename(tmp, path) != 0)
-        st = trav_error_set(err, TRAV_E_IO, "%s: cannot rename the temporary file: %s", path,
-                            strerror(errno));
-done:
-    if (ds)
-        GDALClose(ds);
-    if (srs)
-        OSRDestroySpatialReference(srs);
-    gdal_end();
+    raster_dst_opts o;
+    memset(&o, 0, sizeof o);
+    if (opts)
+        o = *opts;
+    o.sparse = 0;
+    raster_dst *d = NULL;
+    int st = raster_dst_create(path, geo, nbands, descriptions, has_nodata, nodata, &o, &d, err);
     if (st)
-        unlink(tmp);
-    free(tmp);
-    free(buf);
-    return st;
+        return st;
+    const size_t n = (size_t)g->nx * (size_t)g->ny;
+    for (int k = 0; k < nbands && st == TRAV_OK; k++)
+        st = raster_dst_write(d, k + 1, 0, 0, g->nx, g->ny, data + (size_t)k * n, err);
+    if (st) {
+        raster_dst_abort(d);
+        return st;
+    }
+    return raster_dst_finish(d, err);
 }
 
 void raster_georef_local(raster_georef *geo, const trav_grid *g)
@@ -662,7 +581,58 @@ struct raster_dst {
     float nodata;
     float *buf;
     size_t buf_len;
+    int cog;          /* copy to a COG at finish */
+    char **cog_opts;  /* the COG driver's creation options */
+    int (*stop)(void);
 };
+
+/* "NAME=VALUE" -> name (into key[n]) and value; 0 when malformed. */
+static int split_kv(const char *kv, char *key, size_t n, const char **val)
+{
+    const char *eq = kv ? strchr(kv, '=') : NULL;
+    if (!eq || eq == kv || (size_t)(eq - kv) >= n)
+        return 0;
+    memcpy(key, kv, (size_t)(eq - kv));
+    key[eq - kv] = 0;
+    *val = eq + 1;
+    return 1;
+}
+
+/* Apply user creation options over trav's defaults (the same name replaces). */
+static char **apply_co(char **opt, const char *const *co)
+{
+    for (size_t k = 0; co && co[k]; k++) {
+        char key[128];
+        const char *val;
+        if (split_kv(co[k], key, sizeof key, &val))
+            opt = CSLSetNameValue(opt, key, val);
+    }
+    return opt;
+}
+
+/* Provenance (default domain): the caller's items, then TRAV_VERSION and
+ * TRAV_COMMAND unless the caller gave them. */
+static void set_provenance(GDALDatasetH ds, const char *const *prov)
+{
+    int have_version = 0, have_command = 0;
+    for (size_t k = 0; prov && prov[k]; k++) {
+        char key[128];
+        const char *val;
+        if (!split_kv(prov[k], key, sizeof key, &val))
+            continue;
+        have_version |= strcmp(key, "TRAV_VERSION") == 0;
+        have_command |= strcmp(key, "TRAV_COMMAND") == 0;
+        GDALSetMetadataItem((GDALMajorObjectH)ds, key, val, NULL);
+    }
+    if (!have_version)
+        GDALSetMetadataItem((GDALMajorObjectH)ds, "TRAV_VERSION", trav_version(), NULL);
+    if (!have_command) {
+        char cmd[8192];
+        raster_command_line(cmd, sizeof cmd);
+        if (cmd[0])
+            GDALSetMetadataItem((GDALMajorObjectH)ds, "TRAV_COMMAND", cmd, NULL);
+    }
+}
 
 int raster_dst_create(const char *path, const raster_georef *geo, int nbands,
                       const char *const *descriptions, int has_nodata, float nodata,
@@ -687,6 +657,7 @@ int raster_dst_create(const char *path, const raster_georef *geo, int nbands,
     if (block < 16 || block % 16 || block > 8192)
         return trav_error_set(err, TRAV_E_INVALID, "%s: block size %d is not a multiple of 16 in "
                               "16..8192", path, block);
+    const int cog = opts && opts->cog;
 
     raster_dst *d = calloc(1, sizeof *d);
     size_t plen = strlen(path);
@@ -706,6 +677,8 @@ int raster_dst_create(const char *path, const raster_georef *geo, int nbands,
     d->grid = *g;
     d->has_nodata = has_nodata;
     d->nodata = nodata;
+    d->cog = cog;
+    d->stop = opts ? opts->stop : NULL;
     snprintf(d->tmp, plen + 16, "%s.tmp.XXXXXX", path);
     int fd = mkstemp(d->tmp);
     if (fd < 0) {
@@ -729,6 +702,11 @@ int raster_dst_create(const char *path, const raster_georef *geo, int nbands,
         st = trav_error_set(err, TRAV_E_UNSUPPORTED, "%s: GDAL has no GTiff driver", path);
         goto done;
     }
+    if (cog && !GDALGetDriverByName("COG")) {
+        st = trav_error_set(err, TRAV_E_UNSUPPORTED, "%s: GDAL %s has no COG driver (GDAL >= 3.1 "
+                            "writes Cloud-Optimized GeoTIFFs)", path, GDALVersionInfo("RELEASE_NAME"));
+        goto done;
+    }
     char bs[16];
     snprintf(bs, sizeof bs, "%d", block);
     char **opt = NULL;
@@ -737,12 +715,25 @@ int raster_dst_create(const char *path, const raster_georef *geo, int nbands,
     opt = CSLSetNameValue(opt, "BLOCKYSIZE", bs);
     opt = CSLSetNameValue(opt, "COMPRESS", "DEFLATE");
     opt = CSLSetNameValue(opt, "PREDICTOR", "3");
+    if (cog) /* an intermediate, read once by the COG copy: fast compression */
+        opt = CSLSetNameValue(opt, "ZLEVEL", "1");
     opt = CSLSetNameValue(opt, "BIGTIFF", "IF_SAFER");
     opt = CSLSetNameValue(opt, "NUM_THREADS", "ALL_CPUS");
     if (opts && opts->sparse)
         opt = CSLSetNameValue(opt, "SPARSE_OK", "TRUE");
     if (nbands > 1)
         opt = CSLSetNameValue(opt, "INTERLEAVE", "BAND");
+    if (!cog)
+        opt = apply_co(opt, opts ? opts->co : NULL);
+    else {
+        char **c = NULL;
+        c = CSLSetNameValue(c, "COMPRESS", "DEFLATE");
+        c = CSLSetNameValue(c, "PREDICTOR", "YES"); /* floating-point predictor for float32 */
+        c = CSLSetNameValue(c, "RESAMPLING", "AVERAGE"); /* overviews: mean of the data, NaN skipped */
+        c = CSLSetNameValue(c, "BIGTIFF", "IF_SAFER");
+        c = CSLSetNameValue(c, "NUM_THREADS", "ALL_CPUS");
+        d->cog_opts = apply_co(c, opts->co);
+    }
     d->ds = GDALCreate(drv, d->tmp, (int)g->nx, (int)g->ny, nbands, GDT_Float32, opt);
     CSLDestroy(opt);
     if (!d->ds) {
@@ -768,14 +759,12 @@ int raster_dst_create(const char *path, const raster_georef *geo, int nbands,
         if (has_nodata)
             GDALSetRasterNoDataValue(b, (double)nodata);
     }
+    set_provenance(d->ds, opts ? opts->prov : NULL);
     for (size_t k = 0; opts && opts->meta && opts->meta[k]; k++) {
-        const char *kv = opts->meta[k], *eq = strchr(kv, '=');
         char key[128];
-        if (!eq || (size_t)(eq - kv) >= sizeof key)
-            continue;
-        memcpy(key, kv, (size_t)(eq - kv));
-        key[eq - kv] = 0;
-        GDALSetMetadataItem((GDALMajorObjectH)d->ds, key, eq + 1, opts->meta_domain);
+        const char *val;
+        if (split_kv(opts->meta[k], key, sizeof key, &val))
+            GDALSetMetadataItem((GDALMajorObjectH)d->ds, key, val, opts->meta_domain);
     }
 done:
     if (srs)
@@ -826,6 +815,55 @@ int raster_dst_write(raster_dst *d, int band, int64_t i0, int64_t j0, int64_t nx
     return st;
 }
 
+static int CPL_STDCALL cog_progress(double done, const char *msg, void *ud)
+{
+    (void)done;
+    (void)msg;
+    const raster_dst *d = ud;
+    return !(d->stop && d->stop());
+}
+
+/* The temporary names of the COG copy: TMP.cog and GDAL's own overview
+ * temporary next to it (removed by GDAL, and here again after a failure). */
+static void cog_unlink(const char *tmp2)
+{
+    char x[4200];
+    unlink(tmp2);
+    snprintf(x, sizeof x, "%s.ovr.tmp", tmp2);
+    unlink(x);
+    snprintf(x, sizeof x, "%s.msk.ovr.tmp", tmp2);
+    unlink(x);
+}
+
+/* d->tmp (a complete GeoTIFF) -> tmp2, a Cloud-Optimized GeoTIFF. */
+static int cog_copy(raster_dst *d, const char *tmp2, trav_error *err)
+{
+    int st = TRAV_OK;
+    GDALDatasetH src = GDALOpenEx(d->tmp, GDAL_OF_RASTER | GDAL_OF_READONLY, NULL, NULL, NULL);
+    if (!src)
+        return trav_error_set(err, TRAV_E_IO, "%s: cannot reopen the temporary GeoTIFF (%s)",
+                              d->path, gdal_msg());
+    CPLErrorReset();
+    GDALDatasetH out = GDALCreateCopy(GDALGetDriverByName("COG"), tmp2, src, FALSE, d->cog_opts,
+                                      cog_progress, d);
+    if (!out) {
+        if (d->stop && d->stop())
+            st = trav_error_set(err, TRAV_E_CANCELLED, "%s: interrupted while writing the "
+                                "Cloud-Optimized GeoTIFF", d->path);
+        else
+            st = trav_error_set(err, TRAV_E_IO, "%s: cannot write the Cloud-Optimized GeoTIFF "
+                                "(%s)", d->path, gdal_msg());
+    } else {
+        CPLErrorReset();
+        GDALClose(out);
+        if (CPLGetLastErrorType() >= CE_Failure)
+            st = trav_error_set(err, TRAV_E_IO, "%s: cannot write the Cloud-Optimized GeoTIFF "
+                                "(%s)", d->path, gdal_msg());
+    }
+    GDALClose(src);
+    return st;
+}
+
 int raster_dst_finish(raster_dst *d, trav_error *err)
 {
     if (!d)
@@ -837,15 +875,37 @@ int raster_dst_finish(raster_dst *d, trav_error *err)
     int st = TRAV_OK;
     if (CPLGetLastErrorType() >= CE_Failure)
         st = trav_error_set(err, TRAV_E_IO, "%s: write failed (%s)", d->path, gdal_msg());
+    char *tmp2 = NULL;
+    if (st == TRAV_OK && d->cog) {
+        size_t n = strlen(d->tmp) + 8;
+        if (!(tmp2 = malloc(n)))
+            st = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+        else {
+            snprintf(tmp2, n, "%s.cog", d->tmp);
+            st = cog_copy(d, tmp2, err);
+            unlink(d->tmp); /* the GeoTIFF it was copied from */
+            if (st == TRAV_OK) {
+                mode_t um = umask(0);
+                umask(um);
+                chmod(tmp2, 0666 & ~um);
+            }
+        }
+    }
     gdal_end();
-    if (st == TRAV_OK && rename(d->tmp, d->path) != 0)
+    const char *from = tmp2 ? tmp2 : d->tmp;
+    if (st == TRAV_OK && rename(from, d->path) != 0)
         st = trav_error_set(err, TRAV_E_IO, "%s: cannot rename the temporary file: %s", d->path,
                             strerror(errno));
-    if (st)
+    if (st) {
         unlink(d->tmp);
+        if (tmp2)
+            cog_unlink(tmp2);
+    }
+    free(tmp2);
     free(d->path);
     free(d->tmp);
     free(d->buf);
+    CSLDestroy(d->cog_opts);
     free(d);
     return st;
 }
@@ -863,6 +923,7 @@ void raster_dst_abort(raster_dst *d)
     free(d->path);
     free(d->tmp);
     free(d->buf);
+    CSLDestroy(d->cog_opts);
     free(d);
 }
 
@@ -1356,4 +1417,340 @@ int raster_crs_same(const char *a, const char *b)
         OSRDestroySpatialReference(sb);
     gdal_end();
     return same;
+}
+
+const char *const *raster_src_meta_list(const raster_src *s, const char *domain)
+{
+    if (!s)
+        return NULL;
+    return (const char *const *)GDALGetMetadata((GDALMajorObjectH)s->ds, domain);
+}
+
+/* ---- Output options and provenance ----------------------------------------- */
+
+typedef struct {
+    char msg[1024];
+} err_collect;
+
+static void CPL_STDCALL collect_errors(CPLErr cls, CPLErrorNum num, const char *msg)
+{
+    (void)num;
+    err_collect *c = CPLGetErrorHandlerUserData();
+    if (!c || cls < CE_Warning || !msg)
+        return;
+    size_t u = strlen(c->msg);
+    if (u + 3 < sizeof c->msg)
+        snprintf(c->msg + u, sizeof c->msg - u, "%s%s", u ? "; " : "", msg);
+}
+
+int raster_check_creation_options(int cog, const char *const *co, trav_error *err)
+{
+    const char *dn = cog ? "COG" : "GTiff";
+    for (size_t k = 0; co && co[k]; k++) {
+        char key[128];
+        const char *val;
+        if (!split_kv(co[k], key, sizeof key, &val))
+            return trav_error_set(err, TRAV_E_INVALID,
+                                  "--co '%s': give a creation option as NAME=VALUE (e.g. "
+                                  "COMPRESS=ZSTD)", co[k]);
+    }
+    gdal_begin();
+    GDALDriverH drv = GDALGetDriverByName(dn);
+    int st = TRAV_OK;
+    if (!drv) {
+        st = trav_error_set(err, TRAV_E_UNSUPPORTED, "GDAL %s has no %s driver%s",
+                            GDALVersionInfo("RELEASE_NAME"), dn,
+                            cog ? " (GDAL >= 3.1 writes Cloud-Optimized GeoTIFFs)" : "");
+        gdal_end();
+        return st;
+    }
+    char **l = NULL;
+    for (size_t k = 0; co && co[k]; k++)
+        l = CSLAddString(l, co[k]);
+    err_collect c;
+    c.msg[0] = 0;
+    CPLPushErrorHandlerEx(collect_errors, &c);
+    int ok = l ? GDALValidateCreationOptions(drv, l) : TRUE;
+    CPLPopErrorHandler();
+    CSLDestroy(l);
+    if (!ok)
+        st = trav_error_set(err, TRAV_E_INVALID,
+                            "--co: %s (the %s driver's creation options: "
+                            "https://gdal.org/drivers/raster/%s.html)",
+                            c.msg[0] ? c.msg : "an option GDAL does not accept", dn,
+                            cog ? "cog" : "gtiff");
+    gdal_end();
+    return st;
+}
+
+static int shell_safe(const char *a)
+{
+    if (!*a)
+        return 0;
+    for (const char *p = a; *p; p++)
+        if (!((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9') ||
+              strchr("_-+=.,:/@%", *p)))
+            return 0;
+    return 1;
+}
+
+void raster_command_line(char *buf, size_t n)
+{
+    if (!n)
+        return;
+    buf[0] = 0;
+    FILE *f = fopen("/proc/self/cmdline", "rb");
+    if (!f)
+        return;
+    size_t u = 0;
+    int trunc = 0;
+    char arg[4096];
+    size_t al = 0;
+    int c;
+    for (;;) {
+        c = fgetc(f);
+        if (c != EOF && c != 0) {
+            if (al + 1 < sizeof arg)
+                arg[al++] = (char)c;
+            continue;
+        }
+        if (c == EOF && al == 0)
+            break;
+        arg[al] = 0;
+        /* one argument: plain, or in single quotes with ' as '\'' */
+        char q[8300];
+        size_t qn = 0;
+        if (shell_safe(arg)) {
+            qn = (size_t)snprintf(q, sizeof q, "%s", arg);
+        } else {
+            q[qn++] = '\'';
+            for (const char *p = arg; *p && qn + 6 < sizeof q; p++) {
+                if (*p == '\'') {
+                    memcpy(q + qn, "'\\''", 4);
+                    qn += 4;
+                } else {
+                    q[qn++] = *p;
+                }
+            }
+            q[qn++] = '\'';
+            q[qn] = 0;
+        }
+        if (u + (u ? 1 : 0) + qn + 4 >= n) {
+            trunc = 1;
+            break;
+        }
+        u += (size_t)snprintf(buf + u, n - u, "%s%s", u ? " " : "", q);
+        al = 0;
+        if (c == EOF)
+            break;
+    }
+    fclose(f);
+    if (trunc && u + 4 < n)
+        snprintf(buf + u, n - u, " ...");
+}
+
+/* SHA-256 (FIPS 180-4). */
+typedef struct {
+    uint32_t h[8];
+    uint64_t len;
+    unsigned char blk[64];
+    size_t nb;
+} sha256_ctx;
+
+static const uint32_t sha256_k[64] = {
+    0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4,
+    0xab1c5ed5, 0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe,
+    0x9bdc06a7, 0xc19bf174, 0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f,
+    0x4a7484aa, 0x5cb0a9dc, 0x76f988da, 0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7,
+    0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967, 0x27b70a85, 0x2e1b2138, 0x4d2c6dfc,
+    0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85, 0xa2bfe8a1, 0xa81a664b,
+    0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070, 0x19a4c116,
+    0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
+    0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7,
+    0xc67178f2};
+
+#define ROR32(x, r) (((x) >> (r)) | ((x) << (32 - (r))))
+
+static void sha256_block(sha256_ctx *c, const unsigned char *p)
+{
+    uint32_t w[64];
+    for (int i = 0; i < 16; i++)
+        w[i] = (uint32_t)p[4 * i] << 24 | (uint32_t)p[4 * i + 1] << 16 |
+               (uint32_t)p[4 * i + 2] << 8 | (uint32_t)p[4 * i + 3];
+    for (int i = 16; i < 64; i++) {
+        uint32_t s0 = ROR32(w[i - 15], 7) ^ ROR32(w[i - 15], 18) ^ (w[i - 15] >> 3);
+        uint32_t s1 = ROR32(w[i - 2], 17) ^ ROR32(w[i - 2], 19) ^ (w[i - 2] >> 10);
+        w[i] = w[i - 16] + s0 + w[i - 7] + s1;
+    }
+    uint32_t a = c->h[0], b = c->h[1], cc = c->h[2], d = c->h[3], e = c->h[4], f = c->h[5],
+             g = c->h[6], h = c->h[7];
+    for (int i = 0; i < 64; i++) {
+        uint32_t t1 = h + (ROR32(e, 6) ^ ROR32(e, 11) ^ ROR32(e, 25)) + ((e & f) ^ (~e & g)) +
+                      sha256_k[i] + w[i];
+        uint32_t t2 = (ROR32(a, 2) ^ ROR32(a, 13) ^ ROR32(a, 22)) + ((a & b) ^ (a & cc) ^ (b & cc));
+        h = g;
+        g = f;
+        f = e;
+        e = d + t1;
+        d = cc;
+        cc = b;
+        b = a;
+        a = t1 + t2;
+    }
+    c->h[0] += a;
+    c->h[1] += b;
+    c->h[2] += cc;
+    c->h[3] += d;
+    c->h[4] += e;
+    c->h[5] += f;
+    c->h[6] += g;
+    c->h[7] += h;
+}
+
+static void sha256_init(sha256_ctx *c)
+{
+    static const uint32_t h0[8] = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
+                                   0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
+    memcpy(c->h, h0, sizeof h0);
+    c->len = 0;
+    c->nb = 0;
+}
+
+static void sha256_update(sha256_ctx *c, const unsigned char *p, size_t n)
+{
+    c->len += n;
+    while (n) {
+        size_t k = 64 - c->nb < n ? 64 - c->nb : n;
+        memcpy(c->blk + c->nb, p, k);
+        c->nb += k;
+        p += k;
+        n -= k;
+        if (c->nb == 64) {
+            sha256_block(c, c->blk);
+            c->nb = 0;
+        }
+    }
+}
+
+static void sha256_final(sha256_ctx *c, unsigned char out[32])
+{
+    uint64_t bits = c->len * 8;
+    unsigned char pad = 0x80, zero = 0, lb[8];
+    sha256_update(c, &pad, 1);
+    while (c->nb != 56)
+        sha256_update(c, &zero, 1);
+    for (int i = 0; i < 8; i++)
+        lb[i] = (unsigned char)(bits >> (56 - 8 * i));
+    sha256_update(c, lb, 8);
+    for (int i = 0; i < 8; i++) {
+        out[4 * i] = (unsigned char)(c->h[i] >> 24);
+        out[4 * i + 1] = (unsigned char)(c->h[i] >> 16);
+        out[4 * i + 2] = (unsigned char)(c->h[i] >> 8);
+        out[4 * i + 3] = (unsigned char)c->h[i];
+    }
+}
+
+int raster_file_sha256(const char *path, char hex[65])
+{
+    hex[0] = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return -1;
+    sha256_ctx c;
+    sha256_init(&c);
+    unsigned char buf[65536];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+        sha256_update(&c, buf, n);
+    int bad = ferror(f);
+    int e = errno;
+    fclose(f);
+    if (bad) {
+        errno = e;
+        return -1;
+    }
+    unsigned char d[32];
+    sha256_final(&c, d);
+    for (int i = 0; i < 32; i++)
+        snprintf(hex + 2 * i, 3, "%02x", d[i]);
+    return 0;
+}
+
+static void print_meta(FILE *f, GDALMajorObjectH o, const char *domain, const char *title)
+{
+    char **md = GDALGetMetadata(o, domain);
+    if (!md || !md[0])
+        return;
+    fprintf(f, "%s\n", title);
+    for (size_t k = 0; md[k]; k++)
+        fprintf(f, "  %s\n", md[k]);
+}
+
+int raster_print_info(const char *path, FILE *f, trav_error *err)
+{
+    gdal_begin();
+    GDALDatasetH ds;
+    int st = open_ds(path, &ds, err);
+    if (st) {
+        gdal_end();
+        return st;
+    }
+    int nx = GDALGetRasterXSize(ds), ny = GDALGetRasterYSize(ds), nb = GDALGetRasterCount(ds);
+    GDALDriverH drv = GDALGetDatasetDriver(ds);
+    fprintf(f, "file          %s\n", path);
+    fprintf(f, "driver        %s\n", drv ? GDALGetDriverShortName(drv) : "?");
+    GDALRasterBandH b1 = nb > 0 ? GDALGetRasterBand(ds, 1) : NULL;
+    fprintf(f, "size          %d x %d pixels, %d band%s%s%s\n", nx, ny, nb, nb == 1 ? "" : "s",
+            b1 ? " of " : "", b1 ? GDALGetDataTypeName(GDALGetRasterDataType(b1)) : "");
+    double gt[6];
+    if (GDALGetGeoTransform(ds, gt) == CE_None)
+        fprintf(f, "pixel         %.10g x %.10g m; edges [%.3f, %.3f] x [%.3f, %.3f]\n", gt[1],
+                -gt[5], gt[0], gt[0] + gt[1] * nx, gt[3] + gt[5] * ny, gt[3]);
+    char crs[300];
+    const char *wkt = GDALGetProjectionRef(ds);
+    raster_crs_describe(wkt, crs, sizeof crs);
+    fprintf(f, "crs           %s\n", crs);
+    if (b1) {
+        int bx = 0, by = 0;
+        GDALGetBlockSize(b1, &bx, &by);
+        fprintf(f, "blocks        %d x %d\n", bx, by);
+        const char *comp = GDALGetMetadataItem((GDALMajorObjectH)ds, "COMPRESSION",
+                                               "IMAGE_STRUCTURE");
+        const char *pred = GDALGetMetadataItem((GDALMajorObjectH)ds, "PREDICTOR",
+                                               "IMAGE_STRUCTURE");
+        const char *lay = GDALGetMetadataItem((GDALMajorObjectH)ds, "LAYOUT", "IMAGE_STRUCTURE");
+        const char *il = GDALGetMetadataItem((GDALMajorObjectH)ds, "INTERLEAVE",
+                                             "IMAGE_STRUCTURE");
+        fprintf(f, "compression   %s\n", comp ? comp : "none");
+        if (pred)
+            fprintf(f, "predictor     %s\n", pred);
+        if (il)
+            fprintf(f, "interleave    %s\n", il);
+        fprintf(f, "layout        %s\n",
+                lay && !strcmp(lay, "COG") ? "COG (Cloud-Optimized GeoTIFF)" : (lay ? lay : "-"));
+        int no = GDALGetOverviewCount(b1);
+        fprintf(f, "overviews     %d", no);
+        for (int k = 0; k < no; k++) {
+            GDALRasterBandH o = GDALGetOverview(b1, k);
+            fprintf(f, "%s%d x %d", k ? ", " : ": ", o ? GDALGetRasterBandXSize(o) : 0,
+                    o ? GDALGetRasterBandYSize(o) : 0);
+        }
+        fprintf(f, "\n");
+        int has_nd = 0;
+        double nd = GDALGetRasterNoDataValue(b1, &has_nd);
+        if (has_nd)
+            fprintf(f, "nodata        %g\n", nd);
+    }
+    print_meta(f, (GDALMajorObjectH)ds, NULL, "metadata:");
+    print_meta(f, (GDALMajorObjectH)ds, "TRAV_SWEEP", "metadata (domain TRAV_SWEEP):");
+    if (nb > 0) {
+        fprintf(f, "bands:\n");
+        for (int k = 1; k <= nb; k++) {
+            const char *d = GDALGetDescription((GDALMajorObjectH)GDALGetRasterBand(ds, k));
+            fprintf(f, "  %d  %s\n", k, d && *d ? d : "-");
+        }
+    }
+    GDALClose(ds);
+    gdal_end();
+    return TRAV_OK;
 }

@@ -9,11 +9,17 @@
  * Writing: GeoTIFF (float32, DEFLATE, tiled), one or more bands with
  * descriptions, optional nodata, the georeference (CRS, origin, cell size)
  * carried over from the input, to a temporary name then renamed, so a failed
- * write never leaves a half-written file under the final name.
+ * write never leaves a half-written file under the final name.  Every file
+ * written carries its provenance as dataset metadata (default domain, read
+ * with gdalinfo or `trav sweep --info FILE`): TRAV_VERSION (trav_version())
+ * and TRAV_COMMAND (the command line) always, and the caller's TRAV_* items
+ * (raster_dst_opts.prov).  Optionally a Cloud-Optimized GeoTIFF (GDAL's COG
+ * driver, with overviews) and GDAL creation options given by the user.
  */
 #ifndef TRAV_TOOLS_RASTER_H
 #define TRAV_TOOLS_RASTER_H
 
+#include <stdio.h>
 #include <trav.h>
 
 typedef struct raster_georef {
@@ -39,6 +45,13 @@ int raster_read_all(const char *path, raster_georef *geo, int *nbands, float **b
 int raster_write(const char *path, const raster_georef *geo, int nbands,
                  const float *data, const char *const *descriptions, int has_nodata,
                  float nodata, trav_error *err);
+
+struct raster_dst_opts;
+/* raster_write with the options of raster_dst_create (provenance, COG,
+ * creation options; opts may be NULL). */
+int raster_write_ex(const char *path, const raster_georef *geo, int nbands,
+                    const float *data, const char *const *descriptions, int has_nodata,
+                    float nodata, const struct raster_dst_opts *opts, trav_error *err);
 
 /* A georeference for generated terrains: no CRS, north-west node at
  * (0 + cell/2 ... ) -- i.e. the grid as given. */
@@ -88,6 +101,20 @@ typedef struct raster_dst_opts {
     const char *const *meta; /* NULL or "KEY=VALUE" strings, NULL-terminated,
                                 stored in metadata domain `meta_domain` */
     const char *meta_domain; /* NULL = default domain */
+    const char *const *prov; /* NULL or "KEY=VALUE" strings, NULL-terminated: the
+                                provenance, in the default domain; TRAV_VERSION and
+                                TRAV_COMMAND are added when absent */
+    int cog;     /* 1: the final file is a Cloud-Optimized GeoTIFF: the GeoTIFF is
+                    written under its temporary name as usual, then copied by
+                    GDAL's COG driver (overviews, RESAMPLING=AVERAGE, DEFLATE with
+                    the floating-point predictor, 512 x 512 blocks) into a second
+                    temporary, which is renamed */
+    const char *const *co; /* NULL or "NAME=VALUE" GDAL creation options,
+                              NULL-terminated, overriding trav's defaults: of the
+                              GTiff driver, or with cog of the COG driver (check
+                              them first with raster_check_creation_options) */
+    int (*stop)(void); /* NULL, or polled during the COG copy: non-zero stops it
+                          (raster_dst_finish then fails with TRAV_E_CANCELLED) */
 } raster_dst_opts;
 
 /* Create `path` (really a temporary next to it) with geo->grid's size,
@@ -105,6 +132,30 @@ int raster_dst_finish(raster_dst *dst, trav_error *err);
 void raster_dst_abort(raster_dst *dst);
 /* The temporary file name (for signal handlers: unlink it). */
 const char *raster_dst_tmpname(const raster_dst *dst);
+
+/* NULL-terminated "KEY=VALUE" metadata items of `domain` (NULL = default),
+ * owned by the raster, valid until close; NULL when there are none. */
+const char *const *raster_src_meta_list(const raster_src *src, const char *domain);
+
+/* ---- Output options and provenance ----------------------------------------- */
+
+/* Check user creation options ("NAME=VALUE" each) against the GTiff driver, or
+ * the COG driver when cog: TRAV_E_INVALID with GDAL's message for an unknown
+ * option or value, a missing '=' or an empty name. */
+int raster_check_creation_options(int cog, const char *const *co, trav_error *err);
+
+/* The command line of this process (/proc/self/cmdline), shell-quoted where
+ * needed, into buf[n] (truncated with "..."); "" when unavailable. */
+void raster_command_line(char *buf, size_t n);
+
+/* SHA-256 of a file's bytes as 64 lower-case hex digits (hex[65]); 0 on
+ * success, -1 with errno set when it cannot be read. */
+int raster_file_sha256(const char *path, char hex[65]);
+
+/* What `trav sweep --info FILE` prints about a raster: size, bands, CRS,
+ * block layout, compression, predictor, COG layout, overviews, and every
+ * metadata item of the default and TRAV_SWEEP domains, to f. */
+int raster_print_info(const char *path, FILE *f, trav_error *err);
 
 /* Cap GDAL's block cache (bytes) -- bounded memory for windowed I/O. */
 void raster_set_cache_max(int64_t bytes);

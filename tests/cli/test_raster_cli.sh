@@ -241,5 +241,16 @@ if "$TRAV" sim truth --help >/dev/null 2>&1; then
 fi
 ls "$T"/x.* >/dev/null 2>&1 && bad "refused inputs left outputs: $(ls "$T"/x.*)" || ok "refused inputs leave no output"
 
+# --- provenance: every raster trav writes records the version and the command ----------
+ver=$("$TRAV" version | sed -n 's/.*(libtrav \(.*\))$/\1/p')
+"$TRAV" sweep --info "$T/g1.tif" >"$T/pinfo" 2>&1
+grep -q "^  TRAV_VERSION=$ver$" "$T/pinfo" && grep -q "^  TRAV_COMMAND=.*trav terrain resample $T/g.asc --cell 1 -o $T/g1.tif$" "$T/pinfo" \
+    && ok "terrain resample: TRAV_VERSION and TRAV_COMMAND" || bad "terrain provenance: $(cat "$T/pinfo")"
+if [ -e "$T/t16.tif" ]; then
+    "$TRAV" sweep --info "$T/t16.tif" >"$T/pinfo" 2>&1
+    grep -q "^  TRAV_VERSION=$ver$" "$T/pinfo" && grep -q "^  TRAV_COMMAND=.*trav sim truth -t $T/int16.vrt --spacing 6 -q -o $T/t16.tif$" "$T/pinfo" \
+        && ok "sim truth: TRAV_VERSION and TRAV_COMMAND" || bad "sim truth provenance: $(cat "$T/pinfo")"
+fi
+
 if ((fails)); then echo "$fails check(s) failed"; exit 1; fi
 echo "all raster CLI checks passed"
