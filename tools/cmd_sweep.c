@@ -11,6 +11,7 @@
 #include <getopt.h>
 #include <math.h>
 #include <signal.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -27,9 +28,12 @@ static const char usage_text[] =
     "                  [--region XMIN,XMAX,YMIN,YMAX | --region-edges ...] [--tap]\n"
     "                  [--band N] [--nodata refuse|mask] [--threads N] [--raw]\n"
     "                  [--tile-size N] [--max-memory-mb 2048] [--part I/N]\n"
-    "                  [-q | --quiet] [--verbose] -o MAPS.tif\n"
-    "       trav sweep merge [--quiet] -o MAPS.tif PART_0.tif PART_1.tif ...\n"
+    "                  [--cog] [--co NAME=VALUE ...] [-q | --quiet] [--verbose]\n"
+    "                  -o MAPS.tif\n"
+    "       trav sweep merge [--cog] [--co NAME=VALUE ...] [--quiet] -o MAPS.tif\n"
+    "                  PART_0.tif PART_1.tif ...\n"
     "       trav sweep --info [--weights W.trvw]\n"
+    "       trav sweep --info MAPS.tif\n"
     "\n"
     "Runs the traversability network at every point of a grid, for every heading\n"
     "and speed, and writes the L, E, A maps as one multi-band float32 GeoTIFF on\n"
@@ -66,7 +70,14 @@ static const char usage_text[] =
     "  -q, --quiet         no progress or summary on stderr (warnings still)\n"
     "  --verbose           per-tile details and the peak memory on stderr\n"
     "  -o MAPS.tif         output\n"
+    "  --cog               write a Cloud-Optimized GeoTIFF (GDAL's COG driver:\n"
+    "                      overviews by averaging, 512 x 512 blocks, DEFLATE)\n"
+    "  --co NAME=VALUE     a GDAL creation option (repeatable), over trav's\n"
+    "                      defaults: of the GTiff driver (e.g. COMPRESS=ZSTD), or\n"
+    "                      with --cog of the COG driver (e.g. BLOCKSIZE=256)\n"
     "  --info              print what the weights file records and exit\n"
+    "  --info MAPS.tif     print a map's layout (blocks, compression, overviews)\n"
+    "                      and its provenance metadata, and exit\n"
     "\n"
     "Rasters larger than memory (see docs/sweeps.md):\n"
     "  --tile-size N       points per tile side (default: the whole grid when it\n"
@@ -81,7 +92,13 @@ static const char usage_text[] =
     "                      from 0) into a partial MAPS.tif (the other tiles empty);\n"
     "                      `trav sweep merge` joins the N parts.  Give every part\n"
     "                      the same options (and --tile-size); merge checks the\n"
-    "                      terrain's and the options' fingerprints.\n"
+    "                      terrain's and the options' fingerprints.  --cog goes\n"
+    "                      to merge, which writes the final file (--co to both).\n"
+    "\n"
+    "The maps carry their provenance as GDAL metadata (gdalinfo shows it):\n"
+    "TRAV_VERSION, TRAV_COMMAND, TRAV_SPEEDS (TRAV_SPEED_UNIT m/s),\n"
+    "TRAV_HEADINGS_DEG, TRAV_SPACING_M, TRAV_TERRAIN, TRAV_WEIGHTS,\n"
+    "TRAV_WEIGHTS_SHA256 and the network's training record (TRAV_WEIGHTS_TRAIN_*).\n"
     "\n"
     "Bands, in order: for each speed, for each heading: L, E, A; descriptions such\n"
     "as \"L h=45deg v=1.30\".  Cells whose 10 x 5 m patch leaves the terrain (or,\n"
@@ -140,6 +157,101 @@ static int parse_list(const char *flag, const char *s, double lo, double hi, dou
     return 0;
 }
 
+/* ---- provenance: "KEY=VALUE" metadata items, NULL-terminated ------------- */
+typedef struct {
+    char **v;
+    size_t n, cap;
+    int oom;
+} kvlist;
+
+static void kv_add(kvlist *l, const char *key, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static void kv_add(kvlist *l, const char *key, const char *fmt, ...)
+{
+    if (l->oom)
+        return;
+    if (l->n + 2 > l->cap) {
+        size_t nc = l->cap ? 2 * l->cap : 32;
+        char **nv = realloc(l->v, nc * sizeof *nv);
+        if (!nv) {
+            l->oom = 1;
+            return;
+        }
+        l->v = nv;
+        l->cap = nc;
+    }
+    va_list ap;
+    va_start(ap, fmt);
+    int len = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    size_t kl = strlen(key);
+    char *e = len >= 0 ? malloc(kl + 2 + (size_t)len) : NULL;
+    if (!e) {
+        l->oom = 1;
+        return;
+    }
+    memcpy(e, key, kl);
+    e[kl] = '=';
+    va_start(ap, fmt);
+    vsnprintf(e + kl + 1, (size_t)len + 1, fmt, ap);
+    va_end(ap);
+    l->v[l->n++] = e;
+    l->v[l->n] = NULL;
+}
+
+static void kv_free(kvlist *l)
+{
+    for (size_t k = 0; k < l->n; k++)
+        free(l->v[k]);
+    free(l->v);
+    memset(l, 0, sizeof *l);
+}
+
+/* The weights: file, SHA-256 of its bytes, and what it records about its
+ * training (every train.* key, arch and exporter) as TRAV_WEIGHTS_<KEY>
+ * (upper case, '.' -> '_': train.git_commit -> TRAV_WEIGHTS_TRAIN_GIT_COMMIT). */
+static void prov_weights(kvlist *l, const char *wpath, const char *sha, const trav_cnn *cnn)
+{
+    kv_add(l, "TRAV_WEIGHTS", "%s", wpath);
+    kv_add(l, "TRAV_WEIGHTS_SHA256", "%s", sha);
+    trav_cnn_info in;
+    trav_cnn_get_info(cnn, &in);
+    size_t n = trav_cnn_meta_count(cnn);
+    for (size_t i = 0; i < n; i++) {
+        const char *k = trav_cnn_meta_key(cnn, i), *sv;
+        if (!k || !(strncmp(k, "train.", 6) == 0 || !strcmp(k, "arch") || !strcmp(k, "exporter")))
+            continue;
+        char name[128] = "TRAV_WEIGHTS_";
+        size_t u = strlen(name);
+        for (const char *p = k; *p && u + 1 < sizeof name; p++)
+            name[u++] = (*p >= 'a' && *p <= 'z') ? (char)(*p - 'a' + 'A')
+                        : ((*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9')) ? *p : '_';
+        name[u] = 0;
+        double d;
+        if (trav_cnn_meta_str(cnn, k, &sv) == TRAV_OK)
+            kv_add(l, name, "%s", sv);
+        else if (trav_cnn_meta_f64(cnn, k, &d) == TRAV_OK)
+            kv_add(l, name, "%.10g", d);
+        else if (!strcmp(k, "train.val_mae"))
+            kv_add(l, name, "%.6g,%.6g,%.6g", in.val_mae[0], in.val_mae[1], in.val_mae[2]);
+    }
+}
+
+/* "--co NAME=VALUE" options, at most MAX_CO. */
+#define MAX_CO 64
+static int add_co(const char *cmd, const char **co, int *nco, const char *arg)
+{
+    if (*nco >= MAX_CO)
+        return cli_usage_error(cmd, "at most %d --co options", MAX_CO);
+    const char *eq = strchr(arg, '=');
+    if (!eq || eq == arg)
+        return cli_usage_error(cmd, "--co '%s': give a creation option as NAME=VALUE (e.g. "
+                               "--co COMPRESS=ZSTD)", arg);
+    co[(*nco)++] = arg;
+    co[*nco] = NULL;
+    return 0;
+}
+
 /* Repeated speeds or headings would make bands with the same description. */
 static int check_unique(const char *flag, const double *v, int n, int angles)
 {
@@ -183,6 +295,9 @@ static void signals_restore(const struct sigaction old[2])
     sigaction(SIGINT, &old[0], NULL);
     sigaction(SIGTERM, &old[1], NULL);
 }
+
+/* raster_dst_opts.stop: the COG copy polls it. */
+static int stop_requested(void) { return g_stop != 0; }
 
 static int interrupted_error(void)
 {
@@ -363,6 +478,9 @@ typedef struct {
     long part_i, part_n; /* part_n = 0: no --part */
     int nodata_mask;     /* --nodata mask */
     const char *meta_terrain, *meta_tfp, *meta_options, *meta_ofp; /* parts' fingerprints */
+    const char *const *prov; /* provenance metadata (default domain) */
+    int cog;                 /* --cog */
+    const char *const *co;   /* --co NAME=VALUE ..., NULL-terminated */
 } sweep_cfg;
 
 static const char meas_names[3] = {'L', 'E', 'A'};
@@ -613,11 +731,19 @@ static int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     }
     raster_georef og = *geo;
     og.grid = pts;
-    if (raster_write(c->outp, &og, (int)nbands, maps, (const char *const *)desc, 1, NAN, &err) !=
-        TRAV_OK) {
-        cli_error("%s", err.msg);
+    raster_dst_opts wo = {0, 0, NULL, NULL, c->prov, c->cog, c->co, stop_requested};
+    double tw = cli_now();
+    if (raster_write_ex(c->outp, &og, (int)nbands, maps, (const char *const *)desc, 1, NAN, &wo,
+                        &err) != TRAV_OK) {
+        if (g_stop)
+            interrupted_error();
+        else
+            cli_error("%s", err.msg);
         goto done;
     }
+    if (c->verbose && !c->quiet)
+        fprintf(stderr, "trav sweep: wrote %s%s in %.2f s\n", c->outp,
+                c->cog ? " (Cloud-Optimized GeoTIFF, overviews)" : "", cli_now() - tw);
     if (c->dump_raw) {
         raw_out r;
         int ok = raw_open(&r, c->dump_raw, pts.nx, pts.ny, (int)nbands) == CLI_OK;
@@ -705,7 +831,7 @@ static int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     snprintf(m_ofp, sizeof m_ofp, "OPTIONS_FINGERPRINT=%s", c->meta_ofp ? c->meta_ofp : "");
     const char *meta[] = {m_part, m_tile, m_tiles, m_grid, m_terr, m_tfp, m_opt, m_ofp, NULL};
     raster_dst_opts o = {block_for_tile(T), c->part_n != 0, c->part_n ? meta : NULL,
-                         "TRAV_SWEEP"};
+                         "TRAV_SWEEP", c->prov, c->cog, c->co, stop_requested};
     raster_dst *dst = NULL;
     float *buf = NULL;
     raw_out raw;
@@ -827,11 +953,17 @@ static int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     double tf = cli_now();
     if (raster_dst_finish(dst, &err) != TRAV_OK) {
         dst = NULL;
-        cli_error("%s", err.msg);
+        if (g_stop)
+            interrupted_error();
+        else
+            cli_error("%s", err.msg);
         goto done;
     }
     dst = NULL;
     io_s += cli_now() - tf;
+    if (c->verbose && !c->quiet && c->cog)
+        fprintf(stderr, "trav sweep: closed and copied to a Cloud-Optimized GeoTIFF (overviews) "
+                "in %.2f s\n", cli_now() - tf);
     if (raw_open_ok) {
         raw_open_ok = 0;
         if (raw_finish(&raw, 1) != CLI_OK)
@@ -870,11 +1002,18 @@ done:
 /* ---- trav sweep merge ------------------------------------------------------- */
 
 static const char merge_usage[] =
-    "usage: trav sweep merge [--quiet] -o MAPS.tif PART_0.tif PART_1.tif ...\n"
+    "usage: trav sweep merge [--cog] [--co NAME=VALUE ...] [--quiet] -o MAPS.tif\n"
+    "                        PART_0.tif PART_1.tif ...\n"
     "\n"
     "Joins the N partial maps written by `trav sweep --part I/N` (any order, all\n"
     "N of them) into one GeoTIFF, identical to a sweep in one process.  The parts\n"
-    "must come from the same sweep (grid, bands, tile size are checked).\n"
+    "must come from the same sweep (grid, bands, tile size are checked).  The\n"
+    "merged map carries part 0's provenance metadata (TRAV_SWEEP_COMMAND: its\n"
+    "command line) and TRAV_COMMAND, this merge's.\n"
+    "\n"
+    "  --cog            write a Cloud-Optimized GeoTIFF (overviews; GDAL's COG driver)\n"
+    "  --co NAME=VALUE  a GDAL creation option (repeatable): of the GTiff driver, or\n"
+    "                   with --cog of the COG driver\n"
     "\n"
     "Exit status: 0 ok, 1 failure (missing or mismatched part, ...), 2 bad command line.\n";
 
@@ -890,10 +1029,12 @@ static int sweep_merge(int argc, char **argv)
     static const struct option lopts[] = {
         {"output", required_argument, NULL, 'o'}, {"quiet", no_argument, NULL, 'q'},
         {"dump-raw", required_argument, NULL, 'r'}, {"help", no_argument, NULL, 'h'},
+        {"cog", no_argument, NULL, 'c'}, {"co", required_argument, NULL, 'C'},
         {NULL, 0, NULL, 0},
     };
     const char *outp = NULL, *dump = NULL;
-    int quiet = 0, c;
+    const char *co[MAX_CO + 1] = {NULL};
+    int quiet = 0, c, cog = 0, nco = 0;
     optind = 0;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":o:qh", lopts, NULL)) != -1) {
@@ -901,6 +1042,10 @@ static int sweep_merge(int argc, char **argv)
         case 'o': outp = optarg; break;
         case 'q': quiet = 1; break;
         case 'r': dump = optarg; break;
+        case 'c': cog = 1; break;
+        case 'C':
+            if (add_co(CMD " merge", co, &nco, optarg)) return CLI_USAGE;
+            break;
         case 'h': fputs(merge_usage, stdout); return CLI_OK;
         case ':': return cli_usage_error(CMD " merge", "option '%s' needs a value", argv[optind - 1]);
         default: return cli_usage_error(CMD " merge", "unknown option '%s'", argv[optind - 1]);
@@ -913,6 +1058,11 @@ static int sweep_merge(int argc, char **argv)
         return cli_usage_error(CMD " merge", "no part files given");
     if (nparts > 1000000)
         return cli_usage_error(CMD " merge", "too many part files");
+    {
+        trav_error e0;
+        if (raster_check_creation_options(cog, co, &e0) != TRAV_OK)
+            return cli_usage_error(CMD " merge", "%s", e0.msg);
+    }
     char **files = argv + optind;
     raster_src **src = calloc((size_t)nparts, sizeof *src);
     raster_src **owner = calloc((size_t)nparts, sizeof *owner);
@@ -922,6 +1072,7 @@ static int sweep_merge(int argc, char **argv)
     memset(&raw, 0, sizeof raw);
     raw.fd = -1;
     int rc = CLI_FAIL, raw_ok = 0;
+    kvlist prov = {NULL, 0, 0, 0};
     raster_georef g0;
     long N = 0, T = 0;
     int nb = 0, unchecked = 0;
@@ -1021,7 +1172,33 @@ static int sweep_merge(int argc, char **argv)
     for (int b = 0; b < nb; b++)
         desc[b] = raster_src_band_desc(src[0], b + 1);
     raster_set_cache_max((int64_t)(256 * MB));
-    raster_dst_opts o = {block_for_tile(T), 0, NULL, NULL};
+    /* Provenance: part 0's, its command as TRAV_SWEEP_COMMAND; TRAV_VERSION and
+     * TRAV_COMMAND (this merge's) are added by the writer. */
+    const char *const *pm = raster_src_meta_list(owner[0], NULL);
+    for (size_t k = 0; pm && pm[k]; k++) {
+        const char *kv = pm[k];
+        if (!strncmp(kv, "TRAV_COMMAND=", 13))
+            kv_add(&prov, "TRAV_SWEEP_COMMAND", "%s", kv + 13);
+        else if (!strncmp(kv, "TRAV_VERSION=", 13)) {
+            if (strcmp(kv + 13, trav_version()) != 0)
+                kv_add(&prov, "TRAV_SWEEP_VERSION", "%s", kv + 13);
+        } else if (!strncmp(kv, "TRAV_", 5) && strchr(kv, '=') &&
+                   strchr(kv, '=') - kv < 128) {
+            char key[128];
+            size_t kl = (size_t)(strchr(kv, '=') - kv);
+            memcpy(key, kv, kl);
+            key[kl] = 0;
+            kv_add(&prov, key, "%s", kv + kl + 1);
+        }
+    }
+    kv_add(&prov, "TRAV_PARTS", "%ld", N);
+    if (prov.oom) {
+        free(desc);
+        cli_error("out of memory");
+        goto done;
+    }
+    raster_dst_opts o = {block_for_tile(T), 0, NULL, NULL, (const char *const *)prov.v, cog,
+                         nco ? co : NULL, stop_requested};
     int st = raster_dst_create(outp, &g0, nb, desc, 1, NAN, &o, &dst, &err);
     free(desc);
     if (st != TRAV_OK) {
@@ -1065,13 +1242,17 @@ static int sweep_merge(int argc, char **argv)
             }
         }
     }
-    signals_restore(old);
     st = raster_dst_finish(dst, &err);
     dst = NULL;
     if (st != TRAV_OK) {
-        cli_error("%s", err.msg);
+        if (g_stop)
+            interrupted_error();
+        else
+            cli_error("%s", err.msg);
+        signals_restore(old);
         goto done;
     }
+    signals_restore(old);
     if (raw_ok) {
         raw_ok = 0;
         if (raw_finish(&raw, 1) != CLI_OK)
@@ -1089,6 +1270,7 @@ done:
         raw_finish(&raw, 0);
     for (int k = 0; src && k < nparts; k++)
         raster_src_close(src[k]);
+    kv_free(&prov);
     free(src);
     free(owner);
     free(buf);
@@ -1192,7 +1374,7 @@ int cmd_sweep(int argc, char **argv)
         return sweep_merge(argc - 1, argv + 1);
     enum { O_TERRAIN = 256, O_BAND, O_WEIGHTS, O_SPEED, O_HEADINGS, O_HEADING_DEG, O_SPACING,
            O_REGION, O_THREADS, O_RAW, O_QUIET, O_INFO, O_HELP, O_TILE, O_MAXMEM, O_PART,
-           O_VERBOSE, O_DUMP, O_NODATA, O_REGION_EDGES, O_TAP };
+           O_VERBOSE, O_DUMP, O_NODATA, O_REGION_EDGES, O_TAP, O_COG, O_CO };
     static const struct option lopts[] = {
         {"terrain", required_argument, NULL, O_TERRAIN},
         {"band", required_argument, NULL, O_BAND},
@@ -1215,10 +1397,14 @@ int cmd_sweep(int argc, char **argv)
         {"max-memory-mb", required_argument, NULL, O_MAXMEM},
         {"part", required_argument, NULL, O_PART},
         {"dump-raw", required_argument, NULL, O_DUMP}, /* testing aid (docs/sweeps.md) */
+        {"cog", no_argument, NULL, O_COG},
+        {"co", required_argument, NULL, O_CO},
         {"output", required_argument, NULL, 'o'},
         {NULL, 0, NULL, 0},
     };
     const char *terrain = NULL, *weights = NULL, *outp = NULL, *dump = NULL;
+    const char *co[MAX_CO + 1] = {NULL};
+    int nco = 0, cog = 0;
     long band = 0, nhead = 8, threads = 0, tile = 0, maxmem = 2048, part_i = 0, part_n = 0;
     double speeds[TRAV_SWEEP_MAX_SPEEDS] = {1.3}, headings_deg[TRAV_SWEEP_MAX_HEADINGS];
     int nspeeds = 1, nhdeg = 0, raw = 0, quiet = 0, verbose = 0, info = 0, have_region = 0;
@@ -1300,6 +1486,10 @@ int cmd_sweep(int argc, char **argv)
                 return cli_usage_error(CMD, "%s", perr.msg);
             break;
         case O_DUMP: dump = optarg; break;
+        case O_COG: cog = 1; break;
+        case O_CO:
+            if (add_co(CMD, co, &nco, optarg)) return CLI_USAGE;
+            break;
         case O_RAW: raw = 1; break;
         case 'q':
         case O_QUIET: quiet = 1; break;
@@ -1312,10 +1502,17 @@ int cmd_sweep(int argc, char **argv)
         default: return cli_usage_error(CMD, "unknown option '%s'", argv[optind - 1]);
         }
     }
-    if (optind < argc)
-        return cli_usage_error(CMD, "unexpected argument '%s'", argv[optind]);
-    char wpath[4096];
     trav_error err;
+    if (info && optind == argc - 1) { /* --info MAPS.tif */
+        if (raster_print_info(argv[optind], stdout, &err) != TRAV_OK)
+            return cli_error("%s", err.msg);
+        return CLI_OK;
+    }
+    if (optind < argc)
+        return cli_usage_error(CMD, "unexpected argument '%s'%s", argv[optind],
+                               info ? " (--info takes one map file, or none for the weights)"
+                                    : "");
+    char wpath[4096];
     trav_cnn *cnn = NULL;
     if (!info) {
         if (!terrain)
@@ -1324,6 +1521,12 @@ int cmd_sweep(int argc, char **argv)
             return cli_usage_error(CMD, "-o MAPS.tif is required");
         if (dump && strcmp(dump, outp) == 0)
             return cli_usage_error(CMD, "--dump-raw and -o name the same file");
+        if (cog && part_n)
+            return cli_usage_error(CMD, "--cog with --part: the parts are intermediate files; "
+                                   "give --cog to `trav sweep merge`, which writes the final "
+                                   "map");
+        if (raster_check_creation_options(cog, co, &err) != TRAV_OK)
+            return cli_usage_error(CMD, "%s", err.msg);
     }
     if (cli_find_weights(weights, wpath, sizeof wpath) != 0)
         return CLI_FAIL;
@@ -1340,6 +1543,7 @@ int cmd_sweep(int argc, char **argv)
     raster_src *src = NULL;
     raster_georef geo;
     char **desc = NULL;
+    kvlist prov = {NULL, 0, 0, 0};
     int rc = CLI_FAIL;
     size_t nbands = 0;
     struct sigaction old_sig[2];
@@ -1418,9 +1622,55 @@ int cmd_sweep(int argc, char **argv)
                                  (uInt)strlen(opts_s)));
     }
 
+    /* Provenance, in the maps' default metadata domain (docs/sweeps.md). */
+    char wsha[65];
+    if (raster_file_sha256(wpath, wsha) != 0) {
+        cli_error("%s: cannot read: %s", wpath, strerror(errno));
+        goto done;
+    }
+    {
+        uint32_t tcrc = 0;
+        char list[8192];
+        size_t u = 0;
+        kv_add(&prov, "TRAV_VERSION", "%s", trav_version());
+        kv_add(&prov, "TRAV_PRODUCT", "traversability maps (trav sweep)");
+        kv_add(&prov, "TRAV_BANDS", "for each speed, for each heading: L, E, A (band "
+               "descriptions 'L h=45deg v=1.30'); NaN = nodata: the 10 x 5 m patch leaves the "
+               "terrain%s", nodata == RASTER_NODATA_MASK ? " or touches a DEM hole" : "");
+        kv_add(&prov, "TRAV_MEASURES", "L locomotion (1 = drives at the target speed, 0 = does "
+               "not move), E energy per metre / 700 kJ/m, A peak acceleration / 100 m/s^2; "
+               "each in [0, 1]%s", raw ? " (--raw: not clamped)" : "");
+        for (int k = 0; k < nspeeds && u < sizeof list; k++)
+            u += (size_t)snprintf(list + u, sizeof list - u, "%s%g", k ? "," : "", speeds[k]);
+        kv_add(&prov, "TRAV_SPEEDS", "%s", list);
+        kv_add(&prov, "TRAV_SPEED_UNIT", "m/s");
+        u = 0;
+        for (int k = 0; k < sp.n_headings && u < sizeof list; k++)
+            u += (size_t)snprintf(list + u, sizeof list - u, "%s%g", k ? "," : "",
+                                  round(trav_sweep_heading(&sp, k) *
+                                        (180.0 / 3.14159265358979323846) * 1e6) / 1e6);
+        kv_add(&prov, "TRAV_HEADINGS_DEG", "%s", list);
+        kv_add(&prov, "TRAV_HEADING_CONVENTION", "degrees, 0 = east (+x), counter-clockwise, "
+               "90 = north (+y)");
+        kv_add(&prov, "TRAV_SPACING_M", "%.17g", spacing);
+        kv_add(&prov, "TRAV_CLAMPED", "%s", raw ? "no" : "yes");
+        kv_add(&prov, "TRAV_NODATA_MODE", "%s", nodata == RASTER_NODATA_MASK ? "mask" : "refuse");
+        kv_add(&prov, "TRAV_TERRAIN", "%s", terrain);
+        kv_add(&prov, "TRAV_TERRAIN_BAND", "%ld", band);
+        if (tfp[0])
+            kv_add(&prov, "TRAV_TERRAIN_FINGERPRINT", "%s", tfp);
+        else if (raster_dem_fingerprint(src, &tcrc, &err) == TRAV_OK)
+            kv_add(&prov, "TRAV_TERRAIN_FINGERPRINT", "%08x", tcrc);
+        prov_weights(&prov, wpath, wsha, cnn);
+        if (prov.oom) {
+            cli_error("out of memory");
+            goto done;
+        }
+    }
     sweep_cfg cfg = {terrain, outp, dump, band, nspeeds, speeds, quiet, verbose, tile,
                      (double)maxmem * MB, part_i, part_n, nodata == RASTER_NODATA_MASK,
-                     tname, tfp, opts_s, ofp};
+                     tname, tfp, opts_s, ofp, (const char *const *)prov.v, cog,
+                     nco ? co : NULL};
     /* Tile size: given, or the whole grid when it fits the budget, or the
      * largest multiple of 256 (then 128, 64, 32, 16) that does. */
     int64_t T = tile;
@@ -1465,6 +1715,7 @@ int cmd_sweep(int argc, char **argv)
         rc = run_tiled(&cfg, cnn, src, &geo, &pts, T, &sp, desc, nbands);
 done:
     signals_restore(old_sig);
+    kv_free(&prov);
     for (size_t b = 0; desc && b < nbands; b++)
         free(desc[b]);
     free(desc);

@@ -2,7 +2,7 @@
 # CLI tests of `trav sweep`: a small map, band layout, nodata, bad input.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
-T=./bin/trav
+T=${TRAV:-./bin/trav}
 W=tests/data/cnn/golden.trvw
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -198,6 +198,80 @@ expect "merge refuses a part with other options" 1 "was computed with other opti
     $T sweep merge -o "$tmp/x.tif" "$tmp/p0.tif" "$tmp/p1r.tif"
 grep -q "raw=1" "$tmp/err" || { echo "FAIL merge shows the options"; fails=$((fails + 1)); }
 [ ! -e "$tmp/x.tif" ] || { echo "FAIL a refused merge left an output"; fails=$((fails + 1)); }
+
+# --- provenance metadata, --info MAPS.tif, --cog, --co ----------------------------------------
+meta() { sed -n "s/^  $1=//p" "$2"; } # KEY, an --info output
+check "--info MAPS.tif" $T sweep --info "$tmp/m.tif"
+cp "$tmp/out" "$tmp/minfo"
+ver=$($T version | sed -n 's/.*(libtrav \(.*\))$/\1/p')
+[ -n "$ver" ] && [ "$(meta TRAV_VERSION "$tmp/minfo")" = "$ver" ] && echo "ok   TRAV_VERSION = libtrav $ver" \
+    || { echo "FAIL TRAV_VERSION '$(meta TRAV_VERSION "$tmp/minfo")' vs '$ver'"; fails=$((fails + 1)); }
+[ "$(meta TRAV_WEIGHTS_SHA256 "$tmp/minfo")" = "$(sha256sum $W | cut -d' ' -f1)" ] && echo "ok   TRAV_WEIGHTS_SHA256 = sha256sum of the weights" \
+    || { echo "FAIL TRAV_WEIGHTS_SHA256 $(meta TRAV_WEIGHTS_SHA256 "$tmp/minfo")"; fails=$((fails + 1)); }
+pm_ok=1
+for kv in "TRAV_WEIGHTS=$W" "TRAV_SPEEDS=0.8,1.3" "TRAV_SPEED_UNIT=m/s" "TRAV_HEADINGS_DEG=0,90,180,270" \
+    "TRAV_SPACING_M=0.5" "TRAV_TERRAIN=$tmp/t.tif" "TRAV_TERRAIN_BAND=1" "TRAV_NODATA_MODE=refuse" "TRAV_CLAMPED=yes" \
+    "TRAV_WEIGHTS_TRAIN_GIT_COMMIT=none" "TRAV_WEIGHTS_TRAIN_DATASET=none (golden test model: random weights)" \
+    "TRAV_WEIGHTS_TRAIN_DATE=2024-01-01T00:00:00Z" "TRAV_WEIGHTS_TRAIN_VAL_MAE=0.4,0.5,0.6" "TRAV_WEIGHTS_ARCH=trav-cnn-1"; do
+    [ "$(meta "${kv%%=*}" "$tmp/minfo")" = "${kv#*=}" ] || { echo "FAIL metadata $kv: '$(meta "${kv%%=*}" "$tmp/minfo")'"; pm_ok=0; }
+done
+meta TRAV_COMMAND "$tmp/minfo" | grep -q "trav sweep --terrain $tmp/t.tif --weights $W --spacing 0.5 --headings 4 --speed 0.8,1.3 --threads 2 -o $tmp/m.tif$" \
+    || { echo "FAIL TRAV_COMMAND: $(meta TRAV_COMMAND "$tmp/minfo")"; pm_ok=0; }
+meta TRAV_TERRAIN_FINGERPRINT "$tmp/minfo" | grep -q '^[0-9a-f]\{8\}$' || { echo "FAIL TRAV_TERRAIN_FINGERPRINT"; pm_ok=0; }
+grep -q "^layout        -$" "$tmp/minfo" && grep -q "^overviews     0$" "$tmp/minfo" && grep -q "^compression   DEFLATE$" "$tmp/minfo" \
+    && grep -q "^  24  A h=270deg v=1.30$" "$tmp/minfo" || { echo "FAIL --info layout / bands"; cat "$tmp/minfo"; pm_ok=0; }
+((pm_ok)) && echo "ok   provenance: speeds, unit, headings, spacing, terrain, weights and their training, command" || fails=$((fails + 1))
+check "a quoted argument in TRAV_COMMAND" $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 2 --headings 2 -q --heading-deg "0, 90" -o "$tmp/q2.tif"
+$T sweep --info "$tmp/q2.tif" | grep -q "^  TRAV_COMMAND=.* --heading-deg '0, 90' -o $tmp/q2.tif$" && echo "ok   TRAV_COMMAND quotes like a shell" \
+    || { echo "FAIL TRAV_COMMAND quoting: $($T sweep --info "$tmp/q2.tif" | grep TRAV_COMMAND)"; fails=$((fails + 1)); }
+if command -v gdalinfo >/dev/null; then
+    gdalinfo "$tmp/m.tif" | grep -q "TRAV_SPEED_UNIT=m/s" && echo "ok   gdalinfo shows the provenance" \
+        || { echo "FAIL gdalinfo metadata"; fails=$((fails + 1)); }
+fi
+# A COG: 40 m at 0.25 m = 160 x 160 points, blocks of 128 -> one overview of 80 x 80.
+check "terrain for the COG" $T terrain procedural --seed 5 --size 40 --cell 0.1 -o "$tmp/c40.tif"
+C=(--weights $W --spacing 0.25 --headings 2 -q)
+check "sweep, plain GeoTIFF" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" -o "$tmp/plain.tif"
+check "sweep --cog --co BLOCKSIZE=128" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog --co BLOCKSIZE=128 -o "$tmp/cog.tif"
+check "--info of the COG" $T sweep --info "$tmp/cog.tif"
+grep -q "^layout        COG (Cloud-Optimized GeoTIFF)$" "$tmp/out" && grep -q "^overviews     1: 80 x 80$" "$tmp/out" \
+    && grep -q "^blocks        128 x 128$" "$tmp/out" && grep -q "^compression   DEFLATE$" "$tmp/out" \
+    && grep -q "^  TRAV_SPEED_UNIT=m/s$" "$tmp/out" && grep -q "^  6  A h=180deg v=1.30$" "$tmp/out" \
+    && echo "ok   COG layout, overviews, tiling, metadata and bands kept" || { echo "FAIL COG info"; cat "$tmp/out"; fails=$((fails + 1)); }
+ls "$tmp" | grep -q '\.tmp' && { echo "FAIL the COG left a temporary: $(ls "$tmp" | grep '\.tmp')"; fails=$((fails + 1)); }
+$T compare "$tmp/plain.tif" "$tmp/plain.tif" --json >"$tmp/c1.json" 2>/dev/null
+$T compare "$tmp/plain.tif" "$tmp/cog.tif" --json >"$tmp/c2.json" 2>/dev/null
+python3 - "$tmp/c1.json" "$tmp/c2.json" <<'PY' && echo "ok   the COG holds the same values and nodata" || { echo "FAIL COG values"; fails=$((fails + 1)); }
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+assert len(b["bands"]) == 6
+for x, y in zip(a["bands"], b["bands"]):
+    assert x["cells"] == y["cells"] > 0 and y["mae"] == 0 and y["rmse"] == 0, (x, y)
+PY
+check "sweep --cog, default blocks of 512" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog -o "$tmp/cog512.tif"
+$T sweep --info "$tmp/cog512.tif" >"$tmp/out"
+grep -q "^layout        COG" "$tmp/out" && grep -q "^blocks        512 x 512$" "$tmp/out" && grep -q "^overviews     0$" "$tmp/out" \
+    && echo "ok   a COG smaller than one block needs no overview" || { echo "FAIL COG 512"; cat "$tmp/out"; fails=$((fails + 1)); }
+check "--co COMPRESS=ZSTD --co PREDICTOR=2" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --co COMPRESS=ZSTD --co PREDICTOR=2 -o "$tmp/zstd.tif"
+$T sweep --info "$tmp/zstd.tif" >"$tmp/out"
+grep -q "^compression   ZSTD$" "$tmp/out" && grep -q "^predictor     2$" "$tmp/out" && grep -q "^layout        -$" "$tmp/out" \
+    && echo "ok   --co reaches the GTiff driver" || { echo "FAIL --co"; cat "$tmp/out"; fails=$((fails + 1)); }
+check "--cog --co COMPRESS=ZSTD" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog --co COMPRESS=ZSTD --co BLOCKSIZE=128 -o "$tmp/cogz.tif"
+$T sweep --info "$tmp/cogz.tif" | grep -q "^compression   ZSTD$" && echo "ok   --co reaches the COG driver" \
+    || { echo "FAIL --cog --co"; fails=$((fails + 1)); }
+if command -v gdalinfo >/dev/null; then
+    gdalinfo "$tmp/cog.tif" | grep -q "LAYOUT=COG" && echo "ok   gdalinfo: LAYOUT=COG" || { echo "FAIL gdalinfo COG"; fails=$((fails + 1)); }
+fi
+expect "--co without =" 2 "give a creation option as NAME=VALUE" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --co ZSTD -o "$tmp/x.tif"
+expect "--co unknown value" 2 "'FOO' is an unexpected value for COMPRESS" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --co COMPRESS=FOO -o "$tmp/x.tif"
+expect "--co of the COG driver without --cog" 2 "driver GTiff does not support creation option BLOCKSIZE" \
+    $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --co BLOCKSIZE=256 -o "$tmp/x.tif"
+expect "--cog --co of the GTiff driver" 2 "driver COG does not support creation option TILED" \
+    $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog --co TILED=YES -o "$tmp/x.tif"
+expect "--cog with --part" 2 "give --cog to .trav sweep merge." $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog --part 0/2 -o "$tmp/x.tif"
+expect "--info of a missing map" 1 "nonexistent" $T sweep --info "$tmp/nonexistent.tif"
+expect "--info with two files" 2 "unexpected argument" $T sweep --info "$tmp/m.tif" "$tmp/m.tif"
+[ ! -e "$tmp/x.tif" ] || { echo "FAIL a refused --co left an output"; fails=$((fails + 1)); }
 
 # --- where the weights are found ----------------------------------------------------------
 R=$PWD

@@ -4,7 +4,7 @@
 # (--dump-raw) and, where gdal_translate exists, as decoded GeoTIFF pixels.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
-T=./bin/trav
+T=${TRAV:-./bin/trav}
 W=tests/data/cnn/golden.trvw
 H=tests/data/real/hawaii_w05.tif
 tmp=$(mktemp -d)
@@ -76,6 +76,41 @@ same "merged parts == untiled" "$tmp/a.raw" "$tmp/m.raw"
 if ((have_gt)); then
     pixels "$tmp/m.tif" "$tmp/m.px" && same "merged GeoTIFF pixels == untiled" "$tmp/a.px" "$tmp/m.px"
 fi
+# --cog and --co: a tiled sweep writes the COG at the end; merge writes the final file.
+check "tiled 25 --cog" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --tile-size 25 --cog --co BLOCKSIZE=128 -q \
+    --dump-raw "$tmp/cg.raw" -o "$tmp/cg.tif"
+same "tiled --cog: the same floats" "$tmp/a.raw" "$tmp/cg.raw"
+$T sweep --info "$tmp/cg.tif" >"$tmp/info"
+grep -q "^layout        COG (Cloud-Optimized GeoTIFF)$" "$tmp/info" && grep -q "^blocks        128 x 128$" "$tmp/info" &&
+    grep -q "^overviews     0$" "$tmp/info" && grep -q "^  TRAV_SPACING_M=1$" "$tmp/info" || fail "tiled --cog layout: $(cat "$tmp/info")"
+check "merge --cog --co BLOCKSIZE=128 --co COMPRESS=ZSTD" $T sweep merge -q --cog --co BLOCKSIZE=128 --co COMPRESS=ZSTD \
+    -o "$tmp/mc.tif" "$tmp/part1.tif" "$tmp/part0.tif" "$tmp/part2.tif"
+$T sweep --info "$tmp/mc.tif" >"$tmp/info"
+grep -q "^layout        COG (Cloud-Optimized GeoTIFF)$" "$tmp/info" && grep -q "^compression   ZSTD$" "$tmp/info" &&
+    grep -q "^blocks        128 x 128$" "$tmp/info" && echo "ok   merge --cog --co: a COG compressed with ZSTD" ||
+    fail "merge --cog: $(cat "$tmp/info")"
+grep -q "^  TRAV_COMMAND=.*trav sweep merge -q --cog .* -o $tmp/mc.tif" "$tmp/info" &&
+    grep -q "^  TRAV_SWEEP_COMMAND=.*trav sweep --terrain $tmp/p.tif .* --part 0/3 --quiet -o $tmp/part0.tif$" "$tmp/info" &&
+    grep -q "^  TRAV_PARTS=3$" "$tmp/info" && grep -q "^  TRAV_HEADINGS_DEG=0,180$" "$tmp/info" &&
+    grep -q "^  TRAV_WEIGHTS_SHA256=$(sha256sum $W | cut -d' ' -f1)$" "$tmp/info" &&
+    echo "ok   merged map: part 0's provenance, the merge's command" || fail "merge provenance: $(cat "$tmp/info")"
+$T compare "$tmp/a.tif" "$tmp/a.tif" --json >"$tmp/c1.json" 2>/dev/null
+$T compare "$tmp/a.tif" "$tmp/mc.tif" --json >"$tmp/c2.json" 2>/dev/null
+python3 - "$tmp/c1.json" "$tmp/c2.json" <<'PY' && echo "ok   merged COG == untiled (values and nodata)" || fail "merged COG values"
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+assert len(b["bands"]) == 6
+for x, y in zip(a["bands"], b["bands"]):
+    assert x["cells"] == y["cells"] > 0 and y["mae"] == 0 and y["rmse"] == 0, (x, y)
+PY
+check "merge --co COMPRESS=ZSTD (GeoTIFF)" $T sweep merge -q --co COMPRESS=ZSTD -o "$tmp/mz.tif" "$tmp/part0.tif" "$tmp/part1.tif" "$tmp/part2.tif"
+$T sweep --info "$tmp/mz.tif" | grep -q "^compression   ZSTD$" || fail "merge --co COMPRESS=ZSTD"
+check "parts with --co COMPRESS=ZSTD" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --tile-size 25 --part 0/3 --co COMPRESS=ZSTD -q -o "$tmp/pz0.tif"
+$T sweep --info "$tmp/pz0.tif" | grep -q "^compression   ZSTD$" || fail "part --co COMPRESS=ZSTD"
+expect "merge --co junk" 2 "give a creation option as NAME=VALUE" $T sweep merge --co ZSTD -o "$tmp/x.tif" "$tmp/part0.tif"
+expect "merge --cog --co of the GTiff driver" 2 "driver COG does not support creation option TILED" \
+    $T sweep merge --cog --co TILED=YES -o "$tmp/x.tif" "$tmp/part0.tif" "$tmp/part1.tif" "$tmp/part2.tif"
+ls "$tmp" | grep -q '\.tmp' && fail "a COG left a temporary: $(ls "$tmp" | grep '\.tmp')"
 check "merge --help" $T sweep merge --help
 expect "merge: a part missing" 1 "all 3 are needed" $T sweep merge -o "$tmp/x.tif" "$tmp/part0.tif" "$tmp/part1.tif"
 expect "merge: a part twice" 1 "given twice" $T sweep merge -o "$tmp/x.tif" "$tmp/part0.tif" "$tmp/part0.tif" "$tmp/part2.tif"
