@@ -8,6 +8,7 @@
 #include <getopt.h>
 #include <math.h>
 #include <ogr_srs_api.h>
+#include <cpl_error.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -38,7 +39,16 @@ static void usage(FILE *f)
             "                   comparison (max cost, min locomotion, energy and time vs c_loc)\n"
             "  --clip C         lower clip of L and E (default 0.1)\n"
             "  -o, --output F   GeoJSON output (FeatureCollection; one LineString per path)\n"
-            "  -h, --help       this text\n");
+            "  --rfc7946        GeoJSON per RFC 7946, for web tools: coordinates in WGS 84\n"
+            "                   longitude, latitude (7 decimals, about 1 cm), no \"crs\"\n"
+            "                   member; the maps need a CRS.  Default: the maps' own\n"
+            "                   coordinates (metres, 3 decimals) with a \"crs\" member\n"
+            "                   naming their EPSG code (read by GDAL and QGIS)\n"
+            "  -h, --help       this text\n"
+            "\n"
+            "The FeatureCollection's \"properties\" record the provenance: trav_version,\n"
+            "command, maps (file, SHA-256, CRS, speed) and maps_provenance, the TRAV_*\n"
+            "metadata of the maps (the weights, the terrain, the sweep's command).\n");
 }
 
 typedef struct {
@@ -192,15 +202,54 @@ static const char *cost_name(trav_cost_kind k)
     return k == TRAV_COST_PAPER ? "paper" : (k == TRAV_COST_LOCOMOTION ? "locomotion" : "weighted");
 }
 
-static void write_feature(FILE *f, const trav_path *path, const trav_plan_params *p, int last)
+/* A JSON string (quotes, escapes; control characters as \u00XX). */
+static void json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)(s ? s : ""); *p; p++) {
+        if (*p == '"' || *p == '\\')
+            fprintf(f, "\\%c", *p);
+        else if (*p == '\n')
+            fputs("\\n", f);
+        else if (*p == '\t')
+            fputs("\\t", f);
+        else if (*p < 0x20)
+            fprintf(f, "\\u%04x", *p);
+        else
+            fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
+/* Where the output's coordinates come from: the maps' own (x, y) in metres,
+ * or (with --rfc7946) WGS 84 longitude, latitude through OGR. */
+typedef struct {
+    OGRCoordinateTransformationH ct; /* NULL: the maps' coordinates */
+    const char *maps, *maps_sha256, *maps_crs, *version, *command;
+    double speed;
+    const char *const *maps_meta; /* the maps' TRAV_* metadata */
+} geojson_ctx;
+
+static int write_feature(FILE *f, const geojson_ctx *g, const trav_path *path,
+                         const trav_plan_params *p, int last)
 {
     const trav_path_stats *s = trav_path_get_stats(path);
     const trav_path_point *pt = trav_path_points(path);
     size_t n = trav_path_size(path);
     fprintf(f, "    {\"type\": \"Feature\",\n     \"geometry\": {\"type\": \"LineString\", \"coordinates\": [");
-    for (size_t q = 0; q < n; q++)
-        fprintf(f, "%s[%.3f, %.3f]", q ? ", " : "", pt[q].x_m, pt[q].y_m);
-    if (n == 1) fprintf(f, ", [%.3f, %.3f]", pt[0].x_m, pt[0].y_m);
+    for (size_t q = 0; q < n + (n == 1); q++) {
+        double x = pt[q < n ? q : 0].x_m, y = pt[q < n ? q : 0].y_m;
+        if (g->ct) {
+            int ok = 0;
+            if (!OCTTransformEx(g->ct, 1, &x, &y, NULL, &ok) || !ok || !isfinite(x) || !isfinite(y))
+                return cli_error("cannot transform (%.3f, %.3f) from %s to WGS 84 longitude, "
+                                 "latitude (%s)", pt[q < n ? q : 0].x_m, pt[q < n ? q : 0].y_m,
+                                 g->maps_crs, CPLGetLastErrorMsg());
+            fprintf(f, "%s[%.7f, %.7f]", q ? ", " : "", x, y);
+        } else {
+            fprintf(f, "%s[%.3f, %.3f]", q ? ", " : "", x, y);
+        }
+    }
     fprintf(f, "]},\n     \"properties\": {\"cost_kind\": \"%s\", \"planner\": \"%s\"", cost_name(p->cost),
             p->turn_radius_m > 0 ? "heading-aware" : (p->astar ? "astar" : "dijkstra"));
     if (p->turn_radius_m > 0) fprintf(f, ", \"turn_radius_m\": %g", p->turn_radius_m);
@@ -220,11 +269,14 @@ static void write_feature(FILE *f, const trav_path *path, const trav_plan_params
         }
         fprintf(f, "]");
     }
+    /* (the provenance is the FeatureCollection's: the features' properties
+     * are those of libtrav.Path.to_geojson) */
     fprintf(f, "}}%s\n", last ? "" : ",");
+    return CLI_OK;
 }
 
-static int write_geojson(const char *out, const char *crs_wkt, trav_path **paths,
-                         trav_plan_params *params, int n)
+static int write_geojson(const char *out, const char *crs_wkt, const geojson_ctx *g,
+                         trav_path **paths, trav_plan_params *params, int n)
 {
     char tmp[4096];
     if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", out, (long)getpid()) >= (int)sizeof tmp)
@@ -232,22 +284,60 @@ static int write_geojson(const char *out, const char *crs_wkt, trav_path **paths
     FILE *f = fopen(tmp, "w");
     if (!f) return cli_error("cannot write %s: %s", out, strerror(errno));
     fprintf(f, "{\"type\": \"FeatureCollection\",\n");
-    /* RFC 7946 has no crs member; QGIS and GDAL still honour this one, and
-     * the coordinates are in the maps' (projected) system. */
-    if (crs_wkt && *crs_wkt) {
+    /* RFC 7946 has no crs member: its coordinates are WGS 84 longitude,
+     * latitude.  The default output is in the maps' (projected) system and
+     * names it in the old (2008) crs member, which QGIS and GDAL honour. */
+    if (!g->ct && crs_wkt && *crs_wkt) {
         OGRSpatialReferenceH srs = OSRNewSpatialReference(crs_wkt);
         if (srs && OSRAutoIdentifyEPSG(srs) == OGRERR_NONE && OSRGetAuthorityCode(srs, NULL))
             fprintf(f, " \"crs\": {\"type\": \"name\", \"properties\": {\"name\": \"EPSG:%s\"}},\n",
                     OSRGetAuthorityCode(srs, NULL));
         if (srs) OSRDestroySpatialReference(srs);
     }
+    /* Provenance: a foreign member of the FeatureCollection (RFC 7946 6.1). */
+    fprintf(f, " \"properties\": {\"trav_version\": ");
+    json_str(f, g->version);
+    fprintf(f, ",\n  \"command\": ");
+    json_str(f, g->command);
+    fprintf(f, ",\n  \"coordinate_system\": ");
+    if (g->ct) {
+        json_str(f, "WGS 84 longitude, latitude in degrees (RFC 7946)");
+    } else {
+        char cs[400];
+        snprintf(cs, sizeof cs, "the maps' CRS: %s, metres", g->maps_crs);
+        json_str(f, cs);
+    }
+    fprintf(f, ",\n  \"cost\": \"%s\", \"maps\": ", cost_name(params[0].cost));
+    json_str(f, g->maps);
+    fprintf(f, ", \"maps_sha256\": ");
+    json_str(f, g->maps_sha256);
+    fprintf(f, ",\n  \"maps_crs\": ");
+    json_str(f, g->maps_crs);
+    fprintf(f, ", \"maps_speed_mps\": %g,\n  \"maps_provenance\": {", g->speed);
+    int first = 1;
+    for (size_t k = 0; g->maps_meta && g->maps_meta[k]; k++) {
+        const char *kv = g->maps_meta[k], *eq = strchr(kv, '=');
+        if (strncmp(kv, "TRAV_", 5) != 0 || !eq || eq - kv >= 128)
+            continue;
+        char key[128];
+        memcpy(key, kv, (size_t)(eq - kv));
+        key[eq - kv] = 0;
+        fprintf(f, "%s\n    ", first ? "" : ",");
+        json_str(f, key);
+        fprintf(f, ": ");
+        json_str(f, eq + 1);
+        first = 0;
+    }
+    fprintf(f, "}},\n");
     fprintf(f, " \"features\": [\n");
-    for (int k = 0; k < n; k++) write_feature(f, paths[k], &params[k], k == n - 1);
+    int rc = CLI_OK;
+    for (int k = 0; k < n && rc == CLI_OK; k++)
+        rc = write_feature(f, g, paths[k], &params[k], k == n - 1);
     fprintf(f, " ]}\n");
     int bad = ferror(f);
-    if (fclose(f) != 0 || bad) {
+    if (fclose(f) != 0 || bad || rc != CLI_OK) {
         unlink(tmp);
-        return cli_error("cannot write %s: %s", out, strerror(errno));
+        return rc != CLI_OK ? rc : cli_error("cannot write %s: %s", out, strerror(errno));
     }
     if (rename(tmp, out) != 0) {
         unlink(tmp);
@@ -265,12 +355,12 @@ int cmd_plan(int argc, char **argv)
         {"w-wear", required_argument, 0, 3},   {"speed", required_argument, 0, 's'},
         {"astar", no_argument, 0, 4},          {"turn-radius", required_argument, 0, 'r'},
         {"compare", no_argument, 0, 5},        {"clip", required_argument, 0, 6},
-        {"vehicle", required_argument, 0, 'V'},
+        {"vehicle", required_argument, 0, 'V'}, {"rfc7946", no_argument, 0, 7},
         {"output", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0}};
     const char *maps_path = NULL, *out = NULL;
     double fx = NAN, fy = NAN, tx = NAN, ty = NAN, speed = NAN;
-    int have_from = 0, have_to = 0, compare = 0;
+    int have_from = 0, have_to = 0, compare = 0, rfc7946 = 0;
     trav_plan_params p = trav_plan_params_default();
     int c;
     optind = 1;
@@ -293,6 +383,7 @@ int cmd_plan(int argc, char **argv)
         case 4: p.astar = 1; break;
         case 'r': if (cli_parse_double("--turn-radius", optarg, 0, 1000, &p.turn_radius_m)) return CLI_USAGE; break;
         case 5: compare = 1; break;
+        case 7: rfc7946 = 1; break;
         case 6: if (cli_parse_double("--clip", optarg, 1e-6, 0.999, &p.clip_min)) return CLI_USAGE; break;
         case 'V': {
             trav_vehicle veh;
@@ -323,15 +414,66 @@ int cmd_plan(int argc, char **argv)
     maps_file m;
     int rc = load_maps(maps_path, speed, &m);
     if (rc != CLI_OK) { free_maps(&m); return rc; }
-    if (check_endpoint("start --from", maps_path, &m, fx, fy) != CLI_OK ||
-        check_endpoint("goal --to", maps_path, &m, tx, ty) != CLI_OK) {
-        free_maps(&m);
-        return CLI_FAIL;
+    /* The output's coordinates and provenance, checked before planning. */
+    geojson_ctx gj;
+    memset(&gj, 0, sizeof gj);
+    char crs_name[300], sha[65] = "", cmdline[8192];
+    raster_crs_describe(m.geo.crs_wkt, crs_name, sizeof crs_name);
+    OGRSpatialReferenceH s_src = NULL, s_dst = NULL;
+    if (rfc7946) {
+        if (!m.geo.crs_wkt[0]) {
+            free_maps(&m);
+            return cli_error("%s has no CRS: --rfc7946 writes WGS 84 longitude, latitude, and the "
+                             "maps' coordinates cannot be transformed without knowing their CRS; "
+                             "assign it (gdal_edit.py -a_srs EPSG:XXXX %s, or to the DEM before "
+                             "the sweep), or leave out --rfc7946 to write the maps' coordinates",
+                             maps_path, maps_path);
+        }
+        CPLPushErrorHandler(CPLQuietErrorHandler);
+        CPLErrorReset();
+        s_src = OSRNewSpatialReference(NULL);
+        s_dst = OSRNewSpatialReference(NULL);
+        if (s_src && s_dst && OSRSetFromUserInput(s_src, m.geo.crs_wkt) == OGRERR_NONE &&
+            OSRSetWellKnownGeogCS(s_dst, "WGS84") == OGRERR_NONE) {
+            OSRSetAxisMappingStrategy(s_src, OAMS_TRADITIONAL_GIS_ORDER);
+            OSRSetAxisMappingStrategy(s_dst, OAMS_TRADITIONAL_GIS_ORDER); /* lon, lat */
+            gj.ct = OCTNewCoordinateTransformation(s_src, s_dst);
+        }
+        CPLPopErrorHandler();
+        if (!gj.ct) {
+            cli_error("%s: cannot transform its CRS %s to WGS 84 longitude, latitude for "
+                      "--rfc7946 (%s)", maps_path, crs_name,
+                      CPLGetLastErrorMsg()[0] ? CPLGetLastErrorMsg() : "no transformation");
+            if (s_src) OSRDestroySpatialReference(s_src);
+            if (s_dst) OSRDestroySpatialReference(s_dst);
+            free_maps(&m);
+            return CLI_FAIL;
+        }
     }
+    raster_src *msrc = NULL;
+    {
+        trav_error e2;
+        if (raster_src_open(maps_path, &msrc, NULL, &e2) == TRAV_OK)
+            gj.maps_meta = raster_src_meta_list(msrc, NULL);
+        if (raster_file_sha256(maps_path, sha) != 0)
+            sha[0] = 0;
+    }
+    raster_command_line(cmdline, sizeof cmdline);
+    gj.maps = maps_path;
+    gj.maps_sha256 = sha;
+    gj.maps_crs = crs_name;
+    gj.version = trav_version();
+    gj.command = cmdline;
+    gj.speed = m.speed;
     trav_plan_maps pm = {m.geo.grid, m.L, m.E, m.A, m.speed};
     trav_path *paths[2] = {NULL, NULL};
     trav_plan_params params[2] = {p, p};
     int n = compare ? 2 : 1;
+    if (check_endpoint("start --from", maps_path, &m, fx, fy) != CLI_OK ||
+        check_endpoint("goal --to", maps_path, &m, tx, ty) != CLI_OK) {
+        rc = CLI_FAIL;
+        goto out;
+    }
     params[1].cost = TRAV_COST_LOCOMOTION;
     trav_error err;
     for (int k = 0; k < n; k++) {
@@ -348,9 +490,8 @@ int cmd_plan(int argc, char **argv)
             } else {
                 cli_error("%s", err.msg);
             }
-            trav_path_destroy(paths[0]);
-            free_maps(&m);
-            return CLI_FAIL;
+            rc = CLI_FAIL;
+            goto out;
         }
         const trav_path_stats *s = trav_path_get_stats(paths[k]);
         fprintf(stderr, "trav plan: %s cost: %zu points, %.1f m, cost %.3f, max cost %.3f, min L %.3f, "
@@ -365,9 +506,8 @@ int cmd_plan(int argc, char **argv)
         trav_path_stats b;
         if (trav_path_evaluate(&pm, &params[0], paths[1], &b, &err) != TRAV_OK) {
             cli_error("%s", err.msg);
-            for (int k = 0; k < n; k++) trav_path_destroy(paths[k]);
-            free_maps(&m);
-            return CLI_FAIL;
+            rc = CLI_FAIL;
+            goto out;
         }
         printf("%-26s %12s %12s\n", "path planned with", cost_name(params[0].cost), "locomotion");
         printf("%-26s %12.2f %12.2f\n", "max cost", a->max_cost, b.max_cost);
@@ -385,9 +525,14 @@ int cmd_plan(int argc, char **argv)
         printf("(max cost: the %s cost c along each path; energy sum E E0 l, time sum l / (v L~))\n",
                cost_name(params[0].cost));
     }
-    rc = write_geojson(out, m.geo.crs_wkt, paths, params, n);
+    rc = write_geojson(out, m.geo.crs_wkt, &gj, paths, params, n);
     if (rc == CLI_OK) fprintf(stderr, "trav plan: wrote %s\n", out);
+out:
     for (int k = 0; k < n; k++) trav_path_destroy(paths[k]);
+    raster_src_close(msrc); /* after the GeoJSON: gj.maps_meta is its metadata */
+    if (gj.ct) OCTDestroyCoordinateTransformation(gj.ct);
+    if (s_src) OSRDestroySpatialReference(s_src);
+    if (s_dst) OSRDestroySpatialReference(s_dst);
     free_maps(&m);
     return rc;
 }

@@ -2,7 +2,7 @@
 # trav plan: paths on sweep maps (GeoJSON, Table 3 comparison, A*, turning
 # radius) and its failures.
 set -uo pipefail
-T=./bin/trav
+T=${TRAV:-./bin/trav}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
@@ -100,6 +100,79 @@ check "--vehicle NAME not found" 1 $T plan --maps "$tmp/maps.tif" --from 7,7 --t
 grep -q "cannot find the vehicle description 'harvester'" "$tmp/err" && grep -q "./vehicles/harvester.ini" "$tmp/err" \
     && echo "ok   vehicle search listed" || { echo "FAIL vehicle search message"; cat "$tmp/err"; fail=1; }
 [ ! -e "$tmp/x.geojson" ] && echo "ok   failed runs leave no output" || { echo "FAIL output left"; fail=1; }
+
+# --- provenance and RFC 7946 --------------------------------------------------------
+python3 - "$tmp/p.geojson" "$tmp/maps.tif" "$(sha256sum "$tmp/maps.tif" | cut -d' ' -f1)" "$($T version)" "$W" <<'PY' \
+    && echo "ok   GeoJSON provenance: version, command, maps and their metadata" || { echo "FAIL provenance"; fail=1; }
+import json, sys
+d = json.load(open(sys.argv[1]))
+p = d["properties"]
+assert sys.argv[4].endswith("(libtrav %s)" % p["trav_version"]), (p["trav_version"], sys.argv[4])
+assert p["command"].endswith("trav plan --maps %s --from 7,7 --to 33,33 -o %s" % (sys.argv[2], sys.argv[1])), p["command"]
+assert p["maps"] == sys.argv[2] and p["maps_sha256"] == sys.argv[3] and p["maps_crs"] == "none"
+assert p["cost"] == "paper" and p["maps_speed_mps"] == 1.3 and "maps' CRS" in p["coordinate_system"]
+m = p["maps_provenance"]
+assert m["TRAV_WEIGHTS"] == sys.argv[5] and len(m["TRAV_WEIGHTS_SHA256"]) == 64 and m["TRAV_SPEED_UNIT"] == "m/s"
+assert m["TRAV_SPACING_M"] == "1" and m["TRAV_HEADINGS_DEG"] == "0,45,90,135,180,225,270,315"
+assert "trav sweep --terrain" in m["TRAV_COMMAND"] and m["TRAV_VERSION"] == p["trav_version"]
+assert "crs" not in d   # the maps have no CRS
+PY
+check "--rfc7946 refused without a CRS" 1 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --rfc7946 -o "$tmp/x.geojson"
+grep -q "maps.tif has no CRS: --rfc7946 writes WGS 84 longitude, latitude" "$tmp/err" \
+    && echo "ok   the message says why and what to do" || { echo "FAIL no-CRS message"; cat "$tmp/err"; fail=1; }
+# maps in UTM zone 33N, far from the central meridian (15 E): x 300000, y 7000000 (63 N, 11 E)
+python3 - "$tmp" <<'PY'
+import math, sys
+n = 201
+with open(sys.argv[1] + "/utm.asc", "w") as f:
+    f.write("ncols %d\nnrows %d\nxllcorner 300000\nyllcorner 7000000\ncellsize 0.2\n" % (n, n))
+    for j in range(n):
+        f.write(" ".join("%.4f" % (0.2 * math.sin(i * 0.1) + 0.1 * math.cos(j * 0.07)) for i in range(n)) + "\n")
+open(sys.argv[1] + "/utm.prj", "w").write(
+    'PROJCS["WGS 84 / UTM zone 33N",GEOGCS["WGS 84",DATUM["WGS_1984",SPHEROID["WGS 84",6378137,298.257223563]],'
+    'PRIMEM["Greenwich",0],UNIT["degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],'
+    'PARAMETER["latitude_of_origin",0],PARAMETER["central_meridian",15],PARAMETER["scale_factor",0.9996],'
+    'PARAMETER["false_easting",500000],PARAMETER["false_northing",0],UNIT["metre",1]]')
+PY
+$T sweep --terrain "$tmp/utm.asc" --weights "$W" --spacing 1 --quiet -o "$tmp/utm.tif" 2>/dev/null || { echo "FAIL sweep utm"; fail=1; }
+U=(--maps "$tmp/utm.tif" --from 300007,7000007 --to 300033,7000021 --compare)
+check "plan on UTM maps (the maps' CRS)" 0 $T plan "${U[@]}" -o "$tmp/u.geojson"
+check "plan --rfc7946" 0 $T plan "${U[@]}" --rfc7946 -o "$tmp/r.geojson"
+python3 - "$tmp/u.geojson" "$tmp/r.geojson" <<'PY' && echo "ok   RFC 7946: lon/lat, 7 decimals, no crs; back in UTM within 1 cm of the maps' points" \
+    || { echo "FAIL RFC 7946 output"; fail=1; }
+import json, math, re, sys
+u, r = (json.load(open(f)) for f in sys.argv[1:3])
+text = open(sys.argv[2]).read()
+assert u["crs"]["properties"]["name"] == "EPSG:32633"          # the default: the maps' CRS
+assert "crs" not in r and "RFC 7946" in r["properties"]["coordinate_system"]
+assert r["properties"]["maps_crs"].endswith("(EPSG:32633)")
+def utm(lon, lat, lon0=15.0):   # WGS 84 -> UTM (Krueger series to n^4, sub-mm)
+    a, f, k0 = 6378137.0, 1 / 298.257223563, 0.9996
+    n = f / (2 - f)
+    A = a / (1 + n) * (1 + n * n / 4 + n ** 4 / 64)
+    al = [n / 2 - 2 * n * n / 3 + 5 * n ** 3 / 16 + 41 * n ** 4 / 180,
+          13 * n * n / 48 - 3 * n ** 3 / 5 + 557 * n ** 4 / 1440,
+          61 * n ** 3 / 240 - 103 * n ** 4 / 140, 49561 * n ** 4 / 161280]
+    e = math.sqrt(f * (2 - f))
+    phi, lam = math.radians(lat), math.radians(lon - lon0)
+    t = math.sinh(math.atanh(math.sin(phi)) - e * math.atanh(e * math.sin(phi)))
+    xi, eta = math.atan2(t, math.cos(lam)), math.atanh(math.sin(lam) / math.sqrt(1 + t * t))
+    E = 500000 + k0 * A * (eta + sum(al[j] * math.cos(2 * (j + 1) * xi) * math.sinh(2 * (j + 1) * eta) for j in range(4)))
+    N = k0 * A * (xi + sum(al[j] * math.sin(2 * (j + 1) * xi) * math.cosh(2 * (j + 1) * eta) for j in range(4)))
+    return E, N
+assert len(u["features"]) == len(r["features"]) == 2
+for fu, fr in zip(u["features"], r["features"]):
+    cu, cr = fu["geometry"]["coordinates"], fr["geometry"]["coordinates"]
+    assert len(cu) == len(cr) > 10
+    for (x, y), (lon, lat) in zip(cu, cr):
+        assert 10.9 < lon < 11.2 and 63.0 < lat < 63.2, (lon, lat)   # WGS 84 lon, lat in this order
+        E, N = utm(lon, lat)
+        assert 300000 <= E <= 300040.2 and 7000000 <= N <= 7000040.2   # inside the maps
+        assert math.hypot(E - x, N - y) < 0.01, (x, y, E, N)
+    assert fu["properties"]["total_cost"] == fr["properties"]["total_cost"]
+nums = re.findall(r"\[(-?\d+\.\d+), (-?\d+\.\d+)\]", text)
+assert nums and all(len(a.split(".")[1]) == 7 and len(b.split(".")[1]) == 7 for a, b in nums)
+PY
 
 if [ $fail = 0 ]; then echo "test_plan_cli: all passed"; fi
 exit $fail
