@@ -32,12 +32,12 @@ out=$(LD_LIBRARY_PATH="$tmp/prefix/lib" "$tmp/user")
 echo "$out"
 [[ "$out" == "libtrav 0.1.0 patch=success L=1.000" ]]
 # the soname is versioned
-readelf -d "$tmp/prefix/lib/libtrav.so" | grep -q 'SONAME.*libtrav.so.0'
+readelf -d "$tmp/prefix/lib/libtrav.so" | grep -c 'SONAME.*libtrav.so.0' >/dev/null
 # static link works too
 # shellcheck disable=SC2046
 cc -o "$tmp/user_static" "$tmp/user.c" $(pkg-config --cflags libtrav) "$tmp/prefix/lib/libtrav.a" $(pkg-config --libs-only-l --static libtrav | sed "s/-ltrav//")
 "$tmp/user_static" >/dev/null
-"$tmp/prefix/bin/trav" version | grep -q "0.1.0"
+"$tmp/prefix/bin/trav" version | grep -c "0.1.0" >/dev/null
 
 # The network and the vehicles are installed under PREFIX/share/libtrav and
 # found from any directory (docs/inputs.md): an installed trav sweep runs
@@ -51,13 +51,13 @@ unset TRAV_WEIGHTS
 "$P/bin/trav" terrain synthetic hill --size 16 --cell 0.1 -o t.tif >/dev/null 2>&1
 "$P/bin/trav" sweep --terrain t.tif --spacing 1 -q -o maps.tif 2>err.txt || { cat err.txt; exit 1; }
 test -s maps.tif
-"$P/bin/trav" sweep --info | grep -q "^file  *$P/share/libtrav/weights/trav-default.trvw\$"
+"$P/bin/trav" sweep --info | grep -c "^file  *$P/share/libtrav/weights/trav-default.trvw\$" >/dev/null
 "$P/bin/trav" plan --maps maps.tif --from 6,6 --to 10,10 --vehicle forwarder -o p.geojson 2>err.txt \
     || { cat err.txt; exit 1; }
 grep -q "turns with a radius of 6.7" err.txt
 # relocatable: a copy of the tree elsewhere finds its own share directory
 cp -a "$P" "$tmp/moved"
-"$tmp/moved/bin/trav" sweep --info | grep -q "^file  *$tmp/moved/share/libtrav/weights/trav-default.trvw\$"
+"$tmp/moved/bin/trav" sweep --info | grep -c "^file  *$tmp/moved/share/libtrav/weights/trav-default.trvw\$" >/dev/null
 # nothing found: the error lists every place searched (unless this machine
 # has libtrav installed in the compiled-in share directory)
 rm -rf "$tmp/moved/share"
