@@ -1,9 +1,10 @@
-/* Internals shared by lib/sim.cpp (the vehicle) and lib/sim_run.cpp
- * (collection, truth maps, path driving).  Not installed. */
+/* Internals shared by lib/sim.cpp (the vehicle), lib/sim_run.cpp
+ * (collection, truth maps, path driving) and lib/sim_validate.c.  Not installed. */
 #ifndef TRAV_SIM_INTERNAL_H
 #define TRAV_SIM_INTERNAL_H
 
 #include "trav/sim.h"
+#include "trav/measures.h"
 
 /* Solver selection, for the bit-for-bit test (tests/test_sim_solver.c):
  * 0 = the packed solver as built (default), 1 = its exact mode (Bullet's row
@@ -14,6 +15,13 @@
 extern "C" {
 #endif
 trav_status trav__sim_select_solver(trav_sim *s, int mode);
+
+/* lib/sim_observe.c: the meter observation of a state (3-D, pitch + = nose
+ * up), and the pure-pursuit articulation angle toward the look-ahead point
+ * (lx, ly) seen from the joint against the front frame's heading:
+ * atan(2 sin(alpha) / distance x base), base = bogie-to-bogie distance. */
+trav_meter_obs trav__meter_obs(const trav_sim_state *st);
+double trav__pursuit_steer(const trav_sim_state *st, double lx, double ly, double base_m);
 #ifdef __cplusplus
 }
 #endif

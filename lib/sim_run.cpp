@@ -61,23 +61,7 @@ int steps_per_obs(const trav_sim_params &sp, const trav_measure_params &mp, trav
     return k;
 }
 
-trav_meter_obs make_obs(const trav_sim_state &st)
-{
-    trav_meter_obs o;
-    o.t_s = st.t_s;
-    o.x_m = st.pose.x_m;
-    o.y_m = st.pose.y_m;
-    o.vx_mps = st.vel_mps[0];
-    o.vy_mps = st.vel_mps[1];
-    o.heading_rad = st.pose.heading_rad;
-    /* d_tau is 3-D (trav/measures.h).  trav_sim_state's pitch is Bullet's ZYX
-     * Euler pitch of the rear frame, + = nose down; the meter's is the
-     * elevation of the forward axis, + = nose up. */
-    o.z_m = st.z_m;
-    o.vz_mps = st.vel_mps[2];
-    o.pitch_rad = -st.pitch_rad;
-    return o;
-}
+trav_meter_obs make_obs(const trav_sim_state &st) { return trav__meter_obs(&st); }
 
 /* Inside the margin: the pose's patch is on the terrain with room to spare. */
 bool inside(const trav_hmap *hm, double x, double y, double margin)
@@ -657,12 +641,7 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const t
                      * the articulation to the curvature of the arc through it */
                     double lx, ly;
                     point_at(s_cur + p->lookahead_m, &lx, &ly);
-                    double alpha = atan2(ly - s.pose.y_m, lx - s.pose.x_m) - s.front_heading_rad;
-                    while (alpha > PI) alpha -= 2 * PI;
-                    while (alpha < -PI) alpha += 2 * PI;
-                    double ld = hypot(lx - s.pose.x_m, ly - s.pose.y_m);
-                    double kappa = ld > 1e-3 ? 2 * sin(alpha) / ld : 0;
-                    trav_sim_set_steer(sim, atan(kappa * base));
+                    trav_sim_set_steer(sim, trav__pursuit_steer(&s, lx, ly, base));
                 } /* fixed: the waist stays at its target 0 */
                 double gx = px.back(), gy = py.back();
                 if (hypot(gx - s.pose.x_m, gy - s.pose.y_m) < p->goal_tol_m && s_cur > total - 2 * p->goal_tol_m) {

@@ -6,6 +6,7 @@
 #include "trav/hmap.h"
 #include "trav/terrain.h"
 #include "internal.h"
+#include "sim_internal.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -301,12 +302,7 @@ static trav_status run_one(const scenario *sc, const trav_vehicle *v, const trav
                     double ax = x.pose.x_m - s0.pose.x_m, ay = x.pose.y_m - s0.pose.y_m;
                     double along = ax * fx + ay * fy + 6.0;
                     double lx = s0.pose.x_m + along * fx, ly = s0.pose.y_m + along * fy;
-                    double al = atan2(ly - x.pose.y_m, lx - x.pose.x_m) - x.front_heading_rad;
-                    while (al > V_PI) al -= 2 * V_PI;
-                    while (al < -V_PI) al += 2 * V_PI;
-                    double ld = hypot(lx - x.pose.x_m, ly - x.pose.y_m);
-                    double kappa = ld > 1e-3 ? 2 * sin(al) / ld : 0;
-                    trav_sim_set_steer(s, atan(kappa * base));
+                    trav_sim_set_steer(s, trav__pursuit_steer(&x, lx, ly, base));
                 }
                 st = trav_sim_step(s, 1, err);
                 if (st) goto done;
@@ -330,17 +326,7 @@ static trav_status run_one(const scenario *sc, const trav_vehicle *v, const trav
                 for (int k = 0; k < TRAV_VEHICLE_WHEELS; k++)
                     if (x.wheel_load_n[k] < min_load) min_load = x.wheel_load_n[k];
             if (i % obs_every == 0) {
-                trav_meter_obs o;
-                memset(&o, 0, sizeof o);
-                o.t_s = x.t_s;
-                o.x_m = x.pose.x_m;
-                o.y_m = x.pose.y_m;
-                o.vx_mps = x.vel_mps[0];
-                o.vy_mps = x.vel_mps[1];
-                o.heading_rad = x.pose.heading_rad;
-                o.z_m = x.z_m;
-                o.vz_mps = x.vel_mps[2];
-                o.pitch_rad = -x.pitch_rad; /* Euler pitch is + nose down */
+                trav_meter_obs o = trav__meter_obs(&x);
                 trav_meter_record rec;
                 int ready = 0;
                 st = trav_meter_observe(m, &o, &rec, &ready);
