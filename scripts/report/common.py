@@ -79,7 +79,9 @@ class Ctx:
 
     def cached(self, name: str, make) -> Path:
         """ctx.cache/NAME, made by make(tmp_path) when missing (then renamed,
-        so an interrupted run leaves no half-written file under the name)."""
+        so an interrupted run leaves no half-written file under the name).
+        The seconds make() took are kept beside it (NAME.time.json, see
+        made_in), so timings survive the cache."""
         p = self.cache / name
         if p.exists():
             return p
@@ -87,9 +89,22 @@ class Ctx:
         tmp = p.with_name(p.stem + ".part" + p.suffix)
         if tmp.exists():
             tmp.unlink()
+        t0 = time.perf_counter()
         make(tmp)
+        dt = time.perf_counter() - t0
+        write_json(p.with_name(p.name + ".time.json"),
+                   {"seconds": dt, "cores": os.cpu_count(), "threads": self.threads,
+                    "made": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())})
         os.replace(tmp, p)
         return p
+
+    def made_in(self, p: Path) -> float | None:
+        """The seconds ctx.cached took to make P (None if unknown)."""
+        q = p.with_name(p.name + ".time.json")
+        try:
+            return float(json.loads(q.read_text())["seconds"])
+        except (OSError, ValueError, KeyError):
+            return None
 
     def fig(self, name: str) -> Path:
         self.img.mkdir(parents=True, exist_ok=True)
@@ -229,3 +244,42 @@ def spearman(a, b) -> float:
     rb -= rb.mean()
     d = np.sqrt((ra * ra).sum() * (rb * rb).sum())
     return float((ra * rb).sum() / d) if d > 0 else float("nan")
+
+
+def load_terrain(path):
+    """A GeoTIFF terrain as a libtrav.HeightMap (float64 heights, the file's
+    geotransform; GDAL nodata -> NaN)."""
+    import libtrav
+    a, _, gt, _ = read_maps(path)
+    if gt is None:
+        raise ReportError(f"{path}: no georeference")
+    return libtrav.HeightMap.from_transform(a[0].astype(np.float64), gt)
+
+
+def grid_points(gt, shape):
+    """Map coordinates (x, y) of the pixel centres of a raster (row 0 north)."""
+    ny, nx = shape
+    x = gt[0] + (np.arange(nx) + 0.5) * gt[1]
+    y = gt[3] + (np.arange(ny) + 0.5) * gt[5]
+    return np.meshgrid(x, y)
+
+
+def pitch_along(hm, x, y, heading_rad, threads=0):
+    """Slope along the driving direction (rise / run, + = uphill) of the
+    10 x 5 m patch at each pose: the least-squares gradient of the patch's
+    heights over its forward offsets.  NaN where the patch leaves the map."""
+    import libtrav
+    from libtrav.hmap import patch_offsets
+    f = patch_offsets()[..., 0].ravel()
+    f = f - f.mean()
+    n = x.size
+    out = np.full(n, np.nan)
+    poses = np.column_stack([x.ravel(), y.ravel(), np.full(n, heading_rad)]).astype(np.float64)
+    step = 4096
+    for a in range(0, n, step):
+        b = min(a + step, n)
+        p, ok = libtrav.sample_patches(hm, poses[a:b], threads=threads)
+        z = p.reshape(b - a, -1).astype(np.float64)
+        g = ((z - z.mean(1, keepdims=True)) * f).sum(1) / (f * f).sum()
+        out[a:b] = np.where(ok, g, np.nan)
+    return out.reshape(x.shape)

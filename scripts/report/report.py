@@ -61,6 +61,9 @@ def main(argv=None) -> int:
     ap.add_argument("--only", help="comma-separated item numbers")
     ap.add_argument("--out", help="directory of report.md (docs/, or out/report-quick/ with --quick)")
     ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--prepare", action="store_true",
+                    help="only make the simulation products items cache (ground truth, drives): "
+                         "the items' prepare(); writes no report")
     a = ap.parse_args(argv)
 
     quick = a.quick or os.environ.get("QUICK", "0") not in ("", "0")
@@ -87,6 +90,13 @@ def main(argv=None) -> int:
         return 1
 
     only = {int(x) for x in a.only.split(",")} if a.only else None
+    if a.prepare:
+        for num, stem in items():
+            mod = importlib.import_module(stem)
+            if (only is None or num in only) and hasattr(mod, "prepare"):
+                print(f"report: preparing item {num}: {mod.TITLE}", file=sys.stderr, flush=True)
+                mod.prepare(ctx)
+        return 0
     jpath = ctx.out / "report.json"
     old = {}
     if only and jpath.exists():

@@ -1,0 +1,188 @@
+"""Item 3: ground truth against the model (paper Fig. 9 and 10): `trav sim
+truth` on a grid of every validation terrain and of the scanned terrains,
+the same grid swept by the model."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from common import Section, differs, load_terrain, md_table, pitch_along, plt, read_maps
+
+TITLE = "Ground truth against the model (paper Fig. 9 and 10)"
+PAPER_VAL = (13.0, 12.4, 12.0)      # L, E, A mean error (%), validation terrains
+PAPER_SCAN = (9.1, 3.1, 8.4)        # the 11 scanned terrains
+SPEED = 1.3
+
+
+def spacing(ctx) -> float:
+    """The truth grid: TRUTH_SPACING (m), default 0.5 m, the paper's 100 x 100
+    points on a 50 m terrain (about 2 hours of simulation on 2 cores for all
+    maps, made once and cached); 1.0 is 4 times cheaper."""
+    import os
+    return 5.0 if ctx.quick else float(os.environ.get("TRUTH_SPACING", "0.5"))
+
+
+def plan(ctx):
+    """(group, terrain, heading_deg, spacing) of every truth map the item uses."""
+    val = [ctx.terrain_of(f) for f in ctx.datasets("validation")]
+    scan = sorted(str(p) for p in ctx.real_dir.glob("*.tif") if "area" not in p.name)
+    s = spacing(ctx)
+    if ctx.quick:
+        return [("validation", val[0], 0, s), ("scanned", scan[0], 0, s)]
+    jobs = [("validation", t, h, s) for t in val for h in (0, 90, 180, 270)]
+    jobs += [("scanned", t, 0, s) for t in scan]
+    return jobs
+
+
+def prepare(ctx) -> None:
+    """Make the (model-independent) truth maps only: `report.py --prepare`."""
+    jobs = plan(ctx)
+    for i, (_, terrain, h, s) in enumerate(jobs):
+        print(f"report: truth {i + 1}/{len(jobs)}: {Path(terrain).stem} heading {h}", flush=True)
+        truth_map(ctx, terrain, h, s)
+
+
+def truth_map(ctx, terrain, heading, spacing) -> Path:
+    name = f"truth_{Path(terrain).stem}_h{heading:g}_s{spacing:g}_v{SPEED:g}.tif"
+
+    def make(tmp):
+        ctx.trav_run("sim", "truth", "--terrain", terrain, "--heading", heading, "--speed", SPEED,
+                     "--spacing", spacing, "--threads", ctx.threads, "-q", "-o", tmp)
+    return ctx.cached(name, make)
+
+
+def pred_map(ctx, terrain, heading, spacing) -> Path:
+    out = ctx.cache / "pred" / f"pred_{Path(terrain).stem}_h{heading:g}_s{spacing:g}.tif"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    ctx.trav_run("sweep", "--terrain", terrain, "--weights", ctx.weights, "--speed", SPEED,
+                 "--heading-deg", heading, "--spacing", spacing, "--threads", ctx.threads, "-q",
+                 "-o", out)
+    return out
+
+
+def run(ctx) -> Section:
+    jobs = plan(ctx)
+    per, pairs = [], {"validation": [], "scanned": []}
+    for i, (group, terrain, h, s) in enumerate(jobs):
+        print(f"report: truth {i + 1}/{len(jobs)}: {Path(terrain).stem} heading {h}", flush=True)
+        tpath = truth_map(ctx, terrain, h, s)
+        ppath = pred_map(ctx, terrain, h, s)
+        t, _, gt, _ = read_maps(tpath)
+        p, _, _, _ = read_maps(ppath)
+        ok = np.isfinite(t).all(0) & np.isfinite(p).all(0)
+        with load_terrain(terrain) as hm:
+            from common import grid_points
+            X, Y = grid_points(gt, t.shape[1:])
+            slope = pitch_along(hm, X, Y, np.radians(h), ctx.threads)
+        mae = np.abs(p[:, ok] - t[:, ok]).mean(1)
+        per.append({"group": group, "terrain": Path(terrain).stem, "heading": h, "points": int(ok.sum()),
+                    "mae": mae.tolist(), "bias": (p[:, ok] - t[:, ok]).mean(1).tolist(),
+                    "truth_s": ctx.made_in(tpath)})
+        pairs[group].append((t[:, ok], p[:, ok], slope[ok], tpath, ppath, terrain, h))
+
+    nums, rows, diff = {"maps": per}, [], []
+    for group, paper in (("validation", PAPER_VAL), ("scanned", PAPER_SCAN)):
+        g = [r for r in per if r["group"] == group]
+        if not g:
+            continue
+        w = np.array([r["points"] for r in g], float)
+        m = np.array([r["mae"] for r in g])
+        mean_maps = m.mean(0)                        # the paper: the average over the terrains
+        pooled = (m * w[:, None]).sum(0) / w.sum()
+        nums[group] = {"maps": len(g), "points": int(w.sum()), "mae_mean_of_maps": mean_maps.tolist(),
+                       "mae_pooled": pooled.tolist()}
+        rows.append([f"{group} ({len(g)} maps, {int(w.sum()):,} points)",
+                     *(f"{100 * v:.1f}" for v in mean_maps), " / ".join(map(str, paper))])
+        for k, n in enumerate("LEA"):
+            d = differs(f"truth vs model, {group}, {n}", 100 * mean_maps[k], paper[k], " %")
+            if d:
+                diff.append(d)
+
+    # per-map table
+    maprows = [[r["terrain"], f"{r['heading']:g}", f"{r['points']:,}",
+                *(f"{100 * v:.1f}" for v in r["mae"]), *(f"{v:+.2f}" for v in r["bias"])] for r in per]
+
+    # figures: one representative validation map (the median L error) and the scatter plots
+    P = plt()
+    figs = []
+    for group in ("validation", "scanned"):
+        if not pairs[group]:
+            continue
+        T = np.concatenate([q[0] for q in pairs[group]], 1)
+        Pp = np.concatenate([q[1] for q in pairs[group]], 1)
+        fig, axs = P.subplots(1, 3, figsize=(10, 3.2))
+        for k, (ax, n) in enumerate(zip(axs, "LEA")):
+            hist, xe, ye = np.histogram2d(T[k], Pp[k], bins=40, range=[[0, 1], [0, 1]])
+            ax.imshow(np.log1p(hist.T), origin="lower", extent=[0, 1, 0, 1], cmap="viridis", aspect="equal")
+            ax.plot([0, 1], [0, 1], "w--", lw=0.8)
+            ax.set_xlabel(f"{n} simulated")
+            ax.set_ylabel(f"{n} predicted")
+            ax.set_title(f"{n}: MAE {100 * np.abs(Pp[k] - T[k]).mean():.1f} %")
+        fig.suptitle(f"{group} terrains: every truth point (log counts)")
+        f = ctx.fig(f"truth_scatter_{group}.png")
+        fig.savefig(f)
+        P.close(fig)
+        figs.append(f)
+
+    # the paper's steep-downhill remark: the L error against the slope along the heading
+    T = np.concatenate([q[0][0] for q in pairs["validation"] + pairs["scanned"]])
+    Pp = np.concatenate([q[1][0] for q in pairs["validation"] + pairs["scanned"]])
+    S = np.degrees(np.arctan(np.concatenate([q[2] for q in pairs["validation"] + pairs["scanned"]])))
+    edges = np.array([-40, -25, -15, -5, 5, 15, 25, 40])
+    srows, sl = [], []
+    for a, b in zip(edges[:-1], edges[1:]):
+        m = (S >= a) & (S < b) & np.isfinite(S)
+        if m.sum() < 20:
+            continue
+        bias = float((Pp[m] - T[m]).mean())
+        srows.append([f"{a:+d} to {b:+d}", f"{int(m.sum()):,}", f"{T[m].mean():.2f}", f"{Pp[m].mean():.2f}",
+                      f"{bias:+.3f}", f"{100 * np.abs(Pp[m] - T[m]).mean():.1f}"])
+        sl.append({"from_deg": int(a), "to_deg": int(b), "n": int(m.sum()), "truth_L": float(T[m].mean()),
+                   "pred_L": float(Pp[m].mean()), "bias": bias})
+    nums["L_by_slope"] = sl
+
+    # a 3-D view and maps of the validation map with the median L error
+    v = sorted(pairs["validation"], key=lambda q: np.abs(q[1][0] - q[0][0]).mean())
+    rep = v[len(v) // 2]
+    tpath, ppath, terrain, h = rep[3], rep[4], rep[5], rep[6]
+    band = f"L h={h:g}deg v={SPEED:.2f}"
+    f3 = ctx.fig("truth_3d_pred_L.png")
+    ctx.trav_run("render", "3d", terrain, "--values", ppath, "--band-name", band, "--heading", h,
+                 "--width", 800, "--height", 600, "-o", f3)
+    ft = ctx.fig("truth_map_L.png")
+    ctx.trav_run("render", "map", tpath, "--band", 1, "--hillshade", terrain, "--heading", h,
+                 "--title", f"L simulated ({Path(terrain).stem})", "-o", ft)
+    fp = ctx.fig("pred_map_L.png")
+    ctx.trav_run("render", "map", ppath, "--band-name", band, "--hillshade", terrain, "--heading", h,
+                 "--title", f"L predicted ({Path(terrain).stem})", "-o", fp)
+
+    nv = nums.get("validation", {}).get("maps", 0)
+    body = (
+        "`trav sim truth` spawns the forwarder at every point of a grid, anchored (vertical motion only, "
+        "yaw fixed). It relaxes, is released at the target speed (1.3 m/s) and runs one 1 s window, as in the "
+        "paper. `trav sweep` predicts the same grid. The validation terrains are the 10 procedural ones "
+        "held out of training, 4 headings each. The scanned terrains are the real 50 x 50 m patches, "
+        f"heading east. The grid spacing is {jobs[0][3]:g} m on our 50 m terrains, less the 5.6 m rim "
+        "where the 10 x 5 m patch leaves the terrain. 0.5 m would be the paper's 100 x 100 points "
+        "(`TRUTH_SPACING`).\n\n"
+        "Mean absolute error x 100, the average over the maps (the paper's figure):\n\n"
+        + md_table(["", "L", "E", "A", "paper L / E / A"], rows)
+        + "\n\n" + "\n\n".join(f"![scatter]({ctx.rel(f)})" for f in figs)
+        + f"\n\n![3-D view]({ctx.rel(f3)}) ![L simulated]({ctx.rel(ft)}) ![L predicted]({ctx.rel(fp)})\n\n"
+        f"(The map with the median L error of the {nv} validation maps: {Path(terrain).stem}, heading {h:g} deg.)"
+        "\n\n**The paper's steep-downhill remark.** The paper finds the model predicts low L on steep "
+        "downhills where the simulation does not. Its explanation: one 1 s window leaves no time for "
+        "overspeeding. Our L by slope along the driving direction (the patch's least-squares gradient, "
+        "+ = uphill), all truth points:\n\n"
+        + md_table(["slope (deg)", "points", "L simulated", "L predicted", "bias", "MAE %"], srows)
+        + "\n\n<details><summary>Every map</summary>\n\n"
+        + md_table(["terrain", "heading", "points", "L %", "E %", "A %", "bias L", "bias E", "bias A"], maprows)
+        + "\n\n</details>\n\n"
+        "The truth protocol is a release at full speed into one window. The training records come from "
+        "vehicles driving on from rest and spawned anew when stuck, so the model never saw a release. The "
+        "largest gap is in A: the drop and the release give an impact that steady driving does not. On "
+        "the scanned terrains, most points are easy ground, so the errors there are small, as in the "
+        "paper.")
+    return Section(TITLE, body, nums, diff)
