@@ -8,6 +8,7 @@
 #   make dataset    simulate the datasets at the paper's scale -> data/ (resumable; DURATION=500)
 #   make train      simulate the datasets if missing, train and evaluate the network
 #   make results    regenerate the paper's Results that exist so far -> out/results/
+#   make report     the paper's Results section -> docs/report.md (QUICK=1: a small one in out/report-quick/)
 #   make install    PREFIX=/usr/local DESTDIR=
 #   make deps       Debian packages (apt) and the Python venv (.venv/)
 #
@@ -124,7 +125,7 @@ TRAV := bin/trav
 PY := .venv/bin/python
 
 .PHONY: all lib tools tests benches test unit asan bench demo install uninstall deps clean \
-        python-lib train results dataset
+        python-lib train results dataset report
 all: lib tools
 
 deps:
@@ -207,6 +208,13 @@ train: all
 # Regenerate what exists of the paper's Results (docs/results.md).
 results: all
 	@./scripts/results.sh
+
+# The paper's Results section regenerated on our simulator, data and model
+# (scripts/report/report.py): docs/report.md, docs/img/report/, docs/report.json.
+# QUICK=1: tiny data made on the spot, out/report-quick/ (tests/cli/test_report_quick.sh).
+QUICK ?= 0
+report: all
+	@QUICK=$(QUICK) PYTHONPATH=python $(PY) scripts/report/report.py
 
 install: lib tools
 	install -d $(DESTDIR)$(PREFIX)/include/trav $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin

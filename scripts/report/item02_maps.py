@@ -17,9 +17,12 @@ CENTRE = (202300.0, 2184845.0)
 
 def run(ctx) -> Section:
     terrain = ctx.real_dir / AREA
+    x, y = CENTRE
+    if ctx.quick:   # the repo's copy of a real patch (tests/data/real)
+        terrain = ctx.real_dir / "hawaii_w01.tif"
+        x, y = 202305.0, 2184920.0
     half = 12.5 if ctx.quick else 25.0
     spacing = 1.0 if ctx.quick else 0.5
-    x, y = CENTRE
     region = f"{x - half},{x + half},{y - half},{y + half}"
     tag = f"{'q' if ctx.quick else 'f'}_{spacing:g}"
 
@@ -58,9 +61,12 @@ def run(ctx) -> Section:
         nums[name] = {"mean": float(np.mean(vv)), "below_half": float(np.mean(vv < 0.5)),
                       "mean_heading_spread": float(np.mean(vv.max(0) - vv.min(0)))}
     nums["points"] = int(ok.sum())
+    hd = np.array([float(d.split("h=")[1].split("deg")[0]) for d in desc if d.startswith("L ")])
+    lm = np.array([np.mean(L[i][ok]) for i in range(L.shape[0])])
+    nums["mean_L_by_heading"] = dict(zip(map(str, hd.tolist()), lm.tolist()))
     nums["L_spread_gt_0.5"] = float(np.mean(spread > 0.5))
     body = (
-        f"`trav sweep` over a 50 x 50 m window of the Hawaii area `{AREA}` (centre {x:.0f} E, {y:.0f} N, "
+        f"`trav sweep` over a {2 * half:g} x {2 * half:g} m window of the Hawaii area `{terrain.name}` (centre {x:.0f} E, {y:.0f} N, "
         f"EPSG:32605), {spacing:g} m spacing, at 1.3 m/s. A track (the straight linear feature of the "
         "terrain README) crosses lava levees there: the closest we have to the paper's Laxsjo terrain with "
         "a road and a ditch beside it. Hillshade under the maps; arrows give the driving direction.\n\n"
@@ -70,7 +76,8 @@ def run(ctx) -> Section:
         "How the maps depend on the heading, over the 8 headings at each point:\n\n"
         + md_table(["measure", "mean", "share < 0.5", "mean spread over headings (max - min)"], rows)
         + f"\n\nAt {nums['L_spread_gt_0.5']:.0%} of the points, L changes by more than 0.5 between headings. "
-        "As in the paper, the maps depend strongly on the direction: L drops on steep flanks driven across "
-        "or up, and E rises uphill. The track is good in both of its directions. The paper shows no "
-        "numbers for this figure, so the comparison is only qualitative.")
+        f"Over the window, the mean L is lowest heading {hd[int(np.argmin(lm))]:g} deg ({lm.min():.2f}) and "
+        f"highest heading {hd[int(np.argmax(lm))]:g} deg ({lm.max():.2f}). The paper's maps also depend "
+        "strongly on the direction. It gives no numbers for this figure, so the comparison is qualitative: "
+        "the pictures against its Fig. 7.")
     return Section(TITLE, body, nums, [])

@@ -62,6 +62,29 @@ def pred_map(ctx, terrain, heading, spacing) -> Path:
     return out
 
 
+def discussion(nums, sl) -> str:
+    """Where and why ours differs, in words, from the numbers."""
+    out = []
+    v = nums.get("validation")
+    if v:
+        m = np.array(v["mae_mean_of_maps"])
+        worst = "LEA"[int(np.argmax(m))]
+        bias = np.mean([r["bias"] for r in nums["maps"] if r["group"] == "validation"], 0)
+        out.append(f"On the validation terrains the largest error is in {worst} ({100 * m.max():.1f} %), "
+                   f"the biases (predicted - simulated) are L {bias[0]:+.2f}, E {bias[1]:+.2f}, "
+                   f"A {bias[2]:+.2f}.")
+    out.append("The truth protocol is a release at full speed into one window. The training records come "
+               "from vehicles driving on from rest and spawned anew when stuck, so the model never saw a "
+               "release. The drop and the release give impacts that steady driving does not.")
+    down = [r for r in sl if r["to_deg"] <= -15]
+    if down:
+        b = np.average([r["bias"] for r in down], weights=[r["n"] for r in down])
+        out.append(f"On downhills steeper than 15 deg the L bias is {b:+.3f}: "
+                   + ("the model predicts lower L than the simulation, the paper's observation."
+                      if b < -0.02 else "the paper's underestimate on steep downhills does not appear here."))
+    return " ".join(out)
+
+
 def run(ctx) -> Section:
     jobs = plan(ctx)
     per, pairs = [], {"validation": [], "scanned": []}
@@ -180,9 +203,5 @@ def run(ctx) -> Section:
         + "\n\n<details><summary>Every map</summary>\n\n"
         + md_table(["terrain", "heading", "points", "L %", "E %", "A %", "bias L", "bias E", "bias A"], maprows)
         + "\n\n</details>\n\n"
-        "The truth protocol is a release at full speed into one window. The training records come from "
-        "vehicles driving on from rest and spawned anew when stuck, so the model never saw a release. The "
-        "largest gap is in A: the drop and the release give an impact that steady driving does not. On "
-        "the scanned terrains, most points are easy ground, so the errors there are small, as in the "
-        "paper.")
+        + discussion(nums, sl))
     return Section(TITLE, body, nums, diff)

@@ -71,7 +71,8 @@ def main(argv=None) -> int:
         out = Path(a.out or ROOT / "out" / "report-quick")
         ctx = Ctx(out=out, img=out / "img", cache=out / "cache", data=out / "data",
                   weights=Path(os.environ.get("WEIGHTS", ROOT / "weights" / "trav-default.trvw")),
-                  quick=True, threads=a.threads, split_ntrain=1)
+                  quick=True, threads=a.threads, split_ntrain=1,
+                  real_dir=ROOT / "tests" / "data" / "real")   # in the repo: CI has no ../shared
     else:
         out = Path(a.out or ROOT / "docs")
         ctx = Ctx(out=out, img=out / "img" / "report", cache=ROOT / "out" / "report-cache",
@@ -85,9 +86,11 @@ def main(argv=None) -> int:
         return 1
     if quick:
         quick_data(ctx)
-    elif not (ctx.data / "procedural").is_dir():
-        print(f"report: no datasets in {ctx.data} (make dataset makes them)", file=sys.stderr)
-        return 1
+    elif not (ctx.data / "SHA256SUMS").exists():
+        # the datasets first (resumable; about 1.5 hours on 2 cores at DURATION=500)
+        print(f"report: no finished datasets in {ctx.data}: making them (scripts/gen_data.sh)",
+              file=sys.stderr, flush=True)
+        subprocess.run([str(ROOT / "scripts" / "gen_data.sh"), str(ctx.data)], cwd=ROOT, check=True)
 
     only = {int(x) for x in a.only.split(",")} if a.only else None
     if a.prepare:

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# make report QUICK=1: the whole report script on tiny data (so it cannot rot).
+# Checks that every item ran, that report.md has all the sections with their
+# figures, and that report.json records each item's numbers.
+set -u
+T=${TRAV:-./bin/trav}
+fail() { echo "FAIL: $*"; exit 1; }
+if ! $T sim validate --only "flat 0.5 m/s" >/dev/null 2>&1; then
+    echo "skip: this trav was built without the simulator (WITH_BULLET=0)"; exit 0
+fi
+OUT=$(mktemp -d)
+trap 'rm -rf "$OUT"' EXIT
+t0=$SECONDS
+PYTHONPATH=python .venv/bin/python scripts/report/report.py --quick --out "$OUT" >"$OUT/log" 2>&1 \
+    || { tail -30 "$OUT/log"; fail "report.py --quick failed"; }
+echo "ok   report.py --quick ran in $((SECONDS - t0)) s"
+[ -s "$OUT/report.md" ] || fail "no report.md"
+n_items=$(ls scripts/report/item[0-9][0-9]_*.py | wc -l)
+n_sec=$(grep -c '^## [0-9]*\. ' "$OUT/report.md")
+[ "$n_sec" -eq "$n_items" ] || fail "report.md has $n_sec item sections, there are $n_items items"
+grep -c "Not produced in this run" "$OUT/report.md" >/dev/null && fail "an item failed"
+# every figure the report links exists
+missing=0
+for f in $(grep -o '](img/[^)]*)' "$OUT/report.md" | sed 's/^](//; s/)$//'); do
+    [ -s "$OUT/$f" ] || { echo "missing figure $f"; missing=1; }
+done
+[ "$missing" = 0 ] || fail "figures missing"
+echo "ok   $n_sec sections, every linked figure exists"
+.venv/bin/python - "$OUT/report.json" <<'PY' || fail "report.json"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["quick"] is True
+for k, it in r["items"].items():
+    assert it["numbers"], f"item {k} recorded no numbers"
+print("ok   report.json: every item recorded its numbers")
+PY
+echo "ok   test_report_quick"
