@@ -272,6 +272,128 @@ static void test_bad_input(void **state)
     maps_free(t);
 }
 
+/* Brute force on tiny grids: the optimum by Bellman-Ford relaxation over every
+ * state (a second, independent search) against Dijkstra, A* and the heading-
+ * aware planner, on random maps with holes.  The rules are the header's: a move
+ * in direction k costs u_k (c_k(p) + c_k(q)) / 2, c = E~/L~ + A with L, E
+ * clipped to [0.1, 1]; heading-aware: straight or a 45-degree turn, a turn
+ * only after n_min straight steps (the start counts as a finished run). */
+#define BF_N 5
+static double bf_c(const maps_t *t, int k, int i, int j)
+{
+    size_t q = (size_t)k * t->n * t->n + (size_t)j * t->n + i;
+    double L = t->L[q], E = t->E[q], A = t->A[q];
+    if (!isfinite(L) || !isfinite(E) || !isfinite(A)) return NAN;
+    L = L < 0.1 ? 0.1 : L > 1 ? 1 : L;
+    E = E < 0.1 ? 0.1 : E > 1 ? 1 : E;
+    return E / L + A;
+}
+
+static double bruteforce(const maps_t *t, int si, int sj, int gi, int gj, int nmin)
+{
+    static const int di[8] = {1, 1, 0, -1, -1, -1, 0, 1}, dj[8] = {0, -1, -1, -1, 0, 1, 1, 1};
+    const int n = t->n, nr = nmin + 1, ns = n * n * 8 * nr; /* state (i, j, heading, run) */
+    double *g = malloc((size_t)ns * sizeof *g);
+    for (int q = 0; q < ns; q++) g[q] = INFINITY;
+#define ST(i, j, k, r) ((((j) * n + (i)) * 8 + (k)) * nr + (r))
+    for (int k = 0; k < 8; k++) g[ST(si, sj, k, nmin)] = 0;
+    for (int changed = 1; changed;) {
+        changed = 0;
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < n; i++)
+                for (int k = 0; k < 8; k++)
+                    for (int r = 0; r < nr; r++) {
+                        double g0 = g[ST(i, j, k, r)];
+                        if (!isfinite(g0)) continue;
+                        for (int d = 0; d < 8; d++) {
+                            int nr2;
+                            if (nmin == 0) nr2 = 0;                    /* grid planner */
+                            else if (d == k) nr2 = r + 1 > nmin ? nmin : r + 1;
+                            else if ((d == (k + 1) % 8 || d == (k + 7) % 8) && r >= nmin) nr2 = 1;
+                            else continue;
+                            int i2 = i + di[d], j2 = j + dj[d];
+                            if (i2 < 0 || j2 < 0 || i2 >= n || j2 >= n) continue;
+                            double c = (d % 2 ? sqrt(2.0) : 1.0) * 0.5 * (bf_c(t, d, i, j) + bf_c(t, d, i2, j2));
+                            if (!isfinite(c)) continue;
+                            int s2 = ST(i2, j2, nmin == 0 ? 0 : d, nr2);
+                            if (g0 + c < g[s2] - 1e-12) { g[s2] = g0 + c; changed = 1; }
+                        }
+                    }
+    }
+    double best = INFINITY;
+    for (int k = 0; k < 8; k++)
+        for (int r = 0; r < nr; r++)
+            if (g[ST(gi, gj, k, r)] < best) best = g[ST(gi, gj, k, r)];
+#undef ST
+    free(g);
+    return best;
+}
+
+static void test_bruteforce_optimal(void **state)
+{
+    (void)state;
+    uint64_t r = 12345;
+#define RND() (r = r * 6364136223846793005ull + 1442695040888963407ull, (double)(r >> 11) * 0x1.0p-53)
+    int checked[3] = {0, 0, 0}, unreachable = 0;
+    for (int trial = 0; trial < 40; trial++) {
+        maps_t *t = maps_new(BF_N, 1.0f, 0.1f, 0.0f);
+        for (size_t k = 0; k < (size_t)8 * BF_N * BF_N; k++) {
+            double a = RND(), b = RND();
+            t->L[k] = (float)(a < 0.1 ? NAN : 0.05 + 0.95 * RND());
+            t->E[k] = (float)(0.8 * b);
+            t->A[k] = (float)(0.4 * RND());
+        }
+        int si = (int)(RND() * BF_N), sj = (int)(RND() * BF_N), gi = (int)(RND() * BF_N),
+            gj = (int)(RND() * BF_N);
+        if (si == gi && sj == gj) gi = (gi + 2) % BF_N;
+        double x0 = si, y0 = BF_N - 1 - sj, x1 = gi, y1 = BF_N - 1 - gj;
+        for (int mode = 0; mode < 3; mode++) { /* Dijkstra, A*, heading-aware (n_min 2) */
+            trav_plan_params p = trav_plan_params_default();
+            p.astar = mode == 1;
+            int nmin = 0;
+            if (mode == 2) {
+                p.turn_radius_m = 2.0; /* ceil(2 * 2 * tan 22.5 / 1 m) = 2 straight steps */
+                nmin = 2;
+            }
+            double want = bruteforce(t, si, sj, gi, gj, nmin);
+            trav_path *path = NULL;
+            trav_status st = trav_plan(&t->m, &p, x0, y0, x1, y1, &path, NULL);
+            if (!isfinite(want)) {
+                /* unreachable, or start/goal without data in every heading */
+                assert_true(st == TRAV_E_UNREACHABLE || st == TRAV_E_NONFINITE);
+                unreachable++;
+                continue;
+            }
+            assert_int_equal(st, TRAV_OK);
+            const trav_path_stats *s = trav_path_get_stats(path);
+            assert_float_equal(s->total_cost, want, 1e-9 * (1 + want));
+            /* the path itself: adjacent steps, from start to goal, its steps' costs add up */
+            const trav_path_point *pts = trav_path_points(path);
+            size_t np = trav_path_size(path);
+            assert_int_equal(pts[0].i, si);
+            assert_int_equal(pts[0].j, sj);
+            assert_int_equal(pts[np - 1].i, gi);
+            assert_int_equal(pts[np - 1].j, gj);
+            double sum = 0;
+            for (size_t q = 1; q < np; q++) {
+                int64_t di = pts[q].i - pts[q - 1].i, dj = pts[q].j - pts[q - 1].j;
+                assert_true(llabs(di) <= 1 && llabs(dj) <= 1 && (di || dj));
+                int k = pts[q].heading;
+                sum += (di && dj ? sqrt(2.0) : 1.0) * 0.5 *
+                       (bf_c(t, k, (int)pts[q - 1].i, (int)pts[q - 1].j) + bf_c(t, k, (int)pts[q].i, (int)pts[q].j));
+            }
+            assert_float_equal(sum, want, 1e-6 * (1 + want));
+            checked[mode]++;
+            trav_path_destroy(path);
+        }
+        maps_free(t);
+    }
+#undef RND
+    /* the random maps must exercise every planner, not only the error paths */
+    assert_true(checked[0] >= 20 && checked[1] >= 20 && checked[2] >= 15);
+    (void)unreachable;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -280,6 +402,7 @@ int main(void)
         cmocka_unit_test(test_detour_and_gap),
         cmocka_unit_test(test_heading_dependence),
         cmocka_unit_test(test_astar_matches_dijkstra),
+        cmocka_unit_test(test_bruteforce_optimal),
         cmocka_unit_test(test_turn_radius),
         cmocka_unit_test(test_bad_input),
     };
