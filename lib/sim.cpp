@@ -115,7 +115,8 @@ static void build(trav_sim *s)
     s->solver = sim_solver_new();
 #ifdef TRAV_SIM_BULLET_SOLVER
     /* verification build (-DTRAV_SIM_BULLET_SOLVER): Bullet's own
-     * iterations bit for bit, 50 by default, as before the speed work */
+     * iterations bit for bit (50 by default): the reference the packed
+     * solver is checked against */
     s->solver->set_warm_joints(false);
     s->solver->set_interleave(false);
     s->solver->set_exact(true);

@@ -1,4 +1,4 @@
-/* Physical tests of the forwarder simulation (issue 3). */
+/* Physical tests of the forwarder simulation. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>

@@ -175,7 +175,7 @@ static void histogram(const char *name, const double *sorted, size_t n, double l
 }
 
 /* The difficulty mix of a set of L values: share below 0.5 and of each tenth
- * of [0, 1] (issue 10's targets: 30-60 % below 0.5, >= 3 % in every tenth). */
+ * of [0, 1] (the targets of docs/terrains.md: 30-60 % below 0.5, >= 3 % in every tenth). */
 typedef struct {
     uint64_t n, low, tenth[10];
 } l_mix;
