@@ -120,7 +120,8 @@ class TerrainSet:
 class Batches:
     """Minibatches over several TerrainSets: patches sampled per batch."""
 
-    def __init__(self, sets, batch: int, mirror: bool = False, balance: float = 0.0):
+    def __init__(self, sets, batch: int, mirror: bool = False, balance: float = 0.0,
+                 epoch_records: int = 0):
         self.sets = sets
         self.batch = batch
         self.mirror = mirror
@@ -139,18 +140,29 @@ class Batches:
         self.owner = np.concatenate([np.full(len(s), k, np.int32) for k, s in enumerate(sets)]) \
             if sets else np.zeros(0, np.int32)
         self.local = np.concatenate([np.arange(len(s)) for s in sets]) if sets else np.zeros(0, int)
-        self.n = len(self.owner)
+        self.n_all = len(self.owner)
+        # epoch_records > 0: each training epoch draws that many records per
+        # terrain afresh (all records stay loaded), so an epoch costs the same
+        # however long the datasets are, and successive epochs see new records.
+        self.epoch_records = epoch_records
+        self.n = (sum(min(len(s), epoch_records) for s in sets) if epoch_records > 0 else self.n_all)
         self._buf = np.empty((batch, 64, 32), np.float32)
 
     def iterate(self, rng: np.random.Generator | None, threads: int):
         import libtrav
         if rng is None:
-            order = np.arange(self.n)
+            order = np.arange(self.n_all)
         elif self.weights is not None:
-            order = rng.choice(self.n, size=self.n, replace=True, p=self.weights)
+            order = rng.choice(self.n_all, size=self.n, replace=True, p=self.weights)
+        elif self.epoch_records > 0:
+            base = np.cumsum([0] + [len(s) for s in self.sets])
+            order = np.concatenate([base[k] + rng.choice(len(s), min(len(s), self.epoch_records),
+                                                         replace=False)
+                                    for k, s in enumerate(self.sets)])
+            order = rng.permutation(order)
         else:
-            order = rng.permutation(self.n)
-        for a in range(0, self.n, self.batch):
+            order = rng.permutation(self.n_all)
+        for a in range(0, len(order), self.batch):
             idx = order[a:a + self.batch]
             nb = len(idx)
             P = self._buf[:nb]
@@ -252,7 +264,8 @@ def train(a) -> int:
 
     t0 = time.time()
     sets = [TerrainSet(p, a.terrain_dir, a.max_records) for p in a.data]
-    val_sets = [TerrainSet(p, a.terrain_dir, a.max_records) for p in a.val_data]
+    vmax_rec = a.val_max_records if a.val_max_records >= 0 else a.max_records
+    val_sets = [TerrainSet(p, a.terrain_dir, vmax_rec) for p in a.val_data]
     if val_sets:
         train_sets = sets
     else:
@@ -262,14 +275,15 @@ def train(a) -> int:
     if not val_sets:
         print("train: warning: a single terrain: validating on the training data", file=sys.stderr)
         val_sets = train_sets
-    tr = Batches(train_sets, a.batch, mirror=a.mirror, balance=a.balance)
+    tr = Batches(train_sets, a.batch, mirror=a.mirror, balance=a.balance, epoch_records=a.epoch_records)
     va = Batches(val_sets, a.batch)
     speeds = np.concatenate([s.v for s in train_sets])
     vmin, vmax = float(speeds.min()), float(speeds.max())
     vmean, vstd = float(speeds.mean()), float(speeds.std())
     if not vstd > 1e-6:  # a single speed: any positive scale works
         vstd = 1.0
-    print(f"train: {tr.n} training records on {len(train_sets)} terrain(s), {va.n} validation "
+    print(f"train: {tr.n_all} training records ({tr.n} per epoch) on {len(train_sets)} terrain(s), "
+          f"{va.n} validation "
           f"records on {len(val_sets)}; speeds {vmin:.2f}..{vmax:.2f} m/s "
           f"(loaded in {time.time() - t0:.1f} s)", file=sys.stderr)
 
@@ -356,11 +370,13 @@ def train(a) -> int:
         "train.best_epoch": int(best[1]),
         "train.epochs": int(a.epochs),
         "train.seed": int(a.seed),
-        "train.n_train": int(tr.n),
+        "train.n_train": int(tr.n_all),
+        "train.n_train_per_epoch": int(tr.n),
         "train.n_val": int(va.n),
         "train.hyper": f"lr={a.lr} batch={a.batch} dropout={a.dropout} "
                        f"weight_decay={a.weight_decay} mirror={int(a.mirror)} "
-                       f"balance={a.balance} max_records={a.max_records}",
+                       f"balance={a.balance} max_records={a.max_records} "
+                       f"epoch_records={a.epoch_records} val_max_records={vmax_rec}",
         "train.datasets_sha256": ",".join(
             f"{os.path.basename(s.path)}:{_sha256(s.path)[:16]}" for s in train_sets + val_sets),
         "train.command": " ".join(["python -m libtrav.train"] + sys.argv[1:])[:4000],
@@ -461,6 +477,10 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=0, help="torch and sampling threads (0 = default)")
     ap.add_argument("--max-records", type=int, default=0, help="subsample each dataset (0 = all)")
+    ap.add_argument("--epoch-records", type=int, default=0, metavar="K",
+                    help="draw K records per training terrain afresh each epoch (0 = every record)")
+    ap.add_argument("--val-max-records", type=int, default=-1, metavar="K",
+                    help="subsample each --val-data set (default: --max-records)")
     ap.add_argument("--resume", action="store_true", help="continue from <workdir>/last.pt")
     ap.add_argument("--dataset-note", default="", help="text prepended to train.dataset")
     ap.add_argument("--quiet", action="store_true")

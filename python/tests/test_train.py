@@ -67,3 +67,36 @@ def test_bad_arguments(proxy, tmp_path):
         T.main(["--data", *proxy, "--epochs", "0", "--out", str(tmp_path / "x.trvw")])
     with pytest.raises(SystemExit):
         T.main(["--data", str(tmp_path / "missing.trd"), "--out", str(tmp_path / "x.trvw")])
+
+
+def test_epoch_records(proxy, tmp_path):
+    """--epoch-records K: K fresh records per terrain each epoch (every record
+    loaded), recorded in the provenance; different epochs see different
+    records; resume stays exact."""
+    args = ["--data", *proxy, "--epochs", "2", "--batch", "64", "--threads", "1", "--seed", "5",
+            "--quiet", "--epoch-records", "150"]
+    assert T.main(args + ["--out", str(tmp_path / "e.trvw"), "--workdir", str(tmp_path / "e")]) == 0
+    meta, te = W.read_weights(str(tmp_path / "e.trvw"))
+    assert meta["train.n_train"] == 800 and meta["train.n_train_per_epoch"] == 300
+    assert "epoch_records=150" in meta["train.hyper"]
+    # the draw: K per terrain, without repeats within a terrain, new each epoch
+    sets = [T.TerrainSet(p, None, 0) for p in proxy[:2]]
+    b = T.Batches(sets, 64, epoch_records=150)
+    seen = []
+    for ep in range(2):
+        idx = []
+        rng = np.random.default_rng([5, ep])
+        for P, V, Y in b.iterate(rng, 1):
+            idx.append(Y[:, 0].copy())
+        seen.append(np.sort(np.concatenate(idx)))
+        assert len(seen[-1]) == 300
+    assert not np.array_equal(seen[0], seen[1])
+    # resumed = straight
+    assert T.main(["--data", *proxy, "--epochs", "1", "--batch", "64", "--threads", "1", "--seed", "5",
+                   "--quiet", "--epoch-records", "150", "--out", str(tmp_path / "r.trvw"),
+                   "--workdir", str(tmp_path / "r")]) == 0
+    assert T.main(args + ["--out", str(tmp_path / "r.trvw"), "--workdir", str(tmp_path / "r"),
+                          "--resume"]) == 0
+    _, tr = W.read_weights(str(tmp_path / "r.trvw"))
+    for k in te:
+        assert np.array_equal(te[k], tr[k]), k
