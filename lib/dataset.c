@@ -46,15 +46,7 @@ const char *trav_dataset_end_reason_name(int64_t reason)
 
 uint32_t trav_dataset_crc32(uint32_t crc, const void *data, size_t n)
 {
-    const unsigned char *p = data;
-    /* zlib's crc32 takes a uInt length: feed it in pieces. */
-    while (n > 0) {
-        uInt k = n > (1u << 30) ? (1u << 30) : (uInt)n;
-        crc = (uint32_t)crc32(crc, p, k);
-        p += k;
-        n -= k;
-    }
-    return crc;
+    return trav__crc32(crc, data, n);
 }
 
 /* ---- little-endian helpers -------------------------------------------- */

@@ -6,7 +6,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <zlib.h>
 
 trav_status trav_grid_check(const trav_grid *g, trav_error *err)
 {
@@ -158,16 +157,7 @@ uint32_t trav_hmap_crc32(const trav_hmap *hm)
 {
     /* The library targets little-endian hosts (checked in hmap_internal.h),
      * so the in-memory floats are the little-endian bytes. */
-    size_t n = (size_t)hm->g.nx * (size_t)hm->g.ny * sizeof(float);
-    const unsigned char *p = (const unsigned char *)hm->z;
-    uLong crc = crc32(0L, Z_NULL, 0);
-    while (n > 0) {
-        uInt chunk = n > (1u << 30) ? (1u << 30) : (uInt)n;
-        crc = crc32(crc, p, chunk);
-        p += chunk;
-        n -= chunk;
-    }
-    return (uint32_t)crc;
+    return trav__crc32(0, hm->z, (size_t)hm->g.nx * (size_t)hm->g.ny * sizeof(float));
 }
 
 trav_status trav_grid_sample_grid(const trav_grid *g, double spacing_m, trav_grid *out,

@@ -26,6 +26,13 @@ void trav__rng_seed(trav__rng *r, uint64_t seed, uint64_t stream)
         r->s[0] = 1; /* the all-zero state is a fixed point */
 }
 
+void trav__rng_seed_collect(trav__rng *r, uint64_t master, uint64_t stream)
+{
+    uint64_t x = master ^ (0xD1B54A32D192ED03ull * (stream + 1));
+    for (int k = 0; k < 4; k++)
+        r->s[k] = trav__splitmix64(&x);
+}
+
 static inline uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
 
 uint64_t trav__rng_next(trav__rng *r)

@@ -22,6 +22,11 @@ typedef struct trav__rng {
 } trav__rng;
 
 void trav__rng_seed(trav__rng *r, uint64_t seed, uint64_t stream);
+/* The seeding `trav sim collect` uses for vehicle `stream` of a run with
+ * master seed `master` (4 splitmix64 steps from master ^ C (stream + 1)).  It
+ * differs from trav__rng_seed only in the mixing, and is kept as it is so that
+ * the published datasets stay reproducible bit for bit. */
+void trav__rng_seed_collect(trav__rng *r, uint64_t master, uint64_t stream);
 uint64_t trav__rng_next(trav__rng *r);
 /* Uniform double in [0, 1) with 53 random bits. */
 double trav__rng_uniform(trav__rng *r);

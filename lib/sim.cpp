@@ -32,7 +32,7 @@
 
 namespace {
 
-const double PI = 3.14159265358979323846;
+const double PI = TRAV__PI;
 
 void noop_enter(const char *) {}
 void noop_leave() {}
@@ -532,16 +532,6 @@ static void set_steer_mode(trav_sim *s, int on)
 /* ---------------------------------------------------------------------------- */
 /* C API */
 
-#define TRY_BEGIN try {
-#define TRY_END                                                                                 \
-    }                                                                                           \
-    catch (const std::bad_alloc &) {                                                            \
-        return (trav_status)trav_error_set(err, TRAV_E_NOMEM, "sim: out of memory");            \
-    }                                                                                           \
-    catch (...) {                                                                               \
-        return (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "sim: internal error (C++ "    \
-                                                                 "exception)");                 \
-    }
 
 extern "C" {
 

@@ -29,6 +29,19 @@ double trav__pursuit_steer(const trav_sim_state *st, double lx, double ly, doubl
 #ifdef __cplusplus
 const trav_sim_params *trav__sim_params(const trav_sim *s);
 const trav_vehicle *trav__sim_vehicle(const trav_sim *s);
+
+/* The C API's C++ guard: no exception crosses into C; a function body between
+ * TRY_BEGIN and TRY_END returns a status for one (needs trav_error *err). */
+#define TRY_BEGIN try {
+#define TRY_END                                                                                 \
+    }                                                                                           \
+    catch (const std::bad_alloc &) {                                                            \
+        return (trav_status)trav_error_set(err, TRAV_E_NOMEM, "sim: out of memory");            \
+    }                                                                                           \
+    catch (...) {                                                                               \
+        return (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "sim: internal error (C++ "    \
+                                                                 "exception)");                 \
+    }
 #endif
 
 #endif

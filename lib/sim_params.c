@@ -9,7 +9,6 @@
 #include <math.h>
 #include <string.h>
 
-#define SIM_PI 3.14159265358979323846
 
 trav_sim_params trav_sim_params_default(void)
 {
@@ -26,7 +25,7 @@ trav_sim_params trav_sim_params_default(void)
     p.relax_max_s = 4.0;
     p.relax_speed_mps = 0.03;
     p.relax_hold_s = 0.5;
-    p.overturn_tilt_rad = 60.0 * SIM_PI / 180.0;
+    p.overturn_tilt_rad = 60.0 * TRAV__PI / 180.0;
     p.max_speed_mps = 30.0;
     return p;
 }
@@ -54,7 +53,7 @@ trav_status trav_sim_params_check(const trav_sim_params *p, trav_error *err)
     CHK(isfinite(p->relax_hold_s) && p->relax_hold_s >= 0 && p->relax_hold_s < p->relax_max_s,
         "sim: relax_hold_s must be in [0, relax_max_s)");
     CHK(isfinite(p->overturn_tilt_rad) && p->overturn_tilt_rad > 0 &&
-            p->overturn_tilt_rad <= SIM_PI,
+            p->overturn_tilt_rad <= TRAV__PI,
         "sim: overturn tilt must be in (0, pi]");
     CHK(isfinite(p->max_speed_mps) && p->max_speed_mps > 0, "sim: max_speed_mps must be > 0");
 #undef CHK

@@ -7,6 +7,7 @@
 #include "trav/patch.h"
 #include "internal.h"
 #include "sim_internal.h"
+#include "noise_internal.h"
 
 #include <cmath>
 #include <cstring>
@@ -15,37 +16,14 @@
 
 namespace {
 
-const double PI = 3.14159265358979323846;
+const double PI = TRAV__PI;
 
-/* splitmix64 -> xoshiro256** (per vehicle stream) */
-uint64_t splitmix(uint64_t *x)
-{
-    uint64_t z = (*x += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
-
+/* The vehicle's random stream (xoshiro256**, lib/noise.c), seeded as the
+ * collection always has been (trav__rng_seed_collect). */
 struct Rng {
-    uint64_t s[4];
-    void seed(uint64_t master, uint64_t stream)
-    {
-        uint64_t x = master ^ (0xD1B54A32D192ED03ull * (stream + 1));
-        for (int k = 0; k < 4; k++) s[k] = splitmix(&x);
-    }
-    static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-    uint64_t next()
-    {
-        uint64_t r = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
-        s[2] ^= s[0];
-        s[3] ^= s[1];
-        s[1] ^= s[2];
-        s[0] ^= s[3];
-        s[2] ^= t;
-        s[3] = rotl(s[3], 45);
-        return r;
-    }
-    double uniform() { return (double)(next() >> 11) * (1.0 / 9007199254740992.0); }
+    trav__rng r;
+    void seed(uint64_t master, uint64_t stream) { trav__rng_seed_collect(&r, master, stream); }
+    double uniform() { return trav__rng_uniform(&r); }
 };
 
 int steps_per_obs(const trav_sim_params &sp, const trav_measure_params &mp, trav_error *err)
@@ -234,15 +212,6 @@ void run_slot(Slot &v, int slot, const trav_hmap *hm, const trav_collect_params 
 
 } // namespace
 
-#define TRY_BEGIN try {
-#define TRY_END                                                                                 \
-    }                                                                                           \
-    catch (const std::bad_alloc &) {                                                            \
-        return (trav_status)trav_error_set(err, TRAV_E_NOMEM, "sim: out of memory");            \
-    }                                                                                           \
-    catch (...) {                                                                               \
-        return (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "sim: internal error");        \
-    }
 
 extern "C" {
 

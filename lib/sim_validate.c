@@ -24,8 +24,7 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-#define V_PI 3.14159265358979323846
-#define DEG (V_PI / 180.0)
+#define DEG (TRAV__PI / 180.0)
 
 /* ---- terrains ---------------------------------------------------------- */
 

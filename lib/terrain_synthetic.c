@@ -44,7 +44,6 @@ trav_synth_params trav_synth_params_default(trav_synth_kind kind)
     return p;
 }
 
-#define TRAV__PI 3.14159265358979323846
 #define FWHM_PER_SIGMA 2.3548200450309493 /* 2 sqrt(2 ln 2) */
 
 static trav_status check(trav_synth_kind kind, const trav_synth_params *p, trav_error *err)

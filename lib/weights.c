@@ -12,7 +12,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <zlib.h>
 
 #define FIXED_HEADER 40
 #define MAX_KV 1024
@@ -39,18 +38,7 @@ static double rd_f64(const unsigned char *p)
     return d;
 }
 
-static uint32_t crc(const unsigned char *p, size_t n)
-{
-    /* zlib's crc32 takes uInt lengths: feed large buffers in pieces. */
-    uLong c = crc32(0L, Z_NULL, 0);
-    while (n > 0) {
-        uInt k = n > (1u << 30) ? (1u << 30) : (uInt)n;
-        c = crc32(c, p, k);
-        p += k;
-        n -= k;
-    }
-    return (uint32_t)c;
-}
+static uint32_t crc(const unsigned char *p, size_t n) { return trav__crc32(0, p, n); }
 
 /* A bounded cursor over the header region. */
 typedef struct {
