@@ -56,6 +56,42 @@ static double point_cost(const trav_plan_params *p, double L, double E, double A
     }
 }
 
+/* Index of heading k's value at point pt (pt = j * nx + i) in the maps. */
+static size_t at(const trav_plan_maps *m, int k, size_t pt)
+{
+    size_t stride = m->heading_stride ? m->heading_stride : (size_t)m->grid.nx * (size_t)m->grid.ny;
+    return (size_t)k * stride + pt;
+}
+
+trav_status trav_plan_maps_from_sweep(const float *maps, const trav_grid *points,
+                                      const trav_sweep_params *sp, size_t speed_index,
+                                      trav_plan_maps *out, trav_error *err)
+{
+    if (!maps || !points || !sp || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL argument");
+    trav_status st = trav_grid_check(points, err);
+    if (st != TRAV_OK)
+        return st;
+    if (sp->n_headings != TRAV_PLAN_HEADINGS)
+        return trav_error_set(err, TRAV_E_INVALID, "the planner needs a sweep of %d headings, "
+                              "this one has %d", TRAV_PLAN_HEADINGS, sp->n_headings);
+    for (int k = 0; k < TRAV_PLAN_HEADINGS; k++) {
+        double h = trav_sweep_heading(sp, k), want = k * (TRAV__PI / 4);
+        if (!(fabs(remainder(h - want, 2 * TRAV__PI)) < 1e-9))
+            return trav_error_set(err, TRAV_E_INVALID, "sweep heading %d is %g deg; the planner "
+                                  "needs k * 45 deg in order", k, h * 180 / TRAV__PI);
+    }
+    size_t ns = sp->n_speeds ? sp->n_speeds : 1;
+    if (speed_index >= ns)
+        return trav_error_set(err, TRAV_E_INVALID, "speed index %zu: the sweep has %zu speed(s)",
+                              speed_index, ns);
+    size_t plane = (size_t)points->nx * (size_t)points->ny;
+    const float *L = maps + speed_index * TRAV_PLAN_HEADINGS * 3 * plane;
+    *out = (trav_plan_maps){*points, L, L + plane, L + 2 * plane, trav_sweep_speed(sp, speed_index),
+                            3 * plane};
+    return TRAV_OK;
+}
+
 static trav_status check_inputs(const trav_plan_maps *m, const trav_plan_params *p,
                                 trav_error *err)
 {
@@ -204,16 +240,18 @@ typedef struct {
 
 static trav_status build_costs(search_t *s, trav_error *err)
 {
-    size_t n = (size_t)s->np * 8;
+    size_t np = (size_t)s->np, n = np * 8;
     s->cost = malloc(n * sizeof(float));
     if (!s->cost)
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for the cost maps");
     double cmin = INFINITY;
-    for (size_t k = 0; k < n; k++) {
-        double c = point_cost(s->p, s->m->L[k], s->m->E[k], s->m->A[k]);
-        s->cost[k] = (float)c;
-        if (c < cmin) cmin = c;
-    }
+    for (int k = 0; k < 8; k++)
+        for (size_t q = 0; q < np; q++) {
+            size_t a = at(s->m, k, q);
+            double c = point_cost(s->p, s->m->L[a], s->m->E[a], s->m->A[a]);
+            s->cost[(size_t)k * np + q] = (float)c;
+            if (c < cmin) cmin = c;
+        }
     /* float rounding may put a stored cost below the double minimum */
     s->cmin = isfinite(cmin) ? cmin * (1.0 - 1e-6) : 0.0;
     return TRAV_OK;
@@ -260,13 +298,13 @@ static trav_status make_path(search_t *s, const uint32_t *pred, const double *g,
     const trav_grid *gr = &s->m->grid;
     for (size_t q = 0; q < n; q++) {
         trav_path_point *pt = &path->pts[q];
-        size_t idx = (size_t)pt->heading * (size_t)s->np + (size_t)(pt->j * s->nx + pt->i);
+        size_t q0 = (size_t)(pt->j * s->nx + pt->i), idx = at(s->m, pt->heading, q0);
         pt->x_m = gr->x0_m + (double)pt->i * gr->cell_m;
         pt->y_m = gr->y0_m - (double)pt->j * gr->cell_m;
         pt->L = s->m->L[idx];
         pt->E = s->m->E[idx];
         pt->A = s->m->A[idx];
-        pt->cost = s->cost[idx];
+        pt->cost = s->cost[(size_t)pt->heading * (size_t)s->np + q0];
     }
     trav_status st = trav_path_evaluate(s->m, s->p, path, &path->stats, err);
     if (st != TRAV_OK) {
@@ -430,7 +468,7 @@ trav_status trav_path_evaluate(const trav_plan_maps *m, const trav_plan_params *
         return st;
     if (!path || !out || path->n == 0)
         return trav_error_set(err, TRAV_E_INVALID, "empty path");
-    const int64_t nx = m->grid.nx, np = m->grid.nx * m->grid.ny;
+    const int64_t nx = m->grid.nx;
     /* the path may come from other maps: every point must index these */
     for (size_t q = 0; q < path->n; q++) {
         const trav_path_point *pt = &path->pts[q];
@@ -447,7 +485,7 @@ trav_status trav_path_evaluate(const trav_plan_maps *m, const trav_plan_params *
     s.min_L = INFINITY;
     for (size_t q = 0; q < path->n; q++) {
         const trav_path_point *pt = &path->pts[q];
-        size_t idx = (size_t)pt->heading * (size_t)np + (size_t)(pt->j * nx + pt->i);
+        size_t idx = at(m, pt->heading, (size_t)(pt->j * nx + pt->i));
         double c = point_cost(p, m->L[idx], m->E[idx], m->A[idx]);
         if (c > s.max_cost) s.max_cost = c;
         if (m->L[idx] < s.min_L) s.min_L = m->L[idx];
@@ -456,7 +494,7 @@ trav_status trav_path_evaluate(const trav_plan_maps *m, const trav_plan_params *
         const trav_path_point *pr = &path->pts[q - 1];
         int d = pt->heading;
         if (q >= 2 && d != pr->heading) s.n_turns++;
-        size_t i0 = (size_t)d * (size_t)np + (size_t)(pr->j * nx + pr->i);
+        size_t i0 = at(m, d, (size_t)(pr->j * nx + pr->i));
         double u = (pt->i != pr->i && pt->j != pr->j) ? SQRT2 : 1.0;
         double len = u * m->grid.cell_m;
         double L0 = clipv(m->L[i0], p->clip_min), L1 = clipv(m->L[idx], p->clip_min);

@@ -31,7 +31,7 @@ static maps_t *maps_new(int n, float L, float E, float A)
         t->A[k] = A;
     }
     t->n = n;
-    t->m = (trav_plan_maps){{n, n, 1.0, 0.0, n - 1.0}, t->L, t->E, t->A, 1.0};
+    t->m = (trav_plan_maps){{n, n, 1.0, 0.0, n - 1.0}, t->L, t->E, t->A, 1.0, 0};
     return t;
 }
 
@@ -394,6 +394,81 @@ static void test_bruteforce_optimal(void **state)
     (void)unreachable;
 }
 
+/* C users plan on a sweep's output as it is: terrain -> sweep -> plan, the
+ * sweep's [speed][heading][measure] layout through trav_plan_maps_from_sweep,
+ * against the same maps copied into the packed layout. */
+static void test_sweep_then_plan(void **state)
+{
+    (void)state;
+    trav_error err;
+    trav_cnn *cnn;
+    assert_int_equal(trav_cnn_load("tests/data/cnn/golden.trvw", &cnn, &err), TRAV_OK);
+    trav_synth_params sp = trav_synth_params_default(TRAV_SYNTH_HILL);
+    sp.size_m = 40;
+    sp.cell_m = 0.2;
+    trav_hmap *hm;
+    assert_int_equal(trav_terrain_synthetic(TRAV_SYNTH_HILL, &sp, &hm, &err), TRAV_OK);
+    trav_grid pts;
+    assert_int_equal(trav_hmap_sample_grid(hm, 2.0, &pts, &err), TRAV_OK);
+    double speeds[2] = {0.7, 1.3};
+    trav_sweep_params swp = trav_sweep_params_default();
+    swp.n_speeds = 2;
+    swp.speeds_mps = speeds;
+    size_t n = trav_sweep_out_size(&pts, &swp);
+    float *maps = malloc(n * sizeof *maps);
+    assert_int_equal(trav_sweep_run(cnn, hm, &pts, &swp, maps, n, NULL, &err), TRAV_OK);
+
+    trav_plan_maps pm;
+    assert_int_equal(trav_plan_maps_from_sweep(maps, &pts, &swp, 1, &pm, &err), TRAV_OK);
+    assert_float_equal(pm.speed_mps, 1.3, 1e-12);
+    /* the same speed copied into three packed [8][ny][nx] arrays */
+    size_t plane = (size_t)pts.nx * pts.ny;
+    float *L = malloc(8 * plane * sizeof *L), *E = malloc(8 * plane * sizeof *E),
+          *A = malloc(8 * plane * sizeof *A);
+    for (int k = 0; k < 8; k++)
+        for (size_t q = 0; q < plane; q++) {
+            L[k * plane + q] = maps[((8 + k) * 3 + 0) * plane + q];
+            E[k * plane + q] = maps[((8 + k) * 3 + 1) * plane + q];
+            A[k * plane + q] = maps[((8 + k) * 3 + 2) * plane + q];
+        }
+    trav_plan_maps packed = {pts, L, E, A, 1.3, 0};
+    double x0 = pts.x0_m + 3 * pts.cell_m, y0 = pts.y0_m - 3 * pts.cell_m;
+    double x1 = pts.x0_m + (pts.nx - 4) * pts.cell_m, y1 = pts.y0_m - (pts.ny - 4) * pts.cell_m;
+    for (int mode = 0; mode < 2; mode++) {
+        trav_plan_params p = trav_plan_params_default();
+        if (mode) p.turn_radius_m = 4.0;
+        trav_path *a, *b;
+        assert_int_equal(trav_plan(&pm, &p, x0, y0, x1, y1, &a, &err), TRAV_OK);
+        assert_int_equal(trav_plan(&packed, &p, x0, y0, x1, y1, &b, NULL), TRAV_OK);
+        assert_int_equal(trav_path_size(a), trav_path_size(b));
+        assert_true(trav_path_get_stats(a)->total_cost == trav_path_get_stats(b)->total_cost);
+        const trav_path_point *pa = trav_path_points(a), *pb = trav_path_points(b);
+        for (size_t q = 0; q < trav_path_size(a); q++) {
+            assert_int_equal(pa[q].i, pb[q].i);
+            assert_int_equal(pa[q].j, pb[q].j);
+            assert_true(pa[q].L == pb[q].L && pa[q].E == pb[q].E && pa[q].A == pb[q].A);
+        }
+        /* a path crosses the hill or goes round it: it must cost more than the flat ground */
+        assert_true(trav_path_get_stats(a)->total_cost > 0);
+        trav_path_destroy(a);
+        trav_path_destroy(b);
+    }
+    /* what the view refuses */
+    assert_int_equal(trav_plan_maps_from_sweep(maps, &pts, &swp, 2, &pm, &err), TRAV_E_INVALID);
+    trav_sweep_params s4 = swp;
+    s4.n_headings = 4;
+    assert_int_equal(trav_plan_maps_from_sweep(maps, &pts, &s4, 0, &pm, &err), TRAV_E_INVALID);
+    double odd[8] = {0, 45, 90, 135, 180, 225, 270, 300};
+    for (int k = 0; k < 8; k++) odd[k] *= 3.14159265358979323846 / 180;
+    trav_sweep_params so = swp;
+    so.headings_rad = odd;
+    assert_int_equal(trav_plan_maps_from_sweep(maps, &pts, &so, 0, &pm, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "heading 7"));
+    free(L); free(E); free(A); free(maps);
+    trav_hmap_destroy(hm);
+    trav_cnn_destroy(cnn);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -403,6 +478,7 @@ int main(void)
         cmocka_unit_test(test_heading_dependence),
         cmocka_unit_test(test_astar_matches_dijkstra),
         cmocka_unit_test(test_bruteforce_optimal),
+        cmocka_unit_test(test_sweep_then_plan),
         cmocka_unit_test(test_turn_radius),
         cmocka_unit_test(test_bad_input),
     };

@@ -465,7 +465,7 @@ int cmd_plan(int argc, char **argv)
     gj.version = trav_version();
     gj.command = cmdline;
     gj.speed = m.speed;
-    trav_plan_maps pm = {m.geo.grid, m.L, m.E, m.A, m.speed};
+    trav_plan_maps pm = {m.geo.grid, m.L, m.E, m.A, m.speed, 0};
     trav_path *paths[2] = {NULL, NULL};
     trav_plan_params params[2] = {p, p};
     int n = compare ? 2 : 1;

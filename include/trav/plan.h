@@ -44,6 +44,7 @@
 #include "common.h"
 #include "error.h"
 #include "hmap.h"
+#include "sweep.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -53,10 +54,13 @@ extern "C" {
 
 typedef struct trav_plan_maps {
     trav_grid grid;     /* the sweep points */
-    const float *L;     /* [8][ny][nx] */
-    const float *E;     /* [8][ny][nx] */
-    const float *A;     /* [8][ny][nx] */
+    const float *L;     /* heading k's map at L + k * heading_stride: [ny][nx] */
+    const float *E;     /* the same layout */
+    const float *A;     /* the same layout */
     double speed_mps;   /* target speed of the maps (for the time statistic) */
+    size_t heading_stride; /* floats from one heading's map to the next; 0 = ny * nx
+                              (three packed [8][ny][nx] arrays).  A sweep's output
+                              has 3 * ny * nx: see trav_plan_maps_from_sweep. */
 } trav_plan_maps;
 
 typedef enum trav_cost_kind {
@@ -76,6 +80,15 @@ typedef struct trav_plan_params {
 } trav_plan_params;
 
 TRAV_API trav_plan_params trav_plan_params_default(void);
+
+/* The planner's view of one speed of a sweep's output (trav/sweep.h:
+ * [speed][heading][measure][ny][nx]), without copying: L, E, A and the heading
+ * stride point into `maps`.  The sweep must have the planner's 8 headings,
+ * k * 45 deg in order (the default).  TRAV_E_INVALID otherwise, or when
+ * speed_index is out of range. */
+TRAV_API trav_status trav_plan_maps_from_sweep(const float *maps, const trav_grid *points,
+                                               const trav_sweep_params *sweep, size_t speed_index,
+                                               trav_plan_maps *out, trav_error *err);
 
 typedef struct trav_path_point {
     int64_t i, j;        /* sweep point */

@@ -106,7 +106,7 @@ class SweepStatsStruct(Structure):
 class PlanMapsStruct(Structure):
     """trav_plan_maps (trav/plan.h)."""
     _fields_ = [("grid", GridStruct), ("L", POINTER(c_float)), ("E", POINTER(c_float)),
-                ("A", POINTER(c_float)), ("speed_mps", c_double)]
+                ("A", POINTER(c_float)), ("speed_mps", c_double), ("heading_stride", c_size_t)]
 
 
 class PlanParamsStruct(Structure):
@@ -228,7 +228,7 @@ assert ctypes.sizeof(PoseStruct) == 3 * 8
 assert ctypes.sizeof(GridStruct) == 40
 assert ctypes.sizeof(SweepParamsStruct) == 72
 assert ctypes.sizeof(SweepStatsStruct) == 40
-assert ctypes.sizeof(PlanMapsStruct) == 72
+assert ctypes.sizeof(PlanMapsStruct) == 80
 assert ctypes.sizeof(PlanParamsStruct) == 72
 assert ctypes.sizeof(PathPointStruct) == 64
 assert ctypes.sizeof(PathStatsStruct) == 64
