@@ -3,6 +3,7 @@
 #define TRAV_TOOLS_CLI_H
 
 #include <stddef.h>
+#include <stdio.h>
 #include <trav.h>
 
 /* Exit codes of every subcommand. */
@@ -52,6 +53,18 @@ int cli_geojson_linestring(const char *text, double **xy, size_t *n, char *why, 
 
 /* Wall-clock seconds (monotonic). */
 double cli_now(void);
+
+/* A text output written crash-safe (tools/cli_out.c): cli_out_open creates
+ * PATH.tmp.PID ("-" or NULL: stdout); write to o.f; cli_out_close(&o, ok)
+ * flushes and, when ok and every write succeeded, renames it over PATH, else
+ * removes it.  Both return CLI_OK or print the error and return CLI_FAIL
+ * (cli_out_close with ok = 0 prints nothing: the caller reported why). */
+typedef struct cli_out {
+    FILE *f;
+    char path[4096], tmp[4120];
+} cli_out;
+int cli_out_open(cli_out *o, const char *path);
+int cli_out_close(cli_out *o, int ok);
 
 /* Subcommands: each lives in tools/cmd_<name>.c.  They are weak so that the
  * program links while a command is not built (trav then says so). */

@@ -489,17 +489,12 @@ static int dataset_export(int argc, char **argv)
     int rc = open_reader(path, strict, &r);
     if (rc != CLI_OK)
         return rc;
-    int to_stdout = !strcmp(out, "-");
-    char tmp[4096];
-    FILE *f = stdout;
-    if (!to_stdout) {
-        snprintf(tmp, sizeof tmp, "%s.tmp.%ld", out, (long)getpid());
-        if (!(f = fopen(tmp, "w"))) {
-            rc = cli_error("%s: cannot create: %s", out, strerror(errno));
-            trav_dataset_reader_close(r);
-            return rc;
-        }
+    cli_out o;
+    if ((rc = cli_out_open(&o, out)) != CLI_OK) {
+        trav_dataset_reader_close(r);
+        return rc;
     }
+    FILE *f = o.f;
     static char iobuf[1 << 16];
     setvbuf(f, iobuf, _IOFBF, sizeof iobuf);
     for (int k = 0; k < ncols; k++)
@@ -533,19 +528,8 @@ static int dataset_export(int argc, char **argv)
     }
     free(buf);
     trav_dataset_reader_close(r);
-    if (fflush(f) != 0 || ferror(f)) {
-        if (rc == CLI_OK)
-            rc = cli_error("%s: write failed: %s", out, strerror(errno));
-    }
-    if (!to_stdout) {
-        if (fclose(f) != 0 && rc == CLI_OK)
-            rc = cli_error("%s: write failed: %s", out, strerror(errno));
-        if (rc == CLI_OK && rename(tmp, out) != 0)
-            rc = cli_error("%s: cannot rename %s: %s", out, tmp, strerror(errno));
-        if (rc != CLI_OK)
-            remove(tmp);
-    }
-    return rc;
+    int rc2 = cli_out_close(&o, rc == CLI_OK);
+    return rc != CLI_OK ? rc : rc2;
 }
 
 /* ---- meta ----------------------------------------------------------------- */

@@ -278,11 +278,10 @@ static int write_feature(FILE *f, const geojson_ctx *g, const trav_path *path,
 static int write_geojson(const char *out, const char *crs_wkt, const geojson_ctx *g,
                          trav_path **paths, trav_plan_params *params, int n)
 {
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", out, (long)getpid()) >= (int)sizeof tmp)
-        return cli_error("output path too long");
-    FILE *f = fopen(tmp, "w");
-    if (!f) return cli_error("cannot write %s: %s", out, strerror(errno));
+    cli_out o;
+    if (cli_out_open(&o, out) != CLI_OK)
+        return CLI_FAIL;
+    FILE *f = o.f;
     fprintf(f, "{\"type\": \"FeatureCollection\",\n");
     /* RFC 7946 has no crs member: its coordinates are WGS 84 longitude,
      * latitude.  The default output is in the maps' (projected) system and
@@ -334,16 +333,8 @@ static int write_geojson(const char *out, const char *crs_wkt, const geojson_ctx
     for (int k = 0; k < n && rc == CLI_OK; k++)
         rc = write_feature(f, g, paths[k], &params[k], k == n - 1);
     fprintf(f, " ]}\n");
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad || rc != CLI_OK) {
-        unlink(tmp);
-        return rc != CLI_OK ? rc : cli_error("cannot write %s: %s", out, strerror(errno));
-    }
-    if (rename(tmp, out) != 0) {
-        unlink(tmp);
-        return cli_error("cannot write %s: %s", out, strerror(errno));
-    }
-    return CLI_OK;
+    int rc2 = cli_out_close(&o, rc == CLI_OK);
+    return rc != CLI_OK ? rc : rc2;
 }
 
 int cmd_plan(int argc, char **argv)

@@ -818,17 +818,13 @@ static int sim_drive(int argc, char **argv)
         free(xy);
         return rc;
     }
-    char tmp[4096];
-    FILE *f = stdout;
-    if (out) {
-        snprintf(tmp, sizeof tmp, "%s.tmp.%ld", out, (long)getpid());
-        f = fopen(tmp, "w");
-        if (!f) {
-            free(xy);
-            trav_hmap_destroy(hm);
-            return cli_error("%s: cannot write: %s", out, strerror(errno));
-        }
+    cli_out o;
+    if (cli_out_open(&o, out) != CLI_OK) {
+        free(xy);
+        trav_hmap_destroy(hm);
+        return CLI_FAIL;
     }
+    FILE *f = o.f;
     fprintf(f, "t,x,y,z,heading,speed,waist,s,L,E,A,power,stuck\n");
     install_signals();
     trav_error err;
@@ -836,20 +832,11 @@ static int sim_drive(int argc, char **argv)
     int st = trav_sim_drive(hm, &v, &dp, xy, n, drive_row, f, &reached, &err);
     free(xy);
     trav_hmap_destroy(hm);
-    int werr = ferror(f);
-    if (out) {
-        werr |= fclose(f) != 0;
-        if (st || werr) {
-            remove(tmp);
-        } else if (rename(tmp, out) != 0) {
-            remove(tmp);
-            return cli_error("%s: cannot rename: %s", out, strerror(errno));
-        }
-    } else {
-        fflush(stdout);
+    if (st) {
+        cli_out_close(&o, 0);
+        return cli_error("%s", err.msg);
     }
-    if (st) return cli_error("%s", err.msg);
-    if (werr) return cli_error("%s: write error", out ? out : "stdout");
+    if (cli_out_close(&o, 1) != CLI_OK) return CLI_FAIL;
     if (!quiet) fprintf(stderr, "trav sim drive: %s\n", reached ? "reached the end of the path" : "did not reach the end of the path");
     return CLI_OK;
 }

@@ -97,11 +97,10 @@ static void jnum(FILE *f, const char *k, double x, int last)
 static int write_json(const char *path, const trav_vehicle *v, const trav_validate_params *p,
                       const trav_validate_row *r, size_t n, int n_fail)
 {
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
-        return cli_error("%s: path too long", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) return cli_error("%s: cannot create: %s", tmp, strerror(errno));
+    cli_out o;
+    if (cli_out_open(&o, path) != CLI_OK)
+        return CLI_FAIL;
+    FILE *f = o.f;
     fprintf(f, "{\n  \"vehicle\": \"%s\", \"friction\": %.6g, \"atan_mu_deg\": %.4f,\n", v->name,
             v->tyre_friction, atan(v->tyre_friction) * 180 / 3.14159265358979323846);
     fprintf(f, "  \"dt_s\": %.9g, \"solver_iterations\": %d, \"mirror\": %d, \"failed\": %d,\n",
@@ -132,15 +131,7 @@ static int write_json(const char *path, const trav_vehicle *v, const trav_valida
         fprintf(f, "}%s\n", i + 1 < n ? "," : "");
     }
     fprintf(f, "  ]\n}\n");
-    if (fclose(f) != 0) {
-        remove(tmp);
-        return cli_error("%s: write failed", tmp);
-    }
-    if (rename(tmp, path) != 0) {
-        remove(tmp);
-        return cli_error("%s: cannot rename: %s", path, strerror(errno));
-    }
-    return CLI_OK;
+    return cli_out_close(&o, 1);
 }
 
 static double dmax(double a, double b)
