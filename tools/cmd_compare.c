@@ -4,6 +4,7 @@
  * `trav sim truth` write) pair the bands of the two rasters; the errors are
  * over the cells that are finite in both. */
 #include "cli.h"
+#include "maps.h"
 #include "raster.h"
 
 #include <getopt.h>
@@ -42,18 +43,15 @@ static void rast_free(rast *r)
     free(r->v);
 }
 
-/* "L h=45deg v=1.30" -> measure, heading, speed; 0 when not of that form. */
+/* "L h=45deg v=1.30" -> measure, heading, speed; 0 when not a maps band or
+ * a standard-deviation band (tools/maps.h). */
 static int parse_desc(const char *d, char *m, double *h, double *v)
 {
-    if (!d || (d[0] != 'L' && d[0] != 'E' && d[0] != 'A') || d[1] != ' ') return 0;
-    const char *hp = strstr(d, "h="), *vp = strstr(d, "v=");
-    if (!hp || !vp) return 0;
-    char *end;
-    *h = strtod(hp + 2, &end);
-    if (end == hp + 2 || !isfinite(*h)) return 0;
-    *v = strtod(vp + 2, &end);
-    if (end == vp + 2 || !isfinite(*v)) return 0;
-    *m = d[0];
+    maps_band b;
+    if (!maps_band_parse(d, &b) || b.is_std) return 0;
+    *m = b.measure;
+    *h = b.heading_deg;
+    *v = b.speed_mps;
     return 1;
 }
 

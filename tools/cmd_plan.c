@@ -1,5 +1,6 @@
 /* trav plan: optimal paths on the maps of `trav sweep` (see trav/plan.h). */
 #include "cli.h"
+#include "maps.h"
 #include "raster.h"
 
 #include <trav/plan.h>
@@ -60,20 +61,15 @@ typedef struct {
     double speed;
 } maps_file;
 
-/* Parse "L h=45deg v=1.30" style band descriptions. */
+/* "L h=45deg v=1.30" -> measure, heading, speed (tools/maps.h); the
+ * standard-deviation bands of an ensemble sweep are not the planner's. */
 static int parse_desc(const char *d, char *measure, double *heading_deg, double *speed)
 {
-    if (!d || !*d) return 0;
-    while (*d == ' ') d++;
-    if (*d != 'L' && *d != 'E' && *d != 'A') return 0;
-    *measure = *d;
-    const char *h = strstr(d, "h="), *v = strstr(d, "v=");
-    if (!h || !v) return 0;
-    char *end;
-    *heading_deg = strtod(h + 2, &end);
-    if (end == h + 2 || !isfinite(*heading_deg) || fabs(*heading_deg) > 36000) return 0;
-    *speed = strtod(v + 2, &end);
-    if (end == v + 2 || !isfinite(*speed) || !(*speed > 0)) return 0;
+    maps_band b;
+    if (!maps_band_parse(d, &b) || b.is_std) return 0;
+    *measure = b.measure;
+    *heading_deg = b.heading_deg;
+    *speed = b.speed_mps;
     return 1;
 }
 
@@ -93,7 +89,7 @@ static int load_maps(const char *path, double want_speed, maps_file *m)
         double hd, v;
         if (!parse_desc(m->names[b], &meas, &hd, &v)) continue;
         if (isnan(chosen)) {
-            if (isnan(want_speed) || fabs(v - want_speed) < 1e-3) chosen = v;
+            if (isnan(want_speed) || fabs(v - want_speed) <= 0.0051 /* bands print %.2f */) chosen = v;
             else continue;
         }
         if (fabs(v - chosen) > 1e-3) continue;
@@ -105,7 +101,7 @@ static int load_maps(const char *path, double want_speed, maps_file *m)
         idx[a][k] = b;
     }
     if (isnan(chosen))
-        return cli_error("%s: no bands described as 'L|E|A h=<deg> v=<speed>'%s; is it a map "
+        return cli_error("%s: no bands described as 'L|E|A h=<deg>deg v=<speed>'%s; is it a map "
                          "from `trav sweep`?", path, isnan(want_speed) ? "" : " at the requested speed");
     for (int a = 0; a < 3; a++)
         for (int k = 0; k < 8; k++)

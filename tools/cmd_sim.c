@@ -1,5 +1,6 @@
 /* trav sim collect | truth | drive: the forwarder simulation. */
 #include "cli.h"
+#include "maps.h"
 #include "raster.h"
 
 #include <trav/dataset.h>
@@ -603,8 +604,7 @@ static int sim_truth(int argc, char **argv)
     char desc[3][64];
     const char *names[3];
     for (int m = 0; m < 3; m++) {
-        snprintf(desc[m], sizeof desc[m], "%c h=%gdeg v=%.2f", "LEA"[m], round(hdeg * 1e6) / 1e6,
-                 tp.speed_mps);
+        maps_band_format(desc[m], sizeof desc[m], "LEA"[m], 0, hdeg, tp.speed_mps);
         names[m] = desc[m];
     }
     st = raster_write(out, &og, 3, bands, names, 1, NAN, &err);
