@@ -58,6 +58,7 @@ extern "C" {
 
 #define TRAV_SWEEP_MAX_HEADINGS 360
 #define TRAV_SWEEP_MAX_SPEEDS 64
+#define TRAV_SWEEP_MAX_MEMBERS 64
 
 typedef struct trav_sweep_params {
     int n_headings;              /* 8 */
@@ -115,6 +116,23 @@ TRAV_API trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm,
                                     const trav_grid *points, const trav_sweep_params *p,
                                     float *out, size_t out_len, trav_sweep_stats *stats,
                                     trav_error *err);
+
+/* Uncertainty of a sweep from an ensemble of networks (a deep ensemble:
+ * members trained alike from different seeds).  Runs the sweep of params p
+ * with each of the n_members networks (2 to TRAV_SWEEP_MAX_MEMBERS) and writes
+ * into std_out, in trav_sweep_run's layout, the sample standard deviation of
+ * the members' outputs (divisor n_members - 1) times scale[measure] (L, E, A;
+ * NULL = 1): the calibration that makes +-2 std cover the truth as often as
+ * it should, fitted on validation data and recorded with the weights.  NaN
+ * where the patch leaves the terrain.  Deterministic (members in order, any
+ * thread count); the progress callback sees the whole run.  Memory: out_len
+ * x 20 bytes besides std_out.  Errors as trav_sweep_run, and TRAV_E_INVALID
+ * for a NULL member or a bad scale. */
+TRAV_API trav_status trav_sweep_run_spread(const trav_cnn *const *members, int n_members,
+                                           const trav_hmap *hm, const trav_grid *points,
+                                           const trav_sweep_params *p, const double scale[3],
+                                           float *std_out, size_t out_len,
+                                           trav_sweep_stats *stats, trav_error *err);
 
 #ifdef __cplusplus
 }
