@@ -1,7 +1,9 @@
 /* The network's public API: loading, metadata, workspaces, the batched
- * forward pass (kernels in lib/cnn_kernels.c, format in lib/weights.c). */
+ * forward pass (kernels in lib/cnn_kernels.c, the model in lib/cnn_model.c,
+ * the file format in lib/weights.c). */
 #include "cnn_internal.h"
 #include "internal.h"
+#include "weights_internal.h" /* the metadata value types */
 
 #include <errno.h>
 #include <math.h>
@@ -9,9 +11,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-
-void trav__cnn_free(trav_cnn *cnn);
-const trav__cnn_kernels *trav__cnn_best_kernels(void);
 
 static const trav__cnn_kernels *kernels_by_name(const char *name)
 {

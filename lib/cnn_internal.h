@@ -1,5 +1,5 @@
 /* Internals of the network module: the loaded model, workspaces, kernels.
- * Shared by lib/cnn.c, lib/cnn_kernels.c, lib/weights.c and lib/sweep.c. */
+ * Shared by lib/cnn.c, lib/cnn_model.c, lib/cnn_kernels.c and lib/sweep.c. */
 #ifndef TRAV_CNN_INTERNAL_H
 #define TRAV_CNN_INTERNAL_H
 
@@ -57,8 +57,8 @@ extern const trav__cnn_kernels trav__cnn_kern_avx2;
 extern const trav__cnn_kernels trav__cnn_kern_avx512;
 #endif
 
-/* Typed metadata of the file. */
-typedef enum { TRAV__KV_I64 = 1, TRAV__KV_F64 = 2, TRAV__KV_STR = 3, TRAV__KV_F64A = 4 } trav__kv_type;
+/* Typed metadata of the file (a copy owned by the model; the types are
+ * trav__kv_type of weights_internal.h: 1 i64, 2 f64, 3 str, 4 f64 array). */
 typedef struct trav__kv {
     char *key;
     int type;
@@ -93,10 +93,15 @@ struct trav_cnn_ws {
     float *mem;
 };
 
-/* Parse and verify a TRVW image; on success *out is a complete model
- * (kernels chosen).  `name` is used in messages. */
+/* Verify a TRVW image (container: lib/weights.c; architecture: here) and
+ * build the model (lib/cnn_model.c); on success *out is complete (kernels
+ * chosen).  `name` is used in messages. */
 trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *name,
                             trav_cnn **out, trav_error *err);
+/* Free a model and everything it owns (NULL is fine). */
+void trav__cnn_free(trav_cnn *cnn);
+/* The fastest kernel table this CPU runs (lib/cnn.c). */
+const trav__cnn_kernels *trav__cnn_best_kernels(void);
 
 /* Block-level forward pass used by trav_cnn_run and the sweep: first the
  * speed-independent trunk of nb <= TRAV_CNN_BLOCK patches (finite, checked

@@ -1,0 +1,355 @@
+/* The network model built from a TRVW container (lib/weights.c verifies the
+ * container): the architecture's checks, packing the weights for the
+ * kernels, the metadata, the kernel choice, and freeing it. */
+#include "cnn_internal.h"
+#include "weights_internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define rd_u64 trav__rd_u64
+#define rd_f64 trav__rd_f64
+#define name_eq trav__name_eq
+#define find_kv trav__trvw_find_kv
+#define find_tensor trav__trvw_find_tensor
+#define kv_number trav__trvw_kv_number
+typedef trav__trvw_kv kv_view;
+typedef trav__trvw_tensor tensor_view;
+typedef trav__trvw image;
+
+/* The tensors of the compiled architecture, in a fixed order. */
+#define N_TENSORS 26
+typedef struct {
+    char name[32];
+    uint32_t ndim;
+    uint64_t dims[4];
+} tensor_spec;
+
+static void arch_tensors(tensor_spec spec[N_TENSORS])
+{
+    int k = 0;
+    for (int l = 0; l < 3; l++) {
+        tensor_spec w = {"", 4, {TRAV__NF, l == 0 ? 1 : TRAV__NF, 3, 3}};
+        snprintf(w.name, sizeof w.name, "conv%d.weight", l + 1);
+        spec[k++] = w;
+        tensor_spec b = {"", 1, {TRAV__NF, 0, 0, 0}};
+        snprintf(b.name, sizeof b.name, "conv%d.bias", l + 1);
+        spec[k++] = b;
+    }
+    spec[k++] = (tensor_spec){"fc.weight", 2, {TRAV_CNN_FC, TRAV_CNN_FEATURES, 0, 0}};
+    spec[k++] = (tensor_spec){"fc.bias", 1, {TRAV_CNN_FC, 0, 0, 0}};
+    static const char heads[3] = {'L', 'E', 'A'};
+    for (int h = 0; h < 3; h++) {
+        const uint64_t in[3] = {TRAV__HIN, TRAV_CNN_HEAD_FC, TRAV_CNN_HEAD_FC};
+        const uint64_t outn[3] = {TRAV_CNN_HEAD_FC, TRAV_CNN_HEAD_FC, 1};
+        static const char *const layer[3] = {"fc1", "fc2", "out"};
+        for (int l = 0; l < 3; l++) {
+            tensor_spec w = {"", 2, {outn[l], in[l], 0, 0}};
+            snprintf(w.name, sizeof w.name, "%c.%s.weight", heads[h], layer[l]);
+            spec[k++] = w;
+            tensor_spec b = {"", 1, {outn[l], 0, 0, 0}};
+            snprintf(b.name, sizeof b.name, "%c.%s.bias", heads[h], layer[l]);
+            spec[k++] = b;
+        }
+    }
+}
+
+static const struct {
+    const char *key;
+    int64_t value;
+} arch_ints[] = {
+    {"arch.input_rows", TRAV_CNN_IN_ROWS},   {"arch.input_cols", TRAV_CNN_IN_COLS},
+    {"arch.conv_layers", TRAV_CNN_CONV_LAYERS}, {"arch.conv_filters", TRAV_CNN_CONV_FILTERS},
+    {"arch.conv_kernel", TRAV_CNN_CONV_KERNEL}, {"arch.conv_padding", 1},
+    {"arch.pool", 2},                          {"arch.fc", TRAV_CNN_FC},
+    {"arch.head_fc", TRAV_CNN_HEAD_FC},        {"arch.head_layers", TRAV_CNN_HEAD_LAYERS},
+};
+
+static const char *const speed_keys[4] = {"speed.mean_mps", "speed.std_mps", "speed.min_mps",
+                                          "speed.max_mps"};
+
+
+/* The architecture this library runs, checked against a verified container:
+ * keys, heads, speed normalisation, exactly the tensors with their shapes. */
+static trav_status check_arch(const image *im, trav_error *err)
+{
+    const char *nm = im->name;
+    /* Architecture. */
+    kv_view kv;
+    if (!find_kv(im, "arch", &kv) || kv.type != TRAV__KV_STR)
+        return trav_error_set(err, TRAV_E_FORMAT, "%s: no 'arch' string key", nm);
+    if (!name_eq((const char *)kv.val, kv.n, TRAV_CNN_ARCH))
+        return trav_error_set(err, TRAV_E_SHAPE,
+                              "%s: architecture '%.*s', this library runs '%s'", nm,
+                              (int)(kv.n > 64 ? 64 : kv.n), (const char *)kv.val, TRAV_CNN_ARCH);
+    for (size_t i = 0; i < sizeof arch_ints / sizeof arch_ints[0]; i++) {
+        if (!find_kv(im, arch_ints[i].key, &kv) || kv.type != TRAV__KV_I64)
+            return trav_error_set(err, TRAV_E_FORMAT, "%s: no integer key '%s'", nm,
+                                  arch_ints[i].key);
+        int64_t v = (int64_t)rd_u64(kv.val);
+        if (v != arch_ints[i].value)
+            return trav_error_set(err, TRAV_E_SHAPE,
+                                  "%s: %s = %lld, this library's network has %lld", nm,
+                                  arch_ints[i].key, (long long)v, (long long)arch_ints[i].value);
+    }
+    if (!find_kv(im, "arch.heads", &kv) || kv.type != TRAV__KV_STR)
+        return trav_error_set(err, TRAV_E_FORMAT, "%s: no string key 'arch.heads'", nm);
+    if (!name_eq((const char *)kv.val, kv.n, "L,E,A"))
+        return trav_error_set(err, TRAV_E_SHAPE, "%s: heads '%.*s', expected 'L,E,A'", nm,
+                              (int)(kv.n > 64 ? 64 : kv.n), (const char *)kv.val);
+
+    /* Speed normalisation. */
+    double sp[4];
+    for (int i = 0; i < 4; i++) {
+        if (!find_kv(im, speed_keys[i], &kv) || !kv_number(&kv, &sp[i]))
+            return trav_error_set(err, TRAV_E_FORMAT, "%s: no numeric key '%s'", nm,
+                                  speed_keys[i]);
+        if (!isfinite(sp[i]))
+            return trav_error_set(err, TRAV_E_INVALID, "%s: %s is not finite", nm,
+                                  speed_keys[i]);
+    }
+    if (!(sp[1] > 0))
+        return trav_error_set(err, TRAV_E_INVALID, "%s: speed.std_mps = %g must be > 0", nm,
+                              sp[1]);
+    if (!(sp[2] <= sp[3]))
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "%s: trained speed range [%g, %g] is empty", nm, sp[2], sp[3]);
+
+    /* Tensors: exactly the architecture's, with its shapes, finite. */
+    tensor_spec spec[N_TENSORS];
+    arch_tensors(spec);
+    for (int i = 0; i < N_TENSORS; i++) {
+        tensor_view t;
+        if (!find_tensor(im, spec[i].name, &t))
+            return trav_error_set(err, TRAV_E_FORMAT, "%s: missing tensor %s", nm,
+                                  spec[i].name);
+        int same = t.ndim == spec[i].ndim;
+        for (uint32_t d = 0; same && d < t.ndim; d++)
+            same = t.dims[d] == spec[i].dims[d];
+        if (!same) {
+            char got[96] = "", want[96] = "";
+            for (uint32_t d = 0; d < t.ndim; d++)
+                snprintf(got + strlen(got), sizeof got - strlen(got), "%s%llu", d ? "x" : "",
+                         (unsigned long long)t.dims[d]);
+            for (uint32_t d = 0; d < spec[i].ndim; d++)
+                snprintf(want + strlen(want), sizeof want - strlen(want), "%s%llu",
+                         d ? "x" : "", (unsigned long long)spec[i].dims[d]);
+            return trav_error_set(err, TRAV_E_SHAPE,
+                                  "%s: tensor %s has shape %s, this network needs %s", nm,
+                                  spec[i].name, got, want);
+        }
+    }
+    if (im->n_tensors != N_TENSORS) {
+        /* Find the first tensor that is not part of the architecture. */
+        for (uint32_t i = 0; i < im->n_tensors; i++) {
+            tensor_view t;
+            trav__trvw_tensor_at(im, i, &t);
+            int known = 0;
+            for (int k = 0; k < N_TENSORS && !known; k++)
+                known = name_eq(t.name, t.name_len, spec[k].name);
+            if (!known)
+                return trav_error_set(err, TRAV_E_SHAPE,
+                                      "%s: unexpected tensor %.*s (another architecture?)", nm,
+                                      (int)t.name_len, t.name);
+        }
+    }
+    return TRAV_OK;
+}
+
+static void copy_f32(float *dst, const unsigned char *src, uint64_t n)
+{
+    memcpy(dst, src, (size_t)n * 4); /* little-endian host (cnn_internal.h) */
+}
+
+static size_t fc_floats(int K, int J)
+{
+    size_t Jp = (size_t)((J + TRAV__FC_R - 1) / TRAV__FC_R) * TRAV__FC_R;
+    return Jp * (size_t)K + Jp;
+}
+
+/* Pack W[J][K] (row-major, as PyTorch stores nn.Linear.weight) for the kernel. */
+static float *fc_pack(trav__fc *fc, float *mem, const unsigned char *w, const unsigned char *b,
+                      int K, int J)
+{
+    fc->K = K;
+    fc->J = J;
+    fc->Jp = (J + TRAV__FC_R - 1) / TRAV__FC_R * TRAV__FC_R;
+    fc->wp = mem;
+    mem += (size_t)fc->Jp * K;
+    fc->b = mem;
+    mem += fc->Jp;
+    for (int jb = 0; jb < fc->Jp / TRAV__FC_R; jb++)
+        for (int k = 0; k < K; k++)
+            for (int r = 0; r < TRAV__FC_R; r++) {
+                int j = jb * TRAV__FC_R + r;
+                float v = 0.0f;
+                if (j < J)
+                    memcpy(&v, w + ((size_t)j * K + k) * 4, 4);
+                fc->wp[((size_t)jb * K + k) * TRAV__FC_R + r] = v;
+            }
+    for (int j = 0; j < fc->Jp; j++) {
+        float v = 0.0f;
+        if (j < J)
+            memcpy(&v, b + (size_t)j * 4, 4);
+        fc->b[j] = v;
+    }
+    return mem;
+}
+
+static char *dup_n(const void *s, size_t n)
+{
+    char *d = malloc(n + 1);
+    if (d) {
+        memcpy(d, s, n);
+        d[n] = '\0';
+    }
+    return d;
+}
+
+void trav__cnn_free(trav_cnn *cnn)
+{
+    if (!cnn)
+        return;
+    for (size_t i = 0; i < cnn->n_kv; i++) {
+        free(cnn->kv[i].key);
+        free(cnn->kv[i].s);
+        free(cnn->kv[i].fa);
+    }
+    free(cnn->kv);
+    free(cnn->mem);
+    free(cnn);
+}
+
+static const char *kv_str(const trav_cnn *cnn, const char *key)
+{
+    const char *s = "";
+    trav_cnn_meta_str(cnn, key, &s);
+    return s;
+}
+
+trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *name,
+                            trav_cnn **out, trav_error *err)
+{
+    if (!out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL output pointer");
+    *out = NULL;
+    if (!buf && len)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL buffer");
+    image im;
+    trav_status st = trav__trvw_open(&im, buf, len, name, err);
+    if (st == TRAV_OK)
+        st = check_arch(&im, err);
+    if (st != TRAV_OK)
+        return st;
+
+    /* Pass 2: allocate and fill. */
+    trav_cnn *cnn = calloc(1, sizeof *cnn);
+    if (!cnn)
+        return trav_error_set(err, TRAV_E_NOMEM, "out of memory loading %s", name);
+    size_t nfl = fc_floats(TRAV_CNN_FEATURES, TRAV_CNN_FC) +
+                 3 * (fc_floats(TRAV__HIN, TRAV_CNN_HEAD_FC) +
+                      fc_floats(TRAV_CNN_HEAD_FC, TRAV_CNN_HEAD_FC) +
+                      fc_floats(TRAV_CNN_HEAD_FC, 1));
+    cnn->mem = malloc(nfl * sizeof(float));
+    cnn->kv = calloc(im.n_kv ? im.n_kv : 1, sizeof *cnn->kv);
+    if (!cnn->mem || !cnn->kv) {
+        trav__cnn_free(cnn);
+        return trav_error_set(err, TRAV_E_NOMEM, "out of memory loading %s", name);
+    }
+    for (uint32_t i = 0; i < im.n_kv; i++) {
+        kv_view v;
+        trav__trvw_kv_at(&im, i, &v);
+        trav__kv *k = &cnn->kv[i];
+        cnn->n_kv = i + 1;
+        k->type = (int)v.type;
+        k->key = dup_n(v.key, v.key_len);
+        int ok = k->key != NULL;
+        if (v.type == TRAV__KV_I64) {
+            k->i = (int64_t)rd_u64(v.val);
+            k->f = (double)k->i;
+        } else if (v.type == TRAV__KV_F64) {
+            k->f = rd_f64(v.val);
+        } else if (v.type == TRAV__KV_STR) {
+            k->s = dup_n(v.val, v.n);
+            ok = ok && k->s;
+        } else {
+            k->n = v.n;
+            k->fa = malloc((v.n ? v.n : 1) * sizeof(double));
+            ok = ok && k->fa;
+            for (size_t e = 0; ok && e < v.n; e++)
+                k->fa[e] = rd_f64(v.val + 8 * e);
+        }
+        if (!ok) {
+            trav__cnn_free(cnn);
+            return trav_error_set(err, TRAV_E_NOMEM, "out of memory loading %s", name);
+        }
+    }
+
+    const unsigned char *data = buf + im.data_offset;
+    tensor_view t, tb;
+    for (int l = 0; l < 3; l++) {
+        char wn[32], bn[32];
+        snprintf(wn, sizeof wn, "conv%d.weight", l + 1);
+        snprintf(bn, sizeof bn, "conv%d.bias", l + 1);
+        find_tensor(&im, wn, &t);
+        find_tensor(&im, bn, &tb);
+        copy_f32(cnn->conv_w[l], data + t.offset, t.count);
+        copy_f32(cnn->conv_b[l], data + tb.offset, tb.count);
+    }
+    float *m = cnn->mem;
+    find_tensor(&im, "fc.weight", &t);
+    find_tensor(&im, "fc.bias", &tb);
+    m = fc_pack(&cnn->fc, m, data + t.offset, data + tb.offset, TRAV_CNN_FEATURES, TRAV_CNN_FC);
+    static const char heads[3] = {'L', 'E', 'A'};
+    static const char *const layer[3] = {"fc1", "fc2", "out"};
+    const int K[3] = {TRAV__HIN, TRAV_CNN_HEAD_FC, TRAV_CNN_HEAD_FC};
+    const int J[3] = {TRAV_CNN_HEAD_FC, TRAV_CNN_HEAD_FC, 1};
+    for (int h = 0; h < 3; h++)
+        for (int l = 0; l < 3; l++) {
+            char wn[32], bn[32];
+            snprintf(wn, sizeof wn, "%c.%s.weight", heads[h], layer[l]);
+            snprintf(bn, sizeof bn, "%c.%s.bias", heads[h], layer[l]);
+            find_tensor(&im, wn, &t);
+            find_tensor(&im, bn, &tb);
+            m = fc_pack(&cnn->head[h][l], m, data + t.offset, data + tb.offset, K[l], J[l]);
+        }
+    cnn->n_params = 0;
+    {
+        tensor_spec spec[N_TENSORS];
+        arch_tensors(spec);
+        for (int i = 0; i < N_TENSORS; i++) {
+            find_tensor(&im, spec[i].name, &t);
+            cnn->n_params += (size_t)t.count;
+        }
+    }
+
+    trav_cnn_meta_f64(cnn, "speed.mean_mps", &cnn->speed_mean);
+    trav_cnn_meta_f64(cnn, "speed.std_mps", &cnn->speed_std);
+    trav_cnn_meta_f64(cnn, "speed.min_mps", &cnn->speed_min);
+    trav_cnn_meta_f64(cnn, "speed.max_mps", &cnn->speed_max);
+
+    trav_cnn_info *in = &cnn->info;
+    in->format_version = TRAV_CNN_FORMAT_VERSION;
+    in->arch = kv_str(cnn, "arch");
+    in->speed_mean_mps = cnn->speed_mean;
+    in->speed_std_mps = cnn->speed_std;
+    in->speed_min_mps = cnn->speed_min;
+    in->speed_max_mps = cnn->speed_max;
+    in->val_loss = NAN;
+    trav_cnn_meta_f64(cnn, "train.val_loss", &in->val_loss);
+    for (int i = 0; i < 3; i++)
+        in->val_mae[i] = NAN;
+    for (size_t i = 0; i < cnn->n_kv; i++)
+        if (!strcmp(cnn->kv[i].key, "train.val_mae") && cnn->kv[i].type == TRAV__KV_F64A)
+            for (size_t e = 0; e < 3 && e < cnn->kv[i].n; e++)
+                in->val_mae[e] = cnn->kv[i].fa[e];
+    in->dataset = kv_str(cnn, "train.dataset");
+    in->git_commit = kv_str(cnn, "train.git_commit");
+    in->date = kv_str(cnn, "train.date");
+    in->n_params = cnn->n_params;
+    cnn->kern = trav__cnn_best_kernels();
+    *out = cnn;
+    return TRAV_OK;
+}
