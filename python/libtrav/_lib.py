@@ -130,6 +130,21 @@ class PathStatsStruct(Structure):
                 ("n_turns", c_int64), ("expanded", c_int64)]
 
 
+class CnnInfoStruct(Structure):
+    """trav_cnn_info (trav/cnn.h)."""
+    _fields_ = [("format_version", c_int), ("arch", c_char_p),
+                ("speed_mean_mps", c_double), ("speed_std_mps", c_double),
+                ("speed_min_mps", c_double), ("speed_max_mps", c_double),
+                ("val_loss", c_double), ("val_mae", c_double * 3),
+                ("dataset", c_char_p), ("git_commit", c_char_p), ("date", c_char_p),
+                ("n_params", c_size_t)]
+
+
+class CnnStatsStruct(Structure):
+    """trav_cnn_stats (trav/cnn.h)."""
+    _fields_ = [("n_items", c_size_t), ("n_speed_outside", c_size_t), ("n_nonfinite", c_size_t)]
+
+
 #: bytes reserved for a trav_vehicle (trav/vehicle.h; 2808 bytes in 0.1, a
 #: plain struct the wrapper only passes from trav_vehicle_load to
 #: trav_vehicle_turn_radius, so it need not mirror the fields)
@@ -197,6 +212,13 @@ _PROTOTYPES = {
     "trav_meter_observe": (c_int, [METER_P, POINTER(MeterObsStruct),
                                    POINTER(MeterRecordStruct), c_int_p]),
     "trav_meter_slow_count": (c_int, [METER_P]),
+    # cnn.h
+    "trav_cnn_load": (c_int, [c_char_p, POINTER(CNN_P), ERR_P]),
+    "trav_cnn_destroy": (None, [CNN_P]),
+    "trav_cnn_get_info": (None, [CNN_P, POINTER(CnnInfoStruct)]),
+    "trav_cnn_predict": (c_int, [CNN_P, c_float_p, c_float_p, c_size_t, c_float_p, c_int,
+                                 POINTER(CnnStatsStruct), ERR_P]),
+    "trav_cnn_kernel_name": (c_char_p, []),
     # sweep.h
     "trav_sweep_params_default": (SweepParamsStruct, []),
     "trav_sweep_heading": (c_double, [POINTER(SweepParamsStruct), c_int]),
@@ -208,6 +230,9 @@ _PROTOTYPES = {
     "trav_sweep_run": (c_int, [CNN_P, HMAP_P, POINTER(GridStruct),
                                POINTER(SweepParamsStruct), c_float_p, c_size_t,
                                POINTER(SweepStatsStruct), ERR_P]),
+    "trav_sweep_run_spread": (c_int, [POINTER(CNN_P), c_int, HMAP_P, POINTER(GridStruct),
+                                      POINTER(SweepParamsStruct), c_double_p, c_float_p, c_size_t,
+                                      POINTER(SweepStatsStruct), ERR_P]),
     # plan.h
     "trav_plan_params_default": (PlanParamsStruct, []),
     "trav_plan": (c_int, [POINTER(PlanMapsStruct), POINTER(PlanParamsStruct), c_double,

@@ -12,42 +12,12 @@ number of concurrent predict() calls.
 from __future__ import annotations
 
 import ctypes
-from ctypes import POINTER, Structure, c_char_p, c_double, c_float, c_int, c_size_t, c_void_p
+from ctypes import POINTER, c_float, c_void_p
 
 import numpy as np
 
 from . import _lib
 from .hmap import PATCH_COLS, PATCH_ROWS, PATCH_SIZE
-
-
-class _Info(Structure):
-    _fields_ = [("format_version", c_int), ("arch", c_char_p),
-                ("speed_mean_mps", c_double), ("speed_std_mps", c_double),
-                ("speed_min_mps", c_double), ("speed_max_mps", c_double),
-                ("val_loss", c_double), ("val_mae", c_double * 3),
-                ("dataset", c_char_p), ("git_commit", c_char_p), ("date", c_char_p),
-                ("n_params", c_size_t)]
-
-
-class _Stats(Structure):
-    _fields_ = [("n_items", c_size_t), ("n_speed_outside", c_size_t), ("n_nonfinite", c_size_t)]
-
-
-_P = c_void_p
-_PROTOS = {
-    "trav_cnn_load": (c_int, [c_char_p, POINTER(_P), POINTER(_lib.TravErrorStruct)]),
-    "trav_cnn_destroy": (None, [_P]),
-    "trav_cnn_get_info": (None, [_P, POINTER(_Info)]),
-    "trav_cnn_predict": (c_int, [_P, POINTER(c_float), POINTER(c_float), c_size_t,
-                                 POINTER(c_float), c_int, POINTER(_Stats),
-                                 POINTER(_lib.TravErrorStruct)]),
-    "trav_cnn_kernel_name": (c_char_p, []),
-}
-_fn = {}
-for _name, (_res, _args) in _PROTOS.items():
-    _f = getattr(_lib.lib, _name)
-    _f.restype, _f.argtypes = _res, _args
-    _fn[_name] = _f
 
 
 def _s(b):
@@ -60,13 +30,13 @@ class Network(_lib.Owned):
     def __init__(self, path: str):
         self._h = None
         err = _lib.new_error()
-        h = _P()
-        _lib.check(_fn["trav_cnn_load"](str(path).encode(), ctypes.byref(h), ctypes.byref(err)),
+        h = c_void_p()
+        _lib.check(_lib.trav_cnn_load(str(path).encode(), ctypes.byref(h), ctypes.byref(err)),
                    err, f"loading {path}")
         self._h = h
         self.path = str(path)
-        i = _Info()
-        _fn["trav_cnn_get_info"](self._h, ctypes.byref(i))
+        i = _lib.CnnInfoStruct()
+        _lib.trav_cnn_get_info(self._h, ctypes.byref(i))
         self.info = {
             "format_version": i.format_version, "arch": _s(i.arch),
             "speed_mean_mps": i.speed_mean_mps, "speed_std_mps": i.speed_std_mps,
@@ -78,7 +48,7 @@ class Network(_lib.Owned):
     @staticmethod
     def kernel() -> str:
         """The forward-pass kernel this machine runs (avx512, avx2 or portable)."""
-        return _s(_fn["trav_cnn_kernel_name"]())
+        return _s(_lib.trav_cnn_kernel_name())
 
     def predict(self, patches, speeds, threads: int = 0):
         """L, E, A (raw network outputs, not clamped) for n patches (n, 64, 32)
@@ -97,16 +67,16 @@ class Network(_lib.Owned):
         if n == 0:
             return out
         err = _lib.new_error()
-        st = _Stats()
+        st = _lib.CnnStatsStruct()
         fp = POINTER(c_float)
-        _lib.check(_fn["trav_cnn_predict"](self._h, p.ctypes.data_as(fp), v.ctypes.data_as(fp), n,
+        _lib.check(_lib.trav_cnn_predict(self._h, p.ctypes.data_as(fp), v.ctypes.data_as(fp), n,
                                           out.ctypes.data_as(fp), int(threads), ctypes.byref(st),
                                           ctypes.byref(err)), err, "trav_cnn_predict")
         self.last_speed_outside = st.n_speed_outside
         return out
 
     def _destroy(self, h) -> None:  # close(), with, __del__: _lib.Owned
-        _fn["trav_cnn_destroy"](h)
+        _lib.trav_cnn_destroy(h)
 
 
 assert PATCH_SIZE == PATCH_ROWS * PATCH_COLS
