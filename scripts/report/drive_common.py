@@ -99,3 +99,12 @@ def mae(a, b) -> float:
 
 def fmt(x, nd=2) -> str:
     return "-" if x is None or not np.isfinite(x) else f"{x:.{nd}f}"
+
+
+def wtag(ctx) -> str:
+    """A short hash of the weights file, for the names of cached sweeps."""
+    h = hashlib.sha1()
+    with open(ctx.weights, "rb") as fh:
+        for b in iter(lambda: fh.read(1 << 20), b""):
+            h.update(b)
+    return h.hexdigest()[:8]

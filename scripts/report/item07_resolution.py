@@ -15,6 +15,7 @@ import json
 import numpy as np
 
 from common import Section, md_table, pct, plt, read_maps
+from drive_common import wtag
 
 TITLE = "Dependency on spatial resolution (Fig. 10)"
 
@@ -31,7 +32,7 @@ def _sweep(ctx, tif, tag, spacing, headings):
     def make(tmp):
         ctx.trav_run("sweep", "--terrain", tif, "--spacing", spacing, "--headings", headings,
                      "--speed", SPEED, "--threads", ctx.threads, "-q", "-o", tmp)
-    return ctx.cached(f"resolution/{tag}_sw{spacing:g}_h{headings}.tif", make)
+    return ctx.cached(f"resolution/{tag}_sw{spacing:g}_h{headings}_{wtag(ctx)}.tif", make)
 
 
 def run(ctx) -> Section:

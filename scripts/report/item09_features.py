@@ -165,10 +165,15 @@ def run(ctx) -> Section:
            if first else "")
         + f"Our roughness: 5 / 50 / 95 % quantiles {q[0]:.3f} / {q[1]:.3f} / {q[2]:.3f}.",
         "",
-        "Where and why we differ: our terrains are ALS ground models TIN-interpolated at 0.25 m with an "
-        "effective resolution of 0.6-1.3 m, so the small stones and stumps of the paper's 0.1 m DEM that "
-        "raise the roughness slightly above 1 are not there; the roughness here comes from lava ridges and "
-        "TIN facets, and its distribution over the intervals differs from the paper's.",
+        "Where and why we differ: the paper's shape (zero at roughness 1, rising with roughness) is "
+        + ("reproduced" if np.isfinite(trend) and trend >= 0.5 else "not reproduced")
+        + f" here. Our intervals with at least {MIN_BIN} points end at roughness "
+        + (f"{bins[-1]['hi']:.2f}" if bins else "-")
+        + (", so the paper's plateau above 1.15 cannot be checked on these terrains"
+           if not bins or bins[-1]["hi"] <= 1.15 else "")
+        + ". Our terrains are ALS ground models TIN-interpolated at 0.25 m with an effective resolution of "
+        "0.6-1.3 m: the small stones and stumps of the paper's 0.1 m DEM are not in them, the roughness "
+        "here comes from lava ridges, scarps and TIN facets.",
     ]
     return Section(TITLE, "\n".join(body), numbers=numbers, differs=differs)
 

@@ -17,7 +17,7 @@ import json
 import numpy as np
 
 from common import Section, md_table, plt, read_maps
-from drive_common import drive, fmt, judged
+from drive_common import drive, fmt, judged, key, wtag
 
 TITLE = "Planning with the multiobjective cost (Table 3, Figs. 11-12)"
 
@@ -30,7 +30,7 @@ E0 = 700e3                        # J/m, the energy normalization (docs/measures
 # start, goal (local metres)
 PAIRS = [((45, 181), (128, 194)),   # 1: along the smooth band
          ((48, 150), (132, 150)),   # 2: west to east across the ridges
-         ((62, 128), (62, 212)),    # 3: south to north along and over the ridges
+         ((130, 212), (70, 128)),   # 3: north-east to south-west, climbing over the ridges
          ((50, 130), (130, 210))]   # 4: the diagonal
 PAPER = {"max_cost": [0.25, 0.61, 0.89, 0.90], "min_L": [0.98, 0.79, 0.70, 0.70],
          "energy": [1.00, 0.95, 0.99, 0.95], "time": [1.00, 1.03, 1.01, 1.19]}
@@ -54,17 +54,17 @@ def run(ctx) -> Section:
         region, spacing, pairs = (40, 90, 140, 190), 2.0, PAIRS[:1]
         pairs = [((45, 181), (85, 186))]
     reg = (w + region[0], w + region[1], s + region[2], s + region[3])
-    maps = ctx.cached(f"planning/maps_{'_'.join(map(str, region))}_{spacing:g}.tif",
+    maps = ctx.cached(f"planning/maps_{'_'.join(map(str, region))}_{spacing:g}_{wtag(ctx)}.tif",
                       lambda tmp: ctx.trav_run("sweep", "--terrain", dem, "--region", ",".join(f"{v:.3f}" for v in reg),
                                                "--spacing", spacing, "--headings", 8, "--speed", SPEED,
                                                "--threads", ctx.threads, "-q", "-o", tmp))
     res = []      # per pair: {kind: {"props", "xy", "log", ...}}
     for k, (a, b) in enumerate(pairs):
         fa, fb = f"{w + a[0]:.2f},{s + a[1]:.2f}", f"{w + b[0]:.2f},{s + b[1]:.2f}"
-        cmp_ = ctx.cached(f"planning/{maps.stem}_pair{k}.geojson",
+        cmp_ = ctx.cached(f"planning/{maps.stem}_pair{k}_{key(fa, fb)}.geojson",
                           lambda tmp: ctx.trav_run("plan", "--maps", maps, "--from", fa, "--to", fb,
                                                    "--compare", "-o", tmp))
-        ha = ctx.cached(f"planning/{maps.stem}_pair{k}_ha.geojson",
+        ha = ctx.cached(f"planning/{maps.stem}_pair{k}_ha_{key(fa, fb)}.geojson",
                         lambda tmp: ctx.trav_run("plan", "--maps", maps, "--from", fa, "--to", fb,
                                                  "--vehicle", ctx.trav.parent.parent / "vehicles" / "forwarder.ini",
                                                  "-o", tmp))
@@ -128,6 +128,7 @@ def run(ctx) -> Section:
         __import__("common").differs("mean time of the paper-cost path c.f. c_loc (maps)",
                                      float(np.mean(t_pred)), float(np.mean(PAPER["time"])))) if d]
     n_reached = sum(r[kd]["reached"] for r in res for kd in KINDS)
+    stuck_L = [r[kd]["props"]["min_L"] for r in res for kd in KINDS if not r[kd]["reached"]]
     sim_saves = int(np.sum(e_sim < 1))
     both = np.isfinite(e_sim)
     n_both = int(both.sum())
@@ -159,7 +160,7 @@ def run(ctx) -> Section:
         "",
         f"![paths on the locomotion map (trav render map)]({ctx.rel(figs[1])})",
         "",
-        f"![paths and driven tracks on the lowest paper cost over the headings]({ctx.rel(figs[2])})",
+        f"![paths and driven tracks on the paper cost (mean over the headings)]({ctx.rel(figs[2])})",
         "",
         f"{n_reached} of {len(res) * len(KINDS)} paths were driven to the end. On the maps the paper-cost "
         f"path takes {', '.join(f'{100 * v:.0f} %' for v in e_pred)} of the c_loc path's energy (the paper: "
@@ -168,7 +169,11 @@ def run(ctx) -> Section:
         f"{len(res)} pairs ({', '.join(_pc(v, None) for v in e_sim)}); the maps and the simulator rank the "
         f"two paths' energies the same way for {agree} of {n_both} pairs driven through on both. Simulated / "
         f"predicted energy over the paths driven through: "
-        + (f"mean {ratio.mean():.2f} (range {ratio.min():.2f}-{ratio.max():.2f})." if len(ratio) else "none."),
+        + (f"mean {ratio.mean():.2f} (range {ratio.min():.2f}-{ratio.max():.2f})." if len(ratio) else "none.")
+        + (f" The {len(stuck_L)} paths the simulator did not get through had a smallest L of "
+           f"{min(stuck_L):.2f}-{max(stuck_L):.2f} on the maps: the maps (and so the planner) did not see "
+           "them as blocked, the largest gap between the model and the simulator in this item."
+           if stuck_L else ""),
         "",
         "Why the energies differ: the maps' energy is a sum over the path of the network's E, the motor work "
         "of a 1 s straight window with negative work clipped to 0 and normalised by E0 = 700 kJ/m, "
@@ -220,13 +225,13 @@ def _figures(ctx, maps, dem, res, w, s, region):
     a, desc, gt, _ = read_maps(str(maps))
     L = np.clip(a[0::3], CLIP, 1)
     E = np.clip(a[1::3], CLIP, 1)
-    c = np.nanmin(E / L + a[2::3], axis=0)
+    c = np.nanmean(E / L + a[2::3], axis=0)
     p = plt()
     fig, ax = p.subplots(figsize=(6.2, 5.6))
     ext = (gt[0], gt[0] + gt[1] * c.shape[1], gt[3] + gt[5] * c.shape[0], gt[3])
     im = ax.imshow(np.log10(c), extent=(ext[0] - w, ext[1] - w, ext[2] - s, ext[3] - s), cmap="magma_r",
                    vmin=-1, vmax=np.log10(11))
-    p.colorbar(im, ax=ax, label="log10 of the lowest paper cost over the 8 headings", shrink=0.8)
+    p.colorbar(im, ax=ax, label="log10 of the paper cost, mean over the 8 headings", shrink=0.8)
     cols = ("tab:cyan", "tab:green", "tab:orange", "tab:blue")
     sty = {"paper": "-", "locomotion": "--", "heading-aware": ":"}
     for k, r in enumerate(res):
@@ -235,12 +240,12 @@ def _figures(ctx, maps, dem, res, w, s, region):
             ax.plot(xy[:, 0] - w, xy[:, 1] - s, sty[kind], color=cols[k % 4], lw=1.4,
                     label=f"{k + 1} {kind}")
             lg = r[kind]["log"]
-            ax.plot(lg["x"] - w, lg["y"] - s, "-", color="white", lw=0.5, alpha=0.8)
+            ax.plot(lg["x"] - w, lg["y"] - s, "-", color="black", lw=0.6, alpha=0.7)
         ax.text(xy[0, 0] - w, xy[0, 1] - s, f" {k + 1}", color=cols[k % 4], fontsize=9, weight="bold")
     ax.legend(fontsize=5.5, ncol=2, loc="lower right")
     ax.set_xlabel("x from the area's west edge (m)")
     ax.set_ylabel("y from its south edge (m)")
-    ax.set_title("planned paths (solid: paper cost, dashed: c_loc, dotted: heading-aware); white: driven",
+    ax.set_title("planned paths (solid: paper cost, dashed: c_loc, dotted: heading-aware); black: driven",
                  fontsize=7)
     fig.tight_layout()
     own = ctx.fig("item11_paths_driven.png")
