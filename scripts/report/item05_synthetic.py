@@ -52,7 +52,7 @@ def run(ctx) -> Section:
     cell = 0.1 if ctx.quick else 0.05
     net = libtrav.Network(str(ctx.weights))
     rows, numbers, differs, results = [], {}, [], {}
-    a_bias, disagree = [], []
+    a_bias, disagree, a_pairs = [], [], []
     for tname, (targs, verdict, trajs) in TERRAINS.items():
         if ctx.quick:
             trajs = trajs[:1]
@@ -87,6 +87,7 @@ def run(ctx) -> Section:
                  "mae": [mae(pred[m, j], log[q][m]) for j, q in enumerate("LEA")],
                  "A_bias": float(np.nanmean(pred[m, 2] - log["A"][m])) if m.any() else float("nan")}
             a_bias.append(r["A_bias"])
+            a_pairs.append(np.column_stack([log["A"][m], pred[m, 2]]))
             results[tname].append((r, log, pred, m, pts))
             numbers[f"{tname}/{label}"] = r
             blocked = r["model_L_min_line"] < 0.1
@@ -124,6 +125,12 @@ def run(ctx) -> Section:
                 differs.append(f"{tname} at an offset/angle: paper crossed with struggle, ours not crossed")
     mean_bias = float(np.nanmean(a_bias))
     numbers["A_bias_mean"] = mean_bias
+    ap = np.vstack(a_pairs)
+    ap = ap[np.all(np.isfinite(ap), axis=1)]
+    peak = ap[:, 0] >= 0.1            # windows with a marked acceleration peak in the simulation
+    peak_bias = float(np.mean(ap[peak, 1] - ap[peak, 0])) if peak.any() else float("nan")
+    numbers["A_bias_peaks"] = peak_bias
+    numbers["n_A_peaks"] = int(peak.sum())
     all_mae = np.array([r["mae"] for res in results.values() for r, *_ in res])
     numbers["mae_mean"] = [float(x) for x in np.nanmean(all_mae, axis=0)]
     body = [
@@ -143,9 +150,12 @@ def run(ctx) -> Section:
         "Checked on ours: " + "; ".join(checks) + ".",
         "",
         f"Mean MAE over all trajectories: L {fmt(numbers['mae_mean'][0])}, E {fmt(numbers['mae_mean'][1])}, "
-        f"A {fmt(numbers['mae_mean'][2])}. The paper notes that A is generally underestimated; the mean "
-        f"bias of our predicted A is {mean_bias:+.3f} "
-        f"({'underestimated as in the paper' if mean_bias < 0 else 'not underestimated, unlike the paper'}).",
+        f"A {fmt(numbers['mae_mean'][2])}. The paper notes that A is generally underestimated: the mean "
+        f"bias of our predicted A (model - simulation, mean of the trajectories) is {mean_bias:+.3f}"
+        f"{' (no systematic bias)' if abs(mean_bias) < 0.01 else (' (underestimated)' if mean_bias < 0 else ' (overestimated)')}"
+        f", and over the {int(peak.sum())} windows with a simulated A >= 0.1 (the peaks) it is "
+        f"{fmt(peak_bias, 3)}"
+        f"{' (the peaks are underestimated, as in the paper)' if np.isfinite(peak_bias) and peak_bias < -0.01 else ''}.",
         "",
         f"![simulated vs predicted along the trajectories]({ctx.rel(figpath)})",
         "",
