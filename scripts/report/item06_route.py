@@ -70,6 +70,11 @@ def run(ctx) -> Section:
                "reached": reached, "mae": maes, "pearson": corr, "max_offtrack_m": float(d.max()),
                "max_waist_deg": waist, "stuck": bool((log["stuck"] > 0).any()),
                "sim_L_min": float(np.nanmin(log["L"][m])) if m.any() else float("nan")}
+    # where the simulated locomotion collapses, and what the model said there
+    low = m & (log["L"] < 0.2)
+    s_low = float(log["s"][low][0]) if low.any() else float("nan")
+    numbers["s_first_L_below_0.2"] = s_low
+    numbers["model_L_min"] = float(np.nanmin(pred[ok, 0])) if ok.any() else float("nan")
     fig = _figure(ctx, hm, route, log, pred, m)
     rows = [[q, fmt(maes[j]), fmt(corr[j]), fmt(float(np.nanmean(log[q][m]))), fmt(float(np.nanmean(pred[ok, j])))]
             for j, q in enumerate("LEA")]
@@ -84,6 +89,12 @@ def run(ctx) -> Section:
         "evaluated at every logged pose (20 Hz), heading of the articulation joint, same target speed.",
         "",
         md_table(["measure", "MAE", "Pearson r", "mean simulated", "mean predicted"], rows),
+        "",
+        (f"The simulated L first drops below 0.2 at s = {s_low:.0f} m of the drive; the smallest predicted L "
+         f"along the drive is {numbers['model_L_min']:.2f}, the smallest simulated {numbers['sim_L_min']:.2f}."
+         if np.isfinite(s_low) else
+         f"The simulated L never drops below 0.2 (smallest {numbers['sim_L_min']:.2f}; predicted "
+         f"{numbers['model_L_min']:.2f})."),
         "",
         f"![route and measures along it]({ctx.rel(fig)})",
         "",

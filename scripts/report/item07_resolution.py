@@ -82,6 +82,22 @@ def run(ctx) -> Section:
     if c0 == 0.5 and np.any(norm[c0] < 0.10):
         differs.append("resolution 0.5 m: ours below 10 % for " + ", ".join(
             q for q, v in zip("LEA", norm[c0]) if v < 0.10) + " (the paper needs <= 0.25 m for < 10 %)")
+    # the same per group of patches with similar effective resolution (by site)
+    effs = dict(zip([p.stem for p in pats], eff)) if len(eff) == len(pats) else {}
+    groups = {}
+    for stem in per_patch:
+        groups.setdefault(stem.split("_")[0], []).append(stem)
+    gl = []
+    for gname, stems in sorted(groups.items()):
+        def gnorm(c, m):
+            return float(np.mean([per_patch[t][str(c)][m] for t in stems]) /
+                         np.mean([per_patch[t][str(cells[-1])][m] for t in stems]))
+        er = [effs[t] for t in stems if t in effs]
+        gl.append(f"{gname} ({len(stems)} patches, effective resolution "
+                  + (f"{min(er):.2f}-{max(er):.2f} m" if er else "?") + "): L "
+                  + " / ".join(f"{100 * gnorm(c, 0):.1f}" for c in cells[:2]) + " % (the flat terrain's mean |L| "
+                  f"error: {np.mean([per_patch[t][str(cells[-1])][0] for t in stems]):.3f})")
+        numbers.setdefault("groups", {})[gname] = {str(c): [gnorm(c, m) for m in range(3)] for c in cells}
     order = sorted(range(3), key=lambda m: -float(np.mean([norm[c][m] for c in cells[:-1]])))
     eff_txt = (f"{min(eff):.2f}-{max(eff):.2f} m" if eff else "unknown")
     body = [
@@ -101,14 +117,18 @@ def run(ctx) -> Section:
         f"{' > '.join('LEA'[m] for m in order)} (the paper: L and A need a finer resolution than E). "
         + (f"Every measure stays below 10 % up to {fine_ok:g} m cells; " if fine_ok is not None else
            "No resampled resolution keeps every measure below 10 %; ")
-        + "the paper needs 0.25 m or finer for < 10 % (its DEM was 0.1 m).",
+        + "the paper needs 0.25 m or finer for < 10 % (its DEM was 0.1 m). Normalized L error at "
+        + " / ".join(f"{c:g}" for c in cells[:2]) + " m per site: " + "; ".join(gl) + ".",
         "",
         f"Where and why we differ: our terrains' own grid is 0.25 m, but their effective resolution is "
         f"{eff_txt} (ALS ground points, TIN-interpolated; the `effective_resolution_m` of the sidecars): "
         "details finer than that are not in the data, so block-averaging to 0.5 or 1 m removes little that the "
-        "model could react to, and our errors at 0.5-1 m are lower than a 0.1 m DEM would give. The curve "
+        "model could react to, and our errors at 0.5-1 m are probably lower than a 0.1 m DEM would give. The curve "
         "measures the sensitivity to the features these data do resolve; it cannot show what is lost between "
-        "0.1 and 0.6 m. The finest resampling here is 0.5 m (the paper's starts at 0.1 m).",
+        "0.1 and 0.6 m. The finest resampling here is 0.5 m (the paper's starts at 0.1 m). The per-site "
+        "numbers do not isolate the effective resolution: the gentler site's maps hardly change even on a flat "
+        "terrain, so its normalized error is a ratio of small numbers, and the pooled curve is dominated by "
+        "the rougher patches.",
     ]
     return Section(TITLE, "\n".join(body), numbers=numbers, differs=differs)
 
