@@ -49,7 +49,7 @@ def _line(c, hdeg, off):
 
 def run(ctx) -> Section:
     import libtrav
-    cell = 0.1 if ctx.quick else 0.05
+    cell = 0.2 if ctx.quick else 0.05
     net = libtrav.Network(str(ctx.weights))
     rows, numbers, differs, results = [], {}, [], {}
     a_bias, disagree, a_pairs = [], [], []
@@ -175,7 +175,7 @@ def _figure(ctx, results):
     fig, axs = plt.subplots(n, 4, figsize=(13, 2.6 * n), squeeze=False,
                             gridspec_kw={"width_ratios": [1, 1.3, 1.3, 1.3]})
     for i, (tname, res) in enumerate(results.items()):
-        tif = ctx.cache / "terrains" / f"synth_{tname}_{0.1 if ctx.quick else 0.05:g}.tif"
+        tif = ctx.cache / "terrains" / f"synth_{tname}_{0.2 if ctx.quick else 0.05:g}.tif"
         hm = heightmap(tif)
         z = hm.heights
         ax = axs[i, 0]
