@@ -106,6 +106,7 @@ def run(ctx) -> Section:
     # the paper's verdicts, checked: the hill is crossed on every trajectory; the ditch
     # and the step not head-on, and on at least one offset or angled trajectory
     checks = []
+    step_angled_fails = False
     for tname, res in results.items():
         head = res[0][0]
         others = [r for r, *_ in res[1:]]
@@ -121,6 +122,8 @@ def run(ctx) -> Section:
                              f"({', '.join(r['label'] + (' crossed' if r['crossed'] else ' not crossed') for r in others)})"))
             if not ok_head:
                 differs.append(f"{tname} head-on: paper not traversable, ours crossed")
+            if ok_other is False and tname == "step":
+                step_angled_fails = True
             if ok_other is False:
                 differs.append(f"{tname} at an offset/angle: paper crossed with struggle, ours not crossed")
     mean_bias = float(np.nanmean(a_bias))
@@ -159,10 +162,12 @@ def run(ctx) -> Section:
         "",
         f"![simulated vs predicted along the trajectories]({ctx.rel(figpath)})",
         "",
-        "Where we differ: the paper's figure has no numbers to compare beyond the verdicts. Our simulator "
-        "does not get the 1 m step crossed at 30 or 45 deg either (docs/validation.md: with this chassis "
-        "geometry the head-on and the angled step verdicts go together), so the paper's \"passable with "
-        "struggle at an angle\" for the step is not reproduced by the ground truth. Model and simulator "
+        "Where we differ: the paper's figure has no numbers to compare beyond the verdicts. "
+        + ("Our simulator does not get the 1 m step crossed at an angle either (the known verdict difference "
+           "of docs/validation.md: with this chassis geometry the head-on and the angled step verdicts go "
+           "together), so the paper's \"passable with struggle at an angle\" for the step is not reproduced "
+           "by the ground truth. " if step_angled_fails else "")
+        + "Model and simulator "
         "disagree on the verdict for: " + ("; ".join(disagree) if disagree else "none") + ".",
     ]
     net.close()

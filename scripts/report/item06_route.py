@@ -23,7 +23,7 @@ HOLD, RAMP = 1.0, 2.0
 TERRAIN = "hawaii_w_area300.tif"
 # control points, local metres from the area's south-west corner
 CTRL = [(142, 138), (134, 156), (126, 172), (116, 186), (100, 184), (86, 182), (77, 178),
-        (72, 170), (73, 160), (77, 150)]
+        (72, 170), (73, 160), (77, 150), (83, 145), (93, 143), (103, 141), (113, 140)]
 WINDOW = (50, 155, 125, 205)     # the map's extent (local metres)
 
 
@@ -54,6 +54,14 @@ def run(ctx) -> Section:
     tmax = HOLD + RAMP + (15.0 if ctx.quick else length / SPEED * 1.3 + 20)
     log = drive(ctx, tif, route, SPEED, steer="pursuit", hold=HOLD, ramp=RAMP, max_time=tmax,
                 name="route")
+    # the drive ends where it comes closest to the route's end: a pursuit that misses the goal
+    # tolerance (1.5 m) by a little circles back to it, which is no part of the route
+    end_all = np.hypot(log["x"] - route[-1, 0], log["y"] - route[-1, 1])
+    i_end = int(np.argmin(end_all))
+    closest, t_closest = float(end_all[i_end]), float(log["t"][i_end])
+    circled = bool(end_all[i_end:].max() > closest + 3)
+    log = {k: v[:i_end + 1] for k, v in log.items()}
+    reached = closest < 3.0
     m = judged(log, HOLD, RAMP)
     with libtrav.Network(str(ctx.weights)) as net:
         pred = predict(hm, net, log["x"], log["y"], log["heading"], SPEED)
@@ -61,12 +69,10 @@ def run(ctx) -> Section:
     maes = [mae(pred[ok, j], log[q][ok]) for j, q in enumerate("LEA")]
     corr = [float(np.corrcoef(pred[ok, j], log[q][ok])[0, 1]) if ok.sum() > 2 else float("nan")
             for j, q in enumerate("LEA")]
-    # how far the driven track strays from the route, and the waist angles used
+    # how far the driven track strays from the route
     d = np.hypot(log["x"][:, None] - route[None, :, 0], log["y"][:, None] - route[None, :, 1]).min(1)
-    end_d = float(np.hypot(log["x"][-1] - route[-1, 0], log["y"][-1] - route[-1, 1]))
-    reached = end_d < 2.0
     waist = float(np.degrees(np.nanmax(np.abs(log["waist"]))))
-    numbers = {"route_m": length, "driven_m": float(log["s"][-1]), "sim_s": float(log["t"][-1]),
+    numbers = {"closest_to_end_m": closest, "circled_after": circled, "route_m": length, "driven_m": float(log["s"][-1]), "sim_s": float(log["t"][-1]),
                "reached": reached, "mae": maes, "pearson": corr, "max_offtrack_m": float(d.max()),
                "max_waist_deg": waist, "stuck": bool((log["stuck"] > 0).any()),
                "sim_L_min": float(np.nanmin(log["L"][m])) if m.any() else float("nan")}
@@ -83,7 +89,8 @@ def run(ctx) -> Section:
         f"`trav sim drive --steer pursuit` (look-ahead 6 m) at {SPEED} m/s after {HOLD:g} s braked and a "
         f"{RAMP:g} s ramp, `--keep-going`. The vehicle drove {numbers['driven_m']:.0f} m in "
         f"{numbers['sim_s']:.0f} s of simulated time, "
-        f"{'reached the end of the route' if reached else f'stopping {end_d:.0f} m short of the end'}"
+        f"{f'reaching the end of the route (within {closest:.1f} m, at t = {t_closest:.0f} s)' if reached else f'not reaching the end (closest {closest:.1f} m, at t = {t_closest:.0f} s)'}"
+        f"{'; it then missed the 1.5 m goal tolerance and circled back to the end point (pure pursuit), which is cut off here' if circled else ''}"
         f"{' (the stuck rule fired on the way)' if numbers['stuck'] else ''}; largest waist angle "
         f"{waist:.0f} deg, largest distance from the route {numbers['max_offtrack_m']:.1f} m. The model is "
         "evaluated at every logged pose (20 Hz), heading of the articulation joint, same target speed.",
@@ -98,7 +105,11 @@ def run(ctx) -> Section:
         "",
         f"![route and measures along it]({ctx.rel(fig)})",
         "",
-        "The paper gives this comparison as a figure only (\"agrees well ... even when the vehicle is taking "
+        (f"As in the paper, the route ends in a section the simulated vehicle does not pass (the stuck rule "
+         f"fired, {numbers['closest_to_end_m']:.0f} m before the end); there the model's L drops to "
+         f"{numbers['model_L_min']:.2f}, the simulated to {numbers['sim_L_min']:.2f}. "
+         if numbers["stuck"] and not reached else "")
+        + "The paper gives this comparison as a figure only (\"agrees well ... even when the vehicle is taking "
         "moderately sharp turns\"), so there is no number to set ours against; our route is a different "
         "terrain (ALS ground points, effective resolution about 0.6 m, instead of the paper's 0.1 m Laxsjo "
         "DEM) and the model was trained on straight driving only, like the paper's.",
