@@ -81,6 +81,9 @@ def run(ctx) -> Section:
     s_low = float(log["s"][low][0]) if low.any() else float("nan")
     numbers["s_first_L_below_0.2"] = s_low
     numbers["model_L_min"] = float(np.nanmin(pred[ok, 0])) if ok.any() else float("nan")
+    last = ok & (log["s"] >= log["s"][-1] - 10.0)      # the last 10 m driven
+    numbers["model_L_min_last10m"] = float(np.nanmin(pred[last, 0])) if last.any() else float("nan")
+    numbers["sim_L_min_last10m"] = float(np.nanmin(log["L"][last])) if last.any() else float("nan")
     fig = _figure(ctx, hm, route, log, pred, m)
     rows = [[q, fmt(maes[j]), fmt(corr[j]), fmt(float(np.nanmean(log[q][m]))), fmt(float(np.nanmean(pred[ok, j])))]
             for j, q in enumerate("LEA")]
@@ -106,8 +109,8 @@ def run(ctx) -> Section:
         f"![route and measures along it]({ctx.rel(fig)})",
         "",
         (f"As in the paper, the route ends in a section the simulated vehicle does not pass (the stuck rule "
-         f"fired, {numbers['closest_to_end_m']:.0f} m before the end); there the model's L drops to "
-         f"{numbers['model_L_min']:.2f}, the simulated to {numbers['sim_L_min']:.2f}. "
+         f"fired, {numbers['closest_to_end_m']:.0f} m before the end); over the last 10 m driven the model's "
+         f"L drops to {numbers['model_L_min_last10m']:.2f}, the simulated to {numbers['sim_L_min_last10m']:.2f}. "
          if numbers["stuck"] and not reached else "")
         + "The paper gives this comparison as a figure only (\"agrees well ... even when the vehicle is taking "
         "moderately sharp turns\"), so there is no number to set ours against; our route is a different "

@@ -30,7 +30,7 @@ E0 = 700e3                        # J/m, the energy normalization (docs/measures
 # start, goal (local metres)
 PAIRS = [((45, 181), (128, 194)),   # 1: along the smooth band
          ((48, 150), (132, 150)),   # 2: west to east across the ridges
-         ((130, 212), (70, 128)),   # 3: north-east to south-west, climbing over the ridges
+         ((135, 125), (95, 215)),   # 3: south to north, downhill, past the ridges
          ((50, 130), (130, 210))]   # 4: the diagonal
 PAPER = {"max_cost": [0.25, 0.61, 0.89, 0.90], "min_L": [0.98, 0.79, 0.70, 0.70],
          "energy": [1.00, 0.95, 0.99, 0.95], "time": [1.00, 1.03, 1.01, 1.19]}
@@ -111,6 +111,7 @@ def run(ctx) -> Section:
         {kind: {"length_m": r[kind]["props"]["length_m"], "turns": r[kind]["props"]["turns"],
                 "max_paper_cost": r[kind]["max_paper_cost"], "min_L": r[kind]["props"]["min_L"],
                 "energy_pred_J": r[kind]["e_pred"], "energy_sim_J": r[kind]["e_sim"],
+                "energy_sim_positive_power_J": r[kind]["e_sim_pos"],
                 "time_pred_s": r[kind]["t_pred"], "time_sim_s": r[kind]["t_sim"],
                 "L_min_sim": r[kind]["L_min_sim"], "reached": r[kind]["reached"],
                 "max_offtrack_m": r[kind]["offtrack"]} for kind in KINDS} for r in res]}
@@ -142,8 +143,9 @@ def run(ctx) -> Section:
         "turning radius 6.7 m, paper cost). Every path is then driven with `trav sim drive --steer pursuit` "
         f"at {SPEED} m/s ({HOLD:g} s braked, {RAMP:g} s ramp; stopped when the stuck rule fires). Maps' "
         "energy = sum E E0 l and time = sum l / (v L~) along the path (trav plan); simulated energy = the "
-        "motor work with positive power only (no regeneration, like E clipped at 0), simulated time from the "
-        "release of the brakes to the end of the path (including the ramp, which costs about 1 s).",
+        "motor work counted the way E counts it (net work per 1 s window, negative windows as 0: no "
+        "regeneration), simulated time from the release of the brakes to the end of the path (including the "
+        "ramp, which costs about 1 s).",
         "",
         "The paper's Table 3 (the paper-cost path; ours first, the paper's in italics, then what the "
         "simulator gives for the same ratio):",
@@ -165,9 +167,12 @@ def run(ctx) -> Section:
         f"{n_reached} of {len(res) * len(KINDS)} paths were driven to the end. On the maps the paper-cost "
         f"path takes {', '.join(f'{100 * v:.0f} %' for v in e_pred)} of the c_loc path's energy (the paper: "
         f"95-100 %) and {', '.join(f'{100 * v:.0f} %' for v in t_pred)} of its time (the paper: 100-119 %). "
-        f"In the simulator the paper-cost path used less energy than the c_loc path for {sim_saves} of "
-        f"{len(res)} pairs ({', '.join(_pc(v, None) for v in e_sim)}); the maps and the simulator rank the "
-        f"two paths' energies the same way for {agree} of {n_both} pairs driven through on both. Simulated / "
+        f"Got through, per planner: " + ", ".join(
+            f"{kd} {sum(r[kd]['reached'] for r in res)} of {len(res)}" for kd in KINDS) + ". "
+        f"In the simulator the paper-cost path used less energy than the c_loc path for {sim_saves} of the "
+        f"{n_both} pairs where both got through ({', '.join(_pc(v, None) for v in e_sim)}; '-': one of the "
+        f"two did not get through); the maps and the simulator rank the two paths' energies the same way "
+        f"for {agree} of these {n_both}. Simulated / "
         f"predicted energy over the paths driven through: "
         + (f"mean {ratio.mean():.2f} (range {ratio.min():.2f}-{ratio.max():.2f})." if len(ratio) else "none.")
         + (f" The {len(stuck_L)} paths the simulator did not get through had a smallest L of "
@@ -175,7 +180,14 @@ def run(ctx) -> Section:
            "them as blocked, the largest gap between the model and the simulator in this item."
            if stuck_L else ""),
         "",
-        "Why the energies differ: the maps' energy is a sum over the path of the network's E, the motor work "
+        "Simulated / predicted energy per planner (paths driven through): " + ", ".join(
+            f"{kd} {_ratio(res, kd)}" for kd in KINDS)
+        + (". The planners that minimise the predicted energy (paper cost, heading-aware) prefer the places "
+           "where the network's E is low, and so also where it is too low: a path chosen for its predicted "
+           "energy tends to need more than predicted (the optimizer's curse), while the c_loc path is not "
+           "selected on E; these few paths are consistent with that. "
+           if _rv(res, "paper") > _rv(res, "locomotion") else ". ")
+        + "Why the energies can differ otherwise: the maps' energy is a sum over the path of the network's E, the motor work "
         "of a 1 s straight window with negative work clipped to 0 and normalised by E0 = 700 kJ/m, "
         "multiplied back by E0 and the step length; it inherits the network's error on E, and a sum of "
         "per-window predictions does not know the momentum carried from one window to the next. The driven "
@@ -183,9 +195,22 @@ def run(ctx) -> Section:
         "and drives a somewhat different line (the 'max off path' column), and it turns, which the network "
         "never saw in training (straight drives only); the zig-zags of grid paths (the paper's path 4) cost "
         "the driven vehicle steering and speed changes that the maps do not price. Only the positive motor "
-        "power is counted in the simulation (no regeneration downhill), as E clips negative work.",
+        "work is counted in the simulation (per 1 s window, as E clips negative work); counting every "
+        "positive power burst instead (bumps climbed and braked within a window) would give "
+        + ", ".join(f"{r[kd]['e_sim_pos'] / r[kd]['e_sim']:.1f}" for r in res for kd in KINDS if r[kd]["reached"])
+        + " times the windowed energy on the paths driven through.",
     ]
     return Section(TITLE, "\n".join(body), numbers=numbers, differs=differs)
+
+
+def _rv(res, kd):
+    v = [r[kd]["e_sim"] / r[kd]["e_pred"] for r in res if r[kd]["reached"] and r[kd]["e_pred"] > 0]
+    return float(np.mean(v)) if v else float("nan")
+
+
+def _ratio(res, kd):
+    v = [r[kd]["e_sim"] / r[kd]["e_pred"] for r in res if r[kd]["reached"] and r[kd]["e_pred"] > 0]
+    return f"{np.mean(v):.2f} ({len(v)} paths)" if v else "-"
 
 
 def _pc(v, r):
@@ -197,14 +222,22 @@ def _sim_stats(log, xy):
     m = judged(log, HOLD, RAMP)
     t = log["t"]
     dt = np.diff(t, prepend=t[0])
-    e = float(np.sum(np.maximum(log["power"], 0) * dt))
+    # the motor work counted like E counts it: per 1 s window, net, negative clipped to 0
+    # (consecutive windows from the release of the brakes); and every positive power burst
+    w = log["power"] * dt
+    moving = t >= HOLD
+    wm = w[moving]
+    n = int(round(1.0 / np.median(np.diff(t)))) if len(t) > 2 else 20
+    wins = wm[: len(wm) // n * n].reshape(-1, n).sum(1)
+    e = float(np.sum(np.maximum(wins, 0)) + max(wm[len(wm) // n * n:].sum(), 0))
+    e_pos = float(np.sum(np.maximum(w[moving], 0)))
     end = float(np.hypot(log["x"][-1] - xy[-1, 0], log["y"][-1] - xy[-1, 1]))
     reached = end < 2.0
     why = ""
     if not reached:
         why = "stuck" if (log["stuck"] > 0).any() else f"{end:.0f} m short"
     d = np.hypot(log["x"][:, None] - xy[None, :, 0], log["y"][:, None] - xy[None, :, 1]).min(1)
-    return {"e_sim": e if reached else float("nan"), "t_sim": float(t[-1] - HOLD) if reached else float("nan"),
+    return {"e_sim": e if reached else float("nan"), "e_sim_pos": e_pos if reached else float("nan"), "t_sim": float(t[-1] - HOLD) if reached else float("nan"),
             "L_min_sim": float(np.nanmin(log["L"][m])) if m.any() else float("nan"),
             "reached": reached, "why": why, "offtrack": float(d.max())}
 
