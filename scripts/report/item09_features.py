@@ -16,7 +16,7 @@ import json
 import numpy as np
 
 from common import Section, md_table, plt, spearman
-from drive_common import fmt, predict
+from drive_common import fmt, predict, wtag
 
 TITLE = "Feature sensitivity (Fig. 13)"
 
@@ -85,10 +85,10 @@ def terrains(ctx):
     return p[:1] if ctx.quick else p
 
 
-def run(ctx) -> Section:
+def _compute(ctx, per, out):
+    """eps_L and roughness at random points of every terrain -> out (.npz)."""
     import libtrav
     rng = np.random.default_rng(2024)
-    per = 150 if ctx.quick else PER_PATCH
     eps, rough, used = [], [], []
     with libtrav.Network(str(ctx.weights)) as net:
         for side in terrains(ctx):
@@ -117,7 +117,19 @@ def run(ctx) -> Section:
             rough.append(roughness(z, cell, jj[ok], ii[ok], RADIUS))
             used.append((side.stem, int(ok.sum()), meta.get("effective_resolution_m")))
             hm.close()
-    eps, rough = np.concatenate(eps), np.concatenate(rough)
+    np.savez(out, eps=np.concatenate(eps), rough=np.concatenate(rough),
+             names=np.array([u[0] for u in used]), counts=np.array([u[1] for u in used]),
+             eff=np.array([np.nan if u[2] is None else u[2] for u in used], float))
+
+
+def run(ctx) -> Section:
+    per = 150 if ctx.quick else PER_PATCH
+    # the points, eps_L and roughness are cached (keyed by the weights and the terrains)
+    names = [p.stem for p in terrains(ctx)]
+    cache = ctx.cached(f"features/eps_{wtag(ctx)}_{per}_{len(names)}.npz", lambda tmp: _compute(ctx, per, tmp))
+    z = np.load(cache, allow_pickle=False)
+    eps, rough = z["eps"], z["rough"]
+    used = [(str(n), int(k), float(e)) for n, k, e in zip(z["names"], z["counts"], z["eff"])]
     e = edges(float(rough.max()))
     idx = np.digitize(rough, e) - 1
     rows, bins = [], []

@@ -275,7 +275,7 @@ def _figures(ctx, maps, dem, res, w, s, region):
             lg = r[kind]["log"]
             ax.plot(lg["x"] - w, lg["y"] - s, "-", color="black", lw=0.6, alpha=0.7)
         ax.text(xy[0, 0] - w, xy[0, 1] - s, f" {k + 1}", color=cols[k % 4], fontsize=9, weight="bold")
-    ax.legend(fontsize=5.5, ncol=2, loc="lower right")
+    ax.legend(fontsize=6, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.12))
     ax.set_xlabel("x from the area's west edge (m)")
     ax.set_ylabel("y from its south edge (m)")
     ax.set_title("planned paths (solid: paper cost, dashed: c_loc, dotted: heading-aware); black: driven",
