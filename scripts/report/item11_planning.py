@@ -129,6 +129,15 @@ def run(ctx) -> Section:
         __import__("common").differs("mean time of the paper-cost path c.f. c_loc (maps)",
                                      float(np.mean(t_pred)), float(np.mean(PAPER["time"])))) if d]
     n_reached = sum(r[kd]["reached"] for r in res for kd in KINDS)
+    d = __import__("common").differs("mean max cost of the paper-cost paths (another terrain and pairs)",
+                                     float(np.mean([r["paper"]["max_paper_cost"] for r in res])),
+                                     float(np.mean(PAPER["max_cost"][:len(res)])))
+    if d:
+        differs.append(d)
+    if n_reached < len(res) * len(KINDS):
+        differs.append(f"planned paths driven in the simulator: {len(res) * len(KINDS) - n_reached} of "
+                       f"{len(res) * len(KINDS)} do not get through (the paper calls its paths navigable, "
+                       "without driving them)")
     stuck_L = [r[kd]["props"]["min_L"] for r in res for kd in KINDS if not r[kd]["reached"]]
     sim_saves = int(np.sum(e_sim < 1))
     both = np.isfinite(e_sim)
