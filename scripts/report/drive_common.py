@@ -64,7 +64,7 @@ def read_log(path) -> dict:
     return {c: np.asarray(a[c], float) for c in LOG_COLS}
 
 
-def predict(hm, net, x, y, heading, speed, batch: int = 4096) -> np.ndarray:
+def predict(hm, net, x, y, heading, speed, batch: int = 4096, threads: int = 0) -> np.ndarray:
     """Model L, E, A (n, 3) at the poses, clamped to [0, 1] as trav sweep does;
     NaN where the 10 x 5 m patch leaves the terrain."""
     import libtrav
@@ -74,15 +74,11 @@ def predict(hm, net, x, y, heading, speed, batch: int = 4096) -> np.ndarray:
     buf = np.empty((min(batch, max(len(poses), 1)), 64, 32), np.float32)
     for a in range(0, len(poses), batch):
         b = min(a + batch, len(poses))
-        p, ok = libtrav.sample_patches(hm, poses[a:b], out=buf[:b - a], threads=ctx_threads())
+        p, ok = libtrav.sample_patches(hm, poses[a:b], out=buf[:b - a], threads=threads)
         if ok.any():
-            y_ = net.predict(p[ok], np.ascontiguousarray(sp[a:b][ok]))
+            y_ = net.predict(p[ok], np.ascontiguousarray(sp[a:b][ok]), threads=threads)
             out[a:b][ok] = np.clip(y_, 0.0, 1.0)
     return out
-
-
-def ctx_threads() -> int:
-    return 0
 
 
 def judged(log: dict, hold: float, ramp: float) -> np.ndarray:

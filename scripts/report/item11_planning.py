@@ -222,7 +222,7 @@ def _ratio(res, kd):
     return f"{np.mean(v):.2f} ({len(v)} paths)" if v else "-"
 
 
-def _pc(v, r):
+def _pc(v, _r=None):
     return "-" if not np.isfinite(v) else f"{100 * v:.0f} %"
 
 
