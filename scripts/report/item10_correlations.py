@@ -12,27 +12,6 @@ TITLE = "Complementarity of the measures (paper Fig. 15)"
 PAPER = {"L-E": -0.77, "L-A": -0.07, "E-A": -0.01}
 
 
-def roughness_ratio(z, cell, radius):
-    """Surface-area ratio within RADIUS of each node: the true area of the
-    height field (from its gradient) over the area of the plane tilted by the
-    mean slope, both averaged over a disc (the paper's roughness).  1 = a
-    plane.  Computed with FFT convolution (no scipy)."""
-    gy, gx = np.gradient(z, cell)
-    area = np.sqrt(1 + gx * gx + gy * gy)
-    r = int(round(radius / cell))
-    yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
-    disc = ((xx * xx + yy * yy) <= r * r).astype(float)
-    disc /= disc.sum()
-
-    def conv(a):
-        s = (a.shape[0] + 2 * r, a.shape[1] + 2 * r)
-        F = np.fft.rfft2(np.pad(a, r, mode="edge"), s)
-        K = np.fft.rfft2(disc, s)
-        return np.fft.irfft2(F * K, s)[2 * r:2 * r + a.shape[0], 2 * r:2 * r + a.shape[1]]
-    mgx, mgy = conv(gx), conv(gy)
-    return conv(area) / np.sqrt(1 + mgx * mgx + mgy * mgy)
-
-
 def verdict(rho) -> str:
     """The comparison with the paper, in words, from the numbers."""
     le, la, ea = rho["L-E"], rho["L-A"], rho["E-A"]
@@ -52,6 +31,7 @@ def verdict(rho) -> str:
 
 def run(ctx) -> Section:
     from item08_velocity import load
+    from item09_features import RADIUS, roughness
     files = ctx.datasets("validation")
     _, y, _ = load(ctx, files, 3000 if ctx.quick else 0)
     rho = {"L-E": spearman(y[:, 0], y[:, 1]), "L-A": spearman(y[:, 0], y[:, 2]),
@@ -85,20 +65,24 @@ def run(ctx) -> Section:
                      "--spacing", sp, "--threads", ctx.threads, "-q", "-o", out)
         a, desc, gt, _ = read_maps(out)
         z, _, zgt, _ = read_maps(t)
-        rough = roughness_ratio(z[0].astype(np.float64), zgt[1], 3.0)
         from common import grid_points
         X, Y = grid_points(gt, a.shape[1:])
-        # roughness at the points (nearest node)
+        # roughness (item 9's definition) at the nearest node of each point
+        # with map data whose 3 m disc lies on the terrain
         ci = np.clip(((X - zgt[0]) / zgt[1]).astype(int), 0, z.shape[2] - 1)
         ri = np.clip(((Y - zgt[3]) / zgt[5]).astype(int), 0, z.shape[1] - 1)
-        R = rough[ri, ci]
+        m = int(np.ceil(RADIUS / zgt[1])) + 1
+        inner = ((ri >= m) & (ri < z.shape[1] - m) & (ci >= m) & (ci < z.shape[2] - m)
+                 & np.isfinite(a[0::3]).any(0))
+        R = np.full(X.shape, np.nan)
+        R[inner] = roughness(z[0], zgt[1], ri[inner], ci[inner], RADIUS)
         with load_terrain(t) as hm:
             for i, d in enumerate(desc):
                 if not d.startswith("L "):
                     continue
                 h = float(d.split("h=")[1].split("deg")[0])
                 S = np.degrees(np.arctan(pitch_along(hm, X, Y, np.radians(h), ctx.threads)))
-                ok = np.isfinite(a[i]) & np.isfinite(S)
+                ok = np.isfinite(a[i]) & np.isfinite(S) & np.isfinite(R)
                 Ls.append(a[i][ok])
                 Ss.append(S[ok])
                 Rs.append(R[ok])
