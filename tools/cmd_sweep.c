@@ -1,6 +1,7 @@
 /* trav sweep: traversability maps -- the network over a terrain. */
 #include "cli.h"
 #include "raster.h"
+#include "sweep_resume.h"
 #include "sweep_tiles.h"
 
 #include <trav/cnn.h>
@@ -27,7 +28,7 @@ static const char usage_text[] =
     "                  [--headings 8 | --heading-deg A[,B...]] [--spacing 1.0]\n"
     "                  [--region XMIN,XMAX,YMIN,YMAX | --region-edges ...] [--tap]\n"
     "                  [--band N] [--nodata refuse|mask] [--threads N] [--raw]\n"
-    "                  [--tile-size N] [--max-memory-mb 2048] [--part I/N]\n"
+    "                  [--tile-size N] [--max-memory-mb 2048] [--part I/N [--resume]]\n"
     "                  [--cog] [--co NAME=VALUE ...] [-q | --quiet] [--verbose]\n"
     "                  -o MAPS.tif\n"
     "       trav sweep merge [--cog] [--co NAME=VALUE ...] [--quiet] -o MAPS.tif\n"
@@ -94,6 +95,9 @@ static const char usage_text[] =
     "                      the same options (and --tile-size); merge checks the\n"
     "                      terrain's and the options' fingerprints.  --cog goes\n"
     "                      to merge, which writes the final file (--co to both).\n"
+    "  --resume            with --part: when MAPS.tif already holds this part of\n"
+    "                      this sweep (same terrain, options, tiles, version) and\n"
+    "                      its tiles read back, skip it (exit 0); else compute it\n"
     "\n"
     "The maps carry their provenance as GDAL metadata (gdalinfo shows it):\n"
     "TRAV_VERSION, TRAV_COMMAND, TRAV_SPEEDS (TRAV_SPEED_UNIT m/s),\n"
@@ -1368,13 +1372,42 @@ static int file_crc32(const char *path, uint32_t *out)
     return bad ? -1 : 0;
 }
 
+/* --resume: 1 when c->outp already holds this part, verified (sweep_resume.h);
+ * *rc is then the exit status. */
+static int resume_skip(const sweep_cfg *c, const raster_georef *geo, const trav_grid *pts,
+                       int64_t T, char **desc, size_t nbands, int *rc)
+{
+    trav_error err;
+    sweep_tiling tl;
+    if (sweep_tiling_init(&tl, &geo->grid, pts, T, &err) != TRAV_OK)
+        return *rc = cli_error("%s", err.msg), 1;
+    raster_georef og = *geo;
+    og.grid = *pts;
+    sweep_part_id id = {c->part_i, c->part_n, &tl, &og, (int)nbands,
+                        (const char *const *)desc, c->meta_tfp, c->meta_ofp};
+    char why[1200];
+    long long nread = 0;
+    if (sweep_part_done(c->outp, &id, &nread, why, sizeof why)) {
+        if (!c->quiet)
+            fprintf(stderr, "trav sweep: %s already holds part %ld/%ld of this sweep (same "
+                    "terrain, options and tiles; its %lld tiles read back): skipped (--resume)\n",
+                    c->outp, c->part_i, c->part_n, nread);
+        *rc = CLI_OK;
+        return 1;
+    }
+    if (why[0])
+        cli_warn("--resume: %s exists but is not this sweep's part %ld/%ld: %s; computing it "
+                 "again", c->outp, c->part_i, c->part_n, why);
+    return 0;
+}
+
 int cmd_sweep(int argc, char **argv)
 {
     if (argc >= 2 && strcmp(argv[1], "merge") == 0)
         return sweep_merge(argc - 1, argv + 1);
     enum { O_TERRAIN = 256, O_BAND, O_WEIGHTS, O_SPEED, O_HEADINGS, O_HEADING_DEG, O_SPACING,
            O_REGION, O_THREADS, O_RAW, O_QUIET, O_INFO, O_HELP, O_TILE, O_MAXMEM, O_PART,
-           O_VERBOSE, O_DUMP, O_NODATA, O_REGION_EDGES, O_TAP, O_COG, O_CO };
+           O_VERBOSE, O_DUMP, O_NODATA, O_REGION_EDGES, O_TAP, O_COG, O_CO, O_RESUME };
     static const struct option lopts[] = {
         {"terrain", required_argument, NULL, O_TERRAIN},
         {"band", required_argument, NULL, O_BAND},
@@ -1399,12 +1432,13 @@ int cmd_sweep(int argc, char **argv)
         {"dump-raw", required_argument, NULL, O_DUMP}, /* testing aid (docs/sweeps.md) */
         {"cog", no_argument, NULL, O_COG},
         {"co", required_argument, NULL, O_CO},
+        {"resume", no_argument, NULL, O_RESUME},
         {"output", required_argument, NULL, 'o'},
         {NULL, 0, NULL, 0},
     };
     const char *terrain = NULL, *weights = NULL, *outp = NULL, *dump = NULL;
     const char *co[MAX_CO + 1] = {NULL};
-    int nco = 0, cog = 0;
+    int nco = 0, cog = 0, resume = 0;
     long band = 0, nhead = 8, threads = 0, tile = 0, maxmem = 2048, part_i = 0, part_n = 0;
     double speeds[TRAV_SWEEP_MAX_SPEEDS] = {1.3}, headings_deg[TRAV_SWEEP_MAX_HEADINGS];
     int nspeeds = 1, nhdeg = 0, raw = 0, quiet = 0, verbose = 0, info = 0, have_region = 0;
@@ -1487,6 +1521,7 @@ int cmd_sweep(int argc, char **argv)
             break;
         case O_DUMP: dump = optarg; break;
         case O_COG: cog = 1; break;
+        case O_RESUME: resume = 1; break;
         case O_CO:
             if (add_co(CMD, co, &nco, optarg)) return CLI_USAGE;
             break;
@@ -1527,6 +1562,9 @@ int cmd_sweep(int argc, char **argv)
                                    "map");
         if (raster_check_creation_options(cog, co, &err) != TRAV_OK)
             return cli_usage_error(CMD, "%s", err.msg);
+        if (resume && !part_n)
+            return cli_usage_error(CMD, "--resume goes with --part I/N: it skips a part "
+                                   "already written and verified");
     }
     if (cli_find_weights(weights, wpath, sizeof wpath) != 0)
         return CLI_FAIL;
@@ -1708,6 +1746,8 @@ int cmd_sweep(int argc, char **argv)
     } else if (!part_n && T >= pts.nx && T >= pts.ny && whole <= cfg.budget) {
         single = 1; /* one tile holding the whole terrain: the untiled sweep */
     }
+    if (resume && resume_skip(&cfg, &geo, &pts, T, desc, nbands, &rc))
+        goto done;
     if (single)
         rc = run_single(&cfg, cnn, src, &geo, &pts, region, use_region, spacing, &sp, desc,
                         nbands);
