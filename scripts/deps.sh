@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install what libtrav needs, only when it is missing:
 #   - Debian packages (apt-get; as root, or through sudo),
-#   - Python packages into .venv/ (numpy, pytest), from python/requirements.txt.
+#   - Python packages into .venv/ (numpy, pytest, dask[distributed]), from
+#     python/requirements.txt.
 # The training environment (.venv-train, with PyTorch) is separate: scripts/train.sh.
 # The build toggles come as environment variables (the Makefile passes them):
 # WITH_BULLET=0 leaves out Bullet and Eigen, WITH_OSMESA=0 leaves out OSMesa.
@@ -11,7 +12,8 @@ WITH_BULLET=${WITH_BULLET:-1}
 WITH_OSMESA=${WITH_OSMESA:-1}
 
 PKGS=(build-essential pkg-config zlib1g-dev libcmocka-dev libgdal-dev
-      python3 python3-venv python3-pip)
+      python3 python3-venv python3-pip
+      slurm-wlm munge)  # the Slurm recipe's test (tests/cli/test_slurm.sh, docs/cluster.md)
 if [ "$WITH_BULLET" = 1 ]; then PKGS+=(libbullet-dev libeigen3-dev); fi
 if [ "$WITH_OSMESA" = 1 ]; then PKGS+=(libosmesa6-dev); fi
 
