@@ -1390,8 +1390,8 @@ static int resume_skip(const sweep_cfg *c, const raster_georef *geo, const trav_
     if (sweep_part_done(c->outp, &id, &nread, why, sizeof why)) {
         if (!c->quiet)
             fprintf(stderr, "trav sweep: %s already holds part %ld/%ld of this sweep (same "
-                    "terrain, options and tiles; its %lld tiles read back): skipped (--resume)\n",
-                    c->outp, c->part_i, c->part_n, nread);
+                    "terrain, options and tiles; its %lld tile%s read back): skipped (--resume)\n",
+                    c->outp, c->part_i, c->part_n, nread, nread == 1 ? "" : "s");
         *rc = CLI_OK;
         return 1;
     }
