@@ -2,6 +2,9 @@
 # CLI tests of `trav dataset`: info, export, meta, append/resume and every kind
 # of bad or damaged dataset. Run from the repository root.
 set -uo pipefail
+# grep -q under pipefail: grep quitting early kills the producer with SIGPIPE and
+# fails the pipeline; has reads all its input.
+has() { grep "$@" >/dev/null; }
 TRAV=${TRAV:-./bin/trav}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
@@ -59,13 +62,13 @@ expect "meta missing key" 1 "no header key 'nope'" $TRAV dataset meta "$D" nope
 
 # export
 expect "export" 0 "" $TRAV dataset export "$D" -o "$T/d.csv"
-if [ "$(wc -l <"$T/d.csv")" = 10001 ] && head -1 "$T/d.csv" | grep -q '^x,y,heading,speed,L,E,A,d_tau,work,a_peak,t,sim_time,vehicle_id,spawn_id,end_reason,flags$'
+if [ "$(wc -l <"$T/d.csv")" = 10001 ] && head -1 "$T/d.csv" | has '^x,y,heading,speed,L,E,A,d_tau,work,a_peak,t,sim_time,vehicle_id,spawn_id,end_reason,flags$'
 then pass "export rows"; else fail "export rows"; fi
 expect "export columns" 0 "^L,speed$" $TRAV dataset export "$D" -o - --columns L,speed
 [ "$($TRAV dataset export "$D" -o - --columns vehicle_id | sed -n 3p)" = 1 ] && pass "export ints" || fail "export ints"
 expect "export bad column" 2 "unknown column 'bogus'" $TRAV dataset export "$D" -o - --columns L,bogus
 expect "export unwritable" 1 "cannot create" $TRAV dataset export "$D" -o /nonexistent-dir/x.csv
-ls "$T" | grep -q '\.tmp\.' && fail "no temp files left" || pass "no temp files left"
+ls "$T" | has '\.tmp\.' && fail "no temp files left" || pass "no temp files left"
 
 # bad files, each with its own message
 expect "missing file" 1 "cannot open" $TRAV dataset info "$T/missing.trd"

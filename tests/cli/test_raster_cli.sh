@@ -3,6 +3,9 @@
 # ESRI ASCII grids, georeference and CRS round trips, nodata/NaN cells,
 # truncated, corrupt, empty and missing files.  Run from the repository root.
 set -uo pipefail
+# grep -q under pipefail: grep quitting early kills the producer with SIGPIPE and
+# fails the pipeline; has reads all its input.
+has() { grep "$@" >/dev/null; }
 TRAV=${TRAV:-./bin/trav}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
@@ -45,8 +48,8 @@ cp "$T/out" "$T/info.asc"
     && ok "asc: node extent = pixel centres" || bad "asc extent: $(field "$T/info.asc" extent_m)"
 [ "$(field "$T/info.asc" bounds_m | cut -d' ' -f1-4)" = "500000 500003 6400000 6400002" ] \
     && ok "asc: pixel bounds" || bad "asc bounds: $(field "$T/info.asc" bounds_m)"
-field "$T/info.asc" crs | grep -qi "UTM zone 33N" && ok "asc: CRS from the .prj" || bad "asc crs: $(field "$T/info.asc" crs)"
-field "$T/info.asc" height_m | grep -q "^min 0.0000 max 35.0000" && ok "asc: heights, row 0 = north" \
+field "$T/info.asc" crs | has -i "UTM zone 33N" && ok "asc: CRS from the .prj" || bad "asc crs: $(field "$T/info.asc" crs)"
+field "$T/info.asc" height_m | has "^min 0.0000 max 35.0000" && ok "asc: heights, row 0 = north" \
     || bad "asc heights: $(field "$T/info.asc" height_m)"
 
 # --- round trip of the georeference through GeoTIFF ---------------------------
@@ -73,13 +76,13 @@ crc=$(sed -n 's/.*crc32 \([0-9a-f]*\).*/\1/p' "$T/out")
 info "$T/h.tif"
 [ -n "$crc" ] && [ "$(field "$T/info" crc32)" = "$crc" ] && ok "GeoTIFF heights are bit-exact" \
     || bad "crc32 $(field "$T/info" crc32) after writing, $crc before"
-ls "$T" | grep -q '\.tmp\.' && bad "temporary files left behind" || ok "no temporary files left"
+ls "$T" | has '\.tmp\.' && bad "temporary files left behind" || ok "no temporary files left"
 perm=$(stat -c %a "$T/h.tif")
 [ "$perm" = "$(printf '%o' $((0666 & ~$(umask))))" ] && ok "output permissions follow umask ($perm)" || bad "permissions $perm"
 # overwriting an existing file works (temp file + rename)
 expect 0 "overwrite" "$TRAV" terrain synthetic step --size 10 --cell 0.1 -o "$T/h.tif"
 info "$T/h.tif"
-field "$T/info" height_m | grep -q "max 1.0000" && ok "overwritten" || bad "not overwritten"
+field "$T/info" height_m | has "max 1.0000" && ok "overwritten" || bad "not overwritten"
 
 # --- refused inputs -------------------------------------------------------------
 printf 'ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\nNODATA_value -9999\n1.5 2 3\n4 -9999 6\n' >"$T/nd.asc"

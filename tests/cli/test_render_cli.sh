@@ -5,6 +5,9 @@
 # grids written with awk, stacked by a hand-written VRT with band descriptions
 # as `trav sweep` writes them ("L h=0deg v=1.30").
 set -uo pipefail
+# grep -q under pipefail: grep quitting early kills the producer with SIGPIPE and
+# fails the pipeline; has reads all its input.
+has() { grep "$@" >/dev/null; }
 cd "$(dirname "$0")/../.."
 TRAV=./bin/trav
 T=$(mktemp -d)
@@ -242,7 +245,7 @@ expect 1 "unwritable output" $TRAV render map "$T/hill.tif" -o "$T/no/such/dir/x
 grep -q "x.png" "$T/err" && ok "message names the output" || bad "no output name in message"
 expect 1 "missing hillshade DEM" $TRAV render map "$T/hill.tif" --hillshade "$T/none.tif" -o "$T/x.png"
 [ ! -e "$T/x.png" ] && ok "no output after failures" || bad "an output was left behind"
-ls "$T" | grep -q '\.tmp\.' && bad "temporary file left behind" || ok "no temporary files"
+ls "$T" | has '\.tmp\.' && bad "temporary file left behind" || ok "no temporary files"
 
 # --- bad flags: exit 2 -------------------------------------------------------
 expect 2 "no subcommand" $TRAV render

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # CLI tests of `trav sweep`: a small map, band layout, nodata, bad input.
 set -uo pipefail
+# grep -q under pipefail: grep quitting early kills the producer with SIGPIPE and
+# fails the pipeline; has reads all its input.
+has() { grep "$@" >/dev/null; }
 cd "$(dirname "$0")/../.."
 T=${TRAV:-./bin/trav}
 W=tests/data/cnn/golden.trvw
@@ -215,17 +218,17 @@ for kv in "TRAV_WEIGHTS=$W" "TRAV_SPEEDS=0.8,1.3" "TRAV_SPEED_UNIT=m/s" "TRAV_HE
     "TRAV_WEIGHTS_TRAIN_DATE=2024-01-01T00:00:00Z" "TRAV_WEIGHTS_TRAIN_VAL_MAE=0.4,0.5,0.6" "TRAV_WEIGHTS_ARCH=trav-cnn-1"; do
     [ "$(meta "${kv%%=*}" "$tmp/minfo")" = "${kv#*=}" ] || { echo "FAIL metadata $kv: '$(meta "${kv%%=*}" "$tmp/minfo")'"; pm_ok=0; }
 done
-meta TRAV_COMMAND "$tmp/minfo" | grep -q "trav sweep --terrain $tmp/t.tif --weights $W --spacing 0.5 --headings 4 --speed 0.8,1.3 --threads 2 -o $tmp/m.tif$" \
+meta TRAV_COMMAND "$tmp/minfo" | has "trav sweep --terrain $tmp/t.tif --weights $W --spacing 0.5 --headings 4 --speed 0.8,1.3 --threads 2 -o $tmp/m.tif$" \
     || { echo "FAIL TRAV_COMMAND: $(meta TRAV_COMMAND "$tmp/minfo")"; pm_ok=0; }
-meta TRAV_TERRAIN_FINGERPRINT "$tmp/minfo" | grep -q '^[0-9a-f]\{8\}$' || { echo "FAIL TRAV_TERRAIN_FINGERPRINT"; pm_ok=0; }
+meta TRAV_TERRAIN_FINGERPRINT "$tmp/minfo" | has '^[0-9a-f]\{8\}$' || { echo "FAIL TRAV_TERRAIN_FINGERPRINT"; pm_ok=0; }
 grep -q "^layout        -$" "$tmp/minfo" && grep -q "^overviews     0$" "$tmp/minfo" && grep -q "^compression   DEFLATE$" "$tmp/minfo" \
     && grep -q "^  24  A h=270deg v=1.30$" "$tmp/minfo" || { echo "FAIL --info layout / bands"; cat "$tmp/minfo"; pm_ok=0; }
 ((pm_ok)) && echo "ok   provenance: speeds, unit, headings, spacing, terrain, weights and their training, command" || fails=$((fails + 1))
 check "a quoted argument in TRAV_COMMAND" $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 2 --headings 2 -q --heading-deg "0, 90" -o "$tmp/q2.tif"
-$T sweep --info "$tmp/q2.tif" | grep -q "^  TRAV_COMMAND=.* --heading-deg '0, 90' -o $tmp/q2.tif$" && echo "ok   TRAV_COMMAND quotes like a shell" \
+$T sweep --info "$tmp/q2.tif" | has "^  TRAV_COMMAND=.* --heading-deg '0, 90' -o $tmp/q2.tif$" && echo "ok   TRAV_COMMAND quotes like a shell" \
     || { echo "FAIL TRAV_COMMAND quoting: $($T sweep --info "$tmp/q2.tif" | grep TRAV_COMMAND)"; fails=$((fails + 1)); }
 if command -v gdalinfo >/dev/null; then
-    gdalinfo "$tmp/m.tif" | grep -q "TRAV_SPEED_UNIT=m/s" && echo "ok   gdalinfo shows the provenance" \
+    gdalinfo "$tmp/m.tif" | has "TRAV_SPEED_UNIT=m/s" && echo "ok   gdalinfo shows the provenance" \
         || { echo "FAIL gdalinfo metadata"; fails=$((fails + 1)); }
 fi
 # A COG: 40 m at 0.25 m = 160 x 160 points, blocks of 128 -> one overview of 80 x 80.
@@ -238,7 +241,7 @@ grep -q "^layout        COG (Cloud-Optimized GeoTIFF)$" "$tmp/out" && grep -q "^
     && grep -q "^blocks        128 x 128$" "$tmp/out" && grep -q "^compression   DEFLATE$" "$tmp/out" \
     && grep -q "^  TRAV_SPEED_UNIT=m/s$" "$tmp/out" && grep -q "^  6  A h=180deg v=1.30$" "$tmp/out" \
     && echo "ok   COG layout, overviews, tiling, metadata and bands kept" || { echo "FAIL COG info"; cat "$tmp/out"; fails=$((fails + 1)); }
-ls "$tmp" | grep -q '\.tmp' && { echo "FAIL the COG left a temporary: $(ls "$tmp" | grep '\.tmp')"; fails=$((fails + 1)); }
+ls "$tmp" | has '\.tmp' && { echo "FAIL the COG left a temporary: $(ls "$tmp" | grep '\.tmp')"; fails=$((fails + 1)); }
 $T compare "$tmp/plain.tif" "$tmp/plain.tif" --json >"$tmp/c1.json" 2>/dev/null
 $T compare "$tmp/plain.tif" "$tmp/cog.tif" --json >"$tmp/c2.json" 2>/dev/null
 python3 - "$tmp/c1.json" "$tmp/c2.json" <<'PY' && echo "ok   the COG holds the same values and nodata" || { echo "FAIL COG values"; fails=$((fails + 1)); }
@@ -257,10 +260,10 @@ $T sweep --info "$tmp/zstd.tif" >"$tmp/out"
 grep -q "^compression   ZSTD$" "$tmp/out" && grep -q "^predictor     2$" "$tmp/out" && grep -q "^layout        -$" "$tmp/out" \
     && echo "ok   --co reaches the GTiff driver" || { echo "FAIL --co"; cat "$tmp/out"; fails=$((fails + 1)); }
 check "--cog --co COMPRESS=ZSTD" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog --co COMPRESS=ZSTD --co BLOCKSIZE=128 -o "$tmp/cogz.tif"
-$T sweep --info "$tmp/cogz.tif" | grep -q "^compression   ZSTD$" && echo "ok   --co reaches the COG driver" \
+$T sweep --info "$tmp/cogz.tif" | has "^compression   ZSTD$" && echo "ok   --co reaches the COG driver" \
     || { echo "FAIL --cog --co"; fails=$((fails + 1)); }
 if command -v gdalinfo >/dev/null; then
-    gdalinfo "$tmp/cog.tif" | grep -q "LAYOUT=COG" && echo "ok   gdalinfo: LAYOUT=COG" || { echo "FAIL gdalinfo COG"; fails=$((fails + 1)); }
+    gdalinfo "$tmp/cog.tif" | has "LAYOUT=COG" && echo "ok   gdalinfo: LAYOUT=COG" || { echo "FAIL gdalinfo COG"; fails=$((fails + 1)); }
 fi
 expect "--co without =" 2 "give a creation option as NAME=VALUE" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --co ZSTD -o "$tmp/x.tif"
 expect "--co unknown value" 2 "'FOO' is an unexpected value for COMPRESS" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --co COMPRESS=FOO -o "$tmp/x.tif"

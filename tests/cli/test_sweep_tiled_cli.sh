@@ -3,6 +3,9 @@
 # maps must be bit-identical to the untiled sweep's, compared as raw float32
 # (--dump-raw) and, where gdal_translate exists, as decoded GeoTIFF pixels.
 set -uo pipefail
+# grep -q under pipefail: grep quitting early kills the producer with SIGPIPE and
+# fails the pipeline; has reads all its input.
+has() { grep "$@" >/dev/null; }
 cd "$(dirname "$0")/../.."
 T=${TRAV:-./bin/trav}
 W=tests/data/cnn/golden.trvw
@@ -62,7 +65,7 @@ check "hawaii region tiled 16" $T sweep --terrain $H "${R[@]}" --quiet --tile-si
     --dump-raw "$tmp/h2.raw" -o "$tmp/h2.tif"
 same "hawaii tiled == untiled" "$tmp/h1.raw" "$tmp/h2.raw"
 if ((have_gt)); then
-    gdalinfo "$tmp/h2.tif" 2>/dev/null | grep -q "UTM zone 5N" || fail "tiled output lost the CRS"
+    gdalinfo "$tmp/h2.tif" 2>/dev/null | has "UTM zone 5N" || fail "tiled output lost the CRS"
 fi
 
 # Cluster split: 3 parts, merged in any order == untiled.
@@ -104,13 +107,13 @@ for x, y in zip(a["bands"], b["bands"]):
     assert x["cells"] == y["cells"] > 0 and y["mae"] == 0 and y["rmse"] == 0, (x, y)
 PY
 check "merge --co COMPRESS=ZSTD (GeoTIFF)" $T sweep merge -q --co COMPRESS=ZSTD -o "$tmp/mz.tif" "$tmp/part0.tif" "$tmp/part1.tif" "$tmp/part2.tif"
-$T sweep --info "$tmp/mz.tif" | grep -q "^compression   ZSTD$" || fail "merge --co COMPRESS=ZSTD"
+$T sweep --info "$tmp/mz.tif" | has "^compression   ZSTD$" || fail "merge --co COMPRESS=ZSTD"
 check "parts with --co COMPRESS=ZSTD" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --tile-size 25 --part 0/3 --co COMPRESS=ZSTD -q -o "$tmp/pz0.tif"
-$T sweep --info "$tmp/pz0.tif" | grep -q "^compression   ZSTD$" || fail "part --co COMPRESS=ZSTD"
+$T sweep --info "$tmp/pz0.tif" | has "^compression   ZSTD$" || fail "part --co COMPRESS=ZSTD"
 expect "merge --co junk" 2 "give a creation option as NAME=VALUE" $T sweep merge --co ZSTD -o "$tmp/x.tif" "$tmp/part0.tif"
 expect "merge --cog --co of the GTiff driver" 2 "driver COG does not support creation option TILED" \
     $T sweep merge --cog --co TILED=YES -o "$tmp/x.tif" "$tmp/part0.tif" "$tmp/part1.tif" "$tmp/part2.tif"
-ls "$tmp" | grep -q '\.tmp' && fail "a COG left a temporary: $(ls "$tmp" | grep '\.tmp')"
+ls "$tmp" | has '\.tmp' && fail "a COG left a temporary: $(ls "$tmp" | grep '\.tmp')"
 check "merge --help" $T sweep merge --help
 expect "merge: a part missing" 1 "all 3 are needed" $T sweep merge -o "$tmp/x.tif" "$tmp/part0.tif" "$tmp/part1.tif"
 expect "merge: a part twice" 1 "given twice" $T sweep merge -o "$tmp/x.tif" "$tmp/part0.tif" "$tmp/part0.tif" "$tmp/part2.tif"

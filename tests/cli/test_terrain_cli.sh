@@ -2,6 +2,9 @@
 # trav terrain: procedural, synthetic, resample, info and the usage errors.
 # Run from the repository root after `make tools`.
 set -uo pipefail
+# grep -q under pipefail: grep quitting early kills the producer with SIGPIPE and
+# fails the pipeline; has reads all its input.
+has() { grep "$@" >/dev/null; }
 TRAV=${TRAV:-./bin/trav}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
@@ -44,7 +47,7 @@ expect 0 "procedural small, difficulty 0.3" "$TRAV" terrain procedural --seed 9 
 grep -q "difficulty 0.300000" "$T/out" && ok "difficulty reported" || bad "difficulty not reported: $(cat "$T/out")"
 expect 0 "procedural --only boulders" "$TRAV" terrain procedural --seed 2 --size 10 --cell 0.1 --difficulty 1 --only boulders -o "$T/b.tif"
 info "$T/b.tif"
-field "$T/info" height_m | grep -q "^min 0.0000" && ok "boulders only: nothing below 0" || bad "boulders only: $(field "$T/info" height_m)"
+field "$T/info" height_m | has "^min 0.0000" && ok "boulders only: nothing below 0" || bad "boulders only: $(field "$T/info" height_m)"
 expect 0 "procedural --disable all" "$TRAV" terrain procedural --seed 2 --size 10 --cell 0.1 --disable all -o "$T/f.tif"
 info "$T/f.tif"
 [ "$(field "$T/info" height_m)" = "min 0.0000 max 0.0000 mean 0.0000 std 0.0000" ] && ok "all disabled: flat" \
@@ -55,17 +58,17 @@ for k in flat incline hill ditch step; do
     expect 0 "synthetic $k" "$TRAV" terrain synthetic "$k" --size 30 --cell 0.1 -o "$T/s_$k.tif"
 done
 info "$T/s_hill.tif"
-field "$T/info" height_m | grep -q "max 2.5000" && ok "hill peak 2.5 m" || bad "hill: $(field "$T/info" height_m)"
+field "$T/info" height_m | has "max 2.5000" && ok "hill peak 2.5 m" || bad "hill: $(field "$T/info" height_m)"
 info "$T/s_step.tif"
-field "$T/info" height_m | grep -q "^min 0.0000 max 1.0000" && ok "step 0..1 m" || bad "step: $(field "$T/info" height_m)"
+field "$T/info" height_m | has "^min 0.0000 max 1.0000" && ok "step 0..1 m" || bad "step: $(field "$T/info" height_m)"
 info "$T/s_ditch.tif"
-field "$T/info" height_m | grep -q "^min -1.0000 max -\?0.0000" && ok "ditch 1 m deep" || bad "ditch: $(field "$T/info" height_m)"
+field "$T/info" height_m | has "^min -1.0000 max -\?0.0000" && ok "ditch 1 m deep" || bad "ditch: $(field "$T/info" height_m)"
 expect 0 "synthetic incline --deg 20 --angle 90" "$TRAV" terrain synthetic incline --deg 20 --angle 90 --size 10 --cell 0.5 -o "$T/inc.tif"
 info "$T/inc.tif"
-field "$T/info" slope_deg | grep -q "^mean 20.00 max 20.00" && ok "incline 20 deg" || bad "incline: $(field "$T/info" slope_deg)"
+field "$T/info" slope_deg | has "^mean 20.00 max 20.00" && ok "incline 20 deg" || bad "incline: $(field "$T/info" slope_deg)"
 expect 0 "synthetic hill overrides" "$TRAV" terrain synthetic hill --height 1 --width 4 --center 5,5 --size 20 --cell 0.1 -o "$T/h2.tif"
 info "$T/h2.tif"
-field "$T/info" height_m | grep -q "max 1.0000" && ok "hill --height 1" || bad "hill override: $(field "$T/info" height_m)"
+field "$T/info" height_m | has "max 1.0000" && ok "hill --height 1" || bad "hill override: $(field "$T/info" height_m)"
 expect 2 "synthetic hill --radius (not a hill option)" "$TRAV" terrain synthetic hill --radius 3 -o "$T/x.tif"
 expect 2 "synthetic unknown kind" "$TRAV" terrain synthetic volcano -o "$T/x.tif"
 expect 2 "synthetic without kind" "$TRAV" terrain synthetic -o "$T/x.tif"
@@ -87,7 +90,7 @@ info "$T/rc.tif"
     && ok "coarse pixels cover the terrain's extent" || bad "coarse bounds $(field "$T/info" bounds_m)"
 expect 0 "resample to a cell larger than the terrain" "$TRAV" terrain resample "$T/s_hill.tif" --cell 100 -o "$T/rf.tif"
 info "$T/rf.tif"
-field "$T/info" slope_deg | grep -q "^mean 0.00 max 0.00" && ok "flat at the mean" || bad "cell 100: $(field "$T/info" slope_deg)"
+field "$T/info" slope_deg | has "^mean 0.00 max 0.00" && ok "flat at the mean" || bad "cell 100: $(field "$T/info" slope_deg)"
 expect 2 "resample --cell finer than the terrain" "$TRAV" terrain resample "$T/s_hill.tif" --cell 0.01 -o "$T/x.tif"
 expect 2 "resample without --cell" "$TRAV" terrain resample "$T/s_hill.tif" -o "$T/x.tif"
 expect 2 "resample without input" "$TRAV" terrain resample --cell 1 -o "$T/x.tif"
