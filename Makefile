@@ -1,6 +1,7 @@
 # libtrav - top-level Makefile (GNU make).
 #
-#   make            build build/libtrav.a, build/libtrav.so.* and bin/trav
+#   make            build the core build/libtrav.{a,so.*}, the pictures library
+#                   build/libtrav-render.{a,so.*} and bin/trav (which links both)
 #   make test       every test: cmocka unit tests, CLI tests, install test, pytest
 #   make asan       unit tests under AddressSanitizer + UBSan (build-asan/)
 #   make bench      benchmarks (prints one line per benchmark)
@@ -86,8 +87,15 @@ CXXFLAGS_ALL += $(SANFLAGS)
 LDFLAGS_SAN := $(SANFLAGS)
 endif
 
-# Bullet (simulation) and OSMesa (3D renders) are optional parts of the core.
+# Two libraries (docs/architecture.md):
+#   libtrav         the core, lib/*.c lib/*.cpp: Bullet (optional), zlib, OpenMP, libm
+#   libtrav-render  the pictures, lib/render/*.c: PNG, colour maps, layouts and
+#                   the OSMesa 3D renders (optional); links libtrav
+# Nothing of OSMesa reaches the core: its flags are RENDER_* only.
 LIB_C := $(sort $(wildcard lib/*.c))
+RENDER_C := $(sort $(wildcard lib/render/*.c))
+RENDER_CPPFLAGS :=
+RENDER_LIBS :=
 LIB_CXX := $(sort $(wildcard lib/*.cpp))
 ifeq ($(WITH_BULLET),1)
 CPPFLAGS_ALL += -DTRAV_WITH_BULLET $(shell $(PKG_CONFIG) --cflags bullet 2>/dev/null) -I/usr/include/eigen3
@@ -97,19 +105,22 @@ else
 LIB_CXX := $(filter-out lib/sim%.cpp,$(LIB_CXX))
 endif
 ifeq ($(WITH_OSMESA),1)
-CPPFLAGS_ALL += -DTRAV_WITH_OSMESA
-LDLIBS_ALL += $(shell $(PKG_CONFIG) --libs osmesa 2>/dev/null || echo -lOSMesa)
-LIB_C := $(filter-out lib/render3d_none.c,$(LIB_C))
+RENDER_CPPFLAGS += -DTRAV_WITH_OSMESA
+RENDER_LIBS += $(shell $(PKG_CONFIG) --libs osmesa 2>/dev/null || echo -lOSMesa)
+RENDER_C := $(filter-out lib/render/render3d_none.c,$(RENDER_C))
 else
-LIB_C := $(filter-out lib/render3d.c,$(LIB_C))
+RENDER_C := $(filter-out lib/render/render3d.c,$(RENDER_C))
 endif
 LD := $(if $(LIB_CXX),$(CXX),$(CC))
 
 LIB_OBJ := $(LIB_C:%.c=$(BUILD)/obj/%.o) $(LIB_CXX:%.cpp=$(BUILD)/obj/%.o)
+RENDER_OBJ := $(RENDER_C:%.c=$(BUILD)/obj/%.o)
 TOOL_SRC := $(sort $(wildcard tools/*.c))
 TOOL_OBJ := $(TOOL_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+# the unit tests of the pictures; every other test links the core alone
+TEST_RENDER_BIN := $(addprefix $(BUILD)/tests/,test_image test_render3d test_robustness)
 BENCH_SRC := $(sort $(wildcard bench/bench_*.c))
 BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 
@@ -120,6 +131,9 @@ CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null || echo -lcmocka)
 STATIC := $(BUILD)/libtrav.a
 SHARED := $(BUILD)/libtrav.so.$(VERSION)
 SONAME := libtrav.so.$(MAJOR)
+RSTATIC := $(BUILD)/libtrav-render.a
+RSHARED := $(BUILD)/libtrav-render.so.$(VERSION)
+RSONAME := libtrav-render.so.$(MAJOR)
 TRAV := bin/trav
 PY := .venv/bin/python
 
@@ -130,7 +144,8 @@ all: lib tools
 deps:
 	@WITH_BULLET=$(WITH_BULLET) WITH_OSMESA=$(WITH_OSMESA) ./scripts/deps.sh
 
-lib: $(STATIC) $(SHARED) $(BUILD)/libtrav.so $(BUILD)/$(SONAME)
+lib: $(STATIC) $(SHARED) $(BUILD)/libtrav.so $(BUILD)/$(SONAME) \
+     $(RSTATIC) $(RSHARED) $(BUILD)/libtrav-render.so $(BUILD)/$(RSONAME)
 tools: $(TRAV)
 tests: $(TEST_BIN)
 benches: $(BENCH_BIN)
@@ -138,6 +153,10 @@ benches: $(BENCH_BIN)
 $(BUILD)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_ALL) $(CFLAGS_ALL) -MMD -MP -c $< -o $@
+
+$(BUILD)/obj/lib/render/%.o: lib/render/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_ALL) $(RENDER_CPPFLAGS) $(CFLAGS_ALL) -MMD -MP -c $< -o $@
 
 $(BUILD)/obj/%.o: %.cpp
 	@mkdir -p $(dir $@)
@@ -158,24 +177,45 @@ $(SHARED): $(LIB_OBJ)
 $(BUILD)/$(SONAME) $(BUILD)/libtrav.so: $(SHARED)
 	ln -sf $(notdir $(SHARED)) $@
 
-$(TRAV): $(TOOL_OBJ) $(STATIC)
+$(RSTATIC): $(RENDER_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+
+# links the core's shared library; $ORIGIN finds it next to this one (build/
+# and PREFIX/lib alike)
+$(RSHARED): $(RENDER_OBJ) $(BUILD)/libtrav.so $(BUILD)/$(SONAME)
+	$(CC) -shared -Wl,-soname,$(RSONAME) -Wl,-rpath,'$$ORIGIN' $(LDFLAGS_OMP) $(LDFLAGS_SAN) $(LDFLAGS) \
+	    -o $@ $(RENDER_OBJ) -L$(BUILD) -ltrav $(RENDER_LIBS) -lz -lm
+
+$(BUILD)/$(RSONAME) $(BUILD)/libtrav-render.so: $(RSHARED)
+	ln -sf $(notdir $(RSHARED)) $@
+
+$(TRAV): $(TOOL_OBJ) $(RSTATIC) $(STATIC)
 	@mkdir -p bin
-	$(LD) $(LDFLAGS_OMP) $(LDFLAGS_SAN) $(LDFLAGS) -o $@ $(TOOL_OBJ) $(STATIC) $(GDAL_LIBS) $(LDLIBS_ALL)
+	$(LD) $(LDFLAGS_OMP) $(LDFLAGS_SAN) $(LDFLAGS) -o $@ $(TOOL_OBJ) $(RSTATIC) $(STATIC) $(GDAL_LIBS) \
+	    $(RENDER_LIBS) $(LDLIBS_ALL)
+
+$(TEST_RENDER_BIN): TEST_RENDER_LINK = $(RSTATIC)
+$(TEST_RENDER_BIN): TEST_RENDER_LIBS = $(RENDER_LIBS)
+$(TEST_RENDER_BIN): $(RSTATIC)
 
 $(BUILD)/tests/%: tests/%.c $(STATIC)
 	@mkdir -p $(dir $@)
 	$(LD) $(CPPFLAGS_ALL) $(if $(filter $(LD),$(CXX)),-x c -std=c11 $(OPT) $(WARN),$(CFLAGS_ALL)) \
-	    $(LDFLAGS_OMP) $(LDFLAGS_SAN) -MMD -MP -o $@ $< -x none $(STATIC) $(CMOCKA_LIBS) $(LDLIBS_ALL)
+	    $(LDFLAGS_OMP) $(LDFLAGS_SAN) -MMD -MP -o $@ $< -x none $(TEST_RENDER_LINK) $(STATIC) \
+	    $(CMOCKA_LIBS) $(TEST_RENDER_LIBS) $(LDLIBS_ALL)
 
 $(BUILD)/bench/%: bench/%.c $(STATIC)
 	@mkdir -p $(dir $@)
 	$(LD) $(CPPFLAGS_ALL) $(if $(filter $(LD),$(CXX)),-x c -std=c11 $(OPT) $(WARN) -fopenmp,$(CFLAGS_ALL)) \
 	    $(LDFLAGS_OMP) -o $@ $< -x none $(STATIC) $(LDLIBS_ALL)
 
-# The Python package finds build/libtrav.so by itself; `make python-lib`
-# also copies it into python/libtrav/ for a pip install.
+# The Python package finds build/libtrav.so (and, only when it draws,
+# build/libtrav-render.so) by itself; `make python-lib` also copies both into
+# python/libtrav/ for a pip install.
 python-lib: lib
 	cp -L $(BUILD)/libtrav.so python/libtrav/libtrav.so
+	cp -L $(BUILD)/libtrav-render.so python/libtrav/libtrav-render.so
 
 # Every test; the summary line at the end counts suites.
 test: lib tools tests
@@ -210,28 +250,38 @@ results: all
 
 install: lib tools
 	install -d $(DESTDIR)$(PREFIX)/include/trav $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
-	install -m 644 include/trav.h $(DESTDIR)$(PREFIX)/include/
+	install -m 644 include/trav.h include/trav_render.h $(DESTDIR)$(PREFIX)/include/
 	install -m 644 include/trav/*.h $(DESTDIR)$(PREFIX)/include/trav/
 	install -m 644 $(STATIC) $(DESTDIR)$(PREFIX)/lib/
 	install -m 755 $(SHARED) $(DESTDIR)$(PREFIX)/lib/
 	ln -sf $(notdir $(SHARED)) $(DESTDIR)$(PREFIX)/lib/$(SONAME)
 	ln -sf $(notdir $(SHARED)) $(DESTDIR)$(PREFIX)/lib/libtrav.so
+	install -m 644 $(RSTATIC) $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(RSHARED) $(DESTDIR)$(PREFIX)/lib/
+	ln -sf $(notdir $(RSHARED)) $(DESTDIR)$(PREFIX)/lib/$(RSONAME)
+	ln -sf $(notdir $(RSHARED)) $(DESTDIR)$(PREFIX)/lib/libtrav-render.so
 	install -m 755 $(TRAV) $(DESTDIR)$(PREFIX)/bin/
 	install -d $(DESTDIR)$(PREFIX)/share/libtrav/weights $(DESTDIR)$(PREFIX)/share/libtrav/vehicles
 	install -m 644 weights/*.trvw $(DESTDIR)$(PREFIX)/share/libtrav/weights/
 	install -m 644 vehicles/*.ini $(DESTDIR)$(PREFIX)/share/libtrav/vehicles/
 	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(VERSION)|g' \
 	    -e 's|@PRIVATE_LIBS@|$(strip $(if $(filter 1,$(OPENMP)),-lgomp) $(if $(LIB_CXX),-lstdc++) -lm)|g' \
-	    -e 's|@REQUIRES_PRIVATE@|zlib$(if $(filter 1,$(WITH_BULLET)), bullet)$(if $(filter 1,$(WITH_OSMESA)), osmesa)|g' \
+	    -e 's|@REQUIRES_PRIVATE@|zlib$(if $(filter 1,$(WITH_BULLET)), bullet)|g' \
 	    libtrav.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/libtrav.pc
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(VERSION)|g' \
+	    -e 's|@PRIVATE_LIBS@|$(strip $(if $(filter 1,$(OPENMP)),-lgomp) -lm)|g' \
+	    -e 's|@REQUIRES_PRIVATE@|zlib$(if $(filter 1,$(WITH_OSMESA)), osmesa)|g' \
+	    libtrav-render.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/libtrav-render.pc
 
 uninstall:
 	rm -rf $(DESTDIR)$(PREFIX)/include/trav $(DESTDIR)$(PREFIX)/include/trav.h
-	rm -f $(DESTDIR)$(PREFIX)/lib/libtrav.* $(DESTDIR)$(PREFIX)/lib/pkgconfig/libtrav.pc $(DESTDIR)$(PREFIX)/bin/trav
+	rm -rf $(DESTDIR)$(PREFIX)/include/trav_render.h
+	rm -f $(DESTDIR)$(PREFIX)/lib/libtrav.* $(DESTDIR)$(PREFIX)/lib/libtrav-render.* $(DESTDIR)$(PREFIX)/bin/trav
+	rm -f $(DESTDIR)$(PREFIX)/lib/pkgconfig/libtrav.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/libtrav-render.pc
 	rm -rf $(DESTDIR)$(PREFIX)/share/libtrav
 
 clean:
-	rm -rf build build-asan bin python/libtrav/libtrav.so
+	rm -rf build build-asan bin python/libtrav/libtrav.so python/libtrav/libtrav-render.so
 
 -include $(shell find $(BUILD) build-asan -name '*.d' 2>/dev/null)
 

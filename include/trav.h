@@ -12,14 +12,17 @@
  *   trav/patch.h     the 64x32 heading-aligned local heightmap (model input)
  *   trav/measures.h  locomotion L, energy E, acceleration A over 1 s windows
  *   trav/terrain.h   procedural and synthetic terrains, resampling
- *   trav/image.h     PNG output: colour maps, colour bars, hillshade, layouts
  *   trav/dataset.h   simulation datasets (.trd)
  *   trav/plan.h      Dijkstra / A* / heading-aware planning on maps
- *   trav/render3d.h  OSMesa off-screen 3D renders
  *   trav/vehicle.h   the vehicle description (vehicles/forwarder.ini)
  *   trav/sim.h       the Bullet forwarder simulation: collect, truth, drive
  *   trav/cnn.h       the network: TRVW weights, the C forward pass
  *   trav/sweep.h     traversability maps: the network swept over a terrain
+ *
+ * Pictures (PNG maps, colour bars, layouts, OSMesa 3D renders) are not part
+ * of this library: they are libtrav-render, <trav_render.h> (trav/image.h,
+ * trav/render3d.h), a second library built and installed with this one, so
+ * that libtrav itself needs only Bullet, zlib, OpenMP and libm.
  *
  * Minimal use:
  *   #include <trav.h>
@@ -41,10 +44,8 @@
 #include "trav/patch.h"
 #include "trav/measures.h"
 #include "trav/terrain.h"
-#include "trav/image.h"
 #include "trav/dataset.h"
 #include "trav/plan.h"
-#include "trav/render3d.h"
 #include "trav/vehicle.h"
 #include "trav/sim.h"
 #include "trav/cnn.h"

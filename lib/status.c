@@ -35,9 +35,6 @@ int trav_has_feature(const char *name)
 #ifdef TRAV_WITH_BULLET
     if (!strcmp(name, "bullet")) return 1;
 #endif
-#ifdef TRAV_WITH_OSMESA
-    if (!strcmp(name, "osmesa")) return 1;
-#endif
 #ifdef _OPENMP
     if (!strcmp(name, "openmp")) return 1;
 #endif

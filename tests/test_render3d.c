@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <trav.h>
-#include <trav/render3d.h>
+#include <trav_render.h>
 
 static trav_hmap *hill(void)
 {
@@ -135,8 +135,13 @@ static void test_render_bad_params(void **state)
 
 int main(void)
 {
-    if (!trav_has_feature("osmesa")) {
-        printf("test_render3d: skipped, libtrav was built without OSMesa\n");
+    /* the core never has OSMesa: the renders are libtrav-render's */
+    if (trav_has_feature("osmesa")) {
+        fprintf(stderr, "test_render3d: the core library claims the osmesa feature\n");
+        return 1;
+    }
+    if (!trav_render_has_feature("osmesa")) {
+        printf("test_render3d: skipped, libtrav-render was built without OSMesa\n");
         return 0;
     }
     const struct CMUnitTest tests[] = {

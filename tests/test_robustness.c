@@ -15,9 +15,8 @@
 #include <unistd.h>
 #include <trav.h>
 #include <trav/dataset.h>
-#include <trav/image.h>
+#include <trav_render.h>
 #include <trav/plan.h>
-#include <trav/render3d.h>
 #include <trav/sim.h>
 #include <trav/terrain.h>
 #include <trav/vehicle.h>

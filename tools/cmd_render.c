@@ -2,7 +2,7 @@
 #include "cli.h"
 #include "raster.h"
 
-#include <trav/render3d.h>
+#include <trav_render.h>
 
 #include <ctype.h>
 #include <errno.h>

@@ -67,9 +67,11 @@ TRAV_API const char *trav_status_name(int status);
 TRAV_API const char *trav_version(void);
 
 /* What this libtrav was built with: 1 when `name` is one of its features,
- * 0 otherwise.  Names: "bullet" (simulation: trav_sim_*), "osmesa" (3-D
- * renders), "openmp" (parallel sweeps and data generation).  Like sqlite's
- * compile options: tests and tools skip what the build left out. */
+ * 0 otherwise.  Names: "bullet" (simulation: trav_sim_*), "openmp"
+ * (parallel sweeps and data generation).  Like sqlite's compile options:
+ * tests and tools skip what the build left out.  "osmesa" is always 0 here:
+ * the core never links OSMesa; the 3-D renders are in libtrav-render, whose
+ * trav_render_has_feature("osmesa") (trav_render.h) tells whether they draw. */
 TRAV_API int trav_has_feature(const char *name);
 
 /* Log levels for the optional log callback. */

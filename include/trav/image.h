@@ -2,7 +2,10 @@
  * trav/image.h - pictures: RGBA images, PNG, colour maps, hillshade, map
  * layouts with titles and colour bars, and drawing (paths, markers, arrows).
  *
- * Everything here is plain C on zlib; there is no other dependency.
+ * Part of libtrav-render, the pictures library (link -ltrav-render -ltrav,
+ * or `pkg-config --libs libtrav-render`; umbrella header <trav_render.h>),
+ * not of the core libtrav.  Everything here is plain C on zlib and the core's
+ * heightmaps; there is no other dependency.
  *
  *   trav_image        an RGBA8 image, row-major, top row first (stride 4*w)
  *   PNG               trav_image_write_png() / trav_image_encode_png(): the

@@ -5,8 +5,10 @@
  * surface as a lit triangle mesh, coloured by any raster on the terrain (a
  * sweep band: L, E, A or a cost for one heading) or by height, with optional
  * paths draped on the surface and a heading arrow, into a trav_image that
- * trav_image_write_png() saves.  Builds without OSMesa (WITH_OSMESA=0) return
- * TRAV_E_UNSUPPORTED.
+ * trav_image_write_png() saves.  Part of libtrav-render (<trav_render.h>),
+ * the only libtrav library that links OSMesa.  A libtrav-render built without
+ * OSMesa (WITH_OSMESA=0) returns TRAV_E_UNSUPPORTED;
+ * trav_render_has_feature("osmesa") tells beforehand.
  *
  * Camera: looks at the terrain's centre from the compass bearing azimuth_deg
  * (where the viewer stands, seen from the centre: 180 = in the south looking
@@ -55,7 +57,7 @@ typedef struct trav_render3d_path {
  * sampled bilinearly at each mesh vertex; NaN = nodata colour) or by height
  * when values is NULL.  *out receives a new image (destroy it).
  * Errors: TRAV_E_INVALID (sizes, parameters), TRAV_E_UNSUPPORTED (no OSMesa
- * in this build), TRAV_E_INTERNAL (OSMesa could not create a context). */
+ * in this libtrav-render), TRAV_E_INTERNAL (OSMesa could not create a context). */
 TRAV_API trav_status trav_render3d(const trav_hmap *terrain, const float *values,
                                    const trav_grid *values_grid,
                                    const trav_render3d_params *p,
