@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# `make install PREFIX=...` then build a tiny user program against the
-# installed tree with pkg-config, run it, and run the installed trav.
+# `make install PREFIX=...` then build two tiny user programs against the
+# installed tree with pkg-config, one against the core alone (libtrav) and
+# one against the pictures library (libtrav-render), run them, and run the
+# installed trav.
 set -euo pipefail
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -37,6 +39,68 @@ readelf -d "$tmp/prefix/lib/libtrav.so" | grep -c 'SONAME.*libtrav.so.0' >/dev/n
 # shellcheck disable=SC2046
 cc -o "$tmp/user_static" "$tmp/user.c" $(pkg-config --cflags libtrav) "$tmp/prefix/lib/libtrav.a" $(pkg-config --libs-only-l --static libtrav | sed "s/-ltrav//")
 "$tmp/user_static" >/dev/null
+# the core alone: no pictures library and no OSMesa in what the program needs
+n=$(readelf -d "$tmp/user" | grep NEEDED | grep -ciE 'trav-render|osmesa|libgl' || true)
+[ "$n" = 0 ] || { echo "FAIL a core-only program links pictures/OSMesa"; readelf -d "$tmp/user"; exit 1; }
+
+# A program against the pictures library (libtrav-render.pc pulls in the
+# core): a heightmap from the core, its hillshade as a map with a colour bar
+# written as PNG, and a 3-D render when this libtrav-render has OSMesa.
+cat > "$tmp/pictures.c" <<'C'
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <trav_render.h>
+int main(int argc, char **argv)
+{
+    trav_grid g = {41, 31, 0.5, 0.0, 15.0};
+    trav_hmap *hm;
+    trav_error err;
+    if (trav_hmap_create(&g, NULL, &hm, &err) != TRAV_OK) { puts(err.msg); return 1; }
+    float *z = trav_hmap_data_mut(hm);
+    for (int64_t k = 0; k < g.nx * g.ny; k++) z[k] = (float)sin(0.3 * (double)(k % g.nx));
+    float shade[41 * 31];
+    trav_hillshade_params hp = trav_hillshade_params_default();
+    trav_map_desc m = trav_map_desc_default();
+    m.values = shade; m.grid = g;
+    trav_colorscale cs = trav_colorscale_default();
+    cs.cmap = TRAV_CMAP_GRAY;
+    trav_layout_params lp = trav_layout_params_default();
+    lp.title = "hillshade";
+    trav_image *img = NULL;
+    if (trav_hillshade(hm, &hp, shade, 41 * 31, &err) ||
+        trav_image_render_map(&m, &cs, &lp, &img, NULL, &err) ||
+        trav_image_write_png(img, argv[1], &err)) { puts(err.msg); return 1; }
+    printf("libtrav-render %s map %dx%d", trav_render_version(), trav_image_width(img),
+           trav_image_height(img));
+    trav_image_destroy(img);
+    trav_render3d_params rp = trav_render3d_params_default();
+    rp.width_px = 160; rp.height_px = 120;
+    trav_status st = trav_render3d(hm, NULL, NULL, &rp, NULL, 0, &img, &err);
+    int want = trav_render_has_feature("osmesa") ? TRAV_OK : TRAV_E_UNSUPPORTED;
+    printf(" 3d=%s\n", st == TRAV_OK ? "drawn" : trav_status_name(st));
+    if (st == TRAV_OK) st = trav_image_write_png(img, argv[2], &err);
+    trav_image_destroy(img);
+    trav_hmap_destroy(hm);
+    return (int)st == want || (want == TRAV_OK && st == TRAV_OK) ? 0 : 1;
+}
+C
+# shellcheck disable=SC2046
+cc -o "$tmp/pictures" "$tmp/pictures.c" $(pkg-config --cflags --libs libtrav-render) -lm
+out=$(LD_LIBRARY_PATH="$tmp/prefix/lib" "$tmp/pictures" "$tmp/map.png" "$tmp/3d.png")
+echo "$out"
+[[ "$out" == "libtrav-render 0.1.0 map "*" 3d="* ]]
+[ "$(head -c 8 "$tmp/map.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ]
+case "$out" in *"3d=drawn") test -s "$tmp/3d.png" ;; esac
+n=$(readelf -d "$tmp/pictures" | grep NEEDED | grep -c 'libtrav-render\.so\.0')
+[ "$n" = 1 ] || { echo "FAIL the pictures program does not NEED libtrav-render.so.0"; exit 1; }
+# static too
+# shellcheck disable=SC2046
+cc -o "$tmp/pictures_static" "$tmp/pictures.c" $(pkg-config --cflags libtrav-render) \
+    "$tmp/prefix/lib/libtrav-render.a" "$tmp/prefix/lib/libtrav.a" \
+    $(pkg-config --libs-only-l --static libtrav-render | sed -e "s/-ltrav-render//" -e "s/-ltrav//") -lm
+"$tmp/pictures_static" "$tmp/map2.png" "$tmp/3d2.png" >/dev/null
+cmp "$tmp/map.png" "$tmp/map2.png"
 "$tmp/prefix/bin/trav" version | grep -c "0.1.0" >/dev/null
 
 # The network and the vehicles are installed under PREFIX/share/libtrav and

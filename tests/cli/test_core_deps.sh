@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# The core library links no OSMesa, no GL (nor Mesa's LLVM): not in the
+# shared library's NEEDED entries, not in what the loader brings in with it
+# (ldd), not as undefined symbols of either archive member, and not in the
+# installed libtrav.pc.  Those belong to libtrav-render only, and a positive
+# control checks that the same probes do see OSMesa there when it has the 3D
+# renders, so this test cannot pass by probing nothing.
+set -uo pipefail
+cd "$(dirname "$0")/../.."
+BUILD=${BUILD:-build}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+ok() { echo "ok   $1"; }
+bad() { echo "FAIL $1"; fail=1; }
+GL_RE='osmesa|libgl[.x]|libglapi|libllvm|libegl|libgbm'
+GL_SYM_RE='^ *U (OSMesa|gl[A-Z]|glu[A-Z])'
+
+core_so=$BUILD/libtrav.so core_a=$BUILD/libtrav.a
+render_so=$BUILD/libtrav-render.so render_a=$BUILD/libtrav-render.a
+for f in "$core_so" "$core_a" "$render_so" "$render_a"; do
+    [ -e "$f" ] || { echo "FAIL $f missing (make lib)"; exit 1; }
+done
+
+n=$(readelf -d "$core_so" | grep NEEDED | grep -ciE "$GL_RE")
+[ "$n" = 0 ] && ok "readelf -d libtrav.so: no OSMesa/GL in NEEDED" \
+    || { bad "libtrav.so NEEDs OSMesa/GL:"; readelf -d "$core_so" | grep NEEDED; }
+n=$(ldd "$core_so" | grep -ciE "$GL_RE")
+[ "$n" = 0 ] && ok "ldd libtrav.so: OSMesa/GL/LLVM not loaded with the core" \
+    || { bad "ldd libtrav.so brings in OSMesa/GL:"; ldd "$core_so" | grep -iE "$GL_RE"; }
+n=$(nm -u "$core_so" | grep -cE "$GL_SYM_RE")
+[ "$n" = 0 ] && ok "nm -u libtrav.so: no OSMesa/GL symbols" || bad "libtrav.so uses OSMesa/GL symbols"
+n=$(nm -u "$core_a" 2>/dev/null | grep -cE "$GL_SYM_RE")
+[ "$n" = 0 ] && ok "nm -u libtrav.a: no OSMesa/GL symbols" || bad "libtrav.a uses OSMesa/GL symbols"
+# no picture code in the core either (it moved, it is not duplicated)
+n=$(nm -g --defined-only "$core_so" | grep -cE ' T trav_(image|colormap|colorscale|hillshade|render3d|font|text|layout)_?')
+[ "$n" = 0 ] && ok "libtrav.so defines no picture functions" || bad "libtrav.so still defines $n picture functions"
+# the core's feature query never claims OSMesa
+if [ -x "${PY:-.venv/bin/python}" ]; then
+    has=$("${PY:-.venv/bin/python}" -c 'import ctypes,sys; l=ctypes.CDLL(sys.argv[1]); print(l.trav_has_feature(b"osmesa"))' "$core_so")
+    [ "$has" = 0 ] && ok "trav_has_feature(\"osmesa\") = 0 in the core" || bad "core claims osmesa ($has)"
+fi
+
+# positive control: libtrav-render with the OSMesa renders does link it
+if ar t "$render_a" | grep -cx 'render3d.o' >/dev/null; then
+    n=$(readelf -d "$render_so" | grep NEEDED | grep -ciE "$GL_RE")
+    [ "$n" -gt 0 ] && ok "control: the probes see OSMesa in libtrav-render.so" \
+        || bad "control: libtrav-render.so has the 3D renders but no OSMesa NEEDED"
+    n=$(nm -u "$render_a" | grep -cE "$GL_SYM_RE")
+    [ "$n" -gt 0 ] && ok "control: the probes see OSMesa symbols in libtrav-render.a" \
+        || bad "control: no OSMesa symbols found in libtrav-render.a"
+else
+    echo "skip control: libtrav-render built without OSMesa (WITH_OSMESA=0)"
+fi
+n=$(readelf -d "$render_so" | grep NEEDED | grep -c 'libtrav\.so\.0')
+[ "$n" = 1 ] && ok "libtrav-render.so links the core libtrav.so.0" || bad "libtrav-render.so does not NEED libtrav.so.0"
+
+# the installed pkg-config files: libtrav.pc names no OSMesa/GL at all
+make -s NODEPS=1 install PREFIX="$tmp/prefix" >/dev/null || { echo "FAIL make install"; exit 1; }
+pc=$tmp/prefix/lib/pkgconfig/libtrav.pc
+n=$(grep -E '^(Requires|Requires\.private|Libs|Libs\.private):' "$pc" | grep -ciE 'osmesa|[^a-z]gl[^a-z]|-lgl')
+[ "$n" = 0 ] && ok "libtrav.pc: no OSMesa/GL in Requires/Libs" || { bad "libtrav.pc names OSMesa/GL:"; cat "$pc"; }
+export PKG_CONFIG_PATH=$tmp/prefix/lib/pkgconfig
+libs=$(pkg-config --static --libs libtrav) || { echo "FAIL pkg-config libtrav"; exit 1; }
+n=$(echo "$libs" | tr ' ' '\n' | grep -ciE 'osmesa|^-lgl|llvm')
+[ "$n" = 0 ] && ok "pkg-config --static --libs libtrav: $libs" || bad "libtrav's static link line has OSMesa/GL: $libs"
+n=$(echo "$libs" | tr ' ' '\n' | grep -cx -- '-ltrav-render')
+[ "$n" = 0 ] && ok "libtrav.pc does not pull in libtrav-render" || bad "libtrav.pc pulls in libtrav-render"
+rlibs=$(pkg-config --libs libtrav-render) || { echo "FAIL pkg-config libtrav-render"; exit 1; }
+n=$(echo "$rlibs" | tr ' ' '\n' | grep -cxE -- '-ltrav-render|-ltrav')
+[ "$n" = 2 ] && ok "pkg-config --libs libtrav-render: $rlibs" || bad "libtrav-render.pc: $rlibs"
+make -s NODEPS=1 uninstall PREFIX="$tmp/prefix" >/dev/null
+n=$(find "$tmp/prefix" -type f | wc -l)
+[ "$n" = 0 ] && ok "make uninstall removes both libraries" \
+    || { bad "left after uninstall:"; find "$tmp/prefix" -type f; }
+
+if [ $fail = 0 ]; then echo "test_core_deps: all passed"; fi
+exit $fail
