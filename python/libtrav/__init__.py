@@ -15,8 +15,9 @@ maps (the C sweep) and optimal paths on them (the C planner).
 
 The shared library is found through $TRAV_LIBRARY, the package directory,
 the source checkout's build/ or the system path (see libtrav._lib).  Errors
-raise TravError subclasses carrying the library's message.  Docs:
-docs/python.md.
+raise TravError subclasses carrying the library's message.  Only the core
+library is loaded; pictures (PNG maps, 3-D renders) are libtrav.render, which
+loads libtrav-render.so on first use.  Docs: docs/python.md.
 """
 
 from . import _lib
@@ -44,13 +45,20 @@ def strerror(code: int) -> str:
     return _lib.status_text(code)
 
 
+def has_feature(name: str) -> bool:
+    """What the loaded core library was built with (trav_has_feature):
+    "bullet", "openmp".  The pictures are libtrav.render's (loaded only when
+    used): libtrav.render.has_feature("osmesa") for the 3-D renders."""
+    return bool(_lib.trav_has_feature(name.encode()))
+
+
 def status_name(code: int) -> str:
     """The symbolic name of a status code, e.g. "TRAV_E_RANGE"."""
     return _lib.trav_status_name(int(code)).decode("ascii")
 
 
 __all__ = [
-    "__version__", "library_path", "strerror", "status_name",
+    "__version__", "library_path", "strerror", "status_name", "has_feature",
     # heightmaps and patches
     "Grid", "HeightMap", "sample_patches", "patch_offsets",
     "PATCH_ROWS", "PATCH_COLS", "PATCH_SIZE", "PATCH_LENGTH_M", "PATCH_WIDTH_M",

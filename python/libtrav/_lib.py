@@ -154,6 +154,7 @@ _PROTOTYPES = {
     "trav_strerror": (c_char_p, [c_int]),
     "trav_status_name": (c_char_p, [c_int]),
     "trav_version": (c_char_p, []),
+    "trav_has_feature": (c_int, [c_char_p]),
     "trav_error_clear": (None, [ERR_P]),
     # hmap.h
     "trav_grid_check": (c_int, [POINTER(GridStruct), ERR_P]),

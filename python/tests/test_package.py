@@ -71,6 +71,8 @@ def test_pip_install(tmp_path):
     shutil.copytree(PYDIR, src, ignore=shutil.ignore_patterns(
         "__pycache__", "*.egg-info", "build", ".pytest_cache", "tests"))
     shutil.copy(lt.library_path, src / "libtrav" / "libtrav.so")
+    import libtrav.render as lr
+    shutil.copy(lr.library_path(), src / "libtrav" / "libtrav-render.so")
     target = tmp_path / "site"
     r = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-index", "--no-deps",
                         "--no-build-isolation", "--disable-pip-version-check",
@@ -86,3 +88,9 @@ def test_pip_install(tmp_path):
     assert r.returncode == 0, r.stderr
     lines = r.stdout.split()
     assert lines[0] == str(target / "libtrav" / "libtrav.so") and lines[1] == "True"
+    # the bundled pictures library, found in the package directory on first use
+    code = ("import libtrav.render as lr, numpy as np; print(lr.loaded()); "
+            "lr.render_map(np.zeros((3, 4))); print(lr.library_path())")
+    r = run_py(code, {}, tmp_path, str(target))
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["False", str(target / "libtrav" / "libtrav-render.so")]
