@@ -248,7 +248,11 @@ expect 1 "$N/x.tif" -- $T terrain synthetic flat --size 4 --cell 0.5 -o "$N/x.ti
 expect 1 "$N/x.tif" -- $T terrain resample "$D/hill.tif" --cell 1 -o "$N/x.tif"
 expect 1 "$N/x.png" -- $T render map "$D/hill.tif" -o "$N/x.png"
 expect 1 "$N/x.png" -- $T render hillshade "$D/hill.tif" -o "$N/x.png"
-expect 1 "$N/x.png" -- $T render 3d "$D/hill.tif" --width 64 --height 64 -o "$N/x.png"
+# a libtrav-render without OSMesa fails the 3-D render before it gets to the output
+osmesa=$(python3 -c 'import ctypes, sys; print(ctypes.CDLL(sys.argv[1]).trav_render_has_feature(b"osmesa"))' \
+    "${BUILD:-build}/libtrav-render.so")
+if [ "$osmesa" = 1 ]; then r3d_msg="$N/x.png"; else r3d_msg="3D renders need OSMesa"; fi
+expect 1 "$r3d_msg" -- $T render 3d "$D/hill.tif" --width 64 --height 64 -o "$N/x.png"
 expect 1 "$N/x.trd" -- $T sim collect -t "$D/flat.tif" -d 1 -o "$N/x.trd"
 expect 1 "$N/x.csv" -- $T sim drive -t "$D/flat.tif" -p "$D/p.csv" -o "$N/x.csv"
 expect 1 "$N/x.csv" -- $T dataset export "$D/d.trd" -o "$N/x.csv"

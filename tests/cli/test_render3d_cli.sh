@@ -21,6 +21,18 @@ print(*struct.unpack('>II', b[16:24]))
 PY
 }
 $T terrain synthetic hill --size 30 --cell 0.1 -o "$tmp/hill.tif" >/dev/null 2>&1 || { echo "FAIL make terrain"; exit 1; }
+# A libtrav-render built without OSMesa (WITH_OSMESA=0, as the library itself
+# says): trav render 3d fails with a message that says why, and leaves nothing.
+osmesa=$(python3 -c 'import ctypes, sys; print(ctypes.CDLL(sys.argv[1]).trav_render_has_feature(b"osmesa"))' \
+    "${BUILD:-build}/libtrav-render.so") || { echo "FAIL cannot ask libtrav-render for its features"; exit 1; }
+if [ "$osmesa" = 0 ]; then
+    check "3d without OSMesa" 1 $T render 3d "$tmp/hill.tif" --width 64 --height 64 -o "$tmp/h.png"
+    grep -c "3D renders need OSMesa" "$tmp/err" >/dev/null || { echo "FAIL message: $(cat "$tmp/err")"; fail=1; }
+    [ ! -e "$tmp/h.png" ] || { echo "FAIL left output"; fail=1; }
+    check "bad elevation is still a usage error" 2 $T render 3d "$tmp/hill.tif" --view-elevation 100 -o "$tmp/x.png"
+    if [ $fail = 0 ]; then echo "test_render3d_cli: skipped the renders (libtrav-render without OSMesa), checks passed"; fi
+    exit $fail
+fi
 check "3d by height" 0 $T render 3d "$tmp/hill.tif" --width 320 --height 240 -o "$tmp/h.png"
 [ "$(png_size "$tmp/h.png")" = "$(png_size "$tmp/h.png")" ] && echo "ok   PNG readable"
 # a values raster: the terrain itself as a single band (any georeferenced raster works)
