@@ -207,7 +207,8 @@ def render_map(values, *, cell: float = 1.0, x0: float = 0.0, y0: float | None =
     to `path` too when given.  vmin/vmax None: the finite range."""
     v = np.ascontiguousarray(values, dtype=np.float32)
     if v.ndim != 2 or v.size == 0:
-        raise TravInvalidError(-1, f"render_map: values must be a non-empty 2-D array, got shape {v.shape}")
+        raise TravInvalidError(
+            -1, f"render_map: values must be a non-empty 2-D array, got shape {v.shape}")
     lib = _library()
     ny, nx = v.shape
     m = lib.trav_map_desc_default()
@@ -239,14 +240,16 @@ def render_3d(hm: HeightMap, values=None, *, values_grid=None, width: int = 1200
     lib = _library()
     p = lib.trav_render3d_params_default()
     p.width_px, p.height_px = int(width), int(height)
-    p.azimuth_deg, p.elevation_deg, p.z_scale = float(azimuth_deg), float(elevation_deg), float(z_scale)
+    p.azimuth_deg, p.elevation_deg = float(azimuth_deg), float(elevation_deg)
+    p.z_scale = float(z_scale)
     p.scale = _scale(lib, cmap, vmin, vmax, False)
     vp, gp = None, None
     if values is not None:
         v = np.ascontiguousarray(values, dtype=np.float32)
         g = values_grid if values_grid is not None else hm.grid
         if v.ndim != 2 or v.shape != (g.ny, g.nx):
-            raise TravInvalidError(-1, f"render_3d: values shape {v.shape} != grid ({g.ny}, {g.nx})")
+            raise TravInvalidError(
+                -1, f"render_3d: values shape {v.shape} != grid ({g.ny}, {g.nx})")
         vp = v.ctypes.data_as(POINTER(ctypes.c_float))
         gp = ctypes.byref(_lib.GridStruct(g.nx, g.ny, g.cell_m, g.x0_m, g.y0_m))
     img = IMAGE_P()
