@@ -135,7 +135,11 @@ SONAME := libtrav.so.$(MAJOR)
 RSTATIC := $(BUILD)/libtrav-render.a
 RSHARED := $(BUILD)/libtrav-render.so.$(VERSION)
 RSONAME := libtrav-render.so.$(MAJOR)
-TRAV := bin/trav
+# The default build's program is bin/trav (what the README and scripts run);
+# another BUILD directory keeps its own (BUILD/trav: like bin/trav one level
+# below the source tree, so it finds ./weights the same way), so a core or sanitizer
+# build never replaces it.  tests/run_all.sh runs the one of its BUILD.
+TRAV := $(if $(filter build,$(BUILD)),bin/trav,$(BUILD)/trav)
 PY := .venv/bin/python
 
 .PHONY: all lib tools tests benches test unit asan bench demo install uninstall deps clean \
@@ -192,7 +196,7 @@ $(BUILD)/$(RSONAME) $(BUILD)/libtrav-render.so: $(RSHARED)
 	ln -sf $(notdir $(RSHARED)) $@
 
 $(TRAV): $(TOOL_OBJ) $(RSTATIC) $(STATIC)
-	@mkdir -p bin
+	@mkdir -p $(dir $@)
 	$(LD) $(LDFLAGS_OMP) $(LDFLAGS_SAN) $(LDFLAGS) -o $@ $(TOOL_OBJ) $(RSTATIC) $(STATIC) $(GDAL_LIBS) \
 	    $(RENDER_LIBS) $(LDLIBS_ALL)
 
@@ -220,7 +224,7 @@ python-lib: lib
 
 # Every test; the summary line at the end counts suites.
 test: lib tools tests
-	@./tests/run_all.sh
+	@BUILD=$(BUILD) TRAV=$(CURDIR)/$(TRAV) ./tests/run_all.sh
 
 # Unit tests only (no CLI, install or Python tests).
 unit: lib tests

@@ -28,7 +28,7 @@ REAL_DIR=${REAL_DIR:-../shared/terrains/real}
 mkdir -p "$OUT/terrains" "$OUT/procedural" "$OUT/real"
 # A private copy of trav, so that rebuilding during a long run cannot mix
 # simulator versions within one set of datasets.
-[ -x "$OUT/trav" ] || cp bin/trav "$OUT/trav"
+[ -x "$OUT/trav" ] || cp "${TRAV:-bin/trav}" "$OUT/trav"
 T=$OUT/trav
 log() { echo "[$(date -u +%H:%M:%S)] $*" >&2; }
 now() { date +%s; }

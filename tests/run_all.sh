@@ -6,6 +6,9 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${BUILD:-build}
+# the trav of this build (the Makefile's TRAV): bin/trav for the default build
+if [ "$BUILD" = build ]; then TRAV=${TRAV:-$PWD/bin/trav}; else TRAV=${TRAV:-$PWD/$BUILD/trav}; fi
+export TRAV
 UNIT_ONLY=0
 [ "${1:-}" = "--unit-only" ] && UNIT_ONLY=1
 

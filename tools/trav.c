@@ -2,6 +2,8 @@
  * Each command lives in its own tools/cmd_<name>.c. */
 #include "cli.h"
 
+#include <trav_render.h>
+
 #include <stdio.h>
 #include <string.h>
 
@@ -44,6 +46,10 @@ int main(int argc, char **argv)
     }
     if (!strcmp(cmd, "version") || !strcmp(cmd, "--version")) {
         printf("trav %s (libtrav %s)\n", TRAV_VERSION_STRING, trav_version());
+        /* what this build can do (tests and scripts read this line) */
+        printf("features:%s%s%s\n", trav_has_feature("bullet") ? " bullet" : "",
+               trav_has_feature("openmp") ? " openmp" : "",
+               trav_render_has_feature("osmesa") ? " osmesa" : "");
         return CLI_OK;
     }
     for (size_t k = 0; k < N_COMMANDS; k++)

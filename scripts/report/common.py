@@ -55,7 +55,7 @@ class Ctx:
     weights: Path
     quick: bool
     threads: int = 0
-    trav: Path = ROOT / "bin" / "trav"
+    trav: Path = Path(os.environ.get("TRAV", ROOT / "bin" / "trav"))  # the trav of the build under test
     real_dir: Path = ROOT.parent / "shared" / "terrains" / "real"
     log: list = field(default_factory=list)     # (command, seconds) of every trav call
     split_ntrain: int = 0   # > 0: seeds <= this are training (--quick), else the weights' record

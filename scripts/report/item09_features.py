@@ -15,7 +15,7 @@ import json
 
 import numpy as np
 
-from common import Section, md_table, plt, spearman
+from common import load_terrain, Section, md_table, plt, spearman
 from drive_common import fmt, predict, wtag
 
 TITLE = "Feature sensitivity (Fig. 13)"
@@ -81,7 +81,7 @@ def edges(rmax):
 
 
 def terrains(ctx):
-    p = sorted(ctx.real_dir.glob("*.json"))
+    p = sorted(q for q in ctx.real_dir.glob("*.json") if q.with_suffix(".tif").exists())
     return p[:1] if ctx.quick else p
 
 
@@ -93,7 +93,7 @@ def _compute(ctx, per, out):
     with libtrav.Network(str(ctx.weights)) as net:
         for side in terrains(ctx):
             meta = json.loads(side.read_text())
-            hm = libtrav.HeightMap.from_sidecar(str(side))
+            hm = load_terrain(side.with_suffix(".tif"))   # the GeoTIFF (the repo's copies have no .npy)
             z = hm.heights.astype(np.float64)
             cell = hm.cell
             g = hm.grid

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # trav compare: simulated ground truth against predicted maps on the same grid.
 set -uo pipefail
-T=./bin/trav
+T=${TRAV:-./bin/trav}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0

@@ -4,7 +4,7 @@
 # plan, trav compare, trav render map / panel / --cost), and the band
 # descriptions of the C and the Python writers are the same strings.
 set -uo pipefail
-T=./bin/trav
+T=${TRAV:-./bin/trav}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
@@ -52,9 +52,9 @@ fi
 if [ -x .venv/bin/python ]; then
     TRAV_LIBRARY=$PWD/build/libtrav.so PYTHONPATH=python .venv/bin/python - "$tmp/sweep.tif" <<'PY' \
         && echo "ok   libtrav.band_description == trav sweep's descriptions" || fail=1
-import math, subprocess, sys
+import math, os, subprocess, sys
 from libtrav.sweep import band_description
-info = subprocess.run(["./bin/trav", "sweep", "--info", sys.argv[1]], capture_output=True, text=True).stdout
+info = subprocess.run([os.environ.get("TRAV", "./bin/trav"), "sweep", "--info", sys.argv[1]], capture_output=True, text=True).stdout
 want = [band_description(m, math.radians(k * 45), v) for v in (0.675, 1.3) for k in range(8) for m in "LEA"]
 missing = [d for d in want if d not in info]
 assert not missing, missing[:3]

@@ -94,7 +94,7 @@ grep -q "no path from (300020.000, 7000010.000) to (300020.000, 7000030.000): th
 check "--vehicle forwarder (a bare name)" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --vehicle forwarder -o "$tmp/hn.geojson"
 grep -q "6.73 m" "$tmp/err" && echo "ok   bare vehicle name found" || { echo "FAIL bare vehicle"; fail=1; }
 R=$PWD
-(cd "$tmp" && "$R/bin/trav" plan --maps maps.tif --from 7,7 --to 33,7 --vehicle forwarder -o hn2.geojson) >"$tmp/out" 2>"$tmp/err" \
+(cd "$tmp" && "$(readlink -f "$T")" plan --maps maps.tif --from 7,7 --to 33,7 --vehicle forwarder -o hn2.geojson) >"$tmp/out" 2>"$tmp/err" \
     && echo "ok   bare vehicle name from another directory" || { echo "FAIL vehicle from elsewhere"; cat "$tmp/err"; fail=1; }
 check "--vehicle NAME not found" 1 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --vehicle harvester -o "$tmp/x.geojson"
 grep -q "cannot find the vehicle description 'harvester'" "$tmp/err" && grep -q "./vehicles/harvester.ini" "$tmp/err" \
@@ -102,7 +102,7 @@ grep -q "cannot find the vehicle description 'harvester'" "$tmp/err" && grep -q 
 [ ! -e "$tmp/x.geojson" ] && echo "ok   failed runs leave no output" || { echo "FAIL output left"; fail=1; }
 
 # --- provenance and RFC 7946 --------------------------------------------------------
-python3 - "$tmp/p.geojson" "$tmp/maps.tif" "$(sha256sum "$tmp/maps.tif" | cut -d' ' -f1)" "$($T version)" "$W" <<'PY' \
+python3 - "$tmp/p.geojson" "$tmp/maps.tif" "$(sha256sum "$tmp/maps.tif" | cut -d' ' -f1)" "$($T version | sed -n 1p)" "$W" <<'PY' \
     && echo "ok   GeoJSON provenance: version, command, maps and their metadata" || { echo "FAIL provenance"; fail=1; }
 import json, sys
 d = json.load(open(sys.argv[1]))

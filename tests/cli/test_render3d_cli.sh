@@ -2,7 +2,7 @@
 # trav render 3d: renders a terrain by height and by a map band, with a path;
 # bad input gets a message and the right exit code.
 set -uo pipefail
-T=./bin/trav
+T=${TRAV:-./bin/trav}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0

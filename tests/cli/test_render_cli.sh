@@ -9,7 +9,7 @@ set -uo pipefail
 # fails the pipeline; has reads all its input.
 has() { grep "$@" >/dev/null; }
 cd "$(dirname "$0")/../.."
-TRAV=./bin/trav
+TRAV=${TRAV:-./bin/trav}
 T=$(mktemp -d)
 trap '[ -n "${KEEP:-}" ] || rm -rf "$T"' EXIT
 fails=0

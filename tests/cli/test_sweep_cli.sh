@@ -279,7 +279,7 @@ expect "--info with two files" 2 "unexpected argument" $T sweep --info "$tmp/m.t
 # --- where the weights are found ----------------------------------------------------------
 R=$PWD
 mkdir -p "$tmp/elsewhere"
-(cd "$tmp/elsewhere" && env -u TRAV_WEIGHTS "$R/bin/trav" sweep --info) >"$tmp/out" 2>"$tmp/err" \
+(cd "$tmp/elsewhere" && env -u TRAV_WEIGHTS "$(readlink -f "$T")" sweep --info) >"$tmp/out" 2>"$tmp/err" \
     && grep -q "^file  *$R/weights/trav-default.trvw" "$tmp/out" \
     && echo "ok   from another directory: the source tree's weights next to bin/" \
     || { echo "FAIL weights next to the executable"; cat "$tmp/out" "$tmp/err"; fails=$((fails + 1)); }
