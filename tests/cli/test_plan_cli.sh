@@ -3,6 +3,7 @@
 # radius) and its failures.
 set -uo pipefail
 T=${TRAV:-./bin/trav}
+TA=$(readlink -f "$T")  # for commands run from other directories
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
@@ -94,7 +95,7 @@ grep -q "no path from (300020.000, 7000010.000) to (300020.000, 7000030.000): th
 check "--vehicle forwarder (a bare name)" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --vehicle forwarder -o "$tmp/hn.geojson"
 grep -q "6.73 m" "$tmp/err" && echo "ok   bare vehicle name found" || { echo "FAIL bare vehicle"; fail=1; }
 R=$PWD
-(cd "$tmp" && "$(readlink -f "$T")" plan --maps maps.tif --from 7,7 --to 33,7 --vehicle forwarder -o hn2.geojson) >"$tmp/out" 2>"$tmp/err" \
+(cd "$tmp" && "$TA" plan --maps maps.tif --from 7,7 --to 33,7 --vehicle forwarder -o hn2.geojson) >"$tmp/out" 2>"$tmp/err" \
     && echo "ok   bare vehicle name from another directory" || { echo "FAIL vehicle from elsewhere"; cat "$tmp/err"; fail=1; }
 check "--vehicle NAME not found" 1 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --vehicle harvester -o "$tmp/x.geojson"
 grep -q "cannot find the vehicle description 'harvester'" "$tmp/err" && grep -q "./vehicles/harvester.ini" "$tmp/err" \

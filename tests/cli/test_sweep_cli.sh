@@ -6,6 +6,7 @@ set -uo pipefail
 has() { grep "$@" >/dev/null; }
 cd "$(dirname "$0")/../.."
 T=${TRAV:-./bin/trav}
+TA=$(readlink -f "$T")  # for commands run from other directories
 W=tests/data/cnn/golden.trvw
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -279,7 +280,7 @@ expect "--info with two files" 2 "unexpected argument" $T sweep --info "$tmp/m.t
 # --- where the weights are found ----------------------------------------------------------
 R=$PWD
 mkdir -p "$tmp/elsewhere"
-(cd "$tmp/elsewhere" && env -u TRAV_WEIGHTS "$(readlink -f "$T")" sweep --info) >"$tmp/out" 2>"$tmp/err" \
+(cd "$tmp/elsewhere" && env -u TRAV_WEIGHTS "$TA" sweep --info) >"$tmp/out" 2>"$tmp/err" \
     && grep -q "^file  *$R/weights/trav-default.trvw" "$tmp/out" \
     && echo "ok   from another directory: the source tree's weights next to bin/" \
     || { echo "FAIL weights next to the executable"; cat "$tmp/out" "$tmp/err"; fails=$((fails + 1)); }
