@@ -5,6 +5,10 @@
 # exit 1 and leave nothing behind.  Never a crash (exit >= 128) or a hang.
 set -u
 T=${TRAV:-./bin/trav}
+# what this build has (trav --version: "features: bullet openmp osmesa")
+SIM=0; OSMESA=0
+case " $($T --version | sed -n 's/^features://p') " in *" bullet "*) SIM=1 ;; esac
+case " $($T --version | sed -n 's/^features://p') " in *" osmesa "*) OSMESA=1 ;; esac
 D=$(mktemp -d)
 trap 'rm -rf "$D"' EXIT
 nfail=0
@@ -226,7 +230,7 @@ expect 2 "" -- $T dataset selftest-write "$D/x.trd" 5 --chunk 0
 expect 2 "" -- $T plan --maps "$D/maps.vrt" --from 1,1 --to 5,5 --cost weighted \
     --w-time 0 --w-energy 0 --w-wear 0 -o "$D/x.geojson"
 expect 2 "" -- $T plan --maps "$D/maps.vrt" --from 1,1 --to 5,5 --turn-radius 1e9 -o "$D/x.geojson"
-expect 2 "2 x 2" -- $T sim truth -t "$D/flat.tif" --spacing 16 -q -o "$D/x.tif"
+[ "$SIM" = 1 ] && expect 2 "2 x 2" -- $T sim truth -t "$D/flat.tif" --spacing 16 -q -o "$D/x.tif"  # needs the simulator
 nothing_at "$D/x."
 # a seed is decimal (010 is ten, not octal eight)
 a=$($T terrain procedural --seed 010 --size 4 --cell 0.5 -o "$D/s1.tif" 2>/dev/null)
@@ -249,9 +253,7 @@ expect 1 "$N/x.tif" -- $T terrain resample "$D/hill.tif" --cell 1 -o "$N/x.tif"
 expect 1 "$N/x.png" -- $T render map "$D/hill.tif" -o "$N/x.png"
 expect 1 "$N/x.png" -- $T render hillshade "$D/hill.tif" -o "$N/x.png"
 # a libtrav-render without OSMesa fails the 3-D render before it gets to the output
-osmesa=$(python3 -c 'import ctypes, sys; print(ctypes.CDLL(sys.argv[1]).trav_render_has_feature(b"osmesa"))' \
-    "${BUILD:-build}/libtrav-render.so")
-if [ "$osmesa" = 1 ]; then r3d_msg="$N/x.png"; else r3d_msg="3D renders need OSMesa"; fi
+if [ "$OSMESA" = 1 ]; then r3d_msg="$N/x.png"; else r3d_msg="3D renders need OSMesa"; fi
 expect 1 "$r3d_msg" -- $T render 3d "$D/hill.tif" --width 64 --height 64 -o "$N/x.png"
 expect 1 "$N/x.trd" -- $T sim collect -t "$D/flat.tif" -d 1 -o "$N/x.trd"
 expect 1 "$N/x.csv" -- $T sim drive -t "$D/flat.tif" -p "$D/p.csv" -o "$N/x.csv"

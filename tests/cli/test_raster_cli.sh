@@ -238,7 +238,7 @@ expect 1 "sim drive refuses a spike" "$TRAV" sim drive -t "$T/spike.vrt" -p "$T/
 err_has "jumps by"
 expect 1 "sim truth refuses holes (no mask there)" "$TRAV" sim truth -t "$T/holes.vrt" --spacing 4 -q -o "$T/x.tif"
 err_has "nodata/NaN cells"
-if "$TRAV" sim truth --help >/dev/null 2>&1; then
+if case " $("$TRAV" --version | sed -n 's/^features://p') " in *" bullet "*) true ;; *) false ;; esac; then
     expect 0 "sim truth warns about int16 heights" "$TRAV" sim truth -t "$T/int16.vrt" --spacing 6 -q -o "$T/t16.tif"
     err_has "quantised in steps of 1 m"
 fi
