@@ -2,6 +2,7 @@
  * speeds (see trav/sweep.h). */
 #include "trav/sweep.h"
 #include "cnn_internal.h"
+#include "sweep_internal.h"
 #include "internal.h"
 #include "trav/patch.h"
 
@@ -24,6 +25,7 @@ trav_sweep_params trav_sweep_params_default(void)
     p.n_headings = 8;
     p.n_speeds = 1;
     p.clamp = 1;
+    p.sampling = TRAV_SWEEP_SAMPLING_AUTO;
     return p;
 }
 
@@ -42,7 +44,8 @@ double trav_sweep_speed(const trav_sweep_params *p, size_t s)
 static int params_ok(const trav_sweep_params *p)
 {
     return p && p->n_headings >= 1 && p->n_headings <= TRAV_SWEEP_MAX_HEADINGS &&
-           p->n_speeds >= 1 && p->n_speeds <= TRAV_SWEEP_MAX_SPEEDS;
+           p->n_speeds >= 1 && p->n_speeds <= TRAV_SWEEP_MAX_SPEEDS &&
+           p->sampling >= TRAV_SWEEP_SAMPLING_AUTO && p->sampling <= TRAV_SWEEP_SAMPLING_SNAP;
 }
 
 size_t trav_sweep_out_size(const trav_grid *g, const trav_sweep_params *p)
@@ -97,39 +100,15 @@ trav_status trav_sweep_region(const trav_hmap *hm, double xmin, double xmax, dou
     return trav_grid_region(trav_hmap_grid(hm), xmin, xmax, ymin, ymax, spacing, out, err);
 }
 
-/* Per-thread scratch. */
-typedef struct {
-    trav_cnn_ws *ws;
-    float *patches;            /* TRAV_CNN_BLOCK patches */
-    trav_pose poses[TRAV_CNN_BLOCK];
-    size_t idx[TRAV_CNN_BLOCK];  /* point index of each pending pose */
-    float res[TRAV_CNN_BLOCK * 3];
-    float sn[TRAV_CNN_BLOCK];
-    size_t n_invalid;
-    int failed;                /* sampling failed unexpectedly */
-} sweep_thread;
-
-typedef struct {
-    const trav_cnn *cnn;
-    const trav_hmap *hm;
-    const trav_grid *g;
-    const trav_sweep_params *p;
-    float *out;
-    size_t npts;
-    float *speed_n;            /* normalised speeds */
-} sweep_job;
+typedef trav__sweep_thread sweep_thread;
+typedef trav__sweep_job sweep_job;
 
 static inline float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
 
-static void flush(const sweep_job *J, sweep_thread *T, int h, int np)
+void trav__sweep_eval(const sweep_job *J, sweep_thread *T, int h, int np)
 {
     if (np == 0)
         return;
-    if (trav_patch_sample_batch(J->hm, T->poses, (size_t)np, T->patches, NULL, NULL, 1, NULL) !=
-        TRAV_OK) {
-        T->failed = 1; /* cannot happen: every pose was checked valid */
-        return;
-    }
     trav__cnn_block_trunk(J->cnn, T->ws, T->patches, np);
     const size_t plane = J->npts;
     for (size_t s = 0; s < J->p->n_speeds; s++) {
@@ -145,11 +124,32 @@ static void flush(const sweep_job *J, sweep_thread *T, int h, int np)
     }
 }
 
+void trav__sweep_store_nan(const sweep_job *J, int h, size_t k)
+{
+    const size_t plane = J->npts;
+    for (size_t s = 0; s < J->p->n_speeds; s++) {
+        float *base = J->out + ((s * (size_t)J->p->n_headings + (size_t)h) * 3) * plane;
+        for (int m = 0; m < 3; m++)
+            base[(size_t)m * plane + k] = NAN;
+    }
+}
+
+static void flush(const sweep_job *J, sweep_thread *T, int h, int np)
+{
+    if (np == 0)
+        return;
+    if (trav_patch_sample_batch(J->hm, T->poses, (size_t)np, T->patches, NULL, NULL, 1, NULL) !=
+        TRAV_OK) {
+        T->failed = 1; /* cannot happen: every pose was checked valid */
+        return;
+    }
+    trav__sweep_eval(J, T, h, np);
+}
+
 static void run_task(const sweep_job *J, sweep_thread *T, int h, size_t p0, size_t p1)
 {
     const trav_grid *g = J->g;
     const double hd = trav_sweep_heading(J->p, h);
-    const size_t plane = J->npts;
     int np = 0;
     for (size_t k = p0; k < p1; k++) {
         size_t i = k % (size_t)g->nx, j = k / (size_t)g->nx;
@@ -163,11 +163,7 @@ static void run_task(const sweep_job *J, sweep_thread *T, int h, size_t p0, size
             }
         } else {
             T->n_invalid++;
-            for (size_t s = 0; s < J->p->n_speeds; s++) {
-                float *base = J->out + ((s * (size_t)J->p->n_headings + (size_t)h) * 3) * plane;
-                for (int m = 0; m < 3; m++)
-                    base[(size_t)m * plane + k] = NAN;
-            }
+            trav__sweep_store_nan(J, h, k);
         }
     }
     flush(J, T, h, np);
@@ -192,9 +188,10 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
         p = &def;
     if (!params_ok(p))
         return trav_error_set(err, TRAV_E_INVALID,
-                              "bad sweep parameters: %d headings (1..%d), %zu speeds (1..%d)",
+                              "bad sweep parameters: %d headings (1..%d), %zu speeds (1..%d), "
+                              "sampling %d (0..2)",
                               p->n_headings, TRAV_SWEEP_MAX_HEADINGS, p->n_speeds,
-                              TRAV_SWEEP_MAX_SPEEDS);
+                              TRAV_SWEEP_MAX_SPEEDS, p->sampling);
     for (int h = 0; h < p->n_headings; h++)
         if (!isfinite(trav_sweep_heading(p, h)))
             return trav_error_set(err, TRAV_E_NONFINITE, "heading %d is not finite", h);
@@ -232,7 +229,23 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
     const size_t npts = (size_t)g->nx * (size_t)g->ny;
     const size_t tile = p->tile_points ? p->tile_points : DEFAULT_TILE;
     const size_t ntiles = (npts + tile - 1) / tile;
-    const long long ntasks = (long long)ntiles * p->n_headings;
+    /* Tasks, heading-major: per-patch headings have ntiles tiles of
+     * consecutive points, rotated-grid headings nbx * nby blocks of tb x tb
+     * points (the choice depends only on the grid, the spacing and the
+     * heading, never on the threads or tile_points). */
+    const int tb = p->sampling == TRAV_SWEEP_SAMPLING_PATCH ? 0 : trav__sweep_grid_block(g->cell_m);
+    const long long nbx = tb ? (g->nx + tb - 1) / tb : 0, nby = tb ? (g->ny + tb - 1) / tb : 0;
+    unsigned char use_grid[TRAV_SWEEP_MAX_HEADINGS];
+    long long task0[TRAV_SWEEP_MAX_HEADINGS + 1];
+    int any_grid = 0;
+    task0[0] = 0;
+    for (int h = 0; h < p->n_headings; h++) {
+        use_grid[h] = tb && (p->sampling == TRAV_SWEEP_SAMPLING_SNAP ||
+                             trav__sweep_grid_exact(g->cell_m, trav_sweep_heading(p, h)));
+        any_grid |= use_grid[h];
+        task0[h + 1] = task0[h] + (use_grid[h] ? nbx * nby : (long long)ntiles);
+    }
+    const long long ntasks = task0[p->n_headings];
     int nt = trav__threads(p->n_threads);
     if ((long long)nt > ntasks)
         nt = (int)ntasks;
@@ -250,6 +263,12 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
             th[t].patches = aligned_alloc(64, (size_t)TRAV_CNN_BLOCK * TRAV_PATCH_SIZE * sizeof(float));
             if (!th[t].patches)
                 rc = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+        }
+        if (rc == TRAV_OK && any_grid) {
+            th[t].grid_cap = trav__sweep_grid_floats(g->cell_m);
+            th[t].grid = malloc(th[t].grid_cap * sizeof(float));
+            if (!th[t].grid)
+                rc = trav_error_set(err, TRAV_E_NOMEM, "out of memory for the rotated grid");
         }
     }
     int cancel = 0;
@@ -276,10 +295,20 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
                 if (c)
                     continue;
                 /* Heading-major: consecutive tasks share a heading. */
-                int h = (int)(task / (long long)ntiles);
-                size_t tl = (size_t)(task % (long long)ntiles);
-                size_t p0 = tl * tile, p1 = p0 + tile < npts ? p0 + tile : npts;
-                run_task(&J, T, h, p0, p1);
+                int h = 0;
+                while (task >= task0[h + 1])
+                    h++;
+                long long tl = task - task0[h];
+                if (use_grid[h]) {
+                    int64_t bi = (int64_t)(tl % nbx), bj = (int64_t)(tl / nbx);
+                    int64_t i0 = bi * tb, j0 = bj * tb;
+                    int64_t i1 = i0 + tb < g->nx ? i0 + tb : g->nx;
+                    int64_t j1 = j0 + tb < g->ny ? j0 + tb : g->ny;
+                    trav__sweep_grid_task(&J, T, h, i0, i1, j0, j1);
+                } else {
+                    size_t p0 = (size_t)tl * tile, p1 = p0 + tile < npts ? p0 + tile : npts;
+                    run_task(&J, T, h, p0, p1);
+                }
                 long long d;
 #ifdef _OPENMP
 #pragma omp atomic capture
@@ -293,10 +322,12 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
                 }
             }
         }
-        size_t n_invalid = 0;
+        size_t n_invalid = 0, n_grid = 0, n_snapped = 0;
         int failed = 0;
         for (int t = 0; t < nt; t++) {
             n_invalid += th[t].n_invalid;
+            n_grid += th[t].n_grid;
+            n_snapped += th[t].n_snapped;
             failed |= th[t].failed;
         }
         if (failed)
@@ -312,11 +343,14 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
             stats->n_invalid = n_invalid;
             stats->n_speed_outside = n_outside;
             stats->seconds = now_s() - t_start;
+            stats->n_grid = n_grid;
+            stats->n_snapped = n_snapped;
         }
     }
     for (int t = 0; th && t < nt; t++) {
         trav_cnn_ws_destroy(th[t].ws);
         free(th[t].patches);
+        free(th[t].grid);
     }
     free(th);
     return rc;

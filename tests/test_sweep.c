@@ -228,6 +228,143 @@ static void test_errors(void **state)
     assert_true(trav_sweep_speed(&sp, 0) == 1.3);
 }
 
+/* Rotated-grid sampling where it is exact: headings multiples of 90 deg and
+ * a spacing of 4 patch cells (0.625 m).  AUTO takes the grid for the four
+ * axis headings and per-patch sampling for the diagonal ones; every output
+ * equals the per-patch path (--exact) to 1e-5, with the same NaN mask. */
+static void test_grid_exact(void **state)
+{
+    fixture *fx = *state;
+    trav_error err;
+    trav_grid pts;
+    assert_int_equal(trav_hmap_sample_grid(fx->hm, 0.625, &pts, &err), TRAV_OK);
+    double speeds[2] = {0.7, 1.9};
+    trav_sweep_params sp = trav_sweep_params_default();
+    assert_int_equal(sp.sampling, TRAV_SWEEP_SAMPLING_AUTO);
+    sp.speeds_mps = speeds;
+    sp.n_speeds = 2;
+    sp.clamp = 0;
+    size_t n = trav_sweep_out_size(&pts, &sp);
+    float *a = malloc(n * sizeof(float)), *b = malloc(n * sizeof(float));
+    trav_sweep_stats sa, sb;
+    sp.sampling = TRAV_SWEEP_SAMPLING_PATCH;
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, a, n, &sa, &err), TRAV_OK);
+    assert_int_equal(sa.n_grid, 0);
+    sp.sampling = TRAV_SWEEP_SAMPLING_AUTO;
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, b, n, &sb, &err), TRAV_OK);
+    assert_int_equal(sa.n_invalid, sb.n_invalid);
+    /* the four axis headings went through the grid, none snapped */
+    size_t valid_axis = 0;
+    for (int h = 0; h < 8; h += 2)
+        for (size_t k = 0; k < (size_t)pts.nx * pts.ny; k++)
+            valid_axis += !isnan(a[((size_t)h * 3) * pts.nx * pts.ny + k]);
+    assert_int_equal(sb.n_grid, valid_axis);
+    assert_true(sb.n_grid > 0);
+    assert_int_equal(sb.n_snapped, 0);
+    double maxd = 0;
+    size_t nbits = 0;
+    for (size_t k = 0; k < n; k++) {
+        assert_int_equal(isnan(a[k]), isnan(b[k]));
+        if (isnan(a[k]))
+            continue;
+        double d = fabs((double)a[k] - (double)b[k]);
+        maxd = d > maxd ? d : maxd;
+        nbits += a[k] != b[k];
+    }
+    printf("  grid vs per-patch (0.625 m, 8 headings): max |diff| %.3g, %zu of %zu differ\n",
+           maxd, nbits, n);
+    assert_true(maxd <= 1e-5);
+    /* Thread counts and tile_points do not change the grid path's bits. */
+    const size_t tiles[3] = {1, 77, 100000};
+    for (int t = 0; t < 3; t++) {
+        sp.n_threads = 1 + t % 2 + (t == 2);
+        sp.tile_points = tiles[t];
+        memset(a, 0, n * sizeof(float));
+        assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, a, n, NULL, &err), TRAV_OK);
+        assert_memory_equal(a, b, n * sizeof(float));
+    }
+    free(a);
+    free(b);
+}
+
+/* A sub-grid swept on its own (what a tiled `trav sweep` does, tiles a
+ * multiple of the 16-point block) gives the same floats as the full sweep in
+ * every sampling mode; SNAP moves points by at most half a cell and stays
+ * close to the per-patch maps; the NaN mask never changes. */
+static void test_grid_tiles_snap(void **state)
+{
+    fixture *fx = *state;
+    trav_error err;
+    const double spacings[2] = {0.625, 0.5};
+    for (int si = 0; si < 2; si++) {
+        trav_grid pts;
+        assert_int_equal(trav_hmap_sample_grid(fx->hm, spacings[si], &pts, &err), TRAV_OK);
+        for (int mode = 0; mode < 3; mode++) {
+            trav_sweep_params sp = trav_sweep_params_default();
+            sp.sampling = mode;
+            size_t n = trav_sweep_out_size(&pts, &sp), plane = (size_t)pts.nx * pts.ny;
+            float *full = malloc(n * sizeof(float));
+            trav_sweep_stats st;
+            assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, full, n, &st, &err),
+                             TRAV_OK);
+            if (mode == TRAV_SWEEP_SAMPLING_SNAP) {
+                assert_int_equal(st.n_grid, st.n_poses - st.n_invalid);
+                assert_true(si == 0 || st.n_snapped > 0);
+            }
+            /* the sub-grid of points [16, 32) x [16, nx) */
+            trav_grid sub = pts;
+            sub.x0_m = pts.x0_m + 16 * pts.cell_m;
+            sub.y0_m = pts.y0_m - 16 * pts.cell_m;
+            sub.nx = pts.nx - 16;
+            sub.ny = 16;
+            size_t ns = trav_sweep_out_size(&sub, &sp), splane = (size_t)sub.nx * sub.ny;
+            float *part = malloc(ns * sizeof(float));
+            assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &sub, &sp, part, ns, NULL, &err),
+                             TRAV_OK);
+            for (size_t b = 0; b < (size_t)8 * 3; b++)
+                for (int64_t j = 0; j < sub.ny; j++)
+                    for (int64_t i = 0; i < sub.nx; i++) {
+                        float u = full[b * plane + (size_t)(j + 16) * pts.nx + (size_t)(i + 16)];
+                        float v = part[b * splane + (size_t)j * sub.nx + (size_t)i];
+                        assert_memory_equal(&u, &v, sizeof u);
+                    }
+            free(part);
+            free(full);
+        }
+    }
+    /* SNAP against the per-patch path at 0.5 m (snapped everywhere but the
+     * points on the lattice). */
+    trav_grid pts;
+    assert_int_equal(trav_hmap_sample_grid(fx->hm, 0.5, &pts, &err), TRAV_OK);
+    trav_sweep_params sp = trav_sweep_params_default();
+    size_t n = trav_sweep_out_size(&pts, &sp);
+    float *a = malloc(n * sizeof(float)), *b = malloc(n * sizeof(float));
+    sp.sampling = TRAV_SWEEP_SAMPLING_PATCH;
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, a, n, NULL, &err), TRAV_OK);
+    sp.sampling = TRAV_SWEEP_SAMPLING_SNAP;
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, b, n, NULL, &err), TRAV_OK);
+    double maxd = 0, sum = 0;
+    size_t cnt = 0;
+    for (size_t k = 0; k < n; k++) {
+        assert_int_equal(isnan(a[k]), isnan(b[k]));
+        if (isnan(a[k]))
+            continue;
+        double d = fabs((double)a[k] - (double)b[k]);
+        maxd = d > maxd ? d : maxd;
+        sum += d;
+        cnt++;
+    }
+    printf("  snap vs per-patch (0.5 m, 8 headings, golden model): max |diff| %.3g, mean %.3g\n",
+           maxd, sum / (double)cnt);
+    assert_true(maxd < 0.2);
+    /* A bad sampling mode is refused. */
+    sp.sampling = 3;
+    trav_error e2;
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, b, n, NULL, &e2), TRAV_E_INVALID);
+    free(a);
+    free(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -235,6 +372,8 @@ int main(void)
         cmocka_unit_test(test_invariance_and_clamp),
         cmocka_unit_test(test_progress_cancel),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_grid_exact),
+        cmocka_unit_test(test_grid_tiles_snap),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -28,11 +28,13 @@
  * warn about.
  *
  * Performance: parallel with OpenMP over tasks (one heading x one tile of
- * tile_points consecutive points), static round-robin partition; each thread
- * owns a network workspace and a 64-patch buffer, so memory is bounded
- * (about 1.5 MB per thread) whatever the grid size; the speed-independent
- * part of the network runs once per patch for all speeds.  Results are
- * bit-identical for any thread count and tile size.
+ * tile_points consecutive points, or, for rotated-grid sampling, one heading x
+ * one block of up to 16 x 16 points), static round-robin partition; each thread
+ * owns a network workspace, a 64-patch buffer and a rotated-grid buffer, so
+ * memory is bounded (about 2 MB per thread) whatever the grid size; the
+ * speed-independent part of the network runs once per patch for all speeds.
+ * Results are bit-identical for any thread count and tile_points (the
+ * rotated-grid blocks depend only on the point grid and its spacing).
  *
  * Thread safety: reentrant; the model and terrain are only read.
  *
@@ -59,6 +61,42 @@ extern "C" {
 #define TRAV_SWEEP_MAX_HEADINGS 360
 #define TRAV_SWEEP_MAX_SPEEDS 64
 
+/* How a sweep builds the patches (trav_sweep_params.sampling).
+ *
+ *   TRAV_SWEEP_SAMPLING_AUTO   (default) rotated-grid sampling for every heading
+ *       where it is exact, per-patch sampling elsewhere.  Rotated grid: for one
+ *       heading and a block of points the terrain is resampled once onto a grid
+ *       aligned with the heading at the patch's own spacing ds = 10/64 m; a
+ *       patch is then a 64 x 32 window of it minus the pose height.  It gives the
+ *       per-patch heights exactly (up to float rounding, outputs within 1e-5)
+ *       when the points are commensurate with that grid: the point spacing is a
+ *       whole number of ds along and across the heading, i.e. the heading is a
+ *       multiple of 90 deg and the spacing a multiple of 0.15625 m (0.3125,
+ *       0.625, 1.25, 2.5 m).  The usual 0.25 / 0.5 / 1 m spacings are not, so
+ *       they sample per patch: AUTO never changes a result by more than 1e-5.
+ *   TRAV_SWEEP_SAMPLING_PATCH  per-patch sampling everywhere (trav_patch_sample,
+ *       the reference: `trav sweep --exact`).
+ *   TRAV_SWEEP_SAMPLING_SNAP   rotated grid for every heading: a point whose
+ *       window does not fall on the grid is evaluated at the nearest grid pose
+ *       (at most ds/2 = 0.078 m along and across the heading from the point; the
+ *       heading is exact).  An approximation: its error against the per-patch
+ *       path is measured in docs/sweeps.md.  Which points are NaN (patch leaves
+ *       the terrain) is decided for the point itself, as in the other modes.
+ * Spacings above TRAV_SWEEP_GRID_MAX_SPACING_M sample per patch in every mode
+ * (the windows of neighbouring points hardly overlap there).
+ *
+ * The network itself always runs per patch: the model's input is the patch
+ * minus the height at the pose, a different offset for every point, followed
+ * by a ReLU, and its zero padding reaches 20 of the 32 pooled cells, so a
+ * convolution trunk shared between points cannot reproduce it (docs/sweeps.md). */
+typedef enum trav_sweep_sampling {
+    TRAV_SWEEP_SAMPLING_AUTO = 0,
+    TRAV_SWEEP_SAMPLING_PATCH = 1,
+    TRAV_SWEEP_SAMPLING_SNAP = 2
+} trav_sweep_sampling;
+
+#define TRAV_SWEEP_GRID_MAX_SPACING_M 2.5
+
 typedef struct trav_sweep_params {
     int n_headings;              /* 8 */
     const double *headings_rad;  /* NULL: k * 2 pi / n_headings; else n_headings values */
@@ -70,6 +108,7 @@ typedef struct trav_sweep_params {
     trav_progress_fn progress;   /* NULL or called with (done, total) tasks, from one
                                     thread; non-zero return cancels */
     void *progress_ud;
+    int sampling;                /* trav_sweep_sampling, TRAV_SWEEP_SAMPLING_AUTO */
 } trav_sweep_params;
 
 typedef struct trav_sweep_stats {
@@ -78,6 +117,8 @@ typedef struct trav_sweep_stats {
     size_t n_invalid;       /* poses whose patch leaves the terrain (NaN) */
     size_t n_speed_outside; /* requested speeds outside the trained range */
     double seconds;         /* wall time */
+    size_t n_grid;          /* valid poses whose patch came from a rotated grid */
+    size_t n_snapped;       /* of those, poses moved to the grid (SNAP only) */
 } trav_sweep_stats;
 
 TRAV_API trav_sweep_params trav_sweep_params_default(void);

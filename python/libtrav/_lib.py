@@ -94,13 +94,14 @@ class SweepParamsStruct(Structure):
     _fields_ = [("n_headings", c_int), ("headings_rad", POINTER(c_double)),
                 ("n_speeds", c_size_t), ("speeds_mps", POINTER(c_double)),
                 ("clamp", c_int), ("tile_points", c_size_t), ("n_threads", c_int),
-                ("progress", PROGRESS_FN), ("progress_ud", c_void_p)]
+                ("progress", PROGRESS_FN), ("progress_ud", c_void_p), ("sampling", c_int)]
 
 
 class SweepStatsStruct(Structure):
     """trav_sweep_stats (trav/sweep.h)."""
     _fields_ = [("n_points", c_size_t), ("n_poses", c_size_t), ("n_invalid", c_size_t),
-                ("n_speed_outside", c_size_t), ("seconds", c_double)]
+                ("n_speed_outside", c_size_t), ("seconds", c_double),
+                ("n_grid", c_size_t), ("n_snapped", c_size_t)]
 
 
 class PlanMapsStruct(Structure):

@@ -1,0 +1,188 @@
+/* Rotated-grid sampling for sweeps (see trav/sweep.h, TRAV_SWEEP_SAMPLING_*).
+ *
+ * For one heading and a block of points, the terrain is resampled once onto
+ * the lattice of patch sample points shared by the block: node (a, b) lies at
+ *
+ *     A + (31.5 - a) ds f + (15.5 - b) ds l
+ *
+ * with A the block's first point, f / l the forward / left unit vectors and
+ * ds = TRAV_PATCH_SPACING_M, so that node (a, b) is sample (row a, col b) of
+ * A's own patch.  A point P = A - m ds f - n ds l with integer m, n has the
+ * patch window rows m..m+63, columns n..n+31: the same world points as
+ * trav_patch_sample's (trav/patch.h), i.e. the same heights up to rounding.
+ * The sampler puts samples at the cell centres (31.5 - r) ds, so the lattice
+ * is the per-patch one only when the point offsets are whole multiples of ds
+ * along and across the heading; otherwise (SNAP) m and n are rounded and the
+ * point is evaluated at the lattice pose A - m ds f - n ds l.
+ *
+ * Rounding and tiles: as in lib/patch.c, grid coordinates are taken relative
+ * to an integer base cell of the anchor, so that a terrain window whose grid
+ * coordinates are the full raster's minus an integer offset gives the same
+ * floats; heights are interpolated in double and stored relative to the
+ * anchor's height (single precision then only rounds small differences). */
+#include "sweep_internal.h"
+#include "cnn_internal.h"
+#include "hmap_internal.h"
+#include "internal.h"
+
+#include <math.h>
+#include <string.h>
+
+#define DS TRAV_PATCH_SPACING_M
+#define SNAP_TOL 1e-6 /* lattice index within this of an integer: on the lattice */
+
+int trav__sweep_grid_block(double sp)
+{
+    if (!(sp > 0) || sp > TRAV_SWEEP_GRID_MAX_SPACING_M + 1e-12)
+        return 0;
+    /* Blocks of about 16 m at most (bounded buffer), a power of two so that
+     * tiled sweeps (tile sizes multiples of 16) cut the same blocks. */
+    int tb = 16;
+    while (tb > 1 && (double)tb * sp > 16.0 + 1e-9)
+        tb /= 2;
+    return tb;
+}
+
+static int near_int(double x) { return fabs(x - nearbyint(x)) < 1e-9 * (1.0 + fabs(x)); }
+
+int trav__sweep_grid_exact(double sp, double hd)
+{
+    if (!trav__sweep_grid_block(sp))
+        return 0;
+    double c = cos(hd), s = sin(hd);
+    return near_int(sp * c / DS) && near_int(sp * s / DS);
+}
+
+/* Lattice extent of a block along one axis: its points span (tb - 1) sp
+ * (|cos| + |sin|) <= (tb - 1) sp sqrt(2) metres, plus rounding, plus the
+ * window. */
+static int64_t extent(double sp, int win)
+{
+    int tb = trav__sweep_grid_block(sp);
+    return (int64_t)ceil((double)(tb - 1) * sp * 1.4142135623730951 / DS) + 3 + win;
+}
+
+size_t trav__sweep_grid_floats(double sp)
+{
+    if (!trav__sweep_grid_block(sp))
+        return 0;
+    return (size_t)extent(sp, TRAV_PATCH_ROWS) * (size_t)extent(sp, TRAV_PATCH_COLS);
+}
+
+/* Bilinear height (double) at grid coordinates (ib + ur, jb + vr), clamped to
+ * the terrain. */
+static double height_rel(const trav_hmap *hm, int64_t ib, int64_t jb, double ur, double vr)
+{
+    const trav_grid *g = &hm->g;
+    double ulo = (double)-ib, uhi = (double)(g->nx - 1 - ib);
+    double vlo = (double)-jb, vhi = (double)(g->ny - 1 - jb);
+    ur = ur < ulo ? ulo : (ur > uhi ? uhi : ur);
+    vr = vr < vlo ? vlo : (vr > vhi ? vhi : vr);
+    double fi = floor(ur), fj = floor(vr);
+    int64_t i = ib + (int64_t)fi, j = jb + (int64_t)fj;
+    if (i > g->nx - 2) {
+        i = g->nx - 2;
+        fi = (double)(i - ib);
+    }
+    if (j > g->ny - 2) {
+        j = g->ny - 2;
+        fj = (double)(j - jb);
+    }
+    double fu = ur - fi, fv = vr - fj;
+    const float *r0 = hm->z + j * g->nx + i;
+    const float *r1 = r0 + g->nx;
+    double top = (double)r0[0] + fu * ((double)r0[1] - (double)r0[0]);
+    double bot = (double)r1[0] + fu * ((double)r1[1] - (double)r1[0]);
+    return top + fv * (bot - top);
+}
+
+void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
+                           int64_t i1, int64_t j0, int64_t j1)
+{
+    const trav_grid *g = J->g;
+    const trav_hmap *hm = J->hm;
+    const double sp = g->cell_m;
+    const double hd = trav_sweep_heading(J->p, h);
+    const double ch = cos(hd), sh = sin(hd);
+    const double inv = 1.0 / hm->g.cell_m;
+    /* Steps in grid coordinates of 1 m forward and 1 m left (as lib/patch.c). */
+    const double fu = ch * inv, fv = -sh * inv, lu = -sh * inv, lv = -ch * inv;
+
+    /* The anchor and its base cell. */
+    const double ax = g->x0_m + (double)i0 * g->cell_m, ay = g->y0_m - (double)j0 * g->cell_m;
+    const double ua = (ax - hm->g.x0_m) * inv, va = (hm->g.y0_m - ay) * inv;
+    const int64_t ib = (int64_t)floor(ua), jb = (int64_t)floor(va);
+    const double uar = ua - (double)ib, var = va - (double)jb;
+    const double za = height_rel(hm, ib, jb, uar, var);
+
+    /* Lattice indices of the block's corner points bound everyone's. */
+    int64_t mlo = INT64_MAX, mhi = INT64_MIN, nlo = INT64_MAX, nhi = INT64_MIN;
+    for (int cj = 0; cj < 2; cj++)
+        for (int ci = 0; ci < 2; ci++) {
+            double dx = (double)((ci ? i1 - 1 : i0) - i0) * sp;
+            double dy = -(double)((cj ? j1 - 1 : j0) - j0) * sp;
+            double m = -(dx * ch + dy * sh) / DS, n = -(-dx * sh + dy * ch) / DS;
+            int64_t mf = (int64_t)floor(m), mc = (int64_t)ceil(m);
+            int64_t nf = (int64_t)floor(n), nc = (int64_t)ceil(n);
+            mlo = mf < mlo ? mf : mlo;
+            mhi = mc > mhi ? mc : mhi;
+            nlo = nf < nlo ? nf : nlo;
+            nhi = nc > nhi ? nc : nhi;
+        }
+    const int64_t GA = mhi - mlo + TRAV_PATCH_ROWS, GB = nhi - nlo + TRAV_PATCH_COLS;
+    if ((size_t)(GA * GB) > T->grid_cap) {
+        T->failed = 1; /* cannot happen: the buffer is sized by extent() */
+        return;
+    }
+
+    /* Resample the terrain onto the lattice. */
+    float *grid = T->grid;
+    for (int64_t a = 0; a < GA; a++) {
+        const double s = (31.5 - (double)(a + mlo)) * DS;
+        const double us = uar + s * fu, vs = var + s * fv;
+        float *row = grid + a * GB;
+        for (int64_t b = 0; b < GB; b++) {
+            const double t = (15.5 - (double)(b + nlo)) * DS;
+            row[b] = (float)(height_rel(hm, ib, jb, us + t * lu, vs + t * lv) - za);
+        }
+    }
+
+    /* Windows. */
+    const size_t plane = J->npts;
+    int np = 0;
+    for (int64_t j = j0; j < j1; j++)
+        for (int64_t i = i0; i < i1; i++) {
+            size_t k = (size_t)j * (size_t)g->nx + (size_t)i;
+            trav_pose pose = {g->x0_m + (double)i * g->cell_m, g->y0_m - (double)j * g->cell_m,
+                              hd};
+            if (!trav_patch_valid(hm, &pose)) {
+                T->n_invalid++;
+                trav__sweep_store_nan(J, h, k);
+                continue;
+            }
+            double dx = (double)(i - i0) * sp, dy = -(double)(j - j0) * sp;
+            double m = -(dx * ch + dy * sh) / DS, n = -(-dx * sh + dy * ch) / DS;
+            double mr = nearbyint(m), nr = nearbyint(n);
+            T->n_grid++;
+            if (fabs(m - mr) > SNAP_TOL || fabs(n - nr) > SNAP_TOL)
+                T->n_snapped++;
+            /* The lattice pose's height (the patch's zero). */
+            double zc = height_rel(hm, ib, jb, uar - mr * DS * fu - nr * DS * lu,
+                                   var - mr * DS * fv - nr * DS * lv) -
+                        za;
+            const float zcf = (float)zc;
+            const float *src = grid + ((int64_t)mr - mlo) * GB + ((int64_t)nr - nlo);
+            float *dst = T->patches + (size_t)np * TRAV_PATCH_SIZE;
+            for (int r = 0; r < TRAV_PATCH_ROWS; r++)
+                for (int c = 0; c < TRAV_PATCH_COLS; c++)
+                    dst[r * TRAV_PATCH_COLS + c] = src[r * GB + c] - zcf;
+            T->poses[np] = pose;
+            T->idx[np] = k;
+            if (++np == TRAV_CNN_BLOCK) {
+                trav__sweep_eval(J, T, h, np);
+                np = 0;
+            }
+        }
+    trav__sweep_eval(J, T, h, np);
+    (void)plane;
+}
