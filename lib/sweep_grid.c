@@ -37,7 +37,7 @@ int trav__sweep_grid_block(double sp)
         return 0;
     /* Blocks of about 16 m at most (bounded buffer), a power of two so that
      * tiled sweeps (tile sizes multiples of 16) cut the same blocks. */
-    int tb = 16;
+    int tb = TRAV_SWEEP_GRID_BLOCK;
     while (tb > 1 && (double)tb * sp > 16.0 + 1e-9)
         tb /= 2;
     return tb;

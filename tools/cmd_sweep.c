@@ -27,6 +27,7 @@ static const char usage_text[] =
     "                  [--headings 8 | --heading-deg A[,B...]] [--spacing 1.0]\n"
     "                  [--region XMIN,XMAX,YMIN,YMAX | --region-edges ...] [--tap]\n"
     "                  [--band N] [--nodata refuse|mask] [--threads N] [--raw]\n"
+    "                  [--exact | --snap]\n"
     "                  [--tile-size N] [--max-memory-mb 2048] [--part I/N]\n"
     "                  [--cog] [--co NAME=VALUE ...] [-q | --quiet] [--verbose]\n"
     "                  -o MAPS.tif\n"
@@ -67,6 +68,18 @@ static const char usage_text[] =
     "                      (like gdalwarp -tap; the grid shrinks to fit inside)\n"
     "  --threads N         OpenMP threads (0 = all)\n"
     "  --raw               do not clamp outputs to [0, 1]\n"
+    "  --exact             sample every patch on its own (the reference path, as\n"
+    "                      trav_patch_sample and the Python API do)\n"
+    "  --snap              rotated-grid sampling for every heading: each point is\n"
+    "                      evaluated at the nearest pose of its heading's grid of\n"
+    "                      patch cells (at most 0.078 m along and across the\n"
+    "                      heading): faster sampling, an approximation (error in\n"
+    "                      docs/sweeps.md)\n"
+    "                      Default: rotated-grid sampling only where it is exact\n"
+    "                      (headings k * 90 deg with a spacing a multiple of\n"
+    "                      0.15625 m, e.g. 0.625, 1.25, 2.5 m; outputs within 1e-5\n"
+    "                      of --exact), per-patch sampling elsewhere.  The network\n"
+    "                      always runs per patch (docs/sweeps.md says why).\n"
     "  -q, --quiet         no progress or summary on stderr (warnings still)\n"
     "  --verbose           per-tile details and the peak memory on stderr\n"
     "  -o MAPS.tif         output\n"
@@ -1374,7 +1387,7 @@ int cmd_sweep(int argc, char **argv)
         return sweep_merge(argc - 1, argv + 1);
     enum { O_TERRAIN = 256, O_BAND, O_WEIGHTS, O_SPEED, O_HEADINGS, O_HEADING_DEG, O_SPACING,
            O_REGION, O_THREADS, O_RAW, O_QUIET, O_INFO, O_HELP, O_TILE, O_MAXMEM, O_PART,
-           O_VERBOSE, O_DUMP, O_NODATA, O_REGION_EDGES, O_TAP, O_COG, O_CO };
+           O_VERBOSE, O_DUMP, O_NODATA, O_REGION_EDGES, O_TAP, O_COG, O_CO, O_EXACT, O_SNAP };
     static const struct option lopts[] = {
         {"terrain", required_argument, NULL, O_TERRAIN},
         {"band", required_argument, NULL, O_BAND},
@@ -1389,6 +1402,8 @@ int cmd_sweep(int argc, char **argv)
         {"tap", no_argument, NULL, O_TAP},
         {"threads", required_argument, NULL, O_THREADS},
         {"raw", no_argument, NULL, O_RAW},
+        {"exact", no_argument, NULL, O_EXACT},
+        {"snap", no_argument, NULL, O_SNAP},
         {"quiet", no_argument, NULL, O_QUIET},
         {"verbose", no_argument, NULL, O_VERBOSE},
         {"info", no_argument, NULL, O_INFO},
@@ -1409,6 +1424,7 @@ int cmd_sweep(int argc, char **argv)
     double speeds[TRAV_SWEEP_MAX_SPEEDS] = {1.3}, headings_deg[TRAV_SWEEP_MAX_HEADINGS];
     int nspeeds = 1, nhdeg = 0, raw = 0, quiet = 0, verbose = 0, info = 0, have_region = 0;
     int region_edges = 0, tap = 0, nodata = RASTER_NODATA_REFUSE;
+    int sampling = TRAV_SWEEP_SAMPLING_AUTO, n_sampling_opts = 0;
     double spacing = 1.0, region[4];
     optind = 0;
     opterr = 0;
@@ -1491,6 +1507,8 @@ int cmd_sweep(int argc, char **argv)
             if (add_co(CMD, co, &nco, optarg)) return CLI_USAGE;
             break;
         case O_RAW: raw = 1; break;
+        case O_EXACT: sampling = TRAV_SWEEP_SAMPLING_PATCH; n_sampling_opts++; break;
+        case O_SNAP: sampling = TRAV_SWEEP_SAMPLING_SNAP; n_sampling_opts++; break;
         case 'q':
         case O_QUIET: quiet = 1; break;
         case O_VERBOSE: verbose = 1; break;
@@ -1521,6 +1539,12 @@ int cmd_sweep(int argc, char **argv)
             return cli_usage_error(CMD, "-o MAPS.tif is required");
         if (dump && strcmp(dump, outp) == 0)
             return cli_usage_error(CMD, "--dump-raw and -o name the same file");
+        if (n_sampling_opts > 1)
+            return cli_usage_error(CMD, "give at most one of --exact and --snap");
+        if (sampling == TRAV_SWEEP_SAMPLING_SNAP && tile % TRAV_SWEEP_GRID_BLOCK != 0)
+            return cli_usage_error(CMD, "--snap needs a --tile-size that is a multiple of %d "
+                                   "(the rotated-grid blocks must not straddle tiles)",
+                                   TRAV_SWEEP_GRID_BLOCK);
         if (cog && part_n)
             return cli_usage_error(CMD, "--cog with --part: the parts are intermediate files; "
                                    "give --cog to `trav sweep merge`, which writes the final "
@@ -1578,6 +1602,7 @@ int cmd_sweep(int argc, char **argv)
     sp.n_speeds = (size_t)nspeeds;
     sp.clamp = !raw;
     sp.n_threads = (int)threads;
+    sp.sampling = sampling;
     nbands = (size_t)nspeeds * sp.n_headings * 3;
     if (!(desc = make_descs(&sp, speeds, nbands))) {
         cli_error("out of memory");
@@ -1617,6 +1642,10 @@ int cmd_sweep(int argc, char **argv)
         for (int k = 0; k < sp.n_headings && u < sizeof opts_s; k++)
             u += (size_t)snprintf(opts_s + u, sizeof opts_s - u, "%s%.17g", k ? "," : "",
                                   trav_sweep_heading(&sp, k));
+        /* (the default sampling leaves the string as it always was) */
+        if (sampling != TRAV_SWEEP_SAMPLING_AUTO && u < sizeof opts_s)
+            u += (size_t)snprintf(opts_s + u, sizeof opts_s - u, " sampling=%s",
+                                  sampling == TRAV_SWEEP_SAMPLING_SNAP ? "snap" : "exact");
         snprintf(ofp, sizeof ofp, "%08x",
                  (uint32_t)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)opts_s,
                                  (uInt)strlen(opts_s)));
@@ -1654,6 +1683,12 @@ int cmd_sweep(int argc, char **argv)
                "90 = north (+y)");
         kv_add(&prov, "TRAV_SPACING_M", "%.17g", spacing);
         kv_add(&prov, "TRAV_CLAMPED", "%s", raw ? "no" : "yes");
+        kv_add(&prov, "TRAV_SAMPLING", "%s",
+               sampling == TRAV_SWEEP_SAMPLING_SNAP
+                   ? "snap: rotated grid, points moved to the nearest grid pose (<= 0.078 m)"
+                   : sampling == TRAV_SWEEP_SAMPLING_PATCH
+                         ? "exact: per-patch sampling"
+                         : "auto: rotated grid where exact, per-patch elsewhere");
         kv_add(&prov, "TRAV_NODATA_MODE", "%s", nodata == RASTER_NODATA_MASK ? "mask" : "refuse");
         kv_add(&prov, "TRAV_TERRAIN", "%s", terrain);
         kv_add(&prov, "TRAV_TERRAIN_BAND", "%ld", band);

@@ -96,6 +96,11 @@ typedef enum trav_sweep_sampling {
 } trav_sweep_sampling;
 
 #define TRAV_SWEEP_GRID_MAX_SPACING_M 2.5
+/* Rotated-grid blocks are B x B points, B a power of two <= 16 (B = 16 up to
+ * 1 m spacing), laid from the grid's first point: a sub-grid starting at a
+ * multiple of 16 points (a tiled sweep's tile) cuts the same blocks and gives
+ * the same floats. */
+#define TRAV_SWEEP_GRID_BLOCK 16
 
 typedef struct trav_sweep_params {
     int n_headings;              /* 8 */
