@@ -18,8 +18,12 @@
  * Rounding and tiles: as in lib/patch.c, grid coordinates are taken relative
  * to an integer base cell of the anchor, so that a terrain window whose grid
  * coordinates are the full raster's minus an integer offset gives the same
- * floats; heights are interpolated in double and stored relative to the
- * anchor's height (single precision then only rounds small differences). */
+ * floats; heights are interpolated with lib/patch.c's own formulas (samples
+ * in single precision, the pose height in double), so that where both paths
+ * find the same coordinates -- dyadic cells and points, e.g. a 0.25 m DEM
+ * and 0.625 m spacing -- the patches are the same bit for bit.  Elsewhere
+ * they differ by rounding: a sample height's last bit, which at 1300 m
+ * altitude is 1.2e-4 m (the per-patch path's own rounding there). */
 #include "sweep_internal.h"
 #include "cnn_internal.h"
 #include "hmap_internal.h"
@@ -69,16 +73,16 @@ size_t trav__sweep_grid_floats(double sp)
     return (size_t)extent(sp, TRAV_PATCH_ROWS) * (size_t)extent(sp, TRAV_PATCH_COLS);
 }
 
-/* Bilinear height (double) at grid coordinates (ib + ur, jb + vr), clamped to
- * the terrain. */
-static double height_rel(const trav_hmap *hm, int64_t ib, int64_t jb, double ur, double vr)
+/* Clamp relative grid coordinates to the terrain and find the cell. */
+static inline const float *cell_of(const trav_hmap *hm, int64_t ib, int64_t jb, double *ur,
+                                   double *vr)
 {
     const trav_grid *g = &hm->g;
     double ulo = (double)-ib, uhi = (double)(g->nx - 1 - ib);
     double vlo = (double)-jb, vhi = (double)(g->ny - 1 - jb);
-    ur = ur < ulo ? ulo : (ur > uhi ? uhi : ur);
-    vr = vr < vlo ? vlo : (vr > vhi ? vhi : vr);
-    double fi = floor(ur), fj = floor(vr);
+    double u = *ur < ulo ? ulo : (*ur > uhi ? uhi : *ur);
+    double v = *vr < vlo ? vlo : (*vr > vhi ? vhi : *vr);
+    double fi = floor(u), fj = floor(v);
     int64_t i = ib + (int64_t)fi, j = jb + (int64_t)fj;
     if (i > g->nx - 2) {
         i = g->nx - 2;
@@ -88,11 +92,31 @@ static double height_rel(const trav_hmap *hm, int64_t ib, int64_t jb, double ur,
         j = g->ny - 2;
         fj = (double)(j - jb);
     }
-    double fu = ur - fi, fv = vr - fj;
-    const float *r0 = hm->z + j * g->nx + i;
-    const float *r1 = r0 + g->nx;
-    double top = (double)r0[0] + fu * ((double)r0[1] - (double)r0[0]);
-    double bot = (double)r1[0] + fu * ((double)r1[1] - (double)r1[0]);
+    *ur = u - fi;
+    *vr = v - fj;
+    return hm->z + j * g->nx + i;
+}
+
+/* The pose height, in double as lib/patch.c takes it (trav__hmap_bilinear_uv). */
+static double height_d(const trav_hmap *hm, int64_t ib, int64_t jb, double ur, double vr)
+{
+    const float *r0 = cell_of(hm, ib, jb, &ur, &vr);
+    const float *r1 = r0 + hm->g.nx;
+    double top = (double)r0[0] + ur * ((double)r0[1] - (double)r0[0]);
+    double bot = (double)r1[0] + ur * ((double)r1[1] - (double)r1[0]);
+    return top + vr * (bot - top);
+}
+
+/* A sample height, in single precision with lib/patch.c's formula: where the
+ * two paths' coordinates agree exactly (dyadic cells and points), so do the
+ * heights, bit for bit. */
+static float height_f(const trav_hmap *hm, int64_t ib, int64_t jb, double ur, double vr)
+{
+    const float *p0 = cell_of(hm, ib, jb, &ur, &vr);
+    const float *p1 = p0 + hm->g.nx;
+    const float fu = (float)ur, fv = (float)vr;
+    float top = p0[0] + fu * (p0[1] - p0[0]);
+    float bot = p1[0] + fu * (p1[1] - p1[0]);
     return top + fv * (bot - top);
 }
 
@@ -113,7 +137,6 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
     const double ua = (ax - hm->g.x0_m) * inv, va = (hm->g.y0_m - ay) * inv;
     const int64_t ib = (int64_t)floor(ua), jb = (int64_t)floor(va);
     const double uar = ua - (double)ib, var = va - (double)jb;
-    const double za = height_rel(hm, ib, jb, uar, var);
 
     /* Lattice indices of the block's corner points bound everyone's. */
     int64_t mlo = INT64_MAX, mhi = INT64_MIN, nlo = INT64_MAX, nhi = INT64_MIN;
@@ -143,7 +166,7 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
         float *row = grid + a * GB;
         for (int64_t b = 0; b < GB; b++) {
             const double t = (15.5 - (double)(b + nlo)) * DS;
-            row[b] = (float)(height_rel(hm, ib, jb, us + t * lu, vs + t * lv) - za);
+            row[b] = height_f(hm, ib, jb, us + t * lu, vs + t * lv);
         }
     }
 
@@ -167,10 +190,8 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
             if (fabs(m - mr) > SNAP_TOL || fabs(n - nr) > SNAP_TOL)
                 T->n_snapped++;
             /* The lattice pose's height (the patch's zero). */
-            double zc = height_rel(hm, ib, jb, uar - mr * DS * fu - nr * DS * lu,
-                                   var - mr * DS * fv - nr * DS * lv) -
-                        za;
-            const float zcf = (float)zc;
+            const float zcf = (float)height_d(hm, ib, jb, uar - mr * DS * fu - nr * DS * lu,
+                                              var - mr * DS * fv - nr * DS * lv);
             const float *src = grid + ((int64_t)mr - mlo) * GB + ((int64_t)nr - nlo);
             float *dst = T->patches + (size_t)np * TRAV_PATCH_SIZE;
             for (int r = 0; r < TRAV_PATCH_ROWS; r++)

@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# CLI tests of the sweep's sampling modes (docs/sweeps.md, "Sampling"):
+# the default (rotated grid only where exact) equals --exact bit for bit at
+# a spacing the grid cannot serve, stays within 1e-5 of it where it can;
+# --snap and the default give the same floats tiled and untiled; option errors.
+set -uo pipefail
+cd "$(dirname "$0")/../.."
+T=${TRAV:-./bin/trav}
+W=tests/data/cnn/golden.trvw
+H=tests/data/real/hawaii_w05.tif
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fails=0
+fail() { echo "FAIL $*"; fails=$((fails + 1)); }
+check() { # description, then a command that must succeed
+    local what=$1; shift
+    if "$@" >"$tmp/out" 2>"$tmp/err"; then echo "ok   $what"; else
+        echo "FAIL $what"; sed 's/^/     /' "$tmp/err" | head -5; fails=$((fails + 1)); fi
+}
+expect() { # description, expected exit code, stderr pattern, command...
+    local what=$1 code=$2 pat=$3; shift 3
+    "$@" >"$tmp/out" 2>"$tmp/err"; local rc=$?
+    if [ "$rc" = "$code" ] && grep -c -- "$pat" "$tmp/err" "$tmp/out" >/dev/null; then echo "ok   $what"; else
+        echo "FAIL $what (exit $rc, want $code; pattern '$pat')"; sed 's/^/     /' "$tmp/err" | head -5
+        fails=$((fails + 1)); fi
+}
+same() { # description, file a, file b
+    if cmp -s "$2" "$3"; then echo "ok   $1"; else fail "$1 ($(cmp -l "$2" "$3" 2>/dev/null | wc -l) bytes differ)"; fi
+}
+maxdiff() { # raw a, raw b -> max |a - b| over the finite values, or "nanmask" when NaNs differ
+    python3 - "$1" "$2" <<'PY'
+import struct, sys, math
+a = open(sys.argv[1], "rb").read(); b = open(sys.argv[2], "rb").read()
+n = len(a) // 4
+fa = struct.unpack("%df" % n, a); fb = struct.unpack("%df" % n, b)
+m = 0.0
+for x, y in zip(fa, fb):
+    if math.isnan(x) != math.isnan(y):
+        print("nanmask"); sys.exit(0)
+    if not math.isnan(x):
+        m = max(m, abs(x - y))
+print("%.3g" % m)
+PY
+}
+
+S=(--terrain $H --weights $W --threads 2 --quiet)
+# 0.5 m is not a whole number of patch cells (0.15625 m): the default samples per patch.
+check "default 0.5 m" $T sweep "${S[@]}" --spacing 0.5 --headings 4 --dump-raw "$tmp/a.raw" -o "$tmp/a.tif"
+check "--exact 0.5 m" $T sweep "${S[@]}" --spacing 0.5 --headings 4 --exact --dump-raw "$tmp/b.raw" -o "$tmp/b.tif"
+same "default == --exact at 0.5 m" "$tmp/a.raw" "$tmp/b.raw"
+# 0.625 m = 4 cells: the axis headings go through the rotated grid.
+check "default 0.625 m" $T sweep "${S[@]}" --spacing 0.625 --headings 8 --dump-raw "$tmp/c.raw" -o "$tmp/c.tif"
+check "--exact 0.625 m" $T sweep "${S[@]}" --spacing 0.625 --headings 8 --exact --dump-raw "$tmp/d.raw" -o "$tmp/d.tif"
+d=$(maxdiff "$tmp/c.raw" "$tmp/d.raw")
+echo "     default vs --exact at 0.625 m: max |diff| $d"
+python3 -c "import sys; sys.exit(0 if '$d' != 'nanmask' and float('$d') <= 1e-5 else 1)" ||
+    fail "default within 1e-5 of --exact at 0.625 m ($d)"
+# (a 0.25 m DEM and 0.625 m points: both paths find the same dyadic coordinates, same bits)
+same "default == --exact at 0.625 m on a 0.25 m DEM, bit for bit" "$tmp/c.raw" "$tmp/d.raw"
+check "default 0.625 m, tiles of 16" $T sweep "${S[@]}" --spacing 0.625 --headings 8 --tile-size 16 \
+    --dump-raw "$tmp/e.raw" -o "$tmp/e.tif"
+same "default 0.625 m: tiled 16 == untiled" "$tmp/c.raw" "$tmp/e.raw"
+# --snap: every heading through the grid; tiles of 16 and 32 give the same floats.
+check "--snap 0.5 m" $T sweep "${S[@]}" --spacing 0.5 --headings 4 --snap --dump-raw "$tmp/f.raw" -o "$tmp/f.tif"
+check "--snap 0.5 m, tiles of 32" $T sweep "${S[@]}" --spacing 0.5 --headings 4 --snap --tile-size 32 \
+    --dump-raw "$tmp/g.raw" -o "$tmp/g.tif"
+same "--snap: tiled 32 == untiled" "$tmp/f.raw" "$tmp/g.raw"
+d=$(maxdiff "$tmp/a.raw" "$tmp/f.raw")
+echo "     --snap vs --exact at 0.5 m (golden model): max |diff| $d"
+[ "$d" != nanmask ] || fail "--snap changes the nodata mask"
+if command -v gdalinfo >/dev/null; then
+    gdalinfo "$tmp/f.tif" 2>/dev/null | grep -c "TRAV_SAMPLING=snap" >/dev/null || fail "TRAV_SAMPLING metadata"
+fi
+expect "--snap with --exact" 2 "at most one" $T sweep "${S[@]}" --snap --exact -o "$tmp/x.tif"
+expect "--snap with a tile size not a multiple of 16" 2 "multiple of 16" \
+    $T sweep "${S[@]}" --snap --tile-size 25 -o "$tmp/x.tif"
+$T sweep --help 2>&1 | grep -c -- "--snap" >/dev/null || fail "--help names --snap"
+echo "test_sweep_sampling_cli: $fails failure(s)"
+((fails == 0))
