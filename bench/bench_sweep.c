@@ -5,6 +5,12 @@
  *                         all 80,000 patches are evaluated (the paper's count)
  *   sweep_100x100x8_edge  a 50 x 50 m terrain: poses whose patch leaves it are
  *                         NaN and skipped (what `trav sweep` does on a 50 m DEM)
+ *   sweep_100x100x8_snap  the first with rotated-grid sampling everywhere
+ *                         (TRAV_SWEEP_SAMPLING_SNAP, `trav sweep --snap`)
+ *   sweep_80x80x8_0625_exact / _auto  80 x 80 points at 0.625 m (4 patch
+ *                         cells) on the same region: per-patch sampling, and
+ *                         the default, which samples the 4 axis headings
+ *                         through the rotated grid (exact there)
  *   sample_80000          trav_patch_sample_batch alone for the same poses
  *   cnn_80000             trav_cnn_predict alone for the same patches
  * Each line: name n threads ns_per_op items_per_s (op = one pose x heading).
@@ -33,6 +39,16 @@ static double now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* CPU seconds of the process (all threads): on the shared VM the wall time
+ * depends on the other jobs, the CPU time much less (it is what core-hours
+ * extrapolate from). */
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
@@ -90,23 +106,65 @@ int main(int argc, char **argv)
         trav_grid g = pts;
         if (variant == 1)
             trav_hmap_sample_grid(small, 0.5, &g, &err);
-        double best = 1e30;
+        double best = 1e30, cpu = 1e30;
         trav_sweep_stats st;
         for (int r = 0; r < reps; r++) {
-            double t0 = now();
+            double t0 = now(), c0 = cpu_now();
             if (trav_sweep_run(cnn, hm, &g, &sp, out, n, &st, &err) != TRAV_OK) {
                 fprintf(stderr, "bench_sweep: %s\n", err.msg);
                 return 1;
             }
-            double dt = now() - t0;
+            double dt = now() - t0, dc = cpu_now() - c0;
             if (dt < best)
                 best = dt;
+            if (dc < cpu)
+                cpu = dc;
         }
         printf("%s %zu %d %.1f %.0f\n", variant ? "sweep_100x100x8_edge" : "sweep_100x100x8",
                nposes, threads, best / nposes * 1e9, nposes / best);
-        fprintf(stderr, "bench_sweep: %s: %.3f s for %zu poses (%zu evaluated), kernel %s\n",
-                variant ? "50 m terrain" : "62 m terrain", best, nposes,
+        fprintf(stderr, "bench_sweep: %s: %.3f s (%.3f CPU-s) for %zu poses (%zu evaluated), "
+                "kernel %s\n",
+                variant ? "50 m terrain" : "62 m terrain", best, cpu, nposes,
                 st.n_poses - st.n_invalid, trav_cnn_kernel_name());
+    }
+    /* Sampling modes. */
+    struct {
+        const char *name;
+        double spacing;
+        int sampling;
+    } modes[3] = {{"sweep_100x100x8_snap", 0.5, TRAV_SWEEP_SAMPLING_SNAP},
+                  {"sweep_80x80x8_0625_exact", 0.625, TRAV_SWEEP_SAMPLING_PATCH},
+                  {"sweep_80x80x8_0625_auto", 0.625, TRAV_SWEEP_SAMPLING_AUTO}};
+    for (int v = 0; v < 3; v++) {
+        trav_grid g;
+        if (trav_sweep_region(big, 6.0, 56.0, 6.0, 56.0, modes[v].spacing, &g, &err) != TRAV_OK) {
+            fprintf(stderr, "bench_sweep: %s\n", err.msg);
+            return 1;
+        }
+        trav_sweep_params sm = sp;
+        sm.sampling = modes[v].sampling;
+        size_t nm = trav_sweep_out_size(&g, &sm);
+        size_t np = (size_t)g.nx * g.ny * sm.n_headings;
+        float *o = malloc(nm * sizeof(float));
+        double best = 1e30, cpu = 1e30;
+        trav_sweep_stats st;
+        for (int r = 0; r < reps; r++) {
+            double t0 = now(), c0 = cpu_now();
+            if (trav_sweep_run(cnn, big, &g, &sm, o, nm, &st, &err) != TRAV_OK) {
+                fprintf(stderr, "bench_sweep: %s\n", err.msg);
+                return 1;
+            }
+            double dt = now() - t0, dc = cpu_now() - c0;
+            if (dt < best)
+                best = dt;
+            if (dc < cpu)
+                cpu = dc;
+        }
+        printf("%s %zu %d %.1f %.0f\n", modes[v].name, np, threads, best / np * 1e9, np / best);
+        fprintf(stderr, "bench_sweep: %s: %.3f s (%.3f CPU-s), %zu of %zu poses through the "
+                "rotated grid (%zu snapped)\n", modes[v].name, best, cpu, st.n_grid, np,
+                st.n_snapped);
+        free(o);
     }
     /* The two parts alone. */
     trav_pose *poses = malloc(nposes * sizeof *poses);

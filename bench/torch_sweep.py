@@ -93,6 +93,11 @@ def main():
             c_s = float(m.group(2)) * int(m.group(1)) * 1e-9
             print(f"# C sweep {c_s:.3f} s vs best PyTorch ({best_name}) {results[best_name]:.3f} s:"
                   f" {results[best_name] / c_s:.2f}x faster (patch sampling included in both)")
+        m = re.search(r"^sweep_100x100x8_snap (\d+) \d+ ([\d.]+)", r.stdout, re.M)
+        if m:
+            c_s = float(m.group(2)) * int(m.group(1)) * 1e-9
+            print(f"# C sweep --snap {c_s:.3f} s vs best PyTorch ({best_name}): "
+                  f"{results[best_name] / c_s:.2f}x faster")
     return 0
 
 
