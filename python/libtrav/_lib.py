@@ -227,8 +227,8 @@ _PROTOTYPES = {
 # Sanity checks of the layouts the wrapper relies on.
 assert ctypes.sizeof(PoseStruct) == 3 * 8
 assert ctypes.sizeof(GridStruct) == 40
-assert ctypes.sizeof(SweepParamsStruct) == 72
-assert ctypes.sizeof(SweepStatsStruct) == 40
+assert ctypes.sizeof(SweepParamsStruct) == 80
+assert ctypes.sizeof(SweepStatsStruct) == 56
 assert ctypes.sizeof(PlanMapsStruct) == 72
 assert ctypes.sizeof(PlanParamsStruct) == 72
 assert ctypes.sizeof(PathPointStruct) == 64
