@@ -171,7 +171,6 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
     }
 
     /* Windows. */
-    const size_t plane = J->npts;
     int np = 0;
     for (int64_t j = j0; j < j1; j++)
         for (int64_t i = i0; i < i1; i++) {
@@ -205,5 +204,4 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
             }
         }
     trav__sweep_eval(J, T, h, np);
-    (void)plane;
 }
