@@ -1,5 +1,6 @@
 /* trav sweep: traversability maps -- the network over a terrain. */
 #include "cli.h"
+#include "maps.h"
 #include "raster.h"
 #include "sweep_resume.h"
 #include "sweep_tiles.h"
@@ -69,6 +70,12 @@ static const char usage_text[] =
     "                      (like gdalwarp -tap; the grid shrinks to fit inside)\n"
     "  --threads N         OpenMP threads (0 = all)\n"
     "  --raw               do not clamp outputs to [0, 1]\n"
+    "  --uncertainty       also write a standard-deviation band per map (\"L_std\n"
+    "                      h=45deg v=1.30\"): the spread of the deep ensemble the\n"
+    "                      weights record (ensemble.members, next to them), scaled\n"
+    "                      so that +-2 std covers 90 % of the validation records;\n"
+    "                      untiled sweeps only (docs/uncertainty.md)\n"
+    "  --ensemble W2,W3    the other networks of the ensemble, as files\n"
     "  --exact             sample every patch on its own (the reference path, as\n"
     "                      trav_patch_sample and the Python API do)\n"
     "  --snap              rotated-grid sampling for every heading: each point is\n"
@@ -498,27 +505,34 @@ typedef struct {
     const char *const *prov; /* provenance metadata (default domain) */
     int cog;                 /* --cog */
     const char *const *co;   /* --co NAME=VALUE ..., NULL-terminated */
+    const trav_cnn *const *members; /* --uncertainty: the ensemble (members[0] = the main network) */
+    int n_members;                  /* 0 = no uncertainty bands */
+    const double *std_scale;        /* calibration of the spread, per measure */
 } sweep_cfg;
 
 static const char meas_names[3] = {'L', 'E', 'A'};
 
-static char **make_descs(const trav_sweep_params *sp, const double *speeds, size_t nbands)
+/* Band descriptions (tools/maps.h): nbands maps bands in the sweep's order
+ * [speed][heading][measure], then, with_std, the same again as "_std" bands. */
+static char **make_descs(const trav_sweep_params *sp, const double *speeds, size_t nbands,
+                         int with_std)
 {
-    char **desc = calloc(nbands, sizeof *desc);
+    size_t total = with_std ? 2 * nbands : nbands;
+    char **desc = calloc(total, sizeof *desc);
     if (!desc)
         return NULL;
-    for (size_t b = 0; b < nbands; b++) {
+    for (size_t bb = 0; bb < total; bb++) {
+        size_t b = bb % nbands;
         size_t s = b / (3 * (size_t)sp->n_headings), h = (b / 3) % (size_t)sp->n_headings;
         double deg = trav_sweep_heading(sp, (int)h) * (180.0 / 3.14159265358979323846);
-        desc[b] = malloc(64);
-        if (!desc[b]) {
-            for (size_t k = 0; k < b; k++)
+        desc[bb] = malloc(64);
+        if (!desc[bb]) {
+            for (size_t k = 0; k < bb; k++)
                 free(desc[k]);
             free(desc);
             return NULL;
         }
-        snprintf(desc[b], 64, "%c h=%gdeg v=%.2f", meas_names[b % 3], round(deg * 1e6) / 1e6,
-                 speeds[s]);
+        maps_band_format(desc[bb], 64, meas_names[b % 3], bb >= nbands, deg, speeds[s]);
     }
     return desc;
 }
@@ -727,8 +741,10 @@ static int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
                   c->terrain, (long long)pts.nx, (long long)pts.ny, sp->n_headings, c->nspeeds);
         goto done;
     }
-    if (!(maps = malloc(n * sizeof(float)))) {
-        cli_error("out of memory for %zu map values (use --tile-size)", n);
+    /* with --uncertainty the standard-deviation bands follow the maps in one buffer */
+    const size_t n_all = c->n_members ? 2 * n : n;
+    if (!(maps = malloc(n_all * sizeof(float)))) {
+        cli_error("out of memory for %zu map values (use --tile-size)", n_all);
         goto done;
     }
     progress_state ps = {isatty(2) && !c->quiet, -1};
@@ -742,9 +758,28 @@ static int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
             cli_error("%s", err.msg);
         goto done;
     }
+    if (c->n_members) {
+        trav_sweep_stats ss;
+        if (trav_sweep_run_spread(c->members, c->n_members, hm, &pts, sp, c->std_scale, maps + n, n,
+                                  &ss, &err) != TRAV_OK) {
+            if (g_stop)
+                interrupted_error();
+            else
+                cli_error("%s", err.msg);
+            goto done;
+        }
+        stats.seconds += ss.seconds;
+    }
     if (holes && mask_holes(hm, holes, &pts, sp, maps, &n_masked, &err) != TRAV_OK) {
         cli_error("%s", err.msg);
         goto done;
+    }
+    if (holes && c->n_members) {
+        size_t dummy;
+        if (mask_holes(hm, holes, &pts, sp, maps + n, &dummy, &err) != TRAV_OK) {
+            cli_error("%s", err.msg);
+            goto done;
+        }
     }
     raster_georef og = *geo;
     og.grid = pts;
@@ -1414,6 +1449,83 @@ static int resume_skip(const sweep_cfg *c, const raster_georef *geo, const trav_
     return 0;
 }
 
+/* --uncertainty: the ensemble of the main weights wpath.  Its members are
+ * --ensemble LIST (file paths, comma-separated) or else the ensemble.members
+ * the main file records (python -m libtrav.ensemble), next to it; the spread's
+ * calibration is the main file's ensemble.std_scale_L/E/A (1 when it has
+ * none: the raw spread, with a warning).  members[0] is the main network. */
+static char member_paths[TRAV_SWEEP_MAX_MEMBERS][4096];
+static int ensemble_calibrated;
+
+static int load_ensemble(const char *wpath, trav_cnn *main_cnn, const char *list,
+                         trav_cnn **members, int *n, double scale[3])
+{
+    trav_error err;
+    members[0] = main_cnn;
+    snprintf(member_paths[0], sizeof member_paths[0], "%s", wpath);
+    *n = 1;
+    const char *rec = NULL;
+    int recorded = !list;
+    if (recorded) {
+        if (trav_cnn_meta_str(main_cnn, "ensemble.members", &rec) != TRAV_OK || !rec || !*rec)
+            return cli_error("%s records no ensemble (no ensemble.members): give --ensemble "
+                             "W2.trvw,W3.trvw,... or calibrate one with python -m "
+                             "libtrav.ensemble (docs/uncertainty.md)", wpath);
+        list = rec;
+    }
+    char dir[4096] = ".";
+    const char *slash = strrchr(wpath, '/');
+    if (slash)
+        snprintf(dir, sizeof dir, "%.*s", (int)(slash - wpath), wpath);
+    trav_cnn_info mi;
+    trav_cnn_get_info(main_cnn, &mi);
+    const char *p = list;
+    while (*p) {
+        while (*p == ' ' || *p == ',')
+            p++;
+        size_t k = strcspn(p, ",");
+        while (k && p[k - 1] == ' ')
+            k--;
+        if (!k)
+            break;
+        if (*n >= TRAV_SWEEP_MAX_MEMBERS)
+            return cli_error("--uncertainty: more than %d networks", TRAV_SWEEP_MAX_MEMBERS);
+        char *dst = member_paths[*n];
+        if (recorded && p[0] != '/')
+            snprintf(dst, sizeof member_paths[0], "%s/%.*s", dir, (int)k, p);
+        else
+            snprintf(dst, sizeof member_paths[0], "%.*s", (int)k, p);
+        if (trav_cnn_load(dst, &members[*n], &err) != TRAV_OK)
+            return cli_error("ensemble member: %s", err.msg);
+        trav_cnn_info in;
+        trav_cnn_get_info(members[*n], &in);
+        (*n)++;
+        if (strcmp(in.arch, mi.arch) != 0 || in.n_params != mi.n_params)
+            return cli_error("ensemble member %s is a %s network, %s is a %s one", dst, in.arch,
+                             wpath, mi.arch);
+        p += strcspn(p, ",");
+    }
+    if (*n < 2)
+        return cli_error("--uncertainty: the ensemble of %s has no other network", wpath);
+    int calibrated = 1;
+    for (int m = 0; m < 3; m++) {
+        char key[64];
+        snprintf(key, sizeof key, "ensemble.std_scale_%c", meas_names[m]);
+        double v;
+        if (trav_cnn_meta_f64(main_cnn, key, &v) == TRAV_OK && isfinite(v) && v > 0)
+            scale[m] = v;
+        else
+            calibrated = 0;
+    }
+    ensemble_calibrated = calibrated;
+    if (!calibrated) {
+        scale[0] = scale[1] = scale[2] = 1;
+        cli_warn("%s has no ensemble.std_scale_* calibration: the *_std bands are the raw "
+                 "spread of the %d networks (python -m libtrav.ensemble calibrates it)", wpath, *n);
+    }
+    return CLI_OK;
+}
+
 int cmd_sweep(int argc, char **argv)
 {
     if (argc >= 2 && strcmp(argv[1], "merge") == 0)
@@ -1421,7 +1533,7 @@ int cmd_sweep(int argc, char **argv)
     enum { O_TERRAIN = 256, O_BAND, O_WEIGHTS, O_SPEED, O_HEADINGS, O_HEADING_DEG, O_SPACING,
            O_REGION, O_THREADS, O_RAW, O_QUIET, O_INFO, O_HELP, O_TILE, O_MAXMEM, O_PART,
            O_VERBOSE, O_DUMP, O_NODATA, O_REGION_EDGES, O_TAP, O_COG, O_CO, O_RESUME, O_EXACT,
-           O_SNAP };
+           O_SNAP, O_UNCERTAINTY, O_ENSEMBLE };
     static const struct option lopts[] = {
         {"terrain", required_argument, NULL, O_TERRAIN},
         {"band", required_argument, NULL, O_BAND},
@@ -1438,6 +1550,8 @@ int cmd_sweep(int argc, char **argv)
         {"raw", no_argument, NULL, O_RAW},
         {"exact", no_argument, NULL, O_EXACT},
         {"snap", no_argument, NULL, O_SNAP},
+        {"uncertainty", no_argument, NULL, O_UNCERTAINTY},
+        {"ensemble", required_argument, NULL, O_ENSEMBLE},
         {"quiet", no_argument, NULL, O_QUIET},
         {"verbose", no_argument, NULL, O_VERBOSE},
         {"info", no_argument, NULL, O_INFO},
@@ -1460,6 +1574,10 @@ int cmd_sweep(int argc, char **argv)
     int nspeeds = 1, nhdeg = 0, raw = 0, quiet = 0, verbose = 0, info = 0, have_region = 0;
     int region_edges = 0, tap = 0, nodata = RASTER_NODATA_REFUSE;
     int sampling = TRAV_SWEEP_SAMPLING_AUTO, n_sampling_opts = 0;
+    int uncertainty = 0, n_members = 0;
+    const char *ensemble = NULL;
+    trav_cnn *members[TRAV_SWEEP_MAX_MEMBERS] = {NULL};
+    double std_scale[3] = {1, 1, 1};
     double spacing = 1.0, region[4];
     optind = 0;
     opterr = 0;
@@ -1545,6 +1663,8 @@ int cmd_sweep(int argc, char **argv)
         case O_RAW: raw = 1; break;
         case O_EXACT: sampling = TRAV_SWEEP_SAMPLING_PATCH; n_sampling_opts++; break;
         case O_SNAP: sampling = TRAV_SWEEP_SAMPLING_SNAP; n_sampling_opts++; break;
+        case O_UNCERTAINTY: uncertainty = 1; break;
+        case O_ENSEMBLE: ensemble = optarg; uncertainty = 1; break;
         case 'q':
         case O_QUIET: quiet = 1; break;
         case O_VERBOSE: verbose = 1; break;
@@ -1603,6 +1723,11 @@ int cmd_sweep(int argc, char **argv)
 
     if (trav_cnn_load(wpath, &cnn, &err) != TRAV_OK)
         return cli_error("%s", err.msg);
+    if (uncertainty && load_ensemble(wpath, cnn, ensemble, members, &n_members, std_scale) != CLI_OK) {
+        for (int k = 1; k < n_members; k++) trav_cnn_destroy(members[k]);
+        trav_cnn_destroy(cnn);
+        return CLI_FAIL;
+    }
     raster_src *src = NULL;
     raster_georef geo;
     char **desc = NULL;
@@ -1643,10 +1768,12 @@ int cmd_sweep(int argc, char **argv)
     sp.n_threads = (int)threads;
     sp.sampling = sampling;
     nbands = (size_t)nspeeds * sp.n_headings * 3;
-    if (!(desc = make_descs(&sp, speeds, nbands))) {
+    if (!(desc = make_descs(&sp, speeds, nbands, n_members > 0))) {
         cli_error("out of memory");
         goto done;
     }
+    if (n_members)
+        nbands *= 2; /* the "_std" bands after the maps */
     trav_cnn_info in;
     trav_cnn_get_info(cnn, &in);
     for (int s = 0; s < nspeeds; s++)
@@ -1729,6 +1856,23 @@ int cmd_sweep(int argc, char **argv)
                          ? "exact: per-patch sampling"
                          : "auto: rotated grid where exact, per-patch elsewhere");
         kv_add(&prov, "TRAV_NODATA_MODE", "%s", nodata == RASTER_NODATA_MASK ? "mask" : "refuse");
+        if (n_members) {
+            size_t w = 0;
+            for (int k = 0; k < n_members && w < sizeof list; k++) {
+                const char *slash = strrchr(member_paths[k], '/');
+                w += (size_t)snprintf(list + w, sizeof list - w, "%s%s", k ? "," : "",
+                                      slash ? slash + 1 : member_paths[k]);
+            }
+            kv_add(&prov, "TRAV_UNCERTAINTY", "the *_std bands: sample standard deviation of %d "
+                   "networks (deep ensemble) x %s", n_members,
+                   ensemble_calibrated ? "the calibration scale of the main weights (+-2 std "
+                                         "covers 90 % of their validation records: python -m "
+                                         "libtrav.ensemble)"
+                                       : "1 (not calibrated: the raw spread)");
+            kv_add(&prov, "TRAV_ENSEMBLE", "%s", list);
+            kv_add(&prov, "TRAV_ENSEMBLE_STD_SCALE", "%.6g,%.6g,%.6g", std_scale[0], std_scale[1],
+                   std_scale[2]);
+        }
         kv_add(&prov, "TRAV_TERRAIN", "%s", terrain);
         kv_add(&prov, "TRAV_TERRAIN_BAND", "%ld", band);
         if (tfp[0])
@@ -1744,7 +1888,7 @@ int cmd_sweep(int argc, char **argv)
     sweep_cfg cfg = {terrain, outp, dump, band, nspeeds, speeds, quiet, verbose, tile,
                      (double)maxmem * MB, part_i, part_n, nodata == RASTER_NODATA_MASK,
                      tname, tfp, opts_s, ofp, (const char *const *)prov.v, cog,
-                     nco ? co : NULL};
+                     nco ? co : NULL, (const trav_cnn *const *)members, n_members, std_scale};
     /* Tile size: given, or the whole grid when it fits the budget, or the
      * largest multiple of 256 (then 128, 64, 32, 16) that does. */
     int64_t T = tile;
@@ -1782,6 +1926,12 @@ int cmd_sweep(int argc, char **argv)
     } else if (!part_n && T >= pts.nx && T >= pts.ny && whole <= cfg.budget) {
         single = 1; /* one tile holding the whole terrain: the untiled sweep */
     }
+    if (n_members && !single) {
+        cli_error("--uncertainty needs the maps in memory in one piece (no --tile-size, --part or "
+                  "a grid above --max-memory-mb %ld): use a smaller --region or a coarser "
+                  "--spacing, or raise --max-memory-mb", maxmem);
+        goto done;
+    }
     if (resume && resume_skip(&cfg, &geo, &pts, T, desc, nbands, &rc))
         goto done;
     if (single)
@@ -1796,6 +1946,8 @@ done:
         free(desc[b]);
     free(desc);
     raster_src_close(src);
+    for (int k = 1; k < n_members; k++)
+        trav_cnn_destroy(members[k]);
     trav_cnn_destroy(cnn);
     return rc;
 }
