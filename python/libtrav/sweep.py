@@ -34,6 +34,8 @@ __all__ = ["sweep", "SweepResult", "SpeedOutsideWarning", "band_description",
 #: trav/sweep.h limits
 MAX_HEADINGS = 360
 MAX_SPEEDS = 64
+#: sampling modes (trav_sweep_sampling, trav/sweep.h)
+SAMPLING = {"auto": 0, "exact": 1, "snap": 2}
 #: the measures of axis 2 of SweepResult.maps
 MEASURES = ("L", "E", "A")
 
@@ -284,7 +286,7 @@ def _point_grid(hm: HeightMap, spacing: float, region) -> Grid:
 
 def sweep(hm: HeightMap, net, speeds=1.3, headings=8, spacing: float = 1.0, region=None,
           threads: int = 0, *, clamp: bool = True, progress=None,
-          out: np.ndarray | None = None) -> SweepResult:
+          out: np.ndarray | None = None, sampling: str = "auto") -> SweepResult:
     """L, E, A maps of the network `net` over the terrain `hm`, for every
     heading and speed, through the C sweep (trav_sweep_run) -- the maps
     `trav sweep` computes, bit for bit, on the same inputs.
@@ -303,6 +305,10 @@ def sweep(hm: HeightMap, net, speeds=1.3, headings=8, spacing: float = 1.0, regi
     region:   None, or (xmin, xmax, ymin, ymax) in map metres (the CLI's --region)
     threads:  OpenMP threads, 0 = the OpenMP default (results do not depend on it)
     clamp:    clamp the outputs to [0, 1] (False: the CLI's --raw)
+    sampling: "auto" (rotated-grid sampling where it is exact, else per
+              patch), "exact" (per patch everywhere: the CLI's --exact) or
+              "snap" (rotated grid everywhere, points moved <= 0.078 m: --snap);
+              docs/sweeps.md
     progress: None or callable(done, total) -> truthy to cancel (then
               TravCancelledError); called after each task (a heading x 1024
               points) from the thread that runs the C sweep, not the caller's.
@@ -336,6 +342,10 @@ def sweep(hm: HeightMap, net, speeds=1.3, headings=8, spacing: float = 1.0, regi
     p.n_speeds = v.size
     p.speeds_mps = v.ctypes.data_as(_lib.c_double_p)
     p.clamp = 1 if clamp else 0
+    if sampling not in SAMPLING:
+        raise TravInvalidError(-1, f"sweep: sampling must be one of {', '.join(SAMPLING)}, "
+                               f"not {sampling!r}")
+    p.sampling = SAMPLING[sampling]
     p.n_threads = threads
     headings_rad = np.array([_lib.trav_sweep_heading(byref(p), k) for k in range(nh)])
 

@@ -257,3 +257,25 @@ print("ok", int(np.isfinite(r.L).sum()))
     lines = out.split()
     assert lines[0] == "interrupted" and float(lines[1]) < 30, out
     assert lines[2] == "ok", out
+
+
+def test_sampling_modes(tmp_path):
+    """sampling= reaches the C sweep: "exact" equals the default at 1 m (the
+    default samples per patch there), "snap" stays close, a bad name is refused."""
+    import numpy as np
+    import libtrav as lt
+    z = (0.5 * np.sin(np.arange(161)[None, :] * 0.05) + 0.3 * np.cos(np.arange(161)[:, None] * 0.04)).astype(np.float32)
+    with lt.HeightMap(z, cell=0.125) as hm, lt.Network("tests/data/cnn/golden.trvw") as net:
+        a = lt.sweep(hm, net, spacing=1.0, headings=4)
+        b = lt.sweep(hm, net, spacing=1.0, headings=4, sampling="exact")
+        c = lt.sweep(hm, net, spacing=1.0, headings=4, sampling="snap")
+        assert np.array_equal(a.maps, b.maps, equal_nan=True)
+        ok = np.isfinite(a.maps)
+        assert np.array_equal(ok, np.isfinite(c.maps))
+        assert np.abs(a.maps[ok] - c.maps[ok]).max() < 0.2
+        try:
+            lt.sweep(hm, net, spacing=1.0, sampling="fast")
+        except lt.TravInvalidError:
+            pass
+        else:
+            raise AssertionError("sampling='fast' accepted")
