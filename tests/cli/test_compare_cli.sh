@@ -1,19 +1,9 @@
 #!/usr/bin/env bash
 # trav compare: simulated ground truth against predicted maps on the same grid.
 set -uo pipefail
-T=${TRAV:-./bin/trav}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { # description, expected exit code, command...
-    local what=$1 want=$2; shift 2
-    "$@" >"$tmp/out" 2>"$tmp/err"
-    local rc=$?
-    if [ "$rc" = "$want" ]; then echo "ok   $what"; else
-        echo "FAIL $what (exit $rc, wanted $want)"; cat "$tmp/err"; fail=1; fi
-}
+. "$(dirname "$0")/lib.sh"
 $T terrain synthetic flat --size 30 --cell 0.1 -o "$tmp/flat.tif" >/dev/null 2>&1 || { echo "FAIL terrain"; exit 1; }
-case " $($T --version | sed -n 's/^features://p') " in
+case "$FEATURES" in
     *" bullet "*)
         check "truth on flat ground" 0 $T sim truth --terrain "$tmp/flat.tif" --heading 0 --speed 1.3 \
             --spacing 5 -q -o "$tmp/truth.tif" ;;

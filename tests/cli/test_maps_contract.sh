@@ -4,24 +4,14 @@
 # plan, trav compare, trav render map / panel / --cost), and the band
 # descriptions of the C and the Python writers are the same strings.
 set -uo pipefail
-T=${TRAV:-./bin/trav}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { # description, expected exit code, command...
-    local what=$1 want=$2; shift 2
-    "$@" >"$tmp/out" 2>"$tmp/err"
-    local rc=$?
-    if [ "$rc" = "$want" ]; then echo "ok   $what"; else
-        echo "FAIL $what (exit $rc, wanted $want)"; cat "$tmp/err"; fail=1; fi
-}
+. "$(dirname "$0")/lib.sh"
 W=tests/data/cnn/golden.trvw
 $T terrain synthetic hill --size 30 --cell 0.2 -o "$tmp/hill.tif" >/dev/null 2>&1 || { echo "FAIL terrain"; exit 1; }
 # writers: sweep (8 headings, 2 speeds, one of them 0.675 m/s, printed 0.68 or 0.67), truth
 check "sweep writes" 0 $T sweep --terrain "$tmp/hill.tif" --weights $W --headings 8 --speed 0.675,1.3 \
     --spacing 3 --quiet -o "$tmp/sweep.tif"
 sim=0
-if $T sim validate --only "flat 0.5 m/s" >/dev/null 2>&1; then
+if feature bullet; then
     sim=1
     check "truth writes" 0 $T sim truth --terrain "$tmp/hill.tif" --heading 45 --speed 1.3 --spacing 3 -q \
         -o "$tmp/truth.tif"

@@ -2,18 +2,7 @@
 # trav plan: paths on sweep maps (GeoJSON, Table 3 comparison, A*, turning
 # radius) and its failures.
 set -uo pipefail
-T=${TRAV:-./bin/trav}
-TA=$(readlink -f "$T")  # for commands run from other directories
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { # description, expected exit code, command...
-    local what=$1 want=$2; shift 2
-    "$@" >"$tmp/out" 2>"$tmp/err"
-    local rc=$?
-    if [ "$rc" = "$want" ]; then echo "ok   $what"; else
-        echo "FAIL $what (exit $rc, wanted $want)"; cat "$tmp/err"; fail=1; fi
-}
+. "$(dirname "$0")/lib.sh"
 W=tests/data/cnn/golden.trvw
 $T terrain synthetic hill --size 40 --cell 0.2 -o "$tmp/t.tif" >/dev/null 2>&1 || { echo "FAIL terrain"; exit 1; }
 $T sweep --terrain "$tmp/t.tif" --weights "$W" --spacing 1 --quiet -o "$tmp/maps.tif" 2>/dev/null \

@@ -2,17 +2,7 @@
 # trav render 3d: renders a terrain by height and by a map band, with a path;
 # bad input gets a message and the right exit code.
 set -uo pipefail
-T=${TRAV:-./bin/trav}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { # description, expected exit code, command...
-    local what=$1 want=$2; shift 2
-    "$@" >"$tmp/out" 2>"$tmp/err"
-    local rc=$?
-    if [ "$rc" = "$want" ]; then echo "ok   $what"; else
-        echo "FAIL $what (exit $rc, wanted $want)"; cat "$tmp/err"; fail=1; fi
-}
+. "$(dirname "$0")/lib.sh"
 png_size() { python3 - "$1" <<'PY'
 import struct, sys
 b = open(sys.argv[1], 'rb').read(24)

@@ -4,17 +4,7 @@
 # maps), the readers that skip them (plan, compare) or show them (render), and
 # what is refused.
 set -uo pipefail
-T=${TRAV:-./bin/trav}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { # description, expected exit code, command...
-    local what=$1 want=$2; shift 2
-    "$@" >"$tmp/out" 2>"$tmp/err"
-    local rc=$?
-    if [ "$rc" = "$want" ]; then echo "ok   $what"; else
-        echo "FAIL $what (exit $rc, wanted $want)"; cat "$tmp/err"; fail=1; fi
-}
+. "$(dirname "$0")/lib.sh"
 export PYTHONPATH=python TRAV_LIBRARY=${TRAV_LIBRARY:-$PWD/${BUILD:-build}/libtrav.so}
 cp weights/trav-default.trvw "$tmp/main.trvw"
 cp tests/data/cnn/golden.trvw "$tmp/m2.trvw"
