@@ -2,9 +2,10 @@
  * trav/common.h - status codes, version, logging and shared types of libtrav.
  *
  * Every libtrav function that can fail returns a trav_status: TRAV_OK (0) on
- * success, a negative code on failure.  trav_strerror() names a code; handles
- * additionally keep a message with context (e.g. trav_hmap_errmsg()).  The
- * library never prints and never exits; install a log callback with
+ * success, a negative code on failure.  trav_strerror() names a code; the
+ * message with context (which file, which value, what was expected) goes into
+ * the caller's trav_error (trav/error.h), when one is passed.  The library
+ * never prints and never exits; install a log callback with
  * trav_set_log_fn() to receive its (rare) diagnostic messages.
  *
  * Units are SI throughout (metres, seconds, radians, kilograms, joules).
