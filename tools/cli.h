@@ -3,8 +3,12 @@
 #define TRAV_TOOLS_CLI_H
 
 #include <stddef.h>
+#include <signal.h>
 #include <stdio.h>
 #include <trav.h>
+
+/* pi (M_PI is not ISO C) */
+#define CLI_PI 3.14159265358979323846
 
 /* Exit codes of every subcommand. */
 #define CLI_OK 0
@@ -59,6 +63,14 @@ double cli_now(void);
  * flushes and, when ok and every write succeeded, renames it over PATH, else
  * removes it.  Both return CLI_OK or print the error and return CLI_FAIL
  * (cli_out_close with ok = 0 prints nothing: the caller reported why). */
+/* SIGINT / SIGTERM (tools/cli_signal.c): cli_signals_install records either
+ * in cli_stop (the signal number; 0 = none), saving the old handlers in old[2]
+ * (NULL: not saved) for cli_signals_restore; cli_stop_requested() polls it. */
+extern volatile sig_atomic_t cli_stop;
+void cli_signals_install(struct sigaction old[2]);
+void cli_signals_restore(const struct sigaction old[2]);
+int cli_stop_requested(void);
+
 typedef struct cli_out {
     FILE *f;
     char path[4096], tmp[4120];

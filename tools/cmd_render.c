@@ -13,7 +13,7 @@
 #include <string.h>
 
 #ifndef M_PI
-#define M_PI 3.14159265358979323846
+#define M_PI CLI_PI
 #endif
 
 static void usage(FILE *f)

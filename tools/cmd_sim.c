@@ -17,24 +17,9 @@
 #include <string.h>
 #include <unistd.h>
 
-#define PI 3.14159265358979323846
 
-static volatile sig_atomic_t g_interrupted = 0;
-static void on_signal(int sig)
-{
-    (void)sig;
-    g_interrupted = 1;
-}
-
-static void install_signals(void)
-{
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-}
-
+/* SIGINT / SIGTERM stop a run cleanly (tools/cli_signal.c): the records so
+ * far are kept, the temporary outputs removed. */
 static void usage_top(FILE *f)
 {
     fprintf(f,
@@ -111,7 +96,7 @@ static int on_progress(double done, double total, void *ud)
                 done, total, (unsigned long long)c->records, rate, eta);
         c->last_print = now;
     }
-    return g_interrupted ? 1 : 0;
+    return cli_stop ? 1 : 0;
 }
 
 static char *build_header(const char *terrain, const trav_hmap *hm, const char *vpath,
@@ -452,7 +437,7 @@ static int sim_collect(int argc, char **argv)
     memset(&st, 0, sizeof st);
     int status = TRAV_OK;
     if (todo) {
-        install_signals();
+        cli_signals_install(NULL);
         ctx.t0 = cli_now();
         ctx.quiet = quiet;
         ctx.n_vehicles = cp.n_vehicles;
@@ -470,12 +455,12 @@ static int sim_collect(int argc, char **argv)
     trav_hmap_destroy(hm);
     /* A new file that got no record because the run failed (bad parameters,
      * terrain too small, ...) is only a header: do not leave it behind. */
-    if ((status || ctx.failed) && !(status == TRAV_E_CANCELLED && g_interrupted) &&
+    if ((status || ctx.failed) && !(status == TRAV_E_CANCELLED && cli_stop) &&
         !(resume && existing) && ctx.records == 0)
         unlink(out);
     if (ctx.failed) return cli_error("%s", ctx.err.msg);
     if (cst) return cli_error("%s", cerr.msg);
-    if (status == TRAV_E_CANCELLED && g_interrupted) {
+    if (status == TRAV_E_CANCELLED && cli_stop) {
         fprintf(stderr, "trav sim: interrupted; %s holds %llu records (continue with --resume)\n",
                 out, (unsigned long long)(existing + ctx.records));
         return CLI_FAIL;
@@ -510,7 +495,7 @@ static int truth_progress(double done, double total, void *ud)
                 done > 0 ? el * (total - done) / done : 0);
         c->last = now;
     }
-    return g_interrupted ? 1 : 0;
+    return cli_stop ? 1 : 0;
 }
 
 static int sim_truth(int argc, char **argv)
@@ -563,7 +548,7 @@ static int sim_truth(int argc, char **argv)
     if (optind < argc) return cli_usage_error("sim truth", "unexpected argument '%s'", argv[optind]);
     if (!out) return cli_usage_error("sim truth", "-o/--output is required");
     if (!terrain) return cli_usage_error("sim truth", "--terrain is required");
-    tp.heading_rad = hdeg * PI / 180.0;
+    tp.heading_rad = hdeg * CLI_PI / 180.0;
     trav_hmap *hm = NULL;
     raster_georef geo;
     trav_vehicle v;
@@ -589,7 +574,7 @@ static int sim_truth(int argc, char **argv)
         return cli_error("out of memory (%zu grid points)", n);
     }
     truth_ctx tc = {cli_now(), 0, quiet};
-    install_signals();
+    cli_signals_install(NULL);
     int st = trav_sim_truth(hm, &v, &tp, bands, bands + n, bands + 2 * n, n, truth_progress, &tc,
                             &err);
     trav_hmap_destroy(hm);
@@ -719,7 +704,7 @@ static int drive_row(const trav_drive_row *r, void *ud)
     fprintf(f, "%.3f,%.4f,%.4f,%.4f,%.5f,%.4f,%.5f,%.3f,%.5f,%.5f,%.5f,%.1f,%d\n", r->t_s, r->x_m,
             r->y_m, r->z_m, r->heading_rad, r->speed_mps, r->waist_yaw_rad, r->s_m, r->L, r->E,
             r->A, r->power_w, r->stuck);
-    return g_interrupted ? 1 : 0;
+    return cli_stop ? 1 : 0;
 }
 
 static int sim_drive(int argc, char **argv)
@@ -826,7 +811,7 @@ static int sim_drive(int argc, char **argv)
     }
     FILE *f = o.f;
     fprintf(f, "t,x,y,z,heading,speed,waist,s,L,E,A,power,stuck\n");
-    install_signals();
+    cli_signals_install(NULL);
     trav_error err;
     int reached = 0;
     int st = trav_sim_drive(hm, &v, &dp, xy, n, drive_row, f, &reached, &err);

@@ -102,7 +102,7 @@ static int write_json(const char *path, const trav_vehicle *v, const trav_valida
         return CLI_FAIL;
     FILE *f = o.f;
     fprintf(f, "{\n  \"vehicle\": \"%s\", \"friction\": %.6g, \"atan_mu_deg\": %.4f,\n", v->name,
-            v->tyre_friction, atan(v->tyre_friction) * 180 / 3.14159265358979323846);
+            v->tyre_friction, atan(v->tyre_friction) * 180 / CLI_PI);
     fprintf(f, "  \"dt_s\": %.9g, \"solver_iterations\": %d, \"mirror\": %d, \"failed\": %d,\n",
             p->sim.dt_s, p->sim.solver_iterations, p->mirror, n_fail);
     fprintf(f, "  \"rows\": [\n");
@@ -222,7 +222,7 @@ int cmd_sim_validate(int argc, char **argv)
         if (rows[i].verdict == TRAV_VERDICT_PASS) n_pass++;
     }
     printf("physics validation: %s, mu = %.2f (atan(mu) = %.1f deg), dt = %.5f s, %d iterations%s\n",
-           v.name, v.tyre_friction, atan(v.tyre_friction) * 180 / 3.14159265358979323846,
+           v.name, v.tyre_friction, atan(v.tyre_friction) * 180 / CLI_PI,
            p.sim.dt_s, p.sim.solver_iterations, p.mirror ? ", mirrored" : "");
     print_table(stdout, rows, n);
     printf("%d passed, %d failed, %d reported; %.1f s wall\n", n_pass, n_fail,

@@ -297,36 +297,12 @@ static int check_unique(const char *flag, const double *v, int n, int angles)
     return 0;
 }
 
-/* SIGINT / SIGTERM: stop at the next task, remove the temporary output. */
-static volatile sig_atomic_t g_stop;
-
-static void on_signal(int sig) { g_stop = sig; }
-
-static void signals_install(struct sigaction old[2])
-{
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESETHAND; /* a second Ctrl-C kills at once */
-    g_stop = 0;
-    sigaction(SIGINT, &sa, &old[0]);
-    sigaction(SIGTERM, &sa, &old[1]);
-}
-
-static void signals_restore(const struct sigaction old[2])
-{
-    sigaction(SIGINT, &old[0], NULL);
-    sigaction(SIGTERM, &old[1], NULL);
-}
-
-/* raster_dst_opts.stop: the COG copy polls it. */
-static int stop_requested(void) { return g_stop != 0; }
-
+/* SIGINT / SIGTERM (tools/cli_signal.c): stop at the next task, remove the
+ * temporary output; raster_dst_opts.stop (the COG copy) polls it too. */
 static int interrupted_error(void)
 {
     return cli_error("interrupted by %s: no output written",
-                     g_stop == SIGTERM ? "SIGTERM" : "SIGINT");
+                     cli_stop == SIGTERM ? "SIGTERM" : "SIGINT");
 }
 
 typedef struct {
@@ -345,7 +321,7 @@ static int progress_cb(double done, double total, void *ud)
         fflush(stderr);
         ps->last = pct;
     }
-    return g_stop != 0;
+    return cli_stop != 0;
 }
 
 static int print_info(const char *path, const trav_cnn *cnn)
@@ -524,7 +500,7 @@ static char **make_descs(const trav_sweep_params *sp, const double *speeds, size
     for (size_t bb = 0; bb < total; bb++) {
         size_t b = bb % nbands;
         size_t s = b / (3 * (size_t)sp->n_headings), h = (b / 3) % (size_t)sp->n_headings;
-        double deg = trav_sweep_heading(sp, (int)h) * (180.0 / 3.14159265358979323846);
+        double deg = trav_sweep_heading(sp, (int)h) * (180.0 / CLI_PI);
         desc[bb] = malloc(64);
         if (!desc[bb]) {
             for (size_t k = 0; k < bb; k++)
@@ -752,7 +728,7 @@ static int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     sp->progress_ud = &ps;
     trav_sweep_stats stats;
     if (trav_sweep_run(cnn, hm, &pts, sp, maps, n, &stats, &err) != TRAV_OK) {
-        if (g_stop)
+        if (cli_stop)
             interrupted_error();
         else
             cli_error("%s", err.msg);
@@ -762,7 +738,7 @@ static int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         trav_sweep_stats ss;
         if (trav_sweep_run_spread(c->members, c->n_members, hm, &pts, sp, c->std_scale, maps + n, n,
                                   &ss, &err) != TRAV_OK) {
-            if (g_stop)
+            if (cli_stop)
                 interrupted_error();
             else
                 cli_error("%s", err.msg);
@@ -783,11 +759,11 @@ static int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     }
     raster_georef og = *geo;
     og.grid = pts;
-    raster_dst_opts wo = {0, 0, NULL, NULL, c->prov, c->cog, c->co, stop_requested};
+    raster_dst_opts wo = {0, 0, NULL, NULL, c->prov, c->cog, c->co, cli_stop_requested};
     double tw = cli_now();
     if (raster_write_ex(c->outp, &og, (int)nbands, maps, (const char *const *)desc, 1, NAN, &wo,
                         &err) != TRAV_OK) {
-        if (g_stop)
+        if (cli_stop)
             interrupted_error();
         else
             cli_error("%s", err.msg);
@@ -883,7 +859,7 @@ static int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     snprintf(m_ofp, sizeof m_ofp, "OPTIONS_FINGERPRINT=%s", c->meta_ofp ? c->meta_ofp : "");
     const char *meta[] = {m_part, m_tile, m_tiles, m_grid, m_terr, m_tfp, m_opt, m_ofp, NULL};
     raster_dst_opts o = {block_for_tile(T), c->part_n != 0, c->part_n ? meta : NULL,
-                         "TRAV_SWEEP", c->prov, c->cog, c->co, stop_requested};
+                         "TRAV_SWEEP", c->prov, c->cog, c->co, cli_stop_requested};
     raster_dst *dst = NULL;
     float *buf = NULL;
     raw_out raw;
@@ -922,7 +898,7 @@ static int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
                 (long long)T, (long long)my_tiles, I, N, (long long)tl.halo_cells,
                 (double)tl.halo_cells * geo->grid.cell_m, est / MB);
     for (int64_t k = I; k < ntiles; k += N) {
-        if (g_stop) {
+        if (cli_stop) {
             interrupted_error();
             goto done;
         }
@@ -950,7 +926,7 @@ static int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         free(holes);
         trav_hmap_destroy(hm);
         if (st != TRAV_OK) {
-            if (g_stop)
+            if (cli_stop)
                 interrupted_error();
             else
                 cli_error("tile %lld: %s", (long long)k, err.msg);
@@ -1005,7 +981,7 @@ static int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     double tf = cli_now();
     if (raster_dst_finish(dst, &err) != TRAV_OK) {
         dst = NULL;
-        if (g_stop)
+        if (cli_stop)
             interrupted_error();
         else
             cli_error("%s", err.msg);
@@ -1250,7 +1226,7 @@ static int sweep_merge(int argc, char **argv)
         goto done;
     }
     raster_dst_opts o = {block_for_tile(T), 0, NULL, NULL, (const char *const *)prov.v, cog,
-                         nco ? co : NULL, stop_requested};
+                         nco ? co : NULL, cli_stop_requested};
     int st = raster_dst_create(outp, &g0, nb, desc, 1, NAN, &o, &dst, &err);
     free(desc);
     if (st != TRAV_OK) {
@@ -1268,12 +1244,12 @@ static int sweep_merge(int argc, char **argv)
         goto done;
     }
     struct sigaction old[2];
-    signals_install(old);
+    cli_signals_install(old);
     const int64_t ntiles = sweep_tiling_count(&tl);
     double t0 = cli_now();
     for (int64_t k = 0; k < ntiles; k++) {
-        if (g_stop) {
-            signals_restore(old);
+        if (cli_stop) {
+            cli_signals_restore(old);
             interrupted_error();
             goto done;
         }
@@ -1284,12 +1260,12 @@ static int sweep_merge(int argc, char **argv)
         for (int b = 1; b <= nb; b++) {
             if (raster_src_read(s, b, i0, j0, nx, ny, buf, &err) != TRAV_OK ||
                 raster_dst_write(dst, b, i0, j0, nx, ny, buf, &err) != TRAV_OK) {
-                signals_restore(old);
+                cli_signals_restore(old);
                 cli_error("%s", err.msg);
                 goto done;
             }
             if (raw_ok && raw_write(&raw, b - 1, i0, j0, nx, ny, buf) != CLI_OK) {
-                signals_restore(old);
+                cli_signals_restore(old);
                 goto done;
             }
         }
@@ -1297,14 +1273,14 @@ static int sweep_merge(int argc, char **argv)
     st = raster_dst_finish(dst, &err);
     dst = NULL;
     if (st != TRAV_OK) {
-        if (g_stop)
+        if (cli_stop)
             interrupted_error();
         else
             cli_error("%s", err.msg);
-        signals_restore(old);
+        cli_signals_restore(old);
         goto done;
     }
-    signals_restore(old);
+    cli_signals_restore(old);
     if (raw_ok) {
         raw_ok = 0;
         if (raw_finish(&raw, 1) != CLI_OK)
@@ -1735,7 +1711,7 @@ int cmd_sweep(int argc, char **argv)
     int rc = CLI_FAIL;
     size_t nbands = 0;
     struct sigaction old_sig[2];
-    signals_install(old_sig);
+    cli_signals_install(old_sig);
     raster_dem_opts dopt = {(int)band, nodata, "--band N",
                             nodata == RASTER_NODATA_REFUSE
                                 ? "or give --nodata mask to leave the points whose patch touches "
@@ -1759,7 +1735,7 @@ int cmd_sweep(int argc, char **argv)
     sp.n_headings = nhdeg ? nhdeg : (int)nhead;
     if (nhdeg) {
         for (int k = 0; k < nhdeg; k++)
-            head_rad[k] = headings_deg[k] * (3.14159265358979323846 / 180.0);
+            head_rad[k] = headings_deg[k] * (CLI_PI / 180.0);
         sp.headings_rad = head_rad;
     }
     sp.speeds_mps = speeds;
@@ -1843,7 +1819,7 @@ int cmd_sweep(int argc, char **argv)
         for (int k = 0; k < sp.n_headings && u < sizeof list; k++)
             u += (size_t)snprintf(list + u, sizeof list - u, "%s%g", k ? "," : "",
                                   round(trav_sweep_heading(&sp, k) *
-                                        (180.0 / 3.14159265358979323846) * 1e6) / 1e6);
+                                        (180.0 / CLI_PI) * 1e6) / 1e6);
         kv_add(&prov, "TRAV_HEADINGS_DEG", "%s", list);
         kv_add(&prov, "TRAV_HEADING_CONVENTION", "degrees, 0 = east (+x), counter-clockwise, "
                "90 = north (+y)");
@@ -1940,7 +1916,7 @@ int cmd_sweep(int argc, char **argv)
     else
         rc = run_tiled(&cfg, cnn, src, &geo, &pts, T, &sp, desc, nbands);
 done:
-    signals_restore(old_sig);
+    cli_signals_restore(old_sig);
     kv_free(&prov);
     for (size_t b = 0; desc && b < nbands; b++)
         free(desc[b]);

@@ -337,7 +337,7 @@ static int cmd_synthetic(int argc, char **argv)
     if (given & O_RADIUS) p.radius_m = radius;
     if (given & O_DEPTH) p.depth_m = depth;
     if (given & O_SMOOTH) p.smooth_m = smooth;
-    if (given & O_ANGLE) p.azimuth_rad = angle * (3.14159265358979323846 / 180.0);
+    if (given & O_ANGLE) p.azimuth_rad = angle * (CLI_PI / 180.0);
     trav_hmap *hm;
     double t0 = cli_now();
     if (given & O_CENTER) {
