@@ -639,22 +639,32 @@ static void test_render3d_bad(void **state)
             assert_true(st == TRAV_E_INVALID || st == TRAV_E_UNSUPPORTED);
             assert_null(img);
         }
+    /* each refused for its own reason, with a message naming it (a build
+     * without OSMesa refuses everything as unsupported) */
+    const int gl = trav_render_has_feature("osmesa");
+    const trav_status want = gl ? TRAV_E_INVALID : TRAV_E_UNSUPPORTED;
+#define REFUSED(call, words)                                                                  \
+    do {                                                                                      \
+        assert_int_equal((call), want);                                                       \
+        if (gl) assert_non_null(strstr(err.msg, words));                                      \
+    } while (0)
     trav_render3d_params p = trav_render3d_params_default();
     p.width_px = p.height_px = 32;
     p.max_side_vertices = 1;
-    assert_int_not_equal(trav_render3d(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_OK);
+    REFUSED(trav_render3d(hm, NULL, NULL, &p, NULL, 0, &img, &err), "mesh size");
     p = trav_render3d_params_default();
     p.width_px = 100000;
-    assert_int_not_equal(trav_render3d(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_OK);
+    REFUSED(trav_render3d(hm, NULL, NULL, &p, NULL, 0, &img, &err), "picture size");
     /* values on a grid with a non-finite origin or cell */
     float vals[4] = {0, 1, 2, 3};
     trav_grid vg = {2, 2, INFINITY, 0, 0};
     p = trav_render3d_params_default();
     p.width_px = p.height_px = 32;
-    assert_int_not_equal(trav_render3d(hm, vals, &vg, &p, NULL, 0, &img, &err), TRAV_OK);
+    REFUSED(trav_render3d(hm, vals, &vg, &p, NULL, 0, &img, &err), "grid");
     vg.cell_m = 1;
     vg.x0_m = NAN;
-    assert_int_not_equal(trav_render3d(hm, vals, &vg, &p, NULL, 0, &img, &err), TRAV_OK);
+    REFUSED(trav_render3d(hm, vals, &vg, &p, NULL, 0, &img, &err), "grid");
+#undef REFUSED
     /* paths with NaN, inf and far-away points: drawn what can be, never UB */
     double xy[] = {1, 1, NAN, 2, 3, INFINITY, 1e300, -1e300, 4, 4, 9, 9};
     trav_render3d_path path = {xy, 6, {255, 0, 0, 255}};
