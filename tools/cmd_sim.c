@@ -592,7 +592,21 @@ static int sim_truth(int argc, char **argv)
         maps_band_format(desc[m], sizeof desc[m], "LEA"[m], 0, hdeg, tp.speed_mps);
         names[m] = desc[m];
     }
-    st = raster_write(out, &og, 3, bands, names, 1, NAN, &err);
+    /* what the truth map is, as a sweep's maps record it (docs/maps.md) */
+    char m_prod[96], m_bands[160], m_speed[64], m_head[64], m_conv[96], m_sp[64], m_veh[320];
+    snprintf(m_prod, sizeof m_prod, "TRAV_PRODUCT=ground truth (trav sim truth)");
+    snprintf(m_bands, sizeof m_bands, "TRAV_BANDS=L, E, A of one heading and speed (band "
+             "descriptions 'L h=45deg v=1.30'); NaN = the vehicle does not fit");
+    snprintf(m_speed, sizeof m_speed, "TRAV_SPEEDS=%g", tp.speed_mps);
+    snprintf(m_head, sizeof m_head, "TRAV_HEADINGS_DEG=%g", round(hdeg * 1e6) / 1e6);
+    snprintf(m_conv, sizeof m_conv, "TRAV_HEADING_CONVENTION=degrees, 0 = east (+x), "
+             "counter-clockwise, 90 = north (+y)");
+    snprintf(m_sp, sizeof m_sp, "TRAV_SPACING_M=%.17g", g.cell_m);
+    snprintf(m_veh, sizeof m_veh, "TRAV_VEHICLE=%s", v.name);
+    const char *const prov[] = {m_prod, m_bands, m_speed, "TRAV_SPEED_UNIT=m/s", m_head, m_conv,
+                                m_sp, m_veh, NULL};
+    raster_dst_opts wo = {0, 0, NULL, NULL, prov, 0, NULL, NULL};
+    st = raster_write_ex(out, &og, 3, bands, names, 1, NAN, &wo, &err);
     free(bands);
     if (st) return cli_error("%s", err.msg);
     if (!quiet)

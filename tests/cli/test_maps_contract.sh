@@ -37,6 +37,10 @@ names = sorted(b["band"] for b in d["bands"])
 assert names == ["A h=45deg v=1.30", "E h=45deg v=1.30", "L h=45deg v=1.30"], names
 PY
     check "render map reads the truth" 0 $T render map "$tmp/truth.tif" --band 1 -o "$tmp/t.png"
+    $T sweep --info "$tmp/truth.tif" >"$tmp/tinfo" 2>&1
+    has "^  TRAV_SPACING_M=3$" "$tmp/tinfo" && has "^  TRAV_HEADINGS_DEG=45$" "$tmp/tinfo" \
+        && has "^  TRAV_SPEEDS=1.3$" "$tmp/tinfo" && has "^  TRAV_PRODUCT=ground truth" "$tmp/tinfo" \
+        && echo "ok   the truth map records its spacing, heading and speed" || { echo "FAIL truth metadata"; fail=1; }
 fi
 # Python's descriptions are the C writer's strings
 if [ -x .venv/bin/python ]; then
