@@ -279,9 +279,13 @@ def candidate_paths() -> list:
     ]
 
 
-def _load():
+def load_first(candidates, who: str, env_var: str, missing_hint: str):
+    """ctypes.CDLL of the first existing candidate ((what, path) pairs, as
+    candidate_paths() gives them) -> (lib, path).  ImportError naming `who`
+    when $env_var points nowhere, a library will not load, or none is found
+    (missing_hint, then every place looked in).  Shared with libtrav.render."""
     tried = []
-    for what, path in candidate_paths():
+    for what, path in candidates:
         if not path:
             tried.append(f"  {what}: " + ("not set" if what.startswith("$") else "not found"))
             continue
@@ -290,17 +294,20 @@ def _load():
         is_soname = what == "system library path" and os.sep not in path
         if not is_soname and not os.path.exists(path):
             if what.startswith("$"):
-                raise ImportError(f"libtrav: TRAV_LIBRARY={path} does not exist")
+                raise ImportError(f"{who}: {env_var}={path} does not exist")
             tried.append(f"  {what}: {path} (no such file)")
             continue
         try:
             return ctypes.CDLL(path), path
         except OSError as e:
-            raise ImportError(f"libtrav: cannot load {path} ({what}): {e}") from e
-    raise ImportError(
-        "libtrav: cannot find libtrav.so. Build it with `make lib` (and `make python-lib` "
-        "to copy it into the package) or point TRAV_LIBRARY at it. Looked in:\n"
-        + "\n".join(tried))
+            raise ImportError(f"{who}: cannot load {path} ({what}): {e}") from e
+    raise ImportError(f"{who}: {missing_hint} Looked in:\n" + "\n".join(tried))
+
+
+def _load():
+    return load_first(candidate_paths(), "libtrav", "TRAV_LIBRARY",
+                      "cannot find libtrav.so. Build it with `make lib` (and `make python-lib` "
+                      "to copy it into the package) or point TRAV_LIBRARY at it.")
 
 
 lib, path = _load()

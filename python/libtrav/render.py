@@ -125,30 +125,16 @@ def _library():
     """The loaded libtrav-render (loading it on the first call)."""
     if _state["lib"] is not None:
         return _state["lib"]
-    tried = []
-    for what, path in candidate_paths():
-        if not path:
-            tried.append(f"  {what}: " + ("not set" if what.startswith("$") else "not found"))
-            continue
-        is_soname = what == "system library path" and os.sep not in path
-        if not is_soname and not os.path.exists(path):
-            if what.startswith("$"):
-                raise ImportError(f"libtrav.render: TRAV_RENDER_LIBRARY={path} does not exist")
-            tried.append(f"  {what}: {path} (no such file)")
-            continue
-        try:
-            lib = ctypes.CDLL(path)
-        except OSError as e:
-            raise ImportError(f"libtrav.render: cannot load {path} ({what}): {e}") from e
-        for name, (restype, argtypes) in _PROTOTYPES.items():
-            fn = getattr(lib, name)
-            fn.restype = restype
-            fn.argtypes = argtypes
-        _state["lib"], _state["path"] = lib, path
-        return lib
-    raise ImportError(
-        "libtrav.render: cannot find libtrav-render.so (the pictures library). Build it "
-        "with `make lib` or point TRAV_RENDER_LIBRARY at it. Looked in:\n" + "\n".join(tried))
+    lib, path = _lib.load_first(
+        candidate_paths(), "libtrav.render", "TRAV_RENDER_LIBRARY",
+        "cannot find libtrav-render.so (the pictures library). Build it with `make lib` or "
+        "point TRAV_RENDER_LIBRARY at it.")
+    for name, (restype, argtypes) in _PROTOTYPES.items():
+        fn = getattr(lib, name)
+        fn.restype = restype
+        fn.argtypes = argtypes
+    _state["lib"], _state["path"] = lib, path
+    return lib
 
 
 def loaded() -> bool:
