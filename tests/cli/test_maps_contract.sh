@@ -44,7 +44,7 @@ PY
 fi
 # Python's descriptions are the C writer's strings
 if [ -x .venv/bin/python ]; then
-    TRAV_LIBRARY=$PWD/build/libtrav.so PYTHONPATH=python .venv/bin/python - "$tmp/sweep.tif" <<'PY' \
+    TRAV_LIBRARY=${TRAV_LIBRARY:-$PWD/${BUILD:-build}/libtrav.so} PYTHONPATH=python .venv/bin/python - "$tmp/sweep.tif" <<'PY' \
         && echo "ok   libtrav.band_description == trav sweep's descriptions" || fail=1
 import math, os, subprocess, sys
 from libtrav.sweep import band_description
