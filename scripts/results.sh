@@ -5,21 +5,22 @@
 #            Table 2 layout: scripts/table2.py updates weights/README.md and docs/results.md)
 #   Fig. 9   ground truth (simulation) vs prediction on a validation terrain
 #   Table 3  planned paths: paper cost vs locomotion-only (from make demo)
-# Needs the datasets of scripts/gen_data.sh (data/) and .venv-train (scripts/train.sh --setup-only).
+# Needs the datasets of scripts/gen_data.sh (data/, DATA=DIR for another) and .venv-train (scripts/train.sh --setup-only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WEIGHTS=${WEIGHTS:-weights/trav-default.trvw}
 OUT=${OUT:-out/results}
+DATA=${DATA:-data}   # the datasets of scripts/gen_data.sh (make dataset)
 VAL_TERRAIN=${VAL_TERRAIN:-proc_40}
 T=./bin/trav
 mkdir -p "$OUT"
-if [ ! -d data/procedural ] || [ ! -x .venv-train/bin/python ]; then
-    echo "results: needs data/ (scripts/gen_data.sh) and .venv-train (scripts/train.sh --setup-only)" >&2
+if [ ! -d "$DATA/procedural" ] || [ ! -x .venv-train/bin/python ]; then
+    echo "results: needs $DATA/ (scripts/gen_data.sh) and .venv-train (scripts/train.sh --setup-only)" >&2
     exit 1
 fi
 echo "== Table 1: model performance ($WEIGHTS)"
 PYTHONPATH=python .venv-train/bin/python -m libtrav.evaluate --weights "$WEIGHTS" \
-    --split-from-weights data/procedural/*.trd --group "generalization=data/real/*.trd" \
+    --split-from-weights "$DATA"/procedural/*.trd --group "generalization=$DATA/real/*.trd" \
     --json "$OUT/table1.json" | tee "$OUT/table1.txt"
 # the paper's Table 2 layout, written into weights/README.md and docs/results.md
 # (between their <!-- table2:begin/end --> markers) when WEIGHTS is the shipped model
@@ -30,7 +31,7 @@ else
 fi
 
 echo "== Ground truth vs model on $VAL_TERRAIN (heading 0, 1.3 m/s, 1 m spacing)"
-tt="data/terrains/$VAL_TERRAIN.tif"
+tt="$DATA/terrains/$VAL_TERRAIN.tif"
 [ -f "$OUT/${VAL_TERRAIN}_truth.tif" ] || \
     $T sim truth --terrain "$tt" --heading 0 --speed 1.3 --spacing 1 -q -o "$OUT/${VAL_TERRAIN}_truth.tif"
 $T sweep --terrain "$tt" --weights "$WEIGHTS" --heading-deg 0 --speed 1.3 --spacing 1 --quiet \
