@@ -691,17 +691,22 @@ trav_status trav_sim_relax(trav_sim *s, int *settled, trav_error *err)
     TRY_END
 }
 
-trav_status trav_sim_set_speed(trav_sim *s, double v_mps)
+trav_status trav_sim_set_speed(trav_sim *s, double v_mps, trav_error *err)
 {
-    if (!s || !std::isfinite(v_mps) || fabs(v_mps) > 100) return TRAV_E_INVALID;
+    if (!s) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "trav_sim_set_speed: NULL simulation");
+    if (!std::isfinite(v_mps) || fabs(v_mps) > 100)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "target speed %g m/s: must be finite, |v| <= 100",
+                              v_mps);
     s->target_v = v_mps;
     set_motor_targets(s);
     return TRAV_OK;
 }
 
-trav_status trav_sim_set_steer(trav_sim *s, double angle_rad)
+trav_status trav_sim_set_steer(trav_sim *s, double angle_rad, trav_error *err)
 {
-    if (!s || !std::isfinite(angle_rad)) return TRAV_E_INVALID;
+    if (!s) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "trav_sim_set_steer: NULL simulation");
+    if (!std::isfinite(angle_rad))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "waist angle %g rad: must be finite", angle_rad);
     double yl = s->v.waist_yaw_limit_rad;
     if (angle_rad > yl) angle_rad = yl;
     if (angle_rad < -yl) angle_rad = -yl;
@@ -712,9 +717,12 @@ trav_status trav_sim_set_steer(trav_sim *s, double angle_rad)
     return TRAV_OK;
 }
 
-trav_status trav_sim_kick(trav_sim *s, double v_mps)
+trav_status trav_sim_kick(trav_sim *s, double v_mps, trav_error *err)
 {
-    if (!s || !std::isfinite(v_mps)) return TRAV_E_INVALID;
+    if (!s) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "trav_sim_kick: NULL simulation");
+    if (!std::isfinite(v_mps) || fabs(v_mps) > 100)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "release speed %g m/s: must be finite, |v| <= 100",
+                              v_mps);
     /* along the rear frame's forward axis, so on a slope the release is
      * along the ground (the 3-D d_tau measures it so) */
     btVector3 fwd = s->rear->getWorldTransform().getBasis().getColumn(0);

@@ -20,9 +20,9 @@ void trav_sim_destroy(trav_sim *s) { (void)s; }
 trav_status trav_sim_spawn(trav_sim *s, const trav_pose *pose, trav_error *err) { (void)s; (void)pose; return NO_BULLET(err); }
 trav_status trav_sim_set_anchor(trav_sim *s, int on, trav_error *err) { (void)s; (void)on; return NO_BULLET(err); }
 trav_status trav_sim_relax(trav_sim *s, int *settled, trav_error *err) { (void)s; (void)settled; return NO_BULLET(err); }
-trav_status trav_sim_set_speed(trav_sim *s, double v) { (void)s; (void)v; return TRAV_E_UNSUPPORTED; }
-trav_status trav_sim_set_steer(trav_sim *s, double a) { (void)s; (void)a; return TRAV_E_UNSUPPORTED; }
-trav_status trav_sim_kick(trav_sim *s, double v) { (void)s; (void)v; return TRAV_E_UNSUPPORTED; }
+trav_status trav_sim_set_speed(trav_sim *s, double v, trav_error *err) { (void)s; (void)v; return NO_BULLET(err); }
+trav_status trav_sim_set_steer(trav_sim *s, double a, trav_error *err) { (void)s; (void)a; return NO_BULLET(err); }
+trav_status trav_sim_kick(trav_sim *s, double v, trav_error *err) { (void)s; (void)v; return NO_BULLET(err); }
 trav_status trav_sim_step(trav_sim *s, int n, trav_error *err) { (void)s; (void)n; return NO_BULLET(err); }
 void trav_sim_get_state(const trav_sim *s, trav_sim_state *out) { (void)s; if (out) memset(out, 0, sizeof *out); }
 trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *v, const trav_collect_params *p,

@@ -146,7 +146,7 @@ void run_slot(Slot &v, int slot, const trav_hmap *hm, const trav_collect_params 
                 v.step_in_drive = 0;
                 v.t_release = v.t_used;
                 trav_meter_reset(v.meter, v.speed);
-                trav_sim_set_speed(v.sim, v.speed);
+                trav_sim_set_speed(v.sim, v.speed, nullptr);
                 v.t_release_sim = s.t_s;
                 trav_meter_obs o0 = make_obs(s);
                 trav_meter_record r0;
@@ -396,8 +396,8 @@ trav_status trav_sim_truth(const trav_hmap *hm, const trav_vehicle *veh, const t
                         trav_sim_set_anchor(sim, 1, nullptr) == TRAV_OK &&
                         trav_sim_relax(sim, &settled, nullptr) == TRAV_OK) {
                         trav_sim_set_anchor(sim, 0, nullptr);
-                        trav_sim_set_speed(sim, p->speed_mps);
-                        trav_sim_kick(sim, p->speed_mps);
+                        trav_sim_set_speed(sim, p->speed_mps, nullptr);
+                        trav_sim_kick(sim, p->speed_mps, nullptr);
                         trav_meter_reset(m, p->speed_mps);
                         trav_sim_state s;
                         trav_sim_get_state(sim, &s);
@@ -553,8 +553,8 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const t
         trav_sim_get_state(sim, &s);
         t0 = s.t_s;
         double cur_target = target(0.0);
-        trav_sim_set_speed(sim, cur_target);
-        trav_sim_set_steer(sim, 0);
+        trav_sim_set_speed(sim, cur_target, nullptr);
+        trav_sim_set_steer(sim, 0, nullptr);
         const trav_vehicle &vv = *veh;
         double base = vv.front_bogie_x_m - vv.rear_bogie_x_m;
         double s_cur = 0;
@@ -610,7 +610,7 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const t
                      * the articulation to the curvature of the arc through it */
                     double lx, ly;
                     point_at(s_cur + p->lookahead_m, &lx, &ly);
-                    trav_sim_set_steer(sim, trav__pursuit_steer(&s, lx, ly, base));
+                    trav_sim_set_steer(sim, trav__pursuit_steer(&s, lx, ly, base), nullptr);
                 } /* fixed: the waist stays at its target 0 */
                 double gx = px.back(), gy = py.back();
                 if (hypot(gx - s.pose.x_m, gy - s.pose.y_m) < p->goal_tol_m && s_cur > total - 2 * p->goal_tol_m) {
@@ -623,7 +623,7 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const t
             }
             if (stop) break;
             double tv = target(t);
-            if (tv != cur_target) trav_sim_set_speed(sim, cur_target = tv);
+            if (tv != cur_target) trav_sim_set_speed(sim, cur_target = tv, nullptr);
             if ((st = trav_sim_step(sim, 1, err)) != TRAV_OK) break;
             trav_sim_get_state(sim, &s);
             trav_meter_step(m, p->sim.dt_s, s.power_w, s.accel_mps2);

@@ -252,7 +252,7 @@ static trav_status run_one(const scenario *sc, const trav_vehicle *v, const trav
     const int obs_every = (int)llround(1.0 / (p->measure.obs_rate_hz * dt));
     const double W = trav_vehicle_mass(v) * p->sim.gravity_mps2;
     /* 1 s braked after the release */
-    trav_sim_set_speed(s, 0);
+    trav_sim_set_speed(s, 0, NULL);
     st = trav_sim_step(s, (int)llround(1.0 / dt), err);
     if (st) goto done;
     trav_sim_state s0 = state_of(s);
@@ -294,14 +294,14 @@ static trav_status run_one(const scenario *sc, const trav_vehicle *v, const trav
             double t = i * dt;
             if (i) {
                 double vt = t_ramp > 0 ? sc->speed * clampd(t / t_ramp, 0, 1) : sc->speed;
-                trav_sim_set_speed(s, vt);
+                trav_sim_set_speed(s, vt, NULL);
                 if (sc->steer) {
                     /* pure pursuit of the straight line through the spawn
                      * along h, look-ahead 6 m, as trav sim drive steers */
                     double ax = x.pose.x_m - s0.pose.x_m, ay = x.pose.y_m - s0.pose.y_m;
                     double along = ax * fx + ay * fy + 6.0;
                     double lx = s0.pose.x_m + along * fx, ly = s0.pose.y_m + along * fy;
-                    trav_sim_set_steer(s, trav__pursuit_steer(&x, lx, ly, base));
+                    trav_sim_set_steer(s, trav__pursuit_steer(&x, lx, ly, base), NULL);
                 }
                 st = trav_sim_step(s, 1, err);
                 if (st) goto done;

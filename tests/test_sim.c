@@ -73,7 +73,7 @@ static drive_result drive(fixture *f, double v, double t_max, double t_skip, dou
     trav_measure_params mp = trav_measure_params_default();
     trav_meter *m;
     assert_int_equal(trav_meter_create(&mp, v, &m, &err), TRAV_OK);
-    trav_sim_set_speed(f->s, v);
+    trav_sim_set_speed(f->s, v, NULL);
     drive_result r = {0, 0, 1, 0, 0, 0, 0, 0};
     trav_sim_state st;
     trav_sim_get_state(f->s, &st);
@@ -159,6 +159,25 @@ static void test_flat_drive(void **state)
     unmake(&f);
 }
 
+/* The actuator setters refuse absurd targets with a message naming them. */
+static void test_setters_refuse(void **state)
+{
+    (void)state;
+    fixture f;
+    make(&f, synth(TRAV_SYNTH_FLAT, 40, 0.1, 0), (trav_pose){20, 20, 0});
+    trav_error err;
+    assert_int_equal(trav_sim_set_speed(f.s, NAN, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "target speed"));
+    assert_int_equal(trav_sim_set_speed(f.s, 1e6, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_sim_set_steer(f.s, INFINITY, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "waist angle"));
+    assert_int_equal(trav_sim_kick(f.s, NAN, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "release speed"));
+    assert_int_equal(trav_sim_set_speed(NULL, 1.0, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_sim_set_speed(f.s, 1.3, &err), TRAV_OK);
+    unmake(&f);
+}
+
 /* 15 deg incline: motor work per metre (along the slope) vs m g sin(theta). */
 static void test_incline_work(void **state)
 {
@@ -166,7 +185,7 @@ static void test_incline_work(void **state)
     fixture f;
     make(&f, synth(TRAV_SYNTH_INCLINE, 40, 0.05, 15), (trav_pose){10, 20, 0});
     trav_error err;
-    trav_sim_set_speed(f.s, 1.0);
+    trav_sim_set_speed(f.s, 1.0, NULL);
     assert_int_equal(trav_sim_step(f.s, 180, &err), TRAV_OK); /* reach steady speed */
     trav_sim_state a, b;
     trav_sim_get_state(f.s, &a);
@@ -200,7 +219,7 @@ static void test_coulomb_slide(void **state)
     int settled = 0;
     assert_int_equal(trav_sim_relax(f.s, &settled, &err), TRAV_OK);
     assert_int_equal(trav_sim_set_anchor(f.s, 0, &err), TRAV_OK);
-    trav_sim_set_speed(f.s, 0);
+    trav_sim_set_speed(f.s, 0, NULL);
     assert_int_equal(trav_sim_step(f.s, 60, &err), TRAV_OK);
     trav_sim_state a, b;
     trav_sim_get_state(f.s, &a);
@@ -281,7 +300,7 @@ static void test_rough(void **state)
         if (trav_sim_spawn(s, &p, &err) != TRAV_OK) continue;
         int settled;
         assert_int_equal(trav_sim_relax(s, &settled, &err), TRAV_OK);
-        trav_sim_set_speed(s, 2.69);
+        trav_sim_set_speed(s, 2.69, NULL);
         trav_meter *m;
         trav_measure_params mp = trav_measure_params_default();
         assert_int_equal(trav_meter_create(&mp, 2.69, &m, &err), TRAV_OK);
@@ -497,6 +516,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_flat_loads_parked),
         cmocka_unit_test(test_flat_drive),
+        cmocka_unit_test(test_setters_refuse),
         cmocka_unit_test(test_incline_work),
         cmocka_unit_test(test_coulomb_slide),
         cmocka_unit_test(test_step),

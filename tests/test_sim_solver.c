@@ -66,7 +66,7 @@ static void run(trav_sim *s, const trav_pose *pose, trav_sim_state *out)
     assert_int_equal(trav_sim_spawn(s, pose, &err), TRAV_OK);
     int settled = 0;
     assert_int_equal(trav_sim_relax(s, &settled, &err), TRAV_OK);
-    trav_sim_set_speed(s, 1.5);
+    trav_sim_set_speed(s, 1.5, NULL);
     assert_int_equal(trav_sim_step(s, 90, &err), TRAV_OK);
     trav_sim_get_state(s, out);
 }
@@ -131,7 +131,7 @@ static void test_exact_mode_is_bullet(void **state)
         trav_pose p = {15, 15, 0.3};
         assert_int_equal(trav_sim_spawn(s[k], &p, &err), TRAV_OK);
         assert_int_equal(trav_sim_step(s[k], 30, &err), TRAV_OK);
-        trav_sim_set_speed(s[k], 1.5);
+        trav_sim_set_speed(s[k], 1.5, NULL);
         assert_int_equal(trav_sim_step(s[k], 240, &err), TRAV_OK);
         trav_sim_get_state(s[k], &st[k]);
     }

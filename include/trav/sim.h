@@ -31,7 +31,7 @@
  *   trav_pose p = { 25, 25, 0 };
  *   trav_sim_spawn(s, &p, &err);
  *   trav_sim_relax(s, &relaxed, &err);      // drop and settle
- *   trav_sim_set_speed(s, 1.3);
+ *   trav_sim_set_speed(s, 1.3, &err);
  *   trav_sim_step(s, 600, &err);
  *   trav_sim_state st; trav_sim_get_state(s, &st);
  *   trav_sim_destroy(s);
@@ -99,16 +99,16 @@ TRAV_API trav_status trav_sim_set_anchor(trav_sim *s, int on, trav_error *err);
 TRAV_API trav_status trav_sim_relax(trav_sim *s, int *settled, trav_error *err);
 
 /* Target speed v (m/s, any sign) for every wheel motor: w = v / r. */
-TRAV_API trav_status trav_sim_set_speed(trav_sim *s, double v_mps);
+TRAV_API trav_status trav_sim_set_speed(trav_sim *s, double v_mps, trav_error *err);
 
 /* Target waist (articulation) angle, rad, + = front frame turned left;
  * clamped to the vehicle's limit.  The actuator moves at most
  * motor.steer_rate_max_deg_s with at most motor.steer_torque_max_nm. */
-TRAV_API trav_status trav_sim_set_steer(trav_sim *s, double angle_rad);
+TRAV_API trav_status trav_sim_set_steer(trav_sim *s, double angle_rad, trav_error *err);
 
 /* Give every body the velocity of rigid motion at v_mps along the current
  * heading and every wheel the matching spin (release at target speed). */
-TRAV_API trav_status trav_sim_kick(trav_sim *s, double v_mps);
+TRAV_API trav_status trav_sim_kick(trav_sim *s, double v_mps, trav_error *err);
 
 /* Advance n steps of dt_s.  TRAV_E_NONFINITE if the state became non-finite
  * (the sim must then be respawned). */
