@@ -4,7 +4,7 @@
 
 #include <zlib.h>
 
-uint32_t trav__crc32(uint32_t crc, const void *data, size_t n)
+uint32_t trav_crc32(uint32_t crc, const void *data, size_t n)
 {
     const unsigned char *p = data;
     /* zlib's crc32 takes a uInt length: feed it in pieces. */

@@ -39,11 +39,6 @@ const char *trav_dataset_end_reason_name(int64_t reason)
     return (reason >= 0 && reason < TRAV_END_COUNT) ? names[reason] : "unknown";
 }
 
-uint32_t trav_dataset_crc32(uint32_t crc, const void *data, size_t n)
-{
-    return trav__crc32(crc, data, n);
-}
-
 /* ---- escaping ----------------------------------------------------------- */
 
 static void emit(char *out, size_t cap, size_t *len, char c)
@@ -350,10 +345,10 @@ void trav__ds_slot_compress(zslot *s, const trav_dataset_record *recs, size_t n,
     memcpy(h, CHUNK_MAGIC, 4);
     put_u32(h + 4, (uint32_t)n);
     put_u32(h + 8, plen);
-    put_u32(h + 12, trav_dataset_crc32(0, s->raw, raw_len));
-    put_u32(h + 16, trav_dataset_crc32(0, h + CHUNK_HEAD, plen));
+    put_u32(h + 12, trav_crc32(0, s->raw, raw_len));
+    put_u32(h + 16, trav_crc32(0, h + CHUNK_HEAD, plen));
     put_u64(h + 20, first_record);
-    put_u32(h + 28, trav_dataset_crc32(0, h, 28));
+    put_u32(h + 28, trav_crc32(0, h, 28));
     s->len = CHUNK_HEAD + plen;
     s->status = 0;
 }
@@ -373,7 +368,7 @@ void trav__ds_slot_decompress(zslot *s, size_t n, uint32_t raw_crc, trav_dataset
         s->status = -1;
         return;
     }
-    if (trav_dataset_crc32(0, s->raw, raw_len) != raw_crc) {
+    if (trav_crc32(0, s->raw, raw_len) != raw_crc) {
         s->status = -2;
         return;
     }

@@ -95,7 +95,7 @@ static int parse_chunk_head(const unsigned char *h, chunk_ent *c, uint32_t *payl
 {
     if (memcmp(h, CHUNK_MAGIC, 4) != 0)
         return -1;
-    if (trav_dataset_crc32(0, h, 28) != get_u32(h + 28))
+    if (trav_crc32(0, h, 28) != get_u32(h + 28))
         return -2;
     c->n = get_u32(h + 4);
     c->payload_len = get_u32(h + 8);
@@ -210,7 +210,7 @@ static trav_status scan_chunks(trav_dataset_reader *r, unsigned flags, trav_erro
         if (trav__ds_read_at(r->f, pos + CHUNK_HEAD, r->comp, c.payload_len) != 0)
             return trav_error_set(err, TRAV_E_IO, "%s: read error at byte %llu", path,
                                   (unsigned long long)(pos + CHUNK_HEAD));
-        if (trav_dataset_crc32(0, r->comp, c.payload_len) != pcrc) {
+        if (trav_crc32(0, r->comp, c.payload_len) != pcrc) {
             if (flags & TRAV_DATASET_STRICT)
                 return trav_error_set(err, TRAV_E_CHECKSUM,
                                       "%s: chunk at byte %llu (%u records) fails its payload CRC "
@@ -365,8 +365,8 @@ trav_status trav_dataset_reader_open(const char *path, unsigned flags, trav_data
         goto fail;
     }
     uint32_t stored = get_u32((unsigned char *)r->header + tlen);
-    uint32_t crc = trav_dataset_crc32(0, fh, FILE_HEAD_FIXED);
-    crc = trav_dataset_crc32(crc, r->header, tlen);
+    uint32_t crc = trav_crc32(0, fh, FILE_HEAD_FIXED);
+    crc = trav_crc32(crc, r->header, tlen);
     if (crc != stored) {
         st = trav_error_set(err, TRAV_E_CHECKSUM,
                             "%s: header CRC mismatch (stored %08x, computed %08x): the header is "

@@ -211,7 +211,7 @@ static trav_status create_file(trav_dataset_writer *w, const char *text, trav_er
     memcpy(fh, FILE_MAGIC, 4);
     put_u32(fh + 4, TRAV_DATASET_VERSION);
     put_u32(fh + 8, (uint32_t)tlen);
-    uint32_t crc = trav_dataset_crc32(trav_dataset_crc32(0, fh, sizeof fh), text, tlen);
+    uint32_t crc = trav_crc32(trav_crc32(0, fh, sizeof fh), text, tlen);
     put_u32(tail, crc);
     errno = 0;
     int ok = fwrite(fh, 1, sizeof fh, f) == sizeof fh && fwrite(text, 1, tlen, f) == tlen &&

@@ -157,7 +157,7 @@ uint32_t trav_hmap_crc32(const trav_hmap *hm)
 {
     /* The library targets little-endian hosts (checked in hmap_internal.h),
      * so the in-memory floats are the little-endian bytes. */
-    return trav__crc32(0, hm->z, (size_t)hm->g.nx * (size_t)hm->g.ny * sizeof(float));
+    return trav_crc32(0, hm->z, (size_t)hm->g.nx * (size_t)hm->g.ny * sizeof(float));
 }
 
 trav_status trav_grid_sample_grid(const trav_grid *g, double spacing_m, trav_grid *out,

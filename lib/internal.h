@@ -38,9 +38,6 @@ static inline int trav__threads(int n_threads)
 /* pi, for the modules that need it (M_PI is not ISO C). */
 #define TRAV__PI 3.14159265358979323846
 
-/* CRC-32 (zlib) of n bytes, continuing crc (0 to start); any n (lib/crc32.c). */
-uint32_t trav__crc32(uint32_t crc, const void *data, size_t n);
-
 /* Programmer-error assertion (never for bad input). */
 #include <assert.h>
 #define TRAV_ASSERT(x) assert(x)

@@ -68,7 +68,7 @@ struct Slot {
     int relax_steps = 0, calm = 0, step_in_drive = 0;
     std::vector<trav_dataset_record> recs; /* [0, done) finished spawns; [done, n) current */
     size_t n = 0, done = 0;
-    uint64_t end_counts[8] = {};
+    uint64_t end_counts[TRAV_END_COUNT] = {};
     uint64_t spawns_total = 0;
     int status = TRAV_OK;
     trav_error err;
@@ -317,7 +317,7 @@ trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
     }
     for (auto &v : slots) {
         S.spawns += v.spawns_total + (v.phase != SPAWN ? 1 : 0);
-        for (int r = 0; r < 8; r++) S.end_counts[r] += v.end_counts[r];
+        for (int r = 0; r < TRAV_END_COUNT; r++) S.end_counts[r] += v.end_counts[r];
         if (v.phase != SPAWN) S.end_counts[TRAV_END_NONE]++;
         S.sim_time_s += v.t_used - v.t_start;
         trav_meter_destroy(v.meter);

@@ -29,7 +29,7 @@ typedef trav__trvw_kv kv_view;
 typedef trav__trvw_tensor tensor_view;
 typedef trav__trvw image;
 
-static uint32_t crc(const unsigned char *p, size_t n) { return trav__crc32(0, p, n); }
+static uint32_t crc(const unsigned char *p, size_t n) { return trav_crc32(0, p, n); }
 
 /* A bounded cursor over the header region. */
 typedef struct {

@@ -177,7 +177,7 @@ static void test_layout(void **state)
     assert_null(trav_dataset_field_name(-1));
     assert_string_equal(trav_dataset_end_reason_name(TRAV_END_STUCK), "stuck");
     assert_string_equal(trav_dataset_end_reason_name(99), "unknown");
-    assert_int_equal(trav_dataset_crc32(0, "123456789", 9), 0xCBF43926u);
+    assert_int_equal(trav_crc32(0, "123456789", 9), 0xCBF43926u);
 }
 
 static void test_roundtrip(void **state)

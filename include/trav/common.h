@@ -67,6 +67,11 @@ TRAV_API const char *trav_status_name(int status);
 /* Version of the library actually linked (may differ from the header's). */
 TRAV_API const char *trav_version(void);
 
+/* CRC-32 (zlib / IEEE 802.3) of n bytes, continuing from crc (0 to start):
+ * the checksum of every libtrav file format, and of terrains and vehicle
+ * files recorded in a dataset header.  Any size (fed to zlib in pieces). */
+TRAV_API uint32_t trav_crc32(uint32_t crc, const void *data, size_t n);
+
 /* What this libtrav was built with: 1 when `name` is one of its features,
  * 0 otherwise.  Names: "bullet" (simulation: trav_sim_*), "openmp"
  * (parallel sweeps and data generation).  Like sqlite's compile options:

@@ -121,10 +121,6 @@ TRAV_API size_t trav_dataset_escape(const char *value, char *out, size_t cap);
  * escapes are copied through verbatim. */
 TRAV_API size_t trav_dataset_unescape(const char *value, char *out, size_t cap);
 
-/* CRC-32 (zlib / IEEE 802.3) of n bytes, continuing from crc (0 to start);
- * for checksumming terrains and vehicle files recorded in a header. */
-TRAV_API uint32_t trav_dataset_crc32(uint32_t crc, const void *data, size_t n);
-
 /* ---- Writer ------------------------------------------------------------ */
 
 typedef struct trav_dataset_writer trav_dataset_writer;

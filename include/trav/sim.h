@@ -189,7 +189,7 @@ typedef int (*trav_record_fn)(const trav_dataset_record *recs, size_t n, void *u
 
 typedef struct trav_collect_stats {
     uint64_t records, spawns;
-    uint64_t end_counts[8];   /* spawns per trav_end_reason */
+    uint64_t end_counts[TRAV_END_COUNT]; /* spawns per trav_end_reason */
     double sim_time_s;        /* vehicle-seconds simulated by this call (relaxation included) */
 } trav_collect_stats;
 
