@@ -53,13 +53,35 @@ def truth_map(ctx, terrain, heading, spacing) -> Path:
     return ctx.cached(name, make)
 
 
-def pred_map(ctx, terrain, heading, spacing) -> Path:
+def has_ensemble(ctx) -> bool:
+    """Whether the weights record a calibrated ensemble (docs/uncertainty.md)."""
+    import libtrav
+    with libtrav.Network(str(ctx.weights)) as net:
+        return bool(net.info.get("ensemble.members", ""))
+
+
+def pred_map(ctx, terrain, heading, spacing, uncertainty=False) -> Path:
+    """The model's maps on the truth grid; with the ensemble's _std bands
+    after L, E, A when `uncertainty`."""
     out = ctx.cache / "pred" / f"pred_{Path(terrain).stem}_h{heading:g}_s{spacing:g}.tif"
     out.parent.mkdir(parents=True, exist_ok=True)
     ctx.trav_run("sweep", "--terrain", terrain, "--weights", ctx.weights, "--speed", SPEED,
                  "--heading-deg", heading, "--spacing", spacing, "--threads", ctx.threads, "-q",
-                 "-o", out)
+                 *(("--uncertainty",) if uncertainty else ()), "-o", out)
     return out
+
+
+def coverage_text(cov) -> str:
+    """The ensemble's calibration checked on the truth maps, in words."""
+    if not cov:
+        return ("\n\n**Uncertainty.** The weights record no ensemble, so there is no calibration to check "
+                "here (docs/uncertainty.md).")
+    rows = [[f"{g} ({c['points']:,} points)", *(f"{100 * v:.1f}" for v in c["within_2std"]),
+             *(f"{v:.3f}" for v in c["mean_std"])] for g, c in cov.items()]
+    return ("\n\n**Uncertainty.** `trav sweep --uncertainty` on the same grids: the share of simulated values "
+            "within +-2 std of the prediction (target >= 90 %; the scales were fitted on the validation "
+            "records, not on these maps) and the mean std:\n\n"
+            + md_table(["", "L within %", "E within %", "A within %", "mean std L", "E", "A"], rows))
 
 
 def discussion(nums, sl) -> str:
@@ -87,14 +109,20 @@ def discussion(nums, sl) -> str:
 
 def run(ctx) -> Section:
     jobs = plan(ctx)
+    unc = has_ensemble(ctx)
     per, pairs = [], {"validation": [], "scanned": []}
+    within = {"validation": [], "scanned": []}
     for i, (group, terrain, h, s) in enumerate(jobs):
         print(f"report: truth {i + 1}/{len(jobs)}: {Path(terrain).stem} heading {h}", flush=True)
         tpath = truth_map(ctx, terrain, h, s)
-        ppath = pred_map(ctx, terrain, h, s)
+        ppath = pred_map(ctx, terrain, h, s, unc)
         t, _, gt, _ = read_maps(tpath)
         p, _, _, _ = read_maps(ppath)
+        sd = p[3:6] if unc else None     # the _std bands follow L, E, A
+        p = p[:3]
         ok = np.isfinite(t).all(0) & np.isfinite(p).all(0)
+        if unc:
+            within[group].append((np.abs(p[:, ok] - t[:, ok]) <= 2 * sd[:, ok], sd[:, ok]))
         with load_terrain(terrain) as hm:
             from common import grid_points
             X, Y = grid_points(gt, t.shape[1:])
@@ -106,6 +134,13 @@ def run(ctx) -> Section:
         pairs[group].append((t[:, ok], p[:, ok], slope[ok], tpath, ppath, terrain, h))
 
     nums, rows, diff = {"maps": per}, [], []
+    cov = {}
+    for group, w in within.items():
+        if w:
+            inside = np.concatenate([q[0] for q in w], 1)
+            cov[group] = {"points": int(inside.shape[1]), "within_2std": inside.mean(1).tolist(),
+                          "mean_std": np.concatenate([q[1] for q in w], 1).mean(1).tolist()}
+    nums["uncertainty"] = cov
     for group, paper in (("validation", PAPER_VAL), ("scanned", PAPER_SCAN)):
         g = [r for r in per if r["group"] == group]
         if not g:
@@ -203,5 +238,6 @@ def run(ctx) -> Section:
         + "\n\n<details><summary>Every map</summary>\n\n"
         + md_table(["terrain", "heading", "points", "L %", "E %", "A %", "bias L", "bias E", "bias A"], maprows)
         + "\n\n</details>\n\n"
-        + discussion(nums, sl))
+        + discussion(nums, sl)
+        + coverage_text(cov))
     return Section(TITLE, body, nums, diff)
