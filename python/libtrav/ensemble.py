@@ -23,7 +23,8 @@ the main file (tensors unchanged, written atomically):
     ensemble.zero_spread_L/E/A   the share with no spread (left out of the fit)
     ensemble.calibration     what the scales were fitted on
 
-A file that already has ensemble.* keys has them replaced.
+A file that already has ensemble.* keys has them replaced; `--remove` takes
+them out (the network alone again, tensors unchanged).
 """
 
 from __future__ import annotations
@@ -66,17 +67,29 @@ def fit_scale(err, std, coverage):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m libtrav.ensemble", description=__doc__.split("\n")[0])
     ap.add_argument("--weights", required=True, help="the main network (gets the ensemble keys)")
-    ap.add_argument("--members", nargs="+", required=True, help="the other networks of the ensemble")
-    ap.add_argument("--data", nargs="+", required=True, help="validation datasets (.trd)")
+    ap.add_argument("--members", nargs="+", help="the other networks of the ensemble")
+    ap.add_argument("--data", nargs="+", help="validation datasets (.trd)")
+    ap.add_argument("--remove", action="store_true",
+                    help="take the ensemble.* keys out of --weights and stop")
     ap.add_argument("--coverage", type=float, default=0.9)
     ap.add_argument("--max-records", type=int, default=20000, help="per dataset (0 = all)")
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--dry-run", action="store_true", help="print the scales, write nothing")
     a = ap.parse_args(argv)
+    from libtrav import weights as W
+    if a.remove:
+        if a.members or a.data:
+            ap.error("--remove takes no --members or --data")
+        meta, tensors = W.read_weights(a.weights)
+        gone = [k for k in meta if k.startswith("ensemble.")]
+        W.write_weights(a.weights, tensors, {k: v for k, v in meta.items() if k not in gone})
+        print(f"ensemble: {a.weights}: {len(gone)} ensemble keys removed", file=sys.stderr)
+        return 0
+    if not a.members or not a.data:
+        ap.error("--members and --data are needed (or --remove)")
     if not 0.5 <= a.coverage < 1:
         ap.error("--coverage must be in [0.5, 1)")
     import libtrav
-    from libtrav import weights as W
     from libtrav.train import TerrainSet
 
     main_dir = os.path.dirname(os.path.abspath(a.weights))

@@ -75,3 +75,21 @@ def test_fit_scale():
     c = EN.fit_scale(err, std, 0.75)
     assert np.mean(err <= 2 * c * std + 1e-12) >= 0.75
     assert np.isnan(EN.fit_scale(np.ones(4), np.zeros(4), 0.9))
+
+
+def test_remove_takes_the_keys_out(proxy, tmp_path):
+    main = tmp_path / "main.trvw"
+    shutil.copy(os.path.join(REPO, "weights", "trav-default.trvw"), main)
+    shutil.copy(os.path.join(REPO, "tests", "data", "cnn", "golden.trvw"), tmp_path / "m2.trvw")
+    assert EN.main(["--weights", str(main), "--members", str(tmp_path / "m2.trvw"),
+                    "--data", *proxy]) == 0
+    meta, tensors = W.read_weights(str(main))
+    assert any(k.startswith("ensemble.") for k in meta)
+    assert EN.main(["--weights", str(main), "--remove"]) == 0
+    meta2, tensors2 = W.read_weights(str(main))
+    assert not any(k.startswith("ensemble.") for k in meta2)
+    assert {k: v for k, v in meta.items() if not k.startswith("ensemble.")} == meta2
+    for k in tensors:
+        assert np.array_equal(tensors[k], tensors2[k])
+    with pytest.raises(SystemExit):
+        EN.main(["--weights", str(main), "--remove", "--data", *proxy])

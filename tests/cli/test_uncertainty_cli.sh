@@ -7,6 +7,9 @@ set -uo pipefail
 . "$(dirname "$0")/lib.sh"
 export PYTHONPATH=python TRAV_LIBRARY=${TRAV_LIBRARY:-$PWD/${BUILD:-build}/libtrav.so}
 cp weights/trav-default.trvw "$tmp/main.trvw"
+# the shipped weights may record their own ensemble: start from the network alone
+.venv/bin/python -m libtrav.ensemble --weights "$tmp/main.trvw" --remove 2>/dev/null \
+    || { echo "FAIL ensemble --remove"; exit 1; }
 cp tests/data/cnn/golden.trvw "$tmp/m2.trvw"
 $T terrain synthetic hill --size 30 --cell 0.2 -o "$tmp/h.tif" >/dev/null 2>&1 || { echo "FAIL terrain"; exit 1; }
 check "no ensemble recorded: refused with the way out" 1 $T sweep --terrain "$tmp/h.tif" --weights "$tmp/main.trvw" \
