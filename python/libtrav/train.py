@@ -304,6 +304,11 @@ def train(a) -> int:
     loss_fn = torch.nn.L1Loss()
     for epoch in range(start, a.epochs):
         te = time.time()
+        # step decay: the epochs after --lr-drop run at lr x --lr-drop-factor
+        # (set on every epoch, so a resumed run gets the same rate)
+        lr = a.lr * (a.lr_drop_factor if a.lr_drop > 0 and epoch >= a.lr_drop else 1.0)
+        for g in opt.param_groups:
+            g["lr"] = lr
         net.train()
         rng = np.random.default_rng([a.seed, epoch])  # per-epoch: resumes exactly
         tot, n = np.zeros(3), 0
@@ -373,7 +378,8 @@ def train(a) -> int:
         "train.n_train": int(tr.n_all),
         "train.n_train_per_epoch": int(tr.n),
         "train.n_val": int(va.n),
-        "train.hyper": f"lr={a.lr} batch={a.batch} dropout={a.dropout} "
+        "train.hyper": f"lr={a.lr} lr_drop={a.lr_drop} lr_drop_factor={a.lr_drop_factor} "
+                       f"batch={a.batch} dropout={a.dropout} "
                        f"weight_decay={a.weight_decay} mirror={int(a.mirror)} "
                        f"balance={a.balance} max_records={a.max_records} "
                        f"epoch_records={a.epoch_records} val_max_records={vmax_rec}",
@@ -464,6 +470,9 @@ def main(argv=None) -> int:
     ap.add_argument("--epochs", type=int, default=30)
     ap.add_argument("--batch", type=int, default=256)
     ap.add_argument("--lr", type=float, default=1e-3)
+    ap.add_argument("--lr-drop", type=int, default=0, metavar="N",
+                    help="the epochs after the N-th run at lr x --lr-drop-factor (0 = constant lr)")
+    ap.add_argument("--lr-drop-factor", type=float, default=0.1)
     ap.add_argument("--dropout", type=float, default=0.1)
     ap.add_argument("--weight-decay", type=float, default=0.0)
     ap.add_argument("--mirror", action="store_true",
@@ -495,6 +504,8 @@ def main(argv=None) -> int:
         return 0
     if not a.data:
         ap.error("--data is required")
+    if a.lr_drop < 0 or not 0 < a.lr_drop_factor <= 1:
+        ap.error("--lr-drop must be >= 0 and --lr-drop-factor in (0, 1]")
     if a.epochs < 1 or a.batch < 1 or not a.lr > 0 or not 0 <= a.dropout < 1:
         ap.error("bad hyperparameters (epochs >= 1, batch >= 1, lr > 0, 0 <= dropout < 1)")
     return train(a)

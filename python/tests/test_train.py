@@ -100,3 +100,24 @@ def test_epoch_records(proxy, tmp_path):
     _, tr = W.read_weights(str(tmp_path / "r.trvw"))
     for k in te:
         assert np.array_equal(te[k], tr[k]), k
+
+
+def test_lr_drop_resumes_alike(proxy, tmp_path):
+    """--lr-drop N: the epochs after the N-th run at lr x factor, also when
+    the run is resumed across the drop, and the result equals a straight run."""
+    base = ["--data", *proxy, "--batch", "64", "--threads", "1", "--seed", "5", "--quiet",
+            "--lr-drop", "1", "--lr-drop-factor", "0.25"]
+    assert T.main(base + ["--out", str(tmp_path / "s.trvw"), "--workdir", str(tmp_path / "s"),
+                          "--epochs", "2"]) == 0
+    ck = torch.load(tmp_path / "s" / "last.pt", weights_only=False)
+    assert ck["opt"]["param_groups"][0]["lr"] == pytest.approx(0.25e-3)
+    assert T.main(base + ["--out", str(tmp_path / "r.trvw"), "--workdir", str(tmp_path / "r"),
+                          "--epochs", "1"]) == 0
+    assert T.main(base + ["--out", str(tmp_path / "r.trvw"), "--workdir", str(tmp_path / "r"),
+                          "--epochs", "2", "--resume"]) == 0
+    _, a = W.read_weights(str(tmp_path / "s.trvw"))
+    _, b = W.read_weights(str(tmp_path / "r.trvw"))
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+    with pytest.raises(SystemExit):
+        T.main(base + ["--out", str(tmp_path / "x.trvw"), "--epochs", "1", "--lr-drop-factor", "0"])
