@@ -120,8 +120,10 @@ TOOL_SRC := $(sort $(wildcard tools/*.c))
 TOOL_OBJ := $(TOOL_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
-# the unit tests of the pictures; every other test links the core alone
+# the unit tests of the pictures, and test_raster of the tools' GDAL raster I/O
+# (tools/raster*.c); every other test links the core alone
 TEST_RENDER_BIN := $(addprefix $(BUILD)/tests/,test_image test_render3d test_robustness)
+TEST_RASTER_OBJ := $(filter $(BUILD)/obj/tools/raster%.o,$(TOOL_OBJ))
 BENCH_SRC := $(sort $(wildcard bench/bench_*.c))
 BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 
@@ -200,15 +202,18 @@ $(TRAV): $(TOOL_OBJ) $(RSTATIC) $(STATIC)
 	$(LD) $(LDFLAGS_OMP) $(LDFLAGS_SAN) $(LDFLAGS) -o $@ $(TOOL_OBJ) $(RSTATIC) $(STATIC) $(GDAL_LIBS) \
 	    $(RENDER_LIBS) $(LDLIBS_ALL)
 
-$(TEST_RENDER_BIN): TEST_RENDER_LINK = $(RSTATIC)
-$(TEST_RENDER_BIN): TEST_RENDER_LIBS = $(RENDER_LIBS)
+$(TEST_RENDER_BIN): TEST_LINK = $(RSTATIC)
+$(TEST_RENDER_BIN): TEST_LIBS = $(RENDER_LIBS)
 $(TEST_RENDER_BIN): $(RSTATIC)
+$(BUILD)/tests/test_raster: TEST_LINK = $(TEST_RASTER_OBJ)
+$(BUILD)/tests/test_raster: TEST_LIBS = $(GDAL_LIBS)
+$(BUILD)/tests/test_raster: $(TEST_RASTER_OBJ)
 
 $(BUILD)/tests/%: tests/%.c $(STATIC)
 	@mkdir -p $(dir $@)
 	$(LD) $(CPPFLAGS_ALL) $(if $(filter $(LD),$(CXX)),-x c -std=c11 $(OPT) $(WARN),$(CFLAGS_ALL)) \
-	    $(LDFLAGS_OMP) $(LDFLAGS_SAN) -MMD -MP -o $@ $< -x none $(TEST_RENDER_LINK) $(STATIC) \
-	    $(CMOCKA_LIBS) $(TEST_RENDER_LIBS) $(LDLIBS_ALL)
+	    $(LDFLAGS_OMP) $(LDFLAGS_SAN) -MMD -MP -o $@ $< -x none $(TEST_LINK) $(STATIC) \
+	    $(CMOCKA_LIBS) $(TEST_LIBS) $(LDLIBS_ALL)
 
 $(BUILD)/bench/%: bench/%.c $(STATIC)
 	@mkdir -p $(dir $@)

@@ -98,9 +98,12 @@ int raster_georef_from_ds(GDALDatasetH ds, const char *path, raster_georef *geo,
     geo->grid.y0_m = gt[3] - 0.5 * gt[1];
     trav_error e2;
     if (windowed) {
-        trav_grid g = geo->grid; /* check cell and origin on a small grid of the same cells */
-        g.nx = nx < 2 ? nx : 2;
-        g.ny = ny < 2 ? ny : 2;
+        /* check cell and origin on a small grid of the same cells; a single
+         * row or column of pixels is a map (raster_dst writes them), and a
+         * heightmap's 2 x 2 minimum is trav_hmap_create's to enforce */
+        trav_grid g = geo->grid;
+        g.nx = 2;
+        g.ny = 2;
         if (trav_grid_check(&g, &e2) != TRAV_OK)
             return trav_error_set(err, TRAV_E_FORMAT, "%s: %s", path, e2.msg);
     } else if (trav_grid_check(&geo->grid, &e2) != TRAV_OK)

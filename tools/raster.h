@@ -41,7 +41,9 @@ int raster_read_all(const char *path, raster_georef *geo, int *nbands, float **b
 
 /* Write nbands bands of geo->grid.nx * geo->grid.ny floats each (band-major in
  * `data`).  descriptions may be NULL or hold nbands strings (NULL entries
- * allowed).  NaN cells are written as `nodata` when has_nodata. */
+ * allowed).  NaN cells are written as `nodata` when has_nodata.  The whole
+ * raster in one go through raster_dst_create / _write / _finish: the same
+ * checks and the same file (a single row or column of pixels included). */
 int raster_write(const char *path, const raster_georef *geo, int nbands,
                  const float *data, const char *const *descriptions, int has_nodata,
                  float nodata, trav_error *err);

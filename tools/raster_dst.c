@@ -391,12 +391,9 @@ int raster_write_ex(const char *path, const raster_georef *geo, int nbands, cons
         return trav_error_set(err, TRAV_E_INVALID, "no output file name given");
     if (!geo || !data || nbands < 1)
         return trav_error_set(err, TRAV_E_INVALID, "%s: nothing to write", path);
-    trav_error e2;
-    if (trav_grid_check(&geo->grid, &e2) != TRAV_OK)
-        return trav_error_set(err, TRAV_E_INVALID, "%s: %s", path, e2.msg);
+    /* the grid is raster_dst_create's to check: the same maps (a single row
+     * or column of points included) whichever way they are written */
     const trav_grid *g = &geo->grid;
-    if (g->nx > INT32_MAX || g->ny > INT32_MAX)
-        return trav_error_set(err, TRAV_E_INVALID, "%s: raster too large for GDAL", path);
     raster_dst_opts o;
     memset(&o, 0, sizeof o);
     if (opts)

@@ -144,6 +144,27 @@ expect "DEM window read error" 1 "cannot read band\|nodata" $T sweep --terrain "
 [ ! -e "$tmp/x.tif" ] || fail "a failed run left an output"
 ls "$tmp"/x.tif.tmp.* >/dev/null 2>&1 && fail "a failed run left a temporary file"
 
+# A single row and a single column of points: written whole (the untiled sweep), tile by
+# tile and as merged parts, the same maps.
+for R in 10,40,20,21 20,21,10,40; do
+    check "untiled, region $R" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --region $R --quiet \
+        --dump-raw "$tmp/r1.raw" -o "$tmp/r1.tif"
+    check "tiled 7, region $R" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --region $R --tile-size 7 \
+        --quiet --dump-raw "$tmp/r2.raw" -o "$tmp/r2.tif"
+    same "region $R: tiled == untiled" "$tmp/r1.raw" "$tmp/r2.raw"
+    for I in 0 1; do
+        check "part $I/2, region $R" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --region $R \
+            --tile-size 7 --part $I/2 --quiet -o "$tmp/rp$I.tif"
+    done
+    check "merge, region $R" $T sweep merge --quiet --dump-raw "$tmp/r3.raw" -o "$tmp/r3.tif" \
+        "$tmp/rp0.tif" "$tmp/rp1.tif"
+    same "region $R: merged == untiled" "$tmp/r1.raw" "$tmp/r3.raw"
+    if ((have_gt)); then
+        pixels "$tmp/r1.tif" "$tmp/r1.px" && pixels "$tmp/r3.tif" "$tmp/r3.px"
+        same "region $R: merged == untiled (GeoTIFF pixels)" "$tmp/r1.px" "$tmp/r3.px"
+    fi
+done
+
 # Ctrl-C: no output under the final name, no temporary left behind.
 $T sweep --terrain "$tmp/p.tif" --weights $W --spacing 0.5 --headings 8 --tile-size 40 --quiet \
     -o "$tmp/int.tif" --dump-raw "$tmp/int.raw" 2>"$tmp/err" &
