@@ -340,6 +340,18 @@ void raster_georef_local(raster_georef *geo, const trav_grid *g)
     geo->grid = *g;
 }
 
+void raster_srs_describe(OGRSpatialReferenceH srs, char *buf, size_t n)
+{
+    const char *name = OSRGetName(srs);
+    int geog = OSRIsGeographic(srs);
+    const char *an = OSRGetAuthorityName(srs, geog ? "GEOGCS" : NULL);
+    const char *ac = OSRGetAuthorityCode(srs, geog ? "GEOGCS" : NULL);
+    if (an && ac)
+        snprintf(buf, n, "%s (%s:%s)", name ? name : "unnamed", an, ac);
+    else
+        snprintf(buf, n, "%s", name ? name : "unnamed");
+}
+
 void raster_crs_describe(const char *crs_wkt, char *buf, size_t n)
 {
     if (!n)
@@ -351,14 +363,7 @@ void raster_crs_describe(const char *crs_wkt, char *buf, size_t n)
     raster_gdal_begin();
     OGRSpatialReferenceH srs = OSRNewSpatialReference(NULL);
     if (srs && OSRSetFromUserInput(srs, crs_wkt) == OGRERR_NONE) {
-        const char *name = OSRGetName(srs);
-        int geog = OSRIsGeographic(srs);
-        const char *an = OSRGetAuthorityName(srs, geog ? "GEOGCS" : NULL);
-        const char *ac = OSRGetAuthorityCode(srs, geog ? "GEOGCS" : NULL);
-        if (an && ac)
-            snprintf(buf, n, "%s (%s:%s)", name ? name : "unnamed", an, ac);
-        else
-            snprintf(buf, n, "%s", name ? name : "unnamed");
+        raster_srs_describe(srs, buf, n);
     } else {
         snprintf(buf, n, "unparsed: %.60s", crs_wkt);
     }

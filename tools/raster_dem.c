@@ -17,18 +17,6 @@
 #include <string.h>
 #include <zlib.h>
 
-static void srs_describe(OGRSpatialReferenceH srs, char *buf, size_t n)
-{
-    const char *name = OSRGetName(srs);
-    int geog = OSRIsGeographic(srs);
-    const char *an = OSRGetAuthorityName(srs, geog ? "GEOGCS" : NULL);
-    const char *ac = OSRGetAuthorityCode(srs, geog ? "GEOGCS" : NULL);
-    if (an && ac)
-        snprintf(buf, n, "%s (%s:%s)", name ? name : "unnamed", an, ac);
-    else
-        snprintf(buf, n, "%s", name ? name : "unnamed");
-}
-
 static void dem_warn(raster_dem_info *info, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 static void dem_warn(raster_dem_info *info, const char *fmt, ...)
@@ -57,7 +45,7 @@ static int dem_check_crs(GDALDatasetH ds, const char *path, raster_dem_info *inf
                  path, path);
         return TRAV_OK;
     }
-    srs_describe(srs, info->crs, sizeof info->crs);
+    raster_srs_describe(srs, info->crs, sizeof info->crs);
     if (OSRIsGeographic(srs)) {
         double gt[6];
         char code[16] = "EPSG:326xx", why[200] = "xx = the UTM zone";
@@ -284,17 +272,11 @@ int raster_dem_read(raster_src *s, int64_t i0, int64_t j0, int64_t nx, int64_t n
         *n_holes = 0;
     if (!s->dem)
         return trav_error_set(err, TRAV_E_INVALID, "%s: not opened with raster_dem_open", s->path);
-    int st = raster_window_ok(s->path, &s->geo.grid, i0, j0, nx, ny, err);
+    trav_hmap *hm = NULL;
+    int st = raster_window_hmap(s, i0, j0, nx, ny, &hm, err);
     if (st)
         return st;
     const trav_grid *fg = &s->geo.grid;
-    trav_grid g = {nx, ny, fg->cell_m, fg->x0_m + (double)i0 * fg->cell_m,
-                   fg->y0_m - (double)j0 * fg->cell_m};
-    trav_hmap *hm = NULL;
-    trav_error e2;
-    if (trav_hmap_create(&g, NULL, &hm, &e2) != TRAV_OK)
-        return trav_error_set(err, e2.status, "%s: window %lld x %lld: %s", s->path,
-                              (long long)nx, (long long)ny, e2.msg);
     float *z = trav_hmap_data_mut(hm);
     int has_nd = 0;
     double nd = 0;

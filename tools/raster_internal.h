@@ -12,6 +12,7 @@
 #include "raster.h"
 
 #include <gdal.h>
+#include <ogr_srs_api.h>
 
 #include <stdint.h>
 
@@ -59,6 +60,14 @@ struct raster_src {
  * values as they are); *has_nd and *nd: the band's nodata value. */
 int raster_read_window(raster_src *s, int band, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
                        float *buf, int *has_nd, double *nd, trav_error *err);
+
+/* raster_crs_describe of a parsed CRS: "NAME (AUTHORITY:CODE)" or "NAME". */
+void raster_srs_describe(OGRSpatialReferenceH srs, char *buf, size_t n);
+
+/* A new heightmap (uninitialised heights) whose grid is the window of s:
+ * x0 = x0 + i0 * cell, y0 = y0 - j0 * cell; the window checked first. */
+int raster_window_hmap(raster_src *s, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
+                       trav_hmap **out, trav_error *err);
 
 /* "NAME=VALUE" -> name (into key[n]) and value; 0 when malformed. */
 int raster_split_kv(const char *kv, char *key, size_t n, const char **val);

@@ -105,23 +105,33 @@ int raster_read_window(raster_src *s, int band, int64_t i0, int64_t j0, int64_t 
     return st;
 }
 
-int raster_src_read_hmap(raster_src *s, int band, int64_t i0, int64_t j0, int64_t nx,
-                         int64_t ny, trav_hmap **out, trav_error *err)
+int raster_window_hmap(raster_src *s, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
+                       trav_hmap **out, trav_error *err)
 {
-    if (!s || !out)
-        return trav_error_set(err, TRAV_E_INVALID, "NULL raster or output");
-    *out = NULL;
     int st = raster_window_ok(s->path, &s->geo.grid, i0, j0, nx, ny, err);
     if (st)
         return st;
     const trav_grid *fg = &s->geo.grid;
     trav_grid g = {nx, ny, fg->cell_m, fg->x0_m + (double)i0 * fg->cell_m,
                    fg->y0_m - (double)j0 * fg->cell_m};
-    trav_hmap *hm = NULL;
     trav_error e2;
-    if (trav_hmap_create(&g, NULL, &hm, &e2) != TRAV_OK)
+    if (trav_hmap_create(&g, NULL, out, &e2) != TRAV_OK)
         return trav_error_set(err, e2.status, "%s: window %lld x %lld: %s", s->path,
                               (long long)nx, (long long)ny, e2.msg);
+    return TRAV_OK;
+}
+
+int raster_src_read_hmap(raster_src *s, int band, int64_t i0, int64_t j0, int64_t nx,
+                         int64_t ny, trav_hmap **out, trav_error *err)
+{
+    if (!s || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL raster or output");
+    *out = NULL;
+    trav_hmap *hm = NULL;
+    int st = raster_window_hmap(s, i0, j0, nx, ny, &hm, err);
+    if (st)
+        return st;
+    const trav_grid *fg = &s->geo.grid;
     float *z = trav_hmap_data_mut(hm);
     int has_nd = 0;
     double nd = 0;
