@@ -11,7 +11,8 @@ fi
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 t0=$SECONDS
-PYTHONPATH=python .venv/bin/python scripts/report/report.py --quick --out "$OUT" >"$OUT/log" 2>&1 \
+TRAV_LIBRARY=${TRAV_LIBRARY:-$PWD/${BUILD:-build}/libtrav.so} PYTHONPATH=python \
+    .venv/bin/python scripts/report/report.py --quick --out "$OUT" >"$OUT/log" 2>&1 \
     || { tail -30 "$OUT/log"; fail "report.py --quick failed"; }
 echo "ok   report.py --quick ran in $((SECONDS - t0)) s"
 [ -s "$OUT/report.md" ] || fail "no report.md"
