@@ -90,7 +90,7 @@ int main(int argc, char **argv)
         }
         double tr = now() - t0;
         trav_dataset_info info;
-        trav_dataset_reader_info(r, &info);
+        trav_dataset_reader_get_info(r, &info);
         trav_dataset_reader_close(r);
         if (memcmp(recs, back, n * sizeof *recs) != 0) {
             fprintf(stderr, "bench_dataset: round trip differs\n");

@@ -29,7 +29,7 @@ int main(int argc, char **argv)
                 E[q] = (float)(0.3 - 0.25 * a * cos(k));
                 A[q] = (float)(0.1 + 0.05 * sin(i * 0.3 + j * 0.2));
             }
-    trav_plan_maps m = {{n, n, 1.0, 0.0, n - 1.0}, L, E, A, 1.3};
+    trav_plan_maps m = {{n, n, 1.0, 0.0, n - 1.0}, L, E, A, 1.3, 0};
     const char *names[3] = {"plan_dijkstra", "plan_astar", "plan_heading_aware_R7"};
     for (int v = 0; v < 3; v++) {
         trav_plan_params p = trav_plan_params_default();
@@ -41,7 +41,7 @@ int main(int argc, char **argv)
         trav_path *path;
         trav_error err;
         double t0 = now();
-        if (trav_plan(&m, &p, 0, 0, n - 1.0, n - 1.0, &path, &err)) {
+        if (trav_plan_run(&m, &p, 0, 0, n - 1.0, n - 1.0, &path, &err)) {
             fprintf(stderr, "%s\n", err.msg);
             return 1;
         }
@@ -72,7 +72,7 @@ int main(int argc, char **argv)
         trav_path *path;
         trav_error err;
         double t0 = now();
-        if (trav_plan(&c, &p, 0, 0, nc - 1.0, nc - 1.0, &path, &err)) {
+        if (trav_plan_run(&c, &p, 0, 0, nc - 1.0, nc - 1.0, &path, &err)) {
             fprintf(stderr, "%s\n", err.msg);
             return 1;
         }

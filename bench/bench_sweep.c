@@ -93,7 +93,7 @@ int main(int argc, char **argv)
     trav_sweep_params sp = trav_sweep_params_default();
     sp.n_threads = threads;
     trav_grid pts;
-    if (trav_sweep_region(big, 6.0, 56.0, 6.0, 56.0, 0.5, &pts, &err) != TRAV_OK) {
+    if (trav_hmap_region(big, 6.0, 56.0, 6.0, 56.0, 0.5, &pts, &err) != TRAV_OK) {
         fprintf(stderr, "bench_sweep: %s\n", err.msg);
         return 1;
     }
@@ -137,7 +137,7 @@ int main(int argc, char **argv)
                   {"sweep_80x80x8_0625_auto", 0.625, TRAV_SWEEP_SAMPLING_AUTO}};
     for (int v = 0; v < 3; v++) {
         trav_grid g;
-        if (trav_sweep_region(big, 6.0, 56.0, 6.0, 56.0, modes[v].spacing, &g, &err) != TRAV_OK) {
+        if (trav_hmap_region(big, 6.0, 56.0, 6.0, 56.0, modes[v].spacing, &g, &err) != TRAV_OK) {
             fprintf(stderr, "bench_sweep: %s\n", err.msg);
             return 1;
         }

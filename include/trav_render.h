@@ -33,8 +33,8 @@ extern "C" {
 TRAV_API const char *trav_render_version(void);
 
 /* What this libtrav-render was built with: 1 when `name` is one of its
- * features, 0 otherwise.  Names: "osmesa" (trav_render3d() draws; without
- * it trav_render3d() returns TRAV_E_UNSUPPORTED).  The 2-D pictures (PNG,
+ * features, 0 otherwise.  Names: "osmesa" (trav_render3d_draw() draws; without
+ * it trav_render3d_draw() returns TRAV_E_UNSUPPORTED).  The 2-D pictures (PNG,
  * colour maps, layouts) need nothing and are always there.  The core's
  * trav_has_feature() answers for the core only and never has "osmesa". */
 TRAV_API int trav_render_has_feature(const char *name);

@@ -409,7 +409,7 @@ void trav_dataset_reader_close(trav_dataset_reader *r)
     free(r);
 }
 
-void trav_dataset_reader_info(const trav_dataset_reader *r, trav_dataset_info *out)
+void trav_dataset_reader_get_info(const trav_dataset_reader *r, trav_dataset_info *out)
 {
     if (!out)
         return;

@@ -270,7 +270,7 @@ trav_status trav_dataset_writer_open(const char *path, const char *header, int a
     trav__ds_reader_resume_point(r, &file_meta, &w->next_first);
     st = compare_headers(path, file_meta, &now, err);
     trav_dataset_info info;
-    trav_dataset_reader_info(r, &info);
+    trav_dataset_reader_get_info(r, &info);
     uint64_t valid_end = info.valid_end, file_bytes = info.file_bytes;
     w->resumed = info.n_records;
     trav_dataset_reader_close(r);

@@ -317,8 +317,8 @@ static trav_status make_path(search_t *s, const uint32_t *pred, const double *g,
     return TRAV_OK;
 }
 
-trav_status trav_plan(const trav_plan_maps *m, const trav_plan_params *p, double x0_m,
-                      double y0_m, double x1_m, double y1_m, trav_path **out, trav_error *err)
+trav_status trav_plan_run(const trav_plan_maps *m, const trav_plan_params *p, double x0_m,
+                          double y0_m, double x1_m, double y1_m, trav_path **out, trav_error *err)
 {
     if (!out)
         return trav_error_set(err, TRAV_E_INVALID, "output pointer is NULL");

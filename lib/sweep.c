@@ -58,48 +58,6 @@ size_t trav_sweep_out_size(const trav_grid *g, const trav_sweep_params *p)
     return (size_t)g->nx * (size_t)g->ny * 3u * (size_t)p->n_headings * p->n_speeds;
 }
 
-trav_status trav_grid_region(const trav_grid *g, double xmin, double xmax, double ymin,
-                             double ymax, double spacing, trav_grid *out, trav_error *err)
-{
-    if (!g || !out)
-        return trav_error_set(err, TRAV_E_INVALID, "NULL terrain or output grid");
-    if (!isfinite(xmin) || !isfinite(xmax) || !isfinite(ymin) || !isfinite(ymax) ||
-        !isfinite(spacing))
-        return trav_error_set(err, TRAV_E_NONFINITE, "region or spacing is not finite");
-    if (!(spacing > 0))
-        return trav_error_set(err, TRAV_E_INVALID, "spacing %g m must be > 0", spacing);
-    double nxf = floor((xmax - xmin) / spacing), nyf = floor((ymax - ymin) / spacing);
-    if (!(nxf >= 1) || !(nyf >= 1))
-        return trav_error_set(err, TRAV_E_INVALID,
-                              "region [%g, %g] x [%g, %g] holds no point at spacing %g m", xmin,
-                              xmax, ymin, ymax, spacing);
-    if (nxf * nyf > 1e10)
-        return trav_error_set(err, TRAV_E_INVALID, "region holds %.3g points: too many",
-                              nxf * nyf);
-    double exmin = g->x0_m, exmax = g->x0_m + (double)(g->nx - 1) * g->cell_m;
-    double eymin = g->y0_m - (double)(g->ny - 1) * g->cell_m, eymax = g->y0_m;
-    const double tol = 1e-9 * (exmax - exmin + eymax - eymin + 1.0);
-    if (xmin < exmin - tol || xmax > exmax + tol || ymin < eymin - tol || ymax > eymax + tol)
-        return trav_error_set(err, TRAV_E_RANGE,
-                              "region [%g, %g] x [%g, %g] is not inside the terrain "
-                              "[%g, %g] x [%g, %g]",
-                              xmin, xmax, ymin, ymax, exmin, exmax, eymin, eymax);
-    out->nx = (int64_t)nxf;
-    out->ny = (int64_t)nyf;
-    out->cell_m = spacing;
-    out->x0_m = xmin + 0.5 * spacing;
-    out->y0_m = ymax - 0.5 * spacing;
-    return TRAV_OK;
-}
-
-trav_status trav_sweep_region(const trav_hmap *hm, double xmin, double xmax, double ymin,
-                              double ymax, double spacing, trav_grid *out, trav_error *err)
-{
-    if (!hm)
-        return trav_error_set(err, TRAV_E_INVALID, "NULL terrain or output grid");
-    return trav_grid_region(trav_hmap_grid(hm), xmin, xmax, ymin, ymax, spacing, out, err);
-}
-
 typedef trav__sweep_thread sweep_thread;
 typedef trav__sweep_job sweep_job;
 

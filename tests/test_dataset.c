@@ -189,7 +189,7 @@ static void test_roundtrip(void **state)
     trav_dataset_reader *r;
     assert_int_equal(trav_dataset_reader_open(p, TRAV_DATASET_STRICT, &r, &err), TRAV_OK);
     trav_dataset_info info;
-    trav_dataset_reader_info(r, &info);
+    trav_dataset_reader_get_info(r, &info);
     assert_int_equal(info.version, 1);
     assert_int_equal(info.n_chunks, 20);
     assert_int_equal(info.n_damage, 0);
@@ -442,7 +442,7 @@ static void test_truncated(void **state)
         cut_file(p, cuts[k]);
         assert_int_equal(trav_dataset_reader_open(p, 0, &r, &err), TRAV_OK);
         trav_dataset_info info;
-        trav_dataset_reader_info(r, &info);
+        trav_dataset_reader_get_info(r, &info);
         assert_int_equal(info.n_chunks, 3);
         assert_int_equal(info.truncated, k < 3);
         assert_int_equal(info.n_damage, k < 3 ? 1 : 0);
@@ -485,7 +485,7 @@ static void test_bitflip(void **state)
     copy_file(good, p);
     flip_byte(p, c2 + 32 + 50, 0x10);
     assert_int_equal(trav_dataset_reader_open(p, 0, &r, &err), TRAV_OK);
-    trav_dataset_reader_info(r, &info);
+    trav_dataset_reader_get_info(r, &info);
     assert_int_equal(info.n_chunks, 4);
     assert_int_equal(info.n_bad_chunks, 1);
     assert_int_equal(info.records_lost, 1000);
@@ -510,7 +510,7 @@ static void test_bitflip(void **state)
     copy_file(good, p);
     flip_byte(p, c2 + 9, 0x01);
     assert_int_equal(trav_dataset_reader_open(p, 0, &r, &err), TRAV_OK);
-    trav_dataset_reader_info(r, &info);
+    trav_dataset_reader_get_info(r, &info);
     assert_int_equal(info.n_chunks, 4);
     assert_int_equal(info.n_damage, 2);
     assert_int_equal(info.records_lost, 1000);
@@ -541,7 +541,7 @@ static void test_bitflip(void **state)
         fclose(f);
     }
     assert_int_equal(trav_dataset_reader_open(p, 0, &r, &err), TRAV_OK);
-    trav_dataset_reader_info(r, &info);
+    trav_dataset_reader_get_info(r, &info);
     assert_int_equal(info.n_records, 5000);
     assert_int_equal(info.n_damage, 1);
     assert_int_equal(info.bytes_dropped, 100);
@@ -639,7 +639,7 @@ static void test_append_after_damage(void **state)
     trav_dataset_reader *r;
     assert_int_equal(trav_dataset_reader_open(p, 0, &r, &err), TRAV_OK);
     trav_dataset_info info;
-    trav_dataset_reader_info(r, &info);
+    trav_dataset_reader_get_info(r, &info);
     assert_int_equal(info.n_records, 2001);
     assert_int_equal(info.n_damage, 1); /* the bad chunk, no gap */
     trav_dataset_record last;

@@ -48,7 +48,7 @@ static void test_uniform_straight(void **state)
     maps_t *t = maps_new(21, 1.0f, 0.1f, 0.0f);
     trav_plan_params p = trav_plan_params_default();
     trav_path *path;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 10, 20, 10, &path, NULL), TRAV_OK);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 10, 20, 10, &path, NULL), TRAV_OK);
     const trav_path_stats *s = trav_path_get_stats(path);
     assert_int_equal(trav_path_size(path), 21);
     assert_float_equal(s->total_cost, 20 * 0.1, 1e-6); /* c = E~/L~ + A = 0.1 */
@@ -64,7 +64,7 @@ static void test_uniform_straight(void **state)
     }
     trav_path_destroy(path);
     /* diagonal: cost 0.1 * 20 sqrt 2 */
-    assert_int_equal(trav_plan(&t->m, &p, 0, 0, 20, 20, &path, NULL), TRAV_OK);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 0, 20, 20, &path, NULL), TRAV_OK);
     assert_float_equal(trav_path_get_stats(path)->total_cost, 0.1 * 20 * sqrt(2.0), 1e-6);
     assert_int_equal(trav_path_points(path)[1].heading, 1); /* north-east */
     trav_path_destroy(path);
@@ -77,11 +77,11 @@ static void test_cost_kinds(void **state)
     maps_t *t = maps_new(11, 0.5f, 0.4f, 0.2f);
     trav_plan_params p = trav_plan_params_default();
     trav_path *path;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
     assert_float_equal(trav_path_get_stats(path)->total_cost, 10 * (0.4 / 0.5 + 0.2), 1e-5);
     trav_path_destroy(path);
     p.cost = TRAV_COST_LOCOMOTION;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
     assert_float_equal(trav_path_get_stats(path)->total_cost, 10 * (1 / 0.5), 1e-5);
     assert_float_equal(trav_path_get_stats(path)->time_s, 10 / 0.5, 1e-6);
     trav_path_destroy(path);
@@ -89,13 +89,13 @@ static void test_cost_kinds(void **state)
     p.w_time = 2;
     p.w_energy = 3;
     p.w_wear = 5;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
     assert_float_equal(trav_path_get_stats(path)->total_cost, 10 * (2 / 0.5 + 3 * 0.4 + 5 * 0.2), 1e-4);
     trav_path_destroy(path);
     /* clipping: L = 0 behaves as 0.1, E = 0 as 0.1 */
     maps_t *z = maps_new(11, 0.0f, 0.0f, 0.0f);
     p = trav_plan_params_default();
-    assert_int_equal(trav_plan(&z->m, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    assert_int_equal(trav_plan_run(&z->m, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
     assert_float_equal(trav_path_get_stats(path)->total_cost, 10 * (0.1 / 0.1), 1e-5);
     trav_path_destroy(path);
     maps_free(z);
@@ -113,7 +113,7 @@ static void test_detour_and_gap(void **state)
                 t->L[at(t, k, 10, j)] = NAN;
     trav_plan_params p = trav_plan_params_default();
     trav_path *path;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 18, 20, 18, &path, NULL), TRAV_OK);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 18, 20, 18, &path, NULL), TRAV_OK);
     int through = 0;
     for (size_t q = 0; q < trav_path_size(path); q++) {
         const trav_path_point *pt = &trav_path_points(path)[q];
@@ -126,7 +126,7 @@ static void test_detour_and_gap(void **state)
     for (int k = 0; k < 8; k++)
         t->L[at(t, k, 10, 18)] = NAN;
     trav_error err;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 18, 20, 18, &path, &err), TRAV_E_UNREACHABLE);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 18, 20, 18, &path, &err), TRAV_E_UNREACHABLE);
     assert_null(path);
     assert_non_null(strstr(err.msg, "unreachable"));
     maps_free(t);
@@ -146,8 +146,8 @@ static void test_heading_dependence(void **state)
                     if (k == 0 || k == 1 || k == 7) t->L[at(t, k, i, j)] = 0.0f;
     trav_plan_params p = trav_plan_params_default();
     trav_path *east, *west;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 10, 30, 10, &east, NULL), TRAV_OK);
-    assert_int_equal(trav_plan(&t->m, &p, 30, 10, 0, 10, &west, NULL), TRAV_OK);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 10, 30, 10, &east, NULL), TRAV_OK);
+    assert_int_equal(trav_plan_run(&t->m, &p, 30, 10, 0, 10, &west, NULL), TRAV_OK);
     double max_y = 0;
     for (size_t q = 0; q < trav_path_size(east); q++)
         max_y = fmax(max_y, trav_path_points(east)[q].y_m);
@@ -180,9 +180,9 @@ static void test_astar_matches_dijkstra(void **state)
         trav_plan_params p = trav_plan_params_default();
         p.cost = kinds[c];
         trav_path *d, *a;
-        assert_int_equal(trav_plan(&t->m, &p, 0.2, 0.3, 59.7, 59.9, &d, NULL), TRAV_OK);
+        assert_int_equal(trav_plan_run(&t->m, &p, 0.2, 0.3, 59.7, 59.9, &d, NULL), TRAV_OK);
         p.astar = 1;
-        assert_int_equal(trav_plan(&t->m, &p, 0.2, 0.3, 59.7, 59.9, &a, NULL), TRAV_OK);
+        assert_int_equal(trav_plan_run(&t->m, &p, 0.2, 0.3, 59.7, 59.9, &a, NULL), TRAV_OK);
         assert_float_equal(trav_path_get_stats(a)->total_cost, trav_path_get_stats(d)->total_cost,
                            1e-9 * trav_path_get_stats(d)->total_cost);
         assert_true(trav_path_get_stats(a)->expanded <= trav_path_get_stats(d)->expanded);
@@ -210,9 +210,9 @@ static void test_turn_radius(void **state)
     }
     trav_plan_params p = trav_plan_params_default();
     trav_path *grid, *ha;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 0, 40, 30, &grid, NULL), TRAV_OK);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 0, 40, 30, &grid, NULL), TRAV_OK);
     p.turn_radius_m = 6.0; /* n_min = ceil(2 * 6 * tan(22.5 deg)) = 5 */
-    assert_int_equal(trav_plan(&t->m, &p, 0, 0, 40, 30, &ha, NULL), TRAV_OK);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 0, 40, 30, &ha, NULL), TRAV_OK);
     assert_true(trav_path_get_stats(ha)->total_cost >= trav_path_get_stats(grid)->total_cost - 1e-9);
     const trav_path_point *pts = trav_path_points(ha);
     size_t n = trav_path_size(ha);
@@ -242,29 +242,29 @@ static void test_bad_input(void **state)
     trav_plan_params p = trav_plan_params_default();
     trav_path *path;
     trav_error err;
-    assert_int_equal(trav_plan(&t->m, &p, -3, 5, 10, 5, &path, &err), TRAV_E_RANGE);
+    assert_int_equal(trav_plan_run(&t->m, &p, -3, 5, 10, 5, &path, &err), TRAV_E_RANGE);
     assert_non_null(strstr(err.msg, "start"));
-    assert_int_equal(trav_plan(&t->m, &p, 0, 5, 10, 50, &path, &err), TRAV_E_RANGE);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 5, 10, 50, &path, &err), TRAV_E_RANGE);
     assert_non_null(strstr(err.msg, "goal"));
-    assert_int_equal(trav_plan(&t->m, &p, NAN, 5, 10, 5, &path, &err), TRAV_E_RANGE);
+    assert_int_equal(trav_plan_run(&t->m, &p, NAN, 5, 10, 5, &path, &err), TRAV_E_RANGE);
     for (int k = 0; k < 8; k++) t->E[at(t, k, 10, 5)] = NAN;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 5, 10, 5, &path, &err), TRAV_E_NONFINITE);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 5, 10, 5, &path, &err), TRAV_E_NONFINITE);
     assert_non_null(strstr(err.msg, "goal"));
     p.cost = 42;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 5, 9, 5, &path, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 5, 9, 5, &path, &err), TRAV_E_INVALID);
     p = trav_plan_params_default();
     p.cost = TRAV_COST_WEIGHTED;
     p.w_time = p.w_energy = p.w_wear = 0;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 5, 9, 5, &path, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 5, 9, 5, &path, &err), TRAV_E_INVALID);
     p = trav_plan_params_default();
     p.turn_radius_m = -1;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 5, 9, 5, &path, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 5, 9, 5, &path, &err), TRAV_E_INVALID);
     p = trav_plan_params_default();
     t->m.speed_mps = 0;
-    assert_int_equal(trav_plan(&t->m, &p, 0, 5, 9, 5, &path, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 5, 9, 5, &path, &err), TRAV_E_INVALID);
     t->m.speed_mps = 1;
     /* start = goal: a one-point path */
-    assert_int_equal(trav_plan(&t->m, &p, 3, 3, 3.2, 2.9, &path, &err), TRAV_OK);
+    assert_int_equal(trav_plan_run(&t->m, &p, 3, 3, 3.2, 2.9, &path, &err), TRAV_OK);
     assert_int_equal(trav_path_size(path), 1);
     assert_float_equal(trav_path_get_stats(path)->total_cost, 0.0, 0);
     trav_path_destroy(path);
@@ -357,7 +357,7 @@ static void test_bruteforce_optimal(void **state)
             }
             double want = bruteforce(t, si, sj, gi, gj, nmin);
             trav_path *path = NULL;
-            trav_status st = trav_plan(&t->m, &p, x0, y0, x1, y1, &path, NULL);
+            trav_status st = trav_plan_run(&t->m, &p, x0, y0, x1, y1, &path, NULL);
             if (!isfinite(want)) {
                 /* unreachable, or start/goal without data in every heading */
                 assert_true(st == TRAV_E_UNREACHABLE || st == TRAV_E_NONFINITE);
@@ -438,8 +438,8 @@ static void test_sweep_then_plan(void **state)
         trav_plan_params p = trav_plan_params_default();
         if (mode) p.turn_radius_m = 4.0;
         trav_path *a, *b;
-        assert_int_equal(trav_plan(&pm, &p, x0, y0, x1, y1, &a, &err), TRAV_OK);
-        assert_int_equal(trav_plan(&packed, &p, x0, y0, x1, y1, &b, NULL), TRAV_OK);
+        assert_int_equal(trav_plan_run(&pm, &p, x0, y0, x1, y1, &a, &err), TRAV_OK);
+        assert_int_equal(trav_plan_run(&packed, &p, x0, y0, x1, y1, &b, NULL), TRAV_OK);
         assert_int_equal(trav_path_size(a), trav_path_size(b));
         assert_true(trav_path_get_stats(a)->total_cost == trav_path_get_stats(b)->total_cost);
         const trav_path_point *pa = trav_path_points(a), *pb = trav_path_points(b);

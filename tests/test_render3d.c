@@ -59,7 +59,7 @@ static void test_render_values_and_path(void **state)
     trav_render3d_path path = {xy, 2, {255, 0, 255, 255}};
     trav_image *img;
     trav_error err;
-    trav_status st = trav_render3d(hm, v, &vg, &p, &path, 1, &img, &err);
+    trav_status st = trav_render3d_draw(hm, v, &vg, &p, &path, 1, &img, &err);
     if (st == TRAV_E_INTERNAL) {
         fprintf(stderr, "skipping: %s\n", err.msg);
         skip();
@@ -101,7 +101,7 @@ static void test_render_height_colours_lit(void **state)
     p.elevation_deg = 90; /* straight down: north up, west left */
     p.azimuth_deg = 180;
     trav_image *img;
-    trav_status st = trav_render3d(hm, NULL, NULL, &p, NULL, 0, &img, NULL);
+    trav_status st = trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, NULL);
     if (st == TRAV_E_INTERNAL) skip();
     assert_int_equal(st, TRAV_OK);
     /* the sun is in the north-west: the NW flank is brighter than the SE one */
@@ -119,17 +119,17 @@ static void test_render_bad_params(void **state)
     trav_image *img = NULL;
     trav_error err;
     p.width_px = 0;
-    assert_int_equal(trav_render3d(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_E_INVALID);
     assert_null(img);
     p = trav_render3d_params_default();
     p.elevation_deg = -5;
-    assert_int_equal(trav_render3d(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_E_INVALID);
     p = trav_render3d_params_default();
     p.z_scale = NAN;
-    assert_int_equal(trav_render3d(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_E_INVALID);
     float v[4] = {0};
-    assert_int_equal(trav_render3d(hm, v, NULL, NULL, NULL, 0, &img, &err), TRAV_E_INVALID);
-    assert_int_equal(trav_render3d(NULL, NULL, NULL, NULL, NULL, 0, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render3d_draw(hm, v, NULL, NULL, NULL, 0, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render3d_draw(NULL, NULL, NULL, NULL, NULL, 0, &img, &err), TRAV_E_INVALID);
     trav_hmap_destroy(hm);
 }
 

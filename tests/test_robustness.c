@@ -421,35 +421,35 @@ static void test_plan_nonfinite(void **state)
     for (int b = 0; b < N_BAD; b++) {
         trav_plan_params p = trav_plan_params_default();
         p.clip_min = BAD[b];
-        assert_int_equal(trav_plan(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
+        assert_int_equal(trav_plan_run(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
         assert_null(path);
         p = trav_plan_params_default();
         p.turn_radius_m = BAD[b];
-        assert_int_equal(trav_plan(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
+        assert_int_equal(trav_plan_run(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
         p = trav_plan_params_default();
         p.e0_j_per_m = BAD[b];
-        assert_int_equal(trav_plan(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
+        assert_int_equal(trav_plan_run(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
         p = trav_plan_params_default();
         p.cost = TRAV_COST_WEIGHTED;
         p.w_energy = BAD[b];
-        assert_int_equal(trav_plan(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
+        assert_int_equal(trav_plan_run(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
         p = trav_plan_params_default();
-        assert_int_equal(trav_plan(&t->m, &p, BAD[b], 1, 9, 9, &path, &err), TRAV_E_RANGE);
-        assert_int_equal(trav_plan(&t->m, &p, 1, 1, 9, BAD[b], &path, &err), TRAV_E_RANGE);
+        assert_int_equal(trav_plan_run(&t->m, &p, BAD[b], 1, 9, 9, &path, &err), TRAV_E_RANGE);
+        assert_int_equal(trav_plan_run(&t->m, &p, 1, 1, 9, BAD[b], &path, &err), TRAV_E_RANGE);
         trav_plan_maps m2 = t->m;
         m2.speed_mps = BAD[b];
-        assert_int_equal(trav_plan(&m2, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
+        assert_int_equal(trav_plan_run(&m2, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
         m2 = t->m;
         m2.grid.cell_m = BAD[b];
-        assert_int_equal(trav_plan(&m2, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
+        assert_int_equal(trav_plan_run(&m2, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
     }
     trav_plan_params p = trav_plan_params_default();
     p.cost = (trav_cost_kind)7;
-    assert_int_equal(trav_plan(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_plan_run(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
     p = trav_plan_params_default();
     p.start_heading = 8;
     p.turn_radius_m = 1;
-    assert_int_equal(trav_plan(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_plan_run(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
     pmaps_free(t);
 }
 
@@ -466,7 +466,7 @@ static void test_plan_huge_turn_radius(void **state)
     for (size_t k = 0; k < sizeof radii / sizeof radii[0]; k++) {
         trav_plan_params p = trav_plan_params_default();
         p.turn_radius_m = radii[k];
-        assert_int_equal(trav_plan(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
+        assert_int_equal(trav_plan_run(&t->m, &p, 1, 1, 9, 9, &path, &err), TRAV_E_INVALID);
         assert_null(path);
         assert_non_null(strstr(err.msg, "turn radius"));
     }
@@ -484,7 +484,7 @@ static void test_plan_huge_weights(void **state)
     trav_plan_params p = trav_plan_params_default();
     p.cost = TRAV_COST_WEIGHTED;
     p.w_time = 1e300;
-    trav_status st = trav_plan(&t->m, &p, 1, 1, 9, 9, &path, &err);
+    trav_status st = trav_plan_run(&t->m, &p, 1, 1, 9, 9, &path, &err);
     if (st == TRAV_OK) {
         assert_true(isfinite(trav_path_get_stats(path)->total_cost));
         trav_path_destroy(path);
@@ -505,7 +505,7 @@ static void test_path_evaluate_other_maps(void **state)
     trav_plan_params p = trav_plan_params_default();
     trav_path *path;
     trav_error err;
-    assert_int_equal(trav_plan(&big->m, &p, 1, 1, 18, 18, &path, &err), TRAV_OK);
+    assert_int_equal(trav_plan_run(&big->m, &p, 1, 1, 18, 18, &path, &err), TRAV_OK);
     trav_path_stats s;
     assert_int_equal(trav_path_evaluate(&small->m, &p, path, &s, &err), TRAV_E_SHAPE);
     assert_non_null(strstr(err.msg, "outside"));
@@ -635,7 +635,7 @@ static void test_render3d_bad(void **state)
             trav_render3d_params p = trav_render3d_params_default();
             p.width_px = p.height_px = 32;
             *(double *)((char *)&p + offs[k]) = BAD[b];
-            trav_status st = trav_render3d(hm, NULL, NULL, &p, NULL, 0, &img, &err);
+            trav_status st = trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err);
             assert_true(st == TRAV_E_INVALID || st == TRAV_E_UNSUPPORTED);
             assert_null(img);
         }
@@ -651,28 +651,28 @@ static void test_render3d_bad(void **state)
     trav_render3d_params p = trav_render3d_params_default();
     p.width_px = p.height_px = 32;
     p.max_side_vertices = 1;
-    REFUSED(trav_render3d(hm, NULL, NULL, &p, NULL, 0, &img, &err), "mesh size");
+    REFUSED(trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), "mesh size");
     p = trav_render3d_params_default();
     p.width_px = 100000;
-    REFUSED(trav_render3d(hm, NULL, NULL, &p, NULL, 0, &img, &err), "picture size");
+    REFUSED(trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), "picture size");
     /* values on a grid with a non-finite origin or cell */
     float vals[4] = {0, 1, 2, 3};
     trav_grid vg = {2, 2, INFINITY, 0, 0};
     p = trav_render3d_params_default();
     p.width_px = p.height_px = 32;
-    REFUSED(trav_render3d(hm, vals, &vg, &p, NULL, 0, &img, &err), "grid");
+    REFUSED(trav_render3d_draw(hm, vals, &vg, &p, NULL, 0, &img, &err), "grid");
     vg.cell_m = 1;
     vg.x0_m = NAN;
-    REFUSED(trav_render3d(hm, vals, &vg, &p, NULL, 0, &img, &err), "grid");
+    REFUSED(trav_render3d_draw(hm, vals, &vg, &p, NULL, 0, &img, &err), "grid");
 #undef REFUSED
     /* paths with NaN, inf and far-away points: drawn what can be, never UB */
     double xy[] = {1, 1, NAN, 2, 3, INFINITY, 1e300, -1e300, 4, 4, 9, 9};
     trav_render3d_path path = {xy, 6, {255, 0, 0, 255}};
-    trav_status st = trav_render3d(hm, NULL, NULL, &p, &path, 1, &img, &err);
+    trav_status st = trav_render3d_draw(hm, NULL, NULL, &p, &path, 1, &img, &err);
     assert_true(st == TRAV_OK || st == TRAV_E_UNSUPPORTED);
     trav_image_destroy(st == TRAV_OK ? img : NULL);
     trav_render3d_path nopts = {NULL, 3, {0, 0, 0, 255}};
-    st = trav_render3d(hm, NULL, NULL, &p, &nopts, 1, &img, &err);
+    st = trav_render3d_draw(hm, NULL, NULL, &p, &nopts, 1, &img, &err);
     assert_true(st == TRAV_E_INVALID || st == TRAV_E_UNSUPPORTED);
     trav_hmap_destroy(hm);
 }

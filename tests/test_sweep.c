@@ -174,17 +174,17 @@ static void test_errors(void **state)
     trav_grid pts;
     trav_sweep_params sp = trav_sweep_params_default();
     /* Regions. */
-    assert_int_equal(trav_sweep_region(fx->hm, 505, 515, 2005, 2015, 0.5, &pts, &err), TRAV_OK);
+    assert_int_equal(trav_hmap_region(fx->hm, 505, 515, 2005, 2015, 0.5, &pts, &err), TRAV_OK);
     assert_int_equal(pts.nx, 20);
     assert_int_equal(pts.ny, 20);
     assert_true(fabs(pts.x0_m - 505.25) < 1e-12 && fabs(pts.y0_m - 2014.75) < 1e-12);
-    assert_int_equal(trav_sweep_region(fx->hm, 0, 10, 0, 10, 0.5, &pts, &err), TRAV_E_RANGE);
+    assert_int_equal(trav_hmap_region(fx->hm, 0, 10, 0, 10, 0.5, &pts, &err), TRAV_E_RANGE);
     assert_non_null(strstr(err.msg, "not inside the terrain"));
-    assert_int_equal(trav_sweep_region(fx->hm, 505, 515, 2005, 2015, 0, &pts, &err),
+    assert_int_equal(trav_hmap_region(fx->hm, 505, 515, 2005, 2015, 0, &pts, &err),
                      TRAV_E_INVALID);
-    assert_int_equal(trav_sweep_region(fx->hm, 505, 505.1, 2005, 2015, 0.5, &pts, &err),
+    assert_int_equal(trav_hmap_region(fx->hm, 505, 505.1, 2005, 2015, 0.5, &pts, &err),
                      TRAV_E_INVALID);
-    assert_int_equal(trav_sweep_region(fx->hm, NAN, 515, 2005, 2015, 0.5, &pts, &err),
+    assert_int_equal(trav_hmap_region(fx->hm, NAN, 515, 2005, 2015, 0.5, &pts, &err),
                      TRAV_E_NONFINITE);
     /* A grid with points off the terrain. */
     trav_grid off = {10, 10, 1.0, 0.0, 0.0};
@@ -193,7 +193,7 @@ static void test_errors(void **state)
                      TRAV_E_RANGE);
     assert_non_null(strstr(err.msg, "outside the terrain"));
     /* Parameters. */
-    assert_int_equal(trav_sweep_region(fx->hm, 505, 515, 2005, 2015, 1.0, &pts, &err), TRAV_OK);
+    assert_int_equal(trav_hmap_region(fx->hm, 505, 515, 2005, 2015, 1.0, &pts, &err), TRAV_OK);
     assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, buf, 10, NULL, &err),
                      TRAV_E_BUFSIZE);
     sp.n_headings = 0;

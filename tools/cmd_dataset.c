@@ -51,7 +51,7 @@ static int open_reader(const char *path, int strict, trav_dataset_reader **r)
     if (trav_dataset_reader_open(path, strict ? TRAV_DATASET_STRICT : 0, r, &err) != TRAV_OK)
         return cli_error("%s", err.msg);
     trav_dataset_info info;
-    trav_dataset_reader_info(*r, &info);
+    trav_dataset_reader_get_info(*r, &info);
     if (info.n_damage)
         cli_warn("%s: damaged dataset: %s; recovered %" PRIu64 " records, %" PRIu64
                  " known lost", path, trav_dataset_reader_damage_text(*r), info.n_records,
@@ -254,7 +254,7 @@ static int dataset_info(int argc, char **argv)
     if (rc != CLI_OK)
         return rc;
     trav_dataset_info info;
-    trav_dataset_reader_info(r, &info);
+    trav_dataset_reader_get_info(r, &info);
     size_t n = (size_t)info.n_records;
     enum { NC = 4 };
     static const int cols[NC] = {3, 4, 5, 6}; /* speed, L, E, A */
@@ -693,7 +693,7 @@ static int dataset_mix(int argc, char **argv)
         rc = open_reader(argv[a], 0, &r);
         if (rc != CLI_OK) break;
         trav_dataset_info info;
-        trav_dataset_reader_info(r, &info);
+        trav_dataset_reader_get_info(r, &info);
         l_mix one = {0, 0, {0}};
         for (uint64_t i = 0; i < info.n_records && rc == CLI_OK; i += BATCH) {
             size_t m = info.n_records - i < BATCH ? (size_t)(info.n_records - i) : BATCH;

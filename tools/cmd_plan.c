@@ -465,7 +465,7 @@ int cmd_plan(int argc, char **argv)
     trav_error err;
     for (int k = 0; k < n; k++) {
         double t0 = cli_now();
-        if (trav_plan(&pm, &params[k], fx, fy, tx, ty, &paths[k], &err) != TRAV_OK) {
+        if (trav_plan_run(&pm, &params[k], fx, fy, tx, ty, &paths[k], &err) != TRAV_OK) {
             if (err.status == TRAV_E_UNREACHABLE) {
                 char ext[512];
                 maps_extent(&m, ext, sizeof ext);

@@ -212,7 +212,7 @@ static int scan_existing(const char *path, const trav_collect_params *cp, resume
         return cli_error("%s", err.msg);
     }
     trav_dataset_info info;
-    trav_dataset_reader_info(r, &info);
+    trav_dataset_reader_get_info(r, &info);
     uint64_t n = trav_dataset_reader_count(r);
     if (info.truncated)
         cli_warn("%s: %s: the torn tail is cut off and the run resumes after the last complete "

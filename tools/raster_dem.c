@@ -15,7 +15,6 @@
 #include <stdlib.h>
 #include <stdint.h>
 #include <string.h>
-#include <zlib.h>
 
 static void dem_warn(raster_dem_info *info, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
@@ -438,8 +437,7 @@ int raster_dem_fingerprint(raster_src *s, uint32_t *crc_out, trav_error *err)
                       (long long)g->nx, (long long)g->ny, g->cell_m, g->x0_m, g->y0_m,
                       s->geo.crs_wkt, s->band, s->has_nd, s->has_nd ? s->nd : 0.0, s->scale,
                       s->offset);
-    uLong crc = crc32(0L, Z_NULL, 0);
-    crc = crc32(crc, (const Bytef *)head, (uInt)(hn < (int)sizeof head ? hn : (int)sizeof head - 1));
+    uint32_t crc = trav_crc32(0, head, (size_t)(hn < (int)sizeof head ? hn : (int)sizeof head - 1));
     for (int a = 0; a <= 16; a++)
         for (int b = 0; b <= 16; b++) {
             int64_t i = (int64_t)llround((double)b * (double)(g->nx - 1) / 16.0);
@@ -456,8 +454,8 @@ int raster_dem_fingerprint(raster_src *s, uint32_t *crc_out, trav_error *err)
             memcpy(&bits, &v, sizeof bits);
             unsigned char le[4] = {(unsigned char)bits, (unsigned char)(bits >> 8),
                                    (unsigned char)(bits >> 16), (unsigned char)(bits >> 24)};
-            crc = crc32(crc, le, 4);
+            crc = trav_crc32(crc, le, 4);
         }
-    *crc_out = (uint32_t)crc;
+    *crc_out = crc;
     return TRAV_OK;
 }

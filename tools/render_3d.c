@@ -60,7 +60,7 @@ int render_3d(const render_opts *o)
     for (int k = 0; k < np; k++)
         rp[k] = (trav_render3d_path){paths[k].xy, paths[k].n, colours[k % 4]};
     double t0 = cli_now();
-    if (trav_render3d(hm, values, values ? &vgeo.grid : NULL, &p, rp, (size_t)np, &scene, &err)) {
+    if (trav_render3d_draw(hm, values, values ? &vgeo.grid : NULL, &p, rp, (size_t)np, &scene, &err)) {
         cli_error("%s: %s", o->input, err.msg);
         goto done;
     }

@@ -11,7 +11,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <zlib.h>
 
 const char sweep_measures[3] = {'L', 'E', 'A'};
 
@@ -193,13 +192,13 @@ static int file_crc32(const char *path, uint32_t *out)
     if (!f)
         return -1;
     unsigned char buf[65536];
-    uLong crc = crc32(0L, Z_NULL, 0);
+    uint32_t crc = 0;
     size_t n;
     while ((n = fread(buf, 1, sizeof buf, f)) > 0)
-        crc = crc32(crc, buf, (uInt)n);
+        crc = trav_crc32(crc, buf, n);
     int bad = ferror(f);
     fclose(f);
-    *out = (uint32_t)crc;
+    *out = crc;
     return bad ? -1 : 0;
 }
 
@@ -234,8 +233,7 @@ int sweep_part_fingerprints(const sweep_origin *o, char tfp[16], char ofp[16], c
         u += (size_t)snprintf(opts + u, n - u, " sampling=%s",
                               o->sampling == TRAV_SWEEP_SAMPLING_SNAP ? "snap" : "exact");
     snprintf(ofp, 16, "%08x",
-             (uint32_t)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)opts,
-                             (uInt)strlen(opts)));
+             trav_crc32(0, opts, strlen(opts)));
     return CLI_OK;
 }
 

@@ -200,8 +200,8 @@ int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         goto done;
     }
     trav_grid pts;
-    trav_status st = have_region ? trav_sweep_region(hm, region[0], region[1], region[2],
-                                                     region[3], spacing, &pts, &err)
+    trav_status st = have_region ? trav_hmap_region(hm, region[0], region[1], region[2],
+                                                    region[3], spacing, &pts, &err)
                                  : trav_hmap_sample_grid(hm, spacing, &pts, &err);
     if (st != TRAV_OK) {
         cli_error("%s: %s", c->terrain, err.msg);

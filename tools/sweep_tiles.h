@@ -1,7 +1,7 @@
 /* Tiled, out-of-core sweeps (trav sweep --tile-size): the geometry.
  *
  * The output grid of points is the untiled sweep's (trav_hmap_sample_grid
- * or trav_sweep_region over the full terrain), cut into square tiles of
+ * or trav_hmap_region over the full terrain), cut into square tiles of
  * `tile` x `tile` points, numbered row-major from the north-west.  Each tile
  * is evaluated on a heightmap holding only the DEM window that covers its
  * points plus a halo (>= SWEEP_TILE_HALO_M, whole cells) on every side,

@@ -243,7 +243,7 @@ TRAV_API void trav_dataset_reader_close(trav_dataset_reader *r);
 
 /* Summary (counts refer to what the scan found; a chunk whose inflate fails
  * on reading is counted then). */
-TRAV_API void trav_dataset_reader_info(const trav_dataset_reader *r, trav_dataset_info *out);
+TRAV_API void trav_dataset_reader_get_info(const trav_dataset_reader *r, trav_dataset_info *out);
 
 /* Recovered records, 0 for NULL. */
 TRAV_API uint64_t trav_dataset_reader_count(const trav_dataset_reader *r);

@@ -111,6 +111,20 @@ TRAV_API trav_status trav_hmap_sample_grid(const trav_hmap *hm, double spacing_m
 TRAV_API trav_status trav_grid_sample_grid(const trav_grid *terrain, double spacing_m,
                                            trav_grid *out, trav_error *err);
 
+/* Grid of points for the region [xmin, xmax] x [ymin, ymax] (metres) at
+ * spacing_m: pixel centres as trav_hmap_sample_grid lays them, nx =
+ * floor((xmax - xmin) / spacing), x0 = xmin + spacing / 2, y0 = ymax -
+ * spacing / 2.  TRAV_E_RANGE when the region is not inside the terrain,
+ * TRAV_E_INVALID when it is empty or spacing is not positive. */
+TRAV_API trav_status trav_hmap_region(const trav_hmap *hm, double xmin_m, double xmax_m,
+                                      double ymin_m, double ymax_m, double spacing_m,
+                                      trav_grid *out, trav_error *err);
+
+/* The same from the terrain's grid descriptor alone (tiled sweeps). */
+TRAV_API trav_status trav_grid_region(const trav_grid *terrain, double xmin_m, double xmax_m,
+                                      double ymin_m, double ymax_m, double spacing_m,
+                                      trav_grid *out, trav_error *err);
+
 /* Minimum and maximum height. */
 TRAV_API void trav_hmap_minmax(const trav_hmap *hm, float *zmin, float *zmax);
 

@@ -116,9 +116,9 @@ typedef struct trav_path trav_path;
  * sweep point).  Errors: TRAV_E_RANGE start/goal outside the grid,
  * TRAV_E_NONFINITE start/goal on a point with no data, TRAV_E_UNREACHABLE no
  * path, TRAV_E_INVALID bad maps/params, TRAV_E_NOMEM. */
-TRAV_API trav_status trav_plan(const trav_plan_maps *maps, const trav_plan_params *p,
-                               double x0_m, double y0_m, double x1_m, double y1_m,
-                               trav_path **out, trav_error *err);
+TRAV_API trav_status trav_plan_run(const trav_plan_maps *maps, const trav_plan_params *p,
+                                   double x0_m, double y0_m, double x1_m, double y1_m,
+                                   trav_path **out, trav_error *err);
 
 TRAV_API void trav_path_destroy(trav_path *path);
 TRAV_API size_t trav_path_size(const trav_path *path);
@@ -126,7 +126,7 @@ TRAV_API const trav_path_point *trav_path_points(const trav_path *path);
 TRAV_API const trav_path_stats *trav_path_get_stats(const trav_path *path);
 
 /* Evaluate an arbitrary path (e.g. planned with another cost) under the
- * maps and params: fills the statistics as trav_plan would.  TRAV_E_SHAPE
+ * maps and params: fills the statistics as trav_plan_run would.  TRAV_E_SHAPE
  * when a point of the path lies outside these maps' grid. */
 TRAV_API trav_status trav_path_evaluate(const trav_plan_maps *maps, const trav_plan_params *p,
                                         const trav_path *path, trav_path_stats *out,

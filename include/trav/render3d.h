@@ -58,11 +58,11 @@ typedef struct trav_render3d_path {
  * when values is NULL.  *out receives a new image (destroy it).
  * Errors: TRAV_E_INVALID (sizes, parameters), TRAV_E_UNSUPPORTED (no OSMesa
  * in this libtrav-render), TRAV_E_INTERNAL (OSMesa could not create a context). */
-TRAV_API trav_status trav_render3d(const trav_hmap *terrain, const float *values,
-                                   const trav_grid *values_grid,
-                                   const trav_render3d_params *p,
-                                   const trav_render3d_path *paths, size_t n_paths,
-                                   trav_image **out, trav_error *err);
+TRAV_API trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
+                                        const trav_grid *values_grid,
+                                        const trav_render3d_params *p,
+                                        const trav_render3d_path *paths, size_t n_paths,
+                                        trav_image **out, trav_error *err);
 
 #ifdef __cplusplus
 }

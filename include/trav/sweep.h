@@ -8,7 +8,7 @@
  *
  * Points: a trav_grid of sample points, usually trav_hmap_sample_grid(hm,
  * spacing) -- the same grid `trav sim truth` uses, so predicted and simulated
- * rasters align cell for cell -- or trav_sweep_region() for part of the
+ * rasters align cell for cell -- or trav_hmap_region() for part of the
  * terrain.  Every point must lie on the terrain (TRAV_E_RANGE otherwise);
  * a point whose 10 x 5 m patch leaves the terrain at some heading gets NaN
  * there (trav_patch_valid), never an extrapolated value.
@@ -138,20 +138,6 @@ TRAV_API double trav_sweep_speed(const trav_sweep_params *p, size_t s);
 /* Floats the output needs: n_speeds * n_headings * 3 * nx * ny
  * (0 for invalid params or a grid too large to address). */
 TRAV_API size_t trav_sweep_out_size(const trav_grid *points, const trav_sweep_params *p);
-
-/* Grid of points for the region [xmin, xmax] x [ymin, ymax] (metres) at
- * spacing_m: pixel centres as trav_hmap_sample_grid lays them, nx =
- * floor((xmax - xmin) / spacing), x0 = xmin + spacing / 2, y0 = ymax -
- * spacing / 2.  TRAV_E_RANGE when the region is not inside the terrain,
- * TRAV_E_INVALID when it is empty or spacing is not positive. */
-TRAV_API trav_status trav_sweep_region(const trav_hmap *hm, double xmin_m, double xmax_m,
-                                       double ymin_m, double ymax_m, double spacing_m,
-                                       trav_grid *out, trav_error *err);
-
-/* The same from the terrain's grid descriptor alone (tiled sweeps). */
-TRAV_API trav_status trav_grid_region(const trav_grid *terrain, double xmin_m, double xmax_m,
-                                      double ymin_m, double ymax_m, double spacing_m,
-                                      trav_grid *out, trav_error *err);
 
 /* Run the sweep into out[out_len] (layout above).  Errors: TRAV_E_INVALID
  * (bad params, NULL), TRAV_E_BUFSIZE (out_len < trav_sweep_out_size),

@@ -77,10 +77,10 @@ static trav_status check_params(const trav_render3d_params *p, trav_error *err)
     return TRAV_OK;
 }
 
-trav_status trav_render3d(const trav_hmap *terrain, const float *values,
-                          const trav_grid *values_grid, const trav_render3d_params *pin,
-                          const trav_render3d_path *paths, size_t n_paths, trav_image **out,
-                          trav_error *err)
+trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
+                               const trav_grid *values_grid, const trav_render3d_params *pin,
+                               const trav_render3d_path *paths, size_t n_paths, trav_image **out,
+                               trav_error *err)
 {
     if (!terrain || !out)
         return trav_error_set(err, TRAV_E_INVALID, "NULL terrain or output");

@@ -1,5 +1,5 @@
 /* The 3-D render parameters' defaults: the same in builds with and without
- * OSMesa (render3d.c / render3d_none.c hold only trav_render3d itself). */
+ * OSMesa (render3d.c / render3d_none.c hold only trav_render3d_draw itself). */
 #include "trav/render3d.h"
 
 #include <math.h>

@@ -225,7 +225,7 @@ _PROTOTYPES = {
     "trav_sweep_params_default": (SweepParamsStruct, []),
     "trav_sweep_heading": (c_double, [POINTER(SweepParamsStruct), c_int]),
     "trav_sweep_out_size": (c_size_t, [POINTER(GridStruct), POINTER(SweepParamsStruct)]),
-    "trav_sweep_region": (c_int, [HMAP_P, c_double, c_double, c_double, c_double, c_double,
+    "trav_hmap_region": (c_int, [HMAP_P, c_double, c_double, c_double, c_double, c_double,
                                   POINTER(GridStruct), ERR_P]),
     "trav_grid_region": (c_int, [POINTER(GridStruct), c_double, c_double, c_double, c_double,
                                  c_double, POINTER(GridStruct), ERR_P]),
@@ -237,7 +237,7 @@ _PROTOTYPES = {
                                       POINTER(SweepStatsStruct), ERR_P]),
     # plan.h
     "trav_plan_params_default": (PlanParamsStruct, []),
-    "trav_plan": (c_int, [POINTER(PlanMapsStruct), POINTER(PlanParamsStruct), c_double,
+    "trav_plan_run": (c_int, [POINTER(PlanMapsStruct), POINTER(PlanParamsStruct), c_double,
                           c_double, c_double, c_double, POINTER(PATH_P), ERR_P]),
     "trav_path_destroy": (None, [PATH_P]),
     "trav_path_size": (c_size_t, [PATH_P]),

@@ -4,7 +4,7 @@
     path = libtrav.plan(r, start=(7, 7), goal=(33, 33), cost="paper")
     path.xy, path.cost, path.L           # (n, 2) map coordinates, total cost, L per step
 
-One call of trav_plan, the function `trav plan` runs, on the same maps: the
+One call of trav_plan_run, the function `trav plan` runs, on the same maps: the
 same path, cost and statistics as the CLI on the GeoTIFF `trav sweep` wrote.
 """
 
@@ -284,7 +284,7 @@ def plan(maps, start, goal, cost: str = "paper", weights=None, vehicle=None, *,
          speed=None, astar: bool = False, turn_radius=None, clip: float = 0.1,
          start_heading=None) -> Path:
     """The optimal path from `start` to `goal` on traversability maps, through
-    the C planner (trav_plan): the path `trav plan` finds on the same maps.
+    the C planner (trav_plan_run): the path `trav plan` finds on the same maps.
 
     maps:     a SweepResult with the 8 headings 0, 45, ..., 315 deg (sweep(...,
               headings=8)); or a mapping with "L", "E", "A" arrays (8, ny, nx)
@@ -325,6 +325,6 @@ def plan(maps, start, goal, cost: str = "paper", weights=None, vehicle=None, *,
     m = _Maps(maps, speed)
     h = _lib.PATH_P()
     err = _lib.new_error()
-    _lib.check(_lib.trav_plan(byref(m.struct), byref(p), x0, y0, x1, y1, byref(h), byref(err)),
+    _lib.check(_lib.trav_plan_run(byref(m.struct), byref(p), x0, y0, x1, y1, byref(h), byref(err)),
                err, "plan")
     return Path(h, p, m.speed)

@@ -100,7 +100,7 @@ _PROTOTYPES = {
                                       POINTER(LayoutParamsStruct), POINTER(IMAGE_P),
                                       c_void_p, ERR_P]),
     "trav_render3d_params_default": (Render3DParamsStruct, []),
-    "trav_render3d": (c_int, [_lib.HMAP_P, POINTER(ctypes.c_float), POINTER(_lib.GridStruct),
+    "trav_render3d_draw": (c_int, [_lib.HMAP_P, POINTER(ctypes.c_float), POINTER(_lib.GridStruct),
                               POINTER(Render3DParamsStruct), c_void_p, c_size_t,
                               POINTER(IMAGE_P), ERR_P]),
 }
@@ -218,7 +218,7 @@ def render_3d(hm: HeightMap, values=None, *, values_grid=None, width: int = 1200
               height: int = 900, azimuth_deg: float = 200.0, elevation_deg: float = 35.0,
               z_scale: float = 1.0, cmap: str = "viridis", vmin=None, vmax=None,
               path=None) -> np.ndarray:
-    """An OSMesa 3-D render of the terrain (trav_render3d), coloured by
+    """An OSMesa 3-D render of the terrain (trav_render3d_draw), coloured by
     `values` ((ny, nx) on `values_grid`, a Grid; default the terrain's own
     grid) or by height when values is None.  Returns (h, w, 4) uint8; writes
     a PNG to `path` when given.  Raises TravUnsupportedError when this
@@ -240,7 +240,7 @@ def render_3d(hm: HeightMap, values=None, *, values_grid=None, width: int = 1200
         gp = ctypes.byref(_lib.GridStruct(g.nx, g.ny, g.cell_m, g.x0_m, g.y0_m))
     img = IMAGE_P()
     err = _lib.new_error()
-    _lib.check(lib.trav_render3d(hm, vp, gp, ctypes.byref(p), None, 0, ctypes.byref(img),
+    _lib.check(lib.trav_render3d_draw(hm, vp, gp, ctypes.byref(p), None, 0, ctypes.byref(img),
                                  ctypes.byref(err)), err)
     if path is not None:
         _write(lib, img, path)

@@ -8,7 +8,7 @@
     r.descriptions[0]    # "L h=0deg v=1.30", as `trav sweep` names its bands
 
 One call of trav_sweep_run, the function `trav sweep` runs, on the same point
-grid (trav_hmap_sample_grid or trav_sweep_region): for the same terrain,
+grid (trav_hmap_sample_grid or trav_hmap_region): for the same terrain,
 weights and options the maps are the CLI's floats bit for bit, for any
 thread count.
 """
@@ -278,7 +278,7 @@ def _point_grid(hm: HeightMap, spacing: float, region) -> Grid:
         except (TypeError, ValueError) as e:
             raise TravInvalidError(-1, f"sweep: region must be (xmin, xmax, ymin, ymax) in "
                                    f"metres, not {region!r}") from e
-        st = _lib.trav_sweep_region(hm._handle(), xmin, xmax, ymin, ymax, spacing, byref(out),
+        st = _lib.trav_hmap_region(hm._handle(), xmin, xmax, ymin, ymax, spacing, byref(out),
                                     byref(err))
         _lib.check(st, err, "sweep: region")
     return _grid_tuple(out)

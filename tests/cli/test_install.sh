@@ -76,7 +76,7 @@ int main(int argc, char **argv)
     trav_image_destroy(img);
     trav_render3d_params rp = trav_render3d_params_default();
     rp.width_px = 160; rp.height_px = 120;
-    trav_status st = trav_render3d(hm, NULL, NULL, &rp, NULL, 0, &img, &err);
+    trav_status st = trav_render3d_draw(hm, NULL, NULL, &rp, NULL, 0, &img, &err);
     int want = trav_render_has_feature("osmesa") ? TRAV_OK : TRAV_E_UNSUPPORTED;
     printf(" 3d=%s\n", st == TRAV_OK ? "drawn" : trav_status_name(st));
     if (st == TRAV_OK) st = trav_image_write_png(img, argv[2], &err);
