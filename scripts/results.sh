@@ -38,6 +38,18 @@ $T sweep --terrain "$tt" --weights "$WEIGHTS" --heading-deg 0 --speed 1.3 --spac
     -o "$OUT/${VAL_TERRAIN}_pred.tif"
 $T compare "$OUT/${VAL_TERRAIN}_truth.tif" "$OUT/${VAL_TERRAIN}_pred.tif" \
     --diff "$OUT/${VAL_TERRAIN}_diff.tif" | tee "$OUT/truth_vs_model.txt"
+# the table of docs/results.md (between its <!-- fig9:begin/end --> markers)
+fig9_table() {
+    echo "| | MAE | RMSE | bias | correlation | paper (validation terrains) |"
+    echo "|---|---|---|---|---|---|"
+    awk '$1 ~ /^[LEA]$/ && NF == 8 {
+            p = ($1 == "L") ? "0.130" : ($1 == "E") ? "0.124" : "0.120"
+            printf "| %s | %.3f | %.3f | %+.3f | %.2f | %s |\n", $1, $5, $6, $7, $8, p
+            n = $4
+         }
+         /^mean absolute error/ { m = $0 }
+         END { printf "\n%s points where the patch fits; %s.\n", n, m }' "$OUT/truth_vs_model.txt"
+}
 for m in 1 2 3; do
     n=$(echo L E A | cut -d' ' -f$m)
     $T render map "$OUT/${VAL_TERRAIN}_truth.tif" --band $m --hillshade "$tt" --heading 0 \
@@ -52,4 +64,8 @@ echo "== Table 3: paths (make demo)"
 WEIGHTS="$WEIGHTS" OUT="$OUT/demo" ./scripts/demo.sh > "$OUT/demo.log"
 cp "$OUT/demo/table3.txt" "$OUT/table3.txt"
 cat "$OUT/table3.txt"
+if [ "$WEIGHTS" = weights/trav-default.trvw ]; then
+    fig9_table | python3 scripts/md_block.py docs/results.md fig9
+    { echo '```'; cat "$OUT/table3.txt"; echo '```'; } | python3 scripts/md_block.py docs/results.md table3
+fi
 echo "results in $OUT/"
