@@ -25,7 +25,8 @@ static int on_progress(double done, double total, void *ud)
 
 trav_status trav_sweep_run_spread(const trav_cnn *const *members, int n_members, const trav_hmap *hm,
                                   const trav_grid *points, const trav_sweep_params *p,
-                                  const double scale[3], float *std_out, size_t out_len,
+                                  const double scale[3], const float *first, float *std_out,
+                                  size_t out_len,
                                   trav_sweep_stats *stats, trav_error *err)
 {
     if (!members || !hm || !points || !p || !std_out)
@@ -65,18 +66,28 @@ trav_status trav_sweep_run_spread(const trav_cnn *const *members, int n_members,
     }
     trav_status st = TRAV_OK;
     trav_sweep_stats s0, sk;
+    memset(&s0, 0, sizeof s0);
+    int have_stats = 0;
     for (int k = 0; k < n_members && st == TRAV_OK; k++) {
         sp.member = k;
-        st = trav_sweep_run(members[k], hm, points, &q, y, need, k ? &sk : &s0, err);
-        if (st != TRAV_OK)
-            break;
-        if (k)
-            s0.seconds += sk.seconds;
+        const float *yk = y;
+        if (k == 0 && first) {
+            yk = first;     /* the caller's own sweep of members[0] */
+        } else {
+            st = trav_sweep_run(members[k], hm, points, &q, y, need, &sk, err);
+            if (st != TRAV_OK)
+                break;
+            if (!have_stats)
+                s0 = sk;
+            else
+                s0.seconds += sk.seconds;
+            have_stats = 1;
+        }
         const double w = 1.0 / (k + 1);
         for (size_t i = 0; i < need; i++) {
-            double d = (double)y[i] - mean[i];
+            double d = (double)yk[i] - mean[i];
             mean[i] += d * w;
-            m2[i] += d * ((double)y[i] - mean[i]);
+            m2[i] += d * ((double)yk[i] - mean[i]);
         }
     }
     if (st == TRAV_OK) {

@@ -4,7 +4,8 @@
 #   -> traversability maps for 8 headings at 1.3 m/s (the shipped network)
 #   -> optimal paths between two corners (paper cost, locomotion-only cost,
 #      heading-aware planner with the forwarder's turning radius)
-#   -> pictures (2D maps with colour bars, the 8-heading cost panel, a 3D render)
+#   -> pictures (2D maps with colour bars, the 8-heading cost panel, a 3D render;
+#      the std panel when the weights record their ensemble)
 # into out/demo/.  Override: TERRAIN=DEM.tif WEIGHTS=W.trvw SPEED=1.3 SPACING=0.5 OUT=dir
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -34,8 +35,14 @@ read -r xmin xmax ymin ymax < <($T terrain info "$TERRAIN" | awk '/^extent_m:/ {
 FROM=$(awk -v x="$xmin" -v y="$ymin" 'BEGIN {printf "%.2f,%.2f", x + 8, y + 8}')
 TO=$(awk -v x="$xmax" -v y="$ymax" 'BEGIN {printf "%.2f,%.2f", x - 8, y - 8}')
 
-step "sweep (maps.tif)" $T sweep --terrain "$TERRAIN" --weights "$WEIGHTS" --speed "$SPEED" \
-    --spacing "$SPACING" --quiet -o "$OUT/maps.tif"
+# Weights that record a calibrated ensemble (docs/uncertainty.md) also give the
+# maps' standard deviations (*_std bands after L, E, A; the planner skips them).
+UNC=()
+if $T sweep --info --weights "$WEIGHTS" 2>/dev/null | grep -q "^  ensemble.members = "; then
+    UNC=(--uncertainty)
+fi
+step "sweep (maps.tif${UNC[*]:+, with std})" $T sweep --terrain "$TERRAIN" --weights "$WEIGHTS" \
+    --speed "$SPEED" --spacing "$SPACING" "${UNC[@]}" --quiet -o "$OUT/maps.tif"
 step "plan, paper cost (path_paper)" sh -c "$T plan --maps '$OUT/maps.tif' --from '$FROM' --to '$TO' \
     --cost paper --compare -o '$OUT/path_paper.geojson' > '$OUT/table3.txt'"
 step "plan, locomotion (path_locomotion)" $T plan --maps "$OUT/maps.tif" --from "$FROM" --to "$TO" \
@@ -46,6 +53,10 @@ step "cost panel, 8 headings" $T render panel "$OUT/maps.tif" --cost --hillshade
     --title "cost (E~/L~ + A) u, $SPEED m/s" -o "$OUT/cost_panel.png"
 step "locomotion panel, 8 headings" $T render panel "$OUT/maps.tif" --select "L " \
     --hillshade "$TERRAIN" --title "locomotion L, $SPEED m/s" -o "$OUT/L_panel.png"
+if ((${#UNC[@]})); then
+    step "L std panel, 8 headings" $T render panel "$OUT/maps.tif" --select "L_std " \
+        --hillshade "$TERRAIN" --title "std of L (calibrated ensemble), $SPEED m/s" -o "$OUT/L_std_panel.png"
+fi
 step "map with paths (L east)" $T render map "$OUT/maps.tif" --band-name "L h=0deg" \
     --hillshade "$TERRAIN" --path "$OUT/path_paper.geojson" --path "$OUT/path_heading_aware.geojson" \
     --start "$FROM" --goal "$TO" --heading 0 -o "$OUT/L_east_paths.png"

@@ -60,7 +60,7 @@ static void test_two_members(void **state)
     assert_int_equal(trav_sweep_run(fx->b, fx->hm, &fx->pts, &fx->p, yb, fx->n, NULL, NULL), TRAV_OK);
     const trav_cnn *m[2] = {fx->a, fx->b};
     trav_sweep_stats st;
-    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &fx->p, NULL, s, fx->n, &st, NULL),
+    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &fx->p, NULL, NULL, s, fx->n, &st, NULL),
                      TRAV_OK);
     size_t nan = 0, nonzero = 0;
     for (size_t i = 0; i < fx->n; i++) {
@@ -75,10 +75,18 @@ static void test_two_members(void **state)
     }
     assert_true(nan > 0 && nonzero > fx->n / 4); /* the rim is NaN; the two networks differ */
     assert_int_equal(st.n_poses, (size_t)fx->pts.nx * fx->pts.ny * 8);
+    /* the caller's own maps of members[0] give the same spread, bit for bit */
+    float *sf = malloc(fx->n * sizeof *sf);
+    trav_sweep_stats stf;
+    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &fx->p, NULL, ya, sf, fx->n, &stf, NULL),
+                     TRAV_OK);
+    assert_memory_equal(s, sf, fx->n * sizeof *s);
+    assert_int_equal(stf.n_poses, st.n_poses);
+    free(sf);
     /* scaled per measure: [speed][heading][measure][ny][nx] */
     const double sc[3] = {2, 3, 4};
     float *s2 = malloc(fx->n * sizeof *s2);
-    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &fx->p, sc, s2, fx->n, NULL, NULL),
+    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &fx->p, sc, NULL, s2, fx->n, NULL, NULL),
                      TRAV_OK);
     size_t plane = (size_t)fx->pts.nx * fx->pts.ny;
     for (size_t i = 0; i < fx->n; i++)
@@ -86,7 +94,7 @@ static void test_two_members(void **state)
             assert_true(fabs(s2[i] - sc[(i / plane) % 3] * s[i]) <= 1e-6 * (1 + s2[i]));
     /* identical members: no spread */
     const trav_cnn *same[3] = {fx->a, fx->a, fx->a};
-    assert_int_equal(trav_sweep_run_spread(same, 3, fx->hm, &fx->pts, &fx->p, NULL, s2, fx->n, NULL, NULL),
+    assert_int_equal(trav_sweep_run_spread(same, 3, fx->hm, &fx->pts, &fx->p, NULL, NULL, s2, fx->n, NULL, NULL),
                      TRAV_OK);
     for (size_t i = 0; i < fx->n; i++)
         assert_true(isnan(s2[i]) ? isnan(ya[i]) : s2[i] == 0.0f);
@@ -94,9 +102,9 @@ static void test_two_members(void **state)
     trav_sweep_params p1 = fx->p, p3 = fx->p;
     p1.n_threads = 1;
     p3.n_threads = 3;
-    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &p1, NULL, s2, fx->n, NULL, NULL), TRAV_OK);
+    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &p1, NULL, NULL, s2, fx->n, NULL, NULL), TRAV_OK);
     float *s3 = malloc(fx->n * sizeof *s3);
-    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &p3, NULL, s3, fx->n, NULL, NULL), TRAV_OK);
+    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &p3, NULL, NULL, s3, fx->n, NULL, NULL), TRAV_OK);
     for (size_t i = 0; i < fx->n; i++)
         assert_true((isnan(s2[i]) && isnan(s3[i])) || s2[i] == s3[i]);
     free(ya); free(yb); free(s); free(s2); free(s3);
@@ -108,16 +116,16 @@ static void test_refused(void **state)
     float *s = malloc(fx->n * sizeof *s);
     trav_error err;
     const trav_cnn *one[1] = {fx->a}, *withnull[2] = {fx->a, NULL}, *m[2] = {fx->a, fx->b};
-    assert_int_equal(trav_sweep_run_spread(one, 1, fx->hm, &fx->pts, &fx->p, NULL, s, fx->n, NULL, &err),
+    assert_int_equal(trav_sweep_run_spread(one, 1, fx->hm, &fx->pts, &fx->p, NULL, NULL, s, fx->n, NULL, &err),
                      TRAV_E_INVALID);
-    assert_int_equal(trav_sweep_run_spread(withnull, 2, fx->hm, &fx->pts, &fx->p, NULL, s, fx->n, NULL, &err),
+    assert_int_equal(trav_sweep_run_spread(withnull, 2, fx->hm, &fx->pts, &fx->p, NULL, NULL, s, fx->n, NULL, &err),
                      TRAV_E_INVALID);
     const double bad[3] = {1, NAN, 1};
-    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &fx->p, bad, s, fx->n, NULL, &err),
+    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &fx->p, bad, NULL, s, fx->n, NULL, &err),
                      TRAV_E_INVALID);
-    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &fx->p, NULL, s, fx->n - 1, NULL, &err),
+    assert_int_equal(trav_sweep_run_spread(m, 2, fx->hm, &fx->pts, &fx->p, NULL, NULL, s, fx->n - 1, NULL, &err),
                      TRAV_E_BUFSIZE);
-    assert_int_equal(trav_sweep_run_spread(NULL, 2, fx->hm, &fx->pts, &fx->p, NULL, s, fx->n, NULL, &err),
+    assert_int_equal(trav_sweep_run_spread(NULL, 2, fx->hm, &fx->pts, &fx->p, NULL, NULL, s, fx->n, NULL, &err),
                      TRAV_E_INVALID);
     free(s);
 }

@@ -240,8 +240,9 @@ int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     }
     if (c->n_members) {
         trav_sweep_stats ss;
-        if (trav_sweep_run_spread(c->members, c->n_members, hm, &pts, sp, c->std_scale, maps + n, n,
-                                  &ss, &err) != TRAV_OK) {
+        /* members[0] is the main network: its maps are already in maps[0, n) */
+        if (trav_sweep_run_spread(c->members, c->n_members, hm, &pts, sp, c->std_scale, maps,
+                                  maps + n, n, &ss, &err) != TRAV_OK) {
             if (cli_stop)
                 interrupted_error();
             else

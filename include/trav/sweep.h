@@ -157,13 +157,16 @@ TRAV_API trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm,
  * NULL = 1): the calibration that makes +-2 std cover the truth as often as
  * it should, fitted on validation data and recorded with the weights.  NaN
  * where the patch leaves the terrain.  Deterministic (members in order, any
- * thread count); the progress callback sees the whole run.  Memory: out_len
- * x 20 bytes besides std_out.  Errors as trav_sweep_run, and TRAV_E_INVALID
- * for a NULL member or a bad scale. */
+ * thread count); the progress callback sees the whole run.  first: members[0]'s
+ * own trav_sweep_run output with these params when the caller has it (out_len
+ * floats; the usual case: the maps are the main network's), so that sweep is
+ * not run again; NULL computes it.  Memory: out_len x 20 bytes besides std_out.
+ * Errors as trav_sweep_run, and TRAV_E_INVALID for a NULL member or a bad
+ * scale. */
 TRAV_API trav_status trav_sweep_run_spread(const trav_cnn *const *members, int n_members,
                                            const trav_hmap *hm, const trav_grid *points,
                                            const trav_sweep_params *p, const double scale[3],
-                                           float *std_out, size_t out_len,
+                                           const float *first, float *std_out, size_t out_len,
                                            trav_sweep_stats *stats, trav_error *err);
 
 #ifdef __cplusplus

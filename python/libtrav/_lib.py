@@ -233,8 +233,8 @@ _PROTOTYPES = {
                                POINTER(SweepParamsStruct), c_float_p, c_size_t,
                                POINTER(SweepStatsStruct), ERR_P]),
     "trav_sweep_run_spread": (c_int, [POINTER(CNN_P), c_int, HMAP_P, POINTER(GridStruct),
-                                      POINTER(SweepParamsStruct), c_double_p, c_float_p, c_size_t,
-                                      POINTER(SweepStatsStruct), ERR_P]),
+                                      POINTER(SweepParamsStruct), c_double_p, c_float_p, c_float_p,
+                                      c_size_t, POINTER(SweepStatsStruct), ERR_P]),
     # plan.h
     "trav_plan_params_default": (PlanParamsStruct, []),
     "trav_plan_run": (c_int, [POINTER(PlanMapsStruct), POINTER(PlanParamsStruct), c_double,
