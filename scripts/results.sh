@@ -65,6 +65,13 @@ WEIGHTS="$WEIGHTS" OUT="$OUT/demo" ./scripts/demo.sh > "$OUT/demo.log"
 cp "$OUT/demo/table3.txt" "$OUT/table3.txt"
 cat "$OUT/table3.txt"
 if [ "$WEIGHTS" = weights/trav-default.trvw ]; then
+    # the figures docs/results.md and the README show
+    if [ "$VAL_TERRAIN" = proc_40 ]; then
+        cp "$OUT/proc_40_truth_L.png" "$OUT/proc_40_pred_L.png" docs/img/
+    fi
+    cp "$OUT/demo/L_east_paths.png" docs/img/demo_L_east_paths.png
+    cp "$OUT/demo/cost_panel.png" docs/img/demo_cost_panel.png
+    cp "$OUT/demo/render3d_L_east.png" docs/img/demo_render3d_L_east.png
     fig9_table | python3 scripts/md_block.py docs/results.md fig9
     { echo '```'; cat "$OUT/table3.txt"; echo '```'; } | python3 scripts/md_block.py docs/results.md table3
 fi

@@ -55,9 +55,9 @@ def truth_map(ctx, terrain, heading, spacing) -> Path:
 
 def has_ensemble(ctx) -> bool:
     """Whether the weights record a calibrated ensemble (docs/uncertainty.md)."""
-    import libtrav
-    with libtrav.Network(str(ctx.weights)) as net:
-        return bool(net.info.get("ensemble.members", ""))
+    from libtrav import weights as W
+    meta, _ = W.read_weights(str(ctx.weights))
+    return bool(str(meta.get("ensemble.members", "")).strip())
 
 
 def pred_map(ctx, terrain, heading, spacing, uncertainty=False) -> Path:
