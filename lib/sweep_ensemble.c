@@ -95,7 +95,9 @@ trav_status trav_sweep_run_spread(const trav_cnn *const *members, int n_members,
         for (size_t i = 0; i < need; i++) {
             int m = (int)((i / plane) % 3); /* [speed][heading][measure][ny][nx] */
             double v = m2[i] / (n_members - 1);
-            std_out[i] = isnan(v) ? NAN : (float)(sc[m] * sqrt(v > 0 ? v : 0));
+            double sd = sc[m] * sqrt(v > 0 ? v : 0);
+            /* no quantity in [0, 1] has a larger standard deviation */
+            std_out[i] = isnan(v) ? NAN : (float)(sd < TRAV_SWEEP_STD_MAX ? sd : TRAV_SWEEP_STD_MAX);
         }
         if (stats)
             *stats = s0;

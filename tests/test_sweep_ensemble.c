@@ -69,8 +69,8 @@ static void test_two_members(void **state)
             nan++;
             continue;
         }
-        /* two members: the sample std is |a - b| / sqrt 2 */
-        assert_true(fabs(s[i] - fabs(ya[i] - yb[i]) / sqrt(2.0)) < 1e-6);
+        /* two members: the sample std is |a - b| / sqrt 2, capped at 0.5 */
+        assert_true(fabs(s[i] - fmin(fabs(ya[i] - yb[i]) / sqrt(2.0), TRAV_SWEEP_STD_MAX)) < 1e-6);
         nonzero += s[i] > 1e-4;
     }
     assert_true(nan > 0 && nonzero > fx->n / 4); /* the rim is NaN; the two networks differ */
@@ -91,7 +91,8 @@ static void test_two_members(void **state)
     size_t plane = (size_t)fx->pts.nx * fx->pts.ny;
     for (size_t i = 0; i < fx->n; i++)
         if (!isnan(s[i]))
-            assert_true(fabs(s2[i] - sc[(i / plane) % 3] * s[i]) <= 1e-6 * (1 + s2[i]));
+            assert_true(s[i] >= TRAV_SWEEP_STD_MAX - 1e-6 ||
+                        fabs(s2[i] - fmin(sc[(i / plane) % 3] * s[i], TRAV_SWEEP_STD_MAX)) <= 1e-6 * (1 + s2[i]));
     /* identical members: no spread */
     const trav_cnn *same[3] = {fx->a, fx->a, fx->a};
     assert_int_equal(trav_sweep_run_spread(same, 3, fx->hm, &fx->pts, &fx->p, NULL, NULL, s2, fx->n, NULL, NULL),

@@ -149,13 +149,19 @@ TRAV_API trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm,
                                     float *out, size_t out_len, trav_sweep_stats *stats,
                                     trav_error *err);
 
+/* The largest value trav_sweep_run_spread writes: L, E and A lie in [0, 1],
+ * and no distribution on [0, 1] has a larger standard deviation than 0.5
+ * (half the mass at each end), so a calibrated spread is capped there. */
+#define TRAV_SWEEP_STD_MAX 0.5
+
 /* Uncertainty of a sweep from an ensemble of networks (a deep ensemble:
  * members trained alike from different seeds).  Runs the sweep of params p
  * with each of the n_members networks (2 to TRAV_SWEEP_MAX_MEMBERS) and writes
  * into std_out, in trav_sweep_run's layout, the sample standard deviation of
  * the members' outputs (divisor n_members - 1) times scale[measure] (L, E, A;
- * NULL = 1): the calibration that makes +-2 std cover the truth as often as
- * it should, fitted on validation data and recorded with the weights.  NaN
+ * NULL = 1), capped at TRAV_SWEEP_STD_MAX: the calibration that makes +-2 std
+ * cover the truth as often as it should, fitted on validation data and
+ * recorded with the weights.  NaN
  * where the patch leaves the terrain.  Deterministic (members in order, any
  * thread count); the progress callback sees the whole run.  first: members[0]'s
  * own trav_sweep_run output with these params when the caller has it (out_len

@@ -47,7 +47,7 @@ sc = np.array([meta["ensemble.std_scale_" + m] for m in "LEA"])
 ok = np.isfinite(a)
 assert np.array_equal(np.isfinite(u[:n]), ok) and np.array_equal(np.isfinite(u[n:]), ok)
 assert np.array_equal(u[:n][ok], a[ok])
-want = np.abs(a - b) / np.sqrt(2) * sc[np.arange(n) % 3][:, None, None]
+want = np.minimum(np.abs(a - b) / np.sqrt(2) * sc[np.arange(n) % 3][:, None, None], 0.5)
 assert np.allclose(u[n:][ok], want[ok], atol=1e-5), np.abs(u[n:][ok] - want[ok]).max()
 PY
 $T sweep --info "$tmp/u.tif" >"$tmp/info"
