@@ -127,6 +127,32 @@ int main(int argc, char **argv)
                 variant ? "50 m terrain" : "62 m terrain", best, cpu, nposes,
                 st.n_poses - st.n_invalid, trav_cnn_kernel_name());
     }
+    /* Uncertainty (trav sweep --uncertainty): a three-network ensemble whose
+     * main maps are already there (first), so two more sweeps and the spread.
+     * The same network three times: the cost does not depend on the weights. */
+    {
+        float *sd = malloc(n * sizeof(float));
+        const trav_cnn *members[3] = {cnn, cnn, cnn};
+        if (!sd || trav_sweep_run(cnn, big, &pts, &sp, out, n, NULL, &err) != TRAV_OK) {
+            fprintf(stderr, "bench_sweep: %s\n", sd ? err.msg : "out of memory");
+            return 1;
+        }
+        double best = 1e30;
+        for (int r = 0; r < reps; r++) {
+            double t0 = now();
+            if (trav_sweep_run_spread(members, 3, big, &pts, &sp, NULL, out, sd, n, NULL, &err) != TRAV_OK) {
+                fprintf(stderr, "bench_sweep: %s\n", err.msg);
+                return 1;
+            }
+            double dt = now() - t0;
+            if (dt < best)
+                best = dt;
+        }
+        printf("sweep_spread3_100x100x8 %zu %d %.1f %.0f\n", nposes, threads, best / nposes * 1e9,
+               nposes / best);
+        fprintf(stderr, "bench_sweep: the std of a 3-network ensemble (main maps given): %.3f s\n", best);
+        free(sd);
+    }
     /* Sampling modes. */
     struct {
         const char *name;
