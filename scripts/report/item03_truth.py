@@ -17,11 +17,12 @@ SPEED = 1.3
 
 
 def spacing(ctx) -> float:
-    """The truth grid: TRUTH_SPACING (m), default 0.5 m, the paper's 100 x 100
-    points on a 50 m terrain (about 2 hours of simulation on 2 cores for all
-    maps, made once and cached); 1.0 is 4 times cheaper."""
+    """The truth grid: TRUTH_SPACING (m), default 2 m (49 maps in about half an
+    hour of simulation on 2 cores, made once and cached, so that `make report`
+    stays within its half hour); 0.5 is the paper's 100 x 100 points on a 50 m
+    terrain, 16 times the simulation."""
     import os
-    return 5.0 if ctx.quick else float(os.environ.get("TRUTH_SPACING", "0.5"))
+    return 5.0 if ctx.quick else float(os.environ.get("TRUTH_SPACING", "2"))
 
 
 def plan(ctx):
