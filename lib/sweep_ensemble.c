@@ -67,7 +67,6 @@ trav_status trav_sweep_run_spread(const trav_cnn *const *members, int n_members,
     trav_status st = TRAV_OK;
     trav_sweep_stats s0, sk;
     memset(&s0, 0, sizeof s0);
-    int have_stats = 0;
     for (int k = 0; k < n_members && st == TRAV_OK; k++) {
         sp.member = k;
         const float *yk = y;
@@ -77,11 +76,8 @@ trav_status trav_sweep_run_spread(const trav_cnn *const *members, int n_members,
             st = trav_sweep_run(members[k], hm, points, &q, y, need, &sk, err);
             if (st != TRAV_OK)
                 break;
-            if (!have_stats)
-                s0 = sk;
-            else
-                s0.seconds += sk.seconds;
-            have_stats = 1;
+            sk.seconds += s0.seconds; /* the counts of one sweep, the time of all */
+            s0 = sk;
         }
         const double w = 1.0 / (k + 1);
         for (size_t i = 0; i < need; i++) {
