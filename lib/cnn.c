@@ -200,8 +200,49 @@ void trav_cnn_ws_destroy(trav_cnn_ws *ws)
 
 /* ---- the forward pass ---- */
 
+/* trav-cnn-2 per patch: the patches in the lane layout without a border. */
+static void block_trunk_dense_arch(const trav_cnn *cnn, trav_cnn_ws *ws, const float *patches,
+                                   int nb)
+{
+    const trav__cnn_kernels *k = cnn->kern;
+    const int ng = (nb + TRAV__LANES - 1) / TRAV__LANES;
+    for (int g = 0; g < ng; g++) {
+        int nl = nb - g * TRAV__LANES;
+        if (nl > TRAV__LANES)
+            nl = TRAV__LANES;
+        float *in0 = ws->in0;
+        for (int l = 0; l < TRAV__LANES; l++) {
+            const float *src = patches + (size_t)(g * TRAV__LANES + l) * TRAV_CNN_IN_ROWS *
+                                             TRAV_CNN_IN_COLS;
+            float *dst = in0 + l;
+            const int n = TRAV__H0 * TRAV__W0;
+            if (l < nl)
+                for (int q = 0; q < n; q++)
+                    dst[(size_t)q * TRAV__LANES] = src[q];
+            else
+                for (int q = 0; q < n; q++)
+                    dst[(size_t)q * TRAV__LANES] = 0.0f;
+        }
+        k->vconv1(in0, cnn->conv_w[0], cnn->conv_b[0], ws->a1);
+        k->vconv2(ws->a1, cnn->conv_w[1], cnn->conv_b[1], ws->a2);
+        k->vconv3(ws->a2, cnn->conv_w[2], cnn->conv_b[2],
+                  ws->feat + (size_t)g * TRAV__V_FEATURES * TRAV__LANES);
+    }
+    trav__cnn_block_fc(cnn, ws, nb);
+}
+
+void trav__cnn_block_fc(const trav_cnn *cnn, trav_cnn_ws *ws, int nb)
+{
+    const int ng = (nb + TRAV__LANES - 1) / TRAV__LANES;
+    cnn->kern->fc(ws->feat, ng, &cnn->fc, ws->h, TRAV__HIN, 1);
+}
+
 void trav__cnn_block_trunk(const trav_cnn *cnn, trav_cnn_ws *ws, const float *patches, int nb)
 {
+    if (cnn->arch == TRAV__ARCH_DENSE) {
+        block_trunk_dense_arch(cnn, ws, patches, nb);
+        return;
+    }
     const trav__cnn_kernels *k = cnn->kern;
     const int ng = (nb + TRAV__LANES - 1) / TRAV__LANES;
     const int Wp = TRAV__W0 + 2;
@@ -230,7 +271,7 @@ void trav__cnn_block_trunk(const trav_cnn *cnn, trav_cnn_ws *ws, const float *pa
         k->conv3(ws->a2, cnn->conv_w[2], cnn->conv_b[2],
                  ws->feat + (size_t)g * TRAV_CNN_FEATURES * TRAV__LANES);
     }
-    k->fc(ws->feat, ng, &cnn->fc, ws->h, TRAV__HIN, 1);
+    trav__cnn_block_fc(cnn, ws, nb);
 }
 
 void trav__cnn_block_heads(const trav_cnn *cnn, trav_cnn_ws *ws, const float *speed_n, int nb,

@@ -27,6 +27,17 @@
 #define TRAV__A2_SIZE (TRAV__NF * (TRAV__H0 / 4 + 2) * (TRAV__W0 / 4 + 2) * TRAV__LANES)
 #define TRAV__HIN (TRAV_CNN_FC + 1) /* FC output + the speed */
 
+/* trav-cnn-2 (valid convolutions 3, 2, 2): pooled sizes after each stage. */
+#define TRAV__V1H ((TRAV__H0 - 2) / 2) /* 31 */
+#define TRAV__V1W ((TRAV__W0 - 2) / 2) /* 15 */
+#define TRAV__V2H ((TRAV__V1H - 1) / 2) /* 15 */
+#define TRAV__V2W ((TRAV__V1W - 1) / 2) /* 7 */
+#define TRAV__V3H ((TRAV__V2H - 1) / 2) /* 7 */
+#define TRAV__V3W ((TRAV__V2W - 1) / 2) /* 3 */
+#define TRAV__V_FEATURES (TRAV__NF * TRAV__V3H * TRAV__V3W) /* 210 */
+/* The architectures this library runs. */
+enum { TRAV__ARCH_1 = 1, TRAV__ARCH_DENSE = 2 };
+
 /* A fully connected layer with weights packed for the kernel:
  * wp[((jb * K) + k) * R + r] = W[jb * R + r][k], rows past J zero. */
 typedef struct trav__fc {
@@ -48,6 +59,22 @@ typedef struct trav__cnn_kernels {
      * x group stride K*16, y group stride ystride*16; rows j < Jp written. */
     void (*fc)(const float *x, int ng, const trav__fc *fc, float *y, int ystride,
                int relu);
+    /* trav-cnn-2, per patch: valid conv (kernels 3, 2, 2) + bias + ReLU +
+     * max pool of one lane group: in [cin][H][W][16] (no border), out
+     * [10][H'][W'][16] (the TRAV__V* sizes). */
+    void (*vconv1)(const float *in, const float *w, const float *b, float *out);
+    void (*vconv2)(const float *in, const float *w, const float *b, float *out);
+    void (*vconv3)(const float *in, const float *w, const float *b, float *out);
+    /* trav-cnn-2, dense over a grid (lib/cnn_dense.c; see lib/cnn_kern.h):
+     * planes of PS floats, rows of S floats, A rows and B columns computed. */
+    void (*dconv1)(const float *in, const float *w, float *out, int A, int B, size_t S,
+                   size_t PS);
+    void (*dconv2)(const float *in, const float *w, float *out, int A, int B, size_t S,
+                   size_t PS);
+    void (*dconv3)(const float *in, const float *w, float *out, int A, int B, size_t S,
+                   size_t PS);
+    void (*dpool)(const float *in, const float *bias, float *out, int d, int A, int B,
+                  size_t S, size_t PS);
 } trav__cnn_kernels;
 
 extern const trav__cnn_kernels trav__cnn_kern_c;
@@ -70,9 +97,11 @@ typedef struct trav__kv {
 } trav__kv;
 
 struct trav_cnn {
-    float conv_w[3][TRAV__NF * TRAV__NF * 9];
+    int arch;             /* TRAV__ARCH_1 or TRAV__ARCH_DENSE */
+    int n_features;       /* 320 or 210: the fc layer's input */
+    float conv_w[3][TRAV__NF * TRAV__NF * 9];  /* [out][in][k][k], k = 3 or 2 */
     float conv_b[3][TRAV__NF];
-    trav__fc fc;          /* 320 -> 256 */
+    trav__fc fc;          /* n_features -> 256 */
     trav__fc head[3][3];  /* [L,E,A][fc1, fc2, out] */
     double speed_mean, speed_std, speed_min, speed_max;
     trav_cnn_info info;
@@ -112,6 +141,10 @@ void trav__cnn_block_trunk(const trav_cnn *cnn, trav_cnn_ws *ws, const float *pa
                            int nb);
 void trav__cnn_block_heads(const trav_cnn *cnn, trav_cnn_ws *ws, const float *speed_n,
                            int nb, float *out, size_t out_stride);
+/* The fc layer alone, on features already in ws->feat ([group][n_features]
+ * [16]): the trunk's last step, for callers that computed the features
+ * themselves (the dense sweep). */
+void trav__cnn_block_fc(const trav_cnn *cnn, trav_cnn_ws *ws, int nb);
 
 /* Tests: force a kernel table ("avx512", "avx2", "c"); TRAV_E_UNSUPPORTED when
  * this CPU or build lacks it. */

@@ -22,10 +22,9 @@
 static inline __attribute__((always_inline)) void
 KV(conv_impl)(const float *restrict in, const float *restrict w,
               const float *restrict bias, float *restrict out, const int cin,
-              const int H, const int W, const int opad)
+              const int Hp, const int Wp, const int K, const int Ho, const int Wo,
+              const int opad)
 {
-    const int Wp = W + 2, Hp = H + 2;
-    const int Ho = H / 2, Wo = W / 2;
     const int Hop = Ho + 2 * opad, Wop = Wo + 2 * opad;
     for (int s = 0; s < KL / VL; s++) {
         for (int py = 0; py < Ho; py++) {
@@ -40,15 +39,15 @@ KV(conv_impl)(const float *restrict in, const float *restrict w,
                     for (int c = 0; c < cin; c++) {
                         const float *ib =
                             in + ((size_t)(c * Hp + 2 * py) * Wp + 2 * px) * KL + s * VL;
-                        const float *wb = w + ((size_t)(cb * CONV_CP) * cin + c) * 9;
+                        const float *wb = w + ((size_t)(cb * CONV_CP) * cin + c) * K * K;
 #pragma GCC unroll 3
-                        for (int ky = 0; ky < 3; ky++) {
+                        for (int ky = 0; ky < K; ky++) {
 #pragma GCC unroll 3
-                            for (int kx = 0; kx < 3; kx++) {
+                            for (int kx = 0; kx < K; kx++) {
                                 VEC wv[CONV_CP];
 #pragma GCC unroll 16
                                 for (int q = 0; q < CONV_CP; q++)
-                                    wv[q] = VSET1(wb[(size_t)q * cin * 9 + ky * 3 + kx]);
+                                    wv[q] = VSET1(wb[(size_t)q * cin * K * K + ky * K + kx]);
 #pragma GCC unroll 4
                                 for (int p = 0; p < 4; p++) {
                                     const int dy = p >> 1, dx = p & 1;
@@ -76,17 +75,113 @@ KV(conv_impl)(const float *restrict in, const float *restrict w,
     }
 }
 
+/* trav-cnn-1: 3x3, padding 1 (the input has a zero border). */
 static void KV(conv1)(const float *in, const float *w, const float *b, float *out)
 {
-    KV(conv_impl)(in, w, b, out, 1, TRAV__H0, TRAV__W0, 1);
+    KV(conv_impl)(in, w, b, out, 1, TRAV__H0 + 2, TRAV__W0 + 2, 3, TRAV__H0 / 2, TRAV__W0 / 2, 1);
 }
 static void KV(conv2)(const float *in, const float *w, const float *b, float *out)
 {
-    KV(conv_impl)(in, w, b, out, TRAV__NF, TRAV__H0 / 2, TRAV__W0 / 2, 1);
+    KV(conv_impl)(in, w, b, out, TRAV__NF, TRAV__H0 / 2 + 2, TRAV__W0 / 2 + 2, 3, TRAV__H0 / 4,
+                  TRAV__W0 / 4, 1);
 }
 static void KV(conv3)(const float *in, const float *w, const float *b, float *out)
 {
-    KV(conv_impl)(in, w, b, out, TRAV__NF, TRAV__H0 / 4, TRAV__W0 / 4, 0);
+    KV(conv_impl)(in, w, b, out, TRAV__NF, TRAV__H0 / 4 + 2, TRAV__W0 / 4 + 2, 3, TRAV__H0 / 8,
+                  TRAV__W0 / 8, 0);
+}
+
+/* trav-cnn-2: valid convolutions (kernels 3, 2, 2), floor pooling:
+ * 64x32 -> 62x30 -> 31x15 -> 30x14 -> 15x7 -> 14x6 -> 7x3. */
+static void KV(vconv1)(const float *in, const float *w, const float *b, float *out)
+{
+    KV(conv_impl)(in, w, b, out, 1, TRAV__H0, TRAV__W0, 3, TRAV__V1H, TRAV__V1W, 0);
+}
+static void KV(vconv2)(const float *in, const float *w, const float *b, float *out)
+{
+    KV(conv_impl)(in, w, b, out, TRAV__NF, TRAV__V1H, TRAV__V1W, 2, TRAV__V2H, TRAV__V2W, 0);
+}
+static void KV(vconv3)(const float *in, const float *w, const float *b, float *out)
+{
+    KV(conv_impl)(in, w, b, out, TRAV__NF, TRAV__V2H, TRAV__V2W, 2, TRAV__V3H, TRAV__V3W, 0);
+}
+
+/* The shared (dense) trunk of trav-cnn-2 over a whole grid (lib/cnn_dense.c),
+ * planes [channel][row][col] with the vector along the columns:
+ *
+ *   dconv: out[o][a][b] = sum over (c, ky, kx) of w[o][c][ky][kx] *
+ *          in[c][a + d ky][b + d kx]          for a < A, b < B (+ VL slack)
+ *   dpool: out[o][a][b] = ReLU(max(max(in[a][b], in[a][b + d]),
+ *                              max(in[a + d][b], in[a + d][b + d])) + bias[o])
+ *
+ * d is the dilation, the stride the per-patch path has reached at this layer
+ * (1, 2, 4): a window of the dense maps at any offset is the per-patch
+ * activation map (the "a trous" form of shift-and-stitch).  Accumulation
+ * starts at 0 and runs over (c, ky, kx) in conv_impl's order, the pool takes
+ * the maxima in its order and adds the bias after it: the same fused
+ * operations, so a window equals the per-patch activations bit for bit. */
+static inline __attribute__((always_inline)) void
+KV(dconv_impl)(const float *restrict in, const float *restrict w, float *restrict out,
+               const int cin, const int K, const int d, const int A, const int B, const size_t S,
+               const size_t PS)
+{
+    for (int a = 0; a < A; a++)
+        for (int b = 0; b < B; b += VL) {
+            VEC acc[TRAV__NF];
+#pragma GCC unroll 16
+            for (int q = 0; q < TRAV__NF; q++)
+                acc[q] = VZERO();
+            for (int c = 0; c < cin; c++) {
+                const float *ib = in + (size_t)c * PS + (size_t)a * S + b;
+#pragma GCC unroll 3
+                for (int ky = 0; ky < K; ky++)
+#pragma GCC unroll 3
+                    for (int kx = 0; kx < K; kx++) {
+                        VEC v = VLOADU(ib + (size_t)(d * ky) * S + d * kx);
+#pragma GCC unroll 16
+                        for (int q = 0; q < TRAV__NF; q++)
+                            acc[q] = VFMA(VSET1(w[((size_t)q * cin + c) * K * K + ky * K + kx]),
+                                          v, acc[q]);
+                    }
+            }
+#pragma GCC unroll 16
+            for (int q = 0; q < TRAV__NF; q++)
+                VSTOREU(out + (size_t)q * PS + (size_t)a * S + b, acc[q]);
+        }
+}
+
+static void KV(dconv1)(const float *in, const float *w, float *out, int A, int B, size_t S,
+                       size_t PS)
+{
+    KV(dconv_impl)(in, w, out, 1, 3, 1, A, B, S, PS);
+}
+static void KV(dconv2)(const float *in, const float *w, float *out, int A, int B, size_t S,
+                       size_t PS)
+{
+    KV(dconv_impl)(in, w, out, TRAV__NF, 2, 2, A, B, S, PS);
+}
+static void KV(dconv3)(const float *in, const float *w, float *out, int A, int B, size_t S,
+                       size_t PS)
+{
+    KV(dconv_impl)(in, w, out, TRAV__NF, 2, 4, A, B, S, PS);
+}
+
+static void KV(dpool)(const float *in, const float *bias, float *out, int d, int A, int B,
+                      size_t S, size_t PS)
+{
+    for (int o = 0; o < TRAV__NF; o++)
+        for (int a = 0; a < A; a++) {
+            const float *r0 = in + (size_t)o * PS + (size_t)a * S;
+            const float *r1 = r0 + (size_t)d * S;
+            float *dst = out + (size_t)o * PS + (size_t)a * S;
+            const VEC bv = VSET1(bias[o]);
+            for (int b = 0; b < B; b += VL) {
+                VEC m = VMAX(VMAX(VLOADU(r0 + b), VLOADU(r0 + b + d)),
+                             VMAX(VLOADU(r1 + b), VLOADU(r1 + b + d)));
+                m = VMAX(VADD(m, bv), VZERO());
+                VSTOREU(dst + b, m);
+            }
+        }
 }
 
 /* FC over nv vectors (nv <= FC_CV, constant after inlining) starting at
@@ -169,6 +264,7 @@ static void KV(fc)(const float *x, int ng, const trav__fc *fc, float *y, int yst
 
 const trav__cnn_kernels KV(trav__cnn_kern) = {
     KV_NAME, KV(conv1), KV(conv2), KV(conv3), KV(fc),
+    KV(vconv1), KV(vconv2), KV(vconv3), KV(dconv1), KV(dconv2), KV(dconv3), KV(dpool),
 };
 
 #undef KL

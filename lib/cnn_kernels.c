@@ -17,6 +17,8 @@
 #define VL 1
 #define VLOAD(p) (*(p))
 #define VSTORE(p, v) (*(p) = (v))
+#define VLOADU(p) (*(p))
+#define VSTOREU(p, v) (*(p) = (v))
 #define VSET1(x) (x)
 #define VZERO() 0.0f
 #define VFMA(a, b, c) fmaf((a), (b), (c))
@@ -31,6 +33,8 @@
 #undef VL
 #undef VLOAD
 #undef VSTORE
+#undef VLOADU
+#undef VSTOREU
 #undef VSET1
 #undef VZERO
 #undef VFMA
@@ -51,6 +55,8 @@
 #define VL 8
 #define VLOAD(p) _mm256_load_ps(p)
 #define VSTORE(p, v) _mm256_store_ps((p), (v))
+#define VLOADU(p) _mm256_loadu_ps(p)
+#define VSTOREU(p, v) _mm256_storeu_ps((p), (v))
 #define VSET1(x) _mm256_set1_ps(x)
 #define VZERO() _mm256_setzero_ps()
 #define VFMA(a, b, c) _mm256_fmadd_ps((a), (b), (c))
@@ -65,6 +71,8 @@
 #undef VL
 #undef VLOAD
 #undef VSTORE
+#undef VLOADU
+#undef VSTOREU
 #undef VSET1
 #undef VZERO
 #undef VFMA
@@ -83,6 +91,8 @@
 #define VL 16
 #define VLOAD(p) _mm512_load_ps(p)
 #define VSTORE(p, v) _mm512_store_ps((p), (v))
+#define VLOADU(p) _mm512_loadu_ps(p)
+#define VSTOREU(p, v) _mm512_storeu_ps((p), (v))
 #define VSET1(x) _mm512_set1_ps(x)
 #define VZERO() _mm512_setzero_ps()
 #define VFMA(a, b, c) _mm512_fmadd_ps((a), (b), (c))
@@ -97,6 +107,8 @@
 #undef VL
 #undef VLOAD
 #undef VSTORE
+#undef VLOADU
+#undef VSTOREU
 #undef VSET1
 #undef VZERO
 #undef VFMA

@@ -27,18 +27,24 @@ typedef struct {
     uint64_t dims[4];
 } tensor_spec;
 
-static void arch_tensors(tensor_spec spec[N_TENSORS])
+/* Conv kernel sizes and fc inputs of each architecture (index arch - 1). */
+static const int arch_kernel[2][3] = {{3, 3, 3}, {3, 2, 2}};
+static const int arch_features[2] = {TRAV_CNN_FEATURES, TRAV__V_FEATURES};
+
+static void arch_tensors(tensor_spec spec[N_TENSORS], int arch)
 {
     int k = 0;
     for (int l = 0; l < 3; l++) {
-        tensor_spec w = {"", 4, {TRAV__NF, l == 0 ? 1 : TRAV__NF, 3, 3}};
+        const uint64_t ks = (uint64_t)arch_kernel[arch - 1][l];
+        tensor_spec w = {"", 4, {TRAV__NF, l == 0 ? 1 : TRAV__NF, ks, ks}};
         snprintf(w.name, sizeof w.name, "conv%d.weight", l + 1);
         spec[k++] = w;
         tensor_spec b = {"", 1, {TRAV__NF, 0, 0, 0}};
         snprintf(b.name, sizeof b.name, "conv%d.bias", l + 1);
         spec[k++] = b;
     }
-    spec[k++] = (tensor_spec){"fc.weight", 2, {TRAV_CNN_FC, TRAV_CNN_FEATURES, 0, 0}};
+    spec[k++] = (tensor_spec){"fc.weight", 2,
+                              {TRAV_CNN_FC, (uint64_t)arch_features[arch - 1], 0, 0}};
     spec[k++] = (tensor_spec){"fc.bias", 1, {TRAV_CNN_FC, 0, 0, 0}};
     static const char heads[3] = {'L', 'E', 'A'};
     for (int h = 0; h < 3; h++) {
@@ -56,16 +62,33 @@ static void arch_tensors(tensor_spec spec[N_TENSORS])
     }
 }
 
-static const struct {
+typedef struct {
     const char *key;
     int64_t value;
-} arch_ints[] = {
+} arch_int;
+
+/* The integer keys of each architecture (a file carries exactly these values). */
+static const arch_int arch1_ints[] = {
     {"arch.input_rows", TRAV_CNN_IN_ROWS},   {"arch.input_cols", TRAV_CNN_IN_COLS},
     {"arch.conv_layers", TRAV_CNN_CONV_LAYERS}, {"arch.conv_filters", TRAV_CNN_CONV_FILTERS},
     {"arch.conv_kernel", TRAV_CNN_CONV_KERNEL}, {"arch.conv_padding", 1},
     {"arch.pool", 2},                          {"arch.fc", TRAV_CNN_FC},
     {"arch.head_fc", TRAV_CNN_HEAD_FC},        {"arch.head_layers", TRAV_CNN_HEAD_LAYERS},
+    {NULL, 0},
 };
+static const arch_int arch2_ints[] = {
+    {"arch.input_rows", TRAV_CNN_IN_ROWS},   {"arch.input_cols", TRAV_CNN_IN_COLS},
+    {"arch.conv_layers", TRAV_CNN_CONV_LAYERS}, {"arch.conv_filters", TRAV_CNN_CONV_FILTERS},
+    {"arch.conv_padding", 0},                  {"arch.conv1_zero_sum", 1},
+    {"arch.pool", 2},                          {"arch.features", TRAV__V_FEATURES},
+    {"arch.fc", TRAV_CNN_FC},                  {"arch.head_fc", TRAV_CNN_HEAD_FC},
+    {"arch.head_layers", TRAV_CNN_HEAD_LAYERS}, {NULL, 0},
+};
+
+/* String keys: (key, value) pairs, NULL-terminated. */
+static const char *const arch1_strs[] = {"arch.heads", "L,E,A", NULL};
+static const char *const arch2_strs[] = {"arch.heads", "L,E,A", "arch.conv_kernels", "3,2,2",
+                                         NULL};
 
 static const char *const speed_keys[4] = {"speed.mean_mps", "speed.std_mps", "speed.min_mps",
                                           "speed.max_mps"};
@@ -73,32 +96,44 @@ static const char *const speed_keys[4] = {"speed.mean_mps", "speed.std_mps", "sp
 
 /* The architecture this library runs, checked against a verified container:
  * keys, heads, speed normalisation, exactly the tensors with their shapes. */
-static trav_status check_arch(const image *im, trav_error *err)
+static trav_status check_arch(const image *im, int *arch_out, trav_error *err)
 {
     const char *nm = im->name;
     /* Architecture. */
     kv_view kv;
     if (!find_kv(im, "arch", &kv) || kv.type != TRAV__KV_STR)
         return trav_error_set(err, TRAV_E_FORMAT, "%s: no 'arch' string key", nm);
-    if (!name_eq((const char *)kv.val, kv.n, TRAV_CNN_ARCH))
+    int arch = 0;
+    if (name_eq((const char *)kv.val, kv.n, TRAV_CNN_ARCH))
+        arch = TRAV__ARCH_1;
+    else if (name_eq((const char *)kv.val, kv.n, TRAV_CNN_ARCH_DENSE))
+        arch = TRAV__ARCH_DENSE;
+    else
         return trav_error_set(err, TRAV_E_SHAPE,
-                              "%s: architecture '%.*s', this library runs '%s'", nm,
-                              (int)(kv.n > 64 ? 64 : kv.n), (const char *)kv.val, TRAV_CNN_ARCH);
-    for (size_t i = 0; i < sizeof arch_ints / sizeof arch_ints[0]; i++) {
-        if (!find_kv(im, arch_ints[i].key, &kv) || kv.type != TRAV__KV_I64)
+                              "%s: architecture '%.*s', this library runs '%s' and '%s'", nm,
+                              (int)(kv.n > 64 ? 64 : kv.n), (const char *)kv.val, TRAV_CNN_ARCH,
+                              TRAV_CNN_ARCH_DENSE);
+    *arch_out = arch;
+    const arch_int *ints = arch == TRAV__ARCH_1 ? arch1_ints : arch2_ints;
+    for (size_t i = 0; ints[i].key; i++) {
+        if (!find_kv(im, ints[i].key, &kv) || kv.type != TRAV__KV_I64)
             return trav_error_set(err, TRAV_E_FORMAT, "%s: no integer key '%s'", nm,
-                                  arch_ints[i].key);
+                                  ints[i].key);
         int64_t v = (int64_t)rd_u64(kv.val);
-        if (v != arch_ints[i].value)
+        if (v != ints[i].value)
             return trav_error_set(err, TRAV_E_SHAPE,
                                   "%s: %s = %lld, this library's network has %lld", nm,
-                                  arch_ints[i].key, (long long)v, (long long)arch_ints[i].value);
+                                  ints[i].key, (long long)v, (long long)ints[i].value);
     }
-    if (!find_kv(im, "arch.heads", &kv) || kv.type != TRAV__KV_STR)
-        return trav_error_set(err, TRAV_E_FORMAT, "%s: no string key 'arch.heads'", nm);
-    if (!name_eq((const char *)kv.val, kv.n, "L,E,A"))
-        return trav_error_set(err, TRAV_E_SHAPE, "%s: heads '%.*s', expected 'L,E,A'", nm,
-                              (int)(kv.n > 64 ? 64 : kv.n), (const char *)kv.val);
+    const char *const *strs = arch == TRAV__ARCH_1 ? arch1_strs : arch2_strs;
+    for (size_t i = 0; strs[i]; i += 2) {
+        if (!find_kv(im, strs[i], &kv) || kv.type != TRAV__KV_STR)
+            return trav_error_set(err, TRAV_E_FORMAT, "%s: no string key '%s'", nm, strs[i]);
+        if (!name_eq((const char *)kv.val, kv.n, strs[i + 1]))
+            return trav_error_set(err, TRAV_E_SHAPE, "%s: %s '%.*s', expected '%s'", nm, strs[i],
+                                  (int)(kv.n > 64 ? 64 : kv.n), (const char *)kv.val,
+                                  strs[i + 1]);
+    }
 
     /* Speed normalisation. */
     double sp[4];
@@ -119,7 +154,7 @@ static trav_status check_arch(const image *im, trav_error *err)
 
     /* Tensors: exactly the architecture's, with its shapes, finite. */
     tensor_spec spec[N_TENSORS];
-    arch_tensors(spec);
+    arch_tensors(spec, arch);
     for (int i = 0; i < N_TENSORS; i++) {
         tensor_view t;
         if (!find_tensor(im, spec[i].name, &t))
@@ -238,9 +273,10 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
     if (!buf && len)
         return trav_error_set(err, TRAV_E_INVALID, "NULL buffer");
     image im;
+    int arch = 0;
     trav_status st = trav__trvw_open(&im, buf, len, name, err);
     if (st == TRAV_OK)
-        st = check_arch(&im, err);
+        st = check_arch(&im, &arch, err);
     if (st != TRAV_OK)
         return st;
 
@@ -248,7 +284,9 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
     trav_cnn *cnn = calloc(1, sizeof *cnn);
     if (!cnn)
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory loading %s", name);
-    size_t nfl = fc_floats(TRAV_CNN_FEATURES, TRAV_CNN_FC) +
+    cnn->arch = arch;
+    cnn->n_features = arch_features[arch - 1];
+    size_t nfl = fc_floats(cnn->n_features, TRAV_CNN_FC) +
                  3 * (fc_floats(TRAV__HIN, TRAV_CNN_HEAD_FC) +
                       fc_floats(TRAV_CNN_HEAD_FC, TRAV_CNN_HEAD_FC) +
                       fc_floats(TRAV_CNN_HEAD_FC, 1));
@@ -301,7 +339,7 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
     float *m = cnn->mem;
     find_tensor(&im, "fc.weight", &t);
     find_tensor(&im, "fc.bias", &tb);
-    m = fc_pack(&cnn->fc, m, data + t.offset, data + tb.offset, TRAV_CNN_FEATURES, TRAV_CNN_FC);
+    m = fc_pack(&cnn->fc, m, data + t.offset, data + tb.offset, cnn->n_features, TRAV_CNN_FC);
     static const char heads[3] = {'L', 'E', 'A'};
     static const char *const layer[3] = {"fc1", "fc2", "out"};
     const int K[3] = {TRAV__HIN, TRAV_CNN_HEAD_FC, TRAV_CNN_HEAD_FC};
@@ -318,10 +356,27 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
     cnn->n_params = 0;
     {
         tensor_spec spec[N_TENSORS];
-        arch_tensors(spec);
+        arch_tensors(spec, arch);
         for (int i = 0; i < N_TENSORS; i++) {
             find_tensor(&im, spec[i].name, &t);
             cnn->n_params += (size_t)t.count;
+        }
+    }
+    if (arch == TRAV__ARCH_DENSE) {
+        /* The dense sweep feeds raw heights, the per-patch path heights minus
+         * the pose's: they agree only if the first kernels ignore an offset. */
+        for (int o = 0; o < TRAV__NF; o++) {
+            double sum = 0.0, mag = 0.0;
+            for (int q = 0; q < 9; q++) {
+                sum += cnn->conv_w[0][o * 9 + q];
+                mag += fabs(cnn->conv_w[0][o * 9 + q]);
+            }
+            if (!(fabs(sum) <= 1e-5 * mag + 1e-30)) {
+                trav__cnn_free(cnn);
+                return trav_error_set(err, TRAV_E_INVALID,
+                                      "%s: conv1 kernel %d sums to %g; trav-cnn-2 needs "
+                                      "zero-sum first kernels", name, o, sum);
+            }
         }
     }
 

@@ -45,7 +45,8 @@ static int params_ok(const trav_sweep_params *p)
 {
     return p && p->n_headings >= 1 && p->n_headings <= TRAV_SWEEP_MAX_HEADINGS &&
            p->n_speeds >= 1 && p->n_speeds <= TRAV_SWEEP_MAX_SPEEDS &&
-           p->sampling >= TRAV_SWEEP_SAMPLING_AUTO && p->sampling <= TRAV_SWEEP_SAMPLING_SNAP;
+           p->sampling >= TRAV_SWEEP_SAMPLING_AUTO && p->sampling <= TRAV_SWEEP_SAMPLING_SNAP &&
+           p->trunk >= TRAV_SWEEP_TRUNK_AUTO && p->trunk <= TRAV_SWEEP_TRUNK_PATCH;
 }
 
 size_t trav_sweep_out_size(const trav_grid *g, const trav_sweep_params *p)
@@ -68,6 +69,11 @@ void trav__sweep_eval(const sweep_job *J, sweep_thread *T, int h, int np)
     if (np == 0)
         return;
     trav__cnn_block_trunk(J->cnn, T->ws, T->patches, np);
+    trav__sweep_heads_store(J, T, h, np);
+}
+
+void trav__sweep_heads_store(const sweep_job *J, sweep_thread *T, int h, int np)
+{
     const size_t plane = J->npts;
     for (size_t s = 0; s < J->p->n_speeds; s++) {
         for (int i = 0; i < np; i++)
@@ -147,9 +153,9 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
     if (!params_ok(p))
         return trav_error_set(err, TRAV_E_INVALID,
                               "bad sweep parameters: %d headings (1..%d), %zu speeds (1..%d), "
-                              "sampling %d (0..2)",
+                              "sampling %d (0..2), trunk %d (0..1)",
                               p->n_headings, TRAV_SWEEP_MAX_HEADINGS, p->n_speeds,
-                              TRAV_SWEEP_MAX_SPEEDS, p->sampling);
+                              TRAV_SWEEP_MAX_SPEEDS, p->sampling, p->trunk);
     for (int h = 0; h < p->n_headings; h++)
         if (!isfinite(trav_sweep_heading(p, h)))
             return trav_error_set(err, TRAV_E_NONFINITE, "heading %d is not finite", h);
@@ -196,6 +202,8 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
     unsigned char use_grid[TRAV_SWEEP_MAX_HEADINGS];
     long long task0[TRAV_SWEEP_MAX_HEADINGS + 1];
     int any_grid = 0;
+    /* trav-cnn-2 on a rotated grid: one convolution pass per block (dense). */
+    const int dense = cnn->arch == TRAV__ARCH_DENSE && p->trunk != TRAV_SWEEP_TRUNK_PATCH;
     task0[0] = 0;
     for (int h = 0; h < p->n_headings; h++) {
         use_grid[h] = tb && (p->sampling == TRAV_SWEEP_SAMPLING_SNAP ||
@@ -222,11 +230,18 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
             if (!th[t].patches)
                 rc = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
         }
-        if (rc == TRAV_OK && any_grid) {
+        if (rc == TRAV_OK && any_grid && !dense) {
             th[t].grid_cap = trav__sweep_grid_floats(g->cell_m);
             th[t].grid = malloc(th[t].grid_cap * sizeof(float));
             if (!th[t].grid)
                 rc = trav_error_set(err, TRAV_E_NOMEM, "out of memory for the rotated grid");
+        }
+        if (rc == TRAV_OK && any_grid && dense) {
+            /* Zeroed once: columns past a block's lattice are read, never used. */
+            th[t].dense_cap = trav__sweep_dense_floats(g->cell_m);
+            th[t].dense = calloc(th[t].dense_cap, sizeof(float));
+            if (!th[t].dense)
+                rc = trav_error_set(err, TRAV_E_NOMEM, "out of memory for the dense trunk");
         }
     }
     int cancel = 0;
@@ -262,7 +277,10 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
                     int64_t i0 = bi * tb, j0 = bj * tb;
                     int64_t i1 = i0 + tb < g->nx ? i0 + tb : g->nx;
                     int64_t j1 = j0 + tb < g->ny ? j0 + tb : g->ny;
-                    trav__sweep_grid_task(&J, T, h, i0, i1, j0, j1);
+                    if (dense)
+                        trav__sweep_dense_task(&J, T, h, i0, i1, j0, j1);
+                    else
+                        trav__sweep_grid_task(&J, T, h, i0, i1, j0, j1);
                 } else {
                     size_t p0 = (size_t)tl * tile, p1 = p0 + tile < npts ? p0 + tile : npts;
                     run_task(&J, T, h, p0, p1);
@@ -280,12 +298,13 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
                 }
             }
         }
-        size_t n_invalid = 0, n_grid = 0, n_snapped = 0;
+        size_t n_invalid = 0, n_grid = 0, n_snapped = 0, n_dense = 0;
         int failed = 0;
         for (int t = 0; t < nt; t++) {
             n_invalid += th[t].n_invalid;
             n_grid += th[t].n_grid;
             n_snapped += th[t].n_snapped;
+            n_dense += th[t].n_dense;
             failed |= th[t].failed;
         }
         if (failed)
@@ -303,12 +322,14 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
             stats->seconds = now_s() - t_start;
             stats->n_grid = n_grid;
             stats->n_snapped = n_snapped;
+            stats->n_dense = n_dense;
         }
     }
     for (int t = 0; th && t < nt; t++) {
         trav_cnn_ws_destroy(th[t].ws);
         free(th[t].patches);
         free(th[t].grid);
+        free(th[t].dense);
     }
     free(th);
     return rc;

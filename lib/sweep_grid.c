@@ -66,6 +66,12 @@ static int64_t extent(double sp, int win)
     return (int64_t)ceil((double)(tb - 1) * sp * 1.4142135623730951 / DS) + 3 + win;
 }
 
+void trav__sweep_grid_dims(double sp, int64_t *GA, int64_t *GB)
+{
+    *GA = extent(sp, TRAV_PATCH_ROWS);
+    *GB = extent(sp, TRAV_PATCH_COLS);
+}
+
 size_t trav__sweep_grid_floats(double sp)
 {
     if (!trav__sweep_grid_block(sp))
@@ -120,23 +126,27 @@ static float height_f(const trav_hmap *hm, int64_t ib, int64_t jb, double ur, do
     return top + fv * (bot - top);
 }
 
-void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
-                           int64_t i1, int64_t j0, int64_t j1)
+void trav__sweep_lattice_bounds(const trav__sweep_job *J, int h, int64_t i0, int64_t i1,
+                                int64_t j0, int64_t j1, trav__lattice *L)
 {
     const trav_grid *g = J->g;
     const trav_hmap *hm = J->hm;
     const double sp = g->cell_m;
     const double hd = trav_sweep_heading(J->p, h);
-    const double ch = cos(hd), sh = sin(hd);
+    L->sp = sp;
+    L->i0 = i0;
+    L->j0 = j0;
+    L->ch = cos(hd);
+    L->sh = sin(hd);
     const double inv = 1.0 / hm->g.cell_m;
     /* Steps in grid coordinates of 1 m forward and 1 m left (as lib/patch.c). */
-    const double fu = ch * inv, fv = -sh * inv, lu = -sh * inv, lv = -ch * inv;
+    L->fu = L->ch * inv, L->fv = -L->sh * inv, L->lu = -L->sh * inv, L->lv = -L->ch * inv;
 
     /* The anchor and its base cell. */
     const double ax = g->x0_m + (double)i0 * g->cell_m, ay = g->y0_m - (double)j0 * g->cell_m;
     const double ua = (ax - hm->g.x0_m) * inv, va = (hm->g.y0_m - ay) * inv;
-    const int64_t ib = (int64_t)floor(ua), jb = (int64_t)floor(va);
-    const double uar = ua - (double)ib, var = va - (double)jb;
+    L->ib = (int64_t)floor(ua), L->jb = (int64_t)floor(va);
+    L->uar = ua - (double)L->ib, L->var = va - (double)L->jb;
 
     /* Lattice indices of the block's corner points bound everyone's. */
     int64_t mlo = INT64_MAX, mhi = INT64_MIN, nlo = INT64_MAX, nhi = INT64_MIN;
@@ -144,7 +154,7 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
         for (int ci = 0; ci < 2; ci++) {
             double dx = (double)((ci ? i1 - 1 : i0) - i0) * sp;
             double dy = -(double)((cj ? j1 - 1 : j0) - j0) * sp;
-            double m = -(dx * ch + dy * sh) / DS, n = -(-dx * sh + dy * ch) / DS;
+            double m = -(dx * L->ch + dy * L->sh) / DS, n = -(-dx * L->sh + dy * L->ch) / DS;
             int64_t mf = (int64_t)floor(m), mc = (int64_t)ceil(m);
             int64_t nf = (int64_t)floor(n), nc = (int64_t)ceil(n);
             mlo = mf < mlo ? mf : mlo;
@@ -152,23 +162,51 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
             nlo = nf < nlo ? nf : nlo;
             nhi = nc > nhi ? nc : nhi;
         }
-    const int64_t GA = mhi - mlo + TRAV_PATCH_ROWS, GB = nhi - nlo + TRAV_PATCH_COLS;
-    if ((size_t)(GA * GB) > T->grid_cap) {
+    L->mlo = mlo, L->nlo = nlo;
+    L->GA = mhi - mlo + TRAV_PATCH_ROWS, L->GB = nhi - nlo + TRAV_PATCH_COLS;
+}
+
+void trav__sweep_lattice_fill(const trav__sweep_job *J, const trav__lattice *L, float *grid,
+                              size_t stride)
+{
+    const trav_hmap *hm = J->hm;
+    for (int64_t a = 0; a < L->GA; a++) {
+        const double s = (31.5 - (double)(a + L->mlo)) * DS;
+        const double us = L->uar + s * L->fu, vs = L->var + s * L->fv;
+        float *row = grid + a * (int64_t)stride;
+        for (int64_t b = 0; b < L->GB; b++) {
+            const double t = (15.5 - (double)(b + L->nlo)) * DS;
+            row[b] = height_f(hm, L->ib, L->jb, us + t * L->lu, vs + t * L->lv);
+        }
+    }
+}
+
+int trav__sweep_lattice_index(const trav__lattice *L, int64_t i, int64_t j, int64_t *mr,
+                              int64_t *nr)
+{
+    double dx = (double)(i - L->i0) * L->sp, dy = -(double)(j - L->j0) * L->sp;
+    double m = -(dx * L->ch + dy * L->sh) / DS, n = -(-dx * L->sh + dy * L->ch) / DS;
+    double mf = nearbyint(m), nf = nearbyint(n);
+    *mr = (int64_t)mf;
+    *nr = (int64_t)nf;
+    return fabs(m - mf) > SNAP_TOL || fabs(n - nf) > SNAP_TOL;
+}
+
+void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
+                           int64_t i1, int64_t j0, int64_t j1)
+{
+    const trav_grid *g = J->g;
+    const trav_hmap *hm = J->hm;
+    const double hd = trav_sweep_heading(J->p, h);
+    trav__lattice L;
+    trav__sweep_lattice_bounds(J, h, i0, i1, j0, j1, &L);
+    const int64_t GB = L.GB;
+    if ((size_t)(L.GA * GB) > T->grid_cap) {
         T->failed = 1; /* cannot happen: the buffer is sized by extent() */
         return;
     }
-
-    /* Resample the terrain onto the lattice. */
     float *grid = T->grid;
-    for (int64_t a = 0; a < GA; a++) {
-        const double s = (31.5 - (double)(a + mlo)) * DS;
-        const double us = uar + s * fu, vs = var + s * fv;
-        float *row = grid + a * GB;
-        for (int64_t b = 0; b < GB; b++) {
-            const double t = (15.5 - (double)(b + nlo)) * DS;
-            row[b] = height_f(hm, ib, jb, us + t * lu, vs + t * lv);
-        }
-    }
+    trav__sweep_lattice_fill(J, &L, grid, (size_t)GB);
 
     /* Windows. */
     int np = 0;
@@ -182,16 +220,15 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
                 trav__sweep_store_nan(J, h, k);
                 continue;
             }
-            double dx = (double)(i - i0) * sp, dy = -(double)(j - j0) * sp;
-            double m = -(dx * ch + dy * sh) / DS, n = -(-dx * sh + dy * ch) / DS;
-            double mr = nearbyint(m), nr = nearbyint(n);
+            int64_t mr, nr;
             T->n_grid++;
-            if (fabs(m - mr) > SNAP_TOL || fabs(n - nr) > SNAP_TOL)
-                T->n_snapped++;
+            T->n_snapped += (size_t)trav__sweep_lattice_index(&L, i, j, &mr, &nr);
             /* The lattice pose's height (the patch's zero). */
-            const float zcf = (float)height_d(hm, ib, jb, uar - mr * DS * fu - nr * DS * lu,
-                                              var - mr * DS * fv - nr * DS * lv);
-            const float *src = grid + ((int64_t)mr - mlo) * GB + ((int64_t)nr - nlo);
+            const double md = (double)mr, nd = (double)nr;
+            const float zcf =
+                (float)height_d(hm, L.ib, L.jb, L.uar - md * DS * L.fu - nd * DS * L.lu,
+                                L.var - md * DS * L.fv - nd * DS * L.lv);
+            const float *src = grid + (mr - L.mlo) * GB + (nr - L.nlo);
             float *dst = T->patches + (size_t)np * TRAV_PATCH_SIZE;
             for (int r = 0; r < TRAV_PATCH_ROWS; r++)
                 for (int c = 0; c < TRAV_PATCH_COLS; c++)

@@ -16,6 +16,9 @@ typedef struct {
     float sn[TRAV_CNN_BLOCK];
     float *grid;               /* rotated-grid buffer, grid_cap floats (or NULL) */
     size_t grid_cap;
+    float *dense;              /* dense-trunk buffer, dense_cap floats (or NULL) */
+    size_t dense_cap;
+    size_t n_dense;
     size_t n_invalid;
     size_t n_grid, n_snapped;
     int failed;                /* sampling failed unexpectedly */
@@ -35,6 +38,9 @@ typedef struct {
  * T->idx) of heading h and store their outputs. */
 void trav__sweep_eval(const trav__sweep_job *J, trav__sweep_thread *T, int h, int np);
 
+/* The heads for every speed on the np trunk outputs in T->ws, stored. */
+void trav__sweep_heads_store(const trav__sweep_job *J, trav__sweep_thread *T, int h, int np);
+
 /* Store NaN for point k of heading h (its patch leaves the terrain). */
 void trav__sweep_store_nan(const trav__sweep_job *J, int h, size_t k);
 
@@ -49,12 +55,46 @@ int trav__sweep_grid_block(double spacing_m);
  * cells along and across the heading. */
 int trav__sweep_grid_exact(double spacing_m, double heading_rad);
 
+/* Largest lattice of a block at this spacing (nodes along, across). */
+void trav__sweep_grid_dims(double spacing_m, int64_t *GA, int64_t *GB);
+
 /* Floats of the rotated-grid buffer a block needs at this spacing. */
 size_t trav__sweep_grid_floats(double spacing_m);
+
+/* The rotated-grid lattice of one heading and block of points. */
+typedef struct trav__lattice {
+    int64_t mlo, nlo;          /* lattice index of node (0, 0) */
+    int64_t GA, GB;            /* nodes along / across the heading */
+    int64_t i0, j0;            /* the block's first point (the anchor) */
+    int64_t ib, jb;            /* the anchor's base terrain cell */
+    double uar, var;           /* the anchor's grid coordinates relative to it */
+    double ch, sh;             /* cos, sin of the heading */
+    double fu, fv, lu, lv;     /* grid steps of 1 m forward and 1 m left */
+    double sp;                 /* point spacing */
+} trav__lattice;
+
+/* The lattice of heading h covering the windows of points [i0, i1) x [j0, j1). */
+void trav__sweep_lattice_bounds(const trav__sweep_job *J, int h, int64_t i0, int64_t i1,
+                                int64_t j0, int64_t j1, trav__lattice *L);
+/* Resample the terrain onto it: grid[a * stride + b], a < GA, b < GB. */
+void trav__sweep_lattice_fill(const trav__sweep_job *J, const trav__lattice *L, float *grid,
+                              size_t stride);
+/* Lattice index (m, n) of point (i, j), rounded; 1 when it had to be rounded
+ * (the point is not on the lattice: SNAP), else 0.  Its window is nodes
+ * (m - mlo .. + 63, n - nlo .. + 31). */
+int trav__sweep_lattice_index(const trav__lattice *L, int64_t i, int64_t j, int64_t *m,
+                              int64_t *n);
 
 /* Evaluate the points [i0, i1) x [j0, j1) of heading h through a rotated grid
  * (T->grid must hold trav__sweep_grid_floats floats). */
 void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
                            int64_t i1, int64_t j0, int64_t j1);
+
+/* The shared trunk (lib/sweep_dense.c): the points [i0, i1) x [j0, j1) of
+ * heading h through a rotated grid and one convolution pass over it
+ * (trav-cnn-2 models; T->dense must hold trav__sweep_dense_floats floats). */
+size_t trav__sweep_dense_floats(double spacing_m);
+void trav__sweep_dense_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
+                            int64_t i1, int64_t j0, int64_t j1);
 
 #endif

@@ -13,6 +13,7 @@
 #include <string.h>
 #include <zlib.h>
 
+#include "cnn_dense.h"
 #include "cnn_internal.h"
 #include "trav/cnn.h"
 #include "trav/patch.h"
@@ -46,29 +47,37 @@ static void *slurp(const char *path, size_t *len)
     return b;
 }
 
-static int setup(void **state)
+/* The fixture of one golden model, by its stem ("golden", or "golden_dense"
+ * for trav-cnn-2); the patches and speeds are shared. */
+static int setup_stem(void **state, const char *stem)
 {
+    char wpath[128], opath[128];
+    snprintf(wpath, sizeof wpath, DIR "%s.trvw", stem);
+    snprintf(opath, sizeof opath, DIR "%s_out.bin", stem);
     fixture *fx = calloc(1, sizeof *fx);
     size_t lp, ls, lo;
-    fx->file = slurp(GOLDEN, &fx->file_len);
+    fx->file = slurp(wpath, &fx->file_len);
     fx->patches = slurp(DIR "golden_patches.bin", &lp);
     fx->speeds = slurp(DIR "golden_speeds.bin", &ls);
-    fx->out = slurp(DIR "golden_out.bin", &lo);
+    fx->out = slurp(opath, &lo);
     if (!fx->file || !fx->patches || !fx->speeds || !fx->out) {
-        fprintf(stderr, "golden files missing (run from the repository root)\n");
+        fprintf(stderr, "golden files of %s missing (run from the repository root)\n", stem);
         return -1;
     }
     fx->n = (int)(ls / sizeof(float));
     if (lp != (size_t)fx->n * TRAV_PATCH_SIZE * sizeof(float) || lo != (size_t)fx->n * 12)
         return -1;
     trav_error err;
-    if (trav_cnn_load(GOLDEN, &fx->cnn, &err) != TRAV_OK) {
+    if (trav_cnn_load(wpath, &fx->cnn, &err) != TRAV_OK) {
         fprintf(stderr, "%s\n", err.msg);
         return -1;
     }
     *state = fx;
     return 0;
 }
+
+static int setup(void **state) { return setup_stem(state, "golden"); }
+static int setup_dense(void **state) { return setup_stem(state, "golden_dense"); }
 
 static int teardown(void **state)
 {
@@ -165,6 +174,90 @@ static void test_invariance(void **state)
     free(single);
     free(o1);
     free(o2);
+}
+
+/* trav-cnn-2 ignores a patch's height offset (zero-sum first kernels): the
+ * dense sweep relies on it. */
+static void test_offset_invariance(void **state)
+{
+    fixture *fx = *state;
+    trav_error err;
+    trav_cnn_info info;
+    trav_cnn_get_info(fx->cnn, &info);
+    assert_string_equal(info.arch, TRAV_CNN_ARCH_DENSE);
+    const size_t n = (size_t)fx->n;
+    float *P = malloc(n * TRAV_PATCH_SIZE * sizeof(float));
+    float *o1 = malloc(n * 3 * sizeof(float)), *o2 = malloc(n * 3 * sizeof(float));
+    for (size_t i = 0; i < n * TRAV_PATCH_SIZE; i++)
+        P[i] = fx->patches[i] + 37.0f;
+    assert_int_equal(trav_cnn_predict(fx->cnn, fx->patches, fx->speeds, n, o1, 1, NULL, &err),
+                     TRAV_OK);
+    assert_int_equal(trav_cnn_predict(fx->cnn, P, fx->speeds, n, o2, 1, NULL, &err), TRAV_OK);
+    double maxerr = 0;
+    for (size_t i = 0; i < n * 3; i++)
+        maxerr = fmax(maxerr, fabs((double)o1[i] - (double)o2[i]));
+    if (maxerr > 1e-4)
+        fail_msg("a 37 m offset changes the outputs by %g", maxerr);
+    free(P);
+    free(o1);
+    free(o2);
+}
+
+/* The dense trunk over a grid gives, at every window offset, the per-patch
+ * trunk's features bit for bit (then the same fc layer). */
+static void test_dense_trunk(void **state)
+{
+    fixture *fx = *state;
+    trav_error err;
+    const int GA = 64 + 21, GB = 32 + 13;
+    const size_t S = trav__cnn_dense_stride(GB);
+    for (int kk = 0; kk < 3; kk++) {
+        if (trav__cnn_set_kernel(fx->cnn, kernels[kk]) != TRAV_OK)
+            continue;
+        float *buf = calloc(trav__cnn_dense_floats(GA, GB), sizeof(float));
+        float *win = malloc((size_t)TRAV_CNN_BLOCK * TRAV_PATCH_SIZE * sizeof(float));
+        unsigned s = 12345u;
+        for (int a = 0; a < GA; a++)
+            for (int b = 0; b < GB; b++) {
+                s = s * 1664525u + 1013904223u;
+                buf[(size_t)a * S + b] = 0.3f * sinf(0.21f * (float)a) * cosf(0.17f * (float)b) +
+                                         (float)(s >> 8) * (1.0f / 16777216.0f) * 0.1f;
+            }
+        trav__cnn_dense_trunk(fx->cnn, buf, GA, GB);
+        trav_cnn_ws *wd, *wp;
+        assert_int_equal(trav_cnn_ws_create(fx->cnn, &wd, &err), TRAV_OK);
+        assert_int_equal(trav_cnn_ws_create(fx->cnn, &wp, &err), TRAV_OK);
+        /* 37 offsets, every phase of the 8-cell pooled stride among them. */
+        int nb = 0, ms[TRAV_CNN_BLOCK], ns[TRAV_CNN_BLOCK];
+        for (int m = 0; m <= GA - 64 && nb < TRAV_CNN_BLOCK; m += 3)
+            for (int n = 0; n <= GB - 32 && nb < 37; n += 5) {
+                ms[nb] = m, ns[nb] = n;
+                for (int r = 0; r < 64; r++)
+                    memcpy(win + (size_t)nb * TRAV_PATCH_SIZE + r * 32,
+                           buf + (size_t)(m + r) * S + n, 32 * sizeof(float));
+                nb++;
+            }
+        for (int i = 0; i < nb; i++)
+            trav__cnn_dense_gather(buf, GA, GB, ms[i], ns[i], wd, i);
+        trav__cnn_dense_clear_lanes(wd, nb);
+        trav__cnn_block_fc(fx->cnn, wd, nb);
+        trav__cnn_block_trunk(fx->cnn, wp, win, nb);
+        const int ng = (nb + TRAV__LANES - 1) / TRAV__LANES;
+        for (int g = 0; g < ng; g++)
+            for (int j = 0; j < TRAV_CNN_FC; j++)
+                for (int l = 0; l < TRAV__LANES && g * TRAV__LANES + l < nb; l++) {
+                    size_t q = ((size_t)g * TRAV__HIN + j) * TRAV__LANES + l;
+                    if (memcmp(&wd->h[q], &wp->h[q], sizeof(float)))
+                        fail_msg("kernel %s, window (%d, %d), fc output %d: dense %.9g, "
+                                 "per patch %.9g", kernels[kk], ms[g * 16 + l], ns[g * 16 + l],
+                                 j, wd->h[q], wp->h[q]);
+                }
+        trav_cnn_ws_destroy(wd);
+        trav_cnn_ws_destroy(wp);
+        free(buf);
+        free(win);
+    }
+    trav__cnn_set_kernel(fx->cnn, trav_cnn_kernel_name());
 }
 
 static void test_info(void **state)
@@ -424,6 +517,10 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_golden),   cmocka_unit_test(test_invariance),
+        cmocka_unit_test_setup_teardown(test_golden, setup_dense, teardown),
+        cmocka_unit_test_setup_teardown(test_invariance, setup_dense, teardown),
+        cmocka_unit_test_setup_teardown(test_offset_invariance, setup_dense, teardown),
+        cmocka_unit_test_setup_teardown(test_dense_trunk, setup_dense, teardown),
         cmocka_unit_test(test_info),     cmocka_unit_test(test_bad_files),
         cmocka_unit_test(test_bad_inputs),
     };

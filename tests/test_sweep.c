@@ -365,9 +365,96 @@ static void test_grid_tiles_snap(void **state)
     free(b);
 }
 
+/* A trav-cnn-2 model shares its convolutions over the rotated grids: the
+ * outputs equal the per-patch trunk's on the same poses within 1e-5, in
+ * every sampling mode, for any thread count, tile by tile; trav-cnn-1 never
+ * uses it. */
+static void test_dense(void **state)
+{
+    fixture *fx = *state;
+    trav_error err;
+    trav_cnn *dn;
+    assert_int_equal(trav_cnn_load("tests/data/cnn/golden_dense.trvw", &dn, &err), TRAV_OK);
+    const double spacings[2] = {0.625, 0.5};
+    for (int si = 0; si < 2; si++) {
+        trav_grid pts;
+        assert_int_equal(trav_hmap_sample_grid(fx->hm, spacings[si], &pts, &err), TRAV_OK);
+        for (int mode = 0; mode < 3; mode++) {
+            trav_sweep_params sp = trav_sweep_params_default();
+            double speeds[2] = {0.7, 1.9};
+            sp.speeds_mps = speeds;
+            sp.n_speeds = 2;
+            sp.clamp = 0;
+            sp.sampling = mode;
+            size_t n = trav_sweep_out_size(&pts, &sp), plane = (size_t)pts.nx * pts.ny;
+            float *a = malloc(n * sizeof(float)), *b = malloc(n * sizeof(float));
+            trav_sweep_stats sa, sb;
+            sp.trunk = TRAV_SWEEP_TRUNK_PATCH;
+            assert_int_equal(trav_sweep_run(dn, fx->hm, &pts, &sp, a, n, &sa, &err), TRAV_OK);
+            assert_int_equal(sa.n_dense, 0);
+            sp.trunk = TRAV_SWEEP_TRUNK_AUTO;
+            sp.n_threads = 2;
+            assert_int_equal(trav_sweep_run(dn, fx->hm, &pts, &sp, b, n, &sb, &err), TRAV_OK);
+            assert_int_equal(sb.n_dense, sb.n_grid);
+            assert_int_equal(sb.n_grid, sa.n_grid);
+            if (mode == TRAV_SWEEP_SAMPLING_SNAP)
+                assert_int_equal(sb.n_dense, sb.n_poses - sb.n_invalid);
+            if (mode == TRAV_SWEEP_SAMPLING_PATCH)
+                assert_int_equal(sb.n_dense, 0);
+            double maxd = 0;
+            for (size_t k = 0; k < n; k++) {
+                assert_int_equal(isnan(a[k]), isnan(b[k]));
+                if (!isnan(a[k]))
+                    maxd = fmax(maxd, fabs((double)a[k] - (double)b[k]));
+            }
+            printf("  dense vs per-patch trunk (%.3f m, sampling %d): %zu dense poses, "
+                   "max |diff| %.3g\n", spacings[si], mode, sb.n_dense, maxd);
+            assert_true(maxd <= 1e-5);
+            /* threads and a tile (a sub-grid at a multiple of 16 points) */
+            sp.n_threads = 3;
+            assert_int_equal(trav_sweep_run(dn, fx->hm, &pts, &sp, a, n, NULL, &err), TRAV_OK);
+            assert_memory_equal(a, b, n * sizeof(float));
+            trav_grid sub = pts;
+            sub.x0_m = pts.x0_m + 16 * pts.cell_m;
+            sub.y0_m = pts.y0_m - 16 * pts.cell_m;
+            sub.nx = pts.nx - 16;
+            sub.ny = 16;
+            size_t ns = trav_sweep_out_size(&sub, &sp), splane = (size_t)sub.nx * sub.ny;
+            float *part = malloc(ns * sizeof(float));
+            assert_int_equal(trav_sweep_run(dn, fx->hm, &sub, &sp, part, ns, NULL, &err),
+                             TRAV_OK);
+            for (size_t q = 0; q < (size_t)2 * 8 * 3; q++)
+                for (int64_t j = 0; j < sub.ny; j++)
+                    for (int64_t i = 0; i < sub.nx; i++) {
+                        float u = b[q * plane + (size_t)(j + 16) * pts.nx + (size_t)(i + 16)];
+                        float v = part[q * splane + (size_t)j * sub.nx + (size_t)i];
+                        assert_memory_equal(&u, &v, sizeof u);
+                    }
+            free(part);
+            free(a);
+            free(b);
+        }
+    }
+    /* trav-cnn-1 has no shared trunk; a bad trunk value is refused. */
+    trav_grid pts;
+    assert_int_equal(trav_hmap_sample_grid(fx->hm, 0.625, &pts, &err), TRAV_OK);
+    trav_sweep_params sp = trav_sweep_params_default();
+    size_t n = trav_sweep_out_size(&pts, &sp);
+    float *a = malloc(n * sizeof(float));
+    trav_sweep_stats st;
+    assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, a, n, &st, &err), TRAV_OK);
+    assert_true(st.n_grid > 0);
+    assert_int_equal(st.n_dense, 0);
+    sp.trunk = 2;
+    assert_int_equal(trav_sweep_run(dn, fx->hm, &pts, &sp, a, n, NULL, &err), TRAV_E_INVALID);
+    free(a);
+    trav_cnn_destroy(dn);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_dense),
         cmocka_unit_test(test_matches_run),
         cmocka_unit_test(test_invariance_and_clamp),
         cmocka_unit_test(test_progress_cancel),

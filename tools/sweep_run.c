@@ -286,8 +286,11 @@ int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         if (raw_finish(&r, ok) != CLI_OK || !ok)
             goto done;
     }
+    char how[96] = "";
+    if (stats.n_dense)
+        snprintf(how, sizeof how, "; %zu poses with shared convolutions", stats.n_dense);
     print_summary(c, &pts, sp, stats.seconds, stats.n_poses - stats.n_invalid, stats.n_invalid,
-                  n_masked, NULL);
+                  n_masked, how);
     if (c->verbose && !c->quiet)
         fprintf(stderr, "trav sweep: untiled (whole terrain in memory), peak memory %.0f MB\n",
                 peak_rss_mb());

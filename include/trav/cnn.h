@@ -46,8 +46,15 @@
 extern "C" {
 #endif
 
-/* The compiled architecture (a weights file must match it exactly). */
+/* The architectures this library runs (a weights file must match one of them
+ * exactly).  trav-cnn-1 is the paper's network above.  trav-cnn-2, the dense
+ * variant, differs only in its trunk: valid convolutions with kernels 3, 2, 2
+ * (64x32 -> 62x30 -> 31x15 -> 30x14 -> 15x7 -> 14x6 -> 7x3, flatten 210) and
+ * zero-sum first kernels, so that a sweep can run the convolutions once over a
+ * whole rotated grid and share them between neighbouring points
+ * (docs/model.md, docs/sweeps.md).  The rest is the same. */
 #define TRAV_CNN_ARCH "trav-cnn-1"
+#define TRAV_CNN_ARCH_DENSE "trav-cnn-2"
 #define TRAV_CNN_IN_ROWS 64
 #define TRAV_CNN_IN_COLS 32
 #define TRAV_CNN_CONV_LAYERS 3
@@ -71,7 +78,7 @@ typedef struct trav_cnn_ws trav_cnn_ws;
  * numbers NaN when not recorded. */
 typedef struct trav_cnn_info {
     int format_version;
-    const char *arch;          /* "trav-cnn-1" */
+    const char *arch;          /* TRAV_CNN_ARCH or TRAV_CNN_ARCH_DENSE */
     double speed_mean_mps;     /* normalisation: (v - mean) / std */
     double speed_std_mps;
     double speed_min_mps;      /* trained speed range; outside it -> warning */

@@ -31,8 +31,9 @@
  * tile_points consecutive points, or, for rotated-grid sampling, one heading x
  * one block of up to 16 x 16 points), static round-robin partition; each thread
  * owns a network workspace, a 64-patch buffer and a rotated-grid buffer, so
- * memory is bounded (about 2 MB per thread) whatever the grid size; the
- * speed-independent part of the network runs once per patch for all speeds.
+ * memory is bounded (about 2 MB per thread, up to 4 MB with shared
+ * convolutions) whatever the grid size; the speed-independent part of the
+ * network runs once per patch for all speeds.
  * Results are bit-identical for any thread count and tile_points (the
  * rotated-grid blocks depend only on the point grid and its spacing).
  *
@@ -86,15 +87,28 @@ extern "C" {
  * Spacings above TRAV_SWEEP_GRID_MAX_SPACING_M sample per patch in every mode
  * (the windows of neighbouring points hardly overlap there).
  *
- * The network itself always runs per patch: the model's input is the patch
- * minus the height at the pose, a different offset for every point, followed
- * by a ReLU, and its zero padding reaches 20 of the 32 pooled cells, so a
- * convolution trunk shared between points cannot reproduce it (docs/sweeps.md). */
+ * Shared convolutions (dense sweeps).  With a trav-cnn-2 model (trav/cnn.h)
+ * the points a rotated grid serves (above) run the network's convolutions once
+ * over the whole grid and only its fc layers and heads per point: the
+ * trunk's cost per point drops about 8x and the sweep's about 2.5x
+ * (docs/benchmarks.md).  The features are those of the same window on the
+ * per-patch path (outputs within 1e-5; tested), so the mode only decides
+ * which poses are evaluated, never how.  trav-cnn-1, the paper's network,
+ * always runs per patch: its zero padding and the per-pose height offset
+ * before a ReLU cannot be shared (docs/sweeps.md).
+ * trav_sweep_params.trunk = TRAV_SWEEP_TRUNK_PATCH forces the per-patch trunk
+ * (the reference, for tests and benchmarks). */
 typedef enum trav_sweep_sampling {
     TRAV_SWEEP_SAMPLING_AUTO = 0,
     TRAV_SWEEP_SAMPLING_PATCH = 1,
     TRAV_SWEEP_SAMPLING_SNAP = 2
 } trav_sweep_sampling;
+
+/* Where the network's convolutions run (trav_sweep_params.trunk). */
+typedef enum trav_sweep_trunk {
+    TRAV_SWEEP_TRUNK_AUTO = 0,  /* shared over rotated grids when the model allows */
+    TRAV_SWEEP_TRUNK_PATCH = 1  /* per patch always */
+} trav_sweep_trunk;
 
 #define TRAV_SWEEP_GRID_MAX_SPACING_M 2.5
 /* Rotated-grid blocks are B x B points, B a power of two <= 16 (B = 16 up to
@@ -115,6 +129,7 @@ typedef struct trav_sweep_params {
                                     thread; non-zero return cancels */
     void *progress_ud;
     int sampling;                /* trav_sweep_sampling, TRAV_SWEEP_SAMPLING_AUTO */
+    int trunk;                   /* trav_sweep_trunk, TRAV_SWEEP_TRUNK_AUTO */
 } trav_sweep_params;
 
 typedef struct trav_sweep_stats {
@@ -125,6 +140,7 @@ typedef struct trav_sweep_stats {
     double seconds;         /* wall time */
     size_t n_grid;          /* valid poses whose patch came from a rotated grid */
     size_t n_snapped;       /* of those, poses moved to the grid (SNAP only) */
+    size_t n_dense;         /* of those, poses evaluated with shared convolutions */
 } trav_sweep_stats;
 
 TRAV_API trav_sweep_params trav_sweep_params_default(void);

@@ -94,14 +94,16 @@ class SweepParamsStruct(Structure):
     _fields_ = [("n_headings", c_int), ("headings_rad", POINTER(c_double)),
                 ("n_speeds", c_size_t), ("speeds_mps", POINTER(c_double)),
                 ("clamp", c_int), ("tile_points", c_size_t), ("n_threads", c_int),
-                ("progress", PROGRESS_FN), ("progress_ud", c_void_p), ("sampling", c_int)]
+                ("progress", PROGRESS_FN), ("progress_ud", c_void_p), ("sampling", c_int),
+                ("trunk", c_int)]
 
 
 class SweepStatsStruct(Structure):
     """trav_sweep_stats (trav/sweep.h)."""
     _fields_ = [("n_points", c_size_t), ("n_poses", c_size_t), ("n_invalid", c_size_t),
                 ("n_speed_outside", c_size_t), ("seconds", c_double),
-                ("n_grid", c_size_t), ("n_snapped", c_size_t)]
+                ("n_grid", c_size_t), ("n_snapped", c_size_t),
+                ("n_dense", c_size_t)]
 
 
 class PlanMapsStruct(Structure):
@@ -254,7 +256,7 @@ _PROTOTYPES = {
 assert ctypes.sizeof(PoseStruct) == 3 * 8
 assert ctypes.sizeof(GridStruct) == 40
 assert ctypes.sizeof(SweepParamsStruct) == 80
-assert ctypes.sizeof(SweepStatsStruct) == 56
+assert ctypes.sizeof(SweepStatsStruct) == 64
 assert ctypes.sizeof(PlanMapsStruct) == 80
 assert ctypes.sizeof(PlanParamsStruct) == 72
 assert ctypes.sizeof(PathPointStruct) == 64

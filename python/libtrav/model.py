@@ -47,13 +47,18 @@ class TravNet(nn.Module):
     layout) and target speeds (n,) in m/s.  Output: (n, 3) = L, E, A (raw)."""
 
     def __init__(self, speed_mean: float = 1.38, speed_std: float = 0.756,
-                 speed_min: float = 0.07, speed_max: float = 2.69, dropout: float = 0.1):
+                 speed_min: float = 0.07, speed_max: float = 2.69, dropout: float = 0.1,
+                 arch: str = W.ARCH):
         super().__init__()
-        self.conv1 = nn.Conv2d(1, 10, 3, padding=1)
-        self.conv2 = nn.Conv2d(10, 10, 3, padding=1)
-        self.conv3 = nn.Conv2d(10, 10, 3, padding=1)
+        spec = W.arch_spec(arch)
+        self.arch = arch
+        k, pad = spec["kernels"], spec["padding"]
+        self.zero_sum = bool(spec["meta"].get("arch.conv1_zero_sum"))
+        self.conv1 = nn.Conv2d(1, 10, k[0], padding=pad)
+        self.conv2 = nn.Conv2d(10, 10, k[1], padding=pad)
+        self.conv3 = nn.Conv2d(10, 10, k[2], padding=pad)
         self.pool = nn.MaxPool2d(2, 2)
-        self.fc = nn.Linear(320, 256)
+        self.fc = nn.Linear(W.n_features(arch), 256)
         self.L = Head(257, 256, dropout)
         self.E = Head(257, 256, dropout)
         self.A = Head(257, 256, dropout)
@@ -61,9 +66,18 @@ class TravNet(nn.Module):
         self.register_buffer("speed_std", torch.tensor(float(speed_std), dtype=torch.float32))
         self.speed_range = (float(speed_min), float(speed_max))
 
+    def conv1_weight(self):
+        """The first kernel as the model uses it: for trav-cnn-2 projected to
+        zero sum, so the output ignores the patch's height offset (a dense
+        sweep need not subtract each pose's height)."""
+        w = self.conv1.weight
+        return w - w.mean(dim=(1, 2, 3), keepdim=True) if self.zero_sum else w
+
     def trunk(self, patches):
         x = patches.reshape(-1, 1, 64, 32)
-        x = self.pool(torch.relu(self.conv1(x)))
+        x = torch.nn.functional.conv2d(x, self.conv1_weight(), self.conv1.bias,
+                                       padding=self.conv1.padding)
+        x = self.pool(torch.relu(x))
         x = self.pool(torch.relu(self.conv2(x)))
         x = self.pool(torch.relu(self.conv3(x)))
         return torch.relu(self.fc(x.flatten(1)))
@@ -77,9 +91,14 @@ class TravNet(nn.Module):
     # -- conversion to and from the TRVW tensors ---------------------------
     def tensors(self) -> dict:
         """The TRVW tensors (float32 numpy) of this model."""
-        names = W.tensor_shapes()
-        sd = self.state_dict()
-        return {k: sd[k].detach().cpu().float().numpy() for k in names}
+        names = W.tensor_shapes(self.arch)
+        sd = dict(self.state_dict())
+        sd["conv1.weight"] = self.conv1_weight()
+        out = {k: sd[k].detach().cpu().float().numpy() for k in names}
+        if self.zero_sum:  # exactly zero-mean in float64, then rounded
+            w = out["conv1.weight"].astype("float64")
+            out["conv1.weight"] = (w - w.mean(axis=(1, 2, 3), keepdims=True)).astype("float32")
+        return out
 
     def load_tensors(self, tensors: dict) -> "TravNet":
         sd = {k: torch.from_numpy(v.copy()) for k, v in tensors.items()}
@@ -89,7 +108,8 @@ class TravNet(nn.Module):
         return self
 
     def speed_meta(self) -> dict:
-        return {"speed.mean_mps": float(self.speed_mean), "speed.std_mps": float(self.speed_std),
+        return {"arch": self.arch,
+                "speed.mean_mps": float(self.speed_mean), "speed.std_mps": float(self.speed_std),
                 "speed.min_mps": self.speed_range[0], "speed.max_mps": self.speed_range[1]}
 
 
@@ -102,6 +122,6 @@ def load(path: str) -> TravNet:
     """A TravNet from a TRVW file (eval mode)."""
     meta, tensors = W.read_weights(path)
     net = TravNet(meta["speed.mean_mps"], meta["speed.std_mps"], meta["speed.min_mps"],
-                  meta["speed.max_mps"])
+                  meta["speed.max_mps"], arch=meta.get("arch", W.ARCH))
     net.load_tensors(tensors)
     return net.eval()

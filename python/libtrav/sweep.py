@@ -36,6 +36,8 @@ MAX_HEADINGS = 360
 MAX_SPEEDS = 64
 #: sampling modes (trav_sweep_sampling, trav/sweep.h)
 SAMPLING = {"auto": 0, "exact": 1, "snap": 2}
+#: where the convolutions run (trav_sweep_trunk, trav/sweep.h)
+TRUNK = {"auto": 0, "patch": 1}
 #: the measures of axis 2 of SweepResult.maps
 MEASURES = ("L", "E", "A")
 
@@ -78,7 +80,9 @@ class SweepResult:
         transform: GDAL geotransform (west edge, spacing, 0, north edge, 0, -spacing)
         affine:    the same as affine.Affine coefficients (a, b, c, d, e, f)
         crs:       the terrain's CRS string, or None
-        stats:     dict n_points, n_poses, n_invalid, n_speed_outside, seconds
+        stats:     dict n_points, n_poses, n_invalid, n_speed_outside, seconds,
+                   n_grid (poses from a rotated grid), n_snapped (of those, moved
+                   onto it), n_dense (of those, with shared convolutions)
         nodata:    NaN
     """
 
@@ -286,7 +290,8 @@ def _point_grid(hm: HeightMap, spacing: float, region) -> Grid:
 
 def sweep(hm: HeightMap, net, speeds=1.3, headings=8, spacing: float = 1.0, region=None,
           threads: int = 0, *, clamp: bool = True, progress=None,
-          out: np.ndarray | None = None, sampling: str = "auto") -> SweepResult:
+          out: np.ndarray | None = None, sampling: str = "auto",
+          trunk: str = "auto") -> SweepResult:
     """L, E, A maps of the network `net` over the terrain `hm`, for every
     heading and speed, through the C sweep (trav_sweep_run) -- the maps
     `trav sweep` computes, bit for bit, on the same inputs.
@@ -309,6 +314,9 @@ def sweep(hm: HeightMap, net, speeds=1.3, headings=8, spacing: float = 1.0, regi
               patch), "exact" (per patch everywhere: the CLI's --exact) or
               "snap" (rotated grid everywhere, points moved <= 0.078 m: --snap);
               docs/sweeps.md
+    trunk:    "auto" (a trav-cnn-2 network shares its convolutions over the
+              rotated grids: the same outputs within 1e-5, faster) or "patch"
+              (the convolutions per patch always)
     progress: None or callable(done, total) -> truthy to cancel (then
               TravCancelledError); called after each task (a heading x 1024
               points) from the thread that runs the C sweep, not the caller's.
@@ -346,6 +354,10 @@ def sweep(hm: HeightMap, net, speeds=1.3, headings=8, spacing: float = 1.0, regi
         raise TravInvalidError(-1, f"sweep: sampling must be one of {', '.join(SAMPLING)}, "
                                f"not {sampling!r}")
     p.sampling = SAMPLING[sampling]
+    if trunk not in TRUNK:
+        raise TravInvalidError(-1, f"sweep: trunk must be one of {', '.join(TRUNK)}, "
+                               f"not {trunk!r}")
+    p.trunk = TRUNK[trunk]
     p.n_threads = threads
     headings_rad = np.array([_lib.trav_sweep_heading(byref(p), k) for k in range(nh)])
 
@@ -384,7 +396,8 @@ def sweep(hm: HeightMap, net, speeds=1.3, headings=8, spacing: float = 1.0, regi
     return SweepResult(maps, v, headings_rad, grid, crs=hm.crs, stats={
         "n_points": int(stats.n_points), "n_poses": int(stats.n_poses),
         "n_invalid": int(stats.n_invalid), "n_speed_outside": int(stats.n_speed_outside),
-        "seconds": float(stats.seconds)})
+        "seconds": float(stats.seconds), "n_grid": int(stats.n_grid),
+        "n_snapped": int(stats.n_snapped), "n_dense": int(stats.n_dense)})
 
 
 def _run_cancellable(net, own, hm, gs, p, maps, progress, keep=()):

@@ -287,7 +287,7 @@ def train(a) -> int:
           f"records on {len(val_sets)}; speeds {vmin:.2f}..{vmax:.2f} m/s "
           f"(loaded in {time.time() - t0:.1f} s)", file=sys.stderr)
 
-    net = M.TravNet(vmean, vstd, vmin, vmax, dropout=a.dropout)
+    net = M.TravNet(vmean, vstd, vmin, vmax, dropout=a.dropout, arch=a.arch)
     opt = torch.optim.Adam(net.parameters(), lr=a.lr, weight_decay=a.weight_decay)
     workdir = a.workdir or os.path.join(REPO, "runs",
                                         "train-" + os.path.splitext(os.path.basename(a.out))[0])
@@ -467,6 +467,10 @@ def main(argv=None) -> int:
     ap.add_argument("--terrain-dir", help="folder of <terrain stem>.npy height arrays")
     ap.add_argument("--out", default="weights/trav-default.trvw", help="exported TRVW file")
     ap.add_argument("--workdir", help="checkpoints and log.csv (default runs/train-<out stem>)")
+    ap.add_argument("--arch", default="trav-cnn-1", choices=("trav-cnn-1", "trav-cnn-2"),
+                    help="trav-cnn-1: the paper's network (default); trav-cnn-2: the dense "
+                         "variant (valid convolutions, zero-sum first kernel) that a sweep "
+                         "can evaluate with shared convolutions (docs/model.md)")
     ap.add_argument("--epochs", type=int, default=30)
     ap.add_argument("--batch", type=int, default=256)
     ap.add_argument("--lr", type=float, default=1e-3)

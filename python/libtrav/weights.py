@@ -38,39 +38,91 @@ VERSION = 1
 FIXED_HEADER = 40
 ALIGN = 32
 ARCH = "trav-cnn-1"
+#: the dense architecture: valid convolutions and a zero-sum first kernel, so
+#: that one convolution pass over a whole rotated terrain grid gives every
+#: point's features (docs/model.md, "trav-cnn-2"; lib/cnn_dense.c)
+ARCH_DENSE = "trav-cnn-2"
 HEADS = ("L", "E", "A")
 
 KV_I64, KV_F64, KV_STR, KV_F64A = 1, 2, 3, 4
 DTYPE_F32 = 0
 
-#: architecture keys every file carries (checked by the C loader)
-ARCH_META = {
-    "arch": ARCH,
-    "arch.input_rows": 64,
-    "arch.input_cols": 32,
-    "arch.conv_layers": 3,
-    "arch.conv_filters": 10,
-    "arch.conv_kernel": 3,
-    "arch.conv_padding": 1,
-    "arch.pool": 2,
-    "arch.fc": 256,
-    "arch.head_fc": 256,
-    "arch.head_layers": 2,
-    "arch.heads": "L,E,A",
-    "input.layout": ("patch 64x32 row-major float32: row 0 = front, col 0 = left "
-                     "(trav/patch.h), heights minus the height at the pose; "
-                     "speed appended after fc as (v - speed.mean_mps) / speed.std_mps"),
+_INPUT_LAYOUT = ("patch 64x32 row-major float32: row 0 = front, col 0 = left "
+                 "(trav/patch.h), heights minus the height at the pose; "
+                 "speed appended after fc as (v - speed.mean_mps) / speed.std_mps")
+
+#: per architecture: conv kernel sizes, padding, the features after the last
+#: pool (channels x rows x cols) and the keys every file carries (checked by
+#: the C loader)
+ARCHS = {
+    ARCH: {
+        "kernels": (3, 3, 3), "padding": 1, "feat_hw": (8, 4),
+        "meta": {
+            "arch": ARCH,
+            "arch.input_rows": 64,
+            "arch.input_cols": 32,
+            "arch.conv_layers": 3,
+            "arch.conv_filters": 10,
+            "arch.conv_kernel": 3,
+            "arch.conv_padding": 1,
+            "arch.pool": 2,
+            "arch.fc": 256,
+            "arch.head_fc": 256,
+            "arch.head_layers": 2,
+            "arch.heads": "L,E,A",
+            "input.layout": _INPUT_LAYOUT,
+        },
+    },
+    ARCH_DENSE: {
+        # 64x32 -> conv3 62x30 -> pool 31x15 -> conv2 30x14 -> pool 15x7
+        # -> conv2 14x6 -> pool 7x3: every input row and column reaches the
+        # features (with 3x3 kernels the last two would not)
+        "kernels": (3, 2, 2), "padding": 0, "feat_hw": (7, 3),
+        "meta": {
+            "arch": ARCH_DENSE,
+            "arch.input_rows": 64,
+            "arch.input_cols": 32,
+            "arch.conv_layers": 3,
+            "arch.conv_filters": 10,
+            "arch.conv_kernels": "3,2,2",
+            "arch.conv_padding": 0,
+            "arch.conv1_zero_sum": 1,
+            "arch.pool": 2,
+            "arch.features": 210,
+            "arch.fc": 256,
+            "arch.head_fc": 256,
+            "arch.head_layers": 2,
+            "arch.heads": "L,E,A",
+            "input.layout": _INPUT_LAYOUT,
+        },
+    },
 }
 
+#: architecture keys of the paper's network (trav-cnn-1)
+ARCH_META = ARCHS[ARCH]["meta"]
 
-def tensor_shapes() -> dict:
+
+def arch_spec(arch: str = ARCH) -> dict:
+    """The specification of a known architecture (KeyError names it otherwise)."""
+    if arch not in ARCHS:
+        raise KeyError(f"unknown architecture {arch!r} (known: {', '.join(ARCHS)})")
+    return ARCHS[arch]
+
+
+def n_features(arch: str = ARCH) -> int:
+    h, w = arch_spec(arch)["feat_hw"]
+    return 10 * h * w
+
+
+def tensor_shapes(arch: str = ARCH) -> dict:
     """Names and shapes of the network's tensors (PyTorch state_dict layout:
     conv weight [out, in, ky, kx], linear weight [out, in])."""
+    spec = arch_spec(arch)
     s = {}
-    for i in range(3):
-        s[f"conv{i + 1}.weight"] = (10, 1 if i == 0 else 10, 3, 3)
+    for i, k in enumerate(spec["kernels"]):
+        s[f"conv{i + 1}.weight"] = (10, 1 if i == 0 else 10, k, k)
         s[f"conv{i + 1}.bias"] = (10,)
-    s["fc.weight"] = (256, 320)
+    s["fc.weight"] = (256, n_features(arch))
     s["fc.bias"] = (256,)
     for h in HEADS:
         s[f"{h}.fc1.weight"] = (256, 257)
@@ -123,14 +175,17 @@ def _align(n: int) -> int:
 
 
 def encode_weights(tensors: dict, meta: dict | None = None, *, check_arch: bool = True) -> bytes:
-    """The bytes of a TRVW file.  `meta` is merged over ARCH_META (so a test
-    can write another architecture); values: int -> i64, float -> f64,
-    str -> string, sequence of numbers -> f64 array.  With check_arch the
-    tensors must be exactly tensor_shapes() (and finite)."""
-    meta = {**ARCH_META, **(meta or {})}
+    """The bytes of a TRVW file.  `meta` is merged over the architecture's
+    keys (meta["arch"], default trav-cnn-1; a test can override them to write
+    another architecture); values: int -> i64, float -> f64, str -> string,
+    sequence of numbers -> f64 array.  With check_arch the tensors must be
+    exactly tensor_shapes(arch) (and finite)."""
+    arch = (meta or {}).get("arch", ARCH)
+    base = ARCHS[arch]["meta"] if arch in ARCHS else ARCH_META
+    meta = {**base, **(meta or {})}
     arrays = {k: np.ascontiguousarray(v, dtype="<f4") for k, v in tensors.items()}
     if check_arch:
-        want = tensor_shapes()
+        want = tensor_shapes(arch)
         if set(arrays) != set(want):
             missing = sorted(set(want) - set(arrays))
             extra = sorted(set(arrays) - set(want))
@@ -283,19 +338,20 @@ def decode_weights(buf: bytes, name: str = "weights", *, check_arch: bool = True
     if zlib.crc32(data) != dcrc:
         fail("checksum", "CRC mismatch in the payload (between tensors)")
     if check_arch:
-        if meta.get("arch") != ARCH:
-            fail("shape", f"architecture {meta.get('arch')!r}, this reader runs {ARCH!r}")
-        for k, v in ARCH_META.items():
+        arch = meta.get("arch")
+        if arch not in ARCHS:
+            fail("shape", f"architecture {arch!r}, this reader runs {', '.join(map(repr, ARCHS))}")
+        for k, v in ARCHS[arch]["meta"].items():
             if k.startswith("arch.") and meta.get(k) != v:
                 fail("shape", f"{k} = {meta.get(k)!r}, the network has {v!r}")
-        for k, shape in tensor_shapes().items():
+        for k, shape in tensor_shapes(arch).items():
             if k not in tensors:
                 fail("format", f"missing tensor {k}")
             if tensors[k].shape != shape:
                 fail("shape", f"tensor {k} has shape {tensors[k].shape}, needs {shape}")
             if not np.all(np.isfinite(tensors[k])):
                 fail("format", f"tensor {k}: non-finite values")
-        extra = set(tensors) - set(tensor_shapes())
+        extra = set(tensors) - set(tensor_shapes(arch))
         if extra:
             fail("shape", f"unexpected tensor {sorted(extra)[0]} (another architecture?)")
         sp = [meta.get(k) for k in ("speed.mean_mps", "speed.std_mps",
@@ -318,29 +374,35 @@ def read_weights(path: str, *, check_arch: bool = True):
 # numpy reference forward pass (float32, written from the architecture, not
 # from the C code)
 
-def _conv_relu_pool(x, w, b):
-    """x: (n, cin, H, W); 3x3 'same' conv + bias, ReLU, 2x2 max pool."""
+def _conv_relu_pool(x, w, b, pad):
+    """x: (n, cin, H, W); kxk conv (zero padding `pad`) + bias, ReLU, 2x2
+    max pool (floor)."""
     n, cin, H, W = x.shape
-    xp = np.pad(x, ((0, 0), (0, 0), (1, 1), (1, 1)))
-    y = np.zeros((n, w.shape[0], H, W), np.float32)
-    for ky in range(3):
-        for kx in range(3):
-            y += np.einsum("nchw,oc->nohw", xp[:, :, ky:ky + H, kx:kx + W],
+    k = w.shape[2]
+    xp = np.pad(x, ((0, 0), (0, 0), (pad, pad), (pad, pad)))
+    Ho, Wo = H + 2 * pad - k + 1, W + 2 * pad - k + 1
+    y = np.zeros((n, w.shape[0], Ho, Wo), np.float32)
+    for ky in range(k):
+        for kx in range(k):
+            y += np.einsum("nchw,oc->nohw", xp[:, :, ky:ky + Ho, kx:kx + Wo],
                            w[:, :, ky, kx], dtype=np.float32)
     y += b[None, :, None, None]
     y = np.maximum(y, 0)
-    return y.reshape(n, -1, H // 2, 2, W // 2, 2).max(axis=(3, 5))
+    Hp, Wp = Ho // 2, Wo // 2
+    y = y[:, :, :2 * Hp, :2 * Wp]
+    return y.reshape(n, -1, Hp, 2, Wp, 2).max(axis=(3, 5))
 
 
 def forward(tensors: dict, meta: dict, patches, speeds_mps) -> np.ndarray:
     """Network outputs (n, 3) = L, E, A (raw, not clamped) for patches
     (n, 64, 32) or (n, 2048) and speeds (n,) in m/s."""
+    pad = arch_spec(meta.get("arch", ARCH))["padding"]
     t = {k: np.asarray(v, np.float32) for k, v in tensors.items()}
     x = np.asarray(patches, np.float32).reshape(-1, 1, 64, 32)
     v = np.asarray(speeds_mps, np.float64).reshape(-1)
     vn = ((v - meta["speed.mean_mps"]) / meta["speed.std_mps"]).astype(np.float32)
     for i in range(3):
-        x = _conv_relu_pool(x, t[f"conv{i + 1}.weight"], t[f"conv{i + 1}.bias"])
+        x = _conv_relu_pool(x, t[f"conv{i + 1}.weight"], t[f"conv{i + 1}.bias"], pad)
     f = x.reshape(len(x), -1)
     f = np.maximum(f @ t["fc.weight"].T + t["fc.bias"], 0)
     f = np.concatenate([f, vn[:, None]], axis=1)
@@ -352,16 +414,21 @@ def forward(tensors: dict, meta: dict, patches, speeds_mps) -> np.ndarray:
     return np.concatenate(out, axis=1).astype(np.float32)
 
 
-def random_tensors(seed: int = 0, scale: float = 1.0) -> dict:
+def random_tensors(seed: int = 0, scale: float = 1.0, arch: str = ARCH) -> dict:
     """A model with PyTorch's default initialisation (uniform in
-    +-1/sqrt(fan_in), weights and biases), for tests and golden vectors."""
+    +-1/sqrt(fan_in), weights and biases), for tests and golden vectors.
+    For trav-cnn-2 the first kernel is made zero-sum (its constraint)."""
     rng = np.random.default_rng(seed)
     out = {}
-    for k, shape in tensor_shapes().items():
-        wshape = shape if k.endswith(".weight") else tensor_shapes()[k[:-5] + ".weight"]
+    shapes = tensor_shapes(arch)
+    for k, shape in shapes.items():
+        wshape = shape if k.endswith(".weight") else shapes[k[:-5] + ".weight"]
         fan_in = int(np.prod(wshape[1:]))
         lim = scale / np.sqrt(fan_in)
         out[k] = rng.uniform(-lim, lim, shape).astype(np.float32)
+    if arch_spec(arch)["meta"].get("arch.conv1_zero_sum"):
+        w = out["conv1.weight"].astype(np.float64)
+        out["conv1.weight"] = (w - w.mean(axis=(1, 2, 3), keepdims=True)).astype(np.float32)
     return out
 
 

@@ -216,3 +216,41 @@ def test_cli_info(tmp_path, capsys):
     p = tmp_path / "bad.trvw"
     p.write_bytes(b"TRVW" + b"\0" * 10)
     assert W.main([str(p)]) == 1
+
+
+def test_dense_architecture(lib, rng):
+    """trav-cnn-2: written, verified and run by C like the paper's network; the
+    C loader refuses first kernels that do not sum to zero (the dense sweep
+    relies on them ignoring the patch's height offset)."""
+    t = W.random_tensors(5, 2.0, arch=W.ARCH_DENSE)
+    assert t["fc.weight"].shape == (256, 210) and t["conv2.weight"].shape == (10, 10, 2, 2)
+    data = W.encode_weights(t, {"arch": W.ARCH_DENSE, **W.default_speed_meta()})
+    meta, t2 = W.decode_weights(data)
+    assert meta["arch"] == W.ARCH_DENSE and meta["arch.conv_kernels"] == "3,2,2"
+    P = (0.4 * rng.standard_normal((40, 64, 32))).astype(np.float32)
+    V = rng.uniform(0.1, 2.6, 40).astype(np.float32)
+    ref = W.forward(t2, meta, P, V)
+    st, out, msg = c_forward(lib, data, P, V)
+    assert st == 0, msg
+    assert np.max(np.abs(out - ref)) < 1e-5 * max(1.0, float(np.max(np.abs(ref))))
+    # a height offset changes nothing (to float rounding)
+    st, out_off, _ = c_forward(lib, data, P + 25.0, V)
+    assert np.max(np.abs(out_off - out)) < 1e-4
+    # the golden dense model of tests/test_cnn.c
+    meta, t = W.read_weights(os.path.join(GOLD, "golden_dense.trvw"))
+    P = np.fromfile(os.path.join(GOLD, "golden_patches.bin"), "<f4").reshape(-1, 64, 32)
+    Vg = np.fromfile(os.path.join(GOLD, "golden_speeds.bin"), "<f4")
+    gref = np.fromfile(os.path.join(GOLD, "golden_dense_out.bin"), "<f4").reshape(-1, 3)
+    assert np.max(np.abs(W.forward(t, meta, P, Vg) - gref)) < 1e-5
+    # not zero-sum
+    t = W.random_tensors(5, 2.0, arch=W.ARCH_DENSE)
+    t["conv1.weight"][3, 0, 1, 1] += 0.5
+    st, _, msg = c_load(lib, W.encode_weights(t, {"arch": W.ARCH_DENSE, **W.default_speed_meta()}))
+    assert st == TRAV_E_INVALID and "zero-sum" in msg and "kernel 3" in msg
+    # a trav-cnn-2 file with trav-cnn-1's tensors
+    data = W.encode_weights(W.random_tensors(0), {"arch": W.ARCH_DENSE, **W.default_speed_meta()},
+                            check_arch=False)
+    with pytest.raises(W.WeightsError):
+        W.decode_weights(data)
+    st, _, msg = c_load(lib, data)
+    assert st != 0

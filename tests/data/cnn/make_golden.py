@@ -2,6 +2,7 @@
 
     .venv-train/bin/python tests/data/cnn/make_golden.py      # PyTorch outputs
     .venv/bin/python tests/data/cnn/make_golden.py --numpy    # numpy reference
+    .venv-train/bin/python tests/data/cnn/make_golden.py --dense  # trav-cnn-2 files
 
 Writes, next to this script:
   golden.trvw          a fixed small-random model (seed 4, 2x PyTorch's init
@@ -11,6 +12,8 @@ Writes, next to this script:
   golden_speeds.bin    N float32 LE speeds (m/s), two outside the trained range
   golden_out.bin       N x 3 float32 LE outputs L, E, A of the reference
   golden.txt           N and which reference produced golden_out.bin
+With --dense, the same for the dense architecture trav-cnn-2 (same patches and
+speeds): golden_dense.trvw, golden_dense_out.bin, golden_dense.txt.
 """
 import os
 import sys
@@ -46,15 +49,18 @@ def patches(rng):
 
 def main():
     use_numpy = "--numpy" in sys.argv
+    dense = "--dense" in sys.argv
+    arch = W.ARCH_DENSE if dense else W.ARCH
+    stem = "golden_dense" if dense else "golden"
     rng = np.random.default_rng(20240917)
-    t = W.random_tensors(seed=4, scale=2.0)
-    meta = {**W.default_speed_meta(0.07, 2.69),
+    t = W.random_tensors(seed=4, scale=2.0, arch=arch)
+    meta = {"arch": arch, **W.default_speed_meta(0.07, 2.69),
             "train.dataset": "none (golden test model: random weights)",
             "train.git_commit": "none", "train.date": "2024-01-01T00:00:00Z",
             "train.val_loss": 0.5, "train.val_mae": [0.4, 0.5, 0.6]}
     P = patches(rng)
     V = np.linspace(0.0, 3.0, N).astype(np.float32)  # 0.0 and 3.0 outside [0.07, 2.69]
-    path = os.path.join(HERE, "golden.trvw")
+    path = os.path.join(HERE, stem + ".trvw")
     W.write_weights(path, t, meta)
     meta, t = W.read_weights(path)
     ref = W.forward(t, meta, P, V)
@@ -70,10 +76,14 @@ def main():
                       torch.from_numpy(V.astype(np.float64))).numpy().astype(np.float32)
         src = f"PyTorch {torch.__version__} (float64 evaluation, rounded to float32)"
         print("max |torch - numpy| =", float(np.max(np.abs(out - ref))))
-    P.tofile(os.path.join(HERE, "golden_patches.bin"))
-    V.tofile(os.path.join(HERE, "golden_speeds.bin"))
-    out.astype("<f4").tofile(os.path.join(HERE, "golden_out.bin"))
-    with open(os.path.join(HERE, "golden.txt"), "w") as f:
+    if dense:  # the shared inputs must be the ones on disk
+        assert np.array_equal(P, np.fromfile(os.path.join(HERE, "golden_patches.bin"),
+                                             "<f4").reshape(P.shape))
+    else:
+        P.tofile(os.path.join(HERE, "golden_patches.bin"))
+        V.tofile(os.path.join(HERE, "golden_speeds.bin"))
+    out.astype("<f4").tofile(os.path.join(HERE, stem + "_out.bin"))
+    with open(os.path.join(HERE, stem + ".txt"), "w") as f:
         f.write(f"n={N}\nsource={src}\n")
     print(src, "; outputs range", float(out.min()), float(out.max()))
 

@@ -1,0 +1,29 @@
+/* The shared convolution trunk of trav-cnn-2 over a grid (lib/cnn_dense.c),
+ * used by the dense sweep (lib/sweep_dense.c). */
+#ifndef TRAV_CNN_DENSE_H
+#define TRAV_CNN_DENSE_H
+
+#include "cnn_internal.h"
+
+/* Row stride (floats) of a grid of GB columns in the dense buffer. */
+size_t trav__cnn_dense_stride(int GB);
+
+/* Floats of the dense buffer for a GA x GB grid (the grid, then two
+ * 10-channel planes; about 21 GA GB floats). */
+size_t trav__cnn_dense_floats(int GA, int GB);
+
+/* buf holds the grid: G[a * stride + b] for a < GA, b < GB (the columns past
+ * GB and the slack zero or any finite value; they only reach outputs no window
+ * uses).  Runs the three conv-pool stages over all of it (GA >= 64, GB >= 32). */
+void trav__cnn_dense_trunk(const trav_cnn *cnn, float *buf, int GA, int GB);
+
+/* Gather the 210 features of the window whose row 0, column 0 is grid node
+ * (m, n) (0 <= m <= GA - 64, 0 <= n <= GB - 32) into slot `slot` of the
+ * workspace's feature block (the layout trav__cnn_block_fc reads). */
+void trav__cnn_dense_gather(const float *buf, int GA, int GB, int m, int n, trav_cnn_ws *ws,
+                            int slot);
+
+/* Zero the feature lanes past nb in the last lane group. */
+void trav__cnn_dense_clear_lanes(trav_cnn_ws *ws, int nb);
+
+#endif
