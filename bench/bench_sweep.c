@@ -13,8 +13,16 @@
  *                         through the rotated grid (exact there)
  *   sample_80000          trav_patch_sample_batch alone for the same poses
  *   cnn_80000             trav_cnn_predict alone for the same patches
+ *   dense_*               the same cases with a trav-cnn-2 model (the third
+ *                         argument, default the golden dense test model: the
+ *                         cost does not depend on the weights): _snap shares
+ *                         the convolutions over the rotated grids (the fast
+ *                         mode), _snap_pertrunk the same poses with the
+ *                         per-patch trunk, _exact per-patch sampling, and
+ *                         40 x 40 at 1.25 m (8 cells) by default (exact on the
+ *                         4 axis headings, shared there)
  * Each line: name n threads ns_per_op items_per_s (op = one pose x heading).
- *   build/bench/bench_sweep [weights.trvw] [threads]
+ *   build/bench/bench_sweep [weights.trvw] [threads] [dense.trvw]
  */
 #include <math.h>
 #include <stdio.h>
@@ -191,6 +199,58 @@ int main(int argc, char **argv)
                 "rotated grid (%zu snapped)\n", modes[v].name, best, cpu, st.n_grid, np,
                 st.n_snapped);
         free(o);
+    }
+    /* A trav-cnn-2 model: shared convolutions. */
+    {
+        const char *dpath = argc > 3 ? argv[3] : "tests/data/cnn/golden_dense.trvw";
+        trav_cnn *dn;
+        if (trav_cnn_load(dpath, &dn, &err) != TRAV_OK) {
+            fprintf(stderr, "bench_sweep: %s\n", err.msg);
+            return 1;
+        }
+        struct {
+            const char *name;
+            double spacing;
+            int sampling, trunk;
+        } dm[4] = {{"dense_100x100x8_snap", 0.5, TRAV_SWEEP_SAMPLING_SNAP, TRAV_SWEEP_TRUNK_AUTO},
+                   {"dense_100x100x8_snap_pertrunk", 0.5, TRAV_SWEEP_SAMPLING_SNAP,
+                    TRAV_SWEEP_TRUNK_PATCH},
+                   {"dense_100x100x8_exact", 0.5, TRAV_SWEEP_SAMPLING_PATCH, TRAV_SWEEP_TRUNK_AUTO},
+                   {"dense_40x40x8_125_auto", 1.25, TRAV_SWEEP_SAMPLING_AUTO,
+                    TRAV_SWEEP_TRUNK_AUTO}};
+        for (int v = 0; v < 4; v++) {
+            trav_grid g;
+            if (trav_hmap_region(big, 6.0, 56.0, 6.0, 56.0, dm[v].spacing, &g, &err) != TRAV_OK) {
+                fprintf(stderr, "bench_sweep: %s\n", err.msg);
+                return 1;
+            }
+            trav_sweep_params sm = sp;
+            sm.sampling = dm[v].sampling;
+            sm.trunk = dm[v].trunk;
+            size_t nm = trav_sweep_out_size(&g, &sm);
+            size_t np = (size_t)g.nx * g.ny * sm.n_headings;
+            float *o = malloc(nm * sizeof(float));
+            double best = 1e30, cpu = 1e30;
+            trav_sweep_stats st;
+            for (int r = 0; r < reps; r++) {
+                double t0 = now(), c0 = cpu_now();
+                if (trav_sweep_run(dn, big, &g, &sm, o, nm, &st, &err) != TRAV_OK) {
+                    fprintf(stderr, "bench_sweep: %s\n", err.msg);
+                    return 1;
+                }
+                double dt = now() - t0, dc = cpu_now() - c0;
+                if (dt < best)
+                    best = dt;
+                if (dc < cpu)
+                    cpu = dc;
+            }
+            printf("%s %zu %d %.1f %.0f\n", dm[v].name, np, threads, best / np * 1e9, np / best);
+            fprintf(stderr, "bench_sweep: %s: %.3f s (%.3f CPU-s), %zu of %zu poses with shared "
+                    "convolutions (%zu snapped)\n", dm[v].name, best, cpu, st.n_dense, np,
+                    st.n_snapped);
+            free(o);
+        }
+        trav_cnn_destroy(dn);
     }
     /* The two parts alone. */
     trav_pose *poses = malloc(nposes * sizeof *poses);
