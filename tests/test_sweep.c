@@ -435,6 +435,39 @@ static void test_dense(void **state)
             free(b);
         }
     }
+    /* At a mountain's altitude (1300 m: a height's last bit is 1.2e-4 m) the
+     * shared trunk stays as close: it works relative to a nearby node. */
+    {
+        trav_grid g = {121, 101, 0.2, 500.0, 2020.0};
+        float *z = malloc((size_t)g.nx * g.ny * sizeof(float));
+        for (int j = 0; j < g.ny; j++)
+            for (int i = 0; i < g.nx; i++)
+                z[j * g.nx + i] = (float)(1300.0 + 0.8 * sin(0.11 * i + 0.05 * j) +
+                                          0.4 * cos(0.07 * j) + 0.01 * i);
+        trav_hmap *hi;
+        assert_int_equal(trav_hmap_create(&g, z, &hi, &err), TRAV_OK);
+        free(z);
+        trav_grid pts;
+        assert_int_equal(trav_hmap_sample_grid(hi, 0.5, &pts, &err), TRAV_OK);
+        trav_sweep_params sp = trav_sweep_params_default();
+        sp.sampling = TRAV_SWEEP_SAMPLING_SNAP;
+        sp.clamp = 0;
+        size_t n = trav_sweep_out_size(&pts, &sp);
+        float *a = malloc(n * sizeof(float)), *b = malloc(n * sizeof(float));
+        sp.trunk = TRAV_SWEEP_TRUNK_PATCH;
+        assert_int_equal(trav_sweep_run(dn, hi, &pts, &sp, a, n, NULL, &err), TRAV_OK);
+        sp.trunk = TRAV_SWEEP_TRUNK_AUTO;
+        assert_int_equal(trav_sweep_run(dn, hi, &pts, &sp, b, n, NULL, &err), TRAV_OK);
+        double maxd = 0;
+        for (size_t k = 0; k < n; k++)
+            if (!isnan(a[k]))
+                maxd = fmax(maxd, fabs((double)a[k] - (double)b[k]));
+        printf("  dense vs per-patch trunk at 1300 m altitude: max |diff| %.3g\n", maxd);
+        assert_true(maxd <= 1e-5);
+        free(a);
+        free(b);
+        trav_hmap_destroy(hi);
+    }
     /* trav-cnn-1 has no shared trunk; a bad trunk value is refused. */
     trav_grid pts;
     assert_int_equal(trav_hmap_sample_grid(fx->hm, 0.625, &pts, &err), TRAV_OK);

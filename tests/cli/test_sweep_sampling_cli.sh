@@ -75,5 +75,23 @@ expect "--snap with --exact" 2 "at most one" $T sweep "${S[@]}" --snap --exact -
 expect "--snap with a tile size not a multiple of 16" 2 "multiple of 16" \
     $T sweep "${S[@]}" --snap --tile-size 25 -o "$tmp/x.tif"
 $T sweep --help 2>&1 | grep -c -- "--snap" >/dev/null || fail "--help names --snap"
+# A trav-cnn-2 (dense) model shares its convolutions over the rotated grids:
+# within 1e-5 of its per-patch trunk on the same poses (the default at 0.625 m
+# against --exact), tiled == untiled, and the summary says so.
+D=(--terrain $H --weights tests/data/cnn/golden_dense.trvw --threads 2)
+check "dense model, default 0.625 m" $T sweep "${D[@]}" --spacing 0.625 --headings 8 \
+    --dump-raw "$tmp/h.raw" -o "$tmp/h.tif"
+grep -c "with shared convolutions" "$tmp/err" >/dev/null || fail "summary names the shared convolutions"
+check "dense model, --exact 0.625 m" $T sweep "${D[@]}" --quiet --spacing 0.625 --headings 8 --exact \
+    --dump-raw "$tmp/i.raw" -o "$tmp/i.tif"
+d=$(maxdiff "$tmp/h.raw" "$tmp/i.raw")
+echo "     dense model: shared vs per-patch convolutions at 0.625 m: max |diff| $d"
+python3 -c "import sys; sys.exit(0 if '$d' != 'nanmask' and float('$d') <= 1e-5 else 1)" ||
+    fail "dense model within 1e-5 of --exact at 0.625 m ($d)"
+check "dense model, --snap 0.5 m" $T sweep "${D[@]}" --quiet --spacing 0.5 --headings 4 --snap \
+    --dump-raw "$tmp/j.raw" -o "$tmp/j.tif"
+check "dense model, --snap 0.5 m, tiles of 32" $T sweep "${D[@]}" --quiet --spacing 0.5 --headings 4 \
+    --snap --tile-size 32 --dump-raw "$tmp/k.raw" -o "$tmp/k.tif"
+same "dense model --snap: tiled 32 == untiled" "$tmp/j.raw" "$tmp/k.raw"
 echo "test_sweep_sampling_cli: $fails failure(s)"
 ((fails == 0))
