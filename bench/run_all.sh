@@ -17,9 +17,17 @@ for b in bench/*.sh; do
     bash "$b" || status=1
 done
 # The PyTorch peer of the sweep benchmark (issue: >= 2x faster than the best
-# PyTorch configuration in the same run), when the training venv exists.
+# PyTorch configuration in the same run; and ONNX Runtime), when the training venv exists.
 if [ -x .venv-train/bin/python ] && .venv-train/bin/python -c "import torch" 2>/dev/null; then
     echo "## torch_sweep.py"
+    # Its ONNX Runtime peer needs onnx and onnxruntime (python/requirements-bench.txt):
+    # installed here, quietly; without them the script skips that peer and says so.
+    # (Nothing is fetched when they are there already.)
+    if ! .venv-train/bin/python -m pip install -q --disable-pip-version-check \
+        -r python/requirements-bench.txt >/dev/null 2>&1; then
+        echo "# note: could not install python/requirements-bench.txt into .venv-train (offline?);" \
+            "without onnx and onnxruntime torch_sweep.py skips its onnxruntime peer"
+    fi
     TRAV_LIBRARY="$PWD/build/libtrav.so" PYTHONPATH=python .venv-train/bin/python bench/torch_sweep.py \
         ${TORCH_BENCH_ARGS:-} || status=1
 else
