@@ -67,15 +67,95 @@ trav_status trav_hmap_create(const trav_grid *g, const float *heights,
     if (heights)
         memcpy(hm->z, heights, n * sizeof(float));
     hm->g = *g;
+    hm->parent = *g;
     *out = hm;
     return TRAV_OK;
+}
+
+trav_status trav_grid_subgrid(const trav_grid *g, const trav_rect *r, trav_grid *out,
+                              trav_error *err)
+{
+    if (!g || !r || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL grid, rectangle or output");
+    if (r->nx < 1 || r->ny < 1 || r->i0 < 0 || r->j0 < 0 || r->i0 > g->nx - r->nx ||
+        r->j0 > g->ny - r->ny)
+        return trav_error_set(err, TRAV_E_RANGE,
+                              "rectangle of %lld x %lld nodes at column %lld, row %lld is not "
+                              "inside the %lld x %lld grid",
+                              (long long)r->nx, (long long)r->ny, (long long)r->i0,
+                              (long long)r->j0, (long long)g->nx, (long long)g->ny);
+    out->nx = r->nx;
+    out->ny = r->ny;
+    out->cell_m = g->cell_m;
+    out->x0_m = g->x0_m + (double)r->i0 * g->cell_m;
+    out->y0_m = g->y0_m - (double)r->j0 * g->cell_m;
+    return TRAV_OK;
+}
+
+trav_status trav_hmap_create_window(const trav_grid *parent, const trav_rect *win,
+                                    const float *heights, trav_hmap **out, trav_error *err)
+{
+    if (!out)
+        return trav_error_set(err, TRAV_E_INVALID, "output pointer is NULL");
+    *out = NULL;
+    trav_status st = trav_grid_check(parent, err);
+    if (st != TRAV_OK)
+        return st;
+    trav_grid g;
+    if ((st = trav_grid_subgrid(parent, win, &g, err)) != TRAV_OK)
+        return st;
+    if (g.nx < 2 || g.ny < 2)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "window is %lld x %lld nodes; at least 2 x 2 are needed",
+                              (long long)g.nx, (long long)g.ny);
+    trav_hmap *hm;
+    if ((st = trav_hmap_create(&g, heights, &hm, err)) != TRAV_OK)
+        return st;
+    hm->parent = *parent;
+    hm->i0 = win->i0;
+    hm->j0 = win->j0;
+    *out = hm;
+    return TRAV_OK;
+}
+
+trav_status trav_hmap_clone_window(const trav_hmap *src, const trav_rect *win,
+                                   trav_hmap **out, trav_error *err)
+{
+    if (!out)
+        return trav_error_set(err, TRAV_E_INVALID, "output pointer is NULL");
+    *out = NULL;
+    if (!src || !win)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL heightmap or window");
+    /* win is in src's own nodes; the copy is a window of src's parent */
+    trav_rect pw = {src->i0 + win->i0, src->j0 + win->j0, win->nx, win->ny};
+    trav_grid g;
+    trav_status st = trav_grid_subgrid(&src->g, win, &g, err);
+    if (st != TRAV_OK)
+        return st;
+    trav_hmap *hm;
+    if ((st = trav_hmap_create_window(&src->parent, &pw, NULL, &hm, err)) != TRAV_OK)
+        return st;
+    for (int64_t j = 0; j < win->ny; j++)
+        memcpy(hm->z + j * win->nx, src->z + (win->j0 + j) * src->g.nx + win->i0,
+               (size_t)win->nx * sizeof(float));
+    *out = hm;
+    return TRAV_OK;
+}
+
+void trav_hmap_get_window(const trav_hmap *hm, trav_grid *parent, trav_rect *win)
+{
+    if (parent)
+        *parent = hm->parent;
+    if (win)
+        *win = (trav_rect){hm->i0, hm->j0, hm->g.nx, hm->g.ny};
 }
 
 trav_status trav_hmap_clone(const trav_hmap *src, trav_hmap **out, trav_error *err)
 {
     if (!src)
         return trav_error_set(err, TRAV_E_INVALID, "source heightmap is NULL");
-    return trav_hmap_create(&src->g, src->z, out, err);
+    trav_rect all = {0, 0, src->g.nx, src->g.ny};
+    return trav_hmap_clone_window(src, &all, out, err);
 }
 
 void trav_hmap_destroy(trav_hmap *hm)
@@ -127,10 +207,10 @@ trav_status trav_hmap_gradient(const trav_hmap *hm, double x, double y, double *
         return TRAV_E_RANGE;
     const trav_grid *g = &hm->g;
     int64_t i = (int64_t)u, j = (int64_t)v;
-    if (i > g->nx - 2) i = g->nx - 2;
-    if (j > g->ny - 2) j = g->ny - 2;
+    if (i > hm->i0 + g->nx - 2) i = hm->i0 + g->nx - 2;
+    if (j > hm->j0 + g->ny - 2) j = hm->j0 + g->ny - 2;
     double fu = u - (double)i, fv = v - (double)j;
-    const float *r0 = hm->z + j * g->nx + i;
+    const float *r0 = trav__hmap_node(hm, i, j);
     const float *r1 = r0 + g->nx;
     double h00 = r0[0], h10 = r0[1], h01 = r1[0], h11 = r1[1];
     double dzdu = (1.0 - fv) * (h10 - h00) + fv * (h11 - h01);

@@ -27,8 +27,10 @@ static int pose_frame(const trav_hmap *hm, const trav_pose *p, frame *f)
     const trav_grid *g = &hm->g;
     double inv = 1.0 / g->cell_m;
     double ch = cos(p->heading_rad), sh = sin(p->heading_rad);
-    f->uc = (p->x_m - g->x0_m) * inv;
-    f->vc = (g->y0_m - p->y_m) * inv;
+    /* in the parent's frame (lib/hmap_internal.h): a window gives the whole
+     * raster's coordinates */
+    f->uc = (p->x_m - hm->parent.x0_m) * inv;
+    f->vc = (hm->parent.y0_m - p->y_m) * inv;
     f->fu = ch * inv;
     f->fv = -sh * inv; /* rows run southward */
     f->lu = -sh * inv;
@@ -36,11 +38,12 @@ static int pose_frame(const trav_hmap *hm, const trav_pose *p, frame *f)
     return 1;
 }
 
-static int inside_uv(const trav_grid *g, double u, double v)
+static int inside_uv(const trav_hmap *hm, double u, double v)
 {
     const double tol = 1e-9;
-    return u >= -tol && v >= -tol && u <= (double)(g->nx - 1) + tol &&
-           v <= (double)(g->ny - 1) + tol;
+    const double ulo = (double)hm->i0, vlo = (double)hm->j0;
+    return u >= ulo - tol && v >= vlo - tol && u <= ulo + (double)(hm->g.nx - 1) + tol &&
+           v <= vlo + (double)(hm->g.ny - 1) + tol;
 }
 
 static int frame_valid(const trav_hmap *hm, const frame *f)
@@ -53,7 +56,7 @@ static int frame_valid(const trav_hmap *hm, const frame *f)
             trav_patch_offset(rs[a], cs[b], &s, &t);
             double u = f->uc + s * f->fu + t * f->lu;
             double v = f->vc + s * f->fv + t * f->lv;
-            if (!inside_uv(&hm->g, u, v))
+            if (!inside_uv(hm, u, v))
                 return 0;
         }
     return 1;
@@ -80,9 +83,11 @@ static void fill_nan(float *out)
 static void sample_frame(const trav_hmap *hm, const frame *f, float *out)
 {
     const trav_grid *g = &hm->g;
-    const double umax = (double)(g->nx - 1), vmax = (double)(g->ny - 1);
-    double uc = f->uc < 0 ? 0 : (f->uc > umax ? umax : f->uc);
-    double vc = f->vc < 0 ? 0 : (f->vc > vmax ? vmax : f->vc);
+    const int64_t i0 = hm->i0, j0 = hm->j0;
+    const double umin0 = (double)i0, vmin0 = (double)j0;
+    const double umax = (double)(i0 + g->nx - 1), vmax = (double)(j0 + g->ny - 1);
+    double uc = f->uc < umin0 ? umin0 : (f->uc > umax ? umax : f->uc);
+    double vc = f->vc < vmin0 ? vmin0 : (f->vc > vmax ? vmax : f->vc);
     const float zc = (float)trav__hmap_bilinear_uv(hm, uc, vc);
 
     /* Base cell: the lowest corner of the patch's bounding box, so every
@@ -99,11 +104,11 @@ static void sample_frame(const trav_hmap *hm, const frame *f, float *out)
             vmin = v < vmin ? v : vmin;
         }
     }
-    const int64_t ib = umin > 0 ? (int64_t)umin : 0, jb = vmin > 0 ? (int64_t)vmin : 0;
-    const float *zb = hm->z + jb * g->nx + ib;
+    const int64_t ib = umin > umin0 ? (int64_t)umin : i0, jb = vmin > vmin0 ? (int64_t)vmin : j0;
+    const float *zb = trav__hmap_node(hm, ib, jb);
     const ptrdiff_t nx = (ptrdiff_t)g->nx;
     const float uhi = (float)(umax - (double)ib), vhi = (float)(vmax - (double)jb);
-    const int32_t ihi = (int32_t)(g->nx - 2 - ib), jhi = (int32_t)(g->ny - 2 - jb);
+    const int32_t ihi = (int32_t)(i0 + g->nx - 2 - ib), jhi = (int32_t)(j0 + g->ny - 2 - jb);
     const float ucr = (float)(f->uc - (double)ib), vcr = (float)(f->vc - (double)jb);
     const double ds = TRAV_PATCH_SPACING_M;
     const float du = (float)(-ds * f->lu), dv = (float)(-ds * f->lv);

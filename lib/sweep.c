@@ -110,7 +110,9 @@ static void run_task(const sweep_job *J, sweep_thread *T, int h, size_t p0, size
     const double hd = trav_sweep_heading(J->p, h);
     int np = 0;
     for (size_t k = p0; k < p1; k++) {
-        size_t i = k % (size_t)g->nx, j = k / (size_t)g->nx;
+        /* point k of the rectangle, at the whole grid's (i, j) */
+        size_t i = (size_t)J->r->i0 + k % (size_t)J->r->nx;
+        size_t j = (size_t)J->r->j0 + k / (size_t)J->r->nx;
         trav_pose pose = {g->x0_m + (double)i * g->cell_m, g->y0_m - (double)j * g->cell_m, hd};
         if (trav_patch_valid(J->hm, &pose)) {
             T->poses[np] = pose;
@@ -138,9 +140,20 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
                            const trav_sweep_params *p, float *out, size_t out_len,
                            trav_sweep_stats *stats, trav_error *err)
 {
-    double t_start = now_s();
-    if (!cnn || !hm || !g || !out)
+    if (!g)
         return trav_error_set(err, TRAV_E_INVALID, "NULL model, terrain, grid or output");
+    trav_rect all = {0, 0, g->nx, g->ny};
+    return trav_sweep_run_tile(cnn, hm, g, &all, p, out, out_len, stats, err);
+}
+
+trav_status trav_sweep_run_tile(const trav_cnn *cnn, const trav_hmap *hm, const trav_grid *g,
+                                const trav_rect *r, const trav_sweep_params *p, float *out,
+                                size_t out_len, trav_sweep_stats *stats, trav_error *err)
+{
+    double t_start = now_s();
+    if (!cnn || !hm || !g || !r || !out)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "NULL model, terrain, grid, rectangle or output");
     trav_sweep_params def = trav_sweep_params_default();
     if (!p)
         p = &def;
@@ -164,15 +177,22 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
     if (g->nx < 1 || g->ny < 1 || !(g->cell_m > 0) || !isfinite(g->x0_m) || !isfinite(g->y0_m))
         return trav_error_set(err, TRAV_E_INVALID, "bad point grid (%lld x %lld, cell %g m)",
                               (long long)g->nx, (long long)g->ny, g->cell_m);
-    size_t need = trav_sweep_out_size(g, p);
+    trav_grid sub; /* the rectangle's points, for the size and the range check */
+    trav_status rs = trav_grid_subgrid(g, r, &sub, err);
+    if (rs != TRAV_OK)
+        return rs;
+    size_t need = trav_sweep_out_size(&sub, p);
     if (need == 0)
         return trav_error_set(err, TRAV_E_INVALID, "sweep output too large to address");
     if (out_len < need)
         return trav_error_set(err, TRAV_E_BUFSIZE, "output holds %zu floats, the sweep needs %zu",
                               out_len, need);
-    /* Every point on the terrain (the grid is convex: test its corners). */
-    const double xs[2] = {g->x0_m, g->x0_m + (double)(g->nx - 1) * g->cell_m};
-    const double ys[2] = {g->y0_m, g->y0_m - (double)(g->ny - 1) * g->cell_m};
+    /* Every point on the terrain (the rectangle is convex: test its corners,
+     * computed as the points are). */
+    const double xs[2] = {g->x0_m + (double)r->i0 * g->cell_m,
+                          g->x0_m + (double)(r->i0 + r->nx - 1) * g->cell_m};
+    const double ys[2] = {g->y0_m - (double)r->j0 * g->cell_m,
+                          g->y0_m - (double)(r->j0 + r->ny - 1) * g->cell_m};
     for (int a = 0; a < 2; a++)
         for (int b = 0; b < 2; b++)
             if (!trav_hmap_contains(hm, xs[a], ys[b])) {
@@ -184,15 +204,18 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
                                       xs[a], ys[b], exmin, exmax, eymin, eymax);
             }
 
-    const size_t npts = (size_t)g->nx * (size_t)g->ny;
+    const size_t npts = (size_t)r->nx * (size_t)r->ny;
     const size_t tile = p->tile_points ? p->tile_points : DEFAULT_TILE;
     const size_t ntiles = (npts + tile - 1) / tile;
     /* Tasks, heading-major: per-patch headings have ntiles tiles of
      * consecutive points, rotated-grid headings nbx * nby blocks of tb x tb
      * points (the choice depends only on the grid, the spacing and the
-     * heading, never on the threads or tile_points). */
+     * heading, never on the threads or tile_points); blocks are the whole
+     * grid's that meet the rectangle. */
     const int tb = p->sampling == TRAV_SWEEP_SAMPLING_PATCH ? 0 : trav__sweep_grid_block(g->cell_m);
-    const long long nbx = tb ? (g->nx + tb - 1) / tb : 0, nby = tb ? (g->ny + tb - 1) / tb : 0;
+    const long long bi0 = tb ? r->i0 / tb : 0, bj0 = tb ? r->j0 / tb : 0;
+    const long long nbx = tb ? (r->i0 + r->nx - 1) / tb - bi0 + 1 : 0;
+    const long long nby = tb ? (r->j0 + r->ny - 1) / tb - bj0 + 1 : 0;
     unsigned char use_grid[TRAV_SWEEP_MAX_HEADINGS];
     long long task0[TRAV_SWEEP_MAX_HEADINGS + 1];
     int any_grid = 0;
@@ -211,7 +234,7 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
     float speed_n[TRAV_SWEEP_MAX_SPEEDS];
     for (size_t s = 0; s < p->n_speeds; s++)
         speed_n[s] = (float)trav_cnn_speed_norm(cnn, trav_sweep_speed(p, s));
-    sweep_job J = {cnn, hm, g, p, out, npts, speed_n};
+    sweep_job J = {cnn, hm, g, r, p, out, npts, speed_n};
 
     sweep_thread *th = calloc((size_t)nt, sizeof *th);
     trav_status rc = th ? TRAV_OK : trav_error_set(err, TRAV_E_NOMEM, "out of memory");
@@ -258,7 +281,7 @@ trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm, const trav_
                     h++;
                 long long tl = task - task0[h];
                 if (use_grid[h]) {
-                    int64_t bi = (int64_t)(tl % nbx), bj = (int64_t)(tl / nbx);
+                    int64_t bi = (int64_t)(bi0 + tl % nbx), bj = (int64_t)(bj0 + tl / nbx);
                     int64_t i0 = bi * tb, j0 = bj * tb;
                     int64_t i1 = i0 + tb < g->nx ? i0 + tb : g->nx;
                     int64_t j1 = j0 + tb < g->ny ? j0 + tb : g->ny;

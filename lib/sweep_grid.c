@@ -15,10 +15,11 @@
  * along and across the heading; otherwise (SNAP) m and n are rounded and the
  * point is evaluated at the lattice pose A - m ds f - n ds l.
  *
- * Rounding and tiles: as in lib/patch.c, grid coordinates are taken relative
- * to an integer base cell of the anchor, so that a terrain window whose grid
- * coordinates are the full raster's minus an integer offset gives the same
- * floats; heights are interpolated with lib/patch.c's own formulas (samples
+ * Rounding and tiles: grid coordinates are the parent raster's (a window of
+ * a DEM finds the whole DEM's doubles, lib/hmap_internal.h) and, as in
+ * lib/patch.c, taken relative to an integer base cell of the anchor; blocks
+ * are laid from the point grid's first point whatever rectangle of it is
+ * swept, so a tile gives the untiled sweep's floats; heights are interpolated with lib/patch.c's own formulas (samples
  * in single precision, the pose height in double), so that where both paths
  * find the same coordinates -- dyadic cells and points, e.g. a 0.25 m DEM
  * and 0.625 m spacing -- the patches are the same bit for bit.  Elsewhere
@@ -73,28 +74,30 @@ size_t trav__sweep_grid_floats(double sp)
     return (size_t)extent(sp, TRAV_PATCH_ROWS) * (size_t)extent(sp, TRAV_PATCH_COLS);
 }
 
-/* Clamp relative grid coordinates to the terrain and find the cell. */
+/* Clamp relative grid coordinates to the terrain and find the cell (ib, jb
+ * and the cell in the parent's column / row numbers, lib/hmap_internal.h). */
 static inline const float *cell_of(const trav_hmap *hm, int64_t ib, int64_t jb, double *ur,
                                    double *vr)
 {
     const trav_grid *g = &hm->g;
-    double ulo = (double)-ib, uhi = (double)(g->nx - 1 - ib);
-    double vlo = (double)-jb, vhi = (double)(g->ny - 1 - jb);
+    const int64_t ilast = hm->i0 + g->nx - 1, jlast = hm->j0 + g->ny - 1;
+    double ulo = (double)(hm->i0 - ib), uhi = (double)(ilast - ib);
+    double vlo = (double)(hm->j0 - jb), vhi = (double)(jlast - jb);
     double u = *ur < ulo ? ulo : (*ur > uhi ? uhi : *ur);
     double v = *vr < vlo ? vlo : (*vr > vhi ? vhi : *vr);
     double fi = floor(u), fj = floor(v);
     int64_t i = ib + (int64_t)fi, j = jb + (int64_t)fj;
-    if (i > g->nx - 2) {
-        i = g->nx - 2;
+    if (i > ilast - 1) {
+        i = ilast - 1;
         fi = (double)(i - ib);
     }
-    if (j > g->ny - 2) {
-        j = g->ny - 2;
+    if (j > jlast - 1) {
+        j = jlast - 1;
         fj = (double)(j - jb);
     }
     *ur = u - fi;
     *vr = v - fj;
-    return hm->z + j * g->nx + i;
+    return trav__hmap_node(hm, i, j);
 }
 
 /* The pose height, in double as lib/patch.c takes it (trav__hmap_bilinear_uv). */
@@ -134,7 +137,7 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
 
     /* The anchor and its base cell. */
     const double ax = g->x0_m + (double)i0 * g->cell_m, ay = g->y0_m - (double)j0 * g->cell_m;
-    const double ua = (ax - hm->g.x0_m) * inv, va = (hm->g.y0_m - ay) * inv;
+    const double ua = (ax - hm->parent.x0_m) * inv, va = (hm->parent.y0_m - ay) * inv;
     const int64_t ib = (int64_t)floor(ua), jb = (int64_t)floor(va);
     const double uar = ua - (double)ib, var = va - (double)jb;
 
@@ -170,11 +173,15 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
         }
     }
 
-    /* Windows. */
+    /* Windows, of the block's points inside the swept rectangle (the lattice
+     * is the whole block's, so a rectangle cutting a block changes nothing). */
+    const trav_rect *R = J->r;
+    const int64_t ja = j0 > R->j0 ? j0 : R->j0, jz = j1 < R->j0 + R->ny ? j1 : R->j0 + R->ny;
+    const int64_t ia = i0 > R->i0 ? i0 : R->i0, iz = i1 < R->i0 + R->nx ? i1 : R->i0 + R->nx;
     int np = 0;
-    for (int64_t j = j0; j < j1; j++)
-        for (int64_t i = i0; i < i1; i++) {
-            size_t k = (size_t)j * (size_t)g->nx + (size_t)i;
+    for (int64_t j = ja; j < jz; j++)
+        for (int64_t i = ia; i < iz; i++) {
+            size_t k = (size_t)(j - R->j0) * (size_t)R->nx + (size_t)(i - R->i0);
             trav_pose pose = {g->x0_m + (double)i * g->cell_m, g->y0_m - (double)j * g->cell_m,
                               hd};
             if (!trav_patch_valid(hm, &pose)) {

@@ -24,10 +24,11 @@ typedef struct {
 typedef struct {
     const trav_cnn *cnn;
     const trav_hmap *hm;
-    const trav_grid *g;
+    const trav_grid *g;        /* the point grid */
+    const trav_rect *r;        /* the points swept: a rectangle of g, output row-major */
     const trav_sweep_params *p;
     float *out;
-    size_t npts;
+    size_t npts;               /* r->nx * r->ny */
     float *speed_n;            /* normalised speeds */
 } trav__sweep_job;
 
@@ -52,8 +53,9 @@ int trav__sweep_grid_exact(double spacing_m, double heading_rad);
 /* Floats of the rotated-grid buffer a block needs at this spacing. */
 size_t trav__sweep_grid_floats(double spacing_m);
 
-/* Evaluate the points [i0, i1) x [j0, j1) of heading h through a rotated grid
- * (T->grid must hold trav__sweep_grid_floats floats). */
+/* Evaluate the points of block [i0, i1) x [j0, j1) (of the whole point grid)
+ * that lie in J->r, for heading h, through a rotated grid (T->grid must hold
+ * trav__sweep_grid_floats floats). */
 void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
                            int64_t i1, int64_t j0, int64_t j1);
 

@@ -365,6 +365,161 @@ static void test_grid_tiles_snap(void **state)
     free(b);
 }
 
+/* Tiles are exact by construction: a rectangle of the points swept on a
+ * window of the terrain (trav_sweep_tile_window's nodes) gives the untiled
+ * sweep's floats bit for bit, at spacings whose points a tile cannot lay
+ * from its own first point (0.3, 0.7 m), on a 0.1 m DEM at UTM-like
+ * coordinates, per patch and on rotated grids, with tiles that cut the
+ * rotated-grid blocks. */
+static void test_tiles_exact(void **state)
+{
+    fixture *fx = *state;
+    trav_error err;
+    /* 26 x 22 m at 0.1 m, north-west node at UTM-like coordinates */
+    trav_grid tg = {261, 221, 0.1, 512345.05, 6400240.95};
+    float *z = malloc((size_t)tg.nx * tg.ny * sizeof(float));
+    for (int64_t j = 0; j < tg.ny; j++)
+        for (int64_t i = 0; i < tg.nx; i++)
+            z[j * tg.nx + i] = (float)(312.0 + 0.9 * sin(0.043 * i + 0.021 * j) +
+                                       0.5 * cos(0.037 * j - 0.011 * i) + 0.004 * i);
+    trav_hmap *hm;
+    assert_int_equal(trav_hmap_create(&tg, z, &hm, &err), TRAV_OK);
+    const double headings[3] = {0.0, M_PI / 6, M_PI / 2};
+    const double spacings[2] = {0.3, 0.7};
+    for (int si = 0; si < 2; si++) {
+        trav_grid pts;
+        assert_int_equal(trav_hmap_sample_grid(hm, spacings[si], &pts, &err), TRAV_OK);
+        /* the naive tile grid (laid from the tile's first point) differs: this
+         * is the case the library must handle */
+        int naive_differs = 0;
+        for (int64_t i0 = 0; i0 < pts.nx && !naive_differs; i0 += 13)
+            for (int64_t i = 0; i0 + i < pts.nx && i < 13; i++) {
+                double t0 = pts.x0_m + (double)i0 * pts.cell_m;
+                naive_differs |= t0 + (double)i * pts.cell_m !=
+                                 pts.x0_m + (double)(i0 + i) * pts.cell_m;
+            }
+        assert_true(naive_differs);
+        for (int mode = 0; mode < 3; mode += 2) { /* AUTO (per patch here), SNAP */
+            trav_sweep_params sp = trav_sweep_params_default();
+            sp.n_headings = 3;
+            sp.headings_rad = headings;
+            sp.sampling = mode;
+            sp.n_threads = 2;
+            size_t n = trav_sweep_out_size(&pts, &sp), plane = (size_t)pts.nx * pts.ny;
+            float *full = malloc(n * sizeof(float));
+            trav_sweep_stats st;
+            assert_int_equal(trav_sweep_run(fx->cnn, hm, &pts, &sp, full, n, &st, &err),
+                             TRAV_OK);
+            assert_true(st.n_invalid < st.n_poses);
+            if (mode == TRAV_SWEEP_SAMPLING_SNAP)
+                assert_true(st.n_grid > 0);
+            const int64_t TX = 13, TY = 11;
+            size_t n_valid = 0, n_windows = 0;
+            for (int64_t ty = 0; ty * TY < pts.ny; ty++)
+                for (int64_t tx = 0; tx * TX < pts.nx; tx++) {
+                    trav_rect tile = {tx * TX, ty * TY, TX, TY};
+                    if (tile.i0 + tile.nx > pts.nx) tile.nx = pts.nx - tile.i0;
+                    if (tile.j0 + tile.ny > pts.ny) tile.ny = pts.ny - tile.j0;
+                    trav_rect win;
+                    assert_int_equal(trav_sweep_tile_window(&tg, &pts, &tile, &win, &err),
+                                     TRAV_OK);
+                    n_windows += win.nx < tg.nx && win.ny < tg.ny;
+                    trav_hmap *w;
+                    assert_int_equal(trav_hmap_clone_window(hm, &win, &w, &err), TRAV_OK);
+                    trav_grid sub;
+                    assert_int_equal(trav_grid_subgrid(&pts, &tile, &sub, &err), TRAV_OK);
+                    size_t nt = trav_sweep_out_size(&sub, &sp);
+                    size_t tplane = (size_t)tile.nx * tile.ny;
+                    float *part = malloc(nt * sizeof(float));
+                    sp.n_threads = 1 + (int)((tx + ty) % 3);
+                    assert_int_equal(trav_sweep_run_tile(fx->cnn, w, &pts, &tile, &sp, part, nt,
+                                                         NULL, &err),
+                                     TRAV_OK);
+                    sp.n_threads = 2;
+                    for (size_t b = 0; b < (size_t)3 * 3; b++)
+                        for (int64_t j = 0; j < tile.ny; j++)
+                            for (int64_t i = 0; i < tile.nx; i++) {
+                                float u = full[b * plane + (size_t)(tile.j0 + j) * pts.nx +
+                                               (size_t)(tile.i0 + i)];
+                                float v = part[b * tplane + (size_t)j * tile.nx + (size_t)i];
+                                if (memcmp(&u, &v, sizeof u) != 0)
+                                    fail_msg("spacing %g, mode %d, tile %lld,%lld: point "
+                                             "(%lld, %lld) band %zu: %.9g untiled, %.9g tiled",
+                                             pts.cell_m, mode, (long long)tx, (long long)ty,
+                                             (long long)i, (long long)j, b, u, v);
+                                n_valid += !isnan(u);
+                            }
+                    free(part);
+                    trav_hmap_destroy(w);
+                }
+            assert_true(n_valid > 1000);
+            assert_true(n_windows > 0); /* some tiles really ran on a window */
+            free(full);
+        }
+    }
+    /* A window made from the parent's descriptor and the heights alone is
+     * the clone's. */
+    trav_rect win = {40, 30, 120, 100};
+    float *wz = malloc((size_t)win.nx * win.ny * sizeof(float));
+    for (int64_t j = 0; j < win.ny; j++)
+        memcpy(wz + j * win.nx, z + (win.j0 + j) * tg.nx + win.i0, (size_t)win.nx * sizeof *wz);
+    trav_hmap *a, *b;
+    assert_int_equal(trav_hmap_create_window(&tg, &win, wz, &a, &err), TRAV_OK);
+    assert_int_equal(trav_hmap_clone_window(hm, &win, &b, &err), TRAV_OK);
+    trav_grid pg;
+    trav_rect pr;
+    trav_hmap_get_window(a, &pg, &pr);
+    assert_memory_equal(&pg, &tg, sizeof pg);
+    assert_memory_equal(&pr, &win, sizeof pr);
+    const trav_grid *ag = trav_hmap_grid(a);
+    assert_int_equal(ag->nx, win.nx);
+    assert_true(ag->x0_m == tg.x0_m + 40 * tg.cell_m && ag->y0_m == tg.y0_m - 30 * tg.cell_m);
+    for (int k = 0; k < 200; k++) {
+        double x = ag->x0_m + fmod(0.0731 * (k + 1), 11.5);
+        double y = ag->y0_m - fmod(0.0517 * (k + 3), 9.5);
+        double h0, h1, h2;
+        assert_int_equal(trav_hmap_height(hm, x, y, &h0), TRAV_OK);
+        assert_int_equal(trav_hmap_height(a, x, y, &h1), TRAV_OK);
+        assert_int_equal(trav_hmap_height(b, x, y, &h2), TRAV_OK);
+        assert_memory_equal(&h0, &h1, sizeof h0);
+        assert_memory_equal(&h0, &h2, sizeof h0);
+    }
+    /* a window of a window is a window of the parent */
+    trav_rect inner = {10, 5, 50, 40};
+    trav_hmap *c;
+    assert_int_equal(trav_hmap_clone_window(a, &inner, &c, &err), TRAV_OK);
+    trav_hmap_get_window(c, NULL, &pr);
+    assert_true(pr.i0 == 50 && pr.j0 == 35 && pr.nx == 50 && pr.ny == 40);
+    trav_hmap_destroy(c);
+    /* bad input */
+    trav_rect out_r = {200, 0, 100, 10}, one = {0, 0, 1, 10};
+    assert_int_equal(trav_hmap_create_window(&tg, &out_r, NULL, &c, &err), TRAV_E_RANGE);
+    assert_non_null(strstr(err.msg, "not inside"));
+    assert_int_equal(trav_hmap_create_window(&tg, &one, NULL, &c, &err), TRAV_E_INVALID);
+    trav_grid pts;
+    assert_int_equal(trav_hmap_sample_grid(hm, 0.7, &pts, &err), TRAV_OK);
+    trav_rect bad = {pts.nx - 2, 0, 5, 5}, win2;
+    assert_int_equal(trav_sweep_tile_window(&tg, &pts, &bad, &win2, &err), TRAV_E_RANGE);
+    trav_sweep_params sp = trav_sweep_params_default();
+    float buf[8 * 3 * 25];
+    assert_int_equal(trav_sweep_run_tile(fx->cnn, hm, &pts, &bad, &sp, buf, 8 * 3 * 25, NULL,
+                                         &err),
+                     TRAV_E_RANGE);
+    assert_int_equal(trav_sweep_run_tile(fx->cnn, hm, &pts, NULL, &sp, buf, 8 * 3 * 25, NULL,
+                                         &err),
+                     TRAV_E_INVALID);
+    /* a point of the rectangle outside the window */
+    trav_rect t0 = {0, 0, 5, 5};
+    assert_int_equal(trav_sweep_run_tile(fx->cnn, c = b, &pts, &t0, &sp, buf, 8 * 3 * 25, NULL,
+                                         &err),
+                     TRAV_E_RANGE);
+    trav_hmap_destroy(a);
+    trav_hmap_destroy(b);
+    trav_hmap_destroy(hm);
+    free(wz);
+    free(z);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -374,6 +529,7 @@ int main(void)
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_grid_exact),
         cmocka_unit_test(test_grid_tiles_snap),
+        cmocka_unit_test(test_tiles_exact),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

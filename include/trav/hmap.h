@@ -17,6 +17,16 @@
  * Heights must be finite: a grid with NaN or infinity is refused at creation
  * (fill nodata first, e.g. with gdal_fillnodata).
  *
+ * Windows: a heightmap may hold only a rectangle of a larger raster (the
+ * parent), e.g. a tile of a DEM too large for memory read with its halo
+ * (trav_hmap_create_window, trav_sweep_tile_window).  It knows its integer
+ * offset in the parent and computes every grid coordinate in the parent's
+ * frame, (x - X0) / cell with X0 the parent's origin, so a height, a patch
+ * (trav/patch.h) or a sweep (trav/sweep.h) taken where the window holds the
+ * nodes it needs is the same float, bit for bit, as on the whole raster.  Its
+ * descriptor (trav_hmap_grid) is the window's own: x0 = X0 + i0 * cell, y0 =
+ * Y0 - j0 * cell.
+ *
  * Thread safety: a trav_hmap is immutable after creation except through
  * trav_hmap_data_mut(); any number of threads may read one concurrently.
  *
@@ -52,6 +62,13 @@ typedef struct trav_grid {
 #define TRAV_GRID_MIN_CELL_M 1e-4
 #define TRAV_GRID_MAX_CELL_M 1e4
 
+/* A rectangle of a grid's nodes (or points): columns i0 .. i0 + nx - 1, rows
+ * j0 .. j0 + ny - 1, numbered as in the grid (0 = west column, north row). */
+typedef struct trav_rect {
+    int64_t i0, j0; /* first column, first row */
+    int64_t nx, ny; /* columns, rows, >= 1 */
+} trav_rect;
+
 typedef struct trav_hmap trav_hmap;
 
 /* Validate a descriptor: sizes, cell size and finite origin. */
@@ -67,6 +84,27 @@ TRAV_API trav_status trav_hmap_create(const trav_grid *g, const float *heights,
 /* Deep copy. */
 TRAV_API trav_status trav_hmap_clone(const trav_hmap *src, trav_hmap **out,
                                      trav_error *err);
+
+/* A window of a parent raster (see "Windows" above): the parent's nodes
+ * `win` (at least 2 x 2, inside the parent), heights a copy of `heights`
+ * (win->nx * win->ny floats, row-major, the window's rows only) or zeros
+ * when heights is NULL.  Only the parent's descriptor is needed, not its
+ * heights.  Errors as trav_hmap_create, and TRAV_E_RANGE when the window is
+ * not inside the parent. */
+TRAV_API trav_status trav_hmap_create_window(const trav_grid *parent, const trav_rect *win,
+                                             const float *heights, trav_hmap **out,
+                                             trav_error *err);
+
+/* A copy of the nodes `win` of src (in src's own column / row numbers) as a
+ * window of src's parent (src itself when src is not a window), so the
+ * copy samples as src does.  Errors as trav_hmap_create_window. */
+TRAV_API trav_status trav_hmap_clone_window(const trav_hmap *src, const trav_rect *win,
+                                            trav_hmap **out, trav_error *err);
+
+/* The parent raster's descriptor and the window's nodes in it (for a
+ * heightmap that is not a window: its own descriptor and all its nodes).
+ * Either output may be NULL. */
+TRAV_API void trav_hmap_get_window(const trav_hmap *hm, trav_grid *parent, trav_rect *win);
 
 /* Free. NULL is a no-op. */
 TRAV_API void trav_hmap_destroy(trav_hmap *hm);
@@ -124,6 +162,12 @@ TRAV_API trav_status trav_hmap_region(const trav_hmap *hm, double xmin_m, double
 TRAV_API trav_status trav_grid_region(const trav_grid *terrain, double xmin_m, double xmax_m,
                                       double ymin_m, double ymax_m, double spacing_m,
                                       trav_grid *out, trav_error *err);
+
+/* The descriptor of the nodes (or points) `r` of grid g: x0 = g->x0 + i0 *
+ * cell, y0 = g->y0 - j0 * cell, the same cell.  TRAV_E_RANGE when r is empty
+ * or not inside g. */
+TRAV_API trav_status trav_grid_subgrid(const trav_grid *g, const trav_rect *r,
+                                       trav_grid *out, trav_error *err);
 
 /* Minimum and maximum height. */
 TRAV_API void trav_hmap_minmax(const trav_hmap *hm, float *zmin, float *zmax);

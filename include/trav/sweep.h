@@ -36,6 +36,15 @@
  * Results are bit-identical for any thread count and tile_points (the
  * rotated-grid blocks depend only on the point grid and its spacing).
  *
+ * Tiles (terrains larger than memory, work split over processes): sweep a
+ * rectangle of the point grid with trav_sweep_run_tile on a heightmap window
+ * (trav_hmap_create_window) holding at least the nodes trav_sweep_tile_window
+ * names.  Every point's values are then the untiled trav_sweep_run's on the
+ * whole raster, bit for bit, for any spacing, terrain origin, rectangle and
+ * thread count: the points are laid from the whole grid's origin and integer
+ * indices, the window computes grid coordinates in the raster's frame, and
+ * rotated-grid blocks are the whole grid's (docs/sweeps.md, "Bit-identity").
+ *
  * Thread safety: reentrant; the model and terrain are only read.
  *
  * Example (8 headings at 1.3 m/s on a 1 m grid):
@@ -53,6 +62,7 @@
 #include "common.h"
 #include "error.h"
 #include "hmap.h"
+#include "patch.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -98,9 +108,8 @@ typedef enum trav_sweep_sampling {
 
 #define TRAV_SWEEP_GRID_MAX_SPACING_M 2.5
 /* Rotated-grid blocks are B x B points, B a power of two <= 16 (B = 16 up to
- * 1 m spacing), laid from the grid's first point: a sub-grid starting at a
- * multiple of 16 points (a tiled sweep's tile) cuts the same blocks and gives
- * the same floats. */
+ * 1 m spacing), laid from the grid's first point (trav_sweep_run_tile lays the
+ * whole grid's blocks, so a tile of any size gives the same floats). */
 #define TRAV_SWEEP_GRID_BLOCK 16
 
 typedef struct trav_sweep_params {
@@ -148,6 +157,41 @@ TRAV_API trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm,
                                     const trav_grid *points, const trav_sweep_params *p,
                                     float *out, size_t out_len, trav_sweep_stats *stats,
                                     trav_error *err);
+
+/* The sweep of the points `tile` (a rectangle of `points`) into out[out_len]:
+ * trav_sweep_run's layout on the rectangle's nx x ny points, i.e. out_len >=
+ * trav_sweep_out_size of trav_grid_subgrid(points, tile).  Point (i, j) of the
+ * rectangle is point (tile->i0 + i, tile->j0 + j) of the grid, laid out as
+ * the grid lays it (x0 + (tile->i0 + i) * cell), and its values are bit for
+ * bit trav_sweep_run's over the whole grid on the whole raster when hm is
+ * that raster or a window of it holding trav_sweep_tile_window's nodes (a
+ * smaller window gives NaN, never other numbers, where a patch leaves it).
+ * Errors as trav_sweep_run, and TRAV_E_RANGE when the rectangle is not inside
+ * the grid; stats count the rectangle's points. */
+TRAV_API trav_status trav_sweep_run_tile(const trav_cnn *cnn, const trav_hmap *hm,
+                                         const trav_grid *points, const trav_rect *tile,
+                                         const trav_sweep_params *p, float *out, size_t out_len,
+                                         trav_sweep_stats *stats, trav_error *err);
+
+/* The halo trav_sweep_tile_window puts around a tile's points: the patch's
+ * half diagonal (its corner samples) plus one patch cell (a rotated-grid pose
+ * snapped to the lattice reads a window up to ds / sqrt 2 away). */
+#define TRAV_SWEEP_TILE_HALO_M (TRAV_PATCH_HALF_DIAG_M + TRAV_PATCH_SPACING_M)
+
+/* The terrain nodes a tile of points needs: the nodes of `terrain` (the whole
+ * raster's descriptor; no heights needed) from floor(u0) - H to ceil(u1) + H
+ * in columns, u0, u1 the grid coordinates of the tile's first and last
+ * points, H = ceil(TRAV_SWEEP_TILE_HALO_M / cell) + 1 (the extra cell: the
+ * bilinear cell of a sample just inside the halo), and likewise in rows;
+ * clipped to the raster, at least 2 x 2 nodes.  Read those
+ * nodes into a window (trav_hmap_create_window(terrain, window, ...)) and
+ * trav_sweep_run_tile on it gives the untiled sweep's floats; a patch lies in
+ * the window exactly when it lies on the raster, so NaN is where it is
+ * untiled.  Errors: TRAV_E_INVALID (NULL, a bad grid), TRAV_E_RANGE (the
+ * rectangle is not inside the points or its points are not on the terrain). */
+TRAV_API trav_status trav_sweep_tile_window(const trav_grid *terrain, const trav_grid *points,
+                                            const trav_rect *tile, trav_rect *window,
+                                            trav_error *err);
 
 /* The largest value trav_sweep_run_spread writes: L, E and A lie in [0, 1],
  * and no distribution on [0, 1] has a larger standard deviation than 0.5
