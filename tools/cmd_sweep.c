@@ -405,10 +405,6 @@ int cmd_sweep(int argc, char **argv)
             return cli_usage_error(CMD, "--dump-raw and -o name the same file");
         if (n_sampling_opts > 1)
             return cli_usage_error(CMD, "give at most one of --exact and --snap");
-        if (sampling == TRAV_SWEEP_SAMPLING_SNAP && tile % TRAV_SWEEP_GRID_BLOCK != 0)
-            return cli_usage_error(CMD, "--snap needs a --tile-size that is a multiple of %d "
-                                   "(the rotated-grid blocks must not straddle tiles)",
-                                   TRAV_SWEEP_GRID_BLOCK);
         if (cog && part_n)
             return cli_usage_error(CMD, "--cog with --part: the parts are intermediate files; "
                                    "give --cog to `trav sweep merge`, which writes the final "

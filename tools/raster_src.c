@@ -111,11 +111,10 @@ int raster_window_hmap(raster_src *s, int64_t i0, int64_t j0, int64_t nx, int64_
     int st = raster_window_ok(s->path, &s->geo.grid, i0, j0, nx, ny, err);
     if (st)
         return st;
-    const trav_grid *fg = &s->geo.grid;
-    trav_grid g = {nx, ny, fg->cell_m, fg->x0_m + (double)i0 * fg->cell_m,
-                   fg->y0_m - (double)j0 * fg->cell_m};
+    /* a window of the raster: it samples in the raster's frame (trav/hmap.h) */
+    trav_rect win = {i0, j0, nx, ny};
     trav_error e2;
-    if (trav_hmap_create(&g, NULL, out, &e2) != TRAV_OK)
+    if (trav_hmap_create_window(&s->geo.grid, &win, NULL, out, &e2) != TRAV_OK)
         return trav_error_set(err, e2.status, "%s: window %lld x %lld: %s", s->path,
                               (long long)nx, (long long)ny, e2.msg);
     return TRAV_OK;

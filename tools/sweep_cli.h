@@ -98,11 +98,14 @@ int raw_write(raw_out *r, int band, int64_t i0, int64_t j0, int64_t nx, int64_t 
 int raw_finish(raw_out *r, int ok);
 
 /* ---- --nodata mask (sweep_mask.c) ------------------------------------------
- * Every pose of pts whose patch touches a hole of hm (holes[] over hm's
- * nodes) becomes NaN in all bands of its heading in out (the sweep's
- * layout); *n_masked (may be NULL) grows by the points newly masked. */
+ * Every pose of the points `tile` of pts (NULL: all of them) whose patch
+ * touches a hole of hm (holes[] over hm's nodes; hm may be a window of the
+ * DEM) becomes NaN in all bands of its heading in out (the layout of
+ * trav_sweep_run_tile); *n_masked (may be NULL) grows by the points newly
+ * masked. */
 int mask_holes(const trav_hmap *hm, const uint8_t *holes, const trav_grid *pts,
-               const trav_sweep_params *sp, float *out, size_t *n_masked, trav_error *err);
+               const trav_rect *tile, const trav_sweep_params *sp, float *out, size_t *n_masked,
+               trav_error *err);
 
 /* ---- the sweep (sweep_run.c) ----------------------------------------------- */
 typedef struct {

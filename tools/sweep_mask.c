@@ -64,9 +64,17 @@ static int mask_flush(mask_ctx *m, trav_error *err)
 }
 
 int mask_holes(const trav_hmap *hm, const uint8_t *holes, const trav_grid *pts,
-               const trav_sweep_params *sp, float *out, size_t *n_masked, trav_error *err)
+               const trav_rect *tile, const trav_sweep_params *sp, float *out, size_t *n_masked,
+               trav_error *err)
 {
     const trav_grid *g = trav_hmap_grid(hm);
+    /* hm may be a window: the indicator is the same window, and grid
+     * coordinates are the parent raster's (as the library computes them) */
+    trav_grid parent;
+    trav_rect win;
+    trav_hmap_get_window(hm, &parent, &win);
+    const trav_rect all = {0, 0, pts->nx, pts->ny};
+    const trav_rect *rect = tile ? tile : &all;
     const int64_t nx = g->nx, ny = g->ny;
     const int64_t bnx = (nx + MASK_BLOCK - 1) / MASK_BLOCK, bny = (ny + MASK_BLOCK - 1) / MASK_BLOCK;
     trav_hmap *ind = NULL;
@@ -78,7 +86,7 @@ int mask_holes(const trav_hmap *hm, const uint8_t *holes, const trav_grid *pts,
         st = trav_error_set(err, TRAV_E_NOMEM, "out of memory for the hole mask");
         goto done;
     }
-    if ((st = trav_hmap_create(g, NULL, &ind, err)) != TRAV_OK)
+    if ((st = trav_hmap_create_window(&parent, &win, NULL, &ind, err)) != TRAV_OK)
         goto done;
     float *iz = trav_hmap_data_mut(ind);
     for (int64_t j = 0; j < ny; j++)
@@ -90,7 +98,7 @@ int mask_holes(const trav_hmap *hm, const uint8_t *holes, const trav_grid *pts,
         }
     m->ind = ind;
     m->sp = sp;
-    m->plane = (size_t)pts->nx * (size_t)pts->ny;
+    m->plane = (size_t)rect->nx * (size_t)rect->ny;
     m->out = out;
     m->buf = buf;
     const int nh = sp->n_headings;
@@ -98,11 +106,13 @@ int mask_holes(const trav_hmap *hm, const uint8_t *holes, const trav_grid *pts,
     /* the nodes a patch can read lie within its half diagonal plus a cell,
      * in rows and in columns, of the pose */
     const int64_t R = (int64_t)ceil(TRAV_PATCH_HALF_DIAG_M * inv) + 2;
-    for (int64_t pj = 0; pj < pts->ny; pj++)
-        for (int64_t pi = 0; pi < pts->nx; pi++) {
+    for (int64_t pj = rect->j0; pj < rect->j0 + rect->ny; pj++)
+        for (int64_t pi = rect->i0; pi < rect->i0 + rect->nx; pi++) {
             const double x = pts->x0_m + (double)pi * pts->cell_m;
             const double y = pts->y0_m - (double)pj * pts->cell_m;
-            const double u = (x - g->x0_m) * inv, v = (g->y0_m - y) * inv;
+            /* in the window's nodes, from the parent's coordinates */
+            const double u = (x - parent.x0_m) * inv - (double)win.i0;
+            const double v = (parent.y0_m - y) * inv - (double)win.j0;
             int64_t i0 = (int64_t)floor(u) - R, i1 = (int64_t)floor(u) + R;
             int64_t j0 = (int64_t)floor(v) - R, j1 = (int64_t)floor(v) + R;
             i0 = i0 < 0 ? 0 : i0;
@@ -115,7 +125,7 @@ int mask_holes(const trav_hmap *hm, const uint8_t *holes, const trav_grid *pts,
                     near = bc[(size_t)(bj * bnx + bi)] != 0;
             if (!near)
                 continue;
-            const size_t q = (size_t)pj * (size_t)pts->nx + (size_t)pi;
+            const size_t q = (size_t)(pj - rect->j0) * (size_t)rect->nx + (size_t)(pi - rect->i0);
             /* the pose's own cell: the height the patch is relative to */
             double uc = u < 0 ? 0 : (u > (double)(nx - 1) ? (double)(nx - 1) : u);
             double vc = v < 0 ? 0 : (v > (double)(ny - 1) ? (double)(ny - 1) : v);

@@ -251,13 +251,13 @@ int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         }
         stats.seconds += ss.seconds;
     }
-    if (holes && mask_holes(hm, holes, &pts, sp, maps, &n_masked, &err) != TRAV_OK) {
+    if (holes && mask_holes(hm, holes, &pts, NULL, sp, maps, &n_masked, &err) != TRAV_OK) {
         cli_error("%s", err.msg);
         goto done;
     }
     if (holes && c->n_members) {
         size_t dummy;
-        if (mask_holes(hm, holes, &pts, sp, maps + n, &dummy, &err) != TRAV_OK) {
+        if (mask_holes(hm, holes, &pts, NULL, sp, maps + n, &dummy, &err) != TRAV_OK) {
             cli_error("%s", err.msg);
             goto done;
         }
@@ -328,13 +328,6 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     if (est > c->budget)
         cli_warn("tiles of %lld points need about %.0f MB, more than --max-memory-mb %.0f",
                  (long long)T, est / MB, c->budget / MB);
-    int64_t n_pos = sweep_tiling_inexact_positions(&tl);
-    if (n_pos)
-        cli_warn("spacing %g m: %lld of %lld tile columns/rows cannot lay their points exactly "
-                 "where the untiled sweep does (x0 + i * spacing in doubles), so those tiles may "
-                 "differ from an untiled sweep in the last bits; dyadic spacings (0.25, 0.5, 1, "
-                 "2 m, ...) are exact (see docs/sweeps.md)",
-                 pts->cell_m, (long long)n_pos, (long long)(tl.ntx + tl.nty));
     if (c->part_n && I >= ntiles)
         cli_warn("part %ld/%ld has no tiles (the grid has %lld tiles of %lld points): its output "
                  "is empty",
@@ -394,15 +387,14 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     const double t0 = cli_now();
     double last_print = t0, pts_done = 0, sweep_s = 0, io_s = 0;
     size_t n_eval = 0, n_invalid = 0, n_masked = 0;
-    int64_t n_inexact = 0, done_tiles = 0;
+    int64_t done_tiles = 0;
     double max_window = 0;
     if (c->verbose && !c->quiet)
         fprintf(stderr,
                 "trav sweep: %lld x %lld points in %lld x %lld tiles of %lld (%lld for part "
-                "%ld/%ld), halo %lld cells (%.2f m), memory estimate %.0f MB\n",
+                "%ld/%ld), halo %.2f m + 1 cell, memory estimate %.0f MB\n",
                 (long long)pts->nx, (long long)pts->ny, (long long)tl.ntx, (long long)tl.nty,
-                (long long)T, (long long)my_tiles, I, N, (long long)tl.halo_cells,
-                (double)tl.halo_cells * geo->grid.cell_m, est / MB);
+                (long long)T, (long long)my_tiles, I, N, TRAV_SWEEP_TILE_HALO_M, est / MB);
     for (int64_t k = I; k < ntiles; k += N) {
         if (cli_stop) {
             interrupted_error();
@@ -416,19 +408,23 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         double ta = cli_now();
         trav_hmap *hm = NULL;
         uint8_t *holes = NULL;
-        if (raster_dem_read(src, t.wi0, t.wj0, t.wnx, t.wny, &hm, c->nodata_mask ? &holes : NULL,
-                            NULL, &err) != TRAV_OK) {
+        /* a window of the DEM (it samples in the raster's frame) and the
+         * tile's rectangle of the full grid: the untiled sweep's floats */
+        if (raster_dem_read(src, t.win.i0, t.win.j0, t.win.nx, t.win.ny, &hm,
+                            c->nodata_mask ? &holes : NULL, NULL, &err) != TRAV_OK) {
             cli_error("tile %lld: %s", (long long)k, err.msg);
             goto done;
         }
         double tb = cli_now();
-        size_t n = trav_sweep_out_size(&t.pts, sp);
+        trav_grid tg = {t.pts.nx, t.pts.ny, pts->cell_m, 0, 0};
+        size_t n = trav_sweep_out_size(&tg, sp);
         trav_sweep_stats stats;
         trav_status st = n && n <= buf_len
-                             ? trav_sweep_run(cnn, hm, &t.pts, sp, buf, buf_len, &stats, &err)
+                             ? trav_sweep_run_tile(cnn, hm, pts, &t.pts, sp, buf, buf_len,
+                                                   &stats, &err)
                              : trav_error_set(&err, TRAV_E_INTERNAL, "tile buffer too small");
         if (st == TRAV_OK && holes)
-            st = mask_holes(hm, holes, &t.pts, sp, buf, &n_masked, &err);
+            st = mask_holes(hm, holes, pts, &t.pts, sp, buf, &n_masked, &err);
         free(holes);
         trav_hmap_destroy(hm);
         if (st != TRAV_OK) {
@@ -439,15 +435,16 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
             goto done;
         }
         double tc = cli_now();
-        const size_t plane = (size_t)t.pnx * (size_t)t.pny;
+        const trav_rect *P = &t.pts;
+        const size_t plane = (size_t)P->nx * (size_t)P->ny;
         for (size_t b = 0; b < nbands; b++) {
-            if (raster_dst_write(dst, (int)b + 1, t.pi0, t.pj0, t.pnx, t.pny, buf + b * plane,
+            if (raster_dst_write(dst, (int)b + 1, P->i0, P->j0, P->nx, P->ny, buf + b * plane,
                                  &err) != TRAV_OK) {
                 cli_error("%s", err.msg);
                 goto done;
             }
             if (raw_open_ok &&
-                raw_write(&raw, (int)b, t.pi0, t.pj0, t.pnx, t.pny, buf + b * plane) != CLI_OK)
+                raw_write(&raw, (int)b, P->i0, P->j0, P->nx, P->ny, buf + b * plane) != CLI_OK)
                 goto done;
         }
         double td = cli_now();
@@ -455,8 +452,7 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         io_s += (tb - ta) + (td - tc);
         n_eval += stats.n_poses - stats.n_invalid;
         n_invalid += stats.n_invalid;
-        n_inexact += !t.exact;
-        double wb = 4.0 * (double)t.wnx * (double)t.wny;
+        double wb = 4.0 * (double)t.win.nx * (double)t.win.ny;
         max_window = wb > max_window ? wb : max_window;
         pts_done += (double)plane;
         done_tiles++;
@@ -468,13 +464,13 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         if (c->verbose)
             fprintf(stderr,
                     "trav sweep: tile %lld/%lld #%lld (points %lld..%lld x %lld..%lld, DEM window "
-                    "%lld x %lld at %lld,%lld%s): read %.2f s, sweep %.2f s, write %.2f s; "
+                    "%lld x %lld at %lld,%lld): read %.2f s, sweep %.2f s, write %.2f s; "
                     "%.0f points/s, ETA %s\n",
-                    (long long)done_tiles, (long long)my_tiles, (long long)k, (long long)t.pi0,
-                    (long long)(t.pi0 + t.pnx - 1), (long long)t.pj0,
-                    (long long)(t.pj0 + t.pny - 1), (long long)t.wnx, (long long)t.wny,
-                    (long long)t.wi0, (long long)t.wj0, t.exact ? "" : ", inexact", tb - ta,
-                    tc - tb, td - tc, rate, eta);
+                    (long long)done_tiles, (long long)my_tiles, (long long)k, (long long)P->i0,
+                    (long long)(P->i0 + P->nx - 1), (long long)P->j0,
+                    (long long)(P->j0 + P->ny - 1), (long long)t.win.nx, (long long)t.win.ny,
+                    (long long)t.win.i0, (long long)t.win.j0, tb - ta, tc - tb, td - tc, rate,
+                    eta);
         else if (tty || now - last_print >= 10.0 || done_tiles == my_tiles) {
             fprintf(stderr, "%strav sweep: tile %lld/%lld (%3.0f%%), %.0f points/s, ETA %s%s",
                     tty ? "\r" : "", (long long)done_tiles, (long long)my_tiles,
@@ -503,11 +499,6 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         if (raw_finish(&raw, 1) != CLI_OK)
             goto done;
     }
-    if (n_inexact)
-        cli_warn("%lld tile(s) could not reproduce the untiled sweep's grid coordinates exactly "
-                 "(georeference not exactly representable); their values may differ from an "
-                 "untiled sweep in the last bits (see docs/sweeps.md)",
-                 (long long)n_inexact);
     char extra[160];
     if (c->part_n)
         snprintf(extra, sizeof extra, " (part %ld/%ld: %lld of %lld tiles of %lld points)", I, N,

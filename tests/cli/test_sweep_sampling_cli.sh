@@ -60,7 +60,7 @@ same "default == --exact at 0.625 m on a 0.25 m DEM, bit for bit" "$tmp/c.raw" "
 check "default 0.625 m, tiles of 16" $T sweep "${S[@]}" --spacing 0.625 --headings 8 --tile-size 16 \
     --dump-raw "$tmp/e.raw" -o "$tmp/e.tif"
 same "default 0.625 m: tiled 16 == untiled" "$tmp/c.raw" "$tmp/e.raw"
-# --snap: every heading through the grid; tiles of 16 and 32 give the same floats.
+# --snap: every heading through the grid; tiles of 32 and 25 give the same floats.
 check "--snap 0.5 m" $T sweep "${S[@]}" --spacing 0.5 --headings 4 --snap --dump-raw "$tmp/f.raw" -o "$tmp/f.tif"
 check "--snap 0.5 m, tiles of 32" $T sweep "${S[@]}" --spacing 0.5 --headings 4 --snap --tile-size 32 \
     --dump-raw "$tmp/g.raw" -o "$tmp/g.tif"
@@ -72,8 +72,10 @@ if command -v gdalinfo >/dev/null; then
     gdalinfo "$tmp/f.tif" 2>/dev/null | grep -c "TRAV_SAMPLING=snap" >/dev/null || fail "TRAV_SAMPLING metadata"
 fi
 expect "--snap with --exact" 2 "at most one" $T sweep "${S[@]}" --snap --exact -o "$tmp/x.tif"
-expect "--snap with a tile size not a multiple of 16" 2 "multiple of 16" \
-    $T sweep "${S[@]}" --snap --tile-size 25 -o "$tmp/x.tif"
+# tiles that cut the 16-point blocks: the library lays the whole grid's blocks in every tile
+check "--snap 0.5 m, tiles of 25" $T sweep "${S[@]}" --spacing 0.5 --headings 4 --snap --tile-size 25 \
+    --dump-raw "$tmp/g25.raw" -o "$tmp/g25.tif"
+same "--snap: tiled 25 == untiled" "$tmp/f.raw" "$tmp/g25.raw"
 $T sweep --help 2>&1 | grep -c -- "--snap" >/dev/null || fail "--help names --snap"
 echo "test_sweep_sampling_cli: $fails failure(s)"
 ((fails == 0))

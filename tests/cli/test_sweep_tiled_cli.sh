@@ -58,6 +58,42 @@ same "tiled 7 == untiled" "$tmp/a.raw" "$tmp/c.raw"
 check "automatic tiles (64 MB budget)" $T sweep --terrain "$tmp/p.tif" "${S[@]}" --speed 0.8,1.3 \
     --headings 8 --max-memory-mb 64 --spacing 4 --quiet --dump-raw "$tmp/d.raw" -o "$tmp/d.tif"
 
+# Spacings whose points a tile cannot lay from its own first point (0.3, 0.7 m: x0 + i0 * s + i * s
+# is not x0 + (i0 + i) * s in doubles), on the 0.1 m terrain at local and at UTM-like coordinates,
+# per patch and with --snap (rotated grids), tiles of 13 and 25 points (they cut the 16-point
+# blocks): the library sweeps each tile as a rectangle of the full grid on a DEM window that
+# samples in the raster's frame, so the maps are the untiled ones, with no warning.
+awkward() { # label, terrain, spacing, region, extra options...
+    local lab=$1 ter=$2 sp=$3 reg=$4; shift 4
+    local A=(--weights $W --spacing "$sp" --headings 3 --threads 2 --region "$reg" "$@")
+    check "$lab untiled" $T sweep --terrain "$ter" "${A[@]}" --quiet --dump-raw "$tmp/w1.raw" -o "$tmp/w1.tif"
+    for ts in 13 25; do
+        check "$lab tiled $ts" $T sweep --terrain "$ter" "${A[@]}" --tile-size $ts \
+            --dump-raw "$tmp/w2.raw" -o "$tmp/w2.tif"
+        has -i "differ\|inexact" "$tmp/err" && fail "$lab tiled $ts warned: $(head -2 "$tmp/err")"
+        same "$lab tiled $ts == untiled" "$tmp/w1.raw" "$tmp/w2.raw"
+    done
+}
+awkward "0.7 m" "$tmp/p.tif" 0.7 20,60,30,70
+awkward "0.3 m --snap" "$tmp/p.tif" 0.3 30,50,40,60 --snap
+# The same terrain at UTM coordinates (written with tifffile when the venv has it: no GDAL
+# utilities needed), where X0 + i0 * 0.1 is nowhere exact.
+if [ -x .venv/bin/python ] && .venv/bin/python -c "import tifffile" 2>/dev/null; then
+    .venv/bin/python - "$tmp/p.tif" "$tmp/utm.tif" <<'PY'
+import sys, numpy as np, tifffile
+z = tifffile.imread(sys.argv[1]).astype(np.float32)
+geokeys = (1, 1, 0, 3, 1024, 0, 1, 1, 1025, 0, 1, 1, 3072, 0, 1, 32633)  # projected, area, UTM 33N
+tifffile.imwrite(sys.argv[2], z, extratags=[
+    (33550, 12, 3, (0.1, 0.1, 0.0), False),                                 # pixel scale
+    (33922, 12, 6, (0.0, 0.0, 0.0, 500123.45, 6400240.55, 0.0), False),     # north-west corner
+    (34735, 3, len(geokeys), geokeys, False)])
+PY
+    awkward "UTM 0.3 m" "$tmp/utm.tif" 0.3 500140,500170,6400150,6400180
+    awkward "UTM 0.7 m --snap" "$tmp/utm.tif" 0.7 500150,500190,6400160,6400200 --snap
+else
+    echo "skip UTM-shifted terrain (no .venv with tifffile)"
+fi
+
 # A region, on a real DEM with a CRS (UTM, 0.25 m cells).
 R=(--weights $W --spacing 0.5 --headings 3 --region 202310,202345.3,2184600.2,2184640)
 check "hawaii region untiled" $T sweep --terrain $H "${R[@]}" --quiet --dump-raw "$tmp/h1.raw" -o "$tmp/h1.tif"
