@@ -1,9 +1,10 @@
-/* Colour maps and colour scales (value range, log scale, nodata). */
+/* Colour maps and colour scales (value range, log scale, nodata, ticks). */
 #include "image_internal.h"
 #include "internal.h"
 
 #include <float.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 #include <strings.h>
 
@@ -252,4 +253,97 @@ trav_rgba trav_colorscale_color(const trav_colorscale *cs, double v)
     if (isnan(t))
         return cs->nodata;
     return trav_colormap_lookup(cs->cmap, t);
+}
+
+/* ------------------------------------------------------------------------
+ * Ticks
+ * ------------------------------------------------------------------------ */
+
+static double nice_step(double raw)
+{
+    double mag = pow(10.0, floor(log10(raw)));
+    double f = raw / mag;
+    double s = f <= 1.0 + 1e-9 ? 1 : f <= 2.0 + 1e-9 ? 2 : f <= 5.0 + 1e-9 ? 5 : 10;
+    return s * mag;
+}
+
+static int linear_ticks(double lo, double hi, int n_target, double *ticks, int cap)
+{
+    if (n_target < 2)
+        n_target = 2;
+    double step = nice_step((hi - lo) / (n_target - 1));
+    double eps = step * 1e-6;
+    int n = 0;
+    for (double k = ceil((lo - eps) / step); n < cap; k += 1.0) {
+        double v = k * step;
+        if (v > hi + eps)
+            break;
+        if (fabs(v) < eps)
+            v = 0.0;
+        ticks[n++] = v;
+    }
+    return n;
+}
+
+int trav_colorscale_ticks(const trav_colorscale *cs, int n_target, double *ticks, int cap)
+{
+    if (!cs || !ticks || cap < 1 || !(cs->vmin < cs->vmax))
+        return 0;
+    if (n_target < 2)
+        n_target = 2;
+    if (!cs->log_scale)
+        return linear_ticks(cs->vmin, cs->vmax, n_target, ticks, cap);
+    double l0 = log10(cs->vmin), l1 = log10(cs->vmax);
+    double eps = 1e-9;
+    int d0 = (int)ceil(l0 - eps), d1 = (int)floor(l1 + eps);
+    int ndec = d1 - d0 + 1;
+    int n = 0;
+    if (ndec >= 3 || (ndec >= 2 && n_target <= 3)) {
+        int every = (ndec + n_target - 1) / n_target;
+        if (every < 1)
+            every = 1;
+        for (int d = d0; d <= d1 && n < cap; d += every)
+            ticks[n++] = pow(10.0, d);
+        return n;
+    }
+    /* Few decades: 1, 2, 5 per decade. */
+    static const double mult[3] = {1, 2, 5};
+    for (int d = (int)floor(l0) ; d <= d1 + 1 && n < cap; d++)
+        for (int m = 0; m < 3 && n < cap; m++) {
+            double v = mult[m] * pow(10.0, d);
+            if (v >= cs->vmin * (1 - eps) && v <= cs->vmax * (1 + eps))
+                ticks[n++] = v;
+        }
+    if (n >= 2)
+        return n;
+    return linear_ticks(cs->vmin, cs->vmax, n_target, ticks, cap);
+}
+
+void trav_format_tick(double v, double step, char *buf, size_t cap)
+{
+    if (!buf || cap == 0)
+        return;
+    double a = fabs(v);
+    if (a <= fabs(step) * 1e-6) {
+        snprintf(buf, cap, "0");
+        return;
+    }
+    if (a >= 1e5 || a < 1e-4) {
+        snprintf(buf, cap, "%.3g", v);
+        return;
+    }
+    step = fabs(step);
+    int dec = 0;
+    if (step > 0 && step < 1) {
+        dec = (int)ceil(-log10(step) - 1e-9);
+        /* e.g. step 0.25: one more digit than 0.2 would need */
+        double scaled = step * pow(10.0, dec);
+        if (fabs(scaled - floor(scaled + 0.5)) > 1e-6)
+            dec++;
+    }
+    if (dec > 8)
+        dec = 8;
+    snprintf(buf, cap, "%.*f", dec, v);
+    if (!strncmp(buf, "-0", 2) && strspn(buf + 1, "0.") == strlen(buf + 1))
+        memmove(buf, buf + 1, strlen(buf));
 }

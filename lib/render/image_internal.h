@@ -35,6 +35,14 @@ void trav__triangle(trav_image *img, const double p[6], trav_rgba c, trav__clip 
 void trav__arrow(trav_image *img, double x0, double y0, double x1, double y1, double width_px,
                  double head_px, trav_rgba c, trav__clip clip);
 
+/* Colour values (nx x ny, row-major) into img, already sized (image_raster.c;
+ * the maps of the layouts). */
+trav_status trav__colour_raster(const float *values, int64_t nx, int64_t ny,
+                                const trav_colorscale *cs, trav_image *img, trav_error *err);
+
+/* The pixel box a map view draws in (image_raster.c). */
+trav__clip trav__view_clip(const trav_map_view *v);
+
 /* trav_colorscale_resolve over several arrays at once (shared colour bars). */
 trav_status trav__colorscale_resolve_multi(trav_colorscale *cs, const float *const *vals,
                                           const size_t *ns, int k_arrays, trav_error *err);
