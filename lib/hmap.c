@@ -206,11 +206,8 @@ trav_status trav_hmap_gradient(const trav_hmap *hm, double x, double y, double *
     if (!trav__hmap_uv(hm, x, y, &u, &v))
         return TRAV_E_RANGE;
     const trav_grid *g = &hm->g;
-    int64_t i = (int64_t)u, j = (int64_t)v;
-    if (i > hm->i0 + g->nx - 2) i = hm->i0 + g->nx - 2;
-    if (j > hm->j0 + g->ny - 2) j = hm->j0 + g->ny - 2;
-    double fu = u - (double)i, fv = v - (double)j;
-    const float *r0 = trav__hmap_node(hm, i, j);
+    double fu, fv;
+    const float *r0 = trav__hmap_cell(hm, u, v, &fu, &fv);
     const float *r1 = r0 + g->nx;
     double h00 = r0[0], h10 = r0[1], h01 = r1[0], h11 = r1[1];
     double dzdu = (1.0 - fv) * (h10 - h00) + fv * (h11 - h01);

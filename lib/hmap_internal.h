@@ -51,17 +51,28 @@ static inline int trav__hmap_uv(const trav_hmap *hm, double x, double y, double 
     return 1;
 }
 
-/* Bilinear height at fractional grid coordinates (the parent's frame) already
- * known to be inside. */
-static inline double trav__hmap_bilinear_uv(const trav_hmap *hm, double u, double v)
+/* The cell holding fractional grid coordinates (the parent's frame) already
+ * known to be inside: its north-west node, and the fractions fu, fv of the
+ * point within it (the last row / column belong to the cell before). */
+static inline const float *trav__hmap_cell(const trav_hmap *hm, double u, double v, double *fu,
+                                           double *fv)
 {
     const trav_grid *g = &hm->g;
     int64_t i = (int64_t)u, j = (int64_t)v;
     if (i > hm->i0 + g->nx - 2) i = hm->i0 + g->nx - 2;
     if (j > hm->j0 + g->ny - 2) j = hm->j0 + g->ny - 2;
-    double fu = u - (double)i, fv = v - (double)j;
-    const float *r0 = trav__hmap_node(hm, i, j);
-    const float *r1 = r0 + g->nx;
+    *fu = u - (double)i;
+    *fv = v - (double)j;
+    return trav__hmap_node(hm, i, j);
+}
+
+/* Bilinear height at fractional grid coordinates (the parent's frame) already
+ * known to be inside. */
+static inline double trav__hmap_bilinear_uv(const trav_hmap *hm, double u, double v)
+{
+    double fu, fv;
+    const float *r0 = trav__hmap_cell(hm, u, v, &fu, &fv);
+    const float *r1 = r0 + hm->g.nx;
     double top = (double)r0[0] + fu * ((double)r0[1] - (double)r0[0]);
     double bot = (double)r1[0] + fu * ((double)r1[1] - (double)r1[0]);
     return top + fv * (bot - top);
