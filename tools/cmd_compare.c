@@ -38,9 +38,7 @@ typedef struct {
 
 static void rast_free(rast *r)
 {
-    for (int k = 0; k < r->nb; k++) free(r->names ? r->names[k] : NULL);
-    free(r->names);
-    free(r->v);
+    raster_free_all(r->nb, r->v, r->names);
 }
 
 /* "L h=45deg v=1.30" -> measure, heading, speed; 0 when not a maps band or

@@ -122,9 +122,7 @@ static int load_maps(const char *path, double want_speed, maps_file *m)
 
 static void free_maps(maps_file *m)
 {
-    for (int b = 0; b < m->nbands; b++) free(m->names ? m->names[b] : NULL);
-    free(m->names);
-    free(m->bands);
+    raster_free_all(m->nbands, m->bands, m->names);
     free(m->L); free(m->E); free(m->A);
 }
 

@@ -250,6 +250,14 @@ done:
     return TRAV_OK;
 }
 
+void raster_free_all(int nbands, float *bands, char **names)
+{
+    for (int k = 0; names && k < nbands; k++)
+        free(names[k]);
+    free(names);
+    free(bands);
+}
+
 int raster_read_all(const char *path, raster_georef *geo, int *nbands, float **bands,
                     char ***names, trav_error *err)
 {
@@ -319,12 +327,7 @@ done:
     GDALClose(ds);
     raster_gdal_end();
     if (st) {
-        free(data);
-        if (nm) {
-            for (int k = 0; k < nb; k++)
-                free(nm[k]);
-            free(nm);
-        }
+        raster_free_all(nb, data, nm);
         return st;
     }
     *nbands = nb;

@@ -39,6 +39,9 @@ int raster_read(const char *path, int band, trav_hmap **out, raster_georef *geo,
 int raster_read_all(const char *path, raster_georef *geo, int *nbands, float **bands,
                     char ***names, trav_error *err);
 
+/* Free what raster_read_all returned (any of it may be NULL). */
+void raster_free_all(int nbands, float *bands, char **names);
+
 /* Write nbands bands of geo->grid.nx * geo->grid.ny floats each (band-major in
  * `data`).  descriptions may be NULL or hold nbands strings (NULL entries
  * allowed).  NaN cells are written as `nodata` when has_nodata.  The whole

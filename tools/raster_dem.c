@@ -221,19 +221,12 @@ int raster_dem_open(const char *path, const raster_dem_opts *opts, raster_src **
         return trav_error_set(err, TRAV_E_INVALID, "output pointer is NULL");
     *out = NULL;
     raster_gdal_begin();
-    raster_src *s = calloc(1, sizeof *s);
-    int st = s ? raster_open_ds(path, &s->ds, err) : trav_error_set(err, TRAV_E_NOMEM, "out of memory");
-    if (st == TRAV_OK && !(s->path = strdup(path)))
-        st = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+    raster_src *s;
+    int st = raster_src_start(path, &s, err);
     if (st == TRAV_OK)
         st = dem_check_crs(s->ds, path, info, err);
     if (st == TRAV_OK)
-        st = raster_georef_from_ds(s->ds, path, &s->geo, 1, err);
-    if (st == TRAV_OK) {
-        s->nbands = GDALGetRasterCount(s->ds);
-        if (s->nbands < 1)
-            st = trav_error_set(err, TRAV_E_FORMAT, "%s: no raster bands", path);
-    }
+        st = raster_src_describe(s, err);
     if (st == TRAV_OK)
         st = dem_check_bands(s, opts, info, err);
     if (st == TRAV_OK && s->geo.grid.cell_m > RASTER_DEM_COARSE_M)
@@ -242,15 +235,7 @@ int raster_dem_open(const char *path, const raster_dem_opts *opts, raster_src **
                  "local heightmap: the maps lose the small features the network uses (the "
                  "paper: errors below 10 %% need a cell of 0.25 m or finer)",
                  path, s->geo.grid.cell_m);
-    raster_gdal_end();
-    if (st) {
-        raster_src_close(s);
-        return st;
-    }
-    if (geo)
-        *geo = s->geo;
-    *out = s;
-    return TRAV_OK;
+    return raster_src_finish(s, st, out, geo);
 }
 
 static int is_typical_nodata(double v)
@@ -272,15 +257,14 @@ int raster_dem_read(raster_src *s, int64_t i0, int64_t j0, int64_t nx, int64_t n
     if (!s->dem)
         return trav_error_set(err, TRAV_E_INVALID, "%s: not opened with raster_dem_open", s->path);
     trav_hmap *hm = NULL;
-    int st = raster_window_hmap(s, i0, j0, nx, ny, &hm, err);
+    int has_nd;
+    double nd;
+    int st = raster_read_window_hmap(s, s->band, i0, j0, nx, ny, &hm, &has_nd, &nd, err);
     if (st)
         return st;
     const trav_grid *fg = &s->geo.grid;
     float *z = trav_hmap_data_mut(hm);
-    int has_nd = 0;
-    double nd = 0;
     uint8_t *mask = NULL;
-    st = raster_read_window(s, s->band, i0, j0, nx, ny, z, &has_nd, &nd, err);
     const size_t n = (size_t)nx * (size_t)ny;
     size_t nh = 0, first = 0;
     if (st == TRAV_OK) {

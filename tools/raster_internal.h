@@ -28,6 +28,16 @@ const char *raster_gdal_msg(void);
 /* Open for reading, with a plain message for the common file-system errors. */
 int raster_open_ds(const char *path, GDALDatasetH *ds, trav_error *err);
 
+/* The steps raster_src_open and raster_dem_open share, between
+ * raster_gdal_begin and raster_src_finish: start makes *s (possibly NULL on
+ * error) with its dataset and path; describe reads its georeference and
+ * band count (at least one band); finish ends the GDAL section and hands s
+ * out through *out and *geo (may be NULL), or closes it when st is an
+ * error, returning st. */
+int raster_src_start(const char *path, raster_src **s, trav_error *err);
+int raster_src_describe(raster_src *s, trav_error *err);
+int raster_src_finish(raster_src *s, int st, raster_src **out, raster_georef *geo);
+
 /* windowed: the raster is only read in windows, so its size is not limited
  * by what one heightmap may hold (trav_grid_check), only by GDAL's int sizes
  * and the cell size range. */
@@ -64,10 +74,13 @@ int raster_read_window(raster_src *s, int band, int64_t i0, int64_t j0, int64_t 
 /* raster_crs_describe of a parsed CRS: "NAME (AUTHORITY:CODE)" or "NAME". */
 void raster_srs_describe(OGRSpatialReferenceH srs, char *buf, size_t n);
 
-/* A new heightmap (uninitialised heights) whose grid is the window of s:
- * x0 = x0 + i0 * cell, y0 = y0 - j0 * cell; the window checked first. */
-int raster_window_hmap(raster_src *s, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
-                       trav_hmap **out, trav_error *err);
+/* The window (i0, j0, nx, ny) of band `band` of s, as stored (no nodata or
+ * range checks), in a heightmap window of the raster (trav_hmap_create_window:
+ * it samples in the raster's frame), and the band's nodata value (*has_nd
+ * 0: none); the window checked first.  *out is NULL on error. */
+int raster_read_window_hmap(raster_src *s, int band, int64_t i0, int64_t j0, int64_t nx,
+                            int64_t ny, trav_hmap **out, int *has_nd, double *nd,
+                            trav_error *err);
 
 /* "NAME=VALUE" -> name (into key[n]) and value; 0 when malformed. */
 int raster_split_kv(const char *kv, char *key, size_t n, const char **val);

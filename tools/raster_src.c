@@ -8,23 +8,29 @@
 #include <stdlib.h>
 #include <string.h>
 
-int raster_src_open(const char *path, raster_src **out, raster_georef *geo, trav_error *err)
+int raster_src_start(const char *path, raster_src **out, trav_error *err)
 {
-    if (!out)
-        return trav_error_set(err, TRAV_E_INVALID, "output pointer is NULL");
-    *out = NULL;
-    raster_gdal_begin();
     raster_src *s = calloc(1, sizeof *s);
+    *out = s;
     int st = s ? raster_open_ds(path, &s->ds, err) : trav_error_set(err, TRAV_E_NOMEM, "out of memory");
-    if (st == TRAV_OK)
-        st = raster_georef_from_ds(s->ds, path, &s->geo, 1, err);
     if (st == TRAV_OK && !(s->path = strdup(path)))
         st = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
+    return st;
+}
+
+int raster_src_describe(raster_src *s, trav_error *err)
+{
+    int st = raster_georef_from_ds(s->ds, s->path, &s->geo, 1, err);
     if (st == TRAV_OK) {
         s->nbands = GDALGetRasterCount(s->ds);
         if (s->nbands < 1)
-            st = trav_error_set(err, TRAV_E_FORMAT, "%s: no raster bands", path);
+            st = trav_error_set(err, TRAV_E_FORMAT, "%s: no raster bands", s->path);
     }
+    return st;
+}
+
+int raster_src_finish(raster_src *s, int st, raster_src **out, raster_georef *geo)
+{
     raster_gdal_end();
     if (st) {
         raster_src_close(s);
@@ -34,6 +40,19 @@ int raster_src_open(const char *path, raster_src **out, raster_georef *geo, trav
         *geo = s->geo;
     *out = s;
     return TRAV_OK;
+}
+
+int raster_src_open(const char *path, raster_src **out, raster_georef *geo, trav_error *err)
+{
+    if (!out)
+        return trav_error_set(err, TRAV_E_INVALID, "output pointer is NULL");
+    *out = NULL;
+    raster_gdal_begin();
+    raster_src *s;
+    int st = raster_src_start(path, &s, err);
+    if (st == TRAV_OK)
+        st = raster_src_describe(s, err);
+    return raster_src_finish(s, st, out, geo);
 }
 
 void raster_src_close(raster_src *s)
@@ -105,18 +124,29 @@ int raster_read_window(raster_src *s, int band, int64_t i0, int64_t j0, int64_t 
     return st;
 }
 
-int raster_window_hmap(raster_src *s, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
-                       trav_hmap **out, trav_error *err)
+int raster_read_window_hmap(raster_src *s, int band, int64_t i0, int64_t j0, int64_t nx,
+                            int64_t ny, trav_hmap **out, int *has_nd, double *nd,
+                            trav_error *err)
 {
+    *out = NULL;
     int st = raster_window_ok(s->path, &s->geo.grid, i0, j0, nx, ny, err);
     if (st)
         return st;
     /* a window of the raster: it samples in the raster's frame (trav/hmap.h) */
     trav_rect win = {i0, j0, nx, ny};
     trav_error e2;
-    if (trav_hmap_create_window(&s->geo.grid, &win, NULL, out, &e2) != TRAV_OK)
+    trav_hmap *hm;
+    if (trav_hmap_create_window(&s->geo.grid, &win, NULL, &hm, &e2) != TRAV_OK)
         return trav_error_set(err, e2.status, "%s: window %lld x %lld: %s", s->path,
                               (long long)nx, (long long)ny, e2.msg);
+    *has_nd = 0;
+    *nd = 0;
+    st = raster_read_window(s, band, i0, j0, nx, ny, trav_hmap_data_mut(hm), has_nd, nd, err);
+    if (st) {
+        trav_hmap_destroy(hm);
+        return st;
+    }
+    *out = hm;
     return TRAV_OK;
 }
 
@@ -127,16 +157,14 @@ int raster_src_read_hmap(raster_src *s, int band, int64_t i0, int64_t j0, int64_
         return trav_error_set(err, TRAV_E_INVALID, "NULL raster or output");
     *out = NULL;
     trav_hmap *hm = NULL;
-    int st = raster_window_hmap(s, i0, j0, nx, ny, &hm, err);
+    int has_nd;
+    double nd;
+    int st = raster_read_window_hmap(s, band, i0, j0, nx, ny, &hm, &has_nd, &nd, err);
     if (st)
         return st;
     const trav_grid *fg = &s->geo.grid;
     float *z = trav_hmap_data_mut(hm);
-    int has_nd = 0;
-    double nd = 0;
-    st = raster_read_window(s, band, i0, j0, nx, ny, z, &has_nd, &nd, err);
-    if (st == TRAV_OK)
-        st = raster_check_cells(s->path, fg, band, z, i0, j0, nx, ny, has_nd, nd, err);
+    st = raster_check_cells(s->path, fg, band, z, i0, j0, nx, ny, has_nd, nd, err);
     if (st) {
         trav_hmap_destroy(hm);
         return st;

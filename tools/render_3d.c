@@ -115,10 +115,7 @@ done:
     trav_image_destroy(scene);
     trav_image_destroy(bar);
     trav_image_destroy(img);
-    for (int k = 0; k < nb; k++)
-        free(names[k]);
-    free(names);
-    free(bands);
+    raster_free_all(nb, bands, names);
     trav_hmap_destroy(hm);
     return rc;
 }

@@ -123,10 +123,7 @@ done:
         free(paths[k].xy);
     trav_image_destroy(img);
     free(shade);
-    for (int k = 0; k < nb; k++)
-        free(names[k]);
-    free(names);
-    free(bands);
+    raster_free_all(nb, bands, names);
     return rc;
 }
 

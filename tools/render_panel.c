@@ -213,9 +213,6 @@ done:
     free(ctitle);
     free(ptitle);
     free(shade);
-    for (int k = 0; k < nb; k++)
-        free(names[k]);
-    free(names);
-    free(bands);
+    raster_free_all(nb, bands, names);
     return rc;
 }
