@@ -164,8 +164,9 @@ TRAV_API trav_status trav_sweep_run(const trav_cnn *cnn, const trav_hmap *hm,
  * rectangle is point (tile->i0 + i, tile->j0 + j) of the grid, laid out as
  * the grid lays it (x0 + (tile->i0 + i) * cell), and its values are bit for
  * bit trav_sweep_run's over the whole grid on the whole raster when hm is
- * that raster or a window of it holding trav_sweep_tile_window's nodes (a
- * smaller window gives NaN, never other numbers, where a patch leaves it).
+ * that raster or a window of it holding trav_sweep_tile_window's nodes (on a
+ * smaller window a patch that leaves it is NaN, and one that comes within
+ * the halo of its edge may differ in the last bits).
  * Errors as trav_sweep_run, and TRAV_E_RANGE when the rectangle is not inside
  * the grid; stats count the rectangle's points. */
 TRAV_API trav_status trav_sweep_run_tile(const trav_cnn *cnn, const trav_hmap *hm,
