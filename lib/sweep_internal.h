@@ -27,10 +27,11 @@ typedef struct {
 typedef struct {
     const trav_cnn *cnn;
     const trav_hmap *hm;
-    const trav_grid *g;
+    const trav_grid *g;        /* the point grid */
+    const trav_rect *r;        /* the points swept: a rectangle of g, output row-major */
     const trav_sweep_params *p;
     float *out;
-    size_t npts;
+    size_t npts;               /* r->nx * r->ny */
     float *speed_n;            /* normalised speeds */
 } trav__sweep_job;
 
@@ -85,13 +86,15 @@ void trav__sweep_lattice_fill(const trav__sweep_job *J, const trav__lattice *L, 
 int trav__sweep_lattice_index(const trav__lattice *L, int64_t i, int64_t j, int64_t *m,
                               int64_t *n);
 
-/* Evaluate the points [i0, i1) x [j0, j1) of heading h through a rotated grid
- * (T->grid must hold trav__sweep_grid_floats floats). */
+/* Evaluate the points of block [i0, i1) x [j0, j1) (of the whole point grid)
+ * that lie in J->r, for heading h, through a rotated grid (T->grid must hold
+ * trav__sweep_grid_floats floats). */
 void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
                            int64_t i1, int64_t j0, int64_t j1);
 
-/* The shared trunk (lib/sweep_dense.c): the points [i0, i1) x [j0, j1) of
- * heading h through a rotated grid and one convolution pass over it
+/* The shared trunk (lib/sweep_dense.c): the points of block [i0, i1) x [j0,
+ * j1) that lie in J->r, heading h, through a rotated grid and one convolution
+ * pass over it
  * (trav-cnn-2 models; T->dense must hold trav__sweep_dense_floats floats). */
 size_t trav__sweep_dense_floats(double spacing_m);
 void trav__sweep_dense_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
