@@ -503,6 +503,8 @@ static void test_tiles_exact(void **state)
                                        0.5 * cos(0.037 * j - 0.011 * i) + 0.004 * i);
     trav_hmap *hm;
     assert_int_equal(trav_hmap_create(&tg, z, &hm, &err), TRAV_OK);
+    trav_cnn *dn;
+    assert_int_equal(trav_cnn_load("tests/data/cnn/golden_dense.trvw", &dn, &err), TRAV_OK);
     const double headings[3] = {0.0, M_PI / 6, M_PI / 2};
     const double spacings[2] = {0.3, 0.7};
     for (int si = 0; si < 2; si++) {
@@ -518,17 +520,21 @@ static void test_tiles_exact(void **state)
                                  pts.x0_m + (double)(i0 + i) * pts.cell_m;
             }
         assert_true(naive_differs);
-        for (int mode = 0; mode < 3; mode += 2) { /* AUTO (per patch here), SNAP */
+        /* AUTO (per patch here) and SNAP; the paper's model, and a trav-cnn-2
+         * one whose SNAP shares its convolutions over blocks a tile cuts */
+        for (int mode = 0; mode < 6; mode += 2) {
+            const trav_cnn *M = mode < 3 ? fx->cnn : dn;
             trav_sweep_params sp = trav_sweep_params_default();
             sp.n_headings = 3;
             sp.headings_rad = headings;
-            sp.sampling = mode;
+            sp.sampling = mode < 3 ? mode : TRAV_SWEEP_SAMPLING_SNAP;
             sp.n_threads = 2;
             size_t n = trav_sweep_out_size(&pts, &sp), plane = (size_t)pts.nx * pts.ny;
             float *full = malloc(n * sizeof(float));
             trav_sweep_stats st;
-            assert_int_equal(trav_sweep_run(fx->cnn, hm, &pts, &sp, full, n, &st, &err),
-                             TRAV_OK);
+            assert_int_equal(trav_sweep_run(M, hm, &pts, &sp, full, n, &st, &err), TRAV_OK);
+            if (mode > 2)
+                assert_true(st.n_dense > 0 && st.n_dense == st.n_grid);
             assert_true(st.n_invalid < st.n_poses);
             if (mode == TRAV_SWEEP_SAMPLING_SNAP)
                 assert_true(st.n_grid > 0);
@@ -551,7 +557,7 @@ static void test_tiles_exact(void **state)
                     size_t tplane = (size_t)tile.nx * tile.ny;
                     float *part = malloc(nt * sizeof(float));
                     sp.n_threads = 1 + (int)((tx + ty) % 3);
-                    assert_int_equal(trav_sweep_run_tile(fx->cnn, w, &pts, &tile, &sp, part, nt,
+                    assert_int_equal(trav_sweep_run_tile(M, w, &pts, &tile, &sp, part, nt,
                                                          NULL, &err),
                                      TRAV_OK);
                     sp.n_threads = 2;
@@ -635,6 +641,7 @@ static void test_tiles_exact(void **state)
     trav_hmap_destroy(a);
     trav_hmap_destroy(b);
     trav_hmap_destroy(hm);
+    trav_cnn_destroy(dn);
     free(wz);
     free(z);
 }
