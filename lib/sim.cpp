@@ -225,11 +225,17 @@ static void build(trav_sim *s)
     /* contact manifolds and slots */
     int per_wheel = v.tyre_slices * 3;
     s->n_slots_wheel = per_wheel;
+    sim_plate_init(&s->front_plate, v.front_belly_m, v.belly_spacing_m);
+    sim_plate_init(&s->rear_plate, v.rear_belly_m, v.belly_spacing_m);
+    const int nfp = (int)s->front_plate.pts.size(), nrp = (int)s->rear_plate.pts.size();
+    s->front_plate.slot0 = 8 * per_wheel + v.n_front_spheres + v.n_rear_spheres;
+    s->rear_plate.slot0 = s->front_plate.slot0 + nfp;
     for (int w = 0; w < 8; w++) add_manifolds(s, s->wheel_bc[w], s->wheel[w], per_wheel);
-    add_manifolds(s, s->front_bc, s->front, v.n_front_spheres);
-    add_manifolds(s, s->rear_bc, s->rear, v.n_rear_spheres);
+    add_manifolds(s, s->front_bc, s->front, v.n_front_spheres + nfp);
+    add_manifolds(s, s->rear_bc, s->rear, v.n_rear_spheres + nrp);
     for (int b = 0; b < 4; b++) add_manifolds(s, s->bogie_bc[b], s->bogie[b], v.n_bogie_spheres);
-    int n_slots = 8 * per_wheel + v.n_front_spheres + v.n_rear_spheres + 4 * v.n_bogie_spheres;
+    int n_slots = 8 * per_wheel + v.n_front_spheres + v.n_rear_spheres + nfp + nrp +
+                  4 * v.n_bogie_spheres;
     s->slots.assign((size_t)n_slots, Slot());
     for (auto &sl : s->slots) sl.active = 0;
     s->added.reserve((size_t)n_slots);
@@ -495,6 +501,13 @@ static bool clearance_z0(trav_sim *s, const btMatrix3x3 &R, double *z0)
         }
         return true;
     };
+    for (const Plate *pl : {&s->front_plate, &s->rear_plate})
+        for (const btVector3 &p : pl->pts) {
+            double X, Y, Z, z;
+            tx(p.x(), p.y(), p.z(), &X, &Y, &Z);
+            if (!height_at(s, X, Y, &z)) return false;
+            if (z - Z > need) need = z - Z;
+        }
     if (!spheres(v.front_spheres, v.n_front_spheres, false)) return false;
     if (!spheres(v.rear_spheres, v.n_rear_spheres, false)) return false;
     if (!spheres(v.bogie_spheres, v.n_bogie_spheres, true)) return false;

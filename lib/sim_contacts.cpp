@@ -1,7 +1,8 @@
 /* Tyre and chassis contacts of the forwarder, computed from the heightmap's
  * bilinear surface and written into Bullet manifolds before every step
  * (docs/vehicle.md, Contacts): tyres as ray fans per slice, one contact per
- * penetrated arc; chassis spheres against the local plane. */
+ * penetrated arc; the frames' undersides as flat plates; bumper and bogie
+ * spheres against the local plane. */
 #include "sim_world.h"
 #include "sim_v4.h"
 
@@ -276,6 +277,92 @@ static void sphere_contacts(trav_sim *s, BodyContacts &bc, const trav_vehicle_sp
     }
 }
 
+/* Sample points of a belly plate: three lines across (y = -w, 0, w) and
+ * rows at most spacing_m apart from x0 to x1, both edges included. */
+void sim_plate_init(Plate *pl, const double belly[4], double spacing_m)
+{
+    pl->pts.clear();
+    pl->x0 = belly[0] < belly[1] ? belly[0] : belly[1];
+    pl->x1 = belly[0] < belly[1] ? belly[1] : belly[0];
+    pl->w = belly[2];
+    pl->z = belly[3];
+    if (!(pl->w > 0)) return;
+    int rows = 1 + (int)ceil((pl->x1 - pl->x0) / spacing_m - 1e-9);
+    if (rows < 2) rows = 2;
+    for (int a = 0; a < rows; a++) {
+        double x = pl->x0 + (pl->x1 - pl->x0) * a / (rows - 1);
+        for (int b = -1; b <= 1; b++)
+            pl->pts.push_back(btVector3((btScalar)x, (btScalar)(b * pl->w), (btScalar)pl->z));
+    }
+}
+
+/* Distance from (px, py) to the edge of the rectangle [x0, x1] x [-w, w]
+ * along the unit direction (ux, uy). */
+static double plate_extent(const Plate &pl, double px, double py, double ux, double uy)
+{
+    double e = INFINITY;
+    if (ux > 1e-9) e = fmin(e, (pl.x1 - px) / ux);
+    if (ux < -1e-9) e = fmin(e, (pl.x0 - px) / ux);
+    if (uy > 1e-9) e = fmin(e, (pl.w - py) / uy);
+    if (uy < -1e-9) e = fmin(e, (-pl.w - py) / uy);
+    return e > 0 ? e : 0;
+}
+
+/* A frame's underside is the flat bottom of a box, not a row of balls.
+ * Where the terrain pushes into it at a sample point, the contact normal is
+ * that of the two candidates that needs the smaller displacement to part
+ * the bodies (the separating-axis rule of two convex shapes): the plate's
+ * own normal n, or the terrain's normal m.  Along m the plate must clear the
+ * terrain plane over all of its extent e beyond the point, uphill, so the
+ * depth along m is (penetration + e tan(slope)) m_z: an edge or crest under
+ * the plate (e large) presses along n, and the plate slides over it; a face
+ * the plate's own edge runs into (e = 0) presses along m and stops it.
+ * Balls would take m everywhere, and a row of them snags on every edge. */
+static void plate_contacts(trav_sim *s, BodyContacts &bc, const Plate &pl, const btVector3 &origin_v)
+{
+    const trav_vehicle &v = s->v;
+    const btTransform &T = bc.body->getWorldTransform();
+    const btMatrix3x3 &B = T.getBasis();
+    const btVector3 n = B.getColumn(2);
+    const double ge = 0.1; /* m: central differences for the terrain normal */
+    for (size_t i = 0; i < pl.pts.size(); i++) {
+        const btVector3 &pv = pl.pts[i];
+        btVector3 c = T * (pv - origin_v);
+        if (c.z() > local_max(s, c.x(), c.x(), c.y(), c.y())) continue; /* above any terrain here */
+        double h, hx0, hx1, hy0, hy1;
+        if (!height_at(s, c.x(), c.y(), &h) || !height_at(s, c.x() - ge, c.y(), &hx0) ||
+            !height_at(s, c.x() + ge, c.y(), &hx1) || !height_at(s, c.x(), c.y() - ge, &hy0) ||
+            !height_at(s, c.x(), c.y() + ge, &hy1)) {
+            s->off_terrain = 1;
+            continue;
+        }
+        double pen = h - c.z(); /* vertical: the terrain above the plate point */
+        if (pen <= 0) continue;
+        double gx = (hx1 - hx0) / (2 * ge), gy = (hy1 - hy0) / (2 * ge), g = sqrt(gx * gx + gy * gy);
+        btVector3 m((btScalar)-gx, (btScalar)-gy, 1);
+        m.normalize();
+        double depth_n = pen * n.z(), depth_m = pen * m.z();
+        btVector3 nn = n;
+        double depth = depth_n;
+        if (g > 1e-6) {
+            /* the uphill direction in the plate's axes */
+            btVector3 u = B.transpose() * btVector3((btScalar)(gx / g), (btScalar)(gy / g), 0);
+            double ul = sqrt((double)(u.x() * u.x() + u.y() * u.y()));
+            double e = ul > 1e-9 ? plate_extent(pl, pv.x(), pv.y(), u.x() / ul, u.y() / ul) : 0;
+            if ((pen + e * g) * m.z() < depth_n) {
+                nn = m;
+                depth = depth_m;
+            }
+        } else if (depth_m < depth_n) {
+            nn = m;
+            depth = depth_m;
+        }
+        if (depth <= 0) continue;
+        push_point(s, bc, pl.slot0 + (int)i, -1, c, nn, depth, v.chassis_friction,
+                   v.chassis_stiffness_n_per_m, v.chassis_damping_ns_per_m);
+    }
+}
+
 static void reset_bc(BodyContacts &bc)
 {
     for (auto *m : bc.mf) m->clearManifold();
@@ -297,6 +384,9 @@ void sim_build_contacts(trav_sim *s)
     slot += v.n_front_spheres;
     sphere_contacts(s, s->rear_bc, v.rear_spheres, v.n_rear_spheres, s->rear_com_v, 0, slot);
     slot += v.n_rear_spheres;
+    plate_contacts(s, s->front_bc, s->front_plate, s->front_com_v);
+    plate_contacts(s, s->rear_bc, s->rear_plate, s->rear_com_v);
+    slot += (int)(s->front_plate.pts.size() + s->rear_plate.pts.size());
     for (int b = 0; b < 4; b++) {
         /* bogie spheres are given from the pivot of a left bogie */
         sphere_contacts(s, s->bogie_bc[b], v.bogie_spheres, v.n_bogie_spheres, btVector3(0, 0, 0),

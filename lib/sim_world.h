@@ -37,6 +37,15 @@ class ContactlessWorld : public btDiscreteDynamicsWorld {
     void performDiscreteCollisionDetection() override {}
 };
 
+/* A frame's flat underside (lib/sim_contacts.cpp, plate_contacts): the
+ * rectangle [x0, x1] x [-w, w] at height z in the vehicle frame, sampled at
+ * pts (vehicle frame), whose contacts take warm-start slots from slot0. */
+struct Plate {
+    double x0 = 0, x1 = 0, w = 0, z = 0;
+    std::vector<btVector3> pts;
+    int slot0 = 0;
+};
+
 struct BodyContacts {
     btRigidBody *body;
     std::vector<btPersistentManifold *> mf;
@@ -92,6 +101,7 @@ struct trav_sim {
 
     /* contacts */
     BodyContacts wheel_bc[8], front_bc, rear_bc, bogie_bc[4];
+    Plate front_plate, rear_plate;
     std::vector<Slot> slots;
     std::vector<Added> added;
     /* tyre rays: angle cos/sin (as the contact code rounds them), sector, scratch directions */
@@ -132,6 +142,7 @@ static inline bool height_at(const trav_sim *s, double xl, double yl, double *z)
 }
 
 /* lib/sim_contacts.cpp */
+void sim_plate_init(Plate *pl, const double belly[4], double spacing_m); /* sample points */
 void sim_build_maxmap(trav_sim *s);   /* terrain block maxima, once per world */
 void sim_build_contacts(trav_sim *s); /* fill the manifolds before a step */
 void sim_read_contacts(trav_sim *s);  /* loads and warm-start cache after it */

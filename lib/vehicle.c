@@ -16,7 +16,7 @@
 
 #define DEG (3.14159265358979323846 / 180.0)
 
-typedef enum { K_DBL, K_DEG, K_INT, K_VEC3, K_STR, K_SPHERES } key_type;
+typedef enum { K_DBL, K_DEG, K_INT, K_VEC3, K_STR, K_SPHERES, K_PLATE } key_type;
 
 typedef struct {
     const char *key;   /* "section.name" or "name" */
@@ -67,8 +67,16 @@ static const key_def KEYS[] = {
     {"motor.steer_torque_max_nm", K_DBL, OFF(steer_torque_max_nm), 0, 0, 1e9, "waist actuator"},
     {"motor.steer_rate_max_deg_s", K_DEG, OFF(steer_rate_max_rad_s), 0, 0.1, 360, "waist actuator"},
     {"chassis.friction", K_DBL, OFF(chassis_friction), 0, 0, 5, "Coulomb coefficient"},
-    {"chassis.stiffness_n_per_m", K_DBL, OFF(chassis_stiffness_n_per_m), 0, 1e3, 1e11, "per sphere"},
-    {"chassis.damping_ns_per_m", K_DBL, OFF(chassis_damping_ns_per_m), 0, 0, 1e10, "per sphere"},
+    {"chassis.stiffness_n_per_m", K_DBL, OFF(chassis_stiffness_n_per_m), 0, 1e3, 1e11,
+     "per sphere or plate point"},
+    {"chassis.damping_ns_per_m", K_DBL, OFF(chassis_damping_ns_per_m), 0, 0, 1e10,
+     "per sphere or plate point"},
+    {"chassis.front_belly_m", K_PLATE, OFF(front_belly_m), 0, -100, 100,
+     "flat underside: x from, x to, half width, height (vehicle frame)"},
+    {"chassis.rear_belly_m", K_PLATE, OFF(rear_belly_m), 0, -100, 100,
+     "flat underside: x from, x to, half width, height (vehicle frame)"},
+    {"chassis.belly_spacing_m", K_DBL, OFF(belly_spacing_m), 0, 0.05, 10,
+     "largest distance between plate sample points along x"},
     {"chassis.front_spheres", K_SPHERES, OFF(front_spheres), OFF(n_front_spheres), -100, 100,
      "x, y, z, r; ... (vehicle frame)"},
     {"chassis.rear_spheres", K_SPHERES, OFF(rear_spheres), OFF(n_rear_spheres), -100, 100,
@@ -137,18 +145,16 @@ void trav_vehicle_default(trav_vehicle *v)
     v->chassis_friction = 0.5;
     v->chassis_stiffness_n_per_m = 2e6;
     v->chassis_damping_ns_per_m = 5e4;
-    /* Frame undersides 0.6 m above the ground (ground clearance), three rows
-     * across, plus the bumpers at both ends. */
-    static const double fx[] = {0.4, 1.8, 3.2}, rx[] = {-0.5, -1.8, -3.1, -4.4};
-    static const double ys[] = {0.8, 0.0, -0.8}, yb[] = {0.88, 0.0, -0.88};
-    for (int a = 0; a < 3; a++)
-        for (int b = 0; b < 3; b++)
-            add_sphere(v->front_spheres, &v->n_front_spheres, fx[a], ys[b], 0.85, 0.25);
+    /* Frame undersides: flat plates 0.6 m above the ground (the ground
+     * clearance) ending within the tyres' outline, plus the bumpers at both
+     * ends as spheres. */
+    static const double fb[4] = {0.4, 3.2, 0.8, 0.6}, rb[4] = {-0.5, -4.4, 0.8, 0.6};
+    static const double yb[] = {0.88, 0.0, -0.88};
+    memcpy(v->front_belly_m, fb, sizeof fb);
+    memcpy(v->rear_belly_m, rb, sizeof rb);
+    v->belly_spacing_m = 1.4;
     for (int b = 0; b < 3; b++)
         add_sphere(v->front_spheres, &v->n_front_spheres, 3.6, yb[b], 1.2, 0.3);
-    for (int a = 0; a < 4; a++)
-        for (int b = 0; b < 3; b++)
-            add_sphere(v->rear_spheres, &v->n_rear_spheres, rx[a], ys[b], 0.85, 0.25);
     for (int b = 0; b < 3; b++)
         add_sphere(v->rear_spheres, &v->n_rear_spheres, -5.1, yb[b], 1.1, 0.3);
     add_sphere(v->bogie_spheres, &v->n_bogie_spheres, -0.35, 0.0, -0.05, 0.18);
@@ -247,6 +253,24 @@ static int set_value(const key_def *kd, trav_vehicle *v, char *val, const char *
                 return trav_error_set(err, TRAV_E_INVALID,
                                       "%s:%d: %s: component %d = %g is outside [%g, %g]", src,
                                       line, kd->key, k + 1, d[k], kd->lo, kd->hi);
+        memcpy(base, d, sizeof d);
+        return TRAV_OK;
+    }
+    case K_PLATE: {
+        double d[4] = {0, 0, 0, 0};
+        if (strcmp(val, "none") && parse_list(val, d, 4))
+            return trav_error_set(err, TRAV_E_FORMAT,
+                                  "%s:%d: %s: '%s' is not 'x from, x to, half width, height' or "
+                                  "'none'",
+                                  src, line, kd->key, val);
+        for (int k = 0; k < 4; k++)
+            if (d[k] < kd->lo || d[k] > kd->hi)
+                return trav_error_set(err, TRAV_E_INVALID,
+                                      "%s:%d: %s: component %d = %g is outside [%g, %g]", src,
+                                      line, kd->key, k + 1, d[k], kd->lo, kd->hi);
+        if (d[2] < 0)
+            return trav_error_set(err, TRAV_E_INVALID, "%s:%d: %s: half width %g is negative",
+                                  src, line, kd->key, d[2]);
         memcpy(base, d, sizeof d);
         return TRAV_OK;
     }
@@ -441,6 +465,16 @@ trav_status trav_vehicle_check(const trav_vehicle *v, trav_error *err)
                     return trav_error_set(err, TRAV_E_INVALID,
                                           "%s: component %d = %g is outside [%g, %g]", kd->key,
                                           c + 1, d[c], kd->lo, kd->hi);
+        } else if (kd->type == K_PLATE) {
+            const double *d = (const double *)base;
+            for (int c = 0; c < 4; c++)
+                if (!isfinite(d[c]) || d[c] < kd->lo || d[c] > kd->hi)
+                    return trav_error_set(err, TRAV_E_INVALID,
+                                          "%s: component %d = %g is outside [%g, %g]", kd->key,
+                                          c + 1, d[c], kd->lo, kd->hi);
+            if (d[2] < 0)
+                return trav_error_set(err, TRAV_E_INVALID, "%s: half width %g is negative",
+                                      kd->key, d[2]);
         } else if (kd->type == K_SPHERES) {
             int n = *(const int *)((const char *)v + kd->off_n);
             if (n < 0 || n > TRAV_VEHICLE_MAX_SPHERES)
@@ -525,6 +559,14 @@ trav_status trav_vehicle_to_ini(const trav_vehicle *v, char *buf, size_t buflen,
         case K_VEC3: {
             const double *d = (const double *)base;
             sb_printf(&b, "%s = %.17g, %.17g, %.17g\n", name, d[0], d[1], d[2]);
+            break;
+        }
+        case K_PLATE: {
+            const double *d = (const double *)base;
+            if (d[0] != 0 || d[1] != 0 || d[2] != 0 || d[3] != 0)
+                sb_printf(&b, "%s = %.17g, %.17g, %.17g, %.17g\n", name, d[0], d[1], d[2], d[3]);
+            else
+                sb_printf(&b, "%s = none\n", name);
             break;
         }
         case K_SPHERES: {

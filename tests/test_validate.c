@@ -103,7 +103,8 @@ static void test_ramp_over_the_top(void **state)
     assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
 }
 
-/* The paper's verdicts: the ring ditch is not traversable head-on, it is at 45 deg. */
+/* The paper's verdicts: the ring ditch and the 1 m step are not traversable
+ * head-on, they are at 45 deg (with struggle). */
 static void test_ditch_verdicts(void **state)
 {
     (void)state;
@@ -111,7 +112,21 @@ static void test_ditch_verdicts(void **state)
     assert_int_equal(run("ditch head-on", 0).verdict, TRAV_VERDICT_PASS);
     assert_int_equal(run("ditch at 45", 0).verdict, TRAV_VERDICT_PASS);
     assert_int_equal(run("hill head-on", 0).verdict, TRAV_VERDICT_PASS);
-    assert_int_equal(run("step 1.0 m", 0).verdict, TRAV_VERDICT_PASS); /* head-on: stuck */
+}
+
+static void test_step_verdicts(void **state)
+{
+    (void)state;
+    if (skip_without_bullet()) skip();
+    trav_validate_row r = run("step 1.0 m", 0); /* head-on: stuck */
+    assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
+    assert_true(r.stuck);
+    r = run("step 1.0 m at 45 deg", 0); /* crossed, with struggle */
+    assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
+    assert_false(r.stuck);
+    assert_true(r.L_min < 0.5);
+    assert_true(fabs(r.sideslip_m) < 1.0); /* the line held, not driven along the edge */
+    assert_int_equal(run("step 0.5 m", 0).verdict, TRAV_VERDICT_PASS);
 }
 
 /* Mirrored terrain and heading give the mirrored result. */
@@ -155,7 +170,8 @@ int main(void)
         cmocka_unit_test(test_hold_below_atan_mu), cmocka_unit_test(test_slide_above_atan_mu),
         cmocka_unit_test(test_climb_work),         cmocka_unit_test(test_flat),
         cmocka_unit_test(test_downhill),           cmocka_unit_test(test_ramp_over_the_top),
-        cmocka_unit_test(test_ditch_verdicts),     cmocka_unit_test(test_mirror),
+        cmocka_unit_test(test_ditch_verdicts),     cmocka_unit_test(test_step_verdicts),
+        cmocka_unit_test(test_mirror),
         cmocka_unit_test(test_bad_params),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

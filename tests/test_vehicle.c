@@ -86,6 +86,9 @@ static void test_errors(void **state)
     expect_error("just words\n", TRAV_E_FORMAT, "expected 'key = value'");
     expect_error("chassis.front_spheres = 1, 2, 3\n", TRAV_E_FORMAT, "sphere 1");
     expect_error("chassis.front_spheres = 1, 2, 3, -1\n", TRAV_E_INVALID, "radius");
+    expect_error("chassis.front_belly_m = 0.4, 3.2, 0.8\n", TRAV_E_FORMAT, "x from, x to, half width");
+    expect_error("chassis.rear_belly_m = -0.5, -4.4, -0.8, 0.6\n", TRAV_E_INVALID, "half width");
+    expect_error("chassis.belly_spacing_m = 0\n", TRAV_E_INVALID, "belly_spacing_m");
     expect_error("wheel.radius_m = 0.9\n", TRAV_E_INVALID, "overlap");
     trav_vehicle v;
     trav_error err;
@@ -96,6 +99,33 @@ static void test_errors(void **state)
     v.wheel_mass_kg = NAN;
     assert_int_equal(trav_vehicle_check(&v, &err), TRAV_E_INVALID);
     assert_non_null(strstr(err.msg, "wheel.mass_kg"));
+}
+
+/* The frames' undersides are plates: the shipped ones, "none", and the
+ * canonical text keeps either. */
+static void test_belly_plates(void **state)
+{
+    (void)state;
+    trav_vehicle v;
+    trav_error err;
+    trav_vehicle_default(&v);
+    assert_true(fabs(v.front_belly_m[1] - 3.2) < 1e-12 && fabs(v.front_belly_m[3] - 0.6) < 1e-12);
+    assert_true(fabs(v.rear_belly_m[1] + 4.4) < 1e-12 && fabs(v.rear_belly_m[2] - 0.8) < 1e-12);
+    /* within the tyres' outline: no flat underside reaches ahead of the front tyres */
+    assert_true(v.front_belly_m[1] <= v.front_bogie_x_m + v.bogie_spacing_m / 2 + v.wheel_radius_m);
+    assert_int_equal(v.n_front_spheres, 3); /* the bumpers */
+    assert_int_equal(trav_vehicle_parse("[chassis]\nfront_belly_m = none\n", NULL, &v, &err), TRAV_OK);
+    assert_true(v.front_belly_m[2] == 0);
+    size_t n = 0;
+    trav_vehicle_to_ini(&v, NULL, 0, &n);
+    char *buf = malloc(n + 1);
+    assert_int_equal(trav_vehicle_to_ini(&v, buf, n + 1, NULL), TRAV_OK);
+    assert_non_null(strstr(buf, "front_belly_m = none"));
+    assert_non_null(strstr(buf, "rear_belly_m = -0.5, -4.4"));
+    trav_vehicle b;
+    assert_int_equal(trav_vehicle_parse(buf, "rt", &b, &err), TRAV_OK);
+    assert_memory_equal(&v, &b, sizeof v);
+    free(buf);
 }
 
 static void test_partial_override(void **state)
@@ -137,7 +167,7 @@ int main(void)
         cmocka_unit_test(test_turn_radius),
         cmocka_unit_test(test_default_paper_numbers), cmocka_unit_test(test_shipped_ini),
         cmocka_unit_test(test_roundtrip),             cmocka_unit_test(test_errors),
-        cmocka_unit_test(test_partial_override),
+        cmocka_unit_test(test_partial_override),      cmocka_unit_test(test_belly_plates),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -99,10 +99,17 @@ typedef struct trav_vehicle {
     double steer_torque_max_nm; /* waist steering actuator */
     double steer_rate_max_rad_s;
 
-    /* [chassis]: contact spheres on frames and bogies */
+    /* [chassis]: the frames' flat undersides (belly plates) and contact
+     * spheres (bumpers, bogie beams) */
     double chassis_friction;
-    double chassis_stiffness_n_per_m; /* per sphere */
-    double chassis_damping_ns_per_m;  /* per sphere */
+    double chassis_stiffness_n_per_m; /* per sphere or plate sample point */
+    double chassis_damping_ns_per_m;  /* per sphere or plate sample point */
+    /* A frame's underside as a flat plate (the bottom of a box): x from
+     * [0] to [1] (vehicle frame, either order), y within +-[2], at height
+     * [3]; contacts at sample points at most belly_spacing_m apart along x,
+     * three lines across (y = -[2], 0, +[2]).  Half width 0 = no plate. */
+    double front_belly_m[4], rear_belly_m[4];
+    double belly_spacing_m;
     int n_front_spheres, n_rear_spheres, n_bogie_spheres;
     trav_vehicle_sphere front_spheres[TRAV_VEHICLE_MAX_SPHERES]; /* vehicle frame */
     trav_vehicle_sphere rear_spheres[TRAV_VEHICLE_MAX_SPHERES];  /* vehicle frame */
