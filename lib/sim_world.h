@@ -141,6 +141,14 @@ static inline bool height_at(const trav_sim *s, double xl, double yl, double *z)
     return true;
 }
 
+/* lib/sim_spawn.cpp: the vehicle frame's basis for a heading on the
+ * terrain's local plane; the bodies placed at rest for the frame at local
+ * height z0 with basis R; the lowest z0 at which nothing touches (false when
+ * the footprint leaves the terrain). */
+btMatrix3x3 sim_terrain_basis(trav_sim *s, double heading_rad);
+void sim_place(trav_sim *s, double z0, const btMatrix3x3 &R);
+bool sim_clearance_z0(trav_sim *s, const btMatrix3x3 &R, double *z0);
+
 /* lib/sim_contacts.cpp */
 void sim_plate_init(Plate *pl, const double belly[4], double spacing_m); /* sample points */
 void sim_build_maxmap(trav_sim *s);   /* terrain block maxima, once per world */
