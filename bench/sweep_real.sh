@@ -2,7 +2,9 @@
 # `trav sweep` over the 300 m real area (../shared/terrains/real/hawaii_w_area300.tif,
 # 1200 x 1200 cells at 0.25 m, UTM) with the shipped weights, 8 headings, 2 threads,
 # per-patch (--exact) and rotated-grid (--snap) sampling, at the spacings in
-# SWEEP_REAL_SPACINGS (default "1 0.5 0.25").  Lines: name n threads ns_per_op items_per_s.
+# SWEEP_REAL_SPACINGS (default "1 0.5 0.25"); then the fast model (weights/trav-dense.trvw,
+# trav-cnn-2) with --snap, its shared convolutions.  Lines: name n threads ns_per_op
+# items_per_s; CPU-s (both threads) in the note, for core-hour extrapolations.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 DEM=${SWEEP_REAL_DEM:-../shared/terrains/real/hawaii_w_area300.tif}
@@ -12,19 +14,35 @@ if [ ! -f "$DEM" ] || [ ! -x bin/trav ]; then
 fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+DENSE=weights/trav-dense.trvw
 for s in ${SWEEP_REAL_SPACINGS:-1 0.5 0.25}; do
-    for mode in exact snap; do
+    for mode in exact snap dense; do
+        w=() flag=--$mode name=$mode
+        if [ $mode = dense ]; then
+            [ -f $DENSE ] || continue
+            w=(--weights $DENSE) flag=--snap name=dense_snap
+        fi
         t0=$(date +%s.%N)
-        bin/trav sweep --terrain "$DEM" --spacing "$s" --threads 2 --"$mode" -q -o "$tmp/m.tif" ||
-            exit 1
+        # CPU seconds of the child (both threads) through getrusage: no GNU time needed
+        python3 -c 'import resource, subprocess, sys
+r = subprocess.run(sys.argv[2:]).returncode
+u = resource.getrusage(resource.RUSAGE_CHILDREN)
+open(sys.argv[1], "w").write(f"{u.ru_utime} {u.ru_stime}")
+sys.exit(r)' "$tmp/cpu" bin/trav sweep --terrain "$DEM" "${w[@]}" --spacing "$s" \
+            --threads 2 $flag -q -o "$tmp/m.tif" || exit 1
         t1=$(date +%s.%N)
         # poses: points x 8 headings (the grid is floor(300 / s) per side)
-        python3 - "$s" "$mode" "$t0" "$t1" <<'PY'
+        python3 - "$s" "$name" "$t0" "$t1" "$tmp/cpu" <<'PY'
 import sys, math
 s, mode, t0, t1 = float(sys.argv[1]), sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
+try:
+    cpu = sum(float(v) for v in open(sys.argv[5]).read().split()[-2:])
+except (OSError, ValueError):
+    cpu = float("nan")
 n = int(math.floor(300.0 / s + 1e-9)) ** 2 * 8
 dt = t1 - t0
-print(f"sweep_real300_{sys.argv[1]}m_{mode} {n} 2 {dt / n * 1e9:.1f} {n / dt:.0f}  # {dt:.1f} s wall, GeoTIFF write included")
+print(f"sweep_real300_{sys.argv[1]}m_{mode} {n} 2 {dt / n * 1e9:.1f} {n / dt:.0f}  # {dt:.1f} s wall, "
+      f"{cpu:.1f} CPU-s ({cpu / n * 1e6:.1f} core-us per pose), GeoTIFF write included")
 PY
     done
 done

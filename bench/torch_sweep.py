@@ -19,9 +19,11 @@ ONNX Runtime peer is skipped with a "# onnxruntime peer skipped" line.
 
 The C sweep: for a trav-cnn-1 model (the default, tests/data/cnn/golden.trvw)
 build/bench/bench_sweep (next to $TRAV_LIBRARY) with the same weights, whose
-sweep_100x100x8 (default sampling) and _snap lines are compared.  For a
-trav-cnn-2 model (e.g. tests/data/cnn/golden_dense.trvw), and for any model
-with --n below 80,000, libtrav.sweep in this process on the same points:
+sweep_100x100x8 (default sampling) and _snap lines are compared; for a
+trav-cnn-2 model its dense_100x100x8_snap line (the weights as bench_sweep's
+third argument).  bench_sweep runs in its own process: PyTorch's idle OpenMP
+threads would slow a C sweep down by a third to a half, so it runs first.  With --n below 80,000,
+libtrav.sweep in this process on the same points:
 sampling="snap", trunk="auto" (the shared convolutions) for trav-cnn-2,
 the default sampling="auto" for trav-cnn-1; the line names the mode.
 
@@ -103,6 +105,20 @@ def main():
                     help="poses: k x k points x 8 headings, k = round(sqrt(n / 8)) <= 100 "
                     "(default 80000, the reference sweep; small values for tiny runs)")
     a = ap.parse_args()
+    # The C sweep of the reference case first, in its own process, before any
+    # PyTorch or ONNX Runtime thread pool exists: their idle threads slow a C
+    # sweep down by a third to a half (measured).
+    from libtrav import weights as W0
+    arch0 = W0.read_weights(a.weights)[0].get("arch")
+    lib = os.environ.get("TRAV_LIBRARY")
+    build = os.path.dirname(os.path.abspath(lib)) if lib else os.path.join(REPO, "build")
+    exe = os.path.join(build, "bench", "bench_sweep")
+    c_out = None
+    k0 = max(1, min(100, int(round(math.sqrt(a.n / 8)))))
+    if 8 * k0 * k0 == N_REF and os.path.exists(exe):
+        cmd = ([exe, os.path.join(REPO, "tests", "data", "cnn", "golden.trvw"), str(a.threads),
+                a.weights] if arch0 == W0.ARCH_DENSE else [exe, a.weights, str(a.threads)])
+        c_out = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO).stdout
     try:
         import torch
     except ImportError:
@@ -187,19 +203,22 @@ def main():
     print(f"# best peer: {best_name} {results[best_name]:.3f} s for {N} poses "
           f"(patch sampling included)")
 
-    lib = os.environ.get("TRAV_LIBRARY")
-    build = os.path.dirname(os.path.abspath(lib)) if lib else os.path.join(REPO, "build")
-    exe = os.path.join(build, "bench", "bench_sweep")
-    if not dense and N == N_REF and os.path.exists(exe):
-        r = subprocess.run([exe, a.weights, str(a.threads)], capture_output=True, text=True,
-                           cwd=REPO)
-        sys.stdout.write(r.stdout)
-        m = re.search(r"^sweep_100x100x8 (\d+) \d+ ([\d.]+)", r.stdout, re.M)
+    if dense and c_out is not None:
+        sys.stdout.write(c_out)
+        m = re.search(r"^dense_100x100x8_snap (\d+) \d+ ([\d.]+)", c_out, re.M)
+        if m:
+            c_s = float(m.group(2)) * int(m.group(1)) * 1e-9
+            print(f"# C sweep (trav-cnn-2, --snap, shared convolutions; bench_sweep) {c_s:.3f} s "
+                  f"vs best peer ({best_name}) {results[best_name]:.3f} s: "
+                  f"{results[best_name] / c_s:.2f}x faster (patch sampling included in both)")
+    elif not dense and c_out is not None:
+        sys.stdout.write(c_out)
+        m = re.search(r"^sweep_100x100x8 (\d+) \d+ ([\d.]+)", c_out, re.M)
         if m:
             c_s = float(m.group(2)) * int(m.group(1)) * 1e-9
             print(f"# C sweep {c_s:.3f} s vs best peer ({best_name}) {results[best_name]:.3f} s:"
                   f" {results[best_name] / c_s:.2f}x faster (patch sampling included in both)")
-        m = re.search(r"^sweep_100x100x8_snap (\d+) \d+ ([\d.]+)", r.stdout, re.M)
+        m = re.search(r"^sweep_100x100x8_snap (\d+) \d+ ([\d.]+)", c_out, re.M)
         if m:
             c_s = float(m.group(2)) * int(m.group(1)) * 1e-9
             print(f"# C sweep --snap {c_s:.3f} s vs best peer ({best_name}): "
