@@ -161,15 +161,27 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_sweep: the std of a 3-network ensemble (main maps given): %.3f s\n", best);
         free(sd);
     }
-    /* Sampling modes. */
-    struct {
+    /* Sampling modes, and a trav-cnn-2 model (shared convolutions). */
+    const char *dpath = argc > 3 ? argv[3] : "tests/data/cnn/golden_dense.trvw";
+    trav_cnn *dn;
+    if (trav_cnn_load(dpath, &dn, &err) != TRAV_OK) {
+        fprintf(stderr, "bench_sweep: %s\n", err.msg);
+        return 1;
+    }
+    const struct {
         const char *name;
+        int dense;
         double spacing;
-        int sampling;
-    } modes[3] = {{"sweep_100x100x8_snap", 0.5, TRAV_SWEEP_SAMPLING_SNAP},
-                  {"sweep_80x80x8_0625_exact", 0.625, TRAV_SWEEP_SAMPLING_PATCH},
-                  {"sweep_80x80x8_0625_auto", 0.625, TRAV_SWEEP_SAMPLING_AUTO}};
-    for (int v = 0; v < 3; v++) {
+        int sampling, trunk;
+    } modes[7] = {
+        {"sweep_100x100x8_snap", 0, 0.5, TRAV_SWEEP_SAMPLING_SNAP, TRAV_SWEEP_TRUNK_AUTO},
+        {"sweep_80x80x8_0625_exact", 0, 0.625, TRAV_SWEEP_SAMPLING_PATCH, TRAV_SWEEP_TRUNK_AUTO},
+        {"sweep_80x80x8_0625_auto", 0, 0.625, TRAV_SWEEP_SAMPLING_AUTO, TRAV_SWEEP_TRUNK_AUTO},
+        {"dense_100x100x8_snap", 1, 0.5, TRAV_SWEEP_SAMPLING_SNAP, TRAV_SWEEP_TRUNK_AUTO},
+        {"dense_100x100x8_snap_pertrunk", 1, 0.5, TRAV_SWEEP_SAMPLING_SNAP, TRAV_SWEEP_TRUNK_PATCH},
+        {"dense_100x100x8_exact", 1, 0.5, TRAV_SWEEP_SAMPLING_PATCH, TRAV_SWEEP_TRUNK_AUTO},
+        {"dense_40x40x8_125_auto", 1, 1.25, TRAV_SWEEP_SAMPLING_AUTO, TRAV_SWEEP_TRUNK_AUTO}};
+    for (int v = 0; v < 7; v++) {
         trav_grid g;
         if (trav_hmap_region(big, 6.0, 56.0, 6.0, 56.0, modes[v].spacing, &g, &err) != TRAV_OK) {
             fprintf(stderr, "bench_sweep: %s\n", err.msg);
@@ -177,6 +189,8 @@ int main(int argc, char **argv)
         }
         trav_sweep_params sm = sp;
         sm.sampling = modes[v].sampling;
+        sm.trunk = modes[v].trunk;
+        const trav_cnn *net = modes[v].dense ? dn : cnn;
         size_t nm = trav_sweep_out_size(&g, &sm);
         size_t np = (size_t)g.nx * g.ny * sm.n_headings;
         float *o = malloc(nm * sizeof(float));
@@ -184,7 +198,7 @@ int main(int argc, char **argv)
         trav_sweep_stats st;
         for (int r = 0; r < reps; r++) {
             double t0 = now(), c0 = cpu_now();
-            if (trav_sweep_run(cnn, big, &g, &sm, o, nm, &st, &err) != TRAV_OK) {
+            if (trav_sweep_run(net, big, &g, &sm, o, nm, &st, &err) != TRAV_OK) {
                 fprintf(stderr, "bench_sweep: %s\n", err.msg);
                 return 1;
             }
@@ -196,62 +210,11 @@ int main(int argc, char **argv)
         }
         printf("%s %zu %d %.1f %.0f\n", modes[v].name, np, threads, best / np * 1e9, np / best);
         fprintf(stderr, "bench_sweep: %s: %.3f s (%.3f CPU-s), %zu of %zu poses through the "
-                "rotated grid (%zu snapped)\n", modes[v].name, best, cpu, st.n_grid, np,
-                st.n_snapped);
+                "rotated grid (%zu snapped, %zu with shared convolutions)\n", modes[v].name, best,
+                cpu, st.n_grid, np, st.n_snapped, st.n_dense);
         free(o);
     }
-    /* A trav-cnn-2 model: shared convolutions. */
-    {
-        const char *dpath = argc > 3 ? argv[3] : "tests/data/cnn/golden_dense.trvw";
-        trav_cnn *dn;
-        if (trav_cnn_load(dpath, &dn, &err) != TRAV_OK) {
-            fprintf(stderr, "bench_sweep: %s\n", err.msg);
-            return 1;
-        }
-        struct {
-            const char *name;
-            double spacing;
-            int sampling, trunk;
-        } dm[4] = {{"dense_100x100x8_snap", 0.5, TRAV_SWEEP_SAMPLING_SNAP, TRAV_SWEEP_TRUNK_AUTO},
-                   {"dense_100x100x8_snap_pertrunk", 0.5, TRAV_SWEEP_SAMPLING_SNAP,
-                    TRAV_SWEEP_TRUNK_PATCH},
-                   {"dense_100x100x8_exact", 0.5, TRAV_SWEEP_SAMPLING_PATCH, TRAV_SWEEP_TRUNK_AUTO},
-                   {"dense_40x40x8_125_auto", 1.25, TRAV_SWEEP_SAMPLING_AUTO,
-                    TRAV_SWEEP_TRUNK_AUTO}};
-        for (int v = 0; v < 4; v++) {
-            trav_grid g;
-            if (trav_hmap_region(big, 6.0, 56.0, 6.0, 56.0, dm[v].spacing, &g, &err) != TRAV_OK) {
-                fprintf(stderr, "bench_sweep: %s\n", err.msg);
-                return 1;
-            }
-            trav_sweep_params sm = sp;
-            sm.sampling = dm[v].sampling;
-            sm.trunk = dm[v].trunk;
-            size_t nm = trav_sweep_out_size(&g, &sm);
-            size_t np = (size_t)g.nx * g.ny * sm.n_headings;
-            float *o = malloc(nm * sizeof(float));
-            double best = 1e30, cpu = 1e30;
-            trav_sweep_stats st;
-            for (int r = 0; r < reps; r++) {
-                double t0 = now(), c0 = cpu_now();
-                if (trav_sweep_run(dn, big, &g, &sm, o, nm, &st, &err) != TRAV_OK) {
-                    fprintf(stderr, "bench_sweep: %s\n", err.msg);
-                    return 1;
-                }
-                double dt = now() - t0, dc = cpu_now() - c0;
-                if (dt < best)
-                    best = dt;
-                if (dc < cpu)
-                    cpu = dc;
-            }
-            printf("%s %zu %d %.1f %.0f\n", dm[v].name, np, threads, best / np * 1e9, np / best);
-            fprintf(stderr, "bench_sweep: %s: %.3f s (%.3f CPU-s), %zu of %zu poses with shared "
-                    "convolutions (%zu snapped)\n", dm[v].name, best, cpu, st.n_dense, np,
-                    st.n_snapped);
-            free(o);
-        }
-        trav_cnn_destroy(dn);
-    }
+    trav_cnn_destroy(dn);
     /* The two parts alone. */
     trav_pose *poses = malloc(nposes * sizeof *poses);
     size_t k = 0;
