@@ -10,9 +10,10 @@ per-band error, so poor ground counts as much as good), per group
         [--truth-dir out/report-cache] [--terrains data/terrains ../shared/terrains/real] \
         [--json OUT.json] [--md OUT.md]
 
-Truth maps are found as truth_<terrain>_h<deg>_s<spacing>_v1.3.tif (the
+Truth maps are found as truth_<terrain>_h<deg>_s<spacing>_v1.3[_<tag>].tif (the
 report's cache, made by `make report` or `scripts/report/report.py
---prepare`); terrains proc_* are the validation group, the rest scanned.
+--prepare`; the tag names the simulator, `--sim-tag current` takes this
+checkout's); terrains proc_* are the validation group, the rest scanned.
 """
 from __future__ import annotations
 
@@ -34,7 +35,9 @@ sys.path.insert(0, str(REPO / "python"))
 from common import read_maps  # noqa: E402
 from libtrav import weights as W  # noqa: E402
 
-NAME = re.compile(r"truth_(?P<t>.+)_h(?P<h>[-\d.]+)_s(?P<s>[\d.]+)_v1\.3\.tif$")
+# truth_<terrain>_h<deg>_s<spacing>_v1.3[_<simulator tag>].tif (the report's cache; the tag,
+# scripts/report/common.py sim_tag, names the simulator that made it)
+NAME = re.compile(r"truth_(?P<t>.+)_h(?P<h>[-\d.]+)_s(?P<s>[\d.]+)_v1\.3(?:_(?P<tag>[0-9a-f]{8}))?\.tif$")
 
 
 def balanced(err, truth_l, bands=10):
@@ -53,16 +56,23 @@ def main(argv=None) -> int:
                     default=[str(REPO / "data-500" / "terrains"), str(REPO / "data" / "terrains"),
                              str(REPO.parent / "shared" / "terrains" / "real")])
     ap.add_argument("--spacing", type=float, default=2.0, help="truth grid to use (m)")
+    ap.add_argument("--sim-tag", default="",
+                    help="use the truth maps of this simulator (scripts/report/common.py sim_tag; "
+                         "'current': this checkout's; default: the untagged maps of older caches)")
     ap.add_argument("--trav", default=str(REPO / "bin" / "trav"))
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--json")
     ap.add_argument("--md")
     a = ap.parse_args(argv)
 
+    want_tag = a.sim_tag
+    if want_tag == "current":
+        from common import sim_tag
+        want_tag = sim_tag()
     truths = []
     for p in sorted(Path(a.truth_dir).glob("truth_*.tif")):
         m = NAME.match(p.name)
-        if not m or float(m["s"]) != a.spacing:
+        if not m or float(m["s"]) != a.spacing or (m["tag"] or "") != want_tag:
             continue
         terr = next((Path(d) / f"{m['t']}.tif" for d in a.terrains
                      if (Path(d) / f"{m['t']}.tif").exists()), None)

@@ -149,6 +149,23 @@ class Ctx:
 
 # --- small helpers -----------------------------------------------------
 
+SIM_SOURCES = ("lib/sim*", "lib/vehicle.c", "lib/measures.c", "include/trav/sim.h",
+               "include/trav/vehicle.h", "include/trav/measures.h", "vehicles/forwarder.ini")
+
+
+def sim_tag() -> str:
+    """A short hash of the simulator's sources and the shipped vehicle: part of
+    the cache names of everything simulated (truth maps, drives), so that a
+    physics change never reuses results of the simulator before it."""
+    import hashlib
+    h = hashlib.sha1()
+    for pat in SIM_SOURCES:
+        for f in sorted(ROOT.glob(pat)):
+            if f.is_file():
+                h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:8]
+
+
 def md_table(header, rows) -> str:
     out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for r in rows:

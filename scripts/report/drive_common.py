@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import ReportError, read_maps
+from common import ReportError, read_maps, sim_tag
 
 LOG_COLS = ("t", "x", "y", "z", "heading", "speed", "waist", "s", "L", "E", "A", "power", "stuck")
 
@@ -41,7 +41,7 @@ def drive(ctx, terrain, pts, speed: float, steer: str = "pursuit", hold: float =
     else:
         src = "\n".join(f"{x:.4f},{y:.4f}" for x, y in np.asarray(pts, float)).encode()
     k = key(str(terrain), Path(terrain).stat().st_size, hashlib.sha1(src).hexdigest(), speed, steer,
-            hold, ramp, max_time, keep_going)
+            hold, ramp, max_time, keep_going, sim_tag())
 
     def make(tmp):
         pfile = tmp.with_name(tmp.stem + ".path" + (".geojson" if src.lstrip()[:1] == b"{" else ".csv"))

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import Section, differs, load_terrain, md_table, pitch_along, plt, read_maps
+from common import Section, differs, load_terrain, md_table, pitch_along, plt, read_maps, sim_tag
 
 TITLE = "Ground truth against the model (paper Fig. 9 and 10)"
 PAPER_VAL = (13.0, 12.4, 12.0)      # L, E, A mean error (%), validation terrains
@@ -46,7 +46,7 @@ def prepare(ctx) -> None:
 
 
 def truth_map(ctx, terrain, heading, spacing) -> Path:
-    name = f"truth_{Path(terrain).stem}_h{heading:g}_s{spacing:g}_v{SPEED:g}.tif"
+    name = f"truth_{Path(terrain).stem}_h{heading:g}_s{spacing:g}_v{SPEED:g}_{sim_tag()}.tif"
 
     def make(tmp):
         ctx.trav_run("sim", "truth", "--terrain", terrain, "--heading", heading, "--speed", SPEED,

@@ -8,7 +8,7 @@ import json
 import os
 import re
 
-from common import ROOT, Section, md_table
+from common import ROOT, Section, md_table, sim_tag
 
 TITLE = "Compute used"
 
@@ -40,7 +40,7 @@ def training_cost():
 
 def truth_cost(ctx):
     tot, n = 0.0, 0
-    for q in ctx.cache.glob("truth_*.tif.time.json"):
+    for q in ctx.cache.glob(f"truth_*_{sim_tag()}.tif.time.json"):
         try:
             tot += float(json.loads(q.read_text())["seconds"])
             n += 1

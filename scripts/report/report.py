@@ -103,7 +103,10 @@ def main(argv=None) -> int:
     jpath = ctx.out / "report.json"
     old = {}
     if only and jpath.exists():
-        old = json.loads(jpath.read_text()).get("items", {})
+        prev = json.loads(jpath.read_text())
+        old = prev.get("items", {})
+        for v in old.values():           # which commit made each kept item
+            v.setdefault("commit", prev.get("commit", "?"))
     results, failed = {}, []
     t_all = time.perf_counter()
     for num, stem in items():
@@ -125,7 +128,7 @@ def main(argv=None) -> int:
         sec.seconds = time.perf_counter() - t0
         print(f"report: item {num}: {sec.seconds:.1f} s", file=sys.stderr, flush=True)
         results[key] = {"title": sec.title, "body": sec.body, "numbers": sec.numbers,
-                        "differs": sec.differs, "seconds": sec.seconds}
+                        "differs": sec.differs, "seconds": sec.seconds, "commit": _commit()}
     total = time.perf_counter() - t_all
     write_json(jpath, {"quick": quick, "weights": str(ctx.weights), "items": results,
                        "seconds": total, "commit": _commit()})
@@ -161,7 +164,16 @@ def write_markdown(ctx: Ctx, results: dict, total: float) -> None:
         diffs += [f"{int(key)}. {d}" for d in r.get("differs", [])]
     lines += ["## Where we differ from the paper by more than a third", ""]
     lines += [f"- {d}" for d in diffs] if diffs else ["- none"]
-    lines += ["", f"Report run: {total:.0f} s on this machine ({os.cpu_count()} cores), commit {_commit()}.", ""]
+    by_commit = {}
+    for key, r in results.items():
+        by_commit.setdefault(r.get("commit", _commit()), []).append(str(int(key)))
+    if len(by_commit) <= 1:
+        lines += ["", f"Report run: {total:.0f} s on this machine ({os.cpu_count()} cores), "
+                      f"commit {_commit()}.", ""]
+    else:  # a partial run (--only) over an older report
+        parts = [f"items {', '.join(v)} at commit {c}" for c, v in by_commit.items()]
+        lines += ["", f"Report run: {total:.0f} s on this machine ({os.cpu_count()} cores) for the items "
+                      f"of commit {_commit()}; " + "; ".join(parts) + ".", ""]
     p = ctx.out / "report.md"
     tmp = p.with_name("report.md.tmp")
     tmp.write_text("\n".join(lines))
