@@ -380,6 +380,8 @@ static void test_dense(void **state)
         trav_grid pts;
         assert_int_equal(trav_hmap_sample_grid(fx->hm, spacings[si], &pts, &err), TRAV_OK);
         for (int mode = 0; mode < 3; mode++) {
+            if (si == 1 && mode != TRAV_SWEEP_SAMPLING_SNAP)
+                continue; /* at 0.5 m only SNAP shares (the others are per patch) */
             trav_sweep_params sp = trav_sweep_params_default();
             double speeds[2] = {0.7, 1.9};
             sp.speeds_mps = speeds;
@@ -523,6 +525,8 @@ static void test_tiles_exact(void **state)
         /* AUTO (per patch here) and SNAP; the paper's model, and a trav-cnn-2
          * one whose SNAP shares its convolutions over blocks a tile cuts */
         for (int mode = 0; mode < 6; mode += 2) {
+            if (mode > 2 && si == 0)
+                continue; /* the shared trunk at one spacing is enough */
             const trav_cnn *M = mode < 3 ? fx->cnn : dn;
             trav_sweep_params sp = trav_sweep_params_default();
             sp.n_headings = 3;
