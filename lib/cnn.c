@@ -200,35 +200,26 @@ void trav_cnn_ws_destroy(trav_cnn_ws *ws)
 
 /* ---- the forward pass ---- */
 
-/* trav-cnn-2 per patch: the patches in the lane layout without a border. */
-static void block_trunk_dense_arch(const trav_cnn *cnn, trav_cnn_ws *ws, const float *patches,
-                                   int nb)
+/* Transpose the patches of lane group g into the lane layout: sample (r, c)
+ * of lane l at in0[((r + pad) * (W + 2 pad) + c + pad) * 16 + l] (pad 1:
+ * trav-cnn-1's zero border, never written; pad 0: trav-cnn-2's valid input).
+ * Lanes past nb get zeros. */
+static void to_lanes(const float *patches, int g, int nb, int pad, float *in0)
 {
-    const trav__cnn_kernels *k = cnn->kern;
-    const int ng = (nb + TRAV__LANES - 1) / TRAV__LANES;
-    for (int g = 0; g < ng; g++) {
-        int nl = nb - g * TRAV__LANES;
-        if (nl > TRAV__LANES)
-            nl = TRAV__LANES;
-        float *in0 = ws->in0;
-        for (int l = 0; l < TRAV__LANES; l++) {
-            const float *src = patches + (size_t)(g * TRAV__LANES + l) * TRAV_CNN_IN_ROWS *
-                                             TRAV_CNN_IN_COLS;
-            float *dst = in0 + l;
-            const int n = TRAV__H0 * TRAV__W0;
-            if (l < nl)
-                for (int q = 0; q < n; q++)
-                    dst[(size_t)q * TRAV__LANES] = src[q];
+    const int Wp = TRAV__W0 + 2 * pad;
+    for (int l = 0; l < TRAV__LANES; l++) {
+        const int i = g * TRAV__LANES + l;
+        const float *src = patches + (size_t)i * TRAV_CNN_IN_ROWS * TRAV_CNN_IN_COLS;
+        for (int r = 0; r < TRAV__H0; r++) {
+            float *dst = in0 + ((size_t)(r + pad) * Wp + pad) * TRAV__LANES + l;
+            if (i < nb)
+                for (int c = 0; c < TRAV__W0; c++)
+                    dst[c * TRAV__LANES] = src[r * TRAV__W0 + c];
             else
-                for (int q = 0; q < n; q++)
-                    dst[(size_t)q * TRAV__LANES] = 0.0f;
+                for (int c = 0; c < TRAV__W0; c++)
+                    dst[c * TRAV__LANES] = 0.0f;
         }
-        k->vconv1(in0, cnn->conv_w[0], cnn->conv_b[0], ws->a1);
-        k->vconv2(ws->a1, cnn->conv_w[1], cnn->conv_b[1], ws->a2);
-        k->vconv3(ws->a2, cnn->conv_w[2], cnn->conv_b[2],
-                  ws->feat + (size_t)g * TRAV__V_FEATURES * TRAV__LANES);
     }
-    trav__cnn_block_fc(cnn, ws, nb);
 }
 
 void trav__cnn_block_fc(const trav_cnn *cnn, trav_cnn_ws *ws, int nb)
@@ -239,37 +230,21 @@ void trav__cnn_block_fc(const trav_cnn *cnn, trav_cnn_ws *ws, int nb)
 
 void trav__cnn_block_trunk(const trav_cnn *cnn, trav_cnn_ws *ws, const float *patches, int nb)
 {
-    if (cnn->arch == TRAV__ARCH_DENSE) {
-        block_trunk_dense_arch(cnn, ws, patches, nb);
-        return;
-    }
     const trav__cnn_kernels *k = cnn->kern;
     const int ng = (nb + TRAV__LANES - 1) / TRAV__LANES;
-    const int Wp = TRAV__W0 + 2;
+    const int dense = cnn->arch == TRAV__ARCH_DENSE;
     for (int g = 0; g < ng; g++) {
-        int nl = nb - g * TRAV__LANES;
-        if (nl > TRAV__LANES)
-            nl = TRAV__LANES;
-        float *in0 = ws->in0;
-        /* Transpose the patches into the lane layout (interior of the zero
-         * border); unused lanes get zeros. */
-        for (int l = 0; l < TRAV__LANES; l++) {
-            const float *src = patches + (size_t)(g * TRAV__LANES + l) * TRAV_CNN_IN_ROWS *
-                                             TRAV_CNN_IN_COLS;
-            for (int r = 0; r < TRAV__H0; r++) {
-                float *dst = in0 + ((size_t)(r + 1) * Wp + 1) * TRAV__LANES + l;
-                if (l < nl)
-                    for (int c = 0; c < TRAV__W0; c++)
-                        dst[c * TRAV__LANES] = src[r * TRAV__W0 + c];
-                else
-                    for (int c = 0; c < TRAV__W0; c++)
-                        dst[c * TRAV__LANES] = 0.0f;
-            }
+        float *feat = ws->feat + (size_t)g * cnn->n_features * TRAV__LANES;
+        to_lanes(patches, g, nb, dense ? 0 : 1, ws->in0);
+        if (dense) {
+            k->vconv1(ws->in0, cnn->conv_w[0], cnn->conv_b[0], ws->a1);
+            k->vconv2(ws->a1, cnn->conv_w[1], cnn->conv_b[1], ws->a2);
+            k->vconv3(ws->a2, cnn->conv_w[2], cnn->conv_b[2], feat);
+        } else {
+            k->conv1(ws->in0, cnn->conv_w[0], cnn->conv_b[0], ws->a1);
+            k->conv2(ws->a1, cnn->conv_w[1], cnn->conv_b[1], ws->a2);
+            k->conv3(ws->a2, cnn->conv_w[2], cnn->conv_b[2], feat);
         }
-        k->conv1(in0, cnn->conv_w[0], cnn->conv_b[0], ws->a1);
-        k->conv2(ws->a1, cnn->conv_w[1], cnn->conv_b[1], ws->a2);
-        k->conv3(ws->a2, cnn->conv_w[2], cnn->conv_b[2],
-                 ws->feat + (size_t)g * TRAV_CNN_FEATURES * TRAV__LANES);
     }
     trav__cnn_block_fc(cnn, ws, nb);
 }

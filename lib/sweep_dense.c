@@ -19,18 +19,25 @@ size_t trav__sweep_dense_floats(double sp)
 
 static void flush(const trav__sweep_job *J, trav__sweep_thread *T, int h, int np)
 {
-    if (np == 0)
-        return;
     trav__cnn_dense_clear_lanes(T->ws, np);
     trav__cnn_block_fc(J->cnn, T->ws, np);
     trav__sweep_heads_store(J, T, h, np);
 }
 
+/* The features of lattice pose (m, n), gathered from the dense maps. */
+static void put_features(const trav__sweep_job *J, trav__sweep_thread *T,
+                         const trav__lattice *L, int slot, int64_t mr, int64_t nr, void *ud)
+{
+    (void)J;
+    (void)ud;
+    T->n_dense++;
+    trav__cnn_dense_gather(T->dense, (int)L->GA, (int)L->GB, (int)(mr - L->mlo),
+                           (int)(nr - L->nlo), T->ws, slot);
+}
+
 void trav__sweep_dense_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
                             int64_t i1, int64_t j0, int64_t j1)
 {
-    const trav_grid *g = J->g;
-    const double hd = trav_sweep_heading(J->p, h);
     trav__lattice L;
     trav__sweep_lattice_bounds(J, h, i0, i1, j0, j1, &L);
     const int GA = (int)L.GA, GB = (int)L.GB;
@@ -52,35 +59,5 @@ void trav__sweep_dense_task(const trav__sweep_job *J, trav__sweep_thread *T, int
             row[b] -= zref;
     }
     trav__cnn_dense_trunk(J->cnn, T->dense, GA, GB);
-
-    /* The block's points inside the swept rectangle (the lattice is the
-     * whole block's: a tile cutting a block gives the same floats). */
-    const trav_rect *R = J->r;
-    const int64_t ja = j0 > R->j0 ? j0 : R->j0, jz = j1 < R->j0 + R->ny ? j1 : R->j0 + R->ny;
-    const int64_t ia = i0 > R->i0 ? i0 : R->i0, iz = i1 < R->i0 + R->nx ? i1 : R->i0 + R->nx;
-    int np = 0;
-    for (int64_t j = ja; j < jz; j++)
-        for (int64_t i = ia; i < iz; i++) {
-            size_t k = (size_t)(j - R->j0) * (size_t)R->nx + (size_t)(i - R->i0);
-            trav_pose pose = {g->x0_m + (double)i * g->cell_m, g->y0_m - (double)j * g->cell_m,
-                              hd};
-            if (!trav_patch_valid(J->hm, &pose)) {
-                T->n_invalid++;
-                trav__sweep_store_nan(J, h, k);
-                continue;
-            }
-            int64_t mr, nr;
-            T->n_grid++;
-            T->n_dense++;
-            T->n_snapped += (size_t)trav__sweep_lattice_index(&L, i, j, &mr, &nr);
-            trav__cnn_dense_gather(T->dense, GA, GB, (int)(mr - L.mlo), (int)(nr - L.nlo), T->ws,
-                                   np);
-            T->poses[np] = pose;
-            T->idx[np] = k;
-            if (++np == TRAV_CNN_BLOCK) {
-                flush(J, T, h, np);
-                np = 0;
-            }
-        }
-    flush(J, T, h, np);
+    trav__sweep_lattice_walk(J, T, h, &L, i0, i1, j0, j1, put_features, flush, NULL);
 }

@@ -19,8 +19,9 @@
  * a DEM finds the whole DEM's doubles, lib/hmap_internal.h) and, as in
  * lib/patch.c, taken relative to an integer base cell of the anchor; blocks
  * are laid from the point grid's first point whatever rectangle of it is
- * swept, so a tile gives the untiled sweep's floats; heights are interpolated with lib/patch.c's own formulas (samples
- * in single precision, the pose height in double), so that where both paths
+ * swept, so a tile gives the untiled sweep's floats; heights are
+ * interpolated with lib/patch.c's own formulas (samples in single
+ * precision, the pose height in double), so that where both paths
  * find the same coordinates -- dyadic cells and points, e.g. a 0.25 m DEM
  * and 0.625 m spacing -- the patches are the same bit for bit.  Elsewhere
  * they differ by rounding: a sample height's last bit, which at 1300 m
@@ -195,24 +196,15 @@ int trav__sweep_lattice_index(const trav__lattice *L, int64_t i, int64_t j, int6
     return fabs(m - mf) > SNAP_TOL || fabs(n - nf) > SNAP_TOL;
 }
 
-void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
-                           int64_t i1, int64_t j0, int64_t j1)
+void trav__sweep_lattice_walk(const trav__sweep_job *J, trav__sweep_thread *T, int h,
+                              const trav__lattice *L, int64_t i0, int64_t i1, int64_t j0,
+                              int64_t j1, trav__lattice_put put, trav__lattice_flush flush,
+                              void *ud)
 {
     const trav_grid *g = J->g;
-    const trav_hmap *hm = J->hm;
     const double hd = trav_sweep_heading(J->p, h);
-    trav__lattice L;
-    trav__sweep_lattice_bounds(J, h, i0, i1, j0, j1, &L);
-    const int64_t GB = L.GB;
-    if ((size_t)(L.GA * GB) > T->grid_cap) {
-        T->failed = 1; /* cannot happen: the buffer is sized by extent() */
-        return;
-    }
-    float *grid = T->grid;
-    trav__sweep_lattice_fill(J, &L, grid, (size_t)GB);
-
-    /* Windows, of the block's points inside the swept rectangle (the lattice
-     * is the whole block's, so a rectangle cutting a block changes nothing). */
+    /* The block's points inside the swept rectangle (the lattice is the
+     * whole block's, so a rectangle cutting a block changes nothing). */
     const trav_rect *R = J->r;
     const int64_t ja = j0 > R->j0 ? j0 : R->j0, jz = j1 < R->j0 + R->ny ? j1 : R->j0 + R->ny;
     const int64_t ia = i0 > R->i0 ? i0 : R->i0, iz = i1 < R->i0 + R->nx ? i1 : R->i0 + R->nx;
@@ -222,30 +214,53 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
             size_t k = (size_t)(j - R->j0) * (size_t)R->nx + (size_t)(i - R->i0);
             trav_pose pose = {g->x0_m + (double)i * g->cell_m, g->y0_m - (double)j * g->cell_m,
                               hd};
-            if (!trav_patch_valid(hm, &pose)) {
+            if (!trav_patch_valid(J->hm, &pose)) {
                 T->n_invalid++;
                 trav__sweep_store_nan(J, h, k);
                 continue;
             }
             int64_t mr, nr;
             T->n_grid++;
-            T->n_snapped += (size_t)trav__sweep_lattice_index(&L, i, j, &mr, &nr);
-            /* The lattice pose's height (the patch's zero). */
-            const double md = (double)mr, nd = (double)nr;
-            const float zcf =
-                (float)height_d(hm, L.ib, L.jb, L.uar - md * DS * L.fu - nd * DS * L.lu,
-                                L.var - md * DS * L.fv - nd * DS * L.lv);
-            const float *src = grid + (mr - L.mlo) * GB + (nr - L.nlo);
-            float *dst = T->patches + (size_t)np * TRAV_PATCH_SIZE;
-            for (int r = 0; r < TRAV_PATCH_ROWS; r++)
-                for (int c = 0; c < TRAV_PATCH_COLS; c++)
-                    dst[r * TRAV_PATCH_COLS + c] = src[r * GB + c] - zcf;
+            T->n_snapped += (size_t)trav__sweep_lattice_index(L, i, j, &mr, &nr);
+            put(J, T, L, np, mr, nr, ud);
             T->poses[np] = pose;
             T->idx[np] = k;
             if (++np == TRAV_CNN_BLOCK) {
-                trav__sweep_eval(J, T, h, np);
+                flush(J, T, h, np);
                 np = 0;
             }
         }
-    trav__sweep_eval(J, T, h, np);
+    if (np)
+        flush(J, T, h, np);
+}
+
+/* The patch of lattice pose (m, n): its window of the grid minus the pose's
+ * height, into slot `slot` of T->patches. */
+static void put_patch(const trav__sweep_job *J, trav__sweep_thread *T, const trav__lattice *L,
+                      int slot, int64_t mr, int64_t nr, void *ud)
+{
+    const float *grid = ud;
+    const int64_t GB = L->GB;
+    const double md = (double)mr, nd = (double)nr;
+    const float zcf =
+        (float)height_d(J->hm, L->ib, L->jb, L->uar - md * DS * L->fu - nd * DS * L->lu,
+                        L->var - md * DS * L->fv - nd * DS * L->lv);
+    const float *src = grid + (mr - L->mlo) * GB + (nr - L->nlo);
+    float *dst = T->patches + (size_t)slot * TRAV_PATCH_SIZE;
+    for (int r = 0; r < TRAV_PATCH_ROWS; r++)
+        for (int c = 0; c < TRAV_PATCH_COLS; c++)
+            dst[r * TRAV_PATCH_COLS + c] = src[r * GB + c] - zcf;
+}
+
+void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
+                           int64_t i1, int64_t j0, int64_t j1)
+{
+    trav__lattice L;
+    trav__sweep_lattice_bounds(J, h, i0, i1, j0, j1, &L);
+    if ((size_t)(L.GA * L.GB) > T->grid_cap) {
+        T->failed = 1; /* cannot happen: the buffer is sized by extent() */
+        return;
+    }
+    trav__sweep_lattice_fill(J, &L, T->grid, (size_t)L.GB);
+    trav__sweep_lattice_walk(J, T, h, &L, i0, i1, j0, j1, put_patch, trav__sweep_eval, T->grid);
 }

@@ -86,6 +86,21 @@ void trav__sweep_lattice_fill(const trav__sweep_job *J, const trav__lattice *L, 
 int trav__sweep_lattice_index(const trav__lattice *L, int64_t i, int64_t j, int64_t *m,
                               int64_t *n);
 
+/* Walk the points of block [i0, i1) x [j0, j1) (of the whole point grid)
+ * that lie in J->r, for heading h: NaN for a point whose patch leaves the
+ * terrain, else put(slot, m, n) with its lattice index (counted in n_grid,
+ * n_snapped) and its pose and output index in T->poses / T->idx[slot];
+ * flush(np) after every TRAV_CNN_BLOCK points and at the end (np > 0). */
+typedef void (*trav__lattice_put)(const trav__sweep_job *J, trav__sweep_thread *T,
+                                  const trav__lattice *L, int slot, int64_t m, int64_t n,
+                                  void *ud);
+typedef void (*trav__lattice_flush)(const trav__sweep_job *J, trav__sweep_thread *T, int h,
+                                    int np);
+void trav__sweep_lattice_walk(const trav__sweep_job *J, trav__sweep_thread *T, int h,
+                              const trav__lattice *L, int64_t i0, int64_t i1, int64_t j0,
+                              int64_t j1, trav__lattice_put put, trav__lattice_flush flush,
+                              void *ud);
+
 /* Evaluate the points of block [i0, i1) x [j0, j1) (of the whole point grid)
  * that lie in J->r, for heading h, through a rotated grid (T->grid must hold
  * trav__sweep_grid_floats floats). */
