@@ -225,7 +225,7 @@ static void to_lanes(const float *patches, int g, int nb, int pad, float *in0)
 void trav__cnn_block_fc(const trav_cnn *cnn, trav_cnn_ws *ws, int nb)
 {
     const int ng = (nb + TRAV__LANES - 1) / TRAV__LANES;
-    cnn->kern->fc(ws->feat, ng, &cnn->fc, ws->h, TRAV__HIN, 1);
+    cnn->kern->fc(ws->feat, ng, &cnn->fc, ws->h, cnn->fc_width + 1, 1);
 }
 
 void trav__cnn_block_trunk(const trav_cnn *cnn, trav_cnn_ws *ws, const float *patches, int nb)
@@ -255,15 +255,15 @@ void trav__cnn_block_heads(const trav_cnn *cnn, trav_cnn_ws *ws, const float *sp
     const trav__cnn_kernels *k = cnn->kern;
     const int ng = (nb + TRAV__LANES - 1) / TRAV__LANES;
     for (int g = 0; g < ng; g++) {
-        float *row = ws->h + ((size_t)g * TRAV__HIN + TRAV_CNN_FC) * TRAV__LANES;
+        float *row = ws->h + ((size_t)g * (cnn->fc_width + 1) + cnn->fc_width) * TRAV__LANES;
         for (int l = 0; l < TRAV__LANES; l++) {
             int i = g * TRAV__LANES + l;
             row[l] = i < nb ? speed_n[i] : 0.0f;
         }
     }
     for (int h = 0; h < 3; h++) {
-        k->fc(ws->h, ng, &cnn->head[h][0], ws->t1, TRAV_CNN_HEAD_FC, 1);
-        k->fc(ws->t1, ng, &cnn->head[h][1], ws->t2, TRAV_CNN_HEAD_FC, 1);
+        k->fc(ws->h, ng, &cnn->head[h][0], ws->t1, cnn->head_width, 1);
+        k->fc(ws->t1, ng, &cnn->head[h][1], ws->t2, cnn->head_width, 1);
         k->fc(ws->t2, ng, &cnn->head[h][2], ws->o, TRAV__FC_R, 0);
         for (int i = 0; i < nb; i++) {
             int g = i / TRAV__LANES, l = i % TRAV__LANES;

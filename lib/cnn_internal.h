@@ -25,7 +25,7 @@
 #define TRAV__IN0_SIZE ((TRAV__H0 + 2) * (TRAV__W0 + 2) * TRAV__LANES)
 #define TRAV__A1_SIZE (TRAV__NF * (TRAV__H0 / 2 + 2) * (TRAV__W0 / 2 + 2) * TRAV__LANES)
 #define TRAV__A2_SIZE (TRAV__NF * (TRAV__H0 / 4 + 2) * (TRAV__W0 / 4 + 2) * TRAV__LANES)
-#define TRAV__HIN (TRAV_CNN_FC + 1) /* FC output + the speed */
+#define TRAV__HIN (TRAV_CNN_FC + 1) /* the widest FC output + the speed */
 
 /* trav-cnn-2 (valid convolutions 3, 2, 2): pooled sizes after each stage. */
 #define TRAV__V1H ((TRAV__H0 - 2) / 2) /* 31 */
@@ -99,9 +99,11 @@ typedef struct trav__kv {
 struct trav_cnn {
     int arch;             /* TRAV__ARCH_1 or TRAV__ARCH_DENSE */
     int n_features;       /* 320 or 210: the fc layer's input */
+    int fc_width;         /* the fc layer's outputs (256; trav-cnn-2 may narrow) */
+    int head_width;       /* each head's hidden layers (256; likewise) */
     float conv_w[3][TRAV__NF * TRAV__NF * 9];  /* [out][in][k][k], k = 3 or 2 */
     float conv_b[3][TRAV__NF];
-    trav__fc fc;          /* n_features -> 256 */
+    trav__fc fc;          /* n_features -> fc_width */
     trav__fc head[3][3];  /* [L,E,A][fc1, fc2, out] */
     double speed_mean, speed_std, speed_min, speed_max;
     trav_cnn_info info;
@@ -116,8 +118,8 @@ struct trav_cnn_ws {
     const trav_cnn *cnn;
     float *in0, *a1, *a2;      /* one lane group */
     float *feat;               /* [GROUPS][320][16] */
-    float *h;                  /* [GROUPS][257][16] trunk output + speed */
-    float *t1, *t2;            /* [GROUPS][256][16] */
+    float *h;                  /* [GROUPS][fc_width + 1][16] trunk output + speed */
+    float *t1, *t2;            /* [GROUPS][head_width][16] */
     float *o;                  /* [GROUPS][R][16] */
     float *mem;
 };

@@ -31,7 +31,7 @@ typedef struct {
 static const int arch_kernel[2][3] = {{3, 3, 3}, {3, 2, 2}};
 static const int arch_features[2] = {TRAV_CNN_FEATURES, TRAV__V_FEATURES};
 
-static void arch_tensors(tensor_spec spec[N_TENSORS], int arch)
+static void arch_tensors(tensor_spec spec[N_TENSORS], int arch, int F, int H)
 {
     int k = 0;
     for (int l = 0; l < 3; l++) {
@@ -43,13 +43,12 @@ static void arch_tensors(tensor_spec spec[N_TENSORS], int arch)
         snprintf(b.name, sizeof b.name, "conv%d.bias", l + 1);
         spec[k++] = b;
     }
-    spec[k++] = (tensor_spec){"fc.weight", 2,
-                              {TRAV_CNN_FC, (uint64_t)arch_features[arch - 1], 0, 0}};
-    spec[k++] = (tensor_spec){"fc.bias", 1, {TRAV_CNN_FC, 0, 0, 0}};
+    spec[k++] = (tensor_spec){"fc.weight", 2, {(uint64_t)F, (uint64_t)arch_features[arch - 1], 0, 0}};
+    spec[k++] = (tensor_spec){"fc.bias", 1, {(uint64_t)F, 0, 0, 0}};
     static const char heads[3] = {'L', 'E', 'A'};
     for (int h = 0; h < 3; h++) {
-        const uint64_t in[3] = {TRAV__HIN, TRAV_CNN_HEAD_FC, TRAV_CNN_HEAD_FC};
-        const uint64_t outn[3] = {TRAV_CNN_HEAD_FC, TRAV_CNN_HEAD_FC, 1};
+        const uint64_t in[3] = {(uint64_t)F + 1, (uint64_t)H, (uint64_t)H};
+        const uint64_t outn[3] = {(uint64_t)H, (uint64_t)H, 1};
         static const char *const layer[3] = {"fc1", "fc2", "out"};
         for (int l = 0; l < 3; l++) {
             tensor_spec w = {"", 2, {outn[l], in[l], 0, 0}};
@@ -81,9 +80,11 @@ static const arch_int arch2_ints[] = {
     {"arch.conv_layers", TRAV_CNN_CONV_LAYERS}, {"arch.conv_filters", TRAV_CNN_CONV_FILTERS},
     {"arch.conv_padding", 0},                  {"arch.conv1_zero_sum", 1},
     {"arch.pool", 2},                          {"arch.features", TRAV__V_FEATURES},
-    {"arch.fc", TRAV_CNN_FC},                  {"arch.head_fc", TRAV_CNN_HEAD_FC},
     {"arch.head_layers", TRAV_CNN_HEAD_LAYERS}, {NULL, 0},
 };
+/* trav-cnn-2's widths: "arch.fc" and "arch.head_fc" each a multiple of
+ * TRAV_CNN_WIDTH_STEP up to TRAV_CNN_FC (the tensors' shapes follow). */
+static const char *const arch2_widths[2] = {"arch.fc", "arch.head_fc"};
 
 /* String keys: (key, value) pairs, NULL-terminated. */
 static const char *const arch1_strs[] = {"arch.heads", "L,E,A", NULL};
@@ -96,7 +97,7 @@ static const char *const speed_keys[4] = {"speed.mean_mps", "speed.std_mps", "sp
 
 /* The architecture this library runs, checked against a verified container:
  * keys, heads, speed normalisation, exactly the tensors with their shapes. */
-static trav_status check_arch(const image *im, int *arch_out, trav_error *err)
+static trav_status check_arch(const image *im, int *arch_out, int widths[2], trav_error *err)
 {
     const char *nm = im->name;
     /* Architecture. */
@@ -124,6 +125,20 @@ static trav_status check_arch(const image *im, int *arch_out, trav_error *err)
             return trav_error_set(err, TRAV_E_SHAPE,
                                   "%s: %s = %lld, this library's network has %lld", nm,
                                   ints[i].key, (long long)v, (long long)ints[i].value);
+    }
+    widths[0] = TRAV_CNN_FC;
+    widths[1] = TRAV_CNN_HEAD_FC;
+    for (int i = 0; arch == TRAV__ARCH_DENSE && i < 2; i++) {
+        if (!find_kv(im, arch2_widths[i], &kv) || kv.type != TRAV__KV_I64)
+            return trav_error_set(err, TRAV_E_FORMAT, "%s: no integer key '%s'", nm,
+                                  arch2_widths[i]);
+        int64_t v = (int64_t)rd_u64(kv.val);
+        if (v < TRAV_CNN_WIDTH_STEP || v > TRAV_CNN_FC || v % TRAV_CNN_WIDTH_STEP)
+            return trav_error_set(err, TRAV_E_SHAPE,
+                                  "%s: %s = %lld, this library runs multiples of %d up to %d",
+                                  nm, arch2_widths[i], (long long)v, TRAV_CNN_WIDTH_STEP,
+                                  TRAV_CNN_FC);
+        widths[i] = (int)v;
     }
     const char *const *strs = arch == TRAV__ARCH_1 ? arch1_strs : arch2_strs;
     for (size_t i = 0; strs[i]; i += 2) {
@@ -154,7 +169,7 @@ static trav_status check_arch(const image *im, int *arch_out, trav_error *err)
 
     /* Tensors: exactly the architecture's, with its shapes, finite. */
     tensor_spec spec[N_TENSORS];
-    arch_tensors(spec, arch);
+    arch_tensors(spec, arch, widths[0], widths[1]);
     for (int i = 0; i < N_TENSORS; i++) {
         tensor_view t;
         if (!find_tensor(im, spec[i].name, &t))
@@ -273,10 +288,10 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
     if (!buf && len)
         return trav_error_set(err, TRAV_E_INVALID, "NULL buffer");
     image im;
-    int arch = 0;
+    int arch = 0, widths[2] = {0, 0};
     trav_status st = trav__trvw_open(&im, buf, len, name, err);
     if (st == TRAV_OK)
-        st = check_arch(&im, &arch, err);
+        st = check_arch(&im, &arch, widths, err);
     if (st != TRAV_OK)
         return st;
 
@@ -286,10 +301,11 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory loading %s", name);
     cnn->arch = arch;
     cnn->n_features = arch_features[arch - 1];
-    size_t nfl = fc_floats(cnn->n_features, TRAV_CNN_FC) +
-                 3 * (fc_floats(TRAV__HIN, TRAV_CNN_HEAD_FC) +
-                      fc_floats(TRAV_CNN_HEAD_FC, TRAV_CNN_HEAD_FC) +
-                      fc_floats(TRAV_CNN_HEAD_FC, 1));
+    const int F = widths[0], H = widths[1];
+    cnn->fc_width = F;
+    cnn->head_width = H;
+    size_t nfl = fc_floats(cnn->n_features, F) +
+                 3 * (fc_floats(F + 1, H) + fc_floats(H, H) + fc_floats(H, 1));
     cnn->mem = malloc(nfl * sizeof(float));
     cnn->kv = calloc(im.n_kv ? im.n_kv : 1, sizeof *cnn->kv);
     if (!cnn->mem || !cnn->kv) {
@@ -339,11 +355,11 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
     float *m = cnn->mem;
     find_tensor(&im, "fc.weight", &t);
     find_tensor(&im, "fc.bias", &tb);
-    m = fc_pack(&cnn->fc, m, data + t.offset, data + tb.offset, cnn->n_features, TRAV_CNN_FC);
+    m = fc_pack(&cnn->fc, m, data + t.offset, data + tb.offset, cnn->n_features, F);
     static const char heads[3] = {'L', 'E', 'A'};
     static const char *const layer[3] = {"fc1", "fc2", "out"};
-    const int K[3] = {TRAV__HIN, TRAV_CNN_HEAD_FC, TRAV_CNN_HEAD_FC};
-    const int J[3] = {TRAV_CNN_HEAD_FC, TRAV_CNN_HEAD_FC, 1};
+    const int K[3] = {F + 1, H, H};
+    const int J[3] = {H, H, 1};
     for (int h = 0; h < 3; h++)
         for (int l = 0; l < 3; l++) {
             char wn[32], bn[32];
@@ -356,7 +372,7 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
     cnn->n_params = 0;
     {
         tensor_spec spec[N_TENSORS];
-        arch_tensors(spec, arch);
+        arch_tensors(spec, arch, F, H);
         for (int i = 0; i < N_TENSORS; i++) {
             find_tensor(&im, spec[i].name, &t);
             cnn->n_params += (size_t)t.count;
@@ -404,6 +420,8 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
     in->git_commit = kv_str(cnn, "train.git_commit");
     in->date = kv_str(cnn, "train.date");
     in->n_params = cnn->n_params;
+    in->fc_width = F;
+    in->head_fc_width = H;
     cnn->kern = trav__cnn_best_kernels();
     *out = cnn;
     return TRAV_OK;

@@ -41,8 +41,11 @@ int trav__sweep_grid_block(double sp)
 {
     if (!(sp > 0) || sp > TRAV_SWEEP_GRID_MAX_SPACING_M + 1e-12)
         return 0;
-    /* Blocks of about 16 m at most (bounded buffer), a power of two so that
-     * tiled sweeps (tile sizes multiples of 16) cut the same blocks. */
+    /* Blocks of about 16 m at most (bounded buffers: 3 MB per thread for the
+     * shared trunk), a power of two.  Larger blocks share more of the
+     * lattice: a block's lattice is its points' span plus one patch window,
+     * so 32 x 32 points at 0.5 m resample and convolve 27 nodes per point
+     * where 16 x 16 needed 43. */
     int tb = TRAV_SWEEP_GRID_BLOCK;
     while (tb > 1 && (double)tb * sp > 16.0 + 1e-9)
         tb /= 2;

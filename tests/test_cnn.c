@@ -78,6 +78,8 @@ static int setup_stem(void **state, const char *stem)
 
 static int setup(void **state) { return setup_stem(state, "golden"); }
 static int setup_dense(void **state) { return setup_stem(state, "golden_dense"); }
+/* trav-cnn-2 narrowed to fc 40, heads 24 (tests/data/cnn/make_golden.py --narrow). */
+static int setup_narrow(void **state) { return setup_stem(state, "golden_narrow"); }
 
 static int teardown(void **state)
 {
@@ -243,10 +245,11 @@ static void test_dense_trunk(void **state)
         trav__cnn_block_fc(fx->cnn, wd, nb);
         trav__cnn_block_trunk(fx->cnn, wp, win, nb);
         const int ng = (nb + TRAV__LANES - 1) / TRAV__LANES;
+        const int F = fx->cnn->fc_width;
         for (int g = 0; g < ng; g++)
-            for (int j = 0; j < TRAV_CNN_FC; j++)
+            for (int j = 0; j < F; j++)
                 for (int l = 0; l < TRAV__LANES && g * TRAV__LANES + l < nb; l++) {
-                    size_t q = ((size_t)g * TRAV__HIN + j) * TRAV__LANES + l;
+                    size_t q = ((size_t)g * (F + 1) + j) * TRAV__LANES + l;
                     if (memcmp(&wd->h[q], &wp->h[q], sizeof(float)))
                         fail_msg("kernel %s, window (%d, %d), fc output %d: dense %.9g, "
                                  "per patch %.9g", kernels[kk], ms[g * 16 + l], ns[g * 16 + l],
@@ -274,6 +277,8 @@ static void test_info(void **state)
     assert_true(fabs(in.val_loss - 0.5) < 1e-12);
     assert_string_equal(in.git_commit, "none");
     assert_int_equal(in.n_params, 480387);
+    assert_int_equal(in.fc_width, 256);
+    assert_int_equal(in.head_fc_width, 256);
     const char *s;
     double d;
     assert_int_equal(trav_cnn_meta_str(fx->cnn, "arch.heads", &s), TRAV_OK);
@@ -513,6 +518,42 @@ static void test_bad_inputs(void **state)
     free(out);
 }
 
+/* A narrowed trav-cnn-2: its widths are read, and a width that is not a
+ * multiple of 8, too wide, or not what the tensors have is refused. */
+static void set_width(unsigned char *b, const char *key, int64_t v)
+{
+    unsigned char *p = find_name(b, key);
+    assert_non_null(p);
+    assert_int_equal(rd32(p), 1); /* i64 */
+    for (int i = 0; i < 8; i++)
+        p[4 + i] = (unsigned char)((uint64_t)v >> (8 * i));
+    fix_header_crc(b);
+}
+static void fc_44(unsigned char *b, size_t *n) { (void)n; set_width(b, "arch.fc", 44); }
+static void fc_264(unsigned char *b, size_t *n) { (void)n; set_width(b, "arch.fc", 264); }
+static void fc_48(unsigned char *b, size_t *n) { (void)n; set_width(b, "arch.fc", 48); }
+static void head_0(unsigned char *b, size_t *n) { (void)n; set_width(b, "arch.head_fc", 0); }
+
+static void test_widths(void **state)
+{
+    fixture *fx = *state;
+    trav_cnn_info in;
+    trav_cnn_get_info(fx->cnn, &in);
+    assert_string_equal(in.arch, TRAV_CNN_ARCH_DENSE);
+    assert_int_equal(in.fc_width, 40);
+    assert_int_equal(in.head_fc_width, 24);
+    /* conv 10*9+10 + 10*10*4+10 + same, fc 210*40+40, heads 3 x (41*24+24 + 24*24+24 + 24+1) */
+    assert_int_equal(in.n_params, 100 + 410 + 410 + 8440 + 3 * (1008 + 600 + 25));
+    char msg[512];
+    assert_int_equal(load_mod(fx, fc_44, msg), TRAV_E_SHAPE);
+    assert_non_null(strstr(msg, "arch.fc = 44"));
+    assert_int_equal(load_mod(fx, fc_264, msg), TRAV_E_SHAPE);
+    assert_int_equal(load_mod(fx, head_0, msg), TRAV_E_SHAPE);
+    assert_non_null(strstr(msg, "arch.head_fc = 0"));
+    assert_int_equal(load_mod(fx, fc_48, msg), TRAV_E_SHAPE);
+    assert_non_null(strstr(msg, "tensor fc.weight has shape 40x210, this network needs 48x210"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -521,6 +562,10 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_invariance, setup_dense, teardown),
         cmocka_unit_test_setup_teardown(test_offset_invariance, setup_dense, teardown),
         cmocka_unit_test_setup_teardown(test_dense_trunk, setup_dense, teardown),
+        cmocka_unit_test_setup_teardown(test_golden, setup_narrow, teardown),
+        cmocka_unit_test_setup_teardown(test_invariance, setup_narrow, teardown),
+        cmocka_unit_test_setup_teardown(test_dense_trunk, setup_narrow, teardown),
+        cmocka_unit_test_setup_teardown(test_widths, setup_narrow, teardown),
         cmocka_unit_test(test_info),     cmocka_unit_test(test_bad_files),
         cmocka_unit_test(test_bad_inputs),
     };

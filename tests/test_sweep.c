@@ -287,8 +287,30 @@ static void test_grid_exact(void **state)
     free(b);
 }
 
-/* A sub-grid swept on its own (what a tiled `trav sweep` does, tiles a
- * multiple of the 16-point block) gives the same floats as the full sweep in
+/* The rotated-grid block at spacing sp, as trav/sweep.h documents it: the
+ * largest power of two <= TRAV_SWEEP_GRID_BLOCK with B sp <= 16 m. */
+static int block_of(double sp)
+{
+    int B = TRAV_SWEEP_GRID_BLOCK;
+    while (B > 1 && B * sp > 16.0 + 1e-9)
+        B /= 2;
+    return B;
+}
+
+/* Points [B, B + 16) x [B, nx) of a grid (fewer rows where it has fewer). */
+static trav_grid sub_grid(const trav_grid *pts, int B)
+{
+    trav_grid sub = *pts;
+    assert_true(pts->nx > B && pts->ny > B);
+    sub.x0_m = pts->x0_m + B * pts->cell_m;
+    sub.y0_m = pts->y0_m - B * pts->cell_m;
+    sub.nx = pts->nx - B;
+    sub.ny = pts->ny - B < 16 ? pts->ny - B : 16;
+    return sub;
+}
+
+/* A sub-grid swept on its own, starting at a multiple of the block,
+ * gives the same floats as the full sweep in
  * every sampling mode; SNAP moves points by at most half a cell and stays
  * close to the per-patch maps; the NaN mask never changes. */
 static void test_grid_tiles_snap(void **state)
@@ -311,12 +333,9 @@ static void test_grid_tiles_snap(void **state)
                 assert_int_equal(st.n_grid, st.n_poses - st.n_invalid);
                 assert_true(si == 0 || st.n_snapped > 0);
             }
-            /* the sub-grid of points [16, 32) x [16, nx) */
-            trav_grid sub = pts;
-            sub.x0_m = pts.x0_m + 16 * pts.cell_m;
-            sub.y0_m = pts.y0_m - 16 * pts.cell_m;
-            sub.nx = pts.nx - 16;
-            sub.ny = 16;
+            /* the sub-grid of points [B, B + 16) x [B, nx), B the block */
+            const int B = block_of(pts.cell_m);
+            const trav_grid sub = sub_grid(&pts, B);
             size_t ns = trav_sweep_out_size(&sub, &sp), splane = (size_t)sub.nx * sub.ny;
             float *part = malloc(ns * sizeof(float));
             assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &sub, &sp, part, ns, NULL, &err),
@@ -324,7 +343,7 @@ static void test_grid_tiles_snap(void **state)
             for (size_t b = 0; b < (size_t)8 * 3; b++)
                 for (int64_t j = 0; j < sub.ny; j++)
                     for (int64_t i = 0; i < sub.nx; i++) {
-                        float u = full[b * plane + (size_t)(j + 16) * pts.nx + (size_t)(i + 16)];
+                        float u = full[b * plane + (size_t)(j + B) * pts.nx + (size_t)(i + B)];
                         float v = part[b * splane + (size_t)j * sub.nx + (size_t)i];
                         assert_memory_equal(&u, &v, sizeof u);
                     }
@@ -412,15 +431,12 @@ static void test_dense(void **state)
             printf("  dense vs per-patch trunk (%.3f m, sampling %d): %zu dense poses, "
                    "max |diff| %.3g\n", spacings[si], mode, sb.n_dense, maxd);
             assert_true(maxd <= 1e-5);
-            /* threads and a tile (a sub-grid at a multiple of 16 points) */
+            /* threads and a tile (a sub-grid at a multiple of the block) */
             sp.n_threads = 3;
             assert_int_equal(trav_sweep_run(dn, fx->hm, &pts, &sp, a, n, NULL, &err), TRAV_OK);
             assert_memory_equal(a, b, n * sizeof(float));
-            trav_grid sub = pts;
-            sub.x0_m = pts.x0_m + 16 * pts.cell_m;
-            sub.y0_m = pts.y0_m - 16 * pts.cell_m;
-            sub.nx = pts.nx - 16;
-            sub.ny = 16;
+            const int B = block_of(pts.cell_m);
+            const trav_grid sub = sub_grid(&pts, B);
             size_t ns = trav_sweep_out_size(&sub, &sp), splane = (size_t)sub.nx * sub.ny;
             float *part = malloc(ns * sizeof(float));
             assert_int_equal(trav_sweep_run(dn, fx->hm, &sub, &sp, part, ns, NULL, &err),
@@ -428,7 +444,7 @@ static void test_dense(void **state)
             for (size_t q = 0; q < (size_t)2 * 8 * 3; q++)
                 for (int64_t j = 0; j < sub.ny; j++)
                     for (int64_t i = 0; i < sub.nx; i++) {
-                        float u = b[q * plane + (size_t)(j + 16) * pts.nx + (size_t)(i + 16)];
+                        float u = b[q * plane + (size_t)(j + B) * pts.nx + (size_t)(i + B)];
                         float v = part[q * splane + (size_t)j * sub.nx + (size_t)i];
                         assert_memory_equal(&u, &v, sizeof u);
                     }

@@ -215,7 +215,8 @@ static int print_info(const char *path, const trav_cnn *cnn)
     trav_cnn_get_info(cnn, &in);
     printf("file            %s\n", path);
     printf("format version  %d\n", in.format_version);
-    printf("architecture    %s (%zu parameters)\n", in.arch, in.n_params);
+    printf("architecture    %s (%zu parameters; fc %d, heads %d wide)\n", in.arch, in.n_params,
+           in.fc_width, in.head_fc_width);
     printf("speed           normalised (v - %.4f) / %.4f, trained %.2f .. %.2f m/s\n",
            in.speed_mean_mps, in.speed_std_mps, in.speed_min_mps, in.speed_max_mps);
     printf("validation MAE  loss %.4f  L %.4f  E %.4f  A %.4f\n", in.val_loss, in.val_mae[0],

@@ -52,7 +52,10 @@ extern "C" {
  * (64x32 -> 62x30 -> 31x15 -> 30x14 -> 15x7 -> 14x6 -> 7x3, flatten 210) and
  * zero-sum first kernels, so that a sweep can run the convolutions once over a
  * whole rotated grid and share them between neighbouring points
- * (docs/model.md, docs/sweeps.md).  The rest is the same. */
+ * (docs/model.md, docs/sweeps.md).  The rest is the same, except that a
+ * trav-cnn-2 file may narrow the fc layer ("arch.fc") and the heads' hidden
+ * layers ("arch.head_fc"): a multiple of TRAV_CNN_WIDTH_STEP up to 256 each,
+ * which is most of a shared-convolution sweep's work per point. */
 #define TRAV_CNN_ARCH "trav-cnn-1"
 #define TRAV_CNN_ARCH_DENSE "trav-cnn-2"
 #define TRAV_CNN_IN_ROWS 64
@@ -60,8 +63,9 @@ extern "C" {
 #define TRAV_CNN_CONV_LAYERS 3
 #define TRAV_CNN_CONV_FILTERS 10
 #define TRAV_CNN_CONV_KERNEL 3
-#define TRAV_CNN_FC 256
+#define TRAV_CNN_FC 256      /* trav-cnn-1's widths, and the widest trav-cnn-2 */
 #define TRAV_CNN_HEAD_FC 256
+#define TRAV_CNN_WIDTH_STEP 8 /* trav-cnn-2's widths: multiples of this, <= 256 */
 #define TRAV_CNN_HEAD_LAYERS 2
 #define TRAV_CNN_N_OUT 3 /* L, E, A, in this order */
 #define TRAV_CNN_FEATURES (TRAV_CNN_CONV_FILTERS * (TRAV_CNN_IN_ROWS / 8) * (TRAV_CNN_IN_COLS / 8))
@@ -89,6 +93,8 @@ typedef struct trav_cnn_info {
     const char *git_commit;    /* exporter's git commit */
     const char *date;          /* ISO 8601 export date */
     size_t n_params;           /* number of float parameters */
+    int fc_width;              /* outputs of the fc layer (256, or a narrower trav-cnn-2) */
+    int head_fc_width;         /* units of each head's two hidden layers (likewise) */
 } trav_cnn_info;
 
 /* Per-call statistics of trav_cnn_run (all counts over the call). */

@@ -29,7 +29,7 @@
  *
  * Performance: parallel with OpenMP over tasks (one heading x one tile of
  * tile_points consecutive points, or, for rotated-grid sampling, one heading x
- * one block of up to 16 x 16 points), static round-robin partition; each thread
+ * one block of up to 64 x 64 points), static round-robin partition; each thread
  * owns a network workspace, a 64-patch buffer and a rotated-grid buffer, so
  * memory is bounded (about 2 MB per thread, up to 4 MB with shared
  * convolutions) whatever the grid size; the speed-independent part of the
@@ -121,10 +121,11 @@ typedef enum trav_sweep_trunk {
 } trav_sweep_trunk;
 
 #define TRAV_SWEEP_GRID_MAX_SPACING_M 2.5
-/* Rotated-grid blocks are B x B points, B a power of two <= 16 (B = 16 up to
- * 1 m spacing), laid from the grid's first point (trav_sweep_run_tile lays the
- * whole grid's blocks, so a tile of any size gives the same floats). */
-#define TRAV_SWEEP_GRID_BLOCK 16
+/* Rotated-grid blocks are B x B points, B a power of two <= 64 with B x
+ * spacing <= 16 m (B = 64 up to 0.25 m, 32 at 0.5 m, 16 at 1 m), laid from
+ * the grid's first point (trav_sweep_run_tile lays the whole grid's blocks,
+ * so a tile of any size gives the same floats). */
+#define TRAV_SWEEP_GRID_BLOCK 64
 
 typedef struct trav_sweep_params {
     int n_headings;              /* 8 */

@@ -140,7 +140,7 @@ class CnnInfoStruct(Structure):
                 ("speed_min_mps", c_double), ("speed_max_mps", c_double),
                 ("val_loss", c_double), ("val_mae", c_double * 3),
                 ("dataset", c_char_p), ("git_commit", c_char_p), ("date", c_char_p),
-                ("n_params", c_size_t)]
+                ("n_params", c_size_t), ("fc_width", c_int), ("head_fc_width", c_int)]
 
 
 class CnnStatsStruct(Structure):

@@ -9,7 +9,8 @@ from the exported TRVW file (libtrav.weights).
 Decisions the paper leaves open (docs/model.md): 'same' padding (1) in the
 3x3 convolutions; the speed is normalised inside the model as
 (v - speed_mean) / speed_std with constants stored in the weights file and
-appended after the 256-unit layer (index 256 of the head input); PyTorch's
+appended after the fc layer (index 256 of the head input; trav-cnn-2 may
+narrow the fc layer and the heads, "arch.fc" / "arch.head_fc"); PyTorch's
 default initialisation (Kaiming-uniform weights, uniform biases in
 +-1/sqrt(fan_in)); dropout 0.1 before each of the two head layers, active
 only in training.
@@ -48,20 +49,22 @@ class TravNet(nn.Module):
 
     def __init__(self, speed_mean: float = 1.38, speed_std: float = 0.756,
                  speed_min: float = 0.07, speed_max: float = 2.69, dropout: float = 0.1,
-                 arch: str = W.ARCH):
+                 arch: str = W.ARCH, fc: int = 256, head_fc: int = 256):
         super().__init__()
         spec = W.arch_spec(arch)
+        W.tensor_shapes(arch, fc, head_fc)  # checks the widths
         self.arch = arch
+        self.widths = (int(fc), int(head_fc))
         k, pad = spec["kernels"], spec["padding"]
         self.zero_sum = bool(spec["meta"].get("arch.conv1_zero_sum"))
         self.conv1 = nn.Conv2d(1, 10, k[0], padding=pad)
         self.conv2 = nn.Conv2d(10, 10, k[1], padding=pad)
         self.conv3 = nn.Conv2d(10, 10, k[2], padding=pad)
         self.pool = nn.MaxPool2d(2, 2)
-        self.fc = nn.Linear(W.n_features(arch), 256)
-        self.L = Head(257, 256, dropout)
-        self.E = Head(257, 256, dropout)
-        self.A = Head(257, 256, dropout)
+        self.fc = nn.Linear(W.n_features(arch), fc)
+        self.L = Head(fc + 1, head_fc, dropout)
+        self.E = Head(fc + 1, head_fc, dropout)
+        self.A = Head(fc + 1, head_fc, dropout)
         self.register_buffer("speed_mean", torch.tensor(float(speed_mean), dtype=torch.float32))
         self.register_buffer("speed_std", torch.tensor(float(speed_std), dtype=torch.float32))
         self.speed_range = (float(speed_min), float(speed_max))
@@ -91,7 +94,7 @@ class TravNet(nn.Module):
     # -- conversion to and from the TRVW tensors ---------------------------
     def tensors(self) -> dict:
         """The TRVW tensors (float32 numpy) of this model."""
-        names = W.tensor_shapes(self.arch)
+        names = W.tensor_shapes(self.arch, *self.widths)
         sd = dict(self.state_dict())
         sd["conv1.weight"] = self.conv1_weight()
         out = {k: sd[k].detach().cpu().float().numpy() for k in names}
@@ -108,7 +111,7 @@ class TravNet(nn.Module):
         return self
 
     def speed_meta(self) -> dict:
-        return {"arch": self.arch,
+        return {"arch": self.arch, "arch.fc": self.widths[0], "arch.head_fc": self.widths[1],
                 "speed.mean_mps": float(self.speed_mean), "speed.std_mps": float(self.speed_std),
                 "speed.min_mps": self.speed_range[0], "speed.max_mps": self.speed_range[1]}
 
@@ -122,6 +125,7 @@ def load(path: str) -> TravNet:
     """A TravNet from a TRVW file (eval mode)."""
     meta, tensors = W.read_weights(path)
     net = TravNet(meta["speed.mean_mps"], meta["speed.std_mps"], meta["speed.min_mps"],
-                  meta["speed.max_mps"], arch=meta.get("arch", W.ARCH))
+                  meta["speed.max_mps"], arch=meta.get("arch", W.ARCH),
+                  fc=W.widths(meta)[0], head_fc=W.widths(meta)[1])
     net.load_tensors(tensors)
     return net.eval()

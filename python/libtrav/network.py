@@ -43,6 +43,7 @@ class Network(_lib.Owned):
             "speed_min_mps": i.speed_min_mps, "speed_max_mps": i.speed_max_mps,
             "val_loss": i.val_loss, "val_mae": list(i.val_mae), "dataset": _s(i.dataset),
             "git_commit": _s(i.git_commit), "date": _s(i.date), "n_params": i.n_params,
+            "fc_width": i.fc_width, "head_fc_width": i.head_fc_width,
         }
 
     @staticmethod

@@ -287,7 +287,8 @@ def train(a) -> int:
           f"records on {len(val_sets)}; speeds {vmin:.2f}..{vmax:.2f} m/s "
           f"(loaded in {time.time() - t0:.1f} s)", file=sys.stderr)
 
-    net = M.TravNet(vmean, vstd, vmin, vmax, dropout=a.dropout, arch=a.arch)
+    net = M.TravNet(vmean, vstd, vmin, vmax, dropout=a.dropout, arch=a.arch, fc=a.fc,
+                    head_fc=a.head_fc)
     opt = torch.optim.Adam(net.parameters(), lr=a.lr, weight_decay=a.weight_decay)
     workdir = a.workdir or os.path.join(REPO, "runs",
                                         "train-" + os.path.splitext(os.path.basename(a.out))[0])
@@ -471,6 +472,12 @@ def main(argv=None) -> int:
                     help="trav-cnn-1: the paper's network (default); trav-cnn-2: the dense "
                          "variant (valid convolutions, zero-sum first kernel) that a sweep "
                          "can evaluate with shared convolutions (docs/model.md)")
+    ap.add_argument("--fc", type=int, default=256, metavar="W",
+                    help="width of the fc layer (trav-cnn-2: a multiple of 8 up to 256; "
+                         "trav-cnn-1: 256)")
+    ap.add_argument("--head-fc", type=int, default=256, metavar="W",
+                    help="width of each head's two hidden layers (as --fc); the per-point "
+                         "work of a shared-convolution sweep is mostly these layers")
     ap.add_argument("--epochs", type=int, default=30)
     ap.add_argument("--batch", type=int, default=256)
     ap.add_argument("--lr", type=float, default=1e-3)
@@ -510,6 +517,12 @@ def main(argv=None) -> int:
         ap.error("--data is required")
     if a.lr_drop < 0 or not 0 < a.lr_drop_factor <= 1:
         ap.error("--lr-drop must be >= 0 and --lr-drop-factor in (0, 1]")
+    from libtrav import weights as W
+    for w in (a.fc, a.head_fc):
+        if not W.width_ok(a.arch, w):
+            ap.error(f"--fc / --head-fc {w}: {a.arch} allows "
+                     + ("256" if a.arch == W.ARCH else
+                        f"a multiple of {W.WIDTH_STEP} up to {W.WIDTH_MAX}"))
     if a.epochs < 1 or a.batch < 1 or not a.lr > 0 or not 0 <= a.dropout < 1:
         ap.error("bad hyperparameters (epochs >= 1, batch >= 1, lr > 0, 0 <= dropout < 1)")
     return train(a)

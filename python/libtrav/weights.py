@@ -114,22 +114,47 @@ def n_features(arch: str = ARCH) -> int:
     return 10 * h * w
 
 
-def tensor_shapes(arch: str = ARCH) -> dict:
+#: the widths a trav-cnn-2 file may choose for its fc layer ("arch.fc") and
+#: its heads' hidden layers ("arch.head_fc"): multiples of 8 (the C kernels'
+#: row blocks) up to 256.  trav-cnn-1 (the paper's network) has 256 and 256.
+WIDTH_STEP, WIDTH_MAX = 8, 256
+
+
+def width_ok(arch: str, w) -> bool:
+    """Whether `w` is a width the architecture allows (see WIDTH_STEP)."""
+    if arch_spec(arch) is ARCHS[ARCH]:
+        return w == 256
+    return isinstance(w, (int, np.integer)) and 0 < w <= WIDTH_MAX and w % WIDTH_STEP == 0
+
+
+def widths(meta: dict) -> tuple:
+    """(fc, head_fc) of a file's metadata (the architecture's defaults where
+    the keys are absent)."""
+    base = arch_spec(meta.get("arch", ARCH))["meta"]
+    return (meta.get("arch.fc", base["arch.fc"]), meta.get("arch.head_fc", base["arch.head_fc"]))
+
+
+def tensor_shapes(arch: str = ARCH, fc: int = 256, head_fc: int = 256) -> dict:
     """Names and shapes of the network's tensors (PyTorch state_dict layout:
-    conv weight [out, in, ky, kx], linear weight [out, in])."""
+    conv weight [out, in, ky, kx], linear weight [out, in]); `fc` and
+    `head_fc` are the widths (trav-cnn-2 may narrow them, width_ok)."""
     spec = arch_spec(arch)
+    for w in (fc, head_fc):
+        if not width_ok(arch, w):
+            raise ValueError(f"{arch}: width {w!r} not allowed (trav-cnn-1: 256; trav-cnn-2: "
+                             f"a multiple of {WIDTH_STEP} up to {WIDTH_MAX})")
     s = {}
     for i, k in enumerate(spec["kernels"]):
         s[f"conv{i + 1}.weight"] = (10, 1 if i == 0 else 10, k, k)
         s[f"conv{i + 1}.bias"] = (10,)
-    s["fc.weight"] = (256, n_features(arch))
-    s["fc.bias"] = (256,)
+    s["fc.weight"] = (fc, n_features(arch))
+    s["fc.bias"] = (fc,)
     for h in HEADS:
-        s[f"{h}.fc1.weight"] = (256, 257)
-        s[f"{h}.fc1.bias"] = (256,)
-        s[f"{h}.fc2.weight"] = (256, 256)
-        s[f"{h}.fc2.bias"] = (256,)
-        s[f"{h}.out.weight"] = (1, 256)
+        s[f"{h}.fc1.weight"] = (head_fc, fc + 1)
+        s[f"{h}.fc1.bias"] = (head_fc,)
+        s[f"{h}.fc2.weight"] = (head_fc, head_fc)
+        s[f"{h}.fc2.bias"] = (head_fc,)
+        s[f"{h}.out.weight"] = (1, head_fc)
         s[f"{h}.out.bias"] = (1,)
     return s
 
@@ -185,7 +210,7 @@ def encode_weights(tensors: dict, meta: dict | None = None, *, check_arch: bool 
     meta = {**base, **(meta or {})}
     arrays = {k: np.ascontiguousarray(v, dtype="<f4") for k, v in tensors.items()}
     if check_arch:
-        want = tensor_shapes(arch)
+        want = tensor_shapes(arch, *widths(meta))
         if set(arrays) != set(want):
             missing = sorted(set(want) - set(arrays))
             extra = sorted(set(arrays) - set(want))
@@ -342,16 +367,22 @@ def decode_weights(buf: bytes, name: str = "weights", *, check_arch: bool = True
         if arch not in ARCHS:
             fail("shape", f"architecture {arch!r}, this reader runs {', '.join(map(repr, ARCHS))}")
         for k, v in ARCHS[arch]["meta"].items():
-            if k.startswith("arch.") and meta.get(k) != v:
+            if k in ("arch.fc", "arch.head_fc") and k in meta:
+                if not width_ok(arch, meta[k]):
+                    fail("shape", f"{k} = {meta[k]!r}, {arch} allows "
+                         + ("256" if arch == ARCH else
+                            f"a multiple of {WIDTH_STEP} up to {WIDTH_MAX}"))
+            elif k.startswith("arch.") and meta.get(k) != v:
                 fail("shape", f"{k} = {meta.get(k)!r}, the network has {v!r}")
-        for k, shape in tensor_shapes(arch).items():
+        shapes = tensor_shapes(arch, *widths(meta))
+        for k, shape in shapes.items():
             if k not in tensors:
                 fail("format", f"missing tensor {k}")
             if tensors[k].shape != shape:
                 fail("shape", f"tensor {k} has shape {tensors[k].shape}, needs {shape}")
             if not np.all(np.isfinite(tensors[k])):
                 fail("format", f"tensor {k}: non-finite values")
-        extra = set(tensors) - set(tensor_shapes(arch))
+        extra = set(tensors) - set(shapes)
         if extra:
             fail("shape", f"unexpected tensor {sorted(extra)[0]} (another architecture?)")
         sp = [meta.get(k) for k in ("speed.mean_mps", "speed.std_mps",
@@ -414,13 +445,16 @@ def forward(tensors: dict, meta: dict, patches, speeds_mps) -> np.ndarray:
     return np.concatenate(out, axis=1).astype(np.float32)
 
 
-def random_tensors(seed: int = 0, scale: float = 1.0, arch: str = ARCH) -> dict:
+def random_tensors(seed: int = 0, scale: float = 1.0, arch: str = ARCH, fc: int = 256,
+                   head_fc: int = 256) -> dict:
     """A model with PyTorch's default initialisation (uniform in
     +-1/sqrt(fan_in), weights and biases), for tests and golden vectors.
-    For trav-cnn-2 the first kernel is made zero-sum (its constraint)."""
+    For trav-cnn-2 the first kernel is made zero-sum (its constraint); `fc`
+    and `head_fc` are its widths (pass the same as "arch.fc" / "arch.head_fc"
+    to encode_weights)."""
     rng = np.random.default_rng(seed)
     out = {}
-    shapes = tensor_shapes(arch)
+    shapes = tensor_shapes(arch, fc, head_fc)
     for k, shape in shapes.items():
         wshape = shape if k.endswith(".weight") else shapes[k[:-5] + ".weight"]
         fan_in = int(np.prod(wshape[1:]))

@@ -15,9 +15,11 @@ from libtrav import weights as W  # noqa: E402
 from test_weights import c_forward, lib  # noqa: E402,F401  (fixture)
 
 
-def test_fresh_model_matches_c(lib, tmp_path, rng):  # noqa: F811
+@pytest.mark.parametrize("arch,fc,head_fc", [(W.ARCH, 256, 256), (W.ARCH_DENSE, 128, 64)])
+def test_fresh_model_matches_c(lib, tmp_path, rng, arch, fc, head_fc):  # noqa: F811
     torch.manual_seed(7)
-    net = M.TravNet(speed_mean=1.2, speed_std=0.7, speed_min=0.1, speed_max=2.5).eval()
+    net = M.TravNet(speed_mean=1.2, speed_std=0.7, speed_min=0.1, speed_max=2.5, arch=arch,
+                    fc=fc, head_fc=head_fc).eval()
     with torch.no_grad():  # larger weights than the default init: less trivial outputs
         for p in net.parameters():
             p.mul_(2.0)
@@ -36,9 +38,13 @@ def test_fresh_model_matches_c(lib, tmp_path, rng):  # noqa: F811
     net2 = M.load(path)
     with torch.no_grad():
         ref2 = net2(torch.from_numpy(P), torch.from_numpy(V)).numpy()
-    assert np.array_equal(ref, ref2)
+    if arch == W.ARCH:
+        assert np.array_equal(ref, ref2)
+    else:  # the exported conv1 is zero-sum in float64, the model projects it again
+        assert np.max(np.abs(ref - ref2)) < 1e-5
     meta, _ = W.read_weights(path)
     assert meta["speed.mean_mps"] == pytest.approx(1.2) and meta["train.git_commit"] == "test"
+    assert W.widths(meta) == (fc, head_fc) and net2.widths == (fc, head_fc)
 
 
 def test_dropout_only_in_training():

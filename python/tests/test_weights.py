@@ -254,3 +254,48 @@ def test_dense_architecture(lib, rng):
         W.decode_weights(data)
     st, _, msg = c_load(lib, data)
     assert st != 0
+
+
+def test_narrow_widths(lib, rng):
+    """trav-cnn-2 may narrow its fc layer and heads ("arch.fc", "arch.head_fc",
+    multiples of 8 up to 256): written, verified, run by C and by the numpy
+    reference alike; other widths are refused by the writer, the reader and
+    the C loader, and trav-cnn-1 keeps the paper's 256."""
+    t = W.random_tensors(7, 2.0, arch=W.ARCH_DENSE, fc=40, head_fc=24)
+    assert t["fc.weight"].shape == (40, 210) and t["L.fc1.weight"].shape == (24, 41)
+    meta_in = {"arch": W.ARCH_DENSE, "arch.fc": 40, "arch.head_fc": 24, **W.default_speed_meta()}
+    data = W.encode_weights(t, meta_in)
+    meta, t2 = W.decode_weights(data)
+    assert W.widths(meta) == (40, 24)
+    P = (0.4 * rng.standard_normal((37, 64, 32))).astype(np.float32)
+    V = rng.uniform(0.1, 2.6, 37).astype(np.float32)
+    ref = W.forward(t2, meta, P, V)
+    st, out, msg = c_forward(lib, data, P, V)
+    assert st == 0, msg
+    assert np.max(np.abs(out - ref)) < 1e-5 * max(1.0, float(np.max(np.abs(ref))))
+    # the widths must match the tensors, and be allowed
+    with pytest.raises(ValueError, match="shape"):
+        W.encode_weights(t, {**meta_in, "arch.fc": 48})
+    bad = W.encode_weights(t, {**meta_in, "arch.fc": 48}, check_arch=False)
+    with pytest.raises(W.WeightsError, match="fc.weight"):
+        W.decode_weights(bad)
+    st, _, msg = c_load(lib, bad)
+    assert st != 0 and "fc.weight" in msg
+    t44 = W.random_tensors(7, 2.0, arch=W.ARCH_DENSE, fc=40, head_fc=24)
+    bad = W.encode_weights(t44, {**meta_in, "arch.head_fc": 20}, check_arch=False)
+    with pytest.raises(W.WeightsError, match="arch.head_fc = 20"):
+        W.decode_weights(bad)
+    st, _, msg = c_load(lib, bad)
+    assert st != 0 and "arch.head_fc = 20" in msg
+    for w in (0, 12, 264):
+        with pytest.raises(ValueError):
+            W.tensor_shapes(W.ARCH_DENSE, fc=w)
+    with pytest.raises(ValueError):
+        W.tensor_shapes(W.ARCH, head_fc=128)
+    # the golden narrow model of tests/test_cnn.c
+    meta, t = W.read_weights(os.path.join(GOLD, "golden_narrow.trvw"))
+    assert W.widths(meta) == (40, 24)
+    P = np.fromfile(os.path.join(GOLD, "golden_patches.bin"), "<f4").reshape(-1, 64, 32)
+    Vg = np.fromfile(os.path.join(GOLD, "golden_speeds.bin"), "<f4")
+    gref = np.fromfile(os.path.join(GOLD, "golden_narrow_out.bin"), "<f4").reshape(-1, 3)
+    assert np.max(np.abs(W.forward(t, meta, P, Vg) - gref)) < 1e-5

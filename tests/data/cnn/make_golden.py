@@ -3,6 +3,7 @@
     .venv-train/bin/python tests/data/cnn/make_golden.py      # PyTorch outputs
     .venv/bin/python tests/data/cnn/make_golden.py --numpy    # numpy reference
     .venv-train/bin/python tests/data/cnn/make_golden.py --dense  # trav-cnn-2 files
+    .venv-train/bin/python tests/data/cnn/make_golden.py --narrow # narrow trav-cnn-2
 
 Writes, next to this script:
   golden.trvw          a fixed small-random model (seed 4, 2x PyTorch's init
@@ -14,6 +15,9 @@ Writes, next to this script:
   golden.txt           N and which reference produced golden_out.bin
 With --dense, the same for the dense architecture trav-cnn-2 (same patches and
 speeds): golden_dense.trvw, golden_dense_out.bin, golden_dense.txt.
+With --narrow, a trav-cnn-2 file of other widths (fc 40, heads 24: multiples
+of 8 that are not multiples of 16 or 32, so no kernel may assume those):
+golden_narrow.trvw, golden_narrow_out.bin, golden_narrow.txt.
 """
 import os
 import sys
@@ -49,12 +53,15 @@ def patches(rng):
 
 def main():
     use_numpy = "--numpy" in sys.argv
-    dense = "--dense" in sys.argv
+    narrow = "--narrow" in sys.argv
+    dense = "--dense" in sys.argv or narrow
     arch = W.ARCH_DENSE if dense else W.ARCH
-    stem = "golden_dense" if dense else "golden"
+    stem = "golden_narrow" if narrow else "golden_dense" if dense else "golden"
+    widths = (40, 24) if narrow else (256, 256)
     rng = np.random.default_rng(20240917)
-    t = W.random_tensors(seed=4, scale=2.0, arch=arch)
-    meta = {"arch": arch, **W.default_speed_meta(0.07, 2.69),
+    t = W.random_tensors(seed=4, scale=2.0, arch=arch, fc=widths[0], head_fc=widths[1])
+    meta = {"arch": arch, "arch.fc": widths[0], "arch.head_fc": widths[1],
+            **W.default_speed_meta(0.07, 2.69),
             "train.dataset": "none (golden test model: random weights)",
             "train.git_commit": "none", "train.date": "2024-01-01T00:00:00Z",
             "train.val_loss": 0.5, "train.val_mae": [0.4, 0.5, 0.6]}
