@@ -173,19 +173,51 @@ void trav__sweep_lattice_bounds(const trav__sweep_job *J, int h, int64_t i0, int
     L->GA = mhi - mlo + TRAV_PATCH_ROWS, L->GB = nhi - nlo + TRAV_PATCH_COLS;
 }
 
-void trav__sweep_lattice_fill(const trav__sweep_job *J, const trav__lattice *L, float *grid,
-                              size_t stride)
+/* Whether every node of a lattice row lies in the terrain's interior, where
+ * cell_of's clamps change nothing: u in [ulo, uhi) and v in [vlo, vhi) at
+ * both ends (the coordinates are linear in b; the margin absorbs their
+ * rounding). */
+static int row_inside(const trav_hmap *hm, const trav__lattice *L, double us, double vs)
+{
+    const double m = 1e-6;
+    const double ulo = (double)(hm->i0 - L->ib) + m;
+    const double uhi = (double)(hm->i0 + hm->g.nx - 1 - L->ib) - m;
+    const double vlo = (double)(hm->j0 - L->jb) + m;
+    const double vhi = (double)(hm->j0 + hm->g.ny - 1 - L->jb) - m;
+    for (int e = 0; e < 2; e++) {
+        const double t = (15.5 - (double)((e ? L->GB - 1 : 0) + L->nlo)) * DS;
+        const double u = us + t * L->lu, v = vs + t * L->lv;
+        if (!(u >= ulo && u < uhi && v >= vlo && v < vhi))
+            return 0;
+    }
+    return 1;
+}
+
+void trav__sweep_lattice_fill_mode(const trav__sweep_job *J, const trav__lattice *L, float *grid,
+                                   size_t stride, int simd)
 {
     const trav_hmap *hm = J->hm;
+    /* Node (ib, jb) of the parent, where it is in the window's array. */
+    const float *base = hm->z + (L->jb - hm->j0) * hm->g.nx + (L->ib - hm->i0);
     for (int64_t a = 0; a < L->GA; a++) {
         const double s = (31.5 - (double)(a + L->mlo)) * DS;
         const double us = L->uar + s * L->fu, vs = L->var + s * L->fv;
         float *row = grid + a * (int64_t)stride;
+        if (row_inside(hm, L, us, vs)) {
+            trav__sweep_fill_row(base, hm->g.nx, us, vs, L->lu, L->lv, L->nlo, L->GB, row, simd);
+            continue;
+        }
         for (int64_t b = 0; b < L->GB; b++) {
             const double t = (15.5 - (double)(b + L->nlo)) * DS;
             row[b] = height_f(hm, L->ib, L->jb, us + t * L->lu, vs + t * L->lv);
         }
     }
+}
+
+void trav__sweep_lattice_fill(const trav__sweep_job *J, const trav__lattice *L, float *grid,
+                              size_t stride)
+{
+    trav__sweep_lattice_fill_mode(J, L, grid, stride, 1);
 }
 
 int trav__sweep_lattice_index(const trav__lattice *L, int64_t i, int64_t j, int64_t *mr,

@@ -20,6 +20,7 @@
 #include "trav/hmap.h"
 #include "trav/patch.h"
 #include "trav/sweep.h"
+#include "sweep_internal.h" /* the lattice fill, tested below */
 
 typedef struct {
     trav_cnn *cnn;
@@ -666,6 +667,58 @@ static void test_tiles_exact(void **state)
     free(z);
 }
 
+
+/* The rotated-lattice fill: the SIMD rows (where this CPU has them) give the
+ * portable rows' bits, and every node inside the terrain is the terrain's
+ * bilinear height at the node's world point; blocks partly outside the
+ * terrain exercise the clamped rows. */
+static void test_lattice_fill(void **state)
+{
+    fixture *fx = *state;
+    const trav_grid *tg = trav_hmap_grid(fx->hm);
+    trav_error err;
+    trav_grid pts;
+    assert_int_equal(trav_hmap_sample_grid(fx->hm, 0.5, &pts, &err), TRAV_OK);
+    trav_sweep_params sp = trav_sweep_params_default();
+    sp.n_headings = 16;
+    trav_rect all = {0, 0, pts.nx, pts.ny};
+    trav__sweep_job J = {fx->cnn, fx->hm, &pts, &all, &sp, NULL, 0, NULL};
+    const int64_t blocks[3][2] = {{0, 0}, {16, 8}, {pts.nx - 12, pts.ny - 12}};
+    const size_t cap = trav__sweep_grid_floats(0.5);
+    float *a = malloc(cap * sizeof(float)), *b = malloc(cap * sizeof(float));
+    double maxd = 0;
+    size_t checked = 0;
+    for (int h = 0; h < sp.n_headings; h++)
+        for (int k = 0; k < 3; k++) {
+            const int64_t i0 = blocks[k][0], j0 = blocks[k][1];
+            trav__lattice L;
+            trav__sweep_lattice_bounds(&J, h, i0, i0 + 12, j0, j0 + 12, &L);
+            assert_true((size_t)(L.GA * L.GB) <= cap);
+            trav__sweep_lattice_fill_mode(&J, &L, a, (size_t)L.GB, 1);
+            trav__sweep_lattice_fill_mode(&J, &L, b, (size_t)L.GB, 0);
+            assert_memory_equal(a, b, (size_t)(L.GA * L.GB) * sizeof(float));
+            const double ax = pts.x0_m + (double)i0 * pts.cell_m;
+            const double ay = pts.y0_m - (double)j0 * pts.cell_m;
+            for (int64_t r = 0; r < L.GA; r += 3)
+                for (int64_t c = 0; c < L.GB; c += 2) {
+                    const double s = (31.5 - (double)(r + L.mlo)) * TRAV_PATCH_SPACING_M;
+                    const double t = (15.5 - (double)(c + L.nlo)) * TRAV_PATCH_SPACING_M;
+                    const double x = ax + s * L.ch - t * L.sh, y = ay + s * L.sh + t * L.ch;
+                    double z;
+                    if (x < tg->x0_m + 1e-6 || y > tg->y0_m - 1e-6 ||
+                        trav_hmap_height(fx->hm, x, y, &z) != TRAV_OK)
+                        continue;
+                    maxd = fmax(maxd, fabs(z - (double)a[r * L.GB + c]));
+                    checked++;
+                }
+        }
+    printf("  lattice fill: %zu nodes against the terrain, max |diff| %.3g m\n", checked, maxd);
+    assert_true(checked > 10000);
+    assert_true(maxd < 1e-5);
+    free(a);
+    free(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -677,6 +730,7 @@ int main(void)
         cmocka_unit_test(test_grid_exact),
         cmocka_unit_test(test_grid_tiles_snap),
         cmocka_unit_test(test_tiles_exact),
+        cmocka_unit_test(test_lattice_fill),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
