@@ -35,18 +35,38 @@ static size_t plane_of(int GA, int GB) { return ((size_t)GA + 1) * stride_of(GB)
 
 size_t trav__cnn_dense_floats(int GA, int GB) { return (1 + 2 * NF) * plane_of(GA, GB); }
 
+/* One stage, row by row: conv row a, then pool row a - d, whose inputs (conv
+ * rows a - d and a) are then still in cache -- the conv planes of a block
+ * are larger than L2, and a separate pool pass streamed them back from
+ * memory.  The pool may overwrite its own input plane's rows (Y) behind the
+ * conv: pool row a - d lands in input row a - d, which conv rows > a never
+ * read (they read rows >= a + 1).  Element by element the same operations as
+ * whole-plane passes. */
+static void stage(const trav__cnn_kernels *k,
+                  void (*conv)(const float *, const float *, float *, int, int, size_t, size_t),
+                  const float *in, const float *w, const float *bias, float *X, float *Y, int d,
+                  int AC, int BC, int AP, int BP, size_t S, size_t PS)
+{
+    for (int a = 0; a < AC; a++) {
+        conv(in + (size_t)a * S, w, X + (size_t)a * S, 1, BC, S, PS);
+        if (a - d >= 0 && a - d < AP)
+            k->dpool(X + (size_t)(a - d) * S, bias, Y + (size_t)(a - d) * S, d, 1, BP, S, PS);
+    }
+}
+
 void trav__cnn_dense_trunk(const trav_cnn *cnn, float *buf, int GA, int GB)
 {
     const trav__cnn_kernels *k = cnn->kern;
     const size_t S = stride_of(GB), PS = plane_of(GA, GB);
     const float *G = buf;
     float *X = buf + PS, *Y = X + NF * PS;
-    k->dconv1(G, cnn->conv_w[0], X, GA - 2, GB - 2, S, PS);
-    k->dpool(X, cnn->conv_b[0], Y, 1, GA - 3, GB - 3, S, PS);
-    k->dconv2(Y, cnn->conv_w[1], X, GA - 5, GB - 5, S, PS);
-    k->dpool(X, cnn->conv_b[1], Y, 2, GA - 7, GB - 7, S, PS);
-    k->dconv3(Y, cnn->conv_w[2], X, GA - 11, GB - 11, S, PS);
-    k->dpool(X, cnn->conv_b[2], Y, 4, GA - 15, GB - 15, S, PS);
+    /* Pool rows AP = AC - d: the last one needs conv row AC - 1. */
+    stage(k, k->dconv1, G, cnn->conv_w[0], cnn->conv_b[0], X, Y, 1, GA - 2, GB - 2, GA - 3,
+          GB - 3, S, PS);
+    stage(k, k->dconv2, Y, cnn->conv_w[1], cnn->conv_b[1], X, Y, 2, GA - 5, GB - 5, GA - 7,
+          GB - 7, S, PS);
+    stage(k, k->dconv3, Y, cnn->conv_w[2], cnn->conv_b[2], X, Y, 4, GA - 11, GB - 11, GA - 15,
+          GB - 15, S, PS);
 }
 
 void trav__cnn_dense_gather(const float *buf, int GA, int GB, int m, int n, trav_cnn_ws *ws,
