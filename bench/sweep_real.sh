@@ -2,8 +2,9 @@
 # `trav sweep` over the 300 m real area (../shared/terrains/real/hawaii_w_area300.tif,
 # 1200 x 1200 cells at 0.25 m, UTM) with the shipped weights, 8 headings, 2 threads,
 # per-patch (--exact) and rotated-grid (--snap) sampling, at the spacings in
-# SWEEP_REAL_SPACINGS (default "1 0.5 0.25"); then the fast model (weights/trav-dense.trvw,
-# trav-cnn-2) with --snap, its shared convolutions.  Lines: name n threads ns_per_op
+# SWEEP_REAL_SPACINGS (default "1 0.5 0.25"); then the trav-cnn-2 models with --snap, their
+# shared convolutions: weights/trav-dense.trvw (dense_snap) and the narrow-headed
+# weights/trav-fast.trvw (fast_snap).  SWEEP_REAL_MODES picks among "exact snap dense fast".  Lines: name n threads ns_per_op
 # items_per_s; CPU-s (both threads) in the note, for core-hour extrapolations.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -14,13 +15,12 @@ if [ ! -f "$DEM" ] || [ ! -x bin/trav ]; then
 fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-DENSE=weights/trav-dense.trvw
 for s in ${SWEEP_REAL_SPACINGS:-1 0.5 0.25}; do
-    for mode in exact snap dense; do
+    for mode in ${SWEEP_REAL_MODES:-exact snap dense fast}; do
         w=() flag=--$mode name=$mode
-        if [ $mode = dense ]; then
-            [ -f $DENSE ] || continue
-            w=(--weights $DENSE) flag=--snap name=dense_snap
+        if [ $mode = dense ] || [ $mode = fast ]; then
+            [ -f weights/trav-$mode.trvw ] || continue
+            w=(--weights weights/trav-$mode.trvw) flag=--snap name=${mode}_snap
         fi
         t0=$(date +%s.%N)
         # CPU seconds of the child (both threads) through getrusage: no GNU time needed

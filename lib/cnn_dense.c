@@ -33,47 +33,96 @@ size_t trav__cnn_dense_stride(int GB) { return stride_of(GB); }
 /* One plane: GA rows plus a slack row. */
 static size_t plane_of(int GA, int GB) { return ((size_t)GA + 1) * stride_of(GB); }
 
-size_t trav__cnn_dense_floats(int GA, int GB) { return (1 + 2 * NF) * plane_of(GA, GB); }
+/* The maps between the grid and P3 are kept only as rings of rows: each
+ * holds what its consumer reads (rows a and a + d) when the pipeline below
+ * has just produced row a + d.  Rows of C1, P1, C2, P2, C3. */
+static const int ring_rows[5] = {2, 3, 3, 5, 5};
 
-/* One stage, row by row: conv row a, then pool row a - d, whose inputs (conv
- * rows a - d and a) are then still in cache -- the conv planes of a block
- * are larger than L2, and a separate pool pass streamed them back from
- * memory.  The pool may overwrite its own input plane's rows (Y) behind the
- * conv: pool row a - d lands in input row a - d, which conv rows > a never
- * read (they read rows >= a + 1).  Element by element the same operations as
- * whole-plane passes. */
-static void stage(const trav__cnn_kernels *k,
-                  void (*conv)(const float *, const float *, float *, int, int, size_t, size_t),
-                  const float *in, const float *w, const float *bias, float *X, float *Y, int d,
-                  int AC, int BC, int AP, int BP, size_t S, size_t PS)
+/* A ring's plane: its rows plus a slack row. */
+static size_t ring_plane(int R, int GB) { return ((size_t)R + 1) * stride_of(GB); }
+
+size_t trav__cnn_dense_floats(int GA, int GB)
 {
-    for (int a = 0; a < AC; a++) {
-        conv(in + (size_t)a * S, w, X + (size_t)a * S, 1, BC, S, PS);
-        if (a - d >= 0 && a - d < AP)
-            k->dpool(X + (size_t)(a - d) * S, bias, Y + (size_t)(a - d) * S, d, 1, BP, S, PS);
-    }
+    size_t n = (1 + NF) * plane_of(GA, GB);
+    for (int i = 0; i < 5; i++)
+        n += NF * ring_plane(ring_rows[i], GB);
+    return n;
 }
 
+typedef struct {
+    float *base;
+    int R;
+    size_t ps; /* plane stride */
+} ring;
+
+static float *ring_row(const ring *r, int a, size_t S) { return r->base + (size_t)(a % r->R) * S; }
+
+/* From row a of the ring to row a + d. */
+static ptrdiff_t ring_tap(const ring *r, int a, int d, size_t S)
+{
+    return ((ptrdiff_t)((a + d) % r->R) - (ptrdiff_t)(a % r->R)) * (ptrdiff_t)S;
+}
+
+/* The three stages as one pipeline over the rows: grid row a + 2 completes
+ * C1 row a, which completes P1 row a - 1, then C2 row a - 3, P2 row a - 5,
+ * C3 row a - 9 and P3 row a - 13.  Every intermediate row is read while it
+ * is still in cache and only P3, which the gathers need, is kept whole
+ * (whole-plane passes streamed 20 planes larger than L2 through memory).
+ * Element by element the same operations as whole-plane passes. */
 void trav__cnn_dense_trunk(const trav_cnn *cnn, float *buf, int GA, int GB)
 {
     const trav__cnn_kernels *k = cnn->kern;
     const size_t S = stride_of(GB), PS = plane_of(GA, GB);
     const float *G = buf;
-    float *X = buf + PS, *Y = X + NF * PS;
-    /* Pool rows AP = AC - d: the last one needs conv row AC - 1. */
-    stage(k, k->dconv1, G, cnn->conv_w[0], cnn->conv_b[0], X, Y, 1, GA - 2, GB - 2, GA - 3,
-          GB - 3, S, PS);
-    stage(k, k->dconv2, Y, cnn->conv_w[1], cnn->conv_b[1], X, Y, 2, GA - 5, GB - 5, GA - 7,
-          GB - 7, S, PS);
-    stage(k, k->dconv3, Y, cnn->conv_w[2], cnn->conv_b[2], X, Y, 4, GA - 11, GB - 11, GA - 15,
-          GB - 15, S, PS);
+    float *P3 = buf + PS;
+    ring rg[5];
+    float *m = P3 + NF * PS;
+    for (int i = 0; i < 5; i++) {
+        rg[i] = (ring){m, ring_rows[i], ring_plane(ring_rows[i], GB)};
+        m += NF * rg[i].ps;
+    }
+    const ring *c1 = &rg[0], *p1 = &rg[1], *c2 = &rg[2], *p2 = &rg[3], *c3 = &rg[4];
+    const float(*w)[TRAV__NF * TRAV__NF * 9] = cnn->conv_w;
+    const float(*bias)[TRAV__NF] = cnn->conv_b;
+    /* Rows and columns of C1, P1, C2, P2, C3, P3: each conv or pool needs
+     * K - 1 (dilated) rows and columns more of its input. */
+    const int AC1 = GA - 2, AP1 = GA - 3, AC2 = GA - 5, AP2 = GA - 7, AC3 = GA - 11,
+              AP3 = GA - 15;
+    for (int a = 0; a < AC1; a++) {
+        k->drow1(G + (size_t)a * S, (ptrdiff_t)S, PS, w[0], ring_row(c1, a, S), c1->ps, GB - 2);
+        const int p = a - 1; /* P1 row p: C1 rows p, p + 1 */
+        if (p < 0 || p >= AP1)
+            continue;
+        k->dpool(ring_row(c1, p, S), ring_tap(c1, p, 1, S), c1->ps, bias[0], ring_row(p1, p, S),
+                 p1->ps, 1, GB - 3);
+        const int q = p - 2; /* C2 row q: P1 rows q, q + 2 */
+        if (q < 0 || q >= AC2)
+            continue;
+        k->drow2(ring_row(p1, q, S), ring_tap(p1, q, 2, S), p1->ps, w[1], ring_row(c2, q, S),
+                 c2->ps, GB - 5);
+        const int r = q - 2; /* P2 row r: C2 rows r, r + 2 */
+        if (r < 0 || r >= AP2)
+            continue;
+        k->dpool(ring_row(c2, r, S), ring_tap(c2, r, 2, S), c2->ps, bias[1], ring_row(p2, r, S),
+                 p2->ps, 2, GB - 7);
+        const int t = r - 4; /* C3 row t: P2 rows t, t + 4 */
+        if (t < 0 || t >= AC3)
+            continue;
+        k->drow3(ring_row(p2, t, S), ring_tap(p2, t, 4, S), p2->ps, w[2], ring_row(c3, t, S),
+                 c3->ps, GB - 11);
+        const int u = t - 4; /* P3 row u: C3 rows u, u + 4 */
+        if (u < 0 || u >= AP3)
+            continue;
+        k->dpool(ring_row(c3, u, S), ring_tap(c3, u, 4, S), c3->ps, bias[2], P3 + (size_t)u * S,
+                 PS, 4, GB - 15);
+    }
 }
 
 void trav__cnn_dense_gather(const float *buf, int GA, int GB, int m, int n, trav_cnn_ws *ws,
                             int slot)
 {
     const size_t S = stride_of(GB), PS = plane_of(GA, GB);
-    const float *P3 = buf + (1 + NF) * PS;
+    const float *P3 = buf + PS;
     const int g = slot / TRAV__LANES, l = slot % TRAV__LANES;
     float *f = ws->feat + (size_t)g * TRAV__V_FEATURES * TRAV__LANES + l;
     int q = 0;

@@ -8,8 +8,9 @@
 /* Row stride (floats) of a grid of GB columns in the dense buffer. */
 size_t trav__cnn_dense_stride(int GB);
 
-/* Floats of the dense buffer for a GA x GB grid (the grid, then two
- * 10-channel planes; about 21 GA GB floats). */
+/* Floats of the dense buffer for a GA x GB grid (the grid, the last
+ * stage's 10 channels, rings of rows for the maps between: about 11 GA GB
+ * floats). */
 size_t trav__cnn_dense_floats(int GA, int GB);
 
 /* buf holds the grid: G[a * stride + b] for a < GA, b < GB (the columns past

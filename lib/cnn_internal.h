@@ -5,6 +5,8 @@
 
 #include "trav/cnn.h"
 
+#include <stddef.h>
+
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "libtrav assumes a little-endian host (file formats are little-endian)"
 #endif
@@ -65,16 +67,17 @@ typedef struct trav__cnn_kernels {
     void (*vconv1)(const float *in, const float *w, const float *b, float *out);
     void (*vconv2)(const float *in, const float *w, const float *b, float *out);
     void (*vconv3)(const float *in, const float *w, const float *b, float *out);
-    /* trav-cnn-2, dense over a grid (lib/cnn_dense.c; see lib/cnn_kern.h):
-     * planes of PS floats, rows of S floats, A rows and B columns computed. */
-    void (*dconv1)(const float *in, const float *w, float *out, int A, int B, size_t S,
-                   size_t PS);
-    void (*dconv2)(const float *in, const float *w, float *out, int A, int B, size_t S,
-                   size_t PS);
-    void (*dconv3)(const float *in, const float *w, float *out, int A, int B, size_t S,
-                   size_t PS);
-    void (*dpool)(const float *in, const float *bias, float *out, int d, int A, int B,
-                  size_t S, size_t PS);
+    /* trav-cnn-2, dense over a grid (lib/cnn_dense.c; see lib/cnn_kern.h): one
+     * output row of B columns (+ vector slack) per call; T: input row to the
+     * row d further, pi / po: input / output plane strides (floats). */
+    void (*drow1)(const float *in, ptrdiff_t T, size_t pi, const float *w, float *out,
+                  size_t po, int B);
+    void (*drow2)(const float *in, ptrdiff_t T, size_t pi, const float *w, float *out,
+                  size_t po, int B);
+    void (*drow3)(const float *in, ptrdiff_t T, size_t pi, const float *w, float *out,
+                  size_t po, int B);
+    void (*dpool)(const float *in, ptrdiff_t T, size_t pi, const float *bias, float *out,
+                  size_t po, int d, int B);
 } trav__cnn_kernels;
 
 extern const trav__cnn_kernels trav__cnn_kern_c;

@@ -107,81 +107,83 @@ static void KV(vconv3)(const float *in, const float *w, const float *b, float *o
 }
 
 /* The shared (dense) trunk of trav-cnn-2 over a whole grid (lib/cnn_dense.c),
- * planes [channel][row][col] with the vector along the columns:
+ * one output row per call, planes [channel][row][col] with the vector along
+ * the columns:
  *
- *   dconv: out[o][a][b] = sum over (c, ky, kx) of w[o][c][ky][kx] *
- *          in[c][a + d ky][b + d kx]          for a < A, b < B (+ VL slack)
- *   dpool: out[o][a][b] = ReLU(max(max(in[a][b], in[a][b + d]),
- *                              max(in[a + d][b], in[a + d][b + d])) + bias[o])
+ *   drow:  out[o][b] = sum over (c, ky, kx) of w[o][c][ky][kx] *
+ *          in[c][ky T + d kx + b]                 for b < B (+ VL slack)
+ *   dpool: out[o][b] = ReLU(max(max(in[o][b], in[o][b + d]),
+ *                               max(in[o][T + b], in[o][T + b + d])) + bias[o])
  *
- * d is the dilation, the stride the per-patch path has reached at this layer
- * (1, 2, 4): a window of the dense maps at any offset is the per-patch
- * activation map (the "a trous" form of shift-and-stitch).  Accumulation
- * starts at 0 and runs over (c, ky, kx) in conv_impl's order, the pool takes
- * the maxima in its order and adds the bias after it: the same fused
- * operations, so a window equals the per-patch activations bit for bit. */
+ * T is the offset from an input row to the row d rows further (d times the
+ * row stride in a whole plane; in a ring buffer of rows it may be negative);
+ * pi and po are the input and output plane strides.  d is the dilation, the
+ * stride the per-patch path has reached at this layer (1, 2, 4): a window of
+ * the dense maps at any offset is the per-patch activation map (the "a trous"
+ * form of shift-and-stitch).  Accumulation starts at 0 and runs over
+ * (c, ky, kx) in conv_impl's order, the pool takes the maxima in its order
+ * and adds the bias after it: the same fused operations, so a window equals
+ * the per-patch activations bit for bit. */
 static inline __attribute__((always_inline)) void
-KV(dconv_impl)(const float *restrict in, const float *restrict w, float *restrict out,
-               const int cin, const int K, const int d, const int A, const int B, const size_t S,
-               const size_t PS)
+KV(drow_impl)(const float *restrict in, const ptrdiff_t T, const size_t pi,
+              const float *restrict w, float *restrict out, const size_t po, const int cin,
+              const int K, const int d, const int B)
 {
-    for (int a = 0; a < A; a++)
+    for (int b = 0; b < B; b += VL) {
+        VEC acc[TRAV__NF];
+#pragma GCC unroll 16
+        for (int q = 0; q < TRAV__NF; q++)
+            acc[q] = VZERO();
+        for (int c = 0; c < cin; c++) {
+            const float *ib = in + (size_t)c * pi + b;
+#pragma GCC unroll 3
+            for (int ky = 0; ky < K; ky++)
+#pragma GCC unroll 3
+                for (int kx = 0; kx < K; kx++) {
+                    VEC v = VLOADU(ib + ky * T + d * kx);
+#pragma GCC unroll 16
+                    for (int q = 0; q < TRAV__NF; q++)
+                        acc[q] = VFMA(VSET1(w[((size_t)q * cin + c) * K * K + ky * K + kx]), v,
+                                      acc[q]);
+                }
+        }
+#pragma GCC unroll 16
+        for (int q = 0; q < TRAV__NF; q++)
+            VSTOREU(out + (size_t)q * po + b, acc[q]);
+    }
+}
+
+static void KV(drow1)(const float *in, ptrdiff_t T, size_t pi, const float *w, float *out,
+                      size_t po, int B)
+{
+    KV(drow_impl)(in, T, pi, w, out, po, 1, 3, 1, B);
+}
+static void KV(drow2)(const float *in, ptrdiff_t T, size_t pi, const float *w, float *out,
+                      size_t po, int B)
+{
+    KV(drow_impl)(in, T, pi, w, out, po, TRAV__NF, 2, 2, B);
+}
+static void KV(drow3)(const float *in, ptrdiff_t T, size_t pi, const float *w, float *out,
+                      size_t po, int B)
+{
+    KV(drow_impl)(in, T, pi, w, out, po, TRAV__NF, 2, 4, B);
+}
+
+static void KV(dpool)(const float *in, ptrdiff_t T, size_t pi, const float *bias, float *out,
+                      size_t po, int d, int B)
+{
+    for (int o = 0; o < TRAV__NF; o++) {
+        const float *r0 = in + (size_t)o * pi;
+        const float *r1 = r0 + T;
+        float *dst = out + (size_t)o * po;
+        const VEC bv = VSET1(bias[o]);
         for (int b = 0; b < B; b += VL) {
-            VEC acc[TRAV__NF];
-#pragma GCC unroll 16
-            for (int q = 0; q < TRAV__NF; q++)
-                acc[q] = VZERO();
-            for (int c = 0; c < cin; c++) {
-                const float *ib = in + (size_t)c * PS + (size_t)a * S + b;
-#pragma GCC unroll 3
-                for (int ky = 0; ky < K; ky++)
-#pragma GCC unroll 3
-                    for (int kx = 0; kx < K; kx++) {
-                        VEC v = VLOADU(ib + (size_t)(d * ky) * S + d * kx);
-#pragma GCC unroll 16
-                        for (int q = 0; q < TRAV__NF; q++)
-                            acc[q] = VFMA(VSET1(w[((size_t)q * cin + c) * K * K + ky * K + kx]),
-                                          v, acc[q]);
-                    }
-            }
-#pragma GCC unroll 16
-            for (int q = 0; q < TRAV__NF; q++)
-                VSTOREU(out + (size_t)q * PS + (size_t)a * S + b, acc[q]);
+            VEC m = VMAX(VMAX(VLOADU(r0 + b), VLOADU(r0 + b + d)),
+                         VMAX(VLOADU(r1 + b), VLOADU(r1 + b + d)));
+            m = VMAX(VADD(m, bv), VZERO());
+            VSTOREU(dst + b, m);
         }
-}
-
-static void KV(dconv1)(const float *in, const float *w, float *out, int A, int B, size_t S,
-                       size_t PS)
-{
-    KV(dconv_impl)(in, w, out, 1, 3, 1, A, B, S, PS);
-}
-static void KV(dconv2)(const float *in, const float *w, float *out, int A, int B, size_t S,
-                       size_t PS)
-{
-    KV(dconv_impl)(in, w, out, TRAV__NF, 2, 2, A, B, S, PS);
-}
-static void KV(dconv3)(const float *in, const float *w, float *out, int A, int B, size_t S,
-                       size_t PS)
-{
-    KV(dconv_impl)(in, w, out, TRAV__NF, 2, 4, A, B, S, PS);
-}
-
-static void KV(dpool)(const float *in, const float *bias, float *out, int d, int A, int B,
-                      size_t S, size_t PS)
-{
-    for (int o = 0; o < TRAV__NF; o++)
-        for (int a = 0; a < A; a++) {
-            const float *r0 = in + (size_t)o * PS + (size_t)a * S;
-            const float *r1 = r0 + (size_t)d * S;
-            float *dst = out + (size_t)o * PS + (size_t)a * S;
-            const VEC bv = VSET1(bias[o]);
-            for (int b = 0; b < B; b += VL) {
-                VEC m = VMAX(VMAX(VLOADU(r0 + b), VLOADU(r0 + b + d)),
-                             VMAX(VLOADU(r1 + b), VLOADU(r1 + b + d)));
-                m = VMAX(VADD(m, bv), VZERO());
-                VSTOREU(dst + b, m);
-            }
-        }
+    }
 }
 
 /* FC over nv vectors (nv <= FC_CV, constant after inlining) starting at
@@ -264,7 +266,7 @@ static void KV(fc)(const float *x, int ng, const trav__fc *fc, float *y, int yst
 
 const trav__cnn_kernels KV(trav__cnn_kern) = {
     KV_NAME, KV(conv1), KV(conv2), KV(conv3), KV(fc),
-    KV(vconv1), KV(vconv2), KV(vconv3), KV(dconv1), KV(dconv2), KV(dconv3), KV(dpool),
+    KV(vconv1), KV(vconv2), KV(vconv3), KV(drow1), KV(drow2), KV(drow3), KV(dpool),
 };
 
 #undef KL

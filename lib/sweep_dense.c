@@ -46,18 +46,13 @@ void trav__sweep_dense_task(const trav__sweep_job *J, trav__sweep_thread *T, int
         return;
     }
     const size_t S = trav__cnn_dense_stride(GB);
-    trav__sweep_lattice_fill(J, &L, T->dense, S);
     /* Heights relative to the block's middle node.  The zero-sum kernels make
      * any constant irrelevant up to their float residual (~1e-7 of their
      * size), which a DEM's altitude would multiply; relative to a nearby node
      * it multiplies the local relief instead, as on the per-patch path (where
      * the pose height is subtracted).  Sterbenz: the differences are exact. */
-    const float zref = T->dense[(size_t)(GA / 2) * S + (size_t)(GB / 2)];
-    for (int a = 0; a < GA; a++) {
-        float *row = T->dense + (size_t)a * S;
-        for (int b = 0; b < GB; b++)
-            row[b] -= zref;
-    }
+    const float zref = trav__sweep_lattice_node(J, &L, GA / 2, GB / 2);
+    trav__sweep_lattice_fill(J, &L, T->dense, S, zref, 1);
     trav__cnn_dense_trunk(J->cnn, T->dense, GA, GB);
     trav__sweep_lattice_walk(J, T, h, &L, i0, i1, j0, j1, put_features, flush, NULL);
 }

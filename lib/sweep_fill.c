@@ -3,8 +3,9 @@
  * CPU has it (chosen at run time, like the network's kernels), else one at a
  * time.  Both compute, node by node, exactly lib/patch.c's bilinear formula
  * (coordinates in double, floor, the fraction rounded to float, the
- * interpolation in float, no fused multiply-adds), so they give the same bits
- * as each other and as height_f in lib/sweep_grid.c (tested). */
+ * interpolation in float, no fused multiply-adds; then minus zsub), so they
+ * give the same bits as each other and as height_f in lib/sweep_grid.c
+ * (tested). */
 #include "sweep_internal.h"
 
 #include <math.h>
@@ -14,7 +15,7 @@
 #define DS TRAV_PATCH_SPACING_M
 
 static void fill_row_c(const float *base, int64_t nx, double us, double vs, double lu,
-                       double lv, int64_t nlo, int64_t b0, int64_t GB, float *row)
+                       double lv, int64_t nlo, int64_t b0, int64_t GB, float zsub, float *row)
 {
     for (int64_t b = b0; b < GB; b++) {
         const double t = (15.5 - (double)(b + nlo)) * DS;
@@ -25,7 +26,7 @@ static void fill_row_c(const float *base, int64_t nx, double us, double vs, doub
         const float fu = (float)(u - fi), fv = (float)(v - fj);
         const float top = p0[0] + fu * (p0[1] - p0[0]);
         const float bot = p1[0] + fu * (p1[1] - p1[0]);
-        row[b] = top + fv * (bot - top);
+        row[b] = (top + fv * (bot - top)) - zsub;
     }
 }
 
@@ -36,13 +37,14 @@ static void fill_row_c(const float *base, int64_t nx, double us, double vs, doub
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512dq")
 static void fill_row_avx512(const float *base, int64_t nx, double us, double vs, double lu,
-                            double lv, int64_t nlo, int64_t GB, float *row)
+                            double lv, int64_t nlo, int64_t GB, float zsub, float *row)
 {
     const __m512d vus = _mm512_set1_pd(us), vvs = _mm512_set1_pd(vs);
     const __m512d vlu = _mm512_set1_pd(lu), vlv = _mm512_set1_pd(lv);
     const __m512d c155 = _mm512_set1_pd(15.5), cds = _mm512_set1_pd(DS);
     const __m512d iota = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0);
     const __m512i vnx = _mm512_set1_epi64(nx), one = _mm512_set1_epi64(1);
+    const __m256 vz = _mm256_set1_ps(zsub);
     int64_t b = 0;
     for (; b + 8 <= GB; b += 8) {
         const __m512d bb = _mm512_add_pd(_mm512_set1_pd((double)(b + nlo)), iota);
@@ -62,9 +64,10 @@ static void fill_row_avx512(const float *base, int64_t nx, double us, double vs,
         const __m256 fv = _mm512_cvtpd_ps(_mm512_sub_pd(v, fj));
         const __m256 top = _mm256_add_ps(p00, _mm256_mul_ps(fu, _mm256_sub_ps(p01, p00)));
         const __m256 bot = _mm256_add_ps(p10, _mm256_mul_ps(fu, _mm256_sub_ps(p11, p10)));
-        _mm256_storeu_ps(row + b, _mm256_add_ps(top, _mm256_mul_ps(fv, _mm256_sub_ps(bot, top))));
+        const __m256 z = _mm256_add_ps(top, _mm256_mul_ps(fv, _mm256_sub_ps(bot, top)));
+        _mm256_storeu_ps(row + b, _mm256_sub_ps(z, vz));
     }
-    fill_row_c(base, nx, us, vs, lu, lv, nlo, b, GB, row);
+    fill_row_c(base, nx, us, vs, lu, lv, nlo, b, GB, zsub, row);
 }
 #pragma GCC pop_options
 #endif
@@ -97,15 +100,15 @@ static int use_avx512(void)
 }
 
 void trav__sweep_fill_row(const float *base, int64_t nx, double us, double vs, double lu,
-                          double lv, int64_t nlo, int64_t GB, float *row, int simd)
+                          double lv, int64_t nlo, int64_t GB, float zsub, float *row, int simd)
 {
 #ifdef HAVE_AVX512_FILL
     if (simd && use_avx512()) {
-        fill_row_avx512(base, nx, us, vs, lu, lv, nlo, GB, row);
+        fill_row_avx512(base, nx, us, vs, lu, lv, nlo, GB, zsub, row);
         return;
     }
 #else
     (void)simd;
 #endif
-    fill_row_c(base, nx, us, vs, lu, lv, nlo, 0, GB, row);
+    fill_row_c(base, nx, us, vs, lu, lv, nlo, 0, GB, zsub, row);
 }

@@ -193,8 +193,16 @@ static int row_inside(const trav_hmap *hm, const trav__lattice *L, double us, do
     return 1;
 }
 
-void trav__sweep_lattice_fill_mode(const trav__sweep_job *J, const trav__lattice *L, float *grid,
-                                   size_t stride, int simd)
+float trav__sweep_lattice_node(const trav__sweep_job *J, const trav__lattice *L, int64_t a,
+                               int64_t b)
+{
+    const double s = (31.5 - (double)(a + L->mlo)) * DS, t = (15.5 - (double)(b + L->nlo)) * DS;
+    const double us = L->uar + s * L->fu, vs = L->var + s * L->fv;
+    return height_f(J->hm, L->ib, L->jb, us + t * L->lu, vs + t * L->lv);
+}
+
+void trav__sweep_lattice_fill(const trav__sweep_job *J, const trav__lattice *L, float *grid,
+                              size_t stride, float zsub, int simd)
 {
     const trav_hmap *hm = J->hm;
     /* Node (ib, jb) of the parent, where it is in the window's array. */
@@ -204,20 +212,15 @@ void trav__sweep_lattice_fill_mode(const trav__sweep_job *J, const trav__lattice
         const double us = L->uar + s * L->fu, vs = L->var + s * L->fv;
         float *row = grid + a * (int64_t)stride;
         if (row_inside(hm, L, us, vs)) {
-            trav__sweep_fill_row(base, hm->g.nx, us, vs, L->lu, L->lv, L->nlo, L->GB, row, simd);
+            trav__sweep_fill_row(base, hm->g.nx, us, vs, L->lu, L->lv, L->nlo, L->GB, zsub, row,
+                                 simd);
             continue;
         }
         for (int64_t b = 0; b < L->GB; b++) {
             const double t = (15.5 - (double)(b + L->nlo)) * DS;
-            row[b] = height_f(hm, L->ib, L->jb, us + t * L->lu, vs + t * L->lv);
+            row[b] = height_f(hm, L->ib, L->jb, us + t * L->lu, vs + t * L->lv) - zsub;
         }
     }
-}
-
-void trav__sweep_lattice_fill(const trav__sweep_job *J, const trav__lattice *L, float *grid,
-                              size_t stride)
-{
-    trav__sweep_lattice_fill_mode(J, L, grid, stride, 1);
 }
 
 int trav__sweep_lattice_index(const trav__lattice *L, int64_t i, int64_t j, int64_t *mr,
@@ -296,6 +299,6 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
         T->failed = 1; /* cannot happen: the buffer is sized by extent() */
         return;
     }
-    trav__sweep_lattice_fill(J, &L, T->grid, (size_t)L.GB);
+    trav__sweep_lattice_fill(J, &L, T->grid, (size_t)L.GB, 0.0f, 1);
     trav__sweep_lattice_walk(J, T, h, &L, i0, i1, j0, j1, put_patch, trav__sweep_eval, T->grid);
 }

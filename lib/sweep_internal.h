@@ -77,19 +77,21 @@ typedef struct trav__lattice {
 /* The lattice of heading h covering the windows of points [i0, i1) x [j0, j1). */
 void trav__sweep_lattice_bounds(const trav__sweep_job *J, int h, int64_t i0, int64_t i1,
                                 int64_t j0, int64_t j1, trav__lattice *L);
-/* Resample the terrain onto it: grid[a * stride + b], a < GA, b < GB.  Rows
- * inside the terrain go through trav__sweep_fill_row (SIMD where the CPU has
- * it), the others through the clamped scalar path: the same bits either way.
- * _mode with simd = 0: portable rows only (tests compare the two). */
+/* Resample the terrain onto it: grid[a * stride + b] = height - zsub, a <
+ * GA, b < GB.  Rows inside the terrain go through trav__sweep_fill_row (SIMD
+ * where the CPU has it and simd is 1), the others through the clamped scalar
+ * path: the same bits either way (tests compare simd 1 and 0). */
 void trav__sweep_lattice_fill(const trav__sweep_job *J, const trav__lattice *L, float *grid,
-                              size_t stride);
-void trav__sweep_lattice_fill_mode(const trav__sweep_job *J, const trav__lattice *L, float *grid,
-                                   size_t stride, int simd);
+                              size_t stride, float zsub, int simd);
+/* The height of node (a, b) alone, as the fill computes it. */
+float trav__sweep_lattice_node(const trav__sweep_job *J, const trav__lattice *L, int64_t a,
+                               int64_t b);
 /* One lattice row inside the terrain (lib/sweep_fill.c): base is node (ib,
  * jb) in the terrain's array of row length nx; (us, vs) the row's grid
- * coordinates at t = 0, (lu, lv) per metre across; nodes b < GB. */
+ * coordinates at t = 0, (lu, lv) per metre across; nodes b < GB, each minus
+ * zsub. */
 void trav__sweep_fill_row(const float *base, int64_t nx, double us, double vs, double lu,
-                          double lv, int64_t nlo, int64_t GB, float *row, int simd);
+                          double lv, int64_t nlo, int64_t GB, float zsub, float *row, int simd);
 /* Lattice index (m, n) of point (i, j), rounded; 1 when it had to be rounded
  * (the point is not on the lattice: SNAP), else 0.  Its window is nodes
  * (m - mlo .. + 63, n - nlo .. + 31). */
