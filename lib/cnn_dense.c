@@ -63,13 +63,89 @@ static ptrdiff_t ring_tap(const ring *r, int a, int d, size_t S)
     return ((ptrdiff_t)((a + d) % r->R) - (ptrdiff_t)(a % r->R)) * (ptrdiff_t)S;
 }
 
+/* ---- what a set of windows needs ---- */
+
+static void span_set(trav__span *s, int n, int lo, int hi)
+{
+    for (int i = 0; i < n; i++)
+        s[i] = (trav__span){lo, hi};
+}
+
+void trav__cnn_dense_spans_init(trav__dense_spans *s, int GA, int GB)
+{
+    s->GA = GA, s->GB = GB;
+    span_set(s->p3, GA - 15, 0, 0);
+}
+
+void trav__cnn_dense_spans_add(trav__dense_spans *s, int m, int n)
+{
+    /* The features P3[o][m + 8r][n + 8c], r < 7, c < 3. */
+    for (int r = 0; r < TRAV__V3H; r++) {
+        trav__span *q = &s->p3[m + 8 * r];
+        if (q->hi <= q->lo)
+            *q = (trav__span){n, n + 8 * (TRAV__V3W - 1) + 1};
+        else {
+            q->lo = n < q->lo ? n : q->lo;
+            q->hi = n + 8 * (TRAV__V3W - 1) + 1 > q->hi ? n + 8 * (TRAV__V3W - 1) + 1 : q->hi;
+        }
+    }
+}
+
+/* dst row a needs what src rows a - o (o in offs, within [0, nsrc)) need,
+ * widened by `wide` columns: a map's row a feeds rows a - o of the next. */
+static void span_down(trav__span *dst, int ndst, const trav__span *src, int nsrc,
+                      const int *offs, int noffs, int wide)
+{
+    for (int a = 0; a < ndst; a++) {
+        int lo = 0, hi = 0, any = 0;
+        for (int k = 0; k < noffs; k++) {
+            const int r = a - offs[k];
+            if (r < 0 || r >= nsrc || src[r].hi <= src[r].lo)
+                continue;
+            lo = any && lo < src[r].lo ? lo : src[r].lo;
+            hi = any && hi > src[r].hi + wide ? hi : src[r].hi + wide;
+            any = 1;
+        }
+        dst[a] = any ? (trav__span){lo, hi} : (trav__span){0, 0};
+    }
+}
+
+void trav__cnn_dense_spans_derive(trav__dense_spans *s)
+{
+    const int GA = s->GA;
+    static const int o01[2] = {0, 1}, o02[2] = {0, 2}, o04[2] = {0, 4}, o012[3] = {0, 1, 2};
+    /* A pool or a conv of dilation d reads rows a, a + d and columns b,
+     * b + d of its input; conv 1 reads rows and columns +0, +1, +2. */
+    span_down(s->c3, GA - 11, s->p3, GA - 15, o04, 2, 4);
+    span_down(s->p2, GA - 7, s->c3, GA - 11, o04, 2, 4);
+    span_down(s->c2, GA - 5, s->p2, GA - 7, o02, 2, 2);
+    span_down(s->p1, GA - 3, s->c2, GA - 5, o02, 2, 2);
+    span_down(s->c1, GA - 2, s->p1, GA - 3, o01, 2, 1);
+    span_down(s->g, GA, s->c1, GA - 2, o012, 3, 2);
+}
+
+/* ---- the trunk ---- */
+
+/* Columns [lo, hi) of row a (everything: [0, full)). */
+static inline int span_of(const trav__span *sp, int a, int full, int *lo)
+{
+    if (!sp) {
+        *lo = 0;
+        return full;
+    }
+    *lo = sp[a].lo;
+    return sp[a].hi - sp[a].lo;
+}
+
 /* The three stages as one pipeline over the rows: grid row a + 2 completes
  * C1 row a, which completes P1 row a - 1, then C2 row a - 3, P2 row a - 5,
  * C3 row a - 9 and P3 row a - 13.  Every intermediate row is read while it
  * is still in cache and only P3, which the gathers need, is kept whole
  * (whole-plane passes streamed 20 planes larger than L2 through memory).
- * Element by element the same operations as whole-plane passes. */
-void trav__cnn_dense_trunk(const trav_cnn *cnn, float *buf, int GA, int GB)
+ * With spans, each row is computed on the columns they name only (none:
+ * skipped).  Element by element the same operations as whole-plane passes. */
+void trav__cnn_dense_trunk(const trav_cnn *cnn, float *buf, int GA, int GB,
+                           const trav__dense_spans *spans)
 {
     const trav__cnn_kernels *k = cnn->kern;
     const size_t S = stride_of(GB), PS = plane_of(GA, GB);
@@ -84,37 +160,46 @@ void trav__cnn_dense_trunk(const trav_cnn *cnn, float *buf, int GA, int GB)
     const ring *c1 = &rg[0], *p1 = &rg[1], *c2 = &rg[2], *p2 = &rg[3], *c3 = &rg[4];
     const float(*w)[TRAV__NF * TRAV__NF * 9] = cnn->conv_w;
     const float(*bias)[TRAV__NF] = cnn->conv_b;
+    const trav__dense_spans *sp = spans;
     /* Rows and columns of C1, P1, C2, P2, C3, P3: each conv or pool needs
      * K - 1 (dilated) rows and columns more of its input. */
     const int AC1 = GA - 2, AP1 = GA - 3, AC2 = GA - 5, AP2 = GA - 7, AC3 = GA - 11,
               AP3 = GA - 15;
+    int lo, n;
     for (int a = 0; a < AC1; a++) {
-        k->drow1(G + (size_t)a * S, (ptrdiff_t)S, PS, w[0], ring_row(c1, a, S), c1->ps, GB - 2);
+        if ((n = span_of(sp ? sp->c1 : NULL, a, GB - 2, &lo)) > 0)
+            k->drow1(G + (size_t)a * S + lo, (ptrdiff_t)S, PS, w[0], ring_row(c1, a, S) + lo,
+                     c1->ps, n);
         const int p = a - 1; /* P1 row p: C1 rows p, p + 1 */
         if (p < 0 || p >= AP1)
             continue;
-        k->dpool(ring_row(c1, p, S), ring_tap(c1, p, 1, S), c1->ps, bias[0], ring_row(p1, p, S),
-                 p1->ps, 1, GB - 3);
+        if ((n = span_of(sp ? sp->p1 : NULL, p, GB - 3, &lo)) > 0)
+            k->dpool(ring_row(c1, p, S) + lo, ring_tap(c1, p, 1, S), c1->ps, bias[0],
+                     ring_row(p1, p, S) + lo, p1->ps, 1, n);
         const int q = p - 2; /* C2 row q: P1 rows q, q + 2 */
         if (q < 0 || q >= AC2)
             continue;
-        k->drow2(ring_row(p1, q, S), ring_tap(p1, q, 2, S), p1->ps, w[1], ring_row(c2, q, S),
-                 c2->ps, GB - 5);
+        if ((n = span_of(sp ? sp->c2 : NULL, q, GB - 5, &lo)) > 0)
+            k->drow2(ring_row(p1, q, S) + lo, ring_tap(p1, q, 2, S), p1->ps, w[1],
+                     ring_row(c2, q, S) + lo, c2->ps, n);
         const int r = q - 2; /* P2 row r: C2 rows r, r + 2 */
         if (r < 0 || r >= AP2)
             continue;
-        k->dpool(ring_row(c2, r, S), ring_tap(c2, r, 2, S), c2->ps, bias[1], ring_row(p2, r, S),
-                 p2->ps, 2, GB - 7);
+        if ((n = span_of(sp ? sp->p2 : NULL, r, GB - 7, &lo)) > 0)
+            k->dpool(ring_row(c2, r, S) + lo, ring_tap(c2, r, 2, S), c2->ps, bias[1],
+                     ring_row(p2, r, S) + lo, p2->ps, 2, n);
         const int t = r - 4; /* C3 row t: P2 rows t, t + 4 */
         if (t < 0 || t >= AC3)
             continue;
-        k->drow3(ring_row(p2, t, S), ring_tap(p2, t, 4, S), p2->ps, w[2], ring_row(c3, t, S),
-                 c3->ps, GB - 11);
+        if ((n = span_of(sp ? sp->c3 : NULL, t, GB - 11, &lo)) > 0)
+            k->drow3(ring_row(p2, t, S) + lo, ring_tap(p2, t, 4, S), p2->ps, w[2],
+                     ring_row(c3, t, S) + lo, c3->ps, n);
         const int u = t - 4; /* P3 row u: C3 rows u, u + 4 */
         if (u < 0 || u >= AP3)
             continue;
-        k->dpool(ring_row(c3, u, S), ring_tap(c3, u, 4, S), c3->ps, bias[2], P3 + (size_t)u * S,
-                 PS, 4, GB - 15);
+        if ((n = span_of(sp ? sp->p3 : NULL, u, GB - 15, &lo)) > 0)
+            k->dpool(ring_row(c3, u, S) + lo, ring_tap(c3, u, 4, S), c3->ps, bias[2],
+                     P3 + (size_t)u * S + lo, PS, 4, n);
     }
 }
 

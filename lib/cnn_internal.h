@@ -37,6 +37,12 @@
 #define TRAV__V3H ((TRAV__V2H - 1) / 2) /* 7 */
 #define TRAV__V3W ((TRAV__V2W - 1) / 2) /* 3 */
 #define TRAV__V_FEATURES (TRAV__NF * TRAV__V3H * TRAV__V3W) /* 210 */
+/* Columns [lo, hi) of one row of a map (empty when hi <= lo): the dense
+ * trunk (lib/cnn_dense.h) and the lattice fill (lib/sweep_grid.c). */
+typedef struct {
+    int lo, hi;
+} trav__span;
+
 /* The architectures this library runs. */
 enum { TRAV__ARCH_1 = 1, TRAV__ARCH_DENSE = 2 };
 

@@ -263,7 +263,8 @@ trav_status trav_sweep_run_tile(const trav_cnn *cnn, const trav_hmap *hm, const 
             /* Zeroed once: columns past a block's lattice are read, never used. */
             th[t].dense_cap = trav__sweep_dense_floats(g->cell_m);
             th[t].dense = calloc(th[t].dense_cap, sizeof(float));
-            if (!th[t].dense)
+            th[t].spans = trav__sweep_dense_spans_new();
+            if (!th[t].dense || !th[t].spans)
                 rc = trav_error_set(err, TRAV_E_NOMEM, "out of memory for the dense trunk");
         }
     }
@@ -353,6 +354,7 @@ trav_status trav_sweep_run_tile(const trav_cnn *cnn, const trav_hmap *hm, const 
         free(th[t].patches);
         free(th[t].grid);
         free(th[t].dense);
+        free(th[t].spans);
     }
     free(th);
     return rc;

@@ -17,6 +17,37 @@ size_t trav__sweep_dense_floats(double sp)
     return trav__cnn_dense_floats((int)GA, (int)GB);
 }
 
+#include <stdlib.h>
+
+struct trav__dense_spans *trav__sweep_dense_spans_new(void)
+{
+    return malloc(sizeof(struct trav__dense_spans));
+}
+
+/* What the block's windows need: every point of the block in the swept
+ * rectangle (those whose patch leaves the terrain too: a little more than
+ * needed, never less). */
+static const trav__dense_spans *block_spans(const trav__sweep_job *J, trav__sweep_thread *T,
+                                            const trav__lattice *L, int64_t i0, int64_t i1,
+                                            int64_t j0, int64_t j1)
+{
+    trav__dense_spans *s = T->spans;
+    if (L->GA > TRAV__DENSE_MAX_ROWS)
+        return NULL; /* cannot happen at 16 m blocks; the whole lattice then */
+    trav__cnn_dense_spans_init(s, (int)L->GA, (int)L->GB);
+    const trav_rect *R = J->r;
+    const int64_t ja = j0 > R->j0 ? j0 : R->j0, jz = j1 < R->j0 + R->ny ? j1 : R->j0 + R->ny;
+    const int64_t ia = i0 > R->i0 ? i0 : R->i0, iz = i1 < R->i0 + R->nx ? i1 : R->i0 + R->nx;
+    for (int64_t j = ja; j < jz; j++)
+        for (int64_t i = ia; i < iz; i++) {
+            int64_t mr, nr;
+            trav__sweep_lattice_index(L, i, j, &mr, &nr);
+            trav__cnn_dense_spans_add(s, (int)(mr - L->mlo), (int)(nr - L->nlo));
+        }
+    trav__cnn_dense_spans_derive(s);
+    return s;
+}
+
 static void flush(const trav__sweep_job *J, trav__sweep_thread *T, int h, int np)
 {
     trav__cnn_dense_clear_lanes(T->ws, np);
@@ -52,7 +83,10 @@ void trav__sweep_dense_task(const trav__sweep_job *J, trav__sweep_thread *T, int
      * it multiplies the local relief instead, as on the per-patch path (where
      * the pose height is subtracted).  Sterbenz: the differences are exact. */
     const float zref = trav__sweep_lattice_node(J, &L, GA / 2, GB / 2);
-    trav__sweep_lattice_fill(J, &L, T->dense, S, zref, 1);
-    trav__cnn_dense_trunk(J->cnn, T->dense, GA, GB);
+    /* Only what the block's windows need: at a diagonal heading the block is
+     * a diamond of its lattice, about 60 % of the bounding box. */
+    const trav__dense_spans *sp = block_spans(J, T, &L, i0, i1, j0, j1);
+    trav__sweep_lattice_fill(J, &L, T->dense, S, sp ? sp->g : NULL, zref, 1);
+    trav__cnn_dense_trunk(J->cnn, T->dense, GA, GB, sp);
     trav__sweep_lattice_walk(J, T, h, &L, i0, i1, j0, j1, put_features, flush, NULL);
 }

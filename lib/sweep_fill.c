@@ -37,7 +37,7 @@ static void fill_row_c(const float *base, int64_t nx, double us, double vs, doub
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512dq")
 static void fill_row_avx512(const float *base, int64_t nx, double us, double vs, double lu,
-                            double lv, int64_t nlo, int64_t GB, float zsub, float *row)
+                            double lv, int64_t nlo, int64_t b0, int64_t GB, float zsub, float *row)
 {
     const __m512d vus = _mm512_set1_pd(us), vvs = _mm512_set1_pd(vs);
     const __m512d vlu = _mm512_set1_pd(lu), vlv = _mm512_set1_pd(lv);
@@ -45,7 +45,7 @@ static void fill_row_avx512(const float *base, int64_t nx, double us, double vs,
     const __m512d iota = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0);
     const __m512i vnx = _mm512_set1_epi64(nx), one = _mm512_set1_epi64(1);
     const __m256 vz = _mm256_set1_ps(zsub);
-    int64_t b = 0;
+    int64_t b = b0;
     for (; b + 8 <= GB; b += 8) {
         const __m512d bb = _mm512_add_pd(_mm512_set1_pd((double)(b + nlo)), iota);
         const __m512d t = _mm512_mul_pd(_mm512_sub_pd(c155, bb), cds);
@@ -100,15 +100,16 @@ static int use_avx512(void)
 }
 
 void trav__sweep_fill_row(const float *base, int64_t nx, double us, double vs, double lu,
-                          double lv, int64_t nlo, int64_t GB, float zsub, float *row, int simd)
+                          double lv, int64_t nlo, int64_t b0, int64_t b1, float zsub, float *row,
+                          int simd)
 {
 #ifdef HAVE_AVX512_FILL
     if (simd && use_avx512()) {
-        fill_row_avx512(base, nx, us, vs, lu, lv, nlo, GB, zsub, row);
+        fill_row_avx512(base, nx, us, vs, lu, lv, nlo, b0, b1, zsub, row);
         return;
     }
 #else
     (void)simd;
 #endif
-    fill_row_c(base, nx, us, vs, lu, lv, nlo, 0, GB, zsub, row);
+    fill_row_c(base, nx, us, vs, lu, lv, nlo, b0, b1, zsub, row);
 }

@@ -173,11 +173,12 @@ void trav__sweep_lattice_bounds(const trav__sweep_job *J, int h, int64_t i0, int
     L->GA = mhi - mlo + TRAV_PATCH_ROWS, L->GB = nhi - nlo + TRAV_PATCH_COLS;
 }
 
-/* Whether every node of a lattice row lies in the terrain's interior, where
- * cell_of's clamps change nothing: u in [ulo, uhi) and v in [vlo, vhi) at
- * both ends (the coordinates are linear in b; the margin absorbs their
+/* Whether nodes b0 <= b < b1 of a lattice row lie in the terrain's interior,
+ * where cell_of's clamps change nothing: u in [ulo, uhi) and v in [vlo, vhi)
+ * at both ends (the coordinates are linear in b; the margin absorbs their
  * rounding). */
-static int row_inside(const trav_hmap *hm, const trav__lattice *L, double us, double vs)
+static int row_inside(const trav_hmap *hm, const trav__lattice *L, double us, double vs,
+                      int64_t b0, int64_t b1)
 {
     const double m = 1e-6;
     const double ulo = (double)(hm->i0 - L->ib) + m;
@@ -185,7 +186,7 @@ static int row_inside(const trav_hmap *hm, const trav__lattice *L, double us, do
     const double vlo = (double)(hm->j0 - L->jb) + m;
     const double vhi = (double)(hm->j0 + hm->g.ny - 1 - L->jb) - m;
     for (int e = 0; e < 2; e++) {
-        const double t = (15.5 - (double)((e ? L->GB - 1 : 0) + L->nlo)) * DS;
+        const double t = (15.5 - (double)((e ? b1 - 1 : b0) + L->nlo)) * DS;
         const double u = us + t * L->lu, v = vs + t * L->lv;
         if (!(u >= ulo && u < uhi && v >= vlo && v < vhi))
             return 0;
@@ -202,21 +203,24 @@ float trav__sweep_lattice_node(const trav__sweep_job *J, const trav__lattice *L,
 }
 
 void trav__sweep_lattice_fill(const trav__sweep_job *J, const trav__lattice *L, float *grid,
-                              size_t stride, float zsub, int simd)
+                              size_t stride, const trav__span *cols, float zsub, int simd)
 {
     const trav_hmap *hm = J->hm;
     /* Node (ib, jb) of the parent, where it is in the window's array. */
     const float *base = hm->z + (L->jb - hm->j0) * hm->g.nx + (L->ib - hm->i0);
     for (int64_t a = 0; a < L->GA; a++) {
+        const int64_t b0 = cols ? cols[a].lo : 0, b1 = cols ? cols[a].hi : L->GB;
+        if (b1 <= b0)
+            continue;
         const double s = (31.5 - (double)(a + L->mlo)) * DS;
         const double us = L->uar + s * L->fu, vs = L->var + s * L->fv;
         float *row = grid + a * (int64_t)stride;
-        if (row_inside(hm, L, us, vs)) {
-            trav__sweep_fill_row(base, hm->g.nx, us, vs, L->lu, L->lv, L->nlo, L->GB, zsub, row,
+        if (row_inside(hm, L, us, vs, b0, b1)) {
+            trav__sweep_fill_row(base, hm->g.nx, us, vs, L->lu, L->lv, L->nlo, b0, b1, zsub, row,
                                  simd);
             continue;
         }
-        for (int64_t b = 0; b < L->GB; b++) {
+        for (int64_t b = b0; b < b1; b++) {
             const double t = (15.5 - (double)(b + L->nlo)) * DS;
             row[b] = height_f(hm, L->ib, L->jb, us + t * L->lu, vs + t * L->lv) - zsub;
         }
@@ -299,6 +303,6 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
         T->failed = 1; /* cannot happen: the buffer is sized by extent() */
         return;
     }
-    trav__sweep_lattice_fill(J, &L, T->grid, (size_t)L.GB, 0.0f, 1);
+    trav__sweep_lattice_fill(J, &L, T->grid, (size_t)L.GB, NULL, 0.0f, 1);
     trav__sweep_lattice_walk(J, T, h, &L, i0, i1, j0, j1, put_patch, trav__sweep_eval, T->grid);
 }

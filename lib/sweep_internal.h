@@ -3,6 +3,7 @@
 #ifndef TRAV_SWEEP_INTERNAL_H
 #define TRAV_SWEEP_INTERNAL_H
 
+#include "cnn_internal.h" /* trav__span */
 #include "trav/patch.h"
 #include "trav/sweep.h"
 
@@ -18,6 +19,7 @@ typedef struct {
     size_t grid_cap;
     float *dense;              /* dense-trunk buffer, dense_cap floats (or NULL) */
     size_t dense_cap;
+    struct trav__dense_spans *spans; /* what a block's windows need (lib/cnn_dense.h) */
     size_t n_dense;
     size_t n_invalid;
     size_t n_grid, n_snapped;
@@ -34,6 +36,9 @@ typedef struct {
     size_t npts;               /* r->nx * r->ny */
     float *speed_n;            /* normalised speeds */
 } trav__sweep_job;
+
+/* A span set for the dense sweep (free() it). */
+struct trav__dense_spans *trav__sweep_dense_spans_new(void);
 
 /* Run the network on the np patches in T->patches (poses T->poses, points
  * T->idx) of heading h and store their outputs. */
@@ -78,20 +83,22 @@ typedef struct trav__lattice {
 void trav__sweep_lattice_bounds(const trav__sweep_job *J, int h, int64_t i0, int64_t i1,
                                 int64_t j0, int64_t j1, trav__lattice *L);
 /* Resample the terrain onto it: grid[a * stride + b] = height - zsub, a <
- * GA, b < GB.  Rows inside the terrain go through trav__sweep_fill_row (SIMD
- * where the CPU has it and simd is 1), the others through the clamped scalar
- * path: the same bits either way (tests compare simd 1 and 0). */
+ * GA, b < GB (or, with cols, b in [cols[a].lo, cols[a].hi) only).  Rows
+ * inside the terrain go through trav__sweep_fill_row (SIMD where the CPU has
+ * it and simd is 1), the others through the clamped scalar path: the same
+ * bits either way (tests compare simd 1 and 0). */
 void trav__sweep_lattice_fill(const trav__sweep_job *J, const trav__lattice *L, float *grid,
-                              size_t stride, float zsub, int simd);
+                              size_t stride, const trav__span *cols, float zsub, int simd);
 /* The height of node (a, b) alone, as the fill computes it. */
 float trav__sweep_lattice_node(const trav__sweep_job *J, const trav__lattice *L, int64_t a,
                                int64_t b);
 /* One lattice row inside the terrain (lib/sweep_fill.c): base is node (ib,
  * jb) in the terrain's array of row length nx; (us, vs) the row's grid
- * coordinates at t = 0, (lu, lv) per metre across; nodes b < GB, each minus
- * zsub. */
+ * coordinates at t = 0, (lu, lv) per metre across; nodes b0 <= b < b1, each
+ * minus zsub. */
 void trav__sweep_fill_row(const float *base, int64_t nx, double us, double vs, double lu,
-                          double lv, int64_t nlo, int64_t GB, float zsub, float *row, int simd);
+                          double lv, int64_t nlo, int64_t b0, int64_t b1, float zsub, float *row,
+                          int simd);
 /* Lattice index (m, n) of point (i, j), rounded; 1 when it had to be rounded
  * (the point is not on the lattice: SNAP), else 0.  Its window is nodes
  * (m - mlo .. + 63, n - nlo .. + 31). */

@@ -225,7 +225,7 @@ static void test_dense_trunk(void **state)
                 buf[(size_t)a * S + b] = 0.3f * sinf(0.21f * (float)a) * cosf(0.17f * (float)b) +
                                          (float)(s >> 8) * (1.0f / 16777216.0f) * 0.1f;
             }
-        trav__cnn_dense_trunk(fx->cnn, buf, GA, GB);
+        trav__cnn_dense_trunk(fx->cnn, buf, GA, GB, NULL);
         trav_cnn_ws *wd, *wp;
         assert_int_equal(trav_cnn_ws_create(fx->cnn, &wd, &err), TRAV_OK);
         assert_int_equal(trav_cnn_ws_create(fx->cnn, &wp, &err), TRAV_OK);

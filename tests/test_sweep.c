@@ -694,13 +694,13 @@ static void test_lattice_fill(void **state)
             trav__lattice L;
             trav__sweep_lattice_bounds(&J, h, i0, i0 + 12, j0, j0 + 12, &L);
             assert_true((size_t)(L.GA * L.GB) <= cap);
-            trav__sweep_lattice_fill(&J, &L, a, (size_t)L.GB, 0.0f, 1);
-            trav__sweep_lattice_fill(&J, &L, b, (size_t)L.GB, 0.0f, 0);
+            trav__sweep_lattice_fill(&J, &L, a, (size_t)L.GB, NULL, 0.0f, 1);
+            trav__sweep_lattice_fill(&J, &L, b, (size_t)L.GB, NULL, 0.0f, 0);
             assert_memory_equal(a, b, (size_t)(L.GA * L.GB) * sizeof(float));
             /* minus a node's height, as the dense sweep fills it */
             const float zr = trav__sweep_lattice_node(&J, &L, L.GA / 2, L.GB / 2);
             assert_memory_equal(&zr, &a[(L.GA / 2) * L.GB + L.GB / 2], sizeof zr);
-            trav__sweep_lattice_fill(&J, &L, b, (size_t)L.GB, zr, 1);
+            trav__sweep_lattice_fill(&J, &L, b, (size_t)L.GB, NULL, zr, 1);
             for (int64_t q = 0; q < L.GA * L.GB; q++) {
                 const float d = a[q] - zr;
                 assert_memory_equal(&d, &b[q], sizeof d);
