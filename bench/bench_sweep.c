@@ -21,8 +21,10 @@
  *                         per-patch trunk, _exact per-patch sampling, and
  *                         40 x 40 at 1.25 m (8 cells) by default (exact on the
  *                         4 axis headings, shared there)
+ *   fast_100x100x8_snap   dense_100x100x8_snap with a narrow-headed trav-cnn-2
+ *                         (the fourth argument, default weights/trav-fast.trvw)
  * Each line: name n threads ns_per_op items_per_s (op = one pose x heading).
- *   build/bench/bench_sweep [weights.trvw] [threads] [dense.trvw]
+ *   build/bench/bench_sweep [weights.trvw] [threads] [dense.trvw] [fast.trvw]
  */
 #include <math.h>
 #include <stdio.h>
@@ -215,6 +217,41 @@ int main(int argc, char **argv)
         free(o);
     }
     trav_cnn_destroy(dn);
+    /* The fastest sweep: a narrow-headed trav-cnn-2 (the fourth argument,
+     * default weights/trav-fast.trvw; skipped when it is missing). */
+    const char *fpath = argc > 4 ? argv[4] : "weights/trav-fast.trvw";
+    trav_cnn *fast = NULL;
+    if (trav_cnn_load(fpath, &fast, &err) == TRAV_OK) {
+        trav_cnn_info fi;
+        trav_cnn_get_info(fast, &fi);
+        trav_grid g;
+        if (trav_hmap_region(big, 6.0, 56.0, 6.0, 56.0, 0.5, &g, &err) != TRAV_OK) {
+            fprintf(stderr, "bench_sweep: %s\n", err.msg);
+            return 1;
+        }
+        trav_sweep_params sm = sp;
+        sm.sampling = TRAV_SWEEP_SAMPLING_SNAP;
+        size_t nm = trav_sweep_out_size(&g, &sm), np = (size_t)g.nx * g.ny * sm.n_headings;
+        float *o = malloc(nm * sizeof(float));
+        double best = 1e30, cpu = 1e30;
+        for (int r = 0; r < reps; r++) {
+            double t0 = now(), c0 = cpu_now();
+            if (trav_sweep_run(fast, big, &g, &sm, o, nm, NULL, &err) != TRAV_OK) {
+                fprintf(stderr, "bench_sweep: %s\n", err.msg);
+                return 1;
+            }
+            double dt = now() - t0, dc = cpu_now() - c0;
+            best = dt < best ? dt : best;
+            cpu = dc < cpu ? dc : cpu;
+        }
+        printf("fast_100x100x8_snap %zu %d %.1f %.0f\n", np, threads, best / np * 1e9, np / best);
+        fprintf(stderr, "bench_sweep: fast_100x100x8_snap (%s: fc %d, heads %d): %.3f s (%.3f "
+                "CPU-s)\n", fpath, fi.fc_width, fi.head_fc_width, best, cpu);
+        free(o);
+        trav_cnn_destroy(fast);
+    } else {
+        fprintf(stderr, "bench_sweep: fast_100x100x8_snap skipped: %s\n", err.msg);
+    }
     /* The two parts alone. */
     trav_pose *poses = malloc(nposes * sizeof *poses);
     size_t k = 0;

@@ -281,7 +281,7 @@ trav_status trav_sweep_run_tile(const trav_cnn *cnn, const trav_hmap *hm, const 
 #endif
             sweep_thread *T = &th[t];
 #ifdef _OPENMP
-#pragma omp for schedule(static, 1)
+#pragma omp for schedule(dynamic, 1)
 #endif
             for (long long task = 0; task < ntasks; task++) {
                 int c;

@@ -29,10 +29,11 @@
  *
  * Performance: parallel with OpenMP over tasks (one heading x one tile of
  * tile_points consecutive points, or, for rotated-grid sampling, one heading x
- * one block of up to 64 x 64 points), static round-robin partition; each thread
- * owns a network workspace, a 64-patch buffer and a rotated-grid buffer, so
- * memory is bounded (about 2 MB per thread, up to 4 MB with shared
- * convolutions) whatever the grid size; the speed-independent part of the
+ * one block of up to 64 x 64 points), handed out one at a time (each writes
+ * only its own points, so no result depends on which thread ran it); each
+ * thread owns a network workspace, a 64-patch buffer and a rotated-grid
+ * buffer, so memory is bounded (about 2 MB per thread, with shared
+ * convolutions too) whatever the grid size; the speed-independent part of the
  * network runs once per patch for all speeds.
  * Results are bit-identical for any thread count and tile_points (the
  * rotated-grid blocks depend only on the point grid and its spacing).
