@@ -28,8 +28,21 @@ if [ -x .venv-train/bin/python ] && .venv-train/bin/python -c "import torch" 2>/
         echo "# note: could not install python/requirements-bench.txt into .venv-train (offline?);" \
             "without onnx and onnxruntime torch_sweep.py skips its onnxruntime peer"
     fi
-    TRAV_LIBRARY="$PWD/build/libtrav.so" PYTHONPATH=python .venv-train/bin/python bench/torch_sweep.py \
-        ${TORCH_BENCH_ARGS:-} || status=1
+    # Twice: the paper's network (trav-cnn-1, per patch), and the fastest sweep
+    # (weights/trav-fast.trvw, shared convolutions: issue 13's targets) --
+    # unless TORCH_BENCH_ARGS says what to run.
+    if [ -n "${TORCH_BENCH_ARGS:-}" ]; then
+        runs=("$TORCH_BENCH_ARGS")
+    else
+        runs=("")
+        [ -f weights/trav-fast.trvw ] && runs+=("--weights weights/trav-fast.trvw")
+    fi
+    for args in "${runs[@]}"; do
+        echo "# torch_sweep.py ${args:-(golden trav-cnn-1 test model)}"
+        # shellcheck disable=SC2086
+        TRAV_LIBRARY="$PWD/build/libtrav.so" PYTHONPATH=python .venv-train/bin/python \
+            bench/torch_sweep.py $args || status=1
+    done
 else
     echo "## torch_sweep.py skipped (no .venv-train with PyTorch; scripts/train.sh --setup-only makes it)"
 fi
