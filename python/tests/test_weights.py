@@ -299,3 +299,6 @@ def test_narrow_widths(lib, rng):
     Vg = np.fromfile(os.path.join(GOLD, "golden_speeds.bin"), "<f4")
     gref = np.fromfile(os.path.join(GOLD, "golden_narrow_out.bin"), "<f4").reshape(-1, 3)
     assert np.max(np.abs(W.forward(t, meta, P, Vg) - gref)) < 1e-5
+    net = libtrav.Network(os.path.join(GOLD, "golden_narrow.trvw"))
+    assert (net.info["fc_width"], net.info["head_fc_width"]) == (40, 24)
+    assert np.max(np.abs(net.predict(P, Vg) - gref)) < 1e-5
