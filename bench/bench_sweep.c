@@ -170,20 +170,31 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_sweep: %s\n", err.msg);
         return 1;
     }
+    /* The fastest sweep: a narrow-headed trav-cnn-2 (the fourth argument,
+     * default weights/trav-fast.trvw; its line is skipped when it is missing). */
+    const char *fpath = argc > 4 ? argv[4] : "weights/trav-fast.trvw";
+    trav_cnn *fast = NULL;
+    if (trav_cnn_load(fpath, &fast, &err) != TRAV_OK)
+        fprintf(stderr, "bench_sweep: fast_100x100x8_snap skipped: %s\n", err.msg);
+    const trav_cnn *nets[3] = {cnn, dn, fast};
     const struct {
         const char *name;
-        int dense;
+        int net; /* 0 the main weights, 1 the dense model, 2 the fast one */
         double spacing;
         int sampling, trunk;
-    } modes[7] = {
+    } modes[8] = {
         {"sweep_100x100x8_snap", 0, 0.5, TRAV_SWEEP_SAMPLING_SNAP, TRAV_SWEEP_TRUNK_AUTO},
         {"sweep_80x80x8_0625_exact", 0, 0.625, TRAV_SWEEP_SAMPLING_PATCH, TRAV_SWEEP_TRUNK_AUTO},
         {"sweep_80x80x8_0625_auto", 0, 0.625, TRAV_SWEEP_SAMPLING_AUTO, TRAV_SWEEP_TRUNK_AUTO},
         {"dense_100x100x8_snap", 1, 0.5, TRAV_SWEEP_SAMPLING_SNAP, TRAV_SWEEP_TRUNK_AUTO},
         {"dense_100x100x8_snap_pertrunk", 1, 0.5, TRAV_SWEEP_SAMPLING_SNAP, TRAV_SWEEP_TRUNK_PATCH},
         {"dense_100x100x8_exact", 1, 0.5, TRAV_SWEEP_SAMPLING_PATCH, TRAV_SWEEP_TRUNK_AUTO},
-        {"dense_40x40x8_125_auto", 1, 1.25, TRAV_SWEEP_SAMPLING_AUTO, TRAV_SWEEP_TRUNK_AUTO}};
-    for (int v = 0; v < 7; v++) {
+        {"dense_40x40x8_125_auto", 1, 1.25, TRAV_SWEEP_SAMPLING_AUTO, TRAV_SWEEP_TRUNK_AUTO},
+        {"fast_100x100x8_snap", 2, 0.5, TRAV_SWEEP_SAMPLING_SNAP, TRAV_SWEEP_TRUNK_AUTO}};
+    for (int v = 0; v < 8; v++) {
+        const trav_cnn *net = nets[modes[v].net];
+        if (!net)
+            continue;
         trav_grid g;
         if (trav_hmap_region(big, 6.0, 56.0, 6.0, 56.0, modes[v].spacing, &g, &err) != TRAV_OK) {
             fprintf(stderr, "bench_sweep: %s\n", err.msg);
@@ -192,7 +203,6 @@ int main(int argc, char **argv)
         trav_sweep_params sm = sp;
         sm.sampling = modes[v].sampling;
         sm.trunk = modes[v].trunk;
-        const trav_cnn *net = modes[v].dense ? dn : cnn;
         size_t nm = trav_sweep_out_size(&g, &sm);
         size_t np = (size_t)g.nx * g.ny * sm.n_headings;
         float *o = malloc(nm * sizeof(float));
@@ -217,41 +227,7 @@ int main(int argc, char **argv)
         free(o);
     }
     trav_cnn_destroy(dn);
-    /* The fastest sweep: a narrow-headed trav-cnn-2 (the fourth argument,
-     * default weights/trav-fast.trvw; skipped when it is missing). */
-    const char *fpath = argc > 4 ? argv[4] : "weights/trav-fast.trvw";
-    trav_cnn *fast = NULL;
-    if (trav_cnn_load(fpath, &fast, &err) == TRAV_OK) {
-        trav_cnn_info fi;
-        trav_cnn_get_info(fast, &fi);
-        trav_grid g;
-        if (trav_hmap_region(big, 6.0, 56.0, 6.0, 56.0, 0.5, &g, &err) != TRAV_OK) {
-            fprintf(stderr, "bench_sweep: %s\n", err.msg);
-            return 1;
-        }
-        trav_sweep_params sm = sp;
-        sm.sampling = TRAV_SWEEP_SAMPLING_SNAP;
-        size_t nm = trav_sweep_out_size(&g, &sm), np = (size_t)g.nx * g.ny * sm.n_headings;
-        float *o = malloc(nm * sizeof(float));
-        double best = 1e30, cpu = 1e30;
-        for (int r = 0; r < reps; r++) {
-            double t0 = now(), c0 = cpu_now();
-            if (trav_sweep_run(fast, big, &g, &sm, o, nm, NULL, &err) != TRAV_OK) {
-                fprintf(stderr, "bench_sweep: %s\n", err.msg);
-                return 1;
-            }
-            double dt = now() - t0, dc = cpu_now() - c0;
-            best = dt < best ? dt : best;
-            cpu = dc < cpu ? dc : cpu;
-        }
-        printf("fast_100x100x8_snap %zu %d %.1f %.0f\n", np, threads, best / np * 1e9, np / best);
-        fprintf(stderr, "bench_sweep: fast_100x100x8_snap (%s: fc %d, heads %d): %.3f s (%.3f "
-                "CPU-s)\n", fpath, fi.fc_width, fi.head_fc_width, best, cpu);
-        free(o);
-        trav_cnn_destroy(fast);
-    } else {
-        fprintf(stderr, "bench_sweep: fast_100x100x8_snap skipped: %s\n", err.msg);
-    }
+    trav_cnn_destroy(fast);
     /* The two parts alone. */
     trav_pose *poses = malloc(nposes * sizeof *poses);
     size_t k = 0;

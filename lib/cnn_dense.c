@@ -65,30 +65,29 @@ static ptrdiff_t ring_tap(const ring *r, int a, int d, size_t S)
 
 /* ---- what a set of windows needs ---- */
 
-static void span_set(trav__span *s, int n, int lo, int hi)
+/* Widen q to hold [lo, hi) too (an empty q becomes it). */
+static void span_join(trav__span *q, int lo, int hi)
 {
-    for (int i = 0; i < n; i++)
-        s[i] = (trav__span){lo, hi};
+    if (q->hi <= q->lo) {
+        *q = (trav__span){lo, hi};
+        return;
+    }
+    q->lo = lo < q->lo ? lo : q->lo;
+    q->hi = hi > q->hi ? hi : q->hi;
 }
 
-void trav__cnn_dense_spans_init(trav__dense_spans *s, int GA, int GB)
+void trav__cnn_dense_spans_init(trav__dense_spans *s, int GA)
 {
-    s->GA = GA, s->GB = GB;
-    span_set(s->p3, GA - 15, 0, 0);
+    s->GA = GA;
+    for (int a = 0; a < GA - 15; a++)
+        s->p3[a] = (trav__span){0, 0};
 }
 
 void trav__cnn_dense_spans_add(trav__dense_spans *s, int m, int n)
 {
     /* The features P3[o][m + 8r][n + 8c], r < 7, c < 3. */
-    for (int r = 0; r < TRAV__V3H; r++) {
-        trav__span *q = &s->p3[m + 8 * r];
-        if (q->hi <= q->lo)
-            *q = (trav__span){n, n + 8 * (TRAV__V3W - 1) + 1};
-        else {
-            q->lo = n < q->lo ? n : q->lo;
-            q->hi = n + 8 * (TRAV__V3W - 1) + 1 > q->hi ? n + 8 * (TRAV__V3W - 1) + 1 : q->hi;
-        }
-    }
+    for (int r = 0; r < TRAV__V3H; r++)
+        span_join(&s->p3[m + 8 * r], n, n + 8 * (TRAV__V3W - 1) + 1);
 }
 
 /* dst row a needs what src rows a - o (o in offs, within [0, nsrc)) need,
@@ -97,16 +96,12 @@ static void span_down(trav__span *dst, int ndst, const trav__span *src, int nsrc
                       const int *offs, int noffs, int wide)
 {
     for (int a = 0; a < ndst; a++) {
-        int lo = 0, hi = 0, any = 0;
+        dst[a] = (trav__span){0, 0};
         for (int k = 0; k < noffs; k++) {
             const int r = a - offs[k];
-            if (r < 0 || r >= nsrc || src[r].hi <= src[r].lo)
-                continue;
-            lo = any && lo < src[r].lo ? lo : src[r].lo;
-            hi = any && hi > src[r].hi + wide ? hi : src[r].hi + wide;
-            any = 1;
+            if (r >= 0 && r < nsrc && src[r].hi > src[r].lo)
+                span_join(&dst[a], src[r].lo, src[r].hi + wide);
         }
-        dst[a] = any ? (trav__span){lo, hi} : (trav__span){0, 0};
     }
 }
 
@@ -145,7 +140,7 @@ static inline int span_of(const trav__span *sp, int a, int full, int *lo)
  * With spans, each row is computed on the columns they name only (none:
  * skipped).  Element by element the same operations as whole-plane passes. */
 void trav__cnn_dense_trunk(const trav_cnn *cnn, float *buf, int GA, int GB,
-                           const trav__dense_spans *spans)
+                           const trav__dense_spans *sp)
 {
     const trav__cnn_kernels *k = cnn->kern;
     const size_t S = stride_of(GB), PS = plane_of(GA, GB);
@@ -160,44 +155,46 @@ void trav__cnn_dense_trunk(const trav_cnn *cnn, float *buf, int GA, int GB,
     const ring *c1 = &rg[0], *p1 = &rg[1], *c2 = &rg[2], *p2 = &rg[3], *c3 = &rg[4];
     const float(*w)[TRAV__NF * TRAV__NF * 9] = cnn->conv_w;
     const float(*bias)[TRAV__NF] = cnn->conv_b;
-    const trav__dense_spans *sp = spans;
+    const trav__span *sc1 = sp ? sp->c1 : NULL, *sp1 = sp ? sp->p1 : NULL,
+                     *sc2 = sp ? sp->c2 : NULL, *sp2 = sp ? sp->p2 : NULL,
+                     *sc3 = sp ? sp->c3 : NULL, *sp3 = sp ? sp->p3 : NULL;
     /* Rows and columns of C1, P1, C2, P2, C3, P3: each conv or pool needs
      * K - 1 (dilated) rows and columns more of its input. */
     const int AC1 = GA - 2, AP1 = GA - 3, AC2 = GA - 5, AP2 = GA - 7, AC3 = GA - 11,
               AP3 = GA - 15;
     int lo, n;
     for (int a = 0; a < AC1; a++) {
-        if ((n = span_of(sp ? sp->c1 : NULL, a, GB - 2, &lo)) > 0)
+        if ((n = span_of(sc1, a, GB - 2, &lo)) > 0)
             k->drow1(G + (size_t)a * S + lo, (ptrdiff_t)S, PS, w[0], ring_row(c1, a, S) + lo,
                      c1->ps, n);
         const int p = a - 1; /* P1 row p: C1 rows p, p + 1 */
         if (p < 0 || p >= AP1)
             continue;
-        if ((n = span_of(sp ? sp->p1 : NULL, p, GB - 3, &lo)) > 0)
+        if ((n = span_of(sp1, p, GB - 3, &lo)) > 0)
             k->dpool(ring_row(c1, p, S) + lo, ring_tap(c1, p, 1, S), c1->ps, bias[0],
                      ring_row(p1, p, S) + lo, p1->ps, 1, n);
         const int q = p - 2; /* C2 row q: P1 rows q, q + 2 */
         if (q < 0 || q >= AC2)
             continue;
-        if ((n = span_of(sp ? sp->c2 : NULL, q, GB - 5, &lo)) > 0)
+        if ((n = span_of(sc2, q, GB - 5, &lo)) > 0)
             k->drow2(ring_row(p1, q, S) + lo, ring_tap(p1, q, 2, S), p1->ps, w[1],
                      ring_row(c2, q, S) + lo, c2->ps, n);
         const int r = q - 2; /* P2 row r: C2 rows r, r + 2 */
         if (r < 0 || r >= AP2)
             continue;
-        if ((n = span_of(sp ? sp->p2 : NULL, r, GB - 7, &lo)) > 0)
+        if ((n = span_of(sp2, r, GB - 7, &lo)) > 0)
             k->dpool(ring_row(c2, r, S) + lo, ring_tap(c2, r, 2, S), c2->ps, bias[1],
                      ring_row(p2, r, S) + lo, p2->ps, 2, n);
         const int t = r - 4; /* C3 row t: P2 rows t, t + 4 */
         if (t < 0 || t >= AC3)
             continue;
-        if ((n = span_of(sp ? sp->c3 : NULL, t, GB - 11, &lo)) > 0)
+        if ((n = span_of(sc3, t, GB - 11, &lo)) > 0)
             k->drow3(ring_row(p2, t, S) + lo, ring_tap(p2, t, 4, S), p2->ps, w[2],
                      ring_row(c3, t, S) + lo, c3->ps, n);
         const int u = t - 4; /* P3 row u: C3 rows u, u + 4 */
         if (u < 0 || u >= AP3)
             continue;
-        if ((n = span_of(sp ? sp->p3 : NULL, u, GB - 15, &lo)) > 0)
+        if ((n = span_of(sp3, u, GB - 15, &lo)) > 0)
             k->dpool(ring_row(c3, u, S) + lo, ring_tap(c3, u, 4, S), c3->ps, bias[2],
                      P3 + (size_t)u * S + lo, PS, 4, n);
     }

@@ -19,14 +19,14 @@ size_t trav__cnn_dense_floats(int GA, int GB);
  * headings) needs a diamond of its lattice, not the bounding box. */
 #define TRAV__DENSE_MAX_ROWS 512
 typedef struct trav__dense_spans {
-    int GA, GB;
+    int GA;
     trav__span g[TRAV__DENSE_MAX_ROWS], c1[TRAV__DENSE_MAX_ROWS], p1[TRAV__DENSE_MAX_ROWS],
         c2[TRAV__DENSE_MAX_ROWS], p2[TRAV__DENSE_MAX_ROWS], c3[TRAV__DENSE_MAX_ROWS],
         p3[TRAV__DENSE_MAX_ROWS];
 } trav__dense_spans;
 
-/* Start a set for a GA x GB grid (GA <= TRAV__DENSE_MAX_ROWS): nothing needed. */
-void trav__cnn_dense_spans_init(trav__dense_spans *s, int GA, int GB);
+/* Start a set for a grid of GA rows (GA <= TRAV__DENSE_MAX_ROWS): nothing needed. */
+void trav__cnn_dense_spans_init(trav__dense_spans *s, int GA);
 /* The window whose row 0, column 0 is node (m, n) is needed. */
 void trav__cnn_dense_spans_add(trav__dense_spans *s, int m, int n);
 /* Derive the other maps' rows from the last one's. */

@@ -34,12 +34,10 @@ static const trav__dense_spans *block_spans(const trav__sweep_job *J, trav__swee
     trav__dense_spans *s = T->spans;
     if (L->GA > TRAV__DENSE_MAX_ROWS)
         return NULL; /* cannot happen at 16 m blocks; the whole lattice then */
-    trav__cnn_dense_spans_init(s, (int)L->GA, (int)L->GB);
-    const trav_rect *R = J->r;
-    const int64_t ja = j0 > R->j0 ? j0 : R->j0, jz = j1 < R->j0 + R->ny ? j1 : R->j0 + R->ny;
-    const int64_t ia = i0 > R->i0 ? i0 : R->i0, iz = i1 < R->i0 + R->nx ? i1 : R->i0 + R->nx;
-    for (int64_t j = ja; j < jz; j++)
-        for (int64_t i = ia; i < iz; i++) {
+    trav__cnn_dense_spans_init(s, (int)L->GA);
+    trav__sweep_clip_block(J->r, &i0, &i1, &j0, &j1);
+    for (int64_t j = j0; j < j1; j++)
+        for (int64_t i = i0; i < i1; i++) {
             int64_t mr, nr;
             trav__sweep_lattice_index(L, i, j, &mr, &nr);
             trav__cnn_dense_spans_add(s, (int)(mr - L->mlo), (int)(nr - L->nlo));

@@ -9,8 +9,6 @@
 #include "sweep_internal.h"
 
 #include <math.h>
-#include <stdlib.h>
-#include <string.h>
 
 #define DS TRAV_PATCH_SPACING_M
 
@@ -30,7 +28,7 @@ static void fill_row_c(const float *base, int64_t nx, double us, double vs, doub
     }
 }
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#if defined(TRAV__CNN_X86) && defined(__x86_64__)
 #define HAVE_AVX512_FILL 1
 #include <immintrin.h>
 
@@ -72,8 +70,9 @@ static void fill_row_avx512(const float *base, int64_t nx, double us, double vs,
 #pragma GCC pop_options
 #endif
 
-/* 1: the AVX-512 rows; 0: the portable ones.  TRAV_CNN_KERNEL=c (or avx2)
- * selects the portable rows too, like the network's kernels. */
+/* 1: the AVX-512 rows, where the network runs its AVX-512 kernels (so
+ * TRAV_CNN_KERNEL=c or avx2 selects the portable rows too) and the CPU has
+ * AVX512DQ; 0: the portable ones. */
 static int use_avx512(void)
 {
 #ifdef HAVE_AVX512_FILL
@@ -84,10 +83,8 @@ static int use_avx512(void)
 #endif
     c = cached;
     if (c < 0) {
-        const char *env = getenv("TRAV_CNN_KERNEL");
-        __builtin_cpu_init();
-        c = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-            !(env && (!strcmp(env, "c") || !strcmp(env, "avx2")));
+        c = trav__cnn_best_kernels() == &trav__cnn_kern_avx512 &&
+            __builtin_cpu_supports("avx512dq");
 #ifdef _OPENMP
 #pragma omp atomic write
 #endif

@@ -245,14 +245,11 @@ void trav__sweep_lattice_walk(const trav__sweep_job *J, trav__sweep_thread *T, i
 {
     const trav_grid *g = J->g;
     const double hd = trav_sweep_heading(J->p, h);
-    /* The block's points inside the swept rectangle (the lattice is the
-     * whole block's, so a rectangle cutting a block changes nothing). */
     const trav_rect *R = J->r;
-    const int64_t ja = j0 > R->j0 ? j0 : R->j0, jz = j1 < R->j0 + R->ny ? j1 : R->j0 + R->ny;
-    const int64_t ia = i0 > R->i0 ? i0 : R->i0, iz = i1 < R->i0 + R->nx ? i1 : R->i0 + R->nx;
+    trav__sweep_clip_block(R, &i0, &i1, &j0, &j1);
     int np = 0;
-    for (int64_t j = ja; j < jz; j++)
-        for (int64_t i = ia; i < iz; i++) {
+    for (int64_t j = j0; j < j1; j++)
+        for (int64_t i = i0; i < i1; i++) {
             size_t k = (size_t)(j - R->j0) * (size_t)R->nx + (size_t)(i - R->i0);
             trav_pose pose = {g->x0_m + (double)i * g->cell_m, g->y0_m - (double)j * g->cell_m,
                               hd};

@@ -105,6 +105,18 @@ void trav__sweep_fill_row(const float *base, int64_t nx, double us, double vs, d
 int trav__sweep_lattice_index(const trav__lattice *L, int64_t i, int64_t j, int64_t *m,
                               int64_t *n);
 
+/* Clip block [i0, i1) x [j0, j1) (of the whole point grid) to the swept
+ * rectangle R (the lattice stays the whole block's, so a rectangle cutting a
+ * block changes no result). */
+static inline void trav__sweep_clip_block(const trav_rect *R, int64_t *i0, int64_t *i1,
+                                          int64_t *j0, int64_t *j1)
+{
+    *i0 = *i0 > R->i0 ? *i0 : R->i0;
+    *i1 = *i1 < R->i0 + R->nx ? *i1 : R->i0 + R->nx;
+    *j0 = *j0 > R->j0 ? *j0 : R->j0;
+    *j1 = *j1 < R->j0 + R->ny ? *j1 : R->j0 + R->ny;
+}
+
 /* Walk the points of block [i0, i1) x [j0, j1) (of the whole point grid)
  * that lie in J->r, for heading h: NaN for a point whose patch leaves the
  * terrain, else put(slot, m, n) with its lattice index (counted in n_grid,
