@@ -145,6 +145,44 @@ static double ray_hit(const trav_sim *s, double cx, double cy, double cz, double
     return ta + (tb - ta) * ga / (ga - gb);
 }
 
+/* The contact direction of a penetrated arc.  The arc's depth-weighted mean
+ * ray m is only as good as the fan's spacing: on a plane the penetrated rays
+ * are symmetric about the normal only when the slope is a multiple of half
+ * the ray step (5 deg for 25 rays over 240 deg), and elsewhere m is tilted by
+ * up to a few degrees, so the normal force gets a component along the slope
+ * (climb work per metre 0.976-1.017 x m g sin(theta) between the round
+ * angles).  The exact direction of a disk's closest point to a plane is the
+ * plane's normal projected into the disk's plane, so the terrain normal at
+ * the arc's surface point (central differences of the bilinear surface over
+ * +-NORMAL_E) replaces m where the two agree within 5 deg, blended linearly
+ * back to m at 10 deg: on planes (and on any surface smooth over the contact
+ * patch) the contact is exact at every slope, and at edges and steps, where
+ * the local normal says little about the arc, m is kept. */
+static const double NORMAL_E = 0.05; /* m */
+
+static btVector3 arc_normal(const trav_sim *s, const btVector3 &cs, const btVector3 &axle,
+                            const btVector3 &m, double reach)
+{
+    btVector3 p = cs + m * (btScalar)reach; /* near the surface along m */
+    double hx0, hx1, hy0, hy1;
+    const double px = p.x(), py = p.y(), e = NORMAL_E;
+    if (!height_at(s, px - e, py, &hx0) || !height_at(s, px + e, py, &hx1) ||
+        !height_at(s, px, py - e, &hy0) || !height_at(s, px, py + e, &hy1))
+        return m;
+    /* into-the-ground direction: minus the surface normal, in the wheel plane */
+    btVector3 q((btScalar)((hx1 - hx0) / (2 * e)), (btScalar)((hy1 - hy0) / (2 * e)), -1);
+    q -= axle * axle.dot(q);
+    if (q.length2() < 1e-8f) return m;
+    q.normalize();
+    const double c = (double)q.dot(m);
+    static const double C5 = 0.99619469809174555, C10 = 0.98480775301220802; /* cos 5, 10 deg */
+    if (c >= C5) return q;
+    if (c <= C10) return m;
+    const double wq = (c - C10) / (C5 - C10);
+    btVector3 b = q * (btScalar)wq + m * (btScalar)(1 - wq);
+    return b.length2() > 1e-12f ? b.normalized() : m;
+}
+
 static void wheel_contacts(trav_sim *s, int w)
 {
     const trav_vehicle &v = s->v;
@@ -219,6 +257,7 @@ static void wheel_contacts(trav_sim *s, int w)
             if (m.length2() < 1e-12f) continue;
             btVector3 u = m.normalized();
             double depth = dmax;
+            u = arc_normal(s, cs, a, u, r - dmax);
             double hm;
             if (height_at(s, cx + r * u.x(), cy + r * u.y(), &hm)) {
                 double g1 = cz + r * u.z() - hm;

@@ -62,47 +62,60 @@ typedef struct {
     xkind expect;
     double l_min;       /* X_PASS: required L_min */
     int steer;          /* 1: a driver holds the line (pure pursuit on the waist), 0: waist locked */
+    double mu;          /* tyre friction of this scenario; 0: the vehicle's */
+    int rel_mu;         /* 1: param is an offset (deg) from atan(mu), judged within 1 deg */
 } scenario;
 
 /* The ramp's crest (x relative to the centre) */
 #define RAMP_TOP_X (-10 + 2 + 10 + 2)
 
 static const scenario SUITE[] = {
-    {"flat 0.5 m/s", "flat", T_FLAT, 0, 0, 0, 0.5, -15, 0, 8, 0, X_FLAT, 0, 0},
-    {"flat 1.3 m/s", "flat", T_FLAT, 0, 0, 0, 1.3, -15, 0, 8, 0, X_FLAT, 0, 0},
-    {"flat 2.5 m/s", "flat", T_FLAT, 0, 0, 0, 2.5, -20, 0, 8, 0, X_FLAT, 0, 0},
-    {"hold 10 deg", "hold", T_INCLINE, 10, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0},
-    {"hold 15 deg", "hold", T_INCLINE, 15, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0},
-    {"hold 20 deg", "hold", T_INCLINE, 20, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0},
-    {"hold 25 deg", "hold", T_INCLINE, 25, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0},
-    {"hold 28 deg", "hold", T_INCLINE, 28, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0},
-    {"hold 30 deg", "hold", T_INCLINE, 30, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0},
-    {"hold 33 deg", "hold", T_INCLINE, 33, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0},
-    {"hold 35 deg", "hold", T_INCLINE, 35, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0},
-    {"climb 10 deg", "climb", T_INCLINE, 10, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0},
-    {"climb 15 deg", "climb", T_INCLINE, 15, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0},
-    {"climb 20 deg", "climb", T_INCLINE, 20, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0},
-    {"climb 25 deg", "climb", T_INCLINE, 25, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0},
-    {"climb 28 deg", "climb", T_INCLINE, 28, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0},
-    {"climb 30 deg", "climb", T_INCLINE, 30, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0},
-    {"climb 35 deg", "climb", T_INCLINE, 35, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0},
-    {"ramp 25 deg from flat", "ramp", T_RAMP, 25, 0, 0, 1.3, -22, 0, 40, RAMP_TOP_X + 8, X_OVERTOP, 0, 0},
-    {"down 15 deg", "down", T_INCLINE, 15, 180, 0, 1.3, 0, 0, 10, 0, X_DOWN, 0, 0},
-    {"down 20 deg", "down", T_INCLINE, 20, 180, 0, 1.3, 0, 0, 10, 0, X_DOWN, 0, 0},
-    {"down 25 deg", "down", T_INCLINE, 25, 180, 0, 1.3, 0, 0, 10, 0, X_DOWN, 0, 0},
-    {"cross 15 deg", "cross", T_INCLINE, 15, 90, 0, 1.3, -10, 0, 10, 0, X_CROSS, 0, 0},
-    {"cross 25 deg", "cross", T_INCLINE, 25, 90, 0, 1.3, -10, 0, 10, 0, X_CROSS, 0, 0},
-    {"cross 35 deg", "cross", T_INCLINE, 35, 90, 0, 1.3, -10, 0, 10, 0, X_CROSS, 0, 0},
-    {"step 0.3 m", "step", T_STEP, 0.3, 0, 0, 1.0, -12, 0, 30, 6, X_PASS, 0.0, 0},
-    {"step 0.5 m", "step", T_STEP, 0.5, 0, 0, 1.0, -12, 0, 30, 6, X_PASS, 0.0, 0},
-    {"step 0.7 m", "step", T_STEP, 0.7, 0, 0, 1.0, -12, 0, 30, 6, X_INFO, 0.0, 0},
-    {"step 1.0 m", "step", T_STEP, 1.0, 0, 0, 1.0, -12, 0, 30, 6, X_STUCK, 0.0, 0},
-    {"step 1.0 m at 30 deg", "step", T_STEP, 1.0, 0, 30, 1.0, -10.4, -6, 40, 6, X_INFO, 0.0, 1},
-    {"step 1.0 m at 45 deg", "step", T_STEP, 1.0, 0, 45, 1.0, -9, -9, 40, 6, X_PASS, 0.0, 1},
-    {"step 1.0 m at 60 deg", "step", T_STEP, 1.0, 0, 60, 1.0, -6, -10.4, 40, 6, X_INFO, 0.0, 1},
-    {"hill head-on", "hill", T_HILL, 2.5, 0, 0, 1.0, -17, 0, 40, 15, X_PASS, 0.8, 0},
-    {"ditch head-on", "ditch", T_DITCH, 1.0, 0, 0, 1.0, -17, 0, 45, 15, X_STUCK, 0.0, 0},
-    {"ditch at 45 deg (offset 3.5 m)", "ditch", T_DITCH, 1.0, 0, 0, 1.0, -17, 3.5, 45, 10, X_PASS, 0.0, 1},
+    {"flat 0.5 m/s", "flat", T_FLAT, 0, 0, 0, 0.5, -15, 0, 8, 0, X_FLAT, 0, 0, 0, 0},
+    {"flat 1.3 m/s", "flat", T_FLAT, 0, 0, 0, 1.3, -15, 0, 8, 0, X_FLAT, 0, 0, 0, 0},
+    {"flat 2.5 m/s", "flat", T_FLAT, 0, 0, 0, 2.5, -20, 0, 8, 0, X_FLAT, 0, 0, 0, 0},
+    {"hold 10 deg", "hold", T_INCLINE, 10, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0, 0, 0},
+    {"hold 15 deg", "hold", T_INCLINE, 15, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0, 0, 0},
+    {"hold 20 deg", "hold", T_INCLINE, 20, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0, 0, 0},
+    {"hold 25 deg", "hold", T_INCLINE, 25, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0, 0, 0},
+    {"hold 28 deg", "hold", T_INCLINE, 28, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0, 0, 0},
+    {"hold 30 deg", "hold", T_INCLINE, 30, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0, 0, 0},
+    {"hold 33 deg", "hold", T_INCLINE, 33, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0, 0, 0},
+    {"hold 35 deg", "hold", T_INCLINE, 35, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0, 0, 0},
+    {"hold atan(mu) - 1 deg", "hold", T_INCLINE, -1, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0, 0, 1},
+    {"hold atan(mu) + 1 deg", "hold", T_INCLINE, 1, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0, 0, 1},
+    {"hold atan(mu) - 1 deg, mu 0.8", "hold", T_INCLINE, -1, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0, 0.8, 1},
+    {"hold atan(mu) + 1 deg, mu 0.8", "hold", T_INCLINE, 1, 0, 0, 0, 0, 0, 0, 0, X_HOLD, 0, 0, 0.8, 1},
+    {"climb 7 deg", "climb", T_INCLINE, 7, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0, 0},
+    {"climb 10 deg", "climb", T_INCLINE, 10, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0, 0},
+    {"climb 13 deg", "climb", T_INCLINE, 13, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0, 0},
+    {"climb 15 deg", "climb", T_INCLINE, 15, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0, 0},
+    {"climb 20 deg", "climb", T_INCLINE, 20, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0, 0},
+    {"climb 22 deg", "climb", T_INCLINE, 22, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0, 0},
+    {"climb 24 deg", "climb", T_INCLINE, 24, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0, 0},
+    {"climb 25 deg", "climb", T_INCLINE, 25, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0, 0},
+    {"climb 28 deg", "climb", T_INCLINE, 28, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0, 0},
+    {"climb 30 deg", "climb", T_INCLINE, 30, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0, 0},
+    {"climb 35 deg", "climb", T_INCLINE, 35, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0, 0},
+    {"climb 27 deg, mu 0.8", "climb", T_INCLINE, 27, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0.8, 0},
+    {"climb 33 deg, mu 0.8", "climb", T_INCLINE, 33, 0, 0, 1.3, 0, 0, 10, 0, X_CLIMB, 0, 0, 0.8, 0},
+    {"ramp 25 deg from flat", "ramp", T_RAMP, 25, 0, 0, 1.3, -22, 0, 40, RAMP_TOP_X + 8, X_OVERTOP, 0, 0, 0, 0},
+    {"down 15 deg", "down", T_INCLINE, 15, 180, 0, 1.3, 0, 0, 10, 0, X_DOWN, 0, 0, 0, 0},
+    {"down 20 deg", "down", T_INCLINE, 20, 180, 0, 1.3, 0, 0, 10, 0, X_DOWN, 0, 0, 0, 0},
+    {"down 25 deg", "down", T_INCLINE, 25, 180, 0, 1.3, 0, 0, 10, 0, X_DOWN, 0, 0, 0, 0},
+    {"cross 15 deg", "cross", T_INCLINE, 15, 90, 0, 1.3, -10, 0, 10, 0, X_CROSS, 0, 0, 0, 0},
+    {"cross 25 deg", "cross", T_INCLINE, 25, 90, 0, 1.3, -10, 0, 10, 0, X_CROSS, 0, 0, 0, 0},
+    {"cross 35 deg", "cross", T_INCLINE, 35, 90, 0, 1.3, -10, 0, 10, 0, X_CROSS, 0, 0, 0, 0},
+    {"step 0.3 m", "step", T_STEP, 0.3, 0, 0, 1.0, -12, 0, 30, 6, X_PASS, 0.0, 0, 0, 0},
+    {"step 0.5 m", "step", T_STEP, 0.5, 0, 0, 1.0, -12, 0, 30, 6, X_PASS, 0.0, 0, 0, 0},
+    {"step 0.7 m", "step", T_STEP, 0.7, 0, 0, 1.0, -12, 0, 30, 6, X_INFO, 0.0, 0, 0, 0},
+    {"step 1.0 m", "step", T_STEP, 1.0, 0, 0, 1.0, -12, 0, 30, 6, X_STUCK, 0.0, 0, 0, 0},
+    {"step 1.0 m at 30 deg", "step", T_STEP, 1.0, 0, 30, 1.0, -10.4, -6, 40, 6, X_INFO, 0.0, 1, 0, 0},
+    {"step 1.0 m at 45 deg", "step", T_STEP, 1.0, 0, 45, 1.0, -9, -9, 40, 6, X_PASS, 0.0, 1, 0, 0},
+    {"step 1.0 m at 60 deg", "step", T_STEP, 1.0, 0, 60, 1.0, -6, -10.4, 40, 6, X_INFO, 0.0, 1, 0, 0},
+    {"hill head-on", "hill", T_HILL, 2.5, 0, 0, 1.0, -17, 0, 40, 15, X_PASS, 0.8, 0, 0, 0},
+    {"ditch head-on", "ditch", T_DITCH, 1.0, 0, 0, 1.0, -17, 0, 45, 15, X_STUCK, 0.0, 0, 0, 0},
+    {"ditch head-on, mu 0.8", "ditch", T_DITCH, 1.0, 0, 0, 1.0, -17, 0, 45, 15, X_STUCK, 0.0, 0, 0.8, 0},
+    {"ditch at 45 deg (offset 3.5 m)", "ditch", T_DITCH, 1.0, 0, 0, 1.0, -17, 3.5, 45, 10, X_PASS, 0.0, 1, 0, 0},
 };
 #define N_SUITE (sizeof SUITE / sizeof SUITE[0])
 
@@ -199,6 +212,10 @@ static trav_status make_terrain(const scenario *sc, int mirror, trav_hmap **out,
  * has left the feature (the rear axle is 3.75 m behind the joint). */
 static int reached_goal(const scenario *sc, double x_rel) { return x_rel >= sc->x_goal - 0.05; }
 
+/* The ring ditch's near wall is behind the vehicle when the joint is this far
+ * past the ring's centre (the rear bogie 3.75 m behind, +-0.75 m wheels). */
+#define DITCH_PAST_X 1.5
+
 /* ---- one scenario ------------------------------------------------------ */
 
 static trav_sim_state state_of(trav_sim *s)
@@ -210,9 +227,16 @@ static trav_sim_state state_of(trav_sim *s)
 
 static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
-static trav_status run_one(const scenario *sc, const trav_vehicle *v, const trav_validate_params *p,
+static trav_status run_one(const scenario *sc0, const trav_vehicle *v0, const trav_validate_params *p,
                            trav_validate_row *row, trav_error *err)
 {
+    /* the scenario's own friction, and its slope resolved against atan(mu) */
+    trav_vehicle vmu = *v0;
+    if (sc0->mu > 0) vmu.tyre_friction = sc0->mu;
+    const trav_vehicle *v = &vmu;
+    scenario scr = *sc0;
+    if (sc0->rel_mu) scr.param = atan(v->tyre_friction) / DEG + sc0->param;
+    const scenario *sc = &scr;
     memset(row, 0, sizeof *row);
     snprintf(row->name, sizeof row->name, "%s", sc->name);
     snprintf(row->group, sizeof row->group, "%s", sc->group);
@@ -382,7 +406,11 @@ static trav_status run_one(const scenario *sc, const trav_vehicle *v, const trav
 
     /* ---- verdicts ---- */
     const double th = sc->param;
-    const int below = th <= mu_deg - 2, above = th >= mu_deg + 2;
+    /* the band around atan(mu) where nothing is judged: 2 deg, or 1 deg for
+     * the rows placed relative to atan(mu) (they are judged at +-1 deg) */
+    const double band = sc->rel_mu ? 1.0 - 1e-9 : 2.0;
+    const int below = th <= mu_deg - band, above = th >= mu_deg + band;
+    const double band_deg = sc->rel_mu ? 1.0 : 2.0;
     char *ex = row->expect;
     const size_t exn = sizeof row->expect;
     int ok = 0;
@@ -396,11 +424,11 @@ static trav_status run_one(const scenario *sc, const trav_vehicle *v, const trav
         break;
     case X_HOLD:
         if (below) {
-            snprintf(ex, exn, "holds: creep < 0.02 m in %.0f s (%.0f < atan(mu) - 2)", p->hold_s,
-                     th);
+            snprintf(ex, exn, "holds: creep < 0.02 m in %.0f s (%.1f < atan(mu) - %.0f)", p->hold_s,
+                     th, band_deg);
             ok = row->creep_m < 0.02;
         } else if (above) {
-            snprintf(ex, exn, "slides: creep > 0.5 m (%.0f > atan(mu) + 2)", th);
+            snprintf(ex, exn, "slides: creep > 0.5 m (%.1f > atan(mu) + %.0f)", th, band_deg);
             ok = row->creep_m > 0.5;
         } else {
             snprintf(ex, exn, "within 2 deg of atan(mu) = %.1f: reported", mu_deg);
@@ -410,8 +438,9 @@ static trav_status run_one(const scenario *sc, const trav_vehicle *v, const trav
         break;
     case X_CLIMB:
         if (below) {
-            snprintf(ex, exn, "L_mean >= 0.95, work/m 0.97-1.10 x m g sin, no stuck");
-            ok = row->L_mean >= 0.95 && row->work_ratio >= 0.97 && row->work_ratio <= 1.10 &&
+            /* nothing slips: the motors' work per metre is the climb's, m g sin(theta) */
+            snprintf(ex, exn, "L_mean >= 0.95, work/m 0.997-1.003 x m g sin, no stuck");
+            ok = row->L_mean >= 0.95 && row->work_ratio >= 0.997 && row->work_ratio <= 1.003 &&
                  !row->stuck;
         } else if (above) {
             snprintf(ex, exn, "not climbable: stuck or progress < 0.5 (%.0f > atan(mu) + 2)", th);
@@ -458,8 +487,33 @@ static trav_status run_one(const scenario *sc, const trav_vehicle *v, const trav
         row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
         break;
     case X_STUCK:
-        snprintf(ex, exn, "not traversable: stuck before crossing it");
-        ok = row->stuck && !reached_goal(sc, x_end_rel);
+        if (sc->terrain == T_DITCH) {
+            /* Judged at the ring's near wall only: the vehicle is past it
+             * when the joint is DITCH_PAST_X beyond the ring's centre (the
+             * rear bogie, 3.75 m behind the joint, then clear of the near
+             * ditch).  The expectation follows from the wall: the Gaussian
+             * section's steepest slope atan(depth e^-1/2 / sigma) (31.8 deg
+             * for 1 m deep, 2.3 m wide at half depth) against atan(mu), as
+             * for the climbs: steeper than atan(mu) + 2, the paper's verdict
+             * (stuck head-on); gentler than atan(mu) - 2, friction alone
+             * climbs it (mu 0.8: crossed); in between reported. */
+            const double sigma = 2.3 / 2.3548200450309493; /* trav_synth default width (FWHM) */
+            const double wall = atan(sc->param * exp(-0.5) / sigma) / DEG;
+            const int past = x_end_rel >= DITCH_PAST_X;
+            if (wall >= mu_deg + 2) {
+                snprintf(ex, exn, "stuck at the near wall (wall %.1f > atan(mu) + 2)", wall);
+                ok = row->stuck && !past;
+            } else if (wall <= mu_deg - 2) {
+                snprintf(ex, exn, "crosses the near wall (wall %.1f < atan(mu) - 2)", wall);
+                ok = past;
+            } else {
+                snprintf(ex, exn, "near wall %.1f within 2 deg of atan(mu): reported", wall);
+                break;
+            }
+        } else {
+            snprintf(ex, exn, "not traversable: stuck before crossing it");
+            ok = row->stuck && !reached_goal(sc, x_end_rel);
+        }
         row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
         break;
     case X_INFO:

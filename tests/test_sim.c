@@ -182,22 +182,29 @@ static void test_setters_refuse(void **state)
 static void test_incline_work(void **state)
 {
     (void)state;
-    fixture f;
-    make(&f, synth(TRAV_SYNTH_INCLINE, 40, 0.05, 15), (trav_pose){10, 20, 0});
-    trav_error err;
-    trav_sim_set_speed(f.s, 1.0, NULL);
-    assert_int_equal(trav_sim_step(f.s, 180, &err), TRAV_OK); /* reach steady speed */
-    trav_sim_state a, b;
-    trav_sim_get_state(f.s, &a);
-    assert_int_equal(trav_sim_step(f.s, 600, &err), TRAV_OK);
-    trav_sim_get_state(f.s, &b);
-    double dx = b.pose.x_m - a.pose.x_m, dy = b.pose.y_m - a.pose.y_m, dz = b.z_m - a.z_m;
-    double dist = sqrt(dx * dx + dy * dy + dz * dz);
-    double per_m = (b.work_j - a.work_j) / dist;
-    double expect = trav_vehicle_mass(&f.v) * f.sp.gravity_mps2 * sin(15 * DEG);
-    assert_true(dist > 8.0);
-    assert_true(fabs(per_m - expect) < 0.10 * expect);
-    unmake(&f);
+    /* Steady climb without slip: work per metre m g sin(theta) within 0.3 %
+     * at angles off the tyre ray fan's 5 deg symmetry (the fan's tilted arc
+     * normal once gave 0.976 at 7 deg and 1.017 at 13 deg) */
+    const double angles[] = {3.7, 11.3, 17.9, 23.2};
+    for (size_t i = 0; i < sizeof angles / sizeof angles[0]; i++) {
+        fixture f;
+        make(&f, synth(TRAV_SYNTH_INCLINE, 40, 0.05, angles[i]), (trav_pose){10, 20, 0});
+        trav_error err;
+        trav_sim_set_speed(f.s, 1.0, NULL);
+        assert_int_equal(trav_sim_step(f.s, 180, &err), TRAV_OK); /* reach steady speed */
+        trav_sim_state a, b;
+        trav_sim_get_state(f.s, &a);
+        assert_int_equal(trav_sim_step(f.s, 600, &err), TRAV_OK);
+        trav_sim_get_state(f.s, &b);
+        double dx = b.pose.x_m - a.pose.x_m, dy = b.pose.y_m - a.pose.y_m, dz = b.z_m - a.z_m;
+        double dist = sqrt(dx * dx + dy * dy + dz * dz);
+        double per_m = (b.work_j - a.work_j) / dist;
+        double expect = trav_vehicle_mass(&f.v) * f.sp.gravity_mps2 * sin(angles[i] * DEG);
+        fprintf(stderr, "  climb %.1f deg: work/m %.5f x m g sin\n", angles[i], per_m / expect);
+        assert_true(dist > 8.0);
+        assert_true(fabs(per_m / expect - 1.0) < 0.003);
+        unmake(&f);
+    }
 }
 
 /* Coulomb's law on a plane steeper than atan(mu): the braked vehicle (wheels

@@ -75,6 +75,44 @@ static void test_climb_work(void **state)
     assert_true(r.L_mean >= 0.95);
 }
 
+/* ... at every angle of the suite, not only at multiples of the tyre's ray
+ * step: within 0.3 % of m g sin(theta) (the fan's discretisation once cost
+ * 0.976 at 7 deg and 1.017 at 13 deg); 27 and 33 deg at mu 0.8. */
+static void test_climb_work_every_angle(void **state)
+{
+    (void)state;
+    if (skip_without_bullet()) skip();
+    const char *names[] = {"climb 7 deg", "climb 13 deg", "climb 22 deg", "climb 24 deg",
+                           "climb 27 deg, mu 0.8", "climb 33 deg, mu 0.8"};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+        trav_validate_row r = run(names[i], 0);
+        assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
+        assert_true(fabs(r.work_ratio - 1.0) < 0.003);
+        assert_false(r.stuck);
+    }
+}
+
+/* Coulomb at +-1 deg of atan(mu), for mu 0.5 and 0.8: holds (creep under
+ * 2 cm in 8 s) just below, slides (over 0.5 m) just above. */
+static void test_hold_slide_within_1_deg(void **state)
+{
+    (void)state;
+    if (skip_without_bullet()) skip();
+    const char *mu[] = {"", ", mu 0.8"};
+    for (int k = 0; k < 2; k++) {
+        char a[64], b[64];
+        snprintf(a, sizeof a, "hold atan(mu) - 1 deg%s", mu[k]);
+        snprintf(b, sizeof b, "hold atan(mu) + 1 deg%s", mu[k]);
+        trav_validate_row lo = run(a, 0), hi = run(b, 0);
+        double mu_deg = atan(k ? 0.8 : 0.5) * 180 / 3.14159265358979;
+        assert_true(fabs(lo.slope_deg - (mu_deg - 1)) < 1e-6);
+        assert_true(lo.creep_m < 0.02);
+        assert_true(hi.creep_m > 0.5);
+        assert_int_equal(lo.verdict, TRAV_VERDICT_PASS);
+        assert_int_equal(hi.verdict, TRAV_VERDICT_PASS);
+    }
+}
+
 /* Flat ground: no rolling resistance in the model, so E ~ 0 and L ~ 1. */
 static void test_flat(void **state)
 {
@@ -109,7 +147,16 @@ static void test_ditch_verdicts(void **state)
 {
     (void)state;
     if (skip_without_bullet()) skip();
-    assert_int_equal(run("ditch head-on", 0).verdict, TRAV_VERDICT_PASS);
+    /* judged at the near wall (the ring's centre x = 0 on the spawn line
+     * x = -17: the joint 17 + 1.5 m from the spawn): its 31.8 deg wall stops
+     * the vehicle at mu 0.5 (atan 26.6) before the wall, and at mu 0.8
+     * (atan 38.7) friction alone climbs it */
+    trav_validate_row d = run("ditch head-on", 0);
+    assert_int_equal(d.verdict, TRAV_VERDICT_PASS);
+    assert_true(d.stuck && d.distance_m < 17 + 1.5);
+    d = run("ditch head-on, mu 0.8", 0);
+    assert_int_equal(d.verdict, TRAV_VERDICT_PASS);
+    assert_true(d.distance_m > 17 + 1.5);
     assert_int_equal(run("ditch at 45", 0).verdict, TRAV_VERDICT_PASS);
     assert_int_equal(run("hill head-on", 0).verdict, TRAV_VERDICT_PASS);
 }
@@ -169,6 +216,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hold_below_atan_mu), cmocka_unit_test(test_slide_above_atan_mu),
         cmocka_unit_test(test_climb_work),         cmocka_unit_test(test_flat),
+        cmocka_unit_test(test_climb_work_every_angle), cmocka_unit_test(test_hold_slide_within_1_deg),
         cmocka_unit_test(test_downhill),           cmocka_unit_test(test_ramp_over_the_top),
         cmocka_unit_test(test_ditch_verdicts),     cmocka_unit_test(test_step_verdicts),
         cmocka_unit_test(test_mirror),
