@@ -37,6 +37,11 @@ if [ "$UNIT_ONLY" = 0 ]; then
 fi
 
 echo
+if [ "$UNIT_ONLY" = 0 ]; then
+    # the shipped weights against this simulator (cli:test_fingerprint_cli.sh
+    # judges it; here its state is the last thing a user reads)
+    TRAV=$TRAV ./scripts/weights_fingerprint.sh weights 2>/dev/null | tail -1
+fi
 if ((fail)); then echo "failed suites: ${failed[*]}"; fi
 echo "suites: $pass passed, $fail failed"
 ((fail == 0))

@@ -90,6 +90,7 @@ CLI_CMD(plan);
 CLI_CMD(compare);
 /* trav sim validate (tools/cmd_sim_validate.c) */
 int cmd_sim_validate(int argc, char **argv);
+int cmd_sim_fingerprint(int argc, char **argv); /* trav sim fingerprint, same file */
 #undef CLI_CMD
 
 #endif

@@ -25,10 +25,12 @@
 static void usage_top(FILE *f)
 {
     fprintf(f,
-            "usage: trav sim <collect|truth|drive|validate> [options]   (trav sim <sub> --help)\n"
+            "usage: trav sim <collect|truth|drive|validate|fingerprint> [options]   (trav sim <sub> --help)\n"
             "  collect  the paper's data collection: random spawns, straight driving -> .trd\n"
             "  truth    ground-truth L, E, A maps on the sweep grid -> 3-band GeoTIFF\n"
-            "  drive    follow a polyline (CSV x,y or GeoJSON LineString), log pose and L, E, A\n");
+            "  drive    follow a polyline (CSV x,y or GeoJSON LineString), log pose and L, E, A\n"
+            "  validate the physics validation suite (docs/validation.md)\n"
+            "  fingerprint  the simulator's physics id (datasets and weights record it)\n");
 }
 
 int sim_load_common(const char *terrain, const char *vehicle_path, trav_hmap **hm,
@@ -428,5 +430,6 @@ int cmd_sim(int argc, char **argv)
     if (!strcmp(sub, "truth")) return sim_truth(argc - 1, argv + 1);
     if (!strcmp(sub, "drive")) return sim_drive(argc - 1, argv + 1);
     if (!strcmp(sub, "validate")) return cmd_sim_validate(argc - 1, argv + 1);
+    if (!strcmp(sub, "fingerprint")) return cmd_sim_fingerprint(argc - 1, argv + 1);
     return cli_usage_error("sim", "unknown subcommand '%s'", sub);
 }

@@ -275,3 +275,54 @@ int cmd_sim_validate(int argc, char **argv)
     }
     return n_fail ? CLI_FAIL : CLI_OK;
 }
+
+/* trav sim fingerprint: the physics fingerprint (trav/validate.h); the id is
+ * the last word of the output, as scripts read it. */
+int cmd_sim_fingerprint(int argc, char **argv)
+{
+    static const struct option opts[] = {{"vehicle", required_argument, 0, 'V'},
+                                         {"verbose", no_argument, 0, 'v'},
+                                         {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
+    const char *vpath = NULL;
+    int verbose = 0;
+    optind = 1;
+    opterr = 0;
+    int c;
+    while ((c = getopt_long(argc, argv, "vh", opts, NULL)) != -1) {
+        switch (c) {
+        case 'V': vpath = optarg; break;
+        case 'v': verbose = 1; break;
+        case 'h':
+            printf("usage: trav sim fingerprint [--vehicle F.ini] [-v]\n"
+                   "Prints the physics fingerprint of this simulator with the vehicle (default:\n"
+                   "the built-in forwarder) and the default step and solver: 16 hex digits, the\n"
+                   "last word of the line.  Datasets record it (sim.fingerprint), trained weights\n"
+                   "copy it, `trav sweep --info` shows the weights' one, and make test fails when\n"
+                   "the shipped weights carry another one (docs/validation.md, Fingerprint).\n"
+                   "  -v, --verbose   also print the rounded outcomes that were hashed\n");
+            return CLI_OK;
+        default:
+            return cli_usage_error("sim fingerprint", "unknown or incomplete option '%s'",
+                                   argv[optind - 1]);
+        }
+    }
+    if (optind < argc)
+        return cli_usage_error("sim fingerprint", "unexpected argument '%s'", argv[optind]);
+    if (!trav_has_feature("bullet"))
+        return cli_error("sim fingerprint: this libtrav was built without Bullet (WITH_BULLET=0)");
+    trav_vehicle v;
+    trav_error err;
+    if (vpath) {
+        if (trav_vehicle_load(vpath, &v, &err)) return cli_error("%s", err.msg);
+    } else {
+        trav_vehicle_default(&v);
+    }
+    trav_sim_params sp = trav_sim_params_default();
+    char fp[TRAV_SIM_FINGERPRINT_LEN + 1];
+    static char text[8192];
+    if (trav_sim_fingerprint(&v, &sp, fp, text, sizeof text, &err)) return cli_error("%s", err.msg);
+    if (verbose) fputs(text, stdout);
+    printf("simulator fingerprint (%s): %s\n", v.name, fp);
+    return CLI_OK;
+}

@@ -4,6 +4,7 @@
 #include "cli.h"
 #include "sweep_cli.h"
 #include "sweep_tiles.h"
+#include "fingerprint_state.h"
 
 #include <getopt.h>
 #include <math.h>
@@ -227,6 +228,15 @@ static int print_info(const char *path, const trav_cnn *cnn)
     printf("git commit      %s\n", in.git_commit);
     printf("date            %s\n", in.date);
     printf("kernel          %s\n", trav_cnn_kernel_name());
+    {
+        const char *wfp = NULL;
+        if (trav_cnn_meta_str(cnn, "sim.fingerprint", &wfp) != TRAV_OK) wfp = NULL;
+        char cur[TRAV_SIM_FINGERPRINT_LEN + 1], note[1024];
+        fingerprint_state(path, wfp, cur, note, sizeof note);
+        printf("fingerprint     %s (the simulator that made the training data)\n",
+               wfp ? wfp : "unknown (made before fingerprints were recorded)");
+        printf("this simulator  fingerprint %s: %s\n", cur[0] ? cur : "-", note);
+    }
     size_t n = trav_cnn_meta_count(cnn);
     for (size_t i = 0; i < n; i++) {
         const char *k = trav_cnn_meta_key(cnn, i), *s;

@@ -1,6 +1,7 @@
 /* trav sim collect: the paper's data collection (random spawns, straight
  * driving -> .trd), resumable (tools/sim_cli.h). */
 #include "cli.h"
+#include <trav/validate.h>
 #include "raster.h"
 #include "sim_cli.h"
 
@@ -67,7 +68,8 @@ static int on_progress(double done, double total, void *ud)
 }
 
 static char *build_header(const char *terrain, const trav_hmap *hm, const char *vpath,
-                          const trav_vehicle *v, const trav_collect_params *cp)
+                          const trav_vehicle *v, const trav_collect_params *cp,
+                          const char *fingerprint)
 {
     size_t n = 0;
     trav_vehicle_to_ini(v, NULL, 0, &n);
@@ -107,12 +109,14 @@ static char *build_header(const char *terrain, const trav_hmap *hm, const char *
                  "dt_s=%.17g\n"
                  "solver_iterations=%d\n"
                  "obs_rate_hz=%.17g\n"
-                 "tau_s=%.17g\n",
+                 "tau_s=%.17g\n"
+                 "sim.fingerprint=%s\n",
                  tesc, trav_hmap_crc32(hm), (long long)g->nx, (long long)g->ny, g->cell_m,
                  g->x0_m, g->y0_m, vpath ? vpath : "(built-in)", v->name, trav_vehicle_crc32(v),
                  esc, (unsigned long long)cp->seed, cp->n_vehicles, cp->duration_s,
                  cp->speed_min_mps, cp->speed_max_mps, cp->max_spawn_s, cp->sim.dt_s,
-                 cp->sim.solver_iterations, cp->measure.obs_rate_hz, cp->measure.tau_s);
+                 cp->sim.solver_iterations, cp->measure.obs_rate_hz, cp->measure.tau_s,
+                 fingerprint);
     free(ini);
     free(esc);
     free(tesc);
@@ -339,7 +343,17 @@ int sim_collect(int argc, char **argv)
     trav_vehicle v;
     int rc = sim_load_common(terrain, vpath, &hm, &geo, &v);
     if (rc) return rc;
-    char *header = build_header(terrain, hm, vpath, &v, &cp);
+    /* the physics fingerprint of this simulator, vehicle and step (a resumed
+     * run made by another physics then differs in its header and is refused) */
+    char fingerprint[TRAV_SIM_FINGERPRINT_LEN + 1];
+    {
+        trav_error ferr;
+        if (trav_sim_fingerprint(&v, &cp.sim, fingerprint, NULL, 0, &ferr)) {
+            trav_hmap_destroy(hm);
+            return cli_error("sim collect: %s", ferr.msg);
+        }
+    }
+    char *header = build_header(terrain, hm, vpath, &v, &cp, fingerprint);
     if (!header) {
         trav_hmap_destroy(hm);
         return cli_error("out of memory");

@@ -94,6 +94,29 @@ TRAV_API trav_status trav_sim_validate(const trav_vehicle *v, const trav_validat
                                        trav_validate_row *rows, size_t cap, size_t *n_rows,
                                        trav_progress_fn progress, void *pud, trav_error *err);
 
+/* ---- the physics fingerprint (docs/validation.md, Fingerprint) ----
+ *
+ * A short id of the simulator's physics: a fixed set of the suite's smooth
+ * scenarios (flat driving, holds below and above atan(mu), two climbs, a
+ * descent, a cross-slope, the 0.5 m and 1 m steps, the hill) run with the
+ * vehicle v and sim parameters p, their outcomes rounded (L, E, A to 0.01,
+ * work ratios to 0.001, distances to 1 cm, tilt to 0.1 deg, windows and the
+ * stuck flag exactly) and hashed (FNV-1a, 64 bits) into 16 lower-case hex
+ * digits.  It changes when the physics changes (contacts, friction, drives,
+ * solver, step, the vehicle, the measures) and not when code is rearranged
+ * bit for bit; a change that only moves the last bits of a result keeps it
+ * unless a rounded value sits on a rounding edge.  Datasets record it
+ * (`sim.fingerprint`), training copies it into the weights, and `make test`
+ * fails when the shipped weights were made with another one.  About 1 s of
+ * CPU.  TRAV_E_UNSUPPORTED without Bullet.
+ *
+ * text (may be NULL): the rounded outcomes that were hashed, one scenario a
+ * line, NUL-terminated in text_cap bytes (truncated when smaller). */
+#define TRAV_SIM_FINGERPRINT_LEN 16
+TRAV_API trav_status trav_sim_fingerprint(const trav_vehicle *v, const trav_sim_params *p,
+                                          char out[TRAV_SIM_FINGERPRINT_LEN + 1], char *text,
+                                          size_t text_cap, trav_error *err);
+
 /* Name of a verdict: "FAIL", "pass", "info". */
 TRAV_API const char *trav_verdict_name(trav_verdict v);
 

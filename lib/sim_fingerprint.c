@@ -1,0 +1,112 @@
+/* The physics fingerprint (trav/validate.h, docs/validation.md): smooth
+ * scenarios of the validation suite, their outcomes rounded and hashed. */
+#include "trav/validate.h"
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Scenarios whose outcome is a smooth function of the physics (no chaotic
+ * struggle over rough ground), so that rounding holds them steady. */
+static const char *const FP_SCENARIOS[] = {
+    "flat 1.3 m/s", "hold 20 deg", "hold 30 deg",  "climb 13 deg",   "climb 22 deg",
+    "down 20 deg",  "cross 15 deg", "step 0.5 m",  "step 1.0 m",     "hill head-on",
+};
+#define FP_N (sizeof FP_SCENARIOS / sizeof FP_SCENARIOS[0])
+
+/* x in units of q, as an integer ("nan" kept apart); -0 prints as 0 */
+static int put_q(char *b, size_t n, double x, double q)
+{
+    if (!isfinite(x)) return snprintf(b, n, " nan");
+    long long k = (long long)llround(x / q);
+    return snprintf(b, n, " %lld", k);
+}
+
+static uint64_t fnv1a(const char *s, uint64_t h)
+{
+    for (; *s; s++) {
+        h ^= (unsigned char)*s;
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
+trav_status trav_sim_fingerprint(const trav_vehicle *v, const trav_sim_params *p,
+                                 char out[TRAV_SIM_FINGERPRINT_LEN + 1], char *text,
+                                 size_t text_cap, trav_error *err)
+{
+    if (!v || !p || !out)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "fingerprint: NULL argument");
+    out[0] = 0;
+    if (text && text_cap) text[0] = 0;
+    trav_validate_params vp = trav_validate_params_default();
+    vp.sim = *p;
+    vp.n_threads = 1;
+    trav_validate_row *rows = calloc(FP_N, sizeof *rows);
+    trav_status *sts = calloc(FP_N, sizeof *sts);
+    trav_error *errs = calloc(FP_N, sizeof *errs);
+    if (!rows || !sts || !errs) {
+        free(rows);
+        free(sts);
+        free(errs);
+        return (trav_status)trav_error_set(err, TRAV_E_NOMEM, "fingerprint: out of memory");
+    }
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 1)
+#endif
+    for (int i = 0; i < (int)FP_N; i++) {
+        trav_validate_params q = vp;
+        q.only = FP_SCENARIOS[i];
+        size_t n = 0;
+        sts[i] = trav_sim_validate(v, &q, &rows[i], 1, &n, NULL, NULL, &errs[i]);
+        if (!sts[i] && n != 1)
+            sts[i] = (trav_status)trav_error_set(&errs[i], TRAV_E_INTERNAL,
+                                                 "fingerprint: scenario '%s' not in the suite",
+                                                 FP_SCENARIOS[i]);
+    }
+    trav_status st = TRAV_OK;
+    for (size_t i = 0; i < FP_N && !st; i++)
+        if (sts[i]) {
+            st = sts[i];
+            if (err) {
+                *err = errs[i];
+                trav_error_set(err, st, "fingerprint: %s", errs[i].msg);
+            }
+        }
+    if (!st) {
+        uint64_t h = fnv1a("trav-fingerprint-1\n", 1469598103934665603ULL);
+        size_t used = 0;
+        for (size_t i = 0; i < FP_N; i++) {
+            const trav_validate_row *r = &rows[i];
+            char line[512];
+            int k = snprintf(line, sizeof line, "%s:", r->name);
+            k += put_q(line + k, sizeof line - (size_t)k, r->L_min, 0.01);
+            k += put_q(line + k, sizeof line - (size_t)k, r->L_mean, 0.01);
+            k += put_q(line + k, sizeof line - (size_t)k, r->E_max, 0.01);
+            k += put_q(line + k, sizeof line - (size_t)k, r->E_mean, 0.01);
+            k += put_q(line + k, sizeof line - (size_t)k, r->A_max, 0.01);
+            k += put_q(line + k, sizeof line - (size_t)k, r->work_ratio, 0.001);
+            k += put_q(line + k, sizeof line - (size_t)k, r->distance_m, 0.01);
+            k += put_q(line + k, sizeof line - (size_t)k, r->creep_m, 0.01);
+            k += put_q(line + k, sizeof line - (size_t)k, r->sideslip_m, 0.01);
+            k += put_q(line + k, sizeof line - (size_t)k, r->max_tilt_deg, 0.1);
+            k += snprintf(line + k, sizeof line - (size_t)k, " w%d s%d o%d\n", r->n_windows,
+                          r->stuck, r->overturned);
+            h = fnv1a(line, h);
+            if (text && text_cap > used + 1) {
+                size_t ln = strlen(line), room = text_cap - used - 1;
+                if (ln > room) ln = room;
+                memcpy(text + used, line, ln);
+                used += ln;
+                text[used] = 0;
+            }
+        }
+        snprintf(out, TRAV_SIM_FINGERPRINT_LEN + 1, "%016llx", (unsigned long long)h);
+    }
+    free(rows);
+    free(sts);
+    free(errs);
+    return st;
+}
