@@ -149,21 +149,40 @@ class Ctx:
 
 # --- small helpers -----------------------------------------------------
 
-SIM_SOURCES = ("lib/sim*", "lib/vehicle.c", "lib/measures.c", "include/trav/sim.h",
-               "include/trav/vehicle.h", "include/trav/measures.h", "vehicles/forwarder.ini")
+_SIM_TAG: str | None = None
 
 
 def sim_tag() -> str:
-    """A short hash of the simulator's sources and the shipped vehicle: part of
-    the cache names of everything simulated (truth maps, drives), so that a
-    physics change never reuses results of the simulator before it."""
-    import hashlib
-    h = hashlib.sha1()
-    for pat in SIM_SOURCES:
-        for f in sorted(ROOT.glob(pat)):
-            if f.is_file():
-                h.update(f.name.encode() + b"\0" + f.read_bytes())
-    return h.hexdigest()[:8]
+    """The physics fingerprint of the simulator under test (`trav sim
+    fingerprint`, docs/validation.md): part of the cache names of everything
+    simulated (truth maps, drives), so that a physics change never reuses
+    results of the simulator before it, and recorded with every item so that
+    a report never mixes simulators."""
+    global _SIM_TAG
+    if _SIM_TAG is None:
+        trav = os.environ.get("TRAV", str(ROOT / "bin" / "trav"))
+        r = subprocess.run([trav, "sim", "fingerprint"], capture_output=True, text=True)
+        words = r.stdout.split()
+        if r.returncode != 0 and "without Bullet" in r.stderr:
+            _SIM_TAG = "no-simulator"  # a core build: nothing simulated can be cached or mixed
+            return _SIM_TAG
+        if r.returncode != 0 or not words or len(words[-1]) != 16:
+            raise ReportError("trav sim fingerprint failed: " + (r.stderr.strip() or r.stdout.strip()))
+        _SIM_TAG = words[-1]
+    return _SIM_TAG
+
+
+def weights_fingerprint(weights) -> tuple[str, str]:
+    """(the weights' sim.fingerprint or 'unknown', the state line of trav sweep --info)."""
+    trav = os.environ.get("TRAV", str(ROOT / "bin" / "trav"))
+    r = subprocess.run([trav, "sweep", "--info", "--weights", str(weights)], capture_output=True, text=True)
+    fp, state = "unknown", ""
+    for line in r.stdout.splitlines():
+        if line.startswith("  sim.fingerprint = "):
+            fp = line.split("=", 1)[1].strip()
+        if line.startswith("this simulator  fingerprint"):
+            state = line.split(":", 1)[1].strip() if ":" in line else line
+    return fp, state
 
 
 def md_table(header, rows) -> str:

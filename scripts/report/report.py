@@ -32,7 +32,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from common import ROOT, Ctx, Section, write_json  # noqa: E402
+from common import ROOT, Ctx, Section, sim_tag, weights_fingerprint, write_json  # noqa: E402
 
 sys.path.insert(0, str(ROOT / "python"))
 
@@ -107,6 +107,15 @@ def main(argv=None) -> int:
         old = prev.get("items", {})
         for v in old.values():           # which commit made each kept item
             v.setdefault("commit", prev.get("commit", "?"))
+        # never mix simulators: kept items must carry this simulator's fingerprint
+        mixed = sorted(int(k) for k, v in old.items()
+                       if int(k) not in only and v.get("fingerprint") != sim_tag())
+        if mixed:
+            raise SystemExit(f"report: items {', '.join(map(str, mixed))} of {jpath} were made with "
+                             f"another simulator (fingerprint "
+                             f"{old[f'{mixed[0]:02d}'].get('fingerprint', 'unknown')}, this one is "
+                             f"{sim_tag()}); a report never mixes simulators: run them too "
+                             f"(--only {','.join(map(str, sorted(set(mixed) | only)))}) or the whole report")
     results, failed = {}, []
     t_all = time.perf_counter()
     for num, stem in items():
@@ -128,10 +137,13 @@ def main(argv=None) -> int:
         sec.seconds = time.perf_counter() - t0
         print(f"report: item {num}: {sec.seconds:.1f} s", file=sys.stderr, flush=True)
         results[key] = {"title": sec.title, "body": sec.body, "numbers": sec.numbers,
-                        "differs": sec.differs, "seconds": sec.seconds, "commit": _commit()}
+                        "differs": sec.differs, "seconds": sec.seconds, "commit": _commit(),
+                        "fingerprint": sim_tag()}
     total = time.perf_counter() - t_all
+    wfp, wstate = weights_fingerprint(ctx.weights)
     write_json(jpath, {"quick": quick, "weights": str(ctx.weights), "items": results,
-                       "seconds": total, "commit": _commit()})
+                       "seconds": total, "commit": _commit(), "fingerprint": sim_tag(),
+                       "weights_fingerprint": wfp, "weights_state": wstate})
     write_markdown(ctx, results, total)
     print(f"report: {ctx.out / 'report.md'} in {total:.0f} s"
           + (f"; items failed: {failed}" if failed else ""), file=sys.stderr)
@@ -174,6 +186,9 @@ def write_markdown(ctx: Ctx, results: dict, total: float) -> None:
         parts = [f"items {', '.join(v)} at commit {c}" for c, v in by_commit.items()]
         lines += ["", f"Report run: {total:.0f} s on this machine ({os.cpu_count()} cores) for the items "
                       f"of commit {_commit()}; " + "; ".join(parts) + ".", ""]
+    wfp, wstate = weights_fingerprint(ctx.weights)
+    lines += [f"Simulator: physics fingerprint `{sim_tag()}` (`trav sim fingerprint`) for every item. "
+              f"Model `{ctx.weights}`: trained on data of fingerprint `{wfp}`, {wstate}", ""]
     p = ctx.out / "report.md"
     tmp = p.with_name("report.md.tmp")
     tmp.write_text("\n".join(lines))

@@ -31,8 +31,24 @@ echo "ok   $n_sec sections, every linked figure exists"
 import json, sys
 r = json.load(open(sys.argv[1]))
 assert r["quick"] is True
+fps = {it.get("fingerprint") for it in r["items"].values()}
 for k, it in r["items"].items():
     assert it["numbers"], f"item {k} recorded no numbers"
-print("ok   report.json: every item recorded its numbers")
+assert fps == {r["fingerprint"]} and len(r["fingerprint"]) == 16, f"items of several simulators: {fps}"
+print("ok   report.json: every item recorded its numbers, one simulator fingerprint")
 PY
+fp=$($T sim fingerprint | awk '{print $NF}')
+grep -q "physics fingerprint \`$fp\` .* for every item" "$OUT/report.md" || fail "report.md footer lacks the fingerprint $fp"
+echo "ok   the footer names the simulator's fingerprint"
+# a partial run over items of another simulator is refused
+.venv/bin/python - "$OUT/report.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1])); r["items"]["01"]["fingerprint"] = "0123456789abcdef"
+json.dump(r, open(sys.argv[1], "w"))
+PY
+TRAV_LIBRARY=${TRAV_LIBRARY:-$PWD/${BUILD:-build}/libtrav.so} PYTHONPATH=python \
+    .venv/bin/python scripts/report/report.py --quick --out "$OUT" --only 4 >"$OUT/log2" 2>&1 \
+    && fail "a partial report over an item of another simulator was accepted"
+grep -q "never mixes simulators" "$OUT/log2" || { cat "$OUT/log2"; fail "no message for mixed simulators"; }
+echo "ok   a partial run never mixes simulators"
 echo "ok   test_report_quick"
