@@ -678,6 +678,17 @@ void trav_sim_get_state(const trav_sim *s, trav_sim_state *o)
         if (sp > vmax) vmax = sp;
     }
     o->max_body_speed_mps = vmax;
+    /* the bodies that bear on the ground (trav/sim.h): a bogie whose two
+     * wheels carry no load hangs free and is left out with its wheels */
+    double vset = fmax((double)s->front->getLinearVelocity().length(),
+                       (double)s->rear->getLinearVelocity().length());
+    for (int b = 0; b < 4; b++) {
+        if (!(s->wheel_load[2 * b] > 0) && !(s->wheel_load[2 * b + 1] > 0)) continue;
+        vset = fmax(vset, (double)s->bogie[b]->getLinearVelocity().length());
+        vset = fmax(vset, (double)s->wheel[2 * b]->getLinearVelocity().length());
+        vset = fmax(vset, (double)s->wheel[2 * b + 1]->getLinearVelocity().length());
+    }
+    o->settle_speed_mps = vset;
     for (int k = 0; k < 8; k++) {
         o->wheel_omega_rad_s[k] = s->wheel_omega[k];
         o->wheel_torque_nm[k] = s->wheel_torque[k];

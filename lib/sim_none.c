@@ -38,6 +38,14 @@ trav_status trav_sim_truth_grid(const trav_hmap *hm, const trav_truth_params *p,
     (void)hm; (void)p; (void)out;
     return NO_BULLET(err);
 }
+trav_status trav_sim_truth_run(const trav_hmap *hm, const trav_vehicle *v, const trav_truth_params *p,
+                               const trav_truth_out *out, trav_progress_fn progress, void *pud,
+                               trav_truth_stats *stats, trav_error *err)
+{
+    (void)hm; (void)v; (void)out; (void)progress; (void)pud; (void)stats;
+    trav_status st = trav_truth_params_check(p, err);
+    return st ? st : NO_BULLET(err);
+}
 trav_status trav_sim_truth(const trav_hmap *hm, const trav_vehicle *v, const trav_truth_params *p, float *L,
                            float *E, float *A, size_t n_cells, trav_progress_fn progress, void *pud,
                            trav_error *err)

@@ -125,10 +125,31 @@ trav_truth_params trav_truth_params_default(void)
     p.speed_mps = 1.3;
     p.spacing_m = 1.0;
     p.n_threads = 0;
-    p.sim = trav_sim_params_default();
-    p.sim.relax_max_s = 3.0;
+    p.sim = trav_sim_params_default(); /* relax_max_s 4 s, as collect */
     p.measure = trav_measure_params_default();
+    p.start = TRAV_TRUTH_RUNUP;
+    p.runup_m = 6.0;
+    p.drift_tol_m = 0.5;
+    p.drift_tol_rad = 10.0 * TRAV__PI / 180.0;
+    p.line_drives = 1;
+    p.repeats = 1;
+    p.jitter_m = 0.0;
+    p.seed = 0;
     return p;
+}
+
+const char *trav_truth_reason_name(int reason)
+{
+    static const char *const names[TRAV_TRUTH_REASON_COUNT] = {
+        "valid", "nofit", "runup-off", "unsettled", "stuck", "overturn", "boundary", "drift",
+        "unstable"};
+    return reason >= 0 && reason < TRAV_TRUTH_REASON_COUNT ? names[reason] : NULL;
+}
+
+const char *trav_truth_start_name(int start)
+{
+    static const char *const names[TRAV_TRUTH_START_COUNT] = {"run-up", "rest", "kick"};
+    return start >= 0 && start < TRAV_TRUTH_START_COUNT ? names[start] : NULL;
 }
 
 trav_status trav_truth_params_check(const trav_truth_params *p, trav_error *err)
@@ -142,6 +163,28 @@ trav_status trav_truth_params_check(const trav_truth_params *p, trav_error *err)
     if (!(isfinite(p->spacing_m) && p->spacing_m > 0))
         return (trav_status)trav_error_set(err, TRAV_E_INVALID, "truth: spacing %g m must be > 0",
                                            p->spacing_m);
+    if (!trav_truth_start_name(p->start))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "truth: unknown start %d (run-up 0, rest 1, kick 2)",
+                                           p->start);
+    if (!(isfinite(p->runup_m) && p->runup_m >= 1 && p->runup_m <= 50))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "truth: run-up %g m is outside [1, 50]", p->runup_m);
+    if (!(isfinite(p->drift_tol_m) && p->drift_tol_m > 0) ||
+        !(isfinite(p->drift_tol_rad) && p->drift_tol_rad > 0))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "truth: drift tolerances %g m, %g rad must be > 0",
+                                           p->drift_tol_m, p->drift_tol_rad);
+    if (p->start == TRAV_TRUTH_RUNUP && p->jitter_m > 0.5 * p->runup_m)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "truth: jitter %g m is more than half the run-up %g m",
+                                           p->jitter_m, p->runup_m);
+    if (p->repeats < 1 || p->repeats > 10000)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "truth: repeats %d is outside [1, 10000]", p->repeats);
+    if (!(isfinite(p->jitter_m) && p->jitter_m >= 0 && p->jitter_m <= 5))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "truth: jitter %g m is outside [0, 5]", p->jitter_m);
     trav_status st;
     if ((st = trav_sim_params_check(&p->sim, err)) != TRAV_OK) return st;
     if ((st = trav_measure_params_check(&p->measure, err)) != TRAV_OK) return st;

@@ -1,7 +1,7 @@
-/* What is built on one simulated vehicle: the paper's data collection,
- * ground-truth maps and path driving.  Every vehicle lives in its own world,
+/* What is built on one simulated vehicle: the paper's data collection and
+ * path driving (ground-truth maps: sim_truth.cpp).  Every vehicle lives in its own world,
  * so each trajectory depends only on its own seed stream; OpenMP spreads the
- * vehicles (or grid points) over threads with a static partition and results
+ * vehicles over threads with a static partition and results
  * are merged in a fixed order, hence bit-identical for any thread count. */
 #include "trav/sim.h"
 #include "trav/patch.h"
@@ -328,129 +328,6 @@ trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
     TRY_END
 }
 
-/* ---- truth ---- */
-
-
-trav_status trav_sim_truth_grid(const trav_hmap *hm, const trav_truth_params *p, trav_grid *out,
-                                trav_error *err)
-{
-    if (!hm || !p || !out) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "truth: NULL");
-    return trav_hmap_sample_grid(hm, p->spacing_m, out, err);
-}
-
-trav_status trav_sim_truth(const trav_hmap *hm, const trav_vehicle *veh, const trav_truth_params *p,
-                           float *L, float *E, float *A, size_t n_cells, trav_progress_fn progress,
-                           void *pud, trav_error *err)
-{
-    if (!hm || !veh || !p) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "truth: NULL");
-    trav_status st0 = trav_truth_params_check(p, err);
-    if (st0 != TRAV_OK) return st0;
-    trav_grid g;
-    trav_status st = trav_sim_truth_grid(hm, p, &g, err);
-    if (st != TRAV_OK) return st;
-    size_t n = (size_t)(g.nx * g.ny);
-    if (n_cells < n)
-        return (trav_status)trav_error_set(err, TRAV_E_BUFSIZE,
-                                           "truth: buffers of %zu cells, the grid has %zu",
-                                           n_cells, n);
-    int spo = steps_per_obs(p->sim, p->measure, err);
-    if (!spo) return TRAV_E_INVALID;
-    int win = (int)llround(p->measure.tau_s * p->measure.obs_rate_hz);
-    TRY_BEGIN
-    int nt = trav__threads(p->n_threads);
-    if ((size_t)nt > n) nt = (int)n;
-    std::vector<trav_sim *> sims((size_t)nt, nullptr);
-    std::vector<trav_meter *> meters((size_t)nt, nullptr);
-    for (int t = 0; t < nt && st == TRAV_OK; t++) {
-        st = trav_sim_create(hm, veh, &p->sim, &sims[(size_t)t], err);
-        if (st == TRAV_OK) st = trav_meter_create(&p->measure, p->speed_mps, &meters[(size_t)t], err);
-    }
-    /* rows in batches so progress can be reported and cancelled */
-    int64_t rows_per_batch = g.ny < 4 ? g.ny : 4;
-    for (int64_t j0 = 0; j0 < g.ny && st == TRAV_OK; j0 += rows_per_batch) {
-        int64_t j1 = j0 + rows_per_batch < g.ny ? j0 + rows_per_batch : g.ny;
-        int64_t c0 = j0 * g.nx, c1 = j1 * g.nx;
-        int fail = 0;
-#ifdef _OPENMP
-#pragma omp parallel num_threads(nt)
-#endif
-        {
-#ifdef _OPENMP
-            int t = omp_get_thread_num();
-#else
-            int t = 0;
-#endif
-            trav_sim *sim = sims[(size_t)t];
-            trav_meter *m = meters[(size_t)t];
-#ifdef _OPENMP
-#pragma omp for schedule(static)
-#endif
-            for (int64_t c = c0; c < c1; c++) {
-                float l = NAN, e = NAN, a = NAN;
-                try {
-                    int64_t i = c % g.nx, j = c / g.nx;
-                    trav_pose pose = {g.x0_m + (double)i * g.cell_m, g.y0_m - (double)j * g.cell_m,
-                                      p->heading_rad};
-                    int settled = 0;
-                    if (trav_patch_valid(hm, &pose) && trav_sim_spawn(sim, &pose, nullptr) == TRAV_OK &&
-                        trav_sim_set_anchor(sim, 1, nullptr) == TRAV_OK &&
-                        trav_sim_relax(sim, &settled, nullptr) == TRAV_OK) {
-                        trav_sim_set_anchor(sim, 0, nullptr);
-                        trav_sim_set_speed(sim, p->speed_mps, nullptr);
-                        trav_sim_kick(sim, p->speed_mps, nullptr);
-                        trav_meter_reset(m, p->speed_mps);
-                        trav_sim_state s;
-                        trav_sim_get_state(sim, &s);
-                        trav_meter_obs o = make_obs(s);
-                        trav_meter_record r0;
-                        int ready0 = 0;
-                        trav_meter_observe(m, &o, &r0, &ready0);
-                        int ok = 1;
-                        for (int k = 0; k < win && ok; k++) {
-                            for (int q = 0; q < spo && ok; q++) {
-                                if (trav_sim_step(sim, 1, nullptr) != TRAV_OK) ok = 0;
-                                trav_sim_get_state(sim, &s);
-                                trav_meter_step(m, p->sim.dt_s, s.power_w, s.accel_mps2);
-                            }
-                            if (!ok || s.off_terrain) {
-                                ok = 0;
-                                break;
-                            }
-                            o = make_obs(s);
-                            trav_meter_record r;
-                            int ready = 0;
-                            trav_meter_observe(m, &o, &r, &ready);
-                            if (ready) {
-                                l = (float)r.m.L;
-                                e = (float)r.m.E;
-                                a = (float)r.m.A;
-                            }
-                        }
-                        if (!ok) l = e = a = NAN;
-                    }
-                } catch (...) {
-#ifdef _OPENMP
-#pragma omp atomic write
-#endif
-                    fail = 1;
-                }
-                if (L) L[c] = l;
-                if (E) E[c] = e;
-                if (A) A[c] = a;
-            }
-        }
-        if (fail) st = (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "truth: internal error");
-        if (st == TRAV_OK && progress && progress((double)c1, (double)n, pud))
-            st = (trav_status)trav_error_set(err, TRAV_E_CANCELLED, "truth: cancelled");
-    }
-    for (int t = 0; t < nt; t++) {
-        trav_sim_destroy(sims[(size_t)t]);
-        trav_meter_destroy(meters[(size_t)t]);
-    }
-    return st;
-    TRY_END
-}
-
 /* ---- drive ---- */
 
 
@@ -540,7 +417,7 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const t
     trav_pose pose = {px[0], py[0], atan2(py[1] - py[0], px[1] - px[0])};
     int settled = 0;
     if (st == TRAV_OK) st = trav_sim_spawn(sim, &pose, err);
-    /* anchored relaxation (as the truth maps): the vehicle settles in place,
+    /* anchored relaxation (as the rest and kick truth maps): the vehicle settles in place,
      * also on a slope, then the anchor lets go with the wheels braked */
     if (st == TRAV_OK) st = trav_sim_set_anchor(sim, 1, err);
     if (st == TRAV_OK) st = trav_sim_relax(sim, &settled, err);

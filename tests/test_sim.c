@@ -403,6 +403,7 @@ static void test_truth_flat(void **state)
     trav_vehicle v;
     trav_vehicle_default(&v);
     trav_truth_params tp = trav_truth_params_default();
+    tp.start = TRAV_TRUTH_KICK; /* a 16 m terrain leaves no room for the run-up */
     tp.spacing_m = 4.0;
     tp.speed_mps = 1.3;
     tp.heading_rad = 0.3;
@@ -423,6 +424,319 @@ static void test_truth_flat(void **state)
     assert_true(valid >= 1);
     assert_int_equal(trav_sim_truth(hm, &v, &tp, L, E, A, 3, NULL, NULL, &err), TRAV_E_BUFSIZE);
     trav_hmap_destroy(hm);
+}
+
+/* Run-up on flat ground at 1.3 m/s: L ~ 1, E ~ 0, the window starts where
+ * the joint crosses the point, points without room for the run-up are NaN
+ * with their reason, and one drive per grid line serves its points. */
+static void test_truth_runup_flat(void **state)
+{
+    (void)state;
+    trav_hmap *hm = synth(TRAV_SYNTH_FLAT, 24, 0.1, 0);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_truth_params tp = trav_truth_params_default();
+    assert_int_equal(tp.start, TRAV_TRUTH_RUNUP);
+    tp.spacing_m = 2.0;
+    tp.speed_mps = 1.3;
+    trav_grid g;
+    trav_error err;
+    assert_int_equal(trav_sim_truth_grid(hm, &tp, &g, &err), TRAV_OK);
+    size_t n = (size_t)(g.nx * g.ny);
+    float *L = malloc(n * sizeof *L), *E = malloc(n * sizeof *E), *A = malloc(n * sizeof *A);
+    uint8_t *why = malloc(n);
+    trav_truth_out o = {L, E, A, NULL, NULL, NULL, why, n};
+    trav_truth_stats S;
+    assert_int_equal(trav_sim_truth_run(hm, &v, &tp, &o, NULL, NULL, &S, &err), TRAV_OK);
+    int valid = 0, nofit = 0, off = 0;
+    for (size_t c = 0; c < n; c++) {
+        double x = g.x0_m + (double)(c % (size_t)g.nx) * g.cell_m;
+        trav_pose p = {x, g.y0_m - (double)(c / (size_t)g.nx) * g.cell_m, 0};
+        if (!trav_patch_valid(hm, &p)) {
+            assert_int_equal(why[c], TRAV_TRUTH_NOFIT);
+            nofit++;
+        }
+        if (why[c] == TRAV_TRUTH_RUNUP_OFF) {
+            assert_true(trav_patch_valid(hm, &p)); /* the point fits, its run-up start does not */
+            assert_true(x < tp.runup_m + v.length_m);
+            off++;
+        }
+        if (why[c] == TRAV_TRUTH_VALID) {
+            valid++;
+            assert_true(x >= tp.runup_m);
+            assert_true(L[c] > 0.97);
+            assert_true(E[c] < 0.03);
+            assert_true(A[c] < 0.05);
+        } else {
+            assert_true(isnan(L[c]) && isnan(E[c]) && isnan(A[c]));
+        }
+    }
+    assert_true(valid >= 4 && nofit > 0 && off > 0);
+    assert_int_equal(S.points, n);
+    assert_int_equal(S.valid, (uint64_t)valid);
+    assert_int_equal(S.reasons[TRAV_TRUTH_VALID], (uint64_t)valid);
+    assert_int_equal(S.reasons[TRAV_TRUTH_RUNUP_OFF], (uint64_t)off);
+    /* the window starts at the crossing: less than one step's travel past it */
+    assert_true(S.start_offset_max_m >= 0 && S.start_offset_max_m < 1.3 * (1.0 / 60) + 1e-6);
+    assert_true(S.drift_max_m < 0.05 && S.heading_err_max_rad < 1 * DEG);
+    /* one drive per row: fewer spawns than measured points */
+    assert_true(S.spawns < (uint64_t)valid);
+    assert_true(S.sim_time_s > 0);
+    /* one spawn per point: the same verdicts, values within 0.01 */
+    float *L2 = malloc(n * sizeof *L2);
+    uint8_t *why2 = malloc(n);
+    trav_truth_stats S2;
+    trav_truth_out o2 = {L2, NULL, NULL, NULL, NULL, NULL, why2, n};
+    tp.line_drives = 0;
+    tp.n_threads = 2;
+    assert_int_equal(trav_sim_truth_run(hm, &v, &tp, &o2, NULL, NULL, &S2, &err), TRAV_OK);
+    for (size_t c = 0; c < n; c++) {
+        assert_int_equal(why[c], why2[c]);
+        if (why[c] == TRAV_TRUTH_VALID) assert_true(fabs(L[c] - L2[c]) < 0.01);
+    }
+    assert_true(S2.spawns == (uint64_t)valid);
+    free(L2);
+    free(why2);
+    free(L);
+    free(E);
+    free(A);
+    free(why);
+    trav_hmap_destroy(hm);
+}
+
+/* Run-up results do not depend on the thread count, line drives included. */
+static void test_truth_runup_threads(void **state)
+{
+    (void)state;
+    trav_hmap *hm = synth(TRAV_SYNTH_HILL, 24, 0.1, 0);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_truth_params tp = trav_truth_params_default();
+    tp.spacing_m = 3.0;
+    tp.heading_rad = 90 * DEG; /* north: lines are columns */
+    float a[64], b[64];
+    uint8_t wa[64], wb[64];
+    trav_truth_out oa = {a, NULL, NULL, NULL, NULL, NULL, wa, 64};
+    trav_truth_out ob = {b, NULL, NULL, NULL, NULL, NULL, wb, 64};
+    trav_error err;
+    tp.n_threads = 1;
+    assert_int_equal(trav_sim_truth_run(hm, &v, &tp, &oa, NULL, NULL, NULL, &err), TRAV_OK);
+    tp.n_threads = 2;
+    assert_int_equal(trav_sim_truth_run(hm, &v, &tp, &ob, NULL, NULL, NULL, &err), TRAV_OK);
+    assert_memory_equal(a, b, sizeof a);
+    assert_memory_equal(wa, wb, sizeof wa);
+    int valid = 0;
+    for (int k = 0; k < 64; k++) valid += wa[k] == TRAV_TRUTH_VALID;
+    assert_true(valid >= 2);
+    trav_hmap_destroy(hm);
+}
+
+/* A vehicle that never settles gives NaN, counted as unsettled, in every
+ * protocol (relax_speed_mps far below what the contacts reach). */
+static void test_truth_unsettled(void **state)
+{
+    (void)state;
+    trav_hmap *hm = synth(TRAV_SYNTH_FLAT, 20, 0.1, 0);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    for (int m = 0; m < TRAV_TRUTH_START_COUNT; m++) {
+        trav_truth_params tp = trav_truth_params_default();
+        tp.start = m;
+        tp.spacing_m = 4.0;
+        tp.sim.relax_speed_mps = 1e-12;
+        tp.sim.relax_max_s = 0.6;
+        tp.sim.relax_hold_s = 0.5;
+        float L[25];
+        uint8_t why[25];
+        trav_truth_out o = {L, NULL, NULL, NULL, NULL, NULL, why, 25};
+        trav_truth_stats S;
+        trav_error err;
+        assert_int_equal(trav_sim_truth_run(hm, &v, &tp, &o, NULL, NULL, &S, &err), TRAV_OK);
+        assert_int_equal(S.valid, 0);
+        assert_true(S.reasons[TRAV_TRUTH_UNSETTLED] >= 1);
+        for (int k = 0; k < 25; k++) {
+            assert_true(isnan(L[k]));
+            assert_true(why[k] != TRAV_TRUTH_VALID);
+        }
+    }
+    trav_hmap_destroy(hm);
+}
+
+/* --repeats: std >= 0, exactly 0 without jitter; the mean of identical
+ * repeats is the single run's value. */
+static void test_truth_repeats(void **state)
+{
+    (void)state;
+    trav_hmap *hm = synth(TRAV_SYNTH_HILL, 20, 0.1, 0);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_truth_params tp = trav_truth_params_default();
+    tp.start = TRAV_TRUTH_REST;
+    tp.spacing_m = 4.0;
+    tp.heading_rad = 0.4;
+    float one[25], m[3][25], sd[3][25];
+    trav_error err;
+    assert_int_equal(trav_sim_truth(hm, &v, &tp, one, NULL, NULL, 25, NULL, NULL, &err), TRAV_OK);
+    tp.repeats = 3;
+    trav_truth_out o = {m[0], m[1], m[2], sd[0], sd[1], sd[2], NULL, 25};
+    trav_truth_stats S;
+    assert_int_equal(trav_sim_truth_run(hm, &v, &tp, &o, NULL, NULL, &S, &err), TRAV_OK);
+    assert_int_equal(S.runs, 75);
+    int valid = 0;
+    for (int k = 0; k < 25; k++) {
+        if (isnan(one[k])) {
+            assert_true(isnan(m[0][k]) && isnan(sd[0][k]));
+            continue;
+        }
+        valid++;
+        assert_true(fabsf(m[0][k] - one[k]) < 1e-6f);
+        for (int q = 0; q < 3; q++) assert_true(sd[q][k] == 0.0f);
+    }
+    assert_true(valid >= 1);
+    tp.jitter_m = 0.3;
+    tp.seed = 5;
+    assert_int_equal(trav_sim_truth_run(hm, &v, &tp, &o, NULL, NULL, &S, &err), TRAV_OK);
+    int spread = 0;
+    for (int k = 0; k < 25; k++) {
+        if (isnan(m[0][k])) continue;
+        for (int q = 0; q < 3; q++) {
+            assert_true(isnan(sd[q][k]) || sd[q][k] >= 0);
+            spread += sd[q][k] > 0;
+        }
+    }
+    assert_true(spread >= 1); /* the offsets move the hill under the vehicle */
+    /* seeded: the same again */
+    float m2[25];
+    trav_truth_out o2 = {m2, NULL, NULL, NULL, NULL, NULL, NULL, 25};
+    tp.n_threads = 1;
+    assert_int_equal(trav_sim_truth_run(hm, &v, &tp, &o2, NULL, NULL, NULL, &err), TRAV_OK);
+    assert_memory_equal(m2, m[0], sizeof m2);
+    trav_hmap_destroy(hm);
+}
+
+/* --start kick is the protocol before run-up, bit for bit, where that one's
+ * relaxation settled; NaN where it did not. The reference is the old loop
+ * of trav_sim_truth, written out on the public API. */
+static void test_truth_kick_unchanged(void **state)
+{
+    (void)state;
+    trav_terrain_params pp = trav_terrain_params_default();
+    pp.seed = 31;
+    pp.size_m = 16;
+    pp.cell_m = 0.1;
+    trav_hmap *hm = NULL;
+    trav_error err;
+    assert_int_equal(trav_terrain_procedural(&pp, &hm, &err), TRAV_OK);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_truth_params tp = trav_truth_params_default();
+    tp.start = TRAV_TRUTH_KICK;
+    tp.spacing_m = 1.5;
+    tp.sim.relax_max_s = 3.0; /* the old default */
+    trav_grid g;
+    assert_int_equal(trav_sim_truth_grid(hm, &tp, &g, &err), TRAV_OK);
+    size_t n = (size_t)(g.nx * g.ny);
+    float *got = malloc(3 * n * sizeof(float));
+    assert_int_equal(trav_sim_truth(hm, &v, &tp, got, got + n, got + 2 * n, n, NULL, NULL, &err),
+                     TRAV_OK);
+    trav_sim *sim;
+    trav_meter *m;
+    assert_int_equal(trav_sim_create(hm, &v, &tp.sim, &sim, &err), TRAV_OK);
+    assert_int_equal(trav_meter_create(&tp.measure, tp.speed_mps, &m, &err), TRAV_OK);
+    int spo = (int)llround(1.0 / (tp.sim.dt_s * tp.measure.obs_rate_hz));
+    int win = (int)llround(tp.measure.tau_s * tp.measure.obs_rate_hz);
+    int checked = 0, unsettled = 0;
+    for (size_t c = 0; c < n; c++) {
+        float l = NAN, e = NAN, a = NAN;
+        trav_pose pose = {g.x0_m + (double)(c % (size_t)g.nx) * g.cell_m,
+                          g.y0_m - (double)(c / (size_t)g.nx) * g.cell_m, tp.heading_rad};
+        int settled = 0;
+        if (trav_patch_valid(hm, &pose) && trav_sim_spawn(sim, &pose, NULL) == TRAV_OK &&
+            trav_sim_set_anchor(sim, 1, NULL) == TRAV_OK &&
+            trav_sim_relax(sim, &settled, NULL) == TRAV_OK) {
+            trav_sim_set_anchor(sim, 0, NULL);
+            trav_sim_set_speed(sim, tp.speed_mps, NULL);
+            trav_sim_kick(sim, tp.speed_mps, NULL);
+            trav_meter_reset(m, tp.speed_mps);
+            trav_sim_state s;
+            trav_sim_get_state(sim, &s);
+            trav_meter_obs o = {s.t_s, s.pose.x_m, s.pose.y_m, s.vel_mps[0], s.vel_mps[1],
+                                s.pose.heading_rad, s.z_m, s.vel_mps[2], -s.pitch_rad};
+            trav_meter_record r;
+            int ready = 0, ok = 1;
+            trav_meter_observe(m, &o, &r, &ready);
+            for (int k = 0; k < win && ok; k++) {
+                for (int q = 0; q < spo && ok; q++) {
+                    if (trav_sim_step(sim, 1, NULL) != TRAV_OK) ok = 0;
+                    trav_sim_get_state(sim, &s);
+                    trav_meter_step(m, tp.sim.dt_s, s.power_w, s.accel_mps2);
+                }
+                if (!ok || s.off_terrain) ok = 0;
+                if (!ok) break;
+                trav_meter_obs o2 = {s.t_s, s.pose.x_m, s.pose.y_m, s.vel_mps[0], s.vel_mps[1],
+                                     s.pose.heading_rad, s.z_m, s.vel_mps[2], -s.pitch_rad};
+                ready = 0;
+                trav_meter_observe(m, &o2, &r, &ready);
+                if (ready) {
+                    l = (float)r.m.L;
+                    e = (float)r.m.E;
+                    a = (float)r.m.A;
+                }
+            }
+            if (!ok) l = e = a = NAN;
+            if (!settled) {
+                unsettled++;
+                assert_true(isnan(got[c])); /* the fix: no value without a settled start */
+                continue;
+            }
+        }
+        if (isnan(l)) {
+            assert_true(isnan(got[c]));
+            continue;
+        }
+        checked++;
+        assert_memory_equal(&got[c], &l, sizeof l);
+        assert_memory_equal(&got[n + c], &e, sizeof e);
+        assert_memory_equal(&got[2 * n + c], &a, sizeof a);
+    }
+    assert_true(checked >= 3);
+    fprintf(stderr, "kick: %d points bit for bit, %d unsettled\n", checked, unsettled);
+    trav_meter_destroy(m);
+    trav_sim_destroy(sim);
+    free(got);
+    trav_hmap_destroy(hm);
+}
+
+/* Bad truth parameters are refused with a message. */
+static void test_truth_bad_params(void **state)
+{
+    (void)state;
+    trav_error err;
+    trav_truth_params tp = trav_truth_params_default();
+    assert_int_equal(trav_truth_params_check(&tp, &err), TRAV_OK);
+    tp.start = 7;
+    assert_int_equal(trav_truth_params_check(&tp, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "start"));
+    tp = trav_truth_params_default();
+    tp.runup_m = 0.5;
+    assert_int_equal(trav_truth_params_check(&tp, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "run-up"));
+    tp = trav_truth_params_default();
+    tp.repeats = 0;
+    assert_int_equal(trav_truth_params_check(&tp, &err), TRAV_E_INVALID);
+    tp = trav_truth_params_default();
+    tp.jitter_m = -0.1;
+    assert_int_equal(trav_truth_params_check(&tp, &err), TRAV_E_INVALID);
+    tp.jitter_m = NAN;
+    assert_int_equal(trav_truth_params_check(&tp, &err), TRAV_E_INVALID);
+    tp = trav_truth_params_default();
+    tp.jitter_m = 4; /* more than half the 6 m run-up */
+    assert_int_equal(trav_truth_params_check(&tp, &err), TRAV_E_INVALID);
+    tp.start = TRAV_TRUTH_REST;
+    assert_int_equal(trav_truth_params_check(&tp, &err), TRAV_OK);
+    assert_string_equal(trav_truth_start_name(TRAV_TRUTH_RUNUP), "run-up");
+    assert_string_equal(trav_truth_reason_name(TRAV_TRUTH_UNSETTLED), "unsettled");
+    assert_null(trav_truth_reason_name(TRAV_TRUTH_REASON_COUNT));
 }
 
 /* Path mode: an L-shaped path is followed with articulated steering. */
@@ -525,6 +839,12 @@ int main(void)
         cmocka_unit_test(test_rough),
         cmocka_unit_test(test_collect_deterministic),
         cmocka_unit_test(test_truth_flat),
+        cmocka_unit_test(test_truth_runup_flat),
+        cmocka_unit_test(test_truth_runup_threads),
+        cmocka_unit_test(test_truth_unsettled),
+        cmocka_unit_test(test_truth_repeats),
+        cmocka_unit_test(test_truth_kick_unchanged),
+        cmocka_unit_test(test_truth_bad_params),
         cmocka_unit_test(test_drive_path),
         cmocka_unit_test(test_bad_input),
     };

@@ -71,13 +71,30 @@ static int truth_progress(double done, double total, void *ud)
     return cli_stop ? 1 : 0;
 }
 
+/* "unsettled 3, stuck 2" (the NaN runs by reason) into out[n]; "none" if none. */
+static void truth_reasons(const trav_truth_stats *S, char *out, size_t n)
+{
+    size_t len = 0;
+    out[0] = 0;
+    for (int r = 1; r < TRAV_TRUTH_REASON_COUNT; r++)
+        if (S->reasons[r] && len < n)
+            len += (size_t)snprintf(out + len, n - len, "%s%s %llu", len ? ", " : "",
+                                    trav_truth_reason_name(r), (unsigned long long)S->reasons[r]);
+    if (!out[0]) snprintf(out, n, "none");
+}
+
 static int sim_truth(int argc, char **argv)
 {
+    enum { O_START = 1000, O_RUNUP, O_REPEATS, O_JITTER, O_SEED, O_PER_POINT, O_DRIFT };
     static const struct option opts[] = {
         {"terrain", required_argument, 0, 't'}, {"vehicle", required_argument, 0, 'V'},
         {"heading", required_argument, 0, 'H'}, {"speed", required_argument, 0, 'v'},
         {"spacing", required_argument, 0, 'S'}, {"output", required_argument, 0, 'o'},
         {"threads", required_argument, 0, 'j'}, {"quiet", no_argument, 0, 'q'},
+        {"start", required_argument, 0, O_START}, {"runup", required_argument, 0, O_RUNUP},
+        {"repeats", required_argument, 0, O_REPEATS}, {"jitter", required_argument, 0, O_JITTER},
+        {"seed", required_argument, 0, O_SEED}, {"per-point", no_argument, 0, O_PER_POINT},
+        {"drift-tol", required_argument, 0, O_DRIFT},
         {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
     const char *terrain = NULL, *vpath = NULL, *out = NULL;
     trav_truth_params tp = trav_truth_params_default();
@@ -104,16 +121,64 @@ static int sim_truth(int argc, char **argv)
             tp.n_threads = (int)lv;
             break;
         case 'q': quiet = 1; break;
+        case O_START: {
+            int k = -1;
+            for (int s = 0; s < TRAV_TRUTH_START_COUNT; s++)
+                if (!strcmp(optarg, trav_truth_start_name(s))) k = s;
+            if (k < 0 && !strcmp(optarg, "runup")) k = TRAV_TRUTH_RUNUP;
+            if (k < 0)
+                return cli_usage_error("sim truth", "--start '%s': expected run-up, rest or kick",
+                                       optarg);
+            tp.start = k;
+            break;
+        }
+        case O_RUNUP:
+            if (cli_parse_double("--runup", optarg, 1, 50, &tp.runup_m)) return CLI_USAGE;
+            break;
+        case O_REPEATS:
+            if (cli_parse_int("--repeats", optarg, 1, 10000, &lv)) return CLI_USAGE;
+            tp.repeats = (int)lv;
+            break;
+        case O_JITTER:
+            if (cli_parse_double("--jitter", optarg, 0, 5, &tp.jitter_m)) return CLI_USAGE;
+            break;
+        case O_SEED:
+            if (cli_parse_int("--seed", optarg, 0, 0x7fffffffL, &lv)) return CLI_USAGE;
+            tp.seed = (uint64_t)lv;
+            break;
+        case O_PER_POINT: tp.line_drives = 0; break;
+        case O_DRIFT:
+            if (cli_parse_double("--drift-tol", optarg, 0.01, 10, &tp.drift_tol_m)) return CLI_USAGE;
+            break;
         case 'h':
             printf("usage: trav sim truth --terrain T.tif -o TRUTH.tif [options]\n"
                    "  -H, --heading DEG   driving direction, degrees (0 = east, CCW) (0)\n"
                    "  -v, --speed V       target speed, m/s (1.3)\n"
                    "  -S, --spacing S     grid spacing, m; the same grid as trav sweep (1)\n"
+                   "      --start MODE    how the vehicle enters each point's 1 s window (run-up):\n"
+                   "                      run-up  spawned --runup m before the point, settled free,\n"
+                   "                              driven at the speed as collect drives; the window\n"
+                   "                              starts when the articulation joint reaches the point\n"
+                   "                      rest    anchored drop, settle, release, one window from rest\n"
+                   "                              (the paper's)\n"
+                   "                      kick    anchored drop, settle, release at the speed (the\n"
+                   "                              protocol before run-up)\n"
+                   "      --runup M       run-up length, m, in [1, 50] (6)\n"
+                   "      --drift-tol M   run-up: largest lateral offset at the point, m (0.5)\n"
+                   "      --per-point     run-up: one spawn per point (default: one drive per grid\n"
+                   "                      line along headings on multiples of 45 deg)\n"
+                   "      --repeats K     simulate each point K times (1); K >= 2 adds the bands\n"
+                   "                      L_std, E_std, A_std (the labels' noise floor)\n"
+                   "      --jitter D      offset each repeat's spawn by up to D m (0), seeded\n"
+                   "      --seed S        seed of the offsets (0)\n"
                    "  -V, --vehicle F     vehicle description (built-in forwarder)\n"
                    "  -j, --threads N     threads (0 = all); results do not depend on it\n"
                    "  -q, --quiet\n"
-                   "Each grid point: anchored drop (vertical only, fixed yaw), relax, release at\n"
-                   "the speed, one 1 s window.  Bands L, E, A; NaN where the vehicle does not fit.\n");
+                   "Bands L, E, A (the mean over the repeats), then L_std, E_std, A_std when K >= 2.\n"
+                   "NaN where the point has no value: its patch is off the terrain, or the vehicle\n"
+                   "did not settle, got stuck, overturned, drifted or left the terrain before the\n"
+                   "window ended; the counts by reason are printed and stored as TRAV_TRUTH_NAN\n"
+                   "(docs/truth.md).\n");
             return CLI_OK;
         default: return cli_usage_error("sim truth", "bad option");
         }
@@ -122,12 +187,13 @@ static int sim_truth(int argc, char **argv)
     if (!out) return cli_usage_error("sim truth", "-o/--output is required");
     if (!terrain) return cli_usage_error("sim truth", "--terrain is required");
     tp.heading_rad = hdeg * CLI_PI / 180.0;
+    trav_error err;
+    if (trav_truth_params_check(&tp, &err)) return cli_usage_error("sim truth", "%s", err.msg);
     trav_hmap *hm = NULL;
     raster_georef geo;
     trav_vehicle v;
     int rc = sim_load_common(terrain, vpath, &hm, &geo, &v);
     if (rc) return rc;
-    trav_error err;
     trav_grid g;
     if (trav_sim_truth_grid(hm, &tp, &g, &err)) {
         trav_hmap_destroy(hm);
@@ -141,50 +207,89 @@ static int sim_truth(int argc, char **argv)
                                tp.spacing_m, (long long)g.nx, (long long)g.ny);
     }
     size_t n = (size_t)(g.nx * g.ny);
-    float *bands = malloc(3 * n * sizeof(float));
+    int nb = tp.repeats >= 2 ? 6 : 3;
+    float *bands = malloc((size_t)nb * n * sizeof(float));
     if (!bands) {
         trav_hmap_destroy(hm);
         return cli_error("out of memory (%zu grid points)", n);
     }
+    trav_truth_out to;
+    memset(&to, 0, sizeof to);
+    to.L = bands;
+    to.E = bands + n;
+    to.A = bands + 2 * n;
+    if (nb == 6) {
+        to.L_std = bands + 3 * n;
+        to.E_std = bands + 4 * n;
+        to.A_std = bands + 5 * n;
+    }
+    to.n_cells = n;
     truth_ctx tc = {cli_now(), 0, quiet};
+    trav_truth_stats S;
     cli_signals_install(NULL);
-    int st = trav_sim_truth(hm, &v, &tp, bands, bands + n, bands + 2 * n, n, truth_progress, &tc,
-                            &err);
+    int st = trav_sim_truth_run(hm, &v, &tp, &to, truth_progress, &tc, &S, &err);
     trav_hmap_destroy(hm);
     if (st) {
         free(bands);
         return cli_error("%s", err.msg);
     }
+    double wall = cli_now() - tc.t0;
     raster_georef og = geo;
     og.grid = g;
-    /* The same band descriptions as `trav sweep`, so plan, render and compare
-     * treat simulated and predicted maps alike. */
-    char desc[3][64];
-    const char *names[3];
-    for (int m = 0; m < 3; m++) {
-        maps_band_format(desc[m], sizeof desc[m], "LEA"[m], 0, hdeg, tp.speed_mps);
+    /* The same band descriptions as `trav sweep` (--uncertainty for the
+     * _std bands), so plan, render and compare treat simulated and predicted
+     * maps alike. */
+    char desc[6][64];
+    const char *names[6];
+    for (int m = 0; m < nb; m++) {
+        maps_band_format(desc[m], sizeof desc[m], "LEA"[m % 3], m >= 3, hdeg, tp.speed_mps);
         names[m] = desc[m];
     }
+    char why[512];
+    truth_reasons(&S, why, sizeof why);
     /* what the truth map is, as a sweep's maps record it (docs/maps.md) */
-    char m_prod[96], m_bands[160], m_speed[64], m_head[64], m_conv[96], m_sp[64], m_veh[320];
+    char m_prod[96], m_bands[200], m_speed[64], m_head[64], m_conv[96], m_sp[64], m_veh[320];
+    char m_start[96], m_runup[64], m_rep[96], m_nan[600], m_pts[128], m_cost[160], m_drift[160];
     snprintf(m_prod, sizeof m_prod, "TRAV_PRODUCT=ground truth (trav sim truth)");
-    snprintf(m_bands, sizeof m_bands, "TRAV_BANDS=L, E, A of one heading and speed (band "
-             "descriptions 'L h=45deg v=1.30'); NaN = the vehicle does not fit");
+    snprintf(m_bands, sizeof m_bands, "TRAV_BANDS=L, E, A of one heading and speed%s (band "
+             "descriptions 'L h=45deg v=1.30'); NaN = no value (TRAV_TRUTH_NAN)",
+             nb == 6 ? ", then L_std, E_std, A_std over the repeats" : "");
     snprintf(m_speed, sizeof m_speed, "TRAV_SPEEDS=%g", tp.speed_mps);
     snprintf(m_head, sizeof m_head, "TRAV_HEADINGS_DEG=%g", round(hdeg * 1e6) / 1e6);
     snprintf(m_conv, sizeof m_conv, "TRAV_HEADING_CONVENTION=degrees, 0 = east (+x), "
              "counter-clockwise, 90 = north (+y)");
     snprintf(m_sp, sizeof m_sp, "TRAV_SPACING_M=%.17g", g.cell_m);
     snprintf(m_veh, sizeof m_veh, "TRAV_VEHICLE=%s", v.name);
+    snprintf(m_start, sizeof m_start, "TRAV_TRUTH_START=%s", trav_truth_start_name(tp.start));
+    snprintf(m_runup, sizeof m_runup, "TRAV_TRUTH_RUNUP_M=%g", tp.start == TRAV_TRUTH_RUNUP ? tp.runup_m : 0.0);
+    snprintf(m_rep, sizeof m_rep, "TRAV_TRUTH_REPEATS=%d jitter %g m seed %llu", tp.repeats,
+             tp.jitter_m, (unsigned long long)tp.seed);
+    snprintf(m_nan, sizeof m_nan, "TRAV_TRUTH_NAN=%s", why);
+    snprintf(m_pts, sizeof m_pts, "TRAV_TRUTH_POINTS=%llu points, %llu with a value, %llu runs",
+             (unsigned long long)S.points, (unsigned long long)S.valid, (unsigned long long)S.runs);
+    snprintf(m_cost, sizeof m_cost, "TRAV_TRUTH_COST=%llu spawns, %.1f vehicle-s simulated, %.1f s wall",
+             (unsigned long long)S.spawns, S.sim_time_s, wall);
+    snprintf(m_drift, sizeof m_drift, "TRAV_TRUTH_DRIFT=lateral mean %.3f max %.3f m, heading mean "
+             "%.2f max %.2f deg", S.drift_mean_m, S.drift_max_m, S.heading_err_mean_rad * 180 / CLI_PI,
+             S.heading_err_max_rad * 180 / CLI_PI);
     const char *const prov[] = {m_prod, m_bands, m_speed, "TRAV_SPEED_UNIT=m/s", m_head, m_conv,
-                                m_sp, m_veh, NULL};
+                                m_sp, m_veh, m_start, m_runup, m_rep, m_nan, m_pts, m_cost,
+                                tp.start == TRAV_TRUTH_RUNUP ? m_drift : NULL, NULL};
     raster_dst_opts wo = {0, 0, NULL, NULL, prov, 0, NULL, NULL};
-    st = raster_write_ex(out, &og, 3, bands, names, 1, NAN, &wo, &err);
+    st = raster_write_ex(out, &og, nb, bands, names, 1, NAN, &wo, &err);
     free(bands);
     if (st) return cli_error("%s", err.msg);
-    if (!quiet)
-        fprintf(stderr, "trav sim truth: %lld x %lld points in %.1f s -> %s\n", (long long)g.nx,
-                (long long)g.ny, cli_now() - tc.t0, out);
+    if (!quiet) {
+        fprintf(stderr, "trav sim truth: %lld x %lld points (%s) in %.1f s -> %s\n", (long long)g.nx,
+                (long long)g.ny, trav_truth_start_name(tp.start), wall, out);
+        fprintf(stderr, "trav sim truth: %llu of %llu points with a value; NaN runs by reason: %s\n",
+                (unsigned long long)S.valid, (unsigned long long)S.points, why);
+        fprintf(stderr, "trav sim truth: %llu spawns, %.1f vehicle-s simulated (%.2f per point), "
+                "%.3f wall-s per point\n", (unsigned long long)S.spawns, S.sim_time_s,
+                S.sim_time_s / (double)S.points, wall / (double)S.points);
+        if (tp.start == TRAV_TRUTH_RUNUP)
+            fprintf(stderr, "trav sim truth: %s\n", m_drift + strlen("TRAV_TRUTH_DRIFT="));
+    }
     return CLI_OK;
 }
 

@@ -134,6 +134,11 @@ typedef struct trav_sim_state {
     double wheel_load_n[TRAV_VEHICLE_WHEELS];      /* normal contact force */
     double chassis_load_n;      /* normal force on the contact spheres */
     double max_body_speed_mps;  /* fastest body */
+    double settle_speed_mps;    /* fastest body that bears on the ground: the two
+                                   frames, and each bogie with its two wheels unless
+                                   both wheels are unloaded (a bogie hanging free
+                                   swings about its hinge with no restoring torque
+                                   and would never come to rest; docs/truth.md) */
     int n_contacts;             /* active contact points */
     int off_terrain;            /* 1 when a tyre or sphere left the terrain */
     int overturned;             /* tilt > overturn_tilt_rad */
@@ -211,15 +216,65 @@ TRAV_API trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *v
                                       void *ud, trav_progress_fn progress, void *pud,
                                       trav_collect_stats *stats, trav_error *err);
 
-/* ---- ground-truth maps ---- */
+/* ---- ground-truth maps (docs/truth.md) ---- */
+
+/* How the vehicle starts into a point's window. */
+typedef enum trav_truth_start {
+    TRAV_TRUTH_RUNUP = 0,     /* spawned runup_m before the point along the heading,
+                                 settled free (not anchored), driven on at the target
+                                 speed as collect drives (waist locked, no steering);
+                                 the window starts when the articulation joint crosses
+                                 the line through the point perpendicular to the heading */
+    TRAV_TRUTH_REST = 1,      /* the paper's: anchored drop, settle, release the anchor,
+                                 target speed set, one window from rest */
+    TRAV_TRUTH_KICK = 2       /* the protocol before run-up: anchored drop, trav_sim_relax,
+                                 release with trav_sim_kick at the target speed */
+} trav_truth_start;
+#define TRAV_TRUTH_START_COUNT 3
+
+/* Why a point (one simulation of it) has no value. */
+typedef enum trav_truth_reason {
+    TRAV_TRUTH_VALID = 0,     /* measured */
+    TRAV_TRUTH_NOFIT = 1,     /* the point's patch, or the vehicle at the point, is off the terrain */
+    TRAV_TRUTH_RUNUP_OFF = 2, /* run-up: the vehicle does not fit at the run-up start */
+    TRAV_TRUTH_UNSETTLED = 3, /* not settled within sim.relax_max_s */
+    TRAV_TRUTH_STUCK = 4,     /* run-up: the stuck rule, or the point not reached in
+                                 3 x distance / speed + 5 s */
+    TRAV_TRUTH_OVERTURN = 5,  /* overturned while settling or in the run-up */
+    TRAV_TRUTH_BOUNDARY = 6,  /* a tyre or sphere left the terrain before the window ended */
+    TRAV_TRUTH_DRIFT = 7,     /* run-up: at the point the joint is more than drift_tol_m
+                                 beside the line, or the heading more than
+                                 drift_tol_rad off */
+    TRAV_TRUTH_UNSTABLE = 8   /* the simulation became non-finite or a body exceeded
+                                 sim.max_speed_mps */
+} trav_truth_reason;
+#define TRAV_TRUTH_REASON_COUNT 9
+
+/* "valid", "nofit", "runup-off", "unsettled", "stuck", "overturn", "boundary",
+ * "drift", "unstable"; NULL for an unknown value. */
+TRAV_API const char *trav_truth_reason_name(int reason);
+/* "run-up", "rest", "kick"; NULL for an unknown value. */
+TRAV_API const char *trav_truth_start_name(int start);
 
 typedef struct trav_truth_params {
     double heading_rad;       /* driving direction */
     double speed_mps;         /* target speed (> 0) */
     double spacing_m;         /* grid of trav_hmap_sample_grid() */
     int n_threads;
-    trav_sim_params sim;
+    trav_sim_params sim;      /* relax_max_s etc. (trav_sim_params_default) */
     trav_measure_params measure;
+    int start;                /* trav_truth_start (TRAV_TRUTH_RUNUP) */
+    double runup_m;           /* run-up length, joint to point along the heading (6 m; [1, 50]) */
+    double drift_tol_m;       /* run-up: largest lateral offset of the joint at the point (0.5 m) */
+    double drift_tol_rad;     /* run-up: largest heading error at the point (10 deg) */
+    int line_drives;          /* run-up: 1 = one drive serves all points of a grid line
+                                 along the heading, for headings on multiples of 45 deg
+                                 (other headings: one spawn per point); 0 = one spawn per
+                                 point always (1) */
+    int repeats;              /* simulations per point, K >= 1 (1) */
+    double jitter_m;          /* each simulation's spawn is offset by a point drawn
+                                 uniformly from the disc of this radius (0; [0, 5]) */
+    uint64_t seed;            /* of the offsets (0) */
 } trav_truth_params;
 
 TRAV_API trav_truth_params trav_truth_params_default(void);
@@ -229,12 +284,43 @@ TRAV_API trav_status trav_truth_params_check(const trav_truth_params *p, trav_er
 TRAV_API trav_status trav_sim_truth_grid(const trav_hmap *hm, const trav_truth_params *p,
                                          trav_grid *out, trav_error *err);
 
-/* For every grid point: anchored drop and relax at the heading, release at
- * the target speed, one observation window; L, E, A (each grid nx*ny floats,
- * row-major like the grid; any may be NULL) get the measures, NaN where the
- * vehicle does not fit on the terrain or could not stabilise.  n_cells is the
- * buffers' length (TRAV_E_BUFSIZE if smaller than nx*ny).  progress: done/total
- * in grid points. */
+/* Where the maps go: n_cells floats each, row-major like the grid; any
+ * pointer may be NULL. */
+typedef struct trav_truth_out {
+    float *L, *E, *A;         /* mean over the point's finite repeats; NaN if none */
+    float *L_std, *E_std, *A_std; /* sample standard deviation (n - 1) over the
+                                     finite repeats; NaN where fewer than 2 */
+    uint8_t *reason;          /* TRAV_TRUTH_VALID, or the first repeat's trav_truth_reason
+                                 where the point has no value */
+    size_t n_cells;           /* length of each buffer (>= nx * ny) */
+} trav_truth_out;
+
+typedef struct trav_truth_stats {
+    uint64_t points;          /* grid points */
+    uint64_t valid;           /* points with a value */
+    uint64_t runs;            /* point simulations: points x repeats */
+    uint64_t reasons[TRAV_TRUTH_REASON_COUNT]; /* runs per outcome ([0]: measured) */
+    uint64_t spawns;          /* vehicles spawned (a line drive serves many runs) */
+    double sim_time_s;        /* simulated vehicle-seconds, settling included */
+    double drift_mean_m, drift_max_m; /* run-up: |lateral offset| of the joint at the
+                                         window start, over the measured runs */
+    double heading_err_mean_rad, heading_err_max_rad; /* run-up: |heading error| there */
+    double start_offset_max_m;/* run-up: largest distance of the joint past the point's
+                                 line at the window start (less than one step's travel) */
+} trav_truth_stats;
+
+/* For every grid point (and repeat), the protocol of p->start, one
+ * observation window of the target speed, L, E, A.  NaN where the point has
+ * no value, with the reason.  TRAV_E_BUFSIZE if out->n_cells < nx*ny.
+ * progress: done/total in grid points.  stats may be NULL.  Results do not
+ * depend on n_threads. */
+TRAV_API trav_status trav_sim_truth_run(const trav_hmap *hm, const trav_vehicle *v,
+                                        const trav_truth_params *p, const trav_truth_out *out,
+                                        trav_progress_fn progress, void *pud,
+                                        trav_truth_stats *stats, trav_error *err);
+
+/* trav_sim_truth_run with only the means: L, E, A (each n_cells floats, any
+ * may be NULL). */
 TRAV_API trav_status trav_sim_truth(const trav_hmap *hm, const trav_vehicle *v,
                                     const trav_truth_params *p, float *L, float *E, float *A,
                                     size_t n_cells, trav_progress_fn progress, void *pud,
@@ -251,7 +337,7 @@ typedef enum trav_drive_steer {
 /* The protocol (times from the end of the relaxation, t = 0 in the log):
  *   spawn at the path's first point heading along its first segment, on the
  *   terrain's local plane; relax ANCHORED (x, y and yaw held, roll, pitch and
- *   height free, as the truth maps), then release the anchor;
+ *   height free, as the rest and kick truth maps), then release the anchor;
  *   [0, hold_s)                    braked: target speed 0, wheels held;
  *   [hold_s, hold_s + ramp_s)      target speed ramped linearly from 0 to speed_mps;
  *   then                           speed_mps;
