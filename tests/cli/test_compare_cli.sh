@@ -6,7 +6,7 @@ $T terrain synthetic flat --size 30 --cell 0.1 -o "$tmp/flat.tif" >/dev/null 2>&
 case "$FEATURES" in
     *" bullet "*)
         check "truth on flat ground" 0 $T sim truth --terrain "$tmp/flat.tif" --heading 0 --speed 1.3 \
-            --spacing 5 -q -o "$tmp/truth.tif" ;;
+            --start kick --spacing 5 -q -o "$tmp/truth.tif" ;;   # kick: every point that fits has a value
     *)  # no simulator in this build: another network's map stands in for the truth
         echo "note: no simulator (WITH_BULLET=0): comparing two networks' maps instead"
         check "reference map on flat ground" 0 $T sweep --terrain "$tmp/flat.tif" --weights weights/trav-default.trvw \

@@ -93,6 +93,35 @@ $T sim collect -t "$D/proc.tif" -n 2 -d 150 -s 7 -q --checkpoint -1 -o "$D/x.trd
 # truth: 3-band raster on the sweep grid
 $T sim truth -t "$D/flat.tif" --heading 30 --speed 1.3 --spacing 6 -q -o "$D/truth.tif" || fail "truth"
 test -s "$D/truth.tif" || fail "truth output missing"
+# truth protocols: the run-up default prints its counts by reason and the cost,
+# and records them in the metadata; each --start gives L ~ 1 on flat ground
+$T sim truth -t "$D/flat.tif" --heading 0 --spacing 3 -o "$D/tr.tif" 2>"$D/tr.err" || fail "truth run-up"
+grep -q "(run-up)" "$D/tr.err" || fail "run-up is not the default: $(cat "$D/tr.err")"
+grep -q "NaN runs by reason: nofit [0-9]*, runup-off [0-9]*" "$D/tr.err" || fail "no counts by reason: $(cat "$D/tr.err")"
+grep -q "vehicle-s simulated" "$D/tr.err" || fail "no cost line"
+$T sweep --info "$D/tr.tif" >"$D/tr.info" 2>&1
+grep -q "TRAV_TRUTH_START=run-up" "$D/tr.info" && grep -q "TRAV_TRUTH_RUNUP_M=6" "$D/tr.info" \
+    && grep -q "TRAV_TRUTH_NAN=nofit [0-9]*, runup-off" "$D/tr.info" && grep -q "TRAV_TRUTH_POINTS=" "$D/tr.info" \
+    || fail "truth metadata: $(cat "$D/tr.info")"
+for m in rest kick; do
+    $T sim truth -t "$D/flat.tif" --start $m --spacing 3 -q -o "$D/t_$m.tif" || fail "truth --start $m"
+    $T sweep --info "$D/t_$m.tif" 2>&1 | grep -q "TRAV_TRUTH_START=$m" || fail "--start $m metadata"
+done
+$T sim truth -t "$D/flat.tif" --start run-up --per-point --runup 5 --spacing 3 -q -o "$D/tp.tif" || fail "--per-point"
+# repeats: the _std bands after L, E, A, as trav sweep --uncertainty names them
+$T sim truth -t "$D/flat.tif" --start kick --repeats 2 --jitter 0.05 --seed 3 --spacing 6 -q -o "$D/trep.tif" \
+    || fail "truth --repeats"
+$T sweep --info "$D/trep.tif" >"$D/trep.info" 2>&1
+grep -q "L_std h=0deg v=1.30" "$D/trep.info" && grep -q "A_std h=0deg v=1.30" "$D/trep.info" \
+    && grep -q "TRAV_TRUTH_REPEATS=2 jitter 0.05 m seed 3" "$D/trep.info" || fail "repeat bands: $(cat "$D/trep.info")"
+$T sweep --info "$D/tr.tif" 2>&1 | grep -q "L_std" && fail "std bands without --repeats"
+# bad truth options: a message naming the option, exit 2
+for bad in "--start sideways" "--runup 0.2" "--runup 500" "--repeats 0" "--jitter -1" "--jitter 4"; do
+    out=$($T sim truth -t "$D/flat.tif" $bad -q -o "$D/x.tif" 2>&1); rc=$?
+    [ $rc = 2 ] || fail "truth $bad: exit $rc: $out"
+    grep -qiE "start|runup|run-up|repeats|jitter" <<<"$out" || fail "truth $bad: message: $out"
+done
+test -e "$D/x.tif" && fail "a refused truth left an output"
 
 # drive: CSV path
 printf 'x,y\n6,6\n18,6\n18,18\n' >"$D/path.csv"
