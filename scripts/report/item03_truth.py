@@ -45,13 +45,41 @@ def prepare(ctx) -> None:
         truth_map(ctx, terrain, h, s)
 
 
-def truth_map(ctx, terrain, heading, spacing) -> Path:
-    name = f"truth_{Path(terrain).stem}_h{heading:g}_s{spacing:g}_v{SPEED:g}_{sim_tag()}.tif"
+def start_mode() -> str:
+    """The truth protocol (`trav sim truth --start`, docs/truth.md): TRUTH_START,
+    default run-up (the vehicle drives through the point at the target speed,
+    what a map value claims); rest is the paper's, kick the one before run-up."""
+    import os
+    mode = os.environ.get("TRUTH_START", "run-up")
+    if mode not in ("run-up", "rest", "kick"):
+        raise SystemExit(f"report: TRUTH_START={mode!r}: expected run-up, rest or kick")
+    return mode
+
+
+def truth_map(ctx, terrain, heading, spacing, start=None) -> Path:
+    start = start or start_mode()
+    # the protocol is part of the name: maps of different protocols never mix in the cache
+    name = f"truth_{Path(terrain).stem}_h{heading:g}_s{spacing:g}_v{SPEED:g}_{start}_{sim_tag()}.tif"
 
     def make(tmp):
         ctx.trav_run("sim", "truth", "--terrain", terrain, "--heading", heading, "--speed", SPEED,
-                     "--spacing", spacing, "--threads", ctx.threads, "-q", "-o", tmp)
+                     "--spacing", spacing, "--start", start, "--threads", ctx.threads, "-q", "-o", tmp)
     return ctx.cached(name, make)
+
+
+PROTOCOL = {
+    "run-up": ("`trav sim truth --start run-up` spawns the forwarder 6 m before every point of a grid, lets "
+               "it settle free and drives it on at the target speed (1.3 m/s) as the data collection does; "
+               "the 1 s window starts when its articulation joint reaches the point, one drive serving "
+               "every point of a grid line. Points whose run-up gets stuck, overturns, drifts or does not "
+               "settle have no value (docs/truth.md)."),
+    "rest": ("`trav sim truth --start rest` spawns the forwarder at every point of a grid, anchored (vertical "
+             "motion only, yaw fixed). It settles, is released with the target speed (1.3 m/s) set and runs "
+             "one 1 s window from rest, as in the paper."),
+    "kick": ("`trav sim truth --start kick` spawns the forwarder at every point of a grid, anchored (vertical "
+             "motion only, yaw fixed). It relaxes, is released moving at the target speed (1.3 m/s) and runs "
+             "one 1 s window."),
+}
 
 
 def has_ensemble(ctx) -> bool:
@@ -96,9 +124,14 @@ def discussion(nums, sl) -> str:
         out.append(f"On the validation terrains the largest error is in {worst} ({100 * m.max():.1f} %), "
                    f"the biases (predicted - simulated) are L {bias[0]:+.2f}, E {bias[1]:+.2f}, "
                    f"A {bias[2]:+.2f}.")
-    out.append("The truth protocol is a release at full speed into one window. The training records come "
-               "from vehicles driving on from rest and spawned anew when stuck, so the model never saw a "
-               "release. The drop and the release give impacts that steady driving does not.")
+    if start_mode() == "run-up":
+        out.append("The truth protocol drives through each point as the training records' vehicles drive, so "
+                   "truth and model see the same kind of window; the points the run-up cannot reach (stuck "
+                   "before them) have no value, so the comparison leaves out the hardest ground.")
+    else:
+        out.append("The truth protocol is a release from an anchored drop into one window. The training "
+                   "records come from vehicles driving on from rest and spawned anew when stuck, so the model "
+                   "never saw such a release; the drop and the release give impacts steady driving does not.")
     down = [r for r in sl if r["to_deg"] <= -15]
     if down:
         b = np.average([r["bias"] for r in down], weights=[r["n"] for r in down])
@@ -122,6 +155,9 @@ def run(ctx) -> Section:
         sd = p[3:6] if unc else None     # the _std bands follow L, E, A
         p = p[:3]
         ok = np.isfinite(t).all(0) & np.isfinite(p).all(0)
+        if not ok.any():   # e.g. run-up truth on ground where no run-up reaches a point
+            print(f"report: truth {Path(terrain).stem} heading {h}: no point with a value, left out", flush=True)
+            continue
         if unc:
             within[group].append((np.abs(p[:, ok] - t[:, ok]) <= 2 * sd[:, ok], sd[:, ok]))
         with load_terrain(terrain) as hm:
@@ -219,10 +255,8 @@ def run(ctx) -> Section:
 
     nv = nums.get("validation", {}).get("maps", 0)
     body = (
-        "`trav sim truth` spawns the forwarder at every point of a grid, anchored (vertical motion only, "
-        "yaw fixed). It relaxes, is released at the target speed (1.3 m/s) and runs one 1 s window, as in the "
-        "paper. `trav sweep` predicts the same grid. The validation terrains are the 10 procedural ones "
-        "held out of training, 4 headings each. The scanned terrains are the real 50 x 50 m patches, "
+        PROTOCOL[start_mode()] + " `trav sweep` predicts the same grid. The validation terrains are the 10 "
+        "procedural ones held out of training, 4 headings each. The scanned terrains are the real 50 x 50 m patches, "
         f"heading east. The grid spacing is {jobs[0][3]:g} m on our 50 m terrains, less the 5.6 m rim "
         "where the 10 x 5 m patch leaves the terrain. 0.5 m would be the paper's 100 x 100 points "
         "(`TRUTH_SPACING`).\n\n"
