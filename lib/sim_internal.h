@@ -1,5 +1,5 @@
 /* Internals shared by lib/sim.cpp (the vehicle), lib/sim_run.cpp
- * (collection, truth maps, path driving) and lib/sim_validate.c.  Not installed. */
+ * (collection, path driving), lib/sim_truth.cpp (truth maps) and lib/sim_validate.c.  Not installed. */
 #ifndef TRAV_SIM_INTERNAL_H
 #define TRAV_SIM_INTERNAL_H
 

@@ -3,7 +3,7 @@
  * band = one measure at one heading and one target speed, described as
  *     "<measure> h=<heading>deg v=<speed>"      e.g. "L h=45deg v=1.30"
  * measure: L, E, A, or their standard deviation L_std, E_std, A_std (an
- * ensemble sweep, --uncertainty); heading in degrees (0 = east, counter-
+ * ensemble sweep, --uncertainty; trav sim truth --repeats); heading in degrees (0 = east, counter-
  * clockwise; %g after rounding to 1e-6: 6 significant digits); speed in m/s
  * (%.2f).  Readers match headings to 1e-3 deg and speeds to 0.005 m/s. */
 #ifndef TRAV_TOOLS_MAPS_H

@@ -89,11 +89,12 @@ TRAV_API void trav_sim_destroy(trav_sim *s);
  * TRAV_E_RANGE when any tyre or contact sphere would be off the terrain. */
 TRAV_API trav_status trav_sim_spawn(trav_sim *s, const trav_pose *pose, trav_error *err);
 
-/* Anchor (truth maps): while on, the rear frame may only move vertically and
+/* Anchor (the rest and kick truth maps, drives): while on, the rear frame may only move vertically and
  * keeps its yaw (roll and pitch free).  Turning it off releases the vehicle. */
 TRAV_API trav_status trav_sim_set_anchor(trav_sim *s, int on, trav_error *err);
 
-/* Drop and settle: step until every body is slower than relax_speed_mps for
+/* Drop and settle: step until every body (max_body_speed_mps; the truth maps'
+ * run-up and rest use settle_speed_mps instead, docs/truth.md) is slower than relax_speed_mps for
  * relax_hold_s (*settled = 1) or relax_max_s elapsed (*settled = 0).
  * Simulation time advances; work/accel counters are reset at the end. */
 TRAV_API trav_status trav_sim_relax(trav_sim *s, int *settled, trav_error *err);
