@@ -18,6 +18,7 @@
  *   trav/sim.h       the Bullet forwarder simulation: collect, truth, drive
  *   trav/cnn.h       the network: TRVW weights, the C forward pass
  *   trav/sweep.h     traversability maps: the network swept over a terrain
+ *   trav/dem.h       the DEM input checks (units, CRS, heights, slopes)
  *
  * Pictures (PNG maps, colour bars, layouts, OSMesa 3D renders) are not part
  * of this library: they are libtrav-render, <trav_render.h> (trav/image.h,
@@ -51,5 +52,6 @@
 #include "trav/cnn.h"
 #include "trav/sweep.h"
 #include "trav/validate.h"
+#include "trav/dem.h"
 
 #endif

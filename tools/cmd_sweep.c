@@ -463,7 +463,12 @@ int cmd_sweep(int argc, char **argv)
                                   "them out of the maps"
                                 : NULL};
     raster_dem_info dinfo;
-    if (raster_dem_open(terrain, &dopt, &src, &geo, &dinfo, &err) != TRAV_OK) {
+    /* the metadata, then one streamed pass over every value: the terrain
+     * fingerprint, the height and slope checks (before any work) */
+    if (raster_dem_open(terrain, &dopt, &src, &geo, &dinfo, &err) != TRAV_OK ||
+        raster_dem_scan(src, &dinfo, &err) != TRAV_OK) {
+        for (int k = 0; k < dinfo.nwarn; k++)
+            cli_warn("%s", dinfo.warn[k]);
         cli_error("%s", err.msg);
         goto done;
     }

@@ -167,30 +167,38 @@ void raster_set_cache_max(int64_t bytes);
 
 /* ---- DEMs: the input checks of every command that reads a terrain ---------
  *
- * (docs/inputs.md.)  raster_dem_open() opens a DEM for windowed reads and
- * checks what its metadata tells:
- *   refused (TRAV_E_FORMAT, a message with a hint):
- *     a geographic CRS (degrees; "reproject, e.g. gdalwarp -t_srs EPSG:326zz"),
- *     a projected CRS whose unit is not the metre, heights in feet,
- *     8-bit data and bands of an RGB / palette image (an orthophoto),
- *     several bands when no band was chosen;
+ * (docs/inputs.md.)  The judgements are the core library's (trav/dem.h), the
+ * same that Python's HeightMap.from_rasterio applies; these functions read
+ * what GDAL knows and hand it over.  raster_dem_open() opens a DEM for
+ * windowed reads and checks what its metadata tells (trav_dem_check_meta):
+ *   refused (a message with a hint):
+ *     a geographic or geocentric CRS, a CRS whose unit is not the metre, a
+ *     projected CRS whose scale factor at the terrain is off by more than
+ *     TRAV_DEM_SCALE_REFUSE (Web Mercator), 8-bit data and bands of an RGB /
+ *     palette image (an orthophoto), several bands when no band was chosen;
  *   warned (info->warn[]):
- *     integer heights (quantised: steps of the scale factor, 1 m without one;
- *     not for steps <= 1 cm), no CRS (the outputs will carry none), a cell
- *     coarser than RASTER_DEM_COARSE_M.
- * raster_dem_read() then checks the heights it reads (scale and offset
- * applied): nodata/NaN cells are refused or, with RASTER_NODATA_MASK,
- * returned as a hole mask (and filled with a finite height in the heightmap);
- * heights outside [RASTER_DEM_MIN_M, RASTER_DEM_MAX_M] and steps of more
- * than RASTER_DEM_MAX_STEP_M between neighbouring cells are refused naming
- * the first offending pixel (row, column and map coordinates). */
+ *     heights in another length unit (cm, ft, US ft, ...: converted), a unit
+ *     that is no length, integer heights (quantised), no CRS, a scale factor
+ *     off by more than TRAV_DEM_SCALE_WARN, a cell coarser than
+ *     TRAV_DEM_COARSE_M.
+ * raster_dem_scan() then reads the whole band once, streamed in strips of
+ * rows: the terrain fingerprint of every value, the height
+ * checks below on every cell, and the slope plausibility check
+ * (trav_dem_slope_judge: refused or warned, "heights in cm or ft?").
+ * raster_dem_read() checks the heights it reads (trav_dem_heights_prepare:
+ * scale, offset and unit applied): nodata/NaN cells are refused or, with
+ * RASTER_NODATA_MASK, returned as a hole mask (and filled with a finite
+ * height in the heightmap); heights outside [TRAV_DEM_MIN_M, TRAV_DEM_MAX_M]
+ * and steps of more than TRAV_DEM_MAX_STEP_M between neighbouring cells are
+ * refused naming the first offending pixel (row, column and map
+ * coordinates). */
 
-#define RASTER_DEM_MIN_M -500.0
-#define RASTER_DEM_MAX_M 9000.0
-#define RASTER_DEM_MAX_STEP_M 100.0
-#define RASTER_DEM_COARSE_M 1.0     /* warn above: the network's patch spacing is 0.156 m */
-#define RASTER_DEM_QUANT_OK_M 0.01  /* integer heights in steps up to this: no warning */
-#define RASTER_DEM_MAX_WARN 6
+#define RASTER_DEM_MIN_M TRAV_DEM_MIN_M
+#define RASTER_DEM_MAX_M TRAV_DEM_MAX_M
+#define RASTER_DEM_MAX_STEP_M TRAV_DEM_MAX_STEP_M
+#define RASTER_DEM_COARSE_M TRAV_DEM_COARSE_M
+#define RASTER_DEM_QUANT_OK_M TRAV_DEM_QUANT_OK_M
+#define RASTER_DEM_MAX_WARN 8
 
 enum { RASTER_NODATA_REFUSE = 0, RASTER_NODATA_MASK = 1 };
 
@@ -205,13 +213,17 @@ typedef struct raster_dem_info {
     int band;                /* the band read */
     int nbands;
     char type[32];           /* GDAL data type name, e.g. "Float32" */
-    double scale, offset;    /* applied to the stored values */
+    char unit[64];           /* the band's unit ("" none) */
+    double unit_m;           /* metres per band unit (1: metres or none) */
+    double scale, offset;    /* applied to the stored values (the unit included) */
     double step_m;           /* quantisation step of integer heights, 0 for floats */
     int has_nodata;
     double nodata;           /* the stored nodata value */
     char crs[256];           /* raster_crs_describe() */
+    int scanned;             /* slope holds the whole DEM's slopes (scan, raster_read_dem) */
+    trav_dem_slope_summary slope;
     int nwarn;
-    char warn[RASTER_DEM_MAX_WARN][640];
+    char warn[RASTER_DEM_MAX_WARN][TRAV_DEM_WARN_MAX];
 } raster_dem_info;
 
 /* Open and check a DEM (above); *geo is its georeference, *info what was
@@ -226,15 +238,27 @@ int raster_dem_open(const char *path, const raster_dem_opts *opts, raster_src **
 int raster_dem_read(raster_src *src, int64_t i0, int64_t j0, int64_t nx, int64_t ny,
                     trav_hmap **out, uint8_t **holes, size_t *n_holes, trav_error *err);
 
-/* The whole DEM as one heightmap (raster_dem_open + raster_dem_read + close):
- * the terrain loader of the commands that need it in memory (trav sim). */
+/* The whole DEM as one heightmap (raster_dem_open + raster_dem_read + close,
+ * then the slope check on it): the terrain loader of the commands that need
+ * it in memory (trav sim). */
 int raster_read_dem(const char *path, const raster_dem_opts *opts, trav_hmap **out,
                     raster_georef *geo, raster_dem_info *info, trav_error *err);
 
-/* A fingerprint of the DEM's band as the sweep reads it: its grid, CRS, data
- * type, nodata, scale and a 17 x 17 lattice of its values (CRC-32).  Two
- * files of the same terrain (copies, other compression) agree; another
- * terrain on the same grid practically never does. */
+/* One streamed pass over the DEM's band (strips of whole rows, ~16 MB each,
+ * one row carried over the seam): the fingerprint of every stored value, the
+ * height checks of raster_dem_read on every cell (holes counted, not
+ * judged), the slope histogram and its judgement (a refusal is an error, a
+ * warning goes to info->warn).  info may be NULL.  Cost: one read of the
+ * band (docs/sweeps.md). */
+int raster_dem_scan(raster_src *src, raster_dem_info *info, trav_error *err);
+
+/* The terrain fingerprint: a CRC-32 of the DEM's grid, CRS, band, nodata,
+ * scale and offset (the unit included) and of every stored value in row
+ * order (NaN in one pattern), as raster_dem_scan computed it (it runs the
+ * scan when it has not run).  Two files of the same values (copies, other
+ * compression or block layout) agree; any edited value changes it (CRC-32:
+ * a change of up to 32 consecutive bits always, any other change with
+ * probability 1 - 2^-32). */
 int raster_dem_fingerprint(raster_src *src, uint32_t *crc, trav_error *err);
 
 /* 1 when the two CRS are the same (both none, or equivalent definitions). */

@@ -64,6 +64,9 @@ struct raster_src {
     int dem, band, nodata_mode, has_nd;
     double nd, scale, offset;
     char nodata_hint[160];
+    /* set by raster_dem_scan */
+    int fp_done;
+    uint32_t fp;
 };
 
 /* Read a window of band `band` of s into buf[ny * nx], as stored (nodata
