@@ -641,7 +641,7 @@ trav_status trav_dem_slope_judge(const trav_dem_slope *s, const char *name, char
             err, TRAV_E_RANGE,
             "%s: half of the DEM's cells are steeper than %.1f deg (mean slope %.1f deg, %.0f "
             "%% of the cells over 45 deg): no ground is that steep; heights in cm or ft? "
-            "(in cm the median slope would be %.1f deg, in ft %.1f deg); convert the heights "
+            "(if they are cm, the ground's median slope is %.1f deg; if ft, %.1f deg); convert the heights "
             "to metres (gdal_calc.py -A %s --calc=\"A*0.01\" --outfile=dem_m.tif) or set the "
             "band's unit (gdal_edit.py -units cm %s); trav refuses a median slope over %g deg",
             name, m.median_deg, m.mean_deg, 100.0 * m.frac_over_45, as_cm, as_ft, name, name,
@@ -650,8 +650,8 @@ trav_status trav_dem_slope_judge(const trav_dem_slope *s, const char *name, char
         snprintf(warn, n,
                  "%s: half of the DEM's cells are steeper than %.1f deg (mean slope %.1f deg): "
                  "steeper than the ground a forwarder drives on, and than any terrain trav was "
-                 "checked on; heights in ft? (in ft the median slope would be %.1f deg; set the "
-                 "band's unit if so: gdal_edit.py -units ft %s)",
+                 "checked on; heights in ft? (if they are, the ground's median slope is %.1f deg; "
+                 "set the band's unit if so: gdal_edit.py -units ft %s)",
                  name, m.median_deg, m.mean_deg, as_ft, name);
     return TRAV_OK;
 }

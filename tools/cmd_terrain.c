@@ -478,6 +478,24 @@ static int cmd_info(int argc, char **argv)
            s.zstd_m);
     printf("slope_deg: mean %.2f max %.2f; cells over 10/20/30 deg: %.4f %.4f %.4f\n",
            s.slope_mean_deg, s.slope_max_deg, s.frac_slope_10, s.frac_slope_20, s.frac_slope_30);
+    /* the plausibility check every command that reads a terrain applies
+     * (trav/dem.h): shown here, not applied */
+    trav_dem_slope sl;
+    trav_dem_slope_init(&sl);
+    trav_dem_slope_summary ss;
+    char warn[TRAV_DEM_WARN_MAX];
+    trav_error e2;
+    if (trav_dem_slope_add(&sl, trav_hmap_data(hm), NULL, g->nx, g->ny, g->cell_m, &e2) ==
+        TRAV_OK) {
+        trav_dem_slope_get_summary(&sl, &ss);
+        int st = trav_dem_slope_judge(&sl, in, warn, sizeof warn, &e2);
+        printf("slope_check: median %.2f deg, p90 %.2f deg, %.2f %% of the cells over 45 deg: "
+               "%s (a median over %g deg is warned about, over %g deg refused: heights in cm or "
+               "ft?)\n",
+               ss.median_deg, ss.p90_deg, 100.0 * ss.frac_over_45,
+               st != TRAV_OK ? "refused by sweep and sim" : warn[0] ? "warned about" : "ok",
+               TRAV_DEM_SLOPE_WARN_DEG, TRAV_DEM_SLOPE_REFUSE_DEG);
+    }
     printf("crc32: %08x\n", (unsigned)trav_hmap_crc32(hm));
     trav_hmap_destroy(hm);
     return CLI_OK;
