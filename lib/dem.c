@@ -266,23 +266,25 @@ static trav_status check_crs(const trav_dem_meta *m, trav_dem_verdict *v, trav_e
     if (m->has_lonlat)
         snprintf(where, sizeof where, " (longitude %.4f, latitude %.4f)", m->lon_deg,
                  m->lat_deg);
+    char zone[64] = "the UTM zone of the DEM's centre";
+    int epsg, z = m->has_lonlat ? trav_dem_utm_zone(m->lon_deg, m->lat_deg, &epsg) : 0;
+    if (z)
+        snprintf(zone, sizeof zone, "WGS 84 / UTM zone %d%c, the zone of the DEM's centre", z,
+                 m->lat_deg >= 0 ? 'N' : 'S');
     if (off > TRAV_DEM_SCALE_REFUSE)
         return trav_error_set(err, TRAV_E_FORMAT,
                               "%s: the CRS %s does not keep ground distances at the terrain: "
                               "its scale factor at the DEM's centre%s is %.4f east and %.4f "
-                              "north, so cells are %.1f %% %s than they are and slopes %.1f %% "
-                              "%s (trav accepts %.1f %%); reproject the DEM first, e.g. "
-                              "gdalwarp -t_srs %s -r bilinear -tr C C %s DEM_utm.tif (%s, or "
-                              "your national grid)",
-                              name, crs, where, ke, kn, off * 100.0,
-                              worst > 1 ? "larger" : "smaller", off * 100.0,
-                              worst > 1 ? "gentler" : "steeper", TRAV_DEM_SCALE_REFUSE * 100.0,
-                              code, name, why);
+                              "north (more than %g %% off 1: slopes read %.1f %% %s); reproject "
+                              "the DEM first, e.g. gdalwarp -t_srs %s -r bilinear -tr C C %s "
+                              "DEM_utm.tif (%s; or your national grid)",
+                              name, crs, where, ke, kn, TRAV_DEM_SCALE_REFUSE * 100.0,
+                              off * 100.0, worst > 1 ? "gentler" : "steeper", code, name, zone);
     add_warn(v,
              "%s: the CRS %s distorts ground distances at the terrain by %.2f %% (scale factor "
              "%.5f east, %.5f north at the DEM's centre%s): slopes and distances are off by "
              "as much; reproject to %s if that matters (%s)",
-             name, crs, off * 100.0, ke, kn, where, code, why);
+             name, crs, off * 100.0, ke, kn, where, code, zone);
     return TRAV_OK;
 }
 

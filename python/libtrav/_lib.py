@@ -23,7 +23,7 @@ import ctypes
 import ctypes.util
 import os
 from ctypes import (POINTER, Structure, c_char, c_char_p, c_double, c_float, c_int,
-                    c_int64, c_size_t, c_uint8, c_uint32, c_void_p)
+                    c_int64, c_size_t, c_uint8, c_uint32, c_uint64, c_void_p)
 
 from .errors import TravUnsupportedError, make_error
 
@@ -157,6 +157,50 @@ VEHICLE_BYTES = 65536
 HMAP_P = c_void_p
 METER_P = c_void_p
 CNN_P = c_void_p
+class DemMetaStruct(Structure):
+    """trav_dem_meta (trav/dem.h)."""
+    _fields_ = [("name", c_char_p), ("n_bands", c_int), ("band", c_int),
+                ("band_hint", c_char_p), ("band_list", c_char_p), ("image_band", c_int),
+                ("image_what", c_char_p), ("image_type", c_char_p), ("data_type", c_char_p),
+                ("unit", c_char_p), ("scale", c_double), ("offset", c_double),
+                ("has_nodata", c_int), ("nodata", c_double), ("crs_kind", c_int),
+                ("crs_desc", c_char_p), ("crs_unit_name", c_char_p), ("crs_unit_m", c_double),
+                ("has_lonlat", c_int), ("lon_deg", c_double), ("lat_deg", c_double),
+                ("k_east", c_double), ("k_north", c_double), ("cell_m", c_double)]
+
+
+TRAV_DEM_MAX_WARN = 6
+TRAV_DEM_WARN_MAX = 640
+TRAV_DEM_SLOPE_BINS = 360
+
+
+class DemVerdictStruct(Structure):
+    """trav_dem_verdict (trav/dem.h)."""
+    _fields_ = [("scale", c_double), ("offset", c_double), ("unit_m", c_double),
+                ("step_m", c_double), ("band", c_int), ("n_warn", c_int),
+                ("warn", (c_char * TRAV_DEM_WARN_MAX) * TRAV_DEM_MAX_WARN)]
+
+
+class DemHeightsStruct(Structure):
+    """trav_dem_heights (trav/dem.h)."""
+    _fields_ = [("name", c_char_p), ("band", c_int), ("full", GridStruct), ("i0", c_int64),
+                ("j0", c_int64), ("has_nodata", c_int), ("nodata", c_double),
+                ("scale", c_double), ("offset", c_double), ("mask_holes", c_int),
+                ("nodata_hint", c_char_p)]
+
+
+class DemSlopeStruct(Structure):
+    """trav_dem_slope (trav/dem.h)."""
+    _fields_ = [("n", c_uint64), ("sum_deg", c_double), ("max_deg", c_double),
+                ("hist", c_uint64 * TRAV_DEM_SLOPE_BINS)]
+
+
+class DemSlopeSummaryStruct(Structure):
+    """trav_dem_slope_summary (trav/dem.h)."""
+    _fields_ = [("n", c_uint64), ("mean_deg", c_double), ("median_deg", c_double),
+                ("p90_deg", c_double), ("max_deg", c_double), ("frac_over_45", c_double)]
+
+
 PATH_P = c_void_p
 
 c_double_p = POINTER(c_double)
@@ -190,6 +234,23 @@ _PROTOTYPES = {
                                       ERR_P]),
     "trav_hmap_minmax": (None, [HMAP_P, c_float_p, c_float_p]),
     "trav_hmap_crc32": (c_uint32, [HMAP_P]),
+    # dem.h
+    "trav_dem_unit_parse": (c_int, [c_char_p, c_double_p, POINTER(c_char_p)]),
+    "trav_dem_meta_default": (DemMetaStruct, []),
+    "trav_dem_check_meta": (c_int, [POINTER(DemMetaStruct), POINTER(DemVerdictStruct), ERR_P]),
+    "trav_dem_scale_factors": (c_int, [c_double, c_double, c_double, c_double, c_double,
+                                       c_double, c_double, c_double_p, c_double_p, ERR_P]),
+    "trav_dem_utm_zone": (c_int, [c_double, c_double, c_int_p]),
+    "trav_dem_heights_default": (DemHeightsStruct, []),
+    "trav_dem_heights_prepare": (c_int, [POINTER(DemHeightsStruct), c_float_p, c_int64,
+                                         c_int64, c_uint8_p, c_size_t_p, ERR_P]),
+    "trav_dem_slope_init": (None, [POINTER(DemSlopeStruct)]),
+    "trav_dem_slope_add": (c_int, [POINTER(DemSlopeStruct), c_float_p, c_uint8_p, c_int64,
+                                   c_int64, c_double, ERR_P]),
+    "trav_dem_slope_get_summary": (None, [POINTER(DemSlopeStruct),
+                                          POINTER(DemSlopeSummaryStruct)]),
+    "trav_dem_slope_judge": (c_int, [POINTER(DemSlopeStruct), c_char_p, c_char_p, c_size_t,
+                                     ERR_P]),
     # patch.h
     "trav_patch_offset": (None, [c_int, c_int, c_double_p, c_double_p]),
     "trav_patch_valid": (c_int, [HMAP_P, POINTER(PoseStruct)]),

@@ -328,16 +328,31 @@ class HeightMap(_lib.Owned):
         return cls(z, cell, x0, y0, crs=crs)
 
     @classmethod
-    def from_rasterio(cls, dataset, band: int = 1) -> "HeightMap":
+    def from_rasterio(cls, dataset, band: int | None = None) -> "HeightMap":
         """A HeightMap from a rasterio dataset (``rasterio.open(path)``) or a
         path, which is then opened with rasterio (imported only here:
         rasterio is optional).
 
-        Reads `band` (1-based), takes ``dataset.transform`` through
-        :meth:`from_transform` (pixel corners -> centres) and keeps
-        ``dataset.crs`` as :attr:`crs` (a string such as ``"EPSG:32605"``).
-        Nodata cells are refused like NaN, naming the first one
-        (TravNonFiniteError): fill them first (``gdal_fillnodata.py``)."""
+        Applies the DEM checks of the command line first, the same code
+        (:mod:`libtrav.dem`, the C library's ``trav_dem_*``; docs/inputs.md):
+        refused (TravFormatError, TravInvalidError, TravNonFiniteError,
+        TravRangeError, each naming the file, the problem and a fix) are a
+        geographic or geocentric CRS, a CRS not in metres, a projected CRS
+        whose scale factor at the terrain is off by more than 2 % (Web
+        Mercator), an image (RGB, palette), 8-bit or complex data, several
+        bands without `band`, nodata/NaN cells (fill them first:
+        ``gdal_fillnodata.py``), heights outside [-500, 9000] m (an
+        undeclared -9999), steps over 100 m, and a median slope over 75 deg
+        (heights in cm or ft?); warned about (:class:`libtrav.dem.DemWarning`)
+        are heights in another length unit (converted to metres), an
+        unknown unit, integer heights, no CRS, a scale factor off by more
+        than 0.5 %, a cell over 1 m and a median slope over 45 deg.
+
+        Reads `band` (1-based; None: band 1 of a one-band dataset), applies
+        the band's scale, offset and unit (the heights are metres), takes
+        ``dataset.transform`` through :meth:`from_transform` (pixel corners
+        -> centres) and keeps ``dataset.crs`` as :attr:`crs` (a string such as
+        ``"EPSG:32605"``)."""
         if isinstance(dataset, (str, bytes, os.PathLike)):
             try:
                 import rasterio
@@ -351,28 +366,15 @@ class HeightMap(_lib.Owned):
                 raise _io_error(f"{path}: cannot open with rasterio: {e}") from e
             with ds:
                 return cls.from_rasterio(ds, band)
+        from . import dem as _dem
         name = getattr(dataset, "name", "dataset")
         count = getattr(dataset, "count", None)
-        band = int(band)
-        if band < 1 or (count is not None and band > count):
-            raise TravInvalidError(-1, f"{name}: band {band} does not exist "
-                                   f"(the dataset has {count})")
-        z = np.asarray(dataset.read(band))
-        if z.ndim != 2:
-            raise TravInvalidError(-1, f"{name}: band {band} read as shape {z.shape}, not 2-D")
-        nodata = None
-        vals = getattr(dataset, "nodatavals", None)
-        if vals is not None and len(vals) >= band:
-            nodata = vals[band - 1]
-        elif getattr(dataset, "nodata", None) is not None:
-            nodata = dataset.nodata
-        if nodata is not None:
-            bad = np.isnan(z) if np.isnan(nodata) else (z == nodata)
-            if bad.any():
-                j, i = np.argwhere(bad)[0]
-                raise TravNonFiniteError(
-                    -4, f"{name}: band {band} has {int(bad.sum())} nodata cells ({nodata:g}), "
-                    f"the first at row {j}, col {i}; fill them first (gdal_fillnodata.py)")
+        if band is not None:
+            band = int(band)
+            if band < 1 or (count is not None and band > count):
+                raise TravInvalidError(-1, f"{name}: band {band} does not exist "
+                                       f"(the dataset has {count})")
+        z, _ = _dem.check_dataset(dataset, band)
         crs = getattr(dataset, "crs", None)
         if crs is not None:
             crs = crs.to_string() if hasattr(crs, "to_string") else str(crs)

@@ -155,7 +155,7 @@ class FakeCRS:
 
 
 def test_from_rasterio_duck_typed(rng):
-    z = rng.normal(size=(6, 8)).astype(np.float32)
+    z = (100 + 0.05 * rng.normal(size=(6, 8))).astype(np.float32)  # plausible slopes
     t = FakeAffine(0.5, 0.0, 10.0, 0.0, -0.5, 40.0)
     with lt.HeightMap.from_rasterio(FakeDataset(z, t, crs=FakeCRS())) as hm:
         assert hm.grid == lt.Grid(8, 6, 0.5, 10.25, 39.75)
