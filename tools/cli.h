@@ -78,6 +78,13 @@ typedef struct cli_out {
 int cli_out_open(cli_out *o, const char *path);
 int cli_out_close(cli_out *o, int ok);
 
+/* Check an output path before any work (tools/cli_out.c): its directory
+ * exists and is writable, the path is no directory and not one of the
+ * n inputs (the same file, by device and inode).  `what` names the option
+ * ("-o", "--dump-raw").  CLI_OK, or prints the problem and returns CLI_FAIL.
+ * "-" (stdout) passes. */
+int cli_check_output(const char *what, const char *path, const char *const *inputs, size_t n);
+
 /* Subcommands: each lives in tools/cmd_<name>.c.  They are weak so that the
  * program links while a command is not built (trav then says so). */
 #define CLI_CMD(name) int cmd_##name(int argc, char **argv) __attribute__((weak))

@@ -6,6 +6,7 @@
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 int cli_out_open(cli_out *o, const char *path)
@@ -45,6 +46,54 @@ int cli_out_close(cli_out *o, int ok)
         e = errno;
         remove(o->tmp);
         return cli_error("%s: cannot rename %s over it: %s", o->path, o->tmp, strerror(e));
+    }
+    return CLI_OK;
+}
+
+/* The directory part of path into buf ("." when there is none). */
+static void dir_of(const char *path, char *buf, size_t n)
+{
+    const char *slash = strrchr(path, '/');
+    if (!slash)
+        snprintf(buf, n, ".");
+    else if (slash == path)
+        snprintf(buf, n, "/");
+    else
+        snprintf(buf, n, "%.*s", (int)(slash - path), path);
+}
+
+int cli_check_output(const char *what, const char *path, const char *const *inputs, size_t n)
+{
+    what = what && *what ? what : "-o";
+    if (!path || !*path)
+        return cli_error("%s: the output path is empty", what);
+    if (strcmp(path, "-") == 0)
+        return CLI_OK; /* stdout, where the command allows it */
+    size_t len = strlen(path);
+    if (path[len - 1] == '/')
+        return cli_error("%s %s: names a directory; give a file name (e.g. %sout.tif)", what,
+                         path, path);
+    char dir[4096];
+    dir_of(path, dir, sizeof dir);
+    struct stat st;
+    if (stat(dir, &st) != 0)
+        return cli_error("%s %s: the directory %s %s (create it first: mkdir -p %s)", what, path,
+                         dir, errno == ENOENT ? "does not exist" : strerror(errno), dir);
+    if (!S_ISDIR(st.st_mode))
+        return cli_error("%s %s: %s is not a directory", what, path, dir);
+    if (access(dir, W_OK | X_OK) != 0)
+        return cli_error("%s %s: cannot write in the directory %s: %s", what, path, dir,
+                         strerror(errno));
+    struct stat so;
+    int exists = stat(path, &so) == 0;
+    if (exists && S_ISDIR(so.st_mode))
+        return cli_error("%s %s: is a directory; give a file name", what, path);
+    for (size_t k = 0; exists && k < n; k++) {
+        struct stat si;
+        if (inputs[k] && stat(inputs[k], &si) == 0 && si.st_dev == so.st_dev &&
+            si.st_ino == so.st_ino)
+            return cli_error("%s %s: is the input %s; write the output to another file", what,
+                             path, inputs[k]);
     }
     return CLI_OK;
 }

@@ -265,6 +265,12 @@ static int parse_opts(const char *sub, int argc, char **argv, render_opts *o)
         return cli_usage_error(cmd, "unexpected argument '%s'", argv[optind]);
     if (!o->output)
         return cli_usage_error(cmd, "missing -o OUT.png");
+    {
+        const char *ins[] = {o->input, o->dem, o->values, o->paths[0], o->paths[1],
+                             o->paths[2], o->paths[3]};
+        if (cli_check_output("-o", o->output, ins, sizeof ins / sizeof ins[0]) != CLI_OK)
+            return CLI_FAIL;
+    }
     if (o->band && o->band_name)
         return cli_usage_error(cmd, "--band and --band-name exclude each other");
     if ((o->bands != NULL) + (o->select != NULL) + o->cost > 1)

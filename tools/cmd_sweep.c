@@ -431,6 +431,11 @@ int cmd_sweep(int argc, char **argv)
         if (resume && !part_n)
             return cli_usage_error(CMD, "--resume goes with --part I/N: it skips a part "
                                    "already written and verified");
+        /* the outputs before the work (a sweep can take hours) */
+        const char *ins[] = {terrain, weights, ensemble};
+        if (cli_check_output("-o", outp, ins, 3) != CLI_OK ||
+            (dump && cli_check_output("--dump-raw", dump, ins, 3) != CLI_OK))
+            return CLI_FAIL;
     }
     if (cli_find_weights(weights, wpath, sizeof wpath) != 0)
         return CLI_FAIL;

@@ -207,6 +207,8 @@ static int cmd_procedural(int argc, char **argv)
         return cli_usage_error(CMD, "procedural: --seed is required");
     if (!out)
         return cli_usage_error(CMD, "procedural: -o OUTPUT.tif is required");
+    if (cli_check_output("-o", out, NULL, 0) != CLI_OK)
+        return CLI_FAIL;
     if (have_disable && have_only)
         return cli_usage_error(CMD, "procedural: --disable and --only exclude each other");
     int *en[8] = {&p.relief.enable, &p.rough.enable,    &p.bumps.enable,    &p.pits.enable,
@@ -327,6 +329,8 @@ static int cmd_synthetic(int argc, char **argv)
                                    trav_synth_kind_name(kind));
     if (!out)
         return cli_usage_error(CMD, "synthetic: -o OUTPUT.tif is required");
+    if (cli_check_output("-o", out, NULL, 0) != CLI_OK)
+        return CLI_FAIL;
 
     trav_synth_params p = trav_synth_params_default(kind);
     p.size_m = size;
@@ -405,6 +409,8 @@ static int cmd_resample(int argc, char **argv)
     if (!out)
         return cli_usage_error(CMD, "resample: -o OUTPUT.tif is required");
     const char *in = argv[optind];
+    if (cli_check_output("-o", out, &in, 1) != CLI_OK)
+        return CLI_FAIL;
     trav_error err;
     trav_hmap *src, *dst;
     raster_georef geo;

@@ -76,6 +76,10 @@ int sweep_merge(int argc, char **argv)
             return cli_usage_error(CMD " merge", "%s", e0.msg);
     }
     char **files = argv + optind;
+    if (cli_check_output("-o", outp, (const char *const *)files, (size_t)nparts) != CLI_OK ||
+        (dump && cli_check_output("--dump-raw", dump, (const char *const *)files,
+                                  (size_t)nparts) != CLI_OK))
+        return CLI_FAIL;
     raster_src **src = calloc((size_t)nparts, sizeof *src);
     raster_src **owner = calloc((size_t)nparts, sizeof *owner);
     float *buf = NULL;
