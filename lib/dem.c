@@ -86,16 +86,12 @@ trav_dem_unit_kind trav_dem_unit_parse(const char *unit, double *metres_per_unit
         len--;
     if (!len)
         return TRAV_DEM_UNIT_NONE;
-    /* the whole string ("US survey foot"), else its first word ("m a.s.l.",
-     * "metre (EGM2008)", "ft, NAVD88"), else the text before '(' ("ft(US)") */
+    /* the whole string ("US survey foot"), else with the words in brackets
+     * first ("foot (US survey)"), else its first word ("m a.s.l.",
+     * "metre (EGM2008)", "ft, NAVD88") */
     const unit_row *r = unit_find(unit, len);
     if (!r) {
-        size_t w = strcspn(unit, " \t(,;[/");
-        if (w < len)
-            r = unit_find(unit, w);
-    }
-    if (!r) {
-        /* "foot (US survey)", "feet (international)" */
+        /* "foot (US survey)", "feet (international)": the words reordered */
         const char *p = strchr(unit, '(');
         if (p) {
             char both[96];
@@ -106,6 +102,11 @@ trav_dem_unit_kind trav_dem_unit_parse(const char *unit, double *metres_per_unit
                 r = unit_find(both, a + b);
             }
         }
+    }
+    if (!r) {
+        size_t w = strcspn(unit, " \t(,;[/");
+        if (w < len)
+            r = unit_find(unit, w);
     }
     if (!r)
         return TRAV_DEM_UNIT_UNKNOWN;
