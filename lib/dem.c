@@ -563,12 +563,43 @@ void trav_dem_slope_init(trav_dem_slope *s)
         memset(s, 0, sizeof *s);
 }
 
+/* A cell's bin without an atan per cell (a streamed pass over a large raster
+ * bins 1e8 cells): t = g / (1 + g) of the gradient g lies in [0, 1), a table
+ * of 4096 equal steps of t gives the bin of each step's lower end, and one
+ * comparison with tan^2 of the next edge corrects it (a step spans at most
+ * 0.028 deg, less than a bin, so it crosses at most one edge). */
+#define T_STEPS 4096
+static double edge_t2[TRAV_DEM_SLOPE_BINS]; /* tan^2 of bin b's upper edge */
+static uint16_t step_bin[T_STEPS];
+static int tables_ready;
+
+static void tables_init(void)
+{
+    if (tables_ready)
+        return;
+    for (int b = 0; b < TRAV_DEM_SLOPE_BINS; b++) {
+        double t = tan((b + 1) * (90.0 / TRAV_DEM_SLOPE_BINS) / DEG);
+        edge_t2[b] = b + 1 == TRAV_DEM_SLOPE_BINS ? INFINITY : t * t;
+    }
+    for (int k = 0; k < T_STEPS; k++) {
+        double t = (double)k / T_STEPS, g = t / (1.0 - t), g2 = g * g;
+        int b = 0;
+        while (b + 1 < TRAV_DEM_SLOPE_BINS && g2 >= edge_t2[b])
+            b++;
+        step_bin[k] = (uint16_t)b;
+    }
+    tables_ready = 1; /* idempotent: a race writes the same values */
+}
+
 trav_status trav_dem_slope_add(trav_dem_slope *s, const float *z, const uint8_t *holes,
                                int64_t nx, int64_t ny, double cell_m, trav_error *err)
 {
     if (!s || !z || nx < 1 || ny < 1 || !(cell_m > 0) || !isfinite(cell_m))
         return trav_error_set(err, TRAV_E_INVALID, "bad slope input");
+    tables_init();
     const double inv = 1.0 / (2.0 * cell_m);
+    double g2max = tan(s->max_deg / DEG);
+    g2max *= g2max;
     for (int64_t j = 0; j + 1 < ny; j++) {
         const float *r0 = z + (size_t)j * (size_t)nx, *r1 = r0 + nx;
         const uint8_t *h0 = holes ? holes + (size_t)j * (size_t)nx : NULL, *h1 = h0 ? h0 + nx : NULL;
@@ -577,17 +608,20 @@ trav_status trav_dem_slope_add(trav_dem_slope *s, const float *z, const uint8_t 
                 continue;
             double gx = ((double)r0[i + 1] - r0[i] + (double)r1[i + 1] - r1[i]) * inv;
             double gy = ((double)r1[i] - r0[i] + (double)r1[i + 1] - r0[i + 1]) * inv;
-            double deg = atan(sqrt(gx * gx + gy * gy)) * DEG;
-            if (!(deg >= 0)) /* NaN heights: not a slope */
+            double g2 = gx * gx + gy * gy;
+            if (!(g2 >= 0)) /* NaN heights: not a slope */
                 continue;
-            int b = (int)(deg * (TRAV_DEM_SLOPE_BINS / 90.0));
-            b = b >= TRAV_DEM_SLOPE_BINS ? TRAV_DEM_SLOPE_BINS - 1 : b;
-            s->hist[b]++;
+            double g = sqrt(g2), t = g / (1.0 + g);
+            int k = (int)(t * T_STEPS);
+            int lo = step_bin[k < T_STEPS ? k : T_STEPS - 1];
+            lo += lo + 1 < TRAV_DEM_SLOPE_BINS && g2 >= edge_t2[lo];
+            s->hist[lo]++;
             s->n++;
-            s->sum_deg += deg;
-            s->max_deg = deg > s->max_deg ? deg : s->max_deg;
+            s->sum_deg += (lo + 0.5) * (90.0 / TRAV_DEM_SLOPE_BINS);
+            g2max = g2 > g2max ? g2 : g2max;
         }
     }
+    s->max_deg = atan(sqrt(g2max)) * DEG;
     return TRAV_OK;
 }
 

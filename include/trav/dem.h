@@ -217,7 +217,8 @@ TRAV_API trav_status trav_dem_heights_prepare(const trav_dem_heights *p, float *
 #define TRAV_DEM_SLOPE_BINS 360
 typedef struct trav_dem_slope {
     uint64_t n;                          /* cells counted */
-    double sum_deg, max_deg;
+    double sum_deg;                      /* of the bins' centres (the mean to 0.125 deg) */
+    double max_deg;
     uint64_t hist[TRAV_DEM_SLOPE_BINS];  /* bin b: [b / 4, (b + 1) / 4) deg */
 } trav_dem_slope;
 
@@ -237,7 +238,7 @@ TRAV_API trav_status trav_dem_slope_add(trav_dem_slope *s, const float *z, const
                                         int64_t nx, int64_t ny, double cell_m,
                                         trav_error *err);
 
-/* Mean, median and 90th percentile (to the bin, 0.25 deg), max. */
+/* Mean, median and 90th percentile (to the bin: within 0.125 deg), max. */
 TRAV_API void trav_dem_slope_get_summary(const trav_dem_slope *s, trav_dem_slope_summary *out);
 
 /* Judge the slopes: a median above TRAV_DEM_SLOPE_REFUSE_DEG is refused
