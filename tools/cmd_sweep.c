@@ -431,6 +431,11 @@ int cmd_sweep(int argc, char **argv)
         if (resume && !part_n)
             return cli_usage_error(CMD, "--resume goes with --part I/N: it skips a part "
                                    "already written and verified");
+        /* the outputs before the work (a sweep can take hours) */
+        const char *ins[] = {terrain, weights, ensemble};
+        if (cli_check_output("-o", outp, ins, 3) != CLI_OK ||
+            (dump && cli_check_output("--dump-raw", dump, ins, 3) != CLI_OK))
+            return CLI_FAIL;
     }
     if (cli_find_weights(weights, wpath, sizeof wpath) != 0)
         return CLI_FAIL;
@@ -463,7 +468,12 @@ int cmd_sweep(int argc, char **argv)
                                   "them out of the maps"
                                 : NULL};
     raster_dem_info dinfo;
-    if (raster_dem_open(terrain, &dopt, &src, &geo, &dinfo, &err) != TRAV_OK) {
+    /* the metadata, then one streamed pass over every value: the terrain
+     * fingerprint, the height and slope checks (before any work) */
+    if (raster_dem_open(terrain, &dopt, &src, &geo, &dinfo, &err) != TRAV_OK ||
+        raster_dem_scan(src, &dinfo, &err) != TRAV_OK) {
+        for (int k = 0; k < dinfo.nwarn; k++)
+            cli_warn("%s", dinfo.warn[k]);
         cli_error("%s", err.msg);
         goto done;
     }
