@@ -35,7 +35,8 @@ from .errors import TravChecksumError, TravFormatError, TravIOError, TravVersion
 
 __all__ = [
     "FIELDS", "FLOAT_FIELDS", "INT_FIELDS", "END_REASONS", "VERSION",
-    "Dataset", "DatasetDamageWarning", "read_dataset", "write_dataset", "scan_dataset",
+    "Dataset", "DatasetDamageWarning", "read_dataset", "read_header", "write_dataset",
+    "scan_dataset",
     "escape", "unescape",
 ]
 
@@ -177,11 +178,9 @@ def _read_file(path: str) -> bytes:
         raise TravIOError(-6, f"{path}: cannot open: {e.strerror}") from None
 
 
-def _scan(path: str, strict: bool):
-    """(buf, meta, chunks, damage, info); chunks are (offset, n, plen, raw_crc, first)."""
-    buf = _read_file(path)
-    mv = memoryview(buf)
-    size = len(buf)
+def _check_header(buf, size: int, path: str) -> tuple:
+    """(meta, end of the header) of a file whose first bytes are buf (size:
+    the file's length); raises on a file that is not a readable dataset."""
     if size < 4:
         raise TravFormatError(-7, f"{path}: not a dataset (" +
                               ("empty file" if size == 0 else "too short for the TRD1 magic") + ")")
@@ -206,7 +205,34 @@ def _scan(path: str, strict: bool):
     if crc != stored:
         raise TravChecksumError(-9, f"{path}: header CRC mismatch (stored {stored:08x}, "
                                 f"computed {crc:08x}): the header is corrupt")
-    meta = _parse_header(bytes(buf[12:12 + tlen]), path)
+    return _parse_header(bytes(buf[12:12 + tlen]), path), hend
+
+
+def read_header(path) -> dict:
+    """The metadata (dict of unescaped strings) of a dataset, reading only its
+    header (the records are not read or checked).  Raises as read_dataset()
+    does on a file that is not a readable dataset."""
+    path = os.fspath(path)
+    try:
+        with open(path, "rb") as f:
+            size = os.fstat(f.fileno()).st_size
+            buf = f.read(12)
+            if len(buf) == 12 and buf[:4] == FILE_MAGIC:
+                tlen = struct.unpack_from("<I", buf, 8)[0]
+                if tlen <= MAX_HEADER:
+                    buf += f.read(tlen + 4)
+    except OSError as e:
+        raise TravIOError(-6, f"{path}: cannot open: {e.strerror}") from None
+    return _check_header(buf, size, path)[0]
+
+
+def _scan(path: str, strict: bool):
+    """(buf, meta, chunks, damage, info); chunks are (offset, n, plen, raw_crc, first)."""
+    buf = _read_file(path)
+    mv = memoryview(buf)
+    size = len(buf)
+    meta, hend = _check_header(buf, size, path)
+    version = VERSION
 
     chunks, damage = [], []
     pos, expect = hend, None
