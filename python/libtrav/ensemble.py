@@ -23,6 +23,10 @@ the main file (tensors unchanged, written atomically):
     ensemble.zero_spread_L/E/A   the share with no spread (left out of the fit)
     ensemble.calibration     what the scales were fitted on
 
+The members must carry the main network's sim.fingerprint (the simulator
+behind their training data; libtrav.train writes it), else the calibration is
+refused unless --allow-mixed-fingerprints.
+
 A file that already has ensemble.* keys has them replaced; `--remove` takes
 them out (the network alone again, tensors unchanged).
 """
@@ -75,6 +79,8 @@ def main(argv=None) -> int:
     ap.add_argument("--max-records", type=int, default=20000, help="per dataset (0 = all)")
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--dry-run", action="store_true", help="print the scales, write nothing")
+    ap.add_argument("--allow-mixed-fingerprints", action="store_true",
+                    help="calibrate even when the networks' sim.fingerprint differ")
     a = ap.parse_args(argv)
     from libtrav import weights as W
     if a.remove:
@@ -97,6 +103,16 @@ def main(argv=None) -> int:
         if os.path.dirname(os.path.abspath(m)) != main_dir:
             ap.error(f"{m}: members must lie next to the main weights ({main_dir}), "
                      "where trav sweep --uncertainty looks for them")
+    # one simulator behind the whole ensemble: the members' sim.fingerprint
+    # (written by libtrav.train; "unknown" for files without it) must be the
+    # main network's, which keeps its own (the rewrite below keeps its keys)
+    fps = {p: str(W.read_weights(p)[0].get("sim.fingerprint", "unknown"))
+           for p in [a.weights] + a.members}
+    if len(set(fps.values())) > 1 and not a.allow_mixed_fingerprints:
+        ap.error("the networks were trained on data of different simulators (sim.fingerprint): "
+                 + "; ".join(f"{os.path.basename(p)}: {fp}" for p, fp in fps.items())
+                 + " (retrain the members on the main network's data, or pass "
+                 "--allow-mixed-fingerprints)")
     nets = [libtrav.Network(p) for p in [a.weights] + a.members]
     errs, stds = [], []
     for f in a.data:

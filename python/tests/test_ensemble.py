@@ -93,3 +93,21 @@ def test_remove_takes_the_keys_out(proxy, tmp_path):
         assert np.array_equal(tensors[k], tensors2[k])
     with pytest.raises(SystemExit):
         EN.main(["--weights", str(main), "--remove", "--data", *proxy])
+
+
+def test_members_of_another_simulator_refused(proxy, tmp_path):
+    """Members trained on another simulator's data (sim.fingerprint) are refused."""
+    main = tmp_path / "main.trvw"
+    shutil.copy(os.path.join(REPO, "weights", "trav-default.trvw"), main)
+    meta, tensors = W.read_weights(str(main))
+    meta = {k: v for k, v in meta.items() if not k.startswith("ensemble.")}
+    W.write_weights(str(main), tensors, {**meta, "sim.fingerprint": "aaaa1111"})
+    m2 = tmp_path / "m2.trvw"
+    gmeta, gt = W.read_weights(os.path.join(REPO, "tests", "data", "cnn", "golden.trvw"))
+    W.write_weights(str(m2), gt, {**gmeta, "sim.fingerprint": "bbbb2222"})
+    with pytest.raises(SystemExit):
+        EN.main(["--weights", str(main), "--members", str(m2), "--data", *proxy])
+    assert not any(k.startswith("ensemble.") for k in W.read_weights(str(main))[0])
+    W.write_weights(str(m2), gt, {**gmeta, "sim.fingerprint": "aaaa1111"})
+    assert EN.main(["--weights", str(main), "--members", str(m2), "--data", *proxy]) == 0
+    assert W.read_weights(str(main))[0]["sim.fingerprint"] == "aaaa1111"
