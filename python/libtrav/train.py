@@ -148,7 +148,7 @@ class TerrainSet:
 class Batches:
     """Minibatches over several TerrainSets: patches sampled per batch.
 
-    The patches of CHUNK records at a time are sampled with one library call
+    The patches of CHUNK (4,096) records at a time are sampled with one library call
     per terrain (the records sorted by terrain, then put back in the epoch's
     order), not one call per terrain and batch: with 30 terrains a batch of 256
     held ~8 records of each, and the calls' overhead, not the sampling, was
@@ -156,7 +156,7 @@ class Batches:
     chunk ahead, so the sampling overlaps the model's forward and backward
     passes (the C calls and numpy's copies release the GIL)."""
 
-    CHUNK = 8192
+    CHUNK = 4096
 
     def __init__(self, sets, batch: int, mirror: bool = False, balance: float = 0.0,
                  epoch_records: int = 0):
@@ -221,11 +221,14 @@ class Batches:
     def _chunks(self, order, flips, threads: int):
         import libtrav
         step = max(self.batch, (self.CHUNK // self.batch) * self.batch)
+        # one buffer for every chunk (fresh pages cost a page fault each):
+        # the batches handed out are copies gathered from it
+        whole = np.empty((min(step, len(order)), 64, 32), np.float32)
         for a in range(0, len(order), step):
             idx = order[a:a + step]
             own = self.owner[idx]
             srt = np.argsort(own, kind="stable")
-            buf = np.empty((len(idx), 64, 32), np.float32)
+            buf = whole[:len(idx)]
             ks = own[srt]
             cut = np.flatnonzero(np.diff(ks)) + 1
             for lo, hi in zip(np.r_[0, cut], np.r_[cut, len(ks)]):
