@@ -17,12 +17,21 @@ Split by terrain (the paper: 30 training, 10 validation terrains):
 --val-fraction of the distinct terrains (default 0.25), chosen by the seed,
 or explicit --val-data sets.  Records whose patch leaves the terrain are
 dropped.  Loss: mean absolute error, L, E, A weighted equally; Adam; the
-epoch with the lowest validation loss is exported.  See docs/model.md.
+epoch with the lowest validation loss is exported.  An epoch is a full pass
+over the training records unless --epoch-records or --balance say otherwise
+(printed at the start).  Early stopping: --patience N epochs without a better
+validation loss (--plateau-drops: lower the rate first), --max-time S.  See
+docs/model.md.
 
-Outputs in --workdir (default runs/train-<out stem>): log.csv (train and
-validation MAE per measure per epoch), last.pt (checkpoint, --resume goes on
-from it exactly), best.pt; and the exported --out file.  Runs are
-deterministic for a seed and thread count.
+Every dataset's sim.fingerprint (the simulator that made it) must agree
+(else refused, unless --allow-mixed-fingerprints); the weights record it
+(sim.fingerprint; "unknown" when the datasets have none).
+
+Outputs in --workdir (default runs/train-<out stem>): log.csv and curve.json
+(the learning curve: training and validation MAE, plain and L-balanced, per
+measure per epoch; `python -m libtrav.curve` renders it), last.pt (checkpoint,
+--resume goes on from it exactly), best.pt; and the exported --out file.  Runs
+are deterministic for a seed and thread count.
 """
 
 from __future__ import annotations
