@@ -105,7 +105,21 @@ def main(argv=None) -> int:
     if not groups:
         ap.error("nothing to evaluate (give --group or --split-from-weights)")
 
-    report = {"weights": a.weights, "dataset": net.info["dataset"], "groups": {}}
+    # the simulator behind the weights and behind each dataset (sim.fingerprint;
+    # "unknown" where absent): recorded, and a mismatch is warned about, since
+    # the errors then compare two different physics
+    from libtrav import weights as W
+    from libtrav.train import dataset_fingerprints
+    w_fp = str(W.read_weights(a.weights)[0].get("sim.fingerprint", "unknown"))
+    d_fps = {p: fp or "unknown"
+             for p, fp in dataset_fingerprints([f for fs in groups.values() for f in fs]).items()}
+    other = sorted({os.path.basename(p) for p, fp in d_fps.items() if fp != w_fp})
+    if other:
+        print(f"evaluate: warning: the weights' sim.fingerprint is {w_fp}, {len(other)} dataset(s) "
+              f"have another ({', '.join(other[:5])}{' ...' if len(other) > 5 else ''})",
+              file=sys.stderr)
+    report = {"weights": a.weights, "dataset": net.info["dataset"], "sim.fingerprint": w_fp,
+              "groups": {}}
     print(f"{'':16s} {'records':>9s} {'loss %':>7s} {'L %':>6s} {'E %':>6s} {'A %':>6s}"
           f"   L-balanced: {'loss %':>6s} {'L %':>6s} {'E %':>6s} {'A %':>6s}")
     for name, files in groups.items():
@@ -123,7 +137,8 @@ def main(argv=None) -> int:
         mae = tot / max(ntot, 1)
         occ = bcnt > 0
         bal = (btot[occ] / bcnt[occ, None]).mean(0) if occ.any() else np.full(3, np.nan)
-        report["groups"][name] = {"n": ntot, "mae": mae.tolist(), "loss": float(mae.mean()),
+        report["groups"][name] = {"sim.fingerprint": sorted({d_fps[f] for f in files}),
+                                  "n": ntot, "mae": mae.tolist(), "loss": float(mae.mean()),
                                   "mae_balanced": bal.tolist(), "loss_balanced": float(bal.mean()),
                                   "L_bin_counts": bcnt.astype(int).tolist(), "datasets": per}
         print(f"{name:16s} {ntot:9d} {100 * mae.mean():7.1f} {100 * mae[0]:6.1f} "

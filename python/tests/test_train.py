@@ -288,3 +288,43 @@ def test_patch_valid_matches_library(proxy):
     _, ref = libtrav.sample_patches(ts.hm, P)
     assert np.array_equal(T.patch_valid(ts.hm, P), ref)
     assert 0 < ref.sum() < n
+
+
+@pytest.mark.parametrize("arch,widths", [("trav-cnn-2", ["--fc", "64", "--head-fc", "32"])])
+def test_dense_arch_trains_and_matches_c(proxy, tmp_path, lib, arch, widths):  # noqa: F811
+    """trav-cnn-2 (zero-sum first kernels, channels-last convolutions in
+    training) exports weights whose C forward pass equals PyTorch's."""
+    out = tmp_path / "d.trvw"
+    assert T.main(["--data", *proxy, "--out", str(out), "--workdir", str(tmp_path / "d"),
+                   "--epochs", "1", "--batch", "64", "--threads", "1", "--seed", "2", "--quiet",
+                   "--arch", arch, *widths]) == 0
+    from libtrav import model as M
+    net = M.load(str(out))
+    meta, tensors = W.read_weights(str(out))
+    assert abs(float(tensors["conv1.weight"].astype(np.float64).sum(axis=(1, 2, 3)).max())) < 1e-6
+    P = (0.3 * np.random.default_rng(1).standard_normal((24, 64, 32))).astype(np.float32)
+    V = np.linspace(0.1, 2.6, 24).astype(np.float32)
+    with torch.no_grad():
+        ref = net(torch.from_numpy(P), torch.from_numpy(V)).numpy()
+    st, outc, msg = c_forward(lib, out.read_bytes(), P, V)
+    assert st == 0, msg
+    assert np.max(np.abs(outc - ref)) < 1e-5
+
+
+def test_evaluate_records_fingerprints(tmp_path, capsys):
+    """python -m libtrav.evaluate records the weights' and datasets'
+    sim.fingerprint and warns when they differ."""
+    import json
+    from libtrav import evaluate as EV
+    a = _proxy_fp(tmp_path, "ea", ["aaaa1111"] * 2)
+    b = _proxy_fp(tmp_path, "eb", ["bbbb2222"])
+    _train_fp(a, tmp_path, "ev")
+    js = tmp_path / "r.json"
+    assert EV.main(["--weights", str(tmp_path / "ev.trvw"), "--group", f"same={a[0]}",
+                    "--group", f"other={b[0]}", "--json", str(js)]) == 0
+    r = json.load(open(js))
+    assert r["sim.fingerprint"] == "aaaa1111"
+    assert r["groups"]["same"]["sim.fingerprint"] == ["aaaa1111"]
+    assert r["groups"]["other"]["sim.fingerprint"] == ["bbbb2222"]
+    err = capsys.readouterr().err
+    assert "warning" in err and "aaaa1111" in err and os.path.basename(b[0]) in err
