@@ -433,7 +433,6 @@ def common_fingerprint(fps: dict, allow_mixed: bool = False) -> str:
     if allow_mixed:
         return "mixed"
     def names(ps):
-        ps = [os.path.basename(p) for p in ps]
         return ", ".join(ps[:6]) + (f" and {len(ps) - 6} more" if len(ps) > 6 else "")
     lines = [f"  {fp if fp else '(no sim.fingerprint)'}: {names(ps)}"
              for fp, ps in sorted(groups.items(), key=lambda kv: (kv[0] is None, kv[0] or ""))]
