@@ -37,12 +37,32 @@ def plan(ctx):
     return jobs
 
 
+REPEATS, JITTER = 3, 0.05  # the noise floor: each run-up point 3 times, spawns offset by up to 5 cm
+
+
+def protocol_plan(ctx):
+    """(terrain, heading, spacing) of the maps that compare the protocols and
+    measure the labels' noise floor: the validation terrains at headings 0 and
+    180 (a quarter of the run-up maps' cost each), 1 terrain in a QUICK run."""
+    val = [ctx.terrain_of(f) for f in ctx.datasets("validation")]
+    s = spacing(ctx)
+    if ctx.quick:
+        return [(val[0], 0, s)]
+    return [(t, h, s) for t in val for h in (0, 180)]
+
+
 def prepare(ctx) -> None:
     """Make the (model-independent) truth maps only: `report.py --prepare`."""
     jobs = plan(ctx)
     for i, (_, terrain, h, s) in enumerate(jobs):
         print(f"report: truth {i + 1}/{len(jobs)}: {Path(terrain).stem} heading {h}", flush=True)
         truth_map(ctx, terrain, h, s)
+    pj = protocol_plan(ctx)
+    for i, (terrain, h, s) in enumerate(pj):
+        print(f"report: protocols {i + 1}/{len(pj)}: {Path(terrain).stem} heading {h}", flush=True)
+        for mode in ("rest", "kick"):
+            truth_map(ctx, terrain, h, s, start=mode)
+        truth_map(ctx, terrain, h, s, start="run-up", repeats=REPEATS)
 
 
 def start_mode() -> str:
@@ -56,15 +76,74 @@ def start_mode() -> str:
     return mode
 
 
-def truth_map(ctx, terrain, heading, spacing, start=None) -> Path:
+def truth_map(ctx, terrain, heading, spacing, start=None, repeats=1) -> Path:
     start = start or start_mode()
     # the protocol is part of the name: maps of different protocols never mix in the cache
-    name = f"truth_{Path(terrain).stem}_h{heading:g}_s{spacing:g}_v{SPEED:g}_{start}_{sim_tag()}.tif"
+    rep = f"_k{repeats}j{JITTER:g}" if repeats > 1 else ""
+    name = f"truth_{Path(terrain).stem}_h{heading:g}_s{spacing:g}_v{SPEED:g}_{start}{rep}_{sim_tag()}.tif"
 
     def make(tmp):
+        extra = ("--repeats", repeats, "--jitter", JITTER, "--seed", 1) if repeats > 1 else ()
         ctx.trav_run("sim", "truth", "--terrain", terrain, "--heading", heading, "--speed", SPEED,
-                     "--spacing", spacing, "--start", start, "--threads", ctx.threads, "-q", "-o", tmp)
+                     "--spacing", spacing, "--start", start, *extra, "--threads", ctx.threads, "-q",
+                     "-o", tmp)
     return ctx.cached(name, make)
+
+
+def protocols_section(ctx, nums) -> str:
+    """The model against every protocol on the same maps, and the labels' own
+    noise floor: the spread of K run-ups of one point from spawns 5 cm apart."""
+    pj = protocol_plan(ctx)
+    acc = {m: {"d": [], "n": 0, "fit": 0} for m in ("run-up", "rest", "kick")}
+    noise, err_rep = [], []
+    for terrain, h, s in pj:
+        p, _, _, _ = read_maps(pred_map(ctx, terrain, h, s))
+        p = p[:3]
+        for mode in acc:
+            t, _, _, _ = read_maps(truth_map(ctx, terrain, h, s, start=mode))
+            fit = np.isfinite(p).all(0)
+            ok = np.isfinite(t).all(0) & fit
+            acc[mode]["fit"] += int(fit.sum())
+            acc[mode]["n"] += int(ok.sum())
+            acc[mode]["d"].append(p[:, ok] - t[:, ok])
+        tr, _, _, _ = read_maps(truth_map(ctx, terrain, h, s, start="run-up", repeats=REPEATS))
+        ok = np.isfinite(tr).all(0) & np.isfinite(p).all(0)
+        noise.append(tr[3:6][:, ok])
+        err_rep.append(np.abs(p[:, ok] - tr[:3][:, ok]))
+    rows, out = [], {}
+    for mode, a in acc.items():
+        d = np.concatenate(a["d"], 1) if a["d"] else np.zeros((3, 0))
+        mae = np.abs(d).mean(1) if d.shape[1] else np.full(3, np.nan)
+        bias = d.mean(1) if d.shape[1] else np.full(3, np.nan)
+        out[mode] = {"points": a["n"], "fit": a["fit"], "mae": mae.tolist(), "bias": bias.tolist()}
+        rows.append([f"`--start {mode}`", f"{a['n']:,} of {a['fit']:,}",
+                     *(f"{100 * v:.1f}" for v in mae), *(f"{v:+.3f}" for v in bias)])
+    sd = np.concatenate(noise, 1) if noise else np.zeros((3, 0))
+    er = np.concatenate(err_rep, 1) if err_rep else np.zeros((3, 0))
+    # one label's expected absolute deviation from the point's mean outcome,
+    # sqrt(2 / pi) std for a normal spread: what a perfect model would score
+    floor = np.sqrt(2 / np.pi) * sd.mean(1) if sd.shape[1] else np.full(3, np.nan)
+    mae_rep = er.mean(1) if er.shape[1] else np.full(3, np.nan)
+    out["noise_floor"] = {"points": int(sd.shape[1]), "repeats": REPEATS, "jitter_m": JITTER,
+                          "mean_std": (sd.mean(1) if sd.shape[1] else floor).tolist(),
+                          "floor_mae": floor.tolist(), "model_mae_vs_mean": mae_rep.tolist(),
+                          "ratio": (mae_rep / floor).tolist()}
+    nums["protocols"] = out
+    ratio = mae_rep / floor
+    return ("\n\n**The model against every protocol, and the labels' noise floor** (the validation terrains "
+            f"at headings 0 and 180, {len(pj)} maps; the same points for every protocol where each has a "
+            "value; MAE x 100 and bias predicted - simulated):\n\n"
+            + md_table(["truth protocol", "points with a value", "L %", "E %", "A %", "bias L", "bias E",
+                        "bias A"], rows)
+            + f"\n\nNoise floor: each run-up point simulated {REPEATS} times from spawns up to {100 * JITTER:g} cm "
+            f"apart (`--repeats {REPEATS} --jitter {JITTER:g}`, {sd.shape[1]:,} points). Their mean std is "
+            + ", ".join(f"{n} {v:.3f}" for n, v in zip("LEA", sd.mean(1) if sd.shape[1] else floor))
+            + "; a perfect model scored against one such label would err by about sqrt(2/pi) std: "
+            + ", ".join(f"{n} {100 * v:.1f} %" for n, v in zip("LEA", floor))
+            + ". The model against the repeats' mean: "
+            + ", ".join(f"{n} {100 * v:.1f} %" for n, v in zip("LEA", mae_rep))
+            + ", that is " + ", ".join(f"{n} {v:.1f}x" for n, v in zip("LEA", ratio))
+            + " the floor (target within 1.5x).")
 
 
 PROTOCOL = {
@@ -274,5 +353,6 @@ def run(ctx) -> Section:
         + md_table(["terrain", "heading", "points", "L %", "E %", "A %", "bias L", "bias E", "bias A"], maprows)
         + "\n\n</details>\n\n"
         + discussion(nums, sl)
+        + protocols_section(ctx, nums)
         + coverage_text(cov))
     return Section(TITLE, body, nums, diff)

@@ -87,7 +87,7 @@ def main(argv=None) -> int:
     if quick:
         quick_data(ctx)
     elif not (ctx.data / "SHA256SUMS").exists():
-        # the datasets first (resumable; about 1.5 hours on 2 cores at DURATION=500)
+        # the datasets first (resumable; about 41 minutes on 2 cores at DURATION=500)
         print(f"report: no finished datasets in {ctx.data}: making them (scripts/gen_data.sh)",
               file=sys.stderr, flush=True)
         subprocess.run([str(ROOT / "scripts" / "gen_data.sh"), str(ctx.data)], cwd=ROOT, check=True)
