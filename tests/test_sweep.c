@@ -119,7 +119,7 @@ static void test_invariance_and_clamp(void **state)
     assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, a, n, NULL, &err), TRAV_OK);
     const size_t tiles[3] = {1, 77, 100000};
     for (int t = 0; t < 3; t++) {
-        sp.n_threads = 1 + t % 2 + (t == 2);
+        sp.n_threads = 1 + t; /* 1, 2, 3 threads */
         sp.tile_points = tiles[t];
         memset(b, 0, n * sizeof(float));
         assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, b, n, NULL, &err), TRAV_OK);
@@ -278,7 +278,7 @@ static void test_grid_exact(void **state)
     /* Thread counts and tile_points do not change the grid path's bits. */
     const size_t tiles[3] = {1, 77, 100000};
     for (int t = 0; t < 3; t++) {
-        sp.n_threads = 1 + t % 2 + (t == 2);
+        sp.n_threads = 1 + t; /* 1, 2, 3 threads */
         sp.tile_points = tiles[t];
         memset(a, 0, n * sizeof(float));
         assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, a, n, NULL, &err), TRAV_OK);
