@@ -143,6 +143,22 @@ static double dmax(double a, double b)
 
 static double adiff(double a, double b) { return (isnan(a) || isnan(b)) ? NAN : fabs(a - b); }
 
+/* After the options of CMD: no stray argument, a simulator in this build,
+ * and the vehicle (vpath, or the built-in forwarder).  0 or the exit code. */
+static int sim_vehicle_for(const char *cmd, int argc, char **argv, const char *vpath, trav_vehicle *v)
+{
+    if (optind < argc) return cli_usage_error(cmd, "unexpected argument '%s'", argv[optind]);
+    if (!trav_has_feature("bullet"))
+        return cli_error("%s: this libtrav was built without Bullet (WITH_BULLET=0)", cmd);
+    trav_error err;
+    if (vpath) {
+        if (trav_vehicle_load(vpath, v, &err)) return cli_error("%s", err.msg);
+    } else {
+        trav_vehicle_default(v);
+    }
+    return 0;
+}
+
 int cmd_sim_validate(int argc, char **argv)
 {
     static const struct option opts[] = {
@@ -198,17 +214,10 @@ int cmd_sim_validate(int argc, char **argv)
                                    argv[optind - 1]);
         }
     }
-    if (optind < argc)
-        return cli_usage_error("sim validate", "unexpected argument '%s'", argv[optind]);
-    if (!trav_has_feature("bullet"))
-        return cli_error("sim validate: this libtrav was built without Bullet (WITH_BULLET=0)");
     trav_vehicle v;
     trav_error err;
-    if (vpath) {
-        if (trav_vehicle_load(vpath, &v, &err)) return cli_error("%s", err.msg);
-    } else {
-        trav_vehicle_default(&v);
-    }
+    int rc0 = sim_vehicle_for("sim validate", argc, argv, vpath, &v);
+    if (rc0) return rc0;
     if (!isnan(mu)) v.tyre_friction = mu;
     static trav_validate_row rows[MAX_ROWS], rows2[MAX_ROWS];
     size_t n = 0;
@@ -307,17 +316,10 @@ int cmd_sim_fingerprint(int argc, char **argv)
                                    argv[optind - 1]);
         }
     }
-    if (optind < argc)
-        return cli_usage_error("sim fingerprint", "unexpected argument '%s'", argv[optind]);
-    if (!trav_has_feature("bullet"))
-        return cli_error("sim fingerprint: this libtrav was built without Bullet (WITH_BULLET=0)");
     trav_vehicle v;
     trav_error err;
-    if (vpath) {
-        if (trav_vehicle_load(vpath, &v, &err)) return cli_error("%s", err.msg);
-    } else {
-        trav_vehicle_default(&v);
-    }
+    int rc0 = sim_vehicle_for("sim fingerprint", argc, argv, vpath, &v);
+    if (rc0) return rc0;
     trav_sim_params sp = trav_sim_params_default();
     char fp[TRAV_SIM_FINGERPRINT_LEN + 1];
     static char text[8192];
