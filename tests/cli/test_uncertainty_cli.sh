@@ -10,7 +10,17 @@ cp weights/trav-default.trvw "$tmp/main.trvw"
 # the shipped weights may record their own ensemble: start from the network alone
 .venv/bin/python -m libtrav.ensemble --weights "$tmp/main.trvw" --remove 2>/dev/null \
     || { echo "FAIL ensemble --remove"; exit 1; }
-cp tests/data/cnn/golden.trvw "$tmp/m2.trvw"
+# the member: the golden test model with its heads' output biases moved, so that
+# it disagrees with the shipped network on every measure (both predict E near 0
+# on the flat proxy terrains, which would leave no spread to calibrate there)
+.venv/bin/python - "$tmp/m2.trvw" <<'PY' || { echo "FAIL member"; exit 1; }
+import sys
+from libtrav import weights as W
+meta, t = W.read_weights("tests/data/cnn/golden.trvw")
+for h, d in (("L", -0.1), ("E", 0.3), ("A", 0.05)):  # clear of the [0, 1] clip
+    t[f"{h}.out.bias"] = t[f"{h}.out.bias"] + d
+W.write_weights(sys.argv[1], t, meta)
+PY
 $T terrain synthetic hill --size 30 --cell 0.2 -o "$tmp/h.tif" >/dev/null 2>&1 || { echo "FAIL terrain"; exit 1; }
 check "no ensemble recorded: refused with the way out" 1 $T sweep --terrain "$tmp/h.tif" --weights "$tmp/main.trvw" \
     --uncertainty --spacing 2 -q -o "$tmp/x.tif"
@@ -22,7 +32,11 @@ import sys
 from libtrav import train as T
 T.make_proxy(sys.argv[1], n_terrains=2, records=300, size_m=24.0, cell_m=0.2, seed=4)
 PY
-check "calibrate" 0 .venv/bin/python -m libtrav.ensemble --weights "$tmp/main.trvw" --members "$tmp/m2.trvw" \
+# the member is the golden test model (no sim.fingerprint) beside the shipped network (this
+# simulator's): refused as a mix of simulators unless allowed, which this mechanics test does
+check "mixed simulators refused" 2 .venv/bin/python -m libtrav.ensemble --weights "$tmp/main.trvw" --members "$tmp/m2.trvw" \
+    --data "$tmp"/*.trd --dry-run
+check "calibrate" 0 .venv/bin/python -m libtrav.ensemble --allow-mixed-fingerprints --weights "$tmp/main.trvw" --members "$tmp/m2.trvw" \
     --data "$tmp"/*.trd
 check "sweep --uncertainty" 0 $T sweep --terrain "$tmp/h.tif" --weights "$tmp/main.trvw" --uncertainty \
     --headings 8 --speed 0.8,1.3 --spacing 2 -q -o "$tmp/u.tif"
