@@ -26,8 +26,10 @@ def test_calibrate_writes_the_keys(proxy, tmp_path):
     shutil.copy(os.path.join(REPO, "weights", "trav-default.trvw"), main)
     shutil.copy(os.path.join(REPO, "tests", "data", "cnn", "golden.trvw"), tmp_path / "m2.trvw")
     before_meta, before_t = W.read_weights(str(main))
+    # the golden test model (no sim.fingerprint) beside the shipped network: a
+    # mix of simulators, allowed here (refusing it is tested below)
     assert EN.main(["--weights", str(main), "--members", str(tmp_path / "m2.trvw"),
-                    "--data", *proxy, "--coverage", "0.9"]) == 0
+                    "--allow-mixed-fingerprints", "--data", *proxy, "--coverage", "0.9"]) == 0
     meta, tensors = W.read_weights(str(main))
     for k in before_t:
         assert np.array_equal(before_t[k], tensors[k])
@@ -54,7 +56,7 @@ def test_calibrate_writes_the_keys(proxy, tmp_path):
         assert abs(meta[f"ensemble.zero_spread_{m}"] - np.mean(~s)) < 1e-12
     # calibrating again replaces the keys, it does not pile them up
     assert EN.main(["--weights", str(main), "--members", str(tmp_path / "m2.trvw"),
-                    "--data", *proxy]) == 0
+                    "--allow-mixed-fingerprints", "--data", *proxy]) == 0
     meta2, _ = W.read_weights(str(main))
     assert sorted(k for k in meta2 if k.startswith("ensemble.")) == \
         sorted(k for k in meta if k.startswith("ensemble."))
@@ -82,7 +84,7 @@ def test_remove_takes_the_keys_out(proxy, tmp_path):
     shutil.copy(os.path.join(REPO, "weights", "trav-default.trvw"), main)
     shutil.copy(os.path.join(REPO, "tests", "data", "cnn", "golden.trvw"), tmp_path / "m2.trvw")
     assert EN.main(["--weights", str(main), "--members", str(tmp_path / "m2.trvw"),
-                    "--data", *proxy]) == 0
+                    "--allow-mixed-fingerprints", "--data", *proxy]) == 0
     meta, tensors = W.read_weights(str(main))
     assert any(k.startswith("ensemble.") for k in meta)
     assert EN.main(["--weights", str(main), "--remove"]) == 0
