@@ -131,7 +131,7 @@ def protocols_section(ctx, nums) -> str:
     nums["protocols"] = out
     ratio = mae_rep / floor
     return ("\n\n**The model against every protocol, and the labels' noise floor** (the validation terrains "
-            f"at headings 0 and 180, {len(pj)} maps; the same points for every protocol where each has a "
+            f"at headings 0 and 180, {len(pj)} maps; each protocol on the points where it has a "
             "value; MAE x 100 and bias predicted - simulated):\n\n"
             + md_table(["truth protocol", "points with a value", "L %", "E %", "A %", "bias L", "bias E",
                         "bias A"], rows)
