@@ -144,7 +144,7 @@ def main(argv=None) -> int:
     write_json(jpath, {"quick": quick, "weights": str(ctx.weights), "items": results,
                        "seconds": total, "commit": _commit(), "fingerprint": sim_tag(),
                        "weights_fingerprint": wfp, "weights_state": wstate})
-    write_markdown(ctx, results, total)
+    write_markdown(ctx, results, total, (wfp, wstate))
     print(f"report: {ctx.out / 'report.md'} in {total:.0f} s"
           + (f"; items failed: {failed}" if failed else ""), file=sys.stderr)
     return 1 if failed else 0
@@ -158,7 +158,7 @@ def _commit() -> str:
         return "unknown"
 
 
-def write_markdown(ctx: Ctx, results: dict, total: float) -> None:
+def write_markdown(ctx: Ctx, results: dict, total: float, weights_fp: tuple[str, str]) -> None:
     lines = ["# The paper's Results on libtrav's simulator, data and model", "",
              "Written by `make report` (scripts/report/report.py); every number below is computed by the "
              "script, none is typed in by hand. Each section puts the paper's figure next to ours and "
@@ -186,7 +186,7 @@ def write_markdown(ctx: Ctx, results: dict, total: float) -> None:
         parts = [f"items {', '.join(v)} at commit {c}" for c, v in by_commit.items()]
         lines += ["", f"Report run: {total:.0f} s on this machine ({os.cpu_count()} cores) for the items "
                       f"of commit {_commit()}; " + "; ".join(parts) + ".", ""]
-    wfp, wstate = weights_fingerprint(ctx.weights)
+    wfp, wstate = weights_fp  # (the weights' fingerprint, its state), found once by main
     lines += [f"Simulator: physics fingerprint `{sim_tag()}` (`trav sim fingerprint`) for every item. "
               f"Model `{ctx.weights}`: trained on data of fingerprint `{wfp}`, {wstate}", ""]
     p = ctx.out / "report.md"
