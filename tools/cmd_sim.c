@@ -33,11 +33,16 @@ static void usage_top(FILE *f)
             "  fingerprint  the simulator's physics id (datasets and weights record it)\n");
 }
 
-int sim_load_common(const char *terrain, const char *vehicle_path, trav_hmap **hm,
-                       raster_georef *geo, trav_vehicle *v)
+int sim_load_common(const char *cmd, const char *terrain, const char *vehicle_path,
+                    const char *out, trav_hmap **hm, raster_georef *geo, trav_vehicle *v)
 {
     trav_error err;
     if (!terrain) return cli_error("--terrain is required");
+    /* the output first: a run is not started only to fail at its end */
+    if (out) {
+        const char *ins[] = {terrain, vehicle_path};
+        if (cli_check_output("-o", out, ins, 2) != CLI_OK) return CLI_FAIL;
+    }
     if (vehicle_path) {
         char vp[4096]; /* a path, or a bare NAME found as vehicles/NAME.ini (cli.h) */
         if (cli_find_vehicle(vehicle_path, vp, sizeof vp)) return CLI_FAIL;
@@ -50,6 +55,15 @@ int sim_load_common(const char *terrain, const char *vehicle_path, trav_hmap **h
     raster_dem_info dinfo;
     if (raster_read_dem(terrain, &dopt, hm, geo, &dinfo, &err)) return cli_error("%s", err.msg);
     for (int k = 0; k < dinfo.nwarn; k++) cli_warn("%s", dinfo.warn[k]);
+    /* after the inputs' checks (they tell of bad files in any build), before
+     * any physics: a build without the simulator says so in its own words */
+    if (!trav_has_feature("bullet")) {
+        trav_hmap_destroy(*hm);
+        *hm = NULL;
+        return cli_error("%s: this trav was built without the simulator (WITH_BULLET=0); "
+                         "rebuild with WITH_BULLET=1 (trav --version lists the features)",
+                         cmd);
+    }
     return CLI_OK;
 }
 
@@ -194,7 +208,7 @@ static int sim_truth(int argc, char **argv)
     trav_hmap *hm = NULL;
     raster_georef geo;
     trav_vehicle v;
-    int rc = sim_load_common(terrain, vpath, &hm, &geo, &v);
+    int rc = sim_load_common("sim truth", terrain, vpath, out, &hm, &geo, &v);
     if (rc) return rc;
     trav_grid g;
     if (trav_sim_truth_grid(hm, &tp, &g, &err)) {
@@ -493,7 +507,7 @@ static int sim_drive(int argc, char **argv)
     trav_hmap *hm = NULL;
     raster_georef geo;
     trav_vehicle v;
-    if ((rc = sim_load_common(terrain, vpath, &hm, &geo, &v))) {
+    if ((rc = sim_load_common("sim drive", terrain, vpath, out, &hm, &geo, &v))) {
         free(xy);
         return rc;
     }

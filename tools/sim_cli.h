@@ -8,11 +8,13 @@
 #include <trav/hmap.h>
 #include <trav/vehicle.h>
 
-/* The terrain (read with the DEM checks of every terrain reader, warnings
- * printed) and the vehicle (a path, a bare NAME found as vehicles/NAME.ini,
- * or the default when vehicle_path is NULL).  CLI_OK or an error printed. */
-int sim_load_common(const char *terrain, const char *vehicle_path, trav_hmap **hm,
-                    raster_georef *geo, trav_vehicle *v);
+/* For the simulation command CMD: the output OUT (cli_check_output; NULL or
+ * "-" = stdout), the vehicle (a path, a bare NAME found as vehicles/NAME.ini,
+ * or the default when vehicle_path is NULL), the terrain (read with the DEM
+ * checks of every terrain reader, warnings printed), and last a simulator in
+ * this build.  CLI_OK, or an error printed and *hm NULL. */
+int sim_load_common(const char *cmd, const char *terrain, const char *vehicle_path,
+                    const char *out, trav_hmap **hm, raster_georef *geo, trav_vehicle *v);
 
 /* trav sim collect (argv[0] = "collect"). */
 int sim_collect(int argc, char **argv);

@@ -341,7 +341,7 @@ int sim_collect(int argc, char **argv)
     trav_hmap *hm = NULL;
     raster_georef geo;
     trav_vehicle v;
-    int rc = sim_load_common(terrain, vpath, &hm, &geo, &v);
+    int rc = sim_load_common("sim collect", terrain, vpath, out, &hm, &geo, &v);
     if (rc) return rc;
     /* the physics fingerprint of this simulator, vehicle and step (a resumed
      * run made by another physics then differs in its header and is refused) */

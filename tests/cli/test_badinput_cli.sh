@@ -5,10 +5,9 @@
 # exit 1 and leave nothing behind.  Never a crash (exit >= 128) or a hang.
 set -u
 T=${TRAV:-./bin/trav}
-# what this build has (trav --version: "features: bullet openmp osmesa")
-SIM=0; OSMESA=0
+# whether this build has the simulator (trav --version: "features: bullet ...")
+SIM=0
 case " $($T --version | sed -n 's/^features://p') " in *" bullet "*) SIM=1 ;; esac
-case " $($T --version | sed -n 's/^features://p') " in *" osmesa "*) OSMESA=1 ;; esac
 D=$(mktemp -d)
 trap 'rm -rf "$D"' EXIT
 nfail=0
@@ -252,9 +251,9 @@ expect 1 "$N/x.tif" -- $T terrain synthetic flat --size 4 --cell 0.5 -o "$N/x.ti
 expect 1 "$N/x.tif" -- $T terrain resample "$D/hill.tif" --cell 1 -o "$N/x.tif"
 expect 1 "$N/x.png" -- $T render map "$D/hill.tif" -o "$N/x.png"
 expect 1 "$N/x.png" -- $T render hillshade "$D/hill.tif" -o "$N/x.png"
-# a libtrav-render without OSMesa fails the 3-D render before it gets to the output
-if [ "$OSMESA" = 1 ]; then r3d_msg="$N/x.png"; else r3d_msg="3D renders need OSMesa"; fi
-expect 1 "$r3d_msg" -- $T render 3d "$D/hill.tif" --width 64 --height 64 -o "$N/x.png"
+# the output is checked with the options, before the inputs are read, so a
+# build without OSMesa names the missing directory too
+expect 1 "$N/x.png" -- $T render 3d "$D/hill.tif" --width 64 --height 64 -o "$N/x.png"
 expect 1 "$N/x.trd" -- $T sim collect -t "$D/flat.tif" -d 1 -o "$N/x.trd"
 expect 1 "$N/x.csv" -- $T sim drive -t "$D/flat.tif" -p "$D/p.csv" -o "$N/x.csv"
 expect 1 "$N/x.csv" -- $T dataset export "$D/d.trd" -o "$N/x.csv"
