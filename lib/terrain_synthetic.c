@@ -169,37 +169,44 @@ trav_status trav_terrain_stats_compute(const trav_hmap *hm, trav_terrain_stats *
         return trav_error_set(err, TRAV_E_INVALID, "NULL heightmap or output");
     const trav_grid *g = trav_hmap_grid(hm);
     const float *z = trav_hmap_data(hm);
-    size_t n = (size_t)g->nx * (size_t)g->ny;
-    double zmin = z[0], zmax = z[0], sum = 0.0;
+    size_t n = (size_t)g->nx * (size_t)g->ny, nf = 0;
+    double zmin = INFINITY, zmax = -INFINITY, sum = 0.0;
     for (size_t k = 0; k < n; k++) {
         double h = z[k];
+        if (!isfinite(h)) continue; /* holes (NaN) are left out */
         zmin = h < zmin ? h : zmin;
         zmax = h > zmax ? h : zmax;
         sum += h;
+        nf++;
     }
-    double mean = sum / (double)n, var = 0.0;
+    if (!nf)
+        return trav_error_set(err, TRAV_E_NONFINITE, "the heightmap has no finite height");
+    double mean = sum / (double)nf, var = 0.0;
     for (size_t k = 0; k < n; k++) {
+        if (!isfinite(z[k])) continue;
         double e = (double)z[k] - mean;
         var += e * e;
     }
     const double t10 = tan(10.0 * TRAV__PI / 180.0), t20 = tan(20.0 * TRAV__PI / 180.0),
                  t30 = tan(30.0 * TRAV__PI / 180.0);
     double inv = 1.0 / (2.0 * g->cell_m), slope_sum = 0.0, gmax = 0.0;
-    size_t c10 = 0, c20 = 0, c30 = 0;
+    size_t c10 = 0, c20 = 0, c30 = 0, ncell = 0;
     for (int64_t j = 0; j + 1 < g->ny; j++) {
         const float *r0 = z + (size_t)j * (size_t)g->nx, *r1 = r0 + g->nx;
         for (int64_t i = 0; i + 1 < g->nx; i++) {
             double gx = ((double)r0[i + 1] - r0[i] + (double)r1[i + 1] - r1[i]) * inv;
             double gy = ((double)r1[i] - r0[i] + (double)r1[i + 1] - r0[i + 1]) * inv;
             double gm = sqrt(gx * gx + gy * gy);
+            if (!isfinite(gm)) continue; /* a cell with a hole at a corner */
             slope_sum += atan(gm);
             gmax = gm > gmax ? gm : gmax;
             c10 += gm > t10;
             c20 += gm > t20;
             c30 += gm > t30;
+            ncell++;
         }
     }
-    double nc = (double)(g->nx - 1) * (double)(g->ny - 1);
+    double nc = ncell ? (double)ncell : NAN;
     out->zmin_m = zmin;
     out->zmax_m = zmax;
     out->zmean_m = mean;

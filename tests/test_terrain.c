@@ -555,6 +555,20 @@ static void test_stats(void **state)
     assert_float_equal(s.frac_slope_30, 1.0, 0);
     assert_int_equal(trav_terrain_stats_compute(NULL, &s, NULL), TRAV_E_INVALID);
     assert_int_equal(trav_terrain_stats_compute(hm, NULL, NULL), TRAV_E_INVALID);
+    /* holes (NaN) are left out: of the heights, and of the slopes every cell
+     * with a hole at a corner (the plane stays 45 deg everywhere else) */
+    float *z = trav_hmap_data_mut(hm);
+    for (int j = 0; j < 11; j++) z[j * 11] = NAN; /* column 0, height 0 */
+    z[5 * 11 + 5] = NAN;                          /* an inner node, height 5 */
+    assert_int_equal(trav_terrain_stats_compute(hm, &s, NULL), TRAV_OK);
+    assert_float_equal(s.zmin_m, 1.0, 1e-9);
+    assert_float_equal(s.zmean_m, (11.0 * 55.0 - 5.0) / 109.0, 1e-9);
+    assert_float_equal(s.zmax_m, 10.0, 1e-9);
+    assert_float_equal(s.slope_mean_deg, 45.0, 1e-9);
+    assert_float_equal(s.slope_max_deg, 45.0, 1e-9);
+    for (int k = 0; k < 11 * 11; k++) z[k] = NAN;
+    trav_error err;
+    assert_int_equal(trav_terrain_stats_compute(hm, &s, &err), TRAV_E_NONFINITE);
     trav_hmap_destroy(hm);
 }
 

@@ -459,7 +459,8 @@ static int cmd_info(int argc, char **argv)
     trav_error err;
     trav_hmap *hm;
     raster_georef geo;
-    if (raster_read(in, (int)band, &hm, &geo, &err) != TRAV_OK)
+    int64_t n_holes = 0;
+    if (raster_read_holes(in, (int)band, &hm, &geo, &n_holes, &err) != TRAV_OK)
         return cli_error("%s", err.msg);
     trav_terrain_stats s;
     if (trav_terrain_stats_compute(hm, &s, &err) != TRAV_OK) {
@@ -480,6 +481,12 @@ static int cmd_info(int argc, char **argv)
     printf("bounds_m: %.10g %.10g %.10g %.10g (pixel edges)\n", xmin - 0.5 * g->cell_m,
            xmax + 0.5 * g->cell_m, ymin - 0.5 * g->cell_m, ymax + 0.5 * g->cell_m);
     printf("crs: %s\n", crs);
+    /* holes are shown, not refused: the commands that compute say what they do with them */
+    printf("nodata: %lld cells (%.2f %%)%s\n", (long long)n_holes,
+           100.0 * (double)n_holes / ((double)g->nx * (double)g->ny),
+           n_holes ? "; left out of the figures below (sweep and sim refuse them; sweep "
+                     "--nodata mask computes around them)"
+                   : "");
     printf("height_m: min %.4f max %.4f mean %.4f std %.4f\n", s.zmin_m, s.zmax_m, s.zmean_m,
            s.zstd_m);
     printf("slope_deg: mean %.2f max %.2f; cells over 10/20/30 deg: %.4f %.4f %.4f\n",
@@ -491,8 +498,13 @@ static int cmd_info(int argc, char **argv)
     trav_dem_slope_summary ss;
     char warn[TRAV_DEM_WARN_MAX];
     trav_error e2;
-    if (trav_dem_slope_add(&sl, trav_hmap_data(hm), NULL, g->nx, g->ny, g->cell_m, &e2) ==
-        TRAV_OK) {
+    uint8_t *holes = n_holes ? malloc((size_t)g->nx * (size_t)g->ny) : NULL;
+    if (holes)
+        for (size_t k = 0; k < (size_t)g->nx * (size_t)g->ny; k++)
+            holes[k] = isnan(trav_hmap_data(hm)[k]);
+    if ((!n_holes || holes) &&
+        trav_dem_slope_add(&sl, trav_hmap_data(hm), holes, g->nx, g->ny, g->cell_m, &e2) ==
+            TRAV_OK) {
         trav_dem_slope_get_summary(&sl, &ss);
         int st = trav_dem_slope_judge(&sl, in, warn, sizeof warn, &e2);
         printf("slope_check: median %.2f deg, p90 %.2f deg, %.2f %% of the cells over 45 deg: "
@@ -502,6 +514,7 @@ static int cmd_info(int argc, char **argv)
                st != TRAV_OK ? "refused by sweep and sim" : warn[0] ? "warned about" : "ok",
                TRAV_DEM_SLOPE_WARN_DEG, TRAV_DEM_SLOPE_REFUSE_DEG);
     }
+    free(holes);
     printf("crc32: %08x\n", (unsigned)trav_hmap_crc32(hm));
     trav_hmap_destroy(hm);
     return CLI_OK;

@@ -188,8 +188,34 @@ static int check_cells(const char *path, const raster_georef *geo, int band, con
                            nd, err);
 }
 
-int raster_read(const char *path, int band, trav_hmap **out, raster_georef *geo,
-                trav_error *err)
+/* Holes (nodata, NaN, inf) -> NaN, counted; the finite heights checked as
+ * raster_check_cells checks them. */
+static int holes_to_nan(const char *path, int band, float *z, size_t n, int has_nd, double nd,
+                        int64_t *n_holes, trav_error *err)
+{
+    float ndf = (float)nd;
+    int64_t holes = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (!isfinite(z[k]) || (has_nd && !isnan(nd) && z[k] == ndf)) {
+            z[k] = NAN;
+            holes++;
+        } else if (fabsf(z[k]) > RASTER_MAX_ABS_HEIGHT) {
+            return trav_error_set(err, TRAV_E_RANGE,
+                                  "%s: band %d: height %g is beyond +-%g m; is it a heightmap "
+                                  "in metres?",
+                                  path, band, (double)z[k], RASTER_MAX_ABS_HEIGHT);
+        }
+    }
+    if (holes == (int64_t)n)
+        return trav_error_set(err, TRAV_E_NONFINITE, "%s: band %d has no data (every cell is "
+                              "nodata or NaN)", path, band);
+    *n_holes = holes;
+    return TRAV_OK;
+}
+
+/* raster_read, and with n_holes != NULL raster_read_holes. */
+static int read_band(const char *path, int band, trav_hmap **out, raster_georef *geo,
+                     int64_t *n_holes, trav_error *err)
 {
     if (!out)
         return trav_error_set(err, TRAV_E_INVALID, "output pointer is NULL");
@@ -238,7 +264,11 @@ int raster_read(const char *path, int band, trav_hmap **out, raster_georef *geo,
     }
     int has_nd = 0;
     double nd = GDALGetRasterNoDataValue(b, &has_nd);
-    st = check_cells(path, geo, band, z, has_nd, nd, err);
+    if (n_holes)
+        st = holes_to_nan(path, band, z, (size_t)geo->grid.nx * (size_t)geo->grid.ny, has_nd, nd,
+                          n_holes, err);
+    else
+        st = check_cells(path, geo, band, z, has_nd, nd, err);
 done:
     GDALClose(ds);
     raster_gdal_end();
@@ -248,6 +278,19 @@ done:
     }
     *out = hm;
     return TRAV_OK;
+}
+
+int raster_read(const char *path, int band, trav_hmap **out, raster_georef *geo,
+                trav_error *err)
+{
+    return read_band(path, band, out, geo, NULL, err);
+}
+
+int raster_read_holes(const char *path, int band, trav_hmap **out, raster_georef *geo,
+                      int64_t *n_holes, trav_error *err)
+{
+    int64_t local = 0;
+    return read_band(path, band, out, geo, n_holes ? n_holes : &local, err);
 }
 
 void raster_free_all(int nbands, float *bands, char **names)

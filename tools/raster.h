@@ -32,6 +32,13 @@ typedef struct raster_georef {
 int raster_read(const char *path, int band, trav_hmap **out, raster_georef *geo,
                 trav_error *err);
 
+/* As raster_read, for commands that only show a raster (terrain info,
+ * render hillshade, a hillshade underlay): holes (tagged nodata, NaN, inf)
+ * are kept as NaN heights and counted in *n_holes instead of refused; a band
+ * with no data at all is refused. */
+int raster_read_holes(const char *path, int band, trav_hmap **out, raster_georef *geo,
+                      int64_t *n_holes, trav_error *err);
+
 /* Read every band of `path` as float32 arrays (for maps written by
  * raster_write): *bands is nbands*nx*ny floats (band-major, free() it),
  * *names receives one malloc'd description per band (free each and the array),

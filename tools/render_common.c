@@ -101,7 +101,7 @@ int make_shade(const render_opts *o, const trav_grid *g, double scale, float **o
     trav_hmap *hm = NULL;
     raster_georef geo;
     *out = NULL;
-    if (raster_read(o->dem, 1, &hm, &geo, &err))
+    if (raster_read_holes(o->dem, 1, &hm, &geo, NULL, &err)) /* holes: no shade there */
         return cli_error("%s", err.msg);
     trav_grid pg;
     if (trav_map_pixel_grid(g, scale, &pg, &err)) {

@@ -132,7 +132,7 @@ int render_hillshade(const render_opts *o)
     trav_error err;
     trav_hmap *hm = NULL;
     raster_georef geo;
-    if (raster_read(o->input, 1, &hm, &geo, &err))
+    if (raster_read_holes(o->input, 1, &hm, &geo, NULL, &err)) /* holes: not drawn */
         return cli_error("%s", err.msg);
     int rc = CLI_FAIL;
     float *s = NULL;
@@ -163,6 +163,7 @@ int render_hillshade(const render_opts *o)
     cs.cmap = TRAV_CMAP_GRAY;
     cs.vmin = 0;
     cs.vmax = 1;
+    cs.nodata = (trav_rgba){255, 255, 255, 0}; /* DEM holes: transparent, as in a GIS */
     if (o->title) {
         trav_map_desc m = trav_map_desc_default();
         m.values = s;

@@ -211,7 +211,10 @@ typedef struct trav_terrain_stats {
     double frac_slope_30;
 } trav_terrain_stats;
 
-/* Height and slope statistics of a heightmap (any heightmap). */
+/* Height and slope statistics of a heightmap (any heightmap).  Holes (NaN
+ * heights) are left out: of the heights, and of the slopes every cell with a
+ * hole at a corner (the slope figures are NaN when no cell is whole).
+ * TRAV_E_NONFINITE when no height is finite. */
 TRAV_API trav_status trav_terrain_stats_compute(const trav_hmap *hm,
                                                 trav_terrain_stats *out,
                                                 trav_error *err);
