@@ -52,7 +52,7 @@ int render_3d(const render_opts *o)
         }
     }
     for (int k = 0; k < o->n_paths; k++)
-        if (load_paths(o->paths[k], paths, &np, 64))
+        if (load_paths(o->paths[k], &geo, paths, &np, 64))
             goto done;
     static const trav_rgba colours[4] = {
         {0, 90, 255, 255}, {255, 0, 200, 255}, {0, 200, 255, 255}, {20, 20, 20, 255}};

@@ -65,9 +65,12 @@ typedef struct path {
 } path;
 
 /* Append the paths of file fn (GeoJSON "coordinates" arrays, or x,y lines)
- * to paths[*np] (at most cap); CLI_OK, or CLI_FAIL after printing the error.
- * Free each paths[k].xy. */
-int load_paths(const char *fn, path *paths, int *np, int cap);
+ * to paths[*np] (at most cap), in the coordinates of the map `map`: an RFC
+ * 7946 GeoJSON (no "crs" member, longitude/latitude) is reprojected to the
+ * map's CRS; a path with no point on the map is refused.  CLI_OK, or
+ * CLI_FAIL after printing the error.  Free each paths[k].xy. */
+struct raster_georef;
+int load_paths(const char *fn, const struct raster_georef *map, path *paths, int *np, int cap);
 /* Legend names for the paths that have none, and told apart when equal. */
 void finish_names(path *paths, int np);
 

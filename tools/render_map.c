@@ -68,7 +68,7 @@ int render_map(const render_opts *o)
         m.shade_strength = o->strength;
     }
     for (int k = 0; k < o->n_paths; k++)
-        if (load_paths(o->paths[k], paths, &np, 64))
+        if (load_paths(o->paths[k], &geo, paths, &np, 64))
             goto done;
     finish_names(paths, np);
     /* Blue, cyan, magenta, near-black, each over a white halo. */

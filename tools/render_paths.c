@@ -1,7 +1,10 @@
 /* trav render --path: paths from GeoJSON ("coordinates" arrays) or text with
  * x,y per line, and their legend names (tools/render_cli.h). */
 #include "cli.h"
+#include "raster.h"
 #include "render_cli.h"
+
+#include <ogr_srs_api.h>
 
 #include <ctype.h>
 #include <errno.h>
@@ -414,7 +417,89 @@ static void file_stem(const char *fn, char *buf, size_t cap)
         *dot = '\0';
 }
 
-int load_paths(const char *fn, path *paths, int *np, int cap)
+/* Whether a point of p lies within the grid's pixel edges. */
+static int path_overlaps(const path *p, const trav_grid *g)
+{
+    double h = 0.5 * g->cell_m, x0 = g->x0_m - h, x1 = g->x0_m + (double)(g->nx - 1) * g->cell_m + h;
+    double y1 = g->y0_m + h, y0 = g->y0_m - (double)(g->ny - 1) * g->cell_m - h;
+    for (size_t k = 0; k < p->n; k++) {
+        double x = p->xy[2 * k], y = p->xy[2 * k + 1];
+        if (x >= x0 && x <= x1 && y >= y0 && y <= y1)
+            return 1;
+    }
+    return 0;
+}
+
+static int lonlat_range(const path *p)
+{
+    for (size_t k = 0; k < p->n; k++)
+        if (fabs(p->xy[2 * k]) > 180.0 || fabs(p->xy[2 * k + 1]) > 90.0)
+            return 0;
+    return 1;
+}
+
+/* WGS 84 longitude, latitude -> the map's CRS, in place; 0 or -1. */
+static int from_lonlat(path *p, const char *crs_wkt)
+{
+    OGRSpatialReferenceH src = OSRNewSpatialReference(NULL), dst = OSRNewSpatialReference(NULL);
+    OGRCoordinateTransformationH ct = NULL;
+    int rc = -1;
+    if (src && dst && OSRImportFromEPSG(src, 4326) == OGRERR_NONE &&
+        OSRImportFromWkt(dst, &(char *){(char *)crs_wkt}) == OGRERR_NONE) {
+        OSRSetAxisMappingStrategy(src, OAMS_TRADITIONAL_GIS_ORDER); /* lon, lat */
+        OSRSetAxisMappingStrategy(dst, OAMS_TRADITIONAL_GIS_ORDER);
+        ct = OCTNewCoordinateTransformation(src, dst);
+    }
+    if (ct) {
+        rc = 0;
+        for (size_t k = 0; k < p->n && !rc; k++) {
+            int ok = 0;
+            if (!OCTTransformEx(ct, 1, &p->xy[2 * k], &p->xy[2 * k + 1], NULL, &ok) || !ok ||
+                !isfinite(p->xy[2 * k]) || !isfinite(p->xy[2 * k + 1]))
+                rc = -1;
+        }
+        OCTDestroyCoordinateTransformation(ct);
+    }
+    if (src) OSRDestroySpatialReference(src);
+    if (dst) OSRDestroySpatialReference(dst);
+    return rc;
+}
+
+/* Each path of file fn in the map's coordinates: as given when it overlaps
+ * the map; a GeoJSON without a "crs" member in the longitude/latitude range
+ * (RFC 7946, e.g. `trav plan --rfc7946`) reprojected to the map's CRS; a path
+ * that still misses the map is refused (it would draw nothing). */
+static int paths_on_map(const char *fn, int geojson_no_crs, path *paths, int first, int np,
+                        const raster_georef *map)
+{
+    const trav_grid *g = &map->grid;
+    for (int k = first; k < np; k++) {
+        path *p = &paths[k];
+        if (path_overlaps(p, g))
+            continue;
+        if (geojson_no_crs && lonlat_range(p)) {
+            if (!map->crs_wkt[0])
+                return cli_error("%s: the path is in longitude/latitude (RFC 7946 GeoJSON) and "
+                                 "the map has no CRS to reproject it to; write the path in the "
+                                 "map's coordinates (trav plan without --rfc7946)", fn);
+            if (from_lonlat(p, map->crs_wkt))
+                return cli_error("%s: cannot reproject the longitude/latitude path to the "
+                                 "map's CRS", fn);
+            if (path_overlaps(p, g))
+                continue;
+        }
+        double h = 0.5 * g->cell_m;
+        return cli_error("%s: the path (first point %.3f, %.3f) lies entirely outside the map "
+                         "(x %.3f to %.3f, y %.3f to %.3f); is it in another coordinate "
+                         "system?",
+                         fn, p->xy[0], p->xy[1], g->x0_m - h,
+                         g->x0_m + (double)(g->nx - 1) * g->cell_m + h,
+                         g->y0_m - (double)(g->ny - 1) * g->cell_m - h, g->y0_m + h);
+    }
+    return CLI_OK;
+}
+
+int load_paths(const char *fn, const raster_georef *map, path *paths, int *np, int cap)
 {
     size_t len;
     errno = 0;
@@ -422,8 +507,9 @@ int load_paths(const char *fn, path *paths, int *np, int cap)
     if (!s)
         return cli_error("%s: cannot read the path file: %s", fn,
                          errno ? strerror(errno) : "out of memory");
-    int before = *np, rc, bad_line = 0;
+    int before = *np, rc, bad_line = 0, geojson_no_crs = 0;
     if (strstr(s, "\"coordinates\"")) {
+        geojson_no_crs = !strstr(s, "\"crs\"");
         rc = parse_geojson(s, paths, np, cap);
         if (rc == 0)
             geojson_names(s, paths, before, *np);
@@ -451,5 +537,5 @@ int load_paths(const char *fn, path *paths, int *np, int cap)
     }
     if (pts == 0)
         return cli_error("%s: no points (expected GeoJSON coordinates or x,y lines)", fn);
-    return CLI_OK;
+    return paths_on_map(fn, geojson_no_crs, paths, before, *np, map);
 }

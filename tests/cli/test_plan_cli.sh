@@ -164,5 +164,23 @@ nums = re.findall(r"\[(-?\d+\.\d+), (-?\d+\.\d+)\]", text)
 assert nums and all(len(a.split(".")[1]) == 7 and len(b.split(".")[1]) == 7 for a, b in nums)
 PY
 
+# issue 23 defect 5: trav render --path with an RFC 7946 (lon/lat) path draws it, reprojected to the
+# maps' CRS, where the maps-CRS path is; a path that misses the map is refused, not silently dropped
+R=(render map "$tmp/utm.tif" --band 1 --no-legend)
+check "render the maps-CRS path" 0 $T "${R[@]}" --path "$tmp/u.geojson" -o "$tmp/pu.png"
+check "render the RFC 7946 path" 0 $T "${R[@]}" --path "$tmp/r.geojson" -o "$tmp/pr.png"
+check "render without a path" 0 $T "${R[@]}" -o "$tmp/p0.png"
+# pixels differing by more than 40 levels: the path's own (no path against it), and the 1 cm of
+# the lon/lat file's 7 decimals (its anti-aliased edge only)
+n0=$(python3 tests/cli/pngdiff.py "$tmp/p0.png" "$tmp/pu.png" 40 | cut -d' ' -f1)
+nr=$(python3 tests/cli/pngdiff.py "$tmp/pu.png" "$tmp/pr.png" 40 | cut -d' ' -f1)
+[ "$n0" -gt 50 ] && [ "$nr" -le $((n0 / 50)) ] && echo "ok   the lon/lat path is drawn where the maps-CRS path is" \
+    || { echo "FAIL RFC 7946 path: $nr pixels differ from the maps-CRS render ($n0 from no path)"; fail=1; }
+printf '10,10\n20,20\n' > "$tmp/off.csv"
+check "a path off the map is refused" 1 $T "${R[@]}" --path "$tmp/off.csv" -o "$tmp/x.png"
+grep -q "lies entirely outside the map" "$tmp/err" && echo "ok   and says so" \
+    || { echo "FAIL off-map message: $(cat "$tmp/err")"; fail=1; }
+test -e "$tmp/x.png" && { echo "FAIL a refused render left $tmp/x.png"; fail=1; }
+
 if [ $fail = 0 ]; then echo "test_plan_cli: all passed"; fi
 exit $fail
