@@ -169,7 +169,16 @@ $(BUILD)/obj/%.o: %.cpp
 	@mkdir -p $(dir $@)
 	$(CXX) $(CPPFLAGS_ALL) $(CXXFLAGS_ALL) -MMD -MP -c $< -o $@
 
-# the installed share directory (weights, vehicles), compiled into the tools
+# The installed share directory (weights, vehicles) is compiled into the tools
+# (tools/cli.c): a stamp holding PREFIX, rewritten only when PREFIX differs
+# from the last build's, makes `make install PREFIX=P` after a plain `make`
+# rebuild trav with P/share/libtrav.
+PREFIX_STAMP := $(BUILD)/prefix.stamp
+.PHONY: FORCE
+$(PREFIX_STAMP): FORCE
+	@mkdir -p $(dir $@)
+	@echo '$(PREFIX)' | cmp -s - $@ || echo '$(PREFIX)' > $@
+$(BUILD)/obj/tools/cli.o: $(PREFIX_STAMP)
 $(BUILD)/obj/tools/%.o: tools/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_ALL) -DTRAV_SHARE_DIR='"$(PREFIX)/share/libtrav"' $(GDAL_CFLAGS) $(CFLAGS_ALL) -MMD -MP -c $< -o $@

@@ -119,14 +119,23 @@ test -s maps.tif
 "$P/bin/trav" plan --maps maps.tif --from 6,6 --to 10,10 --vehicle forwarder -o p.geojson 2>err.txt \
     || { cat err.txt; exit 1; }
 grep -q "turns with a radius of 6.7" err.txt
+# the compiled-in share directory is PREFIX's (issue 23, defect 6: `make install PREFIX=P` after a
+# plain build rebuilds trav with it)
+compiled_share() { # the share directory compiled into trav $1 (its sweep --help, lines joined)
+    "$1" sweep --help | tr -s ' \n' ' ' | sed -n 's|.*BIN/\.\./share/libtrav/ *weights/, \([^ ,]*\)/weights/.*|\1|p'
+}
+[ "$(compiled_share "$P/bin/trav")" = "$P/share/libtrav" ] \
+    || { echo "FAIL: the installed trav knows '$(compiled_share "$P/bin/trav")', not $P/share/libtrav"; exit 1; }
 # relocatable: a copy of the tree elsewhere finds its own share directory
 cp -a "$P" "$tmp/moved"
+# (the original's share directory, compiled into the copy, is moved aside for the search test below)
+mv "$P/share" "$P/share.aside"
 "$tmp/moved/bin/trav" sweep --info | grep -c "^file  *$tmp/moved/share/libtrav/weights/trav-default.trvw\$" >/dev/null
-# nothing found: the error lists every place searched (unless this machine
-# has libtrav installed in the compiled-in share directory)
+# nothing found: the error lists every place searched
 rm -rf "$tmp/moved/share"
-share=$("$tmp/moved/bin/trav" sweep --help | sed -n 's|.*BIN/../share/libtrav/weights/, \(.*\)/weights/$|\1|p')
-if [ -n "$share" ] && [ ! -e "$share/weights/trav-default.trvw" ]; then
+share=$(compiled_share "$tmp/moved/bin/trav")
+[ "$share" = "$P/share/libtrav" ] || { echo "FAIL: compiled-in share directory '$share', wanted $P/share/libtrav"; exit 1; }
+if [ ! -e "$share/weights/trav-default.trvw" ]; then
     if "$tmp/moved/bin/trav" sweep --terrain t.tif -q -o m2.tif 2>err.txt; then
         echo "FAIL: a trav without its share directory found weights"; exit 1; fi
     for w in "cannot find the network weights" "--weights: not given" "\$TRAV_WEIGHTS: not set" \
@@ -139,6 +148,7 @@ if [ -n "$share" ] && [ ! -e "$share/weights/trav-default.trvw" ]; then
     grep -qF "cannot find the vehicle description 'forwarder'" err.txt
     grep -qF "$tmp/moved/share/libtrav/vehicles/forwarder.ini" err.txt
 fi
+mv "$P/share.aside" "$P/share"
 # $TRAV_WEIGHTS wins over the search
 TRAV_WEIGHTS=$tmp/none.trvw "$P/bin/trav" sweep --terrain t.tif -q -o m3.tif 2>err.txt && exit 1
 grep -qF "$tmp/none.trvw" err.txt
