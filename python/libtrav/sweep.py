@@ -88,7 +88,8 @@ class SweepResult:
 
     nodata = float("nan")
 
-    def __init__(self, maps: np.ndarray, speeds, headings, grid: Grid, crs=None, stats=None):
+    def __init__(self, maps: np.ndarray, speeds, headings, grid: Grid, crs=None, stats=None,
+                 metadata=None):
         if not isinstance(maps, np.ndarray):  # keep an np.memmap given as out=
             maps = np.asarray(maps)
         S, H = len(speeds), len(headings)
@@ -102,6 +103,8 @@ class SweepResult:
         self.grid = grid
         self.crs = crs
         self.stats = dict(stats or {})
+        # provenance: the TRAV_* keys `trav sweep` writes into its maps (docs/sweeps.md)
+        self.metadata = dict(metadata or {})
 
     # ---- views ------------------------------------------------------------
 
@@ -174,9 +177,12 @@ class SweepResult:
 
     def to_rasterio(self, path, **profile) -> None:
         """Write the maps as one float32 GeoTIFF with `trav sweep`'s bands,
-        descriptions, georeference and NaN nodata (needs rasterio; `trav plan`,
-        `trav render` and `trav compare` read the file).  Extra `profile`
-        items (e.g. compress="deflate") go to rasterio.open."""
+        descriptions, georeference, NaN nodata and provenance (the TRAV_*
+        metadata of :attr:`metadata`), compressed as `trav sweep` compresses
+        (deflate, floating-point predictor, 256 x 256 tiles); needs rasterio.
+        `trav plan`, `trav render` and `trav compare` read the file.  Extra
+        `profile` items (e.g. compress="lzw") go to rasterio.open and win.
+        Written to a temporary name beside `path`, then renamed."""
         try:
             import rasterio
         except ImportError as e:
@@ -187,14 +193,25 @@ class SweepResult:
         b = self.bands
         prof = dict(driver="GTiff", width=self.grid.nx, height=self.grid.ny, count=b.shape[0],
                     dtype="float32", nodata=float("nan"),
-                    transform=Affine.from_gdal(*self.transform))
+                    transform=Affine.from_gdal(*self.transform),
+                    compress="deflate", predictor=3, tiled=True, blockxsize=256,
+                    blockysize=256, interleave="band")
         if self.crs:
             prof["crs"] = self.crs
         prof.update(profile)
-        with rasterio.open(os.fspath(path), "w", **prof) as ds:
-            ds.write(b)
-            for k, d in enumerate(self.descriptions):
-                ds.set_band_description(k + 1, d)
+        path = os.fspath(path)
+        tmp = f"{path}.tmp.{os.getpid()}"
+        try:
+            with rasterio.open(tmp, "w", **prof) as ds:
+                ds.write(b)
+                for k, d in enumerate(self.descriptions):
+                    ds.set_band_description(k + 1, d)
+                ds.update_tags(**{k: str(v) for k, v in self.metadata.items()})
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
 
     def __repr__(self) -> str:
         g = self.grid
@@ -392,12 +409,39 @@ def sweep(hm: HeightMap, net, speeds=1.3, headings=8, spacing: float = 1.0, regi
         if own:
             net.close()
         raise
+    meta = _provenance(net, hm, v, headings_rad, spacing, clamp, sampling)
     stats = _run_cancellable(net, own, hm, gs, p, maps, progress, keep=(v, hrad))
-    return SweepResult(maps, v, headings_rad, grid, crs=hm.crs, stats={
+    return SweepResult(maps, v, headings_rad, grid, crs=hm.crs, metadata=meta, stats={
         "n_points": int(stats.n_points), "n_poses": int(stats.n_poses),
         "n_invalid": int(stats.n_invalid), "n_speed_outside": int(stats.n_speed_outside),
         "seconds": float(stats.seconds), "n_grid": int(stats.n_grid),
         "n_snapped": int(stats.n_snapped), "n_dense": int(stats.n_dense)})
+
+
+def _provenance(net, hm, speeds, headings_rad, spacing, clamp, sampling) -> dict:
+    """The TRAV_* provenance keys of `trav sweep` (tools/sweep_meta.c) that a
+    Python sweep knows: the library, the network file and its SHA-256, the
+    speeds, headings, spacing and the terrain's CRC-32."""
+    import hashlib
+    m = {"TRAV_VERSION": _lib.trav_version().decode("ascii"),
+         "TRAV_PRODUCT": "traversability maps (libtrav.sweep, Python)",
+         "TRAV_BANDS": "for each speed, for each heading: L, E, A (band descriptions "
+                       "'L h=DEGdeg v=SPEED')",
+         "TRAV_SPEEDS": ",".join("%g" % w for w in speeds), "TRAV_SPEED_UNIT": "m/s",
+         "TRAV_HEADINGS_DEG": ",".join("%g" % (h * 180.0 / math.pi) for h in headings_rad),
+         "TRAV_HEADING_CONVENTION": "degrees, 0 = east (+x), counter-clockwise, "
+                                    "90 = north (+y)",
+         "TRAV_SPACING_M": "%.17g" % spacing, "TRAV_CLAMPED": "yes" if clamp else "no",
+         "TRAV_SAMPLING": sampling, "TRAV_TERRAIN_CRC32": "%08x" % hm.crc32}
+    path = getattr(net, "path", None)
+    if path and os.path.isfile(path):
+        h = hashlib.sha256()
+        with open(path, "rb") as f:
+            for chunk in iter(lambda: f.read(1 << 20), b""):
+                h.update(chunk)
+        m["TRAV_WEIGHTS"] = path
+        m["TRAV_WEIGHTS_SHA256"] = h.hexdigest()
+    return m
 
 
 def _run_cancellable(net, own, hm, gs, p, maps, progress, keep=()):

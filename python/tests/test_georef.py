@@ -178,7 +178,7 @@ def test_from_rasterio_duck_typed(rng):
 def test_from_rasterio_real(tmp_path, rng):
     rasterio = pytest.importorskip("rasterio")
     from affine import Affine
-    z = rng.normal(size=(30, 40)).astype(np.float32)
+    z = (100.0 + 0.05 * rng.normal(size=(30, 40))).astype(np.float32)  # plausible ground
     a = Affine(0.25, 0.0, 431200.0, 0.0, -0.25, 2145600.0)
     p = str(tmp_path / "dem.tif")
     with rasterio.open(p, "w", driver="GTiff", width=40, height=30, count=1, dtype="float32",

@@ -207,11 +207,25 @@ def test_to_rasterio(tmp_path, hm, net):
     import rasterio
     r = lt.sweep(hm, net, spacing=1.0)
     p = tmp_path / "maps.tif"
-    r.to_rasterio(p, compress="deflate")
+    r.to_rasterio(p)
     with rasterio.open(p) as ds:
         assert list(ds.descriptions) == r.descriptions
         assert ds.transform.to_gdal() == r.transform
         assert np.array_equal(ds.read(), r.bands, equal_nan=True)
+        # issue 23 defect 7: compressed in tiles, not one-row strips, and the provenance kept
+        assert ds.compression.name.lower() == "deflate"
+        assert ds.block_shapes[0] == (256, 256)
+        tags = ds.tags()
+    import hashlib
+    assert tags["TRAV_WEIGHTS_SHA256"] == hashlib.sha256(open(net.path, "rb").read()).hexdigest()
+    assert tags["TRAV_VERSION"] == lt.__version__
+    assert tags["TRAV_SPEEDS"] == "1.3" and tags["TRAV_SPACING_M"] == "1"
+    assert tags["TRAV_HEADINGS_DEG"] == "0,45,90,135,180,225,270,315"
+    assert tags["TRAV_TERRAIN_CRC32"] == "%08x" % hm.crc32
+    assert not [f for f in os.listdir(tmp_path) if ".tmp." in f]
+    r.to_rasterio(p, compress="lzw")                       # the caller's profile wins
+    with rasterio.open(p) as ds:
+        assert ds.compression.name.lower() == "lzw"
 
 
 def test_ctrl_c_stops_a_long_sweep(tmp_path):
