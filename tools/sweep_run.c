@@ -22,25 +22,35 @@ int interrupted_error(void)
                      cli_stop == SIGTERM ? "SIGTERM" : "SIGINT");
 }
 
+static void fmt_eta(double s, char *buf, size_t n);
+
+/* Progress of an untiled sweep: the library reports tasks (blocks of
+ * points); shown as the share of the maps' points done, their rate and the
+ * time left: one overwritten line on a terminal (at most 4 a second), in a
+ * log a line at most every 10 s, and the last. */
 typedef struct {
-    int tty;
-    int last;
+    int show, tty, finished;
+    double t0, last_print, points; /* points: of the whole run (map points x poses) */
 } progress_state;
 
 static int progress_cb(double done, double total, void *ud)
 {
     progress_state *ps = ud;
-    int pct = total > 0 ? (int)(100.0 * done / total) : 100;
-    if (ps && ps->tty && pct != ps->last) {
-        fprintf(stderr, "\rtrav sweep: %3d%%", pct);
-        if (pct == 100)
-            fputc('\n', stderr);
-        fflush(stderr);
-        ps->last = pct;
+    if (ps && ps->show && !ps->finished && total > 0) {
+        double now = cli_now(), el = now - ps->t0, f = done / total;
+        int last = ps->finished = done >= total;
+        if (last || now - ps->last_print >= (ps->tty ? 0.25 : 10.0)) {
+            char eta[32];
+            fmt_eta(f > 0 && el > 0 ? el * (1.0 - f) / f : -1, eta, sizeof eta);
+            fprintf(stderr, "%strav sweep: %3.0f%%, %.0f points/s, ETA %s%s", ps->tty ? "\r" : "",
+                    100.0 * f, el > 0 ? f * ps->points / el : 0.0, eta,
+                    ps->tty ? (last ? "   \n" : "   ") : "\n");
+            fflush(stderr);
+            ps->last_print = now;
+        }
     }
     return cli_stop != 0;
 }
-
 
 static double peak_rss_mb(void)
 {
@@ -227,7 +237,7 @@ int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         cli_error("out of memory for %zu map values (use --tile-size)", n_all);
         goto done;
     }
-    progress_state ps = {isatty(2) && !c->quiet, -1};
+    progress_state ps = {!c->quiet, isatty(2), 0, cli_now(), cli_now(), (double)pts.nx * (double)pts.ny};
     sp->progress = progress_cb;
     sp->progress_ud = &ps;
     trav_sweep_stats stats;

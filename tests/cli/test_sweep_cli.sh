@@ -32,6 +32,10 @@ check "sweep" $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 0.5 --headi
 [ -s "$tmp/m.tif" ] || { echo "FAIL no output"; fails=$((fails + 1)); }
 grep -q "40 x 40 points x 4 headings x 2 speeds" "$tmp/err" || {
     echo "FAIL summary line"; cat "$tmp/err"; fails=$((fails + 1)); }
+# progress into a log (stderr not a terminal): lines with the rate and the time left, the last once
+grep -Eq "^trav sweep: 100%, [0-9]+ points/s, ETA 0m00s$" "$tmp/err" && echo "ok   progress line in a log" || {
+    echo "FAIL no progress line with rate and ETA"; cat "$tmp/err"; fails=$((fails + 1)); }
+[ "$(grep -c "^trav sweep: 100%" "$tmp/err")" = 1 ] || { echo "FAIL the last progress line twice"; fails=$((fails + 1)); }
 if command -v gdalinfo >/dev/null; then
     gdalinfo -stats "$tmp/m.tif" >"$tmp/info" 2>/dev/null
     nb=$(grep -c "^Band " "$tmp/info")
