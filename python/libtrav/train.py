@@ -513,14 +513,37 @@ CURVE_COLUMNS = """log.csv / curve.json, one row per epoch (errors are MAE, frac
   samples_per_s (training records / train_s), seconds (the epoch, evaluation included)"""
 
 
+def _log_progress(it, total: int, desc: str, batch: int, every_s: float = 60.0):
+    """Progress for a log file (stderr not a terminal): a line at most every
+    `every_s` seconds with the batches done, samples per second and the time
+    left of the epoch (a terminal gets tqdm's bar instead)."""
+    t0 = last = time.time()
+    for k, item in enumerate(it, 1):
+        yield item
+        now = time.time()
+        if now - last >= every_s and k < total:
+            rate = k / (now - t0)
+            left = (total - k) / rate
+            print(f"{desc}: {k}/{total} batches, {rate * batch:.0f} samples/s, "
+                  f"ETA {int(left // 60)}m{int(left % 60):02d}s", file=sys.stderr, flush=True)
+            last = now
+
+
+def _progress(it, total: int, desc: str, quiet: bool, batch: int):
+    if quiet:
+        return it
+    if not sys.stderr.isatty():
+        return _log_progress(it, total, desc, batch)
+    try:
+        from tqdm import tqdm
+    except ImportError:  # the bar is optional
+        return _log_progress(it, total, desc, batch)
+    return tqdm(it, total=total, desc=desc, leave=False, file=sys.stderr)
+
+
 def train(a) -> int:
     import torch
     from libtrav import model as M
-    try:
-        from tqdm import tqdm
-    except ImportError:  # progress bar optional
-        def tqdm(it, **kw):
-            return it
 
     torch.manual_seed(a.seed)
     torch.use_deterministic_algorithms(True)
@@ -607,8 +630,7 @@ def train(a) -> int:
         acc = _new_acc()
         it = tr.iterate(rng, 1)
         nbatch = (tr.n + a.batch - 1) // a.batch
-        for P, V, Y in tqdm(it, total=nbatch, desc=f"epoch {epoch + 1}/{a.epochs}",
-                            disable=a.quiet, leave=False, file=sys.stderr):
+        for P, V, Y in _progress(it, nbatch, f"epoch {epoch + 1}/{a.epochs}", a.quiet, a.batch):
             y = torch.from_numpy(Y)
             out = net(torch.from_numpy(P), torch.from_numpy(V))
             loss = loss_fn(out, y)  # mean over batch and the 3 measures: equal weights
