@@ -94,6 +94,7 @@ CLI_CMD(sim);
 CLI_CMD(dataset);
 CLI_CMD(sweep);
 CLI_CMD(plan);
+CLI_CMD(maps);
 CLI_CMD(compare);
 /* trav sim validate (tools/cmd_sim_validate.c) */
 int cmd_sim_validate(int argc, char **argv);

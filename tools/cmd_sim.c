@@ -291,7 +291,7 @@ static int sim_truth(int argc, char **argv)
     const char *const prov[] = {m_prod, m_bands, m_speed, "TRAV_SPEED_UNIT=m/s", m_head, m_conv,
                                 m_sp, m_veh, m_start, m_runup, m_rep, m_nan, m_pts, m_cost,
                                 tp.start == TRAV_TRUTH_RUNUP ? m_drift : NULL, NULL};
-    raster_dst_opts wo = {0, 0, NULL, NULL, prov, 0, NULL, NULL};
+    raster_dst_opts wo = {0, 0, NULL, NULL, prov, 0, NULL, NULL, NULL};
     st = raster_write_ex(out, &og, nb, bands, names, 1, NAN, &wo, &err);
     free(bands);
     if (st) return cli_error("%s", err.msg);

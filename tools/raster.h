@@ -127,6 +127,8 @@ typedef struct raster_dst_opts {
                               them first with raster_check_creation_options) */
     int (*stop)(void); /* NULL, or polled during the COG copy: non-zero stops it
                           (raster_dst_finish then fails with TRAV_E_CANCELLED) */
+    const char *const *units; /* NULL or nbands band unit types (NULL or "" entries:
+                                 none), e.g. "kJ/m": GIS tools show them */
 } raster_dst_opts;
 
 /* Create `path` (really a temporary next to it) with geo->grid's size,

@@ -2,6 +2,7 @@
  * empty under a temporary name, written window by window, then renamed (or,
  * with cog, copied to a Cloud-Optimized GeoTIFF first); raster_write, the
  * whole raster in one go, through the same path. */
+#include "maps.h"
 #include "raster_internal.h"
 
 #include <cpl_conv.h>
@@ -78,6 +79,24 @@ static void set_provenance(GDALDatasetH ds, const char *const *prov)
         if (cmd[0])
             GDALSetMetadataItem((GDALMajorObjectH)ds, "TRAV_COMMAND", cmd, NULL);
     }
+}
+
+/* A maps band (its description in the band contract, docs/maps.md) also
+ * carries its measure, heading and speed as band metadata, for GIS tools and
+ * rasterio users that filter bands by metadata rather than by description. */
+static void set_band_meta(GDALRasterBandH b, const char *desc)
+{
+    maps_band mb;
+    if (!desc || !maps_band_parse(desc, &mb))
+        return;
+    char v[64];
+    snprintf(v, sizeof v, "%c", mb.measure);
+    GDALSetMetadataItem((GDALMajorObjectH)b, "TRAV_MEASURE", v, NULL);
+    GDALSetMetadataItem((GDALMajorObjectH)b, "TRAV_STATISTIC", mb.is_std ? "std" : "value", NULL);
+    snprintf(v, sizeof v, "%.17g", mb.heading_deg);
+    GDALSetMetadataItem((GDALMajorObjectH)b, "TRAV_HEADING_DEG", v, NULL);
+    snprintf(v, sizeof v, "%.17g", mb.speed_mps);
+    GDALSetMetadataItem((GDALMajorObjectH)b, "TRAV_SPEED_MPS", v, NULL);
 }
 
 int raster_dst_create(const char *path, const raster_georef *geo, int nbands,
@@ -204,6 +223,9 @@ int raster_dst_create(const char *path, const raster_georef *geo, int nbands,
             GDALSetDescription((GDALMajorObjectH)b, descriptions[k]);
         if (has_nodata)
             GDALSetRasterNoDataValue(b, (double)nodata);
+        if (opts && opts->units && opts->units[k] && opts->units[k][0])
+            GDALSetRasterUnitType(b, opts->units[k]);
+        set_band_meta(b, descriptions ? descriptions[k] : NULL);
     }
     set_provenance(d->ds, opts ? opts->prov : NULL);
     for (size_t k = 0; opts && opts->meta && opts->meta[k]; k++) {

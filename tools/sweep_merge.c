@@ -214,7 +214,7 @@ int sweep_merge(int argc, char **argv)
         goto done;
     }
     raster_dst_opts o = {block_for_tile(T), 0, NULL, NULL, (const char *const *)prov.v, cog,
-                         nco ? co : NULL, cli_stop_requested};
+                         nco ? co : NULL, cli_stop_requested, NULL};
     int st = raster_dst_create(outp, &g0, nb, desc, 1, NAN, &o, &dst, &err);
     free(desc);
     if (st != TRAV_OK) {

@@ -274,7 +274,7 @@ int run_single(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     }
     raster_georef og = *geo;
     og.grid = pts;
-    raster_dst_opts wo = {0, 0, NULL, NULL, c->prov, c->cog, c->co, cli_stop_requested};
+    raster_dst_opts wo = {0, 0, NULL, NULL, c->prov, c->cog, c->co, cli_stop_requested, NULL};
     double tw = cli_now();
     if (raster_write_ex(c->outp, &og, (int)nbands, maps, (const char *const *)desc, 1, NAN, &wo,
                         &err) != TRAV_OK) {
@@ -371,7 +371,7 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     snprintf(m_ofp, sizeof m_ofp, "OPTIONS_FINGERPRINT=%s", c->meta_ofp ? c->meta_ofp : "");
     const char *meta[] = {m_part, m_tile, m_tiles, m_grid, m_terr, m_tfp, m_opt, m_ofp, NULL};
     raster_dst_opts o = {block_for_tile(T), c->part_n != 0, c->part_n ? meta : NULL,
-                         "TRAV_SWEEP", c->prov, c->cog, c->co, cli_stop_requested};
+                         "TRAV_SWEEP", c->prov, c->cog, c->co, cli_stop_requested, NULL};
     raster_dst *dst = NULL;
     float *buf = NULL;
     raw_out raw;

@@ -18,6 +18,7 @@ static const command commands[] = {
     {"sim", cmd_sim, "simulate the forwarder: collect datasets, ground-truth maps, drive a path"},
     {"dataset", cmd_dataset, "inspect simulation datasets (.trd)"},
     {"sweep", cmd_sweep, "traversability maps: run the network over a terrain"},
+    {"maps", cmd_maps, "GIS summary layers of the maps (worst L, cost, classes, kJ/m, m/s2) with QGIS styles"},
     {"plan", cmd_plan, "optimal paths on traversability maps"},
     {"compare", cmd_compare, "predicted maps against ground truth: errors per measure"},
     {"render", cmd_render, "pictures: 2D map PNGs with colour bars, hillshades, 3D renders"},
