@@ -329,7 +329,7 @@ trav_status trav_vehicle_parse(const char *text, const char *source, trav_vehicl
     size_t lbuf_n = 4096;
     char *lbuf = malloc(lbuf_n);
     if (!lbuf) return trav_error_set(err, TRAV_E_NOMEM, "out of memory");
-    int st = TRAV_OK;
+    int st = TRAV_OK, n_keys = 0;
     while (*p && st == TRAV_OK) {
         line++;
         const char *e = strchr(p, '\n');
@@ -388,9 +388,18 @@ trav_status trav_vehicle_parse(const char *text, const char *source, trav_vehicl
             break;
         }
         st = set_value(kd, &v, val, src, line, err);
+        n_keys++;
     }
     free(lbuf);
     if (st != TRAV_OK) return st;
+    /* an empty file is no vehicle (e.g. -V /dev/null, a truncated download):
+     * taking it as the built-in forwarder would say nothing of the mistake */
+    if (!n_keys)
+        return trav_error_set(err, TRAV_E_FORMAT,
+                              "%s: no vehicle keys (empty, or only comments): give at least one "
+                              "key (e.g. name = my-forwarder; vehicles/forwarder.ini lists them "
+                              "all), or no vehicle file for the built-in forwarder",
+                              src);
     trav_error e2;
     if ((st = trav_vehicle_check(&v, &e2)) != TRAV_OK)
         return trav_error_set(err, st, "%s: %s", src, e2.msg);

@@ -77,6 +77,8 @@ static void test_errors(void **state)
     expect_error("[wheel]\nradius_m = 0.7\ncolour = red\n", TRAV_E_FORMAT, "bad.ini:3: unknown key 'wheel.colour'");
     expect_error("[front_frame]\nmass_kg =\n", TRAV_E_FORMAT, "bad.ini:2: missing value for 'front_frame.mass_kg'");
     expect_error("[front_frame]\nmass_kg = -7000\n", TRAV_E_INVALID, "bad.ini:2: front_frame.mass_kg = -7000 is outside");
+    expect_error("", TRAV_E_FORMAT, "bad.ini: no vehicle keys");          /* -V /dev/null */
+    expect_error("# only\n; comments\n[wheel]\n", TRAV_E_FORMAT, "no vehicle keys");
     expect_error("wheel.radius_m = abc\n", TRAV_E_FORMAT, "not a finite number");
     expect_error("wheel.radius_m = nan\n", TRAV_E_FORMAT, "not a finite number");
     expect_error("wheel.radius_m = 0.7 0.8\n", TRAV_E_FORMAT, "not a finite number");

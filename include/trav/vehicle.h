@@ -126,8 +126,9 @@ TRAV_API void trav_vehicle_default(trav_vehicle *out);
 
 /* Parse INI text over the built-in defaults.  `source` names the text in
  * messages (a file name; NULL = "<string>").  Errors: TRAV_E_FORMAT (syntax,
- * unknown key, missing value, bad number; message "file:line: ..."),
- * TRAV_E_INVALID (a value out of range, or an inconsistent vehicle). */
+ * unknown key, missing value, bad number; message "file:line: ..."; no key at
+ * all: an empty text is no vehicle), TRAV_E_INVALID (a value out of range, or
+ * an inconsistent vehicle). */
 TRAV_API trav_status trav_vehicle_parse(const char *text, const char *source,
                                         trav_vehicle *out, trav_error *err);
 

@@ -162,8 +162,9 @@ for f in trunc.tif t100.tif empty.tif flip.tif; do
     expect 1 "$D/$f" -- $T render hillshade "$D/$f" -o "$D/x.png"
     expect 1 "$D/$f" -- $T sim drive -t "$D/$f" -p "$D/p.csv"
 done
-expect 1 "NaN" -- $T terrain info "$D/nan.asc"
-expect 1 "nodata" -- $T terrain info "$D/nodata.asc"
+expect 1 "NaN" -- $T terrain resample "$D/nan.asc" --cell 1 -o "$D/x.tif"
+expect 1 "nodata" -- $T terrain resample "$D/nodata.asc" --cell 1 -o "$D/x.tif"
+expect 0 "" -- $T terrain info "$D/nodata.asc"     # shown with its holes counted
 expect 1 "beyond" -- $T terrain info "$D/huge.asc"
 nothing_at "$D/x."
 
@@ -190,6 +191,9 @@ expect 1 "vrandom.ini" -- $T sim truth -t "$D/flat.tif" -V "$D/vrandom.ini" -o "
 timeout 60 $T sim drive -t "$D/flat.tif" -p "$D/p.csv" -V "$D/vtrunc.ini" -q -T 1 -o "$D/x.csv" 2>/dev/null
 rc=$?; test $rc -le 1 || fail "truncated vehicle: exit $rc"
 rm -f "$D/x.csv"
+# an empty description is no vehicle (not the built-in forwarder), in every command that takes one
+expect 1 "no vehicle keys" -- $T sim truth -t "$D/flat.tif" -V /dev/null -o "$D/x.tif"
+expect 1 "no vehicle keys" -- $T plan --maps "$D/maps.vrt" --from 6,6 --to 12,12 -V /dev/null -o "$D/x.geojson"
 
 # ---- paths for sim drive and render map / 3d ----
 for p in pbad.csv pnan.csv pjunk.csv pnan.geojson pinf.geojson ptrunc.geojson pstr.geojson; do

@@ -86,14 +86,15 @@ field "$T/info" height_m | has "max 1.0000" && ok "overwritten" || bad "not over
 
 # --- refused inputs -------------------------------------------------------------
 printf 'ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\nNODATA_value -9999\n1.5 2 3\n4 -9999 6\n' >"$T/nd.asc"
-expect 1 "nodata cell in an asc" "$TRAV" terrain info "$T/nd.asc"
+expect 1 "nodata cell in an asc" "$TRAV" terrain resample "$T/nd.asc" --cell 2 -o "$T/x.tif"
 err_has "1 nodata/NaN cell"
 err_has "row 1, col 1"
 printf 'ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1.5 2 nan\n4 5 6\n' >"$T/nan.asc"
-expect 1 "NaN cell in an asc" "$TRAV" terrain info "$T/nan.asc"
+expect 1 "NaN cell in an asc" "$TRAV" terrain resample "$T/nan.asc" --cell 2 -o "$T/x.tif"
 err_has "row 0, col 2"
 err_has "NaN"
-expect 1 "resample refuses it too" "$TRAV" terrain resample "$T/nan.asc" --cell 2 -o "$T/x.tif"
+# terrain info only shows a DEM: it counts the holes (test_nodata_view_cli.sh)
+expect 0 "terrain info shows a DEM with holes" "$TRAV" terrain info "$T/nan.asc"
 printf 'ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ndx 1\ndy 0.5\n1 2 3\n4 5 6\n' >"$T/rect.asc"
 expect 1 "non-square pixels" "$TRAV" terrain info "$T/rect.asc"
 err_has "not square"
