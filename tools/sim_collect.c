@@ -256,11 +256,11 @@ int sim_collect(int argc, char **argv)
         {"speed-max", required_argument, 0, 2},  {"max-spawn", required_argument, 0, 3},
         {"resume", no_argument, 0, 'r'},         {"quiet", no_argument, 0, 'q'},
         {"checkpoint", required_argument, 0, 4}, {"help", no_argument, 0, 'h'},
-        {0, 0, 0, 0}};
+        {"force", no_argument, 0, 5},            {0, 0, 0, 0}};
     const char *terrain = NULL, *vpath = NULL, *out = NULL;
     trav_collect_params cp = trav_collect_params_default();
     double checkpoint = 10.0;
-    int resume = 0, quiet = 0, c;
+    int resume = 0, quiet = 0, force = 0, c;
     long lv;
     double d;
     optind = 1;
@@ -306,6 +306,7 @@ int sim_collect(int argc, char **argv)
             if (cli_parse_double("--checkpoint", optarg, 0, 1e7, &checkpoint)) return CLI_USAGE;
             break;
         case 'r': resume = 1; break;
+        case 5: force = 1; break;
         case 'q': quiet = 1; break;
         case 'h':
             printf("usage: trav sim collect --terrain T.tif -o D.trd [options]\n"
@@ -326,6 +327,8 @@ int sim_collect(int argc, char **argv)
                    "                       vehicle goes on, with fresh spawns, from the end of its\n"
                    "                       last record in the file (a torn tail is cut off, with a\n"
                    "                       warning); a finished file gets nothing added\n"
+                   "      --force          overwrite an existing D.trd (without it, and without\n"
+                   "                       --resume, an existing dataset is refused)\n"
                    "  -q, --quiet          no progress on stderr\n"
                    "Ctrl-C stops cleanly: the file keeps every record written so far.  After a\n"
                    "crash or kill the file holds the records up to the last checkpoint.\n");
@@ -338,6 +341,12 @@ int sim_collect(int argc, char **argv)
     if (!terrain) return cli_usage_error("sim collect", "--terrain is required");
     if (cp.speed_min_mps > cp.speed_max_mps)
         return cli_usage_error("sim collect", "--speed-min is larger than --speed-max");
+    if (resume && force)
+        return cli_usage_error("sim collect", "--resume and --force exclude each other");
+    /* hours of simulation are not overwritten by a repeated command */
+    if (!resume && !force && access(out, F_OK) == 0)
+        return cli_error("sim collect: %s exists: --resume continues it, --force overwrites it",
+                         out);
     trav_hmap *hm = NULL;
     raster_georef geo;
     trav_vehicle v;

@@ -18,6 +18,15 @@ $T terrain synthetic flat --size 5 --cell 0.1 -o "$D/small.tif" >/dev/null 2>&1 
 # collect, deterministic for the thread count
 $T sim collect -t "$D/flat.tif" -n 2 -d 6 -s 5 -j 1 -q -o "$D/a.trd" || fail "collect 1 thread"
 $T sim collect -t "$D/flat.tif" -n 2 -d 6 -s 5 -j 2 -q -o "$D/b.trd" || fail "collect 2 threads"
+# an existing dataset is not overwritten by a repeated command (issue 24 #6): --resume or --force
+cp "$D/b.trd" "$D/b0.trd"
+$T sim collect -t "$D/flat.tif" -n 2 -d 6 -s 9 -q -o "$D/b.trd" 2>"$D/exists.err" && fail "an existing dataset was overwritten"
+grep -q "b.trd exists: --resume continues it, --force overwrites it" "$D/exists.err" || fail "exists message: $(cat "$D/exists.err")"
+cmp -s "$D/b.trd" "$D/b0.trd" || fail "the refused run changed the dataset"
+$T sim collect -t "$D/flat.tif" -n 2 -d 6 -s 5 -j 2 -q --force -o "$D/b.trd" || fail "--force"
+cmp -s <($T dataset export "$D/b.trd" -o - 2>/dev/null) <($T dataset export "$D/b0.trd" -o - 2>/dev/null) \
+    || fail "--force with the same command gave other records"
+$T sim collect -t "$D/flat.tif" -n 2 -d 6 -q --force --resume -o "$D/b.trd" 2>/dev/null; test $? = 2 || fail "--force --resume accepted"
 $T dataset info "$D/a.trd" >"$D/a.txt" 2>&1 || fail "dataset info"
 $T dataset info "$D/b.trd" >"$D/b.txt" 2>&1 || fail "dataset info b"
 grep -q "records" "$D/a.txt" || fail "no records line"
