@@ -62,4 +62,13 @@ trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *v, const tra
     trav_status st = trav_drive_params_check(p, err);
     return st ? st : NO_BULLET(err);
 }
+trav_status trav_sim_drive_run(const trav_hmap *hm, const trav_vehicle *v, const trav_drive_params *p,
+                               const double *xy, const double *speed, size_t n, trav_drive_row_fn on_row,
+                               void *ud, trav_drive_summary *summary, trav_error *err)
+{
+    (void)hm; (void)v; (void)xy; (void)n; (void)on_row; (void)ud; (void)summary;
+    trav_status st = trav_drive_params_check(p, err);
+    if (st == TRAV_OK) st = trav_drive_profile_check(speed, n, err);
+    return st ? st : NO_BULLET(err);
+}
 trav_status trav__sim_select_solver(trav_sim *s, int mode) { (void)s; (void)mode; return TRAV_E_UNSUPPORTED; }

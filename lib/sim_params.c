@@ -206,7 +206,34 @@ trav_drive_params trav_drive_params_default(void)
     p.ramp_s = 0;
     p.steer = TRAV_STEER_PURSUIT;
     p.keep_going = 0;
+    p.accel_mps2 = 0.3;
+    p.lookahead_min_m = 3.0;
+    p.lat_accel_mps2 = 0.15;
     return p;
+}
+
+const char *trav_drive_stop_name(int stop)
+{
+    static const char *names[TRAV_DRIVE_STOP_COUNT] = {"goal",     "stuck",   "overturn",
+                                                       "boundary", "timeout", "unstable"};
+    return stop >= 0 && stop < TRAV_DRIVE_STOP_COUNT ? names[stop] : NULL;
+}
+
+const char *trav_drive_steer_name(int steer)
+{
+    static const char *names[TRAV_STEER_COUNT] = {"pursuit", "fixed", "adaptive"};
+    return steer >= 0 && steer < TRAV_STEER_COUNT ? names[steer] : NULL;
+}
+
+trav_status trav_drive_profile_check(const double *speed_mps, size_t n, trav_error *err)
+{
+    if (!speed_mps) return TRAV_OK;
+    for (size_t k = 0; k < n; k++)
+        if (!(isfinite(speed_mps[k]) && speed_mps[k] >= 0.05 && speed_mps[k] <= 20))
+            return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                               "drive: the speed %g m/s of point %zu is not "
+                                               "in [0.05, 20]", speed_mps[k], k + 1);
+    return TRAV_OK;
 }
 
 trav_status trav_drive_params_check(const trav_drive_params *p, trav_error *err)
@@ -224,9 +251,21 @@ trav_status trav_drive_params_check(const trav_drive_params *p, trav_error *err)
         return (trav_status)trav_error_set(err, TRAV_E_INVALID,
                                            "drive: hold %g s and ramp %g s must be in [0, 1e6]",
                                            p->hold_s, p->ramp_s);
-    if (p->steer != TRAV_STEER_PURSUIT && p->steer != TRAV_STEER_FIXED)
+    if (!trav_drive_steer_name(p->steer))
         return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: unknown steer mode %d",
                                            p->steer);
+    if (!(isfinite(p->accel_mps2) && p->accel_mps2 > 0 && p->accel_mps2 <= 10))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "drive: acceleration %g m/s^2 is outside (0, 10]",
+                                           p->accel_mps2);
+    if (!(isfinite(p->lookahead_min_m) && p->lookahead_min_m > 0.5 && p->lookahead_min_m < 100))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "drive: shortest look-ahead %g m is outside (0.5, 100)",
+                                           p->lookahead_min_m);
+    if (!(isfinite(p->lat_accel_mps2) && p->lat_accel_mps2 > 0 && p->lat_accel_mps2 <= 10))
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID,
+                                           "drive: lateral acceleration %g m/s^2 is outside (0, 10]",
+                                           p->lat_accel_mps2);
     trav_status st;
     if ((st = trav_measure_params_check(&p->measure, err)) != TRAV_OK) return st;
     if (fabs(p->log_rate_hz - p->measure.obs_rate_hz) > 1e-9)

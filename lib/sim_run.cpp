@@ -9,6 +9,7 @@
 #include "sim_internal.h"
 #include "noise_internal.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -328,193 +329,474 @@ trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
     TRY_END
 }
 
-/* ---- drive ---- */
+} /* extern "C" */
 
+/* ---- drive (docs/driving.md) ---- */
+
+namespace {
+
+/* The polyline to drive: repeated points dropped, arc lengths, and the
+ * per-point speeds (the segment starting at a point; empty: none). */
+struct Path {
+    std::vector<double> x, y, s, v;
+    double total = 0;
+
+    trav_status build(const trav_hmap *hm, const double *xy, const double *speed, size_t n,
+                      trav_error *err)
+    {
+        for (size_t k = 0; k < n; k++) {
+            double qx = xy[2 * k], qy = xy[2 * k + 1];
+            if (!std::isfinite(qx) || !std::isfinite(qy))
+                return (trav_status)trav_error_set(err, TRAV_E_NONFINITE, "drive: point %zu is not finite", k + 1);
+            if (!trav_hmap_contains(hm, qx, qy))
+                return (trav_status)trav_error_set(err, TRAV_E_RANGE,
+                                                   "drive: point %zu (%.2f, %.2f) is off the terrain", k + 1, qx, qy);
+            if (!x.empty() && hypot(qx - x.back(), qy - y.back()) < 1e-6) {
+                if (speed) v.back() = speed[k]; /* the segment that starts here is the next one */
+                continue;
+            }
+            s.push_back(x.empty() ? 0 : s.back() + hypot(qx - x.back(), qy - y.back()));
+            x.push_back(qx);
+            y.push_back(qy);
+            if (speed) v.push_back(speed[k]);
+        }
+        if (x.size() < 2) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: the path has zero length");
+        total = s.back();
+        return TRAV_OK;
+    }
+
+    /* the segment k (from point k - 1 to k) that holds arc length a */
+    size_t segment(double a) const
+    {
+        size_t k = (size_t)(std::upper_bound(s.begin(), s.end(), a) - s.begin());
+        return k < 1 ? 1 : k > s.size() - 1 ? s.size() - 1 : k;
+    }
+
+    void point_at(double a, double *qx, double *qy) const
+    {
+        if (a <= 0) { *qx = x[0]; *qy = y[0]; return; }
+        if (a >= total) { *qx = x.back(); *qy = y.back(); return; }
+        size_t k = segment(a);
+        double f = (a - s[k - 1]) / (s[k] - s[k - 1]);
+        *qx = x[k - 1] + f * (x[k] - x[k - 1]);
+        *qy = y[k - 1] + f * (y[k] - y[k - 1]);
+    }
+
+    double heading_of(size_t k) const { return atan2(y[k] - y[k - 1], x[k] - x[k - 1]); }
+
+    /* nearest arc length, searched forward from s_prev up to reach beyond it (no
+     * jumping back: a point behind s_prev on its segment counts as s_prev, so a
+     * vehicle that stands or rolls back a little does not skip to the next
+     * segment); *dist: the distance to it */
+    double project(double qx, double qy, double s_prev, double reach, double *dist) const
+    {
+        double best = s_prev, bd = 1e300;
+        for (size_t k = 1; k < s.size(); k++) {
+            if (s[k] < s_prev - 1e-9) continue;
+            double ax = x[k - 1], ay = y[k - 1], bx = x[k] - ax, by = y[k] - ay;
+            double f = ((qx - ax) * bx + (qy - ay) * by) / (bx * bx + by * by);
+            f = f < 0 ? 0 : f > 1 ? 1 : f;
+            double a = s[k - 1] + f * (s[k] - s[k - 1]);
+            double cx = ax + f * bx, cy = ay + f * by;
+            if (a < s_prev) {
+                a = s_prev;
+                point_at(s_prev, &cx, &cy);
+            }
+            double d = hypot(cx - qx, cy - qy);
+            if (d < bd) { bd = d; best = a; }
+            if (s[k - 1] > s_prev + reach) break;
+        }
+        *dist = bd;
+        return best;
+    }
+
+    /* signed turn (rad) at vertex k, 0 < k < n - 1 */
+    double turn_at(size_t k) const
+    {
+        double d = heading_of(k + 1) - heading_of(k);
+        while (d > PI) d -= 2 * PI;
+        while (d < -PI) d += 2 * PI;
+        return d;
+    }
+
+    /* |net turn| of the vertices in (a, b] */
+    double net_turn(double a, double b) const
+    {
+        double sum = 0;
+        for (size_t k = 1; k + 1 < s.size(); k++)
+            if (s[k] > a && s[k] <= b) sum += turn_at(k);
+        return fabs(sum);
+    }
+
+    /* largest |heading - heading at a| of the path over (a, a + len] */
+    double deviation_ahead(double a, double len) const
+    {
+        size_t k0 = segment(a);
+        double h0 = heading_of(k0), h = h0, dev = 0;
+        for (size_t k = k0; k + 1 < s.size() && s[k] <= a + len; k++) {
+            h += turn_at(k);
+            if (fabs(h - h0) > dev) dev = fabs(h - h0);
+        }
+        return dev;
+    }
+};
+
+/* The speed limit along the path on a grid of DS: each cell's planned speed
+ * (the slowest segment overlapping it), in the adaptive mode also
+ * sqrt(a_lat R) in turns, then lowered ahead of every slower cell so that
+ * decelerating at accel_mps2 reaches it there. */
+struct SpeedLimit {
+    static constexpr double DS = 0.25;
+    std::vector<double> lim;
+
+    void build(const Path &P, const trav_drive_params &p, double v_const, double r_min)
+    {
+        size_t nc = (size_t)ceil(P.total / DS) + 1;
+        lim.assign(nc, v_const);
+        for (size_t i = 0; i < nc; i++) {
+            double a = i * DS, b = a + DS;
+            if (!P.v.empty()) {
+                double v = 1e300; /* the slowest segment overlapping [a, b) */
+                for (size_t k = P.segment(a); k < P.s.size() && P.s[k - 1] < b; k++)
+                    v = std::min(v, P.v[k - 1]);
+                lim[i] = v;
+            }
+            if (p.steer == TRAV_STEER_ADAPTIVE) {
+                double w = 2 * std::min(p.lookahead_min_m, p.lookahead_m);
+                double turn = P.net_turn(a - w / 2, a + w / 2);
+                double R = turn > 1e-9 ? std::max(r_min, w / turn) : 1e300;
+                lim[i] = std::min(lim[i], sqrt(p.lat_accel_mps2 * R));
+            }
+        }
+        for (size_t i = nc - 1; i-- > 0;)
+            lim[i] = std::min(lim[i], sqrt(lim[i + 1] * lim[i + 1] + 2 * p.accel_mps2 * DS));
+    }
+
+    double at(double a) const
+    {
+        long i = (long)floor(a / DS);
+        return lim[(size_t)(i < 0 ? 0 : i >= (long)lim.size() ? (long)lim.size() - 1 : i)];
+    }
+
+    /* time to drive the path at the limit */
+    double nominal_time(double total) const
+    {
+        double t = 0;
+        for (size_t i = 0; i < lim.size(); i++) {
+            double len = std::min(DS, total - i * DS);
+            if (lim[i] > 0 && len > 0) t += len / lim[i];
+        }
+        return t;
+    }
+};
+
+/* The route energy (trav_drive_summary): net motor work per window of tau from
+ * the brake release, negative windows counting 0. */
+struct EnergyMeter {
+    int steps_per_window = 60, in_window = 0;
+    double closed = 0, open = 0, positive = 0;
+
+    void step(double power_w, double dt)
+    {
+        open += power_w * dt;
+        if (power_w > 0) positive += power_w * dt;
+        if (++in_window == steps_per_window) {
+            closed += std::max(0.0, open);
+            open = 0;
+            in_window = 0;
+        }
+    }
+    double energy() const { return closed + std::max(0.0, open); }
+};
+
+class Drive {
+  public:
+    Drive(const trav_hmap *hm, const trav_vehicle *veh, const trav_drive_params &p, const Path &P,
+          trav_drive_row_fn on_row, void *ud)
+        : hm_(hm), veh_(veh), p_(p), P_(P), on_row_(on_row), ud_(ud)
+    {
+    }
+    ~Drive()
+    {
+        trav_meter_destroy(m_);
+        trav_sim_destroy(sim_);
+    }
+    trav_status run(trav_drive_summary *out, trav_error *err);
+
+  private:
+    const trav_hmap *hm_;
+    const trav_vehicle *veh_;
+    const trav_drive_params &p_;
+    const Path &P_;
+    trav_drive_row_fn on_row_;
+    void *ud_;
+    trav_sim *sim_ = nullptr;
+    trav_meter *m_ = nullptr;
+    SpeedLimit limit_;
+    EnergyMeter energy_;
+    std::vector<trav_drive_row> rows_;
+    std::vector<double> dist_;  /* integral of the target up to each row */
+    size_t qhead_ = 0;
+    double t0_ = 0, tmax_ = 0, base_ = 0, v_cmd_ = 0, target_dist_ = 0, s_cur_ = 0;
+    int slow_ = 0, spo_ = 0, stop_ = -1;
+    trav_drive_summary S_;
+
+    trav_status start(trav_error *err);
+    double ramp_factor(double t) const;
+    double target(double t, double dt);
+    void add_row(const trav_sim_state &s, double t);
+    trav_status complete_window(const trav_meter_record &r, trav_error *err);
+    trav_status emit(trav_drive_row &q, trav_error *err);
+    void steer(const trav_sim_state &s);
+    int why_stop(const trav_sim_state &s, double t) const;
+    void finish(trav_drive_summary *out);
+};
+
+double Drive::ramp_factor(double t) const
+{
+    if (t < p_.hold_s) return 0;
+    if (t < p_.hold_s + p_.ramp_s) return (t - p_.hold_s) / p_.ramp_s;
+    return 1;
+}
+
+/* the target for the step that starts at t: the start's ramp times the
+ * profile command, which follows the speed limit at the joint and rises at
+ * most at accel_mps2 */
+double Drive::target(double t, double dt)
+{
+    double lim = limit_.at(s_cur_);
+    v_cmd_ = std::min(lim, v_cmd_ + p_.accel_mps2 * dt);
+    return ramp_factor(t) * v_cmd_;
+}
+
+trav_status Drive::start(trav_error *err)
+{
+    const trav_measure_params &mp = p_.measure;
+    if (!(spo_ = steps_per_obs(p_.sim, mp, err))) return TRAV_E_INVALID;
+    double r_min = 0;
+    if (p_.steer == TRAV_STEER_ADAPTIVE && trav_vehicle_turn_radius(veh_, &r_min) != TRAV_OK)
+        r_min = 0; /* a vehicle that cannot turn: the path's own radius */
+    limit_.build(P_, p_, p_.speed_mps, r_min);
+    double tn = limit_.nominal_time(P_.total);
+    tmax_ = p_.max_time_s > 0 ? p_.max_time_s : p_.hold_s + p_.ramp_s + 30.0 + 3.0 * tn;
+    energy_.steps_per_window = (int)llround(mp.tau_s / p_.sim.dt_s);
+    base_ = veh_->front_bogie_x_m - veh_->rear_bogie_x_m;
+    trav_status st = trav_sim_create(hm_, veh_, &p_.sim, &sim_, err);
+    /* the meter gives d_tau, work and A; L, E and the stuck rule are computed
+     * here from the target profile (its own speed is only a placeholder) */
+    if (st == TRAV_OK) st = trav_meter_create(&mp, p_.speed_mps > 0 ? p_.speed_mps : 1.0, &m_, err);
+    trav_pose pose = {P_.x[0], P_.y[0], atan2(P_.y[1] - P_.y[0], P_.x[1] - P_.x[0])};
+    int settled = 0;
+    if (st == TRAV_OK) st = trav_sim_spawn(sim_, &pose, err);
+    /* anchored relaxation (as the rest and kick truth maps): the vehicle settles in place,
+     * also on a slope, then the anchor lets go with the wheels braked */
+    if (st == TRAV_OK) st = trav_sim_set_anchor(sim_, 1, err);
+    if (st == TRAV_OK) st = trav_sim_relax(sim_, &settled, err);
+    if (st == TRAV_OK) st = trav_sim_set_anchor(sim_, 0, err);
+    if (st != TRAV_OK) return st;
+    trav_sim_state s;
+    trav_sim_get_state(sim_, &s);
+    t0_ = s.t_s;
+    v_cmd_ = limit_.at(0);
+    trav_sim_set_steer(sim_, 0, nullptr);
+    memset(&S_, 0, sizeof S_);
+    S_.path_length_m = P_.total;
+    S_.min_L = S_.first_stuck_t_s = NAN;
+    return TRAV_OK;
+}
+
+void Drive::add_row(const trav_sim_state &s, double t)
+{
+    double off = 0;
+    s_cur_ = P_.project(s.pose.x_m, s.pose.y_m, s_cur_, 3 * p_.lookahead_m, &off);
+    trav_drive_row row;
+    memset(&row, 0, sizeof row);
+    row.t_s = t;
+    row.x_m = s.pose.x_m;
+    row.y_m = s.pose.y_m;
+    row.z_m = s.z_m;
+    row.heading_rad = s.pose.heading_rad;
+    row.speed_mps = sqrt(s.vel_mps[0] * s.vel_mps[0] + s.vel_mps[1] * s.vel_mps[1] +
+                         s.vel_mps[2] * s.vel_mps[2]);
+    row.waist_yaw_rad = s.waist_yaw_rad;
+    row.s_m = s_cur_;
+    row.L = row.E = row.A = NAN;
+    row.power_w = s.power_w;
+    row.target_speed_mps = ramp_factor(t) * v_cmd_;
+    row.energy_j = energy_.energy();
+    row.offline_m = off;
+    if (!rows_.empty() && t > p_.hold_s + 1e-9) {
+        const trav_drive_row &b = rows_.back();
+        S_.distance_m += sqrt((row.x_m - b.x_m) * (row.x_m - b.x_m) +
+                              (row.y_m - b.y_m) * (row.y_m - b.y_m) + (row.z_m - b.z_m) * (row.z_m - b.z_m));
+    }
+    if (off > S_.offline_max_m) S_.offline_max_m = off;
+    rows_.push_back(row);
+    dist_.push_back(target_dist_);
+}
+
+trav_status Drive::emit(trav_drive_row &q, trav_error *err)
+{
+    S_.rows++;
+    if (on_row_ && on_row_(&q, ud_))
+        return (trav_status)trav_error_set(err, TRAV_E_CANCELLED, "drive: cancelled");
+    return TRAV_OK;
+}
+
+/* the window that started at row qhead_ is complete: its L, E, A and the stuck rule */
+trav_status Drive::complete_window(const trav_meter_record &r, trav_error *err)
+{
+    const trav_measure_params &mp = p_.measure;
+    trav_drive_row &q = rows_[qhead_];
+    /* nominal distance: what the target profile asked for */
+    double d = target_dist_ - dist_[qhead_];
+    double dt = r.m.d_tau_m;
+    qhead_++;
+    if (d > 1e-9 && trav_measure_L(d, dt, mp.sigma, &q.L) == TRAV_OK &&
+        trav_measure_E(r.work_j, dt, mp.e0_j_per_m, mp.motor_efficiency, &q.E) == TRAV_OK) {
+        slow_ = dt < mp.stuck_ratio * d ? slow_ + 1 : 0;
+        if (q.t_s >= p_.hold_s + p_.ramp_s - 1e-9 && (std::isnan(S_.min_L) || q.L < S_.min_L))
+            S_.min_L = q.L; /* the start's hold and ramp excluded */
+    } else {
+        q.L = q.E = NAN; /* no distance asked for: undefined */
+        slow_ = 0;
+    }
+    q.A = r.m.A;
+    q.stuck = slow_ >= mp.stuck_count;
+    if (q.stuck && std::isnan(S_.first_stuck_t_s)) S_.first_stuck_t_s = q.t_s;
+    if (q.stuck && !p_.keep_going && stop_ < 0) stop_ = TRAV_DRIVE_STUCK;
+    return emit(q, err);
+}
+
+void Drive::steer(const trav_sim_state &s)
+{
+    if (p_.steer == TRAV_STEER_FIXED) return; /* the waist stays at its target 0 */
+    double la = p_.lookahead_m;
+    if (p_.steer == TRAV_STEER_ADAPTIVE) {
+        /* shorter when the path ahead turns: from lookahead_m on a straight to
+         * lookahead_min_m for a deviation of 45 degrees or more */
+        double lmin = std::min(p_.lookahead_min_m, p_.lookahead_m);
+        double dev = P_.deviation_ahead(s_cur_, p_.lookahead_m);
+        la = p_.lookahead_m - (p_.lookahead_m - lmin) * std::min(1.0, dev / (PI / 4));
+    }
+    /* pure pursuit: the look-ahead point seen from the joint, steering the
+     * articulation to the curvature of the arc through it */
+    double lx, ly;
+    P_.point_at(s_cur_ + la, &lx, &ly);
+    trav_sim_set_steer(sim_, trav__pursuit_steer(&s, lx, ly, base_), nullptr);
+}
+
+int Drive::why_stop(const trav_sim_state &s, double t) const
+{
+    double gx = P_.x.back(), gy = P_.y.back();
+    if (hypot(gx - s.pose.x_m, gy - s.pose.y_m) < p_.goal_tol_m && s_cur_ > P_.total - 2 * p_.goal_tol_m)
+        return TRAV_DRIVE_GOAL;
+    if (s.overturned) return TRAV_DRIVE_OVERTURN;
+    if (s.off_terrain || !trav_hmap_contains(hm_, s.pose.x_m, s.pose.y_m)) return TRAV_DRIVE_BOUNDARY;
+    if (s.max_body_speed_mps > p_.sim.max_speed_mps) return TRAV_DRIVE_UNSTABLE;
+    if (stop_ >= 0) return stop_;
+    if (t > tmax_ - 1e-9) return TRAV_DRIVE_TIMEOUT;
+    return -1;
+}
+
+void Drive::finish(trav_drive_summary *out)
+{
+    const trav_drive_row &e = rows_.back();
+    S_.stop = stop_;
+    S_.reached = stop_ == TRAV_DRIVE_GOAL;
+    S_.t_s = e.t_s;
+    S_.x_m = e.x_m;
+    S_.y_m = e.y_m;
+    S_.heading_rad = e.heading_rad;
+    S_.s_m = e.s_m;
+    S_.time_s = std::max(0.0, e.t_s - p_.hold_s);
+    S_.energy_j = energy_.energy();
+    S_.positive_work_j = energy_.positive;
+    /* the steering in the last 5 s */
+    double travel = 0, t_first = e.t_s;
+    for (size_t k = rows_.size(); k-- > 0 && rows_[k].t_s >= e.t_s - 5 - 1e-9;) {
+        S_.waist_max_rad = std::max(S_.waist_max_rad, fabs(rows_[k].waist_yaw_rad));
+        if (k + 1 < rows_.size()) travel += fabs(rows_[k + 1].waist_yaw_rad - rows_[k].waist_yaw_rad);
+        t_first = rows_[k].t_s;
+    }
+    S_.steer_rate_rad_s = e.t_s - t_first > 1e-9 ? travel / (e.t_s - t_first) : 0;
+    if (out) *out = S_;
+}
+
+trav_status Drive::run(trav_drive_summary *out, trav_error *err)
+{
+    trav_status st = start(err);
+    if (st != TRAV_OK) return st;
+    const double dt = p_.sim.dt_s;
+    double cur = -1;
+    trav_sim_state s;
+    trav_sim_get_state(sim_, &s);
+    for (int step = 0;; step++) {
+        double t = s.t_s - t0_;
+        if (step % spo_ == 0) {
+            add_row(s, t);
+            trav_meter_obs o = make_obs(s);
+            trav_meter_record r;
+            int ready = 0;
+            trav_meter_observe(m_, &o, &r, &ready);
+            if (ready && qhead_ < rows_.size() && (st = complete_window(r, err)) != TRAV_OK) return st;
+            steer(s);
+            if ((stop_ = why_stop(s, t)) >= 0) break;
+        }
+        double tv = target(t, dt);
+        if (tv != cur) trav_sim_set_speed(sim_, cur = tv, nullptr);
+        target_dist_ += tv * dt;
+        if (trav_sim_step(sim_, 1, nullptr) != TRAV_OK) {
+            stop_ = TRAV_DRIVE_UNSTABLE; /* the state is gone: the summary keeps the last row */
+            break;
+        }
+        trav_sim_get_state(sim_, &s);
+        trav_meter_step(m_, dt, s.power_w, s.accel_mps2);
+        if (t >= p_.hold_s - 1e-9) energy_.step(s.power_w, dt);
+    }
+    /* rows whose window did not complete */
+    for (; qhead_ < rows_.size(); qhead_++)
+        if ((st = emit(rows_[qhead_], err)) != TRAV_OK) return st;
+    finish(out);
+    return TRAV_OK;
+}
+
+} // namespace
+
+extern "C" {
+
+trav_status trav_sim_drive_run(const trav_hmap *hm, const trav_vehicle *veh, const trav_drive_params *p,
+                               const double *xy, const double *speed, size_t n, trav_drive_row_fn on_row,
+                               void *ud, trav_drive_summary *summary, trav_error *err)
+{
+    if (!hm || !veh || !p || !xy)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: NULL argument");
+    if (n < 2) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: the path needs >= 2 points");
+    trav_status st;
+    if ((st = trav_drive_params_check(p, err)) != TRAV_OK) return st;
+    if ((st = trav_drive_profile_check(speed, n, err)) != TRAV_OK) return st;
+    TRY_BEGIN
+    Path P;
+    if ((st = P.build(hm, xy, speed, n, err)) != TRAV_OK) return st;
+    Drive d(hm, veh, *p, P, on_row, ud);
+    return d.run(summary, err);
+    TRY_END
+}
 
 trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *veh, const trav_drive_params *p,
                            const double *xy, size_t n, trav_drive_row_fn on_row, void *ud,
                            int *reached, trav_error *err)
 {
     if (reached) *reached = 0;
-    if (!hm || !veh || !p || !xy || !on_row)
-        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: NULL argument");
-    if (n < 2) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: the path needs >= 2 points");
-    trav_status st;
-    if ((st = trav_drive_params_check(p, err)) != TRAV_OK) return st;
-    int spo = steps_per_obs(p->sim, p->measure, err);
-    if (!spo) return TRAV_E_INVALID;
-    /* arc lengths; drop repeated points */
-    std::vector<double> px, py, ps;
-    for (size_t k = 0; k < n; k++) {
-        double x = xy[2 * k], y = xy[2 * k + 1];
-        if (!std::isfinite(x) || !std::isfinite(y))
-            return (trav_status)trav_error_set(err, TRAV_E_NONFINITE, "drive: point %zu is not finite", k + 1);
-        if (!trav_hmap_contains(hm, x, y))
-            return (trav_status)trav_error_set(err, TRAV_E_RANGE,
-                                               "drive: point %zu (%.2f, %.2f) is off the terrain", k + 1, x, y);
-        if (!px.empty() && hypot(x - px.back(), y - py.back()) < 1e-6) continue;
-        ps.push_back(px.empty() ? 0 : ps.back() + hypot(x - px.back(), y - py.back()));
-        px.push_back(x);
-        py.push_back(y);
-    }
-    if (px.size() < 2) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: the path has zero length");
-    double total = ps.back();
-    const double v = p->speed_mps, hold = p->hold_s, ramp = p->ramp_s;
-    double tmax = p->max_time_s > 0 ? p->max_time_s
-                                    : hold + ramp + 30.0 + (v > 0 ? 3.0 * total / v : 0.0);
-    /* the target speed at time t since the start, and its integral from 0 */
-    auto target = [&](double t) {
-        if (t < hold || v == 0) return 0.0;
-        if (t < hold + ramp) return v * (t - hold) / ramp;
-        return v;
-    };
-    auto target_dist = [&](double t) {
-        if (t <= hold || v == 0) return 0.0;
-        if (t < hold + ramp) return 0.5 * v * (t - hold) * (t - hold) / ramp;
-        return 0.5 * v * ramp + v * (t - hold - ramp);
-    };
-    auto point_at = [&](double s, double *x, double *y) {
-        if (s <= 0) { *x = px[0]; *y = py[0]; return; }
-        if (s >= total) { *x = px.back(); *y = py.back(); return; }
-        size_t k = 1;
-        while (k < ps.size() - 1 && ps[k] < s) k++;
-        double f = (s - ps[k - 1]) / (ps[k] - ps[k - 1]);
-        *x = px[k - 1] + f * (px[k] - px[k - 1]);
-        *y = py[k - 1] + f * (py[k] - py[k - 1]);
-    };
-    /* nearest arc length, searched forward from the last one (no jumping back:
-     * a point behind s_prev on its segment counts as s_prev, so a vehicle that
-     * stands or rolls back a little does not skip to the next segment) */
-    auto project = [&](double x, double y, double s_prev) {
-        double best = s_prev, bd = 1e300;
-        for (size_t k = 1; k < ps.size(); k++) {
-            if (ps[k] < s_prev - 1e-9) continue;
-            double ax = px[k - 1], ay = py[k - 1], bx = px[k] - ax, by = py[k] - ay;
-            double L2 = bx * bx + by * by;
-            double f = ((x - ax) * bx + (y - ay) * by) / L2;
-            if (f < 0) f = 0;
-            if (f > 1) f = 1;
-            double s = ps[k - 1] + f * (ps[k] - ps[k - 1]);
-            double qx = ax + f * bx, qy = ay + f * by;
-            if (s < s_prev) {
-                s = s_prev;
-                point_at(s_prev, &qx, &qy);
-            }
-            double d = hypot(qx - x, qy - y);
-            if (d < bd) { bd = d; best = s; }
-            if (ps[k - 1] > s_prev + 3 * p->lookahead_m) break;
-        }
-        return best;
-    };
-    const trav_measure_params &mp = p->measure;
-    TRY_BEGIN
-    trav_sim *sim = nullptr;
-    trav_meter *m = nullptr;
-    st = trav_sim_create(hm, veh, &p->sim, &sim, err);
-    /* the meter gives d_tau, work and A; L, E and the stuck rule are computed
-     * here from the target profile (its own speed is only a placeholder) */
-    if (st == TRAV_OK) st = trav_meter_create(&mp, v > 0 ? v : 1.0, &m, err);
-    trav_pose pose = {px[0], py[0], atan2(py[1] - py[0], px[1] - px[0])};
-    int settled = 0;
-    if (st == TRAV_OK) st = trav_sim_spawn(sim, &pose, err);
-    /* anchored relaxation (as the rest and kick truth maps): the vehicle settles in place,
-     * also on a slope, then the anchor lets go with the wheels braked */
-    if (st == TRAV_OK) st = trav_sim_set_anchor(sim, 1, err);
-    if (st == TRAV_OK) st = trav_sim_relax(sim, &settled, err);
-    if (st == TRAV_OK) st = trav_sim_set_anchor(sim, 0, err);
-    std::vector<trav_drive_row> queue;
-    size_t qhead = 0;
-    double t0 = 0;
-    if (st == TRAV_OK) {
-        trav_sim_state s;
-        trav_sim_get_state(sim, &s);
-        t0 = s.t_s;
-        double cur_target = target(0.0);
-        trav_sim_set_speed(sim, cur_target, nullptr);
-        trav_sim_set_steer(sim, 0, nullptr);
-        const trav_vehicle &vv = *veh;
-        double base = vv.front_bogie_x_m - vv.rear_bogie_x_m;
-        double s_cur = 0;
-        int stop = 0, step = 0, slow = 0;
-        while (!stop) {
-            trav_sim_get_state(sim, &s);
-            double t = s.t_s - t0;
-            if (step % spo == 0) {
-                s_cur = project(s.pose.x_m, s.pose.y_m, s_cur);
-                trav_drive_row row;
-                memset(&row, 0, sizeof row);
-                row.t_s = t;
-                row.x_m = s.pose.x_m;
-                row.y_m = s.pose.y_m;
-                row.z_m = s.z_m;
-                row.heading_rad = s.pose.heading_rad;
-                row.speed_mps = sqrt(s.vel_mps[0] * s.vel_mps[0] + s.vel_mps[1] * s.vel_mps[1] +
-                                     s.vel_mps[2] * s.vel_mps[2]);
-                row.waist_yaw_rad = s.waist_yaw_rad;
-                row.s_m = s_cur;
-                row.L = row.E = row.A = NAN;
-                row.power_w = s.power_w;
-                row.target_speed_mps = target(t);
-                row.stuck = 0;
-                queue.push_back(row);
-                trav_meter_obs o = make_obs(s);
-                trav_meter_record r;
-                int ready = 0;
-                trav_meter_observe(m, &o, &r, &ready);
-                if (ready && qhead < queue.size()) {
-                    trav_drive_row &q = queue[qhead++];
-                    /* nominal distance: what the target profile asked for */
-                    double d = target_dist(q.t_s + mp.tau_s) - target_dist(q.t_s);
-                    double dt = r.m.d_tau_m;
-                    if (d > 1e-9 && trav_measure_L(d, dt, mp.sigma, &q.L) == TRAV_OK &&
-                        trav_measure_E(r.work_j, dt, mp.e0_j_per_m, mp.motor_efficiency, &q.E) ==
-                            TRAV_OK) {
-                        slow = dt < mp.stuck_ratio * d ? slow + 1 : 0;
-                    } else {
-                        q.L = q.E = NAN; /* no distance asked for: undefined */
-                        slow = 0;
-                    }
-                    q.A = r.m.A;
-                    q.stuck = slow >= mp.stuck_count;
-                    if (on_row(&q, ud)) {
-                        st = (trav_status)trav_error_set(err, TRAV_E_CANCELLED, "drive: cancelled");
-                        break;
-                    }
-                    if (q.stuck && !p->keep_going) stop = 1;
-                }
-                if (p->steer == TRAV_STEER_PURSUIT) {
-                    /* pure pursuit: the look-ahead point seen from the joint, steering
-                     * the articulation to the curvature of the arc through it */
-                    double lx, ly;
-                    point_at(s_cur + p->lookahead_m, &lx, &ly);
-                    trav_sim_set_steer(sim, trav__pursuit_steer(&s, lx, ly, base), nullptr);
-                } /* fixed: the waist stays at its target 0 */
-                double gx = px.back(), gy = py.back();
-                if (hypot(gx - s.pose.x_m, gy - s.pose.y_m) < p->goal_tol_m && s_cur > total - 2 * p->goal_tol_m) {
-                    if (reached) *reached = 1;
-                    stop = 1;
-                }
-                if (t > tmax - 1e-9 || s.overturned || s.off_terrain ||
-                    !trav_hmap_contains(hm, s.pose.x_m, s.pose.y_m))
-                    stop = 1;
-            }
-            if (stop) break;
-            double tv = target(t);
-            if (tv != cur_target) trav_sim_set_speed(sim, cur_target = tv, nullptr);
-            if ((st = trav_sim_step(sim, 1, err)) != TRAV_OK) break;
-            trav_sim_get_state(sim, &s);
-            trav_meter_step(m, p->sim.dt_s, s.power_w, s.accel_mps2);
-            step++;
-        }
-        /* rows whose window did not complete */
-        for (; st == TRAV_OK && qhead < queue.size(); qhead++)
-            if (on_row(&queue[qhead], ud))
-                st = (trav_status)trav_error_set(err, TRAV_E_CANCELLED, "drive: cancelled");
-    }
-    trav_meter_destroy(m);
-    trav_sim_destroy(sim);
-    return st;
-    TRY_END
+    if (!on_row) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "drive: NULL argument");
+    trav_drive_summary S;
+    trav_status st = trav_sim_drive_run(hm, veh, p, xy, nullptr, n, on_row, ud, &S, err);
+    if (st != TRAV_OK) return st;
+    if (reached) *reached = S.reached;
+    if (S.stop == TRAV_DRIVE_UNSTABLE)
+        return (trav_status)trav_error_set(err, TRAV_E_NONFINITE,
+                                           "drive: the simulation became unstable at t = %.2f s", S.t_s);
+    return TRAV_OK;
 }
 
 } /* extern "C" */

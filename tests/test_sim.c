@@ -782,6 +782,75 @@ static void test_drive_path(void **state)
     trav_hmap_destroy(hm);
 }
 
+/* The summary agrees with the rows; a speed profile is checked and followed;
+ * a drive with no row callback still gives its summary. */
+typedef struct {
+    int n;
+    double energy, offline_max, target_max_slow; /* last energy_j, max offline_m, max target on x in [26, 29] */
+} summary_log;
+
+static int summary_cb(const trav_drive_row *r, void *ud)
+{
+    summary_log *d = ud;
+    d->n++;
+    d->energy = r->energy_j;
+    if (r->offline_m > d->offline_max) d->offline_max = r->offline_m;
+    if (r->x_m > 26 && r->x_m < 29 && r->target_speed_mps > d->target_max_slow)
+        d->target_max_slow = r->target_speed_mps;
+    return 0;
+}
+
+static void test_drive_summary_profile(void **state)
+{
+    (void)state;
+    trav_hmap *hm = synth(TRAV_SYNTH_FLAT, 50, 0.1, 0);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_drive_params dp = trav_drive_params_default();
+    dp.steer = TRAV_STEER_FIXED;
+    double xy[] = {10, 25, 25, 25, 30, 25, 40, 25};
+    double speed[] = {1.5, 0.4, 1.5, 1.5};
+    summary_log d = {0, 0, 0, 0};
+    trav_drive_summary S;
+    trav_error err;
+    int st = trav_sim_drive_run(hm, &v, &dp, xy, speed, 4, summary_cb, &d, &S, &err);
+    if (st) fprintf(stderr, "%s\n", err.msg);
+    assert_int_equal(st, TRAV_OK);
+    assert_true(S.reached);
+    assert_int_equal(S.stop, TRAV_DRIVE_GOAL);
+    assert_string_equal(trav_drive_stop_name(S.stop), "goal");
+    assert_int_equal((int)S.rows, d.n);
+    assert_true(S.energy_j > 0 && S.energy_j <= S.positive_work_j + 1e-6);
+    assert_true(fabs(S.energy_j - d.energy) < 1e-9);
+    assert_true(fabs(S.offline_max_m - d.offline_max) < 1e-12 && S.offline_max_m < 0.1);
+    assert_true(fabs(S.path_length_m - 30) < 1e-9 && S.s_m > 27);
+    assert_true(S.distance_m > 27 && S.distance_m < 31);
+    assert_true(d.target_max_slow <= 0.4 + 1e-9); /* the slow segment x in [25, 30] */
+    assert_true(S.min_L > 0.5);
+    assert_true(isnan(S.first_stuck_t_s));
+    /* without a callback: the same drive */
+    trav_drive_summary S2;
+    assert_int_equal(trav_sim_drive_run(hm, &v, &dp, xy, speed, 4, NULL, NULL, &S2, &err), TRAV_OK);
+    assert_true(S2.energy_j == S.energy_j && S2.t_s == S.t_s && S2.rows == S.rows);
+    /* a bad speed names its point */
+    speed[2] = 0.01;
+    assert_int_equal(trav_sim_drive_run(hm, &v, &dp, xy, speed, 4, NULL, NULL, &S2, &err),
+                     TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "point 3"));
+    speed[2] = NAN;
+    assert_int_equal(trav_drive_profile_check(speed, 4, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_drive_profile_check(NULL, 4, &err), TRAV_OK);
+    /* the new parameters are checked */
+    dp.accel_mps2 = 0;
+    assert_int_equal(trav_drive_params_check(&dp, &err), TRAV_E_INVALID);
+    dp = trav_drive_params_default();
+    dp.steer = TRAV_STEER_COUNT;
+    assert_int_equal(trav_drive_params_check(&dp, &err), TRAV_E_INVALID);
+    assert_string_equal(trav_drive_steer_name(TRAV_STEER_ADAPTIVE), "adaptive");
+    assert_null(trav_drive_stop_name(TRAV_DRIVE_STOP_COUNT));
+    trav_hmap_destroy(hm);
+}
+
 /* Bad input. */
 static void test_bad_input(void **state)
 {
@@ -853,6 +922,7 @@ int main(void)
         cmocka_unit_test(test_truth_kick_unchanged),
         cmocka_unit_test(test_truth_bad_params),
         cmocka_unit_test(test_drive_path),
+        cmocka_unit_test(test_drive_summary_profile),
         cmocka_unit_test(test_bad_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -239,6 +239,7 @@ int cli_find_vehicle(const char *given, char *out, size_t n)
 typedef struct {
     const char *p;
     const char *ls_coords; /* the first LineString's coordinates value */
+    const char *ls_props;  /* the properties value of the Feature whose geometry it is */
     char types[160];       /* geometry types seen, for the message */
     int depth;
     int bad;
@@ -275,8 +276,9 @@ static int jw_value(json_walk *w);
 
 static int jw_object(json_walk *w)
 {
-    const char *type = NULL, *coords = NULL;
+    const char *type = NULL, *coords = NULL, *props = NULL, *ls_before = w->ls_coords;
     size_t tlen = 0;
+    int has_geometry = 0;
     w->p++; /* { */
     jw_ws(w);
     if (*w->p == '}') {
@@ -299,6 +301,10 @@ static int jw_object(json_walk *w)
         } else {
             if (kl == 11 && !memcmp(k, "coordinates", 11))
                 coords = w->p;
+            if (kl == 10 && !memcmp(k, "properties", 10))
+                props = w->p;
+            if (kl == 8 && !memcmp(k, "geometry", 8))
+                has_geometry = 1;
             if (jw_value(w))
                 return -1;
         }
@@ -313,6 +319,8 @@ static int jw_object(json_walk *w)
         }
         return -1;
     }
+    if (has_geometry && !ls_before && w->ls_coords && !w->ls_props)
+        w->ls_props = props ? props : "null"; /* the Feature of the LineString */
     if (type && coords && !w->ls_coords) {
         if (tlen == 10 && !memcmp(type, "LineString", 10)) {
             w->ls_coords = coords;
@@ -478,4 +486,91 @@ malformed:
     snprintf(why, why_n, "malformed LineString coordinates (each position needs 2 or 3 finite "
                          "numbers)");
     return -1;
+}
+
+/* The numbers of the array at w->p into *vals (malloc'd), *n; -1 if it is
+ * not an array of numbers. */
+static int jw_number_array(json_walk *w, double **vals, size_t *n)
+{
+    size_t cap = 64, cnt = 0;
+    double *v = malloc(cap * sizeof *v);
+    if (!v || *w->p++ != '[')
+        goto bad;
+    jw_ws(w);
+    if (*w->p == ']') {
+        w->p++;
+        goto done;
+    }
+    for (;;) {
+        jw_ws(w);
+        char *e;
+        double x = strtod(w->p, &e);
+        if (e == w->p || !(*w->p == '-' || (*w->p >= '0' && *w->p <= '9')))
+            goto bad;
+        w->p = e;
+        if (cnt == cap) {
+            double *nv = realloc(v, cap * 2 * sizeof *v);
+            if (!nv)
+                goto bad;
+            v = nv;
+            cap *= 2;
+        }
+        v[cnt++] = x;
+        jw_ws(w);
+        if (*w->p == ',') {
+            w->p++;
+            continue;
+        }
+        if (*w->p++ == ']')
+            break;
+        goto bad;
+    }
+done:
+    *vals = v;
+    *n = cnt;
+    return 0;
+bad:
+    free(v);
+    return -1;
+}
+
+int cli_geojson_linestring_numbers(const char *text, const char *key, double **vals, size_t *n,
+                                   char *why, size_t why_n)
+{
+    *vals = NULL;
+    *n = 0;
+    json_walk w;
+    memset(&w, 0, sizeof w);
+    w.p = text;
+    if (jw_value(&w) != 0 || !w.ls_coords) {
+        snprintf(why, why_n, "no LineString geometry");
+        return -1;
+    }
+    if (!w.ls_props || *w.ls_props != '{')
+        return 1;
+    w.p = w.ls_props + 1;
+    size_t want = strlen(key);
+    for (;;) {
+        const char *k;
+        size_t kl;
+        jw_ws(&w);
+        if (*w.p == '}' || jw_string(&w, &k, &kl))
+            return 1;
+        jw_ws(&w);
+        if (*w.p++ != ':')
+            return 1;
+        jw_ws(&w);
+        if (kl == want && !memcmp(k, key, kl)) {
+            if (jw_number_array(&w, vals, n) != 0) {
+                snprintf(why, why_n, "properties.%s is not an array of numbers", key);
+                return -1;
+            }
+            return 0;
+        }
+        if (jw_value(&w))
+            return 1;
+        jw_ws(&w);
+        if (*w.p == ',')
+            w.p++;
+    }
 }

@@ -54,6 +54,12 @@ const char *cli_share_dir(void);
  * 0 on success; -1 with why[] filled (no LineString, naming the geometry
  * types found; malformed coordinates; out of memory). */
 int cli_geojson_linestring(const char *text, double **xy, size_t *n, char *why, size_t why_n);
+/* The number array properties.KEY of the Feature whose geometry is that first
+ * LineString: *vals receives *n malloc'd doubles.  0 found; 1 absent (no
+ * such key, no properties, a bare geometry); -1 with why[] filled (not an
+ * array of numbers, no LineString). */
+int cli_geojson_linestring_numbers(const char *text, const char *key, double **vals, size_t *n,
+                                   char *why, size_t why_n);
 
 /* Wall-clock seconds (monotonic). */
 double cli_now(void);

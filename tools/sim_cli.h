@@ -19,4 +19,7 @@ int sim_load_common(const char *cmd, const char *terrain, const char *vehicle_pa
 /* trav sim collect (argv[0] = "collect"). */
 int sim_collect(int argc, char **argv);
 
+/* trav sim drive (argv[0] = "drive"; tools/sim_drive.c). */
+int sim_drive(int argc, char **argv);
+
 #endif

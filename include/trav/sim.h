@@ -330,10 +330,35 @@ TRAV_API trav_status trav_sim_truth(const trav_hmap *hm, const trav_vehicle *v,
 /* ---- path driving ---- */
 
 typedef enum trav_drive_steer {
-    TRAV_STEER_PURSUIT = 0,   /* pure pursuit on the waist angle along the path */
-    TRAV_STEER_FIXED = 1      /* waist held at 0: straight along the initial heading
+    TRAV_STEER_PURSUIT = 0,   /* pure pursuit on the waist angle along the path,
+                                 fixed look-ahead lookahead_m */
+    TRAV_STEER_FIXED = 1,     /* waist held at 0: straight along the initial heading
                                  (the path's first segment) */
+    TRAV_STEER_ADAPTIVE = 2   /* pure pursuit whose look-ahead shrinks from lookahead_m
+                                 to lookahead_min_m with the path's turning ahead, and
+                                 whose target speed is lowered before and in turns to
+                                 sqrt(lat_accel_mps2 x R), R the path's radius (at least
+                                 the vehicle's turning radius); docs/driving.md */
 } trav_drive_steer;
+#define TRAV_STEER_COUNT 3
+
+/* Why a drive ended (trav_drive_summary.stop). */
+typedef enum trav_drive_stop {
+    TRAV_DRIVE_GOAL = 0,      /* within goal_tol_m of the last point, near the path's end */
+    TRAV_DRIVE_STUCK = 1,     /* the stuck rule fired (keep_going = 0) */
+    TRAV_DRIVE_OVERTURN = 2,  /* a frame tilted past sim.overturn_tilt_rad */
+    TRAV_DRIVE_BOUNDARY = 3,  /* a tyre or sphere, or the joint, left the terrain */
+    TRAV_DRIVE_TIMEOUT = 4,   /* max_time_s (or its default) ran out */
+    TRAV_DRIVE_UNSTABLE = 5   /* the state became non-finite or a body exceeded
+                                 sim.max_speed_mps */
+} trav_drive_stop;
+#define TRAV_DRIVE_STOP_COUNT 6
+
+/* "goal", "stuck", "overturn", "boundary", "timeout", "unstable"; NULL for an
+ * unknown value. */
+TRAV_API const char *trav_drive_stop_name(int stop);
+/* "pursuit", "fixed", "adaptive"; NULL for an unknown value. */
+TRAV_API const char *trav_drive_steer_name(int steer);
 
 /* The protocol (times from the end of the relaxation, t = 0 in the log):
  *   spawn at the path's first point heading along its first segment, on the
@@ -358,6 +383,15 @@ typedef struct trav_drive_params {
     int steer;                /* trav_drive_steer (TRAV_STEER_PURSUIT) */
     int keep_going;           /* 1: the stuck rule is only logged (row.stuck);
                                  0: the run stops at the first stuck row */
+    /* (added with the speed profile and the adaptive follower) */
+    double accel_mps2;        /* a speed profile's (and the adaptive follower's)
+                                 changes of target: at most this acceleration and
+                                 deceleration (0.3 m/s^2, in (0, 10]); a slowdown
+                                 starts before the slow segment */
+    double lookahead_min_m;   /* adaptive: shortest look-ahead (3 m; (0.5, 100); used as
+                                 min(this, lookahead_m)) */
+    double lat_accel_mps2;    /* adaptive: target <= sqrt(this x R) in turns (0.15 m/s^2;
+                                 (0, 10]) */
 } trav_drive_params;
 
 TRAV_API trav_drive_params trav_drive_params_default(void);
@@ -381,7 +415,42 @@ typedef struct trav_drive_row {
     double target_speed_mps;  /* the target at t_s */
     int stuck;                /* 1: this window completes the stuck rule (d_tau < 0.2 d,
                                  d > 0, for 5 consecutive rows); 0 also for the last second */
+    /* (added with the drive summary) */
+    double energy_j;          /* the route energy so far (trav_drive_summary.energy_j):
+                                 closed windows plus the open one's work if positive */
+    double offline_m;         /* distance of the joint from the path (at s_m) */
 } trav_drive_row;
+
+/* What a drive came to (trav_sim_drive_run).  Times are log times (from the
+ * end of the relaxation); the brake release is at hold_s.
+ *
+ * Route energy (one definition, docs/driving.md): the net work of all wheel
+ * motors in consecutive windows of measure.tau_s from the brake release, a
+ * window with negative net work counting 0 (no regeneration), summed; the
+ * last, incomplete window counts its work if positive.  The maps predict it
+ * as sum E * E0 * l along the route. */
+typedef struct trav_drive_summary {
+    int reached;              /* 1: stop == TRAV_DRIVE_GOAL */
+    int stop;                 /* trav_drive_stop */
+    double t_s;               /* the stop: log time, joint x, y, heading */
+    double x_m, y_m, heading_rad;
+    double s_m;               /* path arc length at the stop (as row.s_m) */
+    double path_length_m;     /* of the polyline */
+    double time_s;            /* from the brake release to the stop (>= 0) */
+    double distance_m;        /* driven by the joint from the brake release (3-D,
+                                 summed over the log rows) */
+    double energy_j;          /* route energy (above) */
+    double positive_work_j;   /* integral of max(0, motor power) from the release:
+                                 every positive burst, for reference */
+    double min_L;             /* smallest L of the complete windows that start after
+                                 hold_s + ramp_s (NaN if none) */
+    double offline_max_m;     /* largest row.offline_m */
+    double waist_max_rad;     /* largest |waist yaw| in the last 5 s before the stop */
+    double steer_rate_rad_s;  /* mean |d waist yaw / dt| over those 5 s (steering activity) */
+    double first_stuck_t_s;   /* first row whose window completes the stuck rule (NaN: none) */
+    size_t rows;              /* rows handed to on_row */
+} trav_drive_summary;
+
 
 /* Drive along the polyline xy[2*n] (map coordinates, n >= 2) from its first
  * point, heading towards the second, with the protocol above.
@@ -394,6 +463,27 @@ TRAV_API trav_status trav_sim_drive(const trav_hmap *hm, const trav_vehicle *v,
                                     const trav_drive_params *p, const double *xy, size_t n,
                                     trav_drive_row_fn on_row, void *ud, int *reached,
                                     trav_error *err);
+
+/* trav_sim_drive with a planned speed profile and a summary.  speed_mps
+ * (NULL: p->speed_mps everywhere) holds n targets, one per point: the speed
+ * of the segment that starts there (the last one is not driven); each in
+ * [0.05, 20] and finite, else TRAV_E_INVALID naming the point.  The target at
+ * the joint's arc length s is its segment's speed, lowered ahead of every
+ * slower segment so that it decelerates at p->accel_mps2 and reaches the slow
+ * speed where that segment starts; a faster segment raises it, at most at
+ * accel_mps2, once the joint has passed its first point (docs/driving.md).
+ * The start's hold and ramp scale that target as they scale a constant one.
+ * A drive that stops (any trav_drive_stop) returns TRAV_OK with the reason in
+ * *summary (may be NULL); rows go to on_row (may be NULL). */
+TRAV_API trav_status trav_sim_drive_run(const trav_hmap *hm, const trav_vehicle *v,
+                                        const trav_drive_params *p, const double *xy,
+                                        const double *speed_mps, size_t n,
+                                        trav_drive_row_fn on_row, void *ud,
+                                        trav_drive_summary *summary, trav_error *err);
+
+/* The check of a speed profile (speed_mps[n] as trav_sim_drive_run takes it),
+ * without a simulation: TRAV_E_INVALID naming the first bad point. */
+TRAV_API trav_status trav_drive_profile_check(const double *speed_mps, size_t n, trav_error *err);
 
 #ifdef __cplusplus
 }

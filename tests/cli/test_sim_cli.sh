@@ -126,7 +126,7 @@ test -e "$D/x.tif" && fail "a refused truth left an output"
 # drive: CSV path
 printf 'x,y\n6,6\n18,6\n18,18\n' >"$D/path.csv"
 $T sim drive -t "$D/flat.tif" -p "$D/path.csv" -v 1.5 -q -o "$D/log.csv" || fail "drive"
-head -1 "$D/log.csv" | grep -q "^t,x,y,z,heading,speed,waist,s,L,E,A,power,stuck$" || fail "drive log header"
+head -1 "$D/log.csv" | grep -q "^t,x,y,z,heading,speed,waist,s,L,E,A,power,stuck,energy_J,target,offline$" || fail "drive log header"
 test "$(wc -l <"$D/log.csv")" -gt 50 || fail "drive log too short"
 printf '{"type":"LineString","coordinates":[[6,12],[18,12]]}' >"$D/path.geojson"
 $T sim drive -t "$D/flat.tif" -p "$D/path.geojson" -v 1.0 -q -o "$D/log2.csv" || fail "drive geojson"
