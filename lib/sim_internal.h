@@ -22,6 +22,13 @@ trav_status trav__sim_select_solver(trav_sim *s, int mode);
  * atan(2 sin(alpha) / distance x base), base = bogie-to-bogie distance. */
 trav_meter_obs trav__meter_obs(const trav_sim_state *st);
 double trav__pursuit_steer(const trav_sim_state *st, double lx, double ly, double base_m);
+/* Pure pursuit for an articulated vehicle (the adaptive follower): the arc
+ * through (lx, ly) tangent to the joint's direction of motion, and the waist
+ * angle that makes the joint run on it by the articulated-steering
+ * kinematics (front bogie pivots a ahead of the joint, rear b behind),
+ * clamped to +-lock. */
+double trav__pursuit_steer_articulated(const trav_sim_state *st, double lx, double ly, double a,
+                                       double b, double lock);
 #ifdef __cplusplus
 }
 #endif

@@ -33,3 +33,40 @@ double trav__pursuit_steer(const trav_sim_state *st, double lx, double ly, doubl
     double kappa = ld > 1e-3 ? 2 * sin(alpha) / ld : 0;
     return atan(kappa * base_m);
 }
+
+/* Joint radius of an articulated vehicle at waist angle g > 0 (front bogie
+ * pivots a ahead of the joint, rear b behind; trav_vehicle_turn_radius). */
+static double joint_radius(double g, double a, double b)
+{
+    double rf = (a * cos(g) + b) / sin(g);
+    return sqrt(rf * rf + a * a);
+}
+
+double trav__pursuit_steer_articulated(const trav_sim_state *st, double lx, double ly, double a,
+                                       double b, double lock)
+{
+    const double pi = 3.14159265358979323846;
+    /* the joint's direction of motion: the rear frame's heading turned by
+     * atan(b sin g / (a + b cos g)) (perpendicular to the line from the
+     * instantaneous centre) */
+    double g = st->waist_yaw_rad;
+    double hj = st->rear_heading_rad + atan2(b * sin(g), a + b * cos(g));
+    double alpha = atan2(ly - st->pose.y_m, lx - st->pose.x_m) - hj;
+    while (alpha > pi) alpha -= 2 * pi;
+    while (alpha < -pi) alpha += 2 * pi;
+    double ld = hypot(lx - st->pose.x_m, ly - st->pose.y_m);
+    double kappa = ld > 1e-3 ? 2 * sin(alpha) / ld : 0;
+    if (fabs(kappa) < 1e-9) return 0;
+    /* the waist angle whose joint radius is 1 / |kappa| (bisection: the
+     * radius falls monotonically with the angle), at most the lock */
+    double r = 1 / fabs(kappa), lo = 0, hi = lock;
+    if (joint_radius(hi, a, b) >= r) return kappa > 0 ? lock : -lock;
+    for (int it = 0; it < 40; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (mid > 0 && joint_radius(mid, a, b) > r)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return kappa > 0 ? hi : -hi;
+}

@@ -204,11 +204,11 @@ trav_drive_params trav_drive_params_default(void)
     p.measure = trav_measure_params_default();
     p.hold_s = 0;
     p.ramp_s = 0;
-    p.steer = TRAV_STEER_PURSUIT;
+    p.steer = TRAV_STEER_ADAPTIVE;
     p.keep_going = 0;
     p.accel_mps2 = 0.3;
-    p.lookahead_min_m = 3.0;
-    p.lat_accel_mps2 = 0.15;
+    p.lookahead_min_m = 6.0;
+    p.lat_accel_mps2 = 0.3;
     return p;
 }
 

@@ -428,16 +428,21 @@ struct Path {
         return fabs(sum);
     }
 
-    /* largest |heading - heading at a| of the path over (a, a + len] */
-    double deviation_ahead(double a, double len) const
+    /* the turning near a, for the adaptive look-ahead: the largest |turn| of
+     * the vertices within (a - back, a + ahead], each weighted by how near it
+     * is (1 from a - back / 2 to a + fade, falling linearly to 0 at
+     * a + ahead and at a - back), so that the look-ahead changes continuously
+     * along the path */
+    double turn_near(double a, double back, double fade, double ahead) const
     {
-        size_t k0 = segment(a);
-        double h0 = heading_of(k0), h = h0, dev = 0;
-        for (size_t k = k0; k + 1 < s.size() && s[k] <= a + len; k++) {
-            h += turn_at(k);
-            if (fabs(h - h0) > dev) dev = fabs(h - h0);
+        double worst = 0;
+        for (size_t k = 1; k + 1 < s.size(); k++) {
+            double e = s[k] - a;
+            if (e <= -back || e > ahead) continue;
+            double w = e > fade ? (ahead - e) / (ahead - fade) : e < -back / 2 ? (e + back) / (back / 2) : 1;
+            worst = std::max(worst, w * fabs(turn_at(k)));
         }
-        return dev;
+        return worst;
     }
 };
 
@@ -462,7 +467,9 @@ struct SpeedLimit {
                 lim[i] = v;
             }
             if (p.steer == TRAV_STEER_ADAPTIVE) {
-                double w = 2 * std::min(p.lookahead_min_m, p.lookahead_m);
+                /* the path's radius: its net turn over a window of the
+                 * vehicle's turning radius centred on the cell */
+                double w = std::max(r_min, 2.0);
                 double turn = P.net_turn(a - w / 2, a + w / 2);
                 double R = turn > 1e-9 ? std::max(r_min, w / turn) : 1e300;
                 lim[i] = std::min(lim[i], sqrt(p.lat_accel_mps2 * R));
@@ -537,7 +544,7 @@ class Drive {
     std::vector<trav_drive_row> rows_;
     std::vector<double> dist_;  /* integral of the target up to each row */
     size_t qhead_ = 0;
-    double t0_ = 0, tmax_ = 0, base_ = 0, v_cmd_ = 0, target_dist_ = 0, s_cur_ = 0;
+    double r_min_ = 0, t0_ = 0, tmax_ = 0, base_ = 0, v_cmd_ = 0, target_dist_ = 0, s_cur_ = 0;
     int slow_ = 0, spo_ = 0, stop_ = -1;
     trav_drive_summary S_;
 
@@ -547,7 +554,7 @@ class Drive {
     void add_row(const trav_sim_state &s, double t);
     trav_status complete_window(const trav_meter_record &r, trav_error *err);
     trav_status emit(trav_drive_row &q, trav_error *err);
-    void steer(const trav_sim_state &s);
+    void steer(const trav_sim_state &s, double t);
     int why_stop(const trav_sim_state &s, double t) const;
     void finish(trav_drive_summary *out);
 };
@@ -573,10 +580,9 @@ trav_status Drive::start(trav_error *err)
 {
     const trav_measure_params &mp = p_.measure;
     if (!(spo_ = steps_per_obs(p_.sim, mp, err))) return TRAV_E_INVALID;
-    double r_min = 0;
-    if (p_.steer == TRAV_STEER_ADAPTIVE && trav_vehicle_turn_radius(veh_, &r_min) != TRAV_OK)
-        r_min = 0; /* a vehicle that cannot turn: the path's own radius */
-    limit_.build(P_, p_, p_.speed_mps, r_min);
+    if (p_.steer == TRAV_STEER_ADAPTIVE && trav_vehicle_turn_radius(veh_, &r_min_) != TRAV_OK)
+        r_min_ = 0; /* a vehicle that cannot turn: the path's own radius */
+    limit_.build(P_, p_, p_.speed_mps, r_min_);
     double tn = limit_.nominal_time(P_.total);
     tmax_ = p_.max_time_s > 0 ? p_.max_time_s : p_.hold_s + p_.ramp_s + 30.0 + 3.0 * tn;
     energy_.steps_per_window = (int)llround(mp.tau_s / p_.sim.dt_s);
@@ -654,7 +660,9 @@ trav_status Drive::complete_window(const trav_meter_record &r, trav_error *err)
     qhead_++;
     if (d > 1e-9 && trav_measure_L(d, dt, mp.sigma, &q.L) == TRAV_OK &&
         trav_measure_E(r.work_j, dt, mp.e0_j_per_m, mp.motor_efficiency, &q.E) == TRAV_OK) {
-        slow_ = dt < mp.stuck_ratio * d ? slow_ + 1 : 0;
+        /* windows that start in the hold or the ramp (the vehicle still
+         * getting going) do not count towards the stuck rule */
+        slow_ = q.t_s >= p_.hold_s + p_.ramp_s - 1e-9 && dt < mp.stuck_ratio * d ? slow_ + 1 : 0;
         if (q.t_s >= p_.hold_s + p_.ramp_s - 1e-9 && (std::isnan(S_.min_L) || q.L < S_.min_L))
             S_.min_L = q.L; /* the start's hold and ramp excluded */
     } else {
@@ -668,22 +676,39 @@ trav_status Drive::complete_window(const trav_meter_record &r, trav_error *err)
     return emit(q, err);
 }
 
-void Drive::steer(const trav_sim_state &s)
+void Drive::steer(const trav_sim_state &s, double t)
 {
     if (p_.steer == TRAV_STEER_FIXED) return; /* the waist stays at its target 0 */
     double la = p_.lookahead_m;
     if (p_.steer == TRAV_STEER_ADAPTIVE) {
-        /* shorter when the path ahead turns: from lookahead_m on a straight to
-         * lookahead_min_m for a deviation of 45 degrees or more */
+        /* no steering on the spot: while braked the waist stays where it is
+         * asked to be (0 at the start); turning it would swing the joint aside */
+        if (ramp_factor(t) * v_cmd_ <= 0) return;
+        /* shorter near a turn: from lookahead_m on a straight to
+         * lookahead_min_m within lookahead_min_m of a vertex turning 45 degrees
+         * or more (Path::turn_near; equal by default: docs/driving.md) */
         double lmin = std::min(p_.lookahead_min_m, p_.lookahead_m);
-        double dev = P_.deviation_ahead(s_cur_, p_.lookahead_m);
-        la = p_.lookahead_m - (p_.lookahead_m - lmin) * std::min(1.0, dev / (PI / 4));
+        double turn = P_.turn_near(s_cur_, lmin, lmin, 2 * p_.lookahead_m);
+        la = p_.lookahead_m - (p_.lookahead_m - lmin) * std::min(1.0, turn / (PI / 4));
     }
     /* pure pursuit: the look-ahead point seen from the joint, steering the
      * articulation to the curvature of the arc through it */
     double lx, ly;
     P_.point_at(s_cur_ + la, &lx, &ly);
-    trav_sim_set_steer(sim_, trav__pursuit_steer(&s, lx, ly, base_), nullptr);
+    if (p_.steer == TRAV_STEER_ADAPTIVE && s_cur_ + la > P_.total) {
+        /* past the end the look-ahead point goes on along the last segment:
+         * a look-ahead point closing in on the joint would make the waist
+         * swing the joint aside (which pursuit's clamped point does) */
+        size_t k = P_.s.size() - 1;
+        double e = s_cur_ + la - P_.total, len = P_.s[k] - P_.s[k - 1];
+        lx += e * (P_.x[k] - P_.x[k - 1]) / len;
+        ly += e * (P_.y[k] - P_.y[k - 1]) / len;
+    }
+    double g = p_.steer == TRAV_STEER_ADAPTIVE
+                   ? trav__pursuit_steer_articulated(&s, lx, ly, veh_->front_bogie_x_m,
+                                                     -veh_->rear_bogie_x_m, veh_->waist_yaw_limit_rad)
+                   : trav__pursuit_steer(&s, lx, ly, base_);
+    trav_sim_set_steer(sim_, g, nullptr);
 }
 
 int Drive::why_stop(const trav_sim_state &s, double t) const
@@ -740,7 +765,7 @@ trav_status Drive::run(trav_drive_summary *out, trav_error *err)
             int ready = 0;
             trav_meter_observe(m_, &o, &r, &ready);
             if (ready && qhead_ < rows_.size() && (st = complete_window(r, err)) != TRAV_OK) return st;
-            steer(s);
+            steer(s, t);
             if ((stop_ = why_stop(s, t)) >= 0) break;
         }
         double tv = target(t, dt);

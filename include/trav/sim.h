@@ -331,14 +331,19 @@ TRAV_API trav_status trav_sim_truth(const trav_hmap *hm, const trav_vehicle *v,
 
 typedef enum trav_drive_steer {
     TRAV_STEER_PURSUIT = 0,   /* pure pursuit on the waist angle along the path,
-                                 fixed look-ahead lookahead_m */
+                                 fixed look-ahead lookahead_m, bicycle steering law
+                                 from the front frame's heading (the default before
+                                 the adaptive follower) */
     TRAV_STEER_FIXED = 1,     /* waist held at 0: straight along the initial heading
                                  (the path's first segment) */
-    TRAV_STEER_ADAPTIVE = 2   /* pure pursuit whose look-ahead shrinks from lookahead_m
-                                 to lookahead_min_m with the path's turning ahead, and
-                                 whose target speed is lowered before and in turns to
+    TRAV_STEER_ADAPTIVE = 2   /* the default: pure pursuit from the joint's direction of
+                                 motion with the articulated-steering kinematics; the
+                                 look-ahead shortened from lookahead_m to
+                                 lookahead_min_m near turns (equal by default), the
+                                 target lowered before and in turns to
                                  sqrt(lat_accel_mps2 x R), R the path's radius (at least
-                                 the vehicle's turning radius); docs/driving.md */
+                                 the vehicle's turning radius); no steering while
+                                 braked; docs/driving.md */
 } trav_drive_steer;
 #define TRAV_STEER_COUNT 3
 
@@ -371,7 +376,7 @@ TRAV_API const char *trav_drive_steer_name(int steer);
  *   or (keep_going = 0) the stuck rule. */
 typedef struct trav_drive_params {
     double speed_mps;         /* target speed (>= 0; 0 = a braked hold for max_time_s) */
-    double lookahead_m;       /* pure-pursuit look-ahead (6 m) */
+    double lookahead_m;       /* pure-pursuit look-ahead (6 m; adaptive: the longest) */
     double log_rate_hz;       /* rows per second (= measure obs rate, 20) */
     double max_time_s;        /* give up after (0 = hold_s + ramp_s + 30
                                  + 3 x path length / speed when speed > 0) */
@@ -380,7 +385,7 @@ typedef struct trav_drive_params {
     trav_measure_params measure;
     double hold_s;            /* braked at the start for this long (0) */
     double ramp_s;            /* target ramped from 0 over this long (0 = a step) */
-    int steer;                /* trav_drive_steer (TRAV_STEER_PURSUIT) */
+    int steer;                /* trav_drive_steer (TRAV_STEER_ADAPTIVE) */
     int keep_going;           /* 1: the stuck rule is only logged (row.stuck);
                                  0: the run stops at the first stuck row */
     /* (added with the speed profile and the adaptive follower) */
@@ -388,9 +393,9 @@ typedef struct trav_drive_params {
                                  changes of target: at most this acceleration and
                                  deceleration (0.3 m/s^2, in (0, 10]); a slowdown
                                  starts before the slow segment */
-    double lookahead_min_m;   /* adaptive: shortest look-ahead (3 m; (0.5, 100); used as
-                                 min(this, lookahead_m)) */
-    double lat_accel_mps2;    /* adaptive: target <= sqrt(this x R) in turns (0.15 m/s^2;
+    double lookahead_min_m;   /* adaptive: shortest look-ahead (6 m = no shortening;
+                                 (0.5, 100); used as min(this, lookahead_m)) */
+    double lat_accel_mps2;    /* adaptive: target <= sqrt(this x R) in turns (0.3 m/s^2;
                                  (0, 10]) */
 } trav_drive_params;
 

@@ -157,4 +157,20 @@ done
 # --summary onto an input is refused before any work
 $T sim drive -t "$D/flat.tif" -p "$D/st.csv" -q -o "$D/x.log" --summary "$D/st.csv" 2>/dev/null && fail "--summary over the path"
 
+# the follower on a lattice path with 45-degree turns (docs/driving.md): the
+# adaptive follower (the default) reaches the goal and keeps closer to the line
+# than pure pursuit; at 2 m/s it slows down for the turns
+printf 'x,y\n7,8\n15,8\n22,15\n29,15\n34,20\n' >"$D/zig.csv"
+for m in pursuit adaptive; do
+    $T sim drive -t "$D/flat.tif" -p "$D/zig.csv" -v 2.0 --steer $m -q -o "$D/zig_$m.log" --summary "$D/zig_$m.json" \
+        || fail "lattice path $m"
+    [ "$(jget "$D/zig_$m.json" steer)" = $m ] || fail "summary steer $m"
+done
+[ "$(jget "$D/zig_adaptive.json" reached)" = true ] || fail "adaptive: not reached: $(cat "$D/zig_adaptive.json")"
+$PY -c 'import json,sys; p,a=(json.load(open(f))["offline_max_m"] for f in sys.argv[1:]); assert a < p and a < 1.5, (a, p)' \
+    "$D/zig_pursuit.json" "$D/zig_adaptive.json" || fail "adaptive does not hold the line better"
+awk -F, 'NR > 1 && $15 < 1.9 && $1 > 2 { slow = 1 } END { exit !slow }' "$D/zig_adaptive.log" || fail "adaptive: no slowdown in the turns"
+awk -F, 'NR > 1 && $15 != 2.0000 { exit 1 }' "$D/zig_pursuit.log" || fail "pursuit changed its target"
+$T sim drive -t "$D/flat.tif" -p "$D/zig.csv" -v 1.3 --time 3 -q -o "$D/def.log" --summary "$D/def.json" || fail "default steer"
+[ "$(jget "$D/def.json" steer)" = adaptive ] || fail "the default follower is not adaptive"
 echo "test_drive_cli: ok"
