@@ -554,6 +554,8 @@ class Drive {
     void add_row(const trav_sim_state &s, double t);
     trav_status complete_window(const trav_meter_record &r, trav_error *err);
     trav_status emit(trav_drive_row &q, trav_error *err);
+    double adaptive_lookahead() const;
+    void lookahead_point(double la, double *lx, double *ly) const;
     void steer(const trav_sim_state &s, double t);
     int why_stop(const trav_sim_state &s, double t) const;
     void finish(trav_drive_summary *out);
@@ -676,34 +678,42 @@ trav_status Drive::complete_window(const trav_meter_record &r, trav_error *err)
     return emit(q, err);
 }
 
+/* adaptive: shorter near a turn, from lookahead_m on a straight to
+ * lookahead_min_m within lookahead_min_m of a vertex turning 45 degrees or
+ * more (Path::turn_near; equal by default: docs/driving.md) */
+double Drive::adaptive_lookahead() const
+{
+    double la = p_.lookahead_m, lmin = std::min(p_.lookahead_min_m, la);
+    if (lmin < la) {
+        double turn = P_.turn_near(s_cur_, lmin, lmin, 2 * la);
+        la -= (la - lmin) * std::min(1.0, turn / (PI / 4));
+    }
+    return la;
+}
+
+/* the look-ahead point la ahead of the joint's arc length; adaptive: past the
+ * end it goes on along the last segment (a point closing in on the joint, as
+ * pursuit's clamped one does, makes the waist swing the joint aside) */
+void Drive::lookahead_point(double la, double *lx, double *ly) const
+{
+    P_.point_at(s_cur_ + la, lx, ly);
+    if (p_.steer != TRAV_STEER_ADAPTIVE || s_cur_ + la <= P_.total) return;
+    size_t k = P_.s.size() - 1;
+    double e = s_cur_ + la - P_.total, len = P_.s[k] - P_.s[k - 1];
+    *lx += e * (P_.x[k] - P_.x[k - 1]) / len;
+    *ly += e * (P_.y[k] - P_.y[k - 1]) / len;
+}
+
 void Drive::steer(const trav_sim_state &s, double t)
 {
     if (p_.steer == TRAV_STEER_FIXED) return; /* the waist stays at its target 0 */
-    double la = p_.lookahead_m;
-    if (p_.steer == TRAV_STEER_ADAPTIVE) {
-        /* no steering on the spot: while braked the waist stays where it is
-         * asked to be (0 at the start); turning it would swing the joint aside */
-        if (ramp_factor(t) * v_cmd_ <= 0) return;
-        /* shorter near a turn: from lookahead_m on a straight to
-         * lookahead_min_m within lookahead_min_m of a vertex turning 45 degrees
-         * or more (Path::turn_near; equal by default: docs/driving.md) */
-        double lmin = std::min(p_.lookahead_min_m, p_.lookahead_m);
-        double turn = P_.turn_near(s_cur_, lmin, lmin, 2 * p_.lookahead_m);
-        la = p_.lookahead_m - (p_.lookahead_m - lmin) * std::min(1.0, turn / (PI / 4));
-    }
-    /* pure pursuit: the look-ahead point seen from the joint, steering the
-     * articulation to the curvature of the arc through it */
+    /* adaptive: no steering on the spot; while braked the waist stays where it
+     * is asked to be (0 at the start): turning it would swing the joint aside */
+    if (p_.steer == TRAV_STEER_ADAPTIVE && ramp_factor(t) * v_cmd_ <= 0) return;
+    double la = p_.steer == TRAV_STEER_ADAPTIVE ? adaptive_lookahead() : p_.lookahead_m;
     double lx, ly;
-    P_.point_at(s_cur_ + la, &lx, &ly);
-    if (p_.steer == TRAV_STEER_ADAPTIVE && s_cur_ + la > P_.total) {
-        /* past the end the look-ahead point goes on along the last segment:
-         * a look-ahead point closing in on the joint would make the waist
-         * swing the joint aside (which pursuit's clamped point does) */
-        size_t k = P_.s.size() - 1;
-        double e = s_cur_ + la - P_.total, len = P_.s[k] - P_.s[k - 1];
-        lx += e * (P_.x[k] - P_.x[k - 1]) / len;
-        ly += e * (P_.y[k] - P_.y[k - 1]) / len;
-    }
+    lookahead_point(la, &lx, &ly);
+    /* pure pursuit: the arc from the joint through the look-ahead point */
     double g = p_.steer == TRAV_STEER_ADAPTIVE
                    ? trav__pursuit_steer_articulated(&s, lx, ly, veh_->front_bogie_x_m,
                                                      -veh_->rear_bogie_x_m, veh_->waist_yaw_limit_rad)
