@@ -150,6 +150,23 @@ ptrdiff_t trav__ds_meta_find(const meta *m, const char *key)
 
 /* Parse key=value lines of `text` (len bytes; need not be NUL-terminated).
  * `what` names the source in messages. */
+/* Length of the valid UTF-8 sequence at p (strict, as Python decodes: no
+ * overlong forms, no surrogates, nothing above U+10FFFF), 0 if invalid. */
+static size_t utf8_seq(const unsigned char *p, const unsigned char *end)
+{
+    unsigned c = p[0];
+    if (c < 0x80) return 1;
+    size_t n = c >= 0xC2 && c <= 0xDF ? 2 : c >= 0xE0 && c <= 0xEF ? 3 : c >= 0xF0 && c <= 0xF4 ? 4 : 0;
+    if (!n || (size_t)(end - p) < n) return 0;
+    for (size_t k = 1; k < n; k++)
+        if ((p[k] & 0xC0) != 0x80) return 0;
+    if (c == 0xE0 && p[1] < 0xA0) return 0; /* overlong */
+    if (c == 0xED && p[1] >= 0xA0) return 0; /* surrogates */
+    if (c == 0xF0 && p[1] < 0x90) return 0; /* overlong */
+    if (c == 0xF4 && p[1] >= 0x90) return 0; /* above U+10FFFF */
+    return n;
+}
+
 trav_status trav__ds_meta_parse(const char *text, size_t len, const char *what, meta *m,
                               trav_error *err)
 {
@@ -178,6 +195,14 @@ trav_status trav__ds_meta_parse(const char *text, size_t len, const char *what, 
                                         "control byte 0x%02x (escape it with "
                                         "trav_dataset_escape())", what, line, (int)(eq - p), p,
                                         (unsigned char)*q);
+        }
+        for (const unsigned char *q = (const unsigned char *)p; st == TRAV_OK && q < (const unsigned char *)le;) {
+            size_t n = utf8_seq(q, (const unsigned char *)le);
+            if (!n)
+                st = trav_error_set(err, TRAV_E_FORMAT, "%s: header line %zu is not UTF-8 (byte "
+                                    "0x%02x at column %zu)", what, line, *q,
+                                    (size_t)(q - (const unsigned char *)p) + 1);
+            q += n ? n : 1;
         }
         if (st == TRAV_OK && memchr(p, '\0', (size_t)(le - p)))
             st = trav_error_set(err, TRAV_E_FORMAT, "%s: header line %zu contains a NUL byte",

@@ -316,7 +316,11 @@ static void test_bad_header_text(void **state)
     (void)state;
     const char *p = tpath("badhdr.trd");
     const char *bad[] = {"seed=1\nnoequals\n", "=value\n", "bad key=1\n", "a=1\na=2\n",
-                         "a=tab\there\n", "ok=1\n\n"};
+                         "a=tab\there\n", "ok=1\n\n",
+                         /* not UTF-8 (the Python reader refuses these too): Latin-1, a
+                          * broken sequence, an overlong '/', a surrogate */
+                         "terrain=H\xe4meenlinna.tif\n", "a=\xc3\x28\n", "a=\xc0\xaf\n",
+                         "a=\xed\xa0\x80\n"};
     for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
         trav_error err;
         trav_dataset_writer *w = (void *)1;
@@ -329,6 +333,13 @@ static void test_bad_header_text(void **state)
     assert_int_equal(trav_dataset_writer_open(p, "a=1\na=2\n", 0, &w, &err), TRAV_E_INVALID);
     assert_non_null(strstr(err.msg, "'a' appears twice"));
     assert_int_equal(fsize(p), -1); /* nothing created */
+    assert_int_equal(trav_dataset_writer_open(p, "a=\xff\n", 0, &w, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "is not UTF-8 (byte 0xff at column 3)"));
+    /* UTF-8 is fine: a Finnish place name, a CJK one, an emoji */
+    assert_int_equal(trav_dataset_writer_open(p, "terrain=H\xc3\xa4meenlinna \xe5\x8c\x97 "
+                                                 "\xf0\x9f\x8c\xb2.tif\n", 0, &w, &err), TRAV_OK);
+    assert_int_equal(trav_dataset_writer_close(w, &err), TRAV_OK);
+    remove(p);
     /* NULL and empty headers are fine */
     assert_int_equal(trav_dataset_writer_open(p, NULL, 0, &w, &err), TRAV_OK);
     assert_int_equal(trav_dataset_writer_close(w, &err), TRAV_OK);
