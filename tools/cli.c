@@ -236,6 +236,11 @@ int cli_find_vehicle(const char *given, char *out, size_t n)
 
 /* ---- GeoJSON: the first LineString ---------------------------------------- */
 
+const char *cli_skip_bom(const char *text)
+{
+    return text && !strncmp(text, "\xEF\xBB\xBF", 3) ? text + 3 : text;
+}
+
 typedef struct {
     const char *p;
     const char *ls_coords; /* the first LineString's coordinates value */
@@ -243,6 +248,8 @@ typedef struct {
     char types[160];       /* geometry types seen, for the message */
     int depth;
     int bad;
+    int foreign; /* > 0 inside a member that is not GeoJSON structure (properties,
+                    foreign members): LineStrings there are not the path */
 } json_walk;
 
 static void jw_ws(json_walk *w)
@@ -305,7 +312,15 @@ static int jw_object(json_walk *w)
                 props = w->p;
             if (kl == 8 && !memcmp(k, "geometry", 8))
                 has_geometry = 1;
-            if (jw_value(w))
+            /* RFC 7946 structure: a FeatureCollection's features, a Feature's
+             * geometry, a GeometryCollection's geometries */
+            int structural = (kl == 8 && (!memcmp(k, "features", 8) || !memcmp(k, "geometry", 8))) ||
+                             (kl == 10 && !memcmp(k, "geometries", 10)) ||
+                             (kl == 11 && !memcmp(k, "coordinates", 11));
+            w->foreign += !structural;
+            int rc = jw_value(w);
+            w->foreign -= !structural;
+            if (rc)
                 return -1;
         }
         jw_ws(w);
@@ -319,6 +334,8 @@ static int jw_object(json_walk *w)
         }
         return -1;
     }
+    if (w->foreign)
+        return 0;
     if (has_geometry && !ls_before && w->ls_coords && !w->ls_props)
         w->ls_props = props ? props : "null"; /* the Feature of the LineString */
     if (type && coords && !w->ls_coords) {
@@ -394,7 +411,7 @@ int cli_geojson_linestring(const char *text, double **xy, size_t *n, char *why, 
     *n = 0;
     json_walk w;
     memset(&w, 0, sizeof w);
-    w.p = text;
+    w.p = cli_skip_bom(text);
     if (jw_value(&w) != 0) {
         snprintf(why, why_n, "not valid JSON (near byte %ld)", (long)(w.p - text));
         return -1;
@@ -541,7 +558,7 @@ int cli_geojson_linestring_numbers(const char *text, const char *key, double **v
     *n = 0;
     json_walk w;
     memset(&w, 0, sizeof w);
-    w.p = text;
+    w.p = cli_skip_bom(text);
     if (jw_value(&w) != 0 || !w.ls_coords) {
         snprintf(why, why_n, "no LineString geometry");
         return -1;

@@ -54,6 +54,8 @@ const char *cli_share_dir(void);
  * 0 on success; -1 with why[] filled (no LineString, naming the geometry
  * types found; malformed coordinates; out of memory). */
 int cli_geojson_linestring(const char *text, double **xy, size_t *n, char *why, size_t why_n);
+/* text past a UTF-8 byte-order mark (editors on Windows write one). */
+const char *cli_skip_bom(const char *text);
 /* The number array properties.KEY of the Feature whose geometry is that first
  * LineString: *vals receives *n malloc'd doubles.  0 found; 1 absent (no
  * such key, no properties, a bare geometry); -1 with why[] filled (not an

@@ -507,6 +507,8 @@ int load_paths(const char *fn, const raster_georef *map, path *paths, int *np, i
     if (!s)
         return cli_error("%s: cannot read the path file: %s", fn,
                          errno ? strerror(errno) : "out of memory");
+    if (cli_skip_bom(s) != s) /* a UTF-8 byte-order mark */
+        memmove(s, s + 3, len - 2), len -= 3;
     int before = *np, rc, bad_line = 0, geojson_no_crs = 0;
     if (strstr(s, "\"coordinates\"")) {
         geojson_no_crs = !strstr(s, "\"crs\"");

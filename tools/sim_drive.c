@@ -163,9 +163,11 @@ static int read_path(const char *path, double **xy, double **speed, size_t *n)
     int rc = read_text(path, &buf);
     if (rc) return rc;
     path_pts p = {NULL, NULL, 0, 0};
-    const char *s = buf + strspn(buf, " \t\r\n");
+    const char *s = cli_skip_bom(buf);
+    s += strspn(s, " \t\r\n");
     int has_speed = 0;
-    rc = *s == '{' ? parse_geojson(path, buf, &p, &has_speed) : parse_csv(path, buf, &p, &has_speed);
+    char *b = buf + (cli_skip_bom(buf) - buf);
+    rc = *s == '{' ? parse_geojson(path, b, &p, &has_speed) : parse_csv(path, b, &p, &has_speed);
     free(buf);
     if (rc == CLI_OK && p.n < 2) rc = cli_error("%s: the path needs at least 2 points", path);
     if (rc) {

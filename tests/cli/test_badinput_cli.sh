@@ -203,6 +203,17 @@ for p in pbad.csv pnan.csv pjunk.csv pnan.geojson pinf.geojson ptrunc.geojson ps
 done
 expect 1 "pbad.csv:3" -- $T render map "$D/hill.tif" --path "$D/pbad.csv" -o "$D/x.png"
 expect 0 "" -- $T render map "$D/hill.tif" --path "$D/p.csv" -o "$D/ok.png"
+# a UTF-8 byte-order mark, and RFC 7946's structure: a LineString inside a Feature's properties (or
+# any foreign member) is not the path (issue 24 #5)
+printf '\xef\xbb\xbfx,y\n6,6\n18,6\n' >"$D/pbom.csv"
+expect 0 "" -- $T render map "$D/hill.tif" --path "$D/pbom.csv" -o "$D/ok.png"
+if [ "$SIM" = 1 ]; then
+    printf '\xef\xbb\xbf{"type":"Feature","properties":{"alt":{"type":"LineString","coordinates":[[3,3],[4,4]]}},"geometry":{"type":"LineString","coordinates":[[6,6],[18,6]]}}\n' >"$D/pnest.geojson"
+    expect 0 "" -- $T sim drive -t "$D/flat.tif" -p "$D/pnest.geojson" -q -T 1 -o "$D/nest.csv"
+    x0=$(awk -F, 'NR == 2 { print int($2 + 0.5) }' "$D/nest.csv")
+    [ "$x0" = 6 ] || fail "the nested LineString won: the drive starts at x $x0, not 6"
+    rm -f "$D/nest.csv"
+fi
 nothing_at "$D/x."
 
 # ---- NaN, inf, negative, huge and junk numbers -> 2 ----
