@@ -141,8 +141,8 @@ int main(void)
         return 1;
     }
     if (!trav_render_has_feature("osmesa")) {
-        printf("test_render3d: skipped, libtrav-render was built without OSMesa\n");
-        return 0;
+        printf("skip: libtrav-render was built without OSMesa (WITH_OSMESA=0)\n");
+        return 77; /* tests/run_all.sh: skipped, not passed */
     }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_render_values_and_path),

@@ -7,6 +7,8 @@
 #   has ARGS...        grep ARGS, quietly, reading all its input (grep -q at the end
 #                      of a pipeline under pipefail kills the producer with SIGPIPE)
 #   feature NAME       true when this trav was built with NAME (bullet, openmp, osmesa)
+#   skip_suite REASON  end a suite this build cannot run: "skip: REASON", exit 77
+#                      (tests/run_all.sh counts it as skipped, not passed)
 T=${TRAV:-./bin/trav}
 TA=$(readlink -f "$T")
 tmp=$(mktemp -d)
@@ -22,3 +24,4 @@ check() {
 has() { grep "$@" >/dev/null; }
 FEATURES=" $($T --version | sed -n 's/^features://p') "
 feature() { case "$FEATURES" in *" $1 "*) return 0 ;; esac; return 1; }
+skip_suite() { echo "skip: $*"; exit 77; }

@@ -9,7 +9,7 @@ trap 'rm -rf "$D"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 case " $($T --version | sed -n 's/^features://p') " in
     *" bullet "*) ;;
-    *) echo "skip: this trav was built without the simulator (WITH_BULLET=0)"; exit 0 ;;
+    *) echo "skip: this trav was built without the simulator (WITH_BULLET=0)"; exit 77 ;;
 esac
 # jget FILE KEY: a value of the summary JSON
 jget() { $PY -c 'import json,sys; v=json.load(open(sys.argv[1]))[sys.argv[2]]; print("null" if v is None else str(v).lower())' "$1" "$2"; }

@@ -5,8 +5,7 @@
 set -uo pipefail
 . tests/cli/lib.sh
 if ! feature bullet; then
-    echo "skip: this trav was built without the simulator (WITH_BULLET=0)"
-    exit 0
+    skip_suite "this trav was built without the simulator (WITH_BULLET=0)"
 fi
 check "fingerprint" 0 "$T" sim fingerprint
 fp=$(awk '{print $NF}' "$tmp/out")

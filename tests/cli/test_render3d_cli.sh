@@ -20,7 +20,7 @@ if [ "$osmesa" = 0 ]; then
     grep -c "3D renders need OSMesa" "$tmp/err" >/dev/null || { echo "FAIL message: $(cat "$tmp/err")"; fail=1; }
     [ ! -e "$tmp/h.png" ] || { echo "FAIL left output"; fail=1; }
     check "bad elevation is still a usage error" 2 $T render 3d "$tmp/hill.tif" --view-elevation 100 -o "$tmp/x.png"
-    if [ $fail = 0 ]; then echo "test_render3d_cli: skipped the renders (libtrav-render without OSMesa), checks passed"; fi
+    if [ $fail = 0 ]; then echo "skip the renders: libtrav-render without OSMesa (the refusals checked)"; fi
     exit $fail
 fi
 check "3d by height" 0 $T render 3d "$tmp/hill.tif" --width 320 --height 240 -o "$tmp/h.png"

@@ -6,7 +6,7 @@ set -u
 T=${TRAV:-./bin/trav}
 fail() { echo "FAIL: $*"; exit 1; }
 if ! $T sim validate --only "flat 0.5 m/s" >/dev/null 2>&1; then
-    echo "skip: this trav was built without the simulator (WITH_BULLET=0)"; exit 0
+    echo "skip: this trav was built without the simulator (WITH_BULLET=0)"; exit 77
 fi
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT

@@ -7,7 +7,7 @@ trap 'rm -rf "$D"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 case " $($T --version | sed -n 's/^features://p') " in
     *" bullet "*) ;;
-    *) echo "skip: this trav was built without the simulator (WITH_BULLET=0)"; exit 0 ;;
+    *) echo "skip: this trav was built without the simulator (WITH_BULLET=0)"; exit 77 ;;
 esac
 
 $T sim --help >/dev/null || fail "sim --help"

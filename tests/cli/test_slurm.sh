@@ -8,7 +8,7 @@
 # writing a COG), and the merged map must be bit-identical to a one-process
 # sweep of the original GeoTIFF.  Then one part fails for real, the merge is
 # cancelled, `trav-slurm resubmit` resubmits that part alone, and the merged
-# map is identical again.  Skips (exit 0, "SKIP ...") where Slurm cannot start:
+# map is identical again.  Skips (exit 77, "skip: ...") where Slurm cannot start:
 # not root, slurm-wlm or munge not installed, a daemon that does not come up.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -32,9 +32,9 @@ out=$("$SL/local-cluster.sh" start "$CL" 2>"$tmp/cl.err")
 rc=$?
 if [ "$rc" != 0 ]; then
     if [ "$rc" = 3 ]; then
-        echo "SKIP test_slurm: $(grep -m1 'cannot start' "$tmp/cl.err")"
         sed -n '2,$p' "$tmp/cl.err" | head -20
-        exit 0
+        echo "skip: $(grep -m1 'cannot start' "$tmp/cl.err")"
+        exit 77
     fi
     echo "FAIL local-cluster.sh start (exit $rc)"; cat "$tmp/cl.err"; exit 1
 fi
