@@ -17,9 +17,10 @@
 # Every goal but clean, uninstall and deps runs scripts/deps.sh first and then
 # the real build in a second make (NODEPS=1 skips the first step).
 
-MAJOR := 0
-MINOR := 1
-PATCH := 0
+# the version: one place, include/trav/common.h's macros
+MAJOR := $(shell sed -n 's/^\#define TRAV_VERSION_MAJOR //p' include/trav/common.h)
+MINOR := $(shell sed -n 's/^\#define TRAV_VERSION_MINOR //p' include/trav/common.h)
+PATCH := $(shell sed -n 's/^\#define TRAV_VERSION_PATCH //p' include/trav/common.h)
 VERSION := $(MAJOR).$(MINOR).$(PATCH)
 
 NODEPS ?= 0
@@ -133,10 +134,13 @@ CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null || echo -lcmocka)
 
 STATIC := $(BUILD)/libtrav.a
 SHARED := $(BUILD)/libtrav.so.$(VERSION)
-SONAME := libtrav.so.$(MAJOR)
+# ABI rule (docs/architecture.md): on 0.x every minor version may break the
+# ABI, so the soname carries it (libtrav.so.0.2); from 1.0 on, the major only
+ABI := $(if $(filter 0,$(MAJOR)),$(MAJOR).$(MINOR),$(MAJOR))
+SONAME := libtrav.so.$(ABI)
 RSTATIC := $(BUILD)/libtrav-render.a
 RSHARED := $(BUILD)/libtrav-render.so.$(VERSION)
-RSONAME := libtrav-render.so.$(MAJOR)
+RSONAME := libtrav-render.so.$(ABI)
 # The default build's program is bin/trav (what the README and scripts run);
 # another BUILD directory keeps its own (BUILD/trav: like bin/trav one level
 # below the source tree, so it finds ./weights the same way), so a core or sanitizer

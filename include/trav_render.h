@@ -39,6 +39,11 @@ TRAV_API const char *trav_render_version(void);
  * trav_has_feature() answers for the core only and never has "osmesa". */
 TRAV_API int trav_render_has_feature(const char *name);
 
+/* sizeof the pictures library's public struct `type_name` ("trav_rgba",
+ * "trav_render3d_params", ...), 0 for an unknown name: trav_abi_sizeof()'s
+ * counterpart, for bindings that mirror these structs. */
+TRAV_API size_t trav_render_abi_sizeof(const char *type_name);
+
 #ifdef __cplusplus
 }
 #endif

@@ -28,9 +28,9 @@ extern "C" {
 #endif
 
 #define TRAV_VERSION_MAJOR 0
-#define TRAV_VERSION_MINOR 1
+#define TRAV_VERSION_MINOR 2
 #define TRAV_VERSION_PATCH 0
-#define TRAV_VERSION_STRING "0.1.0"
+#define TRAV_VERSION_STRING "0.2.0"
 
 /* Status codes.  Append only; values never change. */
 #define TRAV_STATUS_MAP(XX)                                              \
@@ -79,6 +79,16 @@ TRAV_API uint32_t trav_crc32(uint32_t crc, const void *data, size_t n);
  * the core never links OSMesa; the 3-D renders are in libtrav-render, whose
  * trav_render_has_feature("osmesa") (trav_render.h) tells whether they draw. */
 TRAV_API int trav_has_feature(const char *name);
+
+/* sizeof the public struct named `type_name` ("trav_grid", "trav_plan_params",
+ * ...) in this build of the library, 0 for an unknown name.  For bindings
+ * that mirror the structs (python/libtrav checks every ctypes mirror against
+ * it when it loads the library), so that a library and a binding of
+ * different versions refuse to work together instead of corrupting memory.
+ * ABI rule (docs/architecture.md): while the version is 0.x, the soname is
+ * libtrav.so.0.MINOR and MINOR goes up with every change of a public
+ * signature or struct. */
+TRAV_API size_t trav_abi_sizeof(const char *type_name);
 
 /* Log levels for the optional log callback. */
 typedef enum trav_log_level {

@@ -402,6 +402,42 @@ def _declare():
 
 _declare()
 
+#: the ctypes mirrors of the library's public structs, by C name
+ABI_STRUCTS = {
+    "trav_error": TravErrorStruct, "trav_grid": GridStruct, "trav_pose": PoseStruct,
+    "trav_measure_params": MeasureParamsStruct, "trav_window": WindowStruct,
+    "trav_measures": MeasuresStruct, "trav_meter_obs": MeterObsStruct,
+    "trav_meter_record": MeterRecordStruct, "trav_sweep_params": SweepParamsStruct,
+    "trav_sweep_stats": SweepStatsStruct, "trav_plan_maps": PlanMapsStruct,
+    "trav_plan_params": PlanParamsStruct, "trav_path_point": PathPointStruct,
+    "trav_path_stats": PathStatsStruct, "trav_cnn_info": CnnInfoStruct,
+    "trav_cnn_stats": CnnStatsStruct, "trav_dem_meta": DemMetaStruct,
+    "trav_dem_verdict": DemVerdictStruct, "trav_dem_heights": DemHeightsStruct,
+    "trav_dem_slope": DemSlopeStruct, "trav_dem_slope_summary": DemSlopeSummaryStruct,
+}
+
+
+def check_abi(lib_, sizeof_name: str, structs: dict, who: str, where: str) -> None:
+    """ImportError unless every ctypes mirror has the size of the library's
+    struct (trav_abi_sizeof): a library and a package of different versions
+    would otherwise pass structs of the wrong size and corrupt memory."""
+    try:
+        fn = getattr(lib_, sizeof_name)
+    except AttributeError:
+        raise ImportError(f"{who}: {where} has no {sizeof_name}(): a library older than this "
+                          "package; rebuild it (make lib)") from None
+    fn.restype, fn.argtypes = ctypes.c_size_t, [ctypes.c_char_p]
+    bad = [f"{name}: the library's {fn(name.encode())} bytes, the package's "
+           f"{ctypes.sizeof(st)}" for name, st in structs.items()
+           if fn(name.encode()) != ctypes.sizeof(st)]
+    if bad:
+        raise ImportError(f"{who}: {where} does not match this package (" + "; ".join(bad)
+                          + "): use the library and the package of the same version "
+                          "(make lib, or point TRAV_LIBRARY at the right one)")
+
+
+check_abi(lib, "trav_abi_sizeof", ABI_STRUCTS, "libtrav", path)
+
 
 def has(name: str) -> bool:
     """True when the loaded library exports the C function `name`."""

@@ -121,6 +121,12 @@ def candidate_paths() -> list:
     ]
 
 
+#: the ctypes mirrors of libtrav-render's public structs, by C name
+ABI_STRUCTS = {"trav_rgba": RGBAStruct, "trav_colorscale": ColorScaleStruct,
+               "trav_map_desc": MapDescStruct, "trav_layout_params": LayoutParamsStruct,
+               "trav_render3d_params": Render3DParamsStruct}
+
+
 def _library():
     """The loaded libtrav-render (loading it on the first call)."""
     if _state["lib"] is not None:
@@ -129,6 +135,7 @@ def _library():
         candidate_paths(), "libtrav.render", "TRAV_RENDER_LIBRARY",
         "cannot find libtrav-render.so (the pictures library). Build it with `make lib` or "
         "point TRAV_RENDER_LIBRARY at it.")
+    _lib.check_abi(lib, "trav_render_abi_sizeof", ABI_STRUCTS, "libtrav.render", path)
     for name, (restype, argtypes) in _PROTOTYPES.items():
         fn = getattr(lib, name)
         fn.restype = restype

@@ -32,9 +32,23 @@ C
 cc -o "$tmp/user" "$tmp/user.c" $(pkg-config --cflags --libs libtrav)
 out=$(LD_LIBRARY_PATH="$tmp/prefix/lib" "$tmp/user")
 echo "$out"
-[[ "$out" == "libtrav 0.1.0 patch=success L=1.000" ]]
-# the soname is versioned
-readelf -d "$tmp/prefix/lib/libtrav.so" | grep -c 'SONAME.*libtrav.so.0' >/dev/null
+ver=$(sed -n 's/^#define TRAV_VERSION_STRING "\(.*\)"/\1/p' include/trav/common.h)
+minor=$(sed -n 's/^#define TRAV_VERSION_MINOR //p' include/trav/common.h)
+[[ "$out" == "libtrav $ver patch=success L=1.000" ]]
+# the soname carries the minor version while on 0.x (the ABI rule, docs/architecture.md) ...
+readelf -d "$tmp/prefix/lib/libtrav.so" | grep -q "SONAME.*\[libtrav\.so\.0\.$minor\]" \
+    || { echo "FAIL soname: $(readelf -d "$tmp/prefix/lib/libtrav.so" | grep SONAME)"; exit 1; }
+readelf -d "$tmp/user" | grep -q "NEEDED.*\[libtrav\.so\.0\.$minor\]"
+# ... so a program built against the previous minor does not load this one (a stand-in for the old
+# library: an empty libtrav with the old soname, linked against, then taken away)
+mkdir -p "$tmp/old"
+echo 'int trav_old_marker(void) { return 0; }' > "$tmp/old/old.c"
+cc -shared -fPIC -Wl,-soname,libtrav.so.0.$((minor - 1)) -o "$tmp/old/libtrav.so" "$tmp/old/old.c"
+echo 'int trav_old_marker(void); int main(void) { return trav_old_marker(); }' > "$tmp/old/prog.c"
+cc -o "$tmp/old/prog" "$tmp/old/prog.c" -L"$tmp/old" -ltrav
+if LD_LIBRARY_PATH="$tmp/prefix/lib" "$tmp/old/prog" 2>"$tmp/old/err"; then
+    echo "FAIL a program of the previous minor loaded libtrav $ver"; exit 1; fi
+grep -q "libtrav.so.0.$((minor - 1))" "$tmp/old/err" || { echo "FAIL loader message: $(cat "$tmp/old/err")"; exit 1; }
 # static link works too
 # shellcheck disable=SC2046
 cc -o "$tmp/user_static" "$tmp/user.c" $(pkg-config --cflags libtrav) "$tmp/prefix/lib/libtrav.a" $(pkg-config --libs-only-l --static libtrav | sed "s/-ltrav//")
@@ -89,11 +103,11 @@ C
 cc -o "$tmp/pictures" "$tmp/pictures.c" $(pkg-config --cflags --libs libtrav-render) -lm
 out=$(LD_LIBRARY_PATH="$tmp/prefix/lib" "$tmp/pictures" "$tmp/map.png" "$tmp/3d.png")
 echo "$out"
-[[ "$out" == "libtrav-render 0.1.0 map "*" 3d="* ]]
+[[ "$out" == "libtrav-render $ver map "*" 3d="* ]]
 [ "$(head -c 8 "$tmp/map.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ]
 case "$out" in *"3d=drawn") test -s "$tmp/3d.png" ;; esac
-n=$(readelf -d "$tmp/pictures" | grep NEEDED | grep -c 'libtrav-render\.so\.0')
-[ "$n" = 1 ] || { echo "FAIL the pictures program does not NEED libtrav-render.so.0"; exit 1; }
+n=$(readelf -d "$tmp/pictures" | grep NEEDED | grep -c "libtrav-render\.so\.0\.$minor")
+[ "$n" = 1 ] || { echo "FAIL the pictures program does not NEED libtrav-render.so.0.$minor"; exit 1; }
 # static too
 # shellcheck disable=SC2046
 cc -o "$tmp/pictures_static" "$tmp/pictures.c" $(pkg-config --cflags libtrav-render) \
@@ -101,7 +115,7 @@ cc -o "$tmp/pictures_static" "$tmp/pictures.c" $(pkg-config --cflags libtrav-ren
     $(pkg-config --libs-only-l --static libtrav-render | sed -e "s/-ltrav-render//" -e "s/-ltrav//") -lm
 "$tmp/pictures_static" "$tmp/map2.png" "$tmp/3d2.png" >/dev/null
 cmp "$tmp/map.png" "$tmp/map2.png"
-"$tmp/prefix/bin/trav" version | grep -c "0.1.0" >/dev/null
+"$tmp/prefix/bin/trav" version | grep -c "$ver" >/dev/null
 
 # The network and the vehicles are installed under PREFIX/share/libtrav and
 # found from any directory (docs/inputs.md): an installed trav sweep runs
