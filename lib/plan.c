@@ -3,6 +3,7 @@
 #include "internal.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -10,6 +11,8 @@
 #define MAX_STATES ((int64_t)1 << 28)
 #define TRAV__PLAN_MAX_WEIGHT 1e12
 #define MAX_RUN 1000 /* straight steps the heading-aware planner can count */
+#define TRAV__PLAN_MAX_RISK 100.0
+#define TRAV__PLAN_MAX_SPEEDS 64
 
 /* Direction k (k * 45 deg, counter-clockwise from east) as a grid step.
  * Rows run southward, so north is dj = -1. */
@@ -36,31 +39,54 @@ trav_plan_params trav_plan_params_default(void)
     p.astar = 0;
     p.turn_radius_m = 0.0;
     p.start_heading = -1;
+    p.risk_k = 0.0;
+    p.min_l = 0.0;
+    p.speed_change = TRAV_SPEED_STEP;
     return p;
 }
 
 static double clipv(double v, double lo) { return v < lo ? lo : (v > 1.0 ? 1.0 : v); }
 
-/* Per-point cost c_k; +inf where a value is missing. */
-static double point_cost(const trav_plan_params *p, double L, double E, double A)
-{
-    if (!isfinite(L) || !isfinite(E) || !isfinite(A))
-        return INFINITY;
-    double Lc = clipv(L, p->clip_min), Ec = clipv(E, p->clip_min);
-    double Ac = A < 0 ? 0 : (A > 1 ? 1 : A);
-    switch (p->cost) {
-    case TRAV_COST_PAPER: return Ec / Lc + Ac;
-    case TRAV_COST_LOCOMOTION: return 1.0 / Lc;
-    case TRAV_COST_WEIGHTED:
-    default: return p->w_time / Lc + p->w_energy * Ec + p->w_wear * Ac;
-    }
-}
+/* One pose's values as the cost sees them: the risk bounds L - K sL,
+ * E + K sE, A + K sA (the values themselves when K = 0). */
+typedef struct {
+    double L, E, A;
+} lea_t;
 
 /* Index of heading k's value at point pt (pt = j * nx + i) in the maps. */
 static size_t at(const trav_plan_maps *m, int k, size_t pt)
 {
     size_t stride = m->heading_stride ? m->heading_stride : (size_t)m->grid.nx * (size_t)m->grid.ny;
     return (size_t)k * stride + pt;
+}
+
+static lea_t bounds(const trav_plan_maps *m, double K, size_t idx)
+{
+    lea_t b = {m->L[idx], m->E[idx], m->A[idx]};
+    if (K > 0) {
+        b.L -= K * m->L_std[idx];
+        b.E += K * m->E_std[idx];
+        b.A += K * m->A_std[idx];
+    }
+    return b;
+}
+
+/* Per-point cost c of the bounds b at time factor r = v_max / v; +inf where
+ * a value is missing, and where the L bound is below the floor (floor = 1). */
+static double point_cost(const trav_plan_params *p, lea_t b, double r, int use_floor)
+{
+    if (!isfinite(b.L) || !isfinite(b.E) || !isfinite(b.A))
+        return INFINITY;
+    if (use_floor && p->min_l > 0 && b.L < p->min_l)
+        return INFINITY;
+    double Lc = clipv(b.L, p->clip_min), Ec = clipv(b.E, p->clip_min);
+    double Ac = b.A < 0 ? 0 : (b.A > 1 ? 1 : b.A);
+    switch (p->cost) {
+    case TRAV_COST_PAPER: return Ec / Lc + Ac;
+    case TRAV_COST_LOCOMOTION: return r / Lc;
+    case TRAV_COST_WEIGHTED:
+    default: return p->w_time * r / Lc + p->w_energy * Ec + p->w_wear * Ac;
+    }
 }
 
 trav_status trav_plan_maps_from_sweep(const float *maps, const trav_grid *points,
@@ -87,31 +113,27 @@ trav_status trav_plan_maps_from_sweep(const float *maps, const trav_grid *points
                               speed_index, ns);
     size_t plane = (size_t)points->nx * (size_t)points->ny;
     const float *L = maps + speed_index * TRAV_PLAN_HEADINGS * 3 * plane;
-    *out = (trav_plan_maps){*points, L, L + plane, L + 2 * plane, trav_sweep_speed(sp, speed_index),
-                            3 * plane};
+    memset(out, 0, sizeof *out); /* no std maps */
+    out->grid = *points;
+    out->L = L;
+    out->E = L + plane;
+    out->A = L + 2 * plane;
+    out->speed_mps = trav_sweep_speed(sp, speed_index);
+    out->heading_stride = 3 * plane;
     return TRAV_OK;
 }
 
-static trav_status check_inputs(const trav_plan_maps *m, const trav_plan_params *p,
-                                trav_error *err)
+trav_status trav_plan_params_check(const trav_plan_params *p, trav_error *err)
 {
-    if (!m || !p)
-        return trav_error_set(err, TRAV_E_INVALID, "NULL maps or parameters");
-    trav_status st = trav_grid_check(&m->grid, err);
-    if (st != TRAV_OK)
-        return st;
-    if (!m->L || !m->E || !m->A)
-        return trav_error_set(err, TRAV_E_INVALID, "the L, E and A maps are all required");
-    if (!isfinite(m->speed_mps) || m->speed_mps <= 0)
-        return trav_error_set(err, TRAV_E_INVALID, "map speed %g m/s must be positive",
-                              m->speed_mps);
+    if (!p)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL parameters");
     if (p->cost != TRAV_COST_PAPER && p->cost != TRAV_COST_LOCOMOTION &&
         p->cost != TRAV_COST_WEIGHTED)
         return trav_error_set(err, TRAV_E_INVALID, "unknown cost kind %d", (int)p->cost);
     if (!isfinite(p->clip_min) || p->clip_min <= 0 || p->clip_min >= 1)
         return trav_error_set(err, TRAV_E_INVALID, "clip minimum %g must be in (0, 1)",
                               p->clip_min);
-    /* Costs are stored as float: c <= w_time / clip_min + w_energy + w_wear must
+    /* Costs are stored as float: c <= w_time r / clip_min + w_energy + w_wear must
      * stay far below FLT_MAX, hence the upper bound on the weights. */
     if (p->cost == TRAV_COST_WEIGHTED &&
         (!(p->w_time >= 0 && p->w_time <= TRAV__PLAN_MAX_WEIGHT) ||
@@ -130,6 +152,58 @@ static trav_status check_inputs(const trav_plan_maps *m, const trav_plan_params 
                               p->start_heading);
     if (!isfinite(p->e0_j_per_m) || p->e0_j_per_m <= 0)
         return trav_error_set(err, TRAV_E_INVALID, "E0 must be positive");
+    if (!(p->risk_k >= 0 && p->risk_k <= TRAV__PLAN_MAX_RISK))
+        return trav_error_set(err, TRAV_E_INVALID, "risk K = %g must be in [0, %g]", p->risk_k,
+                              TRAV__PLAN_MAX_RISK);
+    if (!(p->min_l >= 0 && p->min_l <= 1))
+        return trav_error_set(err, TRAV_E_INVALID, "L floor %g must be in [0, 1] (0 = none)",
+                              p->min_l);
+    if (p->speed_change != TRAV_SPEED_STEP && p->speed_change != TRAV_SPEED_FREE &&
+        p->speed_change != TRAV_SPEED_FIXED)
+        return trav_error_set(err, TRAV_E_INVALID, "unknown speed change rule %d",
+                              (int)p->speed_change);
+    return TRAV_OK;
+}
+
+static int same_grid(const trav_grid *a, const trav_grid *b)
+{
+    return a->nx == b->nx && a->ny == b->ny && a->cell_m == b->cell_m && a->x0_m == b->x0_m &&
+           a->y0_m == b->y0_m;
+}
+
+/* The map sets of trav_plan_run_speeds and the parameters. */
+static trav_status check_inputs(const trav_plan_maps *maps, size_t ns, const trav_plan_params *p,
+                                trav_error *err)
+{
+    if (!maps || !p)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL maps or parameters");
+    if (ns < 1 || ns > TRAV__PLAN_MAX_SPEEDS)
+        return trav_error_set(err, TRAV_E_INVALID, "%zu map sets: the planner takes 1 to %d speeds",
+                              ns, TRAV__PLAN_MAX_SPEEDS);
+    trav_status st = trav_plan_params_check(p, err);
+    if (st != TRAV_OK)
+        return st;
+    for (size_t s = 0; s < ns; s++) {
+        const trav_plan_maps *m = &maps[s];
+        if ((st = trav_grid_check(&m->grid, err)) != TRAV_OK)
+            return st;
+        if (!m->L || !m->E || !m->A)
+            return trav_error_set(err, TRAV_E_INVALID, "the L, E and A maps are all required");
+        if (!isfinite(m->speed_mps) || m->speed_mps <= 0)
+            return trav_error_set(err, TRAV_E_INVALID, "map speed %g m/s must be positive",
+                                  m->speed_mps);
+        if (s > 0 && !same_grid(&m->grid, &maps[0].grid))
+            return trav_error_set(err, TRAV_E_SHAPE, "the maps of %g m/s are on another grid "
+                                  "than those of %g m/s", m->speed_mps, maps[0].speed_mps);
+        if (s > 0 && !(m->speed_mps > maps[s - 1].speed_mps))
+            return trav_error_set(err, TRAV_E_INVALID, "map speeds must increase (%g m/s after "
+                                  "%g m/s)", m->speed_mps, maps[s - 1].speed_mps);
+        if (p->risk_k > 0 && (!m->L_std || !m->E_std || !m->A_std))
+            return trav_error_set(err, TRAV_E_INVALID,
+                                  "risk K = %g needs the standard deviations of L, E and A (an "
+                                  "ensemble sweep: trav sweep --uncertainty); the maps of %g m/s "
+                                  "have none", p->risk_k, m->speed_mps);
+    }
     return TRAV_OK;
 }
 
@@ -228,45 +302,207 @@ static double octile(int64_t di, int64_t dj)
     return (double)(hi - lo) + SQRT2 * (double)lo;
 }
 
+/* The search: its state is (point, heading, straight run, speed), numbered
+ *     state = ((point * nh + heading) * nrun + run) * ns + speed
+ * with nh = 8, nrun = n_min + 1 for the heading-aware planner and nh = nrun = 1
+ * for the grid planner (whose moves take their heading from the direction). */
 typedef struct {
-    const trav_plan_maps *m;
+    const trav_plan_maps *m; /* [ns] */
+    int ns;
     const trav_plan_params *p;
     int64_t nx, ny, np;
-    int nrun;          /* run states per (point, heading): 1 for the grid planner */
+    int nh, nrun, nmin;
     int heading_aware;
-    float *cost;       /* [8][np] c_k, +inf where missing */
+    float *cost;             /* [ns][8][np] c, +inf where missing or below the floor */
     double cmin;
+    double vmax;             /* the time factor of speed s is vmax / v_s */
 } search_t;
 
-static trav_status build_costs(search_t *s, trav_error *err)
+static double time_factor(const search_t *s, int v) { return s->vmax / s->m[v].speed_mps; }
+
+static size_t cost_at(const search_t *s, int v, int k, int64_t pt)
 {
-    size_t np = (size_t)s->np, n = np * 8;
-    s->cost = malloc(n * sizeof(float));
-    if (!s->cost)
+    return ((size_t)v * 8 + (size_t)k) * (size_t)s->np + (size_t)pt;
+}
+
+static trav_status build_costs(search_t *s, int use_floor, trav_error *err)
+{
+    size_t np = (size_t)s->np;
+    if (!s->cost && !(s->cost = malloc((size_t)s->ns * 8 * np * sizeof(float))))
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for the cost maps");
     double cmin = INFINITY;
-    for (int k = 0; k < 8; k++)
-        for (size_t q = 0; q < np; q++) {
-            size_t a = at(s->m, k, q);
-            double c = point_cost(s->p, s->m->L[a], s->m->E[a], s->m->A[a]);
-            s->cost[(size_t)k * np + q] = (float)c;
-            if (c < cmin) cmin = c;
-        }
+    for (int v = 0; v < s->ns; v++) {
+        double r = time_factor(s, v);
+        for (int k = 0; k < 8; k++)
+            for (size_t q = 0; q < np; q++) {
+                double c = point_cost(s->p, bounds(&s->m[v], s->p->risk_k, at(&s->m[v], k, q)),
+                                      r, use_floor);
+                s->cost[cost_at(s, v, k, (int64_t)q)] = (float)c;
+                if (c < cmin) cmin = c;
+            }
+    }
     /* float rounding may put a stored cost below the double minimum */
     s->cmin = isfinite(cmin) ? cmin * (1.0 - 1e-6) : 0.0;
     return TRAV_OK;
 }
 
-/* Reconstruct and fill points and statistics. */
-static trav_status make_path(search_t *s, const uint32_t *pred, const double *g,
-                             uint32_t goal_state, int64_t expanded, trav_path **out,
-                             trav_error *err)
+/* A point with data: L, E, A (and their std, with risk) finite for some
+ * heading and speed; the floor does not count here. */
+static int point_has_data(const search_t *s, int64_t pt)
 {
-    const int per_point = s->heading_aware ? 8 * s->nrun : 1;
+    for (int v = 0; v < s->ns; v++)
+        for (int k = 0; k < 8; k++) {
+            lea_t b = bounds(&s->m[v], s->p->risk_k, at(&s->m[v], k, (size_t)pt));
+            if (isfinite(b.L) && isfinite(b.E) && isfinite(b.A))
+                return 1;
+        }
+    return 0;
+}
+
+typedef struct {
+    double *g;
+    uint32_t *pred;
+    unsigned char *closed;
+    heap_t h;
+} work_t;
+
+static void work_free(work_t *w)
+{
+    free(w->g); free(w->pred); free(w->closed); free(w->h.heap); free(w->h.pos); free(w->h.key);
+}
+
+static trav_status work_alloc(work_t *w, int64_t nstates, trav_error *err)
+{
+    memset(w, 0, sizeof *w);
+    size_t n = (size_t)nstates;
+    w->g = malloc(n * sizeof *w->g);
+    w->pred = malloc(n * sizeof *w->pred);
+    w->closed = calloc(n, 1);
+    w->h.heap = malloc(n * sizeof *w->h.heap);
+    w->h.pos = calloc(n, sizeof *w->h.pos);
+    w->h.key = malloc(n * sizeof *w->h.key);
+    if (!w->g || !w->pred || !w->closed || !w->h.heap || !w->h.pos || !w->h.key) {
+        work_free(w);
+        return trav_error_set(err, TRAV_E_NOMEM, "out of memory for %lld search states",
+                              (long long)nstates);
+    }
+    for (size_t k = 0; k < n; k++)
+        w->g[k] = INFINITY;
+    return TRAV_OK;
+}
+
+/* Decoded state. */
+typedef struct {
+    int64_t pt;
+    int k, run, v;
+} state_t;
+
+static state_t decode(const search_t *s, uint32_t st)
+{
+    state_t d;
+    d.v = (int)(st % (uint32_t)s->ns);
+    st /= (uint32_t)s->ns;
+    d.run = (int)(st % (uint32_t)s->nrun);
+    st /= (uint32_t)s->nrun;
+    d.k = (int)(st % (uint32_t)s->nh);
+    d.pt = st / (uint32_t)s->nh;
+    return d;
+}
+
+static uint32_t encode(const search_t *s, int64_t pt, int k, int run, int v)
+{
+    return (uint32_t)((((int64_t)pt * s->nh + k) * s->nrun + run) * s->ns + v);
+}
+
+/* The speeds a move after one at speed v may take. */
+static void speed_range(const search_t *s, int v, int *lo, int *hi)
+{
+    switch (s->p->speed_change) {
+    case TRAV_SPEED_FIXED: *lo = *hi = v; break;
+    case TRAV_SPEED_FREE: *lo = 0; *hi = s->ns - 1; break;
+    case TRAV_SPEED_STEP:
+    default:
+        *lo = v > 0 ? v - 1 : 0;
+        *hi = v < s->ns - 1 ? v + 1 : s->ns - 1;
+    }
+}
+
+/* Dijkstra / A* from point spt to point gpt on the costs built: the goal's
+ * state, or -1 when it is unreachable; w holds g and the predecessors. */
+static int64_t search_run(const search_t *s, work_t *w, int64_t spt, int64_t gpt,
+                          int64_t *expanded)
+{
+    const double hw = s->p->astar ? s->cmin : 0.0;
+    const int64_t gi = gpt % s->nx, gj = gpt / s->nx;
+#define HEUR(pt) (hw * octile((pt) % s->nx - gi, (pt) / s->nx - gj))
+    for (int k = 0; k < s->nh; k++) {
+        if (s->heading_aware && s->p->start_heading >= 0 && k != s->p->start_heading)
+            continue;
+        for (int v = 0; v < s->ns; v++) {
+            /* the start counts as a finished straight run: the first move may turn */
+            uint32_t st0 = encode(s, spt, k, s->heading_aware ? s->nmin : 0, v);
+            w->g[st0] = 0.0;
+            w->pred[st0] = st0;
+            heap_push_or_decrease(&w->h, st0, HEUR(spt));
+        }
+    }
+    int64_t goal_state = -1;
+    *expanded = 0;
+    while (w->h.n > 0) {
+        uint32_t cur = heap_pop(&w->h);
+        w->closed[cur] = 1;
+        ++*expanded;
+        state_t c = decode(s, cur);
+        if (c.pt == gpt) {
+            goal_state = cur;
+            break;
+        }
+        int64_t ci = c.pt % s->nx, cj = c.pt / s->nx;
+        int vlo, vhi;
+        speed_range(s, c.v, &vlo, &vhi);
+        for (int d = 0; d < 8; d++) {
+            int newrun = 0;
+            if (s->heading_aware) {
+                int turn = (d - c.k + 8) % 8;
+                if (turn == 0)
+                    newrun = c.run < s->nmin ? c.run + 1 : s->nmin;
+                else if ((turn == 1 || turn == 7) && c.run >= s->nmin)
+                    newrun = 1;
+                else
+                    continue;
+            }
+            int64_t ni = ci + DI[d], nj = cj + DJ[d];
+            if (ni < 0 || nj < 0 || ni >= s->nx || nj >= s->ny)
+                continue;
+            int64_t npt = nj * s->nx + ni;
+            for (int v = vlo; v <= vhi; v++) {
+                double c0 = s->cost[cost_at(s, v, d, c.pt)], c1 = s->cost[cost_at(s, v, d, npt)];
+                if (!isfinite(c0) || !isfinite(c1))
+                    continue;
+                uint32_t nst = encode(s, npt, s->heading_aware ? d : 0, newrun, v);
+                if (w->closed[nst])
+                    continue;
+                double ng = w->g[cur] + U[d] * 0.5 * (c0 + c1);
+                if (ng < w->g[nst]) {
+                    w->g[nst] = ng;
+                    w->pred[nst] = cur;
+                    heap_push_or_decrease(&w->h, nst, ng + HEUR(npt));
+                }
+            }
+        }
+    }
+#undef HEUR
+    return goal_state;
+}
+
+/* Reconstruct and fill points and statistics. */
+static trav_status make_path(const search_t *s, const work_t *w, uint32_t goal_state,
+                             int64_t expanded, trav_path **out, trav_error *err)
+{
     size_t n = 0;
-    for (uint32_t st = goal_state;; st = pred[st]) {
+    for (uint32_t st = goal_state;; st = w->pred[st]) {
         n++;
-        if (pred[st] == st)
+        if (w->pred[st] == st)
             break;
     }
     trav_path *path = calloc(1, sizeof *path);
@@ -276,14 +512,15 @@ static trav_status make_path(search_t *s, const uint32_t *pred, const double *g,
     }
     path->n = n;
     size_t k = n;
-    for (uint32_t st = goal_state;; st = pred[st]) {
+    for (uint32_t st = goal_state;; st = w->pred[st]) {
         trav_path_point *pt = &path->pts[--k];
-        int64_t pidx = st / per_point;
-        pt->i = pidx % s->nx;
-        pt->j = pidx / s->nx;
-        pt->heading = s->heading_aware ? (int)((st / s->nrun) % 8) : 0;
-        pt->cum_cost = g[st];
-        if (pred[st] == st)
+        state_t d = decode(s, st);
+        pt->i = d.pt % s->nx;
+        pt->j = d.pt / s->nx;
+        pt->heading = d.k;
+        pt->speed_index = d.v;
+        pt->cum_cost = w->g[st];
+        if (w->pred[st] == st)
             break;
     }
     /* The grid planner's state has no heading: take it from the moves. */
@@ -293,49 +530,112 @@ static trav_status make_path(search_t *s, const uint32_t *pred, const double *g,
             if (DI[d] == di && DJ[d] == dj)
                 path->pts[q].heading = d;
     }
-    if (n > 1)
+    /* the start: the heading and speed of the first move */
+    if (n > 1) {
         path->pts[0].heading = path->pts[1].heading;
-    const trav_grid *gr = &s->m->grid;
+        path->pts[0].speed_index = path->pts[1].speed_index;
+    }
+    const trav_grid *gr = &s->m[0].grid;
     for (size_t q = 0; q < n; q++) {
         trav_path_point *pt = &path->pts[q];
-        size_t q0 = (size_t)(pt->j * s->nx + pt->i), idx = at(s->m, pt->heading, q0);
+        const trav_plan_maps *m = &s->m[pt->speed_index];
+        size_t q0 = (size_t)(pt->j * s->nx + pt->i), idx = at(m, pt->heading, q0);
         pt->x_m = gr->x0_m + (double)pt->i * gr->cell_m;
         pt->y_m = gr->y0_m - (double)pt->j * gr->cell_m;
-        pt->L = s->m->L[idx];
-        pt->E = s->m->E[idx];
-        pt->A = s->m->A[idx];
-        pt->cost = s->cost[(size_t)pt->heading * (size_t)s->np + q0];
+        pt->L = m->L[idx];
+        pt->E = m->E[idx];
+        pt->A = m->A[idx];
+        pt->L_bound = (float)bounds(m, s->p->risk_k, idx).L;
+        pt->speed_mps = m->speed_mps;
+        pt->cost = s->cost[cost_at(s, pt->speed_index, pt->heading, (int64_t)q0)];
     }
-    trav_status st = trav_path_evaluate(s->m, s->p, path, &path->stats, err);
+    trav_status st = trav_path_evaluate_speeds(s->m, (size_t)s->ns, s->p, path, &path->stats, err);
     if (st != TRAV_OK) {
         trav_path_destroy(path);
         return st;
     }
-    path->stats.total_cost = g[goal_state];
+    path->stats.total_cost = w->g[goal_state];
     path->stats.expanded = expanded;
     *out = path;
     return TRAV_OK;
 }
 
-trav_status trav_plan_run(const trav_plan_maps *m, const trav_plan_params *p, double x0_m,
-                          double y0_m, double x1_m, double y1_m, trav_path **out, trav_error *err)
+/* Build the costs (with or without the floor), search, and make the path;
+ * TRAV_E_UNREACHABLE (no message) when there is none. */
+static trav_status plan_once(search_t *s, int use_floor, int64_t nstates, int64_t spt, int64_t gpt,
+                             trav_path **out, trav_error *err)
+{
+    trav_status st = build_costs(s, use_floor, err);
+    if (st != TRAV_OK)
+        return st;
+    work_t w;
+    if ((st = work_alloc(&w, nstates, err)) != TRAV_OK)
+        return st;
+    int64_t expanded;
+    int64_t goal = search_run(s, &w, spt, gpt, &expanded);
+    st = goal < 0 ? TRAV_E_UNREACHABLE : make_path(s, &w, (uint32_t)goal, expanded, out, err);
+    work_free(&w);
+    return st;
+}
+
+/* No route above the floor: plan without it and say what that route needs. */
+static trav_status refuse(search_t *s, int64_t nstates, int64_t spt, int64_t gpt,
+                          const double xy[4], trav_error *err)
+{
+    trav_path *best = NULL;
+    trav_status st = plan_once(s, 0, nstates, spt, gpt, &best, err);
+    if (st == TRAV_E_UNREACHABLE)
+        return trav_error_set(err, TRAV_E_UNREACHABLE,
+                              "no path from (%g, %g) to (%g, %g): the goal is unreachable%s, "
+                              "even without the L floor %g", xy[0], xy[1], xy[2], xy[3],
+                              s->heading_aware ? " within the turning radius" : "",
+                              s->p->min_l);
+    if (st != TRAV_OK)
+        return st;
+    const trav_path_stats *bs = &best->stats;
+    const trav_path_point *w = &best->pts[bs->min_L_bound_at];
+    char what[64];
+    if (s->p->risk_k > 0)
+        snprintf(what, sizeof what, "L bound (L - %g sL)", s->p->risk_k);
+    else
+        snprintf(what, sizeof what, "L");
+    char need[96];
+    if (bs->min_L_bound > 0)
+        snprintf(need, sizeof need, "a floor of at most %.3f lets it through",
+                 floor(bs->min_L_bound * 1000) / 1000);
+    else
+        snprintf(need, sizeof need, "no floor lets it through");
+    st = trav_error_set(err, TRAV_E_REFUSED,
+                        "refused: no route from (%g, %g) to (%g, %g) keeps its %s at or above "
+                        "the floor %g; the best route without the floor has its lowest %s, "
+                        "%.3f, at (%.3f, %.3f) heading %d deg at %.2f m/s (%s)",
+                        xy[0], xy[1], xy[2], xy[3], what, s->p->min_l, what, bs->min_L_bound,
+                        w->x_m, w->y_m, w->heading * 45, w->speed_mps, need);
+    trav_path_destroy(best);
+    return st;
+}
+
+trav_status trav_plan_run_speeds(const trav_plan_maps *m, size_t n_speeds,
+                                 const trav_plan_params *p, double x0_m, double y0_m,
+                                 double x1_m, double y1_m, trav_path **out, trav_error *err)
 {
     if (!out)
         return trav_error_set(err, TRAV_E_INVALID, "output pointer is NULL");
     *out = NULL;
-    trav_status st = check_inputs(m, p, err);
+    trav_status st = check_inputs(m, n_speeds, p, err);
     if (st != TRAV_OK)
         return st;
-    const trav_grid *gr = &m->grid;
+    const trav_grid *gr = &m[0].grid;
     int64_t si, sj, gi, gj;
     if (!isfinite(x0_m) || !isfinite(y0_m) || !snap(gr, x0_m, y0_m, &si, &sj))
         return trav_error_set(err, TRAV_E_RANGE, "start (%g, %g) is outside the maps", x0_m, y0_m);
     if (!isfinite(x1_m) || !isfinite(y1_m) || !snap(gr, x1_m, y1_m, &gi, &gj))
         return trav_error_set(err, TRAV_E_RANGE, "goal (%g, %g) is outside the maps", x1_m, y1_m);
 
-    search_t s = {.m = m, .p = p, .nx = gr->nx, .ny = gr->ny, .np = gr->nx * gr->ny};
+    search_t s = {.m = m, .ns = (int)n_speeds, .p = p, .nx = gr->nx, .ny = gr->ny,
+                  .np = gr->nx * gr->ny, .nh = 1, .nrun = 1};
+    s.vmax = m[n_speeds - 1].speed_mps;
     s.heading_aware = p->turn_radius_m > 0;
-    int nmin = 0;
     if (s.heading_aware) {
         /* in double first: a huge radius must not reach the int conversion */
         double runs = ceil(2.0 * p->turn_radius_m * tan(0.39269908169872415) / gr->cell_m - 1e-9);
@@ -344,170 +644,112 @@ trav_status trav_plan_run(const trav_plan_maps *m, const trav_plan_params *p, do
                                   "turn radius %g m needs %.3g straight steps at %g m spacing "
                                   "(at most %d); use coarser maps or a smaller radius",
                                   p->turn_radius_m, runs, gr->cell_m, MAX_RUN);
-        nmin = runs < 1 ? 1 : (int)runs;
-        s.nrun = nmin + 1;
-    } else {
-        s.nrun = 1;
+        s.nmin = runs < 1 ? 1 : (int)runs;
+        s.nrun = s.nmin + 1;
+        s.nh = 8;
     }
-    const int per_point = s.heading_aware ? 8 * s.nrun : 1;
-    int64_t nstates = s.np * per_point;
+    int64_t nstates = s.np * s.nh * s.nrun * s.ns;
     if (nstates > MAX_STATES)
         return trav_error_set(err, TRAV_E_INVALID,
                               "%lld search states exceed the limit %lld; plan on coarser maps",
                               (long long)nstates, (long long)MAX_STATES);
-    if ((st = build_costs(&s, err)) != TRAV_OK)
-        return st;
-
     const int64_t spt = sj * s.nx + si, gpt = gj * s.nx + gi;
-    int start_ok = 0, goal_ok = 0;
-    for (int k = 0; k < 8; k++) {
-        start_ok |= isfinite(s.cost[(size_t)k * s.np + spt]);
-        goal_ok |= isfinite(s.cost[(size_t)k * s.np + gpt]);
-    }
-    if (!start_ok || !goal_ok) {
-        free(s.cost);
+    int start_ok = point_has_data(&s, spt), goal_ok = point_has_data(&s, gpt);
+    if (!start_ok || !goal_ok)
         return trav_error_set(err, TRAV_E_NONFINITE, "%s (%g, %g) lies on a point without map data",
                               !start_ok ? "start" : "goal", !start_ok ? x0_m : x1_m,
                               !start_ok ? y0_m : y1_m);
-    }
-
-    double *g = malloc((size_t)nstates * sizeof *g);
-    uint32_t *pred = malloc((size_t)nstates * sizeof *pred);
-    uint32_t *pos = calloc((size_t)nstates, sizeof *pos);
-    uint32_t *hp = malloc((size_t)nstates * sizeof *hp);
-    double *key = malloc((size_t)nstates * sizeof *key);
-    unsigned char *closed = calloc((size_t)nstates, 1);
-    if (!g || !pred || !pos || !hp || !key || !closed) {
-        free(g); free(pred); free(pos); free(hp); free(key); free(closed); free(s.cost);
-        return trav_error_set(err, TRAV_E_NOMEM, "out of memory for %lld search states",
-                              (long long)nstates);
-    }
-    for (int64_t k = 0; k < nstates; k++)
-        g[k] = INFINITY;
-    heap_t h = {hp, pos, key, 0};
-    const double hw = p->astar ? s.cmin : 0.0;
-#define HEUR(pt) (hw * octile((pt) % s.nx - gi, (pt) / s.nx - gj))
-
-    if (s.heading_aware) {
-        for (int k = 0; k < 8; k++) {
-            if (p->start_heading >= 0 && k != p->start_heading)
-                continue;
-            uint32_t st0 = (uint32_t)((spt * 8 + k) * s.nrun + nmin);
-            g[st0] = 0.0;
-            pred[st0] = st0;
-            heap_push_or_decrease(&h, st0, HEUR(spt));
-        }
-    } else {
-        g[spt] = 0.0;
-        pred[spt] = (uint32_t)spt;
-        heap_push_or_decrease(&h, (uint32_t)spt, HEUR(spt));
-    }
-
-    int64_t expanded = 0;
-    int64_t goal_state = -1;
-    while (h.n > 0) {
-        uint32_t cur = heap_pop(&h);
-        closed[cur] = 1;
-        expanded++;
-        int64_t pt = cur / per_point;
-        if (pt == gpt) {
-            goal_state = cur;
-            break;
-        }
-        int64_t ci = pt % s.nx, cj = pt / s.nx;
-        int hk = s.heading_aware ? (int)((cur / s.nrun) % 8) : 0;
-        int run = s.heading_aware ? (int)(cur % s.nrun) : 0;
-        for (int d = 0; d < 8; d++) {
-            int newrun = 0;
-            if (s.heading_aware) {
-                int turn = (d - hk + 8) % 8;
-                if (turn == 0)
-                    newrun = run < nmin ? run + 1 : nmin;
-                else if ((turn == 1 || turn == 7) && run >= nmin)
-                    newrun = 1;
-                else
-                    continue;
-            }
-            int64_t ni = ci + DI[d], nj = cj + DJ[d];
-            if (ni < 0 || nj < 0 || ni >= s.nx || nj >= s.ny)
-                continue;
-            int64_t npt = nj * s.nx + ni;
-            double c0 = s.cost[(size_t)d * s.np + pt], c1 = s.cost[(size_t)d * s.np + npt];
-            if (!isfinite(c0) || !isfinite(c1))
-                continue;
-            uint32_t nst = s.heading_aware ? (uint32_t)((npt * 8 + d) * s.nrun + newrun)
-                                           : (uint32_t)npt;
-            if (closed[nst])
-                continue;
-            double ng = g[cur] + U[d] * 0.5 * (c0 + c1);
-            if (ng < g[nst]) {
-                g[nst] = ng;
-                pred[nst] = cur;
-                heap_push_or_decrease(&h, nst, ng + HEUR(npt));
-            }
-        }
-    }
-#undef HEUR
-    trav_status result;
-    if (goal_state < 0)
-        result = trav_error_set(err, TRAV_E_UNREACHABLE,
-                                "no path from (%g, %g) to (%g, %g): the goal is unreachable%s",
-                                x0_m, y0_m, x1_m, y1_m,
-                                s.heading_aware ? " within the turning radius" : "");
-    else
-        result = make_path(&s, pred, g, (uint32_t)goal_state, expanded, out, err);
-    free(g); free(pred); free(pos); free(hp); free(key); free(closed); free(s.cost);
-    return result;
+    const double xy[4] = {x0_m, y0_m, x1_m, y1_m};
+    st = plan_once(&s, 1, nstates, spt, gpt, out, err);
+    if (st == TRAV_E_UNREACHABLE && p->min_l > 0)
+        st = refuse(&s, nstates, spt, gpt, xy, err);
+    else if (st == TRAV_E_UNREACHABLE)
+        st = trav_error_set(err, TRAV_E_UNREACHABLE,
+                            "no path from (%g, %g) to (%g, %g): the goal is unreachable%s",
+                            x0_m, y0_m, x1_m, y1_m,
+                            s.heading_aware ? " within the turning radius" : "");
+    free(s.cost);
+    return st;
 }
 
-trav_status trav_path_evaluate(const trav_plan_maps *m, const trav_plan_params *p,
-                               const trav_path *path, trav_path_stats *out, trav_error *err)
+trav_status trav_plan_run(const trav_plan_maps *m, const trav_plan_params *p, double x0_m,
+                          double y0_m, double x1_m, double y1_m, trav_path **out, trav_error *err)
 {
-    trav_status st = check_inputs(m, p, err);
+    return trav_plan_run_speeds(m, 1, p, x0_m, y0_m, x1_m, y1_m, out, err);
+}
+
+trav_status trav_path_evaluate_speeds(const trav_plan_maps *maps, size_t ns,
+                                      const trav_plan_params *p, const trav_path *path,
+                                      trav_path_stats *out, trav_error *err)
+{
+    trav_status st = check_inputs(maps, ns, p, err);
     if (st != TRAV_OK)
         return st;
     if (!path || !out || path->n == 0)
         return trav_error_set(err, TRAV_E_INVALID, "empty path");
-    const int64_t nx = m->grid.nx;
+    const trav_grid *gr = &maps[0].grid;
+    const int64_t nx = gr->nx;
     /* the path may come from other maps: every point must index these */
     for (size_t q = 0; q < path->n; q++) {
         const trav_path_point *pt = &path->pts[q];
-        if (pt->i < 0 || pt->j < 0 || pt->i >= m->grid.nx || pt->j >= m->grid.ny ||
+        if (pt->i < 0 || pt->j < 0 || pt->i >= gr->nx || pt->j >= gr->ny ||
             pt->heading < 0 || pt->heading >= TRAV_PLAN_HEADINGS)
             return trav_error_set(err, TRAV_E_SHAPE,
                                   "path point %zu (grid point %lld, %lld) is outside the %lld x "
                                   "%lld maps; was the path planned on other maps?",
-                                  q, (long long)pt->i, (long long)pt->j, (long long)m->grid.nx,
-                                  (long long)m->grid.ny);
+                                  q, (long long)pt->i, (long long)pt->j, (long long)gr->nx,
+                                  (long long)gr->ny);
+        if (ns > 1 && (pt->speed_index < 0 || (size_t)pt->speed_index >= ns))
+            return trav_error_set(err, TRAV_E_SHAPE, "path point %zu has speed index %d; the "
+                                  "maps have %zu speeds", q, pt->speed_index, ns);
     }
+    const double vmax = maps[ns - 1].speed_mps, K = p->risk_k;
     trav_path_stats s;
     memset(&s, 0, sizeof s);
     s.min_L = INFINITY;
+    s.min_L_bound = INFINITY;
     for (size_t q = 0; q < path->n; q++) {
         const trav_path_point *pt = &path->pts[q];
+        const trav_plan_maps *m = &maps[ns > 1 ? pt->speed_index : 0];
+        const double r = vmax / m->speed_mps;
         size_t idx = at(m, pt->heading, (size_t)(pt->j * nx + pt->i));
-        double c = point_cost(p, m->L[idx], m->E[idx], m->A[idx]);
+        lea_t b1 = bounds(m, K, idx);
+        double c = point_cost(p, b1, r, 0);
         if (c > s.max_cost) s.max_cost = c;
         if (m->L[idx] < s.min_L) s.min_L = m->L[idx];
+        if (b1.L < s.min_L_bound) {
+            s.min_L_bound = b1.L;
+            s.min_L_bound_at = (int64_t)q;
+        }
         if (q == 0)
             continue;
+        /* the step from the previous point: this point's heading and speed at both ends */
         const trav_path_point *pr = &path->pts[q - 1];
         int d = pt->heading;
         if (q >= 2 && d != pr->heading) s.n_turns++;
         size_t i0 = at(m, d, (size_t)(pr->j * nx + pr->i));
         double u = (pt->i != pr->i && pt->j != pr->j) ? SQRT2 : 1.0;
-        double len = u * m->grid.cell_m;
+        double len = u * gr->cell_m;
         double L0 = clipv(m->L[i0], p->clip_min), L1 = clipv(m->L[idx], p->clip_min);
         double E0v = m->E[i0] < 0 ? 0 : m->E[i0], E1v = m->E[idx] < 0 ? 0 : m->E[idx];
-        s.total_cost += u * 0.5 * (point_cost(p, m->L[i0], m->E[i0], m->A[i0]) + c);
+        s.total_cost += u * 0.5 * (point_cost(p, bounds(m, K, i0), r, 0) + c);
         s.length_m += len;
         s.energy_j += 0.5 * (E0v + E1v) * p->e0_j_per_m * len;
         s.time_s += 0.5 * (len / (m->speed_mps * L0) + len / (m->speed_mps * L1));
     }
-    if (path->n == 1) s.min_L = path->pts[0].L;
+    if (path->n == 1) {
+        s.min_L = path->pts[0].L;
+        s.min_L_bound = path->pts[0].L_bound;
+    }
     s.expanded = path->stats.expanded;
     *out = s;
     return TRAV_OK;
+}
+
+trav_status trav_path_evaluate(const trav_plan_maps *m, const trav_plan_params *p,
+                               const trav_path *path, trav_path_stats *out, trav_error *err)
+{
+    return trav_path_evaluate_speeds(m, 1, p, path, out, err);
 }
 
 void trav_path_destroy(trav_path *path)

@@ -14,6 +14,7 @@
 #define CLI_OK 0
 #define CLI_FAIL 1   /* the operation failed (bad input file, no path, ...) */
 #define CLI_USAGE 2  /* bad command line */
+#define CLI_REFUSED 3 /* trav plan: no route above the safety floor (--min-l) */
 
 /* Print "trav: error: ..." to stderr. Returns CLI_FAIL. */
 int cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));

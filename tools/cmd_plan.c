@@ -29,7 +29,16 @@ static void usage(FILE *f)
             "  --cost paper|locomotion|weighted  per-point cost (default paper: E~/L~ + A)\n"
             "  --w-time W --w-energy W --w-wear W weights of the weighted cost (default 1 each):\n"
             "                                    c = w_time/L~ + w_energy E~ + w_wear A\n"
-            "  --speed V        which speed's maps to use when MAPS has several (default: the first)\n"
+            "  --speed V|auto   which speed's maps to use when MAPS has several (default: the\n"
+            "                   first); auto: all of them, the planner picks the speed of\n"
+            "                   every move (the time at each move's own speed)\n"
+            "  --speed-change step|free|fixed  with --speed auto: at most one step up or\n"
+            "                   down the speeds between moves (default), any, or one speed\n"
+            "                   for the whole route\n"
+            "  --risk K         plan on the bounds L - K sL, E + K sE, A + K sA (K >= 0; the\n"
+            "                   maps need their std bands: trav sweep --uncertainty)\n"
+            "  --min-l X        poses whose L bound (L - K sL; L without --risk) is below X\n"
+            "                   are no-go; no route above it: refused, exit 3\n"
             "  --astar          A* with an admissible heuristic (same cost, fewer expansions)\n"
             "  --turn-radius R  heading-aware planner respecting a turning radius of R metres\n"
             "  --vehicle F.ini  heading-aware planner with the turning radius of this vehicle\n"
@@ -47,92 +56,174 @@ static void usage(FILE *f)
             "                   naming their EPSG code (read by GDAL and QGIS)\n"
             "  -h, --help       this text\n"
             "\n"
+            "Exit status: 0 planned, 1 failed (bad input, no route at all), 2 usage error,\n"
+            "3 refused: no route keeps above the --min-l floor (the message gives the\n"
+            "lowest L bound of the best route without it, and where).\n"
+            "\n"
             "The FeatureCollection's \"properties\" record the provenance: trav_version,\n"
             "command, maps (file, SHA-256, CRS, speed) and maps_provenance, the TRAV_*\n"
             "metadata of the maps (the weights, the terrain, the sweep's command).\n");
 }
+
+#define MAX_SPEEDS 16
 
 typedef struct {
     raster_georef geo;
     int nbands;
     float *bands;
     char **names;
-    float *L, *E, *A; /* [8][ny][nx] each, gathered */
-    double speed;
+    int ns;                    /* speeds in the file, in band order */
+    double speeds[MAX_SPEEDS];
+    int idx[MAX_SPEEDS][2][3][8]; /* band of [speed][is_std][L, E, A][heading], -1 = none */
+    /* the selected speeds, increasing: their maps gathered into [8][ny][nx] arrays */
+    int nsel;
+    int sel[MAX_SPEEDS];
+    float *lea[MAX_SPEEDS][2][3]; /* [selected][is_std][measure], NULL = none */
+    int have_std;              /* every selected speed has its std maps */
 } maps_file;
 
-/* "L h=45deg v=1.30" -> measure, heading, speed (tools/maps.h); the
- * standard-deviation bands of an ensemble sweep are not the planner's. */
-static int parse_desc(const char *d, char *measure, double *heading_deg, double *speed)
+/* The file's speed matching v (the bands print %.2f), or -1. */
+static int find_speed(const maps_file *m, double v, double tol)
 {
-    maps_band b;
-    if (!maps_band_parse(d, &b) || b.is_std) return 0;
-    *measure = b.measure;
-    *heading_deg = b.heading_deg;
-    *speed = b.speed_mps;
-    return 1;
+    for (int s = 0; s < m->ns; s++)
+        if (fabs(m->speeds[s] - v) <= tol) return s;
+    return -1;
 }
 
-static int load_maps(const char *path, double want_speed, maps_file *m)
+static void list_speeds(const maps_file *m, char *buf, size_t n)
+{
+    size_t k = 0;
+    buf[0] = 0;
+    for (int s = 0; s < m->ns && k < n; s++)
+        k += (size_t)snprintf(buf + k, n - k, "%s%.2f", s ? ", " : "", m->speeds[s]);
+}
+
+/* Read the maps and the table of their bands ("L h=45deg v=1.30", tools/maps.h):
+ * every speed with its L, E, A (and, from an ensemble sweep, *_std) bands. */
+static int load_maps(const char *path, maps_file *m)
 {
     trav_error err;
     memset(m, 0, sizeof *m);
+    memset(m->idx, -1, sizeof m->idx);
     if (raster_read_all(path, &m->geo, &m->nbands, &m->bands, &m->names, &err) != TRAV_OK)
         return cli_error("%s", err.msg);
-    size_t np = (size_t)m->geo.grid.nx * (size_t)m->geo.grid.ny;
-    int idx[3][8];
-    for (int a = 0; a < 3; a++)
-        for (int k = 0; k < 8; k++) idx[a][k] = -1;
-    double chosen = NAN;
     for (int b = 0; b < m->nbands; b++) {
-        char meas;
-        double hd, v;
-        if (!parse_desc(m->names[b], &meas, &hd, &v)) continue;
-        if (isnan(chosen)) {
-            if (isnan(want_speed) || fabs(v - want_speed) <= 0.0051 /* bands print %.2f */) chosen = v;
-            else continue;
-        }
-        if (fabs(v - chosen) > 1e-3) continue;
-        double kk = hd / 45.0;
+        maps_band mb;
+        if (!maps_band_parse(m->names[b], &mb)) continue;
+        double kk = mb.heading_deg / 45.0;
         int k = (int)floor(kk + 0.5);
         if (fabs(kk - k) > 1e-3) continue;
         k = ((k % 8) + 8) % 8;
-        int a = meas == 'L' ? 0 : (meas == 'E' ? 1 : 2);
-        idx[a][k] = b;
+        int s = find_speed(m, mb.speed_mps, 1e-3);
+        if (s < 0) {
+            if (m->ns == MAX_SPEEDS)
+                return cli_error("%s: more than %d speeds; the planner reads at most %d", path,
+                                 MAX_SPEEDS, MAX_SPEEDS);
+            s = m->ns++;
+            m->speeds[s] = mb.speed_mps;
+        }
+        m->idx[s][mb.is_std][maps_measure_index(mb.measure)][k] = b;
     }
-    if (isnan(chosen))
-        return cli_error("%s: no bands described as 'L|E|A h=<deg>deg v=<speed>'%s; is it a map "
-                         "from `trav sweep`?", path, isnan(want_speed) ? "" : " at the requested speed");
+    if (m->ns == 0)
+        return cli_error("%s: no bands described as 'L|E|A h=<deg>deg v=<speed>'; is it a map "
+                         "from `trav sweep`?", path);
+    return CLI_OK;
+}
+
+/* 1 when speed s has all 8 headings of the three measures (std = 1: of their std). */
+static int speed_complete(const maps_file *m, int s, int std, int *miss_a, int *miss_k)
+{
     for (int a = 0; a < 3; a++)
         for (int k = 0; k < 8; k++)
-            if (idx[a][k] < 0)
-                return cli_error("%s: the %c map for heading %d deg at %.2f m/s is missing; the "
-                                 "planner needs L, E and A for the 8 headings 0, 45, ..., 315",
-                                 path, "LEA"[a], k * 45, chosen);
-    float **dst[3] = {&m->L, &m->E, &m->A};
-    for (int a = 0; a < 3; a++) {
-        *dst[a] = malloc(8 * np * sizeof(float));
-        if (!*dst[a]) return cli_error("out of memory for the maps");
-        for (int k = 0; k < 8; k++)
-            memcpy(*dst[a] + k * np, m->bands + (size_t)idx[a][k] * np, np * sizeof(float));
+            if (m->idx[s][std][a][k] < 0) {
+                if (miss_a) *miss_a = a;
+                if (miss_k) *miss_k = k;
+                return 0;
+            }
+    return 1;
+}
+
+/* Select the speeds to plan on: `want` (NaN: the file's first; auto: all, in
+ * increasing order) and gather their maps (and std maps where all are there). */
+static int select_speeds(const char *path, maps_file *m, double want, int all)
+{
+    char avail[256];
+    list_speeds(m, avail, sizeof avail);
+    if (all) {
+        for (int s = 0; s < m->ns; s++) m->sel[m->nsel++] = s;
+        for (int a = 1; a < m->nsel; a++) /* insertion sort by speed */
+            for (int b = a; b > 0 && m->speeds[m->sel[b]] < m->speeds[m->sel[b - 1]]; b--) {
+                int t = m->sel[b]; m->sel[b] = m->sel[b - 1]; m->sel[b - 1] = t;
+            }
+    } else {
+        int s = isnan(want) ? 0 : find_speed(m, want, 0.0051 /* bands print %.2f */);
+        if (s < 0)
+            return cli_error("%s: no maps at %.2f m/s (the maps have %s m/s); choose one with "
+                             "--speed, or --speed auto to plan on all of them", path, want, avail);
+        m->sel[m->nsel++] = s;
     }
-    m->speed = chosen;
+    size_t np = (size_t)m->geo.grid.nx * (size_t)m->geo.grid.ny;
+    m->have_std = 1;
+    for (int q = 0; q < m->nsel; q++) {
+        int s = m->sel[q], a0, k0;
+        if (!speed_complete(m, s, 0, &a0, &k0))
+            return cli_error("%s: the %c map for heading %d deg at %.2f m/s is missing; the "
+                             "planner needs L, E and A for the 8 headings 0, 45, ..., 315",
+                             path, "LEA"[a0], k0 * 45, m->speeds[s]);
+        int nstd = speed_complete(m, s, 1, NULL, NULL) ? 2 : 1;
+        m->have_std &= nstd == 2;
+        for (int std = 0; std < nstd; std++)
+            for (int a = 0; a < 3; a++) {
+                float *dst = malloc(8 * np * sizeof(float));
+                if (!dst) return cli_error("out of memory for the maps");
+                m->lea[q][std][a] = dst;
+                for (int k = 0; k < 8; k++)
+                    memcpy(dst + k * np, m->bands + (size_t)m->idx[s][std][a][k] * np,
+                           np * sizeof(float));
+            }
+    }
+    /* the planner reads the gathered copies only */
+    raster_free_all(m->nbands, m->bands, NULL);
+    m->bands = NULL;
     return CLI_OK;
 }
 
 static void free_maps(maps_file *m)
 {
     raster_free_all(m->nbands, m->bands, m->names);
-    free(m->L); free(m->E); free(m->A);
+    for (int q = 0; q < MAX_SPEEDS; q++)
+        for (int std = 0; std < 2; std++)
+            for (int a = 0; a < 3; a++) free(m->lea[q][std][a]);
 }
 
-/* A point with map data: L, E and A finite for at least one heading. */
+/* The planner's view of the selected speeds. */
+static void plan_maps(const maps_file *m, trav_plan_maps *pm)
+{
+    for (int q = 0; q < m->nsel; q++) {
+        memset(&pm[q], 0, sizeof pm[q]);
+        pm[q].grid = m->geo.grid;
+        pm[q].L = m->lea[q][0][0];
+        pm[q].E = m->lea[q][0][1];
+        pm[q].A = m->lea[q][0][2];
+        pm[q].speed_mps = m->speeds[m->sel[q]];
+        if (m->have_std) {
+            pm[q].L_std = m->lea[q][1][0];
+            pm[q].E_std = m->lea[q][1][1];
+            pm[q].A_std = m->lea[q][1][2];
+        }
+    }
+}
+
+/* A point with map data: L, E and A finite for at least one heading (and speed). */
 static int point_ok(const maps_file *m, size_t q)
 {
     size_t np = (size_t)m->geo.grid.nx * (size_t)m->geo.grid.ny;
-    for (int k = 0; k < 8; k++)
-        if (isfinite(m->L[k * np + q]) && isfinite(m->E[k * np + q]) && isfinite(m->A[k * np + q]))
-            return 1;
+    for (int v = 0; v < m->nsel; v++) {
+        const float *L = m->lea[v][0][0], *E = m->lea[v][0][1], *A = m->lea[v][0][2];
+        for (int k = 0; k < 8; k++)
+            if (isfinite(L[k * np + q]) && isfinite(E[k * np + q]) && isfinite(A[k * np + q]))
+                return 1;
+    }
     return 0;
 }
 
@@ -220,9 +311,16 @@ static void json_str(FILE *f, const char *s)
 typedef struct {
     OGRCoordinateTransformationH ct; /* NULL: the maps' coordinates */
     const char *maps, *maps_sha256, *maps_crs, *version, *command;
-    double speed;
+    const double *speeds;         /* the speeds planned on, increasing */
+    int n_speeds, speed_auto;
+    trav_speed_change speed_change;
     const char *const *maps_meta; /* the maps' TRAV_* metadata */
 } geojson_ctx;
+
+static const char *speed_change_name(trav_speed_change c)
+{
+    return c == TRAV_SPEED_FREE ? "free" : (c == TRAV_SPEED_FIXED ? "fixed" : "step");
+}
 
 static int write_feature(FILE *f, const geojson_ctx *g, const trav_path *path,
                          const trav_plan_params *p, int last)
@@ -247,18 +345,29 @@ static int write_feature(FILE *f, const geojson_ctx *g, const trav_path *path,
     fprintf(f, "]},\n     \"properties\": {\"cost_kind\": \"%s\", \"planner\": \"%s\"", cost_name(p->cost),
             p->turn_radius_m > 0 ? "heading-aware" : (p->astar ? "astar" : "dijkstra"));
     if (p->turn_radius_m > 0) fprintf(f, ", \"turn_radius_m\": %g", p->turn_radius_m);
+    if (g->speed_auto) fprintf(f, ", \"speed_choice\": \"%s\"", speed_change_name(g->speed_change));
+    if (p->risk_k > 0) fprintf(f, ", \"risk_k\": %g", p->risk_k);
+    if (p->min_l > 0) fprintf(f, ", \"min_l\": %g", p->min_l);
     if (p->cost == TRAV_COST_WEIGHTED)
         fprintf(f, ", \"w_time\": %g, \"w_energy\": %g, \"w_wear\": %g", p->w_time, p->w_energy, p->w_wear);
     fprintf(f, ",\n       \"total_cost\": %.6g, \"max_cost\": %.6g, \"min_L\": %.6g, \"length_m\": %.6g, "
                "\"energy_J\": %.6g, \"time_s\": %.6g, \"turns\": %lld, \"expanded\": %lld",
             s->total_cost, s->max_cost, s->min_L, s->length_m, s->energy_j, s->time_s,
             (long long)s->n_turns, (long long)s->expanded);
-    const char *keys[6] = {"L", "E", "A", "step_cost", "cum_cost", "heading_deg"};
-    for (int k = 0; k < 6; k++) {
+    if (p->risk_k > 0) fprintf(f, ", \"min_L_bound\": %.6g", s->min_L_bound);
+    /* the target speed of the segment that starts at each coordinate (the last
+     * repeats): what trav sim drive follows; one value per coordinate */
+    fprintf(f, ",\n       \"speed_mps\": [");
+    for (size_t q = 0; q < n + (n == 1); q++)
+        fprintf(f, "%s%.4g", q ? ", " : "", pt[q + 1 < n ? q + 1 : n - 1].speed_mps);
+    fprintf(f, "]");
+    const char *keys[7] = {"L", "E", "A", "step_cost", "cum_cost", "heading_deg", "L_bound"};
+    for (int k = 0; k < (p->risk_k > 0 ? 7 : 6); k++) {
         fprintf(f, ",\n       \"%s\": [", keys[k]);
         for (size_t q = 0; q < n; q++) {
             double v = k == 0 ? pt[q].L : k == 1 ? pt[q].E : k == 2 ? pt[q].A
-                     : k == 3 ? pt[q].cost : k == 4 ? pt[q].cum_cost : pt[q].heading * 45.0;
+                     : k == 3 ? pt[q].cost : k == 4 ? pt[q].cum_cost
+                     : k == 5 ? pt[q].heading * 45.0 : pt[q].L_bound;
             fprintf(f, "%s%.5g", q ? ", " : "", v);
         }
         fprintf(f, "]");
@@ -306,7 +415,10 @@ static int write_geojson(const char *out, const char *crs_wkt, const geojson_ctx
     json_str(f, g->maps_sha256);
     fprintf(f, ",\n  \"maps_crs\": ");
     json_str(f, g->maps_crs);
-    fprintf(f, ", \"maps_speed_mps\": %g,\n  \"maps_provenance\": {", g->speed);
+    if (!g->speed_auto) fprintf(f, ", \"maps_speed_mps\": %g", g->speeds[0]);
+    fprintf(f, ", \"maps_speeds_mps\": [");
+    for (int k = 0; k < g->n_speeds; k++) fprintf(f, "%s%g", k ? ", " : "", g->speeds[k]);
+    fprintf(f, "],\n  \"maps_provenance\": {");
     int first = 1;
     for (size_t k = 0; g->maps_meta && g->maps_meta[k]; k++) {
         const char *kv = g->maps_meta[k], *eq = strchr(kv, '=');
@@ -342,10 +454,12 @@ int cmd_plan(int argc, char **argv)
         {"compare", no_argument, 0, 5},        {"clip", required_argument, 0, 6},
         {"vehicle", required_argument, 0, 'V'}, {"rfc7946", no_argument, 0, 7},
         {"output", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'},
+        {"risk", required_argument, 0, 8},     {"min-l", required_argument, 0, 9},
+        {"speed-change", required_argument, 0, 10},
         {0, 0, 0, 0}};
     const char *maps_path = NULL, *out = NULL;
     double fx = NAN, fy = NAN, tx = NAN, ty = NAN, speed = NAN;
-    int have_from = 0, have_to = 0, compare = 0, rfc7946 = 0;
+    int have_from = 0, have_to = 0, compare = 0, rfc7946 = 0, speed_auto = 0, have_change = 0;
     trav_plan_params p = trav_plan_params_default();
     int c;
     optind = 1;
@@ -364,7 +478,20 @@ int cmd_plan(int argc, char **argv)
         case 1: if (cli_parse_double("--w-time", optarg, 0, 1e6, &p.w_time)) return CLI_USAGE; break;
         case 2: if (cli_parse_double("--w-energy", optarg, 0, 1e6, &p.w_energy)) return CLI_USAGE; break;
         case 3: if (cli_parse_double("--w-wear", optarg, 0, 1e6, &p.w_wear)) return CLI_USAGE; break;
-        case 's': if (cli_parse_double("--speed", optarg, 1e-3, 100, &speed)) return CLI_USAGE; break;
+        case 's':
+            if (!strcmp(optarg, "auto")) speed_auto = 1;
+            else if (cli_parse_double("--speed", optarg, 1e-3, 100, &speed)) return CLI_USAGE;
+            else speed_auto = 0;
+            break;
+        case 8: if (cli_parse_double("--risk", optarg, 0, 100, &p.risk_k)) return CLI_USAGE; break;
+        case 9: if (cli_parse_double("--min-l", optarg, 0, 1, &p.min_l)) return CLI_USAGE; break;
+        case 10:
+            if (!strcmp(optarg, "step")) p.speed_change = TRAV_SPEED_STEP;
+            else if (!strcmp(optarg, "free")) p.speed_change = TRAV_SPEED_FREE;
+            else if (!strcmp(optarg, "fixed")) p.speed_change = TRAV_SPEED_FIXED;
+            else return cli_usage_error("plan", "unknown --speed-change '%s' (step, free, fixed)", optarg);
+            have_change = 1;
+            break;
         case 4: p.astar = 1; break;
         case 'r': if (cli_parse_double("--turn-radius", optarg, 0, 1000, &p.turn_radius_m)) return CLI_USAGE; break;
         case 5: compare = 1; break;
@@ -395,9 +522,17 @@ int cmd_plan(int argc, char **argv)
     if (!out) return cli_usage_error("plan", "-o PATH.geojson is required");
     if (p.cost == TRAV_COST_WEIGHTED && p.w_time + p.w_energy + p.w_wear <= 0)
         return cli_usage_error("plan", "--w-time, --w-energy and --w-wear are all 0");
+    if (have_change && !speed_auto)
+        return cli_usage_error("plan", "--speed-change needs --speed auto");
 
     maps_file m;
-    int rc = load_maps(maps_path, speed, &m);
+    int rc = load_maps(maps_path, &m);
+    if (rc == CLI_OK) rc = select_speeds(maps_path, &m, speed, speed_auto);
+    if (rc == CLI_OK && p.risk_k > 0 && !m.have_std)
+        rc = cli_error("%s has no standard-deviation bands (L_std, E_std, A_std) for every speed "
+                       "planned on: --risk needs the maps of an ensemble sweep; make them with "
+                       "trav sweep --uncertainty (docs/uncertainty.md), or plan without --risk",
+                       maps_path);
     if (rc != CLI_OK) { free_maps(&m); return rc; }
     /* The output's coordinates and provenance, checked before planning. */
     geojson_ctx gj;
@@ -449,8 +584,15 @@ int cmd_plan(int argc, char **argv)
     gj.maps_crs = crs_name;
     gj.version = trav_version();
     gj.command = cmdline;
-    gj.speed = m.speed;
-    trav_plan_maps pm = {m.geo.grid, m.L, m.E, m.A, m.speed, 0};
+    trav_plan_maps pm[MAX_SPEEDS];
+    double speeds[MAX_SPEEDS];
+    plan_maps(&m, pm);
+    for (int k = 0; k < m.nsel; k++) speeds[k] = pm[k].speed_mps;
+    gj.speeds = speeds;
+    gj.n_speeds = m.nsel;
+    gj.speed_auto = speed_auto;
+    gj.speed_change = p.speed_change;
+    const size_t ns = (size_t)m.nsel;
     trav_path *paths[2] = {NULL, NULL};
     trav_plan_params params[2] = {p, p};
     int n = compare ? 2 : 1;
@@ -463,7 +605,13 @@ int cmd_plan(int argc, char **argv)
     trav_error err;
     for (int k = 0; k < n; k++) {
         double t0 = cli_now();
-        if (trav_plan_run(&pm, &params[k], fx, fy, tx, ty, &paths[k], &err) != TRAV_OK) {
+        if (trav_plan_run_speeds(pm, ns, &params[k], fx, fy, tx, ty, &paths[k], &err) != TRAV_OK) {
+            if (err.status == TRAV_E_REFUSED) {
+                /* the library's message names the floor, the best route's lowest bound and where */
+                cli_error("%s: %s", maps_path, err.msg);
+                rc = CLI_REFUSED;
+                goto out;
+            }
             if (err.status == TRAV_E_UNREACHABLE) {
                 char ext[512];
                 maps_extent(&m, ext, sizeof ext);
@@ -479,17 +627,20 @@ int cmd_plan(int argc, char **argv)
             goto out;
         }
         const trav_path_stats *s = trav_path_get_stats(paths[k]);
-        fprintf(stderr, "trav plan: %s cost: %zu points, %.1f m, cost %.3f, max cost %.3f, min L %.3f, "
+        char bound[64] = "";
+        if (params[k].risk_k > 0)
+            snprintf(bound, sizeof bound, ", min L bound %.3f", s->min_L_bound);
+        fprintf(stderr, "trav plan: %s cost: %zu points, %.1f m, cost %.3f, max cost %.3f, min L %.3f%s, "
                         "energy %.3g MJ, time %.0f s, %lld turns (%.3f s)\n",
                 cost_name(params[k].cost), trav_path_size(paths[k]), s->length_m, s->total_cost,
-                s->max_cost, s->min_L, s->energy_j / 1e6, s->time_s, (long long)s->n_turns,
+                s->max_cost, s->min_L, bound, s->energy_j / 1e6, s->time_s, (long long)s->n_turns,
                 cli_now() - t0);
     }
     if (compare) {
         /* The paper's Table 3: both paths judged by the chosen cost. */
         const trav_path_stats *a = trav_path_get_stats(paths[0]);
         trav_path_stats b;
-        if (trav_path_evaluate(&pm, &params[0], paths[1], &b, &err) != TRAV_OK) {
+        if (trav_path_evaluate_speeds(pm, ns, &params[0], paths[1], &b, &err) != TRAV_OK) {
             cli_error("%s", err.msg);
             rc = CLI_FAIL;
             goto out;

@@ -49,7 +49,8 @@ extern "C" {
     XX(TRAV_E_INTERNAL, -12, "internal error")                           \
     XX(TRAV_E_NOTFOUND, -13, "not found")                                \
     XX(TRAV_E_UNREACHABLE, -14, "goal unreachable")                      \
-    XX(TRAV_E_CANCELLED, -15, "cancelled by callback")
+    XX(TRAV_E_CANCELLED, -15, "cancelled by callback")                  \
+    XX(TRAV_E_REFUSED, -16, "refused: no route above the safety floor")
 
 typedef enum trav_status {
 #define TRAV__STATUS_ENUM(name, value, text) name = value,

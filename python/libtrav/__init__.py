@@ -24,7 +24,7 @@ from . import _lib
 from .errors import (STATUS_NAMES, TravBufSizeError, TravCancelledError,
                      TravChecksumError, TravError, TravFormatError, TravInternalError,
                      TravInvalidError, TravIOError, TravNoMemError, TravNonFiniteError,
-                     TravNotFoundError, TravRangeError, TravShapeError,
+                     TravNotFoundError, TravRangeError, TravRefusedError, TravShapeError,
                      TravUnreachableError, TravUnsupportedError, TravVersionError)
 from .hmap import (PATCH_COLS, PATCH_HALF_DIAG_M, PATCH_LENGTH_M, PATCH_ROWS,
                    PATCH_SIZE, PATCH_SPACING_M, PATCH_WIDTH_M, Grid, HeightMap,
@@ -76,7 +76,7 @@ __all__ = [
     "TravNonFiniteError", "TravBufSizeError", "TravIOError", "TravFormatError",
     "TravVersionError", "TravChecksumError", "TravShapeError", "TravUnsupportedError",
     "TravInternalError", "TravNotFoundError", "TravUnreachableError",
-    "TravCancelledError",
+    "TravCancelledError", "TravRefusedError",
 ]
 
 from .network import Network  # noqa: E402  (needs the loaded library)

@@ -109,28 +109,33 @@ class SweepStatsStruct(Structure):
 class PlanMapsStruct(Structure):
     """trav_plan_maps (trav/plan.h)."""
     _fields_ = [("grid", GridStruct), ("L", POINTER(c_float)), ("E", POINTER(c_float)),
-                ("A", POINTER(c_float)), ("speed_mps", c_double), ("heading_stride", c_size_t)]
+                ("A", POINTER(c_float)), ("speed_mps", c_double), ("heading_stride", c_size_t),
+                ("L_std", POINTER(c_float)), ("E_std", POINTER(c_float)),
+                ("A_std", POINTER(c_float))]
 
 
 class PlanParamsStruct(Structure):
     """trav_plan_params (trav/plan.h); cost is the enum trav_cost_kind (an int)."""
     _fields_ = [("cost", c_int), ("w_time", c_double), ("w_energy", c_double),
                 ("w_wear", c_double), ("clip_min", c_double), ("e0_j_per_m", c_double),
-                ("astar", c_int), ("turn_radius_m", c_double), ("start_heading", c_int)]
+                ("astar", c_int), ("turn_radius_m", c_double), ("start_heading", c_int),
+                ("risk_k", c_double), ("min_l", c_double), ("speed_change", c_int)]
 
 
 class PathPointStruct(Structure):
     """trav_path_point (trav/plan.h)."""
     _fields_ = [("i", c_int64), ("j", c_int64), ("x_m", c_double), ("y_m", c_double),
                 ("heading", c_int), ("L", c_float), ("E", c_float), ("A", c_float),
-                ("cost", c_double), ("cum_cost", c_double)]
+                ("cost", c_double), ("cum_cost", c_double), ("speed_index", c_int),
+                ("speed_mps", c_double), ("L_bound", c_float)]
 
 
 class PathStatsStruct(Structure):
     """trav_path_stats (trav/plan.h)."""
     _fields_ = [("total_cost", c_double), ("max_cost", c_double), ("min_L", c_double),
                 ("length_m", c_double), ("energy_j", c_double), ("time_s", c_double),
-                ("n_turns", c_int64), ("expanded", c_int64)]
+                ("n_turns", c_int64), ("expanded", c_int64), ("min_L_bound", c_double),
+                ("min_L_bound_at", c_int64)]
 
 
 class CnnInfoStruct(Structure):
@@ -318,10 +323,10 @@ assert ctypes.sizeof(PoseStruct) == 3 * 8
 assert ctypes.sizeof(GridStruct) == 40
 assert ctypes.sizeof(SweepParamsStruct) == 80
 assert ctypes.sizeof(SweepStatsStruct) == 64
-assert ctypes.sizeof(PlanMapsStruct) == 80
-assert ctypes.sizeof(PlanParamsStruct) == 72
-assert ctypes.sizeof(PathPointStruct) == 64
-assert ctypes.sizeof(PathStatsStruct) == 64
+assert ctypes.sizeof(PlanMapsStruct) == 104
+assert ctypes.sizeof(PlanParamsStruct) == 96
+assert ctypes.sizeof(PathPointStruct) == 88
+assert ctypes.sizeof(PathStatsStruct) == 80
 
 
 # ---------------------------------------------------------------------------

@@ -33,6 +33,7 @@ __all__ = [
     "TravNotFoundError",
     "TravUnreachableError",
     "TravCancelledError",
+    "TravRefusedError",
     "STATUS_NAMES",
     "error_class",
     "make_error",
@@ -56,6 +57,7 @@ STATUS_NAMES = {
     -13: "TRAV_E_NOTFOUND",
     -14: "TRAV_E_UNREACHABLE",
     -15: "TRAV_E_CANCELLED",
+    -16: "TRAV_E_REFUSED",
 }
 
 
@@ -165,13 +167,18 @@ class TravCancelledError(TravError, RuntimeError):
     status = -15
 
 
+class TravRefusedError(TravError, RuntimeError):
+    """TRAV_E_REFUSED: the planner refuses: no route keeps above its safety floor."""
+    status = -16
+
+
 _CLASSES = {
     cls.status: cls
     for cls in (
         TravInvalidError, TravNoMemError, TravRangeError, TravNonFiniteError,
         TravBufSizeError, TravIOError, TravFormatError, TravVersionError,
         TravChecksumError, TravShapeError, TravUnsupportedError, TravInternalError,
-        TravNotFoundError, TravUnreachableError, TravCancelledError,
+        TravNotFoundError, TravUnreachableError, TravCancelledError, TravRefusedError,
     )
 }
 

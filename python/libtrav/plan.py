@@ -183,6 +183,8 @@ class Path(_lib.Owned):
         L, E, A:   (n,) float32, the maps' values at each point for that heading
         step_cost: (n,) float64, the per-point cost c_k there
         cum_cost:  (n,) float64, accumulated path cost
+        speeds:    (n,) float64, target speed (m/s) of the segment that starts
+                   at each point, the last repeated (GeoJSON speed_mps)
         cost:      total cost (= cum_cost[-1])
         stats:     dict total_cost, max_cost, min_L, length_m, energy_J, time_s,
                    turns, expanded (the properties `trav plan` writes)
@@ -197,12 +199,12 @@ class Path(_lib.Owned):
         n = int(_lib.trav_path_size(handle))
         pts = _lib.trav_path_points(handle)
         dt = np.dtype({"names": ["i", "j", "x", "y", "heading", "L", "E", "A", "cost",
-                                 "cum_cost"],
+                                 "cum_cost", "speed"],
                        "formats": ["<i8", "<i8", "<f8", "<f8", "<i4", "<f4", "<f4", "<f4",
-                                   "<f8", "<f8"],
+                                   "<f8", "<f8", "<f8"],
                        "offsets": [getattr(_lib.PathPointStruct, f).offset for f in
                                    ("i", "j", "x_m", "y_m", "heading", "L", "E", "A",
-                                    "cost", "cum_cost")],
+                                    "cost", "cum_cost", "speed_mps")],
                        "itemsize": ctypes.sizeof(_lib.PathPointStruct)})
         if n:
             raw = ctypes.string_at(pts, n * ctypes.sizeof(_lib.PathPointStruct))
@@ -217,6 +219,9 @@ class Path(_lib.Owned):
         self.A = rec["A"].copy()
         self.step_cost = rec["cost"].copy()
         self.cum_cost = rec["cum_cost"].copy()
+        # the target speed of the segment starting at each point (the last repeats)
+        sp = rec["speed"].astype(np.float64)
+        self.speeds = np.append(sp[1:], sp[-1:]) if n else sp
         self.stats = _stats(_lib.trav_path_get_stats(handle).contents)
         self.cost = self.stats["total_cost"]
         self.cost_kind = _COST_NAMES[int(params.cost)]
@@ -270,7 +275,8 @@ class Path(_lib.Owned):
         props.update(self.stats)
         props.update(L=self.L.astype(float).tolist(), E=self.E.astype(float).tolist(),
                      A=self.A.astype(float).tolist(), step_cost=self.step_cost.tolist(),
-                     cum_cost=self.cum_cost.tolist(), heading_deg=self.heading_deg.tolist())
+                     cum_cost=self.cum_cost.tolist(), heading_deg=self.heading_deg.tolist(),
+                     speed_mps=(self.speeds.tolist() * (2 if len(self.speeds) == 1 else 1)))
         return {"type": "Feature", "geometry": {"type": "LineString", "coordinates": coords},
                 "properties": props}
 
