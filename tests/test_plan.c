@@ -6,6 +6,7 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <trav.h>
@@ -31,7 +32,12 @@ static maps_t *maps_new(int n, float L, float E, float A)
         t->A[k] = A;
     }
     t->n = n;
-    t->m = (trav_plan_maps){{n, n, 1.0, 0.0, n - 1.0}, t->L, t->E, t->A, 1.0, 0};
+    memset(&t->m, 0, sizeof t->m);
+    t->m.grid = (trav_grid){n, n, 1.0, 0.0, n - 1.0};
+    t->m.L = t->L;
+    t->m.E = t->E;
+    t->m.A = t->A;
+    t->m.speed_mps = 1.0;
     return t;
 }
 
@@ -39,6 +45,9 @@ static void maps_free(maps_t *t)
 {
     free(t->L); free(t->E); free(t->A); free(t);
 }
+
+/* |a - b| <= tol in double (cmocka's assert_float_equal compares floats) */
+#define assert_near(a, b, tol) assert_true(fabs((double)(a) - (double)(b)) <= (tol))
 
 static size_t at(maps_t *t, int k, int i, int j) { return (size_t)k * t->n * t->n + (size_t)j * t->n + i; }
 
@@ -431,7 +440,7 @@ static void test_sweep_then_plan(void **state)
             E[k * plane + q] = maps[((8 + k) * 3 + 1) * plane + q];
             A[k * plane + q] = maps[((8 + k) * 3 + 2) * plane + q];
         }
-    trav_plan_maps packed = {pts, L, E, A, 1.3, 0};
+    trav_plan_maps packed = {.grid = pts, .L = L, .E = E, .A = A, .speed_mps = 1.3};
     double x0 = pts.x0_m + 3 * pts.cell_m, y0 = pts.y0_m - 3 * pts.cell_m;
     double x1 = pts.x0_m + (pts.nx - 4) * pts.cell_m, y1 = pts.y0_m - (pts.ny - 4) * pts.cell_m;
     for (int mode = 0; mode < 2; mode++) {
@@ -469,6 +478,595 @@ static void test_sweep_then_plan(void **state)
     trav_cnn_destroy(cnn);
 }
 
+/* ---- risk: bounds on the ensemble's std, the L floor, refusal ---- */
+
+typedef struct {
+    maps_t *t;
+    float *sL, *sE, *sA;
+} risk_t;
+
+static risk_t risk_new(int n, float L, float E, float A, float sL, float sE, float sA)
+{
+    risk_t r = {maps_new(n, L, E, A), NULL, NULL, NULL};
+    size_t sz = (size_t)8 * n * n;
+    r.sL = malloc(sz * sizeof(float));
+    r.sE = malloc(sz * sizeof(float));
+    r.sA = malloc(sz * sizeof(float));
+    for (size_t k = 0; k < sz; k++) {
+        r.sL[k] = sL;
+        r.sE[k] = sE;
+        r.sA[k] = sA;
+    }
+    r.t->m.L_std = r.sL;
+    r.t->m.E_std = r.sE;
+    r.t->m.A_std = r.sA;
+    return r;
+}
+
+static void risk_free(risk_t *r)
+{
+    free(r->sL); free(r->sE); free(r->sA);
+    maps_free(r->t);
+}
+
+static void test_risk_bounds_in_cost(void **state)
+{
+    (void)state;
+    risk_t r = risk_new(11, 0.8f, 0.2f, 0.1f, 0.1f, 0.05f, 0.05f);
+    trav_plan_params p = trav_plan_params_default();
+    p.risk_k = 2;
+    trav_path *path;
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    const trav_path_stats *s = trav_path_get_stats(path);
+    /* bounds L 0.6, E 0.3, A 0.2: c = 0.3 / 0.6 + 0.2 */
+    assert_near(s->total_cost, 10 * 0.7, 1e-5);
+    assert_near(s->min_L_bound, 0.6, 1e-6);
+    assert_near(s->min_L, 0.8, 1e-6);
+    /* energy and time from the maps' own values, not the bounds */
+    assert_near(s->energy_j, 0.2 * 700e3 * 10, 1e-1);
+    assert_near(s->time_s, 10 / 0.8, 1e-5);
+    assert_near(trav_path_points(path)[3].L_bound, 0.6, 1e-6);
+    trav_path_destroy(path);
+    /* K = 0: the maps' values, whatever the std */
+    p.risk_k = 0;
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    assert_near(trav_path_get_stats(path)->total_cost, 10 * (0.2 / 0.8 + 0.1), 1e-5);
+    trav_path_destroy(path);
+    /* the bounds clip as the values do: L - K sL < 0 counts as clip_min */
+    p.risk_k = 10;
+    p.cost = TRAV_COST_LOCOMOTION;
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    assert_near(trav_path_get_stats(path)->total_cost, 10 * (1 / 0.1), 1e-4);
+    assert_near(trav_path_get_stats(path)->min_L_bound, 0.8 - 10 * 0.1, 1e-6);
+    trav_path_destroy(path);
+    risk_free(&r);
+}
+
+/* A corridor straight from west to east whose L is good (0.9) but whose std
+ * is large (0.3), and a detour round it on ground a little worse (0.8) but
+ * certain (std 0.02). */
+static risk_t corridor_maps(void)
+{
+    risk_t r = risk_new(21, NAN, NAN, NAN, 0.02f, 0.02f, 0.0f);
+    for (int k = 0; k < 8; k++)
+        for (int j = 0; j < 21; j++)
+            for (int i = 0; i < 21; i++) {
+                size_t q = at(r.t, k, i, j);
+                int corridor = j == 10, detour = (j == 2 && i >= 2 && i <= 18) ||
+                                                 ((i == 2 || i == 18) && j >= 2 && j <= 10) ||
+                                                 (j == 10 && (i <= 2 || i >= 18));
+                if (corridor) {
+                    r.t->L[q] = 0.9f; r.t->E[q] = 0.2f; r.t->A[q] = 0.05f;
+                    if (i > 2 && i < 18) r.sL[q] = 0.3f;
+                }
+                if (detour && !(corridor && i > 2 && i < 18)) {
+                    r.t->L[q] = 0.8f; r.t->E[q] = 0.2f; r.t->A[q] = 0.05f;
+                }
+            }
+    return r;
+}
+
+static double path_max_y(const trav_path *path)
+{
+    double y = -1e9;
+    for (size_t q = 0; q < trav_path_size(path); q++)
+        y = fmax(y, trav_path_points(path)[q].y_m);
+    return y;
+}
+
+static void test_risk_corridor_and_floor(void **state)
+{
+    (void)state;
+    risk_t r = corridor_maps();
+    trav_plan_params p = trav_plan_params_default();
+    trav_path *path;
+    trav_error err;
+    /* (0, 10) west to (20, 10) east: row j = 10 is y = 10, the detour's top row y = 18 */
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 10, 20, 10, &path, &err), TRAV_OK);
+    assert_near(path_max_y(path), 10.0, 1e-12); /* risk-neutral: the corridor */
+    assert_near(trav_path_get_stats(path)->min_L, 0.8, 1e-6); /* the corridor's ends */
+    trav_path_destroy(path);
+    p.risk_k = 2; /* the corridor's bound 0.9 - 0.6 = 0.3 costs more than the detour */
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 10, 20, 10, &path, &err), TRAV_OK);
+    assert_near(path_max_y(path), 18.0, 1e-12);
+    assert_near(trav_path_get_stats(path)->min_L_bound, 0.8 - 2 * 0.02, 1e-6);
+    trav_path_destroy(path);
+    /* a floor the detour passes: the same detour */
+    p.min_l = 0.7;
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 10, 20, 10, &path, &err), TRAV_OK);
+    assert_near(path_max_y(path), 18.0, 1e-12);
+    trav_path_destroy(path);
+    /* close the detour: the corridor is the only way */
+    for (int k = 0; k < 8; k++) r.t->L[at(r.t, k, 10, 20 - 18)] = NAN;
+    p.min_l = 0;
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 10, 20, 10, &path, &err), TRAV_OK);
+    assert_near(path_max_y(path), 10.0, 1e-12); /* K = 2 without a floor: still goes */
+    assert_near(trav_path_get_stats(path)->min_L_bound, 0.3, 1e-6);
+    trav_path_destroy(path);
+    p.min_l = 0.5; /* refused: the reason names the floor and the corridor's lowest bound */
+    path = (trav_path *)&err; /* must be reset */
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 10, 20, 10, &path, &err), TRAV_E_REFUSED);
+    assert_null(path);
+    assert_int_equal(err.status, TRAV_E_REFUSED);
+    assert_non_null(strstr(err.msg, "refused"));
+    assert_non_null(strstr(err.msg, "floor 0.5"));
+    assert_non_null(strstr(err.msg, "L bound (L - 2 sL)"));
+    assert_non_null(strstr(err.msg, "lowest L bound (L - 2 sL), 0.300, at (3.000, 10.000)"));
+    /* (0.9f - 2 x 0.3f is 0.29999998 in float: the floor that lets it through is 0.299) */
+    assert_non_null(strstr(err.msg, "a floor of at most 0.299 lets it through"));
+    /* a floor at the corridor's bound lets it through */
+    p.min_l = 0.3 - 1e-6;
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 10, 20, 10, &path, &err), TRAV_OK);
+    trav_path_destroy(path);
+    /* --min-l without risk: on L itself (corridor 0.9, its ends 0.8) */
+    p.risk_k = 0;
+    p.min_l = 0.8;
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 10, 20, 10, &path, &err), TRAV_OK);
+    trav_path_destroy(path);
+    p.min_l = 0.85;
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 10, 20, 10, &path, &err), TRAV_E_REFUSED);
+    assert_non_null(strstr(err.msg, "keeps its L at or above the floor 0.85"));
+    assert_non_null(strstr(err.msg, "lowest L, 0.800, at (0.000, 10.000)"));
+    /* the heading-aware planner refuses the same way */
+    p.turn_radius_m = 2.0;
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 10, 20, 10, &path, &err), TRAV_E_REFUSED);
+    /* no route even without the floor: unreachable, not refused */
+    for (int k = 0; k < 8; k++) r.t->L[at(r.t, k, 10, 10)] = NAN;
+    p.turn_radius_m = 0;
+    assert_int_equal(trav_plan_run(&r.t->m, &p, 0, 10, 20, 10, &path, &err), TRAV_E_UNREACHABLE);
+    assert_non_null(strstr(err.msg, "even without the L floor"));
+    risk_free(&r);
+}
+
+static void test_risk_bad_input(void **state)
+{
+    (void)state;
+    maps_t *t = maps_new(5, 1.0f, 0.1f, 0.0f);
+    trav_plan_params p = trav_plan_params_default();
+    trav_path *path;
+    trav_error err;
+    p.risk_k = 1; /* no std maps */
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 0, 4, 4, &path, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "trav sweep --uncertainty"));
+    p.risk_k = -1;
+    assert_int_equal(trav_plan_params_check(&p, &err), TRAV_E_INVALID);
+    p.risk_k = NAN;
+    assert_int_equal(trav_plan_params_check(&p, &err), TRAV_E_INVALID);
+    p = trav_plan_params_default();
+    assert_int_equal(trav_plan_params_check(&p, &err), TRAV_OK);
+    p.min_l = 1.5;
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 0, 4, 4, &path, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "floor"));
+    p.min_l = -0.1;
+    assert_int_equal(trav_plan_params_check(&p, &err), TRAV_E_INVALID);
+    p = trav_plan_params_default();
+    p.speed_change = 9;
+    assert_int_equal(trav_plan_params_check(&p, &err), TRAV_E_INVALID);
+    /* several speeds: increasing, the same grid */
+    p = trav_plan_params_default();
+    trav_plan_maps two[2] = {t->m, t->m};
+    assert_int_equal(trav_plan_run_speeds(two, 2, &p, 0, 0, 4, 4, &path, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "increase"));
+    two[1].speed_mps = 2;
+    two[1].grid.cell_m = 2;
+    assert_int_equal(trav_plan_run_speeds(two, 2, &p, 0, 0, 4, 4, &path, &err), TRAV_E_SHAPE);
+    assert_int_equal(trav_plan_run_speeds(two, 0, &p, 0, 0, 4, 4, &path, &err), TRAV_E_INVALID);
+    maps_free(t);
+}
+
+/* ---- speed choice against brute force ---- */
+
+#define SP_MAX 3
+static const double SP_V[SP_MAX] = {0.5, 1.3, 2.0};
+
+typedef struct {
+    maps_t *t[SP_MAX];
+    trav_plan_maps m[SP_MAX];
+    int ns, n;
+} speeds_t;
+
+/* Random maps per speed; a faster speed has worse L and E on average, and
+ * some poses are missing (NaN) at one speed only. */
+static speeds_t speeds_new(int n, int ns, uint64_t *r)
+{
+    speeds_t s;
+    memset(&s, 0, sizeof s);
+    s.ns = ns;
+    s.n = n;
+#define RND() (*r = *r * 6364136223846793005ull + 1442695040888963407ull, (double)(*r >> 11) * 0x1.0p-53)
+    for (int v = 0; v < ns; v++) {
+        s.t[v] = maps_new(n, 1.0f, 0.1f, 0.0f);
+        for (size_t k = 0; k < (size_t)8 * n * n; k++) {
+            double a = RND();
+            s.t[v]->L[k] = (float)(a < 0.08 ? NAN : 0.05 + (0.95 - 0.3 * v) * RND());
+            s.t[v]->E[k] = (float)((0.3 + 0.25 * v) * RND());
+            s.t[v]->A[k] = (float)(0.2 * v * RND());
+        }
+        s.m[v] = s.t[v]->m;
+        s.m[v].speed_mps = SP_V[v];
+    }
+#undef RND
+    return s;
+}
+
+static void speeds_free(speeds_t *s)
+{
+    for (int v = 0; v < s->ns; v++) maps_free(s->t[v]);
+}
+
+/* The header's per-point cost of the weighted kind at speed v (w = 1, 1, 1;
+ * r = v_max / v), NaN where missing. */
+static double sp_c(const speeds_t *s, int v, int k, int i, int j)
+{
+    size_t q = at(s->t[v], k, i, j);
+    double L = s->t[v]->L[q], E = s->t[v]->E[q], A = s->t[v]->A[q];
+    if (!isfinite(L) || !isfinite(E) || !isfinite(A)) return NAN;
+    L = L < 0.1 ? 0.1 : L > 1 ? 1 : L;
+    E = E < 0.1 ? 0.1 : E > 1 ? 1 : E;
+    A = A > 1 ? 1 : A;
+    return SP_V[s->ns - 1] / SP_V[v] / L + E + A;
+}
+
+static const int BDI[8] = {1, 1, 0, -1, -1, -1, 0, 1}, BDJ[8] = {0, -1, -1, -1, 0, 1, 1, 1};
+
+static int dir_of(int di, int dj)
+{
+    for (int d = 0; d < 8; d++)
+        if (BDI[d] == di && BDJ[d] == dj) return d;
+    return -1;
+}
+
+/* cost of the move from (i0, j0) to (i1, j1) at speed v; NaN when not allowed */
+static double sp_move(const speeds_t *s, int v, int i0, int j0, int i1, int j1)
+{
+    int d = dir_of(i1 - i0, j1 - j0);
+    return (d % 2 ? sqrt(2.0) : 1.0) * 0.5 * (sp_c(s, v, d, i0, j0) + sp_c(s, v, d, i1, j1));
+}
+
+static int speed_allowed(trav_speed_change rule, int first, int vprev, int v)
+{
+    if (first || rule == TRAV_SPEED_FREE) return 1;
+    if (rule == TRAV_SPEED_FIXED) return v == vprev;
+    return abs(v - vprev) <= 1;
+}
+
+typedef struct {
+    const speeds_t *s;
+    trav_speed_change rule;
+    int gi, gj, exhaustive;
+    int pi[64], pj[64], len;
+    unsigned char seen[64];
+    double best;
+    long paths;
+} enum_t;
+
+/* every speed assignment of the path e->pi/pj[0..len-1] under the rule */
+static void assign(enum_t *e, int q, int vprev, double acc)
+{
+    if (q == e->len) {
+        if (acc < e->best) e->best = acc;
+        return;
+    }
+    for (int v = 0; v < e->s->ns; v++) {
+        if (!speed_allowed(e->rule, q == 1, vprev, v)) continue;
+        double c = sp_move(e->s, v, e->pi[q - 1], e->pj[q - 1], e->pi[q], e->pj[q]);
+        if (isfinite(c)) assign(e, q + 1, v, acc + c);
+    }
+}
+
+/* the best assignment of the path by dynamic programming over its moves */
+static void viterbi(enum_t *e)
+{
+    double g[SP_MAX], h[SP_MAX];
+    for (int v = 0; v < e->s->ns; v++) g[v] = 0;
+    for (int q = 1; q < e->len; q++) {
+        for (int v = 0; v < e->s->ns; v++) {
+            h[v] = INFINITY;
+            double c = sp_move(e->s, v, e->pi[q - 1], e->pj[q - 1], e->pi[q], e->pj[q]);
+            if (!isfinite(c)) continue;
+            for (int u = 0; u < e->s->ns; u++)
+                if (speed_allowed(e->rule, q == 1, u, v) && g[u] + c < h[v]) h[v] = g[u] + c;
+        }
+        memcpy(g, h, sizeof g);
+    }
+    for (int v = 0; v < e->s->ns; v++)
+        if (g[v] < e->best) e->best = g[v];
+}
+
+/* every simple path from the current end to the goal */
+static void simple_paths(enum_t *e)
+{
+    int i = e->pi[e->len - 1], j = e->pj[e->len - 1], n = e->s->n;
+    if (i == e->gi && j == e->gj) {
+        e->paths++;
+        if (e->exhaustive) assign(e, 1, 0, 0.0);
+        else viterbi(e);
+        return;
+    }
+    for (int d = 0; d < 8; d++) {
+        int i2 = i + BDI[d], j2 = j + BDJ[d];
+        if (i2 < 0 || j2 < 0 || i2 >= n || j2 >= n || e->seen[j2 * n + i2]) continue;
+        e->seen[j2 * n + i2] = 1;
+        e->pi[e->len] = i2;
+        e->pj[e->len] = j2;
+        e->len++;
+        simple_paths(e);
+        e->len--;
+        e->seen[j2 * n + i2] = 0;
+    }
+}
+
+static double enumerate_best(const speeds_t *s, trav_speed_change rule, int si, int sj, int gi,
+                             int gj, int exhaustive, long *paths)
+{
+    enum_t e;
+    memset(&e, 0, sizeof e);
+    e.s = s;
+    e.rule = rule;
+    e.gi = gi;
+    e.gj = gj;
+    e.exhaustive = exhaustive;
+    e.best = INFINITY;
+    e.pi[0] = si;
+    e.pj[0] = sj;
+    e.len = 1;
+    e.seen[sj * s->n + si] = 1;
+    simple_paths(&e);
+    *paths = e.paths;
+    return e.best;
+}
+
+/* Bellman-Ford over every state (point, heading, run, speed): the optimum over
+ * all walks, which under TRAV_SPEED_STEP may visit a point twice (to change
+ * speed in two steps).  nmin = 0: the grid planner. */
+static double bf_speeds(const speeds_t *s, trav_speed_change rule, int si, int sj, int gi, int gj,
+                        int nmin)
+{
+    const int n = s->n, nr = nmin + 1, ns = s->ns, nst = n * n * 8 * nr * ns;
+    double *g = malloc((size_t)nst * sizeof *g);
+    for (int q = 0; q < nst; q++) g[q] = INFINITY;
+#define ST(i, j, k, r, v) (((((j) * n + (i)) * 8 + (k)) * nr + (r)) * ns + (v))
+    for (int k = 0; k < 8; k++)
+        for (int v = 0; v < ns; v++) g[ST(si, sj, k, nmin, v)] = 0;
+    for (int changed = 1; changed;) {
+        changed = 0;
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < n; i++)
+                for (int k = 0; k < 8; k++)
+                    for (int r = 0; r < nr; r++)
+                        for (int v = 0; v < ns; v++) {
+                            double g0 = g[ST(i, j, k, r, v)];
+                            if (!isfinite(g0)) continue;
+                            int first = i == si && j == sj && g0 == 0;
+                            for (int d = 0; d < 8; d++) {
+                                int r2;
+                                if (nmin == 0) r2 = 0;
+                                else if (d == k) r2 = r + 1 > nmin ? nmin : r + 1;
+                                else if ((d == (k + 1) % 8 || d == (k + 7) % 8) && r >= nmin) r2 = 1;
+                                else continue;
+                                int i2 = i + BDI[d], j2 = j + BDJ[d];
+                                if (i2 < 0 || j2 < 0 || i2 >= n || j2 >= n) continue;
+                                for (int v2 = 0; v2 < ns; v2++) {
+                                    if (!speed_allowed(rule, first, v, v2)) continue;
+                                    double c = sp_move(s, v2, i, j, i2, j2);
+                                    if (!isfinite(c)) continue;
+                                    int t2 = ST(i2, j2, nmin == 0 ? 0 : d, r2, v2);
+                                    if (g0 + c < g[t2] - 1e-12) { g[t2] = g0 + c; changed = 1; }
+                                }
+                            }
+                        }
+    }
+    double best = INFINITY;
+    for (int k = 0; k < 8; k++)
+        for (int r = 0; r < nr; r++)
+            for (int v = 0; v < ns; v++)
+                if (g[ST(gi, gj, k, r, v)] < best) best = g[ST(gi, gj, k, r, v)];
+#undef ST
+    free(g);
+    return best;
+}
+
+/* The path the planner returned: a walk from start to goal whose speeds keep
+ * the rule, and whose cost, time and energy, summed here by the header's
+ * formulas with each move's own speed, are the reported ones. */
+static void check_speed_path(const speeds_t *s, const trav_path *path, trav_speed_change rule,
+                             int si, int sj, int gi, int gj)
+{
+    const trav_path_point *pts = trav_path_points(path);
+    size_t np = trav_path_size(path);
+    const trav_path_stats *st = trav_path_get_stats(path);
+    assert_true(pts[0].i == si && pts[0].j == sj && pts[np - 1].i == gi && pts[np - 1].j == gj);
+    double sum = 0, time = 0, energy = 0;
+    for (size_t q = 1; q < np; q++) {
+        int v = pts[q].speed_index;
+        assert_true(v >= 0 && v < s->ns);
+        assert_near(pts[q].speed_mps, SP_V[v], 0);
+        assert_true(speed_allowed(rule, q == 1, pts[q - 1].speed_index, v));
+        int i0 = (int)pts[q - 1].i, j0 = (int)pts[q - 1].j, i1 = (int)pts[q].i, j1 = (int)pts[q].j;
+        int d = dir_of(i1 - i0, j1 - j0);
+        assert_int_equal(pts[q].heading, d);
+        sum += sp_move(s, v, i0, j0, i1, j1);
+        double l = d % 2 ? sqrt(2.0) : 1.0;
+        size_t a0 = at(s->t[v], d, i0, j0), a1 = at(s->t[v], d, i1, j1);
+        double L0 = fmax(0.1, fmin(1, s->t[v]->L[a0])), L1 = fmax(0.1, fmin(1, s->t[v]->L[a1]));
+        time += 0.5 * l / SP_V[v] * (1 / L0 + 1 / L1);
+        energy += 0.5 * l * 700e3 * (fmax(0, s->t[v]->E[a0]) + fmax(0, s->t[v]->E[a1]));
+    }
+    assert_int_equal(pts[0].speed_index, np > 1 ? pts[1].speed_index : pts[0].speed_index);
+    assert_near(sum, st->total_cost, 1e-5 * (1 + sum));
+    assert_near(time, st->time_s, 1e-9 * (1 + time));
+    assert_near(energy, st->energy_j, 1e-6 * (1 + energy));
+}
+
+static void run_speed_trials(int n, int ns, int trials, int exhaustive, uint64_t seed)
+{
+    uint64_t r = seed;
+    const trav_speed_change rules[3] = {TRAV_SPEED_FREE, TRAV_SPEED_FIXED, TRAV_SPEED_STEP};
+    int checked = 0, step_simple = 0;
+    for (int trial = 0; trial < trials; trial++) {
+        speeds_t s = speeds_new(n, ns, &r);
+        int si = (int)(r % n), sj = (int)((r >> 8) % n), gi = n - 1 - si, gj = n - 1 - sj;
+        if (si == gi && sj == gj) gi = (gi + 1) % n;
+        double x0 = si, y0 = n - 1 - sj, x1 = gi, y1 = n - 1 - gj;
+        for (int ru = 0; ru < 3; ru++) {
+            long paths;
+            double want = enumerate_best(&s, rules[ru], si, sj, gi, gj, exhaustive, &paths);
+            double walk = bf_speeds(&s, rules[ru], si, sj, gi, gj, 0);
+            assert_true(walk <= want + 1e-9);
+            if (rules[ru] != TRAV_SPEED_STEP) /* the optimum is a simple path */
+                assert_near(walk, want, 1e-9 * (1 + want));
+            for (int astar = 0; astar < 2; astar++) {
+                trav_plan_params p = trav_plan_params_default();
+                p.cost = TRAV_COST_WEIGHTED;
+                p.speed_change = rules[ru];
+                p.astar = astar;
+                trav_path *path = NULL;
+                trav_status st = trav_plan_run_speeds(s.m, (size_t)ns, &p, x0, y0, x1, y1, &path, NULL);
+                if (!isfinite(walk)) {
+                    assert_true(st == TRAV_E_UNREACHABLE || st == TRAV_E_NONFINITE);
+                    continue;
+                }
+                assert_int_equal(st, TRAV_OK);
+                double got = trav_path_get_stats(path)->total_cost;
+                assert_near(got, walk, 1e-6 * (1 + walk)); /* costs are stored as float */
+                check_speed_path(&s, path, rules[ru], si, sj, gi, gj);
+                if (rules[ru] == TRAV_SPEED_STEP && fabs(got - want) < 1e-6 * (1 + want))
+                    step_simple++;
+                checked++;
+                trav_path_destroy(path);
+            }
+        }
+        speeds_free(&s);
+    }
+    /* the random maps must exercise the planner, not only its errors */
+    assert_true(checked >= trials * 3);
+    assert_true(step_simple > 0);
+}
+
+static void test_speed_bruteforce_3x3(void **state)
+{
+    (void)state;
+    /* 3 x 3 points, 3 speeds: all 235 simple corner-to-corner paths (fewer
+     * from other points) x every speed assignment the rule allows */
+    run_speed_trials(3, 3, 30, 1, 2024);
+}
+
+static void test_speed_bruteforce_4x4(void **state)
+{
+    (void)state;
+    /* 4 x 4 points (up to 96,371 simple paths), 2 and 3 speeds: every simple
+     * path, each with its best speed assignment */
+    run_speed_trials(4, 2, 6, 0, 77);
+    run_speed_trials(4, 3, 6, 0, 78);
+}
+
+static void test_speed_heading_aware(void **state)
+{
+    (void)state;
+    /* state (point, heading, run, speed) against Bellman-Ford over it */
+    uint64_t r = 4242;
+    int checked = 0;
+    for (int trial = 0; trial < 12; trial++) {
+        speeds_t s = speeds_new(5, 3, &r);
+        for (size_t v = 0; v < 3; v++) /* fewer holes: the turning rule needs room */
+            for (size_t k = 0; k < (size_t)8 * 25; k++)
+                if (isnan(s.t[v]->L[k]) && (k + trial) % 2) s.t[v]->L[k] = 0.5f;
+        int si = 0, sj = (int)(r % 5), gi = 4, gj = (int)((r >> 9) % 5);
+        for (int ru = 0; ru < 3; ru++) {
+            trav_speed_change rule = ru == 0 ? TRAV_SPEED_STEP : ru == 1 ? TRAV_SPEED_FREE : TRAV_SPEED_FIXED;
+            double want = bf_speeds(&s, rule, si, sj, gi, gj, 2);
+            trav_plan_params p = trav_plan_params_default();
+            p.cost = TRAV_COST_WEIGHTED;
+            p.speed_change = rule;
+            p.turn_radius_m = 2.0; /* n_min = 2 at 1 m */
+            trav_path *path = NULL;
+            trav_status st = trav_plan_run_speeds(s.m, 3, &p, si, 4 - sj, gi, 4 - gj, &path, NULL);
+            if (!isfinite(want)) {
+                assert_true(st == TRAV_E_UNREACHABLE || st == TRAV_E_NONFINITE);
+                continue;
+            }
+            assert_int_equal(st, TRAV_OK);
+            assert_near(trav_path_get_stats(path)->total_cost, want, 1e-6 * (1 + want));
+            check_speed_path(&s, path, rule, si, sj, gi, gj);
+            checked++;
+            trav_path_destroy(path);
+        }
+        speeds_free(&s);
+    }
+    assert_true(checked >= 20);
+}
+
+/* Speed choice on uniform maps, by hand: faster is chosen only where its
+ * time gain beats its worse L, E, A, and the paper's cost (no time term)
+ * takes the cheapest speed in energy and wear. */
+static void test_speed_choice_by_hand(void **state)
+{
+    (void)state;
+    maps_t *slow = maps_new(11, 1.0f, 0.2f, 0.0f), *fast = maps_new(11, 0.9f, 0.3f, 0.1f);
+    trav_plan_maps m[2] = {slow->m, fast->m};
+    m[0].speed_mps = 1.0;
+    m[1].speed_mps = 2.0;
+    trav_plan_params p = trav_plan_params_default();
+    trav_path *path;
+    /* weighted 1, 1, 1: slow c = 2 / 1 + 0.2 = 2.2, fast c = 1 / 0.9 + 0.3 + 0.1 = 1.51 */
+    p.cost = TRAV_COST_WEIGHTED;
+    assert_int_equal(trav_plan_run_speeds(m, 2, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    assert_near(trav_path_get_stats(path)->total_cost, 10 * (1 / 0.9 + 0.4), 1e-5);
+    assert_near(trav_path_get_stats(path)->time_s, 10 / (2 * 0.9), 1e-5);
+    assert_near(trav_path_get_stats(path)->energy_j, 0.3 * 700e3 * 10, 0.1); /* 0.3f */
+    assert_near(trav_path_points(path)[4].speed_mps, 2.0, 0);
+    trav_path_destroy(path);
+    /* paper: slow 0.2 / 1, fast 0.3 / 0.9 + 0.1: slow */
+    p.cost = TRAV_COST_PAPER;
+    assert_int_equal(trav_plan_run_speeds(m, 2, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    assert_near(trav_path_get_stats(path)->total_cost, 10 * 0.2, 1e-5);
+    assert_near(trav_path_get_stats(path)->time_s, 10.0, 1e-5);
+    assert_int_equal(trav_path_points(path)[4].speed_index, 0);
+    trav_path_destroy(path);
+    /* locomotion: pure time, slow 2 / 1 against fast 1 / 0.9 */
+    p.cost = TRAV_COST_LOCOMOTION;
+    assert_int_equal(trav_plan_run_speeds(m, 2, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    assert_near(trav_path_get_stats(path)->total_cost, 10 / 0.9, 1e-5);
+    trav_path_destroy(path);
+    /* one speed: r = 1, the costs of trav_plan_run */
+    assert_int_equal(trav_plan_run_speeds(&m[0], 1, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    assert_near(trav_path_get_stats(path)->total_cost, 10.0, 1e-5);
+    trav_path_destroy(path);
+    /* the fast maps fail in the middle columns: slow down there (one step: 2 speeds) */
+    for (int k = 0; k < 8; k++)
+        for (int j = 0; j < 11; j++)
+            for (int i = 4; i <= 6; i++) fast->L[at(fast, k, i, j)] = 0.05f;
+    p.cost = TRAV_COST_WEIGHTED;
+    assert_int_equal(trav_plan_run_speeds(m, 2, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    const trav_path_point *pts = trav_path_points(path);
+    assert_int_equal(trav_path_size(path), 11);
+    for (size_t q = 1; q < 11; q++) /* the moves touching columns 4..6 are slow */
+        assert_int_equal(pts[q].speed_index, (q >= 4 && q <= 7) ? 0 : 1);
+    trav_path_destroy(path);
+    maps_free(slow);
+    maps_free(fast);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -481,6 +1079,13 @@ int main(void)
         cmocka_unit_test(test_sweep_then_plan),
         cmocka_unit_test(test_turn_radius),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_risk_bounds_in_cost),
+        cmocka_unit_test(test_risk_corridor_and_floor),
+        cmocka_unit_test(test_risk_bad_input),
+        cmocka_unit_test(test_speed_choice_by_hand),
+        cmocka_unit_test(test_speed_bruteforce_3x3),
+        cmocka_unit_test(test_speed_bruteforce_4x4),
+        cmocka_unit_test(test_speed_heading_aware),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
