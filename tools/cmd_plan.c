@@ -615,11 +615,12 @@ int cmd_plan(int argc, char **argv)
             if (err.status == TRAV_E_UNREACHABLE) {
                 char ext[512];
                 maps_extent(&m, ext, sizeof ext);
-                cli_error("%s: no path from (%.3f, %.3f) to (%.3f, %.3f)%s: the points with map "
+                cli_error("%s: no path from (%.3f, %.3f) to (%.3f, %.3f)%s%s: the points with map "
                           "data do not connect them (nodata, where the patch leaves the terrain "
                           "or touches a DEM hole, blocks the way); %s",
                           maps_path, fx, fy, tx, ty,
-                          params[k].turn_radius_m > 0 ? " within the turning radius" : "", ext);
+                          params[k].turn_radius_m > 0 ? " within the turning radius" : "",
+                          params[k].min_l > 0 ? ", even without the L floor --min-l" : "", ext);
             } else {
                 cli_error("%s", err.msg);
             }

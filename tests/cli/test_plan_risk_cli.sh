@@ -93,7 +93,7 @@ grep -q "keeps its L at or above the floor 0.85" "$tmp/err" || { echo "FAIL L fl
 check "--min-l without --risk: 0.8 passes" 0 $T plan --maps "$tmp/closed.vrt" "${P[@]}" --min-l 0.8 -o "$tmp/c.geojson"
 check "--min-l refuses the heading-aware planner too" 3 $T plan --maps "$tmp/closed.vrt" "${P[@]}" --min-l 0.85 --turn-radius 2 -o "$tmp/x.geojson"
 check "no route at all is a failure (1), not a refusal" 1 $T plan --maps "$tmp/island.vrt" --from 0,10 --to 10,0 --min-l 0.5 -o "$tmp/x.geojson"
-grep -q "even without the L floor 0.5" "$tmp/err" && echo "ok   the message says the floor is not the reason" || { echo "FAIL unreachable message"; cat "$tmp/err"; fail=1; }
+grep -q "no path from (0.000, 10.000) to (10.000, 0.000), even without the L floor --min-l: the points with map data do not connect them" "$tmp/err" && echo "ok   the message says the floor is not the reason" || { echo "FAIL unreachable message"; cat "$tmp/err"; fail=1; }
 check "--risk without std bands" 1 $T plan --maps "$tmp/nostd.vrt" "${P[@]}" --risk 2 -o "$tmp/x.geojson"
 grep -q "no standard-deviation bands.*make them with trav sweep --uncertainty" "$tmp/err" \
     && echo "ok   the message names the fix" || { echo "FAIL no-std message"; cat "$tmp/err"; fail=1; }
