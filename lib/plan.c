@@ -2,6 +2,7 @@
 #include "trav/plan.h"
 #include "internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -73,7 +74,7 @@ static lea_t bounds(const trav_plan_maps *m, double K, size_t idx)
 
 /* Per-point cost c of the bounds b at time factor r = v_max / v; +inf where
  * a value is missing, and where the L bound is below the floor (floor = 1). */
-static double point_cost(const trav_plan_params *p, lea_t b, double r, int use_floor)
+static inline double point_cost(const trav_plan_params *p, lea_t b, double r, int use_floor)
 {
     if (!isfinite(b.L) || !isfinite(b.E) || !isfinite(b.A))
         return INFINITY;
@@ -220,78 +221,76 @@ static int snap(const trav_grid *g, double x, double y, int64_t *i, int64_t *j)
     return 1;
 }
 
-/* ---- indexed binary heap keyed by f = g + h ---- */
+/* ---- 4-ary heap of (key, state) with lazy deletion ----
+ * A state whose g improves is pushed again; its older entries, with larger
+ * keys, come out after it and are skipped (the state is closed by then).
+ * Ordered by key f = g + h, ties by state id, so results never depend on
+ * insertion order.  The entries hold their keys (no indirection per compare)
+ * and the four children of a node share one 64-byte cache line: entry k
+ * lives at a[k + 3], its children 4k + 1 .. 4k + 4 at a[4 (k + 1) ..], and
+ * a is 64-byte aligned. */
 typedef struct {
-    uint32_t *heap; /* state ids */
-    uint32_t *pos;  /* position + 1 in heap, 0 = not in heap */
-    double *key;    /* per state */
-    size_t n;
+    double key;
+    uint32_t id;
+} hent_t;
+
+typedef struct {
+    hent_t *a;
+    size_t n, cap;
 } heap_t;
 
-static void heap_swap(heap_t *h, size_t a, size_t b)
-{
-    uint32_t sa = h->heap[a], sb = h->heap[b];
-    h->heap[a] = sb;
-    h->heap[b] = sa;
-    h->pos[sb] = (uint32_t)a + 1;
-    h->pos[sa] = (uint32_t)b + 1;
-}
+#define HEAP_OFF 3
 
-/* Ties broken by state id so results never depend on insertion order. */
-static int heap_less(const heap_t *h, size_t a, size_t b)
-{
-    double ka = h->key[h->heap[a]], kb = h->key[h->heap[b]];
-    return ka < kb || (ka == kb && h->heap[a] < h->heap[b]);
-}
+static int hless(hent_t x, hent_t y) { return x.key < y.key || (x.key == y.key && x.id < y.id); }
 
-static void heap_up(heap_t *h, size_t k)
+/* 0, or -1 out of memory */
+static int heap_push(heap_t *h, uint32_t id, double key)
 {
+    if (h->n + HEAP_OFF >= h->cap) {
+        size_t cap = h->cap ? 2 * h->cap : 4096;
+        void *a = NULL;
+        if (posix_memalign(&a, 64, cap * sizeof(hent_t)) != 0)
+            return -1;
+        if (h->a)
+            memcpy(a, h->a, h->cap * sizeof(hent_t));
+        free(h->a);
+        h->a = a;
+        h->cap = cap;
+    }
+    hent_t e = {key, id}, *A = h->a + HEAP_OFF;
+    size_t k = h->n++;
     while (k > 0) {
-        size_t parent = (k - 1) / 2;
-        if (!heap_less(h, k, parent))
+        size_t parent = (k - 1) / 4;
+        if (!hless(e, A[parent]))
             break;
-        heap_swap(h, k, parent);
+        A[k] = A[parent];
         k = parent;
     }
+    A[k] = e;
+    return 0;
 }
 
-static void heap_down(heap_t *h, size_t k)
+static hent_t heap_pop(heap_t *h)
 {
+    hent_t *A = h->a + HEAP_OFF;
+    hent_t top = A[0], last = A[--h->n];
+    size_t k = 0, n = h->n;
+    if (n == 0)
+        return top;
     for (;;) {
-        size_t l = 2 * k + 1, r = l + 1, m = k;
-        if (l < h->n && heap_less(h, l, m)) m = l;
-        if (r < h->n && heap_less(h, r, m)) m = r;
-        if (m == k)
+        size_t c = 4 * k + 1;
+        if (c >= n)
             break;
-        heap_swap(h, k, m);
+        size_t end = c + 4 < n ? c + 4 : n, m = c;
+        for (size_t q = c + 1; q < end; q++)
+            if (hless(A[q], A[m])) m = q;
+        if (!hless(A[m], last))
+            break;
+        A[k] = A[m];
         k = m;
     }
-}
-
-static void heap_push_or_decrease(heap_t *h, uint32_t s, double key)
-{
-    h->key[s] = key;
-    if (h->pos[s]) {
-        heap_up(h, h->pos[s] - 1);
-        return;
-    }
-    h->heap[h->n] = s;
-    h->pos[s] = (uint32_t)h->n + 1;
-    h->n++;
-    heap_up(h, h->n - 1);
-}
-
-static uint32_t heap_pop(heap_t *h)
-{
-    uint32_t s = h->heap[0];
-    h->n--;
-    if (h->n > 0) {
-        h->heap[0] = h->heap[h->n];
-        h->pos[h->heap[0]] = 1;
-        heap_down(h, 0);
-    }
-    h->pos[s] = 0;
-    return s;
+    A[k] = last;
+    return top;
 }
 
 /* Octile distance in steps. */
@@ -313,7 +312,9 @@ typedef struct {
     int64_t nx, ny, np;
     int nh, nrun, nmin;
     int heading_aware;
-    float *cost;             /* [ns][8][np] c, +inf where missing or below the floor */
+    float *cost;             /* [np][ns][8] c (point-major: one move reads two
+                                runs of ns x 8 floats), +inf where missing or
+                                below the floor */
     double cmin;
     double vmax;             /* the time factor of speed s is vmax / v_s */
 } search_t;
@@ -322,24 +323,42 @@ static double time_factor(const search_t *s, int v) { return s->vmax / s->m[v].s
 
 static size_t cost_at(const search_t *s, int v, int k, int64_t pt)
 {
-    return ((size_t)v * 8 + (size_t)k) * (size_t)s->np + (size_t)pt;
+    return ((size_t)pt * (size_t)s->ns + (size_t)v) * 8 + (size_t)k;
 }
 
+/* The per-point costs of every speed and heading, in blocks of points so
+ * that the maps are read in runs and the (point-major) costs written within
+ * a block that stays in cache. */
+#define COST_BLOCK 2048
 static trav_status build_costs(search_t *s, int use_floor, trav_error *err)
 {
-    size_t np = (size_t)s->np;
-    if (!s->cost && !(s->cost = malloc((size_t)s->ns * 8 * np * sizeof(float))))
+    const size_t np = (size_t)s->np, row = (size_t)s->ns * 8;
+    if (!s->cost && !(s->cost = malloc(row * np * sizeof(float))))
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for the cost maps");
+    const double K = s->p->risk_k;
     double cmin = INFINITY;
-    for (int v = 0; v < s->ns; v++) {
-        double r = time_factor(s, v);
-        for (int k = 0; k < 8; k++)
-            for (size_t q = 0; q < np; q++) {
-                double c = point_cost(s->p, bounds(&s->m[v], s->p->risk_k, at(&s->m[v], k, q)),
-                                      r, use_floor);
-                s->cost[cost_at(s, v, k, (int64_t)q)] = (float)c;
-                if (c < cmin) cmin = c;
+    for (size_t q0 = 0; q0 < np; q0 += COST_BLOCK) {
+        const size_t q1 = q0 + COST_BLOCK < np ? q0 + COST_BLOCK : np;
+        for (int v = 0; v < s->ns; v++) {
+            const trav_plan_maps *m = &s->m[v];
+            const double r = time_factor(s, v);
+            for (int k = 0; k < 8; k++) {
+                const size_t base = at(m, k, 0);
+                const float *L = m->L + base, *E = m->E + base, *A = m->A + base;
+                float *out = s->cost + cost_at(s, v, k, 0);
+                for (size_t q = q0; q < q1; q++) {
+                    lea_t b = {L[q], E[q], A[q]};
+                    if (K > 0) {
+                        b.L -= K * m->L_std[base + q];
+                        b.E += K * m->E_std[base + q];
+                        b.A += K * m->A_std[base + q];
+                    }
+                    double c = point_cost(s->p, b, r, use_floor);
+                    out[q * row] = (float)c;
+                    if (c < cmin) cmin = c;
+                }
             }
+        }
     }
     /* float rounding may put a stored cost below the double minimum */
     s->cmin = isfinite(cmin) ? cmin * (1.0 - 1e-6) : 0.0;
@@ -368,7 +387,7 @@ typedef struct {
 
 static void work_free(work_t *w)
 {
-    free(w->g); free(w->pred); free(w->closed); free(w->h.heap); free(w->h.pos); free(w->h.key);
+    free(w->g); free(w->pred); free(w->closed); free(w->h.a);
 }
 
 static trav_status work_alloc(work_t *w, int64_t nstates, trav_error *err)
@@ -378,10 +397,7 @@ static trav_status work_alloc(work_t *w, int64_t nstates, trav_error *err)
     w->g = malloc(n * sizeof *w->g);
     w->pred = malloc(n * sizeof *w->pred);
     w->closed = calloc(n, 1);
-    w->h.heap = malloc(n * sizeof *w->h.heap);
-    w->h.pos = calloc(n, sizeof *w->h.pos);
-    w->h.key = malloc(n * sizeof *w->h.key);
-    if (!w->g || !w->pred || !w->closed || !w->h.heap || !w->h.pos || !w->h.key) {
+    if (!w->g || !w->pred || !w->closed) {
         work_free(w);
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for %lld search states",
                               (long long)nstates);
@@ -428,7 +444,8 @@ static void speed_range(const search_t *s, int v, int *lo, int *hi)
 }
 
 /* Dijkstra / A* from point spt to point gpt on the costs built: the goal's
- * state, or -1 when it is unreachable; w holds g and the predecessors. */
+ * state, -1 when it is unreachable, -2 out of memory; w holds g and the
+ * predecessors. */
 static int64_t search_run(const search_t *s, work_t *w, int64_t spt, int64_t gpt,
                           int64_t *expanded)
 {
@@ -443,23 +460,25 @@ static int64_t search_run(const search_t *s, work_t *w, int64_t spt, int64_t gpt
             uint32_t st0 = encode(s, spt, k, s->heading_aware ? s->nmin : 0, v);
             w->g[st0] = 0.0;
             w->pred[st0] = st0;
-            heap_push_or_decrease(&w->h, st0, HEUR(spt));
+            if (heap_push(&w->h, st0, HEUR(spt)))
+                return -2;
         }
     }
-    int64_t goal_state = -1;
     *expanded = 0;
     while (w->h.n > 0) {
-        uint32_t cur = heap_pop(&w->h);
+        uint32_t cur = heap_pop(&w->h).id;
+        if (w->closed[cur])
+            continue; /* an older entry of a state improved since */
         w->closed[cur] = 1;
         ++*expanded;
         state_t c = decode(s, cur);
-        if (c.pt == gpt) {
-            goal_state = cur;
-            break;
-        }
-        int64_t ci = c.pt % s->nx, cj = c.pt / s->nx;
+        if (c.pt == gpt)
+            return cur;
+        const double gcur = w->g[cur];
+        const int64_t ci = c.pt % s->nx, cj = c.pt / s->nx;
         int vlo, vhi;
         speed_range(s, c.v, &vlo, &vhi);
+        const float *cp = &s->cost[cost_at(s, 0, 0, c.pt)];
         for (int d = 0; d < 8; d++) {
             int newrun = 0;
             if (s->heading_aware) {
@@ -475,24 +494,30 @@ static int64_t search_run(const search_t *s, work_t *w, int64_t spt, int64_t gpt
             if (ni < 0 || nj < 0 || ni >= s->nx || nj >= s->ny)
                 continue;
             int64_t npt = nj * s->nx + ni;
+            const float *cq = &s->cost[cost_at(s, 0, 0, npt)];
+            const uint32_t nst0 = encode(s, npt, s->heading_aware ? d : 0, newrun, 0);
+            double hn = -1;
             for (int v = vlo; v <= vhi; v++) {
-                double c0 = s->cost[cost_at(s, v, d, c.pt)], c1 = s->cost[cost_at(s, v, d, npt)];
-                if (!isfinite(c0) || !isfinite(c1))
-                    continue;
-                uint32_t nst = encode(s, npt, s->heading_aware ? d : 0, newrun, v);
+                float c0 = cp[v * 8 + d], c1 = cq[v * 8 + d];
+                if (!(c0 <= FLT_MAX) || !(c1 <= FLT_MAX))
+                    continue; /* +inf: missing, or below the floor */
+                uint32_t nst = nst0 + (uint32_t)v;
                 if (w->closed[nst])
                     continue;
-                double ng = w->g[cur] + U[d] * 0.5 * (c0 + c1);
+                double ng = gcur + U[d] * 0.5 * ((double)c0 + (double)c1);
                 if (ng < w->g[nst]) {
                     w->g[nst] = ng;
                     w->pred[nst] = cur;
-                    heap_push_or_decrease(&w->h, nst, ng + HEUR(npt));
+                    if (hn < 0)
+                        hn = HEUR(npt);
+                    if (heap_push(&w->h, nst, ng + hn))
+                        return -2;
                 }
             }
         }
     }
 #undef HEUR
-    return goal_state;
+    return -1;
 }
 
 /* Reconstruct and fill points and statistics. */
@@ -573,7 +598,10 @@ static trav_status plan_once(search_t *s, int use_floor, int64_t nstates, int64_
         return st;
     int64_t expanded;
     int64_t goal = search_run(s, &w, spt, gpt, &expanded);
-    st = goal < 0 ? TRAV_E_UNREACHABLE : make_path(s, &w, (uint32_t)goal, expanded, out, err);
+    if (goal == -2)
+        st = trav_error_set(err, TRAV_E_NOMEM, "out of memory for the search's queue");
+    else
+        st = goal < 0 ? TRAV_E_UNREACHABLE : make_path(s, &w, (uint32_t)goal, expanded, out, err);
     work_free(&w);
     return st;
 }
