@@ -221,76 +221,91 @@ static int snap(const trav_grid *g, double x, double y, int64_t *i, int64_t *j)
     return 1;
 }
 
-/* ---- 4-ary heap of (key, state) with lazy deletion ----
- * A state whose g improves is pushed again; its older entries, with larger
- * keys, come out after it and are skipped (the state is closed by then).
- * Ordered by key f = g + h, ties by state id, so results never depend on
- * insertion order.  The entries hold their keys (no indirection per compare)
- * and the four children of a node share one 64-byte cache line: entry k
- * lives at a[k + 3], its children 4k + 1 .. 4k + 4 at a[4 (k + 1) ..], and
- * a is 64-byte aligned. */
+/* ---- radix heap of (key, state), lazy deletion ----
+ * Dijkstra pops its keys f = g in order, and so does A* with a consistent
+ * heuristic (f = g + h never decreases along a move): a monotone priority
+ * queue suffices.  The keys are non-negative doubles, ordered as their bit
+ * patterns (uint64); bucket i > 0 holds the keys whose highest bit differing
+ * from the last popped key is bit i - 1, bucket 0 the keys equal to it.  A
+ * pop empties bucket 0 first; else it takes the first non-empty bucket, whose
+ * minimum becomes the last key, and spreads it over the buckets below: each
+ * entry moves at most 64 times, in sequential runs (no sift through a heap).
+ * A state whose g improves is pushed again; its older entries come out after
+ * it and are skipped (the state is closed by then).  A key below the last
+ * popped one (A*'s sum rounded one ulp down) is raised to it.  Equal keys
+ * come out in a fixed order (the last pushed first), so results do not
+ * depend on anything but the maps and the parameters. */
 typedef struct {
-    double key;
+    uint64_t key;
     uint32_t id;
-} hent_t;
+} rent_t;
 
 typedef struct {
-    hent_t *a;
+    rent_t *a;
     size_t n, cap;
+} rbucket_t;
+
+typedef struct {
+    rbucket_t b[65];
+    uint64_t last;
+    size_t n;
 } heap_t;
 
-#define HEAP_OFF 3
-
-static int hless(hent_t x, hent_t y) { return x.key < y.key || (x.key == y.key && x.id < y.id); }
+static int bucket_of(uint64_t last, uint64_t key)
+{
+    return key == last ? 0 : 64 - __builtin_clzll(key ^ last);
+}
 
 /* 0, or -1 out of memory */
-static int heap_push(heap_t *h, uint32_t id, double key)
+static int bucket_add(rbucket_t *b, rent_t e)
 {
-    if (h->n + HEAP_OFF >= h->cap) {
-        size_t cap = h->cap ? 2 * h->cap : 4096;
-        void *a = NULL;
-        if (posix_memalign(&a, 64, cap * sizeof(hent_t)) != 0)
+    if (b->n == b->cap) {
+        size_t cap = b->cap ? 2 * b->cap : 256;
+        rent_t *a = realloc(b->a, cap * sizeof *a);
+        if (!a)
             return -1;
-        if (h->a)
-            memcpy(a, h->a, h->cap * sizeof(hent_t));
-        free(h->a);
-        h->a = a;
-        h->cap = cap;
+        b->a = a;
+        b->cap = cap;
     }
-    hent_t e = {key, id}, *A = h->a + HEAP_OFF;
-    size_t k = h->n++;
-    while (k > 0) {
-        size_t parent = (k - 1) / 4;
-        if (!hless(e, A[parent]))
-            break;
-        A[k] = A[parent];
-        k = parent;
-    }
-    A[k] = e;
+    b->a[b->n++] = e;
     return 0;
 }
 
-static hent_t heap_pop(heap_t *h)
+static int heap_push(heap_t *h, uint32_t id, double f)
 {
-    hent_t *A = h->a + HEAP_OFF;
-    hent_t top = A[0], last = A[--h->n];
-    size_t k = 0, n = h->n;
-    if (n == 0)
-        return top;
-    for (;;) {
-        size_t c = 4 * k + 1;
-        if (c >= n)
-            break;
-        size_t end = c + 4 < n ? c + 4 : n, m = c;
-        for (size_t q = c + 1; q < end; q++)
-            if (hless(A[q], A[m])) m = q;
-        if (!hless(A[m], last))
-            break;
-        A[k] = A[m];
-        k = m;
+    uint64_t key;
+    memcpy(&key, &f, sizeof key); /* f >= 0: the bits order as the values */
+    if (key < h->last)
+        key = h->last;
+    h->n++;
+    return bucket_add(&h->b[bucket_of(h->last, key)], (rent_t){key, id});
+}
+
+/* the state with the smallest key (h->n > 0); -1 out of memory */
+static int64_t heap_pop(heap_t *h)
+{
+    if (h->b[0].n == 0) {
+        int i = 1;
+        while (h->b[i].n == 0)
+            i++;
+        rbucket_t *B = &h->b[i];
+        uint64_t mn = B->a[0].key;
+        for (size_t q = 1; q < B->n; q++)
+            if (B->a[q].key < mn) mn = B->a[q].key;
+        h->last = mn;
+        for (size_t q = 0; q < B->n; q++)
+            if (bucket_add(&h->b[bucket_of(mn, B->a[q].key)], B->a[q]))
+                return -1;
+        B->n = 0;
     }
-    A[k] = last;
-    return top;
+    h->n--;
+    return h->b[0].a[--h->b[0].n].id;
+}
+
+static void heap_free(heap_t *h)
+{
+    for (int i = 0; i < 65; i++)
+        free(h->b[i].a);
 }
 
 /* Octile distance in steps. */
@@ -387,7 +402,8 @@ typedef struct {
 
 static void work_free(work_t *w)
 {
-    free(w->g); free(w->pred); free(w->closed); free(w->h.a);
+    free(w->g); free(w->pred); free(w->closed);
+    heap_free(&w->h);
 }
 
 static trav_status work_alloc(work_t *w, int64_t nstates, trav_error *err)
@@ -466,7 +482,10 @@ static int64_t search_run(const search_t *s, work_t *w, int64_t spt, int64_t gpt
     }
     *expanded = 0;
     while (w->h.n > 0) {
-        uint32_t cur = heap_pop(&w->h).id;
+        int64_t popped = heap_pop(&w->h);
+        if (popped < 0)
+            return -2;
+        uint32_t cur = (uint32_t)popped;
         if (w->closed[cur])
             continue; /* an older entry of a state improved since */
         w->closed[cur] = 1;
