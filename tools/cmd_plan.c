@@ -7,6 +7,7 @@
 
 #include <errno.h>
 #include <getopt.h>
+#include <pthread.h>
 #include <math.h>
 #include <ogr_srs_api.h>
 #include <cpl_error.h>
@@ -69,9 +70,7 @@ static void usage(FILE *f)
 
 typedef struct {
     raster_georef geo;
-    int nbands;
-    float *bands;
-    char **names;
+    raster_src *src;           /* the maps, open: bands are read as selected */
     int ns;                    /* speeds in the file, in band order */
     double speeds[MAX_SPEEDS];
     int idx[MAX_SPEEDS][2][3][8]; /* band of [speed][is_std][L, E, A][heading], -1 = none */
@@ -79,6 +78,8 @@ typedef struct {
     int nsel;
     int sel[MAX_SPEEDS];
     float *lea[MAX_SPEEDS][2][3]; /* [selected][is_std][measure], NULL = none */
+    struct { int band; float *dst; } jobs[MAX_SPEEDS * 2 * 3 * 8]; /* bands to read, where */
+    int njobs;
     int have_std;              /* every selected speed has its std maps */
 } maps_file;
 
@@ -98,18 +99,20 @@ static void list_speeds(const maps_file *m, char *buf, size_t n)
         k += (size_t)snprintf(buf + k, n - k, "%s%.2f", s ? ", " : "", m->speeds[s]);
 }
 
-/* Read the maps and the table of their bands ("L h=45deg v=1.30", tools/maps.h):
- * every speed with its L, E, A (and, from an ensemble sweep, *_std) bands. */
+/* Open the maps and read the table of their bands ("L h=45deg v=1.30",
+ * tools/maps.h): every speed with its L, E, A (and, from an ensemble sweep,
+ * *_std) bands.  Only the bands planned on are read (select_speeds). */
 static int load_maps(const char *path, maps_file *m)
 {
     trav_error err;
     memset(m, 0, sizeof *m);
     memset(m->idx, -1, sizeof m->idx);
-    if (raster_read_all(path, &m->geo, &m->nbands, &m->bands, &m->names, &err) != TRAV_OK)
+    if (raster_src_open(path, &m->src, &m->geo, &err) != TRAV_OK)
         return cli_error("%s", err.msg);
-    for (int b = 0; b < m->nbands; b++) {
+    int nbands = raster_src_nbands(m->src);
+    for (int b = 0; b < nbands; b++) {
         maps_band mb;
-        if (!maps_band_parse(m->names[b], &mb)) continue;
+        if (!maps_band_parse(raster_src_band_desc(m->src, b + 1), &mb)) continue;
         double kk = mb.heading_deg / 45.0;
         int k = (int)floor(kk + 0.5);
         if (fabs(kk - k) > 1e-3) continue;
@@ -143,9 +146,46 @@ static int speed_complete(const maps_file *m, int s, int std, int *miss_a, int *
     return 1;
 }
 
+/* Read band jobs[q] for q = first, first + step, ... through src. */
+typedef struct {
+    maps_file *m;
+    raster_src *src;
+    int first, step, ok;
+    trav_error err;
+    pthread_t thread;
+} read_part;
+
+static void *read_part_run(void *arg)
+{
+    read_part *r = arg;
+    const trav_grid *g = &r->m->geo.grid;
+    r->ok = 1;
+    for (int q = r->first; q < r->m->njobs && r->ok; q += r->step)
+        r->ok = raster_src_read(r->src, r->m->jobs[q].band, 0, 0, g->nx, g->ny,
+                                r->m->jobs[q].dst, &r->err) == TRAV_OK;
+    return NULL;
+}
+
+/* The bands planned on, decoded on two threads (GDAL handles are not shared
+ * between threads: the second has its own), each half of them. */
+static int read_bands(const char *path, maps_file *m)
+{
+    read_part part[2] = {{m, m->src, 0, 2, 0, {0}, 0}, {m, NULL, 1, 2, 0, {0}, 0}};
+    int two = m->njobs > 1 && raster_src_open(path, &part[1].src, NULL, &part[1].err) == TRAV_OK &&
+              pthread_create(&part[1].thread, NULL, read_part_run, &part[1]) == 0;
+    if (!two) part[0].step = 1; /* one thread reads them all */
+    read_part_run(&part[0]);
+    if (two) pthread_join(part[1].thread, NULL);
+    raster_src_close(part[1].src);
+    for (int t = 0; t < 1 + two; t++)
+        if (!part[t].ok) return cli_error("%s", part[t].err.msg);
+    return CLI_OK;
+}
+
 /* Select the speeds to plan on: `want` (NaN: the file's first; auto: all, in
- * increasing order) and gather their maps (and std maps where all are there). */
-static int select_speeds(const char *path, maps_file *m, double want, int all)
+ * increasing order) and read their maps into [8][ny][nx] arrays (and their
+ * std maps where all are there and `std`). */
+static int select_speeds(const char *path, maps_file *m, double want, int all, int std_wanted)
 {
     char avail[256];
     list_speeds(m, avail, sizeof avail);
@@ -172,25 +212,40 @@ static int select_speeds(const char *path, maps_file *m, double want, int all)
                              path, "LEA"[a0], k0 * 45, m->speeds[s]);
         int nstd = speed_complete(m, s, 1, NULL, NULL) ? 2 : 1;
         m->have_std &= nstd == 2;
+        if (!std_wanted) nstd = 1;
         for (int std = 0; std < nstd; std++)
             for (int a = 0; a < 3; a++) {
                 float *dst = malloc(8 * np * sizeof(float));
                 if (!dst) return cli_error("out of memory for the maps");
                 m->lea[q][std][a] = dst;
-                for (int k = 0; k < 8; k++)
-                    memcpy(dst + k * np, m->bands + (size_t)m->idx[s][std][a][k] * np,
-                           np * sizeof(float));
+                for (int k = 0; k < 8; k++) {
+                    m->jobs[m->njobs].band = m->idx[s][std][a][k] + 1;
+                    m->jobs[m->njobs++].dst = dst + k * np;
+                }
             }
     }
-    /* the planner reads the gathered copies only */
-    raster_free_all(m->nbands, m->bands, NULL);
-    m->bands = NULL;
-    return CLI_OK;
+    if (!std_wanted) m->have_std = 0;
+    return read_bands(path, m);
+}
+
+/* The SHA-256 of the maps for the provenance (thread body). */
+typedef struct {
+    const char *path;
+    char hex[65];
+    int ok;
+    pthread_t thread;
+} sha_job;
+
+static void *sha_thread(void *arg)
+{
+    sha_job *j = arg;
+    j->ok = raster_file_sha256(j->path, j->hex) == 0;
+    return NULL;
 }
 
 static void free_maps(maps_file *m)
 {
-    raster_free_all(m->nbands, m->bands, m->names);
+    raster_src_close(m->src);
     for (int q = 0; q < MAX_SPEEDS; q++)
         for (int std = 0; std < 2; std++)
             for (int a = 0; a < 3; a++) free(m->lea[q][std][a]);
@@ -527,7 +582,7 @@ int cmd_plan(int argc, char **argv)
 
     maps_file m;
     int rc = load_maps(maps_path, &m);
-    if (rc == CLI_OK) rc = select_speeds(maps_path, &m, speed, speed_auto);
+    if (rc == CLI_OK) rc = select_speeds(maps_path, &m, speed, speed_auto, p.risk_k > 0);
     if (rc == CLI_OK && p.risk_k > 0 && !m.have_std)
         rc = cli_error("%s has no standard-deviation bands (L_std, E_std, A_std) for every speed "
                        "planned on: --risk needs the maps of an ensemble sweep; make them with "
@@ -570,14 +625,11 @@ int cmd_plan(int argc, char **argv)
             return CLI_FAIL;
         }
     }
-    raster_src *msrc = NULL;
-    {
-        trav_error e2;
-        if (raster_src_open(maps_path, &msrc, NULL, &e2) == TRAV_OK)
-            gj.maps_meta = raster_src_meta_list(msrc, NULL);
-        if (raster_file_sha256(maps_path, sha) != 0)
-            sha[0] = 0;
-    }
+    gj.maps_meta = raster_src_meta_list(m.src, NULL);
+    /* the maps' SHA-256 on a second thread, while the planner runs on this one */
+    sha_job job = {.path = maps_path};
+    int hashing = pthread_create(&job.thread, NULL, sha_thread, &job) == 0;
+    if (!hashing) sha_thread(&job);
     raster_command_line(cmdline, sizeof cmdline);
     gj.maps = maps_path;
     gj.maps_sha256 = sha;
@@ -662,11 +714,15 @@ int cmd_plan(int argc, char **argv)
         printf("(max cost: the %s cost c along each path; energy sum E E0 l, time sum l / (v L~))\n",
                cost_name(params[0].cost));
     }
+    if (hashing) pthread_join(job.thread, NULL);
+    hashing = 0;
+    if (job.ok) memcpy(sha, job.hex, sizeof sha);
     rc = write_geojson(out, m.geo.crs_wkt, &gj, paths, params, n);
     if (rc == CLI_OK) fprintf(stderr, "trav plan: wrote %s\n", out);
 out:
+    if (hashing) pthread_join(job.thread, NULL);
     for (int k = 0; k < n; k++) trav_path_destroy(paths[k]);
-    raster_src_close(msrc); /* after the GeoJSON: gj.maps_meta is its metadata */
+    /* free_maps closes the maps after the GeoJSON: gj.maps_meta is their metadata */
     if (gj.ct) OCTDestroyCoordinateTransformation(gj.ct);
     if (s_src) OSRDestroySpatialReference(s_src);
     if (s_dst) OSRDestroySpatialReference(s_dst);
