@@ -1,4 +1,7 @@
 /* Dijkstra / A* planners on traversability maps (see trav/plan.h). */
+#if defined(__linux__) && !defined(_DEFAULT_SOURCE)
+#define _DEFAULT_SOURCE /* madvise */
+#endif
 #include "trav/plan.h"
 #include "internal.h"
 
@@ -7,6 +10,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #define SQRT2 1.41421356237309504880
 #define MAX_STATES ((int64_t)1 << 28)
@@ -43,6 +49,23 @@ trav_plan_params trav_plan_params_default(void)
     p.risk_k = 0.0;
     p.min_l = 0.0;
     p.speed_change = TRAV_SPEED_STEP;
+    return p;
+}
+
+/* A large array (the search's per-state arrays, the costs): 2 MiB aligned
+ * and, on Linux, in transparent huge pages where the system allows them on
+ * request (fewer TLB misses in the search's scattered reads, fewer page
+ * faults).  Free with free(). */
+static void *big_alloc(size_t bytes)
+{
+    void *p = NULL;
+    if (bytes < ((size_t)4 << 20))
+        return malloc(bytes ? bytes : 1);
+    if (posix_memalign(&p, (size_t)2 << 20, bytes) != 0)
+        return NULL;
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    madvise(p, bytes, MADV_HUGEPAGE); /* a hint: failure changes nothing */
+#endif
     return p;
 }
 
@@ -348,7 +371,7 @@ static size_t cost_at(const search_t *s, int v, int k, int64_t pt)
 static trav_status build_costs(search_t *s, int use_floor, trav_error *err)
 {
     const size_t np = (size_t)s->np, row = (size_t)s->ns * 8;
-    if (!s->cost && !(s->cost = malloc(row * np * sizeof(float))))
+    if (!s->cost && !(s->cost = big_alloc(row * np * sizeof(float))))
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for the cost maps");
     const double K = s->p->risk_k;
     double cmin = INFINITY;
@@ -410,9 +433,9 @@ static trav_status work_alloc(work_t *w, int64_t nstates, trav_error *err)
 {
     memset(w, 0, sizeof *w);
     size_t n = (size_t)nstates;
-    w->g = malloc(n * sizeof *w->g);
-    w->pred = malloc(n * sizeof *w->pred);
-    w->closed = calloc(n, 1);
+    w->g = big_alloc(n * sizeof *w->g);
+    w->pred = big_alloc(n * sizeof *w->pred);
+    w->closed = big_alloc(n);
     if (!w->g || !w->pred || !w->closed) {
         work_free(w);
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for %lld search states",
@@ -420,6 +443,7 @@ static trav_status work_alloc(work_t *w, int64_t nstates, trav_error *err)
     }
     for (size_t k = 0; k < n; k++)
         w->g[k] = INFINITY;
+    memset(w->closed, 0, n);
     return TRAV_OK;
 }
 
