@@ -53,8 +53,8 @@ def write(path, std):
 write(sys.argv[1], False)
 write(sys.argv[2], True)
 PY
-run() {  # NAME MAPS ARGS...: the best wall and CPU time of PLAN_CLI_REPS runs
-    local name=$1 maps=$2; shift 2
+run() {  # NAME NOTE MAPS ARGS...: the best wall and CPU time of PLAN_CLI_REPS runs
+    local name=$1 note=$2 maps=$3; shift 3
     python3 -c 'import resource, subprocess, sys, time
 reps, cmd = int(sys.argv[1]), sys.argv[2:]
 best = None
@@ -71,9 +71,9 @@ for _ in range(reps):
 print("%.3f %.3f %s" % best)' "${PLAN_CLI_REPS:-3}" bin/trav plan --maps "$maps" --from 0,0 --to 1000,1000 \
         "$@" -o "$tmp/p.geojson" >"$tmp/t" || { echo "# $name failed"; cat "$tmp/t"; return 1; }
     read -r wall cpu planner <"$tmp/t"
-    awk -v n="$name" -v w="$wall" -v c="$cpu" -v p="$planner" 'BEGIN { printf "%s 1 1 %.0f %.2f   (wall %.2f s, CPU %.2f s, of which planning %s; 1001x1001 x 8 headings x 3 speeds)\n", n, w * 1e9, 1 / w, w, c, p }'
+    awk -v n="$name" -v w="$wall" -v c="$cpu" -v p="$planner" -v note="$note" 'BEGIN { printf "%s 1 1 %.0f %.2f   (wall %.2f s, CPU %.2f s, of which planning %s wall; 1001x1001 x 8 headings, %s)\n", n, w * 1e9, 1 / w, w, c, p, note }'
 }
-run plan_cli_3speeds_step "$tmp/maps.tif" --speed auto
-run plan_cli_3speeds_weighted "$tmp/maps.tif" --speed auto --cost weighted
-run plan_cli_3speeds_risk2_floor "$tmp/risk.tif" --speed auto --risk 2 --min-l 0.2
-run plan_cli_1speed "$tmp/maps.tif" --speed 1.3
+run plan_cli_3speeds_step "3 speeds, --speed auto" "$tmp/maps.tif" --speed auto
+run plan_cli_3speeds_weighted "3 speeds, --cost weighted" "$tmp/maps.tif" --speed auto --cost weighted
+run plan_cli_3speeds_risk2_floor "3 speeds with std bands, --risk 2 --min-l 0.2" "$tmp/risk.tif" --speed auto --risk 2 --min-l 0.2
+run plan_cli_1speed "--speed 1.3 of the 3" "$tmp/maps.tif" --speed 1.3
