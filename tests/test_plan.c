@@ -1052,6 +1052,24 @@ static void test_speed_choice_by_hand(void **state)
     assert_int_equal(trav_plan_run_speeds(&m[0], 1, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
     assert_near(trav_path_get_stats(path)->total_cost, 10.0, 1e-5);
     trav_path_destroy(path);
+    /* a path planned on 3 speeds at the fastest cannot be evaluated on the first 2 */
+    maps_t *top = maps_new(11, 1.0f, 0.1f, 0.0f);
+    trav_plan_maps m3[3] = {m[0], m[1], top->m};
+    m3[2].speed_mps = 3.0;
+    p.cost = TRAV_COST_LOCOMOTION;
+    assert_int_equal(trav_plan_run_speeds(m3, 3, &p, 0, 5, 10, 5, &path, NULL), TRAV_OK);
+    assert_int_equal(trav_path_points(path)[5].speed_index, 2);
+    trav_path_stats ev;
+    trav_error err;
+    assert_int_equal(trav_path_evaluate_speeds(m3, 2, &p, path, &ev, &err), TRAV_E_SHAPE);
+    assert_non_null(strstr(err.msg, "speed index 2"));
+    /* on one map set every step is evaluated at its speed */
+    assert_int_equal(trav_path_evaluate(&m[0], &p, path, &ev, &err), TRAV_OK);
+    assert_near(ev.time_s, 10.0, 1e-9);
+    assert_int_equal(trav_path_evaluate_speeds(m3, 3, &p, path, &ev, &err), TRAV_OK);
+    assert_near(ev.total_cost, trav_path_get_stats(path)->total_cost, 1e-5);
+    trav_path_destroy(path);
+    maps_free(top);
     /* the fast maps fail in the middle columns: slow down there (one step: 2 speeds) */
     for (int k = 0; k < 8; k++)
         for (int j = 0; j < 11; j++)
