@@ -110,23 +110,27 @@ static int load_maps(const char *path, maps_file *m)
     if (raster_src_open(path, &m->src, &m->geo, &err) != TRAV_OK)
         return cli_error("%s", err.msg);
     int nbands = raster_src_nbands(m->src);
-    for (int b = 0; b < nbands; b++) {
-        maps_band mb;
-        if (!maps_band_parse(raster_src_band_desc(m->src, b + 1), &mb)) continue;
-        double kk = mb.heading_deg / 45.0;
-        int k = (int)floor(kk + 0.5);
-        if (fabs(kk - k) > 1e-3) continue;
-        k = ((k % 8) + 8) % 8;
-        int s = find_speed(m, mb.speed_mps, 1e-3);
-        if (s < 0) {
-            if (m->ns == MAX_SPEEDS)
-                return cli_error("%s: more than %d speeds; the planner reads at most %d", path,
-                                 MAX_SPEEDS, MAX_SPEEDS);
-            s = m->ns++;
-            m->speeds[s] = mb.speed_mps;
+    /* the speeds are those of the L, E, A bands (pass 0); their std bands next */
+    for (int pass = 0; pass < 2; pass++)
+        for (int b = 0; b < nbands; b++) {
+            maps_band mb;
+            if (!maps_band_parse(raster_src_band_desc(m->src, b + 1), &mb) || mb.is_std != pass)
+                continue;
+            double kk = mb.heading_deg / 45.0;
+            int k = (int)floor(kk + 0.5);
+            if (fabs(kk - k) > 1e-3) continue;
+            k = ((k % 8) + 8) % 8;
+            int s = find_speed(m, mb.speed_mps, 1e-3);
+            if (s < 0 && pass == 1) continue; /* a std band without its maps */
+            if (s < 0) {
+                if (m->ns == MAX_SPEEDS)
+                    return cli_error("%s: more than %d speeds; the planner reads at most %d",
+                                     path, MAX_SPEEDS, MAX_SPEEDS);
+                s = m->ns++;
+                m->speeds[s] = mb.speed_mps;
+            }
+            m->idx[s][mb.is_std][maps_measure_index(mb.measure)][k] = b;
         }
-        m->idx[s][mb.is_std][maps_measure_index(mb.measure)][k] = b;
-    }
     if (m->ns == 0)
         return cli_error("%s: no bands described as 'L|E|A h=<deg>deg v=<speed>'; is it a map "
                          "from `trav sweep`?", path);
