@@ -1,6 +1,7 @@
 /* trav plan: optimal paths on the maps of `trav sweep` (see trav/plan.h). */
 #include "cli.h"
 #include "maps.h"
+#include "plan_layers.h"
 #include "raster.h"
 
 #include <trav/plan.h>
@@ -50,6 +51,11 @@ static void usage(FILE *f)
             "                   comparison (max cost, min locomotion, energy and time vs c_loc)\n"
             "  --clip C         lower clip of L and E (default 0.1)\n"
             "  -o, --output F   GeoJSON output (FeatureCollection; one LineString per path)\n"
+            "  --points F.csv|F.gpkg  the route's vertices as a point layer for GIS: distance\n"
+            "                   along, x, y, height (--dem), heading, speed, L, E, A, cost\n"
+            "                   (GeoPackage: with the maps' CRS)\n"
+            "  --gpx F.gpx      the route as a GPX track (WGS 84) for field devices\n"
+            "  --dem DEM.tif    heights for --points and --gpx\n"
             "  --rfc7946        GeoJSON per RFC 7946, for web tools: coordinates in WGS 84\n"
             "                   longitude, latitude (7 decimals, about 1 cm), no \"crs\"\n"
             "                   member; the maps need a CRS.  Default: the maps' own\n"
@@ -341,6 +347,22 @@ static int check_endpoint(const char *what, const char *path, const maps_file *m
                      path, what, x, y, near, ext);
 }
 
+/* The planner starts and ends on sweep points: say how far they are from
+ * what was asked (a field crew may have a GPS fix to compare with). */
+static void report_snap(const trav_path *path, double fx, double fy, double tx, double ty)
+{
+    size_t n = trav_path_size(path);
+    const trav_path_point *p = trav_path_points(path);
+    if (!n) return;
+    double ds = hypot(p[0].x_m - fx, p[0].y_m - fy), dg = hypot(p[n - 1].x_m - tx, p[n - 1].y_m - ty);
+    if (ds > 1e-6)
+        fprintf(stderr, "trav plan: start (%.3f, %.3f) snapped to the sweep point (%.3f, %.3f), "
+                        "%.2f m away\n", fx, fy, p[0].x_m, p[0].y_m, ds);
+    if (dg > 1e-6)
+        fprintf(stderr, "trav plan: goal (%.3f, %.3f) snapped to the sweep point (%.3f, %.3f), "
+                        "%.2f m away\n", tx, ty, p[n - 1].x_m, p[n - 1].y_m, dg);
+}
+
 static const char *cost_name(trav_cost_kind k)
 {
     return k == TRAV_COST_PAPER ? "paper" : (k == TRAV_COST_LOCOMOTION ? "locomotion" : "weighted");
@@ -515,7 +537,10 @@ int cmd_plan(int argc, char **argv)
         {"output", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'},
         {"risk", required_argument, 0, 8},     {"min-l", required_argument, 0, 9},
         {"speed-change", required_argument, 0, 10},
+        {"points", required_argument, 0, 11},  {"gpx", required_argument, 0, 12},
+        {"dem", required_argument, 0, 13},
         {0, 0, 0, 0}};
+    plan_layers lay = {NULL, NULL, NULL};
     const char *maps_path = NULL, *out = NULL;
     double fx = NAN, fy = NAN, tx = NAN, ty = NAN, speed = NAN;
     int have_from = 0, have_to = 0, compare = 0, rfc7946 = 0, speed_auto = 0, have_change = 0;
@@ -570,6 +595,9 @@ int cmd_plan(int argc, char **argv)
             break;
         }
         case 'o': out = optarg; break;
+        case 11: lay.points = optarg; break;
+        case 12: lay.gpx = optarg; break;
+        case 13: lay.dem = optarg; break;
         case 'h': usage(stdout); return CLI_OK;
         case ':': return cli_usage_error("plan", "option %s needs a value", argv[optind - 1]);
         default: return cli_usage_error("plan", "unknown option %s", argv[optind - 1]);
@@ -583,6 +611,14 @@ int cmd_plan(int argc, char **argv)
         return cli_usage_error("plan", "--w-time, --w-energy and --w-wear are all 0");
     if (have_change && !speed_auto)
         return cli_usage_error("plan", "--speed-change needs --speed auto");
+    if (lay.dem && !lay.points && !lay.gpx)
+        return cli_usage_error("plan", "--dem gives the heights of --points and --gpx; give one");
+    {   /* every output checked before the work */
+        const char *ins[] = {maps_path, lay.dem};
+        if (cli_check_output("-o", out, ins, 2) != CLI_OK) return CLI_FAIL;
+        int lrc = plan_check_layers(&lay, maps_path);
+        if (lrc != CLI_OK) return lrc;
+    }
 
     maps_file m;
     int rc = load_maps(maps_path, &m);
@@ -592,6 +628,9 @@ int cmd_plan(int argc, char **argv)
                        "planned on: --risk needs the maps of an ensemble sweep; make them with "
                        "trav sweep --uncertainty (docs/uncertainty.md), or plan without --risk",
                        maps_path);
+    if (rc == CLI_OK && lay.gpx && !m.geo.crs_wkt[0])
+        rc = cli_error("--gpx %s: %s has no CRS, and GPX holds WGS 84 longitude, latitude; assign "
+                       "the CRS to the maps (gdal_edit.py -a_srs EPSG:XXXX)", lay.gpx, maps_path);
     if (rc != CLI_OK) { free_maps(&m); return rc; }
     /* The output's coordinates and provenance, checked before planning. */
     geojson_ctx gj;
@@ -721,7 +760,13 @@ int cmd_plan(int argc, char **argv)
     if (hashing) pthread_join(job.thread, NULL);
     hashing = 0;
     if (job.ok) memcpy(sha, job.hex, sizeof sha);
-    rc = write_geojson(out, m.geo.crs_wkt, &gj, paths, params, n);
+    report_snap(paths[0], fx, fy, tx, ty);
+    /* the layers first: a DEM that misses the route fails before any output */
+    rc = plan_write_layers(&lay, m.geo.crs_wkt, paths[0]);
+    if (rc == CLI_OK && (lay.points || lay.gpx))
+        fprintf(stderr, "trav plan: wrote%s%s%s%s\n", lay.points ? " " : "",
+                lay.points ? lay.points : "", lay.gpx ? " " : "", lay.gpx ? lay.gpx : "");
+    if (rc == CLI_OK) rc = write_geojson(out, m.geo.crs_wkt, &gj, paths, params, n);
     if (rc == CLI_OK) fprintf(stderr, "trav plan: wrote %s\n", out);
 out:
     if (hashing) pthread_join(job.thread, NULL);
