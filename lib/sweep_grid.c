@@ -47,7 +47,7 @@ int trav__sweep_grid_block(double sp)
      * so 32 x 32 points at 0.5 m resample and convolve 27 nodes per point
      * where 16 x 16 needed 43. */
     int tb = TRAV_SWEEP_GRID_BLOCK;
-    while (tb > 1 && (double)tb * sp > 16.0 + 1e-9)
+    while (tb > 1 && (double)tb * sp > TRAV_SWEEP_GRID_BLOCK_MAX_M + 1e-9)
         tb /= 2;
     return tb;
 }

@@ -513,8 +513,9 @@ static void test_tiles_exact(void **state)
 {
     fixture *fx = *state;
     trav_error err;
-    /* 26 x 22 m at 0.1 m, north-west node at UTM-like coordinates */
-    trav_grid tg = {261, 221, 0.1, 512345.05, 6400240.95};
+    /* 46 x 22 m at 0.1 m, north-west node at UTM-like coordinates (wider
+     * than a tile's window, whose halo is 17 m: TRAV_SWEEP_TILE_HALO_M) */
+    trav_grid tg = {461, 221, 0.1, 512345.05, 6400240.95};
     float *z = malloc((size_t)tg.nx * tg.ny * sizeof(float));
     for (int64_t j = 0; j < tg.ny; j++)
         for (int64_t i = 0; i < tg.nx; i++)
@@ -569,7 +570,7 @@ static void test_tiles_exact(void **state)
                     trav_rect win;
                     assert_int_equal(trav_sweep_tile_window(&tg, &pts, &tile, &win, &err),
                                      TRAV_OK);
-                    n_windows += win.nx < tg.nx && win.ny < tg.ny;
+                    n_windows += win.nx < tg.nx || win.ny < tg.ny;
                     trav_hmap *w;
                     assert_int_equal(trav_hmap_clone_window(hm, &win, &w, &err), TRAV_OK);
                     trav_grid sub;
@@ -638,7 +639,7 @@ static void test_tiles_exact(void **state)
     assert_true(pr.i0 == 50 && pr.j0 == 35 && pr.nx == 50 && pr.ny == 40);
     trav_hmap_destroy(c);
     /* bad input */
-    trav_rect out_r = {200, 0, 100, 10}, one = {0, 0, 1, 10};
+    trav_rect out_r = {400, 0, 100, 10}, one = {0, 0, 1, 10};
     assert_int_equal(trav_hmap_create_window(&tg, &out_r, NULL, &c, &err), TRAV_E_RANGE);
     assert_non_null(strstr(err.msg, "not inside"));
     assert_int_equal(trav_hmap_create_window(&tg, &one, NULL, &c, &err), TRAV_E_INVALID);
@@ -727,6 +728,84 @@ static void test_lattice_fill(void **state)
     free(b);
 }
 
+/* Issue 24 #3: every tile size gives the untiled floats, for every model and
+ * sampling mode, on rough ground at altitude (where a shared-convolution
+ * block's height reference matters): square tiles of 1 (a sample of them)
+ * to 64 points over a 24 x 24 part of a 0.5 m grid, 8 headings. */
+static void test_tile_sizes_exact(void **state)
+{
+    (void)state;
+    trav_error err;
+    trav_grid tg = {401, 401, 0.1, 412000.05, 7200040.95}; /* 40 x 40 m */
+    float *z = malloc((size_t)tg.nx * tg.ny * sizeof(float));
+    for (int64_t j = 0; j < tg.ny; j++)
+        for (int64_t i = 0; i < tg.nx; i++)
+            z[j * tg.nx + i] = (float)(812.0 + 2.5 * sin(0.031 * i + 0.017 * j) +
+                                       1.2 * cos(0.053 * j - 0.029 * i) +
+                                       0.3 * sin(0.41 * i) * cos(0.37 * j) + 0.02 * i);
+    trav_hmap *hm;
+    assert_int_equal(trav_hmap_create(&tg, z, &hm, &err), TRAV_OK);
+    free(z);
+    const char *models[3] = {"tests/data/cnn/golden.trvw", "tests/data/cnn/golden_dense.trvw",
+                             "tests/data/cnn/golden_narrow.trvw"};
+    trav_grid pts;
+    assert_int_equal(trav_hmap_sample_grid(hm, 0.5, &pts, &err), TRAV_OK);
+    const int64_t R0 = 28, RN = 24; /* the part of the points tiled */
+    const int sizes[8] = {1, 3, 7, 11, 17, 23, 31, 64};
+    for (int mi = 0; mi < 3; mi++) {
+        trav_cnn *M;
+        assert_int_equal(trav_cnn_load(models[mi], &M, &err), TRAV_OK);
+        for (int mode = 0; mode < 3; mode++) {
+            trav_sweep_params sp = trav_sweep_params_default();
+            sp.sampling = mode;
+            sp.n_threads = 2;
+            size_t n = trav_sweep_out_size(&pts, &sp), plane = (size_t)pts.nx * pts.ny;
+            float *full = malloc(n * sizeof(float));
+            trav_sweep_stats st;
+            assert_int_equal(trav_sweep_run(M, hm, &pts, &sp, full, n, &st, &err), TRAV_OK);
+            for (int si = 0; si < 8; si++) {
+                const int64_t t = sizes[si];
+                for (int64_t ty = 0; ty * t < RN; ty++)
+                    for (int64_t tx = 0; tx * t < RN; tx++) {
+                        if (t == 1 && (tx * 7 + ty * 3) % 11) continue; /* a sample of 1 x 1 */
+                        trav_rect tile = {R0 + tx * t, R0 + ty * t, t, t};
+                        if (tile.i0 + tile.nx > pts.nx) tile.nx = pts.nx - tile.i0;
+                        if (tile.j0 + tile.ny > pts.ny) tile.ny = pts.ny - tile.j0;
+                        trav_rect win;
+                        assert_int_equal(trav_sweep_tile_window(&tg, &pts, &tile, &win, &err), TRAV_OK);
+                        trav_hmap *w;
+                        assert_int_equal(trav_hmap_clone_window(hm, &win, &w, &err), TRAV_OK);
+                        trav_grid sub;
+                        assert_int_equal(trav_grid_subgrid(&pts, &tile, &sub, &err), TRAV_OK);
+                        size_t nt = trav_sweep_out_size(&sub, &sp), tplane = (size_t)tile.nx * tile.ny;
+                        float *part = malloc(nt * sizeof(float));
+                        sp.n_threads = 1;
+                        assert_int_equal(trav_sweep_run_tile(M, w, &pts, &tile, &sp, part, nt, NULL, &err),
+                                         TRAV_OK);
+                        sp.n_threads = 2;
+                        for (size_t b = 0; b < (size_t)8 * 3; b++)
+                            for (int64_t j = 0; j < tile.ny; j++)
+                                for (int64_t i = 0; i < tile.nx; i++) {
+                                    float u = full[b * plane + (size_t)(tile.j0 + j) * pts.nx +
+                                                   (size_t)(tile.i0 + i)];
+                                    float v = part[b * tplane + (size_t)j * tile.nx + (size_t)i];
+                                    if (memcmp(&u, &v, sizeof u) != 0)
+                                        fail_msg("%s, mode %d, tile size %lld at %lld,%lld: point (%lld, "
+                                                 "%lld) band %zu: %.9g untiled, %.9g tiled",
+                                                 models[mi], mode, (long long)t, (long long)tile.i0,
+                                                 (long long)tile.j0, (long long)i, (long long)j, b, u, v);
+                                }
+                        free(part);
+                        trav_hmap_destroy(w);
+                    }
+            }
+            free(full);
+        }
+        trav_cnn_destroy(M);
+    }
+    trav_hmap_destroy(hm);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -738,6 +817,7 @@ int main(void)
         cmocka_unit_test(test_grid_exact),
         cmocka_unit_test(test_grid_tiles_snap),
         cmocka_unit_test(test_tiles_exact),
+        cmocka_unit_test(test_tile_sizes_exact),
         cmocka_unit_test(test_lattice_fill),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

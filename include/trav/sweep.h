@@ -127,6 +127,8 @@ typedef enum trav_sweep_trunk {
  * the grid's first point (trav_sweep_run_tile lays the whole grid's blocks,
  * so a tile of any size gives the same floats). */
 #define TRAV_SWEEP_GRID_BLOCK 64
+/* The side of a rotated-grid block is at most this (B x spacing). */
+#define TRAV_SWEEP_GRID_BLOCK_MAX_M 16.0
 
 typedef struct trav_sweep_params {
     int n_headings;              /* 8 */
@@ -194,8 +196,13 @@ TRAV_API trav_status trav_sweep_run_tile(const trav_cnn *cnn, const trav_hmap *h
 
 /* The halo trav_sweep_tile_window puts around a tile's points: the patch's
  * half diagonal (its corner samples) plus one patch cell (a rotated-grid pose
- * snapped to the lattice reads a window up to ds / sqrt 2 away). */
-#define TRAV_SWEEP_TILE_HALO_M (TRAV_PATCH_HALF_DIAG_M + TRAV_PATCH_SPACING_M)
+ * snapped to the lattice reads a window up to ds / sqrt 2 away), plus half a
+ * block's diagonal and one more patch cell: a shared-convolution (trav-cnn-2)
+ * block takes its heights relative to its lattice's middle node, which must
+ * be the same node in every tile that cuts the block, so that tiles stay
+ * bit-identical to the untiled sweep (lib/sweep_dense.c). */
+#define TRAV_SWEEP_TILE_HALO_M                                                                  \
+    (TRAV_PATCH_HALF_DIAG_M + 2.0 * TRAV_PATCH_SPACING_M + 0.70710678 * TRAV_SWEEP_GRID_BLOCK_MAX_M)
 
 /* The terrain nodes a tile of points needs: the nodes of `terrain` (the whole
  * raster's descriptor; no heights needed) from floor(u0) - H to ceil(u1) + H
