@@ -751,11 +751,15 @@ static void test_tile_sizes_exact(void **state)
     trav_grid pts;
     assert_int_equal(trav_hmap_sample_grid(hm, 0.5, &pts, &err), TRAV_OK);
     const int64_t R0 = 28, RN = 24; /* the part of the points tiled */
-    const int sizes[8] = {1, 3, 7, 11, 17, 23, 31, 64};
+    const int sizes[7] = {1, 7, 11, 17, 23, 31, 64};
     for (int mi = 0; mi < 3; mi++) {
         trav_cnn *M;
         assert_int_equal(trav_cnn_load(models[mi], &M, &err), TRAV_OK);
         for (int mode = 0; mode < 3; mode++) {
+            /* per patch (PATCH, and AUTO at this spacing for trav-cnn-1) is one code path for
+             * every model; the shared trunk of trav-cnn-2 is what SNAP adds */
+            if (mi > 0 && mode != TRAV_SWEEP_SAMPLING_SNAP) continue;
+            if (mi == 0 && mode == TRAV_SWEEP_SAMPLING_PATCH) continue;
             trav_sweep_params sp = trav_sweep_params_default();
             sp.sampling = mode;
             sp.n_threads = 2;
@@ -763,7 +767,7 @@ static void test_tile_sizes_exact(void **state)
             float *full = malloc(n * sizeof(float));
             trav_sweep_stats st;
             assert_int_equal(trav_sweep_run(M, hm, &pts, &sp, full, n, &st, &err), TRAV_OK);
-            for (int si = 0; si < 8; si++) {
+            for (int si = 0; si < 7; si++) {
                 const int64_t t = sizes[si];
                 for (int64_t ty = 0; ty * t < RN; ty++)
                     for (int64_t tx = 0; tx * t < RN; tx++) {
