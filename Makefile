@@ -48,7 +48,7 @@ ifeq ($(DEPS_FIRST),1)
 $(or $(MAKECMDGOALS),all): deps-then-make
 	@:
 deps-then-make:
-	@WITH_BULLET=$(WITH_BULLET) WITH_OSMESA=$(WITH_OSMESA) ./scripts/deps.sh
+	@WITH_BULLET=$(WITH_BULLET) WITH_OSMESA=$(WITH_OSMESA) CC="$(CC)" ./scripts/deps.sh
 	@$(MAKE) --no-print-directory NODEPS=1 $(MAKECMDGOALS)
 
 else
@@ -72,8 +72,13 @@ endif
 
 WARN := -Wall -Wextra
 CPPFLAGS_ALL := -Iinclude -Ilib -DTRAV_BUILD $(CPPFLAGS)
-CFLAGS_ALL := -std=c11 -D_POSIX_C_SOURCE=200809L $(OPT) $(WARN) -fPIC -fvisibility=hidden $(CFLAGS)
-CXXFLAGS_ALL := -std=c++17 $(OPT) $(WARN) -fPIC -fvisibility=hidden $(CXXFLAGS)
+# -ffp-contract=off: a * b + c is rounded twice, as written, with every
+# compiler (clang fuses it by default, also when it folds constants): the
+# bit-identities the tests hold (tiles, threads, code paths) and the physics
+# fingerprint rest on it; the kernels fuse where they say so (VFMA).
+FPFLAGS := -ffp-contract=off
+CFLAGS_ALL := -std=c11 -D_POSIX_C_SOURCE=200809L $(OPT) $(WARN) $(FPFLAGS) -fPIC -fvisibility=hidden $(CFLAGS)
+CXXFLAGS_ALL := -std=c++17 $(OPT) $(WARN) $(FPFLAGS) -fPIC -fvisibility=hidden $(CXXFLAGS)
 LDLIBS_ALL := -lz -lm
 
 ifeq ($(OPENMP),1)
@@ -124,7 +129,8 @@ TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 # the unit tests of the pictures, and test_raster of the tools' GDAL raster I/O
 # (tools/raster*.c); every other test links the core alone
 TEST_RENDER_BIN := $(addprefix $(BUILD)/tests/,test_image test_render3d test_robustness)
-TEST_RASTER_OBJ := $(filter $(BUILD)/obj/tools/raster%.o,$(TOOL_OBJ))
+# the raster I/O and the band contract its writer applies (tools/maps.c)
+TEST_RASTER_OBJ := $(filter $(BUILD)/obj/tools/raster%.o,$(TOOL_OBJ)) $(BUILD)/obj/tools/maps.o
 BENCH_SRC := $(sort $(wildcard bench/bench_*.c))
 BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 
@@ -153,7 +159,7 @@ PY := .venv/bin/python
 all: lib tools
 
 deps:
-	@WITH_BULLET=$(WITH_BULLET) WITH_OSMESA=$(WITH_OSMESA) ./scripts/deps.sh
+	@WITH_BULLET=$(WITH_BULLET) WITH_OSMESA=$(WITH_OSMESA) CC="$(CC)" ./scripts/deps.sh
 
 lib: $(STATIC) $(SHARED) $(BUILD)/libtrav.so $(BUILD)/$(SONAME) \
      $(RSTATIC) $(RSHARED) $(BUILD)/libtrav-render.so $(BUILD)/$(RSONAME)
@@ -224,13 +230,13 @@ $(BUILD)/tests/test_raster: $(TEST_RASTER_OBJ)
 
 $(BUILD)/tests/%: tests/%.c $(STATIC)
 	@mkdir -p $(dir $@)
-	$(LD) $(CPPFLAGS_ALL) $(if $(filter $(LD),$(CXX)),-x c -std=c11 $(OPT) $(WARN),$(CFLAGS_ALL)) \
+	$(LD) $(CPPFLAGS_ALL) $(if $(filter $(LD),$(CXX)),-x c -std=c11 $(OPT) $(WARN) $(FPFLAGS),$(CFLAGS_ALL)) \
 	    $(LDFLAGS_OMP) $(LDFLAGS_SAN) -MMD -MP -o $@ $< -x none $(TEST_LINK) $(STATIC) \
 	    $(CMOCKA_LIBS) $(TEST_LIBS) $(LDLIBS_ALL)
 
 $(BUILD)/bench/%: bench/%.c $(STATIC)
 	@mkdir -p $(dir $@)
-	$(LD) $(CPPFLAGS_ALL) $(if $(filter $(LD),$(CXX)),-x c -std=c11 $(OPT) $(WARN) -fopenmp,$(CFLAGS_ALL)) \
+	$(LD) $(CPPFLAGS_ALL) $(if $(filter $(LD),$(CXX)),-x c -std=c11 $(OPT) $(WARN) $(FPFLAGS) -fopenmp,$(CFLAGS_ALL)) \
 	    $(LDFLAGS_OMP) -o $@ $< -x none $(STATIC) $(LDLIBS_ALL)
 
 # The Python package finds build/libtrav.so (and, only when it draws,

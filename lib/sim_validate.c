@@ -570,11 +570,9 @@ trav_status trav_sim_validate(const trav_vehicle *v, const trav_validate_params 
         free(errs);
         return (trav_status)trav_error_set(err, TRAV_E_NOMEM, "validate: out of memory");
     }
-    int nt = p->n_threads;
 #ifdef _OPENMP
+    int nt = p->n_threads;
     if (nt <= 0) nt = omp_get_max_threads();
-#else
-    nt = 1;
 #endif
     int done = 0, cancel = 0;
 #ifdef _OPENMP

@@ -73,9 +73,9 @@ static void fill_row_avx512(const float *base, int64_t nx, double us, double vs,
 /* 1: the AVX-512 rows, where the network runs its AVX-512 kernels (so
  * TRAV_CNN_KERNEL=c or avx2 selects the portable rows too) and the CPU has
  * AVX512DQ; 0: the portable ones. */
+#ifdef HAVE_AVX512_FILL
 static int use_avx512(void)
 {
-#ifdef HAVE_AVX512_FILL
     static int cached = -1;
     int c;
 #ifdef _OPENMP
@@ -91,10 +91,8 @@ static int use_avx512(void)
         cached = c;
     }
     return c;
-#else
-    return 0;
-#endif
 }
+#endif
 
 void trav__sweep_fill_row(const float *base, int64_t nx, double us, double vs, double lu,
                           double lv, int64_t nlo, int64_t b0, int64_t b1, float zsub, float *row,

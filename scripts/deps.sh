@@ -5,7 +5,8 @@
 #     python/requirements.txt.
 # The training environment (.venv-train, with PyTorch) is separate: scripts/train.sh.
 # The build toggles come as environment variables (the Makefile passes them):
-# WITH_BULLET=0 leaves out Bullet and Eigen, WITH_OSMESA=0 leaves out OSMesa.
+# WITH_BULLET=0 leaves out Bullet and Eigen, WITH_OSMESA=0 leaves out OSMesa;
+# CC=clang adds clang.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WITH_BULLET=${WITH_BULLET:-1}
@@ -16,6 +17,8 @@ PKGS=(build-essential pkg-config zlib1g-dev libcmocka-dev libgdal-dev
       slurm-wlm munge)  # the Slurm recipe's test (tests/cli/test_slurm.sh, docs/cluster.md)
 if [ "$WITH_BULLET" = 1 ]; then PKGS+=(libbullet-dev libeigen3-dev); fi
 if [ "$WITH_OSMESA" = 1 ]; then PKGS+=(libosmesa6-dev); fi
+# a clang build (make CC=clang: CI's core stage) needs the compiler
+case "$(basename "${CC:-cc}")" in clang*) PKGS+=(clang) ;; esac
 
 missing=()
 for p in "${PKGS[@]}"; do

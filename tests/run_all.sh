@@ -18,14 +18,16 @@ export TRAV
 UNIT_ONLY=0
 [ "${1:-}" = "--unit-only" ] && UNIT_ONLY=1
 
-pass=0; fail=0; skip=0; failed=(); skipped=(); inner=()
+pass=0; fail=0; skip=0; failed=(); skipped=(); inner=(); times=()
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 run() { # name command...
     local name=$1; shift
     echo "=== $name"
+    local t0=$SECONDS
     "$@" 2>&1 | tee "$log"
     local rc=${PIPESTATUS[0]} line
+    times+=("$((SECONDS - t0)) $name")
     if [ "$rc" = 0 ]; then
         pass=$((pass + 1))
         while IFS= read -r line; do inner+=("$name: $line"); done < <(
@@ -61,6 +63,8 @@ if [ "$UNIT_ONLY" = 0 ]; then
     # judges it; here its state is the last thing a user reads)
     TRAV=$TRAV ./scripts/weights_fingerprint.sh weights 2>/dev/null | tail -1
 fi
+echo "slowest suites (s):"
+printf '%s\n' "${times[@]}" | sort -rn | head -8 | sed 's/^/    /'
 if ((skip)); then
     echo "skipped suites (what this build or machine cannot run):"
     printf '    %s\n' "${skipped[@]}"

@@ -104,8 +104,13 @@ static void check_records(trav_dataset_reader *r, uint64_t first, uint64_t n)
     assert_int_equal(trav_dataset_reader_read(r, 0, n, all, &err), TRAV_OK);
     for (uint64_t i = 0; i < n; i++) {
         trav_dataset_record e = make_rec(first + i);
-        if (memcmp(&e, &all[i], sizeof e) != 0)
+        if (memcmp(&e, &all[i], sizeof e) != 0) {
+            const double *a = (const double *)&e, *b = (const double *)&all[i];
+            for (size_t f = 0; f < sizeof e / 8; f++)
+                if (memcmp(a + f, b + f, 8))
+                    fprintf(stderr, "  field %zu: %.17g written, %.17g read\n", f, a[f], b[f]);
             fail_msg("record %llu differs", (unsigned long long)i);
+        }
     }
     free(all);
 }

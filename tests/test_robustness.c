@@ -402,7 +402,8 @@ static pmaps *pmaps_new(int n)
         t->buf[sz + k] = 0.3f;
         t->buf[2 * sz + k] = 0.1f;
     }
-    t->m = (trav_plan_maps){{n, n, 1.0, 0.0, n - 1.0}, t->buf, t->buf + sz, t->buf + 2 * sz, 1.0, 0};
+    t->m = (trav_plan_maps){.grid = {n, n, 1.0, 0.0, n - 1.0}, .L = t->buf, .E = t->buf + sz,
+                            .A = t->buf + 2 * sz, .speed_mps = 1.0, .heading_stride = 0};
     return t;
 }
 

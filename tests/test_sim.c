@@ -900,8 +900,8 @@ static void test_bad_input(void **state)
 int main(void)
 {
     if (!trav_has_feature("bullet")) {
-        printf("test_sim: skipped, libtrav was built without Bullet\n");
-        return 0;
+        printf("skip: libtrav was built without Bullet (WITH_BULLET=0)\n");
+        return 77; /* tests/run_all.sh: skipped, not passed */
     }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_flat_loads_parked),

@@ -151,8 +151,8 @@ static void test_exact_mode_is_bullet(void **state)
 int main(void)
 {
     if (!trav_has_feature("bullet")) {
-        printf("test_sim_solver: skipped, libtrav was built without Bullet\n");
-        return 0;
+        printf("skip: libtrav was built without Bullet (WITH_BULLET=0)\n");
+        return 77; /* tests/run_all.sh: skipped, not passed */
     }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_parked_converged),

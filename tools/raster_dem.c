@@ -335,7 +335,6 @@ int raster_dem_scan(raster_src *s, raster_dem_info *info, trav_error *err)
     hp.offset = s->offset;
     hp.mask_holes = 1; /* holes are judged where the heights are read (refused or masked) */
     int st = TRAV_OK;
-    size_t nholes = 0;
     for (int64_t j = 0; st == TRAV_OK && j < g->ny; j += rows) {
         int64_t r = g->ny - j < rows ? g->ny - j : rows, top = j > 0;
         float *z = buf + (size_t)top * (size_t)nx;
@@ -367,7 +366,6 @@ int raster_dem_scan(raster_src *s, raster_dem_info *info, trav_error *err)
         st = trav_dem_heights_prepare(&hp, buf, nx, r + top, holes, &nh, err);
         if (st == TRAV_OK)
             st = trav_dem_slope_add(&sl, buf, nh ? holes : NULL, nx, r + top, g->cell_m, err);
-        nholes += nh;
     }
     free(buf);
     free(prev);
