@@ -10,6 +10,7 @@
 #   make train      simulate the datasets if missing, train and evaluate the network
 #   make results    regenerate the paper's Results that exist so far -> out/results/
 #   make report     the paper's Results section -> docs/report.md (QUICK=1: a small one in out/report-quick/)
+#   make routes     the route benchmark -> docs/routes.md, docs/routes.json (QUICK=1: out/routes-quick/)
 #   make install    PREFIX=/usr/local DESTDIR=
 #   make deps       Debian packages (apt) and the Python venv (.venv/)
 #
@@ -145,7 +146,7 @@ TRAV := $(if $(filter build,$(BUILD)),bin/trav,$(BUILD)/trav)
 PY := .venv/bin/python
 
 .PHONY: all lib tools tests benches test unit asan bench demo install uninstall deps clean \
-        python-lib train results dataset report
+        python-lib train results dataset report routes
 all: lib tools
 
 deps:
@@ -264,6 +265,13 @@ results: all
 QUICK ?= 0
 report: all
 	@QUICK=$(QUICK) PYTHONPATH=python $(PY) scripts/report/report.py
+
+# The route benchmark (scripts/routes/routes.py, docs/routes.md): plan seeded
+# start/goal pairs on several terrains with every planner, drive every route,
+# diagnose every stop.  About 15 minutes on one core; cached in out/routes-cache/.
+# QUICK=1: two small terrains, 4 pairs (tests/cli/test_routes_quick.sh).
+routes: all
+	@QUICK=$(QUICK) PYTHONPATH=python $(PY) scripts/routes/routes.py
 
 install: lib tools
 	install -d $(DESTDIR)$(PREFIX)/include/trav $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin

@@ -77,6 +77,15 @@ class Ctx:
             sys.stderr.write(r.stderr)
         return r.stdout if capture else ""
 
+    def trav_try(self, *args) -> tuple[int, str, str]:
+        """Run `trav ARGS...` and return (exit status, stdout, stderr) without
+        raising: for commands whose refusal is an answer (trav plan)."""
+        cmd = [str(self.trav)] + [str(a) for a in args]
+        t0 = time.perf_counter()
+        r = subprocess.run(cmd, cwd=ROOT, text=True, capture_output=True)
+        self.log.append((" ".join(shlex.quote(c) for c in cmd[1:]), time.perf_counter() - t0))
+        return r.returncode, r.stdout, r.stderr
+
     def cached(self, name: str, make) -> Path:
         """ctx.cache/NAME, made by make(tmp_path) when missing (then renamed,
         so an interrupted run leaves no half-written file under the name).

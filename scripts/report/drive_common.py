@@ -58,10 +58,11 @@ def drive(ctx, terrain, pts, speed: float, steer: str = "pursuit", hold: float =
 
 
 def read_log(path) -> dict:
-    """A `trav sim drive` log as a dict of float arrays (LOG_COLS)."""
+    """A `trav sim drive` log as a dict of float arrays (LOG_COLS, and any
+    further column a newer log has, e.g. energy_J)."""
     a = np.genfromtxt(path, delimiter=",", names=True)
     a = np.atleast_1d(a)
-    return {c: np.asarray(a[c], float) for c in LOG_COLS}
+    return {c: np.asarray(a[c], float) for c in (*LOG_COLS, *(n for n in a.dtype.names if n not in LOG_COLS))}
 
 
 def predict(hm, net, x, y, heading, speed, batch: int = 4096, threads: int = 0) -> np.ndarray:

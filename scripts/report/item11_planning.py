@@ -226,15 +226,16 @@ def _pc(v, _r=None):
     return "-" if not np.isfinite(v) else f"{100 * v:.0f} %"
 
 
-def _sim_stats(log, xy):
-    """What the simulator says about one drive along the planned polyline xy."""
-    m = judged(log, HOLD, RAMP)
+def _sim_stats(log, xy, hold=HOLD, ramp=RAMP):
+    """What the simulator says about one drive along the planned polyline xy
+    (driven with --hold hold --ramp ramp; the route benchmark shares it)."""
+    m = judged(log, hold, ramp)
     t = log["t"]
     dt = np.diff(t, prepend=t[0])
     # the motor work counted like E counts it: per 1 s window, net, negative clipped to 0
     # (consecutive windows from the release of the brakes); and every positive power burst
     w = log["power"] * dt
-    moving = t >= HOLD
+    moving = t >= hold
     wm = w[moving]
     n = int(round(1.0 / np.median(np.diff(t)))) if len(t) > 2 else 20
     wins = wm[: len(wm) // n * n].reshape(-1, n).sum(1)
@@ -246,7 +247,7 @@ def _sim_stats(log, xy):
     if not reached:
         why = "stuck" if (log["stuck"] > 0).any() else f"{end:.0f} m short"
     d = np.hypot(log["x"][:, None] - xy[None, :, 0], log["y"][:, None] - xy[None, :, 1]).min(1)
-    return {"e_sim": e if reached else float("nan"), "e_sim_pos": e_pos if reached else float("nan"), "t_sim": float(t[-1] - HOLD) if reached else float("nan"),
+    return {"e_sim": e if reached else float("nan"), "e_sim_pos": e_pos if reached else float("nan"), "t_sim": float(t[-1] - hold) if reached else float("nan"),
             "L_min_sim": float(np.nanmin(log["L"][m])) if m.any() else float("nan"),
             "reached": reached, "why": why, "offtrack": float(d.max())}
 
