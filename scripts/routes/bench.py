@@ -54,10 +54,11 @@ def planners(ctx) -> list:
     if "--risk" in h and "--min-l" in h:
         out.append(Planner("risk-aware", ("--vehicle", vehicle, "--risk", RISK_K, "--min-l", RISK_MIN_L),
                            "uncertainty"))
-    m = re.search(r"(--speed-change|--choose-speed|--speeds)\b", h)
-    if m:
-        extra = ("--speed-change", "step") if m.group(1) == "--speed-change" else (m.group(1),)
-        out.append(Planner("speed-choosing", ("--vehicle", vehicle, *extra), "speeds"))
+    if re.search(r"--speed V\|auto", h) and "--speed-change" in h:
+        # the weighted cost (time at each move's own speed + energy + wear, weights 1): the paper's
+        # cost has no time term and would always pick the slowest speed
+        out.append(Planner("speed-choosing", ("--vehicle", vehicle, "--cost", "weighted", "--speed", "auto",
+                                              "--speed-change", "step"), "speeds"))
     return out
 
 
@@ -122,7 +123,7 @@ def plan(ctx, maps: Path, planner: Planner, a, b) -> dict:
         g = tmp.with_name(tmp.stem + ".geojson")
         rc, out, err = ctx.trav_try("plan", "--maps", maps, "--from", fa, "--to", fb, *planner.args,
                                     "-o", g)
-        rec = {"rc": rc, "message": err.strip()[-600:]}
+        rec = {"rc": rc, "message": err.strip()[:1000]}
         if rc == 0:
             rec["status"] = "ok"
             rec["feature"] = json.loads(g.read_text())["features"][0]
