@@ -8,6 +8,8 @@ Additive only: common.py stays the lead's.
 from __future__ import annotations
 
 import hashlib
+import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -32,29 +34,43 @@ def key(*parts) -> str:
     return hashlib.sha1(repr(parts).encode()).hexdigest()[:10]
 
 
-def drive(ctx, terrain, pts, speed: float, steer: str = "pursuit", hold: float = 1.0,
-          ramp: float = 2.0, max_time: float = 0.0, keep_going: bool = True, name: str = "drive"):
+def drive(ctx, terrain, pts, speed: float | None, steer: str = "pursuit", hold: float = 1.0,
+          ramp: float = 2.0, max_time: float = 0.0, keep_going: bool = True, name: str = "drive",
+          summary: bool = False):
     """`trav sim drive` along the polyline pts ((n, 2) map metres) or a path
-    file; the CSV log is cached under ctx.cache/drives/, keyed by every input."""
+    file; the CSV log is cached under ctx.cache/drives/, keyed by every input.
+    speed None: no --speed (the path file's speed profile is driven).
+    summary: also `--summary` (a trav that has it), cached beside the log
+    and returned as the log's "summary" entry (a dict)."""
     if isinstance(pts, (str, Path)):
         src = Path(pts).read_bytes()
     else:
         src = "\n".join(f"{x:.4f},{y:.4f}" for x, y in np.asarray(pts, float)).encode()
-    k = key(str(terrain), Path(terrain).stat().st_size, hashlib.sha1(src).hexdigest(), speed, steer,
-            hold, ramp, max_time, keep_going, sim_tag())
+    parts = (str(terrain), Path(terrain).stat().st_size, hashlib.sha1(src).hexdigest(), speed, steer,
+             hold, ramp, max_time, keep_going, sim_tag())
+    k = key(*parts, "summary") if summary else key(*parts)
 
     def make(tmp):
         pfile = tmp.with_name(tmp.stem + ".path" + (".geojson" if src.lstrip()[:1] == b"{" else ".csv"))
         pfile.write_bytes(src)
-        args = ["sim", "drive", "--terrain", terrain, "--path", pfile, "--speed", speed,
+        args = ["sim", "drive", "--terrain", terrain, "--path", pfile, *(["--speed", speed] if speed else []),
                 "--steer", steer, "--hold", hold, "--ramp", ramp, "-o", tmp, "-q"]
         if max_time > 0:
             args += ["--max-time", max_time]
         if keep_going:
             args.append("--keep-going")
+        if summary:
+            args += ["--summary", tmp.with_name(tmp.name + ".summary.json")]
         ctx.trav_run(*args)
         pfile.unlink()
-    return read_log(ctx.cached(f"drives/{name}_{k}.csv", make))
+        if summary:
+            os.replace(tmp.with_name(tmp.name + ".summary.json"),
+                       tmp.with_name(tmp.name.replace(".part", "") + ".summary.json"))
+    p = ctx.cached(f"drives/{name}_{k}.csv", make)
+    log = read_log(p)
+    if summary:
+        log["summary"] = json.loads(p.with_name(p.name + ".summary.json").read_text())
+    return log
 
 
 def read_log(path) -> dict:

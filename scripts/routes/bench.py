@@ -62,10 +62,17 @@ def planners(ctx) -> list:
     return out
 
 
+_DRIVE_FEATURES: dict = {}
+
+
 def drive_features(ctx) -> dict:
-    """What this trav's `sim drive` offers beyond the pursuit log."""
-    h = _help(ctx, "sim", "drive")
-    return {"adaptive": "adaptive" in h, "summary": "--summary" in h}
+    """What this trav's `sim drive` offers beyond the pursuit log: an
+    adaptive follower, --summary, the path's speed profile."""
+    if not _DRIVE_FEATURES:
+        h = _help(ctx, "sim", "drive")
+        _DRIVE_FEATURES.update(adaptive="adaptive" in h, summary="--summary" in h,
+                               profile="speed_mps" in h or "profile" in h)
+    return _DRIVE_FEATURES
 
 
 def sweep(ctx, tif: Path, spacing: float, kind: str = "plain") -> Path:
@@ -136,19 +143,28 @@ def plan(ctx, maps: Path, planner: Planner, a, b) -> dict:
 
 
 def drive_route(ctx, tif: Path, feature: dict, steer: str, max_time_s: float, name: str):
-    """Drive a planned route (its speed profile when the feature has one,
-    else at SPEED): the log (drive_common.drive, cached) and the polyline."""
+    """Drive a planned route (its speed profile when the feature has one and
+    this trav drives profiles, else at SPEED): the log (drive_common.drive,
+    cached; with the drive's summary when trav has --summary), the polyline
+    and the time limit."""
     xy = np.asarray(feature["geometry"]["coordinates"], float)[:, :2]
-    length = float(feature["properties"]["length_m"])
-    tmax = HOLD + RAMP + min(max_time_s, 15.0 + 1.5 * length / SPEED)
+    props = feature["properties"]
+    length = float(props["length_m"])
+    feats = drive_features(ctx)
+    profile = "speed_mps" in props and feats["profile"]
+    v_ref = float(np.min(props["speed_mps"][:-1])) if profile else SPEED
+    tmax = HOLD + RAMP + min(max_time_s, 15.0 + 1.5 * length / v_ref)
     src = xy
-    if "speed_mps" in feature["properties"]:
-        src = ctx.cache / "paths" / f"{name}_{key(json.dumps(feature['geometry']))}.geojson"
+    if profile:
+        src = ctx.cache / "paths" / f"{name}_{key(json.dumps(feature['geometry']), props['speed_mps'])}.geojson"
         if not src.exists():
             src.parent.mkdir(parents=True, exist_ok=True)
-            src.write_text(json.dumps({"type": "FeatureCollection", "features": [feature]}))
-    log = drive(ctx, tif, src, SPEED, steer=steer, hold=HOLD, ramp=RAMP, max_time=tmax,
-                keep_going=False, name=name)
+            src.write_text(json.dumps({"type": "FeatureCollection",
+                                       "features": [{"type": "Feature", "geometry": feature["geometry"],
+                                                     "properties": {"speed_mps": props["speed_mps"]}}]}))
+    log = drive(ctx, tif, src, None if profile else SPEED, steer=steer, hold=HOLD, ramp=RAMP, max_time=tmax,
+                keep_going=False, name=name, summary=feats["summary"])
+    log["profile"] = profile
     return log, xy, tmax
 
 
@@ -170,12 +186,19 @@ def route_stats(log: dict, xy: np.ndarray, props: dict, tmax: float) -> dict:
     s = _sim_stats(log, xy, HOLD, RAMP)
     off = dist_to_line(log["x"], log["y"], xy)
     t = log["t"]
-    if s["reached"]:
+    sm = log.get("summary")
+    if sm:                      # the drive's own verdict and its one definition of the route energy
+        s["reached"] = bool(sm["reached"])
+        why = "reached" if sm["reached"] else sm["stop"]
+        if s["reached"]:
+            s["e_sim"], s["t_sim"] = float(sm["energy_J"]), float(sm["time_s"])
+        s["L_min_sim"] = float("nan") if sm.get("min_L") is None else float(sm["min_L"])
+    elif s["reached"]:
         why = "reached"
     elif (log["stuck"] > 0).any():
         why = "stuck"
     elif t[-1] >= tmax - 0.051:
-        why = "time limit"
+        why = "timeout"
     else:
         why = "ended (overturn or terrain edge)"
     # the stall: the last time the vehicle drove at half the target speed or more
@@ -191,9 +214,11 @@ def route_stats(log: dict, xy: np.ndarray, props: dict, tmax: float) -> dict:
            "min_L_pred": float(props["min_L"]), "min_L_sim": s["L_min_sim"],
            "max_offline_m": float(off.max()), "length_m": float(props["length_m"]),
            "turns": int(props.get("turns", 0)),
-           "driven_s": float(t[-1] - HOLD)}
-    if "energy_J" in log:                 # the drive's own cumulative energy (one definition)
-        out["energy_sim_log_J"] = float(log["energy_J"][-1]) if s["reached"] else float("nan")
+           "driven_s": float(t[-1] - HOLD), "speed_profile_driven": bool(log.get("profile", False))}
+    if sm:
+        out["summary"] = {k: sm.get(k) for k in ("stop", "t_s", "distance_m", "energy_J", "positive_work_J",
+                                                  "min_L", "offline_max_m", "waist_max_last5s_rad",
+                                                  "steer_rate_last5s_rad_s", "first_stuck_t_s")}
     if not s["reached"]:
         out.update(stop_x=float(log["x"][-1]), stop_y=float(log["y"][-1]),
                    stop_heading_deg=float(np.degrees(log["heading"][i_stall])),

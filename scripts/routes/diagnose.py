@@ -19,10 +19,11 @@ from common import read_maps, sim_tag
 from drive_common import key
 
 L_POOR = 0.5        # L below this is poor locomotion (maps and truth)
-OFFLINE_M = 1.5     # off-line: the follower was farther than this from the planned line
+OFFLINE_M = 2.5     # off-line: the joint farther than this from the planned line (half the patch width)
 TURN_DEG = 20.0     # turning: |articulation| at least this in the 4 s before the stall (limit 42 deg)
-CROP_R = 6.5        # m of terrain kept around the point and around its run-up start
+CROP_R = 5.8        # m of terrain kept around the point and its run-up start (the patch's half diagonal is 5.6 m)
 RUNUP_M = 6.0       # trav sim truth's default run-up
+VEHICLE_M = 9.3     # the forwarder's length: trav sim truth refuses a smaller terrain
 
 CLASSES = ("model error", "between map points", "off-line", "turning", "planned on poor ground",
            "unexplained", "no truth")
@@ -132,7 +133,9 @@ def truth_at(ctx, tif, points, anchor, spacing: float, heading_deg: float, start
     if kx < 0 or ky < 0:
         return [float("nan")] * len(points)
     cx0, cy1 = ax - (kx + 0.5) * spacing, ay + (ky + 0.5) * spacing
-    k = key(tif.name, tif.stat().st_size, round(ax, 3), round(ay, 3), round(heading_deg, 1), spacing, start,
+    if min(min(bx1, x1) - cx0, cy1 - max(by0, y0)) < VEHICLE_M + 0.5:
+        return [float("nan")] * len(points)      # at the terrain's edge: the vehicle does not fit
+    k = key(tif.name, tif.stat().st_size, round(ax, 3), round(ay, 3), round(heading_deg, 1), spacing, start, CROP_R,
             [tuple(round(c, 2) for c in p) for p in points], sim_tag())
 
     def make(tmp):

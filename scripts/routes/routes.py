@@ -170,13 +170,22 @@ def write_markdown(ctx, path, terr, recs, rows, meta):
                                   .replace(str(ROOT) + "/", "") for p in meta["planners"]) + ". "
          "A planner that exits with the refusal status (or says it refuses) *refused* the pair; any other "
          "error is *no route*; neither is a driven route. Followers: " + ", ".join(meta["followers"]) +
-         f". Each route is driven by `trav sim drive` at {bench.SPEED} m/s (the planned speed profile where "
-         "the route has one), braked 1 s, 2 s ramp, stopped by the stuck rule; time limit 3 s + min("
-         f"{meta['max_time_s']:g}, 15 + 1.5 length / v) s. Got through: the drive ended within 2 m of the "
-         "goal. Simulated time: from the release of the brakes to the end; simulated energy: the motor work "
-         "per 1 s window, negative windows as 0 (as E counts it; report item 11); predicted: `trav plan`'s "
-         "time_s and energy_J. Ratios over the routes got through with a predicted energy of at least "
-         f"{E_MIN_J / 1e3:.0f} kJ.", "",
+         f". Each route is driven by `trav sim drive --steer FOLLOWER` at {bench.SPEED} m/s ("
+         + ("the planned speed profile where the route has one: `properties.speed_mps`, no `--speed`"
+            if meta["drive"]["profile"] else "also the speed-choosing planner's routes: this trav's drive has "
+            "no speed profile") + f"), no braked hold, a {bench.RAMP:g} s ramp, stopped by the stuck rule; "
+         f"time limit {bench.HOLD + bench.RAMP:g} s + min({meta['max_time_s']:g}, 15 + 1.5 length / v) s (v the "
+         "slowest planned speed). "
+         + ("Got through, the stop and its reason, the simulated time, energy and smallest L are the drive's "
+            "`--summary` ([driving.md](driving.md)): got through = the goal reached; energy = the route energy "
+            "of driving.md's one definition (the motor work per 1 s window from the brake release, negative "
+            "windows 0), the quantity the maps predict as sum E E0 l. "
+            if meta["drive"]["summary"] else
+            "Got through: the drive ended within 2 m of the goal; simulated energy: the motor work per 1 s "
+            "window, negative windows as 0 (as E counts it; report item 11). ")
+         + "Predicted: `trav plan`'s time_s and energy_J. Ratios over the routes got through with a predicted "
+         f"energy of at least {E_MIN_J / 1e3:.0f} kJ. Off-line: the largest distance of the logged joint "
+         "position from the planned polyline (segments).", "",
          "## Summary", "",
          md_table(["planner", "follower", "pairs", "routes", "got through", "refused", "no route", "failures",
                    *[f"… {c}" for c in dg.CLASSES], "energy sim/pred", "time sim/pred", "(routes)",
@@ -291,7 +300,7 @@ def main(argv=None) -> int:
     meta = {"made": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "commit": commit,
             "simulator": sim_tag(), "weights": bench.wtag(ctx), "weights_file": os.path.relpath(weights, ROOT),
             "spacing": spacing, "max_time_s": max_time, "quick": quick,
-            "planners": [p.name for p in plist], "followers": followers,
+            "planners": [p.name for p in plist], "followers": followers, "drive": feats,
             "planner_args": {p.name: [str(x) for x in p.args] for p in plist},
             "thresholds": {"L_poor": dg.L_POOR, "offline_m": dg.OFFLINE_M, "turn_deg": dg.TURN_DEG,
                            "energy_ratio_min_J": E_MIN_J},
