@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from common import ROOT, read_maps, sim_tag
-from drive_common import drive, key, wtag
+from drive_common import drive, key, wtag  # noqa: F401 (key: routes.py)
 from item11_planning import _sim_stats
 
 SPEED = 1.3                 # m/s: the maps' speed and the drive's target
@@ -24,8 +24,9 @@ HEADINGS = 8
 START_L = 0.5               # a start or goal needs L >= this in its best heading (maps)
 PAIR_SEED = 2026            # + crc32 of the terrain's name
 RISK_K, RISK_MIN_L = 2.0, 0.5
-# The drive: no braked hold (with --hold 1 and pursuit steering, some drives of this
-# simulator end 0.25 s after the release, reason unreported: docs/routes.md), a 2 s ramp.
+# The drive: no braked hold (the vehicle is relaxed anchored before the release; before the
+# drive branch the stuck rule counted the slow windows of the start and ended some drives
+# 0.25 s after a hold), a 2 s ramp.
 HOLD, RAMP = 0.0, 2.0
 REFUSED_RC = 3              # trav plan's exit status for a refusal (the floor leaves no route)
 

@@ -159,7 +159,10 @@ def truth_at(ctx, tif, points, anchor, spacing: float, heading_deg: float, start
 def diagnose(ctx, tif, maps, spacing: float, r: dict, name: str) -> dict:
     """The diagnosis of one stop (r: bench.route_stats of a route that did
     not get through): the truth and the maps at the stop and around it, and
-    the class."""
+    the class.  The truth is run-up's, or rest's (a start from standstill at
+    the pose) where run-up has no value at the stop (its straight run-up got
+    stuck or drifted before the point); the map points around take the
+    stop's protocol."""
     x, y, h = r["stop_x"], r["stop_y"], r["stop_heading_deg"]
     m_stop, around = map_L_at(maps, x, y, h)
     protocol = "run-up"
@@ -168,7 +171,7 @@ def diagnose(ctx, tif, maps, spacing: float, r: dict, name: str) -> dict:
         protocol = "rest"
         t_stop = truth_at(ctx, tif, [(x, y)], (x, y), spacing, h, "rest", name + "_stop")[0]
     pts = [(px, py) for px, py, _ in around]
-    t_around = truth_at(ctx, tif, pts, pts[0], spacing, h, "run-up", name + "_around")
+    t_around = truth_at(ctx, tif, pts, pts[0], spacing, h, protocol, name + "_around")   # the stop's protocol
     d = {"map_L_stop": m_stop, "truth_L_stop": t_stop, "truth_protocol": protocol,
          "map_L_around": [p[2] for p in around], "truth_L_around": t_around,
          "around_xy": pts, "offline_m": r["offline_before_m"], "steer_deg": r["steer_before_deg"]}

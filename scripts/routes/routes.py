@@ -67,7 +67,9 @@ def run_terrain(ctx, t, tif, spacing, plist, followers, max_time_s, log):
                 r = {**base, "follower": f, **bench.route_stats(lg, xy, pl["feature"]["properties"], tmax)}
                 if not r["reached"]:
                     r["diagnosis"] = dg.diagnose(ctx, tif, maps["plain"], spacing, r, f"{t.name}_{f}")
-                    r["figure"] = figure(ctx, tif, maps["plain"], xy, lg, r, f"{t.name}_{k}_{p.name}_{f}")
+                    # named by the route: planners that plan the same route share the picture
+                    r["figure"] = figure(ctx, tif, maps["plain"], xy, lg, r,
+                                         f"{t.name}_{k}_{f}_{bench.key(xy.round(3).tolist())}")
                 recs.append(r)
         log(f"{t.name}: pair {k + 1}/{len(prs)} done")
     return recs, len(prs)
@@ -82,7 +84,7 @@ def figure(ctx, tif, maps, xy, lg, r, name) -> str:
     X, Y, L, gt = bench.map_points(maps)
     k = int(round((r["stop_heading_deg"] % 360) / 45.0)) % 8
     p = plt()
-    fig, axs = p.subplots(1, 2, figsize=(9.0, 4.2))
+    fig, axs = p.subplots(1, 2, figsize=(8.0, 3.7))
     ext = (gt[0], gt[0] + gt[1] * L.shape[2], gt[3] + gt[5] * L.shape[1], gt[3])
     d = r["diagnosis"]
     for ax, zoom in zip(axs, (False, True)):
@@ -103,12 +105,11 @@ def figure(ctx, tif, maps, xy, lg, r, name) -> str:
                          f"maps {d['map_L_stop']:.2f}: {d['class']}", fontsize=7)
         else:
             ax.legend(fontsize=6, loc="lower right")
-            ax.set_title(f"{r['terrain']} pair {r['pair']}, {r['planner']} / {r['follower']}: "
-                         f"{r['stop_reason']}", fontsize=7)
+            ax.set_title(f"{r['terrain']} pair {r['pair']}, {r['follower']}: {r['stop_reason']}", fontsize=7)
         ax.set_aspect("equal")
         ax.tick_params(labelsize=6)
     p.colorbar(im, ax=axs, shrink=0.8, label=f"maps' L, heading {45 * k} deg, {bench.SPEED} m/s")
-    fig.savefig(f, dpi=80)
+    fig.savefig(f, dpi=64)
     p.close(fig)
     return ctx.rel(f)
 
@@ -140,6 +141,41 @@ def summary(recs, plist, followers) -> list:
                          "energy_ratio_mean": er[0], "time_ratio_mean": trt[0], "ratio_routes": er[1],
                          "max_offline_m": max((r["max_offline_m"] for r in driven), default=float("nan"))})
     return rows
+
+
+def by_kind(recs, plist, followers) -> tuple:
+    """Got through / routes per planner, follower and terrain kind."""
+    kinds = sorted({r["kind"] for r in recs})
+    rows = []
+    for p in plist:
+        for f in followers:
+            row = [p.name, f]
+            for k in kinds:
+                d = [r for r in recs if r["planner"] == p.name and r["follower"] == f and r["kind"] == k
+                     and r["plan"] == "ok"]
+                row.append(f"{sum(r['reached'] for r in d)} / {len(d)}")
+            rows.append(row)
+    return kinds, rows
+
+
+def cost_of_safety(recs, followers, safe="risk-aware", base="heading-aware") -> list:
+    """On the pairs both planners' routes got through: the safe route's
+    simulated time and energy over the base route's."""
+    out = []
+    for f in followers:
+        idx = {(r["terrain"], r["pair"]): r for r in recs if r["planner"] == base and r["follower"] == f}
+        t, e = [], []
+        for r in recs:
+            if r["planner"] != safe or r["follower"] != f or r["plan"] != "ok" or not r["reached"]:
+                continue
+            b = idx.get((r["terrain"], r["pair"]))
+            if b and b["plan"] == "ok" and b["reached"]:
+                t.append(r["time_sim_s"] / b["time_sim_s"])
+                if b["energy_sim_J"] > 0:
+                    e.append(r["energy_sim_J"] / b["energy_sim_J"])
+        out.append({"follower": f, "pairs": len(t), "time_ratio_mean": _mean(t)[0],
+                    "time_ratio_max": max(t) if t else float("nan"), "energy_ratio_mean": _mean(e)[0]})
+    return out
 
 
 def fmt(x, nd=2):
@@ -195,8 +231,23 @@ def write_markdown(ctx, path, terr, recs, rows, meta):
                     r["failures"], *[r["by_class"][c] for c in dg.CLASSES], fmt(r["energy_ratio_mean"]),
                     fmt(r["time_ratio_mean"]), r["ratio_routes"], fmt(r["max_offline_m"], 1)] for r in rows]), ""]
     counts = {c: sum(r["by_class"][c] for r in rows) for c in dg.CLASSES}
+    kinds, krows = by_kind(recs, meta["plist"], meta["followers"])
     L += ["Stops by class, all planners: " + ", ".join(f"{c} {n}" for c, n in counts.items()) + ".", "",
-          "## Diagnosis", "",
+          "Got through / routes by terrain kind:", "",
+          md_table(["planner", "follower", *kinds], krows), ""]
+    if "risk-aware" in meta["planners"]:
+        L += ["The cost of safety: on the pairs where both the risk-aware and the heading-aware (risk-neutral, "
+              "the same turning radius) routes got through, the risk-aware route's simulated time and energy "
+              "over the heading-aware one's: " + "; ".join(
+                  f"{c['follower']}: {c['pairs']} pairs, time x{fmt(c['time_ratio_mean'])} (largest "
+                  f"x{fmt(c['time_ratio_max'])}), energy x{fmt(c['energy_ratio_mean'])}"
+                  for c in meta["safety"]) + ".", ""]
+    ok = [r["max_offline_m"] for r in recs if r.get("plan") == "ok" and r["reached"]]
+    if ok:
+        L += [f"Largest off-line distance on the routes that got through: median {np.median(ok):.1f} m, 95th "
+              f"percentile {np.percentile(ok, 95):.1f} m, largest {max(ok):.1f} m (the off-line class's "
+              f"threshold is {dg.OFFLINE_M} m, half the 10 x 5 m patch's width).", ""]
+    L += ["## Diagnosis", "",
           "For every stop, `trav sim truth` (run-up, the steady-driving protocol; `rest` where the run-up "
           "gives no value at the stop) at the stop pose (the last logged position, snapped to the terrain's "
           "cell) and its heading at the stall (the last time the vehicle drove at half the target speed), "
@@ -305,11 +356,12 @@ def main(argv=None) -> int:
             "thresholds": {"L_poor": dg.L_POOR, "offline_m": dg.OFFLINE_M, "turn_deg": dg.TURN_DEG,
                            "energy_ratio_min_J": E_MIN_J},
             "seconds": time.perf_counter() - t0, "threads": ctx.threads, "json": str(jpath)}
+    meta["safety"] = cost_of_safety(recs, followers)
     write_json(jpath, {"meta": meta, "summary": rows, "stops_by_class": counts,
                        "terrains": [{"name": t.name, "kind": t.kind, "what": t.what, "pairs": n,
                                      "distance_m": list(t.d_range)} for t, n in terr],
                        "routes": recs})
-    write_markdown(ctx, ctx.out / "routes.md", terr, recs, rows, meta)
+    write_markdown(ctx, ctx.out / "routes.md", terr, recs, rows, {**meta, "plist": plist})
     log(f"wrote {ctx.out / 'routes.md'} and {jpath}")
     return 0
 
