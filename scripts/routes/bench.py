@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from common import ROOT, read_maps, sim_tag
-from drive_common import drive, key, wtag  # noqa: F401 (key: routes.py)
+from common import ROOT, read_maps
+from drive_common import drive, key, wtag
 from item11_planning import _sim_stats
 
 SPEED = 1.3                 # m/s: the maps' speed and the drive's target
@@ -228,7 +228,3 @@ def route_stats(log: dict, xy: np.ndarray, props: dict, tmax: float) -> dict:
                    offline_before_m=float(off[(t >= t_stall - 10.0)].max()),
                    offline_stop_m=float(off[-1]))
     return out
-
-
-def fingerprint_parts(ctx) -> dict:
-    return {"simulator": sim_tag(), "weights": wtag(ctx)}

@@ -16,7 +16,6 @@ where it stopped.  A build without the simulator skips (exit 0, a message).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import subprocess
 import sys
@@ -267,29 +266,26 @@ def write_markdown(ctx, path, terr, recs, rows, meta):
           "before the stop), which one 1 s window does not see.", "",
           "## Failures", ""]
     fails = [r for r in recs if r.get("plan") == "ok" and not r["reached"]]
+    # one picture of each class first, then every stop in a table with its picture
+    shown = {}
+    for r in fails:
+        shown.setdefault(r["diagnosis"]["class"], r)
+    for c, r in shown.items():
+        L += [f"**{c}** ({r['terrain']} pair {r['pair']}, {r['planner']} / {r['follower']}):", "",
+              f"![{c}: {r['terrain']} pair {r['pair']} {r['planner']} {r['follower']}]({r['figure']})", ""]
     L.append(md_table(["terrain", "pair", "planner", "follower", "stop", "maps L", "truth L", "truth around",
-                       "off-line (m)", "steer (deg)", "class", "flags"],
+                       "off-line (m)", "steer (deg)", "class", "also", "picture"],
                       [[r["terrain"], r["pair"], r["planner"], r["follower"], r["stop_reason"],
-                        fmt(r["diagnosis"]["map_L_stop"]), fmt(r["diagnosis"]["truth_L_stop"]),
+                        fmt(r["diagnosis"]["map_L_stop"]), fmt(r["diagnosis"]["truth_L_stop"]) +
+                        ("" if r["diagnosis"]["truth_protocol"] == "run-up" else " (rest)"),
                         " ".join(fmt(v) for v in r["diagnosis"]["truth_L_around"]),
                         fmt(r["offline_before_m"], 1), fmt(r["steer_before_deg"], 0), r["diagnosis"]["class"],
-                        ", ".join(r["diagnosis"]["flags"][1:])] for r in fails]) if fails else "None.")
-    L.append("")
-    for r in fails:
-        L += [f"![{r['terrain']} pair {r['pair']} {r['planner']} {r['follower']}]({r['figure']})", ""]
-    L += ["## Every route", "",
-          md_table(["terrain", "pair", "planner", "follower", "plan", "length (m)", "time pred/sim (s)",
-                    "energy pred/sim (kJ)", "min L pred/sim", "max off-line (m)", "got through"],
-                   [[r["terrain"], r["pair"], r["planner"], r["follower"], r["plan"],
-                     fmt(r.get("length_m", float("nan")), 0),
-                     f"{fmt(r.get('time_pred_s', float('nan')), 0)} / {fmt(r.get('time_sim_s', float('nan')), 0)}",
-                     f"{fmt(r.get('energy_pred_J', float('nan')) / 1e3, 0)} / "
-                     f"{fmt(r.get('energy_sim_J', float('nan')) / 1e3, 0)}",
-                     f"{fmt(r.get('min_L_pred', float('nan')))} / {fmt(r.get('min_L_sim', float('nan')))}",
-                     fmt(r.get("max_offline_m", float("nan")), 1),
-                     ("yes" if r["reached"] else f"no: {r['diagnosis']['class']}") if r["plan"] == "ok" else "-"]
-                    for r in recs]), "",
-          f"Run time: {meta['seconds']:.0f} s ({meta['threads']} thread(s)) with the cache as it was.", ""]
+                        ", ".join(r["diagnosis"]["flags"][1:]), f"[png]({r['figure']})"] for r in fails])
+             if fails else "None.")
+    L += ["", "Every route's record (the plan, the drive's summary, the stats above, the diagnosis): "
+          f"[{os.path.basename(meta['json'])}]({os.path.basename(meta['json'])}).", "",
+          f"Run time: {meta['seconds']:.0f} s ({meta['threads']} thread(s)) with the cache as it was; making "
+          f"every product in the cache took {meta['made_s']:.0f} s ({meta['made_s'] / 60:.1f} min, one thread).", ""]
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text("\n".join(L))
     os.replace(tmp, path)
@@ -347,7 +343,7 @@ def main(argv=None) -> int:
     print("routes: stops by class: " + ", ".join(f"{c} {n}" for c, n in counts.items()))
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
                             text=True).stdout.strip() or "?"
-    jpath = ctx.out / ("routes.json" if not quick else "routes.json")
+    jpath = ctx.out / "routes.json"
     meta = {"made": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "commit": commit,
             "simulator": sim_tag(), "weights": bench.wtag(ctx), "weights_file": os.path.relpath(weights, ROOT),
             "spacing": spacing, "max_time_s": max_time, "quick": quick,
@@ -355,7 +351,9 @@ def main(argv=None) -> int:
             "planner_args": {p.name: [str(x) for x in p.args] for p in plist},
             "thresholds": {"L_poor": dg.L_POOR, "offline_m": dg.OFFLINE_M, "turn_deg": dg.TURN_DEG,
                            "energy_ratio_min_J": E_MIN_J},
-            "seconds": time.perf_counter() - t0, "threads": ctx.threads, "json": str(jpath)}
+            "seconds": time.perf_counter() - t0, "threads": ctx.threads, "json": str(jpath),
+            "made_s": sum(ctx.made_in(q.with_name(q.name[:-len(".time.json")])) or 0.0
+                          for q in ctx.cache.rglob("*.time.json"))}
     meta["safety"] = cost_of_safety(recs, followers)
     write_json(jpath, {"meta": meta, "summary": rows, "stops_by_class": counts,
                        "terrains": [{"name": t.name, "kind": t.kind, "what": t.what, "pairs": n,

@@ -12,8 +12,7 @@ the build's GDAL reads them as it reads trav's own.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -30,7 +29,6 @@ class Terrain:
     make: object = None       # callable(ctx, tmp_path)
     d_range: tuple = (40.0, 100.0)     # straight start-goal distance of its pairs (m)
     n_pairs: int = 12
-    notes: dict = field(default_factory=dict)
 
 
 # --- GeoTIFF writing ---------------------------------------------------------
