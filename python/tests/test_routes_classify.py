@@ -32,9 +32,9 @@ def stop(**kw):
     ({"truth_L_stop": 0.1, "truth_L_around": [0.9, 0.8, NAN, 0.7]}, "between map points"),
     # no truth at any map point around: cannot blame the spacing
     ({"truth_L_stop": 0.1, "truth_L_around": [NAN] * 4}, "model error"),
-    ({"offline_m": 2.0}, "off-line"),
+    ({"offline_m": dg.OFFLINE_M + 0.5}, "off-line"),
     ({"steer_deg": 30.0}, "turning"),
-    ({"steer_deg": 30.0, "offline_m": 2.0}, "off-line"),
+    ({"steer_deg": 30.0, "offline_m": dg.OFFLINE_M + 0.5}, "off-line"),
     ({"map_L_stop": 0.2, "truth_L_stop": 0.1}, "planned on poor ground"),
     ({"truth_L_stop": NAN}, "no truth"),
     ({}, "unexplained"),
