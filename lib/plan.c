@@ -1,11 +1,18 @@
 /* Dijkstra / A* planners on traversability maps (see trav/plan.h). */
+#if defined(__linux__) && !defined(_DEFAULT_SOURCE)
+#define _DEFAULT_SOURCE /* madvise */
+#endif
 #include "trav/plan.h"
 #include "internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #define SQRT2 1.41421356237309504880
 #define MAX_STATES ((int64_t)1 << 28)
@@ -45,6 +52,23 @@ trav_plan_params trav_plan_params_default(void)
     return p;
 }
 
+/* A large array (the search's per-state arrays, the costs): 2 MiB aligned
+ * and, on Linux, in transparent huge pages where the system allows them on
+ * request (fewer TLB misses in the search's scattered reads, fewer page
+ * faults).  Free with free(). */
+static void *big_alloc(size_t bytes)
+{
+    void *p = NULL;
+    if (bytes < ((size_t)4 << 20))
+        return malloc(bytes ? bytes : 1);
+    if (posix_memalign(&p, (size_t)2 << 20, bytes) != 0)
+        return NULL;
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    madvise(p, bytes, MADV_HUGEPAGE); /* a hint: failure changes nothing */
+#endif
+    return p;
+}
+
 static double clipv(double v, double lo) { return v < lo ? lo : (v > 1.0 ? 1.0 : v); }
 
 /* One pose's values as the cost sees them: the risk bounds L - K sL,
@@ -73,7 +97,7 @@ static lea_t bounds(const trav_plan_maps *m, double K, size_t idx)
 
 /* Per-point cost c of the bounds b at time factor r = v_max / v; +inf where
  * a value is missing, and where the L bound is below the floor (floor = 1). */
-static double point_cost(const trav_plan_params *p, lea_t b, double r, int use_floor)
+static inline double point_cost(const trav_plan_params *p, lea_t b, double r, int use_floor)
 {
     if (!isfinite(b.L) || !isfinite(b.E) || !isfinite(b.A))
         return INFINITY;
@@ -220,78 +244,91 @@ static int snap(const trav_grid *g, double x, double y, int64_t *i, int64_t *j)
     return 1;
 }
 
-/* ---- indexed binary heap keyed by f = g + h ---- */
+/* ---- radix heap of (key, state), lazy deletion ----
+ * Dijkstra pops its keys f = g in order, and so does A* with a consistent
+ * heuristic (f = g + h never decreases along a move): a monotone priority
+ * queue suffices.  The keys are non-negative doubles, ordered as their bit
+ * patterns (uint64); bucket i > 0 holds the keys whose highest bit differing
+ * from the last popped key is bit i - 1, bucket 0 the keys equal to it.  A
+ * pop empties bucket 0 first; else it takes the first non-empty bucket, whose
+ * minimum becomes the last key, and spreads it over the buckets below: each
+ * entry moves at most 64 times, in sequential runs (no sift through a heap).
+ * A state whose g improves is pushed again; its older entries come out after
+ * it and are skipped (the state is closed by then).  A key below the last
+ * popped one (A*'s sum rounded one ulp down) is raised to it.  Equal keys
+ * come out in a fixed order (the last pushed first), so results do not
+ * depend on anything but the maps and the parameters. */
 typedef struct {
-    uint32_t *heap; /* state ids */
-    uint32_t *pos;  /* position + 1 in heap, 0 = not in heap */
-    double *key;    /* per state */
+    uint64_t key;
+    uint32_t id;
+} rent_t;
+
+typedef struct {
+    rent_t *a;
+    size_t n, cap;
+} rbucket_t;
+
+typedef struct {
+    rbucket_t b[65];
+    uint64_t last;
     size_t n;
 } heap_t;
 
-static void heap_swap(heap_t *h, size_t a, size_t b)
+static int bucket_of(uint64_t last, uint64_t key)
 {
-    uint32_t sa = h->heap[a], sb = h->heap[b];
-    h->heap[a] = sb;
-    h->heap[b] = sa;
-    h->pos[sb] = (uint32_t)a + 1;
-    h->pos[sa] = (uint32_t)b + 1;
+    return key == last ? 0 : 64 - __builtin_clzll(key ^ last);
 }
 
-/* Ties broken by state id so results never depend on insertion order. */
-static int heap_less(const heap_t *h, size_t a, size_t b)
+/* 0, or -1 out of memory */
+static int bucket_add(rbucket_t *b, rent_t e)
 {
-    double ka = h->key[h->heap[a]], kb = h->key[h->heap[b]];
-    return ka < kb || (ka == kb && h->heap[a] < h->heap[b]);
-}
-
-static void heap_up(heap_t *h, size_t k)
-{
-    while (k > 0) {
-        size_t parent = (k - 1) / 2;
-        if (!heap_less(h, k, parent))
-            break;
-        heap_swap(h, k, parent);
-        k = parent;
+    if (b->n == b->cap) {
+        size_t cap = b->cap ? 2 * b->cap : 256;
+        rent_t *a = realloc(b->a, cap * sizeof *a);
+        if (!a)
+            return -1;
+        b->a = a;
+        b->cap = cap;
     }
+    b->a[b->n++] = e;
+    return 0;
 }
 
-static void heap_down(heap_t *h, size_t k)
+static int heap_push(heap_t *h, uint32_t id, double f)
 {
-    for (;;) {
-        size_t l = 2 * k + 1, r = l + 1, m = k;
-        if (l < h->n && heap_less(h, l, m)) m = l;
-        if (r < h->n && heap_less(h, r, m)) m = r;
-        if (m == k)
-            break;
-        heap_swap(h, k, m);
-        k = m;
-    }
-}
-
-static void heap_push_or_decrease(heap_t *h, uint32_t s, double key)
-{
-    h->key[s] = key;
-    if (h->pos[s]) {
-        heap_up(h, h->pos[s] - 1);
-        return;
-    }
-    h->heap[h->n] = s;
-    h->pos[s] = (uint32_t)h->n + 1;
+    uint64_t key;
+    memcpy(&key, &f, sizeof key); /* f >= 0: the bits order as the values */
+    if (key < h->last)
+        key = h->last;
     h->n++;
-    heap_up(h, h->n - 1);
+    return bucket_add(&h->b[bucket_of(h->last, key)], (rent_t){key, id});
 }
 
-static uint32_t heap_pop(heap_t *h)
+/* the state with the smallest key (h->n > 0); -1 out of memory */
+static int64_t heap_pop(heap_t *h)
 {
-    uint32_t s = h->heap[0];
-    h->n--;
-    if (h->n > 0) {
-        h->heap[0] = h->heap[h->n];
-        h->pos[h->heap[0]] = 1;
-        heap_down(h, 0);
+    if (h->b[0].n == 0) {
+        int i = 1;
+        while (h->b[i].n == 0)
+            i++;
+        rbucket_t *B = &h->b[i];
+        uint64_t mn = B->a[0].key;
+        for (size_t q = 1; q < B->n; q++)
+            if (B->a[q].key < mn) mn = B->a[q].key;
+        h->last = mn;
+        for (size_t q = 0; q < B->n; q++)
+            if (bucket_add(&h->b[bucket_of(mn, B->a[q].key)], B->a[q]))
+                return -1;
+        B->n = 0;
     }
-    h->pos[s] = 0;
-    return s;
+    h->n--;
+    return h->b[0].a[--h->b[0].n].id;
+}
+
+static void heap_free(heap_t *h)
+{
+    for (int i = 0; i < 65; i++)
+        free(h->b[i].a);
 }
 
 /* Octile distance in steps. */
@@ -313,7 +350,9 @@ typedef struct {
     int64_t nx, ny, np;
     int nh, nrun, nmin;
     int heading_aware;
-    float *cost;             /* [ns][8][np] c, +inf where missing or below the floor */
+    float *cost;             /* [np][ns][8] c (point-major: one move reads two
+                                runs of ns x 8 floats), +inf where missing or
+                                below the floor */
     double cmin;
     double vmax;             /* the time factor of speed s is vmax / v_s */
 } search_t;
@@ -322,24 +361,42 @@ static double time_factor(const search_t *s, int v) { return s->vmax / s->m[v].s
 
 static size_t cost_at(const search_t *s, int v, int k, int64_t pt)
 {
-    return ((size_t)v * 8 + (size_t)k) * (size_t)s->np + (size_t)pt;
+    return ((size_t)pt * (size_t)s->ns + (size_t)v) * 8 + (size_t)k;
 }
 
+/* The per-point costs of every speed and heading, in blocks of points so
+ * that the maps are read in runs and the (point-major) costs written within
+ * a block that stays in cache. */
+#define COST_BLOCK 2048
 static trav_status build_costs(search_t *s, int use_floor, trav_error *err)
 {
-    size_t np = (size_t)s->np;
-    if (!s->cost && !(s->cost = malloc((size_t)s->ns * 8 * np * sizeof(float))))
+    const size_t np = (size_t)s->np, row = (size_t)s->ns * 8;
+    if (!s->cost && !(s->cost = big_alloc(row * np * sizeof(float))))
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for the cost maps");
+    const double K = s->p->risk_k;
     double cmin = INFINITY;
-    for (int v = 0; v < s->ns; v++) {
-        double r = time_factor(s, v);
-        for (int k = 0; k < 8; k++)
-            for (size_t q = 0; q < np; q++) {
-                double c = point_cost(s->p, bounds(&s->m[v], s->p->risk_k, at(&s->m[v], k, q)),
-                                      r, use_floor);
-                s->cost[cost_at(s, v, k, (int64_t)q)] = (float)c;
-                if (c < cmin) cmin = c;
+    for (size_t q0 = 0; q0 < np; q0 += COST_BLOCK) {
+        const size_t q1 = q0 + COST_BLOCK < np ? q0 + COST_BLOCK : np;
+        for (int v = 0; v < s->ns; v++) {
+            const trav_plan_maps *m = &s->m[v];
+            const double r = time_factor(s, v);
+            for (int k = 0; k < 8; k++) {
+                const size_t base = at(m, k, 0);
+                const float *L = m->L + base, *E = m->E + base, *A = m->A + base;
+                float *out = s->cost + cost_at(s, v, k, 0);
+                for (size_t q = q0; q < q1; q++) {
+                    lea_t b = {L[q], E[q], A[q]};
+                    if (K > 0) {
+                        b.L -= K * m->L_std[base + q];
+                        b.E += K * m->E_std[base + q];
+                        b.A += K * m->A_std[base + q];
+                    }
+                    double c = point_cost(s->p, b, r, use_floor);
+                    out[q * row] = (float)c;
+                    if (c < cmin) cmin = c;
+                }
             }
+        }
     }
     /* float rounding may put a stored cost below the double minimum */
     s->cmin = isfinite(cmin) ? cmin * (1.0 - 1e-6) : 0.0;
@@ -368,26 +425,25 @@ typedef struct {
 
 static void work_free(work_t *w)
 {
-    free(w->g); free(w->pred); free(w->closed); free(w->h.heap); free(w->h.pos); free(w->h.key);
+    free(w->g); free(w->pred); free(w->closed);
+    heap_free(&w->h);
 }
 
 static trav_status work_alloc(work_t *w, int64_t nstates, trav_error *err)
 {
     memset(w, 0, sizeof *w);
     size_t n = (size_t)nstates;
-    w->g = malloc(n * sizeof *w->g);
-    w->pred = malloc(n * sizeof *w->pred);
-    w->closed = calloc(n, 1);
-    w->h.heap = malloc(n * sizeof *w->h.heap);
-    w->h.pos = calloc(n, sizeof *w->h.pos);
-    w->h.key = malloc(n * sizeof *w->h.key);
-    if (!w->g || !w->pred || !w->closed || !w->h.heap || !w->h.pos || !w->h.key) {
+    w->g = big_alloc(n * sizeof *w->g);
+    w->pred = big_alloc(n * sizeof *w->pred);
+    w->closed = big_alloc(n);
+    if (!w->g || !w->pred || !w->closed) {
         work_free(w);
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for %lld search states",
                               (long long)nstates);
     }
     for (size_t k = 0; k < n; k++)
         w->g[k] = INFINITY;
+    memset(w->closed, 0, n);
     return TRAV_OK;
 }
 
@@ -428,7 +484,8 @@ static void speed_range(const search_t *s, int v, int *lo, int *hi)
 }
 
 /* Dijkstra / A* from point spt to point gpt on the costs built: the goal's
- * state, or -1 when it is unreachable; w holds g and the predecessors. */
+ * state, -1 when it is unreachable, -2 out of memory; w holds g and the
+ * predecessors. */
 static int64_t search_run(const search_t *s, work_t *w, int64_t spt, int64_t gpt,
                           int64_t *expanded)
 {
@@ -443,23 +500,28 @@ static int64_t search_run(const search_t *s, work_t *w, int64_t spt, int64_t gpt
             uint32_t st0 = encode(s, spt, k, s->heading_aware ? s->nmin : 0, v);
             w->g[st0] = 0.0;
             w->pred[st0] = st0;
-            heap_push_or_decrease(&w->h, st0, HEUR(spt));
+            if (heap_push(&w->h, st0, HEUR(spt)))
+                return -2;
         }
     }
-    int64_t goal_state = -1;
     *expanded = 0;
     while (w->h.n > 0) {
-        uint32_t cur = heap_pop(&w->h);
+        int64_t popped = heap_pop(&w->h);
+        if (popped < 0)
+            return -2;
+        uint32_t cur = (uint32_t)popped;
+        if (w->closed[cur])
+            continue; /* an older entry of a state improved since */
         w->closed[cur] = 1;
         ++*expanded;
         state_t c = decode(s, cur);
-        if (c.pt == gpt) {
-            goal_state = cur;
-            break;
-        }
-        int64_t ci = c.pt % s->nx, cj = c.pt / s->nx;
+        if (c.pt == gpt)
+            return cur;
+        const double gcur = w->g[cur];
+        const int64_t ci = c.pt % s->nx, cj = c.pt / s->nx;
         int vlo, vhi;
         speed_range(s, c.v, &vlo, &vhi);
+        const float *cp = &s->cost[cost_at(s, 0, 0, c.pt)];
         for (int d = 0; d < 8; d++) {
             int newrun = 0;
             if (s->heading_aware) {
@@ -475,24 +537,30 @@ static int64_t search_run(const search_t *s, work_t *w, int64_t spt, int64_t gpt
             if (ni < 0 || nj < 0 || ni >= s->nx || nj >= s->ny)
                 continue;
             int64_t npt = nj * s->nx + ni;
+            const float *cq = &s->cost[cost_at(s, 0, 0, npt)];
+            const uint32_t nst0 = encode(s, npt, s->heading_aware ? d : 0, newrun, 0);
+            double hn = -1;
             for (int v = vlo; v <= vhi; v++) {
-                double c0 = s->cost[cost_at(s, v, d, c.pt)], c1 = s->cost[cost_at(s, v, d, npt)];
-                if (!isfinite(c0) || !isfinite(c1))
-                    continue;
-                uint32_t nst = encode(s, npt, s->heading_aware ? d : 0, newrun, v);
+                float c0 = cp[v * 8 + d], c1 = cq[v * 8 + d];
+                if (!(c0 <= FLT_MAX) || !(c1 <= FLT_MAX))
+                    continue; /* +inf: missing, or below the floor */
+                uint32_t nst = nst0 + (uint32_t)v;
                 if (w->closed[nst])
                     continue;
-                double ng = w->g[cur] + U[d] * 0.5 * (c0 + c1);
+                double ng = gcur + U[d] * 0.5 * ((double)c0 + (double)c1);
                 if (ng < w->g[nst]) {
                     w->g[nst] = ng;
                     w->pred[nst] = cur;
-                    heap_push_or_decrease(&w->h, nst, ng + HEUR(npt));
+                    if (hn < 0)
+                        hn = HEUR(npt);
+                    if (heap_push(&w->h, nst, ng + hn))
+                        return -2;
                 }
             }
         }
     }
 #undef HEUR
-    return goal_state;
+    return -1;
 }
 
 /* Reconstruct and fill points and statistics. */
@@ -573,7 +641,10 @@ static trav_status plan_once(search_t *s, int use_floor, int64_t nstates, int64_
         return st;
     int64_t expanded;
     int64_t goal = search_run(s, &w, spt, gpt, &expanded);
-    st = goal < 0 ? TRAV_E_UNREACHABLE : make_path(s, &w, (uint32_t)goal, expanded, out, err);
+    if (goal == -2)
+        st = trav_error_set(err, TRAV_E_NOMEM, "out of memory for the search's queue");
+    else
+        st = goal < 0 ? TRAV_E_UNREACHABLE : make_path(s, &w, (uint32_t)goal, expanded, out, err);
     work_free(&w);
     return st;
 }
