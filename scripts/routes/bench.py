@@ -6,6 +6,7 @@ the weights and the simulator's fingerprint.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import re
 import zlib
@@ -122,6 +123,18 @@ def pairs(name: str, maps: Path, n: int, d_range: tuple) -> list:
     return out
 
 
+_TRAV_SHA: dict = {}
+
+
+def trav_sha(ctx) -> str:
+    """A short hash of the trav executable: a rebuilt planner plans again
+    (plans are cheap; drives are keyed by the route itself, so an unchanged
+    route keeps its drive)."""
+    if not _TRAV_SHA:
+        _TRAV_SHA["sha"] = hashlib.sha1(Path(ctx.trav).read_bytes()).hexdigest()[:8]
+    return _TRAV_SHA["sha"]
+
+
 def plan(ctx, maps: Path, planner: Planner, a, b) -> dict:
     """One `trav plan`; cached as JSON: {"status": ok|refused|no route,
     "message", "feature" (the GeoJSON LineString feature of the route)}."""
@@ -139,7 +152,7 @@ def plan(ctx, maps: Path, planner: Planner, a, b) -> dict:
         else:
             rec["status"] = "refused" if rc == REFUSED_RC or "refus" in err.lower() else "no route"
         tmp.write_text(json.dumps(rec))
-    k = key(maps.name, planner.name, planner.args[-4:], fa, fb)
+    k = key(maps.name, planner.name, [str(x) for x in planner.args], fa, fb, trav_sha(ctx))
     return json.loads(ctx.cached(f"plans/{maps.stem}_{planner.name}_{k}.json", make).read_text())
 
 

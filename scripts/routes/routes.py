@@ -360,6 +360,10 @@ def main(argv=None) -> int:
                                      "distance_m": list(t.d_range)} for t, n in terr],
                        "routes": recs})
     write_markdown(ctx, ctx.out / "routes.md", terr, recs, rows, {**meta, "plist": plist})
+    used = {(ctx.out / r["figure"]).resolve() for r in recs if r.get("figure")}
+    for f in ctx.img.glob("*.png"):          # pictures of routes this run no longer has
+        if f.resolve() not in used:
+            f.unlink()
     log(f"wrote {ctx.out / 'routes.md'} and {jpath}")
     return 0
 
