@@ -10,7 +10,7 @@ if ! $T --version | grep -q '^features:.*\bbullet\b'; then
     out=$(TRAV=$T PYTHONPATH=python .venv/bin/python scripts/routes/routes.py --quick --out "$(mktemp -d)" 2>&1) \
         || fail "routes.py --quick failed in a build without the simulator: $out"
     echo "$out" | grep -q "skipped: this trav was built without the simulator" || fail "no skip message: $out"
-    echo "skip: this trav was built without the simulator (WITH_BULLET=0)"; exit 0
+    echo "skip: this trav was built without the simulator (WITH_BULLET=0)"; exit 77
 fi
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
