@@ -21,7 +21,7 @@ if ! feature bullet; then
     echo "skip the quick start's last step (sim drive): no simulator in this build"
 fi
 check "the README's quick start runs" 0 bash -e "$tmp/qs.sh"
-for f in maps.tif summary_class.tif summary_class.qml route.geojson route.png; do
+for f in maps.tif summary_class.tif summary_class.qml route.geojson route.gpkg route.gpx route.png; do
     [ -s "$tmp/mydem/$f" ] || { echo "FAIL the quick start made no $f"; fail=1; }
 done
 if feature bullet; then
