@@ -503,6 +503,28 @@ static void test_dense(void **state)
     trav_cnn_destroy(dn);
 }
 
+/* Every float of the tile's maps part[nb][tile] equals the untiled maps'
+ * full[nb][points] at the same point, bit for bit; the count of non-NaN. */
+static size_t assert_tile_equal(const float *full, const trav_grid *pts, const float *part,
+                                const trav_rect *tile, size_t nb, const char *what)
+{
+    const size_t plane = (size_t)pts->nx * pts->ny, tplane = (size_t)tile->nx * tile->ny;
+    size_t n_valid = 0;
+    for (size_t b = 0; b < nb; b++)
+        for (int64_t j = 0; j < tile->ny; j++)
+            for (int64_t i = 0; i < tile->nx; i++) {
+                float u = full[b * plane + (size_t)(tile->j0 + j) * pts->nx + (size_t)(tile->i0 + i)];
+                float v = part[b * tplane + (size_t)j * tile->nx + (size_t)i];
+                if (memcmp(&u, &v, sizeof u) != 0)
+                    fail_msg("%s, tile at %lld,%lld (%lld x %lld): point (%lld, %lld) band %zu: "
+                             "%.9g untiled, %.9g tiled",
+                             what, (long long)tile->i0, (long long)tile->j0, (long long)tile->nx,
+                             (long long)tile->ny, (long long)i, (long long)j, b, u, v);
+                n_valid += !isnan(u);
+            }
+    return n_valid;
+}
+
 /* Tiles are exact by construction: a rectangle of the points swept on a
  * window of the terrain (trav_sweep_tile_window's nodes) gives the untiled
  * sweep's floats bit for bit, at spacings whose points a tile cannot lay
@@ -551,7 +573,7 @@ static void test_tiles_exact(void **state)
             sp.headings_rad = headings;
             sp.sampling = mode < 3 ? mode : TRAV_SWEEP_SAMPLING_SNAP;
             sp.n_threads = 2;
-            size_t n = trav_sweep_out_size(&pts, &sp), plane = (size_t)pts.nx * pts.ny;
+            size_t n = trav_sweep_out_size(&pts, &sp);
             float *full = malloc(n * sizeof(float));
             trav_sweep_stats st;
             assert_int_equal(trav_sweep_run(M, hm, &pts, &sp, full, n, &st, &err), TRAV_OK);
@@ -576,26 +598,15 @@ static void test_tiles_exact(void **state)
                     trav_grid sub;
                     assert_int_equal(trav_grid_subgrid(&pts, &tile, &sub, &err), TRAV_OK);
                     size_t nt = trav_sweep_out_size(&sub, &sp);
-                    size_t tplane = (size_t)tile.nx * tile.ny;
                     float *part = malloc(nt * sizeof(float));
                     sp.n_threads = 1 + (int)((tx + ty) % 3);
                     assert_int_equal(trav_sweep_run_tile(M, w, &pts, &tile, &sp, part, nt,
                                                          NULL, &err),
                                      TRAV_OK);
                     sp.n_threads = 2;
-                    for (size_t b = 0; b < (size_t)3 * 3; b++)
-                        for (int64_t j = 0; j < tile.ny; j++)
-                            for (int64_t i = 0; i < tile.nx; i++) {
-                                float u = full[b * plane + (size_t)(tile.j0 + j) * pts.nx +
-                                               (size_t)(tile.i0 + i)];
-                                float v = part[b * tplane + (size_t)j * tile.nx + (size_t)i];
-                                if (memcmp(&u, &v, sizeof u) != 0)
-                                    fail_msg("spacing %g, mode %d, tile %lld,%lld: point "
-                                             "(%lld, %lld) band %zu: %.9g untiled, %.9g tiled",
-                                             pts.cell_m, mode, (long long)tx, (long long)ty,
-                                             (long long)i, (long long)j, b, u, v);
-                                n_valid += !isnan(u);
-                            }
+                    char what[64];
+                    snprintf(what, sizeof what, "spacing %g, mode %d", pts.cell_m, mode);
+                    n_valid += assert_tile_equal(full, &pts, part, &tile, 3 * 3, what);
                     free(part);
                     trav_hmap_destroy(w);
                 }
@@ -763,7 +774,7 @@ static void test_tile_sizes_exact(void **state)
             trav_sweep_params sp = trav_sweep_params_default();
             sp.sampling = mode;
             sp.n_threads = 2;
-            size_t n = trav_sweep_out_size(&pts, &sp), plane = (size_t)pts.nx * pts.ny;
+            size_t n = trav_sweep_out_size(&pts, &sp);
             float *full = malloc(n * sizeof(float));
             trav_sweep_stats st;
             assert_int_equal(trav_sweep_run(M, hm, &pts, &sp, full, n, &st, &err), TRAV_OK);
@@ -781,24 +792,16 @@ static void test_tile_sizes_exact(void **state)
                         assert_int_equal(trav_hmap_clone_window(hm, &win, &w, &err), TRAV_OK);
                         trav_grid sub;
                         assert_int_equal(trav_grid_subgrid(&pts, &tile, &sub, &err), TRAV_OK);
-                        size_t nt = trav_sweep_out_size(&sub, &sp), tplane = (size_t)tile.nx * tile.ny;
+                        size_t nt = trav_sweep_out_size(&sub, &sp);
                         float *part = malloc(nt * sizeof(float));
                         sp.n_threads = 1;
                         assert_int_equal(trav_sweep_run_tile(M, w, &pts, &tile, &sp, part, nt, NULL, &err),
                                          TRAV_OK);
                         sp.n_threads = 2;
-                        for (size_t b = 0; b < (size_t)8 * 3; b++)
-                            for (int64_t j = 0; j < tile.ny; j++)
-                                for (int64_t i = 0; i < tile.nx; i++) {
-                                    float u = full[b * plane + (size_t)(tile.j0 + j) * pts.nx +
-                                                   (size_t)(tile.i0 + i)];
-                                    float v = part[b * tplane + (size_t)j * tile.nx + (size_t)i];
-                                    if (memcmp(&u, &v, sizeof u) != 0)
-                                        fail_msg("%s, mode %d, tile size %lld at %lld,%lld: point (%lld, "
-                                                 "%lld) band %zu: %.9g untiled, %.9g tiled",
-                                                 models[mi], mode, (long long)t, (long long)tile.i0,
-                                                 (long long)tile.j0, (long long)i, (long long)j, b, u, v);
-                                }
+                        char what[160];
+                        snprintf(what, sizeof what, "%s, mode %d, tile size %lld", models[mi], mode,
+                                 (long long)t);
+                        assert_tile_equal(full, &pts, part, &tile, 8 * 3, what);
                         free(part);
                         trav_hmap_destroy(w);
                     }

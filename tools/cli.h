@@ -55,6 +55,9 @@ const char *cli_share_dir(void);
  * 0 on success; -1 with why[] filled (no LineString, naming the geometry
  * types found; malformed coordinates; out of memory). */
 int cli_geojson_linestring(const char *text, double **xy, size_t *n, char *why, size_t why_n);
+/* The whole file, NUL-terminated (malloc'd; *len its size, may be NULL), or
+ * NULL with errno set (ENOMEM: larger than 1 GB or out of memory). */
+char *cli_slurp(const char *path, size_t *len);
 /* text past a UTF-8 byte-order mark (editors on Windows write one). */
 const char *cli_skip_bom(const char *text);
 /* The number array properties.KEY of the Feature whose geometry is that first

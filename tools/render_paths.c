@@ -31,34 +31,6 @@ static int path_push(path *p, double x, double y)
     return 0;
 }
 
-static char *slurp(const char *fn, size_t *len)
-{
-    FILE *f = fopen(fn, "rb");
-    if (!f)
-        return NULL;
-    size_t cap = 1 << 16, n = 0;
-    char *b = malloc(cap + 1);
-    size_t r;
-    while (b && (r = fread(b + n, 1, cap - n, f)) > 0) {
-        n += r;
-        if (n == cap) {
-            char *nb = cap < ((size_t)1 << 30) ? realloc(b, 2 * cap + 1) : NULL;
-            if (!nb) {
-                free(b);
-                b = NULL;
-                break;
-            }
-            b = nb;
-            cap *= 2;
-        }
-    }
-    fclose(f);
-    if (b) {
-        b[n] = 0;
-        *len = n;
-    }
-    return b;
-}
 
 /* Parse every "coordinates" array into paths (each one a path).  Inside an
  * array only numbers, brackets, commas and white space are accepted; every
@@ -503,7 +475,7 @@ int load_paths(const char *fn, const raster_georef *map, path *paths, int *np, i
 {
     size_t len;
     errno = 0;
-    char *s = slurp(fn, &len);
+    char *s = cli_slurp(fn, &len);
     if (!s)
         return cli_error("%s: cannot read the path file: %s", fn,
                          errno ? strerror(errno) : "out of memory");

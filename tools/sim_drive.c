@@ -19,27 +19,9 @@
 /* The whole file, NUL-terminated, into *text (malloc'd). */
 static int read_text(const char *path, char **text)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) return cli_error("%s: cannot open: %s", path, strerror(errno));
-    size_t cap = 1 << 16, len = 0, got;
-    char *buf = malloc(cap + 1);
-    while (buf && (got = fread(buf + len, 1, cap - len, f)) > 0) {
-        len += got;
-        if (len == cap) {
-            char *nb = cap < ((size_t)1 << 28) ? realloc(buf, cap * 2 + 1) : NULL;
-            if (!nb) {
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = nb;
-            cap *= 2;
-        }
-    }
-    fclose(f);
-    if (!buf) return cli_error("%s: too large or out of memory", path);
-    buf[len] = 0;
-    *text = buf;
+    errno = 0;
+    if (!(*text = cli_slurp(path, NULL)))
+        return cli_error("%s: cannot read: %s", path, errno ? strerror(errno) : "out of memory");
     return CLI_OK;
 }
 

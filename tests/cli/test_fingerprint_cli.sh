@@ -37,7 +37,7 @@ has -i "fingerprint" "$tmp/out" && has "this simulator  fingerprint $fp" "$tmp/o
     echo "ok   sweep --info prints the fingerprints" || { echo "FAIL sweep --info"; fail=1; }
 # the checker: stale weights without a record fail, with the record pass
 mkdir -p "$tmp/w"
-cp weights/trav-fast.trvw "$tmp/w/"
+cp tests/data/cnn/golden.trvw "$tmp/w/"   # no sim.fingerprint: of no known simulator
 check "checker: stale, no record" 1 ./scripts/weights_fingerprint.sh "$tmp/w"
 has "FAIL.*another simulator" "$tmp/out" && echo "ok   names the problem" || { echo "FAIL message"; cat "$tmp/out"; fail=1; }
 printf 'fingerprint=0123456789abcdef\nwhy=old\n' >"$tmp/w/REGENERATING"
