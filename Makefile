@@ -3,6 +3,7 @@
 #   make            build the core build/libtrav.{a,so.*}, the pictures library
 #                   build/libtrav-render.{a,so.*} and bin/trav (which links both)
 #   make test       every test: cmocka unit tests, CLI tests, install test, pytest
+#   make check      the quick loop: unit tests, the main CLI suites, pytest
 #   make asan       unit tests under AddressSanitizer + UBSan (build-asan/)
 #   make bench      benchmarks (prints one line per benchmark)
 #   make demo       the main job on the built-in default terrain -> out/demo/
@@ -155,7 +156,7 @@ RSONAME := libtrav-render.so.$(ABI)
 TRAV := $(if $(filter build,$(BUILD)),bin/trav,$(BUILD)/trav)
 PY := .venv/bin/python
 
-.PHONY: all lib tools tests benches test unit asan bench demo install uninstall deps clean \
+.PHONY: all lib tools tests benches test check unit asan bench demo install uninstall deps clean \
         python-lib train results dataset report routes
 all: lib tools
 
@@ -250,6 +251,10 @@ python-lib: lib
 # Every test; the summary line at the end counts suites.
 test: lib tools tests
 	@BUILD=$(BUILD) TRAV=$(CURDIR)/$(TRAV) ./tests/run_all.sh
+
+# The edit-compile-test loop (a few minutes): unit tests, the main CLI suites, pytest.
+check: lib tools tests
+	@BUILD=$(BUILD) TRAV=$(CURDIR)/$(TRAV) ./tests/run_all.sh --check
 
 # Unit tests only (no CLI, install or Python tests).
 unit: lib tests

@@ -15,8 +15,14 @@ BUILD=${BUILD:-build}
 # the trav of this build (the Makefile's TRAV): bin/trav for the default build
 if [ "$BUILD" = build ]; then TRAV=${TRAV:-$PWD/bin/trav}; else TRAV=${TRAV:-$PWD/$BUILD/trav}; fi
 export TRAV
-UNIT_ONLY=0
+UNIT_ONLY=0 CHECK=0
 [ "${1:-}" = "--unit-only" ] && UNIT_ONLY=1
+# --check (make check): the edit-compile-test loop, a few minutes: the unit
+# tests, the command-line suites below (inputs, outputs, maps, plan, drive,
+# sweep, pictures), and pytest; make test runs everything
+[ "${1:-}" = "--check" ] && CHECK=1
+CHECK_SUITES=" test_badinput_cli.sh test_dem_checks_cli.sh test_output_check_cli.sh test_maps_contract.sh
+    test_plan_cli.sh test_drive_cli.sh test_sweep_cli.sh test_render_cli.sh test_fingerprint_cli.sh "
 
 pass=0; fail=0; skip=0; failed=(); skipped=(); inner=(); times=()
 log=$(mktemp)
@@ -48,6 +54,7 @@ done
 if [ "$UNIT_ONLY" = 0 ]; then
     for t in tests/cli/test_*.sh; do
         [ -f "$t" ] || continue
+        if ((CHECK)); then case "$CHECK_SUITES" in *" $(basename "$t") "*) ;; *) continue ;; esac; fi
         run "cli:$(basename "$t")" bash "$t"
     done
     if [ -x .venv/bin/python ]; then
