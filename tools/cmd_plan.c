@@ -156,39 +156,20 @@ static int speed_complete(const maps_file *m, int s, int std, int *miss_a, int *
     return 1;
 }
 
-/* Read band jobs[q] for q = first, first + step, ... through src. */
-typedef struct {
-    maps_file *m;
-    raster_src *src;
-    int first, step, ok;
-    trav_error err;
-    pthread_t thread;
-} read_part;
-
-static void *read_part_run(void *arg)
-{
-    read_part *r = arg;
-    const trav_grid *g = &r->m->geo.grid;
-    r->ok = 1;
-    for (int q = r->first; q < r->m->njobs && r->ok; q += r->step)
-        r->ok = raster_src_read(r->src, r->m->jobs[q].band, 0, 0, g->nx, g->ny,
-                                r->m->jobs[q].dst, &r->err) == TRAV_OK;
-    return NULL;
-}
-
-/* The bands planned on, decoded on two threads (GDAL handles are not shared
- * between threads: the second has its own), each half of them. */
+/* The bands planned on, read one after the other.  (They were decoded on two
+ * threads through two GDAL handles; that read wrong values now and then:
+ * tests/cli/test_plan_risk_cli.sh planned through a corridor it should have
+ * avoided, or found no path at all.  GDAL's raster_src layer here is not
+ * safe to use from two threads, so one thread reads them.) */
 static int read_bands(const char *path, maps_file *m)
 {
-    read_part part[2] = {{m, m->src, 0, 2, 0, {0}, 0}, {m, NULL, 1, 2, 0, {0}, 0}};
-    int two = m->njobs > 1 && raster_src_open(path, &part[1].src, NULL, &part[1].err) == TRAV_OK &&
-              pthread_create(&part[1].thread, NULL, read_part_run, &part[1]) == 0;
-    if (!two) part[0].step = 1; /* one thread reads them all */
-    read_part_run(&part[0]);
-    if (two) pthread_join(part[1].thread, NULL);
-    raster_src_close(part[1].src);
-    for (int t = 0; t < 1 + two; t++)
-        if (!part[t].ok) return cli_error("%s", part[t].err.msg);
+    (void)path;
+    const trav_grid *g = &m->geo.grid;
+    trav_error err;
+    for (int q = 0; q < m->njobs; q++)
+        if (raster_src_read(m->src, m->jobs[q].band, 0, 0, g->nx, g->ny, m->jobs[q].dst, &err) !=
+            TRAV_OK)
+            return cli_error("%s", err.msg);
     return CLI_OK;
 }
 
