@@ -53,5 +53,6 @@
 #include "trav/sweep.h"
 #include "trav/validate.h"
 #include "trav/dem.h"
+#include "trav/outfile.h"
 
 #endif

@@ -1,6 +1,7 @@
 /* Dataset writer: creates or appends to a .trd file, chunk by chunk, with
  * crash-safe flushes and resume.  docs/dataset.md. */
 #include "dataset_internal.h"
+#include "trav/outfile.h"
 
 #include <errno.h>
 #include <math.h>
@@ -192,19 +193,19 @@ static trav_status compare_headers(const char *path, const meta *file, const met
     return TRAV_OK;
 }
 
+/* The header goes to a temporary (trav/outfile.h), fsynced and renamed over
+ * the path; the chunks are then appended in place through the same FILE. */
 static trav_status create_file(trav_dataset_writer *w, const char *text, trav_error *err)
 {
     size_t tlen = strlen(text);
-    size_t plen = strlen(w->path);
-    char *tmp = malloc(plen + 32);
-    if (!tmp)
-        return trav_error_set(err, TRAV_E_NOMEM, "%s: out of memory", w->path);
-    snprintf(tmp, plen + 32, "%s.tmp.%ld", w->path, (long)getpid());
-    FILE *f = fopen(tmp, "w+b");
+    trav_outfile *of;
+    trav_status st = trav_outfile_begin(w->path, NULL, &of, err);
+    if (st)
+        return st;
+    FILE *f = fopen(trav_outfile_tmp(of), "w+b");
     if (!f) {
-        trav_status st = trav_error_set(err, TRAV_E_IO, "%s: cannot create: %s", tmp,
-                                        strerror(errno));
-        free(tmp);
+        st = trav_error_set(err, TRAV_E_IO, "%s: cannot create: %s", w->path, strerror(errno));
+        trav_outfile_abort(of);
         return st;
     }
     unsigned char fh[FILE_HEAD_FIXED], tail[4];
@@ -215,21 +216,18 @@ static trav_status create_file(trav_dataset_writer *w, const char *text, trav_er
     put_u32(tail, crc);
     errno = 0;
     int ok = fwrite(fh, 1, sizeof fh, f) == sizeof fh && fwrite(text, 1, tlen, f) == tlen &&
-             fwrite(tail, 1, 4, f) == 4 && fflush(f) == 0 && fsync(fileno(f)) == 0;
+             fwrite(tail, 1, 4, f) == 4 && fflush(f) == 0;
     int e = errno ? errno : EIO;
-    if (ok && rename(tmp, w->path) != 0) {
-        ok = 0;
-        e = errno;
-    }
     if (!ok) {
         fclose(f);
-        remove(tmp);
-        trav_status st = trav_error_set(err, TRAV_E_IO, "%s: cannot write the header: %s",
-                                        w->path, strerror(e));
-        free(tmp);
+        trav_outfile_abort(of);
+        return trav_error_set(err, TRAV_E_IO, "%s: cannot write the header: %s", w->path,
+                              strerror(e));
+    }
+    if ((st = trav_outfile_commit(of, err))) {
+        fclose(f);
         return st;
     }
-    free(tmp);
     w->f = f;
     w->good_end = FILE_HEAD_FIXED + tlen + 4;
     return TRAV_OK;

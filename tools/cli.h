@@ -71,9 +71,10 @@ int cli_geojson_linestring_numbers(const char *text, const char *key, double **v
 double cli_now(void);
 
 /* A text output written crash-safe (tools/cli_out.c): cli_out_open creates
- * PATH.tmp.PID ("-" or NULL: stdout); write to o.f; cli_out_close(&o, ok)
- * flushes and, when ok and every write succeeded, renames it over PATH, else
- * removes it.  Both return CLI_OK or print the error and return CLI_FAIL
+ * a temporary beside PATH (trav/outfile.h; "-" or NULL: stdout); write to
+ * o.f; cli_out_close(&o, ok) flushes and, when ok and every write succeeded,
+ * fsyncs and renames it over PATH, else removes it.  Both return CLI_OK or
+ * print the error and return CLI_FAIL
  * (cli_out_close with ok = 0 prints nothing: the caller reported why). */
 /* SIGINT / SIGTERM (tools/cli_signal.c): cli_signals_install records either
  * in cli_stop (the signal number; 0 = none), saving the old handlers in old[2]
@@ -85,7 +86,7 @@ int cli_stop_requested(void);
 
 typedef struct cli_out {
     FILE *f;
-    char path[4096], tmp[4120];
+    struct trav_outfile *of; /* the temporary (trav/outfile.h); NULL for stdout */
 } cli_out;
 int cli_out_open(cli_out *o, const char *path);
 int cli_out_close(cli_out *o, int ok);

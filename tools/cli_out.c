@@ -1,7 +1,9 @@
-/* Text outputs of the trav subcommands, written crash-safe: to PATH.tmp.PID,
- * renamed over PATH only when everything was written, removed otherwise, so
- * no half-written file ever stands under the final name.  "-" is stdout. */
+/* Text outputs of the trav subcommands, written crash-safe through the
+ * library's one helper (trav/outfile.h): to a temporary beside PATH, fsynced
+ * and renamed over PATH only when everything was written, removed otherwise,
+ * so no half-written file ever stands under the final name.  "-" is stdout. */
 #include "cli.h"
+#include "trav/outfile.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -16,11 +18,15 @@ int cli_out_open(cli_out *o, const char *path)
         o->f = stdout;
         return CLI_OK;
     }
-    if (snprintf(o->path, sizeof o->path, "%s", path) >= (int)sizeof o->path ||
-        snprintf(o->tmp, sizeof o->tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof o->tmp)
-        return cli_error("%s: path too long", path);
-    if (!(o->f = fopen(o->tmp, "w")))
-        return cli_error("%s: cannot create: %s", path, strerror(errno));
+    trav_error err;
+    if (trav_outfile_begin(path, NULL, &o->of, &err))
+        return cli_error("%s", err.msg);
+    if (!(o->f = fopen(trav_outfile_tmp(o->of), "w"))) {
+        int e = errno;
+        trav_outfile_abort(o->of);
+        o->of = NULL;
+        return cli_error("%s: cannot create: %s", path, strerror(e));
+    }
     return CLI_OK;
 }
 
@@ -38,15 +44,17 @@ int cli_out_close(cli_out *o, int ok)
     }
     werr |= fclose(o->f) != 0;
     o->f = NULL;
+    trav_outfile *of = o->of;
+    o->of = NULL;
     if (!ok || werr) {
-        remove(o->tmp);
-        return ok ? cli_error("%s: write failed: %s", o->path, strerror(e ? e : EIO)) : CLI_FAIL;
+        const char *path = trav_outfile_path(of);
+        int rc = ok ? cli_error("%s: write failed: %s", path, strerror(e ? e : EIO)) : CLI_FAIL;
+        trav_outfile_abort(of);
+        return rc;
     }
-    if (rename(o->tmp, o->path) != 0) {
-        e = errno;
-        remove(o->tmp);
-        return cli_error("%s: cannot rename %s over it: %s", o->path, o->tmp, strerror(e));
-    }
+    trav_error err;
+    if (trav_outfile_commit(of, &err))
+        return cli_error("%s", err.msg);
     return CLI_OK;
 }
 

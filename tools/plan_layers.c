@@ -6,6 +6,7 @@
 #include "plan_layers.h"
 #include "raster.h"
 #include "raster_internal.h"
+#include "trav/outfile.h"
 
 #include <cpl_conv.h>
 #include <cpl_error.h>
@@ -92,35 +93,50 @@ static int write_csv(const char *out, const trav_path *path, const double *z)
     return cli_out_close(&o, 1);
 }
 
-/* A new OGR data source `tmp` of `driver`; CLI_OK or an error printed. */
-static int ogr_create(const char *driver, const char *tmp, const char *const *opts,
+/* A new OGR data source of `driver` for `out`, under a temporary name ending
+ * in `suffix` (trav/outfile.h; GDAL creates the file itself); CLI_OK or an
+ * error printed. */
+static int ogr_create(const char *driver, const char *out, const char *suffix, trav_outfile **of,
                       GDALDatasetH *ds)
 {
+    *ds = NULL;
     GDALDriverH drv = GDALGetDriverByName(driver);
     if (!drv) return cli_error("GDAL has no %s driver", driver);
-    *ds = GDALCreate(drv, tmp, 0, 0, 0, GDT_Unknown, (char **)opts);
-    if (!*ds) return cli_error("%s: cannot create it (%s)", tmp, CPLGetLastErrorMsg());
+    trav_error err;
+    if (trav_outfile_begin(out, suffix, of, &err)) return cli_error("%s", err.msg);
+    unlink(trav_outfile_tmp(*of)); /* the name is ours; the driver wants to create it */
+    *ds = GDALCreate(drv, trav_outfile_tmp(*of), 0, 0, 0, GDT_Unknown, NULL);
+    if (!*ds) {
+        cli_error("%s: cannot create it (%s)", out, CPLGetLastErrorMsg());
+        trav_outfile_abort(*of);
+        *of = NULL;
+        return CLI_FAIL;
+    }
     return CLI_OK;
 }
 
-static int finish(GDALDatasetH ds, const char *tmp, const char *out, int ok)
+/* Close ds and put the file in place (ok) or remove it. */
+static int finish(GDALDatasetH ds, trav_outfile *of, int ok)
 {
-    if (ds) GDALClose(ds);
-    if (ok && rename(tmp, out) != 0) {
-        unlink(tmp);
-        return cli_error("%s: cannot rename %s to it", out, tmp);
+    CPLErrorReset();
+    GDALClose(ds);
+    if (ok && CPLGetLastErrorType() >= CE_Failure)
+        ok = 0, cli_error("%s: write failed (%s)", trav_outfile_path(of), CPLGetLastErrorMsg());
+    if (!ok) {
+        trav_outfile_abort(of);
+        return CLI_FAIL;
     }
-    if (!ok) unlink(tmp);
-    return ok ? CLI_OK : CLI_FAIL;
+    trav_error err;
+    if (trav_outfile_commit(of, &err)) return cli_error("%s", err.msg);
+    return CLI_OK;
 }
 
 static int write_gpkg(const char *out, const char *crs_wkt, const trav_path *path,
                       const double *z)
 {
-    char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp.%ld.gpkg", out, (long)getpid());
-    GDALDatasetH ds = NULL;
-    if (ogr_create("GPKG", tmp, NULL, &ds)) return CLI_FAIL;
+    trav_outfile *of;
+    GDALDatasetH ds;
+    if (ogr_create("GPKG", out, ".gpkg", &of, &ds)) return CLI_FAIL;
     OGRSpatialReferenceH srs = NULL;
     if (crs_wkt && crs_wkt[0]) {
         srs = OSRNewSpatialReference(NULL);
@@ -159,7 +175,7 @@ static int write_gpkg(const char *out, const char *crs_wkt, const trav_path *pat
     }
     ok = ok && OGR_L_CommitTransaction(ly) == OGRERR_NONE;
     if (!ok) cli_error("%s: cannot write the route's points (%s)", out, CPLGetLastErrorMsg());
-    return finish(ds, tmp, out, ok);
+    return finish(ds, of, ok);
 }
 
 static int write_gpx(const char *out, const char *crs_wkt, const trav_path *path, const double *z)
@@ -175,13 +191,12 @@ static int write_gpx(const char *out, const char *crs_wkt, const trav_path *path
         ct = OCTNewCoordinateTransformation(src, dst);
     }
     int ok = ct != NULL;
-    char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp.%ld.gpx", out, (long)getpid());
+    trav_outfile *of = NULL;
     GDALDatasetH ds = NULL;
     OGRLayerH ly = NULL;
     if (!ok)
         cli_error("--gpx %s: cannot transform the maps' CRS to WGS 84", out);
-    else if (ogr_create("GPX", tmp, NULL, &ds))
+    else if (ogr_create("GPX", out, ".gpx", &of, &ds))
         ok = 0;
     else if (!(ly = GDALDatasetCreateLayer(ds, "track_points", dst,
                                            isnan(z[0]) ? wkbPoint : wkbPoint25D, NULL)))
@@ -213,7 +228,7 @@ static int write_gpx(const char *out, const char *crs_wkt, const trav_path *path
     OSRDestroySpatialReference(src);
     OSRDestroySpatialReference(dst);
     if (!ok && ds) cli_error("%s: cannot write the GPX track (%s)", out, CPLGetLastErrorMsg());
-    return ds ? finish(ds, tmp, out, ok) : CLI_FAIL;
+    return ds ? finish(ds, of, ok) : CLI_FAIL;
 }
 
 int plan_write_layers(const plan_layers *o, const char *crs_wkt, const trav_path *path)

@@ -4,6 +4,7 @@
  * whole raster in one go, through the same path. */
 #include "maps.h"
 #include "raster_internal.h"
+#include "trav/outfile.h"
 
 #include <cpl_conv.h>
 #include <cpl_error.h>
@@ -22,7 +23,9 @@
 
 struct raster_dst {
     GDALDatasetH ds;
-    char *path, *tmp;
+    char *path;
+    trav_outfile *of; /* the temporary (trav/outfile.h) */
+    const char *tmp;  /* its name */
     int nbands;
     trav_grid grid;
     int has_nodata;
@@ -125,17 +128,10 @@ int raster_dst_create(const char *path, const raster_georef *geo, int nbands,
     const int cog = opts && opts->cog;
 
     raster_dst *d = calloc(1, sizeof *d);
-    size_t plen = strlen(path);
-    if (d) {
+    if (d)
         d->path = strdup(path);
-        d->tmp = malloc(plen + 16);
-    }
-    if (!d || !d->path || !d->tmp) {
-        if (d) {
-            free(d->path);
-            free(d->tmp);
-            free(d);
-        }
+    if (!d || !d->path) {
+        free(d);
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory");
     }
     d->nbands = nbands;
@@ -144,20 +140,13 @@ int raster_dst_create(const char *path, const raster_georef *geo, int nbands,
     d->nodata = nodata;
     d->cog = cog;
     d->stop = opts ? opts->stop : NULL;
-    snprintf(d->tmp, plen + 16, "%s.tmp.XXXXXX", path);
-    int fd = mkstemp(d->tmp);
-    if (fd < 0) {
-        int e = errno;
+    trav_status ost = trav_outfile_begin(path, NULL, &d->of, err);
+    if (ost) {
         free(d->path);
-        free(d->tmp);
         free(d);
-        return trav_error_set(err, TRAV_E_IO, "%s: cannot create a file there: %s", path,
-                              strerror(e));
+        return ost;
     }
-    mode_t um = umask(0);
-    umask(um);
-    fchmod(fd, 0666 & ~um);
-    close(fd);
+    d->tmp = trav_outfile_tmp(d->of);
 
     raster_gdal_begin();
     int st = TRAV_OK;
@@ -291,18 +280,6 @@ static int CPL_STDCALL cog_progress(double done, const char *msg, void *ud)
     return !(d->stop && d->stop());
 }
 
-/* The temporary names of the COG copy: TMP.cog and GDAL's own overview
- * temporary next to it (removed by GDAL, and here again after a failure). */
-static void cog_unlink(const char *tmp2)
-{
-    char x[4200];
-    unlink(tmp2);
-    snprintf(x, sizeof x, "%s.ovr.tmp", tmp2);
-    unlink(x);
-    snprintf(x, sizeof x, "%s.msk.ovr.tmp", tmp2);
-    unlink(x);
-}
-
 /* d->tmp (a complete GeoTIFF) -> tmp2, a Cloud-Optimized GeoTIFF. */
 static int cog_copy(raster_dst *d, const char *tmp2, trav_error *err)
 {
@@ -332,6 +309,15 @@ static int cog_copy(raster_dst *d, const char *tmp2, trav_error *err)
     return st;
 }
 
+/* The temporary's memory and GDAL's state; not the files. */
+static void dst_free(raster_dst *d)
+{
+    free(d->path);
+    free(d->buf);
+    CSLDestroy(d->cog_opts);
+    free(d);
+}
+
 int raster_dst_finish(raster_dst *d, trav_error *err)
 {
     if (!d)
@@ -343,38 +329,29 @@ int raster_dst_finish(raster_dst *d, trav_error *err)
     int st = TRAV_OK;
     if (CPLGetLastErrorType() >= CE_Failure)
         st = trav_error_set(err, TRAV_E_IO, "%s: write failed (%s)", d->path, raster_gdal_msg());
-    char *tmp2 = NULL;
     if (st == TRAV_OK && d->cog) {
+        /* TMP.cog (and GDAL's TMP.cog.ovr.tmp) start with the temporary's
+         * name: an abort or the next run's clean-up removes them too */
         size_t n = strlen(d->tmp) + 8;
-        if (!(tmp2 = malloc(n)))
+        char *tmp2 = malloc(n);
+        if (!tmp2)
             st = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
         else {
             snprintf(tmp2, n, "%s.cog", d->tmp);
             st = cog_copy(d, tmp2, err);
-            unlink(d->tmp); /* the GeoTIFF it was copied from */
-            if (st == TRAV_OK) {
-                mode_t um = umask(0);
-                umask(um);
-                chmod(tmp2, 0666 & ~um);
-            }
+            /* the COG replaces the GeoTIFF it was copied from */
+            if (st == TRAV_OK && rename(tmp2, d->tmp) != 0)
+                st = trav_error_set(err, TRAV_E_IO, "%s: cannot rename the temporary file: %s",
+                                    d->path, strerror(errno));
+            free(tmp2);
         }
     }
     raster_gdal_end();
-    const char *from = tmp2 ? tmp2 : d->tmp;
-    if (st == TRAV_OK && rename(from, d->path) != 0)
-        st = trav_error_set(err, TRAV_E_IO, "%s: cannot rename the temporary file: %s", d->path,
-                            strerror(errno));
-    if (st) {
-        unlink(d->tmp);
-        if (tmp2)
-            cog_unlink(tmp2);
-    }
-    free(tmp2);
-    free(d->path);
-    free(d->tmp);
-    free(d->buf);
-    CSLDestroy(d->cog_opts);
-    free(d);
+    if (st)
+        trav_outfile_abort(d->of);
+    else
+        st = trav_outfile_commit(d->of, err);
+    dst_free(d);
     return st;
 }
 
@@ -387,12 +364,8 @@ void raster_dst_abort(raster_dst *d)
         GDALClose(d->ds);
         raster_gdal_end();
     }
-    unlink(d->tmp);
-    free(d->path);
-    free(d->tmp);
-    free(d->buf);
-    CSLDestroy(d->cog_opts);
-    free(d);
+    trav_outfile_abort(d->of);
+    dst_free(d);
 }
 
 const char *raster_dst_tmpname(const raster_dst *d) { return d ? d->tmp : NULL; }

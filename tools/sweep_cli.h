@@ -85,7 +85,8 @@ int load_ensemble(const char *wpath, trav_cnn *main_cnn, const char *list, trav_
 /* ---- raw dump (--dump-raw, sweep_raw.c) ---------------------------------- */
 typedef struct {
     int fd;
-    char *path, *tmp;
+    char *path;              /* the final name */
+    struct trav_outfile *of; /* its temporary (trav/outfile.h) */
     int64_t nx, ny;
     int nbands;
 } raw_out;

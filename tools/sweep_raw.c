@@ -4,6 +4,7 @@
  * computed.  Written in place at its full size (sparse), renamed at the end. */
 #include "cli.h"
 #include "sweep_cli.h"
+#include "trav/outfile.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -17,15 +18,13 @@ int raw_open(raw_out *r, const char *path, int64_t nx, int64_t ny, int nbands)
 {
     memset(r, 0, sizeof *r);
     r->fd = -1;
-    size_t n = strlen(path) + 16;
-    r->path = strdup(path);
-    r->tmp = malloc(n);
-    if (!r->path || !r->tmp)
+    if (!(r->path = strdup(path)))
         return cli_error("out of memory");
-    snprintf(r->tmp, n, "%s.tmp.XXXXXX", path);
-    r->fd = mkstemp(r->tmp);
-    if (r->fd < 0)
-        return cli_error("%s: cannot create a file there: %s", path, strerror(errno));
+    trav_error err;
+    if (trav_outfile_begin(path, NULL, &r->of, &err))
+        return cli_error("%s", err.msg);
+    if ((r->fd = open(trav_outfile_tmp(r->of), O_RDWR | O_CLOEXEC)) < 0)
+        return cli_error("%s: cannot open a file there: %s", path, strerror(errno));
     r->nx = nx;
     r->ny = ny;
     r->nbands = nbands;
@@ -62,19 +61,18 @@ int raw_finish(raw_out *r, int ok)
         if (close(r->fd) != 0 && ok)
             rc = cli_error("%s: %s", r->path, strerror(errno));
         r->fd = -1;
+    } else if (ok)
+        rc = CLI_FAIL; /* never opened */
+    if (r->of) {
+        trav_error err;
         if (ok && rc == CLI_OK) {
-            mode_t um = umask(0);
-            umask(um);
-            chmod(r->tmp, 0666 & ~um);
-            if (rename(r->tmp, r->path) != 0)
-                rc = cli_error("%s: cannot rename the temporary file: %s", r->path,
-                               strerror(errno));
-        }
-        if (!ok || rc != CLI_OK)
-            unlink(r->tmp);
+            if (trav_outfile_commit(r->of, &err))
+                rc = cli_error("%s", err.msg);
+        } else
+            trav_outfile_abort(r->of);
+        r->of = NULL;
     }
     free(r->path);
-    free(r->tmp);
-    r->path = r->tmp = NULL;
+    r->path = NULL;
     return rc;
 }

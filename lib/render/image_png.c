@@ -2,6 +2,7 @@
  * from the pixels; the row filter picked per row (libpng's heuristic). */
 #include "image_internal.h"
 #include "internal.h"
+#include "trav/outfile.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -236,18 +237,16 @@ trav_status trav_image_write_png(const trav_image *img, const char *path, trav_e
         free(buf);
         return st;
     }
-    size_t plen = strlen(path);
-    char *tmp = malloc(plen + 32);
-    if (!tmp) {
+    trav_outfile *of;
+    if ((st = trav_outfile_begin(path, NULL, &of, err))) {
         free(buf);
-        return trav_error_set(err, TRAV_E_NOMEM, "png: out of memory");
+        return st;
     }
-    snprintf(tmp, plen + 32, "%s.tmp.%ld", path, (long)getpid());
-    FILE *f = fopen(tmp, "wb");
+    FILE *f = fopen(trav_outfile_tmp(of), "wb");
     if (!f) {
         int e = errno;
         free(buf);
-        free(tmp);
+        trav_outfile_abort(of);
         return trav_error_set(err, TRAV_E_IO, "%s: cannot create: %s", path, strerror(e));
     }
     size_t wrote = fwrite(buf, 1, len, f);
@@ -259,17 +258,8 @@ trav_status trav_image_write_png(const trav_image *img, const char *path, trav_e
     }
     free(buf);
     if (bad) {
-        remove(tmp);
-        free(tmp);
+        trav_outfile_abort(of);
         return trav_error_set(err, TRAV_E_IO, "%s: write failed: %s", path, strerror(e));
     }
-    if (rename(tmp, path) != 0) {
-        e = errno;
-        remove(tmp);
-        free(tmp);
-        return trav_error_set(err, TRAV_E_IO, "%s: cannot rename into place: %s", path,
-                              strerror(e));
-    }
-    free(tmp);
-    return TRAV_OK;
+    return trav_outfile_commit(of, err);
 }

@@ -22,6 +22,7 @@ import csv
 import json
 import os
 import sys
+from .outfile import replacing
 
 
 def load_run(path: str) -> dict:
@@ -112,9 +113,8 @@ def update(path: str, marker: str, text: str) -> None:
     if i < 0 or j < i:
         raise SystemExit(f"curve: {path} has no {b} ... {e} section")
     s = s[:i + len(b)] + "\n" + text + s[j:]
-    with open(path + ".tmp", "w") as f:
+    with replacing(path) as tmp, open(tmp, "w") as f:
         f.write(s)
-    os.replace(path + ".tmp", path)
 
 
 def main(argv=None) -> int:

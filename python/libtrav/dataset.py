@@ -32,6 +32,7 @@ import zlib
 import numpy as np
 
 from .errors import TravChecksumError, TravFormatError, TravIOError, TravVersionError
+from .outfile import replacing
 
 __all__ = [
     "FIELDS", "FLOAT_FIELDS", "INT_FIELDS", "END_REASONS", "VERSION",
@@ -434,24 +435,13 @@ def write_dataset(path, columns, header=None, chunk_records: int = DEFAULT_CHUNK
     # (16, n, 8) bytes -> per chunk (16, 8, m) byte planes
     allb = np.stack([c.view(np.uint8).reshape(n, 8) for c in cols])
     head = FILE_MAGIC + struct.pack("<II", VERSION, len(text)) + text
-    tmp = f"{path}.tmp.{os.getpid()}"
-    try:
-        with open(tmp, "wb") as f:
-            f.write(head + struct.pack("<I", zlib.crc32(head)))
-            for first in range(0, n, chunk_records):
-                m = min(chunk_records, n - first)
-                raw = np.ascontiguousarray(allb[:, first:first + m, :].transpose(0, 2, 1)).tobytes()
-                comp = zlib.compress(raw, level)
-                h = struct.pack("<4sIIIIQ", CHUNK_MAGIC, m, len(comp), zlib.crc32(raw),
-                                zlib.crc32(comp), first)
-                f.write(h + struct.pack("<I", zlib.crc32(h)) + comp)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.remove(tmp)
-        except OSError:
-            pass
-        raise
+    with replacing(path) as tmp, open(tmp, "wb") as f:
+        f.write(head + struct.pack("<I", zlib.crc32(head)))
+        for first in range(0, n, chunk_records):
+            m = min(chunk_records, n - first)
+            raw = np.ascontiguousarray(allb[:, first:first + m, :].transpose(0, 2, 1)).tobytes()
+            comp = zlib.compress(raw, level)
+            h = struct.pack("<4sIIIIQ", CHUNK_MAGIC, m, len(comp), zlib.crc32(raw),
+                            zlib.crc32(comp), first)
+            f.write(h + struct.pack("<I", zlib.crc32(h)) + comp)
     return n

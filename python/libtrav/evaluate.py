@@ -31,6 +31,8 @@ import sys
 
 import numpy as np
 
+from .outfile import replacing
+
 
 def _sets_of(meta_dataset: str):
     train, val = set(), set()
@@ -145,9 +147,8 @@ def main(argv=None) -> int:
               f"{100 * mae[1]:6.1f} {100 * mae[2]:6.1f}   {'':11s} {100 * bal.mean():6.1f} "
               f"{100 * bal[0]:6.1f} {100 * bal[1]:6.1f} {100 * bal[2]:6.1f}")
     if a.json:
-        with open(a.json + ".tmp", "w") as fh:
+        with replacing(a.json) as tmp, open(tmp, "w") as fh:
             json.dump(report, fh, indent=1)
-        os.replace(a.json + ".tmp", a.json)
     net.close()
     return 0
 

@@ -27,6 +27,7 @@ from . import _lib
 from .errors import TravInvalidError, TravNonFiniteError
 from .hmap import Grid, HeightMap, _grid_struct, _grid_tuple, _number
 from .network import Network
+from .outfile import replacing
 
 __all__ = ["sweep", "SweepResult", "SpeedOutsideWarning", "band_description",
            "MAX_HEADINGS", "MAX_SPEEDS", "MEASURES"]
@@ -200,18 +201,11 @@ class SweepResult:
             prof["crs"] = self.crs
         prof.update(profile)
         path = os.fspath(path)
-        tmp = f"{path}.tmp.{os.getpid()}"
-        try:
-            with rasterio.open(tmp, "w", **prof) as ds:
-                ds.write(b)
-                for k, d in enumerate(self.descriptions):
-                    ds.set_band_description(k + 1, d)
-                ds.update_tags(**{k: str(v) for k, v in self.metadata.items()})
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        with replacing(path) as tmp, rasterio.open(tmp, "w", **prof) as ds:
+            ds.write(b)
+            for k, d in enumerate(self.descriptions):
+                ds.set_band_description(k + 1, d)
+            ds.update_tags(**{k: str(v) for k, v in self.metadata.items()})
 
     def __repr__(self) -> str:
         g = self.grid

@@ -46,6 +46,8 @@ import time
 
 import numpy as np
 
+from .outfile import replacing
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 
@@ -489,16 +491,14 @@ def _write_curve(workdir: str, history: list, info: dict) -> None:
         keys = []
         for r in history:
             keys += [k for k in r if k not in keys]
-        with open(log_p + ".tmp", "w", newline="") as f:
+        with replacing(log_p) as tmp, open(tmp, "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=keys)
             w.writeheader()
             for r in history:
                 w.writerow({k: (f"{v:.6f}" if isinstance(v, float) else v) for k, v in r.items()})
-        os.replace(log_p + ".tmp", log_p)
     jp = os.path.join(workdir, "curve.json")
-    with open(jp + ".tmp", "w") as f:
+    with replacing(jp) as tmp, open(tmp, "w") as f:
         json.dump({**info, "rows": history}, f, indent=1, default=float)
-    os.replace(jp + ".tmp", jp)
 
 
 CURVE_COLUMNS = """log.csv / curve.json, one row per epoch (errors are MAE, fractions of 1):
@@ -667,9 +667,9 @@ def train(a) -> int:
         if sel_loss < best[0]:
             row["best"] = 1
             best = (sel_loss, epoch + 1, val_mae.tolist(), train_mae.tolist(), val_bal.tolist())
-            torch.save({"model": net.state_dict(), "epoch": epoch, "val_mae": val_mae.tolist(),
-                        "train_mae": train_mae.tolist()}, best_p + ".tmp")
-            os.replace(best_p + ".tmp", best_p)
+            with replacing(best_p) as tmp:
+                torch.save({"model": net.state_dict(), "epoch": epoch,
+                            "val_mae": val_mae.tolist(), "train_mae": train_mae.tolist()}, tmp)
         if (a.patience > 0 and sum(1 for r in history if r.get("plateau_drop")) < a.plateau_drops
                 and _since_best(history + [row], a.min_delta) >= a.patience):
             row["plateau_drop"] = 1  # the plateau: the next epochs run at a lower rate
@@ -678,11 +678,11 @@ def train(a) -> int:
                     "seconds": time.time() - te})
         history.append(row)
         elapsed += row["seconds"]
-        torch.save({"model": net.state_dict(), "opt": opt.state_dict(), "epoch": epoch,
-                    "best": list(best), "history": history, "torch_rng": torch.get_rng_state(),
-                    "args": vars(a), "elapsed": elapsed, "fingerprint": fingerprint},
-                   last_p + ".tmp")
-        os.replace(last_p + ".tmp", last_p)
+        with replacing(last_p) as tmp:
+            torch.save({"model": net.state_dict(), "opt": opt.state_dict(), "epoch": epoch,
+                        "best": list(best), "history": history,
+                        "torch_rng": torch.get_rng_state(), "args": vars(a),
+                        "elapsed": elapsed, "fingerprint": fingerprint}, tmp)
         _write_curve(workdir, history, {**curve_info, "best_epoch": int(best[1]),
                                         "stop_reason": None, "elapsed_s": elapsed})
         if not a.quiet:

@@ -28,10 +28,11 @@ import argparse
 import os
 import struct
 import sys
-import tempfile
 import zlib
 
 import numpy as np
+
+from .outfile import replacing
 
 MAGIC = b"TRVW"
 VERSION = 1
@@ -256,22 +257,9 @@ def write_weights(path: str, tensors: dict, meta: dict | None = None, *,
     """Write a TRVW file atomically (temporary name in the same folder, then
     rename), so a failed export never leaves a half-written file."""
     data = encode_weights(tensors, meta, check_arch=check_arch)
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".trvw-", suffix=".tmp", dir=d)
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with replacing(path) as tmp, open(tmp, "wb") as f:
+        f.write(data)
 
 
 # ---------------------------------------------------------------------------
