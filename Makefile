@@ -79,7 +79,7 @@ CPPFLAGS_ALL := -Iinclude -Ilib -DTRAV_BUILD $(CPPFLAGS)
 # bit-identities the tests hold (tiles, threads, code paths) and the physics
 # fingerprint rest on it; the kernels fuse where they say so (VFMA).
 FPFLAGS := -ffp-contract=off
-CFLAGS_ALL := -std=c11 -D_POSIX_C_SOURCE=200809L $(OPT) $(WARN) $(FPFLAGS) -fPIC -fvisibility=hidden $(CFLAGS)
+CFLAGS_ALL := -std=c11 -D_POSIX_C_SOURCE=200809L $(OPT) $(WARN) -Werror=implicit-function-declaration $(FPFLAGS) -fPIC -fvisibility=hidden $(CFLAGS)
 CXXFLAGS_ALL := -std=c++17 $(OPT) $(WARN) $(FPFLAGS) -fPIC -fvisibility=hidden $(CXXFLAGS)
 LDLIBS_ALL := -lz -lm
 

@@ -83,7 +83,7 @@ trav_status trav_cnn_load(const char *path, trav_cnn **out, trav_error *err)
                               "%s: %ld bytes, larger than any weights file (%zu)", path, size,
                               TRAV_CNN_MAX_FILE_BYTES);
     }
-    unsigned char *buf = malloc(size > 0 ? (size_t)size : 1);
+    unsigned char *buf = trav__malloc(size > 0 ? (size_t)size : 1);
     if (!buf) {
         fclose(f);
         return trav_error_set(err, TRAV_E_NOMEM, "%s: out of memory", path);
@@ -164,10 +164,10 @@ trav_status trav_cnn_ws_create(const trav_cnn *cnn, trav_cnn_ws **out, trav_erro
     if (!cnn || !out)
         return trav_error_set(err, TRAV_E_INVALID, "NULL model or output pointer");
     *out = NULL;
-    trav_cnn_ws *ws = calloc(1, sizeof *ws);
+    trav_cnn_ws *ws = trav__calloc(1, sizeof *ws);
     size_t bytes = (size_t)WS_FLOATS * sizeof(float);
     bytes = (bytes + 63) / 64 * 64;
-    float *mem = ws ? aligned_alloc(64, bytes) : NULL;
+    float *mem = ws ? trav__aligned_alloc(64, bytes) : NULL;
     if (!mem) {
         free(ws);
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for the network workspace");
@@ -362,9 +362,9 @@ trav_status trav_cnn_predict(const trav_cnn *cnn, const float *patches, const fl
     int nt = trav__threads(n_threads);
     if ((size_t)nt > nblocks)
         nt = nblocks > 0 ? (int)nblocks : 1;
-    trav_cnn_ws **ws = calloc((size_t)nt, sizeof *ws);
-    trav_cnn_stats *st = calloc((size_t)nt, sizeof *st);
-    size_t *bad = malloc((size_t)nt * sizeof *bad);
+    trav_cnn_ws **ws = trav__calloc((size_t)nt, sizeof *ws);
+    trav_cnn_stats *st = trav__calloc((size_t)nt, sizeof *st);
+    size_t *bad = trav__malloc((size_t)nt * sizeof *bad);
     trav_status rc = TRAV_OK;
     if (!ws || !st || !bad)
         rc = trav_error_set(err, TRAV_E_NOMEM, "out of memory");

@@ -250,7 +250,7 @@ static float *fc_pack(trav__fc *fc, float *mem, const unsigned char *w, const un
 
 static char *dup_n(const void *s, size_t n)
 {
-    char *d = malloc(n + 1);
+    char *d = trav__malloc(n + 1);
     if (d) {
         memcpy(d, s, n);
         d[n] = '\0';
@@ -296,7 +296,7 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
         return st;
 
     /* Pass 2: allocate and fill. */
-    trav_cnn *cnn = calloc(1, sizeof *cnn);
+    trav_cnn *cnn = trav__calloc(1, sizeof *cnn);
     if (!cnn)
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory loading %s", name);
     cnn->arch = arch;
@@ -306,8 +306,8 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
     cnn->head_width = H;
     size_t nfl = fc_floats(cnn->n_features, F) +
                  3 * (fc_floats(F + 1, H) + fc_floats(H, H) + fc_floats(H, 1));
-    cnn->mem = malloc(nfl * sizeof(float));
-    cnn->kv = calloc(im.n_kv ? im.n_kv : 1, sizeof *cnn->kv);
+    cnn->mem = trav__malloc(nfl * sizeof(float));
+    cnn->kv = trav__calloc(im.n_kv ? im.n_kv : 1, sizeof *cnn->kv);
     if (!cnn->mem || !cnn->kv) {
         trav__cnn_free(cnn);
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory loading %s", name);
@@ -330,7 +330,7 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
             ok = ok && k->s;
         } else {
             k->n = v.n;
-            k->fa = malloc((v.n ? v.n : 1) * sizeof(double));
+            k->fa = trav__malloc((v.n ? v.n : 1) * sizeof(double));
             ok = ok && k->fa;
             for (size_t e = 0; ok && e < v.n; e++)
                 k->fa[e] = rd_f64(v.val + 8 * e);

@@ -132,7 +132,7 @@ static int key_char(unsigned char c)
 
 char *trav__ds_dup_n(const char *s, size_t n)
 {
-    char *d = malloc(n + 1);
+    char *d = trav__malloc(n + 1);
     if (d) {
         memcpy(d, s, n);
         d[n] = '\0';
@@ -213,11 +213,11 @@ trav_status trav__ds_meta_parse(const char *text, size_t len, const char *what, 
         }
         if (m->n == cap) {
             size_t nc = cap ? 2 * cap : 16;
-            char **k = realloc(m->keys, nc * sizeof *k);
+            char **k = trav__realloc(m->keys, nc * sizeof *k);
             if (k) m->keys = k;
-            char **r = realloc(m->raw, nc * sizeof *r);
+            char **r = trav__realloc(m->raw, nc * sizeof *r);
             if (r) m->raw = r;
-            char **v = realloc(m->values, nc * sizeof *v);
+            char **v = trav__realloc(m->values, nc * sizeof *v);
             if (v) m->values = v;
             if (!k || !r || !v) {
                 trav__ds_meta_free(m);
@@ -227,7 +227,7 @@ trav_status trav__ds_meta_parse(const char *text, size_t len, const char *what, 
         }
         char *key = trav__ds_dup_n(p, (size_t)(eq - p));
         char *raw = trav__ds_dup_n(eq + 1, (size_t)(le - eq - 1));
-        char *val = raw ? malloc(strlen(raw) + 1) : NULL;
+        char *val = raw ? trav__malloc(strlen(raw) + 1) : NULL;
         if (!key || !raw || !val) {
             free(key); free(raw); free(val);
             trav__ds_meta_free(m);
@@ -324,11 +324,11 @@ static void slot_free(zslot *s)
  * of the given kind (1 deflate at `level`, 2 inflate).  0 ok, -1 no memory. */
 int trav__ds_slot_prepare(zslot *s, int kind, int level, size_t buf_cap)
 {
-    if (!s->raw && !(s->raw = malloc((size_t)TRAV_DATASET_MAX_CHUNK_RECORDS *
+    if (!s->raw && !(s->raw = trav__malloc((size_t)TRAV_DATASET_MAX_CHUNK_RECORDS *
                                      TRAV_DATASET_RECORD_BYTES)))
         return -1;
     if (buf_cap > s->buf_cap) {
-        unsigned char *b = realloc(s->buf, buf_cap);
+        unsigned char *b = trav__realloc(s->buf, buf_cap);
         if (!b)
             return -1;
         s->buf = b;
@@ -407,12 +407,12 @@ int trav__ds_slots_reserve(zslot ***slots, int *n_slots, int n)
 {
     if (n <= *n_slots)
         return 0;
-    zslot **p = realloc(*slots, (size_t)n * sizeof *p);
+    zslot **p = trav__realloc(*slots, (size_t)n * sizeof *p);
     if (!p)
         return -1;
     *slots = p;
     for (; *n_slots < n; (*n_slots)++)
-        if (!(p[*n_slots] = calloc(1, sizeof **p)))
+        if (!(p[*n_slots] = trav__calloc(1, sizeof **p)))
             return -1;
     return 0;
 }

@@ -57,7 +57,7 @@ static int add_chunk(trav_dataset_reader *r, const chunk_ent *c)
 {
     if (r->n_chunks == r->cap_chunks) {
         size_t nc = r->cap_chunks ? 2 * r->cap_chunks : 64;
-        chunk_ent *p = realloc(r->chunks, nc * sizeof *p);
+        chunk_ent *p = trav__realloc(r->chunks, nc * sizeof *p);
         if (!p)
             return -1;
         r->chunks = p;
@@ -72,7 +72,7 @@ static int add_damage(trav_dataset_reader *r, int kind, uint64_t off, uint64_t b
 {
     if (r->n_damage == r->cap_damage) {
         size_t nc = r->cap_damage ? 2 * r->cap_damage : 8;
-        trav_dataset_damage *p = realloc(r->damage, nc * sizeof *p);
+        trav_dataset_damage *p = trav__realloc(r->damage, nc * sizeof *p);
         if (!p)
             return -1;
         r->damage = p;
@@ -119,7 +119,7 @@ static const char *chunk_head_problem(int code)
 static int resync(trav_dataset_reader *r, uint64_t from, uint64_t size, uint64_t *at, int *found)
 {
     enum { BLK = 1 << 20 };
-    unsigned char *buf = malloc(BLK + CHUNK_HEAD);
+    unsigned char *buf = trav__malloc(BLK + CHUNK_HEAD);
     if (!buf)
         return -1;
     *found = 0;
@@ -201,7 +201,7 @@ static trav_status scan_chunks(trav_dataset_reader *r, unsigned flags, trav_erro
             break;
         }
         if (c.payload_len > r->comp_cap) {
-            unsigned char *p = realloc(r->comp, c.payload_len);
+            unsigned char *p = trav__realloc(r->comp, c.payload_len);
             if (!p)
                 goto nomem;
             r->comp = p;
@@ -251,7 +251,7 @@ nomem:
 static void build_damage_text(trav_dataset_reader *r)
 {
     size_t cap = 1 + r->n_damage * 160;
-    r->damage_text = malloc(cap);
+    r->damage_text = trav__malloc(cap);
     if (!r->damage_text)
         return;
     size_t len = 0;
@@ -296,7 +296,7 @@ trav_status trav_dataset_reader_open(const char *path, unsigned flags, trav_data
     *out = NULL;
     if (!path || !*path)
         return trav_error_set(err, TRAV_E_INVALID, "trav_dataset_reader_open: empty path");
-    trav_dataset_reader *r = calloc(1, sizeof *r);
+    trav_dataset_reader *r = trav__calloc(1, sizeof *r);
     if (!r || !(r->path = trav__ds_dup_n(path, strlen(path)))) {
         free(r);
         return trav_error_set(err, TRAV_E_NOMEM, "%s: out of memory", path);
@@ -355,7 +355,7 @@ trav_status trav_dataset_reader_open(const char *path, unsigned flags, trav_data
                             (unsigned long long)hend, (unsigned long long)size);
         goto fail;
     }
-    r->header = malloc((size_t)tlen + 5);
+    r->header = trav__malloc((size_t)tlen + 5);
     if (!r->header) {
         st = trav_error_set(err, TRAV_E_NOMEM, "%s: out of memory", path);
         goto fail;
@@ -570,7 +570,7 @@ trav_status trav_dataset_reader_read(trav_dataset_reader *r, uint64_t first, siz
             take = n - done;
         if ((int64_t)ci != r->cached) {
             if (!r->cache) {
-                r->cache = malloc((size_t)TRAV_DATASET_MAX_CHUNK_RECORDS * sizeof *r->cache);
+                r->cache = trav__malloc((size_t)TRAV_DATASET_MAX_CHUNK_RECORDS * sizeof *r->cache);
                 if (!r->cache)
                     return trav_error_set(err, TRAV_E_NOMEM, "%s: out of memory", r->path);
             }

@@ -75,7 +75,7 @@ static trav_status writer_slots(trav_dataset_writer *w, int n, trav_error *err)
 
 static trav_status writer_scratch(trav_dataset_writer *w, uint32_t chunk_records, trav_error *err)
 {
-    trav_dataset_record *b = realloc(w->buf, (size_t)chunk_records * sizeof *b);
+    trav_dataset_record *b = trav__realloc(w->buf, (size_t)chunk_records * sizeof *b);
     if (!b)
         return trav_error_set(err, TRAV_E_NOMEM, "%s: out of memory for a %u-record chunk",
                               w->path, chunk_records);
@@ -139,7 +139,7 @@ static trav_status build_header(const char *path, const char *header, char **ful
     if (gmtime_r(&now, &tmv))
         strftime(created, sizeof created, "%Y-%m-%dT%H:%M:%SZ", &tmv);
     size_t cap = len + 2 + 64 + 64 + strlen(TRAV_VERSION_STRING);
-    char *s = malloc(cap);
+    char *s = trav__malloc(cap);
     if (!s)
         return trav_error_set(err, TRAV_E_NOMEM, "%s: out of memory", path);
     memcpy(s, header ? header : "", len);
@@ -241,7 +241,7 @@ trav_status trav_dataset_writer_open(const char *path, const char *header, int a
     *out = NULL;
     if (!path || !*path)
         return trav_error_set(err, TRAV_E_INVALID, "trav_dataset_writer_open: empty path");
-    trav_dataset_writer *w = calloc(1, sizeof *w);
+    trav_dataset_writer *w = trav__calloc(1, sizeof *w);
     if (!w || !(w->path = trav__ds_dup_n(path, strlen(path)))) {
         free(w);
         return trav_error_set(err, TRAV_E_NOMEM, "%s: out of memory", path);

@@ -54,10 +54,10 @@ trav_status trav_hmap_create(const trav_grid *g, const float *heights,
                                       isnan(heights[k]) ? "NaN" : "infinite");
         }
     }
-    trav_hmap *hm = calloc(1, sizeof *hm);
+    trav_hmap *hm = trav__calloc(1, sizeof *hm);
     if (!hm)
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for heightmap");
-    hm->z = heights ? malloc(n * sizeof(float)) : calloc(n, sizeof(float));
+    hm->z = heights ? trav__malloc(n * sizeof(float)) : trav__calloc(n, sizeof(float));
     if (!hm->z) {
         free(hm);
         return trav_error_set(err, TRAV_E_NOMEM,

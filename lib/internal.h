@@ -35,6 +35,20 @@ static inline int trav__threads(int n_threads)
 #endif
 }
 
+/* The allocator of the C files of lib/ (lib/alloc.c): malloc, calloc, realloc, strdup,
+ * aligned_alloc and posix_memalign with a fault-injection hook.  Freed with
+ * free().  trav__alloc_fail_after(n) makes the n-th allocation from now fail
+ * once (0: never) and resets trav__alloc_count(), the allocations since; for
+ * tests only (tests/test_alloc_fail.c). */
+void *trav__malloc(size_t n);
+void *trav__calloc(size_t n, size_t size);
+void *trav__realloc(void *p, size_t n);
+char *trav__strdup(const char *s);
+void *trav__aligned_alloc(size_t align, size_t n);
+int trav__posix_memalign(void **p, size_t align, size_t n);
+void trav__alloc_fail_after(long n);
+long trav__alloc_count(void);
+
 /* pi, for the modules that need it (M_PI is not ISO C). */
 #define TRAV__PI 3.14159265358979323846
 

@@ -207,12 +207,12 @@ trav_status trav_meter_create(const trav_measure_params *p, double target_speed_
     if (!pos_finite(target_speed_mps))
         return trav_error_set(err, TRAV_E_INVALID, "target speed %g m/s must be positive",
                               target_speed_mps);
-    trav_meter *m = calloc(1, sizeof *m);
+    trav_meter *m = trav__calloc(1, sizeof *m);
     if (!m)
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for meter");
     m->p = *p;
     m->nwin = window_samples(p);
-    m->ring = calloc((size_t)m->nwin + 1, sizeof *m->ring);
+    m->ring = trav__calloc((size_t)m->nwin + 1, sizeof *m->ring);
     if (!m->ring) {
         free(m);
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for meter");

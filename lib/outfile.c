@@ -46,11 +46,11 @@ static char *dir_of(const char *path, const char **base)
     const char *slash = strrchr(path, '/');
     *base = slash ? slash + 1 : path;
     if (!slash)
-        return strdup(".");
+        return trav__strdup(".");
     if (slash == path)
-        return strdup("/");
+        return trav__strdup("/");
     size_t n = (size_t)(slash - path);
-    char *d = malloc(n + 1);
+    char *d = trav__malloc(n + 1);
     if (d) {
         memcpy(d, path, n);
         d[n] = 0;
@@ -107,7 +107,7 @@ int trav_outfile_clean_stale(const char *path)
             if ((pid_t)pid == getpid() || kill((pid_t)pid, 0) == 0 || errno != ESRCH)
                 continue;
             size_t len = strlen(dir) + 1 + strlen(n) + 1;
-            char *full = malloc(len);
+            char *full = trav__malloc(len);
             if (!full)
                 break;
             snprintf(full, len, "%s/%s", dir, n);
@@ -156,10 +156,10 @@ trav_status trav_outfile_begin(const char *path, const char *suffix, trav_outfil
     char host[HOST_MAX + 1];
     host_name(host);
     size_t n = strlen(path) + strlen(suffix) + HOST_MAX + 48;
-    trav_outfile *o = calloc(1, sizeof *o);
+    trav_outfile *o = trav__calloc(1, sizeof *o);
     if (o) {
-        o->path = strdup(path);
-        o->tmp = malloc(n);
+        o->path = trav__strdup(path);
+        o->tmp = trav__malloc(n);
     }
     if (!o || !o->path || !o->tmp) {
         if (o) {
@@ -217,7 +217,7 @@ static void remove_tmp(const trav_outfile *o)
             if (strncmp(e->d_name, base, blen) != 0)
                 continue;
             size_t len = strlen(dir) + 1 + strlen(e->d_name) + 1;
-            char *full = malloc(len);
+            char *full = trav__malloc(len);
             if (!full)
                 break;
             snprintf(full, len, "%s/%s", dir, e->d_name);

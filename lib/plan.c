@@ -60,8 +60,8 @@ static void *big_alloc(size_t bytes)
 {
     void *p = NULL;
     if (bytes < ((size_t)4 << 20))
-        return malloc(bytes ? bytes : 1);
-    if (posix_memalign(&p, (size_t)2 << 20, bytes) != 0)
+        return trav__malloc(bytes ? bytes : 1);
+    if (trav__posix_memalign(&p, (size_t)2 << 20, bytes) != 0)
         return NULL;
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     madvise(p, bytes, MADV_HUGEPAGE); /* a hint: failure changes nothing */
@@ -284,7 +284,7 @@ static int bucket_add(rbucket_t *b, rent_t e)
 {
     if (b->n == b->cap) {
         size_t cap = b->cap ? 2 * b->cap : 256;
-        rent_t *a = realloc(b->a, cap * sizeof *a);
+        rent_t *a = trav__realloc(b->a, cap * sizeof *a);
         if (!a)
             return -1;
         b->a = a;
@@ -573,8 +573,8 @@ static trav_status make_path(const search_t *s, const work_t *w, uint32_t goal_s
         if (w->pred[st] == st)
             break;
     }
-    trav_path *path = calloc(1, sizeof *path);
-    if (!path || !(path->pts = calloc(n, sizeof *path->pts))) {
+    trav_path *path = trav__calloc(1, sizeof *path);
+    if (!path || !(path->pts = trav__calloc(n, sizeof *path->pts))) {
         free(path);
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory for the path");
     }

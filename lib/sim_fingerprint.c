@@ -44,9 +44,9 @@ trav_status trav_sim_fingerprint(const trav_vehicle *v, const trav_sim_params *p
     trav_validate_params vp = trav_validate_params_default();
     vp.sim = *p;
     vp.n_threads = 1;
-    trav_validate_row *rows = calloc(FP_N, sizeof *rows);
-    trav_status *sts = calloc(FP_N, sizeof *sts);
-    trav_error *errs = calloc(FP_N, sizeof *errs);
+    trav_validate_row *rows = trav__calloc(FP_N, sizeof *rows);
+    trav_status *sts = trav__calloc(FP_N, sizeof *sts);
+    trav_error *errs = trav__calloc(FP_N, sizeof *errs);
     if (!rows || !sts || !errs) {
         free(rows);
         free(sts);

@@ -181,7 +181,7 @@ static trav_status make_terrain(const scenario *sc, int mirror, trav_hmap **out,
      * constant for 10 m, back to 0 over 2 m, plateau */
     int64_t n = (int64_t)llround(side / cell) + 1;
     trav_grid g = {n, n, cell, -side / 2, side / 2};
-    float *z = malloc((size_t)(n * n) * sizeof *z);
+    float *z = trav__malloc((size_t)(n * n) * sizeof *z);
     if (!z) return (trav_status)trav_error_set(err, TRAV_E_NOMEM, "validate: out of memory");
     const double t = tan(sc->param * DEG), xa = -10, tr = 2, lc = 10;
     for (int64_t i = 0; i < n; i++) {
@@ -563,8 +563,8 @@ trav_status trav_sim_validate(const trav_vehicle *v, const trav_validate_params 
     if ((size_t)n > cap)
         return (trav_status)trav_error_set(err, TRAV_E_INVALID,
                                            "validate: %d rows do not fit in %zu", n, cap);
-    trav_status *sts = calloc((size_t)n, sizeof *sts);
-    trav_error *errs = calloc((size_t)n, sizeof *errs);
+    trav_status *sts = trav__calloc((size_t)n, sizeof *sts);
+    trav_error *errs = trav__calloc((size_t)n, sizeof *errs);
     if (!sts || !errs) {
         free(sts);
         free(errs);

@@ -244,25 +244,25 @@ trav_status trav_sweep_run_tile(const trav_cnn *cnn, const trav_hmap *hm, const 
         speed_n[s] = (float)trav_cnn_speed_norm(cnn, trav_sweep_speed(p, s));
     sweep_job J = {cnn, hm, g, r, p, out, npts, speed_n};
 
-    sweep_thread *th = calloc((size_t)nt, sizeof *th);
+    sweep_thread *th = trav__calloc((size_t)nt, sizeof *th);
     trav_status rc = th ? TRAV_OK : trav_error_set(err, TRAV_E_NOMEM, "out of memory");
     for (int t = 0; rc == TRAV_OK && t < nt; t++) {
         rc = trav_cnn_ws_create(cnn, &th[t].ws, err);
         if (rc == TRAV_OK) {
-            th[t].patches = aligned_alloc(64, (size_t)TRAV_CNN_BLOCK * TRAV_PATCH_SIZE * sizeof(float));
+            th[t].patches = trav__aligned_alloc(64, (size_t)TRAV_CNN_BLOCK * TRAV_PATCH_SIZE * sizeof(float));
             if (!th[t].patches)
                 rc = trav_error_set(err, TRAV_E_NOMEM, "out of memory");
         }
         if (rc == TRAV_OK && any_grid && !dense) {
             th[t].grid_cap = trav__sweep_grid_floats(g->cell_m);
-            th[t].grid = malloc(th[t].grid_cap * sizeof(float));
+            th[t].grid = trav__malloc(th[t].grid_cap * sizeof(float));
             if (!th[t].grid)
                 rc = trav_error_set(err, TRAV_E_NOMEM, "out of memory for the rotated grid");
         }
         if (rc == TRAV_OK && any_grid && dense) {
             /* Zeroed once: columns past a block's lattice are read, never used. */
             th[t].dense_cap = trav__sweep_dense_floats(g->cell_m);
-            th[t].dense = calloc(th[t].dense_cap, sizeof(float));
+            th[t].dense = trav__calloc(th[t].dense_cap, sizeof(float));
             th[t].spans = trav__sweep_dense_spans_new();
             if (!th[t].dense || !th[t].spans)
                 rc = trav_error_set(err, TRAV_E_NOMEM, "out of memory for the dense trunk");

@@ -6,6 +6,7 @@
  * lattice window up to the patch's height offset, which the zero-sum first
  * kernels cancel (to float rounding: outputs within 1e-5, tested). */
 #include "cnn_dense.h"
+#include "internal.h"
 #include "sweep_internal.h"
 
 size_t trav__sweep_dense_floats(double sp)
@@ -21,7 +22,7 @@ size_t trav__sweep_dense_floats(double sp)
 
 struct trav__dense_spans *trav__sweep_dense_spans_new(void)
 {
-    return malloc(sizeof(struct trav__dense_spans));
+    return trav__malloc(sizeof(struct trav__dense_spans));
 }
 
 /* What the block's windows need: every point of the block in the swept

@@ -52,8 +52,8 @@ trav_status trav_sweep_run_spread(const trav_cnn *const *members, int n_members,
         return trav_error_set(err, TRAV_E_BUFSIZE, "output holds %zu floats, the sweep needs %zu",
                               out_len, need);
     /* Welford over the members, in member order (deterministic) */
-    float *y = malloc(need * sizeof *y);
-    double *mean = calloc(need, sizeof *mean), *m2 = calloc(need, sizeof *m2);
+    float *y = trav__malloc(need * sizeof *y);
+    double *mean = trav__calloc(need, sizeof *mean), *m2 = trav__calloc(need, sizeof *m2);
     if (!y || !mean || !m2) {
         free(y); free(mean); free(m2);
         return trav_error_set(err, TRAV_E_NOMEM, "sweep spread: out of memory for %zu floats x 5", need);

@@ -278,7 +278,7 @@ static int feat_push(feat_list *l, const feat *f)
 {
     if (l->n == l->cap) {
         size_t cap = l->cap ? 2 * l->cap : 64;
-        feat *v = realloc(l->v, cap * sizeof *v);
+        feat *v = trav__realloc(l->v, cap * sizeof *v);
         if (!v)
             return -1;
         l->v = v;
@@ -463,8 +463,8 @@ trav_status trav_terrain_procedural(const trav_terrain_params *pin, trav_hmap **
 
     /* Bucket features by bands of BAND_ROWS rows (CSR), keeping list order. */
     int64_t nb = (g.ny + BAND_ROWS - 1) / BAND_ROWS;
-    band_start = calloc((size_t)nb + 1, sizeof *band_start);
-    fill = calloc((size_t)nb, sizeof *fill);
+    band_start = trav__calloc((size_t)nb + 1, sizeof *band_start);
+    fill = trav__calloc((size_t)nb, sizeof *fill);
     if (!band_start || !fill)
         goto nomem;
     for (size_t k = 0; k < fl.n; k++)
@@ -472,7 +472,7 @@ trav_status trav_terrain_procedural(const trav_terrain_params *pin, trav_hmap **
             band_start[b + 1]++;
     for (int64_t b = 0; b < nb; b++)
         band_start[b + 1] += band_start[b];
-    band_idx = malloc((band_start[nb] ? band_start[nb] : 1) * sizeof *band_idx);
+    band_idx = trav__malloc((band_start[nb] ? band_start[nb] : 1) * sizeof *band_idx);
     if (!band_idx)
         goto nomem;
     for (size_t k = 0; k < fl.n; k++)
@@ -484,7 +484,7 @@ trav_status trav_terrain_procedural(const trav_terrain_params *pin, trav_hmap **
         goto fail;
     if (nt > g.ny)
         nt = (int)g.ny;
-    scratch = malloc((size_t)nt * (size_t)g.nx * sizeof *scratch);
+    scratch = trav__malloc((size_t)nt * (size_t)g.nx * sizeof *scratch);
     if (!scratch)
         goto nomem;
     float *z = trav_hmap_data_mut(hm);

@@ -37,13 +37,13 @@ static void axis_free(axis_w *a)
  * units (start <= 0, the coverage centred on [0, n - 1]). */
 static int axis_build(axis_w *a, int64_t n, int64_t npix, double start, double step)
 {
-    a->first = malloc((size_t)npix * sizeof(int64_t));
-    a->cnt = malloc((size_t)npix * sizeof(int64_t));
-    a->off = malloc((size_t)npix * sizeof(int64_t));
-    a->wsum = malloc((size_t)npix * sizeof(double));
+    a->first = trav__malloc((size_t)npix * sizeof(int64_t));
+    a->cnt = trav__malloc((size_t)npix * sizeof(int64_t));
+    a->off = trav__malloc((size_t)npix * sizeof(int64_t));
+    a->wsum = trav__malloc((size_t)npix * sizeof(double));
     /* each pixel touches at most ceil(step) + 2 nodes */
     size_t cap = (size_t)npix * ((size_t)ceil(step) + 2);
-    a->w = malloc(cap * sizeof(double));
+    a->w = trav__malloc(cap * sizeof(double));
     if (!a->first || !a->cnt || !a->off || !a->wsum || !a->w)
         return -1;
     double last = (double)(n - 1);

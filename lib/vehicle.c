@@ -327,7 +327,7 @@ trav_status trav_vehicle_parse(const char *text, const char *source, trav_vehicl
     const char *p = text;
     int line = 0;
     size_t lbuf_n = 4096;
-    char *lbuf = malloc(lbuf_n);
+    char *lbuf = trav__malloc(lbuf_n);
     if (!lbuf) return trav_error_set(err, TRAV_E_NOMEM, "out of memory");
     int st = TRAV_OK, n_keys = 0;
     while (*p && st == TRAV_OK) {
@@ -418,7 +418,7 @@ trav_status trav_vehicle_load(const char *path, trav_vehicle *out, trav_error *e
         return trav_error_set(err, TRAV_E_IO, "%s: is a directory, not a vehicle file", path);
     }
     size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap + 1);
+    char *buf = trav__malloc(cap + 1);
     if (!buf) {
         fclose(f);
         return trav_error_set(err, TRAV_E_NOMEM, "out of memory");
@@ -524,9 +524,13 @@ trav_status trav_vehicle_check(const trav_vehicle *v, trav_error *err)
 
 /* ---- canonical text ---- */
 
+/* The text goes to buf (NULL: only counted), or with crc_on through crc32
+ * piece by piece, so the checksum needs no allocation. */
 typedef struct {
     char *buf;
     size_t len, cap;
+    int crc_on;
+    uLong crc;
 } sbuf;
 
 static void sb_printf(sbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -534,18 +538,29 @@ static void sb_printf(sbuf *b, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
+    if (b->crc_on) {
+        /* one key's line or part of it: the strings are the struct's fixed
+         * arrays, the numbers %.17g, so a piece always fits */
+        char piece[2048];
+        int n = vsnprintf(piece, sizeof piece, fmt, ap);
+        va_end(ap);
+        if (n > 0) {
+            size_t m = (size_t)n < sizeof piece ? (size_t)n : sizeof piece - 1;
+            b->crc = crc32(b->crc, (const Bytef *)piece, (uInt)m);
+            b->len += (size_t)n;
+        }
+        return;
+    }
     size_t room = b->cap > b->len ? b->cap - b->len : 0;
     int n = vsnprintf(b->buf ? b->buf + b->len : NULL, b->buf ? room : 0, fmt, ap);
     va_end(ap);
     if (n > 0) b->len += (size_t)n;
 }
 
-trav_status trav_vehicle_to_ini(const trav_vehicle *v, char *buf, size_t buflen, size_t *needed)
+static void ini_emit(const trav_vehicle *v, sbuf *bp)
 {
-    if (!v) return TRAV_E_INVALID;
-    sbuf b = {buf, 0, buf ? buflen : 0};
     char cur[64] = "";
-    sb_printf(&b, "# libtrav vehicle description (canonical form)\n");
+    sb_printf(bp, "# libtrav vehicle description (canonical form)\n");
     for (size_t k = 0; k < N_KEYS; k++) {
         const key_def *kd = &KEYS[k];
         const char *dot = strchr(kd->key, '.');
@@ -555,41 +570,48 @@ trav_status trav_vehicle_to_ini(const trav_vehicle *v, char *buf, size_t buflen,
             if (strncmp(cur, kd->key, sl) || cur[sl]) {
                 memcpy(cur, kd->key, sl);
                 cur[sl] = 0;
-                sb_printf(&b, "\n[%s]\n", cur);
+                sb_printf(bp, "\n[%s]\n", cur);
             }
             name = dot + 1;
         }
         const char *base = (const char *)v + kd->off;
         switch (kd->type) {
-        case K_STR: sb_printf(&b, "%s = %s\n", name, base); break;
-        case K_DBL: sb_printf(&b, "%s = %.17g\n", name, *(const double *)base); break;
-        case K_DEG: sb_printf(&b, "%s = %.17g\n", name, *(const double *)base / DEG); break;
-        case K_INT: sb_printf(&b, "%s = %d\n", name, *(const int *)base); break;
+        case K_STR: sb_printf(bp, "%s = %s\n", name, base); break;
+        case K_DBL: sb_printf(bp, "%s = %.17g\n", name, *(const double *)base); break;
+        case K_DEG: sb_printf(bp, "%s = %.17g\n", name, *(const double *)base / DEG); break;
+        case K_INT: sb_printf(bp, "%s = %d\n", name, *(const int *)base); break;
         case K_VEC3: {
             const double *d = (const double *)base;
-            sb_printf(&b, "%s = %.17g, %.17g, %.17g\n", name, d[0], d[1], d[2]);
+            sb_printf(bp, "%s = %.17g, %.17g, %.17g\n", name, d[0], d[1], d[2]);
             break;
         }
         case K_PLATE: {
             const double *d = (const double *)base;
             if (d[0] != 0 || d[1] != 0 || d[2] != 0 || d[3] != 0)
-                sb_printf(&b, "%s = %.17g, %.17g, %.17g, %.17g\n", name, d[0], d[1], d[2], d[3]);
+                sb_printf(bp, "%s = %.17g, %.17g, %.17g, %.17g\n", name, d[0], d[1], d[2], d[3]);
             else
-                sb_printf(&b, "%s = none\n", name);
+                sb_printf(bp, "%s = none\n", name);
             break;
         }
         case K_SPHERES: {
             int n = *(const int *)((const char *)v + kd->off_n);
             const trav_vehicle_sphere *s = (const trav_vehicle_sphere *)base;
-            sb_printf(&b, "%s =%s", name, n ? "" : " none");
+            sb_printf(bp, "%s =%s", name, n ? "" : " none");
             for (int i = 0; i < n; i++)
-                sb_printf(&b, "%s %.17g, %.17g, %.17g, %.17g", i ? ";" : "", s[i].x_m, s[i].y_m,
+                sb_printf(bp, "%s %.17g, %.17g, %.17g, %.17g", i ? ";" : "", s[i].x_m, s[i].y_m,
                           s[i].z_m, s[i].r_m);
-            sb_printf(&b, "\n");
+            sb_printf(bp, "\n");
             break;
         }
         }
     }
+}
+
+trav_status trav_vehicle_to_ini(const trav_vehicle *v, char *buf, size_t buflen, size_t *needed)
+{
+    if (!v) return TRAV_E_INVALID;
+    sbuf b = {buf, 0, buf ? buflen : 0, 0, 0};
+    ini_emit(v, &b);
     if (needed) *needed = b.len;
     if (!buf || buflen <= b.len) return TRAV_E_BUFSIZE;
     return TRAV_OK;
@@ -597,14 +619,10 @@ trav_status trav_vehicle_to_ini(const trav_vehicle *v, char *buf, size_t buflen,
 
 uint32_t trav_vehicle_crc32(const trav_vehicle *v)
 {
-    size_t n = 0;
-    trav_vehicle_to_ini(v, NULL, 0, &n);
-    char *buf = malloc(n + 1);
-    if (!buf) return 0;
-    trav_vehicle_to_ini(v, buf, n + 1, NULL);
-    uint32_t c = (uint32_t)crc32(0L, (const Bytef *)buf, (uInt)n);
-    free(buf);
-    return c;
+    if (!v) return 0;
+    sbuf b = {NULL, 0, 0, 1, crc32(0L, Z_NULL, 0)};
+    ini_emit(v, &b);
+    return (uint32_t)b.crc;
 }
 
 trav_status trav_vehicle_turn_radius(const trav_vehicle *v, double *radius_m)
