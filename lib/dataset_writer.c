@@ -26,6 +26,9 @@ struct trav_dataset_writer {
     uint64_t resumed;
     uint64_t next_first;  /* first_record of the next chunk */
     uint64_t good_end;    /* file offset after the last completely written chunk */
+    uint64_t file_bytes;  /* a resumed file's size (> good_end: a torn tail to cut) */
+    int open_late;        /* resumed: f is opened at the first chunk written, so a
+                             finished file resumes without write access */
     zslot **slots;
     int n_slots;
     int failed;
@@ -84,9 +87,30 @@ static trav_status writer_scratch(trav_dataset_writer *w, uint32_t chunk_records
     return writer_slots(w, 1, err);
 }
 
+/* A resumed file, opened for appending when the first chunk goes out: its
+ * torn tail cut, positioned after the last complete chunk. */
+static trav_status open_for_append(trav_dataset_writer *w, trav_error *err)
+{
+    if (w->f || !w->open_late)
+        return TRAV_OK;
+    w->f = fopen(w->path, "r+b");
+    if (!w->f)
+        return trav_error_set(err, TRAV_E_IO, "%s: cannot open for appending: %s", w->path,
+                              strerror(errno));
+    w->open_late = 0;
+    if (w->file_bytes > w->good_end && ftruncate(fileno(w->f), (off_t)w->good_end) != 0)
+        return writer_fail(w, err, "cannot cut the broken tail", errno);
+    if (fseeko(w->f, (off_t)w->good_end, SEEK_SET) != 0)
+        return writer_fail(w, err, "cannot seek", errno);
+    return TRAV_OK;
+}
+
 /* Write the chunks prepared in slots 0..n-1 in order. */
 static trav_status write_slots(trav_dataset_writer *w, int n, trav_error *err)
 {
+    trav_status ost = open_for_append(w, err);
+    if (ost)
+        return ost;
     for (int t = 0; t < n; t++)
         if (w->slots[t]->status != 0)
             return trav_error_set(err, TRAV_E_INTERNAL, "%s: deflate failed", w->path);
@@ -274,21 +298,10 @@ trav_status trav_dataset_writer_open(const char *path, const char *header, int a
     trav_dataset_reader_close(r);
     if (st != TRAV_OK)
         goto done;
-    w->f = fopen(path, "r+b");
-    if (!w->f) {
-        st = trav_error_set(err, TRAV_E_IO, "%s: cannot open for appending: %s", path,
-                            strerror(errno));
-        goto done;
-    }
-    if (file_bytes > valid_end && ftruncate(fileno(w->f), (off_t)valid_end) != 0) {
-        st = trav_error_set(err, TRAV_E_IO, "%s: cannot cut the broken tail: %s", path,
-                            strerror(errno));
-        goto done;
-    }
-    if (fseeko(w->f, (off_t)valid_end, SEEK_SET) != 0) {
-        st = trav_error_set(err, TRAV_E_IO, "%s: cannot seek: %s", path, strerror(errno));
-        goto done;
-    }
+    /* opened for writing when the first chunk goes out (open_for_append):
+     * a finished file that gets nothing needs no write access */
+    w->open_late = 1;
+    w->file_bytes = file_bytes;
     w->good_end = valid_end;
     w->count = w->resumed;
 done:
@@ -401,6 +414,8 @@ trav_status trav_dataset_writer_flush(trav_dataset_writer *w, trav_error *err)
         return st;
     if ((st = write_chunk(w, err)) != TRAV_OK)
         return st;
+    if (!w->f) /* a resumed file that got nothing */
+        return TRAV_OK;
     if (fsync(fileno(w->f)) != 0)
         return writer_fail(w, err, "fsync failed", errno);
     return TRAV_OK;

@@ -665,6 +665,48 @@ static void test_append_after_damage(void **state)
 }
 
 /* Same records give the same bytes, for any thread count and any batching. */
+/* Resuming a finished file that gets nothing more opens it for reading only
+ * (a read-only file or directory is fine) and leaves its bytes and mtime as
+ * they were; the first chunk appended opens it for writing. */
+static void test_resume_finished_read_only(void **state)
+{
+    (void)state;
+    const char *p = tpath("done.trd");
+    const char *hdr = "terrain=a.tif\nseed=5\n";
+    write_file(p, hdr, 0, 2000, 1000);
+    struct stat st0, st1;
+    assert_int_equal(stat(p, &st0), 0);
+    assert_int_equal(chmod(p, 0444), 0);
+    trav_error err;
+    trav_dataset_writer *w;
+    assert_int_equal(trav_dataset_writer_open(p, hdr, 1, &w, &err), TRAV_OK);
+    assert_int_equal(trav_dataset_writer_resumed(w), 2000);
+    assert_int_equal(trav_dataset_writer_flush(w, &err), TRAV_OK);
+    assert_int_equal(trav_dataset_writer_close(w, &err), TRAV_OK);
+    assert_int_equal(stat(p, &st1), 0);
+    assert_int_equal(st1.st_size, st0.st_size);
+    assert_true(st1.st_mtim.tv_sec == st0.st_mtim.tv_sec &&
+                st1.st_mtim.tv_nsec == st0.st_mtim.tv_nsec);
+    if (geteuid() != 0) { /* root writes anyway */
+        assert_int_equal(trav_dataset_writer_open(p, hdr, 1, &w, &err), TRAV_OK);
+        trav_dataset_record r = make_rec(2000);
+        trav_status a = trav_dataset_writer_append(w, &r, 1, &err);
+        trav_status c = trav_dataset_writer_close(w, &err);
+        assert_true(a == TRAV_E_IO || c == TRAV_E_IO);
+        assert_non_null(strstr(err.msg, "cannot open for appending"));
+    }
+    assert_int_equal(chmod(p, 0644), 0);
+    /* writable again: the next record goes after the last chunk */
+    assert_int_equal(trav_dataset_writer_open(p, hdr, 1, &w, &err), TRAV_OK);
+    trav_dataset_record r = make_rec(2000);
+    assert_int_equal(trav_dataset_writer_append(w, &r, 1, &err), TRAV_OK);
+    assert_int_equal(trav_dataset_writer_close(w, &err), TRAV_OK);
+    trav_dataset_reader *rd;
+    assert_int_equal(trav_dataset_reader_open(p, 0, &rd, &err), TRAV_OK);
+    check_records(rd, 0, 2001);
+    trav_dataset_reader_close(rd);
+}
+
 static void test_deterministic(void **state)
 {
     (void)state;
@@ -769,6 +811,7 @@ int main(void)
         cmocka_unit_test(test_bitflip),
         cmocka_unit_test(test_append_resume),
         cmocka_unit_test(test_append_after_damage),
+        cmocka_unit_test(test_resume_finished_read_only),
         cmocka_unit_test(test_deterministic),
         cmocka_unit_test(test_fuzz),
     };

@@ -1,5 +1,6 @@
 /* trav dataset: inspect, export and (for tests) synthesise .trd datasets. */
 #include "cli.h"
+#include "trav/outfile.h"
 
 #include <trav/dataset.h>
 
@@ -34,6 +35,11 @@ static void usage(FILE *f)
             "  meta D.trd [KEY]\n"
             "      without KEY the header lines as stored (key=escaped value); with KEY the\n"
             "      unescaped value alone, e.g. 'trav dataset meta D.trd vehicle > v.ini'.\n"
+            "  repair D.trd -o OUT.trd\n"
+            "      a clean copy of a damaged dataset: the same header, every recovered\n"
+            "      record in order, the damaged chunks and a torn tail dropped (counted on\n"
+            "      stdout); OUT passes --strict, and `trav sim collect --resume` goes on\n"
+            "      with it as with the original.\n"
             "  selftest-write D.trd N [--seed S] [--append] [--chunk C] [--set KEY=VALUE]...\n"
             "      (for tests) N synthetic records with a fixed pseudo-random pattern.\n"
             "\n"
@@ -565,6 +571,79 @@ static int dataset_meta(int argc, char **argv)
     return rc;
 }
 
+/* ---- repair --------------------------------------------------------------- */
+
+static int dataset_repair(int argc, char **argv)
+{
+    static const struct option opts[] = {{"output", required_argument, 0, 'o'},
+                                         {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
+    const char *out = NULL;
+    int c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
+        switch (c) {
+        case 'o': out = optarg; break;
+        case 'h': usage(stdout); return CLI_OK;
+        default: return cli_usage_error("dataset", "unknown option");
+        }
+    }
+    if (optind != argc - 1)
+        return cli_usage_error("dataset", "repair takes one dataset file");
+    if (!out || !strcmp(out, "-"))
+        return cli_usage_error("dataset", "repair needs -o OUT.trd (a file)");
+    const char *path = argv[optind];
+    const char *ins[] = {path};
+    if (cli_check_output("-o", out, ins, 1))
+        return CLI_FAIL;
+    trav_dataset_reader *r;
+    trav_error err;
+    if (trav_dataset_reader_open(path, 0, &r, &err) != TRAV_OK)
+        return cli_error("%s", err.msg);
+    trav_dataset_info info;
+    trav_dataset_reader_get_info(r, &info);
+    uint64_t n = trav_dataset_reader_count(r);
+    /* the whole copy under a temporary name: OUT appears complete or not at all */
+    trav_outfile *of;
+    if (trav_outfile_begin(out, ".trd", &of, &err)) {
+        trav_dataset_reader_close(r);
+        return cli_error("%s", err.msg);
+    }
+    trav_dataset_writer *w = NULL;
+    int rc = CLI_OK;
+    trav_dataset_record *buf = malloc(BATCH * sizeof *buf);
+    if (!buf)
+        rc = cli_error("out of memory");
+    else if (trav_dataset_writer_open(trav_outfile_tmp(of), trav_dataset_reader_header(r), 0, &w,
+                                      &err))
+        rc = cli_error("%s", err.msg);
+    for (uint64_t i = 0; rc == CLI_OK && i < n; i += BATCH) {
+        size_t m = (size_t)(n - i < BATCH ? n - i : BATCH);
+        if (trav_dataset_reader_read(r, i, m, buf, &err) ||
+            trav_dataset_writer_append(w, buf, m, &err))
+            rc = cli_error("%s", err.msg);
+    }
+    if (w && trav_dataset_writer_close(w, &err) && rc == CLI_OK)
+        rc = cli_error("%s", err.msg);
+    free(buf);
+    char damage[512];
+    snprintf(damage, sizeof damage, "%s", info.n_damage ? trav_dataset_reader_damage_text(r) : "");
+    trav_dataset_reader_close(r);
+    if (rc != CLI_OK) {
+        trav_outfile_abort(of);
+        return rc;
+    }
+    if (trav_outfile_commit(of, &err))
+        return cli_error("%s", err.msg);
+    if (info.n_damage)
+        printf("%s: %" PRIu64 " records kept, %" PRIu64 " known lost, %" PRIu64
+               " bytes dropped (%s)\n", out, n, info.records_lost, info.bytes_dropped,
+               damage);
+    else
+        printf("%s: %" PRIu64 " records kept; %s had no damage\n", out, n, path);
+    return CLI_OK;
+}
+
 /* ---- selftest-write ------------------------------------------------------- */
 
 static uint64_t rng_next(uint64_t *s)
@@ -742,6 +821,8 @@ int cmd_dataset(int argc, char **argv)
         return dataset_export(argc - 1, argv + 1);
     if (!strcmp(sub, "meta"))
         return dataset_meta(argc - 1, argv + 1);
+    if (!strcmp(sub, "repair"))
+        return dataset_repair(argc - 1, argv + 1);
     if (!strcmp(sub, "selftest-write"))
         return dataset_selftest_write(argc - 1, argv + 1);
     return cli_usage_error("dataset", "unknown subcommand '%s'", sub);

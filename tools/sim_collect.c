@@ -423,6 +423,13 @@ int sim_collect(int argc, char **argv)
                     (unsigned long long)existing, rs.covered, cp.duration_s * cp.n_vehicles,
                     left);
     }
+    if (todo && resume && existing && access(out, W_OK) != 0) {
+        int e = errno;
+        free(rs.at);
+        trav_dataset_writer_close(ctx.w, NULL);
+        trav_hmap_destroy(hm);
+        return cli_error("%s: cannot resume it: %s", out, strerror(e));
+    }
     trav_collect_stats st;
     memset(&st, 0, sizeof st);
     int status = TRAV_OK;

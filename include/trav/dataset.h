@@ -128,8 +128,9 @@ typedef struct trav_dataset_writer trav_dataset_writer;
 /* Open for writing.  `header` is key=value lines (see above; a missing final
  * newline is added); TRAV_E_INVALID names a malformed line or duplicate key.
  *
- * append = 0: the file is created or replaced.  The header is written to
- * "<path>.tmp.<pid>", synced and renamed over `path`, so `path` never holds
+ * append = 0: the file is created or replaced.  The header is written to a
+ * temporary beside `path` (trav/outfile.h), synced and renamed over `path`
+ * (the directory synced too), so `path` never holds
  * a partial header; chunks are then streamed in place (not renamed at the
  * end: the chunk structure keeps the file readable up to its last complete
  * chunk at any time).
@@ -140,7 +141,11 @@ typedef struct trav_dataset_writer trav_dataset_writer;
  * differing key.  A broken tail after the last valid chunk is cut off
  * (ftruncate) and writing goes on after it; damage before the last valid
  * chunk is left as is (a reader skips it).  An unreadable header is never
- * overwritten in append mode (TRAV_E_FORMAT / _VERSION / _CHECKSUM).
+ * overwritten in append mode (TRAV_E_FORMAT / _VERSION / _CHECKSUM).  The
+ * existing file is opened for writing only when the first chunk is written
+ * (the cut happens then): resuming a finished file that gets nothing more
+ * needs no write access, and a read-only one fails at that first chunk
+ * (TRAV_E_IO).
  *
  * Errors: TRAV_E_IO (cannot create/open/write; names the path and errno
  * text), TRAV_E_INVALID, TRAV_E_NOMEM, and the reader's codes in append mode.

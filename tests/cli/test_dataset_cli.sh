@@ -129,5 +129,27 @@ low = sum(m['tenths'][:5])
 assert abs(low - m['share_L_below_0.5']) < 1e-4, m
 "; then pass "mix: json consistent"; else fail "mix: json consistent"; fi
 
+# repair: a clean copy keeping every recovered record, the header unchanged
+R=$T/rep.trd
+$TRAV dataset selftest-write "$R" 5000 --chunk 1000 >/dev/null 2>&1
+cp "$R" "$T/rep_bad.trd"
+flip $(($(chunk_off "$T/rep_bad.trd" 2) + 100)) "$T/rep_bad.trd"  # chunk 2's payload
+head -c -50 "$T/rep_bad.trd" > "$T/rep_torn.trd"                  # and a torn tail
+expect "repair: damaged -> clean" 0 "3000 records kept, 2000 known lost" \
+    $TRAV dataset repair "$T/rep_torn.trd" -o "$T/fixed.trd"
+expect "repair: the copy passes --strict" 0 "3000 recovered" $TRAV dataset info --strict "$T/fixed.trd"
+diff <($TRAV dataset export "$T/rep_torn.trd" -o - 2>/dev/null) <($TRAV dataset export "$T/fixed.trd" -o -) >/dev/null &&
+    pass "repair: the recovered records, in order" || fail "repair: records differ"
+diff <($TRAV dataset meta "$R") <($TRAV dataset meta "$T/fixed.trd") >/dev/null &&
+    pass "repair: the same header" || fail "repair: header differs"
+expect "repair: clean input" 0 "5000 records kept; .* had no damage" $TRAV dataset repair "$R" -o "$T/copy.trd"
+cmp -s <($TRAV dataset export "$R" -o -) <($TRAV dataset export "$T/copy.trd" -o -) &&
+    pass "repair: a clean dataset is copied exactly" || fail "repair: clean copy differs"
+expect "repair: -o the input" 1 "is the input" $TRAV dataset repair "$R" -o "$R"
+expect "repair: no -o" 2 "needs -o" $TRAV dataset repair "$R"
+expect "repair: not a dataset" 1 "wrong magic" $TRAV dataset repair "$T/csv.trd" -o "$T/x.trd"
+[ -e "$T/x.trd" ] && fail "repair: a failed repair left its output" || pass "repair: a failed repair leaves no output"
+ls "$T" | has '\.tmp\.' && fail "repair: temporaries left" || pass "repair: no temporaries left"
+
 if ((fails)); then echo "test_dataset_cli: $fails failed" >&2; exit 1; fi
 echo "test_dataset_cli: all passed"
