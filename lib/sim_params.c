@@ -104,12 +104,14 @@ trav_status trav_collect_params_check(const trav_collect_params *p, trav_error *
         for (int k = 0; k < p->n_vehicles; k++) {
             const trav_collect_resume r = p->resume[k];
             if (!(isfinite(r.t_s) && r.t_s >= 0 && r.t_s <= p->duration_s) ||
-                r.n_spawns < 0 || r.n_spawns > 100000000 || r.skip_records < 0)
+                r.n_spawns < 0 || r.n_spawns > 100000000 || r.skip_records < 0 ||
+                !(isfinite(r.release_s) && r.release_s <= p->duration_s))
                 return (trav_status)trav_error_set(
                     err, TRAV_E_INVALID,
-                    "collect: resume point of vehicle %d (t = %g s, %lld spawns, %lld records "
-                    "to skip) is outside [0, %g] s or negative",
-                    k, r.t_s, (long long)r.n_spawns, (long long)r.skip_records, p->duration_s);
+                    "collect: resume point of vehicle %d (t = %g s, release %g s, %lld spawns, "
+                    "%lld records to skip) is outside [0, %g] s or negative",
+                    k, r.t_s, r.release_s, (long long)r.n_spawns, (long long)r.skip_records,
+                    p->duration_s);
         }
     trav_status st;
     if ((st = trav_measure_params_check(&p->measure, err)) != TRAV_OK) return st;

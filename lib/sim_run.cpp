@@ -58,7 +58,9 @@ struct Slot {
     Rng rng;
     Phase phase = SPAWN;
     double speed = 0;
-    double t_used = 0;      /* simulated seconds of this slot (from t_start) */
+    int64_t steps = 0;      /* steps of this slot's clock (resumed: from where it went on) */
+    double t_used = 0;      /* its time, steps * dt (never accumulated: a resumed
+                               slot's clock is the uninterrupted run's, bit for bit) */
     double t_start = 0;     /* where this call started it (resumed runs) */
     double t_release = 0;   /* slot time at the release */
     double t_release_sim = 0; /* the sim's own clock at the release */
@@ -106,14 +108,17 @@ bool draw_spawn(Slot &v, const trav_hmap *hm, const trav_collect_params &p)
     return true;
 }
 
-/* Advance one slot by n_steps steps (or until its time is up). */
+/* Advance one slot by n_steps steps (or until its time is up; until_release:
+ * until its spawn is released, whatever the time). */
 void run_slot(Slot &v, int slot, const trav_hmap *hm, const trav_collect_params &p, int spo,
-              int n_steps, double t_end)
+              int64_t n_steps, double t_end, bool until_release = false)
 {
     const trav_sim_params &sp = p.sim;
     const double dt = sp.dt_s;
     int relax_max = (int)ceil(sp.relax_max_s / dt), hold = (int)ceil(sp.relax_hold_s / dt);
-    for (int i = 0; i < n_steps && v.t_used < t_end - 1e-9 && v.status == TRAV_OK; i++) {
+    for (int64_t i = 0; i < n_steps && (until_release || v.t_used < t_end - 1e-9) &&
+                        v.status == TRAV_OK;
+         i++) {
         if (v.phase == SPAWN) {
             if (!draw_spawn(v, hm, p)) {
                 v.status = trav_error_set(&v.err, TRAV_E_RANGE,
@@ -127,7 +132,8 @@ void run_slot(Slot &v, int slot, const trav_hmap *hm, const trav_collect_params 
             v.calm = 0;
         }
         int st = trav_sim_step(v.sim, 1, nullptr);
-        v.t_used += dt;
+        v.steps++;
+        v.t_used = (double)v.steps * dt;
         trav_sim_state s;
         trav_sim_get_state(v.sim, &s);
         if (st != TRAV_OK || s.max_body_speed_mps > sp.max_speed_mps) {
@@ -153,6 +159,7 @@ void run_slot(Slot &v, int slot, const trav_hmap *hm, const trav_collect_params 
                 trav_meter_record r0;
                 int ready0 = 0;
                 trav_meter_observe(v.meter, &o0, &r0, &ready0);
+                if (until_release) return;
             } else if (v.relax_steps >= relax_max) {
                 end_spawn(v, TRAV_END_UNSTABLE);
             }
@@ -251,46 +258,70 @@ trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
             /* go on where the interrupted run was: the stream replayed over
              * the slot's first n_spawns spawns */
             const trav_collect_resume &r = p->resume[k];
-            v.t_start = v.t_used = r.t_s;
+            const double dt = p->sim.dt_s;
+            v.steps = r.release_s >= 0 ? 0 : llround(r.t_s / dt);
+            v.t_start = v.t_used = (double)v.steps * dt;
             v.skip = r.skip_records;
             for (int64_t i = 0; i < r.n_spawns && st == TRAV_OK; i++)
                 if (!draw_spawn(v, hm, *p))
                     st = (trav_status)trav_error_set(err, TRAV_E_RANGE,
                                                      "collect: no spawn pose fits on the terrain");
             v.n_spawns = r.n_spawns;
+            if (st == TRAV_OK && r.release_s >= 0) {
+                /* exact resume: that spawn again up to its release (physics only
+                 * depends on its pose and speed), then the slot's clock where
+                 * the uninterrupted run had it */
+                const int64_t relax_max = (int64_t)ceil(p->sim.relax_max_s / dt);
+                run_slot(v, k, hm, *p, spo, relax_max + 2, 0, true);
+                if (v.status != TRAV_OK || v.phase != DRIVE || v.n_spawns != r.n_spawns + 1)
+                    st = (trav_status)trav_error_set(
+                        err, TRAV_E_INTERNAL,
+                        "collect: resuming vehicle %d: its spawn %lld did not settle as it did "
+                        "(a dataset of another simulator?)", k, (long long)r.n_spawns);
+                int64_t rel = llround(r.release_s / dt);
+                v.t_start = (double)(v.steps < rel ? rel - v.steps : 0) * dt;
+                v.steps = rel;
+                v.t_used = v.t_release = (double)rel * dt;
+            }
         }
     }
     trav_collect_stats S;
     memset(&S, 0, sizeof S);
-    const int block = (int)llround(1.0 / p->sim.dt_s); /* ~1 s of simulated time per block */
+    /* ~1 s of simulated time per block; blocks are aligned on the slots' clocks
+     * (block m ends at step (m + 1) x block), so a resumed run hands records
+     * over in the uninterrupted run's order */
+    const int64_t block = llround(1.0 / p->sim.dt_s);
     /* slots that start later (resumed runs) finish earlier and idle */
     auto all_done = [&]() {
         for (const Slot &v : slots)
             if (v.t_used < p->duration_s - 1e-9) return false;
         return true;
     };
-    auto mean_time = [&]() {
-        double sum = 0;
-        for (const Slot &v : slots) sum += v.t_used;
-        return sum / nv;
-    };
-    double t_done = mean_time();
+    int64_t m = INT64_MAX; /* the first block a slot still has to run */
+    for (const Slot &v : slots) m = std::min(m, v.steps / block);
+    auto block_time = [&](int64_t b) { return std::min((double)(b * block) * p->sim.dt_s, p->duration_s); };
     int nt = trav__threads(p->n_threads);
     if (nt > nv) nt = nv;
     bool last = all_done();
+    if (st == TRAV_OK && !last && progress && progress(block_time(m), p->duration_s, pud))
+        st = (trav_status)trav_error_set(err, TRAV_E_CANCELLED, "collect: cancelled");
     while (st == TRAV_OK && !last) {
         double t_end = p->duration_s;
+        const int64_t target = (m + 1) * block;
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(nt)
 #endif
         for (int k = 0; k < nv; k++) {
+            Slot &v = slots[(size_t)k];
+            if (v.steps >= target) continue; /* resumed further on: idles */
             try {
-                run_slot(slots[(size_t)k], k, hm, *p, spo, block, t_end);
+                run_slot(v, k, hm, *p, spo, target - v.steps, t_end);
             } catch (...) {
-                slots[(size_t)k].status = TRAV_E_INTERNAL;
+                v.status = TRAV_E_INTERNAL;
             }
         }
-        t_done = mean_time();
+        m++;
+        double t_done = block_time(m);
         last = all_done();
         for (int k = 0; k < nv && st == TRAV_OK; k++) {
             Slot &v = slots[(size_t)k];

@@ -17,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 typedef struct {
@@ -120,19 +121,37 @@ static char *build_header(const char *terrain, const trav_hmap *hm, const char *
     free(ini);
     free(esc);
     free(tesc);
+    /* reproducible files (reproducible-builds.org): SOURCE_DATE_EPOCH, when
+     * set, is the header's creation time instead of the clock's */
+    const char *sde = getenv("SOURCE_DATE_EPOCH");
+    char *end = NULL;
+    long long epoch = sde && *sde ? strtoll(sde, &end, 10) : -1;
+    if (h && epoch >= 0 && end && !*end) {
+        time_t t = (time_t)epoch;
+        struct tm tmv;
+        char created[64];
+        if (gmtime_r(&t, &tmv) && strftime(created, sizeof created, "%Y-%m-%dT%H:%M:%SZ", &tmv)) {
+            size_t l = strlen(h);
+            snprintf(h + l, cap - l, "created=%s\n", created);
+        }
+    }
     return h;
 }
 
 /* Where each vehicle slot of an interrupted run goes on (trav_collect_resume).
  * Records reach the file when their spawn has ended, each spawn's records
- * together, in a fixed order, so the intact part of a file is a prefix of the
- * run's record stream: every spawn in it is whole except perhaps the one of
- * its last record.  Slot k's i-th spawn has the id i * n_vehicles + k, and a
- * spawn's last record tells when it ended (its end reason says at which
- * observation).  So slot k goes on at the end of its last whole spawn, with
- * its random stream replayed over the spawns before, and makes what the
- * uninterrupted run made after it; the slot of the file's last record goes
- * on before that record's spawn and skips the records of it already there. */
+ * together, in a fixed order (by ~1 s block of the slots' clocks, then slot),
+ * so the intact part of a file is a prefix of the run's record stream.  Slot
+ * k's i-th spawn has the id i * n_vehicles + k, and each record tells when its
+ * spawn was released (sim_time - t) and which window of it it is (t x the
+ * observation rate).  So slot k goes on with its last spawn in the file,
+ * simulated again from its start with its random stream replayed over the
+ * spawns before, dropping the windows already stored; from its release on
+ * its clock is the uninterrupted run's step for step, and the records it
+ * makes after the stored ones, their order and the file's chunks are the
+ * uninterrupted run's bytes (exact resume, docs/dataset.md).  A file of an
+ * older trav whose spawn ids do not follow that numbering goes on with fresh
+ * spawns from the estimated end of each slot's last spawn (time resume). */
 typedef struct {
     int64_t max_spawn;
     uint64_t count;
@@ -142,17 +161,18 @@ typedef struct {
 } resume_state;
 
 typedef struct {
-    int64_t spawn, n;         /* current (last) spawn of the slot and its records so far */
+    int64_t spawn;            /* the slot's last spawn in the file (-1: none) */
+    double release;           /* its release (slot time), from its first record */
+    double t_max;             /* its latest window start since the release */
     double t_last;            /* its last record's sim_time */
     int64_t reason;
-    int64_t prev_spawn;       /* the spawn before it (-1: none) */
-    double prev_end;          /* when that one ended */
 } slot_scan;
 
 /* When a spawn ended, from its last record (window start t) and how it ended
  * (lib/sim_run.cpp: stuck and timeout end at the observation that completes
  * the window; boundary, overturn and unstable are noticed one observation
- * later, unstable at the latest then). */
+ * later, unstable at the latest then): the time resume's estimate and the
+ * measure of how much a file holds. */
 static double spawn_end(double t_last, int64_t reason, double tau, double rate, double duration)
 {
     double t = t_last + tau;
@@ -172,10 +192,11 @@ static int scan_existing(const char *path, const trav_collect_params *cp, resume
     rs->aligned = 1;
     rs->covered = 0;
     memset(rs->at, 0, (size_t)nv * sizeof *rs->at);
+    for (int k = 0; k < nv; k++) rs->at[k].release_s = -1;
     if (access(path, F_OK) != 0) return CLI_OK;
     slot_scan *sc = calloc((size_t)nv, sizeof *sc);
     if (!sc) return cli_error("out of memory");
-    for (int k = 0; k < nv; k++) sc[k].spawn = sc[k].prev_spawn = -1;
+    for (int k = 0; k < nv; k++) sc[k].spawn = -1;
     trav_dataset_reader *r;
     trav_error err;
     if (trav_dataset_reader_open(path, 0, &r, &err)) {
@@ -193,7 +214,6 @@ static int scan_existing(const char *path, const trav_collect_params *cp, resume
         cli_warn("%s: %s: the damaged records are lost (%llu records kept)", path,
                  trav_dataset_reader_damage_text(r), (unsigned long long)n);
     trav_dataset_record buf[1024];
-    int last_slot = -1;
     for (uint64_t i = 0; i < n; i += 1024) {
         size_t k = n - i < 1024 ? (size_t)(n - i) : 1024;
         if (trav_dataset_reader_read(r, i, k, buf, &err)) {
@@ -212,17 +232,13 @@ static int scan_existing(const char *path, const trav_collect_params *cp, resume
             if ((d->spawn_id - v) % nv) rs->aligned = 0;
             slot_scan *s = &sc[v];
             if (d->spawn_id != s->spawn) {
-                if (s->spawn >= 0) {
-                    s->prev_spawn = s->spawn;
-                    s->prev_end = spawn_end(s->t_last, s->reason, tau, rate, dur);
-                }
                 s->spawn = d->spawn_id;
-                s->n = 0;
+                s->release = d->sim_time_s - d->t_s;
+                s->t_max = d->t_s;
             }
-            s->n++;
+            if (d->t_s > s->t_max) s->t_max = d->t_s;
             s->t_last = d->sim_time_s;
             s->reason = d->end_reason;
-            last_slot = v;
         }
     }
     rs->count = n;
@@ -230,17 +246,16 @@ static int scan_existing(const char *path, const trav_collect_params *cp, resume
     for (int k = 0; k < nv; k++) {
         const slot_scan *s = &sc[k];
         trav_collect_resume *a = &rs->at[k];
-        if (k == last_slot) { /* its last spawn may be torn: go on before it */
-            if (s->prev_spawn >= 0) {
-                a->t_s = s->prev_end;
-                a->n_spawns = (s->prev_spawn - k) / nv + 1;
-            }
-            a->skip_records = s->n;
-        } else if (s->spawn >= 0) {
-            a->t_s = spawn_end(s->t_last, s->reason, tau, rate, dur);
-            a->n_spawns = (s->spawn - k) / nv + 1;
+        if (s->spawn < 0) continue; /* nothing stored: from the start */
+        double end = spawn_end(s->t_last, s->reason, tau, rate, dur);
+        rs->covered += end;
+        if (rs->aligned) {
+            a->n_spawns = (s->spawn - k) / nv;
+            a->skip_records = llround(s->t_max * rate) + 1; /* its windows 0 .. t_max */
+            a->release_s = s->release < 0 ? 0 : s->release;
+        } else {
+            a->t_s = end;
         }
-        rs->covered += a->t_s;
     }
     free(sc);
     return CLI_OK;
@@ -395,10 +410,8 @@ int sim_collect(int argc, char **argv)
     int todo = 1;
     if (resume && existing) {
         double left = cp.duration_s * cp.n_vehicles - rs.covered;
-        int partial = 0; /* a slot goes on inside a spawn already (partly) stored */
-        for (int k = 0; k < cp.n_vehicles; k++)
-            if (rs.at[k].skip_records) partial = 1;
-        if (left < 0.05 * cp.n_vehicles && !partial) todo = 0;
+        /* finished: every slot's last spawn was cut by the end (or reaches it) */
+        if (left < 0.05 * cp.n_vehicles) todo = 0;
         if (todo && rs.aligned) {
             /* the slots go on where they were, with the spawns the
              * uninterrupted run makes */
@@ -411,6 +424,7 @@ int sim_collect(int argc, char **argv)
             for (int k = 0; k < cp.n_vehicles; k++) {
                 rs.at[k].n_spawns = 0;
                 rs.at[k].skip_records = 0;
+                rs.at[k].release_s = -1;
             }
             cp.resume = rs.at;
             cp.spawn_id_base = rs.max_spawn + 1;

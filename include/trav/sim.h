@@ -171,17 +171,29 @@ typedef struct trav_collect_params {
 
 /* Where a vehicle slot of an interrupted run goes on.  A slot's spawns are
  * drawn from its own random stream (pose, heading, speed) and a spawn's
- * trajectory depends only on its pose and speed, so a slot that goes on at
- * the end of its spawn n_spawns - 1 (slot time t_s) with the stream replayed
- * over its first n_spawns spawns (poses only, no physics) makes the spawns,
- * spawn ids and records an uninterrupted run makes. */
+ * trajectory depends only on its pose and speed, so a slot replayed over its
+ * first n_spawns spawns (poses only, no physics) makes the spawns, spawn ids
+ * and records an uninterrupted run makes.
+ *
+ * Exact resume (release_s >= 0, what trav sim collect --resume uses): the
+ * slot goes on with its spawn number n_spawns (0-based), whose release (the
+ * end of its relaxation) was at slot time release_s; that spawn is simulated
+ * again from its start and its first skip_records records are dropped (they
+ * are stored), and from its release on the slot's clock is the uninterrupted
+ * run's, step for step (slot time = steps x dt), so every later record, its
+ * sim_time and the order in which records are handed over are the same bits.
+ * release_s comes from any stored record of that spawn: sim_time_s - t_s.
+ * A slot with no stored spawn has release_s < 0, t_s = 0, n_spawns = 0.
+ *
+ * Time resume (release_s < 0): the slot goes on at slot time t_s, after its
+ * first n_spawns spawns (fresh spawns of an older numbering: n_spawns = 0). */
 typedef struct trav_collect_resume {
-    double t_s;               /* slot time where it goes on, in [0, duration_s]
-                                 (duration_s: the slot is done) */
-    int64_t n_spawns;         /* spawns it had started before t_s (>= 0) */
-    int64_t skip_records;     /* its first records from t_s on are already stored
-                                 (a spawn whose records were partly written): they
-                                 are simulated but not handed to on_records */
+    double t_s;               /* time resume: slot time where it goes on, in
+                                 [0, duration_s] (duration_s: the slot is done) */
+    int64_t n_spawns;         /* spawns before the one it goes on with (>= 0) */
+    int64_t skip_records;     /* its first records from there on are already stored:
+                                 they are simulated but not handed to on_records */
+    double release_s;         /* exact resume: slot time of that spawn's release; < 0: time resume */
 } trav_collect_resume;
 
 TRAV_API trav_collect_params trav_collect_params_default(void);
@@ -200,8 +212,9 @@ typedef struct trav_collect_stats {
 } trav_collect_stats;
 
 /* Run the collection.  progress (may be NULL) gets done/total in simulated
- * seconds per vehicle (done: the mean over the slots of their time, resumed
- * starts included); on_records is called from the calling thread.  A
+ * seconds per vehicle (done: the time all slots have reached, a whole number
+ * of ~1 s blocks, resumed starts included; one call before the first block
+ * with the starting time); on_records is called from the calling thread.  A
  * record's sim_time_s is its slot's simulated time at the window start: it
  * increases along a slot's records, over spawns and resumed runs.  Records
  * are handed over when their spawn has ended, each spawn's records together,

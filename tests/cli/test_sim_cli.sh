@@ -37,14 +37,14 @@ $T sim collect -t "$D/flat.tif" -n 2 -d 6 -s 5 -q --resume -o "$D/a.trd" || fail
 # resume with a different header is refused
 $T sim collect -t "$D/flat.tif" -n 3 -d 6 -s 5 -q --resume -o "$D/a.trd" 2>/dev/null && fail "resume with other params accepted"
 
-# resume after SIGKILL at random-ish times: each vehicle goes on after its last
-# whole spawn in the file with the spawns the uninterrupted run made (its random
-# stream replayed), so the final count is the uninterrupted run's within one
-# spawn per vehicle (in fact the same records when the physics replays exactly;
-# the old resume added a new batch of the remaining time at every resume,
-# +40 % each), sim_time keeps increasing per vehicle, and a resume of a
+# resume after SIGKILL at random-ish times: each vehicle goes on with its last
+# spawn in the file, simulated again with its random stream replayed, its
+# stored windows dropped and its clock the uninterrupted run's step for step,
+# so the resumed file is the uninterrupted one byte for byte (the header's
+# creation time from SOURCE_DATE_EPOCH; docs/dataset.md); a resume of a
 # complete file adds nothing
 $T terrain procedural --seed 3 --size 30 --cell 0.1 -o "$D/proc.tif" >/dev/null 2>&1 || fail "procedural terrain"
+export SOURCE_DATE_EPOCH=1700000000
 COL=(sim collect -t "$D/proc.tif" -n 2 -d 100 -s 7 -j 2 -q --checkpoint 5)
 $T "${COL[@]}" -o "$D/u.trd" || fail "uninterrupted collect"
 count() {
@@ -58,8 +58,6 @@ records() { # sorted records without sim_time (the order and sim_time's last bit
 }
 nu=$(count "$D/u.trd")
 test "${nu:-0}" -gt 500 || fail "uninterrupted run has only ${nu:-0} records"
-$T dataset export "$D/u.trd" --columns spawn_id -o "$D/u_spawns.csv" 2>/dev/null || fail "export spawns"
-tol=$((2 * $(awk 'NR > 1 { n[$1]++ } END { m = 0; for (k in n) if (n[k] > m) m = n[k]; print m }' "$D/u_spawns.csv")))
 kills=0
 for k in 1 2 3 4; do
     c0=$(count "$D/r.trd")
@@ -80,8 +78,8 @@ done
 $T "${COL[@]}" --resume -o "$D/r.trd" 2>"$D/resume.err" || fail "final resume: $(cat "$D/resume.err")"
 nr=$(count "$D/r.trd")
 same=differ; cmp -s <(records "$D/u.trd") <(records "$D/r.trd") && same=identical
-echo "  uninterrupted $nu records, after $kills kills and resumes $nr ($same records; tolerance $tol)"
-test $((nr - nu)) -le $tol -a $((nu - nr)) -le $tol || fail "resumed run has $nr records, uninterrupted $nu"
+echo "  uninterrupted $nu records, after $kills kills and resumes $nr ($same records)"
+cmp -s "$D/u.trd" "$D/r.trd" || fail "the resumed file differs from the uninterrupted one ($nr vs $nu records, $same records)"
 $T dataset export "$D/r.trd" --columns vehicle_id,sim_time,spawn_id -o "$D/r.csv" 2>/dev/null || fail "export"
 awk -F, 'NR > 1 { if ($2 > 100 || (($1) in last && $2 <= last[$1])) bad = 1; last[$1] = $2 }
          END { exit bad }' "$D/r.csv" || fail "sim_time does not increase per vehicle over resumes"
@@ -95,8 +93,7 @@ truncate -s -200 "$D/t.trd"
 $T sim collect -t "$D/proc.tif" -n 2 -d 100 -s 7 -j 1 --checkpoint 5 --resume -o "$D/t.trd" 2>"$D/torn.err" \
     || fail "resume of a torn file"
 grep -q "warning: .*torn tail" "$D/torn.err" || fail "no torn-tail warning: $(cat "$D/torn.err")"
-nt=$(count "$D/t.trd")
-test $((nt - nu)) -le $tol -a $((nu - nt)) -le $tol || fail "torn resume: $nt records, uninterrupted $nu"
+cmp -s "$D/u.trd" "$D/t.trd" || fail "torn resume (one thread): the file differs from the uninterrupted one"
 $T sim collect -t "$D/proc.tif" -n 2 -d 150 -s 7 -q --checkpoint -1 -o "$D/x.trd" 2>/dev/null; test $? -eq 2 || fail "bad --checkpoint exit code"
 
 # truth: 3-band raster on the sweep grid
