@@ -308,5 +308,9 @@ finally:
     shutil.rmtree(TMP, ignore_errors=True)
 
 print("test_provider: %d checks ok, %d failed%s" % (n_ok, len(failed), "" if not failed else ": " + "; ".join(failed)))
-app.exitQgis()
-sys.exit(1 if failed else 0)
+sys.stdout.flush()
+# QgsApplication.exitQgis() with PyQGIS objects still referenced crashes
+# PyQGIS 3.22 at exit (a segfault after the last line, with Processing
+# initialised, also without this plugin: a layer variable is enough); every
+# output is checked and the temporaries removed by now, so leave at once
+os._exit(1 if failed else 0)
