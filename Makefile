@@ -335,3 +335,20 @@ clean:
 -include $(shell find $(BUILD) build-asan -name '*.d' 2>/dev/null)
 
 endif
+
+# The QGIS Processing provider (qgis/libtrav_processing, docs/qgis.md):
+#   make qgis-plugin   build/libtrav_processing.zip (Plugin Manager > Install from ZIP)
+#   make test-qgis     its headless test against Debian's PyQGIS; QGIS=1 has
+#                      scripts/deps.sh install python3-qgis (for this goal only)
+ifneq ($(filter test-qgis,$(MAKECMDGOALS)),)
+export QGIS := 1
+endif
+ifneq ($(DEPS_FIRST),1)
+.PHONY: qgis-plugin test-qgis
+qgis-plugin:
+	@mkdir -p $(BUILD)
+	@python3 scripts/qgis_plugin_zip.py qgis/libtrav_processing $(BUILD)/libtrav_processing.zip
+# the system Python: PyQGIS is built for it, not for .venv's; the provider runs bin/trav
+test-qgis: all
+	QT_QPA_PLATFORM=offscreen /usr/bin/python3 tests/qgis/test_provider.py
+endif
