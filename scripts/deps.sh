@@ -19,6 +19,9 @@ if [ "$WITH_BULLET" = 1 ]; then PKGS+=(libbullet-dev libeigen3-dev); fi
 if [ "$WITH_OSMESA" = 1 ]; then PKGS+=(libosmesa6-dev); fi
 # a clang build (make CC=clang: CI's core stage) needs the compiler
 case "$(basename "${CC:-cc}")" in clang*) PKGS+=(clang) ;; esac
+# the QGIS provider's test (make test-qgis sets QGIS=1): Debian's PyQGIS, which
+# brings qgis.core, qgis.analysis and the Processing plugin (python3-qgis-common)
+if [ "${QGIS:-0}" = 1 ]; then PKGS+=(python3-qgis); fi
 
 missing=()
 for p in "${PKGS[@]}"; do
