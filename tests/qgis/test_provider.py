@@ -285,6 +285,20 @@ try:
     _, _, e = run("libtrav:render", {"MODE": 1, "RASTER": maps, "OUTPUT": png3 + "x.png"})
     check("render 3d without a DEM refused", e is not None and "DEM" in str(e), e)
 
+    # -- the dialog's default outputs: temporary files of the formats trav writes
+    res, _, e = run("libtrav:sweep", {"INPUT": DEM, "WEIGHTS": W, "SPACING": 4, "OUTPUT": "TEMPORARY_OUTPUT"})
+    tmaps = res and res["OUTPUT"]
+    check("temporary outputs: sweep -> a .tif", e is None and tmaps.endswith(".tif") and os.path.isfile(tmaps), e)
+    res, _, e = run("libtrav:mapssummary", {"INPUT": tmaps, "OUTPUT_FOLDER": "TEMPORARY_OUTPUT"})
+    check("temporary outputs: summary -> summary_*.tif in a folder",
+          e is None and os.path.isfile(res["CLASS"]) and res["CLASS"].endswith("summary_class.tif"), e)
+    res, _, e = run("libtrav:planroute", {"MAPS": tmaps, "START": "202312,2184602 [EPSG:32605]",
+                                          "GOAL": "202348,2184638 [EPSG:32605]", "OUTPUT": "TEMPORARY_OUTPUT"})
+    check("temporary outputs: plan -> a .geojson",
+          e is None and res["OUTPUT"].endswith(".geojson") and os.path.isfile(res["OUTPUT"]), e or res)
+    res, _, e = run("libtrav:render", {"RASTER": tmaps, "OUTPUT": "TEMPORARY_OUTPUT"})
+    check("temporary outputs: render -> a .png", e is None and png_magic(res["OUTPUT"]), e or res)
+
     # -- Cancel: a sweep of about 15 s stopped after 2 s
     slow = os.path.join(TMP, "slow.tif")
     fb, ctx = Feedback(), context()
