@@ -657,7 +657,7 @@ static trav_status refuse(search_t *s, int64_t nstates, int64_t spt, int64_t gpt
     trav_status st = plan_once(s, 0, nstates, spt, gpt, &best, err);
     if (st == TRAV_E_UNREACHABLE)
         return trav_error_set(err, TRAV_E_UNREACHABLE,
-                              "no path from (%g, %g) to (%g, %g): the goal is unreachable%s, "
+                              "no path from (%.3f, %.3f) to (%.3f, %.3f): the goal is unreachable%s, "
                               "even without the L floor %g", xy[0], xy[1], xy[2], xy[3],
                               s->heading_aware ? " within the turning radius" : "",
                               s->p->min_l);
@@ -677,7 +677,7 @@ static trav_status refuse(search_t *s, int64_t nstates, int64_t spt, int64_t gpt
     else
         snprintf(need, sizeof need, "no floor lets it through");
     st = trav_error_set(err, TRAV_E_REFUSED,
-                        "refused: no route from (%g, %g) to (%g, %g) keeps its %s at or above "
+                        "refused: no route from (%.3f, %.3f) to (%.3f, %.3f) keeps its %s at or above "
                         "the floor %g; the best route without the floor has its lowest %s, "
                         "%.3f, at (%.3f, %.3f) heading %d deg at %.2f m/s (%s)",
                         xy[0], xy[1], xy[2], xy[3], what, s->p->min_l, what, bs->min_L_bound,
@@ -699,9 +699,9 @@ trav_status trav_plan_run_speeds(const trav_plan_maps *m, size_t n_speeds,
     const trav_grid *gr = &m[0].grid;
     int64_t si, sj, gi, gj;
     if (!isfinite(x0_m) || !isfinite(y0_m) || !snap(gr, x0_m, y0_m, &si, &sj))
-        return trav_error_set(err, TRAV_E_RANGE, "start (%g, %g) is outside the maps", x0_m, y0_m);
+        return trav_error_set(err, TRAV_E_RANGE, "start (%.3f, %.3f) is outside the maps", x0_m, y0_m);
     if (!isfinite(x1_m) || !isfinite(y1_m) || !snap(gr, x1_m, y1_m, &gi, &gj))
-        return trav_error_set(err, TRAV_E_RANGE, "goal (%g, %g) is outside the maps", x1_m, y1_m);
+        return trav_error_set(err, TRAV_E_RANGE, "goal (%.3f, %.3f) is outside the maps", x1_m, y1_m);
 
     search_t s = {.m = m, .ns = (int)n_speeds, .p = p, .nx = gr->nx, .ny = gr->ny,
                   .np = gr->nx * gr->ny, .nh = 1, .nrun = 1};
@@ -736,7 +736,7 @@ trav_status trav_plan_run_speeds(const trav_plan_maps *m, size_t n_speeds,
         st = refuse(&s, nstates, spt, gpt, xy, err);
     else if (st == TRAV_E_UNREACHABLE)
         st = trav_error_set(err, TRAV_E_UNREACHABLE,
-                            "no path from (%g, %g) to (%g, %g): the goal is unreachable%s",
+                            "no path from (%.3f, %.3f) to (%.3f, %.3f): the goal is unreachable%s",
                             x0_m, y0_m, x1_m, y1_m,
                             s.heading_aware ? " within the turning radius" : "");
     free(s.cost);

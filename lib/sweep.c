@@ -205,7 +205,7 @@ trav_status trav_sweep_run_tile(const trav_cnn *cnn, const trav_hmap *hm, const 
                 double exmin, exmax, eymin, eymax;
                 trav_hmap_extent(hm, &exmin, &exmax, &eymin, &eymax);
                 return trav_error_set(err, TRAV_E_RANGE,
-                                      "sweep point (%g, %g) is outside the terrain "
+                                      "sweep point (%.3f, %.3f) is outside the terrain "
                                       "[%g, %g] x [%g, %g]",
                                       xs[a], ys[b], exmin, exmax, eymin, eymax);
             }

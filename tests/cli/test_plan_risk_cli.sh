@@ -81,7 +81,7 @@ assert all(abs(b - (l - 0.04)) < 1e-5 for b, l in zip(p["L_bound"], p["L"]))
 PY
 rm -f "$tmp/x.geojson"
 check "refused: the corridor is the only way (exit 3)" 3 $T plan --maps "$tmp/closed.vrt" "${P[@]}" --risk 2 --min-l 0.5 -o "$tmp/x.geojson"
-grep -q "refused: no route from (0, 10) to (20, 10) keeps its L bound (L - 2 sL) at or above the floor 0.5" "$tmp/err" \
+grep -q "refused: no route from (0.000, 10.000) to (20.000, 10.000) keeps its L bound (L - 2 sL) at or above the floor 0.5" "$tmp/err" \
     && grep -q "the best route without the floor has its lowest L bound (L - 2 sL), 0.300, at (3.000, 10.000) heading 0 deg at 1.30 m/s" "$tmp/err" \
     && grep -q "a floor of at most 0.299 lets it through" "$tmp/err" \
     && echo "ok   the refusal names the floor and what the best route needs, and where" || { echo "FAIL refusal message"; cat "$tmp/err"; fail=1; }
