@@ -350,5 +350,5 @@ qgis-plugin:
 	@python3 scripts/qgis_plugin_zip.py qgis/libtrav_processing $(BUILD)/libtrav_processing.zip
 # the system Python: PyQGIS is built for it, not for .venv's; the provider runs bin/trav
 test-qgis: all
-	QT_QPA_PLATFORM=offscreen /usr/bin/python3 tests/qgis/test_provider.py
+	QT_QPA_PLATFORM=offscreen TRAV_UNDER_TEST=$(CURDIR)/$(TRAV) /usr/bin/python3 tests/qgis/test_provider.py
 endif

@@ -27,6 +27,9 @@ os.environ["XDG_CONFIG_HOME"] = os.path.join(TMP, "config")
 os.environ.setdefault("XDG_RUNTIME_DIR", TMP)
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 os.environ.pop("TRAV_EXECUTABLE", None)
+# the trav under test (make test-qgis passes its build's, e.g. build-core/trav in CI); the
+# lookup of the repository's bin/trav is checked where that exists
+UNDER_TEST = os.environ.pop("TRAV_UNDER_TEST", "") or os.path.join(REPO, "bin", "trav")
 sys.path[:0] = [os.path.join(REPO, "qgis"), "/usr/share/qgis/python/plugins"]
 
 from qgis.core import (Qgis, QgsApplication, QgsCoordinateReferenceSystem,  # noqa: E402
@@ -135,18 +138,21 @@ try:
     check("four algorithms", ids == ["libtrav:mapssummary", "libtrav:planroute", "libtrav:render", "libtrav:sweep"],
           ids)
     # -- finding trav
-    check("trav found as the repository's bin/trav",
-          trav_runner.trav_executable() == os.path.join(REPO, "bin", "trav"), trav_runner.trav_executable())
+    if os.access(os.path.join(REPO, "bin", "trav"), os.X_OK):
+        check("trav found as the repository's bin/trav",
+              trav_runner.trav_executable() == os.path.join(REPO, "bin", "trav"), trav_runner.trav_executable())
+    else:
+        print("skip the lookup of bin/trav: this checkout has none (testing", UNDER_TEST + ")")
     os.environ["TRAV_EXECUTABLE"] = os.path.join(TMP, "no-such-trav")
     _, _, e = run("libtrav:sweep", {"INPUT": DEM, "WEIGHTS": W, "SPACING": 2, "OUTPUT": os.path.join(TMP, "x.tif")})
     check("a $TRAV_EXECUTABLE that is no program is an error naming it",
           e is not None and "$TRAV_EXECUTABLE" in str(e) and "no-such-trav" in str(e), e)
-    os.environ["TRAV_EXECUTABLE"] = os.path.join(REPO, "bin", "trav")
+    os.environ["TRAV_EXECUTABLE"] = UNDER_TEST
     QgsSettings().setValue(trav_runner.SETTING_KEY, os.path.join(TMP, "other-trav"))
     _, _, e = run("libtrav:sweep", {"INPUT": DEM, "WEIGHTS": W, "SPACING": 2, "OUTPUT": os.path.join(TMP, "x.tif")})
     check("the setting wins over $TRAV_EXECUTABLE", e is not None and "other-trav" in str(e), e)
     QgsSettings().remove(trav_runner.SETTING_KEY)
-    os.environ.pop("TRAV_EXECUTABLE")
+    os.environ["TRAV_EXECUTABLE"] = UNDER_TEST
 
     # -- Sweep
     maps = os.path.join(TMP, "maps.tif")
