@@ -22,6 +22,15 @@
 #include "trav/sweep.h"
 #include "sweep_internal.h" /* the lattice fill, tested below */
 
+/* Under AddressSanitizer (make asan: -O1 and instrumented, tens of times
+ * slower on the tile loops) the exhaustive tile comparisons run on a sample:
+ * ASan is there for memory errors; the default build checks every tile. */
+#if defined(__SANITIZE_ADDRESS__)
+#define LIGHT 1
+#else
+#define LIGHT 0
+#endif
+
 typedef struct {
     trav_cnn *cnn;
     trav_hmap *hm;
@@ -586,6 +595,7 @@ static void test_tiles_exact(void **state)
             size_t n_valid = 0, n_windows = 0;
             for (int64_t ty = 0; ty * TY < pts.ny; ty++)
                 for (int64_t tx = 0; tx * TX < pts.nx; tx++) {
+                    if (LIGHT && (tx + 2 * ty) % 5) continue; /* ASan: a fifth of the tiles */
                     trav_rect tile = {tx * TX, ty * TY, TX, TY};
                     if (tile.i0 + tile.nx > pts.nx) tile.nx = pts.nx - tile.i0;
                     if (tile.j0 + tile.ny > pts.ny) tile.ny = pts.ny - tile.j0;
@@ -610,7 +620,7 @@ static void test_tiles_exact(void **state)
                     free(part);
                     trav_hmap_destroy(w);
                 }
-            assert_true(n_valid > 1000);
+            assert_true(n_valid > (LIGHT ? 200 : 1000));
             assert_true(n_windows > 0); /* some tiles really ran on a window */
             free(full);
         }
@@ -763,6 +773,9 @@ static void test_tile_sizes_exact(void **state)
     assert_int_equal(trav_hmap_sample_grid(hm, 0.5, &pts, &err), TRAV_OK);
     const int64_t R0 = 28, RN = 24; /* the part of the points tiled */
     const int sizes[7] = {1, 7, 11, 17, 23, 31, 64};
+    /* under ASan a few tiles of two of the sizes that were not exact (the
+     * default build runs the whole set) */
+    const int n_sizes = LIGHT ? 2 : 7, size0 = LIGHT ? 1 : 0, max_tiles = LIGHT ? 2 : 1 << 30;
     for (int mi = 0; mi < 3; mi++) {
         trav_cnn *M;
         assert_int_equal(trav_cnn_load(models[mi], &M, &err), TRAV_OK);
@@ -778,10 +791,10 @@ static void test_tile_sizes_exact(void **state)
             float *full = malloc(n * sizeof(float));
             trav_sweep_stats st;
             assert_int_equal(trav_sweep_run(M, hm, &pts, &sp, full, n, &st, &err), TRAV_OK);
-            for (int si = 0; si < 7; si++) {
+            for (int si = size0; si < size0 + n_sizes; si++) {
                 const int64_t t = sizes[si];
-                for (int64_t ty = 0; ty * t < RN; ty++)
-                    for (int64_t tx = 0; tx * t < RN; tx++) {
+                for (int64_t ty = 0; ty * t < RN && ty < max_tiles; ty++)
+                    for (int64_t tx = 0; tx * t < RN && tx < max_tiles; tx++) {
                         if (t == 1 && (tx * 7 + ty * 3) % 11) continue; /* a sample of 1 x 1 */
                         trav_rect tile = {R0 + tx * t, R0 + ty * t, t, t};
                         if (tile.i0 + tile.nx > pts.nx) tile.nx = pts.nx - tile.i0;
