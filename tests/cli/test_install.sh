@@ -36,9 +36,9 @@ ver=$(sed -n 's/^#define TRAV_VERSION_STRING "\(.*\)"/\1/p' include/trav/common.
 minor=$(sed -n 's/^#define TRAV_VERSION_MINOR //p' include/trav/common.h)
 [[ "$out" == "libtrav $ver patch=success L=1.000" ]]
 # the soname carries the minor version while on 0.x (the ABI rule, docs/architecture.md) ...
-readelf -d "$tmp/prefix/lib/libtrav.so" | grep -q "SONAME.*\[libtrav\.so\.0\.$minor\]" \
+readelf -d "$tmp/prefix/lib/libtrav.so" | grep "SONAME.*\[libtrav\.so\.0\.$minor\]" >/dev/null \
     || { echo "FAIL soname: $(readelf -d "$tmp/prefix/lib/libtrav.so" | grep SONAME)"; exit 1; }
-readelf -d "$tmp/user" | grep -q "NEEDED.*\[libtrav\.so\.0\.$minor\]"
+readelf -d "$tmp/user" | grep "NEEDED.*\[libtrav\.so\.0\.$minor\]" >/dev/null
 # ... so a program built against the previous minor does not load this one (a stand-in for the old
 # library: an empty libtrav with the old soname, linked against, then taken away)
 mkdir -p "$tmp/old"

@@ -16,7 +16,7 @@ check "summary" 0 "$T" maps summary "$tmp/m.tif" --speed 1.3 -o "$tmp/s"
 for l in l_worst l_mean cost class energy accel; do
     [ -s "$tmp/s_$l.tif" ] && [ -s "$tmp/s_$l.qml" ] || { echo "FAIL no $l layer or style"; fail=1; }
 done
-ls "$tmp" | grep -q '\.tmp\.' && { echo "FAIL temporaries left"; fail=1; }
+ls "$tmp" | has '\.tmp\.' && { echo "FAIL temporaries left"; fail=1; }
 check "a .tif prefix is the same prefix" 0 "$T" maps summary "$tmp/m.tif" -o "$tmp/u.tif"
 [ -s "$tmp/u_class.tif" ] && echo "ok   u_class.tif" || { echo "FAIL -o u.tif"; fail=1; }
 
@@ -76,6 +76,6 @@ check "a missing directory" 1 "$T" maps summary "$tmp/m.tif" -o "$tmp/no/dir/x"
 check "a missing file" 1 "$T" maps summary "$tmp/none.tif" -o "$tmp/x"
 check "no -o" 2 "$T" maps summary "$tmp/m.tif"
 check "an unknown option" 2 "$T" maps summary "$tmp/m.tif" --bogus -o "$tmp/x"
-ls "$tmp" | grep -q '^x_' && { echo "FAIL a refused summary left files: $(ls "$tmp" | grep '^x_')"; fail=1; }
+ls "$tmp" | has '^x_' && { echo "FAIL a refused summary left files: $(ls "$tmp" | grep '^x_')"; fail=1; }
 [ "$fail" = 0 ] && echo "test_maps_summary_cli: all ok"
 exit "$fail"

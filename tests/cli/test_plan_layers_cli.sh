@@ -55,6 +55,6 @@ has "no point of the route lies on it" "$tmp/err" && echo "ok   says so" || { ec
 "$T" sweep --terrain "$tmp/h.tif" --weights "$W" --spacing 1 -q -o "$tmp/nocrs.tif" 2>/dev/null
 check "--gpx of maps without a CRS" 1 "$T" plan --maps "$tmp/nocrs.tif" --from 7,7 --to 13,13 --gpx "$tmp/x.gpx" -o "$tmp/x.geojson"
 has "GPX holds WGS 84" "$tmp/err" && echo "ok   says why" || { echo "FAIL $(cat "$tmp/err")"; fail=1; }
-ls "$tmp" | grep -q '^x\.\|\.tmp\.' && { echo "FAIL left behind: $(ls "$tmp" | grep '^x\.\|\.tmp\.')"; fail=1; }
+ls "$tmp" | has '^x\.\|\.tmp\.' && { echo "FAIL left behind: $(ls "$tmp" | grep '^x\.\|\.tmp\.')"; fail=1; }
 [ "$fail" = 0 ] && echo "test_plan_layers_cli: all ok"
 exit "$fail"
