@@ -631,19 +631,20 @@ static void test_render3d_bad(void **state)
                      offsetof(trav_render3d_params, z_scale),
                      offsetof(trav_render3d_params, path_width_px),
                      offsetof(trav_render3d_params, path_lift_m)};
+    /* a build without OSMesa refuses everything as unsupported, one with it
+     * each bad value as invalid: the code the build must give, not either */
+    const int gl = trav_render_has_feature("osmesa");
+    const trav_status want = gl ? TRAV_E_INVALID : TRAV_E_UNSUPPORTED;
     for (size_t k = 0; k < sizeof offs / sizeof offs[0]; k++)
         for (int b = 0; b < N_BAD; b++) {
             trav_render3d_params p = trav_render3d_params_default();
             p.width_px = p.height_px = 32;
             *(double *)((char *)&p + offs[k]) = BAD[b];
             trav_status st = trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err);
-            assert_true(st == TRAV_E_INVALID || st == TRAV_E_UNSUPPORTED);
+            assert_int_equal(st, want);
             assert_null(img);
         }
-    /* each refused for its own reason, with a message naming it (a build
-     * without OSMesa refuses everything as unsupported) */
-    const int gl = trav_render_has_feature("osmesa");
-    const trav_status want = gl ? TRAV_E_INVALID : TRAV_E_UNSUPPORTED;
+    /* each refused for its own reason, with a message naming it */
 #define REFUSED(call, words)                                                                  \
     do {                                                                                      \
         assert_int_equal((call), want);                                                       \
@@ -670,11 +671,11 @@ static void test_render3d_bad(void **state)
     double xy[] = {1, 1, NAN, 2, 3, INFINITY, 1e300, -1e300, 4, 4, 9, 9};
     trav_render3d_path path = {xy, 6, {255, 0, 0, 255}};
     trav_status st = trav_render3d_draw(hm, NULL, NULL, &p, &path, 1, &img, &err);
-    assert_true(st == TRAV_OK || st == TRAV_E_UNSUPPORTED);
+    assert_int_equal(st, gl ? TRAV_OK : TRAV_E_UNSUPPORTED);
     trav_image_destroy(st == TRAV_OK ? img : NULL);
     trav_render3d_path nopts = {NULL, 3, {0, 0, 0, 255}};
     st = trav_render3d_draw(hm, NULL, NULL, &p, &nopts, 1, &img, &err);
-    assert_true(st == TRAV_E_INVALID || st == TRAV_E_UNSUPPORTED);
+    assert_int_equal(st, want);
     trav_hmap_destroy(hm);
 }
 
