@@ -60,10 +60,8 @@ static void test_render_values_and_path(void **state)
     trav_image *img;
     trav_error err;
     trav_status st = trav_render3d_draw(hm, v, &vg, &p, &path, 1, &img, &err);
-    if (st == TRAV_E_INTERNAL) {
-        fprintf(stderr, "skipping: %s\n", err.msg);
-        skip();
-    }
+    if (st == TRAV_E_INTERNAL) /* a build with OSMesa whose renderer fails: a failure */
+        fail_msg("OSMesa failed: %s", err.msg);
     assert_int_equal(st, TRAV_OK);
     assert_int_equal(trav_image_width(img), 320);
     /* the left half is reddish (L = 0), the right half greenish (L = 1) */
@@ -102,7 +100,7 @@ static void test_render_height_colours_lit(void **state)
     p.azimuth_deg = 180;
     trav_image *img;
     trav_status st = trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, NULL);
-    if (st == TRAV_E_INTERNAL) skip();
+    if (st == TRAV_E_INTERNAL) fail_msg("OSMesa failed");
     assert_int_equal(st, TRAV_OK);
     /* the sun is in the north-west: the NW flank is brighter than the SE one */
     trav_rgba nw = trav_image_get(img, 82, 82), se = trav_image_get(img, 118, 118);
