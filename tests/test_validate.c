@@ -120,6 +120,10 @@ static void test_flat(void **state)
     if (skip_without_bullet()) skip();
     trav_validate_row r = run("flat 2.5", 0);
     assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
+    /* the quantities, not only the suite's own verdict */
+    assert_true(r.L_min >= 0.95 && r.E_max <= 0.02 && !r.stuck);
+    assert_true(r.progress > 0.95 && r.progress < 1.05);
+    assert_true(fabs(r.sideslip_m) < 0.1);
 }
 
 /* Driving down 20 deg with the drives braking: L >= 0.9, no energy spent. */
@@ -139,6 +143,9 @@ static void test_ramp_over_the_top(void **state)
     if (skip_without_bullet()) skip();
     trav_validate_row r = run("ramp 25", 0);
     assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
+    /* energy is never below m g h; over the crest, not stuck */
+    assert_true(r.work_ratio >= 1.0 && r.work_ratio < 1.2);
+    assert_true(!r.stuck && r.L_mean >= 0.9 && r.progress > 0.9);
 }
 
 /* The paper's verdicts: the ring ditch and the 1 m step are not traversable
@@ -157,8 +164,12 @@ static void test_ditch_verdicts(void **state)
     d = run("ditch head-on, mu 0.8", 0);
     assert_int_equal(d.verdict, TRAV_VERDICT_PASS);
     assert_true(d.distance_m > 17 + 1.5);
-    assert_int_equal(run("ditch at 45", 0).verdict, TRAV_VERDICT_PASS);
-    assert_int_equal(run("hill head-on", 0).verdict, TRAV_VERDICT_PASS);
+    d = run("ditch at 45", 0);
+    assert_int_equal(d.verdict, TRAV_VERDICT_PASS);
+    assert_true(!d.stuck && d.progress > 0.9 && !d.overturned);
+    d = run("hill head-on", 0);
+    assert_int_equal(d.verdict, TRAV_VERDICT_PASS);
+    assert_true(!d.stuck && d.L_min >= 0.8 && d.progress > 0.9);
 }
 
 static void test_step_verdicts(void **state)
@@ -173,7 +184,9 @@ static void test_step_verdicts(void **state)
     assert_false(r.stuck);
     assert_true(r.L_min < 0.5);
     assert_true(fabs(r.sideslip_m) < 1.0); /* the line held, not driven along the edge */
-    assert_int_equal(run("step 0.5 m", 0).verdict, TRAV_VERDICT_PASS);
+    r = run("step 0.5 m", 0); /* crossed */
+    assert_int_equal(r.verdict, TRAV_VERDICT_PASS);
+    assert_true(!r.stuck && r.progress > 0.9 && r.L_min < 1.0);
 }
 
 /* Mirrored terrain and heading give the mirrored result. */
