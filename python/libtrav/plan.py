@@ -11,6 +11,7 @@ same path, cost and statistics as the CLI on the GeoTIFF `trav sweep` wrote.
 from __future__ import annotations
 
 import ctypes
+import math
 import os
 from collections.abc import Mapping
 from ctypes import byref, c_double
@@ -74,6 +75,11 @@ class _Maps:
                                        "needs L, E, A of shape (8, ny, nx) and grid or "
                                        "transform)")
             arrays = [maps["L"], maps["E"], maps["A"]]
+            stds = [maps.get(k) for k in ("L_std", "E_std", "A_std")]
+            if any(x is not None for x in stds) and not all(x is not None for x in stds):
+                raise TravInvalidError(-1, "plan: give all of L_std, E_std, A_std or none")
+            if stds[0] is not None:
+                arrays += stds
             shp = np.shape(arrays[0])
             if len(shp) != 3:
                 raise TravShapeError(-10, f"plan: maps L has shape {shp}; expected (8, ny, nx)")
@@ -95,19 +101,23 @@ class _Maps:
                                    f"E, A, not {type(maps).__name__}")
         want = (PLAN_HEADINGS, grid.ny, grid.nx)
         out = []
-        for name, a in zip("LEA", arrays):
+        for name, a in zip(("L", "E", "A", "L_std", "E_std", "A_std"), arrays):
             a = np.asarray(a)
             if a.shape != want:
                 raise TravShapeError(-10, f"plan: the {name} maps have shape {a.shape}; "
                                      f"expected {want} (8 headings k * 45 deg, ny, nx)")
             out.append(np.ascontiguousarray(a, dtype=np.float32))
-        self.L, self.E, self.A = out
+        self.L, self.E, self.A = out[:3]
+        self.std = out[3:]  # kept alive: the struct points into them
         self.grid = grid
         self.speed = v
         fp = _lib.c_float_p
         self.struct = _lib.PlanMapsStruct(_grid_struct(grid), self.L.ctypes.data_as(fp),
                                           self.E.ctypes.data_as(fp), self.A.ctypes.data_as(fp),
                                           v)
+        if self.std:
+            self.struct.L_std, self.struct.E_std, self.struct.A_std = (
+                a.ctypes.data_as(fp) for a in self.std)
 
 
 def _weights(weights):
@@ -133,8 +143,18 @@ def _weights(weights):
     return tuple(_number(x, "weight") for x in t)
 
 
-def _params(cost, weights, clip, astar, turn_radius, start_heading):
+SPEED_CHANGES = {"step": 0, "free": 1, "fixed": 2}
+
+
+def _params(cost, weights, clip, astar, turn_radius, start_heading, risk=0.0, min_l=0.0,
+            speed_change="step"):
     p = _lib.trav_plan_params_default()
+    p.risk_k = _number(risk, "risk")
+    p.min_l = _number(min_l, "min_l")
+    if speed_change not in SPEED_CHANGES:
+        raise TravInvalidError(-1, f"plan: unknown speed_change {speed_change!r} "
+                               "(step, free, fixed)")
+    p.speed_change = SPEED_CHANGES[speed_change]
     if not isinstance(cost, str) or cost not in COSTS:
         raise TravInvalidError(-1, f"plan: unknown cost {cost!r} (paper, locomotion, weighted)")
     p.cost = COSTS[cost]
@@ -199,12 +219,12 @@ class Path(_lib.Owned):
         n = int(_lib.trav_path_size(handle))
         pts = _lib.trav_path_points(handle)
         dt = np.dtype({"names": ["i", "j", "x", "y", "heading", "L", "E", "A", "cost",
-                                 "cum_cost", "speed"],
+                                 "cum_cost", "speed", "L_bound"],
                        "formats": ["<i8", "<i8", "<f8", "<f8", "<i4", "<f4", "<f4", "<f4",
-                                   "<f8", "<f8", "<f8"],
+                                   "<f8", "<f8", "<f8", "<f4"],
                        "offsets": [getattr(_lib.PathPointStruct, f).offset for f in
                                    ("i", "j", "x_m", "y_m", "heading", "L", "E", "A",
-                                    "cost", "cum_cost", "speed_mps")],
+                                    "cost", "cum_cost", "speed_mps", "L_bound")],
                        "itemsize": ctypes.sizeof(_lib.PathPointStruct)})
         if n:
             raw = ctypes.string_at(pts, n * ctypes.sizeof(_lib.PathPointStruct))
@@ -219,6 +239,7 @@ class Path(_lib.Owned):
         self.A = rec["A"].copy()
         self.step_cost = rec["cost"].copy()
         self.cum_cost = rec["cum_cost"].copy()
+        self.L_bound = rec["L_bound"].copy()  # L - K sL (= L without risk)
         # the target speed of the segment starting at each point (the last repeats)
         sp = rec["speed"].astype(np.float64)
         self.speeds = np.append(sp[1:], sp[-1:]) if n else sp
@@ -226,6 +247,12 @@ class Path(_lib.Owned):
         self.cost = self.stats["total_cost"]
         self.cost_kind = _COST_NAMES[int(params.cost)]
         self.turn_radius_m = float(params.turn_radius_m)
+        self.risk_k = float(params.risk_k)
+        self.min_l = float(params.min_l)
+        if self.risk_k > 0:
+            self.stats["min_L_bound"] = float(
+                _lib.trav_path_get_stats(handle).contents.min_L_bound)
+        self.speed_choice = None  # "step", "free" or "fixed" when the speed was chosen
         self.planner = ("heading-aware" if params.turn_radius_m > 0
                         else ("astar" if params.astar else "dijkstra"))
         self.weights = ((params.w_time, params.w_energy, params.w_wear)
@@ -269,6 +296,12 @@ class Path(_lib.Owned):
         props = {"cost_kind": self.cost_kind, "planner": self.planner}
         if self.turn_radius_m > 0:
             props["turn_radius_m"] = self.turn_radius_m
+        if self.speed_choice is not None:
+            props["speed_choice"] = self.speed_choice
+        if self.risk_k > 0:
+            props["risk_k"] = self.risk_k
+        if self.min_l > 0:
+            props["min_l"] = self.min_l
         if self.weights is not None:
             props.update(w_time=self.weights[0], w_energy=self.weights[1],
                          w_wear=self.weights[2])
@@ -277,6 +310,14 @@ class Path(_lib.Owned):
                      A=self.A.astype(float).tolist(), step_cost=self.step_cost.tolist(),
                      cum_cost=self.cum_cost.tolist(), heading_deg=self.heading_deg.tolist(),
                      speed_mps=(self.speeds.tolist() * (2 if len(self.speeds) == 1 else 1)))
+        if self.risk_k > 0:
+            props["L_bound"] = self.L_bound.astype(float).tolist()
+
+        def finite(v):  # JSON has no inf or nan: null, as trav plan writes
+            if isinstance(v, list):
+                return [finite(x) for x in v]
+            return None if isinstance(v, float) and not math.isfinite(v) else v
+        props = {k: finite(v) for k, v in props.items()}
         return {"type": "Feature", "geometry": {"type": "LineString", "coordinates": coords},
                 "properties": props}
 
@@ -288,7 +329,8 @@ class Path(_lib.Owned):
 
 def plan(maps, start, goal, cost: str = "paper", weights=None, vehicle=None, *,
          speed=None, astar: bool = False, turn_radius=None, clip: float = 0.1,
-         start_heading=None) -> Path:
+         start_heading=None, risk: float = 0.0, min_l: float = 0.0,
+         speed_change: str = "step") -> Path:
     """The optimal path from `start` to `goal` on traversability maps, through
     the C planner (trav_plan_run): the path `trav plan` finds on the same maps.
 
@@ -307,7 +349,17 @@ def plan(maps, start, goal, cost: str = "paper", weights=None, vehicle=None, *,
               turning radius (the CLI's --vehicle; 6.73 m for
               vehicles/forwarder.ini)
     speed:    which speed's maps of a multi-speed SweepResult (default: the
-              first), or the maps' speed of a mapping (for the time statistic)
+              first), or the maps' speed of a mapping (for the time statistic);
+              "auto": every speed of the SweepResult, the planner picks the speed
+              of each move (trav plan --speed auto; Path.speeds holds them)
+    speed_change: with speed="auto": "step" (at most one step up or down the
+              speeds between moves, the default), "free" or "fixed"
+    risk:     K >= 0: plan on the bounds L - K sL, E + K sE, A + K sA (--risk;
+              the maps need "L_std", "E_std", "A_std" arrays, an ensemble's
+              spread, e.g. read from the std bands of trav sweep --uncertainty)
+    min_l:    poses whose L bound is below it are no-go (--min-l); no route
+              above it: TravRefusedError, whose message names the best route's
+              lowest bound and where it is
     astar:    A* (the same optimal cost, fewer expansions)
     turn_radius: heading-aware planner with this radius in metres (--turn-radius)
     clip:     lower clip of L and E (0.1, the paper)
@@ -315,6 +367,7 @@ def plan(maps, start, goal, cost: str = "paper", weights=None, vehicle=None, *,
 
     Returns a Path.  Errors: TravRangeError (start or goal outside the maps),
     TravNonFiniteError (on a point without map data), TravUnreachableError,
+    TravRefusedError (min_l),
     TravInvalidError (unknown cost, bad weights, maps without the 8 headings),
     TravShapeError (maps of the wrong shape).
     """
@@ -327,10 +380,22 @@ def plan(maps, start, goal, cost: str = "paper", weights=None, vehicle=None, *,
             raise TravInvalidError(-1, f"plan: vehicle must be the path of a vehicle .ini "
                                    f"(for a radius use turn_radius=), not {vehicle!r}")
         turn_radius = vehicle_turn_radius(vehicle)
-    p = _params(cost, weights, clip, astar, turn_radius, start_heading)
-    m = _Maps(maps, speed)
+    p = _params(cost, weights, clip, astar, turn_radius, start_heading, risk, min_l,
+                speed_change)
     h = _lib.PATH_P()
     err = _lib.new_error()
+    if isinstance(speed, str) and speed == "auto":
+        if not isinstance(maps, SweepResult):
+            raise TravInvalidError(-1, "plan: speed='auto' needs a SweepResult with several "
+                                   "speeds (sweep(..., speeds=[0.5, 1.3, 2.0]))")
+        ms = [_Maps(maps, v) for v in maps.speeds]
+        arr = (_lib.PlanMapsStruct * len(ms))(*(m.struct for m in ms))
+        _lib.check(_lib.trav_plan_run_speeds(arr, len(ms), byref(p), x0, y0, x1, y1, byref(h),
+                                             byref(err)), err, "plan")
+        path = Path(h, p, ms[0].speed)
+        path.speed_choice = speed_change
+        return path
+    m = _Maps(maps, speed)
     _lib.check(_lib.trav_plan_run(byref(m.struct), byref(p), x0, y0, x1, y1, byref(h), byref(err)),
                err, "plan")
     return Path(h, p, m.speed)

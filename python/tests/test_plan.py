@@ -73,6 +73,10 @@ def same_as_cli(path, feature):
     (["--turn-radius", "5"], dict(turn_radius=5.0)),
     (["--vehicle", VEHICLE], dict(vehicle=VEHICLE)),
     (["--speed", "2", "--clip", "0.2"], dict(speed=2.0, clip=0.2)),
+    (["--speed", "auto"], dict(speed="auto")),
+    (["--speed", "auto", "--speed-change", "free", "--astar"],
+     dict(speed="auto", speed_change="free", astar=True)),
+    (["--speed", "auto", "--vehicle", VEHICLE], dict(speed="auto", vehicle=VEHICLE)),
 ])
 def test_plan_equals_trav_plan(trav, tmp_path, cli_maps, maps, args, kw):
     feats, _ = cli_plan(trav, tmp_path, cli_maps, *args)
@@ -208,3 +212,40 @@ def test_sweep_without_the_8_headings(tmp_path):
         r = lt.sweep(hm, GOLDEN, headings=4, spacing=2.0)
     with pytest.raises(lt.TravInvalidError, match="heading 45 deg are missing"):
         lt.plan(r, (10, 10), (20, 20))
+
+
+def test_risk_and_floor_on_hand_made_maps():
+    """--risk and --min-l from Python: a band of uncertain ground across the
+    direct line, with a certain gap at the north end; the risk-aware route
+    goes through the gap, the floor refuses when no gap is left."""
+    m = uniform_maps(nx=15, ny=9, L=0.9, E=0.2, A=0.05)
+    sd = np.zeros((8, 9, 15), np.float32)
+    sd[:, 1:, 7] = 0.3                           # column x = 15 m uncertain but for row 0
+    with_std = dict(m, L_std=sd, E_std=np.zeros_like(sd), A_std=np.zeros_like(sd))
+    start, goal = (1.0, 9.0), (29.0, 9.0)        # row 4, across the band
+    plain = lt.plan(with_std, start, goal)
+    assert 4 in plain.ij[:, 1].tolist() and plain.stats["min_L"] == pytest.approx(0.9)
+    safe = lt.plan(with_std, start, goal, risk=2.0, min_l=0.5)
+    cross = [j for (i, j) in safe.ij.tolist() if i == 7]
+    assert cross == [0]                          # through the certain gap only
+    assert (safe.L - 2.0 * sd[0][safe.ij[:, 1], safe.ij[:, 0]] >= 0.5 - 1e-6).all()
+    assert safe.cost > plain.cost                # safety costs length
+    sd[:, 0, 7] = 0.3                            # the gap closes
+    with pytest.raises(lt.TravRefusedError, match="refused: no route .* floor 0.5"):
+        lt.plan(with_std, start, goal, risk=2.0, min_l=0.5)
+    with pytest.raises(lt.TravInvalidError, match="standard deviations"):
+        lt.plan(m, start, goal, risk=1.0)
+    with pytest.raises(lt.TravInvalidError, match="L_std, E_std, A_std or none"):
+        lt.plan(dict(m, L_std=sd), start, goal)
+    with pytest.raises(lt.TravInvalidError, match="speed_change"):
+        lt.plan(m, start, goal, speed_change="sometimes")
+    with pytest.raises(lt.TravInvalidError, match="several speeds"):
+        lt.plan(m, start, goal, speed="auto")
+
+
+def test_speed_auto_picks_from_the_sweep_speeds(maps):
+    p = lt.plan(maps, START, GOAL, speed="auto", speed_change="free")
+    assert set(np.round(p.speeds, 6).tolist()) <= {1.3, 2.0}
+    fixed = [lt.plan(maps, START, GOAL, speed=v) for v in (1.3, 2.0)]
+    # free speed choice can always do what a one-speed route does
+    assert p.cost <= min(f.cost for f in fixed) + 1e-9
