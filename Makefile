@@ -5,6 +5,7 @@
 #   make test       every test: cmocka unit tests, CLI tests, install test, pytest
 #   make check      the quick loop: unit tests, the main CLI suites, pytest
 #   make asan       unit tests under AddressSanitizer + UBSan (build-asan/)
+#   make fuzz       the libFuzzer harnesses, FUZZ_S=60 seconds each (build-fuzz/)
 #   make bench      benchmarks (prints one line per benchmark)
 #   make demo       the main job on the built-in default terrain -> out/demo/
 #   make dataset    simulate the datasets at the paper's scale -> data/ (resumable; DURATION=500)
@@ -50,7 +51,8 @@ ifeq ($(DEPS_FIRST),1)
 $(or $(MAKECMDGOALS),all): deps-then-make
 	@:
 deps-then-make:
-	@WITH_BULLET=$(WITH_BULLET) WITH_OSMESA=$(WITH_OSMESA) CC="$(CC)" ./scripts/deps.sh
+	@WITH_BULLET=$(WITH_BULLET) WITH_OSMESA=$(WITH_OSMESA) CC="$(CC)" \
+	    FUZZ=$(if $(filter fuzz,$(MAKECMDGOALS)),1,0) ./scripts/deps.sh
 	@$(MAKE) --no-print-directory NODEPS=1 $(MAKECMDGOALS)
 
 else
@@ -157,7 +159,7 @@ TRAV := $(if $(filter build,$(BUILD)),bin/trav,$(BUILD)/trav)
 PY := .venv/bin/python
 
 .PHONY: all lib tools tests benches test check unit asan bench demo install uninstall deps clean \
-        python-lib train results dataset report routes
+        python-lib train results dataset report routes fuzz fuzz-build
 all: lib tools
 
 deps:
@@ -264,6 +266,33 @@ asan:
 	$(MAKE) NODEPS=1 BUILD=build-asan SANITIZER=address,undefined OPT="-O1 -g" lib tests
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 BUILD=build-asan ./tests/run_all.sh --unit-only
 
+# Fuzzing (tests/fuzz/, docs/fuzzing.md): the harnesses built with clang's
+# libFuzzer under ASan + UBSan in build-fuzz/ (the core build: no simulator,
+# no OSMesa, no OpenMP), then each run FUZZ_S seconds on its seed corpus by
+# tests/fuzz/run.sh, which fails on any crash, leak, UB or timeout and keeps
+# the input in build-fuzz/crashes/NAME/.  The library and tools objects are
+# instrumented (-fsanitize=fuzzer-no-link), the harnesses link libFuzzer.
+FUZZ_S ?= 60
+FUZZ_BUILD := build-fuzz
+FUZZ_NAMES := $(patsubst tests/fuzz/fuzz_%.c,%,$(sort $(wildcard tests/fuzz/fuzz_*.c)))
+FUZZ_BIN := $(FUZZ_NAMES:%=$(BUILD)/fuzz/fuzz_%)
+# the tools' objects but main (tools/trav.c), as an archive: a harness pulls
+# in only what it calls
+FUZZ_TOOLS := $(BUILD)/fuzz/libtools.a
+fuzz:
+	$(MAKE) --no-print-directory NODEPS=1 BUILD=$(FUZZ_BUILD) CC=clang CXX=clang++ OPENMP=0 \
+	    WITH_BULLET=0 WITH_OSMESA=0 SANITIZER=address,undefined OPT="-O1 -g" \
+	    CFLAGS=-fsanitize=fuzzer-no-link fuzz-build
+	@BUILD=$(FUZZ_BUILD) FUZZ_S=$(FUZZ_S) ./tests/fuzz/run.sh $(FUZZ_NAMES)
+fuzz-build: $(FUZZ_BIN)
+$(FUZZ_TOOLS): $(filter-out $(BUILD)/obj/tools/trav.o,$(TOOL_OBJ))
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(FUZZ_TOOLS) $(RSTATIC) $(STATIC)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_ALL) -Itools $(GDAL_CFLAGS) $(CFLAGS_ALL) -fsanitize=fuzzer $(LDFLAGS) \
+	    -o $@ $< $(FUZZ_TOOLS) $(RSTATIC) $(STATIC) $(GDAL_LIBS) $(LDLIBS_ALL)
+
 bench: lib tools benches
 	@./bench/run_all.sh
 
@@ -330,7 +359,7 @@ uninstall:
 	rm -rf $(DESTDIR)$(PREFIX)/share/libtrav
 
 clean:
-	rm -rf build build-asan bin python/libtrav/libtrav.so python/libtrav/libtrav-render.so
+	rm -rf build build-asan build-fuzz bin python/libtrav/libtrav.so python/libtrav/libtrav-render.so
 
 -include $(shell find $(BUILD) build-asan -name '*.d' 2>/dev/null)
 

@@ -6,7 +6,7 @@
 # The training environment (.venv-train, with PyTorch) is separate: scripts/train.sh.
 # The build toggles come as environment variables (the Makefile passes them):
 # WITH_BULLET=0 leaves out Bullet and Eigen, WITH_OSMESA=0 leaves out OSMesa;
-# CC=clang adds clang.
+# CC=clang adds clang; FUZZ=1 (make fuzz) clang and libclang-rt-14-dev.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WITH_BULLET=${WITH_BULLET:-1}
@@ -19,6 +19,8 @@ if [ "$WITH_BULLET" = 1 ]; then PKGS+=(libbullet-dev libeigen3-dev); fi
 if [ "$WITH_OSMESA" = 1 ]; then PKGS+=(libosmesa6-dev); fi
 # a clang build (make CC=clang: CI's core stage) needs the compiler
 case "$(basename "${CC:-cc}")" in clang*) PKGS+=(clang) ;; esac
+# make fuzz (FUZZ=1): clang and its libFuzzer runtime (tests/fuzz/, docs/fuzzing.md)
+if [ "${FUZZ:-0}" = 1 ]; then PKGS+=(clang libclang-rt-14-dev); fi
 
 missing=()
 for p in "${PKGS[@]}"; do
