@@ -502,6 +502,19 @@ int load_paths(const char *fn, const raster_georef *map, path *paths, int *np, i
     if (rc)
         return cli_error("%s: malformed path file (GeoJSON coordinates must be arrays of "
                          "finite numbers)", fn);
+    /* An empty geometry ("coordinates": []) draws nothing: dropped, so that
+     * every path kept has a first point (the messages below name it). */
+    int kept = before;
+    for (int k = before; k < *np; k++) {
+        if (paths[k].n == 0) {
+            free(paths[k].xy);
+        } else {
+            if (kept != k) paths[kept] = paths[k];
+            kept++;
+        }
+    }
+    for (int k = kept; k < *np; k++) memset(&paths[k], 0, sizeof paths[k]);
+    *np = kept;
     size_t pts = 0;
     for (int k = before; k < *np; k++) {
         pts += paths[k].n;
