@@ -22,4 +22,11 @@ int sim_collect(int argc, char **argv);
 /* trav sim drive (argv[0] = "drive"; tools/sim_drive.c). */
 int sim_drive(int argc, char **argv);
 
+/* The --path file of trav sim drive: CSV "x,y[,speed]" lines or the first
+ * GeoJSON LineString (with properties.speed_mps): *xy receives 2 * *n
+ * malloc'd doubles, *speed *n speeds or NULL when the file gives none.  At
+ * least 2 points.  CLI_OK, or CLI_FAIL after printing the error
+ * (tests/fuzz/fuzz_path.c reads it too). */
+int sim_drive_read_path(const char *path, double **xy, double **speed, size_t *n);
+
 #endif

@@ -138,8 +138,8 @@ static int parse_geojson(const char *path, const char *buf, path_pts *p, int *ha
     return rc;
 }
 
-/* The path file: points, and *speed (NULL: the file gives none). */
-static int read_path(const char *path, double **xy, double **speed, size_t *n)
+/* The path file: points, and *speed (NULL: the file gives none); sim_cli.h. */
+int sim_drive_read_path(const char *path, double **xy, double **speed, size_t *n)
 {
     char *buf = NULL;
     int rc = read_text(path, &buf);
@@ -366,7 +366,7 @@ int sim_drive(int argc, char **argv)
     }
     double *xy = NULL, *speed = NULL;
     size_t n = 0;
-    int rc = read_path(ppath, &xy, &speed, &n);
+    int rc = sim_drive_read_path(ppath, &xy, &speed, &n);
     if (rc) return rc;
     if (speed && speed_given) {
         /* --speed wins: a constant drive of a planned route */
