@@ -384,6 +384,18 @@ static const char *speed_change_name(trav_speed_change c)
     return c == TRAV_SPEED_FREE ? "free" : (c == TRAV_SPEED_FIXED ? "fixed" : "step");
 }
 
+/* After `before`, a number in fmt, or null when it is not finite: JSON has
+ * no inf or nan (a path that starts and ends on one point below the floor
+ * has an infinite step cost there, a heading with no data a NaN L). */
+static void json_num(FILE *f, const char *before, const char *fmt, double v)
+{
+    fputs(before, f);
+    if (isfinite(v))
+        fprintf(f, fmt, v);
+    else
+        fputs("null", f);
+}
+
 static int write_feature(FILE *f, const geojson_ctx *g, const trav_path *path,
                          const trav_plan_params *p, int last)
 {
@@ -412,16 +424,19 @@ static int write_feature(FILE *f, const geojson_ctx *g, const trav_path *path,
     if (p->min_l > 0) fprintf(f, ", \"min_l\": %g", p->min_l);
     if (p->cost == TRAV_COST_WEIGHTED)
         fprintf(f, ", \"w_time\": %g, \"w_energy\": %g, \"w_wear\": %g", p->w_time, p->w_energy, p->w_wear);
-    fprintf(f, ",\n       \"total_cost\": %.6g, \"max_cost\": %.6g, \"min_L\": %.6g, \"length_m\": %.6g, "
-               "\"energy_J\": %.6g, \"time_s\": %.6g, \"turns\": %lld, \"expanded\": %lld",
-            s->total_cost, s->max_cost, s->min_L, s->length_m, s->energy_j, s->time_s,
-            (long long)s->n_turns, (long long)s->expanded);
-    if (p->risk_k > 0) fprintf(f, ", \"min_L_bound\": %.6g", s->min_L_bound);
+    json_num(f, ",\n       \"total_cost\": ", "%.6g", s->total_cost);
+    json_num(f, ", \"max_cost\": ", "%.6g", s->max_cost);
+    json_num(f, ", \"min_L\": ", "%.6g", s->min_L);
+    json_num(f, ", \"length_m\": ", "%.6g", s->length_m);
+    json_num(f, ", \"energy_J\": ", "%.6g", s->energy_j);
+    json_num(f, ", \"time_s\": ", "%.6g", s->time_s);
+    fprintf(f, ", \"turns\": %lld, \"expanded\": %lld", (long long)s->n_turns, (long long)s->expanded);
+    if (p->risk_k > 0) json_num(f, ", \"min_L_bound\": ", "%.6g", s->min_L_bound);
     /* the target speed of the segment that starts at each coordinate (the last
      * repeats): what trav sim drive follows; one value per coordinate */
     fprintf(f, ",\n       \"speed_mps\": [");
     for (size_t q = 0; q < n + (n == 1); q++)
-        fprintf(f, "%s%.4g", q ? ", " : "", pt[q + 1 < n ? q + 1 : n - 1].speed_mps);
+        json_num(f, q ? ", " : "", "%.4g", pt[q + 1 < n ? q + 1 : n - 1].speed_mps);
     fprintf(f, "]");
     const char *keys[7] = {"L", "E", "A", "step_cost", "cum_cost", "heading_deg", "L_bound"};
     for (int k = 0; k < (p->risk_k > 0 ? 7 : 6); k++) {
@@ -430,7 +445,7 @@ static int write_feature(FILE *f, const geojson_ctx *g, const trav_path *path,
             double v = k == 0 ? pt[q].L : k == 1 ? pt[q].E : k == 2 ? pt[q].A
                      : k == 3 ? pt[q].cost : k == 4 ? pt[q].cum_cost
                      : k == 5 ? pt[q].heading * 45.0 : pt[q].L_bound;
-            fprintf(f, "%s%.5g", q ? ", " : "", v);
+            json_num(f, q ? ", " : "", "%.5g", v);
         }
         fprintf(f, "]");
     }
