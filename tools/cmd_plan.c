@@ -1,6 +1,7 @@
 /* trav plan: optimal paths on the maps of `trav sweep` (see trav/plan.h). */
 #include "cli.h"
 #include "maps.h"
+#include "plan_cli.h"
 #include "plan_layers.h"
 #include "raster.h"
 
@@ -368,17 +369,6 @@ static void json_str(FILE *f, const char *s)
     fputc('"', f);
 }
 
-/* Where the output's coordinates come from: the maps' own (x, y) in metres,
- * or (with --rfc7946) WGS 84 longitude, latitude through OGR. */
-typedef struct {
-    OGRCoordinateTransformationH ct; /* NULL: the maps' coordinates */
-    const char *maps, *maps_sha256, *maps_crs, *version, *command;
-    const double *speeds;         /* the speeds planned on, increasing */
-    int n_speeds, speed_auto;
-    trav_speed_change speed_change;
-    const char *const *maps_meta; /* the maps' TRAV_* metadata */
-} geojson_ctx;
-
 static const char *speed_change_name(trav_speed_change c)
 {
     return c == TRAV_SPEED_FREE ? "free" : (c == TRAV_SPEED_FIXED ? "fixed" : "step");
@@ -455,8 +445,8 @@ static int write_feature(FILE *f, const geojson_ctx *g, const trav_path *path,
     return CLI_OK;
 }
 
-static int write_geojson(const char *out, const char *crs_wkt, const geojson_ctx *g,
-                         trav_path **paths, trav_plan_params *params, int n)
+int plan_write_geojson(const char *out, const char *crs_wkt, const geojson_ctx *g,
+                       trav_path **paths, trav_plan_params *params, int n)
 {
     cli_out o;
     if (cli_out_open(&o, out) != CLI_OK)
@@ -762,7 +752,7 @@ int cmd_plan(int argc, char **argv)
     if (rc == CLI_OK && (lay.points || lay.gpx))
         fprintf(stderr, "trav plan: wrote%s%s%s%s\n", lay.points ? " " : "",
                 lay.points ? lay.points : "", lay.gpx ? " " : "", lay.gpx ? lay.gpx : "");
-    if (rc == CLI_OK) rc = write_geojson(out, m.geo.crs_wkt, &gj, paths, params, n);
+    if (rc == CLI_OK) rc = plan_write_geojson(out, m.geo.crs_wkt, &gj, paths, params, n);
     if (rc == CLI_OK) fprintf(stderr, "trav plan: wrote %s\n", out);
 out:
     if (hashing) pthread_join(job.thread, NULL);
