@@ -9,7 +9,9 @@
 # ft: features); fails when any harness finds a crash, a leak, undefined
 # behaviour, a timeout (-timeout=10 s per input) or runs out of memory
 # (-rss_limit_mb=2048): the input is kept in $BUILD/crashes/NAME/, and
-# `$BUILD/fuzz/fuzz_NAME FILE` replays it.
+# `$BUILD/fuzz/fuzz_NAME FILE` replays it.  Then, replaying the corpus the
+# run ended with (FUZZ_FILES=0 skips it), the edges reached in each file of
+# lib/ and tools/ that the harness reaches at all (covered / instrumented).
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 BUILD=${BUILD:-build-fuzz}
@@ -56,6 +58,18 @@ for name in "$@"; do
     cov=$(grep -aE '^#[0-9]+[[:space:]].*cov: ' "$log" | tail -1 | sed -n 's/.* cov: \([0-9]*\) ft: \([0-9]*\).*/cov: \1 ft: \2/p')
     corp=$(grep -aE '^#[0-9]+[[:space:]].*corp: ' "$log" | tail -1 | sed -n 's/.* corp: \([0-9]*\)\/\([0-9a-zA-Z]*\).*/corpus \1 inputs (\2)/p')
     printf 'fuzz: %-8s %s execs (%s/s), %s, %s' "$name" "${execs:-?}" "${rate:-?}" "${cov:-cov: ?}" "${corp:-corpus ?}"
+    # the edges reached in each source file of the project (covered / all
+    # the file's instrumented edges), replaying the corpus the run ended with
+    if [ "$rc" -eq 0 ] && [ "${FUZZ_FILES:-1}" = 1 ]; then
+        "$bin" -runs=0 -print_coverage=1 -close_fd_mask=3 "$work" "$seeds" 2>&1 |
+            awk -v root="$PWD/" '/^(UN)?COVERED_FUNC: / {
+                    split($5, e, "/"); f = $NF; sub(/:[0-9]+$/, "", f)
+                    if (index(f, root) == 1) f = substr(f, length(root) + 1)
+                    if (f !~ /^(lib|tools)\//) next
+                    cov[f] += e[1]; all[f] += e[2] }
+                END { for (f in cov) if (cov[f] > 0) printf "%s %d/%d\n", f, cov[f], all[f] }' |
+            sort >"$BUILD/fuzz/$name.files"
+    fi
     if [ "$rc" -ne 0 ] || ls "$crashes"/* >/dev/null 2>&1; then
         echo ": FAILED (exit $rc)"
         grep -aE 'ERROR: |SUMMARY: |^fuzz: .*check failed|runtime error' "$log" | head -5 | sed 's/^/    /'
@@ -64,6 +78,8 @@ for name in "$@"; do
         failed+=("$name")
     else
         echo ": ok"
+        [ -s "$BUILD/fuzz/$name.files" ] &&
+            echo "    edges: $(awk '{ printf "%s%s %s", (NR > 1 ? ", " : ""), $1, $2 }' "$BUILD/fuzz/$name.files")"
     fi
 done
 if ((${#failed[@]})); then
