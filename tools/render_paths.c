@@ -32,13 +32,33 @@ static int path_push(path *p, double x, double y)
 }
 
 
+/* The next "coordinates" member at or after p (in text s): the key itself,
+ * not those letters inside a string value -- a property or the command line
+ * that quotes them (\"coordinates\"), where the quote is escaped by an odd
+ * number of backslashes -- nor a string value "coordinates" (no ':' after
+ * it).  NULL when there is none. */
+static const char *next_coords(const char *s, const char *p)
+{
+    while ((p = strstr(p, "\"coordinates\""))) {
+        size_t bs = 0;
+        while (p - bs > s && p[-1 - (ptrdiff_t)bs] == '\\')
+            bs++;
+        const char *q = p + 13;
+        q += strspn(q, " \t\r\n");
+        if (bs % 2 == 0 && *q == ':')
+            return p;
+        p++;
+    }
+    return NULL;
+}
+
 /* Parse every "coordinates" array into paths (each one a path).  Inside an
  * array only numbers, brackets, commas and white space are accepted; every
  * position needs 2 (or 3, with an altitude) finite numbers.  -1 on junk. */
 static int parse_geojson(const char *s, path *paths, int *np, int cap)
 {
     const char *p = s;
-    while ((p = strstr(p, "\"coordinates\""))) {
+    while ((p = next_coords(s, p))) {
         if (*np >= cap)
             return -2;
         p = strchr(p, '[');
@@ -295,11 +315,11 @@ static void feature_name(const char *feat, char *buf, size_t cap)
         snprintf(buf, cap, "%s cost", kind);
 }
 
-/* Occurrences of "coordinates" in [a, b). */
-static int count_coords(const char *a, const char *b)
+/* "coordinates" members in [a, b) of text s. */
+static int count_coords(const char *s, const char *a, const char *b)
 {
     int n = 0;
-    for (const char *p = a; (p = strstr(p, "\"coordinates\"")) && p < b; p++)
+    for (const char *p = a; (p = next_coords(s, p)) && p < b; p++)
         n++;
     return n;
 }
@@ -315,7 +335,7 @@ static void geojson_names(const char *s, path *paths, int first, int np)
             const char *e = json_skip(p);
             if (!e)
                 return;
-            int c = count_coords(p, e);
+            int c = count_coords(s, p, e);
             char name[128];
             feature_name(p, name, sizeof name);
             for (int q = 0; q < c && k < np; q++, k++)
@@ -325,7 +345,7 @@ static void geojson_names(const char *s, path *paths, int first, int np)
                 break;
             p = json_ws(p + 1);
         }
-    } else if (*top == '{' && count_coords(top, top + strlen(top)) == np - first) {
+    } else if (*top == '{' && count_coords(s, top, top + strlen(top)) == np - first) {
         /* A single Feature (or bare geometry: no properties, no name). */
         char name[128];
         feature_name(top, name, sizeof name);
@@ -482,7 +502,7 @@ int load_paths(const char *fn, const raster_georef *map, path *paths, int *np, i
     if (cli_skip_bom(s) != s) /* a UTF-8 byte-order mark */
         memmove(s, s + 3, len - 2), len -= 3;
     int before = *np, rc, bad_line = 0, geojson_no_crs = 0;
-    if (strstr(s, "\"coordinates\"")) {
+    if (next_coords(s, s)) {
         geojson_no_crs = !strstr(s, "\"crs\"");
         rc = parse_geojson(s, paths, np, cap);
         if (rc == 0)

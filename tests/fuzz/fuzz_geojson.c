@@ -124,7 +124,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     const trav_path_point *pt = trav_path_points(route);
     char *text = cli_slurp(fn, NULL);
     FUZZ_CHECK(text != NULL, "reading %s back", fn);
-    if (getenv("FUZZ_SHOW")) fputs(text, stdout); /* replaying one input: what was written */
+    if (getenv("FUZZ_SHOW")) fputs(text, stderr); /* replaying one input: what was written */
 
     /* tools/cli.c */
     double *xy = NULL, *sp = NULL;
