@@ -8,7 +8,8 @@
 # harness the executions, the rate and libFuzzer's final coverage (cov: edges,
 # ft: features); fails when any harness finds a crash, a leak, undefined
 # behaviour, a timeout (-timeout=10 s per input) or runs out of memory
-# (-rss_limit_mb=2048): the input is kept in $BUILD/crashes/NAME/, and
+# (-rss_limit_mb=2048): the input is kept in $BUILD/crashes/NAME/ (until
+# the next run of that harness), and
 # `$BUILD/fuzz/fuzz_NAME FILE` replays it.  Then, replaying the corpus the
 # run ended with (FUZZ_FILES=0 skips it), the edges reached in each file of
 # lib/ and tools/ that the harness reaches at all (covered / instrumented).
@@ -43,7 +44,7 @@ for name in "$@"; do
     crashes=$BUILD/crashes/$name
     log=$BUILD/fuzz/$name.log
     [ -x "$bin" ] || { echo "fuzz: $bin is missing" >&2; failed+=("$name"); continue; }
-    rm -rf "$work" && mkdir -p "$work" "$crashes"
+    rm -rf "$work" "$crashes" && mkdir -p "$work" "$crashes"
     dict=()
     [ -f "tests/fuzz/$name.dict" ] && dict=(-dict="tests/fuzz/$name.dict")
     # -close_fd_mask=3: the code under test prints its error messages to
