@@ -290,7 +290,7 @@ $(FUZZ_TOOLS): $(filter-out $(BUILD)/obj/tools/trav.o,$(TOOL_OBJ))
 	rm -f $@ && ar rcs $@ $^
 $(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(FUZZ_TOOLS) $(RSTATIC) $(STATIC)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_ALL) -Itools $(GDAL_CFLAGS) $(CFLAGS_ALL) -fsanitize=fuzzer $(LDFLAGS) \
+	$(CC) $(CPPFLAGS_ALL) -Itools $(GDAL_CFLAGS) $(CFLAGS_ALL) -fsanitize=fuzzer $(LDFLAGS) -MMD -MP \
 	    -o $@ $< $(FUZZ_TOOLS) $(RSTATIC) $(STATIC) $(GDAL_LIBS) $(LDLIBS_ALL)
 
 bench: lib tools benches
