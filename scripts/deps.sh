@@ -6,7 +6,7 @@
 # The training environment (.venv-train, with PyTorch) is separate: scripts/train.sh.
 # The build toggles come as environment variables (the Makefile passes them):
 # WITH_BULLET=0 leaves out Bullet and Eigen, WITH_OSMESA=0 leaves out OSMesa;
-# CC=clang adds clang.
+# CC=clang adds clang; FUZZ=1 (make fuzz) clang and libclang-rt-14-dev.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WITH_BULLET=${WITH_BULLET:-1}
@@ -22,6 +22,8 @@ case "$(basename "${CC:-cc}")" in clang*) PKGS+=(clang) ;; esac
 # the QGIS provider's test (make test-qgis sets QGIS=1): Debian's PyQGIS, which
 # brings qgis.core, qgis.analysis and the Processing plugin (python3-qgis-common)
 if [ "${QGIS:-0}" = 1 ]; then PKGS+=(python3-qgis); fi
+# make fuzz (FUZZ=1): clang and its libFuzzer runtime (tests/fuzz/, docs/fuzzing.md)
+if [ "${FUZZ:-0}" = 1 ]; then PKGS+=(clang libclang-rt-14-dev); fi
 
 missing=()
 for p in "${PKGS[@]}"; do
