@@ -732,7 +732,21 @@ trav_status trav_plan_run_speeds(const trav_plan_maps *m, size_t n_speeds,
                               !start_ok ? y0_m : y1_m);
     const double xy[4] = {x0_m, y0_m, x1_m, y1_m};
     st = plan_once(&s, 1, nstates, spt, gpt, out, err);
-    if (st == TRAV_E_UNREACHABLE && p->min_l > 0)
+    if (st == TRAV_OK && p->min_l > 0 && (*out)->stats.min_L_bound < p->min_l) {
+        /* the floor holds at every pose the route enters; the start (or a
+         * route that never leaves it) is not entered: refuse it there too */
+        const trav_path_stats *bs = &(*out)->stats;
+        const trav_path_point *w = &(*out)->pts[bs->min_L_bound_at];
+        st = trav_error_set(err, TRAV_E_REFUSED,
+                            "refused: the route from (%.3f, %.3f) to (%.3f, %.3f) %s at (%.3f, "
+                            "%.3f), whose L%s is %.3f there (heading %d deg), below the floor %g",
+                            x0_m, y0_m, x1_m, y1_m,
+                            bs->min_L_bound_at == 0 ? "starts" : "passes", w->x_m, w->y_m,
+                            p->risk_k > 0 ? " bound" : "", bs->min_L_bound, w->heading * 45,
+                            p->min_l);
+        trav_path_destroy(*out);
+        *out = NULL;
+    } else if (st == TRAV_E_UNREACHABLE && p->min_l > 0)
         st = refuse(&s, nstates, spt, gpt, xy, err);
     else if (st == TRAV_E_UNREACHABLE)
         st = trav_error_set(err, TRAV_E_UNREACHABLE,

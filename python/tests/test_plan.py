@@ -249,3 +249,19 @@ def test_speed_auto_picks_from_the_sweep_speeds(maps):
     fixed = [lt.plan(maps, START, GOAL, speed=v) for v in (1.3, 2.0)]
     # free speed choice can always do what a one-speed route does
     assert p.cost <= min(f.cost for f in fixed) + 1e-9
+
+
+def test_floor_holds_at_the_start():
+    """--min-l holds at every pose of the route, the start included (a route
+    that never leaves a no-go start is refused too)."""
+    m = uniform_maps(nx=10, ny=8, L=0.9)
+    m["L"][:, 4, 0] = 0.3                       # the start point (1, 7) is poor in every heading
+    with pytest.raises(lt.TravRefusedError, match=r"lowest L, 0.300, at \(1.000, 7.000\)"):
+        lt.plan(m, (1, 7), (15, 7), min_l=0.5)
+    with pytest.raises(lt.TravRefusedError, match=r"starts at \(1.000, 7.000\).* below the floor 0.5"):
+        lt.plan(m, (1, 7), (1, 7), min_l=0.5)
+    ok = lt.plan(m, (3, 7), (15, 7), min_l=0.5)  # from a good point: fine
+    assert ok.stats["min_L"] == pytest.approx(0.9)
+    one = lt.plan(m, (3, 7), (3, 7), min_l=0.5)  # a one-point route on good ground
+    assert len(one) == 1
+    assert all(v is not None for v in one.to_geojson()["properties"]["step_cost"])
