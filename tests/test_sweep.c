@@ -127,7 +127,7 @@ static void test_invariance_and_clamp(void **state)
     sp.n_threads = 1;
     assert_int_equal(trav_sweep_run(fx->cnn, fx->hm, &pts, &sp, a, n, NULL, &err), TRAV_OK);
     const size_t tiles[3] = {1, 77, 100000};
-    for (int t = 0; t < 3; t++) {
+    for (int t = LIGHT; t < 3 - LIGHT; t++) { /* ASan: the 2-thread run only */
         sp.n_threads = 1 + t; /* 1, 2, 3 threads */
         sp.tile_points = tiles[t];
         memset(b, 0, n * sizeof(float));
@@ -286,7 +286,7 @@ static void test_grid_exact(void **state)
     assert_true(maxd <= 1e-5);
     /* Thread counts and tile_points do not change the grid path's bits. */
     const size_t tiles[3] = {1, 77, 100000};
-    for (int t = 0; t < 3; t++) {
+    for (int t = LIGHT; t < 3 - LIGHT; t++) { /* ASan: the 2-thread run only */
         sp.n_threads = 1 + t; /* 1, 2, 3 threads */
         sp.tile_points = tiles[t];
         memset(a, 0, n * sizeof(float));
