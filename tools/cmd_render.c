@@ -64,7 +64,7 @@ static void usage(FILE *f)
         "                    \"name\" property, else its cost (\"cost_kind\", as trav plan\n"
         "                    writes it, with the turning radius of a heading-aware\n"
         "                    path), else the file name\n"
-        "  --no-legend       (map) no legend\n"
+        "  --no-legend       (map, 3d) no legend of the named routes\n"
         "  --start X,Y --goal X,Y   (map) start and goal markers\n"
         "  --threads N       threads for the hillshade (0 = default)\n"
         "  -o, --output OUT.png\n");
@@ -114,7 +114,7 @@ static int allowed(const char *sub, int c)
         return c == O_VALUES || c == O_VIEW_AZ || c == O_VIEW_EL || c == O_ZSCALE ||
                c == O_WIDTH || c == O_HEIGHT || c == O_BAND || c == O_BAND_NAME ||
                c == O_PATH || c == O_HEADING || c == O_CMAP || c == O_MIN || c == O_MAX ||
-               c == O_LOG || c == O_LABEL || c == O_UNITS || c == O_NOCB;
+               c == O_LOG || c == O_LABEL || c == O_UNITS || c == O_NOCB || c == O_NOLEGEND;
     if (c == O_VALUES || c == O_VIEW_AZ || c == O_VIEW_EL || c == O_ZSCALE || c == O_WIDTH ||
         c == O_HEIGHT)
         return 0;

@@ -94,7 +94,17 @@ int render_3d(const render_opts *o)
         trav_text_size(o->label, font > 1 ? font - 1 : 1, &lw, &lh);
         lh += pad / 2;
     }
-    int W = p.width_px + (bar_w ? bar_w + 2 * pad : 0), H = p.height_px + th + lh + 2 * pad;
+    /* A legend under the scene naming the routes drawn (their colours). */
+    trav_legend_entry legend[64];
+    int nl = 0, lg_w = 0, lg_h = 0, lfont = font > 2 ? font - 1 : font;
+    for (int k = 0; k < np && !o->no_legend; k++)
+        if (paths[k].n > 0)
+            legend[nl++] = (trav_legend_entry){paths[k].name, colours[k % 4], TRAV_LEGEND_LINE,
+                                               p.path_width_px};
+    if (nl && !trav_legend_size(legend, nl, lfont, p.width_px - 2 * pad, &lg_w, &lg_h))
+        nl = 0;
+    int W = p.width_px + (bar_w ? bar_w + 2 * pad : 0);
+    int H = p.height_px + th + lh + 2 * pad + (nl ? lg_h + pad + pad / 2 : 0);
     if (trav_image_create(W, H, (trav_rgba){255, 255, 255, 255}, &img, &err)) {
         cli_error("%s", err.msg);
         goto done;
@@ -106,6 +116,9 @@ int render_3d(const render_opts *o)
     trav_image_blit(img, scene, 0, th + lh + 2 * pad);
     if (bar)
         trav_image_blit(img, bar, p.width_px + pad, th + lh + 2 * pad + (p.height_px - bar_h) / 2);
+    if (nl)
+        trav_image_draw_legend(img, pad, th + lh + 2 * pad + p.height_px + pad / 2, legend, nl, lfont,
+                               p.width_px - 2 * pad, (trav_rgba){20, 20, 20, 255});
     rc = write_png(img, o->output);
     if (rc == CLI_OK)
         fprintf(stderr, "trav render 3d: %s (%d x %d) in %.2f s\n", o->output, W, H, cli_now() - t0);

@@ -37,32 +37,62 @@ void style_from_name(const char *d, trav_colorscale *cs, int *range01)
     }
 }
 
-/* The colour bar caption for a band description, from its measure letter
- * (the first word): L, E and A are dimensionless in [0, 1] (E and A
- * normalised by the constants of trav/measures.h), cost is the planner's
- * cost of a grid step, heights are metres.  NULL when unknown. */
+/* The colour bar caption for a band description, from its measure (the
+ * first word), in words a forester reads without the paper: L, E and A are
+ * dimensionless in [0, 1] (E and A normalised by the constants of
+ * trav/measures.h), *_std an ensemble's spread of them, cost the planner's
+ * cost of a grid step, heights metres.  NULL when unknown. */
 const char *units_from_name(const char *d)
 {
     char first[32] = "";
     if (!d || sscanf(d, "%31s", first) != 1)
         return NULL;
-    if (!strcmp(first, "L"))
-        return "L (0-1)";
-    if (!strcmp(first, "E"))
-        return "E (normalised, E0 = 700 kJ/m)";
-    if (!strcmp(first, "A"))
-        return "A (normalised, A0 = 100 m/s\xc2\xb2)";
+    static const struct {
+        const char *measure, *caption;
+    } CAPTIONS[] = {
+        {"L", "L: locomotion, the share of the target speed kept (0-1)"},
+        {"E", "E: energy per metre (1 = 700 kJ/m)"},
+        {"A", "A: shaking, the peak acceleration (1 = 100 m/s\xc2\xb2)"},
+        {"L_std", "spread of L (ensemble std, 0-0.5)"},
+        {"E_std", "spread of E (ensemble std; 1 = 700 kJ/m)"},
+        {"A_std", "spread of A (ensemble std; 1 = 100 m/s\xc2\xb2)"},
+    };
+    for (size_t k = 0; k < sizeof CAPTIONS / sizeof CAPTIONS[0]; k++)
+        if (!strcmp(first, CAPTIONS[k].measure))
+            return CAPTIONS[k].caption;
     if (!strncmp(first, "cost", 4))
-        return "cost (per step)";
+        return "cost of a grid step (E/L + A)";
     if (!strncmp(first, "height", 6) || !strncmp(first, "elevation", 9))
         return "height (m)";
     return NULL;
 }
 
-/* Text from a band description with "45deg" written "45\u00b0". */
+/* Text from a band description for a picture's title: the contract's
+ * "L h=45deg v=1.30" (docs/maps.md) read as "L  45\u00b0  1.30 m/s" (the
+ * heading as a direction, the speed with its unit), other text as given,
+ * "45deg" written "45\u00b0" everywhere. */
 const char *with_degrees(const char *in, char *buf, size_t cap)
 {
-    trav_text_degrees(in, buf, cap);
+    char tmp[1024];
+    size_t n = 0;
+    tmp[0] = 0;
+    for (const char *p = in; *p && n + 16 < sizeof tmp;) {
+        int at_word = p == in || p[-1] == ' ';
+        if (at_word && p != in && (!strncmp(p, "h=", 2) || !strncmp(p, "v=", 2))) {
+            int speed = p[0] == 'v';
+            p += 2;
+            const char *e = p;
+            while (*e && *e != ' ')
+                e++;
+            int len = (int)(e - p);
+            n += (size_t)snprintf(tmp + n, sizeof tmp - n, " %.*s%s", len, p, speed ? " m/s" : "");
+            p = e;
+            continue;
+        }
+        tmp[n++] = *p++;
+        tmp[n] = 0;
+    }
+    trav_text_degrees(tmp, buf, cap);
     return buf;
 }
 

@@ -579,7 +579,10 @@ static trav_status render_grid(const trav_map_desc *maps, int n, trav_colorscale
         cols = n;
     int rows = (n + cols - 1) / cols;
     int side = pw > ph ? pw : ph;
-    int fs = lp.font_scale > 0 ? lp.font_scale : (side >= 300 ? 2 : 1);
+    /* text size from the picture's size: a panel of small maps is a large
+     * picture, and its titles, ticks and captions are read at its scale */
+    int fig = panel ? (cols * pw > rows * ph ? cols * pw : rows * ph) : side;
+    int fs = lp.font_scale > 0 ? lp.font_scale : (fig >= 300 ? 2 : 1);
     if (fs > 16)
         fs = 16;
     int m = 6 * fs;           /* outer margin */

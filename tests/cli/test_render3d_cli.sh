@@ -31,6 +31,12 @@ check "3d by values with a path and arrow" 0 $T render 3d "$tmp/hill.tif" --valu
     --path "$tmp/p.csv" --heading 45 --width 320 --height 240 --title "hill" -o "$tmp/v.png"
 w=$(png_size "$tmp/v.png" | cut -d' ' -f1)
 [ "$w" -gt 320 ] && echo "ok   colour bar widens the picture" || { echo "FAIL colour bar ($w)"; fail=1; }
+# named routes (GeoJSON "name") get a legend under the scene; --no-legend leaves it out
+printf '{"type":"Feature","properties":{"name":"main route"},"geometry":{"type":"LineString","coordinates":[[2,2],[28,20]]}}\n' > "$tmp/r.geojson"
+check "3d with a named route" 0 $T render 3d "$tmp/hill.tif" --path "$tmp/r.geojson" --width 320 --height 240 -o "$tmp/lg.png"
+check "3d --no-legend" 0 $T render 3d "$tmp/hill.tif" --path "$tmp/r.geojson" --width 320 --height 240 --no-legend -o "$tmp/lg0.png"
+h1=$(png_size "$tmp/lg.png" | cut -d' ' -f2); h0=$(png_size "$tmp/lg0.png" | cut -d' ' -f2)
+[ "$h1" -gt "$h0" ] && echo "ok   the legend adds a strip under the scene ($h0 -> $h1 px)" || { echo "FAIL 3d legend: $h1 vs $h0 px"; fail=1; }
 check "missing DEM" 1 $T render 3d "$tmp/none.tif" -o "$tmp/x.png"
 grep -q "none.tif" "$tmp/err" || { echo "FAIL message names the file"; fail=1; }
 check "band out of range" 1 $T render 3d "$tmp/hill.tif" --values "$tmp/hill.tif" --band 5 -o "$tmp/x.png"

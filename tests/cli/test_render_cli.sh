@@ -194,7 +194,7 @@ we=$(png_size "$T/E.png" | cut -d' ' -f1); w0=$(png_size "$T/E0.png" | cut -d' '
     || bad "E units: $we px wide, without $w0"
 expect 0 "map --units m (short: above the bar)" $TRAV render map "$T/maps.vrt" --units m -o "$T/Lm.png"
 wm=$(png_size "$T/Lm.png" | cut -d' ' -f1); wl=$(png_size "$T/L.png" | cut -d' ' -f1)
-[ "$wl" -gt "$wm" ] && ok "L map: 'L (0-1)' along the bar is wider than 'm' above it" \
+[ "$wl" -gt "$wm" ] && ok "L map: the L caption along the bar is wider than 'm' above it" \
     || bad "L units: $wl px wide, with 'm' $wm"
 
 expect 1 "missing path file" $TRAV render map "$T/maps.vrt" --path "$T/nope.csv" -o "$T/x.png"
@@ -219,7 +219,7 @@ hc=$(png_size "$T/cost.png" | cut -d' ' -f2); hc0=$(png_size "$T/cost0.png" | cu
 expect 0 "panel --cost --units ''" \
     $TRAV render panel "$T/maps.vrt" --cost --hillshade "$T/hill.tif" --units "" -o "$T/cost1.png"
 wc=$(png_size "$T/cost.png" | cut -d' ' -f1); wc1=$(png_size "$T/cost1.png" | cut -d' ' -f1)
-[ "$wc" -gt "$wc1" ] && ok "panel: 'cost (per step)' on the shared colour bar" \
+[ "$wc" -gt "$wc1" ] && ok "panel: the cost caption on the shared colour bar" \
     || bad "panel units: $wc vs $wc1 px"
 expect 0 "panel of mixed measures" \
     $TRAV render panel "$T/maps.vrt" --bands 1,9 --units "" -o "$T/mix0.png"
