@@ -76,49 +76,61 @@ static int parse_tmp_tail(const char *s, long *pid, const char **host, size_t *h
     return 1;
 }
 
-int trav_outfile_clean_stale(const char *path)
+/* Unlink the entries of prefix's directory whose names start with prefix's
+ * last component and whose remaining tail `doomed` accepts; returns how many
+ * were removed. */
+static int unlink_matching(const char *prefix, int (*doomed)(const char *tail, void *ud), void *ud)
 {
-    if (!path || !*path)
-        return 0;
     const char *base;
-    char *dir = dir_of(path, &base);
+    char *dir = dir_of(prefix, &base);
     if (!dir || !*base) {
         free(dir);
         return 0;
     }
-    char host[HOST_MAX + 1];
-    host_name(host);
-    size_t blen = strlen(base), hlen = strlen(host);
+    size_t blen = strlen(base);
     int removed = 0;
     DIR *d = opendir(dir);
     if (d) {
         struct dirent *e;
         while ((e = readdir(d))) {
             const char *n = e->d_name;
-            if (strncmp(n, base, blen) != 0 || strncmp(n + blen, ".tmp.", 5) != 0)
-                continue;
-            long pid;
-            const char *h;
-            size_t hl;
-            if (!parse_tmp_tail(n + blen + 5, &pid, &h, &hl) || hl != hlen ||
-                memcmp(h, host, hl) != 0)
-                continue;
-            /* alive (or not ours to signal: EPERM) -> keep */
-            if ((pid_t)pid == getpid() || kill((pid_t)pid, 0) == 0 || errno != ESRCH)
+            if (strncmp(n, base, blen) != 0 || !doomed(n + blen, ud))
                 continue;
             size_t len = strlen(dir) + 1 + strlen(n) + 1;
             char *full = trav__malloc(len);
             if (!full)
                 break;
             snprintf(full, len, "%s/%s", dir, n);
-            if (unlink(full) == 0)
-                removed++;
+            removed += unlink(full) == 0;
             free(full);
         }
         closedir(d);
     }
     free(dir);
     return removed;
+}
+
+/* ".tmp.PID.HOST.R..." of a dead process of this host (ud: the host name). */
+static int stale_tail(const char *tail, void *ud)
+{
+    const char *host = ud;
+    long pid;
+    const char *h;
+    size_t hl;
+    if (strncmp(tail, ".tmp.", 5) != 0 || !parse_tmp_tail(tail + 5, &pid, &h, &hl) ||
+        hl != strlen(host) || memcmp(h, host, hl) != 0)
+        return 0;
+    /* alive (or not ours to signal: EPERM) -> keep */
+    return !((pid_t)pid == getpid() || kill((pid_t)pid, 0) == 0 || errno != ESRCH);
+}
+
+int trav_outfile_clean_stale(const char *path)
+{
+    if (!path || !*path)
+        return 0;
+    char host[HOST_MAX + 1];
+    host_name(host);
+    return unlink_matching(path, stale_tail, host);
 }
 
 /* Six characters from [A-Za-z0-9] that differ between calls, processes and
@@ -201,32 +213,18 @@ const char *trav_outfile_path(const trav_outfile *o)
     return o ? o->path : NULL;
 }
 
+static int any_tail(const char *tail, void *ud)
+{
+    (void)tail;
+    (void)ud;
+    return 1;
+}
+
 /* Remove the temporary and the side files whose names start with it. */
 static void remove_tmp(const trav_outfile *o)
 {
     unlink(o->tmp);
-    const char *base;
-    char *dir = dir_of(o->tmp, &base);
-    if (!dir)
-        return;
-    size_t blen = strlen(base);
-    DIR *d = opendir(dir);
-    if (d) {
-        struct dirent *e;
-        while ((e = readdir(d))) {
-            if (strncmp(e->d_name, base, blen) != 0)
-                continue;
-            size_t len = strlen(dir) + 1 + strlen(e->d_name) + 1;
-            char *full = trav__malloc(len);
-            if (!full)
-                break;
-            snprintf(full, len, "%s/%s", dir, e->d_name);
-            unlink(full);
-            free(full);
-        }
-        closedir(d);
-    }
-    free(dir);
+    unlink_matching(o->tmp, any_tail, NULL);
 }
 
 static void outfile_free(trav_outfile *o)
