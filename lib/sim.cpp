@@ -304,14 +304,56 @@ static void teardown(trav_sim *s)
 static const double MOTOR_GAIN = 0.1;     /* share of the error removed per step */
 static const double MOTOR_ERR_MAX = 0.01; /* rad: 7 mm at the tread */
 
+/* The drive speed of each wheel.  Straight (the waist locked: collection,
+ * truth) every wheel follows w = v / r, the paper's "target speed applied to
+ * all wheels".  Steered, a forwarder's differentials let the outer wheels
+ * run faster than the inner ones; a common speed would make them fight
+ * (on flat ground a turn of 8 m radius then costs as much work per metre as
+ * an 8 deg climb).  So while steering, each wheel's reference advances at
+ * the speed its hub has when the vehicle turns without slip at the present
+ * waist angle g: the instantaneous centre lies on both frames' bogie-pivot
+ * lines, at 1 / k_f from the front pivots (k_f = sin g / (a cos g + b),
+ * a, b the pivots ahead of and behind the joint) and 1 / k_r from the rear
+ * ones (k_r = sin g / (b cos g + a)); a hub at (x, y) of its frame, x from
+ * that frame's pivot line, runs at sqrt((k x)^2 + (1 - k y)^2) times the
+ * pivot point's speed, and the joint (the vehicle's speed) at
+ * sqrt((k a)^2 + 1), resp. sqrt((k b)^2 + 1), times it.  What is left is the
+ * tandem bogies' scrub, which a real forwarder has too (docs/vehicle.md,
+ * Drives). */
+static void wheel_speeds(trav_sim *s)
+{
+    double w = s->target_v / s->v.wheel_radius_m;
+    if (!s->steering || !s->wheel_split) {
+        for (int k = 0; k < 8; k++) s->wheel_w[k] = w;
+        return;
+    }
+    /* waist angle: the front frame's yaw relative to the rear's (as
+     * trav_sim_get_state reports it) */
+    btMatrix3x3 Rrel = s->rear->getWorldTransform().getBasis().transpose() *
+                       s->front->getWorldTransform().getBasis();
+    btScalar gy, gp, gr;
+    Rrel.getEulerZYX(gy, gp, gr);
+    double g = gy;
+    double a = s->v.front_bogie_x_m, b = -s->v.rear_bogie_x_m;
+    double kf = sin(g) / (a * cos(g) + b), kr = sin(g) / (b * cos(g) + a);
+    double jf = sqrt(kf * a * kf * a + 1), jr = sqrt(kr * b * kr * b + 1);
+    for (int k = 0; k < 8; k++) {
+        int front = k < 4;
+        double x = s->wheel_pos_v[k].x() - (front ? a : -b), y = s->wheel_pos_v[k].y();
+        double kk = front ? kf : kr;
+        double hub = sqrt(kk * x * kk * x + (1 - kk * y) * (1 - kk * y));
+        s->wheel_w[k] = w * hub / (front ? jf : jr);
+    }
+}
+
 static void set_motor_targets(trav_sim *s)
 {
     /* The hinge motor row drives (wA - wB) . axis to the target; the wheel is
      * body B, so a forward spin w about +y needs target -w. */
-    double w = s->target_v / s->v.wheel_radius_m;
+    wheel_speeds(s);
     btScalar imp = (btScalar)(s->v.motor_torque_max_nm * s->sub_dt);
     for (int k = 0; k < 8; k++) {
-        double cmd = w + MOTOR_GAIN * s->motor_err[k] / s->sub_dt;
+        double cmd = s->wheel_w[k] + MOTOR_GAIN * s->motor_err[k] / s->sub_dt;
         s->wheel_hinge[k]->enableAngularMotor(true, (btScalar)-cmd, imp);
     }
 }
@@ -330,7 +372,7 @@ static void substep(trav_sim *s)
         double M = s->wheel_fb[k].m_appliedTorqueBodyB.dot(ax);
         s->wheel_omega[k] = wr;
         s->wheel_torque[k] = M;
-        double e = s->motor_err[k] + (s->target_v / s->v.wheel_radius_m - wr) * s->sub_dt;
+        double e = s->motor_err[k] + (s->wheel_w[k] - wr) * s->sub_dt;
         s->motor_err[k] = e > MOTOR_ERR_MAX ? MOTOR_ERR_MAX : (e < -MOTOR_ERR_MAX ? -MOTOR_ERR_MAX : e);
         P += wr * M;
     }
@@ -701,6 +743,13 @@ void trav_sim_get_state(const trav_sim *s, trav_sim_state *o)
 }
 
 } /* extern "C" */
+
+trav_status trav__sim_set_wheel_split(trav_sim *s, int on)
+{
+    if (!s) return TRAV_E_INVALID;
+    s->wheel_split = on ? 1 : 0;
+    return TRAV_OK;
+}
 
 trav_status trav__sim_select_solver(trav_sim *s, int mode)
 {

@@ -16,6 +16,12 @@ static const char *const FP_SCENARIOS[] = {
 };
 #define FP_N (sizeof FP_SCENARIOS / sizeof FP_SCENARIOS[0])
 
+/* The steered drive's own scenarios (steady turns, the waist held): what
+ * trav sim drive adds to the physics above and collection never uses. */
+static const char *const DRIVE_SCENARIOS[] = {"turn 20 deg", "turn at the lock"};
+#define DRIVE_N (sizeof DRIVE_SCENARIOS / sizeof DRIVE_SCENARIOS[0])
+#define ALL_N (FP_N + DRIVE_N)
+
 /* x in units of q, as an integer ("nan" kept apart); -0 prints as 0 */
 static int put_q(char *b, size_t n, double x, double q)
 {
@@ -33,9 +39,10 @@ static uint64_t fnv1a(const char *s, uint64_t h)
     return h;
 }
 
-trav_status trav_sim_fingerprint(const trav_vehicle *v, const trav_sim_params *p,
-                                 char out[TRAV_SIM_FINGERPRINT_LEN + 1], char *text,
-                                 size_t text_cap, trav_error *err)
+/* The hash of the first n scenarios of FP_SCENARIOS then DRIVE_SCENARIOS. */
+static trav_status fingerprint_of(size_t n, const trav_vehicle *v, const trav_sim_params *p,
+                                  char out[TRAV_SIM_FINGERPRINT_LEN + 1], char *text, size_t text_cap,
+                                  trav_error *err)
 {
     if (!v || !p || !out)
         return (trav_status)trav_error_set(err, TRAV_E_INVALID, "fingerprint: NULL argument");
@@ -44,9 +51,9 @@ trav_status trav_sim_fingerprint(const trav_vehicle *v, const trav_sim_params *p
     trav_validate_params vp = trav_validate_params_default();
     vp.sim = *p;
     vp.n_threads = 1;
-    trav_validate_row *rows = trav__calloc(FP_N, sizeof *rows);
-    trav_status *sts = trav__calloc(FP_N, sizeof *sts);
-    trav_error *errs = trav__calloc(FP_N, sizeof *errs);
+    trav_validate_row *rows = trav__calloc(n, sizeof *rows);
+    trav_status *sts = trav__calloc(n, sizeof *sts);
+    trav_error *errs = trav__calloc(n, sizeof *errs);
     if (!rows || !sts || !errs) {
         free(rows);
         free(sts);
@@ -56,18 +63,17 @@ trav_status trav_sim_fingerprint(const trav_vehicle *v, const trav_sim_params *p
 #ifdef _OPENMP
 #pragma omp parallel for schedule(dynamic, 1)
 #endif
-    for (int i = 0; i < (int)FP_N; i++) {
+    for (int i = 0; i < (int)n; i++) {
         trav_validate_params q = vp;
-        q.only = FP_SCENARIOS[i];
-        size_t n = 0;
-        sts[i] = trav_sim_validate(v, &q, &rows[i], 1, &n, NULL, NULL, &errs[i]);
-        if (!sts[i] && n != 1)
+        q.only = (size_t)i < FP_N ? FP_SCENARIOS[i] : DRIVE_SCENARIOS[(size_t)i - FP_N];
+        size_t got = 0;
+        sts[i] = trav_sim_validate(v, &q, &rows[i], 1, &got, NULL, NULL, &errs[i]);
+        if (!sts[i] && got != 1)
             sts[i] = (trav_status)trav_error_set(&errs[i], TRAV_E_INTERNAL,
-                                                 "fingerprint: scenario '%s' not in the suite",
-                                                 FP_SCENARIOS[i]);
+                                                 "fingerprint: scenario '%s' not in the suite", q.only);
     }
     trav_status st = TRAV_OK;
-    for (size_t i = 0; i < FP_N && !st; i++)
+    for (size_t i = 0; i < n && !st; i++)
         if (sts[i]) {
             st = sts[i];
             if (err) {
@@ -78,7 +84,7 @@ trav_status trav_sim_fingerprint(const trav_vehicle *v, const trav_sim_params *p
     if (!st) {
         uint64_t h = fnv1a("trav-fingerprint-1\n", 1469598103934665603ULL);
         size_t used = 0;
-        for (size_t i = 0; i < FP_N; i++) {
+        for (size_t i = 0; i < n; i++) {
             const trav_validate_row *r = &rows[i];
             char line[512];
             int k = snprintf(line, sizeof line, "%s:", r->name);
@@ -109,4 +115,18 @@ trav_status trav_sim_fingerprint(const trav_vehicle *v, const trav_sim_params *p
     free(sts);
     free(errs);
     return st;
+}
+
+trav_status trav_sim_fingerprint(const trav_vehicle *v, const trav_sim_params *p,
+                                 char out[TRAV_SIM_FINGERPRINT_LEN + 1], char *text,
+                                 size_t text_cap, trav_error *err)
+{
+    return fingerprint_of(FP_N, v, p, out, text, text_cap, err);
+}
+
+trav_status trav_sim_drive_fingerprint(const trav_vehicle *v, const trav_sim_params *p,
+                                       char out[TRAV_SIM_FINGERPRINT_LEN + 1], char *text,
+                                       size_t text_cap, trav_error *err)
+{
+    return fingerprint_of(ALL_N, v, p, out, text, text_cap, err);
 }

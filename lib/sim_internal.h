@@ -15,6 +15,10 @@
 extern "C" {
 #endif
 trav_status trav__sim_select_solver(trav_sim *s, int mode);
+/* Steered wheel speeds (lib/sim.cpp, wheel_speeds): 1 (the default) each
+ * wheel at its no-slip speed for the waist angle, 0 every wheel at v / r (the
+ * paper's, a locked drive), for the validation suite's comparison. */
+trav_status trav__sim_set_wheel_split(trav_sim *s, int on);
 
 /* lib/sim_observe.c: the meter observation of a state (3-D, pitch + = nose
  * up), and the pure-pursuit articulation angle toward the look-ahead point

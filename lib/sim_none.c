@@ -72,3 +72,4 @@ trav_status trav_sim_drive_run(const trav_hmap *hm, const trav_vehicle *v, const
     return st ? st : NO_BULLET(err);
 }
 trav_status trav__sim_select_solver(trav_sim *s, int mode) { (void)s; (void)mode; return TRAV_E_UNSUPPORTED; }
+trav_status trav__sim_set_wheel_split(trav_sim *s, int on) { (void)s; (void)on; return TRAV_E_UNSUPPORTED; }

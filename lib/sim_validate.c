@@ -46,6 +46,7 @@ typedef enum {
     X_CROSS,    /* cross-slope: below atan(mu) - 2 no overturn, little sideslip; above slides */
     X_PASS,     /* crosses the feature, not stuck (L_min given) */
     X_STUCK,    /* stuck before crossing the feature */
+    X_TURN,     /* flat, waist held: not stuck, scrub work per metre within Coulomb's bound */
     X_INFO      /* reported only */
 } xkind;
 
@@ -61,7 +62,8 @@ typedef struct {
     double x_goal;      /* features: done when the joint passes this (relative x); 0 = none */
     xkind expect;
     double l_min;       /* X_PASS: required L_min */
-    int steer;          /* 1: a driver holds the line (pure pursuit on the waist), 0: waist locked */
+    int steer;          /* 1: a driver holds the line (pure pursuit on the waist), 0: waist locked,
+                           2: waist held at param deg (0: the lock), 3: so, every wheel at v / r */
     double mu;          /* tyre friction of this scenario; 0: the vehicle's */
     int rel_mu;         /* 1: param is an offset (deg) from atan(mu), judged within 1 deg */
 } scenario;
@@ -116,6 +118,9 @@ static const scenario SUITE[] = {
     {"ditch head-on", "ditch", T_DITCH, 1.0, 0, 0, 1.0, -17, 0, 45, 15, X_STUCK, 0.0, 0, 0, 0},
     {"ditch head-on, mu 0.8", "ditch", T_DITCH, 1.0, 0, 0, 1.0, -17, 0, 45, 15, X_STUCK, 0.0, 0, 0.8, 0},
     {"ditch at 45 deg (offset 3.5 m)", "ditch", T_DITCH, 1.0, 0, 0, 1.0, -17, 3.5, 45, 10, X_PASS, 0.0, 1, 0, 0},
+    {"turn 20 deg", "turn", T_FLAT, 20, 0, 0, 1.3, 0, -8, 20, 0, X_TURN, 0, 2, 0, 0},
+    {"turn at the lock", "turn", T_FLAT, 0, 0, 0, 1.3, 0, -4, 20, 0, X_TURN, 0, 2, 0, 0},
+    {"turn at the lock, one speed", "turn", T_FLAT, 0, 0, 0, 1.3, 0, -4, 20, 0, X_INFO, 0, 3, 0, 0},
 };
 #define N_SUITE (sizeof SUITE / sizeof SUITE[0])
 
@@ -236,6 +241,7 @@ static trav_status run_one(const scenario *sc0, const trav_vehicle *v0, const tr
     const trav_vehicle *v = &vmu;
     scenario scr = *sc0;
     if (sc0->rel_mu) scr.param = atan(v->tyre_friction) / DEG + sc0->param;
+    if (sc0->steer >= 2 && sc0->param == 0) scr.param = v->waist_yaw_limit_rad / DEG;
     const scenario *sc = &scr;
     memset(row, 0, sizeof *row);
     snprintf(row->name, sizeof row->name, "%s", sc->name);
@@ -255,7 +261,8 @@ static trav_status run_one(const scenario *sc0, const trav_vehicle *v0, const tr
     if (st) return st;
     st = trav_sim_create(hm, v, &p->sim, &s, err);
     if (st) goto done;
-    double cx, cy, x_end_rel = 0;
+    if (sc->steer == 3) trav__sim_set_wheel_split(s, 0);
+    double cx, cy, x_end_rel = 0, turn_r = NAN;
     {
         const trav_grid *g = trav_hmap_grid(hm);
         cx = g->x0_m + (double)(g->nx - 1) * g->cell_m / 2;
@@ -311,7 +318,10 @@ static trav_status run_one(const scenario *sc0, const trav_vehicle *v0, const tr
         double Ls = 0, Es = 0;
         int nw = 0, stuck_rec = 0;
         double w_a = NAN, w_b = NAN, p_a[3] = {0}, p_b[3] = {0};
-        const double t_work = t_ramp + 1.0;
+        /* a turn's work is counted once the waist has reached its angle
+         * (20 deg/s) and the vehicle runs on its circle */
+        const double t_work = t_ramp + (sc->steer >= 2 ? 4.0 : 1.0);
+        double arc = 0; /* the joint's path length from t_work */
         const double base = v->front_bogie_x_m - v->rear_bogie_x_m;
         trav_sim_state x = s0;
         for (int i = 0; i <= n; i++) {
@@ -319,7 +329,9 @@ static trav_status run_one(const scenario *sc0, const trav_vehicle *v0, const tr
             if (i) {
                 double vt = t_ramp > 0 ? sc->speed * clampd(t / t_ramp, 0, 1) : sc->speed;
                 trav_sim_set_speed(s, vt, NULL);
-                if (sc->steer) {
+                if (sc->steer >= 2) {
+                    trav_sim_set_steer(s, sgn * sc->param * DEG, NULL);
+                } else if (sc->steer) {
                     /* pure pursuit of the straight line through the spawn
                      * along h, look-ahead 6 m, as trav sim drive steers */
                     double ax = x.pose.x_m - s0.pose.x_m, ay = x.pose.y_m - s0.pose.y_m;
@@ -341,6 +353,7 @@ static trav_status run_one(const scenario *sc0, const trav_vehicle *v0, const tr
                 p_a[1] = x.pose.y_m;
                 p_a[2] = x.z_m;
             }
+            if (!isnan(w_a) && t > t_work + 1e-9) arc += hypot(x.pose.x_m - p_b[0], x.pose.y_m - p_b[1]);
             w_b = x.work_j;
             p_b[0] = x.pose.x_m;
             p_b[1] = x.pose.y_m;
@@ -398,6 +411,23 @@ static trav_status run_one(const scenario *sc0, const trav_vehicle *v0, const tr
             double d3 = sqrt(ddx * ddx + ddy * ddy + ddz * ddz);
             double need = W * sin(sc->param * DEG);
             if (d3 > 0.5 && need > 0) row->work_ratio = (w_b - w_a) / d3 / need;
+        }
+        if (sc->steer >= 2 && arc > 1 && !isnan(w_a)) {
+            /* Coulomb's bound on a steady turn's scrub when every hub runs at
+             * its no-slip speed: a tyre slides sideways at most at the yaw rate
+             * times its distance from its bogie's pivot line (d = half the
+             * bogie spacing) and lengthwise across its tread at most at the yaw
+             * rate times half its width, against at most mu N; the yaw rate is
+             * the joint's speed over its radius R (at the waist angle g).  So
+             * work per metre <= mu m g (d + w / 2) / R.  Reported as the work
+             * per metre over that bound. */
+            double g = sc->param * DEG, a = v->front_bogie_x_m, b = -v->rear_bogie_x_m;
+            double rf = (a * cos(g) + b) / sin(g), R = sqrt(rf * rf + a * a);
+            turn_r = R;
+            double bound = v->tyre_friction * W * (v->bogie_spacing_m / 2 + v->tyre_width_m / 2) / R;
+            row->work_ratio = (w_b - w_a) / arc / bound;
+            row->distance_m = arc; /* along the circle; progress along a heading means nothing here */
+            row->progress = NAN;
         }
     }
     x_end_rel = state_of(s).pose.x_m - cx;
@@ -516,8 +546,16 @@ static trav_status run_one(const scenario *sc0, const trav_vehicle *v0, const tr
         }
         row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
         break;
+    case X_TURN:
+        snprintf(ex, exn, "not stuck, L_min >= 0.95, work/m <= mu m g (d + w/2) / R, R %.1f m", turn_r);
+        ok = !row->stuck && row->L_min >= 0.95 && row->work_ratio <= 1.0;
+        row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
+        break;
     case X_INFO:
-        snprintf(ex, exn, "reported (no verdict in the paper)");
+        if (sc->steer == 3)
+            snprintf(ex, exn, "reported: the paper's one wheel speed, R %.1f m", turn_r);
+        else
+            snprintf(ex, exn, "reported (no verdict in the paper)");
         break;
     }
 done:

@@ -118,6 +118,8 @@ struct trav_sim {
     /* control */
     double target_v = 0;
     int steering = 0;
+    int wheel_split = 1; /* 1: kinematic wheel speeds while steering, 0: one speed (the paper's) */
+    double wheel_w[8] = {}; /* each wheel's drive speed (rad/s), see set_motor_targets */
     double steer_target = 0;
 
     /* observables */

@@ -201,6 +201,29 @@ static void test_mirror(void **state)
     assert_true(fabs(a.distance_m - b.distance_m) < 0.05);
 }
 
+/* A steady turn on flat ground at 20 deg and at the lock: the forwarder
+ * keeps its speed, and its wheels, each driven at its hub's no-slip speed,
+ * dissipate no more than Coulomb allows for the scrub its tandem bogies and
+ * tread widths cannot avoid (work per metre <= mu m g (d + w/2) / R), but
+ * some (the bogies do scrub).  Every wheel at one speed (the paper's drive)
+ * makes the inner and outer wheels fight: well above that bound.  Left and
+ * right turns cost the same. */
+static void test_turn_scrub(void **state)
+{
+    (void)state;
+    if (skip_without_bullet()) skip();
+    trav_validate_row a = run("turn 20 deg", 0), b = run("turn at the lock", 0);
+    trav_validate_row c = run("turn at the lock, one speed", 0), m = run("turn at the lock", 1);
+    assert_int_equal(a.verdict, TRAV_VERDICT_PASS);
+    assert_int_equal(b.verdict, TRAV_VERDICT_PASS);
+    assert_true(a.work_ratio > 0.2 && a.work_ratio <= 1.0);
+    assert_true(b.work_ratio > 0.2 && b.work_ratio <= 1.0);
+    assert_true(b.L_min >= 0.95 && !b.stuck);
+    assert_true(c.work_ratio > 1.0 && c.work_ratio > b.work_ratio + 0.3);
+    assert_true(fabs(m.work_ratio - b.work_ratio) < 0.02 * b.work_ratio);
+    assert_true(fabs(m.distance_m - b.distance_m) < 0.01 * b.distance_m);
+}
+
 static void test_bad_params(void **state)
 {
     (void)state;
@@ -232,7 +255,7 @@ int main(void)
         cmocka_unit_test(test_climb_work_every_angle), cmocka_unit_test(test_hold_slide_within_1_deg),
         cmocka_unit_test(test_downhill),           cmocka_unit_test(test_ramp_over_the_top),
         cmocka_unit_test(test_ditch_verdicts),     cmocka_unit_test(test_step_verdicts),
-        cmocka_unit_test(test_mirror),
+        cmocka_unit_test(test_mirror),             cmocka_unit_test(test_turn_scrub),
         cmocka_unit_test(test_bad_params),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

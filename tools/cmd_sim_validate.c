@@ -291,10 +291,11 @@ int cmd_sim_fingerprint(int argc, char **argv)
 {
     static const struct option opts[] = {{"vehicle", required_argument, 0, 'V'},
                                          {"verbose", no_argument, 0, 'v'},
+                                         {"drive", no_argument, 0, 'D'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     const char *vpath = NULL;
-    int verbose = 0;
+    int verbose = 0, drive = 0;
     optind = 1;
     opterr = 0;
     int c;
@@ -302,13 +303,17 @@ int cmd_sim_fingerprint(int argc, char **argv)
         switch (c) {
         case 'V': vpath = optarg; break;
         case 'v': verbose = 1; break;
+        case 'D': drive = 1; break;
         case 'h':
-            printf("usage: trav sim fingerprint [--vehicle F.ini] [-v]\n"
+            printf("usage: trav sim fingerprint [--vehicle F.ini] [--drive] [-v]\n"
                    "Prints the physics fingerprint of this simulator with the vehicle (default:\n"
                    "the built-in forwarder) and the default step and solver: 16 hex digits, the\n"
                    "last word of the line.  Datasets record it (sim.fingerprint), trained weights\n"
                    "copy it, `trav sweep --info` shows the weights' one, and make test fails when\n"
                    "the shipped weights carry another one (docs/validation.md, Fingerprint).\n"
+                   "  --drive         the steered drive's id instead: the same scenarios and two\n"
+                   "                  steady turns (the waist held), for results of trav sim\n"
+                   "                  drive (collection and truth never steer)\n"
                    "  -v, --verbose   also print the rounded outcomes that were hashed\n");
             return CLI_OK;
         default:
@@ -323,8 +328,10 @@ int cmd_sim_fingerprint(int argc, char **argv)
     trav_sim_params sp = trav_sim_params_default();
     char fp[TRAV_SIM_FINGERPRINT_LEN + 1];
     static char text[8192];
-    if (trav_sim_fingerprint(&v, &sp, fp, text, sizeof text, &err)) return cli_error("%s", err.msg);
+    trav_status st = drive ? trav_sim_drive_fingerprint(&v, &sp, fp, text, sizeof text, &err)
+                           : trav_sim_fingerprint(&v, &sp, fp, text, sizeof text, &err);
+    if (st) return cli_error("%s", err.msg);
     if (verbose) fputs(text, stdout);
-    printf("simulator fingerprint (%s): %s\n", v.name, fp);
+    printf("%s fingerprint (%s): %s\n", drive ? "steered-drive" : "simulator", v.name, fp);
     return CLI_OK;
 }

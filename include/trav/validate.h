@@ -46,7 +46,7 @@ typedef enum trav_verdict {
 
 typedef struct trav_validate_row {
     char name[40];        /* e.g. "hold 28 deg" */
-    char group[16];       /* flat, hold, climb, ramp, down, cross, step, hill, ditch */
+    char group[16];       /* flat, hold, climb, ramp, down, cross, step, hill, ditch, turn */
     char expect[72];      /* the criterion, in words */
     trav_verdict verdict;
     double slope_deg;     /* slope or feature size of the scenario (step height in m) */
@@ -61,7 +61,9 @@ typedef struct trav_validate_row {
                            * (v x (drive time - ramp / 2)) */
     double distance_m;    /* horizontal distance along the initial heading */
     double work_ratio;    /* climbs: motor work per metre / (m g sin theta); ramp: total motor
-                           * work / (m g dh), never below 1; NaN otherwise */
+                           * work / (m g dh), never below 1; turns: work per metre of the
+                           * joint's path / Coulomb's scrub bound mu m g (d + w/2) / R
+                           * (docs/validation.md); NaN otherwise */
     double creep_m;       /* braked: 3-D displacement over the hold after settling */
     double sideslip_m;    /* displacement across the initial heading (signed, + = left) */
     double max_tilt_deg;  /* largest frame tilt from upright */
@@ -116,6 +118,18 @@ TRAV_API trav_status trav_sim_validate(const trav_vehicle *v, const trav_validat
 TRAV_API trav_status trav_sim_fingerprint(const trav_vehicle *v, const trav_sim_params *p,
                                           char out[TRAV_SIM_FINGERPRINT_LEN + 1], char *text,
                                           size_t text_cap, trav_error *err);
+
+/* The steered drive's id (`trav sim fingerprint --drive`): the scenarios of
+ * trav_sim_fingerprint and the suite's steady turns ("turn 20 deg", "turn at
+ * the lock": the waist held, the wheels' speed split) hashed together, so it
+ * changes with everything that changes trav_sim_fingerprint and also when
+ * only steered driving changes, which collection and the truth maps never
+ * use (their waist is locked).  Results of `trav sim drive` (the route
+ * benchmark, the report's driven items) are keyed and labelled by it;
+ * datasets and weights by trav_sim_fingerprint.  Same arguments and errors. */
+TRAV_API trav_status trav_sim_drive_fingerprint(const trav_vehicle *v, const trav_sim_params *p,
+                                                char out[TRAV_SIM_FINGERPRINT_LEN + 1], char *text,
+                                                size_t text_cap, trav_error *err);
 
 /* Name of a verdict: "FAIL", "pass", "info". */
 TRAV_API const char *trav_verdict_name(trav_verdict v);

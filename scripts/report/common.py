@@ -181,6 +181,30 @@ def sim_tag() -> str:
     return _SIM_TAG
 
 
+_DRIVE_TAG = None
+
+
+def drive_tag() -> str:
+    """The steered drive's fingerprint (`trav sim fingerprint --drive`): the
+    physics fingerprint's scenarios and two steady turns hashed together. Part
+    of the cache names of every `trav sim drive` result and recorded by the
+    driven items (5, 6, 11) and the route benchmark: a change of steered
+    driving alone (which collection and truth never use, so sim_tag() keeps)
+    never reuses the drives of the simulator before it."""
+    global _DRIVE_TAG
+    if _DRIVE_TAG is None:
+        if sim_tag() == "no-simulator":
+            _DRIVE_TAG = "no-simulator"
+            return _DRIVE_TAG
+        trav = os.environ.get("TRAV", str(ROOT / "bin" / "trav"))
+        r = subprocess.run([trav, "sim", "fingerprint", "--drive"], capture_output=True, text=True)
+        words = r.stdout.split()
+        if r.returncode != 0 or not words or len(words[-1]) != 16:
+            raise ReportError("trav sim fingerprint --drive failed: " + (r.stderr.strip() or r.stdout.strip()))
+        _DRIVE_TAG = words[-1]
+    return _DRIVE_TAG
+
+
 def weights_fingerprint(weights) -> tuple[str, str]:
     """(the weights' sim.fingerprint or 'unknown', the state line of trav sweep --info)."""
     trav = os.environ.get("TRAV", str(ROOT / "bin" / "trav"))

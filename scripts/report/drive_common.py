@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import ReportError, read_maps, sim_tag
+from common import ReportError, drive_tag, read_maps, sim_tag
 
 LOG_COLS = ("t", "x", "y", "z", "heading", "speed", "waist", "s", "L", "E", "A", "power", "stuck")
 
@@ -47,7 +47,7 @@ def drive(ctx, terrain, pts, speed: float | None, steer: str = "pursuit", hold: 
     else:
         src = "\n".join(f"{x:.4f},{y:.4f}" for x, y in np.asarray(pts, float)).encode()
     parts = (str(terrain), Path(terrain).stat().st_size, hashlib.sha1(src).hexdigest(), speed, steer,
-             hold, ramp, max_time, keep_going, sim_tag())
+             hold, ramp, max_time, keep_going, drive_tag())
     k = key(*parts, "summary") if summary else key(*parts)
 
     def make(tmp):

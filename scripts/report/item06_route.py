@@ -17,6 +17,7 @@ from common import Section, md_table, plt
 from drive_common import drive, fmt, heightmap, judged, mae, predict
 
 TITLE = "A curved route with articulated steering (Fig. 9)"
+DRIVES = True  # drives trav sim drive: recorded with the steered-drive fingerprint
 
 SPEED = 0.675
 HOLD, RAMP = 1.0, 2.0

@@ -20,6 +20,7 @@ from common import Section, md_table, plt, read_maps
 from drive_common import drive, fmt, judged, key, wtag
 
 TITLE = "Planning with the multiobjective cost (Table 3, Figs. 11-12)"
+DRIVES = True  # drives trav sim drive: recorded with the steered-drive fingerprint
 
 TERRAIN = "hawaii_w_area300.tif"
 REGION = (40, 140, 120, 220)      # local metres from the area's south-west corner

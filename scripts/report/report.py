@@ -32,7 +32,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from common import ROOT, Ctx, Section, sim_tag, weights_fingerprint, write_json  # noqa: E402
+from common import ROOT, Ctx, Section, drive_tag, sim_tag, weights_fingerprint, write_json  # noqa: E402
 
 sys.path.insert(0, str(ROOT / "python"))
 
@@ -42,6 +42,13 @@ def items():
     for p in sorted(HERE.glob("item[0-9][0-9]_*.py")):
         mods.append((int(p.name[4:6]), p.stem))
     return mods
+
+
+def _drives(num: int) -> bool:
+    """Whether item num drives the simulator (its module's DRIVES): it is then
+    recorded with the steered-drive fingerprint too."""
+    stem = dict(items()).get(num)
+    return bool(stem) and bool(getattr(importlib.import_module(stem), "DRIVES", False))
 
 
 def quick_data(ctx: Ctx) -> None:
@@ -108,8 +115,11 @@ def main(argv=None) -> int:
         for v in old.values():           # which commit made each kept item
             v.setdefault("commit", prev.get("commit", "?"))
         # never mix simulators: kept items must carry this simulator's fingerprint
+        # (and the driven items the steered drive's: drive_tag())
         mixed = sorted(int(k) for k, v in old.items()
-                       if int(k) not in only and v.get("fingerprint") != sim_tag())
+                       if int(k) not in only and (v.get("fingerprint") != sim_tag() or
+                                                  v.get("drive_fingerprint", drive_tag()) != drive_tag()
+                                                  or ("drive_fingerprint" not in v and _drives(int(k)))))
         if mixed:
             raise SystemExit(f"report: items {', '.join(map(str, mixed))} of {jpath} were made with "
                              f"another simulator (fingerprint "
@@ -139,6 +149,8 @@ def main(argv=None) -> int:
         results[key] = {"title": sec.title, "body": sec.body, "numbers": sec.numbers,
                         "differs": sec.differs, "seconds": sec.seconds, "commit": _commit(),
                         "fingerprint": sim_tag()}
+        if getattr(mod, "DRIVES", False):
+            results[key]["drive_fingerprint"] = drive_tag()
     total = time.perf_counter() - t_all
     wfp, wstate = weights_fingerprint(ctx.weights)
     write_json(jpath, {"quick": quick, "weights": str(ctx.weights), "items": results,
@@ -187,7 +199,9 @@ def write_markdown(ctx: Ctx, results: dict, total: float, weights_fp: tuple[str,
         lines += ["", f"Report run: {total:.0f} s on this machine ({os.cpu_count()} cores) for the items "
                       f"of commit {_commit()}; " + "; ".join(parts) + ".", ""]
     wfp, wstate = weights_fp  # (the weights' fingerprint, its state), found once by main
-    lines += [f"Simulator: physics fingerprint `{sim_tag()}` (`trav sim fingerprint`) for every item. "
+    lines += [f"Simulator: physics fingerprint `{sim_tag()}` (`trav sim fingerprint`) for every item; "
+              f"the driven items ({', '.join(str(n) for n, _ in items() if _drives(n))}) with the steered-drive "
+              f"fingerprint `{drive_tag()}` (`trav sim fingerprint --drive`). "
               f"Model `{ctx.weights}`: trained on data of fingerprint `{wfp}`, {wstate}", ""]
     p = ctx.out / "report.md"
     tmp = p.with_name("report.md.tmp")
