@@ -8,6 +8,7 @@ import numpy as np
 from common import Section, md_table, read_maps
 
 TITLE = "Traversability maps of a scanned terrain (paper Fig. 7 and 11)"
+NEEDS_DATA = False  # reads no dataset: a partial report (--only) of such items makes none
 
 # A 50 x 50 m window of the Hawaii area where a track crosses lava levees: the
 # closest we have to the paper's Laxsjo terrain with its road and ditch.

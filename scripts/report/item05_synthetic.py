@@ -16,6 +16,7 @@ from common import Section, md_table
 from drive_common import drive, fmt, heightmap, judged, mae, predict
 
 TITLE = "Model performance along example paths (Fig. 8)"
+NEEDS_DATA = False  # reads no dataset: a partial report (--only) of such items makes none
 DRIVES = True  # drives trav sim drive: recorded with the steered-drive fingerprint
 
 SPEED = 1.0          # m/s, as the validation suite's feature crossings (the paper gives none)

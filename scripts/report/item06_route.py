@@ -17,6 +17,7 @@ from common import Section, md_table, plt
 from drive_common import drive, fmt, heightmap, judged, mae, predict
 
 TITLE = "A curved route with articulated steering (Fig. 9)"
+NEEDS_DATA = False  # reads no dataset: a partial report (--only) of such items makes none
 DRIVES = True  # drives trav sim drive: recorded with the steered-drive fingerprint
 
 SPEED = 0.675

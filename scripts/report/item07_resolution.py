@@ -18,6 +18,7 @@ from common import Section, md_table, pct, plt, read_maps
 from drive_common import wtag
 
 TITLE = "Dependency on spatial resolution (Fig. 10)"
+NEEDS_DATA = False  # reads no dataset: a partial report (--only) of such items makes none
 
 CELLS = (0.5, 1, 2, 5, 10, 20, 50)
 SPEED = 1.3

@@ -19,6 +19,7 @@ from common import load_terrain, Section, md_table, plt, spearman
 from drive_common import fmt, predict, wtag
 
 TITLE = "Feature sensitivity (Fig. 13)"
+NEEDS_DATA = False  # reads no dataset: a partial report (--only) of such items makes none
 
 SIGMA = 3.0        # m, the Gaussian smoothing of the normals (the paper: about the wheelbase)
 RADIUS = 3.0       # m, the roughness disc

@@ -20,6 +20,7 @@ from common import Section, md_table, plt, read_maps
 from drive_common import drive, fmt, judged, key, wtag
 
 TITLE = "Planning with the multiobjective cost (Table 3, Figs. 11-12)"
+NEEDS_DATA = False  # reads no dataset: a partial report (--only) of such items makes none
 DRIVES = True  # drives trav sim drive: recorded with the steered-drive fingerprint
 
 TERRAIN = "hawaii_w_area300.tif"

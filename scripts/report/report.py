@@ -44,11 +44,28 @@ def items():
     return mods
 
 
+def _shown(path) -> str:
+    """A path as the report prints it: relative to the repository when inside
+    it (the report is read on other machines)."""
+    p = Path(path).resolve()
+    try:
+        return str(p.relative_to(ROOT.resolve()))
+    except ValueError:
+        return str(path)
+
+
 def _drives(num: int) -> bool:
     """Whether item num drives the simulator (its module's DRIVES): it is then
     recorded with the steered-drive fingerprint too."""
     stem = dict(items()).get(num)
     return bool(stem) and bool(getattr(importlib.import_module(stem), "DRIVES", False))
+
+
+def _needs_data(only) -> bool:
+    """Whether the items to make read the datasets (every item does unless its
+    module says NEEDS_DATA = False)."""
+    return any(getattr(importlib.import_module(stem), "NEEDS_DATA", True)
+               for num, stem in items() if only is None or num in only)
 
 
 def quick_data(ctx: Ctx) -> None:
@@ -91,15 +108,15 @@ def main(argv=None) -> int:
     if not ctx.trav.exists():
         print(f"report: {ctx.trav} is missing (run make first)", file=sys.stderr)
         return 1
+    only = {int(x) for x in a.only.split(",")} if a.only else None
     if quick:
         quick_data(ctx)
-    elif not (ctx.data / "SHA256SUMS").exists():
+    elif not (ctx.data / "SHA256SUMS").exists() and _needs_data(only):
         # the datasets first (resumable; about 41 minutes on 2 cores at DURATION=500)
         print(f"report: no finished datasets in {ctx.data}: making them (scripts/gen_data.sh)",
               file=sys.stderr, flush=True)
         subprocess.run([str(ROOT / "scripts" / "gen_data.sh"), str(ctx.data)], cwd=ROOT, check=True)
 
-    only = {int(x) for x in a.only.split(",")} if a.only else None
     if a.prepare:
         for num, stem in items():
             mod = importlib.import_module(stem)
@@ -153,7 +170,7 @@ def main(argv=None) -> int:
             results[key]["drive_fingerprint"] = drive_tag()
     total = time.perf_counter() - t_all
     wfp, wstate = weights_fingerprint(ctx.weights)
-    write_json(jpath, {"quick": quick, "weights": str(ctx.weights), "items": results,
+    write_json(jpath, {"quick": quick, "weights": _shown(ctx.weights), "items": results,
                        "seconds": total, "commit": _commit(), "fingerprint": sim_tag(),
                        "weights_fingerprint": wfp, "weights_state": wstate})
     write_markdown(ctx, results, total, (wfp, wstate))
@@ -202,7 +219,7 @@ def write_markdown(ctx: Ctx, results: dict, total: float, weights_fp: tuple[str,
     lines += [f"Simulator: physics fingerprint `{sim_tag()}` (`trav sim fingerprint`) for every item; "
               f"the driven items ({', '.join(str(n) for n, _ in items() if _drives(n))}) with the steered-drive "
               f"fingerprint `{drive_tag()}` (`trav sim fingerprint --drive`). "
-              f"Model `{ctx.weights}`: trained on data of fingerprint `{wfp}`, {wstate}", ""]
+              f"Model `{_shown(ctx.weights)}`: trained on data of fingerprint `{wfp}`, {wstate}", ""]
     p = ctx.out / "report.md"
     tmp = p.with_name("report.md.tmp")
     tmp.write_text("\n".join(lines))
