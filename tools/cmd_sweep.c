@@ -251,205 +251,336 @@ static int print_info(const char *path, const trav_cnn *cnn)
     return CLI_OK;
 }
 
-int cmd_sweep(int argc, char **argv)
+/* The command line as given: what parse_opts fills and the checks and the
+ * run read. */
+typedef struct {
+    const char *terrain, *weights, *outp, *dump, *ensemble;
+    const char *co[MAX_CO + 1];
+    int nco, cog, resume;
+    long band, nhead, threads, tile, maxmem, part_i, part_n;
+    double speeds[TRAV_SWEEP_MAX_SPEEDS], headings_deg[TRAV_SWEEP_MAX_HEADINGS];
+    int nspeeds, nhdeg, raw, quiet, verbose, info, have_region;
+    int region_edges, tap, nodata;
+    int sampling, n_sampling_opts;
+    int uncertainty;
+    double spacing, region[4];
+} sweep_opts;
+
+enum { O_TERRAIN = 256, O_BAND, O_WEIGHTS, O_SPEED, O_HEADINGS, O_HEADING_DEG, O_SPACING,
+       O_REGION, O_THREADS, O_RAW, O_QUIET, O_INFO, O_HELP, O_TILE, O_MAXMEM, O_PART,
+       O_VERBOSE, O_DUMP, O_NODATA, O_REGION_EDGES, O_TAP, O_COG, O_CO, O_RESUME, O_EXACT,
+       O_SNAP, O_UNCERTAINTY, O_ENSEMBLE };
+
+static const struct option lopts[] = {
+    {"terrain", required_argument, NULL, O_TERRAIN},
+    {"band", required_argument, NULL, O_BAND},
+    {"nodata", required_argument, NULL, O_NODATA},
+    {"weights", required_argument, NULL, O_WEIGHTS},
+    {"speed", required_argument, NULL, O_SPEED},
+    {"headings", required_argument, NULL, O_HEADINGS},
+    {"heading-deg", required_argument, NULL, O_HEADING_DEG},
+    {"spacing", required_argument, NULL, O_SPACING},
+    {"region", required_argument, NULL, O_REGION},
+    {"region-edges", required_argument, NULL, O_REGION_EDGES},
+    {"tap", no_argument, NULL, O_TAP},
+    {"threads", required_argument, NULL, O_THREADS},
+    {"raw", no_argument, NULL, O_RAW},
+    {"exact", no_argument, NULL, O_EXACT},
+    {"snap", no_argument, NULL, O_SNAP},
+    {"uncertainty", no_argument, NULL, O_UNCERTAINTY},
+    {"ensemble", required_argument, NULL, O_ENSEMBLE},
+    {"quiet", no_argument, NULL, O_QUIET},
+    {"verbose", no_argument, NULL, O_VERBOSE},
+    {"info", no_argument, NULL, O_INFO},
+    {"help", no_argument, NULL, O_HELP},
+    {"tile-size", required_argument, NULL, O_TILE},
+    {"max-memory-mb", required_argument, NULL, O_MAXMEM},
+    {"part", required_argument, NULL, O_PART},
+    {"dump-raw", required_argument, NULL, O_DUMP}, /* testing aid (docs/sweeps.md) */
+    {"cog", no_argument, NULL, O_COG},
+    {"co", required_argument, NULL, O_CO},
+    {"resume", no_argument, NULL, O_RESUME},
+    {"output", required_argument, NULL, 'o'},
+    {NULL, 0, NULL, 0},
+};
+
+/* --nodata refuse|mask */
+static int parse_nodata(const char *arg, int *nodata)
 {
-    if (argc >= 2 && strcmp(argv[1], "merge") == 0)
-        return sweep_merge(argc - 1, argv + 1);
-    enum { O_TERRAIN = 256, O_BAND, O_WEIGHTS, O_SPEED, O_HEADINGS, O_HEADING_DEG, O_SPACING,
-           O_REGION, O_THREADS, O_RAW, O_QUIET, O_INFO, O_HELP, O_TILE, O_MAXMEM, O_PART,
-           O_VERBOSE, O_DUMP, O_NODATA, O_REGION_EDGES, O_TAP, O_COG, O_CO, O_RESUME, O_EXACT,
-           O_SNAP, O_UNCERTAINTY, O_ENSEMBLE };
-    static const struct option lopts[] = {
-        {"terrain", required_argument, NULL, O_TERRAIN},
-        {"band", required_argument, NULL, O_BAND},
-        {"nodata", required_argument, NULL, O_NODATA},
-        {"weights", required_argument, NULL, O_WEIGHTS},
-        {"speed", required_argument, NULL, O_SPEED},
-        {"headings", required_argument, NULL, O_HEADINGS},
-        {"heading-deg", required_argument, NULL, O_HEADING_DEG},
-        {"spacing", required_argument, NULL, O_SPACING},
-        {"region", required_argument, NULL, O_REGION},
-        {"region-edges", required_argument, NULL, O_REGION_EDGES},
-        {"tap", no_argument, NULL, O_TAP},
-        {"threads", required_argument, NULL, O_THREADS},
-        {"raw", no_argument, NULL, O_RAW},
-        {"exact", no_argument, NULL, O_EXACT},
-        {"snap", no_argument, NULL, O_SNAP},
-        {"uncertainty", no_argument, NULL, O_UNCERTAINTY},
-        {"ensemble", required_argument, NULL, O_ENSEMBLE},
-        {"quiet", no_argument, NULL, O_QUIET},
-        {"verbose", no_argument, NULL, O_VERBOSE},
-        {"info", no_argument, NULL, O_INFO},
-        {"help", no_argument, NULL, O_HELP},
-        {"tile-size", required_argument, NULL, O_TILE},
-        {"max-memory-mb", required_argument, NULL, O_MAXMEM},
-        {"part", required_argument, NULL, O_PART},
-        {"dump-raw", required_argument, NULL, O_DUMP}, /* testing aid (docs/sweeps.md) */
-        {"cog", no_argument, NULL, O_COG},
-        {"co", required_argument, NULL, O_CO},
-        {"resume", no_argument, NULL, O_RESUME},
-        {"output", required_argument, NULL, 'o'},
-        {NULL, 0, NULL, 0},
-    };
-    const char *terrain = NULL, *weights = NULL, *outp = NULL, *dump = NULL;
-    const char *co[MAX_CO + 1] = {NULL};
-    int nco = 0, cog = 0, resume = 0;
-    long band = 0, nhead = 8, threads = 0, tile = 0, maxmem = 2048, part_i = 0, part_n = 0;
-    double speeds[TRAV_SWEEP_MAX_SPEEDS] = {1.3}, headings_deg[TRAV_SWEEP_MAX_HEADINGS];
-    int nspeeds = 1, nhdeg = 0, raw = 0, quiet = 0, verbose = 0, info = 0, have_region = 0;
-    int region_edges = 0, tap = 0, nodata = RASTER_NODATA_REFUSE;
-    int sampling = TRAV_SWEEP_SAMPLING_AUTO, n_sampling_opts = 0;
-    int uncertainty = 0, n_members = 0;
-    const char *ensemble = NULL;
-    trav_cnn *members[TRAV_SWEEP_MAX_MEMBERS] = {NULL};
-    double std_scale[3] = {1, 1, 1};
-    double spacing = 1.0, region[4];
+    if (strcmp(arg, "refuse") == 0)
+        *nodata = RASTER_NODATA_REFUSE;
+    else if (strcmp(arg, "mask") == 0)
+        *nodata = RASTER_NODATA_MASK;
+    else
+        return cli_usage_error(CMD, "--nodata '%s': give refuse (the default: holes "
+                               "in the DEM are an error) or mask (patches touching "
+                               "a hole are nodata)", arg);
+    return 0;
+}
+
+/* --region / --region-edges XMIN,XMAX,YMIN,YMAX (c says which) */
+static int parse_region(sweep_opts *o, int c, const char *arg)
+{
+    const char *flag = c == O_REGION ? "--region" : "--region-edges";
+    int n;
+    if (o->have_region && o->region_edges != (c == O_REGION_EDGES))
+        return cli_usage_error(CMD, "give either --region or --region-edges");
+    if (parse_list(flag, arg, -1e12, 1e12, o->region, 4, &n)) return CLI_USAGE;
+    if (n != 4)
+        return cli_usage_error(CMD, "%s needs XMIN,XMAX,YMIN,YMAX (4 numbers, got %d)",
+                               flag, n);
+    if (!(o->region[0] < o->region[1]) || !(o->region[2] < o->region[3]))
+        return cli_usage_error(CMD, "%s %s: XMIN must be below XMAX and YMIN below "
+                               "YMAX", flag, arg);
+    o->have_region = 1;
+    o->region_edges = c == O_REGION_EDGES;
+    return 0;
+}
+
+/* The options into *o: 0 to go on (optind at the first operand), -1 after
+ * --help, else the exit status of a usage error. */
+static int parse_opts(int argc, char **argv, sweep_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->nhead = 8;
+    o->maxmem = 2048;
+    o->speeds[0] = 1.3;
+    o->nspeeds = 1;
+    o->nodata = RASTER_NODATA_REFUSE;
+    o->sampling = TRAV_SWEEP_SAMPLING_AUTO;
+    o->spacing = 1.0;
     optind = 0;
     opterr = 0;
     int c;
     while ((c = getopt_long(argc, argv, ":o:qh", lopts, NULL)) != -1) {
-        int n;
         trav_error perr;
         switch (c) {
-        case O_TERRAIN: terrain = optarg; break;
+        case O_TERRAIN: o->terrain = optarg; break;
         case O_BAND:
-            if (cli_parse_int("--band", optarg, 1, 65535, &band)) return CLI_USAGE;
+            if (cli_parse_int("--band", optarg, 1, 65535, &o->band)) return CLI_USAGE;
             break;
         case O_NODATA:
-            if (strcmp(optarg, "refuse") == 0)
-                nodata = RASTER_NODATA_REFUSE;
-            else if (strcmp(optarg, "mask") == 0)
-                nodata = RASTER_NODATA_MASK;
-            else
-                return cli_usage_error(CMD, "--nodata '%s': give refuse (the default: holes "
-                                       "in the DEM are an error) or mask (patches touching "
-                                       "a hole are nodata)", optarg);
+            if (parse_nodata(optarg, &o->nodata)) return CLI_USAGE;
             break;
-        case O_WEIGHTS: weights = optarg; break;
+        case O_WEIGHTS: o->weights = optarg; break;
         case O_SPEED:
-            if (parse_list("--speed", optarg, 1e-3, 100.0, speeds, TRAV_SWEEP_MAX_SPEEDS,
-                           &nspeeds) ||
-                check_unique("--speed", speeds, nspeeds, 0))
+            if (parse_list("--speed", optarg, 1e-3, 100.0, o->speeds, TRAV_SWEEP_MAX_SPEEDS,
+                           &o->nspeeds) ||
+                check_unique("--speed", o->speeds, o->nspeeds, 0))
                 return CLI_USAGE;
             break;
         case O_HEADINGS:
-            if (cli_parse_int("--headings", optarg, 1, TRAV_SWEEP_MAX_HEADINGS, &nhead))
+            if (cli_parse_int("--headings", optarg, 1, TRAV_SWEEP_MAX_HEADINGS, &o->nhead))
                 return CLI_USAGE;
-            nhdeg = 0;
+            o->nhdeg = 0;
             break;
         case O_HEADING_DEG:
-            if (parse_list("--heading-deg", optarg, -3600.0, 3600.0, headings_deg,
-                           TRAV_SWEEP_MAX_HEADINGS, &nhdeg) ||
-                check_unique("--heading-deg", headings_deg, nhdeg, 1))
+            if (parse_list("--heading-deg", optarg, -3600.0, 3600.0, o->headings_deg,
+                           TRAV_SWEEP_MAX_HEADINGS, &o->nhdeg) ||
+                check_unique("--heading-deg", o->headings_deg, o->nhdeg, 1))
                 return CLI_USAGE;
             break;
         case O_SPACING:
-            if (cli_parse_double("--spacing", optarg, 1e-3, 1e5, &spacing)) return CLI_USAGE;
+            if (cli_parse_double("--spacing", optarg, 1e-3, 1e5, &o->spacing)) return CLI_USAGE;
             break;
         case O_REGION:
-        case O_REGION_EDGES: {
-            const char *flag = c == O_REGION ? "--region" : "--region-edges";
-            if (have_region && region_edges != (c == O_REGION_EDGES))
-                return cli_usage_error(CMD, "give either --region or --region-edges");
-            if (parse_list(flag, optarg, -1e12, 1e12, region, 4, &n)) return CLI_USAGE;
-            if (n != 4)
-                return cli_usage_error(CMD, "%s needs XMIN,XMAX,YMIN,YMAX (4 numbers, got %d)",
-                                       flag, n);
-            if (!(region[0] < region[1]) || !(region[2] < region[3]))
-                return cli_usage_error(CMD, "%s %s: XMIN must be below XMAX and YMIN below "
-                                       "YMAX", flag, optarg);
-            have_region = 1;
-            region_edges = c == O_REGION_EDGES;
+        case O_REGION_EDGES:
+            if (parse_region(o, c, optarg)) return CLI_USAGE;
             break;
-        }
-        case O_TAP: tap = 1; break;
+        case O_TAP: o->tap = 1; break;
         case O_THREADS:
-            if (cli_parse_int("--threads", optarg, 0, 1024, &threads)) return CLI_USAGE;
+            if (cli_parse_int("--threads", optarg, 0, 1024, &o->threads)) return CLI_USAGE;
             break;
         case O_TILE:
-            if (cli_parse_int("--tile-size", optarg, 1, SWEEP_TILE_MAX, &tile))
+            if (cli_parse_int("--tile-size", optarg, 1, SWEEP_TILE_MAX, &o->tile))
                 return cli_usage_error(CMD, "--tile-size is points per tile side, 1..%d",
                                        SWEEP_TILE_MAX);
             break;
         case O_MAXMEM:
-            if (cli_parse_int("--max-memory-mb", optarg, 64, 1L << 24, &maxmem))
+            if (cli_parse_int("--max-memory-mb", optarg, 64, 1L << 24, &o->maxmem))
                 return CLI_USAGE;
             break;
         case O_PART:
-            if (sweep_parse_part(optarg, &part_i, &part_n, &perr))
+            if (sweep_parse_part(optarg, &o->part_i, &o->part_n, &perr))
                 return cli_usage_error(CMD, "%s", perr.msg);
             break;
-        case O_DUMP: dump = optarg; break;
-        case O_COG: cog = 1; break;
-        case O_RESUME: resume = 1; break;
+        case O_DUMP: o->dump = optarg; break;
+        case O_COG: o->cog = 1; break;
+        case O_RESUME: o->resume = 1; break;
         case O_CO:
-            if (sweep_add_co(CMD, co, &nco, optarg)) return CLI_USAGE;
+            if (sweep_add_co(CMD, o->co, &o->nco, optarg)) return CLI_USAGE;
             break;
-        case O_RAW: raw = 1; break;
-        case O_EXACT: sampling = TRAV_SWEEP_SAMPLING_PATCH; n_sampling_opts++; break;
-        case O_SNAP: sampling = TRAV_SWEEP_SAMPLING_SNAP; n_sampling_opts++; break;
-        case O_UNCERTAINTY: uncertainty = 1; break;
-        case O_ENSEMBLE: ensemble = optarg; uncertainty = 1; break;
+        case O_RAW: o->raw = 1; break;
+        case O_EXACT: o->sampling = TRAV_SWEEP_SAMPLING_PATCH; o->n_sampling_opts++; break;
+        case O_SNAP: o->sampling = TRAV_SWEEP_SAMPLING_SNAP; o->n_sampling_opts++; break;
+        case O_UNCERTAINTY: o->uncertainty = 1; break;
+        case O_ENSEMBLE: o->ensemble = optarg; o->uncertainty = 1; break;
         case 'q':
-        case O_QUIET: quiet = 1; break;
-        case O_VERBOSE: verbose = 1; break;
-        case O_INFO: info = 1; break;
-        case 'o': outp = optarg; break;
+        case O_QUIET: o->quiet = 1; break;
+        case O_VERBOSE: o->verbose = 1; break;
+        case O_INFO: o->info = 1; break;
+        case 'o': o->outp = optarg; break;
         case 'h':
-        case O_HELP: print_usage(); return CLI_OK;
+        case O_HELP: print_usage(); return -1;
         case ':': return cli_usage_error(CMD, "option '%s' needs a value", argv[optind - 1]);
         default: return cli_usage_error(CMD, "unknown option '%s'", argv[optind - 1]);
         }
     }
-    trav_error err;
-    if (info && optind == argc - 1) { /* --info MAPS.tif */
-        if (raster_print_info(argv[optind], stdout, &err) != TRAV_OK)
-            return cli_error("%s", err.msg);
-        return CLI_OK;
-    }
-    if (optind < argc)
-        return cli_usage_error(CMD, "unexpected argument '%s'%s", argv[optind],
-                               info ? " (--info takes one map file, or none for the weights)"
-                                    : "");
-    char wpath[4096];
-    trav_cnn *cnn = NULL;
-    if (!info) {
-        if (!terrain)
-            return cli_usage_error(CMD, "--terrain DEM.tif is required");
-        if (!outp)
-            return cli_usage_error(CMD, "-o MAPS.tif is required");
-        if (dump && strcmp(dump, outp) == 0)
-            return cli_usage_error(CMD, "--dump-raw and -o name the same file");
-        if (n_sampling_opts > 1)
-            return cli_usage_error(CMD, "give at most one of --exact and --snap");
-        if (cog && part_n)
-            return cli_usage_error(CMD, "--cog with --part: the parts are intermediate files; "
-                                   "give --cog to `trav sweep merge`, which writes the final "
-                                   "map");
-        if (raster_check_creation_options(cog, co, &err) != TRAV_OK)
-            return cli_usage_error(CMD, "%s", err.msg);
-        if (resume && !part_n)
-            return cli_usage_error(CMD, "--resume goes with --part I/N: it skips a part "
-                                   "already written and verified");
-        /* the outputs before the work (a sweep can take hours) */
-        const char *ins[] = {terrain, weights, ensemble};
-        if (cli_check_output("-o", outp, ins, 3) != CLI_OK ||
-            (dump && cli_check_output("--dump-raw", dump, ins, 3) != CLI_OK))
-            return CLI_FAIL;
-    }
-    if (cli_find_weights(weights, wpath, sizeof wpath) != 0)
-        return CLI_FAIL;
-    if (info) {
-        if (trav_cnn_load(wpath, &cnn, &err) != TRAV_OK)
-            return cli_error("%s", err.msg);
-        int rc = print_info(wpath, cnn);
-        trav_cnn_destroy(cnn);
-        return rc;
-    }
+    return 0;
+}
 
+/* The checks of a sweep's options that need no file, and the outputs before
+ * the work (a sweep can take hours).  CLI_OK, CLI_USAGE or CLI_FAIL. */
+static int check_opts(const sweep_opts *o)
+{
+    trav_error err;
+    if (!o->terrain)
+        return cli_usage_error(CMD, "--terrain DEM.tif is required");
+    if (!o->outp)
+        return cli_usage_error(CMD, "-o MAPS.tif is required");
+    if (o->dump && strcmp(o->dump, o->outp) == 0)
+        return cli_usage_error(CMD, "--dump-raw and -o name the same file");
+    if (o->n_sampling_opts > 1)
+        return cli_usage_error(CMD, "give at most one of --exact and --snap");
+    if (o->cog && o->part_n)
+        return cli_usage_error(CMD, "--cog with --part: the parts are intermediate files; "
+                               "give --cog to `trav sweep merge`, which writes the final "
+                               "map");
+    if (raster_check_creation_options(o->cog, o->co, &err) != TRAV_OK)
+        return cli_usage_error(CMD, "%s", err.msg);
+    if (o->resume && !o->part_n)
+        return cli_usage_error(CMD, "--resume goes with --part I/N: it skips a part "
+                               "already written and verified");
+    const char *ins[] = {o->terrain, o->weights, o->ensemble};
+    if (cli_check_output("-o", o->outp, ins, 3) != CLI_OK ||
+        (o->dump && cli_check_output("--dump-raw", o->dump, ins, 3) != CLI_OK))
+        return CLI_FAIL;
+    return CLI_OK;
+}
+
+/* --info without a map: what the weights file wpath records. */
+static int weights_info(const char *wpath)
+{
+    trav_cnn *cnn = NULL;
+    trav_error err;
     if (trav_cnn_load(wpath, &cnn, &err) != TRAV_OK)
         return cli_error("%s", err.msg);
-    if (uncertainty && load_ensemble(wpath, cnn, ensemble, members, &n_members, std_scale) != CLI_OK) {
+    int rc = print_info(wpath, cnn);
+    trav_cnn_destroy(cnn);
+    return rc;
+}
+
+/* The DEM: its metadata, then one streamed pass over every value (the
+ * terrain fingerprint, the height and slope checks, before any work); its
+ * warnings printed.  *band becomes the band read.  CLI_OK or CLI_FAIL. */
+static int open_terrain(const sweep_opts *o, raster_src **src, raster_georef *geo, long *band)
+{
+    trav_error err;
+    raster_dem_opts dopt = {(int)o->band, o->nodata, "--band N",
+                            o->nodata == RASTER_NODATA_REFUSE
+                                ? "or give --nodata mask to leave the points whose patch touches "
+                                  "them out of the maps"
+                                : NULL};
+    raster_dem_info dinfo;
+    if (raster_dem_open(o->terrain, &dopt, src, geo, &dinfo, &err) != TRAV_OK ||
+        raster_dem_scan(*src, &dinfo, &err) != TRAV_OK) {
+        for (int k = 0; k < dinfo.nwarn; k++)
+            cli_warn("%s", dinfo.warn[k]);
+        return cli_error("%s", err.msg);
+    }
+    for (int k = 0; k < dinfo.nwarn; k++)
+        cli_warn("%s", dinfo.warn[k]);
+    *band = dinfo.band;
+    return CLI_OK;
+}
+
+/* The library's parameters from the options; head_rad[] holds the explicit
+ * headings (sp points at it). */
+static trav_sweep_params sweep_params_of(const sweep_opts *o, double *head_rad)
+{
+    trav_sweep_params sp = trav_sweep_params_default();
+    sp.n_headings = o->nhdeg ? o->nhdeg : (int)o->nhead;
+    if (o->nhdeg) {
+        for (int k = 0; k < o->nhdeg; k++)
+            head_rad[k] = o->headings_deg[k] * (CLI_PI / 180.0);
+        sp.headings_rad = head_rad;
+    }
+    sp.speeds_mps = o->speeds;
+    sp.n_speeds = (size_t)o->nspeeds;
+    sp.clamp = !o->raw;
+    sp.n_threads = (int)o->threads;
+    sp.sampling = o->sampling;
+    return sp;
+}
+
+static void warn_speed_range(const trav_cnn *cnn, const sweep_opts *o)
+{
+    trav_cnn_info in;
+    trav_cnn_get_info(cnn, &in);
+    for (int s = 0; s < o->nspeeds; s++)
+        if (o->speeds[s] < in.speed_min_mps || o->speeds[s] > in.speed_max_mps)
+            cli_warn("speed %.2f m/s is outside the range the network was trained on "
+                     "(%.2f .. %.2f m/s): its predictions there are extrapolations",
+                     o->speeds[s], in.speed_min_mps, in.speed_max_mps);
+}
+
+/* Tile size *T: given, or the whole grid when it fits the budget, or the
+ * largest multiple of 256 (then 128, 64, 32, 16) that does; *single when the
+ * sweep runs untiled.  Sets GDAL's cache for the budget.  CLI_OK, or CLI_FAIL
+ * after printing the error. */
+static int choose_tiling(const sweep_opts *o, const sweep_cfg *cfg, const raster_georef *geo,
+                         const trav_grid *pts, size_t nbands, int64_t *T, int *single)
+{
+    *T = o->tile;
+    /* Untiled: the DEM (and its blocks in GDAL's cache while it is read),
+     * the maps (and one band's copy in the writer), the workspaces. */
+    const double cache = cache_bytes_for(cfg->budget);
+    const double dem_bytes = 4.0 * (double)geo->grid.nx * (double)geo->grid.ny;
+    const double whole = dem_bytes + (dem_bytes < cache ? dem_bytes : cache) +
+                         4.0 * (double)pts->nx * (double)pts->ny * (double)(nbands + 1) +
+                         WS_ALLOWANCE;
+    raster_set_cache_max((int64_t)cache);
+    *single = 0;
+    if (*T == 0) {
+        int64_t side = pts->nx > pts->ny ? pts->nx : pts->ny;
+        if (!o->part_n && whole <= cfg->budget) {
+            *single = 1;
+        } else {
+            int64_t best = 0;
+            int64_t top = (side + 255) / 256 * 256;
+            for (int64_t t = top; t >= 16 && !best; t = t > 256 ? t - 256 : t / 2) {
+                if (o->part_n && (t - 1 + pts->nx) / t * ((t - 1 + pts->ny) / t) < o->part_n &&
+                    t > 256)
+                    continue; /* prefer at least one tile per part */
+                if (sweep_tile_bytes(&geo->grid, pts, t, (int)nbands, 1, cache) + WS_ALLOWANCE -
+                        2.0e6 <= cfg->budget)
+                    best = t;
+            }
+            if (!best)
+                return cli_error("--max-memory-mb %ld is too small even for tiles of 16 points "
+                                 "(the DEM window and %zu bands); raise it",
+                                 o->maxmem, nbands);
+            *T = best;
+        }
+    } else if (!o->part_n && *T >= pts->nx && *T >= pts->ny && whole <= cfg->budget) {
+        *single = 1; /* one tile holding the whole terrain: the untiled sweep */
+    }
+    return CLI_OK;
+}
+
+/* The sweep of checked options with the weights wpath: the DEM, the grid,
+ * the metadata, then the untiled or the tiled run. */
+static int run_sweep(sweep_opts *o, const char *wpath)
+{
+    trav_error err;
+    trav_cnn *cnn = NULL;
+    int n_members = 0;
+    trav_cnn *members[TRAV_SWEEP_MAX_MEMBERS] = {NULL};
+    double std_scale[3] = {1, 1, 1};
+    if (trav_cnn_load(wpath, &cnn, &err) != TRAV_OK)
+        return cli_error("%s", err.msg);
+    if (o->uncertainty &&
+        load_ensemble(wpath, cnn, o->ensemble, members, &n_members, std_scale) != CLI_OK) {
         for (int k = 1; k < n_members; k++) trav_cnn_destroy(members[k]);
         trav_cnn_destroy(cnn);
         return CLI_FAIL;
@@ -462,118 +593,53 @@ int cmd_sweep(int argc, char **argv)
     size_t nbands = 0;
     struct sigaction old_sig[2];
     cli_signals_install(old_sig);
-    raster_dem_opts dopt = {(int)band, nodata, "--band N",
-                            nodata == RASTER_NODATA_REFUSE
-                                ? "or give --nodata mask to leave the points whose patch touches "
-                                  "them out of the maps"
-                                : NULL};
-    raster_dem_info dinfo;
-    /* the metadata, then one streamed pass over every value: the terrain
-     * fingerprint, the height and slope checks (before any work) */
-    if (raster_dem_open(terrain, &dopt, &src, &geo, &dinfo, &err) != TRAV_OK ||
-        raster_dem_scan(src, &dinfo, &err) != TRAV_OK) {
-        for (int k = 0; k < dinfo.nwarn; k++)
-            cli_warn("%s", dinfo.warn[k]);
-        cli_error("%s", err.msg);
+    if (open_terrain(o, &src, &geo, &o->band) != CLI_OK)
         goto done;
-    }
-    for (int k = 0; k < dinfo.nwarn; k++)
-        cli_warn("%s", dinfo.warn[k]);
-    band = dinfo.band;
     trav_grid pts;
     int use_region = 0;
-    if (sweep_points(terrain, &geo, have_region, region_edges, tap, region, &use_region, spacing,
-                     &pts) != CLI_OK)
+    if (sweep_points(o->terrain, &geo, o->have_region, o->region_edges, o->tap, o->region,
+                     &use_region, o->spacing, &pts) != CLI_OK)
         goto done;
     double head_rad[TRAV_SWEEP_MAX_HEADINGS];
-    trav_sweep_params sp = trav_sweep_params_default();
-    sp.n_headings = nhdeg ? nhdeg : (int)nhead;
-    if (nhdeg) {
-        for (int k = 0; k < nhdeg; k++)
-            head_rad[k] = headings_deg[k] * (CLI_PI / 180.0);
-        sp.headings_rad = head_rad;
-    }
-    sp.speeds_mps = speeds;
-    sp.n_speeds = (size_t)nspeeds;
-    sp.clamp = !raw;
-    sp.n_threads = (int)threads;
-    sp.sampling = sampling;
-    nbands = (size_t)nspeeds * sp.n_headings * 3;
-    if (!(desc = make_descs(&sp, speeds, nbands, n_members > 0))) {
+    trav_sweep_params sp = sweep_params_of(o, head_rad);
+    nbands = (size_t)o->nspeeds * sp.n_headings * 3;
+    if (!(desc = make_descs(&sp, o->speeds, nbands, n_members > 0))) {
         cli_error("out of memory");
         goto done;
     }
     if (n_members)
         nbands *= 2; /* the "_std" bands after the maps */
-    trav_cnn_info in;
-    trav_cnn_get_info(cnn, &in);
-    for (int s = 0; s < nspeeds; s++)
-        if (speeds[s] < in.speed_min_mps || speeds[s] > in.speed_max_mps)
-            cli_warn("speed %.2f m/s is outside the range the network was trained on "
-                     "(%.2f .. %.2f m/s): its predictions there are extrapolations",
-                     speeds[s], in.speed_min_mps, in.speed_max_mps);
+    warn_speed_range(cnn, o);
 
     /* A part records what it was computed from, for `trav sweep merge`. */
     char tfp[16] = "", ofp[16] = "", opts_s[2048] = "";
-    const char *tname = strrchr(terrain, '/') ? strrchr(terrain, '/') + 1 : terrain;
-    sweep_origin origin = {terrain, wpath, src, cnn, band, nodata, raw, sampling, spacing,
-                           speeds, nspeeds, &sp, n_members, std_scale};
-    if (part_n && sweep_part_fingerprints(&origin, tfp, ofp, opts_s, sizeof opts_s) != CLI_OK)
+    const char *tname = strrchr(o->terrain, '/') ? strrchr(o->terrain, '/') + 1 : o->terrain;
+    sweep_origin origin = {o->terrain, wpath, src, cnn, o->band, o->nodata, o->raw, o->sampling,
+                           o->spacing, o->speeds, o->nspeeds, &sp, n_members, std_scale};
+    if (o->part_n && sweep_part_fingerprints(&origin, tfp, ofp, opts_s, sizeof opts_s) != CLI_OK)
         goto done;
     /* Provenance, in the maps' default metadata domain (docs/sweeps.md). */
     if (sweep_provenance(&origin, tfp, &prov) != CLI_OK)
         goto done;
-    sweep_cfg cfg = {terrain, outp, dump, band, nspeeds, speeds, quiet, verbose, tile,
-                     (double)maxmem * MB, part_i, part_n, nodata == RASTER_NODATA_MASK,
-                     tname, tfp, opts_s, ofp, (const char *const *)prov.v, cog,
-                     nco ? co : NULL, (const trav_cnn *const *)members, n_members, std_scale};
-    /* Tile size: given, or the whole grid when it fits the budget, or the
-     * largest multiple of 256 (then 128, 64, 32, 16) that does. */
-    int64_t T = tile;
-    /* Untiled: the DEM (and its blocks in GDAL's cache while it is read),
-     * the maps (and one band's copy in the writer), the workspaces. */
-    const double cache = cache_bytes_for(cfg.budget);
-    const double dem_bytes = 4.0 * (double)geo.grid.nx * (double)geo.grid.ny;
-    const double whole = dem_bytes + (dem_bytes < cache ? dem_bytes : cache) +
-                         4.0 * (double)pts.nx * (double)pts.ny * (double)(nbands + 1) +
-                         WS_ALLOWANCE;
-    raster_set_cache_max((int64_t)cache);
-    int single = 0;
-    if (T == 0) {
-        int64_t side = pts.nx > pts.ny ? pts.nx : pts.ny;
-        if (!part_n && whole <= cfg.budget) {
-            single = 1;
-        } else {
-            int64_t best = 0;
-            int64_t top = (side + 255) / 256 * 256;
-            for (int64_t t = top; t >= 16 && !best; t = t > 256 ? t - 256 : t / 2) {
-                if (part_n && (t - 1 + pts.nx) / t * ((t - 1 + pts.ny) / t) < part_n && t > 256)
-                    continue; /* prefer at least one tile per part */
-                if (sweep_tile_bytes(&geo.grid, &pts, t, (int)nbands, 1, cache) + WS_ALLOWANCE -
-                        2.0e6 <= cfg.budget)
-                    best = t;
-            }
-            if (!best) {
-                cli_error("--max-memory-mb %ld is too small even for tiles of 16 points (the "
-                          "DEM window and %zu bands); raise it",
-                          maxmem, nbands);
-                goto done;
-            }
-            T = best;
-        }
-    } else if (!part_n && T >= pts.nx && T >= pts.ny && whole <= cfg.budget) {
-        single = 1; /* one tile holding the whole terrain: the untiled sweep */
-    }
+    sweep_cfg cfg = {o->terrain, o->outp, o->dump, o->band, o->nspeeds, o->speeds, o->quiet,
+                     o->verbose, o->tile, (double)o->maxmem * MB, o->part_i, o->part_n,
+                     o->nodata == RASTER_NODATA_MASK, tname, tfp, opts_s, ofp,
+                     (const char *const *)prov.v, o->cog, o->nco ? o->co : NULL,
+                     (const trav_cnn *const *)members, n_members, std_scale};
+    int64_t T;
+    int single;
+    if (choose_tiling(o, &cfg, &geo, &pts, nbands, &T, &single) != CLI_OK)
+        goto done;
     if (n_members && !single) {
         cli_error("--uncertainty needs the maps in memory in one piece (no --tile-size, --part or "
                   "a grid above --max-memory-mb %ld): use a smaller --region or a coarser "
-                  "--spacing, or raise --max-memory-mb", maxmem);
+                  "--spacing, or raise --max-memory-mb", o->maxmem);
         goto done;
     }
-    if (resume && resume_skip(&cfg, &geo, &pts, T, desc, nbands, &rc))
+    if (o->resume && resume_skip(&cfg, &geo, &pts, T, desc, nbands, &rc))
         goto done;
     if (single)
-        rc = run_single(&cfg, cnn, src, &geo, &pts, region, use_region, spacing, &sp, desc,
+        rc = run_single(&cfg, cnn, src, &geo, &pts, o->region, use_region, o->spacing, &sp, desc,
                         nbands);
     else
         rc = run_tiled(&cfg, cnn, src, &geo, &pts, T, &sp, desc, nbands);
@@ -588,4 +654,32 @@ done:
         trav_cnn_destroy(members[k]);
     trav_cnn_destroy(cnn);
     return rc;
+}
+
+int cmd_sweep(int argc, char **argv)
+{
+    if (argc >= 2 && strcmp(argv[1], "merge") == 0)
+        return sweep_merge(argc - 1, argv + 1);
+    sweep_opts o;
+    int rc = parse_opts(argc, argv, &o);
+    if (rc)
+        return rc < 0 ? CLI_OK : rc;
+    trav_error err;
+    if (o.info && optind == argc - 1) { /* --info MAPS.tif */
+        if (raster_print_info(argv[optind], stdout, &err) != TRAV_OK)
+            return cli_error("%s", err.msg);
+        return CLI_OK;
+    }
+    if (optind < argc)
+        return cli_usage_error(CMD, "unexpected argument '%s'%s", argv[optind],
+                               o.info ? " (--info takes one map file, or none for the weights)"
+                                      : "");
+    if (!o.info && (rc = check_opts(&o)) != CLI_OK)
+        return rc;
+    char wpath[4096];
+    if (cli_find_weights(o.weights, wpath, sizeof wpath) != 0)
+        return CLI_FAIL;
+    if (o.info)
+        return weights_info(wpath);
+    return run_sweep(&o, wpath);
 }
