@@ -323,6 +323,159 @@ static void fmt_eta(double s, char *buf, size_t n)
         snprintf(buf, n, "%dm%02ds", (int)(s / 60), (int)fmod(s, 60));
 }
 
+/* The points of the tiles this process computes (k = I, I + N, ...) and how
+ * many tiles they are. */
+static double my_points(const sweep_tiling *tl, const trav_grid *pts, int64_t T, long I, long N,
+                        int64_t *my_tiles)
+{
+    const int64_t ntiles = sweep_tiling_count(tl);
+    double pts_total = 0;
+    *my_tiles = 0;
+    for (int64_t k = I; k < ntiles; k += N) {
+        int64_t tx = k % tl->ntx, ty = k / tl->ntx;
+        int64_t a = pts->nx - tx * T < T ? pts->nx - tx * T : T;
+        int64_t b = pts->ny - ty * T < T ? pts->ny - ty * T : T;
+        pts_total += (double)a * (double)b;
+        (*my_tiles)++;
+    }
+    return pts_total;
+}
+
+/* What a part records in the "TRAV_SWEEP" metadata domain, for `trav sweep
+ * merge` and --resume; list[] is the NULL-terminated items. */
+typedef struct {
+    char part[64], tile[64], tiles[64], grid[160], terr[1100], tfp[64], opt[2200], ofp[64];
+    const char *list[9];
+} part_meta;
+
+static void part_meta_fill(part_meta *m, const sweep_cfg *c, long I, long N, int64_t T,
+                           const sweep_tiling *tl, const trav_grid *pts)
+{
+    snprintf(m->part, sizeof m->part, "PART=%ld/%ld", I, N);
+    snprintf(m->tile, sizeof m->tile, "TILE_SIZE=%lld", (long long)T);
+    snprintf(m->tiles, sizeof m->tiles, "TILES=%lldx%lld", (long long)tl->ntx,
+             (long long)tl->nty);
+    snprintf(m->grid, sizeof m->grid, "POINTS=%lldx%lld", (long long)pts->nx,
+             (long long)pts->ny);
+    snprintf(m->terr, sizeof m->terr, "TERRAIN=%.1000s", c->meta_terrain ? c->meta_terrain : "");
+    snprintf(m->tfp, sizeof m->tfp, "TERRAIN_FINGERPRINT=%s", c->meta_tfp ? c->meta_tfp : "");
+    snprintf(m->opt, sizeof m->opt, "OPTIONS=%.2100s", c->meta_options ? c->meta_options : "");
+    snprintf(m->ofp, sizeof m->ofp, "OPTIONS_FINGERPRINT=%s", c->meta_ofp ? c->meta_ofp : "");
+    const char *items[] = {m->part, m->tile, m->tiles, m->grid, m->terr, m->tfp, m->opt, m->ofp,
+                           NULL};
+    memcpy(m->list, items, sizeof items);
+}
+
+/* The running totals of a tiled sweep. */
+typedef struct {
+    double pts_done, sweep_s, io_s, max_window;
+    size_t n_eval, n_invalid, n_masked;
+    int64_t done_tiles;
+} tile_tally;
+
+/* The work of one tile, read in a shared buffer. */
+typedef struct {
+    const sweep_cfg *c;
+    const trav_cnn *cnn;
+    raster_src *src;
+    const trav_grid *pts;
+    trav_sweep_params *sp;
+    size_t nbands;
+    float *buf;
+    size_t buf_len;
+    raster_dst *dst;
+    raw_out *raw; /* NULL: no --dump-raw */
+} tile_job;
+
+/* Tile k: its DEM window read, swept, masked and written; *t its plan and
+ * tm[4] the clock at the read, the sweep, the write and the end.  CLI_OK,
+ * or CLI_FAIL after printing the error. */
+static int sweep_one_tile(const tile_job *j, const sweep_tiling *tl, int64_t k, sweep_tile *t,
+                          double tm[4], tile_tally *tt)
+{
+    trav_error err;
+    const sweep_cfg *c = j->c;
+    if (sweep_tile_plan(tl, k, t, &err) != TRAV_OK)
+        return cli_error("%s", err.msg);
+    tm[0] = cli_now();
+    trav_hmap *hm = NULL;
+    uint8_t *holes = NULL;
+    /* a window of the DEM (it samples in the raster's frame) and the
+     * tile's rectangle of the full grid: the untiled sweep's floats */
+    if (raster_dem_read(j->src, t->win.i0, t->win.j0, t->win.nx, t->win.ny, &hm,
+                        c->nodata_mask ? &holes : NULL, NULL, &err) != TRAV_OK)
+        return cli_error("tile %lld: %s", (long long)k, err.msg);
+    tm[1] = cli_now();
+    trav_grid tg = {t->pts.nx, t->pts.ny, j->pts->cell_m, 0, 0};
+    size_t n = trav_sweep_out_size(&tg, j->sp);
+    trav_sweep_stats stats;
+    trav_status st = n && n <= j->buf_len
+                         ? trav_sweep_run_tile(j->cnn, hm, j->pts, &t->pts, j->sp, j->buf,
+                                               j->buf_len, &stats, &err)
+                         : trav_error_set(&err, TRAV_E_INTERNAL, "tile buffer too small");
+    if (st == TRAV_OK && holes)
+        st = mask_holes(hm, holes, j->pts, &t->pts, j->sp, j->buf, &tt->n_masked, &err);
+    free(holes);
+    trav_hmap_destroy(hm);
+    if (st != TRAV_OK) {
+        if (cli_stop)
+            return interrupted_error();
+        return cli_error("tile %lld: %s", (long long)k, err.msg);
+    }
+    tm[2] = cli_now();
+    const trav_rect *P = &t->pts;
+    const size_t plane = (size_t)P->nx * (size_t)P->ny;
+    for (size_t b = 0; b < j->nbands; b++) {
+        if (raster_dst_write(j->dst, (int)b + 1, P->i0, P->j0, P->nx, P->ny, j->buf + b * plane,
+                             &err) != TRAV_OK)
+            return cli_error("%s", err.msg);
+        if (j->raw &&
+            raw_write(j->raw, (int)b, P->i0, P->j0, P->nx, P->ny, j->buf + b * plane) != CLI_OK)
+            return CLI_FAIL;
+    }
+    tm[3] = cli_now();
+    tt->sweep_s += tm[2] - tm[1];
+    tt->io_s += (tm[1] - tm[0]) + (tm[3] - tm[2]);
+    tt->n_eval += stats.n_poses - stats.n_invalid;
+    tt->n_invalid += stats.n_invalid;
+    double wb = 4.0 * (double)t->win.nx * (double)t->win.ny;
+    tt->max_window = wb > tt->max_window ? wb : tt->max_window;
+    tt->pts_done += (double)plane;
+    tt->done_tiles++;
+    return CLI_OK;
+}
+
+/* Progress after tile k (t, tm[] as sweep_one_tile gives them): a line per
+ * tile with --verbose, else a counter (on a terminal in place, else every
+ * 10 s and at the end). */
+static void tile_progress(const sweep_cfg *c, const tile_tally *tt, int64_t k,
+                          const sweep_tile *t, const double tm[4], int64_t my_tiles,
+                          double pts_total, double t0, int tty, double *last_print)
+{
+    const trav_rect *P = &t->pts;
+    double now = cli_now(), rate = tt->pts_done / (now - t0 > 1e-9 ? now - t0 : 1e-9);
+    char eta[32];
+    fmt_eta((pts_total - tt->pts_done) / rate, eta, sizeof eta);
+    if (c->verbose)
+        fprintf(stderr,
+                "trav sweep: tile %lld/%lld #%lld (points %lld..%lld x %lld..%lld, DEM window "
+                "%lld x %lld at %lld,%lld): read %.2f s, sweep %.2f s, write %.2f s; "
+                "%.0f points/s, ETA %s\n",
+                (long long)tt->done_tiles, (long long)my_tiles, (long long)k, (long long)P->i0,
+                (long long)(P->i0 + P->nx - 1), (long long)P->j0,
+                (long long)(P->j0 + P->ny - 1), (long long)t->win.nx, (long long)t->win.ny,
+                (long long)t->win.i0, (long long)t->win.j0, tm[1] - tm[0], tm[2] - tm[1],
+                tm[3] - tm[2], rate, eta);
+    else if (tty || now - *last_print >= 10.0 || tt->done_tiles == my_tiles) {
+        fprintf(stderr, "%strav sweep: tile %lld/%lld (%3.0f%%), %.0f points/s, ETA %s%s",
+                tty ? "\r" : "", (long long)tt->done_tiles, (long long)my_tiles,
+                100.0 * tt->pts_done / (pts_total > 0 ? pts_total : 1), rate, eta,
+                tty ? (tt->done_tiles == my_tiles ? "   \n" : "   ") : "\n");
+        fflush(stderr);
+        *last_print = now;
+    }
+}
+
 /* Tiles: each reads its DEM window (+ halo), is swept, and written. */
 int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
               const raster_georef *geo, const trav_grid *pts, int64_t T,
@@ -347,30 +500,14 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
                  I, N, (long long)ntiles, (long long)T);
 
     /* What this process computes. */
-    double pts_total = 0;
-    int64_t my_tiles = 0;
-    for (int64_t k = I; k < ntiles; k += N) {
-        int64_t tx = k % tl.ntx, ty = k / tl.ntx;
-        int64_t a = pts->nx - tx * T < T ? pts->nx - tx * T : T;
-        int64_t b = pts->ny - ty * T < T ? pts->ny - ty * T : T;
-        pts_total += (double)a * (double)b;
-        my_tiles++;
-    }
+    int64_t my_tiles;
+    const double pts_total = my_points(&tl, pts, T, I, N, &my_tiles);
 
     raster_georef og = *geo;
     og.grid = *pts;
-    char m_part[64], m_tile[64], m_tiles[64], m_grid[160], m_terr[1100], m_tfp[64],
-        m_opt[2200], m_ofp[64];
-    snprintf(m_part, sizeof m_part, "PART=%ld/%ld", I, N);
-    snprintf(m_tile, sizeof m_tile, "TILE_SIZE=%lld", (long long)T);
-    snprintf(m_tiles, sizeof m_tiles, "TILES=%lldx%lld", (long long)tl.ntx, (long long)tl.nty);
-    snprintf(m_grid, sizeof m_grid, "POINTS=%lldx%lld", (long long)pts->nx, (long long)pts->ny);
-    snprintf(m_terr, sizeof m_terr, "TERRAIN=%.1000s", c->meta_terrain ? c->meta_terrain : "");
-    snprintf(m_tfp, sizeof m_tfp, "TERRAIN_FINGERPRINT=%s", c->meta_tfp ? c->meta_tfp : "");
-    snprintf(m_opt, sizeof m_opt, "OPTIONS=%.2100s", c->meta_options ? c->meta_options : "");
-    snprintf(m_ofp, sizeof m_ofp, "OPTIONS_FINGERPRINT=%s", c->meta_ofp ? c->meta_ofp : "");
-    const char *meta[] = {m_part, m_tile, m_tiles, m_grid, m_terr, m_tfp, m_opt, m_ofp, NULL};
-    raster_dst_opts o = {block_for_tile(T), c->part_n != 0, c->part_n ? meta : NULL,
+    part_meta meta;
+    part_meta_fill(&meta, c, I, N, T, &tl, pts);
+    raster_dst_opts o = {block_for_tile(T), c->part_n != 0, c->part_n ? meta.list : NULL,
                          "TRAV_SWEEP", c->prov, c->cog, c->co, cli_stop_requested, NULL};
     raster_dst *dst = NULL;
     float *buf = NULL;
@@ -398,100 +535,29 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     sp->progress_ud = NULL; /* no percentage inside a tile; the stop flag only */
     const int tty = isatty(2);
     const double t0 = cli_now();
-    double last_print = t0, pts_done = 0, sweep_s = 0, io_s = 0;
-    size_t n_eval = 0, n_invalid = 0, n_masked = 0;
-    int64_t done_tiles = 0;
-    double max_window = 0;
+    double last_print = t0;
+    tile_tally tt;
+    memset(&tt, 0, sizeof tt);
     if (c->verbose && !c->quiet)
         fprintf(stderr,
                 "trav sweep: %lld x %lld points in %lld x %lld tiles of %lld (%lld for part "
                 "%ld/%ld), halo %.2f m + 1 cell, memory estimate %.0f MB\n",
                 (long long)pts->nx, (long long)pts->ny, (long long)tl.ntx, (long long)tl.nty,
                 (long long)T, (long long)my_tiles, I, N, TRAV_SWEEP_TILE_HALO_M, est / MB);
+    const tile_job job = {c, cnn, src, pts, sp, nbands, buf, buf_len, dst,
+                          raw_open_ok ? &raw : NULL};
     for (int64_t k = I; k < ntiles; k += N) {
         if (cli_stop) {
             interrupted_error();
             goto done;
         }
         sweep_tile t;
-        if (sweep_tile_plan(&tl, k, &t, &err) != TRAV_OK) {
-            cli_error("%s", err.msg);
+        double tm[4] = {0, 0, 0, 0};
+        if (sweep_one_tile(&job, &tl, k, &t, tm, &tt) != CLI_OK)
             goto done;
-        }
-        double ta = cli_now();
-        trav_hmap *hm = NULL;
-        uint8_t *holes = NULL;
-        /* a window of the DEM (it samples in the raster's frame) and the
-         * tile's rectangle of the full grid: the untiled sweep's floats */
-        if (raster_dem_read(src, t.win.i0, t.win.j0, t.win.nx, t.win.ny, &hm,
-                            c->nodata_mask ? &holes : NULL, NULL, &err) != TRAV_OK) {
-            cli_error("tile %lld: %s", (long long)k, err.msg);
-            goto done;
-        }
-        double tb = cli_now();
-        trav_grid tg = {t.pts.nx, t.pts.ny, pts->cell_m, 0, 0};
-        size_t n = trav_sweep_out_size(&tg, sp);
-        trav_sweep_stats stats;
-        trav_status st = n && n <= buf_len
-                             ? trav_sweep_run_tile(cnn, hm, pts, &t.pts, sp, buf, buf_len,
-                                                   &stats, &err)
-                             : trav_error_set(&err, TRAV_E_INTERNAL, "tile buffer too small");
-        if (st == TRAV_OK && holes)
-            st = mask_holes(hm, holes, pts, &t.pts, sp, buf, &n_masked, &err);
-        free(holes);
-        trav_hmap_destroy(hm);
-        if (st != TRAV_OK) {
-            if (cli_stop)
-                interrupted_error();
-            else
-                cli_error("tile %lld: %s", (long long)k, err.msg);
-            goto done;
-        }
-        double tc = cli_now();
-        const trav_rect *P = &t.pts;
-        const size_t plane = (size_t)P->nx * (size_t)P->ny;
-        for (size_t b = 0; b < nbands; b++) {
-            if (raster_dst_write(dst, (int)b + 1, P->i0, P->j0, P->nx, P->ny, buf + b * plane,
-                                 &err) != TRAV_OK) {
-                cli_error("%s", err.msg);
-                goto done;
-            }
-            if (raw_open_ok &&
-                raw_write(&raw, (int)b, P->i0, P->j0, P->nx, P->ny, buf + b * plane) != CLI_OK)
-                goto done;
-        }
-        double td = cli_now();
-        sweep_s += tc - tb;
-        io_s += (tb - ta) + (td - tc);
-        n_eval += stats.n_poses - stats.n_invalid;
-        n_invalid += stats.n_invalid;
-        double wb = 4.0 * (double)t.win.nx * (double)t.win.ny;
-        max_window = wb > max_window ? wb : max_window;
-        pts_done += (double)plane;
-        done_tiles++;
         if (c->quiet)
             continue;
-        double now = cli_now(), rate = pts_done / (now - t0 > 1e-9 ? now - t0 : 1e-9);
-        char eta[32];
-        fmt_eta((pts_total - pts_done) / rate, eta, sizeof eta);
-        if (c->verbose)
-            fprintf(stderr,
-                    "trav sweep: tile %lld/%lld #%lld (points %lld..%lld x %lld..%lld, DEM window "
-                    "%lld x %lld at %lld,%lld): read %.2f s, sweep %.2f s, write %.2f s; "
-                    "%.0f points/s, ETA %s\n",
-                    (long long)done_tiles, (long long)my_tiles, (long long)k, (long long)P->i0,
-                    (long long)(P->i0 + P->nx - 1), (long long)P->j0,
-                    (long long)(P->j0 + P->ny - 1), (long long)t.win.nx, (long long)t.win.ny,
-                    (long long)t.win.i0, (long long)t.win.j0, tb - ta, tc - tb, td - tc, rate,
-                    eta);
-        else if (tty || now - last_print >= 10.0 || done_tiles == my_tiles) {
-            fprintf(stderr, "%strav sweep: tile %lld/%lld (%3.0f%%), %.0f points/s, ETA %s%s",
-                    tty ? "\r" : "", (long long)done_tiles, (long long)my_tiles,
-                    100.0 * pts_done / (pts_total > 0 ? pts_total : 1), rate, eta,
-                    tty ? (done_tiles == my_tiles ? "   \n" : "   ") : "\n");
-            fflush(stderr);
-            last_print = now;
-        }
+        tile_progress(c, &tt, k, &t, tm, my_tiles, pts_total, t0, tty, &last_print);
     }
     double tf = cli_now();
     if (raster_dst_finish(dst, &err) != TRAV_OK) {
@@ -503,7 +569,7 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         goto done;
     }
     dst = NULL;
-    io_s += cli_now() - tf;
+    tt.io_s += cli_now() - tf;
     if (c->verbose && !c->quiet && c->cog)
         fprintf(stderr, "trav sweep: closed and copied to a Cloud-Optimized GeoTIFF (overviews) "
                 "in %.2f s\n", cli_now() - tf);
@@ -519,12 +585,12 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     else
         snprintf(extra, sizeof extra, " (%lld tiles of %lld points)", (long long)ntiles,
                  (long long)T);
-    print_summary(c, pts, sp, cli_now() - t0, n_eval, n_invalid, n_masked, extra);
+    print_summary(c, pts, sp, cli_now() - t0, tt.n_eval, tt.n_invalid, tt.n_masked, extra);
     if (c->verbose && !c->quiet)
         fprintf(stderr,
                 "trav sweep: sweep %.2f s, DEM reads + writes %.2f s; largest DEM window "
                 "%.1f MB, output tile %.1f MB, GDAL cache cap %.0f MB; peak memory %.0f MB\n",
-                sweep_s, io_s, max_window / MB, 4.0 * (double)buf_len / MB, cache / MB,
+                tt.sweep_s, tt.io_s, tt.max_window / MB, 4.0 * (double)buf_len / MB, cache / MB,
                 peak_rss_mb());
     rc = CLI_OK;
 done:
