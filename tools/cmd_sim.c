@@ -99,7 +99,62 @@ static void truth_reasons(const trav_truth_stats *S, char *out, size_t n)
     if (!out[0]) snprintf(out, n, "none");
 }
 
-static int sim_truth(int argc, char **argv)
+static void truth_usage(void)
+{
+    printf("usage: trav sim truth --terrain T.tif -o TRUTH.tif [options]\n"
+           "  -H, --heading DEG   driving direction, degrees (0 = east, CCW) (0)\n"
+           "  -v, --speed V       target speed, m/s (1.3)\n"
+           "  -S, --spacing S     grid spacing, m; the same grid as trav sweep (1)\n"
+           "      --start MODE    how the vehicle enters each point's 1 s window (run-up):\n"
+           "                      run-up  spawned --runup m before the point, settled free,\n"
+           "                              driven at the speed as collect drives; the window\n"
+           "                              starts when the articulation joint reaches the point\n"
+           "                      rest    anchored drop, settle, release, one window from rest\n"
+           "                              (the paper's)\n"
+           "                      kick    anchored drop, settle, release at the speed (the\n"
+           "                              protocol before run-up)\n"
+           "      --runup M       run-up length, m, in [1, 50] (6)\n"
+           "      --drift-tol M   run-up: largest lateral offset at the point, m (0.5)\n"
+           "      --per-point     run-up: one spawn per point (default: one drive per grid\n"
+           "                      line along headings on multiples of 45 deg)\n"
+           "      --repeats K     simulate each point K times (1); K >= 2 adds the bands\n"
+           "                      L_std, E_std, A_std (the labels' noise floor)\n"
+           "      --jitter D      offset each repeat's spawn by up to D m (0), seeded\n"
+           "      --seed S        seed of the offsets (0)\n"
+           "  -V, --vehicle F     vehicle description (built-in forwarder)\n"
+           "  -j, --threads N     threads (0 = all); results do not depend on it\n"
+           "  -q, --quiet\n"
+           "Bands L, E, A (the mean over the repeats), then L_std, E_std, A_std when K >= 2.\n"
+           "NaN where the point has no value: its patch is off the terrain, or the vehicle\n"
+           "did not settle, got stuck, overturned, drifted or left the terrain before the\n"
+           "window ended; the counts by reason are printed and stored as TRAV_TRUTH_NAN\n"
+           "(docs/truth.md).\n");
+}
+
+/* The command line of `trav sim truth`. */
+typedef struct {
+    const char *terrain, *vpath, *out;
+    trav_truth_params tp;
+    double hdeg;
+    int quiet;
+} truth_opts;
+
+/* --start run-up|rest|kick (and "runup") into *start; 0, or a usage error. */
+static int parse_truth_start(const char *arg, int *start)
+{
+    int k = -1;
+    for (int s = 0; s < TRAV_TRUTH_START_COUNT; s++)
+        if (!strcmp(arg, trav_truth_start_name(s))) k = s;
+    if (k < 0 && !strcmp(arg, "runup")) k = TRAV_TRUTH_RUNUP;
+    if (k < 0)
+        return cli_usage_error("sim truth", "--start '%s': expected run-up, rest or kick", arg);
+    *start = k;
+    return 0;
+}
+
+/* The options into *o and the checks of the parameters: 0 to go on, -1
+ * after --help, else the exit status. */
+static int parse_truth_opts(int argc, char **argv, truth_opts *o)
 {
     enum { O_START = 1000, O_RUNUP, O_REPEATS, O_JITTER, O_SEED, O_PER_POINT, O_DRIFT };
     static const struct option opts[] = {
@@ -112,106 +167,137 @@ static int sim_truth(int argc, char **argv)
         {"seed", required_argument, 0, O_SEED}, {"per-point", no_argument, 0, O_PER_POINT},
         {"drift-tol", required_argument, 0, O_DRIFT},
         {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
-    const char *terrain = NULL, *vpath = NULL, *out = NULL;
-    trav_truth_params tp = trav_truth_params_default();
-    double hdeg = 0;
-    int quiet = 0, c;
+    memset(o, 0, sizeof *o);
+    trav_truth_params *tp = &o->tp;
+    *tp = trav_truth_params_default();
+    int c;
     long lv;
     optind = 1;
     while ((c = getopt_long(argc, argv, "t:V:H:v:S:o:j:qh", opts, NULL)) != -1) {
         switch (c) {
-        case 't': terrain = optarg; break;
-        case 'V': vpath = optarg; break;
+        case 't': o->terrain = optarg; break;
+        case 'V': o->vpath = optarg; break;
         case 'H':
-            if (cli_parse_double("--heading", optarg, -3600, 3600, &hdeg)) return CLI_USAGE;
+            if (cli_parse_double("--heading", optarg, -3600, 3600, &o->hdeg)) return CLI_USAGE;
             break;
         case 'v':
-            if (cli_parse_double("--speed", optarg, 0.01, 20, &tp.speed_mps)) return CLI_USAGE;
+            if (cli_parse_double("--speed", optarg, 0.01, 20, &tp->speed_mps)) return CLI_USAGE;
             break;
         case 'S':
-            if (cli_parse_double("--spacing", optarg, 0.01, 1e5, &tp.spacing_m)) return CLI_USAGE;
+            if (cli_parse_double("--spacing", optarg, 0.01, 1e5, &tp->spacing_m)) return CLI_USAGE;
             break;
-        case 'o': out = optarg; break;
+        case 'o': o->out = optarg; break;
         case 'j':
             if (cli_parse_int("--threads", optarg, 0, 1024, &lv)) return CLI_USAGE;
-            tp.n_threads = (int)lv;
+            tp->n_threads = (int)lv;
             break;
-        case 'q': quiet = 1; break;
-        case O_START: {
-            int k = -1;
-            for (int s = 0; s < TRAV_TRUTH_START_COUNT; s++)
-                if (!strcmp(optarg, trav_truth_start_name(s))) k = s;
-            if (k < 0 && !strcmp(optarg, "runup")) k = TRAV_TRUTH_RUNUP;
-            if (k < 0)
-                return cli_usage_error("sim truth", "--start '%s': expected run-up, rest or kick",
-                                       optarg);
-            tp.start = k;
+        case 'q': o->quiet = 1; break;
+        case O_START:
+            if (parse_truth_start(optarg, &tp->start)) return CLI_USAGE;
             break;
-        }
         case O_RUNUP:
-            if (cli_parse_double("--runup", optarg, 1, 50, &tp.runup_m)) return CLI_USAGE;
+            if (cli_parse_double("--runup", optarg, 1, 50, &tp->runup_m)) return CLI_USAGE;
             break;
         case O_REPEATS:
             if (cli_parse_int("--repeats", optarg, 1, 10000, &lv)) return CLI_USAGE;
-            tp.repeats = (int)lv;
+            tp->repeats = (int)lv;
             break;
         case O_JITTER:
-            if (cli_parse_double("--jitter", optarg, 0, 5, &tp.jitter_m)) return CLI_USAGE;
+            if (cli_parse_double("--jitter", optarg, 0, 5, &tp->jitter_m)) return CLI_USAGE;
             break;
         case O_SEED:
             if (cli_parse_int("--seed", optarg, 0, 0x7fffffffL, &lv)) return CLI_USAGE;
-            tp.seed = (uint64_t)lv;
+            tp->seed = (uint64_t)lv;
             break;
-        case O_PER_POINT: tp.line_drives = 0; break;
+        case O_PER_POINT: tp->line_drives = 0; break;
         case O_DRIFT:
-            if (cli_parse_double("--drift-tol", optarg, 0.01, 10, &tp.drift_tol_m)) return CLI_USAGE;
+            if (cli_parse_double("--drift-tol", optarg, 0.01, 10, &tp->drift_tol_m)) return CLI_USAGE;
             break;
-        case 'h':
-            printf("usage: trav sim truth --terrain T.tif -o TRUTH.tif [options]\n"
-                   "  -H, --heading DEG   driving direction, degrees (0 = east, CCW) (0)\n"
-                   "  -v, --speed V       target speed, m/s (1.3)\n"
-                   "  -S, --spacing S     grid spacing, m; the same grid as trav sweep (1)\n"
-                   "      --start MODE    how the vehicle enters each point's 1 s window (run-up):\n"
-                   "                      run-up  spawned --runup m before the point, settled free,\n"
-                   "                              driven at the speed as collect drives; the window\n"
-                   "                              starts when the articulation joint reaches the point\n"
-                   "                      rest    anchored drop, settle, release, one window from rest\n"
-                   "                              (the paper's)\n"
-                   "                      kick    anchored drop, settle, release at the speed (the\n"
-                   "                              protocol before run-up)\n"
-                   "      --runup M       run-up length, m, in [1, 50] (6)\n"
-                   "      --drift-tol M   run-up: largest lateral offset at the point, m (0.5)\n"
-                   "      --per-point     run-up: one spawn per point (default: one drive per grid\n"
-                   "                      line along headings on multiples of 45 deg)\n"
-                   "      --repeats K     simulate each point K times (1); K >= 2 adds the bands\n"
-                   "                      L_std, E_std, A_std (the labels' noise floor)\n"
-                   "      --jitter D      offset each repeat's spawn by up to D m (0), seeded\n"
-                   "      --seed S        seed of the offsets (0)\n"
-                   "  -V, --vehicle F     vehicle description (built-in forwarder)\n"
-                   "  -j, --threads N     threads (0 = all); results do not depend on it\n"
-                   "  -q, --quiet\n"
-                   "Bands L, E, A (the mean over the repeats), then L_std, E_std, A_std when K >= 2.\n"
-                   "NaN where the point has no value: its patch is off the terrain, or the vehicle\n"
-                   "did not settle, got stuck, overturned, drifted or left the terrain before the\n"
-                   "window ended; the counts by reason are printed and stored as TRAV_TRUTH_NAN\n"
-                   "(docs/truth.md).\n");
-            return CLI_OK;
+        case 'h': truth_usage(); return -1;
         default: return cli_usage_error("sim truth", "bad option");
         }
     }
     if (optind < argc) return cli_usage_error("sim truth", "unexpected argument '%s'", argv[optind]);
-    if (!out) return cli_usage_error("sim truth", "-o/--output is required");
-    if (!terrain) return cli_usage_error("sim truth", "--terrain is required");
-    tp.heading_rad = hdeg * CLI_PI / 180.0;
+    if (!o->out) return cli_usage_error("sim truth", "-o/--output is required");
+    if (!o->terrain) return cli_usage_error("sim truth", "--terrain is required");
+    tp->heading_rad = o->hdeg * CLI_PI / 180.0;
     trav_error err;
-    if (trav_truth_params_check(&tp, &err)) return cli_usage_error("sim truth", "%s", err.msg);
+    if (trav_truth_params_check(tp, &err)) return cli_usage_error("sim truth", "%s", err.msg);
+    return 0;
+}
+
+/* What the truth map is, as a sweep's maps record it (docs/maps.md): the
+ * items of its default metadata domain, list[] NULL-terminated. */
+typedef struct {
+    char prod[96], bands[200], speed[64], head[64], conv[96], sp[64], veh[320];
+    char start[96], runup[64], rep[96], nan[600], pts[128], cost[160], drift[160];
+    const char *list[16];
+} truth_meta;
+
+static void truth_meta_fill(truth_meta *m, const truth_opts *o, int nb, const trav_grid *g,
+                            const trav_vehicle *v, const trav_truth_stats *S, const char *why,
+                            double wall)
+{
+    const trav_truth_params *tp = &o->tp;
+    snprintf(m->prod, sizeof m->prod, "TRAV_PRODUCT=ground truth (trav sim truth)");
+    snprintf(m->bands, sizeof m->bands, "TRAV_BANDS=L, E, A of one heading and speed%s (band "
+             "descriptions 'L h=45deg v=1.30'); NaN = no value (TRAV_TRUTH_NAN)",
+             nb == 6 ? ", then L_std, E_std, A_std over the repeats" : "");
+    snprintf(m->speed, sizeof m->speed, "TRAV_SPEEDS=%g", tp->speed_mps);
+    snprintf(m->head, sizeof m->head, "TRAV_HEADINGS_DEG=%g", round(o->hdeg * 1e6) / 1e6);
+    snprintf(m->conv, sizeof m->conv, "TRAV_HEADING_CONVENTION=degrees, 0 = east (+x), "
+             "counter-clockwise, 90 = north (+y)");
+    snprintf(m->sp, sizeof m->sp, "TRAV_SPACING_M=%.17g", g->cell_m);
+    snprintf(m->veh, sizeof m->veh, "TRAV_VEHICLE=%s", v->name);
+    snprintf(m->start, sizeof m->start, "TRAV_TRUTH_START=%s", trav_truth_start_name(tp->start));
+    snprintf(m->runup, sizeof m->runup, "TRAV_TRUTH_RUNUP_M=%g", tp->start == TRAV_TRUTH_RUNUP ? tp->runup_m : 0.0);
+    snprintf(m->rep, sizeof m->rep, "TRAV_TRUTH_REPEATS=%d jitter %g m seed %llu", tp->repeats,
+             tp->jitter_m, (unsigned long long)tp->seed);
+    snprintf(m->nan, sizeof m->nan, "TRAV_TRUTH_NAN=%s", why);
+    snprintf(m->pts, sizeof m->pts, "TRAV_TRUTH_POINTS=%llu points, %llu with a value, %llu runs",
+             (unsigned long long)S->points, (unsigned long long)S->valid, (unsigned long long)S->runs);
+    snprintf(m->cost, sizeof m->cost, "TRAV_TRUTH_COST=%llu spawns, %.1f vehicle-s simulated, %.1f s wall",
+             (unsigned long long)S->spawns, S->sim_time_s, wall);
+    snprintf(m->drift, sizeof m->drift, "TRAV_TRUTH_DRIFT=lateral mean %.3f max %.3f m, heading mean "
+             "%.2f max %.2f deg", S->drift_mean_m, S->drift_max_m, S->heading_err_mean_rad * 180 / CLI_PI,
+             S->heading_err_max_rad * 180 / CLI_PI);
+    const char *items[] = {m->prod, m->bands, m->speed, "TRAV_SPEED_UNIT=m/s", m->head, m->conv,
+                           m->sp, m->veh, m->start, m->runup, m->rep, m->nan, m->pts, m->cost,
+                           tp->start == TRAV_TRUTH_RUNUP ? m->drift : NULL, NULL};
+    memcpy(m->list, items, sizeof items);
+}
+
+static void print_truth_summary(const truth_opts *o, const trav_grid *g,
+                                const trav_truth_stats *S, const char *why, const char *drift,
+                                double wall)
+{
+    const trav_truth_params *tp = &o->tp;
+    fprintf(stderr, "trav sim truth: %lld x %lld points (%s) in %.1f s -> %s\n", (long long)g->nx,
+            (long long)g->ny, trav_truth_start_name(tp->start), wall, o->out);
+    fprintf(stderr, "trav sim truth: %llu of %llu points with a value; NaN runs by reason: %s\n",
+            (unsigned long long)S->valid, (unsigned long long)S->points, why);
+    fprintf(stderr, "trav sim truth: %llu spawns, %.1f vehicle-s simulated (%.2f per point), "
+            "%.3f wall-s per point\n", (unsigned long long)S->spawns, S->sim_time_s,
+            S->sim_time_s / (double)S->points, wall / (double)S->points);
+    if (tp->start == TRAV_TRUTH_RUNUP)
+        fprintf(stderr, "trav sim truth: %s\n", drift + strlen("TRAV_TRUTH_DRIFT="));
+}
+
+static int sim_truth(int argc, char **argv)
+{
+    truth_opts o;
+    int rc = parse_truth_opts(argc, argv, &o);
+    if (rc)
+        return rc < 0 ? CLI_OK : rc;
+    const trav_truth_params *tp = &o.tp;
+    trav_error err;
     trav_hmap *hm = NULL;
     raster_georef geo;
     trav_vehicle v;
-    int rc = sim_load_common("sim truth", terrain, vpath, out, &hm, &geo, &v);
+    rc = sim_load_common("sim truth", o.terrain, o.vpath, o.out, &hm, &geo, &v);
     if (rc) return rc;
     trav_grid g;
-    if (trav_sim_truth_grid(hm, &tp, &g, &err)) {
+    if (trav_sim_truth_grid(hm, tp, &g, &err)) {
         trav_hmap_destroy(hm);
         return cli_error("%s", err.msg);
     }
@@ -220,10 +306,10 @@ static int sim_truth(int argc, char **argv)
         return cli_usage_error("sim truth",
                                "--spacing %g m gives a grid of %lld x %lld points on this terrain; "
                                "a map needs at least 2 x 2",
-                               tp.spacing_m, (long long)g.nx, (long long)g.ny);
+                               tp->spacing_m, (long long)g.nx, (long long)g.ny);
     }
     size_t n = (size_t)(g.nx * g.ny);
-    int nb = tp.repeats >= 2 ? 6 : 3;
+    int nb = tp->repeats >= 2 ? 6 : 3;
     float *bands = malloc((size_t)nb * n * sizeof(float));
     if (!bands) {
         trav_hmap_destroy(hm);
@@ -240,10 +326,10 @@ static int sim_truth(int argc, char **argv)
         to.A_std = bands + 5 * n;
     }
     to.n_cells = n;
-    truth_ctx tc = {cli_now(), 0, quiet};
+    truth_ctx tc = {cli_now(), 0, o.quiet};
     trav_truth_stats S;
     cli_signals_install(NULL);
-    int st = trav_sim_truth_run(hm, &v, &tp, &to, truth_progress, &tc, &S, &err);
+    int st = trav_sim_truth_run(hm, &v, tp, &to, truth_progress, &tc, &S, &err);
     trav_hmap_destroy(hm);
     if (st) {
         free(bands);
@@ -258,54 +344,19 @@ static int sim_truth(int argc, char **argv)
     char desc[6][64];
     const char *names[6];
     for (int m = 0; m < nb; m++) {
-        maps_band_format(desc[m], sizeof desc[m], "LEA"[m % 3], m >= 3, hdeg, tp.speed_mps);
+        maps_band_format(desc[m], sizeof desc[m], "LEA"[m % 3], m >= 3, o.hdeg, tp->speed_mps);
         names[m] = desc[m];
     }
     char why[512];
     truth_reasons(&S, why, sizeof why);
-    /* what the truth map is, as a sweep's maps record it (docs/maps.md) */
-    char m_prod[96], m_bands[200], m_speed[64], m_head[64], m_conv[96], m_sp[64], m_veh[320];
-    char m_start[96], m_runup[64], m_rep[96], m_nan[600], m_pts[128], m_cost[160], m_drift[160];
-    snprintf(m_prod, sizeof m_prod, "TRAV_PRODUCT=ground truth (trav sim truth)");
-    snprintf(m_bands, sizeof m_bands, "TRAV_BANDS=L, E, A of one heading and speed%s (band "
-             "descriptions 'L h=45deg v=1.30'); NaN = no value (TRAV_TRUTH_NAN)",
-             nb == 6 ? ", then L_std, E_std, A_std over the repeats" : "");
-    snprintf(m_speed, sizeof m_speed, "TRAV_SPEEDS=%g", tp.speed_mps);
-    snprintf(m_head, sizeof m_head, "TRAV_HEADINGS_DEG=%g", round(hdeg * 1e6) / 1e6);
-    snprintf(m_conv, sizeof m_conv, "TRAV_HEADING_CONVENTION=degrees, 0 = east (+x), "
-             "counter-clockwise, 90 = north (+y)");
-    snprintf(m_sp, sizeof m_sp, "TRAV_SPACING_M=%.17g", g.cell_m);
-    snprintf(m_veh, sizeof m_veh, "TRAV_VEHICLE=%s", v.name);
-    snprintf(m_start, sizeof m_start, "TRAV_TRUTH_START=%s", trav_truth_start_name(tp.start));
-    snprintf(m_runup, sizeof m_runup, "TRAV_TRUTH_RUNUP_M=%g", tp.start == TRAV_TRUTH_RUNUP ? tp.runup_m : 0.0);
-    snprintf(m_rep, sizeof m_rep, "TRAV_TRUTH_REPEATS=%d jitter %g m seed %llu", tp.repeats,
-             tp.jitter_m, (unsigned long long)tp.seed);
-    snprintf(m_nan, sizeof m_nan, "TRAV_TRUTH_NAN=%s", why);
-    snprintf(m_pts, sizeof m_pts, "TRAV_TRUTH_POINTS=%llu points, %llu with a value, %llu runs",
-             (unsigned long long)S.points, (unsigned long long)S.valid, (unsigned long long)S.runs);
-    snprintf(m_cost, sizeof m_cost, "TRAV_TRUTH_COST=%llu spawns, %.1f vehicle-s simulated, %.1f s wall",
-             (unsigned long long)S.spawns, S.sim_time_s, wall);
-    snprintf(m_drift, sizeof m_drift, "TRAV_TRUTH_DRIFT=lateral mean %.3f max %.3f m, heading mean "
-             "%.2f max %.2f deg", S.drift_mean_m, S.drift_max_m, S.heading_err_mean_rad * 180 / CLI_PI,
-             S.heading_err_max_rad * 180 / CLI_PI);
-    const char *const prov[] = {m_prod, m_bands, m_speed, "TRAV_SPEED_UNIT=m/s", m_head, m_conv,
-                                m_sp, m_veh, m_start, m_runup, m_rep, m_nan, m_pts, m_cost,
-                                tp.start == TRAV_TRUTH_RUNUP ? m_drift : NULL, NULL};
-    raster_dst_opts wo = {0, 0, NULL, NULL, prov, 0, NULL, NULL, NULL};
-    st = raster_write_ex(out, &og, nb, bands, names, 1, NAN, &wo, &err);
+    truth_meta meta;
+    truth_meta_fill(&meta, &o, nb, &g, &v, &S, why, wall);
+    raster_dst_opts wo = {0, 0, NULL, NULL, meta.list, 0, NULL, NULL, NULL};
+    st = raster_write_ex(o.out, &og, nb, bands, names, 1, NAN, &wo, &err);
     free(bands);
     if (st) return cli_error("%s", err.msg);
-    if (!quiet) {
-        fprintf(stderr, "trav sim truth: %lld x %lld points (%s) in %.1f s -> %s\n", (long long)g.nx,
-                (long long)g.ny, trav_truth_start_name(tp.start), wall, out);
-        fprintf(stderr, "trav sim truth: %llu of %llu points with a value; NaN runs by reason: %s\n",
-                (unsigned long long)S.valid, (unsigned long long)S.points, why);
-        fprintf(stderr, "trav sim truth: %llu spawns, %.1f vehicle-s simulated (%.2f per point), "
-                "%.3f wall-s per point\n", (unsigned long long)S.spawns, S.sim_time_s,
-                S.sim_time_s / (double)S.points, wall / (double)S.points);
-        if (tp.start == TRAV_TRUTH_RUNUP)
-            fprintf(stderr, "trav sim truth: %s\n", m_drift + strlen("TRAV_TRUTH_DRIFT="));
-    }
+    if (!o.quiet)
+        print_truth_summary(&o, &g, &S, why, meta.drift, wall);
     return CLI_OK;
 }
 

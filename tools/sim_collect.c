@@ -261,7 +261,44 @@ static int scan_existing(const char *path, const trav_collect_params *cp, resume
     return CLI_OK;
 }
 
-int sim_collect(int argc, char **argv)
+static void collect_usage(void)
+{
+    printf("usage: trav sim collect --terrain T.tif -o D.trd [options]\n"
+           "  -t, --terrain T      heightmap (any GDAL raster)\n"
+           "  -o, --output D.trd   dataset (chunked, zlib, CRC per chunk)\n"
+           "  -V, --vehicle F.ini  vehicle description (default: built-in forwarder)\n"
+           "  -n, --vehicles N     vehicles on the terrain (20)\n"
+           "  -d, --duration S     simulated seconds per vehicle (500)\n"
+           "  -s, --seed S         master seed (1)\n"
+           "      --speed-min V    target speeds U[min, max] (0.07, 2.69 m/s)\n"
+           "      --speed-max V\n"
+           "      --max-spawn S    end a spawn after S s (0 = never)\n"
+           "  -j, --threads N      threads (0 = all cores); results do not depend on it\n"
+           "      --checkpoint S   make the records so far crash-safe (flush + fsync)\n"
+           "                       every S simulated s per vehicle (10; 0 = only\n"
+           "                       full chunks); the records do not depend on it\n"
+           "  -r, --resume         continue an interrupted run of the same command: each\n"
+           "                       vehicle goes on, with fresh spawns, from the end of its\n"
+           "                       last record in the file (a torn tail is cut off, with a\n"
+           "                       warning); a finished file gets nothing added\n"
+           "      --force          overwrite an existing D.trd (without it, and without\n"
+           "                       --resume, an existing dataset is refused)\n"
+           "  -q, --quiet          no progress on stderr\n"
+           "Ctrl-C stops cleanly: the file keeps every record written so far.  After a\n"
+           "crash or kill the file holds the records up to the last checkpoint.\n");
+}
+
+/* The command line of `trav sim collect`. */
+typedef struct {
+    const char *terrain, *vpath, *out;
+    trav_collect_params cp;
+    double checkpoint;
+    int resume, quiet, force;
+} collect_opts;
+
+/* The options into *o and the checks that need no file: 0 to go on, -1
+ * after --help, else the exit status. */
+static int parse_collect_opts(int argc, char **argv, collect_opts *o)
 {
     static const struct option opts[] = {
         {"terrain", required_argument, 0, 't'}, {"vehicle", required_argument, 0, 'V'},
@@ -272,23 +309,24 @@ int sim_collect(int argc, char **argv)
         {"resume", no_argument, 0, 'r'},         {"quiet", no_argument, 0, 'q'},
         {"checkpoint", required_argument, 0, 4}, {"help", no_argument, 0, 'h'},
         {"force", no_argument, 0, 5},            {0, 0, 0, 0}};
-    const char *terrain = NULL, *vpath = NULL, *out = NULL;
-    trav_collect_params cp = trav_collect_params_default();
-    double checkpoint = 10.0;
-    int resume = 0, quiet = 0, force = 0, c;
+    memset(o, 0, sizeof *o);
+    trav_collect_params *cp = &o->cp;
+    *cp = trav_collect_params_default();
+    o->checkpoint = 10.0;
+    int c;
     long lv;
     double d;
     optind = 1;
     while ((c = getopt_long(argc, argv, "t:V:n:d:s:o:j:rqh", opts, NULL)) != -1) {
         switch (c) {
-        case 't': terrain = optarg; break;
-        case 'V': vpath = optarg; break;
+        case 't': o->terrain = optarg; break;
+        case 'V': o->vpath = optarg; break;
         case 'n':
             if (cli_parse_int("--vehicles", optarg, 1, 10000, &lv)) return CLI_USAGE;
-            cp.n_vehicles = (int)lv;
+            cp->n_vehicles = (int)lv;
             break;
         case 'd':
-            if (cli_parse_double("--duration", optarg, 0.05, 1e7, &cp.duration_s)) return CLI_USAGE;
+            if (cli_parse_double("--duration", optarg, 0.05, 1e7, &cp->duration_s)) return CLI_USAGE;
             break;
         case 's': {
             char *e;
@@ -297,75 +335,112 @@ int sim_collect(int argc, char **argv)
             if (!*optarg || *e || errno || optarg[0] == '-')
                 return cli_usage_error("sim collect", "--seed: '%s' is not a non-negative integer",
                                        optarg);
-            cp.seed = s;
+            cp->seed = s;
             break;
         }
-        case 'o': out = optarg; break;
+        case 'o': o->out = optarg; break;
         case 'j':
             if (cli_parse_int("--threads", optarg, 0, 1024, &lv)) return CLI_USAGE;
-            cp.n_threads = (int)lv;
+            cp->n_threads = (int)lv;
             break;
         case 1:
             if (cli_parse_double("--speed-min", optarg, 0.001, 20, &d)) return CLI_USAGE;
-            cp.speed_min_mps = d;
+            cp->speed_min_mps = d;
             break;
         case 2:
             if (cli_parse_double("--speed-max", optarg, 0.001, 20, &d)) return CLI_USAGE;
-            cp.speed_max_mps = d;
+            cp->speed_max_mps = d;
             break;
         case 3:
             if (cli_parse_double("--max-spawn", optarg, 0, 1e7, &d)) return CLI_USAGE;
-            cp.max_spawn_s = d;
+            cp->max_spawn_s = d;
             break;
         case 4:
-            if (cli_parse_double("--checkpoint", optarg, 0, 1e7, &checkpoint)) return CLI_USAGE;
+            if (cli_parse_double("--checkpoint", optarg, 0, 1e7, &o->checkpoint)) return CLI_USAGE;
             break;
-        case 'r': resume = 1; break;
-        case 5: force = 1; break;
-        case 'q': quiet = 1; break;
-        case 'h':
-            printf("usage: trav sim collect --terrain T.tif -o D.trd [options]\n"
-                   "  -t, --terrain T      heightmap (any GDAL raster)\n"
-                   "  -o, --output D.trd   dataset (chunked, zlib, CRC per chunk)\n"
-                   "  -V, --vehicle F.ini  vehicle description (default: built-in forwarder)\n"
-                   "  -n, --vehicles N     vehicles on the terrain (20)\n"
-                   "  -d, --duration S     simulated seconds per vehicle (500)\n"
-                   "  -s, --seed S         master seed (1)\n"
-                   "      --speed-min V    target speeds U[min, max] (0.07, 2.69 m/s)\n"
-                   "      --speed-max V\n"
-                   "      --max-spawn S    end a spawn after S s (0 = never)\n"
-                   "  -j, --threads N      threads (0 = all cores); results do not depend on it\n"
-                   "      --checkpoint S   make the records so far crash-safe (flush + fsync)\n"
-                   "                       every S simulated s per vehicle (10; 0 = only\n"
-                   "                       full chunks); the records do not depend on it\n"
-                   "  -r, --resume         continue an interrupted run of the same command: each\n"
-                   "                       vehicle goes on, with fresh spawns, from the end of its\n"
-                   "                       last record in the file (a torn tail is cut off, with a\n"
-                   "                       warning); a finished file gets nothing added\n"
-                   "      --force          overwrite an existing D.trd (without it, and without\n"
-                   "                       --resume, an existing dataset is refused)\n"
-                   "  -q, --quiet          no progress on stderr\n"
-                   "Ctrl-C stops cleanly: the file keeps every record written so far.  After a\n"
-                   "crash or kill the file holds the records up to the last checkpoint.\n");
-            return CLI_OK;
+        case 'r': o->resume = 1; break;
+        case 5: o->force = 1; break;
+        case 'q': o->quiet = 1; break;
+        case 'h': collect_usage(); return -1;
         default: return cli_usage_error("sim collect", "bad option");
         }
     }
     if (optind < argc) return cli_usage_error("sim collect", "unexpected argument '%s'", argv[optind]);
-    if (!out) return cli_usage_error("sim collect", "-o/--output is required");
-    if (!terrain) return cli_usage_error("sim collect", "--terrain is required");
-    if (cp.speed_min_mps > cp.speed_max_mps)
+    if (!o->out) return cli_usage_error("sim collect", "-o/--output is required");
+    if (!o->terrain) return cli_usage_error("sim collect", "--terrain is required");
+    if (cp->speed_min_mps > cp->speed_max_mps)
         return cli_usage_error("sim collect", "--speed-min is larger than --speed-max");
-    if (resume && force)
+    if (o->resume && o->force)
         return cli_usage_error("sim collect", "--resume and --force exclude each other");
     /* hours of simulation are not overwritten by a repeated command */
-    if (!resume && !force && access(out, F_OK) == 0)
+    if (!o->resume && !o->force && access(o->out, F_OK) == 0)
         return cli_error("sim collect: %s exists: --resume continues it, --force overwrites it",
-                         out);
+                         o->out);
+    return 0;
+}
+
+/* --resume of a file that holds `existing` records (rs: what it holds): how
+ * the run goes on (cp->resume, and for an older trav's file fresh spawn ids
+ * and seed).  1 when there is simulation left to do, 0 when it is complete. */
+static int plan_resume(const char *out, int quiet, uint64_t existing, resume_state *rs,
+                       trav_collect_params *cp)
+{
+    int todo = 1;
+    double left = cp->duration_s * cp->n_vehicles - rs->covered;
+    /* finished: every slot's last spawn was cut by the end (or reaches it) */
+    if (left < 0.05 * cp->n_vehicles) todo = 0;
+    if (todo && rs->aligned) {
+        /* the slots go on where they were, with the spawns the
+         * uninterrupted run makes */
+        cp->resume = rs->at;
+    } else if (todo) {
+        /* spawn ids of an older trav's resume: go on from the same times
+         * with fresh spawns (new ids, a seed stream of their own) */
+        cli_warn("%s: spawn ids do not follow this trav's numbering (an older resume): "
+                 "the run goes on with fresh spawns", out);
+        for (int k = 0; k < cp->n_vehicles; k++) {
+            rs->at[k].n_spawns = 0;
+            rs->at[k].skip_records = 0;
+            rs->at[k].release_s = -1;
+        }
+        cp->resume = rs->at;
+        cp->spawn_id_base = rs->max_spawn + 1;
+        cp->seed = cp->seed ^ (0x9E3779B97F4A7C15ull * (existing + 1));
+    }
+    if (todo && !quiet)
+        fprintf(stderr,
+                "trav sim: resuming after %llu records (%.0f of %.0f vehicle-s simulated, "
+                "%.0f left)\n",
+                (unsigned long long)existing, rs->covered, cp->duration_s * cp->n_vehicles,
+                left);
+    return todo;
+}
+
+static void print_collect_summary(const trav_collect_stats *st, double t0, const char *out)
+{
+    fprintf(stderr,
+            "trav sim: %llu records, %llu spawns (unstable %llu, boundary %llu, stuck %llu, "
+            "overturn %llu, timeout %llu, running %llu), %.0f vehicle-s in %.1f s -> %s\n",
+            (unsigned long long)st->records, (unsigned long long)st->spawns,
+            (unsigned long long)st->end_counts[1], (unsigned long long)st->end_counts[2],
+            (unsigned long long)st->end_counts[3], (unsigned long long)st->end_counts[4],
+            (unsigned long long)st->end_counts[5], (unsigned long long)st->end_counts[0],
+            st->sim_time_s, cli_now() - t0, out);
+}
+
+int sim_collect(int argc, char **argv)
+{
+    collect_opts o;
+    int rc = parse_collect_opts(argc, argv, &o);
+    if (rc)
+        return rc < 0 ? CLI_OK : rc;
+    const char *terrain = o.terrain, *vpath = o.vpath, *out = o.out;
+    trav_collect_params cp = o.cp;
+    const int resume = o.resume, quiet = o.quiet;
     trav_hmap *hm = NULL;
     raster_georef geo;
     trav_vehicle v;
-    int rc = sim_load_common("sim collect", terrain, vpath, out, &hm, &geo, &v);
+    rc = sim_load_common("sim collect", terrain, vpath, out, &hm, &geo, &v);
     if (rc) return rc;
     /* the physics fingerprint of this simulator, vehicle and step (a resumed
      * run made by another physics then differs in its header and is refused) */
@@ -408,35 +483,8 @@ int sim_collect(int argc, char **argv)
     }
     free(header);
     int todo = 1;
-    if (resume && existing) {
-        double left = cp.duration_s * cp.n_vehicles - rs.covered;
-        /* finished: every slot's last spawn was cut by the end (or reaches it) */
-        if (left < 0.05 * cp.n_vehicles) todo = 0;
-        if (todo && rs.aligned) {
-            /* the slots go on where they were, with the spawns the
-             * uninterrupted run makes */
-            cp.resume = rs.at;
-        } else if (todo) {
-            /* spawn ids of an older trav's resume: go on from the same times
-             * with fresh spawns (new ids, a seed stream of their own) */
-            cli_warn("%s: spawn ids do not follow this trav's numbering (an older resume): "
-                     "the run goes on with fresh spawns", out);
-            for (int k = 0; k < cp.n_vehicles; k++) {
-                rs.at[k].n_spawns = 0;
-                rs.at[k].skip_records = 0;
-                rs.at[k].release_s = -1;
-            }
-            cp.resume = rs.at;
-            cp.spawn_id_base = rs.max_spawn + 1;
-            cp.seed = cp.seed ^ (0x9E3779B97F4A7C15ull * (existing + 1));
-        }
-        if (todo && !quiet)
-            fprintf(stderr,
-                    "trav sim: resuming after %llu records (%.0f of %.0f vehicle-s simulated, "
-                    "%.0f left)\n",
-                    (unsigned long long)existing, rs.covered, cp.duration_s * cp.n_vehicles,
-                    left);
-    }
+    if (resume && existing)
+        todo = plan_resume(out, quiet, existing, &rs, &cp);
     if (todo && resume && existing && access(out, W_OK) != 0) {
         int e = errno;
         free(rs.at);
@@ -452,8 +500,8 @@ int sim_collect(int argc, char **argv)
         ctx.t0 = cli_now();
         ctx.quiet = quiet;
         ctx.n_vehicles = cp.n_vehicles;
-        ctx.checkpoint = checkpoint;
-        ctx.next_checkpoint = checkpoint;
+        ctx.checkpoint = o.checkpoint;
+        ctx.next_checkpoint = o.checkpoint;
         ctx.done0 = cp.resume ? rs.covered / cp.n_vehicles : 0;
         status = trav_sim_collect(hm, &v, &cp, on_records, &ctx, on_progress, &ctx, &st, &err);
     } else if (!quiet) {
@@ -478,13 +526,6 @@ int sim_collect(int argc, char **argv)
     }
     if (status) return cli_error("%s", err.msg);
     if (!quiet && todo)
-        fprintf(stderr,
-                "trav sim: %llu records, %llu spawns (unstable %llu, boundary %llu, stuck %llu, "
-                "overturn %llu, timeout %llu, running %llu), %.0f vehicle-s in %.1f s -> %s\n",
-                (unsigned long long)st.records, (unsigned long long)st.spawns,
-                (unsigned long long)st.end_counts[1], (unsigned long long)st.end_counts[2],
-                (unsigned long long)st.end_counts[3], (unsigned long long)st.end_counts[4],
-                (unsigned long long)st.end_counts[5], (unsigned long long)st.end_counts[0],
-                st.sim_time_s, cli_now() - ctx.t0, out);
+        print_collect_summary(&st, ctx.t0, out);
     return CLI_OK;
 }
