@@ -231,6 +231,199 @@ static void mix_json(const l_mix *m)
     printf("]}");
 }
 
+enum { NC = 4 };
+static const int info_cols[NC] = {3, 4, 5, 6}; /* speed, L, E, A */
+
+/* What `dataset info` reports of a dataset's records. */
+typedef struct {
+    size_t n;
+    double *v[NC];  /* the columns of info_cols, sorted (stats_of) */
+    col_stats st[NC];
+    uint64_t rec_by_reason[TRAV_END_COUNT + 1], spawn_by_reason[TRAV_END_COUNT + 1];
+    uint64_t n_spawns, n_veh;
+    double t_min, t_max;
+    l_mix mix;
+} info_summary;
+
+/* spawns: distinct spawn ids; a spawn's end reason is that of its records
+ * (they share it; the largest wins if a file disagrees).  spawn[]: n pairs
+ * (spawn_id, end_reason), sorted here. */
+static void count_spawns(int64_t *spawn, size_t n, info_summary *s)
+{
+    qsort(spawn, n, 2 * sizeof *spawn, cmp_i64);
+    for (size_t i = 0; i < n;) {
+        size_t j = i;
+        int64_t e = spawn[2 * i + 1];
+        while (j < n && spawn[2 * j] == spawn[2 * i]) {
+            if (spawn[2 * j + 1] > e) e = spawn[2 * j + 1];
+            j++;
+        }
+        s->n_spawns++;
+        s->spawn_by_reason[(e >= 0 && e < TRAV_END_COUNT) ? e : TRAV_END_COUNT]++;
+        i = j;
+    }
+}
+
+/* The n records of r into *s (s->v[] allocated: the caller frees them, also
+ * on an error).  CLI_OK, or CLI_FAIL after printing the error. */
+static int read_summary(trav_dataset_reader *r, const char *path, size_t n, info_summary *s)
+{
+    memset(s, 0, sizeof *s);
+    s->n = n;
+    s->t_min = INFINITY;
+    s->t_max = -INFINITY;
+    int rc = CLI_OK;
+    int64_t *spawn = malloc((n ? n : 1) * 2 * sizeof *spawn); /* pairs (spawn_id, end_reason) */
+    int64_t *veh = malloc((n ? n : 1) * sizeof *veh);
+    trav_dataset_record *buf = malloc(BATCH * sizeof *buf);
+    int ok = spawn && veh && buf;
+    for (int k = 0; k < NC; k++)
+        ok = ok && (s->v[k] = malloc((n ? n : 1) * sizeof(double)));
+    if (!ok) {
+        rc = cli_error("%s: out of memory for %zu records", path, n);
+        goto done;
+    }
+    for (size_t i = 0; i < n; i += BATCH) {
+        size_t m = n - i < BATCH ? n - i : BATCH;
+        trav_error err;
+        if (trav_dataset_reader_read(r, i, m, buf, &err) != TRAV_OK) {
+            rc = cli_error("%s", err.msg);
+            goto done;
+        }
+        for (size_t j = 0; j < m; j++) {
+            for (int k = 0; k < NC; k++)
+                s->v[k][i + j] = field_value(&buf[j], info_cols[k]);
+            spawn[2 * (i + j)] = buf[j].spawn_id;
+            spawn[2 * (i + j) + 1] = buf[j].end_reason;
+            veh[i + j] = buf[j].vehicle_id;
+            int64_t e = buf[j].end_reason;
+            s->rec_by_reason[(e >= 0 && e < TRAV_END_COUNT) ? e : TRAV_END_COUNT]++;
+            if (buf[j].sim_time_s < s->t_min) s->t_min = buf[j].sim_time_s;
+            if (buf[j].sim_time_s > s->t_max) s->t_max = buf[j].sim_time_s;
+        }
+    }
+    count_spawns(spawn, n, s);
+    qsort(veh, n, sizeof *veh, cmp_i64);
+    for (size_t i = 0; i < n; i++)
+        s->n_veh += i == 0 || veh[i] != veh[i - 1];
+    for (int k = 0; k < NC; k++)
+        s->st[k] = stats_of(s->v[k], n);
+    for (size_t i = 0; i < n; i++) mix_add(&s->mix, s->v[1][i]);
+done:
+    free(spawn);
+    free(veh);
+    free(buf);
+    return rc;
+}
+
+static void print_info_json(const char *path, trav_dataset_reader *r,
+                            const trav_dataset_info *info, const info_summary *s)
+{
+    size_t nmeta = trav_dataset_reader_meta_count(r);
+    printf("{\n  \"file\": ");
+    json_str(stdout, path);
+    printf(",\n  \"version\": %u,\n  \"file_bytes\": %" PRIu64 ",\n  \"header\": {",
+           info->version, info->file_bytes);
+    for (size_t i = 0; i < nmeta; i++) {
+        const char *key, *val;
+        trav_dataset_reader_meta_at(r, i, &key, &val);
+        printf("%s\n    ", i ? "," : "");
+        json_str(stdout, key);
+        printf(": ");
+        json_str(stdout, val);
+    }
+    printf("\n  },\n  \"chunks\": %" PRIu64 ",\n  \"damaged_chunks\": %" PRIu64
+           ",\n  \"truncated\": %s,\n  \"records_lost\": %" PRIu64
+           ",\n  \"bytes_dropped\": %" PRIu64 ",\n  \"damage\": ",
+           info->n_chunks, info->n_bad_chunks, info->truncated ? "true" : "false",
+           info->records_lost, info->bytes_dropped);
+    json_str(stdout, trav_dataset_reader_damage_text(r));
+    printf(",\n  \"records\": %" PRIu64 ",\n  \"spawns\": %" PRIu64 ",\n  \"vehicles\": %" PRIu64
+           ",\n  \"end_reasons\": {",
+           info->n_records, s->n_spawns, s->n_veh);
+    for (int e = 0; e <= TRAV_END_COUNT; e++)
+        printf("%s\n    \"%s\": {\"spawns\": %" PRIu64 ", \"records\": %" PRIu64 "}",
+               e ? "," : "", e < TRAV_END_COUNT ? trav_dataset_end_reason_name(e) : "unknown",
+               s->spawn_by_reason[e], s->rec_by_reason[e]);
+    printf("\n  },\n  \"columns\": {");
+    for (int k = 0; k < NC; k++) {
+        const col_stats *st = &s->st[k];
+        printf("%s\n    \"%s\": ", k ? "," : "", trav_dataset_field_name(info_cols[k]));
+        if (s->n)
+            printf("{\"min\": %.17g, \"q1\": %.17g, \"median\": %.17g, \"mean\": %.17g, "
+                   "\"q3\": %.17g, \"max\": %.17g}", st->min, st->q1, st->median,
+                   st->mean, st->q3, st->max);
+        else
+            printf("null");
+    }
+    printf("\n  },\n  \"mix\": ");
+    mix_json(&s->mix);
+    printf("\n}\n");
+}
+
+/* The file, its header and its chunks, as text. */
+static void print_info_head(const char *path, trav_dataset_reader *r,
+                            const trav_dataset_info *info)
+{
+    size_t nmeta = trav_dataset_reader_meta_count(r);
+    printf("file        %s (%.1f MB, format version %u)\n", path, (double)info->file_bytes / 1e6,
+           info->version);
+    printf("header      %zu entries\n", nmeta);
+    for (size_t i = 0; i < nmeta; i++) {
+        const char *key, *val;
+        trav_dataset_reader_meta_at(r, i, &key, &val);
+        printf("  %-22s ", key);
+        print_short(val);
+    }
+    printf("chunks      %" PRIu64 " valid, %" PRIu64 " damaged, truncated: %s\n", info->n_chunks,
+           info->n_bad_chunks, info->truncated ? "yes" : "no");
+    if (info->n_damage)
+        printf("damage      %s\n            %" PRIu64 " records and %" PRIu64
+               " bytes dropped\n", trav_dataset_reader_damage_text(r), info->records_lost,
+               info->bytes_dropped);
+    printf("records     %" PRIu64 " recovered", info->n_records);
+    if (info->n_records)
+        printf(" (%.1f bytes each on disk, %.2fx compression)",
+               (double)info->compressed_bytes / (double)info->n_records,
+               (double)info->n_records * TRAV_DATASET_RECORD_BYTES /
+                   (double)info->compressed_bytes);
+    printf("\n");
+}
+
+/* The records' spawns, end reasons, distributions and mix, as text. */
+static void print_info_records(const info_summary *s, long bins)
+{
+    const size_t n = s->n;
+    const col_stats *st = s->st;
+    printf("spawns      %" PRIu64 " (vehicles: %" PRIu64 ", sim time %.2f .. %.2f s)\n",
+           s->n_spawns, s->n_veh, s->t_min, s->t_max);
+    printf("end reasons %10s %12s\n", "spawns", "records");
+    for (int e = 0; e <= TRAV_END_COUNT; e++) {
+        if (e == TRAV_END_COUNT && !s->spawn_by_reason[e])
+            continue;
+        printf("  %-9s %10" PRIu64 " %12" PRIu64 "\n",
+               e < TRAV_END_COUNT ? trav_dataset_end_reason_name(e) : "unknown",
+               s->spawn_by_reason[e], s->rec_by_reason[e]);
+    }
+    printf("\n%-8s %10s %10s %10s %10s %10s %10s\n", "column", "min", "q1", "median", "mean", "q3",
+           "max");
+    for (int k = 0; k < NC; k++)
+        printf("%-8s %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g\n",
+               trav_dataset_field_name(info_cols[k]), st[k].min, st[k].q1, st[k].median,
+               st[k].mean, st[k].q3, st[k].max);
+    printf("\n");
+    for (int k = 0; k < NC; k++) {
+        double lo = k == 0 ? st[k].min : 0.0, hi = k == 0 ? st[k].max : 1.0;
+        if (k > 0 && (st[k].min < 0 || st[k].max > 1)) { /* measures outside [0, 1]: show all */
+            lo = fmin(lo, st[k].min);
+            hi = fmax(hi, st[k].max);
+        }
+        histogram(trav_dataset_field_name(info_cols[k]), s->v[k], n, lo, hi, (int)bins);
+    }
+    printf("\n");
+    mix_print(&s->mix);
+}
+
 static int dataset_info(int argc, char **argv)
 {
     static const struct option opts[] = {{"json", no_argument, 0, 'j'},
@@ -261,163 +454,17 @@ static int dataset_info(int argc, char **argv)
         return rc;
     trav_dataset_info info;
     trav_dataset_reader_get_info(r, &info);
-    size_t n = (size_t)info.n_records;
-    enum { NC = 4 };
-    static const int cols[NC] = {3, 4, 5, 6}; /* speed, L, E, A */
-    double *v[NC] = {0};
-    int64_t *spawn = malloc((n ? n : 1) * 2 * sizeof *spawn); /* pairs (spawn_id, end_reason) */
-    int64_t *veh = malloc((n ? n : 1) * sizeof *veh);
-    trav_dataset_record *buf = malloc(BATCH * sizeof *buf);
-    int ok = spawn && veh && buf;
+    info_summary s;
+    rc = read_summary(r, path, (size_t)info.n_records, &s);
+    if (rc == CLI_OK && json) {
+        print_info_json(path, r, &info, &s);
+    } else if (rc == CLI_OK) {
+        print_info_head(path, r, &info);
+        if (s.n)
+            print_info_records(&s, bins);
+    }
     for (int k = 0; k < NC; k++)
-        ok = ok && (v[k] = malloc((n ? n : 1) * sizeof(double)));
-    if (!ok) {
-        rc = cli_error("%s: out of memory for %zu records", path, n);
-        goto done;
-    }
-    uint64_t rec_by_reason[TRAV_END_COUNT + 1] = {0};
-    double t_min = INFINITY, t_max = -INFINITY;
-    for (size_t i = 0; i < n; i += BATCH) {
-        size_t m = n - i < BATCH ? n - i : BATCH;
-        trav_error err;
-        if (trav_dataset_reader_read(r, i, m, buf, &err) != TRAV_OK) {
-            rc = cli_error("%s", err.msg);
-            goto done;
-        }
-        for (size_t j = 0; j < m; j++) {
-            for (int k = 0; k < NC; k++)
-                v[k][i + j] = field_value(&buf[j], cols[k]);
-            spawn[2 * (i + j)] = buf[j].spawn_id;
-            spawn[2 * (i + j) + 1] = buf[j].end_reason;
-            veh[i + j] = buf[j].vehicle_id;
-            int64_t e = buf[j].end_reason;
-            rec_by_reason[(e >= 0 && e < TRAV_END_COUNT) ? e : TRAV_END_COUNT]++;
-            if (buf[j].sim_time_s < t_min) t_min = buf[j].sim_time_s;
-            if (buf[j].sim_time_s > t_max) t_max = buf[j].sim_time_s;
-        }
-    }
-    /* spawns: distinct spawn ids; a spawn's end reason is that of its records
-     * (they share it; the largest wins if a file disagrees) */
-    qsort(spawn, n, 2 * sizeof *spawn, cmp_i64);
-    uint64_t n_spawns = 0, spawn_by_reason[TRAV_END_COUNT + 1] = {0};
-    for (size_t i = 0; i < n;) {
-        size_t j = i;
-        int64_t e = spawn[2 * i + 1];
-        while (j < n && spawn[2 * j] == spawn[2 * i]) {
-            if (spawn[2 * j + 1] > e) e = spawn[2 * j + 1];
-            j++;
-        }
-        n_spawns++;
-        spawn_by_reason[(e >= 0 && e < TRAV_END_COUNT) ? e : TRAV_END_COUNT]++;
-        i = j;
-    }
-    qsort(veh, n, sizeof *veh, cmp_i64);
-    uint64_t n_veh = 0;
-    for (size_t i = 0; i < n; i++)
-        n_veh += i == 0 || veh[i] != veh[i - 1];
-    col_stats st[NC];
-    for (int k = 0; k < NC; k++)
-        st[k] = stats_of(v[k], n);
-
-    l_mix mix = {0, 0, {0}};
-    for (size_t i = 0; i < n; i++) mix_add(&mix, v[1][i]);
-    size_t nmeta = trav_dataset_reader_meta_count(r);
-    if (json) {
-        printf("{\n  \"file\": ");
-        json_str(stdout, path);
-        printf(",\n  \"version\": %u,\n  \"file_bytes\": %" PRIu64 ",\n  \"header\": {",
-               info.version, info.file_bytes);
-        for (size_t i = 0; i < nmeta; i++) {
-            const char *key, *val;
-            trav_dataset_reader_meta_at(r, i, &key, &val);
-            printf("%s\n    ", i ? "," : "");
-            json_str(stdout, key);
-            printf(": ");
-            json_str(stdout, val);
-        }
-        printf("\n  },\n  \"chunks\": %" PRIu64 ",\n  \"damaged_chunks\": %" PRIu64
-               ",\n  \"truncated\": %s,\n  \"records_lost\": %" PRIu64
-               ",\n  \"bytes_dropped\": %" PRIu64 ",\n  \"damage\": ",
-               info.n_chunks, info.n_bad_chunks, info.truncated ? "true" : "false",
-               info.records_lost, info.bytes_dropped);
-        json_str(stdout, trav_dataset_reader_damage_text(r));
-        printf(",\n  \"records\": %" PRIu64 ",\n  \"spawns\": %" PRIu64 ",\n  \"vehicles\": %" PRIu64
-               ",\n  \"end_reasons\": {",
-               info.n_records, n_spawns, n_veh);
-        for (int e = 0; e <= TRAV_END_COUNT; e++)
-            printf("%s\n    \"%s\": {\"spawns\": %" PRIu64 ", \"records\": %" PRIu64 "}",
-                   e ? "," : "", e < TRAV_END_COUNT ? trav_dataset_end_reason_name(e) : "unknown",
-                   spawn_by_reason[e], rec_by_reason[e]);
-        printf("\n  },\n  \"columns\": {");
-        for (int k = 0; k < NC; k++) {
-            printf("%s\n    \"%s\": ", k ? "," : "", trav_dataset_field_name(cols[k]));
-            if (n)
-                printf("{\"min\": %.17g, \"q1\": %.17g, \"median\": %.17g, \"mean\": %.17g, "
-                       "\"q3\": %.17g, \"max\": %.17g}", st[k].min, st[k].q1, st[k].median,
-                       st[k].mean, st[k].q3, st[k].max);
-            else
-                printf("null");
-        }
-        printf("\n  },\n  \"mix\": ");
-        mix_json(&mix);
-        printf("\n}\n");
-        goto done;
-    }
-    printf("file        %s (%.1f MB, format version %u)\n", path, (double)info.file_bytes / 1e6,
-           info.version);
-    printf("header      %zu entries\n", nmeta);
-    for (size_t i = 0; i < nmeta; i++) {
-        const char *key, *val;
-        trav_dataset_reader_meta_at(r, i, &key, &val);
-        printf("  %-22s ", key);
-        print_short(val);
-    }
-    printf("chunks      %" PRIu64 " valid, %" PRIu64 " damaged, truncated: %s\n", info.n_chunks,
-           info.n_bad_chunks, info.truncated ? "yes" : "no");
-    if (info.n_damage)
-        printf("damage      %s\n            %" PRIu64 " records and %" PRIu64
-               " bytes dropped\n", trav_dataset_reader_damage_text(r), info.records_lost,
-               info.bytes_dropped);
-    printf("records     %" PRIu64 " recovered", info.n_records);
-    if (info.n_records)
-        printf(" (%.1f bytes each on disk, %.2fx compression)",
-               (double)info.compressed_bytes / (double)info.n_records,
-               (double)info.n_records * TRAV_DATASET_RECORD_BYTES / (double)info.compressed_bytes);
-    printf("\n");
-    if (!n)
-        goto done;
-    printf("spawns      %" PRIu64 " (vehicles: %" PRIu64 ", sim time %.2f .. %.2f s)\n", n_spawns,
-           n_veh, t_min, t_max);
-    printf("end reasons %10s %12s\n", "spawns", "records");
-    for (int e = 0; e <= TRAV_END_COUNT; e++) {
-        if (e == TRAV_END_COUNT && !spawn_by_reason[e])
-            continue;
-        printf("  %-9s %10" PRIu64 " %12" PRIu64 "\n",
-               e < TRAV_END_COUNT ? trav_dataset_end_reason_name(e) : "unknown",
-               spawn_by_reason[e], rec_by_reason[e]);
-    }
-    printf("\n%-8s %10s %10s %10s %10s %10s %10s\n", "column", "min", "q1", "median", "mean", "q3",
-           "max");
-    for (int k = 0; k < NC; k++)
-        printf("%-8s %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g\n", trav_dataset_field_name(cols[k]),
-               st[k].min, st[k].q1, st[k].median, st[k].mean, st[k].q3, st[k].max);
-    printf("\n");
-    for (int k = 0; k < NC; k++) {
-        double lo = k == 0 ? st[k].min : 0.0, hi = k == 0 ? st[k].max : 1.0;
-        if (k > 0 && (st[k].min < 0 || st[k].max > 1)) { /* measures outside [0, 1]: show all */
-            lo = fmin(lo, st[k].min);
-            hi = fmax(hi, st[k].max);
-        }
-        histogram(trav_dataset_field_name(cols[k]), v[k], n, lo, hi, (int)bins);
-    }
-    printf("\n");
-    mix_print(&mix);
-done:
-    for (int k = 0; k < NC; k++)
-        free(v[k]);
-    free(spawn);
-    free(veh);
-    free(buf);
+        free(s.v[k]);
     trav_dataset_reader_close(r);
     return rc;
 }
