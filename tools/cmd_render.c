@@ -129,7 +129,7 @@ static int allowed(const char *sub, int c)
     }
 }
 
-static int parse_opts(const char *sub, int argc, char **argv, render_opts *o)
+static void render_opts_default(render_opts *o)
 {
     memset(o, 0, sizeof *o);
     o->vmin = o->vmax = NAN;
@@ -144,120 +144,120 @@ static int parse_opts(const char *sub, int argc, char **argv, render_opts *o)
     o->z_scale = 1;
     o->width = 1200;
     o->height = 900;
-    char cmd[32];
-    snprintf(cmd, sizeof cmd, "render %s", sub);
-    optind = 1;
-    opterr = 0;
-    int c;
-    while ((c = getopt_long(argc, argv, ":o:h", long_opts, NULL)) != -1) {
-        if (c == '?')
-            return cli_usage_error(cmd, "unknown option '%s'", argv[optind - 1]);
-        if (c == ':')
-            return cli_usage_error(cmd, "option '%s' needs a value", argv[optind - 1]);
-        if (!allowed(sub, c)) {
-            const char *name = "?";
-            for (const struct option *q = long_opts; q->name; q++)
-                if (q->val == c)
-                    name = q->name;
-            return cli_usage_error(cmd, "option '--%s' does not apply to 'render %s'", name,
-                                   sub);
-        }
-        switch (c) {
-        case O_VALUES: o->values = optarg; continue;
-        case O_VIEW_AZ:
-            if (cli_parse_double("--view-azimuth", optarg, -360, 360, &o->view_az)) return CLI_USAGE;
-            continue;
-        case O_VIEW_EL:
-            if (cli_parse_double("--view-elevation", optarg, 1, 90, &o->view_el)) return CLI_USAGE;
-            continue;
-        case O_ZSCALE:
-            if (cli_parse_double("--z-scale", optarg, 0.01, 100, &o->z_scale)) return CLI_USAGE;
-            continue;
-        case O_WIDTH:
-            if (cli_parse_int("--width", optarg, 64, 8192, &o->width)) return CLI_USAGE;
-            continue;
-        case O_HEIGHT:
-            if (cli_parse_int("--height", optarg, 64, 8192, &o->height)) return CLI_USAGE;
-            continue;
-        default: break;
-        }
-        switch (c) {
-        case 'h': usage(stdout); return -1;
-        case 'o': o->output = optarg; break;
-        case O_BAND:
-            if (cli_parse_int("--band", optarg, 1, 1 << 20, &o->band)) return CLI_USAGE;
-            break;
-        case O_BAND_NAME: o->band_name = optarg; break;
-        case O_CMAP: o->cmap = optarg; break;
-        case O_MIN:
-            if (cli_parse_double("--min", optarg, -1e30, 1e30, &o->vmin)) return CLI_USAGE;
-            break;
-        case O_MAX:
-            if (cli_parse_double("--max", optarg, -1e30, 1e30, &o->vmax)) return CLI_USAGE;
-            break;
-        case O_LOG: o->log_scale = 1; break;
-        case O_TITLE: o->title = optarg; break;
-        case O_LABEL: o->label = optarg; break;
-        case O_UNITS: o->units = optarg; break;
-        case O_NOCB: o->no_colorbar = 1; break;
-        case O_NOSB: o->no_scale_bar = 1; break;
-        case O_NONORTH: o->no_north = 1; break;
-        case O_NOLEGEND: o->no_legend = 1; break;
-        case O_HILL: o->dem = optarg; break;
-        case O_STRENGTH:
-            if (cli_parse_double("--shade-strength", optarg, 0, 1, &o->strength)) return CLI_USAGE;
-            break;
-        case O_MODE:
-            if (!strcmp(optarg, "multiply"))
-                o->shade_mode = TRAV_BLEND_MULTIPLY;
-            else if (!strcmp(optarg, "overlay"))
-                o->shade_mode = TRAV_BLEND_OVERLAY;
-            else
-                return cli_usage_error(cmd, "--shade-mode is multiply or overlay, not '%s'", optarg);
-            break;
-        case O_AZ:
-            if (cli_parse_double("--azimuth", optarg, -360, 720, &o->azimuth)) return CLI_USAGE;
-            break;
-        case O_ALT:
-            if (cli_parse_double("--altitude", optarg, 0.001, 90, &o->altitude)) return CLI_USAGE;
-            break;
-        case O_ZF:
-            if (cli_parse_double("--z-factor", optarg, 1e-6, 1e5, &o->zf)) return CLI_USAGE;
-            break;
-        case O_SCALE:
-            if (cli_parse_double("--scale", optarg, 1e-3, 1000, &o->scale)) return CLI_USAGE;
-            break;
-        case O_FONT:
-            if (cli_parse_int("--font", optarg, 1, 16, &o->font)) return CLI_USAGE;
-            break;
-        case O_HEADING:
-            if (cli_parse_double("--heading", optarg, -3600, 3600, &o->heading_deg)) return CLI_USAGE;
-            break;
-        case O_HEADINGS: o->headings = optarg; break;
-        case O_PATH:
-            if (o->n_paths == 8)
-                return cli_usage_error(cmd, "at most 8 --path options");
-            o->paths[o->n_paths++] = optarg;
-            break;
-        case O_START:
-            if (cli_parse_xy("--start", optarg, &o->start[0], &o->start[1])) return CLI_USAGE;
-            o->has_start = 1;
-            break;
-        case O_GOAL:
-            if (cli_parse_xy("--goal", optarg, &o->goal[0], &o->goal[1])) return CLI_USAGE;
-            o->has_goal = 1;
-            break;
-        case O_THREADS:
-            if (cli_parse_int("--threads", optarg, 0, 1024, &o->threads)) return CLI_USAGE;
-            break;
-        case O_BANDS: o->bands = optarg; break;
-        case O_SELECT: o->select = optarg; break;
-        case O_COLS:
-            if (cli_parse_int("--cols", optarg, 1, 64, &o->cols)) return CLI_USAGE;
-            break;
-        case O_COST: o->cost = 1; break;
-        }
+}
+
+/* An option of the 3D view (render 3d): 1 when c is one, *rc then 0 or
+ * CLI_USAGE; 0 when it is another option. */
+static int parse_view_opt(int c, render_opts *o, int *rc)
+{
+    *rc = 0;
+    switch (c) {
+    case O_VALUES: o->values = optarg; return 1;
+    case O_VIEW_AZ:
+        if (cli_parse_double("--view-azimuth", optarg, -360, 360, &o->view_az)) *rc = CLI_USAGE;
+        return 1;
+    case O_VIEW_EL:
+        if (cli_parse_double("--view-elevation", optarg, 1, 90, &o->view_el)) *rc = CLI_USAGE;
+        return 1;
+    case O_ZSCALE:
+        if (cli_parse_double("--z-scale", optarg, 0.01, 100, &o->z_scale)) *rc = CLI_USAGE;
+        return 1;
+    case O_WIDTH:
+        if (cli_parse_int("--width", optarg, 64, 8192, &o->width)) *rc = CLI_USAGE;
+        return 1;
+    case O_HEIGHT:
+        if (cli_parse_int("--height", optarg, 64, 8192, &o->height)) *rc = CLI_USAGE;
+        return 1;
+    default: return 0;
     }
+}
+
+/* Any other option (optarg its value): 0, -1 after --help, or CLI_USAGE. */
+static int parse_map_opt(const char *cmd, int c, render_opts *o)
+{
+    switch (c) {
+    case 'h': usage(stdout); return -1;
+    case 'o': o->output = optarg; break;
+    case O_BAND:
+        if (cli_parse_int("--band", optarg, 1, 1 << 20, &o->band)) return CLI_USAGE;
+        break;
+    case O_BAND_NAME: o->band_name = optarg; break;
+    case O_CMAP: o->cmap = optarg; break;
+    case O_MIN:
+        if (cli_parse_double("--min", optarg, -1e30, 1e30, &o->vmin)) return CLI_USAGE;
+        break;
+    case O_MAX:
+        if (cli_parse_double("--max", optarg, -1e30, 1e30, &o->vmax)) return CLI_USAGE;
+        break;
+    case O_LOG: o->log_scale = 1; break;
+    case O_TITLE: o->title = optarg; break;
+    case O_LABEL: o->label = optarg; break;
+    case O_UNITS: o->units = optarg; break;
+    case O_NOCB: o->no_colorbar = 1; break;
+    case O_NOSB: o->no_scale_bar = 1; break;
+    case O_NONORTH: o->no_north = 1; break;
+    case O_NOLEGEND: o->no_legend = 1; break;
+    case O_HILL: o->dem = optarg; break;
+    case O_STRENGTH:
+        if (cli_parse_double("--shade-strength", optarg, 0, 1, &o->strength)) return CLI_USAGE;
+        break;
+    case O_MODE:
+        if (!strcmp(optarg, "multiply"))
+            o->shade_mode = TRAV_BLEND_MULTIPLY;
+        else if (!strcmp(optarg, "overlay"))
+            o->shade_mode = TRAV_BLEND_OVERLAY;
+        else
+            return cli_usage_error(cmd, "--shade-mode is multiply or overlay, not '%s'", optarg);
+        break;
+    case O_AZ:
+        if (cli_parse_double("--azimuth", optarg, -360, 720, &o->azimuth)) return CLI_USAGE;
+        break;
+    case O_ALT:
+        if (cli_parse_double("--altitude", optarg, 0.001, 90, &o->altitude)) return CLI_USAGE;
+        break;
+    case O_ZF:
+        if (cli_parse_double("--z-factor", optarg, 1e-6, 1e5, &o->zf)) return CLI_USAGE;
+        break;
+    case O_SCALE:
+        if (cli_parse_double("--scale", optarg, 1e-3, 1000, &o->scale)) return CLI_USAGE;
+        break;
+    case O_FONT:
+        if (cli_parse_int("--font", optarg, 1, 16, &o->font)) return CLI_USAGE;
+        break;
+    case O_HEADING:
+        if (cli_parse_double("--heading", optarg, -3600, 3600, &o->heading_deg)) return CLI_USAGE;
+        break;
+    case O_HEADINGS: o->headings = optarg; break;
+    case O_PATH:
+        if (o->n_paths == 8)
+            return cli_usage_error(cmd, "at most 8 --path options");
+        o->paths[o->n_paths++] = optarg;
+        break;
+    case O_START:
+        if (cli_parse_xy("--start", optarg, &o->start[0], &o->start[1])) return CLI_USAGE;
+        o->has_start = 1;
+        break;
+    case O_GOAL:
+        if (cli_parse_xy("--goal", optarg, &o->goal[0], &o->goal[1])) return CLI_USAGE;
+        o->has_goal = 1;
+        break;
+    case O_THREADS:
+        if (cli_parse_int("--threads", optarg, 0, 1024, &o->threads)) return CLI_USAGE;
+        break;
+    case O_BANDS: o->bands = optarg; break;
+    case O_SELECT: o->select = optarg; break;
+    case O_COLS:
+        if (cli_parse_int("--cols", optarg, 1, 64, &o->cols)) return CLI_USAGE;
+        break;
+    case O_COST: o->cost = 1; break;
+    }
+    return 0;
+}
+
+/* The operands and the checks across options (argv[optind] on: the
+ * operands); the output before the work.  0 or the exit status. */
+static int check_opts(const char *cmd, int argc, char **argv, render_opts *o)
+{
     if (optind >= argc)
         return cli_usage_error(cmd, "missing the input raster");
     o->input = argv[optind++];
@@ -286,6 +286,39 @@ static int parse_opts(const char *sub, int argc, char **argv, render_opts *o)
             return cli_usage_error(cmd, "%s", err.msg);
     }
     return 0;
+}
+
+static int parse_opts(const char *sub, int argc, char **argv, render_opts *o)
+{
+    render_opts_default(o);
+    char cmd[32];
+    snprintf(cmd, sizeof cmd, "render %s", sub);
+    optind = 1;
+    opterr = 0;
+    int c;
+    while ((c = getopt_long(argc, argv, ":o:h", long_opts, NULL)) != -1) {
+        if (c == '?')
+            return cli_usage_error(cmd, "unknown option '%s'", argv[optind - 1]);
+        if (c == ':')
+            return cli_usage_error(cmd, "option '%s' needs a value", argv[optind - 1]);
+        if (!allowed(sub, c)) {
+            const char *name = "?";
+            for (const struct option *q = long_opts; q->name; q++)
+                if (q->val == c)
+                    name = q->name;
+            return cli_usage_error(cmd, "option '--%s' does not apply to 'render %s'", name,
+                                   sub);
+        }
+        int rc;
+        if (parse_view_opt(c, o, &rc)) {
+            if (rc)
+                return rc;
+            continue;
+        }
+        if ((rc = parse_map_opt(cmd, c, o)) != 0)
+            return rc;
+    }
+    return check_opts(cmd, argc, argv, o);
 }
 
 int cmd_render(int argc, char **argv)

@@ -43,6 +43,148 @@ static double heading_u(double deg)
 
 static double clip01(double v) { return v < 0.1 ? 0.1 : v > 1 ? 1 : v; }
 
+/* The panels: band indices sel[n] and, with --cost, their cost maps and
+ * titles. */
+typedef struct {
+    int sel[256], n;
+    float *costs;       /* --cost: n maps of cells values */
+    char (*ctitle)[96]; /* --cost: their titles */
+} panel_set;
+
+/* --bands 1,2,...  CLI_OK, CLI_USAGE or CLI_FAIL (printed). */
+static int select_listed(const render_opts *o, int nb, panel_set *p)
+{
+    char *s = strdup(o->bands);
+    for (char *t = strtok(s, ","); t; t = strtok(NULL, ",")) {
+        long v;
+        if (p->n == 256 || cli_parse_int("--bands", t, 1, 1 << 20, &v)) {
+            free(s);
+            return CLI_USAGE;
+        }
+        if (v > nb) {
+            cli_error("%s: band %ld out of range (the file has %d band%s)", o->input, v, nb,
+                      nb == 1 ? "" : "s");
+            free(s);
+            return CLI_FAIL;
+        }
+        p->sel[p->n++] = (int)v - 1;
+    }
+    free(s);
+    return CLI_OK;
+}
+
+/* --cost: pair each "L <rest>" band with "E <rest>" and "A <rest>" and
+ * compute the paper's cost of each triple.  CLI_OK or CLI_FAIL (printed). */
+static int select_cost(const render_opts *o, int nb, char **names, const float *bands,
+                       size_t cells, panel_set *p)
+{
+    p->costs = malloc(sizeof(float) * cells * (nb > 0 ? nb : 1));
+    p->ctitle = malloc(sizeof *p->ctitle * (nb > 0 ? nb : 1));
+    if (!p->costs || !p->ctitle)
+        return cli_error("out of memory");
+    for (int k = 0; k < nb && p->n < 256; k++) {
+        if (strncmp(names[k], "L ", 2))
+            continue;
+        const char *rest = names[k] + 2;
+        int e = -1, a = -1;
+        for (int q = 0; q < nb; q++) {
+            if (!names[q][0] || strcmp(names[q] + 1, names[k] + 1))
+                continue;
+            if (names[q][0] == 'E')
+                e = q;
+            else if (names[q][0] == 'A')
+                a = q;
+        }
+        if (e < 0 || a < 0)
+            continue;
+        double hd = desc_heading_deg(rest);
+        double u = isnan(hd) ? 1.0 : heading_u(hd);
+        float *c = p->costs + (size_t)p->n * cells;
+        const float *L = bands + (size_t)k * cells, *E = bands + (size_t)e * cells,
+                    *A = bands + (size_t)a * cells;
+        for (size_t i = 0; i < cells; i++)
+            c[i] = (float)((clip01(E[i]) / clip01(L[i]) + A[i]) * u);
+        snprintf(p->ctitle[p->n], sizeof p->ctitle[p->n], "cost %s", rest);
+        p->sel[p->n++] = k;
+    }
+    if (!p->n)
+        return cli_error("%s: --cost needs bands described 'L <h/v>', 'E <h/v>', 'A <h/v>' "
+                         "(as trav sweep writes them)", o->input);
+    return CLI_OK;
+}
+
+/* The panels of --bands, --select or --cost, else every band.  CLI_OK,
+ * CLI_USAGE or CLI_FAIL (printed). */
+static int select_panels(const render_opts *o, int nb, char **names, const float *bands,
+                         size_t cells, panel_set *p)
+{
+    if (o->bands)
+        return select_listed(o, nb, p);
+    if (o->select) {
+        for (int k = 0; k < nb && p->n < 256; k++)
+            if (!strncmp(names[k], o->select, strlen(o->select)))
+                p->sel[p->n++] = k;
+        if (!p->n)
+            return cli_error("%s: no band description starts with '%s'", o->input, o->select);
+        return CLI_OK;
+    }
+    if (o->cost)
+        return select_cost(o, nb, names, bands, cells, p);
+    for (int k = 0; k < nb && p->n < 256; k++)
+        p->sel[p->n++] = k;
+    return CLI_OK;
+}
+
+/* --headings '0,45,...': one per panel into list[], *nlist of them.  CLI_OK
+ * or CLI_USAGE. */
+static int panel_headings(const render_opts *o, int n, double list[256], int *nlist)
+{
+    char *s = strdup(o->headings);
+    for (char *t = strtok(s, ","); t && *nlist < 256; t = strtok(NULL, ",")) {
+        if (cli_parse_double("--headings", t, -3600, 3600, &list[*nlist])) {
+            free(s);
+            return CLI_USAGE;
+        }
+        (*nlist)++;
+    }
+    free(s);
+    if (*nlist != n)
+        return cli_usage_error("render panel", "--headings has %d values for %d panels", *nlist, n);
+    return CLI_OK;
+}
+
+/* The layout of the options (title[] holds the default title), scaled for
+ * the panels. */
+static trav_layout_params panel_layout(const render_opts *o, char **names, const panel_set *p,
+                                       const trav_grid *grid, char *title, size_t title_n)
+{
+    const int n = p->n;
+    const int *sel = p->sel;
+    trav_layout_params lp = trav_layout_params_default();
+    lp.scale = o->scale;
+    lp.font_scale = (int)o->font;
+    lp.colorbar = !o->no_colorbar;
+    lp.scale_bar = !o->no_scale_bar;
+    lp.north_arrow = !o->no_north;
+    lp.cols = (int)o->cols;
+    if (o->title)
+        lp.title = o->title;
+    else {
+        snprintf(title, title_n, "%s%s", base_name(o->input),
+                 o->cost ? ": cost (E~/L~ + A) u" : "");
+        lp.title = title;
+    }
+    lp.label = o->label;
+    /* Units on the shared colour bar when every panel shows one measure. */
+    int one_measure = 1;
+    for (int k = 1; k < n && !o->cost; k++)
+        one_measure &= same_measure(names[sel[k]], names[sel[0]]);
+    lp.colorbar_label = o->units ? o->units
+                        : one_measure ? units_from_name(o->cost ? "cost" : names[sel[0]]) : NULL;
+    lp.scale = trav_layout_scale(&lp, grid->nx, grid->ny, n);
+    return lp;
+}
+
 int render_panel(const render_opts *o)
 {
     trav_error err;
@@ -54,79 +196,18 @@ int render_panel(const render_opts *o)
         return cli_error("%s", err.msg);
     int rc = CLI_FAIL;
     size_t cells = (size_t)(geo.grid.nx * geo.grid.ny);
-    int sel[256], n = 0;
-    float *costs = NULL, *shade = NULL;
-    char (*ctitle)[96] = NULL, (*ptitle)[128] = NULL;
+    panel_set p = {.n = 0, .costs = NULL, .ctitle = NULL};
+    const int *sel = p.sel;
+    float *shade = NULL;
+    char (*ptitle)[128] = NULL;
     trav_image *img = NULL;
     trav_map_desc *m = NULL;
-    if (o->bands) {
-        char *s = strdup(o->bands);
-        for (char *t = strtok(s, ","); t; t = strtok(NULL, ",")) {
-            long v;
-            if (n == 256 || cli_parse_int("--bands", t, 1, 1 << 20, &v)) {
-                free(s);
-                rc = CLI_USAGE;
-                goto done;
-            }
-            if (v > nb) {
-                cli_error("%s: band %ld out of range (the file has %d band%s)", o->input, v, nb,
-                          nb == 1 ? "" : "s");
-                free(s);
-                goto done;
-            }
-            sel[n++] = (int)v - 1;
-        }
-        free(s);
-    } else if (o->select) {
-        for (int k = 0; k < nb && n < 256; k++)
-            if (!strncmp(names[k], o->select, strlen(o->select)))
-                sel[n++] = k;
-        if (!n) {
-            cli_error("%s: no band description starts with '%s'", o->input, o->select);
-            goto done;
-        }
-    } else if (o->cost) {
-        /* Pair each "L <rest>" band with "E <rest>" and "A <rest>". */
-        costs = malloc(sizeof(float) * cells * (nb > 0 ? nb : 1));
-        ctitle = malloc(sizeof *ctitle * (nb > 0 ? nb : 1));
-        if (!costs || !ctitle) {
-            cli_error("out of memory");
-            goto done;
-        }
-        for (int k = 0; k < nb && n < 256; k++) {
-            if (strncmp(names[k], "L ", 2))
-                continue;
-            const char *rest = names[k] + 2;
-            int e = -1, a = -1;
-            for (int q = 0; q < nb; q++) {
-                if (!names[q][0] || strcmp(names[q] + 1, names[k] + 1))
-                    continue;
-                if (names[q][0] == 'E')
-                    e = q;
-                else if (names[q][0] == 'A')
-                    a = q;
-            }
-            if (e < 0 || a < 0)
-                continue;
-            double hd = desc_heading_deg(rest);
-            double u = isnan(hd) ? 1.0 : heading_u(hd);
-            float *c = costs + (size_t)n * cells;
-            const float *L = bands + (size_t)k * cells, *E = bands + (size_t)e * cells,
-                        *A = bands + (size_t)a * cells;
-            for (size_t i = 0; i < cells; i++)
-                c[i] = (float)((clip01(E[i]) / clip01(L[i]) + A[i]) * u);
-            snprintf(ctitle[n], sizeof ctitle[n], "cost %s", rest);
-            sel[n++] = k;
-        }
-        if (!n) {
-            cli_error("%s: --cost needs bands described 'L <h/v>', 'E <h/v>', 'A <h/v>' "
-                      "(as trav sweep writes them)", o->input);
-            goto done;
-        }
-    } else {
-        for (int k = 0; k < nb && n < 256; k++)
-            sel[n++] = k;
+    int st = select_panels(o, nb, names, bands, cells, &p);
+    if (st != CLI_OK) {
+        rc = st;
+        goto done;
     }
+    const int n = p.n;
     m = calloc((size_t)n, sizeof *m);
     if (!m) {
         cli_error("out of memory");
@@ -144,45 +225,12 @@ int render_panel(const render_opts *o)
     double list[256];
     int nlist = 0, auto_h = !o->headings || !strcmp(o->headings, "auto");
     int no_h = o->headings && !strcmp(o->headings, "none");
-    if (o->headings && !auto_h && !no_h) {
-        char *s = strdup(o->headings);
-        for (char *t = strtok(s, ","); t && nlist < 256; t = strtok(NULL, ",")) {
-            if (cli_parse_double("--headings", t, -3600, 3600, &list[nlist])) {
-                free(s);
-                rc = CLI_USAGE;
-                goto done;
-            }
-            nlist++;
-        }
-        free(s);
-        if (nlist != n) {
-            rc = cli_usage_error("render panel", "--headings has %d values for %d panels", nlist, n);
-            goto done;
-        }
+    if (o->headings && !auto_h && !no_h && (st = panel_headings(o, n, list, &nlist)) != CLI_OK) {
+        rc = st;
+        goto done;
     }
-    trav_layout_params lp = trav_layout_params_default();
-    lp.scale = o->scale;
-    lp.font_scale = (int)o->font;
-    lp.colorbar = !o->no_colorbar;
-    lp.scale_bar = !o->no_scale_bar;
-    lp.north_arrow = !o->no_north;
-    lp.cols = (int)o->cols;
     char title[512];
-    if (o->title)
-        lp.title = o->title;
-    else {
-        snprintf(title, sizeof title, "%s%s", base_name(o->input),
-                 o->cost ? ": cost (E~/L~ + A) u" : "");
-        lp.title = title;
-    }
-    lp.label = o->label;
-    /* Units on the shared colour bar when every panel shows one measure. */
-    int one_measure = 1;
-    for (int k = 1; k < n && !o->cost; k++)
-        one_measure &= same_measure(names[sel[k]], names[sel[0]]);
-    lp.colorbar_label = o->units ? o->units
-                        : one_measure ? units_from_name(o->cost ? "cost" : names[sel[0]]) : NULL;
-    lp.scale = trav_layout_scale(&lp, geo.grid.nx, geo.grid.ny, n);
+    trav_layout_params lp = panel_layout(o, names, &p, &geo.grid, title, sizeof title);
     ptitle = malloc(sizeof *ptitle * (size_t)n);
     if (!ptitle) {
         cli_error("out of memory");
@@ -192,9 +240,9 @@ int render_panel(const render_opts *o)
         goto done;
     for (int k = 0; k < n; k++) {
         m[k] = trav_map_desc_default();
-        m[k].values = o->cost ? costs + (size_t)k * cells : bands + (size_t)sel[k] * cells;
+        m[k].values = o->cost ? p.costs + (size_t)k * cells : bands + (size_t)sel[k] * cells;
         m[k].grid = geo.grid;
-        m[k].title = with_degrees(o->cost ? ctitle[k] : names[sel[k]], ptitle[k], sizeof ptitle[k]);
+        m[k].title = with_degrees(o->cost ? p.ctitle[k] : names[sel[k]], ptitle[k], sizeof ptitle[k]);
         m[k].shade = shade;
         m[k].shade_mode = (trav_blend)o->shade_mode;
         m[k].shade_strength = o->strength;
@@ -209,8 +257,8 @@ int render_panel(const render_opts *o)
 done:
     trav_image_destroy(img);
     free(m);
-    free(costs);
-    free(ctitle);
+    free(p.costs);
+    free(p.ctitle);
     free(ptitle);
     free(shade);
     raster_free_all(nb, bands, names);
