@@ -517,6 +517,273 @@ int trav_image_draw_legend(trav_image *img, int x, int y, const trav_legend_entr
     return legend_pass(img, x, y, entries, n, font_scale, max_w, fg, NULL, NULL);
 }
 
+/* The geometry of a map or panel picture, in pixels: what render_grid lays
+ * out before it draws.  cbl may point into cbl_buf: keep it in place. */
+typedef struct {
+    int64_t nx, ny;       /* cells of every map */
+    int pw, ph;           /* one map's pixels */
+    int cols, rows;
+    int fs, m, gapx, ts;  /* text scale, outer margin, gap between panels, title scale */
+    int ptitle_h, cell_w, cell_h, grid_w, grid_h, bar_h;
+    cbar_geom g;          /* the colour bar (lp.colorbar) */
+    int cb_w, cbl_w, cbl_h, cbl_mode, cbl_room;
+    char cbl_buf[512];
+    const char *cbl;      /* its caption */
+    int title_h, title_w, label_h, label_w, header;
+    double mpp, sb_len;   /* metres per pixel; the scale bar's length (0: none) */
+    int sb_w, sb_h, na_w, na_h, na_x, foot_gap, foot_h, foot_y;
+    int lg_max, lg_w, lg_h, n_lg, lg_y;
+    int w, h;             /* the picture */
+} grid_layout;
+
+/* The arguments' checks: every map valid and of map 0's shape.  TRAV_OK or
+ * the error. */
+static trav_status check_maps(const trav_map_desc *maps, int n, trav_error *err)
+{
+    trav_status st;
+    for (int k = 0; k < n; k++) {
+        if ((st = check_desc(&maps[k], k, err)))
+            return st;
+        if (maps[k].grid.nx != maps[0].grid.nx || maps[k].grid.ny != maps[0].grid.ny)
+            return trav_error_set(err, TRAV_E_SHAPE,
+                                  "panel: map %d is %lld x %lld, map 0 is %lld x %lld", k,
+                                  (long long)maps[k].grid.nx, (long long)maps[k].grid.ny,
+                                  (long long)maps[0].grid.nx, (long long)maps[0].grid.ny);
+    }
+    return TRAV_OK;
+}
+
+/* Shared colour scale over every map (of nx * ny cells each). */
+static trav_status resolve_shared_scale(const trav_map_desc *maps, int n, int64_t nx, int64_t ny,
+                                        trav_colorscale *cs, trav_error *err)
+{
+    const float **vals = malloc(sizeof *vals * n);
+    size_t *ns = malloc(sizeof *ns * n);
+    if (!vals || !ns) {
+        free(vals);
+        free(ns);
+        return trav_error_set(err, TRAV_E_NOMEM, "render: out of memory");
+    }
+    for (int k = 0; k < n; k++) {
+        vals[k] = maps[k].values;
+        ns[k] = (size_t)(nx * ny);
+    }
+    trav_status st = trav__colorscale_resolve_multi(cs, vals, ns, n, err);
+    free(vals);
+    free(ns);
+    return st;
+}
+
+/* The grid of panels, the text scale and the colour bar with its caption. */
+static void layout_body(const trav_map_desc *maps, int n, const trav_colorscale *cs,
+                        const trav_layout_params *lp, int panel, grid_layout *L)
+{
+    const int pw = L->pw, ph = L->ph;
+    /* Default: floor(sqrt n) rows, as many columns as needed (8 -> 4 x 2). */
+    int cols = 1;
+    if (panel) {
+        int rows0 = (int)floor(sqrt((double)n));
+        cols = lp->cols > 0 ? lp->cols : (n + rows0 - 1) / rows0;
+    }
+    if (cols > n)
+        cols = n;
+    int rows = (n + cols - 1) / cols;
+    int side = pw > ph ? pw : ph;
+    /* text size from the picture's size: a panel of small maps is a large
+     * picture, and its titles, ticks and captions are read at its scale */
+    int fig = panel ? (cols * pw > rows * ph ? cols * pw : rows * ph) : side;
+    int fs = lp->font_scale > 0 ? lp->font_scale : (fig >= 300 ? 2 : 1);
+    if (fs > 16)
+        fs = 16;
+    L->cols = cols;
+    L->rows = rows;
+    L->fs = fs;
+    L->m = 6 * fs;           /* outer margin */
+    L->gapx = 5 * fs;        /* between panels */
+    L->ts = fs + 1;          /* main title scale */
+
+    /* Panel titles. */
+    L->ptitle_h = 0;
+    if (panel)
+        for (int k = 0; k < n; k++)
+            if (maps[k].title && *maps[k].title) {
+                trav_text_size(maps[k].title, fs, NULL, &L->ptitle_h);
+                L->ptitle_h += fs * 3;
+                break;
+            }
+    L->cell_w = pw;
+    L->cell_h = L->ptitle_h + ph;
+    L->grid_w = cols * L->cell_w + (cols - 1) * L->gapx;
+    L->grid_h = rows * L->cell_h + (rows - 1) * L->gapx;
+    L->bar_h = L->grid_h - (panel ? L->ptitle_h : 0);
+
+    /* Colour bar and its caption. */
+    L->cb_w = L->cbl_w = L->cbl_h = 0;
+    L->cbl_mode = CAPTION_NONE;
+    L->cbl = NULL;
+    if (lp->colorbar) {
+        const int m = L->m;
+        cbar_prepare(cs, lp, fs, 7 * fs + 4, &L->g);
+        L->cbl_mode = caption_mode(lp->colorbar_label, fs, cbar_width(&L->g) + m, L->bar_h,
+                                   L->cbl_buf, sizeof L->cbl_buf, &L->cbl, &L->cbl_w, &L->cbl_h);
+        L->cb_w = 3 * m + cbar_width(&L->g);
+        if (L->cbl_mode == CAPTION_ALONG)
+            L->cb_w += m + L->cbl_h;
+        if (L->cbl_mode == CAPTION_ABOVE && L->cbl_w > L->cb_w - 2 * m)
+            L->cb_w = L->cbl_w + 2 * m;
+    }
+}
+
+/* Header: title, label. */
+static void layout_header(const trav_layout_params *lp, grid_layout *L)
+{
+    const int m = L->m, fs = L->fs;
+    L->title_h = L->title_w = L->label_h = L->label_w = 0;
+    if (lp->title && *lp->title)
+        trav_text_size(lp->title, L->ts, &L->title_w, &L->title_h);
+    if (lp->label && *lp->label)
+        trav_text_size(lp->label, fs, &L->label_w, &L->label_h);
+    int header = m;
+    if (L->title_h)
+        header += L->title_h + m / 2;
+    if (L->label_h)
+        header += L->label_h + m / 2;
+    /* A caption above the bar sits above the top tick label (half a text
+     * line above the bar), beside the title, or under it when the title or
+     * label reaches over the colour bar. */
+    L->cbl_room = L->cbl_mode == CAPTION_ABOVE ? L->cbl_h + (TRAV_FONT_H * fs) / 2 + m / 2 : 0;
+    int bar_x = m + L->grid_w + 2 * m;
+    if (L->cbl_room && (m + L->title_w > bar_x - m || m + L->label_w > bar_x - m))
+        header += L->cbl_room;
+    else if (header < m + L->cbl_room)
+        header = m + L->cbl_room;
+    header += m / 2;
+    L->header = header;
+}
+
+/* Footer: the scale bar under the (first) map's left edge, the north
+ * arrow under the right edge, then the legend. */
+static void layout_footer(const trav_map_desc *maps, const trav_layout_params *lp,
+                          grid_layout *L)
+{
+    const int fs = L->fs;
+    L->mpp = maps[0].grid.cell_m * (double)L->nx / L->pw;
+    L->sb_len = lp->scale_bar ? trav_scale_bar_length(L->pw * L->mpp, 0.2) : 0;
+    L->sb_w = L->sb_h = L->na_w = L->na_h = L->lg_w = L->lg_h = 0;
+    if (L->sb_len > 0 && !scale_bar_size(L->sb_len, L->mpp, fs, &L->sb_w, &L->sb_h))
+        L->sb_len = 0;
+    if (lp->north_arrow)
+        north_arrow_size(fs, &L->na_w, &L->na_h);
+    L->foot_gap = 4 * fs;
+    L->na_x = L->grid_w - L->na_w; /* relative to the grid's left edge */
+    if (L->sb_w && L->na_w && L->sb_w + L->foot_gap > L->na_x)
+        L->na_x = L->sb_w + L->foot_gap;
+    if (L->na_x < 0)
+        L->na_x = 0;
+    L->foot_h = L->sb_h > L->na_h ? L->sb_h : L->na_h;
+    L->lg_max = L->grid_w + L->cb_w;
+    L->n_lg = lp->legend && lp->n_legend > 0
+                  ? trav_legend_size(lp->legend, lp->n_legend, fs, L->lg_max, &L->lg_w, &L->lg_h)
+                  : 0;
+}
+
+/* The picture's size from its parts. */
+static void layout_size(grid_layout *L)
+{
+    const int m = L->m;
+    int foot_w = L->na_w ? L->na_x + L->na_w : L->sb_w;
+    int content_w = m + L->grid_w + L->cb_w + m;
+    int w = content_w;
+    if (L->title_w + 2 * m > w)
+        w = L->title_w + 2 * m;
+    if (L->label_w + 2 * m > w)
+        w = L->label_w + 2 * m;
+    if (m + foot_w + m > w)
+        w = m + foot_w + m;
+    if (m + L->lg_w + m > w)
+        w = m + L->lg_w + m;
+    int h = L->header + L->grid_h + m + (L->fs * TRAV_FONT_H) / 2;
+    L->foot_y = L->header + L->grid_h + L->foot_gap;
+    L->lg_y = L->foot_y;
+    if (L->foot_h)
+        L->lg_y += L->foot_h + 2 * L->foot_gap;
+    if (L->n_lg && L->lg_y + L->lg_h + m > h)
+        h = L->lg_y + L->lg_h + m;
+    else if (L->foot_h && L->foot_y + L->foot_h + m > h)
+        h = L->foot_y + L->foot_h + m;
+    L->w = w;
+    L->h = h;
+}
+
+/* Every map in its cell, with its title, frame and heading arrow; views[k]
+ * (when not NULL) where map k went. */
+static trav_status draw_maps(trav_image *img, const trav_map_desc *maps, int n,
+                             const trav_colorscale *cs, const trav_layout_params *lp,
+                             const grid_layout *L, trav_map_view *views, int panel,
+                             trav_error *err)
+{
+    const int pw = L->pw, ph = L->ph, fs = L->fs;
+    int gx = L->m, gy = L->header;
+    for (int k = 0; k < n; k++) {
+        int r = k / L->cols, c = k % L->cols;
+        int cx = gx + c * (L->cell_w + L->gapx), cy = gy + r * (L->cell_h + L->gapx);
+        if (panel && maps[k].title && *maps[k].title) {
+            int tw;
+            trav_text_size(maps[k].title, fs, &tw, NULL);
+            int tx = cx + (pw - tw) / 2;
+            if (tx < cx)
+                tx = cx;
+            trav_image_draw_text(img, tx, cy, maps[k].title, fs, lp->foreground);
+        }
+        trav_map_view v;
+        v.px = cx;
+        v.py = cy + L->ptitle_h;
+        v.pw = pw;
+        v.ph = ph;
+        v.m_per_px = maps[k].grid.cell_m * (double)L->nx / pw;
+        v.x_left_m = maps[k].grid.x0_m - 0.5 * maps[k].grid.cell_m;
+        v.y_top_m = maps[k].grid.y0_m + 0.5 * maps[k].grid.cell_m;
+        trav_image *mi;
+        trav_status st;
+        if ((st = map_image(&maps[k], cs, pw, ph, &mi, err)))
+            return st;
+        trav_image_blit(img, mi, v.px, v.py);
+        trav_image_destroy(mi);
+        frame(img, v.px, v.py, pw, ph, lp->foreground);
+        if (!isnan(maps[k].heading_rad) && isfinite(maps[k].heading_rad))
+            heading_arrow(img, &v, maps[k].heading_rad, lp->arrow);
+        if (views)
+            views[k] = v;
+    }
+    return TRAV_OK;
+}
+
+/* The colour bar and its caption, the scale bar, the north arrow and the
+ * legend. */
+static void draw_furniture(trav_image *img, const trav_colorscale *cs,
+                           const trav_layout_params *lp, const grid_layout *L, int panel)
+{
+    const int m = L->m, fs = L->fs;
+    int gx = m, gy = L->header;
+    if (lp->colorbar) {
+        int bx = gx + L->grid_w + 2 * m, by = gy + (panel ? L->ptitle_h : 0);
+        if (L->cbl_mode == CAPTION_ABOVE)
+            trav_image_draw_text(img, bx, by - L->cbl_room, L->cbl, fs, lp->foreground);
+        else if (L->cbl_mode == CAPTION_ALONG)
+            trav__draw_text_up(img, bx + cbar_width(&L->g) + m, by + (L->bar_h - L->cbl_w) / 2,
+                               L->cbl, fs, lp->foreground);
+        cbar_draw(img, bx, by, L->bar_h, cs, lp, &L->g);
+    }
+    if (L->sb_len > 0)
+        draw_scale_bar(img, gx, L->foot_y + (L->foot_h - L->sb_h), L->sb_len, L->mpp, fs,
+                       lp->foreground, lp->background);
+    if (L->na_w)
+        draw_north_arrow(img, gx + L->na_x, L->foot_y, fs, lp->foreground, lp->background);
+    if (L->n_lg)
+        trav_image_draw_legend(img, gx, L->lg_y, lp->legend, lp->n_legend, fs, L->lg_max,
+                               lp->foreground);
+}
+
 /* Layout shared by render_map (n = 1) and render_panel. */
 static trav_status render_grid(const trav_map_desc *maps, int n, trav_colorscale *cs,
                                const trav_layout_params *lp_in, trav_image **out,
@@ -531,220 +798,44 @@ static trav_status render_grid(const trav_map_desc *maps, int n, trav_colorscale
     if (lp.n_ticks < 2)
         lp.n_ticks = 6;
     trav_status st;
-    for (int k = 0; k < n; k++) {
-        if ((st = check_desc(&maps[k], k, err)))
-            return st;
-        if (maps[k].grid.nx != maps[0].grid.nx || maps[k].grid.ny != maps[0].grid.ny)
-            return trav_error_set(err, TRAV_E_SHAPE,
-                                  "panel: map %d is %lld x %lld, map 0 is %lld x %lld", k,
-                                  (long long)maps[k].grid.nx, (long long)maps[k].grid.ny,
-                                  (long long)maps[0].grid.nx, (long long)maps[0].grid.ny);
-    }
-    int64_t nx = maps[0].grid.nx, ny = maps[0].grid.ny;
+    if ((st = check_maps(maps, n, err)))
+        return st;
+    grid_layout L;
+    L.nx = maps[0].grid.nx;
+    L.ny = maps[0].grid.ny;
     if (!(lp.scale >= 0) || !isfinite(lp.scale))
         return trav_error_set(err, TRAV_E_INVALID, "render: scale %g must be >= 0", lp.scale);
-    double scale = trav_layout_scale(&lp, nx, ny, n);
-    int pw = trav_image_scaled_size(nx, scale), ph = trav_image_scaled_size(ny, scale);
-    if (pw > TRAV_IMAGE_MAX_DIM || ph > TRAV_IMAGE_MAX_DIM)
+    double scale = trav_layout_scale(&lp, L.nx, L.ny, n);
+    L.pw = trav_image_scaled_size(L.nx, scale);
+    L.ph = trav_image_scaled_size(L.ny, scale);
+    if (L.pw > TRAV_IMAGE_MAX_DIM || L.ph > TRAV_IMAGE_MAX_DIM)
         return trav_error_set(err, TRAV_E_INVALID, "render: %lld x %lld cells at scale %g are too large",
-                              (long long)nx, (long long)ny, scale);
-
-    /* Shared colour scale over every map. */
-    {
-        const float **vals = malloc(sizeof *vals * n);
-        size_t *ns = malloc(sizeof *ns * n);
-        if (!vals || !ns) {
-            free(vals);
-            free(ns);
-            return trav_error_set(err, TRAV_E_NOMEM, "render: out of memory");
-        }
-        for (int k = 0; k < n; k++) {
-            vals[k] = maps[k].values;
-            ns[k] = (size_t)(nx * ny);
-        }
-        st = trav__colorscale_resolve_multi(cs, vals, ns, n, err);
-        free(vals);
-        free(ns);
-        if (st)
-            return st;
-    }
-
-    /* Default: floor(sqrt n) rows, as many columns as needed (8 -> 4 x 2). */
-    int cols = 1;
-    if (panel) {
-        int rows0 = (int)floor(sqrt((double)n));
-        cols = lp.cols > 0 ? lp.cols : (n + rows0 - 1) / rows0;
-    }
-    if (cols > n)
-        cols = n;
-    int rows = (n + cols - 1) / cols;
-    int side = pw > ph ? pw : ph;
-    /* text size from the picture's size: a panel of small maps is a large
-     * picture, and its titles, ticks and captions are read at its scale */
-    int fig = panel ? (cols * pw > rows * ph ? cols * pw : rows * ph) : side;
-    int fs = lp.font_scale > 0 ? lp.font_scale : (fig >= 300 ? 2 : 1);
-    if (fs > 16)
-        fs = 16;
-    int m = 6 * fs;           /* outer margin */
-    int gapx = 5 * fs;        /* between panels */
-    int ts = fs + 1;          /* main title scale */
-
-    /* Panel titles. */
-    int ptitle_h = 0;
-    if (panel)
-        for (int k = 0; k < n; k++)
-            if (maps[k].title && *maps[k].title) {
-                trav_text_size(maps[k].title, fs, NULL, &ptitle_h);
-                ptitle_h += fs * 3;
-                break;
-            }
-    int cell_w = pw, cell_h = ptitle_h + ph;
-    int grid_w = cols * cell_w + (cols - 1) * gapx;
-    int grid_h = rows * cell_h + (rows - 1) * gapx;
-    int bar_h = grid_h - (panel ? ptitle_h : 0);
-
-    /* Colour bar and its caption. */
-    cbar_geom g;
-    int cb_w = 0, cbl_w = 0, cbl_h = 0, cbl_mode = CAPTION_NONE;
-    char cbl_buf[512];
-    const char *cbl = NULL;
-    if (lp.colorbar) {
-        cbar_prepare(cs, &lp, fs, 7 * fs + 4, &g);
-        cbl_mode = caption_mode(lp.colorbar_label, fs, cbar_width(&g) + m, bar_h, cbl_buf,
-                                sizeof cbl_buf, &cbl, &cbl_w, &cbl_h);
-        cb_w = 3 * m + cbar_width(&g);
-        if (cbl_mode == CAPTION_ALONG)
-            cb_w += m + cbl_h;
-        if (cbl_mode == CAPTION_ABOVE && cbl_w > cb_w - 2 * m)
-            cb_w = cbl_w + 2 * m;
-    }
-
-    /* Header: title, label. */
-    int title_h = 0, title_w = 0, label_h = 0, label_w = 0;
-    if (lp.title && *lp.title)
-        trav_text_size(lp.title, ts, &title_w, &title_h);
-    if (lp.label && *lp.label)
-        trav_text_size(lp.label, fs, &label_w, &label_h);
-    int header = m;
-    if (title_h)
-        header += title_h + m / 2;
-    if (label_h)
-        header += label_h + m / 2;
-    /* A caption above the bar sits above the top tick label (half a text
-     * line above the bar), beside the title, or under it when the title or
-     * label reaches over the colour bar. */
-    int cbl_room = cbl_mode == CAPTION_ABOVE ? cbl_h + (TRAV_FONT_H * fs) / 2 + m / 2 : 0;
-    int bar_x = m + grid_w + 2 * m;
-    if (cbl_room && (m + title_w > bar_x - m || m + label_w > bar_x - m))
-        header += cbl_room;
-    else if (header < m + cbl_room)
-        header = m + cbl_room;
-    header += m / 2;
-
-    /* Footer: the scale bar under the (first) map's left edge, the north
-     * arrow under the right edge, then the legend. */
-    double mpp = maps[0].grid.cell_m * (double)nx / pw;
-    double sb_len = lp.scale_bar ? trav_scale_bar_length(pw * mpp, 0.2) : 0;
-    int sb_w = 0, sb_h = 0, na_w = 0, na_h = 0, lg_w = 0, lg_h = 0;
-    if (sb_len > 0 && !scale_bar_size(sb_len, mpp, fs, &sb_w, &sb_h))
-        sb_len = 0;
-    if (lp.north_arrow)
-        north_arrow_size(fs, &na_w, &na_h);
-    int foot_gap = 4 * fs;
-    int na_x = grid_w - na_w; /* relative to the grid's left edge */
-    if (sb_w && na_w && sb_w + foot_gap > na_x)
-        na_x = sb_w + foot_gap;
-    if (na_x < 0)
-        na_x = 0;
-    int foot_w = na_w ? na_x + na_w : sb_w;
-    int foot_h = sb_h > na_h ? sb_h : na_h;
-    int lg_max = grid_w + cb_w;
-    int n_lg = lp.legend && lp.n_legend > 0
-                   ? trav_legend_size(lp.legend, lp.n_legend, fs, lg_max, &lg_w, &lg_h)
-                   : 0;
-
-    int content_w = m + grid_w + cb_w + m;
-    int w = content_w;
-    if (title_w + 2 * m > w)
-        w = title_w + 2 * m;
-    if (label_w + 2 * m > w)
-        w = label_w + 2 * m;
-    if (m + foot_w + m > w)
-        w = m + foot_w + m;
-    if (m + lg_w + m > w)
-        w = m + lg_w + m;
-    int h = header + grid_h + m + (fs * TRAV_FONT_H) / 2;
-    int foot_y = header + grid_h + foot_gap, lg_y = foot_y;
-    if (foot_h)
-        lg_y += foot_h + 2 * foot_gap;
-    if (n_lg && lg_y + lg_h + m > h)
-        h = lg_y + lg_h + m;
-    else if (foot_h && foot_y + foot_h + m > h)
-        h = foot_y + foot_h + m;
-    if ((double)w > TRAV_IMAGE_MAX_DIM || (double)h > TRAV_IMAGE_MAX_DIM)
+                              (long long)L.nx, (long long)L.ny, scale);
+    if ((st = resolve_shared_scale(maps, n, L.nx, L.ny, cs, err)))
+        return st;
+    layout_body(maps, n, cs, &lp, panel, &L);
+    layout_header(&lp, &L);
+    layout_footer(maps, &lp, &L);
+    layout_size(&L);
+    if ((double)L.w > TRAV_IMAGE_MAX_DIM || (double)L.h > TRAV_IMAGE_MAX_DIM)
         return trav_error_set(err, TRAV_E_INVALID, "render: layout of %d x %d pixels is too large",
-                              w, h);
+                              L.w, L.h);
     trav_image *img;
-    if ((st = trav_image_create(w, h, lp.background, &img, err)))
+    if ((st = trav_image_create(L.w, L.h, lp.background, &img, err)))
         return st;
 
-    int y = m;
-    if (title_h) {
-        trav_image_draw_text(img, m, y, lp.title, ts, lp.foreground);
-        y += title_h + m / 2;
+    int y = L.m;
+    if (L.title_h) {
+        trav_image_draw_text(img, L.m, y, lp.title, L.ts, lp.foreground);
+        y += L.title_h + L.m / 2;
     }
-    if (label_h)
-        trav_image_draw_text(img, m, y, lp.label, fs, lp.foreground);
-
-    int gx = m, gy = header;
-    for (int k = 0; k < n; k++) {
-        int r = k / cols, c = k % cols;
-        int cx = gx + c * (cell_w + gapx), cy = gy + r * (cell_h + gapx);
-        if (panel && maps[k].title && *maps[k].title) {
-            int tw;
-            trav_text_size(maps[k].title, fs, &tw, NULL);
-            int tx = cx + (pw - tw) / 2;
-            if (tx < cx)
-                tx = cx;
-            trav_image_draw_text(img, tx, cy, maps[k].title, fs, lp.foreground);
-        }
-        trav_map_view v;
-        v.px = cx;
-        v.py = cy + ptitle_h;
-        v.pw = pw;
-        v.ph = ph;
-        v.m_per_px = maps[k].grid.cell_m * (double)nx / pw;
-        v.x_left_m = maps[k].grid.x0_m - 0.5 * maps[k].grid.cell_m;
-        v.y_top_m = maps[k].grid.y0_m + 0.5 * maps[k].grid.cell_m;
-        trav_image *mi;
-        if ((st = map_image(&maps[k], cs, pw, ph, &mi, err))) {
-            trav_image_destroy(img);
-            return st;
-        }
-        trav_image_blit(img, mi, v.px, v.py);
-        trav_image_destroy(mi);
-        frame(img, v.px, v.py, pw, ph, lp.foreground);
-        if (!isnan(maps[k].heading_rad) && isfinite(maps[k].heading_rad))
-            heading_arrow(img, &v, maps[k].heading_rad, lp.arrow);
-        if (views)
-            views[k] = v;
+    if (L.label_h)
+        trav_image_draw_text(img, L.m, y, lp.label, L.fs, lp.foreground);
+    if ((st = draw_maps(img, maps, n, cs, &lp, &L, views, panel, err))) {
+        trav_image_destroy(img);
+        return st;
     }
-    if (lp.colorbar) {
-        int bx = gx + grid_w + 2 * m, by = gy + (panel ? ptitle_h : 0);
-        if (cbl_mode == CAPTION_ABOVE)
-            trav_image_draw_text(img, bx, by - cbl_room, cbl, fs, lp.foreground);
-        else if (cbl_mode == CAPTION_ALONG)
-            trav__draw_text_up(img, bx + cbar_width(&g) + m, by + (bar_h - cbl_w) / 2, cbl, fs,
-                               lp.foreground);
-        cbar_draw(img, bx, by, bar_h, cs, &lp, &g);
-    }
-    if (sb_len > 0)
-        draw_scale_bar(img, gx, foot_y + (foot_h - sb_h), sb_len, mpp, fs, lp.foreground,
-                       lp.background);
-    if (na_w)
-        draw_north_arrow(img, gx + na_x, foot_y, fs, lp.foreground, lp.background);
-    if (n_lg)
-        trav_image_draw_legend(img, gx, lg_y, lp.legend, lp.n_legend, fs, lg_max, lp.foreground);
+    draw_furniture(img, cs, &lp, &L, panel);
     *out = img;
     return TRAV_OK;
 }

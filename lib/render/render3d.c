@@ -77,16 +77,13 @@ static trav_status check_params(const trav_render3d_params *p, trav_error *err)
     return TRAV_OK;
 }
 
-trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
-                               const trav_grid *values_grid, const trav_render3d_params *pin,
-                               const trav_render3d_path *paths, size_t n_paths, trav_image **out,
-                               trav_error *err)
+/* The arguments' checks; resolves p->scale on the values.  TRAV_OK or the
+ * error. */
+static trav_status check_inputs(const float *values, const trav_grid *values_grid,
+                                trav_render3d_params *p, const trav_render3d_path *paths,
+                                size_t n_paths, trav_error *err)
 {
-    if (!terrain || !out)
-        return trav_error_set(err, TRAV_E_INVALID, "NULL terrain or output");
-    *out = NULL;
-    trav_render3d_params p = pin ? *pin : trav_render3d_params_default();
-    trav_status st = check_params(&p, err);
+    trav_status st = check_params(p, err);
     if (st != TRAV_OK)
         return st;
     if (values && (!values_grid || values_grid->nx < 1 || values_grid->ny < 1 ||
@@ -100,35 +97,52 @@ trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
             return trav_error_set(err, TRAV_E_INVALID, "path %zu has no points", k);
     if (values) {
         size_t nv = (size_t)values_grid->nx * (size_t)values_grid->ny;
-        if ((st = trav_colorscale_resolve(&p.scale, values, nv, err)) != TRAV_OK)
+        if ((st = trav_colorscale_resolve(&p->scale, values, nv, err)) != TRAV_OK)
             return st;
     }
+    return TRAV_OK;
+}
 
+/* The terrain's extent and heights; the scene is centred on (xc, yc, zc). */
+typedef struct {
+    float zmin, zmax;
+    double xmin, xmax, ymin, ymax;
+    double xc, yc, zc;
+} scene_frame;
+
+static scene_frame frame_of(const trav_hmap *terrain)
+{
+    scene_frame f;
+    trav_hmap_minmax(terrain, &f.zmin, &f.zmax);
+    trav_hmap_extent(terrain, &f.xmin, &f.xmax, &f.ymin, &f.ymax);
+    f.xc = 0.5 * (f.xmin + f.xmax);
+    f.yc = 0.5 * (f.ymin + f.ymax);
+    f.zc = 0.5 * (f.zmin + f.zmax);
+    return f;
+}
+
+/* The terrain as a triangle mesh of mx x my vertices, every step-th node. */
+typedef struct {
+    int64_t step, mx, my;
+    float *vtx, *nrm;  /* 3 per vertex */
+    uint8_t *col;      /* RGBA per vertex */
+    GLuint *idx;       /* q indices, 3 per triangle */
+    size_t q;
+} terrain_mesh;
+
+/* Every vertex: its position, its normal and its colour (by values, else by
+ * height). */
+static void mesh_vertices(const trav_hmap *terrain, const float *values,
+                          const trav_grid *values_grid, const trav_render3d_params *pp,
+                          const scene_frame *f, terrain_mesh *m)
+{
+    const trav_render3d_params p = *pp;
     const trav_grid *g = trav_hmap_grid(terrain);
     const float *z = trav_hmap_data(terrain);
-    int64_t side = g->nx > g->ny ? g->nx : g->ny;
-    int64_t step = (side + p.max_side_vertices - 2) / (p.max_side_vertices - 1);
-    if (step < 1) step = 1;
-    int64_t mx = (g->nx - 1 + step - 1) / step + 1, my = (g->ny - 1 + step - 1) / step + 1;
-    size_t nvert = (size_t)(mx * my);
-    float zmin, zmax;
-    trav_hmap_minmax(terrain, &zmin, &zmax);
-    double xmin, xmax, ymin, ymax;
-    trav_hmap_extent(terrain, &xmin, &xmax, &ymin, &ymax);
-    double xc = 0.5 * (xmin + xmax), yc = 0.5 * (ymin + ymax), zc = 0.5 * (zmin + zmax);
-
-    float *vtx = malloc(nvert * 3 * sizeof(float));
-    float *nrm = malloc(nvert * 3 * sizeof(float));
-    uint8_t *col = malloc(nvert * 4);
-    size_t ntri_idx = (size_t)((mx - 1) * (my - 1)) * 6;
-    GLuint *idx = malloc(ntri_idx * sizeof(GLuint));
-    int W = p.width_px * SUPERSAMPLE, H = p.height_px * SUPERSAMPLE;
-    uint8_t *fb = malloc((size_t)W * H * 4);
-    if (!vtx || !nrm || !col || !idx || !fb) {
-        free(vtx); free(nrm); free(col); free(idx); free(fb);
-        return trav_error_set(err, TRAV_E_NOMEM, "out of memory for a %lld x %lld mesh",
-                              (long long)mx, (long long)my);
-    }
+    const int64_t step = m->step, mx = m->mx, my = m->my;
+    const float zmin = f->zmin, zmax = f->zmax;
+    float *vtx = m->vtx, *nrm = m->nrm;
+    uint8_t *col = m->col;
     for (int64_t b = 0; b < my; b++) {
         int64_t j = b * step < g->ny - 1 ? b * step : g->ny - 1;
         for (int64_t a = 0; a < mx; a++) {
@@ -136,9 +150,9 @@ trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
             size_t v = (size_t)(b * mx + a);
             double x = g->x0_m + i * g->cell_m, y = g->y0_m - j * g->cell_m;
             double h = z[j * g->nx + i];
-            vtx[3 * v] = (float)(x - xc);
-            vtx[3 * v + 1] = (float)(y - yc);
-            vtx[3 * v + 2] = (float)((h - zc) * p.z_scale);
+            vtx[3 * v] = (float)(x - f->xc);
+            vtx[3 * v + 1] = (float)(y - f->yc);
+            vtx[3 * v + 2] = (float)((h - f->zc) * p.z_scale);
             /* normal from central differences at the mesh resolution */
             int64_t i0 = i - step < 0 ? 0 : i - step, i1 = i + step > g->nx - 1 ? g->nx - 1 : i + step;
             int64_t j0 = j - step < 0 ? 0 : j - step, j1 = j + step > g->ny - 1 ? g->ny - 1 : j + step;
@@ -163,6 +177,13 @@ trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
             col[4 * v + 3] = 255;
         }
     }
+}
+
+/* Two triangles per mesh cell. */
+static void mesh_indices(terrain_mesh *m)
+{
+    const int64_t mx = m->mx, my = m->my;
+    GLuint *idx = m->idx;
     size_t q = 0;
     for (int64_t b = 0; b + 1 < my; b++)
         for (int64_t a = 0; a + 1 < mx; a++) {
@@ -170,25 +191,25 @@ trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
             idx[q++] = v00; idx[q++] = v01; idx[q++] = v10;
             idx[q++] = v10; idx[q++] = v01; idx[q++] = v11;
         }
+    m->q = q;
+}
 
-    OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, NULL);
-    if (!ctx || !OSMesaMakeCurrent(ctx, fb, GL_UNSIGNED_BYTE, W, H)) {
-        if (ctx) OSMesaDestroyContext(ctx);
-        free(vtx); free(nrm); free(col); free(idx); free(fb);
-        return trav_error_set(err, TRAV_E_INTERNAL, "OSMesa could not create a %d x %d context", W, H);
-    }
-    glViewport(0, 0, W, H);
-    glClearColor(p.background.r / 255.f, p.background.g / 255.f, p.background.b / 255.f, 1.f);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LEQUAL);
+static void mesh_free(terrain_mesh *m)
+{
+    free(m->vtx); free(m->nrm); free(m->col); free(m->idx);
+}
 
-    /* Camera: fit the bounding sphere of the terrain into a 30 degree view. */
-    double hx = 0.5 * (xmax - xmin), hy = 0.5 * (ymax - ymin), hz = 0.5 * (zmax - zmin) * p.z_scale;
+/* Camera: fit the bounding sphere of the terrain into a 30 degree view, the
+ * GL projection and model-view matrices set for a W x H frame.  Returns the
+ * sphere's radius. */
+static double set_camera(const trav_render3d_params *p, const scene_frame *f, int W, int H)
+{
+    double hx = 0.5 * (f->xmax - f->xmin), hy = 0.5 * (f->ymax - f->ymin),
+           hz = 0.5 * (f->zmax - f->zmin) * p->z_scale;
     double radius = sqrt(hx * hx + hy * hy + hz * hz);
     double fov = 30.0 * DEG, aspect = (double)W / H;
     double dist = radius / sin(0.5 * fov) * 1.02;
-    double az = p.azimuth_deg * DEG, el = p.elevation_deg * DEG;
+    double az = p->azimuth_deg * DEG, el = p->elevation_deg * DEG;
     double ex, ey, ez, mv[16];
     /* The sphere fit leaves a flat terrain small: project the bounding box's
      * corners and move the camera until they fill ~92% of the view. */
@@ -227,7 +248,12 @@ trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
     look_at(ex, ey, ez, 0, 0, 0, mv);
     glMatrixMode(GL_MODELVIEW);
     glLoadMatrixd(mv);
+    return radius;
+}
 
+/* A sun from the north-west, 45 degrees up; ambient and diffuse only. */
+static void set_lights(void)
+{
     GLfloat sun[4] = {(GLfloat)(-cos(45 * DEG) * sin(45 * DEG)), (GLfloat)(cos(45 * DEG) * cos(45 * DEG)),
                       (GLfloat)sin(45 * DEG), 0.f};
     GLfloat amb[4] = {0.38f, 0.38f, 0.38f, 1.f}, dif[4] = {0.72f, 0.72f, 0.72f, 1.f};
@@ -243,26 +269,35 @@ trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
     glEnable(GL_COLOR_MATERIAL);
     glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
     glShadeModel(GL_SMOOTH);
+}
 
+static void draw_mesh(const terrain_mesh *m)
+{
     glEnableClientState(GL_VERTEX_ARRAY);
     glEnableClientState(GL_NORMAL_ARRAY);
     glEnableClientState(GL_COLOR_ARRAY);
-    glVertexPointer(3, GL_FLOAT, 0, vtx);
-    glNormalPointer(GL_FLOAT, 0, nrm);
-    glColorPointer(4, GL_UNSIGNED_BYTE, 0, col);
+    glVertexPointer(3, GL_FLOAT, 0, m->vtx);
+    glNormalPointer(GL_FLOAT, 0, m->nrm);
+    glColorPointer(4, GL_UNSIGNED_BYTE, 0, m->col);
     /* Push the surface back in depth so draped paths are never hidden in it. */
     glEnable(GL_POLYGON_OFFSET_FILL);
     glPolygonOffset(2.0f, 8.0f);
-    glDrawElements(GL_TRIANGLES, (GLsizei)q, GL_UNSIGNED_INT, idx);
+    glDrawElements(GL_TRIANGLES, (GLsizei)m->q, GL_UNSIGNED_INT, m->idx);
     glDisable(GL_POLYGON_OFFSET_FILL);
     glDisableClientState(GL_COLOR_ARRAY);
     glDisableClientState(GL_NORMAL_ARRAY);
     glDisableClientState(GL_VERTEX_ARRAY);
+}
 
-    /* Paths, draped on the surface (sampled every cell), and end markers. */
+/* Paths, draped on the surface (sampled every cell), and end markers. */
+static void draw_paths(const trav_hmap *terrain, const trav_render3d_params *p,
+                       const scene_frame *f, const trav_render3d_path *paths, size_t n_paths)
+{
+    const trav_grid *g = trav_hmap_grid(terrain);
+    const double xc = f->xc, yc = f->yc, zc = f->zc;
     glDisable(GL_LIGHTING);
     glEnable(GL_LINE_SMOOTH);
-    glLineWidth((GLfloat)(p.path_width_px * SUPERSAMPLE));
+    glLineWidth((GLfloat)(p->path_width_px * SUPERSAMPLE));
     for (size_t k = 0; k < n_paths; k++) {
         const trav_render3d_path *pa = &paths[k];
         glColor3ub(pa->color.r, pa->color.g, pa->color.b);
@@ -280,56 +315,56 @@ trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
                 double h;
                 if (trav_hmap_height(terrain, x, y, &h) != TRAV_OK)
                     continue;
-                glVertex3d(x - xc, y - yc, (h - zc) * p.z_scale + p.path_lift_m * (p.z_scale > 1 ? p.z_scale : 1));
+                glVertex3d(x - xc, y - yc, (h - zc) * p->z_scale + p->path_lift_m * (p->z_scale > 1 ? p->z_scale : 1));
             }
         }
         glEnd();
-        glPointSize((GLfloat)(p.path_width_px * 3 * SUPERSAMPLE));
+        glPointSize((GLfloat)(p->path_width_px * 3 * SUPERSAMPLE));
         glBegin(GL_POINTS);
         for (int e = 0; e < 2 && pa->n > 0; e++) {
             size_t s = e == 0 ? 0 : pa->n - 1;
             double h;
             if (trav_hmap_height(terrain, pa->xy[2 * s], pa->xy[2 * s + 1], &h) == TRAV_OK)
                 glVertex3d(pa->xy[2 * s] - xc, pa->xy[2 * s + 1] - yc,
-                           (h - zc) * p.z_scale + 2 * p.path_lift_m);
+                           (h - zc) * p->z_scale + 2 * p->path_lift_m);
         }
         glEnd();
     }
-    /* Driving-direction arrow floating above the terrain's centre. */
-    if (isfinite(p.arrow_heading_rad)) {
-        double L = 0.35 * (hx < hy ? hx : hy), w = 0.25 * L;
-        double ca = cos(p.arrow_heading_rad), sa = sin(p.arrow_heading_rad);
-        double za = (zmax - zc) * p.z_scale + 0.1 * radius;
-        double pts[7][2] = {{-L, -w / 2}, {0.3 * L, -w / 2}, {0.3 * L, -w}, {L, 0},
-                            {0.3 * L, w}, {0.3 * L, w / 2}, {-L, w / 2}};
-        glColor3ub(20, 60, 200);
-        glBegin(GL_TRIANGLES);
-        static const int tri[5][3] = {{0, 1, 5}, {0, 5, 6}, {2, 3, 4}, {1, 2, 4}, {1, 4, 5}};
-        for (int t = 0; t < 5; t++)
-            for (int v = 0; v < 3; v++) {
-                const double *pt = pts[tri[t][v]];
-                glVertex3d(pt[0] * ca - pt[1] * sa, pt[0] * sa + pt[1] * ca, za);
-            }
-        glEnd();
-    }
-    glFinish();
-    GLenum glerr = glGetError();
-    OSMesaDestroyContext(ctx);
-    free(vtx); free(nrm); free(col); free(idx);
-    if (glerr != GL_NO_ERROR) {
-        free(fb);
-        return trav_error_set(err, TRAV_E_INTERNAL, "OpenGL error 0x%x while rendering", glerr);
-    }
+}
 
-    /* Down-sample (box filter) and flip: GL rows run bottom-up. */
+/* Driving-direction arrow floating above the terrain's centre (radius: the
+ * camera's bounding sphere). */
+static void draw_arrow(const trav_render3d_params *p, const scene_frame *f, double radius)
+{
+    double hx = 0.5 * (f->xmax - f->xmin), hy = 0.5 * (f->ymax - f->ymin);
+    double L = 0.35 * (hx < hy ? hx : hy), w = 0.25 * L;
+    double ca = cos(p->arrow_heading_rad), sa = sin(p->arrow_heading_rad);
+    double za = (f->zmax - f->zc) * p->z_scale + 0.1 * radius;
+    double pts[7][2] = {{-L, -w / 2}, {0.3 * L, -w / 2}, {0.3 * L, -w}, {L, 0},
+                        {0.3 * L, w}, {0.3 * L, w / 2}, {-L, w / 2}};
+    glColor3ub(20, 60, 200);
+    glBegin(GL_TRIANGLES);
+    static const int tri[5][3] = {{0, 1, 5}, {0, 5, 6}, {2, 3, 4}, {1, 2, 4}, {1, 4, 5}};
+    for (int t = 0; t < 5; t++)
+        for (int v = 0; v < 3; v++) {
+            const double *pt = pts[tri[t][v]];
+            glVertex3d(pt[0] * ca - pt[1] * sa, pt[0] * sa + pt[1] * ca, za);
+        }
+    glEnd();
+}
+
+/* Down-sample (box filter) the W x H frame fb into a new image of the
+ * requested size, and flip: GL rows run bottom-up. */
+static trav_status downsample(const uint8_t *fb, int W, int H, const trav_render3d_params *p,
+                              trav_image **out, trav_error *err)
+{
     trav_image *img;
-    if ((st = trav_image_create(p.width_px, p.height_px, p.background, &img, err)) != TRAV_OK) {
-        free(fb);
+    trav_status st;
+    if ((st = trav_image_create(p->width_px, p->height_px, p->background, &img, err)) != TRAV_OK)
         return st;
-    }
     uint8_t *px = trav_image_pixels(img);
-    for (int y = 0; y < p.height_px; y++)
-        for (int x = 0; x < p.width_px; x++) {
+    for (int y = 0; y < p->height_px; y++)
+        for (int x = 0; x < p->width_px; x++) {
             unsigned acc[4] = {0, 0, 0, 0};
             for (int dy = 0; dy < SUPERSAMPLE; dy++)
                 for (int dx = 0; dx < SUPERSAMPLE; dx++) {
@@ -337,11 +372,78 @@ trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
                                              (size_t)(x * SUPERSAMPLE + dx)) * 4;
                     for (int c = 0; c < 4; c++) acc[c] += s[c];
                 }
-            uint8_t *d = px + ((size_t)y * p.width_px + x) * 4;
+            uint8_t *d = px + ((size_t)y * p->width_px + x) * 4;
             for (int c = 0; c < 3; c++) d[c] = (uint8_t)(acc[c] / (SUPERSAMPLE * SUPERSAMPLE));
             d[3] = 255;
         }
-    free(fb);
     *out = img;
     return TRAV_OK;
+}
+
+trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
+                               const trav_grid *values_grid, const trav_render3d_params *pin,
+                               const trav_render3d_path *paths, size_t n_paths, trav_image **out,
+                               trav_error *err)
+{
+    if (!terrain || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL terrain or output");
+    *out = NULL;
+    trav_render3d_params p = pin ? *pin : trav_render3d_params_default();
+    trav_status st = check_inputs(values, values_grid, &p, paths, n_paths, err);
+    if (st != TRAV_OK)
+        return st;
+
+    const trav_grid *g = trav_hmap_grid(terrain);
+    terrain_mesh m;
+    int64_t side = g->nx > g->ny ? g->nx : g->ny;
+    m.step = (side + p.max_side_vertices - 2) / (p.max_side_vertices - 1);
+    if (m.step < 1) m.step = 1;
+    m.mx = (g->nx - 1 + m.step - 1) / m.step + 1;
+    m.my = (g->ny - 1 + m.step - 1) / m.step + 1;
+    size_t nvert = (size_t)(m.mx * m.my);
+    const scene_frame f = frame_of(terrain);
+
+    m.vtx = malloc(nvert * 3 * sizeof(float));
+    m.nrm = malloc(nvert * 3 * sizeof(float));
+    m.col = malloc(nvert * 4);
+    size_t ntri_idx = (size_t)((m.mx - 1) * (m.my - 1)) * 6;
+    m.idx = malloc(ntri_idx * sizeof(GLuint));
+    int W = p.width_px * SUPERSAMPLE, H = p.height_px * SUPERSAMPLE;
+    uint8_t *fb = malloc((size_t)W * H * 4);
+    if (!m.vtx || !m.nrm || !m.col || !m.idx || !fb) {
+        mesh_free(&m); free(fb);
+        return trav_error_set(err, TRAV_E_NOMEM, "out of memory for a %lld x %lld mesh",
+                              (long long)m.mx, (long long)m.my);
+    }
+    mesh_vertices(terrain, values, values_grid, &p, &f, &m);
+    mesh_indices(&m);
+
+    OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, NULL);
+    if (!ctx || !OSMesaMakeCurrent(ctx, fb, GL_UNSIGNED_BYTE, W, H)) {
+        if (ctx) OSMesaDestroyContext(ctx);
+        mesh_free(&m); free(fb);
+        return trav_error_set(err, TRAV_E_INTERNAL, "OSMesa could not create a %d x %d context", W, H);
+    }
+    glViewport(0, 0, W, H);
+    glClearColor(p.background.r / 255.f, p.background.g / 255.f, p.background.b / 255.f, 1.f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LEQUAL);
+    double radius = set_camera(&p, &f, W, H);
+    set_lights();
+    draw_mesh(&m);
+    draw_paths(terrain, &p, &f, paths, n_paths);
+    if (isfinite(p.arrow_heading_rad))
+        draw_arrow(&p, &f, radius);
+    glFinish();
+    GLenum glerr = glGetError();
+    OSMesaDestroyContext(ctx);
+    mesh_free(&m);
+    if (glerr != GL_NO_ERROR) {
+        free(fb);
+        return trav_error_set(err, TRAV_E_INTERNAL, "OpenGL error 0x%x while rendering", glerr);
+    }
+    st = downsample(fb, W, H, &p, out, err);
+    free(fb);
+    return st;
 }
