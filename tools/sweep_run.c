@@ -476,6 +476,47 @@ static void tile_progress(const sweep_cfg *c, const tile_tally *tt, int64_t k,
     }
 }
 
+/* The memory a tile needs against the budget, and a part without tiles:
+ * warnings.  Returns the estimate (bytes). */
+static double tiled_memory_check(const sweep_cfg *c, const raster_georef *geo,
+                                 const trav_grid *pts, int64_t T, size_t nbands, double cache,
+                                 int64_t ntiles, long I, long N)
+{
+    const double est = sweep_tile_bytes(&geo->grid, pts, T, (int)nbands, 1, cache) +
+                       WS_ALLOWANCE - 2.0e6;
+    if (est > c->budget)
+        cli_warn("tiles of %lld points need about %.0f MB, more than --max-memory-mb %.0f",
+                 (long long)T, est / MB, c->budget / MB);
+    if (c->part_n && I >= ntiles)
+        cli_warn("part %ld/%ld has no tiles (the grid has %lld tiles of %lld points): its output "
+                 "is empty",
+                 I, N, (long long)ntiles, (long long)T);
+    return est;
+}
+
+/* The summary of a tiled sweep (t0: its start), with --verbose its times and
+ * memory. */
+static void print_tiled_summary(const sweep_cfg *c, const trav_grid *pts,
+                                const trav_sweep_params *sp, const tile_tally *tt, double t0,
+                                int64_t my_tiles, int64_t ntiles, int64_t T, long I, long N,
+                                size_t buf_len, double cache)
+{
+    char extra[160];
+    if (c->part_n)
+        snprintf(extra, sizeof extra, " (part %ld/%ld: %lld of %lld tiles of %lld points)", I, N,
+                 (long long)my_tiles, (long long)ntiles, (long long)T);
+    else
+        snprintf(extra, sizeof extra, " (%lld tiles of %lld points)", (long long)ntiles,
+                 (long long)T);
+    print_summary(c, pts, sp, cli_now() - t0, tt->n_eval, tt->n_invalid, tt->n_masked, extra);
+    if (c->verbose && !c->quiet)
+        fprintf(stderr,
+                "trav sweep: sweep %.2f s, DEM reads + writes %.2f s; largest DEM window "
+                "%.1f MB, output tile %.1f MB, GDAL cache cap %.0f MB; peak memory %.0f MB\n",
+                tt->sweep_s, tt->io_s, tt->max_window / MB, 4.0 * (double)buf_len / MB,
+                cache / MB, peak_rss_mb());
+}
+
 /* Tiles: each reads its DEM window (+ halo), is swept, and written. */
 int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
               const raster_georef *geo, const trav_grid *pts, int64_t T,
@@ -489,15 +530,7 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
     const long N = c->part_n ? c->part_n : 1, I = c->part_n ? c->part_i : 0;
     const double cache = cache_bytes_for(c->budget);
     raster_set_cache_max((int64_t)cache);
-    const double est = sweep_tile_bytes(&geo->grid, pts, T, (int)nbands, 1, cache) +
-                       WS_ALLOWANCE - 2.0e6;
-    if (est > c->budget)
-        cli_warn("tiles of %lld points need about %.0f MB, more than --max-memory-mb %.0f",
-                 (long long)T, est / MB, c->budget / MB);
-    if (c->part_n && I >= ntiles)
-        cli_warn("part %ld/%ld has no tiles (the grid has %lld tiles of %lld points): its output "
-                 "is empty",
-                 I, N, (long long)ntiles, (long long)T);
+    const double est = tiled_memory_check(c, geo, pts, T, nbands, cache, ntiles, I, N);
 
     /* What this process computes. */
     int64_t my_tiles;
@@ -578,20 +611,7 @@ int run_tiled(const sweep_cfg *c, const trav_cnn *cnn, raster_src *src,
         if (raw_finish(&raw, 1) != CLI_OK)
             goto done;
     }
-    char extra[160];
-    if (c->part_n)
-        snprintf(extra, sizeof extra, " (part %ld/%ld: %lld of %lld tiles of %lld points)", I, N,
-                 (long long)my_tiles, (long long)ntiles, (long long)T);
-    else
-        snprintf(extra, sizeof extra, " (%lld tiles of %lld points)", (long long)ntiles,
-                 (long long)T);
-    print_summary(c, pts, sp, cli_now() - t0, tt.n_eval, tt.n_invalid, tt.n_masked, extra);
-    if (c->verbose && !c->quiet)
-        fprintf(stderr,
-                "trav sweep: sweep %.2f s, DEM reads + writes %.2f s; largest DEM window "
-                "%.1f MB, output tile %.1f MB, GDAL cache cap %.0f MB; peak memory %.0f MB\n",
-                tt.sweep_s, tt.io_s, tt.max_window / MB, 4.0 * (double)buf_len / MB, cache / MB,
-                peak_rss_mb());
+    print_tiled_summary(c, pts, sp, &tt, t0, my_tiles, ntiles, T, I, N, buf_len, cache);
     rc = CLI_OK;
 done:
     raster_dst_abort(dst);
