@@ -148,6 +148,49 @@ static void test_exact_mode_is_bullet(void **state)
     trav_hmap_destroy(hm);
 }
 
+/* The steered wheel-speed split (lib/sim.cpp, wheel_speeds) never acts on
+ * a vehicle whose waist is locked, as in collection and the truth maps:
+ * with it and without it (every wheel at v / r, the paper's drive) 4 s over
+ * rough terrain are the same bit for bit, so the datasets of the simulator
+ * before the split are this simulator's. */
+trav_status trav__sim_set_wheel_split(trav_sim *s, int on);
+
+static void test_wheel_split_straight_is_one_speed(void **state)
+{
+    (void)state;
+    trav_terrain_params tp = trav_terrain_params_default();
+    tp.seed = 7;
+    tp.size_m = 30;
+    tp.cell_m = 0.1;
+    tp.difficulty = 0.8;
+    trav_hmap *hm;
+    trav_error err;
+    assert_int_equal(trav_terrain_procedural(&tp, &hm, &err), TRAV_OK);
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_sim_params sp = trav_sim_params_default();
+    trav_sim *s[2];
+    trav_sim_state st[2];
+    for (int k = 0; k < 2; k++) {
+        assert_int_equal(trav_sim_create(hm, &v, &sp, &s[k], &err), TRAV_OK);
+        assert_int_equal(trav__sim_set_wheel_split(s[k], k == 0), TRAV_OK);
+        trav_pose p = {15, 15, -0.4};
+        assert_int_equal(trav_sim_spawn(s[k], &p, &err), TRAV_OK);
+        assert_int_equal(trav_sim_step(s[k], 30, &err), TRAV_OK);
+        trav_sim_set_speed(s[k], 1.5, NULL);
+        assert_int_equal(trav_sim_step(s[k], 240, &err), TRAV_OK);
+        trav_sim_get_state(s[k], &st[k]);
+    }
+    assert_true(hypot(st[0].pose.x_m - 15, st[0].pose.y_m - 15) > 1.0);
+    assert_memory_equal(&st[0].pose, &st[1].pose, sizeof st[0].pose);
+    assert_memory_equal(st[0].vel_mps, st[1].vel_mps, sizeof st[0].vel_mps);
+    assert_memory_equal(st[0].wheel_load_n, st[1].wheel_load_n, sizeof st[0].wheel_load_n);
+    assert_true(st[0].work_j == st[1].work_j && st[0].z_m == st[1].z_m);
+    trav_sim_destroy(s[0]);
+    trav_sim_destroy(s[1]);
+    trav_hmap_destroy(hm);
+}
+
 int main(void)
 {
     if (!trav_has_feature("bullet")) {
@@ -158,6 +201,7 @@ int main(void)
         cmocka_unit_test(test_parked_converged),
         cmocka_unit_test(test_respawn_is_fresh),
         cmocka_unit_test(test_exact_mode_is_bullet),
+        cmocka_unit_test(test_wheel_split_straight_is_one_speed),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

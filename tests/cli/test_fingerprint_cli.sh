@@ -15,6 +15,14 @@ check "fingerprint again" 0 "$T" sim fingerprint -v
 [ "$(tail -1 "$tmp/out" | awk '{print $NF}')" = "$fp" ] && echo "ok   deterministic" ||
     { echo "FAIL fingerprint not deterministic"; fail=1; }
 has -c "step 1.0 m:" "$tmp/out" && echo "ok   -v lists the scenarios" || { echo "FAIL -v"; fail=1; }
+# the steered drive's id: the same scenarios and two steady turns
+check "drive fingerprint" 0 "$T" sim fingerprint --drive -v
+dfp=$(tail -1 "$tmp/out" | awk '{print $NF}')
+case $dfp in [0-9a-f]??????????????? ) [ "$dfp" != "$fp" ] && echo "ok   --drive: another id ($dfp)" ||
+    { echo "FAIL --drive gives the physics fingerprint"; fail=1; } ;;
+    *) echo "FAIL drive fingerprint '$dfp' is not 16 hex digits"; fail=1 ;; esac
+has -c "turn at the lock:" "$tmp/out" && has -c "step 1.0 m:" "$tmp/out" &&
+    echo "ok   --drive -v lists the turns and the physics scenarios" || { echo "FAIL --drive -v"; fail=1; }
 # another vehicle is another physics
 printf '[wheel]\nfriction = 0.8\n' >"$tmp/mu08.ini"
 if "$T" sim fingerprint --vehicle "$tmp/mu08.ini" >"$tmp/out" 2>"$tmp/err"; then
