@@ -3,6 +3,7 @@
 #define _DEFAULT_SOURCE /* madvise */
 #endif
 #include "trav/plan.h"
+#include "trav/vehicle.h"
 #include "internal.h"
 
 #include <float.h>
@@ -49,6 +50,7 @@ trav_plan_params trav_plan_params_default(void)
     p.risk_k = 0.0;
     p.min_l = 0.0;
     p.speed_change = TRAV_SPEED_STEP;
+    p.turn_j_per_rad = TRAV_VEHICLE_TURN_J_PER_RAD; /* the built-in forwarder's (trav/vehicle.h) */
     return p;
 }
 
@@ -182,6 +184,10 @@ trav_status trav_plan_params_check(const trav_plan_params *p, trav_error *err)
     if (!(p->min_l >= 0 && p->min_l <= 1))
         return trav_error_set(err, TRAV_E_INVALID, "L floor %g must be in [0, 1] (0 = none)",
                               p->min_l);
+    if (!(p->turn_j_per_rad >= 0 && p->turn_j_per_rad <= 1e9))
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "turning energy %g J/rad must be in [0, 1e9] (0 = none)",
+                              p->turn_j_per_rad);
     if (p->speed_change != TRAV_SPEED_STEP && p->speed_change != TRAV_SPEED_FREE &&
         p->speed_change != TRAV_SPEED_FIXED)
         return trav_error_set(err, TRAV_E_INVALID, "unknown speed change rule %d",
@@ -763,6 +769,55 @@ trav_status trav_plan_run(const trav_plan_maps *m, const trav_plan_params *p, do
     return trav_plan_run_speeds(m, 1, p, x0_m, y0_m, x1_m, y1_m, out, err);
 }
 
+/* The heading change of a polyline as a follower with a look-ahead of
+ * TURN_CHORD_M drives it: the polyline resampled every TURN_STEP_M along its
+ * length, the heading of each chord TURN_CHORD_M long, and the total
+ * variation of that heading (radians).  A grid path's zig-zags shorter than
+ * the chord cancel; a route shorter than the chord has none. */
+#define TURN_STEP_M 1.0
+#define TURN_CHORD_M 6.0
+
+/* the point at arc length t (s[] the cumulative lengths of the n points) */
+static void point_at(const trav_path_point *pts, const double *s, size_t n, double t, double *x,
+                     double *y, size_t *k)
+{
+    while (*k + 2 < n && s[*k + 1] < t) (*k)++;
+    double seg = s[*k + 1] - s[*k], u = seg > 0 ? (t - s[*k]) / seg : 0;
+    if (u < 0) u = 0;
+    if (u > 1) u = 1;
+    *x = pts[*k].x_m + u * (pts[*k + 1].x_m - pts[*k].x_m);
+    *y = pts[*k].y_m + u * (pts[*k + 1].y_m - pts[*k].y_m);
+}
+
+static double path_turning(const trav_path *path)
+{
+    size_t n = path->n;
+    if (n < 3) return 0;
+    double *s = trav__malloc(n * sizeof *s);
+    if (!s) return NAN;
+    s[0] = 0;
+    for (size_t q = 1; q < n; q++)
+        s[q] = s[q - 1] + hypot(path->pts[q].x_m - path->pts[q - 1].x_m,
+                                path->pts[q].y_m - path->pts[q - 1].y_m);
+    double total = s[n - 1], turn = 0, prev = NAN;
+    size_t ka = 0, kb = 0;
+    for (double t = 0; t + TURN_CHORD_M <= total + 1e-9; t += TURN_STEP_M) {
+        double xa, ya, xb, yb;
+        point_at(path->pts, s, n, t, &xa, &ya, &ka);
+        point_at(path->pts, s, n, t + TURN_CHORD_M, &xb, &yb, &kb);
+        double h = atan2(yb - ya, xb - xa);
+        if (!isnan(prev)) {
+            double d = h - prev;
+            while (d > TRAV__PI) d -= 2 * TRAV__PI;
+            while (d < -TRAV__PI) d += 2 * TRAV__PI;
+            turn += fabs(d);
+        }
+        prev = h;
+    }
+    free(s);
+    return turn;
+}
+
 trav_status trav_path_evaluate_speeds(const trav_plan_maps *maps, size_t ns,
                                       const trav_plan_params *p, const trav_path *path,
                                       trav_path_stats *out, trav_error *err)
@@ -826,6 +881,10 @@ trav_status trav_path_evaluate_speeds(const trav_plan_maps *maps, size_t ns,
         s.min_L = path->pts[0].L;
         s.min_L_bound = path->pts[0].L_bound;
     }
+    s.turn_rad = path_turning(path);
+    if (isnan(s.turn_rad)) return trav_error_set(err, TRAV_E_NOMEM, "path statistics: out of memory");
+    s.energy_turn_j = p->turn_j_per_rad * s.turn_rad;
+    s.energy_j += s.energy_turn_j;
     s.expanded = path->stats.expanded;
     *out = s;
     return TRAV_OK;

@@ -636,3 +636,23 @@ trav_status trav_vehicle_turn_radius(const trav_vehicle *v, double *radius_m)
     *radius_m = sqrt(rf * rf + a * a);
     return TRAV_OK;
 }
+
+/* Coulomb's bound on a turn's scrub per radian, mu m g (d + w/2) (d half the
+ * bogie spacing, w the tyre width: docs/validation.md, turns). */
+static double scrub_bound(const trav_vehicle *v)
+{
+    return v->tyre_friction * trav_vehicle_mass(v) * 9.81 * (v->bogie_spacing_m + v->tyre_width_m) / 2;
+}
+
+trav_status trav_vehicle_turn_energy(const trav_vehicle *v, double *j_per_rad)
+{
+    if (!v || !j_per_rad)
+        return TRAV_E_INVALID;
+    trav_vehicle b;
+    trav_vehicle_default(&b);
+    double sv = scrub_bound(v), sb = scrub_bound(&b);
+    if (!(sv > 0) || !isfinite(sv) || !(sb > 0))
+        return TRAV_E_INVALID;
+    *j_per_rad = TRAV_VEHICLE_TURN_J_PER_RAD * sv / sb;
+    return TRAV_OK;
+}

@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <trav.h>
+#include <trav/vehicle.h>
 #include <trav/plan.h>
 
 typedef struct {
@@ -77,6 +78,61 @@ static void test_uniform_straight(void **state)
     assert_float_equal(trav_path_get_stats(path)->total_cost, 0.1 * 20 * sqrt(2.0), 1e-6);
     assert_int_equal(trav_path_points(path)[1].heading, 1); /* north-east */
     trav_path_destroy(path);
+    maps_free(t);
+}
+
+/* The route energy's turning term (trav/plan.h): a route with one 45-degree
+ * turn between straight runs longer than the 6 m chord changes heading by
+ * exactly pi/4; its energy is the maps' E E0 l plus turn_j_per_rad x pi/4;
+ * 0 J/rad leaves the maps' energy alone; a straight route has no turn; the
+ * parameter's range is checked. */
+static void test_turn_energy(void **state)
+{
+    (void)state;
+    /* poor ground (L 0.1) but for a corridor: 10 m east from (0, 20), then 20
+     * diagonal steps north-east to (30, 40) */
+    maps_t *t = maps_new(41, 0.1f, 0.1f, 0.0f);
+    for (int k = 0; k < 8; k++) {
+        for (int i = 0; i <= 10; i++) t->L[at(t, k, i, 20)] = 1.0f;
+        for (int q = 0; q <= 20; q++) t->L[at(t, k, 10 + q, 20 - q)] = 1.0f;
+    }
+    trav_plan_params p = trav_plan_params_default();
+    assert_near(p.turn_j_per_rad, TRAV_VEHICLE_TURN_J_PER_RAD, 0);
+    trav_path *path;
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 20, 30, 40, &path, NULL), TRAV_OK);
+    const trav_path_stats *s = trav_path_get_stats(path);
+    assert_int_equal(s->n_turns, 1);
+    assert_near(s->turn_rad, (3.14159265358979323846 / 4), 1e-9);
+    assert_near(s->energy_turn_j, p.turn_j_per_rad * (3.14159265358979323846 / 4), 1e-6);
+    assert_near(s->energy_j - s->energy_turn_j, (double)0.1f * 700e3 * s->length_m, 1e-3);
+    trav_path_destroy(path);
+    p.turn_j_per_rad = 0;
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 20, 30, 40, &path, NULL), TRAV_OK);
+    s = trav_path_get_stats(path);
+    assert_near(s->turn_rad, (3.14159265358979323846 / 4), 1e-9);
+    assert_near(s->energy_turn_j, 0, 0);
+    assert_near(s->energy_j, (double)0.1f * 700e3 * s->length_m, 1e-3);
+    trav_path_destroy(path);
+    p = trav_plan_params_default();
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 10, 30, 10, &path, NULL), TRAV_OK);
+    assert_near(trav_path_get_stats(path)->turn_rad, 0, 0);
+    trav_path_destroy(path);
+    trav_error err;
+    p.turn_j_per_rad = -1;
+    assert_int_equal(trav_plan_params_check(&p, &err), TRAV_E_INVALID);
+    assert_non_null(strstr(err.msg, "turning energy"));
+    p.turn_j_per_rad = NAN;
+    assert_int_equal(trav_plan_run(&t->m, &p, 0, 10, 30, 10, &path, &err), TRAV_E_INVALID);
+    /* the vehicle's value: the built-in forwarder's, and scaled by its friction */
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    double j = 0;
+    assert_int_equal(trav_vehicle_turn_energy(&v, &j), TRAV_OK);
+    assert_near(j, TRAV_VEHICLE_TURN_J_PER_RAD, 1e-6);
+    v.tyre_friction = 0.8;
+    assert_int_equal(trav_vehicle_turn_energy(&v, &j), TRAV_OK);
+    assert_near(j, TRAV_VEHICLE_TURN_J_PER_RAD * 0.8 / 0.5, 1e-6);
+    assert_int_equal(trav_vehicle_turn_energy(NULL, &j), TRAV_E_INVALID);
     maps_free(t);
 }
 
@@ -1104,6 +1160,7 @@ int main(void)
         cmocka_unit_test(test_speed_bruteforce_3x3),
         cmocka_unit_test(test_speed_bruteforce_4x4),
         cmocka_unit_test(test_speed_heading_aware),
+        cmocka_unit_test(test_turn_energy),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -48,6 +48,10 @@ static void usage(FILE *f)
             "                   description (6.7 m for vehicles/forwarder.ini); a bare NAME\n"
             "                   is found as vehicles/NAME.ini in ./, BIN/../share/libtrav/\n"
             "                   and the installed share directory\n"
+            "  --turn-energy J  the route energy's turning term, J per radian of heading change\n"
+            "                   (default 65000, the built-in forwarder on level ground; scaled\n"
+            "                   by friction, weight and bogie and tyre geometry with --vehicle;\n"
+            "                   0 = the maps' straight windows alone, the paper's energy)\n"
             "  --compare        also plan the locomotion-only path and print the paper's Table 3\n"
             "                   comparison (max cost, min locomotion, energy and time vs c_loc)\n"
             "  --clip C         lower clip of L and E (default 0.1)\n"
@@ -419,6 +423,8 @@ static int write_feature(FILE *f, const geojson_ctx *g, const trav_path *path,
     json_num(f, ", \"min_L\": ", "%.6g", s->min_L);
     json_num(f, ", \"length_m\": ", "%.6g", s->length_m);
     json_num(f, ", \"energy_J\": ", "%.6g", s->energy_j);
+    json_num(f, ", \"energy_turns_J\": ", "%.6g", s->energy_turn_j);
+    json_num(f, ", \"heading_change_rad\": ", "%.6g", s->turn_rad);
     json_num(f, ", \"time_s\": ", "%.6g", s->time_s);
     fprintf(f, ", \"turns\": %lld, \"expanded\": %lld", (long long)s->n_turns, (long long)s->expanded);
     if (p->risk_k > 0) json_num(f, ", \"min_L_bound\": ", "%.6g", s->min_L_bound);
@@ -524,12 +530,14 @@ int cmd_plan(int argc, char **argv)
         {"risk", required_argument, 0, 8},     {"min-l", required_argument, 0, 9},
         {"speed-change", required_argument, 0, 10},
         {"points", required_argument, 0, 11},  {"gpx", required_argument, 0, 12},
-        {"dem", required_argument, 0, 13},
+        {"dem", required_argument, 0, 13},     {"turn-energy", required_argument, 0, 14},
         {0, 0, 0, 0}};
     plan_layers lay = {NULL, NULL, NULL};
     const char *maps_path = NULL, *out = NULL;
     double fx = NAN, fy = NAN, tx = NAN, ty = NAN, speed = NAN;
     int have_from = 0, have_to = 0, compare = 0, rfc7946 = 0, speed_auto = 0, have_change = 0;
+    int have_turn_energy = 0;
+    double veh_turn = NAN; /* the vehicle's turning energy (J/rad), from --vehicle */
     trav_plan_params p = trav_plan_params_default();
     int c;
     optind = 1;
@@ -578,8 +586,15 @@ int cmd_plan(int argc, char **argv)
             if (trav_vehicle_turn_radius(&veh, &p.turn_radius_m) != TRAV_OK)
                 return cli_error("%s: the vehicle cannot turn (no articulation angle)", optarg);
             fprintf(stderr, "trav plan: %s turns with a radius of %.2f m\n", optarg, p.turn_radius_m);
+            if (trav_vehicle_turn_energy(&veh, &veh_turn) != TRAV_OK)
+                return cli_error("%s: no turning energy for this vehicle (friction, mass and bogie "
+                                 "and tyre sizes must be positive)", optarg);
             break;
         }
+        case 14:
+            if (cli_parse_double("--turn-energy", optarg, 0, 1e9, &p.turn_j_per_rad)) return CLI_USAGE;
+            have_turn_energy = 1;
+            break;
         case 'o': out = optarg; break;
         case 11: lay.points = optarg; break;
         case 12: lay.gpx = optarg; break;
@@ -590,6 +605,7 @@ int cmd_plan(int argc, char **argv)
         }
     }
     if (optind < argc) return cli_usage_error("plan", "unexpected argument '%s'", argv[optind]);
+    if (!have_turn_energy && isfinite(veh_turn)) p.turn_j_per_rad = veh_turn;
     if (!maps_path) return cli_usage_error("plan", "--maps is required");
     if (!have_from || !have_to) return cli_usage_error("plan", "--from and --to are required");
     if (!out) return cli_usage_error("plan", "-o PATH.geojson is required");
@@ -713,9 +729,10 @@ int cmd_plan(int argc, char **argv)
         if (params[k].risk_k > 0)
             snprintf(bound, sizeof bound, ", min L bound %.3f", s->min_L_bound);
         fprintf(stderr, "trav plan: %s cost: %zu points, %.1f m, cost %.3f, max cost %.3f, min L %.3f%s, "
-                        "energy %.3g MJ, time %.0f s, %lld turns (%.3f s)\n",
+                        "energy %.3g MJ (turns %.3g), time %.0f s, %lld turns (%.3f s)\n",
                 cost_name(params[k].cost), trav_path_size(paths[k]), s->length_m, s->total_cost,
-                s->max_cost, s->min_L, bound, s->energy_j / 1e6, s->time_s, (long long)s->n_turns,
+                s->max_cost, s->min_L, bound, s->energy_j / 1e6, s->energy_turn_j / 1e6, s->time_s,
+                (long long)s->n_turns,
                 cli_now() - t0);
     }
     if (compare) {
@@ -740,7 +757,7 @@ int cmd_plan(int argc, char **argv)
         else
             printf("%-26s %12s %12s\n", "time c.f. c_loc", "n/a", "n/a");
         printf("%-26s %12.1f %12.1f\n", "length (m)", a->length_m, b.length_m);
-        printf("(max cost: the %s cost c along each path; energy sum E E0 l, time sum l / (v L~))\n",
+        printf("(max cost: the %s cost c along each path; energy sum E E0 l + the turns, time sum l / (v L~))\n",
                cost_name(params[0].cost));
     }
     if (hashing) pthread_join(job.thread, NULL);

@@ -65,6 +65,13 @@
  *     energy  = sum E * E0 * l        (J; E0 = 700 kJ/m: E is the net motor
  *                                      work per 1 s window per metre, a window
  *                                      with negative work counting 0)
+ *               + k_turn * turn       (J; the turns' scrub, which the maps'
+ *                                      straight windows do not hold: turn =
+ *                                      the route's heading change in radians,
+ *                                      the total variation of the heading of
+ *                                      6 m chords along it (a follower's
+ *                                      look-ahead: grid zig-zags cancel),
+ *                                      k_turn = params.turn_j_per_rad)
  *     time    = sum l / (v * L~)      (s; v = the step's target speed)
  *     max cost = max c over the visited points, min locomotion = min L,
  *     min L bound = min (L - K sL).
@@ -127,6 +134,11 @@ typedef struct trav_plan_params {
                                         > 0 needs the maps' std (0 = the maps' values) */
     double min_l;                    /* floor X in [0, 1] on the L bound; 0 = no floor */
     trav_speed_change speed_change;  /* several speeds: TRAV_SPEED_STEP (default) */
+    double turn_j_per_rad;           /* the energy statistic's turning term, J per radian of
+                                        heading change, in [0, 1e9]: 65e3 (the built-in
+                                        forwarder on level ground, docs/planning.md); 0 = the
+                                        maps' straight windows alone (the paper's). The search
+                                        does not price turns (the costs are the paper's). */
 } trav_plan_params;
 
 TRAV_API trav_plan_params trav_plan_params_default(void);
@@ -164,6 +176,8 @@ typedef struct trav_path_stats {
     int64_t expanded;      /* states expanded by the search */
     double min_L_bound;    /* min (L - K sL) over the path's points (= min_L when K = 0) */
     int64_t min_L_bound_at; /* index of the path point where it is */
+    double turn_rad;       /* the route's heading change (6 m chords, radians) */
+    double energy_turn_j;  /* its share of energy_j: turn_j_per_rad * turn_rad */
 } trav_path_stats;
 
 typedef struct trav_path trav_path;

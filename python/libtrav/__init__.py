@@ -68,7 +68,7 @@ __all__ = [
     "measure_window",
     # network, sweeps and planning
     "Network", "sweep", "SweepResult", "SpeedOutsideWarning", "band_description",
-    "plan", "Path", "vehicle_turn_radius",
+    "plan", "Path", "vehicle_turn_radius", "vehicle_turn_energy",
     # datasets (pure numpy, libtrav.dataset)
     "read_dataset", "write_dataset",
     # errors
@@ -81,4 +81,4 @@ __all__ = [
 
 from .network import Network  # noqa: E402  (needs the loaded library)
 from .sweep import SpeedOutsideWarning, SweepResult, band_description, sweep  # noqa: E402
-from .plan import Path, plan, vehicle_turn_radius  # noqa: E402
+from .plan import Path, plan, vehicle_turn_energy, vehicle_turn_radius  # noqa: E402

@@ -119,7 +119,8 @@ class PlanParamsStruct(Structure):
     _fields_ = [("cost", c_int), ("w_time", c_double), ("w_energy", c_double),
                 ("w_wear", c_double), ("clip_min", c_double), ("e0_j_per_m", c_double),
                 ("astar", c_int), ("turn_radius_m", c_double), ("start_heading", c_int),
-                ("risk_k", c_double), ("min_l", c_double), ("speed_change", c_int)]
+                ("risk_k", c_double), ("min_l", c_double), ("speed_change", c_int),
+                ("turn_j_per_rad", c_double)]
 
 
 class PathPointStruct(Structure):
@@ -135,7 +136,7 @@ class PathStatsStruct(Structure):
     _fields_ = [("total_cost", c_double), ("max_cost", c_double), ("min_L", c_double),
                 ("length_m", c_double), ("energy_j", c_double), ("time_s", c_double),
                 ("n_turns", c_int64), ("expanded", c_int64), ("min_L_bound", c_double),
-                ("min_L_bound_at", c_int64)]
+                ("min_L_bound_at", c_int64), ("turn_rad", c_double), ("energy_turn_j", c_double)]
 
 
 class CnnInfoStruct(Structure):
@@ -319,6 +320,7 @@ _PROTOTYPES = {
     # vehicle.h (the turning radius for the heading-aware planner)
     "trav_vehicle_load": (c_int, [c_char_p, c_void_p, ERR_P]),
     "trav_vehicle_turn_radius": (c_int, [c_void_p, c_double_p]),
+    "trav_vehicle_turn_energy": (c_int, [c_void_p, c_double_p]),
 }
 
 # The layouts are checked against the loaded library's own sizes (check_abi, below).

@@ -32,16 +32,33 @@ _COST_NAMES = {v: k for k, v in COSTS.items()}
 PLAN_HEADINGS = 8
 
 
-def vehicle_turn_radius(path) -> float:
-    """Turning radius (m) of the articulation joint for the vehicle
-    description `path` (an .ini such as vehicles/forwarder.ini; 6.73 m for
-    it): trav_vehicle_load + trav_vehicle_turn_radius, as `trav plan
-    --vehicle` computes it."""
+def _vehicle(path):
     path = os.fsdecode(path)
     buf = ctypes.create_string_buffer(_lib.VEHICLE_BYTES)
     err = _lib.new_error()
     _lib.check(_lib.trav_vehicle_load(path.encode(), buf, byref(err)), err,
                f"loading the vehicle {path}")
+    return path, buf
+
+
+def vehicle_turn_energy(path) -> float:
+    """The route energy's turning term (J per radian of heading change) for
+    the vehicle description `path`: trav_vehicle_turn_energy, as `trav plan
+    --vehicle` sets it (65 kJ/rad for vehicles/forwarder.ini)."""
+    path, buf = _vehicle(path)
+    j = c_double()
+    if _lib.trav_vehicle_turn_energy(buf, byref(j)) != 0:
+        raise TravInvalidError(-1, f"{path}: no turning energy for this vehicle (friction, mass "
+                               "and bogie and tyre sizes must be positive)")
+    return float(j.value)
+
+
+def vehicle_turn_radius(path) -> float:
+    """Turning radius (m) of the articulation joint for the vehicle
+    description `path` (an .ini such as vehicles/forwarder.ini; 6.73 m for
+    it): trav_vehicle_load + trav_vehicle_turn_radius, as `trav plan
+    --vehicle` computes it."""
+    path, buf = _vehicle(path)
     r = c_double()
     st = _lib.trav_vehicle_turn_radius(buf, byref(r))
     if st != 0:
@@ -147,8 +164,10 @@ SPEED_CHANGES = {"step": 0, "free": 1, "fixed": 2}
 
 
 def _params(cost, weights, clip, astar, turn_radius, start_heading, risk=0.0, min_l=0.0,
-            speed_change="step"):
+            speed_change="step", turn_energy=None):
     p = _lib.trav_plan_params_default()
+    if turn_energy is not None:
+        p.turn_j_per_rad = _number(turn_energy, "turn_energy")
     p.risk_k = _number(risk, "risk")
     p.min_l = _number(min_l, "min_l")
     if speed_change not in SPEED_CHANGES:
@@ -188,7 +207,8 @@ def _stats(s) -> dict:
     return {"total_cost": float(s.total_cost), "max_cost": float(s.max_cost),
             "min_L": float(s.min_L), "length_m": float(s.length_m),
             "energy_J": float(s.energy_j), "time_s": float(s.time_s),
-            "turns": int(s.n_turns), "expanded": int(s.expanded)}
+            "turns": int(s.n_turns), "expanded": int(s.expanded),
+            "energy_turns_J": float(s.energy_turn_j), "heading_change_rad": float(s.turn_rad)}
 
 
 class Path(_lib.Owned):
@@ -330,7 +350,7 @@ class Path(_lib.Owned):
 def plan(maps, start, goal, cost: str = "paper", weights=None, vehicle=None, *,
          speed=None, astar: bool = False, turn_radius=None, clip: float = 0.1,
          start_heading=None, risk: float = 0.0, min_l: float = 0.0,
-         speed_change: str = "step") -> Path:
+         speed_change: str = "step", turn_energy=None) -> Path:
     """The optimal path from `start` to `goal` on traversability maps, through
     the C planner (trav_plan_run): the path `trav plan` finds on the same maps.
 
@@ -364,6 +384,10 @@ def plan(maps, start, goal, cost: str = "paper", weights=None, vehicle=None, *,
     turn_radius: heading-aware planner with this radius in metres (--turn-radius)
     clip:     lower clip of L and E (0.1, the paper)
     start_heading: heading-aware only: fix the start heading index k (k * 45 deg)
+    turn_energy: the route energy's turning term, J per radian of heading
+              change (--turn-energy; 0 = the maps' straight windows alone);
+              default: the vehicle's (vehicle_turn_energy) with vehicle=,
+              else the built-in forwarder's 65 kJ/rad (docs/planning.md)
 
     Returns a Path.  Errors: TravRangeError (start or goal outside the maps),
     TravNonFiniteError (on a point without map data), TravUnreachableError,
@@ -380,8 +404,10 @@ def plan(maps, start, goal, cost: str = "paper", weights=None, vehicle=None, *,
             raise TravInvalidError(-1, f"plan: vehicle must be the path of a vehicle .ini "
                                    f"(for a radius use turn_radius=), not {vehicle!r}")
         turn_radius = vehicle_turn_radius(vehicle)
+        if turn_energy is None:
+            turn_energy = vehicle_turn_energy(vehicle)
     p = _params(cost, weights, clip, astar, turn_radius, start_heading, risk, min_l,
-                speed_change)
+                speed_change, turn_energy)
     h = _lib.PATH_P()
     err = _lib.new_error()
     if isinstance(speed, str) and speed == "auto":

@@ -54,7 +54,8 @@ def same_as_cli(path, feature):
     np.testing.assert_allclose(path.step_cost, props["step_cost"], rtol=1e-4, atol=1e-9)
     np.testing.assert_allclose(path.cum_cost, props["cum_cost"], rtol=1e-4, atol=1e-9)
     assert path.heading_deg.tolist() == props["heading_deg"]
-    for k in ("total_cost", "max_cost", "min_L", "length_m", "energy_J", "time_s"):
+    for k in ("total_cost", "max_cost", "min_L", "length_m", "energy_J", "time_s", "energy_turns_J",
+              "heading_change_rad"):
         assert path.stats[k] == pytest.approx(props[k], rel=1e-5, abs=1e-9), k   # %.6g
     assert path.stats["turns"] == props["turns"]
     assert path.stats["expanded"] == props["expanded"]
@@ -72,6 +73,8 @@ def same_as_cli(path, feature):
     (["--astar"], dict(astar=True)),
     (["--turn-radius", "5"], dict(turn_radius=5.0)),
     (["--vehicle", VEHICLE], dict(vehicle=VEHICLE)),
+    (["--turn-energy", "0"], dict(turn_energy=0)),
+    (["--vehicle", VEHICLE, "--turn-energy", "1000"], dict(vehicle=VEHICLE, turn_energy=1000)),
     (["--speed", "2", "--clip", "0.2"], dict(speed=2.0, clip=0.2)),
     (["--speed", "auto"], dict(speed="auto")),
     (["--speed", "auto", "--speed-change", "free", "--astar"],
@@ -91,6 +94,15 @@ def test_vehicle_turn_radius(trav, tmp_path, cli_maps):
     _, p = cli_plan(trav, tmp_path, cli_maps, "--vehicle", VEHICLE)
     r = lt.vehicle_turn_radius(VEHICLE)
     assert ("%.2f m" % r) in p.stderr and r == pytest.approx(6.73, abs=0.005)
+
+
+def test_vehicle_turn_energy(tmp_path):
+    """The route energy's turning term of a vehicle: the built-in forwarder's
+    65 kJ/rad, scaled by Coulomb's scrub bound mu m g (d + w/2)."""
+    assert lt.vehicle_turn_energy(VEHICLE) == pytest.approx(65e3)
+    v = tmp_path / "mu08.ini"
+    v.write_text("[wheel]\nfriction = 0.8\n")
+    assert lt.vehicle_turn_energy(v) == pytest.approx(65e3 * 0.8 / 0.5)
 
 
 def test_compare_matches_the_cli_table(trav, tmp_path, cli_maps, maps):

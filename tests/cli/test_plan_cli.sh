@@ -22,6 +22,9 @@ for k in ("L", "E", "A", "step_cost", "cum_cost", "heading_deg"):
     assert len(p[k]) == n, k
 assert p["cost_kind"] == "paper" and abs(p["cum_cost"][-1] - p["total_cost"]) < 1e-3 * p["total_cost"]
 assert all(0 <= v <= 1 for v in p["L"])
+# the route energy: the maps' part plus the turns' (65 kJ per radian of heading change)
+assert p["heading_change_rad"] >= 0 and abs(p["energy_turns_J"] - 65e3 * p["heading_change_rad"]) < 1e-3 * (1 + p["energy_turns_J"])
+assert p["energy_J"] >= p["energy_turns_J"]
 PY
 [ -z "$(ls "$tmp" | grep '\.tmp')" ] && echo "ok   no temporary files left" || { echo "FAIL temp left"; fail=1; }
 check "compare prints Table 3" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --compare -o "$tmp/c.geojson"
@@ -52,6 +55,10 @@ check "unknown cost" 2 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --co
 check "missing --to" 2 $T plan --maps "$tmp/maps.tif" --from 7,7 -o "$tmp/x.geojson"
 check "bad --from" 2 $T plan --maps "$tmp/maps.tif" --from 7 --to 33,33 -o "$tmp/x.geojson"
 check "NaN --w-time" 2 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --cost weighted --w-time nan -o "$tmp/x.geojson"
+check "turning energy 0: the maps' energy alone" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --turn-energy 0 -o "$tmp/t0.geojson"
+python3 -c 'import json,sys; a,b=(json.load(open(f))["features"][0]["properties"] for f in sys.argv[1:]); assert b["energy_turns_J"] == 0 and abs(a["energy_J"] - a["energy_turns_J"] - b["energy_J"]) < 1e-3 * a["energy_J"], (a["energy_J"], b["energy_J"])' \
+    "$tmp/p.geojson" "$tmp/t0.geojson" && echo "ok   --turn-energy 0" || { echo "FAIL --turn-energy 0"; fail=1; }
+check "negative turning energy" 2 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --turn-energy -5 -o "$tmp/x.geojson"
 check "unknown flag" 2 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 --fast -o "$tmp/x.geojson"
 check "unwritable output" 1 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,33 -o /nonexistent/x.geojson
 [ ! -e "$tmp/x.geojson" ] && echo "ok   failed runs leave no output" || { echo "FAIL output left"; fail=1; }
