@@ -49,7 +49,7 @@ static void usage(FILE *f)
             "                   is found as vehicles/NAME.ini in ./, BIN/../share/libtrav/\n"
             "                   and the installed share directory\n"
             "  --turn-energy J  the route energy's turning term, J per radian of heading change\n"
-            "                   (default 65000, the built-in forwarder on level ground; scaled\n"
+            "                   (default 31000, measured for the built-in forwarder; scaled\n"
             "                   by friction, weight and bogie and tyre geometry with --vehicle;\n"
             "                   0 = the maps' straight windows alone, the paper's energy)\n"
             "  --compare        also plan the locomotion-only path and print the paper's Table 3\n"

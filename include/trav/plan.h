@@ -135,8 +135,9 @@ typedef struct trav_plan_params {
     double min_l;                    /* floor X in [0, 1] on the L bound; 0 = no floor */
     trav_speed_change speed_change;  /* several speeds: TRAV_SPEED_STEP (default) */
     double turn_j_per_rad;           /* the energy statistic's turning term, J per radian of
-                                        heading change, in [0, 1e9]: 65e3 (the built-in
-                                        forwarder on level ground, docs/planning.md); 0 = the
+                                        heading change, in [0, 1e9]: 31e3 (the built-in
+                                        forwarder, measured on calibration terrains:
+                                        docs/planning.md); 0 = the
                                         maps' straight windows alone (the paper's). The search
                                         does not price turns (the costs are the paper's). */
 } trav_plan_params;

@@ -156,12 +156,15 @@ TRAV_API trav_status trav_vehicle_turn_radius(const trav_vehicle *v, double *rad
 /* The energy a route's turns cost this vehicle beyond straight driving, J per
  * radian of heading change (the route energy's turning term: trav/plan.h,
  * trav_plan_params.turn_j_per_rad).  The built-in forwarder's is measured:
- * TRAV_VEHICLE_TURN_J_PER_RAD, random 45- and 90-degree polylines driven on
- * level ground (docs/planning.md, "The turns' energy"); another vehicle's is
+ * TRAV_VEHICLE_TURN_J_PER_RAD, routes planned and driven on procedural
+ * calibration terrains that neither the network nor the route benchmark
+ * uses (scripts/measure_turn_energy.py --terrains; docs/planning.md, "The
+ * turns' energy"; on level ground alone a turn costs twice that); another
+ * vehicle's is
  * that scaled by Coulomb's bound on the scrub, mu m g (d + w/2) (d half the
  * bogie spacing, w the tyre width), over the built-in one's.  TRAV_E_INVALID
  * for a NULL argument or a vehicle whose bound is not positive. */
-#define TRAV_VEHICLE_TURN_J_PER_RAD 65e3
+#define TRAV_VEHICLE_TURN_J_PER_RAD 31e3
 TRAV_API trav_status trav_vehicle_turn_energy(const trav_vehicle *v, double *j_per_rad);
 
 /* Canonical INI text of the description (every key, sections, full

@@ -44,7 +44,7 @@ def _vehicle(path):
 def vehicle_turn_energy(path) -> float:
     """The route energy's turning term (J per radian of heading change) for
     the vehicle description `path`: trav_vehicle_turn_energy, as `trav plan
-    --vehicle` sets it (65 kJ/rad for vehicles/forwarder.ini)."""
+    --vehicle` sets it (31 kJ/rad for vehicles/forwarder.ini)."""
     path, buf = _vehicle(path)
     j = c_double()
     if _lib.trav_vehicle_turn_energy(buf, byref(j)) != 0:
@@ -387,7 +387,7 @@ def plan(maps, start, goal, cost: str = "paper", weights=None, vehicle=None, *,
     turn_energy: the route energy's turning term, J per radian of heading
               change (--turn-energy; 0 = the maps' straight windows alone);
               default: the vehicle's (vehicle_turn_energy) with vehicle=,
-              else the built-in forwarder's 65 kJ/rad (docs/planning.md)
+              else the built-in forwarder's 31 kJ/rad (docs/planning.md)
 
     Returns a Path.  Errors: TravRangeError (start or goal outside the maps),
     TravNonFiniteError (on a point without map data), TravUnreachableError,

@@ -98,11 +98,11 @@ def test_vehicle_turn_radius(trav, tmp_path, cli_maps):
 
 def test_vehicle_turn_energy(tmp_path):
     """The route energy's turning term of a vehicle: the built-in forwarder's
-    65 kJ/rad, scaled by Coulomb's scrub bound mu m g (d + w/2)."""
-    assert lt.vehicle_turn_energy(VEHICLE) == pytest.approx(65e3)
+    31 kJ/rad, scaled by Coulomb's scrub bound mu m g (d + w/2)."""
+    assert lt.vehicle_turn_energy(VEHICLE) == pytest.approx(31e3)
     v = tmp_path / "mu08.ini"
     v.write_text("[wheel]\nfriction = 0.8\n")
-    assert lt.vehicle_turn_energy(v) == pytest.approx(65e3 * 0.8 / 0.5)
+    assert lt.vehicle_turn_energy(v) == pytest.approx(31e3 * 0.8 / 0.5)
 
 
 def test_compare_matches_the_cli_table(trav, tmp_path, cli_maps, maps):

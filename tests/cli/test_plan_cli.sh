@@ -22,8 +22,8 @@ for k in ("L", "E", "A", "step_cost", "cum_cost", "heading_deg"):
     assert len(p[k]) == n, k
 assert p["cost_kind"] == "paper" and abs(p["cum_cost"][-1] - p["total_cost"]) < 1e-3 * p["total_cost"]
 assert all(0 <= v <= 1 for v in p["L"])
-# the route energy: the maps' part plus the turns' (65 kJ per radian of heading change)
-assert p["heading_change_rad"] >= 0 and abs(p["energy_turns_J"] - 65e3 * p["heading_change_rad"]) < 1e-3 * (1 + p["energy_turns_J"])
+# the route energy: the maps' part plus the turns' (31 kJ per radian of heading change)
+assert p["heading_change_rad"] >= 0 and abs(p["energy_turns_J"] - 31e3 * p["heading_change_rad"]) < 1e-3 * (1 + p["energy_turns_J"])
 assert p["energy_J"] >= p["energy_turns_J"]
 PY
 [ -z "$(ls "$tmp" | grep '\.tmp')" ] && echo "ok   no temporary files left" || { echo "FAIL temp left"; fail=1; }
