@@ -1,5 +1,6 @@
 /* Internals of the network module: the loaded model, workspaces, kernels.
- * Shared by lib/cnn.c, lib/cnn_model.c, lib/cnn_kernels.c and lib/sweep.c. */
+ * Shared by lib/cnn.c, lib/cnn_model.c, lib/cnn_kernels.c, lib/cnn_dense.c
+ * and the sweep (lib/sweep*.c). */
 #ifndef TRAV_CNN_INTERNAL_H
 #define TRAV_CNN_INTERNAL_H
 
@@ -140,7 +141,7 @@ trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *na
                             trav_cnn **out, trav_error *err);
 /* Free a model and everything it owns (NULL is fine). */
 void trav__cnn_free(trav_cnn *cnn);
-/* The fastest kernel table this CPU runs (lib/cnn.c). */
+/* The fastest kernel table this CPU runs (lib/cnn_model.c). */
 const trav__cnn_kernels *trav__cnn_best_kernels(void);
 
 /* Block-level forward pass used by trav_cnn_run and the sweep: first the

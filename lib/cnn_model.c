@@ -1,6 +1,7 @@
 /* The network model built from a TRVW container (lib/weights.c verifies the
  * container): the architecture's checks, packing the weights for the
- * kernels, the metadata, the kernel choice, and freeing it. */
+ * kernels, the metadata and its getters (trav_cnn_meta_*), the kernel
+ * choice, and freeing it.  Nothing here calls lib/cnn.c. */
 #include "cnn_internal.h"
 #include "weights_internal.h"
 
@@ -257,6 +258,93 @@ static char *dup_n(const void *s, size_t n)
     }
     return d;
 }
+
+/* ---- the kernel choice ---- */
+
+static const trav__cnn_kernels *kernels_by_name(const char *name)
+{
+    if (!strcmp(name, "c"))
+        return &trav__cnn_kern_c;
+#ifdef TRAV__CNN_X86
+    __builtin_cpu_init();
+    if (!strcmp(name, "avx2") && __builtin_cpu_supports("avx2") &&
+        __builtin_cpu_supports("fma"))
+        return &trav__cnn_kern_avx2;
+    if (!strcmp(name, "avx512") && __builtin_cpu_supports("avx512f"))
+        return &trav__cnn_kern_avx512;
+#endif
+    return NULL;
+}
+
+/* The fastest variant this CPU runs; TRAV_CNN_KERNEL=avx512|avx2|c selects
+ * another (for benchmarks and debugging; ignored when unsupported). */
+const trav__cnn_kernels *trav__cnn_best_kernels(void)
+{
+    const char *env = getenv("TRAV_CNN_KERNEL");
+    if (env && *env) {
+        const trav__cnn_kernels *k = kernels_by_name(env);
+        if (k)
+            return k;
+    }
+    const trav__cnn_kernels *k;
+    if ((k = kernels_by_name("avx512")) || (k = kernels_by_name("avx2")))
+        return k;
+    return &trav__cnn_kern_c;
+}
+
+const char *trav_cnn_kernel_name(void) { return trav__cnn_best_kernels()->name; }
+
+trav_status trav__cnn_set_kernel(trav_cnn *cnn, const char *name)
+{
+    const trav__cnn_kernels *k = cnn && name ? kernels_by_name(name) : NULL;
+    if (!k)
+        return TRAV_E_UNSUPPORTED;
+    cnn->kern = k;
+    return TRAV_OK;
+}
+
+/* ---- the metadata (the model's copy of the file's key-value pairs) ---- */
+
+static const trav__kv *kv_find(const trav_cnn *cnn, const char *key)
+{
+    if (!cnn || !key)
+        return NULL;
+    for (size_t i = 0; i < cnn->n_kv; i++)
+        if (!strcmp(cnn->kv[i].key, key))
+            return &cnn->kv[i];
+    return NULL;
+}
+
+trav_status trav_cnn_meta_str(const trav_cnn *cnn, const char *key, const char **out)
+{
+    const trav__kv *k = kv_find(cnn, key);
+    if (!k || !out)
+        return TRAV_E_NOTFOUND;
+    if (k->type != TRAV__KV_STR)
+        return TRAV_E_SHAPE;
+    *out = k->s;
+    return TRAV_OK;
+}
+
+trav_status trav_cnn_meta_f64(const trav_cnn *cnn, const char *key, double *out)
+{
+    const trav__kv *k = kv_find(cnn, key);
+    if (!k || !out)
+        return TRAV_E_NOTFOUND;
+    if (k->type != TRAV__KV_F64 && k->type != TRAV__KV_I64)
+        return TRAV_E_SHAPE;
+    *out = k->f;
+    return TRAV_OK;
+}
+
+size_t trav_cnn_meta_count(const trav_cnn *cnn) { return cnn ? cnn->n_kv : 0; }
+
+const char *trav_cnn_meta_key(const trav_cnn *cnn, size_t i)
+{
+    return cnn && i < cnn->n_kv ? cnn->kv[i].key : NULL;
+}
+
+/* ---- building and freeing the model ---- */
 
 void trav__cnn_free(trav_cnn *cnn)
 {
