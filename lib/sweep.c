@@ -62,79 +62,6 @@ size_t trav_sweep_out_size(const trav_grid *g, const trav_sweep_params *p)
 typedef trav__sweep_thread sweep_thread;
 typedef trav__sweep_job sweep_job;
 
-static inline float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
-
-void trav__sweep_eval(const sweep_job *J, sweep_thread *T, int h, int np)
-{
-    if (np == 0)
-        return;
-    trav__cnn_block_trunk(J->cnn, T->ws, T->patches, np);
-    trav__sweep_heads_store(J, T, h, np);
-}
-
-void trav__sweep_heads_store(const sweep_job *J, sweep_thread *T, int h, int np)
-{
-    const size_t plane = J->npts;
-    for (size_t s = 0; s < J->p->n_speeds; s++) {
-        for (int i = 0; i < np; i++)
-            T->sn[i] = J->speed_n[s];
-        trav__cnn_block_heads(J->cnn, T->ws, T->sn, np, T->res, 3);
-        float *base = J->out + ((s * (size_t)J->p->n_headings + (size_t)h) * 3) * plane;
-        for (int i = 0; i < np; i++)
-            for (int m = 0; m < 3; m++) {
-                float v = T->res[i * 3 + m];
-                base[(size_t)m * plane + T->idx[i]] = J->p->clamp ? clamp01(v) : v;
-            }
-    }
-}
-
-void trav__sweep_store_nan(const sweep_job *J, int h, size_t k)
-{
-    const size_t plane = J->npts;
-    for (size_t s = 0; s < J->p->n_speeds; s++) {
-        float *base = J->out + ((s * (size_t)J->p->n_headings + (size_t)h) * 3) * plane;
-        for (int m = 0; m < 3; m++)
-            base[(size_t)m * plane + k] = NAN;
-    }
-}
-
-static void flush(const sweep_job *J, sweep_thread *T, int h, int np)
-{
-    if (np == 0)
-        return;
-    if (trav_patch_sample_batch(J->hm, T->poses, (size_t)np, T->patches, NULL, NULL, 1, NULL) !=
-        TRAV_OK) {
-        T->failed = 1; /* cannot happen: every pose was checked valid */
-        return;
-    }
-    trav__sweep_eval(J, T, h, np);
-}
-
-static void run_task(const sweep_job *J, sweep_thread *T, int h, size_t p0, size_t p1)
-{
-    const trav_grid *g = J->g;
-    const double hd = trav_sweep_heading(J->p, h);
-    int np = 0;
-    for (size_t k = p0; k < p1; k++) {
-        /* point k of the rectangle, at the whole grid's (i, j) */
-        size_t i = (size_t)J->r->i0 + k % (size_t)J->r->nx;
-        size_t j = (size_t)J->r->j0 + k / (size_t)J->r->nx;
-        trav_pose pose = {g->x0_m + (double)i * g->cell_m, g->y0_m - (double)j * g->cell_m, hd};
-        if (trav_patch_valid(J->hm, &pose)) {
-            T->poses[np] = pose;
-            T->idx[np] = k;
-            if (++np == TRAV_CNN_BLOCK) {
-                flush(J, T, h, np);
-                np = 0;
-            }
-        } else {
-            T->n_invalid++;
-            trav__sweep_store_nan(J, h, k);
-        }
-    }
-    flush(J, T, h, np);
-}
-
 static double now_s(void)
 {
     struct timespec ts;
@@ -307,7 +234,7 @@ trav_status trav_sweep_run_tile(const trav_cnn *cnn, const trav_hmap *hm, const 
                         trav__sweep_grid_task(&J, T, h, i0, i1, j0, j1);
                 } else {
                     size_t p0 = (size_t)tl * tile, p1 = p0 + tile < npts ? p0 + tile : npts;
-                    run_task(&J, T, h, p0, p1);
+                    trav__sweep_patch_task(&J, T, h, p0, p1);
                 }
                 long long d;
 #ifdef _OPENMP

@@ -51,7 +51,7 @@ static void flush(const trav__sweep_job *J, trav__sweep_thread *T, int h, int np
 {
     trav__cnn_dense_clear_lanes(T->ws, np);
     trav__cnn_block_fc(J->cnn, T->ws, np);
-    trav__sweep_heads_store(J, T, h, np);
+    trav__sweep_store_block(J, T, h, np);
 }
 
 /* The features of lattice pose (m, n), gathered from the dense maps. */

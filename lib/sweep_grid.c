@@ -291,6 +291,13 @@ static void put_patch(const trav__sweep_job *J, trav__sweep_thread *T, const tra
             dst[r * TRAV_PATCH_COLS + c] = src[r * GB + c] - zcf;
 }
 
+/* A block of patches through the trunk, then to the output store. */
+static void eval(const trav__sweep_job *J, trav__sweep_thread *T, int h, int np)
+{
+    trav__cnn_block_trunk(J->cnn, T->ws, T->patches, np);
+    trav__sweep_store_block(J, T, h, np);
+}
+
 void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
                            int64_t i1, int64_t j0, int64_t j1)
 {
@@ -301,5 +308,5 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
         return;
     }
     trav__sweep_lattice_fill(J, &L, T->grid, (size_t)L.GB, NULL, 0.0f, 1);
-    trav__sweep_lattice_walk(J, T, h, &L, i0, i1, j0, j1, put_patch, trav__sweep_eval, T->grid);
+    trav__sweep_lattice_walk(J, T, h, &L, i0, i1, j0, j1, put_patch, eval, T->grid);
 }

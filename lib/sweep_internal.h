@@ -1,5 +1,8 @@
-/* Internals of the sweep module shared by lib/sweep.c (tasks, per-patch
- * sampling, the network) and lib/sweep_grid.c (rotated-grid sampling). */
+/* Internals of the sweep module: lib/sweep.c (the driver: checks, tasks,
+ * threads), the output store lib/sweep_store.c, and the sampling strategies
+ * lib/sweep_patch.c (per patch), lib/sweep_grid.c (rotated grids; the
+ * lattice, with lib/sweep_fill.c) and lib/sweep_dense.c (shared
+ * convolutions).  Calls go one way: driver -> strategies -> store. */
 #ifndef TRAV_SWEEP_INTERNAL_H
 #define TRAV_SWEEP_INTERNAL_H
 
@@ -40,15 +43,20 @@ typedef struct {
 /* A span set for the dense sweep (free() it). */
 struct trav__dense_spans *trav__sweep_dense_spans_new(void);
 
-/* Run the network on the np patches in T->patches (poses T->poses, points
- * T->idx) of heading h and store their outputs. */
-void trav__sweep_eval(const trav__sweep_job *J, trav__sweep_thread *T, int h, int np);
+/* The output store (lib/sweep_store.c): maps [speed][heading][measure]
+ * [point] in J->out, planes of J->npts floats. */
 
-/* The heads for every speed on the np trunk outputs in T->ws, stored. */
-void trav__sweep_heads_store(const trav__sweep_job *J, trav__sweep_thread *T, int h, int np);
+/* The heads for every speed on the np trunk outputs in T->ws (points
+ * T->idx), written for heading h. */
+void trav__sweep_store_block(const trav__sweep_job *J, trav__sweep_thread *T, int h, int np);
 
 /* Store NaN for point k of heading h (its patch leaves the terrain). */
 void trav__sweep_store_nan(const trav__sweep_job *J, int h, size_t k);
+
+/* Per-patch sampling (lib/sweep_patch.c): points p0 <= k < p1 of J->r
+ * (row-major) for heading h, each patch sampled on its own. */
+void trav__sweep_patch_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, size_t p0,
+                            size_t p1);
 
 /* Rotated-grid sampling (lib/sweep_grid.c). */
 
