@@ -1,22 +1,13 @@
 /* Dense sweeps: trav-cnn-2's convolutions run once per rotated grid
  * (lib/cnn_dense.c) instead of once per point; only the fc layers and the
- * heads run per point.  Which points use it: lib/sweep.c (the points of a
- * rotated-grid heading, with a trav-cnn-2 model, unless the caller asks for
- * the per-patch trunk).  The features equal the per-patch path's on the same
+ * heads run per point.  Which points use it: the plan (lib/sweep_plan.c:
+ * the points of a rotated-grid heading, with a trav-cnn-2 model, unless the
+ * caller asks for the per-patch trunk).  The features equal the per-patch path's on the same
  * lattice window up to the patch's height offset, which the zero-sum first
  * kernels cancel (to float rounding: outputs within 1e-5, tested). */
 #include "cnn_dense.h"
 #include "internal.h"
 #include "sweep_internal.h"
-
-size_t trav__sweep_dense_floats(double sp)
-{
-    int64_t GA, GB;
-    if (!trav__sweep_grid_block(sp))
-        return 0;
-    trav__sweep_grid_dims(sp, &GA, &GB);
-    return trav__cnn_dense_floats((int)GA, (int)GB);
-}
 
 #include <stdlib.h>
 
@@ -72,7 +63,7 @@ void trav__sweep_dense_task(const trav__sweep_job *J, trav__sweep_thread *T, int
     trav__sweep_lattice_bounds(J, h, i0, i1, j0, j1, &L);
     const int GA = (int)L.GA, GB = (int)L.GB;
     if (trav__cnn_dense_floats(GA, GB) > T->dense_cap) {
-        T->failed = 1; /* cannot happen: the buffer is sized for the spacing */
+        T->failed = 1; /* cannot happen: the plan sizes the buffer (lib/sweep_plan.c) */
         return;
     }
     const size_t S = trav__cnn_dense_stride(GB);

@@ -37,53 +37,6 @@
 #define DS TRAV_PATCH_SPACING_M
 #define SNAP_TOL 1e-6 /* lattice index within this of an integer: on the lattice */
 
-int trav__sweep_grid_block(double sp)
-{
-    if (!(sp > 0) || sp > TRAV_SWEEP_GRID_MAX_SPACING_M + 1e-12)
-        return 0;
-    /* Blocks of about 16 m at most (bounded buffers: 3 MB per thread for the
-     * shared trunk), a power of two.  Larger blocks share more of the
-     * lattice: a block's lattice is its points' span plus one patch window,
-     * so 32 x 32 points at 0.5 m resample and convolve 27 nodes per point
-     * where 16 x 16 needed 43. */
-    int tb = TRAV_SWEEP_GRID_BLOCK;
-    while (tb > 1 && (double)tb * sp > TRAV_SWEEP_GRID_BLOCK_MAX_M + 1e-9)
-        tb /= 2;
-    return tb;
-}
-
-static int near_int(double x) { return fabs(x - nearbyint(x)) < 1e-9 * (1.0 + fabs(x)); }
-
-int trav__sweep_grid_exact(double sp, double hd)
-{
-    if (!trav__sweep_grid_block(sp))
-        return 0;
-    double c = cos(hd), s = sin(hd);
-    return near_int(sp * c / DS) && near_int(sp * s / DS);
-}
-
-/* Lattice extent of a block along one axis: its points span (tb - 1) sp
- * (|cos| + |sin|) <= (tb - 1) sp sqrt(2) metres, plus rounding, plus the
- * window. */
-static int64_t extent(double sp, int win)
-{
-    int tb = trav__sweep_grid_block(sp);
-    return (int64_t)ceil((double)(tb - 1) * sp * 1.4142135623730951 / DS) + 3 + win;
-}
-
-void trav__sweep_grid_dims(double sp, int64_t *GA, int64_t *GB)
-{
-    *GA = extent(sp, TRAV_PATCH_ROWS);
-    *GB = extent(sp, TRAV_PATCH_COLS);
-}
-
-size_t trav__sweep_grid_floats(double sp)
-{
-    if (!trav__sweep_grid_block(sp))
-        return 0;
-    return (size_t)extent(sp, TRAV_PATCH_ROWS) * (size_t)extent(sp, TRAV_PATCH_COLS);
-}
-
 /* Clamp relative grid coordinates to the terrain and find the cell (ib, jb
  * and the cell in the parent's column / row numbers, lib/hmap_internal.h). */
 static inline const float *cell_of(const trav_hmap *hm, int64_t ib, int64_t jb, double *ur,
@@ -304,7 +257,7 @@ void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int 
     trav__lattice L;
     trav__sweep_lattice_bounds(J, h, i0, i1, j0, j1, &L);
     if ((size_t)(L.GA * L.GB) > T->grid_cap) {
-        T->failed = 1; /* cannot happen: the buffer is sized by extent() */
+        T->failed = 1; /* cannot happen: the plan sizes the buffer (lib/sweep_plan.c) */
         return;
     }
     trav__sweep_lattice_fill(J, &L, T->grid, (size_t)L.GB, NULL, 0.0f, 1);

@@ -58,22 +58,58 @@ void trav__sweep_store_nan(const trav__sweep_job *J, int h, size_t k);
 void trav__sweep_patch_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, size_t p0,
                             size_t p1);
 
-/* Rotated-grid sampling (lib/sweep_grid.c). */
+/* The parameters and the plan (lib/sweep_plan.c). */
 
-/* Points per side of a rotated-grid block for this point spacing (a power of
- * two, 1..16), 0 when rotated-grid sampling is not used at this spacing. */
-int trav__sweep_grid_block(double spacing_m);
+/* 1 when p's counts and modes are in range (the headings and speeds
+ * themselves are checked by the sweep). */
+int trav__sweep_params_ok(const trav_sweep_params *p);
 
-/* 1 when heading_rad puts every point of a grid of this spacing on one
- * rotated grid (exact sampling): the spacing is a whole number of patch
- * cells along and across the heading. */
-int trav__sweep_grid_exact(double spacing_m, double heading_rad);
-
-/* Largest lattice of a block at this spacing (nodes along, across). */
-void trav__sweep_grid_dims(double spacing_m, int64_t *GA, int64_t *GB);
-
-/* Floats of the rotated-grid buffer a block needs at this spacing. */
+/* Floats of the rotated-grid buffer a block needs at this spacing (0 when
+ * no rotated grid is used at it). */
 size_t trav__sweep_grid_floats(double spacing_m);
+
+/* How each task samples. */
+enum { TRAV__SWEEP_PATCH, TRAV__SWEEP_GRID, TRAV__SWEEP_DENSE };
+
+/* What a sweep of a rectangle does, computed once (trav__sweep_plan_make):
+ * tasks heading-major, task0[h] <= task < task0[h + 1] for heading h; a
+ * per-patch heading has one task per `tile` consecutive points, a
+ * rotated-grid heading one per block of tb x tb points of the whole grid
+ * (nbx x nby blocks from block (bi0, bj0)). */
+typedef struct trav__sweep_plan {
+    int64_t gnx, gny;          /* the whole point grid */
+    size_t npts;               /* points swept, r->nx * r->ny */
+    size_t tile;               /* points per per-patch task */
+    int tb;                    /* points per side of a block, 0: no rotated grid */
+    long long bi0, bj0, nbx, nby;
+    int dense;                 /* rotated grids share the convolutions (trav-cnn-2) */
+    int any_grid;              /* some heading uses a rotated grid */
+    int n_headings;
+    unsigned char use_grid[TRAV_SWEEP_MAX_HEADINGS];
+    long long task0[TRAV_SWEEP_MAX_HEADINGS + 1];
+    long long ntasks;
+    int n_threads;             /* threads that get a task */
+    float speed_n[TRAV_SWEEP_MAX_SPEEDS]; /* normalised speeds */
+    size_t grid_floats;        /* per-thread rotated-grid buffer, or 0 */
+    size_t dense_floats;       /* per-thread dense-trunk buffer, or 0 */
+} trav__sweep_plan;
+
+/* One task: heading h, its strategy, and the block [i0, i1) x [j0, j1) (of
+ * the whole point grid; GRID, DENSE) or points p0 <= k < p1 of the
+ * rectangle (PATCH). */
+typedef struct trav__sweep_task {
+    int h, strategy;
+    int64_t i0, i1, j0, j1;
+    size_t p0, p1;
+} trav__sweep_task;
+
+/* The plan of sweeping rectangle r of grid g with p (checked) and cnn. */
+void trav__sweep_plan_make(const trav_cnn *cnn, const trav_grid *g, const trav_rect *r,
+                           const trav_sweep_params *p, trav__sweep_plan *P);
+/* Task number `task` (0 <= task < P->ntasks). */
+void trav__sweep_plan_task(const trav__sweep_plan *P, long long task, trav__sweep_task *t);
+
+/* Rotated-grid sampling (lib/sweep_grid.c). */
 
 /* The rotated-grid lattice of one heading and block of points. */
 typedef struct trav__lattice {
@@ -141,16 +177,15 @@ void trav__sweep_lattice_walk(const trav__sweep_job *J, trav__sweep_thread *T, i
                               void *ud);
 
 /* Evaluate the points of block [i0, i1) x [j0, j1) (of the whole point grid)
- * that lie in J->r, for heading h, through a rotated grid (T->grid must hold
- * trav__sweep_grid_floats floats). */
+ * that lie in J->r, for heading h, through a rotated grid (T->grid holds
+ * the plan's grid_floats floats). */
 void trav__sweep_grid_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
                            int64_t i1, int64_t j0, int64_t j1);
 
 /* The shared trunk (lib/sweep_dense.c): the points of block [i0, i1) x [j0,
  * j1) that lie in J->r, heading h, through a rotated grid and one convolution
  * pass over it
- * (trav-cnn-2 models; T->dense must hold trav__sweep_dense_floats floats). */
-size_t trav__sweep_dense_floats(double spacing_m);
+ * (trav-cnn-2 models; T->dense holds the plan's dense_floats floats). */
 void trav__sweep_dense_task(const trav__sweep_job *J, trav__sweep_thread *T, int h, int64_t i0,
                             int64_t i1, int64_t j0, int64_t j1);
 
