@@ -1,8 +1,11 @@
-/* Internals of the sweep module: lib/sweep.c (the driver: checks, tasks,
- * threads), the output store lib/sweep_store.c, and the sampling strategies
- * lib/sweep_patch.c (per patch), lib/sweep_grid.c (rotated grids; the
- * lattice, with lib/sweep_fill.c) and lib/sweep_dense.c (shared
- * convolutions).  Calls go one way: driver -> strategies -> store. */
+/* Internals of the sweep module: lib/sweep.c (the driver: check, plan,
+ * allocate, run), lib/sweep_plan.c (the parameters and the plan, computed
+ * once), the sampling strategies lib/sweep_patch.c (per patch),
+ * lib/sweep_grid.c (rotated grids; the lattice, with lib/sweep_fill.c) and
+ * lib/sweep_dense.c (shared convolutions), which fill blocks for the output
+ * store lib/sweep_store.c.  Calls go one way: driver -> plan, driver ->
+ * strategies -> store (the strategies read the headings through
+ * trav_sweep_heading, lib/sweep_plan.c). */
 #ifndef TRAV_SWEEP_INTERNAL_H
 #define TRAV_SWEEP_INTERNAL_H
 
