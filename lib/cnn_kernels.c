@@ -1,6 +1,6 @@
 /* The forward-pass kernels for each instruction set, from one template
  * (lib/cnn_kern.h).  The SIMD variants are compiled with GCC target pragmas,
- * so the library needs no -march flag and runs on any x86-64: lib/cnn.c picks
+ * so the library needs no -march flag and runs on any x86-64: lib/cnn_model.c picks
  * the best variant the CPU supports at load time.  All variants use fused
  * multiply-adds (the portable one through fmaf()), which keeps their results
  * bit-identical. */
