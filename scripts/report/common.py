@@ -182,6 +182,19 @@ def sim_tag() -> str:
 
 
 _DRIVE_TAG = None
+_TRAV_TAG = None
+
+
+def trav_tag() -> str:
+    """A short hash of the trav executable, for the cache names of products a
+    rebuilt trav may make differently without a physics change (plans: their
+    statistics are the planner's)."""
+    global _TRAV_TAG
+    if _TRAV_TAG is None:
+        import hashlib
+        trav = os.environ.get("TRAV", str(ROOT / "bin" / "trav"))
+        _TRAV_TAG = hashlib.sha1(Path(trav).read_bytes()).hexdigest()[:8]
+    return _TRAV_TAG
 
 
 def drive_tag() -> str:

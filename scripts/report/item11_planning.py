@@ -16,7 +16,7 @@ import json
 
 import numpy as np
 
-from common import Section, md_table, plt, read_maps
+from common import Section, md_table, plt, read_maps, trav_tag
 from drive_common import drive, fmt, judged, key, wtag
 
 TITLE = "Planning with the multiobjective cost (Table 3, Figs. 11-12)"
@@ -63,10 +63,10 @@ def run(ctx) -> Section:
     res = []      # per pair: {kind: {"props", "xy", "log", ...}}
     for k, (a, b) in enumerate(pairs):
         fa, fb = f"{w + a[0]:.2f},{s + a[1]:.2f}", f"{w + b[0]:.2f},{s + b[1]:.2f}"
-        cmp_ = ctx.cached(f"planning/{maps.stem}_pair{k}_{key(fa, fb)}.geojson",
+        cmp_ = ctx.cached(f"planning/{maps.stem}_pair{k}_{key(fa, fb, trav_tag())}.geojson",
                           lambda tmp: ctx.trav_run("plan", "--maps", maps, "--from", fa, "--to", fb,
                                                    "--compare", "-o", tmp))
-        ha = ctx.cached(f"planning/{maps.stem}_pair{k}_ha_{key(fa, fb)}.geojson",
+        ha = ctx.cached(f"planning/{maps.stem}_pair{k}_ha_{key(fa, fb, trav_tag())}.geojson",
                         lambda tmp: ctx.trav_run("plan", "--maps", maps, "--from", fa, "--to", fb,
                                                  "--vehicle", ctx.trav.parent.parent / "vehicles" / "forwarder.ini",
                                                  "-o", tmp))
