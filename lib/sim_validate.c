@@ -232,6 +232,327 @@ static trav_sim_state state_of(trav_sim *s)
 
 static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
+/* What one scenario's run shares between its phases (run_one). */
+typedef struct {
+    const scenario *sc;
+    const trav_vehicle *v;
+    const trav_validate_params *p;
+    trav_validate_row *row;
+    trav_sim *s;
+    double cx, cy, sgn, fx, fy, dt, W; /* the terrain's centre, the mirror sign, the heading */
+    trav_sim_state s0;       /* after the release and the 1 s braked */
+    double max_tilt, min_load, turn_r;
+} run_ctx;
+
+/* A braked hold: creep, along-heading distance and sideslip over hold_s. */
+static trav_status run_hold(run_ctx *c, trav_error *err)
+{
+    const trav_validate_params *p = c->p;
+    trav_validate_row *row = c->row;
+    trav_sim *s = c->s;
+    const double dt = c->dt, sgn = c->sgn, fx = c->fx, fy = c->fy;
+    const trav_sim_state s0 = c->s0;
+    double max_tilt = c->max_tilt, min_load = c->min_load;
+    trav_status st = TRAV_OK;
+    int n = (int)llround(p->hold_s / dt);
+    for (int i = 0; i < n; i++) {
+        st = trav_sim_step(s, 1, err);
+        if (st) goto out;
+        trav_sim_state x = state_of(s);
+        if (x.tilt_rad > max_tilt) max_tilt = x.tilt_rad;
+        if (x.overturned) row->overturned = 1;
+        if (i >= n - (int)llround(2.0 / dt))
+            for (int k = 0; k < TRAV_VEHICLE_WHEELS; k++)
+                if (x.wheel_load_n[k] < min_load) min_load = x.wheel_load_n[k];
+        /* a sliding vehicle is stopped before it leaves the terrain */
+        double dx = x.pose.x_m - s0.pose.x_m, dy = x.pose.y_m - s0.pose.y_m;
+        if (hypot(dx, dy) > 10) break;
+    }
+    trav_sim_state x = state_of(s);
+    double dx = x.pose.x_m - s0.pose.x_m, dy = x.pose.y_m - s0.pose.y_m, dz = x.z_m - s0.z_m;
+    row->creep_m = sqrt(dx * dx + dy * dy + dz * dz);
+    row->distance_m = dx * fx + dy * fy;
+    row->sideslip_m = sgn * (-dx * fy + dy * fx);
+out:
+    c->max_tilt = max_tilt;
+    c->min_load = min_load;
+    return st;
+}
+
+/* Driving at the scenario's speed (ramped), steered as it says: the judged
+ * windows' L, E, A, the stuck rule, progress, and the work ratios of climbs,
+ * the ramp and the turns.  *m is the meter (the caller destroys it). */
+static trav_status run_drive(run_ctx *c, trav_meter **mp, trav_error *err)
+{
+    const scenario *sc = c->sc;
+    const trav_vehicle *v = c->v;
+    const trav_validate_params *p = c->p;
+    trav_validate_row *row = c->row;
+    trav_sim *s = c->s;
+    const double dt = c->dt, sgn = c->sgn, fx = c->fx, fy = c->fy, W = c->W, cx = c->cx;
+    const double cy = c->cy;
+    const trav_sim_state s0 = c->s0;
+    const int obs_every = (int)llround(1.0 / (p->measure.obs_rate_hz * dt));
+    double max_tilt = c->max_tilt, min_load = c->min_load, turn_r = c->turn_r;
+    trav_meter *m = NULL;
+    trav_status st = TRAV_OK;
+    st = trav_meter_create(&p->measure, sc->speed, &m, err);
+    if (st) goto out;
+    const double t_ramp = p->ramp_s, t_end = t_ramp + sc->drive_s;
+    const int n = (int)llround(t_end / dt);
+    double Ls = 0, Es = 0;
+    int nw = 0, stuck_rec = 0;
+    double w_a = NAN, w_b = NAN, p_a[3] = {0}, p_b[3] = {0};
+    /* a turn's work is counted once the waist has reached its angle
+     * (20 deg/s) and the vehicle runs on its circle */
+    const double t_work = t_ramp + (sc->steer >= 2 ? 4.0 : 1.0);
+    double arc = 0; /* the joint's path length from t_work */
+    const double base = v->front_bogie_x_m - v->rear_bogie_x_m;
+    trav_sim_state x = s0;
+    for (int i = 0; i <= n; i++) {
+        double t = i * dt;
+        if (i) {
+            double vt = t_ramp > 0 ? sc->speed * clampd(t / t_ramp, 0, 1) : sc->speed;
+            trav_sim_set_speed(s, vt, NULL);
+            if (sc->steer >= 2) {
+                trav_sim_set_steer(s, sgn * sc->param * DEG, NULL);
+            } else if (sc->steer) {
+                /* pure pursuit of the straight line through the spawn
+                 * along h, look-ahead 6 m, as trav sim drive steers */
+                double ax = x.pose.x_m - s0.pose.x_m, ay = x.pose.y_m - s0.pose.y_m;
+                double along = ax * fx + ay * fy + 6.0;
+                double lx = s0.pose.x_m + along * fx, ly = s0.pose.y_m + along * fy;
+                trav_sim_set_steer(s, trav__pursuit_steer(&x, lx, ly, base), NULL);
+            }
+            st = trav_sim_step(s, 1, err);
+            if (st) goto out;
+            x = state_of(s);
+            st = trav_meter_step(m, dt, x.power_w, x.accel_mps2);
+            if (st) goto out;
+            if (x.tilt_rad > max_tilt) max_tilt = x.tilt_rad;
+            if (x.overturned) row->overturned = 1;
+        }
+        if (isnan(w_a) && t >= t_work - 1e-9) {
+            w_a = x.work_j;
+            p_a[0] = x.pose.x_m;
+            p_a[1] = x.pose.y_m;
+            p_a[2] = x.z_m;
+        }
+        if (!isnan(w_a) && t > t_work + 1e-9) arc += hypot(x.pose.x_m - p_b[0], x.pose.y_m - p_b[1]);
+        w_b = x.work_j;
+        p_b[0] = x.pose.x_m;
+        p_b[1] = x.pose.y_m;
+        p_b[2] = x.z_m;
+        if (t > t_end - 2.0)
+            for (int k = 0; k < TRAV_VEHICLE_WHEELS; k++)
+                if (x.wheel_load_n[k] < min_load) min_load = x.wheel_load_n[k];
+        if (i % obs_every == 0) {
+            trav_meter_obs o = trav__meter_obs(&x);
+            trav_meter_record rec;
+            int ready = 0;
+            st = trav_meter_observe(m, &o, &rec, &ready);
+            if (st) goto out;
+            if (ready && rec.t_s - s0.t_s >= t_ramp - 1e-9) {
+                nw++;
+                double L = rec.m.L, E = rec.m.E, A = rec.m.A;
+                Ls += L;
+                Es += E;
+                if (nw == 1 || L < row->L_min) row->L_min = L;
+                if (nw == 1 || E > row->E_max) row->E_max = E;
+                if (nw == 1 || A > row->A_max) row->A_max = A;
+                if (rec.stuck && !stuck_rec) {
+                    stuck_rec = 1;
+                    row->stuck_t_s = rec.t_s + p->measure.tau_s - s0.t_s;
+                }
+            }
+        }
+        if (stuck_rec) break;
+        if (sc->x_goal > 0 && reached_goal(sc, x.pose.x_m - cx)) break;
+        if (row->overturned) break;
+        if (fabs(x.pose.x_m - cx) > 27 || fabs(x.pose.y_m - cy) > 27) break; /* edge */
+    }
+    row->n_windows = nw;
+    row->stuck = stuck_rec;
+    if (nw) {
+        row->L_mean = Ls / nw;
+        row->E_mean = Es / nw;
+    }
+    double dx = x.pose.x_m - s0.pose.x_m, dy = x.pose.y_m - s0.pose.y_m, dz = x.z_m - s0.z_m;
+    row->distance_m = dx * fx + dy * fy;
+    row->sideslip_m = sgn * (-dx * fy + dy * fx);
+    /* progress along the ground: the along-heading distance with its rise */
+    double along = row->distance_m;
+    double ground = (along < 0 ? -1 : 1) * sqrt(along * along + dz * dz);
+    double t_drive = x.t_s - s0.t_s;
+    double nominal = sc->speed * (t_drive - t_ramp / 2);
+    row->progress = nominal > 0 ? ground / nominal : NAN;
+    if (sc->terrain == T_RAMP) {
+        /* energy is never below the potential energy gained: W / (m g dh) */
+        double dh = x.z_m - s0.z_m;
+        if (dh > 0.5) row->work_ratio = (x.work_j - s0.work_j) / (W * dh);
+    }
+    if (sc->terrain == T_INCLINE && sc->rise_deg == 0 && !isnan(w_a)) {
+        double ddx = p_b[0] - p_a[0], ddy = p_b[1] - p_a[1], ddz = p_b[2] - p_a[2];
+        double d3 = sqrt(ddx * ddx + ddy * ddy + ddz * ddz);
+        double need = W * sin(sc->param * DEG);
+        if (d3 > 0.5 && need > 0) row->work_ratio = (w_b - w_a) / d3 / need;
+    }
+    if (sc->steer >= 2 && arc > 1 && !isnan(w_a)) {
+        /* Coulomb's bound on a steady turn's scrub when every hub runs at
+         * its no-slip speed: a tyre slides sideways at most at the yaw rate
+         * times its distance from its bogie's pivot line (d = half the
+         * bogie spacing) and lengthwise across its tread at most at the yaw
+         * rate times half its width, against at most mu N; the yaw rate is
+         * the joint's speed over its radius R (at the waist angle g).  So
+         * work per metre <= mu m g (d + w / 2) / R.  Reported as the work
+         * per metre over that bound. */
+        double g = sc->param * DEG, a = v->front_bogie_x_m, b = -v->rear_bogie_x_m;
+        double rf = (a * cos(g) + b) / sin(g), R = sqrt(rf * rf + a * a);
+        turn_r = R;
+        double bound = v->tyre_friction * W * (v->bogie_spacing_m / 2 + v->tyre_width_m / 2) / R;
+        row->work_ratio = (w_b - w_a) / arc / bound;
+        row->distance_m = arc; /* along the circle; progress along a heading means nothing here */
+        row->progress = NAN;
+    }
+out:
+    *mp = m;
+    c->max_tilt = max_tilt;
+    c->min_load = min_load;
+    c->turn_r = turn_r;
+    return st;
+}
+
+/* The verdict of a finished run (its row filled in), by the scenario's
+ * expectation (docs/validation.md, "Criteria"). */
+static void judge(const scenario *sc, const trav_validate_params *p, double mu_deg, double x_end_rel,
+                  double turn_r, trav_validate_row *row)
+{
+/* ---- verdicts ---- */
+const double th = sc->param;
+/* the band around atan(mu) where nothing is judged: 2 deg, or 1 deg for
+ * the rows placed relative to atan(mu) (they are judged at +-1 deg) */
+const double band = sc->rel_mu ? 1.0 - 1e-9 : 2.0;
+const int below = th <= mu_deg - band, above = th >= mu_deg + band;
+const double band_deg = sc->rel_mu ? 1.0 : 2.0;
+char *ex = row->expect;
+const size_t exn = sizeof row->expect;
+int ok = 0;
+row->verdict = TRAV_VERDICT_INFO;
+switch (sc->expect) {
+case X_FLAT:
+    snprintf(ex, exn, "L_min >= 0.95, E_max <= 0.02, progress >= 0.95");
+    ok = row->n_windows > 0 && row->L_min >= 0.95 && row->E_max <= 0.02 &&
+         row->progress >= 0.95 && !row->stuck;
+    row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
+    break;
+case X_HOLD:
+    if (below) {
+        snprintf(ex, exn, "holds: creep < 0.02 m in %.0f s (%.1f < atan(mu) - %.0f)", p->hold_s,
+                 th, band_deg);
+        ok = row->creep_m < 0.02;
+    } else if (above) {
+        snprintf(ex, exn, "slides: creep > 0.5 m (%.1f > atan(mu) + %.0f)", th, band_deg);
+        ok = row->creep_m > 0.5;
+    } else {
+        snprintf(ex, exn, "within 2 deg of atan(mu) = %.1f: reported", mu_deg);
+        break;
+    }
+    row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
+    break;
+case X_CLIMB:
+    if (below) {
+        /* nothing slips: the motors' work per metre is the climb's, m g sin(theta) */
+        snprintf(ex, exn, "L_mean >= 0.95, work/m 0.997-1.003 x m g sin, no stuck");
+        ok = row->L_mean >= 0.95 && row->work_ratio >= 0.997 && row->work_ratio <= 1.003 &&
+             !row->stuck;
+    } else if (above) {
+        snprintf(ex, exn, "not climbable: stuck or progress < 0.5 (%.0f > atan(mu) + 2)", th);
+        ok = row->stuck || !(row->progress >= 0.5);
+    } else {
+        snprintf(ex, exn, "within 2 deg of atan(mu) = %.1f: reported", mu_deg);
+        break;
+    }
+    row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
+    break;
+case X_OVERTOP:
+    snprintf(ex, exn, "over the crest, not stuck, L_mean >= 0.9, work >= m g dh");
+    ok = !row->stuck && reached_goal(sc, x_end_rel) && row->L_mean >= 0.9 &&
+         row->work_ratio >= 1.0;
+    row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
+    break;
+case X_DOWN:
+    if (below) {
+        snprintf(ex, exn, "L_min >= 0.9 (braking on %.0f deg < atan(mu) - 2)", th);
+        ok = row->L_min >= 0.9 && !row->stuck;
+        row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
+    } else
+        snprintf(ex, exn, "near or above atan(mu): reported");
+    break;
+case X_CROSS:
+    if (below) {
+        snprintf(ex, exn, "no overturn, |sideslip| < 0.3 m, L_min >= 0.9");
+        ok = !row->overturned && fabs(row->sideslip_m) < 0.3 && row->L_min >= 0.9;
+    } else if (above) {
+        snprintf(ex, exn, "slides sideways > 1 m or overturns (%.0f > atan(mu) + 2)", th);
+        ok = row->overturned || fabs(row->sideslip_m) > 1.0;
+    } else {
+        snprintf(ex, exn, "within 2 deg of atan(mu) = %.1f: reported", mu_deg);
+        break;
+    }
+    row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
+    break;
+case X_PASS:
+    if (sc->l_min > 0)
+        snprintf(ex, exn, "crosses it, not stuck, L_min >= %.1f", sc->l_min);
+    else
+        snprintf(ex, exn, "crosses it (with struggle allowed), not stuck");
+    ok = !row->stuck && reached_goal(sc, x_end_rel) && (sc->l_min <= 0 || row->L_min >= sc->l_min);
+    row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
+    break;
+case X_STUCK:
+    if (sc->terrain == T_DITCH) {
+        /* Judged at the ring's near wall only: the vehicle is past it
+         * when the joint is DITCH_PAST_X beyond the ring's centre (the
+         * rear bogie, 3.75 m behind the joint, then clear of the near
+         * ditch).  The expectation follows from the wall: the Gaussian
+         * section's steepest slope atan(depth e^-1/2 / sigma) (31.8 deg
+         * for 1 m deep, 2.3 m wide at half depth) against atan(mu), as
+         * for the climbs: steeper than atan(mu) + 2, the paper's verdict
+         * (stuck head-on); gentler than atan(mu) - 2, friction alone
+         * climbs it (mu 0.8: crossed); in between reported. */
+        const double sigma = 2.3 / 2.3548200450309493; /* trav_synth default width (FWHM) */
+        const double wall = atan(sc->param * exp(-0.5) / sigma) / DEG;
+        const int past = x_end_rel >= DITCH_PAST_X;
+        if (wall >= mu_deg + 2) {
+            snprintf(ex, exn, "stuck at the near wall (wall %.1f > atan(mu) + 2)", wall);
+            ok = row->stuck && !past;
+        } else if (wall <= mu_deg - 2) {
+            snprintf(ex, exn, "crosses the near wall (wall %.1f < atan(mu) - 2)", wall);
+            ok = past;
+        } else {
+            snprintf(ex, exn, "near wall %.1f within 2 deg of atan(mu): reported", wall);
+            break;
+        }
+    } else {
+        snprintf(ex, exn, "not traversable: stuck before crossing it");
+        ok = row->stuck && !reached_goal(sc, x_end_rel);
+    }
+    row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
+    break;
+case X_TURN:
+    snprintf(ex, exn, "not stuck, L_min >= 0.95, work/m <= mu m g (d + w/2) / R, R %.1f m", turn_r);
+    ok = !row->stuck && row->L_min >= 0.95 && row->work_ratio <= 1.0;
+    row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
+    break;
+case X_INFO:
+    if (sc->steer == 3)
+        snprintf(ex, exn, "reported: the paper's one wheel speed, R %.1f m", turn_r);
+    else
+        snprintf(ex, exn, "reported (no verdict in the paper)");
+    break;
+}
+}
+
 static trav_status run_one(const scenario *sc0, const trav_vehicle *v0, const trav_validate_params *p,
                            trav_validate_row *row, trav_error *err)
 {
@@ -280,7 +601,6 @@ static trav_status run_one(const scenario *sc0, const trav_vehicle *v0, const tr
     st = trav_sim_set_anchor(s, 0, err);
     if (st) goto done;
     const double dt = p->sim.dt_s;
-    const int obs_every = (int)llround(1.0 / (p->measure.obs_rate_hz * dt));
     const double W = trav_vehicle_mass(v) * p->sim.gravity_mps2;
     /* 1 s braked after the release */
     trav_sim_set_speed(s, 0, NULL);
@@ -290,274 +610,13 @@ static trav_status run_one(const scenario *sc0, const trav_vehicle *v0, const tr
     double max_tilt = s0.tilt_rad, min_load = INFINITY;
     const double fx = cos(h), fy = sin(h);
 
-    if (sc->speed == 0) {
-        int n = (int)llround(p->hold_s / dt);
-        for (int i = 0; i < n; i++) {
-            st = trav_sim_step(s, 1, err);
-            if (st) goto done;
-            trav_sim_state x = state_of(s);
-            if (x.tilt_rad > max_tilt) max_tilt = x.tilt_rad;
-            if (x.overturned) row->overturned = 1;
-            if (i >= n - (int)llround(2.0 / dt))
-                for (int k = 0; k < TRAV_VEHICLE_WHEELS; k++)
-                    if (x.wheel_load_n[k] < min_load) min_load = x.wheel_load_n[k];
-            /* a sliding vehicle is stopped before it leaves the terrain */
-            double dx = x.pose.x_m - s0.pose.x_m, dy = x.pose.y_m - s0.pose.y_m;
-            if (hypot(dx, dy) > 10) break;
-        }
-        trav_sim_state x = state_of(s);
-        double dx = x.pose.x_m - s0.pose.x_m, dy = x.pose.y_m - s0.pose.y_m, dz = x.z_m - s0.z_m;
-        row->creep_m = sqrt(dx * dx + dy * dy + dz * dz);
-        row->distance_m = dx * fx + dy * fy;
-        row->sideslip_m = sgn * (-dx * fy + dy * fx);
-    } else {
-        st = trav_meter_create(&p->measure, sc->speed, &m, err);
-        if (st) goto done;
-        const double t_ramp = p->ramp_s, t_end = t_ramp + sc->drive_s;
-        const int n = (int)llround(t_end / dt);
-        double Ls = 0, Es = 0;
-        int nw = 0, stuck_rec = 0;
-        double w_a = NAN, w_b = NAN, p_a[3] = {0}, p_b[3] = {0};
-        /* a turn's work is counted once the waist has reached its angle
-         * (20 deg/s) and the vehicle runs on its circle */
-        const double t_work = t_ramp + (sc->steer >= 2 ? 4.0 : 1.0);
-        double arc = 0; /* the joint's path length from t_work */
-        const double base = v->front_bogie_x_m - v->rear_bogie_x_m;
-        trav_sim_state x = s0;
-        for (int i = 0; i <= n; i++) {
-            double t = i * dt;
-            if (i) {
-                double vt = t_ramp > 0 ? sc->speed * clampd(t / t_ramp, 0, 1) : sc->speed;
-                trav_sim_set_speed(s, vt, NULL);
-                if (sc->steer >= 2) {
-                    trav_sim_set_steer(s, sgn * sc->param * DEG, NULL);
-                } else if (sc->steer) {
-                    /* pure pursuit of the straight line through the spawn
-                     * along h, look-ahead 6 m, as trav sim drive steers */
-                    double ax = x.pose.x_m - s0.pose.x_m, ay = x.pose.y_m - s0.pose.y_m;
-                    double along = ax * fx + ay * fy + 6.0;
-                    double lx = s0.pose.x_m + along * fx, ly = s0.pose.y_m + along * fy;
-                    trav_sim_set_steer(s, trav__pursuit_steer(&x, lx, ly, base), NULL);
-                }
-                st = trav_sim_step(s, 1, err);
-                if (st) goto done;
-                x = state_of(s);
-                st = trav_meter_step(m, dt, x.power_w, x.accel_mps2);
-                if (st) goto done;
-                if (x.tilt_rad > max_tilt) max_tilt = x.tilt_rad;
-                if (x.overturned) row->overturned = 1;
-            }
-            if (isnan(w_a) && t >= t_work - 1e-9) {
-                w_a = x.work_j;
-                p_a[0] = x.pose.x_m;
-                p_a[1] = x.pose.y_m;
-                p_a[2] = x.z_m;
-            }
-            if (!isnan(w_a) && t > t_work + 1e-9) arc += hypot(x.pose.x_m - p_b[0], x.pose.y_m - p_b[1]);
-            w_b = x.work_j;
-            p_b[0] = x.pose.x_m;
-            p_b[1] = x.pose.y_m;
-            p_b[2] = x.z_m;
-            if (t > t_end - 2.0)
-                for (int k = 0; k < TRAV_VEHICLE_WHEELS; k++)
-                    if (x.wheel_load_n[k] < min_load) min_load = x.wheel_load_n[k];
-            if (i % obs_every == 0) {
-                trav_meter_obs o = trav__meter_obs(&x);
-                trav_meter_record rec;
-                int ready = 0;
-                st = trav_meter_observe(m, &o, &rec, &ready);
-                if (st) goto done;
-                if (ready && rec.t_s - s0.t_s >= t_ramp - 1e-9) {
-                    nw++;
-                    double L = rec.m.L, E = rec.m.E, A = rec.m.A;
-                    Ls += L;
-                    Es += E;
-                    if (nw == 1 || L < row->L_min) row->L_min = L;
-                    if (nw == 1 || E > row->E_max) row->E_max = E;
-                    if (nw == 1 || A > row->A_max) row->A_max = A;
-                    if (rec.stuck && !stuck_rec) {
-                        stuck_rec = 1;
-                        row->stuck_t_s = rec.t_s + p->measure.tau_s - s0.t_s;
-                    }
-                }
-            }
-            if (stuck_rec) break;
-            if (sc->x_goal > 0 && reached_goal(sc, x.pose.x_m - cx)) break;
-            if (row->overturned) break;
-            if (fabs(x.pose.x_m - cx) > 27 || fabs(x.pose.y_m - cy) > 27) break; /* edge */
-        }
-        row->n_windows = nw;
-        row->stuck = stuck_rec;
-        if (nw) {
-            row->L_mean = Ls / nw;
-            row->E_mean = Es / nw;
-        }
-        double dx = x.pose.x_m - s0.pose.x_m, dy = x.pose.y_m - s0.pose.y_m, dz = x.z_m - s0.z_m;
-        row->distance_m = dx * fx + dy * fy;
-        row->sideslip_m = sgn * (-dx * fy + dy * fx);
-        /* progress along the ground: the along-heading distance with its rise */
-        double along = row->distance_m;
-        double ground = (along < 0 ? -1 : 1) * sqrt(along * along + dz * dz);
-        double t_drive = x.t_s - s0.t_s;
-        double nominal = sc->speed * (t_drive - t_ramp / 2);
-        row->progress = nominal > 0 ? ground / nominal : NAN;
-        if (sc->terrain == T_RAMP) {
-            /* energy is never below the potential energy gained: W / (m g dh) */
-            double dh = x.z_m - s0.z_m;
-            if (dh > 0.5) row->work_ratio = (x.work_j - s0.work_j) / (W * dh);
-        }
-        if (sc->terrain == T_INCLINE && sc->rise_deg == 0 && !isnan(w_a)) {
-            double ddx = p_b[0] - p_a[0], ddy = p_b[1] - p_a[1], ddz = p_b[2] - p_a[2];
-            double d3 = sqrt(ddx * ddx + ddy * ddy + ddz * ddz);
-            double need = W * sin(sc->param * DEG);
-            if (d3 > 0.5 && need > 0) row->work_ratio = (w_b - w_a) / d3 / need;
-        }
-        if (sc->steer >= 2 && arc > 1 && !isnan(w_a)) {
-            /* Coulomb's bound on a steady turn's scrub when every hub runs at
-             * its no-slip speed: a tyre slides sideways at most at the yaw rate
-             * times its distance from its bogie's pivot line (d = half the
-             * bogie spacing) and lengthwise across its tread at most at the yaw
-             * rate times half its width, against at most mu N; the yaw rate is
-             * the joint's speed over its radius R (at the waist angle g).  So
-             * work per metre <= mu m g (d + w / 2) / R.  Reported as the work
-             * per metre over that bound. */
-            double g = sc->param * DEG, a = v->front_bogie_x_m, b = -v->rear_bogie_x_m;
-            double rf = (a * cos(g) + b) / sin(g), R = sqrt(rf * rf + a * a);
-            turn_r = R;
-            double bound = v->tyre_friction * W * (v->bogie_spacing_m / 2 + v->tyre_width_m / 2) / R;
-            row->work_ratio = (w_b - w_a) / arc / bound;
-            row->distance_m = arc; /* along the circle; progress along a heading means nothing here */
-            row->progress = NAN;
-        }
-    }
+    run_ctx c = {sc, v, p, row, s, cx, cy, sgn, fx, fy, dt, W, s0, max_tilt, min_load, turn_r};
+    st = sc->speed == 0 ? run_hold(&c, err) : run_drive(&c, &m, err);
+    if (st) goto done;
     x_end_rel = state_of(s).pose.x_m - cx;
-    row->max_tilt_deg = max_tilt / DEG;
-    row->min_wheel_load_n = isfinite(min_load) ? min_load : NAN;
-
-    /* ---- verdicts ---- */
-    const double th = sc->param;
-    /* the band around atan(mu) where nothing is judged: 2 deg, or 1 deg for
-     * the rows placed relative to atan(mu) (they are judged at +-1 deg) */
-    const double band = sc->rel_mu ? 1.0 - 1e-9 : 2.0;
-    const int below = th <= mu_deg - band, above = th >= mu_deg + band;
-    const double band_deg = sc->rel_mu ? 1.0 : 2.0;
-    char *ex = row->expect;
-    const size_t exn = sizeof row->expect;
-    int ok = 0;
-    row->verdict = TRAV_VERDICT_INFO;
-    switch (sc->expect) {
-    case X_FLAT:
-        snprintf(ex, exn, "L_min >= 0.95, E_max <= 0.02, progress >= 0.95");
-        ok = row->n_windows > 0 && row->L_min >= 0.95 && row->E_max <= 0.02 &&
-             row->progress >= 0.95 && !row->stuck;
-        row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
-        break;
-    case X_HOLD:
-        if (below) {
-            snprintf(ex, exn, "holds: creep < 0.02 m in %.0f s (%.1f < atan(mu) - %.0f)", p->hold_s,
-                     th, band_deg);
-            ok = row->creep_m < 0.02;
-        } else if (above) {
-            snprintf(ex, exn, "slides: creep > 0.5 m (%.1f > atan(mu) + %.0f)", th, band_deg);
-            ok = row->creep_m > 0.5;
-        } else {
-            snprintf(ex, exn, "within 2 deg of atan(mu) = %.1f: reported", mu_deg);
-            break;
-        }
-        row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
-        break;
-    case X_CLIMB:
-        if (below) {
-            /* nothing slips: the motors' work per metre is the climb's, m g sin(theta) */
-            snprintf(ex, exn, "L_mean >= 0.95, work/m 0.997-1.003 x m g sin, no stuck");
-            ok = row->L_mean >= 0.95 && row->work_ratio >= 0.997 && row->work_ratio <= 1.003 &&
-                 !row->stuck;
-        } else if (above) {
-            snprintf(ex, exn, "not climbable: stuck or progress < 0.5 (%.0f > atan(mu) + 2)", th);
-            ok = row->stuck || !(row->progress >= 0.5);
-        } else {
-            snprintf(ex, exn, "within 2 deg of atan(mu) = %.1f: reported", mu_deg);
-            break;
-        }
-        row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
-        break;
-    case X_OVERTOP:
-        snprintf(ex, exn, "over the crest, not stuck, L_mean >= 0.9, work >= m g dh");
-        ok = !row->stuck && reached_goal(sc, x_end_rel) && row->L_mean >= 0.9 &&
-             row->work_ratio >= 1.0;
-        row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
-        break;
-    case X_DOWN:
-        if (below) {
-            snprintf(ex, exn, "L_min >= 0.9 (braking on %.0f deg < atan(mu) - 2)", th);
-            ok = row->L_min >= 0.9 && !row->stuck;
-            row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
-        } else
-            snprintf(ex, exn, "near or above atan(mu): reported");
-        break;
-    case X_CROSS:
-        if (below) {
-            snprintf(ex, exn, "no overturn, |sideslip| < 0.3 m, L_min >= 0.9");
-            ok = !row->overturned && fabs(row->sideslip_m) < 0.3 && row->L_min >= 0.9;
-        } else if (above) {
-            snprintf(ex, exn, "slides sideways > 1 m or overturns (%.0f > atan(mu) + 2)", th);
-            ok = row->overturned || fabs(row->sideslip_m) > 1.0;
-        } else {
-            snprintf(ex, exn, "within 2 deg of atan(mu) = %.1f: reported", mu_deg);
-            break;
-        }
-        row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
-        break;
-    case X_PASS:
-        if (sc->l_min > 0)
-            snprintf(ex, exn, "crosses it, not stuck, L_min >= %.1f", sc->l_min);
-        else
-            snprintf(ex, exn, "crosses it (with struggle allowed), not stuck");
-        ok = !row->stuck && reached_goal(sc, x_end_rel) && (sc->l_min <= 0 || row->L_min >= sc->l_min);
-        row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
-        break;
-    case X_STUCK:
-        if (sc->terrain == T_DITCH) {
-            /* Judged at the ring's near wall only: the vehicle is past it
-             * when the joint is DITCH_PAST_X beyond the ring's centre (the
-             * rear bogie, 3.75 m behind the joint, then clear of the near
-             * ditch).  The expectation follows from the wall: the Gaussian
-             * section's steepest slope atan(depth e^-1/2 / sigma) (31.8 deg
-             * for 1 m deep, 2.3 m wide at half depth) against atan(mu), as
-             * for the climbs: steeper than atan(mu) + 2, the paper's verdict
-             * (stuck head-on); gentler than atan(mu) - 2, friction alone
-             * climbs it (mu 0.8: crossed); in between reported. */
-            const double sigma = 2.3 / 2.3548200450309493; /* trav_synth default width (FWHM) */
-            const double wall = atan(sc->param * exp(-0.5) / sigma) / DEG;
-            const int past = x_end_rel >= DITCH_PAST_X;
-            if (wall >= mu_deg + 2) {
-                snprintf(ex, exn, "stuck at the near wall (wall %.1f > atan(mu) + 2)", wall);
-                ok = row->stuck && !past;
-            } else if (wall <= mu_deg - 2) {
-                snprintf(ex, exn, "crosses the near wall (wall %.1f < atan(mu) - 2)", wall);
-                ok = past;
-            } else {
-                snprintf(ex, exn, "near wall %.1f within 2 deg of atan(mu): reported", wall);
-                break;
-            }
-        } else {
-            snprintf(ex, exn, "not traversable: stuck before crossing it");
-            ok = row->stuck && !reached_goal(sc, x_end_rel);
-        }
-        row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
-        break;
-    case X_TURN:
-        snprintf(ex, exn, "not stuck, L_min >= 0.95, work/m <= mu m g (d + w/2) / R, R %.1f m", turn_r);
-        ok = !row->stuck && row->L_min >= 0.95 && row->work_ratio <= 1.0;
-        row->verdict = ok ? TRAV_VERDICT_PASS : TRAV_VERDICT_FAIL;
-        break;
-    case X_INFO:
-        if (sc->steer == 3)
-            snprintf(ex, exn, "reported: the paper's one wheel speed, R %.1f m", turn_r);
-        else
-            snprintf(ex, exn, "reported (no verdict in the paper)");
-        break;
-    }
+    row->max_tilt_deg = c.max_tilt / DEG;
+    row->min_wheel_load_n = isfinite(c.min_load) ? c.min_load : NAN;
+    judge(sc, p, mu_deg, x_end_rel, c.turn_r, row);
 done:
     trav_meter_destroy(m);
     trav_sim_destroy(s);
