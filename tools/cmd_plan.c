@@ -516,7 +516,78 @@ int plan_write_geojson(const char *out, const char *crs_wkt, const geojson_ctx *
     return rc != CLI_OK ? rc : rc2;
 }
 
-int cmd_plan(int argc, char **argv)
+/* The paper's Table 3 (--compare): the planned path against the
+ * locomotion-only one, both judged by the chosen cost.  CLI_OK or CLI_FAIL. */
+static int print_compare(const trav_plan_maps *pm, size_t ns, const trav_plan_params *params,
+                         trav_path *const paths[2])
+{
+    trav_error err;
+    /* The paper's Table 3: both paths judged by the chosen cost. */
+    const trav_path_stats *a = trav_path_get_stats(paths[0]);
+    trav_path_stats b;
+    if (trav_path_evaluate_speeds(pm, ns, &params[0], paths[1], &b, &err) != TRAV_OK) {
+        return cli_error("%s", err.msg);
+    }
+    printf("%-26s %12s %12s\n", "path planned with", cost_name(params[0].cost), "locomotion");
+    printf("%-26s %12.2f %12.2f\n", "max cost", a->max_cost, b.max_cost);
+    printf("%-26s %12.2f %12.2f\n", "min locomotion", a->min_L, b.min_L);
+    /* a path of one point (start = goal) has no energy or time to compare */
+    if (b.energy_j > 0)
+        printf("%-26s %11.0f%% %11.0f%%\n", "energy c.f. c_loc", 100 * a->energy_j / b.energy_j, 100.0);
+    else
+        printf("%-26s %12s %12s\n", "energy c.f. c_loc", "n/a", "n/a");
+    if (b.time_s > 0)
+        printf("%-26s %11.0f%% %11.0f%%\n", "time c.f. c_loc", 100 * a->time_s / b.time_s, 100.0);
+    else
+        printf("%-26s %12s %12s\n", "time c.f. c_loc", "n/a", "n/a");
+    printf("%-26s %12.1f %12.1f\n", "length (m)", a->length_m, b.length_m);
+    printf("(max cost: the %s cost c along each path; energy sum E E0 l + the turns, time sum l / (v L~))\n",
+           cost_name(params[0].cost));
+    return CLI_OK;
+}
+
+/* --rfc7946: the transformation from the maps' CRS to WGS 84 longitude,
+ * latitude into gj->ct, and the two spatial references (*src, *dst) that the
+ * caller destroys.  CLI_OK or CLI_FAIL (with the message). */
+static int setup_wgs84(const char *maps_path, const char *crs_wkt, const char *crs_name,
+                       geojson_ctx *gj, OGRSpatialReferenceH *src, OGRSpatialReferenceH *dst)
+{
+    if (!crs_wkt[0])
+        return cli_error("%s has no CRS: --rfc7946 writes WGS 84 longitude, latitude, and the "
+                         "maps' coordinates cannot be transformed without knowing their CRS; "
+                         "assign it (gdal_edit.py -a_srs EPSG:XXXX %s, or to the DEM before "
+                         "the sweep), or leave out --rfc7946 to write the maps' coordinates",
+                         maps_path, maps_path);
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    CPLErrorReset();
+    *src = OSRNewSpatialReference(NULL);
+    *dst = OSRNewSpatialReference(NULL);
+    if (*src && *dst && OSRSetFromUserInput(*src, crs_wkt) == OGRERR_NONE &&
+        OSRSetWellKnownGeogCS(*dst, "WGS84") == OGRERR_NONE) {
+        OSRSetAxisMappingStrategy(*src, OAMS_TRADITIONAL_GIS_ORDER);
+        OSRSetAxisMappingStrategy(*dst, OAMS_TRADITIONAL_GIS_ORDER); /* lon, lat */
+        gj->ct = OCTNewCoordinateTransformation(*src, *dst);
+    }
+    CPLPopErrorHandler();
+    if (!gj->ct)
+        return cli_error("%s: cannot transform its CRS %s to WGS 84 longitude, latitude for "
+                         "--rfc7946 (%s)", maps_path, crs_name,
+                         CPLGetLastErrorMsg()[0] ? CPLGetLastErrorMsg() : "no transformation");
+    return CLI_OK;
+}
+
+/* What `trav plan`'s command line asks for. */
+typedef struct {
+    plan_layers lay;
+    const char *maps_path, *out;
+    double fx, fy, tx, ty, speed;
+    int compare, rfc7946, speed_auto;
+    trav_plan_params p;
+} plan_opts;
+
+/* Parse and check the options into *o: 0 to go on, -1 after --help, else the
+ * exit status. */
+static int parse_plan_opts(int argc, char **argv, plan_opts *o)
 {
     static const struct option opts[] = {
         {"maps", required_argument, 0, 'm'},   {"from", required_argument, 0, 'f'},
@@ -599,7 +670,7 @@ int cmd_plan(int argc, char **argv)
         case 11: lay.points = optarg; break;
         case 12: lay.gpx = optarg; break;
         case 13: lay.dem = optarg; break;
-        case 'h': usage(stdout); return CLI_OK;
+        case 'h': usage(stdout); return -1;
         case ':': return cli_usage_error("plan", "option %s needs a value", argv[optind - 1]);
         default: return cli_usage_error("plan", "unknown option %s", argv[optind - 1]);
         }
@@ -615,6 +686,26 @@ int cmd_plan(int argc, char **argv)
         return cli_usage_error("plan", "--speed-change needs --speed auto");
     if (lay.dem && !lay.points && !lay.gpx)
         return cli_usage_error("plan", "--dem gives the heights of --points and --gpx; give one");
+    o->lay = lay;
+    o->maps_path = maps_path;
+    o->out = out;
+    o->fx = fx, o->fy = fy, o->tx = tx, o->ty = ty, o->speed = speed;
+    o->compare = compare, o->rfc7946 = rfc7946, o->speed_auto = speed_auto;
+    o->p = p;
+    return 0;
+}
+
+int cmd_plan(int argc, char **argv)
+{
+    plan_opts o;
+    memset(&o, 0, sizeof o);
+    int prc = parse_plan_opts(argc, argv, &o);
+    if (prc) return prc < 0 ? CLI_OK : prc;
+    plan_layers lay = o.lay;
+    const char *maps_path = o.maps_path, *out = o.out;
+    const double fx = o.fx, fy = o.fy, tx = o.tx, ty = o.ty, speed = o.speed;
+    const int compare = o.compare, rfc7946 = o.rfc7946, speed_auto = o.speed_auto;
+    trav_plan_params p = o.p;
     {   /* every output checked before the work */
         const char *ins[] = {maps_path, lay.dem};
         if (cli_check_output("-o", out, ins, 2) != CLI_OK) return CLI_FAIL;
@@ -640,35 +731,11 @@ int cmd_plan(int argc, char **argv)
     char crs_name[300], sha[65] = "", cmdline[8192];
     raster_crs_describe(m.geo.crs_wkt, crs_name, sizeof crs_name);
     OGRSpatialReferenceH s_src = NULL, s_dst = NULL;
-    if (rfc7946) {
-        if (!m.geo.crs_wkt[0]) {
-            free_maps(&m);
-            return cli_error("%s has no CRS: --rfc7946 writes WGS 84 longitude, latitude, and the "
-                             "maps' coordinates cannot be transformed without knowing their CRS; "
-                             "assign it (gdal_edit.py -a_srs EPSG:XXXX %s, or to the DEM before "
-                             "the sweep), or leave out --rfc7946 to write the maps' coordinates",
-                             maps_path, maps_path);
-        }
-        CPLPushErrorHandler(CPLQuietErrorHandler);
-        CPLErrorReset();
-        s_src = OSRNewSpatialReference(NULL);
-        s_dst = OSRNewSpatialReference(NULL);
-        if (s_src && s_dst && OSRSetFromUserInput(s_src, m.geo.crs_wkt) == OGRERR_NONE &&
-            OSRSetWellKnownGeogCS(s_dst, "WGS84") == OGRERR_NONE) {
-            OSRSetAxisMappingStrategy(s_src, OAMS_TRADITIONAL_GIS_ORDER);
-            OSRSetAxisMappingStrategy(s_dst, OAMS_TRADITIONAL_GIS_ORDER); /* lon, lat */
-            gj.ct = OCTNewCoordinateTransformation(s_src, s_dst);
-        }
-        CPLPopErrorHandler();
-        if (!gj.ct) {
-            cli_error("%s: cannot transform its CRS %s to WGS 84 longitude, latitude for "
-                      "--rfc7946 (%s)", maps_path, crs_name,
-                      CPLGetLastErrorMsg()[0] ? CPLGetLastErrorMsg() : "no transformation");
-            if (s_src) OSRDestroySpatialReference(s_src);
-            if (s_dst) OSRDestroySpatialReference(s_dst);
-            free_maps(&m);
-            return CLI_FAIL;
-        }
+    if (rfc7946 && setup_wgs84(maps_path, m.geo.crs_wkt, crs_name, &gj, &s_src, &s_dst) != CLI_OK) {
+        if (s_src) OSRDestroySpatialReference(s_src);
+        if (s_dst) OSRDestroySpatialReference(s_dst);
+        free_maps(&m);
+        return CLI_FAIL;
     }
     gj.maps_meta = raster_src_meta_list(m.src, NULL);
     /* the maps' SHA-256 on a second thread, while the planner runs on this one */
@@ -735,30 +802,9 @@ int cmd_plan(int argc, char **argv)
                 (long long)s->n_turns,
                 cli_now() - t0);
     }
-    if (compare) {
-        /* The paper's Table 3: both paths judged by the chosen cost. */
-        const trav_path_stats *a = trav_path_get_stats(paths[0]);
-        trav_path_stats b;
-        if (trav_path_evaluate_speeds(pm, ns, &params[0], paths[1], &b, &err) != TRAV_OK) {
-            cli_error("%s", err.msg);
-            rc = CLI_FAIL;
-            goto out;
-        }
-        printf("%-26s %12s %12s\n", "path planned with", cost_name(params[0].cost), "locomotion");
-        printf("%-26s %12.2f %12.2f\n", "max cost", a->max_cost, b.max_cost);
-        printf("%-26s %12.2f %12.2f\n", "min locomotion", a->min_L, b.min_L);
-        /* a path of one point (start = goal) has no energy or time to compare */
-        if (b.energy_j > 0)
-            printf("%-26s %11.0f%% %11.0f%%\n", "energy c.f. c_loc", 100 * a->energy_j / b.energy_j, 100.0);
-        else
-            printf("%-26s %12s %12s\n", "energy c.f. c_loc", "n/a", "n/a");
-        if (b.time_s > 0)
-            printf("%-26s %11.0f%% %11.0f%%\n", "time c.f. c_loc", 100 * a->time_s / b.time_s, 100.0);
-        else
-            printf("%-26s %12s %12s\n", "time c.f. c_loc", "n/a", "n/a");
-        printf("%-26s %12.1f %12.1f\n", "length (m)", a->length_m, b.length_m);
-        printf("(max cost: the %s cost c along each path; energy sum E E0 l + the turns, time sum l / (v L~))\n",
-               cost_name(params[0].cost));
+    if (compare && print_compare(pm, ns, params, paths) != CLI_OK) {
+        rc = CLI_FAIL;
+        goto out;
     }
     if (hashing) pthread_join(job.thread, NULL);
     hashing = 0;
