@@ -216,8 +216,8 @@ trav_drive_params trav_drive_params_default(void)
 
 const char *trav_drive_stop_name(int stop)
 {
-    static const char *names[TRAV_DRIVE_STOP_COUNT] = {"goal",     "stuck",   "overturn",
-                                                       "boundary", "timeout", "unstable"};
+    static const char *names[TRAV_DRIVE_STOP_COUNT] = {"goal",    "stuck",    "overturn", "boundary",
+                                                       "timeout", "unstable", "missed"};
     return stop >= 0 && stop < TRAV_DRIVE_STOP_COUNT ? names[stop] : NULL;
 }
 

@@ -577,6 +577,7 @@ class Drive {
     size_t qhead_ = 0;
     double r_min_ = 0, t0_ = 0, tmax_ = 0, base_ = 0, v_cmd_ = 0, target_dist_ = 0, s_cur_ = 0;
     int slow_ = 0, spo_ = 0, stop_ = -1;
+    mutable double goal_d_min_ = INFINITY; /* closest to the goal once past the path's end */
     trav_drive_summary S_;
 
     trav_status start(trav_error *err);
@@ -755,8 +756,13 @@ void Drive::steer(const trav_sim_state &s, double t)
 int Drive::why_stop(const trav_sim_state &s, double t) const
 {
     double gx = P_.x.back(), gy = P_.y.back();
-    if (hypot(gx - s.pose.x_m, gy - s.pose.y_m) < p_.goal_tol_m && s_cur_ > P_.total - 2 * p_.goal_tol_m)
+    double dg = hypot(gx - s.pose.x_m, gy - s.pose.y_m);
+    if (dg < p_.goal_tol_m && s_cur_ > P_.total - 2 * p_.goal_tol_m)
         return TRAV_DRIVE_GOAL;
+    if (s_cur_ >= P_.total - 1e-6) { /* past the end: missed once it moves away from the goal */
+        goal_d_min_ = std::min(goal_d_min_, dg);
+        if (dg > goal_d_min_ + 1.0) return TRAV_DRIVE_MISSED;
+    }
     if (s.overturned) return TRAV_DRIVE_OVERTURN;
     if (s.off_terrain || !trav_hmap_contains(hm_, s.pose.x_m, s.pose.y_m)) return TRAV_DRIVE_BOUNDARY;
     if (s.max_body_speed_mps > p_.sim.max_speed_mps) return TRAV_DRIVE_UNSTABLE;

@@ -848,6 +848,7 @@ static void test_drive_summary_profile(void **state)
     assert_int_equal(trav_drive_params_check(&dp, &err), TRAV_E_INVALID);
     assert_string_equal(trav_drive_steer_name(TRAV_STEER_ADAPTIVE), "adaptive");
     assert_null(trav_drive_stop_name(TRAV_DRIVE_STOP_COUNT));
+    assert_string_equal(trav_drive_stop_name(TRAV_DRIVE_MISSED), "missed");
     trav_hmap_destroy(hm);
 }
 

@@ -286,7 +286,9 @@ static void drive_help(void)
            "energy so far: net motor work per 1 s window from the brake release, windows\n"
            "with negative work counting 0; offline the joint's distance from the path.\n"
            "The run ends at the path's end (goal), the time limit (timeout), the terrain's\n"
-           "edge (boundary), an overturn, an unstable simulation, or (without\n"
+           "edge (boundary), an overturn, an unstable simulation, past the path's end\n"
+           "1 m farther from the goal than at the closest without reaching it (missed),\n"
+           "or (without\n"
            "--keep-going) the first stuck row (stuck); every end exits 0.\n");
 }
 

@@ -367,12 +367,15 @@ typedef enum trav_drive_stop {
     TRAV_DRIVE_OVERTURN = 2,  /* a frame tilted past sim.overturn_tilt_rad */
     TRAV_DRIVE_BOUNDARY = 3,  /* a tyre or sphere, or the joint, left the terrain */
     TRAV_DRIVE_TIMEOUT = 4,   /* max_time_s (or its default) ran out */
-    TRAV_DRIVE_UNSTABLE = 5   /* the state became non-finite or a body exceeded
+    TRAV_DRIVE_UNSTABLE = 5,  /* the state became non-finite or a body exceeded
                                  sim.max_speed_mps */
+    TRAV_DRIVE_MISSED = 6     /* past the path's end without coming within goal_tol_m of
+                                 the last point: 1 m farther from it than at the closest
+                                 (the follower left the line; it would drive on forever) */
 } trav_drive_stop;
-#define TRAV_DRIVE_STOP_COUNT 6
+#define TRAV_DRIVE_STOP_COUNT 7
 
-/* "goal", "stuck", "overturn", "boundary", "timeout", "unstable"; NULL for an
+/* "goal", "stuck", "overturn", "boundary", "timeout", "unstable", "missed"; NULL for an
  * unknown value. */
 TRAV_API const char *trav_drive_stop_name(int stop);
 /* "pursuit", "fixed", "adaptive"; NULL for an unknown value. */
