@@ -1,6 +1,8 @@
 /* The physics fingerprint (trav/validate.h, docs/validation.md): smooth
  * scenarios of the validation suite, their outcomes rounded and hashed. */
 #include "trav/validate.h"
+#include "trav/sim.h"
+#include "trav/terrain.h"
 #include "internal.h"
 
 #include <math.h>
@@ -124,9 +126,73 @@ trav_status trav_sim_fingerprint(const trav_vehicle *v, const trav_sim_params *p
     return fingerprint_of(FP_N, v, p, out, text, text_cap, err);
 }
 
+/* The drive tool itself (trav_sim_drive_run: the adaptive follower, the
+ * speed, the stop rules) on two polylines over flat ground: a lattice path of
+ * three 45-degree turns, reached, and one whose last turn the forwarder
+ * cannot make (missed).  One line each, rounded like the scenarios. */
+static trav_status drive_lines(const trav_vehicle *v, const trav_sim_params *p, char *buf,
+                               size_t cap, trav_error *err)
+{
+    static const double lattice[] = {7, 8, 15, 8, 22, 15, 29, 15, 34, 20};
+    static const double missed[] = {10, 12, 30, 12, 28, 15};
+    const struct {
+        const char *name;
+        const double *xy;
+        size_t n;
+    } paths[2] = {{"drive lattice", lattice, 5}, {"drive missed goal", missed, 3}};
+    trav_synth_params sp = trav_synth_params_default(TRAV_SYNTH_FLAT);
+    sp.size_m = 40;
+    sp.cell_m = 0.1;
+    trav_hmap *hm = NULL;
+    trav_status st = trav_terrain_synthetic(TRAV_SYNTH_FLAT, &sp, &hm, err);
+    if (st) return st;
+    trav_drive_params dp = trav_drive_params_default();
+    dp.sim = *p;
+    dp.speed_mps = 1.3;
+    size_t used = 0;
+    buf[0] = 0;
+    for (int k = 0; k < 2 && !st; k++) {
+        trav_drive_summary sm;
+        st = trav_sim_drive_run(hm, v, &dp, paths[k].xy, NULL, paths[k].n, NULL, NULL, &sm, err);
+        if (st) break;
+        char line[256];
+        int q = snprintf(line, sizeof line, "%s: %s r%d", paths[k].name,
+                         trav_drive_stop_name(sm.stop) ? trav_drive_stop_name(sm.stop) : "?", sm.reached);
+        q += put_q(line + q, sizeof line - (size_t)q, sm.time_s, 0.1);
+        q += put_q(line + q, sizeof line - (size_t)q, sm.distance_m, 0.1);
+        q += put_q(line + q, sizeof line - (size_t)q, sm.energy_j, 1000);
+        q += put_q(line + q, sizeof line - (size_t)q, sm.offline_max_m, 0.1);
+        q += put_q(line + q, sizeof line - (size_t)q, sm.min_L, 0.01);
+        snprintf(line + q, sizeof line - (size_t)q, "\n");
+        size_t ln = strlen(line);
+        if (used + ln < cap) {
+            memcpy(buf + used, line, ln + 1);
+            used += ln;
+        }
+    }
+    trav_hmap_destroy(hm);
+    return st;
+}
+
 trav_status trav_sim_drive_fingerprint(const trav_vehicle *v, const trav_sim_params *p,
                                        char out[TRAV_SIM_FINGERPRINT_LEN + 1], char *text,
                                        size_t text_cap, trav_error *err)
 {
-    return fingerprint_of(ALL_N, v, p, out, text, text_cap, err);
+    trav_status st = fingerprint_of(ALL_N, v, p, out, text, text_cap, err);
+    if (st) return st;
+    char lines[1024];
+    st = drive_lines(v, p, lines, sizeof lines, err);
+    if (st) {
+        out[0] = 0;
+        char why[sizeof err->msg];
+        snprintf(why, sizeof why, "%s", err ? err->msg : "a drive failed"); /* not onto itself */
+        return (trav_status)trav_error_set(err, st, "fingerprint: %s", why);
+    }
+    uint64_t h = fnv1a(lines, strtoull(out, NULL, 16));
+    snprintf(out, TRAV_SIM_FINGERPRINT_LEN + 1, "%016llx", (unsigned long long)h);
+    if (text && text_cap) {
+        size_t used = strlen(text), ln = strlen(lines);
+        if (used + ln + 1 <= text_cap) memcpy(text + used, lines, ln + 1);
+    }
+    return TRAV_OK;
 }

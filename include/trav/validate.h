@@ -120,11 +120,13 @@ TRAV_API trav_status trav_sim_fingerprint(const trav_vehicle *v, const trav_sim_
                                           size_t text_cap, trav_error *err);
 
 /* The steered drive's id (`trav sim fingerprint --drive`): the scenarios of
- * trav_sim_fingerprint and the suite's steady turns ("turn 20 deg", "turn at
- * the lock": the waist held, the wheels' speed split) hashed together, so it
- * changes with everything that changes trav_sim_fingerprint and also when
- * only steered driving changes, which collection and the truth maps never
- * use (their waist is locked).  Results of `trav sim drive` (the route
+ * trav_sim_fingerprint, the suite's steady turns ("turn 20 deg", "turn at
+ * the lock": the waist held, the wheels' speed split) and two drives of
+ * trav_sim_drive_run on flat ground (a lattice path reached, a goal missed:
+ * the follower and the stop rules) hashed together, so it changes with
+ * everything that changes trav_sim_fingerprint and also when only steered
+ * driving or the drive tool changes, which collection and the truth maps
+ * never use (their waist is locked).  Results of `trav sim drive` (the route
  * benchmark, the report's driven items) are keyed and labelled by it;
  * datasets and weights by trav_sim_fingerprint.  Same arguments and errors. */
 TRAV_API trav_status trav_sim_drive_fingerprint(const trav_vehicle *v, const trav_sim_params *p,

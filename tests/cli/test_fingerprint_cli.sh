@@ -21,7 +21,7 @@ dfp=$(tail -1 "$tmp/out" | awk '{print $NF}')
 case $dfp in [0-9a-f]??????????????? ) [ "$dfp" != "$fp" ] && echo "ok   --drive: another id ($dfp)" ||
     { echo "FAIL --drive gives the physics fingerprint"; fail=1; } ;;
     *) echo "FAIL drive fingerprint '$dfp' is not 16 hex digits"; fail=1 ;; esac
-has -c "turn at the lock:" "$tmp/out" && has -c "step 1.0 m:" "$tmp/out" &&
+has -c "turn at the lock:" "$tmp/out" && has -c "step 1.0 m:" "$tmp/out" && has -c "drive missed goal: missed" "$tmp/out" &&
     echo "ok   --drive -v lists the turns and the physics scenarios" || { echo "FAIL --drive -v"; fail=1; }
 # another vehicle is another physics
 printf '[wheel]\nfriction = 0.8\n' >"$tmp/mu08.ini"
