@@ -4,6 +4,11 @@
 #   tmp       a scratch directory, removed on exit
 #   fail      set to 1 by a failed check
 #   check DESCRIPTION EXPECTED_EXIT COMMAND...   stdout -> $tmp/out, stderr -> $tmp/err
+#   expect [-E] DESCRIPTION EXPECTED_EXIT PATTERN COMMAND...   check, and PATTERN
+#                      (grep; -E: extended) in the command's stdout or stderr ('': none)
+#   ok MESSAGE         print "ok   MESSAGE"
+#   bad MESSAGE        print "FAIL MESSAGE", set fail=1 (the suite goes on)
+#   die MESSAGE        print "FAIL MESSAGE", exit 1 (what follows needs this to hold)
 #   has ARGS...        grep ARGS, quietly, reading all its input (grep -q at the end
 #                      of a pipeline under pipefail kills the producer with SIGPIPE)
 #   feature NAME       true when this trav was built with NAME (bullet, openmp, osmesa)
@@ -21,6 +26,18 @@ check() {
     if [ "$rc" = "$want" ]; then echo "ok   $what"; else
         echo "FAIL $what (exit $rc, wanted $want)"; cat "$tmp/err"; fail=1; fi
 }
+expect() {
+    local ere=()
+    [ "$1" = -E ] && { ere=(-E); shift; }
+    local what=$1 want=$2 pat=$3; shift 3
+    "$@" >"$tmp/out" 2>"$tmp/err"
+    local rc=$?
+    if [ "$rc" = "$want" ] && { [ -z "$pat" ] || grep -q "${ere[@]}" -- "$pat" "$tmp/err" "$tmp/out"; }; then echo "ok   $what"; else
+        echo "FAIL $what (exit $rc, wanted $want; pattern '$pat')"; cat "$tmp/err"; fail=1; fi
+}
+ok() { echo "ok   $*"; }
+bad() { echo "FAIL $*"; fail=1; }
+die() { echo "FAIL $*"; exit 1; }
 has() { grep "$@" >/dev/null; }
 FEATURES=" $($T --version | sed -n 's/^features://p') "
 feature() { case "$FEATURES" in *" $1 "*) return 0 ;; esac; return 1; }

@@ -5,25 +5,9 @@
 # grids written with awk, stacked by a hand-written VRT with band descriptions
 # as `trav sweep` writes them ("L h=0deg v=1.30").
 set -uo pipefail
-# grep -q under pipefail: grep quitting early kills the producer with SIGPIPE and
-# fails the pipeline; has reads all its input.
-has() { grep "$@" >/dev/null; }
 cd "$(dirname "$0")/../.."
-TRAV=${TRAV:-./bin/trav}
-T=$(mktemp -d)
-trap '[ -n "${KEEP:-}" ] || rm -rf "$T"' EXIT
-fails=0
-ok() { echo "ok   $*"; }
-bad() { echo "FAIL $*"; fails=$((fails + 1)); }
-
-# expect RC DESCRIPTION COMMAND... : run, compare the exit code.
-expect() {
-    local want=$1 what=$2; shift 2
-    "$@" >"$T/out" 2>"$T/err"
-    local rc=$?
-    if [ "$rc" = "$want" ]; then ok "$what (exit $rc)"; else
-        bad "$what: exit $rc, want $want"; sed 's/^/     /' "$T/err" | head -5; fi
-}
+. tests/cli/lib.sh
+trap '[ -n "${KEEP:-}" ] || rm -rf "$tmp"' EXIT   # KEEP=1: keep the pictures
 # A PNG's width and height from its IHDR.
 png_size() {
     local b
@@ -40,30 +24,30 @@ check_png() { # file description [W H]
     else bad "$2: no PNG written"; fi
 }
 
-if ! $TRAV terrain synthetic hill --size 40 --cell 0.5 -o "$T/hill.tif" >/dev/null 2>"$T/err"; then
-    echo "cannot make a test terrain:"; cat "$T/err"; exit 1
+if ! $T terrain synthetic hill --size 40 --cell 0.5 -o "$tmp/hill.tif" >/dev/null 2>"$tmp/err"; then
+    echo "cannot make a test terrain:"; cat "$tmp/err"; exit 1
 fi
 
 # --- hillshade ---------------------------------------------------------------
-expect 0 "hillshade" $TRAV render hillshade "$T/hill.tif" -o "$T/hs.png"
-check_png "$T/hs.png" "hillshade, one pixel per node" 81 81
-expect 0 "hillshade --scale 2 --azimuth 90 --altitude 30" \
-    $TRAV render hillshade "$T/hill.tif" --scale 2 --azimuth 90 --altitude 30 -o "$T/hs2.png"
-check_png "$T/hs2.png" "hillshade at scale 2" 162 162
+check "hillshade" 0 $T render hillshade "$tmp/hill.tif" -o "$tmp/hs.png"
+check_png "$tmp/hs.png" "hillshade, one pixel per node" 81 81
+check "hillshade --scale 2 --azimuth 90 --altitude 30" 0 \
+    $T render hillshade "$tmp/hill.tif" --scale 2 --azimuth 90 --altitude 30 -o "$tmp/hs2.png"
+check_png "$tmp/hs2.png" "hillshade at scale 2" 162 162
 # Grey image: PNG colour type 0.
-ct=$(od -An -tu1 -j25 -N1 "$T/hs.png" | tr -d ' ')
+ct=$(od -An -tu1 -j25 -N1 "$tmp/hs.png" | tr -d ' ')
 [ "$ct" = 0 ] && ok "hillshade is a grey PNG" || bad "hillshade colour type $ct, want 0"
-expect 0 "hillshade with a title" $TRAV render hillshade "$T/hill.tif" --title "hill" -o "$T/hs3.png"
-check_png "$T/hs3.png" "titled hillshade"
+check "hillshade with a title" 0 $T render hillshade "$tmp/hill.tif" --title "hill" -o "$tmp/hs3.png"
+check_png "$tmp/hs3.png" "titled hillshade"
 
 # --- map ---------------------------------------------------------------------
-expect 0 "map of a DEM with hillshade" \
-    $TRAV render map "$T/hill.tif" --hillshade "$T/hill.tif" --units m -o "$T/map.png"
-check_png "$T/map.png" "map"
-expect 0 "map --scale 3 --cmap gray --min 0 --max 2 --no-colorbar" \
-    $TRAV render map "$T/hill.tif" --scale 3 --cmap gray --min 0 --max 2 --no-colorbar -o "$T/map3.png"
-check_png "$T/map3.png" "map at scale 3"
-w=$(png_size "$T/map3.png" | cut -d' ' -f1)
+check "map of a DEM with hillshade" 0 \
+    $T render map "$tmp/hill.tif" --hillshade "$tmp/hill.tif" --units m -o "$tmp/map.png"
+check_png "$tmp/map.png" "map"
+check "map --scale 3 --cmap gray --min 0 --max 2 --no-colorbar" 0 \
+    $T render map "$tmp/hill.tif" --scale 3 --cmap gray --min 0 --max 2 --no-colorbar -o "$tmp/map3.png"
+check_png "$tmp/map3.png" "map at scale 3"
+w=$(png_size "$tmp/map3.png" | cut -d' ' -f1)
 [ "$w" -ge 243 ] && [ "$w" -le 300 ] && ok "scale 3 map is $w px wide (243 px of map + margins)" \
     || bad "scale 3 map is $w px wide"
 
@@ -75,9 +59,9 @@ asc() { # file awk-expression-of(i,j)
       awk -v n=$N "BEGIN { for (j = 0; j < n; j++) { s = \"\"; for (i = 0; i < n; i++) \
           s = s sprintf(\"%.4f \", $2); print s } }"; } > "$1"
 }
-asc "$T/L.asc" '(i == 3 && j == 3) ? -9999 : 0.05 + 0.9 * i / (n - 1)'
-asc "$T/E.asc" '0.2 + 0.6 * j / (n - 1)'
-asc "$T/A.asc" '0.1 * (i + j) / (2 * n)'
+asc "$tmp/L.asc" '(i == 3 && j == 3) ? -9999 : 0.05 + 0.9 * i / (n - 1)'
+asc "$tmp/E.asc" '0.2 + 0.6 * j / (n - 1)'
+asc "$tmp/A.asc" '0.1 * (i + j) / (2 * n)'
 {
     echo "<VRTDataset rasterXSize=\"$N\" rasterYSize=\"$N\">"
     echo "  <GeoTransform>0, 1, 0, $N, 0, -1</GeoTransform>"
@@ -92,33 +76,33 @@ asc "$T/A.asc" '0.1 * (i + j) / (2 * n)'
         echo "  </VRTRasterBand>"
     done; done
     echo "</VRTDataset>"
-} > "$T/maps.vrt"
+} > "$tmp/maps.vrt"
 
-expect 0 "map of band 1 (L, trav colours)" $TRAV render map "$T/maps.vrt" -o "$T/L.png"
-check_png "$T/L.png" "L map"
-expect 0 "map --band-name 'E h=90deg v=1.30' --heading 90" \
-    $TRAV render map "$T/maps.vrt" --band-name "E h=90deg v=1.30" --heading 90 -o "$T/E.png"
-check_png "$T/E.png" "E map"
-expect 1 "map --band-name that does not exist" \
-    $TRAV render map "$T/maps.vrt" --band-name "Q" -o "$T/x.png"
-grep -q "no band named" "$T/err" && ok "message names the band" || bad "no band message"
+check "map of band 1 (L, trav colours)" 0 $T render map "$tmp/maps.vrt" -o "$tmp/L.png"
+check_png "$tmp/L.png" "L map"
+check "map --band-name 'E h=90deg v=1.30' --heading 90" 0 \
+    $T render map "$tmp/maps.vrt" --band-name "E h=90deg v=1.30" --heading 90 -o "$tmp/E.png"
+check_png "$tmp/E.png" "E map"
+check "map --band-name that does not exist" 1 \
+    $T render map "$tmp/maps.vrt" --band-name "Q" -o "$tmp/x.png"
+grep -q "no band named" "$tmp/err" && ok "message names the band" || bad "no band message"
 
 # Paths: text and GeoJSON, with start/goal markers.
-printf '# x,y\n5,5\n20,18\n35,35\n' > "$T/path.csv"
-cat > "$T/path.geojson" <<'EOF'
+printf '# x,y\n5,5\n20,18\n35,35\n' > "$tmp/path.csv"
+cat > "$tmp/path.geojson" <<'EOF'
 {"type": "FeatureCollection", "features": [{"type": "Feature",
  "properties": {"cost": [1.0, 2.0]},
  "geometry": {"type": "LineString", "coordinates": [[5.0, 35.0], [20.5, 20.0], [35.0, 5.0]]}}]}
 EOF
-expect 0 "map with two paths and markers" \
-    $TRAV render map "$T/maps.vrt" --path "$T/path.csv" --path "$T/path.geojson" \
-    --start 5,5 --goal 35,35 -o "$T/paths.png"
-check_png "$T/paths.png" "map with paths"
+check "map with two paths and markers" 0 \
+    $T render map "$tmp/maps.vrt" --path "$tmp/path.csv" --path "$tmp/path.geojson" \
+    --start 5,5 --goal 35,35 -o "$tmp/paths.png"
+check_png "$tmp/paths.png" "map with paths"
 # The legend names the paths: GeoJSON "name", else trav plan's cost_kind (and
 # the turning radius of a heading-aware path), else the file's stem.
-grep -qF 'legend: "path.csv", "path.geojson", "start", "goal"' "$T/err" \
-    && ok "legend: file names (equal stems)" || bad "legend names: $(cat "$T/err")"
-cat > "$T/plan.geojson" <<'EOF'
+grep -qF 'legend: "path.csv", "path.geojson", "start", "goal"' "$tmp/err" \
+    && ok "legend: file names (equal stems)" || bad "legend names: $(cat "$tmp/err")"
+cat > "$tmp/plan.geojson" <<'EOF'
 {"type": "FeatureCollection",
  "crs": {"type": "name", "properties": {"name": "EPSG:32628"}},
  "features": [
@@ -127,152 +111,152 @@ cat > "$T/plan.geojson" <<'EOF'
   {"type": "Feature", "properties": {"cost_kind": "locomotion", "planner": "astar"},
    "geometry": {"type": "LineString", "coordinates": [[5, 6], [34, 35]]}}]}
 EOF
-cat > "$T/turn.geojson" <<'EOF'
+cat > "$tmp/turn.geojson" <<'EOF'
 {"type": "Feature", "properties": {"cost_kind": "paper", "planner": "heading-aware", "turn_radius_m": 6.72779},
  "geometry": {"type": "LineString", "coordinates": [[6, 5], [35, 34]]}}
 EOF
-cat > "$T/named.geojson" <<'EOF'
+cat > "$tmp/named.geojson" <<'EOF'
 {"type": "FeatureCollection", "features": [{"type": "Feature",
  "properties": {"name": "ridge route, 45\u00b0 \"east\""},
  "geometry": {"type": "LineString", "coordinates": [[5, 30], [30, 5]]}}]}
 EOF
-expect 0 "map with paths from trav plan (legend)" \
-    $TRAV render map "$T/maps.vrt" --path "$T/plan.geojson" --path "$T/turn.geojson" \
-    --path "$T/named.geojson" --start 5,5 --goal 35,35 -o "$T/legend.png"
-check_png "$T/legend.png" "map with a legend"
+check "map with paths from trav plan (legend)" 0 \
+    $T render map "$tmp/maps.vrt" --path "$tmp/plan.geojson" --path "$tmp/turn.geojson" \
+    --path "$tmp/named.geojson" --start 5,5 --goal 35,35 -o "$tmp/legend.png"
+check_png "$tmp/legend.png" "map with a legend"
 want='legend: "paper cost", "locomotion cost", "paper cost, turning radius 6.7 m", "ridge route, 45° "east"", "start", "goal"'
-grep -qF "$want" "$T/err" && ok "legend: cost names, turning radius, GeoJSON name, markers" \
-    || bad "legend names: $(cat "$T/err")"
-expect 0 "the same with --no-legend" \
-    $TRAV render map "$T/maps.vrt" --path "$T/plan.geojson" --path "$T/turn.geojson" \
-    --path "$T/named.geojson" --start 5,5 --goal 35,35 --no-legend -o "$T/nolegend.png"
-h1=$(png_size "$T/legend.png" | cut -d' ' -f2); h0=$(png_size "$T/nolegend.png" | cut -d' ' -f2)
+grep -qF "$want" "$tmp/err" && ok "legend: cost names, turning radius, GeoJSON name, markers" \
+    || bad "legend names: $(cat "$tmp/err")"
+check "the same with --no-legend" 0 \
+    $T render map "$tmp/maps.vrt" --path "$tmp/plan.geojson" --path "$tmp/turn.geojson" \
+    --path "$tmp/named.geojson" --start 5,5 --goal 35,35 --no-legend -o "$tmp/nolegend.png"
+h1=$(png_size "$tmp/legend.png" | cut -d' ' -f2); h0=$(png_size "$tmp/nolegend.png" | cut -d' ' -f2)
 [ "$h1" -gt "$h0" ] && ok "the legend adds rows under the map ($h0 -> $h1 px)" \
     || bad "legend: $h1 px tall, without it $h0"
-grep -q legend "$T/err" && bad "--no-legend still reports a legend" || ok "--no-legend: none"
+grep -q legend "$tmp/err" && bad "--no-legend still reports a legend" || ok "--no-legend: none"
 # plan.geojson holds two features: two paths, so a legend.
-expect 0 "one file of two features" $TRAV render map "$T/maps.vrt" --path "$T/plan.geojson" -o "$T/x1.png"
-grep -q 'legend: "paper cost", "locomotion cost"$' "$T/err" && ok "two features of one file: a legend" \
-    || bad "two features: $(cat "$T/err")"
-expect 0 "a single path" $TRAV render map "$T/maps.vrt" --path "$T/turn.geojson" -o "$T/x1.png"
-grep -q legend "$T/err" && bad "a legend for one path" || ok "no legend for one path"
+check "one file of two features" 0 $T render map "$tmp/maps.vrt" --path "$tmp/plan.geojson" -o "$tmp/x1.png"
+grep -q 'legend: "paper cost", "locomotion cost"$' "$tmp/err" && ok "two features of one file: a legend" \
+    || bad "two features: $(cat "$tmp/err")"
+check "a single path" 0 $T render map "$tmp/maps.vrt" --path "$tmp/turn.geojson" -o "$tmp/x1.png"
+grep -q legend "$tmp/err" && bad "a legend for one path" || ok "no legend for one path"
 # Equal names get the file's stem.
-cp "$T/turn.geojson" "$T/turn2.geojson"
-expect 0 "two paths of the same cost" \
-    $TRAV render map "$T/maps.vrt" --path "$T/turn.geojson" --path "$T/turn2.geojson" -o "$T/x1.png"
-grep -qF '"paper cost, turning radius 6.7 m (turn)", "paper cost, turning radius 6.7 m (turn2)"' "$T/err" \
-    && ok "equal names told apart by the file" || bad "equal names: $(cat "$T/err")"
-rm -f "$T/x1.png"
+cp "$tmp/turn.geojson" "$tmp/turn2.geojson"
+check "two paths of the same cost" 0 \
+    $T render map "$tmp/maps.vrt" --path "$tmp/turn.geojson" --path "$tmp/turn2.geojson" -o "$tmp/x1.png"
+grep -qF '"paper cost, turning radius 6.7 m (turn)", "paper cost, turning radius 6.7 m (turn2)"' "$tmp/err" \
+    && ok "equal names told apart by the file" || bad "equal names: $(cat "$tmp/err")"
+rm -f "$tmp/x1.png"
 
 # Scale bar and north arrow (on by default) take a strip under the map.
-expect 0 "map --no-scale-bar --no-north" \
-    $TRAV render map "$T/maps.vrt" --no-scale-bar --no-north -o "$T/bare.png"
-hb=$(png_size "$T/bare.png" | cut -d' ' -f2); hd=$(png_size "$T/L.png" | cut -d' ' -f2)
+check "map --no-scale-bar --no-north" 0 \
+    $T render map "$tmp/maps.vrt" --no-scale-bar --no-north -o "$tmp/bare.png"
+hb=$(png_size "$tmp/bare.png" | cut -d' ' -f2); hd=$(png_size "$tmp/L.png" | cut -d' ' -f2)
 [ "$hd" -gt "$hb" ] && ok "scale bar and north arrow under the map ($hb -> $hd px)" \
     || bad "scale bar strip: $hd px tall, without $hb"
-expect 0 "map --no-scale-bar" $TRAV render map "$T/maps.vrt" --no-scale-bar -o "$T/nosb.png"
-expect 0 "map --no-north" $TRAV render map "$T/maps.vrt" --no-north -o "$T/non.png"
-check_png "$T/nosb.png" "map without scale bar"
-check_png "$T/non.png" "map without north arrow"
+check "map --no-scale-bar" 0 $T render map "$tmp/maps.vrt" --no-scale-bar -o "$tmp/nosb.png"
+check "map --no-north" 0 $T render map "$tmp/maps.vrt" --no-north -o "$tmp/non.png"
+check_png "$tmp/nosb.png" "map without scale bar"
+check_png "$tmp/non.png" "map without north arrow"
 for f in nosb non; do
-    h=$(png_size "$T/$f.png" | cut -d' ' -f2)
+    h=$(png_size "$tmp/$f.png" | cut -d' ' -f2)
     [ "$h" -le "$hd" ] && [ "$h" -gt "$hb" ] && ok "$f: $h px tall, between $hb and $hd" \
         || bad "$f: $h px tall, want $hb < h <= $hd"
 done
-cmp -s "$T/nosb.png" "$T/L.png" && bad "--no-scale-bar changed nothing" || ok "--no-scale-bar changes the picture"
-cmp -s "$T/non.png" "$T/L.png" && bad "--no-north changed nothing" || ok "--no-north changes the picture"
-expect 0 "titled hillshade --no-scale-bar --no-north" \
-    $TRAV render hillshade "$T/hill.tif" --title "hill" --no-scale-bar --no-north -o "$T/hs4.png"
-h4=$(png_size "$T/hs4.png" | cut -d' ' -f2); h3=$(png_size "$T/hs3.png" | cut -d' ' -f2)
+cmp -s "$tmp/nosb.png" "$tmp/L.png" && bad "--no-scale-bar changed nothing" || ok "--no-scale-bar changes the picture"
+cmp -s "$tmp/non.png" "$tmp/L.png" && bad "--no-north changed nothing" || ok "--no-north changes the picture"
+check "titled hillshade --no-scale-bar --no-north" 0 \
+    $T render hillshade "$tmp/hill.tif" --title "hill" --no-scale-bar --no-north -o "$tmp/hs4.png"
+h4=$(png_size "$tmp/hs4.png" | cut -d' ' -f2); h3=$(png_size "$tmp/hs3.png" | cut -d' ' -f2)
 [ "$h3" -gt "$h4" ] && ok "titled hillshade has a scale bar by default" || bad "hillshade: $h3 vs $h4 px"
 
 # Units on the colour bar from the measure letter; --units '' for none.
-expect 0 "E map without a caption" \
-    $TRAV render map "$T/maps.vrt" --band-name "E h=90deg v=1.30" --heading 90 --units "" -o "$T/E0.png"
-we=$(png_size "$T/E.png" | cut -d' ' -f1); w0=$(png_size "$T/E0.png" | cut -d' ' -f1)
+check "E map without a caption" 0 \
+    $T render map "$tmp/maps.vrt" --band-name "E h=90deg v=1.30" --heading 90 --units "" -o "$tmp/E0.png"
+we=$(png_size "$tmp/E.png" | cut -d' ' -f1); w0=$(png_size "$tmp/E0.png" | cut -d' ' -f1)
 [ "$we" -gt "$w0" ] && ok "E map: units along the colour bar ($w0 -> $we px wide)" \
     || bad "E units: $we px wide, without $w0"
-expect 0 "map --units m (short: above the bar)" $TRAV render map "$T/maps.vrt" --units m -o "$T/Lm.png"
-wm=$(png_size "$T/Lm.png" | cut -d' ' -f1); wl=$(png_size "$T/L.png" | cut -d' ' -f1)
+check "map --units m (short: above the bar)" 0 $T render map "$tmp/maps.vrt" --units m -o "$tmp/Lm.png"
+wm=$(png_size "$tmp/Lm.png" | cut -d' ' -f1); wl=$(png_size "$tmp/L.png" | cut -d' ' -f1)
 [ "$wl" -gt "$wm" ] && ok "L map: the L caption along the bar is wider than 'm' above it" \
     || bad "L units: $wl px wide, with 'm' $wm"
 
-expect 1 "missing path file" $TRAV render map "$T/maps.vrt" --path "$T/nope.csv" -o "$T/x.png"
-printf 'nothing here\n' > "$T/empty.csv"
-expect 1 "path file without points" $TRAV render map "$T/maps.vrt" --path "$T/empty.csv" -o "$T/x.png"
+check "missing path file" 1 $T render map "$tmp/maps.vrt" --path "$tmp/nope.csv" -o "$tmp/x.png"
+printf 'nothing here\n' > "$tmp/empty.csv"
+check "path file without points" 1 $T render map "$tmp/maps.vrt" --path "$tmp/empty.csv" -o "$tmp/x.png"
 
 # Panels.
-expect 0 "panel --select 'L ' (8 headings, arrows from descriptions)" \
-    $TRAV render panel "$T/maps.vrt" --select "L " --cols 4 -o "$T/panel.png"
-check_png "$T/panel.png" "L panel"
-expect 0 "panel --cost (paper cost per heading) with hillshade" \
-    $TRAV render panel "$T/maps.vrt" --cost --hillshade "$T/hill.tif" -o "$T/cost.png"
-check_png "$T/cost.png" "cost panel"
-expect 0 "panel --bands 1,9,17 --headings 0,0,0 --cmap viridis" \
-    $TRAV render panel "$T/maps.vrt" --bands 1,9,17 --headings 0,0,0 --cmap viridis -o "$T/p3.png"
-check_png "$T/p3.png" "3-band panel"
-expect 0 "panel --cost --no-scale-bar --no-north" \
-    $TRAV render panel "$T/maps.vrt" --cost --hillshade "$T/hill.tif" --no-scale-bar --no-north -o "$T/cost0.png"
-hc=$(png_size "$T/cost.png" | cut -d' ' -f2); hc0=$(png_size "$T/cost0.png" | cut -d' ' -f2)
+check "panel --select 'L ' (8 headings, arrows from descriptions)" 0 \
+    $T render panel "$tmp/maps.vrt" --select "L " --cols 4 -o "$tmp/panel.png"
+check_png "$tmp/panel.png" "L panel"
+check "panel --cost (paper cost per heading) with hillshade" 0 \
+    $T render panel "$tmp/maps.vrt" --cost --hillshade "$tmp/hill.tif" -o "$tmp/cost.png"
+check_png "$tmp/cost.png" "cost panel"
+check "panel --bands 1,9,17 --headings 0,0,0 --cmap viridis" 0 \
+    $T render panel "$tmp/maps.vrt" --bands 1,9,17 --headings 0,0,0 --cmap viridis -o "$tmp/p3.png"
+check_png "$tmp/p3.png" "3-band panel"
+check "panel --cost --no-scale-bar --no-north" 0 \
+    $T render panel "$tmp/maps.vrt" --cost --hillshade "$tmp/hill.tif" --no-scale-bar --no-north -o "$tmp/cost0.png"
+hc=$(png_size "$tmp/cost.png" | cut -d' ' -f2); hc0=$(png_size "$tmp/cost0.png" | cut -d' ' -f2)
 [ "$hc" -gt "$hc0" ] && ok "panel: one scale bar strip under the grid ($hc0 -> $hc px)" \
     || bad "panel scale bar: $hc vs $hc0 px"
-expect 0 "panel --cost --units ''" \
-    $TRAV render panel "$T/maps.vrt" --cost --hillshade "$T/hill.tif" --units "" -o "$T/cost1.png"
-wc=$(png_size "$T/cost.png" | cut -d' ' -f1); wc1=$(png_size "$T/cost1.png" | cut -d' ' -f1)
+check "panel --cost --units ''" 0 \
+    $T render panel "$tmp/maps.vrt" --cost --hillshade "$tmp/hill.tif" --units "" -o "$tmp/cost1.png"
+wc=$(png_size "$tmp/cost.png" | cut -d' ' -f1); wc1=$(png_size "$tmp/cost1.png" | cut -d' ' -f1)
 [ "$wc" -gt "$wc1" ] && ok "panel: the cost caption on the shared colour bar" \
     || bad "panel units: $wc vs $wc1 px"
-expect 0 "panel of mixed measures" \
-    $TRAV render panel "$T/maps.vrt" --bands 1,9 --units "" -o "$T/mix0.png"
-expect 0 "panel of mixed measures, default caption" \
-    $TRAV render panel "$T/maps.vrt" --bands 1,9 -o "$T/mix.png"
-cmp -s "$T/mix.png" "$T/mix0.png" && ok "mixed measures: no units on the shared bar" \
+check "panel of mixed measures" 0 \
+    $T render panel "$tmp/maps.vrt" --bands 1,9 --units "" -o "$tmp/mix0.png"
+check "panel of mixed measures, default caption" 0 \
+    $T render panel "$tmp/maps.vrt" --bands 1,9 -o "$tmp/mix.png"
+cmp -s "$tmp/mix.png" "$tmp/mix0.png" && ok "mixed measures: no units on the shared bar" \
     || bad "mixed measures got a caption"
-expect 1 "panel --bands out of range" $TRAV render panel "$T/maps.vrt" --bands 1,99 -o "$T/x.png"
-grep -q "out of range" "$T/err" && ok "message says out of range" || bad "no range message"
-expect 2 "panel --headings count mismatch" \
-    $TRAV render panel "$T/maps.vrt" --bands 1,2 --headings 0 -o "$T/x.png"
-expect 1 "panel --select with no match" $TRAV render panel "$T/maps.vrt" --select "Z" -o "$T/x.png"
-expect 1 "panel --cost on a DEM" $TRAV render panel "$T/hill.tif" --cost -o "$T/x.png"
+check "panel --bands out of range" 1 $T render panel "$tmp/maps.vrt" --bands 1,99 -o "$tmp/x.png"
+grep -q "out of range" "$tmp/err" && ok "message says out of range" || bad "no range message"
+check "panel --headings count mismatch" 2 \
+    $T render panel "$tmp/maps.vrt" --bands 1,2 --headings 0 -o "$tmp/x.png"
+check "panel --select with no match" 1 $T render panel "$tmp/maps.vrt" --select "Z" -o "$tmp/x.png"
+check "panel --cost on a DEM" 1 $T render panel "$tmp/hill.tif" --cost -o "$tmp/x.png"
 
 # --- bad input: exit 1 -------------------------------------------------------
-expect 1 "missing raster" $TRAV render map "$T/none.tif" -o "$T/x.png"
-expect 1 "band out of range" $TRAV render map "$T/hill.tif" --band 2 -o "$T/x.png"
-grep -q "out of range" "$T/err" && ok "message says out of range" || bad "no range message"
-printf 'this is not a raster' > "$T/junk.tif"
-expect 1 "corrupt raster" $TRAV render map "$T/junk.tif" -o "$T/x.png"
-expect 1 "hillshade of a corrupt raster" $TRAV render hillshade "$T/junk.tif" -o "$T/x.png"
-expect 1 "unwritable output" $TRAV render map "$T/hill.tif" -o "$T/no/such/dir/x.png"
-grep -q "x.png" "$T/err" && ok "message names the output" || bad "no output name in message"
-expect 1 "missing hillshade DEM" $TRAV render map "$T/hill.tif" --hillshade "$T/none.tif" -o "$T/x.png"
-[ ! -e "$T/x.png" ] && ok "no output after failures" || bad "an output was left behind"
-ls "$T" | has '\.tmp\.' && bad "temporary file left behind" || ok "no temporary files"
+check "missing raster" 1 $T render map "$tmp/none.tif" -o "$tmp/x.png"
+check "band out of range" 1 $T render map "$tmp/hill.tif" --band 2 -o "$tmp/x.png"
+grep -q "out of range" "$tmp/err" && ok "message says out of range" || bad "no range message"
+printf 'this is not a raster' > "$tmp/junk.tif"
+check "corrupt raster" 1 $T render map "$tmp/junk.tif" -o "$tmp/x.png"
+check "hillshade of a corrupt raster" 1 $T render hillshade "$tmp/junk.tif" -o "$tmp/x.png"
+check "unwritable output" 1 $T render map "$tmp/hill.tif" -o "$tmp/no/such/dir/x.png"
+grep -q "x.png" "$tmp/err" && ok "message names the output" || bad "no output name in message"
+check "missing hillshade DEM" 1 $T render map "$tmp/hill.tif" --hillshade "$tmp/none.tif" -o "$tmp/x.png"
+[ ! -e "$tmp/x.png" ] && ok "no output after failures" || bad "an output was left behind"
+ls "$tmp" | has '\.tmp\.' && bad "temporary file left behind" || ok "no temporary files"
 
 # --- bad flags: exit 2 -------------------------------------------------------
-expect 2 "no subcommand" $TRAV render
-expect 2 "unknown subcommand" $TRAV render plot "$T/hill.tif" -o "$T/x.png"
-expect 2 "unknown option" $TRAV render map "$T/hill.tif" --bogus -o "$T/x.png"
-expect 2 "missing -o" $TRAV render map "$T/hill.tif"
-expect 2 "missing input" $TRAV render map -o "$T/x.png"
-expect 2 "two inputs" $TRAV render map "$T/hill.tif" "$T/hill.tif" -o "$T/x.png"
-expect 2 "unknown colour map" $TRAV render map "$T/hill.tif" --cmap jet -o "$T/x.png"
-grep -q "jet" "$T/err" && ok "message names the map" || bad "no cmap name in message"
-expect 2 "--scale 0" $TRAV render map "$T/hill.tif" --scale 0 -o "$T/x.png"
-expect 2 "--min >= --max" $TRAV render map "$T/hill.tif" --min 1 --max 0 -o "$T/x.png"
-expect 2 "--max nan" $TRAV render map "$T/hill.tif" --max nan -o "$T/x.png"
-expect 2 "--log with --min 0" $TRAV render map "$T/hill.tif" --log --min 0 -o "$T/x.png"
-expect 2 "--altitude 0" $TRAV render hillshade "$T/hill.tif" --altitude 0 -o "$T/x.png"
-expect 2 "--band and --band-name" $TRAV render map "$T/hill.tif" --band 1 --band-name x -o "$T/x.png"
-expect 2 "--bands on map" $TRAV render map "$T/hill.tif" --bands 1 -o "$T/x.png"
-expect 2 "--cmap on hillshade" $TRAV render hillshade "$T/hill.tif" --cmap gray -o "$T/x.png"
-expect 2 "--shade-mode bogus" $TRAV render map "$T/hill.tif" --shade-mode screen -o "$T/x.png"
-expect 2 "--no-legend on panel" $TRAV render panel "$T/hill.tif" --no-legend -o "$T/x.png"
-expect 2 "--no-legend on hillshade" $TRAV render hillshade "$T/hill.tif" --no-legend -o "$T/x.png"
-expect 2 "--no-north on 3d" $TRAV render 3d "$T/hill.tif" --no-north -o "$T/x.png"
-expect 2 "--band with no value" $TRAV render map "$T/hill.tif" -o "$T/x.png" --band
-expect 0 "--help" $TRAV render --help
-grep -q "usage: trav render" "$T/out" && ok "--help on stdout" || bad "no usage on stdout"
-expect 0 "map --help" $TRAV render map --help
+check "no subcommand" 2 $T render
+check "unknown subcommand" 2 $T render plot "$tmp/hill.tif" -o "$tmp/x.png"
+check "unknown option" 2 $T render map "$tmp/hill.tif" --bogus -o "$tmp/x.png"
+check "missing -o" 2 $T render map "$tmp/hill.tif"
+check "missing input" 2 $T render map -o "$tmp/x.png"
+check "two inputs" 2 $T render map "$tmp/hill.tif" "$tmp/hill.tif" -o "$tmp/x.png"
+check "unknown colour map" 2 $T render map "$tmp/hill.tif" --cmap jet -o "$tmp/x.png"
+grep -q "jet" "$tmp/err" && ok "message names the map" || bad "no cmap name in message"
+check "--scale 0" 2 $T render map "$tmp/hill.tif" --scale 0 -o "$tmp/x.png"
+check "--min >= --max" 2 $T render map "$tmp/hill.tif" --min 1 --max 0 -o "$tmp/x.png"
+check "--max nan" 2 $T render map "$tmp/hill.tif" --max nan -o "$tmp/x.png"
+check "--log with --min 0" 2 $T render map "$tmp/hill.tif" --log --min 0 -o "$tmp/x.png"
+check "--altitude 0" 2 $T render hillshade "$tmp/hill.tif" --altitude 0 -o "$tmp/x.png"
+check "--band and --band-name" 2 $T render map "$tmp/hill.tif" --band 1 --band-name x -o "$tmp/x.png"
+check "--bands on map" 2 $T render map "$tmp/hill.tif" --bands 1 -o "$tmp/x.png"
+check "--cmap on hillshade" 2 $T render hillshade "$tmp/hill.tif" --cmap gray -o "$tmp/x.png"
+check "--shade-mode bogus" 2 $T render map "$tmp/hill.tif" --shade-mode screen -o "$tmp/x.png"
+check "--no-legend on panel" 2 $T render panel "$tmp/hill.tif" --no-legend -o "$tmp/x.png"
+check "--no-legend on hillshade" 2 $T render hillshade "$tmp/hill.tif" --no-legend -o "$tmp/x.png"
+check "--no-north on 3d" 2 $T render 3d "$tmp/hill.tif" --no-north -o "$tmp/x.png"
+check "--band with no value" 2 $T render map "$tmp/hill.tif" -o "$tmp/x.png" --band
+check "--help" 0 $T render --help
+grep -q "usage: trav render" "$tmp/out" && ok "--help on stdout" || bad "no usage on stdout"
+check "map --help" 0 $T render map --help
 
 echo
-if ((fails)); then echo "test_render_cli: $fails failure(s)"; exit 1; fi
+if ((fail)); then echo "test_render_cli: failed"; exit 1; fi
 echo "test_render_cli: all passed"
