@@ -1,32 +1,26 @@
 #!/usr/bin/env bash
 # trav sim drive: the summary (--summary), the route energy (energy_J), the
 # planned speed profile and its parsing errors, the adaptive follower.
-set -u
-T=${TRAV:-./bin/trav}
+set -u   # no pipefail: the checks below judge a pipeline by its last command
+. tests/cli/lib.sh
 PY=${PYTHON:-python3}
-D=$(mktemp -d)
-trap 'rm -rf "$D"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-case " $($T --version | sed -n 's/^features://p') " in
-    *" bullet "*) ;;
-    *) echo "skip: this trav was built without the simulator (WITH_BULLET=0)"; exit 77 ;;
-esac
+feature bullet || skip_suite "this trav was built without the simulator (WITH_BULLET=0)"
 # jget FILE KEY: a value of the summary JSON
 jget() { $PY -c 'import json,sys; v=json.load(open(sys.argv[1]))[sys.argv[2]]; print("null" if v is None else str(v).lower())' "$1" "$2"; }
 
-$T terrain synthetic flat --size 40 --cell 0.1 -o "$D/flat.tif" >/dev/null 2>&1 || fail "flat terrain"
-$T terrain synthetic incline --deg 10 --size 40 --cell 0.1 -o "$D/inc.tif" >/dev/null 2>&1 || fail "incline terrain"
-$T terrain synthetic step --height 1 --size 30 --cell 0.1 -o "$D/step.tif" >/dev/null 2>&1 || fail "step terrain"
+$T terrain synthetic flat --size 40 --cell 0.1 -o "$tmp/flat.tif" >/dev/null 2>&1 || die "flat terrain"
+$T terrain synthetic incline --deg 10 --size 40 --cell 0.1 -o "$tmp/inc.tif" >/dev/null 2>&1 || die "incline terrain"
+$T terrain synthetic step --height 1 --size 30 --cell 0.1 -o "$tmp/step.tif" >/dev/null 2>&1 || die "step terrain"
 
 # flat, straight: reached; the summary's energy is the log's last energy_J, at
 # most the positive work, and close to the E column's energy (sum E E0 d)
-printf 'x,y\n8,20\n32,20\n' >"$D/st.csv"
-$T sim drive -t "$D/flat.tif" -p "$D/st.csv" -v 1.0 --hold 1 --ramp 2 -o "$D/st.log" --summary "$D/st.json" \
-    2>"$D/st.err" || fail "drive flat: $(cat "$D/st.err")"
-head -1 "$D/st.log" | grep -q ",stuck,energy_J,target,offline$" || fail "log header: $(head -1 "$D/st.log")"
-grep -q "reached the end of the path (goal" "$D/st.err" || fail "summary line: $(cat "$D/st.err")"
-[ "$(jget "$D/st.json" reached)" = true ] && [ "$(jget "$D/st.json" stop)" = goal ] || fail "flat: not reached: $(cat "$D/st.json")"
-$PY - "$D/st.json" "$D/st.log" <<'EOF' || fail "flat energy"
+printf 'x,y\n8,20\n32,20\n' >"$tmp/st.csv"
+$T sim drive -t "$tmp/flat.tif" -p "$tmp/st.csv" -v 1.0 --hold 1 --ramp 2 -o "$tmp/st.log" --summary "$tmp/st.json" \
+    2>"$tmp/st.err" || die "drive flat: $(cat "$tmp/st.err")"
+head -1 "$tmp/st.log" | grep -q ",stuck,energy_J,target,offline$" || die "log header: $(head -1 "$tmp/st.log")"
+grep -q "reached the end of the path (goal" "$tmp/st.err" || die "summary line: $(cat "$tmp/st.err")"
+[ "$(jget "$tmp/st.json" reached)" = true ] && [ "$(jget "$tmp/st.json" stop)" = goal ] || die "flat: not reached: $(cat "$tmp/st.json")"
+$PY - "$tmp/st.json" "$tmp/st.log" <<'EOF' || die "flat energy"
 import json, sys, csv
 s = json.load(open(sys.argv[1]))
 rows = list(csv.DictReader(open(sys.argv[2])))
@@ -44,7 +38,7 @@ EOF
 # the same energy from E: sum over the 1 s windows from the release of E * E0 * d_tau
 # (d_tau ~ the speed over the window); the route energy within 10 %, kinetic
 # energy of the start included
-$PY - "$D/st.json" "$D/st.log" <<'EOF' || fail "energy vs the E column"
+$PY - "$tmp/st.json" "$tmp/st.log" <<'EOF' || die "energy vs the E column"
 import json, sys, csv
 s = json.load(open(sys.argv[1]))
 rows = list(csv.DictReader(open(sys.argv[2])))
@@ -63,10 +57,10 @@ assert abs(tot - ref) <= 0.1 * ref + 50, (tot, ref)
 EOF
 
 # climbing a 10 degree plane: the energy is at least m g h
-printf 'x,y\n8,20\n32,20\n' >"$D/up.csv"
-$T sim drive -t "$D/inc.tif" -p "$D/up.csv" -v 1.0 --hold 1 --ramp 2 -q -o "$D/up.log" --summary "$D/up.json" \
-    || fail "drive up the incline"
-$PY - "$D/up.json" "$D/up.log" <<'EOF' || fail "incline energy"
+printf 'x,y\n8,20\n32,20\n' >"$tmp/up.csv"
+$T sim drive -t "$tmp/inc.tif" -p "$tmp/up.csv" -v 1.0 --hold 1 --ramp 2 -q -o "$tmp/up.log" --summary "$tmp/up.json" \
+    || die "drive up the incline"
+$PY - "$tmp/up.json" "$tmp/up.log" <<'EOF' || die "incline energy"
 import json, sys, csv
 s = json.load(open(sys.argv[1]))
 rows = list(csv.DictReader(open(sys.argv[2])))
@@ -83,28 +77,28 @@ for r in rows[::20]:
     assert float(r["energy_J"]) >= s["mass_kg"] * 9.81 * h - 1e3, (r["t"], r["energy_J"], h)
 EOF
 # down the same plane: no regeneration, the route energy is never negative
-printf 'x,y\n32,20\n8,20\n' >"$D/down.csv"
-$T sim drive -t "$D/inc.tif" -p "$D/down.csv" -v 1.0 -q -o "$D/down.log" --summary "$D/down.json" || fail "drive down"
+printf 'x,y\n32,20\n8,20\n' >"$tmp/down.csv"
+$T sim drive -t "$tmp/inc.tif" -p "$tmp/down.csv" -v 1.0 -q -o "$tmp/down.log" --summary "$tmp/down.json" || die "drive down"
 $PY -c 'import json,sys; s=json.load(open(sys.argv[1])); assert s["reached"] and 0 <= s["energy_J"] <= s["positive_work_J"] + 1e-6, s' \
-    "$D/down.json" || fail "downhill energy"
-awk -F, 'NR > 1 && $14 < 0 { exit 1 }' "$D/down.log" || fail "negative energy_J"
+    "$tmp/down.json" || die "downhill energy"
+awk -F, 'NR > 1 && $14 < 0 { exit 1 }' "$tmp/down.log" || die "negative energy_J"
 
 # a 1 m step: stuck, with the stop pose before the step
-printf 'x,y\n7,15\n26,15\n' >"$D/step.csv"
-$T sim drive -t "$D/step.tif" -p "$D/step.csv" -v 1.0 -q -o "$D/stop.log" --summary "$D/stop.json" || fail "drive into a step"
-[ "$(jget "$D/stop.json" stop)" = stuck ] && [ "$(jget "$D/stop.json" reached)" = false ] || fail "step: $(cat "$D/stop.json")"
+printf 'x,y\n7,15\n26,15\n' >"$tmp/step.csv"
+$T sim drive -t "$tmp/step.tif" -p "$tmp/step.csv" -v 1.0 -q -o "$tmp/stop.log" --summary "$tmp/stop.json" || die "drive into a step"
+[ "$(jget "$tmp/stop.json" stop)" = stuck ] && [ "$(jget "$tmp/stop.json" reached)" = false ] || die "step: $(cat "$tmp/stop.json")"
 $PY -c 'import json,sys; s=json.load(open(sys.argv[1])); assert s["x"] < 15 and s["s_m"] < 8 and 0 < s["first_stuck_t_s"] < s["t_s"], s' \
-    "$D/stop.json" || fail "step stop pose"
+    "$tmp/stop.json" || die "step stop pose"
 # --keep-going: the run goes on to the time limit, the summary says timeout and when it was first stuck
-$T sim drive -t "$D/step.tif" -p "$D/step.csv" -v 1.0 --keep-going --time 12 -q -o "$D/keep.log" --summary "$D/keep.json" \
-    || fail "--keep-going"
-[ "$(jget "$D/keep.json" stop)" = timeout ] && [ "$(jget "$D/keep.json" first_stuck_t_s)" != null ] || fail "keep-going: $(cat "$D/keep.json")"
+$T sim drive -t "$tmp/step.tif" -p "$tmp/step.csv" -v 1.0 --keep-going --time 12 -q -o "$tmp/keep.log" --summary "$tmp/keep.json" \
+    || die "--keep-going"
+[ "$(jget "$tmp/keep.json" stop)" = timeout ] && [ "$(jget "$tmp/keep.json" first_stuck_t_s)" != null ] || die "keep-going: $(cat "$tmp/keep.json")"
 
 # speed profile: CSV x,y,speed; the log's target follows it, slowing before the slow segment
-printf 'x,y,speed\n9,20,1.6\n19,20,0.5\n24,20,1.6\n35,20,1.6\n' >"$D/prof.csv"
-$T sim drive -t "$D/flat.tif" -p "$D/prof.csv" --steer fixed -q -o "$D/prof.log" --summary "$D/prof.json" || fail "profile drive"
-[ "$(jget "$D/prof.json" speed)" = profile ] || fail "summary speed: $(cat "$D/prof.json")"
-$PY - "$D/prof.log" <<'EOF' || fail "profile targets"
+printf 'x,y,speed\n9,20,1.6\n19,20,0.5\n24,20,1.6\n35,20,1.6\n' >"$tmp/prof.csv"
+$T sim drive -t "$tmp/flat.tif" -p "$tmp/prof.csv" --steer fixed -q -o "$tmp/prof.log" --summary "$tmp/prof.json" || die "profile drive"
+[ "$(jget "$tmp/prof.json" speed)" = profile ] || die "summary speed: $(cat "$tmp/prof.json")"
+$PY - "$tmp/prof.log" <<'EOF' || die "profile targets"
 import csv, sys
 rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(sys.argv[1]))]
 seg = lambda a, b: [r for r in rows if a <= r["x"] < b]
@@ -120,24 +114,24 @@ for a, b in zip(rows, rows[1:]):
     assert b["target"] - a["target"] <= 0.3 * 0.05 + 1e-3, (a["t"], a["target"], b["target"])
 EOF
 # the GeoJSON profile (properties.speed_mps, as trav plan writes it) gives the same drive
-printf '{"type":"FeatureCollection","properties":{"speed_mps":[9,9]},"features":[{"type":"Feature","geometry":{"type":"LineString","coordinates":[[9,20],[19,20],[24,20],[35,20]]},"properties":{"planner":"x","speed_mps":[1.6,0.5,1.6,1.6]}}]}' >"$D/prof.geojson"
-$T sim drive -t "$D/flat.tif" -p "$D/prof.geojson" --steer fixed -q -o "$D/profg.log" || fail "geojson profile"
-cmp -s "$D/prof.log" "$D/profg.log" || fail "the GeoJSON and CSV profiles drive differently"
+printf '{"type":"FeatureCollection","properties":{"speed_mps":[9,9]},"features":[{"type":"Feature","geometry":{"type":"LineString","coordinates":[[9,20],[19,20],[24,20],[35,20]]},"properties":{"planner":"x","speed_mps":[1.6,0.5,1.6,1.6]}}]}' >"$tmp/prof.geojson"
+$T sim drive -t "$tmp/flat.tif" -p "$tmp/prof.geojson" --steer fixed -q -o "$tmp/profg.log" || die "geojson profile"
+cmp -s "$tmp/prof.log" "$tmp/profg.log" || die "the GeoJSON and CSV profiles drive differently"
 # --speed overrides the profile (and says so)
-$T sim drive -t "$D/flat.tif" -p "$D/prof.csv" -v 1.0 --steer fixed --time 6 -o "$D/ovr.log" 2>"$D/ovr.err" || fail "--speed with a profile"
-grep -q "overrides the path's speed profile" "$D/ovr.err" || fail "no override note: $(cat "$D/ovr.err")"
-awk -F, 'NR > 1 && $15 != 1.0000 { exit 1 }' "$D/ovr.log" || fail "--speed did not override the profile"
+$T sim drive -t "$tmp/flat.tif" -p "$tmp/prof.csv" -v 1.0 --steer fixed --time 6 -o "$tmp/ovr.log" 2>"$tmp/ovr.err" || die "--speed with a profile"
+grep -q "overrides the path's speed profile" "$tmp/ovr.err" || die "no override note: $(cat "$tmp/ovr.err")"
+awk -F, 'NR > 1 && $15 != 1.0000 { exit 1 }' "$tmp/ovr.log" || die "--speed did not override the profile"
 # a header without a speed column: the third column is not a speed
-printf 'x,y,z\n9,20,300\n30,20,301\n' >"$D/xyz.csv"
-$T sim drive -t "$D/flat.tif" -p "$D/xyz.csv" --time 3 -q -o "$D/xyz.log" || fail "x,y,z header"
+printf 'x,y,z\n9,20,300\n30,20,301\n' >"$tmp/xyz.csv"
+$T sim drive -t "$tmp/flat.tif" -p "$tmp/xyz.csv" --time 3 -q -o "$tmp/xyz.log" || die "x,y,z header"
 
 # profile errors: exit 1, a message naming the problem, no outputs
 bad_case() { # NAME TEXT EXPECTED-MESSAGE
-    printf "$2" >"$D/$1"
-    out=$($T sim drive -t "$D/flat.tif" -p "$D/$1" -q -o "$D/bad.log" --summary "$D/bad.json" 2>&1); rc=$?
-    [ $rc = 1 ] || fail "$1: exit $rc: $out"
-    grep -q -- "$3" <<<"$out" || fail "$1: message '$out', expected '$3'"
-    test -e "$D/bad.log" -o -e "$D/bad.json" && fail "$1: a refused drive left an output"
+    printf "$2" >"$tmp/$1"
+    out=$($T sim drive -t "$tmp/flat.tif" -p "$tmp/$1" -q -o "$tmp/bad.log" --summary "$tmp/bad.json" 2>&1); rc=$?
+    [ $rc = 1 ] || die "$1: exit $rc: $out"
+    grep -q -- "$3" <<<"$out" || die "$1: message '$out', expected '$3'"
+    test -e "$tmp/bad.log" -o -e "$tmp/bad.json" && die "$1: a refused drive left an output"
 }
 bad_case zero.csv 'x,y,speed\n9,20,0\n20,20,1\n' "speed 0 m/s is not in \[0.05, 20\]"
 bad_case fast.csv '9,20,1\n20,20,25\n' ":2: speed 25 m/s is not in \[0.05, 20\]"
@@ -151,26 +145,26 @@ bad_case str.geojson '{"type":"Feature","geometry":{"type":"LineString","coordin
     "speed_mps is not an array of numbers"
 # bad follower options: exit 2
 for bad in "--accel 0" "--lookahead-min 0.1" "--lat-accel -1" "--steer sideways"; do
-    out=$($T sim drive -t "$D/flat.tif" -p "$D/st.csv" $bad -q -o "$D/x.log" 2>&1); rc=$?
-    [ $rc = 2 ] && grep -q -- "${bad%% *}" <<<"$out" || fail "drive $bad: exit $rc: $out"
+    out=$($T sim drive -t "$tmp/flat.tif" -p "$tmp/st.csv" $bad -q -o "$tmp/x.log" 2>&1); rc=$?
+    [ $rc = 2 ] && grep -q -- "${bad%% *}" <<<"$out" || die "drive $bad: exit $rc: $out"
 done
 # --summary onto an input is refused before any work
-$T sim drive -t "$D/flat.tif" -p "$D/st.csv" -q -o "$D/x.log" --summary "$D/st.csv" 2>/dev/null && fail "--summary over the path"
+$T sim drive -t "$tmp/flat.tif" -p "$tmp/st.csv" -q -o "$tmp/x.log" --summary "$tmp/st.csv" 2>/dev/null && die "--summary over the path"
 
 # the follower on a lattice path with 45-degree turns (docs/driving.md): the
 # adaptive follower (the default) reaches the goal and keeps closer to the line
 # than pure pursuit; at 2 m/s it slows down for the turns
-printf 'x,y\n7,8\n15,8\n22,15\n29,15\n34,20\n' >"$D/zig.csv"
+printf 'x,y\n7,8\n15,8\n22,15\n29,15\n34,20\n' >"$tmp/zig.csv"
 for m in pursuit adaptive; do
-    $T sim drive -t "$D/flat.tif" -p "$D/zig.csv" -v 2.0 --steer $m -q -o "$D/zig_$m.log" --summary "$D/zig_$m.json" \
-        || fail "lattice path $m"
-    [ "$(jget "$D/zig_$m.json" steer)" = $m ] || fail "summary steer $m"
+    $T sim drive -t "$tmp/flat.tif" -p "$tmp/zig.csv" -v 2.0 --steer $m -q -o "$tmp/zig_$m.log" --summary "$tmp/zig_$m.json" \
+        || die "lattice path $m"
+    [ "$(jget "$tmp/zig_$m.json" steer)" = $m ] || die "summary steer $m"
 done
-[ "$(jget "$D/zig_adaptive.json" reached)" = true ] || fail "adaptive: not reached: $(cat "$D/zig_adaptive.json")"
+[ "$(jget "$tmp/zig_adaptive.json" reached)" = true ] || die "adaptive: not reached: $(cat "$tmp/zig_adaptive.json")"
 $PY -c 'import json,sys; p,a=(json.load(open(f))["offline_max_m"] for f in sys.argv[1:]); assert a < p and a < 1.5, (a, p)' \
-    "$D/zig_pursuit.json" "$D/zig_adaptive.json" || fail "adaptive does not hold the line better"
-awk -F, 'NR > 1 && $15 < 1.9 && $1 > 2 { slow = 1 } END { exit !slow }' "$D/zig_adaptive.log" || fail "adaptive: no slowdown in the turns"
-awk -F, 'NR > 1 && $15 != 2.0000 { exit 1 }' "$D/zig_pursuit.log" || fail "pursuit changed its target"
-$T sim drive -t "$D/flat.tif" -p "$D/zig.csv" -v 1.3 --time 3 -q -o "$D/def.log" --summary "$D/def.json" || fail "default steer"
-[ "$(jget "$D/def.json" steer)" = adaptive ] || fail "the default follower is not adaptive"
+    "$tmp/zig_pursuit.json" "$tmp/zig_adaptive.json" || die "adaptive does not hold the line better"
+awk -F, 'NR > 1 && $15 < 1.9 && $1 > 2 { slow = 1 } END { exit !slow }' "$tmp/zig_adaptive.log" || die "adaptive: no slowdown in the turns"
+awk -F, 'NR > 1 && $15 != 2.0000 { exit 1 }' "$tmp/zig_pursuit.log" || die "pursuit changed its target"
+$T sim drive -t "$tmp/flat.tif" -p "$tmp/zig.csv" -v 1.3 --time 3 -q -o "$tmp/def.log" --summary "$tmp/def.json" || die "default steer"
+[ "$(jget "$tmp/def.json" steer)" = adaptive ] || die "the default follower is not adaptive"
 echo "test_drive_cli: ok"
