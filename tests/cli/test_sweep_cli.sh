@@ -1,64 +1,45 @@
 #!/usr/bin/env bash
 # CLI tests of `trav sweep`: a small map, band layout, nodata, bad input.
 set -uo pipefail
-# grep -q under pipefail: grep quitting early kills the producer with SIGPIPE and
-# fails the pipeline; has reads all its input.
-has() { grep "$@" >/dev/null; }
 cd "$(dirname "$0")/../.."
-T=${TRAV:-./bin/trav}
-TA=$(readlink -f "$T")  # for commands run from other directories
+. tests/cli/lib.sh
 W=tests/data/cnn/golden.trvw
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-check() { # description, then a command that must succeed
-    local what=$1; shift
-    if "$@" >"$tmp/out" 2>"$tmp/err"; then echo "ok   $what"; else
-        echo "FAIL $what"; sed 's/^/     /' "$tmp/err" | head -5; fails=$((fails + 1)); fi
-}
-expect() { # description, expected exit code, stderr pattern, command...
-    local what=$1 code=$2 pat=$3; shift 3
-    "$@" >"$tmp/out" 2>"$tmp/err"; local rc=$?
-    if [ "$rc" = "$code" ] && grep -q -- "$pat" "$tmp/err" "$tmp/out"; then echo "ok   $what"; else
-        echo "FAIL $what (exit $rc, want $code; pattern '$pat')"; sed 's/^/     /' "$tmp/err" | head -5
-        fails=$((fails + 1)); fi
-}
 
-check "help" $T sweep --help
-grep -q "usage: trav sweep" "$tmp/out" || { echo "FAIL help text"; fails=$((fails + 1)); }
-check "make terrain" $T terrain synthetic hill --size 20 --cell 0.1 -o "$tmp/t.tif"
-check "sweep" $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 0.5 --headings 4 \
+check "help" 0 $T sweep --help
+grep -q "usage: trav sweep" "$tmp/out" || { echo "FAIL help text"; fail=1; }
+check "make terrain" 0 $T terrain synthetic hill --size 20 --cell 0.1 -o "$tmp/t.tif"
+check "sweep" 0 $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 0.5 --headings 4 \
     --speed 0.8,1.3 --threads 2 -o "$tmp/m.tif"
-[ -s "$tmp/m.tif" ] || { echo "FAIL no output"; fails=$((fails + 1)); }
+[ -s "$tmp/m.tif" ] || { echo "FAIL no output"; fail=1; }
 grep -q "40 x 40 points x 4 headings x 2 speeds" "$tmp/err" || {
-    echo "FAIL summary line"; cat "$tmp/err"; fails=$((fails + 1)); }
+    echo "FAIL summary line"; cat "$tmp/err"; fail=1; }
 # progress into a log (stderr not a terminal): lines with the rate and the time left, the last once
 grep -Eq "^trav sweep: 100%, [0-9]+ points/s, ETA 0m00s$" "$tmp/err" && echo "ok   progress line in a log" || {
-    echo "FAIL no progress line with rate and ETA"; cat "$tmp/err"; fails=$((fails + 1)); }
-[ "$(grep -c "^trav sweep: 100%" "$tmp/err")" = 1 ] || { echo "FAIL the last progress line twice"; fails=$((fails + 1)); }
+    echo "FAIL no progress line with rate and ETA"; cat "$tmp/err"; fail=1; }
+[ "$(grep -c "^trav sweep: 100%" "$tmp/err")" = 1 ] || { echo "FAIL the last progress line twice"; fail=1; }
 if command -v gdalinfo >/dev/null; then
     gdalinfo -stats "$tmp/m.tif" >"$tmp/info" 2>/dev/null
     nb=$(grep -c "^Band " "$tmp/info")
-    [ "$nb" = 24 ] || { echo "FAIL band count $nb != 24"; fails=$((fails + 1)); }
+    [ "$nb" = 24 ] || { echo "FAIL band count $nb != 24"; fail=1; }
     grep -q "Description = L h=0deg v=0.80" "$tmp/info" &&
         grep -q "Description = A h=270deg v=1.30" "$tmp/info" &&
-        grep -q "NoData Value=nan" "$tmp/info" || { echo "FAIL band descriptions / nodata"; fails=$((fails + 1)); }
-    grep -q "Size is 40, 40" "$tmp/info" || { echo "FAIL raster size"; fails=$((fails + 1)); }
+        grep -q "NoData Value=nan" "$tmp/info" || { echo "FAIL band descriptions / nodata"; fail=1; }
+    grep -q "Size is 40, 40" "$tmp/info" || { echo "FAIL raster size"; fail=1; }
     echo "ok   gdalinfo checks"
 fi
 # Thread count does not change the maps.
-check "sweep 1 thread" $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 0.5 --headings 4 \
+check "sweep 1 thread" 0 $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 0.5 --headings 4 \
     --speed 0.8,1.3 --threads 1 --quiet -o "$tmp/m1.tif"
 if command -v gdalinfo >/dev/null; then
     gdalinfo -checksum "$tmp/m.tif" | grep Checksum >"$tmp/c2"
     gdalinfo -checksum "$tmp/m1.tif" | grep Checksum >"$tmp/c1"
     cmp -s "$tmp/c1" "$tmp/c2" && echo "ok   1 vs 2 threads identical" ||
-        { echo "FAIL 1 vs 2 threads differ"; fails=$((fails + 1)); }
+        { echo "FAIL 1 vs 2 threads differ"; fail=1; }
 fi
-check "region" $T sweep --terrain "$tmp/t.tif" --weights $W --region 6,14,6,14 --spacing 1 \
+check "region" 0 $T sweep --terrain "$tmp/t.tif" --weights $W --region 6,14,6,14 --spacing 1 \
     --quiet -o "$tmp/r.tif"
-check "info" $T sweep --info --weights $W
-grep -q "trav-cnn-1" "$tmp/out" || { echo "FAIL info output"; fails=$((fails + 1)); }
+check "info" 0 $T sweep --info --weights $W
+grep -q "trav-cnn-1" "$tmp/out" || { echo "FAIL info output"; fail=1; }
 
 # Bad input.
 expect "speed outside trained range warns" 0 "outside the range" \
@@ -81,11 +62,11 @@ expect "region outside terrain" 1 "not inside the terrain" \
     $T sweep --terrain "$tmp/t.tif" --weights $W --region 100,110,100,110 -o "$tmp/x.tif"
 expect "spacing larger than terrain" 1 "spacing" \
     $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 50 -o "$tmp/x.tif"
-[ ! -e "$tmp/x.tif" ] || { echo "FAIL a failed run left an output"; fails=$((fails + 1)); }
+[ ! -e "$tmp/x.tif" ] || { echo "FAIL a failed run left an output"; fail=1; }
 
 # --- command line: -q, lists, repeated speeds and headings -----------------------
-check "-q is --quiet" $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 2 --headings 2 -q -o "$tmp/q.tif"
-grep -q "trav sweep:" "$tmp/err" && { echo "FAIL -q printed a summary"; fails=$((fails + 1)); }
+check "-q is --quiet" 0 $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 2 --headings 2 -q -o "$tmp/q.tif"
+grep -q "trav sweep:" "$tmp/err" && { echo "FAIL -q printed a summary"; fail=1; }
 for v in 1,,2 ,1 1, ,; do
     expect "--speed '$v' refused" 2 "empty element" $T sweep --terrain "$tmp/t.tif" --weights $W --speed "$v" -o "$tmp/x.tif"
 done
@@ -98,7 +79,7 @@ expect "--nodata other" 2 "give refuse" $T sweep --terrain "$tmp/t.tif" --weight
 expect "--region with 3 numbers" 2 "4 numbers, got 3" $T sweep --terrain "$tmp/t.tif" --weights $W --region 1,2,3 -o "$tmp/x.tif"
 expect "--region XMIN > XMAX" 2 "XMIN must be below XMAX" $T sweep --terrain "$tmp/t.tif" --weights $W --region 9,2,3,9 -o "$tmp/x.tif"
 expect "--region and --region-edges" 2 "either --region or --region-edges" $T sweep --terrain "$tmp/t.tif" --weights $W --region 6,14,6,14 --region-edges 6,14,6,14 -o "$tmp/x.tif"
-[ ! -e "$tmp/x.tif" ] || { echo "FAIL a refused command line left an output"; fails=$((fails + 1)); }
+[ ! -e "$tmp/x.tif" ] || { echo "FAIL a refused command line left an output"; fail=1; }
 
 # --- DEMs in UTM with holes (ESRI ASCII grids with a .prj) ------------------------
 python3 - "$tmp" <<'PY'
@@ -128,14 +109,14 @@ asc("zone34", zone=34)
 PY
 U=(--weights $W --headings 4 --spacing 0.5)
 expect "holes refused by default" 1 "or give --nodata mask" $T sweep --terrain "$tmp/holes.asc" "${U[@]}" -o "$tmp/x.tif"
-check "--nodata mask" $T sweep --terrain "$tmp/holes.asc" "${U[@]}" --nodata mask --dump-raw "$tmp/mask.raw" -o "$tmp/mask.tif"
-grep -q "masked: patch touches a DEM hole" "$tmp/err" || { echo "FAIL mask summary"; cat "$tmp/err"; fails=$((fails + 1)); }
-check "the same DEM without holes" $T sweep --terrain "$tmp/full.asc" "${U[@]}" -q --dump-raw "$tmp/full.raw" -o "$tmp/full.tif"
-check "--nodata mask, tiled" $T sweep --terrain "$tmp/holes.asc" "${U[@]}" --nodata mask --tile-size 9 -q --dump-raw "$tmp/maskt.raw" -o "$tmp/maskt.tif"
+check "--nodata mask" 0 $T sweep --terrain "$tmp/holes.asc" "${U[@]}" --nodata mask --dump-raw "$tmp/mask.raw" -o "$tmp/mask.tif"
+grep -q "masked: patch touches a DEM hole" "$tmp/err" || { echo "FAIL mask summary"; cat "$tmp/err"; fail=1; }
+check "the same DEM without holes" 0 $T sweep --terrain "$tmp/full.asc" "${U[@]}" -q --dump-raw "$tmp/full.raw" -o "$tmp/full.tif"
+check "--nodata mask, tiled" 0 $T sweep --terrain "$tmp/holes.asc" "${U[@]}" --nodata mask --tile-size 9 -q --dump-raw "$tmp/maskt.raw" -o "$tmp/maskt.tif"
 cmp -s "$tmp/mask.raw" "$tmp/maskt.raw" && echo "ok   masked maps: tiled = untiled, bit for bit" \
-    || { echo "FAIL masked maps differ tiled vs untiled"; fails=$((fails + 1)); }
+    || { echo "FAIL masked maps differ tiled vs untiled"; fail=1; }
 python3 - "$tmp" <<'PY' && echo "ok   masked points: NaN near the holes, the unmasked ones equal the hole-free sweep" \
-    || { echo "FAIL mask contents"; fails=$((fails + 1)); }
+    || { echo "FAIL mask contents"; fail=1; }
 import array, math, sys
 d = sys.argv[1]
 a, b = array.array("f"), array.array("f")
@@ -165,57 +146,57 @@ PY
 expect "pixel-edge bounds given as --region: refused with a hint" 1 "give them with --region-edges" \
     $T sweep --terrain "$tmp/full.asc" "${U[@]}" --region 500000,500016.1,6400000,6400016.1 -o "$tmp/x.tif"
 grep -q "region \[500000.000, 500016.100\] x \[6400000.000, 6400016.100\] is not inside the terrain: its pixel centres cover \[500000.050, 500016.050\] x \[6400000.050, 6400016.050\], its pixel edges \[500000.000, 500016.100\] x \[6400000.000, 6400016.100\] (CRS: WGS 84 / UTM zone 33N" "$tmp/err" \
-    && echo "ok   region message: coordinates in full, the CRS named" || { echo "FAIL region message"; cat "$tmp/err"; fails=$((fails + 1)); }
-check "--region-edges with gdalinfo's bounds" $T sweep --terrain "$tmp/full.asc" "${U[@]}" \
+    && echo "ok   region message: coordinates in full, the CRS named" || { echo "FAIL region message"; cat "$tmp/err"; fail=1; }
+check "--region-edges with gdalinfo's bounds" 0 $T sweep --terrain "$tmp/full.asc" "${U[@]}" \
     --region-edges 500000,500016.1,6400000,6400016.1 --dump-raw "$tmp/edges.raw" -o "$tmp/edges.tif"
 cmp -s "$tmp/edges.raw" "$tmp/full.raw" && echo "ok   --region-edges of the whole raster = the whole terrain" \
-    || { echo "FAIL --region-edges grid"; fails=$((fails + 1)); }
+    || { echo "FAIL --region-edges grid"; fail=1; }
 expect "--region-edges outside the raster" 1 "is not inside the raster" \
     $T sweep --terrain "$tmp/full.asc" "${U[@]}" --region-edges 499999,500016,6400000,6400016 -o "$tmp/x.tif"
-check "--tap" $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 1 --tap -o "$tmp/tap.tif"
-grep -q "15 x 15 points x 8 headings" "$tmp/err" || { echo "FAIL --tap grid"; cat "$tmp/err"; fails=$((fails + 1)); }
+check "--tap" 0 $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 1 --tap -o "$tmp/tap.tif"
+grep -q "15 x 15 points x 8 headings" "$tmp/err" || { echo "FAIL --tap grid"; cat "$tmp/err"; fail=1; }
 expect "--tap: the maps' pixel edges on whole metres" 1 "the maps cover \[500001.000, 500016.000\] x \[6400001.000, 6400016.000\] (pixel edges; CRS: WGS 84 / UTM zone 33N" \
     $T plan --maps "$tmp/tap.tif" --from 0,0 --to 500008,6400008 -o "$tmp/x.geojson"
-check "--tap with a region" $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 2 --headings 2 --tap --region 500000.3,500011.9,6400000.3,6400011.9 -o "$tmp/tapr.tif"
-grep -q "4 x 4 points" "$tmp/err" || { echo "FAIL --tap region grid"; cat "$tmp/err"; fails=$((fails + 1)); }
+check "--tap with a region" 0 $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 2 --headings 2 --tap --region 500000.3,500011.9,6400000.3,6400011.9 -o "$tmp/tapr.tif"
+grep -q "4 x 4 points" "$tmp/err" || { echo "FAIL --tap region grid"; cat "$tmp/err"; fail=1; }
 expect "--tap leaving no whole pixel" 1 "holds no whole pixel of 2 m at multiples of the spacing" \
     $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 2 --tap --region 500000.3,500001.9,6400000.3,6400011.9 -o "$tmp/x.tif"
 
 # --- compare: the CRS of both maps -------------------------------------------------
-check "maps in UTM zone 34N" $T sweep --terrain "$tmp/zone34.asc" "${U[@]}" -q -o "$tmp/z34.tif"
+check "maps in UTM zone 34N" 0 $T sweep --terrain "$tmp/zone34.asc" "${U[@]}" -q -o "$tmp/z34.tif"
 expect "compare refuses maps in other CRS" 1 "are in different coordinate systems" $T compare "$tmp/full.tif" "$tmp/z34.tif"
-grep -q "UTM zone 33N" "$tmp/err" && grep -q "UTM zone 34N" "$tmp/err" || { echo "FAIL compare CRS names"; fails=$((fails + 1)); }
+grep -q "UTM zone 33N" "$tmp/err" && grep -q "UTM zone 34N" "$tmp/err" || { echo "FAIL compare CRS names"; fail=1; }
 cp "$tmp/full.asc" "$tmp/nocrs.asc"
-check "maps without a CRS" $T sweep --terrain "$tmp/nocrs.asc" "${U[@]}" -q -o "$tmp/nocrs.tif"
+check "maps without a CRS" 0 $T sweep --terrain "$tmp/nocrs.asc" "${U[@]}" -q -o "$tmp/nocrs.tif"
 expect "compare warns when one map has no CRS" 0 "compared on the grid alone" $T compare "$tmp/full.tif" "$tmp/nocrs.tif"
 
 # --- parts: terrain and options fingerprints -------------------------------------------
 P=(--weights $W --headings 2 --spacing 1 --tile-size 8 -q)
-check "part 0/2" $T sweep --terrain "$tmp/full.asc" "${P[@]}" --part 0/2 -o "$tmp/p0.tif"
-check "part 1/2" $T sweep --terrain "$tmp/full.asc" "${P[@]}" --part 1/2 -o "$tmp/p1.tif"
-check "part 1/2 of another terrain on the same grid" $T sweep --terrain "$tmp/other.asc" "${P[@]}" --part 1/2 -o "$tmp/p1o.tif"
-check "part 1/2 with other options" $T sweep --terrain "$tmp/full.asc" "${P[@]}" --raw --part 1/2 -o "$tmp/p1r.tif"
+check "part 0/2" 0 $T sweep --terrain "$tmp/full.asc" "${P[@]}" --part 0/2 -o "$tmp/p0.tif"
+check "part 1/2" 0 $T sweep --terrain "$tmp/full.asc" "${P[@]}" --part 1/2 -o "$tmp/p1.tif"
+check "part 1/2 of another terrain on the same grid" 0 $T sweep --terrain "$tmp/other.asc" "${P[@]}" --part 1/2 -o "$tmp/p1o.tif"
+check "part 1/2 with other options" 0 $T sweep --terrain "$tmp/full.asc" "${P[@]}" --raw --part 1/2 -o "$tmp/p1r.tif"
 cp "$tmp/full.asc" "$tmp/copy.asc"; cp "$tmp/full.prj" "$tmp/copy.prj"
-check "part 1/2 from a copy of the terrain" $T sweep --terrain "$tmp/copy.asc" "${P[@]}" --part 1/2 -o "$tmp/p1c.tif"
-check "merge" $T sweep merge -q -o "$tmp/merged.tif" "$tmp/p0.tif" "$tmp/p1.tif"
-check "merge with a part from a copy of the terrain" $T sweep merge -q -o "$tmp/merged2.tif" "$tmp/p0.tif" "$tmp/p1c.tif"
+check "part 1/2 from a copy of the terrain" 0 $T sweep --terrain "$tmp/copy.asc" "${P[@]}" --part 1/2 -o "$tmp/p1c.tif"
+check "merge" 0 $T sweep merge -q -o "$tmp/merged.tif" "$tmp/p0.tif" "$tmp/p1.tif"
+check "merge with a part from a copy of the terrain" 0 $T sweep merge -q -o "$tmp/merged2.tif" "$tmp/p0.tif" "$tmp/p1c.tif"
 expect "merge refuses a part of another terrain" 1 "was computed on another terrain than" \
     $T sweep merge -o "$tmp/x.tif" "$tmp/p0.tif" "$tmp/p1o.tif"
-grep -q "other.asc" "$tmp/err" || { echo "FAIL merge names the terrain"; fails=$((fails + 1)); }
+grep -q "other.asc" "$tmp/err" || { echo "FAIL merge names the terrain"; fail=1; }
 expect "merge refuses a part with other options" 1 "was computed with other options than" \
     $T sweep merge -o "$tmp/x.tif" "$tmp/p0.tif" "$tmp/p1r.tif"
-grep -q "raw=1" "$tmp/err" || { echo "FAIL merge shows the options"; fails=$((fails + 1)); }
-[ ! -e "$tmp/x.tif" ] || { echo "FAIL a refused merge left an output"; fails=$((fails + 1)); }
+grep -q "raw=1" "$tmp/err" || { echo "FAIL merge shows the options"; fail=1; }
+[ ! -e "$tmp/x.tif" ] || { echo "FAIL a refused merge left an output"; fail=1; }
 
 # --- provenance metadata, --info MAPS.tif, --cog, --co ----------------------------------------
 meta() { sed -n "s/^  $1=//p" "$2"; } # KEY, an --info output
-check "--info MAPS.tif" $T sweep --info "$tmp/m.tif"
+check "--info MAPS.tif" 0 $T sweep --info "$tmp/m.tif"
 cp "$tmp/out" "$tmp/minfo"
 ver=$($T version | sed -n 's/.*(libtrav \(.*\))$/\1/p')
 [ -n "$ver" ] && [ "$(meta TRAV_VERSION "$tmp/minfo")" = "$ver" ] && echo "ok   TRAV_VERSION = libtrav $ver" \
-    || { echo "FAIL TRAV_VERSION '$(meta TRAV_VERSION "$tmp/minfo")' vs '$ver'"; fails=$((fails + 1)); }
+    || { echo "FAIL TRAV_VERSION '$(meta TRAV_VERSION "$tmp/minfo")' vs '$ver'"; fail=1; }
 [ "$(meta TRAV_WEIGHTS_SHA256 "$tmp/minfo")" = "$(sha256sum $W | cut -d' ' -f1)" ] && echo "ok   TRAV_WEIGHTS_SHA256 = sha256sum of the weights" \
-    || { echo "FAIL TRAV_WEIGHTS_SHA256 $(meta TRAV_WEIGHTS_SHA256 "$tmp/minfo")"; fails=$((fails + 1)); }
+    || { echo "FAIL TRAV_WEIGHTS_SHA256 $(meta TRAV_WEIGHTS_SHA256 "$tmp/minfo")"; fail=1; }
 pm_ok=1
 for kv in "TRAV_WEIGHTS=$W" "TRAV_SPEEDS=0.8,1.3" "TRAV_SPEED_UNIT=m/s" "TRAV_HEADINGS_DEG=0,90,180,270" \
     "TRAV_SPACING_M=0.5" "TRAV_TERRAIN=$tmp/t.tif" "TRAV_TERRAIN_BAND=1" "TRAV_NODATA_MODE=refuse" "TRAV_CLAMPED=yes" \
@@ -228,47 +209,47 @@ meta TRAV_COMMAND "$tmp/minfo" | has "trav sweep --terrain $tmp/t.tif --weights 
 meta TRAV_TERRAIN_FINGERPRINT "$tmp/minfo" | has '^[0-9a-f]\{8\}$' || { echo "FAIL TRAV_TERRAIN_FINGERPRINT"; pm_ok=0; }
 grep -q "^layout        -$" "$tmp/minfo" && grep -q "^overviews     0$" "$tmp/minfo" && grep -q "^compression   DEFLATE$" "$tmp/minfo" \
     && grep -q "^  24  A h=270deg v=1.30$" "$tmp/minfo" || { echo "FAIL --info layout / bands"; cat "$tmp/minfo"; pm_ok=0; }
-((pm_ok)) && echo "ok   provenance: speeds, unit, headings, spacing, terrain, weights and their training, command" || fails=$((fails + 1))
-check "a quoted argument in TRAV_COMMAND" $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 2 --headings 2 -q --heading-deg "0, 90" -o "$tmp/q2.tif"
+((pm_ok)) && echo "ok   provenance: speeds, unit, headings, spacing, terrain, weights and their training, command" || fail=1
+check "a quoted argument in TRAV_COMMAND" 0 $T sweep --terrain "$tmp/t.tif" --weights $W --spacing 2 --headings 2 -q --heading-deg "0, 90" -o "$tmp/q2.tif"
 $T sweep --info "$tmp/q2.tif" | has "^  TRAV_COMMAND=.* --heading-deg '0, 90' -o $tmp/q2.tif$" && echo "ok   TRAV_COMMAND quotes like a shell" \
-    || { echo "FAIL TRAV_COMMAND quoting: $($T sweep --info "$tmp/q2.tif" | grep TRAV_COMMAND)"; fails=$((fails + 1)); }
+    || { echo "FAIL TRAV_COMMAND quoting: $($T sweep --info "$tmp/q2.tif" | grep TRAV_COMMAND)"; fail=1; }
 if command -v gdalinfo >/dev/null; then
     gdalinfo "$tmp/m.tif" | has "TRAV_SPEED_UNIT=m/s" && echo "ok   gdalinfo shows the provenance" \
-        || { echo "FAIL gdalinfo metadata"; fails=$((fails + 1)); }
+        || { echo "FAIL gdalinfo metadata"; fail=1; }
 fi
 # A COG: 40 m at 0.25 m = 160 x 160 points, blocks of 128 -> one overview of 80 x 80.
-check "terrain for the COG" $T terrain procedural --seed 5 --size 40 --cell 0.1 -o "$tmp/c40.tif"
+check "terrain for the COG" 0 $T terrain procedural --seed 5 --size 40 --cell 0.1 -o "$tmp/c40.tif"
 C=(--weights $W --spacing 0.25 --headings 2 -q)
-check "sweep, plain GeoTIFF" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" -o "$tmp/plain.tif"
-check "sweep --cog --co BLOCKSIZE=128" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog --co BLOCKSIZE=128 -o "$tmp/cog.tif"
-check "--info of the COG" $T sweep --info "$tmp/cog.tif"
+check "sweep, plain GeoTIFF" 0 $T sweep --terrain "$tmp/c40.tif" "${C[@]}" -o "$tmp/plain.tif"
+check "sweep --cog --co BLOCKSIZE=128" 0 $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog --co BLOCKSIZE=128 -o "$tmp/cog.tif"
+check "--info of the COG" 0 $T sweep --info "$tmp/cog.tif"
 grep -q "^layout        COG (Cloud-Optimized GeoTIFF)$" "$tmp/out" && grep -q "^overviews     1: 80 x 80$" "$tmp/out" \
     && grep -q "^blocks        128 x 128$" "$tmp/out" && grep -q "^compression   DEFLATE$" "$tmp/out" \
     && grep -q "^  TRAV_SPEED_UNIT=m/s$" "$tmp/out" && grep -q "^  6  A h=180deg v=1.30$" "$tmp/out" \
-    && echo "ok   COG layout, overviews, tiling, metadata and bands kept" || { echo "FAIL COG info"; cat "$tmp/out"; fails=$((fails + 1)); }
-ls "$tmp" | has '\.tmp' && { echo "FAIL the COG left a temporary: $(ls "$tmp" | grep '\.tmp')"; fails=$((fails + 1)); }
+    && echo "ok   COG layout, overviews, tiling, metadata and bands kept" || { echo "FAIL COG info"; cat "$tmp/out"; fail=1; }
+ls "$tmp" | has '\.tmp' && { echo "FAIL the COG left a temporary: $(ls "$tmp" | grep '\.tmp')"; fail=1; }
 $T compare "$tmp/plain.tif" "$tmp/plain.tif" --json >"$tmp/c1.json" 2>/dev/null
 $T compare "$tmp/plain.tif" "$tmp/cog.tif" --json >"$tmp/c2.json" 2>/dev/null
-python3 - "$tmp/c1.json" "$tmp/c2.json" <<'PY' && echo "ok   the COG holds the same values and nodata" || { echo "FAIL COG values"; fails=$((fails + 1)); }
+python3 - "$tmp/c1.json" "$tmp/c2.json" <<'PY' && echo "ok   the COG holds the same values and nodata" || { echo "FAIL COG values"; fail=1; }
 import json, sys
 a, b = (json.load(open(f)) for f in sys.argv[1:3])
 assert len(b["bands"]) == 6
 for x, y in zip(a["bands"], b["bands"]):
     assert x["cells"] == y["cells"] > 0 and y["mae"] == 0 and y["rmse"] == 0, (x, y)
 PY
-check "sweep --cog, default blocks of 512" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog -o "$tmp/cog512.tif"
+check "sweep --cog, default blocks of 512" 0 $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog -o "$tmp/cog512.tif"
 $T sweep --info "$tmp/cog512.tif" >"$tmp/out"
 grep -q "^layout        COG" "$tmp/out" && grep -q "^blocks        512 x 512$" "$tmp/out" && grep -q "^overviews     0$" "$tmp/out" \
-    && echo "ok   a COG smaller than one block needs no overview" || { echo "FAIL COG 512"; cat "$tmp/out"; fails=$((fails + 1)); }
-check "--co COMPRESS=ZSTD --co PREDICTOR=2" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --co COMPRESS=ZSTD --co PREDICTOR=2 -o "$tmp/zstd.tif"
+    && echo "ok   a COG smaller than one block needs no overview" || { echo "FAIL COG 512"; cat "$tmp/out"; fail=1; }
+check "--co COMPRESS=ZSTD --co PREDICTOR=2" 0 $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --co COMPRESS=ZSTD --co PREDICTOR=2 -o "$tmp/zstd.tif"
 $T sweep --info "$tmp/zstd.tif" >"$tmp/out"
 grep -q "^compression   ZSTD$" "$tmp/out" && grep -q "^predictor     2$" "$tmp/out" && grep -q "^layout        -$" "$tmp/out" \
-    && echo "ok   --co reaches the GTiff driver" || { echo "FAIL --co"; cat "$tmp/out"; fails=$((fails + 1)); }
-check "--cog --co COMPRESS=ZSTD" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog --co COMPRESS=ZSTD --co BLOCKSIZE=128 -o "$tmp/cogz.tif"
+    && echo "ok   --co reaches the GTiff driver" || { echo "FAIL --co"; cat "$tmp/out"; fail=1; }
+check "--cog --co COMPRESS=ZSTD" 0 $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog --co COMPRESS=ZSTD --co BLOCKSIZE=128 -o "$tmp/cogz.tif"
 $T sweep --info "$tmp/cogz.tif" | has "^compression   ZSTD$" && echo "ok   --co reaches the COG driver" \
-    || { echo "FAIL --cog --co"; fails=$((fails + 1)); }
+    || { echo "FAIL --cog --co"; fail=1; }
 if command -v gdalinfo >/dev/null; then
-    gdalinfo "$tmp/cog.tif" | has "LAYOUT=COG" && echo "ok   gdalinfo: LAYOUT=COG" || { echo "FAIL gdalinfo COG"; fails=$((fails + 1)); }
+    gdalinfo "$tmp/cog.tif" | has "LAYOUT=COG" && echo "ok   gdalinfo: LAYOUT=COG" || { echo "FAIL gdalinfo COG"; fail=1; }
 fi
 expect "--co without =" 2 "give a creation option as NAME=VALUE" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --co ZSTD -o "$tmp/x.tif"
 expect "--co unknown value" 2 "'FOO' is an unexpected value for COMPRESS" $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --co COMPRESS=FOO -o "$tmp/x.tif"
@@ -279,7 +260,7 @@ expect "--cog --co of the GTiff driver" 2 "driver COG does not support creation 
 expect "--cog with --part" 2 "give --cog to .trav sweep merge." $T sweep --terrain "$tmp/c40.tif" "${C[@]}" --cog --part 0/2 -o "$tmp/x.tif"
 expect "--info of a missing map" 1 "nonexistent" $T sweep --info "$tmp/nonexistent.tif"
 expect "--info with two files" 2 "unexpected argument" $T sweep --info "$tmp/m.tif" "$tmp/m.tif"
-[ ! -e "$tmp/x.tif" ] || { echo "FAIL a refused --co left an output"; fails=$((fails + 1)); }
+[ ! -e "$tmp/x.tif" ] || { echo "FAIL a refused --co left an output"; fail=1; }
 
 # --- where the weights are found ----------------------------------------------------------
 R=$PWD
@@ -287,14 +268,14 @@ mkdir -p "$tmp/elsewhere"
 (cd "$tmp/elsewhere" && env -u TRAV_WEIGHTS "$TA" sweep --info) >"$tmp/out" 2>"$tmp/err" \
     && grep -q "^file  *$R/weights/trav-default.trvw" "$tmp/out" \
     && echo "ok   from another directory: the source tree's weights next to bin/" \
-    || { echo "FAIL weights next to the executable"; cat "$tmp/out" "$tmp/err"; fails=$((fails + 1)); }
-check "--weights NAME: weights/NAME.trvw" env -u TRAV_WEIGHTS $T sweep --info --weights trav-default
-grep -q "^file  *./weights/trav-default.trvw" "$tmp/out" || { echo "FAIL bare weights name"; cat "$tmp/out"; fails=$((fails + 1)); }
+    || { echo "FAIL weights next to the executable"; cat "$tmp/out" "$tmp/err"; fail=1; }
+check "--weights NAME: weights/NAME.trvw" 0 env -u TRAV_WEIGHTS $T sweep --info --weights trav-default
+grep -q "^file  *./weights/trav-default.trvw" "$tmp/out" || { echo "FAIL bare weights name"; cat "$tmp/out"; fail=1; }
 expect "--weights NAME not found: the places searched" 1 "cannot find the network weights 'no-such-net'" \
     $T sweep --terrain "$tmp/t.tif" --weights no-such-net -o "$tmp/x.tif"
 grep -q "./weights/no-such-net.trvw" "$tmp/err" && grep -q "share/libtrav/weights/no-such-net.trvw" "$tmp/err" \
-    || { echo "FAIL search list"; cat "$tmp/err"; fails=$((fails + 1)); }
+    || { echo "FAIL search list"; cat "$tmp/err"; fail=1; }
 expect "TRAV_WEIGHTS is used" 1 "$tmp/env.trvw" env TRAV_WEIGHTS="$tmp/env.trvw" $T sweep --terrain "$tmp/t.tif" -o "$tmp/x.tif"
 
-echo "test_sweep_cli: $fails failure(s)"
-((fails == 0))
+if ((fail)); then echo "test_sweep_cli: failed"; exit 1; fi
+echo "test_sweep_cli: all ok"

@@ -5,27 +5,11 @@
 # --snap and the default give the same floats tiled and untiled; option errors.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
-T=${TRAV:-./bin/trav}
+. tests/cli/lib.sh
 W=tests/data/cnn/golden.trvw
 H=tests/data/real/hawaii_w05.tif
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-fail() { echo "FAIL $*"; fails=$((fails + 1)); }
-check() { # description, then a command that must succeed
-    local what=$1; shift
-    if "$@" >"$tmp/out" 2>"$tmp/err"; then echo "ok   $what"; else
-        echo "FAIL $what"; sed 's/^/     /' "$tmp/err" | head -5; fails=$((fails + 1)); fi
-}
-expect() { # description, expected exit code, stderr pattern, command...
-    local what=$1 code=$2 pat=$3; shift 3
-    "$@" >"$tmp/out" 2>"$tmp/err"; local rc=$?
-    if [ "$rc" = "$code" ] && grep -c -- "$pat" "$tmp/err" "$tmp/out" >/dev/null; then echo "ok   $what"; else
-        echo "FAIL $what (exit $rc, want $code; pattern '$pat')"; sed 's/^/     /' "$tmp/err" | head -5
-        fails=$((fails + 1)); fi
-}
 same() { # description, file a, file b
-    if cmp -s "$2" "$3"; then echo "ok   $1"; else fail "$1 ($(cmp -l "$2" "$3" 2>/dev/null | wc -l) bytes differ)"; fi
+    if cmp -s "$2" "$3"; then echo "ok   $1"; else bad "$1 ($(cmp -l "$2" "$3" 2>/dev/null | wc -l) bytes differ)"; fi
 }
 maxdiff() { # raw a, raw b -> max |a - b| over the finite values, or "nanmask" when NaNs differ
     python3 - "$1" "$2" <<'PY'
@@ -45,55 +29,55 @@ PY
 
 S=(--terrain $H --weights $W --threads 2 --quiet)
 # 0.5 m is not a whole number of patch cells (0.15625 m): the default samples per patch.
-check "default 0.5 m" $T sweep "${S[@]}" --spacing 0.5 --headings 4 --dump-raw "$tmp/a.raw" -o "$tmp/a.tif"
-check "--exact 0.5 m" $T sweep "${S[@]}" --spacing 0.5 --headings 4 --exact --dump-raw "$tmp/b.raw" -o "$tmp/b.tif"
+check "default 0.5 m" 0 $T sweep "${S[@]}" --spacing 0.5 --headings 4 --dump-raw "$tmp/a.raw" -o "$tmp/a.tif"
+check "--exact 0.5 m" 0 $T sweep "${S[@]}" --spacing 0.5 --headings 4 --exact --dump-raw "$tmp/b.raw" -o "$tmp/b.tif"
 same "default == --exact at 0.5 m" "$tmp/a.raw" "$tmp/b.raw"
 # 0.625 m = 4 cells: the axis headings go through the rotated grid.
-check "default 0.625 m" $T sweep "${S[@]}" --spacing 0.625 --headings 8 --dump-raw "$tmp/c.raw" -o "$tmp/c.tif"
-check "--exact 0.625 m" $T sweep "${S[@]}" --spacing 0.625 --headings 8 --exact --dump-raw "$tmp/d.raw" -o "$tmp/d.tif"
+check "default 0.625 m" 0 $T sweep "${S[@]}" --spacing 0.625 --headings 8 --dump-raw "$tmp/c.raw" -o "$tmp/c.tif"
+check "--exact 0.625 m" 0 $T sweep "${S[@]}" --spacing 0.625 --headings 8 --exact --dump-raw "$tmp/d.raw" -o "$tmp/d.tif"
 d=$(maxdiff "$tmp/c.raw" "$tmp/d.raw")
 echo "     default vs --exact at 0.625 m: max |diff| $d"
 python3 -c "import sys; sys.exit(0 if '$d' != 'nanmask' and float('$d') <= 1e-5 else 1)" ||
-    fail "default within 1e-5 of --exact at 0.625 m ($d)"
+    bad "default within 1e-5 of --exact at 0.625 m ($d)"
 # (a 0.25 m DEM and 0.625 m points: both paths find the same dyadic coordinates, same bits)
 same "default == --exact at 0.625 m on a 0.25 m DEM, bit for bit" "$tmp/c.raw" "$tmp/d.raw"
-check "default 0.625 m, tiles of 16" $T sweep "${S[@]}" --spacing 0.625 --headings 8 --tile-size 16 \
+check "default 0.625 m, tiles of 16" 0 $T sweep "${S[@]}" --spacing 0.625 --headings 8 --tile-size 16 \
     --dump-raw "$tmp/e.raw" -o "$tmp/e.tif"
 same "default 0.625 m: tiled 16 == untiled" "$tmp/c.raw" "$tmp/e.raw"
 # --snap: every heading through the grid; tiles of 32 and 25 give the same floats.
-check "--snap 0.5 m" $T sweep "${S[@]}" --spacing 0.5 --headings 4 --snap --dump-raw "$tmp/f.raw" -o "$tmp/f.tif"
-check "--snap 0.5 m, tiles of 32" $T sweep "${S[@]}" --spacing 0.5 --headings 4 --snap --tile-size 32 \
+check "--snap 0.5 m" 0 $T sweep "${S[@]}" --spacing 0.5 --headings 4 --snap --dump-raw "$tmp/f.raw" -o "$tmp/f.tif"
+check "--snap 0.5 m, tiles of 32" 0 $T sweep "${S[@]}" --spacing 0.5 --headings 4 --snap --tile-size 32 \
     --dump-raw "$tmp/g.raw" -o "$tmp/g.tif"
 same "--snap: tiled 32 == untiled" "$tmp/f.raw" "$tmp/g.raw"
 d=$(maxdiff "$tmp/a.raw" "$tmp/f.raw")
 echo "     --snap vs --exact at 0.5 m (golden model): max |diff| $d"
-[ "$d" != nanmask ] || fail "--snap changes the nodata mask"
+[ "$d" != nanmask ] || bad "--snap changes the nodata mask"
 if command -v gdalinfo >/dev/null; then
-    gdalinfo "$tmp/f.tif" 2>/dev/null | grep -c "TRAV_SAMPLING=snap" >/dev/null || fail "TRAV_SAMPLING metadata"
+    gdalinfo "$tmp/f.tif" 2>/dev/null | grep -c "TRAV_SAMPLING=snap" >/dev/null || bad "TRAV_SAMPLING metadata"
 fi
 expect "--snap with --exact" 2 "at most one" $T sweep "${S[@]}" --snap --exact -o "$tmp/x.tif"
 # tiles that cut the 16-point blocks: the library lays the whole grid's blocks in every tile
-check "--snap 0.5 m, tiles of 25" $T sweep "${S[@]}" --spacing 0.5 --headings 4 --snap --tile-size 25 \
+check "--snap 0.5 m, tiles of 25" 0 $T sweep "${S[@]}" --spacing 0.5 --headings 4 --snap --tile-size 25 \
     --dump-raw "$tmp/g25.raw" -o "$tmp/g25.tif"
 same "--snap: tiled 25 == untiled" "$tmp/f.raw" "$tmp/g25.raw"
-$T sweep --help 2>&1 | grep -c -- "--snap" >/dev/null || fail "--help names --snap"
+$T sweep --help 2>&1 | grep -c -- "--snap" >/dev/null || bad "--help names --snap"
 # A trav-cnn-2 (dense) model shares its convolutions over the rotated grids:
 # within 1e-5 of its per-patch trunk on the same poses (the default at 0.625 m
 # against --exact), tiled == untiled, and the summary says so.
 D=(--terrain $H --weights tests/data/cnn/golden_dense.trvw --threads 2)
-check "dense model, default 0.625 m" $T sweep "${D[@]}" --spacing 0.625 --headings 8 \
+check "dense model, default 0.625 m" 0 $T sweep "${D[@]}" --spacing 0.625 --headings 8 \
     --dump-raw "$tmp/h.raw" -o "$tmp/h.tif"
-grep -c "with shared convolutions" "$tmp/err" >/dev/null || fail "summary names the shared convolutions"
-check "dense model, --exact 0.625 m" $T sweep "${D[@]}" --quiet --spacing 0.625 --headings 8 --exact \
+grep -c "with shared convolutions" "$tmp/err" >/dev/null || bad "summary names the shared convolutions"
+check "dense model, --exact 0.625 m" 0 $T sweep "${D[@]}" --quiet --spacing 0.625 --headings 8 --exact \
     --dump-raw "$tmp/i.raw" -o "$tmp/i.tif"
 d=$(maxdiff "$tmp/h.raw" "$tmp/i.raw")
 echo "     dense model: shared vs per-patch convolutions at 0.625 m: max |diff| $d"
 python3 -c "import sys; sys.exit(0 if '$d' != 'nanmask' and float('$d') <= 1e-5 else 1)" ||
-    fail "dense model within 1e-5 of --exact at 0.625 m ($d)"
-check "dense model, --snap 0.5 m" $T sweep "${D[@]}" --quiet --spacing 0.5 --headings 4 --snap \
+    bad "dense model within 1e-5 of --exact at 0.625 m ($d)"
+check "dense model, --snap 0.5 m" 0 $T sweep "${D[@]}" --quiet --spacing 0.5 --headings 4 --snap \
     --dump-raw "$tmp/j.raw" -o "$tmp/j.tif"
-check "dense model, --snap 0.5 m, tiles of 32" $T sweep "${D[@]}" --quiet --spacing 0.5 --headings 4 \
+check "dense model, --snap 0.5 m, tiles of 32" 0 $T sweep "${D[@]}" --quiet --spacing 0.5 --headings 4 \
     --snap --tile-size 32 --dump-raw "$tmp/k.raw" -o "$tmp/k.tif"
 same "dense model --snap: tiled 32 == untiled" "$tmp/j.raw" "$tmp/k.raw"
-echo "test_sweep_sampling_cli: $fails failure(s)"
-((fails == 0))
+if ((fail)); then echo "test_sweep_sampling_cli: failed"; exit 1; fi
+echo "test_sweep_sampling_cli: all ok"
