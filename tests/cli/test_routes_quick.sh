@@ -3,32 +3,29 @@
 # (scripts/routes/routes.py --quick, docs/routes.md): it runs, plans with every
 # planner, drives every route, diagnoses every stop, and writes routes.md,
 # routes.json and a figure per failure.  A build without the simulator skips.
-set -u
-T=${TRAV:-./bin/trav}
-fail() { echo "FAIL: $*"; exit 1; }
-if ! $T --version | grep -q '^features:.*\bbullet\b'; then
-    out=$(TRAV=$T PYTHONPATH=python .venv/bin/python scripts/routes/routes.py --quick --out "$(mktemp -d)" 2>&1) \
-        || fail "routes.py --quick failed in a build without the simulator: $out"
-    echo "$out" | grep -q "skipped: this trav was built without the simulator" || fail "no skip message: $out"
-    echo "skip: this trav was built without the simulator (WITH_BULLET=0)"; exit 77
+set -u   # no pipefail: the checks below judge a pipeline by its last command
+. tests/cli/lib.sh
+if ! feature bullet; then
+    out=$(TRAV=$T PYTHONPATH=python .venv/bin/python scripts/routes/routes.py --quick --out "$tmp" 2>&1) \
+        || die "routes.py --quick failed in a build without the simulator: $out"
+    echo "$out" | grep -q "skipped: this trav was built without the simulator" || die "no skip message: $out"
+    skip_suite "this trav was built without the simulator (WITH_BULLET=0)"
 fi
-OUT=$(mktemp -d)
-trap 'rm -rf "$OUT"' EXIT
 t0=$SECONDS
 TRAV=$T TRAV_LIBRARY=${TRAV_LIBRARY:-$PWD/${BUILD:-build}/libtrav.so} PYTHONPATH=python \
-    .venv/bin/python scripts/routes/routes.py --quick --out "$OUT" >"$OUT/log" 2>&1 \
-    || { tail -30 "$OUT/log"; fail "routes.py --quick failed"; }
-echo "ok   routes.py --quick ran in $((SECONDS - t0)) s"
+    .venv/bin/python scripts/routes/routes.py --quick --out "$tmp" >"$tmp/log" 2>&1 \
+    || { tail -30 "$tmp/log"; die "routes.py --quick failed"; }
+ok "routes.py --quick ran in $((SECONDS - t0)) s"
 grep -q "^routes: stops by class: model error [0-9]*, between map points [0-9]*, off-line [0-9]*, turning [0-9]*" \
-    "$OUT/log" || fail "no count of the stops by class"
-[ -s "$OUT/routes.md" ] || fail "no routes.md"
-grep -q "^## Summary" "$OUT/routes.md" || fail "routes.md has no summary"
+    "$tmp/log" || die "no count of the stops by class"
+[ -s "$tmp/routes.md" ] || die "no routes.md"
+grep -q "^## Summary" "$tmp/routes.md" || die "routes.md has no summary"
 missing=0
-for f in $(grep -o '](img/[^)]*)' "$OUT/routes.md" | sed 's/^](//; s/)$//'); do
-    [ -s "$OUT/$f" ] || { echo "missing figure $f"; missing=1; }
+for f in $(grep -o '](img/[^)]*)' "$tmp/routes.md" | sed 's/^](//; s/)$//'); do
+    [ -s "$tmp/$f" ] || { echo "missing figure $f"; missing=1; }
 done
-[ "$missing" = 0 ] || fail "figures missing"
-.venv/bin/python - "$OUT/routes.json" <<'PY' || fail "routes.json"
+[ "$missing" = 0 ] || die "figures missing"
+.venv/bin/python - "$tmp/routes.json" <<'PY' || die "routes.json"
 import json, sys
 r = json.load(open(sys.argv[1]))
 m = r["meta"]
@@ -50,14 +47,14 @@ assert total == len(fails) == sum(r["stops_by_class"].values()), (total, len(fai
 print(f"ok   routes.json: {len(r['routes'])} routes, {len(fails)} stops, every one classified")
 PY
 # a second run takes everything from the cache and gives the same routes
-cp "$OUT/routes.json" "$OUT/first.json"
+cp "$tmp/routes.json" "$tmp/first.json"
 t1=$SECONDS
 TRAV=$T TRAV_LIBRARY=${TRAV_LIBRARY:-$PWD/${BUILD:-build}/libtrav.so} PYTHONPATH=python \
-    .venv/bin/python scripts/routes/routes.py --quick --out "$OUT" >"$OUT/log2" 2>&1 || fail "second run failed"
-.venv/bin/python - "$OUT/first.json" "$OUT/routes.json" <<'PY' || fail "the cached run differs"
+    .venv/bin/python scripts/routes/routes.py --quick --out "$tmp" >"$tmp/log2" 2>&1 || die "second run failed"
+.venv/bin/python - "$tmp/first.json" "$tmp/routes.json" <<'PY' || die "the cached run differs"
 import json, sys
 a, b = (json.load(open(f)) for f in sys.argv[1:])
 assert json.dumps(a["routes"]) == json.dumps(b["routes"])
 PY
-echo "ok   the second run (cached) took $((SECONDS - t1)) s"
-echo "ok   test_routes_quick"
+ok "the second run (cached) took $((SECONDS - t1)) s"
+ok "test_routes_quick"
