@@ -7,19 +7,15 @@
 # renders, so this test cannot pass by probing nothing.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
+. tests/cli/lib.sh
 BUILD=${BUILD:-build}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-ok() { echo "ok   $1"; }
-bad() { echo "FAIL $1"; fail=1; }
 GL_RE='osmesa|libgl[.x]|libglapi|libllvm|libegl|libgbm'
 GL_SYM_RE='^ *U (OSMesa|gl[A-Z]|glu[A-Z])'
 
 core_so=$BUILD/libtrav.so core_a=$BUILD/libtrav.a
 render_so=$BUILD/libtrav-render.so render_a=$BUILD/libtrav-render.a
 for f in "$core_so" "$core_a" "$render_so" "$render_a"; do
-    [ -e "$f" ] || { echo "FAIL $f missing (make lib)"; exit 1; }
+    [ -e "$f" ] || die "$f missing (make lib)"
 done
 
 n=$(readelf -d "$core_so" | grep NEEDED | grep -ciE "$GL_RE")
@@ -37,8 +33,8 @@ n=$(nm -g --defined-only "$core_so" | grep -cE ' T trav_(image|colormap|colorsca
 [ "$n" = 0 ] && ok "libtrav.so defines no picture functions" || bad "libtrav.so still defines $n picture functions"
 # the core's feature query never claims OSMesa
 if [ -x "${PY:-.venv/bin/python}" ]; then
-    has=$("${PY:-.venv/bin/python}" -c 'import ctypes,sys; l=ctypes.CDLL(sys.argv[1]); print(l.trav_has_feature(b"osmesa"))' "$core_so")
-    [ "$has" = 0 ] && ok "trav_has_feature(\"osmesa\") = 0 in the core" || bad "core claims osmesa ($has)"
+    osm=$("${PY:-.venv/bin/python}" -c 'import ctypes,sys; l=ctypes.CDLL(sys.argv[1]); print(l.trav_has_feature(b"osmesa"))' "$core_so")
+    [ "$osm" = 0 ] && ok "trav_has_feature(\"osmesa\") = 0 in the core" || bad "core claims osmesa ($osm)"
 fi
 
 # positive control: libtrav-render with the OSMesa renders does link it
@@ -56,17 +52,17 @@ n=$(readelf -d "$render_so" | grep NEEDED | grep -c 'libtrav\.so\.0')
 [ "$n" = 1 ] && ok "libtrav-render.so links the core libtrav.so.0" || bad "libtrav-render.so does not NEED libtrav.so.0"
 
 # the installed pkg-config files: libtrav.pc names no OSMesa/GL at all
-make -s NODEPS=1 install PREFIX="$tmp/prefix" >/dev/null || { echo "FAIL make install"; exit 1; }
+make -s NODEPS=1 install PREFIX="$tmp/prefix" >/dev/null || die "make install"
 pc=$tmp/prefix/lib/pkgconfig/libtrav.pc
 n=$(grep -E '^(Requires|Requires\.private|Libs|Libs\.private):' "$pc" | grep -ciE 'osmesa|[^a-z]gl[^a-z]|-lgl')
 [ "$n" = 0 ] && ok "libtrav.pc: no OSMesa/GL in Requires/Libs" || { bad "libtrav.pc names OSMesa/GL:"; cat "$pc"; }
 export PKG_CONFIG_PATH=$tmp/prefix/lib/pkgconfig
-libs=$(pkg-config --static --libs libtrav) || { echo "FAIL pkg-config libtrav"; exit 1; }
+libs=$(pkg-config --static --libs libtrav) || die "pkg-config libtrav"
 n=$(echo "$libs" | tr ' ' '\n' | grep -ciE 'osmesa|^-lgl|llvm')
 [ "$n" = 0 ] && ok "pkg-config --static --libs libtrav: $libs" || bad "libtrav's static link line has OSMesa/GL: $libs"
 n=$(echo "$libs" | tr ' ' '\n' | grep -cx -- '-ltrav-render')
 [ "$n" = 0 ] && ok "libtrav.pc does not pull in libtrav-render" || bad "libtrav.pc pulls in libtrav-render"
-rlibs=$(pkg-config --libs libtrav-render) || { echo "FAIL pkg-config libtrav-render"; exit 1; }
+rlibs=$(pkg-config --libs libtrav-render) || die "pkg-config libtrav-render"
 n=$(echo "$rlibs" | tr ' ' '\n' | grep -cxE -- '-ltrav-render|-ltrav')
 [ "$n" = 2 ] && ok "pkg-config --libs libtrav-render: $rlibs" || bad "libtrav-render.pc: $rlibs"
 make -s NODEPS=1 uninstall PREFIX="$tmp/prefix" >/dev/null

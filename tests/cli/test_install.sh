@@ -3,9 +3,9 @@
 # installed tree with pkg-config, one against the core alone (libtrav) and
 # one against the pictures library (libtrav-render), run them, and run the
 # installed trav.
-set -euo pipefail
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+set -uo pipefail
+. tests/cli/lib.sh   # (before set -e: it runs the tree's trav for its features)
+set -e
 make -s NODEPS=1 install PREFIX="$tmp/prefix" >/dev/null
 export PKG_CONFIG_PATH="$tmp/prefix/lib/pkgconfig"
 cat > "$tmp/user.c" <<'C'
@@ -36,9 +36,9 @@ ver=$(sed -n 's/^#define TRAV_VERSION_STRING "\(.*\)"/\1/p' include/trav/common.
 minor=$(sed -n 's/^#define TRAV_VERSION_MINOR //p' include/trav/common.h)
 [[ "$out" == "libtrav $ver patch=success L=1.000" ]]
 # the soname carries the minor version while on 0.x (the ABI rule, docs/architecture.md) ...
-readelf -d "$tmp/prefix/lib/libtrav.so" | grep "SONAME.*\[libtrav\.so\.0\.$minor\]" >/dev/null \
-    || { echo "FAIL soname: $(readelf -d "$tmp/prefix/lib/libtrav.so" | grep SONAME)"; exit 1; }
-readelf -d "$tmp/user" | grep "NEEDED.*\[libtrav\.so\.0\.$minor\]" >/dev/null
+readelf -d "$tmp/prefix/lib/libtrav.so" | has "SONAME.*\[libtrav\.so\.0\.$minor\]" \
+    || die "soname: $(readelf -d "$tmp/prefix/lib/libtrav.so" | grep SONAME)"
+readelf -d "$tmp/user" | has "NEEDED.*\[libtrav\.so\.0\.$minor\]"
 # ... so a program built against the previous minor does not load this one (a stand-in for the old
 # library: an empty libtrav with the old soname, linked against, then taken away)
 mkdir -p "$tmp/old"
@@ -47,8 +47,8 @@ cc -shared -fPIC -Wl,-soname,libtrav.so.0.$((minor - 1)) -o "$tmp/old/libtrav.so
 echo 'int trav_old_marker(void); int main(void) { return trav_old_marker(); }' > "$tmp/old/prog.c"
 cc -o "$tmp/old/prog" "$tmp/old/prog.c" -L"$tmp/old" -ltrav
 if LD_LIBRARY_PATH="$tmp/prefix/lib" "$tmp/old/prog" 2>"$tmp/old/err"; then
-    echo "FAIL a program of the previous minor loaded libtrav $ver"; exit 1; fi
-grep -q "libtrav.so.0.$((minor - 1))" "$tmp/old/err" || { echo "FAIL loader message: $(cat "$tmp/old/err")"; exit 1; }
+    die "a program of the previous minor loaded libtrav $ver"; fi
+grep -q "libtrav.so.0.$((minor - 1))" "$tmp/old/err" || die "loader message: $(cat "$tmp/old/err")"
 # static link works too
 # shellcheck disable=SC2046
 cc -o "$tmp/user_static" "$tmp/user.c" $(pkg-config --cflags libtrav) "$tmp/prefix/lib/libtrav.a" $(pkg-config --libs-only-l --static libtrav | sed "s/-ltrav//")
@@ -107,7 +107,7 @@ echo "$out"
 [ "$(head -c 8 "$tmp/map.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ]
 case "$out" in *"3d=drawn") test -s "$tmp/3d.png" ;; esac
 n=$(readelf -d "$tmp/pictures" | grep NEEDED | grep -c "libtrav-render\.so\.0\.$minor")
-[ "$n" = 1 ] || { echo "FAIL the pictures program does not NEED libtrav-render.so.0.$minor"; exit 1; }
+[ "$n" = 1 ] || die "the pictures program does not NEED libtrav-render.so.0.$minor"
 # static too
 # shellcheck disable=SC2046
 cc -o "$tmp/pictures_static" "$tmp/pictures.c" $(pkg-config --cflags libtrav-render) \
@@ -115,7 +115,7 @@ cc -o "$tmp/pictures_static" "$tmp/pictures.c" $(pkg-config --cflags libtrav-ren
     $(pkg-config --libs-only-l --static libtrav-render | sed -e "s/-ltrav-render//" -e "s/-ltrav//") -lm
 "$tmp/pictures_static" "$tmp/map2.png" "$tmp/3d2.png" >/dev/null
 cmp "$tmp/map.png" "$tmp/map2.png"
-"$tmp/prefix/bin/trav" version | grep -c "$ver" >/dev/null
+"$tmp/prefix/bin/trav" version | has "$ver"
 
 # The network and the vehicles are installed under PREFIX/share/libtrav and
 # found from any directory (docs/inputs.md): an installed trav sweep runs
@@ -129,7 +129,7 @@ unset TRAV_WEIGHTS
 "$P/bin/trav" terrain synthetic hill --size 16 --cell 0.1 -o t.tif >/dev/null 2>&1
 "$P/bin/trav" sweep --terrain t.tif --spacing 1 -q -o maps.tif 2>err.txt || { cat err.txt; exit 1; }
 test -s maps.tif
-"$P/bin/trav" sweep --info | grep -c "^file  *$P/share/libtrav/weights/trav-default.trvw\$" >/dev/null
+"$P/bin/trav" sweep --info | has "^file  *$P/share/libtrav/weights/trav-default.trvw\$"
 "$P/bin/trav" plan --maps maps.tif --from 6,6 --to 10,10 --vehicle forwarder -o p.geojson 2>err.txt \
     || { cat err.txt; exit 1; }
 grep -q "turns with a radius of 6.7" err.txt
@@ -139,26 +139,26 @@ compiled_share() { # the share directory compiled into trav $1 (its sweep --help
     "$1" sweep --help | tr -s ' \n' ' ' | sed -n 's|.*BIN/\.\./share/libtrav/ *weights/, \([^ ,]*\)/weights/.*|\1|p'
 }
 [ "$(compiled_share "$P/bin/trav")" = "$P/share/libtrav" ] \
-    || { echo "FAIL: the installed trav knows '$(compiled_share "$P/bin/trav")', not $P/share/libtrav"; exit 1; }
+    || die "the installed trav knows '$(compiled_share "$P/bin/trav")', not $P/share/libtrav"
 # relocatable: a copy of the tree elsewhere finds its own share directory
 cp -a "$P" "$tmp/moved"
 # (the original's share directory, compiled into the copy, is moved aside for the search test below)
 mv "$P/share" "$P/share.aside"
-"$tmp/moved/bin/trav" sweep --info | grep -c "^file  *$tmp/moved/share/libtrav/weights/trav-default.trvw\$" >/dev/null
+"$tmp/moved/bin/trav" sweep --info | has "^file  *$tmp/moved/share/libtrav/weights/trav-default.trvw\$"
 # nothing found: the error lists every place searched
 rm -rf "$tmp/moved/share"
 share=$(compiled_share "$tmp/moved/bin/trav")
-[ "$share" = "$P/share/libtrav" ] || { echo "FAIL: compiled-in share directory '$share', wanted $P/share/libtrav"; exit 1; }
+[ "$share" = "$P/share/libtrav" ] || die "compiled-in share directory '$share', wanted $P/share/libtrav"
 if [ ! -e "$share/weights/trav-default.trvw" ]; then
     if "$tmp/moved/bin/trav" sweep --terrain t.tif -q -o m2.tif 2>err.txt; then
-        echo "FAIL: a trav without its share directory found weights"; exit 1; fi
+        die "a trav without its share directory found weights"; fi
     for w in "cannot find the network weights" "--weights: not given" "\$TRAV_WEIGHTS: not set" \
         "./weights/trav-default.trvw" "$tmp/moved/share/libtrav/weights/trav-default.trvw" \
         "$share/weights/trav-default.trvw"; do
         grep -qF -- "$w" err.txt || { echo "FAIL: search list lacks '$w':"; cat err.txt; exit 1; }
     done
     if "$tmp/moved/bin/trav" plan --maps maps.tif --from 6,6 --to 10,10 --vehicle forwarder \
-        -o p2.geojson 2>err.txt; then echo "FAIL: vehicle found without share"; exit 1; fi
+        -o p2.geojson 2>err.txt; then die "vehicle found without share"; fi
     grep -qF "cannot find the vehicle description 'forwarder'" err.txt
     grep -qF "$tmp/moved/share/libtrav/vehicles/forwarder.ini" err.txt
 fi
