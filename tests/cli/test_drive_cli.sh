@@ -154,12 +154,12 @@ $T sim drive -t "$tmp/flat.tif" -p "$tmp/st.csv" -q -o "$tmp/x.log" --summary "$
 # a goal the forwarder cannot turn into (a 146-degree turn 3.6 m before it): the drive
 # ends as "missed" once it moves away from the goal past the path's end, not after
 # wandering until the time limit
-printf 'x,y\n10,12\n30,12\n28,15\n' >"$D/miss.csv"
-$T sim drive -t "$D/flat.tif" -p "$D/miss.csv" -v 1.3 -q -o "$D/miss.log" --summary "$D/miss.json" || fail "missed goal drive"
-[ "$(jget "$D/miss.json" stop)" = missed ] && [ "$(jget "$D/miss.json" reached)" = false ] ||
-    fail "missed goal: $(cat "$D/miss.json")"
-$PY -c 'import json,sys; s=json.load(open(sys.argv[1])); assert s["t_s"] < 40 and s["offline_max_m"] < 10, s' "$D/miss.json" ||
-    fail "missed goal: drove on"
+printf 'x,y\n10,12\n30,12\n28,15\n' >"$tmp/miss.csv"
+$T sim drive -t "$tmp/flat.tif" -p "$tmp/miss.csv" -v 1.3 -q -o "$tmp/miss.log" --summary "$tmp/miss.json" || die "missed goal drive"
+[ "$(jget "$tmp/miss.json" stop)" = missed ] && [ "$(jget "$tmp/miss.json" reached)" = false ] ||
+    die "missed goal: $(cat "$tmp/miss.json")"
+$PY -c 'import json,sys; s=json.load(open(sys.argv[1])); assert s["t_s"] < 40 and s["offline_max_m"] < 10, s' "$tmp/miss.json" ||
+    die "missed goal: drove on"
 
 # the follower on a lattice path with 45-degree turns (docs/driving.md): the
 # adaptive follower (the default) reaches the goal and keeps closer to the line
