@@ -215,7 +215,7 @@ def write_markdown(ctx, path, terr, recs, rows, meta):
          + ("Got through, the stop and its reason, the simulated time, energy and smallest L are the drive's "
             "`--summary` ([driving.md](driving.md)): got through = the goal reached; energy = the route energy "
             "of driving.md's one definition (the motor work per 1 s window from the brake release, negative "
-            "windows 0), the quantity the maps predict as sum E E0 l. "
+            "windows 0), the quantity `trav plan` predicts as sum E E0 l plus the turns (31 kJ per radian of heading change, planning.md). "
             if meta["drive"]["summary"] else
             "Got through: the drive ended within 2 m of the goal; simulated energy: the motor work per 1 s "
             "window, negative windows as 0 (as E counts it; report item 11). ")
