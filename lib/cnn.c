@@ -1,6 +1,6 @@
 /* The network's public API: loading, workspaces, the batched forward pass
  * (kernels in lib/cnn_kernels.c; the model, its metadata and the kernel
- * choice in lib/cnn_model.c; the file format in lib/weights.c).  Calls go
+ * choice in lib/cnn_model.c; the file format in lib/cnn_weights.c).  Calls go
  * one way, from here down to lib/cnn_model.c. */
 #include "cnn_internal.h"
 #include "internal.h"

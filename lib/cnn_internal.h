@@ -95,7 +95,7 @@ extern const trav__cnn_kernels trav__cnn_kern_avx512;
 #endif
 
 /* Typed metadata of the file (a copy owned by the model; the types are
- * trav__kv_type of weights_internal.h: 1 i64, 2 f64, 3 str, 4 f64 array). */
+ * trav__kv_type of cnn_weights_internal.h: 1 i64, 2 f64, 3 str, 4 f64 array). */
 typedef struct trav__kv {
     char *key;
     int type;
@@ -134,7 +134,7 @@ struct trav_cnn_ws {
     float *mem;
 };
 
-/* Verify a TRVW image (container: lib/weights.c; architecture: here) and
+/* Verify a TRVW image (container: lib/cnn_weights.c; architecture: here) and
  * build the model (lib/cnn_model.c); on success *out is complete (kernels
  * chosen).  `name` is used in messages. */
 trav_status trav__cnn_parse(const unsigned char *buf, size_t len, const char *name,

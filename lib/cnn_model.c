@@ -1,9 +1,9 @@
-/* The network model built from a TRVW container (lib/weights.c verifies the
+/* The network model built from a TRVW container (lib/cnn_weights.c verifies the
  * container): the architecture's checks, packing the weights for the
  * kernels, the metadata and its getters (trav_cnn_meta_*), the kernel
  * choice, and freeing it.  Nothing here calls lib/cnn.c. */
 #include "cnn_internal.h"
-#include "weights_internal.h"
+#include "cnn_weights_internal.h"
 
 #include <math.h>
 #include <stdio.h>

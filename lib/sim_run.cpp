@@ -7,7 +7,7 @@
 #include "trav/patch.h"
 #include "internal.h"
 #include "sim_internal.h"
-#include "noise_internal.h"
+#include "terrain_noise_internal.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,7 +19,7 @@ namespace {
 
 const double PI = TRAV__PI;
 
-/* The vehicle's random stream (xoshiro256**, lib/noise.c), seeded as the
+/* The vehicle's random stream (xoshiro256**, lib/terrain_noise.c), seeded as the
  * collection always has been (trav__rng_seed_collect). */
 struct Rng {
     trav__rng r;

@@ -19,7 +19,7 @@
 #include "trav/patch.h"
 #include "internal.h"
 #include "sim_internal.h"
-#include "noise_internal.h"
+#include "terrain_noise_internal.h"
 
 #include <cmath>
 #include <cstring>

@@ -8,7 +8,7 @@
  * bands of rows and touch only their bounding boxes. */
 #include "trav/terrain.h"
 #include "internal.h"
-#include "noise_internal.h"
+#include "terrain_noise_internal.h"
 #include "terrain_internal.h"
 
 #include <math.h>

@@ -2,7 +2,7 @@
 reference forward pass (numpy only; no PyTorch needed).
 
 The format is specified byte by byte in docs/weights.md; the C loader is
-lib/weights.c.  In short (little-endian throughout):
+lib/cnn_weights.c.  In short (little-endian throughout):
 
     fixed header (40 bytes)
         "TRVW", u32 version, u32 header_bytes, u32 n_kv, u32 n_tensors,
@@ -263,7 +263,7 @@ def write_weights(path: str, tensors: dict, meta: dict | None = None, *,
 
 
 # ---------------------------------------------------------------------------
-# reading (the same checks as lib/weights.c)
+# reading (the same checks as lib/cnn_weights.c)
 
 def decode_weights(buf: bytes, name: str = "weights", *, check_arch: bool = True):
     """Parse and verify a TRVW image: returns (meta, tensors)."""

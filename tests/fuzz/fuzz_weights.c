@@ -1,5 +1,5 @@
 /* Fuzz the TRVW weights loader (trav_cnn_load_memory, include/trav/cnn.h:
- * lib/weights.c, the container; lib/cnn_model.c, the architecture checks)
+ * lib/cnn_weights.c, the container; lib/cnn_model.c, the architecture checks)
  * on the input, and on a copy whose CRCs the harness has repaired (every
  * tensor's, the payload's and the header's, found by walking the tables as
  * docs/weights.md lays them out), so mutations of sizes, shapes, names and

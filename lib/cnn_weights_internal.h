@@ -1,11 +1,11 @@
-/* The TRVW weights container (lib/weights.c, docs/weights.md): a verified,
- * read-only view of a weights file in memory.  weights.c checks the container
+/* The TRVW weights container (lib/cnn_weights.c, docs/weights.md): a verified,
+ * read-only view of a weights file in memory.  cnn_weights.c checks the container
  * (sizes, table bounds, names, duplicate keys and tensors, CRCs, finite
  * tensor values) and nothing about the network; lib/cnn_model.c checks the
  * architecture and builds the model from the view (as gguf and ggml divide
  * the work). */
-#ifndef TRAV_WEIGHTS_INTERNAL_H
-#define TRAV_WEIGHTS_INTERNAL_H
+#ifndef TRAV_CNN_WEIGHTS_INTERNAL_H
+#define TRAV_CNN_WEIGHTS_INTERNAL_H
 
 #include "internal.h"
 #include "trav/cnn.h" /* TRAV_CNN_FORMAT_VERSION */

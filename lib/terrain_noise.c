@@ -1,7 +1,7 @@
 /* Seeded PRNG (splitmix64 + xoshiro256**) and improved Perlin noise.
  * No rand(), no transcendental libm calls: the terrain generators must give the same bits for a
  * seed on every machine, whatever the thread count. */
-#include "noise_internal.h"
+#include "terrain_noise_internal.h"
 
 #include <math.h>
 

@@ -2,8 +2,8 @@
  * generators.  Everything here is integer arithmetic or plain IEEE double
  * arithmetic (only the exact floor() from libm), so a seed gives the same
  * bits on every machine. */
-#ifndef TRAV_NOISE_INTERNAL_H
-#define TRAV_NOISE_INTERNAL_H
+#ifndef TRAV_TERRAIN_NOISE_INTERNAL_H
+#define TRAV_TERRAIN_NOISE_INTERNAL_H
 
 #include <math.h>
 #include <stdint.h>

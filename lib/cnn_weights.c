@@ -5,7 +5,7 @@
  * architecture is lib/cnn_model.c's business.  All reads are bounds-checked
  * against the image, with sizes compared by subtraction so that no sum can
  * overflow. */
-#include "weights_internal.h"
+#include "cnn_weights_internal.h"
 
 #include <math.h>
 #include <stdio.h>
