@@ -304,6 +304,18 @@ static void teardown(trav_sim *s)
 static const double MOTOR_GAIN = 0.1;     /* share of the error removed per step */
 static const double MOTOR_ERR_MAX = 0.01; /* rad: 7 mm at the tread */
 
+/* The waist's yaw (the steering angle: the front frame's yaw relative to the
+ * rear's) and roll, from the relative rotation rear -> front. */
+static void waist_angles(const trav_sim *s, double *yaw, double *roll)
+{
+    btMatrix3x3 Rrel = s->rear->getWorldTransform().getBasis().transpose() *
+                       s->front->getWorldTransform().getBasis();
+    btScalar ry, rp, rr;
+    Rrel.getEulerZYX(ry, rp, rr);
+    *yaw = ry;
+    *roll = rr;
+}
+
 /* The drive speed of each wheel.  Straight (the waist locked: collection,
  * truth) every wheel follows w = v / r, the paper's "target speed applied to
  * all wheels".  Steered, a forwarder's differentials let the outer wheels
@@ -327,13 +339,8 @@ static void wheel_speeds(trav_sim *s)
         for (int k = 0; k < 8; k++) s->wheel_w[k] = w;
         return;
     }
-    /* waist angle: the front frame's yaw relative to the rear's (as
-     * trav_sim_get_state reports it) */
-    btMatrix3x3 Rrel = s->rear->getWorldTransform().getBasis().transpose() *
-                       s->front->getWorldTransform().getBasis();
-    btScalar gy, gp, gr;
-    Rrel.getEulerZYX(gy, gp, gr);
-    double g = gy;
+    double g, roll;
+    waist_angles(s, &g, &roll);
     double a = s->v.front_bogie_x_m, b = -s->v.rear_bogie_x_m;
     double kf = sin(g) / (a * cos(g) + b), kr = sin(g) / (b * cos(g) + a);
     double jf = sqrt(kf * a * kf * a + 1), jr = sqrt(kr * b * kr * b + 1);
@@ -705,12 +712,7 @@ void trav_sim_get_state(const trav_sim *s, trav_sim_state *o)
     double tf = acos(fmin(1.0, (double)s->front->getWorldTransform().getBasis().getColumn(2).z()));
     double tr = acos(fmin(1.0, (double)T.getBasis().getColumn(2).z()));
     o->tilt_rad = tf > tr ? tf : tr;
-    /* relative rotation rear -> front */
-    btMatrix3x3 Rrel = T.getBasis().transpose() * s->front->getWorldTransform().getBasis();
-    btScalar ry, rp, rr;
-    Rrel.getEulerZYX(ry, rp, rr);
-    o->waist_roll_rad = rr;
-    o->waist_yaw_rad = ry;
+    waist_angles(s, &o->waist_yaw_rad, &o->waist_roll_rad);
     o->power_w = s->power;
     o->work_j = s->work;
     o->accel_mps2 = s->accel;

@@ -103,16 +103,16 @@ static void test_respawn_is_fresh(void **state)
     trav_hmap_destroy(hm);
 }
 
-/* The packed solver in its exact mode reproduces Bullet's own solver bit
- * for bit: the same trajectory, wheel loads and work over 4 s of driving
- * across rough terrain (contacts, friction, joints, motors). */
-trav_status trav__sim_select_solver(trav_sim *s, int mode);
-
-static void test_exact_mode_is_bullet(void **state)
+/* Two vehicles over the same rough procedural terrain (seed, 30 m, difficulty
+ * 0.8), each set up by setup(sim, k) after its creation, spawned at (15, 15)
+ * heading `heading`, settled 0.5 s and driven 4 s at 1.5 m/s: their states
+ * must be the same bit for bit (pose, velocity, wheel loads, work, height),
+ * and the vehicle must have moved.  Prints x of both when `label` is set. */
+static void same_two_drives(int seed, double heading, int iterations,
+                            trav_status (*setup)(trav_sim *, int), const char *label)
 {
-    (void)state;
     trav_terrain_params tp = trav_terrain_params_default();
-    tp.seed = 5;
+    tp.seed = (uint64_t)seed;
     tp.size_m = 30;
     tp.cell_m = 0.1;
     tp.difficulty = 0.8;
@@ -122,30 +122,44 @@ static void test_exact_mode_is_bullet(void **state)
     trav_vehicle v;
     trav_vehicle_default(&v);
     trav_sim_params sp = trav_sim_params_default();
-    sp.solver_iterations = 50;
+    if (iterations) sp.solver_iterations = iterations;
     trav_sim *s[2];
     trav_sim_state st[2];
     for (int k = 0; k < 2; k++) {
         assert_int_equal(trav_sim_create(hm, &v, &sp, &s[k], &err), TRAV_OK);
-        assert_int_equal(trav__sim_select_solver(s[k], k == 0 ? 1 : 2), TRAV_OK);
-        trav_pose p = {15, 15, 0.3};
+        assert_int_equal(setup(s[k], k), TRAV_OK);
+        trav_pose p = {15, 15, heading};
         assert_int_equal(trav_sim_spawn(s[k], &p, &err), TRAV_OK);
         assert_int_equal(trav_sim_step(s[k], 30, &err), TRAV_OK);
         trav_sim_set_speed(s[k], 1.5, NULL);
         assert_int_equal(trav_sim_step(s[k], 240, &err), TRAV_OK);
         trav_sim_get_state(s[k], &st[k]);
     }
-    fprintf(stderr, "  exact mode x %.9f, Bullet x %.9f (moved %.2f m)\n", st[0].pose.x_m,
-            st[1].pose.x_m, hypot(st[0].pose.x_m - 15, st[0].pose.y_m - 15));
+    if (label)
+        fprintf(stderr, "  %s x %.9f / %.9f (moved %.2f m)\n", label, st[0].pose.x_m, st[1].pose.x_m,
+                hypot(st[0].pose.x_m - 15, st[0].pose.y_m - 15));
     assert_true(hypot(st[0].pose.x_m - 15, st[0].pose.y_m - 15) > 1.0);
     assert_memory_equal(&st[0].pose, &st[1].pose, sizeof st[0].pose);
     assert_memory_equal(st[0].vel_mps, st[1].vel_mps, sizeof st[0].vel_mps);
     assert_memory_equal(st[0].wheel_load_n, st[1].wheel_load_n, sizeof st[0].wheel_load_n);
     assert_true(st[0].work_j == st[1].work_j && st[0].z_m == st[1].z_m);
-    /* the packed solver as shipped differs (another Gauss-Seidel order) */
     trav_sim_destroy(s[0]);
     trav_sim_destroy(s[1]);
     trav_hmap_destroy(hm);
+}
+
+/* The packed solver in its exact mode reproduces Bullet's own solver bit
+ * for bit: the same trajectory, wheel loads and work over 4 s of driving
+ * across rough terrain (contacts, friction, joints, motors).  (The packed
+ * solver as shipped differs: another Gauss-Seidel order.) */
+trav_status trav__sim_select_solver(trav_sim *s, int mode);
+
+static trav_status exact_or_bullet(trav_sim *s, int k) { return trav__sim_select_solver(s, k == 0 ? 1 : 2); }
+
+static void test_exact_mode_is_bullet(void **state)
+{
+    (void)state;
+    same_two_drives(5, 0.3, 50, exact_or_bullet, "exact mode / Bullet");
 }
 
 /* The steered wheel-speed split (lib/sim.cpp, wheel_speeds) never acts on
@@ -155,40 +169,12 @@ static void test_exact_mode_is_bullet(void **state)
  * before the split are this simulator's. */
 trav_status trav__sim_set_wheel_split(trav_sim *s, int on);
 
+static trav_status split_or_not(trav_sim *s, int k) { return trav__sim_set_wheel_split(s, k == 0); }
+
 static void test_wheel_split_straight_is_one_speed(void **state)
 {
     (void)state;
-    trav_terrain_params tp = trav_terrain_params_default();
-    tp.seed = 7;
-    tp.size_m = 30;
-    tp.cell_m = 0.1;
-    tp.difficulty = 0.8;
-    trav_hmap *hm;
-    trav_error err;
-    assert_int_equal(trav_terrain_procedural(&tp, &hm, &err), TRAV_OK);
-    trav_vehicle v;
-    trav_vehicle_default(&v);
-    trav_sim_params sp = trav_sim_params_default();
-    trav_sim *s[2];
-    trav_sim_state st[2];
-    for (int k = 0; k < 2; k++) {
-        assert_int_equal(trav_sim_create(hm, &v, &sp, &s[k], &err), TRAV_OK);
-        assert_int_equal(trav__sim_set_wheel_split(s[k], k == 0), TRAV_OK);
-        trav_pose p = {15, 15, -0.4};
-        assert_int_equal(trav_sim_spawn(s[k], &p, &err), TRAV_OK);
-        assert_int_equal(trav_sim_step(s[k], 30, &err), TRAV_OK);
-        trav_sim_set_speed(s[k], 1.5, NULL);
-        assert_int_equal(trav_sim_step(s[k], 240, &err), TRAV_OK);
-        trav_sim_get_state(s[k], &st[k]);
-    }
-    assert_true(hypot(st[0].pose.x_m - 15, st[0].pose.y_m - 15) > 1.0);
-    assert_memory_equal(&st[0].pose, &st[1].pose, sizeof st[0].pose);
-    assert_memory_equal(st[0].vel_mps, st[1].vel_mps, sizeof st[0].vel_mps);
-    assert_memory_equal(st[0].wheel_load_n, st[1].wheel_load_n, sizeof st[0].wheel_load_n);
-    assert_true(st[0].work_j == st[1].work_j && st[0].z_m == st[1].z_m);
-    trav_sim_destroy(s[0]);
-    trav_sim_destroy(s[1]);
-    trav_hmap_destroy(hm);
+    same_two_drives(7, -0.4, 0, split_or_not, NULL);
 }
 
 int main(void)

@@ -46,6 +46,8 @@ const char *with_degrees(const char *in, char *buf, size_t cap);
 /* --cmap, --log, --min, --max over the defaults of style_from_name. */
 void apply_opts_scale(const render_opts *o, trav_colorscale *cs, int range01);
 trav_hillshade_params shade_params(const render_opts *o);
+/* The picture's layout from the common options (scale, font, colour bar, scale bar, north arrow). */
+trav_layout_params layout_params(const render_opts *o);
 /* Hillshade of --hillshade DEM at the output pixels of a map of grid g at
  * `scale`: *out, malloc'd; CLI_OK, or CLI_FAIL after printing the error. */
 int make_shade(const render_opts *o, const trav_grid *g, double scale, float **out);

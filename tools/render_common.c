@@ -124,6 +124,17 @@ trav_hillshade_params shade_params(const render_opts *o)
     return p;
 }
 
+trav_layout_params layout_params(const render_opts *o)
+{
+    trav_layout_params lp = trav_layout_params_default();
+    lp.scale = o->scale;
+    lp.font_scale = (int)o->font;
+    lp.colorbar = !o->no_colorbar;
+    lp.scale_bar = !o->no_scale_bar;
+    lp.north_arrow = !o->no_north;
+    return lp;
+}
+
 /* Hillshade of DEM at the output pixels of a map of grid g at `scale`. */
 int make_shade(const render_opts *o, const trav_grid *g, double scale, float **out)
 {

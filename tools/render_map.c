@@ -38,12 +38,7 @@ int render_map(const render_opts *o)
     m.grid = geo.grid;
     if (!isnan(o->heading_deg))
         m.heading_rad = o->heading_deg * M_PI / 180.0;
-    trav_layout_params lp = trav_layout_params_default();
-    lp.scale = o->scale;
-    lp.font_scale = (int)o->font;
-    lp.colorbar = !o->no_colorbar;
-    lp.scale_bar = !o->no_scale_bar;
-    lp.north_arrow = !o->no_north;
+    trav_layout_params lp = layout_params(o);
     char title[512], title_deg[600];
     if (o->title)
         lp.title = o->title;

@@ -160,12 +160,7 @@ static trav_layout_params panel_layout(const render_opts *o, char **names, const
 {
     const int n = p->n;
     const int *sel = p->sel;
-    trav_layout_params lp = trav_layout_params_default();
-    lp.scale = o->scale;
-    lp.font_scale = (int)o->font;
-    lp.colorbar = !o->no_colorbar;
-    lp.scale_bar = !o->no_scale_bar;
-    lp.north_arrow = !o->no_north;
+    trav_layout_params lp = layout_params(o);
     lp.cols = (int)o->cols;
     if (o->title)
         lp.title = o->title;

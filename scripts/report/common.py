@@ -158,7 +158,27 @@ class Ctx:
 
 # --- small helpers -----------------------------------------------------
 
-_SIM_TAG: str | None = None
+
+
+_TAGS: dict = {}
+
+
+def _fingerprint(*flags) -> str:
+    """The last word of `trav sim fingerprint FLAGS` (16 hex digits), once per
+    run; "no-simulator" for a core build (nothing simulated can be cached or
+    mixed)."""
+    if flags not in _TAGS:
+        trav = os.environ.get("TRAV", str(ROOT / "bin" / "trav"))
+        r = subprocess.run([trav, "sim", "fingerprint", *flags], capture_output=True, text=True)
+        words = r.stdout.split()
+        if r.returncode != 0 and "without Bullet" in r.stderr:
+            _TAGS[flags] = "no-simulator"
+        elif r.returncode != 0 or not words or len(words[-1]) != 16:
+            raise ReportError(" ".join(["trav sim fingerprint", *flags]) + " failed: "
+                              + (r.stderr.strip() or r.stdout.strip()))
+        else:
+            _TAGS[flags] = words[-1]
+    return _TAGS[flags]
 
 
 def sim_tag() -> str:
@@ -167,21 +187,19 @@ def sim_tag() -> str:
     simulated (truth maps, drives), so that a physics change never reuses
     results of the simulator before it, and recorded with every item so that
     a report never mixes simulators."""
-    global _SIM_TAG
-    if _SIM_TAG is None:
-        trav = os.environ.get("TRAV", str(ROOT / "bin" / "trav"))
-        r = subprocess.run([trav, "sim", "fingerprint"], capture_output=True, text=True)
-        words = r.stdout.split()
-        if r.returncode != 0 and "without Bullet" in r.stderr:
-            _SIM_TAG = "no-simulator"  # a core build: nothing simulated can be cached or mixed
-            return _SIM_TAG
-        if r.returncode != 0 or not words or len(words[-1]) != 16:
-            raise ReportError("trav sim fingerprint failed: " + (r.stderr.strip() or r.stdout.strip()))
-        _SIM_TAG = words[-1]
-    return _SIM_TAG
+    return _fingerprint()
 
 
-_DRIVE_TAG = None
+def drive_tag() -> str:
+    """The steered drive's fingerprint (`trav sim fingerprint --drive`): the
+    physics fingerprint's scenarios, two steady turns and two drives of the
+    drive tool hashed together. Part of the cache names of every `trav sim
+    drive` result and recorded by the driven items (5, 6, 11) and the route
+    benchmark: a change of steered driving alone (which collection and truth
+    never use, so sim_tag() keeps) never reuses the drives made before it."""
+    return _fingerprint("--drive")
+
+
 _TRAV_TAG = None
 
 
@@ -195,27 +213,6 @@ def trav_tag() -> str:
         trav = os.environ.get("TRAV", str(ROOT / "bin" / "trav"))
         _TRAV_TAG = hashlib.sha1(Path(trav).read_bytes()).hexdigest()[:8]
     return _TRAV_TAG
-
-
-def drive_tag() -> str:
-    """The steered drive's fingerprint (`trav sim fingerprint --drive`): the
-    physics fingerprint's scenarios and two steady turns hashed together. Part
-    of the cache names of every `trav sim drive` result and recorded by the
-    driven items (5, 6, 11) and the route benchmark: a change of steered
-    driving alone (which collection and truth never use, so sim_tag() keeps)
-    never reuses the drives of the simulator before it."""
-    global _DRIVE_TAG
-    if _DRIVE_TAG is None:
-        if sim_tag() == "no-simulator":
-            _DRIVE_TAG = "no-simulator"
-            return _DRIVE_TAG
-        trav = os.environ.get("TRAV", str(ROOT / "bin" / "trav"))
-        r = subprocess.run([trav, "sim", "fingerprint", "--drive"], capture_output=True, text=True)
-        words = r.stdout.split()
-        if r.returncode != 0 or not words or len(words[-1]) != 16:
-            raise ReportError("trav sim fingerprint --drive failed: " + (r.stderr.strip() or r.stdout.strip()))
-        _DRIVE_TAG = words[-1]
-    return _DRIVE_TAG
 
 
 def weights_fingerprint(weights) -> tuple[str, str]:
