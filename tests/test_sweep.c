@@ -22,7 +22,7 @@
 #include "trav/sweep.h"
 #include "sweep_internal.h" /* the lattice fill, tested below */
 
-/* Under AddressSanitizer (make asan: -O1 and instrumented, tens of times
+/* Under AddressSanitizer (make asan: -O2 and instrumented, several times
  * slower on the tile loops) the exhaustive tile comparisons run on a sample:
  * ASan is there for memory errors; the default build checks every tile. */
 #if defined(__SANITIZE_ADDRESS__)
@@ -757,7 +757,10 @@ static void test_tile_sizes_exact(void **state)
 {
     (void)state;
     trav_error err;
-    trav_grid tg = {401, 401, 0.1, 412000.05, 7200040.95}; /* 40 x 40 m */
+    /* 40 x 40 m (under ASan 30 x 30 m: the untiled sweeps of 5 models and modes are most of
+     * this test's time there) */
+    const int64_t NT = LIGHT ? 301 : 401;
+    trav_grid tg = {NT, NT, 0.1, 412000.05, 7200040.95};
     float *z = malloc((size_t)tg.nx * tg.ny * sizeof(float));
     for (int64_t j = 0; j < tg.ny; j++)
         for (int64_t i = 0; i < tg.nx; i++)
@@ -771,7 +774,8 @@ static void test_tile_sizes_exact(void **state)
                              "tests/data/cnn/golden_narrow.trvw"};
     trav_grid pts;
     assert_int_equal(trav_hmap_sample_grid(hm, 0.5, &pts, &err), TRAV_OK);
-    const int64_t R0 = 28, RN = 24; /* the part of the points tiled */
+    const int64_t R0 = LIGHT ? 8 : 28, RN = 24; /* the part of the points tiled */
+    assert_true(R0 + RN <= pts.nx && R0 + RN <= pts.ny);
     const int sizes[7] = {1, 7, 11, 17, 23, 31, 64};
     /* under ASan a few tiles of two of the sizes that were not exact (the
      * default build runs the whole set) */

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Run the libFuzzer harnesses built by `make fuzz` (docs/fuzzing.md).
 #   tests/fuzz/run.sh [NAME...]     every harness of $BUILD/fuzz/ when none is named
-# Environment: BUILD (build-fuzz), FUZZ_S (seconds per harness, 60).
+# Environment: BUILD (build-fuzz), FUZZ_S (seconds per harness, 60),
+# FUZZ_JOBS (harnesses run at once, one per core by default: each harness is
+# one process, so on N cores N of them take the time of one).
 # Each harness runs FUZZ_S seconds on a fresh working corpus
 # ($BUILD/corpus/NAME/, new inputs go there) plus its committed seeds
 # (tests/fuzz/corpus/NAME/, only read), with tests/fuzz/NAME.dict.  Prints per
@@ -17,6 +19,7 @@ set -uo pipefail
 cd "$(dirname "$0")/../.."
 BUILD=${BUILD:-build-fuzz}
 FUZZ_S=${FUZZ_S:-60}
+FUZZ_JOBS=${FUZZ_JOBS:-$(nproc)}
 if [ $# -eq 0 ]; then
     set -- $(ls "$BUILD"/fuzz/ 2>/dev/null | sed -n 's/^fuzz_\([a-z0-9_]*\)$/\1/p')
 fi
@@ -35,16 +38,16 @@ max_len() {
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:allocator_may_return_null=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-failed=()
-printf 'fuzz: %s s per harness, %s\n' "$FUZZ_S" "$(clang --version 2>/dev/null | head -1)"
-for name in "$@"; do
+printf 'fuzz: %s s per harness, %s at once, %s\n' "$FUZZ_S" "$FUZZ_JOBS" "$(clang --version 2>/dev/null | head -1)"
+run_one() { # NAME: fuzz one harness; prints its report, returns non-zero when it failed
+    local name=$1 bin seeds work crashes log dict rc execs rate cov corp
     bin=$BUILD/fuzz/fuzz_$name
     seeds=tests/fuzz/corpus/$name
     work=$BUILD/corpus/$name
     crashes=$BUILD/crashes/$name
     log=$BUILD/fuzz/$name.log
-    [ -x "$bin" ] || { echo "fuzz: $bin is missing" >&2; failed+=("$name"); continue; }
-    rm -rf "$work" "$crashes" && mkdir -p "$work" "$crashes"
+    [ -x "$bin" ] || { echo "fuzz: $bin is missing"; return 1; }
+    rm -rf "$work" "$crashes" "$BUILD/fuzz/$name.files" && mkdir -p "$work" "$crashes"
     dict=()
     [ -f "tests/fuzz/$name.dict" ] && dict=(-dict="tests/fuzz/$name.dict")
     # -close_fd_mask=3: the code under test prints its error messages to
@@ -76,12 +79,29 @@ for name in "$@"; do
         grep -aE 'ERROR: |SUMMARY: |^fuzz: .*check failed|runtime error' "$log" | head -5 | sed 's/^/    /'
         ls "$crashes"/* 2>/dev/null | sed 's/^/    input: /'
         echo "    log: $log"
-        failed+=("$name")
+        return 1
     else
         echo ": ok"
         [ -s "$BUILD/fuzz/$name.files" ] &&
             echo "    edges: $(awk '{ printf "%s%s %s", (NR > 1 ? ", " : ""), $1, $2 }' "$BUILD/fuzz/$name.files")"
     fi
+    return 0
+}
+
+# FUZZ_JOBS at a time; each report is printed whole, in the harnesses' order
+mkdir -p "$BUILD/fuzz"
+pids=()
+for i in $(seq 1 $#); do
+    name=${!i}
+    while [ "$(jobs -rp | wc -l)" -ge "$FUZZ_JOBS" ]; do wait -n; done
+    run_one "$name" >"$BUILD/fuzz/$name.report" 2>&1 &
+    pids[$i]=$!
+done
+failed=()
+for i in $(seq 1 $#); do
+    name=${!i}
+    wait "${pids[$i]}" || failed+=("$name")
+    cat "$BUILD/fuzz/$name.report"
 done
 if ((${#failed[@]})); then
     echo "fuzz: ${#failed[@]} of $# harnesses failed: ${failed[*]}"
