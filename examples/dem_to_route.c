@@ -56,10 +56,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s\n", err.msg);
         goto done;
     }
-    /* the sweep: 8 headings at 1.3 m/s on a 1 m grid of points */
+    /* the sweep: 8 headings at 1.3 m/s on a 1 m grid of points, pixel edges on whole metres
+     * (target-aligned, as trav sweep lays them) */
     trav_grid pts;
     trav_sweep_params sp = trav_sweep_params_default();
-    if (trav_hmap_sample_grid(hm, 1.0, &pts, &err) != TRAV_OK) {
+    if (trav_hmap_sample_grid_tap(hm, 1.0, &pts, &err) != TRAV_OK) {
         fprintf(stderr, "%s\n", err.msg);
         goto done;
     }

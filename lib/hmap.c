@@ -311,6 +311,40 @@ trav_status trav_grid_region(const trav_grid *g, double xmin, double xmax, doubl
     return TRAV_OK;
 }
 
+trav_status trav_grid_sample_grid_tap(const trav_grid *g, double spacing, trav_grid *out,
+                                      trav_error *err)
+{
+    if (!g || !out)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL terrain or output grid");
+    if (!isfinite(spacing) || !(spacing > 0))
+        return trav_error_set(err, TRAV_E_INVALID, "spacing %g m must be positive", spacing);
+    /* the node extent, its edges moved inward to multiples of the spacing (the
+     * same rounding as trav sweep --region ... --tap, tools/sweep_run.c) */
+    const double eps = 1e-9;
+    const double x0 = g->x0_m, x1 = g->x0_m + (double)(g->nx - 1) * g->cell_m;
+    const double y0 = g->y0_m - (double)(g->ny - 1) * g->cell_m, y1 = g->y0_m;
+    const double r0 = ceil(x0 / spacing - eps) * spacing, r1 = floor(x1 / spacing + eps) * spacing;
+    const double r2 = ceil(y0 / spacing - eps) * spacing, r3 = floor(y1 / spacing + eps) * spacing;
+    if (spacing > x1 - x0 || spacing > y1 - y0)
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "spacing %g m is larger than the terrain (%g x %g m)", spacing,
+                              x1 - x0, y1 - y0);
+    if (!(floor((r1 - r0) / spacing) >= 1) || !(floor((r3 - r2) / spacing) >= 1))
+        return trav_error_set(err, TRAV_E_INVALID,
+                              "the terrain [%.3f, %.3f] x [%.3f, %.3f] holds no whole pixel of "
+                              "%g m with edges at multiples of the spacing",
+                              x0, x1, y0, y1, spacing);
+    return trav_grid_region(g, r0, r1, r2, r3, spacing, out, err);
+}
+
+trav_status trav_hmap_sample_grid_tap(const trav_hmap *hm, double spacing_m, trav_grid *out,
+                                      trav_error *err)
+{
+    if (!hm)
+        return trav_error_set(err, TRAV_E_INVALID, "NULL heightmap or output grid");
+    return trav_grid_sample_grid_tap(&hm->g, spacing_m, out, err);
+}
+
 trav_status trav_hmap_region(const trav_hmap *hm, double xmin, double xmax, double ymin,
                              double ymax, double spacing, trav_grid *out, trav_error *err)
 {

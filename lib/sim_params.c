@@ -137,6 +137,7 @@ trav_truth_params trav_truth_params_default(void)
     p.repeats = 1;
     p.jitter_m = 0.0;
     p.seed = 0;
+    p.tap = 1;
     return p;
 }
 
@@ -165,6 +166,9 @@ trav_status trav_truth_params_check(const trav_truth_params *p, trav_error *err)
     if (!(isfinite(p->spacing_m) && p->spacing_m > 0))
         return (trav_status)trav_error_set(err, TRAV_E_INVALID, "truth: spacing %g m must be > 0",
                                            p->spacing_m);
+    if (p->tap != 0 && p->tap != 1)
+        return (trav_status)trav_error_set(err, TRAV_E_INVALID, "truth: tap %d is not 0 or 1",
+                                           p->tap);
     if (!trav_truth_start_name(p->start))
         return (trav_status)trav_error_set(err, TRAV_E_INVALID,
                                            "truth: unknown start %d (run-up 0, rest 1, kick 2)",

@@ -397,7 +397,8 @@ trav_status trav_sim_truth_grid(const trav_hmap *hm, const trav_truth_params *p,
                                 trav_error *err)
 {
     if (!hm || !p || !out) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "truth: NULL");
-    return trav_hmap_sample_grid(hm, p->spacing_m, out, err);
+    return p->tap ? trav_hmap_sample_grid_tap(hm, p->spacing_m, out, err)
+                  : trav_hmap_sample_grid(hm, p->spacing_m, out, err);
 }
 
 trav_status trav_sim_truth_run(const trav_hmap *hm, const trav_vehicle *veh,

@@ -99,7 +99,7 @@ int cmd_compare(int argc, char **argv)
         raster_crs_describe(t.geo.crs_wkt, ct, sizeof ct);
         cli_error("%s (%lld x %lld points, %g m, first point at %.3f, %.3f) and %s (%lld x %lld "
                   "points, %g m, first point at %.3f, %.3f) are not on the same grid (CRS: %s): "
-                  "make both with the same --spacing (and --region / --tap) on the same terrain",
+                  "make both with the same --spacing (and --region / --no-tap) on the same terrain",
                   tp, (long long)t.geo.grid.nx, (long long)t.geo.grid.ny, t.geo.grid.cell_m,
                   t.geo.grid.x0_m, t.geo.grid.y0_m, pp, (long long)p.geo.grid.nx,
                   (long long)p.geo.grid.ny, p.geo.grid.cell_m, p.geo.grid.x0_m, p.geo.grid.y0_m,

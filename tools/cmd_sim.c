@@ -105,6 +105,9 @@ static void truth_usage(void)
            "  -H, --heading DEG   driving direction, degrees (0 = east, CCW) (0)\n"
            "  -v, --speed V       target speed, m/s (1.3)\n"
            "  -S, --spacing S     grid spacing, m; the same grid as trav sweep (1)\n"
+           "      --no-tap        the grid from the terrain's north-west pixel centre, as\n"
+           "                      trav sweep --no-tap (default: pixel edges on multiples of\n"
+           "                      the spacing, as trav sweep's default)\n"
            "      --start MODE    how the vehicle enters each point's 1 s window (run-up):\n"
            "                      run-up  spawned --runup m before the point, settled free,\n"
            "                              driven at the speed as collect drives; the window\n"
@@ -156,7 +159,8 @@ static int parse_truth_start(const char *arg, int *start)
  * after --help, else the exit status. */
 static int parse_truth_opts(int argc, char **argv, truth_opts *o)
 {
-    enum { O_START = 1000, O_RUNUP, O_REPEATS, O_JITTER, O_SEED, O_PER_POINT, O_DRIFT };
+    enum { O_START = 1000, O_RUNUP, O_REPEATS, O_JITTER, O_SEED, O_PER_POINT, O_DRIFT, O_TAP,
+           O_NO_TAP };
     static const struct option opts[] = {
         {"terrain", required_argument, 0, 't'}, {"vehicle", required_argument, 0, 'V'},
         {"heading", required_argument, 0, 'H'}, {"speed", required_argument, 0, 'v'},
@@ -165,7 +169,8 @@ static int parse_truth_opts(int argc, char **argv, truth_opts *o)
         {"start", required_argument, 0, O_START}, {"runup", required_argument, 0, O_RUNUP},
         {"repeats", required_argument, 0, O_REPEATS}, {"jitter", required_argument, 0, O_JITTER},
         {"seed", required_argument, 0, O_SEED}, {"per-point", no_argument, 0, O_PER_POINT},
-        {"drift-tol", required_argument, 0, O_DRIFT},
+        {"drift-tol", required_argument, 0, O_DRIFT}, {"tap", no_argument, 0, O_TAP},
+        {"no-tap", no_argument, 0, O_NO_TAP},
         {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
     memset(o, 0, sizeof *o);
     trav_truth_params *tp = &o->tp;
@@ -192,6 +197,8 @@ static int parse_truth_opts(int argc, char **argv, truth_opts *o)
             tp->n_threads = (int)lv;
             break;
         case 'q': o->quiet = 1; break;
+        case O_TAP: tp->tap = 1; break;
+        case O_NO_TAP: tp->tap = 0; break;
         case O_START:
             if (parse_truth_start(optarg, &tp->start)) return CLI_USAGE;
             break;

@@ -18,7 +18,7 @@
 static const char usage_text[] =
     "usage: trav sweep --terrain DEM.tif [--weights W.trvw] [--speed 1.3[,V2...]]\n"
     "                  [--headings 8 | --heading-deg A[,B...]] [--spacing 1.0]\n"
-    "                  [--region XMIN,XMAX,YMIN,YMAX | --region-edges ...] [--tap]\n"
+    "                  [--region XMIN,XMAX,YMIN,YMAX | --region-edges ...] [--no-tap]\n"
     "                  [--band N] [--nodata refuse|mask] [--threads N] [--raw]\n"
     "                  [--exact | --snap]\n"
     "                  [--tile-size N] [--max-memory-mb 2048] [--part I/N [--resume]]\n"
@@ -57,8 +57,11 @@ static const char usage_text[] =
     "                      extent_m); the maps' pixel edges start at X0 and Y1\n"
     "  --region-edges X0,X1,Y0,Y1  the same in pixel-edge bounds, as gdalinfo and\n"
     "                      rasterio report them (clipped to the pixel centres)\n"
-    "  --tap               align the maps' pixel edges to multiples of the spacing\n"
-    "                      (like gdalwarp -tap; the grid shrinks to fit inside)\n"
+    "  --no-tap            lay the pixels from the north-west corner of the terrain's\n"
+    "                      pixel centres (or of --region) as given; by default\n"
+    "                      (--tap) the maps' pixel edges lie on multiples of the\n"
+    "                      spacing, like gdalwarp -tap, so maps stack with other\n"
+    "                      rasters (the grid shrinks to the whole pixels inside)\n"
     "  --threads N         OpenMP threads (0 = all)\n"
     "  --raw               do not clamp outputs to [0, 1]\n"
     "  --uncertainty       also write a standard-deviation band per map (\"L_std\n"
@@ -269,7 +272,7 @@ typedef struct {
 enum { O_TERRAIN = 256, O_BAND, O_WEIGHTS, O_SPEED, O_HEADINGS, O_HEADING_DEG, O_SPACING,
        O_REGION, O_THREADS, O_RAW, O_QUIET, O_INFO, O_HELP, O_TILE, O_MAXMEM, O_PART,
        O_VERBOSE, O_DUMP, O_NODATA, O_REGION_EDGES, O_TAP, O_COG, O_CO, O_RESUME, O_EXACT,
-       O_SNAP, O_UNCERTAINTY, O_ENSEMBLE };
+       O_SNAP, O_UNCERTAINTY, O_ENSEMBLE, O_NO_TAP };
 
 static const struct option lopts[] = {
     {"terrain", required_argument, NULL, O_TERRAIN},
@@ -283,6 +286,7 @@ static const struct option lopts[] = {
     {"region", required_argument, NULL, O_REGION},
     {"region-edges", required_argument, NULL, O_REGION_EDGES},
     {"tap", no_argument, NULL, O_TAP},
+    {"no-tap", no_argument, NULL, O_NO_TAP},
     {"threads", required_argument, NULL, O_THREADS},
     {"raw", no_argument, NULL, O_RAW},
     {"exact", no_argument, NULL, O_EXACT},
@@ -349,6 +353,7 @@ static int parse_opts(int argc, char **argv, sweep_opts *o)
     o->nodata = RASTER_NODATA_REFUSE;
     o->sampling = TRAV_SWEEP_SAMPLING_AUTO;
     o->spacing = 1.0;
+    o->tap = 1; /* target-aligned pixels by default (docs/inputs.md) */
     optind = 0;
     opterr = 0;
     int c;
@@ -388,6 +393,7 @@ static int parse_opts(int argc, char **argv, sweep_opts *o)
             if (parse_region(o, c, optarg)) return CLI_USAGE;
             break;
         case O_TAP: o->tap = 1; break;
+        case O_NO_TAP: o->tap = 0; break;
         case O_THREADS:
             if (cli_parse_int("--threads", optarg, 0, 1024, &o->threads)) return CLI_USAGE;
             break;

@@ -149,6 +149,18 @@ TRAV_API trav_status trav_hmap_sample_grid(const trav_hmap *hm, double spacing_m
 TRAV_API trav_status trav_grid_sample_grid(const trav_grid *terrain, double spacing_m,
                                            trav_grid *out, trav_error *err);
 
+/* Target-aligned pixels (gdalwarp -tap; `trav sweep`'s and `trav sim truth`'s
+ * default grid): the whole pixels of spacing_m whose edges lie on multiples of
+ * spacing_m in map coordinates, inside the extent of the terrain's node
+ * centres, so maps of one spacing stack pixel on pixel with each other and
+ * with other rasters of that resolution whatever the DEM's origin.  Where the
+ * extent's edges already are multiples of the spacing it is the grid of
+ * trav_grid_sample_grid.  TRAV_E_INVALID when no whole pixel fits. */
+TRAV_API trav_status trav_grid_sample_grid_tap(const trav_grid *terrain, double spacing_m,
+                                               trav_grid *out, trav_error *err);
+TRAV_API trav_status trav_hmap_sample_grid_tap(const trav_hmap *hm, double spacing_m,
+                                               trav_grid *out, trav_error *err);
+
 /* Grid of points for the region [xmin, xmax] x [ymin, ymax] (metres) at
  * spacing_m: pixel centres as trav_hmap_sample_grid lays them, nx =
  * floor((xmax - xmin) / spacing), x0 = xmin + spacing / 2, y0 = ymax -

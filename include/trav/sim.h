@@ -273,7 +273,7 @@ TRAV_API const char *trav_truth_start_name(int start);
 typedef struct trav_truth_params {
     double heading_rad;       /* driving direction */
     double speed_mps;         /* target speed (> 0) */
-    double spacing_m;         /* grid of trav_hmap_sample_grid() */
+    double spacing_m;         /* grid spacing (see tap) */
     int n_threads;
     trav_sim_params sim;      /* relax_max_s etc. (trav_sim_params_default) */
     trav_measure_params measure;
@@ -289,12 +289,17 @@ typedef struct trav_truth_params {
     double jitter_m;          /* each simulation's spawn is offset by a point drawn
                                  uniformly from the disc of this radius (0; [0, 5]) */
     uint64_t seed;            /* of the offsets (0) */
+    int tap;                  /* 1: the grid of trav_hmap_sample_grid_tap(), pixel edges on
+                                 multiples of the spacing, as trav sweep's default; 0: the
+                                 grid of trav_hmap_sample_grid(), from the node extent's
+                                 north-west corner (1) */
 } trav_truth_params;
 
 TRAV_API trav_truth_params trav_truth_params_default(void);
 TRAV_API trav_status trav_truth_params_check(const trav_truth_params *p, trav_error *err);
 
-/* Size query: the grid the maps will have (trav_hmap_sample_grid). */
+/* Size query: the grid the maps will have (trav_hmap_sample_grid_tap, or
+ * trav_hmap_sample_grid when p->tap is 0). */
 TRAV_API trav_status trav_sim_truth_grid(const trav_hmap *hm, const trav_truth_params *p,
                                          trav_grid *out, trav_error *err);
 

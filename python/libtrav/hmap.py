@@ -470,14 +470,17 @@ class HeightMap(_lib.Owned):
         self._handle()
         return self._minmax
 
-    def sample_grid(self, spacing_m: float) -> Grid:
+    def sample_grid(self, spacing_m: float, tap: bool = True) -> Grid:
         """The grid of sample points that sweeps and ground-truth rasters share:
-        pixel centres of square pixels of `spacing_m` laid from the north-west
-        corner of the extent (trav_hmap_sample_grid)."""
+        pixel centres of square pixels of `spacing_m` whose edges lie on
+        multiples of the spacing inside the node extent (tap=True, the
+        default of `sweep` and the CLI: trav_hmap_sample_grid_tap), or laid
+        from the north-west corner of the extent (tap=False, the CLI's
+        --no-tap: trav_hmap_sample_grid)."""
         out = _lib.GridStruct()
         err = _lib.new_error()
-        st = _lib.trav_hmap_sample_grid(self._handle(), _number(spacing_m, "spacing"),
-                                        byref(out), byref(err))
+        f = _lib.trav_hmap_sample_grid_tap if tap else _lib.trav_hmap_sample_grid
+        st = f(self._handle(), _number(spacing_m, "spacing"), byref(out), byref(err))
         _lib.check(st, err, "HeightMap.sample_grid")
         return _grid_tuple(out)
 

@@ -8,7 +8,8 @@
     r.descriptions[0]    # "L h=0deg v=1.30", as `trav sweep` names its bands
 
 One call of trav_sweep_run, the function `trav sweep` runs, on the same point
-grid (trav_hmap_sample_grid or trav_hmap_region): for the same terrain,
+grid (trav_hmap_sample_grid_tap, or with tap=False trav_hmap_sample_grid;
+trav_hmap_region for a region): for the same terrain,
 weights and options the maps are the CLI's floats bit for bit, for any
 thread count.
 """
@@ -281,11 +282,12 @@ def _speeds(speeds):
     return v
 
 
-def _point_grid(hm: HeightMap, spacing: float, region) -> Grid:
+def _point_grid(hm: HeightMap, spacing: float, region, tap: bool = True) -> Grid:
     out = _lib.GridStruct()
     err = _lib.new_error()
     if region is None:
-        st = _lib.trav_hmap_sample_grid(hm._handle(), spacing, byref(out), byref(err))
+        f = _lib.trav_hmap_sample_grid_tap if tap else _lib.trav_hmap_sample_grid
+        st = f(hm._handle(), spacing, byref(out), byref(err))
         _lib.check(st, err, "sweep: sample grid")
     else:
         try:
@@ -293,6 +295,10 @@ def _point_grid(hm: HeightMap, spacing: float, region) -> Grid:
         except (TypeError, ValueError) as e:
             raise TravInvalidError(-1, f"sweep: region must be (xmin, xmax, ymin, ymax) in "
                                    f"metres, not {region!r}") from e
+        if tap:  # the edges inward to multiples of the spacing, as trav sweep --region (tools/sweep_run.c)
+            eps = 1e-9
+            xmin, xmax = math.ceil(xmin / spacing - eps) * spacing, math.floor(xmax / spacing + eps) * spacing
+            ymin, ymax = math.ceil(ymin / spacing - eps) * spacing, math.floor(ymax / spacing + eps) * spacing
         st = _lib.trav_hmap_region(hm._handle(), xmin, xmax, ymin, ymax, spacing, byref(out),
                                     byref(err))
         _lib.check(st, err, "sweep: region")
@@ -302,7 +308,7 @@ def _point_grid(hm: HeightMap, spacing: float, region) -> Grid:
 def sweep(hm: HeightMap, net, speeds=1.3, headings=8, spacing: float = 1.0, region=None,
           threads: int = 0, *, clamp: bool = True, progress=None,
           out: np.ndarray | None = None, sampling: str = "auto",
-          trunk: str = "auto") -> SweepResult:
+          trunk: str = "auto", tap: bool = True) -> SweepResult:
     """L, E, A maps of the network `net` over the terrain `hm`, for every
     heading and speed, through the C sweep (trav_sweep_run) -- the maps
     `trav sweep` computes, bit for bit, on the same inputs.
@@ -316,9 +322,13 @@ def sweep(hm: HeightMap, net, speeds=1.3, headings=8, spacing: float = 1.0, regi
               or a sequence of headings in RADIANS (0 = east, counter-
               clockwise; np.radians(deg) gives the CLI's --heading-deg values)
     spacing:  point spacing in metres: the pixel centres of a `spacing` raster
-              laid from the terrain extent's north-west corner (the grid of
-              `trav sweep` and `trav sim truth`)
-    region:   None, or (xmin, xmax, ymin, ymax) in map metres (the CLI's --region)
+              whose pixel edges lie on multiples of the spacing, inside the
+              terrain's extent (tap=True, the grid of `trav sweep` and
+              `trav sim truth`), or laid from the extent's north-west corner
+              (tap=False: the CLI's --no-tap)
+    region:   None, or (xmin, xmax, ymin, ymax) in map metres (the CLI's
+              --region; with tap its edges move inward to multiples of the spacing)
+    tap:      target-aligned pixels, like gdalwarp -tap (True, the CLI's default)
     threads:  OpenMP threads, 0 = the OpenMP default (results do not depend on it)
     clamp:    clamp the outputs to [0, 1] (False: the CLI's --raw)
     sampling: "auto" (rotated-grid sampling where it is exact, else per
@@ -353,7 +363,7 @@ def sweep(hm: HeightMap, net, speeds=1.3, headings=8, spacing: float = 1.0, regi
         raise TravInvalidError(-1, f"sweep: threads must be >= 0, got {threads}")
     v = _speeds(speeds)
     nh, hrad = _headings(headings)
-    grid = _point_grid(hm, spacing, region)
+    grid = _point_grid(hm, spacing, region, bool(tap))
 
     p = _lib.trav_sweep_params_default()
     p.n_headings = nh

@@ -224,6 +224,20 @@ def test_sample_grid(terrain):
         hm.sample_grid(100.0)
     with pytest.raises(lt.TravInvalidError, match="must be positive"):
         hm.sample_grid(-1.0)
+    assert hm.sample_grid(0.5, tap=False) == g     # the nodes start on a multiple of 0.5 m
+
+
+def test_sample_grid_tap(terrain):
+    """Target-aligned pixels (the default): edges on multiples of the spacing
+    whatever the DEM's origin; tap=False lays them from the nodes' corner."""
+    z, cell, _, _ = terrain                        # 25 x 20 m; the north-west node at:
+    with lt.HeightMap(z, cell, 1000.13, 5020.37) as hm:
+        g, n = hm.sample_grid(0.5), hm.sample_grid(0.5, tap=False)
+        assert n.x0_m == pytest.approx(1000.13 + 0.25)
+        assert g.x0_m == pytest.approx(1000.75) and g.y0_m == pytest.approx(5019.75)
+        assert (g.nx, g.ny) == (n.nx - 1, n.ny - 1)
+        with pytest.raises(lt.TravInvalidError, match="no whole pixel"):
+            hm.sample_grid(18.0)   # fits the extent, no aligned pixel does
 
 
 def test_from_npy_and_sidecar(tmp_path, terrain):

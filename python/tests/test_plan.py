@@ -181,7 +181,8 @@ def test_bad_input(maps):
     with pytest.raises(lt.TravRangeError, match="goal .* is outside the maps"):
         lt.plan(maps, START, (2000.0, 5020.0))
     with pytest.raises(lt.TravNonFiniteError, match="without map data"):
-        lt.plan(maps, (1000.6, 5039.4), GOAL)                 # the corner point: no patch fits
+        g = maps.grid                                         # the corner point: no patch fits
+        lt.plan(maps, (g.x0_m - 0.4 * g.cell_m, g.y0_m + 0.4 * g.cell_m), GOAL)
     with pytest.raises(lt.TravInvalidError, match="start must be"):
         lt.plan(maps, (1.0,), GOAL)
     with pytest.raises(lt.TravInvalidError, match="clip minimum"):

@@ -29,7 +29,7 @@ def run(ctx) -> Section:
 
     def sweep(headings):
         def make(tmp):
-            ctx.trav_run("sweep", "--terrain", terrain, "--weights", ctx.weights, "--speed", "1.3",
+            ctx.trav_run("sweep", "--no-tap", "--terrain", terrain, "--weights", ctx.weights, "--speed", "1.3",
                          "--heading-deg", headings, "--spacing", spacing, "--region", region,
                          "--threads", ctx.threads, "-q", "-o", tmp)
         return make

@@ -84,7 +84,7 @@ def truth_map(ctx, terrain, heading, spacing, start=None, repeats=1) -> Path:
 
     def make(tmp):
         extra = ("--repeats", repeats, "--jitter", JITTER, "--seed", 1) if repeats > 1 else ()
-        ctx.trav_run("sim", "truth", "--terrain", terrain, "--heading", heading, "--speed", SPEED,
+        ctx.trav_run("sim", "truth", "--no-tap", "--terrain", terrain, "--heading", heading, "--speed", SPEED,
                      "--spacing", spacing, "--start", start, *extra, "--threads", ctx.threads, "-q",
                      "-o", tmp)
     return ctx.cached(name, make)
@@ -173,7 +173,7 @@ def pred_map(ctx, terrain, heading, spacing, uncertainty=False) -> Path:
     after L, E, A when `uncertainty`."""
     out = ctx.cache / "pred" / f"pred_{Path(terrain).stem}_h{heading:g}_s{spacing:g}.tif"
     out.parent.mkdir(parents=True, exist_ok=True)
-    ctx.trav_run("sweep", "--terrain", terrain, "--weights", ctx.weights, "--speed", SPEED,
+    ctx.trav_run("sweep", "--no-tap", "--terrain", terrain, "--weights", ctx.weights, "--speed", SPEED,
                  "--heading-deg", heading, "--spacing", spacing, "--threads", ctx.threads, "-q",
                  *(("--uncertainty",) if uncertainty else ()), "-o", out)
     return out

@@ -31,7 +31,7 @@ def patches(ctx):
 
 def _sweep(ctx, tif, tag, spacing, headings):
     def make(tmp):
-        ctx.trav_run("sweep", "--terrain", tif, "--spacing", spacing, "--headings", headings,
+        ctx.trav_run("sweep", "--no-tap", "--terrain", tif, "--spacing", spacing, "--headings", headings,
                      "--speed", SPEED, "--threads", ctx.threads, "-q", "-o", tmp)
     return ctx.cached(f"resolution/{tag}_sw{spacing:g}_h{headings}_{wtag(ctx)}.tif", make)
 

@@ -61,7 +61,7 @@ def run(ctx) -> Section:
     for t in scan:
         out = ctx.cache / "pred" / f"sweep8_{t.stem}_s{sp:g}.tif"
         out.parent.mkdir(parents=True, exist_ok=True)
-        ctx.trav_run("sweep", "--terrain", t, "--weights", ctx.weights, "--headings", 8, "--speed", 1.3,
+        ctx.trav_run("sweep", "--no-tap", "--terrain", t, "--weights", ctx.weights, "--headings", 8, "--speed", 1.3,
                      "--spacing", sp, "--threads", ctx.threads, "-q", "-o", out)
         a, desc, gt, _ = read_maps(out)
         z, _, zgt, _ = read_maps(t)

@@ -57,7 +57,7 @@ def run(ctx) -> Section:
         pairs = [((45, 181), (85, 186))]
     reg = (w + region[0], w + region[1], s + region[2], s + region[3])
     maps = ctx.cached(f"planning/maps_{'_'.join(map(str, region))}_{spacing:g}_{wtag(ctx)}.tif",
-                      lambda tmp: ctx.trav_run("sweep", "--terrain", dem, "--region", ",".join(f"{v:.3f}" for v in reg),
+                      lambda tmp: ctx.trav_run("sweep", "--no-tap", "--terrain", dem, "--region", ",".join(f"{v:.3f}" for v in reg),
                                                "--spacing", spacing, "--headings", 8, "--speed", SPEED,
                                                "--threads", ctx.threads, "-q", "-o", tmp))
     res = []      # per pair: {kind: {"props", "xy", "log", ...}}

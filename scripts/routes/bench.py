@@ -84,7 +84,7 @@ def sweep(ctx, tif: Path, spacing: float, kind: str = "plain") -> Path:
     extra = ["--uncertainty"] if kind == "uncertainty" else []
     k = key(tif.name, tif.stat().st_size, spacing, speeds, kind)
     return ctx.cached(f"maps/{tif.stem}_{kind}_{spacing:g}_{wtag(ctx)}_{k}.tif",
-                      lambda tmp: ctx.trav_run("sweep", "--terrain", tif, "--spacing", spacing,
+                      lambda tmp: ctx.trav_run("sweep", "--no-tap", "--terrain", tif, "--spacing", spacing,
                                                "--headings", HEADINGS, "--speed", speeds, *extra,
                                                "--weights", ctx.weights, "--threads", ctx.threads,
                                                "-q", "-o", tmp))

@@ -141,7 +141,7 @@ def truth_at(ctx, tif, points, anchor, spacing: float, heading_deg: float, start
     def make(tmp):
         c = tmp.with_name(tmp.stem + ".terrain.tif")
         crop(tif, c, cx0 - cell / 4, bx1, by0, cy1 + cell / 4)
-        ctx.trav_run("sim", "truth", "--terrain", c, "--heading", f"{heading_deg:.2f}", "--speed", 1.3,
+        ctx.trav_run("sim", "truth", "--no-tap", "--terrain", c, "--heading", f"{heading_deg:.2f}", "--speed", 1.3,
                      "--spacing", spacing, "--start", start, "--threads", 1, "-q", "-o", tmp)
         c.unlink()
     tr = ctx.cached(f"truth/{name}_{k}.tif", make)

@@ -85,7 +85,7 @@ $T sweep --terrain "$tmp/wall.asc" --weights "$W" --spacing 1 --nodata mask --qu
     || { echo "FAIL sweep wall"; fail=1; }
 check "unreachable goal" 1 $T plan --maps "$tmp/wall.tif" --from 300020,7000010 --to 300020,7000030 -o "$tmp/x.geojson"
 grep -q "no path from (300020.000, 7000010.000) to (300020.000, 7000030.000): the points with map data do not connect them" "$tmp/err" \
-    && grep -q "the maps cover \[300000.100, 300040.100\] x \[7000000.100, 7000040.100\]" "$tmp/err" \
+    && grep -q "the maps cover \[300001.000, 300040.000\] x \[7000001.000, 7000040.000\]" "$tmp/err" \
     && echo "ok   unreachable: coordinates in full and the extent" || { echo "FAIL unreachable message"; cat "$tmp/err"; fail=1; }
 # --vehicle NAME: vehicles/NAME.ini in ./, next to the executable, in the share directory
 check "--vehicle forwarder (a bare name)" 0 $T plan --maps "$tmp/maps.tif" --from 7,7 --to 33,7 --vehicle forwarder -o "$tmp/hn.geojson"

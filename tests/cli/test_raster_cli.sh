@@ -225,7 +225,7 @@ err_has "jumps by"
 check "sim truth refuses holes (no mask there)" 1 "$T" sim truth -t "$tmp/holes.vrt" --spacing 4 -q -o "$tmp/x.tif"
 err_has "nodata/NaN cells"
 if feature bullet; then
-    check "sim truth warns about int16 heights" 0 "$T" sim truth -t "$tmp/int16.vrt" --spacing 6 -q -o "$tmp/t16.tif"
+    check "sim truth warns about int16 heights" 0 "$T" sim truth -t "$tmp/int16.vrt" --spacing 4 -q -o "$tmp/t16.tif"
     err_has "quantised in steps of 1 m"
 fi
 ls "$tmp"/x.* >/dev/null 2>&1 && bad "refused inputs left outputs: $(ls "$tmp"/x.*)" || ok "refused inputs leave no output"
@@ -237,7 +237,7 @@ grep -q "^  TRAV_VERSION=$ver$" "$tmp/pinfo" && grep -q "^  TRAV_COMMAND=.*trav 
     && ok "terrain resample: TRAV_VERSION and TRAV_COMMAND" || bad "terrain provenance: $(cat "$tmp/pinfo")"
 if [ -e "$tmp/t16.tif" ]; then
     "$T" sweep --info "$tmp/t16.tif" >"$tmp/pinfo" 2>&1
-    grep -q "^  TRAV_VERSION=$ver$" "$tmp/pinfo" && grep -q "^  TRAV_COMMAND=.*trav sim truth -t $tmp/int16.vrt --spacing 6 -q -o $tmp/t16.tif$" "$tmp/pinfo" \
+    grep -q "^  TRAV_VERSION=$ver$" "$tmp/pinfo" && grep -q "^  TRAV_COMMAND=.*trav sim truth -t $tmp/int16.vrt --spacing 4 -q -o $tmp/t16.tif$" "$tmp/pinfo" \
         && ok "sim truth: TRAV_VERSION and TRAV_COMMAND" || bad "sim truth provenance: $(cat "$tmp/pinfo")"
 fi
 

@@ -93,6 +93,19 @@ $T sim collect -t "$tmp/proc.tif" -n 2 -d 150 -s 7 -q --checkpoint -1 -o "$tmp/x
 # truth: 3-band raster on the sweep grid
 $T sim truth -t "$tmp/flat.tif" --heading 30 --speed 1.3 --spacing 6 -q -o "$tmp/truth.tif" || die "truth"
 test -s "$tmp/truth.tif" || die "truth output missing"
+# by default truth lays the sweep's target-aligned grid, also on a DEM whose origin is not a
+# multiple of the spacing (trav compare refuses maps on different grids); --no-tap the nodes' grid
+python3 -c '
+n = 241
+print("ncols %d\nnrows %d\nxllcorner 1000.13\nyllcorner 5000.37\ncellsize 0.1" % (n, n))
+for j in range(n): print(" ".join("0.0" for i in range(n)))' >"$tmp/shift.asc"
+$T sim truth -t "$tmp/shift.asc" --spacing 6 -q -o "$tmp/trs.tif" 2>/dev/null || die "truth on a shifted DEM"
+$T sweep --terrain "$tmp/shift.asc" --spacing 6 --heading-deg 0 -q -o "$tmp/sws.tif" 2>/dev/null || die "sweep on a shifted DEM"
+$T compare "$tmp/trs.tif" "$tmp/sws.tif" >/dev/null 2>&1 || die "truth and sweep are not on one grid by default"
+$T sim truth -t "$tmp/shift.asc" --spacing 6 --no-tap -q -o "$tmp/trn.tif" 2>/dev/null || die "truth --no-tap"
+$T sweep --terrain "$tmp/shift.asc" --spacing 6 --heading-deg 0 --no-tap -q -o "$tmp/swn.tif" 2>/dev/null || die "sweep --no-tap"
+$T compare "$tmp/trn.tif" "$tmp/swn.tif" >/dev/null 2>&1 || die "truth and sweep --no-tap are not on one grid"
+$T compare "$tmp/trn.tif" "$tmp/sws.tif" 2>&1 | grep -q "are not on the same grid" || die "--no-tap truth vs tap sweep: no grid message"
 # truth protocols: the run-up default prints its counts by reason and the cost,
 # and records them in the metadata; each --start gives L ~ 1 on flat ground
 $T sim truth -t "$tmp/flat.tif" --heading 0 --spacing 3 -o "$tmp/tr.tif" 2>"$tmp/tr.err" || die "truth run-up"

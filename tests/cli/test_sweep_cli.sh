@@ -108,11 +108,14 @@ asc("other", k=1)
 asc("zone34", zone=34)
 PY
 U=(--weights $W --headings 4 --spacing 0.5)
-expect "holes refused by default" 1 "or give --nodata mask" $T sweep --terrain "$tmp/holes.asc" "${U[@]}" -o "$tmp/x.tif"
-check "--nodata mask" 0 $T sweep --terrain "$tmp/holes.asc" "${U[@]}" --nodata mask --dump-raw "$tmp/mask.raw" -o "$tmp/mask.tif"
+# the mask checks below place the holes on the nodes' grid (--no-tap: pixels from the nodes'
+# north-west corner, 32 x 32); the default target-aligned grid is checked with --tap further down
+M=(--no-tap)
+expect "holes refused by default" 1 "or give --nodata mask" $T sweep --terrain "$tmp/holes.asc" "${U[@]}" "${M[@]}" -o "$tmp/x.tif"
+check "--nodata mask" 0 $T sweep --terrain "$tmp/holes.asc" "${U[@]}" "${M[@]}" --nodata mask --dump-raw "$tmp/mask.raw" -o "$tmp/mask.tif"
 grep -q "masked: patch touches a DEM hole" "$tmp/err" || { echo "FAIL mask summary"; cat "$tmp/err"; fail=1; }
-check "the same DEM without holes" 0 $T sweep --terrain "$tmp/full.asc" "${U[@]}" -q --dump-raw "$tmp/full.raw" -o "$tmp/full.tif"
-check "--nodata mask, tiled" 0 $T sweep --terrain "$tmp/holes.asc" "${U[@]}" --nodata mask --tile-size 9 -q --dump-raw "$tmp/maskt.raw" -o "$tmp/maskt.tif"
+check "the same DEM without holes" 0 $T sweep --terrain "$tmp/full.asc" "${U[@]}" "${M[@]}" -q --dump-raw "$tmp/full.raw" -o "$tmp/full.tif"
+check "--nodata mask, tiled" 0 $T sweep --terrain "$tmp/holes.asc" "${U[@]}" "${M[@]}" --nodata mask --tile-size 9 -q --dump-raw "$tmp/maskt.raw" -o "$tmp/maskt.tif"
 cmp -s "$tmp/mask.raw" "$tmp/maskt.raw" && echo "ok   masked maps: tiled = untiled, bit for bit" \
     || { echo "FAIL masked maps differ tiled vs untiled"; fail=1; }
 python3 - "$tmp" <<'PY' && echo "ok   masked points: NaN near the holes, the unmasked ones equal the hole-free sweep" \
@@ -147,7 +150,7 @@ expect "pixel-edge bounds given as --region: refused with a hint" 1 "give them w
     $T sweep --terrain "$tmp/full.asc" "${U[@]}" --region 500000,500016.1,6400000,6400016.1 -o "$tmp/x.tif"
 grep -q "region \[500000.000, 500016.100\] x \[6400000.000, 6400016.100\] is not inside the terrain: its pixel centres cover \[500000.050, 500016.050\] x \[6400000.050, 6400016.050\], its pixel edges \[500000.000, 500016.100\] x \[6400000.000, 6400016.100\] (CRS: WGS 84 / UTM zone 33N" "$tmp/err" \
     && echo "ok   region message: coordinates in full, the CRS named" || { echo "FAIL region message"; cat "$tmp/err"; fail=1; }
-check "--region-edges with gdalinfo's bounds" 0 $T sweep --terrain "$tmp/full.asc" "${U[@]}" \
+check "--region-edges with gdalinfo's bounds" 0 $T sweep --terrain "$tmp/full.asc" "${U[@]}" "${M[@]}" \
     --region-edges 500000,500016.1,6400000,6400016.1 --dump-raw "$tmp/edges.raw" -o "$tmp/edges.tif"
 cmp -s "$tmp/edges.raw" "$tmp/full.raw" && echo "ok   --region-edges of the whole raster = the whole terrain" \
     || { echo "FAIL --region-edges grid"; fail=1; }
@@ -157,17 +160,25 @@ check "--tap" 0 $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 1 --ta
 grep -q "15 x 15 points x 8 headings" "$tmp/err" || { echo "FAIL --tap grid"; cat "$tmp/err"; fail=1; }
 expect "--tap: the maps' pixel edges on whole metres" 1 "the maps cover \[500001.000, 500016.000\] x \[6400001.000, 6400016.000\] (pixel edges; CRS: WGS 84 / UTM zone 33N" \
     $T plan --maps "$tmp/tap.tif" --from 0,0 --to 500008,6400008 -o "$tmp/x.geojson"
+check "the default grid is --tap's" 0 $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 1 --dump-raw "$tmp/deftap.raw" -o "$tmp/deftap.tif"
+grep -q "15 x 15 points x 8 headings" "$tmp/err" || { echo "FAIL default grid"; cat "$tmp/err"; fail=1; }
+check "--tap, the same" 0 $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 1 --tap -q --dump-raw "$tmp/tap.raw" -o "$tmp/tap2.tif"
+cmp -s "$tmp/deftap.raw" "$tmp/tap.raw" && echo "ok   default = --tap, bit for bit" || { echo "FAIL default differs from --tap"; fail=1; }
+check "--no-tap: the nodes' grid" 0 $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 1 --no-tap -o "$tmp/notap.tif"
+grep -q "16 x 16 points x 8 headings" "$tmp/err" || { echo "FAIL --no-tap grid"; cat "$tmp/err"; fail=1; }
+expect "--no-tap: pixel edges from the nodes' north-west corner" 1 "the maps cover \[500000.050, 500016.050\] x \[6400000.050, 6400016.050\] (pixel edges" \
+    $T plan --maps "$tmp/notap.tif" --from 0,0 --to 500008,6400008 -o "$tmp/x.geojson"
 check "--tap with a region" 0 $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 2 --headings 2 --tap --region 500000.3,500011.9,6400000.3,6400011.9 -o "$tmp/tapr.tif"
 grep -q "4 x 4 points" "$tmp/err" || { echo "FAIL --tap region grid"; cat "$tmp/err"; fail=1; }
 expect "--tap leaving no whole pixel" 1 "holds no whole pixel of 2 m at multiples of the spacing" \
     $T sweep --terrain "$tmp/full.asc" --weights $W --spacing 2 --tap --region 500000.3,500001.9,6400000.3,6400011.9 -o "$tmp/x.tif"
 
 # --- compare: the CRS of both maps -------------------------------------------------
-check "maps in UTM zone 34N" 0 $T sweep --terrain "$tmp/zone34.asc" "${U[@]}" -q -o "$tmp/z34.tif"
+check "maps in UTM zone 34N" 0 $T sweep --terrain "$tmp/zone34.asc" "${U[@]}" "${M[@]}" -q -o "$tmp/z34.tif"
 expect "compare refuses maps in other CRS" 1 "are in different coordinate systems" $T compare "$tmp/full.tif" "$tmp/z34.tif"
 grep -q "UTM zone 33N" "$tmp/err" && grep -q "UTM zone 34N" "$tmp/err" || { echo "FAIL compare CRS names"; fail=1; }
 cp "$tmp/full.asc" "$tmp/nocrs.asc"
-check "maps without a CRS" 0 $T sweep --terrain "$tmp/nocrs.asc" "${U[@]}" -q -o "$tmp/nocrs.tif"
+check "maps without a CRS" 0 $T sweep --terrain "$tmp/nocrs.asc" "${U[@]}" "${M[@]}" -q -o "$tmp/nocrs.tif"
 expect "compare warns when one map has no CRS" 0 "compared on the grid alone" $T compare "$tmp/full.tif" "$tmp/nocrs.tif"
 
 # --- parts: terrain and options fingerprints -------------------------------------------

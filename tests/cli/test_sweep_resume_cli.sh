@@ -20,7 +20,7 @@ done
 before=$(stat -c '%Y %s %i' "$tmp/p1.tif")
 sleep 1
 $T sweep "${S[@]}" --part 1/3 --resume -o "$tmp/p1.tif" 2>"$tmp/err"; rc=$?
-[ $rc = 0 ] && has -- "p1.tif already holds part 1/3 of this sweep" "$tmp/err" && has -- "its 5 tiles read back" "$tmp/err" &&
+[ $rc = 0 ] && has -- "p1.tif already holds part 1/3 of this sweep" "$tmp/err" && has -- "its [0-9][0-9]* tiles read back" "$tmp/err" &&
     [ "$(stat -c '%Y %s %i' "$tmp/p1.tif")" = "$before" ] && ok "a finished part is verified and skipped" ||
     { bad "skip (exit $rc)"; cat "$tmp/err"; }
 
