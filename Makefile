@@ -145,7 +145,7 @@ CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null || echo -lcmocka)
 STATIC := $(BUILD)/libtrav.a
 SHARED := $(BUILD)/libtrav.so.$(VERSION)
 # ABI rule (docs/architecture.md): on 0.x every minor version may break the
-# ABI, so the soname carries it (libtrav.so.0.3); from 1.0 on, the major only
+# ABI, so the soname carries it (libtrav.so.0.4); from 1.0 on, the major only
 ABI := $(if $(filter 0,$(MAJOR)),$(MAJOR).$(MINOR),$(MAJOR))
 SONAME := libtrav.so.$(ABI)
 RSTATIC := $(BUILD)/libtrav-render.a

@@ -33,14 +33,14 @@ extern "C" {
 TRAV_API const char *trav_render_version(void);
 
 /* What this libtrav-render was built with: 1 when `name` is one of its
- * features, 0 otherwise.  Names: "osmesa" (trav_render3d_draw() draws; without
- * it trav_render3d_draw() returns TRAV_E_UNSUPPORTED).  The 2-D pictures (PNG,
+ * features, 0 otherwise.  Names: "osmesa" (trav_render_3d_draw() draws; without
+ * it trav_render_3d_draw() returns TRAV_E_UNSUPPORTED).  The 2-D pictures (PNG,
  * colour maps, layouts) need nothing and are always there.  The core's
  * trav_has_feature() answers for the core only and never has "osmesa". */
 TRAV_API int trav_render_has_feature(const char *name);
 
-/* sizeof the pictures library's public struct `type_name` ("trav_rgba",
- * "trav_render3d_params", ...), 0 for an unknown name: trav_abi_sizeof()'s
+/* sizeof the pictures library's public struct `type_name` ("trav_render_rgba",
+ * "trav_render_3d_params", ...), 0 for an unknown name: trav_abi_sizeof()'s
  * counterpart, for bindings that mirror these structs. */
 TRAV_API size_t trav_render_abi_sizeof(const char *type_name);
 

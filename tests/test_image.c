@@ -139,27 +139,27 @@ static int png_decode(const uint8_t *buf, size_t len, png_dec *d)
     return 0;
 }
 
-static uint8_t *encode(const trav_image *img, size_t *len)
+static uint8_t *encode(const trav_render_image *img, size_t *len)
 {
-    size_t cap = trav_image_png_bound(img);
+    size_t cap = trav_render_image_png_bound(img);
     uint8_t *buf = malloc(cap);
     assert_non_null(buf);
     trav_error err;
-    assert_int_equal(trav_image_encode_png(img, buf, cap, len, &err), TRAV_OK);
+    assert_int_equal(trav_render_image_encode_png(img, buf, cap, len, &err), TRAV_OK);
     assert_true(*len <= cap);
     return buf;
 }
 
-static const trav_rgba WHITE = {255, 255, 255, 255};
-static const trav_rgba BLACK = {0, 0, 0, 255};
+static const trav_render_rgba WHITE = {255, 255, 255, 255};
+static const trav_render_rgba BLACK = {0, 0, 0, 255};
 
 /* A test image with smooth gradients, noise and flat areas, so that
  * different rows prefer different filters. */
-static trav_image *pattern_image(int w, int h, int alpha, int grey)
+static trav_render_image *pattern_image(int w, int h, int alpha, int grey)
 {
-    trav_image *img;
-    assert_int_equal(trav_image_create(w, h, WHITE, &img, NULL), TRAV_OK);
-    uint8_t *p = trav_image_pixels(img);
+    trav_render_image *img;
+    assert_int_equal(trav_render_image_create(w, h, WHITE, &img, NULL), TRAV_OK);
+    uint8_t *p = trav_render_image_pixels(img);
     uint32_t s = 12345;
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {
@@ -175,19 +175,19 @@ static trav_image *pattern_image(int w, int h, int alpha, int grey)
     return img;
 }
 
-static void check_roundtrip(const trav_image *img, int want_type)
+static void check_roundtrip(const trav_render_image *img, int want_type)
 {
     size_t len;
     uint8_t *buf = encode(img, &len);
     png_dec d;
     assert_int_equal(png_decode(buf, len, &d), 0);
-    assert_int_equal(d.w, trav_image_width(img));
-    assert_int_equal(d.h, trav_image_height(img));
+    assert_int_equal(d.w, trav_render_image_width(img));
+    assert_int_equal(d.h, trav_render_image_height(img));
     assert_int_equal(d.depth, 8);
     assert_int_equal(d.color_type, want_type);
     assert_int_equal(d.interlace, 0);
     assert_int_equal(d.n_chunks, 3);
-    const uint8_t *p = trav_image_pixels_const(img);
+    const uint8_t *p = trav_render_image_pixels_const(img);
     size_t n = (size_t)d.w * d.h;
     for (size_t k = 0; k < n; k++) {
         const uint8_t *s = p + 4 * k, *q = d.px + k * d.channels;
@@ -205,37 +205,37 @@ static void check_roundtrip(const trav_image *img, int want_type)
 static void test_png_roundtrip_rgb(void **state)
 {
     (void)state;
-    trav_image *img = pattern_image(61, 37, 0, 0);
+    trav_render_image *img = pattern_image(61, 37, 0, 0);
     check_roundtrip(img, 2);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
 }
 
 static void test_png_roundtrip_rgba_grey(void **state)
 {
     (void)state;
-    trav_image *img = pattern_image(40, 33, 1, 0);
+    trav_render_image *img = pattern_image(40, 33, 1, 0);
     check_roundtrip(img, 6);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     img = pattern_image(50, 20, 0, 1);
     check_roundtrip(img, 0);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     img = pattern_image(17, 9, 1, 1);
     check_roundtrip(img, 4);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     /* 1 x 1 */
-    trav_rgba c = {10, 20, 30, 255};
-    assert_int_equal(trav_image_create(1, 1, c, &img, NULL), TRAV_OK);
+    trav_render_rgba c = {10, 20, 30, 255};
+    assert_int_equal(trav_render_image_create(1, 1, c, &img, NULL), TRAV_OK);
     check_roundtrip(img, 2);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
 }
 
 /* A known image, byte for byte: 3 x 2 RGB. */
 static void test_png_known_pixels(void **state)
 {
     (void)state;
-    trav_image *img;
-    assert_int_equal(trav_image_create(3, 2, BLACK, &img, NULL), TRAV_OK);
-    uint8_t *p = trav_image_pixels(img);
+    trav_render_image *img;
+    assert_int_equal(trav_render_image_create(3, 2, BLACK, &img, NULL), TRAV_OK);
+    uint8_t *p = trav_render_image_pixels(img);
     const uint8_t want[6][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255},
                                 {255, 255, 0}, {0, 255, 255}, {12, 34, 56}};
     for (int k = 0; k < 6; k++)
@@ -257,13 +257,13 @@ static void test_png_known_pixels(void **state)
     free(d.px);
     assert_int_not_equal(png_decode(buf, len, &d), 0);
     free(buf);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
 }
 
 static void test_png_filters_used(void **state)
 {
     (void)state;
-    trav_image *img = pattern_image(128, 64, 0, 0);
+    trav_render_image *img = pattern_image(128, 64, 0, 0);
     size_t len;
     uint8_t *buf = encode(img, &len);
     png_dec d;
@@ -276,24 +276,24 @@ static void test_png_filters_used(void **state)
     assert_true(len < (size_t)128 * 64 * 3);
     free(d.px);
     free(buf);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
 }
 
 static void test_png_bufsize_and_args(void **state)
 {
     (void)state;
-    trav_image *img = pattern_image(64, 64, 0, 0);
+    trav_render_image *img = pattern_image(64, 64, 0, 0);
     uint8_t small[200];
     size_t len = 99;
     trav_error err;
-    assert_int_equal(trav_image_encode_png(img, small, sizeof small, &len, &err),
+    assert_int_equal(trav_render_image_encode_png(img, small, sizeof small, &len, &err),
                      TRAV_E_BUFSIZE);
     assert_int_equal(len, 0);
-    assert_int_equal(trav_image_encode_png(NULL, small, sizeof small, &len, &err),
+    assert_int_equal(trav_render_image_encode_png(NULL, small, sizeof small, &len, &err),
                      TRAV_E_INVALID);
-    assert_int_equal(trav_image_encode_png(img, NULL, 0, &len, &err), TRAV_E_INVALID);
-    assert_int_equal(trav_image_png_bound(NULL), 0);
-    trav_image_destroy(img);
+    assert_int_equal(trav_render_image_encode_png(img, NULL, 0, &len, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_png_bound(NULL), 0);
+    trav_render_image_destroy(img);
 }
 
 static void test_png_write_file(void **state)
@@ -303,9 +303,9 @@ static void test_png_write_file(void **state)
     assert_non_null(mkdtemp(dir));
     char path[256];
     snprintf(path, sizeof path, "%s/a.png", dir);
-    trav_image *img = pattern_image(30, 20, 0, 0);
+    trav_render_image *img = pattern_image(30, 20, 0, 0);
     trav_error err;
-    assert_int_equal(trav_image_write_png(img, path, &err), TRAV_OK);
+    assert_int_equal(trav_render_image_write_png(img, path, &err), TRAV_OK);
     FILE *f = fopen(path, "rb");
     assert_non_null(f);
     uint8_t buf[65536];
@@ -318,33 +318,33 @@ static void test_png_write_file(void **state)
     /* Unwritable: a missing directory. The message names the file. */
     char bad[300];
     snprintf(bad, sizeof bad, "%s/no/such/dir/b.png", dir);
-    assert_int_equal(trav_image_write_png(img, bad, &err), TRAV_E_IO);
+    assert_int_equal(trav_render_image_write_png(img, bad, &err), TRAV_E_IO);
     assert_non_null(strstr(err.msg, "b.png"));
-    assert_int_equal(trav_image_write_png(img, "", &err), TRAV_E_INVALID);
-    assert_int_equal(trav_image_write_png(NULL, path, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_write_png(img, "", &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_write_png(NULL, path, &err), TRAV_E_INVALID);
     /* Nothing but a.png is left behind (no temporary files). */
     char cmd[400];
     snprintf(cmd, sizeof cmd, "test $(ls -A %s | wc -l) -eq 1", dir);
     assert_int_equal(system(cmd), 0);
     remove(path);
     rmdir(dir);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
 }
 
 static void test_image_create_bad(void **state)
 {
     (void)state;
-    trav_image *img = (trav_image *)0x1;
+    trav_render_image *img = (trav_render_image *)0x1;
     trav_error err;
-    assert_int_equal(trav_image_create(0, 5, WHITE, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_create(0, 5, WHITE, &img, &err), TRAV_E_INVALID);
     assert_null(img);
-    assert_int_equal(trav_image_create(5, -1, WHITE, &img, &err), TRAV_E_INVALID);
-    assert_int_equal(trav_image_create(TRAV_IMAGE_MAX_DIM + 1, 1, WHITE, &img, &err),
+    assert_int_equal(trav_render_image_create(5, -1, WHITE, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_create(TRAV_RENDER_IMAGE_MAX_DIM + 1, 1, WHITE, &img, &err),
                      TRAV_E_INVALID);
-    assert_int_equal(trav_image_create(5, 5, WHITE, NULL, &err), TRAV_E_INVALID);
-    trav_image_destroy(NULL);
-    assert_int_equal(trav_image_width(NULL), 0);
-    trav_rgba c = trav_image_get(NULL, 0, 0);
+    assert_int_equal(trav_render_image_create(5, 5, WHITE, NULL, &err), TRAV_E_INVALID);
+    trav_render_image_destroy(NULL);
+    assert_int_equal(trav_render_image_width(NULL), 0);
+    trav_render_rgba c = trav_render_image_get(NULL, 0, 0);
     assert_int_equal(c.a, 0);
 }
 
@@ -352,7 +352,7 @@ static void test_image_create_bad(void **state)
  * Colour maps
  * ------------------------------------------------------------------------ */
 
-static double luminance(trav_rgba c)
+static double luminance(trav_render_rgba c)
 {
     /* Relative luminance from linearised sRGB. */
     double v[3] = {c.r / 255.0, c.g / 255.0, c.b / 255.0};
@@ -364,45 +364,45 @@ static double luminance(trav_rgba c)
 static void test_cmap_endpoints(void **state)
 {
     (void)state;
-    trav_rgba c = trav_colormap_lookup(TRAV_CMAP_VIRIDIS, 0.0);
+    trav_render_rgba c = trav_render_colormap_lookup(TRAV_RENDER_CMAP_VIRIDIS, 0.0);
     assert_int_equal(c.r, 68);
     assert_int_equal(c.g, 1);
     assert_int_equal(c.b, 84);
     assert_int_equal(c.a, 255);
-    c = trav_colormap_lookup(TRAV_CMAP_VIRIDIS, 1.0);
+    c = trav_render_colormap_lookup(TRAV_RENDER_CMAP_VIRIDIS, 1.0);
     assert_int_equal(c.r, 253);
     assert_int_equal(c.g, 231);
     assert_int_equal(c.b, 37);
     /* matplotlib viridis(0.5) = (33, 145, 140) */
-    c = trav_colormap_lookup(TRAV_CMAP_VIRIDIS, 128.0 / 255.0);
+    c = trav_render_colormap_lookup(TRAV_RENDER_CMAP_VIRIDIS, 128.0 / 255.0);
     assert_true(abs(c.r - 33) <= 1 && abs(c.g - 145) <= 1 && abs(c.b - 140) <= 1);
     /* Clamping. */
-    trav_rgba lo = trav_colormap_lookup(TRAV_CMAP_VIRIDIS, -3.0);
+    trav_render_rgba lo = trav_render_colormap_lookup(TRAV_RENDER_CMAP_VIRIDIS, -3.0);
     assert_int_equal(lo.r, 68);
     /* NaN and unknown maps are transparent. */
-    assert_int_equal(trav_colormap_lookup(TRAV_CMAP_VIRIDIS, NAN).a, 0);
-    assert_int_equal(trav_colormap_lookup((trav_cmap)99, 0.5).a, 0);
+    assert_int_equal(trav_render_colormap_lookup(TRAV_RENDER_CMAP_VIRIDIS, NAN).a, 0);
+    assert_int_equal(trav_render_colormap_lookup((trav_render_cmap)99, 0.5).a, 0);
 
     /* trav: red = poor at 0, green = good at 1; trav_r the reverse. */
-    trav_rgba p = trav_colormap_lookup(TRAV_CMAP_TRAV, 0.0);
-    trav_rgba g = trav_colormap_lookup(TRAV_CMAP_TRAV, 1.0);
+    trav_render_rgba p = trav_render_colormap_lookup(TRAV_RENDER_CMAP_TRAV, 0.0);
+    trav_render_rgba g = trav_render_colormap_lookup(TRAV_RENDER_CMAP_TRAV, 1.0);
     assert_true(p.r > 150 && p.g < 60);
     assert_true(g.g > g.r && g.g > g.b);
     for (double t = 0; t <= 1.0; t += 0.05) {
-        trav_rgba a = trav_colormap_lookup(TRAV_CMAP_TRAV, t);
-        trav_rgba b = trav_colormap_lookup(TRAV_CMAP_TRAV_R, 1.0 - t);
+        trav_render_rgba a = trav_render_colormap_lookup(TRAV_RENDER_CMAP_TRAV, t);
+        trav_render_rgba b = trav_render_colormap_lookup(TRAV_RENDER_CMAP_TRAV_R, 1.0 - t);
         assert_memory_equal(&a, &b, 4);
     }
     /* cost: cheap pale, expensive dark. */
-    assert_true(luminance(trav_colormap_lookup(TRAV_CMAP_COST, 0.0)) >
-                luminance(trav_colormap_lookup(TRAV_CMAP_COST, 1.0)) + 0.5);
+    assert_true(luminance(trav_render_colormap_lookup(TRAV_RENDER_CMAP_COST, 0.0)) >
+                luminance(trav_render_colormap_lookup(TRAV_RENDER_CMAP_COST, 1.0)) + 0.5);
     /* gray */
-    assert_int_equal(trav_colormap_lookup(TRAV_CMAP_GRAY, 0.0).r, 0);
-    assert_int_equal(trav_colormap_lookup(TRAV_CMAP_GRAY, 1.0).b, 255);
+    assert_int_equal(trav_render_colormap_lookup(TRAV_RENDER_CMAP_GRAY, 0.0).r, 0);
+    assert_int_equal(trav_render_colormap_lookup(TRAV_RENDER_CMAP_GRAY, 1.0).b, 255);
     /* diverging: blue, near-white centre, red */
-    trav_rgba d0 = trav_colormap_lookup(TRAV_CMAP_DIVERGING, 0.0);
-    trav_rgba dm = trav_colormap_lookup(TRAV_CMAP_DIVERGING, 0.5);
-    trav_rgba d1 = trav_colormap_lookup(TRAV_CMAP_DIVERGING, 1.0);
+    trav_render_rgba d0 = trav_render_colormap_lookup(TRAV_RENDER_CMAP_DIVERGING, 0.0);
+    trav_render_rgba dm = trav_render_colormap_lookup(TRAV_RENDER_CMAP_DIVERGING, 0.5);
+    trav_render_rgba d1 = trav_render_colormap_lookup(TRAV_RENDER_CMAP_DIVERGING, 1.0);
     assert_true(d0.b > d0.r);
     assert_true(d1.r > d1.b);
     assert_true(dm.r > 240 && dm.g > 240 && dm.b > 240);
@@ -417,13 +417,14 @@ static void test_cmap_monotonic_luminance(void **state)
      * rise strictly. */
     double prev_v = -1, prev_g = -1, prev_c = 2;
     for (int k = 0; k + 8 <= 255; k++)
-        assert_true(luminance(trav_colormap_lookup(TRAV_CMAP_VIRIDIS, (k + 8) / 255.0)) >
-                    luminance(trav_colormap_lookup(TRAV_CMAP_VIRIDIS, k / 255.0)));
+        assert_true(
+            luminance(trav_render_colormap_lookup(TRAV_RENDER_CMAP_VIRIDIS, (k + 8) / 255.0)) >
+            luminance(trav_render_colormap_lookup(TRAV_RENDER_CMAP_VIRIDIS, k / 255.0)));
     for (int k = 0; k <= 255; k++) {
         double t = k / 255.0;
-        double v = luminance(trav_colormap_lookup(TRAV_CMAP_VIRIDIS, t));
-        double g = luminance(trav_colormap_lookup(TRAV_CMAP_GRAY, t));
-        double c = luminance(trav_colormap_lookup(TRAV_CMAP_COST, t));
+        double v = luminance(trav_render_colormap_lookup(TRAV_RENDER_CMAP_VIRIDIS, t));
+        double g = luminance(trav_render_colormap_lookup(TRAV_RENDER_CMAP_GRAY, t));
+        double c = luminance(trav_render_colormap_lookup(TRAV_RENDER_CMAP_COST, t));
         assert_true(v >= prev_v * (1 - 3e-3));
         assert_true(g > prev_g);
         assert_true(c <= prev_c);
@@ -432,101 +433,101 @@ static void test_cmap_monotonic_luminance(void **state)
         prev_c = c;
     }
     /* diverging: luminance peaks in the middle. */
-    assert_true(luminance(trav_colormap_lookup(TRAV_CMAP_DIVERGING, 0.5)) >
-                luminance(trav_colormap_lookup(TRAV_CMAP_DIVERGING, 0.1)));
-    assert_true(luminance(trav_colormap_lookup(TRAV_CMAP_DIVERGING, 0.5)) >
-                luminance(trav_colormap_lookup(TRAV_CMAP_DIVERGING, 0.9)));
+    assert_true(luminance(trav_render_colormap_lookup(TRAV_RENDER_CMAP_DIVERGING, 0.5)) >
+                luminance(trav_render_colormap_lookup(TRAV_RENDER_CMAP_DIVERGING, 0.1)));
+    assert_true(luminance(trav_render_colormap_lookup(TRAV_RENDER_CMAP_DIVERGING, 0.5)) >
+                luminance(trav_render_colormap_lookup(TRAV_RENDER_CMAP_DIVERGING, 0.9)));
 }
 
 static void test_cmap_names(void **state)
 {
     (void)state;
-    for (int k = 0; k < TRAV_CMAP_COUNT; k++) {
-        trav_cmap c;
-        const char *name = trav_colormap_name((trav_cmap)k);
+    for (int k = 0; k < TRAV_RENDER_CMAP_COUNT; k++) {
+        trav_render_cmap c;
+        const char *name = trav_render_colormap_name((trav_render_cmap)k);
         assert_non_null(name);
-        assert_int_equal(trav_colormap_parse(name, &c, NULL), TRAV_OK);
+        assert_int_equal(trav_render_colormap_parse(name, &c, NULL), TRAV_OK);
         assert_int_equal(c, k);
     }
-    trav_cmap c;
-    assert_int_equal(trav_colormap_parse("grey", &c, NULL), TRAV_OK);
-    assert_int_equal(c, TRAV_CMAP_GRAY);
-    assert_int_equal(trav_colormap_parse("VIRIDIS", &c, NULL), TRAV_OK);
+    trav_render_cmap c;
+    assert_int_equal(trav_render_colormap_parse("grey", &c, NULL), TRAV_OK);
+    assert_int_equal(c, TRAV_RENDER_CMAP_GRAY);
+    assert_int_equal(trav_render_colormap_parse("VIRIDIS", &c, NULL), TRAV_OK);
     trav_error err;
-    assert_int_equal(trav_colormap_parse("jet", &c, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_colormap_parse("jet", &c, &err), TRAV_E_INVALID);
     assert_non_null(strstr(err.msg, "jet"));
-    assert_null(trav_colormap_name((trav_cmap)-1));
-    assert_null(trav_colormap_name((trav_cmap)TRAV_CMAP_COUNT));
+    assert_null(trav_render_colormap_name((trav_render_cmap)-1));
+    assert_null(trav_render_colormap_name((trav_render_cmap)TRAV_RENDER_CMAP_COUNT));
 }
 
 static void test_colorscale_resolve(void **state)
 {
     (void)state;
     float v[5] = {1.0f, NAN, -2.0f, 4.0f, INFINITY};
-    trav_colorscale cs = trav_colorscale_default();
-    assert_int_equal(trav_colorscale_resolve(&cs, v, 5, NULL), TRAV_OK);
+    trav_render_colorscale cs = trav_render_colorscale_default();
+    assert_int_equal(trav_render_colorscale_resolve(&cs, v, 5, NULL), TRAV_OK);
     assert_true(cs.vmin == -2.0 && cs.vmax == 4.0);
     /* vmin >= vmax: automatic */
-    cs = trav_colorscale_default();
+    cs = trav_render_colorscale_default();
     cs.vmin = 3;
     cs.vmax = 3;
-    assert_int_equal(trav_colorscale_resolve(&cs, v, 5, NULL), TRAV_OK);
+    assert_int_equal(trav_render_colorscale_resolve(&cs, v, 5, NULL), TRAV_OK);
     assert_true(cs.vmin < cs.vmax);
     /* a given range is kept */
-    cs = trav_colorscale_default();
+    cs = trav_render_colorscale_default();
     cs.vmin = 0;
     cs.vmax = 10;
-    assert_int_equal(trav_colorscale_resolve(&cs, v, 5, NULL), TRAV_OK);
+    assert_int_equal(trav_render_colorscale_resolve(&cs, v, 5, NULL), TRAV_OK);
     assert_true(cs.vmin == 0 && cs.vmax == 10);
-    assert_true(trav_colorscale_norm(&cs, 5.0) == 0.5);
-    assert_true(trav_colorscale_norm(&cs, 50.0) == 1.0);
-    assert_true(isnan(trav_colorscale_norm(&cs, NAN)));
+    assert_true(trav_render_colorscale_norm(&cs, 5.0) == 0.5);
+    assert_true(trav_render_colorscale_norm(&cs, 50.0) == 1.0);
+    assert_true(isnan(trav_render_colorscale_norm(&cs, NAN)));
     /* diverging: symmetric */
-    cs = trav_colorscale_default();
-    cs.cmap = TRAV_CMAP_DIVERGING;
-    assert_int_equal(trav_colorscale_resolve(&cs, v, 5, NULL), TRAV_OK);
+    cs = trav_render_colorscale_default();
+    cs.cmap = TRAV_RENDER_CMAP_DIVERGING;
+    assert_int_equal(trav_render_colorscale_resolve(&cs, v, 5, NULL), TRAV_OK);
     assert_true(cs.vmin == -4.0 && cs.vmax == 4.0);
     /* constant field and all-NaN */
     float k3[3] = {2, 2, 2}, nn[2] = {NAN, NAN};
-    cs = trav_colorscale_default();
-    assert_int_equal(trav_colorscale_resolve(&cs, k3, 3, NULL), TRAV_OK);
+    cs = trav_render_colorscale_default();
+    assert_int_equal(trav_render_colorscale_resolve(&cs, k3, 3, NULL), TRAV_OK);
     assert_true(cs.vmin == 1.5 && cs.vmax == 2.5);
-    cs = trav_colorscale_default();
-    assert_int_equal(trav_colorscale_resolve(&cs, nn, 2, NULL), TRAV_OK);
+    cs = trav_render_colorscale_default();
+    assert_int_equal(trav_render_colorscale_resolve(&cs, nn, 2, NULL), TRAV_OK);
     assert_true(cs.vmin == 0 && cs.vmax == 1);
     /* log scale: positive values only; norm of a decade */
-    cs = trav_colorscale_default();
+    cs = trav_render_colorscale_default();
     cs.log_scale = 1;
-    assert_int_equal(trav_colorscale_resolve(&cs, v, 5, NULL), TRAV_OK);
+    assert_int_equal(trav_render_colorscale_resolve(&cs, v, 5, NULL), TRAV_OK);
     assert_true(cs.vmin == 1.0 && cs.vmax == 4.0);
-    assert_true(fabs(trav_colorscale_norm(&cs, 2.0) - 0.5) < 1e-12);
-    assert_true(isnan(trav_colorscale_norm(&cs, -1.0)));
+    assert_true(fabs(trav_render_colorscale_norm(&cs, 2.0) - 0.5) < 1e-12);
+    assert_true(isnan(trav_render_colorscale_norm(&cs, -1.0)));
     cs.vmin = -1;
     cs.vmax = 10;
     trav_error err;
-    assert_int_equal(trav_colorscale_resolve(&cs, v, 5, &err), TRAV_E_INVALID);
-    cs = trav_colorscale_default();
+    assert_int_equal(trav_render_colorscale_resolve(&cs, v, 5, &err), TRAV_E_INVALID);
+    cs = trav_render_colorscale_default();
     cs.vmin = -INFINITY;
-    assert_int_equal(trav_colorscale_resolve(&cs, v, 5, &err), TRAV_E_INVALID);
-    cs = trav_colorscale_default();
-    cs.cmap = (trav_cmap)42;
-    assert_int_equal(trav_colorscale_resolve(&cs, v, 5, &err), TRAV_E_INVALID);
-    assert_int_equal(trav_colorscale_resolve(NULL, v, 5, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_colorscale_resolve(&cs, v, 5, &err), TRAV_E_INVALID);
+    cs = trav_render_colorscale_default();
+    cs.cmap = (trav_render_cmap)42;
+    assert_int_equal(trav_render_colorscale_resolve(&cs, v, 5, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_colorscale_resolve(NULL, v, 5, &err), TRAV_E_INVALID);
 }
 
 static void test_ticks(void **state)
 {
     (void)state;
-    trav_colorscale cs = trav_colorscale_default();
+    trav_render_colorscale cs = trav_render_colorscale_default();
     cs.vmin = 0;
     cs.vmax = 1;
     double t[64];
-    int n = trav_colorscale_ticks(&cs, 6, t, 64);
+    int n = trav_render_colorscale_ticks(&cs, 6, t, 64);
     assert_int_equal(n, 6);
     assert_true(t[0] == 0 && fabs(t[5] - 1.0) < 1e-12);
     cs.vmin = -0.37;
     cs.vmax = 2.9;
-    n = trav_colorscale_ticks(&cs, 5, t, 64);
+    n = trav_render_colorscale_ticks(&cs, 5, t, 64);
     assert_true(n >= 3 && n <= 9);
     for (int k = 0; k < n; k++)
         assert_true(t[k] >= cs.vmin && t[k] <= cs.vmax);
@@ -534,25 +535,25 @@ static void test_ticks(void **state)
     cs.vmin = 0.1;
     cs.vmax = 11;
     cs.log_scale = 1;
-    n = trav_colorscale_ticks(&cs, 6, t, 64);
+    n = trav_render_colorscale_ticks(&cs, 6, t, 64);
     assert_int_equal(n, 3);
     assert_true(fabs(t[0] - 0.1) < 1e-12 && fabs(t[2] - 10) < 1e-9);
     cs.vmin = 0.5;
     cs.vmax = 3;
-    n = trav_colorscale_ticks(&cs, 6, t, 64);
+    n = trav_render_colorscale_ticks(&cs, 6, t, 64);
     assert_true(n >= 2); /* 0.5, 1, 2 */
     char buf[32];
-    trav_format_tick(0.30000000000000004, 0.1, buf, sizeof buf);
+    trav_render_format_tick(0.30000000000000004, 0.1, buf, sizeof buf);
     assert_string_equal(buf, "0.3");
-    trav_format_tick(-1e-17, 0.2, buf, sizeof buf);
+    trav_render_format_tick(-1e-17, 0.2, buf, sizeof buf);
     assert_string_equal(buf, "0");
-    trav_format_tick(-0.001, 0.5, buf, sizeof buf);
+    trav_render_format_tick(-0.001, 0.5, buf, sizeof buf);
     assert_string_equal(buf, "0.0");
-    trav_format_tick(0.25, 0.25, buf, sizeof buf);
+    trav_render_format_tick(0.25, 0.25, buf, sizeof buf);
     assert_string_equal(buf, "0.25");
-    trav_format_tick(150, 50, buf, sizeof buf);
+    trav_render_format_tick(150, 50, buf, sizeof buf);
     assert_string_equal(buf, "150");
-    trav_format_tick(2.5e6, 5e5, buf, sizeof buf);
+    trav_render_format_tick(2.5e6, 5e5, buf, sizeof buf);
     assert_string_equal(buf, "2.5e+06");
 }
 
@@ -565,26 +566,26 @@ static void test_from_raster(void **state)
     (void)state;
     /* 3 x 2 grid, row 0 (north) low, row 1 high; one NaN. */
     float v[6] = {0, 0, NAN, 1, 1, 1};
-    trav_colorscale cs = trav_colorscale_default();
-    cs.cmap = TRAV_CMAP_GRAY;
-    trav_image *img;
+    trav_render_colorscale cs = trav_render_colorscale_default();
+    cs.cmap = TRAV_RENDER_CMAP_GRAY;
+    trav_render_image *img;
     trav_error err;
-    assert_int_equal(trav_image_from_raster(v, 3, 2, &cs, 1.0, &img, &err), TRAV_OK);
-    assert_int_equal(trav_image_width(img), 3);
-    assert_int_equal(trav_image_height(img), 2);
-    assert_int_equal(trav_image_get(img, 0, 0).r, 0);   /* north row at the top */
-    assert_int_equal(trav_image_get(img, 0, 1).r, 255);
-    trav_rgba nd = trav_image_get(img, 2, 0);
+    assert_int_equal(trav_render_image_from_raster(v, 3, 2, &cs, 1.0, &img, &err), TRAV_OK);
+    assert_int_equal(trav_render_image_width(img), 3);
+    assert_int_equal(trav_render_image_height(img), 2);
+    assert_int_equal(trav_render_image_get(img, 0, 0).r, 0);   /* north row at the top */
+    assert_int_equal(trav_render_image_get(img, 0, 1).r, 255);
+    trav_render_rgba nd = trav_render_image_get(img, 2, 0);
     assert_int_equal(nd.r, 200);                        /* nodata grey */
     assert_true(isnan(cs.vmin));                        /* input untouched */
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     /* scale 3 replicates */
-    assert_int_equal(trav_image_from_raster(v, 3, 2, &cs, 3.0, &img, &err), TRAV_OK);
-    assert_int_equal(trav_image_width(img), 9);
-    assert_int_equal(trav_image_height(img), 6);
-    assert_int_equal(trav_image_get(img, 2, 2).r, 0);
-    assert_int_equal(trav_image_get(img, 2, 3).r, 255);
-    trav_image_destroy(img);
+    assert_int_equal(trav_render_image_from_raster(v, 3, 2, &cs, 3.0, &img, &err), TRAV_OK);
+    assert_int_equal(trav_render_image_width(img), 9);
+    assert_int_equal(trav_render_image_height(img), 6);
+    assert_int_equal(trav_render_image_get(img, 2, 2).r, 0);
+    assert_int_equal(trav_render_image_get(img, 2, 3).r, 255);
+    trav_render_image_destroy(img);
     /* scale 0.5 averages the finite values */
     float w[16];
     for (int k = 0; k < 16; k++)
@@ -592,20 +593,21 @@ static void test_from_raster(void **state)
     w[0] = NAN;
     cs.vmin = 0;
     cs.vmax = 1;
-    assert_int_equal(trav_image_from_raster(w, 4, 4, &cs, 0.5, &img, &err), TRAV_OK);
-    assert_int_equal(trav_image_width(img), 2);
+    assert_int_equal(trav_render_image_from_raster(w, 4, 4, &cs, 0.5, &img, &err), TRAV_OK);
+    assert_int_equal(trav_render_image_width(img), 2);
     /* box {NaN, 1, 0, 1}: mean 2/3 */
-    assert_int_equal(trav_image_get(img, 0, 0).r, 170);
-    assert_int_equal(trav_image_get(img, 1, 1).r, 128);
-    trav_image_destroy(img);
+    assert_int_equal(trav_render_image_get(img, 0, 0).r, 170);
+    assert_int_equal(trav_render_image_get(img, 1, 1).r, 128);
+    trav_render_image_destroy(img);
     /* bad arguments */
-    assert_int_equal(trav_image_from_raster(v, 0, 2, &cs, 1.0, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_from_raster(v, 0, 2, &cs, 1.0, &img, &err), TRAV_E_INVALID);
     assert_null(img);
-    assert_int_equal(trav_image_from_raster(NULL, 3, 2, &cs, 1.0, &img, &err), TRAV_E_INVALID);
-    assert_int_equal(trav_image_from_raster(v, 3, 2, &cs, 0.0, &img, &err), TRAV_E_INVALID);
-    assert_int_equal(trav_image_from_raster(v, 3, 2, &cs, NAN, &img, &err), TRAV_E_INVALID);
-    assert_int_equal(trav_image_from_raster(v, 3, 2, &cs, 1e5, &img, &err), TRAV_E_INVALID);
-    assert_int_equal(trav_image_from_raster(v, 3, 2, NULL, 1.0, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_from_raster(NULL, 3, 2, &cs, 1.0, &img, &err),
+                     TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_from_raster(v, 3, 2, &cs, 0.0, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_from_raster(v, 3, 2, &cs, NAN, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_from_raster(v, 3, 2, &cs, 1e5, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_from_raster(v, 3, 2, NULL, 1.0, &img, &err), TRAV_E_INVALID);
 }
 
 /* ------------------------------------------------------------------------
@@ -632,12 +634,12 @@ static void test_hillshade_flat_uniform(void **state)
     (void)state;
     trav_hmap *hm = plane(20, 0.5, 0, 0);
     float out[400];
-    trav_hillshade_params p = trav_hillshade_params_default();
-    assert_int_equal(trav_hillshade(hm, &p, out, 400, NULL), TRAV_OK);
+    trav_render_hillshade_params p = trav_render_hillshade_params_default();
+    assert_int_equal(trav_render_hillshade(hm, &p, out, 400, NULL), TRAV_OK);
     for (int k = 0; k < 400; k++)
         assert_true(fabs(out[k] - sin(45 * M_PI / 180)) < 1e-6);
     p.altitude_deg = 90;
-    assert_int_equal(trav_hillshade(hm, &p, out, 400, NULL), TRAV_OK);
+    assert_int_equal(trav_render_hillshade(hm, &p, out, 400, NULL), TRAV_OK);
     assert_true(fabs(out[123] - 1.0) < 1e-6);
     trav_hmap_destroy(hm);
 }
@@ -645,13 +647,13 @@ static void test_hillshade_flat_uniform(void **state)
 static void test_hillshade_facing_sun(void **state)
 {
     (void)state;
-    trav_hillshade_params p = trav_hillshade_params_default(); /* sun from the NW */
+    trav_render_hillshade_params p = trav_render_hillshade_params_default(); /* sun from the NW */
     /* Rising towards the south-east: faces the north-west sun. */
     trav_hmap *towards = plane(16, 0.25, 0.3, -0.3);
     trav_hmap *away = plane(16, 0.25, -0.3, 0.3);
     float a[256], b[256];
-    assert_int_equal(trav_hillshade(towards, &p, a, 256, NULL), TRAV_OK);
-    assert_int_equal(trav_hillshade(away, &p, b, 256, NULL), TRAV_OK);
+    assert_int_equal(trav_render_hillshade(towards, &p, a, 256, NULL), TRAV_OK);
+    assert_int_equal(trav_render_hillshade(away, &p, b, 256, NULL), TRAV_OK);
     double flat = sin(45 * M_PI / 180);
     for (int k = 0; k < 256; k++) {
         assert_true(a[k] > flat);
@@ -668,9 +670,9 @@ static void test_hillshade_facing_sun(void **state)
      * steepens the slope and lights it more. */
     trav_hmap *east = plane(16, 0.25, -0.2, 0);
     p.azimuth_deg = 90;
-    assert_int_equal(trav_hillshade(east, &p, a, 256, NULL), TRAV_OK);
+    assert_int_equal(trav_render_hillshade(east, &p, a, 256, NULL), TRAV_OK);
     p.z_factor = 2;
-    assert_int_equal(trav_hillshade(east, &p, b, 256, NULL), TRAV_OK);
+    assert_int_equal(trav_render_hillshade(east, &p, b, 256, NULL), TRAV_OK);
     assert_true(a[100] > flat && b[100] > a[100]);
     trav_hmap_destroy(towards);
     trav_hmap_destroy(away);
@@ -688,10 +690,10 @@ static void test_hillshade_cell_size(void **state)
     trav_hmap *a, *b;
     assert_int_equal(trav_hmap_create(&g1, h, &a, NULL), TRAV_OK);
     assert_int_equal(trav_hmap_create(&g2, h, &b, NULL), TRAV_OK);
-    trav_hillshade_params p = trav_hillshade_params_default();
+    trav_render_hillshade_params p = trav_render_hillshade_params_default();
     float sa[64], sb[64];
-    assert_int_equal(trav_hillshade(a, &p, sa, 64, NULL), TRAV_OK);
-    assert_int_equal(trav_hillshade(b, &p, sb, 64, NULL), TRAV_OK);
+    assert_int_equal(trav_render_hillshade(a, &p, sa, 64, NULL), TRAV_OK);
+    assert_int_equal(trav_render_hillshade(b, &p, sb, 64, NULL), TRAV_OK);
     double flat = sin(45 * M_PI / 180);
     assert_true(fabs(sb[27] - flat) < fabs(sa[27] - flat));
     trav_hmap_destroy(a);
@@ -710,37 +712,37 @@ static void test_hillshade_grid_and_threads(void **state)
     trav_hmap *hm;
     assert_int_equal(trav_hmap_create(&g, h, &hm, NULL), TRAV_OK);
     float *a = malloc(sizeof(float) * n * n), *b = malloc(sizeof(float) * n * n);
-    trav_hillshade_params p = trav_hillshade_params_default();
+    trav_render_hillshade_params p = trav_render_hillshade_params_default();
     p.n_threads = 1;
-    assert_int_equal(trav_hillshade(hm, &p, a, (size_t)n * n, NULL), TRAV_OK);
+    assert_int_equal(trav_render_hillshade(hm, &p, a, (size_t)n * n, NULL), TRAV_OK);
     p.n_threads = 3;
-    assert_int_equal(trav_hillshade(hm, &p, b, (size_t)n * n, NULL), TRAV_OK);
+    assert_int_equal(trav_render_hillshade(hm, &p, b, (size_t)n * n, NULL), TRAV_OK);
     assert_memory_equal(a, b, sizeof(float) * n * n);
     /* On the heightmap's own grid the grid variant agrees. */
-    assert_int_equal(trav_hillshade_grid(hm, &p, &g, b, (size_t)n * n, NULL), TRAV_OK);
+    assert_int_equal(trav_render_hillshade_grid(hm, &p, &g, b, (size_t)n * n, NULL), TRAV_OK);
     for (int k = 0; k < n * n; k++)
         assert_true(fabs(a[k] - b[k]) < 1e-5);
     /* A target grid half off the terrain: NaN outside, values inside. */
     trav_grid t = {10, 10, 1.0, 10 + 0.2 * 63 - 4.5, 30};
     float s[100];
-    assert_int_equal(trav_hillshade_grid(hm, &p, &t, s, 100, NULL), TRAV_OK);
+    assert_int_equal(trav_render_hillshade_grid(hm, &p, &t, s, 100, NULL), TRAV_OK);
     assert_false(isnan(s[0]));
     assert_true(isnan(s[9]));
     /* Errors. */
     trav_error err;
-    assert_int_equal(trav_hillshade(hm, &p, a, 10, &err), TRAV_E_BUFSIZE);
+    assert_int_equal(trav_render_hillshade(hm, &p, a, 10, &err), TRAV_E_BUFSIZE);
     p.altitude_deg = 0;
-    assert_int_equal(trav_hillshade(hm, &p, a, (size_t)n * n, &err), TRAV_E_INVALID);
-    p = trav_hillshade_params_default();
+    assert_int_equal(trav_render_hillshade(hm, &p, a, (size_t)n * n, &err), TRAV_E_INVALID);
+    p = trav_render_hillshade_params_default();
     p.z_factor = -1;
-    assert_int_equal(trav_hillshade(hm, &p, a, (size_t)n * n, &err), TRAV_E_INVALID);
-    p = trav_hillshade_params_default();
+    assert_int_equal(trav_render_hillshade(hm, &p, a, (size_t)n * n, &err), TRAV_E_INVALID);
+    p = trav_render_hillshade_params_default();
     p.azimuth_deg = NAN;
-    assert_int_equal(trav_hillshade(hm, &p, a, (size_t)n * n, &err), TRAV_E_INVALID);
-    assert_int_equal(trav_hillshade(NULL, &p, a, (size_t)n * n, &err), TRAV_E_INVALID);
-    p = trav_hillshade_params_default();
+    assert_int_equal(trav_render_hillshade(hm, &p, a, (size_t)n * n, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_hillshade(NULL, &p, a, (size_t)n * n, &err), TRAV_E_INVALID);
+    p = trav_render_hillshade_params_default();
     t.cell_m = 0;
-    assert_int_equal(trav_hillshade_grid(hm, &p, &t, s, 100, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_hillshade_grid(hm, &p, &t, s, 100, &err), TRAV_E_INVALID);
     free(a);
     free(b);
     free(h);
@@ -750,24 +752,28 @@ static void test_hillshade_grid_and_threads(void **state)
 static void test_shade_blend(void **state)
 {
     (void)state;
-    trav_rgba c = {200, 100, 50, 255};
-    trav_image *img;
-    assert_int_equal(trav_image_create(2, 1, c, &img, NULL), TRAV_OK);
+    trav_render_rgba c = {200, 100, 50, 255};
+    trav_render_image *img;
+    assert_int_equal(trav_render_image_create(2, 1, c, &img, NULL), TRAV_OK);
     float s[2] = {1.0f, 0.0f};
-    assert_int_equal(trav_image_shade(img, s, 2, TRAV_BLEND_MULTIPLY, 1.0, NULL), TRAV_OK);
-    assert_int_equal(trav_image_get(img, 0, 0).r, 200); /* fully lit: unchanged */
-    assert_int_equal(trav_image_get(img, 1, 0).r, 0);   /* full shadow: black */
+    assert_int_equal(trav_render_image_shade(img, s, 2, TRAV_RENDER_BLEND_MULTIPLY, 1.0, NULL),
+                     TRAV_OK);
+    assert_int_equal(trav_render_image_get(img, 0, 0).r, 200); /* fully lit: unchanged */
+    assert_int_equal(trav_render_image_get(img, 1, 0).r, 0);   /* full shadow: black */
     float half[2] = {0.5f, NAN};
-    trav_image_fill_rect(img, 0, 0, 2, 1, c);
-    assert_int_equal(trav_image_shade(img, half, 2, TRAV_BLEND_OVERLAY, 1.0, NULL), TRAV_OK);
-    assert_int_equal(trav_image_get(img, 0, 0).r, 200); /* overlay: 0.5 is neutral */
-    assert_int_equal(trav_image_get(img, 1, 0).g, 100); /* NaN: untouched */
+    trav_render_image_fill_rect(img, 0, 0, 2, 1, c);
+    assert_int_equal(trav_render_image_shade(img, half, 2, TRAV_RENDER_BLEND_OVERLAY, 1.0, NULL),
+                     TRAV_OK);
+    assert_int_equal(trav_render_image_get(img, 0, 0).r, 200); /* overlay: 0.5 is neutral */
+    assert_int_equal(trav_render_image_get(img, 1, 0).g, 100); /* NaN: untouched */
     trav_error err;
-    assert_int_equal(trav_image_shade(img, s, 3, TRAV_BLEND_MULTIPLY, 1.0, &err), TRAV_E_SHAPE);
-    assert_int_equal(trav_image_shade(img, s, 2, TRAV_BLEND_MULTIPLY, 1.5, &err),
+    assert_int_equal(trav_render_image_shade(img, s, 3, TRAV_RENDER_BLEND_MULTIPLY, 1.0, &err),
+                     TRAV_E_SHAPE);
+    assert_int_equal(trav_render_image_shade(img, s, 2, TRAV_RENDER_BLEND_MULTIPLY, 1.5, &err),
                      TRAV_E_INVALID);
-    assert_int_equal(trav_image_shade(img, s, 2, (trav_blend)7, 1.0, &err), TRAV_E_INVALID);
-    trav_image_destroy(img);
+    assert_int_equal(trav_render_image_shade(img, s, 2, (trav_render_blend)7, 1.0, &err),
+                     TRAV_E_INVALID);
+    trav_render_image_destroy(img);
 }
 
 /* ------------------------------------------------------------------------
@@ -777,72 +783,73 @@ static void test_shade_blend(void **state)
 static void test_font(void **state)
 {
     (void)state;
-    uint8_t rows[TRAV_FONT_H];
+    uint8_t rows[TRAV_RENDER_FONT_H];
     for (int ch = 33; ch <= 126; ch++) {
-        assert_int_equal(trav_font_glyph(ch, rows), 1);
+        assert_int_equal(trav_render_font_glyph(ch, rows), 1);
         int ink = 0;
-        for (int r = 0; r < TRAV_FONT_H; r++) {
+        for (int r = 0; r < TRAV_RENDER_FONT_H; r++) {
             assert_true(rows[r] < 32); /* 5 bits wide */
             ink += rows[r] != 0;
         }
         assert_true(ink > 0);
     }
-    assert_int_equal(trav_font_glyph(' ', rows), 1);
-    for (int r = 0; r < TRAV_FONT_H; r++)
+    assert_int_equal(trav_render_font_glyph(' ', rows), 1);
+    for (int r = 0; r < TRAV_RENDER_FONT_H; r++)
         assert_int_equal(rows[r], 0);
     /* Outside ASCII: the '?' glyph. */
-    uint8_t q[TRAV_FONT_H];
-    trav_font_glyph('?', q);
-    assert_int_equal(trav_font_glyph(200, rows), 0);
-    assert_memory_equal(rows, q, TRAV_FONT_H);
+    uint8_t q[TRAV_RENDER_FONT_H];
+    trav_render_font_glyph('?', q);
+    assert_int_equal(trav_render_font_glyph(200, rows), 0);
+    assert_memory_equal(rows, q, TRAV_RENDER_FONT_H);
     /* Distinct glyphs for look-alikes. */
-    uint8_t o[TRAV_FONT_H], z[TRAV_FONT_H];
-    trav_font_glyph('O', o);
-    trav_font_glyph('0', z);
-    assert_memory_not_equal(o, z, TRAV_FONT_H);
+    uint8_t o[TRAV_RENDER_FONT_H], z[TRAV_RENDER_FONT_H];
+    trav_render_font_glyph('O', o);
+    trav_render_font_glyph('0', z);
+    assert_memory_not_equal(o, z, TRAV_RENDER_FONT_H);
 
     int w, h;
-    trav_text_size("abc", 2, &w, &h);
+    trav_render_text_size("abc", 2, &w, &h);
     assert_int_equal(w, (3 * 6 - 1) * 2);
     assert_int_equal(h, 7 * 2);
-    trav_text_size("ab\nlonger", 1, &w, &h);
+    trav_render_text_size("ab\nlonger", 1, &w, &h);
     assert_int_equal(w, 6 * 6 - 1);
     assert_int_equal(h, 15);
-    trav_text_size("", 1, &w, &h);
+    trav_render_text_size("", 1, &w, &h);
     assert_int_equal(w, 0);
 
-    trav_image *img;
-    assert_int_equal(trav_image_create(40, 20, WHITE, &img, NULL), TRAV_OK);
-    trav_image_draw_text(img, 2, 2, "L=1", 2, BLACK);
+    trav_render_image *img;
+    assert_int_equal(trav_render_image_create(40, 20, WHITE, &img, NULL), TRAV_OK);
+    trav_render_image_draw_text(img, 2, 2, "L=1", 2, BLACK);
     int dark = 0;
     for (int y = 0; y < 20; y++)
         for (int x = 0; x < 40; x++)
-            dark += trav_image_get(img, x, y).r == 0;
+            dark += trav_render_image_get(img, x, y).r == 0;
     assert_true(dark > 20);
     /* 'L' has its vertical stroke in column 0: pixels (2..3, 2..15) */
-    assert_int_equal(trav_image_get(img, 2, 2).r, 0);
-    assert_int_equal(trav_image_get(img, 3, 15).r, 0);
-    assert_int_equal(trav_image_get(img, 1, 2).r, 255);
-    trav_image_destroy(img);
+    assert_int_equal(trav_render_image_get(img, 2, 2).r, 0);
+    assert_int_equal(trav_render_image_get(img, 3, 15).r, 0);
+    assert_int_equal(trav_render_image_get(img, 1, 2).r, 255);
+    trav_render_image_destroy(img);
 }
 
 /* Dark pixels (r < 128) in a rectangle. */
-static int count_dark(const trav_image *img, int x0, int y0, int x1, int y1)
+static int count_dark(const trav_render_image *img, int x0, int y0, int x1, int y1)
 {
     int n = 0;
     for (int y = y0; y < y1; y++)
         for (int x = x0; x < x1; x++)
-            n += trav_image_get(img, x, y).r < 128;
+            n += trav_render_image_get(img, x, y).r < 128;
     return n;
 }
 
 /* Pixels of exactly colour c in a rectangle. */
-static int count_colour(const trav_image *img, int x0, int y0, int x1, int y1, trav_rgba c)
+static int count_colour(const trav_render_image *img, int x0, int y0, int x1, int y1,
+                        trav_render_rgba c)
 {
     int n = 0;
     for (int y = y0; y < y1; y++)
         for (int x = x0; x < x1; x++) {
-            trav_rgba p = trav_image_get(img, x, y);
+            trav_render_rgba p = trav_render_image_get(img, x, y);
             n += p.r == c.r && p.g == c.g && p.b == c.b;
         }
     return n;
@@ -851,79 +858,79 @@ static int count_colour(const trav_image *img, int x0, int y0, int x1, int y1, t
 static void test_font_degree_utf8(void **state)
 {
     (void)state;
-    uint8_t deg[TRAV_FONT_H], q[TRAV_FONT_H], o[TRAV_FONT_H];
-    assert_int_equal(trav_font_glyph(TRAV_FONT_DEGREE, deg), 1);
-    trav_font_glyph('?', q);
-    trav_font_glyph('o', o);
+    uint8_t deg[TRAV_RENDER_FONT_H], q[TRAV_RENDER_FONT_H], o[TRAV_RENDER_FONT_H];
+    assert_int_equal(trav_render_font_glyph(TRAV_RENDER_FONT_DEGREE, deg), 1);
+    trav_render_font_glyph('?', q);
+    trav_render_font_glyph('o', o);
     int ink = 0;
-    for (int r = 0; r < TRAV_FONT_H; r++) {
+    for (int r = 0; r < TRAV_RENDER_FONT_H; r++) {
         assert_true(deg[r] < 32);
         ink += deg[r] != 0;
     }
     assert_true(ink >= 3);
-    assert_int_equal(deg[TRAV_FONT_H - 1], 0); /* raised: a superscript ring */
-    assert_memory_not_equal(deg, q, TRAV_FONT_H);
-    assert_memory_not_equal(deg, o, TRAV_FONT_H);
+    assert_int_equal(deg[TRAV_RENDER_FONT_H - 1], 0); /* raised: a superscript ring */
+    assert_memory_not_equal(deg, q, TRAV_RENDER_FONT_H);
+    assert_memory_not_equal(deg, o, TRAV_RENDER_FONT_H);
     /* The other symbols. */
     const int extra[] = {0x00B2, 0x00B3, 0x00B5, 0x00B1, 0x00D7, 0x2212};
     for (size_t k = 0; k < sizeof extra / sizeof extra[0]; k++) {
-        uint8_t rows[TRAV_FONT_H];
-        assert_int_equal(trav_font_glyph(extra[k], rows), 1);
-        assert_memory_not_equal(rows, q, TRAV_FONT_H);
+        uint8_t rows[TRAV_RENDER_FONT_H];
+        assert_int_equal(trav_render_font_glyph(extra[k], rows), 1);
+        assert_memory_not_equal(rows, q, TRAV_RENDER_FONT_H);
     }
-    assert_int_equal(trav_font_glyph(0x20AC, q), 0); /* euro: not in the font */
+    assert_int_equal(trav_render_font_glyph(0x20AC, q), 0); /* euro: not in the font */
 
     /* UTF-8: one glyph per character. */
     int w, h;
-    trav_text_size("45\xc2\xb0", 1, &w, &h);
+    trav_render_text_size("45\xc2\xb0", 1, &w, &h);
     assert_int_equal(w, 3 * 6 - 1);
-    trav_text_size("A0 = 100 m/s\xc2\xb2", 1, &w, &h);
+    trav_render_text_size("A0 = 100 m/s\xc2\xb2", 1, &w, &h);
     assert_int_equal(w, 13 * 6 - 1);
-    trav_text_size("\xe2\x88\x92" "5", 1, &w, &h); /* U+2212 minus, 3 bytes */
+    trav_render_text_size("\xe2\x88\x92" "5", 1, &w, &h); /* U+2212 minus, 3 bytes */
     assert_int_equal(w, 2 * 6 - 1);
-    trav_text_size("x\xff", 1, &w, &h); /* invalid UTF-8: one character per byte */
+    trav_render_text_size("x\xff", 1, &w, &h); /* invalid UTF-8: one character per byte */
     assert_int_equal(w, 2 * 6 - 1);
 
     /* The degree sign renders non-empty pixels, the same in UTF-8 and as a
      * lone Latin-1 byte, and not as '?'. */
-    trav_image *a, *b, *c;
-    assert_int_equal(trav_image_create(20, 12, WHITE, &a, NULL), TRAV_OK);
-    assert_int_equal(trav_image_create(20, 12, WHITE, &b, NULL), TRAV_OK);
-    assert_int_equal(trav_image_create(20, 12, WHITE, &c, NULL), TRAV_OK);
-    trav_image_draw_text(a, 1, 1, "\xc2\xb0", 1, BLACK);
-    trav_image_draw_text(b, 1, 1, "\xb0", 1, BLACK);
-    trav_image_draw_text(c, 1, 1, "?", 1, BLACK);
+    trav_render_image *a, *b, *c;
+    assert_int_equal(trav_render_image_create(20, 12, WHITE, &a, NULL), TRAV_OK);
+    assert_int_equal(trav_render_image_create(20, 12, WHITE, &b, NULL), TRAV_OK);
+    assert_int_equal(trav_render_image_create(20, 12, WHITE, &c, NULL), TRAV_OK);
+    trav_render_image_draw_text(a, 1, 1, "\xc2\xb0", 1, BLACK);
+    trav_render_image_draw_text(b, 1, 1, "\xb0", 1, BLACK);
+    trav_render_image_draw_text(c, 1, 1, "?", 1, BLACK);
     int dark = count_dark(a, 0, 0, 20, 12);
     assert_true(dark >= 6);
-    assert_memory_equal(trav_image_pixels(a), trav_image_pixels(b), 20 * 12 * 4);
-    assert_memory_not_equal(trav_image_pixels(a), trav_image_pixels(c), 20 * 12 * 4);
+    assert_memory_equal(trav_render_image_pixels(a), trav_render_image_pixels(b), 20 * 12 * 4);
+    assert_memory_not_equal(trav_render_image_pixels(a), trav_render_image_pixels(c), 20 * 12 * 4);
     /* All of it in the upper half of the cell, right at the text's start. */
     assert_int_equal(count_dark(a, 0, 5, 20, 12), 0);
     assert_true(count_dark(a, 1, 1, 3, 5) > 0);
-    trav_image_destroy(a);
-    trav_image_destroy(b);
-    trav_image_destroy(c);
+    trav_render_image_destroy(a);
+    trav_render_image_destroy(b);
+    trav_render_image_destroy(c);
 }
 
 static void test_text_degrees(void **state)
 {
     (void)state;
     char buf[64];
-    assert_int_equal(trav_text_degrees("L h=45deg v=1.30", buf, sizeof buf), 15);
+    assert_int_equal(trav_render_text_degrees("L h=45deg v=1.30", buf, sizeof buf), 15);
     assert_string_equal(buf, "L h=45\xc2\xb0 v=1.30");
-    trav_text_degrees("heading 90 deg, -22.5deg", buf, sizeof buf);
+    trav_render_text_degrees("heading 90 deg, -22.5deg", buf, sizeof buf);
     assert_string_equal(buf, "heading 90\xc2\xb0, -22.5\xc2\xb0");
-    trav_text_degrees("degrees deg 5degrees 7deg_x", buf, sizeof buf);
+    trav_render_text_degrees("degrees deg 5degrees 7deg_x", buf, sizeof buf);
     assert_string_equal(buf, "degrees deg 5degrees 7deg_x"); /* not after a digit, or a word */
-    trav_text_degrees("h=0deg", buf, sizeof buf);
+    trav_render_text_degrees("h=0deg", buf, sizeof buf);
     assert_string_equal(buf, "h=0\xc2\xb0");
     /* Truncation: NUL-terminated, never half a degree sign. */
-    assert_int_equal(trav_text_degrees("h=45deg", buf, 6), 6);
+    assert_int_equal(trav_render_text_degrees("h=45deg", buf, 6), 6);
     assert_string_equal(buf, "h=45");
-    assert_int_equal(trav_text_degrees("h=45deg", buf, 7), 6);
+    assert_int_equal(trav_render_text_degrees("h=45deg", buf, 7), 6);
     assert_string_equal(buf, "h=45\xc2\xb0");
-    assert_int_equal(trav_text_degrees("abc", NULL, 0), 3);
-    assert_int_equal(trav_text_degrees(NULL, buf, sizeof buf), 0);
+    assert_int_equal(trav_render_text_degrees("abc", NULL, 0), 3);
+    assert_int_equal(trav_render_text_degrees(NULL, buf, sizeof buf), 0);
     assert_string_equal(buf, "");
 }
 
@@ -933,7 +940,7 @@ static void test_scale_bar_length(void **state)
     /* Round (1, 2 or 5 x 10^k) and about a fifth of the width, over many
      * magnitudes. */
     for (double wm = 0.37; wm < 2e5; wm *= 1.13) {
-        double l = trav_scale_bar_length(wm, 0.2);
+        double l = trav_render_scale_bar_length(wm, 0.2);
         assert_true(l > 0);
         double mag = pow(10.0, floor(log10(l) + 1e-9));
         double f = l / mag;
@@ -941,54 +948,54 @@ static void test_scale_bar_length(void **state)
         double frac = l / wm;
         assert_true(frac >= 0.2 / 1.59 && frac <= 0.2 * 1.59);
     }
-    assert_true(trav_scale_bar_length(50, 0.2) == 10);
-    assert_true(trav_scale_bar_length(100, 0.2) == 20);
-    assert_true(trav_scale_bar_length(40, 0.2) == 10);   /* 8: 10 is nearer than 5 */
-    assert_true(trav_scale_bar_length(25, 0.2) == 5);
-    assert_true(trav_scale_bar_length(2.5, 0.2) == 0.5); /* exact, not 0.5000001 */
-    assert_true(trav_scale_bar_length(50, 0) == 10);     /* default fraction */
-    assert_true(trav_scale_bar_length(1000, 0.5) == 500);
-    assert_true(trav_scale_bar_length(0, 0.2) == 0);
-    assert_true(trav_scale_bar_length(-5, 0.2) == 0);
-    assert_true(trav_scale_bar_length(NAN, 0.2) == 0);
-    assert_true(trav_scale_bar_length(INFINITY, 0.2) == 0);
+    assert_true(trav_render_scale_bar_length(50, 0.2) == 10);
+    assert_true(trav_render_scale_bar_length(100, 0.2) == 20);
+    assert_true(trav_render_scale_bar_length(40, 0.2) == 10);   /* 8: 10 is nearer than 5 */
+    assert_true(trav_render_scale_bar_length(25, 0.2) == 5);
+    assert_true(trav_render_scale_bar_length(2.5, 0.2) == 0.5); /* exact, not 0.5000001 */
+    assert_true(trav_render_scale_bar_length(50, 0) == 10);     /* default fraction */
+    assert_true(trav_render_scale_bar_length(1000, 0.5) == 500);
+    assert_true(trav_render_scale_bar_length(0, 0.2) == 0);
+    assert_true(trav_render_scale_bar_length(-5, 0.2) == 0);
+    assert_true(trav_render_scale_bar_length(NAN, 0.2) == 0);
+    assert_true(trav_render_scale_bar_length(INFINITY, 0.2) == 0);
     char buf[32];
-    trav_format_length(10, buf, sizeof buf);
+    trav_render_format_length(10, buf, sizeof buf);
     assert_string_equal(buf, "10 m");
-    trav_format_length(0.5, buf, sizeof buf);
+    trav_render_format_length(0.5, buf, sizeof buf);
     assert_string_equal(buf, "0.5 m");
-    trav_format_length(2000, buf, sizeof buf);
+    trav_render_format_length(2000, buf, sizeof buf);
     assert_string_equal(buf, "2 km");
 }
 
 static void test_legend(void **state)
 {
     (void)state;
-    const trav_rgba blue = {0, 90, 255, 255}, cyan = {0, 200, 255, 255},
+    const trav_render_rgba blue = {0, 90, 255, 255}, cyan = {0, 200, 255, 255},
                     green = {40, 220, 40, 255};
-    trav_legend_entry e[4] = {
-        {"paper cost", blue, TRAV_LEGEND_LINE, 3},
-        {NULL, BLACK, TRAV_LEGEND_LINE, 0}, /* left out */
-        {"locomotion cost", cyan, TRAV_LEGEND_LINE, 0},
-        {"start", green, TRAV_LEGEND_MARKER, 0},
+    trav_render_legend_entry e[4] = {
+        {"paper cost", blue, TRAV_RENDER_LEGEND_LINE, 3},
+        {NULL, BLACK, TRAV_RENDER_LEGEND_LINE, 0}, /* left out */
+        {"locomotion cost", cyan, TRAV_RENDER_LEGEND_LINE, 0},
+        {"start", green, TRAV_RENDER_LEGEND_MARKER, 0},
     };
     int w1, h1, w2, h2;
-    assert_int_equal(trav_legend_size(e, 4, 1, 0, &w1, &h1), 3);
-    assert_true(w1 > 0 && h1 >= TRAV_FONT_H);
+    assert_int_equal(trav_render_legend_size(e, 4, 1, 0, &w1, &h1), 3);
+    assert_true(w1 > 0 && h1 >= TRAV_RENDER_FONT_H);
     /* Wrapped to a narrow width: more rows, narrower. */
-    assert_int_equal(trav_legend_size(e, 4, 1, 120, &w2, &h2), 3);
+    assert_int_equal(trav_render_legend_size(e, 4, 1, 120, &w2, &h2), 3);
     assert_true(h2 >= 3 * h1 && w2 <= 120 && w2 < w1);
     /* Scale 2 is about twice the size. */
     int w3, h3;
-    trav_legend_size(e, 4, 2, 0, &w3, &h3);
+    trav_render_legend_size(e, 4, 2, 0, &w3, &h3);
     assert_true(w3 > 3 * w1 / 2 && h3 > 3 * h1 / 2);
-    assert_int_equal(trav_legend_size(e, 0, 1, 0, &w2, &h2), 0);
+    assert_int_equal(trav_render_legend_size(e, 0, 1, 0, &w2, &h2), 0);
     assert_int_equal(h2, 0);
-    assert_int_equal(trav_legend_size(NULL, 3, 1, 0, &w2, &h2), 0);
+    assert_int_equal(trav_render_legend_size(NULL, 3, 1, 0, &w2, &h2), 0);
 
-    trav_image *img;
-    assert_int_equal(trav_image_create(w1 + 10, h1 + 10, WHITE, &img, NULL), TRAV_OK);
-    assert_int_equal(trav_image_draw_legend(img, 5, 5, e, 4, 1, 0, BLACK), 3);
+    trav_render_image *img;
+    assert_int_equal(trav_render_image_create(w1 + 10, h1 + 10, WHITE, &img, NULL), TRAV_OK);
+    assert_int_equal(trav_render_image_draw_legend(img, 5, 5, e, 4, 1, 0, BLACK), 3);
     assert_true(count_colour(img, 0, 0, w1 + 10, h1 + 10, blue) > 5);
     assert_true(count_colour(img, 0, 0, w1 + 10, h1 + 10, cyan) > 5);
     assert_true(count_colour(img, 0, 0, w1 + 10, h1 + 10, green) > 5);
@@ -996,54 +1003,54 @@ static void test_legend(void **state)
     /* Nothing outside its box. */
     assert_int_equal(count_dark(img, 0, 0, w1 + 10, 4), 0);
     assert_int_equal(count_dark(img, 0, h1 + 6, w1 + 10, h1 + 10), 0);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
 }
 
 static void test_drawing(void **state)
 {
     (void)state;
-    trav_image *img;
-    assert_int_equal(trav_image_create(50, 50, WHITE, &img, NULL), TRAV_OK);
-    trav_rgba red = {255, 0, 0, 255};
-    trav_image_draw_line(img, 5, 10.5, 45, 10.5, 3, red);
-    trav_rgba c = trav_image_get(img, 25, 10);
+    trav_render_image *img;
+    assert_int_equal(trav_render_image_create(50, 50, WHITE, &img, NULL), TRAV_OK);
+    trav_render_rgba red = {255, 0, 0, 255};
+    trav_render_image_draw_line(img, 5, 10.5, 45, 10.5, 3, red);
+    trav_render_rgba c = trav_render_image_get(img, 25, 10);
     assert_int_equal(c.r, 255);
     assert_int_equal(c.g, 0);
-    assert_int_equal(trav_image_get(img, 25, 14).g, 255); /* off the line */
+    assert_int_equal(trav_render_image_get(img, 25, 14).g, 255); /* off the line */
     /* translucent polyline: the joint is blended once */
-    trav_rgba blue = {0, 0, 255, 128};
+    trav_render_rgba blue = {0, 0, 255, 128};
     double xy[6] = {5, 30.5, 25, 30.5, 25, 45};
-    assert_int_equal(trav_image_draw_polyline(img, xy, 3, 4, blue), TRAV_OK);
-    trav_rgba j = trav_image_get(img, 24, 30), s = trav_image_get(img, 15, 30);
+    assert_int_equal(trav_render_image_draw_polyline(img, xy, 3, 4, blue), TRAV_OK);
+    trav_render_rgba j = trav_render_image_get(img, 24, 30), s = trav_render_image_get(img, 15, 30);
     assert_memory_equal(&j, &s, 4);
     assert_true(s.r > 100 && s.r < 160 && s.b == 255);
     double bad[2] = {NAN, 1};
-    assert_int_equal(trav_image_draw_polyline(img, bad, 1, 2, red), TRAV_E_NONFINITE);
-    assert_int_equal(trav_image_draw_polyline(img, xy, 3, 0, red), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_draw_polyline(img, bad, 1, 2, red), TRAV_E_NONFINITE);
+    assert_int_equal(trav_render_image_draw_polyline(img, xy, 3, 0, red), TRAV_E_INVALID);
     /* far outside: clipped, no crash */
     double far[4] = {-1e12, -1e12, 1e12, 1e12};
-    assert_int_equal(trav_image_draw_polyline(img, far, 2, 2, red), TRAV_OK);
+    assert_int_equal(trav_render_image_draw_polyline(img, far, 2, 2, red), TRAV_OK);
     /* disc with outline */
-    trav_rgba green = {0, 200, 0, 255};
-    trav_image_draw_circle(img, 40.0, 40.0, 4, green, 2, BLACK);
-    assert_int_equal(trav_image_get(img, 39, 39).g, 200);
-    c = trav_image_get(img, 45, 39); /* in the ring (r 4..6) */
+    trav_render_rgba green = {0, 200, 0, 255};
+    trav_render_image_draw_circle(img, 40.0, 40.0, 4, green, 2, BLACK);
+    assert_int_equal(trav_render_image_get(img, 39, 39).g, 200);
+    c = trav_render_image_get(img, 45, 39); /* in the ring (r 4..6) */
     assert_true(c.g < 60 && c.r < 60);
     /* arrow pointing right: the tip region is coloured */
-    trav_image_fill_rect(img, 0, 0, 50, 50, WHITE);
-    trav_image_draw_arrow(img, 5, 25, 45, 25, 2, 10, BLACK);
-    assert_int_equal(trav_image_get(img, 20, 24).r, 0);
-    assert_true(trav_image_get(img, 39, 23).r < 128); /* head wider than shaft */
-    assert_int_equal(trav_image_get(img, 20, 20).r, 255);
+    trav_render_image_fill_rect(img, 0, 0, 50, 50, WHITE);
+    trav_render_image_draw_arrow(img, 5, 25, 45, 25, 2, 10, BLACK);
+    assert_int_equal(trav_render_image_get(img, 20, 24).r, 0);
+    assert_true(trav_render_image_get(img, 39, 23).r < 128); /* head wider than shaft */
+    assert_int_equal(trav_render_image_get(img, 20, 20).r, 255);
     /* blit with alpha */
-    trav_image *src;
-    trav_rgba half = {0, 0, 0, 128};
-    assert_int_equal(trav_image_create(4, 4, half, &src, NULL), TRAV_OK);
-    trav_image_blit(img, src, 48, 0); /* half clipped */
-    c = trav_image_get(img, 49, 0);
+    trav_render_image *src;
+    trav_render_rgba half = {0, 0, 0, 128};
+    assert_int_equal(trav_render_image_create(4, 4, half, &src, NULL), TRAV_OK);
+    trav_render_image_blit(img, src, 48, 0); /* half clipped */
+    c = trav_render_image_get(img, 49, 0);
     assert_true(c.r > 120 && c.r < 135);
-    trav_image_destroy(src);
-    trav_image_destroy(img);
+    trav_render_image_destroy(src);
+    trav_render_image_destroy(img);
 }
 
 /* ------------------------------------------------------------------------
@@ -1064,75 +1071,76 @@ static void test_render_map(void **state)
     (void)state;
     int nx = 50, ny = 40;
     float *v = ramp(nx, ny);
-    trav_map_desc m = trav_map_desc_default();
+    trav_render_map_desc m = trav_render_map_desc_default();
     m.values = v;
     m.grid = (trav_grid){nx, ny, 1.0, 0.5, 39.5}; /* cells span x 0..50, y 0..40 */
     m.heading_rad = 0.0;
-    trav_colorscale cs = trav_colorscale_default();
-    cs.cmap = TRAV_CMAP_TRAV;
-    trav_layout_params lp = trav_layout_params_default();
+    trav_render_colorscale cs = trav_render_colorscale_default();
+    cs.cmap = TRAV_RENDER_CMAP_TRAV;
+    trav_render_layout_params lp = trav_render_layout_params_default();
     lp.title = "L, heading 0 deg, 1.3 m/s";
     lp.label = "test terrain";
     lp.colorbar_label = "L";
     lp.scale = 4;
-    trav_image *img;
-    trav_map_view view;
+    trav_render_image *img;
+    trav_render_map_view view;
     trav_error err;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
     assert_true(cs.vmin == 0 && cs.vmax == 1); /* resolved range written back */
     assert_int_equal(view.pw, 200);
     assert_int_equal(view.ph, 160);
     assert_true(view.px > 0 && view.py > 0);
-    assert_true(trav_image_width(img) > view.px + view.pw + 40); /* room for the colour bar */
-    assert_true(trav_image_height(img) >= view.py + view.ph);
+    /* room for the colour bar */
+    assert_true(trav_render_image_width(img) > view.px + view.pw + 40);
+    assert_true(trav_render_image_height(img) >= view.py + view.ph);
     /* Map corners through the view. */
     double px, py;
-    trav_map_view_to_px(&view, 0.0, 40.0, &px, &py);
+    trav_render_map_view_to_px(&view, 0.0, 40.0, &px, &py);
     assert_true(fabs(px - view.px) < 1e-9 && fabs(py - view.py) < 1e-9);
-    trav_map_view_to_px(&view, 50.0, 0.0, &px, &py);
+    trav_render_map_view_to_px(&view, 50.0, 0.0, &px, &py);
     assert_true(fabs(px - (view.px + 200)) < 1e-9 && fabs(py - (view.py + 160)) < 1e-9);
     /* The map's east edge is green (L = 1), its west edge red. */
-    trav_rgba e = trav_image_get(img, view.px + view.pw - 2, view.py + view.ph - 2);
-    trav_rgba w = trav_image_get(img, view.px + 1, view.py + view.ph - 2);
+    trav_render_rgba e = trav_render_image_get(img, view.px + view.pw - 2, view.py + view.ph - 2);
+    trav_render_rgba w = trav_render_image_get(img, view.px + 1, view.py + view.ph - 2);
     assert_true(e.g > e.r && w.r > w.g);
     /* A path in map coordinates lands where the view says. */
     double path[4] = {10, 20, 40, 20};
-    trav_rgba blue = {0, 0, 255, 255};
-    assert_int_equal(trav_image_draw_path(img, &view, path, 2, 3, blue), TRAV_OK);
-    trav_map_view_to_px(&view, 25, 20, &px, &py);
-    trav_rgba c = trav_image_get(img, (int)px, (int)py);
+    trav_render_rgba blue = {0, 0, 255, 255};
+    assert_int_equal(trav_render_image_draw_path(img, &view, path, 2, 3, blue), TRAV_OK);
+    trav_render_map_view_to_px(&view, 25, 20, &px, &py);
+    trav_render_rgba c = trav_render_image_get(img, (int)px, (int)py);
     assert_true(c.b == 255 && c.r == 0);
-    trav_image_draw_marker(img, &view, 10, 20, 5, (trav_rgba){255, 255, 0, 255});
-    trav_map_view_to_px(&view, 10, 20, &px, &py);
-    c = trav_image_get(img, (int)px, (int)py);
+    trav_render_image_draw_marker(img, &view, 10, 20, 5, (trav_render_rgba){255, 255, 0, 255});
+    trav_render_map_view_to_px(&view, 10, 20, &px, &py);
+    c = trav_render_image_get(img, (int)px, (int)py);
     assert_true(c.r == 255 && c.g == 255 && c.b == 0);
     /* A PNG of it round-trips. */
     size_t len;
     uint8_t *buf = encode(img, &len);
     png_dec d;
     assert_int_equal(png_decode(buf, len, &d), 0);
-    assert_int_equal(d.w, trav_image_width(img));
+    assert_int_equal(d.w, trav_render_image_width(img));
     free(d.px);
     free(buf);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
 
     /* Automatic scale: small maps are zoomed to >= 400 px. */
     lp.scale = 0;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
     assert_true(view.pw >= 400);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     /* No colour bar (and no title): just the framed map and margins. */
     lp.colorbar = 0;
     lp.scale = 4;
     lp.title = lp.label = NULL;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
-    assert_true(trav_image_width(img) < view.px + view.pw + 20);
-    trav_image_destroy(img);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    assert_true(trav_render_image_width(img) < view.px + view.pw + 20);
+    trav_render_image_destroy(img);
     lp.title = "L";
 
     /* With a hillshade of the pixel grid. */
     trav_grid pg;
-    assert_int_equal(trav_map_pixel_grid(&m.grid, 4, &pg, &err), TRAV_OK);
+    assert_int_equal(trav_render_map_pixel_grid(&m.grid, 4, &pg, &err), TRAV_OK);
     assert_int_equal(pg.nx, 200);
     assert_true(fabs(pg.cell_m - 0.25) < 1e-12 && fabs(pg.x0_m - 0.125) < 1e-12);
     float *shade = malloc(sizeof(float) * 200 * 160);
@@ -1141,10 +1149,10 @@ static void test_render_map(void **state)
     m.shade = shade;
     m.shade_strength = 1.0;
     lp.colorbar = 1;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
-    c = trav_image_get(img, view.px + 100, view.py + 150);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    c = trav_render_image_get(img, view.px + 100, view.py + 150);
     assert_true(c.r == 0 && c.g == 0 && c.b == 0);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     free(shade);
 
     /* Scale bar and north arrow under the map; the legend under them. */
@@ -1153,95 +1161,97 @@ static void test_render_map(void **state)
     lp.colorbar = 1;
     lp.title = "L";
     lp.colorbar_label = NULL;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
-    int h_foot = trav_image_height(img);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    int h_foot = trav_render_image_height(img);
     int below = view.py + view.ph + 2;
     /* 50 m wide map: a 10 m bar = 40 px from the map's left edge. */
     assert_true(count_dark(img, view.px, below, view.px + 40, h_foot) > 40);
     assert_int_equal(count_dark(img, view.px + 60, below, view.px + view.pw - 30, h_foot), 0);
     /* The north arrow: ink under the map's right edge. */
     assert_true(count_dark(img, view.px + view.pw - 20, below, view.px + view.pw + 1, h_foot) > 20);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     lp.scale_bar = 0;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
     assert_int_equal(count_dark(img, view.px, view.py + view.ph + 2, view.px + 40,
-                                trav_image_height(img)), 0);
-    trav_image_destroy(img);
+                                trav_render_image_height(img)), 0);
+    trav_render_image_destroy(img);
     lp.north_arrow = 0;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
-    int h_plain = trav_image_height(img);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    int h_plain = trav_render_image_height(img);
     assert_true(h_plain < h_foot);
     assert_int_equal(count_dark(img, 0, view.py + view.ph + 2, view.px + view.pw + 1, h_plain), 0);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     lp.scale_bar = lp.north_arrow = 1;
-    trav_legend_entry le[2] = {{"paper cost", {0, 90, 255, 255}, TRAV_LEGEND_LINE, 0},
-                               {"goal", {230, 30, 30, 255}, TRAV_LEGEND_MARKER, 0}};
+    trav_render_legend_entry le[2] = {{"paper cost", {0, 90, 255, 255}, TRAV_RENDER_LEGEND_LINE, 0},
+                                      {"goal", {230, 30, 30, 255}, TRAV_RENDER_LEGEND_MARKER, 0}};
     lp.legend = le;
     lp.n_legend = 2;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
-    assert_true(trav_image_height(img) > h_foot);
-    assert_true(count_colour(img, 0, h_foot - 8, trav_image_width(img), trav_image_height(img),
-                             le[0].color) > 5);
-    assert_true(count_colour(img, 0, h_foot - 8, trav_image_width(img), trav_image_height(img),
-                             le[1].color) > 5);
-    trav_image_destroy(img);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    assert_true(trav_render_image_height(img) > h_foot);
+    assert_true(count_colour(img, 0, h_foot - 8, trav_render_image_width(img),
+                             trav_render_image_height(img), le[0].color) > 5);
+    assert_true(count_colour(img, 0, h_foot - 8, trav_render_image_width(img),
+                             trav_render_image_height(img), le[1].color) > 5);
+    trav_render_image_destroy(img);
     lp.legend = NULL;
     lp.n_legend = 0;
 
     /* A caption too wide for the bar runs along it (turned), so the picture
      * widens by a text line, not by the caption's length. */
     lp.colorbar_label = "L";
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
-    int w_short = trav_image_width(img), h_short = trav_image_height(img);
-    trav_image_destroy(img);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    int w_short = trav_render_image_width(img), h_short = trav_render_image_height(img);
+    trav_render_image_destroy(img);
     const char *cap = "cost (per step)";
     int cw, ch;
-    trav_text_size(cap, 1, &cw, &ch); /* font scale 1 for a 200 x 160 px map */
+    trav_render_text_size(cap, 1, &cw, &ch); /* font scale 1 for a 200 x 160 px map */
     assert_true(cw < view.ph);
     lp.colorbar_label = cap;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
-    int w_long = trav_image_width(img);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    int w_long = trav_render_image_width(img);
     assert_true(w_long > w_short && w_long <= w_short + 2 * ch);
     /* Its ink: a column right of the tick labels, centred on the bar. */
     int cx0 = w_long - 2 * 6 - ch - 1; /* caption, then the margins of the bar column and picture */
     assert_true(count_dark(img, cx0, view.py + (view.ph - cw) / 2,
                            w_long, view.py + (view.ph + cw) / 2) > 50);
     assert_int_equal(count_dark(img, cx0, view.py, w_long, view.py + (view.ph - cw) / 2 - 1), 0);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     /* Longer than the bar: along it in two balanced lines. */
     cap = "E (normalised, E0 = 700 kJ/m)";
-    trav_text_size(cap, 1, &cw, &ch);
+    trav_render_text_size(cap, 1, &cw, &ch);
     assert_true(cw > view.ph);
     lp.colorbar_label = cap;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
-    assert_true(trav_image_width(img) > w_long && trav_image_width(img) <= w_short + 4 * ch);
-    assert_int_equal(trav_image_height(img), h_short);
-    trav_image_destroy(img);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    assert_true(trav_render_image_width(img) > w_long &&
+                trav_render_image_width(img) <= w_short + 4 * ch);
+    assert_int_equal(trav_render_image_height(img), h_short);
+    trav_render_image_destroy(img);
     /* Longer still: above the bar, wrapped at spaces into lines. */
     cap = "A (normalised, A0 = 100 m/s\xc2\xb2: the peak acceleration over the next second)";
-    trav_text_size(cap, 1, &cw, &ch);
+    trav_render_text_size(cap, 1, &cw, &ch);
     lp.colorbar_label = cap;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
-    assert_true(trav_image_width(img) < w_short + cw / 4);
-    assert_true(trav_image_height(img) > h_short + 3 * ch); /* several lines above the bar */
-    trav_image_destroy(img);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_OK);
+    assert_true(trav_render_image_width(img) < w_short + cw / 4);
+    assert_true(trav_render_image_height(img) > h_short + 3 * ch); /* several lines above the bar */
+    trav_render_image_destroy(img);
     lp.colorbar_label = NULL;
 
     /* Bad input. */
-    m = trav_map_desc_default();
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_E_INVALID);
+    m = trav_render_map_desc_default();
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_E_INVALID);
     assert_null(img);
     m.values = v;
     m.grid = (trav_grid){0, ny, 1.0, 0, 0};
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_E_INVALID);
     m.grid = (trav_grid){nx, ny, -1.0, 0, 0};
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_E_INVALID);
     m.grid = (trav_grid){nx, ny, 1.0, 0, 0};
     lp.scale = -1;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_E_INVALID);
     lp.scale = 1e4;
-    assert_int_equal(trav_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_E_INVALID);
-    assert_int_equal(trav_image_render_map(NULL, &cs, &lp, &img, &view, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_render_map(&m, &cs, &lp, &img, &view, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_render_map(NULL, &cs, &lp, &img, &view, &err),
+                     TRAV_E_INVALID);
     free(v);
 }
 
@@ -1250,30 +1260,30 @@ static void test_render_panel(void **state)
     (void)state;
     int nx = 30, ny = 30;
     float *v[8];
-    trav_map_desc m[8];
+    trav_render_map_desc m[8];
     char titles[8][32];
     for (int k = 0; k < 8; k++) {
         v[k] = ramp(nx, ny);
         for (int i = 0; i < nx * ny; i++)
             v[k][i] = 0.1f + 10.9f * v[k][i] * (k + 1) / 8.0f;
-        m[k] = trav_map_desc_default();
+        m[k] = trav_render_map_desc_default();
         m[k].values = v[k];
         m[k].grid = (trav_grid){nx, ny, 1.0, 0.5, 29.5};
         snprintf(titles[k], sizeof titles[k], "h=%d deg", 45 * k);
         m[k].title = titles[k];
         m[k].heading_rad = k * M_PI / 4;
     }
-    trav_colorscale cs = trav_colorscale_default();
-    cs.cmap = TRAV_CMAP_COST;
+    trav_render_colorscale cs = trav_render_colorscale_default();
+    cs.cmap = TRAV_RENDER_CMAP_COST;
     cs.log_scale = 1;
-    trav_layout_params lp = trav_layout_params_default();
+    trav_render_layout_params lp = trav_render_layout_params_default();
     lp.title = "cost, 8 headings";
     lp.cols = 4;
     lp.scale = 5;
-    trav_image *img;
-    trav_map_view views[8];
+    trav_render_image *img;
+    trav_render_map_view views[8];
     trav_error err;
-    assert_int_equal(trav_image_render_panel(m, 8, &cs, &lp, &img, views, &err), TRAV_OK);
+    assert_int_equal(trav_render_image_render_panel(m, 8, &cs, &lp, &img, views, &err), TRAV_OK);
     /* Shared range over all maps. */
     assert_true(fabs(cs.vmin - 0.1) < 1e-6 && fabs(cs.vmax - 11.0) < 1e-5);
     /* 4 columns, 2 rows, same size, left to right then down. */
@@ -1282,29 +1292,30 @@ static void test_render_panel(void **state)
     assert_true(views[1].px > views[0].px + 150);
     assert_int_equal(views[4].px, views[0].px);
     assert_true(views[4].py > views[0].py + 150);
-    assert_true(trav_image_width(img) > views[3].px + 150);
+    assert_true(trav_render_image_width(img) > views[3].px + 150);
     /* The heading-0 arrow points east: blue pixels in the top-left corner. */
     int blue = 0;
     for (int y = views[0].py; y < views[0].py + 60; y++)
         for (int x = views[0].px; x < views[0].px + 60; x++) {
-            trav_rgba c = trav_image_get(img, x, y);
+            trav_render_rgba c = trav_render_image_get(img, x, y);
             blue += c.b > 200 && c.r < 60;
         }
     assert_true(blue > 20);
     /* One scale bar for the figure, under the first panel (30 m wide: 5 m
      * = 25 px); nothing under the other panels but the north arrow at the
      * grid's right edge. */
-    int hh = trav_image_height(img), below = views[4].py + views[4].ph + 2;
+    int hh = trav_render_image_height(img), below = views[4].py + views[4].ph + 2;
     assert_true(count_dark(img, views[4].px, below, views[4].px + 25, hh) > 25);
     for (int k = 5; k < 7; k++)
         assert_int_equal(count_dark(img, views[k].px, below, views[k].px + views[k].pw, hh), 0);
     assert_true(count_dark(img, views[7].px + 100, below, views[7].px + 151, hh) > 20);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     /* Mismatched shapes. */
     m[3].grid.nx = 29;
-    assert_int_equal(trav_image_render_panel(m, 8, &cs, &lp, &img, views, &err), TRAV_E_SHAPE);
+    assert_int_equal(trav_render_image_render_panel(m, 8, &cs, &lp, &img, views, &err),
+                     TRAV_E_SHAPE);
     m[3].grid.nx = 30;
-    assert_int_equal(trav_image_render_panel(m, 0, &cs, &lp, &img, views, &err),
+    assert_int_equal(trav_render_image_render_panel(m, 0, &cs, &lp, &img, views, &err),
                      TRAV_E_INVALID);
     for (int k = 0; k < 8; k++)
         free(v[k]);
@@ -1313,27 +1324,31 @@ static void test_render_panel(void **state)
 static void test_render_colorbar(void **state)
 {
     (void)state;
-    trav_colorscale cs = trav_colorscale_default();
-    trav_image *img;
+    trav_render_colorscale cs = trav_render_colorscale_default();
+    trav_render_image *img;
     trav_error err;
     /* unresolved */
-    assert_int_equal(trav_image_render_colorbar(&cs, 20, 200, NULL, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_render_colorbar(&cs, 20, 200, NULL, &img, &err),
+                     TRAV_E_INVALID);
     cs.vmin = 0;
     cs.vmax = 1;
-    trav_layout_params lp = trav_layout_params_default();
+    trav_render_layout_params lp = trav_render_layout_params_default();
     lp.colorbar_label = "L";
-    assert_int_equal(trav_image_render_colorbar(&cs, 20, 200, &lp, &img, &err), TRAV_OK);
-    assert_true(trav_image_height(img) > 200);
+    assert_int_equal(trav_render_image_render_colorbar(&cs, 20, 200, &lp, &img, &err), TRAV_OK);
+    assert_true(trav_render_image_height(img) > 200);
     /* Top of the bar is the map's top colour, bottom its bottom colour. */
     int x = 4 * 1 + 10; /* margin + half bar (font scale 1 for 200 px) */
-    int top = trav_image_height(img) - 4 - 200;
-    trav_rgba t = trav_image_get(img, x, top), b = trav_image_get(img, x, top + 199);
-    trav_rgba want_t = trav_colormap_lookup(TRAV_CMAP_VIRIDIS, 1.0 - 0.5 / 200);
-    trav_rgba want_b = trav_colormap_lookup(TRAV_CMAP_VIRIDIS, 0.5 / 200);
+    int top = trav_render_image_height(img) - 4 - 200;
+    trav_render_rgba t = trav_render_image_get(img, x,
+                                               top), b = trav_render_image_get(img, x, top + 199);
+    trav_render_rgba want_t = trav_render_colormap_lookup(TRAV_RENDER_CMAP_VIRIDIS,
+                                                          1.0 - 0.5 / 200);
+    trav_render_rgba want_b = trav_render_colormap_lookup(TRAV_RENDER_CMAP_VIRIDIS, 0.5 / 200);
     assert_memory_equal(&t, &want_t, 4);
     assert_memory_equal(&b, &want_b, 4);
-    trav_image_destroy(img);
-    assert_int_equal(trav_image_render_colorbar(&cs, 0, 200, &lp, &img, &err), TRAV_E_INVALID);
+    trav_render_image_destroy(img);
+    assert_int_equal(trav_render_image_render_colorbar(&cs, 0, 200, &lp, &img, &err),
+                     TRAV_E_INVALID);
 }
 
 int main(void)

@@ -26,11 +26,11 @@ static trav_hmap *hill(void)
     return hm;
 }
 
-static int count_color(const trav_image *img, int r, int g, int b, int tol)
+static int count_color(const trav_render_image *img, int r, int g, int b, int tol)
 {
-    const uint8_t *px = trav_image_pixels_const(img);
+    const uint8_t *px = trav_render_image_pixels_const(img);
     int n = 0;
-    for (int k = 0; k < trav_image_width(img) * trav_image_height(img); k++)
+    for (int k = 0; k < trav_render_image_width(img) * trav_render_image_height(img); k++)
         if (abs(px[4 * k] - r) <= tol && abs(px[4 * k + 1] - g) <= tol && abs(px[4 * k + 2] - b) <= tol)
             n++;
     return n;
@@ -47,25 +47,25 @@ static void test_render_values_and_path(void **state)
     for (int j = 0; j < vg.ny; j++)
         for (int i = 0; i < vg.nx; i++)
             v[j * vg.nx + i] = i < vg.nx / 2 ? 0.0f : 1.0f;
-    trav_render3d_params p = trav_render3d_params_default();
+    trav_render_3d_params p = trav_render_3d_params_default();
     p.width_px = 320;
     p.height_px = 240;
-    p.scale.cmap = TRAV_CMAP_TRAV;
+    p.scale.cmap = TRAV_RENDER_CMAP_TRAV;
     p.scale.vmin = 0;
     p.scale.vmax = 1;
     p.azimuth_deg = 180; /* from the south: west on the left, east on the right */
     p.arrow_heading_rad = 0.0;
     double xy[4] = {5, 5, 45, 45};
-    trav_render3d_path path = {xy, 2, {255, 0, 255, 255}};
-    trav_image *img;
+    trav_render_3d_path path = {xy, 2, {255, 0, 255, 255}};
+    trav_render_image *img;
     trav_error err;
-    trav_status st = trav_render3d_draw(hm, v, &vg, &p, &path, 1, &img, &err);
+    trav_status st = trav_render_3d_draw(hm, v, &vg, &p, &path, 1, &img, &err);
     if (st == TRAV_E_INTERNAL) /* a build with OSMesa whose renderer fails: a failure */
         fail_msg("OSMesa failed: %s", err.msg);
     assert_int_equal(st, TRAV_OK);
-    assert_int_equal(trav_image_width(img), 320);
+    assert_int_equal(trav_render_image_width(img), 320);
     /* the left half is reddish (L = 0), the right half greenish (L = 1) */
-    const uint8_t *px = trav_image_pixels_const(img);
+    const uint8_t *px = trav_render_image_pixels_const(img);
     long red_left = 0, green_right = 0;
     for (int y = 60; y < 180; y++)
         for (int x = 0; x < 320; x++) {
@@ -82,9 +82,9 @@ static void test_render_values_and_path(void **state)
     if (dir) {
         char path_png[512];
         snprintf(path_png, sizeof path_png, "%s/render3d_test.png", dir);
-        assert_int_equal(trav_image_write_png(img, path_png, NULL), TRAV_OK);
+        assert_int_equal(trav_render_image_write_png(img, path_png, NULL), TRAV_OK);
     }
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     free(v);
     trav_hmap_destroy(hm);
 }
@@ -93,19 +93,20 @@ static void test_render_height_colours_lit(void **state)
 {
     (void)state;
     trav_hmap *hm = hill();
-    trav_render3d_params p = trav_render3d_params_default();
+    trav_render_3d_params p = trav_render_3d_params_default();
     p.width_px = 200;
     p.height_px = 200;
     p.elevation_deg = 90; /* straight down: north up, west left */
     p.azimuth_deg = 180;
-    trav_image *img;
-    trav_status st = trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, NULL);
+    trav_render_image *img;
+    trav_status st = trav_render_3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, NULL);
     if (st == TRAV_E_INTERNAL) fail_msg("OSMesa failed");
     assert_int_equal(st, TRAV_OK);
     /* the sun is in the north-west: the NW flank is brighter than the SE one */
-    trav_rgba nw = trav_image_get(img, 82, 82), se = trav_image_get(img, 118, 118);
+    trav_render_rgba nw = trav_render_image_get(img, 82,
+                                                82), se = trav_render_image_get(img, 118, 118);
     assert_true(nw.r + nw.g + nw.b > se.r + se.g + se.b + 30);
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     trav_hmap_destroy(hm);
 }
 
@@ -113,21 +114,22 @@ static void test_render_bad_params(void **state)
 {
     (void)state;
     trav_hmap *hm = hill();
-    trav_render3d_params p = trav_render3d_params_default();
-    trav_image *img = NULL;
+    trav_render_3d_params p = trav_render_3d_params_default();
+    trav_render_image *img = NULL;
     trav_error err;
     p.width_px = 0;
-    assert_int_equal(trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_E_INVALID);
     assert_null(img);
-    p = trav_render3d_params_default();
+    p = trav_render_3d_params_default();
     p.elevation_deg = -5;
-    assert_int_equal(trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_E_INVALID);
-    p = trav_render3d_params_default();
+    assert_int_equal(trav_render_3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_E_INVALID);
+    p = trav_render_3d_params_default();
     p.z_scale = NAN;
-    assert_int_equal(trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), TRAV_E_INVALID);
     float v[4] = {0};
-    assert_int_equal(trav_render3d_draw(hm, v, NULL, NULL, NULL, 0, &img, &err), TRAV_E_INVALID);
-    assert_int_equal(trav_render3d_draw(NULL, NULL, NULL, NULL, NULL, 0, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_3d_draw(hm, v, NULL, NULL, NULL, 0, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_3d_draw(NULL, NULL, NULL, NULL, NULL, 0, &img, &err),
+                     TRAV_E_INVALID);
     trav_hmap_destroy(hm);
 }
 

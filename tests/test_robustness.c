@@ -522,82 +522,83 @@ static void test_path_evaluate_other_maps(void **state)
 static void test_image_bad(void **state)
 {
     (void)state;
-    trav_image *img = (trav_image *)1;
-    trav_rgba white = {255, 255, 255, 255};
+    trav_render_image *img = (trav_render_image *)1;
+    trav_render_rgba white = {255, 255, 255, 255};
     trav_error err;
-    assert_int_equal(trav_image_create(0, 10, white, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_create(0, 10, white, &img, &err), TRAV_E_INVALID);
     assert_null(img);
-    assert_int_equal(trav_image_create(-1, 10, white, &img, &err), TRAV_E_INVALID);
-    assert_int_equal(trav_image_create(TRAV_IMAGE_MAX_DIM + 1, 1, white, &img, &err),
+    assert_int_equal(trav_render_image_create(-1, 10, white, &img, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_image_create(TRAV_RENDER_IMAGE_MAX_DIM + 1, 1, white, &img, &err),
                      TRAV_E_INVALID);
-    assert_int_equal(trav_image_create(64, 64, white, &img, &err), TRAV_OK);
+    assert_int_equal(trav_render_image_create(64, 64, white, &img, &err), TRAV_OK);
     /* drawing with NaN/inf/huge coordinates and widths never crashes */
     for (int b = 0; b < N_BAD; b++) {
-        trav_image_draw_line(img, BAD[b], 0, 10, 10, 2, white);
-        trav_image_draw_line(img, 0, 0, 10, 10, BAD[b], white);
-        trav_image_draw_circle(img, BAD[b], 3, 4, white, 1, white);
-        trav_image_draw_circle(img, 3, 3, BAD[b], white, BAD[b], white);
-        trav_image_draw_arrow(img, 0, 0, BAD[b], 5, 2, BAD[b], white);
+        trav_render_image_draw_line(img, BAD[b], 0, 10, 10, 2, white);
+        trav_render_image_draw_line(img, 0, 0, 10, 10, BAD[b], white);
+        trav_render_image_draw_circle(img, BAD[b], 3, 4, white, 1, white);
+        trav_render_image_draw_circle(img, 3, 3, BAD[b], white, BAD[b], white);
+        trav_render_image_draw_arrow(img, 0, 0, BAD[b], 5, 2, BAD[b], white);
         double xy[4] = {0, 0, BAD[b], 3};
-        assert_int_not_equal(trav_image_draw_polyline(img, xy, 2, 2, white), TRAV_OK);
+        assert_int_not_equal(trav_render_image_draw_polyline(img, xy, 2, 2, white), TRAV_OK);
     }
-    trav_image_draw_line(img, -1e300, -1e300, 1e300, 1e300, 1e300, white);
-    trav_image_draw_circle(img, 1e18, -1e18, 1e300, white, 0, white);
-    trav_image_draw_arrow(img, -1e300, 0, 1e300, 0, 3, 1e300, white);
-    trav_image_fill_rect(img, -2000000000, -2000000000, 2000000000, 2000000000, white);
-    trav_image_draw_text(img, -1000000, 5, "abc", 3, white);
-    trav_image_write_png(img, "/nonexistent-dir/x.png", &err);
+    trav_render_image_draw_line(img, -1e300, -1e300, 1e300, 1e300, 1e300, white);
+    trav_render_image_draw_circle(img, 1e18, -1e18, 1e300, white, 0, white);
+    trav_render_image_draw_arrow(img, -1e300, 0, 1e300, 0, 3, 1e300, white);
+    trav_render_image_fill_rect(img, -2000000000, -2000000000, 2000000000, 2000000000, white);
+    trav_render_image_draw_text(img, -1000000, 5, "abc", 3, white);
+    trav_render_image_write_png(img, "/nonexistent-dir/x.png", &err);
     assert_int_equal(err.status, TRAV_E_IO);
     assert_non_null(strstr(err.msg, "/nonexistent-dir/x.png"));
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
 
-    trav_hillshade_params hp = trav_hillshade_params_default();
+    trav_render_hillshade_params hp = trav_render_hillshade_params_default();
     trav_grid g = {10, 10, 1, 0, 9};
     trav_hmap *hm;
     assert_int_equal(trav_hmap_create(&g, NULL, &hm, NULL), TRAV_OK);
     float out[100];
     for (int b = 0; b < N_BAD; b++) {
-        hp = trav_hillshade_params_default();
+        hp = trav_render_hillshade_params_default();
         hp.azimuth_deg = BAD[b];
-        assert_int_equal(trav_hillshade(hm, &hp, out, 100, &err), TRAV_E_INVALID);
-        hp = trav_hillshade_params_default();
+        assert_int_equal(trav_render_hillshade(hm, &hp, out, 100, &err), TRAV_E_INVALID);
+        hp = trav_render_hillshade_params_default();
         hp.altitude_deg = BAD[b];
-        assert_int_equal(trav_hillshade(hm, &hp, out, 100, &err), TRAV_E_INVALID);
-        hp = trav_hillshade_params_default();
+        assert_int_equal(trav_render_hillshade(hm, &hp, out, 100, &err), TRAV_E_INVALID);
+        hp = trav_render_hillshade_params_default();
         hp.z_factor = BAD[b];
-        assert_int_equal(trav_hillshade(hm, &hp, out, 100, &err), TRAV_E_INVALID);
+        assert_int_equal(trav_render_hillshade(hm, &hp, out, 100, &err), TRAV_E_INVALID);
         trav_grid tg = g;
         tg.x0_m = BAD[b];
-        hp = trav_hillshade_params_default();
-        assert_int_equal(trav_hillshade_grid(hm, &hp, &tg, out, 100, &err), TRAV_E_INVALID);
+        hp = trav_render_hillshade_params_default();
+        assert_int_equal(trav_render_hillshade_grid(hm, &hp, &tg, out, 100, &err), TRAV_E_INVALID);
     }
-    hp = trav_hillshade_params_default();
-    assert_int_equal(trav_hillshade(hm, &hp, out, 99, &err), TRAV_E_BUFSIZE);
+    hp = trav_render_hillshade_params_default();
+    assert_int_equal(trav_render_hillshade(hm, &hp, out, 99, &err), TRAV_E_BUFSIZE);
     trav_hmap_destroy(hm);
 
     /* colour scales */
     float vals[4] = {1, 2, NAN, 3};
     for (int b = 1; b < N_BAD; b++) {
-        trav_colorscale cs = trav_colorscale_default();
+        trav_render_colorscale cs = trav_render_colorscale_default();
         cs.vmin = BAD[b];
-        assert_int_equal(trav_colorscale_resolve(&cs, vals, 4, &err), TRAV_E_INVALID);
+        assert_int_equal(trav_render_colorscale_resolve(&cs, vals, 4, &err), TRAV_E_INVALID);
     }
-    trav_colorscale cs = trav_colorscale_default();
-    cs.cmap = (trav_cmap)77;
-    assert_int_equal(trav_colorscale_resolve(&cs, vals, 4, &err), TRAV_E_INVALID);
-    cs = trav_colorscale_default();
+    trav_render_colorscale cs = trav_render_colorscale_default();
+    cs.cmap = (trav_render_cmap)77;
+    assert_int_equal(trav_render_colorscale_resolve(&cs, vals, 4, &err), TRAV_E_INVALID);
+    cs = trav_render_colorscale_default();
     cs.log_scale = 1;
     cs.vmin = -1;
     cs.vmax = 5;
-    assert_int_equal(trav_colorscale_resolve(&cs, vals, 4, &err), TRAV_E_INVALID);
+    assert_int_equal(trav_render_colorscale_resolve(&cs, vals, 4, &err), TRAV_E_INVALID);
     for (int b = 0; b < N_BAD; b++)
-        assert_int_equal(trav_image_scaled_size(100, BAD[b]), 0);
-    img = (trav_image *)1;
-    cs = trav_colorscale_default();
-    assert_int_not_equal(trav_image_from_raster(vals, 2, 2, &cs, NAN, &img, &err), TRAV_OK);
+        assert_int_equal(trav_render_image_scaled_size(100, BAD[b]), 0);
+    img = (trav_render_image *)1;
+    cs = trav_render_colorscale_default();
+    assert_int_not_equal(trav_render_image_from_raster(vals, 2, 2, &cs, NAN, &img, &err), TRAV_OK);
     assert_null(img);
-    assert_int_not_equal(trav_image_from_raster(vals, 2, 2, &cs, 1e300, &img, &err), TRAV_OK);
-    assert_int_not_equal(trav_image_from_raster(vals, -2, 2, &cs, 1, &img, &err), TRAV_OK);
+    assert_int_not_equal(trav_render_image_from_raster(vals, 2, 2, &cs, 1e300, &img, &err),
+                         TRAV_OK);
+    assert_int_not_equal(trav_render_image_from_raster(vals, -2, 2, &cs, 1, &img, &err), TRAV_OK);
 }
 
 /* Bug: a map whose values are all the same huge number (|v| >~ 1e16) got a
@@ -608,11 +609,11 @@ static void test_colorscale_uniform_huge(void **state)
     const float levels[] = {1e20f, -3e38f, 3e38f, 0.0f, 5.0f};
     for (size_t k = 0; k < sizeof levels / sizeof levels[0]; k++) {
         float v[4] = {levels[k], levels[k], levels[k], levels[k]};
-        trav_colorscale cs = trav_colorscale_default();
+        trav_render_colorscale cs = trav_render_colorscale_default();
         trav_error err;
-        assert_int_equal(trav_colorscale_resolve(&cs, v, 4, &err), TRAV_OK);
+        assert_int_equal(trav_render_colorscale_resolve(&cs, v, 4, &err), TRAV_OK);
         assert_true(cs.vmin < cs.vmax);
-        assert_false(isnan(trav_colorscale_norm(&cs, v[0])));
+        assert_false(isnan(trav_render_colorscale_norm(&cs, v[0])));
     }
 }
 
@@ -625,22 +626,22 @@ static void test_render3d_bad(void **state)
     trav_hmap *hm;
     assert_int_equal(trav_hmap_create(&g, NULL, &hm, NULL), TRAV_OK);
     trav_error err;
-    trav_image *img = (trav_image *)1;
-    size_t offs[] = {offsetof(trav_render3d_params, azimuth_deg),
-                     offsetof(trav_render3d_params, elevation_deg),
-                     offsetof(trav_render3d_params, z_scale),
-                     offsetof(trav_render3d_params, path_width_px),
-                     offsetof(trav_render3d_params, path_lift_m)};
+    trav_render_image *img = (trav_render_image *)1;
+    size_t offs[] = {offsetof(trav_render_3d_params, azimuth_deg),
+                     offsetof(trav_render_3d_params, elevation_deg),
+                     offsetof(trav_render_3d_params, z_scale),
+                     offsetof(trav_render_3d_params, path_width_px),
+                     offsetof(trav_render_3d_params, path_lift_m)};
     /* a build without OSMesa refuses everything as unsupported, one with it
      * each bad value as invalid: the code the build must give, not either */
     const int gl = trav_render_has_feature("osmesa");
     const trav_status want = gl ? TRAV_E_INVALID : TRAV_E_UNSUPPORTED;
     for (size_t k = 0; k < sizeof offs / sizeof offs[0]; k++)
         for (int b = 0; b < N_BAD; b++) {
-            trav_render3d_params p = trav_render3d_params_default();
+            trav_render_3d_params p = trav_render_3d_params_default();
             p.width_px = p.height_px = 32;
             *(double *)((char *)&p + offs[k]) = BAD[b];
-            trav_status st = trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err);
+            trav_status st = trav_render_3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err);
             assert_int_equal(st, want);
             assert_null(img);
         }
@@ -650,31 +651,31 @@ static void test_render3d_bad(void **state)
         assert_int_equal((call), want);                                                       \
         if (gl) assert_non_null(strstr(err.msg, words));                                      \
     } while (0)
-    trav_render3d_params p = trav_render3d_params_default();
+    trav_render_3d_params p = trav_render_3d_params_default();
     p.width_px = p.height_px = 32;
     p.max_side_vertices = 1;
-    REFUSED(trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), "mesh size");
-    p = trav_render3d_params_default();
+    REFUSED(trav_render_3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), "mesh size");
+    p = trav_render_3d_params_default();
     p.width_px = 100000;
-    REFUSED(trav_render3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), "picture size");
+    REFUSED(trav_render_3d_draw(hm, NULL, NULL, &p, NULL, 0, &img, &err), "picture size");
     /* values on a grid with a non-finite origin or cell */
     float vals[4] = {0, 1, 2, 3};
     trav_grid vg = {2, 2, INFINITY, 0, 0};
-    p = trav_render3d_params_default();
+    p = trav_render_3d_params_default();
     p.width_px = p.height_px = 32;
-    REFUSED(trav_render3d_draw(hm, vals, &vg, &p, NULL, 0, &img, &err), "grid");
+    REFUSED(trav_render_3d_draw(hm, vals, &vg, &p, NULL, 0, &img, &err), "grid");
     vg.cell_m = 1;
     vg.x0_m = NAN;
-    REFUSED(trav_render3d_draw(hm, vals, &vg, &p, NULL, 0, &img, &err), "grid");
+    REFUSED(trav_render_3d_draw(hm, vals, &vg, &p, NULL, 0, &img, &err), "grid");
 #undef REFUSED
     /* paths with NaN, inf and far-away points: drawn what can be, never UB */
     double xy[] = {1, 1, NAN, 2, 3, INFINITY, 1e300, -1e300, 4, 4, 9, 9};
-    trav_render3d_path path = {xy, 6, {255, 0, 0, 255}};
-    trav_status st = trav_render3d_draw(hm, NULL, NULL, &p, &path, 1, &img, &err);
+    trav_render_3d_path path = {xy, 6, {255, 0, 0, 255}};
+    trav_status st = trav_render_3d_draw(hm, NULL, NULL, &p, &path, 1, &img, &err);
     assert_int_equal(st, gl ? TRAV_OK : TRAV_E_UNSUPPORTED);
-    trav_image_destroy(st == TRAV_OK ? img : NULL);
-    trav_render3d_path nopts = {NULL, 3, {0, 0, 0, 255}};
-    st = trav_render3d_draw(hm, NULL, NULL, &p, &nopts, 1, &img, &err);
+    trav_render_image_destroy(st == TRAV_OK ? img : NULL);
+    trav_render_3d_path nopts = {NULL, 3, {0, 0, 0, 255}};
+    st = trav_render_3d_draw(hm, NULL, NULL, &p, &nopts, 1, &img, &err);
     assert_int_equal(st, want);
     trav_hmap_destroy(hm);
 }

@@ -138,7 +138,7 @@ static void render_opts_default(render_opts *o)
     o->azimuth = 315;
     o->altitude = 45;
     o->zf = 1;
-    o->shade_mode = TRAV_BLEND_MULTIPLY;
+    o->shade_mode = TRAV_RENDER_BLEND_MULTIPLY;
     o->view_az = 200;
     o->view_el = 35;
     o->z_scale = 1;
@@ -203,9 +203,9 @@ static int parse_map_opt(const char *cmd, int c, render_opts *o)
         break;
     case O_MODE:
         if (!strcmp(optarg, "multiply"))
-            o->shade_mode = TRAV_BLEND_MULTIPLY;
+            o->shade_mode = TRAV_RENDER_BLEND_MULTIPLY;
         else if (!strcmp(optarg, "overlay"))
-            o->shade_mode = TRAV_BLEND_OVERLAY;
+            o->shade_mode = TRAV_RENDER_BLEND_OVERLAY;
         else
             return cli_usage_error(cmd, "--shade-mode is multiply or overlay, not '%s'", optarg);
         break;
@@ -280,9 +280,9 @@ static int check_opts(const char *cmd, int argc, char **argv, render_opts *o)
     if (o->log_scale && !isnan(o->vmin) && !(o->vmin > 0))
         return cli_usage_error(cmd, "--log needs a positive --min, got %g", o->vmin);
     if (o->cmap) {
-        trav_cmap cm;
+        trav_render_cmap cm;
         trav_error err;
-        if (trav_colormap_parse(o->cmap, &cm, &err))
+        if (trav_render_colormap_parse(o->cmap, &cm, &err))
             return cli_usage_error(cmd, "%s", err.msg);
     }
     return 0;

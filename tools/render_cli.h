@@ -38,20 +38,20 @@ typedef struct render_opts {
 const char *base_name(const char *p);
 /* Defaults from a band description: L -> trav 0..1, E/A -> trav_r 0..1,
  * cost -> cost (log), diff/err -> diverging. */
-void style_from_name(const char *d, trav_colorscale *cs, int *range01);
+void style_from_name(const char *d, trav_render_colorscale *cs, int *range01);
 /* The colour bar caption for a band description; NULL when unknown. */
 const char *units_from_name(const char *d);
 /* Text from a band description with "45deg" written "45\u00b0". */
 const char *with_degrees(const char *in, char *buf, size_t cap);
 /* --cmap, --log, --min, --max over the defaults of style_from_name. */
-void apply_opts_scale(const render_opts *o, trav_colorscale *cs, int range01);
-trav_hillshade_params shade_params(const render_opts *o);
+void apply_opts_scale(const render_opts *o, trav_render_colorscale *cs, int range01);
+trav_render_hillshade_params shade_params(const render_opts *o);
 /* The picture's layout from the common options (scale, font, colour bar, scale bar, north arrow). */
-trav_layout_params layout_params(const render_opts *o);
+trav_render_layout_params layout_params(const render_opts *o);
 /* Hillshade of --hillshade DEM at the output pixels of a map of grid g at
  * `scale`: *out, malloc'd; CLI_OK, or CLI_FAIL after printing the error. */
 int make_shade(const render_opts *o, const trav_grid *g, double scale, float **out);
-int write_png(trav_image *img, const char *out);
+int write_png(trav_render_image *img, const char *out);
 /* The band --band or --band-name picks (1-based), 0 after printing an error.
  * A name matches exactly first, then as a prefix. */
 int select_band(const render_opts *o, const char *file, char **names, int nb);

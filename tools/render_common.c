@@ -16,7 +16,7 @@ const char *base_name(const char *p)
 
 /* Defaults from a band description: L -> trav 0..1, E/A -> trav_r 0..1,
  * cost -> cost (log), diff/err -> diverging. */
-void style_from_name(const char *d, trav_colorscale *cs, int *range01)
+void style_from_name(const char *d, trav_render_colorscale *cs, int *range01)
 {
     *range01 = 0;
     if (!d)
@@ -24,16 +24,16 @@ void style_from_name(const char *d, trav_colorscale *cs, int *range01)
     char first[32] = "";
     sscanf(d, "%31s", first);
     if (!strcmp(first, "L")) {
-        cs->cmap = TRAV_CMAP_TRAV;
+        cs->cmap = TRAV_RENDER_CMAP_TRAV;
         *range01 = 1;
     } else if (!strcmp(first, "E") || !strcmp(first, "A")) {
-        cs->cmap = TRAV_CMAP_TRAV_R;
+        cs->cmap = TRAV_RENDER_CMAP_TRAV_R;
         *range01 = 1;
     } else if (!strncmp(first, "cost", 4)) {
-        cs->cmap = TRAV_CMAP_COST;
+        cs->cmap = TRAV_RENDER_CMAP_COST;
         cs->log_scale = 1;
     } else if (strstr(d, "diff") || strstr(d, "err")) {
-        cs->cmap = TRAV_CMAP_DIVERGING;
+        cs->cmap = TRAV_RENDER_CMAP_DIVERGING;
     }
 }
 
@@ -92,14 +92,14 @@ const char *with_degrees(const char *in, char *buf, size_t cap)
         tmp[n++] = *p++;
         tmp[n] = 0;
     }
-    trav_text_degrees(tmp, buf, cap);
+    trav_render_text_degrees(tmp, buf, cap);
     return buf;
 }
 
-void apply_opts_scale(const render_opts *o, trav_colorscale *cs, int range01)
+void apply_opts_scale(const render_opts *o, trav_render_colorscale *cs, int range01)
 {
     if (o->cmap)
-        trav_colormap_parse(o->cmap, &cs->cmap, NULL);
+        trav_render_colormap_parse(o->cmap, &cs->cmap, NULL);
     if (o->log_scale)
         cs->log_scale = 1;
     if (range01 && !cs->log_scale) {
@@ -114,9 +114,9 @@ void apply_opts_scale(const render_opts *o, trav_colorscale *cs, int range01)
         cs->vmin = NAN;
 }
 
-trav_hillshade_params shade_params(const render_opts *o)
+trav_render_hillshade_params shade_params(const render_opts *o)
 {
-    trav_hillshade_params p = trav_hillshade_params_default();
+    trav_render_hillshade_params p = trav_render_hillshade_params_default();
     p.azimuth_deg = o->azimuth;
     p.altitude_deg = o->altitude;
     p.z_factor = o->zf;
@@ -124,9 +124,9 @@ trav_hillshade_params shade_params(const render_opts *o)
     return p;
 }
 
-trav_layout_params layout_params(const render_opts *o)
+trav_render_layout_params layout_params(const render_opts *o)
 {
-    trav_layout_params lp = trav_layout_params_default();
+    trav_render_layout_params lp = trav_render_layout_params_default();
     lp.scale = o->scale;
     lp.font_scale = (int)o->font;
     lp.colorbar = !o->no_colorbar;
@@ -145,7 +145,7 @@ int make_shade(const render_opts *o, const trav_grid *g, double scale, float **o
     if (raster_read_holes(o->dem, 1, &hm, &geo, NULL, &err)) /* holes: no shade there */
         return cli_error("%s", err.msg);
     trav_grid pg;
-    if (trav_map_pixel_grid(g, scale, &pg, &err)) {
+    if (trav_render_map_pixel_grid(g, scale, &pg, &err)) {
         trav_hmap_destroy(hm);
         return cli_error("%s", err.msg);
     }
@@ -155,8 +155,8 @@ int make_shade(const render_opts *o, const trav_grid *g, double scale, float **o
         trav_hmap_destroy(hm);
         return cli_error("out of memory");
     }
-    trav_hillshade_params p = shade_params(o);
-    int st = trav_hillshade_grid(hm, &p, &pg, s, n, &err);
+    trav_render_hillshade_params p = shade_params(o);
+    int st = trav_render_hillshade_grid(hm, &p, &pg, s, n, &err);
     trav_hmap_destroy(hm);
     if (st) {
         free(s);
@@ -175,10 +175,10 @@ int make_shade(const render_opts *o, const trav_grid *g, double scale, float **o
     return CLI_OK;
 }
 
-int write_png(trav_image *img, const char *out)
+int write_png(trav_render_image *img, const char *out)
 {
     trav_error err;
-    if (trav_image_write_png(img, out, &err))
+    if (trav_render_image_write_png(img, out, &err))
         return cli_error("%s", err.msg);
     return CLI_OK;
 }

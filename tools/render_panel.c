@@ -155,12 +155,13 @@ static int panel_headings(const render_opts *o, int n, double list[256], int *nl
 
 /* The layout of the options (title[] holds the default title), scaled for
  * the panels. */
-static trav_layout_params panel_layout(const render_opts *o, char **names, const panel_set *p,
-                                       const trav_grid *grid, char *title, size_t title_n)
+static trav_render_layout_params panel_layout(const render_opts *o, char **names,
+                                              const panel_set *p, const trav_grid *grid,
+                                              char *title, size_t title_n)
 {
     const int n = p->n;
     const int *sel = p->sel;
-    trav_layout_params lp = layout_params(o);
+    trav_render_layout_params lp = layout_params(o);
     lp.cols = (int)o->cols;
     if (o->title)
         lp.title = o->title;
@@ -176,7 +177,7 @@ static trav_layout_params panel_layout(const render_opts *o, char **names, const
         one_measure &= same_measure(names[sel[k]], names[sel[0]]);
     lp.colorbar_label = o->units ? o->units
                         : one_measure ? units_from_name(o->cost ? "cost" : names[sel[0]]) : NULL;
-    lp.scale = trav_layout_scale(&lp, grid->nx, grid->ny, n);
+    lp.scale = trav_render_layout_scale(&lp, grid->nx, grid->ny, n);
     return lp;
 }
 
@@ -195,8 +196,8 @@ int render_panel(const render_opts *o)
     const int *sel = p.sel;
     float *shade = NULL;
     char (*ptitle)[128] = NULL;
-    trav_image *img = NULL;
-    trav_map_desc *m = NULL;
+    trav_render_image *img = NULL;
+    trav_render_map_desc *m = NULL;
     int st = select_panels(o, nb, names, bands, cells, &p);
     if (st != CLI_OK) {
         rc = st;
@@ -208,7 +209,7 @@ int render_panel(const render_opts *o)
         cli_error("out of memory");
         goto done;
     }
-    trav_colorscale cs = trav_colorscale_default();
+    trav_render_colorscale cs = trav_render_colorscale_default();
     int range01 = 0;
     style_from_name(o->cost ? "cost" : names[sel[0]], &cs, &range01);
     if (o->cost)
@@ -225,7 +226,7 @@ int render_panel(const render_opts *o)
         goto done;
     }
     char title[512];
-    trav_layout_params lp = panel_layout(o, names, &p, &geo.grid, title, sizeof title);
+    trav_render_layout_params lp = panel_layout(o, names, &p, &geo.grid, title, sizeof title);
     ptitle = malloc(sizeof *ptitle * (size_t)n);
     if (!ptitle) {
         cli_error("out of memory");
@@ -234,23 +235,23 @@ int render_panel(const render_opts *o)
     if (o->dem && make_shade(o, &geo.grid, lp.scale, &shade))
         goto done;
     for (int k = 0; k < n; k++) {
-        m[k] = trav_map_desc_default();
+        m[k] = trav_render_map_desc_default();
         m[k].values = o->cost ? p.costs + (size_t)k * cells : bands + (size_t)sel[k] * cells;
         m[k].grid = geo.grid;
         m[k].title = with_degrees(o->cost ? p.ctitle[k] : names[sel[k]], ptitle[k], sizeof ptitle[k]);
         m[k].shade = shade;
-        m[k].shade_mode = (trav_blend)o->shade_mode;
+        m[k].shade_mode = (trav_render_blend)o->shade_mode;
         m[k].shade_strength = o->strength;
         double hd = nlist ? list[k] : (auto_h ? desc_heading_deg(names[sel[k]]) : NAN);
         m[k].heading_rad = isnan(hd) ? NAN : hd * M_PI / 180.0;
     }
-    if (trav_image_render_panel(m, n, &cs, &lp, &img, NULL, &err)) {
+    if (trav_render_image_render_panel(m, n, &cs, &lp, &img, NULL, &err)) {
         cli_error("%s: %s", o->input, err.msg);
         goto done;
     }
     rc = write_png(img, o->output);
 done:
-    trav_image_destroy(img);
+    trav_render_image_destroy(img);
     free(m);
     free(p.costs);
     free(p.ctitle);

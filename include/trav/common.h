@@ -28,9 +28,9 @@ extern "C" {
 #endif
 
 #define TRAV_VERSION_MAJOR 0
-#define TRAV_VERSION_MINOR 3
+#define TRAV_VERSION_MINOR 4
 #define TRAV_VERSION_PATCH 0
-#define TRAV_VERSION_STRING "0.3.0"
+#define TRAV_VERSION_STRING "0.4.0"
 
 /* Status codes.  Append only; values never change. */
 #define TRAV_STATUS_MAP(XX)                                              \

@@ -6,17 +6,18 @@
 #include <stdlib.h>
 #include <string.h>
 
-trav_status trav_image_create(int width, int height, trav_rgba fill, trav_image **out,
-                              trav_error *err)
+trav_status trav_render_image_create(int width, int height, trav_render_rgba fill,
+                                     trav_render_image **out, trav_error *err)
 {
     if (!out)
         return trav_error_set(err, TRAV_E_INVALID, "image: NULL output pointer");
     *out = NULL;
-    if (width < 1 || height < 1 || width > TRAV_IMAGE_MAX_DIM || height > TRAV_IMAGE_MAX_DIM)
+    if (width < 1 || height < 1 || width > TRAV_RENDER_IMAGE_MAX_DIM ||
+        height > TRAV_RENDER_IMAGE_MAX_DIM)
         return trav_error_set(err, TRAV_E_INVALID,
                               "image: size %d x %d outside 1 .. %d pixels per side", width,
-                              height, TRAV_IMAGE_MAX_DIM);
-    trav_image *img = malloc(sizeof *img);
+                              height, TRAV_RENDER_IMAGE_MAX_DIM);
+    trav_render_image *img = malloc(sizeof *img);
     size_t n = (size_t)width * (size_t)height;
     uint8_t *px = img ? malloc(n * 4) : NULL;
     if (!px) {
@@ -37,7 +38,7 @@ trav_status trav_image_create(int width, int height, trav_rgba fill, trav_image 
     return TRAV_OK;
 }
 
-void trav_image_destroy(trav_image *img)
+void trav_render_image_destroy(trav_render_image *img)
 {
     if (!img)
         return;
@@ -45,14 +46,17 @@ void trav_image_destroy(trav_image *img)
     free(img);
 }
 
-int trav_image_width(const trav_image *img) { return img ? img->w : 0; }
-int trav_image_height(const trav_image *img) { return img ? img->h : 0; }
-uint8_t *trav_image_pixels(trav_image *img) { return img ? img->px : NULL; }
-const uint8_t *trav_image_pixels_const(const trav_image *img) { return img ? img->px : NULL; }
-
-trav_rgba trav_image_get(const trav_image *img, int x, int y)
+int trav_render_image_width(const trav_render_image *img) { return img ? img->w : 0; }
+int trav_render_image_height(const trav_render_image *img) { return img ? img->h : 0; }
+uint8_t *trav_render_image_pixels(trav_render_image *img) { return img ? img->px : NULL; }
+const uint8_t *trav_render_image_pixels_const(const trav_render_image *img)
 {
-    trav_rgba c = {0, 0, 0, 0};
+    return img ? img->px : NULL;
+}
+
+trav_render_rgba trav_render_image_get(const trav_render_image *img, int x, int y)
+{
+    trav_render_rgba c = {0, 0, 0, 0};
     if (!img || x < 0 || y < 0 || x >= img->w || y >= img->h)
         return c;
     const uint8_t *p = img->px + 4 * ((size_t)y * img->w + x);
@@ -63,7 +67,7 @@ trav_rgba trav_image_get(const trav_image *img, int x, int y)
     return c;
 }
 
-trav__clip trav__clip_image(const trav_image *img)
+trav__clip trav__clip_image(const trav_render_image *img)
 {
     trav__clip c = {0, 0, img->w, img->h};
     return c;
@@ -78,7 +82,7 @@ static trav__clip clip_and(trav__clip a, trav__clip b)
 
 /* "Source over" for straight alpha.  The common opaque-on-opaque case is a
  * plain lerp, which keeps results exact for cov = 1. */
-void trav__blend_px(trav_image *img, int x, int y, trav_rgba c, double cov)
+void trav__blend_px(trav_render_image *img, int x, int y, trav_render_rgba c, double cov)
 {
     uint8_t *p = img->px + 4 * ((size_t)y * img->w + x);
     double sa = cov * c.a / 255.0;
@@ -100,7 +104,7 @@ void trav__blend_px(trav_image *img, int x, int y, trav_rgba c, double cov)
     p[3] = (uint8_t)lrint(oa * 255.0);
 }
 
-void trav_image_blit(trav_image *dst, const trav_image *src, int x, int y)
+void trav_render_image_blit(trav_render_image *dst, const trav_render_image *src, int x, int y)
 {
     if (!dst || !src)
         return;
@@ -113,13 +117,14 @@ void trav_image_blit(trav_image *dst, const trav_image *src, int x, int y)
             if (xx < 0 || xx >= dst->w)
                 continue;
             const uint8_t *s = src->px + 4 * ((size_t)j * src->w + i);
-            trav_rgba c = {s[0], s[1], s[2], s[3]};
+            trav_render_rgba c = {s[0], s[1], s[2], s[3]};
             trav__blend_px(dst, xx, yy, c, 1.0);
         }
     }
 }
 
-void trav_image_fill_rect(trav_image *img, int x, int y, int w, int h, trav_rgba c)
+void trav_render_image_fill_rect(trav_render_image *img, int x, int y, int w, int h,
+                                 trav_render_rgba c)
 {
     if (!img || w <= 0 || h <= 0)
         return;
@@ -153,8 +158,8 @@ static double capsule_cov(double d, double r)
     return clamp01(r + 0.5 - d);
 }
 
-trav_status trav__polyline(trav_image *img, const double *xy, size_t n, double width_px,
-                           trav_rgba c, trav__clip clip)
+trav_status trav__polyline(trav_render_image *img, const double *xy, size_t n, double width_px,
+                           trav_render_rgba c, trav__clip clip)
 {
     if (!img || !xy || n == 0 || !(width_px > 0) || !isfinite(width_px))
         return TRAV_E_INVALID;
@@ -210,8 +215,8 @@ trav_status trav__polyline(trav_image *img, const double *xy, size_t n, double w
     return TRAV_OK;
 }
 
-void trav_image_draw_line(trav_image *img, double x0, double y0, double x1, double y1,
-                          double width_px, trav_rgba c)
+void trav_render_image_draw_line(trav_render_image *img, double x0, double y0, double x1, double y1,
+                                 double width_px, trav_render_rgba c)
 {
     if (!img)
         return;
@@ -219,15 +224,16 @@ void trav_image_draw_line(trav_image *img, double x0, double y0, double x1, doub
     (void)trav__polyline(img, xy, 2, width_px, c, trav__clip_image(img));
 }
 
-trav_status trav_image_draw_polyline(trav_image *img, const double *xy, size_t n,
-                                     double width_px, trav_rgba c)
+trav_status trav_render_image_draw_polyline(trav_render_image *img, const double *xy, size_t n,
+                                            double width_px, trav_render_rgba c)
 {
     if (!img)
         return TRAV_E_INVALID;
     return trav__polyline(img, xy, n, width_px, c, trav__clip_image(img));
 }
 
-void trav__disc(trav_image *img, double cx, double cy, double r, trav_rgba c, trav__clip clip)
+void trav__disc(trav_render_image *img, double cx, double cy, double r, trav_render_rgba c,
+                trav__clip clip)
 {
     if (!isfinite(cx) || !isfinite(cy) || !(r > 0) || !isfinite(r))
         return;
@@ -243,8 +249,9 @@ void trav__disc(trav_image *img, double cx, double cy, double r, trav_rgba c, tr
         }
 }
 
-void trav_image_draw_circle(trav_image *img, double cx, double cy, double radius_px,
-                            trav_rgba fill, double outline_px, trav_rgba outline)
+void trav_render_image_draw_circle(trav_render_image *img, double cx, double cy, double radius_px,
+                                   trav_render_rgba fill, double outline_px,
+                                   trav_render_rgba outline)
 {
     if (!img)
         return;
@@ -258,7 +265,7 @@ void trav_image_draw_circle(trav_image *img, double cx, double cy, double radius
     trav__disc(img, cx, cy, radius_px, fill, clip);
 }
 
-void trav__triangle(trav_image *img, const double p[6], trav_rgba c, trav__clip clip)
+void trav__triangle(trav_render_image *img, const double p[6], trav_render_rgba c, trav__clip clip)
 {
     for (int k = 0; k < 6; k++)
         if (!isfinite(p[k]))
@@ -294,8 +301,8 @@ void trav__triangle(trav_image *img, const double p[6], trav_rgba c, trav__clip 
         }
 }
 
-void trav__arrow(trav_image *img, double x0, double y0, double x1, double y1, double width_px,
-                 double head_px, trav_rgba c, trav__clip clip)
+void trav__arrow(trav_render_image *img, double x0, double y0, double x1, double y1,
+                 double width_px, double head_px, trav_render_rgba c, trav__clip clip)
 {
     double dx = x1 - x0, dy = y1 - y0, l = hypot(dx, dy);
     if (!(l > 0) || !isfinite(l))
@@ -315,8 +322,8 @@ void trav__arrow(trav_image *img, double x0, double y0, double x1, double y1, do
     trav__triangle(img, tri, c, clip);
 }
 
-void trav_image_draw_arrow(trav_image *img, double x0, double y0, double x1, double y1,
-                           double width_px, double head_px, trav_rgba c)
+void trav_render_image_draw_arrow(trav_render_image *img, double x0, double y0, double x1,
+                                  double y1, double width_px, double head_px, trav_render_rgba c)
 {
     if (!img)
         return;

@@ -68,7 +68,7 @@ static const stop rdbu[] = {
 #define NSTOPS(a) ((int)(sizeof(a) / sizeof(a[0])))
 
 /* Interpolate; uniform tables (t fields all 0) are spaced evenly. */
-static trav_rgba interp(const stop *s, int n, int uniform, double t)
+static trav_render_rgba interp(const stop *s, int n, int uniform, double t)
 {
     int k;
     double f;
@@ -85,7 +85,7 @@ static trav_rgba interp(const stop *s, int n, int uniform, double t)
         f = (t - s[k].t) / (s[k + 1].t - s[k].t);
     }
     f = f < 0 ? 0 : f > 1 ? 1 : f;
-    trav_rgba c;
+    trav_render_rgba c;
     c.r = (uint8_t)lrint(255.0 * (s[k].r + f * (s[k + 1].r - s[k].r)));
     c.g = (uint8_t)lrint(255.0 * (s[k].g + f * (s[k + 1].g - s[k].g)));
     c.b = (uint8_t)lrint(255.0 * (s[k].b + f * (s[k + 1].b - s[k].b)));
@@ -93,48 +93,48 @@ static trav_rgba interp(const stop *s, int n, int uniform, double t)
     return c;
 }
 
-trav_rgba trav_colormap_lookup(trav_cmap cmap, double t)
+trav_render_rgba trav_render_colormap_lookup(trav_render_cmap cmap, double t)
 {
-    trav_rgba none = {0, 0, 0, 0};
+    trav_render_rgba none = {0, 0, 0, 0};
     if (isnan(t))
         return none;
     t = t < 0 ? 0 : t > 1 ? 1 : t;
     switch (cmap) {
-    case TRAV_CMAP_VIRIDIS: return interp(viridis, NSTOPS(viridis), 0, t);
-    case TRAV_CMAP_TRAV: return interp(rdylgn, NSTOPS(rdylgn), 1, t);
-    case TRAV_CMAP_TRAV_R: return interp(rdylgn, NSTOPS(rdylgn), 1, 1.0 - t);
-    case TRAV_CMAP_COST: return interp(magma, NSTOPS(magma), 0, 1.0 - t);
-    case TRAV_CMAP_GRAY: {
+    case TRAV_RENDER_CMAP_VIRIDIS: return interp(viridis, NSTOPS(viridis), 0, t);
+    case TRAV_RENDER_CMAP_TRAV: return interp(rdylgn, NSTOPS(rdylgn), 1, t);
+    case TRAV_RENDER_CMAP_TRAV_R: return interp(rdylgn, NSTOPS(rdylgn), 1, 1.0 - t);
+    case TRAV_RENDER_CMAP_COST: return interp(magma, NSTOPS(magma), 0, 1.0 - t);
+    case TRAV_RENDER_CMAP_GRAY: {
         uint8_t v = (uint8_t)lrint(255.0 * t);
-        trav_rgba c = {v, v, v, 255};
+        trav_render_rgba c = {v, v, v, 255};
         return c;
     }
-    case TRAV_CMAP_DIVERGING: return interp(rdbu, NSTOPS(rdbu), 1, t);
+    case TRAV_RENDER_CMAP_DIVERGING: return interp(rdbu, NSTOPS(rdbu), 1, t);
     }
     return none;
 }
 
-static const char *const cmap_names[TRAV_CMAP_COUNT] = {"viridis", "trav", "trav_r",
+static const char *const cmap_names[TRAV_RENDER_CMAP_COUNT] = {"viridis", "trav", "trav_r",
                                                          "cost",    "gray", "diverging"};
 
-const char *trav_colormap_name(trav_cmap cmap)
+const char *trav_render_colormap_name(trav_render_cmap cmap)
 {
-    if ((int)cmap < 0 || (int)cmap >= TRAV_CMAP_COUNT)
+    if ((int)cmap < 0 || (int)cmap >= TRAV_RENDER_CMAP_COUNT)
         return NULL;
     return cmap_names[cmap];
 }
 
-trav_status trav_colormap_parse(const char *name, trav_cmap *out, trav_error *err)
+trav_status trav_render_colormap_parse(const char *name, trav_render_cmap *out, trav_error *err)
 {
     if (!name || !out)
         return trav_error_set(err, TRAV_E_INVALID, "colour map: NULL argument");
-    for (int k = 0; k < TRAV_CMAP_COUNT; k++)
+    for (int k = 0; k < TRAV_RENDER_CMAP_COUNT; k++)
         if (!strcasecmp(name, cmap_names[k])) {
-            *out = (trav_cmap)k;
+            *out = (trav_render_cmap)k;
             return TRAV_OK;
         }
     if (!strcasecmp(name, "grey")) {
-        *out = TRAV_CMAP_GRAY;
+        *out = TRAV_RENDER_CMAP_GRAY;
         return TRAV_OK;
     }
     return trav_error_set(err, TRAV_E_INVALID,
@@ -142,10 +142,10 @@ trav_status trav_colormap_parse(const char *name, trav_cmap *out, trav_error *er
                           name);
 }
 
-trav_colorscale trav_colorscale_default(void)
+trav_render_colorscale trav_render_colorscale_default(void)
 {
-    trav_colorscale cs;
-    cs.cmap = TRAV_CMAP_VIRIDIS;
+    trav_render_colorscale cs;
+    cs.cmap = TRAV_RENDER_CMAP_VIRIDIS;
     cs.vmin = NAN;
     cs.vmax = NAN;
     cs.log_scale = 0;
@@ -154,12 +154,12 @@ trav_colorscale trav_colorscale_default(void)
     return cs;
 }
 
-trav_status trav__colorscale_resolve_multi(trav_colorscale *cs, const float *const *vals,
+trav_status trav__colorscale_resolve_multi(trav_render_colorscale *cs, const float *const *vals,
                                           const size_t *ns, int k_arrays, trav_error *err)
 {
     if (!cs)
         return trav_error_set(err, TRAV_E_INVALID, "colour scale: NULL");
-    if ((int)cs->cmap < 0 || (int)cs->cmap >= TRAV_CMAP_COUNT)
+    if ((int)cs->cmap < 0 || (int)cs->cmap >= TRAV_RENDER_CMAP_COUNT)
         return trav_error_set(err, TRAV_E_INVALID, "colour scale: unknown colour map %d",
                               (int)cs->cmap);
     if (isinf(cs->vmin) || isinf(cs->vmax))
@@ -197,7 +197,7 @@ trav_status trav__colorscale_resolve_multi(trav_colorscale *cs, const float *con
         lo = cs->vmin;
     if (!isnan(cs->vmax) && cs->vmax > lo)
         hi = cs->vmax;
-    if (cs->cmap == TRAV_CMAP_DIVERGING && !cs->log_scale && isnan(cs->vmin) &&
+    if (cs->cmap == TRAV_RENDER_CMAP_DIVERGING && !cs->log_scale && isnan(cs->vmin) &&
         isnan(cs->vmax)) {
         double m = fmax(fabs(lo), fabs(hi));
         lo = -m;
@@ -226,13 +226,13 @@ trav_status trav__colorscale_resolve_multi(trav_colorscale *cs, const float *con
     return TRAV_OK;
 }
 
-trav_status trav_colorscale_resolve(trav_colorscale *cs, const float *values, size_t n,
-                                    trav_error *err)
+trav_status trav_render_colorscale_resolve(trav_render_colorscale *cs, const float *values,
+                                           size_t n, trav_error *err)
 {
     return trav__colorscale_resolve_multi(cs, &values, &n, 1, err);
 }
 
-double trav_colorscale_norm(const trav_colorscale *cs, double v)
+double trav_render_colorscale_norm(const trav_render_colorscale *cs, double v)
 {
     if (isnan(v))
         return NAN;
@@ -247,12 +247,12 @@ double trav_colorscale_norm(const trav_colorscale *cs, double v)
     return t < 0 ? 0 : t > 1 ? 1 : t;
 }
 
-trav_rgba trav_colorscale_color(const trav_colorscale *cs, double v)
+trav_render_rgba trav_render_colorscale_color(const trav_render_colorscale *cs, double v)
 {
-    double t = trav_colorscale_norm(cs, v);
+    double t = trav_render_colorscale_norm(cs, v);
     if (isnan(t))
         return cs->nodata;
-    return trav_colormap_lookup(cs->cmap, t);
+    return trav_render_colormap_lookup(cs->cmap, t);
 }
 
 /* ------------------------------------------------------------------------
@@ -285,7 +285,8 @@ static int linear_ticks(double lo, double hi, int n_target, double *ticks, int c
     return n;
 }
 
-int trav_colorscale_ticks(const trav_colorscale *cs, int n_target, double *ticks, int cap)
+int trav_render_colorscale_ticks(const trav_render_colorscale *cs, int n_target, double *ticks,
+                                 int cap)
 {
     if (!cs || !ticks || cap < 1 || !(cs->vmin < cs->vmax))
         return 0;
@@ -319,7 +320,7 @@ int trav_colorscale_ticks(const trav_colorscale *cs, int n_target, double *ticks
     return linear_ticks(cs->vmin, cs->vmax, n_target, ticks, cap);
 }
 
-void trav_format_tick(double v, double step, char *buf, size_t cap)
+void trav_render_format_tick(double v, double step, char *buf, size_t cap)
 {
     if (!buf || cap == 0)
         return;

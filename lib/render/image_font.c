@@ -11,7 +11,7 @@
 #include <stdio.h>
 #include <string.h>
 
-static const uint8_t font5x7[95][TRAV_FONT_H] = {
+static const uint8_t font5x7[95][TRAV_RENDER_FONT_H] = {
     {0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00}, /* ' ' */
     {0x04, 0x04, 0x04, 0x04, 0x04, 0x00, 0x04}, /* '!' */
     {0x0a, 0x0a, 0x00, 0x00, 0x00, 0x00, 0x00}, /* '"' */
@@ -112,7 +112,7 @@ static const uint8_t font5x7[95][TRAV_FONT_H] = {
 /* Symbols beyond ASCII, by Unicode code point. */
 static const struct {
     uint32_t cp;
-    uint8_t rows[TRAV_FONT_H];
+    uint8_t rows[TRAV_RENDER_FONT_H];
 } font_extra[] = {
     {0x00B0, {0x0c, 0x12, 0x12, 0x0c, 0x00, 0x00, 0x00}}, /* degree sign: a ring, top left */
     {0x00B2, {0x18, 0x04, 0x08, 0x1c, 0x00, 0x00, 0x00}}, /* superscript two */
@@ -124,18 +124,18 @@ static const struct {
 };
 #define N_EXTRA (sizeof font_extra / sizeof font_extra[0])
 
-int trav_font_glyph(int ch, uint8_t rows[TRAV_FONT_H])
+int trav_render_font_glyph(int ch, uint8_t rows[TRAV_RENDER_FONT_H])
 {
     if (ch >= 32 && ch <= 126) {
-        memcpy(rows, font5x7[ch - 32], TRAV_FONT_H);
+        memcpy(rows, font5x7[ch - 32], TRAV_RENDER_FONT_H);
         return 1;
     }
     for (size_t k = 0; k < N_EXTRA; k++)
         if ((int)font_extra[k].cp == ch) {
-            memcpy(rows, font_extra[k].rows, TRAV_FONT_H);
+            memcpy(rows, font_extra[k].rows, TRAV_RENDER_FONT_H);
             return 1;
         }
-    memcpy(rows, font5x7['?' - 32], TRAV_FONT_H);
+    memcpy(rows, font5x7['?' - 32], TRAV_RENDER_FONT_H);
     return 0;
 }
 
@@ -166,7 +166,7 @@ uint32_t trav__utf8_next(const char **text)
     return c >= 0xA0 ? c : '?';
 }
 
-void trav_text_size(const char *text, int scale, int *w, int *h)
+void trav_render_text_size(const char *text, int scale, int *w, int *h)
 {
     int maxw = 0, cur = 0, lines = 1;
     if (scale < 1)
@@ -185,16 +185,16 @@ void trav_text_size(const char *text, int scale, int *w, int *h)
     }
     /* The trailing spacing column and row are not part of the ink box. */
     if (w)
-        *w = maxw ? (maxw * TRAV_FONT_ADVANCE - 1) * scale : 0;
+        *w = maxw ? (maxw * TRAV_RENDER_FONT_ADVANCE - 1) * scale : 0;
     if (h)
-        *h = (lines * TRAV_FONT_LINE - 1) * scale;
+        *h = (lines * TRAV_RENDER_FONT_LINE - 1) * scale;
 }
 
 /* Draw text upright (up = 0) or turned a quarter counter-clockwise (up = 1,
  * read bottom to top, the first line on the left), its ink box's top-left
  * corner at (x, y). */
-static void draw_text(trav_image *img, int x, int y, const char *text, int scale, trav_rgba c,
-                      int up)
+static void draw_text(trav_render_image *img, int x, int y, const char *text, int scale,
+                      trav_render_rgba c, int up)
 {
     if (!img || !text)
         return;
@@ -202,39 +202,40 @@ static void draw_text(trav_image *img, int x, int y, const char *text, int scale
         scale = 1;
     int tw = 0;
     if (up)
-        trav_text_size(text, scale, &tw, NULL);
+        trav_render_text_size(text, scale, &tw, NULL);
     int cx = 0, cy = 0;
     const char *p = text;
     while (*p) {
         uint32_t ch = trav__utf8_next(&p);
         if (ch == '\n') {
             cx = 0;
-            cy += TRAV_FONT_LINE * scale;
+            cy += TRAV_RENDER_FONT_LINE * scale;
             continue;
         }
-        uint8_t rows[TRAV_FONT_H];
-        trav_font_glyph((int)ch, rows);
-        for (int r = 0; r < TRAV_FONT_H; r++)
-            for (int col = 0; col < TRAV_FONT_W; col++) {
-                if (!(rows[r] & (1u << (TRAV_FONT_W - 1 - col))))
+        uint8_t rows[TRAV_RENDER_FONT_H];
+        trav_render_font_glyph((int)ch, rows);
+        for (int r = 0; r < TRAV_RENDER_FONT_H; r++)
+            for (int col = 0; col < TRAV_RENDER_FONT_W; col++) {
+                if (!(rows[r] & (1u << (TRAV_RENDER_FONT_W - 1 - col))))
                     continue;
                 int ux = cx + col * scale, uy = cy + r * scale;
                 if (up)
-                    trav_image_fill_rect(img, x + uy, y + tw - ux - scale, scale, scale, c);
+                    trav_render_image_fill_rect(img, x + uy, y + tw - ux - scale, scale, scale, c);
                 else
-                    trav_image_fill_rect(img, x + ux, y + uy, scale, scale, c);
+                    trav_render_image_fill_rect(img, x + ux, y + uy, scale, scale, c);
             }
-        cx += TRAV_FONT_ADVANCE * scale;
+        cx += TRAV_RENDER_FONT_ADVANCE * scale;
     }
 }
 
-void trav_image_draw_text(trav_image *img, int x, int y, const char *text, int scale,
-                          trav_rgba c)
+void trav_render_image_draw_text(trav_render_image *img, int x, int y, const char *text, int scale,
+                                 trav_render_rgba c)
 {
     draw_text(img, x, y, text, scale, c, 0);
 }
 
-void trav__draw_text_up(trav_image *img, int x, int y, const char *text, int scale, trav_rgba c)
+void trav__draw_text_up(trav_render_image *img, int x, int y, const char *text, int scale,
+                        trav_render_rgba c)
 {
     draw_text(img, x, y, text, scale, c, 1);
 }
@@ -244,7 +245,7 @@ static int is_num_end(char c) { return c >= '0' && c <= '9'; }
 
 static int is_alpha(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
 
-size_t trav_text_degrees(const char *in, char *out, size_t cap)
+size_t trav_render_text_degrees(const char *in, char *out, size_t cap)
 {
     size_t n = 0, wr = 0;
     int full = !out || cap == 0;

@@ -13,31 +13,32 @@
  * Defaults
  * ------------------------------------------------------------------------ */
 
-trav_map_desc trav_map_desc_default(void)
+trav_render_map_desc trav_render_map_desc_default(void)
 {
-    trav_map_desc m;
+    trav_render_map_desc m;
     memset(&m, 0, sizeof m);
-    m.shade_mode = TRAV_BLEND_MULTIPLY;
+    m.shade_mode = TRAV_RENDER_BLEND_MULTIPLY;
     m.shade_strength = 0.5;
     m.heading_rad = NAN;
     return m;
 }
 
-trav_layout_params trav_layout_params_default(void)
+trav_render_layout_params trav_render_layout_params_default(void)
 {
-    trav_layout_params p;
+    trav_render_layout_params p;
     memset(&p, 0, sizeof p);
     p.colorbar = 1;
     p.n_ticks = 6;
-    p.background = (trav_rgba){255, 255, 255, 255};
-    p.foreground = (trav_rgba){0, 0, 0, 255};
-    p.arrow = (trav_rgba){0, 70, 255, 255};
+    p.background = (trav_render_rgba){255, 255, 255, 255};
+    p.foreground = (trav_render_rgba){0, 0, 0, 255};
+    p.arrow = (trav_render_rgba){0, 70, 255, 255};
     p.scale_bar = 1;
     p.north_arrow = 1;
     return p;
 }
 
-double trav_layout_scale(const trav_layout_params *lp, int64_t nx, int64_t ny, int n_maps)
+double trav_render_layout_scale(const trav_render_layout_params *lp, int64_t nx, int64_t ny,
+                                int n_maps)
 {
     if (lp && lp->scale > 0)
         return lp->scale;
@@ -69,14 +70,14 @@ typedef struct cbar_geom {
     char labels[MAX_TICKS][32];
 } cbar_geom;
 
-static void cbar_prepare(const trav_colorscale *cs, const trav_layout_params *lp, int fs,
-                         int bar_w, cbar_geom *g)
+static void cbar_prepare(const trav_render_colorscale *cs, const trav_render_layout_params *lp,
+                         int fs, int bar_w, cbar_geom *g)
 {
     g->fs = fs;
     g->bar_w = bar_w;
     g->tick_len = 3 * fs;
     g->gap = 2 * fs;
-    g->n = trav_colorscale_ticks(cs, lp->n_ticks, g->ticks, MAX_TICKS);
+    g->n = trav_render_colorscale_ticks(cs, lp->n_ticks, g->ticks, MAX_TICKS);
     g->label_w = 0;
     for (int k = 0; k < g->n; k++) {
         double step;
@@ -84,9 +85,9 @@ static void cbar_prepare(const trav_colorscale *cs, const trav_layout_params *lp
             step = g->ticks[k];
         else
             step = g->n > 1 ? g->ticks[1] - g->ticks[0] : g->ticks[0];
-        trav_format_tick(g->ticks[k], step, g->labels[k], sizeof g->labels[k]);
+        trav_render_format_tick(g->ticks[k], step, g->labels[k], sizeof g->labels[k]);
         int w;
-        trav_text_size(g->labels[k], fs, &w, NULL);
+        trav_render_text_size(g->labels[k], fs, &w, NULL);
         if (w > g->label_w)
             g->label_w = w;
     }
@@ -180,55 +181,56 @@ static int caption_mode(const char *text, int fs, int room, int bar_h, char *buf
     *shown = text;
     if (!text || !*text)
         return CAPTION_NONE;
-    trav_text_size(text, fs, w, h);
+    trav_render_text_size(text, fs, w, h);
     if (*w <= room)
         return CAPTION_ABOVE;
-    int adv = TRAV_FONT_ADVANCE * fs;
+    int adv = TRAV_RENDER_FONT_ADVANCE * fs;
     *shown = buf;
     if (wrap_balanced(text, (size_t)((bar_h + fs) / adv), buf, cap) <= 2) {
-        trav_text_size(buf, fs, w, h);
+        trav_render_text_size(buf, fs, w, h);
         if (*w <= bar_h)
             return CAPTION_ALONG;
     }
     int room_chars = (room + fs) / adv;
     wrap_balanced(text, (size_t)(room_chars > 12 ? room_chars : 12), buf, cap);
-    trav_text_size(buf, fs, w, h);
+    trav_render_text_size(buf, fs, w, h);
     return CAPTION_ABOVE;
 }
 
 /* Draw the bar with its top-left corner at (x, y), bar_h tall. */
-static void cbar_draw(trav_image *img, int x, int y, int bar_h, const trav_colorscale *cs,
-                      const trav_layout_params *lp, const cbar_geom *g)
+static void cbar_draw(trav_render_image *img, int x, int y, int bar_h,
+                      const trav_render_colorscale *cs, const trav_render_layout_params *lp,
+                      const cbar_geom *g)
 {
     for (int r = 0; r < bar_h; r++) {
         double t = 1.0 - (r + 0.5) / bar_h;
-        trav_rgba c = trav_colormap_lookup(cs->cmap, t);
-        trav_image_fill_rect(img, x, y + r, g->bar_w, 1, c);
+        trav_render_rgba c = trav_render_colormap_lookup(cs->cmap, t);
+        trav_render_image_fill_rect(img, x, y + r, g->bar_w, 1, c);
     }
-    trav_rgba fg = lp->foreground;
+    trav_render_rgba fg = lp->foreground;
     /* frame */
-    trav_image_fill_rect(img, x - 1, y - 1, g->bar_w + 2, 1, fg);
-    trav_image_fill_rect(img, x - 1, y + bar_h, g->bar_w + 2, 1, fg);
-    trav_image_fill_rect(img, x - 1, y - 1, 1, bar_h + 2, fg);
-    trav_image_fill_rect(img, x + g->bar_w, y - 1, 1, bar_h + 2, fg);
-    int th = TRAV_FONT_H * g->fs;
+    trav_render_image_fill_rect(img, x - 1, y - 1, g->bar_w + 2, 1, fg);
+    trav_render_image_fill_rect(img, x - 1, y + bar_h, g->bar_w + 2, 1, fg);
+    trav_render_image_fill_rect(img, x - 1, y - 1, 1, bar_h + 2, fg);
+    trav_render_image_fill_rect(img, x + g->bar_w, y - 1, 1, bar_h + 2, fg);
+    int th = TRAV_RENDER_FONT_H * g->fs;
     int tw = g->fs > 1 ? g->fs / 2 + 1 : 1; /* tick thickness */
     for (int k = 0; k < g->n; k++) {
-        double t = trav_colorscale_norm(cs, g->ticks[k]);
+        double t = trav_render_colorscale_norm(cs, g->ticks[k]);
         if (isnan(t))
             continue;
         int ty = y + (int)lrint((1.0 - t) * bar_h);
         if (ty > y + bar_h - 1)
             ty = y + bar_h - 1;
-        trav_image_fill_rect(img, x + g->bar_w, ty - tw / 2, g->tick_len + 1, tw, fg);
-        trav_image_draw_text(img, x + g->bar_w + 1 + g->tick_len + g->gap, ty - th / 2,
-                             g->labels[k], g->fs, fg);
+        trav_render_image_fill_rect(img, x + g->bar_w, ty - tw / 2, g->tick_len + 1, tw, fg);
+        trav_render_image_draw_text(img, x + g->bar_w + 1 + g->tick_len + g->gap, ty - th / 2,
+                                    g->labels[k], g->fs, fg);
     }
 }
 
-trav_status trav_image_render_colorbar(const trav_colorscale *cs, int bar_w, int bar_h,
-                                       const trav_layout_params *lp_in, trav_image **out,
-                                       trav_error *err)
+trav_status trav_render_image_render_colorbar(const trav_render_colorscale *cs, int bar_w,
+                                              int bar_h, const trav_render_layout_params *lp_in,
+                                              trav_render_image **out, trav_error *err)
 {
     if (!cs || !out)
         return trav_error_set(err, TRAV_E_INVALID, "colour bar: NULL argument");
@@ -238,9 +240,10 @@ trav_status trav_image_render_colorbar(const trav_colorscale *cs, int bar_w, int
         return trav_error_set(err, TRAV_E_INVALID,
                               "colour bar: the scale is not resolved ([%g, %g])", cs->vmin,
                               cs->vmax);
-    if (bar_w < 1 || bar_h < 2 || bar_w > TRAV_IMAGE_MAX_DIM / 2 || bar_h > TRAV_IMAGE_MAX_DIM / 2)
+    if (bar_w < 1 || bar_h < 2 || bar_w > TRAV_RENDER_IMAGE_MAX_DIM / 2 ||
+        bar_h > TRAV_RENDER_IMAGE_MAX_DIM / 2)
         return trav_error_set(err, TRAV_E_INVALID, "colour bar: bad size %d x %d", bar_w, bar_h);
-    trav_layout_params lp = lp_in ? *lp_in : trav_layout_params_default();
+    trav_render_layout_params lp = lp_in ? *lp_in : trav_render_layout_params_default();
     int fs = lp.font_scale > 0 ? lp.font_scale : (bar_h >= 300 ? 2 : 1);
     cbar_geom g;
     cbar_prepare(cs, &lp, fs, bar_w, &g);
@@ -259,11 +262,11 @@ trav_status trav_image_render_colorbar(const trav_colorscale *cs, int bar_w, int
         col += m + lh;
     int w = m + col + m + 1;
     int h = top + bar_h + m;
-    trav_status st = trav_image_create(w, h, lp.background, out, err);
+    trav_status st = trav_render_image_create(w, h, lp.background, out, err);
     if (st)
         return st;
     if (mode == CAPTION_ABOVE)
-        trav_image_draw_text(*out, m, m, cap, fs, lp.foreground);
+        trav_render_image_draw_text(*out, m, m, cap, fs, lp.foreground);
     else if (mode == CAPTION_ALONG)
         trav__draw_text_up(*out, m + cbar_width(&g) + m, top + (bar_h - lw) / 2, cap, fs,
                            lp.foreground);
@@ -275,18 +278,18 @@ trav_status trav_image_render_colorbar(const trav_colorscale *cs, int bar_w, int
  * Map and panel layouts
  * ------------------------------------------------------------------------ */
 
-static void frame(trav_image *img, int x, int y, int w, int h, trav_rgba c)
+static void frame(trav_render_image *img, int x, int y, int w, int h, trav_render_rgba c)
 {
-    trav_image_fill_rect(img, x - 1, y - 1, w + 2, 1, c);
-    trav_image_fill_rect(img, x - 1, y + h, w + 2, 1, c);
-    trav_image_fill_rect(img, x - 1, y, 1, h, c);
-    trav_image_fill_rect(img, x + w, y, 1, h, c);
+    trav_render_image_fill_rect(img, x - 1, y - 1, w + 2, 1, c);
+    trav_render_image_fill_rect(img, x - 1, y + h, w + 2, 1, c);
+    trav_render_image_fill_rect(img, x - 1, y, 1, h, c);
+    trav_render_image_fill_rect(img, x + w, y, 1, h, c);
 }
 
 /* A heading arrow in the top-left corner of a map area, with a white halo
  * so it reads on any colour. */
-static void heading_arrow(trav_image *img, const trav_map_view *v, double heading,
-                          trav_rgba c)
+static void heading_arrow(trav_render_image *img, const trav_render_map_view *v, double heading,
+                          trav_render_rgba c)
 {
     double side = fmin(v->pw, v->ph);
     double len = fmin(fmax(0.14 * side, 14.0), 64.0);
@@ -298,33 +301,33 @@ static void heading_arrow(trav_image *img, const trav_map_view *v, double headin
     double x1 = cx + 0.5 * len * ux, y1 = cy + 0.5 * len * uy;
     double wd = fmax(2.0, len / 9.0), head = len * 0.45;
     trav__clip clip = trav__view_clip(v);
-    trav_rgba halo = {255, 255, 255, 220};
+    trav_render_rgba halo = {255, 255, 255, 220};
     trav__arrow(img, x0 - ux * 1.5, y0 - uy * 1.5, x1 + ux * 2.0, y1 + uy * 2.0, wd + 3.0,
                 head + 3.0, halo, clip);
     trav__arrow(img, x0, y0, x1, y1, wd, head, c, clip);
 }
 
 /* The coloured, shaded map of one desc at pw x ph pixels. */
-static trav_status map_image(const trav_map_desc *m, const trav_colorscale *cs, int pw, int ph,
-                             trav_image **out, trav_error *err)
+static trav_status map_image(const trav_render_map_desc *m, const trav_render_colorscale *cs,
+                             int pw, int ph, trav_render_image **out, trav_error *err)
 {
-    trav_status st = trav_image_create(pw, ph, cs->nodata, out, err);
+    trav_status st = trav_render_image_create(pw, ph, cs->nodata, out, err);
     if (st)
         return st;
     if ((st = trav__colour_raster(m->values, m->grid.nx, m->grid.ny, cs, *out, err)))
         goto fail;
     if (m->shade &&
-        (st = trav_image_shade(*out, m->shade, (size_t)pw * ph, m->shade_mode, m->shade_strength,
-                               err)))
+        (st = trav_render_image_shade(*out, m->shade, (size_t)pw * ph, m->shade_mode,
+                                      m->shade_strength, err)))
         goto fail;
     return TRAV_OK;
 fail:
-    trav_image_destroy(*out);
+    trav_render_image_destroy(*out);
     *out = NULL;
     return st;
 }
 
-static trav_status check_desc(const trav_map_desc *m, int k, trav_error *err)
+static trav_status check_desc(const trav_render_map_desc *m, int k, trav_error *err)
 {
     if (!m->values)
         return trav_error_set(err, TRAV_E_INVALID, "map %d: NULL values", k);
@@ -347,7 +350,7 @@ static trav_status check_desc(const trav_map_desc *m, int k, trav_error *err)
  * Scale bar, north arrow, legend
  * ------------------------------------------------------------------------ */
 
-double trav_scale_bar_length(double width_m, double fraction)
+double trav_render_scale_bar_length(double width_m, double fraction)
 {
     if (!(width_m > 0) || !isfinite(width_m))
         return 0;
@@ -369,7 +372,7 @@ double trav_scale_bar_length(double width_m, double fraction)
     return best;
 }
 
-void trav_format_length(double length_m, char *buf, size_t cap)
+void trav_render_format_length(double length_m, char *buf, size_t cap)
 {
     if (!buf || cap == 0)
         return;
@@ -388,35 +391,35 @@ static int scale_bar_size(double len_m, double mpp, int fs, int *w, int *h)
     if (lpx < 4)
         return 0;
     char lab[32];
-    trav_format_length(len_m, lab, sizeof lab);
+    trav_render_format_length(len_m, lab, sizeof lab);
     int lw;
-    trav_text_size(lab, fs, &lw, NULL);
+    trav_render_text_size(lab, fs, &lw, NULL);
     *w = (int)lpx + (lw + 1) / 2;
-    *h = (2 * fs + 2) + 2 * fs + TRAV_FONT_H * fs;
+    *h = (2 * fs + 2) + 2 * fs + TRAV_RENDER_FONT_H * fs;
     return 1;
 }
 
-static void draw_scale_bar(trav_image *img, int x, int y, double len_m, double mpp, int fs,
-                           trav_rgba fg, trav_rgba bg)
+static void draw_scale_bar(trav_render_image *img, int x, int y, double len_m, double mpp, int fs,
+                           trav_render_rgba fg, trav_render_rgba bg)
 {
     int lpx = (int)lrint(len_m / mpp), bh = 2 * fs + 2;
     int nseg = lpx >= 24 * fs ? 4 : 2;
-    trav_image_fill_rect(img, x - 1, y - 1, lpx + 2, bh + 2, fg);
+    trav_render_image_fill_rect(img, x - 1, y - 1, lpx + 2, bh + 2, fg);
     for (int k = 0; k < nseg; k++) {
         int a = (int)lrint((double)k * lpx / nseg), b = (int)lrint((double)(k + 1) * lpx / nseg);
-        trav_image_fill_rect(img, x + a, y, b - a, bh, k % 2 ? bg : fg);
+        trav_render_image_fill_rect(img, x + a, y, b - a, bh, k % 2 ? bg : fg);
     }
     /* Ticks down from the ends. */
-    trav_image_fill_rect(img, x - 1, y + bh, 1, fs, fg);
-    trav_image_fill_rect(img, x + lpx, y + bh, 1, fs, fg);
+    trav_render_image_fill_rect(img, x - 1, y + bh, 1, fs, fg);
+    trav_render_image_fill_rect(img, x + lpx, y + bh, 1, fs, fg);
     char lab[32];
-    trav_format_length(len_m, lab, sizeof lab);
+    trav_render_format_length(len_m, lab, sizeof lab);
     int lw, zw;
-    trav_text_size(lab, fs, &lw, NULL);
-    trav_text_size("0", fs, &zw, NULL);
+    trav_render_text_size(lab, fs, &lw, NULL);
+    trav_render_text_size("0", fs, &zw, NULL);
     int ty = y + bh + 2 * fs;
-    trav_image_draw_text(img, x - zw / 2, ty, "0", fs, fg);
-    trav_image_draw_text(img, x + lpx - lw / 2, ty, lab, fs, fg);
+    trav_render_image_draw_text(img, x - zw / 2, ty, "0", fs, fg);
+    trav_render_image_draw_text(img, x + lpx - lw / 2, ty, lab, fs, fg);
 }
 
 /* North arrow: "N" over an arrowhead split in a filled and an outlined
@@ -424,19 +427,20 @@ static void draw_scale_bar(trav_image *img, int x, int y, double len_m, double m
 static void north_arrow_size(int fs, int *w, int *h)
 {
     int len = 9 * fs + 5, aw = (int)lrint(0.6 * len), nw;
-    trav_text_size("N", fs, &nw, NULL);
+    trav_render_text_size("N", fs, &nw, NULL);
     *w = aw > nw ? aw : nw;
-    *h = TRAV_FONT_H * fs + fs + len;
+    *h = TRAV_RENDER_FONT_H * fs + fs + len;
 }
 
-static void draw_north_arrow(trav_image *img, int x, int y, int fs, trav_rgba fg, trav_rgba bg)
+static void draw_north_arrow(trav_render_image *img, int x, int y, int fs, trav_render_rgba fg,
+                             trav_render_rgba bg)
 {
     int w, h, nw;
     north_arrow_size(fs, &w, &h);
-    trav_text_size("N", fs, &nw, NULL);
+    trav_render_text_size("N", fs, &nw, NULL);
     double len = 9 * fs + 5, aw = 0.6 * len, xc = x + 0.5 * w;
-    trav_image_draw_text(img, x + (w - nw) / 2, y, "N", fs, fg);
-    double tip = y + TRAV_FONT_H * fs + fs, base = tip + len, notch = base - 0.3 * len;
+    trav_render_image_draw_text(img, x + (w - nw) / 2, y, "N", fs, fg);
+    double tip = y + TRAV_RENDER_FONT_H * fs + fs, base = tip + len, notch = base - 0.3 * len;
     trav__clip clip = trav__clip_image(img);
     double left[6] = {xc, tip, xc - 0.5 * aw, base, xc, notch};
     double right[6] = {xc, tip, xc, notch, xc + 0.5 * aw, base};
@@ -447,19 +451,19 @@ static void draw_north_arrow(trav_image *img, int x, int y, int fs, trav_rgba fg
 }
 
 /* Lay out (img NULL) or draw a legend; returns the entries shown. */
-static int legend_pass(trav_image *img, int x, int y, const trav_legend_entry *e, int n, int fs,
-                       int max_w, trav_rgba fg, int *w_out, int *h_out)
+static int legend_pass(trav_render_image *img, int x, int y, const trav_render_legend_entry *e,
+                       int n, int fs, int max_w, trav_render_rgba fg, int *w_out, int *h_out)
 {
     if (fs < 1)
         fs = 1;
-    int text_h = TRAV_FONT_H * fs, row_h = text_h + 2 * fs, pitch = row_h + 2 * fs;
+    int text_h = TRAV_RENDER_FONT_H * fs, row_h = text_h + 2 * fs, pitch = row_h + 2 * fs;
     int sw = 10 * fs + 8, gap = 2 * fs + 2, sep = 8 * fs + 4;
     int cx = 0, cy = 0, maxw = 0, shown = 0, in_row = 0;
     for (int k = 0; e && k < n; k++) {
         if (!e[k].label || !*e[k].label)
             continue;
         int tw;
-        trav_text_size(e[k].label, fs, &tw, NULL);
+        trav_render_text_size(e[k].label, fs, &tw, NULL);
         int ew = sw + gap + tw;
         if (in_row && max_w > 0 && cx + sep + ew > max_w) {
             cx = 0;
@@ -472,23 +476,24 @@ static int legend_pass(trav_image *img, int x, int y, const trav_legend_entry *e
             int ex = x + cx, ey = y + cy;
             double yc = ey + 0.5 * row_h;
             trav__clip clip = trav__clip_image(img);
-            if (e[k].kind == TRAV_LEGEND_MARKER) {
+            if (e[k].kind == TRAV_RENDER_LEGEND_MARKER) {
                 double r = e[k].width_px > 0 ? e[k].width_px : 0.35 * text_h + 1;
                 double ow = fmax(1.0, r * 0.25);
                 if (r + ow > 0.5 * row_h)
                     r = 0.5 * row_h - ow;
                 double mx = ex + 0.5 * sw;
-                trav__disc(img, mx, yc, r + ow, (trav_rgba){20, 20, 20, 255}, clip);
+                trav__disc(img, mx, yc, r + ow, (trav_render_rgba){20, 20, 20, 255}, clip);
                 trav__disc(img, mx, yc, r, e[k].color, clip);
             } else {
                 double lw = e[k].width_px > 0 ? e[k].width_px : (fs + 1 > 2 ? fs + 1 : 2);
                 if (lw + 2 > row_h)
                     lw = row_h - 2;
                 double xy[4] = {ex + 0.5 * lw + 1, yc, ex + sw - 0.5 * lw - 1, yc};
-                (void)trav__polyline(img, xy, 2, lw + 2, (trav_rgba){150, 150, 150, 255}, clip);
+                (void)trav__polyline(img, xy, 2, lw + 2, (trav_render_rgba){150, 150, 150, 255},
+                                     clip);
                 (void)trav__polyline(img, xy, 2, lw, e[k].color, clip);
             }
-            trav_image_draw_text(img, ex + sw + gap, ey + fs, e[k].label, fs, fg);
+            trav_render_image_draw_text(img, ex + sw + gap, ey + fs, e[k].label, fs, fg);
         }
         cx += ew;
         if (cx > maxw)
@@ -503,14 +508,16 @@ static int legend_pass(trav_image *img, int x, int y, const trav_legend_entry *e
     return shown;
 }
 
-int trav_legend_size(const trav_legend_entry *entries, int n, int font_scale, int max_w, int *w,
-                     int *h)
+int trav_render_legend_size(const trav_render_legend_entry *entries, int n, int font_scale,
+                            int max_w, int *w, int *h)
 {
-    return legend_pass(NULL, 0, 0, entries, n, font_scale, max_w, (trav_rgba){0, 0, 0, 255}, w, h);
+    return legend_pass(NULL, 0, 0, entries, n, font_scale, max_w, (trav_render_rgba){0, 0, 0, 255},
+                       w, h);
 }
 
-int trav_image_draw_legend(trav_image *img, int x, int y, const trav_legend_entry *entries, int n,
-                           int font_scale, int max_w, trav_rgba fg)
+int trav_render_image_draw_legend(trav_render_image *img, int x, int y,
+                                  const trav_render_legend_entry *entries, int n, int font_scale,
+                                  int max_w, trav_render_rgba fg)
 {
     if (!img)
         return 0;
@@ -538,7 +545,7 @@ typedef struct {
 
 /* The arguments' checks: every map valid and of map 0's shape.  TRAV_OK or
  * the error. */
-static trav_status check_maps(const trav_map_desc *maps, int n, trav_error *err)
+static trav_status check_maps(const trav_render_map_desc *maps, int n, trav_error *err)
 {
     trav_status st;
     for (int k = 0; k < n; k++) {
@@ -554,8 +561,8 @@ static trav_status check_maps(const trav_map_desc *maps, int n, trav_error *err)
 }
 
 /* Shared colour scale over every map (of nx * ny cells each). */
-static trav_status resolve_shared_scale(const trav_map_desc *maps, int n, int64_t nx, int64_t ny,
-                                        trav_colorscale *cs, trav_error *err)
+static trav_status resolve_shared_scale(const trav_render_map_desc *maps, int n, int64_t nx,
+                                        int64_t ny, trav_render_colorscale *cs, trav_error *err)
 {
     const float **vals = malloc(sizeof *vals * n);
     size_t *ns = malloc(sizeof *ns * n);
@@ -575,8 +582,8 @@ static trav_status resolve_shared_scale(const trav_map_desc *maps, int n, int64_
 }
 
 /* The grid of panels, the text scale and the colour bar with its caption. */
-static void layout_body(const trav_map_desc *maps, int n, const trav_colorscale *cs,
-                        const trav_layout_params *lp, int panel, grid_layout *L)
+static void layout_body(const trav_render_map_desc *maps, int n, const trav_render_colorscale *cs,
+                        const trav_render_layout_params *lp, int panel, grid_layout *L)
 {
     const int pw = L->pw, ph = L->ph;
     /* Default: floor(sqrt n) rows, as many columns as needed (8 -> 4 x 2). */
@@ -607,7 +614,7 @@ static void layout_body(const trav_map_desc *maps, int n, const trav_colorscale 
     if (panel)
         for (int k = 0; k < n; k++)
             if (maps[k].title && *maps[k].title) {
-                trav_text_size(maps[k].title, fs, NULL, &L->ptitle_h);
+                trav_render_text_size(maps[k].title, fs, NULL, &L->ptitle_h);
                 L->ptitle_h += fs * 3;
                 break;
             }
@@ -635,14 +642,14 @@ static void layout_body(const trav_map_desc *maps, int n, const trav_colorscale 
 }
 
 /* Header: title, label. */
-static void layout_header(const trav_layout_params *lp, grid_layout *L)
+static void layout_header(const trav_render_layout_params *lp, grid_layout *L)
 {
     const int m = L->m, fs = L->fs;
     L->title_h = L->title_w = L->label_h = L->label_w = 0;
     if (lp->title && *lp->title)
-        trav_text_size(lp->title, L->ts, &L->title_w, &L->title_h);
+        trav_render_text_size(lp->title, L->ts, &L->title_w, &L->title_h);
     if (lp->label && *lp->label)
-        trav_text_size(lp->label, fs, &L->label_w, &L->label_h);
+        trav_render_text_size(lp->label, fs, &L->label_w, &L->label_h);
     int header = m;
     if (L->title_h)
         header += L->title_h + m / 2;
@@ -651,7 +658,8 @@ static void layout_header(const trav_layout_params *lp, grid_layout *L)
     /* A caption above the bar sits above the top tick label (half a text
      * line above the bar), beside the title, or under it when the title or
      * label reaches over the colour bar. */
-    L->cbl_room = L->cbl_mode == CAPTION_ABOVE ? L->cbl_h + (TRAV_FONT_H * fs) / 2 + m / 2 : 0;
+    L->cbl_room =
+        L->cbl_mode == CAPTION_ABOVE ? L->cbl_h + (TRAV_RENDER_FONT_H * fs) / 2 + m / 2 : 0;
     int bar_x = m + L->grid_w + 2 * m;
     if (L->cbl_room && (m + L->title_w > bar_x - m || m + L->label_w > bar_x - m))
         header += L->cbl_room;
@@ -663,12 +671,12 @@ static void layout_header(const trav_layout_params *lp, grid_layout *L)
 
 /* Footer: the scale bar under the (first) map's left edge, the north
  * arrow under the right edge, then the legend. */
-static void layout_footer(const trav_map_desc *maps, const trav_layout_params *lp,
+static void layout_footer(const trav_render_map_desc *maps, const trav_render_layout_params *lp,
                           grid_layout *L)
 {
     const int fs = L->fs;
     L->mpp = maps[0].grid.cell_m * (double)L->nx / L->pw;
-    L->sb_len = lp->scale_bar ? trav_scale_bar_length(L->pw * L->mpp, 0.2) : 0;
+    L->sb_len = lp->scale_bar ? trav_render_scale_bar_length(L->pw * L->mpp, 0.2) : 0;
     L->sb_w = L->sb_h = L->na_w = L->na_h = L->lg_w = L->lg_h = 0;
     if (L->sb_len > 0 && !scale_bar_size(L->sb_len, L->mpp, fs, &L->sb_w, &L->sb_h))
         L->sb_len = 0;
@@ -683,7 +691,8 @@ static void layout_footer(const trav_map_desc *maps, const trav_layout_params *l
     L->foot_h = L->sb_h > L->na_h ? L->sb_h : L->na_h;
     L->lg_max = L->grid_w + L->cb_w;
     L->n_lg = lp->legend && lp->n_legend > 0
-                  ? trav_legend_size(lp->legend, lp->n_legend, fs, L->lg_max, &L->lg_w, &L->lg_h)
+                  ? trav_render_legend_size(lp->legend, lp->n_legend, fs, L->lg_max, &L->lg_w,
+                                            &L->lg_h)
                   : 0;
 }
 
@@ -702,7 +711,7 @@ static void layout_size(grid_layout *L)
         w = m + foot_w + m;
     if (m + L->lg_w + m > w)
         w = m + L->lg_w + m;
-    int h = L->header + L->grid_h + m + (L->fs * TRAV_FONT_H) / 2;
+    int h = L->header + L->grid_h + m + (L->fs * TRAV_RENDER_FONT_H) / 2;
     L->foot_y = L->header + L->grid_h + L->foot_gap;
     L->lg_y = L->foot_y;
     if (L->foot_h)
@@ -717,9 +726,9 @@ static void layout_size(grid_layout *L)
 
 /* Every map in its cell, with its title, frame and heading arrow; views[k]
  * (when not NULL) where map k went. */
-static trav_status draw_maps(trav_image *img, const trav_map_desc *maps, int n,
-                             const trav_colorscale *cs, const trav_layout_params *lp,
-                             const grid_layout *L, trav_map_view *views, int panel,
+static trav_status draw_maps(trav_render_image *img, const trav_render_map_desc *maps, int n,
+                             const trav_render_colorscale *cs, const trav_render_layout_params *lp,
+                             const grid_layout *L, trav_render_map_view *views, int panel,
                              trav_error *err)
 {
     const int pw = L->pw, ph = L->ph, fs = L->fs;
@@ -729,13 +738,13 @@ static trav_status draw_maps(trav_image *img, const trav_map_desc *maps, int n,
         int cx = gx + c * (L->cell_w + L->gapx), cy = gy + r * (L->cell_h + L->gapx);
         if (panel && maps[k].title && *maps[k].title) {
             int tw;
-            trav_text_size(maps[k].title, fs, &tw, NULL);
+            trav_render_text_size(maps[k].title, fs, &tw, NULL);
             int tx = cx + (pw - tw) / 2;
             if (tx < cx)
                 tx = cx;
-            trav_image_draw_text(img, tx, cy, maps[k].title, fs, lp->foreground);
+            trav_render_image_draw_text(img, tx, cy, maps[k].title, fs, lp->foreground);
         }
-        trav_map_view v;
+        trav_render_map_view v;
         v.px = cx;
         v.py = cy + L->ptitle_h;
         v.pw = pw;
@@ -743,12 +752,12 @@ static trav_status draw_maps(trav_image *img, const trav_map_desc *maps, int n,
         v.m_per_px = maps[k].grid.cell_m * (double)L->nx / pw;
         v.x_left_m = maps[k].grid.x0_m - 0.5 * maps[k].grid.cell_m;
         v.y_top_m = maps[k].grid.y0_m + 0.5 * maps[k].grid.cell_m;
-        trav_image *mi;
+        trav_render_image *mi;
         trav_status st;
         if ((st = map_image(&maps[k], cs, pw, ph, &mi, err)))
             return st;
-        trav_image_blit(img, mi, v.px, v.py);
-        trav_image_destroy(mi);
+        trav_render_image_blit(img, mi, v.px, v.py);
+        trav_render_image_destroy(mi);
         frame(img, v.px, v.py, pw, ph, lp->foreground);
         if (!isnan(maps[k].heading_rad) && isfinite(maps[k].heading_rad))
             heading_arrow(img, &v, maps[k].heading_rad, lp->arrow);
@@ -760,15 +769,15 @@ static trav_status draw_maps(trav_image *img, const trav_map_desc *maps, int n,
 
 /* The colour bar and its caption, the scale bar, the north arrow and the
  * legend. */
-static void draw_furniture(trav_image *img, const trav_colorscale *cs,
-                           const trav_layout_params *lp, const grid_layout *L, int panel)
+static void draw_furniture(trav_render_image *img, const trav_render_colorscale *cs,
+                           const trav_render_layout_params *lp, const grid_layout *L, int panel)
 {
     const int m = L->m, fs = L->fs;
     int gx = m, gy = L->header;
     if (lp->colorbar) {
         int bx = gx + L->grid_w + 2 * m, by = gy + (panel ? L->ptitle_h : 0);
         if (L->cbl_mode == CAPTION_ABOVE)
-            trav_image_draw_text(img, bx, by - L->cbl_room, L->cbl, fs, lp->foreground);
+            trav_render_image_draw_text(img, bx, by - L->cbl_room, L->cbl, fs, lp->foreground);
         else if (L->cbl_mode == CAPTION_ALONG)
             trav__draw_text_up(img, bx + cbar_width(&L->g) + m, by + (L->bar_h - L->cbl_w) / 2,
                                L->cbl, fs, lp->foreground);
@@ -780,21 +789,21 @@ static void draw_furniture(trav_image *img, const trav_colorscale *cs,
     if (L->na_w)
         draw_north_arrow(img, gx + L->na_x, L->foot_y, fs, lp->foreground, lp->background);
     if (L->n_lg)
-        trav_image_draw_legend(img, gx, L->lg_y, lp->legend, lp->n_legend, fs, L->lg_max,
-                               lp->foreground);
+        trav_render_image_draw_legend(img, gx, L->lg_y, lp->legend, lp->n_legend, fs, L->lg_max,
+                                      lp->foreground);
 }
 
 /* Layout shared by render_map (n = 1) and render_panel. */
-static trav_status render_grid(const trav_map_desc *maps, int n, trav_colorscale *cs,
-                               const trav_layout_params *lp_in, trav_image **out,
-                               trav_map_view *views, int panel, trav_error *err)
+static trav_status render_grid(const trav_render_map_desc *maps, int n, trav_render_colorscale *cs,
+                               const trav_render_layout_params *lp_in, trav_render_image **out,
+                               trav_render_map_view *views, int panel, trav_error *err)
 {
     if (!maps || !cs || !out)
         return trav_error_set(err, TRAV_E_INVALID, "render: NULL argument");
     *out = NULL;
     if (n < 1 || n > 1024)
         return trav_error_set(err, TRAV_E_INVALID, "render: %d maps (1 .. 1024)", n);
-    trav_layout_params lp = lp_in ? *lp_in : trav_layout_params_default();
+    trav_render_layout_params lp = lp_in ? *lp_in : trav_render_layout_params_default();
     if (lp.n_ticks < 2)
         lp.n_ticks = 6;
     trav_status st;
@@ -805,10 +814,10 @@ static trav_status render_grid(const trav_map_desc *maps, int n, trav_colorscale
     L.ny = maps[0].grid.ny;
     if (!(lp.scale >= 0) || !isfinite(lp.scale))
         return trav_error_set(err, TRAV_E_INVALID, "render: scale %g must be >= 0", lp.scale);
-    double scale = trav_layout_scale(&lp, L.nx, L.ny, n);
-    L.pw = trav_image_scaled_size(L.nx, scale);
-    L.ph = trav_image_scaled_size(L.ny, scale);
-    if (L.pw > TRAV_IMAGE_MAX_DIM || L.ph > TRAV_IMAGE_MAX_DIM)
+    double scale = trav_render_layout_scale(&lp, L.nx, L.ny, n);
+    L.pw = trav_render_image_scaled_size(L.nx, scale);
+    L.ph = trav_render_image_scaled_size(L.ny, scale);
+    if (L.pw > TRAV_RENDER_IMAGE_MAX_DIM || L.ph > TRAV_RENDER_IMAGE_MAX_DIM)
         return trav_error_set(err, TRAV_E_INVALID, "render: %lld x %lld cells at scale %g are too large",
                               (long long)L.nx, (long long)L.ny, scale);
     if ((st = resolve_shared_scale(maps, n, L.nx, L.ny, cs, err)))
@@ -817,22 +826,22 @@ static trav_status render_grid(const trav_map_desc *maps, int n, trav_colorscale
     layout_header(&lp, &L);
     layout_footer(maps, &lp, &L);
     layout_size(&L);
-    if ((double)L.w > TRAV_IMAGE_MAX_DIM || (double)L.h > TRAV_IMAGE_MAX_DIM)
+    if ((double)L.w > TRAV_RENDER_IMAGE_MAX_DIM || (double)L.h > TRAV_RENDER_IMAGE_MAX_DIM)
         return trav_error_set(err, TRAV_E_INVALID, "render: layout of %d x %d pixels is too large",
                               L.w, L.h);
-    trav_image *img;
-    if ((st = trav_image_create(L.w, L.h, lp.background, &img, err)))
+    trav_render_image *img;
+    if ((st = trav_render_image_create(L.w, L.h, lp.background, &img, err)))
         return st;
 
     int y = L.m;
     if (L.title_h) {
-        trav_image_draw_text(img, L.m, y, lp.title, L.ts, lp.foreground);
+        trav_render_image_draw_text(img, L.m, y, lp.title, L.ts, lp.foreground);
         y += L.title_h + L.m / 2;
     }
     if (L.label_h)
-        trav_image_draw_text(img, L.m, y, lp.label, L.fs, lp.foreground);
+        trav_render_image_draw_text(img, L.m, y, lp.label, L.fs, lp.foreground);
     if ((st = draw_maps(img, maps, n, cs, &lp, &L, views, panel, err))) {
-        trav_image_destroy(img);
+        trav_render_image_destroy(img);
         return st;
     }
     draw_furniture(img, cs, &lp, &L, panel);
@@ -840,16 +849,20 @@ static trav_status render_grid(const trav_map_desc *maps, int n, trav_colorscale
     return TRAV_OK;
 }
 
-trav_status trav_image_render_map(const trav_map_desc *map, trav_colorscale *cs,
-                                  const trav_layout_params *lp, trav_image **out,
-                                  trav_map_view *view, trav_error *err)
+trav_status trav_render_image_render_map(const trav_render_map_desc *map,
+                                         trav_render_colorscale *cs,
+                                         const trav_render_layout_params *lp,
+                                         trav_render_image **out, trav_render_map_view *view,
+                                         trav_error *err)
 {
     return render_grid(map, 1, cs, lp, out, view, 0, err);
 }
 
-trav_status trav_image_render_panel(const trav_map_desc *maps, int n, trav_colorscale *cs,
-                                    const trav_layout_params *lp, trav_image **out,
-                                    trav_map_view *views, trav_error *err)
+trav_status trav_render_image_render_panel(const trav_render_map_desc *maps, int n,
+                                           trav_render_colorscale *cs,
+                                           const trav_render_layout_params *lp,
+                                           trav_render_image **out, trav_render_map_view *views,
+                                           trav_error *err)
 {
     return render_grid(maps, n, cs, lp, out, views, 1, err);
 }

@@ -12,7 +12,7 @@
 #include <zlib.h>
 
 /* Channels needed: 1 grey, 2 grey + alpha, 3 RGB, 4 RGBA. */
-static int png_channels(const trav_image *img, int *color_type)
+static int png_channels(const trav_render_image *img, int *color_type)
 {
     size_t n = (size_t)img->w * img->h;
     int grey = 1, opaque = 1;
@@ -31,7 +31,7 @@ static int png_channels(const trav_image *img, int *color_type)
     return opaque ? 3 : 4;
 }
 
-static size_t raw_size(const trav_image *img, int ch)
+static size_t raw_size(const trav_render_image *img, int ch)
 {
     return (size_t)img->h * (1 + (size_t)img->w * ch);
 }
@@ -39,7 +39,7 @@ static size_t raw_size(const trav_image *img, int ch)
 /* 8 signature + IHDR 25 + IDAT 12 + IEND 12. */
 #define PNG_OVERHEAD 57
 
-size_t trav_image_png_bound(const trav_image *img)
+size_t trav_render_image_png_bound(const trav_render_image *img)
 {
     if (!img)
         return 0;
@@ -109,8 +109,8 @@ static unsigned long filter_row(int f, const uint8_t *cur, const uint8_t *prev, 
     return sum;
 }
 
-trav_status trav_image_encode_png(const trav_image *img, uint8_t *buf, size_t cap, size_t *len,
-                                  trav_error *err)
+trav_status trav_render_image_encode_png(const trav_render_image *img, uint8_t *buf, size_t cap,
+                                         size_t *len, trav_error *err)
 {
     if (!img || !buf || !len)
         return trav_error_set(err, TRAV_E_INVALID, "png: NULL argument");
@@ -224,15 +224,16 @@ trav_status trav_image_encode_png(const trav_image *img, uint8_t *buf, size_t ca
     return TRAV_OK;
 }
 
-trav_status trav_image_write_png(const trav_image *img, const char *path, trav_error *err)
+trav_status trav_render_image_write_png(const trav_render_image *img, const char *path,
+                                        trav_error *err)
 {
     if (!img || !path || !*path)
         return trav_error_set(err, TRAV_E_INVALID, "png: NULL image or empty path");
-    size_t cap = trav_image_png_bound(img), len = 0;
+    size_t cap = trav_render_image_png_bound(img), len = 0;
     uint8_t *buf = malloc(cap);
     if (!buf)
         return trav_error_set(err, TRAV_E_NOMEM, "png: out of memory for %zu bytes", cap);
-    trav_status st = trav_image_encode_png(img, buf, cap, &len, err);
+    trav_status st = trav_render_image_encode_png(img, buf, cap, &len, err);
     if (st != TRAV_OK) {
         free(buf);
         return st;

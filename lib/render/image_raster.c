@@ -12,15 +12,15 @@
  * Rasters
  * ------------------------------------------------------------------------ */
 
-int trav_image_scaled_size(int64_t n, double scale)
+int trav_render_image_scaled_size(int64_t n, double scale)
 {
     if (n < 1 || !(scale > 0) || !isfinite(scale))
         return 0;
     double s = floor((double)n * scale + 0.5);
     if (s < 1)
         s = 1;
-    if (s > TRAV_IMAGE_MAX_DIM)
-        return TRAV_IMAGE_MAX_DIM + 1; /* refused by the callers */
+    if (s > TRAV_RENDER_IMAGE_MAX_DIM)
+        return TRAV_RENDER_IMAGE_MAX_DIM + 1; /* refused by the callers */
     return (int)s;
 }
 
@@ -49,7 +49,8 @@ static void axis_map(int64_t n, int m, int64_t *lo, int64_t *hi)
 
 /* Colour values into an existing w x h image (already sized). */
 trav_status trav__colour_raster(const float *values, int64_t nx, int64_t ny,
-                                const trav_colorscale *cs, trav_image *img, trav_error *err)
+                                const trav_render_colorscale *cs, trav_render_image *img,
+                                trav_error *err)
 {
     int w = img->w, h = img->h;
     int64_t *xl = malloc(sizeof(int64_t) * 2 * ((size_t)w + h));
@@ -76,7 +77,7 @@ trav_status trav__colour_raster(const float *values, int64_t nx, int64_t ny,
                     }
                 v = cnt ? s / (double)cnt : NAN;
             }
-            trav_rgba c = isfinite(v) ? trav_colorscale_color(cs, v) : cs->nodata;
+            trav_render_rgba c = isfinite(v) ? trav_render_colorscale_color(cs, v) : cs->nodata;
             uint8_t *d = img->px + 4 * ((size_t)q * w + p);
             d[0] = c.r;
             d[1] = c.g;
@@ -98,18 +99,18 @@ static trav_status check_raster(const float *values, int64_t nx, int64_t ny, dou
                               (long long)nx, (long long)ny);
     if (!(scale > 0) || !isfinite(scale))
         return trav_error_set(err, TRAV_E_INVALID, "raster image: scale %g must be > 0", scale);
-    *w = trav_image_scaled_size(nx, scale);
-    *h = trav_image_scaled_size(ny, scale);
-    if (*w > TRAV_IMAGE_MAX_DIM || *h > TRAV_IMAGE_MAX_DIM)
+    *w = trav_render_image_scaled_size(nx, scale);
+    *h = trav_render_image_scaled_size(ny, scale);
+    if (*w > TRAV_RENDER_IMAGE_MAX_DIM || *h > TRAV_RENDER_IMAGE_MAX_DIM)
         return trav_error_set(err, TRAV_E_INVALID,
                               "raster image: %lld x %lld cells at scale %g exceed %d pixels",
-                              (long long)nx, (long long)ny, scale, TRAV_IMAGE_MAX_DIM);
+                              (long long)nx, (long long)ny, scale, TRAV_RENDER_IMAGE_MAX_DIM);
     return TRAV_OK;
 }
 
-trav_status trav_image_from_raster(const float *values, int64_t nx, int64_t ny,
-                                   const trav_colorscale *cs_in, double scale, trav_image **out,
-                                   trav_error *err)
+trav_status trav_render_image_from_raster(const float *values, int64_t nx, int64_t ny,
+                                          const trav_render_colorscale *cs_in, double scale,
+                                          trav_render_image **out, trav_error *err)
 {
     if (!out || !cs_in)
         return trav_error_set(err, TRAV_E_INVALID, "raster image: NULL argument");
@@ -118,14 +119,14 @@ trav_status trav_image_from_raster(const float *values, int64_t nx, int64_t ny,
     trav_status st = check_raster(values, nx, ny, scale, &w, &h, err);
     if (st)
         return st;
-    trav_colorscale cs = *cs_in;
-    if ((st = trav_colorscale_resolve(&cs, values, (size_t)(nx * ny), err)))
+    trav_render_colorscale cs = *cs_in;
+    if ((st = trav_render_colorscale_resolve(&cs, values, (size_t)(nx * ny), err)))
         return st;
-    trav_image *img;
-    if ((st = trav_image_create(w, h, cs.nodata, &img, err)))
+    trav_render_image *img;
+    if ((st = trav_render_image_create(w, h, cs.nodata, &img, err)))
         return st;
     if ((st = trav__colour_raster(values, nx, ny, &cs, img, err))) {
-        trav_image_destroy(img);
+        trav_render_image_destroy(img);
         return st;
     }
     *out = img;
@@ -136,21 +137,23 @@ trav_status trav_image_from_raster(const float *values, int64_t nx, int64_t ny,
  * Views
  * ------------------------------------------------------------------------ */
 
-void trav_map_view_to_px(const trav_map_view *v, double x_m, double y_m, double *px, double *py)
+void trav_render_map_view_to_px(const trav_render_map_view *v, double x_m, double y_m, double *px,
+                                double *py)
 {
     *px = v->px + (x_m - v->x_left_m) / v->m_per_px;
     *py = v->py + (v->y_top_m - y_m) / v->m_per_px;
 }
 
-trav_status trav_map_pixel_grid(const trav_grid *g, double scale, trav_grid *out,
-                                trav_error *err)
+trav_status trav_render_map_pixel_grid(const trav_grid *g, double scale, trav_grid *out,
+                                       trav_error *err)
 {
     if (!g || !out)
         return trav_error_set(err, TRAV_E_INVALID, "pixel grid: NULL argument");
     if (g->nx < 1 || g->ny < 1 || !(g->cell_m > 0) || !isfinite(g->cell_m))
         return trav_error_set(err, TRAV_E_INVALID, "pixel grid: bad map grid");
-    int w = trav_image_scaled_size(g->nx, scale), h = trav_image_scaled_size(g->ny, scale);
-    if (w < 1 || h < 1 || w > TRAV_IMAGE_MAX_DIM || h > TRAV_IMAGE_MAX_DIM)
+    int w = trav_render_image_scaled_size(g->nx,
+                                          scale), h = trav_render_image_scaled_size(g->ny, scale);
+    if (w < 1 || h < 1 || w > TRAV_RENDER_IMAGE_MAX_DIM || h > TRAV_RENDER_IMAGE_MAX_DIM)
         return trav_error_set(err, TRAV_E_INVALID, "pixel grid: bad scale %g", scale);
     double mpp = g->cell_m * (double)g->nx / w;
     out->nx = w;
@@ -161,14 +164,15 @@ trav_status trav_map_pixel_grid(const trav_grid *g, double scale, trav_grid *out
     return TRAV_OK;
 }
 
-trav__clip trav__view_clip(const trav_map_view *v)
+trav__clip trav__view_clip(const trav_render_map_view *v)
 {
     trav__clip c = {v->px, v->py, v->px + v->pw, v->py + v->ph};
     return c;
 }
 
-trav_status trav_image_draw_path(trav_image *img, const trav_map_view *v, const double *xy_m,
-                                 size_t n, double width_px, trav_rgba c)
+trav_status trav_render_image_draw_path(trav_render_image *img, const trav_render_map_view *v,
+                                        const double *xy_m, size_t n, double width_px,
+                                        trav_render_rgba c)
 {
     if (!img || !v || !xy_m || !(v->m_per_px > 0))
         return TRAV_E_INVALID;
@@ -178,20 +182,20 @@ trav_status trav_image_draw_path(trav_image *img, const trav_map_view *v, const 
     if (!xy)
         return TRAV_E_NOMEM;
     for (size_t k = 0; k < n; k++)
-        trav_map_view_to_px(v, xy_m[2 * k], xy_m[2 * k + 1], &xy[2 * k], &xy[2 * k + 1]);
+        trav_render_map_view_to_px(v, xy_m[2 * k], xy_m[2 * k + 1], &xy[2 * k], &xy[2 * k + 1]);
     trav_status st = trav__polyline(img, xy, n, width_px, c, trav__view_clip(v));
     free(xy);
     return st;
 }
 
-void trav_image_draw_marker(trav_image *img, const trav_map_view *v, double x_m, double y_m,
-                            double radius_px, trav_rgba fill)
+void trav_render_image_draw_marker(trav_render_image *img, const trav_render_map_view *v,
+                                   double x_m, double y_m, double radius_px, trav_render_rgba fill)
 {
     if (!img || !v || !(v->m_per_px > 0))
         return;
     double px, py;
-    trav_map_view_to_px(v, x_m, y_m, &px, &py);
-    trav_rgba ring = {20, 20, 20, 255};
+    trav_render_map_view_to_px(v, x_m, y_m, &px, &py);
+    trav_render_rgba ring = {20, 20, 20, 255};
     trav__clip clip = trav__view_clip(v);
     double ow = fmax(1.0, radius_px * 0.25);
     trav__disc(img, px, py, radius_px + ow, ring, clip);

@@ -5,9 +5,9 @@
 #include <math.h>
 #include <stdlib.h>
 
-trav_hillshade_params trav_hillshade_params_default(void)
+trav_render_hillshade_params trav_render_hillshade_params_default(void)
 {
-    trav_hillshade_params p;
+    trav_render_hillshade_params p;
     p.azimuth_deg = 315.0;
     p.altitude_deg = 45.0;
     p.z_factor = 1.0;
@@ -15,7 +15,7 @@ trav_hillshade_params trav_hillshade_params_default(void)
     return p;
 }
 
-static trav_status check_params(const trav_hillshade_params *p, trav_error *err)
+static trav_status check_params(const trav_render_hillshade_params *p, trav_error *err)
 {
     if (!p)
         return trav_error_set(err, TRAV_E_INVALID, "hillshade: NULL parameters");
@@ -37,7 +37,7 @@ static trav_status check_params(const trav_hillshade_params *p, trav_error *err)
  * missing neighbours are replicated and the difference divided by the
  * distance actually spanned, i.e. one-sided differences there. */
 static void horn(const float *z, const uint8_t *inside, int64_t nx, int64_t ny, double cell,
-                 const trav_hillshade_params *p, float *out)
+                 const trav_render_hillshade_params *p, float *out)
 {
     double az = p->azimuth_deg * (M_PI / 180.0), alt = p->altitude_deg * (M_PI / 180.0);
     /* Light direction (east, north, up). */
@@ -72,8 +72,8 @@ static void horn(const float *z, const uint8_t *inside, int64_t nx, int64_t ny, 
     }
 }
 
-trav_status trav_hillshade(const trav_hmap *hm, const trav_hillshade_params *p, float *out,
-                           size_t out_len, trav_error *err)
+trav_status trav_render_hillshade(const trav_hmap *hm, const trav_render_hillshade_params *p,
+                                  float *out, size_t out_len, trav_error *err)
 {
     if (!hm || !out)
         return trav_error_set(err, TRAV_E_INVALID, "hillshade: NULL heightmap or output");
@@ -89,9 +89,9 @@ trav_status trav_hillshade(const trav_hmap *hm, const trav_hillshade_params *p, 
     return TRAV_OK;
 }
 
-trav_status trav_hillshade_grid(const trav_hmap *hm, const trav_hillshade_params *p,
-                                const trav_grid *t, float *out, size_t out_len,
-                                trav_error *err)
+trav_status trav_render_hillshade_grid(const trav_hmap *hm, const trav_render_hillshade_params *p,
+                                       const trav_grid *t, float *out, size_t out_len,
+                                       trav_error *err)
 {
     if (!hm || !t || !out)
         return trav_error_set(err, TRAV_E_INVALID, "hillshade: NULL argument");
@@ -153,8 +153,8 @@ trav_status trav_hillshade_grid(const trav_hmap *hm, const trav_hillshade_params
     return TRAV_OK;
 }
 
-trav_status trav_image_shade(trav_image *img, const float *shade, size_t n, trav_blend mode,
-                             double strength, trav_error *err)
+trav_status trav_render_image_shade(trav_render_image *img, const float *shade, size_t n,
+                                    trav_render_blend mode, double strength, trav_error *err)
 {
     if (!img || !shade)
         return trav_error_set(err, TRAV_E_INVALID, "shade: NULL image or shade");
@@ -164,7 +164,7 @@ trav_status trav_image_shade(trav_image *img, const float *shade, size_t n, trav
     if (!(strength >= 0 && strength <= 1))
         return trav_error_set(err, TRAV_E_INVALID, "shade: strength %g outside [0, 1]",
                               strength);
-    if (mode != TRAV_BLEND_MULTIPLY && mode != TRAV_BLEND_OVERLAY)
+    if (mode != TRAV_RENDER_BLEND_MULTIPLY && mode != TRAV_RENDER_BLEND_OVERLAY)
         return trav_error_set(err, TRAV_E_INVALID, "shade: unknown blend mode %d", (int)mode);
     for (size_t k = 0; k < n; k++) {
         double s = shade[k];
@@ -174,7 +174,7 @@ trav_status trav_image_shade(trav_image *img, const float *shade, size_t n, trav
         uint8_t *p = img->px + 4 * k;
         for (int c = 0; c < 3; c++) {
             double v = p[c] / 255.0, o;
-            if (mode == TRAV_BLEND_MULTIPLY) {
+            if (mode == TRAV_RENDER_BLEND_MULTIPLY) {
                 o = v * (1.0 - strength * (1.0 - s));
             } else {
                 double ov = v < 0.5 ? 2 * v * s : 1 - 2 * (1 - v) * (1 - s);

@@ -20,11 +20,11 @@ static const struct {
     const char *name;
     size_t size;
 } ABI[] = {
-    TRAV__ABI(trav_rgba),           TRAV__ABI(trav_colorscale),
-    TRAV__ABI(trav_map_desc),       TRAV__ABI(trav_layout_params),
-    TRAV__ABI(trav_map_view),       TRAV__ABI(trav_legend_entry),
-    TRAV__ABI(trav_hillshade_params), TRAV__ABI(trav_render3d_params),
-    TRAV__ABI(trav_render3d_path),
+    TRAV__ABI(trav_render_rgba),           TRAV__ABI(trav_render_colorscale),
+    TRAV__ABI(trav_render_map_desc),       TRAV__ABI(trav_render_layout_params),
+    TRAV__ABI(trav_render_map_view),       TRAV__ABI(trav_render_legend_entry),
+    TRAV__ABI(trav_render_hillshade_params), TRAV__ABI(trav_render_3d_params),
+    TRAV__ABI(trav_render_3d_path),
 };
 
 size_t trav_render_abi_sizeof(const char *type_name)

@@ -53,7 +53,7 @@ static void look_at(double ex, double ey, double ez, double cx, double cy, doubl
     memcpy(m, r, sizeof r);
 }
 
-static trav_status check_params(const trav_render3d_params *p, trav_error *err)
+static trav_status check_params(const trav_render_3d_params *p, trav_error *err)
 {
     if (p->width_px < 16 || p->height_px < 16 || p->width_px > 8192 || p->height_px > 8192)
         return trav_error_set(err, TRAV_E_INVALID, "picture size %d x %d must be within 16..8192",
@@ -80,7 +80,7 @@ static trav_status check_params(const trav_render3d_params *p, trav_error *err)
 /* The arguments' checks; resolves p->scale on the values.  TRAV_OK or the
  * error. */
 static trav_status check_inputs(const float *values, const trav_grid *values_grid,
-                                trav_render3d_params *p, const trav_render3d_path *paths,
+                                trav_render_3d_params *p, const trav_render_3d_path *paths,
                                 size_t n_paths, trav_error *err)
 {
     trav_status st = check_params(p, err);
@@ -97,7 +97,7 @@ static trav_status check_inputs(const float *values, const trav_grid *values_gri
             return trav_error_set(err, TRAV_E_INVALID, "path %zu has no points", k);
     if (values) {
         size_t nv = (size_t)values_grid->nx * (size_t)values_grid->ny;
-        if ((st = trav_colorscale_resolve(&p->scale, values, nv, err)) != TRAV_OK)
+        if ((st = trav_render_colorscale_resolve(&p->scale, values, nv, err)) != TRAV_OK)
             return st;
     }
     return TRAV_OK;
@@ -133,10 +133,10 @@ typedef struct {
 /* Every vertex: its position, its normal and its colour (by values, else by
  * height). */
 static void mesh_vertices(const trav_hmap *terrain, const float *values,
-                          const trav_grid *values_grid, const trav_render3d_params *pp,
+                          const trav_grid *values_grid, const trav_render_3d_params *pp,
                           const scene_frame *f, terrain_mesh *m)
 {
-    const trav_render3d_params p = *pp;
+    const trav_render_3d_params p = *pp;
     const trav_grid *g = trav_hmap_grid(terrain);
     const float *z = trav_hmap_data(terrain);
     const int64_t step = m->step, mx = m->mx, my = m->my;
@@ -162,9 +162,9 @@ static void mesh_vertices(const trav_hmap *terrain, const float *values,
             nrm[3 * v] = (float)(nx / nl);
             nrm[3 * v + 1] = (float)(ny / nl);
             nrm[3 * v + 2] = (float)(1 / nl);
-            trav_rgba c;
+            trav_render_rgba c;
             if (values) {
-                c = trav_colorscale_color(&p.scale, grid_value(values, values_grid, x, y));
+                c = trav_render_colorscale_color(&p.scale, grid_value(values, values_grid, x, y));
             } else {
                 double t = zmax > zmin ? (h - zmin) / (zmax - zmin) : 0.5;
                 c.r = (uint8_t)(p.height_low.r + t * (p.height_high.r - p.height_low.r));
@@ -202,7 +202,7 @@ static void mesh_free(terrain_mesh *m)
 /* Camera: fit the bounding sphere of the terrain into a 30 degree view, the
  * GL projection and model-view matrices set for a W x H frame.  Returns the
  * sphere's radius. */
-static double set_camera(const trav_render3d_params *p, const scene_frame *f, int W, int H)
+static double set_camera(const trav_render_3d_params *p, const scene_frame *f, int W, int H)
 {
     double hx = 0.5 * (f->xmax - f->xmin), hy = 0.5 * (f->ymax - f->ymin),
            hz = 0.5 * (f->zmax - f->zmin) * p->z_scale;
@@ -290,8 +290,8 @@ static void draw_mesh(const terrain_mesh *m)
 }
 
 /* Paths, draped on the surface (sampled every cell), and end markers. */
-static void draw_paths(const trav_hmap *terrain, const trav_render3d_params *p,
-                       const scene_frame *f, const trav_render3d_path *paths, size_t n_paths)
+static void draw_paths(const trav_hmap *terrain, const trav_render_3d_params *p,
+                       const scene_frame *f, const trav_render_3d_path *paths, size_t n_paths)
 {
     const trav_grid *g = trav_hmap_grid(terrain);
     const double xc = f->xc, yc = f->yc, zc = f->zc;
@@ -299,7 +299,7 @@ static void draw_paths(const trav_hmap *terrain, const trav_render3d_params *p,
     glEnable(GL_LINE_SMOOTH);
     glLineWidth((GLfloat)(p->path_width_px * SUPERSAMPLE));
     for (size_t k = 0; k < n_paths; k++) {
-        const trav_render3d_path *pa = &paths[k];
+        const trav_render_3d_path *pa = &paths[k];
         glColor3ub(pa->color.r, pa->color.g, pa->color.b);
         glBegin(GL_LINE_STRIP);
         for (size_t s = 0; s + 1 < pa->n || (s == 0 && pa->n == 1); s++) {
@@ -334,7 +334,7 @@ static void draw_paths(const trav_hmap *terrain, const trav_render3d_params *p,
 
 /* Driving-direction arrow floating above the terrain's centre (radius: the
  * camera's bounding sphere). */
-static void draw_arrow(const trav_render3d_params *p, const scene_frame *f, double radius)
+static void draw_arrow(const trav_render_3d_params *p, const scene_frame *f, double radius)
 {
     double hx = 0.5 * (f->xmax - f->xmin), hy = 0.5 * (f->ymax - f->ymin);
     double L = 0.35 * (hx < hy ? hx : hy), w = 0.25 * L;
@@ -355,14 +355,15 @@ static void draw_arrow(const trav_render3d_params *p, const scene_frame *f, doub
 
 /* Down-sample (box filter) the W x H frame fb into a new image of the
  * requested size, and flip: GL rows run bottom-up. */
-static trav_status downsample(const uint8_t *fb, int W, int H, const trav_render3d_params *p,
-                              trav_image **out, trav_error *err)
+static trav_status downsample(const uint8_t *fb, int W, int H, const trav_render_3d_params *p,
+                              trav_render_image **out, trav_error *err)
 {
-    trav_image *img;
+    trav_render_image *img;
     trav_status st;
-    if ((st = trav_image_create(p->width_px, p->height_px, p->background, &img, err)) != TRAV_OK)
+    if ((st = trav_render_image_create(p->width_px, p->height_px, p->background, &img,
+                                       err)) != TRAV_OK)
         return st;
-    uint8_t *px = trav_image_pixels(img);
+    uint8_t *px = trav_render_image_pixels(img);
     for (int y = 0; y < p->height_px; y++)
         for (int x = 0; x < p->width_px; x++) {
             unsigned acc[4] = {0, 0, 0, 0};
@@ -380,15 +381,15 @@ static trav_status downsample(const uint8_t *fb, int W, int H, const trav_render
     return TRAV_OK;
 }
 
-trav_status trav_render3d_draw(const trav_hmap *terrain, const float *values,
-                               const trav_grid *values_grid, const trav_render3d_params *pin,
-                               const trav_render3d_path *paths, size_t n_paths, trav_image **out,
-                               trav_error *err)
+trav_status trav_render_3d_draw(const trav_hmap *terrain, const float *values,
+                                const trav_grid *values_grid, const trav_render_3d_params *pin,
+                                const trav_render_3d_path *paths, size_t n_paths,
+                                trav_render_image **out, trav_error *err)
 {
     if (!terrain || !out)
         return trav_error_set(err, TRAV_E_INVALID, "NULL terrain or output");
     *out = NULL;
-    trav_render3d_params p = pin ? *pin : trav_render3d_params_default();
+    trav_render_3d_params p = pin ? *pin : trav_render_3d_params_default();
     trav_status st = check_inputs(values, values_grid, &p, paths, n_paths, err);
     if (st != TRAV_OK)
         return st;

@@ -28,9 +28,14 @@ n=$(nm -u "$core_so" | grep -cE "$GL_SYM_RE")
 [ "$n" = 0 ] && ok "nm -u libtrav.so: no OSMesa/GL symbols" || bad "libtrav.so uses OSMesa/GL symbols"
 n=$(nm -u "$core_a" 2>/dev/null | grep -cE "$GL_SYM_RE")
 [ "$n" = 0 ] && ok "nm -u libtrav.a: no OSMesa/GL symbols" || bad "libtrav.a uses OSMesa/GL symbols"
-# no picture code in the core either (it moved, it is not duplicated)
-n=$(nm -g --defined-only "$core_so" | grep -cE ' T trav_(image|colormap|colorscale|hillshade|render3d|font|text|layout)_?')
-[ "$n" = 0 ] && ok "libtrav.so defines no picture functions" || bad "libtrav.so still defines $n picture functions"
+# no picture code in the core either (it moved, it is not duplicated), and a
+# name says its library: the core exports trav_* but never trav_render_*,
+# libtrav-render exports trav_render_* only (docs/architecture.md, naming)
+n=$(nm -D --defined-only "$core_so" | grep -cE ' trav_render_')
+[ "$n" = 0 ] && ok "libtrav.so exports no trav_render_ names" || bad "libtrav.so exports $n trav_render_ names"
+others=$(nm -D --defined-only "$render_so" | awk '{print $NF}' | grep -vE '^(trav_render_|\.gomp_critical_)')
+[ -z "$others" ] && ok "libtrav-render.so exports trav_render_ names only" \
+    || bad "libtrav-render.so exports names without trav_render_: $(echo $others)"
 # the core's feature query never claims OSMesa
 if [ -x "${PY:-.venv/bin/python}" ]; then
     osm=$("${PY:-.venv/bin/python}" -c 'import ctypes,sys; l=ctypes.CDLL(sys.argv[1]); print(l.trav_has_feature(b"osmesa"))' "$core_so")

@@ -74,27 +74,27 @@ int main(int argc, char **argv)
     float *z = trav_hmap_data_mut(hm);
     for (int64_t k = 0; k < g.nx * g.ny; k++) z[k] = (float)sin(0.3 * (double)(k % g.nx));
     float shade[41 * 31];
-    trav_hillshade_params hp = trav_hillshade_params_default();
-    trav_map_desc m = trav_map_desc_default();
+    trav_render_hillshade_params hp = trav_render_hillshade_params_default();
+    trav_render_map_desc m = trav_render_map_desc_default();
     m.values = shade; m.grid = g;
-    trav_colorscale cs = trav_colorscale_default();
-    cs.cmap = TRAV_CMAP_GRAY;
-    trav_layout_params lp = trav_layout_params_default();
+    trav_render_colorscale cs = trav_render_colorscale_default();
+    cs.cmap = TRAV_RENDER_CMAP_GRAY;
+    trav_render_layout_params lp = trav_render_layout_params_default();
     lp.title = "hillshade";
-    trav_image *img = NULL;
-    if (trav_hillshade(hm, &hp, shade, 41 * 31, &err) ||
-        trav_image_render_map(&m, &cs, &lp, &img, NULL, &err) ||
-        trav_image_write_png(img, argv[1], &err)) { puts(err.msg); return 1; }
-    printf("libtrav-render %s map %dx%d", trav_render_version(), trav_image_width(img),
-           trav_image_height(img));
-    trav_image_destroy(img);
-    trav_render3d_params rp = trav_render3d_params_default();
+    trav_render_image *img = NULL;
+    if (trav_render_hillshade(hm, &hp, shade, 41 * 31, &err) ||
+        trav_render_image_render_map(&m, &cs, &lp, &img, NULL, &err) ||
+        trav_render_image_write_png(img, argv[1], &err)) { puts(err.msg); return 1; }
+    printf("libtrav-render %s map %dx%d", trav_render_version(), trav_render_image_width(img),
+           trav_render_image_height(img));
+    trav_render_image_destroy(img);
+    trav_render_3d_params rp = trav_render_3d_params_default();
     rp.width_px = 160; rp.height_px = 120;
-    trav_status st = trav_render3d_draw(hm, NULL, NULL, &rp, NULL, 0, &img, &err);
+    trav_status st = trav_render_3d_draw(hm, NULL, NULL, &rp, NULL, 0, &img, &err);
     int want = trav_render_has_feature("osmesa") ? TRAV_OK : TRAV_E_UNSUPPORTED;
     printf(" 3d=%s\n", st == TRAV_OK ? "drawn" : trav_status_name(st));
-    if (st == TRAV_OK) st = trav_image_write_png(img, argv[2], &err);
-    trav_image_destroy(img);
+    if (st == TRAV_OK) st = trav_render_image_write_png(img, argv[2], &err);
+    trav_render_image_destroy(img);
     trav_hmap_destroy(hm);
     return (int)st == want || (want == TRAV_OK && st == TRAV_OK) ? 0 : 1;
 }
