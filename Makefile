@@ -1,7 +1,7 @@
 # libtrav - top-level Makefile (GNU make).
 #
 #   make            build the core build/libtrav.{a,so.*}, the pictures library
-#                   build/libtrav-render.{a,so.*} and bin/trav (which links both)
+#                   build/libtrav-render.{a,so.*}, bin/trav (the core) and bin/trav-render (the pictures: `trav render` runs it)
 #   make test       every test: cmocka unit tests, CLI tests, install test, pytest
 #   make check      the quick loop: unit tests, the main CLI suites, pytest
 #   make asan       unit tests under AddressSanitizer + UBSan (build-asan/)
@@ -128,6 +128,11 @@ LIB_OBJ := $(LIB_C:%.c=$(BUILD)/obj/%.o) $(LIB_CXX:%.cpp=$(BUILD)/obj/%.o)
 RENDER_OBJ := $(RENDER_C:%.c=$(BUILD)/obj/%.o)
 TOOL_SRC := $(sort $(wildcard tools/*.c))
 TOOL_OBJ := $(TOOL_SRC:%.c=$(BUILD)/obj/%.o)
+# two programs (issue 26): trav-render draws (`trav render` runs it), so that
+# trav itself links neither the pictures library nor OSMesa and LLVM
+RENDER_TOOL_OBJ := $(filter $(BUILD)/obj/tools/render_%.o $(BUILD)/obj/tools/cmd_render.o,$(TOOL_OBJ))
+MAIN_OBJ := $(BUILD)/obj/tools/trav.o $(BUILD)/obj/tools/trav_render.o
+COMMON_TOOL_OBJ := $(filter-out $(RENDER_TOOL_OBJ) $(MAIN_OBJ),$(TOOL_OBJ))
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 # the unit tests of the pictures, and test_raster of the tools' GDAL raster I/O
@@ -156,6 +161,7 @@ RSONAME := libtrav-render.so.$(ABI)
 # below the source tree, so it finds ./weights the same way), so a core or sanitizer
 # build never replaces it.  tests/run_all.sh runs the one of its BUILD.
 TRAV := $(if $(filter build,$(BUILD)),bin/trav,$(BUILD)/trav)
+TRAV_RENDER := $(dir $(TRAV))trav-render
 PY := .venv/bin/python
 
 .PHONY: all lib tools tests benches test check unit asan bench demo install uninstall deps clean \
@@ -167,7 +173,7 @@ deps:
 
 lib: $(STATIC) $(SHARED) $(BUILD)/libtrav.so $(BUILD)/$(SONAME) \
      $(RSTATIC) $(RSHARED) $(BUILD)/libtrav-render.so $(BUILD)/$(RSONAME)
-tools: $(TRAV)
+tools: $(TRAV) $(TRAV_RENDER)
 tests: $(TEST_BIN)
 benches: $(BENCH_BIN)
 
@@ -193,6 +199,8 @@ $(PREFIX_STAMP): FORCE
 	@mkdir -p $(dir $@)
 	@echo '$(PREFIX)' | cmp -s - $@ || echo '$(PREFIX)' > $@
 $(BUILD)/obj/tools/cli.o: $(PREFIX_STAMP)
+# trav --version names the features, trav-render's 3-D renders too
+$(BUILD)/obj/tools/trav.o: CPPFLAGS_ALL += $(RENDER_CPPFLAGS)
 $(BUILD)/obj/tools/%.o: tools/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_ALL) -DTRAV_SHARE_DIR='"$(PREFIX)/share/libtrav"' $(GDAL_CFLAGS) $(CFLAGS_ALL) -MMD -MP -c $< -o $@
@@ -220,10 +228,14 @@ $(RSHARED): $(RENDER_OBJ) $(BUILD)/libtrav.so $(BUILD)/$(SONAME)
 $(BUILD)/$(RSONAME) $(BUILD)/libtrav-render.so: $(RSHARED)
 	ln -sf $(notdir $(RSHARED)) $@
 
-$(TRAV): $(TOOL_OBJ) $(RSTATIC) $(STATIC)
+$(TRAV): $(COMMON_TOOL_OBJ) $(BUILD)/obj/tools/trav.o $(STATIC) | $(TRAV_RENDER)
 	@mkdir -p $(dir $@)
-	$(LD) $(LDFLAGS_OMP) $(LDFLAGS_SAN) $(LDFLAGS) -o $@ $(TOOL_OBJ) $(RSTATIC) $(STATIC) $(GDAL_LIBS) \
-	    $(RENDER_LIBS) $(LDLIBS_ALL)
+	$(LD) $(LDFLAGS_OMP) $(LDFLAGS_SAN) $(LDFLAGS) -o $@ $(COMMON_TOOL_OBJ) $(BUILD)/obj/tools/trav.o \
+	    $(STATIC) $(GDAL_LIBS) $(LDLIBS_ALL)
+$(TRAV_RENDER): $(COMMON_TOOL_OBJ) $(RENDER_TOOL_OBJ) $(BUILD)/obj/tools/trav_render.o $(RSTATIC) $(STATIC)
+	@mkdir -p $(dir $@)
+	$(LD) $(LDFLAGS_OMP) $(LDFLAGS_SAN) $(LDFLAGS) -o $@ $(COMMON_TOOL_OBJ) $(RENDER_TOOL_OBJ) \
+	    $(BUILD)/obj/tools/trav_render.o $(RSTATIC) $(STATIC) $(GDAL_LIBS) $(RENDER_LIBS) $(LDLIBS_ALL)
 
 $(TEST_RENDER_BIN): TEST_LINK = $(RSTATIC)
 $(TEST_RENDER_BIN): TEST_LIBS = $(RENDER_LIBS)
@@ -279,7 +291,7 @@ FUZZ_S ?= 60
 FUZZ_BUILD := build-fuzz
 FUZZ_NAMES := $(patsubst tests/fuzz/fuzz_%.c,%,$(sort $(wildcard tests/fuzz/fuzz_*.c)))
 FUZZ_BIN := $(FUZZ_NAMES:%=$(BUILD)/fuzz/fuzz_%)
-# the tools' objects but main (tools/trav.c), as an archive: a harness pulls
+# the tools' objects but the mains (tools/trav.c, trav_render.c), as an archive: a harness pulls
 # in only what it calls
 FUZZ_TOOLS := $(BUILD)/fuzz/libtools.a
 fuzz:
@@ -288,7 +300,7 @@ fuzz:
 	    CFLAGS=-fsanitize=fuzzer-no-link fuzz-build
 	@BUILD=$(FUZZ_BUILD) FUZZ_S=$(FUZZ_S) ./tests/fuzz/run.sh $(FUZZ_NAMES)
 fuzz-build: $(FUZZ_BIN)
-$(FUZZ_TOOLS): $(filter-out $(BUILD)/obj/tools/trav.o,$(TOOL_OBJ))
+$(FUZZ_TOOLS): $(filter-out $(MAIN_OBJ),$(TOOL_OBJ))
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 $(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(FUZZ_TOOLS) $(RSTATIC) $(STATIC)
@@ -341,7 +353,7 @@ install: lib tools
 	install -m 755 $(RSHARED) $(DESTDIR)$(PREFIX)/lib/
 	ln -sf $(notdir $(RSHARED)) $(DESTDIR)$(PREFIX)/lib/$(RSONAME)
 	ln -sf $(notdir $(RSHARED)) $(DESTDIR)$(PREFIX)/lib/libtrav-render.so
-	install -m 755 $(TRAV) $(DESTDIR)$(PREFIX)/bin/
+	install -m 755 $(TRAV) $(TRAV_RENDER) $(DESTDIR)$(PREFIX)/bin/
 	install -d $(DESTDIR)$(PREFIX)/share/libtrav/weights $(DESTDIR)$(PREFIX)/share/libtrav/vehicles
 	install -m 644 weights/*.trvw $(DESTDIR)$(PREFIX)/share/libtrav/weights/
 	install -m 644 vehicles/*.ini $(DESTDIR)$(PREFIX)/share/libtrav/vehicles/
@@ -357,7 +369,7 @@ install: lib tools
 uninstall:
 	rm -rf $(DESTDIR)$(PREFIX)/include/trav $(DESTDIR)$(PREFIX)/include/trav.h
 	rm -rf $(DESTDIR)$(PREFIX)/include/trav_render.h
-	rm -f $(DESTDIR)$(PREFIX)/lib/libtrav.* $(DESTDIR)$(PREFIX)/lib/libtrav-render.* $(DESTDIR)$(PREFIX)/bin/trav
+	rm -f $(DESTDIR)$(PREFIX)/lib/libtrav.* $(DESTDIR)$(PREFIX)/lib/libtrav-render.* $(DESTDIR)$(PREFIX)/bin/trav $(DESTDIR)$(PREFIX)/bin/trav-render
 	rm -f $(DESTDIR)$(PREFIX)/lib/pkgconfig/libtrav.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/libtrav-render.pc
 	rm -rf $(DESTDIR)$(PREFIX)/share/libtrav
 

@@ -1,11 +1,38 @@
 /* trav - the libtrav command-line program: `trav <command> [args]`.
- * Each command lives in its own tools/cmd_<name>.c. */
+ * Each command lives in its own tools/cmd_<name>.c.  `trav render` runs the
+ * program trav-render beside this one (tools/trav_render.c), so that no
+ * other command loads the pictures library, OSMesa or LLVM. */
 #include "cli.h"
 
-#include <trav_render.h>
-
+#include <errno.h>
+#include <limits.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+
+/* `trav render ARGS`: exec DIR/trav-render ARGS, DIR the directory of the
+ * running trav (/proc/self/exe: also a trav called through a symlink or
+ * PATH); returns only when it cannot. */
+static int render_exec(int argc, char **argv)
+{
+    (void)argc;
+    char exe[PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n <= 0 || (size_t)n >= sizeof exe - 16)
+        return cli_error("render: cannot find the running trav (/proc/self/exe: %s)",
+                         n < 0 ? strerror(errno) : "path too long");
+    exe[n] = '\0';
+    char *slash = strrchr(exe, '/');
+    if (!slash) return cli_error("render: cannot find the running trav's directory");
+    strcpy(slash + 1, "trav-render");
+    char prog[] = "trav-render";
+    argv[0] = prog;
+    execv(exe, argv);
+    return cli_error("render: cannot run %s: %s (`trav render` draws with the program "
+                     "trav-render, built and installed beside trav: run make, or make install)",
+                     exe, strerror(errno));
+}
 
 typedef struct {
     const char *name;
@@ -21,7 +48,7 @@ static const command commands[] = {
     {"maps", cmd_maps, "GIS summary layers of the maps (worst L, cost, classes, kJ/m, m/s2) with QGIS styles"},
     {"plan", cmd_plan, "optimal paths on traversability maps"},
     {"compare", cmd_compare, "predicted maps against ground truth: errors per measure"},
-    {"render", cmd_render, "pictures: 2D map PNGs with colour bars, hillshades, 3D renders"},
+    {"render", render_exec, "pictures: 2D map PNGs with colour bars, hillshades, 3D renders"},
 };
 #define N_COMMANDS (sizeof commands / sizeof commands[0])
 
@@ -50,7 +77,12 @@ int main(int argc, char **argv)
         /* what this build can do (tests and scripts read this line) */
         printf("features:%s%s%s\n", trav_has_feature("bullet") ? " bullet" : "",
                trav_has_feature("openmp") ? " openmp" : "",
-               trav_render_has_feature("osmesa") ? " osmesa" : "");
+#ifdef TRAV_WITH_OSMESA
+               " osmesa" /* trav-render's 3-D renders (trav_render_has_feature) */
+#else
+               ""
+#endif
+    );
         return CLI_OK;
     }
     for (size_t k = 0; k < N_COMMANDS; k++)

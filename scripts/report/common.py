@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import os
 import shlex
+import shutil
 import subprocess
 import sys
 import time
@@ -31,6 +32,10 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
+# simulation products committed because they take hours (the ground-truth maps
+# of item 3): ctx.cached copies a missing product from here; every name
+# carries the simulator's fingerprint, so a physics change never reuses one
+SEED_CACHE = ROOT / "report-cache"
 
 
 @dataclass
@@ -95,6 +100,13 @@ class Ctx:
         if p.exists():
             return p
         p.parent.mkdir(parents=True, exist_ok=True)
+        seed = SEED_CACHE / name        # committed products (report-cache/README.md)
+        if not self.quick and seed.exists():
+            shutil.copyfile(seed, p)
+            t = seed.with_name(seed.name + ".time.json")
+            if t.exists():
+                shutil.copyfile(t, p.with_name(p.name + ".time.json"))
+            return p
         tmp = p.with_name(p.stem + ".part" + p.suffix)
         if tmp.exists():
             tmp.unlink()
@@ -123,6 +135,23 @@ class Ctx:
         return os.path.relpath(p, self.out)
 
     # --- datasets ------------------------------------------------------
+    def validation_terrains(self) -> list:
+        """The validation terrains' GeoTIFFs: those of the validation datasets,
+        or where no dataset is made yet (`report.py --prepare --only 3` before
+        `make dataset`) the same files made as scripts/gen_data.sh makes them:
+        `trav terrain procedural --seed S` for S = NTRAIN+1..NTERRAINS (31..40)."""
+        if self.quick or any((self.data / "procedural").glob("*.trd")):
+            return [self.terrain_of(f) for f in self.datasets("validation")]
+        ntrain, nterr = int(os.environ.get("NTRAIN", 30)), int(os.environ.get("NTERRAINS", 40))
+        out = []
+        for s in range(ntrain + 1, nterr + 1):
+            t = self.data / "terrains" / f"proc_{s:02d}.tif"
+            if not t.exists():
+                t.parent.mkdir(parents=True, exist_ok=True)
+                self.trav_run("terrain", "procedural", "--seed", s, "-o", t)
+            out.append(str(t))
+        return out
+
     def datasets(self, group: str) -> list:
         """The .trd files of a group: training / validation (split by the
         weights' provenance) or generalization (data/real)."""

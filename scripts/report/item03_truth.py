@@ -27,7 +27,7 @@ def spacing(ctx) -> float:
 
 def plan(ctx):
     """(group, terrain, heading_deg, spacing) of every truth map the item uses."""
-    val = [ctx.terrain_of(f) for f in ctx.datasets("validation")]
+    val = ctx.validation_terrains()
     scan = sorted(str(p) for p in ctx.real_dir.glob("*.tif") if "area" not in p.name)
     s = spacing(ctx)
     if ctx.quick:
@@ -44,11 +44,15 @@ def protocol_plan(ctx):
     """(terrain, heading, spacing) of the maps that compare the protocols and
     measure the labels' noise floor: the validation terrains at headings 0 and
     180 (a quarter of the run-up maps' cost each), 1 terrain in a QUICK run."""
-    val = [ctx.terrain_of(f) for f in ctx.datasets("validation")]
+    val = ctx.validation_terrains()
     s = spacing(ctx)
     if ctx.quick:
         return [(val[0], 0, s)]
     return [(t, h, s) for t in val for h in (0, 180)]
+
+
+# --prepare makes the truth maps from the terrains alone (no dataset needed)
+PREPARE_NEEDS_DATA = False
 
 
 def prepare(ctx) -> None:

@@ -56,6 +56,26 @@ fi
 n=$(readelf -d "$render_so" | grep NEEDED | grep -c 'libtrav\.so\.0')
 [ "$n" = 1 ] && ok "libtrav-render.so links the core libtrav.so.0" || bad "libtrav-render.so does not NEED libtrav.so.0"
 
+# the programs (issue 26): trav loads no OSMesa/GL/LLVM and has no picture code; only
+# trav-render, which `trav render` runs, does (the control, when built with the 3D renders)
+TR=$(dirname "$T")/trav-render
+[ -x "$TR" ] || die "$TR missing (make tools)"
+n=$(ldd "$T" | grep -ciE "$GL_RE")
+[ "$n" = 0 ] && ok "ldd trav: OSMesa/GL/LLVM not loaded by trav" \
+    || { bad "ldd trav brings in OSMesa/GL:"; ldd "$T" | grep -iE "$GL_RE"; }
+n=$(nm "$T" 2>/dev/null | grep -cE ' [Tt] (trav_render_|render_map|render_panel)')
+[ "$n" = 0 ] && ok "trav holds no picture code" || bad "trav holds $n picture functions"
+n=$(nm "$TR" 2>/dev/null | grep -cE ' [Tt] trav_render_image_create$')
+[ "$n" = 1 ] && ok "control: trav-render holds the pictures" || bad "control: no picture code in trav-render"
+if feature osmesa; then
+    n=$(ldd "$TR" | grep -ciE "$GL_RE")
+    [ "$n" -gt 0 ] && ok "control: ldd trav-render sees OSMesa" || bad "control: trav-render loads no OSMesa"
+fi
+expect "trav render runs trav-render" 0 "" "$T" render map --help
+cp "$T" "$tmp/lone-trav"
+expect "trav render without trav-render beside it: a clear error" 1 "trav render. draws with the program trav-render" \
+    "$tmp/lone-trav" render map --help
+
 # the installed pkg-config files: libtrav.pc names no OSMesa/GL at all
 make -s NODEPS=1 install PREFIX="$tmp/prefix" >/dev/null || die "make install"
 pc=$tmp/prefix/lib/pkgconfig/libtrav.pc
@@ -70,6 +90,7 @@ n=$(echo "$libs" | tr ' ' '\n' | grep -cx -- '-ltrav-render')
 rlibs=$(pkg-config --libs libtrav-render) || die "pkg-config libtrav-render"
 n=$(echo "$rlibs" | tr ' ' '\n' | grep -cxE -- '-ltrav-render|-ltrav')
 [ "$n" = 2 ] && ok "pkg-config --libs libtrav-render: $rlibs" || bad "libtrav-render.pc: $rlibs"
+expect "the installed trav runs the installed trav-render" 0 "" "$tmp/prefix/bin/trav" render map --help
 make -s NODEPS=1 uninstall PREFIX="$tmp/prefix" >/dev/null
 n=$(find "$tmp/prefix" -type f | wc -l)
 [ "$n" = 0 ] && ok "make uninstall removes both libraries" \
