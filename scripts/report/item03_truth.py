@@ -51,8 +51,9 @@ def protocol_plan(ctx):
     return [(t, h, s) for t in val for h in (0, 180)]
 
 
-# --prepare makes the truth maps from the terrains alone (no dataset needed)
-PREPARE_NEEDS_DATA = False
+# the truth maps and the sweeps need the terrains alone, no dataset
+# (ctx.validation_terrains makes them where no dataset was made)
+NEEDS_DATA = False
 
 
 def prepare(ctx) -> None:

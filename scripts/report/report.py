@@ -61,13 +61,10 @@ def _drives(num: int) -> bool:
     return bool(stem) and bool(getattr(importlib.import_module(stem), "DRIVES", False))
 
 
-def _needs_data(only, prepare=False) -> bool:
+def _needs_data(only) -> bool:
     """Whether the items to make read the datasets (every item does unless its
-    module says NEEDS_DATA = False; with --prepare, PREPARE_NEEDS_DATA)."""
-    def needs(mod):
-        v = getattr(mod, "NEEDS_DATA", True)
-        return getattr(mod, "PREPARE_NEEDS_DATA", v) if prepare else v
-    return any(needs(importlib.import_module(stem))
+    module says NEEDS_DATA = False)."""
+    return any(getattr(importlib.import_module(stem), "NEEDS_DATA", True)
                for num, stem in items() if only is None or num in only)
 
 
@@ -114,7 +111,7 @@ def main(argv=None) -> int:
     only = {int(x) for x in a.only.split(",")} if a.only else None
     if quick:
         quick_data(ctx)
-    elif not (ctx.data / "SHA256SUMS").exists() and _needs_data(only, a.prepare):
+    elif not (ctx.data / "SHA256SUMS").exists() and _needs_data(only):
         # the datasets first (resumable; about 41 minutes on 2 cores at DURATION=500)
         print(f"report: no finished datasets in {ctx.data}: making them (scripts/gen_data.sh)",
               file=sys.stderr, flush=True)
