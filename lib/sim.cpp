@@ -27,6 +27,7 @@
 #include <cstdio>
 #include <cstring>
 #include <cstdlib>
+#include <memory>
 #include <mutex>
 #include <new>
 #include <vector>
@@ -49,26 +50,112 @@ btVector3 box_inertia(double m, const double e[3])
 
 } // namespace
 
+/* The world without a broadphase: every body has mask 0 and
+ * performDiscreteCollisionDetection() is empty (ContactlessWorld), so a
+ * broadphase would only keep proxies nobody asks for.  Bullet's
+ * btDbvtBroadphase allocates a proxy and tree nodes in createProxy() and
+ * leaks them, or leaves its tree inconsistent, when one of those
+ * allocations fails; this one allocates the proxy last and nothing else.
+ * The pair cache is always empty (Bullet's btNullPairCache). */
+namespace {
+class NoBroadphase : public btBroadphaseInterface {
+    btNullPairCache pairs_;
+
+  public:
+    btBroadphaseProxy *createProxy(const btVector3 &aabbMin, const btVector3 &aabbMax, int,
+                                   void *userPtr, int group, int mask, btDispatcher *) override
+    {
+        return new btBroadphaseProxy(aabbMin, aabbMax, userPtr, group, mask);
+    }
+    void destroyProxy(btBroadphaseProxy *proxy, btDispatcher *) override { delete proxy; }
+    void setAabb(btBroadphaseProxy *proxy, const btVector3 &aabbMin, const btVector3 &aabbMax,
+                 btDispatcher *) override
+    {
+        proxy->m_aabbMin = aabbMin;
+        proxy->m_aabbMax = aabbMax;
+    }
+    void getAabb(btBroadphaseProxy *proxy, btVector3 &aabbMin, btVector3 &aabbMax) const override
+    {
+        aabbMin = proxy->m_aabbMin;
+        aabbMax = proxy->m_aabbMax;
+    }
+    void rayTest(const btVector3 &, const btVector3 &, btBroadphaseRayCallback &, const btVector3 &,
+                 const btVector3 &) override
+    {
+    }
+    void aabbTest(const btVector3 &, const btVector3 &, btBroadphaseAabbCallback &) override {}
+    void calculateOverlappingPairs(btDispatcher *) override {}
+    btOverlappingPairCache *getOverlappingPairCache() override { return &pairs_; }
+    const btOverlappingPairCache *getOverlappingPairCache() const override { return &pairs_; }
+    void getBroadphaseAabb(btVector3 &aabbMin, btVector3 &aabbMax) const override
+    {
+        aabbMin.setValue(-BT_LARGE_FLOAT, -BT_LARGE_FLOAT, -BT_LARGE_FLOAT);
+        aabbMax.setValue(BT_LARGE_FLOAT, BT_LARGE_FLOAT, BT_LARGE_FLOAT);
+    }
+    void printStats() override {}
+};
+} // namespace
+
+/* Ownership first, then the world (sim_world.h, trav_sim): an object is in
+ * its owner's list before the world knows it, and an add that throws is
+ * undone at once (the removals allocate nothing), so the world never holds
+ * an object that unwinding frees. */
+static btRigidBody *own_body(trav_sim *s, btRigidBody *b)
+{
+    std::unique_ptr<btRigidBody> p(b);
+    s->bodies.push_back(b);
+    return p.release();
+}
+
+template <class C> static C *own_joint(trav_sim *s, C *c)
+{
+    std::unique_ptr<C> p(c);
+    s->joints.push_back(c);
+    return p.release();
+}
+
+static void add_body(trav_sim *s, btRigidBody *b, int group, int mask)
+{
+    try {
+        s->world->addRigidBody(b, group, mask);
+    } catch (...) {
+        s->world->removeRigidBody(b);
+        throw;
+    }
+}
+
+static void add_joint(trav_sim *s, btTypedConstraint *c)
+{
+    try {
+        s->world->addConstraint(c, true);
+    } catch (...) {
+        s->world->removeConstraint(c);
+        throw;
+    }
+}
+
 static btRigidBody *make_body(trav_sim *s, double mass, const btVector3 &inertia)
 {
-    btRigidBody::btRigidBodyConstructionInfo ci((btScalar)mass, nullptr, s->shape, inertia);
+    btRigidBody::btRigidBodyConstructionInfo ci((btScalar)mass, nullptr, s->shape.get(), inertia);
     ci.m_linearDamping = 0;
     ci.m_angularDamping = 0;
     ci.m_friction = 0;
     ci.m_restitution = 0;
-    btRigidBody *b = new btRigidBody(ci);
+    btRigidBody *b = own_body(s, new btRigidBody(ci));
     b->setActivationState(DISABLE_DEACTIVATION);
     /* group 1, mask 0: never a broadphase pair */
-    s->world->addRigidBody(b, 1, 0);
-    s->bodies.push_back(b);
+    add_body(s, b, 1, 0);
     return b;
 }
+
+/* Manifolds for up to max_points contacts of a body (4 points each). */
+static int n_manifolds(int max_points) { return (max_points + 3) / 4; }
 
 static void add_manifolds(trav_sim *s, BodyContacts &bc, btRigidBody *b, int max_points)
 {
     bc.body = b;
     bc.used = 0;
-    int n = (max_points + 3) / 4;
+    int n = n_manifolds(max_points);
     for (int k = 0; k < n; k++) {
         btPersistentManifold *m = s->disp->getNewManifold(b, s->ground);
         bc.mf.push_back(m);
@@ -110,10 +197,23 @@ static void build(trav_sim *s)
         btSetCustomEnterProfileZoneFunc(noop_enter);
         btSetCustomLeaveProfileZoneFunc(noop_leave);
     });
-    s->cfg = new btDefaultCollisionConfiguration();
-    s->disp = new btCollisionDispatcher(s->cfg);
-    s->bp = new btDbvtBroadphase();
-    s->solver = sim_solver_new();
+    /* the contact manifolds' pool holds exactly the vehicle's, the collision
+     * algorithms' one element (no collision detection ever creates one):
+     * Bullet's default 4096 + 4096 were ~5 MB, zeroed, per world */
+    const trav_vehicle &v = s->v;
+    const int per_wheel = v.tyre_slices * 3;
+    sim_plate_init(&s->front_plate, v.front_belly_m, v.belly_spacing_m);
+    sim_plate_init(&s->rear_plate, v.rear_belly_m, v.belly_spacing_m);
+    const int nfp = (int)s->front_plate.pts.size(), nrp = (int)s->rear_plate.pts.size();
+    const int n_mf = 8 * n_manifolds(per_wheel) + n_manifolds(v.n_front_spheres + nfp) +
+                     n_manifolds(v.n_rear_spheres + nrp) + 4 * n_manifolds(v.n_bogie_spheres);
+    btDefaultCollisionConstructionInfo cci;
+    cci.m_defaultMaxPersistentManifoldPoolSize = n_mf > 0 ? n_mf : 1;
+    cci.m_defaultMaxCollisionAlgorithmPoolSize = 1;
+    s->cfg.reset(bt_new<btDefaultCollisionConfiguration>(cci));
+    s->disp.reset(bt_new<btCollisionDispatcher>(s->cfg.get()));
+    s->bp.reset(new NoBroadphase());
+    s->solver.reset(sim_solver_new());
 #ifdef TRAV_SIM_BULLET_SOLVER
     /* verification build (-DTRAV_SIM_BULLET_SOLVER): Bullet's own
      * iterations bit for bit (50 by default): the reference the packed
@@ -126,7 +226,8 @@ static void build(trav_sim *s)
     s->solver->set_interleave(true);
     s->solver->set_exact(false);
 #endif
-    s->world = new ContactlessWorld(s->disp, s->bp, s->solver, s->cfg);
+    s->world.reset(
+        bt_new<ContactlessWorld>(s->disp.get(), s->bp.get(), s->solver.get(), s->cfg.get()));
     s->world->setGravity(btVector3(0, 0, (btScalar)-s->p.gravity_mps2));
     s->world->setForceUpdateAllAabbs(false);
     btContactSolverInfo &si = s->world->getSolverInfo();
@@ -138,15 +239,14 @@ static void build(trav_sim *s)
     si.m_minimumSolverBatchSize = 1;
     si.m_erp = 0.2f;
     si.m_erp2 = 0.2f;
-    s->shape = new btEmptyShape();
+    s->shape.reset(new btEmptyShape());
     s->sub_dt = s->p.dt_s / s->p.substeps;
 
     /* static ground: only the solver's fixed body for our manifolds */
-    btRigidBody::btRigidBodyConstructionInfo gci(0, nullptr, s->shape);
+    btRigidBody::btRigidBodyConstructionInfo gci(0, nullptr, s->shape.get());
     s->ground = new btRigidBody(gci);
-    s->world->addRigidBody(s->ground, 1, 0);
+    add_body(s, s->ground, 1, 0);
 
-    const trav_vehicle &v = s->v;
     layout(s);
     s->front = make_body(s, v.front_mass_kg, box_inertia(v.front_mass_kg, v.front_box_m));
     {
@@ -189,46 +289,41 @@ static void build(trav_sim *s)
         fb.setIdentity();
         fa.setOrigin(waist_v - s->rear_com_v);
         fb.setOrigin(waist_v - s->front_com_v);
-        s->waist = new btGeneric6DofSpring2Constraint(*s->rear, *s->front, fa, fb, RO_XYZ);
+        s->waist = own_joint(s, new btGeneric6DofSpring2Constraint(*s->rear, *s->front, fa, fb, RO_XYZ));
         for (int k = 0; k < 3; k++) s->waist->setLimit(k, 0, 0);
         double rl = v.waist_roll_limit_rad;
         s->waist->setLimit(3, (btScalar)-rl, (btScalar)rl);
         s->waist->setLimit(4, 0, 0);
         s->waist->setLimit(5, 0, 0);
-        s->world->addConstraint(s->waist, true);
-        s->joints.push_back(s->waist);
+        add_joint(s, s->waist);
     }
     btVector3 yaxis(0, 1, 0);
     for (int b = 0; b < 4; b++) {
         btRigidBody *frame = b < 2 ? s->front : s->rear;
         btVector3 fcom = b < 2 ? s->front_com_v : s->rear_com_v;
-        btHingeConstraint *h = new btHingeConstraint(*frame, *s->bogie[b], s->bogie_pos_v[b] - fcom,
-                                                     btVector3(0, 0, 0), yaxis, yaxis, false);
+        btHingeConstraint *h = own_joint(
+            s, new btHingeConstraint(*frame, *s->bogie[b], s->bogie_pos_v[b] - fcom,
+                                     btVector3(0, 0, 0), yaxis, yaxis, false));
         double lim = v.bogie_pitch_limit_rad;
         h->setLimit((btScalar)-lim, (btScalar)lim, 0.9f, 0.3f, 1.0f);
-        s->world->addConstraint(h, true);
+        add_joint(s, h);
         s->bogie_hinge[b] = h;
-        s->joints.push_back(h);
         for (int k = 0; k < 2; k++) {
             int w = b * 2 + k;
-            btHingeConstraint *hw = new btHingeConstraint(
-                *s->bogie[b], *s->wheel[w], s->wheel_pos_v[w] - s->bogie_pos_v[b],
-                btVector3(0, 0, 0), yaxis, yaxis, false);
+            btHingeConstraint *hw = own_joint(
+                s, new btHingeConstraint(*s->bogie[b], *s->wheel[w],
+                                         s->wheel_pos_v[w] - s->bogie_pos_v[b], btVector3(0, 0, 0),
+                                         yaxis, yaxis, false));
             hw->enableAngularMotor(true, 0, (btScalar)(v.motor_torque_max_nm * s->sub_dt));
             s->wheel_fb[w] = btJointFeedback();
             hw->setJointFeedback(&s->wheel_fb[w]);
-            s->world->addConstraint(hw, true);
+            add_joint(s, hw);
             s->wheel_hinge[w] = hw;
-            s->joints.push_back(hw);
         }
     }
 
-    /* contact manifolds and slots */
-    int per_wheel = v.tyre_slices * 3;
+    /* contact manifolds (n_mf in all) and slots */
     s->n_slots_wheel = per_wheel;
-    sim_plate_init(&s->front_plate, v.front_belly_m, v.belly_spacing_m);
-    sim_plate_init(&s->rear_plate, v.rear_belly_m, v.belly_spacing_m);
-    const int nfp = (int)s->front_plate.pts.size(), nrp = (int)s->rear_plate.pts.size();
     s->front_plate.slot0 = 8 * per_wheel + v.n_front_spheres + v.n_rear_spheres;
     s->rear_plate.slot0 = s->front_plate.slot0 + nfp;
     for (int w = 0; w < 8; w++) add_manifolds(s, s->wheel_bc[w], s->wheel[w], per_wheel);
@@ -260,34 +355,27 @@ static void build(trav_sim *s)
     }
 }
 
-static void teardown(trav_sim *s)
+/* Whatever exists, also half-built (a std::bad_alloc in build): the
+ * manifolds are released, the bodies and joints leave the world (removing one it never got, or got half
+ * of, is harmless), are freed, then the unique_ptrs free the world's
+ * machinery in reverse order of declaration. */
+trav_sim::~trav_sim()
 {
-    if (s->world) {
-        if (s->anchor) {
-            s->world->removeConstraint(s->anchor);
-            delete s->anchor;
-            s->anchor = nullptr;
-        }
-        for (auto *j : s->joints) {
-            s->world->removeConstraint(j);
-            delete j;
-        }
-        for (auto *b : s->bodies) {
-            s->world->removeRigidBody(b);
-            delete b;
-        }
-        if (s->ground) {
-            s->world->removeRigidBody(s->ground);
-            delete s->ground;
-        }
+    /* the manifolds back to the pool (one Bullet had to allocate beyond it
+     * would leak otherwise) */
+    if (disp)
+        while (disp->getNumManifolds() > 0)
+            disp->releaseManifold(disp->getManifoldByIndexInternal(disp->getNumManifolds() - 1));
+    if (world) {
+        if (anchor) world->removeConstraint(anchor);
+        for (auto *j : joints) world->removeConstraint(j);
+        for (auto *b : bodies) world->removeRigidBody(b);
+        if (ground) world->removeRigidBody(ground);
     }
-    delete s->world;
-    delete s->solver;
-    delete s->reference;
-    delete s->bp;
-    delete s->disp; /* frees the manifolds */
-    delete s->cfg;
-    delete s->shape;
+    delete anchor;
+    for (auto *j : joints) delete j;
+    for (auto *b : bodies) delete b;
+    delete ground;
 }
 
 /* ---------------------------------------------------------------------------- */
@@ -453,6 +541,20 @@ static void set_steer_mode(trav_sim *s, int on)
 /* ---------------------------------------------------------------------------- */
 /* C API */
 
+/* The entries that run Bullet's step (or could leave it half-done): an
+ * exception marks the sim broken (Bullet's solver keeps per-step state,
+ * e.g. the bodies' companion ids, that a step cut short leaves stale), and
+ * a broken sim refuses them; trav_sim_destroy frees it as any other. */
+static trav_status sim_broken(trav_error *err)
+{
+    return (trav_status)trav_error_set(err, TRAV_E_NOMEM, "sim: unusable after an earlier "
+                                                          "allocation failure (destroy it)");
+}
+#define SIM_TRY_BEGIN(s)                                                                        \
+    if ((s)->broken) return sim_broken(err);                                                    \
+    TRY_BEGIN
+#define SIM_TRY_END(s) TRY_END_DO((s)->broken = 1)
+
 
 extern "C" {
 
@@ -474,41 +576,23 @@ trav_status trav_sim_create(const trav_hmap *hm, const trav_vehicle *v, const tr
         return (trav_status)trav_error_set(
             err, TRAV_E_INVALID, "sim: the terrain (%.2f x %.2f m) is smaller than the vehicle "
                                  "(%.2f m)", xmax - xmin, ymax - ymin, need);
-    trav_sim *s = nullptr;
     TRY_BEGIN
-    s = new trav_sim();
+    sim_bullet_alloc_install();
+    /* a throw anywhere below: ~trav_sim frees what was built */
+    std::unique_ptr<trav_sim> s(new trav_sim());
     s->hm = hm;
     s->v = *v;
     s->p = pp;
-    build(s);
-    set_motor_targets(s);
-    *out = s;
+    build(s.get());
+    set_motor_targets(s.get());
+    *out = s.release();
     return TRAV_OK;
-    }
-    catch (const std::bad_alloc &) {
-        if (s) {
-            teardown(s);
-            delete s;
-        }
-        return (trav_status)trav_error_set(err, TRAV_E_NOMEM, "sim: out of memory");
-    }
-    catch (...) {
-        if (s) {
-            teardown(s);
-            delete s;
-        }
-        return (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "sim: internal error");
-    }
+    TRY_END
 }
 
 void trav_sim_destroy(trav_sim *s)
 {
-    if (!s) return;
-    try {
-        teardown(s);
-        delete s;
-    } catch (...) {
-    }
+    delete s; /* allocates nothing, throws nothing */
 }
 
 trav_status trav_sim_spawn(trav_sim *s, const trav_pose *pose, trav_error *err)
@@ -516,7 +600,7 @@ trav_status trav_sim_spawn(trav_sim *s, const trav_pose *pose, trav_error *err)
     if (!s || !pose) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "sim: NULL argument");
     if (!std::isfinite(pose->x_m) || !std::isfinite(pose->y_m) || !std::isfinite(pose->heading_rad))
         return (trav_status)trav_error_set(err, TRAV_E_NONFINITE, "sim: non-finite spawn pose");
-    TRY_BEGIN
+    SIM_TRY_BEGIN(s)
     double z;
     if (trav_hmap_height(s->hm, pose->x_m, pose->y_m, &z) != TRAV_OK)
         return (trav_status)trav_error_set(err, TRAV_E_RANGE,
@@ -555,12 +639,13 @@ trav_status trav_sim_spawn(trav_sim *s, const trav_pose *pose, trav_error *err)
         s->wheel_omega[k] = s->wheel_torque[k] = s->wheel_load[k] = s->motor_err[k] = 0;
     s->chassis_load = 0;
     return TRAV_OK;
-    TRY_END
+    SIM_TRY_END(s)
 }
 
 trav_status trav_sim_set_anchor(trav_sim *s, int on, trav_error *err)
 {
     if (!s) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "sim: NULL");
+    if (s->broken) return sim_broken(err);
     TRY_BEGIN
     remove_anchor(s);
     s->solver->forget();
@@ -579,7 +664,14 @@ trav_status trav_sim_set_anchor(trav_sim *s, int on, trav_error *err)
         s->anchor->setLimit(3, 1, -1); /* free roll */
         s->anchor->setLimit(4, 1, -1); /* free pitch */
         s->anchor->setLimit(5, 0, 0);  /* fixed yaw */
-        s->world->addConstraint(s->anchor, true);
+        try {
+            add_joint(s, s->anchor);
+        } catch (...) {
+            /* undone: the sim stays usable, anchor off */
+            delete s->anchor;
+            s->anchor = nullptr;
+            throw;
+        }
     }
     return TRAV_OK;
     TRY_END
@@ -588,7 +680,7 @@ trav_status trav_sim_set_anchor(trav_sim *s, int on, trav_error *err)
 trav_status trav_sim_relax(trav_sim *s, int *settled, trav_error *err)
 {
     if (!s) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "sim: NULL");
-    TRY_BEGIN
+    SIM_TRY_BEGIN(s)
     int n_max = (int)ceil(s->p.relax_max_s / s->p.dt_s);
     int n_hold = (int)ceil(s->p.relax_hold_s / s->p.dt_s);
     int calm = 0, ok = 0;
@@ -609,7 +701,7 @@ trav_status trav_sim_relax(trav_sim *s, int *settled, trav_error *err)
     s->work = 0;
     if (settled) *settled = ok;
     return TRAV_OK;
-    TRY_END
+    SIM_TRY_END(s)
 }
 
 trav_status trav_sim_set_speed(trav_sim *s, double v_mps, trav_error *err)
@@ -618,9 +710,11 @@ trav_status trav_sim_set_speed(trav_sim *s, double v_mps, trav_error *err)
     if (!std::isfinite(v_mps) || fabs(v_mps) > 100)
         return (trav_status)trav_error_set(err, TRAV_E_INVALID, "target speed %g m/s: must be finite, |v| <= 100",
                               v_mps);
+    TRY_BEGIN
     s->target_v = v_mps;
     set_motor_targets(s);
     return TRAV_OK;
+    TRY_END
 }
 
 trav_status trav_sim_set_steer(trav_sim *s, double angle_rad, trav_error *err)
@@ -628,6 +722,7 @@ trav_status trav_sim_set_steer(trav_sim *s, double angle_rad, trav_error *err)
     if (!s) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "trav_sim_set_steer: NULL simulation");
     if (!std::isfinite(angle_rad))
         return (trav_status)trav_error_set(err, TRAV_E_INVALID, "waist angle %g rad: must be finite", angle_rad);
+    TRY_BEGIN
     double yl = s->v.waist_yaw_limit_rad;
     if (angle_rad > yl) angle_rad = yl;
     if (angle_rad < -yl) angle_rad = -yl;
@@ -636,6 +731,7 @@ trav_status trav_sim_set_steer(trav_sim *s, double angle_rad, trav_error *err)
     /* the 6-dof joint measures the rear frame (A) relative to the front (B) */
     s->waist->setServoTarget(5, (btScalar)-angle_rad);
     return TRAV_OK;
+    TRY_END
 }
 
 trav_status trav_sim_kick(trav_sim *s, double v_mps, trav_error *err)
@@ -644,6 +740,7 @@ trav_status trav_sim_kick(trav_sim *s, double v_mps, trav_error *err)
     if (!std::isfinite(v_mps) || fabs(v_mps) > 100)
         return (trav_status)trav_error_set(err, TRAV_E_INVALID, "release speed %g m/s: must be finite, |v| <= 100",
                               v_mps);
+    TRY_BEGIN
     /* along the rear frame's forward axis, so on a slope the release is
      * along the ground (the 3-D d_tau measures it so) */
     btVector3 fwd = s->rear->getWorldTransform().getBasis().getColumn(0);
@@ -661,12 +758,13 @@ trav_status trav_sim_kick(trav_sim *s, double v_mps, trav_error *err)
     s->acc_prev_vel = s->rear->getVelocityInLocalPoint(T.getBasis() * s->accel_local);
     s->acc_valid = 1;
     return TRAV_OK;
+    TRY_END
 }
 
 trav_status trav_sim_step(trav_sim *s, int n, trav_error *err)
 {
     if (!s || n < 0) return (trav_status)trav_error_set(err, TRAV_E_INVALID, "sim: bad step");
-    TRY_BEGIN
+    SIM_TRY_BEGIN(s)
     for (int i = 0; i < n; i++) {
         double P = 0, amax = 0;
         for (int k = 0; k < s->p.substeps; k++) {
@@ -682,7 +780,7 @@ trav_status trav_sim_step(trav_sim *s, int n, trav_error *err)
                                                s->t);
     }
     return TRAV_OK;
-    TRY_END
+    SIM_TRY_END(s)
 }
 
 void trav_sim_get_state(const trav_sim *s, trav_sim_state *o)
@@ -757,7 +855,7 @@ trav_status trav__sim_select_solver(trav_sim *s, int mode)
 {
     if (!s || mode < 0 || mode > 2) return TRAV_E_INVALID;
     try {
-        if (!s->reference) s->reference = new btSequentialImpulseConstraintSolver();
+        if (!s->reference) s->reference.reset(new btSequentialImpulseConstraintSolver());
     } catch (...) {
         return TRAV_E_NOMEM;
     }
@@ -773,9 +871,9 @@ trav_status trav__sim_select_solver(trav_sim *s, int mode)
     }
 #endif
     if (mode == 2)
-        s->world->setConstraintSolver(s->reference);
+        s->world->setConstraintSolver(s->reference.get());
     else
-        s->world->setConstraintSolver(s->solver);
+        s->world->setConstraintSolver(s->solver.get());
     return TRAV_OK;
 }
 

@@ -38,18 +38,34 @@ double trav__pursuit_steer_articulated(const trav_sim_state *st, double lx, doub
 #endif
 
 #ifdef __cplusplus
+#include <exception>
+#include <new>
+
 const trav_sim_params *trav__sim_params(const trav_sim *s);
 const trav_vehicle *trav__sim_vehicle(const trav_sim *s);
 
-/* The C API's C++ guard: no exception crosses into C; a function body between
- * TRY_BEGIN and TRY_END returns a status for one (needs trav_error *err). */
+/* The C API's C++ guard: no exception crosses into C.  A function body
+ * between TRY_BEGIN and TRY_END (needs trav_error *err) returns
+ * TRAV_E_NOMEM for a std::bad_alloc (the project's new and std::vector, and
+ * Bullet's allocations through lib/sim_alloc.cpp), TRAV_E_INTERNAL with its
+ * what() for another std::exception, TRAV_E_INTERNAL for anything else.
+ * Whatever was built on the way is freed by the destructors (RAII). */
 #define TRY_BEGIN try {
-#define TRY_END                                                                                 \
+#define TRY_END TRY_END_DO((void)0)
+/* the same, running on_fail first */
+#define TRY_END_DO(on_fail)                                                                     \
     }                                                                                           \
     catch (const std::bad_alloc &) {                                                            \
+        on_fail;                                                                                \
         return (trav_status)trav_error_set(err, TRAV_E_NOMEM, "sim: out of memory");            \
     }                                                                                           \
+    catch (const std::exception &e) {                                                           \
+        on_fail;                                                                                \
+        return (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "sim: internal error (%s)",    \
+                                           e.what());                                           \
+    }                                                                                           \
     catch (...) {                                                                               \
+        on_fail;                                                                                \
         return (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "sim: internal error (C++ "    \
                                                                  "exception)");                 \
     }

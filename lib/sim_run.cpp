@@ -75,7 +75,27 @@ struct Slot {
     uint64_t spawns_total = 0;
     int status = TRAV_OK;
     trav_error err;
+
+    Slot() = default;
+    Slot(const Slot &) = delete;
+    Slot &operator=(const Slot &) = delete;
+    ~Slot()
+    {
+        trav_meter_destroy(meter);
+        trav_sim_destroy(sim);
+    }
 };
+
+/* A status of the simulation that is no outcome of the physics (a spawn
+ * that does not fit, a state that became non-finite) but a failure of the
+ * run: out of memory above all.  It ends the collection with its status. */
+bool hard_failure(int st) { return st != TRAV_OK && st != TRAV_E_RANGE && st != TRAV_E_NONFINITE; }
+
+/* The slot's status and message from a hard failure. */
+void fail_slot(Slot &v, int st, const trav_error &e)
+{
+    v.status = trav_error_set(&v.err, st, "%s", e.msg[0] ? e.msg : trav_strerror(st));
+}
 
 void end_spawn(Slot &v, trav_end_reason why)
 {
@@ -89,9 +109,10 @@ void end_spawn(Slot &v, trav_end_reason why)
 
 /* The next spawn of a slot from its random stream: a pose inside the margin
  * (poses the vehicle does not fit are drawn again) and a speed.  The vehicle
- * is placed there; false when no pose fits.  Depends only on the stream, the
+ * is placed there; TRAV_E_RANGE when no pose fits, the simulation's status
+ * for a hard failure.  Depends only on the stream, the
  * terrain and the vehicle, so resuming replays it without any physics. */
-bool draw_spawn(Slot &v, const trav_hmap *hm, const trav_collect_params &p)
+trav_status draw_spawn(Slot &v, const trav_hmap *hm, const trav_collect_params &p, trav_error *err)
 {
     double xmin, xmax, ymin, ymax;
     trav_hmap_extent(hm, &xmin, &xmax, &ymin, &ymax);
@@ -101,11 +122,15 @@ bool draw_spawn(Slot &v, const trav_hmap *hm, const trav_collect_params &p)
         pose.x_m = xmin + p.margin_m + v.rng.uniform() * (xmax - xmin - 2 * p.margin_m);
         pose.y_m = ymin + p.margin_m + v.rng.uniform() * (ymax - ymin - 2 * p.margin_m);
         pose.heading_rad = v.rng.uniform() * 2 * PI - PI;
-        ok = trav_sim_spawn(v.sim, &pose, nullptr) == TRAV_OK;
+        trav_status st = trav_sim_spawn(v.sim, &pose, err);
+        if (hard_failure(st)) return st;
+        ok = st == TRAV_OK;
     }
-    if (!ok) return false;
+    if (!ok)
+        return (trav_status)trav_error_set(err, TRAV_E_RANGE,
+                                           "collect: no spawn pose fits on the terrain");
     v.speed = p.speed_min_mps + v.rng.uniform() * (p.speed_max_mps - p.speed_min_mps);
-    return true;
+    return TRAV_OK;
 }
 
 /* Advance one slot by n_steps steps (or until its time is up; until_release:
@@ -120,9 +145,11 @@ void run_slot(Slot &v, int slot, const trav_hmap *hm, const trav_collect_params 
                         v.status == TRAV_OK;
          i++) {
         if (v.phase == SPAWN) {
-            if (!draw_spawn(v, hm, p)) {
-                v.status = trav_error_set(&v.err, TRAV_E_RANGE,
-                                          "collect: no spawn pose fits on the terrain");
+            trav_error e;
+            e.msg[0] = 0;
+            trav_status sst = draw_spawn(v, hm, p, &e);
+            if (sst != TRAV_OK) {
+                fail_slot(v, sst, e);
                 return;
             }
             v.spawn_id = p.spawn_id_base + v.n_spawns * p.n_vehicles + slot;
@@ -131,7 +158,13 @@ void run_slot(Slot &v, int slot, const trav_hmap *hm, const trav_collect_params 
             v.relax_steps = 0;
             v.calm = 0;
         }
-        int st = trav_sim_step(v.sim, 1, nullptr);
+        trav_error e;
+        e.msg[0] = 0;
+        int st = trav_sim_step(v.sim, 1, &e);
+        if (hard_failure(st)) {
+            fail_slot(v, st, e);
+            return;
+        }
         v.steps++;
         v.t_used = (double)v.steps * dt;
         trav_sim_state s;
@@ -263,9 +296,7 @@ trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
             v.t_start = v.t_used = (double)v.steps * dt;
             v.skip = r.skip_records;
             for (int64_t i = 0; i < r.n_spawns && st == TRAV_OK; i++)
-                if (!draw_spawn(v, hm, *p))
-                    st = (trav_status)trav_error_set(err, TRAV_E_RANGE,
-                                                     "collect: no spawn pose fits on the terrain");
+                st = draw_spawn(v, hm, *p, err);
             v.n_spawns = r.n_spawns;
             if (st == TRAV_OK && r.release_s >= 0) {
                 /* exact resume: that spawn again up to its release (physics only
@@ -273,7 +304,9 @@ trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
                  * the uninterrupted run had it */
                 const int64_t relax_max = (int64_t)ceil(p->sim.relax_max_s / dt);
                 run_slot(v, k, hm, *p, spo, relax_max + 2, 0, true);
-                if (v.status != TRAV_OK || v.phase != DRIVE || v.n_spawns != r.n_spawns + 1)
+                if (hard_failure(v.status))
+                    st = (trav_status)trav_error_set(err, v.status, "%s", v.err.msg);
+                else if (v.status != TRAV_OK || v.phase != DRIVE || v.n_spawns != r.n_spawns + 1)
                     st = (trav_status)trav_error_set(
                         err, TRAV_E_INTERNAL,
                         "collect: resuming vehicle %d: its spawn %lld did not settle as it did "
@@ -314,10 +347,13 @@ trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
         for (int k = 0; k < nv; k++) {
             Slot &v = slots[(size_t)k];
             if (v.steps >= target) continue; /* resumed further on: idles */
+            /* no exception leaves the parallel region */
             try {
                 run_slot(v, k, hm, *p, spo, target - v.steps, t_end);
+            } catch (const std::bad_alloc &) {
+                v.status = trav_error_set(&v.err, TRAV_E_NOMEM, "collect: out of memory");
             } catch (...) {
-                v.status = TRAV_E_INTERNAL;
+                v.status = trav_error_set(&v.err, TRAV_E_INTERNAL, "collect: internal error");
             }
         }
         m++;
@@ -352,9 +388,7 @@ trav_status trav_sim_collect(const trav_hmap *hm, const trav_vehicle *veh,
         for (int r = 0; r < TRAV_END_COUNT; r++) S.end_counts[r] += v.end_counts[r];
         if (v.phase != SPAWN) S.end_counts[TRAV_END_NONE]++;
         S.sim_time_s += v.t_used - v.t_start;
-        trav_meter_destroy(v.meter);
-        trav_sim_destroy(v.sim);
-    }
+    } /* the slots' sims and meters go with them (~Slot), also on a throw */
     if (stats) *stats = S;
     return st;
     TRY_END
@@ -818,7 +852,12 @@ trav_status Drive::run(trav_drive_summary *out, trav_error *err)
         double tv = target(t, dt);
         if (tv != cur) trav_sim_set_speed(sim_, cur = tv, nullptr);
         target_dist_ += tv * dt;
-        if (trav_sim_step(sim_, 1, nullptr) != TRAV_OK) {
+        trav_error e;
+        e.msg[0] = 0;
+        trav_status sst = trav_sim_step(sim_, 1, &e);
+        if (hard_failure(sst)) /* out of memory: no summary */
+            return (trav_status)trav_error_set(err, sst, "%s", e.msg[0] ? e.msg : trav_strerror(sst));
+        if (sst != TRAV_OK) {
             stop_ = TRAV_DRIVE_UNSTABLE; /* the state is gone: the summary keeps the last row */
             break;
         }

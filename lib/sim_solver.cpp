@@ -431,4 +431,4 @@ class FastSolver : public TravSolver {
 
 } // namespace
 
-TravSolver *sim_solver_new() { return new FastSolver(); }
+TravSolver *sim_solver_new() { return bt_new<FastSolver>(); }

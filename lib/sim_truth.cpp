@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstring>
 #include <new>
+#include <stdexcept>
 #include <vector>
 
 namespace {
@@ -48,6 +49,17 @@ int steps_per_obs(const trav_sim_params &sp, const trav_measure_params &mp, trav
         return 0;
     }
     return k;
+}
+
+/* A status of the simulation that is no outcome of the physics (those are
+ * OK, a spawn that does not fit: RANGE, an explosion: NONFINITE) is a
+ * failure of the whole map: thrown (out of memory as std::bad_alloc) to the
+ * line's catch in the parallel loop, which reports it. */
+int check_sim(int st)
+{
+    if (st == TRAV_OK || st == TRAV_E_RANGE || st == TRAV_E_NONFINITE) return st;
+    if (st == TRAV_E_NOMEM) throw std::bad_alloc();
+    throw std::runtime_error(trav_status_name(st));
 }
 
 /* One simulation's outcome. */
@@ -75,9 +87,13 @@ struct Worker {
     trav_meter *meter(size_t k, const trav_measure_params &mp, double v)
     {
         while (meters.size() <= k) {
-            trav_meter *m = nullptr;
-            if (trav_meter_create(&mp, v, &m, nullptr) != TRAV_OK) throw std::bad_alloc();
-            meters.push_back(m);
+            /* the slot first: a meter created and then not stored (the
+             * push_back throwing) would leak */
+            meters.push_back(nullptr);
+            if (trav_meter_create(&mp, v, &meters.back(), nullptr) != TRAV_OK) {
+                meters.pop_back();
+                throw std::bad_alloc();
+            }
         }
         return meters[k];
     }
@@ -93,7 +109,7 @@ struct Ctx {
 /* One step with the failure checks every protocol shares. */
 int step_checked(Worker &w, const Ctx &c, trav_sim_state *s)
 {
-    int st = trav_sim_step(w.sim, 1, nullptr);
+    int st = check_sim(trav_sim_step(w.sim, 1, nullptr));
     w.sim_time_s += c.p->sim.dt_s;
     trav_sim_get_state(w.sim, s);
     if (st != TRAV_OK || !(s->max_body_speed_mps <= c.p->sim.max_speed_mps)) return TRAV_TRUTH_UNSTABLE;
@@ -132,7 +148,7 @@ void window_from_here(Worker &w, const Ctx &c, Run &out)
     trav_meter_observe(m, &o, &r0, &ready0);
     for (int k = 0; k < c.win; k++) {
         for (int q = 0; q < c.spo; q++) {
-            int st = trav_sim_step(w.sim, 1, nullptr);
+            int st = check_sim(trav_sim_step(w.sim, 1, nullptr));
             w.sim_time_s += p.sim.dt_s;
             if (st != TRAV_OK) {
                 out.reason = TRAV_TRUTH_UNSTABLE;
@@ -161,17 +177,17 @@ void window_from_here(Worker &w, const Ctx &c, Run &out)
 void run_anchored(Worker &w, const Ctx &c, const trav_pose &pose, Run &out)
 {
     const trav_truth_params &p = *c.p;
-    if (!trav_patch_valid(c.hm, &pose) || trav_sim_spawn(w.sim, &pose, nullptr) != TRAV_OK) {
+    if (!trav_patch_valid(c.hm, &pose) || check_sim(trav_sim_spawn(w.sim, &pose, nullptr)) != TRAV_OK) {
         out.reason = TRAV_TRUTH_NOFIT;
         return;
     }
     w.spawns++;
-    trav_sim_set_anchor(w.sim, 1, nullptr);
+    check_sim(trav_sim_set_anchor(w.sim, 1, nullptr));
     if (p.start == TRAV_TRUTH_KICK) {
         int settled = 0;
         trav_sim_state s0;
         trav_sim_get_state(w.sim, &s0);
-        int st = trav_sim_relax(w.sim, &settled, nullptr);
+        int st = check_sim(trav_sim_relax(w.sim, &settled, nullptr));
         trav_sim_state s1;
         trav_sim_get_state(w.sim, &s1);
         w.sim_time_s += s1.t_s - s0.t_s;
@@ -183,7 +199,7 @@ void run_anchored(Worker &w, const Ctx &c, const trav_pose &pose, Run &out)
             out.reason = TRAV_TRUTH_UNSETTLED;
             return;
         }
-        trav_sim_set_anchor(w.sim, 0, nullptr);
+        check_sim(trav_sim_set_anchor(w.sim, 0, nullptr));
         trav_sim_set_speed(w.sim, p.speed_mps, nullptr);
         trav_sim_kick(w.sim, p.speed_mps, nullptr);
     } else {
@@ -192,7 +208,7 @@ void run_anchored(Worker &w, const Ctx &c, const trav_pose &pose, Run &out)
             out.reason = r;
             return;
         }
-        trav_sim_set_anchor(w.sim, 0, nullptr);
+        check_sim(trav_sim_set_anchor(w.sim, 0, nullptr));
         trav_sim_set_speed(w.sim, p.speed_mps, nullptr);
     }
     window_from_here(w, c, out);
@@ -227,7 +243,7 @@ void run_line(Worker &w, const Ctx &c, const std::vector<trav_pose> &pts, trav__
             jy = r * sin(a);
         }
         trav_pose sp = {pts[k].x_m - p.runup_m * ux + jx, pts[k].y_m - p.runup_m * uy + jy, h};
-        if (trav_sim_spawn(w.sim, &sp, nullptr) != TRAV_OK) {
+        if (check_sim(trav_sim_spawn(w.sim, &sp, nullptr)) != TRAV_OK) {
             runs[k++].reason = TRAV_TRUTH_RUNUP_OFF;
             continue;
         }
@@ -481,14 +497,22 @@ trav_status trav_sim_truth_run(const trav_hmap *hm, const trav_vehicle *veh,
                         runs[(size_t)line[a] * (size_t)K + (size_t)r] = x;
                     }
                 }
+            } catch (const std::bad_alloc &) {
+#ifdef _OPENMP
+#pragma omp atomic write
+#endif
+                fail = TRAV_E_NOMEM;
             } catch (...) {
 #ifdef _OPENMP
 #pragma omp atomic write
 #endif
-                fail = 1;
+                fail = TRAV_E_INTERNAL;
             }
         }
-        if (fail) st = (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "truth: internal error");
+        if (fail == TRAV_E_NOMEM)
+            st = (trav_status)trav_error_set(err, TRAV_E_NOMEM, "truth: out of memory");
+        else if (fail)
+            st = (trav_status)trav_error_set(err, TRAV_E_INTERNAL, "truth: internal error");
         for (size_t li = l0; li < l1; li++) done_pts += lines[li].size();
         if (st == TRAV_OK && progress && progress((double)done_pts, (double)n, pud))
             st = (trav_status)trav_error_set(err, TRAV_E_CANCELLED, "truth: cancelled");

@@ -11,7 +11,45 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <cstdint>
+#include <memory>
+#include <utility>
 #include <vector>
+
+/* lib/sim_alloc.cpp: Bullet's allocations through the library's allocator,
+ * throwing std::bad_alloc on failure; set once per process by
+ * trav_sim_create (thread-safe). */
+void sim_bullet_alloc_install();
+
+/* While one lives on a thread, the Bullet blocks allocated on it are
+ * recorded; destroyed uncommitted (a constructor threw), it frees those
+ * still live.  For self-contained constructions only: bt_new. */
+class SimBulletBuild {
+  public:
+    SimBulletBuild();
+    ~SimBulletBuild();
+    SimBulletBuild(const SimBulletBuild &) = delete;
+    SimBulletBuild &operator=(const SimBulletBuild &) = delete;
+    void commit() { n_ = 0; }
+    void record(void *p);
+    void forget(void *p);
+
+  private:
+    enum { MAX = 64 };
+    void *blocks_[MAX];
+    int n_ = 0;
+    bool active_ = false;
+};
+
+/* new T(a...) for a Bullet object whose constructor may allocate more than
+ * once (btDefaultCollisionConfiguration, btDiscreteDynamicsWorld): a
+ * failure half-way frees what it had allocated instead of leaking it. */
+template <class T, class... A> T *bt_new(A &&...a)
+{
+    SimBulletBuild build;
+    T *p = new T(std::forward<A>(a)...);
+    build.commit();
+    return p;
+}
 
 /* Warm-start cache of one contact slot (wheel x slice x arc, or sphere). */
 struct Slot {
@@ -71,27 +109,43 @@ class TravSolver : public btSequentialImpulseConstraintSolver {
 };
 TravSolver *sim_solver_new();
 
+/* Ownership (docs/architecture.md, Allocation): the world's machinery by
+ * unique_ptr, declared so that it goes in the right order (world, solvers,
+ * broadphase, dispatcher, configuration, shape); bodies, joints, ground and
+ * anchor by the lists and pointers below, each recorded as soon as it is
+ * built and before the world knows it, and freed by ~trav_sim (sim.cpp)
+ * after they left the world.  So a std::bad_alloc anywhere in the build
+ * unwinds into a destructor that frees exactly what exists. */
 struct trav_sim {
+    trav_sim() = default;
+    ~trav_sim();
+    trav_sim(const trav_sim &) = delete;
+    trav_sim &operator=(const trav_sim &) = delete;
+
     const trav_hmap *hm = nullptr;
     trav_vehicle v;
     trav_sim_params p;
     double ox = 0, oy = 0, oz = 0; /* local origin in map coordinates */
     double heading0 = 0;
 
-    btDefaultCollisionConfiguration *cfg = nullptr;
-    btCollisionDispatcher *disp = nullptr;
-    btBroadphaseInterface *bp = nullptr;
-    TravSolver *solver = nullptr;
-    btSequentialImpulseConstraintSolver *reference = nullptr; /* Bullet's own, when selected */
-    btDiscreteDynamicsWorld *world = nullptr;
-    btEmptyShape *shape = nullptr;
-    btRigidBody *ground = nullptr;
-    btRigidBody *front = nullptr, *rear = nullptr, *bogie[4] = {}, *wheel[8] = {};
-    btHingeConstraint *bogie_hinge[4] = {}, *wheel_hinge[8] = {};
+    std::unique_ptr<btEmptyShape> shape;
+    std::unique_ptr<btDefaultCollisionConfiguration> cfg;
+    std::unique_ptr<btCollisionDispatcher> disp; /* its manifolds live in cfg's pool */
+    std::unique_ptr<btBroadphaseInterface> bp;
+    std::unique_ptr<btSequentialImpulseConstraintSolver> reference; /* Bullet's own, when selected */
+    std::unique_ptr<TravSolver> solver;
+    std::unique_ptr<btDiscreteDynamicsWorld> world;
+    btRigidBody *ground = nullptr;   /* owned */
+    btRigidBody *front = nullptr, *rear = nullptr, *bogie[4] = {}, *wheel[8] = {}; /* in bodies */
+    btHingeConstraint *bogie_hinge[4] = {}, *wheel_hinge[8] = {};                   /* in joints */
     btJointFeedback wheel_fb[8];
-    btGeneric6DofSpring2Constraint *waist = nullptr, *anchor = nullptr;
-    std::vector<btRigidBody *> bodies;
-    std::vector<btTypedConstraint *> joints;
+    btGeneric6DofSpring2Constraint *waist = nullptr; /* in joints */
+    btGeneric6DofSpring2Constraint *anchor = nullptr; /* owned */
+    std::vector<btRigidBody *> bodies;      /* owned */
+    std::vector<btTypedConstraint *> joints; /* owned */
+    /* a std::bad_alloc left Bullet half-way through a step (its solver's
+     * per-step state): only trav_sim_destroy and the setters work then */
+    int broken = 0;
 
     /* body-local data */
     btVector3 rear_com_v;   /* rear body COM in the vehicle frame (load included) */

@@ -112,7 +112,12 @@ TRAV_API trav_status trav_sim_set_steer(trav_sim *s, double angle_rad, trav_erro
 TRAV_API trav_status trav_sim_kick(trav_sim *s, double v_mps, trav_error *err);
 
 /* Advance n steps of dt_s.  TRAV_E_NONFINITE if the state became non-finite
- * (the sim must then be respawned). */
+ * (the sim must then be respawned).  TRAV_E_NOMEM when memory ran out
+ * inside the step (also from trav_sim_relax): Bullet is left half-way, so
+ * the sim only accepts trav_sim_destroy from then on (trav_sim_spawn,
+ * _set_anchor, _relax and _step return TRAV_E_NOMEM).  Every trav_sim_*
+ * call returns TRAV_E_NOMEM, never crashes or throws, when an allocation
+ * fails (docs/architecture.md, Allocation failure). */
 TRAV_API trav_status trav_sim_step(trav_sim *s, int n, trav_error *err);
 
 /* Everything observable, in map coordinates. */
