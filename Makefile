@@ -232,6 +232,14 @@ $(BUILD)/tests/test_raster: TEST_LINK = $(TEST_RASTER_OBJ)
 $(BUILD)/tests/test_raster: TEST_LIBS = $(GDAL_LIBS)
 $(BUILD)/tests/test_raster: $(TEST_RASTER_OBJ)
 
+# test_alloc_fail with the simulator: the global operator new over lib/alloc.c
+# (tests/alloc_fail_new.cpp), so that the simulation's C++ allocations are
+# failed in turn too
+ifneq ($(LIB_CXX),)
+$(BUILD)/tests/test_alloc_fail: TEST_LINK = $(BUILD)/obj/tests/alloc_fail_new.o
+$(BUILD)/tests/test_alloc_fail: $(BUILD)/obj/tests/alloc_fail_new.o
+endif
+
 $(BUILD)/tests/%: tests/%.c $(STATIC)
 	@mkdir -p $(dir $@)
 	$(LD) $(CPPFLAGS_ALL) $(if $(filter $(LD),$(CXX)),-x c -std=c11 $(OPT) $(WARN) $(FPFLAGS),$(CFLAGS_ALL)) \

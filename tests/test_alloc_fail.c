@@ -7,9 +7,12 @@
  * stands under the final name.  Covered: weights loads (both containers'
  * networks), a procedural terrain, sweeps (per-patch and shared-convolution
  * with --snap, the ensemble spread), the planner, a vehicle file, a dataset
- * written and read back.  Not covered: the Bullet simulation (C++ new and
- * Bullet's own allocator, which do not return NULL), zlib's internal
- * allocations, and the pictures library and tools (their own malloc). */
+ * written and read back, and the Bullet simulation (the direct API, a
+ * collection, a drive, a truth map): there the project's new / std::vector
+ * (through this executable's operator new, tests/alloc_fail_new.cpp) and
+ * Bullet's own allocations (lib/sim_alloc.cpp) are failed in turn, none
+ * excluded.  Not covered: zlib's internal allocations, and the pictures
+ * library and tools (their own malloc). */
 #ifndef _POSIX_C_SOURCE
 #define _POSIX_C_SOURCE 200809L /* mkdtemp */
 #endif
@@ -31,6 +34,7 @@
 #include "trav/dataset.h"
 #include "trav/hmap.h"
 #include "trav/plan.h"
+#include "trav/sim.h"
 #include "trav/sweep.h"
 #include "trav/terrain.h"
 #include "trav/vehicle.h"
@@ -305,6 +309,132 @@ static trav_status op_dataset(uint32_t *key, trav_error *err)
     return st;
 }
 
+/* ---- the simulation ------------------------------------------------------ */
+
+/* Bullet's allocations reach lib/alloc.c through lib/sim_alloc.cpp and the
+ * simulation's C++ new / std::vector through this test's operator new
+ * (tests/alloc_fail_new.cpp); both throw std::bad_alloc, which every entry
+ * of trav/sim.h turns into TRAV_E_NOMEM.  The runs are short (a few hundred
+ * steps on g_hm, 24 x 22 m): a world's allocations are made by building it
+ * (~217) and by its first steps, while Bullet's solver and island arrays
+ * grow with the number of contacts; once at their largest a step allocates
+ * nothing (600 more steps: none), so longer runs would add no failure
+ * point, only time.  Two allocations of the first run happen once per
+ * process (the lists of Bullet's static fixed body, which the anchor
+ * constraint uses): they do not fire again in the later runs. */
+
+/* The vehicle on the hills: anchored settle, a straight drive, a steered
+ * one; the key is the final state. */
+static trav_status op_sim(uint32_t *key, trav_error *err)
+{
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_sim_params sp = trav_sim_params_default();
+    sp.relax_max_s = 1; /* settled or not: the walk's runs stay short */
+    trav_sim *s;
+    trav_status st = trav_sim_create(g_hm, &v, &sp, &s, err);
+    if (st)
+        return st;
+    trav_pose pose = {112.0, -51.0, 0.3};
+    int settled = 0;
+    if (!(st = trav_sim_spawn(s, &pose, err)) && !(st = trav_sim_set_anchor(s, 1, err)) &&
+        !(st = trav_sim_step(s, 30, err)) && !(st = trav_sim_set_anchor(s, 0, err)) &&
+        !(st = trav_sim_relax(s, &settled, err)) && !(st = trav_sim_set_speed(s, 1.0, err)) &&
+        !(st = trav_sim_step(s, 100, err)) && !(st = trav_sim_set_steer(s, 0.2, err)) &&
+        !(st = trav_sim_step(s, 60, err))) {
+        trav_sim_state x;
+        trav_sim_get_state(s, &x);
+        *key = trav_crc32(0, &x, sizeof x);
+    }
+    trav_sim_destroy(s);
+    return st;
+}
+
+static int crc_records(const trav_dataset_record *r, size_t n, void *ud)
+{
+    uint32_t *crc = ud;
+    *crc = trav_crc32(*crc, r, n * sizeof *r);
+    return 0;
+}
+
+/* Collection: one vehicle, one thread (a deterministic allocation order),
+ * 4 s of simulated time: a spawn, its settling and a few records. */
+static trav_status op_collect(uint32_t *key, trav_error *err)
+{
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_collect_params cp = trav_collect_params_default();
+    cp.n_vehicles = 1;
+    cp.n_threads = 1;
+    cp.duration_s = 4;
+    cp.seed = 3;
+    uint32_t crc = 0;
+    trav_collect_stats S;
+    memset(&S, 0, sizeof S);
+    trav_status st = trav_sim_collect(g_hm, &v, &cp, crc_records, &crc, NULL, NULL, &S, err);
+    if (st == TRAV_OK)
+        *key = trav_crc32(crc, &S, sizeof S);
+    return st;
+}
+
+static int crc_rows(const trav_drive_row *r, void *ud)
+{
+    uint32_t *crc = ud;
+    *crc = trav_crc32(*crc, r, sizeof *r);
+    return 0;
+}
+
+/* A steered drive (pure pursuit) of at most 2.5 s along two segments. */
+static trav_status op_drive(uint32_t *key, trav_error *err)
+{
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_drive_params dp = trav_drive_params_default();
+    dp.speed_mps = 1.5;
+    dp.max_time_s = 2.5;
+    dp.sim.relax_max_s = 1; /* the anchored settling before the start */
+    double xy[] = {108, -50, 114, -50, 116, -56};
+    uint32_t crc = 0;
+    trav_drive_summary S;
+    memset(&S, 0, sizeof S);
+    trav_status st = trav_sim_drive_run(g_hm, &v, &dp, xy, NULL, 3, crc_rows, &crc, &S, err);
+    if (st == TRAV_OK)
+        *key = trav_crc32(crc, &S, sizeof S);
+    return st;
+}
+
+/* A run-up truth map of two points (12 m apart along x, heading 0, one line
+ * drive; one thread): the first has no room for its run-up, the second is
+ * measured. */
+static trav_status op_truth(uint32_t *key, trav_error *err)
+{
+    trav_vehicle v;
+    trav_vehicle_default(&v);
+    trav_truth_params tp = trav_truth_params_default();
+    tp.spacing_m = 12;
+    tp.heading_rad = 0;
+    tp.n_threads = 1;
+    float L[2], E[2], A[2];
+    uint8_t why[2];
+    trav_truth_out o;
+    memset(&o, 0, sizeof o);
+    o.L = L;
+    o.E = E;
+    o.A = A;
+    o.reason = why;
+    o.n_cells = 2;
+    trav_truth_stats S;
+    trav_status st = trav_sim_truth_run(g_hm, &v, &tp, &o, NULL, NULL, &S, err);
+    if (st == TRAV_OK) {
+        uint32_t c = trav_crc32(0, L, sizeof L);
+        c = trav_crc32(c, E, sizeof E);
+        c = trav_crc32(c, A, sizeof A);
+        c = trav_crc32(c, why, sizeof why);
+        *key = trav_crc32(c, &S, sizeof S);
+    }
+    return st;
+}
+
 /* ---- tests --------------------------------------------------------------- */
 
 static int setup(void **state)
@@ -388,6 +518,18 @@ static void test_dataset(void **s)
     (void)s;
     walk("dataset write + read", op_dataset);
 }
+static void test_sim(void **s)
+{
+    (void)s;
+    if (!trav_has_feature("bullet")) {
+        printf("  (built without Bullet: no simulation)\n");
+        return;
+    }
+    walk("sim (spawn, anchor, steps)", op_sim);
+    walk("sim collect", op_collect);
+    walk("sim drive", op_drive);
+    walk("sim truth map (run-up)", op_truth);
+}
 
 int main(void)
 {
@@ -395,6 +537,7 @@ int main(void)
         cmocka_unit_test(test_weights), cmocka_unit_test(test_terrain),
         cmocka_unit_test(test_sweeps),  cmocka_unit_test(test_plan),
         cmocka_unit_test(test_vehicle), cmocka_unit_test(test_dataset),
+        cmocka_unit_test(test_sim),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
