@@ -25,7 +25,8 @@ int cli_usage_error(const char *cmd, const char *fmt, ...)
 void cli_warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
 /* Parse a number for option `flag`; rejects trailing junk, NaN, inf and
- * values outside [lo, hi] with a message. Return 0 on success, -1 on error. */
+ * values outside [lo, hi] with a message. Return 0 on success, -1 on error.
+ * (The commands' option tables call them: tools/cli_opts.h.) */
 int cli_parse_double(const char *flag, const char *s, double lo, double hi, double *out);
 int cli_parse_int(const char *flag, const char *s, long lo, long hi, long *out);
 /* Parse "X,Y". */

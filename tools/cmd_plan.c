@@ -1,5 +1,6 @@
 /* trav plan: optimal paths on the maps of `trav sweep` (see trav/plan.h). */
 #include "cli.h"
+#include "cli_opts.h"
 #include "maps.h"
 #include "plan_cli.h"
 #include "plan_layers.h"
@@ -18,64 +19,26 @@
 #include <string.h>
 #include <unistd.h>
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: trav plan --maps MAPS.tif --from X,Y --to X,Y [options] -o PATH.geojson\n"
-            "\n"
-            "Optimal path between two points on the L, E, A maps of `trav sweep` (8 headings).\n"
-            "Coordinates are in the maps' coordinate system (metres); --from and --to must\n"
-            "lie on points with map data (an error names the maps' extent and the nearest\n"
-            "such point).\n"
-            "\n"
-            "options:\n"
-            "  --cost paper|locomotion|weighted  per-point cost (default paper: E~/L~ + A)\n"
-            "  --w-time W --w-energy W --w-wear W weights of the weighted cost (default 1 each):\n"
-            "                                    c = w_time/L~ + w_energy E~ + w_wear A\n"
-            "  --speed V|auto   which speed's maps to use when MAPS has several (default: the\n"
-            "                   first); auto: all of them, the planner picks the speed of\n"
-            "                   every move (the time at each move's own speed)\n"
-            "  --speed-change step|free|fixed  with --speed auto: at most one step up or\n"
-            "                   down the speeds between moves (default), any, or one speed\n"
-            "                   for the whole route\n"
-            "  --risk K         plan on the bounds L - K sL, E + K sE, A + K sA (K >= 0; the\n"
-            "                   maps need their std bands: trav sweep --uncertainty)\n"
-            "  --min-l X        poses whose L bound (L - K sL; L without --risk) is below X\n"
-            "                   are no-go; no route above it: refused, exit 3\n"
-            "  --astar          A* with an admissible heuristic (same cost, fewer expansions)\n"
-            "  --turn-radius R  heading-aware planner respecting a turning radius of R metres\n"
-            "  --vehicle F.ini  heading-aware planner with the turning radius of this vehicle\n"
-            "                   description (6.7 m for vehicles/forwarder.ini); a bare NAME\n"
-            "                   is found as vehicles/NAME.ini in ./, BIN/../share/libtrav/\n"
-            "                   and the installed share directory\n"
-            "  --turn-energy J  the route energy's turning term, J per radian of heading change\n"
-            "                   (default 31000, measured for the built-in forwarder; scaled\n"
-            "                   by friction, weight and bogie and tyre geometry with --vehicle;\n"
-            "                   0 = the maps' straight windows alone, the paper's energy)\n"
-            "  --compare        also plan the locomotion-only path and print the paper's Table 3\n"
-            "                   comparison (max cost, min locomotion, energy and time vs c_loc)\n"
-            "  --clip C         lower clip of L and E (default 0.1)\n"
-            "  -o, --output F   GeoJSON output (FeatureCollection; one LineString per path)\n"
-            "  --points F.csv|F.gpkg  the route's vertices as a point layer for GIS: distance\n"
-            "                   along, x, y, height (--dem), heading, speed, L, E, A, cost\n"
-            "                   (GeoPackage: with the maps' CRS)\n"
-            "  --gpx F.gpx      the route as a GPX track (WGS 84) for field devices\n"
-            "  --dem DEM.tif    heights for --points and --gpx\n"
-            "  --rfc7946        GeoJSON per RFC 7946, for web tools: coordinates in WGS 84\n"
-            "                   longitude, latitude (7 decimals, about 1 cm), no \"crs\"\n"
-            "                   member; the maps need a CRS.  Default: the maps' own\n"
-            "                   coordinates (metres, 3 decimals) with a \"crs\" member\n"
-            "                   naming their EPSG code (read by GDAL and QGIS)\n"
-            "  -h, --help       this text\n"
-            "\n"
-            "Exit status: 0 planned, 1 failed (bad input, no route at all), 2 usage error,\n"
-            "3 refused: no route keeps above the --min-l floor (the message gives the\n"
-            "lowest L bound of the best route without it, and where).\n"
-            "\n"
-            "The FeatureCollection's \"properties\" record the provenance: trav_version,\n"
-            "command, maps (file, SHA-256, CRS, speed) and maps_provenance, the TRAV_*\n"
-            "metadata of the maps (the weights, the terrain, the sweep's command).\n");
-}
+static const char usage_head[] =
+    "usage: trav plan --maps MAPS.tif --from X,Y --to X,Y [options] -o PATH.geojson\n"
+    "\n"
+    "Optimal path between two points on the L, E, A maps of `trav sweep` (8 headings).\n"
+    "Coordinates are in the maps' coordinate system (metres); --from and --to must\n"
+    "lie on points with map data (an error names the maps' extent and the nearest\n"
+    "such point).\n"
+    "\n"
+    "options:\n";
+
+/* After the option lines. */
+static const char usage_tail[] =
+    "\n"
+    "Exit status: 0 planned, 1 failed (bad input, no route at all), 2 usage error,\n"
+    "3 refused: no route keeps above the --min-l floor (the message gives the\n"
+    "lowest L bound of the best route without it, and where).\n"
+    "\n"
+    "The FeatureCollection's \"properties\" record the provenance: trav_version,\n"
+    "command, maps (file, SHA-256, CRS, speed) and maps_provenance, the TRAV_*\n"
+    "metadata of the maps (the weights, the terrain, the sweep's command).\n";
 
 #define MAX_SPEEDS 16
 
@@ -580,118 +543,154 @@ static int setup_wgs84(const char *maps_path, const char *crs_wkt, const char *c
 typedef struct {
     plan_layers lay;
     const char *maps_path, *out;
-    double fx, fy, tx, ty, speed;
+    double from[2], to[2], speed;
     int compare, rfc7946, speed_auto;
+    int have_from, have_to, have_change, have_turn_energy;
+    double veh_turn; /* the vehicle's turning energy (J/rad), from --vehicle */
     trav_plan_params p;
 } plan_opts;
+
+/* --speed V|auto */
+static int parse_speed(const cli_arg *a, void *vo)
+{
+    plan_opts *o = vo;
+    if (!strcmp(a->value, "auto")) o->speed_auto = 1;
+    else if (cli_parse_double("--speed", a->value, 1e-3, 100, &o->speed)) return CLI_USAGE;
+    else o->speed_auto = 0;
+    return 0;
+}
+
+/* --vehicle: its turning radius, and its turning energy unless --turn-energy */
+static int parse_vehicle(const cli_arg *a, void *vo)
+{
+    plan_opts *o = vo;
+    trav_vehicle veh;
+    trav_error verr;
+    char vp[4096]; /* a path, or a bare NAME found as vehicles/NAME.ini */
+    if (cli_find_vehicle(a->value, vp, sizeof vp) != 0)
+        return CLI_FAIL;
+    if (trav_vehicle_load(vp, &veh, &verr) != TRAV_OK)
+        return cli_error("%s", verr.msg);
+    if (trav_vehicle_turn_radius(&veh, &o->p.turn_radius_m) != TRAV_OK)
+        return cli_error("%s: the vehicle cannot turn (no articulation angle)", a->value);
+    fprintf(stderr, "trav plan: %s turns with a radius of %.2f m\n", a->value, o->p.turn_radius_m);
+    if (trav_vehicle_turn_energy(&veh, &o->veh_turn) != TRAV_OK)
+        return cli_error("%s: no turning energy for this vehicle (friction, mass and bogie "
+                         "and tyre sizes must be positive)", a->value);
+    return 0;
+}
+
+static void print_usage(void);
+
+static const cli_enum COSTS[] = {{"paper", TRAV_COST_PAPER},
+                                 {"locomotion", TRAV_COST_LOCOMOTION},
+                                 {"weighted", TRAV_COST_WEIGHTED},
+                                 {NULL, 0}};
+static const cli_enum SPEED_CHANGES[] = {
+    {"step", TRAV_SPEED_STEP}, {"free", TRAV_SPEED_FREE}, {"fixed", TRAV_SPEED_FIXED}, {NULL, 0}};
+
+/* The options, in the order of --help (--maps, --from and --to: the usage line;
+ * the labels leave out the short options -c, -s, -r and -V). */
+#define CLI_OPTS_OF plan_opts
+static const cli_opt OPTS[] = {
+    {CLI_STRING("maps", 'm', maps_path, "MAPS.tif", NULL)},
+    {CLI_XY("from", 'f', from, "X,Y", NULL), CLI_SEEN(have_from)},
+    {CLI_XY("to", 't', to, "X,Y", NULL), CLI_SEEN(have_to)},
+    {CLI_ENUM("cost", 'c', p.cost, COSTS, "unknown cost '%s' (paper, locomotion, weighted)",
+              "paper|locomotion|weighted", "per-point cost (default paper: E~/L~ + A)"),
+     .label = "--cost paper|locomotion|weighted"},
+    {CLI_DOUBLE("w-time", 0, p.w_time, 0, 1e6, "W",
+                "weight of the time in the weighted cost (1):\n"
+                "c = w_time/L~ + w_energy E~ + w_wear A")},
+    {CLI_DOUBLE("w-energy", 0, p.w_energy, 0, 1e6, "W", "weight of the energy (1)")},
+    {CLI_DOUBLE("w-wear", 0, p.w_wear, 0, 1e6, "W", "weight of the wear (1)")},
+    {CLI_CUSTOM("speed", 's', parse_speed, "V|auto",
+                "which speed's maps to use when MAPS has several (default: the\n"
+                "first); auto: all of them, the planner picks the speed of\n"
+                "every move (the time at each move's own speed)"),
+     .label = "--speed V|auto"},
+    {CLI_ENUM("speed-change", 0, p.speed_change, SPEED_CHANGES,
+              "unknown --speed-change '%s' (step, free, fixed)", "step|free|fixed",
+              "with --speed auto: at most one step up or\n"
+              "down the speeds between moves (default), any, or one speed\n"
+              "for the whole route"),
+     CLI_SEEN(have_change)},
+    {CLI_DOUBLE("risk", 0, p.risk_k, 0, 100, "K",
+                "plan on the bounds L - K sL, E + K sE, A + K sA (K >= 0; the\n"
+                "maps need their std bands: trav sweep --uncertainty)")},
+    {CLI_DOUBLE("min-l", 0, p.min_l, 0, 1, "X",
+                "poses whose L bound (L - K sL; L without --risk) is below X\n"
+                "are no-go; no route above it: refused, exit 3")},
+    {CLI_FLAG("astar", 0, p.astar, 1,
+              "A* with an admissible heuristic (same cost, fewer expansions)")},
+    {CLI_DOUBLE("turn-radius", 'r', p.turn_radius_m, 0, 1000, "R",
+                "heading-aware planner respecting a turning radius of R metres"),
+     .label = "--turn-radius R"},
+    {CLI_CUSTOM("vehicle", 'V', parse_vehicle, "F.ini",
+                "heading-aware planner with the turning radius of this vehicle\n"
+                "description (6.7 m for vehicles/forwarder.ini); a bare NAME\n"
+                "is found as vehicles/NAME.ini in ./, BIN/../share/libtrav/\n"
+                "and the installed share directory"),
+     .label = "--vehicle F.ini"},
+    {CLI_DOUBLE("turn-energy", 0, p.turn_j_per_rad, 0, 1e9, "J",
+                "the route energy's turning term, J per radian of heading change\n"
+                "(default 31000, measured for the built-in forwarder; scaled\n"
+                "by friction, weight and bogie and tyre geometry with --vehicle;\n"
+                "0 = the maps' straight windows alone, the paper's energy)"),
+     CLI_SEEN(have_turn_energy)},
+    {CLI_FLAG("compare", 0, compare, 1,
+              "also plan the locomotion-only path and print the paper's Table 3\n"
+              "comparison (max cost, min locomotion, energy and time vs c_loc)")},
+    {CLI_DOUBLE("clip", 0, p.clip_min, 1e-6, 0.999, "C", "lower clip of L and E (default 0.1)")},
+    {CLI_STRING("output", 'o', out, "F",
+                "GeoJSON output (FeatureCollection; one LineString per path)")},
+    {CLI_STRING("points", 0, lay.points, "F.csv|F.gpkg",
+                "the route's vertices as a point layer for GIS: distance\n"
+                "along, x, y, height (--dem), heading, speed, L, E, A, cost\n"
+                "(GeoPackage: with the maps' CRS)")},
+    {CLI_STRING("gpx", 0, lay.gpx, "F.gpx", "the route as a GPX track (WGS 84) for field devices")},
+    {CLI_STRING("dem", 0, lay.dem, "DEM.tif", "heights for --points and --gpx")},
+    {CLI_FLAG("rfc7946", 0, rfc7946, 1,
+              "GeoJSON per RFC 7946, for web tools: coordinates in WGS 84\n"
+              "longitude, latitude (7 decimals, about 1 cm), no \"crs\"\n"
+              "member; the maps need a CRS.  Default: the maps' own\n"
+              "coordinates (metres, 3 decimals) with a \"crs\" member\n"
+              "naming their EPSG code (read by GDAL and QGIS)")},
+    {CLI_HELP('h'), .help = "this text"},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
+static void print_usage(void)
+{
+    fputs(usage_head, stdout);
+    cli_opts_help(stdout, OPTS, 19, 0);
+    fputs(usage_tail, stdout);
+}
 
 /* Parse and check the options into *o: 0 to go on, -1 after --help, else the
  * exit status. */
 static int parse_plan_opts(int argc, char **argv, plan_opts *o)
 {
-    static const struct option opts[] = {
-        {"maps", required_argument, 0, 'm'},   {"from", required_argument, 0, 'f'},
-        {"to", required_argument, 0, 't'},     {"cost", required_argument, 0, 'c'},
-        {"w-time", required_argument, 0, 1},   {"w-energy", required_argument, 0, 2},
-        {"w-wear", required_argument, 0, 3},   {"speed", required_argument, 0, 's'},
-        {"astar", no_argument, 0, 4},          {"turn-radius", required_argument, 0, 'r'},
-        {"compare", no_argument, 0, 5},        {"clip", required_argument, 0, 6},
-        {"vehicle", required_argument, 0, 'V'}, {"rfc7946", no_argument, 0, 7},
-        {"output", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'},
-        {"risk", required_argument, 0, 8},     {"min-l", required_argument, 0, 9},
-        {"speed-change", required_argument, 0, 10},
-        {"points", required_argument, 0, 11},  {"gpx", required_argument, 0, 12},
-        {"dem", required_argument, 0, 13},     {"turn-energy", required_argument, 0, 14},
-        {0, 0, 0, 0}};
-    plan_layers lay = {NULL, NULL, NULL};
-    const char *maps_path = NULL, *out = NULL;
-    double fx = NAN, fy = NAN, tx = NAN, ty = NAN, speed = NAN;
-    int have_from = 0, have_to = 0, compare = 0, rfc7946 = 0, speed_auto = 0, have_change = 0;
-    int have_turn_energy = 0;
-    double veh_turn = NAN; /* the vehicle's turning energy (J/rad), from --vehicle */
-    trav_plan_params p = trav_plan_params_default();
-    int c;
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, ":m:f:t:c:s:r:o:hV:", opts, NULL)) != -1) {
-        switch (c) {
-        case 'm': maps_path = optarg; break;
-        case 'f': if (cli_parse_xy("--from", optarg, &fx, &fy)) return CLI_USAGE; have_from = 1; break;
-        case 't': if (cli_parse_xy("--to", optarg, &tx, &ty)) return CLI_USAGE; have_to = 1; break;
-        case 'c':
-            if (!strcmp(optarg, "paper")) p.cost = TRAV_COST_PAPER;
-            else if (!strcmp(optarg, "locomotion")) p.cost = TRAV_COST_LOCOMOTION;
-            else if (!strcmp(optarg, "weighted")) p.cost = TRAV_COST_WEIGHTED;
-            else return cli_usage_error("plan", "unknown cost '%s' (paper, locomotion, weighted)", optarg);
-            break;
-        case 1: if (cli_parse_double("--w-time", optarg, 0, 1e6, &p.w_time)) return CLI_USAGE; break;
-        case 2: if (cli_parse_double("--w-energy", optarg, 0, 1e6, &p.w_energy)) return CLI_USAGE; break;
-        case 3: if (cli_parse_double("--w-wear", optarg, 0, 1e6, &p.w_wear)) return CLI_USAGE; break;
-        case 's':
-            if (!strcmp(optarg, "auto")) speed_auto = 1;
-            else if (cli_parse_double("--speed", optarg, 1e-3, 100, &speed)) return CLI_USAGE;
-            else speed_auto = 0;
-            break;
-        case 8: if (cli_parse_double("--risk", optarg, 0, 100, &p.risk_k)) return CLI_USAGE; break;
-        case 9: if (cli_parse_double("--min-l", optarg, 0, 1, &p.min_l)) return CLI_USAGE; break;
-        case 10:
-            if (!strcmp(optarg, "step")) p.speed_change = TRAV_SPEED_STEP;
-            else if (!strcmp(optarg, "free")) p.speed_change = TRAV_SPEED_FREE;
-            else if (!strcmp(optarg, "fixed")) p.speed_change = TRAV_SPEED_FIXED;
-            else return cli_usage_error("plan", "unknown --speed-change '%s' (step, free, fixed)", optarg);
-            have_change = 1;
-            break;
-        case 4: p.astar = 1; break;
-        case 'r': if (cli_parse_double("--turn-radius", optarg, 0, 1000, &p.turn_radius_m)) return CLI_USAGE; break;
-        case 5: compare = 1; break;
-        case 7: rfc7946 = 1; break;
-        case 6: if (cli_parse_double("--clip", optarg, 1e-6, 0.999, &p.clip_min)) return CLI_USAGE; break;
-        case 'V': {
-            trav_vehicle veh;
-            trav_error verr;
-            char vp[4096]; /* a path, or a bare NAME found as vehicles/NAME.ini */
-            if (cli_find_vehicle(optarg, vp, sizeof vp) != 0)
-                return CLI_FAIL;
-            if (trav_vehicle_load(vp, &veh, &verr) != TRAV_OK)
-                return cli_error("%s", verr.msg);
-            if (trav_vehicle_turn_radius(&veh, &p.turn_radius_m) != TRAV_OK)
-                return cli_error("%s: the vehicle cannot turn (no articulation angle)", optarg);
-            fprintf(stderr, "trav plan: %s turns with a radius of %.2f m\n", optarg, p.turn_radius_m);
-            if (trav_vehicle_turn_energy(&veh, &veh_turn) != TRAV_OK)
-                return cli_error("%s: no turning energy for this vehicle (friction, mass and bogie "
-                                 "and tyre sizes must be positive)", optarg);
-            break;
-        }
-        case 14:
-            if (cli_parse_double("--turn-energy", optarg, 0, 1e9, &p.turn_j_per_rad)) return CLI_USAGE;
-            have_turn_energy = 1;
-            break;
-        case 'o': out = optarg; break;
-        case 11: lay.points = optarg; break;
-        case 12: lay.gpx = optarg; break;
-        case 13: lay.dem = optarg; break;
-        case 'h': usage(stdout); return -1;
-        case ':': return cli_usage_error("plan", "option %s needs a value", argv[optind - 1]);
-        default: return cli_usage_error("plan", "unknown option %s", argv[optind - 1]);
-        }
-    }
+    static const cli_cmd cmd = {"plan", NULL, OPTS, print_usage, 0};
+    memset(o, 0, sizeof *o);
+    o->from[0] = o->from[1] = o->to[0] = o->to[1] = o->speed = NAN;
+    o->veh_turn = NAN;
+    o->p = trav_plan_params_default();
+    int rc = cli_opts_parse(&cmd, argc, argv, o);
+    if (rc) return rc;
+    trav_plan_params *p = &o->p;
     if (optind < argc) return cli_usage_error("plan", "unexpected argument '%s'", argv[optind]);
-    if (!have_turn_energy && isfinite(veh_turn)) p.turn_j_per_rad = veh_turn;
-    if (!maps_path) return cli_usage_error("plan", "--maps is required");
-    if (!have_from || !have_to) return cli_usage_error("plan", "--from and --to are required");
-    if (!out) return cli_usage_error("plan", "-o PATH.geojson is required");
-    if (p.cost == TRAV_COST_WEIGHTED && p.w_time + p.w_energy + p.w_wear <= 0)
+    if (!o->have_turn_energy && isfinite(o->veh_turn)) p->turn_j_per_rad = o->veh_turn;
+    if (!o->maps_path) return cli_usage_error("plan", "--maps is required");
+    if (!o->have_from || !o->have_to) return cli_usage_error("plan", "--from and --to are required");
+    if (!o->out) return cli_usage_error("plan", "-o PATH.geojson is required");
+    if (p->cost == TRAV_COST_WEIGHTED && p->w_time + p->w_energy + p->w_wear <= 0)
         return cli_usage_error("plan", "--w-time, --w-energy and --w-wear are all 0");
-    if (have_change && !speed_auto)
+    if (o->have_change && !o->speed_auto)
         return cli_usage_error("plan", "--speed-change needs --speed auto");
-    if (lay.dem && !lay.points && !lay.gpx)
+    if (o->lay.dem && !o->lay.points && !o->lay.gpx)
         return cli_usage_error("plan", "--dem gives the heights of --points and --gpx; give one");
-    o->lay = lay;
-    o->maps_path = maps_path;
-    o->out = out;
-    o->fx = fx, o->fy = fy, o->tx = tx, o->ty = ty, o->speed = speed;
-    o->compare = compare, o->rfc7946 = rfc7946, o->speed_auto = speed_auto;
-    o->p = p;
     return 0;
 }
 
@@ -703,7 +702,7 @@ int cmd_plan(int argc, char **argv)
     if (prc) return prc < 0 ? CLI_OK : prc;
     plan_layers lay = o.lay;
     const char *maps_path = o.maps_path, *out = o.out;
-    const double fx = o.fx, fy = o.fy, tx = o.tx, ty = o.ty, speed = o.speed;
+    const double fx = o.from[0], fy = o.from[1], tx = o.to[0], ty = o.to[1], speed = o.speed;
     const int compare = o.compare, rfc7946 = o.rfc7946, speed_auto = o.speed_auto;
     trav_plan_params p = o.p;
     {   /* every output checked before the work */

@@ -1,6 +1,7 @@
 /* trav sim collect | truth | drive: the forwarder simulation (the command,
  * truth and drive; collect in sim_collect.c, validate in cmd_sim_validate.c). */
 #include "cli.h"
+#include "cli_opts.h"
 #include "maps.h"
 #include "raster.h"
 #include "sim_cli.h"
@@ -99,41 +100,6 @@ static void truth_reasons(const trav_truth_stats *S, char *out, size_t n)
     if (!out[0]) snprintf(out, n, "none");
 }
 
-static void truth_usage(void)
-{
-    printf("usage: trav sim truth --terrain T.tif -o TRUTH.tif [options]\n"
-           "  -H, --heading DEG   driving direction, degrees (0 = east, CCW) (0)\n"
-           "  -v, --speed V       target speed, m/s (1.3)\n"
-           "  -S, --spacing S     grid spacing, m; the same grid as trav sweep (1)\n"
-           "      --no-tap        the grid from the terrain's north-west pixel centre, as\n"
-           "                      trav sweep --no-tap (default: pixel edges on multiples of\n"
-           "                      the spacing, as trav sweep's default)\n"
-           "      --start MODE    how the vehicle enters each point's 1 s window (run-up):\n"
-           "                      run-up  spawned --runup m before the point, settled free,\n"
-           "                              driven at the speed as collect drives; the window\n"
-           "                              starts when the articulation joint reaches the point\n"
-           "                      rest    anchored drop, settle, release, one window from rest\n"
-           "                              (the paper's)\n"
-           "                      kick    anchored drop, settle, release at the speed (the\n"
-           "                              protocol before run-up)\n"
-           "      --runup M       run-up length, m, in [1, 50] (6)\n"
-           "      --drift-tol M   run-up: largest lateral offset at the point, m (0.5)\n"
-           "      --per-point     run-up: one spawn per point (default: one drive per grid\n"
-           "                      line along headings on multiples of 45 deg)\n"
-           "      --repeats K     simulate each point K times (1); K >= 2 adds the bands\n"
-           "                      L_std, E_std, A_std (the labels' noise floor)\n"
-           "      --jitter D      offset each repeat's spawn by up to D m (0), seeded\n"
-           "      --seed S        seed of the offsets (0)\n"
-           "  -V, --vehicle F     vehicle description (built-in forwarder)\n"
-           "  -j, --threads N     threads (0 = all); results do not depend on it\n"
-           "  -q, --quiet\n"
-           "Bands L, E, A (the mean over the repeats), then L_std, E_std, A_std when K >= 2.\n"
-           "NaN where the point has no value: its patch is off the terrain, or the vehicle\n"
-           "did not settle, got stuck, overturned, drifted or left the terrain before the\n"
-           "window ended; the counts by reason are printed and stored as TRAV_TRUTH_NAN\n"
-           "(docs/truth.md).\n");
-}
-
 /* The command line of `trav sim truth`. */
 typedef struct {
     const char *terrain, *vpath, *out;
@@ -142,88 +108,87 @@ typedef struct {
     int quiet;
 } truth_opts;
 
-/* --start run-up|rest|kick (and "runup") into *start; 0, or a usage error. */
-static int parse_truth_start(const char *arg, int *start)
+/* --start run-up|rest|kick (and "runup"); 0, or a usage error. */
+static int parse_truth_start(const cli_arg *a, void *vo)
 {
     int k = -1;
     for (int s = 0; s < TRAV_TRUTH_START_COUNT; s++)
-        if (!strcmp(arg, trav_truth_start_name(s))) k = s;
-    if (k < 0 && !strcmp(arg, "runup")) k = TRAV_TRUTH_RUNUP;
+        if (!strcmp(a->value, trav_truth_start_name(s))) k = s;
+    if (k < 0 && !strcmp(a->value, "runup")) k = TRAV_TRUTH_RUNUP;
     if (k < 0)
-        return cli_usage_error("sim truth", "--start '%s': expected run-up, rest or kick", arg);
-    *start = k;
+        return cli_usage_error("sim truth", "--start '%s': expected run-up, rest or kick", a->value);
+    ((truth_opts *)vo)->tp.start = k;
     return 0;
+}
+
+static void truth_usage(void);
+
+/* The options, in the order of --help. */
+#define CLI_OPTS_OF truth_opts
+static const cli_opt TRUTH_OPTS[] = {
+    {CLI_STRING("terrain", 't', terrain, "T.tif", NULL)},
+    {CLI_STRING("output", 'o', out, "TRUTH.tif", NULL)},
+    {CLI_DOUBLE("heading", 'H', hdeg, -3600, 3600, "DEG",
+                "driving direction, degrees (0 = east, CCW) (0)")},
+    {CLI_DOUBLE("speed", 'v', tp.speed_mps, 0.01, 20, "V", "target speed, m/s (1.3)")},
+    {CLI_DOUBLE("spacing", 'S', tp.spacing_m, 0.01, 1e5, "S",
+                "grid spacing, m; the same grid as trav sweep (1)")},
+    {CLI_FLAG("tap", 0, tp.tap, 1, NULL)},
+    {CLI_FLAG("no-tap", 0, tp.tap, 0,
+              "the grid from the terrain's north-west pixel centre, as\n"
+              "trav sweep --no-tap (default: pixel edges on multiples of\n"
+              "the spacing, as trav sweep's default)")},
+    {CLI_CUSTOM("start", 0, parse_truth_start, "MODE",
+                "how the vehicle enters each point's 1 s window (run-up):\n"
+                "run-up  spawned --runup m before the point, settled free,\n"
+                "        driven at the speed as collect drives; the window\n"
+                "        starts when the articulation joint reaches the point\n"
+                "rest    anchored drop, settle, release, one window from rest\n"
+                "        (the paper's)\n"
+                "kick    anchored drop, settle, release at the speed (the\n"
+                "        protocol before run-up)")},
+    {CLI_DOUBLE("runup", 0, tp.runup_m, 1, 50, "M", "run-up length, m, in [1, 50] (6)")},
+    {CLI_DOUBLE("drift-tol", 0, tp.drift_tol_m, 0.01, 10, "M",
+                "run-up: largest lateral offset at the point, m (0.5)")},
+    {CLI_FLAG("per-point", 0, tp.line_drives, 0,
+              "run-up: one spawn per point (default: one drive per grid\n"
+              "line along headings on multiples of 45 deg)")},
+    {CLI_INT("repeats", 0, tp.repeats, 1, 10000, "K",
+             "simulate each point K times (1); K >= 2 adds the bands\n"
+             "L_std, E_std, A_std (the labels' noise floor)")},
+    {CLI_DOUBLE("jitter", 0, tp.jitter_m, 0, 5, "D",
+                "offset each repeat's spawn by up to D m (0), seeded")},
+    {CLI_INT("seed", 0, tp.seed, 0, 0x7fffffffL, "S", "seed of the offsets (0)")},
+    {CLI_STRING("vehicle", 'V', vpath, "F", "vehicle description (built-in forwarder)")},
+    {CLI_INT("threads", 'j', tp.n_threads, 0, 1024, "N",
+             "threads (0 = all); results do not depend on it")},
+    {CLI_FLAG("quiet", 'q', quiet, 1, "")},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
+static void truth_usage(void)
+{
+    printf("usage: trav sim truth --terrain T.tif -o TRUTH.tif [options]\n");
+    cli_opts_help(stdout, TRUTH_OPTS, 22, 1);
+    printf("Bands L, E, A (the mean over the repeats), then L_std, E_std, A_std when K >= 2.\n"
+           "NaN where the point has no value: its patch is off the terrain, or the vehicle\n"
+           "did not settle, got stuck, overturned, drifted or left the terrain before the\n"
+           "window ended; the counts by reason are printed and stored as TRAV_TRUTH_NAN\n"
+           "(docs/truth.md).\n");
 }
 
 /* The options into *o and the checks of the parameters: 0 to go on, -1
  * after --help, else the exit status. */
 static int parse_truth_opts(int argc, char **argv, truth_opts *o)
 {
-    enum { O_START = 1000, O_RUNUP, O_REPEATS, O_JITTER, O_SEED, O_PER_POINT, O_DRIFT, O_TAP,
-           O_NO_TAP };
-    static const struct option opts[] = {
-        {"terrain", required_argument, 0, 't'}, {"vehicle", required_argument, 0, 'V'},
-        {"heading", required_argument, 0, 'H'}, {"speed", required_argument, 0, 'v'},
-        {"spacing", required_argument, 0, 'S'}, {"output", required_argument, 0, 'o'},
-        {"threads", required_argument, 0, 'j'}, {"quiet", no_argument, 0, 'q'},
-        {"start", required_argument, 0, O_START}, {"runup", required_argument, 0, O_RUNUP},
-        {"repeats", required_argument, 0, O_REPEATS}, {"jitter", required_argument, 0, O_JITTER},
-        {"seed", required_argument, 0, O_SEED}, {"per-point", no_argument, 0, O_PER_POINT},
-        {"drift-tol", required_argument, 0, O_DRIFT}, {"tap", no_argument, 0, O_TAP},
-        {"no-tap", no_argument, 0, O_NO_TAP},
-        {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
+    static const cli_cmd cmd = {"sim truth", NULL, TRUTH_OPTS, truth_usage, 0};
     memset(o, 0, sizeof *o);
     trav_truth_params *tp = &o->tp;
     *tp = trav_truth_params_default();
-    int c;
-    long lv;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "t:V:H:v:S:o:j:qh", opts, NULL)) != -1) {
-        switch (c) {
-        case 't': o->terrain = optarg; break;
-        case 'V': o->vpath = optarg; break;
-        case 'H':
-            if (cli_parse_double("--heading", optarg, -3600, 3600, &o->hdeg)) return CLI_USAGE;
-            break;
-        case 'v':
-            if (cli_parse_double("--speed", optarg, 0.01, 20, &tp->speed_mps)) return CLI_USAGE;
-            break;
-        case 'S':
-            if (cli_parse_double("--spacing", optarg, 0.01, 1e5, &tp->spacing_m)) return CLI_USAGE;
-            break;
-        case 'o': o->out = optarg; break;
-        case 'j':
-            if (cli_parse_int("--threads", optarg, 0, 1024, &lv)) return CLI_USAGE;
-            tp->n_threads = (int)lv;
-            break;
-        case 'q': o->quiet = 1; break;
-        case O_TAP: tp->tap = 1; break;
-        case O_NO_TAP: tp->tap = 0; break;
-        case O_START:
-            if (parse_truth_start(optarg, &tp->start)) return CLI_USAGE;
-            break;
-        case O_RUNUP:
-            if (cli_parse_double("--runup", optarg, 1, 50, &tp->runup_m)) return CLI_USAGE;
-            break;
-        case O_REPEATS:
-            if (cli_parse_int("--repeats", optarg, 1, 10000, &lv)) return CLI_USAGE;
-            tp->repeats = (int)lv;
-            break;
-        case O_JITTER:
-            if (cli_parse_double("--jitter", optarg, 0, 5, &tp->jitter_m)) return CLI_USAGE;
-            break;
-        case O_SEED:
-            if (cli_parse_int("--seed", optarg, 0, 0x7fffffffL, &lv)) return CLI_USAGE;
-            tp->seed = (uint64_t)lv;
-            break;
-        case O_PER_POINT: tp->line_drives = 0; break;
-        case O_DRIFT:
-            if (cli_parse_double("--drift-tol", optarg, 0.01, 10, &tp->drift_tol_m)) return CLI_USAGE;
-            break;
-        case 'h': truth_usage(); return -1;
-        default: return cli_usage_error("sim truth", "bad option");
-        }
-    }
+    int rc = cli_opts_parse(&cmd, argc, argv, o);
+    if (rc) return rc;
     if (optind < argc) return cli_usage_error("sim truth", "unexpected argument '%s'", argv[optind]);
     if (!o->out) return cli_usage_error("sim truth", "-o/--output is required");
     if (!o->terrain) return cli_usage_error("sim truth", "--terrain is required");

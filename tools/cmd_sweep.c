@@ -2,11 +2,12 @@
  * the command line (help, options, checks) and main; the work is in
  * tools/sweep_*.c (tools/sweep_cli.h). */
 #include "cli.h"
+#include "cli_opts.h"
 #include "sweep_cli.h"
 #include "sweep_tiles.h"
 #include "fingerprint_state.h"
 
-#include <getopt.h>
+#include <getopt.h> /* optind */
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -15,7 +16,7 @@
 
 #define CMD "sweep"
 
-static const char usage_text[] =
+static const char usage_head[] =
     "usage: trav sweep --terrain DEM.tif [--weights W.trvw] [--speed 1.3[,V2...]]\n"
     "                  [--headings 8 | --heading-deg A[,B...]] [--spacing 1.0]\n"
     "                  [--region XMIN,XMAX,YMIN,YMAX | --region-edges ...] [--no-tap]\n"
@@ -32,92 +33,10 @@ static const char usage_text[] =
     "Runs the traversability network at every point of a grid, for every heading\n"
     "and speed, and writes the L, E, A maps as one multi-band float32 GeoTIFF on\n"
     "the terrain's georeference (pixel = sample point).\n"
-    "\n"
-    "  --terrain DEM.tif   heightmap: any GDAL raster, north-up, heights in metres\n"
-    "                      in a projected CRS in metres (checks: docs/inputs.md)\n"
-    "  --band N            band of the DEM (a DEM with several bands needs it)\n"
-    "  --nodata refuse     (default) nodata/NaN cells in the DEM are an error\n"
-    "  --nodata mask       holes are allowed: every point whose 10 x 5 m patch\n"
-    "                      touches a hole is nodata (NaN) in the maps (for that\n"
-    "                      heading), the rest is computed as usual\n"
-    "  --weights W.trvw    network weights: a file, or a NAME in the weights\n"
-    "                      directories; default $TRAV_WEIGHTS, else\n"
-    "                      trav-default.trvw from ./weights/, BIN/../share/libtrav/\n"
-    "                      weights/, @SHARE@/weights/\n"
-    "  --speed V[,V...]    target speeds in m/s (1.3); outside the trained range\n"
-    "                      the network extrapolates and a warning is printed\n"
-    "  --headings N        N headings k * 360/N deg (8: 0, 45, ..., 315)\n"
-    "  --heading-deg LIST  explicit headings in degrees\n"
-    "                      (headings: 0 = east, counter-clockwise, 90 = north)\n"
-    "  --spacing S         point spacing in metres (1.0): the pixel centres of an\n"
-    "                      S-metre raster over the terrain, the grid `trav sim truth`\n"
-    "                      uses, so maps and ground truth align\n"
-    "  --region X0,X1,Y0,Y1  only this part of the terrain, in map coordinates (m),\n"
-    "                      inside the DEM's pixel centres (`trav terrain info`'s\n"
-    "                      extent_m); the maps' pixel edges start at X0 and Y1\n"
-    "  --region-edges X0,X1,Y0,Y1  the same in pixel-edge bounds, as gdalinfo and\n"
-    "                      rasterio report them (clipped to the pixel centres)\n"
-    "  --no-tap            lay the pixels from the north-west corner of the terrain's\n"
-    "                      pixel centres (or of --region) as given; by default\n"
-    "                      (--tap) the maps' pixel edges lie on multiples of the\n"
-    "                      spacing, like gdalwarp -tap, so maps stack with other\n"
-    "                      rasters (the grid shrinks to the whole pixels inside)\n"
-    "  --threads N         OpenMP threads (0 = all)\n"
-    "  --raw               do not clamp outputs to [0, 1]\n"
-    "  --uncertainty       also write a standard-deviation band per map (\"L_std\n"
-    "                      h=45deg v=1.30\"): the spread of the deep ensemble the\n"
-    "                      weights record (ensemble.members, next to them), scaled\n"
-    "                      so that +-2 std covers 90 % of the validation records;\n"
-    "                      untiled sweeps only (docs/uncertainty.md)\n"
-    "  --ensemble W2,W3    the other networks of the ensemble, as files\n"
-    "  --exact             sample every patch on its own (the reference path, as\n"
-    "                      trav_patch_sample and the Python API do)\n"
-    "  --snap              rotated-grid sampling for every heading: each point is\n"
-    "                      evaluated at the nearest pose of its heading's grid of\n"
-    "                      patch cells (at most 0.078 m along and across the\n"
-    "                      heading): faster sampling, an approximation (error in\n"
-    "                      docs/sweeps.md)\n"
-    "                      Default: rotated-grid sampling only where it is exact\n"
-    "                      (headings k * 90 deg with a spacing a multiple of\n"
-    "                      0.15625 m, e.g. 0.625, 1.25, 2.5 m; outputs within 1e-5\n"
-    "                      of --exact), per-patch sampling elsewhere.\n"
-    "                      With a trav-cnn-2 (dense) network, the points a rotated\n"
-    "                      grid serves share its convolutions: the same outputs\n"
-    "                      (within 1e-5), 2-5x faster; so --snap is the fast\n"
-    "                      mode there (--weights weights/trav-fast.trvw: the\n"
-    "                      fastest, about 10x the default sweep).  trav-cnn-1\n"
-    "                      (the paper's network) runs per patch always\n"
-    "                      (docs/sweeps.md says why).\n"
-    "  -q, --quiet         no progress or summary on stderr (warnings still)\n"
-    "  --verbose           per-tile details and the peak memory on stderr\n"
-    "  -o MAPS.tif         output\n"
-    "  --cog               write a Cloud-Optimized GeoTIFF (GDAL's COG driver:\n"
-    "                      overviews by averaging, 512 x 512 blocks, DEFLATE)\n"
-    "  --co NAME=VALUE     a GDAL creation option (repeatable), over trav's\n"
-    "                      defaults: of the GTiff driver (e.g. COMPRESS=ZSTD), or\n"
-    "                      with --cog of the COG driver (e.g. BLOCKSIZE=256)\n"
-    "  --info              print what the weights file records and exit\n"
-    "  --info MAPS.tif     print a map's layout (blocks, compression, overviews)\n"
-    "                      and its provenance metadata, and exit\n"
-    "\n"
-    "Rasters larger than memory (see docs/sweeps.md):\n"
-    "  --tile-size N       points per tile side (default: the whole grid when it\n"
-    "                      fits --max-memory-mb, else the largest multiple of 256\n"
-    "                      that does); each tile reads only its DEM window plus a\n"
-    "                      5.6 m halo.  The maps are bit-identical to an untiled\n"
-    "                      sweep (a warning says when the spacing or georeference\n"
-    "                      cannot guarantee it).  Multiples of 256 keep the\n"
-    "                      output's blocks aligned.\n"
-    "  --max-memory-mb M   memory budget for the automatic tile size (2048)\n"
-    "  --part I/N          compute only the tiles with index % N == I (row-major,\n"
-    "                      from 0) into a partial MAPS.tif (the other tiles empty);\n"
-    "                      `trav sweep merge` joins the N parts.  Give every part\n"
-    "                      the same options (and --tile-size); merge checks the\n"
-    "                      terrain's and the options' fingerprints.  --cog goes\n"
-    "                      to merge, which writes the final file (--co to both).\n"
-    "  --resume            with --part: when MAPS.tif already holds this part of\n"
-    "                      this sweep (same terrain, options, tiles, version) and\n"
-    "                      its tiles read back, skip it (exit 0); else compute it\n"
+    "\n";
+
+/* After the option lines. */
+static const char usage_tail[] =
     "\n"
     "The maps carry their provenance as GDAL metadata (gdalinfo shows it):\n"
     "TRAV_VERSION, TRAV_COMMAND, TRAV_SPEEDS (TRAV_SPEED_UNIT m/s),\n"
@@ -137,49 +56,6 @@ static const char usage_text[] =
     "\n"
     "Exit status: 0 ok, 1 failure (bad input file, interrupted, ...), 2 bad command line.\n";
 
-/* The help text, with the compiled-in share directory in place of @SHARE@. */
-static void print_usage(void)
-{
-    const char *at = strstr(usage_text, "@SHARE@");
-    if (!at) {
-        fputs(usage_text, stdout);
-        return;
-    }
-    fwrite(usage_text, 1, (size_t)(at - usage_text), stdout);
-    fputs(cli_share_dir(), stdout);
-    fputs(at + 7, stdout);
-}
-
-/* "A,B,C": every element a number (an empty one, as in "1,,2", is an error). */
-static int parse_list(const char *flag, const char *s, double lo, double hi, double *out,
-                      int max, int *n)
-{
-    char buf[2048];
-    if (strlen(s) >= sizeof buf)
-        return cli_usage_error(CMD, "%s: list too long", flag), -1;
-    strcpy(buf, s);
-    *n = 0;
-    char *t = buf;
-    for (;;) {
-        char *comma = strchr(t, ',');
-        if (comma)
-            *comma = 0;
-        if (!*t)
-            return cli_usage_error(CMD, "%s '%s': empty element (%s)", flag, s,
-                                   *n == 0 && !comma ? "no value" : "two commas, or a comma at "
-                                                                    "an end"),
-                   -1;
-        if (*n >= max)
-            return cli_usage_error(CMD, "%s: at most %d values", flag, max), -1;
-        if (cli_parse_double(flag, t, lo, hi, &out[*n]) != 0)
-            return -1;
-        (*n)++;
-        if (!comma)
-            break;
-        t = comma + 1;
-    }
-    return 0;
-}
 
 int sweep_add_co(const char *cmd, const char **co, int *nco, const char *arg)
 {
@@ -269,76 +145,225 @@ typedef struct {
     double spacing, region[4];
 } sweep_opts;
 
-enum { O_TERRAIN = 256, O_BAND, O_WEIGHTS, O_SPEED, O_HEADINGS, O_HEADING_DEG, O_SPACING,
-       O_REGION, O_THREADS, O_RAW, O_QUIET, O_INFO, O_HELP, O_TILE, O_MAXMEM, O_PART,
-       O_VERBOSE, O_DUMP, O_NODATA, O_REGION_EDGES, O_TAP, O_COG, O_CO, O_RESUME, O_EXACT,
-       O_SNAP, O_UNCERTAINTY, O_ENSEMBLE, O_NO_TAP };
-
-static const struct option lopts[] = {
-    {"terrain", required_argument, NULL, O_TERRAIN},
-    {"band", required_argument, NULL, O_BAND},
-    {"nodata", required_argument, NULL, O_NODATA},
-    {"weights", required_argument, NULL, O_WEIGHTS},
-    {"speed", required_argument, NULL, O_SPEED},
-    {"headings", required_argument, NULL, O_HEADINGS},
-    {"heading-deg", required_argument, NULL, O_HEADING_DEG},
-    {"spacing", required_argument, NULL, O_SPACING},
-    {"region", required_argument, NULL, O_REGION},
-    {"region-edges", required_argument, NULL, O_REGION_EDGES},
-    {"tap", no_argument, NULL, O_TAP},
-    {"no-tap", no_argument, NULL, O_NO_TAP},
-    {"threads", required_argument, NULL, O_THREADS},
-    {"raw", no_argument, NULL, O_RAW},
-    {"exact", no_argument, NULL, O_EXACT},
-    {"snap", no_argument, NULL, O_SNAP},
-    {"uncertainty", no_argument, NULL, O_UNCERTAINTY},
-    {"ensemble", required_argument, NULL, O_ENSEMBLE},
-    {"quiet", no_argument, NULL, O_QUIET},
-    {"verbose", no_argument, NULL, O_VERBOSE},
-    {"info", no_argument, NULL, O_INFO},
-    {"help", no_argument, NULL, O_HELP},
-    {"tile-size", required_argument, NULL, O_TILE},
-    {"max-memory-mb", required_argument, NULL, O_MAXMEM},
-    {"part", required_argument, NULL, O_PART},
-    {"dump-raw", required_argument, NULL, O_DUMP}, /* testing aid (docs/sweeps.md) */
-    {"cog", no_argument, NULL, O_COG},
-    {"co", required_argument, NULL, O_CO},
-    {"resume", no_argument, NULL, O_RESUME},
-    {"output", required_argument, NULL, 'o'},
-    {NULL, 0, NULL, 0},
-};
-
-/* --nodata refuse|mask */
-static int parse_nodata(const char *arg, int *nodata)
+/* Repeated speeds or headings would make bands with the same description. */
+static int speeds_unique(const cli_arg *a, void *vo)
 {
-    if (strcmp(arg, "refuse") == 0)
-        *nodata = RASTER_NODATA_REFUSE;
-    else if (strcmp(arg, "mask") == 0)
-        *nodata = RASTER_NODATA_MASK;
-    else
-        return cli_usage_error(CMD, "--nodata '%s': give refuse (the default: holes "
-                               "in the DEM are an error) or mask (patches touching "
-                               "a hole are nodata)", arg);
+    (void)a;
+    const sweep_opts *o = vo;
+    return check_unique("--speed", o->speeds, o->nspeeds, 0);
+}
+
+static int headings_unique(const cli_arg *a, void *vo)
+{
+    (void)a;
+    const sweep_opts *o = vo;
+    return check_unique("--heading-deg", o->headings_deg, o->nhdeg, 1);
+}
+
+/* --headings N after --heading-deg: the last one given counts */
+static int headings_n(const cli_arg *a, void *vo)
+{
+    (void)a;
+    ((sweep_opts *)vo)->nhdeg = 0;
     return 0;
 }
 
-/* --region / --region-edges XMIN,XMAX,YMIN,YMAX (c says which) */
-static int parse_region(sweep_opts *o, int c, const char *arg)
+/* --region / --region-edges XMIN,XMAX,YMIN,YMAX (a->opt says which) */
+static int parse_region(const cli_arg *a, void *vo)
 {
-    const char *flag = c == O_REGION ? "--region" : "--region-edges";
+    sweep_opts *o = vo;
+    const int edges = !strcmp(a->opt->name, "region-edges");
+    const char *flag = edges ? "--region-edges" : "--region";
     int n;
-    if (o->have_region && o->region_edges != (c == O_REGION_EDGES))
+    if (o->have_region && o->region_edges != edges)
         return cli_usage_error(CMD, "give either --region or --region-edges");
-    if (parse_list(flag, arg, -1e12, 1e12, o->region, 4, &n)) return CLI_USAGE;
+    if (cli_parse_list(CMD, flag, a->value, -1e12, 1e12, o->region, 4, &n)) return CLI_USAGE;
     if (n != 4)
         return cli_usage_error(CMD, "%s needs XMIN,XMAX,YMIN,YMAX (4 numbers, got %d)",
                                flag, n);
     if (!(o->region[0] < o->region[1]) || !(o->region[2] < o->region[3]))
         return cli_usage_error(CMD, "%s %s: XMIN must be below XMAX and YMIN below "
-                               "YMAX", flag, arg);
+                               "YMAX", flag, a->value);
     o->have_region = 1;
-    o->region_edges = c == O_REGION_EDGES;
+    o->region_edges = edges;
     return 0;
+}
+
+static int parse_tile(const cli_arg *a, void *vo)
+{
+    if (cli_parse_int("--tile-size", a->value, 1, SWEEP_TILE_MAX, &((sweep_opts *)vo)->tile))
+        return cli_usage_error(CMD, "--tile-size is points per tile side, 1..%d",
+                               SWEEP_TILE_MAX);
+    return 0;
+}
+
+static int parse_part(const cli_arg *a, void *vo)
+{
+    sweep_opts *o = vo;
+    trav_error perr;
+    if (sweep_parse_part(a->value, &o->part_i, &o->part_n, &perr))
+        return cli_usage_error(CMD, "%s", perr.msg);
+    return 0;
+}
+
+static int parse_co(const cli_arg *a, void *vo)
+{
+    sweep_opts *o = vo;
+    return sweep_add_co(CMD, o->co, &o->nco, a->value) ? CLI_USAGE : 0;
+}
+
+static void print_usage(void);
+
+static const cli_enum NODATA[] = {
+    {"refuse", RASTER_NODATA_REFUSE}, {"mask", RASTER_NODATA_MASK}, {NULL, 0}};
+
+/* The options, in the order of --help (a row without help text is not
+ * listed: --tap, the default, and the testing aid --dump-raw, docs/sweeps.md). */
+#define CLI_OPTS_OF sweep_opts
+static const cli_opt OPTS[] = {
+    {CLI_STRING("terrain", 0, terrain, "DEM.tif",
+                "heightmap: any GDAL raster, north-up, heights in metres\n"
+                "in a projected CRS in metres (checks: docs/inputs.md)")},
+    {CLI_INT("band", 0, band, 1, 65535, "N",
+             "band of the DEM (a DEM with several bands needs it)")},
+    {CLI_ENUM("nodata", 0, nodata, NODATA,
+              "--nodata '%s': give refuse (the default: holes in the DEM are an error) or "
+              "mask (patches touching a hole are nodata)",
+              "refuse", "(default) nodata/NaN cells in the DEM are an error")},
+    {CLI_NOTE("--nodata mask", "holes are allowed: every point whose 10 x 5 m patch\n"
+                               "touches a hole is nodata (NaN) in the maps (for that\n"
+                               "heading), the rest is computed as usual")},
+    {CLI_STRING("weights", 0, weights, "W.trvw",
+                "network weights: a file, or a NAME in the weights\n"
+                "directories; default $TRAV_WEIGHTS, else\n"
+                "trav-default.trvw from ./weights/, BIN/../share/libtrav/\n"
+                "weights/, @SHARE@/weights/")},
+    {CLI_LIST("speed", 0, speeds, nspeeds, TRAV_SWEEP_MAX_SPEEDS, 1e-3, 100.0, "V[,V...]",
+              "target speeds in m/s (1.3); outside the trained range\n"
+              "the network extrapolates and a warning is printed"),
+     .fn = speeds_unique},
+    {CLI_INT("headings", 0, nhead, 1, TRAV_SWEEP_MAX_HEADINGS, "N",
+             "N headings k * 360/N deg (8: 0, 45, ..., 315)"),
+     .fn = headings_n},
+    {CLI_LIST("heading-deg", 0, headings_deg, nhdeg, TRAV_SWEEP_MAX_HEADINGS, -3600.0, 3600.0,
+              "LIST",
+              "explicit headings in degrees\n"
+              "(headings: 0 = east, counter-clockwise, 90 = north)"),
+     .fn = headings_unique},
+    {CLI_DOUBLE("spacing", 0, spacing, 1e-3, 1e5, "S",
+                "point spacing in metres (1.0): the pixel centres of an\n"
+                "S-metre raster over the terrain, the grid `trav sim truth`\n"
+                "uses, so maps and ground truth align")},
+    {CLI_CUSTOM("region", 0, parse_region, "X0,X1,Y0,Y1",
+                "only this part of the terrain, in map coordinates (m),\n"
+                "inside the DEM's pixel centres (`trav terrain info`'s\n"
+                "extent_m); the maps' pixel edges start at X0 and Y1")},
+    {CLI_CUSTOM("region-edges", 0, parse_region, "X0,X1,Y0,Y1",
+                "the same in pixel-edge bounds, as gdalinfo and\n"
+                "rasterio report them (clipped to the pixel centres)")},
+    {CLI_FLAG("tap", 0, tap, 1, NULL)},
+    {CLI_FLAG("no-tap", 0, tap, 0,
+              "lay the pixels from the north-west corner of the terrain's\n"
+              "pixel centres (or of --region) as given; by default\n"
+              "(--tap) the maps' pixel edges lie on multiples of the\n"
+              "spacing, like gdalwarp -tap, so maps stack with other\n"
+              "rasters (the grid shrinks to the whole pixels inside)")},
+    {CLI_INT("threads", 0, threads, 0, 1024, "N", "OpenMP threads (0 = all)")},
+    {CLI_FLAG("raw", 0, raw, 1, "do not clamp outputs to [0, 1]")},
+    {CLI_FLAG("uncertainty", 0, uncertainty, 1,
+              "also write a standard-deviation band per map (\"L_std\n"
+              "h=45deg v=1.30\"): the spread of the deep ensemble the\n"
+              "weights record (ensemble.members, next to them), scaled\n"
+              "so that +-2 std covers 90 % of the validation records;\n"
+              "untiled sweeps only (docs/uncertainty.md)")},
+    {CLI_STRING("ensemble", 0, ensemble, "W2,W3",
+                "the other networks of the ensemble, as files")},
+    {CLI_FLAG("exact", 0, sampling, TRAV_SWEEP_SAMPLING_PATCH,
+              "sample every patch on its own (the reference path, as\n"
+              "trav_patch_sample and the Python API do)"),
+     CLI_SEEN(n_sampling_opts)},
+    {CLI_FLAG("snap", 0, sampling, TRAV_SWEEP_SAMPLING_SNAP,
+              "rotated-grid sampling for every heading: each point is\n"
+              "evaluated at the nearest pose of its heading's grid of\n"
+              "patch cells (at most 0.078 m along and across the\n"
+              "heading): faster sampling, an approximation (error in\n"
+              "docs/sweeps.md)\n"
+              "Default: rotated-grid sampling only where it is exact\n"
+              "(headings k * 90 deg with a spacing a multiple of\n"
+              "0.15625 m, e.g. 0.625, 1.25, 2.5 m; outputs within 1e-5\n"
+              "of --exact), per-patch sampling elsewhere.\n"
+              "With a trav-cnn-2 (dense) network, the points a rotated\n"
+              "grid serves share its convolutions: the same outputs\n"
+              "(within 1e-5), 2-5x faster; so --snap is the fast\n"
+              "mode there (--weights weights/trav-fast.trvw: the\n"
+              "fastest, about 10x the default sweep).  trav-cnn-1\n"
+              "(the paper's network) runs per patch always\n"
+              "(docs/sweeps.md says why)."),
+     CLI_SEEN(n_sampling_opts)},
+    {CLI_FLAG("quiet", 'q', quiet, 1, "no progress or summary on stderr (warnings still)")},
+    {CLI_FLAG("verbose", 0, verbose, 1, "per-tile details and the peak memory on stderr")},
+    {CLI_STRING("output", 'o', outp, "MAPS.tif", "output"), .label = "-o MAPS.tif"},
+    {CLI_FLAG("cog", 0, cog, 1,
+              "write a Cloud-Optimized GeoTIFF (GDAL's COG driver:\n"
+              "overviews by averaging, 512 x 512 blocks, DEFLATE)")},
+    {CLI_CUSTOM("co", 0, parse_co, "NAME=VALUE",
+                "a GDAL creation option (repeatable), over trav's\n"
+                "defaults: of the GTiff driver (e.g. COMPRESS=ZSTD), or\n"
+                "with --cog of the COG driver (e.g. BLOCKSIZE=256)")},
+    {CLI_FLAG("info", 0, info, 1, "print what the weights file records and exit")},
+    {CLI_NOTE("--info MAPS.tif", "print a map's layout (blocks, compression, overviews)\n"
+                                 "and its provenance metadata, and exit")},
+    {CLI_NOTE(NULL, "\nRasters larger than memory (see docs/sweeps.md):")},
+    {CLI_CUSTOM("tile-size", 0, parse_tile, "N",
+                "points per tile side (default: the whole grid when it\n"
+                "fits --max-memory-mb, else the largest multiple of 256\n"
+                "that does); each tile reads only its DEM window plus a\n"
+                "5.6 m halo.  The maps are bit-identical to an untiled\n"
+                "sweep (a warning says when the spacing or georeference\n"
+                "cannot guarantee it).  Multiples of 256 keep the\n"
+                "output's blocks aligned.")},
+    {CLI_INT("max-memory-mb", 0, maxmem, 64, 1L << 24, "M",
+             "memory budget for the automatic tile size (2048)")},
+    {CLI_CUSTOM("part", 0, parse_part, "I/N",
+                "compute only the tiles with index % N == I (row-major,\n"
+                "from 0) into a partial MAPS.tif (the other tiles empty);\n"
+                "`trav sweep merge` joins the N parts.  Give every part\n"
+                "the same options (and --tile-size); merge checks the\n"
+                "terrain's and the options' fingerprints.  --cog goes\n"
+                "to merge, which writes the final file (--co to both).")},
+    {CLI_FLAG("resume", 0, resume, 1,
+              "with --part: when MAPS.tif already holds this part of\n"
+              "this sweep (same terrain, options, tiles, version) and\n"
+              "its tiles read back, skip it (exit 0); else compute it")},
+    {CLI_STRING("dump-raw", 0, dump, "F", NULL)}, /* testing aid (docs/sweeps.md) */
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
+static const cli_cmd SWEEP_CMD = {CMD, NULL, OPTS, print_usage, 0};
+
+/* The help text, with the compiled-in share directory in place of @SHARE@. */
+static void print_usage(void)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&text, &len);
+    if (!f)
+        return;
+    fputs(usage_head, f);
+    cli_opts_help(f, OPTS, 22, 0);
+    fputs(usage_tail, f);
+    fclose(f);
+    const char *at = strstr(text, "@SHARE@");
+    if (at) {
+        fwrite(text, 1, (size_t)(at - text), stdout);
+        fputs(cli_share_dir(), stdout);
+        fputs(at + 7, stdout);
+    } else {
+        fputs(text, stdout);
+    }
+    free(text);
 }
 
 /* The options into *o: 0 to go on (optind at the first operand), -1 after
@@ -354,85 +379,10 @@ static int parse_opts(int argc, char **argv, sweep_opts *o)
     o->sampling = TRAV_SWEEP_SAMPLING_AUTO;
     o->spacing = 1.0;
     o->tap = 1; /* target-aligned pixels by default (docs/inputs.md) */
-    optind = 0;
-    opterr = 0;
-    int c;
-    while ((c = getopt_long(argc, argv, ":o:qh", lopts, NULL)) != -1) {
-        trav_error perr;
-        switch (c) {
-        case O_TERRAIN: o->terrain = optarg; break;
-        case O_BAND:
-            if (cli_parse_int("--band", optarg, 1, 65535, &o->band)) return CLI_USAGE;
-            break;
-        case O_NODATA:
-            if (parse_nodata(optarg, &o->nodata)) return CLI_USAGE;
-            break;
-        case O_WEIGHTS: o->weights = optarg; break;
-        case O_SPEED:
-            if (parse_list("--speed", optarg, 1e-3, 100.0, o->speeds, TRAV_SWEEP_MAX_SPEEDS,
-                           &o->nspeeds) ||
-                check_unique("--speed", o->speeds, o->nspeeds, 0))
-                return CLI_USAGE;
-            break;
-        case O_HEADINGS:
-            if (cli_parse_int("--headings", optarg, 1, TRAV_SWEEP_MAX_HEADINGS, &o->nhead))
-                return CLI_USAGE;
-            o->nhdeg = 0;
-            break;
-        case O_HEADING_DEG:
-            if (parse_list("--heading-deg", optarg, -3600.0, 3600.0, o->headings_deg,
-                           TRAV_SWEEP_MAX_HEADINGS, &o->nhdeg) ||
-                check_unique("--heading-deg", o->headings_deg, o->nhdeg, 1))
-                return CLI_USAGE;
-            break;
-        case O_SPACING:
-            if (cli_parse_double("--spacing", optarg, 1e-3, 1e5, &o->spacing)) return CLI_USAGE;
-            break;
-        case O_REGION:
-        case O_REGION_EDGES:
-            if (parse_region(o, c, optarg)) return CLI_USAGE;
-            break;
-        case O_TAP: o->tap = 1; break;
-        case O_NO_TAP: o->tap = 0; break;
-        case O_THREADS:
-            if (cli_parse_int("--threads", optarg, 0, 1024, &o->threads)) return CLI_USAGE;
-            break;
-        case O_TILE:
-            if (cli_parse_int("--tile-size", optarg, 1, SWEEP_TILE_MAX, &o->tile))
-                return cli_usage_error(CMD, "--tile-size is points per tile side, 1..%d",
-                                       SWEEP_TILE_MAX);
-            break;
-        case O_MAXMEM:
-            if (cli_parse_int("--max-memory-mb", optarg, 64, 1L << 24, &o->maxmem))
-                return CLI_USAGE;
-            break;
-        case O_PART:
-            if (sweep_parse_part(optarg, &o->part_i, &o->part_n, &perr))
-                return cli_usage_error(CMD, "%s", perr.msg);
-            break;
-        case O_DUMP: o->dump = optarg; break;
-        case O_COG: o->cog = 1; break;
-        case O_RESUME: o->resume = 1; break;
-        case O_CO:
-            if (sweep_add_co(CMD, o->co, &o->nco, optarg)) return CLI_USAGE;
-            break;
-        case O_RAW: o->raw = 1; break;
-        case O_EXACT: o->sampling = TRAV_SWEEP_SAMPLING_PATCH; o->n_sampling_opts++; break;
-        case O_SNAP: o->sampling = TRAV_SWEEP_SAMPLING_SNAP; o->n_sampling_opts++; break;
-        case O_UNCERTAINTY: o->uncertainty = 1; break;
-        case O_ENSEMBLE: o->ensemble = optarg; o->uncertainty = 1; break;
-        case 'q':
-        case O_QUIET: o->quiet = 1; break;
-        case O_VERBOSE: o->verbose = 1; break;
-        case O_INFO: o->info = 1; break;
-        case 'o': o->outp = optarg; break;
-        case 'h':
-        case O_HELP: print_usage(); return -1;
-        case ':': return cli_usage_error(CMD, "option '%s' needs a value", argv[optind - 1]);
-        default: return cli_usage_error(CMD, "unknown option '%s'", argv[optind - 1]);
-        }
-    }
-    return 0;
+    int rc = cli_opts_parse(&SWEEP_CMD, argc, argv, o);
+    if (o->ensemble)
+        o->uncertainty = 1; /* --ensemble implies --uncertainty */
+    return rc;
 }
 
 /* The checks of a sweep's options that need no file, and the outputs before

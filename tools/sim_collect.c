@@ -1,6 +1,7 @@
 /* trav sim collect: the paper's data collection (random spawns, straight
  * driving -> .trd), resumable (tools/sim_cli.h). */
 #include "cli.h"
+#include "cli_opts.h"
 #include <trav/validate.h>
 #include "raster.h"
 #include "sim_cli.h"
@@ -261,33 +262,6 @@ static int scan_existing(const char *path, const trav_collect_params *cp, resume
     return CLI_OK;
 }
 
-static void collect_usage(void)
-{
-    printf("usage: trav sim collect --terrain T.tif -o D.trd [options]\n"
-           "  -t, --terrain T      heightmap (any GDAL raster)\n"
-           "  -o, --output D.trd   dataset (chunked, zlib, CRC per chunk)\n"
-           "  -V, --vehicle F.ini  vehicle description (default: built-in forwarder)\n"
-           "  -n, --vehicles N     vehicles on the terrain (20)\n"
-           "  -d, --duration S     simulated seconds per vehicle (500)\n"
-           "  -s, --seed S         master seed (1)\n"
-           "      --speed-min V    target speeds U[min, max] (0.07, 2.69 m/s)\n"
-           "      --speed-max V\n"
-           "      --max-spawn S    end a spawn after S s (0 = never)\n"
-           "  -j, --threads N      threads (0 = all cores); results do not depend on it\n"
-           "      --checkpoint S   make the records so far crash-safe (flush + fsync)\n"
-           "                       every S simulated s per vehicle (10; 0 = only\n"
-           "                       full chunks); the records do not depend on it\n"
-           "  -r, --resume         continue an interrupted run of the same command: each\n"
-           "                       vehicle goes on, with fresh spawns, from the end of its\n"
-           "                       last record in the file (a torn tail is cut off, with a\n"
-           "                       warning); a finished file gets nothing added\n"
-           "      --force          overwrite an existing D.trd (without it, and without\n"
-           "                       --resume, an existing dataset is refused)\n"
-           "  -q, --quiet          no progress on stderr\n"
-           "Ctrl-C stops cleanly: the file keeps every record written so far.  After a\n"
-           "crash or kill the file holds the records up to the last checkpoint.\n");
-}
-
 /* The command line of `trav sim collect`. */
 typedef struct {
     const char *terrain, *vpath, *out;
@@ -296,75 +270,74 @@ typedef struct {
     int resume, quiet, force;
 } collect_opts;
 
+/* --seed: any unsigned 64-bit number */
+static int parse_seed(const cli_arg *a, void *vo)
+{
+    char *e;
+    errno = 0;
+    unsigned long long s = strtoull(a->value, &e, 10);
+    if (!*a->value || *e || errno || a->value[0] == '-')
+        return cli_usage_error("sim collect", "--seed: '%s' is not a non-negative integer", a->value);
+    ((collect_opts *)vo)->cp.seed = s;
+    return 0;
+}
+
+static void collect_usage(void);
+
+/* The options, in the order of --help. */
+#define CLI_OPTS_OF collect_opts
+static const cli_opt COLLECT_OPTS[] = {
+    {CLI_STRING("terrain", 't', terrain, "T", "heightmap (any GDAL raster)")},
+    {CLI_STRING("output", 'o', out, "D.trd", "dataset (chunked, zlib, CRC per chunk)")},
+    {CLI_STRING("vehicle", 'V', vpath, "F.ini",
+                "vehicle description (default: built-in forwarder)")},
+    {CLI_INT("vehicles", 'n', cp.n_vehicles, 1, 10000, "N", "vehicles on the terrain (20)")},
+    {CLI_DOUBLE("duration", 'd', cp.duration_s, 0.05, 1e7, "S",
+                "simulated seconds per vehicle (500)")},
+    {CLI_CUSTOM("seed", 's', parse_seed, "S", "master seed (1)")},
+    {CLI_DOUBLE("speed-min", 0, cp.speed_min_mps, 0.001, 20, "V",
+                "target speeds U[min, max] (0.07, 2.69 m/s)")},
+    {CLI_DOUBLE("speed-max", 0, cp.speed_max_mps, 0.001, 20, "V", "")},
+    {CLI_DOUBLE("max-spawn", 0, cp.max_spawn_s, 0, 1e7, "S", "end a spawn after S s (0 = never)")},
+    {CLI_INT("threads", 'j', cp.n_threads, 0, 1024, "N",
+             "threads (0 = all cores); results do not depend on it")},
+    {CLI_DOUBLE("checkpoint", 0, checkpoint, 0, 1e7, "S",
+                "make the records so far crash-safe (flush + fsync)\n"
+                "every S simulated s per vehicle (10; 0 = only\n"
+                "full chunks); the records do not depend on it")},
+    {CLI_FLAG("resume", 'r', resume, 1,
+              "continue an interrupted run of the same command: each\n"
+              "vehicle goes on, with fresh spawns, from the end of its\n"
+              "last record in the file (a torn tail is cut off, with a\n"
+              "warning); a finished file gets nothing added")},
+    {CLI_FLAG("force", 0, force, 1,
+              "overwrite an existing D.trd (without it, and without\n"
+              "--resume, an existing dataset is refused)")},
+    {CLI_FLAG("quiet", 'q', quiet, 1, "no progress on stderr")},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
+static void collect_usage(void)
+{
+    printf("usage: trav sim collect --terrain T.tif -o D.trd [options]\n");
+    cli_opts_help(stdout, COLLECT_OPTS, 23, 1);
+    printf("Ctrl-C stops cleanly: the file keeps every record written so far.  After a\n"
+           "crash or kill the file holds the records up to the last checkpoint.\n");
+}
+
 /* The options into *o and the checks that need no file: 0 to go on, -1
  * after --help, else the exit status. */
 static int parse_collect_opts(int argc, char **argv, collect_opts *o)
 {
-    static const struct option opts[] = {
-        {"terrain", required_argument, 0, 't'}, {"vehicle", required_argument, 0, 'V'},
-        {"vehicles", required_argument, 0, 'n'}, {"duration", required_argument, 0, 'd'},
-        {"seed", required_argument, 0, 's'},     {"output", required_argument, 0, 'o'},
-        {"threads", required_argument, 0, 'j'},  {"speed-min", required_argument, 0, 1},
-        {"speed-max", required_argument, 0, 2},  {"max-spawn", required_argument, 0, 3},
-        {"resume", no_argument, 0, 'r'},         {"quiet", no_argument, 0, 'q'},
-        {"checkpoint", required_argument, 0, 4}, {"help", no_argument, 0, 'h'},
-        {"force", no_argument, 0, 5},            {0, 0, 0, 0}};
+    static const cli_cmd cmd = {"sim collect", NULL, COLLECT_OPTS, collect_usage, 0};
     memset(o, 0, sizeof *o);
     trav_collect_params *cp = &o->cp;
     *cp = trav_collect_params_default();
     o->checkpoint = 10.0;
-    int c;
-    long lv;
-    double d;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "t:V:n:d:s:o:j:rqh", opts, NULL)) != -1) {
-        switch (c) {
-        case 't': o->terrain = optarg; break;
-        case 'V': o->vpath = optarg; break;
-        case 'n':
-            if (cli_parse_int("--vehicles", optarg, 1, 10000, &lv)) return CLI_USAGE;
-            cp->n_vehicles = (int)lv;
-            break;
-        case 'd':
-            if (cli_parse_double("--duration", optarg, 0.05, 1e7, &cp->duration_s)) return CLI_USAGE;
-            break;
-        case 's': {
-            char *e;
-            errno = 0;
-            unsigned long long s = strtoull(optarg, &e, 10);
-            if (!*optarg || *e || errno || optarg[0] == '-')
-                return cli_usage_error("sim collect", "--seed: '%s' is not a non-negative integer",
-                                       optarg);
-            cp->seed = s;
-            break;
-        }
-        case 'o': o->out = optarg; break;
-        case 'j':
-            if (cli_parse_int("--threads", optarg, 0, 1024, &lv)) return CLI_USAGE;
-            cp->n_threads = (int)lv;
-            break;
-        case 1:
-            if (cli_parse_double("--speed-min", optarg, 0.001, 20, &d)) return CLI_USAGE;
-            cp->speed_min_mps = d;
-            break;
-        case 2:
-            if (cli_parse_double("--speed-max", optarg, 0.001, 20, &d)) return CLI_USAGE;
-            cp->speed_max_mps = d;
-            break;
-        case 3:
-            if (cli_parse_double("--max-spawn", optarg, 0, 1e7, &d)) return CLI_USAGE;
-            cp->max_spawn_s = d;
-            break;
-        case 4:
-            if (cli_parse_double("--checkpoint", optarg, 0, 1e7, &o->checkpoint)) return CLI_USAGE;
-            break;
-        case 'r': o->resume = 1; break;
-        case 5: o->force = 1; break;
-        case 'q': o->quiet = 1; break;
-        case 'h': collect_usage(); return -1;
-        default: return cli_usage_error("sim collect", "bad option");
-        }
-    }
+    int rc = cli_opts_parse(&cmd, argc, argv, o);
+    if (rc) return rc;
     if (optind < argc) return cli_usage_error("sim collect", "unexpected argument '%s'", argv[optind]);
     if (!o->out) return cli_usage_error("sim collect", "-o/--output is required");
     if (!o->terrain) return cli_usage_error("sim collect", "--terrain is required");

@@ -1,6 +1,7 @@
 /* trav sim drive: drive a path (and its planned speed profile) in the
  * simulator; the log, the summary (docs/driving.md). */
 #include "cli.h"
+#include "cli_opts.h"
 #include "raster.h"
 #include "sim_cli.h"
 
@@ -232,50 +233,82 @@ static void print_summary(const trav_drive_summary *S)
             S->time_s, S->energy_j / 1e3, S->min_L, S->offline_max_m);
 }
 
-static int parse_steer(const char *arg, int *steer)
+/* The command line of `trav sim drive`. */
+typedef struct {
+    const char *terrain, *vpath, *out, *ppath, *summary;
+    trav_drive_params dp;
+    int quiet, speed_given;
+} drive_opts;
+
+static int parse_steer(const cli_arg *a, void *vo)
 {
     for (int k = 0; k < TRAV_STEER_COUNT; k++)
-        if (!strcmp(arg, trav_drive_steer_name(k))) {
-            *steer = k;
+        if (!strcmp(a->value, trav_drive_steer_name(k))) {
+            ((drive_opts *)vo)->dp.steer = k;
             return CLI_OK;
         }
-    return cli_usage_error("sim drive", "--steer: '%s' is not 'pursuit', 'adaptive' or 'fixed'", arg);
+    return cli_usage_error("sim drive", "--steer: '%s' is not 'pursuit', 'adaptive' or 'fixed'", a->value);
 }
+
+static void drive_help(void);
+
+/* The options, in the order of --help. */
+#define CLI_OPTS_OF drive_opts
+static const cli_opt DRIVE_OPTS[] = {
+    {CLI_STRING("terrain", 't', terrain, "T.tif", NULL)},
+    {CLI_STRING("path", 'p', ppath, "P",
+                "polyline: CSV 'x,y' or 'x,y,speed' lines, or a GeoJSON\n"
+                "LineString (its Feature's properties.speed_mps: one speed\n"
+                "per coordinate); a speed is that of the segment starting\n"
+                "at the point, m/s in [0.05, 20]")},
+    {CLI_DOUBLE("speed", 'v', dp.speed_mps, 0, 20, "V",
+                "constant target speed, m/s, 0..20; overrides the path's\n"
+                "speeds (default: the path's, else 0.675); 0 = a braked hold"),
+     CLI_SEEN(speed_given)},
+    {CLI_DOUBLE("accel", 0, dp.accel_mps2, 0.01, 10, "A",
+                "changes of a speed profile's (or adaptive's) target at\n"
+                "most A m/s^2, slowdowns before the slow segment (0.3)")},
+    {CLI_DOUBLE("hold", 0, dp.hold_s, 0, 1e6, "S", "braked (target 0, wheels held) for S s first (0)")},
+    {CLI_DOUBLE("ramp", 0, dp.ramp_s, 0, 1e6, "S",
+                "then ramp the target linearly from 0 to V over S s\n"
+                "(0 = a step)")},
+    {CLI_CUSTOM("steer", 0, parse_steer, "MODE",
+                "adaptive (default): pure pursuit with the articulated\n"
+                "steering kinematics, target lowered before and in turns\n"
+                "(docs/driving.md); pursuit: the earlier pure pursuit\n"
+                "(bicycle law, fixed look-ahead); fixed: waist held at 0,\n"
+                "straight along the initial heading")},
+    {CLI_DOUBLE("lookahead", 'l', dp.lookahead_m, 0.6, 99, "M", "pure-pursuit look-ahead, m (6)")},
+    {CLI_DOUBLE("lookahead-min", 0, dp.lookahead_min_m, 0.6, 99, "M",
+                "adaptive: shortest look-ahead near turns, m (6: none)")},
+    {CLI_DOUBLE("lat-accel", 0, dp.lat_accel_mps2, 0.01, 10, "A",
+                "adaptive: target <= sqrt(A x R) in turns of radius R\n"
+                "(at least the vehicle's turning radius), m/s^2 (0.3)")},
+    {CLI_FLAG("keep-going", 0, dp.keep_going, 1,
+              "do not stop when the stuck rule fires (d_tau < 0.2 d for\n"
+              "5 windows); it is only logged in the stuck column")},
+    {CLI_DOUBLE("max-time", 'T', dp.max_time_s, 0, 1e6, "S",
+                "stop after S s (0 = hold + ramp + 30 + 3 x the path's time\n"
+                "at its target; hold + 30 at --speed 0)")},
+    {CLI_DOUBLE("time", 0, dp.max_time_s, 0.05, 1e6, "S", "the same, with S > 0")},
+    {CLI_STRING("vehicle", 'V', vpath, "F", "vehicle description (built-in forwarder)")},
+    {CLI_STRING("output", 'o', out, "F",
+                "CSV log (default stdout): t,x,y,z,heading,speed,waist,s,\n"
+                "L,E,A,power,stuck,energy_J,target,offline at 20 Hz")},
+    {CLI_STRING("summary", 0, summary, "F",
+                "the drive's summary as JSON (reached, stop reason, stop\n"
+                "pose, distance, time, energy_J, min L, off-line, ...)")},
+    {CLI_FLAG("quiet", 'q', quiet, 1, "no summary line on stderr")},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
 
 static void drive_help(void)
 {
-    printf("usage: trav sim drive --terrain T.tif --path P.csv|P.geojson [-o LOG.csv]\n"
-           "  -p, --path P        polyline: CSV 'x,y' or 'x,y,speed' lines, or a GeoJSON\n"
-           "                      LineString (its Feature's properties.speed_mps: one speed\n"
-           "                      per coordinate); a speed is that of the segment starting\n"
-           "                      at the point, m/s in [0.05, 20]\n"
-           "  -v, --speed V       constant target speed, m/s, 0..20; overrides the path's\n"
-           "                      speeds (default: the path's, else 0.675); 0 = a braked hold\n"
-           "      --accel A       changes of a speed profile's (or adaptive's) target at\n"
-           "                      most A m/s^2, slowdowns before the slow segment (0.3)\n"
-           "      --hold S        braked (target 0, wheels held) for S s first (0)\n"
-           "      --ramp S        then ramp the target linearly from 0 to V over S s\n"
-           "                      (0 = a step)\n"
-           "      --steer MODE    adaptive (default): pure pursuit with the articulated\n"
-           "                      steering kinematics, target lowered before and in turns\n"
-           "                      (docs/driving.md); pursuit: the earlier pure pursuit\n"
-           "                      (bicycle law, fixed look-ahead); fixed: waist held at 0,\n"
-           "                      straight along the initial heading\n"
-           "  -l, --lookahead M   pure-pursuit look-ahead, m (6)\n"
-           "      --lookahead-min M  adaptive: shortest look-ahead near turns, m (6: none)\n"
-           "      --lat-accel A   adaptive: target <= sqrt(A x R) in turns of radius R\n"
-           "                      (at least the vehicle's turning radius), m/s^2 (0.3)\n"
-           "      --keep-going    do not stop when the stuck rule fires (d_tau < 0.2 d for\n"
-           "                      5 windows); it is only logged in the stuck column\n"
-           "  -T, --max-time S    stop after S s (0 = hold + ramp + 30 + 3 x the path's time\n"
-           "      --time S        at its target; hold + 30 at --speed 0); --time: S > 0\n"
-           "  -V, --vehicle F     vehicle description (built-in forwarder)\n"
-           "  -o, --output F      CSV log (default stdout): t,x,y,z,heading,speed,waist,s,\n"
-           "                      L,E,A,power,stuck,energy_J,target,offline at 20 Hz\n"
-           "      --summary F     the drive's summary as JSON (reached, stop reason, stop\n"
-           "                      pose, distance, time, energy_J, min L, off-line, ...)\n"
-           "  -q, --quiet         no summary line on stderr\n"
-           "The vehicle is spawned at the first point heading along the first segment,\n"
+    printf("usage: trav sim drive --terrain T.tif --path P.csv|P.geojson [-o LOG.csv]\n");
+    cli_opts_help(stdout, DRIVE_OPTS, 22, 1);
+    printf("The vehicle is spawned at the first point heading along the first segment,\n"
            "on the terrain's local plane, and relaxed anchored (x, y, yaw held) so it can\n"
            "start on a slope; t = 0 is the release.  Each row's L, E, A are those of the\n"
            "window [t, t + 1 s]; speed is |v| of the joint in 3-D; the nominal distance d\n"
@@ -292,85 +325,41 @@ static void drive_help(void)
            "--keep-going) the first stuck row (stuck); every end exits 0.\n");
 }
 
+/* The options into *o and the checks that need no file: 0 to go on, -1
+ * after --help, else the exit status. */
+static int parse_drive_opts(int argc, char **argv, drive_opts *o)
+{
+    static const cli_cmd cmd = {"sim drive", NULL, DRIVE_OPTS, drive_help, 0};
+    memset(o, 0, sizeof *o);
+    o->dp = trav_drive_params_default();
+    int rc = cli_opts_parse(&cmd, argc, argv, o);
+    if (rc) return rc;
+    if (optind < argc) return cli_usage_error("sim drive", "unexpected argument '%s'", argv[optind]);
+    if (!o->ppath) return cli_usage_error("sim drive", "--path is required");
+    if (!o->terrain) return cli_usage_error("sim drive", "--terrain is required");
+    if (o->summary) {
+        const char *ins[4] = {o->terrain, o->ppath};
+        size_t k = 2;
+        if (o->vpath) ins[k++] = o->vpath;
+        if (o->out && strcmp(o->out, "-")) ins[k++] = o->out;
+        if (cli_check_output("--summary", o->summary, ins, k) != CLI_OK) return CLI_FAIL;
+    }
+    return 0;
+}
+
 int sim_drive(int argc, char **argv)
 {
-    enum { O_TIME = 1, O_HOLD, O_RAMP, O_STEER, O_KEEP, O_SUMMARY, O_ACCEL, O_LMIN, O_LAT };
-    static const struct option opts[] = {
-        {"terrain", required_argument, 0, 't'},   {"vehicle", required_argument, 0, 'V'},
-        {"path", required_argument, 0, 'p'},      {"speed", required_argument, 0, 'v'},
-        {"lookahead", required_argument, 0, 'l'}, {"output", required_argument, 0, 'o'},
-        {"max-time", required_argument, 0, 'T'},  {"time", required_argument, 0, O_TIME},
-        {"hold", required_argument, 0, O_HOLD},   {"ramp", required_argument, 0, O_RAMP},
-        {"steer", required_argument, 0, O_STEER}, {"keep-going", no_argument, 0, O_KEEP},
-        {"summary", required_argument, 0, O_SUMMARY}, {"accel", required_argument, 0, O_ACCEL},
-        {"lookahead-min", required_argument, 0, O_LMIN},
-        {"lat-accel", required_argument, 0, O_LAT},
-        {"quiet", no_argument, 0, 'q'},           {"help", no_argument, 0, 'h'},
-        {0, 0, 0, 0}};
-    const char *terrain = NULL, *vpath = NULL, *out = NULL, *ppath = NULL, *summary = NULL;
-    trav_drive_params dp = trav_drive_params_default();
-    int quiet = 0, speed_given = 0, c;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "t:V:p:v:l:o:T:qh", opts, NULL)) != -1) {
-        switch (c) {
-        case 't': terrain = optarg; break;
-        case 'V': vpath = optarg; break;
-        case 'p': ppath = optarg; break;
-        case 'v':
-            if (cli_parse_double("--speed", optarg, 0, 20, &dp.speed_mps)) return CLI_USAGE;
-            speed_given = 1;
-            break;
-        case 'l':
-            if (cli_parse_double("--lookahead", optarg, 0.6, 99, &dp.lookahead_m)) return CLI_USAGE;
-            break;
-        case O_LMIN:
-            if (cli_parse_double("--lookahead-min", optarg, 0.6, 99, &dp.lookahead_min_m))
-                return CLI_USAGE;
-            break;
-        case O_LAT:
-            if (cli_parse_double("--lat-accel", optarg, 0.01, 10, &dp.lat_accel_mps2)) return CLI_USAGE;
-            break;
-        case O_ACCEL:
-            if (cli_parse_double("--accel", optarg, 0.01, 10, &dp.accel_mps2)) return CLI_USAGE;
-            break;
-        case 'T':
-            if (cli_parse_double("--max-time", optarg, 0, 1e6, &dp.max_time_s)) return CLI_USAGE;
-            break;
-        case O_TIME:
-            if (cli_parse_double("--time", optarg, 0.05, 1e6, &dp.max_time_s)) return CLI_USAGE;
-            break;
-        case O_HOLD:
-            if (cli_parse_double("--hold", optarg, 0, 1e6, &dp.hold_s)) return CLI_USAGE;
-            break;
-        case O_RAMP:
-            if (cli_parse_double("--ramp", optarg, 0, 1e6, &dp.ramp_s)) return CLI_USAGE;
-            break;
-        case O_STEER:
-            if (parse_steer(optarg, &dp.steer)) return CLI_USAGE;
-            break;
-        case O_KEEP: dp.keep_going = 1; break;
-        case O_SUMMARY: summary = optarg; break;
-        case 'o': out = optarg; break;
-        case 'q': quiet = 1; break;
-        case 'h': drive_help(); return CLI_OK;
-        default: return cli_usage_error("sim drive", "bad option");
-        }
-    }
-    if (optind < argc) return cli_usage_error("sim drive", "unexpected argument '%s'", argv[optind]);
-    if (!ppath) return cli_usage_error("sim drive", "--path is required");
-    if (!terrain) return cli_usage_error("sim drive", "--terrain is required");
-    if (summary) {
-        const char *ins[4] = {terrain, ppath};
-        size_t k = 2;
-        if (vpath) ins[k++] = vpath;
-        if (out && strcmp(out, "-")) ins[k++] = out;
-        if (cli_check_output("--summary", summary, ins, k) != CLI_OK) return CLI_FAIL;
-    }
+    drive_opts opt;
+    int rc = parse_drive_opts(argc, argv, &opt);
+    if (rc) return rc < 0 ? CLI_OK : rc;
+    const char *terrain = opt.terrain, *vpath = opt.vpath, *out = opt.out, *summary = opt.summary;
+    trav_drive_params dp = opt.dp;
+    const int quiet = opt.quiet;
     double *xy = NULL, *speed = NULL;
     size_t n = 0;
-    int rc = sim_drive_read_path(ppath, &xy, &speed, &n);
+    rc = sim_drive_read_path(opt.ppath, &xy, &speed, &n);
     if (rc) return rc;
-    if (speed && speed_given) {
+    if (speed && opt.speed_given) {
         /* --speed wins: a constant drive of a planned route */
         if (!quiet)
             fprintf(stderr, "trav sim drive: --speed %g overrides the path's speed profile\n",
