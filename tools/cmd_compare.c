@@ -4,6 +4,7 @@
  * `trav sim truth` write) pair the bands of the two rasters; the errors are
  * over the cells that are finite in both. */
 #include "cli.h"
+#include "cli_opts.h"
 #include "maps.h"
 #include "raster.h"
 
@@ -60,25 +61,32 @@ static int same_grid(const trav_grid *a, const trav_grid *b)
            fabs(a->x0_m - b->x0_m) <= tol && fabs(a->y0_m - b->y0_m) <= tol;
 }
 
+/* The command line of `trav compare`. */
+typedef struct {
+    const char *diff;
+    int json;
+} compare_opts;
+
+static void print_help(void) { usage(stdout); }
+
+#define CLI_OPTS_OF compare_opts
+static const cli_opt COMPARE_OPTS[] = {
+    {CLI_STRING("diff", 'd', diff, "DIFF.tif", NULL)},
+    {CLI_FLAG("json", 'j', json, 1, NULL)},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
 int cmd_compare(int argc, char **argv)
 {
-    static const struct option opts[] = {{"diff", required_argument, 0, 'd'},
-                                         {"json", no_argument, 0, 'j'},
-                                         {"help", no_argument, 0, 'h'},
-                                         {0, 0, 0, 0}};
-    const char *diff = NULL;
-    int json = 0, c;
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, ":d:jh", opts, NULL)) != -1) {
-        switch (c) {
-        case 'd': diff = optarg; break;
-        case 'j': json = 1; break;
-        case 'h': usage(stdout); return CLI_OK;
-        case ':': return cli_usage_error("compare", "option %s needs a value", argv[optind - 1]);
-        default: return cli_usage_error("compare", "unknown option %s", argv[optind - 1]);
-        }
-    }
+    static const cli_cmd cmd = {"compare", NULL, COMPARE_OPTS, print_help, 0};
+    compare_opts o = {NULL, 0};
+    int rc0 = cli_opts_parse(&cmd, argc, argv, &o);
+    if (rc0)
+        return rc0 < 0 ? CLI_OK : rc0;
+    const char *diff = o.diff;
+    const int json = o.json;
     if (argc - optind != 2)
         return cli_usage_error("compare", "expected TRUTH.tif PRED.tif");
     const char *tp = argv[optind], *pp = argv[optind + 1];

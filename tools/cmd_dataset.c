@@ -1,5 +1,6 @@
 /* trav dataset: inspect, export and (for tests) synthesise .trd datasets. */
 #include "cli.h"
+#include "cli_opts.h"
 #include "trav/outfile.h"
 
 #include <trav/dataset.h>
@@ -70,6 +71,70 @@ static double field_value(const trav_dataset_record *rec, int k)
     if (k < 12)
         return (&rec->x_m)[k];
     return (double)(&rec->vehicle_id)[k - 12];
+}
+
+/* ---- the options of the subcommands ---------------------------------------- */
+
+typedef struct {
+    int json, strict, append;
+    long bins, seed, chunk;
+    const char *out, *columns;
+    char header[8192]; /* selftest-write: the --set lines */
+    size_t hl;
+} dataset_opts;
+
+/* --set KEY=VALUE: a header line */
+static int add_header_line(const cli_arg *a, void *vo)
+{
+    dataset_opts *o = vo;
+    int k = snprintf(o->header + o->hl, sizeof o->header - o->hl, "%s\n", a->value);
+    if (k < 0 || (size_t)k >= sizeof o->header - o->hl)
+        return cli_usage_error("dataset", "--set: header too long");
+    o->hl += (size_t)k;
+    return 0;
+}
+
+static void print_help(void) { usage(stdout); }
+
+#define CLI_OPTS_OF dataset_opts
+static const cli_opt INFO_OPTS[] = {
+    {CLI_FLAG("json", 0, json, 1, NULL)},
+    {CLI_FLAG("strict", 0, strict, 1, NULL)},
+    {CLI_INT("bins", 0, bins, 1, 200, "N", NULL)},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+static const cli_opt MIX_OPTS[] = {{CLI_FLAG("json", 0, json, 1, NULL)}, {CLI_HELP('h')}, {CLI_END}};
+static const cli_opt EXPORT_OPTS[] = {
+    {CLI_STRING("output", 'o', out, "OUT.csv", NULL)},
+    {CLI_STRING("columns", 'c', columns, "LIST", NULL)},
+    {CLI_FLAG("strict", 0, strict, 1, NULL)},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+static const cli_opt META_OPTS[] = {{CLI_HELP('h')}, {CLI_END}};
+static const cli_opt REPAIR_OPTS[] = {
+    {CLI_STRING("output", 'o', out, "OUT.trd", NULL)}, {CLI_HELP('h')}, {CLI_END}};
+static const cli_opt SELFTEST_OPTS[] = {
+    {CLI_INT("seed", 0, seed, 0, 1L << 40, "S", NULL)},
+    {CLI_FLAG("append", 0, append, 1, NULL)},
+    {CLI_INT("chunk", 0, chunk, 1, TRAV_DATASET_MAX_CHUNK_RECORDS, "C", NULL)},
+    {CLI_CUSTOM("set", 0, add_header_line, "KEY=VALUE", NULL)},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
+/* The options of a subcommand by its table t into *o: 0 to go on (optind at
+ * the first operand), -1 after --help, else the exit status. */
+static int parse_dataset_opts(const cli_opt *t, int argc, char **argv, dataset_opts *o)
+{
+    const cli_cmd cmd = {"dataset", NULL, t, print_help, 0};
+    memset(o, 0, sizeof *o);
+    o->bins = 10;
+    o->seed = 1;
+    o->chunk = TRAV_DATASET_CHUNK_RECORDS;
+    return cli_opts_parse(&cmd, argc, argv, o);
 }
 
 /* ---- info ----------------------------------------------------------------- */
@@ -426,25 +491,12 @@ static void print_info_records(const info_summary *s, long bins)
 
 static int dataset_info(int argc, char **argv)
 {
-    static const struct option opts[] = {{"json", no_argument, 0, 'j'},
-                                         {"strict", no_argument, 0, 's'},
-                                         {"bins", required_argument, 0, 'b'},
-                                         {"help", no_argument, 0, 'h'},
-                                         {0, 0, 0, 0}};
-    int json = 0, strict = 0, c;
-    long bins = 10;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
-        switch (c) {
-        case 'j': json = 1; break;
-        case 's': strict = 1; break;
-        case 'b':
-            if (cli_parse_int("--bins", optarg, 1, 200, &bins)) return CLI_USAGE;
-            break;
-        case 'h': usage(stdout); return CLI_OK;
-        default: return cli_usage_error("dataset", "unknown option");
-        }
-    }
+    dataset_opts opt;
+    int prc = parse_dataset_opts(INFO_OPTS, argc, argv, &opt);
+    if (prc)
+        return prc < 0 ? CLI_OK : prc;
+    const int json = opt.json, strict = opt.strict;
+    const long bins = opt.bins;
     if (optind != argc - 1)
         return cli_usage_error("dataset", "info takes one dataset file");
     const char *path = argv[optind];
@@ -511,23 +563,12 @@ static int parse_columns(const char *spec, int *cols, int *ncols)
 
 static int dataset_export(int argc, char **argv)
 {
-    static const struct option opts[] = {{"output", required_argument, 0, 'o'},
-                                         {"columns", required_argument, 0, 'c'},
-                                         {"strict", no_argument, 0, 's'},
-                                         {"help", no_argument, 0, 'h'},
-                                         {0, 0, 0, 0}};
-    const char *out = NULL, *colspec = NULL;
-    int strict = 0, c;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "o:c:h", opts, NULL)) != -1) {
-        switch (c) {
-        case 'o': out = optarg; break;
-        case 'c': colspec = optarg; break;
-        case 's': strict = 1; break;
-        case 'h': usage(stdout); return CLI_OK;
-        default: return cli_usage_error("dataset", "unknown option");
-        }
-    }
+    dataset_opts opt;
+    int prc = parse_dataset_opts(EXPORT_OPTS, argc, argv, &opt);
+    if (prc)
+        return prc < 0 ? CLI_OK : prc;
+    const char *out = opt.out, *colspec = opt.columns;
+    const int strict = opt.strict;
     if (optind != argc - 1)
         return cli_usage_error("dataset", "export takes one dataset file");
     if (!out)
@@ -589,16 +630,10 @@ static int dataset_export(int argc, char **argv)
 
 static int dataset_meta(int argc, char **argv)
 {
-    static const struct option opts[] = {{"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
-    int c;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
-        if (c == 'h') {
-            usage(stdout);
-            return CLI_OK;
-        }
-        return cli_usage_error("dataset", "unknown option");
-    }
+    dataset_opts opt;
+    int prc = parse_dataset_opts(META_OPTS, argc, argv, &opt);
+    if (prc)
+        return prc < 0 ? CLI_OK : prc;
     if (optind != argc - 1 && optind != argc - 2)
         return cli_usage_error("dataset", "meta takes a dataset file and optionally a key");
     trav_dataset_reader *r;
@@ -622,19 +657,11 @@ static int dataset_meta(int argc, char **argv)
 
 static int dataset_repair(int argc, char **argv)
 {
-    static const struct option opts[] = {{"output", required_argument, 0, 'o'},
-                                         {"help", no_argument, 0, 'h'},
-                                         {0, 0, 0, 0}};
-    const char *out = NULL;
-    int c;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
-        switch (c) {
-        case 'o': out = optarg; break;
-        case 'h': usage(stdout); return CLI_OK;
-        default: return cli_usage_error("dataset", "unknown option");
-        }
-    }
+    dataset_opts opt;
+    int prc = parse_dataset_opts(REPAIR_OPTS, argc, argv, &opt);
+    if (prc)
+        return prc < 0 ? CLI_OK : prc;
+    const char *out = opt.out;
     if (optind != argc - 1)
         return cli_usage_error("dataset", "repair takes one dataset file");
     if (!out || !strcmp(out, "-"))
@@ -703,44 +730,20 @@ static uint64_t rng_next(uint64_t *s)
 
 static int dataset_selftest_write(int argc, char **argv)
 {
-    static const struct option opts[] = {{"seed", required_argument, 0, 'S'},
-                                         {"append", no_argument, 0, 'a'},
-                                         {"chunk", required_argument, 0, 'c'},
-                                         {"set", required_argument, 0, 'k'},
-                                         {"help", no_argument, 0, 'h'},
-                                         {0, 0, 0, 0}};
-    long seed = 1, chunk = TRAV_DATASET_CHUNK_RECORDS, count;
-    int append = 0, c;
-    char header[8192];
-    size_t hl = 0;
-    header[0] = '\0';
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
-        switch (c) {
-        case 'S':
-            if (cli_parse_int("--seed", optarg, 0, 1L << 40, &seed)) return CLI_USAGE;
-            break;
-        case 'a': append = 1; break;
-        case 'c':
-            if (cli_parse_int("--chunk", optarg, 1, TRAV_DATASET_MAX_CHUNK_RECORDS, &chunk))
-                return CLI_USAGE;
-            break;
-        case 'k': {
-            int k = snprintf(header + hl, sizeof header - hl, "%s\n", optarg);
-            if (k < 0 || (size_t)k >= sizeof header - hl)
-                return cli_usage_error("dataset", "--set: header too long");
-            hl += (size_t)k;
-            break;
-        }
-        case 'h': usage(stdout); return CLI_OK;
-        default: return cli_usage_error("dataset", "unknown option");
-        }
-    }
+    dataset_opts opt;
+    int prc = parse_dataset_opts(SELFTEST_OPTS, argc, argv, &opt);
+    if (prc)
+        return prc < 0 ? CLI_OK : prc;
+    const long seed = opt.seed, chunk = opt.chunk;
+    const int append = opt.append;
+    long count;
+    char *header = opt.header;
+    const size_t hl = opt.hl, header_n = sizeof opt.header;
     if (optind != argc - 2)
         return cli_usage_error("dataset", "selftest-write takes a file and a record count");
     if (cli_parse_int("N", argv[optind + 1], 0, 100000000, &count))
         return CLI_USAGE;
-    snprintf(header + hl, sizeof header - hl, "generator=selftest\nseed=%ld\n", seed);
+    snprintf(header + hl, header_n - hl, "generator=selftest\nseed=%ld\n", seed);
     const char *path = argv[optind];
     trav_error err;
     trav_dataset_writer *w;
@@ -797,18 +800,11 @@ static int dataset_selftest_write(int argc, char **argv)
 /* trav dataset mix D1.trd D2.trd ...: the difficulty mix pooled over files */
 static int dataset_mix(int argc, char **argv)
 {
-    static const struct option opts[] = {{"json", no_argument, 0, 'j'},
-                                         {"help", no_argument, 0, 'h'},
-                                         {0, 0, 0, 0}};
-    int json = 0, c;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
-        switch (c) {
-        case 'j': json = 1; break;
-        case 'h': usage(stdout); return CLI_OK;
-        default: return cli_usage_error("dataset", "unknown option");
-        }
-    }
+    dataset_opts opt;
+    int prc = parse_dataset_opts(MIX_OPTS, argc, argv, &opt);
+    if (prc)
+        return prc < 0 ? CLI_OK : prc;
+    const int json = opt.json;
     if (optind >= argc) return cli_usage_error("dataset", "mix takes one or more dataset files");
     l_mix all = {0, 0, {0}};
     trav_dataset_record *buf = malloc(BATCH * sizeof *buf);

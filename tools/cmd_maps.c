@@ -2,6 +2,7 @@
  * reads at a glance, each with a QGIS style file beside it (docs/maps.md,
  * "Summary layers"). */
 #include "cli.h"
+#include "cli_opts.h"
 #include "maps.h"
 #include "raster.h"
 
@@ -263,35 +264,34 @@ static int write_layer(const char *prefix, int layer, const summary_src *s, cons
     return write_qml(qml, layer, good, bad);
 }
 
+/* The command line of `trav maps summary`. */
+typedef struct {
+    const char *out;
+    double speed, good, bad;
+} summary_opts;
+
+static void print_help(void) { usage(stdout); }
+
+#define CLI_OPTS_OF summary_opts
+static const cli_opt SUMMARY_OPTS[] = {
+    {CLI_STRING("output", 'o', out, "PREFIX", NULL)},
+    {CLI_DOUBLE("speed", 0, speed, 0.001, 20, "V", NULL)},
+    {CLI_DOUBLE("good", 0, good, 0, 1, "L", NULL)},
+    {CLI_DOUBLE("impassable", 0, bad, 0, 1, "L", NULL)},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
 static int summary(int argc, char **argv)
 {
-    static const struct option lo[] = {
-        {"output", required_argument, 0, 'o'}, {"speed", required_argument, 0, 1},
-        {"good", required_argument, 0, 2},     {"impassable", required_argument, 0, 3},
-        {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
-    const char *out = NULL;
-    double speed = NAN, good = 0.8, bad = 0.3;
-    int c;
-    optind = 0;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, ":o:h", lo, NULL)) != -1) {
-        switch (c) {
-        case 'o': out = optarg; break;
-        case 1:
-            if (cli_parse_double("--speed", optarg, 0.001, 20, &speed)) return CLI_USAGE;
-            break;
-        case 2:
-            if (cli_parse_double("--good", optarg, 0, 1, &good)) return CLI_USAGE;
-            break;
-        case 3:
-            if (cli_parse_double("--impassable", optarg, 0, 1, &bad)) return CLI_USAGE;
-            break;
-        case 'h': usage(stdout); return CLI_OK;
-        default:
-            return cli_usage_error("maps summary", "unknown or incomplete option '%s'",
-                                   argv[optind - 1]);
-        }
-    }
+    static const cli_cmd cmd = {"maps summary", NULL, SUMMARY_OPTS, print_help, 0};
+    summary_opts o = {NULL, NAN, 0.8, 0.3};
+    int rc = cli_opts_parse(&cmd, argc, argv, &o);
+    if (rc)
+        return rc < 0 ? CLI_OK : rc;
+    const char *out = o.out;
+    const double speed = o.speed, good = o.good, bad = o.bad;
     if (optind >= argc) return cli_usage_error("maps summary", "missing the maps (MAPS.tif)");
     const char *maps = argv[optind++];
     if (optind < argc)
@@ -324,7 +324,7 @@ static int summary(int argc, char **argv)
         summarise(&s, k, good, bad, px);
         for (int l = 0; l < N_LAYERS; l++) v[(size_t)l * n + k] = px[l];
     }
-    int rc = CLI_OK;
+    rc = CLI_OK;
     for (int l = 0; l < N_LAYERS && rc == CLI_OK; l++)
         rc = write_layer(prefix, l, &s, v + (size_t)l * n, maps, sha, good, bad);
     if (rc == CLI_OK)

@@ -2,6 +2,7 @@
  * This file: the help, the options and main; each subcommand has its file
  * (tools/render_cli.h). */
 #include "cli.h"
+#include "cli_opts.h"
 #include "render_cli.h"
 
 #include <getopt.h>
@@ -72,62 +73,73 @@ static void usage(FILE *f)
 
 /* ------------------------------------------------------------------------ */
 
-enum {
-    O_BAND = 256, O_BAND_NAME, O_CMAP, O_MIN, O_MAX, O_LOG, O_TITLE, O_LABEL, O_UNITS,
-    O_NOCB, O_HILL, O_STRENGTH, O_MODE, O_AZ, O_ALT, O_ZF, O_SCALE, O_FONT, O_HEADING,
-    O_HEADINGS, O_PATH, O_START, O_GOAL, O_THREADS, O_BANDS, O_SELECT, O_COLS, O_COST,
-    O_VALUES, O_VIEW_AZ, O_VIEW_EL, O_ZSCALE, O_WIDTH, O_HEIGHT, O_NOSB, O_NONORTH, O_NOLEGEND
-};
-
-static const struct option long_opts[] = {
-    {"band", required_argument, 0, O_BAND},         {"band-name", required_argument, 0, O_BAND_NAME},
-    {"cmap", required_argument, 0, O_CMAP},         {"min", required_argument, 0, O_MIN},
-    {"max", required_argument, 0, O_MAX},           {"log", no_argument, 0, O_LOG},
-    {"title", required_argument, 0, O_TITLE},       {"label", required_argument, 0, O_LABEL},
-    {"units", required_argument, 0, O_UNITS},       {"no-colorbar", no_argument, 0, O_NOCB},
-    {"hillshade", required_argument, 0, O_HILL},    {"shade-strength", required_argument, 0, O_STRENGTH},
-    {"shade-mode", required_argument, 0, O_MODE},   {"azimuth", required_argument, 0, O_AZ},
-    {"altitude", required_argument, 0, O_ALT},      {"z-factor", required_argument, 0, O_ZF},
-    {"scale", required_argument, 0, O_SCALE},       {"font", required_argument, 0, O_FONT},
-    {"heading", required_argument, 0, O_HEADING},   {"headings", required_argument, 0, O_HEADINGS},
-    {"path", required_argument, 0, O_PATH},         {"start", required_argument, 0, O_START},
-    {"goal", required_argument, 0, O_GOAL},         {"threads", required_argument, 0, O_THREADS},
-    {"bands", required_argument, 0, O_BANDS},       {"select", required_argument, 0, O_SELECT},
-    {"cols", required_argument, 0, O_COLS},         {"cost", no_argument, 0, O_COST},
-    {"values", required_argument, 0, O_VALUES},     {"view-azimuth", required_argument, 0, O_VIEW_AZ},
-    {"view-elevation", required_argument, 0, O_VIEW_EL}, {"z-scale", required_argument, 0, O_ZSCALE},
-    {"width", required_argument, 0, O_WIDTH},       {"height", required_argument, 0, O_HEIGHT},
-    {"no-scale-bar", no_argument, 0, O_NOSB},       {"no-north", no_argument, 0, O_NONORTH},
-    {"no-legend", no_argument, 0, O_NOLEGEND},
-    {"output", required_argument, 0, 'o'},          {"help", no_argument, 0, 'h'},
-    {0, 0, 0, 0}};
-
-/* Which options each subcommand takes (others are usage errors). */
-static int allowed(const char *sub, int c)
+/* --path FILE, repeatable */
+static int add_path(const cli_arg *a, void *vo)
 {
-    if (c == 'o' || c == 'h' || c == O_SCALE || c == O_AZ || c == O_ALT || c == O_ZF ||
-        c == O_THREADS || c == O_TITLE || c == O_FONT)
-        return 1;
-    if (!strcmp(sub, "hillshade"))
-        return c == O_NOSB || c == O_NONORTH;
-    if (!strcmp(sub, "3d"))
-        return c == O_VALUES || c == O_VIEW_AZ || c == O_VIEW_EL || c == O_ZSCALE ||
-               c == O_WIDTH || c == O_HEIGHT || c == O_BAND || c == O_BAND_NAME ||
-               c == O_PATH || c == O_HEADING || c == O_CMAP || c == O_MIN || c == O_MAX ||
-               c == O_LOG || c == O_LABEL || c == O_UNITS || c == O_NOCB || c == O_NOLEGEND;
-    if (c == O_VALUES || c == O_VIEW_AZ || c == O_VIEW_EL || c == O_ZSCALE || c == O_WIDTH ||
-        c == O_HEIGHT)
-        return 0;
-    switch (c) {
-    case O_BAND: case O_BAND_NAME: case O_HEADING: case O_PATH: case O_START: case O_GOAL:
-    case O_NOLEGEND:
-        return !strcmp(sub, "map");
-    case O_BANDS: case O_SELECT: case O_COLS: case O_COST: case O_HEADINGS:
-        return !strcmp(sub, "panel");
-    default:
-        return 1;
-    }
+    render_opts *o = vo;
+    if (o->n_paths == 8)
+        return cli_usage_error(a->cmd, "at most 8 --path options");
+    o->paths[o->n_paths++] = a->value;
+    return 0;
 }
+
+static void print_help(void) { usage(stdout); }
+
+static const cli_enum SHADE_MODES[] = {{"multiply", TRAV_RENDER_BLEND_MULTIPLY},
+                                       {"overlay", TRAV_RENDER_BLEND_OVERLAY},
+                                       {NULL, 0}};
+
+/* The subcommands, as bits of the rows' `only` (0: every subcommand). */
+enum { MAP = 1, HILLSHADE = 2, PANEL = 4, R3D = 8 };
+static const char *const SUBS[] = {"map", "hillshade", "panel", "3d"};
+
+/* The options of every subcommand (the help text is usage()'s). */
+#define CLI_OPTS_OF render_opts
+static const cli_opt OPTS[] = {
+    {CLI_INT("band", 0, band, 1, 1 << 20, "N", NULL), .only = MAP | R3D},
+    {CLI_STRING("band-name", 0, band_name, "NAME", NULL), .only = MAP | R3D},
+    {CLI_STRING("cmap", 0, cmap, "NAME", NULL), .only = MAP | PANEL | R3D},
+    {CLI_DOUBLE("min", 0, vmin, -1e30, 1e30, "V", NULL), .only = MAP | PANEL | R3D},
+    {CLI_DOUBLE("max", 0, vmax, -1e30, 1e30, "V", NULL), .only = MAP | PANEL | R3D},
+    {CLI_FLAG("log", 0, log_scale, 1, NULL), .only = MAP | PANEL | R3D},
+    {CLI_STRING("title", 0, title, "T", NULL)},
+    {CLI_STRING("label", 0, label, "T", NULL), .only = MAP | PANEL | R3D},
+    {CLI_STRING("units", 0, units, "T", NULL), .only = MAP | PANEL | R3D},
+    {CLI_FLAG("no-colorbar", 0, no_colorbar, 1, NULL), .only = MAP | PANEL | R3D},
+    {CLI_STRING("hillshade", 0, dem, "DEM", NULL), .only = MAP | PANEL},
+    {CLI_DOUBLE("shade-strength", 0, strength, 0, 1, "S", NULL), .only = MAP | PANEL},
+    {CLI_ENUM("shade-mode", 0, shade_mode, SHADE_MODES,
+              "--shade-mode is multiply or overlay, not '%s'", "MODE", NULL),
+     .only = MAP | PANEL},
+    {CLI_DOUBLE("azimuth", 0, azimuth, -360, 720, "A", NULL)},
+    {CLI_DOUBLE("altitude", 0, altitude, 0.001, 90, "H", NULL)},
+    {CLI_DOUBLE("z-factor", 0, zf, 1e-6, 1e5, "Z", NULL)},
+    {CLI_DOUBLE("scale", 0, scale, 1e-3, 1000, "K", NULL)},
+    {CLI_INT("font", 0, font, 1, 16, "K", NULL)},
+    {CLI_DOUBLE("heading", 0, heading_deg, -3600, 3600, "DEG", NULL), .only = MAP | R3D},
+    {CLI_STRING("headings", 0, headings, "LIST", NULL), .only = PANEL},
+    {CLI_CUSTOM("path", 0, add_path, "FILE", NULL), .only = MAP | R3D},
+    {CLI_XY("start", 0, start, "X,Y", NULL), CLI_SEEN(has_start), .only = MAP},
+    {CLI_XY("goal", 0, goal, "X,Y", NULL), CLI_SEEN(has_goal), .only = MAP},
+    {CLI_INT("threads", 0, threads, 0, 1024, "N", NULL)},
+    {CLI_STRING("bands", 0, bands, "LIST", NULL), .only = PANEL},
+    {CLI_STRING("select", 0, select, "PREFIX", NULL), .only = PANEL},
+    {CLI_INT("cols", 0, cols, 1, 64, "C", NULL), .only = PANEL},
+    {CLI_FLAG("cost", 0, cost, 1, NULL), .only = PANEL},
+    {CLI_STRING("values", 0, values, "MAPS", NULL), .only = R3D},
+    {CLI_DOUBLE("view-azimuth", 0, view_az, -360, 360, "A", NULL), .only = R3D},
+    {CLI_DOUBLE("view-elevation", 0, view_el, 1, 90, "E", NULL), .only = R3D},
+    {CLI_DOUBLE("z-scale", 0, z_scale, 0.01, 100, "Z", NULL), .only = R3D},
+    {CLI_INT("width", 0, width, 64, 8192, "W", NULL), .only = R3D},
+    {CLI_INT("height", 0, height, 64, 8192, "H", NULL), .only = R3D},
+    {CLI_FLAG("no-scale-bar", 0, no_scale_bar, 1, NULL), .only = MAP | HILLSHADE | PANEL},
+    {CLI_FLAG("no-north", 0, no_north, 1, NULL), .only = MAP | HILLSHADE | PANEL},
+    {CLI_FLAG("no-legend", 0, no_legend, 1, NULL), .only = MAP | R3D},
+    {CLI_STRING("output", 'o', output, "OUT.png", NULL)},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
 
 static void render_opts_default(render_opts *o)
 {
@@ -144,114 +156,6 @@ static void render_opts_default(render_opts *o)
     o->z_scale = 1;
     o->width = 1200;
     o->height = 900;
-}
-
-/* An option of the 3D view (render 3d): 1 when c is one, *rc then 0 or
- * CLI_USAGE; 0 when it is another option. */
-static int parse_view_opt(int c, render_opts *o, int *rc)
-{
-    *rc = 0;
-    switch (c) {
-    case O_VALUES: o->values = optarg; return 1;
-    case O_VIEW_AZ:
-        if (cli_parse_double("--view-azimuth", optarg, -360, 360, &o->view_az)) *rc = CLI_USAGE;
-        return 1;
-    case O_VIEW_EL:
-        if (cli_parse_double("--view-elevation", optarg, 1, 90, &o->view_el)) *rc = CLI_USAGE;
-        return 1;
-    case O_ZSCALE:
-        if (cli_parse_double("--z-scale", optarg, 0.01, 100, &o->z_scale)) *rc = CLI_USAGE;
-        return 1;
-    case O_WIDTH:
-        if (cli_parse_int("--width", optarg, 64, 8192, &o->width)) *rc = CLI_USAGE;
-        return 1;
-    case O_HEIGHT:
-        if (cli_parse_int("--height", optarg, 64, 8192, &o->height)) *rc = CLI_USAGE;
-        return 1;
-    default: return 0;
-    }
-}
-
-/* Any other option (optarg its value): 0, -1 after --help, or CLI_USAGE. */
-static int parse_map_opt(const char *cmd, int c, render_opts *o)
-{
-    switch (c) {
-    case 'h': usage(stdout); return -1;
-    case 'o': o->output = optarg; break;
-    case O_BAND:
-        if (cli_parse_int("--band", optarg, 1, 1 << 20, &o->band)) return CLI_USAGE;
-        break;
-    case O_BAND_NAME: o->band_name = optarg; break;
-    case O_CMAP: o->cmap = optarg; break;
-    case O_MIN:
-        if (cli_parse_double("--min", optarg, -1e30, 1e30, &o->vmin)) return CLI_USAGE;
-        break;
-    case O_MAX:
-        if (cli_parse_double("--max", optarg, -1e30, 1e30, &o->vmax)) return CLI_USAGE;
-        break;
-    case O_LOG: o->log_scale = 1; break;
-    case O_TITLE: o->title = optarg; break;
-    case O_LABEL: o->label = optarg; break;
-    case O_UNITS: o->units = optarg; break;
-    case O_NOCB: o->no_colorbar = 1; break;
-    case O_NOSB: o->no_scale_bar = 1; break;
-    case O_NONORTH: o->no_north = 1; break;
-    case O_NOLEGEND: o->no_legend = 1; break;
-    case O_HILL: o->dem = optarg; break;
-    case O_STRENGTH:
-        if (cli_parse_double("--shade-strength", optarg, 0, 1, &o->strength)) return CLI_USAGE;
-        break;
-    case O_MODE:
-        if (!strcmp(optarg, "multiply"))
-            o->shade_mode = TRAV_RENDER_BLEND_MULTIPLY;
-        else if (!strcmp(optarg, "overlay"))
-            o->shade_mode = TRAV_RENDER_BLEND_OVERLAY;
-        else
-            return cli_usage_error(cmd, "--shade-mode is multiply or overlay, not '%s'", optarg);
-        break;
-    case O_AZ:
-        if (cli_parse_double("--azimuth", optarg, -360, 720, &o->azimuth)) return CLI_USAGE;
-        break;
-    case O_ALT:
-        if (cli_parse_double("--altitude", optarg, 0.001, 90, &o->altitude)) return CLI_USAGE;
-        break;
-    case O_ZF:
-        if (cli_parse_double("--z-factor", optarg, 1e-6, 1e5, &o->zf)) return CLI_USAGE;
-        break;
-    case O_SCALE:
-        if (cli_parse_double("--scale", optarg, 1e-3, 1000, &o->scale)) return CLI_USAGE;
-        break;
-    case O_FONT:
-        if (cli_parse_int("--font", optarg, 1, 16, &o->font)) return CLI_USAGE;
-        break;
-    case O_HEADING:
-        if (cli_parse_double("--heading", optarg, -3600, 3600, &o->heading_deg)) return CLI_USAGE;
-        break;
-    case O_HEADINGS: o->headings = optarg; break;
-    case O_PATH:
-        if (o->n_paths == 8)
-            return cli_usage_error(cmd, "at most 8 --path options");
-        o->paths[o->n_paths++] = optarg;
-        break;
-    case O_START:
-        if (cli_parse_xy("--start", optarg, &o->start[0], &o->start[1])) return CLI_USAGE;
-        o->has_start = 1;
-        break;
-    case O_GOAL:
-        if (cli_parse_xy("--goal", optarg, &o->goal[0], &o->goal[1])) return CLI_USAGE;
-        o->has_goal = 1;
-        break;
-    case O_THREADS:
-        if (cli_parse_int("--threads", optarg, 0, 1024, &o->threads)) return CLI_USAGE;
-        break;
-    case O_BANDS: o->bands = optarg; break;
-    case O_SELECT: o->select = optarg; break;
-    case O_COLS:
-        if (cli_parse_int("--cols", optarg, 1, 64, &o->cols)) return CLI_USAGE;
-        break;
-    case O_COST: o->cost = 1; break;
-    }
-    return 0;
 }
 
 /* The operands and the checks across options (argv[optind] on: the
@@ -293,31 +197,13 @@ static int parse_opts(const char *sub, int argc, char **argv, render_opts *o)
     render_opts_default(o);
     char cmd[32];
     snprintf(cmd, sizeof cmd, "render %s", sub);
-    optind = 1;
-    opterr = 0;
-    int c;
-    while ((c = getopt_long(argc, argv, ":o:h", long_opts, NULL)) != -1) {
-        if (c == '?')
-            return cli_usage_error(cmd, "unknown option '%s'", argv[optind - 1]);
-        if (c == ':')
-            return cli_usage_error(cmd, "option '%s' needs a value", argv[optind - 1]);
-        if (!allowed(sub, c)) {
-            const char *name = "?";
-            for (const struct option *q = long_opts; q->name; q++)
-                if (q->val == c)
-                    name = q->name;
-            return cli_usage_error(cmd, "option '--%s' does not apply to 'render %s'", name,
-                                   sub);
-        }
-        int rc;
-        if (parse_view_opt(c, o, &rc)) {
-            if (rc)
-                return rc;
-            continue;
-        }
-        if ((rc = parse_map_opt(cmd, c, o)) != 0)
-            return rc;
-    }
+    cli_cmd c = {cmd, NULL, OPTS, print_help, 0};
+    for (int k = 0; k < 4; k++)
+        if (!strcmp(sub, SUBS[k]))
+            c.sub_bit = 1u << k;
+    int rc = cli_opts_parse(&c, argc, argv, o);
+    if (rc)
+        return rc;
     return check_opts(cmd, argc, argv, o);
 }
 

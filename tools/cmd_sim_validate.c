@@ -13,6 +13,7 @@
 #include <trav/vehicle.h>
 
 #include "cli.h"
+#include "cli_opts.h"
 
 #define MAX_ROWS 128
 
@@ -159,61 +160,46 @@ static int sim_vehicle_for(const char *cmd, int argc, char **argv, const char *v
     return 0;
 }
 
+/* The command line of `trav sim validate`. */
+typedef struct {
+    const char *vpath, *json;
+    double mu;
+    int conv, quiet;
+    trav_validate_params p;
+} validate_opts;
+
+static void validate_help(void) { usage(stdout); }
+
+#define CLI_OPTS_OF validate_opts
+static const cli_opt VALIDATE_OPTS[] = {
+    {CLI_STRING("vehicle", 0, vpath, "F.ini", NULL)},
+    {CLI_DOUBLE("friction", 0, mu, 0.05, 2.0, "MU", NULL), .why = "--friction must be in [0.05, 2]"},
+    {CLI_STRING("only", 0, p.only, "NAME", NULL)},
+    {CLI_FLAG("mirror", 0, p.mirror, 1, NULL)},
+    {CLI_FLAG("convergence", 0, conv, 1, NULL)},
+    {CLI_DOUBLE("dt", 0, p.sim.dt_s, 1e-4, 0.05, "S", NULL),
+     .why = "--dt must be in [1e-4, 0.05] s"},
+    {CLI_INT("iterations", 0, p.sim.solver_iterations, 1, 10000, "N", NULL),
+     .why = "--iterations must be in [1, 10000]"},
+    {CLI_INT("threads", 0, p.n_threads, 1, 1024, "N", NULL), .why = "--threads must be in [1, 1024]"},
+    {CLI_STRING("json", 0, json, "F.json", NULL)},
+    {CLI_FLAG("quiet", 'q', quiet, 1, NULL)},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
 int cmd_sim_validate(int argc, char **argv)
 {
-    static const struct option opts[] = {
-        {"vehicle", required_argument, 0, 'V'},   {"friction", required_argument, 0, 'm'},
-        {"only", required_argument, 0, 'O'},      {"mirror", no_argument, 0, 'M'},
-        {"convergence", no_argument, 0, 'C'},     {"dt", required_argument, 0, 'd'},
-        {"iterations", required_argument, 0, 'i'}, {"threads", required_argument, 0, 'T'},
-        {"json", required_argument, 0, 'j'},      {"quiet", no_argument, 0, 'q'},
-        {"help", no_argument, 0, 'h'},            {0, 0, 0, 0}};
-    const char *vpath = NULL, *json = NULL;
-    double mu = NAN;
-    int conv = 0, quiet = 0;
-    trav_validate_params p = trav_validate_params_default();
-    optind = 1;
-    opterr = 0;
-    int c;
-    while ((c = getopt_long(argc, argv, "qh", opts, NULL)) != -1) {
-        switch (c) {
-        case 'V': vpath = optarg; break;
-        case 'm':
-            if (cli_parse_double("--friction", optarg, 0.05, 2.0, &mu))
-                return cli_usage_error("sim validate", "--friction must be in [0.05, 2]");
-            break;
-        case 'O': p.only = optarg; break;
-        case 'M': p.mirror = 1; break;
-        case 'C': conv = 1; break;
-        case 'd': {
-            double dt;
-            if (cli_parse_double("--dt", optarg, 1e-4, 0.05, &dt))
-                return cli_usage_error("sim validate", "--dt must be in [1e-4, 0.05] s");
-            p.sim.dt_s = dt;
-            break;
-        }
-        case 'i': {
-            long n;
-            if (cli_parse_int("--iterations", optarg, 1, 10000, &n))
-                return cli_usage_error("sim validate", "--iterations must be in [1, 10000]");
-            p.sim.solver_iterations = (int)n;
-            break;
-        }
-        case 'T': {
-            long n;
-            if (cli_parse_int("--threads", optarg, 1, 1024, &n))
-                return cli_usage_error("sim validate", "--threads must be in [1, 1024]");
-            p.n_threads = (int)n;
-            break;
-        }
-        case 'j': json = optarg; break;
-        case 'q': quiet = 1; break;
-        case 'h': usage(stdout); return CLI_OK;
-        default:
-            return cli_usage_error("sim validate", "unknown or incomplete option '%s'",
-                                   argv[optind - 1]);
-        }
-    }
+    static const cli_cmd cmd = {"sim validate", NULL, VALIDATE_OPTS, validate_help, 0};
+    validate_opts o = {NULL, NULL, NAN, 0, 0, trav_validate_params_default()};
+    int prc = cli_opts_parse(&cmd, argc, argv, &o);
+    if (prc)
+        return prc < 0 ? CLI_OK : prc;
+    const char *vpath = o.vpath, *json = o.json;
+    const double mu = o.mu;
+    const int conv = o.conv, quiet = o.quiet;
+    trav_validate_params p = o.p;
     trav_vehicle v;
     trav_error err;
     int rc0 = sim_vehicle_for("sim validate", argc, argv, vpath, &v);
@@ -287,40 +273,46 @@ int cmd_sim_validate(int argc, char **argv)
 
 /* trav sim fingerprint: the physics fingerprint (trav/validate.h); the id is
  * the last word of the output, as scripts read it. */
+typedef struct {
+    const char *vpath;
+    int verbose, drive;
+} fingerprint_opts;
+
+static void fingerprint_help(void);
+
+#define CLI_OPTS_OF fingerprint_opts
+static const cli_opt FINGERPRINT_OPTS[] = {
+    {CLI_STRING("vehicle", 0, vpath, "F.ini", NULL)},
+    {CLI_FLAG("drive", 0, drive, 1,
+              "the steered drive's id instead: the same scenarios and two\n"
+              "steady turns (the waist held), for results of trav sim\n"
+              "drive (collection and truth never steer)")},
+    {CLI_FLAG("verbose", 'v', verbose, 1, "also print the rounded outcomes that were hashed")},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
+static void fingerprint_help(void)
+{
+    printf("usage: trav sim fingerprint [--vehicle F.ini] [--drive] [-v]\n"
+           "Prints the physics fingerprint of this simulator with the vehicle (default:\n"
+           "the built-in forwarder) and the default step and solver: 16 hex digits, the\n"
+           "last word of the line.  Datasets record it (sim.fingerprint), trained weights\n"
+           "copy it, `trav sweep --info` shows the weights' one, and make test fails when\n"
+           "the shipped weights carry another one (docs/validation.md, Fingerprint).\n");
+    cli_opts_help(stdout, FINGERPRINT_OPTS, 18, 0);
+}
+
 int cmd_sim_fingerprint(int argc, char **argv)
 {
-    static const struct option opts[] = {{"vehicle", required_argument, 0, 'V'},
-                                         {"verbose", no_argument, 0, 'v'},
-                                         {"drive", no_argument, 0, 'D'},
-                                         {"help", no_argument, 0, 'h'},
-                                         {0, 0, 0, 0}};
-    const char *vpath = NULL;
-    int verbose = 0, drive = 0;
-    optind = 1;
-    opterr = 0;
-    int c;
-    while ((c = getopt_long(argc, argv, "vh", opts, NULL)) != -1) {
-        switch (c) {
-        case 'V': vpath = optarg; break;
-        case 'v': verbose = 1; break;
-        case 'D': drive = 1; break;
-        case 'h':
-            printf("usage: trav sim fingerprint [--vehicle F.ini] [--drive] [-v]\n"
-                   "Prints the physics fingerprint of this simulator with the vehicle (default:\n"
-                   "the built-in forwarder) and the default step and solver: 16 hex digits, the\n"
-                   "last word of the line.  Datasets record it (sim.fingerprint), trained weights\n"
-                   "copy it, `trav sweep --info` shows the weights' one, and make test fails when\n"
-                   "the shipped weights carry another one (docs/validation.md, Fingerprint).\n"
-                   "  --drive         the steered drive's id instead: the same scenarios and two\n"
-                   "                  steady turns (the waist held), for results of trav sim\n"
-                   "                  drive (collection and truth never steer)\n"
-                   "  -v, --verbose   also print the rounded outcomes that were hashed\n");
-            return CLI_OK;
-        default:
-            return cli_usage_error("sim fingerprint", "unknown or incomplete option '%s'",
-                                   argv[optind - 1]);
-        }
-    }
+    static const cli_cmd cmd = {"sim fingerprint", NULL, FINGERPRINT_OPTS, fingerprint_help, 0};
+    fingerprint_opts o = {NULL, 0, 0};
+    int prc = cli_opts_parse(&cmd, argc, argv, &o);
+    if (prc)
+        return prc < 0 ? CLI_OK : prc;
+    const char *vpath = o.vpath;
+    const int verbose = o.verbose, drive = o.drive;
     trav_vehicle v;
     trav_error err;
     int rc0 = sim_vehicle_for("sim fingerprint", argc, argv, vpath, &v);

@@ -1,5 +1,6 @@
 /* trav terrain: procedural and synthetic terrains, resampling, information. */
 #include "cli.h"
+#include "cli_opts.h"
 #include "raster.h"
 
 #include <errno.h>
@@ -41,32 +42,7 @@ static const char usage_text[] =
 
 static void usage(FILE *f) { fputs(usage_text, f); }
 
-/* getopt_long with our own messages: returns the option or -2 after printing
- * a usage error. */
-static int next_opt(int argc, char **argv, const char *sopts, const struct option *lopts,
-                    const char *sub)
-{
-    int c = getopt_long(argc, argv, sopts, lopts, NULL);
-    if (c == '?') {
-        const char *a = argv[optind - 1];
-        if (optopt && !(a && a[0] == '-' && a[1] == '-'))
-            cli_usage_error(CMD, "%s: unknown option '-%c'", sub, optopt);
-        else
-            cli_usage_error(CMD, "%s: unknown option '%s'", sub, a);
-        return -2;
-    }
-    if (c == ':') {
-        cli_usage_error(CMD, "%s: option '%s' needs a value", sub, argv[optind - 1]);
-        return -2;
-    }
-    return c;
-}
-
-static void reset_getopt(void)
-{
-    optind = 0; /* GNU: full re-initialisation */
-    opterr = 0;
-}
+static void print_help(void) { usage(stdout); }
 
 /* Map a library failure to an exit code: bad parameters are the command
  * line's fault. */
@@ -148,59 +124,70 @@ static int parse_features(const char *flag, const char *s, unsigned *mask)
     return 0;
 }
 
+/* The command line of `trav terrain procedural`. */
+typedef struct {
+    trav_terrain_params p;
+    const char *out;
+    int have_seed, have_disable, have_only;
+    unsigned on; /* the features enabled (bits of feature_names) */
+} procedural_opts;
+
+static int parse_seed(const cli_arg *a, void *vo)
+{
+    return parse_u64("--seed", a->value, &((procedural_opts *)vo)->p.seed) ? CLI_USAGE : 0;
+}
+
+/* --difficulty D|auto */
+static int parse_difficulty(const cli_arg *a, void *vo)
+{
+    double *d = &((procedural_opts *)vo)->p.difficulty;
+    if (!strcmp(a->value, "auto"))
+        *d = TRAV_TERRAIN_DIFFICULTY_AUTO;
+    else if (cli_parse_double("--difficulty", a->value, 0.0, 1.0, d))
+        return CLI_USAGE;
+    return 0;
+}
+
+/* --disable LIST: off, from what is on; --only LIST: on, the rest off */
+static int parse_disable(const cli_arg *a, void *vo)
+{
+    unsigned m;
+    if (parse_features("--disable", a->value, &m)) return CLI_USAGE;
+    ((procedural_opts *)vo)->on &= ~m;
+    return 0;
+}
+
+static int parse_only(const cli_arg *a, void *vo)
+{
+    return parse_features("--only", a->value, &((procedural_opts *)vo)->on) ? CLI_USAGE : 0;
+}
+
+#define CLI_OPTS_OF procedural_opts
+static const cli_opt PROCEDURAL_OPTS[] = {
+    {CLI_CUSTOM("seed", 0, parse_seed, "S", NULL), CLI_SEEN(have_seed)},
+    {CLI_DOUBLE("size", 0, p.size_m, 1e-6, 1e9, "M", NULL)},
+    {CLI_DOUBLE("cell", 0, p.cell_m, 1e-6, 1e4, "C", NULL)},
+    {CLI_CUSTOM("difficulty", 0, parse_difficulty, "D", NULL)},
+    {CLI_CUSTOM("disable", 0, parse_disable, "LIST", NULL), CLI_SEEN(have_disable)},
+    {CLI_CUSTOM("only", 0, parse_only, "LIST", NULL), CLI_SEEN(have_only)},
+    {CLI_INT("threads", 0, p.n_threads, 0, 4096, "N", NULL)},
+    {CLI_STRING("output", 'o', out, "T.tif", NULL)},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
 static int cmd_procedural(int argc, char **argv)
 {
-    static const struct option lo[] = {
-        {"seed", required_argument, 0, 's'},    {"size", required_argument, 0, 'S'},
-        {"cell", required_argument, 0, 'c'},    {"difficulty", required_argument, 0, 'd'},
-        {"disable", required_argument, 0, 'x'}, {"only", required_argument, 0, 'O'},
-        {"threads", required_argument, 0, 't'}, {"output", required_argument, 0, 'o'},
-        {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
-    trav_terrain_params p = trav_terrain_params_default();
-    const char *out = NULL;
-    int have_seed = 0, have_disable = 0, have_only = 0;
-    unsigned on = 0xffu;
-    long lv;
-    int c;
-    reset_getopt();
-    while ((c = next_opt(argc, argv, ":o:h", lo, "procedural")) != -1) {
-        switch (c) {
-        case 's':
-            if (parse_u64("--seed", optarg, &p.seed)) return CLI_USAGE;
-            have_seed = 1;
-            break;
-        case 'S':
-            if (cli_parse_double("--size", optarg, 1e-6, 1e9, &p.size_m)) return CLI_USAGE;
-            break;
-        case 'c':
-            if (cli_parse_double("--cell", optarg, 1e-6, 1e4, &p.cell_m)) return CLI_USAGE;
-            break;
-        case 'd':
-            if (!strcmp(optarg, "auto"))
-                p.difficulty = TRAV_TERRAIN_DIFFICULTY_AUTO;
-            else if (cli_parse_double("--difficulty", optarg, 0.0, 1.0, &p.difficulty))
-                return CLI_USAGE;
-            break;
-        case 'x': {
-            unsigned m;
-            if (parse_features("--disable", optarg, &m)) return CLI_USAGE;
-            on &= ~m;
-            have_disable = 1;
-            break;
-        }
-        case 'O':
-            if (parse_features("--only", optarg, &on)) return CLI_USAGE;
-            have_only = 1;
-            break;
-        case 't':
-            if (cli_parse_int("--threads", optarg, 0, 4096, &lv)) return CLI_USAGE;
-            p.n_threads = (int)lv;
-            break;
-        case 'o': out = optarg; break;
-        case 'h': usage(stdout); return CLI_OK;
-        default: return CLI_USAGE;
-        }
-    }
+    static const cli_cmd cmd = {CMD, "procedural", PROCEDURAL_OPTS, print_help, 0};
+    procedural_opts o = {trav_terrain_params_default(), NULL, 0, 0, 0, 0xffu};
+    int rc = cli_opts_parse(&cmd, argc, argv, &o);
+    if (rc)
+        return rc < 0 ? CLI_OK : rc;
+    trav_terrain_params p = o.p;
+    const char *out = o.out;
+    const int have_seed = o.have_seed, have_disable = o.have_disable, have_only = o.have_only;
+    const unsigned on = o.on;
     if (optind < argc)
         return cli_usage_error(CMD, "procedural: unexpected argument '%s'", argv[optind]);
     if (!have_seed)
@@ -224,7 +211,7 @@ static int cmd_procedural(int argc, char **argv)
     if (trav_terrain_procedural(&p, &hm, &err) != TRAV_OK)
         return lib_fail(&err);
     double tg = cli_now() - t0, tw = 0.0;
-    int rc = write_hmap(out, hm, NULL, &tw);
+    rc = write_hmap(out, hm, NULL, &tw);
     if (rc == CLI_OK) {
         const trav_grid *g = trav_hmap_grid(hm);
         printf("%s: procedural terrain, seed %" PRIu64 ", difficulty %.6f, %lld x %lld nodes, "
@@ -237,84 +224,59 @@ static int cmd_procedural(int argc, char **argv)
     return rc;
 }
 
-enum { O_DEG = 1, O_HEIGHT = 2, O_WIDTH = 4, O_RADIUS = 8, O_DEPTH = 16, O_SMOOTH = 32,
-       O_ANGLE = 64, O_CENTER = 128 };
+/* The command line of `trav terrain synthetic`: the values, and which
+ * were given (given[S_DEG], ...). */
+enum { S_DEG, S_HEIGHT, S_WIDTH, S_RADIUS, S_DEPTH, S_SMOOTH, S_ANGLE, S_CENTER, S_COUNT };
+typedef struct {
+    double deg, height, width, radius, depth, smooth, angle, center[2], size, cell;
+    int given[S_COUNT];
+    const char *out;
+} synthetic_opts;
+
+#define CLI_OPTS_OF synthetic_opts
+static const cli_opt SYNTHETIC_OPTS[] = {
+    {CLI_DOUBLE("deg", 0, deg, -89.9, 89.9, "DEG", NULL), CLI_SEEN(given[S_DEG])},
+    {CLI_DOUBLE("height", 0, height, -1e4, 1e4, "M", NULL), CLI_SEEN(given[S_HEIGHT])},
+    {CLI_DOUBLE("width", 0, width, 1e-6, 1e6, "M", NULL), CLI_SEEN(given[S_WIDTH])},
+    {CLI_DOUBLE("radius", 0, radius, 0.0, 1e6, "M", NULL), CLI_SEEN(given[S_RADIUS])},
+    {CLI_DOUBLE("depth", 0, depth, -1e4, 1e4, "M", NULL), CLI_SEEN(given[S_DEPTH])},
+    {CLI_DOUBLE("smooth", 0, smooth, 0.0, 1e6, "M", NULL), CLI_SEEN(given[S_SMOOTH])},
+    {CLI_DOUBLE("angle", 0, angle, -3600.0, 3600.0, "DEG", NULL), CLI_SEEN(given[S_ANGLE])},
+    {CLI_XY("center|centre", 0, center, "X,Y", NULL), CLI_SEEN(given[S_CENTER])},
+    {CLI_DOUBLE("size", 0, size, 1e-6, 1e9, "M", NULL)},
+    {CLI_DOUBLE("cell", 0, cell, 1e-6, 1e4, "C", NULL)},
+    {CLI_STRING("output", 'o', out, "T.tif", NULL)},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
 
 static int cmd_synthetic(int argc, char **argv)
 {
-    static const struct option lo[] = {
-        {"deg", required_argument, 0, 'D'},    {"height", required_argument, 0, 'H'},
-        {"width", required_argument, 0, 'W'},  {"radius", required_argument, 0, 'R'},
-        {"depth", required_argument, 0, 'P'},  {"smooth", required_argument, 0, 'M'},
-        {"angle", required_argument, 0, 'A'},  {"center", required_argument, 0, 'C'},
-        {"centre", required_argument, 0, 'C'}, {"size", required_argument, 0, 'S'},
-        {"cell", required_argument, 0, 'c'},   {"output", required_argument, 0, 'o'},
-        {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
     static const struct {
-        int bit;
+        int opt;
         const char *flag;
         unsigned kinds; /* bit per trav_synth_kind */
     } applies[] = {
-        {O_DEG, "--deg", 1u << TRAV_SYNTH_INCLINE},
-        {O_HEIGHT, "--height", 1u << TRAV_SYNTH_HILL | 1u << TRAV_SYNTH_STEP},
-        {O_WIDTH, "--width", 1u << TRAV_SYNTH_HILL | 1u << TRAV_SYNTH_DITCH},
-        {O_RADIUS, "--radius", 1u << TRAV_SYNTH_DITCH},
-        {O_DEPTH, "--depth", 1u << TRAV_SYNTH_DITCH},
-        {O_SMOOTH, "--smooth", 1u << TRAV_SYNTH_STEP},
-        {O_ANGLE, "--angle", 1u << TRAV_SYNTH_INCLINE | 1u << TRAV_SYNTH_STEP},
-        {O_CENTER, "--center", 0x1eu},
+        {S_DEG, "--deg", 1u << TRAV_SYNTH_INCLINE},
+        {S_HEIGHT, "--height", 1u << TRAV_SYNTH_HILL | 1u << TRAV_SYNTH_STEP},
+        {S_WIDTH, "--width", 1u << TRAV_SYNTH_HILL | 1u << TRAV_SYNTH_DITCH},
+        {S_RADIUS, "--radius", 1u << TRAV_SYNTH_DITCH},
+        {S_DEPTH, "--depth", 1u << TRAV_SYNTH_DITCH},
+        {S_SMOOTH, "--smooth", 1u << TRAV_SYNTH_STEP},
+        {S_ANGLE, "--angle", 1u << TRAV_SYNTH_INCLINE | 1u << TRAV_SYNTH_STEP},
+        {S_CENTER, "--center", 0x1eu},
     };
-    double deg = 0, height = 0, width = 0, radius = 0, depth = 0, smooth = 0, angle = 0;
-    double cx = 0, cy = 0, size = 50.0, cell = 0.05;
-    unsigned given = 0;
-    const char *out = NULL;
-    int c;
-    reset_getopt();
-    while ((c = next_opt(argc, argv, ":o:h", lo, "synthetic")) != -1) {
-        switch (c) {
-        case 'D':
-            if (cli_parse_double("--deg", optarg, -89.9, 89.9, &deg)) return CLI_USAGE;
-            given |= O_DEG;
-            break;
-        case 'H':
-            if (cli_parse_double("--height", optarg, -1e4, 1e4, &height)) return CLI_USAGE;
-            given |= O_HEIGHT;
-            break;
-        case 'W':
-            if (cli_parse_double("--width", optarg, 1e-6, 1e6, &width)) return CLI_USAGE;
-            given |= O_WIDTH;
-            break;
-        case 'R':
-            if (cli_parse_double("--radius", optarg, 0.0, 1e6, &radius)) return CLI_USAGE;
-            given |= O_RADIUS;
-            break;
-        case 'P':
-            if (cli_parse_double("--depth", optarg, -1e4, 1e4, &depth)) return CLI_USAGE;
-            given |= O_DEPTH;
-            break;
-        case 'M':
-            if (cli_parse_double("--smooth", optarg, 0.0, 1e6, &smooth)) return CLI_USAGE;
-            given |= O_SMOOTH;
-            break;
-        case 'A':
-            if (cli_parse_double("--angle", optarg, -3600.0, 3600.0, &angle)) return CLI_USAGE;
-            given |= O_ANGLE;
-            break;
-        case 'C':
-            if (cli_parse_xy("--center", optarg, &cx, &cy)) return CLI_USAGE;
-            given |= O_CENTER;
-            break;
-        case 'S':
-            if (cli_parse_double("--size", optarg, 1e-6, 1e9, &size)) return CLI_USAGE;
-            break;
-        case 'c':
-            if (cli_parse_double("--cell", optarg, 1e-6, 1e4, &cell)) return CLI_USAGE;
-            break;
-        case 'o': out = optarg; break;
-        case 'h': usage(stdout); return CLI_OK;
-        default: return CLI_USAGE;
-        }
-    }
+    static const cli_cmd cmd = {CMD, "synthetic", SYNTHETIC_OPTS, print_help, 0};
+    synthetic_opts o;
+    memset(&o, 0, sizeof o);
+    o.size = 50.0;
+    o.cell = 0.05;
+    int rc = cli_opts_parse(&cmd, argc, argv, &o);
+    if (rc)
+        return rc < 0 ? CLI_OK : rc;
+    const char *out = o.out;
+    const double size = o.size, cell = o.cell, cx = o.center[0], cy = o.center[1];
     if (optind >= argc)
         return cli_usage_error(CMD, "synthetic: KIND is missing (flat, incline, hill, ditch, step)");
     if (optind + 1 < argc)
@@ -324,7 +286,7 @@ static int cmd_synthetic(int argc, char **argv)
     if (trav_synth_kind_parse(argv[optind], &kind, &err) != TRAV_OK)
         return cli_usage_error(CMD, "synthetic: %s", err.msg);
     for (size_t k = 0; k < sizeof applies / sizeof applies[0]; k++)
-        if ((given & applies[k].bit) && !(applies[k].kinds & (1u << kind)))
+        if (o.given[applies[k].opt] && !(applies[k].kinds & (1u << kind)))
             return cli_usage_error(CMD, "synthetic: %s does not apply to %s", applies[k].flag,
                                    trav_synth_kind_name(kind));
     if (!out)
@@ -335,16 +297,16 @@ static int cmd_synthetic(int argc, char **argv)
     trav_synth_params p = trav_synth_params_default(kind);
     p.size_m = size;
     p.cell_m = cell;
-    if (given & O_DEG) p.incline_deg = deg;
-    if (given & O_HEIGHT) p.height_m = height;
-    if (given & O_WIDTH) p.width_m = width;
-    if (given & O_RADIUS) p.radius_m = radius;
-    if (given & O_DEPTH) p.depth_m = depth;
-    if (given & O_SMOOTH) p.smooth_m = smooth;
-    if (given & O_ANGLE) p.azimuth_rad = angle * (CLI_PI / 180.0);
+    if (o.given[S_DEG]) p.incline_deg = o.deg;
+    if (o.given[S_HEIGHT]) p.height_m = o.height;
+    if (o.given[S_WIDTH]) p.width_m = o.width;
+    if (o.given[S_RADIUS]) p.radius_m = o.radius;
+    if (o.given[S_DEPTH]) p.depth_m = o.depth;
+    if (o.given[S_SMOOTH]) p.smooth_m = o.smooth;
+    if (o.given[S_ANGLE]) p.azimuth_rad = o.angle * (CLI_PI / 180.0);
     trav_hmap *hm;
     double t0 = cli_now();
-    if (given & O_CENTER) {
+    if (o.given[S_CENTER]) {
         /* the generator takes an offset from the middle of its grid */
         trav_hmap *probe;
         trav_synth_params pf = trav_synth_params_default(TRAV_SYNTH_FLAT);
@@ -361,7 +323,7 @@ static int cmd_synthetic(int argc, char **argv)
     if (trav_terrain_synthetic(kind, &p, &hm, &err) != TRAV_OK)
         return lib_fail(&err);
     double tg = cli_now() - t0, tw = 0.0;
-    int rc = write_hmap(out, hm, NULL, &tw);
+    rc = write_hmap(out, hm, NULL, &tw);
     if (rc == CLI_OK) {
         const trav_grid *g = trav_hmap_grid(hm);
         printf("%s: synthetic %s, %lld x %lld nodes, cell %g m, crc32 %08x\n", out,
@@ -373,33 +335,35 @@ static int cmd_synthetic(int argc, char **argv)
     return rc;
 }
 
+typedef struct {
+    double cell;
+    int have_cell, coarse;
+    long band;
+    const char *out;
+} resample_opts;
+
+#define CLI_OPTS_OF resample_opts
+static const cli_opt RESAMPLE_OPTS[] = {
+    {CLI_DOUBLE("cell", 0, cell, 1e-6, 1e4, "C", NULL), CLI_SEEN(have_cell)},
+    {CLI_FLAG("coarse", 0, coarse, 1, NULL)},
+    {CLI_INT("band", 0, band, 1, 65535, "N", NULL)},
+    {CLI_STRING("output", 'o', out, "T2.tif", NULL)},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
 static int cmd_resample(int argc, char **argv)
 {
-    static const struct option lo[] = {
-        {"cell", required_argument, 0, 'c'}, {"coarse", no_argument, 0, 'C'},
-        {"band", required_argument, 0, 'b'}, {"output", required_argument, 0, 'o'},
-        {"help", no_argument, 0, 'h'},       {0, 0, 0, 0}};
-    double cell = 0.0;
-    int have_cell = 0, coarse = 0;
-    long band = 1;
-    const char *out = NULL;
-    int c;
-    reset_getopt();
-    while ((c = next_opt(argc, argv, ":o:h", lo, "resample")) != -1) {
-        switch (c) {
-        case 'c':
-            if (cli_parse_double("--cell", optarg, 1e-6, 1e4, &cell)) return CLI_USAGE;
-            have_cell = 1;
-            break;
-        case 'C': coarse = 1; break;
-        case 'b':
-            if (cli_parse_int("--band", optarg, 1, 65535, &band)) return CLI_USAGE;
-            break;
-        case 'o': out = optarg; break;
-        case 'h': usage(stdout); return CLI_OK;
-        default: return CLI_USAGE;
-        }
-    }
+    static const cli_cmd cmd = {CMD, "resample", RESAMPLE_OPTS, print_help, 0};
+    resample_opts o = {0.0, 0, 0, 1, NULL};
+    int rc = cli_opts_parse(&cmd, argc, argv, &o);
+    if (rc)
+        return rc < 0 ? CLI_OK : rc;
+    const double cell = o.cell;
+    const int have_cell = o.have_cell, coarse = o.coarse;
+    const long band = o.band;
+    const char *out = o.out;
     if (optind >= argc)
         return cli_usage_error(CMD, "resample: input raster is missing");
     if (optind + 1 < argc)
@@ -423,7 +387,7 @@ static int cmd_resample(int argc, char **argv)
     if (st != TRAV_OK)
         return lib_fail(&err);
     double tg = cli_now() - t0, tw = 0.0;
-    int rc = write_hmap(out, dst, &geo, &tw);
+    rc = write_hmap(out, dst, &geo, &tw);
     if (rc == CLI_OK) {
         const trav_grid *g = trav_hmap_grid(dst);
         printf("%s: %s resampled to %g m%s, %lld x %lld nodes, cell %g m\n", out, in, cell,
@@ -435,22 +399,26 @@ static int cmd_resample(int argc, char **argv)
     return rc;
 }
 
+typedef struct {
+    long band;
+} info_opts;
+
+#define CLI_OPTS_OF info_opts
+static const cli_opt INFO_OPTS[] = {
+    {CLI_INT("band", 0, band, 1, 65535, "N", NULL)},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
 static int cmd_info(int argc, char **argv)
 {
-    static const struct option lo[] = {
-        {"band", required_argument, 0, 'b'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
-    long band = 1;
-    int c;
-    reset_getopt();
-    while ((c = next_opt(argc, argv, ":h", lo, "info")) != -1) {
-        switch (c) {
-        case 'b':
-            if (cli_parse_int("--band", optarg, 1, 65535, &band)) return CLI_USAGE;
-            break;
-        case 'h': usage(stdout); return CLI_OK;
-        default: return CLI_USAGE;
-        }
-    }
+    static const cli_cmd cmd = {CMD, "info", INFO_OPTS, print_help, 0};
+    info_opts o = {1};
+    int rc = cli_opts_parse(&cmd, argc, argv, &o);
+    if (rc)
+        return rc < 0 ? CLI_OK : rc;
+    const long band = o.band;
     if (optind >= argc)
         return cli_usage_error(CMD, "info: input raster is missing");
     if (optind + 1 < argc)

@@ -1,6 +1,7 @@
 /* trav sweep merge: the N parts of `trav sweep --part I/N` joined into one
  * map (tools/sweep_cli.h). */
 #include "cli.h"
+#include "cli_opts.h"
 #include "sweep_cli.h"
 #include "sweep_tiles.h"
 
@@ -22,10 +23,8 @@ static const char merge_usage[] =
     "must come from the same sweep (grid, bands, tile size are checked).  The\n"
     "merged map carries part 0's provenance metadata (TRAV_SWEEP_COMMAND: its\n"
     "command line) and TRAV_COMMAND, this merge's.\n"
-    "\n"
-    "  --cog            write a Cloud-Optimized GeoTIFF (overviews; GDAL's COG driver)\n"
-    "  --co NAME=VALUE  a GDAL creation option (repeatable): of the GTiff driver, or\n"
-    "                   with --cog of the COG driver\n"
+    "\n";
+static const char merge_usage_tail[] =
     "\n"
     "Exit status: 0 ok, 1 failure (missing or mismatched part, ...), 2 bad command line.\n";
 
@@ -45,35 +44,46 @@ typedef struct {
     int nparts;
 } merge_opts;
 
+static int merge_co(const cli_arg *a, void *vo)
+{
+    merge_opts *o = vo;
+    return sweep_add_co(a->cmd, o->co, &o->nco, a->value) ? CLI_USAGE : 0;
+}
+
+static void merge_help(void);
+
+/* The options, in the order of --help. */
+#define CLI_OPTS_OF merge_opts
+static const cli_opt MERGE_OPTS[] = {
+    {CLI_FLAG("cog", 0, cog, 1, "write a Cloud-Optimized GeoTIFF (overviews; GDAL's COG driver)")},
+    {CLI_CUSTOM("co", 0, merge_co, "NAME=VALUE",
+                "a GDAL creation option (repeatable): of the GTiff driver, or\n"
+                "with --cog of the COG driver")},
+    {CLI_STRING("output", 'o', outp, "MAPS.tif", NULL)},
+    {CLI_FLAG("quiet", 'q', quiet, 1, NULL)},
+    {CLI_STRING("dump-raw", 0, dump, "F", NULL)},
+    {CLI_HELP('h')},
+    {CLI_END},
+};
+#undef CLI_OPTS_OF
+
+static void merge_help(void)
+{
+    fputs(merge_usage, stdout);
+    cli_opts_help(stdout, MERGE_OPTS, 19, 0);
+    fputs(merge_usage_tail, stdout);
+}
+
 /* The options into *o and the checks that need no file: 0 to go on, -1
  * after --help, else the exit status (a usage error, or CLI_FAIL for an
  * output that cannot be written). */
 static int parse_merge_opts(int argc, char **argv, merge_opts *o)
 {
-    static const struct option lopts[] = {
-        {"output", required_argument, NULL, 'o'}, {"quiet", no_argument, NULL, 'q'},
-        {"dump-raw", required_argument, NULL, 'r'}, {"help", no_argument, NULL, 'h'},
-        {"cog", no_argument, NULL, 'c'}, {"co", required_argument, NULL, 'C'},
-        {NULL, 0, NULL, 0},
-    };
+    static const cli_cmd cmd = {CMD " merge", NULL, MERGE_OPTS, merge_help, 0};
     memset(o, 0, sizeof *o);
-    int c;
-    optind = 0;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, ":o:qh", lopts, NULL)) != -1) {
-        switch (c) {
-        case 'o': o->outp = optarg; break;
-        case 'q': o->quiet = 1; break;
-        case 'r': o->dump = optarg; break;
-        case 'c': o->cog = 1; break;
-        case 'C':
-            if (sweep_add_co(CMD " merge", o->co, &o->nco, optarg)) return CLI_USAGE;
-            break;
-        case 'h': fputs(merge_usage, stdout); return -1;
-        case ':': return cli_usage_error(CMD " merge", "option '%s' needs a value", argv[optind - 1]);
-        default: return cli_usage_error(CMD " merge", "unknown option '%s'", argv[optind - 1]);
-        }
-    }
+    int rc = cli_opts_parse(&cmd, argc, argv, o);
+    if (rc)
+        return rc;
     if (!o->outp)
         return cli_usage_error(CMD " merge", "-o MAPS.tif is required");
     o->nparts = argc - optind;

@@ -97,15 +97,26 @@ printf '{"type":"LineString","coordinates":[[6,6],[1e999,6]]}' >"$tmp/pinf.geojs
 printf '{"type":"LineString","coordinates":[[6,6],[18,6' >"$tmp/ptrunc.geojson"
 printf '{"type":"LineString","coordinates":[[6,6],[18,"6"]]}' >"$tmp/pstr.geojson"
 
-# ---- every subcommand: unknown flag -> 2 ----
+# ---- every subcommand: unknown flag -> 2, one wording (tools/cli_opts.c) ----
 for s in "terrain procedural" "terrain synthetic flat" "terrain resample $tmp/hill.tif" \
     "terrain info $tmp/hill.tif" "render map $tmp/hill.tif" "render hillshade $tmp/hill.tif" \
     "render panel $tmp/hill.tif" "render 3d $tmp/hill.tif" "sim collect" "sim truth" "sim drive" \
-    "dataset info $tmp/d.trd" "dataset export $tmp/d.trd" "dataset meta $tmp/d.trd" \
-    "dataset selftest-write $tmp/x.trd 5" "plan"; do
+    "sim validate" "sim fingerprint" "dataset info $tmp/d.trd" "dataset export $tmp/d.trd" \
+    "dataset meta $tmp/d.trd" "dataset mix $tmp/d.trd" "dataset repair $tmp/d.trd" \
+    "dataset selftest-write $tmp/x.trd 5" "plan" "sweep" "sweep merge" \
+    "maps summary $tmp/hill.tif" "compare $tmp/hill.tif $tmp/hill.tif"; do
     # shellcheck disable=SC2086
-    exits 2 "bogus" -- $T $s --bogus-flag
+    exits 2 "unknown option '--bogus-flag'" -- $T $s --bogus-flag
 done
+# ---- a value missing at the end -> 2 ----
+for s in "terrain procedural --seed" "render map $tmp/hill.tif --band" "sim collect --duration" \
+    "sim truth --heading" "sim drive --speed" "sim validate --dt" "sim fingerprint --vehicle" \
+    "dataset info $tmp/d.trd --bins" "plan --maps" "sweep --band" "sweep merge --co" \
+    "maps summary $tmp/hill.tif --good" "compare --diff"; do
+    # shellcheck disable=SC2086
+    exits 2 "needs a value" -- $T $s
+done
+exits 2 "option '-o' needs a value" -- $T sim collect -o
 for c in terrain render sim dataset; do exits 2 "" -- $T $c no-such-subcommand; done
 exits 2 "" -- $T no-such-command
 
