@@ -119,26 +119,20 @@ void trav_cnn_ws_destroy(trav_cnn_ws *ws)
 
 /* ---- the forward pass ---- */
 
-/* Transpose the patches of lane group g into the lane layout: sample (r, c)
- * of lane l at in0[((r + pad) * (W + 2 pad) + c + pad) * 16 + l] (pad 1:
- * trav-cnn-1's zero border, never written; pad 0: trav-cnn-2's valid input).
- * Lanes past nb get zeros. */
-static void to_lanes(const float *patches, int g, int nb, int pad, float *in0)
+/* The patches of lane group g in the lane layout, by the kernel's lanes():
+ * sample (r, c) of lane l at in0[((r + pad) * (W + 2 pad) + c + pad) * 16 + l]
+ * (pad 1: trav-cnn-1's zero border, never written; pad 0: trav-cnn-2's valid
+ * input).  Lanes past nb get zeros. */
+static void to_lanes(const trav__cnn_kernels *k, const float *patches, int g, int nb, int pad,
+                     float *in0)
 {
-    const int Wp = TRAV__W0 + 2 * pad;
+    static const float zeros[TRAV_CNN_IN_ROWS * TRAV_CNN_IN_COLS];
+    const float *src[TRAV__LANES];
     for (int l = 0; l < TRAV__LANES; l++) {
         const int i = g * TRAV__LANES + l;
-        const float *src = patches + (size_t)i * TRAV_CNN_IN_ROWS * TRAV_CNN_IN_COLS;
-        for (int r = 0; r < TRAV__H0; r++) {
-            float *dst = in0 + ((size_t)(r + pad) * Wp + pad) * TRAV__LANES + l;
-            if (i < nb)
-                for (int c = 0; c < TRAV__W0; c++)
-                    dst[c * TRAV__LANES] = src[r * TRAV__W0 + c];
-            else
-                for (int c = 0; c < TRAV__W0; c++)
-                    dst[c * TRAV__LANES] = 0.0f;
-        }
+        src[l] = i < nb ? patches + (size_t)i * TRAV_CNN_IN_ROWS * TRAV_CNN_IN_COLS : zeros;
     }
+    k->lanes(src, pad, in0);
 }
 
 void trav__cnn_block_fc(const trav_cnn *cnn, trav_cnn_ws *ws, int nb)
@@ -154,7 +148,7 @@ void trav__cnn_block_trunk(const trav_cnn *cnn, trav_cnn_ws *ws, const float *pa
     const int dense = cnn->arch == TRAV__ARCH_DENSE;
     for (int g = 0; g < ng; g++) {
         float *feat = ws->feat + (size_t)g * cnn->n_features * TRAV__LANES;
-        to_lanes(patches, g, nb, dense ? 0 : 1, ws->in0);
+        to_lanes(k, patches, g, nb, dense ? 0 : 1, ws->in0);
         if (dense) {
             k->vconv1(ws->in0, cnn->conv_w[0], cnn->conv_b[0], ws->a1);
             k->vconv2(ws->a1, cnn->conv_w[1], cnn->conv_b[1], ws->a2);
@@ -193,11 +187,15 @@ void trav__cnn_block_heads(const trav_cnn *cnn, trav_cnn_ws *ws, const float *sp
 
 static int patch_finite(const float *p)
 {
-    /* Branch-free over the patch: x - x is NaN exactly for NaN and inf. */
-    float acc = 0.0f;
-    for (int k = 0; k < TRAV_CNN_IN_ROWS * TRAV_CNN_IN_COLS; k++)
-        acc += p[k] - p[k];
-    return acc == 0.0f;
+    /* Branch-free over the patch: an exponent of all ones (inf, NaN) plus
+     * one exponent step carries into the sign bit. */
+    uint32_t m = 0;
+    for (int k = 0; k < TRAV_CNN_IN_ROWS * TRAV_CNN_IN_COLS; k++) {
+        uint32_t u;
+        memcpy(&u, p + k, sizeof u);
+        m |= (u & 0x7f800000u) + 0x00800000u;
+    }
+    return !(m & 0x80000000u);
 }
 
 /* Evaluate items [i0, i1) with one workspace; counts into *st; returns the

@@ -85,6 +85,10 @@ typedef struct trav__cnn_kernels {
                   size_t po, int B);
     void (*dpool)(const float *in, ptrdiff_t T, size_t pi, const float *bias, float *out,
                   size_t po, int d, int B);
+    /* The input of one lane group: sample (r, c) of patch src[l] (64 x 32,
+     * l < 16) to in0[((r + pad) * (32 + 2 pad) + c + pad) * 16 + l] (the
+     * border, pad 1, untouched). */
+    void (*lanes)(const float *const *src, int pad, float *in0);
 } trav__cnn_kernels;
 
 extern const trav__cnn_kernels trav__cnn_kern_c;

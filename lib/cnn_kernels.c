@@ -49,6 +49,25 @@
 /* ---- AVX2 + FMA (8 floats, 16 ymm registers). */
 #pragma GCC push_options
 #pragma GCC target("avx2,fma")
+/* v[i][j] -> v[j][i] for an 8 x 8 block of floats. */
+static inline __attribute__((always_inline)) void transpose8_avx2(__m256 *v)
+{
+    __m256 t[8], s[8];
+    for (int i = 0; i < 8; i += 2) {
+        t[i] = _mm256_unpacklo_ps(v[i], v[i + 1]);
+        t[i + 1] = _mm256_unpackhi_ps(v[i], v[i + 1]);
+    }
+    for (int i = 0; i < 8; i += 4) {
+        s[i] = _mm256_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(1, 0, 1, 0));
+        s[i + 1] = _mm256_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(3, 2, 3, 2));
+        s[i + 2] = _mm256_shuffle_ps(t[i + 1], t[i + 3], _MM_SHUFFLE(1, 0, 1, 0));
+        s[i + 3] = _mm256_shuffle_ps(t[i + 1], t[i + 3], _MM_SHUFFLE(3, 2, 3, 2));
+    }
+    for (int i = 0; i < 4; i++) {
+        v[i] = _mm256_permute2f128_ps(s[i], s[i + 4], 0x20);
+        v[i + 4] = _mm256_permute2f128_ps(s[i], s[i + 4], 0x31);
+    }
+}
 #define KV(name) name##_avx2
 #define KV_NAME "avx2"
 #define VEC __m256
@@ -62,8 +81,19 @@
 #define VFMA(a, b, c) _mm256_fmadd_ps((a), (b), (c))
 #define VADD(a, b) _mm256_add_ps((a), (b))
 #define VMAX(a, b) _mm256_max_ps((a), (b))
+/* Register blocks of 12 or 10 accumulators out of 16 registers (tuned on AMD
+ * Zen 3, two 256-bit FMA pipes and two 256-bit loads per cycle: at most as
+ * many loads as multiply-adds, and at least 8 independent accumulators for
+ * the FMA latency of 4).  conv1: 4 pool positions x 2 channels (9 taps per
+ * pass); conv2, conv3: 2 pool positions x 6, then x 4 channels; fc: 3
+ * vectors x 4 rows; dense rows: 2 vectors x 5 channels. */
 #define CONV_CP 2
-#define FC_CV 1
+#define CONV_PLAN {0, 6, 0, 2}, {0, 6, 2, 2}, {6, 4, 0, 2}, {6, 4, 2, 2}
+#define FC_CV 3
+#define FC_RB 4
+#define DROW_BV 2
+#define DROW_NQ 5
+#define VTRANSPOSE8(v) transpose8_avx2(v)
 #include "cnn_kern.h"
 #undef KV
 #undef KV_NAME
@@ -80,6 +110,11 @@
 #undef VMAX
 #undef CONV_CP
 #undef FC_CV
+#undef CONV_PLAN
+#undef FC_RB
+#undef DROW_BV
+#undef DROW_NQ
+#undef VTRANSPOSE8
 #pragma GCC pop_options
 
 /* ---- AVX-512 (16 floats: one vector per lane group, 32 zmm registers). */
