@@ -292,7 +292,7 @@ try:
     check("render 3d without a DEM refused", e is not None and "DEM" in str(e), e)
 
     # -- the dialog's default outputs: temporary files of the formats trav writes
-    res, _, e = run("libtrav:sweep", {"INPUT": DEM, "WEIGHTS": W, "SPACING": 4, "OUTPUT": "TEMPORARY_OUTPUT"})
+    res, _, e = run("libtrav:sweep", {"INPUT": DEM, "WEIGHTS": W, "SPACING": 2, "OUTPUT": "TEMPORARY_OUTPUT"})
     tmaps = res and res["OUTPUT"]
     check("temporary outputs: sweep -> a .tif", e is None and tmaps.endswith(".tif") and os.path.isfile(tmaps), e)
     res, _, e = run("libtrav:mapssummary", {"INPUT": tmaps, "OUTPUT_FOLDER": "TEMPORARY_OUTPUT"})
