@@ -328,7 +328,7 @@ static void test_grid_tiles_snap(void **state)
     fixture *fx = *state;
     trav_error err;
     const double spacings[2] = {0.625, 0.5};
-    for (int si = 0; si < 2; si++) {
+    for (int si = LIGHT; si < 2; si++) { /* ASan: 0.5 m only (the snapped points) */
         trav_grid pts;
         assert_int_equal(trav_hmap_sample_grid(fx->hm, spacings[si], &pts, &err), TRAV_OK);
         for (int mode = 0; mode < 3; mode++) {
@@ -405,7 +405,7 @@ static void test_dense(void **state)
     trav_cnn *dn;
     assert_int_equal(trav_cnn_load("tests/data/cnn/golden_dense.trvw", &dn, &err), TRAV_OK);
     const double spacings[2] = {0.625, 0.5};
-    for (int si = 0; si < 2; si++) {
+    for (int si = 0; si < 2 - LIGHT; si++) { /* ASan: 0.625 m only */
         trav_grid pts;
         assert_int_equal(trav_hmap_sample_grid(fx->hm, spacings[si], &pts, &err), TRAV_OK);
         for (int mode = 0; mode < 3; mode++) {
@@ -558,7 +558,7 @@ static void test_tiles_exact(void **state)
     assert_int_equal(trav_cnn_load("tests/data/cnn/golden_dense.trvw", &dn, &err), TRAV_OK);
     const double headings[3] = {0.0, M_PI / 6, M_PI / 2};
     const double spacings[2] = {0.3, 0.7};
-    for (int si = 0; si < 2; si++) {
+    for (int si = LIGHT; si < 2; si++) { /* ASan: 0.7 m only (with the shared trunk) */
         trav_grid pts;
         assert_int_equal(trav_hmap_sample_grid(hm, spacings[si], &pts, &err), TRAV_OK);
         /* the naive tile grid (laid from the tile's first point) differs: this
