@@ -311,6 +311,15 @@ trav_status trav_grid_region(const trav_grid *g, double xmin, double xmax, doubl
     return TRAV_OK;
 }
 
+void trav_grid_tap_bounds(double b[4], double spacing)
+{
+    const double eps = 1e-9;
+    b[0] = ceil(b[0] / spacing - eps) * spacing;
+    b[1] = floor(b[1] / spacing + eps) * spacing;
+    b[2] = ceil(b[2] / spacing - eps) * spacing;
+    b[3] = floor(b[3] / spacing + eps) * spacing;
+}
+
 trav_status trav_grid_sample_grid_tap(const trav_grid *g, double spacing, trav_grid *out,
                                       trav_error *err)
 {
@@ -318,13 +327,12 @@ trav_status trav_grid_sample_grid_tap(const trav_grid *g, double spacing, trav_g
         return trav_error_set(err, TRAV_E_INVALID, "NULL terrain or output grid");
     if (!isfinite(spacing) || !(spacing > 0))
         return trav_error_set(err, TRAV_E_INVALID, "spacing %g m must be positive", spacing);
-    /* the node extent, its edges moved inward to multiples of the spacing (the
-     * same rounding as trav sweep --region ... --tap, tools/sweep_run.c) */
-    const double eps = 1e-9;
+    /* the node extent, its edges moved inward to multiples of the spacing */
     const double x0 = g->x0_m, x1 = g->x0_m + (double)(g->nx - 1) * g->cell_m;
     const double y0 = g->y0_m - (double)(g->ny - 1) * g->cell_m, y1 = g->y0_m;
-    const double r0 = ceil(x0 / spacing - eps) * spacing, r1 = floor(x1 / spacing + eps) * spacing;
-    const double r2 = ceil(y0 / spacing - eps) * spacing, r3 = floor(y1 / spacing + eps) * spacing;
+    double r[4] = {x0, x1, y0, y1};
+    trav_grid_tap_bounds(r, spacing);
+    const double r0 = r[0], r1 = r[1], r2 = r[2], r3 = r[3];
     if (spacing > x1 - x0 || spacing > y1 - y0)
         return trav_error_set(err, TRAV_E_INVALID,
                               "spacing %g m is larger than the terrain (%g x %g m)", spacing,

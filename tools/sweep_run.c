@@ -138,11 +138,7 @@ int sweep_points(const char *terrain, const raster_georef *geo, int have_region,
         *use_region = 1;
     }
     if (tap) {
-        const double eps = 1e-9;
-        r[0] = ceil(r[0] / s - eps) * s;
-        r[1] = floor(r[1] / s + eps) * s;
-        r[2] = ceil(r[2] / s - eps) * s;
-        r[3] = floor(r[3] / s + eps) * s;
+        trav_grid_tap_bounds(r, s);
         *use_region = 1;
     }
     if (*use_region) {

@@ -161,6 +161,11 @@ TRAV_API trav_status trav_grid_sample_grid_tap(const trav_grid *terrain, double 
 TRAV_API trav_status trav_hmap_sample_grid_tap(const trav_hmap *hm, double spacing_m,
                                                trav_grid *out, trav_error *err);
 
+/* The alignment those grids and `--region ... ` (tap) use: bounds
+ * {xmin, xmax, ymin, ymax} moved inward, in place, to the nearest multiples
+ * of spacing_m (> 0; a bound within 1e-9 spacings of a multiple keeps it). */
+TRAV_API void trav_grid_tap_bounds(double bounds[4], double spacing_m);
+
 /* Grid of points for the region [xmin, xmax] x [ymin, ymax] (metres) at
  * spacing_m: pixel centres as trav_hmap_sample_grid lays them, nx =
  * floor((xmax - xmin) / spacing), x0 = xmin + spacing / 2, y0 = ymax -

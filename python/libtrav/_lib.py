@@ -237,6 +237,7 @@ _PROTOTYPES = {
     "trav_hmap_gradient": (c_int, [HMAP_P, c_double, c_double, c_double_p, c_double_p]),
     "trav_hmap_sample_grid": (c_int, [HMAP_P, c_double, POINTER(GridStruct), ERR_P]),
     "trav_hmap_sample_grid_tap": (c_int, [HMAP_P, c_double, POINTER(GridStruct), ERR_P]),
+    "trav_grid_tap_bounds": (None, [POINTER(c_double), c_double]),
     "trav_grid_sample_grid": (c_int, [POINTER(GridStruct), c_double, POINTER(GridStruct),
                                       ERR_P]),
     "trav_hmap_minmax": (None, [HMAP_P, c_float_p, c_float_p]),

@@ -20,7 +20,7 @@ import math
 import os
 import threading
 import warnings
-from ctypes import byref
+from ctypes import byref, c_double
 
 import numpy as np
 
@@ -295,10 +295,10 @@ def _point_grid(hm: HeightMap, spacing: float, region, tap: bool = True) -> Grid
         except (TypeError, ValueError) as e:
             raise TravInvalidError(-1, f"sweep: region must be (xmin, xmax, ymin, ymax) in "
                                    f"metres, not {region!r}") from e
-        if tap:  # the edges inward to multiples of the spacing, as trav sweep --region (tools/sweep_run.c)
-            eps = 1e-9
-            xmin, xmax = math.ceil(xmin / spacing - eps) * spacing, math.floor(xmax / spacing + eps) * spacing
-            ymin, ymax = math.ceil(ymin / spacing - eps) * spacing, math.floor(ymax / spacing + eps) * spacing
+        if tap:  # the edges inward to multiples of the spacing, as trav sweep --region
+            b = (c_double * 4)(xmin, xmax, ymin, ymax)
+            _lib.trav_grid_tap_bounds(b, spacing)
+            xmin, xmax, ymin, ymax = b
         st = _lib.trav_hmap_region(hm._handle(), xmin, xmax, ymin, ymax, spacing, byref(out),
                                     byref(err))
         _lib.check(st, err, "sweep: region")
